@@ -10,6 +10,7 @@ endif()
 
 option(RAILCAL_WERROR "treat warnings as errors" OFF)
 option(RAILCAL_SANITIZE "build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(RAILCAL_LTO "link-time optimization (off: faster rebuilds while developing)" ON)
 
 # reproducible numbers: no contraction into fma, never -ffast-math
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -pedantic
@@ -30,7 +31,7 @@ endif()
 # link-time optimization: the step calls across core/ files inline
 include(CheckIPOSupported)
 check_ipo_supported(RESULT RAILCAL_IPO OUTPUT ipo_msg)
-if(RAILCAL_IPO AND NOT RAILCAL_SANITIZE)
+if(RAILCAL_IPO AND RAILCAL_LTO AND NOT RAILCAL_SANITIZE)
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
 endif()
 
