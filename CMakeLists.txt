@@ -87,7 +87,7 @@ target_link_libraries(rc_results PUBLIC rc_core rc_params PkgConfig::SQLITE ${MA
 # optimize/ (railcal tune) and the reports (railcal report, plot) declare their
 # libraries in their own files
 include(${CMAKE_SOURCE_DIR}/optimize/optimize.cmake)
-include(${CMAKE_SOURCE_DIR}/results/report.cmake)
+include(${CMAKE_SOURCE_DIR}/report/report.cmake)
 
 add_executable(railcal
   app/railcal.c

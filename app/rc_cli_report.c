@@ -6,7 +6,8 @@
 #include <string.h>
 
 #include "app/rc_cli.h"
-#include "results/rc_report.h"
+#include "report/rc_report.h"
+#include "report/rc_trace_plot.h"
 
 static const char rc_report_usage[] =
     "usage: railcal report results.db [--out DIR] [--title TEXT] [--z-bins N]\n"

@@ -7,7 +7,8 @@
 #include "app/rc_cli.h"
 #include <limits.h>
 
-#include "results/rc_report.h"
+#include "report/rc_report.h"
+#include "report/rc_trace_plot.h"
 
 static const char rc_sim_usage[] =
     "usage: railcal sim FILE [--set key.path=value]... [--trace out.csv] [--json]\n"

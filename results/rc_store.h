@@ -116,7 +116,7 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
  * meet a "full disk" */
 rc_status rc_store_set_max_pages(rc_store *s, int max_pages);
 
-/* ---- reading a database: reports (additions for results/rc_report) ---- */
+/* ---- reading a database: reports (additions for report/rc_report) ---- */
 
 /* open an existing database to read only (PRAGMA query_only: nothing is ever
  * written, and closing leaves the WAL to a writer that may still be running).

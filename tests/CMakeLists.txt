@@ -18,7 +18,7 @@ function(rc_add_test folder name)
     ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout")
 endfunction()
 
-foreach(folder params core batch results optimize app)
+foreach(folder params core batch results optimize report app)
   add_subdirectory(${folder})
 endforeach()
 

@@ -31,6 +31,15 @@
 /* the longest plot name (without extension) */
 #define RC_PLOT_NAME_MAX 80
 
+/* the most plots one report or trace plot writes */
+#define RC_PLOT_LIST_MAX 24
+
+/* the plots a call wrote, by name (NAME.png, .svg, .dat, .gp in the directory) */
+typedef struct rc_plot_list {
+  int n;
+  char name[RC_PLOT_LIST_MAX][RC_PLOT_NAME_MAX + 1];
+} rc_plot_list;
+
 /* the colours of the outcomes and of up to eight overlaid series (hex "#rrggbb") */
 extern const char *const rc_plot_colors[8];
 const char *rc_plot_outcome_color(const char *outcome);

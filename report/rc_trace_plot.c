@@ -8,8 +8,8 @@
 #include <string.h>
 
 #include "core/rc_enums.h"
-#include "results/rc_plot.h"
-#include "results/rc_report.h"
+#include "report/rc_plot.h"
+#include "report/rc_trace_plot.h"
 
 /* traces longer than this many rows are thinned (min/max per time bucket) */
 #define RC_TR_KEEP_ALL 8000
@@ -359,7 +359,7 @@ static rc_status rc_tr_plot_one(const rc_tr *tr, int n, const char *title, int w
   rc_tr_gp_phases(g, tr, n, which == 1);
   rc_tr_gp_plot(g, file, tr, n, which);
   st = rc_plot_finish(&p, gnuplot, diag);
-  if (st == RC_OK && made && made->n < RC_REPORT_MAX_PLOTS)
+  if (st == RC_OK && made && made->n < RC_PLOT_LIST_MAX)
     snprintf(made->name[made->n++], sizeof made->name[0], "%s", rc_tr_name[which]);
   return st;
 }
@@ -425,7 +425,7 @@ static rc_status rc_tr_plot_overview(const rc_tr *tr, int n, const char *title, 
   }
   fputs("\n  unset multiplot\n", g);
   st = rc_plot_finish(&p, gnuplot, diag);
-  if (st == RC_OK && made && made->n < RC_REPORT_MAX_PLOTS)
+  if (st == RC_OK && made && made->n < RC_PLOT_LIST_MAX)
     snprintf(made->name[made->n++], sizeof made->name[0], "trace_overview");
   return st;
 }

@@ -1,5 +1,5 @@
 /* rc_html.c - escaped text, display units and the page frame of the report. */
-#include "results/rc_html.h"
+#include "report/rc_html.h"
 
 #include <math.h>
 #include <stdarg.h>

@@ -9,7 +9,7 @@
  * commands) are used when the table matches the committed samples; otherwise
  * the report says so and computes what it can from the samples.
  *
- * Plots are drawn with gnuplot (results/rc_plot.h): every plot is NAME.png,
+ * Plots are drawn with gnuplot (report/rc_plot.h): every plot is NAME.png,
  * NAME.svg, NAME.dat and NAME.gp in the output directory. */
 #ifndef RC_REPORT_H
 #define RC_REPORT_H
@@ -20,16 +20,7 @@
 
 #include "core/rc_status.h"
 #include "params/rc_params.h"
-#include "results/rc_plot.h"
-
-/* the most plots one report or trace plot writes */
-#define RC_REPORT_MAX_PLOTS 24
-
-/* the plots a call wrote, by name (NAME.png, .svg, .dat, .gp in the directory) */
-typedef struct rc_plot_list {
-  int n;
-  char name[RC_REPORT_MAX_PLOTS][RC_PLOT_NAME_MAX + 1];
-} rc_plot_list;
+#include "report/rc_plot.h"
 
 /* choices of a report; zero values take the defaults */
 typedef struct rc_report_opts {
@@ -64,17 +55,5 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
 /* a block-out rate (0..1) as the report prints it: a percentage with at least two
  * decimals and three significant digits ("38.75 %", "0.0123 %", "0.00 %") */
 void rc_report_format_rate(double rate, char *buf, size_t size);
-
-/* plots of `railcal sim --trace` CSV files (header t,phase,ctrl,I,p,F,x,v,w_sl,
- * w_tg,T_cone,T_cd,N, SI units) into dir: trace_force, trace_position (phase
- * boundaries marked), trace_speed (sleeve and gear) and trace_overview (the three
- * stacked); several files are overlaid in each figure. labels (NULL, or one per
- * file, NULL entries allowed) name the traces in the legends, default the file
- * name; title NULL gives one from the file names. Errors: RC_ERR_IO for a file
- * that cannot be read, RC_ERR_VALUE (file:line) for one that is not a trace,
- * RC_ERR_INTERNAL for gnuplot as in rc_report_write. */
-#define RC_TRACE_MAX_FILES 8
-rc_status rc_trace_plot(const char *const *csv, int n, const char *const *labels, const char *title,
-                        const char *dir, rc_plot_list *made, rc_diag *diag);
 
 #endif

@@ -5,7 +5,7 @@
  * Memory stays bounded whatever the sweep's size: the aggregate query lets
  * SQLite sum per outcome, the streaming pass only fills fixed-size bins and
  * writes the (thinned) scatter points straight into their data file. */
-#include "results/rc_report.h"
+#include "report/rc_report.h"
 
 #include <errno.h>
 #include <gsl/gsl_cdf.h>
@@ -18,10 +18,12 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "batch/rc_stats.h"
 #include "core/rc_sim.h"
-#include "results/rc_html.h"
-#include "results/rc_plot.h"
-#include "results/rc_report_int.h"
+#include "report/rc_html.h"
+#include "report/rc_plot.h"
+#include "report/rc_report_page.h"
+#include "report/rc_report_tune.h"
 #include "results/rc_store.h"
 
 #define RC_REP_MAX_BINS 64
@@ -151,37 +153,6 @@ static rc_status rc_rep_fail(rc_diag *diag, rc_status st, const char *fmt, ...) 
   return st;
 }
 
-void rc_rep_wilson(long k, long n, double *lo, double *hi) {
-  if (n <= 0) {
-    *lo = 0.0;
-    *hi = 1.0;
-    return;
-  }
-  if (k < 0) k = 0;
-  if (k > n) k = n;
-  const double z = rc_rep_z95, nn = (double)n, p = (double)k / nn, z2 = z * z;
-  const double denom = 1.0 + z2 / nn;
-  const double centre = (p + z2 / (2.0 * nn)) / denom;
-  const double half = z * sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn)) / denom;
-  *lo = k == 0 ? 0.0 : fmax(0.0, centre - half);
-  *hi = k == n ? 1.0 : fmin(1.0, centre + half);
-}
-
-void rc_report_format_rate(double rate, char *buf, size_t size) {
-  if (!isfinite(rate)) {
-    snprintf(buf, size, "\xe2\x80\x93");
-    return;
-  }
-  double pct = 100.0 * rate;
-  int dec = 2;
-  if (pct > 0.0 && pct < 1.0) {
-    dec = (int)ceil(-log10(pct)) + 2;
-    if (dec < 2) dec = 2;
-    if (dec > 8) dec = 8;
-  }
-  snprintf(buf, size, "%.*f %%", dec, pct);
-}
-
 /* a percentage for text, like the rate */
 static const char *rc_rep_pct(double rate, char *buf, size_t size) {
   rc_report_format_rate(rate, buf, size);
@@ -255,44 +226,6 @@ static void rc_rep_bins_init(rc_rep_bins *b, double lo, double hi, int nb) {
   b->lo = lo;
   b->hi = hi;
   b->w = hi > lo ? (hi - lo) / nb : 0.0;
-}
-
-void rc_rep_add_plot(rc_rep_ctx *c, const char *name) {
-  if (c->plots->n >= RC_REPORT_MAX_PLOTS) return;
-  snprintf(c->plots->name[c->plots->n++], sizeof c->plots->name[0], "%s", name);
-}
-
-bool rc_rep_has_plot(const rc_rep_ctx *c, const char *name) {
-  for (int i = 0; i < c->plots->n; i++)
-    if (strcmp(c->plots->name[i], name) == 0) return true;
-  return false;
-}
-
-void rc_rep_figure(FILE *f, const rc_rep_ctx *c, const char *name, const char *caption, bool wide) {
-  if (!rc_rep_has_plot(c, name)) return;
-  fprintf(f, "<figure%s id=\"fig-%s\"><a href=\"%s.svg\"><img src=\"%s.png\" alt=\"",
-          wide ? " class=\"wide\"" : "", name, name, name);
-  rc_html_text(f, caption);
-  fputs("\"></a>\n<figcaption>", f);
-  rc_html_text(f, caption);
-  fprintf(f,
-          " <span class=\"files\">[<a href=\"%s.svg\">SVG</a> · <a href=\"%s.dat\">data</a> · "
-          "<a href=\"%s.gp\">gnuplot script</a>]</span></figcaption></figure>\n",
-          name, name, name);
-}
-
-void rc_rep_exact(char *buf, size_t size, double v) {
-  if (!buf || size == 0) return;
-  for (int prec = 15; prec <= 17; prec++) {
-    snprintf(buf, size, "%.*g", prec, v);
-    if (strtod(buf, NULL) == v) return;
-  }
-}
-
-void rc_rep_cell(FILE *f, double v) {
-  char b[48];
-  rc_fmt_num(b, sizeof b, v);
-  fprintf(f, "<td class=\"n\">%s</td>", b);
 }
 
 /* ---- the summary table ---- */
@@ -706,7 +639,7 @@ static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts 
   w->engaged = w->oc[RC_OUTCOME_ENGAGED].count;
   w->blockouts = w->oc[RC_OUTCOME_BLOCKOUT].count;
   w->rate = w->n ? (double)w->blockouts / (double)w->n : NAN;
-  rc_rep_wilson(w->blockouts, w->n, &w->lo, &w->hi);
+  rc_wilson(w->blockouts, w->n, rc_rep_z95, &w->lo, &w->hi);
   w->sum_ok = w->sum_present && w->sum_n == w->n;
   for (int k = 1; k < RC_OUTCOME_COUNT_ && w->sum_ok; k++)
     if (w->sum_count[k] != w->oc[k].count) w->sum_ok = false;
@@ -888,7 +821,7 @@ static double rc_rep_write_bins(FILE *dat, const rc_rep_input *in) {
   for (int k = 0; k < b->nb; k++) {
     if (b->n[k] == 0) continue;
     double lo, hi, x0 = b->lo + k * b->w, x1 = k + 1 == b->nb ? b->hi : x0 + b->w;
-    rc_rep_wilson(b->bo[k], b->n[k], &lo, &hi);
+    rc_wilson(b->bo[k], b->n[k], rc_rep_z95, &lo, &hi);
     double r = (double)b->bo[k] / (double)b->n[k];
     fprintf(dat, "%.7g %ld %.7g %.7g %.7g %ld %.7g %.7g\n", 0.5 * (x0 + x1) * in->scale, b->n[k],
             100 * r, 100 * lo, 100 * hi, b->bo[k], x0 * in->scale, x1 * in->scale);
@@ -1402,7 +1335,7 @@ static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {
     if (!oc->count) continue;
     double lo, hi, sum = 0.0;
     char a[48], b[48], c[48];
-    rc_rep_wilson(oc->count, w->n, &lo, &hi);
+    rc_wilson(oc->count, w->n, rc_rep_z95, &lo, &hi);
     for (int k = 0; k < 5; k++) sum += oc->phase[k];
     fprintf(f,
             "<tr%s><td>%s</td><td class=\"n\">%ld</td><td class=\"n\">%s</td>"

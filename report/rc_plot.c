@@ -1,6 +1,6 @@
 /* rc_plot.c - gnuplot plots: data and script files, one gnuplot process per plot
  * (fork/exec, no shell), checked outputs. */
-#include "results/rc_plot.h"
+#include "report/rc_plot.h"
 
 #include <errno.h>
 #include <fcntl.h>

@@ -17,8 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "results/rc_html.h"
-#include "results/rc_report_int.h"
+#include "report/rc_html.h"
+#include "report/rc_report_tune.h"
 
 #define RC_TUNE_MAX_GAINS 64
 #define RC_TUNE_MAX_STAGES 8

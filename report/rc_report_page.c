@@ -1,0 +1,62 @@
+/* rc_report_page.c - the parts of the report page that the sweep and the
+ * tuning sections share: the plot list, figures, number cells, rates. */
+#include "report/rc_report_page.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "report/rc_html.h"
+
+void rc_report_format_rate(double rate, char *buf, size_t size) {
+  if (!isfinite(rate)) {
+    snprintf(buf, size, "\xe2\x80\x93");
+    return;
+  }
+  double pct = 100.0 * rate;
+  int dec = 2;
+  if (pct > 0.0 && pct < 1.0) {
+    dec = (int)ceil(-log10(pct)) + 2;
+    if (dec < 2) dec = 2;
+    if (dec > 8) dec = 8;
+  }
+  snprintf(buf, size, "%.*f %%", dec, pct);
+}
+
+void rc_rep_add_plot(rc_rep_ctx *c, const char *name) {
+  if (c->plots->n >= RC_PLOT_LIST_MAX) return;
+  snprintf(c->plots->name[c->plots->n++], sizeof c->plots->name[0], "%s", name);
+}
+
+bool rc_rep_has_plot(const rc_rep_ctx *c, const char *name) {
+  for (int i = 0; i < c->plots->n; i++)
+    if (strcmp(c->plots->name[i], name) == 0) return true;
+  return false;
+}
+
+void rc_rep_figure(FILE *f, const rc_rep_ctx *c, const char *name, const char *caption, bool wide) {
+  if (!rc_rep_has_plot(c, name)) return;
+  fprintf(f, "<figure%s id=\"fig-%s\"><a href=\"%s.svg\"><img src=\"%s.png\" alt=\"",
+          wide ? " class=\"wide\"" : "", name, name, name);
+  rc_html_text(f, caption);
+  fputs("\"></a>\n<figcaption>", f);
+  rc_html_text(f, caption);
+  fprintf(f,
+          " <span class=\"files\">[<a href=\"%s.svg\">SVG</a> · <a href=\"%s.dat\">data</a> · "
+          "<a href=\"%s.gp\">gnuplot script</a>]</span></figcaption></figure>\n",
+          name, name, name);
+}
+
+void rc_rep_exact(char *buf, size_t size, double v) {
+  if (!buf || size == 0) return;
+  for (int prec = 15; prec <= 17; prec++) {
+    snprintf(buf, size, "%.*g", prec, v);
+    if (strtod(buf, NULL) == v) return;
+  }
+}
+
+void rc_rep_cell(FILE *f, double v) {
+  char b[48];
+  rc_fmt_num(b, sizeof b, v);
+  fprintf(f, "<td class=\"n\">%s</td>", b);
+}
