@@ -79,7 +79,7 @@ target_include_directories(rc_batch PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLU
 target_link_libraries(rc_batch PUBLIC rc_results rc_core rc_params PkgConfig::GSL
                       OpenMP::OpenMP_C Threads::Threads ${MATH_LIB})
 
-# results: the SQLite store and CSV export
+# results: the SQLite store and CSV export (below batch)
 add_library(rc_results STATIC results/rc_store.c results/rc_json.c)
 target_include_directories(rc_results PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_results PUBLIC rc_core rc_params PkgConfig::SQLITE ${MATH_LIB})
@@ -91,13 +91,13 @@ include(${CMAKE_SOURCE_DIR}/report/report.cmake)
 
 add_executable(railcal
   app/railcal.c
+  app/rc_cli.c
   app/rc_cli_sim.c
   app/rc_cli_params.c
   app/rc_cli_bench.c
   app/rc_cli_batch.c
   app/rc_cli_tune.c
-  app/rc_cli_report.c
-  app/rc_json.c)
+  app/rc_cli_report.c)
 target_link_libraries(railcal PRIVATE rc_optimize rc_report rc_batch rc_results rc_core rc_params)
 target_compile_definitions(railcal PRIVATE
   RAILCAL_VERSION="${PROJECT_VERSION}"

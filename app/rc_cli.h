@@ -1,4 +1,5 @@
-/* rc_cli.h - the railcal command-line front end: shared helpers of the commands. */
+/* rc_cli.h - the railcal command-line front end: the commands (app/rc_cli_*.c,
+ * dispatched by app/railcal.c) and the helpers they share (app/rc_cli.c). */
 #ifndef RC_CLI_H
 #define RC_CLI_H
 
@@ -39,8 +40,5 @@ int rc_cmd_export(int argc, char **argv);
 int rc_cmd_tune(int argc, char **argv);
 int rc_cmd_report(int argc, char **argv);
 int rc_cmd_plot(int argc, char **argv);
-
-/* one run's result as a JSON object with the SPEC keys */
-void rc_json_result(FILE *out, const rc_result *r);
 
 #endif

@@ -75,32 +75,6 @@ static void rc_on_signal(int sig) {
   signal(sig, SIG_DFL);
 }
 
-/* the whole text of a file (malloc'ed), or NULL */
-static char *rc_read_text(const char *path) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  char *buf = NULL;
-  size_t len = 0, cap = 0;
-  for (;;) {
-    if (len + 4096 + 1 > cap) {
-      cap = (cap + 4096) * 2;
-      char *nb = realloc(buf, cap);
-      if (!nb) {
-        free(buf);
-        fclose(f);
-        return NULL;
-      }
-      buf = nb;
-    }
-    size_t got = fread(buf + len, 1, 4096, f);
-    len += got;
-    if (got < 4096) break;
-  }
-  fclose(f);
-  buf[len] = '\0';
-  return buf;
-}
-
 static bool rc_parse_u64(const char *s, uint64_t *out) {
   char *end;
   errno = 0;
@@ -177,8 +151,7 @@ int rc_cmd_batch(int argc, char **argv) {
   rc_param_set *set = malloc(sizeof *set);
   rc_spread_set *spread = malloc(sizeof *spread);
   rc_summary *sum = malloc(sizeof *sum);
-  char *text = NULL, *dump = NULL, *overrides = NULL;
-  size_t dump_len = 0;
+  rc_batch_prov prov = {0};
   rc_store *store = NULL;
   rc_diag diag = {{0}};
   if (!set || !spread || !sum) goto cleanup;
@@ -194,21 +167,6 @@ int rc_cmd_batch(int argc, char **argv) {
   rc_plan plan = plan_name ? (rc_plan)rc_enum_lookup(rc_plan_names, plan_name) : set->p.plan;
   if (!have_samples) samples = (uint64_t)set->p.samples;
   if (!have_seed) seed = (uint64_t)set->p.seed;
-
-  /* provenance: the file, the effective parameters, the overrides */
-  text = rc_read_text(c.file);
-  FILE *ds = open_memstream(&dump, &dump_len);
-  if (!text || !ds) goto cleanup;
-  rc_params_dump(&set->p, ds);
-  fclose(ds);
-  size_t olen = 1;
-  for (int i = 0; i < c.n_sets; i++) olen += strlen(c.sets[i]) + 1;
-  overrides = calloc(olen, 1);
-  if (!overrides) goto cleanup;
-  for (int i = 0; i < c.n_sets; i++) {
-    strcat(overrides, c.sets[i]);
-    strcat(overrides, "\n");
-  }
 
   rc_batch_config cfg = {
       .set = set,
@@ -226,19 +184,12 @@ int rc_cmd_batch(int argc, char **argv) {
       .progress = quiet ? NULL : stderr,
       .progress_tty = isatty(STDERR_FILENO),
   };
-  cfg.meta = (rc_run_meta){
-      .version = RAILCAL_VERSION,
-      .build_flags = RAILCAL_BUILD_FLAGS,
-      .param_file = c.file,
-      .param_text = text,
-      .params_dump = dump,
-      .overrides = overrides,
-      .n_inputs = spread->n,
-  };
-  for (int j = 0; j < spread->n; j++) {
-    cfg.meta.input_key[j] = spread->s[j].path;
-    cfg.meta.input_dist[j] = spread->s[j].text;
-    cfg.meta.input_unit[j] = rc_param_infos[spread->s[j].id].unit;
+  /* provenance: the file, the effective parameters, the overrides */
+  st = rc_batch_provenance(&cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, c.file, c.sets, c.n_sets,
+                           &prov, &diag);
+  if (st != RC_OK) {
+    fprintf(stderr, "railcal batch: %s\n", diag.msg);
+    goto cleanup;
   }
 
   struct sigaction sa = {0};
@@ -299,9 +250,7 @@ int rc_cmd_batch(int argc, char **argv) {
 
 cleanup:
   rc_store_close(store);
-  free(text);
-  free(dump);
-  free(overrides);
+  rc_batch_prov_free(&prov);
   free(sum);
   free(spread);
   free(set);

@@ -8,16 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "app/rc_cli.h"
-#include "optimize/rc_optim.h"
-#include "optimize/rc_tune.h"
-#include "optimize/rc_tune_db.h"
-#include "optimize/rc_tune_out.h"
-#include "params/rc_spread.h"
-#include "params/rc_tune_spec.h"
+#include "optimize/rc_tune_run.h"
 
 static const char rc_tune_usage[] =
     "usage: railcal tune FILE [--samples N] [--algorithm NAME] [--maxeval N] [--maxtime S]\n"
@@ -80,23 +74,6 @@ static void rc_on_signal(int sig) {
   signal(sig, SIG_DFL);
 }
 
-static double rc_clock(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void rc_duration(double s, char *buf, size_t size) {
-  if (!isfinite(s) || s < 0)
-    snprintf(buf, size, "?");
-  else if (s < 60)
-    snprintf(buf, size, "%.0fs", s);
-  else if (s < 3600)
-    snprintf(buf, size, "%.0fm%02.0fs", floor(s / 60), fmod(s, 60));
-  else
-    snprintf(buf, size, "%.0fh%02.0fm", floor(s / 3600), floor(fmod(s, 3600) / 60));
-}
-
 static bool rc_parse_whole(const char *s, double lo, double hi, double *out) {
   char *end;
   errno = 0;
@@ -123,49 +100,6 @@ static void rc_derived(const char *path, const char *suffix, char *buf, size_t s
   else if (n > 4 && !strcmp(path + n - 4, ".yml"))
     n -= 4;
   snprintf(buf, size, "%.*s%s", (int)n, path, suffix);
-}
-
-/* ---- progress and history, after every evaluation ---- */
-
-typedef struct rc_watch {
-  const rc_tune_spec *spec;
-  rc_tune_db *db;
-  rc_tune_csv *csv;
-  FILE *progress;
-  bool tty;
-  double t0, t_last;
-  int maxeval;
-  rc_status failed;
-  rc_diag diag;
-} rc_watch;
-
-static void rc_progress_line(rc_watch *w, const rc_optim *o, int count, int best, bool final) {
-  if (!w->progress) return;
-  double now = rc_clock();
-  if (!final && now - w->t_last < (w->tty ? 0.25 : 5.0)) return;
-  w->t_last = now;
-  char el[32], total[32] = "";
-  rc_duration(now - w->t0, el, sizeof el);
-  if (w->maxeval > 0) snprintf(total, sizeof total, "/%d", w->maxeval);
-  rc_optim_point b = rc_optim_history(o, best);
-  fprintf(w->progress, "%stune: %d%s evaluations  best %.6g s  block-outs %.2f %%  elapsed %s%s",
-          w->tty ? "\r" : "", count, total, b.f.objective, 100 * b.f.aux[RC_TUNE_AUX_BLOCKOUT], el,
-          w->tty ? "\033[K" : "\n");
-  if (final && w->tty) fputc('\n', w->progress);
-  fflush(w->progress);
-}
-
-static bool rc_observe(void *user, const rc_optim *o, const rc_optim_point *p, int best) {
-  rc_watch *w = user;
-  const char *stage = rc_optim_stage_name(o, p->stage);
-  rc_status st = rc_tune_db_history(w->db, p, stage, &w->diag);
-  if (st == RC_OK) st = rc_tune_csv_row(w->csv, p, stage, &w->diag);
-  if (st != RC_OK) {
-    w->failed = st;
-    return false;
-  }
-  rc_progress_line(w, o, p->eval, best, false);
-  return true;
 }
 
 /* ---- printing ---- */
@@ -339,38 +273,135 @@ static int rc_check_output(const char *path, const char *option, bool force, con
   return 2;
 }
 
+/* the banner, once the sample sets are built */
+static void rc_on_start(void *user, const rc_tune_job *job) {
+  (void)user;
+  const rc_tune_spec *spec = job->spec;
+  fprintf(stderr,
+          "railcal tune %s: %d tunables, %s, %s of t_engage over %lld samples (%s, seed %lld), "
+          "%d threads\n",
+          job->file, spec->n, rc_tune_job_algorithm(job), rc_tune_stat_names[spec->objective],
+          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed, job->threads);
+}
+
+static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
+  const rc_tune_spec *spec = job->spec;
+  FILE *out = stdout;
+  fputs("{\"file\": ", out);
+  rc_json_string(out, job->file);
+  fputs(", \"algorithm\": ", out);
+  rc_json_string(out, rc_tune_job_algorithm(job));
+  fputs(", \"objective_kind\": ", out);
+  rc_json_string(out, rc_tune_stat_names[spec->objective]);
+  fputs(", \"t_penalty\": ", out);
+  rc_json_number(out, spec->t_penalty);
+  fputs(", \"w_blockout\": ", out);
+  rc_json_number(out, spec->w_blockout);
+  fputs(", \"max_blockout_rate\": ", out);
+  rc_json_number(out, spec->has_max_blockout ? spec->max_blockout_rate : NAN);
+  fputs(", \"status\": ", out);
+  rc_json_string(out, r->status);
+  fputs(", \"reason\": ", out);
+  rc_json_string(out, r->res.reason);
+  fprintf(out, ", \"evaluations\": %d, \"wall_time\": ", r->res.evaluations);
+  rc_json_number(out, r->res.wall);
+  fputs(", \"validation_time\": ", out);
+  rc_json_number(out, r->t_val);
+  fprintf(out, ", \"threads\": %d, \"best_eval\": %d", job->threads, r->best_eval);
+  fputs(", \"tunables\": [", out);
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    fputs(i ? ", {\"key\": " : "{\"key\": ", out);
+    rc_json_string(out, info->path);
+    fputs(", \"unit\": ", out);
+    rc_json_string(out, info->unit);
+    fputs(", \"lower\": ", out);
+    rc_json_number(out, spec->t[i].lower);
+    fputs(", \"upper\": ", out);
+    rc_json_number(out, spec->t[i].upper);
+    fputs(", \"start\": ", out);
+    rc_json_number(out, r->start[i]);
+    fputs(", \"tuned\": ", out);
+    rc_json_number(out, r->tuned[i]);
+    fputs("}", out);
+  }
+  for (int pass = 0; pass < 2; pass++) {
+    fputs(pass ? "}, \"tuned\": {" : "], \"start\": {", out);
+    for (int i = 0; i < spec->n; i++) {
+      if (i) fputs(", ", out);
+      rc_json_string(out, rc_param_infos[spec->t[i].id].path);
+      fputs(": ", out);
+      rc_json_number(out, pass ? r->tuned[i] : r->start[i]);
+    }
+  }
+  const char *tp = rc_plan_names[spec->plan], *vp = rc_plan_names[spec->val_plan];
+  fputs("}, \"in_sample\": {\"before\": ", out);
+  rc_json_figures(out, &r->sum.in_before, tp, spec->seed);
+  fputs(", \"after\": ", out);
+  rc_json_figures(out, &r->sum.in_after, tp, spec->seed);
+  fputs("}, \"validation\": {\"before\": ", out);
+  rc_json_figures(out, &r->sum.val_before, vp, spec->val_seed);
+  fputs(", \"after\": ", out);
+  rc_json_figures(out, &r->sum.val_after, vp, spec->val_seed);
+  fputs("}, \"outputs\": {\"overlay\": ", out);
+  rc_json_string(out, job->out);
+  fputs(", \"dcm\": ", out);
+  rc_json_string(out, job->dcm);
+  fputs(", \"history\": ", out);
+  rc_json_string(out, job->history);
+  fputs(", \"db\": ", out);
+  if (job->db)
+    rc_json_string(out, job->db);
+  else
+    fputs("null", out);
+  fputs("}}\n", out);
+}
+
+static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
+  const rc_tune_spec *spec = job->spec;
+  printf("railcal tune %s: %s, %d evaluations in %.1f s (%d threads), %s\n", job->file,
+         rc_tune_job_algorithm(job), r->res.evaluations, r->res.wall, job->threads, r->status);
+  printf("  %s\n", r->res.reason);
+  printf("objective: %s of t_engage (t_penalty %.6g s) + %.6g s * blockout_rate",
+         rc_tune_stat_names[spec->objective], spec->t_penalty, spec->w_blockout);
+  if (spec->has_max_blockout) printf(", subject to blockout_rate <= %.6g", spec->max_blockout_rate);
+  printf("\n\n  %-32s %-8s %12s %12s %12s %12s\n", "tunable", "unit", "lower", "upper", "start",
+         "tuned");
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    printf("  %-32s %-8s %12.6g %12.6g %12.6g %12.6g\n", info->path, info->unit, spec->t[i].lower,
+           spec->t[i].upper, r->start[i], r->tuned[i]);
+  }
+  printf("\n  %-11s %-7s %7s %7s %13s %13s %13s   %s\n", "sample set", "gains", "n", "engaged",
+         "objective", "mean t_engage", "p95 t_engage", "block-out rate (95 % interval)");
+  rc_print_figures("in-sample", "before", &r->sum.in_before);
+  rc_print_figures("in-sample", "after", &r->sum.in_after);
+  rc_print_figures("validation", "before", &r->sum.val_before);
+  rc_print_figures("validation", "after", &r->sum.val_after);
+  printf("  in-sample: %lld samples (%s, seed %lld); validation: %lld samples (%s, seed %lld), "
+         "%.1f s\n",
+         (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
+         (long long)spec->val_samples, rc_plan_names[spec->val_plan], (long long)spec->val_seed,
+         r->t_val);
+  printf("\nwrote %s (railcal sim %s), %s, %s%s%s\n", job->out, job->out, job->dcm, job->history,
+         job->db ? ", " : "", job->db ? job->db : "");
+}
+
 int rc_cmd_tune(int argc, char **argv) {
   rc_tune_opts o;
   int code = rc_parse_args(argc, argv, &o);
   if (code >= 0) return code;
 
-  code = 1;
-  rc_param_set *set = malloc(sizeof *set);
-  rc_spread_set *spread = malloc(sizeof *spread);
-  rc_tune_spec *spec = malloc(sizeof *spec);
-  rc_tune_eval *train = NULL, *val = NULL;
-  rc_optim *opt = NULL;
-  rc_tune_db *db = NULL;
-  rc_tune_csv *csv = NULL;
-  double *start = NULL, *tuned = NULL;
+  rc_tune_job *job = NULL;
   rc_diag diag = {{0}};
   char dcm_path[4096], history_path[4096];
-  const char *status = "failed";
-  bool db_done = false;
-  if (!set || !spread || !spec) {
-    fprintf(stderr, "railcal tune: out of memory\n");
-    goto cleanup;
-  }
 
-  /* the parameters, the spreads and the tune: section, every error file:line:key */
-  rc_status st = rc_params_load(o.file, NULL, 0, set, &diag);
-  if (st == RC_OK) st = rc_spread_load(o.file, NULL, 0, set, spread, &diag);
-  if (st == RC_OK) st = rc_tune_spec_read(o.file, spec, &diag);
+  /* the parameters, the spreads and the tune: section with the options */
+  rc_status st = rc_tune_job_load(&job, o.file, &diag);
   if (st == RC_OK) {
-    rc_apply_opts(&o, spec);
-    st = rc_tune_spec_resolve(spec, set, spread, &diag);
+    rc_apply_opts(&o, job->spec);
+    st = rc_tune_job_prepare(job, &diag);
   }
-  if (st == RC_OK) st = rc_tune_optimizer_new(spec, &opt, &diag);
   if (st != RC_OK) {
     fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
     code = rc_status_exit_code(st);
@@ -395,55 +426,17 @@ int rc_cmd_tune(int argc, char **argv) {
       (code = rc_check_output(history_path, "--history", o.force, o.file)))
     goto cleanup;
   if (o.db && (code = rc_check_output(o.db, "--db", true, o.file))) goto cleanup;
-  code = 1;
 
-  start = malloc(sizeof *start * (size_t)spec->n);
-  tuned = malloc(sizeof *tuned * (size_t)spec->n);
-  if (!start || !tuned) goto cleanup;
-  for (int i = 0; i < spec->n; i++) start[i] = spec->t[i].start;
-
-  st = rc_tune_eval_new(set, spread, spec, spec->plan, (uint64_t)spec->seed, spec->samples,
-                        o.threads, &train, &diag);
-  if (st == RC_OK)
-    st = rc_tune_eval_new(set, spread, spec, spec->val_plan, (uint64_t)spec->val_seed,
-                          spec->val_samples, o.threads, &val, &diag);
-  if (st != RC_OK) {
-    fprintf(stderr, "railcal tune: %s\n", diag.msg);
-    code = rc_status_exit_code(st);
-    goto cleanup;
-  }
-  if (o.db) {
-    st = rc_tune_db_create(o.db, o.file, rc_optim_algorithm(opt), spec, &db, &diag);
-    if (st != RC_OK) {
-      fprintf(stderr, "railcal tune: %s\n", diag.msg);
-      code = 2;
-      goto cleanup;
-    }
-  }
-  st = rc_tune_csv_open(history_path, spec, o.force, &csv, &diag);
-  if (st != RC_OK) {
-    fprintf(stderr, "railcal tune: %s\n", diag.msg);
-    code = 2;
-    goto cleanup;
-  }
-
-  if (!o.quiet && !o.json) {
-    fprintf(stderr,
-            "railcal tune %s: %d tunables, %s, %s of t_engage over %lld samples (%s, seed %lld), "
-            "%d threads\n",
-            o.file, spec->n, rc_optim_algorithm(opt), rc_tune_stat_names[spec->objective],
-            (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
-            o.threads);
-  }
-  rc_watch watch = {.spec = spec,
-                    .db = db,
-                    .csv = csv,
-                    .progress = o.quiet ? NULL : stderr,
-                    .tty = isatty(STDERR_FILENO),
-                    .t0 = rc_clock(),
-                    .maxeval = spec->maxeval};
-  rc_optim_set_observer(opt, rc_observe, &watch);
-  rc_optim_set_stop_flag(opt, &rc_tune_signal);
+  job->out = o.out;
+  job->dcm = dcm_path;
+  job->history = history_path;
+  job->db = o.db;
+  job->force = o.force;
+  job->threads = o.threads;
+  job->stop = &rc_tune_signal;
+  job->progress = o.quiet ? NULL : stderr;
+  job->progress_tty = isatty(STDERR_FILENO);
+  job->on_start = !o.quiet && !o.json ? rc_on_start : NULL;
 
   struct sigaction sa = {0};
   sa.sa_handler = rc_on_signal;
@@ -451,186 +444,36 @@ int rc_cmd_tune(int argc, char **argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
 
-  rc_optim_result res;
-  st = rc_optim_run(opt, rc_tune_objective, train, &res, &diag);
-  if (res.evaluations > 0) rc_progress_line(&watch, opt, res.evaluations, res.best, true);
-  if (watch.failed != RC_OK) {
-    fprintf(stderr, "railcal tune: %s\n", watch.diag.msg);
-    goto cleanup;
-  }
-  if (st != RC_OK || res.best < 0) {
-    fprintf(stderr, "railcal tune: %s\n", diag.msg[0] ? diag.msg : "no evaluation was done");
-    code = st == RC_OK ? (rc_tune_signal ? 128 + (int)rc_tune_signal : 1) : rc_status_exit_code(st);
-    if (st == RC_OK) status = "interrupted";
-    goto cleanup;
-  }
-  rc_optim_point best = rc_optim_history(opt, res.best);
-  memcpy(tuned, best.x, sizeof *tuned * (size_t)spec->n);
-
-  /* before and after on the sample set (deterministic: the numbers of the
-   * history again) and on the validation set */
-  rc_tune_summary sum = {.param_file = o.file,
-                         .algorithm = rc_optim_algorithm(opt),
-                         .status = res.stopped || rc_tune_signal ? "interrupted" : "done",
-                         .reason = res.reason,
-                         .evaluations = res.evaluations,
-                         .wall = res.wall,
-                         .start = start,
-                         .tuned = tuned};
-  double t_val = rc_clock();
-  rc_tune_eval_run(train, start, &sum.in_before);
-  rc_tune_eval_run(train, tuned, &sum.in_after);
-  rc_optim_point first = rc_optim_history(opt, 0);
-  if (!(memcmp(&sum.in_after.objective, &best.f.objective, sizeof(double)) == 0 &&
-        memcmp(&sum.in_before.objective, &first.f.objective, sizeof(double)) == 0)) {
-    fprintf(stderr, "railcal tune: internal error: the objective is not reproducible (%.17g vs "
-            "%.17g)\n", sum.in_after.objective, best.f.objective);
-    goto cleanup;
-  }
-  rc_tune_eval_run(val, start, &sum.val_before);
-  rc_tune_eval_run(val, tuned, &sum.val_after);
-  t_val = rc_clock() - t_val;
-  status = sum.status;
-
-  /* the outputs */
-  st = rc_tune_write_overlay(o.out, spec, &sum, o.force, &diag);
-  if (st == RC_OK) st = rc_tune_write_dcm(dcm_path, spec, &sum, o.force, &diag);
-  if (st == RC_OK) {
-    rc_tune_csv *c = csv;
-    csv = NULL;
-    st = rc_tune_csv_close(c, &diag);
-  }
-  if (st == RC_OK)
-    st = rc_tune_db_finish(db, tuned, &sum.in_before, &sum.in_after, &sum.val_before,
-                           &sum.val_after, status, &diag);
+  rc_tune_outcome r;
+  st = rc_tune_job_run(job, &r, &diag);
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
   if (st != RC_OK) {
     fprintf(stderr, "railcal tune: %s\n", diag.msg);
-    status = "failed";
+    if (r.failed_at == RC_TUNE_AT_SETUP)
+      code = rc_status_exit_code(st);
+    else if (r.failed_at == RC_TUNE_AT_OPTIMIZER)
+      code = !strcmp(r.status, "interrupted")
+                 ? (rc_tune_signal ? 128 + (int)rc_tune_signal : 1)
+                 : rc_status_exit_code(st);
+    else
+      code = 1;
     goto cleanup;
   }
-  db_done = true;
-
-  if (o.json) {
-    FILE *out = stdout;
-    fputs("{\"file\": ", out);
-    rc_json_string(out, o.file);
-    fputs(", \"algorithm\": ", out);
-    rc_json_string(out, rc_optim_algorithm(opt));
-    fputs(", \"objective_kind\": ", out);
-    rc_json_string(out, rc_tune_stat_names[spec->objective]);
-    fputs(", \"t_penalty\": ", out);
-    rc_json_number(out, spec->t_penalty);
-    fputs(", \"w_blockout\": ", out);
-    rc_json_number(out, spec->w_blockout);
-    fputs(", \"max_blockout_rate\": ", out);
-    rc_json_number(out, spec->has_max_blockout ? spec->max_blockout_rate : NAN);
-    fputs(", \"status\": ", out);
-    rc_json_string(out, status);
-    fputs(", \"reason\": ", out);
-    rc_json_string(out, res.reason);
-    fprintf(out, ", \"evaluations\": %d, \"wall_time\": ", res.evaluations);
-    rc_json_number(out, res.wall);
-    fputs(", \"validation_time\": ", out);
-    rc_json_number(out, t_val);
-    fprintf(out, ", \"threads\": %d, \"best_eval\": %d", o.threads, best.eval);
-    fputs(", \"tunables\": [", out);
-    for (int i = 0; i < spec->n; i++) {
-      const rc_param_info *info = &rc_param_infos[spec->t[i].id];
-      fputs(i ? ", {\"key\": " : "{\"key\": ", out);
-      rc_json_string(out, info->path);
-      fputs(", \"unit\": ", out);
-      rc_json_string(out, info->unit);
-      fputs(", \"lower\": ", out);
-      rc_json_number(out, spec->t[i].lower);
-      fputs(", \"upper\": ", out);
-      rc_json_number(out, spec->t[i].upper);
-      fputs(", \"start\": ", out);
-      rc_json_number(out, start[i]);
-      fputs(", \"tuned\": ", out);
-      rc_json_number(out, tuned[i]);
-      fputs("}", out);
-    }
-    for (int pass = 0; pass < 2; pass++) {
-      fputs(pass ? "}, \"tuned\": {" : "], \"start\": {", out);
-      for (int i = 0; i < spec->n; i++) {
-        if (i) fputs(", ", out);
-        rc_json_string(out, rc_param_infos[spec->t[i].id].path);
-        fputs(": ", out);
-        rc_json_number(out, pass ? tuned[i] : start[i]);
-      }
-    }
-    const char *tp = rc_plan_names[spec->plan], *vp = rc_plan_names[spec->val_plan];
-    fputs("}, \"in_sample\": {\"before\": ", out);
-    rc_json_figures(out, &sum.in_before, tp, spec->seed);
-    fputs(", \"after\": ", out);
-    rc_json_figures(out, &sum.in_after, tp, spec->seed);
-    fputs("}, \"validation\": {\"before\": ", out);
-    rc_json_figures(out, &sum.val_before, vp, spec->val_seed);
-    fputs(", \"after\": ", out);
-    rc_json_figures(out, &sum.val_after, vp, spec->val_seed);
-    fputs("}, \"outputs\": {\"overlay\": ", out);
-    rc_json_string(out, o.out);
-    fputs(", \"dcm\": ", out);
-    rc_json_string(out, dcm_path);
-    fputs(", \"history\": ", out);
-    rc_json_string(out, history_path);
-    fputs(", \"db\": ", out);
-    if (o.db)
-      rc_json_string(out, o.db);
-    else
-      fputs("null", out);
-    fputs("}}\n", out);
-  } else {
-    printf("railcal tune %s: %s, %d evaluations in %.1f s (%d threads), %s\n", o.file,
-           rc_optim_algorithm(opt), res.evaluations, res.wall, o.threads, status);
-    printf("  %s\n", res.reason);
-    printf("objective: %s of t_engage (t_penalty %.6g s) + %.6g s * blockout_rate",
-           rc_tune_stat_names[spec->objective], spec->t_penalty, spec->w_blockout);
-    if (spec->has_max_blockout)
-      printf(", subject to blockout_rate <= %.6g", spec->max_blockout_rate);
-    printf("\n\n  %-32s %-8s %12s %12s %12s %12s\n", "tunable", "unit", "lower", "upper", "start",
-           "tuned");
-    for (int i = 0; i < spec->n; i++) {
-      const rc_param_info *info = &rc_param_infos[spec->t[i].id];
-      printf("  %-32s %-8s %12.6g %12.6g %12.6g %12.6g\n", info->path, info->unit,
-             spec->t[i].lower, spec->t[i].upper, start[i], tuned[i]);
-    }
-    printf("\n  %-11s %-7s %7s %7s %13s %13s %13s   %s\n", "sample set", "gains", "n", "engaged",
-           "objective", "mean t_engage", "p95 t_engage", "block-out rate (95 % interval)");
-    rc_print_figures("in-sample", "before", &sum.in_before);
-    rc_print_figures("in-sample", "after", &sum.in_after);
-    rc_print_figures("validation", "before", &sum.val_before);
-    rc_print_figures("validation", "after", &sum.val_after);
-    printf("  in-sample: %lld samples (%s, seed %lld); validation: %lld samples (%s, seed %lld), "
-           "%.1f s\n",
-           (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
-           (long long)spec->val_samples, rc_plan_names[spec->val_plan], (long long)spec->val_seed,
-           t_val);
-    printf("\nwrote %s (railcal sim %s), %s, %s%s%s\n", o.out, o.out, dcm_path, history_path,
-           o.db ? ", " : "", o.db ? o.db : "");
-  }
+  if (o.json)
+    rc_print_json(job, &r);
+  else
+    rc_print_text(job, &r);
   fflush(stdout);
-  if (res.stopped || rc_tune_signal) {
+  if (r.stopped) {
     fprintf(stderr, "railcal tune: interrupted after %d evaluations: wrote the best gains so far "
-            "(evaluation %d)\n", res.evaluations, best.eval);
+            "(evaluation %d)\n", r.res.evaluations, r.best_eval);
     code = rc_tune_signal == SIGTERM ? 143 : 130;
   } else {
     code = 0;
   }
 
 cleanup:
-  signal(SIGINT, SIG_DFL);
-  signal(SIGTERM, SIG_DFL);
-  if (db && !db_done) rc_tune_db_set_status(db, status, &diag);
-  rc_tune_db_close(db);
-  rc_tune_csv_close(csv, &diag);
-  rc_optim_free(opt);
-  rc_tune_eval_free(train);
-  rc_tune_eval_free(val);
-  free(start);
-  free(tuned);
-  free(spec);
-  free(spread);
-  free(set);
+  rc_tune_job_free(job);
   return code;
 }

@@ -57,6 +57,86 @@ void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end) {
   *end = (uint64_t)k * n / (uint64_t)K;
 }
 
+/* ---- provenance ---- */
+
+/* the whole text of a file (malloc'ed), or NULL */
+static char *rc_read_text(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  char *buf = NULL;
+  size_t len = 0, cap = 0;
+  for (;;) {
+    if (len + 4096 + 1 > cap) {
+      cap = (cap + 4096) * 2;
+      char *nb = realloc(buf, cap);
+      if (!nb) {
+        free(buf);
+        fclose(f);
+        return NULL;
+      }
+      buf = nb;
+    }
+    size_t got = fread(buf + len, 1, 4096, f);
+    len += got;
+    if (got < 4096) break;
+  }
+  fclose(f);
+  buf[len] = '\0';
+  return buf;
+}
+
+rc_status rc_batch_provenance(rc_batch_config *cfg, const char *version, const char *build_flags,
+                              const char *param_file, const char *const *sets, int n_sets,
+                              rc_batch_prov *prov, rc_diag *diag) {
+  memset(prov, 0, sizeof *prov);
+  prov->param_text = rc_read_text(param_file);
+  if (!prov->param_text) {
+    snprintf(diag->msg, sizeof diag->msg, "cannot read '%s' for the run's provenance",
+             param_file);
+    return RC_ERR_IO;
+  }
+  size_t dump_len = 0;
+  FILE *ds = open_memstream(&prov->params_dump, &dump_len);
+  if (!ds) goto nomem;
+  rc_params_dump(&cfg->set->p, ds);
+  fclose(ds);
+  size_t olen = 1;
+  for (int i = 0; i < n_sets; i++) olen += strlen(sets[i]) + 1;
+  prov->overrides = calloc(olen, 1);
+  if (!prov->overrides) goto nomem;
+  for (int i = 0; i < n_sets; i++) {
+    strcat(prov->overrides, sets[i]);
+    strcat(prov->overrides, "\n");
+  }
+  const rc_spread_set *spread = cfg->spread;
+  cfg->meta = (rc_run_meta){
+      .version = version,
+      .build_flags = build_flags,
+      .param_file = param_file,
+      .param_text = prov->param_text,
+      .params_dump = prov->params_dump,
+      .overrides = prov->overrides,
+      .n_inputs = spread->n,
+  };
+  for (int j = 0; j < spread->n; j++) {
+    cfg->meta.input_key[j] = spread->s[j].path;
+    cfg->meta.input_dist[j] = spread->s[j].text;
+    cfg->meta.input_unit[j] = rc_param_infos[spread->s[j].id].unit;
+  }
+  return RC_OK;
+nomem:
+  rc_batch_prov_free(prov);
+  snprintf(diag->msg, sizeof diag->msg, "out of memory for the run's provenance");
+  return RC_ERR_NOMEM;
+}
+
+void rc_batch_prov_free(rc_batch_prov *prov) {
+  free(prov->param_text);
+  free(prov->params_dump);
+  free(prov->overrides);
+  memset(prov, 0, sizeof *prov);
+}
+
 /* ---- the single writer ---- */
 
 typedef struct rc_writer {
@@ -113,13 +193,13 @@ static void rc_writer_submit(rc_writer *w, const rc_sample_row *rows, size_t n) 
 
 /* ---- progress ---- */
 
-static double rc_clock(void) {
+double rc_clock(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void rc_duration(double s, char *buf, size_t size) {
+void rc_duration(double s, char *buf, size_t size) {
   if (!isfinite(s) || s < 0) {
     snprintf(buf, size, "?");
   } else if (s < 60) {

@@ -81,6 +81,36 @@ typedef struct rc_batch_report {
   bool interrupted;             /* stopped before the end */
 } rc_batch_report;
 
+/* a monotonic clock [s], for wall times and progress lines */
+double rc_clock(void);
+
+/* a duration [s] as a progress line shows it: "42s", "3m07s", "2h05m" ("?" when
+ * negative or not finite) */
+void rc_duration(double s, char *buf, size_t size);
+
+/* a monotonic clock [s], for wall times and progress lines */
+double rc_clock(void);
+
+/* a duration [s] as a progress line shows it: "42s", "3m07s", "2h05m" ("?" when
+ * negative or not finite) */
+void rc_duration(double s, char *buf, size_t size);
+
+/* the provenance strings a sweep's run row holds (owned, malloc'ed) */
+typedef struct rc_batch_prov {
+  char *param_text;   /* the parameter file's text */
+  char *params_dump;  /* the effective parameters (`params dump`) */
+  char *overrides;    /* the --set assignments, one per line */
+} rc_batch_prov;
+
+/* fill cfg->meta (from cfg->set and cfg->spread) with the provenance of a sweep
+ * of param_file with the overrides sets[0 .. n_sets): the file's text, the
+ * effective parameters, the overrides, the sampled inputs; the strings go into
+ * prov (free with rc_batch_prov_free). RC_ERR_IO when the file cannot be read */
+rc_status rc_batch_provenance(rc_batch_config *cfg, const char *version, const char *build_flags,
+                              const char *param_file, const char *const *sets, int n_sets,
+                              rc_batch_prov *prov, rc_diag *diag);
+void rc_batch_prov_free(rc_batch_prov *prov);
+
 /* this shard's samples of a sweep of n: [floor((k-1) n / K), floor(k n / K)) */
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end);
 

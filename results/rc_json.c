@@ -1,4 +1,4 @@
-/* rc_json.c - JSON numbers and strings. */
+/* rc_json.c - JSON numbers, strings and one run's result. */
 #include "results/rc_json.h"
 
 #include <math.h>
@@ -24,3 +24,14 @@ void rc_json_string(FILE *out, const char *s) {
   fputc('"', out);
 }
 
+
+void rc_json_result(FILE *out, const rc_result *r) {
+  fputs("{\"outcome\": ", out);
+  rc_json_string(out, rc_outcome_name(r->outcome));
+#define RC_JSON_METRIC_(name, unit, help) \
+  fputs(", \"" #name "\": ", out);        \
+  rc_json_number(out, r->name);
+  RC_RESULT_METRICS(RC_JSON_METRIC_)
+#undef RC_JSON_METRIC_
+  fputs("}\n", out);
+}

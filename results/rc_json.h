@@ -5,10 +5,16 @@
 
 #include <stdio.h>
 
+#include "core/rc_sim.h"
+
 /* a number with %.17g, or null when it is not finite */
 void rc_json_number(FILE *out, double v);
 
 /* a string in quotes, with " \\ and control characters escaped */
 void rc_json_string(FILE *out, const char *s);
+
+/* one run's result as a JSON object with the SPEC keys (outcome, then every
+ * metric of RC_RESULT_METRICS), and a line break */
+void rc_json_result(FILE *out, const rc_result *r);
 
 #endif

@@ -1,0 +1,231 @@
+/* rc_tune_run.c - the tuning workflow: sample sets, the optimizer with its
+ * history and progress, validation, the outputs. */
+#include "optimize/rc_tune_run.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "batch/rc_batch.h"
+#include "optimize/rc_tune_db.h"
+
+struct rc_tune_job_own {
+  rc_tune_job job;              /* first: the public part */
+  rc_tune_eval *train, *val;
+  rc_tune_db *tdb;
+  rc_tune_csv *csv;
+  double *start, *tuned;
+};
+
+rc_status rc_tune_job_load(rc_tune_job **out, const char *file, rc_diag *diag) {
+  struct rc_tune_job_own *o = calloc(1, sizeof *o);
+  *out = NULL;
+  if (o) {
+    o->job.set = malloc(sizeof *o->job.set);
+    o->job.spread = malloc(sizeof *o->job.spread);
+    o->job.spec = malloc(sizeof *o->job.spec);
+  }
+  if (!o || !o->job.set || !o->job.spread || !o->job.spec) {
+    rc_tune_job_free(o ? &o->job : NULL);
+    snprintf(diag->msg, sizeof diag->msg, "out of memory");
+    return RC_ERR_NOMEM;
+  }
+  rc_tune_job *j = &o->job;
+  j->file = file;
+  j->threads = 1;
+  /* the parameters, the spreads and the tune: section, every error file:line:key */
+  rc_status st = rc_params_load(file, NULL, 0, j->set, diag);
+  if (st == RC_OK) st = rc_spread_load(file, NULL, 0, j->set, j->spread, diag);
+  if (st == RC_OK) st = rc_tune_spec_read(file, j->spec, diag);
+  *out = j;
+  return st;
+}
+
+rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
+  rc_status st = rc_tune_spec_resolve(j->spec, j->set, j->spread, diag);
+  if (st == RC_OK) st = rc_tune_optimizer_new(j->spec, &j->opt, diag);
+  return st;
+}
+
+const char *rc_tune_job_algorithm(const rc_tune_job *j) {
+  return j->opt ? rc_optim_algorithm(j->opt) : "";
+}
+
+void rc_tune_job_free(rc_tune_job *j) {
+  if (!j) return;
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
+  rc_diag diag;
+  rc_tune_db_close(o->tdb);
+  rc_tune_csv_close(o->csv, &diag);
+  rc_tune_eval_free(o->train);
+  rc_tune_eval_free(o->val);
+  rc_optim_free(j->opt);
+  free(o->start);
+  free(o->tuned);
+  free(j->spec);
+  free(j->spread);
+  free(j->set);
+  free(o);
+}
+
+/* ---- progress and history, after every evaluation ---- */
+
+typedef struct rc_watch {
+  rc_tune_db *db;
+  rc_tune_csv *csv;
+  FILE *progress;
+  bool tty;
+  double t0, t_last;
+  int maxeval;
+  rc_status failed;
+  rc_diag diag;
+} rc_watch;
+
+static void rc_progress_line(rc_watch *w, const rc_optim *o, int count, int best, bool final) {
+  if (!w->progress) return;
+  double now = rc_clock();
+  if (!final && now - w->t_last < (w->tty ? 0.25 : 5.0)) return;
+  w->t_last = now;
+  char el[32], total[32] = "";
+  rc_duration(now - w->t0, el, sizeof el);
+  if (w->maxeval > 0) snprintf(total, sizeof total, "/%d", w->maxeval);
+  rc_optim_point b = rc_optim_history(o, best);
+  fprintf(w->progress, "%stune: %d%s evaluations  best %.6g s  block-outs %.2f %%  elapsed %s%s",
+          w->tty ? "\r" : "", count, total, b.f.objective, 100 * b.f.aux[RC_TUNE_AUX_BLOCKOUT], el,
+          w->tty ? "\033[K" : "\n");
+  if (final && w->tty) fputc('\n', w->progress);
+  fflush(w->progress);
+}
+
+static bool rc_observe(void *user, const rc_optim *o, const rc_optim_point *p, int best) {
+  rc_watch *w = user;
+  const char *stage = rc_optim_stage_name(o, p->stage);
+  rc_status st = w->db ? rc_tune_db_history(w->db, p, stage, &w->diag) : RC_OK;
+  if (st == RC_OK) st = rc_tune_csv_row(w->csv, p, stage, &w->diag);
+  if (st != RC_OK) {
+    w->failed = st;
+    return false;
+  }
+  rc_progress_line(w, o, p->eval, best, false);
+  return true;
+}
+
+/* ---- the run ---- */
+
+rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
+  const rc_tune_spec *spec = j->spec;
+  memset(r, 0, sizeof *r);
+  r->failed_at = RC_TUNE_AT_SETUP;
+  r->status = "failed";
+  bool db_done = false;
+  rc_status st = RC_OK;
+
+  o->start = malloc(sizeof *o->start * (size_t)spec->n);
+  o->tuned = malloc(sizeof *o->tuned * (size_t)spec->n);
+  if (!o->start || !o->tuned) {
+    snprintf(diag->msg, sizeof diag->msg, "out of memory");
+    return RC_ERR_NOMEM;
+  }
+  r->start = o->start;
+  r->tuned = o->tuned;
+  for (int i = 0; i < spec->n; i++) o->start[i] = spec->t[i].start;
+
+  /* the fixed sample set and the validation set, the outputs opened */
+  st = rc_tune_eval_new(j->set, j->spread, spec, spec->plan, (uint64_t)spec->seed, spec->samples,
+                        j->threads, &o->train, diag);
+  if (st == RC_OK)
+    st = rc_tune_eval_new(j->set, j->spread, spec, spec->val_plan, (uint64_t)spec->val_seed,
+                          spec->val_samples, j->threads, &o->val, diag);
+  if (st == RC_OK && j->db)
+    st = rc_tune_db_create(j->db, j->file, rc_optim_algorithm(j->opt), spec, &o->tdb, diag);
+  if (st == RC_OK) st = rc_tune_csv_open(j->history, spec, j->force, &o->csv, diag);
+  if (st != RC_OK) return st;
+
+  if (j->on_start) j->on_start(j->user, j);
+  rc_watch watch = {.db = o->tdb,
+                    .csv = o->csv,
+                    .progress = j->progress,
+                    .tty = j->progress_tty,
+                    .t0 = rc_clock(),
+                    .maxeval = spec->maxeval};
+  rc_optim_set_observer(j->opt, rc_observe, &watch);
+  if (j->stop) rc_optim_set_stop_flag(j->opt, j->stop);
+  bool signalled = false;
+
+  r->failed_at = RC_TUNE_AT_OPTIMIZER;
+  st = rc_optim_run(j->opt, rc_tune_objective, o->train, &r->res, diag);
+  signalled = j->stop && *j->stop;
+  if (r->res.evaluations > 0) rc_progress_line(&watch, j->opt, r->res.evaluations, r->res.best, true);
+  if (watch.failed != RC_OK) {
+    r->failed_at = RC_TUNE_AT_RUN;
+    *diag = watch.diag;
+    st = watch.failed;
+    goto done;
+  }
+  if (st != RC_OK || r->res.best < 0) {
+    if (!diag->msg[0]) snprintf(diag->msg, sizeof diag->msg, "no evaluation was done");
+    if (st == RC_OK) {
+      r->status = "interrupted";
+      st = RC_ERR_INTERNAL;
+    }
+    goto done;
+  }
+  r->failed_at = RC_TUNE_AT_RUN;
+  rc_optim_point best = rc_optim_history(j->opt, r->res.best);
+  r->best_eval = best.eval;
+  memcpy(o->tuned, best.x, sizeof *o->tuned * (size_t)spec->n);
+
+  /* before and after on the sample set (deterministic: the numbers of the
+   * history again) and on the validation set */
+  r->stopped = r->res.stopped || signalled;
+  r->sum = (rc_tune_summary){.param_file = j->file,
+                             .algorithm = rc_optim_algorithm(j->opt),
+                             .status = r->stopped ? "interrupted" : "done",
+                             .reason = r->res.reason,
+                             .evaluations = r->res.evaluations,
+                             .wall = r->res.wall,
+                             .start = o->start,
+                             .tuned = o->tuned};
+  rc_tune_summary *sum = &r->sum;
+  double t_val = rc_clock();
+  rc_tune_eval_run(o->train, o->start, &sum->in_before);
+  rc_tune_eval_run(o->train, o->tuned, &sum->in_after);
+  rc_optim_point first = rc_optim_history(j->opt, 0);
+  if (!(memcmp(&sum->in_after.objective, &best.f.objective, sizeof(double)) == 0 &&
+        memcmp(&sum->in_before.objective, &first.f.objective, sizeof(double)) == 0)) {
+    snprintf(diag->msg, sizeof diag->msg,
+             "internal error: the objective is not reproducible (%.17g vs %.17g)",
+             sum->in_after.objective, best.f.objective);
+    st = RC_ERR_INTERNAL;
+    goto done;
+  }
+  rc_tune_eval_run(o->val, o->start, &sum->val_before);
+  rc_tune_eval_run(o->val, o->tuned, &sum->val_after);
+  r->t_val = rc_clock() - t_val;
+  r->status = sum->status;
+
+  /* the outputs */
+  st = rc_tune_write_overlay(j->out, spec, sum, j->force, diag);
+  if (st == RC_OK) st = rc_tune_write_dcm(j->dcm, spec, sum, j->force, diag);
+  if (st == RC_OK) {
+    rc_tune_csv *c = o->csv;
+    o->csv = NULL;
+    st = rc_tune_csv_close(c, diag);
+  }
+  if (st == RC_OK && o->tdb)
+    st = rc_tune_db_finish(o->tdb, o->tuned, &sum->in_before, &sum->in_after, &sum->val_before,
+                           &sum->val_after, r->status, diag);
+  if (st != RC_OK) {
+    r->status = "failed";
+    goto done;
+  }
+  db_done = true;
+
+done:
+  if (o->tdb && !db_done) {
+    rc_diag d2;
+    rc_tune_db_set_status(o->tdb, r->status, &d2);
+  }
+  return st;
+}

@@ -1,0 +1,93 @@
+/* rc_tune_run.h - the tuning workflow (docs/tune.md): load the parameter file
+ * with its spread: and tune: sections, build the fixed sample set and the
+ * independent validation set, run the optimizer over the first, evaluate the
+ * starting and the tuned gains on both, and write the overlay, the DCM file,
+ * the history CSV and (optionally) the tune tables of a database.
+ *
+ * Any front end calls it in three steps, so that it can put its own options
+ * into the spec between reading and resolving it:
+ *
+ *   rc_tune_job_load     read the files (parameters, spreads, tune: section)
+ *   ... the caller changes job->spec (rc_tune_spec_set_origin names the source)
+ *   rc_tune_job_prepare  resolve the spec and configure the optimizer
+ *   rc_tune_job_run      the run and its outputs, into an rc_tune_outcome
+ *
+ * The job prints nothing but its progress line (to job->progress). A stop
+ * request (*job->stop set, from a signal handler say) ends the optimization
+ * with the best gains so far, which are then validated and written. */
+#ifndef RC_TUNE_RUN_H
+#define RC_TUNE_RUN_H
+
+#include <signal.h>
+#include <stdbool.h>
+#include <stdio.h>
+
+#include "optimize/rc_optim.h"
+#include "optimize/rc_tune.h"
+#include "optimize/rc_tune_out.h"
+#include "params/rc_params.h"
+#include "params/rc_spread.h"
+#include "params/rc_tune_spec.h"
+
+typedef struct rc_tune_job rc_tune_job;
+
+/* called once the sample sets are built and the outputs open, before the first
+ * evaluation (a front end prints its banner) */
+typedef void (*rc_tune_start_fn)(void *user, const rc_tune_job *job);
+
+struct rc_tune_job {
+  /* set by rc_tune_job_load (owned by the job) */
+  const char *file;             /* the tuned parameter file */
+  rc_param_set *set;            /* its parameters */
+  rc_spread_set *spread;        /* its spreads */
+  rc_tune_spec *spec;           /* its tune: section (the caller may change it) */
+  rc_optim *opt;                /* set by rc_tune_job_prepare */
+  /* set by the caller before rc_tune_job_run */
+  const char *out;              /* the tuned overlay */
+  const char *dcm;              /* the DCM file */
+  const char *history;          /* the convergence history CSV */
+  const char *db;               /* the database for the tune tables (NULL: none) */
+  bool force;                   /* replace existing out, dcm and history files */
+  int threads;                  /* OpenMP threads (>= 1) */
+  volatile sig_atomic_t *stop;  /* set asynchronously to stop the optimizer (NULL: none) */
+  FILE *progress;               /* progress line (NULL: none) */
+  bool progress_tty;            /* redraw one line (terminal) or a line every few seconds */
+  rc_tune_start_fn on_start;    /* NULL: none */
+  void *user;
+};
+
+/* where a run failed: the front end tells bad input from a failure while running */
+typedef enum rc_tune_stage {
+  RC_TUNE_AT_SETUP = 0,    /* building the sample sets or opening the outputs */
+  RC_TUNE_AT_OPTIMIZER,    /* the optimizer failed or stopped before any evaluation */
+  RC_TUNE_AT_RUN           /* writing the history, validating or writing the outputs */
+} rc_tune_stage;
+
+/* what a run did */
+typedef struct rc_tune_outcome {
+  rc_tune_stage failed_at;      /* when rc_tune_job_run did not return RC_OK */
+  const char *status;           /* done | interrupted | failed (as in the database) */
+  bool stopped;                 /* ended by the stop request */
+  rc_optim_result res;          /* evaluations, wall time, reason, best */
+  int best_eval;                /* the best evaluation (1-based) */
+  double *start, *tuned;        /* spec->n gains each (owned by the job) */
+  rc_tune_summary sum;          /* before and after on both sample sets */
+  double t_val;                 /* s, the validation */
+} rc_tune_outcome;
+
+/* a new job (zeroed) that reads file: parameters, spreads, tune: section; every
+ * error names file, line and key */
+rc_status rc_tune_job_load(rc_tune_job **out, const char *file, rc_diag *diag);
+
+/* resolve the (possibly changed) spec and configure its optimizer */
+rc_status rc_tune_job_prepare(rc_tune_job *job, rc_diag *diag);
+
+/* the tuning run and its outputs */
+rc_status rc_tune_job_run(rc_tune_job *job, rc_tune_outcome *res, rc_diag *diag);
+
+/* the optimizer's algorithm, normalized ("CRS2_LM+BOBYQA"), after prepare */
+const char *rc_tune_job_algorithm(const rc_tune_job *job);
+
+void rc_tune_job_free(rc_tune_job *job);
+
+#endif
