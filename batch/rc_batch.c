@@ -51,6 +51,21 @@ invalid:
   row->res.t_engage = NAN;
 }
 
+void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
+                  uint64_t first, uint64_t count, rc_batch_fn fn, void *user) {
+  const int64_t n = (int64_t)count;
+#pragma omp parallel num_threads(threads)
+  {
+    rc_worker *w = workers[omp_get_thread_num()];
+    rc_sample_row row;
+#pragma omp for schedule(dynamic, 4)
+    for (int64_t j = 0; j < n; j++) {
+      rc_batch_sample(ctx, w, first + (uint64_t)j, &row);
+      fn(user, (uint64_t)j, &row);
+    }
+  }
+}
+
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end) {
   /* 128-bit free: n < 2^31 * 2^32 keeps (k * n) in 64 bits for K < 2^31 */
   *first = (uint64_t)(k - 1) * n / (uint64_t)K;
@@ -239,6 +254,12 @@ static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t blockouts,
 
 /* ---- the sweep ---- */
 
+/* a sample's row into the batch buffer */
+static void rc_keep_row(void *user, uint64_t j, const rc_sample_row *row) {
+  rc_sample_row *buf = user;
+  buf[j] = *row;
+}
+
 rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batch_report *rep,
                        rc_diag *diag) {
   rc_status st = RC_OK;
@@ -307,9 +328,7 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
     rc_sample_row *buf = bufs[k & 1];
     size_t cnt = rep->end - next < B ? (size_t)(rep->end - next) : B;
     /* compute one batch on all threads while the writer commits the last */
-    #pragma omp parallel for num_threads(threads) schedule(dynamic, 8)
-    for (size_t j = 0; j < cnt; j++)
-      rc_batch_sample(&ctx, workers[omp_get_thread_num()], next + j, &buf[j]);
+    rc_batch_map(&ctx, workers, threads, next, cnt, rc_keep_row, buf);
     for (size_t j = 0; j < cnt; j++) rep->blockouts += buf[j].res.outcome == RC_OUTCOME_BLOCKOUT;
     computed += cnt;
     st = rc_writer_wait(&wr);

@@ -53,6 +53,17 @@ void rc_worker_free(rc_worker *w);
  * as NUMERIC, like a run whose state goes non-finite */
 void rc_batch_sample(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_sample_row *row);
 
+/* called for sample first + j of rc_batch_map with its row, on the thread that
+ * computed it (the row is that thread's scratch: copy what is kept) */
+typedef void (*rc_batch_fn)(void *user, uint64_t j, const rc_sample_row *row);
+
+/* the one map over samples of the sweep and the tuning objective: samples
+ * [first, first + count) on threads OpenMP threads (dynamic schedule), thread t
+ * using workers[t]; fn(user, j, row) for each. Whatever the thread count, each
+ * sample's row is the same (it depends on its index only) */
+void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
+                  uint64_t first, uint64_t count, rc_batch_fn fn, void *user);
+
 /* a sweep */
 typedef struct rc_batch_config {
   const rc_param_set *set;      /* nominal parameters */

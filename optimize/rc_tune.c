@@ -3,7 +3,6 @@
 #include "optimize/rc_tune.h"
 
 #include <math.h>
-#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -120,6 +119,13 @@ void rc_tune_reduce(const rc_tune_spec *spec, const double *t_engage, const rc_o
   out->p95_t_engage = m > 0 ? rc_tune_statistic(RC_TUNE_P95, scratch, (size_t)m) : NAN;
 }
 
+/* a sample's outcome and t_engage, by its index */
+static void rc_keep_sample(void *user, uint64_t i, const rc_sample_row *row) {
+  rc_tune_eval *e = user;
+  e->outcome[i] = row->res.outcome;
+  e->t_engage[i] = row->res.outcome == RC_OUTCOME_ENGAGED ? row->res.t_engage : NAN;
+}
+
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
   rc_diag vd;
   *e->cand = *e->nominal;
@@ -141,19 +147,8 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
     return;
   }
   for (int k = 0; k < e->threads; k++) e->workers[k]->set = *e->cand;
-  const int64_t n = e->n;
-#pragma omp parallel num_threads(e->threads)
-  {
-    rc_worker *w = e->workers[omp_get_thread_num()];
-    rc_sample_row row;
-#pragma omp for schedule(dynamic, 4)
-    for (int64_t i = 0; i < n; i++) {
-      rc_batch_sample(&e->ctx, w, (uint64_t)i, &row);
-      e->outcome[i] = row.res.outcome;
-      e->t_engage[i] = row.res.outcome == RC_OUTCOME_ENGAGED ? row.res.t_engage : NAN;
-    }
-  }
-  rc_tune_reduce(&e->spec, e->t_engage, e->outcome, n, e->scratch, out);
+  rc_batch_map(&e->ctx, e->workers, e->threads, 0, (uint64_t)e->n, rc_keep_sample, e);
+  rc_tune_reduce(&e->spec, e->t_engage, e->outcome, e->n, e->scratch, out);
 }
 
 double rc_tune_eval_t_engage(const rc_tune_eval *e, int64_t i) {

@@ -7,7 +7,7 @@
  * thread, allocated once. An evaluation puts the gains into a copy of the
  * nominal set; gains that fail the parameter checks (I_sync0 above I_max, say)
  * are not simulated and get the infeasible figures below. Otherwise every
- * sample is run with rc_batch_sample under an OpenMP dynamic schedule, each
+ * sample is run by rc_batch_map (the sweep's map, OpenMP dynamic schedule), each
  * sample's t and outcome stored by its index, and the figures are reduced in
  * sample order afterwards: bit-identical for any thread count.
  *
