@@ -132,6 +132,7 @@ rc_status rc_batch_provenance(rc_batch_config *cfg, const char *version, const c
       .params_dump = prov->params_dump,
       .overrides = prov->overrides,
       .n_inputs = spread->n,
+      .sigma_x = cfg->set->p.sigma_x,
   };
   for (int j = 0; j < spread->n; j++) {
     cfg->meta.input_key[j] = spread->s[j].path;

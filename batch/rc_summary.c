@@ -16,8 +16,7 @@ const char *const rc_metric_units[RC_METRIC_COUNT] = {RC_RESULT_METRICS(RC_METRI
 #undef RC_METRIC_NAME_
 #undef RC_METRIC_UNIT_
 
-/* a shell word: single-quoted unless it is made of safe characters only */
-static void rc_shell_word(char *buf, size_t size, const char *w) {
+void rc_shell_word(char *buf, size_t size, const char *w) {
   bool safe = *w != '\0';
   for (const char *c = w; *c; c++)
     if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-+=/:,", *c))

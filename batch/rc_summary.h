@@ -88,4 +88,9 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag);
 extern const char *const rc_metric_names[RC_METRIC_COUNT];
 extern const char *const rc_metric_units[RC_METRIC_COUNT];
 
+/* append w to buf (NUL-terminated, size bytes) as one POSIX shell word: as is
+ * when made of safe characters only (letters, digits, ._-+=/:,), else in single
+ * quotes with each ' written '\'' (truncated to fit, like snprintf) */
+void rc_shell_word(char *buf, size_t size, const char *w);
+
 #endif

@@ -19,6 +19,7 @@
 #include <unistd.h>
 
 #include "batch/rc_stats.h"
+#include "batch/rc_summary.h"
 #include "core/rc_sim.h"
 #include "report/rc_html.h"
 #include "report/rc_plot.h"
@@ -504,31 +505,16 @@ static rc_status rc_rep_t_quantiles(rc_store *s, rc_rep_stat *m, rc_diag *diag) 
   return RC_OK;
 }
 
-/* a shell word: single-quoted unless made of safe characters (as the summary) */
+/* a shell word, quoted as the summary quotes it */
 static void rc_rep_shell_word(FILE *f, const char *w) {
-  bool safe = *w != '\0';
-  for (const char *c = w; *c; c++)
-    if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._-+=/:,", *c))
-      safe = false;
-  if (safe) {
-    fputs(w, f);
-    return;
-  }
-  fputc('\'', f);
-  for (const char *c = w; *c; c++) {
-    if (*c == '\'')
-      fputs("'\\''", f);
-    else
-      fputc(*c, f);
-  }
-  fputc('\'', f);
+  char b[8192] = "";
+  rc_shell_word(b, sizeof b, w);
+  fputs(b, f);
 }
 
-/* the sensor noise is on in the effective parameters (controller sigma_x > 0) */
-static bool rc_rep_noise(const char *dump) {
-  const char *at = dump ? strstr(dump, "sigma_x:") : NULL;
-  return at && strtod(at + 8, NULL) > 0.0;
-}
+/* the sensor noise is on (controller.sigma_x > 0 as stored in the run row; when
+ * the file does not say, the command names the seed and sample anyway) */
+static bool rc_rep_noise(const rc_run_info *run) { return !(run->sigma_x == 0.0); }
 
 typedef struct rc_rep_wfill {
   rc_rep_sweep *w;
@@ -570,7 +556,7 @@ static int rc_rep_on_worst(void *user, int n, const char *const *names, const rc
     fputs(" --set ", c);
     rc_rep_shell_word(c, set);
   }
-  if (rc_rep_noise(w->run.params_dump))
+  if (rc_rep_noise(&w->run))
     fprintf(c, " --seed %s --sample %lld", w->run.seed ? w->run.seed : "0", ws->idx);
   fclose(c);
   ws->command = cmd;

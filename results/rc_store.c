@@ -349,7 +349,8 @@ static char *rc_schema_sql(sqlite3 *db, const rc_run_meta *m) {
       "  \"end\" INTEGER NOT NULL,\n"
       "  start_time TEXT NOT NULL,\n"
       "  end_time TEXT,\n"
-      "  status TEXT NOT NULL CHECK (status IN ('running', 'interrupted', 'done', 'failed')));\n"
+      "  status TEXT NOT NULL CHECK (status IN ('running', 'interrupted', 'done', 'failed')),\n"
+      "  sigma_x REAL);\n"
       "CREATE TABLE inputs (\n"
       "  j INTEGER PRIMARY KEY,\n"
       "  key TEXT NOT NULL UNIQUE,\n"
@@ -383,8 +384,8 @@ static int rc_insert_run(sqlite3 *db, const rc_run_meta *m) {
       db,
       "INSERT INTO run (id, version, build_flags, param_file, param_text, params_dump, "
       "overrides, seed, plan, n_samples, shard_k, shard_n, \"first\", \"end\", start_time, "
-      "end_time, status) VALUES (1, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, " RC_STORE_NOW
-      ", NULL, 'running')",
+      "end_time, status, sigma_x) VALUES (1, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, "
+      RC_STORE_NOW ", NULL, 'running', ?14)",
       -1, &q, NULL);
   if (rc != SQLITE_OK) goto cleanup;
   /* the seed is a full 64-bit unsigned number: exact as decimal text */
@@ -401,7 +402,8 @@ static int rc_insert_run(sqlite3 *db, const rc_run_meta *m) {
   sqlite3_bind_int(q, 10, m->shard_k);
   sqlite3_bind_int(q, 11, m->shard_n);
   sqlite3_bind_int64(q, 12, (sqlite3_int64)m->first);
-  rc = sqlite3_bind_int64(q, 13, (sqlite3_int64)m->end);
+  sqlite3_bind_int64(q, 13, (sqlite3_int64)m->end);
+  rc = sqlite3_bind_double(q, 14, m->sigma_x);
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_step(q);
   if (rc != SQLITE_DONE) goto cleanup;
@@ -1300,6 +1302,13 @@ rc_status rc_store_read_run(rc_store *s, rc_run_info *r, rc_diag *diag) {
     rc = SQLITE_NOMEM;
     goto cleanup;
   }
+  /* the sensor noise: a column that files of railcal 0.1.0 before it lack */
+  r->sigma_x = NAN;
+  if (sqlite3_prepare_v2(s->db, "SELECT sigma_x FROM run WHERE id = 1", -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW && sqlite3_column_type(q, 0) != SQLITE_NULL)
+    r->sigma_x = sqlite3_column_double(q, 0);
+  sqlite3_finalize(q);
+  q = NULL;
 
   if (rc_store_has_table(s, "inputs")) {
     rc = sqlite3_prepare_v2(s->db, "SELECT key, dist, unit FROM inputs ORDER BY j", -1, &q, NULL);

@@ -4,7 +4,8 @@
  *   run      one row: railcal version and build flags, parameter file name and
  *            text, the effective parameters (`params dump`), the overrides, seed,
  *            plan, N, shard k/K and its sample range [first, end), start and end
- *            time, status (running | interrupted | done | failed)
+ *            time, status (running | interrupted | done | failed), the sensor
+ *            noise controller.sigma_x [m] (for the reproduction commands)
  *   inputs   one row per sampled input j: key path, distribution, unit
  *   samples  one row per sample: idx, one column per input named by its key
  *            ("scenario.z", documented unit), outcome (text), one column per
@@ -46,6 +47,7 @@ typedef struct rc_run_meta {
   const char *input_key[RC_SPREAD_MAX];   /* "clutch_drag.mu_cd" */
   const char *input_dist[RC_SPREAD_MAX];  /* "±20%" as written */
   const char *input_unit[RC_SPREAD_MAX];  /* documented unit */
+  double sigma_x;             /* the nominal sensor noise, controller.sigma_x [m] */
 } rc_run_meta;
 
 /* one sample's row */
@@ -141,6 +143,7 @@ typedef struct rc_run_info {
   int64_t first, end;             /* this shard's range */
   char *start_time, *end_time;    /* ISO 8601 UTC */
   char *status;                   /* running | interrupted | done | failed */
+  double sigma_x;                 /* sensor noise [m]; NaN when the file does not say */
   int n_inputs;
   char *input_key[RC_SPREAD_MAX], *input_dist[RC_SPREAD_MAX], *input_unit[RC_SPREAD_MAX];
 } rc_run_info;
