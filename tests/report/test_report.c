@@ -8,7 +8,7 @@
  * block-out rate it prints equals the database's (BLOCKOUT rows / N, formatted
  * the same way). Also: a tuning-run database (tune_* tables made here with
  * sqlite3), a sweep without its summary table, the errors (missing file, not a
- * database, no gnuplot), overlaid trace plots, and the read-only store queries. */
+ * database, no gnuplot) and the read-only store queries. */
 #include <dirent.h>
 #include <errno.h>
 #include <sqlite3.h>
@@ -22,52 +22,15 @@
 #include "batch/rc_summary.h"
 #include "core/rc_sim.h"
 #include "report/rc_report.h"
-#include "report/rc_trace_plot.h"
 #include "results/rc_store.h"
 #include "util/rc_fixture.h"
-#include "util/rc_tmpdir.h"
+#include "util/rc_report_fixture.h"
 
 #define RC_SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
-#define RC_P 1024
 
 /* the settings under which the downshift blocks out at some z (brief of the issue) */
 static const char *const rc_weak_index[] = {"controller.index.Kp=0", "controller.index.Ki=0",
                                             "controller.override.I_override=0.3"};
-
-/* the message contains needle */
-#define assert_has(msg, needle)                                             \
-  do {                                                                      \
-    const char *m_ = (msg), *n_ = (needle);                                 \
-    if (!strstr(m_, n_)) {                                                  \
-      print_error("text \"%.2000s\"\n  does not contain \"%s\"\n", m_, n_); \
-      fail();                                                               \
-    }                                                                       \
-  } while (0)
-
-typedef struct fixture {
-  char dir[64];
-} fixture;
-
-static int setup(void **state) {
-  fixture *f = calloc(1, sizeof *f);
-  if (!f) return -1;
-  snprintf(f->dir, sizeof f->dir, "/tmp/rc_test_report_XXXXXX");
-  if (!mkdtemp(f->dir)) return -1;
-  *state = f;
-  return 0;
-}
-
-static int teardown(void **state) {
-  fixture *f = *state;
-  rc_rm_tree(f->dir);
-  free(f);
-  return 0;
-}
-
-static const char *fpath(const fixture *f, const char *name, char *buf) {
-  snprintf(buf, RC_P, "%s/%s", f->dir, name);
-  return buf;
-}
 
 /* ---- sweeps through the library, with their summary table as railcal batch writes it ---- */
 
@@ -184,101 +147,6 @@ static char *sql_worst_command(const char *db) {
   return cmd;
 }
 
-/* ---- checks of the written files ---- */
-
-static char *read_all(const char *path) {
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  fseek(f, 0, SEEK_SET);
-  char *buf = malloc((size_t)n + 1);
-  assert_non_null(buf);
-  size_t got = fread(buf, 1, (size_t)n, f);
-  fclose(f);
-  buf[got] = '\0';
-  return buf;
-}
-
-static long file_size(const char *path) {
-  struct stat sb;
-  return stat(path, &sb) == 0 ? (long)sb.st_size : -1;
-}
-
-/* a valid PNG, checked here independently of the library: signature, IHDR, size */
-static void want_png(const char *path) {
-  static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  unsigned char b[24];
-  FILE *f = fopen(path, "rb");
-  if (!f) {
-    print_error("no PNG %s\n", path);
-    fail();
-  }
-  size_t got = fread(b, 1, sizeof b, f);
-  fclose(f);
-  assert_int_equal(got, sizeof b);
-  assert_memory_equal(b, sig, 8);
-  assert_memory_equal(b + 12, "IHDR", 4);
-  unsigned w = (unsigned)b[16] << 24 | (unsigned)b[17] << 16 | (unsigned)b[18] << 8 | b[19];
-  unsigned h = (unsigned)b[20] << 24 | (unsigned)b[21] << 16 | (unsigned)b[22] << 8 | b[23];
-  assert_true(w >= 300 && w <= 4000);
-  assert_true(h >= 200 && h <= 4000);
-  assert_true(file_size(path) > 2000);
-}
-
-/* an SVG document: XML-ish, an <svg> element closed at the end, something drawn */
-static void want_svg(const char *path) {
-  char *t = read_all(path);
-  if (!t) {
-    print_error("no SVG %s\n", path);
-    fail();
-  }
-  assert_true(strlen(t) > 1000);
-  const char *open = strstr(t, "<svg");
-  assert_non_null(open);
-  assert_true(strncmp(t, "<?xml", 5) == 0 || t + strspn(t, " \r\n\t") == open);
-  const char *close = strstr(t, "</svg>");
-  assert_non_null(close);
-  assert_true(close > open);
-  assert_true(strstr(t, "<path") || strstr(t, "<polyline") || strstr(t, "<rect"));
-  /* every element opened is closed: as many '<' as tag ends ('>' may also be text) */
-  long lt = 0, gt = 0;
-  for (const char *c = t; *c; c++) {
-    lt += *c == '<';
-    gt += *c == '>';
-  }
-  assert_true(lt > 10 && gt >= lt);
-  free(t);
-}
-
-/* NAME.png, .svg, .dat and .gp exist and are valid, the script names its outputs */
-static void want_plot(const char *dir, const char *name) {
-  char p[RC_P + 64];
-  snprintf(p, sizeof p, "%s/%s.png", dir, name);
-  want_png(p);
-  snprintf(p, sizeof p, "%s/%s.svg", dir, name);
-  want_svg(p);
-  snprintf(p, sizeof p, "%s/%s.dat", dir, name);
-  assert_true(file_size(p) > 20);
-  snprintf(p, sizeof p, "%s/%s.gp", dir, name);
-  char *gp = read_all(p);
-  assert_non_null(gp);
-  char want[160];
-  snprintf(want, sizeof want, "set output \"%s.png\"", name);
-  assert_has(gp, want);
-  snprintf(want, sizeof want, "set output \"%s.svg\"", name);
-  assert_has(gp, want);
-  snprintf(want, sizeof want, "\"%s.dat\"", name);
-  assert_has(gp, want);
-  free(gp);
-}
-
-static bool made(const rc_plot_list *l, const char *name) {
-  for (int i = 0; i < l->n; i++)
-    if (strcmp(l->name[i], name) == 0) return true;
-  return false;
-}
-
 /* every src= and href= of the page names a file in dir (or an anchor), none is a URL,
  * and the page has no scripts */
 static void want_local_refs(const char *dir, const char *html) {
@@ -386,23 +254,6 @@ static void want_db_rate(const char *db, const char *html, const rc_report_resul
 }
 
 /* ---- tests ---- */
-
-static void test_format_rate(void **state) {
-  (void)state;
-  char b[64];
-  rc_report_format_rate(0.3875, b, sizeof b);
-  assert_string_equal(b, "38.75 %");
-  rc_report_format_rate(0.0, b, sizeof b);
-  assert_string_equal(b, "0.00 %");
-  rc_report_format_rate(1.0, b, sizeof b);
-  assert_string_equal(b, "100.00 %");
-  rc_report_format_rate(0.000123, b, sizeof b);
-  assert_string_equal(b, "0.0123 %");
-  rc_report_format_rate(0.005, b, sizeof b);
-  assert_string_equal(b, "0.500 %");
-  rc_report_format_rate(NAN, b, sizeof b);
-  assert_string_equal(b, "\xe2\x80\x93");
-}
 
 /* a sweep with some block-outs: every plot, the rate, the worst command, the numbers */
 static void test_report_sweep(void **state) {
@@ -698,100 +549,6 @@ static void test_report_errors(void **state) {
   assert_int_equal(rc_report_write(db, file, NULL, &res, &diag), RC_ERR_IO);
 }
 
-/* ---- traces ---- */
-
-static void trace_csv(void *user, const rc_trace_row *r) {
-  fprintf(user, "%.9g,%s,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", r->t,
-          rc_phase_name(r->phase), rc_ctrl_state_name(r->ctrl), r->I, r->p, r->F, r->x, r->v,
-          r->w_sl, r->w_tg, r->T_cone, r->T_cd, r->N);
-}
-
-/* one engagement of the downshift at z [mm] into path, as railcal sim --trace writes it */
-static void write_trace(const char *path, const char *z) {
-  char set[64];
-  snprintf(set, sizeof set, "scenario.z=%s", z);
-  const char *sets[] = {set};
-  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets, 1);
-  rc_data *d = calloc(1, sizeof *d);
-  assert_non_null(d);
-  FILE *f = fopen(path, "w");
-  assert_non_null(f);
-  fputs("t,phase,ctrl,I,p,F,x,v,w_sl,w_tg,T_cone,T_cd,N\n", f);
-  rc_trace tr = {trace_csv, f};
-  rc_inputs in = rc_inputs_nominal(m);
-  rc_run(m, &in, d, &tr);
-  assert_int_equal(fclose(f), 0);
-  free(d);
-  free(m);
-}
-
-static void test_trace_plot_overlaid(void **state) {
-  fixture *f = *state;
-  char a[RC_P], b[RC_P], dir[RC_P], p[RC_P + 64];
-  write_trace(fpath(f, "zm3.csv", a), "-3");
-  write_trace(fpath(f, "z2.csv", b), "2");
-  fpath(f, "plots", dir);
-  const char *files[] = {a, b}, *labels[] = {"z = -3 mm", NULL};
-  rc_plot_list l;
-  rc_diag diag = {{0}};
-  rc_status st = rc_trace_plot(files, 2, labels, NULL, dir, &l, &diag);
-  if (st != RC_OK) print_error("%s\n", diag.msg);
-  assert_int_equal(st, RC_OK);
-  static const char *const want[] = {"trace_force", "trace_position", "trace_speed",
-                                     "trace_overview"};
-  assert_int_equal(l.n, 4);
-  for (int i = 0; i < 4; i++) {
-    assert_true(made(&l, want[i]));
-    want_plot(dir, want[i]);
-  }
-  /* both traces in every data file, the labels (the second one from its file name) in
-   * the legends, the phase boundaries marked */
-  snprintf(p, sizeof p, "%s/trace_position.dat", dir);
-  char *dat = read_all(p);
-  assert_has(dat, "# trace 1: z = -3 mm");
-  assert_has(dat, "# trace 2: z2");
-  free(dat);
-  snprintf(p, sizeof p, "%s/trace_position.gp", dir);
-  char *gp = read_all(p);
-  assert_has(gp, "index 1 using 1:2");
-  assert_has(gp, "set arrow from");
-  assert_has(gp, "\"P2\"");
-  assert_has(gp, "\"P4\"");
-  free(gp);
-  snprintf(p, sizeof p, "%s/trace_speed.gp", dir);
-  gp = read_all(p);
-  assert_has(gp, "w_tg gear");
-  free(gp);
-}
-
-static void test_trace_plot_errors(void **state) {
-  fixture *f = *state;
-  char bad[RC_P], dir[RC_P];
-  rc_plot_list l;
-  rc_diag diag = {{0}};
-  fpath(f, "tplots", dir);
-  const char *missing[] = {fpath(f, "nope.csv", bad)};
-  assert_int_equal(rc_trace_plot(missing, 1, NULL, NULL, dir, &l, &diag), RC_ERR_IO);
-
-  FILE *t = fopen(fpath(f, "bad.csv", bad), "w");
-  fputs(
-      "t,phase,ctrl,I,p,F,x,v,w_sl,w_tg,T_cone,T_cd,N\n0,P1,PRESYNC,0,0,0,0,0,0,0,0,0,0\n"
-      "0.1,P7,PRESYNC,0,0,0,0,0,0,0,0,0,0\n",
-      t);
-  fclose(t);
-  const char *files[] = {bad};
-  assert_int_equal(rc_trace_plot(files, 1, NULL, NULL, dir, &l, &diag), RC_ERR_VALUE);
-  assert_has(diag.msg, "bad.csv:3");
-  assert_has(diag.msg, "P7");
-
-  t = fopen(bad, "w");
-  fputs("a,b,c\n1,2,3\n", t);
-  fclose(t);
-  assert_int_equal(rc_trace_plot(files, 1, NULL, NULL, dir, &l, &diag), RC_ERR_VALUE);
-  assert_has(diag.msg, "bad.csv:1");
-  assert_has(diag.msg, "not a trace");
-}
-
 /* the read-only store functions the report uses */
 static int count_rows(void *user, int n, const char *const *names, const rc_store_value *v) {
   (void)n;
@@ -866,7 +623,6 @@ static void test_store_read(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_format_rate),
       cmocka_unit_test_setup_teardown(test_report_sweep, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_no_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_only_blockouts, setup, teardown),
@@ -874,8 +630,6 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_tune_only, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_sweep_and_tune, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_errors, setup, teardown),
-      cmocka_unit_test_setup_teardown(test_trace_plot_overlaid, setup, teardown),
-      cmocka_unit_test_setup_teardown(test_trace_plot_errors, setup, teardown),
       cmocka_unit_test_setup_teardown(test_store_read, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,0 +1,124 @@
+/* test_plot.c - plots drawn by gnuplot (report/rc_plot.c): gnuplot strings
+ * escaped, the outcome colours, the PNG check on hand-made files, one plot
+ * begun and finished into its four valid files, and a missing gnuplot named. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "report/rc_plot.h"
+#include "util/rc_report_fixture.h"
+
+static void test_gp_str(void **state) {
+  (void)state;
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  assert_non_null(f);
+  rc_gp_str(f, "a \"b\" c\\d\ne\x01");
+  fclose(f);
+  assert_string_equal(buf, "\"a \\\"b\\\" c\\\\d\\ne\"");
+  free(buf);
+}
+
+static void test_colors(void **state) {
+  (void)state;
+  assert_string_equal(rc_plot_outcome_color("ENGAGED"), "#1f77b4");
+  assert_string_equal(rc_plot_outcome_color("BLOCKOUT"), "#d62728");
+  /* every outcome its own colour, an unknown name the fallback */
+  const char *seen[8];
+  const char *names[] = {"ENGAGED", "BLOCKOUT", "SYNC_FAIL", "EARLY_UNBLOCK",
+                         "DESYNC_ABORT", "TIMEOUT", "NUMERIC", "NEUTRAL"};
+  for (int i = 0; i < 8; i++) {
+    seen[i] = rc_plot_outcome_color(names[i]);
+    assert_int_equal(strlen(seen[i]), 7);
+    for (int j = 0; j < i; j++) assert_string_not_equal(seen[i], seen[j]);
+  }
+  assert_string_equal(rc_plot_outcome_color("nope"), "#bcbd22");
+  assert_string_equal(rc_plot_outcome_color(NULL), "#bcbd22");
+}
+
+/* a PNG header of w x h written by hand */
+static void write_png_header(const char *path, unsigned w, unsigned h, bool good) {
+  unsigned char b[33] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13,
+                         'I', 'H', 'D', 'R'};
+  for (int i = 0; i < 4; i++) {
+    b[16 + i] = (unsigned char)(w >> (24 - 8 * i));
+    b[20 + i] = (unsigned char)(h >> (24 - 8 * i));
+  }
+  if (!good) b[1] = 'X';
+  FILE *f = fopen(path, "wb");
+  assert_non_null(f);
+  assert_int_equal(fwrite(b, 1, sizeof b, f), sizeof b);
+  fclose(f);
+}
+
+static void test_png_valid(void **state) {
+  fixture *f = *state;
+  char p[RC_P];
+  int w = 0, h = 0;
+  write_png_header(fpath(f, "a.png", p), 640, 480, true);
+  assert_true(rc_png_valid(p, &w, &h));
+  assert_int_equal(w, 640);
+  assert_int_equal(h, 480);
+  write_png_header(p, 640, 480, false);
+  assert_false(rc_png_valid(p, NULL, NULL));
+  write_png_header(p, 0, 480, true);
+  assert_false(rc_png_valid(p, NULL, NULL));
+  assert_false(rc_png_valid(fpath(f, "none.png", p), NULL, NULL));
+}
+
+/* one line plot: four files, the data as written, the images valid */
+static void test_plot_finish(void **state) {
+  fixture *f = *state;
+  char gnuplot[RC_P];
+  if (!rc_gnuplot_find(gnuplot, sizeof gnuplot)) skip();
+  rc_plot p;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_plot_begin(&p, f->dir, "line", 640, 480, "a line", &diag), RC_OK);
+  fputs("# x y\n0 0\n1 1\n2 4\n", p.dat);
+  fputs("plot \"line.dat\" using 1:2 with lines title \"y = x^2\"\n", p.gp);
+  rc_status st = rc_plot_finish(&p, gnuplot, &diag);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  assert_int_equal(st, RC_OK);
+  want_plot(f->dir, "line");
+  char path[RC_P + 16];
+  int w = 0, h = 0;
+  snprintf(path, sizeof path, "%s/line.png", f->dir);
+  assert_true(rc_png_valid(path, &w, &h));
+  assert_int_equal(w, 640);
+  assert_int_equal(h, 480);
+  snprintf(path, sizeof path, "%s/line.dat", f->dir);
+  char *dat = read_all(path);
+  /* a header naming the plot and what it shows, then the data as written */
+  assert_true(strncmp(dat, "# line.dat - a line", 19) == 0);
+  const char *data = strstr(dat, "# x y\n");
+  assert_non_null(data);
+  assert_string_equal(data, "# x y\n0 0\n1 1\n2 4\n");
+  free(dat);
+}
+
+/* a gnuplot that does not exist: the message says which package to install */
+static void test_gnuplot_missing(void **state) {
+  fixture *f = *state;
+  char path[RC_P];
+  setenv(RC_GNUPLOT_ENV, "/nonexistent/gnuplot", 1);
+  assert_false(rc_gnuplot_find(path, sizeof path));
+  unsetenv(RC_GNUPLOT_ENV);
+  rc_plot p;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_plot_begin(&p, f->dir, "x", 640, 480, "x", &diag), RC_OK);
+  fputs("plot x\n", p.gp);
+  rc_status st = rc_plot_finish(&p, NULL, &diag);
+  assert_int_equal(st, RC_ERR_INTERNAL);
+  assert_has(diag.msg, "gnuplot-nox");
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_gp_str),
+      cmocka_unit_test(test_colors),
+      cmocka_unit_test_setup_teardown(test_png_valid, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_plot_finish, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_gnuplot_missing, setup, teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}

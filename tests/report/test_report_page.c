@@ -1,0 +1,103 @@
+/* test_report_page.c - the parts of the report page that the sweep and tune
+ * sections share (report/rc_report_page.c): rates as the page prints them,
+ * exact short numbers, table cells, and figures only for plots made. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "report/rc_report_page.h"
+#include "util/rc_test.h"
+
+static void test_format_rate(void **state) {
+  (void)state;
+  char b[64];
+  rc_report_format_rate(0.3875, b, sizeof b);
+  assert_string_equal(b, "38.75 %");
+  rc_report_format_rate(0.0, b, sizeof b);
+  assert_string_equal(b, "0.00 %");
+  rc_report_format_rate(1.0, b, sizeof b);
+  assert_string_equal(b, "100.00 %");
+  rc_report_format_rate(0.000123, b, sizeof b);
+  assert_string_equal(b, "0.0123 %");
+  rc_report_format_rate(0.005, b, sizeof b);
+  assert_string_equal(b, "0.500 %");
+  rc_report_format_rate(NAN, b, sizeof b);
+  assert_string_equal(b, "\xe2\x80\x93");
+}
+
+/* the shortest of %.15g .. %.17g that reads back exactly */
+static void test_exact(void **state) {
+  (void)state;
+  char b[64];
+  rc_rep_exact(b, sizeof b, 0.1);
+  assert_string_equal(b, "0.1");
+  rc_rep_exact(b, sizeof b, 1.0 / 3.0);
+  assert_string_equal(b, "0.3333333333333333");
+  rc_rep_exact(b, sizeof b, 0.1 + 0.2);
+  assert_string_equal(b, "0.30000000000000004");
+  double v = 12345.678901234567;
+  rc_rep_exact(b, sizeof b, v);
+  assert_true(strtod(b, NULL) == v);
+}
+
+/* a page section into a string */
+static char *capture(void (*fn)(FILE *, void *), void *user) {
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  assert_non_null(f);
+  fn(f, user);
+  fclose(f);
+  return buf;
+}
+
+static void cell_of(FILE *f, void *user) { rc_rep_cell(f, *(double *)user); }
+
+static void test_cell(void **state) {
+  (void)state;
+  double v = 123.456;
+  char *t = capture(cell_of, &v);
+  assert_string_equal(t, "<td class=\"n\">123.5</td>");
+  free(t);
+  v = NAN;
+  t = capture(cell_of, &v);
+  assert_string_equal(t, "<td class=\"n\">\xe2\x80\x93</td>");
+  free(t);
+}
+
+static void figure_of(FILE *f, void *user) {
+  rc_rep_ctx *c = user;
+  rc_rep_figure(f, c, "blockout_vs_z", "rate <by> z", true);
+  rc_rep_figure(f, c, "not_made", "nothing", false);
+}
+
+/* a figure links the plot's four files and escapes its caption; a plot not made
+ * gives nothing; the list keeps at most RC_PLOT_LIST_MAX names */
+static void test_figure(void **state) {
+  (void)state;
+  rc_plot_list l = {0};
+  rc_rep_ctx c = {.plots = &l};
+  assert_false(rc_rep_has_plot(&c, "blockout_vs_z"));
+  rc_rep_add_plot(&c, "blockout_vs_z");
+  assert_true(rc_rep_has_plot(&c, "blockout_vs_z"));
+  char *t = capture(figure_of, &c);
+  assert_non_null(strstr(t, "<figure class=\"wide\" id=\"fig-blockout_vs_z\">"));
+  assert_non_null(strstr(t, "src=\"blockout_vs_z.png\""));
+  assert_non_null(strstr(t, "href=\"blockout_vs_z.svg\""));
+  assert_non_null(strstr(t, "href=\"blockout_vs_z.dat\""));
+  assert_non_null(strstr(t, "href=\"blockout_vs_z.gp\""));
+  assert_non_null(strstr(t, "rate &lt;by&gt; z"));
+  assert_null(strstr(t, "not_made"));
+  free(t);
+  for (int i = 0; i < RC_PLOT_LIST_MAX + 5; i++) rc_rep_add_plot(&c, "p");
+  assert_int_equal(l.n, RC_PLOT_LIST_MAX);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_format_rate),
+      cmocka_unit_test(test_exact),
+      cmocka_unit_test(test_cell),
+      cmocka_unit_test(test_figure),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
