@@ -192,6 +192,107 @@ static void test_shard_range(void **state) {
   assert_int_equal(prev, 1000003);
 }
 
+/* the one map: every sample's row equals rc_batch_sample's alone, at its index,
+ * with 1 and 3 threads, from a first sample other than 0 */
+typedef struct rc_rows {
+  rc_sample_row row[40];
+  int calls[40];
+} rc_rows;
+
+static void keep(void *user, uint64_t j, const rc_sample_row *row) {
+  rc_rows *r = user;
+  r->row[j] = *row;
+#pragma omp atomic
+  r->calls[j]++;
+}
+
+static void test_map(void **state) {
+  fixture *f = *state;
+  rc_batch_ctx ctx;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_batch_ctx_init(&ctx, f->set, f->spread, RC_PLAN_MC, 11, 100, &diag), RC_OK);
+  rc_worker *w[3];
+  for (int t = 0; t < 3; t++) assert_non_null(w[t] = rc_worker_new(&ctx));
+  rc_rows *r1 = calloc(1, sizeof *r1), *r3 = calloc(1, sizeof *r3);
+  assert_non_null(r1);
+  assert_non_null(r3);
+  rc_batch_map(&ctx, w, 1, 50, 40, keep, r1);
+  rc_batch_map(&ctx, w, 3, 50, 40, keep, r3);
+  for (int j = 0; j < 40; j++) {
+    assert_int_equal(r1->calls[j], 1);
+    assert_int_equal(r3->calls[j], 1);
+    rc_sample_row alone;
+    rc_batch_sample(&ctx, w[0], 50 + (uint64_t)j, &alone);
+    assert_int_equal(r1->row[j].index, 50 + (uint64_t)j);
+    assert_int_equal(r3->row[j].index, 50 + (uint64_t)j);
+    assert_int_equal(r3->row[j].res.outcome, alone.res.outcome);
+    assert_memory_equal(&r1->row[j].res, &alone.res, sizeof alone.res);
+    assert_memory_equal(&r3->row[j].res, &alone.res, sizeof alone.res);
+    assert_memory_equal(r3->row[j].input, alone.input, sizeof(double) * (size_t)f->spread->n);
+  }
+  free(r1);
+  free(r3);
+  for (int t = 0; t < 3; t++) rc_worker_free(w[t]);
+}
+
+/* the provenance of a sweep: the file's text, the effective parameters as
+ * `params dump` prints them, the overrides one per line, the inputs, the noise */
+static void test_provenance(void **state) {
+  fixture *f = *state;
+  rc_batch_config cfg = {.set = f->set, .spread = f->spread};
+  rc_batch_prov prov;
+  rc_diag diag = {{0}};
+  const char *sets[] = {"controller.index.Kp=0", "spread.clutch_drag.mu_cd=±10%"};
+  assert_int_equal(rc_batch_provenance(&cfg, "9.9", "-O2", RC_SWEEP, sets, 2, &prov, &diag), RC_OK);
+  assert_string_equal(cfg.meta.version, "9.9");
+  assert_string_equal(cfg.meta.build_flags, "-O2");
+  assert_string_equal(cfg.meta.param_file, RC_SWEEP);
+  assert_string_equal(cfg.meta.overrides, "controller.index.Kp=0\nspread.clutch_drag.mu_cd=±10%\n");
+  FILE *src = fopen(RC_SWEEP, "rb");
+  assert_non_null(src);
+  char text[1 << 16];
+  size_t n = fread(text, 1, sizeof text - 1, src);
+  fclose(src);
+  text[n] = '\0';
+  assert_string_equal(cfg.meta.param_text, text);
+  char *dump = NULL;
+  size_t len = 0;
+  FILE *d = open_memstream(&dump, &len);
+  rc_params_dump(&f->set->p, d);
+  fclose(d);
+  assert_string_equal(cfg.meta.params_dump, dump);
+  free(dump);
+  assert_int_equal(cfg.meta.n_inputs, f->spread->n);
+  for (int j = 0; j < f->spread->n; j++)
+    assert_string_equal(cfg.meta.input_key[j], f->spread->s[j].path);
+  assert_true(cfg.meta.sigma_x == f->set->p.sigma_x);
+  rc_batch_prov_free(&prov);
+  assert_null(prov.param_text);
+  /* a file that is gone */
+  assert_int_equal(rc_batch_provenance(&cfg, "9.9", "", "/nonexistent/x.yaml", NULL, 0, &prov,
+                                       &diag),
+                   RC_ERR_IO);
+  assert_non_null(strstr(diag.msg, "/nonexistent/x.yaml"));
+}
+
+/* the clock runs forward; durations read as a progress line shows them */
+static void test_clock_duration(void **state) {
+  (void)state;
+  double a = rc_clock(), b = rc_clock();
+  assert_true(b >= a);
+  char buf[32];
+  rc_duration(42.4, buf, sizeof buf);
+  assert_string_equal(buf, "42s");
+  rc_duration(187, buf, sizeof buf);
+  assert_string_equal(buf, "3m07s");
+  rc_duration(7500, buf, sizeof buf);
+  assert_string_equal(buf, "2h05m");
+  rc_duration(-1, buf, sizeof buf);
+  assert_string_equal(buf, "?");
+  rc_duration(NAN, buf, sizeof buf);
+  assert_string_equal(buf, "?");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_thread_count_invariance, setup, teardown),
@@ -199,6 +300,9 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_resume, setup, teardown),
       cmocka_unit_test_setup_teardown(test_sample_is_pure, setup, teardown),
       cmocka_unit_test(test_shard_range),
+      cmocka_unit_test_setup_teardown(test_map, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_provenance, setup, teardown),
+      cmocka_unit_test(test_clock_duration),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
