@@ -7,3 +7,6 @@ rc_add_test(app cli_report rc_core)
 add_dependencies(test_app_cli_report railcal)
 rc_add_test(app cli_tune rc_core)
 add_dependencies(test_app_cli_tune railcal)
+# the shared helpers of the commands, compiled into the test
+rc_add_test(app cli rc_results rc_core)
+target_sources(test_app_cli PRIVATE ${CMAKE_SOURCE_DIR}/app/rc_cli.c)

@@ -1,0 +1,137 @@
+/* test_cli.c - the helpers every command shares (app/rc_cli.c): --set in both
+ * spellings and its errors, the usage error's text and exit code 2, and
+ * loading a file with overrides into a model (exit code of a bad value). */
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "app/rc_cli.h"
+#include "util/rc_fixture.h"
+
+/* stderr of fn into a string (malloc'ed), and fn's return */
+static char *err_of(int (*fn)(void *), void *user, int *ret) {
+  char path[] = "/tmp/rc_test_cli_XXXXXX";
+  int fd = mkstemp(path);
+  assert_true(fd >= 0);
+  fflush(stderr);
+  int saved = dup(STDERR_FILENO);
+  dup2(fd, STDERR_FILENO);
+  *ret = fn(user);
+  fflush(stderr);
+  dup2(saved, STDERR_FILENO);
+  close(saved);
+  lseek(fd, 0, SEEK_SET);
+  char *buf = calloc(1, 4096);
+  assert_non_null(buf);
+  ssize_t n = read(fd, buf, 4095);
+  assert_true(n >= 0);
+  close(fd);
+  unlink(path);
+  return buf;
+}
+
+static int usage(void *user) {
+  (void)user;
+  return rc_cli_usage_error("sim", "--dt needs %d numbers", 2);
+}
+
+static void test_usage_error(void **state) {
+  (void)state;
+  int ret = 0;
+  char *err = err_of(usage, NULL, &ret);
+  assert_int_equal(ret, 2);
+  assert_string_equal(err, "railcal sim: --dt needs 2 numbers; see `railcal sim --help`\n");
+  free(err);
+}
+
+typedef struct take_args {
+  rc_cli_common c;
+  int argc;
+  char **argv;
+  int i;
+} take_args;
+
+static int take(void *user) {
+  take_args *a = user;
+  return rc_cli_take_set("sim", &a->c, a->argc, a->argv, &a->i);
+}
+
+static void test_take_set(void **state) {
+  (void)state;
+  char *argv[] = {"sim", "--set", "a.b=1", "--set=c.d=2", "--json", "--set", "nothing", "--set"};
+  take_args a = {.argc = 8, .argv = argv, .i = 1};
+  int ret = 0;
+  char *err = err_of(take, &a, &ret);
+  assert_int_equal(ret, 1);
+  assert_int_equal(a.i, 2); /* the value consumed */
+  free(err);
+  a.i = 3;
+  err = err_of(take, &a, &ret);
+  assert_int_equal(ret, 1);
+  assert_int_equal(a.i, 3);
+  free(err);
+  assert_int_equal(a.c.n_sets, 2);
+  assert_string_equal(a.c.sets[0], "a.b=1");
+  assert_string_equal(a.c.sets[1], "c.d=2");
+  /* not an override: left alone */
+  a.i = 4;
+  err = err_of(take, &a, &ret);
+  assert_int_equal(ret, 0);
+  assert_string_equal(err, "");
+  free(err);
+  /* no '=': an error naming the value */
+  a.i = 5;
+  err = err_of(take, &a, &ret);
+  assert_int_equal(ret, -1);
+  assert_non_null(strstr(err, "--set 'nothing' has no '='"));
+  free(err);
+  /* no value at the end */
+  a.i = 7;
+  err = err_of(take, &a, &ret);
+  assert_int_equal(ret, -1);
+  assert_non_null(strstr(err, "--set needs key.path=value"));
+  free(err);
+  assert_int_equal(a.c.n_sets, 2);
+}
+
+typedef struct load_args {
+  rc_cli_common c;
+  rc_param_set set;
+  rc_model m;
+} load_args;
+
+static int load(void *user) {
+  load_args *a = user;
+  return rc_cli_load(&a->c, &a->set, &a->m);
+}
+
+static void test_load(void **state) {
+  (void)state;
+  load_args *a = calloc(1, sizeof *a);
+  assert_non_null(a);
+  a->c.file = RC_THESIS;
+  a->c.sets[a->c.n_sets++] = "controller.index.Kp=123";
+  int ret = -1;
+  char *err = err_of(load, a, &ret);
+  assert_int_equal(ret, 0);
+  assert_string_equal(err, "");
+  free(err);
+  assert_true(a->set.p.index_Kp == 123.0);
+  /* a value out of its range: exit code 2 and the loader's message */
+  a->c.sets[0] = "solver.dt=-1";
+  err = err_of(load, a, &ret);
+  assert_int_equal(ret, 2);
+  assert_true(strncmp(err, "railcal: ", 9) == 0);
+  assert_non_null(strstr(err, "dt"));
+  free(err);
+  free(a);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_usage_error),
+      cmocka_unit_test(test_take_set),
+      cmocka_unit_test(test_load),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
