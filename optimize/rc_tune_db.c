@@ -2,6 +2,7 @@
 #include "optimize/rc_tune_db.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <sqlite3.h>
 #include <stdarg.h>
@@ -10,7 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#define RC_TUNE_DB_BUSY_MS 5000
+#include "results/rc_store.h"
+
 #define RC_TUNE_DB_NOW "strftime('%Y-%m-%dT%H:%M:%SZ', 'now')"
 
 struct rc_tune_db {
@@ -21,8 +23,9 @@ struct rc_tune_db {
   sqlite3_stmt *ins_history;
 };
 
-static const char *const rc_tune_tables[] = {"tune_run", "tune_gains", "tune_history",
-                                             "tune_validation", NULL};
+static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TABLE,
+                                             RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
+                                             NULL};
 
 /* diag = "what path: sqlite's message"; returns RC_ERR_IO */
 static rc_status rc_sql_fail(rc_diag *d, sqlite3 *db, int rc, const char *what, const char *path) {
@@ -112,12 +115,19 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
   snprintf(t->path, sizeof t->path, "%s", path);
   t->n = spec->n;
   for (int i = 0; i < spec->n; i++) t->key[i] = rc_param_infos[spec->t[i].id].path;
-  rc = sqlite3_open_v2(path, &t->db, SQLITE_OPEN_READWRITE | (fresh ? SQLITE_OPEN_CREATE : 0),
-                       NULL);
-  if (rc != SQLITE_OK) goto sql_fail;
-  rc = sqlite3_busy_timeout(t->db, RC_TUNE_DB_BUSY_MS);
-  if (rc != SQLITE_OK) goto sql_fail;
-  /* an existing file: refuse a second tuning run (reading also proves SQLite) */
+  /* a new file is claimed atomically, then opened like every railcal database */
+  if (fresh) {
+    int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      snprintf(diag->msg, sizeof diag->msg, "cannot create %.600s: %.200s", path, strerror(errno));
+      free(t);
+      return RC_ERR_IO;
+    }
+    close(fd);
+  }
+  st = rc_store_open_db(path, fresh, true, true, &t->db, diag);
+  if (st != RC_OK) goto cleanup;
+  /* an existing file: refuse a second tuning run */
   st = rc_existing_table(t->db, &table, &rc);
   if (st != RC_OK) goto sql_fail;
   if (table) {
@@ -128,21 +138,6 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
     st = RC_ERR_IO;
     goto cleanup;
   }
-  rc = sqlite3_prepare_v2(t->db, "PRAGMA journal_mode=WAL", -1, &q, NULL);
-  if (rc != SQLITE_OK) goto sql_fail;
-  rc = sqlite3_step(q);
-  if (rc != SQLITE_ROW) goto sql_fail;
-  const char *mode = (const char *)sqlite3_column_text(q, 0);
-  if (!mode || sqlite3_stricmp(mode, "wal") != 0) {
-    snprintf(diag->msg, sizeof diag->msg, "cannot put %.600s into WAL mode (journal mode is %.20s)",
-             path, mode ? mode : "unknown");
-    st = RC_ERR_IO;
-    goto cleanup;
-  }
-  sqlite3_finalize(q);
-  q = NULL;
-  rc = sqlite3_exec(t->db, "PRAGMA synchronous=NORMAL", NULL, NULL, NULL);
-  if (rc != SQLITE_OK) goto sql_fail;
 
   /* the tables, the run row and the gains: one transaction */
   b = sqlite3_str_new(t->db);

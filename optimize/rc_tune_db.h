@@ -23,7 +23,8 @@
  *                   blockout_lo REAL, blockout_hi REAL)
  *       four rows: sample_set in_sample | validation, gains before | after
  *
- * The file is in WAL mode; each write is one transaction. An existing file is
+ * The file is opened like every railcal database (rc_store_open_db: busy
+ * timeout, WAL mode); each write is one transaction. An existing file is
  * refused when it already has any tune_ table (a second tuning run: never
  * overwritten), otherwise the tables are added (a tuning next to a sweep's
  * tables). A new file gets no application id. */
@@ -33,6 +34,12 @@
 #include "optimize/rc_optim.h"
 #include "optimize/rc_tune.h"
 #include "params/rc_tune_spec.h"
+
+/* the tables' names, for the writer here and the reader (report/rc_report_tune.c) */
+#define RC_TUNE_RUN_TABLE "tune_run"
+#define RC_TUNE_GAINS_TABLE "tune_gains"
+#define RC_TUNE_HISTORY_TABLE "tune_history"
+#define RC_TUNE_VALIDATION_TABLE "tune_validation"
 
 typedef struct rc_tune_db rc_tune_db;
 

@@ -1,15 +1,6 @@
 /* rc_report_tune.c - the tuning-run part of the report: the tune_* tables that
- * `railcal tune --db` writes, the convergence plot, the before/after comparison
- * and the gains' path.
- *
- *   tune_run(id, param_file, algorithm, seed, samples, objective_kind, started,
- *            finished, status)
- *   tune_gains(key, unit, lower, upper, start, tuned)
- *   tune_history(eval, stage, objective, mean_t_engage, p95_t_engage,
- *                blockout_rate, one column per tunable named by its key)
- *   tune_validation(sample_set 'in_sample'|'validation', gains 'before'|'after', n,
- *                   objective, mean_t_engage, p95_t_engage, blockout_rate,
- *                   blockout_lo, blockout_hi)
+ * `railcal tune --db` writes (defined in optimize/rc_tune_db.h), the convergence
+ * plot, the before/after comparison and the gains' path.
  *
  * Times and the objective are in seconds (shown in ms), rates in 0..1 (shown in
  * %). Columns are found by name, so extra columns do no harm. */
@@ -17,8 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "report/rc_html.h"
 #include "report/rc_report_tune.h"
+
+#include "optimize/rc_tune_db.h"
+#include "report/rc_html.h"
 
 #define RC_TUNE_MAX_GAINS 64
 #define RC_TUNE_MAX_STAGES 8
@@ -193,23 +186,23 @@ void rc_rep_tune_free(rc_rep_tune *t) {
 
 rc_status rc_rep_tune_load(rc_store *s, rc_rep_tune **out, rc_diag *diag) {
   *out = NULL;
-  if (!rc_store_has_table(s, "tune_run")) return RC_OK;
+  if (!rc_store_has_table(s, RC_TUNE_RUN_TABLE)) return RC_OK;
   rc_rep_tune *t = calloc(1, sizeof *t);
   if (!t) {
     snprintf(diag->msg, sizeof diag->msg, "out of memory for the tuning report");
     return RC_ERR_NOMEM;
   }
-  rc_status st = rc_store_query(s, "SELECT * FROM tune_run ORDER BY rowid DESC LIMIT 1", NULL, 0,
+  rc_status st = rc_store_query(s, "SELECT * FROM " RC_TUNE_RUN_TABLE " ORDER BY rowid DESC LIMIT 1", NULL, 0,
                                 rc_tune_on_run, t, diag);
-  if (st == RC_OK && rc_store_has_table(s, "tune_gains"))
-    st = rc_store_query(s, "SELECT * FROM tune_gains ORDER BY rowid", NULL, 0, rc_tune_on_gain, t,
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_GAINS_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_GAINS_TABLE " ORDER BY rowid", NULL, 0, rc_tune_on_gain, t,
                         diag);
-  if (st == RC_OK && rc_store_has_table(s, "tune_history"))
-    st = rc_store_query(s, "SELECT * FROM tune_history ORDER BY eval", NULL, 0, rc_tune_on_hist, t,
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_HISTORY_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_HISTORY_TABLE " ORDER BY eval", NULL, 0, rc_tune_on_hist, t,
                         diag);
-  if (st == RC_OK && rc_store_has_table(s, "tune_validation"))
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_VALIDATION_TABLE))
     st = rc_store_query(s,
-                        "SELECT * FROM tune_validation ORDER BY sample_set = 'validation', "
+                        "SELECT * FROM " RC_TUNE_VALIDATION_TABLE " ORDER BY sample_set = 'validation', "
                         "gains = 'after', rowid",
                         NULL, 0, rc_tune_on_val, t, diag);
   if (st == RC_OK && t->oom) {

@@ -218,8 +218,8 @@ cleanup:
 
 /* open path with railcal's settings: a busy timeout, and for writing WAL mode and
  * synchronous=NORMAL. A file that existed before must be a railcal database. */
-static rc_status rc_open(const char *path, bool fresh, bool writable, bool foreign_ok,
-                         sqlite3 **out, rc_diag *diag) {
+rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool foreign_ok,
+                           sqlite3 **out, rc_diag *diag) {
   rc_status st = RC_OK;
   sqlite3 *db = NULL;
   sqlite3_stmt *q = NULL;
@@ -459,7 +459,7 @@ rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **
 
   st = rc_store_new(path, meta, &s, diag);
   if (st != RC_OK) goto cleanup;
-  st = rc_open(path, true, true, false, &s->db, diag);
+  st = rc_store_open_db(path, true, true, false, &s->db, diag);
   if (st != RC_OK) goto cleanup;
 
   /* the tables, the run and its inputs: all or nothing */
@@ -736,7 +736,7 @@ rc_status rc_store_resume(const char *path, const rc_run_meta *meta, rc_store **
   if (st != RC_OK) goto cleanup;
   st = rc_store_new(path, meta, &s, diag);
   if (st != RC_OK) goto cleanup;
-  st = rc_open(path, false, true, false, &s->db, diag);
+  st = rc_store_open_db(path, false, true, false, &s->db, diag);
   if (st != RC_OK) goto cleanup;
 
   /* compare and take over the run in one write transaction */
@@ -1123,7 +1123,7 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
                  table);
     goto cleanup;
   }
-  st = rc_open(path, false, false, false, &db, diag);
+  st = rc_store_open_db(path, false, false, false, &db, diag);
   if (st != RC_OK) goto cleanup;
   rc = sqlite3_prepare_v2(db, sql, -1, &q, NULL);
   if (rc != SQLITE_OK) goto cleanup;
@@ -1175,7 +1175,7 @@ rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, 
     return rc_fail(diag, RC_ERR_NOMEM, "out of memory opening %s", path);
   }
   s->reader = true;
-  st = rc_open(path, false, false, foreign_ok, &s->db, diag);
+  st = rc_store_open_db(path, false, false, foreign_ok, &s->db, diag);
   if (st != RC_OK) goto cleanup;
 
   /* the inputs name the samples table's input columns */

@@ -30,6 +30,16 @@
 
 typedef struct rc_store rc_store;
 
+/* the one opener of railcal's database files: the sweep tables here and the tune
+ * tables of optimize/rc_tune_db.h. Opens path with a busy timeout, and for
+ * writing in WAL mode with synchronous=NORMAL. fresh: a file just made (empty);
+ * otherwise it must exist and be a railcal results database or, with foreign_ok,
+ * any SQLite file without an application id. Errors name the file (RC_ERR_IO;
+ * "not an SQLite file", a directory, a missing file, a foreign layout). */
+typedef struct sqlite3 sqlite3;
+rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool foreign_ok,
+                           sqlite3 **out, rc_diag *diag);
+
 /* what a run is: everything resume compares, plus provenance */
 typedef struct rc_run_meta {
   const char *version;        /* railcal version */
