@@ -51,10 +51,106 @@ invalid:
   row->res.t_engage = NAN;
 }
 
+void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
+                  uint64_t first, uint64_t count, rc_batch_fn fn, void *user) {
+  const int64_t n = (int64_t)count;
+#pragma omp parallel num_threads(threads)
+  {
+    rc_worker *w = workers[omp_get_thread_num()];
+    rc_sample_row row;
+#pragma omp for schedule(dynamic, 4)
+    for (int64_t j = 0; j < n; j++) {
+      rc_batch_sample(ctx, w, first + (uint64_t)j, &row);
+      fn(user, (uint64_t)j, &row);
+    }
+  }
+}
+
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end) {
   /* 128-bit free: n < 2^31 * 2^32 keeps (k * n) in 64 bits for K < 2^31 */
   *first = (uint64_t)(k - 1) * n / (uint64_t)K;
   *end = (uint64_t)k * n / (uint64_t)K;
+}
+
+/* ---- provenance ---- */
+
+/* the whole text of a file (malloc'ed), or NULL */
+static char *rc_read_text(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  char *buf = NULL;
+  size_t len = 0, cap = 0;
+  for (;;) {
+    if (len + 4096 + 1 > cap) {
+      cap = (cap + 4096) * 2;
+      char *nb = realloc(buf, cap);
+      if (!nb) {
+        free(buf);
+        fclose(f);
+        return NULL;
+      }
+      buf = nb;
+    }
+    size_t got = fread(buf + len, 1, 4096, f);
+    len += got;
+    if (got < 4096) break;
+  }
+  fclose(f);
+  buf[len] = '\0';
+  return buf;
+}
+
+rc_status rc_batch_provenance(rc_batch_config *cfg, const char *version, const char *build_flags,
+                              const char *param_file, const char *const *sets, int n_sets,
+                              rc_batch_prov *prov, rc_diag *diag) {
+  memset(prov, 0, sizeof *prov);
+  prov->param_text = rc_read_text(param_file);
+  if (!prov->param_text) {
+    snprintf(diag->msg, sizeof diag->msg, "cannot read '%s' for the run's provenance",
+             param_file);
+    return RC_ERR_IO;
+  }
+  size_t dump_len = 0;
+  FILE *ds = open_memstream(&prov->params_dump, &dump_len);
+  if (!ds) goto nomem;
+  rc_params_dump(&cfg->set->p, ds);
+  fclose(ds);
+  size_t olen = 1;
+  for (int i = 0; i < n_sets; i++) olen += strlen(sets[i]) + 1;
+  prov->overrides = calloc(olen, 1);
+  if (!prov->overrides) goto nomem;
+  for (int i = 0; i < n_sets; i++) {
+    strcat(prov->overrides, sets[i]);
+    strcat(prov->overrides, "\n");
+  }
+  const rc_spread_set *spread = cfg->spread;
+  cfg->meta = (rc_run_meta){
+      .version = version,
+      .build_flags = build_flags,
+      .param_file = param_file,
+      .param_text = prov->param_text,
+      .params_dump = prov->params_dump,
+      .overrides = prov->overrides,
+      .n_inputs = spread->n,
+      .sigma_x = cfg->set->p.sigma_x,
+  };
+  for (int j = 0; j < spread->n; j++) {
+    cfg->meta.input_key[j] = spread->s[j].path;
+    cfg->meta.input_dist[j] = spread->s[j].text;
+    cfg->meta.input_unit[j] = rc_param_infos[spread->s[j].id].unit;
+  }
+  return RC_OK;
+nomem:
+  rc_batch_prov_free(prov);
+  snprintf(diag->msg, sizeof diag->msg, "out of memory for the run's provenance");
+  return RC_ERR_NOMEM;
+}
+
+void rc_batch_prov_free(rc_batch_prov *prov) {
+  free(prov->param_text);
+  free(prov->params_dump);
+  free(prov->overrides);
+  memset(prov, 0, sizeof *prov);
 }
 
 /* ---- the single writer ---- */
@@ -113,13 +209,13 @@ static void rc_writer_submit(rc_writer *w, const rc_sample_row *rows, size_t n) 
 
 /* ---- progress ---- */
 
-static double rc_clock(void) {
+double rc_clock(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void rc_duration(double s, char *buf, size_t size) {
+void rc_duration(double s, char *buf, size_t size) {
   if (!isfinite(s) || s < 0) {
     snprintf(buf, size, "?");
   } else if (s < 60) {
@@ -158,6 +254,12 @@ static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t blockouts,
 }
 
 /* ---- the sweep ---- */
+
+/* a sample's row into the batch buffer */
+static void rc_keep_row(void *user, uint64_t j, const rc_sample_row *row) {
+  rc_sample_row *buf = user;
+  buf[j] = *row;
+}
 
 rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batch_report *rep,
                        rc_diag *diag) {
@@ -227,9 +329,7 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
     rc_sample_row *buf = bufs[k & 1];
     size_t cnt = rep->end - next < B ? (size_t)(rep->end - next) : B;
     /* compute one batch on all threads while the writer commits the last */
-    #pragma omp parallel for num_threads(threads) schedule(dynamic, 8)
-    for (size_t j = 0; j < cnt; j++)
-      rc_batch_sample(&ctx, workers[omp_get_thread_num()], next + j, &buf[j]);
+    rc_batch_map(&ctx, workers, threads, next, cnt, rc_keep_row, buf);
     for (size_t j = 0; j < cnt; j++) rep->blockouts += buf[j].res.outcome == RC_OUTCOME_BLOCKOUT;
     computed += cnt;
     st = rc_writer_wait(&wr);

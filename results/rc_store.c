@@ -218,8 +218,8 @@ cleanup:
 
 /* open path with railcal's settings: a busy timeout, and for writing WAL mode and
  * synchronous=NORMAL. A file that existed before must be a railcal database. */
-static rc_status rc_open(const char *path, bool fresh, bool writable, bool foreign_ok,
-                         sqlite3 **out, rc_diag *diag) {
+rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool foreign_ok,
+                           sqlite3 **out, rc_diag *diag) {
   rc_status st = RC_OK;
   sqlite3 *db = NULL;
   sqlite3_stmt *q = NULL;
@@ -349,7 +349,8 @@ static char *rc_schema_sql(sqlite3 *db, const rc_run_meta *m) {
       "  \"end\" INTEGER NOT NULL,\n"
       "  start_time TEXT NOT NULL,\n"
       "  end_time TEXT,\n"
-      "  status TEXT NOT NULL CHECK (status IN ('running', 'interrupted', 'done', 'failed')));\n"
+      "  status TEXT NOT NULL CHECK (status IN ('running', 'interrupted', 'done', 'failed')),\n"
+      "  sigma_x REAL);\n"
       "CREATE TABLE inputs (\n"
       "  j INTEGER PRIMARY KEY,\n"
       "  key TEXT NOT NULL UNIQUE,\n"
@@ -383,8 +384,8 @@ static int rc_insert_run(sqlite3 *db, const rc_run_meta *m) {
       db,
       "INSERT INTO run (id, version, build_flags, param_file, param_text, params_dump, "
       "overrides, seed, plan, n_samples, shard_k, shard_n, \"first\", \"end\", start_time, "
-      "end_time, status) VALUES (1, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, " RC_STORE_NOW
-      ", NULL, 'running')",
+      "end_time, status, sigma_x) VALUES (1, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, "
+      RC_STORE_NOW ", NULL, 'running', ?14)",
       -1, &q, NULL);
   if (rc != SQLITE_OK) goto cleanup;
   /* the seed is a full 64-bit unsigned number: exact as decimal text */
@@ -401,7 +402,8 @@ static int rc_insert_run(sqlite3 *db, const rc_run_meta *m) {
   sqlite3_bind_int(q, 10, m->shard_k);
   sqlite3_bind_int(q, 11, m->shard_n);
   sqlite3_bind_int64(q, 12, (sqlite3_int64)m->first);
-  rc = sqlite3_bind_int64(q, 13, (sqlite3_int64)m->end);
+  sqlite3_bind_int64(q, 13, (sqlite3_int64)m->end);
+  rc = sqlite3_bind_double(q, 14, m->sigma_x);
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_step(q);
   if (rc != SQLITE_DONE) goto cleanup;
@@ -457,7 +459,7 @@ rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **
 
   st = rc_store_new(path, meta, &s, diag);
   if (st != RC_OK) goto cleanup;
-  st = rc_open(path, true, true, false, &s->db, diag);
+  st = rc_store_open_db(path, true, true, false, &s->db, diag);
   if (st != RC_OK) goto cleanup;
 
   /* the tables, the run and its inputs: all or nothing */
@@ -734,7 +736,7 @@ rc_status rc_store_resume(const char *path, const rc_run_meta *meta, rc_store **
   if (st != RC_OK) goto cleanup;
   st = rc_store_new(path, meta, &s, diag);
   if (st != RC_OK) goto cleanup;
-  st = rc_open(path, false, true, false, &s->db, diag);
+  st = rc_store_open_db(path, false, true, false, &s->db, diag);
   if (st != RC_OK) goto cleanup;
 
   /* compare and take over the run in one write transaction */
@@ -1121,7 +1123,7 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
                  table);
     goto cleanup;
   }
-  st = rc_open(path, false, false, false, &db, diag);
+  st = rc_store_open_db(path, false, false, false, &db, diag);
   if (st != RC_OK) goto cleanup;
   rc = sqlite3_prepare_v2(db, sql, -1, &q, NULL);
   if (rc != SQLITE_OK) goto cleanup;
@@ -1173,7 +1175,7 @@ rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, 
     return rc_fail(diag, RC_ERR_NOMEM, "out of memory opening %s", path);
   }
   s->reader = true;
-  st = rc_open(path, false, false, foreign_ok, &s->db, diag);
+  st = rc_store_open_db(path, false, false, foreign_ok, &s->db, diag);
   if (st != RC_OK) goto cleanup;
 
   /* the inputs name the samples table's input columns */
@@ -1300,6 +1302,13 @@ rc_status rc_store_read_run(rc_store *s, rc_run_info *r, rc_diag *diag) {
     rc = SQLITE_NOMEM;
     goto cleanup;
   }
+  /* the sensor noise: a column that files of railcal 0.1.0 before it lack */
+  r->sigma_x = NAN;
+  if (sqlite3_prepare_v2(s->db, "SELECT sigma_x FROM run WHERE id = 1", -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW && sqlite3_column_type(q, 0) != SQLITE_NULL)
+    r->sigma_x = sqlite3_column_double(q, 0);
+  sqlite3_finalize(q);
+  q = NULL;
 
   if (rc_store_has_table(s, "inputs")) {
     rc = sqlite3_prepare_v2(s->db, "SELECT key, dist, unit FROM inputs ORDER BY j", -1, &q, NULL);

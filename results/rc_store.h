@@ -4,7 +4,8 @@
  *   run      one row: railcal version and build flags, parameter file name and
  *            text, the effective parameters (`params dump`), the overrides, seed,
  *            plan, N, shard k/K and its sample range [first, end), start and end
- *            time, status (running | interrupted | done | failed)
+ *            time, status (running | interrupted | done | failed), the sensor
+ *            noise controller.sigma_x [m] (for the reproduction commands)
  *   inputs   one row per sampled input j: key path, distribution, unit
  *   samples  one row per sample: idx, one column per input named by its key
  *            ("scenario.z", documented unit), outcome (text), one column per
@@ -29,6 +30,16 @@
 
 typedef struct rc_store rc_store;
 
+/* the one opener of railcal's database files: the sweep tables here and the tune
+ * tables of optimize/rc_tune_db.h. Opens path with a busy timeout, and for
+ * writing in WAL mode with synchronous=NORMAL. fresh: a file just made (empty);
+ * otherwise it must exist and be a railcal results database or, with foreign_ok,
+ * any SQLite file without an application id. Errors name the file (RC_ERR_IO;
+ * "not an SQLite file", a directory, a missing file, a foreign layout). */
+typedef struct sqlite3 sqlite3;
+rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool foreign_ok,
+                           sqlite3 **out, rc_diag *diag);
+
 /* what a run is: everything resume compares, plus provenance */
 typedef struct rc_run_meta {
   const char *version;        /* railcal version */
@@ -46,6 +57,7 @@ typedef struct rc_run_meta {
   const char *input_key[RC_SPREAD_MAX];   /* "clutch_drag.mu_cd" */
   const char *input_dist[RC_SPREAD_MAX];  /* "±20%" as written */
   const char *input_unit[RC_SPREAD_MAX];  /* documented unit */
+  double sigma_x;             /* the nominal sensor noise, controller.sigma_x [m] */
 } rc_run_meta;
 
 /* one sample's row */
@@ -116,7 +128,7 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
  * meet a "full disk" */
 rc_status rc_store_set_max_pages(rc_store *s, int max_pages);
 
-/* ---- reading a database: reports (additions for results/rc_report) ---- */
+/* ---- reading a database: reports (additions for report/rc_report) ---- */
 
 /* open an existing database to read only (PRAGMA query_only: nothing is ever
  * written, and closing leaves the WAL to a writer that may still be running).
@@ -141,6 +153,7 @@ typedef struct rc_run_info {
   int64_t first, end;             /* this shard's range */
   char *start_time, *end_time;    /* ISO 8601 UTC */
   char *status;                   /* running | interrupted | done | failed */
+  double sigma_x;                 /* sensor noise [m]; NaN when the file does not say */
   int n_inputs;
   char *input_key[RC_SPREAD_MAX], *input_dist[RC_SPREAD_MAX], *input_unit[RC_SPREAD_MAX];
 } rc_run_info;
