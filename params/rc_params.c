@@ -9,6 +9,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "params/rc_params_internal.h"
 #include "params/rc_units.h"
 
 /* name list of each parameter type (enum and gear types only) */
@@ -37,17 +38,6 @@ const rc_param_info rc_param_infos[RC_PARAM_COUNT] = {
 #undef RC_PARAM_INFO_
 };
 
-/* the C type behind each enum-like parameter type */
-#define RC_ENUM_TYPES(X)         \
-  X(ENUM_DRAG, rc_drag_model)    \
-  X(ENUM_REFLECT, rc_reflection) \
-  X(ENUM_COMMAND, rc_command)    \
-  X(ENUM_MODE, rc_mode)          \
-  X(ENUM_START, rc_start)        \
-  X(ENUM_PLAN, rc_plan)          \
-  X(GEAR, rc_gear)
-
-/* largest pure dead time of the valve, in plant steps */
 /* relative tolerance of the chamfer geometry check (tan 45 deg != 1 in doubles) */
 #define RC_GEOMETRY_RTOL 1e-9
 
@@ -58,85 +48,28 @@ int rc_param_find(const char *path) {
   return -1;
 }
 
-/* ---- access ---- */
-
-/* number of names in a NULL-terminated list */
-static int rc_names_count(const char *const *names) {
-  int n = 0;
-  while (names && names[n]) n++;
-  return n;
-}
-
-double rc_param_get(const rc_params *p, rc_param_id id, int element) {
-  if ((int)id < 0 || id >= RC_PARAM_COUNT) return NAN;
-  const rc_param_info *info = &rc_param_infos[id];
-  const char *f = (const char *)p + info->offset;
-  switch (info->type) {
-    case RC_PT_REAL:
-      return *(const double *)f;
-    case RC_PT_INT:
-      return *(const int *)f;
-    case RC_PT_BOOL:
-      return *(const bool *)f ? 1.0 : 0.0;
-#define RC_GET_ENUM_(T, ctype) \
-  case RC_PT_##T:              \
-    return (double)(int)*(const ctype *)f;
-      RC_ENUM_TYPES(RC_GET_ENUM_)
-#undef RC_GET_ENUM_
-    case RC_PT_GEARMAP:
-      return (element >= 0 && element < RC_GEAR_COUNT_) ? ((const double *)f)[element] : NAN;
-    case RC_PT_SHAFTMAP:
-      return (element >= 0 && element < RC_SHAFT_COUNT_) ? ((const double *)f)[element] : NAN;
-    case RC_PT_LIST:
-      return (element >= 0 && element < RC_LIST_MAX) ? ((const rc_list *)f)->v[element] : NAN;
-    case RC_PT_SIGNAL:
-      return (element >= 0 && element < RC_SIGNAL_MAX) ? ((const rc_signal *)f)->v[element] : NAN;
-  }
-  return NAN;
-}
-
-/* a double as an int: rounded to nearest, out of range and NaN to INT_MIN */
-static int rc_to_int(double value) {
-  if (!(value > (double)INT_MIN - 0.5 && value < (double)INT_MAX + 0.5)) return INT_MIN;
-  return (int)lround(value);
-}
-
-void rc_param_set_value(rc_params *p, rc_param_id id, int element, double value) {
-  if ((int)id < 0 || id >= RC_PARAM_COUNT) return;
-  const rc_param_info *info = &rc_param_infos[id];
-  char *f = (char *)p + info->offset;
-  switch (info->type) {
-    case RC_PT_REAL:
-      *(double *)f = value;
-      break;
-    case RC_PT_INT:
-      *(int *)f = rc_to_int(value);
-      break;
-    case RC_PT_BOOL:
-      *(bool *)f = value != 0;
-      break;
-#define RC_SET_ENUM_(T, ctype)             \
-  case RC_PT_##T:                          \
-    *(ctype *)f = (ctype)rc_to_int(value); \
-    break;
-      RC_ENUM_TYPES(RC_SET_ENUM_)
-#undef RC_SET_ENUM_
-    case RC_PT_GEARMAP:
-      if (element >= 0 && element < RC_GEAR_COUNT_) ((double *)f)[element] = value;
-      break;
-    case RC_PT_SHAFTMAP:
-      if (element >= 0 && element < RC_SHAFT_COUNT_) ((double *)f)[element] = value;
-      break;
-    case RC_PT_LIST:
-      if (element >= 0 && element < ((rc_list *)f)->n) ((rc_list *)f)->v[element] = value;
-      break;
-    case RC_PT_SIGNAL:
-      if (element >= 0 && element < ((rc_signal *)f)->n) ((rc_signal *)f)->v[element] = value;
-      break;
-  }
-}
-
 /* ---- diagnostics ---- */
+
+rc_status rc_fail(rc_diag *d, rc_status status, const char *where, const char *section,
+                  const char *key, const char *fmt, ...) {
+  int n;
+  if (!key)
+    n = snprintf(d->msg, sizeof d->msg, "%s: ", where);
+  else if (section)
+    n = snprintf(d->msg, sizeof d->msg, "%s: %s%s%s: ", where, section, key[0] ? "." : "", key);
+  else
+    n = snprintf(d->msg, sizeof d->msg, "%s: %s: ", where, key);
+  if (n < 0 || (size_t)n >= sizeof d->msg) return status;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(d->msg + n, sizeof d->msg - (size_t)n, fmt, ap);
+  va_end(ap);
+  return status;
+}
+
+static bool rc_unitless(const char *unit) { return !strcmp(unit, "-") || !strcmp(unit, "steps"); }
+const char *rc_unit_space(const char *unit) { return rc_unitless(unit) ? "" : " "; }
+const char *rc_unit_text(const char *unit) { return rc_unitless(unit) ? "" : unit; }
 
 static bool rc_from_set(const char *file) { return file && strcmp(file, "--set") == 0; }
 
@@ -151,37 +84,329 @@ static void rc_origin_text(const rc_param_set *s, rc_param_id id, char *buf, siz
     snprintf(buf, size, "%s:%d", file, s->origin.line[id]);
 }
 
-#ifdef __GNUC__
-#define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
-#else
-#define RC_PRINTF_(f, a)
-#endif
-
-/* diag = "<origin of id>: <key>: <what>"; returns status */
-static rc_status rc_fail(rc_diag *d, const rc_param_set *s, rc_param_id id, const char *key,
-                         rc_status status, const char *fmt, ...) RC_PRINTF_(6, 7);
-
-static rc_status rc_fail(rc_diag *d, const rc_param_set *s, rc_param_id id, const char *key,
-                         rc_status status, const char *fmt, ...) {
+/* the start of a message about parameter id: its origin, "(default)" for a default */
+static const char *rc_param_where(const rc_param_set *s, rc_param_id id, char *buf, size_t size) {
   char loc[600];
   rc_origin_text(s, id, loc, sizeof loc);
-  int n = snprintf(d->msg, sizeof d->msg, "%s%s%s: %s: ", s->origin.file[id] ? "" : "(", loc,
-                   s->origin.file[id] ? "" : ")", key ? key : rc_param_infos[id].path);
-  if (n < 0 || (size_t)n >= sizeof d->msg) return status;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(d->msg + n, sizeof d->msg - (size_t)n, fmt, ap);
-  va_end(ap);
-  return status;
+  snprintf(buf, size, s->origin.file[id] ? "%s" : "(%s)", loc);
+  return buf;
 }
+
+/* the key of a message about parameter id: key, or the parameter's path */
+static const char *rc_key_or_path(const char *key, rc_param_id id) {
+  return key ? key : rc_param_infos[id].path;
+}
+
+/* rc_fail for parameter id of set s: "<origin of id>: <key or its path>: <what>" */
+#define rc_param_fail(d, s, id, key, status, ...)                                       \
+  rc_fail((d), (status), rc_param_where((s), (id), (char[604]){""}, 604), NULL,         \
+          rc_key_or_path((key), (id)), __VA_ARGS__)
 
 /* " unit" for messages, empty for dimensionless keys */
 static const char *rc_unit_sfx(const rc_param_info *info, char *buf, size_t size) {
-  if (strcmp(info->unit, "-") == 0 || strcmp(info->unit, "steps") == 0)
-    buf[0] = '\0';
-  else
-    snprintf(buf, size, " %s", info->unit);
+  snprintf(buf, size, "%s%s", rc_unit_space(info->unit), rc_unit_text(info->unit));
   return buf;
+}
+
+/* ---- the type interface ---- */
+
+/* number of names in a NULL-terminated list */
+static int rc_names_count(const char *const *names) {
+  int n = 0;
+  while (names && names[n]) n++;
+  return n;
+}
+
+/* a double as an int: rounded to nearest, out of range and NaN to INT_MIN */
+static int rc_to_int(double value) {
+  if (!(value > (double)INT_MIN - 0.5 && value < (double)INT_MAX + 0.5)) return INT_MIN;
+  return (int)lround(value);
+}
+
+/* get and set */
+static double rc_get_real(const void *f, int e) { return (void)e, *(const double *)f; }
+static void rc_set_real(void *f, int e, double v) { (void)e, *(double *)f = v; }
+static double rc_get_int(const void *f, int e) { return (void)e, *(const int *)f; }
+static void rc_set_int(void *f, int e, double v) { (void)e, *(int *)f = rc_to_int(v); }
+static double rc_get_bool(const void *f, int e) { return (void)e, *(const bool *)f ? 1.0 : 0.0; }
+static void rc_set_bool(void *f, int e, double v) { (void)e, *(bool *)f = v != 0; }
+static double rc_get_gears(const void *f, int e) {
+  return (e >= 0 && e < RC_GEAR_COUNT_) ? ((const double *)f)[e] : NAN;
+}
+static void rc_set_gears(void *f, int e, double v) {
+  if (e >= 0 && e < RC_GEAR_COUNT_) ((double *)f)[e] = v;
+}
+static double rc_get_shafts(const void *f, int e) {
+  return (e >= 0 && e < RC_SHAFT_COUNT_) ? ((const double *)f)[e] : NAN;
+}
+static void rc_set_shafts(void *f, int e, double v) {
+  if (e >= 0 && e < RC_SHAFT_COUNT_) ((double *)f)[e] = v;
+}
+static double rc_get_list(const void *f, int e) {
+  return (e >= 0 && e < RC_LIST_MAX) ? ((const rc_list *)f)->v[e] : NAN;
+}
+static void rc_set_list(void *f, int e, double v) {
+  if (e >= 0 && e < ((rc_list *)f)->n) ((rc_list *)f)->v[e] = v;
+}
+static double rc_get_signal(const void *f, int e) {
+  return (e >= 0 && e < RC_SIGNAL_MAX) ? ((const rc_signal *)f)->v[e] : NAN;
+}
+static void rc_set_signal(void *f, int e, double v) {
+  if (e >= 0 && e < ((rc_signal *)f)->n) ((rc_signal *)f)->v[e] = v;
+}
+
+/* the C type behind each enum-like parameter type */
+#define RC_ENUM_TYPES(X)         \
+  X(ENUM_DRAG, rc_drag_model)    \
+  X(ENUM_REFLECT, rc_reflection) \
+  X(ENUM_COMMAND, rc_command)    \
+  X(ENUM_MODE, rc_mode)          \
+  X(ENUM_START, rc_start)        \
+  X(ENUM_PLAN, rc_plan)          \
+  X(GEAR, rc_gear)
+
+#define RC_ENUM_ACCESS_(T, ctype)                                                    \
+  static double rc_get_##T(const void *f, int e) {                                   \
+    return (void)e, (double)(int)*(const ctype *)f;                                  \
+  }                                                                                  \
+  static void rc_set_##T(void *f, int e, double v) { (void)e, *(ctype *)f = (ctype)rc_to_int(v); }
+RC_ENUM_TYPES(RC_ENUM_ACCESS_)
+#undef RC_ENUM_ACCESS_
+
+/* the numeric elements that are range-checked */
+static int rc_range_none(const void *f, int *first) { return (void)f, *first = 0, 0; }
+static int rc_range_one(const void *f, int *first) { return (void)f, *first = 0, 1; }
+static int rc_range_gears(const void *f, int *first) { return (void)f, *first = 1, RC_GEAR_COUNT_; }
+static int rc_range_shafts(const void *f, int *first) {
+  return (void)f, *first = 0, RC_SHAFT_COUNT_;
+}
+static int rc_range_list(const void *f, int *first) { return *first = 0, ((const rc_list *)f)->n; }
+static int rc_range_signal(const void *f, int *first) {
+  return *first = 0, ((const rc_signal *)f)->n;
+}
+
+/* element labels ("gearbox.ratio.R", "actuator.table_I[2]") */
+static void rc_label_plain(const rc_param_info *info, const void *f, int e, char *buf,
+                           size_t size) {
+  (void)f, (void)e;
+  snprintf(buf, size, "%s", info->path);
+}
+static void rc_label_gears(const rc_param_info *info, const void *f, int e, char *buf,
+                           size_t size) {
+  (void)f;
+  snprintf(buf, size, "%s.%s", info->path, rc_gear_names[e]);
+}
+static void rc_label_shafts(const rc_param_info *info, const void *f, int e, char *buf,
+                            size_t size) {
+  (void)f;
+  snprintf(buf, size, "%s.%s", info->path, rc_shaft_names[e]);
+}
+static void rc_label_list(const rc_param_info *info, const void *f, int e, char *buf,
+                          size_t size) {
+  (void)f;
+  snprintf(buf, size, "%s[%d]", info->path, e);
+}
+static void rc_label_signal(const rc_param_info *info, const void *f, int e, char *buf,
+                            size_t size) {
+  if (((const rc_signal *)f)->n == 1)
+    snprintf(buf, size, "%s", info->path);
+  else
+    snprintf(buf, size, "%s.v[%d]", info->path, e);
+}
+
+/* range check of one numeric parameter, every element */
+static rc_status rc_check_range(const rc_param_set *s, rc_param_id id, rc_diag *d) {
+  const rc_param_info *info = &rc_param_infos[id];
+  const rc_param_type_ops *t = RC_TYPE_OF(id);
+  const void *f = RC_CFIELD(&s->p, id);
+  char label[160], u[32];
+  int first = 0, end = t->range(f, &first);
+  rc_unit_sfx(info, u, sizeof u);
+  for (int e = first; e < end; e++) {
+    double v = t->get(f, e);
+    bool lo_open = info->flags & RC_LO_OPEN, hi_open = info->flags & RC_HI_OPEN;
+    bool lo_ok = lo_open ? v > info->lo : v >= info->lo;
+    bool hi_ok = hi_open ? v < info->hi : v <= info->hi;
+    if (lo_ok && hi_ok) continue;
+    t->label(info, f, e, label, sizeof label);
+    if (!lo_ok)
+      return rc_param_fail(d, s, id, label, RC_ERR_RANGE,
+                           "%.15g%s is out of range; expected %s %.15g%s", v, u,
+                           lo_open ? ">" : ">=", info->lo, u);
+    return rc_param_fail(d, s, id, label, RC_ERR_RANGE,
+                         "%.15g%s is out of range; expected %s %.15g%s", v, u,
+                         hi_open ? "<" : "<=", info->hi, u);
+  }
+  return RC_OK;
+}
+
+/* an enum or gear value must be one of its names (a gear not "0") */
+static rc_status rc_check_name(const rc_param_set *s, rc_param_id id, rc_diag *d) {
+  const rc_param_info *info = &rc_param_infos[id];
+  int lo = RC_TYPE_OF(id)->first;
+  int v = (int)RC_TYPE_OF(id)->get(RC_CFIELD(&s->p, id), 0);
+  if (v >= lo && v < rc_names_count(info->names)) return RC_OK;
+  char list[256] = "";
+  size_t n = 0;
+  for (int i = lo; info->names[i] && n < sizeof list; i++) {
+    int w = snprintf(list + n, sizeof list - n, "%s%s", i > lo ? ", " : "", info->names[i]);
+    if (w > 0) n += (size_t)w;
+  }
+  return rc_param_fail(d, s, id, NULL, RC_ERR_RANGE,
+                       "%d is not a valid value; expected one of %s", v, list);
+}
+
+/* a flow sequence of reals */
+static void rc_dump_reals(FILE *out, const double *v, int n) {
+  fputc('[', out);
+  for (int i = 0; i < n; i++) fprintf(out, "%s%.17g", i ? ", " : "", v[i]);
+  fputc(']', out);
+}
+
+/* a flow mapping of names to reals; names[first..] label v[first..] */
+static void rc_dump_names(FILE *out, const double *v, const char *const *names, int first) {
+  fputc('{', out);
+  for (int i = first; names[i]; i++)
+    fprintf(out, "%s%s: %.17g", i > first ? ", " : "", names[i], v[i]);
+  fputc('}', out);
+}
+
+/* the values in YAML */
+static void rc_dump_real(FILE *out, const rc_param_info *info, const void *f) {
+  (void)info;
+  fprintf(out, "%.17g", *(const double *)f);
+}
+static void rc_dump_int(FILE *out, const rc_param_info *info, const void *f) {
+  (void)info;
+  fprintf(out, "%d", *(const int *)f);
+}
+static void rc_dump_bool(FILE *out, const rc_param_info *info, const void *f) {
+  (void)info;
+  fputs(*(const bool *)f ? "true" : "false", out);
+}
+static void rc_dump_enum(FILE *out, const rc_param_info *info, const void *f) {
+  int v = (int)rc_param_types[info->type].get(f, 0);
+  fputs(v >= 0 && v < rc_names_count(info->names) ? info->names[v] : "?", out);
+}
+static void rc_dump_map(FILE *out, const rc_param_info *info, const void *f) {
+  const rc_param_type_ops *t = &rc_param_types[info->type];
+  rc_dump_names(out, (const double *)f, t->elements, t->first);
+}
+static void rc_dump_list(FILE *out, const rc_param_info *info, const void *f) {
+  (void)info;
+  rc_dump_reals(out, ((const rc_list *)f)->v, ((const rc_list *)f)->n);
+}
+static void rc_dump_signal(FILE *out, const rc_param_info *info, const void *f) {
+  const rc_signal *sg = (const rc_signal *)f;
+  (void)info;
+  if (sg->n == 1) {
+    fprintf(out, "%.17g", sg->v[0]);
+    return;
+  }
+  fputs("{t: ", out);
+  rc_dump_reals(out, sg->t, sg->n);
+  fputs(", v: ", out);
+  rc_dump_reals(out, sg->v, sg->n);
+  fputc('}', out);
+}
+
+/* the trailing comment of a dumped row: its unit, or the names of an enum */
+static void rc_comment_unit(FILE *out, const rc_param_info *info, const void *f) {
+  (void)f;
+  if (strcmp(info->unit, "-") != 0) fprintf(out, "  # %s", info->unit);
+  fputc('\n', out);
+}
+static void rc_comment_names(FILE *out, const rc_param_info *info, const void *f) {
+  (void)f;
+  fputs("  #", out);
+  for (int i = 0; info->names[i]; i++) fprintf(out, "%s %s", i ? " |" : "", info->names[i]);
+  fputc('\n', out);
+}
+static void rc_comment_signal(FILE *out, const rc_param_info *info, const void *f) {
+  if (((const rc_signal *)f)->n <= 1) {
+    rc_comment_unit(out, info, f);
+    return;
+  }
+  fprintf(out, "  # %s (t in s)\n", info->unit);
+}
+
+/* the reference's range column: an interval, or the allowed values */
+static void rc_doc_interval(FILE *out, const rc_param_info *info) {
+  fprintf(out, "%s%g, %g%s", info->flags & RC_LO_OPEN ? "(" : "[", info->lo, info->hi,
+          info->flags & RC_HI_OPEN ? ")" : "]");
+}
+static void rc_doc_bool(FILE *out, const rc_param_info *info) {
+  (void)info;
+  fputs("true, false", out);
+}
+static void rc_doc_gear(FILE *out, const rc_param_info *info) {
+  (void)info;
+  fputs("1–7, R", out);
+}
+static void rc_doc_names(FILE *out, const rc_param_info *info) {
+  for (int i = 0; info->names[i]; i++) fprintf(out, "%s`%s`", i ? ", " : "", info->names[i]);
+}
+
+#define RC_FULL_GEARS (((1u << RC_GEAR_COUNT_) - 1) & ~1u)
+#define RC_FULL_SHAFTS ((1u << RC_SHAFT_COUNT_) - 1)
+
+/* one enum-like type: a name from info->names (from index first) */
+#define RC_ENUM_OPS_(T, ctype, doc, noun, first, comment, doc_range)                          \
+  [RC_PT_##T] = {doc,           noun,          sizeof(ctype),     NULL,                     \
+                 first,         1u,            rc_get_##T,        rc_set_##T,               \
+                 rc_range_none, rc_label_plain, rc_check_name,    rc_dump_enum,             \
+                 comment,       doc_range,     rc_yaml_parse_enum, rc_spread_no}
+#define RC_ENUM_NAME_OPS_(T, ctype) \
+  RC_ENUM_OPS_(T, ctype, "name", "a name", 0, rc_comment_names, rc_doc_names),
+
+/* clang-format off */
+const rc_param_type_ops rc_param_types[RC_PT_COUNT] = {
+  [RC_PT_REAL] = {"real", "a real", sizeof(double), NULL, 0, 1u, rc_get_real, rc_set_real,
+                  rc_range_one, rc_label_plain, rc_check_range, rc_dump_real, rc_comment_unit,
+                  rc_doc_interval, rc_yaml_parse_real, rc_spread_ok},
+  [RC_PT_INT] = {"integer", "an integer", sizeof(int), NULL, 0, 1u, rc_get_int, rc_set_int,
+                 rc_range_one, rc_label_plain, rc_check_range, rc_dump_int, rc_comment_unit,
+                 rc_doc_interval, rc_yaml_parse_int, rc_spread_int},
+  [RC_PT_BOOL] = {"bool", "a boolean", sizeof(bool), NULL, 0, 1u, rc_get_bool, rc_set_bool,
+                  rc_range_none, rc_label_plain, NULL, rc_dump_bool, rc_comment_unit,
+                  rc_doc_bool, rc_yaml_parse_bool, rc_spread_no},
+  RC_ENUM_NAME_OPS_(ENUM_DRAG, rc_drag_model)
+  RC_ENUM_NAME_OPS_(ENUM_REFLECT, rc_reflection)
+  RC_ENUM_NAME_OPS_(ENUM_COMMAND, rc_command)
+  RC_ENUM_NAME_OPS_(ENUM_MODE, rc_mode)
+  RC_ENUM_NAME_OPS_(ENUM_START, rc_start)
+  RC_ENUM_NAME_OPS_(ENUM_PLAN, rc_plan)
+  RC_ENUM_OPS_(GEAR, rc_gear, "gear", "a gear", 1, rc_comment_unit, rc_doc_gear),
+  [RC_PT_GEARMAP] = {"map gear → real", "a gear map", sizeof(double[RC_GEAR_COUNT_]),
+                     rc_gear_names, 1, RC_FULL_GEARS, rc_get_gears, rc_set_gears,
+                     rc_range_gears, rc_label_gears, rc_check_range, rc_dump_map,
+                     rc_comment_unit, rc_doc_interval, rc_yaml_parse_map, rc_spread_ok},
+  [RC_PT_SHAFTMAP] = {"map shaft → real", "a shaft map", sizeof(double[RC_SHAFT_COUNT_]),
+                      rc_shaft_names, 0, RC_FULL_SHAFTS, rc_get_shafts, rc_set_shafts,
+                      rc_range_shafts, rc_label_shafts, rc_check_range, rc_dump_map,
+                      rc_comment_unit, rc_doc_interval, rc_yaml_parse_map, rc_spread_ok},
+  [RC_PT_LIST] = {"list of reals", "a list", sizeof(rc_list), NULL, 0, 1u, rc_get_list,
+                  rc_set_list, rc_range_list, rc_label_list, rc_check_range, rc_dump_list,
+                  rc_comment_unit, rc_doc_interval, rc_yaml_parse_list, rc_spread_no},
+  [RC_PT_SIGNAL] = {"signal", "a signal", sizeof(rc_signal), NULL, 0, 1u, rc_get_signal,
+                    rc_set_signal, rc_range_signal, rc_label_signal, rc_check_range,
+                    rc_dump_signal, rc_comment_signal, rc_doc_interval, rc_yaml_parse_signal,
+                    rc_spread_signal},
+};
+/* clang-format on */
+#undef RC_ENUM_NAME_OPS_
+#undef RC_ENUM_OPS_
+
+/* ---- access ---- */
+
+double rc_param_get(const rc_params *p, rc_param_id id, int element) {
+  if ((int)id < 0 || id >= RC_PARAM_COUNT) return NAN;
+  return RC_TYPE_OF(id)->get(RC_CFIELD(p, id), element);
+}
+
+void rc_param_set_value(rc_params *p, rc_param_id id, int element, double value) {
+  if ((int)id < 0 || id >= RC_PARAM_COUNT) return;
+  RC_TYPE_OF(id)->set(RC_FIELD(p, id), element, value);
 }
 
 /* how directly the user gave a parameter: 0 for --set, 1 + k for files[k] (the
@@ -212,99 +437,10 @@ static const char *rc_name_near(rc_param_id a, rc_param_id b) {
 
 /* ---- range validation ---- */
 
-/* label of element e of parameter id ("gearbox.ratio.R", "actuator.table_I[2]") */
-static void rc_element_label(const rc_params *p, rc_param_id id, int e, char *buf, size_t size) {
-  const rc_param_info *info = &rc_param_infos[id];
-  switch (info->type) {
-    case RC_PT_GEARMAP:
-      snprintf(buf, size, "%s.%s", info->path, rc_gear_names[e]);
-      break;
-    case RC_PT_SHAFTMAP:
-      snprintf(buf, size, "%s.%s", info->path, rc_shaft_names[e]);
-      break;
-    case RC_PT_LIST:
-      snprintf(buf, size, "%s[%d]", info->path, e);
-      break;
-    case RC_PT_SIGNAL:
-      if (((const rc_signal *)((const char *)p + info->offset))->n == 1)
-        snprintf(buf, size, "%s", info->path);
-      else
-        snprintf(buf, size, "%s.v[%d]", info->path, e);
-      break;
-    default:
-      snprintf(buf, size, "%s", info->path);
-      break;
-  }
-}
-
-/* the numeric elements of a parameter: [*first, end) */
-static int rc_element_range(const rc_params *p, rc_param_id id, int *first) {
-  const rc_param_info *info = &rc_param_infos[id];
-  const char *f = (const char *)p + info->offset;
-  *first = 0;
-  switch (info->type) {
-    case RC_PT_REAL:
-    case RC_PT_INT:
-      return 1;
-    case RC_PT_GEARMAP:
-      *first = 1;
-      return RC_GEAR_COUNT_;
-    case RC_PT_SHAFTMAP:
-      return RC_SHAFT_COUNT_;
-    case RC_PT_LIST:
-      return ((const rc_list *)f)->n;
-    case RC_PT_SIGNAL:
-      return ((const rc_signal *)f)->n;
-    default:
-      return 0;
-  }
-}
-
-/* range check of one numeric parameter, every element */
-static rc_status rc_check_range(const rc_param_set *s, rc_param_id id, rc_diag *d) {
-  const rc_param_info *info = &rc_param_infos[id];
-  char label[160], u[32];
-  int first = 0, end = rc_element_range(&s->p, id, &first);
-  rc_unit_sfx(info, u, sizeof u);
-  for (int e = first; e < end; e++) {
-    double v = rc_param_get(&s->p, id, e);
-    bool lo_open = info->flags & RC_LO_OPEN, hi_open = info->flags & RC_HI_OPEN;
-    bool lo_ok = lo_open ? v > info->lo : v >= info->lo;
-    bool hi_ok = hi_open ? v < info->hi : v <= info->hi;
-    if (lo_ok && hi_ok) continue;
-    rc_element_label(&s->p, id, e, label, sizeof label);
-    if (!lo_ok)
-      return rc_fail(d, s, id, label, RC_ERR_RANGE, "%.15g%s is out of range; expected %s %.15g%s",
-                     v, u, lo_open ? ">" : ">=", info->lo, u);
-    return rc_fail(d, s, id, label, RC_ERR_RANGE, "%.15g%s is out of range; expected %s %.15g%s", v,
-                   u, hi_open ? "<" : "<=", info->hi, u);
-  }
-  return RC_OK;
-}
-
-/* an enum or gear value must be one of its names (a gear not "0") */
-static rc_status rc_check_name(const rc_param_set *s, rc_param_id id, rc_diag *d) {
-  const rc_param_info *info = &rc_param_infos[id];
-  int v = (int)rc_param_get(&s->p, id, 0);
-  int lo = info->type == RC_PT_GEAR ? 1 : 0;
-  if (v >= lo && v < rc_names_count(info->names)) return RC_OK;
-  char list[256] = "";
-  size_t n = 0;
-  for (int i = lo; info->names[i] && n < sizeof list; i++) {
-    int w = snprintf(list + n, sizeof list - n, "%s%s", i > lo ? ", " : "", info->names[i]);
-    if (w > 0) n += (size_t)w;
-  }
-  return rc_fail(d, s, id, NULL, RC_ERR_RANGE, "%d is not a valid value; expected one of %s", v,
-                 list);
-}
-
 static rc_status rc_check_ranges(const rc_param_set *s, rc_diag *d) {
   for (int i = 0; i < RC_PARAM_COUNT; i++) {
-    rc_status st = RC_OK;
-    if (rc_param_infos[i].names)
-      st = rc_check_name(s, (rc_param_id)i, d);
-    else if (rc_param_infos[i].type != RC_PT_BOOL)
-      st = rc_check_range(s, (rc_param_id)i, d);
+    const rc_param_type_ops *t = RC_TYPE_OF(i);
+    rc_status st = t->check ? t->check(s, (rc_param_id)i, d) : RC_OK;
     if (st != RC_OK) return st;
   }
   return RC_OK;
@@ -324,7 +460,7 @@ static rc_status rc_check_order(const rc_param_set *s, rc_diag *d, rc_status sta
   rc_origin_text(s, other, where, sizeof where);
   const char *rel = who == b ? (strict ? "greater than" : "greater than or equal to")
                              : (strict ? "less than" : "less than or equal to");
-  return rc_fail(d, s, who, NULL, status, "%s = %.15g%s is not %s %s = %.15g%s (%s); expected %s",
+  return rc_param_fail(d, s, who, NULL, status, "%s = %.15g%s is not %s %s = %.15g%s (%s); expected %s",
                  rc_param_infos[who].key, rc_param_get(&s->p, who, 0), u, rel,
                  rc_name_near(who, other), rc_param_get(&s->p, other, 0), u, where, rule);
 }
@@ -371,7 +507,7 @@ static rc_status rc_check_grooves(const rc_param_set *s, rc_diag *d) {
   double b_i = p->b - p->n_grooves * p->a / 2;
   if (b_i > 0.0) return RC_OK;
   rc_param_id pref[3] = {RC_P_a, RC_P_n_grooves, RC_P_b};
-  return rc_fail(d, s, rc_blame(s, pref, 3), NULL, RC_ERR_GEOMETRY,
+  return rc_param_fail(d, s, rc_blame(s, pref, 3), NULL, RC_ERR_GEOMETRY,
                  "the grooves are wider than the cone: b - n_grooves*a/2 = %.15g m - %d*%.15g "
                  "m/2 = %.6g m; expected b > n_grooves*a/2",
                  p->b, p->n_grooves, p->a, b_i);
@@ -386,20 +522,20 @@ static rc_status rc_check_valve(const rc_param_set *s, rc_diag *d) {
     rc_param_id who = rc_blame(s, pref, 2);
     bool by_i = who == RC_P_table_I;
     rc_origin_text(s, by_i ? RC_P_table_p : RC_P_table_I, where, sizeof where);
-    return rc_fail(d, s, who, NULL, RC_ERR_VALUE,
+    return rc_param_fail(d, s, who, NULL, RC_ERR_VALUE,
                    "%s has %d points but %s (%s) has %d; expected one pressure for each "
                    "current point",
                    by_i ? "table_I" : "table_p", by_i ? ti->n : tp->n, by_i ? "table_p" : "table_I",
                    where, by_i ? tp->n : ti->n);
   }
   if (ti->n > 0 && !(ti->v[0] >= 0))
-    return rc_fail(d, s, RC_P_table_I, "actuator.table_I[0]", RC_ERR_RANGE,
+    return rc_param_fail(d, s, RC_P_table_I, "actuator.table_I[0]", RC_ERR_RANGE,
                    "%.15g A is negative; expected table_I[0] >= 0 A", ti->v[0]);
   for (int i = 1; i < ti->n; i++) {
     if (ti->v[i] > ti->v[i - 1]) continue;
     char label[64];
     snprintf(label, sizeof label, "actuator.table_I[%d]", i);
-    return rc_fail(d, s, RC_P_table_I, label, RC_ERR_VALUE,
+    return rc_param_fail(d, s, RC_P_table_I, label, RC_ERR_VALUE,
                    "%.15g A is not above table_I[%d] = %.15g A; expected strictly "
                    "increasing currents",
                    ti->v[i], i - 1, ti->v[i - 1]);
@@ -421,7 +557,7 @@ static rc_status rc_check_currents(const rc_param_set *s, rc_diag *d) {
   rc_param_id who = rc_blame(s, pref, 2);
   char where[600];
   rc_origin_text(s, who == RC_P_I_hold ? RC_P_I_max : RC_P_I_hold, where, sizeof where);
-  return rc_fail(d, s, who, NULL, RC_ERR_RANGE,
+  return rc_param_fail(d, s, who, NULL, RC_ERR_RANGE,
                  "|I_hold| = %.15g A is above I_max = %.15g A (%s); expected %s", fabs(hold),
                  s->p.I_max, where, rule);
 }
@@ -431,7 +567,7 @@ static rc_status rc_check_splines(const rc_param_set *s, rc_diag *d) {
   const rc_params *p = &s->p;
   if (!(p->clearance < p->pitch / 2)) {
     rc_param_id pref[2] = {RC_P_clearance, RC_P_pitch};
-    return rc_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_GEOMETRY,
+    return rc_param_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_GEOMETRY,
                    "clearance = %.15g mm is not less than pitch/2 = %.15g mm; expected "
                    "clearance < pitch/2",
                    p->clearance, p->pitch / 2);
@@ -444,7 +580,7 @@ static rc_status rc_check_splines(const rc_param_set *s, rc_diag *d) {
   if (depth <= stroke + RC_GEOMETRY_RTOL * fabs(stroke)) return RC_OK;
   double clr_min = pitch / 2 - stroke * tb;
   rc_param_id pref[5] = {RC_P_clearance, RC_P_pitch, RC_P_beta, RC_P_x_in, RC_P_x_gear};
-  return rc_fail(d, s, rc_blame(s, pref, 5), NULL, RC_ERR_GEOMETRY,
+  return rc_param_fail(d, s, rc_blame(s, pref, 5), NULL, RC_ERR_GEOMETRY,
                  "the chamfers are deeper than the stroke: (pitch/2 - clearance)/tan(beta) "
                  "= (%.15g/2 - %.15g) mm / tan(%.15g deg) = %.6g mm > x_in - x_gear = "
                  "(%.6g - %.6g) mm = %.6g mm, %.3g mm too deep; expected (pitch/2 - "
@@ -460,7 +596,7 @@ static rc_status rc_check_steps(const rc_param_set *s, rc_diag *d) {
   double n_ctrl = round(p->ctrl_dt / p->dt), n_dead = round(p->t_dead / p->dt);
   if (!(n_ctrl >= 1)) {
     rc_param_id pref[2] = {RC_P_ctrl_dt, RC_P_dt};
-    return rc_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
+    return rc_param_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
                    "ctrl_dt = %.15g s rounds to %.0f plant steps of dt = %.15g s; expected "
                    "ctrl_dt >= dt/2 (at least one whole plant step)",
                    p->ctrl_dt, n_ctrl, p->dt);
@@ -468,14 +604,14 @@ static rc_status rc_check_steps(const rc_param_set *s, rc_diag *d) {
   double n_slope = round(p->t_slope / (n_ctrl * p->dt));
   if (p->start == RC_START_SPEED_CROSSING && !(n_slope < RC_SLOPE_WINDOW_MAX)) {
     rc_param_id pref[2] = {RC_P_t_slope, RC_P_ctrl_dt};
-    return rc_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
+    return rc_param_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
                    "t_slope = %.15g s is %.0f controller samples of %.15g s; expected fewer "
                    "than %d samples",
                    p->t_slope, n_slope, n_ctrl * p->dt, RC_SLOPE_WINDOW_MAX);
   }
   if (!(n_dead <= RC_DEAD_MAX)) {
     rc_param_id pref[2] = {RC_P_t_dead, RC_P_dt};
-    return rc_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
+    return rc_param_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
                    "t_dead = %.15g s is %.0f plant steps of dt = %.15g s; expected at most %d "
                    "steps (t_dead <= %.6g s at this dt)",
                    p->t_dead, n_dead, p->dt, RC_DEAD_MAX, RC_DEAD_MAX * p->dt);
@@ -493,7 +629,7 @@ static rc_status rc_check_signals(const rc_param_set *s, rc_diag *d) {
       if (sg->t[k] > sg->t[k - 1]) continue;
       char label[160];
       snprintf(label, sizeof label, "%s.t[%d]", info->path, k);
-      return rc_fail(d, s, (rc_param_id)i, label, RC_ERR_VALUE,
+      return rc_param_fail(d, s, (rc_param_id)i, label, RC_ERR_VALUE,
                      "t = %.15g s is not after t[%d] = %.15g s; expected strictly increasing "
                      "times",
                      sg->t[k], k - 1, sg->t[k - 1]);
@@ -521,11 +657,11 @@ static rc_status rc_check_gears(const rc_param_set *s, rc_diag *d) {
   rc_param_id pref[2] = {RC_P_target_gear, RC_P_current_gear};
   rc_param_id who = rc_blame(s, pref, 2);
   if (tg == cur)
-    return rc_fail(d, s, who, NULL, RC_ERR_GEAR,
+    return rc_param_fail(d, s, who, NULL, RC_ERR_GEAR,
                    "target gear %s is the current gear; preselection needs a gear on the other "
                    "shaft: %s",
                    rc_gear_names[tg], others);
-  return rc_fail(d, s, who, NULL, RC_ERR_GEAR,
+  return rc_param_fail(d, s, who, NULL, RC_ERR_GEAR,
                  "target gear %s is on the same clutch (K%d) as current gear %s; preselection "
                  "needs a gear on the other shaft: %s",
                  rc_gear_names[tg], shaft == RC_SHAFT_ODD ? 1 : 2, rc_gear_names[cur], others);
@@ -550,78 +686,14 @@ rc_status rc_params_validate(const rc_param_set *set, rc_diag *diag) {
 
 /* ---- dump ---- */
 
-/* a flow sequence of reals */
-static void rc_dump_reals(FILE *out, const double *v, int n) {
-  fputc('[', out);
-  for (int i = 0; i < n; i++) fprintf(out, "%s%.17g", i ? ", " : "", v[i]);
-  fputc(']', out);
-}
-
-/* a flow mapping of names to reals; names[first..] label v[first..] */
-static void rc_dump_map(FILE *out, const double *v, const char *const *names, int first) {
-  fputc('{', out);
-  for (int i = first; names[i]; i++)
-    fprintf(out, "%s%s: %.17g", i > first ? ", " : "", names[i], v[i]);
-  fputc('}', out);
-}
-
 /* the value of one parameter, in YAML */
 static void rc_dump_value(FILE *out, const rc_params *p, rc_param_id id) {
-  const rc_param_info *info = &rc_param_infos[id];
-  const char *f = (const char *)p + info->offset;
-  switch (info->type) {
-    case RC_PT_REAL:
-      fprintf(out, "%.17g", *(const double *)f);
-      break;
-    case RC_PT_INT:
-      fprintf(out, "%d", *(const int *)f);
-      break;
-    case RC_PT_BOOL:
-      fputs(*(const bool *)f ? "true" : "false", out);
-      break;
-    case RC_PT_GEARMAP:
-      rc_dump_map(out, (const double *)f, rc_gear_names, 1);
-      break;
-    case RC_PT_SHAFTMAP:
-      rc_dump_map(out, (const double *)f, rc_shaft_names, 0);
-      break;
-    case RC_PT_LIST:
-      rc_dump_reals(out, ((const rc_list *)f)->v, ((const rc_list *)f)->n);
-      break;
-    case RC_PT_SIGNAL: {
-      const rc_signal *sg = (const rc_signal *)f;
-      if (sg->n == 1) {
-        fprintf(out, "%.17g", sg->v[0]);
-        break;
-      }
-      fputs("{t: ", out);
-      rc_dump_reals(out, sg->t, sg->n);
-      fputs(", v: ", out);
-      rc_dump_reals(out, sg->v, sg->n);
-      fputc('}', out);
-      break;
-    }
-    default: { /* enum and gear types */
-      int v = (int)rc_param_get(p, id, 0);
-      fputs(v >= 0 && v < rc_names_count(info->names) ? info->names[v] : "?", out);
-      break;
-    }
-  }
+  RC_TYPE_OF(id)->dump(out, &rc_param_infos[id], RC_CFIELD(p, id));
 }
 
 /* the trailing comment of a dumped row: its unit, or the names of an enum */
-static void rc_dump_comment(FILE *out, const rc_params *p, const rc_param_info *info) {
-  bool table =
-      info->type == RC_PT_SIGNAL && ((const rc_signal *)((const char *)p + info->offset))->n > 1;
-  if (info->names && info->type != RC_PT_GEAR) {
-    fputs("  #", out);
-    for (int i = 0; info->names[i]; i++) fprintf(out, "%s %s", i ? " |" : "", info->names[i]);
-  } else if (table) {
-    fprintf(out, "  # %s (t in s)", info->unit);
-  } else if (strcmp(info->unit, "-") != 0) {
-    fprintf(out, "  # %s", info->unit);
-  }
-  fputc('\n', out);
+static void rc_dump_comment(FILE *out, const rc_params *p, rc_param_id id) {
+  RC_TYPE_OF(id)->comment(out, &rc_param_infos[id], RC_CFIELD(p, id));
 }
 
 /* true when section is path or lies below it; *child gets the length of the next
@@ -655,7 +727,7 @@ static void rc_dump_section(FILE *out, const rc_params *p, const char *path, int
     }
     fprintf(out, "%*s%s: ", 2 * depth + 2, "", info->key);
     rc_dump_value(out, p, (rc_param_id)i);
-    rc_dump_comment(out, p, info);
+    rc_dump_comment(out, p, (rc_param_id)i);
     done[i] = true;
   }
 }
@@ -688,45 +760,13 @@ static void rc_md_cell(FILE *out, const char *text) {
   }
 }
 
-static const char *rc_type_name(rc_param_type t) {
-  switch (t) {
-    case RC_PT_REAL:
-      return "real";
-    case RC_PT_INT:
-      return "integer";
-    case RC_PT_BOOL:
-      return "bool";
-    case RC_PT_GEAR:
-      return "gear";
-    case RC_PT_GEARMAP:
-      return "map gear → real";
-    case RC_PT_SHAFTMAP:
-      return "map shaft → real";
-    case RC_PT_LIST:
-      return "list of reals";
-    case RC_PT_SIGNAL:
-      return "signal";
-    default:
-      return "name";
-  }
-}
-
 /* the range column: an interval, or the allowed names */
 static void rc_md_range(FILE *out, const rc_param_info *info) {
-  if (info->type == RC_PT_BOOL) {
-    fputs("true, false", out);
-  } else if (info->type == RC_PT_GEAR) {
-    fputs("1–7, R", out);
-  } else if (info->names) {
-    for (int i = 0; info->names[i]; i++) fprintf(out, "%s`%s`", i ? ", " : "", info->names[i]);
-  } else {
-    fprintf(out, "%s%g, %g%s", info->flags & RC_LO_OPEN ? "(" : "[", info->lo, info->hi,
-            info->flags & RC_HI_OPEN ? ")" : "]");
-  }
+  rc_param_types[info->type].doc_range(out, info);
 }
 
 static void rc_md_row(FILE *out, const rc_param_info *info) {
-  fprintf(out, "| `%s` | %s | %s | ", info->path, rc_type_name(info->type), info->unit);
+  fprintf(out, "| `%s` | %s | %s | ", info->path, rc_param_types[info->type].doc_name, info->unit);
   if (info->flags & RC_REQ) {
     fputs("required (thesis: `", out);
     rc_md_cell(out, info->def);

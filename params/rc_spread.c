@@ -30,6 +30,7 @@
 #include <string.h>
 #include <strings.h>
 
+#include "params/rc_params_internal.h"
 #include "params/rc_units.h"
 #include "params/rc_yaml_internal.h"
 
@@ -389,10 +390,8 @@ rc_status rc_spread_parse(const char *text, const rc_param_info *info, double no
 
 /* the names of a map's elements ("1, 2, 3, 4, 5, 6, 7, R"), first index of them */
 static const char *const *rc_map_names(const rc_param_info *info, int *first) {
-  *first = info->type == RC_PT_GEARMAP ? 1 : 0;
-  if (info->type == RC_PT_GEARMAP) return rc_gear_names;
-  if (info->type == RC_PT_SHAFTMAP) return rc_shaft_names;
-  return NULL;
+  *first = rc_param_types[info->type].first;
+  return rc_param_types[info->type].elements;
 }
 
 static void rc_join_names(const char *const *names, int first, char *buf, size_t size) {
@@ -446,48 +445,45 @@ static rc_status rc_spread_target(const char *key, rc_spread *s, char *err, size
   return RC_ERR_KEY;
 }
 
-/* the key takes a spread: a real, a map element or a constant signal */
-static rc_status rc_check_numeric(const rc_param_set *set, const rc_spread *s, char *err,
-                                  size_t size) {
-  const rc_param_info *info = &rc_param_infos[s->id];
-  const char *what = NULL;
-  switch (info->type) {
-    case RC_PT_REAL:
-    case RC_PT_GEARMAP:
-    case RC_PT_SHAFTMAP:
-      return RC_OK;
-    case RC_PT_SIGNAL: {
-      const rc_signal *sg = (const rc_signal *)((const char *)&set->p + info->offset);
-      if (sg->n == 1) return RC_OK;
-      snprintf(err, size,
-               "a trace signal ({t, v} table of %d points); expected a key with a constant "
-               "value (a trace is not sampled: give %s a constant to spread it)",
-               sg->n, info->path);
-      return RC_ERR_KEY;
-    }
-    case RC_PT_INT:
-      snprintf(err, size,
-               "an integer count (%d); expected a real-valued key (counts are not sampled)",
-               (int)rc_param_get(&set->p, s->id, 0));
-      return RC_ERR_KEY;
-    case RC_PT_BOOL:
-      what = "a boolean";
-      break;
-    case RC_PT_LIST:
-      what = "a list";
-      break;
-    case RC_PT_GEAR:
-      what = "a gear";
-      break;
-    default:
-      what = "a name";
-      break;
-  }
+/* the spread checks of the type interface (rc_param_types[].spreadable): a
+ * spread takes a real, a map element or a constant signal */
+rc_status rc_spread_ok(const rc_param_info *info, const void *f, char *err, size_t size) {
+  (void)info, (void)f, (void)err, (void)size;
+  return RC_OK;
+}
+
+rc_status rc_spread_signal(const rc_param_info *info, const void *f, char *err, size_t size) {
+  const rc_signal *sg = (const rc_signal *)f;
+  if (sg->n == 1) return RC_OK;
+  snprintf(err, size,
+           "a trace signal ({t, v} table of %d points); expected a key with a constant "
+           "value (a trace is not sampled: give %s a constant to spread it)",
+           sg->n, info->path);
+  return RC_ERR_KEY;
+}
+
+rc_status rc_spread_int(const rc_param_info *info, const void *f, char *err, size_t size) {
+  (void)info;
+  snprintf(err, size,
+           "an integer count (%d); expected a real-valued key (counts are not sampled)",
+           *(const int *)f);
+  return RC_ERR_KEY;
+}
+
+rc_status rc_spread_no(const rc_param_info *info, const void *f, char *err, size_t size) {
+  (void)f;
   snprintf(err, size,
            "not a numeric key (%s); expected a real-valued key, a gear or shaft map element "
            "or a constant signal",
-           what);
+           rc_param_types[info->type].noun);
   return RC_ERR_KEY;
+}
+
+/* the key takes a spread */
+static rc_status rc_check_numeric(const rc_param_set *set, const rc_spread *s, char *err,
+                                  size_t size) {
+  return RC_TYPE_OF(s->id)->spreadable(&rc_param_infos[s->id], RC_CFIELD(&set->p, s->id), err,
+                                       size);
 }
 
 static bool rc_is_geometry(rc_param_id id) {

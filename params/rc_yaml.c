@@ -16,20 +16,13 @@
 #include <yaml.h>
 
 #include "params/rc_params.h"
+#include "params/rc_params_internal.h"
 #include "params/rc_units.h"
 #include "params/rc_yaml_internal.h"
 
 _Static_assert(sizeof(((rc_param_set *)0)->files) / sizeof(((rc_param_set *)0)->files[0]) ==
                    RC_CHAIN_MAX,
                "rc_param_set.files holds the base chain");
-
-/* size of each parameter's field in rc_params */
-static const size_t rc_field_sizes[RC_PARAM_COUNT] = {
-#define RC_FIELD_SIZE_(type, sec, key, field, unit, def, lo, hi, flags, help) \
-  sizeof(((rc_params *)0)->field),
-    RC_PARAM_TABLE(RC_FIELD_SIZE_)
-#undef RC_FIELD_SIZE_
-};
 
 /* origin of --set values */
 static const char rc_set_origin[] = "--set";
@@ -56,12 +49,6 @@ typedef struct rc_name {
   size_t n;
 } rc_name;
 
-#ifdef __GNUC__
-#define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
-#else
-#define RC_PRINTF_(f, a)
-#endif
-
 static void rc_loader_init(rc_loader *L, rc_param_set *set, rc_diag *diag) {
   memset(L, 0, sizeof *L);
   L->set = set;
@@ -70,39 +57,29 @@ static void rc_loader_init(rc_loader *L, rc_param_set *set, rc_diag *diag) {
 
 /* ---- diagnostics ---- */
 
-static rc_status rc_err(rc_loader *L, int line, const char *key, rc_status status, const char *fmt,
-                        ...) RC_PRINTF_(5, 6);
-
-/* diag = "<where>: <key>: <what>", where is file:line, "--set <assignment>" or
- * "(default)"; returns status */
-static rc_status rc_err(rc_loader *L, int line, const char *key, rc_status status, const char *fmt,
-                        ...) {
-  char *msg = L->diag->msg;
-  size_t size = sizeof L->diag->msg;
-  int n;
+/* where a message of the loader starts: file:line, "--set <assignment>" or
+ * "(default)" */
+static const char *rc_loader_where(const rc_loader *L, int line, char *buf, size_t size) {
   if (L->assign)
-    n = snprintf(msg, size, "--set %s: ", L->assign);
+    snprintf(buf, size, "--set %s", L->assign);
   else if (!L->file)
-    n = snprintf(msg, size, "(default): ");
+    snprintf(buf, size, "(default)");
   else
-    n = snprintf(msg, size, "%s:%d: ", L->file, line);
-  if (n >= 0 && (size_t)n < size && key) n += snprintf(msg + n, size - (size_t)n, "%s: ", key);
-  if (n < 0 || (size_t)n >= size) return status;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(msg + n, size - (size_t)n, fmt, ap);
-  va_end(ap);
-  return status;
+    snprintf(buf, size, "%s:%d", L->file, line);
+  return buf;
 }
 
-/* a file-level error without a line: "<file>: <what>" */
-static rc_status rc_err_file(rc_loader *L, const char *file, rc_status status, const char *what,
-                             int errnum) {
-  char buf[256] = "unknown error";
-  if (errnum) strerror_r(errnum, buf, sizeof buf);
-  snprintf(L->diag->msg, sizeof L->diag->msg, "%s: %s%s%s", file, what, errnum ? ": " : "",
-           errnum ? buf : "");
-  return status;
+/* diag = "<where>: <key>: <what>" (rc_fail at the loader's place); returns status */
+#define rc_err(L, line, key, status, ...)                                                    \
+  rc_fail((L)->diag, (status), rc_loader_where((L), (line), (char[sizeof(rc_diag)]){""},     \
+                                               sizeof(rc_diag)),                             \
+          NULL, (key), __VA_ARGS__)
+
+/* the text of errno errnum for messages */
+static const char *rc_errno_text(int errnum, char *buf, size_t size) {
+  snprintf(buf, size, "unknown error");
+  if (errnum) strerror_r(errnum, buf, size);
+  return buf;
 }
 
 /* "a, b, c" from a NULL-terminated list, from index first */
@@ -328,45 +305,74 @@ static rc_status rc_parse_signal(rc_loader *L, yaml_document_t *doc, const yaml_
   return st;
 }
 
+/* the parsers of the type interface (rc_param_types[].parse) */
+
+rc_status rc_yaml_parse_real(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                             const rc_param_info *info, const char *label, void *f,
+                             unsigned *mask) {
+  (void)doc, (void)mask;
+  return rc_parse_real(L, node, info->unit, label, (double *)f);
+}
+
+rc_status rc_yaml_parse_int(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                            const rc_param_info *info, const char *label, void *f,
+                            unsigned *mask) {
+  (void)doc, (void)info, (void)mask;
+  return rc_parse_int(L, node, label, (int *)f);
+}
+
+rc_status rc_yaml_parse_bool(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                             const rc_param_info *info, const char *label, void *f,
+                             unsigned *mask) {
+  bool b = false;
+  (void)doc, (void)info, (void)mask;
+  rc_status st = rc_parse_bool(L, node, label, &b);
+  if (st == RC_OK) *(bool *)f = b;
+  return st;
+}
+
+/* enum and gear types: a name */
+rc_status rc_yaml_parse_enum(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                             const rc_param_info *info, const char *label, void *f,
+                             unsigned *mask) {
+  const rc_param_type_ops *t = &rc_param_types[info->type];
+  int i = 0;
+  (void)doc, (void)mask;
+  rc_status st = rc_parse_name(L, node, info->names, t->first, label, &i);
+  if (st == RC_OK) t->set(f, 0, i);
+  return st;
+}
+
+rc_status rc_yaml_parse_map(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                            const rc_param_info *info, const char *label, void *f,
+                            unsigned *mask) {
+  const rc_param_type_ops *t = &rc_param_types[info->type];
+  *mask = 0;
+  return rc_parse_map(L, doc, node, info, label, (double *)f, t->elements, t->first, mask);
+}
+
+rc_status rc_yaml_parse_list(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                             const rc_param_info *info, const char *label, void *f,
+                             unsigned *mask) {
+  rc_list *list = (rc_list *)f;
+  (void)mask;
+  memset(list, 0, sizeof *list);
+  return rc_parse_reals(L, doc, node, info->unit, label, 2, RC_LIST_MAX, list->v, &list->n);
+}
+
+rc_status rc_yaml_parse_signal(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                               const rc_param_info *info, const char *label, void *f,
+                               unsigned *mask) {
+  (void)mask;
+  return rc_parse_signal(L, doc, node, info, label, (rc_signal *)f);
+}
+
 /* the value node of parameter id, into the set; *mask gets the elements given */
 static rc_status rc_parse_value(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
                                 rc_param_id id, const char *label, unsigned *mask) {
-  const rc_param_info *info = &rc_param_infos[id];
-  rc_params *p = &L->set->p;
-  char *f = (char *)p + info->offset;
-  rc_status st = RC_OK;
-  int i = 0;
-  double x = 0;
-  bool b = false;
   *mask = 1u;
-  switch (info->type) {
-    case RC_PT_REAL:
-      return rc_parse_real(L, node, info->unit, label, (double *)f);
-    case RC_PT_INT:
-      return rc_parse_int(L, node, label, (int *)f);
-    case RC_PT_BOOL:
-      st = rc_parse_bool(L, node, label, &b);
-      if (st == RC_OK) rc_param_set_value(p, id, 0, b);
-      return st;
-    case RC_PT_GEARMAP:
-      *mask = 0;
-      return rc_parse_map(L, doc, node, info, label, (double *)f, rc_gear_names, 1, mask);
-    case RC_PT_SHAFTMAP:
-      *mask = 0;
-      return rc_parse_map(L, doc, node, info, label, (double *)f, rc_shaft_names, 0, mask);
-    case RC_PT_LIST: {
-      rc_list *list = (rc_list *)f;
-      memset(list, 0, sizeof *list);
-      return rc_parse_reals(L, doc, node, info->unit, label, 2, RC_LIST_MAX, list->v, &list->n);
-    }
-    case RC_PT_SIGNAL:
-      return rc_parse_signal(L, doc, node, info, label, (rc_signal *)f);
-    default: /* enum and gear types: a name */
-      st = rc_parse_name(L, node, info->names, info->type == RC_PT_GEAR ? 1 : 0, label, &i);
-      x = i;
-      if (st == RC_OK) rc_param_set_value(p, id, 0, x);
-      return st;
-  }
+  return RC_TYPE_OF(id)->parse(L, doc, node, &rc_param_infos[id], label,
+                               RC_FIELD(&L->set->p, id), mask);
 }
 
 /* the value of parameter id as given by the current file (or --set) at line */
@@ -587,7 +593,9 @@ static rc_status rc_read_file(rc_loader *L, const char *file, yaml_document_t *d
   yaml_parser_t parser;
   rc_status st = RC_OK;
   FILE *f = fopen(file, "rb");
-  if (!f) return rc_err_file(L, file, RC_ERR_IO, "cannot open the parameter file", errno);
+  if (!f)
+    return rc_fail(L->diag, RC_ERR_IO, file, NULL, NULL, "cannot open the parameter file: %s",
+                   rc_errno_text(errno, (char[256]){""}, 256));
   if (!yaml_parser_initialize(&parser)) {
     st = RC_ERR_NOMEM;
     snprintf(L->diag->msg, sizeof L->diag->msg, "%s: out of memory", file);
@@ -652,7 +660,7 @@ static rc_status rc_read_chain(rc_loader *L, const char *path, rc_chain_files fi
   char next[sizeof files[0]];
   int base_line = 0;
   if (strlen(path) >= sizeof files[0])
-    return rc_err_file(L, path, RC_ERR_IO, "path too long", 0);
+    return rc_fail(L->diag, RC_ERR_IO, path, NULL, NULL, "path too long");
   snprintf(next, sizeof next, "%s", path);
   for (int k = 0;; k++) {
     struct stat sb;
@@ -663,7 +671,9 @@ static rc_status rc_read_chain(rc_loader *L, const char *path, rc_chain_files fi
                     RC_CHAIN_MAX);
     if (stat(next, &sb) != 0) {
       char why[256] = "error";
-      if (k == 0) return rc_err_file(L, next, RC_ERR_IO, "cannot open the parameter file", errno);
+      if (k == 0)
+        return rc_fail(L->diag, RC_ERR_IO, next, NULL, NULL, "cannot open the parameter file: %s",
+                       rc_errno_text(errno, (char[256]){""}, 256));
       strerror_r(errno, why, sizeof why);
       return rc_err(L, base_line, "base", RC_ERR_IO,
                     "cannot open \"%s\": %s; expected a readable parameter file", next, why);
@@ -757,7 +767,7 @@ static rc_status rc_copy_default(rc_loader *L, int id, int depth) {
     if (st != RC_OK) return st;
   }
   memcpy((char *)&L->set->p + info->offset, (const char *)&L->set->p + rc_param_infos[src].offset,
-         rc_field_sizes[id]);
+         RC_TYPE_OF(id)->size);
   return RC_OK;
 }
 
@@ -771,28 +781,19 @@ static rc_status rc_copy_defaults(rc_loader *L) {
   return RC_OK;
 }
 
-/* the elements a complete value has: every gear, both shafts, else one */
-static unsigned rc_full_mask(rc_param_type type) {
-  if (type == RC_PT_GEARMAP) return ((1u << RC_GEAR_COUNT_) - 1) & ~1u;
-  if (type == RC_PT_SHAFTMAP) return (1u << RC_SHAFT_COUNT_) - 1;
-  return 1u;
-}
-
 /* the first missing element of a map ("R") or NULL */
 static const char *rc_missing_element(const rc_param_info *info, unsigned given) {
-  const char *const *names = info->type == RC_PT_GEARMAP    ? rc_gear_names
-                             : info->type == RC_PT_SHAFTMAP ? rc_shaft_names
-                                                            : NULL;
-  for (int e = 0; names && names[e]; e++)
-    if ((rc_full_mask(info->type) >> e & 1u) && !(given >> e & 1u)) return names[e];
+  const rc_param_type_ops *t = &rc_param_types[info->type];
+  for (int e = 0; t->elements && t->elements[e]; e++)
+    if ((t->full_mask >> e & 1u) && !(given >> e & 1u)) return t->elements[e];
   return NULL;
 }
 
-/* the names of a map's elements ("1, 2, 3, 4, 5, 6, 7 or R"), empty for others */
+/* the names of a map's elements ("1, 2, 3, 4, 5, 6, 7 and R"), empty for others */
 static void rc_element_names(const rc_param_info *info, char *buf, size_t size) {
+  const rc_param_type_ops *t = &rc_param_types[info->type];
   buf[0] = '\0';
-  if (info->type == RC_PT_GEARMAP) rc_join(rc_gear_names, 1, " and ", buf, size);
-  if (info->type == RC_PT_SHAFTMAP) rc_join(rc_shaft_names, 0, " and ", buf, size);
+  if (t->elements) rc_join(t->elements, t->first, " and ", buf, size);
 }
 
 /* every required key must have been given, all of its elements */
@@ -802,7 +803,7 @@ static rc_status rc_check_required(rc_loader *L) {
   size_t used = 0;
   for (int i = 0; i < RC_PARAM_COUNT; i++) {
     const rc_param_info *info = &rc_param_infos[i];
-    unsigned full = rc_full_mask(info->type);
+    unsigned full = rc_param_types[info->type].full_mask;
     if (!(info->flags & RC_REQ) || (L->given[i] & full) == full) continue;
     if (first < 0) {
       first = i;
@@ -848,10 +849,9 @@ static int rc_override_target(const char *path, int *element) {
   snprintf(parent, sizeof parent, "%.*s", (int)(dot - path), path);
   id = rc_param_find(parent);
   if (id < 0) return -1;
-  const rc_param_info *info = &rc_param_infos[id];
-  if (info->type == RC_PT_GEARMAP) *element = rc_enum_lookup(rc_gear_names, dot + 1);
-  if (info->type == RC_PT_SHAFTMAP) *element = rc_enum_lookup(rc_shaft_names, dot + 1);
-  if (*element < (info->type == RC_PT_GEARMAP ? 1 : 0)) return -1;
+  const rc_param_type_ops *t = RC_TYPE_OF(id);
+  if (t->elements) *element = rc_enum_lookup(t->elements, dot + 1);
+  if (*element < t->first) return -1;
   return id;
 }
 
@@ -929,15 +929,15 @@ static rc_status rc_apply_override(rc_loader *L, const char *assign) {
     goto cleanup;
   }
   char *field = (char *)&L->set->p + rc_param_infos[id].offset;
-  saved = malloc(rc_field_sizes[id]);
+  saved = malloc(RC_TYPE_OF(id)->size);
   if (!saved) {
     st = rc_err(L, 0, path, RC_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  memcpy(saved, field, rc_field_sizes[id]);
+  memcpy(saved, field, RC_TYPE_OF(id)->size);
   st = rc_override_value(L, id, element, path, eq + 1, &mask);
   if (st != RC_OK) {
-    memcpy(field, saved, rc_field_sizes[id]);
+    memcpy(field, saved, RC_TYPE_OF(id)->size);
     goto cleanup;
   }
   L->given[id] |= mask;
