@@ -50,15 +50,13 @@ int rc_param_find(const char *path) {
 
 /* ---- diagnostics ---- */
 
-rc_status rc_fail(rc_diag *d, rc_status status, const char *where, const char *section,
+rc_status rc_fail(rc_diag *d, rc_status status, const char *where, const char *prefix,
                   const char *key, const char *fmt, ...) {
   int n;
-  if (!key)
-    n = snprintf(d->msg, sizeof d->msg, "%s: ", where);
-  else if (section)
-    n = snprintf(d->msg, sizeof d->msg, "%s: %s%s%s: ", where, section, key[0] ? "." : "", key);
+  if (key)
+    n = snprintf(d->msg, sizeof d->msg, "%s: %s%s: ", where, prefix ? prefix : "", key);
   else
-    n = snprintf(d->msg, sizeof d->msg, "%s: %s: ", where, key);
+    n = snprintf(d->msg, sizeof d->msg, "%s: ", where);
   if (n < 0 || (size_t)n >= sizeof d->msg) return status;
   va_list ap;
   va_start(ap, fmt);

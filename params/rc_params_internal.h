@@ -17,10 +17,10 @@
 #define RC_PRINTF_(f, a)
 #endif
 
-/* diag = "<where>: <section>.<key>: <what>"; the section (with its dot) is left
- * out when NULL or when key is empty ("tune: ..."), "<key>: " when key is NULL
- * and section too; returns status */
-rc_status rc_fail(rc_diag *d, rc_status status, const char *where, const char *section,
+/* the one diagnostic helper of the layer: diag = "<where>: <prefix><key>: <what>"
+ * ("file:12: spread.scenario.z: ..."), "<where>: <what>" when key is NULL; a NULL
+ * prefix is empty; returns status */
+rc_status rc_fail(rc_diag *d, rc_status status, const char *where, const char *prefix,
                   const char *key, const char *fmt, ...) RC_PRINTF_(6, 7);
 
 /* the unit of a message value: " " and the unit, or "" and "" for a

@@ -25,7 +25,6 @@
 #include <stddef.h>
 #include <gsl/gsl_cdf.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -87,12 +86,6 @@ static const rc_geometry_row rc_geometry[RC_GEOMETRY_COUNT] = {
     [RC_G_X_GEAR] = {RC_P_x_gear, true},
 };
 
-#ifdef __GNUC__
-#define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
-#else
-#define RC_PRINTF_(f, a)
-#endif
-
 /* ---- text helpers ---- */
 
 /* [s, e) without white space at both ends into buf; false when it does not fit */
@@ -122,10 +115,7 @@ static bool rc_is_none(const char *text) {
 }
 
 /* " unit" for messages, empty for dimensionless keys */
-static const char *rc_sfx(const rc_param_info *info) {
-  return strcmp(info->unit, "-") == 0 || strcmp(info->unit, "steps") == 0 ? "" : info->unit;
-}
-#define RC_SP_(info) (rc_sfx(info)[0] ? " " : ""), rc_sfx(info)
+#define RC_SP_(info) rc_unit_space((info)->unit), rc_unit_text((info)->unit)
 
 /* "expected uniform(lo, hi), ..., ±r% or none" */
 static void rc_expected_dists(char *buf, size_t size) {
@@ -142,35 +132,24 @@ static void rc_expected_dists(char *buf, size_t size) {
 /* ---- diagnostics ---- */
 
 /* where an entry was written: "file:line", "--set spread.key=text" or "(default)" */
-static void rc_where(const char *file, int line, const char *key, const char *text, char *buf,
-                     size_t size) {
+static const char *rc_where(const char *file, int line, const char *key, const char *text,
+                            char *buf, size_t size) {
   if (!strcmp(file, rc_set_origin))
     snprintf(buf, size, "--set spread.%s=%s", key, text);
   else if (line <= 0)
     snprintf(buf, size, "%s", file);
   else
     snprintf(buf, size, "%s:%d", file, line);
+  return buf;
 }
 
-static rc_status rc_fail_at(rc_diag *d, const char *file, int line, const char *key,
-                            const char *text, rc_status status, const char *fmt, ...)
-    RC_PRINTF_(7, 8);
+/* rc_fail for an entry: diag = "<where>: spread.<key>: <what>"; returns status */
+#define rc_fail_at(d, file, line, key, text, status, ...)                                    \
+  rc_fail((d), (status), rc_where((file), (line), (key), (text), (char[900]){""}, 900),       \
+          "spread.", (key), __VA_ARGS__)
 
-/* diag = "<where>: spread.<key>: <what>"; returns status */
-static rc_status rc_fail_at(rc_diag *d, const char *file, int line, const char *key,
-                            const char *text, rc_status status, const char *fmt, ...) {
-  char where[900];
-  rc_where(file, line, key, text, where, sizeof where);
-  int n = snprintf(d->msg, sizeof d->msg, "%s: spread.%s: ", where, key);
-  if (n < 0 || (size_t)n >= sizeof d->msg) return status;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(d->msg + n, sizeof d->msg - (size_t)n, fmt, ap);
-  va_end(ap);
-  return status;
-}
-
-#define rc_fail(d, s, status, ...) \
+/* ... for spread s */
+#define rc_spread_fail(d, s, status, ...) \
   rc_fail_at((d), (s)->file, (s)->line, (s)->path, (s)->text, (status), __VA_ARGS__)
 
 /* ---- parsing ---- */
@@ -507,12 +486,12 @@ static rc_status rc_spread_resolve(const char *key, const char *text, const char
                       "a key of %zu characters; expected a parameter path of at most %zu",
                       strlen(key), sizeof s->path - 1);
   if (strlen(text) >= sizeof s->text)
-    return rc_fail(diag, s, RC_ERR_VALUE,
+    return rc_spread_fail(diag, s, RC_ERR_VALUE,
                    "the distribution is %zu characters long; expected at most %zu", strlen(text),
                    sizeof s->text - 1);
   rc_status st = rc_spread_target(key, s, err, sizeof err);
   if (st == RC_OK) st = rc_check_numeric(set, s, err, sizeof err);
-  if (st != RC_OK) return rc_fail(diag, s, st, "%s", err);
+  if (st != RC_OK) return rc_spread_fail(diag, s, st, "%s", err);
   const rc_param_info *info = &rc_param_infos[s->id];
   if (s->id == RC_P_z && rc_same_words(text, rc_z_default)) {
     /* z over one pitch: pitch and z are both documented in mm */
@@ -523,9 +502,9 @@ static rc_status rc_spread_resolve(const char *key, const char *text, const char
   } else {
     st = rc_spread_parse(text, info, rc_param_get(&set->p, s->id, s->element), s, err, sizeof err);
   }
-  if (st != RC_OK) return rc_fail(diag, s, st, "%s", err);
+  if (st != RC_OK) return rc_spread_fail(diag, s, st, "%s", err);
   if (rc_is_geometry(s->id) && (s->kind == RC_DIST_NORMAL || s->kind == RC_DIST_LOGNORMAL))
-    return rc_fail(diag, s, RC_ERR_GEOMETRY,
+    return rc_spread_fail(diag, s, RC_ERR_GEOMETRY,
                    "an unbounded distribution on a geometry key; expected uniform, truncnormal "
                    "or \xc2\xb1r%% (SPEC 3.4 checks the chamfer geometry over the whole range of "
                    "a spread on pitch, clearance, beta, x_in or x_gear)");
@@ -600,7 +579,7 @@ static rc_status rc_add_spread(const rc_section *sec, const rc_section_entry *e,
     if (o->id != s->id || o->element != s->element) continue;
     char where[900];
     rc_where(o->file, o->line, o->path, o->text, where, sizeof where);
-    return rc_fail(diag, s, RC_ERR_KEY,
+    return rc_spread_fail(diag, s, RC_ERR_KEY,
                    "the same parameter as spread.%s (%s); expected each parameter once", o->path,
                    where);
   }
@@ -675,7 +654,7 @@ static rc_status rc_check_corner(const rc_param_set *set, const rc_spread_set *s
   if (!blame) return RC_OK;
   /* clearance < pitch/2 at the largest clearance and the smallest pitch */
   if (!(other[RC_G_CLEARANCE] < other[RC_G_PITCH] / 2))
-    return rc_fail(diag, blame, RC_ERR_GEOMETRY,
+    return rc_spread_fail(diag, blame, RC_ERR_GEOMETRY,
                    "over the spreads of %s, clearance reaches %.15g mm with pitch %.15g mm: not "
                    "less than pitch/2 = %.15g mm; expected clearance < pitch/2 over the whole "
                    "range of the spreads",
@@ -688,7 +667,7 @@ static rc_status rc_check_corner(const rc_param_set *set, const rc_spread_set *s
                   rc_units_to_si(worst[RC_G_X_GEAR], rc_param_infos[RC_P_x_gear].unit);
   double depth = (pitch / 2 - clr) / tb;
   if (depth <= stroke + RC_GEOMETRY_RTOL * fabs(stroke)) return RC_OK;
-  return rc_fail(diag, blame, RC_ERR_GEOMETRY,
+  return rc_spread_fail(diag, blame, RC_ERR_GEOMETRY,
                  "at the worst corner of the spreads of %s (pitch %.15g mm, clearance %.15g mm, "
                  "beta %.15g deg, x_in %.6g mm, x_gear %.6g mm) the chamfers are deeper than the "
                  "stroke: (pitch/2 - clearance)/tan(beta) = %.6g mm > x_in - x_gear = %.6g mm; "
@@ -724,7 +703,7 @@ static rc_status rc_check_extremes(const rc_param_set *set, const rc_spread_set 
       rc_spread_apply(s, &work->p, ends[e]);
       rc_status st = rc_params_validate(work, &vd);
       if (st != RC_OK)
-        return rc_fail(diag, s, st,
+        return rc_spread_fail(diag, s, st,
                        "at its %s end (%s = %.15g%s%s, the rest nominal) the parameter set "
                        "is invalid: %s",
                        end_name[e], s->path, ends[e], RC_SP_(info), vd.msg);

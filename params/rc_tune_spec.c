@@ -13,18 +13,12 @@
 
 #include <ctype.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "params/rc_params_internal.h"
 #include "params/rc_units.h"
 #include "params/rc_yaml_internal.h"
-
-#ifdef __GNUC__
-#define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
-#else
-#define RC_PRINTF_(f, a)
-#endif
 
 /* the largest seed: every whole number up to it is exact in a double */
 #define RC_TUNE_SEED_MAX 9007199254740991.0
@@ -82,24 +76,10 @@ void rc_tune_apply(const rc_tune_spec *spec, const double *x, rc_params *p) {
 
 /* ---- diagnostics ---- */
 
-static rc_status rc_fail(rc_diag *d, const char *where, const char *key, rc_status st,
-                         const char *fmt, ...) RC_PRINTF_(5, 6);
-
-/* diag = "<where>: tune.<key>: <what>" (where "file:line" or "--option") */
-static rc_status rc_fail(rc_diag *d, const char *where, const char *key, rc_status st,
-                         const char *fmt, ...) {
-  int n = snprintf(d->msg, sizeof d->msg, "%s: tune%s%s: ", where, key[0] ? "." : "", key);
-  if (n < 0 || (size_t)n >= sizeof d->msg) return st;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(d->msg + n, sizeof d->msg - (size_t)n, fmt, ap);
-  va_end(ap);
-  return st;
-}
-
-/* " unit" for messages, empty for dimensionless keys */
-static const char *rc_sp(const char *unit) { return strcmp(unit, "-") == 0 ? "" : " "; }
-static const char *rc_un(const char *unit) { return strcmp(unit, "-") == 0 ? "" : unit; }
+/* rc_fail for the section: diag = "<where>: tune.<key>: <what>" (where "file:line"
+ * or "--option"; "tune: " for an empty key) */
+#define rc_tune_fail(d, where, key, st, ...) \
+  rc_fail((d), (st), (where), (key)[0] ? "tune." : "tune", (key), __VA_ARGS__)
 
 /* "file:line" of an entry */
 static void rc_entry_where(const rc_section *sec, const rc_section_entry *e, char *buf,
@@ -128,13 +108,13 @@ static rc_status rc_read_real(rc_diag *d, const char *where, const char *key, co
                               double *out) {
   char err[900];
   rc_status st = rc_units_parse(text, unit, out, err, sizeof err);
-  if (st != RC_OK) return rc_fail(d, where, key, st, "%s", err);
+  if (st != RC_OK) return rc_tune_fail(d, where, key, st, "%s", err);
   bool ok_lo = lo_open ? *out > lo : *out >= lo, ok_hi = hi_open ? *out < hi : *out <= hi;
   if (ok_lo && ok_hi) return RC_OK;
-  return rc_fail(d, where, key, RC_ERR_RANGE,
+  return rc_tune_fail(d, where, key, RC_ERR_RANGE,
                  "%.15g%s%s is outside its range; expected %s%.15g%s%s .. %.15g%s%s%s", *out,
-                 rc_sp(unit), rc_un(unit), lo_open ? "> " : "", lo, rc_sp(unit), rc_un(unit), hi,
-                 rc_sp(unit), rc_un(unit), hi_open ? " (exclusive)" : "");
+                 rc_unit_space(unit), rc_unit_text(unit), lo_open ? "> " : "", lo, rc_unit_space(unit), rc_unit_text(unit), hi,
+                 rc_unit_space(unit), rc_unit_text(unit), hi_open ? " (exclusive)" : "");
 }
 
 /* a whole number without unit in [lo, hi] */
@@ -142,11 +122,11 @@ static rc_status rc_read_whole(rc_diag *d, const char *where, const char *key, c
                                double lo, double hi, double *out) {
   double v = 0;
   if (!rc_units_number(text, &v) || v != floor(v))
-    return rc_fail(d, where, key, RC_ERR_VALUE,
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
                    "\"%s\" is not a whole number; expected a whole number from %.0f to %.0f", text,
                    lo, hi);
   if (!(v >= lo && v <= hi))
-    return rc_fail(d, where, key, RC_ERR_RANGE, "%.0f is outside its range; expected %.0f .. %.0f",
+    return rc_tune_fail(d, where, key, RC_ERR_RANGE, "%.0f is outside its range; expected %.0f .. %.0f",
                    v, lo, hi);
   *out = v;
   return RC_OK;
@@ -161,7 +141,7 @@ static rc_status rc_read_name(rc_diag *d, const char *where, const char *key, co
   for (int k = 0; names[k]; k++)
     snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
              k ? (names[k + 1] ? ", " : " or ") : "", names[k]);
-  return rc_fail(d, where, key, RC_ERR_VALUE, "\"%s\" is not a valid value; expected %s", text,
+  return rc_tune_fail(d, where, key, RC_ERR_VALUE, "\"%s\" is not a valid value; expected %s", text,
                  list);
 }
 
@@ -173,10 +153,10 @@ static rc_status rc_read_bound(rc_diag *d, const char *where, const char *akey, 
                               hi_open, out);
   if (st != RC_ERR_RANGE) return st;
   /* name the key's range rather than "its range" */
-  return rc_fail(d, where, akey, RC_ERR_RANGE,
+  return rc_tune_fail(d, where, akey, RC_ERR_RANGE,
                  "%.15g%s%s is outside the range of %s; expected %.15g%s%s .. %.15g%s%s", *out,
-                 rc_sp(info->unit), rc_un(info->unit), info->path, info->lo, rc_sp(info->unit),
-                 rc_un(info->unit), info->hi, rc_sp(info->unit), rc_un(info->unit));
+                 rc_unit_space(info->unit), rc_unit_text(info->unit), info->path, info->lo, rc_unit_space(info->unit),
+                 rc_unit_text(info->unit), info->hi, rc_unit_space(info->unit), rc_unit_text(info->unit));
 }
 
 /* ---- the options ---- */
@@ -214,7 +194,7 @@ static rc_status rc_read_option(rc_tune_spec *s, int k, const char *text, const 
   rc_status st = RC_OK;
   snprintf(s->where[k], sizeof s->where[k], "%s", where);
   if (!strcmp(text, "{}"))
-    return rc_fail(d, where, key, RC_ERR_VALUE, "an empty mapping; expected a single value");
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE, "an empty mapping; expected a single value");
   switch ((rc_tune_key)k) {
     case RC_TK_OBJECTIVE:
       st = rc_read_name(d, where, key, text, rc_tune_stat_names, &i);
@@ -233,7 +213,7 @@ static rc_status rc_read_option(rc_tune_spec *s, int k, const char *text, const 
       return rc_read_real(d, where, key, text, "-", 0, 1, false, false, &s->max_blockout_rate);
     case RC_TK_ALGORITHM:
       if (!text[0] || strlen(text) >= sizeof s->algorithm)
-        return rc_fail(d, where, key, RC_ERR_VALUE,
+        return rc_tune_fail(d, where, key, RC_ERR_VALUE,
                        "\"%s\" is %s; expected an NLopt algorithm name like CRS2_LM+BOBYQA",
                        text, text[0] ? "too long" : "empty");
       snprintf(s->algorithm, sizeof s->algorithm, "%s", text);
@@ -282,7 +262,7 @@ static rc_status rc_read_option(rc_tune_spec *s, int k, const char *text, const 
       static const char *const val_plans[] = {"mc", "lhs", NULL};
       st = rc_read_name(d, where, key, text, val_plans, &i);
       if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) >= 0)
-        return rc_fail(d, where, key, RC_ERR_VALUE,
+        return rc_tune_fail(d, where, key, RC_ERR_VALUE,
                        "sobol gives the same points whatever the seed: not an independent "
                        "validation set; expected mc or lhs");
       s->val_plan = i == 0 ? RC_PLAN_MC : RC_PLAN_LHS;
@@ -331,27 +311,27 @@ static rc_status rc_take_tunable(const rc_section *sec, const rc_section_entry *
     rc_yaml_suggest_path(rest, close, sizeof close);
     rc_tunable_list(all, sizeof all);
     if (close[0])
-      return rc_fail(d, where, e->key, RC_ERR_KEY,
+      return rc_tune_fail(d, where, e->key, RC_ERR_KEY,
                      "unknown parameter; expected a tunable controller key (did you mean %s?)",
                      close);
-    return rc_fail(d, where, e->key, RC_ERR_KEY, "unknown parameter; expected one of %s", all);
+    return rc_tune_fail(d, where, e->key, RC_ERR_KEY, "unknown parameter; expected one of %s", all);
   }
   if (attr < 0) {
     const char *dot = strrchr(rest, '.');
-    return rc_fail(d, where, e->key, RC_ERR_KEY,
+    return rc_tune_fail(d, where, e->key, RC_ERR_KEY,
                    "unknown key \"%s\"; expected lower, upper or start", dot + 1);
   }
   if (!rc_tune_is_tunable((rc_param_id)id)) {
     rc_tunable_list(all, sizeof all);
     char key[160];
     snprintf(key, sizeof key, "tunables.%s", rc_param_infos[id].path);
-    return rc_fail(d, where, key, RC_ERR_KEY,
+    return rc_tune_fail(d, where, key, RC_ERR_KEY,
                    "not a tunable (tune may change only the controller keys of SPEC 5); "
                    "expected one of %s",
                    all);
   }
   if (attr == RC_TA_COUNT && !rc_is_none(e->text))
-    return rc_fail(d, where, e->key, RC_ERR_VALUE,
+    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
                    "\"%s\" is not a tunable's bounds; expected {lower: .., upper: ..} with an "
                    "optional start, or none",
                    strcmp(e->text, "{}") ? e->text : "an empty mapping");
@@ -364,7 +344,7 @@ static rc_status rc_take_tunable(const rc_section *sec, const rc_section_entry *
   while (k < *n && list[k].id != (rc_param_id)id) k++;
   if (k == *n) {
     if (*n == RC_TUNE_MAX)
-      return rc_fail(d, where, e->key, RC_ERR_VALUE, "more than %d tunables", RC_TUNE_MAX);
+      return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "more than %d tunables", RC_TUNE_MAX);
     memset(&list[k], 0, sizeof list[k]);
     list[k].id = (rc_param_id)id;
     list[k].first = e;
@@ -391,7 +371,7 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
       if (attr[a]->file == te->whole->file) {
         rc_entry_where(sec, te->whole, where, sizeof where);
         snprintf(key, sizeof key, "tunables.%s", info->path);
-        return rc_fail(d, where, key, RC_ERR_VALUE,
+        return rc_tune_fail(d, where, key, RC_ERR_VALUE,
                        "none and %s in the same file; expected one of them",
                        rc_attr_names[a]);
       }
@@ -412,7 +392,7 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
   for (int a = 0; a < RC_TA_COUNT - 1; a++) {
     if (attr[a]) continue;
     snprintf(where, sizeof where, "%s:%d", t->file, t->line);
-    return rc_fail(d, where, key, RC_ERR_MISSING,
+    return rc_tune_fail(d, where, key, RC_ERR_MISSING,
                    "no %s bound; expected {lower: .., upper: ..} (in %s) with an optional start",
                    rc_attr_names[a], info->unit);
   }
@@ -427,19 +407,19 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
   }
   if (!(t->lower < t->upper)) {
     rc_entry_where(sec, attr[RC_TA_UPPER], where, sizeof where);
-    return rc_fail(d, where, key, RC_ERR_VALUE,
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
                    "lower = %.15g%s%s is not below upper = %.15g%s%s; expected lower < upper",
-                   t->lower, rc_sp(info->unit), rc_un(info->unit), t->upper, rc_sp(info->unit),
-                   rc_un(info->unit));
+                   t->lower, rc_unit_space(info->unit), rc_unit_text(info->unit), t->upper, rc_unit_space(info->unit),
+                   rc_unit_text(info->unit));
   }
   t->has_start = attr[RC_TA_START] != NULL;
   if (t->has_start && !(t->start >= t->lower && t->start <= t->upper)) {
     rc_entry_where(sec, attr[RC_TA_START], where, sizeof where);
-    return rc_fail(d, where, key, RC_ERR_RANGE,
+    return rc_tune_fail(d, where, key, RC_ERR_RANGE,
                    "start = %.15g%s%s is outside [%.15g, %.15g]%s%s; expected lower <= start "
                    "<= upper",
-                   t->start, rc_sp(info->unit), rc_un(info->unit), t->lower, t->upper,
-                   rc_sp(info->unit), rc_un(info->unit));
+                   t->start, rc_unit_space(info->unit), rc_unit_text(info->unit), t->lower, t->upper,
+                   rc_unit_space(info->unit), rc_unit_text(info->unit));
   }
   if (!t->has_start) t->start = NAN;
   s->n++;
@@ -511,25 +491,25 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
       st = rc_take_tunable(sec, e, dlist, dn, diag);
     } else if (!strcmp(e->key, "tunables") || !strcmp(e->key, "validation")) {
       if (strcmp(e->text, "{}") != 0)
-        st = rc_fail(diag, where, e->key, RC_ERR_VALUE, "\"%s\" is not a mapping; expected %s",
+        st = rc_tune_fail(diag, where, e->key, RC_ERR_VALUE, "\"%s\" is not a mapping; expected %s",
                      e->text,
                      e->key[0] == 't' ? "tunables: {controller.presync.Kp: {lower: .., upper: ..}}"
                                       : "validation: {samples: N, seed: S, plan: mc}");
     } else if (!strncmp(e->key, "validation.", 11)) {
-      st = rc_fail(diag, where, e->key, RC_ERR_KEY,
+      st = rc_tune_fail(diag, where, e->key, RC_ERR_KEY,
                    "unknown key; expected validation.samples, validation.seed or "
                    "validation.plan");
     } else {
       char all[400];
       rc_option_list(all, sizeof all);
-      st = rc_fail(diag, where, e->key, RC_ERR_KEY, "unknown key; expected one of %s", all);
+      st = rc_tune_fail(diag, where, e->key, RC_ERR_KEY, "unknown key; expected one of %s", all);
     }
   }
   free(scratch);
   free(scratch_list);
   for (int i = 0; st == RC_OK && i < n_list; i++) st = rc_build_tunable(sec, &list[i], out, diag);
   if (st == RC_OK && out->n == 0)
-    st = rc_fail(diag, out->section_where, "tunables", RC_ERR_MISSING,
+    st = rc_tune_fail(diag, out->section_where, "tunables", RC_ERR_MISSING,
                  "no tunables; expected tunables: {controller.presync.Kp: {lower: .., upper: "
                  "..}} with at least one key");
 cleanup:
@@ -559,14 +539,14 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
     s->val_samples = s->samples > RC_TUNE_VAL_DEFAULT ? s->samples : RC_TUNE_VAL_DEFAULT;
   if (s->val_seed < 0) s->val_seed = s->seed + 1;
   if (s->val_samples < s->samples)
-    return rc_fail(diag, rc_option_where(s, RC_TK_VAL_SAMPLES), "validation.samples",
+    return rc_tune_fail(diag, rc_option_where(s, RC_TK_VAL_SAMPLES), "validation.samples",
                    RC_ERR_VALUE,
                    "%lld validation samples are fewer than the %lld of the sample set (%s); "
                    "expected at least as many",
                    (long long)s->val_samples, (long long)s->samples,
                    rc_option_where(s, RC_TK_SAMPLES));
   if (s->val_seed == s->seed && s->plan != RC_PLAN_SOBOL)
-    return rc_fail(diag, rc_option_where(s, RC_TK_VAL_SEED), "validation.seed", RC_ERR_VALUE,
+    return rc_tune_fail(diag, rc_option_where(s, RC_TK_VAL_SEED), "validation.seed", RC_ERR_VALUE,
                    "%lld is also the seed of the sample set (%s): not an independent set; "
                    "expected another seed",
                    (long long)s->val_seed, rc_option_where(s, RC_TK_SEED));
@@ -577,7 +557,7 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
     snprintf(key, sizeof key, "tunables.%s", info->path);
     for (int j = 0; j < spread->n; j++)
       if (spread->s[j].id == t->id)
-        return rc_fail(diag, where, key, RC_ERR_VALUE,
+        return rc_tune_fail(diag, where, key, RC_ERR_VALUE,
                        "also spread (spread.%s at %s:%d); expected a key that is either tuned "
                        "or spread",
                        spread->s[j].path, spread->s[j].file, spread->s[j].line);
@@ -588,7 +568,7 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
     if (!both && single != is_single) {
       const char *mf = set->origin.file[RC_P_mode];
       snprintf(origin, sizeof origin, "%s:%d", mf ? mf : "the default", set->origin.line[RC_P_mode]);
-      return rc_fail(diag, where, key, RC_ERR_VALUE,
+      return rc_tune_fail(diag, where, key, RC_ERR_VALUE,
                      "has no effect with controller.mode: %s (%s); expected a gain of the %s",
                      rc_mode_names[set->p.mode], mf ? origin : "the default",
                      is_single ? "single PI (controller.single_pi) or of RETURN"
@@ -602,11 +582,11 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
       snprintf(origin, sizeof origin, "%s:%d", set->origin.file[t->id], set->origin.line[t->id]);
     else
       snprintf(origin, sizeof origin, "the default");
-    return rc_fail(diag, where, key, RC_ERR_RANGE,
+    return rc_tune_fail(diag, where, key, RC_ERR_RANGE,
                    "the start, the file's value %.15g%s%s (%s), is outside [%.15g, %.15g]%s%s; "
                    "expected bounds around it or a start: within them",
-                   t->start, rc_sp(info->unit), rc_un(info->unit), origin, t->lower, t->upper,
-                   rc_sp(info->unit), rc_un(info->unit));
+                   t->start, rc_unit_space(info->unit), rc_unit_text(info->unit), origin, t->lower, t->upper,
+                   rc_unit_space(info->unit), rc_unit_text(info->unit));
   }
   /* each tunable at each bound, the others at their starts */
   rc_param_set *work = malloc(sizeof *work);
@@ -624,7 +604,7 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
   }
   rc_status st = rc_params_validate(work, &vd);
   if (st != RC_OK)
-    st = rc_fail(diag, s->section_where, "tunables", st,
+    st = rc_tune_fail(diag, s->section_where, "tunables", st,
                  "with every tunable at its start the parameter set is invalid: %s", vd.msg);
   for (int i = 0; st == RC_OK && i < s->n; i++) {
     for (int end = 0; st == RC_OK && end < 2; end++) {
@@ -641,10 +621,10 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
       if (st == RC_OK) continue;
       snprintf(where, sizeof where, "%s:%d", t->file, t->line);
       snprintf(key, sizeof key, "tunables.%s", info->path);
-      st = rc_fail(diag, where, key, st,
+      st = rc_tune_fail(diag, where, key, st,
                    "at its %s bound (%.15g%s%s, the other tunables at their starts) the "
                    "parameter set is invalid: %s",
-                   end ? "upper" : "lower", v, rc_sp(info->unit), rc_un(info->unit), vd.msg);
+                   end ? "upper" : "lower", v, rc_unit_space(info->unit), rc_unit_text(info->unit), vd.msg);
     }
   }
   free(work);
