@@ -3,11 +3,12 @@
 #include <string.h>
 
 #include "app/rc_cli.h"
+#include "params/rc_tune_spec.h"
 
 static const char rc_params_usage[] =
     "usage: railcal params check FILE [--set key.path=value]...\n"
     "       railcal params dump FILE [--set key.path=value]...\n"
-    "       railcal params keys\n"
+    "       railcal params keys [tune]\n"
     "\n"
     "check  load and validate FILE (with its base: chain and the overrides); prints\n"
     "       'ok' or the first error as FILE:LINE: KEY: what is wrong; expected what\n"
@@ -15,7 +16,8 @@ static const char rc_params_usage[] =
     "       layout, each value in its key's documented unit with full precision:\n"
     "       the output is a parameter file that reproduces the run bit for bit\n"
     "keys   print the reference of every key (unit, default, range, meaning) as\n"
-    "       Markdown; docs/parameters.md is this output\n"
+    "       Markdown; docs/parameters.md is this output (tune: the table of the\n"
+    "       tune: section's options in docs/tune.md)\n"
     "\n"
     "options:\n"
     "  --set key.path=value  override one parameter (repeatable)\n"
@@ -31,6 +33,10 @@ int rc_cmd_params(int argc, char **argv) {
     return 0;
   }
   if (strcmp(sub, "keys") == 0) {
+    if (argc == 3 && strcmp(argv[2], "tune") == 0) {
+      rc_tune_spec_write_reference(stdout);
+      return 0;
+    }
     if (argc > 2) return rc_cli_usage_error("params", "keys takes no arguments ('%s')", argv[2]);
     rc_params_write_reference(stdout);
     return 0;

@@ -13,6 +13,7 @@
 
 #include <ctype.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -20,32 +21,57 @@
 #include "params/rc_units.h"
 #include "params/rc_yaml_internal.h"
 
-/* the largest seed: every whole number up to it is exact in a double */
-#define RC_TUNE_SEED_MAX 9007199254740991.0
 /* the default validation set size (at least the sample set's) */
 #define RC_TUNE_VAL_DEFAULT 2000
 
 const char *const rc_tune_stat_names[] = {"mean", "p95", "cvar95", NULL};
 
 const char *const rc_tune_key_names[RC_TK_COUNT] = {
-    [RC_TK_OBJECTIVE] = "objective",
-    [RC_TK_T_PENALTY] = "t_penalty",
-    [RC_TK_W_BLOCKOUT] = "w_blockout",
-    [RC_TK_MAX_BLOCKOUT_RATE] = "max_blockout_rate",
-    [RC_TK_ALGORITHM] = "algorithm",
-    [RC_TK_MAXEVAL] = "maxeval",
-    [RC_TK_MAXTIME] = "maxtime",
-    [RC_TK_XTOL] = "xtol",
-    [RC_TK_FTOL_ABS] = "ftol_abs",
-    [RC_TK_GLOBAL_SHARE] = "global_share",
-    [RC_TK_POPULATION] = "population",
-    [RC_TK_SAMPLES] = "samples",
-    [RC_TK_SEED] = "seed",
-    [RC_TK_PLAN] = "plan",
-    [RC_TK_OPTIMIZER_SEED] = "optimizer_seed",
-    [RC_TK_VAL_SAMPLES] = "validation.samples",
-    [RC_TK_VAL_SEED] = "validation.seed",
-    [RC_TK_VAL_PLAN] = "validation.plan",
+#define RC_TUNE_NAME_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  [RC_TK_##id] = key,
+    RC_TUNE_TABLE(RC_TUNE_NAME_)
+#undef RC_TUNE_NAME_
+};
+
+/* the option types of the tune table */
+typedef enum rc_tune_type {
+  RC_TT_STAT,
+  RC_TT_REAL,
+  RC_TT_OPTREAL,
+  RC_TT_TEXT,
+  RC_TT_INT,
+  RC_TT_I64,
+  RC_TT_PLAN,
+  RC_TT_VALPLAN,
+  RC_TT_COUNT
+} rc_tune_type;
+
+/* one row of the tune table, for the reader and the reference */
+typedef struct rc_tune_option {
+  rc_tune_type type;
+  size_t offset;     /* offsetof(rc_tune_spec, field) */
+  size_t has;        /* OPTREAL: offsetof(rc_tune_spec, has), else 0 */
+  const char *unit;
+  double lo, hi;     /* range of a number */
+  unsigned flags;    /* RC_LO_OPEN, RC_HI_OPEN */
+  const char *doc_default, *help;
+} rc_tune_option;
+
+#define RC_TUNE_HAS_STAT(has) 0
+#define RC_TUNE_HAS_REAL(has) 0
+#define RC_TUNE_HAS_OPTREAL(has) offsetof(rc_tune_spec, has)
+#define RC_TUNE_HAS_TEXT(has) 0
+#define RC_TUNE_HAS_INT(has) 0
+#define RC_TUNE_HAS_I64(has) 0
+#define RC_TUNE_HAS_PLAN(has) 0
+#define RC_TUNE_HAS_VALPLAN(has) 0
+
+static const rc_tune_option rc_tune_options[RC_TK_COUNT] = {
+#define RC_TUNE_OPTION_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  [RC_TK_##id] = {RC_TT_##type, offsetof(rc_tune_spec, field), RC_TUNE_HAS_##type(has),         \
+                  unit, lo, hi, flags, doc_default, help},
+    RC_TUNE_TABLE(RC_TUNE_OPTION_)
+#undef RC_TUNE_OPTION_
 };
 
 /* the SPEC 5 tunables */
@@ -168,110 +194,139 @@ static int rc_option_find(const char *key) {
   return -1;
 }
 
+/* the defaults of the table (the OPTREAL flags false: no value) */
+#define RC_TUNE_SET_STAT(f, def) f = def
+#define RC_TUNE_SET_REAL(f, def) f = def
+#define RC_TUNE_SET_OPTREAL(f, def) f = def
+#define RC_TUNE_SET_TEXT(f, def) snprintf(f, sizeof f, "%s", def)
+#define RC_TUNE_SET_INT(f, def) f = def
+#define RC_TUNE_SET_I64(f, def) f = def
+#define RC_TUNE_SET_PLAN(f, def) f = def
+#define RC_TUNE_SET_VALPLAN(f, def) f = def
+
 static void rc_spec_defaults(rc_tune_spec *s) {
   memset(s, 0, sizeof *s);
-  s->objective = RC_TUNE_MEAN;
-  s->t_penalty = NAN;
-  s->w_blockout = 1.0;
-  s->maxeval = 200;
-  s->xtol = 1e-4;
-  s->global_share = 0.6;
-  s->samples = 400;
-  s->seed = 1;
-  s->plan = RC_PLAN_LHS;
-  s->optimizer_seed = -1;
-  s->val_samples = 0;
-  s->val_seed = -1;
-  s->val_plan = RC_PLAN_MC;
+#define RC_TUNE_DEFAULT_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  RC_TUNE_SET_##type(s->field, def);
+  RC_TUNE_TABLE(RC_TUNE_DEFAULT_)
+#undef RC_TUNE_DEFAULT_
 }
+
+/* the readers of the option types: the value text of option o at where into
+ * its field f of s (key names it in messages) */
+typedef rc_status (*rc_tune_read_fn)(const rc_tune_option *o, rc_tune_spec *s, void *f,
+                                     const char *key, const char *text, const char *where,
+                                     rc_diag *d);
+
+static rc_status rc_read_stat(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                              const char *text, const char *where, rc_diag *d) {
+  int i = 0;
+  (void)o, (void)s;
+  rc_status st = rc_read_name(d, where, key, text, rc_tune_stat_names, &i);
+  *(rc_tune_stat *)f = (rc_tune_stat)i;
+  return st;
+}
+
+static rc_status rc_read_number(const rc_tune_option *o, rc_tune_spec *s, void *f,
+                                const char *key, const char *text, const char *where,
+                                rc_diag *d) {
+  (void)s;
+  return rc_read_real(d, where, key, text, o->unit, o->lo, o->hi, o->flags & RC_LO_OPEN,
+                      o->flags & RC_HI_OPEN, (double *)f);
+}
+
+/* a number, or none for no value */
+static rc_status rc_read_optional(const rc_tune_option *o, rc_tune_spec *s, void *f,
+                                  const char *key, const char *text, const char *where,
+                                  rc_diag *d) {
+  bool *has = (bool *)((char *)s + o->has);
+  *has = !rc_is_none(text);
+  if (!*has) return RC_OK;
+  return rc_read_number(o, s, f, key, text, where, d);
+}
+
+static rc_status rc_read_text(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                              const char *text, const char *where, rc_diag *d) {
+  (void)o, (void)s;
+  if (!text[0] || strlen(text) >= RC_TUNE_TEXT_MAX)
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "\"%s\" is %s; expected an NLopt algorithm name like CRS2_LM+BOBYQA",
+                        text, text[0] ? "too long" : "empty");
+  snprintf((char *)f, RC_TUNE_TEXT_MAX, "%s", text);
+  return RC_OK;
+}
+
+static rc_status rc_read_int(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                             const char *text, const char *where, rc_diag *d) {
+  double v = 0;
+  (void)s;
+  rc_status st = rc_read_whole(d, where, key, text, o->lo, o->hi, &v);
+  *(int *)f = (int)v;
+  return st;
+}
+
+static rc_status rc_read_i64(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                             const char *text, const char *where, rc_diag *d) {
+  double v = 0;
+  (void)s;
+  rc_status st = rc_read_whole(d, where, key, text, o->lo, o->hi, &v);
+  *(int64_t *)f = (int64_t)v;
+  return st;
+}
+
+static rc_status rc_read_plan(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                              const char *text, const char *where, rc_diag *d) {
+  int i = 0;
+  (void)o, (void)s;
+  rc_status st = rc_read_name(d, where, key, text, rc_plan_names, &i);
+  *(rc_plan *)f = (rc_plan)i;
+  return st;
+}
+
+/* a plan of an independent set: not sobol */
+static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void *f,
+                                 const char *key, const char *text, const char *where,
+                                 rc_diag *d) {
+  static const char *const val_plans[] = {"mc", "lhs", NULL};
+  int i = 0;
+  (void)o, (void)s;
+  rc_status st = rc_read_name(d, where, key, text, val_plans, &i);
+  if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) >= 0)
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "sobol gives the same points whatever the seed: not an independent "
+                        "validation set; expected mc or lhs");
+  *(rc_plan *)f = i == 0 ? RC_PLAN_MC : RC_PLAN_LHS;
+  return st;
+}
+
+static const rc_tune_read_fn rc_tune_readers[RC_TT_COUNT] = {
+    [RC_TT_STAT] = rc_read_stat,       [RC_TT_REAL] = rc_read_number,
+    [RC_TT_OPTREAL] = rc_read_optional, [RC_TT_TEXT] = rc_read_text,
+    [RC_TT_INT] = rc_read_int,         [RC_TT_I64] = rc_read_i64,
+    [RC_TT_PLAN] = rc_read_plan,       [RC_TT_VALPLAN] = rc_read_valplan,
+};
 
 /* the value text of option k, given at where */
 static rc_status rc_read_option(rc_tune_spec *s, int k, const char *text, const char *where,
                                 rc_diag *d) {
+  const rc_tune_option *o = &rc_tune_options[k];
   const char *key = rc_tune_key_names[k];
-  double v = 0;
-  int i = 0;
-  rc_status st = RC_OK;
   snprintf(s->where[k], sizeof s->where[k], "%s", where);
   if (!strcmp(text, "{}"))
     return rc_tune_fail(d, where, key, RC_ERR_VALUE, "an empty mapping; expected a single value");
-  switch ((rc_tune_key)k) {
-    case RC_TK_OBJECTIVE:
-      st = rc_read_name(d, where, key, text, rc_tune_stat_names, &i);
-      s->objective = (rc_tune_stat)i;
-      return st;
-    case RC_TK_T_PENALTY:
-      return rc_read_real(d, where, key, text, "s", 0, 1e6, true, false, &s->t_penalty);
-    case RC_TK_W_BLOCKOUT:
-      return rc_read_real(d, where, key, text, "s", 0, 1e6, false, false, &s->w_blockout);
-    case RC_TK_MAX_BLOCKOUT_RATE:
-      if (rc_is_none(text)) {
-        s->has_max_blockout = false;
-        return RC_OK;
-      }
-      s->has_max_blockout = true;
-      return rc_read_real(d, where, key, text, "-", 0, 1, false, false, &s->max_blockout_rate);
-    case RC_TK_ALGORITHM:
-      if (!text[0] || strlen(text) >= sizeof s->algorithm)
-        return rc_tune_fail(d, where, key, RC_ERR_VALUE,
-                       "\"%s\" is %s; expected an NLopt algorithm name like CRS2_LM+BOBYQA",
-                       text, text[0] ? "too long" : "empty");
-      snprintf(s->algorithm, sizeof s->algorithm, "%s", text);
-      return RC_OK;
-    case RC_TK_MAXEVAL:
-      st = rc_read_whole(d, where, key, text, 0, 1e9, &v);
-      s->maxeval = (int)v;
-      return st;
-    case RC_TK_MAXTIME:
-      return rc_read_real(d, where, key, text, "s", 0, 1e9, false, false, &s->maxtime);
-    case RC_TK_XTOL:
-      return rc_read_real(d, where, key, text, "-", 0, 1, false, true, &s->xtol);
-    case RC_TK_FTOL_ABS:
-      return rc_read_real(d, where, key, text, "s", 0, 1e6, false, false, &s->ftol_abs);
-    case RC_TK_GLOBAL_SHARE:
-      return rc_read_real(d, where, key, text, "-", 0, 1, true, true, &s->global_share);
-    case RC_TK_POPULATION:
-      st = rc_read_whole(d, where, key, text, 0, 1e6, &v);
-      s->population = (int)v;
-      return st;
-    case RC_TK_SAMPLES:
-      st = rc_read_whole(d, where, key, text, 1, 1e9, &v);
-      s->samples = (int64_t)v;
-      return st;
-    case RC_TK_SEED:
-      st = rc_read_whole(d, where, key, text, 0, RC_TUNE_SEED_MAX, &v);
-      s->seed = (int64_t)v;
-      return st;
-    case RC_TK_PLAN:
-      st = rc_read_name(d, where, key, text, rc_plan_names, &i);
-      s->plan = (rc_plan)i;
-      return st;
-    case RC_TK_OPTIMIZER_SEED:
-      st = rc_read_whole(d, where, key, text, 0, RC_TUNE_SEED_MAX, &v);
-      s->optimizer_seed = (int64_t)v;
-      return st;
-    case RC_TK_VAL_SAMPLES:
-      st = rc_read_whole(d, where, key, text, 1, 1e9, &v);
-      s->val_samples = (int64_t)v;
-      return st;
-    case RC_TK_VAL_SEED:
-      st = rc_read_whole(d, where, key, text, 0, RC_TUNE_SEED_MAX, &v);
-      s->val_seed = (int64_t)v;
-      return st;
-    case RC_TK_VAL_PLAN: {
-      static const char *const val_plans[] = {"mc", "lhs", NULL};
-      st = rc_read_name(d, where, key, text, val_plans, &i);
-      if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) >= 0)
-        return rc_tune_fail(d, where, key, RC_ERR_VALUE,
-                       "sobol gives the same points whatever the seed: not an independent "
-                       "validation set; expected mc or lhs");
-      s->val_plan = i == 0 ? RC_PLAN_MC : RC_PLAN_LHS;
-      return st;
-    }
-    case RC_TK_COUNT:
-      break;
+  return rc_tune_readers[o->type](o, s, (char *)s + o->offset, key, text, where, d);
+}
+
+void rc_tune_spec_write_reference(FILE *out) {
+  fputs("| key | unit | default | meaning |\n|---|---|---|---|\n", out);
+  for (int k = 0; k < RC_TK_COUNT; k++) {
+    const rc_tune_option *o = &rc_tune_options[k];
+    fprintf(out, "| `%s` | %s | %s | %s |\n", rc_tune_key_names[k], o->unit, o->doc_default,
+            o->help);
   }
-  return RC_ERR_INTERNAL;
+  fputs("| `tunables` | | (required) | at least one key with `lower` and `upper` and an "
+        "optional `start` |\n",
+        out);
 }
 
 /* ---- the tunables ---- */

@@ -56,6 +56,10 @@
 
 #include "params/rc_params.h"
 #include "params/rc_spread.h"
+#include "params/rc_tune_table.h"
+
+/* size of a TEXT option (the algorithm name) with its terminating zero */
+#define RC_TUNE_TEXT_MAX 64
 
 /* most tunables of one tuning run (the SPEC 5 list has 19) */
 #define RC_TUNE_MAX 19
@@ -70,26 +74,12 @@ typedef enum rc_tune_stat {
 /* "mean", "p95", "cvar95", NULL */
 extern const char *const rc_tune_stat_names[];
 
-/* the options of the section, for where[] */
+/* the options of the section (rc_tune_table.h), for where[]: RC_TK_<id> */
 typedef enum rc_tune_key {
-  RC_TK_OBJECTIVE,
-  RC_TK_T_PENALTY,
-  RC_TK_W_BLOCKOUT,
-  RC_TK_MAX_BLOCKOUT_RATE,
-  RC_TK_ALGORITHM,
-  RC_TK_MAXEVAL,
-  RC_TK_MAXTIME,
-  RC_TK_XTOL,
-  RC_TK_FTOL_ABS,
-  RC_TK_GLOBAL_SHARE,
-  RC_TK_POPULATION,
-  RC_TK_SAMPLES,
-  RC_TK_SEED,
-  RC_TK_PLAN,
-  RC_TK_OPTIMIZER_SEED,
-  RC_TK_VAL_SAMPLES,
-  RC_TK_VAL_SEED,
-  RC_TK_VAL_PLAN,
+#define RC_TUNE_ID_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  RC_TK_##id,
+  RC_TUNE_TABLE(RC_TUNE_ID_)
+#undef RC_TUNE_ID_
   RC_TK_COUNT
 } rc_tune_key;
 
@@ -106,27 +96,25 @@ typedef struct rc_tunable {
   int line;
 } rc_tunable;
 
-/* the complete tuning specification */
+/* C type of each option type of the tune table (OPTREAL: the flag first) */
+#define RC_TUNE_DECL_STAT(f, has) rc_tune_stat f;
+#define RC_TUNE_DECL_REAL(f, has) double f;
+#define RC_TUNE_DECL_OPTREAL(f, has) bool has; double f;
+#define RC_TUNE_DECL_TEXT(f, has) char f[RC_TUNE_TEXT_MAX];
+#define RC_TUNE_DECL_INT(f, has) int f;
+#define RC_TUNE_DECL_I64(f, has) int64_t f;
+#define RC_TUNE_DECL_PLAN(f, has) rc_plan f;
+#define RC_TUNE_DECL_VALPLAN(f, has) rc_plan f;
+
+/* the complete tuning specification: one field per option of the tune table
+ * (see rc_tune_table.h for each one's key, unit, default and meaning; t_penalty
+ * is NaN, optimizer_seed and val_seed -1 and val_samples 0 until resolved when
+ * not given; algorithm "" is the default of rc_optim.h), then the tunables */
 typedef struct rc_tune_spec {
-  rc_tune_stat objective;
-  double t_penalty;           /* s; NaN until resolved when not given */
-  double w_blockout;          /* s */
-  bool has_max_blockout;
-  double max_blockout_rate;   /* [0, 1] */
-  char algorithm[64];         /* as written; "" the default (see rc_optim.h) */
-  int maxeval;                /* 0: no limit */
-  double maxtime;             /* s, 0: no limit */
-  double xtol;                /* fraction of each range, 0: off */
-  double ftol_abs;            /* s, 0: off */
-  double global_share;        /* (0, 1) */
-  int population;             /* 0: NLopt's default */
-  int64_t samples;            /* the fixed sample set */
-  int64_t seed;
-  rc_plan plan;
-  int64_t optimizer_seed;     /* -1 until resolved when not given */
-  int64_t val_samples;        /* 0 until resolved when not given */
-  int64_t val_seed;           /* -1 until resolved when not given */
-  rc_plan val_plan;
+#define RC_TUNE_FIELD_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  RC_TUNE_DECL_##type(field, has)
+  RC_TUNE_TABLE(RC_TUNE_FIELD_)
+#undef RC_TUNE_FIELD_
   int n;                      /* tunables, in the order they first appear */
   rc_tunable t[RC_TUNE_MAX];
   /* where each option was given: "file:line", "--samples", or "" (default) */
@@ -148,6 +136,10 @@ void rc_tune_spec_set_origin(rc_tune_spec *spec, rc_tune_key key, const char *op
  * its spreads: see the header comment */
 rc_status rc_tune_spec_resolve(rc_tune_spec *spec, const rc_param_set *set,
                                const rc_spread_set *spread, rc_diag *diag);
+
+/* print the Markdown table of the options of the section (key, unit, default,
+ * meaning): the table in docs/tune.md */
+void rc_tune_spec_write_reference(FILE *out);
 
 /* true when id is one of the SPEC 5 tunables */
 bool rc_tune_is_tunable(rc_param_id id);

@@ -26,3 +26,8 @@ endforeach()
 add_test(NAME docs/parameters
   COMMAND sh -c "$<TARGET_FILE:railcal> params keys | diff -u docs/parameters.md -"
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# the options table of docs/tune.md is the output of `railcal params keys tune`
+add_test(NAME docs/tune
+  COMMAND sh -c "$<TARGET_FILE:railcal> params keys tune > ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md && sed -n '/^| key | unit | default | meaning |$/,/^$/p' docs/tune.md | sed '/^$/d' | diff -u - ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md"
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

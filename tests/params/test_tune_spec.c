@@ -451,6 +451,33 @@ static void test_shipped(void **state) {
   }
 }
 
+/* the reference (the table of docs/tune.md): a header, one row per option in the
+ * order of rc_tune_key_names with its unit, and the tunables row */
+static void test_reference(void **state) {
+  (void)state;
+  char *text = NULL;
+  size_t size = 0;
+  FILE *out = open_memstream(&text, &size);
+  assert_non_null(out);
+  rc_tune_spec_write_reference(out);
+  fclose(out);
+  const char *line = text;
+  int rows = 0;
+  assert_true(strncmp(line, "| key | unit | default | meaning |\n|---|---|---|---|\n", 52) == 0);
+  line = strchr(strchr(line, '\n') + 1, '\n') + 1;
+  for (; *line; line = strchr(line, '\n') + 1, rows++) {
+    char want[64];
+    const char *key = rows < RC_TK_COUNT ? rc_tune_key_names[rows] : "tunables";
+    snprintf(want, sizeof want, "| `%s` | ", key);
+    assert_true(strncmp(line, want, strlen(want)) == 0);
+  }
+  assert_int_equal(rows, RC_TK_COUNT + 1);
+  /* units as the readers take them: t_penalty in s, xtol a fraction */
+  assert_non_null(strstr(text, "| `t_penalty` | s | `solver.t_max` |"));
+  assert_non_null(strstr(text, "| `xtol` | - | 1e-4 |"));
+  free(text);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_defaults, setup, teardown),
@@ -462,6 +489,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_resolve_errors, setup, teardown),
       cmocka_unit_test_setup_teardown(test_loader_skips, setup, teardown),
       cmocka_unit_test_setup_teardown(test_shipped, setup, teardown),
+      cmocka_unit_test(test_reference),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,76 @@
+/* rc_tune_table.h - the one list of the options of the tune: section (SPEC 5, 8).
+ *
+ * Each row declares an option once:
+ *   X(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help)
+ * id           RC_TK_<id>, the option's index (where[] of rc_tune_spec)
+ * key          key below tune: ("validation.seed" is seed: under validation:)
+ * field        member of struct rc_tune_spec that holds the value
+ * type         STAT (mean | p95 | cvar95), REAL (a real with an optional unit),
+ *              OPTREAL (a real, or none for no value: has says which), TEXT (a
+ *              non-empty name), INT and I64 (whole numbers into int and int64_t),
+ *              PLAN (mc | lhs | sobol), VALPLAN (mc | lhs: an independent set)
+ * has          OPTREAL: the bool member that is true when a value was given;
+ *              empty for the other types
+ * unit         the unit of a bare number ("-" dimensionless)
+ * def          the default, a C expression stored before the section is read
+ *              (NAN, -1, 0: resolved by rc_tune_spec_resolve, see the header)
+ * lo, hi       range of a number (inclusive unless flags say RC_LO_OPEN /
+ *              RC_HI_OPEN)
+ * doc_default  the default column of the reference (Markdown)
+ * help         the meaning column of the reference (Markdown)
+ *
+ * Everything else comes from this list: the enum, the key names, the fields of
+ * rc_tune_spec, their defaults, the reader of each key and the table of
+ * docs/tune.md (`railcal params keys tune`). */
+#ifndef RC_TUNE_TABLE_H
+#define RC_TUNE_TABLE_H
+
+/* the largest seed: every whole number up to it is exact in a double */
+#define RC_TUNE_SEED_MAX 9007199254740991.0
+
+#define RC_TUNE_TABLE(X)                                                                   \
+  X(OBJECTIVE, "objective", objective, STAT, , "-", RC_TUNE_MEAN, 0, 0, 0, "`mean`",       \
+    "the statistic of t over the sample set: `mean`, `p95` (type-7 quantile, as "          \
+    "`batch`), `cvar95` (mean of the ceil(N/20) largest)")                                 \
+  X(T_PENALTY, "t_penalty", t_penalty, REAL, , "s", NAN, 0, 1e6, RC_LO_OPEN,               \
+    "`solver.t_max`",                                                                      \
+    "t of a sample that did not engage (block-out, sync failure, time-out, ...)")          \
+  X(W_BLOCKOUT, "w_blockout", w_blockout, REAL, , "s", 1.0, 0, 1e6, 0, "1",                \
+    "weight of the block-out rate in the objective")                                       \
+  X(MAX_BLOCKOUT_RATE, "max_blockout_rate", max_blockout_rate, OPTREAL, has_max_blockout,  \
+    "-", 0.0, 0, 1, 0, "none",                                                             \
+    "the inequality constraint blockout_rate ≤ this, in [0, 1]; `none` removes a base "    \
+    "file's")                                                                              \
+  X(ALGORITHM, "algorithm", algorithm, TEXT, , "-", "", 0, 0, 0,                           \
+    "`CRS2_LM+BOBYQA`; with the constraint `ISRES+COBYLA`", "see below")                   \
+  X(MAXEVAL, "maxeval", maxeval, INT, , "-", 200, 0, 1e9, 0, "200",                        \
+    "most evaluations, the start included; 0: no limit")                                   \
+  X(MAXTIME, "maxtime", maxtime, REAL, , "s", 0.0, 0, 1e9, 0, "0",                         \
+    "most wall time of the optimization; 0: no limit")                                     \
+  X(XTOL, "xtol", xtol, REAL, , "-", 1e-4, 0, 1, RC_HI_OPEN, "1e-4",                       \
+    "NLopt's `xtol_abs` on the scaled tunables")                                           \
+  X(FTOL_ABS, "ftol_abs", ftol_abs, REAL, , "s", 0.0, 0, 1e6, 0, "0",                      \
+    "NLopt's `ftol_abs` on the objective")                                                 \
+  X(GLOBAL_SHARE, "global_share", global_share, REAL, , "-", 0.6, 0, 1,                    \
+    RC_LO_OPEN | RC_HI_OPEN, "0.6",                                                        \
+    "of GLOBAL+LOCAL: the global stage gets this share of maxeval and maxtime, the local " \
+    "polish the rest")                                                                     \
+  X(POPULATION, "population", population, INT, , "-", 0, 0, 1e6, 0, "0",                  \
+    "population of CRS2_LM or ISRES (0: NLopt's default, 10(n+1) and 20(n+1)); at least "  \
+    "n + 1")                                                                               \
+  X(SAMPLES, "samples", samples, I64, , "-", 400, 1, 1e9, 0, "400",                        \
+    "size of the fixed sample set")                                                        \
+  X(SEED, "seed", seed, I64, , "-", 1, 0, RC_TUNE_SEED_MAX, 0, "1",                        \
+    "seed of the fixed sample set")                                                        \
+  X(PLAN, "plan", plan, PLAN, , "-", RC_PLAN_LHS, 0, 0, 0, "`lhs`",                        \
+    "plan of the fixed sample set: `mc`, `lhs` or `sobol` (`railcal batch`'s plans)")      \
+  X(OPTIMIZER_SEED, "optimizer_seed", optimizer_seed, I64, , "-", -1, 0, RC_TUNE_SEED_MAX, \
+    0, "`seed`", "the seed of NLopt's random numbers")                                     \
+  X(VAL_SAMPLES, "validation.samples", val_samples, I64, , "-", 0, 1, 1e9, 0,              \
+    "max(2000, samples)", "at least `samples`")                                            \
+  X(VAL_SEED, "validation.seed", val_seed, I64, , "-", -1, 0, RC_TUNE_SEED_MAX, 0,         \
+    "seed + 1", "must differ from `seed`")                                                 \
+  X(VAL_PLAN, "validation.plan", val_plan, VALPLAN, , "-", RC_PLAN_MC, 0, 0, 0, "`mc`",    \
+    "`mc` or `lhs` (a Sobol set is the same whatever the seed: not independent)")
+
+#endif
