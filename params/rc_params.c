@@ -96,8 +96,8 @@ static const char *rc_key_or_path(const char *key, rc_param_id id) {
 }
 
 /* rc_fail for parameter id of set s: "<origin of id>: <key or its path>: <what>" */
-#define rc_param_fail(d, s, id, key, status, ...)                                       \
-  rc_fail((d), (status), rc_param_where((s), (id), (char[604]){""}, 604), NULL,         \
+#define rc_param_fail(d, s, id, key, status, ...)                               \
+  rc_fail((d), (status), rc_param_where((s), (id), (char[604]){""}, 604), NULL, \
           rc_key_or_path((key), (id)), __VA_ARGS__)
 
 /* " unit" for messages, empty for dimensionless keys */
@@ -163,10 +163,10 @@ static void rc_set_signal(void *f, int e, double v) {
   X(ENUM_PLAN, rc_plan)          \
   X(GEAR, rc_gear)
 
-#define RC_ENUM_ACCESS_(T, ctype)                                                    \
-  static double rc_get_##T(const void *f, int e) {                                   \
-    return (void)e, (double)(int)*(const ctype *)f;                                  \
-  }                                                                                  \
+#define RC_ENUM_ACCESS_(T, ctype)                   \
+  static double rc_get_##T(const void *f, int e) {  \
+    return (void)e, (double)(int)*(const ctype *)f; \
+  }                                                 \
   static void rc_set_##T(void *f, int e, double v) { (void)e, *(ctype *)f = (ctype)rc_to_int(v); }
 RC_ENUM_TYPES(RC_ENUM_ACCESS_)
 #undef RC_ENUM_ACCESS_
@@ -199,8 +199,7 @@ static void rc_label_shafts(const rc_param_info *info, const void *f, int e, cha
   (void)f;
   snprintf(buf, size, "%s.%s", info->path, rc_shaft_names[e]);
 }
-static void rc_label_list(const rc_param_info *info, const void *f, int e, char *buf,
-                          size_t size) {
+static void rc_label_list(const rc_param_info *info, const void *f, int e, char *buf, size_t size) {
   (void)f;
   snprintf(buf, size, "%s[%d]", info->path, e);
 }
@@ -250,8 +249,8 @@ static rc_status rc_check_name(const rc_param_set *s, rc_param_id id, rc_diag *d
     int w = snprintf(list + n, sizeof list - n, "%s%s", i > lo ? ", " : "", info->names[i]);
     if (w > 0) n += (size_t)w;
   }
-  return rc_param_fail(d, s, id, NULL, RC_ERR_RANGE,
-                       "%d is not a valid value; expected one of %s", v, list);
+  return rc_param_fail(d, s, id, NULL, RC_ERR_RANGE, "%d is not a valid value; expected one of %s",
+                       v, list);
 }
 
 /* a flow sequence of reals */
@@ -349,11 +348,11 @@ static void rc_doc_names(FILE *out, const rc_param_info *info) {
 #define RC_FULL_SHAFTS ((1u << RC_SHAFT_COUNT_) - 1)
 
 /* one enum-like type: a name from info->names (from index first) */
-#define RC_ENUM_OPS_(T, ctype, doc, noun, first, comment, doc_range)                          \
-  [RC_PT_##T] = {doc,           noun,          sizeof(ctype),     NULL,                     \
-                 first,         1u,            rc_get_##T,        rc_set_##T,               \
-                 rc_range_none, rc_label_plain, rc_check_name,    rc_dump_enum,             \
-                 comment,       doc_range,     rc_yaml_parse_enum, rc_spread_no}
+#define RC_ENUM_OPS_(T, ctype, doc, noun, first, comment, doc_range)                           \
+  [RC_PT_##T] = {                                                                              \
+      doc,        noun,       sizeof(ctype),      NULL,           first,         1u,           \
+      rc_get_##T, rc_set_##T, rc_range_none,      rc_label_plain, rc_check_name, rc_dump_enum, \
+      comment,    doc_range,  rc_yaml_parse_enum, rc_spread_no}
 #define RC_ENUM_NAME_OPS_(T, ctype) \
   RC_ENUM_OPS_(T, ctype, "name", "a name", 0, rc_comment_names, rc_doc_names),
 
@@ -458,9 +457,10 @@ static rc_status rc_check_order(const rc_param_set *s, rc_diag *d, rc_status sta
   rc_origin_text(s, other, where, sizeof where);
   const char *rel = who == b ? (strict ? "greater than" : "greater than or equal to")
                              : (strict ? "less than" : "less than or equal to");
-  return rc_param_fail(d, s, who, NULL, status, "%s = %.15g%s is not %s %s = %.15g%s (%s); expected %s",
-                 rc_param_infos[who].key, rc_param_get(&s->p, who, 0), u, rel,
-                 rc_name_near(who, other), rc_param_get(&s->p, other, 0), u, where, rule);
+  return rc_param_fail(d, s, who, NULL, status,
+                       "%s = %.15g%s is not %s %s = %.15g%s (%s); expected %s",
+                       rc_param_infos[who].key, rc_param_get(&s->p, who, 0), u, rel,
+                       rc_name_near(who, other), rc_param_get(&s->p, other, 0), u, where, rule);
 }
 
 static rc_status rc_check_travel(const rc_param_set *s, rc_diag *d) {
@@ -505,10 +505,11 @@ static rc_status rc_check_grooves(const rc_param_set *s, rc_diag *d) {
   double b_i = p->b - p->n_grooves * p->a / 2;
   if (b_i > 0.0) return RC_OK;
   rc_param_id pref[3] = {RC_P_a, RC_P_n_grooves, RC_P_b};
-  return rc_param_fail(d, s, rc_blame(s, pref, 3), NULL, RC_ERR_GEOMETRY,
-                 "the grooves are wider than the cone: b - n_grooves*a/2 = %.15g m - %d*%.15g "
-                 "m/2 = %.6g m; expected b > n_grooves*a/2",
-                 p->b, p->n_grooves, p->a, b_i);
+  return rc_param_fail(
+      d, s, rc_blame(s, pref, 3), NULL, RC_ERR_GEOMETRY,
+      "the grooves are wider than the cone: b - n_grooves*a/2 = %.15g m - %d*%.15g "
+      "m/2 = %.6g m; expected b > n_grooves*a/2",
+      p->b, p->n_grooves, p->a, b_i);
 }
 
 /* the valve table: equal lengths, currents from >= 0 strictly increasing */
@@ -521,22 +522,22 @@ static rc_status rc_check_valve(const rc_param_set *s, rc_diag *d) {
     bool by_i = who == RC_P_table_I;
     rc_origin_text(s, by_i ? RC_P_table_p : RC_P_table_I, where, sizeof where);
     return rc_param_fail(d, s, who, NULL, RC_ERR_VALUE,
-                   "%s has %d points but %s (%s) has %d; expected one pressure for each "
-                   "current point",
-                   by_i ? "table_I" : "table_p", by_i ? ti->n : tp->n, by_i ? "table_p" : "table_I",
-                   where, by_i ? tp->n : ti->n);
+                         "%s has %d points but %s (%s) has %d; expected one pressure for each "
+                         "current point",
+                         by_i ? "table_I" : "table_p", by_i ? ti->n : tp->n,
+                         by_i ? "table_p" : "table_I", where, by_i ? tp->n : ti->n);
   }
   if (ti->n > 0 && !(ti->v[0] >= 0))
     return rc_param_fail(d, s, RC_P_table_I, "actuator.table_I[0]", RC_ERR_RANGE,
-                   "%.15g A is negative; expected table_I[0] >= 0 A", ti->v[0]);
+                         "%.15g A is negative; expected table_I[0] >= 0 A", ti->v[0]);
   for (int i = 1; i < ti->n; i++) {
     if (ti->v[i] > ti->v[i - 1]) continue;
     char label[64];
     snprintf(label, sizeof label, "actuator.table_I[%d]", i);
     return rc_param_fail(d, s, RC_P_table_I, label, RC_ERR_VALUE,
-                   "%.15g A is not above table_I[%d] = %.15g A; expected strictly "
-                   "increasing currents",
-                   ti->v[i], i - 1, ti->v[i - 1]);
+                         "%.15g A is not above table_I[%d] = %.15g A; expected strictly "
+                         "increasing currents",
+                         ti->v[i], i - 1, ti->v[i - 1]);
   }
   return RC_OK;
 }
@@ -556,8 +557,8 @@ static rc_status rc_check_currents(const rc_param_set *s, rc_diag *d) {
   char where[600];
   rc_origin_text(s, who == RC_P_I_hold ? RC_P_I_max : RC_P_I_hold, where, sizeof where);
   return rc_param_fail(d, s, who, NULL, RC_ERR_RANGE,
-                 "|I_hold| = %.15g A is above I_max = %.15g A (%s); expected %s", fabs(hold),
-                 s->p.I_max, where, rule);
+                       "|I_hold| = %.15g A is above I_max = %.15g A (%s); expected %s", fabs(hold),
+                       s->p.I_max, where, rule);
 }
 
 /* spline clearance below half a pitch, and the chamfer geometry of SPEC 3.4 */
@@ -566,9 +567,9 @@ static rc_status rc_check_splines(const rc_param_set *s, rc_diag *d) {
   if (!(p->clearance < p->pitch / 2)) {
     rc_param_id pref[2] = {RC_P_clearance, RC_P_pitch};
     return rc_param_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_GEOMETRY,
-                   "clearance = %.15g mm is not less than pitch/2 = %.15g mm; expected "
-                   "clearance < pitch/2",
-                   p->clearance, p->pitch / 2);
+                         "clearance = %.15g mm is not less than pitch/2 = %.15g mm; expected "
+                         "clearance < pitch/2",
+                         p->clearance, p->pitch / 2);
   }
   /* in SI: pitch and clearance are stored in mm, beta in deg */
   double pitch = rc_units_to_si(p->pitch, rc_param_infos[RC_P_pitch].unit);
@@ -579,13 +580,13 @@ static rc_status rc_check_splines(const rc_param_set *s, rc_diag *d) {
   double clr_min = pitch / 2 - stroke * tb;
   rc_param_id pref[5] = {RC_P_clearance, RC_P_pitch, RC_P_beta, RC_P_x_in, RC_P_x_gear};
   return rc_param_fail(d, s, rc_blame(s, pref, 5), NULL, RC_ERR_GEOMETRY,
-                 "the chamfers are deeper than the stroke: (pitch/2 - clearance)/tan(beta) "
-                 "= (%.15g/2 - %.15g) mm / tan(%.15g deg) = %.6g mm > x_in - x_gear = "
-                 "(%.6g - %.6g) mm = %.6g mm, %.3g mm too deep; expected (pitch/2 - "
-                 "clearance)/tan(beta) <= x_in - x_gear (e.g. clearance >= %.6g mm, or a "
-                 "larger beta, a smaller pitch or a longer stroke)",
-                 p->pitch, p->clearance, p->beta, depth * 1e3, p->x_in * 1e3, p->x_gear * 1e3,
-                 stroke * 1e3, (depth - stroke) * 1e3, clr_min * 1e3);
+                       "the chamfers are deeper than the stroke: (pitch/2 - clearance)/tan(beta) "
+                       "= (%.15g/2 - %.15g) mm / tan(%.15g deg) = %.6g mm > x_in - x_gear = "
+                       "(%.6g - %.6g) mm = %.6g mm, %.3g mm too deep; expected (pitch/2 - "
+                       "clearance)/tan(beta) <= x_in - x_gear (e.g. clearance >= %.6g mm, or a "
+                       "larger beta, a smaller pitch or a longer stroke)",
+                       p->pitch, p->clearance, p->beta, depth * 1e3, p->x_in * 1e3, p->x_gear * 1e3,
+                       stroke * 1e3, (depth - stroke) * 1e3, clr_min * 1e3);
 }
 
 /* times that are rounded to whole plant steps */
@@ -595,24 +596,25 @@ static rc_status rc_check_steps(const rc_param_set *s, rc_diag *d) {
   if (!(n_ctrl >= 1)) {
     rc_param_id pref[2] = {RC_P_ctrl_dt, RC_P_dt};
     return rc_param_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
-                   "ctrl_dt = %.15g s rounds to %.0f plant steps of dt = %.15g s; expected "
-                   "ctrl_dt >= dt/2 (at least one whole plant step)",
-                   p->ctrl_dt, n_ctrl, p->dt);
+                         "ctrl_dt = %.15g s rounds to %.0f plant steps of dt = %.15g s; expected "
+                         "ctrl_dt >= dt/2 (at least one whole plant step)",
+                         p->ctrl_dt, n_ctrl, p->dt);
   }
   double n_slope = round(p->t_slope / (n_ctrl * p->dt));
   if (p->start == RC_START_SPEED_CROSSING && !(n_slope < RC_SLOPE_WINDOW_MAX)) {
     rc_param_id pref[2] = {RC_P_t_slope, RC_P_ctrl_dt};
     return rc_param_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
-                   "t_slope = %.15g s is %.0f controller samples of %.15g s; expected fewer "
-                   "than %d samples",
-                   p->t_slope, n_slope, n_ctrl * p->dt, RC_SLOPE_WINDOW_MAX);
+                         "t_slope = %.15g s is %.0f controller samples of %.15g s; expected fewer "
+                         "than %d samples",
+                         p->t_slope, n_slope, n_ctrl * p->dt, RC_SLOPE_WINDOW_MAX);
   }
   if (!(n_dead <= RC_DEAD_MAX)) {
     rc_param_id pref[2] = {RC_P_t_dead, RC_P_dt};
-    return rc_param_fail(d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
-                   "t_dead = %.15g s is %.0f plant steps of dt = %.15g s; expected at most %d "
-                   "steps (t_dead <= %.6g s at this dt)",
-                   p->t_dead, n_dead, p->dt, RC_DEAD_MAX, RC_DEAD_MAX * p->dt);
+    return rc_param_fail(
+        d, s, rc_blame(s, pref, 2), NULL, RC_ERR_RANGE,
+        "t_dead = %.15g s is %.0f plant steps of dt = %.15g s; expected at most %d "
+        "steps (t_dead <= %.6g s at this dt)",
+        p->t_dead, n_dead, p->dt, RC_DEAD_MAX, RC_DEAD_MAX * p->dt);
   }
   return RC_OK;
 }
@@ -628,9 +630,9 @@ static rc_status rc_check_signals(const rc_param_set *s, rc_diag *d) {
       char label[160];
       snprintf(label, sizeof label, "%s.t[%d]", info->path, k);
       return rc_param_fail(d, s, (rc_param_id)i, label, RC_ERR_VALUE,
-                     "t = %.15g s is not after t[%d] = %.15g s; expected strictly increasing "
-                     "times",
-                     sg->t[k], k - 1, sg->t[k - 1]);
+                           "t = %.15g s is not after t[%d] = %.15g s; expected strictly increasing "
+                           "times",
+                           sg->t[k], k - 1, sg->t[k - 1]);
     }
   }
   return RC_OK;
@@ -655,14 +657,16 @@ static rc_status rc_check_gears(const rc_param_set *s, rc_diag *d) {
   rc_param_id pref[2] = {RC_P_target_gear, RC_P_current_gear};
   rc_param_id who = rc_blame(s, pref, 2);
   if (tg == cur)
-    return rc_param_fail(d, s, who, NULL, RC_ERR_GEAR,
-                   "target gear %s is the current gear; preselection needs a gear on the other "
-                   "shaft: %s",
-                   rc_gear_names[tg], others);
-  return rc_param_fail(d, s, who, NULL, RC_ERR_GEAR,
-                 "target gear %s is on the same clutch (K%d) as current gear %s; preselection "
-                 "needs a gear on the other shaft: %s",
-                 rc_gear_names[tg], shaft == RC_SHAFT_ODD ? 1 : 2, rc_gear_names[cur], others);
+    return rc_param_fail(
+        d, s, who, NULL, RC_ERR_GEAR,
+        "target gear %s is the current gear; preselection needs a gear on the other "
+        "shaft: %s",
+        rc_gear_names[tg], others);
+  return rc_param_fail(
+      d, s, who, NULL, RC_ERR_GEAR,
+      "target gear %s is on the same clutch (K%d) as current gear %s; preselection "
+      "needs a gear on the other shaft: %s",
+      rc_gear_names[tg], shaft == RC_SHAFT_ODD ? 1 : 2, rc_gear_names[cur], others);
 }
 
 typedef rc_status (*rc_check_fn)(const rc_param_set *s, rc_diag *d);

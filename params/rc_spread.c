@@ -22,9 +22,9 @@
 #include "params/rc_spread.h"
 
 #include <ctype.h>
-#include <stddef.h>
 #include <gsl/gsl_cdf.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -144,9 +144,9 @@ static const char *rc_where(const char *file, int line, const char *key, const c
 }
 
 /* rc_fail for an entry: diag = "<where>: spread.<key>: <what>"; returns status */
-#define rc_fail_at(d, file, line, key, text, status, ...)                                    \
-  rc_fail((d), (status), rc_where((file), (line), (key), (text), (char[900]){""}, 900),       \
-          "spread.", (key), __VA_ARGS__)
+#define rc_fail_at(d, file, line, key, text, status, ...)                                          \
+  rc_fail((d), (status), rc_where((file), (line), (key), (text), (char[900]){""}, 900), "spread.", \
+          (key), __VA_ARGS__)
 
 /* ... for spread s */
 #define rc_spread_fail(d, s, status, ...) \
@@ -443,8 +443,7 @@ rc_status rc_spread_signal(const rc_param_info *info, const void *f, char *err, 
 
 rc_status rc_spread_int(const rc_param_info *info, const void *f, char *err, size_t size) {
   (void)info;
-  snprintf(err, size,
-           "an integer count (%d); expected a real-valued key (counts are not sampled)",
+  snprintf(err, size, "an integer count (%d); expected a real-valued key (counts are not sampled)",
            *(const int *)f);
   return RC_ERR_KEY;
 }
@@ -487,8 +486,8 @@ static rc_status rc_spread_resolve(const char *key, const char *text, const char
                       strlen(key), sizeof s->path - 1);
   if (strlen(text) >= sizeof s->text)
     return rc_spread_fail(diag, s, RC_ERR_VALUE,
-                   "the distribution is %zu characters long; expected at most %zu", strlen(text),
-                   sizeof s->text - 1);
+                          "the distribution is %zu characters long; expected at most %zu",
+                          strlen(text), sizeof s->text - 1);
   rc_status st = rc_spread_target(key, s, err, sizeof err);
   if (st == RC_OK) st = rc_check_numeric(set, s, err, sizeof err);
   if (st != RC_OK) return rc_spread_fail(diag, s, st, "%s", err);
@@ -504,10 +503,11 @@ static rc_status rc_spread_resolve(const char *key, const char *text, const char
   }
   if (st != RC_OK) return rc_spread_fail(diag, s, st, "%s", err);
   if (rc_is_geometry(s->id) && (s->kind == RC_DIST_NORMAL || s->kind == RC_DIST_LOGNORMAL))
-    return rc_spread_fail(diag, s, RC_ERR_GEOMETRY,
-                   "an unbounded distribution on a geometry key; expected uniform, truncnormal "
-                   "or \xc2\xb1r%% (SPEC 3.4 checks the chamfer geometry over the whole range of "
-                   "a spread on pitch, clearance, beta, x_in or x_gear)");
+    return rc_spread_fail(
+        diag, s, RC_ERR_GEOMETRY,
+        "an unbounded distribution on a geometry key; expected uniform, truncnormal "
+        "or \xc2\xb1r%% (SPEC 3.4 checks the chamfer geometry over the whole range of "
+        "a spread on pitch, clearance, beta, x_in or x_gear)");
   return RC_OK;
 }
 
@@ -580,8 +580,8 @@ static rc_status rc_add_spread(const rc_section *sec, const rc_section_entry *e,
     char where[900];
     rc_where(o->file, o->line, o->path, o->text, where, sizeof where);
     return rc_spread_fail(diag, s, RC_ERR_KEY,
-                   "the same parameter as spread.%s (%s); expected each parameter once", o->path,
-                   where);
+                          "the same parameter as spread.%s (%s); expected each parameter once",
+                          o->path, where);
   }
   out->n++;
   return RC_OK;
@@ -654,11 +654,12 @@ static rc_status rc_check_corner(const rc_param_set *set, const rc_spread_set *s
   if (!blame) return RC_OK;
   /* clearance < pitch/2 at the largest clearance and the smallest pitch */
   if (!(other[RC_G_CLEARANCE] < other[RC_G_PITCH] / 2))
-    return rc_spread_fail(diag, blame, RC_ERR_GEOMETRY,
-                   "over the spreads of %s, clearance reaches %.15g mm with pitch %.15g mm: not "
-                   "less than pitch/2 = %.15g mm; expected clearance < pitch/2 over the whole "
-                   "range of the spreads",
-                   names, other[RC_G_CLEARANCE], other[RC_G_PITCH], other[RC_G_PITCH] / 2);
+    return rc_spread_fail(
+        diag, blame, RC_ERR_GEOMETRY,
+        "over the spreads of %s, clearance reaches %.15g mm with pitch %.15g mm: not "
+        "less than pitch/2 = %.15g mm; expected clearance < pitch/2 over the whole "
+        "range of the spreads",
+        names, other[RC_G_CLEARANCE], other[RC_G_PITCH], other[RC_G_PITCH] / 2);
   /* in SI, as rc_check_splines: pitch and clearance in mm, beta in deg, x in m */
   double pitch = rc_units_to_si(worst[RC_G_PITCH], rc_param_infos[RC_P_pitch].unit);
   double clr = rc_units_to_si(worst[RC_G_CLEARANCE], rc_param_infos[RC_P_clearance].unit);
@@ -667,14 +668,15 @@ static rc_status rc_check_corner(const rc_param_set *set, const rc_spread_set *s
                   rc_units_to_si(worst[RC_G_X_GEAR], rc_param_infos[RC_P_x_gear].unit);
   double depth = (pitch / 2 - clr) / tb;
   if (depth <= stroke + RC_GEOMETRY_RTOL * fabs(stroke)) return RC_OK;
-  return rc_spread_fail(diag, blame, RC_ERR_GEOMETRY,
-                 "at the worst corner of the spreads of %s (pitch %.15g mm, clearance %.15g mm, "
-                 "beta %.15g deg, x_in %.6g mm, x_gear %.6g mm) the chamfers are deeper than the "
-                 "stroke: (pitch/2 - clearance)/tan(beta) = %.6g mm > x_in - x_gear = %.6g mm; "
-                 "expected (pitch/2 - clearance)/tan(beta) <= x_in - x_gear over the whole range "
-                 "of the spreads (SPEC 3.4)",
-                 names, worst[RC_G_PITCH], worst[RC_G_CLEARANCE], worst[RC_G_BETA],
-                 worst[RC_G_X_IN] * 1e3, worst[RC_G_X_GEAR] * 1e3, depth * 1e3, stroke * 1e3);
+  return rc_spread_fail(
+      diag, blame, RC_ERR_GEOMETRY,
+      "at the worst corner of the spreads of %s (pitch %.15g mm, clearance %.15g mm, "
+      "beta %.15g deg, x_in %.6g mm, x_gear %.6g mm) the chamfers are deeper than the "
+      "stroke: (pitch/2 - clearance)/tan(beta) = %.6g mm > x_in - x_gear = %.6g mm; "
+      "expected (pitch/2 - clearance)/tan(beta) <= x_in - x_gear over the whole range "
+      "of the spreads (SPEC 3.4)",
+      names, worst[RC_G_PITCH], worst[RC_G_CLEARANCE], worst[RC_G_BETA], worst[RC_G_X_IN] * 1e3,
+      worst[RC_G_X_GEAR] * 1e3, depth * 1e3, stroke * 1e3);
 }
 
 /* each spread alone at each of its ends (the others nominal) must pass
@@ -704,9 +706,9 @@ static rc_status rc_check_extremes(const rc_param_set *set, const rc_spread_set 
       rc_status st = rc_params_validate(work, &vd);
       if (st != RC_OK)
         return rc_spread_fail(diag, s, st,
-                       "at its %s end (%s = %.15g%s%s, the rest nominal) the parameter set "
-                       "is invalid: %s",
-                       end_name[e], s->path, ends[e], RC_SP_(info), vd.msg);
+                              "at its %s end (%s = %.15g%s%s, the rest nominal) the parameter set "
+                              "is invalid: %s",
+                              end_name[e], s->path, ends[e], RC_SP_(info), vd.msg);
     }
   }
   return RC_OK;

@@ -49,11 +49,11 @@ typedef enum rc_tune_type {
 /* one row of the tune table, for the reader and the reference */
 typedef struct rc_tune_option {
   rc_tune_type type;
-  size_t offset;     /* offsetof(rc_tune_spec, field) */
-  size_t has;        /* OPTREAL: offsetof(rc_tune_spec, has), else 0 */
+  size_t offset; /* offsetof(rc_tune_spec, field) */
+  size_t has;    /* OPTREAL: offsetof(rc_tune_spec, has), else 0 */
   const char *unit;
-  double lo, hi;     /* range of a number */
-  unsigned flags;    /* RC_LO_OPEN, RC_HI_OPEN */
+  double lo, hi;  /* range of a number */
+  unsigned flags; /* RC_LO_OPEN, RC_HI_OPEN */
   const char *doc_default, *help;
 } rc_tune_option;
 
@@ -66,6 +66,7 @@ typedef struct rc_tune_option {
 #define RC_TUNE_HAS_PLAN(has) 0
 #define RC_TUNE_HAS_VALPLAN(has) 0
 
+/* clang-format off */
 static const rc_tune_option rc_tune_options[RC_TK_COUNT] = {
 #define RC_TUNE_OPTION_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
   [RC_TK_##id] = {RC_TT_##type, offsetof(rc_tune_spec, field), RC_TUNE_HAS_##type(has),         \
@@ -73,6 +74,7 @@ static const rc_tune_option rc_tune_options[RC_TK_COUNT] = {
     RC_TUNE_TABLE(RC_TUNE_OPTION_)
 #undef RC_TUNE_OPTION_
 };
+/* clang-format on */
 
 /* the SPEC 5 tunables */
 static const rc_param_id rc_tunables[] = {
@@ -101,6 +103,9 @@ void rc_tune_apply(const rc_tune_spec *spec, const double *x, rc_params *p) {
 }
 
 /* ---- diagnostics ---- */
+
+/* a unit for "%.15g%s%s": " s", or nothing for a dimensionless one */
+#define RC_UNIT_(unit) rc_unit_space(unit), rc_unit_text(unit)
 
 /* rc_fail for the section: diag = "<where>: tune.<key>: <what>" (where "file:line"
  * or "--option"; "tune: " for an empty key) */
@@ -138,9 +143,9 @@ static rc_status rc_read_real(rc_diag *d, const char *where, const char *key, co
   bool ok_lo = lo_open ? *out > lo : *out >= lo, ok_hi = hi_open ? *out < hi : *out <= hi;
   if (ok_lo && ok_hi) return RC_OK;
   return rc_tune_fail(d, where, key, RC_ERR_RANGE,
-                 "%.15g%s%s is outside its range; expected %s%.15g%s%s .. %.15g%s%s%s", *out,
-                 rc_unit_space(unit), rc_unit_text(unit), lo_open ? "> " : "", lo, rc_unit_space(unit), rc_unit_text(unit), hi,
-                 rc_unit_space(unit), rc_unit_text(unit), hi_open ? " (exclusive)" : "");
+                      "%.15g%s%s is outside its range; expected %s%.15g%s%s .. %.15g%s%s%s", *out,
+                      RC_UNIT_(unit), lo_open ? "> " : "", lo, RC_UNIT_(unit), hi, RC_UNIT_(unit),
+                      hi_open ? " (exclusive)" : "");
 }
 
 /* a whole number without unit in [lo, hi] */
@@ -149,11 +154,11 @@ static rc_status rc_read_whole(rc_diag *d, const char *where, const char *key, c
   double v = 0;
   if (!rc_units_number(text, &v) || v != floor(v))
     return rc_tune_fail(d, where, key, RC_ERR_VALUE,
-                   "\"%s\" is not a whole number; expected a whole number from %.0f to %.0f", text,
-                   lo, hi);
+                        "\"%s\" is not a whole number; expected a whole number from %.0f to %.0f",
+                        text, lo, hi);
   if (!(v >= lo && v <= hi))
-    return rc_tune_fail(d, where, key, RC_ERR_RANGE, "%.0f is outside its range; expected %.0f .. %.0f",
-                   v, lo, hi);
+    return rc_tune_fail(d, where, key, RC_ERR_RANGE,
+                        "%.0f is outside its range; expected %.0f .. %.0f", v, lo, hi);
   *out = v;
   return RC_OK;
 }
@@ -168,7 +173,7 @@ static rc_status rc_read_name(rc_diag *d, const char *where, const char *key, co
     snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
              k ? (names[k + 1] ? ", " : " or ") : "", names[k]);
   return rc_tune_fail(d, where, key, RC_ERR_VALUE, "\"%s\" is not a valid value; expected %s", text,
-                 list);
+                      list);
 }
 
 /* a bound or start of a tunable: a real in the key's unit within its range */
@@ -180,9 +185,9 @@ static rc_status rc_read_bound(rc_diag *d, const char *where, const char *akey, 
   if (st != RC_ERR_RANGE) return st;
   /* name the key's range rather than "its range" */
   return rc_tune_fail(d, where, akey, RC_ERR_RANGE,
-                 "%.15g%s%s is outside the range of %s; expected %.15g%s%s .. %.15g%s%s", *out,
-                 rc_unit_space(info->unit), rc_unit_text(info->unit), info->path, info->lo, rc_unit_space(info->unit),
-                 rc_unit_text(info->unit), info->hi, rc_unit_space(info->unit), rc_unit_text(info->unit));
+                      "%.15g%s%s is outside the range of %s; expected %.15g%s%s .. %.15g%s%s", *out,
+                      RC_UNIT_(info->unit), info->path, info->lo, RC_UNIT_(info->unit), info->hi,
+                      RC_UNIT_(info->unit));
 }
 
 /* ---- the options ---- */
@@ -227,9 +232,8 @@ static rc_status rc_read_stat(const rc_tune_option *o, rc_tune_spec *s, void *f,
   return st;
 }
 
-static rc_status rc_read_number(const rc_tune_option *o, rc_tune_spec *s, void *f,
-                                const char *key, const char *text, const char *where,
-                                rc_diag *d) {
+static rc_status rc_read_number(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                                const char *text, const char *where, rc_diag *d) {
   (void)s;
   return rc_read_real(d, where, key, text, o->unit, o->lo, o->hi, o->flags & RC_LO_OPEN,
                       o->flags & RC_HI_OPEN, (double *)f);
@@ -250,8 +254,8 @@ static rc_status rc_read_text(const rc_tune_option *o, rc_tune_spec *s, void *f,
   (void)o, (void)s;
   if (!text[0] || strlen(text) >= RC_TUNE_TEXT_MAX)
     return rc_tune_fail(d, where, key, RC_ERR_VALUE,
-                        "\"%s\" is %s; expected an NLopt algorithm name like CRS2_LM+BOBYQA",
-                        text, text[0] ? "too long" : "empty");
+                        "\"%s\" is %s; expected an NLopt algorithm name like CRS2_LM+BOBYQA", text,
+                        text[0] ? "too long" : "empty");
   snprintf((char *)f, RC_TUNE_TEXT_MAX, "%s", text);
   return RC_OK;
 }
@@ -284,9 +288,8 @@ static rc_status rc_read_plan(const rc_tune_option *o, rc_tune_spec *s, void *f,
 }
 
 /* a plan of an independent set: not sobol */
-static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void *f,
-                                 const char *key, const char *text, const char *where,
-                                 rc_diag *d) {
+static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                                 const char *text, const char *where, rc_diag *d) {
   static const char *const val_plans[] = {"mc", "lhs", NULL};
   int i = 0;
   (void)o, (void)s;
@@ -300,10 +303,10 @@ static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void 
 }
 
 static const rc_tune_read_fn rc_tune_readers[RC_TT_COUNT] = {
-    [RC_TT_STAT] = rc_read_stat,       [RC_TT_REAL] = rc_read_number,
+    [RC_TT_STAT] = rc_read_stat,        [RC_TT_REAL] = rc_read_number,
     [RC_TT_OPTREAL] = rc_read_optional, [RC_TT_TEXT] = rc_read_text,
-    [RC_TT_INT] = rc_read_int,         [RC_TT_I64] = rc_read_i64,
-    [RC_TT_PLAN] = rc_read_plan,       [RC_TT_VALPLAN] = rc_read_valplan,
+    [RC_TT_INT] = rc_read_int,          [RC_TT_I64] = rc_read_i64,
+    [RC_TT_PLAN] = rc_read_plan,        [RC_TT_VALPLAN] = rc_read_valplan,
 };
 
 /* the value text of option k, given at where */
@@ -324,9 +327,10 @@ void rc_tune_spec_write_reference(FILE *out) {
     fprintf(out, "| `%s` | %s | %s | %s |\n", rc_tune_key_names[k], o->unit, o->doc_default,
             o->help);
   }
-  fputs("| `tunables` | | (required) | at least one key with `lower` and `upper` and an "
-        "optional `start` |\n",
-        out);
+  fputs(
+      "| `tunables` | | (required) | at least one key with `lower` and `upper` and an "
+      "optional `start` |\n",
+      out);
 }
 
 /* ---- the tunables ---- */
@@ -367,29 +371,29 @@ static rc_status rc_take_tunable(const rc_section *sec, const rc_section_entry *
     rc_tunable_list(all, sizeof all);
     if (close[0])
       return rc_tune_fail(d, where, e->key, RC_ERR_KEY,
-                     "unknown parameter; expected a tunable controller key (did you mean %s?)",
-                     close);
+                          "unknown parameter; expected a tunable controller key (did you mean %s?)",
+                          close);
     return rc_tune_fail(d, where, e->key, RC_ERR_KEY, "unknown parameter; expected one of %s", all);
   }
   if (attr < 0) {
     const char *dot = strrchr(rest, '.');
     return rc_tune_fail(d, where, e->key, RC_ERR_KEY,
-                   "unknown key \"%s\"; expected lower, upper or start", dot + 1);
+                        "unknown key \"%s\"; expected lower, upper or start", dot + 1);
   }
   if (!rc_tune_is_tunable((rc_param_id)id)) {
     rc_tunable_list(all, sizeof all);
     char key[160];
     snprintf(key, sizeof key, "tunables.%s", rc_param_infos[id].path);
     return rc_tune_fail(d, where, key, RC_ERR_KEY,
-                   "not a tunable (tune may change only the controller keys of SPEC 5); "
-                   "expected one of %s",
-                   all);
+                        "not a tunable (tune may change only the controller keys of SPEC 5); "
+                        "expected one of %s",
+                        all);
   }
   if (attr == RC_TA_COUNT && !rc_is_none(e->text))
     return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
-                   "\"%s\" is not a tunable's bounds; expected {lower: .., upper: ..} with an "
-                   "optional start, or none",
-                   strcmp(e->text, "{}") ? e->text : "an empty mapping");
+                        "\"%s\" is not a tunable's bounds; expected {lower: .., upper: ..} with an "
+                        "optional start, or none",
+                        strcmp(e->text, "{}") ? e->text : "an empty mapping");
   if (attr < RC_TA_COUNT) {
     double v = 0;
     rc_status st = rc_read_bound(d, where, e->key, e->text, &rc_param_infos[id], &v);
@@ -427,8 +431,7 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
         rc_entry_where(sec, te->whole, where, sizeof where);
         snprintf(key, sizeof key, "tunables.%s", info->path);
         return rc_tune_fail(d, where, key, RC_ERR_VALUE,
-                       "none and %s in the same file; expected one of them",
-                       rc_attr_names[a]);
+                            "none and %s in the same file; expected one of them", rc_attr_names[a]);
       }
       if (attr[a]->file > te->whole->file) attr[a] = NULL;
     }
@@ -447,9 +450,10 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
   for (int a = 0; a < RC_TA_COUNT - 1; a++) {
     if (attr[a]) continue;
     snprintf(where, sizeof where, "%s:%d", t->file, t->line);
-    return rc_tune_fail(d, where, key, RC_ERR_MISSING,
-                   "no %s bound; expected {lower: .., upper: ..} (in %s) with an optional start",
-                   rc_attr_names[a], info->unit);
+    return rc_tune_fail(
+        d, where, key, RC_ERR_MISSING,
+        "no %s bound; expected {lower: .., upper: ..} (in %s) with an optional start",
+        rc_attr_names[a], info->unit);
   }
   double *dst[RC_TA_COUNT] = {&t->lower, &t->upper, &t->start};
   for (int a = 0; a < RC_TA_COUNT; a++) {
@@ -463,18 +467,16 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
   if (!(t->lower < t->upper)) {
     rc_entry_where(sec, attr[RC_TA_UPPER], where, sizeof where);
     return rc_tune_fail(d, where, key, RC_ERR_VALUE,
-                   "lower = %.15g%s%s is not below upper = %.15g%s%s; expected lower < upper",
-                   t->lower, rc_unit_space(info->unit), rc_unit_text(info->unit), t->upper, rc_unit_space(info->unit),
-                   rc_unit_text(info->unit));
+                        "lower = %.15g%s%s is not below upper = %.15g%s%s; expected lower < upper",
+                        t->lower, RC_UNIT_(info->unit), t->upper, RC_UNIT_(info->unit));
   }
   t->has_start = attr[RC_TA_START] != NULL;
   if (t->has_start && !(t->start >= t->lower && t->start <= t->upper)) {
     rc_entry_where(sec, attr[RC_TA_START], where, sizeof where);
     return rc_tune_fail(d, where, key, RC_ERR_RANGE,
-                   "start = %.15g%s%s is outside [%.15g, %.15g]%s%s; expected lower <= start "
-                   "<= upper",
-                   t->start, rc_unit_space(info->unit), rc_unit_text(info->unit), t->lower, t->upper,
-                   rc_unit_space(info->unit), rc_unit_text(info->unit));
+                        "start = %.15g%s%s is outside [%.15g, %.15g]%s%s; expected lower <= start "
+                        "<= upper",
+                        t->start, RC_UNIT_(info->unit), t->lower, t->upper, RC_UNIT_(info->unit));
   }
   if (!t->has_start) t->start = NAN;
   s->n++;
@@ -546,14 +548,14 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
       st = rc_take_tunable(sec, e, dlist, dn, diag);
     } else if (!strcmp(e->key, "tunables") || !strcmp(e->key, "validation")) {
       if (strcmp(e->text, "{}") != 0)
-        st = rc_tune_fail(diag, where, e->key, RC_ERR_VALUE, "\"%s\" is not a mapping; expected %s",
-                     e->text,
-                     e->key[0] == 't' ? "tunables: {controller.presync.Kp: {lower: .., upper: ..}}"
-                                      : "validation: {samples: N, seed: S, plan: mc}");
+        st = rc_tune_fail(
+            diag, where, e->key, RC_ERR_VALUE, "\"%s\" is not a mapping; expected %s", e->text,
+            e->key[0] == 't' ? "tunables: {controller.presync.Kp: {lower: .., upper: ..}}"
+                             : "validation: {samples: N, seed: S, plan: mc}");
     } else if (!strncmp(e->key, "validation.", 11)) {
       st = rc_tune_fail(diag, where, e->key, RC_ERR_KEY,
-                   "unknown key; expected validation.samples, validation.seed or "
-                   "validation.plan");
+                        "unknown key; expected validation.samples, validation.seed or "
+                        "validation.plan");
     } else {
       char all[400];
       rc_option_list(all, sizeof all);
@@ -565,8 +567,8 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
   for (int i = 0; st == RC_OK && i < n_list; i++) st = rc_build_tunable(sec, &list[i], out, diag);
   if (st == RC_OK && out->n == 0)
     st = rc_tune_fail(diag, out->section_where, "tunables", RC_ERR_MISSING,
-                 "no tunables; expected tunables: {controller.presync.Kp: {lower: .., upper: "
-                 "..}} with at least one key");
+                      "no tunables; expected tunables: {controller.presync.Kp: {lower: .., upper: "
+                      "..}} with at least one key");
 cleanup:
   if (st != RC_OK) out->n = 0;
   free(list);
@@ -594,17 +596,16 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
     s->val_samples = s->samples > RC_TUNE_VAL_DEFAULT ? s->samples : RC_TUNE_VAL_DEFAULT;
   if (s->val_seed < 0) s->val_seed = s->seed + 1;
   if (s->val_samples < s->samples)
-    return rc_tune_fail(diag, rc_option_where(s, RC_TK_VAL_SAMPLES), "validation.samples",
-                   RC_ERR_VALUE,
-                   "%lld validation samples are fewer than the %lld of the sample set (%s); "
-                   "expected at least as many",
-                   (long long)s->val_samples, (long long)s->samples,
-                   rc_option_where(s, RC_TK_SAMPLES));
+    return rc_tune_fail(
+        diag, rc_option_where(s, RC_TK_VAL_SAMPLES), "validation.samples", RC_ERR_VALUE,
+        "%lld validation samples are fewer than the %lld of the sample set (%s); "
+        "expected at least as many",
+        (long long)s->val_samples, (long long)s->samples, rc_option_where(s, RC_TK_SAMPLES));
   if (s->val_seed == s->seed && s->plan != RC_PLAN_SOBOL)
     return rc_tune_fail(diag, rc_option_where(s, RC_TK_VAL_SEED), "validation.seed", RC_ERR_VALUE,
-                   "%lld is also the seed of the sample set (%s): not an independent set; "
-                   "expected another seed",
-                   (long long)s->val_seed, rc_option_where(s, RC_TK_SEED));
+                        "%lld is also the seed of the sample set (%s): not an independent set; "
+                        "expected another seed",
+                        (long long)s->val_seed, rc_option_where(s, RC_TK_SEED));
   for (int i = 0; i < s->n; i++) {
     rc_tunable *t = &s->t[i];
     const rc_param_info *info = &rc_param_infos[t->id];
@@ -613,9 +614,9 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
     for (int j = 0; j < spread->n; j++)
       if (spread->s[j].id == t->id)
         return rc_tune_fail(diag, where, key, RC_ERR_VALUE,
-                       "also spread (spread.%s at %s:%d); expected a key that is either tuned "
-                       "or spread",
-                       spread->s[j].path, spread->s[j].file, spread->s[j].line);
+                            "also spread (spread.%s at %s:%d); expected a key that is either tuned "
+                            "or spread",
+                            spread->s[j].path, spread->s[j].file, spread->s[j].line);
     /* a gain the controller's mode never uses would come back arbitrary */
     bool single = t->id == RC_P_single_Kp || t->id == RC_P_single_Ki;
     bool both = t->id == RC_P_ret_Kp || t->id == RC_P_ret_Ki;
@@ -624,11 +625,12 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
       const char *mf = set->origin.file[RC_P_mode];
       snprintf(origin, sizeof origin, "%s:%d", mf ? mf : "the default", set->origin.line[RC_P_mode]);
       return rc_tune_fail(diag, where, key, RC_ERR_VALUE,
-                     "has no effect with controller.mode: %s (%s); expected a gain of the %s",
-                     rc_mode_names[set->p.mode], mf ? origin : "the default",
-                     is_single ? "single PI (controller.single_pi) or of RETURN"
-                               : "supervisor's states (presync, sync, unblock, index, override, "
-                                 "ret)");
+                          "has no effect with controller.mode: %s (%s); expected a gain of the %s",
+                          rc_mode_names[set->p.mode], mf ? origin : "the default",
+                          is_single
+                              ? "single PI (controller.single_pi) or of RETURN"
+                              : "supervisor's states (presync, sync, unblock, index, override, "
+                                "ret)");
     }
     if (t->has_start) continue;
     t->start = rc_param_get(&set->p, t->id, 0);
@@ -637,11 +639,11 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
       snprintf(origin, sizeof origin, "%s:%d", set->origin.file[t->id], set->origin.line[t->id]);
     else
       snprintf(origin, sizeof origin, "the default");
-    return rc_tune_fail(diag, where, key, RC_ERR_RANGE,
-                   "the start, the file's value %.15g%s%s (%s), is outside [%.15g, %.15g]%s%s; "
-                   "expected bounds around it or a start: within them",
-                   t->start, rc_unit_space(info->unit), rc_unit_text(info->unit), origin, t->lower, t->upper,
-                   rc_unit_space(info->unit), rc_unit_text(info->unit));
+    return rc_tune_fail(
+        diag, where, key, RC_ERR_RANGE,
+        "the start, the file's value %.15g%s%s (%s), is outside [%.15g, %.15g]%s%s; "
+        "expected bounds around it or a start: within them",
+        t->start, RC_UNIT_(info->unit), origin, t->lower, t->upper, RC_UNIT_(info->unit));
   }
   /* each tunable at each bound, the others at their starts */
   rc_param_set *work = malloc(sizeof *work);
@@ -660,7 +662,7 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
   rc_status st = rc_params_validate(work, &vd);
   if (st != RC_OK)
     st = rc_tune_fail(diag, s->section_where, "tunables", st,
-                 "with every tunable at its start the parameter set is invalid: %s", vd.msg);
+                      "with every tunable at its start the parameter set is invalid: %s", vd.msg);
   for (int i = 0; st == RC_OK && i < s->n; i++) {
     for (int end = 0; st == RC_OK && end < 2; end++) {
       const rc_tunable *t = &s->t[i];
@@ -677,9 +679,9 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
       snprintf(where, sizeof where, "%s:%d", t->file, t->line);
       snprintf(key, sizeof key, "tunables.%s", info->path);
       st = rc_tune_fail(diag, where, key, st,
-                   "at its %s bound (%.15g%s%s, the other tunables at their starts) the "
-                   "parameter set is invalid: %s",
-                   end ? "upper" : "lower", v, rc_unit_space(info->unit), rc_unit_text(info->unit), vd.msg);
+                        "at its %s bound (%.15g%s%s, the other tunables at their starts) the "
+                        "parameter set is invalid: %s",
+                        end ? "upper" : "lower", v, RC_UNIT_(info->unit), vd.msg);
     }
   }
   free(work);

@@ -69,10 +69,10 @@ static const char *rc_loader_where(const rc_loader *L, int line, char *buf, size
 }
 
 /* diag = "<where>: <key>: <what>" (rc_fail at the loader's place); returns status */
-#define rc_err(L, line, key, status, ...)                                                    \
-  rc_fail((L)->diag, (status), rc_loader_where((L), (line), (char[sizeof(rc_diag)]){""},     \
-                                               sizeof(rc_diag)),                             \
-          NULL, (key), __VA_ARGS__)
+#define rc_err(L, line, key, status, ...)                                                          \
+  rc_fail((L)->diag, (status),                                                                     \
+          rc_loader_where((L), (line), (char[sizeof(rc_diag)]){""}, sizeof(rc_diag)), NULL, (key), \
+          __VA_ARGS__)
 
 /* the text of errno errnum for messages */
 static const char *rc_errno_text(int errnum, char *buf, size_t size) {
@@ -314,8 +314,7 @@ rc_status rc_yaml_parse_real(rc_loader *L, yaml_document_t *doc, const yaml_node
 }
 
 rc_status rc_yaml_parse_int(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
-                            const rc_param_info *info, const char *label, void *f,
-                            unsigned *mask) {
+                            const rc_param_info *info, const char *label, void *f, unsigned *mask) {
   (void)doc, (void)info, (void)mask;
   return rc_parse_int(L, node, label, (int *)f);
 }
@@ -343,8 +342,7 @@ rc_status rc_yaml_parse_enum(rc_loader *L, yaml_document_t *doc, const yaml_node
 }
 
 rc_status rc_yaml_parse_map(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
-                            const rc_param_info *info, const char *label, void *f,
-                            unsigned *mask) {
+                            const rc_param_info *info, const char *label, void *f, unsigned *mask) {
   const rc_param_type_ops *t = &rc_param_types[info->type];
   *mask = 0;
   return rc_parse_map(L, doc, node, info, label, (double *)f, t->elements, t->first, mask);
@@ -370,8 +368,8 @@ rc_status rc_yaml_parse_signal(rc_loader *L, yaml_document_t *doc, const yaml_no
 static rc_status rc_parse_value(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
                                 rc_param_id id, const char *label, unsigned *mask) {
   *mask = 1u;
-  return RC_TYPE_OF(id)->parse(L, doc, node, &rc_param_infos[id], label,
-                               RC_FIELD(&L->set->p, id), mask);
+  return RC_TYPE_OF(id)->parse(L, doc, node, &rc_param_infos[id], label, RC_FIELD(&L->set->p, id),
+                               mask);
 }
 
 /* the value of parameter id as given by the current file (or --set) at line */
@@ -995,11 +993,11 @@ bool rc_yaml_is_spread_override(const char *assignment) {
 /* how the entries of a section are read: spread: holds distributions, any other
  * section (tune:) values */
 typedef struct rc_section_style {
-  const char *name;            /* the section's top-level key */
-  bool values;                 /* tune: style: an empty mapping is an entry "{}", a list
-                                * is refused at its key, a null is a value, and an entry
-                                * an outer file replaces is kept, shadowed; spread: style:
-                                * a null or a list is refused as no distribution */
+  const char *name;             /* the section's top-level key */
+  bool values;                  /* tune: style: an empty mapping is an entry "{}", a list
+                                 * is refused at its key, a null is a value, and an entry
+                                 * an outer file replaces is kept, shadowed; spread: style:
+                                 * a null or a list is refused as no distribution */
   const char *mapping_expected; /* after "not a mapping; expected " */
   const char *key_expected;     /* a key too long: "expected <this> of at most N" */
   const char *text_name;        /* a text too long: "<this> is N characters long" */
@@ -1012,8 +1010,7 @@ static const char rc_dist_expected[] =
 /* the text of key (value, or "{}" for an empty mapping) given by file k at line:
  * a new entry, or the replacement of a base file's entry in its place */
 static rc_status rc_section_entry_put(rc_loader *L, rc_section *out, const rc_section_style *st,
-                                      int k, const char *key, const yaml_node_t *value,
-                                      int line) {
+                                      int k, const char *key, const yaml_node_t *value, int line) {
   char label[300], words[64];
   const char *text = value->type == YAML_MAPPING_NODE ? "{}" : rc_scalar(value);
   rc_section_entry *e = NULL;
@@ -1110,8 +1107,9 @@ static rc_status rc_read_section_chain(const char *path, const rc_section_style 
 rc_status rc_yaml_read_spread(const char *path, rc_section *out, rc_diag *diag) {
   static const rc_section_style spread = {
       "spread", false,
-      "key.path: distribution pairs, like clutch_drag.mu_cd: \xc2\xb1" "20%", "a parameter path",
-      "the distribution"};
+      "key.path: distribution pairs, like clutch_drag.mu_cd: \xc2\xb1"
+      "20%",
+      "a parameter path", "the distribution"};
   return rc_read_section_chain(path, &spread, out, diag);
 }
 
