@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "params/rc_params.h"
+#include "params/rc_params_internal.h"
 #include "params/rc_units.h"
 #include "rc_test_files.h"
 
@@ -69,6 +70,36 @@ static void test_infos(void **state) {
   assert_ptr_equal(rc_param_infos[RC_P_start].names, rc_start_names);
   assert_ptr_equal(rc_param_infos[RC_P_target_gear].names, rc_gear_names);
   assert_string_equal(rc_param_infos[RC_P_r_e].def, "=clutch_drag.r2");
+}
+
+/* the type interface: every type has every operation but the range check of a
+ * bool; each field fits its type's size without overlapping the next one; the
+ * map types name their elements and their complete mask is every element */
+static void test_type_interface(void **state) {
+  (void)state;
+  for (int t = 0; t < RC_PT_COUNT; t++) {
+    const rc_param_type_ops *ops = &rc_param_types[t];
+    assert_non_null(ops->doc_name);
+    assert_non_null(ops->noun);
+    assert_true(ops->size > 0);
+    assert_true(ops->get && ops->set && ops->range && ops->label && ops->dump && ops->comment);
+    assert_true(ops->doc_range && ops->parse && ops->spreadable);
+    assert_int_equal(ops->check == NULL, t == RC_PT_BOOL);
+    assert_int_equal(ops->elements != NULL, t == RC_PT_GEARMAP || t == RC_PT_SHAFTMAP);
+  }
+  assert_ptr_equal(rc_param_types[RC_PT_GEARMAP].elements, rc_gear_names);
+  assert_int_equal(rc_param_types[RC_PT_GEARMAP].first, 1);
+  assert_int_equal(rc_param_types[RC_PT_GEARMAP].full_mask, 0x1FEu); /* 1..7 and R, not 0 */
+  assert_int_equal(rc_param_types[RC_PT_SHAFTMAP].full_mask, 0x3u);
+  assert_int_equal(rc_param_types[RC_PT_GEAR].first, 1);
+  assert_int_equal(rc_param_types[RC_PT_REAL].size, sizeof(double));
+  assert_int_equal(rc_param_types[RC_PT_SIGNAL].size, sizeof(rc_signal));
+  /* fields in table order do not overlap (rc_params is generated in that order) */
+  for (int i = 0; i < RC_PARAM_COUNT; i++) {
+    size_t end = rc_param_infos[i].offset + rc_param_types[rc_param_infos[i].type].size;
+    size_t next = i + 1 < RC_PARAM_COUNT ? rc_param_infos[i + 1].offset : sizeof(rc_params);
+    assert_true(end <= next);
+  }
 }
 
 static void test_get_set(void **state) {
@@ -408,6 +439,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_find),
       cmocka_unit_test(test_infos),
+      cmocka_unit_test(test_type_interface),
       T(test_get_set),
       T(test_travel_order),
       T(test_cone_checks),
