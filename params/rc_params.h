@@ -80,7 +80,8 @@ typedef enum rc_param_type {
   RC_PT_GEARMAP,
   RC_PT_SHAFTMAP,
   RC_PT_LIST,
-  RC_PT_SIGNAL
+  RC_PT_SIGNAL,
+  RC_PT_COUNT
 } rc_param_type;
 
 /* index of each parameter in the table: RC_P_<field> */

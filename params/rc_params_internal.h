@@ -67,9 +67,6 @@ typedef struct rc_param_type_ops {
   rc_status (*spreadable)(const rc_param_info *info, const void *f, char *err, size_t size);
 } rc_param_type_ops;
 
-/* number of parameter types */
-#define RC_PT_COUNT (RC_PT_SIGNAL + 1)
-
 extern const rc_param_type_ops rc_param_types[RC_PT_COUNT];
 
 /* the type interface of a parameter, and its field in p */

@@ -26,7 +26,9 @@
  *       controller.presync.Kp: {lower: 10, upper: 200}     # start: the file's value
  *       controller.index.Ki: {lower: 0, upper: 1.0e5, start: 20000}
  *
- * Every key is optional except tunables (at least one). Numbers are in the key's
+ * The options, their units, defaults and ranges are the rows of rc_tune_table.h
+ * (`railcal params keys tune` prints them). Every key is optional except
+ * tunables (at least one). Numbers are in the key's
  * documented unit unless they carry a unit ("500 ms", "2 mm"). Tunables are the
  * real-valued controller keys of SPEC 5 only: Kp and Ki of presync, unblock,
  * index, ret and single_pi; sync I_sync0, I_sync, t_ramp; override I_override,
