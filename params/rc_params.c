@@ -347,16 +347,15 @@ static void rc_doc_names(FILE *out, const rc_param_info *info) {
 #define RC_FULL_GEARS (((1u << RC_GEAR_COUNT_) - 1) & ~1u)
 #define RC_FULL_SHAFTS ((1u << RC_SHAFT_COUNT_) - 1)
 
+/* clang-format off */
 /* one enum-like type: a name from info->names (from index first) */
-#define RC_ENUM_OPS_(T, ctype, doc, noun, first, comment, doc_range)                           \
-  [RC_PT_##T] = {                                                                              \
-      doc,        noun,       sizeof(ctype),      NULL,           first,         1u,           \
-      rc_get_##T, rc_set_##T, rc_range_none,      rc_label_plain, rc_check_name, rc_dump_enum, \
-      comment,    doc_range,  rc_yaml_parse_enum, rc_spread_no}
+#define RC_ENUM_OPS_(T, ctype, doc, noun, first, comment, doc_range)                     \
+  [RC_PT_##T] = {doc, noun, sizeof(ctype), NULL, first, 1u, rc_get_##T, rc_set_##T,      \
+                 rc_range_none, rc_label_plain, rc_check_name, rc_dump_enum, comment,    \
+                 doc_range, rc_yaml_parse_enum, rc_spread_no}
 #define RC_ENUM_NAME_OPS_(T, ctype) \
   RC_ENUM_OPS_(T, ctype, "name", "a name", 0, rc_comment_names, rc_doc_names),
 
-/* clang-format off */
 const rc_param_type_ops rc_param_types[RC_PT_COUNT] = {
   [RC_PT_REAL] = {"real", "a real", sizeof(double), NULL, 0, 1u, rc_get_real, rc_set_real,
                   rc_range_one, rc_label_plain, rc_check_range, rc_dump_real, rc_comment_unit,
