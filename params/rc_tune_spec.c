@@ -13,46 +13,68 @@
 
 #include <ctype.h>
 #include <math.h>
-#include <stdarg.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "params/rc_params_internal.h"
 #include "params/rc_units.h"
 #include "params/rc_yaml_internal.h"
 
-#ifdef __GNUC__
-#define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
-#else
-#define RC_PRINTF_(f, a)
-#endif
-
-/* the largest seed: every whole number up to it is exact in a double */
-#define RC_TUNE_SEED_MAX 9007199254740991.0
 /* the default validation set size (at least the sample set's) */
 #define RC_TUNE_VAL_DEFAULT 2000
 
 const char *const rc_tune_stat_names[] = {"mean", "p95", "cvar95", NULL};
 
 const char *const rc_tune_key_names[RC_TK_COUNT] = {
-    [RC_TK_OBJECTIVE] = "objective",
-    [RC_TK_T_PENALTY] = "t_penalty",
-    [RC_TK_W_BLOCKOUT] = "w_blockout",
-    [RC_TK_MAX_BLOCKOUT_RATE] = "max_blockout_rate",
-    [RC_TK_ALGORITHM] = "algorithm",
-    [RC_TK_MAXEVAL] = "maxeval",
-    [RC_TK_MAXTIME] = "maxtime",
-    [RC_TK_XTOL] = "xtol",
-    [RC_TK_FTOL_ABS] = "ftol_abs",
-    [RC_TK_GLOBAL_SHARE] = "global_share",
-    [RC_TK_POPULATION] = "population",
-    [RC_TK_SAMPLES] = "samples",
-    [RC_TK_SEED] = "seed",
-    [RC_TK_PLAN] = "plan",
-    [RC_TK_OPTIMIZER_SEED] = "optimizer_seed",
-    [RC_TK_VAL_SAMPLES] = "validation.samples",
-    [RC_TK_VAL_SEED] = "validation.seed",
-    [RC_TK_VAL_PLAN] = "validation.plan",
+#define RC_TUNE_NAME_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  [RC_TK_##id] = key,
+    RC_TUNE_TABLE(RC_TUNE_NAME_)
+#undef RC_TUNE_NAME_
 };
+
+/* the option types of the tune table */
+typedef enum rc_tune_type {
+  RC_TT_STAT,
+  RC_TT_REAL,
+  RC_TT_OPTREAL,
+  RC_TT_TEXT,
+  RC_TT_INT,
+  RC_TT_I64,
+  RC_TT_PLAN,
+  RC_TT_VALPLAN,
+  RC_TT_COUNT
+} rc_tune_type;
+
+/* one row of the tune table, for the reader and the reference */
+typedef struct rc_tune_option {
+  rc_tune_type type;
+  size_t offset; /* offsetof(rc_tune_spec, field) */
+  size_t has;    /* OPTREAL: offsetof(rc_tune_spec, has), else 0 */
+  const char *unit;
+  double lo, hi;  /* range of a number */
+  unsigned flags; /* RC_LO_OPEN, RC_HI_OPEN */
+  const char *doc_default, *help;
+} rc_tune_option;
+
+#define RC_TUNE_HAS_STAT(has) 0
+#define RC_TUNE_HAS_REAL(has) 0
+#define RC_TUNE_HAS_OPTREAL(has) offsetof(rc_tune_spec, has)
+#define RC_TUNE_HAS_TEXT(has) 0
+#define RC_TUNE_HAS_INT(has) 0
+#define RC_TUNE_HAS_I64(has) 0
+#define RC_TUNE_HAS_PLAN(has) 0
+#define RC_TUNE_HAS_VALPLAN(has) 0
+
+/* clang-format off */
+static const rc_tune_option rc_tune_options[RC_TK_COUNT] = {
+#define RC_TUNE_OPTION_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  [RC_TK_##id] = {RC_TT_##type, offsetof(rc_tune_spec, field), RC_TUNE_HAS_##type(has),         \
+                  unit, lo, hi, flags, doc_default, help},
+    RC_TUNE_TABLE(RC_TUNE_OPTION_)
+#undef RC_TUNE_OPTION_
+};
+/* clang-format on */
 
 /* the SPEC 5 tunables */
 static const rc_param_id rc_tunables[] = {
@@ -82,24 +104,13 @@ void rc_tune_apply(const rc_tune_spec *spec, const double *x, rc_params *p) {
 
 /* ---- diagnostics ---- */
 
-static rc_status rc_fail(rc_diag *d, const char *where, const char *key, rc_status st,
-                         const char *fmt, ...) RC_PRINTF_(5, 6);
+/* a unit for "%.15g%s%s": " s", or nothing for a dimensionless one */
+#define RC_UNIT_(unit) rc_unit_space(unit), rc_unit_text(unit)
 
-/* diag = "<where>: tune.<key>: <what>" (where "file:line" or "--option") */
-static rc_status rc_fail(rc_diag *d, const char *where, const char *key, rc_status st,
-                         const char *fmt, ...) {
-  int n = snprintf(d->msg, sizeof d->msg, "%s: tune%s%s: ", where, key[0] ? "." : "", key);
-  if (n < 0 || (size_t)n >= sizeof d->msg) return st;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(d->msg + n, sizeof d->msg - (size_t)n, fmt, ap);
-  va_end(ap);
-  return st;
-}
-
-/* " unit" for messages, empty for dimensionless keys */
-static const char *rc_sp(const char *unit) { return strcmp(unit, "-") == 0 ? "" : " "; }
-static const char *rc_un(const char *unit) { return strcmp(unit, "-") == 0 ? "" : unit; }
+/* rc_fail for the section: diag = "<where>: tune.<key>: <what>" (where "file:line"
+ * or "--option"; "tune: " for an empty key) */
+#define rc_tune_fail(d, where, key, st, ...) \
+  rc_fail((d), (st), (where), (key)[0] ? "tune." : "tune", (key), __VA_ARGS__)
 
 /* "file:line" of an entry */
 static void rc_entry_where(const rc_section *sec, const rc_section_entry *e, char *buf,
@@ -128,13 +139,13 @@ static rc_status rc_read_real(rc_diag *d, const char *where, const char *key, co
                               double *out) {
   char err[900];
   rc_status st = rc_units_parse(text, unit, out, err, sizeof err);
-  if (st != RC_OK) return rc_fail(d, where, key, st, "%s", err);
+  if (st != RC_OK) return rc_tune_fail(d, where, key, st, "%s", err);
   bool ok_lo = lo_open ? *out > lo : *out >= lo, ok_hi = hi_open ? *out < hi : *out <= hi;
   if (ok_lo && ok_hi) return RC_OK;
-  return rc_fail(d, where, key, RC_ERR_RANGE,
-                 "%.15g%s%s is outside its range; expected %s%.15g%s%s .. %.15g%s%s%s", *out,
-                 rc_sp(unit), rc_un(unit), lo_open ? "> " : "", lo, rc_sp(unit), rc_un(unit), hi,
-                 rc_sp(unit), rc_un(unit), hi_open ? " (exclusive)" : "");
+  return rc_tune_fail(d, where, key, RC_ERR_RANGE,
+                      "%.15g%s%s is outside its range; expected %s%.15g%s%s .. %.15g%s%s%s", *out,
+                      RC_UNIT_(unit), lo_open ? "> " : "", lo, RC_UNIT_(unit), hi, RC_UNIT_(unit),
+                      hi_open ? " (exclusive)" : "");
 }
 
 /* a whole number without unit in [lo, hi] */
@@ -142,12 +153,12 @@ static rc_status rc_read_whole(rc_diag *d, const char *where, const char *key, c
                                double lo, double hi, double *out) {
   double v = 0;
   if (!rc_units_number(text, &v) || v != floor(v))
-    return rc_fail(d, where, key, RC_ERR_VALUE,
-                   "\"%s\" is not a whole number; expected a whole number from %.0f to %.0f", text,
-                   lo, hi);
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "\"%s\" is not a whole number; expected a whole number from %.0f to %.0f",
+                        text, lo, hi);
   if (!(v >= lo && v <= hi))
-    return rc_fail(d, where, key, RC_ERR_RANGE, "%.0f is outside its range; expected %.0f .. %.0f",
-                   v, lo, hi);
+    return rc_tune_fail(d, where, key, RC_ERR_RANGE,
+                        "%.0f is outside its range; expected %.0f .. %.0f", v, lo, hi);
   *out = v;
   return RC_OK;
 }
@@ -161,8 +172,8 @@ static rc_status rc_read_name(rc_diag *d, const char *where, const char *key, co
   for (int k = 0; names[k]; k++)
     snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s",
              k ? (names[k + 1] ? ", " : " or ") : "", names[k]);
-  return rc_fail(d, where, key, RC_ERR_VALUE, "\"%s\" is not a valid value; expected %s", text,
-                 list);
+  return rc_tune_fail(d, where, key, RC_ERR_VALUE, "\"%s\" is not a valid value; expected %s", text,
+                      list);
 }
 
 /* a bound or start of a tunable: a real in the key's unit within its range */
@@ -173,10 +184,10 @@ static rc_status rc_read_bound(rc_diag *d, const char *where, const char *akey, 
                               hi_open, out);
   if (st != RC_ERR_RANGE) return st;
   /* name the key's range rather than "its range" */
-  return rc_fail(d, where, akey, RC_ERR_RANGE,
-                 "%.15g%s%s is outside the range of %s; expected %.15g%s%s .. %.15g%s%s", *out,
-                 rc_sp(info->unit), rc_un(info->unit), info->path, info->lo, rc_sp(info->unit),
-                 rc_un(info->unit), info->hi, rc_sp(info->unit), rc_un(info->unit));
+  return rc_tune_fail(d, where, akey, RC_ERR_RANGE,
+                      "%.15g%s%s is outside the range of %s; expected %.15g%s%s .. %.15g%s%s", *out,
+                      RC_UNIT_(info->unit), info->path, info->lo, RC_UNIT_(info->unit), info->hi,
+                      RC_UNIT_(info->unit));
 }
 
 /* ---- the options ---- */
@@ -188,110 +199,138 @@ static int rc_option_find(const char *key) {
   return -1;
 }
 
+/* the defaults of the table (the OPTREAL flags false: no value) */
+#define RC_TUNE_SET_STAT(f, def) f = def
+#define RC_TUNE_SET_REAL(f, def) f = def
+#define RC_TUNE_SET_OPTREAL(f, def) f = def
+#define RC_TUNE_SET_TEXT(f, def) snprintf(f, sizeof f, "%s", def)
+#define RC_TUNE_SET_INT(f, def) f = def
+#define RC_TUNE_SET_I64(f, def) f = def
+#define RC_TUNE_SET_PLAN(f, def) f = def
+#define RC_TUNE_SET_VALPLAN(f, def) f = def
+
 static void rc_spec_defaults(rc_tune_spec *s) {
   memset(s, 0, sizeof *s);
-  s->objective = RC_TUNE_MEAN;
-  s->t_penalty = NAN;
-  s->w_blockout = 1.0;
-  s->maxeval = 200;
-  s->xtol = 1e-4;
-  s->global_share = 0.6;
-  s->samples = 400;
-  s->seed = 1;
-  s->plan = RC_PLAN_LHS;
-  s->optimizer_seed = -1;
-  s->val_samples = 0;
-  s->val_seed = -1;
-  s->val_plan = RC_PLAN_MC;
+#define RC_TUNE_DEFAULT_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  RC_TUNE_SET_##type(s->field, def);
+  RC_TUNE_TABLE(RC_TUNE_DEFAULT_)
+#undef RC_TUNE_DEFAULT_
 }
+
+/* the readers of the option types: the value text of option o at where into
+ * its field f of s (key names it in messages) */
+typedef rc_status (*rc_tune_read_fn)(const rc_tune_option *o, rc_tune_spec *s, void *f,
+                                     const char *key, const char *text, const char *where,
+                                     rc_diag *d);
+
+static rc_status rc_read_stat(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                              const char *text, const char *where, rc_diag *d) {
+  int i = 0;
+  (void)o, (void)s;
+  rc_status st = rc_read_name(d, where, key, text, rc_tune_stat_names, &i);
+  *(rc_tune_stat *)f = (rc_tune_stat)i;
+  return st;
+}
+
+static rc_status rc_read_number(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                                const char *text, const char *where, rc_diag *d) {
+  (void)s;
+  return rc_read_real(d, where, key, text, o->unit, o->lo, o->hi, o->flags & RC_LO_OPEN,
+                      o->flags & RC_HI_OPEN, (double *)f);
+}
+
+/* a number, or none for no value */
+static rc_status rc_read_optional(const rc_tune_option *o, rc_tune_spec *s, void *f,
+                                  const char *key, const char *text, const char *where,
+                                  rc_diag *d) {
+  bool *has = (bool *)((char *)s + o->has);
+  *has = !rc_is_none(text);
+  if (!*has) return RC_OK;
+  return rc_read_number(o, s, f, key, text, where, d);
+}
+
+static rc_status rc_read_text(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                              const char *text, const char *where, rc_diag *d) {
+  (void)o, (void)s;
+  if (!text[0] || strlen(text) >= RC_TUNE_TEXT_MAX)
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "\"%s\" is %s; expected an NLopt algorithm name like CRS2_LM+BOBYQA", text,
+                        text[0] ? "too long" : "empty");
+  snprintf((char *)f, RC_TUNE_TEXT_MAX, "%s", text);
+  return RC_OK;
+}
+
+static rc_status rc_read_int(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                             const char *text, const char *where, rc_diag *d) {
+  double v = 0;
+  (void)s;
+  rc_status st = rc_read_whole(d, where, key, text, o->lo, o->hi, &v);
+  *(int *)f = (int)v;
+  return st;
+}
+
+static rc_status rc_read_i64(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                             const char *text, const char *where, rc_diag *d) {
+  double v = 0;
+  (void)s;
+  rc_status st = rc_read_whole(d, where, key, text, o->lo, o->hi, &v);
+  *(int64_t *)f = (int64_t)v;
+  return st;
+}
+
+static rc_status rc_read_plan(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                              const char *text, const char *where, rc_diag *d) {
+  int i = 0;
+  (void)o, (void)s;
+  rc_status st = rc_read_name(d, where, key, text, rc_plan_names, &i);
+  *(rc_plan *)f = (rc_plan)i;
+  return st;
+}
+
+/* a plan of an independent set: not sobol */
+static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                                 const char *text, const char *where, rc_diag *d) {
+  static const char *const val_plans[] = {"mc", "lhs", NULL};
+  int i = 0;
+  (void)o, (void)s;
+  rc_status st = rc_read_name(d, where, key, text, val_plans, &i);
+  if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) >= 0)
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "sobol gives the same points whatever the seed: not an independent "
+                        "validation set; expected mc or lhs");
+  *(rc_plan *)f = i == 0 ? RC_PLAN_MC : RC_PLAN_LHS;
+  return st;
+}
+
+static const rc_tune_read_fn rc_tune_readers[RC_TT_COUNT] = {
+    [RC_TT_STAT] = rc_read_stat,        [RC_TT_REAL] = rc_read_number,
+    [RC_TT_OPTREAL] = rc_read_optional, [RC_TT_TEXT] = rc_read_text,
+    [RC_TT_INT] = rc_read_int,          [RC_TT_I64] = rc_read_i64,
+    [RC_TT_PLAN] = rc_read_plan,        [RC_TT_VALPLAN] = rc_read_valplan,
+};
 
 /* the value text of option k, given at where */
 static rc_status rc_read_option(rc_tune_spec *s, int k, const char *text, const char *where,
                                 rc_diag *d) {
+  const rc_tune_option *o = &rc_tune_options[k];
   const char *key = rc_tune_key_names[k];
-  double v = 0;
-  int i = 0;
-  rc_status st = RC_OK;
   snprintf(s->where[k], sizeof s->where[k], "%s", where);
   if (!strcmp(text, "{}"))
-    return rc_fail(d, where, key, RC_ERR_VALUE, "an empty mapping; expected a single value");
-  switch ((rc_tune_key)k) {
-    case RC_TK_OBJECTIVE:
-      st = rc_read_name(d, where, key, text, rc_tune_stat_names, &i);
-      s->objective = (rc_tune_stat)i;
-      return st;
-    case RC_TK_T_PENALTY:
-      return rc_read_real(d, where, key, text, "s", 0, 1e6, true, false, &s->t_penalty);
-    case RC_TK_W_BLOCKOUT:
-      return rc_read_real(d, where, key, text, "s", 0, 1e6, false, false, &s->w_blockout);
-    case RC_TK_MAX_BLOCKOUT_RATE:
-      if (rc_is_none(text)) {
-        s->has_max_blockout = false;
-        return RC_OK;
-      }
-      s->has_max_blockout = true;
-      return rc_read_real(d, where, key, text, "-", 0, 1, false, false, &s->max_blockout_rate);
-    case RC_TK_ALGORITHM:
-      if (!text[0] || strlen(text) >= sizeof s->algorithm)
-        return rc_fail(d, where, key, RC_ERR_VALUE,
-                       "\"%s\" is %s; expected an NLopt algorithm name like CRS2_LM+BOBYQA",
-                       text, text[0] ? "too long" : "empty");
-      snprintf(s->algorithm, sizeof s->algorithm, "%s", text);
-      return RC_OK;
-    case RC_TK_MAXEVAL:
-      st = rc_read_whole(d, where, key, text, 0, 1e9, &v);
-      s->maxeval = (int)v;
-      return st;
-    case RC_TK_MAXTIME:
-      return rc_read_real(d, where, key, text, "s", 0, 1e9, false, false, &s->maxtime);
-    case RC_TK_XTOL:
-      return rc_read_real(d, where, key, text, "-", 0, 1, false, true, &s->xtol);
-    case RC_TK_FTOL_ABS:
-      return rc_read_real(d, where, key, text, "s", 0, 1e6, false, false, &s->ftol_abs);
-    case RC_TK_GLOBAL_SHARE:
-      return rc_read_real(d, where, key, text, "-", 0, 1, true, true, &s->global_share);
-    case RC_TK_POPULATION:
-      st = rc_read_whole(d, where, key, text, 0, 1e6, &v);
-      s->population = (int)v;
-      return st;
-    case RC_TK_SAMPLES:
-      st = rc_read_whole(d, where, key, text, 1, 1e9, &v);
-      s->samples = (int64_t)v;
-      return st;
-    case RC_TK_SEED:
-      st = rc_read_whole(d, where, key, text, 0, RC_TUNE_SEED_MAX, &v);
-      s->seed = (int64_t)v;
-      return st;
-    case RC_TK_PLAN:
-      st = rc_read_name(d, where, key, text, rc_plan_names, &i);
-      s->plan = (rc_plan)i;
-      return st;
-    case RC_TK_OPTIMIZER_SEED:
-      st = rc_read_whole(d, where, key, text, 0, RC_TUNE_SEED_MAX, &v);
-      s->optimizer_seed = (int64_t)v;
-      return st;
-    case RC_TK_VAL_SAMPLES:
-      st = rc_read_whole(d, where, key, text, 1, 1e9, &v);
-      s->val_samples = (int64_t)v;
-      return st;
-    case RC_TK_VAL_SEED:
-      st = rc_read_whole(d, where, key, text, 0, RC_TUNE_SEED_MAX, &v);
-      s->val_seed = (int64_t)v;
-      return st;
-    case RC_TK_VAL_PLAN: {
-      static const char *const val_plans[] = {"mc", "lhs", NULL};
-      st = rc_read_name(d, where, key, text, val_plans, &i);
-      if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) >= 0)
-        return rc_fail(d, where, key, RC_ERR_VALUE,
-                       "sobol gives the same points whatever the seed: not an independent "
-                       "validation set; expected mc or lhs");
-      s->val_plan = i == 0 ? RC_PLAN_MC : RC_PLAN_LHS;
-      return st;
-    }
-    case RC_TK_COUNT:
-      break;
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE, "an empty mapping; expected a single value");
+  return rc_tune_readers[o->type](o, s, (char *)s + o->offset, key, text, where, d);
+}
+
+void rc_tune_spec_write_reference(FILE *out) {
+  fputs("| key | unit | default | meaning |\n|---|---|---|---|\n", out);
+  for (int k = 0; k < RC_TK_COUNT; k++) {
+    const rc_tune_option *o = &rc_tune_options[k];
+    fprintf(out, "| `%s` | %s | %s | %s |\n", rc_tune_key_names[k], o->unit, o->doc_default,
+            o->help);
   }
-  return RC_ERR_INTERNAL;
+  fputs(
+      "| `tunables` | | (required) | at least one key with `lower` and `upper` and an "
+      "optional `start` |\n",
+      out);
 }
 
 /* ---- the tunables ---- */
@@ -331,30 +370,30 @@ static rc_status rc_take_tunable(const rc_section *sec, const rc_section_entry *
     rc_yaml_suggest_path(rest, close, sizeof close);
     rc_tunable_list(all, sizeof all);
     if (close[0])
-      return rc_fail(d, where, e->key, RC_ERR_KEY,
-                     "unknown parameter; expected a tunable controller key (did you mean %s?)",
-                     close);
-    return rc_fail(d, where, e->key, RC_ERR_KEY, "unknown parameter; expected one of %s", all);
+      return rc_tune_fail(d, where, e->key, RC_ERR_KEY,
+                          "unknown parameter; expected a tunable controller key (did you mean %s?)",
+                          close);
+    return rc_tune_fail(d, where, e->key, RC_ERR_KEY, "unknown parameter; expected one of %s", all);
   }
   if (attr < 0) {
     const char *dot = strrchr(rest, '.');
-    return rc_fail(d, where, e->key, RC_ERR_KEY,
-                   "unknown key \"%s\"; expected lower, upper or start", dot + 1);
+    return rc_tune_fail(d, where, e->key, RC_ERR_KEY,
+                        "unknown key \"%s\"; expected lower, upper or start", dot + 1);
   }
   if (!rc_tune_is_tunable((rc_param_id)id)) {
     rc_tunable_list(all, sizeof all);
     char key[160];
     snprintf(key, sizeof key, "tunables.%s", rc_param_infos[id].path);
-    return rc_fail(d, where, key, RC_ERR_KEY,
-                   "not a tunable (tune may change only the controller keys of SPEC 5); "
-                   "expected one of %s",
-                   all);
+    return rc_tune_fail(d, where, key, RC_ERR_KEY,
+                        "not a tunable (tune may change only the controller keys of SPEC 5); "
+                        "expected one of %s",
+                        all);
   }
   if (attr == RC_TA_COUNT && !rc_is_none(e->text))
-    return rc_fail(d, where, e->key, RC_ERR_VALUE,
-                   "\"%s\" is not a tunable's bounds; expected {lower: .., upper: ..} with an "
-                   "optional start, or none",
-                   strcmp(e->text, "{}") ? e->text : "an empty mapping");
+    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
+                        "\"%s\" is not a tunable's bounds; expected {lower: .., upper: ..} with an "
+                        "optional start, or none",
+                        strcmp(e->text, "{}") ? e->text : "an empty mapping");
   if (attr < RC_TA_COUNT) {
     double v = 0;
     rc_status st = rc_read_bound(d, where, e->key, e->text, &rc_param_infos[id], &v);
@@ -364,7 +403,7 @@ static rc_status rc_take_tunable(const rc_section *sec, const rc_section_entry *
   while (k < *n && list[k].id != (rc_param_id)id) k++;
   if (k == *n) {
     if (*n == RC_TUNE_MAX)
-      return rc_fail(d, where, e->key, RC_ERR_VALUE, "more than %d tunables", RC_TUNE_MAX);
+      return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "more than %d tunables", RC_TUNE_MAX);
     memset(&list[k], 0, sizeof list[k]);
     list[k].id = (rc_param_id)id;
     list[k].first = e;
@@ -391,9 +430,8 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
       if (attr[a]->file == te->whole->file) {
         rc_entry_where(sec, te->whole, where, sizeof where);
         snprintf(key, sizeof key, "tunables.%s", info->path);
-        return rc_fail(d, where, key, RC_ERR_VALUE,
-                       "none and %s in the same file; expected one of them",
-                       rc_attr_names[a]);
+        return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                            "none and %s in the same file; expected one of them", rc_attr_names[a]);
       }
       if (attr[a]->file > te->whole->file) attr[a] = NULL;
     }
@@ -412,9 +450,10 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
   for (int a = 0; a < RC_TA_COUNT - 1; a++) {
     if (attr[a]) continue;
     snprintf(where, sizeof where, "%s:%d", t->file, t->line);
-    return rc_fail(d, where, key, RC_ERR_MISSING,
-                   "no %s bound; expected {lower: .., upper: ..} (in %s) with an optional start",
-                   rc_attr_names[a], info->unit);
+    return rc_tune_fail(
+        d, where, key, RC_ERR_MISSING,
+        "no %s bound; expected {lower: .., upper: ..} (in %s) with an optional start",
+        rc_attr_names[a], info->unit);
   }
   double *dst[RC_TA_COUNT] = {&t->lower, &t->upper, &t->start};
   for (int a = 0; a < RC_TA_COUNT; a++) {
@@ -427,19 +466,17 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
   }
   if (!(t->lower < t->upper)) {
     rc_entry_where(sec, attr[RC_TA_UPPER], where, sizeof where);
-    return rc_fail(d, where, key, RC_ERR_VALUE,
-                   "lower = %.15g%s%s is not below upper = %.15g%s%s; expected lower < upper",
-                   t->lower, rc_sp(info->unit), rc_un(info->unit), t->upper, rc_sp(info->unit),
-                   rc_un(info->unit));
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "lower = %.15g%s%s is not below upper = %.15g%s%s; expected lower < upper",
+                        t->lower, RC_UNIT_(info->unit), t->upper, RC_UNIT_(info->unit));
   }
   t->has_start = attr[RC_TA_START] != NULL;
   if (t->has_start && !(t->start >= t->lower && t->start <= t->upper)) {
     rc_entry_where(sec, attr[RC_TA_START], where, sizeof where);
-    return rc_fail(d, where, key, RC_ERR_RANGE,
-                   "start = %.15g%s%s is outside [%.15g, %.15g]%s%s; expected lower <= start "
-                   "<= upper",
-                   t->start, rc_sp(info->unit), rc_un(info->unit), t->lower, t->upper,
-                   rc_sp(info->unit), rc_un(info->unit));
+    return rc_tune_fail(d, where, key, RC_ERR_RANGE,
+                        "start = %.15g%s%s is outside [%.15g, %.15g]%s%s; expected lower <= start "
+                        "<= upper",
+                        t->start, RC_UNIT_(info->unit), t->lower, t->upper, RC_UNIT_(info->unit));
   }
   if (!t->has_start) t->start = NAN;
   s->n++;
@@ -511,27 +548,27 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
       st = rc_take_tunable(sec, e, dlist, dn, diag);
     } else if (!strcmp(e->key, "tunables") || !strcmp(e->key, "validation")) {
       if (strcmp(e->text, "{}") != 0)
-        st = rc_fail(diag, where, e->key, RC_ERR_VALUE, "\"%s\" is not a mapping; expected %s",
-                     e->text,
-                     e->key[0] == 't' ? "tunables: {controller.presync.Kp: {lower: .., upper: ..}}"
-                                      : "validation: {samples: N, seed: S, plan: mc}");
+        st = rc_tune_fail(
+            diag, where, e->key, RC_ERR_VALUE, "\"%s\" is not a mapping; expected %s", e->text,
+            e->key[0] == 't' ? "tunables: {controller.presync.Kp: {lower: .., upper: ..}}"
+                             : "validation: {samples: N, seed: S, plan: mc}");
     } else if (!strncmp(e->key, "validation.", 11)) {
-      st = rc_fail(diag, where, e->key, RC_ERR_KEY,
-                   "unknown key; expected validation.samples, validation.seed or "
-                   "validation.plan");
+      st = rc_tune_fail(diag, where, e->key, RC_ERR_KEY,
+                        "unknown key; expected validation.samples, validation.seed or "
+                        "validation.plan");
     } else {
       char all[400];
       rc_option_list(all, sizeof all);
-      st = rc_fail(diag, where, e->key, RC_ERR_KEY, "unknown key; expected one of %s", all);
+      st = rc_tune_fail(diag, where, e->key, RC_ERR_KEY, "unknown key; expected one of %s", all);
     }
   }
   free(scratch);
   free(scratch_list);
   for (int i = 0; st == RC_OK && i < n_list; i++) st = rc_build_tunable(sec, &list[i], out, diag);
   if (st == RC_OK && out->n == 0)
-    st = rc_fail(diag, out->section_where, "tunables", RC_ERR_MISSING,
-                 "no tunables; expected tunables: {controller.presync.Kp: {lower: .., upper: "
-                 "..}} with at least one key");
+    st = rc_tune_fail(diag, out->section_where, "tunables", RC_ERR_MISSING,
+                      "no tunables; expected tunables: {controller.presync.Kp: {lower: .., upper: "
+                      "..}} with at least one key");
 cleanup:
   if (st != RC_OK) out->n = 0;
   free(list);
@@ -559,17 +596,16 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
     s->val_samples = s->samples > RC_TUNE_VAL_DEFAULT ? s->samples : RC_TUNE_VAL_DEFAULT;
   if (s->val_seed < 0) s->val_seed = s->seed + 1;
   if (s->val_samples < s->samples)
-    return rc_fail(diag, rc_option_where(s, RC_TK_VAL_SAMPLES), "validation.samples",
-                   RC_ERR_VALUE,
-                   "%lld validation samples are fewer than the %lld of the sample set (%s); "
-                   "expected at least as many",
-                   (long long)s->val_samples, (long long)s->samples,
-                   rc_option_where(s, RC_TK_SAMPLES));
+    return rc_tune_fail(
+        diag, rc_option_where(s, RC_TK_VAL_SAMPLES), "validation.samples", RC_ERR_VALUE,
+        "%lld validation samples are fewer than the %lld of the sample set (%s); "
+        "expected at least as many",
+        (long long)s->val_samples, (long long)s->samples, rc_option_where(s, RC_TK_SAMPLES));
   if (s->val_seed == s->seed && s->plan != RC_PLAN_SOBOL)
-    return rc_fail(diag, rc_option_where(s, RC_TK_VAL_SEED), "validation.seed", RC_ERR_VALUE,
-                   "%lld is also the seed of the sample set (%s): not an independent set; "
-                   "expected another seed",
-                   (long long)s->val_seed, rc_option_where(s, RC_TK_SEED));
+    return rc_tune_fail(diag, rc_option_where(s, RC_TK_VAL_SEED), "validation.seed", RC_ERR_VALUE,
+                        "%lld is also the seed of the sample set (%s): not an independent set; "
+                        "expected another seed",
+                        (long long)s->val_seed, rc_option_where(s, RC_TK_SEED));
   for (int i = 0; i < s->n; i++) {
     rc_tunable *t = &s->t[i];
     const rc_param_info *info = &rc_param_infos[t->id];
@@ -577,10 +613,10 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
     snprintf(key, sizeof key, "tunables.%s", info->path);
     for (int j = 0; j < spread->n; j++)
       if (spread->s[j].id == t->id)
-        return rc_fail(diag, where, key, RC_ERR_VALUE,
-                       "also spread (spread.%s at %s:%d); expected a key that is either tuned "
-                       "or spread",
-                       spread->s[j].path, spread->s[j].file, spread->s[j].line);
+        return rc_tune_fail(diag, where, key, RC_ERR_VALUE,
+                            "also spread (spread.%s at %s:%d); expected a key that is either tuned "
+                            "or spread",
+                            spread->s[j].path, spread->s[j].file, spread->s[j].line);
     /* a gain the controller's mode never uses would come back arbitrary */
     bool single = t->id == RC_P_single_Kp || t->id == RC_P_single_Ki;
     bool both = t->id == RC_P_ret_Kp || t->id == RC_P_ret_Ki;
@@ -588,12 +624,13 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
     if (!both && single != is_single) {
       const char *mf = set->origin.file[RC_P_mode];
       snprintf(origin, sizeof origin, "%s:%d", mf ? mf : "the default", set->origin.line[RC_P_mode]);
-      return rc_fail(diag, where, key, RC_ERR_VALUE,
-                     "has no effect with controller.mode: %s (%s); expected a gain of the %s",
-                     rc_mode_names[set->p.mode], mf ? origin : "the default",
-                     is_single ? "single PI (controller.single_pi) or of RETURN"
-                               : "supervisor's states (presync, sync, unblock, index, override, "
-                                 "ret)");
+      return rc_tune_fail(diag, where, key, RC_ERR_VALUE,
+                          "has no effect with controller.mode: %s (%s); expected a gain of the %s",
+                          rc_mode_names[set->p.mode], mf ? origin : "the default",
+                          is_single
+                              ? "single PI (controller.single_pi) or of RETURN"
+                              : "supervisor's states (presync, sync, unblock, index, override, "
+                                "ret)");
     }
     if (t->has_start) continue;
     t->start = rc_param_get(&set->p, t->id, 0);
@@ -602,11 +639,11 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
       snprintf(origin, sizeof origin, "%s:%d", set->origin.file[t->id], set->origin.line[t->id]);
     else
       snprintf(origin, sizeof origin, "the default");
-    return rc_fail(diag, where, key, RC_ERR_RANGE,
-                   "the start, the file's value %.15g%s%s (%s), is outside [%.15g, %.15g]%s%s; "
-                   "expected bounds around it or a start: within them",
-                   t->start, rc_sp(info->unit), rc_un(info->unit), origin, t->lower, t->upper,
-                   rc_sp(info->unit), rc_un(info->unit));
+    return rc_tune_fail(
+        diag, where, key, RC_ERR_RANGE,
+        "the start, the file's value %.15g%s%s (%s), is outside [%.15g, %.15g]%s%s; "
+        "expected bounds around it or a start: within them",
+        t->start, RC_UNIT_(info->unit), origin, t->lower, t->upper, RC_UNIT_(info->unit));
   }
   /* each tunable at each bound, the others at their starts */
   rc_param_set *work = malloc(sizeof *work);
@@ -624,8 +661,8 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
   }
   rc_status st = rc_params_validate(work, &vd);
   if (st != RC_OK)
-    st = rc_fail(diag, s->section_where, "tunables", st,
-                 "with every tunable at its start the parameter set is invalid: %s", vd.msg);
+    st = rc_tune_fail(diag, s->section_where, "tunables", st,
+                      "with every tunable at its start the parameter set is invalid: %s", vd.msg);
   for (int i = 0; st == RC_OK && i < s->n; i++) {
     for (int end = 0; st == RC_OK && end < 2; end++) {
       const rc_tunable *t = &s->t[i];
@@ -641,10 +678,10 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
       if (st == RC_OK) continue;
       snprintf(where, sizeof where, "%s:%d", t->file, t->line);
       snprintf(key, sizeof key, "tunables.%s", info->path);
-      st = rc_fail(diag, where, key, st,
-                   "at its %s bound (%.15g%s%s, the other tunables at their starts) the "
-                   "parameter set is invalid: %s",
-                   end ? "upper" : "lower", v, rc_sp(info->unit), rc_un(info->unit), vd.msg);
+      st = rc_tune_fail(diag, where, key, st,
+                        "at its %s bound (%.15g%s%s, the other tunables at their starts) the "
+                        "parameter set is invalid: %s",
+                        end ? "upper" : "lower", v, RC_UNIT_(info->unit), vd.msg);
     }
   }
   free(work);

@@ -8,7 +8,6 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -16,20 +15,13 @@
 #include <yaml.h>
 
 #include "params/rc_params.h"
+#include "params/rc_params_internal.h"
 #include "params/rc_units.h"
 #include "params/rc_yaml_internal.h"
 
 _Static_assert(sizeof(((rc_param_set *)0)->files) / sizeof(((rc_param_set *)0)->files[0]) ==
                    RC_CHAIN_MAX,
                "rc_param_set.files holds the base chain");
-
-/* size of each parameter's field in rc_params */
-static const size_t rc_field_sizes[RC_PARAM_COUNT] = {
-#define RC_FIELD_SIZE_(type, sec, key, field, unit, def, lo, hi, flags, help) \
-  sizeof(((rc_params *)0)->field),
-    RC_PARAM_TABLE(RC_FIELD_SIZE_)
-#undef RC_FIELD_SIZE_
-};
 
 /* origin of --set values */
 static const char rc_set_origin[] = "--set";
@@ -56,12 +48,6 @@ typedef struct rc_name {
   size_t n;
 } rc_name;
 
-#ifdef __GNUC__
-#define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
-#else
-#define RC_PRINTF_(f, a)
-#endif
-
 static void rc_loader_init(rc_loader *L, rc_param_set *set, rc_diag *diag) {
   memset(L, 0, sizeof *L);
   L->set = set;
@@ -70,39 +56,29 @@ static void rc_loader_init(rc_loader *L, rc_param_set *set, rc_diag *diag) {
 
 /* ---- diagnostics ---- */
 
-static rc_status rc_err(rc_loader *L, int line, const char *key, rc_status status, const char *fmt,
-                        ...) RC_PRINTF_(5, 6);
-
-/* diag = "<where>: <key>: <what>", where is file:line, "--set <assignment>" or
- * "(default)"; returns status */
-static rc_status rc_err(rc_loader *L, int line, const char *key, rc_status status, const char *fmt,
-                        ...) {
-  char *msg = L->diag->msg;
-  size_t size = sizeof L->diag->msg;
-  int n;
+/* where a message of the loader starts: file:line, "--set <assignment>" or
+ * "(default)" */
+static const char *rc_loader_where(const rc_loader *L, int line, char *buf, size_t size) {
   if (L->assign)
-    n = snprintf(msg, size, "--set %s: ", L->assign);
+    snprintf(buf, size, "--set %s", L->assign);
   else if (!L->file)
-    n = snprintf(msg, size, "(default): ");
+    snprintf(buf, size, "(default)");
   else
-    n = snprintf(msg, size, "%s:%d: ", L->file, line);
-  if (n >= 0 && (size_t)n < size && key) n += snprintf(msg + n, size - (size_t)n, "%s: ", key);
-  if (n < 0 || (size_t)n >= size) return status;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(msg + n, size - (size_t)n, fmt, ap);
-  va_end(ap);
-  return status;
+    snprintf(buf, size, "%s:%d", L->file, line);
+  return buf;
 }
 
-/* a file-level error without a line: "<file>: <what>" */
-static rc_status rc_err_file(rc_loader *L, const char *file, rc_status status, const char *what,
-                             int errnum) {
-  char buf[256] = "unknown error";
-  if (errnum) strerror_r(errnum, buf, sizeof buf);
-  snprintf(L->diag->msg, sizeof L->diag->msg, "%s: %s%s%s", file, what, errnum ? ": " : "",
-           errnum ? buf : "");
-  return status;
+/* diag = "<where>: <key>: <what>" (rc_fail at the loader's place); returns status */
+#define rc_err(L, line, key, status, ...)                                                          \
+  rc_fail((L)->diag, (status),                                                                     \
+          rc_loader_where((L), (line), (char[sizeof(rc_diag)]){""}, sizeof(rc_diag)), NULL, (key), \
+          __VA_ARGS__)
+
+/* the text of errno errnum for messages */
+static const char *rc_errno_text(int errnum, char *buf, size_t size) {
+  snprintf(buf, size, "unknown error");
+  if (errnum) strerror_r(errnum, buf, size);
+  return buf;
 }
 
 /* "a, b, c" from a NULL-terminated list, from index first */
@@ -328,45 +304,72 @@ static rc_status rc_parse_signal(rc_loader *L, yaml_document_t *doc, const yaml_
   return st;
 }
 
+/* the parsers of the type interface (rc_param_types[].parse) */
+
+rc_status rc_yaml_parse_real(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                             const rc_param_info *info, const char *label, void *f,
+                             unsigned *mask) {
+  (void)doc, (void)mask;
+  return rc_parse_real(L, node, info->unit, label, (double *)f);
+}
+
+rc_status rc_yaml_parse_int(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                            const rc_param_info *info, const char *label, void *f, unsigned *mask) {
+  (void)doc, (void)info, (void)mask;
+  return rc_parse_int(L, node, label, (int *)f);
+}
+
+rc_status rc_yaml_parse_bool(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                             const rc_param_info *info, const char *label, void *f,
+                             unsigned *mask) {
+  bool b = false;
+  (void)doc, (void)info, (void)mask;
+  rc_status st = rc_parse_bool(L, node, label, &b);
+  if (st == RC_OK) *(bool *)f = b;
+  return st;
+}
+
+/* enum and gear types: a name */
+rc_status rc_yaml_parse_enum(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                             const rc_param_info *info, const char *label, void *f,
+                             unsigned *mask) {
+  const rc_param_type_ops *t = &rc_param_types[info->type];
+  int i = 0;
+  (void)doc, (void)mask;
+  rc_status st = rc_parse_name(L, node, info->names, t->first, label, &i);
+  if (st == RC_OK) t->set(f, 0, i);
+  return st;
+}
+
+rc_status rc_yaml_parse_map(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                            const rc_param_info *info, const char *label, void *f, unsigned *mask) {
+  const rc_param_type_ops *t = &rc_param_types[info->type];
+  *mask = 0;
+  return rc_parse_map(L, doc, node, info, label, (double *)f, t->elements, t->first, mask);
+}
+
+rc_status rc_yaml_parse_list(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                             const rc_param_info *info, const char *label, void *f,
+                             unsigned *mask) {
+  rc_list *list = (rc_list *)f;
+  (void)mask;
+  memset(list, 0, sizeof *list);
+  return rc_parse_reals(L, doc, node, info->unit, label, 2, RC_LIST_MAX, list->v, &list->n);
+}
+
+rc_status rc_yaml_parse_signal(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                               const rc_param_info *info, const char *label, void *f,
+                               unsigned *mask) {
+  (void)mask;
+  return rc_parse_signal(L, doc, node, info, label, (rc_signal *)f);
+}
+
 /* the value node of parameter id, into the set; *mask gets the elements given */
 static rc_status rc_parse_value(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
                                 rc_param_id id, const char *label, unsigned *mask) {
-  const rc_param_info *info = &rc_param_infos[id];
-  rc_params *p = &L->set->p;
-  char *f = (char *)p + info->offset;
-  rc_status st = RC_OK;
-  int i = 0;
-  double x = 0;
-  bool b = false;
   *mask = 1u;
-  switch (info->type) {
-    case RC_PT_REAL:
-      return rc_parse_real(L, node, info->unit, label, (double *)f);
-    case RC_PT_INT:
-      return rc_parse_int(L, node, label, (int *)f);
-    case RC_PT_BOOL:
-      st = rc_parse_bool(L, node, label, &b);
-      if (st == RC_OK) rc_param_set_value(p, id, 0, b);
-      return st;
-    case RC_PT_GEARMAP:
-      *mask = 0;
-      return rc_parse_map(L, doc, node, info, label, (double *)f, rc_gear_names, 1, mask);
-    case RC_PT_SHAFTMAP:
-      *mask = 0;
-      return rc_parse_map(L, doc, node, info, label, (double *)f, rc_shaft_names, 0, mask);
-    case RC_PT_LIST: {
-      rc_list *list = (rc_list *)f;
-      memset(list, 0, sizeof *list);
-      return rc_parse_reals(L, doc, node, info->unit, label, 2, RC_LIST_MAX, list->v, &list->n);
-    }
-    case RC_PT_SIGNAL:
-      return rc_parse_signal(L, doc, node, info, label, (rc_signal *)f);
-    default: /* enum and gear types: a name */
-      st = rc_parse_name(L, node, info->names, info->type == RC_PT_GEAR ? 1 : 0, label, &i);
-      x = i;
-      if (st == RC_OK) rc_param_set_value(p, id, 0, x);
-      return st;
-  }
+  return RC_TYPE_OF(id)->parse(L, doc, node, &rc_param_infos[id], label, RC_FIELD(&L->set->p, id),
+                               mask);
 }
 
 /* the value of parameter id as given by the current file (or --set) at line */
@@ -587,7 +590,9 @@ static rc_status rc_read_file(rc_loader *L, const char *file, yaml_document_t *d
   yaml_parser_t parser;
   rc_status st = RC_OK;
   FILE *f = fopen(file, "rb");
-  if (!f) return rc_err_file(L, file, RC_ERR_IO, "cannot open the parameter file", errno);
+  if (!f)
+    return rc_fail(L->diag, RC_ERR_IO, file, NULL, NULL, "cannot open the parameter file: %s",
+                   rc_errno_text(errno, (char[256]){""}, 256));
   if (!yaml_parser_initialize(&parser)) {
     st = RC_ERR_NOMEM;
     snprintf(L->diag->msg, sizeof L->diag->msg, "%s: out of memory", file);
@@ -652,7 +657,7 @@ static rc_status rc_read_chain(rc_loader *L, const char *path, rc_chain_files fi
   char next[sizeof files[0]];
   int base_line = 0;
   if (strlen(path) >= sizeof files[0])
-    return rc_err_file(L, path, RC_ERR_IO, "path too long", 0);
+    return rc_fail(L->diag, RC_ERR_IO, path, NULL, NULL, "path too long");
   snprintf(next, sizeof next, "%s", path);
   for (int k = 0;; k++) {
     struct stat sb;
@@ -663,7 +668,9 @@ static rc_status rc_read_chain(rc_loader *L, const char *path, rc_chain_files fi
                     RC_CHAIN_MAX);
     if (stat(next, &sb) != 0) {
       char why[256] = "error";
-      if (k == 0) return rc_err_file(L, next, RC_ERR_IO, "cannot open the parameter file", errno);
+      if (k == 0)
+        return rc_fail(L->diag, RC_ERR_IO, next, NULL, NULL, "cannot open the parameter file: %s",
+                       rc_errno_text(errno, (char[256]){""}, 256));
       strerror_r(errno, why, sizeof why);
       return rc_err(L, base_line, "base", RC_ERR_IO,
                     "cannot open \"%s\": %s; expected a readable parameter file", next, why);
@@ -757,7 +764,7 @@ static rc_status rc_copy_default(rc_loader *L, int id, int depth) {
     if (st != RC_OK) return st;
   }
   memcpy((char *)&L->set->p + info->offset, (const char *)&L->set->p + rc_param_infos[src].offset,
-         rc_field_sizes[id]);
+         RC_TYPE_OF(id)->size);
   return RC_OK;
 }
 
@@ -771,28 +778,19 @@ static rc_status rc_copy_defaults(rc_loader *L) {
   return RC_OK;
 }
 
-/* the elements a complete value has: every gear, both shafts, else one */
-static unsigned rc_full_mask(rc_param_type type) {
-  if (type == RC_PT_GEARMAP) return ((1u << RC_GEAR_COUNT_) - 1) & ~1u;
-  if (type == RC_PT_SHAFTMAP) return (1u << RC_SHAFT_COUNT_) - 1;
-  return 1u;
-}
-
 /* the first missing element of a map ("R") or NULL */
 static const char *rc_missing_element(const rc_param_info *info, unsigned given) {
-  const char *const *names = info->type == RC_PT_GEARMAP    ? rc_gear_names
-                             : info->type == RC_PT_SHAFTMAP ? rc_shaft_names
-                                                            : NULL;
-  for (int e = 0; names && names[e]; e++)
-    if ((rc_full_mask(info->type) >> e & 1u) && !(given >> e & 1u)) return names[e];
+  const rc_param_type_ops *t = &rc_param_types[info->type];
+  for (int e = 0; t->elements && t->elements[e]; e++)
+    if ((t->full_mask >> e & 1u) && !(given >> e & 1u)) return t->elements[e];
   return NULL;
 }
 
-/* the names of a map's elements ("1, 2, 3, 4, 5, 6, 7 or R"), empty for others */
+/* the names of a map's elements ("1, 2, 3, 4, 5, 6, 7 and R"), empty for others */
 static void rc_element_names(const rc_param_info *info, char *buf, size_t size) {
+  const rc_param_type_ops *t = &rc_param_types[info->type];
   buf[0] = '\0';
-  if (info->type == RC_PT_GEARMAP) rc_join(rc_gear_names, 1, " and ", buf, size);
-  if (info->type == RC_PT_SHAFTMAP) rc_join(rc_shaft_names, 0, " and ", buf, size);
+  if (t->elements) rc_join(t->elements, t->first, " and ", buf, size);
 }
 
 /* every required key must have been given, all of its elements */
@@ -802,7 +800,7 @@ static rc_status rc_check_required(rc_loader *L) {
   size_t used = 0;
   for (int i = 0; i < RC_PARAM_COUNT; i++) {
     const rc_param_info *info = &rc_param_infos[i];
-    unsigned full = rc_full_mask(info->type);
+    unsigned full = rc_param_types[info->type].full_mask;
     if (!(info->flags & RC_REQ) || (L->given[i] & full) == full) continue;
     if (first < 0) {
       first = i;
@@ -848,10 +846,9 @@ static int rc_override_target(const char *path, int *element) {
   snprintf(parent, sizeof parent, "%.*s", (int)(dot - path), path);
   id = rc_param_find(parent);
   if (id < 0) return -1;
-  const rc_param_info *info = &rc_param_infos[id];
-  if (info->type == RC_PT_GEARMAP) *element = rc_enum_lookup(rc_gear_names, dot + 1);
-  if (info->type == RC_PT_SHAFTMAP) *element = rc_enum_lookup(rc_shaft_names, dot + 1);
-  if (*element < (info->type == RC_PT_GEARMAP ? 1 : 0)) return -1;
+  const rc_param_type_ops *t = RC_TYPE_OF(id);
+  if (t->elements) *element = rc_enum_lookup(t->elements, dot + 1);
+  if (*element < t->first) return -1;
   return id;
 }
 
@@ -929,15 +926,15 @@ static rc_status rc_apply_override(rc_loader *L, const char *assign) {
     goto cleanup;
   }
   char *field = (char *)&L->set->p + rc_param_infos[id].offset;
-  saved = malloc(rc_field_sizes[id]);
+  saved = malloc(RC_TYPE_OF(id)->size);
   if (!saved) {
     st = rc_err(L, 0, path, RC_ERR_NOMEM, "out of memory");
     goto cleanup;
   }
-  memcpy(saved, field, rc_field_sizes[id]);
+  memcpy(saved, field, RC_TYPE_OF(id)->size);
   st = rc_override_value(L, id, element, path, eq + 1, &mask);
   if (st != RC_OK) {
-    memcpy(field, saved, rc_field_sizes[id]);
+    memcpy(field, saved, RC_TYPE_OF(id)->size);
     goto cleanup;
   }
   L->given[id] |= mask;
@@ -993,33 +990,58 @@ bool rc_yaml_is_spread_override(const char *assignment) {
   return !strncmp(path, "spread.", 7) && path[7] != '\0';
 }
 
-/* the distribution of key (given by file k at line): a new entry, or the
- * replacement of a base file's entry in its place */
-static rc_status rc_spread_entry(rc_loader *L, rc_section *out, int k, const char *key,
-                                 const yaml_node_t *value, int line) {
-  char label[300];
-  const char *text = rc_scalar(value);
+/* how the entries of a section are read: spread: holds distributions, any other
+ * section (tune:) values */
+typedef struct rc_section_style {
+  const char *name;             /* the section's top-level key */
+  bool values;                  /* tune: style: an empty mapping is an entry "{}", a list
+                                 * is refused at its key, a null is a value, and an entry
+                                 * an outer file replaces is kept, shadowed; spread: style:
+                                 * a null or a list is refused as no distribution */
+  const char *mapping_expected; /* after "not a mapping; expected " */
+  const char *key_expected;     /* a key too long: "expected <this> of at most N" */
+  const char *text_name;        /* a text too long: "<this> is N characters long" */
+} rc_section_style;
+
+static const char rc_dist_expected[] =
+    "expected a distribution: uniform(lo, hi), normal(mean, sd), truncnormal(mean, sd, lo, "
+    "hi), lognormal(median, gsd), \xc2\xb1r% or none";
+
+/* the text of key (value, or "{}" for an empty mapping) given by file k at line:
+ * a new entry, or the replacement of a base file's entry in its place */
+static rc_status rc_section_entry_put(rc_loader *L, rc_section *out, const rc_section_style *st,
+                                      int k, const char *key, const yaml_node_t *value, int line) {
+  char label[300], words[64];
+  const char *text = value->type == YAML_MAPPING_NODE ? "{}" : rc_scalar(value);
   rc_section_entry *e = NULL;
-  snprintf(label, sizeof label, "spread.%s", key);
+  snprintf(label, sizeof label, "%s.%s", st->name, key);
+  if (st->values && !text)
+    return rc_err(L, line, label, RC_ERR_VALUE, "a list; expected a single value or a mapping");
   for (int i = 0; i < out->n && !e; i++)
-    if (!strcmp(out->e[i].key, key)) e = &out->e[i];
+    if (!out->e[i].shadowed && !strcmp(out->e[i].key, key)) e = &out->e[i];
   if (e && e->file == k)
     return rc_err(L, line, label, RC_ERR_KEY,
                   "duplicate key (first given at line %d); expected each key once per section",
                   e->line);
-  if (!text || rc_is_null(value))
-    return rc_err(L, line, label, RC_ERR_VALUE,
-                  "%s; expected a distribution: uniform(lo, hi), normal(mean, sd), "
-                  "truncnormal(mean, sd, lo, hi), lognormal(median, gsd), ±r%% or none",
-                  text ? "missing distribution" : "not a distribution (a list)");
+  if (!st->values && (!text || rc_is_null(value)))
+    return rc_err(L, line, label, RC_ERR_VALUE, "%s; %s",
+                  text ? "missing distribution" : "not a distribution (a list)", rc_dist_expected);
   if (strlen(text) >= sizeof e->text)
-    return rc_err(L, line, label, RC_ERR_VALUE,
-                  "the distribution is %zu characters long; expected at most %zu", strlen(text),
-                  sizeof e->text - 1);
-  if (!e && out->n == RC_SECTION_MAX)
-    return rc_err(L, line, label, RC_ERR_VALUE, "more than %d spread keys; expected at most %d",
-                  RC_SECTION_MAX, RC_SECTION_MAX);
-  if (!e) {
+    return rc_err(L, line, label, RC_ERR_VALUE, "%s is %zu characters long; expected at most %zu",
+                  st->text_name, strlen(text), sizeof e->text - 1);
+  if (st->values)
+    snprintf(words, sizeof words, "keys in %s:", st->name);
+  else
+    snprintf(words, sizeof words, "%s keys", st->name);
+  /* a replacement needs room only for the shadowed entry it keeps */
+  if ((!e || st->values) && out->n == RC_SECTION_MAX)
+    return rc_err(L, line, label, RC_ERR_VALUE, "more than %d %s; expected at most %d",
+                  RC_SECTION_MAX, words, RC_SECTION_MAX);
+  if (e && st->values) {
+    /* the base's entry moves to the end, shadowed; the outer one takes its place */
+    out->e[out->n] = *e;
+    out->e[out->n++].shadowed = true;
+  } else if (!e) {
     e = &out->e[out->n++];
     snprintf(e->key, sizeof e->key, "%s", key);
   }
@@ -1029,40 +1051,35 @@ static rc_status rc_spread_entry(rc_loader *L, rc_section *out, int k, const cha
   return RC_OK;
 }
 
-/* the pairs of a spread mapping at prefix ("" for spread: itself); a mapping
- * value is a group of keys below its name */
-static rc_status rc_spread_walk(rc_loader *L, yaml_document_t *doc, const yaml_node_t *map,
-                                const char *prefix, int k, rc_section *out) {
+/* the pairs of a mapping of the section at prefix ("" for the section itself) in
+ * file k; a mapping value is a group of keys below its name, joined with dots */
+static rc_status rc_section_walk(rc_loader *L, yaml_document_t *doc, const yaml_node_t *map,
+                                 const rc_section_style *style, const char *prefix, int k,
+                                 rc_section *out) {
   char label[300], key[sizeof out->e[0].key];
-  snprintf(label, sizeof label, "spread%s%s", *prefix ? "." : "", prefix);
+  snprintf(label, sizeof label, "%s%s%s", style->name, *prefix ? "." : "", prefix);
   if (map->type != YAML_MAPPING_NODE)
-    return rc_err(L, rc_line(map), label, RC_ERR_VALUE,
-                  "not a mapping; expected key.path: distribution pairs, like "
-                  "clutch_drag.mu_cd: ±20%%");
+    return rc_err(L, rc_line(map), label, RC_ERR_VALUE, "not a mapping; expected %s",
+                  style->mapping_expected);
   rc_status st = rc_check_mapping(L, doc, map, label);
   for (int i = 0; st == RC_OK && i < rc_pair_count(map); i++) {
     const yaml_node_t *name = rc_pair_key(doc, map, i), *value = rc_pair_value(doc, map, i);
     int n = snprintf(key, sizeof key, "%s%s%s", prefix, *prefix ? "." : "", rc_scalar(name));
     if (n < 0 || (size_t)n >= sizeof key)
       return rc_err(L, rc_line(name), label, RC_ERR_KEY,
-                    "a key of %d characters; expected a parameter path of at most %zu", n,
+                    "a key of %d characters; expected %s of at most %zu", n, style->key_expected,
                     sizeof key - 1);
-    if (value->type == YAML_MAPPING_NODE)
-      st = rc_spread_walk(L, doc, value, key, k, out);
+    if (value->type == YAML_MAPPING_NODE && (!style->values || rc_pair_count(value) > 0))
+      st = rc_section_walk(L, doc, value, style, key, k, out);
     else
-      st = rc_spread_entry(L, out, k, key, value, rc_line(name));
+      st = rc_section_entry_put(L, out, style, k, key, value, rc_line(name));
   }
   return st;
 }
 
-/* a walker of one section's mapping in file k of the chain */
-typedef rc_status (*rc_section_walker)(rc_loader *L, yaml_document_t *doc,
-                                       const yaml_node_t *map, const char *name, int k,
-                                       rc_section *out);
-
-/* read section name of the file at path and of its base chain, base first (so
- * that an outer file's entries replace the base's), each with walk */
-static rc_status rc_read_section_chain(const char *path, const char *name, rc_section_walker walk,
+/* read section style->name of the file at path and of its base chain, base
+ * first (so that an outer file's entries replace the base's) */
+static rc_status rc_read_section_chain(const char *path, const rc_section_style *style,
                                        rc_section *out, rc_diag *diag) {
   rc_loader L;
   yaml_document_t docs[RC_CHAIN_MAX];
@@ -1078,97 +1095,27 @@ static rc_status rc_read_section_chain(const char *path, const char *name, rc_se
                     i < rc_pair_count(root);
          i++) {
       const yaml_node_t *value = rc_pair_value(&docs[k], root, i);
-      if (strcmp(rc_scalar(rc_pair_key(&docs[k], root, i)), name) || rc_is_null(value))
+      if (strcmp(rc_scalar(rc_pair_key(&docs[k], root, i)), style->name) || rc_is_null(value))
         continue;
-      st = walk(&L, &docs[k], value, name, k, out);
+      st = rc_section_walk(&L, &docs[k], value, style, "", k, out);
     }
   }
   for (int k = 0; k < n_docs; k++) yaml_document_delete(&docs[k]);
   return st;
 }
 
-static rc_status rc_spread_walk_root(rc_loader *L, yaml_document_t *doc, const yaml_node_t *map,
-                                     const char *name, int k, rc_section *out) {
-  (void)name;
-  return rc_spread_walk(L, doc, map, "", k, out);
-}
-
 rc_status rc_yaml_read_spread(const char *path, rc_section *out, rc_diag *diag) {
-  return rc_read_section_chain(path, "spread", rc_spread_walk_root, out, diag);
-}
-
-/* ---- any other section, flattened (tune: is read by rc_tune_spec.c) ---- */
-
-/* the text of key (a scalar, or "{}" for an empty mapping) given by file k at
- * line: a new entry, or the replacement of a base file's entry in its place */
-static rc_status rc_section_entry_put(rc_loader *L, rc_section *out, const char *name, int k,
-                                      const char *key, const char *text, int line) {
-  char label[300];
-  rc_section_entry *e = NULL;
-  snprintf(label, sizeof label, "%s.%s", name, key);
-  for (int i = 0; i < out->n && !e; i++)
-    if (!out->e[i].shadowed && !strcmp(out->e[i].key, key)) e = &out->e[i];
-  if (e && e->file == k)
-    return rc_err(L, line, label, RC_ERR_KEY,
-                  "duplicate key (first given at line %d); expected each key once per section",
-                  e->line);
-  if (strlen(text) >= sizeof e->text)
-    return rc_err(L, line, label, RC_ERR_VALUE,
-                  "the value is %zu characters long; expected at most %zu", strlen(text),
-                  sizeof e->text - 1);
-  if (out->n == RC_SECTION_MAX)
-    return rc_err(L, line, label, RC_ERR_VALUE, "more than %d keys in %s:; expected at most %d",
-                  RC_SECTION_MAX, name, RC_SECTION_MAX);
-  if (e) {
-    /* the base's entry moves to the end, shadowed; the outer one takes its place */
-    out->e[out->n] = *e;
-    out->e[out->n++].shadowed = true;
-  } else {
-    e = &out->e[out->n++];
-    snprintf(e->key, sizeof e->key, "%s", key);
-  }
-  snprintf(e->text, sizeof e->text, "%s", text);
-  e->file = k;
-  e->line = line;
-  return RC_OK;
-}
-
-/* the pairs of a mapping of section name at prefix ("" for the section itself) */
-static rc_status rc_section_walk(rc_loader *L, yaml_document_t *doc, const yaml_node_t *map,
-                                 const char *name, const char *prefix, int k, rc_section *out) {
-  char label[300], key[sizeof out->e[0].key];
-  snprintf(label, sizeof label, "%s%s%s", name, *prefix ? "." : "", prefix);
-  if (map->type != YAML_MAPPING_NODE)
-    return rc_err(L, rc_line(map), label, RC_ERR_VALUE,
-                  "not a mapping; expected key: value pairs, one per line");
-  rc_status st = rc_check_mapping(L, doc, map, label);
-  for (int i = 0; st == RC_OK && i < rc_pair_count(map); i++) {
-    const yaml_node_t *kn = rc_pair_key(doc, map, i), *value = rc_pair_value(doc, map, i);
-    int n = snprintf(key, sizeof key, "%s%s%s", prefix, *prefix ? "." : "", rc_scalar(kn));
-    if (n < 0 || (size_t)n >= sizeof key)
-      return rc_err(L, rc_line(kn), label, RC_ERR_KEY,
-                    "a key of %d characters; expected a key of at most %zu", n, sizeof key - 1);
-    if (value->type == YAML_MAPPING_NODE && rc_pair_count(value) > 0) {
-      st = rc_section_walk(L, doc, value, name, key, k, out);
-    } else if (value->type == YAML_MAPPING_NODE) {
-      st = rc_section_entry_put(L, out, name, k, key, "{}", rc_line(kn));
-    } else if (value->type != YAML_SCALAR_NODE) {
-      snprintf(label, sizeof label, "%s.%s", name, key);
-      return rc_err(L, rc_line(kn), label, RC_ERR_VALUE,
-                    "a list; expected a single value or a mapping");
-    } else {
-      st = rc_section_entry_put(L, out, name, k, key, rc_scalar(value), rc_line(kn));
-    }
-  }
-  return st;
-}
-
-static rc_status rc_section_walk_root(rc_loader *L, yaml_document_t *doc, const yaml_node_t *map,
-                                      const char *name, int k, rc_section *out) {
-  return rc_section_walk(L, doc, map, name, "", k, out);
+  static const rc_section_style spread = {
+      "spread", false,
+      "key.path: distribution pairs, like clutch_drag.mu_cd: \xc2\xb1"
+      "20%",
+      "a parameter path", "the distribution"};
+  return rc_read_section_chain(path, &spread, out, diag);
 }
 
 rc_status rc_yaml_read_section(const char *path, const char *name, rc_section *out,
                                rc_diag *diag) {
-  return rc_read_section_chain(path, name, rc_section_walk_root, out, diag);
+  const rc_section_style style = {name, true, "key: value pairs, one per line", "a key",
+                                  "the value"};
+  return rc_read_section_chain(path, &style, out, diag);
 }
