@@ -293,6 +293,355 @@ static void test_coulomb_stick(void **state) {
   free(m);
 }
 
+/* ---- whole runs through the public API (rc_run with a per-step trace) ----
+ *
+ * The plant paths below are isolated with a constant shift force: single_pi
+ * with a flat valve table (any I > 0 gives the same pressure, so F is the same
+ * from the first step to the end) and the drags off unless a test turns one on.
+ * Expected numbers are closed forms of the continuous equations or of the
+ * semi-implicit Euler scheme itself (x_n = a dt^2 n(n+1)/2 from rest). */
+
+/* tolerance of a phase time against the closed form of the discrete scheme:
+ * rounding only; a dropped term or wrong constant moves these times by far
+ * more than 1e-9 s (each case below states by how much) */
+static const double T_EXACT = 1e-9;  /* s */
+/* tolerance of a phase time against a continuous closed form: the phase
+ * starts on the first step after its interpolated entry time, so up to one
+ * step plus the O(dt) Euler error */
+static const double T_GRID = 2e-5;   /* s, two steps */
+
+#define RC_SINGLE_PI RC_SOURCE_DIR "/params/scenarios/downshift_3_2_single_pi.yaml"
+
+/* constant force F = p*A_piston from t = 0: flat valve table, saturated P law
+ * aimed 1 mm past x_in, clutch drag off */
+#define FLAT_FORCE(p_pa)                                                          \
+  "actuator.table_I=[0, 1]", "actuator.table_p=[" p_pa ", " p_pa "]",             \
+      "controller.single_pi.Kp=1000", "controller.single_pi.Ki=0",                \
+      "controller.single_pi.dx_ref=1 mm", "clutch_drag.model=none", "solver.trace_every=1"
+
+typedef struct rows {
+  rc_trace_row *r;
+  long n, cap;
+} rows;
+
+static void keep_row(void *user, const rc_trace_row *row) {
+  rows *t = user;
+  if (t->n == t->cap) {
+    t->cap = t->cap ? 2 * t->cap : 4096;
+    t->r = realloc(t->r, (size_t)t->cap * sizeof *t->r);
+    assert_non_null(t->r);
+  }
+  t->r[t->n++] = *row;
+}
+
+/* run FILE with the overrides at alignment z, every step traced */
+static rc_result run_traced(const char *file, const char *const *sets, int n_sets, double z,
+                            rows *t) {
+  rc_model *m = rc_fixture_model(file, sets, n_sets);
+  rc_data *d = calloc(1, sizeof *d);
+  assert_non_null(d);
+  *t = (rows){0};
+  rc_trace tr = {keep_row, t};
+  rc_inputs in = {.z = z, .seed = 0, .sample = 0};
+  rc_run(m, &in, d, &tr);
+  rc_result r = d->res;
+  free(d);
+  free(m);
+  return r;
+}
+
+/* index of the first row in phase ph (-1: none) */
+static long first_row(const rows *t, rc_phase ph) {
+  for (long k = 0; k < t->n; k++)
+    if (t->r[k].phase == ph) return k;
+  return -1;
+}
+
+/* time from an interpolated phase entry at tb to the start of the next step */
+static double to_grid(double tb) { return (floor(tb / dt + 1e-9) + 1.0) * dt - tb; }
+
+/* discrete travel over L from speed v0 under constant acceleration a
+ * (v += a dt; x += v dt), the crossing step interpolated linearly in x */
+static double euler_time(double v0, double a, double L) {
+  double x = 0.0, v = v0;
+  for (long n = 0; n < 100000000; n++) {
+    double x0 = x;
+    v += a * dt;
+    x += v * dt;
+    if (x >= L) return (n + (L - x0) / (x - x0)) * dt;
+  }
+  fail_msg("no crossing");
+  return 0.0;
+}
+
+/* chamfer constants of Table 2 (beta 45 deg, mu_ch 0.08) */
+static double c1_45(void) { return cos(pi / 4) - 0.08 * sin(pi / 4); }
+static double c2_45(void) { return sin(pi / 4) + 0.08 * cos(pi / 4); }
+/* sleeve acceleration in closed chamfer contact with a body of inertia J, no
+ * drag on the body, F on the sleeve and sleeve-frame acceleration dw_sl (3.4):
+ * N = (tan(beta) F/M + R_sl dw_sl)/(R_sl^2 c1/J + tan(beta) c2/M), a = (F - N c2)/M */
+static double chamfer_accel(double F, double J, double dw_sl) {
+  double A = 0.05 * 0.05 * c1_45() / J, B = c2_45() / M;
+  double N = (F / M + 0.05 * dw_sl) / (A + B);
+  return (F - N * c2_45()) / M;
+}
+
+/* P1 squeeze film: T_hyd = K_CC 4 pi mu_oil R_c^3 b dw / h(x), h falling
+ * linearly from h0 to h_min over P1, capped at mu_c F_BTL(x) R_c/sin(alpha_c).
+ * Thin oil (mu_oil/14) and a stiff detent (k_spring 8000 N/m: F_BTL 120..180 N,
+ * cap 3.2..4.8 N m) make the film torque start below the cap (2.5 N m at h0)
+ * and reach it during P1, so both branches are checked step by step against
+ * the state of the previous trace row. A constant h = h0 would stay 2.5 N m
+ * (off by up to 90 %); an uncapped film would exceed the cap by up to 5x. */
+static void test_p1_squeeze_film(void **state) {
+  (void)state;
+  const char *sets[] = {FLAT_FORCE("4e5"), "synchronizer.mu_oil=0.005",
+                        "synchronizer.k_spring=8000"};
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  double b_i = 0.0695 - 3 * 1.5e-4 / 2, K_CC = 1 + (1 - 3) * 1.5e-4 / b_i;
+  double hyd_k = K_CC * 4 * pi * 0.005 * pow(0.041, 3) * 0.0695;
+  double w_sl = w_rpm(2000) / 1.41;
+  int n_film = 0, n_cap = 0;
+  for (long k = 1; k < t.n && t.r[k].phase == RC_PHASE_P1; k++) {
+    const rc_trace_row *p = &t.r[k - 1], *c = &t.r[k];
+    double xr = fmin(p->x, 2.5e-3);
+    double h = 1e-5 - (1e-5 - 1e-6) * xr / 2.5e-3;
+    double T = hyd_k * (w_sl - p->w_tg) / h;
+    double F_btl = 3 * 8000 * (0.005 + 2.5e-3 * xr / 2.5e-3);
+    /* Stribeck number far below S1: mu_c = mu_solid */
+    double S = 0.005 * (w_sl - p->w_tg) * 4 * pi * 0.041 * 0.0695 * sin(8 * pi / 180) / F_btl;
+    assert_true(S < 0.5);
+    double cap = 0.09 * F_btl * cone_arm();
+    if (T < cap) n_film++; else n_cap++;
+    assert_rel(c->T_cone, fmin(T, cap), 1e-9);
+    /* and the gear follows J_eq dw = T_hyd (no drag) */
+    assert_rel(c->w_tg - p->w_tg, fmin(T, cap) / J_eq_2 * dt, 1e-6);
+  }
+  assert_true(n_film > 20);
+  assert_true(n_cap > 20);
+  free(t.r);
+}
+
+/* expected P2 time from the trace: the gear speed w_e at P2 entry, then
+ * J dw/dt = T_c - T_d0 - c_d w (downshift: w < w_sl all through) until
+ * w = w_sl - delta_sync; linear for c_d = 0, else exponential towards
+ * w_inf = (T_c - T_d0)/c_d */
+static double p2_expected(const rows *t, const rc_result *r, double J, double T_c, double T_d0,
+                          double c_d) {
+  long e = first_row(t, RC_PHASE_P2);
+  assert_true(e > 0);
+  double w_e = t->r[e].w_tg, w_end = w_rpm(2000) / 1.41 - 0.5;
+  double head = t->r[e].t - r->t_p1; /* interpolated entry -> first P2 step */
+  assert_true(head >= 0.0 && head <= dt);
+  if (c_d == 0.0) return head + J * (w_end - w_e) / (T_c - T_d0);
+  double w_inf = (T_c - T_d0) / c_d;
+  return head + J / c_d * log((w_inf - w_e) / (w_inf - w_end));
+}
+
+/* other drag T_d = T_d0 + c_d |w_tg| opposing w_tg, clutch drag off.
+ * F = 140 N: T_c = 0.09*140*R_c/sin(8 deg) = 3.712 N m. With T_d0 = 1 N m the
+ * sync takes J dw/(T_c - T_d0) = 0.67 s instead of 0.49 s; a drag of the wrong
+ * sign (helping) would take 0.39 s. */
+static void test_other_drag_sync_time(void **state) {
+  (void)state;
+  const char *sets0[] = {FLAT_FORCE("2e5"), "clutch_drag.T_d0=1", "clutch_drag.c_d=0"};
+  rc_model *m = rc_fixture_model(RC_SINGLE_PI, sets0, RC_NSETS(sets0));
+  assert_close(rc_other_drag(m, 100.0), -1.0, 1e-15);
+  assert_close(rc_other_drag(m, -100.0), 1.0, 1e-15);
+  free(m);
+  double T_c = 0.09 * 140.0 * cone_arm();
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets0, RC_NSETS(sets0), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  assert_close(r.t_p2, p2_expected(&t, &r, J_eq_2, T_c, 1.0, 0.0), 1e-7);
+  free(t.r);
+  /* speed-proportional part: c_d = 0.01 N m s (1.5 N m at sync), T_d0 = 0.5 N m */
+  const char *sets1[] = {FLAT_FORCE("2e5"), "clutch_drag.T_d0=0.5", "clutch_drag.c_d=0.01"};
+  m = rc_fixture_model(RC_SINGLE_PI, sets1, RC_NSETS(sets1));
+  assert_close(rc_other_drag(m, 100.0), -(0.5 + 0.01 * 100.0), 1e-15);
+  assert_close(rc_other_drag(m, -100.0), 0.5 + 0.01 * 100.0, 1e-15);
+  assert_close(rc_other_drag(m, 0.0), 0.0, 0.0);
+  free(m);
+  r = run_traced(RC_SINGLE_PI, sets1, RC_NSETS(sets1), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  double t_p2 = p2_expected(&t, &r, J_eq_2, T_c, 0.5, 0.01);
+  /* Euler on the exponential: relative error ~ lambda dt = 5e-6 */
+  assert_close(r.t_p2, t_p2, 1e-5 * t_p2);
+  free(t.r);
+}
+
+/* F_ax = F - F_fric_c on the ring while the sleeve is blocked: with
+ * F_fric_c = 70 N of F = 140 N the cone torque halves and the sync time
+ * doubles (0.98 s instead of 0.49 s without the friction term) */
+static void test_p2_axial_force_minus_friction(void **state) {
+  (void)state;
+  const char *sets[] = {FLAT_FORCE("2e5"), "synchronizer.F_fric_c=70 N", "solver.t_max=3"};
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  double T_c = 0.09 * (140.0 - 70.0) * cone_arm();
+  assert_close(r.t_p2, p2_expected(&t, &r, J_eq_2, T_c, 0.0, 0.0), 1e-7);
+  free(t.r);
+}
+
+/* inertia reflection `kinematic`: J_eq = J_gear + J_red i^2 = 0.5231 kg m^2,
+ * 24x the thesis' form; sync time J dw/T_c with F = 560 N */
+static void test_p2_kinematic_reflection(void **state) {
+  (void)state;
+  const char *sets[] = {FLAT_FORCE("8e5"), "gearbox.inertia_reflection=kinematic",
+                        "solver.t_max=5"};
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  double J = 0.0009 + 0.105 * 2.23 * 2.23;
+  double T_c = 0.09 * 560.0 * cone_arm();
+  assert_close(r.t_p2, p2_expected(&t, &r, J, T_c, 0.0, 0.0), 1e-7);
+  assert_true(r.t_p2 > 2.0); /* thesis form: 0.1 s */
+  free(t.r);
+}
+
+/* Liu's full drag model (4.32): T_cd = N pi mu_cd (r_e^4 - r1^4)/(2 h_cd) |w_cc - w_oc|
+ * (k_cd = 0.0497 N m s against 0.0381 simplified), checked through the P2 time
+ * of the exponential approach J w' = T_c + k_cd i (w_cc - i w) */
+static void test_p2_full_liu_drag(void **state) {
+  (void)state;
+  const char *sets[] = {"actuator.table_I=[0, 1]", "actuator.table_p=[8e5, 8e5]",
+                        "controller.single_pi.Kp=1000", "controller.single_pi.Ki=0",
+                        "controller.single_pi.dx_ref=1 mm", "clutch_drag.model=full",
+                        "solver.trace_every=1"};
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  double k_cd = 8 * pi * 0.0315 * (pow(0.106, 4) - pow(0.0965, 4)) / (2 * 4.1e-4);
+  double i = 2.23, w_cc = w_rpm(2000), T_c = 0.09 * 560.0 * cone_arm();
+  long e = first_row(&t, RC_PHASE_P2);
+  double w_e = t.r[e].w_tg, w_end = w_cc / 1.41 - 0.5;
+  double lambda = k_cd * i * i / J_eq_2, w_inf = (T_c + k_cd * i * w_cc) / (k_cd * i * i);
+  double t_p2 = (t.r[e].t - r.t_p1) + log((w_e - w_inf) / (w_end - w_inf)) / lambda;
+  /* Euler on an exponential with lambda = 11 1/s: O(lambda dt) of a step */
+  const double tol = T_GRID + 1e-4 * t_p2;
+  assert_close(r.t_p2, t_p2, tol);
+  /* the simplified model's k_cd (0.0381) would give a clearly different time */
+  double k_s = 8 * pi * 0.0315 * (0.106 * 0.106 - 0.0965 * 0.0965) * 0.10125 * 0.10125 / 4.1e-4;
+  double l_s = k_s * i * i / J_eq_2, wi_s = (T_c + k_s * i * w_cc) / (k_s * i * i);
+  double t_s = log((w_e - wi_s) / (w_end - wi_s)) / l_s;
+  assert_true(fabs(t_s - t_p2) > 5 * tol);
+  /* step by step: J (w_k - w_k-1)/dt = T_c + k_cd i (w_cc - i w_k-1), the drag
+   * part 30 % off with the simplified k_cd */
+  int n = 0;
+  for (long k = e + 2; k < t.n && t.r[k].phase == RC_PHASE_P2; k++, n++) {
+    double w0 = t.r[k - 1].w_tg, T = T_c + k_cd * i * (w_cc - i * w0);
+    assert_rel(t.r[k].w_tg - w0, T / J_eq_2 * dt, 1e-6);
+    assert_rel(t.r[k].T_cd, k_cd * i * (w_cc - i * w0), 1e-9);
+  }
+  assert_true(n > 1000);
+  free(t.r);
+}
+
+/* P3 and FLY from rest at x_ring under F = 140 N with the drags off: constant
+ * accelerations, so the phase times are those of the Euler scheme for
+ * a_P3 = chamfer_accel(F, J_b, 0) over 1 mm, then a_FLY = F/M over 0.5 mm.
+ * ring_turns_gear: J_b = J_eq + J_ring (J_ring raised to 0.02 kg m^2 so that
+ * leaving it out shortens P3 by 30 %); false: J_b = J_ring alone (2.7 ms). */
+static void check_p3_fly(const char *const *sets, int n, double J_b, double dw_sl) {
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets, n, 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  double F = 140.0, a3 = chamfer_accel(F, J_b, dw_sl), a_f = F / M;
+  double tb3 = r.t_p1 + r.t_p2, tb_fly = tb3 + r.t_p3;
+  double t_p3 = to_grid(tb3) + euler_time(0.0, a3, 1e-3);
+  assert_close(r.t_p3, t_p3, T_EXACT);
+  assert_close(r.t_p3, sqrt(2 * 1e-3 / a3), T_GRID); /* continuous closed form */
+  /* FLY from the P3 end speed (v_n = n a dt) */
+  long e = first_row(&t, RC_PHASE_FLY);
+  assert_true(e > 0);
+  double v3 = t.r[e].v;
+  assert_close(v3, a3 * sqrt(2 * 1e-3 / a3), a3 * T_GRID);
+  double t_fly = to_grid(tb_fly) + euler_time(v3, a_f, 0.5e-3);
+  assert_close(r.t_fly, t_fly, T_EXACT);
+  assert_close(r.t_fly, (sqrt(v3 * v3 + 2 * a_f * 0.5e-3) - v3) / a_f, T_GRID);
+  assert_close(r.v_gear, sqrt(v3 * v3 + 2 * a_f * 0.5e-3), a_f * T_GRID);
+  free(t.r);
+}
+
+static void test_p3_fly_constant_force(void **state) {
+  (void)state;
+  const char *with_gear[] = {FLAT_FORCE("2e5"), "synchronizer.J_ring=0.02"};
+  check_p3_fly(with_gear, RC_NSETS(with_gear), J_eq_2 + 0.02, 0.0);
+  const char *ring_only[] = {FLAT_FORCE("2e5"), "synchronizer.ring_turns_gear=false"};
+  check_p3_fly(ring_only, RC_NSETS(ring_only), 5e-5, 0.0);
+}
+
+/* a ramping w_cc (2000 -> 4000 rpm over 2 s: dw_sl = 74.3 rad/s^2) adds
+ * R_sl dw_sl to the chamfer constraint: the sleeve frame runs away from the
+ * ring, N rises by 1.3 % and a_P3 drops from 12.9 to 9.35 m/s^2 (P3 14.6 ms);
+ * the opposite sign would give 16.4 m/s^2 (11.0 ms) */
+static void test_p3_ramping_w_cc(void **state) {
+  (void)state;
+  const char *sets[] = {FLAT_FORCE("2e5"), "scenario.w_cc={t: [0, 2], v: [2000 rpm, 4000 rpm]}",
+                        "solver.t_max=2"};
+  double dw_sl = w_rpm(2000) / 2.0 / 1.41;
+  check_p3_fly(sets, RC_NSETS(sets), J_eq_2 + 5e-5, dw_sl);
+  assert_close(chamfer_accel(140.0, J_eq_2 + 5e-5, dw_sl), 9.35, 0.01);
+}
+
+/* fly_desync with a residual ring force F_res = 20 N: the gear enters FLY
+ * with the relative speed P3 gave it, v_P3 tan(beta)/R_sl (the rigid
+ * constraint), and the residual cone torque mu_solid F_res R_c/sin(alpha_c)
+ * = 0.53 N m pulls it back at 24.1 rad/s^2 (no drag) */
+static void test_fly_residual_cone(void **state) {
+  (void)state;
+  const char *sets[] = {FLAT_FORCE("2e5"), "synchronizer.fly_desync=true",
+                        "synchronizer.F_res=20 N"};
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  double w_sl = w_rpm(2000) / 1.41;
+  long e = first_row(&t, RC_PHASE_FLY);
+  assert_true(e > 0);
+  assert_rel(t.r[e].w_tg - w_sl, t.r[e].v * 1.0 / 0.05, 1e-6);
+  double dw_step = -0.09 * 20.0 * cone_arm() / J_eq_2 * dt;
+  int n = 0;
+  for (long k = e + 1; k < t.n && t.r[k].phase == RC_PHASE_FLY; k++, n++)
+    assert_rel(t.r[k].w_tg - t.r[k - 1].w_tg, dw_step, 1e-6);
+  assert_true(n > 100);
+  free(t.r);
+}
+
+/* command: neutral under a constant -3 N: the sleeve leaves x_in from rest at
+ * -6 m/s^2; below x_ring the detent adds F_BTL(x) = 240 (0.005 + x) N towards
+ * neutral, M x'' = -3 - 240 (0.005 + x): harmonic about x_e = -17.5 mm with
+ * w = sqrt(480) 1/s. Without the detent the last 2.5 mm would take 0.33 ms
+ * longer (33 steps). */
+static void test_return_with_detent(void **state) {
+  (void)state;
+  const char *sets[] = {"actuator.table_I=[0, 1]", "actuator.table_p=[4285.714285714286, "
+                        "4285.714285714286]", "scenario.command=neutral",
+                        "controller.ret.Kp=1000", "controller.ret.Ki=0", "clutch_drag.model=none",
+                        "solver.trace_every=1"};
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_NEUTRAL);
+  double a1 = -3.0 / M, t1 = sqrt(2 * 5.5e-3 / -a1), v1 = a1 * t1;
+  double w = sqrt(480.0), x_e = -0.0175;
+  /* x(tau) = x_e + (x_ring - x_e) cos(w tau) + v1/w sin(w tau) = 0, by bisection */
+  double lo = 0.0, hi = 0.05;
+  for (int i = 0; i < 100; i++) {
+    double mid = 0.5 * (lo + hi);
+    double x = x_e + (2.5e-3 - x_e) * cos(w * mid) + v1 / w * sin(w * mid);
+    if (x > 0.0) lo = mid; else hi = mid;
+  }
+  assert_close(r.t_engage, t1 + lo, T_GRID);
+  /* no detent: 2.5e-3 = -v1 tau + 3 tau^2 */
+  double tau0 = (v1 + sqrt(v1 * v1 + 4 * 3.0 * 2.5e-3)) / (2 * 3.0);
+  assert_true(tau0 - lo > 10 * T_GRID);
+  /* the gear, locked while the splines are in mesh, stays at w_sl */
+  for (long k = 0; k < t.n; k++) assert_close(t.r[k].w_tg, t.r[k].w_sl, 0.0);
+  free(t.r);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_p1_constant_force),
@@ -306,6 +655,15 @@ int main(void) {
       cmocka_unit_test(test_index_stall_blockout),
       cmocka_unit_test(test_alignment_extremes),
       cmocka_unit_test(test_coulomb_stick),
+      cmocka_unit_test(test_p1_squeeze_film),
+      cmocka_unit_test(test_other_drag_sync_time),
+      cmocka_unit_test(test_p2_axial_force_minus_friction),
+      cmocka_unit_test(test_p2_kinematic_reflection),
+      cmocka_unit_test(test_p2_full_liu_drag),
+      cmocka_unit_test(test_p3_fly_constant_force),
+      cmocka_unit_test(test_p3_ramping_w_cc),
+      cmocka_unit_test(test_fly_residual_cone),
+      cmocka_unit_test(test_return_with_detent),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
