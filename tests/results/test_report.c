@@ -384,6 +384,17 @@ static void want_db_rate(const char *db, const char *html, const rc_report_resul
   assert_has(html, nn);
 }
 
+/* 95 % Wilson score interval of k of n, by hand: z = Phi^-1(0.975) = 1.95996...,
+ * centre (p + z^2/2n)/(1 + z^2/n), half-width z sqrt(p(1-p)/n + z^2/4n^2)/(1 + z^2/n).
+ * (z = 1.645, a 90 % interval, narrows the band by 16 %.) */
+static void wilson95(long k, long n, double *lo, double *hi) {
+  const double z = 1.959963984540054, nn = (double)n, p = (double)k / nn;
+  double den = 1.0 + z * z / nn, c = (p + z * z / (2.0 * nn)) / den;
+  double h = z * sqrt(p * (1.0 - p) / nn + z * z / (4.0 * nn * nn)) / den;
+  *lo = k == 0 ? 0.0 : c - h;
+  *hi = k == n ? 1.0 : c + h;
+}
+
 /* ---- tests ---- */
 
 static void test_format_rate(void **state) {
@@ -422,6 +433,12 @@ static void test_report_sweep(void **state) {
                                      "t_engage_vs_input", "blockout_by_input"};
   for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) assert_true(made(&res.plots, want[i]));
   want_db_rate(db, html, &res);
+  /* the page's interval is the 95 % Wilson interval of k of 240 */
+  double w_lo, w_hi;
+  wilson95(k, 240, &w_lo, &w_hi);
+  assert_close(res.blockout_lo, w_lo, 1e-12);
+  assert_close(res.blockout_hi, w_hi, 1e-12);
+  assert_close(res.blockout_rate, k / 240.0, 1e-15);
 
   /* the worst sample's reproduction command, in <code> */
   char *cmd = sql_worst_command(db), esc[4096], code[4200];
@@ -449,6 +466,13 @@ static void test_report_sweep(void **state) {
     assert_int_equal(sscanf(line, "%lf %ld %lf %lf %lf %ld", &x, &n, &rate, &lo, &hi, &bo), 6);
     assert_true(lo <= rate && rate <= hi);
     assert_true(x >= -5.0 && x <= 5.0);
+    /* each bin's band is its own 95 % Wilson interval (printed in %) */
+    if (n > 0) {
+      double b_lo, b_hi;
+      wilson95(bo, n, &b_lo, &b_hi);
+      assert_close(lo, 100.0 * b_lo, 1e-4);
+      assert_close(hi, 100.0 * b_hi, 1e-4);
+    }
     n_sum += n;
     k_sum += bo;
   }
