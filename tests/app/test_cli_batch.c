@@ -239,6 +239,74 @@ static void test_worst_reproduce(void **state) {
   }
 }
 
+/* with sensor noise the printed commands carry the noise stream
+ * (--seed S --sample I), and each gives its row back bit for bit: every
+ * metric of the export, not just t_engage */
+static void test_worst_reproduce_noise(void **state) {
+  rc_fx *fx = *state;
+  const char *file = fx_write(fx, "noise.yaml",
+                              "base: " RC_SOURCE_DIR
+                              "/params/scenarios/downshift_3_2_supervisor.yaml\n"
+                              "controller: {sigma_x: 2.0e-5}\n"
+                              "spread:\n  scenario.z: uniform(-pitch/2, pitch/2)\n");
+  const char *db = fx_path(fx, "n.db");
+  rc_cmd *c = RUN(fx, "batch", file, "--samples", "24", "--seed", "9", "--out", db, "--quiet",
+                  "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const rc_jvalue *worst = rc_json_member(j, "worst");
+  assert_non_null(worst);
+  assert_true(worst->n >= 3);
+  char *csv = export_samples(fx, db);
+  int col_first = csv_column(csv, "t_engage"), col_last = csv_column(csv, "t_wait");
+  int col_out = csv_column(csv, "outcome");
+  for (int w = 0; w < 3; w++) {
+    const rc_jvalue *one = &worst->values[w];
+    long idx = (long)jnum_at(one, "index", __FILE__, __LINE__);
+    char cmd[4096], tail[64];
+    snprintf(cmd, sizeof cmd, "%s", jstr(one, "command"));
+    snprintf(tail, sizeof tail, " --seed 9 --sample %ld", idx);
+    size_t lc = strlen(cmd), lt = strlen(tail);
+    assert_true(lc > lt && strcmp(cmd + lc - lt, tail) == 0);
+    const char *argv[FX_MAX_ARGS + 1];
+    int argc = split_command(cmd, argv, FX_MAX_ARGS - 1);
+    argv[argc++] = "--json";
+    argv[argc] = NULL;
+    rc_cmd *sim = fx_run(fx, argv + 1);
+    want_exit_at(sim, 0, __FILE__, __LINE__);
+    const rc_jvalue *r = fx_json_at(fx, sim->out, __FILE__, __LINE__);
+    char row[8192], field[64], name[64], mine[64];
+    csv_row(csv, idx, row, sizeof row);
+    csv_field(row, col_out, field, sizeof field);
+    assert_string_equal(jstr(r, "outcome"), field);
+    for (int k = col_first; k <= col_last; k++) {
+      char header[4096];
+      size_t hn = strcspn(csv, "\n");
+      assert_true(hn < sizeof header);
+      memcpy(header, csv, hn);
+      header[hn] = '\0';
+      csv_field(header, k, name, sizeof name);
+      csv_field(row, k, field, sizeof field);
+      const rc_jvalue *v = rc_json_member(r, name);
+      assert_non_null(v);
+      if (!field[0]) {
+        assert_int_equal(v->type, RC_J_NULL);
+        continue;
+      }
+      snprintf(mine, sizeof mine, "%.17g", v->number);
+      if (strcmp(mine, field) != 0) print_error("sample %ld %s: %s vs %s\n", idx, name, mine, field);
+      assert_string_equal(mine, field);
+    }
+    /* without the noise suffix the run is another one */
+    argv[argc - 5] = "--json";
+    argv[argc - 4] = NULL;
+    rc_cmd *plain = fx_run(fx, argv + 1);
+    want_exit_at(plain, 0, __FILE__, __LINE__);
+    const rc_jvalue *p = fx_json_at(fx, plain->out, __FILE__, __LINE__);
+    assert_true(jnum_at(p, "v_ring", __FILE__, __LINE__) != jnum_at(r, "v_ring", __FILE__, __LINE__));
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
@@ -246,6 +314,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_batch_ctrl_c_resume, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_kill9_resume, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_worst_reproduce_noise, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
