@@ -29,6 +29,84 @@ static rc_result run_file(const char *file, const char *const *sets, int n, doub
   return r;
 }
 
+static const double dt = 1e-5; /* solver.dt */
+/* tolerance of a P2 time against the exact per-step solution of its ODE:
+ * the phase starts on the step after its interpolated entry, and Euler on
+ * Liu's exponential drifts by O(lambda dt) (lambda = k_cd i^2/J_eq = 8 1/s) */
+static double p2_tol(double t_p2) { return 3 * dt + 1e-4 * t_p2; }
+
+static double w_rpm(double rpm) { return rpm * 2.0 * pi / 60.0; }
+static double cone_arm(void) { return 0.041 / sin(8.0 * pi / 180.0); }
+
+/* the valve table of thesis.yaml by hand [Pa] */
+static double valve_p(double I) {
+  static const double tI[] = {0.0, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0};
+  static const double tp[] = {0.0, 0.0, 0.75e5, 2.75e5, 4.75e5, 6.75e5, 8.0e5};
+  I = fabs(I);
+  if (I >= 1.0) return 8.0e5;
+  int i = 0;
+  while (I > tI[i + 1]) i++;
+  return tp[i] + (I - tI[i]) * (tp[i + 1] - tp[i]) / (tI[i + 1] - tI[i]);
+}
+
+typedef struct rows {
+  rc_trace_row *r;
+  long n, cap;
+} rows;
+
+static void keep_row(void *user, const rc_trace_row *row) {
+  rows *t = user;
+  if (t->n == t->cap) {
+    t->cap = t->cap ? 2 * t->cap : 4096;
+    t->r = realloc(t->r, (size_t)t->cap * sizeof *t->r);
+    assert_non_null(t->r);
+  }
+  t->r[t->n++] = *row;
+}
+
+/* run a model at alignment z with every step traced */
+static rc_result run_traced(const rc_model *m, double z_mm, rows *t) {
+  rc_data *d = new_data();
+  *t = (rows){0};
+  rc_trace tr = {keep_row, t};
+  rc_inputs in = {.z = z_mm * 1e-3, .seed = 1, .sample = 0};
+  rc_run(m, &in, d, &tr);
+  rc_result r = d->res;
+  free(d);
+  return r;
+}
+
+static long first_row(const rows *t, rc_phase ph) {
+  for (long k = 0; k < t->n; k++)
+    if (t->r[k].phase == ph) return k;
+  return -1;
+}
+
+/* P2 time from the trace's shift force: from the gear speed at P2 entry,
+ * J_eq w' = s 0.09 F R_c/sin(alpha_c) + k_cd i (w_cc - i w) solved exactly over
+ * each step (F held), until |w_sl - w| <= delta_sync (interpolated) */
+static double p2_from_trace(const rows *t, const rc_result *r, double J, double i_tg,
+                            double w_cc) {
+  long e = first_row(t, RC_PHASE_P2);
+  assert_true(e > 0);
+  double k_cd = 8 * pi * 0.0315 * (0.106 * 0.106 - 0.0965 * 0.0965) * 0.10125 * 0.10125 / 4.1e-4;
+  double w = t->r[e].w_tg, w_sl = t->r[e].w_sl, s = w_sl > w ? 1.0 : -1.0;
+  double lambda = k_cd * i_tg * i_tg / J;
+  for (long k = e + 1; k < t->n; k++) {
+    double T_c = 0.09 * t->r[k].F * cone_arm();
+    double w_inf = (s * T_c + k_cd * i_tg * w_cc) / (k_cd * i_tg * i_tg);
+    double w1 = w_inf + (w - w_inf) * exp(-lambda * dt);
+    double d0 = fabs(w_sl - w), d1 = fabs(w_sl - w1);
+    if (d1 <= 0.5 || (w_sl - w1) * s < 0.0) {
+      double f = (w_sl - w1) * s < 0.0 ? d0 / (d0 + fabs(w_sl - w1)) : (d0 - 0.5) / (d0 - d1);
+      return t->r[k - 1].t + f * dt - (r->t_command + r->t_p1);
+    }
+    w = w1;
+  }
+  fail_msg("no sync in the trace");
+  return 0.0;
+}
+
 /* the shipped scenarios engage with thesis-like phase times */
 static void test_default_scenarios_engage(void **state) {
   (void)state;
@@ -47,6 +125,46 @@ static void test_default_scenarios_engage(void **state) {
       assert_close(r.t_p1 + r.t_p2 + r.t_p3 + r.t_fly + r.t_p4, r.t_engage, 1e-9);
       assert_true(r.t_engage < 0.5);
     }
+  }
+}
+
+/* the shipped scenarios' P2 times against Liu's ODE under the traced force,
+ * and the supervisor's SYNC force against its open-loop ramp by hand:
+ * I = I_sync0 + (I_sync - I_sync0) min(1, (t - t_SYNC)/t_ramp), F = A_piston p(I) */
+static void test_default_scenarios_p2(void **state) {
+  (void)state;
+  const char *files[] = {RC_DOWNSHIFT, RC_UPSHIFT,
+                         RC_SOURCE_DIR "/params/scenarios/downshift_3_2_single_pi.yaml",
+                         RC_SOURCE_DIR "/params/scenarios/upshift_2_3_single_pi.yaml"};
+  const char *sets[] = {"solver.trace_every=1"};
+  for (int f = 0; f < 4; f++) {
+    rc_model *m = rc_fixture_model(files[f], sets, 1);
+    bool down = f % 2 == 0;
+    double i_tg = down ? 2.23 : 1.41, J = down ? 0.0009 + 0.105 / (2.23 * 2.23)
+                                               : 0.0023 + 0.105 / (1.41 * 1.41);
+    rows t;
+    rc_result r = run_traced(m, 2.0, &t);
+    assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+    /* downshift 3-2 at 2000 rpm, upshift 2-3 at 3000 rpm */
+    double t_p2 = p2_from_trace(&t, &r, J, i_tg, w_rpm(down ? 2000 : 3000));
+    assert_close(r.t_p2, t_p2, p2_tol(t_p2));
+    if (f < 2) {
+      /* supervisor (I_sync0 0.6 A, I_sync 1 A, t_ramp 20 ms in thesis.yaml) */
+      long k_s = -1;
+      int n = 0;
+      for (long k = 1; k < t.n; k++) {
+        if (t.r[k].ctrl != RC_CTRL_SYNC) continue;
+        if (k_s < 0) k_s = k;
+        double ts = t.r[k].t - dt - (t.r[k_s].t - dt);
+        double I = 0.6 + 0.4 * fmin(1.0, ts / 0.02);
+        assert_close(t.r[k].I, I, 1e-12);
+        assert_rel(t.r[k].F, 7.0e-4 * valve_p(I), 1e-12);
+        n++;
+      }
+      assert_true(n > 2000); /* the ramp and some of the plateau */
+    }
+    free(t.r);
+    free(m);
   }
 }
 
@@ -106,38 +224,98 @@ static void test_blockout_and_override(void **state) {
   assert_true(r.t_override > 0.0);
 }
 
-/* the ring may pass before sync when T_I > T_c (Table 2: T_c/T_I = 0.62) */
+/* the ring may pass before sync when T_I > T_c (Table 2: T_c/T_I = 0.62): the
+ * run ends on the first P2 step with F > 0, with the safety factor by hand
+ * mu_solid R_c/sin(alpha_c) (mu_ch + tan beta)/(R_sl (1 - mu_ch tan beta));
+ * a cone that beats the chamfers (mu_solid 0.15: 1.04) blocks and engages */
 static void test_early_unblock(void **state) {
   (void)state;
   const char *sets[] = {"synchronizer.enforce_blocking=false"};
   rc_result r = run_file(RC_DOWNSHIFT, sets, 1, 2.0);
   assert_int_equal(r.outcome, RC_OUTCOME_EARLY_UNBLOCK);
-  assert_true(r.blocking_safety < 1.0);
+  double idx = 0.05 * (1 - 0.08) / (0.08 + 1.0);
+  assert_close(r.blocking_safety, 0.09 * cone_arm() / idx, 1e-9);
+  /* when: the step after the ring is reached (P2 lasted less than one step) */
+  assert_true(isfinite(r.v_ring) && r.v_ring > 0.0);
+  assert_true(r.t_p2 >= 0.0 && r.t_p2 < dt);
+  assert_close(r.t_end - r.t_command, r.t_p1 + r.t_p2, 1e-12);
+  assert_close(r.t_end / dt, nearbyint(r.t_end / dt), 1e-6);
+  /* the same run with blocking enforced reaches the ring at the same time */
+  rc_result b = run_file(RC_DOWNSHIFT, NULL, 0, 2.0);
+  assert_close(b.t_p1, r.t_p1, 0.0);
+  const char *strong[] = {"synchronizer.enforce_blocking=false", "synchronizer.mu_solid=0.15"};
+  rc_result s = run_file(RC_DOWNSHIFT, strong, 2, 2.0);
+  assert_int_equal(s.outcome, RC_OUTCOME_ENGAGED);
+  assert_close(s.blocking_safety, 0.15 * cone_arm() / idx, 1e-9);
+  assert_true(s.blocking_safety > 1.0);
 }
 
-/* fly_desync: the P3 relative speed survives FLY and the supervisor aborts */
+/* fly_desync: the P3 relative speed survives FLY and the supervisor aborts.
+ * Why: the rigid chamfer constraint leaves the gear d v_P3 tan(beta)/R_sl ahead
+ * of the sleeve when P3 ends (about 9 rad/s here), more than delta_abort.
+ * When: at the first controller sample with x_m >= x_ring_free, the step
+ * right after P3 ended; a threshold just above that slip lets it engage. */
 static void test_desync_abort(void **state) {
   (void)state;
-  const char *sets[] = {"synchronizer.fly_desync=true"};
-  rc_result r = run_file(RC_DOWNSHIFT, sets, 1, 2.0);
+  const char *sets[] = {"synchronizer.fly_desync=true", "solver.trace_every=1"};
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets, 2);
+  rows t;
+  rc_result r = run_traced(m, 2.0, &t);
+  free(m);
   assert_int_equal(r.outcome, RC_OUTCOME_DESYNC_ABORT);
-  const char *lax[] = {"synchronizer.fly_desync=true", "controller.delta_abort=1000"};
-  r = run_file(RC_DOWNSHIFT, lax, 2, 2.0);
-  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  long e = first_row(&t, RC_PHASE_FLY);
+  assert_true(e > 0);
+  const rc_trace_row *fly = &t.r[e], *last = &t.r[t.n - 1];
+  /* downshift: d = +1; tan(45 deg) = 1 */
+  double slip = fly->w_tg - fly->w_sl;
+  assert_rel(slip, fly->v / 0.05, 1e-6);
+  assert_true(slip > 1.0);
+  /* the abort sample is the row right after P3 ended, at x_ring_free */
+  assert_close(last->t, fly->t, 1e-12);
+  assert_close(r.t_end, fly->t, 1e-12);
+  assert_close(last->x, 3.5e-3, 1e-15);
+  assert_true(r.t_end - (r.t_command + r.t_p1 + r.t_p2 + r.t_p3) < dt);
+  free(t.r);
+  /* the threshold is what aborts: just above the slip it engages, just below not */
+  char lax[64], tight[64];
+  snprintf(lax, sizeof lax, "controller.delta_abort=%.17g", slip + 0.01);
+  snprintf(tight, sizeof tight, "controller.delta_abort=%.17g", slip - 0.01);
+  const char *s_lax[] = {"synchronizer.fly_desync=true", lax};
+  const char *s_tight[] = {"synchronizer.fly_desync=true", tight};
+  assert_int_equal(run_file(RC_DOWNSHIFT, s_lax, 2, 2.0).outcome, RC_OUTCOME_ENGAGED);
+  assert_int_equal(run_file(RC_DOWNSHIFT, s_tight, 2, 2.0).outcome, RC_OUTCOME_DESYNC_ABORT);
 }
 
-/* command: neutral takes the engaged gear out */
+/* command: neutral takes the engaged gear out. Step by step from the trace:
+ * M dv = F - F_det(x), F_det = F_BTL(x) = 240 (0.005 + x) N below x_ring, 0
+ * above; the time is bounded below by the full -560 N from x_in (3.78 ms) and
+ * the RETURN PI (Kp 150 A/m) saturates until x < 6.7 mm, so the return cannot
+ * take more than 10 % longer */
 static void test_neutral_command(void **state) {
   (void)state;
-  const char *sets[] = {"scenario.command=neutral"};
-  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets, 1);
-  rc_data *d = new_data();
-  rc_inputs in = rc_inputs_nominal(m);
-  assert_int_equal(rc_run(m, &in, d, NULL), RC_OUTCOME_NEUTRAL);
-  assert_close(d->plant.x, 0.0, 0.0);
-  assert_true(d->res.t_engage > 0.0 && d->res.t_engage < 0.2);
-  free(d);
+  const char *sets[] = {"scenario.command=neutral", "solver.trace_every=1"};
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets, 2);
+  rows t;
+  rc_result r = run_traced(m, 2.0, &t);
   free(m);
+  assert_int_equal(r.outcome, RC_OUTCOME_NEUTRAL);
+  const double M = 0.5;
+  int n = 0;
+  for (long k = 1; k + 1 < t.n; k++) {
+    const rc_trace_row *p = &t.r[k - 1], *c = &t.r[k];
+    if (c->phase != RC_PHASE_RETURN) continue;
+    double F_det = p->x < 2.5e-3 ? 240.0 * (0.005 + p->x) : 0.0;
+    assert_close(c->v - p->v, (c->F - F_det) / M * dt, 1e-12);
+    assert_close(c->x - p->x, c->v * dt, 1e-15);
+    assert_close(c->w_tg, c->w_sl, 0.0); /* splines in mesh: the gear turns with the sleeve */
+    n++;
+  }
+  assert_true(n > 300);
+  assert_close(t.r[t.n - 1].x, 0.0, 0.0);
+  double t_min = sqrt(2 * 8e-3 / (560.0 / M));
+  assert_true(r.t_engage > t_min - dt);
+  assert_true(r.t_engage < 1.1 * t_min);
+  free(t.r);
 }
 
 /* a state that goes non-finite ends the run as NUMERIC, no crash */
@@ -215,8 +393,15 @@ static void test_sync_free(void **state) {
   rc_result r = run_file(RC_SOURCE_DIR "/params/scenarios/upshift_2_3_sync_free.yaml", NULL, 0,
                          -2.0);
   assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
-  /* crossing at 0.25 ln(900/397) = 0.204 s, commanded about t_lead before */
-  assert_true(r.t_wait > 0.15 && r.t_wait < 0.204);
+  /* The trace is piecewise linear: in [0.15, 0.20] s w_oc falls 1994 -> 1904 rpm
+   * (-1800 rpm/s), the slope over t_slope = 10 ms is exact there, and the speeds
+   * cross at w_oc = w_cc i_tg/i_cg = 3000*1.41/2.23 = 1896.86 rpm (t = 0.2049 s).
+   * The command is due once (w_oc - 1896.86)/1800 <= t_lead = 15 ms, i.e. at
+   * w_oc = 1923.86 rpm, t = 0.15 + (1994 - 1923.86)/1800 = 0.188966 s, on the next
+   * 10 us sample. (t_lead = 0: 0.2049 s; 2 t_lead: 0.1740 s.) */
+  double w_x = 3000.0 * 1.41 / 2.23, t_due = 0.15 + (1994.0 - (w_x + 1800.0 * 0.015)) / 1800.0;
+  assert_true(r.t_wait >= t_due - 1e-9 && r.t_wait < t_due + 1e-5 + 1e-9);
+  assert_close(r.t_command, r.t_wait, 1e-12); /* t_cmd = 0 */
   assert_true(r.t_p2 < 0.02); /* thesis: main sync < 20 ms */
   rc_result c = run_file(RC_UPSHIFT, NULL, 0, -2.0);
   assert_true(r.E_f < 0.2 * c.E_f);
@@ -246,6 +431,7 @@ static void test_trace(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_default_scenarios_engage),
+      cmocka_unit_test(test_default_scenarios_p2),
       cmocka_unit_test(test_dt_convergence),
       cmocka_unit_test(test_sync_fail),
       cmocka_unit_test(test_blockout_and_override),
