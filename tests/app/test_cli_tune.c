@@ -176,10 +176,30 @@ static void test_small_run(void **state) {
       "controller.presync.Kp,controller.sync.I_sync0,controller.index.Ki\n"
       "1,start,";
   assert_int_equal(strncmp(h, head, strlen(head)), 0);
-  /* sim runs the overlay */
+  /* sim runs the overlay: the same run, bit for bit, as the tune file with
+   * each tuned value set on the command line, and (the tuned values moved off
+   * the start point) another run than the untuned file's */
   c = RUN(fx, "sim", out, "--json");
   want_exit(c, 0);
   want_empty(c->err);
+  {
+    const char *argv[16] = {"sim", file};
+    char sets[3][128];
+    int argc = 2;
+    for (int i = 0; i < tuned->n; i++) {
+      snprintf(sets[i], sizeof sets[i], "%s=%.17g", tuned->keys[i], tuned->values[i].number);
+      argv[argc++] = "--set";
+      argv[argc++] = sets[i];
+    }
+    argv[argc++] = "--json";
+    argv[argc] = NULL;
+    rc_cmd *by_hand = fx_run(fx, argv);
+    want_exit(by_hand, 0);
+    want_same(c->out, by_hand->out, "sim of the overlay vs the tuned values by --set");
+    rc_cmd *untuned = RUN(fx, "sim", file, "--json");
+    want_exit(untuned, 0);
+    if (after < before) assert_true(strcmp(untuned->out, c->out) != 0);
+  }
   /* the same command again gives the same trace */
   const char *out2 = fx_path(fx, "again.yaml");
   fx_path(fx, "again.dcm");

@@ -864,6 +864,22 @@ static void test_bench(void **state) {
     print_error("no \"<number> M steps/s\" line in:\n%s", c->out);
     fail();
   }
+  /* the figures are of one run: ns/step x M steps/s = 1000 (3-4 digits printed) */
+  const char *a = strstr(c->out, " ns/step\n"), *b = strstr(c->out, " M steps/s\n");
+  assert_non_null(a);
+  assert_non_null(b);
+  while (a > c->out && a[-1] != '\n') a--;
+  while (b > c->out && b[-1] != '\n') b--;
+  assert_close(strtod(a, NULL) * strtod(b, NULL), 1000.0, 10.0);
+  /* the downshift engages at every alignment */
+  want_has(c->out, "5 runs, 5 engaged");
+  /* the engaged count is counted: with an indexing too weak for the drag
+   * (T_I(0.3 A) = 5.2 N m < 10 N m), the 2 runs at z = -2.5 mm (drag helps) and
+   * z = +2.5 mm (drag opposes) give one engagement */
+  c = RUN(fx, "bench", "--runs", "2", "--set", "controller.index.Kp=0", "--set",
+          "controller.index.Ki=0", "--set", "controller.override.I_override=0.3");
+  want_exit(c, 0);
+  want_has(c->out, "2 runs, 1 engaged");
 }
 
 int main(void) {

@@ -159,8 +159,14 @@ static void test_p2_sync_no_drag(void **state) {
   run_until(m, &s, &r, k, F, RC_PHASE_P3, 10000000);
   double T_c = 0.09 * F * cone_arm();
   assert_close(s.t_in[RC_PHASE_P2], J_eq_2 * (dw_p2 - 0.5) / T_c, 2 * dt);
-  /* P1's hydrodynamic torque is tiny: about the whole slip is left for P2 */
-  assert_close(dw_p2, w_sl - w0, 0.05);
+  /* P1: the film torque (35 N m at h0) is capped all along at the strut load's
+   * cone torque mu_solid F_BTL(x) R_c/sin(alpha_c), F_BTL = 240 (0.005 + x) N;
+   * with x = a t^2/2 over T = t_P1 the integral of (0.005 + x) is
+   * T (0.005 + x_ring/3), so P1 takes J^-1 0.09 arm 240 T (0.005 + 0.0025/3)
+   * = 3.8e-3 rad/s off the slip (5 %: a from F - F_BTL taken as constant) */
+  double T1 = s.t_in[RC_PHASE_P1];
+  double dw_p1 = 0.09 * cone_arm() * 240.0 * T1 * (0.005 + 2.5e-3 / 3.0) / J_eq_2;
+  assert_close(w_sl - w0 - dw_p2, dw_p1, 0.05 * dw_p1);
   assert_close(s.w_tg, w_sl, 0.0);
   /* with drag off the cone's work is the kinetic energy it removed from the slip */
   assert_rel(r.E_f - E_p1, 0.5 * J_eq_2 * (dw_p2 * dw_p2 - 0.25), 1e-9);

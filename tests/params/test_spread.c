@@ -708,8 +708,8 @@ static void test_quantile_normal(void **state) {
    * is Phi^-1 = 7.0344869100478356 */
   assert_close(rc_spread_quantile(&s, 1 - 1e-12), 100 + 5 * 7.0344869100478356, 1e-6);
   check_monotone(&s, -1e5, 1e5);
-  /* deterministic and pure */
-  assert_true(rc_spread_quantile(&s, 0.3) == rc_spread_quantile(&s, 0.3));
+  /* Phi^-1(0.3) = -0.52440051270804067 */
+  assert_close(rc_spread_quantile(&s, 0.3), 100 - 5 * 0.52440051270804067, 1e-9);
   /* sd = 0: the mean */
   s.sd = 0;
   assert_true(rc_spread_quantile(&s, 0.9) == 100);
