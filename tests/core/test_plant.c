@@ -648,6 +648,151 @@ static void test_return_with_detent(void **state) {
   free(t.r);
 }
 
+/* P4 contact opening and re-closing. A 0.3 ms dip of w_cc during indexing
+ * (dw_sl = -8000 rad/s^2: R_sl dw_sl = -400 m/s^2 beats tan(beta) F/M = 280)
+ * makes the sleeve frame run away from the gear: N <= 0, the contact opens;
+ * the gear keeps its speed (no drag) while the free sleeve gains F/M. When q
+ * falls back onto the sleeve, the plastic impact of 3.4 acts again, from the
+ * state after the open step: u = v tan(beta) - (w_tg - w_sl) R_sl,
+ * v -= u/(A+B) c2/M, w_tg += u/(A+B) c1 R_sl/J_eq. */
+static void test_p4_contact_recloses(void **state) {
+  (void)state;
+  const char *base[] = {FLAT_FORCE("2e5")};
+  rows t;
+  rc_result r0 = run_traced(RC_SINGLE_PI, base, RC_NSETS(base), 2e-3, &t);
+  free(t.r);
+  double tb4 = r0.t_p1 + r0.t_p2 + r0.t_p3 + r0.t_fly;
+  double t1 = tb4 + 1e-3, t2 = t1 + 3e-4, w1 = 2000.0 - 8000.0 * 1.41 * 3e-4 * 60.0 / (2 * pi);
+  char w_cc[160];
+  snprintf(w_cc, sizeof w_cc, "scenario.w_cc={t: [0, %.17g, %.17g, 5], v: [2000 rpm, 2000 rpm, "
+           "%.17g rpm, %.17g rpm]}", t1, t2, w1, w1);
+  const char *sets[] = {FLAT_FORCE("2e5"), w_cc};
+  rc_result r = run_traced(RC_SINGLE_PI, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  long k = first_row(&t, RC_PHASE_P4);
+  assert_true(k > 0);
+  while (k < t.n && !(t.r[k].N > 0.0)) k++;  /* closed after the first impact */
+  while (k < t.n && t.r[k].N > 0.0) k++;     /* opens in the dip */
+  long k_open = k;
+  assert_true(t.r[k_open].t > t1 && t.r[k_open].t <= t2 + dt);
+  while (k < t.n && !(t.r[k].N > 0.0) && t.r[k].phase == RC_PHASE_P4) k++;
+  assert_true(k < t.n && t.r[k].phase == RC_PHASE_P4); /* closed again */
+  long i = k - 1; /* the step that closed it, after the dip */
+  assert_true(t.r[i].t > t2);
+  const double A = 0.05 * 0.05 * c1_45() / J_eq_2, B = c2_45() / M;
+  /* open steps: gear speed held, sleeve free */
+  for (long j = k_open + 1; j < i; j++) {
+    assert_close(t.r[j].w_tg, t.r[j - 1].w_tg, 0.0);
+    assert_close(t.r[j].v - t.r[j - 1].v, 140.0 / M * dt, 1e-12);
+  }
+  const rc_trace_row *p = &t.r[i - 1], *c = &t.r[i];
+  double v_pre = p->v + 140.0 / M * dt, w_pre = p->w_tg;
+  double u = v_pre * 1.0 - (w_pre - c->w_sl) * 0.05;
+  assert_true(u > 0.0);
+  double P = u / (A + B);
+  assert_rel(c->v, v_pre - P * c2_45() / M, 1e-9);
+  assert_rel(c->w_tg, w_pre + P * c1_45() * 0.05 / J_eq_2, 1e-12);
+  assert_true(c->v < p->v); /* the clash slows the sleeve */
+  free(t.r);
+}
+
+/* RETURN never moves the sleeve forward past where it started. single_pi
+ * aimed 3 mm short of x_in (5 mm) under a bang-bang +-140 N: the sleeve
+ * passes 5 mm in P4, the negative force starts RETURN with the sleeve still
+ * moving forward (0.5 m/s, 280 m/s^2 back): clamped at once (x held, v = 0);
+ * it then swings about 5 mm, each forward swing clamped at the same point.
+ * The gear stays locked to the sleeve (x > x_gear); at t_max: TIMEOUT. */
+static void test_return_clamp(void **state) {
+  (void)state;
+  const char *sets[] = {"actuator.table_I=[0, 1]", "actuator.table_p=[2e5, 2e5]",
+                        "controller.single_pi.Kp=1000", "controller.single_pi.Ki=0",
+                        "controller.single_pi.dx_ref=-3 mm", "clutch_drag.model=none",
+                        "solver.trace_every=1", "solver.t_max=0.6"};
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_TIMEOUT);
+  long e = first_row(&t, RC_PHASE_RETURN);
+  assert_true(e > 0);
+  double x_ret = t.r[e - 1].x; /* where RETURN started (the step's start) */
+  assert_true(x_ret > 5e-3 && t.r[e - 1].v > 0.1);
+  assert_close(t.r[e].x, x_ret, 0.0);
+  assert_close(t.r[e].v, 0.0, 0.0);
+  int clamps = 0;
+  for (long k = e; k < t.n; k++) {
+    assert_int_equal(t.r[k].phase, RC_PHASE_RETURN);
+    assert_true(t.r[k].x <= x_ret);
+    assert_close(t.r[k].w_tg, t.r[k].w_sl, 0.0);
+    if (k > e && t.r[k].x == x_ret && t.r[k - 1].x < x_ret) clamps++;
+  }
+  assert_true(clamps >= 2);
+  free(t.r);
+}
+
+/* RETURN with fly_desync: once the sleeve is back below x_gear the gear is
+ * free and runs under Liu's drag alone, J_eq dw = k_cd i (w_cc - i w) */
+static void test_return_gear_free_run(void **state) {
+  (void)state;
+  const char *sets[] = {"scenario.command=neutral", "synchronizer.fly_desync=true",
+                        "solver.trace_every=1"};
+  rows t;
+  rc_result r = run_traced(RC_DOWNSHIFT, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_NEUTRAL);
+  double k_cd = 8 * pi * 0.0315 * (0.106 * 0.106 - 0.0965 * 0.0965) * 0.10125 * 0.10125 / 4.1e-4;
+  double w_cc = w_rpm(2000), i = 2.23;
+  int locked = 0, free_run = 0;
+  for (long k = 1; k + 1 < t.n; k++) {
+    const rc_trace_row *p = &t.r[k - 1], *c = &t.r[k];
+    if (c->phase != RC_PHASE_RETURN) continue;
+    if (c->x > 4e-3) {
+      assert_close(c->w_tg, c->w_sl, 0.0);
+      locked++;
+    } else {
+      assert_rel(c->w_tg - p->w_tg, k_cd * i * (w_cc - i * p->w_tg) / J_eq_2 * dt, 1e-6);
+      free_run++;
+    }
+  }
+  assert_true(locked > 50 && free_run > 50);
+  free(t.r);
+}
+
+/* the detent pushes the sleeve back to NEUTRAL: PRESYNC aimed at 0.1 mm
+ * (dx1 = -2.4 mm, P law 10000 A/m), a valve giving 1.5 N above 0.6 A and none
+ * below 0.5 A, and a 1 ms dead time: the sleeve leaves neutral (1.5 N > 1.2 N
+ * hold), the force drops, and with F = 0 the detent alone decelerates it,
+ * M dv = -F_BTL(x) = -240 (0.005 + x) N, back to x = 0 (phase NEUTRAL, at
+ * rest); 1.5 N then starts P1 again */
+static void test_p1_detent_back_to_neutral(void **state) {
+  (void)state;
+  const char *sets[] = {"actuator.table_I=[0, 0.5, 0.6, 1]",
+                        "actuator.table_p=[0, 0, 2142.857142857143, 2142.857142857143]",
+                        "controller.presync.Kp=10000", "controller.presync.Ki=0",
+                        "controller.presync.dx1=-2.4 mm", "actuator.t_dead=1e-3",
+                        "solver.t_max=0.06", "solver.trace_every=1"};
+  rows t;
+  rc_result r = run_traced(RC_DOWNSHIFT, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_TIMEOUT);
+  long k = first_row(&t, RC_PHASE_P1);
+  assert_true(k > 0);
+  int n_free = 0;
+  for (; k < t.n && t.r[k].phase == RC_PHASE_P1; k++) {
+    const rc_trace_row *p = &t.r[k - 1], *c = &t.r[k];
+    if (c->F != 0.0) continue;
+    assert_close(c->v - p->v, -240.0 * (0.005 + p->x) / M * dt, 1e-15);
+    n_free++;
+  }
+  assert_true(n_free > 100);
+  assert_true(k < t.n);
+  assert_int_equal(t.r[k].phase, RC_PHASE_NEUTRAL);
+  assert_close(t.r[k].x, 0.0, 0.0);
+  assert_close(t.r[k].v, 0.0, 0.0);
+  assert_true(t.r[k - 1].v < 0.0);
+  /* left again only by a force above the hold F_BTL(0) = 1.2 N */
+  while (k < t.n && t.r[k].phase == RC_PHASE_NEUTRAL) k++;
+  assert_true(k < t.n && t.r[k].phase == RC_PHASE_P1);
+  assert_close(t.r[k].F, 1.5, 1e-9);
+  free(t.r);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_p1_constant_force),
@@ -670,6 +815,10 @@ int main(void) {
       cmocka_unit_test(test_p3_ramping_w_cc),
       cmocka_unit_test(test_fly_residual_cone),
       cmocka_unit_test(test_return_with_detent),
+      cmocka_unit_test(test_p4_contact_recloses),
+      cmocka_unit_test(test_return_clamp),
+      cmocka_unit_test(test_return_gear_free_run),
+      cmocka_unit_test(test_p1_detent_back_to_neutral),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
