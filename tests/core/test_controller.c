@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "core/rc_controller.h"
+#include "core/rc_rng.h"
 #include "util/rc_fixture.h"
 
 static const double h = 1e-5; /* ctrl_dt = dt by default */
@@ -167,8 +168,16 @@ static void test_sensor_noise(void **state) {
   }
   assert_close(sum / n, 0.0, 5 * 1e-5 / sqrt(n));
   assert_rel(sqrt(sum2 / n), sqrt(1e-10 + 1e-12 / 12), 0.03);
+  /* the stream is Random123's Philox2x64-10 (known answer for counter 0, key 0:
+   * ca00a0459843d731 66c24222c9a845b5), Box-Muller on the two words mapped to
+   * the odd multiples of 2^-53 */
+  philox2x64_ctr_t kat = rc_philox2(0, 0, 0);
+  assert_true(kat.v[0] == 0xca00a0459843d731ULL && kat.v[1] == 0x66c24222c9a845b5ULL);
+  double u1 = ((double)(0xca00a0459843d731ULL >> 12) + 0.5) / 4503599627370496.0;
+  double u2 = ((double)(0x66c24222c9a845b5ULL >> 12) + 0.5) / 4503599627370496.0;
+  assert_close(rc_gauss(0, 0, 0), sqrt(-2.0 * log(u1)) * cos(2.0 * 3.14159265358979323846 * u2),
+               1e-15);
   /* the stream depends on (seed, sample, counter) only */
-  assert_close(rc_gauss(7, 3, 11), rc_gauss(7, 3, 11), 0.0);
   assert_true(rc_gauss(7, 3, 11) != rc_gauss(7, 4, 11));
   assert_true(rc_gauss(7, 3, 11) != rc_gauss(8, 3, 11));
   free(c);
@@ -234,6 +243,110 @@ static void test_single_pi(void **state) {
   free(m);
 }
 
+/* command: neutral: RETURN at once, a PI towards x = 0 (Kp 150 A/m, Ki set to
+ * 1000 A/(m s) here): at 2 mm I = -150*2e-3 - 1000*2e-3*h = -0.30002 A; at
+ * x_in the P part alone is -1.2 A, clamped to -I_max */
+static void test_return_state(void **state) {
+  (void)state;
+  const char *sets[] = {"scenario.command=neutral", "controller.ret.Kp=150",
+                        "controller.ret.Ki=1000"};
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets, RC_NSETS(sets));
+  rc_controller *c = new_controller(m);
+  feed f = {m, c, 0};
+  double I = sample(&f, 2e-3, 0.0);
+  assert_true(c->commanded);
+  assert_int_equal(c->state, RC_CTRL_RETURN);
+  assert_close(I, -150 * 2e-3 - 1000 * 2e-3 * h, 1e-15);
+  I = sample(&f, 2e-3, 0.0);
+  assert_close(I, -150 * 2e-3 - 1000 * 4e-3 * h, 1e-15);
+  I = sample(&f, 8e-3, 0.0);
+  assert_close(I, -1.0, 0.0);
+  free(c);
+  free(m);
+}
+
+/* walk a supervisor to UNBLOCK (synchronized at the ring) */
+static void to_unblock(feed *f) {
+  const rc_model *m = f->m;
+  sample(f, 0.0, 80.0);
+  sample(f, m->x_ring, 80.0);
+  sample(f, m->x_ring, 0.3);
+  assert_int_equal(f->c->state, RC_CTRL_UNBLOCK);
+}
+
+/* fly_desync: the abort check (SPEC 3.5) runs once, on the first sample with
+ * x_m >= x_ring_free, aborts when |w_sl - w_tg| > delta_abort (1 rad/s), and is
+ * skipped when that sample already lies at or past x_gear */
+static void test_abort_check(void **state) {
+  (void)state;
+  const char *sets[] = {"synchronizer.fly_desync=true"};
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets, RC_NSETS(sets));
+  rc_controller *c = new_controller(m);
+  feed f = {m, c, 0};
+  /* below x_ring_free: no check yet, whatever the slip */
+  to_unblock(&f);
+  sample(&f, m->x_ring_free - 1e-6, 5.0);
+  assert_int_equal(c->state, RC_CTRL_UNBLOCK);
+  sample(&f, m->x_ring_free, 1.01);
+  assert_int_equal(c->state, RC_CTRL_ABORT);
+  /* a slip within delta_abort passes, and the check is not repeated */
+  rc_controller_reset(m, c, 7, 0);
+  f.k = 0;
+  to_unblock(&f);
+  sample(&f, m->x_ring_free, 0.99);
+  assert_int_equal(c->state, RC_CTRL_UNBLOCK);
+  sample(&f, m->x_ring_free + 1e-5, 5.0);
+  assert_int_equal(c->state, RC_CTRL_UNBLOCK);
+  /* first seen at x_gear: indexing has begun, no abort */
+  rc_controller_reset(m, c, 7, 0);
+  f.k = 0;
+  to_unblock(&f);
+  sample(&f, m->x_gear, 5.0);
+  assert_int_equal(c->state, RC_CTRL_INDEX);
+  free(c);
+  free(m);
+  /* without fly_desync there is no check */
+  m = rc_fixture_model(RC_DOWNSHIFT, NULL, 0);
+  c = new_controller(m);
+  f = (feed){m, c, 0};
+  to_unblock(&f);
+  sample(&f, m->x_ring_free, 5.0);
+  assert_int_equal(c->state, RC_CTRL_UNBLOCK);
+  free(c);
+  free(m);
+}
+
+/* the OVERRIDE condition must hold on consecutive samples for t_trig: a move
+ * of the rail (v_est above v_trig) restarts the count */
+static void test_override_trigger_restarts(void **state) {
+  (void)state;
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, NULL, 0);
+  rc_controller *c = new_controller(m);
+  feed f = {m, c, 0};
+  to_unblock(&f);
+  double x = m->x_gear + 1e-4;
+  sample(&f, x, 0.0);
+  assert_int_equal(c->state, RC_CTRL_INDEX);
+  long n_trig = (long)(m->t_trig / h + 0.5);
+  /* stuck until the estimate is below v_trig, then half of t_trig */
+  while (c->v_est > m->v_trig) sample(&f, x, 0.0);
+  for (long i = 0; i < n_trig / 2; i++) sample(&f, x, 0.0);
+  assert_int_equal(c->state, RC_CTRL_INDEX);
+  /* a 0.1 mm step: v_est += alpha*(10 m/s - v_est) = 0.196 m/s > v_trig */
+  x += 1e-4;
+  sample(&f, x, 0.0);
+  assert_true(c->v_est > m->v_trig);
+  long k_below = -1;
+  while (c->state == RC_CTRL_INDEX && f.k < 100000) {
+    sample(&f, x, 0.0);
+    if (k_below < 0 && c->v_est <= m->v_trig) k_below = f.k - 1;
+  }
+  assert_int_equal(c->state, RC_CTRL_OVERRIDE);
+  assert_int_equal(f.k - 1 - k_below, n_trig);
+  free(c);
+  free(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_supervisor_sequence),
@@ -244,6 +357,9 @@ int main(void) {
       cmocka_unit_test(test_speed_crossing_lead),
       cmocka_unit_test(test_speed_crossing_growing_and_timeout),
       cmocka_unit_test(test_single_pi),
+      cmocka_unit_test(test_return_state),
+      cmocka_unit_test(test_abort_check),
+      cmocka_unit_test(test_override_trigger_restarts),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
