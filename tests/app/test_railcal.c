@@ -4,6 +4,7 @@
  * stderr captured in mkstemp files of a per-test mkdtemp directory, stdin from
  * /dev/null and the source dir as working directory, and checks the exit status,
  * the messages and the output (SPEC sections 6, 7 and Appendix A). */
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -625,6 +626,56 @@ static void test_help_bench(void **state) {
             (const char *const[]){"FILE", "--runs", "--set", "M steps/s", NULL});
 }
 
+/* every option a command's help names is one the command knows: run alone
+ * (no file, no value) it may be refused for that, never as an unknown option */
+static void test_help_options_known(void **state) {
+  rc_fx *fx = *state;
+  static const char *const cmds[][2] = {{"sim", NULL},    {"params", "check"}, {"bench", NULL},
+                                        {"batch", NULL},  {"export", NULL},    {"tune", NULL},
+                                        {"report", NULL}, {"plot", NULL}};
+  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+    const char *a0 = cmds[i][0], *a1 = cmds[i][1];
+    rc_cmd *h = a1 ? RUN(fx, a0, a1, "--help") : RUN(fx, a0, "--help");
+    want_exit(h, 0);
+    char *text = strdup(h->out);
+    assert_non_null(text);
+    int n_opts = 0;
+    /* option lines: indented, starting with '-'; the names end at the
+     * two spaces before the description */
+    for (char *line = strtok(text, "\n"); line; line = strtok(NULL, "\n")) {
+      char *p = line;
+      while (*p == ' ') p++;
+      if (p == line || *p != '-') continue;
+      char *end = strstr(p, "  ");
+      if (end) *end = '\0';
+      for (char *o = strstr(p, "--"); o; o = strstr(o + 2, "--")) {
+        size_t n = 2;
+        while (isalnum((unsigned char)o[n]) || o[n] == '-') n++;
+        char opt[64];
+        assert_true(n > 2 && n < sizeof opt);
+        memcpy(opt, o, n);
+        opt[n] = '\0';
+        if (strcmp(opt, "--help") == 0) continue;
+        rc_cmd *c = a1 ? RUN(fx, a0, a1, opt) : RUN(fx, a0, opt);
+        if (strstr(c->err, "unknown option")) {
+          print_error("railcal %s%s%s: help names %s, the command refuses it: %s", a0,
+                      a1 ? " " : "", a1 ? a1 : "", opt, c->err);
+          fail();
+        }
+        n_opts++;
+      }
+    }
+    assert_true(n_opts >= 1);
+    free(text);
+    /* the fixture keeps a bounded number of commands: release this command's */
+    for (int k = 0; k < fx->n_cmds; k++) {
+      free(fx->cmds[k].out);
+      free(fx->cmds[k].err);
+    }
+    fx->n_cmds = 0;
+  }
+}
+
 /* every command's help lists the help option itself */
 static void test_help_lists_help_option(void **state) {
   rc_fx *fx = *state;
@@ -914,6 +965,7 @@ int main(void) {
       T(test_help_sim),
       T(test_help_params),
       T(test_help_bench),
+      T(test_help_options_known),
       T(test_help_lists_help_option),
       T(test_usage_errors),
       T(test_params_keys_rejects_unknown_option),
