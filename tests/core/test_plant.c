@@ -397,8 +397,9 @@ static double chamfer_accel(double F, double J, double dw_sl) {
  * Thin oil (mu_oil/14) and a stiff detent (k_spring 8000 N/m: F_BTL 120..180 N,
  * cap 3.2..4.8 N m) make the film torque start below the cap (2.5 N m at h0)
  * and reach it during P1, so both branches are checked step by step against
- * the state of the previous trace row. A constant h = h0 would stay 2.5 N m
- * (off by up to 90 %); an uncapped film would exceed the cap by up to 5x. */
+ * the state of the previous trace row. A constant h = h0 would stay near
+ * 2.5 N m where the film reaches the cap (3.2-4.8 N m, 20-50 % off); an
+ * uncapped film would exceed the cap by up to 5x. */
 static void test_p1_squeeze_film(void **state) {
   (void)state;
   const char *sets[] = {FLAT_FORCE("4e5"), "synchronizer.mu_oil=0.005",
