@@ -614,6 +614,10 @@ static void test_fly_residual_cone(void **state) {
   for (long k = e + 1; k < t.n && t.r[k].phase == RC_PHASE_FLY; k++, n++)
     assert_rel(t.r[k].w_tg - t.r[k - 1].w_tg, dw_step, 1e-6);
   assert_true(n > 100);
+  /* in P4 the residual torque is the only one on the gear: the indexing
+   * margin at contact is T_I/T_res = 140 R_sl (1 - mu_ch)/(mu_ch + 1)/0.53 = 11.2 */
+  double T_I = 140.0 * 0.05 * (1 - 0.08) / (0.08 + 1.0);
+  assert_rel(r.index_margin, T_I / (0.09 * 20.0 * cone_arm()), 1e-9);
   free(t.r);
 }
 
