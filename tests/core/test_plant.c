@@ -7,6 +7,7 @@
 #include "core/rc_plant.h"
 #include "core/rc_sim.h"
 #include "util/rc_fixture.h"
+#include "util/rc_trace_rows.h"
 
 static const double pi = 3.14159265358979323846;
 static const double dt = 1e-5; /* thesis step, the default solver.dt */
@@ -325,43 +326,18 @@ static const double T_GRID = 2e-5;   /* s, two steps */
       "controller.single_pi.Kp=1000", "controller.single_pi.Ki=0",                \
       "controller.single_pi.dx_ref=1 mm", "clutch_drag.model=none", "solver.trace_every=1"
 
-typedef struct rows {
-  rc_trace_row *r;
-  long n, cap;
-} rows;
-
-static void keep_row(void *user, const rc_trace_row *row) {
-  rows *t = user;
-  if (t->n == t->cap) {
-    t->cap = t->cap ? 2 * t->cap : 4096;
-    t->r = realloc(t->r, (size_t)t->cap * sizeof *t->r);
-    assert_non_null(t->r);
-  }
-  t->r[t->n++] = *row;
-}
+typedef rc_rows rows;
 
 /* run FILE with the overrides at alignment z, every step traced */
 static rc_result run_traced(const char *file, const char *const *sets, int n_sets, double z,
                             rows *t) {
   rc_model *m = rc_fixture_model(file, sets, n_sets);
-  rc_data *d = calloc(1, sizeof *d);
-  assert_non_null(d);
-  *t = (rows){0};
-  rc_trace tr = {keep_row, t};
-  rc_inputs in = {.z = z, .seed = 0, .sample = 0};
-  rc_run(m, &in, d, &tr);
-  rc_result r = d->res;
-  free(d);
+  rc_result r = rc_rows_run(m, z, 0, 0, t);
   free(m);
   return r;
 }
 
-/* index of the first row in phase ph (-1: none) */
-static long first_row(const rows *t, rc_phase ph) {
-  for (long k = 0; k < t->n; k++)
-    if (t->r[k].phase == ph) return k;
-  return -1;
-}
+static long first_row(const rows *t, rc_phase ph) { return rc_rows_first(t, ph); }
 
 /* time from an interpolated phase entry at tb to the start of the next step */
 static double to_grid(double tb) { return (floor(tb / dt + 1e-9) + 1.0) * dt - tb; }

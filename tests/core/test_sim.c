@@ -4,6 +4,7 @@
 
 #include "core/rc_sim.h"
 #include "util/rc_fixture.h"
+#include "util/rc_trace_rows.h"
 
 static const double pi = 3.14159265358979323846;
 
@@ -49,38 +50,14 @@ static double valve_p(double I) {
   return tp[i] + (I - tI[i]) * (tp[i + 1] - tp[i]) / (tI[i + 1] - tI[i]);
 }
 
-typedef struct rows {
-  rc_trace_row *r;
-  long n, cap;
-} rows;
-
-static void keep_row(void *user, const rc_trace_row *row) {
-  rows *t = user;
-  if (t->n == t->cap) {
-    t->cap = t->cap ? 2 * t->cap : 4096;
-    t->r = realloc(t->r, (size_t)t->cap * sizeof *t->r);
-    assert_non_null(t->r);
-  }
-  t->r[t->n++] = *row;
-}
+typedef rc_rows rows;
 
 /* run a model at alignment z with every step traced */
 static rc_result run_traced(const rc_model *m, double z_mm, rows *t) {
-  rc_data *d = new_data();
-  *t = (rows){0};
-  rc_trace tr = {keep_row, t};
-  rc_inputs in = {.z = z_mm * 1e-3, .seed = 1, .sample = 0};
-  rc_run(m, &in, d, &tr);
-  rc_result r = d->res;
-  free(d);
-  return r;
+  return rc_rows_run(m, z_mm * 1e-3, 1, 0, t);
 }
 
-static long first_row(const rows *t, rc_phase ph) {
-  for (long k = 0; k < t->n; k++)
-    if (t->r[k].phase == ph) return k;
-  return -1;
-}
+static long first_row(const rows *t, rc_phase ph) { return rc_rows_first(t, ph); }
 
 /* P2 time from the trace's shift force: from the gear speed at P2 entry,
  * J_eq w' = s 0.09 F R_c/sin(alpha_c) + k_cd i (w_cc - i w) solved exactly over
