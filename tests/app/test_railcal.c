@@ -915,13 +915,15 @@ static void test_bench(void **state) {
     print_error("no \"<number> M steps/s\" line in:\n%s", c->out);
     fail();
   }
-  /* the figures are of one run: ns/step x M steps/s = 1000 (3-4 digits printed) */
+  /* the figures are of one run: ns/step x M steps/s = 1000, to the rounding of
+   * the printed %.2f and %.1f */
   const char *a = strstr(c->out, " ns/step\n"), *b = strstr(c->out, " M steps/s\n");
   assert_non_null(a);
   assert_non_null(b);
   while (a > c->out && a[-1] != '\n') a--;
   while (b > c->out && b[-1] != '\n') b--;
-  assert_close(strtod(a, NULL) * strtod(b, NULL), 1000.0, 10.0);
+  double ns = strtod(a, NULL), ms = strtod(b, NULL);
+  assert_close(ns * ms, 1000.0, 0.05 * ns + 0.005 * ms + 1e-9);
   /* the downshift engages at every alignment */
   want_has(c->out, "5 runs, 5 engaged");
   /* the engaged count is counted: with an indexing too weak for the drag
