@@ -33,7 +33,7 @@ static bool exists_nonempty(const char *path) {
 
 static void want_file(const char *dir, const char *name) {
   char p[PATH_MAX + 64];
-  snprintf(p, sizeof p, "%s/%s", dir, name);
+  assert_true(snprintf(p, sizeof p, "%s/%s", dir, name) < (int)sizeof p);
   if (!exists_nonempty(p)) {
     print_error("%s is missing or empty\n", p);
     fail();

@@ -160,7 +160,7 @@ static inline int rc_jstring(rc_jparser *P, char **out) {
       case 'r': buf[n++] = '\r'; break;
       case 't': buf[n++] = '\t'; break;
       case 'u': {
-        unsigned cp, lo;
+        unsigned cp = 0, lo = 0;
         if (rc_jhex4(P, &cp) != 0) {
           free(buf);
           return -1;

@@ -20,7 +20,7 @@ static inline void rc_rm_tree(const char *path) {
   while ((e = readdir(d))) {
     if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
     char p[PATH_MAX + 64];
-    snprintf(p, sizeof p, "%s/%s", path, e->d_name);
+    if (snprintf(p, sizeof p, "%s/%s", path, e->d_name) >= (int)sizeof p) continue;
     struct stat sb;
     if (lstat(p, &sb) == 0 && S_ISDIR(sb.st_mode))
       rc_rm_tree(p);
