@@ -15,14 +15,11 @@
 #include "params/rc_params.h"
 
 /* rc_model_build moves from core/rc_model.h to params/rc_compile.h */
+#include "core/rc_model.h"
 #if defined(__has_include)
 #if __has_include("params/rc_compile.h")
 #include "params/rc_compile.h"
-#else
-#include "core/rc_model.h"
 #endif
-#else
-#include "core/rc_model.h"
 #endif
 
 #ifndef RC_SOURCE_DIR

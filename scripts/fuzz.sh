@@ -96,7 +96,8 @@ for h in "${harnesses[@]}"; do
       case "$f" in *.md|*.txt.md) continue ;; esac
       echo "== fuzz $h: regression $f"
       t0=$(date +%s)
-      if ! "$exe" "${common[@]}" -artifact_prefix="$art" "$f" >"$build/regression.log" 2>&1; then
+      if ! "$exe" "${common[@]}" -artifact_prefix="$build/artifacts/regression-" "$f" \
+           >"$build/regression.log" 2>&1; then
         tail -n 30 "$build/regression.log"
         echo "fuzz.sh: regression $f FAILS ($(( $(date +%s) - t0 )) s)"
         failed+=("$h: regression $f")
@@ -105,11 +106,12 @@ for h in "${harnesses[@]}"; do
   fi
 
   echo "== fuzz $h: ${share} s"
+  touch "$build/artifacts/.start-$h"
   if ! "$exe" "${common[@]}" -max_len="${max_len[$h]}" -dict="$build/railcal.dict" \
        -max_total_time="$share" -print_final_stats=1 -artifact_prefix="$art" \
        "$build/corpus/$h" "$(seeds "$h")" >"$build/fuzz-$h.log" 2>&1; then
     tail -n 60 "$build/fuzz-$h.log"
-    for a in "$art"*; do [ -f "$a" ] && show "$a"; done
+    find "$art" -type f -newer "$build/artifacts/.start-$h" | while read -r a; do show "$a"; done
     failed+=("$h: finding (log $build/fuzz-$h.log)")
   else
     grep -E "^Done|stat::number_of_executed_units|stat::peak_rss" "$build/fuzz-$h.log" || true
