@@ -70,7 +70,7 @@ seeds() {
   local d="$build/seeds/$1"
   rm -rf "$d"; mkdir -p "$d"
   case "$1" in
-    params) cp params/thesis.yaml params/scenarios/*.yaml "$d/" ;;
+    params) cp params/thesis.yaml params/scenarios/*.yaml fuzz/seeds/params/* "$d/" ;;
     set) cp fuzz/seeds/set/* "$d/" ;;
   esac
   echo "$d"
