@@ -28,8 +28,9 @@ done
 case "$total" in ''|*[!0-9]*) echo "fuzz.sh: --time takes whole seconds" >&2; exit 2 ;; esac
 start=$(date +%s)
 
-# clang with its sanitizer and libFuzzer runtimes, and the libraries of params/
-packages=(clang libclang-rt-dev cmake pkg-config libyaml-dev libgsl-dev librandom123-dev)
+# clang with its sanitizer and libFuzzer runtimes, llvm (llvm-symbolizer for
+# readable stack traces), and the libraries of params/
+packages=(clang libclang-rt-dev llvm cmake pkg-config libyaml-dev libgsl-dev librandom123-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
