@@ -48,26 +48,30 @@ find_package(Threads REQUIRED)
 set(RAILCAL_BUILD_FLAGS "${CMAKE_BUILD_TYPE} ${CMAKE_C_FLAGS} ${CMAKE_C_FLAGS_${CMAKE_BUILD_TYPE}} -ffp-contract=off")
 string(STRIP "${RAILCAL_BUILD_FLAGS}" RAILCAL_BUILD_FLAGS)
 
-# params: the parameter table, units, YAML loading, validation, dump
+# params: the parameter table, units, YAML loading, validation, dump, and the
+# compile step from a parameter set to the core model
 add_library(rc_params STATIC
-  core/rc_enums.c
+  params/rc_compile.c
   params/rc_units.c
   params/rc_params.c
   params/rc_yaml.c
   params/rc_spread.c
   params/rc_tune_spec.c)
 target_include_directories(rc_params PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(rc_params PUBLIC PkgConfig::YAML PkgConfig::GSL ${MATH_LIB})
+target_link_libraries(rc_params PUBLIC rc_core PkgConfig::YAML PkgConfig::GSL ${MATH_LIB})
 
-# core: the lean fixed-step engine (no I/O, no allocation in the step)
+# core: the lean fixed-step engine (no I/O, no allocation in the step); the ground
+# floor, it links nothing of railcal
 add_library(rc_core STATIC
+  core/rc_enums.c
+  core/rc_status.c
   core/rc_model.c
   core/rc_actuator.c
   core/rc_controller.c
   core/rc_plant.c
   core/rc_sim.c)
 target_include_directories(rc_core PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
-target_link_libraries(rc_core PUBLIC rc_params ${MATH_LIB})
+target_link_libraries(rc_core PUBLIC ${MATH_LIB})
 
 # batch: sampling plans, statistics, the OpenMP sweep engine
 add_library(rc_batch STATIC

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "app/rc_cli.h"
+#include "params/rc_compile.h"
 
 static const char rc_usage[] =
     "usage: railcal COMMAND [options]\n"

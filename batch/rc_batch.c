@@ -8,6 +8,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "params/rc_compile.h"
+
 rc_status rc_batch_ctx_init(rc_batch_ctx *ctx, const rc_param_set *nominal,
                             const rc_spread_set *spread, rc_plan plan, uint64_t seed,
                             uint64_t n, rc_diag *diag) {

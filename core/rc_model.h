@@ -2,13 +2,21 @@
  * the constants derived from them, built once and read-only afterwards.
  *
  * Like MuJoCo's mjModel, an rc_model is shared read-only by every run (and every
- * thread of a sweep); all mutable state lives in rc_data (core/rc_sim.h). */
+ * thread of a sweep); all mutable state lives in rc_data (core/rc_sim.h).
+ *
+ * Layering: core is the ground floor and includes nothing from params/ or above
+ * (checked by the layering test in tests/CMakeLists.txt). The model is built
+ * from a parameter set by params/rc_compile.c, like MuJoCo's compiler turns the
+ * spec into mjModel: fields marked SI in params/rc_param_table.h are copied
+ * there by the table itself, only the derived constants are written by hand. */
 #ifndef RC_MODEL_H
 #define RC_MODEL_H
 
+#include <stdbool.h>
+
 #include "core/rc_enums.h"
+#include "core/rc_limits.h"
 #include "core/rc_status.h"
-#include "params/rc_params.h"
 
 /* a piecewise-linear signal of time in SI, or a constant (n == 1) */
 typedef struct rc_pwl {
@@ -112,10 +120,6 @@ typedef struct rc_model {
   /* outcome */
   double t_block;          /* [s] */
 } rc_model;
-
-/* build the model from a validated parameter set (rc_params_load validates);
- * fails only on values the model cannot represent, with a message in diag */
-rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag);
 
 /* spline alignment wrapped into [-pitch/2, pitch/2) [m] */
 double rc_wrap_z(const rc_model *m, double z);

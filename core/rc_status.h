@@ -1,7 +1,8 @@
 /* rc_status.h - the one result-code type of railcal.
  *
  * 0 is success, negative values are failures. Every function that can fail
- * returns an rc_status, and rc_status_name() names each code. */
+ * returns an rc_status, and rc_status_name() names each code; the message for
+ * the user goes into an rc_diag. */
 #ifndef RC_STATUS_H
 #define RC_STATUS_H
 
@@ -29,5 +30,10 @@ const char *rc_status_name(rc_status s);
 
 /* process exit code for a status: 0 ok, 2 bad input, 1 internal failure */
 int rc_status_exit_code(rc_status s);
+
+/* a diagnostic for the user: "file:line: key: what was wrong, what was expected" */
+typedef struct rc_diag {
+  char msg[1024];
+} rc_diag;
 
 #endif

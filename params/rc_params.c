@@ -29,7 +29,7 @@
 
 const rc_param_info rc_param_infos[RC_PARAM_COUNT] = {
 /* clang-format off */
-#define RC_PARAM_INFO_(type, sec, key, field, unit, def, lo, hi, flags, help)         \
+#define RC_PARAM_INFO_(type, sec, key, field, unit, def, lo, hi, flags, help, model)  \
   {RC_PT_##type, sec, key, sec "." key, unit, def, lo, hi, flags, help, RC_NAMES_##type, \
    offsetof(rc_params, field)},
     RC_PARAM_TABLE(RC_PARAM_INFO_)

@@ -3,8 +3,8 @@
  * struct rc_params is generated from the table in rc_param_table.h. Values are
  * stored in each key's documented unit (SPEC section 7: angles in degrees, pitch,
  * clearance and z in mm, everything else SI), so that `params dump` prints them
- * with %.17g and a dump read back reproduces them bit for bit. The model
- * (core/rc_model.h) converts to SI once when it is built.
+ * with %.17g and a dump read back reproduces them bit for bit. The compile step
+ * (params/rc_compile.h) converts to SI once when it builds the model.
  *
  * rc_params is plain data: it can be copied with = and holds no pointers. */
 #ifndef RC_PARAMS_H
@@ -14,17 +14,10 @@
 #include <stdio.h>
 
 #include "core/rc_enums.h"
+#include "core/rc_limits.h"
 #include "core/rc_status.h"
 #include "params/rc_param_table.h"
 
-/* largest number of points in a list (the valve table) */
-#define RC_LIST_MAX 32
-/* largest number of points in a piecewise-linear signal */
-#define RC_SIGNAL_MAX 2048
-/* largest valve dead time [plant steps] */
-#define RC_DEAD_MAX 8192
-/* largest speed_crossing slope window, t_slope/ctrl_dt [controller samples] */
-#define RC_SLOPE_WINDOW_MAX 4096
 
 /* a list of reals in the key's unit */
 typedef struct rc_list {
@@ -59,7 +52,7 @@ typedef struct rc_signal {
 /* the complete parameter set, one field per table row (see rc_param_table.h for
  * each field's key, unit and meaning) */
 typedef struct rc_params {
-#define RC_PARAM_FIELD_(type, sec, key, field, unit, def, lo, hi, flags, help) \
+#define RC_PARAM_FIELD_(type, sec, key, field, unit, def, lo, hi, flags, help, model) \
   RC_DECL_##type(field)
   RC_PARAM_TABLE(RC_PARAM_FIELD_)
 #undef RC_PARAM_FIELD_
@@ -85,7 +78,7 @@ typedef enum rc_param_type {
 
 /* index of each parameter in the table: RC_P_<field> */
 typedef enum rc_param_id {
-#define RC_PARAM_ID_(type, sec, key, field, unit, def, lo, hi, flags, help) RC_P_##field,
+#define RC_PARAM_ID_(type, sec, key, field, unit, def, lo, hi, flags, help, model) RC_P_##field,
   RC_PARAM_TABLE(RC_PARAM_ID_)
 #undef RC_PARAM_ID_
   RC_PARAM_COUNT
@@ -113,11 +106,6 @@ typedef struct rc_param_origin {
   const char *file[RC_PARAM_COUNT]; /* NULL: the default; "--set" for overrides */
   int line[RC_PARAM_COUNT];         /* 1-based line, 0 when not from a file */
 } rc_param_origin;
-
-/* a diagnostic for the user: "file:line: key: what was wrong, what was expected" */
-typedef struct rc_diag {
-  char msg[1024];
-} rc_diag;
 
 /* a loaded parameter set: the values, their origins and the files they came from
  * (the file names the origins point to are owned here) */

@@ -25,7 +25,7 @@ _Static_assert(sizeof(((rc_param_set *)0)->files) / sizeof(((rc_param_set *)0)->
 
 /* size of each parameter's field in rc_params */
 static const size_t rc_field_sizes[RC_PARAM_COUNT] = {
-#define RC_FIELD_SIZE_(type, sec, key, field, unit, def, lo, hi, flags, help) \
+#define RC_FIELD_SIZE_(type, sec, key, field, unit, def, lo, hi, flags, help, model) \
   sizeof(((rc_params *)0)->field),
     RC_PARAM_TABLE(RC_FIELD_SIZE_)
 #undef RC_FIELD_SIZE_

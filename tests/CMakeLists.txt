@@ -2,12 +2,14 @@
 find_library(CMOCKA_LIB cmocka REQUIRED)
 set(RC_TESTS_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
-# rc_add_test(<folder> <name> <libs...>) builds tests/<folder>/test_<name>.c
+# rc_add_test(<folder> <name> <libs...>) builds tests/<folder>/test_<name>.c; every
+# test links rc_params too, for the fixture that loads a model from a parameter
+# file (tests/util/rc_fixture.h)
 function(rc_add_test folder name)
   set(target test_${folder}_${name})
   add_executable(${target} ${RC_TESTS_DIR}/${folder}/test_${name}.c)
   target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR} ${RC_TESTS_DIR})
-  target_link_libraries(${target} PRIVATE ${ARGN} ${CMOCKA_LIB})
+  target_link_libraries(${target} PRIVATE ${ARGN} rc_params ${CMOCKA_LIB})
   target_compile_definitions(${target} PRIVATE
     RC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     RC_BINARY_DIR="${CMAKE_BINARY_DIR}"

@@ -6,6 +6,7 @@
 #include <stdlib.h>
 
 #include "core/rc_model.h"
+#include "params/rc_compile.h"
 #include "params/rc_params.h"
 #include "util/rc_test.h"
 

@@ -1,0 +1,123 @@
+/* rc_compile.c - the model from a parameter set: table copies in SI, then the
+ * derived constants (SPEC 3, 4, 5). */
+#include "params/rc_compile.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "params/rc_units.h"
+
+/* a value in its documented unit (the table's unit column) to SI */
+static double rc_si(rc_param_id id, double value) {
+  return rc_units_to_si(value, rc_param_infos[id].unit);
+}
+
+/* copy of a row marked SI: reals converted with their unit, the rest as is;
+ * a row type without a macro here cannot be marked SI */
+#define RC_COPY_SI(type, field, unit) RC_COPY_SI_##type(field, unit)
+#define RC_COPY_NO(type, field, unit)
+#define RC_COPY_SI_REAL(field, unit) m->field = rc_units_to_si(p->field, unit);
+#define RC_COPY_SI_PLAIN_(field) m->field = p->field;
+#define RC_COPY_SI_INT(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_COPY_SI_BOOL(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_COPY_SI_GEAR(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_COPY_SI_ENUM_COMMAND(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_COPY_SI_ENUM_MODE(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_COPY_SI_ENUM_START(field, unit) RC_COPY_SI_PLAIN_(field)
+
+static void rc_pwl_from_signal(const rc_signal *s, rc_pwl *out) {
+  out->n = s->n;
+  for (int i = 0; i < s->n; i++) {
+    out->t[i] = s->t[i];
+    out->v[i] = s->v[i];
+  }
+}
+
+rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
+  memset(m, 0, sizeof *m);
+
+  /* the plain parameters, in SI, from the table */
+#define RC_COPY_(type, sec, key, field, unit, def, lo, hi, flags, help, model) \
+  RC_COPY_##model(type, field, unit)
+  RC_PARAM_TABLE(RC_COPY_)
+#undef RC_COPY_
+
+  /* solver */
+  m->n_ctrl = (int)lround(p->ctrl_dt / p->dt);
+  if (m->n_ctrl < 1) m->n_ctrl = 1;
+  m->ctrl_dt = m->n_ctrl * m->dt;
+
+  /* actuator */
+  m->n_table = p->table_I.n;
+  for (int i = 0; i < m->n_table; i++) {
+    m->table_I[i] = p->table_I.v[i];
+    m->table_p[i] = p->table_p.v[i];
+  }
+  m->lag = p->tau_p > 0.0 ? 1.0 - exp(-p->dt / p->tau_p) : 1.0;
+  m->n_dead = (int)lround(p->t_dead / p->dt);
+  if (m->n_dead > RC_DEAD_MAX) {
+    snprintf(diag->msg, sizeof diag->msg,
+             "actuator.t_dead: %g s is %d steps; expected at most %d steps", p->t_dead,
+             m->n_dead, RC_DEAD_MAX);
+    return RC_ERR_RANGE;
+  }
+
+  /* sleeve, fork and detent */
+  m->M = p->m_fork + p->m_sleeve;
+  double tan_theta = tan(rc_si(RC_P_theta, p->theta));
+  m->btl_k = p->n_struts * p->k_spring * (p->mu_sl + tan_theta) / (1.0 + p->mu_sl * tan_theta);
+  m->btl_dL0 = p->L_spring0 - p->L_spring;
+
+  /* cone: hydrodynamic film (4.8)-(4.10), Stribeck (4.11) */
+  double alpha = rc_si(RC_P_alpha_c, p->alpha_c);
+  m->cone_arm = p->R_c / sin(alpha);
+  double b_i = p->b - p->n_grooves * p->a / 2.0;
+  double K_CC = 1.0 + (1.0 - p->n_grooves) * p->a / b_i;
+  m->hyd_k = K_CC * 4.0 * RC_PI * p->mu_oil * p->R_c * p->R_c * p->R_c * p->b;
+  m->stribeck_k = p->mu_oil * 4.0 * RC_PI * p->R_c * p->b * sin(alpha);
+
+  /* chamfers (4.12), (4.24), (4.27) */
+  double beta = rc_si(RC_P_beta, p->beta);
+  m->tan_beta = tan(beta);
+  m->c1 = cos(beta) - p->mu_ch * sin(beta);
+  m->c2 = sin(beta) + p->mu_ch * cos(beta);
+  m->index_k = p->R_sl * (1.0 - p->mu_ch * m->tan_beta) / (p->mu_ch + m->tan_beta);
+
+  /* target gear: ratios and equivalent inertia (4.16) */
+  m->i_cg = p->ratio[p->current_gear];
+  m->i_tg = p->ratio[p->target_gear];
+  double J_red = p->J_red[rc_gear_shaft(p->target_gear)];
+  double r = p->inertia_reflection == RC_REFLECT_KINEMATIC ? m->i_tg * m->i_tg
+                                                          : 1.0 / (m->i_tg * m->i_tg);
+  m->J_eq = p->J_gear[p->target_gear] + J_red * r;
+
+  /* clutch drag: Liu's simplified (4.33) or full (4.32) model */
+  switch (p->drag_model) {
+    case RC_DRAG_LIU_SIMPLIFIED:
+      m->k_cd = p->N_plates * RC_PI * p->mu_cd * (p->r2 * p->r2 - p->r1 * p->r1) * p->r_m *
+                p->r_m / p->h_cd;
+      break;
+    case RC_DRAG_FULL: {
+      double re2 = p->r_e * p->r_e, r12 = p->r1 * p->r1;
+      m->k_cd = p->N_plates * RC_PI * p->mu_cd * (re2 * re2 - r12 * r12) / (2.0 * p->h_cd);
+      break;
+    }
+    default:
+      m->k_cd = 0.0;
+      break;
+  }
+
+  /* scenario */
+  rc_pwl_from_signal(&p->w_cc, &m->w_cc);
+  rc_pwl_from_signal(&p->w_oc, &m->w_oc);
+  m->w_oc_trace = p->w_oc.n >= 2;
+  m->z = rc_wrap_z(m, rc_si(RC_P_z, p->z));
+
+  /* controller */
+  m->v_alpha = m->ctrl_dt / (p->tau_v + m->ctrl_dt);
+  m->n_slope = (int)lround(p->t_slope / m->ctrl_dt);
+  if (m->n_slope < 1) m->n_slope = 1;
+
+  return RC_OK;
+}
