@@ -69,6 +69,7 @@ add_library(rc_core STATIC
   core/rc_actuator.c
   core/rc_controller.c
   core/rc_plant.c
+  core/rc_metrics.c
   core/rc_sim.c)
 target_include_directories(rc_core PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
 target_link_libraries(rc_core PUBLIC ${MATH_LIB})

@@ -3,8 +3,6 @@
 
 #include <math.h>
 
-#include "core/rc_sim.h"
-
 static double rc_sgn(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 
 /* ---- forces and torques (SPEC 3.1, 3.2) ---- */
@@ -69,12 +67,14 @@ static double rc_net_drive(const rc_model *m, double F, double v) {
 
 /* ---- phase bookkeeping ---- */
 
-static void rc_switch(rc_plant *s, rc_phase next, double t) {
-  if (s->commanded) s->t_in[s->phase] += t - s->t_phase;
-  s->t_phase = t;
+static void rc_switch(rc_plant *s, rc_plant_events *ev, rc_phase next, double t) {
+  if (ev->n_switch < RC_SWITCH_MAX) {
+    ev->from[ev->n_switch] = s->phase;
+    ev->t_switch[ev->n_switch] = t;
+    ev->n_switch++;
+  }
   s->phase = next;
   s->contact = false;
-  s->stalled = false;
 }
 
 void rc_plant_reset(const rc_model *m, rc_plant *s) {
@@ -93,16 +93,6 @@ void rc_plant_reset(const rc_model *m, rc_plant *s) {
     s->gear_follows_trace = false;
     s->w_tg = rc_pwl_value(&m->w_cc, 0.0) / m->i_cg;
   }
-}
-
-void rc_plant_command(rc_plant *s, double t) {
-  s->commanded = true;
-  s->t_phase = t;
-}
-
-void rc_plant_finish(rc_plant *s, double t) {
-  if (s->commanded) s->t_in[s->phase] += t - s->t_phase;
-  s->t_phase = t;
 }
 
 /* fraction of the step at which a linearly moving quantity crosses a level */
@@ -174,14 +164,15 @@ static bool rc_chamfer_step(const rc_model *m, rc_plant *s, rc_body *b, double F
   return false;
 }
 
-/* ---- phases ---- */
+/* ---- phase entries ---- */
 
 /* synchronized at time tb: the sleeve chamfers start turning the ring out of
  * blocking (closed contact from rest) */
-static void rc_enter_p3(const rc_model *m, rc_plant *s, double tb, double w_sl) {
+static void rc_enter_p3(const rc_model *m, rc_plant *s, rc_plant_events *ev, double tb,
+                        double w_sl) {
   s->w_tg = w_sl;
   s->synced = true;
-  rc_switch(s, RC_PHASE_P3, tb);
+  rc_switch(s, ev, RC_PHASE_P3, tb);
   s->x_start = m->x_ring;
   s->q = 0.0;
   s->s_req = (m->x_ring_free - m->x_ring) * m->tan_beta;
@@ -191,9 +182,11 @@ static void rc_enter_p3(const rc_model *m, rc_plant *s, double tb, double w_sl) 
 }
 
 /* P1 -> P2 (or straight to P3 when already synchronized) at time tb */
-static void rc_enter_p2(const rc_model *m, rc_plant *s, rc_result *r, double tb, double w_sl) {
-  rc_switch(s, RC_PHASE_P2, tb);
-  r->v_ring = s->v;
+static void rc_enter_p2(const rc_model *m, rc_plant *s, rc_plant_events *ev, double tb,
+                        double w_sl) {
+  rc_switch(s, ev, RC_PHASE_P2, tb);
+  ev->ring = true;
+  ev->v_ring = s->v;
   s->v = 0.0;
   s->x = m->x_ring;
   if (s->gear_follows_trace) {
@@ -203,27 +196,30 @@ static void rc_enter_p2(const rc_model *m, rc_plant *s, rc_result *r, double tb,
   double dw = w_sl - s->w_tg;
   s->d_sync = dw < 0.0 ? -1 : 1;
   if (fabs(dw) <= m->delta_sync) {
-    rc_enter_p3(m, s, tb, w_sl);
+    rc_enter_p3(m, s, ev, tb, w_sl);
   }
 }
 
-static void rc_enter_fly(const rc_model *m, rc_plant *s, double tb, double w_sl) {
-  rc_switch(s, RC_PHASE_FLY, tb);
+static void rc_enter_fly(const rc_model *m, rc_plant *s, rc_plant_events *ev, double tb,
+                         double w_sl) {
+  rc_switch(s, ev, RC_PHASE_FLY, tb);
   /* default: the relative speed P3 gave ring and gear is discarded */
   if (!m->fly_desync || !m->ring_turns_gear) s->w_tg = w_sl;
 }
 
-static void rc_enter_p4(const rc_model *m, rc_plant *s, rc_result *r, double tb, double w_sl,
-                        double z) {
-  rc_switch(s, RC_PHASE_P4, tb);
-  r->v_gear = s->v;
+static void rc_enter_p4(const rc_model *m, rc_plant *s, rc_plant_events *ev, double tb,
+                        double w_sl, double z) {
+  rc_switch(s, ev, RC_PHASE_P4, tb);
+  ev->gear = true;
+  ev->v_gear = s->v;
   s->x_start = m->x_gear;
   s->q = 0.0;
   double az = fabs(z);
   if (az <= m->clearance) {
     /* perfect alignment: no contact */
     s->aligned = true;
-    r->w_lockin = s->w_tg - w_sl;
+    ev->lockin = true;
+    ev->w_lockin = s->w_tg - w_sl;
     s->w_tg = w_sl;
     return;
   }
@@ -231,12 +227,39 @@ static void rc_enter_p4(const rc_model *m, rc_plant *s, rc_result *r, double tb,
   s->s_req = az - m->clearance;
 }
 
-static void rc_enter_return(rc_plant *s, double t) {
+static void rc_enter_return(rc_plant *s, rc_plant_events *ev, double t) {
   bool locked = s->synced && (s->phase != RC_PHASE_P4 || s->aligned);
-  rc_switch(s, RC_PHASE_RETURN, t);
+  rc_switch(s, ev, RC_PHASE_RETURN, t);
   s->gear_locked = locked;
   s->x_ret_max = s->x;
 }
+
+/* ---- stage 1: the shift force sets the mode ---- */
+
+static void rc_stage_mode(const rc_model *m, rc_plant *s, rc_plant_events *ev, double t,
+                          double F) {
+  /* a negative force anywhere but in neutral returns the sleeve */
+  if (F < 0.0 && s->phase != RC_PHASE_NEUTRAL && s->phase != RC_PHASE_RETURN)
+    rc_enter_return(s, ev, t);
+  /* a positive force again below x_ring goes back to pre-sync */
+  if (s->phase == RC_PHASE_RETURN && F > 0.0 && s->x < m->x_ring)
+    rc_switch(s, ev, RC_PHASE_P1, t);
+  /* leave neutral once the force beats the static hold */
+  if (s->phase == RC_PHASE_NEUTRAL && F > rc_btl(m, 0.0) + m->F_slr + m->F_fric_c)
+    rc_switch(s, ev, RC_PHASE_P1, t);
+}
+
+/* ---- stage 2: forces and integration, one function per phase ---- */
+
+/* what the transition stage needs of the integration */
+typedef struct rc_step_state {
+  rc_phase phase;    /* phase that was integrated */
+  double x0, q0;     /* sleeve position and contact arc at the start [m] */
+  double dw0, dw1;   /* P2: slip at start and end [rad/s] */
+  bool was_closed;   /* P3, P4: contact closed at the start */
+  bool aligned;      /* P4: integrated as aligned */
+  bool unblocked;    /* P2: the ring gave way (EARLY_UNBLOCK) */
+} rc_step_state;
 
 /* free-running gear under drag (neutral, return) */
 static void rc_gear_free(const rc_model *m, rc_plant *s, double t, double w_cc, double dt) {
@@ -248,247 +271,284 @@ static void rc_gear_free(const rc_model *m, rc_plant *s, double t, double w_cc, 
   s->w_tg += T / m->J_eq * dt;
 }
 
-/* cone friction work and power over the step (trapezoid in |dw|) */
-static void rc_friction_work(rc_result *r, double T, double dw0, double dw1, double h) {
-  double P0 = fabs(T * dw0), P1 = fabs(T * dw1);
-  r->E_f += 0.5 * (P0 + P1) * h;
-  if (P0 > r->P_f_peak) r->P_f_peak = P0;
-  if (P1 > r->P_f_peak) r->P_f_peak = P1;
+static void rc_fric(rc_plant_events *ev, double T, double dw0, double dw1, double h) {
+  ev->fric = true;
+  ev->fric_T = T;
+  ev->fric_dw0 = dw0;
+  ev->fric_dw1 = dw1;
+  ev->fric_h = h;
 }
 
-rc_outcome rc_plant_step(const rc_model *m, rc_plant *s, rc_result *r, double t, double F,
-                         double w_cc, double dw_cc, double z) {
+/* P1: sleeve against detent and self-locking (4.14); gear under the
+ * hydrodynamic cone torque, capped by the strut load, plus drag (4.15) */
+static void rc_p1_forces(const rc_model *m, rc_plant *s, const rc_plant_input *in, double w_sl,
+                         rc_plant_events *ev) {
+  const double dt = m->dt, F = in->F;
+  double x0 = s->x, F_btl = rc_btl(m, x0);
+  s->v = rc_coulomb_v(s->v, F - F_btl - m->c_visc * s->v, m->F_fric_c + m->F_slr, m->M, dt);
+  s->x += s->v * dt;
+  double dw0 = w_sl - s->w_tg;
+  if (!s->gear_follows_trace) {
+    double xr = x0 < m->x_ring ? (x0 > 0.0 ? x0 : 0.0) : m->x_ring;
+    double h = m->h0 - (m->h0 - m->h_min) * xr / m->x_ring;
+    double T_hyd = m->hyd_k * dw0 / h;
+    double cap = rc_mu_cone(m, fabs(dw0), F_btl) * F_btl * m->cone_arm;
+    if (fabs(T_hyd) > cap) T_hyd = copysign(cap, T_hyd);
+    s->T_cone = T_hyd;
+    s->w_tg += (T_hyd + s->T_cd + rc_other_drag(m, s->w_tg)) / m->J_eq * dt;
+    rc_fric(ev, T_hyd, dw0, w_sl - s->w_tg, dt);
+  } else {
+    s->w_tg = rc_pwl_value(&m->w_oc, in->t + dt) / m->i_tg;
+  }
+}
+
+/* P2: the ring blocks the sleeve; cone friction synchronizes the gear (4.17), (4.18) */
+static void rc_p2_forces(const rc_model *m, rc_plant *s, const rc_plant_input *in, double w_sl,
+                         rc_plant_events *ev, rc_step_state *st) {
+  const double F = in->F;
+  double F_ax = F - m->F_fric_c > 0.0 ? F - m->F_fric_c : 0.0;
+  double dw0 = w_sl - s->w_tg;
+  double T_c = rc_mu_cone(m, fabs(dw0), F_ax) * F_ax * m->cone_arm;
+  double T_I = F * m->index_k;
+  if (F > 0.0) {
+    ev->blocking = true;
+    ev->blocking_safety = T_c / T_I;
+  }
+  if (!m->enforce_blocking && F > 0.0 && T_I > T_c) {
+    st->unblocked = true;
+    return;
+  }
+  s->T_cone = rc_sgn(dw0) * T_c;
+  s->w_tg += (s->T_cone + s->T_cd + rc_other_drag(m, s->w_tg)) / m->J_eq * m->dt;
+  st->dw0 = dw0;
+  st->dw1 = w_sl - s->w_tg;
+  rc_fric(ev, T_c, dw0, st->dw1, m->dt);
+}
+
+/* P3: the sleeve chamfers turn the ring (and the gear stuck to it) out of blocking */
+static void rc_p3_forces(const rc_model *m, rc_plant *s, const rc_plant_input *in, double w_sl,
+                         double dw_sl, rc_plant_events *ev) {
+  rc_body b;
+  if (m->ring_turns_gear) {
+    b = (rc_body){&s->w_tg, m->J_eq + m->J_ring, s->T_cd + rc_other_drag(m, s->w_tg)};
+  } else {
+    b = (rc_body){&s->w_ring, m->J_ring, 0.0};
+    s->w_tg = w_sl;
+  }
+  ev->stalled = rc_chamfer_step(m, s, &b, in->F, w_sl, dw_sl, m->dt);
+}
+
+/* FLY: the sleeve slides freely towards the gear splines */
+static void rc_fly_forces(const rc_model *m, rc_plant *s, const rc_plant_input *in, double w_sl) {
   const double dt = m->dt;
-  const double w_sl = w_cc / m->i_cg, dw_sl = dw_cc / m->i_cg;
-  s->t_event = t + dt;
-  s->T_cone = 0.0;
-  s->N = 0.0;
-  s->stalled = false;
-  if (s->gear_follows_trace) s->w_tg = rc_pwl_value(&m->w_oc, t) / m->i_tg;
-  s->T_cd = rc_clutch_drag(m, w_cc, s->w_tg);
+  s->v = rc_coulomb_v(s->v, in->F - m->c_visc * s->v, m->F_fric_c, m->M, dt);
+  s->x += s->v * dt;
+  if (m->fly_desync) {
+    double T = s->T_cd + rc_other_drag(m, s->w_tg) + rc_residual_cone(m, w_sl, s->w_tg);
+    s->w_tg += T / m->J_eq * dt;
+  } else {
+    s->w_tg = w_sl;
+  }
+}
 
-  /* a negative force anywhere but in neutral returns the sleeve */
-  if (F < 0.0 && s->phase != RC_PHASE_NEUTRAL && s->phase != RC_PHASE_RETURN)
-    rc_enter_return(s, t);
-  /* a positive force again below x_ring goes back to pre-sync */
-  if (s->phase == RC_PHASE_RETURN && F > 0.0 && s->x < m->x_ring) rc_switch(s, RC_PHASE_P1, t);
-  /* leave neutral once the force beats the static hold */
-  if (s->phase == RC_PHASE_NEUTRAL && F > rc_btl(m, 0.0) + m->F_slr + m->F_fric_c)
-    rc_switch(s, RC_PHASE_P1, t);
+/* P4: indexing (the sleeve chamfers turn the gear against its drags), then,
+ * once aligned, the sleeve slides into the gaps */
+static void rc_p4_forces(const rc_model *m, rc_plant *s, const rc_plant_input *in, double w_sl,
+                         double dw_sl, rc_plant_events *ev) {
+  const double dt = m->dt, F = in->F;
+  if (s->aligned) {
+    s->w_tg = w_sl;
+    s->v = rc_coulomb_v(s->v, F - m->c_visc * s->v, m->F_fric_c, m->M, dt);
+    s->x += s->v * dt;
+    return;
+  }
+  double T_ext = s->T_cd + rc_other_drag(m, s->w_tg) + rc_residual_cone(m, w_sl, s->w_tg);
+  rc_body b = {&s->w_tg, m->J_eq, T_ext};
+  if (s->contact) {
+    double T_I = F * m->index_k;
+    ev->margin = true;
+    ev->index_margin = T_ext != 0.0 ? T_I / fabs(T_ext) : INFINITY;
+  }
+  ev->stalled = rc_chamfer_step(m, s, &b, F, w_sl, dw_sl, dt);
+  ev->p4_contact = true;
+  ev->dw_p4 = fabs(w_sl - s->w_tg);
+}
 
+/* RETURN: back towards neutral over the detent; the gear turns with the
+ * sleeve while locked, else runs free */
+static void rc_return_forces(const rc_model *m, rc_plant *s, const rc_plant_input *in,
+                             double w_sl) {
+  const double dt = m->dt;
+  double x0 = s->x;
+  double F_det = x0 < m->x_ring ? rc_btl(m, x0) : 0.0;
+  s->v = rc_coulomb_v(s->v, in->F - F_det - m->c_visc * s->v, m->F_fric_c, m->M, dt);
+  s->x += s->v * dt;
+  if (s->x > s->x_ret_max) {
+    s->x = s->x_ret_max;
+    s->v = 0.0;
+  }
+  if (s->gear_locked && (s->x > m->x_gear || !m->fly_desync))
+    s->w_tg = w_sl;
+  else
+    rc_gear_free(m, s, in->t, in->w_cc, dt);
+}
+
+static void rc_stage_forces(const rc_model *m, rc_plant *s, const rc_plant_input *in,
+                            double w_sl, double dw_sl, rc_plant_events *ev, rc_step_state *st) {
+  st->phase = s->phase;
+  st->x0 = s->x;
+  st->q0 = s->q;
+  st->was_closed = s->contact;
+  st->aligned = s->aligned;
   switch (s->phase) {
     case RC_PHASE_NEUTRAL:
-      rc_gear_free(m, s, t, w_cc, dt);
-      return RC_OUTCOME_NONE;
+      rc_gear_free(m, s, in->t, in->w_cc, m->dt);
+      break;
+    case RC_PHASE_P1:
+      rc_p1_forces(m, s, in, w_sl, ev);
+      break;
+    case RC_PHASE_P2:
+      rc_p2_forces(m, s, in, w_sl, ev, st);
+      break;
+    case RC_PHASE_P3:
+      rc_p3_forces(m, s, in, w_sl, dw_sl, ev);
+      break;
+    case RC_PHASE_FLY:
+      rc_fly_forces(m, s, in, w_sl);
+      break;
+    case RC_PHASE_P4:
+      rc_p4_forces(m, s, in, w_sl, dw_sl, ev);
+      break;
+    case RC_PHASE_ENGAGED:
+      s->w_tg = w_sl;
+      s->v = 0.0;
+      break;
+    case RC_PHASE_RETURN:
+      rc_return_forces(m, s, in, w_sl);
+      break;
+    default:
+      break;
+  }
+}
 
-    case RC_PHASE_P1: {
-      /* sleeve against detent and self-locking (4.14) */
-      double x0 = s->x, F_btl = rc_btl(m, x0);
-      s->v = rc_coulomb_v(s->v, F - F_btl - m->c_visc * s->v, m->F_fric_c + m->F_slr, m->M, dt);
-      s->x += s->v * dt;
-      /* gear: hydrodynamic cone torque, capped by the strut load, plus drag (4.15) */
-      double dw0 = w_sl - s->w_tg;
-      if (!s->gear_follows_trace) {
-        double xr = x0 < m->x_ring ? (x0 > 0.0 ? x0 : 0.0) : m->x_ring;
-        double h = m->h0 - (m->h0 - m->h_min) * xr / m->x_ring;
-        double T_hyd = m->hyd_k * dw0 / h;
-        double cap = rc_mu_cone(m, fabs(dw0), F_btl) * F_btl * m->cone_arm;
-        if (fabs(T_hyd) > cap) T_hyd = copysign(cap, T_hyd);
-        s->T_cone = T_hyd;
-        s->w_tg += (T_hyd + s->T_cd + rc_other_drag(m, s->w_tg)) / m->J_eq * dt;
-        rc_friction_work(r, T_hyd, dw0, w_sl - s->w_tg, dt);
-      } else {
-        s->w_tg = rc_pwl_value(&m->w_oc, t + dt) / m->i_tg;
-      }
+/* ---- stage 3: transitions, located inside the step ---- */
+
+static rc_outcome rc_stage_transitions(const rc_model *m, rc_plant *s, const rc_plant_input *in,
+                                       double w_sl, rc_plant_events *ev,
+                                       const rc_step_state *st) {
+  const double t = in->t, dt = m->dt, x0 = st->x0;
+  switch (st->phase) {
+    case RC_PHASE_P1:
       if (s->x >= m->x_ring) {
-        double tb = t + rc_frac(x0, s->x, m->x_ring) * dt;
-        rc_enter_p2(m, s, r, tb, w_sl);
+        rc_enter_p2(m, s, ev, t + rc_frac(x0, s->x, m->x_ring) * dt, w_sl);
       } else if (s->x <= 0.0) {
         /* the detent pushed the sleeve back to neutral */
         double tb = t + rc_frac(x0, s->x, 0.0) * dt;
         s->x = 0.0;
         s->v = 0.0;
-        rc_switch(s, RC_PHASE_NEUTRAL, tb);
+        rc_switch(s, ev, RC_PHASE_NEUTRAL, tb);
       }
       return RC_OUTCOME_NONE;
-    }
 
     case RC_PHASE_P2: {
-      /* ring blocks the sleeve; cone friction synchronizes the gear (4.17), (4.18) */
-      double F_ax = F - m->F_fric_c > 0.0 ? F - m->F_fric_c : 0.0;
-      double dw0 = w_sl - s->w_tg;
-      double T_c = rc_mu_cone(m, fabs(dw0), F_ax) * F_ax * m->cone_arm;
-      double T_I = F * m->index_k;
-      if (F > 0.0 && !s->blocking_known) {
-        r->blocking_safety = T_c / T_I;
-        s->blocking_known = true;
-      }
-      if (!m->enforce_blocking && F > 0.0 && T_I > T_c) {
+      if (st->unblocked) {
         s->t_event = t;
         return RC_OUTCOME_EARLY_UNBLOCK;
       }
-      s->T_cone = rc_sgn(dw0) * T_c;
-      s->w_tg += (s->T_cone + s->T_cd + rc_other_drag(m, s->w_tg)) / m->J_eq * dt;
-      double dw1 = w_sl - s->w_tg;
+      double dw0 = st->dw0, dw1 = st->dw1;
       bool crossed = (dw0 > 0.0 && dw1 < 0.0) || (dw0 < 0.0 && dw1 > 0.0);
       if (crossed || fabs(dw1) <= m->delta_sync) {
-        /* sync: time interpolated linearly in |w_sl - w_tg| */
+        /* sync: time interpolated linearly in |w_sl - w_tg|; the friction
+         * segment ends there */
         double f = crossed ? fabs(dw0) / (fabs(dw0) + fabs(dw1))
                            : rc_frac(fabs(dw0), fabs(dw1), m->delta_sync);
         double dwf = crossed ? 0.0 : m->delta_sync;
         if (fabs(dw0) <= m->delta_sync) dwf = fabs(dw0);
-        rc_friction_work(r, T_c, fabs(dw0), dwf, f * dt);
-        double tb = t + f * dt;
-        rc_enter_p3(m, s, tb, w_sl);
-      } else {
-        rc_friction_work(r, T_c, dw0, dw1, dt);
+        rc_fric(ev, ev->fric_T, fabs(dw0), dwf, f * dt);
+        rc_enter_p3(m, s, ev, t + f * dt, w_sl);
       }
       return RC_OUTCOME_NONE;
     }
 
-    case RC_PHASE_P3: {
-      /* sleeve chamfers turn the ring (and the gear stuck to it) out of blocking */
-      rc_body b;
-      if (m->ring_turns_gear) {
-        b = (rc_body){&s->w_tg, m->J_eq + m->J_ring,
-                      s->T_cd + rc_other_drag(m, s->w_tg)};
-      } else {
-        b = (rc_body){&s->w_ring, m->J_ring, 0.0};
-        s->w_tg = w_sl;
-      }
-      double x0 = s->x, q0 = s->q;
-      bool was_closed = s->contact;
-      s->stalled = rc_chamfer_step(m, s, &b, F, w_sl, dw_sl, dt);
-      if (s->stalled) r->t_stall += dt;
+    case RC_PHASE_P3:
       if (s->q >= s->s_req) {
-        double f = was_closed && s->contact ? rc_frac(x0, s->x, m->x_ring_free)
-                                            : rc_frac(q0, s->q, s->s_req);
+        double f = st->was_closed && s->contact ? rc_frac(x0, s->x, m->x_ring_free)
+                                                : rc_frac(st->q0, s->q, s->s_req);
         if (s->contact) s->x = m->x_ring_free;
-        rc_enter_fly(m, s, t + f * dt, w_sl);
+        rc_enter_fly(m, s, ev, t + f * dt, w_sl);
         if (!m->ring_turns_gear) s->w_tg = w_sl;
       }
       return RC_OUTCOME_NONE;
-    }
 
-    case RC_PHASE_FLY: {
-      double x0 = s->x;
-      s->v = rc_coulomb_v(s->v, F - m->c_visc * s->v, m->F_fric_c, m->M, dt);
-      s->x += s->v * dt;
-      if (m->fly_desync) {
-        double T = s->T_cd + rc_other_drag(m, s->w_tg) + rc_residual_cone(m, w_sl, s->w_tg);
-        s->w_tg += T / m->J_eq * dt;
-      } else {
-        s->w_tg = w_sl;
-      }
+    case RC_PHASE_FLY:
       if (s->x >= m->x_gear) {
         double tb = t + rc_frac(x0, s->x, m->x_gear) * dt;
         s->x = m->x_gear;
-        rc_enter_p4(m, s, r, tb, w_sl, z);
+        rc_enter_p4(m, s, ev, tb, w_sl, in->z);
         if (!s->aligned) {
           /* first contact with the gear splines: clash impact */
           rc_body b = {&s->w_tg, m->J_eq, 0.0};
           rc_contact_impact(m, s, &b, w_sl);
         }
-        double adw = fabs(w_sl - s->w_tg);
-        if (adw > r->dw_peak_p4) r->dw_peak_p4 = adw;
+        ev->dw_p4 = fabs(w_sl - s->w_tg);
       }
       return RC_OUTCOME_NONE;
-    }
 
-    case RC_PHASE_P4: {
-      double x0 = s->x;
-      if (!s->aligned) {
-        /* indexing: the sleeve chamfers turn the gear against its drags */
-        double T_ext = s->T_cd + rc_other_drag(m, s->w_tg) + rc_residual_cone(m, w_sl, s->w_tg);
-        rc_body b = {&s->w_tg, m->J_eq, T_ext};
-        bool was_closed = s->contact;
-        if (was_closed) {
-          double T_I = F * m->index_k;
-          double margin = T_ext != 0.0 ? T_I / fabs(T_ext) : INFINITY;
-          if (!s->index_known) {
-            r->index_margin = margin;
-            r->index_margin_min = margin;
-            s->index_known = true;
-          }
-          s->stalled = rc_chamfer_step(m, s, &b, F, w_sl, dw_sl, dt);
-          if (!s->stalled && margin < r->index_margin_min) r->index_margin_min = margin;
-        } else {
-          s->stalled = rc_chamfer_step(m, s, &b, F, w_sl, dw_sl, dt);
-        }
-        double adw = fabs(w_sl - s->w_tg);
-        if (adw > r->dw_peak_p4) r->dw_peak_p4 = adw;
-        if (s->stalled) {
-          r->t_stall += dt;
-          if (!s->stall_open) {
-            s->t_stall_start = t;
-            s->stall_open = true;
-          }
-          if (t + dt - s->t_stall_start > m->t_block) {
-            s->t_event = t + dt;
-            return RC_OUTCOME_BLOCKOUT;
-          }
-        } else {
-          s->stall_open = false;
-        }
+    case RC_PHASE_P4:
+      if (!st->aligned) {
         if (s->q >= s->s_req) {
           /* aligned: the gear locks to the sleeve */
-          if (was_closed && s->contact) s->x = m->x_gear + s->s_req / m->tan_beta;
+          if (st->was_closed && s->contact) s->x = m->x_gear + s->s_req / m->tan_beta;
           s->aligned = true;
           s->contact = false;
-          r->w_lockin = s->w_tg - w_sl;
+          ev->lockin = true;
+          ev->w_lockin = s->w_tg - w_sl;
           s->w_tg = w_sl;
         }
         return RC_OUTCOME_NONE;
       }
-      /* aligned: the sleeve slides into the gaps */
-      s->w_tg = w_sl;
-      s->v = rc_coulomb_v(s->v, F - m->c_visc * s->v, m->F_fric_c, m->M, dt);
-      s->x += s->v * dt;
       if (s->x >= m->x_in) {
         double tb = t + rc_frac(x0, s->x, m->x_in) * dt;
         s->x = m->x_in;
         s->v = 0.0;
-        rc_switch(s, RC_PHASE_ENGAGED, tb);
+        rc_switch(s, ev, RC_PHASE_ENGAGED, tb);
         s->t_event = tb;
         return RC_OUTCOME_ENGAGED;
       }
       return RC_OUTCOME_NONE;
-    }
 
-    case RC_PHASE_ENGAGED:
-      s->w_tg = w_sl;
-      s->v = 0.0;
-      return RC_OUTCOME_NONE;
-
-    case RC_PHASE_RETURN: {
-      double x0 = s->x;
-      double F_det = x0 < m->x_ring ? rc_btl(m, x0) : 0.0;
-      s->v = rc_coulomb_v(s->v, F - F_det - m->c_visc * s->v, m->F_fric_c, m->M, dt);
-      s->x += s->v * dt;
-      if (s->x > s->x_ret_max) {
-        s->x = s->x_ret_max;
-        s->v = 0.0;
-      }
-      if (s->gear_locked && (s->x > m->x_gear || !m->fly_desync))
-        s->w_tg = w_sl;
-      else
-        rc_gear_free(m, s, t, w_cc, dt);
+    case RC_PHASE_RETURN:
       if (s->x <= 0.0) {
         double tb = t + rc_frac(x0, s->x, 0.0) * dt;
         s->x = 0.0;
         s->v = 0.0;
         s->aligned = false;
         s->synced = false;
-        rc_switch(s, RC_PHASE_NEUTRAL, tb);
+        rc_switch(s, ev, RC_PHASE_NEUTRAL, tb);
         if (m->command == RC_CMD_NEUTRAL) {
           s->t_event = tb;
           return RC_OUTCOME_NEUTRAL;
         }
       }
       return RC_OUTCOME_NONE;
-    }
 
     default:
       return RC_OUTCOME_NONE;
   }
+}
+
+rc_outcome rc_plant_step(const rc_model *m, rc_plant *s, const rc_plant_input *in,
+                         rc_plant_events *ev) {
+  const double w_sl = in->w_cc / m->i_cg, dw_sl = in->dw_cc / m->i_cg;
+  *ev = (rc_plant_events){0};
+  s->t_event = in->t + m->dt;
+  s->T_cone = 0.0;
+  s->N = 0.0;
+  if (s->gear_follows_trace) s->w_tg = rc_pwl_value(&m->w_oc, in->t) / m->i_tg;
+  s->T_cd = rc_clutch_drag(m, in->w_cc, s->w_tg);
+
+  rc_stage_mode(m, s, ev, in->t, in->F);
+  rc_step_state st = {0};
+  rc_stage_forces(m, s, in, w_sl, dw_sl, ev, &st);
+  return rc_stage_transitions(m, s, in, w_sl, ev, &st);
 }

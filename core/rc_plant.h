@@ -1,16 +1,17 @@
 /* rc_plant.h - the synchronizer plant: sleeve, ring and target gear (SPEC 2-3).
  *
- * The plant is advanced by rc_plant_step() with the shift force of the step and
- * the imposed closed-clutch speed. It locates phase boundaries inside the step,
- * clamps x there and records the metrics that belong to the plant. */
+ * rc_plant_step() advances the plant one step as a pipeline of named stages:
+ *   mode (the shift force returns the sleeve or leaves neutral)
+ *   -> forces + integration of the current phase (one function per phase)
+ *   -> transitions (phase boundaries located inside the step, x clamped there).
+ * The plant keeps only its physical state; what the metrics need of a step is
+ * reported in rc_plant_events, which the metrics stage (core/rc_metrics.h) reads. */
 #ifndef RC_PLANT_H
 #define RC_PLANT_H
 
 #include <stdbool.h>
 
 #include "core/rc_model.h"
-
-struct rc_result;
 
 typedef struct rc_plant {
   rc_phase phase;
@@ -29,14 +30,6 @@ typedef struct rc_plant {
   bool gear_locked;      /* RETURN: the gear turns with the sleeve */
   int d_sync;            /* sgn(w_sl - w_tg) at the start of P2, 0 -> +1 */
   double x_ret_max;      /* RETURN: furthest forward position [m] */
-  bool stalled;          /* stuck on a chamfer this step */
-  double t_stall_start;  /* start of the current stall [s] */
-  bool stall_open;       /* a stall is going on since t_stall_start */
-  bool blocking_known;   /* blocking safety recorded */
-  bool index_known;      /* index margin at contact onset recorded */
-  bool commanded;        /* phase times count from the command */
-  double t_phase;        /* entry time of the current phase [s] */
-  double t_in[RC_PHASE_COUNT_]; /* time spent in each phase after the command [s] */
 
   /* diagnostics of the last step, for traces */
   double T_cone;         /* cone torque applied to the gear [N m] */
@@ -45,22 +38,52 @@ typedef struct rc_plant {
   double t_event;        /* time of the terminal event of the step [s] */
 } rc_plant;
 
+/* the inputs of one plant step */
+typedef struct rc_plant_input {
+  double t;      /* start of the step [s] */
+  double F;      /* shift force [N] */
+  double w_cc;   /* closed-clutch speed [rad/s] */
+  double dw_cc;  /* its slope [rad/s^2] */
+  double z;      /* spline alignment of this run [m] */
+} rc_plant_input;
+
+/* most phase changes in one step (return or leave neutral, P1 -> P2 -> P3) */
+#define RC_SWITCH_MAX 4
+
+/* what happened in one plant step, for the metrics stage; a flag tells whether
+ * the value next to it was observed in this step */
+typedef struct rc_plant_events {
+  int n_switch;                       /* phase changes, in order */
+  rc_phase from[RC_SWITCH_MAX];       /* phase left */
+  double t_switch[RC_SWITCH_MAX];     /* when [s] */
+  bool stalled;                       /* stuck on a chamfer (P3, P4) */
+  bool p4_contact;                    /* an indexing step (P4, not aligned) */
+  bool fric;                          /* cone friction segment (P1, P2): */
+  double fric_T;                      /* torque [N m] */
+  double fric_dw0, fric_dw1;          /* slip at its start and end [rad/s] */
+  double fric_h;                      /* length [s] */
+  bool blocking;                      /* P2 with F > 0: */
+  double blocking_safety;             /* T_c/T_I [-] */
+  bool margin;                        /* closed P4 contact: */
+  double index_margin;                /* T_I/|T_ext| [-] */
+  bool ring;                          /* reached x_ring: */
+  double v_ring;                      /* sleeve speed [m/s] */
+  bool gear;                          /* reached x_gear: */
+  double v_gear;                      /* sleeve speed before the impact [m/s] */
+  bool lockin;                        /* splines aligned: */
+  double w_lockin;                    /* gear minus sleeve speed [rad/s] */
+  double dw_p4;                       /* |w_sl - w_tg| in P4, 0 outside [rad/s] */
+} rc_plant_events;
+
 /* put the plant in NEUTRAL at rest (or ENGAGED for command: neutral), the gear
  * at the open-clutch speed at t = 0 */
 void rc_plant_reset(const rc_model *m, rc_plant *s);
 
-/* start counting phase times at the command time t [s] */
-void rc_plant_command(rc_plant *s, double t);
-
-/* one plant step from time t [s] with shift force F [N], closed-clutch speed
- * w_cc [rad/s] and its slope dw_cc [rad/s^2]; z is the alignment of this run [m].
- * Returns a terminal outcome of the plant (ENGAGED, NEUTRAL, BLOCKOUT,
- * EARLY_UNBLOCK) or RC_OUTCOME_NONE, with s->t_event its time. */
-rc_outcome rc_plant_step(const rc_model *m, rc_plant *s, struct rc_result *r, double t,
-                         double F, double w_cc, double dw_cc, double z);
-
-/* close the phase-time accounting at time t [s] */
-void rc_plant_finish(rc_plant *s, double t);
+/* one plant step; fills ev (cleared here). Returns a terminal outcome of the
+ * plant (ENGAGED, NEUTRAL, EARLY_UNBLOCK) or RC_OUTCOME_NONE, with s->t_event
+ * its time. BLOCKOUT, a matter of the stall history, is the metrics' verdict. */
+rc_outcome rc_plant_step(const rc_model *m, rc_plant *s, const rc_plant_input *in,
+                         rc_plant_events *ev);
 
 /* detent break-through load at sleeve position x (4.2)-(4.5) [N] */
 double rc_btl(const rc_model *m, double x);

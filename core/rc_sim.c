@@ -14,20 +14,7 @@ void rc_sim_reset(const rc_model *m, const rc_inputs *in, rc_data *d) {
   rc_controller_reset(m, &d->ctrl, in->seed, in->sample);
   d->I = 0.0;
   d->F = 0.0;
-  d->res = (rc_result){
-      .outcome = RC_OUTCOME_NONE,
-      .t_engage = NAN,
-      .v_ring = NAN,
-      .v_gear = NAN,
-      .w_lockin = NAN,
-      .blocking_safety = NAN,
-      .index_margin = NAN,
-      .index_margin_min = NAN,
-      .t_wait = NAN,
-      .t_command = NAN,
-      .t_end = NAN,
-      .z = rc_wrap_z(m, in->z),
-  };
+  rc_metrics_reset(&d->metrics, &d->res, rc_wrap_z(m, in->z));
 }
 
 static void rc_emit(const rc_model *m, const rc_data *d, const rc_trace *trace, double t) {
@@ -54,18 +41,7 @@ static void rc_emit(const rc_model *m, const rc_data *d, const rc_trace *trace, 
 /* close the run: outcome, phase times, engagement time */
 static rc_outcome rc_finish(const rc_model *m, rc_data *d, rc_outcome o, double t_end,
                             const rc_trace *trace) {
-  rc_result *r = &d->res;
-  rc_plant *s = &d->plant;
-  rc_plant_finish(s, t_end);
-  r->outcome = o;
-  r->t_end = t_end;
-  r->steps = d->step;
-  r->t_p1 = s->t_in[RC_PHASE_NEUTRAL] + s->t_in[RC_PHASE_P1];
-  r->t_p2 = s->t_in[RC_PHASE_P2];
-  r->t_p3 = s->t_in[RC_PHASE_P3];
-  r->t_fly = s->t_in[RC_PHASE_FLY];
-  r->t_p4 = s->t_in[RC_PHASE_P4];
-  if (o == RC_OUTCOME_ENGAGED || o == RC_OUTCOME_NEUTRAL) r->t_engage = t_end - r->t_command;
+  rc_metrics_finish(&d->metrics, &d->res, d->plant.phase, o, t_end, d->step);
   if (trace && trace->fn) rc_emit(m, d, trace, t_end);
   return o;
 }
@@ -88,28 +64,37 @@ rc_outcome rc_sim_step(const rc_model *m, rc_data *d, const rc_trace *trace) {
   if (k == 0 && trace && trace->fn) rc_emit(m, d, trace, t);
 
   /* sense + control, every n_ctrl steps, before the plant step */
+  rc_metrics_input mi = {.t = t};
   if (k % m->n_ctrl == 0) {
     double w_tg = s->gear_follows_trace ? rc_pwl_value(&m->w_oc, t) / m->i_tg : s->w_tg;
     rc_sensors sens = {.t = t, .x = s->x, .w_cc = w_cc, .w_oc = w_tg * m->i_tg};
     bool was_commanded = d->ctrl.commanded;
     d->I = rc_controller_sample(m, &d->ctrl, &sens);
-    if (!was_commanded && d->ctrl.commanded) {
-      r->t_command = t;
-      r->t_wait = t - m->t_cmd;
-      rc_plant_command(s, t);
+    mi.command = !was_commanded && d->ctrl.commanded;
+    if (d->ctrl.state == RC_CTRL_ABORT) {
+      mi.F = d->F;
+      mi.ctrl = d->ctrl.state;
+      rc_metrics_step(m, &d->metrics, r, &mi);
+      return rc_finish(m, d, RC_OUTCOME_DESYNC_ABORT, t, trace);
     }
-    if (d->ctrl.state == RC_CTRL_ABORT) return rc_finish(m, d, RC_OUTCOME_DESYNC_ABORT, t, trace);
   }
 
   /* actuate */
   d->F = rc_actuator_step(m, &d->act, d->I);
-  if (fabs(d->F) > r->F_peak) r->F_peak = fabs(d->F);
 
   /* plant */
-  rc_outcome o = rc_plant_step(m, s, r, t, d->F, w_cc, dw_cc, r->z);
+  rc_plant_input pin = {.t = t, .F = d->F, .w_cc = w_cc, .dw_cc = dw_cc, .z = r->z};
+  rc_plant_events ev;
+  rc_outcome o = rc_plant_step(m, s, &pin, &ev);
   d->step = k + 1;
   const double t_end = (double)(k + 1) * m->dt;
-  if (d->ctrl.state == RC_CTRL_OVERRIDE) r->t_override += m->dt;
+
+  /* metrics */
+  mi.F = d->F;
+  mi.ctrl = d->ctrl.state;
+  mi.plant = &ev;
+  rc_outcome verdict = rc_metrics_step(m, &d->metrics, r, &mi);
+  if (o == RC_OUTCOME_NONE) o = verdict;
 
   /* terminal events */
   if (!rc_finite_state(d)) return rc_finish(m, d, RC_OUTCOME_NUMERIC, t_end, trace);

@@ -4,9 +4,12 @@
  * prints nothing, takes no lock and reads no globals. The caller owns the run
  * state (rc_data, one per thread in a sweep) and an optional trace sink.
  *
- * Each plant step is a short pipeline (SPEC 3.7, 5):
- *   signals -> sense + control (every n_ctrl steps) -> actuate -> plant forces
- *   -> integrate -> phase transitions -> metrics -> terminal check. */
+ * Each plant step is a short pipeline of named stages (SPEC 3.7, 5), in
+ * rc_sim_step():
+ *   signals -> sense + control (every n_ctrl steps) -> actuate
+ *   -> plant: mode -> forces + integration -> transitions (core/rc_plant.c)
+ *   -> metrics (core/rc_metrics.c, the only writer of rc_result)
+ *   -> terminal check. */
 #ifndef RC_SIM_H
 #define RC_SIM_H
 
@@ -15,6 +18,7 @@
 
 #include "core/rc_actuator.h"
 #include "core/rc_controller.h"
+#include "core/rc_metrics.h"
 #include "core/rc_model.h"
 #include "core/rc_plant.h"
 
@@ -107,6 +111,7 @@ typedef struct rc_trace {
 typedef struct rc_data {
   long step;            /* plant steps done */
   rc_plant plant;
+  rc_metrics metrics;   /* bookkeeping of the metrics stage */
   rc_actuator act;
   rc_controller ctrl;
   double I;             /* held controller output [A] */

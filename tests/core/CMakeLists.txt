@@ -3,6 +3,7 @@ rc_add_test(core model rc_core)
 rc_add_test(core actuator rc_core)
 rc_add_test(core controller rc_core)
 rc_add_test(core plant rc_core)
+rc_add_test(core metrics rc_core)
 rc_add_test(core sim rc_core)
 # layering: core links alone (every object of rc_core, no rc_params), and core/
 # includes nothing of a layer above it

@@ -4,6 +4,7 @@
  * phase can be compared with its textbook solution. */
 #include <string.h>
 
+#include "core/rc_metrics.h"
 #include "core/rc_plant.h"
 #include "core/rc_sim.h"
 #include "util/rc_fixture.h"
@@ -17,25 +18,36 @@ static const double J_eq_2 = 0.0009 + 0.105 / (2.23 * 2.23); /* gear 2, thesis r
 static double w_rpm(double rpm) { return rpm * 2.0 * pi / 60.0; }
 static double cone_arm(void) { return 0.041 / sin(8.0 * pi / 180.0); }
 
+/* one plant step and its metrics (no controller: the force is given) */
+static rc_outcome step(const rc_model *m, rc_plant *s, rc_metrics *mx, rc_result *r,
+                       rc_plant_input in) {
+  rc_plant_events ev;
+  rc_outcome o = rc_plant_step(m, s, &in, &ev);
+  rc_metrics_input mi = {.t = in.t, .F = in.F, .ctrl = RC_CTRL_IDLE, .plant = &ev};
+  rc_outcome verdict = rc_metrics_step(m, mx, r, &mi);
+  return o != RC_OUTCOME_NONE ? o : verdict;
+}
+
 /* step the plant with constant force F until it reaches phase `until` */
-static long run_until(const rc_model *m, rc_plant *s, rc_result *r, long k, double F,
-                      rc_phase until, long max_steps) {
+static long run_until(const rc_model *m, rc_plant *s, rc_metrics *mx, rc_result *r, long k,
+                      double F, rc_phase until, long max_steps) {
   for (; k < max_steps && s->phase != until; k++) {
     double t = k * m->dt;
-    rc_plant_step(m, s, r, t, F, rc_pwl_value(&m->w_cc, t), 0.0, 0.003);
+    step(m, s, mx, r, (rc_plant_input){t, F, rc_pwl_value(&m->w_cc, t), 0.0, 0.003});
   }
   return k;
 }
 
-static void start(const rc_model *m, rc_plant *s, rc_result *r) {
+/* plant at rest, commanded at t = 0, metrics all zero */
+static void start(const rc_model *m, rc_plant *s, rc_metrics *mx, rc_result *r) {
   rc_plant_reset(m, s);
-  rc_plant_command(s, 0.0);
+  *mx = (rc_metrics){.commanded = true, .t_phase = 0.0};
   memset(r, 0, sizeof *r);
 }
 
 /* synchronized, in free fly just before the gear splines, at speed v */
-static void start_fly(const rc_model *m, rc_plant *s, rc_result *r, double v) {
-  start(m, s, r);
+static void start_fly(const rc_model *m, rc_plant *s, rc_metrics *mx, rc_result *r, double v) {
+  start(m, s, mx, r);
   s->phase = RC_PHASE_FLY;
   s->synced = true;
   s->x = 4.0e-3 - 1e-7;
@@ -51,20 +63,22 @@ static void test_p1_constant_force(void **state) {
   rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
   rc_plant s;
   rc_result r;
-  start(m, &s, &r);
+  rc_metrics mx;
+  start(m, &s, &mx, &r);
   /* detent with y_max = 0: F_BTL = 3*80*(0.045-0.04)*(0.08+1)/(1+0.08) = 1.2 N */
   assert_close(rc_btl(m, 0.0), 1.2, 1e-12);
   const double F = 100.0, a = (F - 1.2 - 10.0) / M;
   long n = 500;
-  for (long k = 0; k < n; k++) rc_plant_step(m, &s, &r, k * dt, F, 200.0, 0.0, 0.003);
+  for (long k = 0; k < n; k++)
+    step(m, &s, &mx, &r, (rc_plant_input){k * dt, F, 200.0, 0.0, 0.003});
   assert_int_equal(s.phase, RC_PHASE_P1);
   double t = n * dt;
   assert_close(s.x, a * dt * dt * n * (n + 1) / 2.0, 1e-15);
   assert_close(s.x, 0.5 * a * t * t, a * t * dt);
   assert_close(s.v, a * t, 1e-12);
   /* the ring is reached at t = sqrt(2 x_ring / a), located inside the step */
-  run_until(m, &s, &r, n, F, RC_PHASE_P2, 100000);
-  assert_close(s.t_in[RC_PHASE_P1], sqrt(2.0 * 2.5e-3 / a), dt);
+  run_until(m, &s, &mx, &r, n, F, RC_PHASE_P2, 100000);
+  assert_close(mx.t_in[RC_PHASE_P1], sqrt(2.0 * 2.5e-3 / a), dt);
   assert_close(s.x, 2.5e-3, 0.0);
   assert_close(r.v_ring, sqrt(2.0 * a * 2.5e-3), a * dt);
   assert_close(s.v, 0.0, 0.0);
@@ -78,12 +92,14 @@ static void test_neutral_hold(void **state) {
   rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
   rc_plant s;
   rc_result r;
-  start(m, &s, &r);
+  rc_metrics mx;
+  start(m, &s, &mx, &r);
   double hold = 1.2 + 2.0 + 0.5;
-  for (long k = 0; k < 1000; k++) rc_plant_step(m, &s, &r, k * dt, hold - 1e-6, 200, 0, 0);
+  for (long k = 0; k < 1000; k++)
+    step(m, &s, &mx, &r, (rc_plant_input){k * dt, hold - 1e-6, 200, 0, 0});
   assert_int_equal(s.phase, RC_PHASE_NEUTRAL);
   assert_close(s.x, 0.0, 0.0);
-  rc_plant_step(m, &s, &r, 0.01, hold + 0.01, 200, 0, 0);
+  step(m, &s, &mx, &r, (rc_plant_input){0.01, hold + 0.01, 200, 0, 0});
   assert_int_equal(s.phase, RC_PHASE_P1);
   assert_true(s.x > 0.0);
   free(m);
@@ -117,10 +133,11 @@ static void test_blocking_torque(void **state) {
   assert_close(safety, 0.6225, 5e-4);
   rc_plant s;
   rc_result r;
-  start(m, &s, &r);
+  rc_metrics mx;
+  start(m, &s, &mx, &r);
   r.blocking_safety = NAN;
-  long k = run_until(m, &s, &r, 0, 300.0, RC_PHASE_P2, 100000);
-  run_until(m, &s, &r, k, 300.0, RC_PHASE_P3, k + 3);
+  long k = run_until(m, &s, &mx, &r, 0, 300.0, RC_PHASE_P2, 100000);
+  run_until(m, &s, &mx, &r, k, 300.0, RC_PHASE_P3, k + 3);
   assert_close(r.blocking_safety, safety, 1e-9);
   free(m);
 }
@@ -151,14 +168,15 @@ static void test_p2_sync_no_drag(void **state) {
   assert_close(m->J_eq, J_eq_2, 1e-15);
   rc_plant s;
   rc_result r;
-  start(m, &s, &r);
+  rc_metrics mx;
+  start(m, &s, &mx, &r);
   double F = 500.0, w_sl = w_rpm(2000) / 1.41, w0 = w_rpm(1400) / 2.23;
-  long k = run_until(m, &s, &r, 0, F, RC_PHASE_P2, 100000);
+  long k = run_until(m, &s, &mx, &r, 0, F, RC_PHASE_P2, 100000);
   double dw_p2 = w_sl - s.w_tg;
   double E_p1 = r.E_f;
-  run_until(m, &s, &r, k, F, RC_PHASE_P3, 10000000);
+  run_until(m, &s, &mx, &r, k, F, RC_PHASE_P3, 10000000);
   double T_c = 0.09 * F * cone_arm();
-  assert_close(s.t_in[RC_PHASE_P2], J_eq_2 * (dw_p2 - 0.5) / T_c, 2 * dt);
+  assert_close(mx.t_in[RC_PHASE_P2], J_eq_2 * (dw_p2 - 0.5) / T_c, 2 * dt);
   /* P1's hydrodynamic torque is tiny: about the whole slip is left for P2 */
   assert_close(dw_p2, w_sl - w0, 0.05);
   assert_close(s.w_tg, w_sl, 0.0);
@@ -173,9 +191,10 @@ static void check_p2_liu(const char *file, double F) {
   rc_model *m = rc_fixture_model(file, NULL, 0);
   rc_plant s;
   rc_result r;
-  start(m, &s, &r);
+  rc_metrics mx;
+  start(m, &s, &mx, &r);
   double w_cc = m->w_cc.v[0], w_sl = w_cc / m->i_cg, i = m->i_tg, J = m->J_eq;
-  long k = run_until(m, &s, &r, 0, F, RC_PHASE_P2, 100000);
+  long k = run_until(m, &s, &mx, &r, 0, F, RC_PHASE_P2, 100000);
   double w0 = s.w_tg, sg = w_sl > w0 ? 1.0 : -1.0;
   /* J w' = sg T_c + k_cd i (w_cc - i w): w -> w_inf with rate lambda */
   double k_cd = 8 * pi * 0.0315 * (0.106 * 0.106 - 0.0965 * 0.0965) * 0.10125 * 0.10125 / 4.1e-4;
@@ -184,8 +203,8 @@ static void check_p2_liu(const char *file, double F) {
   double lambda = k_cd * i * i / J, w_inf = (sg * T_c + k_cd * i * w_cc) / (k_cd * i * i);
   double w_end = w_sl - sg * 0.5;
   double t_sync = log((w0 - w_inf) / (w_end - w_inf)) / lambda;
-  run_until(m, &s, &r, k, F, RC_PHASE_P3, 10000000);
-  assert_close(s.t_in[RC_PHASE_P2], t_sync, 3 * dt + 1e-4 * t_sync);
+  run_until(m, &s, &mx, &r, k, F, RC_PHASE_P3, 10000000);
+  assert_close(mx.t_in[RC_PHASE_P2], t_sync, 3 * dt + 1e-4 * t_sync);
   free(m);
 }
 
@@ -201,9 +220,10 @@ static void test_contact_impact(void **state) {
   rc_model *m = rc_fixture_model(RC_DOWNSHIFT, NULL, 0);
   rc_plant s;
   rc_result r;
+  rc_metrics mx;
   double w_sl = w_rpm(2000) / 1.41;
-  start_fly(m, &s, &r, 0.5);
-  rc_plant_step(m, &s, &r, 0.1, 0.0, w_rpm(2000), 0.0, 3.0e-3);
+  start_fly(m, &s, &mx, &r, 0.5);
+  step(m, &s, &mx, &r, (rc_plant_input){0.1, 0.0, w_rpm(2000), 0.0, 3.0e-3});
   assert_int_equal(s.phase, RC_PHASE_P4);
   assert_close(r.v_gear, 0.5, 0.0);
   double c45 = cos(pi / 4), c1 = c45 - 0.08 * c45, c2 = c45 + 0.08 * c45;
@@ -231,14 +251,15 @@ static void test_index_stall_blockout(void **state) {
     double F = pass == 0 ? F_stall : F_move;
     rc_plant s;
     rc_result r;
-    start_fly(m, &s, &r, 0.2);
+    rc_metrics mx;
+    start_fly(m, &s, &mx, &r, 0.2);
     rc_outcome o = RC_OUTCOME_NONE;
     long k = 0;
     for (; k < 200000 && o == RC_OUTCOME_NONE; k++)
-      o = rc_plant_step(m, &s, &r, k * dt, F, w_rpm(2000), 0.0, 3.0e-3);
+      o = step(m, &s, &mx, &r, (rc_plant_input){k * dt, F, w_rpm(2000), 0.0, 3.0e-3});
     if (pass == 0) {
       assert_int_equal(o, RC_OUTCOME_BLOCKOUT);
-      assert_close(s.t_event - s.t_stall_start, 0.1, dt);
+      assert_close(s.t_event - mx.t_stall_start, 0.1, dt);
       assert_true(s.x < 4.0e-3 + 1.8e-3);
     } else {
       assert_int_equal(o, RC_OUTCOME_ENGAGED);
@@ -257,10 +278,11 @@ static void test_alignment_extremes(void **state) {
   for (int i = 0; i < 5; i++) {
     rc_plant s;
     rc_result r;
-    start_fly(m, &s, &r, 0.2);
+    rc_metrics mx;
+    start_fly(m, &s, &mx, &r, 0.2);
     rc_outcome o = RC_OUTCOME_NONE;
     for (long k = 0; k < 200000 && o == RC_OUTCOME_NONE; k++)
-      o = rc_plant_step(m, &s, &r, k * dt, 500.0, w_rpm(2000), 0.0, zs[i]);
+      o = step(m, &s, &mx, &r, (rc_plant_input){k * dt, 500.0, w_rpm(2000), 0.0, zs[i]});
     assert_int_equal(o, RC_OUTCOME_ENGAGED);
     /* within the clearance no contact: no gear speed change at all */
     if (fabs(zs[i]) <= 1.2e-3) assert_close(r.dw_peak_p4, 0.0, 0.0);
@@ -275,20 +297,22 @@ static void test_coulomb_stick(void **state) {
   rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
   rc_plant s;
   rc_result r;
-  start(m, &s, &r);
+  rc_metrics mx;
+  start(m, &s, &mx, &r);
   s.phase = RC_PHASE_FLY;
   s.x = 3.6e-3;
   s.v = 0.01;
   s.synced = true;
   /* deceleration 50/0.5 = 100 m/s^2 stops 0.01 m/s in 1e-4 s = 10 steps */
   for (int k = 0; k < 30; k++) {
-    rc_plant_step(m, &s, &r, k * dt, 0.0, 200.0, 0.0, 0.0);
+    step(m, &s, &mx, &r, (rc_plant_input){k * dt, 0.0, 200.0, 0.0, 0.0});
     assert_true(s.v >= 0.0);
   }
   assert_close(s.v, 0.0, 0.0);
   double x_stop = s.x;
   /* a driving force below the Coulomb force leaves it standing */
-  for (int k = 0; k < 30; k++) rc_plant_step(m, &s, &r, k * dt, 49.0, 200.0, 0.0, 0.0);
+  for (int k = 0; k < 30; k++)
+    step(m, &s, &mx, &r, (rc_plant_input){k * dt, 49.0, 200.0, 0.0, 0.0});
   assert_close(s.x, x_stop, 0.0);
   free(m);
 }

@@ -1,0 +1,103 @@
+/* rc_metrics.c - the metrics stage: rc_result written from one place. */
+#include "core/rc_metrics.h"
+
+#include <math.h>
+
+#include "core/rc_sim.h"
+
+void rc_metrics_reset(rc_metrics *mx, rc_result *r, double z) {
+  *mx = (rc_metrics){0};
+  *r = (rc_result){
+      .outcome = RC_OUTCOME_NONE,
+      .t_engage = NAN,
+      .v_ring = NAN,
+      .v_gear = NAN,
+      .w_lockin = NAN,
+      .blocking_safety = NAN,
+      .index_margin = NAN,
+      .index_margin_min = NAN,
+      .t_wait = NAN,
+      .t_command = NAN,
+      .t_end = NAN,
+      .z = z,
+  };
+}
+
+/* phase times: a switch at t closes the phase left */
+static void rc_metrics_switch(rc_metrics *mx, rc_phase from, double t) {
+  if (mx->commanded) mx->t_in[from] += t - mx->t_phase;
+  mx->t_phase = t;
+}
+
+/* cone friction work and power over a segment (trapezoid in |dw|) */
+static void rc_metrics_friction(rc_result *r, const rc_plant_events *ev) {
+  double P0 = fabs(ev->fric_T * ev->fric_dw0), P1 = fabs(ev->fric_T * ev->fric_dw1);
+  r->E_f += 0.5 * (P0 + P1) * ev->fric_h;
+  if (P0 > r->P_f_peak) r->P_f_peak = P0;
+  if (P1 > r->P_f_peak) r->P_f_peak = P1;
+}
+
+static rc_outcome rc_metrics_plant(const rc_model *m, rc_metrics *mx, rc_result *r, double t,
+                                   const rc_plant_events *ev) {
+  for (int i = 0; i < ev->n_switch; i++) rc_metrics_switch(mx, ev->from[i], ev->t_switch[i]);
+  if (ev->fric) rc_metrics_friction(r, ev);
+  if (ev->ring) r->v_ring = ev->v_ring;
+  if (ev->gear) r->v_gear = ev->v_gear;
+  if (ev->lockin) r->w_lockin = ev->w_lockin;
+  if (ev->dw_p4 > r->dw_peak_p4) r->dw_peak_p4 = ev->dw_p4;
+  if (ev->blocking && !mx->blocking_known) {
+    r->blocking_safety = ev->blocking_safety;
+    mx->blocking_known = true;
+  }
+  if (ev->margin) {
+    if (!mx->index_known) {
+      r->index_margin = ev->index_margin;
+      r->index_margin_min = ev->index_margin;
+      mx->index_known = true;
+    }
+    if (!ev->stalled && ev->index_margin < r->index_margin_min)
+      r->index_margin_min = ev->index_margin;
+  }
+  if (ev->stalled) r->t_stall += m->dt;
+  if (ev->p4_contact) {
+    /* the stall clock: a continuous indexing stall longer than t_block */
+    if (!ev->stalled) {
+      mx->stall_open = false;
+    } else {
+      if (!mx->stall_open) {
+        mx->t_stall_start = t;
+        mx->stall_open = true;
+      }
+      if (t + m->dt - mx->t_stall_start > m->t_block) return RC_OUTCOME_BLOCKOUT;
+    }
+  }
+  return RC_OUTCOME_NONE;
+}
+
+rc_outcome rc_metrics_step(const rc_model *m, rc_metrics *mx, rc_result *r,
+                           const rc_metrics_input *in) {
+  if (in->command) {
+    mx->commanded = true;
+    mx->t_phase = in->t;
+    r->t_command = in->t;
+    r->t_wait = in->t - m->t_cmd;
+  }
+  if (fabs(in->F) > r->F_peak) r->F_peak = fabs(in->F);
+  if (!in->plant) return RC_OUTCOME_NONE;
+  if (in->ctrl == RC_CTRL_OVERRIDE) r->t_override += m->dt;
+  return rc_metrics_plant(m, mx, r, in->t, in->plant);
+}
+
+void rc_metrics_finish(rc_metrics *mx, rc_result *r, rc_phase phase, rc_outcome o, double t_end,
+                       long steps) {
+  rc_metrics_switch(mx, phase, t_end);
+  r->outcome = o;
+  r->t_end = t_end;
+  r->steps = steps;
+  r->t_p1 = mx->t_in[RC_PHASE_NEUTRAL] + mx->t_in[RC_PHASE_P1];
+  r->t_p2 = mx->t_in[RC_PHASE_P2];
+  r->t_p3 = mx->t_in[RC_PHASE_P3];
+  r->t_fly = mx->t_in[RC_PHASE_FLY];
+  r->t_p4 = mx->t_in[RC_PHASE_P4];
+  if (o == RC_OUTCOME_ENGAGED || o == RC_OUTCOME_NEUTRAL) r->t_engage = t_end - r->t_command;
+}

@@ -1,0 +1,50 @@
+/* rc_metrics.h - the metrics stage of a run: the one writer of rc_result.
+ *
+ * The plant reports what happened in a step (rc_plant_events), the run loop adds
+ * the force, the controller state and the command; rc_metrics_step() turns
+ * that into the metrics of SPEC 6 and keeps the bookkeeping they need (phase
+ * times, first-only records, the stall clock). */
+#ifndef RC_METRICS_H
+#define RC_METRICS_H
+
+#include <stdbool.h>
+
+#include "core/rc_model.h"
+#include "core/rc_plant.h"
+
+struct rc_result;
+
+typedef struct rc_metrics {
+  bool commanded;        /* phase times count from the command */
+  double t_phase;        /* entry time of the current phase [s] */
+  double t_in[RC_PHASE_COUNT_]; /* time spent in each phase after the command [s] */
+  bool blocking_known;   /* blocking safety recorded */
+  bool index_known;      /* index margin at contact onset recorded */
+  bool stall_open;       /* a P4 stall is going on since t_stall_start */
+  double t_stall_start;  /* start of that stall [s] */
+} rc_metrics;
+
+/* what the metrics stage sees of one step */
+typedef struct rc_metrics_input {
+  double t;                     /* start of the step [s] */
+  bool command;                 /* the command was issued at t */
+  double F;                     /* shift force of the step [N] */
+  rc_ctrl_state ctrl;           /* controller state after its sample */
+  const rc_plant_events *plant; /* the plant step, NULL when it did not run */
+} rc_metrics_input;
+
+/* reset the bookkeeping and the result: every metric 0, or NaN until defined;
+ * z is the wrapped alignment of the run [m] */
+void rc_metrics_reset(rc_metrics *mx, struct rc_result *r, double z);
+
+/* the metrics of one step; returns RC_OUTCOME_BLOCKOUT when an indexing stall
+ * has lasted longer than t_block, else RC_OUTCOME_NONE */
+rc_outcome rc_metrics_step(const rc_model *m, rc_metrics *mx, struct rc_result *r,
+                           const rc_metrics_input *in);
+
+/* close the run at t_end [s] in phase `phase` with outcome o after `steps`
+ * plant steps: phase times, engagement time, end */
+void rc_metrics_finish(rc_metrics *mx, struct rc_result *r, rc_phase phase, rc_outcome o,
+                       double t_end, long steps);
+
+#endif

@@ -1,0 +1,110 @@
+/* test_metrics.c - the metrics stage on hand-made step events: phase times,
+ * first-only records, friction work and the stall clock. */
+#include <string.h>
+
+#include "core/rc_metrics.h"
+#include "core/rc_sim.h"
+#include "util/rc_test.h"
+
+/* a model with only what the metrics read: dt and t_block in binary-exact steps */
+static rc_model hand_model(void) {
+  rc_model m;
+  memset(&m, 0, sizeof m);
+  m.dt = 0.25;     /* [s] */
+  m.t_block = 1.0; /* [s] */
+  m.t_cmd = 0.5;   /* [s] */
+  return m;
+}
+
+static rc_outcome feed(const rc_model *m, rc_metrics *mx, rc_result *r, double t,
+                       const rc_plant_events *ev) {
+  rc_metrics_input in = {.t = t, .F = 0.0, .ctrl = RC_CTRL_INDEX, .plant = ev};
+  return rc_metrics_step(m, mx, r, &in);
+}
+
+/* phase times count from the command; each switch closes the phase left */
+static void test_phase_times(void **state) {
+  (void)state;
+  rc_model m = hand_model();
+  rc_metrics mx;
+  rc_result r;
+  rc_metrics_reset(&mx, &r, 0.0);
+  assert_true(isnan(r.t_engage) && isnan(r.v_ring) && r.t_stall == 0.0);
+  rc_plant_events ev = {0};
+  feed(&m, &mx, &r, 0.0, &ev); /* before the command: not counted */
+  rc_metrics_input cmd = {.t = 0.75, .command = true, .F = -30.0};
+  rc_metrics_step(&m, &mx, &r, &cmd);
+  assert_close(r.t_command, 0.75, 0.0);
+  assert_close(r.t_wait, 0.25, 0.0);
+  assert_close(r.F_peak, 30.0, 0.0);
+  ev = (rc_plant_events){.n_switch = 2, .from = {RC_PHASE_NEUTRAL, RC_PHASE_P1},
+                         .t_switch = {1.0, 1.5}};
+  feed(&m, &mx, &r, 1.25, &ev);
+  ev = (rc_plant_events){.n_switch = 1, .from = {RC_PHASE_P2}, .t_switch = {2.5}};
+  feed(&m, &mx, &r, 2.25, &ev);
+  rc_metrics_finish(&mx, &r, RC_PHASE_P3, RC_OUTCOME_ENGAGED, 3.0, 12);
+  assert_close(r.t_p1, 0.25 + 0.5, 0.0);
+  assert_close(r.t_p2, 1.0, 0.0);
+  assert_close(r.t_p3, 0.5, 0.0);
+  assert_close(r.t_engage, 3.0 - 0.75, 0.0);
+  assert_int_equal(r.steps, 12);
+  assert_close(r.t_override, 0.0, 0.0); /* never in OVERRIDE */
+}
+
+/* blocking safety: the first record only; index margin: first and minimum over
+ * the non-stalled contact steps; friction: trapezoid in |T dw| */
+static void test_records(void **state) {
+  (void)state;
+  rc_model m = hand_model();
+  rc_metrics mx;
+  rc_result r;
+  rc_metrics_reset(&mx, &r, 0.0);
+  rc_plant_events ev = {.blocking = true, .blocking_safety = 0.6,
+                        .fric = true, .fric_T = 2.0, .fric_dw0 = -3.0, .fric_dw1 = 1.0,
+                        .fric_h = 0.5};
+  feed(&m, &mx, &r, 0.0, &ev);
+  ev.blocking_safety = 0.4;
+  feed(&m, &mx, &r, 0.25, &ev);
+  assert_close(r.blocking_safety, 0.6, 0.0);
+  assert_close(r.E_f, 2 * 0.5 * (6.0 + 2.0) * 0.5, 1e-15);
+  assert_close(r.P_f_peak, 6.0, 0.0);
+  double margins[] = {3.0, 2.0, 0.5, 2.5};
+  bool stalled[] = {false, false, true, false};
+  for (int i = 0; i < 4; i++) {
+    ev = (rc_plant_events){.margin = true, .index_margin = margins[i], .stalled = stalled[i]};
+    feed(&m, &mx, &r, 1.0 + 0.25 * i, &ev);
+  }
+  assert_close(r.index_margin, 3.0, 0.0);
+  assert_close(r.index_margin_min, 2.0, 0.0); /* 0.5 was a stalled step */
+  assert_close(r.t_stall, 0.25, 0.0);
+}
+
+/* the stall clock: BLOCKOUT once a continuous indexing stall exceeds t_block;
+ * a moving step in between restarts it */
+static void test_stall_clock(void **state) {
+  (void)state;
+  rc_model m = hand_model();
+  rc_metrics mx;
+  rc_result r;
+  rc_metrics_reset(&mx, &r, 0.0);
+  rc_plant_events stall = {.p4_contact = true, .stalled = true};
+  rc_plant_events move = {.p4_contact = true, .stalled = false};
+  double t = 0.0;
+  for (int k = 0; k < 3; k++, t += m.dt) assert_int_equal(feed(&m, &mx, &r, t, &stall), 0);
+  assert_int_equal(feed(&m, &mx, &r, t, &move), RC_OUTCOME_NONE);
+  t += m.dt;
+  /* 4 stalled steps = 1.0 s is not longer than t_block, the 5th is */
+  for (int k = 0; k < 4; k++, t += m.dt)
+    assert_int_equal(feed(&m, &mx, &r, t, &stall), RC_OUTCOME_NONE);
+  assert_int_equal(feed(&m, &mx, &r, t, &stall), RC_OUTCOME_BLOCKOUT);
+  assert_close(r.t_stall, 8 * 0.25, 0.0);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_phase_times),
+      cmocka_unit_test(test_records),
+      cmocka_unit_test(test_stall_clock),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
