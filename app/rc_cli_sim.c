@@ -21,7 +21,7 @@ static const char rc_sim_usage[] =
     "                        --set scenario.z=-3.5  --set \"scenario.w_cc=2500 rpm\"\n"
     "                        --set gearbox.ratio.2=2.3\n"
     "  --trace out.csv       write the trace (every solver.trace_every steps):\n"
-    "                        t,phase,ctrl,I,p,F,x,v,w_sl,w_tg,T_cone,T_cd,N (SI)\n"
+    "                        " RC_TRACE_CSV_NAMES " (SI)\n"
     "  --plot DIR            write the trace to DIR/trace.csv (or to --trace's file)\n"
     "                        and plot it into DIR with gnuplot, as `railcal plot`\n"
     "                        does: trace_force, trace_position (phase boundaries\n"
@@ -42,11 +42,9 @@ static const char rc_sim_usage[] =
     "result, not an error); 2 bad input; 1 internal failure (with --plot: also a\n"
     "missing or failing gnuplot).\n";
 
-static void rc_trace_csv(void *user, const rc_trace_row *r) {
-  FILE *f = user;
-  fprintf(f, "%.9g,%s,%s,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", r->t,
-          rc_phase_name(r->phase), rc_ctrl_state_name(r->ctrl), r->I, r->p, r->F, r->x, r->v,
-          r->w_sl, r->w_tg, r->T_cone, r->T_cd, r->N);
+/* one CSV row, every column of RC_TRACE_COLUMNS */
+static void rc_trace_csv(void *user, const rc_trace_row *rc_trace_r_) {
+  fprintf((FILE *)user, RC_TRACE_CSV_FORMAT "\n", RC_TRACE_CSV_ARGS);
 }
 
 /* a value with its unit, or "-" when undefined */
@@ -169,7 +167,7 @@ int rc_cmd_sim(int argc, char **argv) {
       code = 2;
       goto cleanup;
     }
-    fputs("t,phase,ctrl,I,p,F,x,v,w_sl,w_tg,T_cone,T_cd,N\n", tf);
+    fputs(RC_TRACE_CSV_NAMES "\n", tf);
     trace = (rc_trace){rc_trace_csv, tf};
   }
   rc_inputs in = rc_inputs_nominal(m);

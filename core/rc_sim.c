@@ -3,6 +3,11 @@
 
 #include <math.h>
 
+#define RC_TRACE_NAME_STR_(name, kind, unit, text) #name,
+const char *const rc_trace_column_names[RC_TRACE_COLUMN_COUNT] = {
+    RC_TRACE_COLUMNS(RC_TRACE_NAME_STR_, RC_TRACE_NAME_STR_)};
+#undef RC_TRACE_NAME_STR_
+
 rc_inputs rc_inputs_nominal(const rc_model *m) {
   return (rc_inputs){.z = m->z, .seed = 0, .sample = 0};
 }

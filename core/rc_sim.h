@@ -55,50 +55,76 @@ rc_inputs rc_inputs_nominal(const rc_model *m);
   X(index_margin_min, "-", "its minimum over non-stalled contact steps")       \
   X(t_wait, "s", "request -> command")
 
-/* outcome and metrics of one run (SPEC 6), SI units; NaN where undefined */
+/* outcome and metrics of one run (SPEC 6), SI units; NaN where undefined. The
+ * metric fields are generated from RC_RESULT_METRICS, in its order. */
 typedef struct rc_result {
   rc_outcome outcome;
-  double t_engage;          /* command -> x >= x_in [s] */
-  double t_p1;              /* pre-sync, from the command to x_ring [s] */
-  double t_p2;              /* synchronization [s] */
-  double t_p3;              /* ring unblocking [s] */
-  double t_fly;             /* free fly [s] */
-  double t_p4;              /* indexing and engagement [s] */
-  double t_stall;           /* total time stalled on a chamfer [s] */
-  double t_override;        /* time in the OVERRIDE state [s] */
-  double F_peak;            /* peak shift force [N] */
-  double v_ring;            /* sleeve speed at the ring (impact) [m/s] */
-  double v_gear;            /* sleeve speed at x_gear, before the contact impact [m/s] */
-  double w_lockin;          /* gear minus sleeve speed when the splines align [rad/s] */
-  double dw_peak_p4;        /* peak |w_sl - w_tg| in P4 [rad/s] */
-  double E_f;               /* cone friction work over P1-P2 [J] */
-  double P_f_peak;          /* peak cone friction power [W] */
-  double blocking_safety;   /* T_c/T_I at the first P2 step with F > 0 [-] */
-  double index_margin;      /* T_I/|T_ext| at the onset of P4 contact [-] */
-  double index_margin_min;  /* its minimum over non-stalled contact steps [-] */
-  double t_wait;            /* request -> command [s] */
+#define RC_RESULT_FIELD_(field, unit, text) double field;
+  RC_RESULT_METRICS(RC_RESULT_FIELD_)
+#undef RC_RESULT_FIELD_
   double t_command;         /* time of the command [s] */
   double t_end;             /* time of the terminal event [s] */
   double z;                 /* wrapped alignment used [m] */
   long steps;               /* plant steps run */
 } rc_result;
 
-/* one trace row (SPEC 6) */
+/* the columns of a trace row (SPEC 6), in CSV order: X(name, kind, unit, text),
+ * kind REAL (a double), PHASE or CTRL (written by name). The list takes two
+ * macros: X0 for the first column, X for the others, so that a separated list
+ * is a single string literal. The row struct, the CSV header, format and
+ * arguments below, the CSV reader's column names and the usage texts are
+ * generated from it. */
+#define RC_TRACE_COLUMNS(X0, X)                          \
+  X0(t, REAL, "s", "time")                               \
+  X(phase, PHASE, "-", "plant phase")                    \
+  X(ctrl, CTRL, "-", "controller state")                 \
+  X(I, REAL, "A", "commanded current")                   \
+  X(p, REAL, "Pa", "piston pressure")                    \
+  X(F, REAL, "N", "shift force")                         \
+  X(x, REAL, "m", "sleeve position")                     \
+  X(v, REAL, "m/s", "sleeve speed")                      \
+  X(w_sl, REAL, "rad/s", "sleeve speed")                 \
+  X(w_tg, REAL, "rad/s", "target-gear speed")            \
+  X(T_cone, REAL, "N m", "T_c in P2, T_hyd in P1, else 0") \
+  X(T_cd, REAL, "N m", "clutch drag at the gear")        \
+  X(N, REAL, "N", "chamfer normal force")
+
+/* one trace row */
+#define RC_TRACE_TYPE_REAL double
+#define RC_TRACE_TYPE_PHASE rc_phase
+#define RC_TRACE_TYPE_CTRL rc_ctrl_state
+#define RC_TRACE_FIELD_(name, kind, unit, text) RC_TRACE_TYPE_##kind name;
 typedef struct rc_trace_row {
-  double t;           /* [s] */
-  rc_phase phase;
-  rc_ctrl_state ctrl;
-  double I;           /* commanded current [A] */
-  double p;           /* piston pressure [Pa] */
-  double F;           /* shift force [N] */
-  double x;           /* [m] */
-  double v;           /* [m/s] */
-  double w_sl;        /* [rad/s] */
-  double w_tg;        /* [rad/s] */
-  double T_cone;      /* T_c in P2, T_hyd in P1, else 0 [N m] */
-  double T_cd;        /* clutch drag at the gear [N m] */
-  double N;           /* chamfer normal force [N] */
+  RC_TRACE_COLUMNS(RC_TRACE_FIELD_, RC_TRACE_FIELD_)
 } rc_trace_row;
+#undef RC_TRACE_FIELD_
+
+/* index of each column, RC_TRACE_COL_<name>, and their number */
+#define RC_TRACE_COL_(name, kind, unit, text) RC_TRACE_COL_##name,
+enum { RC_TRACE_COLUMNS(RC_TRACE_COL_, RC_TRACE_COL_) RC_TRACE_COLUMN_COUNT };
+#undef RC_TRACE_COL_
+
+/* column names in order */
+extern const char *const rc_trace_column_names[RC_TRACE_COLUMN_COUNT];
+
+/* CSV: "t,phase,...,N" as one literal, the printf format of a row (no newline)
+ * and its arguments for a row pointer r */
+#define RC_TRACE_NAME0_(name, kind, unit, text) #name
+#define RC_TRACE_NAME_(name, kind, unit, text) "," #name
+#define RC_TRACE_CSV_NAMES RC_TRACE_COLUMNS(RC_TRACE_NAME0_, RC_TRACE_NAME_)
+#define RC_TRACE_FMT_REAL "%.9g"
+#define RC_TRACE_FMT_PHASE "%s"
+#define RC_TRACE_FMT_CTRL "%s"
+#define RC_TRACE_FMT0_(name, kind, unit, text) RC_TRACE_FMT_##kind
+#define RC_TRACE_FMT_(name, kind, unit, text) "," RC_TRACE_FMT_##kind
+#define RC_TRACE_CSV_FORMAT RC_TRACE_COLUMNS(RC_TRACE_FMT0_, RC_TRACE_FMT_)
+#define RC_TRACE_ARG_REAL(v) (v)
+#define RC_TRACE_ARG_PHASE(v) rc_phase_name(v)
+#define RC_TRACE_ARG_CTRL(v) rc_ctrl_state_name(v)
+#define RC_TRACE_ARG0_(name, kind, unit, text) RC_TRACE_ARG_##kind(rc_trace_r_->name)
+#define RC_TRACE_ARG_(name, kind, unit, text) , RC_TRACE_ARG_##kind(rc_trace_r_->name)
+/* the arguments of RC_TRACE_CSV_FORMAT; expects `const rc_trace_row *rc_trace_r_` */
+#define RC_TRACE_CSV_ARGS RC_TRACE_COLUMNS(RC_TRACE_ARG0_, RC_TRACE_ARG_)
 
 /* a trace sink: called every model->trace_every steps, and at the end */
 typedef void (*rc_trace_fn)(void *user, const rc_trace_row *row);

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "core/rc_enums.h"
+#include "core/rc_sim.h"
 #include "results/rc_plot.h"
 #include "results/rc_report.h"
 
@@ -103,7 +104,11 @@ static void rc_tr_stem(const char *path, char *buf, size_t size) {
 
 static rc_status rc_tr_read(const char *path, rc_tr *tr, rc_diag *diag) {
   enum { C_T, C_PHASE, C_CTRL, C_F, C_X, C_WSL, C_WTG, C_N };
-  static const char *const want[C_N] = {"t", "phase", "ctrl", "F", "x", "w_sl", "w_tg"};
+  const char *const want[C_N] = {
+      rc_trace_column_names[RC_TRACE_COL_t],    rc_trace_column_names[RC_TRACE_COL_phase],
+      rc_trace_column_names[RC_TRACE_COL_ctrl], rc_trace_column_names[RC_TRACE_COL_F],
+      rc_trace_column_names[RC_TRACE_COL_x],    rc_trace_column_names[RC_TRACE_COL_w_sl],
+      rc_trace_column_names[RC_TRACE_COL_w_tg]};
   int col[C_N];
   char *line = NULL, *field[RC_TR_MAX_FIELDS + 1];
   size_t cap = 0;
@@ -116,7 +121,7 @@ static rc_status rc_tr_read(const char *path, rc_tr *tr, rc_diag *diag) {
   if (getline(&line, &cap, f) < 0) {
     st = rc_tr_fail(diag, RC_ERR_VALUE,
                     "%s:1: empty file, expected a trace of railcal sim "
-                    "--trace (header t,phase,ctrl,I,p,F,x,v,w_sl,w_tg,T_cone,T_cd,N)",
+                    "--trace (header " RC_TRACE_CSV_NAMES ")",
                     path);
     goto cleanup;
   }
@@ -129,7 +134,7 @@ static rc_status rc_tr_read(const char *path, rc_tr *tr, rc_diag *diag) {
     if (col[k] < 0 && k != C_CTRL) {
       st = rc_tr_fail(diag, RC_ERR_VALUE,
                       "%s:1: no column \"%s\": not a trace of railcal sim --trace (expected the "
-                      "header t,phase,ctrl,I,p,F,x,v,w_sl,w_tg,T_cone,T_cd,N)",
+                      "header " RC_TRACE_CSV_NAMES ")",
                       path, want[k]);
       goto cleanup;
     }

@@ -243,6 +243,21 @@ static void test_trace(void **state) {
   free(m);
 }
 
+/* the trace columns of SPEC 6, in order, and a row formatted from the list */
+static void test_trace_columns(void **state) {
+  (void)state;
+  assert_string_equal(RC_TRACE_CSV_NAMES, "t,phase,ctrl,I,p,F,x,v,w_sl,w_tg,T_cone,T_cd,N");
+  assert_int_equal(RC_TRACE_COLUMN_COUNT, 13);
+  assert_string_equal(rc_trace_column_names[RC_TRACE_COL_w_tg], "w_tg");
+  rc_trace_row row = {.t = 0.5, .phase = RC_PHASE_P4, .ctrl = RC_CTRL_OVERRIDE, .I = 1.0,
+                      .p = 8e5, .F = -2.5, .x = 4e-3, .v = 0.125, .w_sl = 100.0,
+                      .w_tg = 99.5, .T_cone = 0.0, .T_cd = 0.25, .N = 3.0};
+  const rc_trace_row *rc_trace_r_ = &row;
+  char buf[256];
+  snprintf(buf, sizeof buf, RC_TRACE_CSV_FORMAT, RC_TRACE_CSV_ARGS);
+  assert_string_equal(buf, "0.5,P4,OVERRIDE,1,800000,-2.5,0.004,0.125,100,99.5,0,0.25,3");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_default_scenarios_engage),
@@ -257,6 +272,7 @@ int main(void) {
       cmocka_unit_test(test_deterministic),
       cmocka_unit_test(test_sync_free),
       cmocka_unit_test(test_trace),
+      cmocka_unit_test(test_trace_columns),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
