@@ -37,18 +37,33 @@ static void rc_metrics_friction(rc_result *r, const rc_plant_events *ev) {
   if (P1 > r->P_f_peak) r->P_f_peak = P1;
 }
 
-static rc_outcome rc_metrics_plant(const rc_model *m, rc_metrics *mx, rc_result *r, double t,
-                                   const rc_plant_events *ev) {
+/* the events of a run's few special steps: phase changes, the ring, the gear
+ * splines, the lock-in */
+static void rc_metrics_rare(rc_metrics *restrict mx, rc_result *restrict r,
+                            const rc_plant_events *restrict ev) {
   for (int i = 0; i < ev->n_switch; i++) rc_metrics_switch(mx, ev->from[i], ev->t_switch[i]);
-  if (ev->fric) rc_metrics_friction(r, ev);
   if (ev->ring) r->v_ring = ev->v_ring;
-  if (ev->gear) r->v_gear = ev->v_gear;
+  if (ev->gear) {
+    r->v_gear = ev->v_gear;
+    if (ev->dw_p4 > r->dw_peak_p4) r->dw_peak_p4 = ev->dw_p4;
+  }
   if (ev->lockin) r->w_lockin = ev->w_lockin;
-  if (ev->dw_p4 > r->dw_peak_p4) r->dw_peak_p4 = ev->dw_p4;
+}
+
+static rc_outcome rc_metrics_plant(const rc_model *m, rc_metrics *restrict mx,
+                                   rc_result *restrict r, double t,
+                                   const rc_plant_events *restrict ev) {
+  if (ev->n_switch | ev->rare) rc_metrics_rare(mx, r, ev);
+  if (!ev->often) return RC_OUTCOME_NONE;
+  if (ev->fric) rc_metrics_friction(r, ev);
   if (ev->blocking && !mx->blocking_known) {
-    r->blocking_safety = ev->blocking_safety;
+    r->blocking_safety = ev->T_c / ev->T_I;
     mx->blocking_known = true;
   }
+  if (ev->stalled) r->t_stall += m->dt;
+  if (!ev->p4_contact) return RC_OUTCOME_NONE;
+  /* indexing: margin records, peak slip and the stall clock (a continuous
+   * stall longer than t_block is a BLOCKOUT) */
   if (ev->margin) {
     if (!mx->index_known) {
       r->index_margin = ev->index_margin;
@@ -58,19 +73,16 @@ static rc_outcome rc_metrics_plant(const rc_model *m, rc_metrics *mx, rc_result 
     if (!ev->stalled && ev->index_margin < r->index_margin_min)
       r->index_margin_min = ev->index_margin;
   }
-  if (ev->stalled) r->t_stall += m->dt;
-  if (ev->p4_contact) {
-    /* the stall clock: a continuous indexing stall longer than t_block */
-    if (!ev->stalled) {
-      mx->stall_open = false;
-    } else {
-      if (!mx->stall_open) {
-        mx->t_stall_start = t;
-        mx->stall_open = true;
-      }
-      if (t + m->dt - mx->t_stall_start > m->t_block) return RC_OUTCOME_BLOCKOUT;
-    }
+  if (ev->dw_p4 > r->dw_peak_p4) r->dw_peak_p4 = ev->dw_p4;
+  if (!ev->stalled) {
+    mx->stall_open = false;
+    return RC_OUTCOME_NONE;
   }
+  if (!mx->stall_open) {
+    mx->t_stall_start = t;
+    mx->stall_open = true;
+  }
+  if (t + m->dt - mx->t_stall_start > m->t_block) return RC_OUTCOME_BLOCKOUT;
   return RC_OUTCOME_NONE;
 }
 

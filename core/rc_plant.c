@@ -312,7 +312,8 @@ static void rc_p2_forces(const rc_model *m, rc_plant *s, const rc_plant_input *i
   double T_I = F * m->index_k;
   if (F > 0.0) {
     ev->blocking = true;
-    ev->blocking_safety = T_c / T_I;
+    ev->T_c = T_c;
+    ev->T_I = T_I;
   }
   if (!m->enforce_blocking && F > 0.0 && T_I > T_c) {
     st->unblocked = true;
@@ -540,7 +541,9 @@ static rc_outcome rc_stage_transitions(const rc_model *m, rc_plant *s, const rc_
 rc_outcome rc_plant_step(const rc_model *m, rc_plant *s, const rc_plant_input *in,
                          rc_plant_events *ev) {
   const double w_sl = in->w_cc / m->i_cg, dw_sl = in->dw_cc / m->i_cg;
-  *ev = (rc_plant_events){0};
+  ev->often = 0;
+  ev->rare = 0;
+  ev->n_switch = 0;
   s->t_event = in->t + m->dt;
   s->T_cone = 0.0;
   s->N = 0.0;

@@ -10,6 +10,7 @@
 #define RC_PLANT_H
 
 #include <stdbool.h>
+#include <stdint.h>
 
 #include "core/rc_model.h"
 
@@ -50,36 +51,48 @@ typedef struct rc_plant_input {
 /* most phase changes in one step (return or leave neutral, P1 -> P2 -> P3) */
 #define RC_SWITCH_MAX 4
 
-/* what happened in one plant step, for the metrics stage; a flag tells whether
- * the value next to it was observed in this step */
+/* what happened in one plant step, for the metrics stage. The flags tell which
+ * values were observed in this step; a value without its flag is stale. The
+ * step clears n_switch and the flags, by group: `often` (most steps set one)
+ * and `rare` (once per run), so the metrics skip a group in one test. */
 typedef struct rc_plant_events {
+  union {
+    struct {
+      bool fric;                      /* cone friction segment (P1, P2) */
+      bool blocking;                  /* P2 with F > 0 */
+      bool stalled;                   /* stuck on a chamfer (P3, P4) */
+      bool p4_contact;                /* an indexing step (P4, not aligned) */
+      bool margin;                    /* closed P4 contact */
+    };
+    uint64_t often;
+  };
+  union {
+    struct {
+      bool ring;                      /* reached x_ring */
+      bool gear;                      /* reached x_gear */
+      bool lockin;                    /* splines aligned */
+    };
+    uint32_t rare;
+  };
   int n_switch;                       /* phase changes, in order */
   rc_phase from[RC_SWITCH_MAX];       /* phase left */
   double t_switch[RC_SWITCH_MAX];     /* when [s] */
-  bool stalled;                       /* stuck on a chamfer (P3, P4) */
-  bool p4_contact;                    /* an indexing step (P4, not aligned) */
-  bool fric;                          /* cone friction segment (P1, P2): */
-  double fric_T;                      /* torque [N m] */
-  double fric_dw0, fric_dw1;          /* slip at its start and end [rad/s] */
-  double fric_h;                      /* length [s] */
-  bool blocking;                      /* P2 with F > 0: */
-  double blocking_safety;             /* T_c/T_I [-] */
-  bool margin;                        /* closed P4 contact: */
-  double index_margin;                /* T_I/|T_ext| [-] */
-  bool ring;                          /* reached x_ring: */
-  double v_ring;                      /* sleeve speed [m/s] */
-  bool gear;                          /* reached x_gear: */
-  double v_gear;                      /* sleeve speed before the impact [m/s] */
-  bool lockin;                        /* splines aligned: */
-  double w_lockin;                    /* gear minus sleeve speed [rad/s] */
-  double dw_p4;                       /* |w_sl - w_tg| in P4, 0 outside [rad/s] */
+  double dw_p4;                       /* p4_contact, gear: |w_sl - w_tg| [rad/s] */
+  double fric_T;                      /* fric: torque [N m] */
+  double fric_dw0, fric_dw1;          /* fric: slip at its start and end [rad/s] */
+  double fric_h;                      /* fric: length [s] */
+  double T_c, T_I;                    /* blocking: cone and index torque [N m] */
+  double index_margin;                /* margin: T_I/|T_ext| [-] */
+  double v_ring;                      /* ring: sleeve speed [m/s] */
+  double v_gear;                      /* gear: sleeve speed before the impact [m/s] */
+  double w_lockin;                    /* lockin: gear minus sleeve speed [rad/s] */
 } rc_plant_events;
 
 /* put the plant in NEUTRAL at rest (or ENGAGED for command: neutral), the gear
  * at the open-clutch speed at t = 0 */
 void rc_plant_reset(const rc_model *m, rc_plant *s);
 
-/* one plant step; fills ev (cleared here). Returns a terminal outcome of the
+/* one plant step; reports it in ev. Returns a terminal outcome of the
  * plant (ENGAGED, NEUTRAL, EARLY_UNBLOCK) or RC_OUTCOME_NONE, with s->t_event
  * its time. BLOCKOUT, a matter of the stall history, is the metrics' verdict. */
 rc_outcome rc_plant_step(const rc_model *m, rc_plant *s, const rc_plant_input *in,

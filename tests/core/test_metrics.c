@@ -59,11 +59,11 @@ static void test_records(void **state) {
   rc_metrics mx;
   rc_result r;
   rc_metrics_reset(&mx, &r, 0.0);
-  rc_plant_events ev = {.blocking = true, .blocking_safety = 0.6,
+  rc_plant_events ev = {.blocking = true, .T_c = 3.0, .T_I = 5.0,
                         .fric = true, .fric_T = 2.0, .fric_dw0 = -3.0, .fric_dw1 = 1.0,
                         .fric_h = 0.5};
   feed(&m, &mx, &r, 0.0, &ev);
-  ev.blocking_safety = 0.4;
+  ev.T_c = 2.0; /* a later step: not recorded */
   feed(&m, &mx, &r, 0.25, &ev);
   assert_close(r.blocking_safety, 0.6, 0.0);
   assert_close(r.E_f, 2 * 0.5 * (6.0 + 2.0) * 0.5, 1e-15);
@@ -71,7 +71,8 @@ static void test_records(void **state) {
   double margins[] = {3.0, 2.0, 0.5, 2.5};
   bool stalled[] = {false, false, true, false};
   for (int i = 0; i < 4; i++) {
-    ev = (rc_plant_events){.margin = true, .index_margin = margins[i], .stalled = stalled[i]};
+    ev = (rc_plant_events){.p4_contact = true, .margin = true, .index_margin = margins[i],
+                           .stalled = stalled[i]};
     feed(&m, &mx, &r, 1.0 + 0.25 * i, &ev);
   }
   assert_close(r.index_margin, 3.0, 0.0);
