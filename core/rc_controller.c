@@ -44,9 +44,11 @@ void rc_controller_reset(const rc_model *m, rc_controller *c, uint64_t seed, uin
   c->v_est = 0.0;
   c->dw_m = 0.0;
   c->pi.Iacc = 0.0;
+  c->j = 0;
   c->t_state = 0.0;
+  c->j_state = 0;
   c->trig_on = false;
-  c->t_trig_start = 0.0;
+  c->j_trig_start = 0;
   c->I_override_entry = 0.0;
   c->abort_checked = false;
   c->hist_n = 0;
@@ -58,6 +60,7 @@ static void rc_enter(rc_controller *c, rc_ctrl_state next, double t) {
   if (next == RC_CTRL_OVERRIDE) c->I_override_entry = c->I;
   c->state = next;
   c->t_state = t;
+  c->j_state = c->j;
   c->pi.Iacc = 0.0;
   c->trig_on = false;
 }
@@ -75,7 +78,7 @@ static bool rc_crossing_due(const rc_model *m, rc_controller *c, double t, doubl
   bool have_prev = c->hist_n > 1;
   if (rc_fabs(dw) <= m->delta_cross) return true;
   if (have_prev && ((dw > 0.0 && c->dw_prev < 0.0) || (dw < 0.0 && c->dw_prev > 0.0))) return true;
-  if (t >= c->t_request + m->t_wait_max) return true;
+  if (c->j >= m->n_wait_end) return true;
   if (!have_prev) return false;
   /* slopes over the last t_slope (or what history there is) */
   int back = c->hist_n - 1 < m->n_slope ? c->hist_n - 1 : m->n_slope;
@@ -126,9 +129,9 @@ static void rc_transitions(const rc_model *m, rc_controller *c, double t) {
         } else if (c->v_est <= m->v_trig) {
           if (!c->trig_on) {
             c->trig_on = true;
-            c->t_trig_start = t;
+            c->j_trig_start = c->j;
           }
-          if (t - c->t_trig_start >= m->t_trig) rc_enter(c, RC_CTRL_OVERRIDE, t);
+          if (c->j - c->j_trig_start >= m->n_trig) rc_enter(c, RC_CTRL_OVERRIDE, t);
         } else {
           c->trig_on = false;
         }
@@ -153,7 +156,8 @@ static double rc_output(const rc_model *m, rc_controller *c, double t) {
     case RC_CTRL_PRESYNC:
       return rc_pi_update(&c->pi, m->x_ring + m->dx1 - x, m->presync_Kp, m->presync_Ki, h, m->I_max);
     case RC_CTRL_SYNC: {
-      double f = m->t_ramp > 0.0 ? (t - c->t_state) / m->t_ramp : 1.0;
+      /* the ramp ends at its n_ramp-th sample */
+      double f = c->j - c->j_state >= m->n_ramp ? 1.0 : (t - c->t_state) / m->t_ramp;
       if (f > 1.0) f = 1.0;
       return rc_clamp(m->I_sync0 + (m->I_sync - m->I_sync0) * f, m->I_max);
     }
@@ -176,6 +180,7 @@ static double rc_output(const rc_model *m, rc_controller *c, double t) {
 
 double rc_controller_sample(const rc_model *m, rc_controller *c, const rc_sensors *s) {
   double t = s->t;
+  c->j = c->n_samples;
 
   /* sense */
   c->x_m = rc_measure_x(m, c, s->x);
@@ -188,7 +193,7 @@ double rc_controller_sample(const rc_model *m, rc_controller *c, const rc_sensor
   c->n_samples++;
 
   /* command: at the request, or at the predicted speed crossing */
-  if (!c->commanded && t >= c->t_request) {
+  if (!c->commanded && c->j >= m->n_request) {
     bool now = m->start == RC_START_COMMAND || m->command == RC_CMD_NEUTRAL ||
                rc_crossing_due(m, c, t, w_sl, w_tg);
     if (now) {

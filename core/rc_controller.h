@@ -48,9 +48,11 @@ typedef struct rc_controller {
 
   /* state bookkeeping */
   rc_pi pi;                 /* integrator of the active PI */
+  long j;                   /* index of the current sample, from 0 at reset */
   double t_state;           /* entry time of the current state [s] */
+  long j_state;             /* its sample */
   bool trig_on;             /* override trigger condition holding */
-  double t_trig_start;      /* since when [s] */
+  long j_trig_start;        /* since this sample */
   double I_override_entry;  /* INDEX output when OVERRIDE was entered [A] */
   bool abort_checked;       /* the fly_desync abort check has run */
 

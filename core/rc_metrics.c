@@ -81,8 +81,9 @@ static rc_outcome rc_metrics_plant(const rc_model *m, rc_metrics *restrict mx,
   if (!mx->stall_open) {
     mx->t_stall_start = t;
     mx->stall_open = true;
+    mx->n_stall = 0;
   }
-  if (t + m->dt - mx->t_stall_start > m->t_block) return RC_OUTCOME_BLOCKOUT;
+  if (++mx->n_stall > m->n_block) return RC_OUTCOME_BLOCKOUT;
   return RC_OUTCOME_NONE;
 }
 

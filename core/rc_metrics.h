@@ -22,6 +22,7 @@ typedef struct rc_metrics {
   bool index_known;      /* index margin at contact onset recorded */
   bool stall_open;       /* a P4 stall is going on since t_stall_start */
   double t_stall_start;  /* start of that stall [s] */
+  long n_stall;          /* its steps so far */
 } rc_metrics;
 
 /* what the metrics stage sees of one step */

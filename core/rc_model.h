@@ -119,6 +119,16 @@ typedef struct rc_model {
 
   /* outcome */
   double t_block;          /* [s] */
+
+  /* timers in whole steps, so that timing rules agree to the sample: a time T
+   * counts n = the least whole number with n*h >= T (a T within 1e-9 of a
+   * multiple of h counts as that multiple) */
+  long n_max;              /* t_max [plant steps] */
+  long n_block;            /* t_block, BLOCKOUT after more than n_block stalled steps [plant steps] */
+  long n_request;          /* t_cmd [controller samples] */
+  long n_wait_end;         /* t_cmd + t_wait_max [controller samples] */
+  long n_ramp;             /* t_ramp [controller samples] */
+  long n_trig;             /* t_trig [controller samples] */
 } rc_model;
 
 /* spline alignment wrapped into [-pitch/2, pitch/2) [m] */

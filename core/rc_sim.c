@@ -19,6 +19,7 @@ void rc_sim_reset(const rc_model *m, const rc_inputs *in, rc_data *d) {
   rc_controller_reset(m, &d->ctrl, in->seed, in->sample);
   d->I = 0.0;
   d->F = 0.0;
+  d->k_command = 0;
   rc_metrics_reset(&d->metrics, &d->res, rc_wrap_z(m, in->z));
 }
 
@@ -76,6 +77,7 @@ rc_outcome rc_sim_step(const rc_model *m, rc_data *d, const rc_trace *trace) {
     bool was_commanded = d->ctrl.commanded;
     d->I = rc_controller_sample(m, &d->ctrl, &sens);
     mi.command = !was_commanded && d->ctrl.commanded;
+    if (mi.command) d->k_command = k;
     if (d->ctrl.state == RC_CTRL_ABORT) {
       mi.F = d->F;
       mi.ctrl = d->ctrl.state;
@@ -104,7 +106,7 @@ rc_outcome rc_sim_step(const rc_model *m, rc_data *d, const rc_trace *trace) {
   /* terminal events */
   if (!rc_finite_state(d)) return rc_finish(m, d, RC_OUTCOME_NUMERIC, t_end, trace);
   if (o != RC_OUTCOME_NONE) return rc_finish(m, d, o, s->t_event, trace);
-  if (d->ctrl.commanded && t_end - r->t_command >= m->t_max) {
+  if (d->ctrl.commanded && k + 1 - d->k_command >= m->n_max) {
     rc_outcome late = s->phase == RC_PHASE_P4   ? RC_OUTCOME_BLOCKOUT
                       : s->phase == RC_PHASE_P2 ? RC_OUTCOME_SYNC_FAIL
                                                 : RC_OUTCOME_TIMEOUT;

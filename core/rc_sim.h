@@ -142,6 +142,7 @@ typedef struct rc_data {
   rc_controller ctrl;
   double I;             /* held controller output [A] */
   double F;             /* shift force of the last step [N] */
+  long k_command;       /* plant step of the command */
   rc_result res;
 } rc_data;
 

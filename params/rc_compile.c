@@ -26,6 +26,14 @@ static double rc_si(rc_param_id id, double value) {
 #define RC_COPY_SI_ENUM_MODE(field, unit) RC_COPY_SI_PLAIN_(field)
 #define RC_COPY_SI_ENUM_START(field, unit) RC_COPY_SI_PLAIN_(field)
 
+/* a time T [s] in steps of h [s]: the nearest whole number when T is within
+ * 1e-9 (relative) of a multiple of h, else rounded down (floor) or up */
+static long rc_steps(double T, double h, bool up) {
+  double r = T / h, n = nearbyint(r);
+  if (fabs(r - n) <= 1e-9 * (n > 1.0 ? n : 1.0)) return (long)n;
+  return (long)(up ? ceil(r) : floor(r));
+}
+
 static void rc_pwl_from_signal(const rc_signal *s, rc_pwl *out) {
   out->n = s->n;
   for (int i = 0; i < s->n; i++) {
@@ -118,6 +126,14 @@ rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
   m->v_alpha = m->ctrl_dt / (p->tau_v + m->ctrl_dt);
   m->n_slope = (int)lround(p->t_slope / m->ctrl_dt);
   if (m->n_slope < 1) m->n_slope = 1;
+
+  /* timers: the step at which a time rule first holds */
+  m->n_max = rc_steps(p->t_max, m->dt, true);
+  m->n_block = rc_steps(p->t_block, m->dt, false); /* "longer than": floor */
+  m->n_request = rc_steps(p->t_cmd, m->ctrl_dt, true);
+  m->n_wait_end = rc_steps(p->t_cmd + p->t_wait_max, m->ctrl_dt, true);
+  m->n_ramp = rc_steps(p->t_ramp, m->ctrl_dt, true);
+  m->n_trig = rc_steps(p->t_trig, m->ctrl_dt, true);
 
   return RC_OK;
 }

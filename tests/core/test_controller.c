@@ -107,6 +107,37 @@ static void test_transitions_chain(void **state) {
   free(m);
 }
 
+/* timers count samples: a trigger that holds for exactly n_trig samples fires at
+ * its n_trig-th sample after the start, whatever the start time (a difference
+ * of sample times, 22500*h - 22300*h < 200*h, must not delay it) */
+static void test_trigger_exact_samples(void **state) {
+  (void)state;
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, NULL, 0);
+  rc_controller *c = new_controller(m);
+  long n_trig = (long)(m->t_trig / h + 0.5);
+  assert_int_equal(n_trig, 200);
+  double x_stuck = m->x_gear + 1e-4;
+  long late = 0;
+  for (long k0 = 0; k0 < 40000; k0++) {
+    rc_controller_reset(m, c, 7, 0);
+    feed f = {m, c, k0};
+    /* the first sample commands, chains to INDEX and starts the trigger: the rail
+     * stands still, v_est = 0 <= v_trig */
+    sample(&f, x_stuck, 0.0);
+    assert_int_equal(c->state, RC_CTRL_INDEX);
+    long n = 0;
+    while (c->state == RC_CTRL_INDEX && n < 1000) {
+      sample(&f, x_stuck, 0.0);
+      n++;
+    }
+    assert_int_equal(c->state, RC_CTRL_OVERRIDE);
+    if (n != n_trig) late++;
+  }
+  assert_int_equal(late, 0);
+  free(c);
+  free(m);
+}
+
 /* PI: backward-Euler integral, clamping anti-windup, output limit */
 static void test_pi_antiwindup(void **state) {
   (void)state;
@@ -238,6 +269,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_supervisor_sequence),
       cmocka_unit_test(test_transitions_chain),
+      cmocka_unit_test(test_trigger_exact_samples),
       cmocka_unit_test(test_pi_antiwindup),
       cmocka_unit_test(test_speed_estimate),
       cmocka_unit_test(test_sensor_noise),

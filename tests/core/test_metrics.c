@@ -12,6 +12,7 @@ static rc_model hand_model(void) {
   memset(&m, 0, sizeof m);
   m.dt = 0.25;     /* [s] */
   m.t_block = 1.0; /* [s] */
+  m.n_block = 4;   /* t_block/dt [steps] */
   m.t_cmd = 0.5;   /* [s] */
   return m;
 }

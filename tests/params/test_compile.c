@@ -99,6 +99,30 @@ static void test_step_counts(void **state) {
   free(m);
 }
 
+/* timers in whole steps: multiples of the step count exactly (0.02 s is 2000
+ * steps of 1e-5 s although 0.02/1e-5 is not 2000 in floating point); "at least"
+ * times round up, the "longer than" t_block rounds down */
+static void test_timer_steps(void **state) {
+  (void)state;
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, NULL, 0);
+  assert_int_equal(m->n_max, 100000);    /* t_max = 1 s */
+  assert_int_equal(m->n_block, 10000);   /* t_block = 0.1 s */
+  assert_int_equal(m->n_trig, 200);      /* t_trig = 2 ms */
+  assert_int_equal(m->n_ramp, 2000);     /* t_ramp = 20 ms */
+  assert_int_equal(m->n_request, 0);     /* t_cmd = 0 */
+  free(m);
+  const char *sets[] = {"solver.t_max=2.5e-5", "outcome.t_block=2.5e-5",
+                        "controller.override.t_trig=2.4e-5", "scenario.t_cmd=0.223",
+                        "controller.t_wait_max=0.002"};
+  m = rc_fixture_model(RC_DOWNSHIFT, sets, RC_NSETS(sets));
+  assert_int_equal(m->n_max, 3);
+  assert_int_equal(m->n_block, 2);
+  assert_int_equal(m->n_trig, 3);
+  assert_int_equal(m->n_request, 22300);
+  assert_int_equal(m->n_wait_end, 22500);
+  free(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_si_copies),
@@ -107,6 +131,7 @@ int main(void) {
       cmocka_unit_test(test_clutch_drag_coefficient),
       cmocka_unit_test(test_hydrodynamic_constant),
       cmocka_unit_test(test_step_counts),
+      cmocka_unit_test(test_timer_steps),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
