@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "app/rc_cli.h"
+#include "params/rc_compile.h"
 
 /* the commands: name, the lines of the usage text, the function */
 typedef struct rc_cli_command {
