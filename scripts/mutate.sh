@@ -208,7 +208,7 @@ run_tests() {
   ctest --test-dir "$bld" -j "$jobs" --timeout "$timeout" --stop-on-failure "$@" >>"$log" 2>&1 || true
   grep -E 'Test +#[0-9]+: ' "$log" | grep -vE ' Passed +[0-9.]+ sec' |
     sed -E 's/.*Test +#[0-9]+: ([^ ]+) .*\*\*\*([A-Za-z]+).*/\1 (\2)/; s/.*Test +#[0-9]+: ([^ ]+) .*/\1/' |
-    head -n1
+    head -n1 || true
 }
 
 # ---- the mutants ----
