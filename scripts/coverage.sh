@@ -49,11 +49,11 @@ for d in core params batch optimize results report app; do
   [ -d "$d" ] && filters+=(--filter "$d/")
 done
 gcovr -r . --object-directory "$build" "${filters[@]}" --exclude 'tests/' \
-      --exclude-unreachable-branches --json-summary "$build/coverage.json" >/dev/null
+      --exclude-unreachable-branches --exclude-directories '.*/CMakeFiles/[0-9.]+' --json-summary "$build/coverage.json" >/dev/null
 if [ -n "$html" ]; then
   mkdir -p "$html"
   gcovr -r . --object-directory "$build" "${filters[@]}" --exclude 'tests/' \
-        --exclude-unreachable-branches --html-details "$html/index.html" >/dev/null
+        --exclude-unreachable-branches --exclude-directories '.*/CMakeFiles/[0-9.]+' --html-details "$html/index.html" >/dev/null
 fi
 
 "$py" - "$build/coverage.json" "$check" <<'EOF'
