@@ -16,7 +16,8 @@
 #   --no-baseline       do not run the unmutated suite first (it must pass: a broken
 #                       suite would "kill" every mutant)
 #   --timeout S         per-test timeout in seconds (default: 5x the slowest test of
-#                       the baseline, at least 30; a timeout kills the mutant)
+#                       the baseline, at least 30, or 300 without one; a timeout
+#                       kills the mutant)
 #   --jobs N            build and ctest parallelism (default: nproc)
 # Statuses: KILLED (a test failed or timed out), KILLED-BUILD (did not compile: a poor
 # mutant, rewrite it), SURVIVED, STALE (the file is missing or the text does not occur
@@ -37,7 +38,7 @@ baseline=1
 timeout=""
 jobs=$(nproc)
 
-usage() { sed -n '2,26p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { awk 'NR > 1 && /^#/ { sub(/^# ?/, ""); print; next } NR > 1 { exit }' "$0"; }
 die() { echo "mutate: $*" >&2; exit 2; }
 
 while [ $# -gt 0 ]; do
@@ -113,7 +114,7 @@ stale_reason() {
   from=$(unescape "${froms[$i]}")
   if [ ! -f "$tree/$f" ]; then
     where=$(cd "$tree" && grep -rlF --include='*.[ch]' -- "$(head -n1 <<<"$from")" \
-      core params batch optimize results report app 2>/dev/null | tr '\n' ' ' || true)
+      core params batch optimize results report app 2>/dev/null | paste -sd' ' || true)
     echo "file $f is missing${where:+; its first line occurs in: $where}"
     return
   fi
@@ -121,7 +122,7 @@ stale_reason() {
   [ "$n" -ne 1 ] || return 0
   if [ "$n" -eq 0 ]; then
     where=$(cd "$tree" && grep -rlF --include='*.[ch]' -- "$(head -n1 <<<"$from")" \
-      core params batch optimize results report app 2>/dev/null | grep -vxF "$f" | tr '\n' ' ' || true)
+      core params batch optimize results report app 2>/dev/null | grep -vxF "$f" | paste -sd' ' || true)
     echo "text not found in $f${where:+; its first line occurs in: $where}"
   else
     echo "text occurs $n times in $f (lines ${lines// /, }); make it unique"
@@ -199,7 +200,7 @@ if [ "$baseline" -eq 1 ]; then
   echo "mutate: unmutated suite passes in ${t_base} s (slowest test ${slowest} s)" >&2
   [ -n "$timeout" ] || timeout=$(awk -v s="$slowest" 'BEGIN { t = 5 * s; print int(t < 30 ? 30 : t + 1) }')
 fi
-[ -n "$timeout" ] || timeout=120
+[ -n "$timeout" ] || timeout=300
 
 # run ctest with extra arguments; echoes the first failed test ("" if none)
 run_tests() {
