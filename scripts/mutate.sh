@@ -265,21 +265,23 @@ t_total=$(secs "$t_all" "$(now)")
 
 # ---- summary ----
 killed=0 survived=0 stale=0 bkilled=0
+for i in "${sel[@]}"; do
+  case ${res_status[$i]} in
+    KILLED) killed=$((killed + 1)) ;;
+    KILLED-BUILD) bkilled=$((bkilled + 1)) ;;
+    SURVIVED) survived=$((survived + 1)) ;;
+    STALE) stale=$((stale + 1)) ;;
+  esac
+done
 {
   printf '%-4s %-12s %-34s %7s %7s  %-28s %s\n' id status "killed by" build_s tests_s where description
   for i in "${sel[@]}"; do
-    case ${res_status[$i]} in
-      KILLED) killed=$((killed + 1)) ;;
-      KILLED-BUILD) bkilled=$((bkilled + 1)) ;;
-      SURVIVED) survived=$((survived + 1)) ;;
-      STALE) stale=$((stale + 1)) ;;
-    esac
     printf '%-4s %-12s %-34s %7s %7s  %-28s %s\n' "${ids[$i]}" "${res_status[$i]}" \
       "${res_by[$i]:0:34}" "${res_build[$i]}" "${res_test[$i]}" "${res_where[$i]}" "${descs[$i]}"
   done
 } | tee "$dir/results.txt"
 for i in "${sel[@]}"; do
-  [ "${res_status[$i]}" = STALE ] && printf 'STALE %s: %s\n' "${ids[$i]}" "${res_by[$i]}"
+  if [ "${res_status[$i]}" = STALE ]; then printf "STALE %s: %s\n" "${ids[$i]}" "${res_by[$i]}"; fi
 done | tee -a "$dir/results.txt"
 tested=$((killed + bkilled + survived))
 score=$(awk -v k=$((killed + bkilled)) -v n=$tested 'BEGIN { printf "%.1f", n ? 100 * k / n : 0 }')
