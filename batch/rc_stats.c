@@ -104,6 +104,24 @@ static void rc_sort(double *key, size_t *pay, size_t n) {
   if (n > 1) rc_intro_sort(key, pay, 0, n, depth);
 }
 
+/* ---- outcomes ---- */
+
+bool rc_outcome_is_failure(rc_outcome o) {
+  switch (o) {
+    case RC_OUTCOME_BLOCKOUT:
+    case RC_OUTCOME_SYNC_FAIL:
+    case RC_OUTCOME_EARLY_UNBLOCK:
+    case RC_OUTCOME_DESYNC_ABORT:
+    case RC_OUTCOME_TIMEOUT:
+    case RC_OUTCOME_NUMERIC:
+      return true;
+    default:
+      return false;
+  }
+}
+
+bool rc_outcome_is_simulated(rc_outcome o) { return o > RC_OUTCOME_NONE && o < RC_OUTCOME_COUNT_; }
+
 /* ---- Wilson interval ---- */
 
 void rc_wilson(long k, long n, double z, double *lo, double *hi) {
@@ -220,4 +238,24 @@ double rc_spearman(const double *x, const double *y, size_t n, void *scratch) {
   if (rho > 1.0) rho = 1.0;
   if (rho < -1.0) rho = -1.0;
   return rho;
+}
+
+void rc_ranks(const double *x, size_t n, double *rank, void *scratch) {
+  double *work = scratch;
+  size_t *idx = (size_t *)(work + 3 * n);
+  rc_average_ranks(x, n, rank, work, idx);
+}
+
+void rc_class_percentile(const double *rank, const bool *in_class, size_t n, double *mean,
+                         double *z, long *k) {
+  double sum = 0.0;
+  long m = 0;
+  for (size_t i = 0; i < n; i++)
+    if (in_class[i]) {
+      sum += (rank[i] - 0.5) / (double)n;
+      m++;
+    }
+  *k = m;
+  *mean = m ? sum / (double)m : NAN;
+  *z = m ? (*mean - 0.5) * sqrt(12.0 * (double)m) : NAN;
 }

@@ -2,7 +2,18 @@
 #ifndef RC_STATS_H
 #define RC_STATS_H
 
+#include <stdbool.h>
 #include <stddef.h>
+
+#include "core/rc_enums.h"
+
+/* the one definition of a failure: a simulated sample that did not engage
+ * (BLOCKOUT, SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC). Outcomes
+ * that were not simulated (NONE; a sample refused as invalid) are no failure */
+bool rc_outcome_is_failure(rc_outcome o);
+
+/* the sample was simulated (counts in the failure rate's denominator) */
+bool rc_outcome_is_simulated(rc_outcome o);
 
 /* Wilson score interval of k successes in n trials at normal quantile z
  * (1.959963984540054 for 95 %); n = 0 gives [0, 1] */
@@ -30,5 +41,17 @@ void rc_describe_values(double *v, size_t n, rc_describe *out);
  * variable is constant. scratch holds 3*n doubles + n size_t (rc_spearman_scratch) */
 size_t rc_spearman_scratch(size_t n);
 double rc_spearman(const double *x, const double *y, size_t n, void *scratch);
+
+/* average ranks (1-based, ties share their mean rank) of the n values x (no NaN)
+ * into rank[]; scratch as for rc_spearman (rc_spearman_scratch(n)) */
+void rc_ranks(const double *x, size_t n, double *rank, void *scratch);
+
+/* where a class of samples sits in an input: the mean of their percentiles
+ * (rank - 1/2) / n, and its z score against samples picked at random (a
+ * uniform percentile has variance 1/12: z = (mean - 1/2) sqrt(12 k)); the
+ * Mann-Whitney test of the class against the rest, for large n. rank from
+ * rc_ranks; in_class[i] marks the class; k its size. NaN when k = 0 */
+void rc_class_percentile(const double *rank, const bool *in_class, size_t n, double *mean,
+                         double *z, long *k);
 
 #endif

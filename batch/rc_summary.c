@@ -47,7 +47,7 @@ static void rc_append(char *buf, size_t size, const char *text) {
 static void rc_repro_command(const rc_repro *r, const rc_spread_set *sp, const rc_worst *w,
                              char *buf, size_t size) {
   buf[0] = '\0';
-  rc_append(buf, size, r->exe ? r->exe : "railcal");
+  rc_shell_word(buf, size, r->exe ? r->exe : "railcal");
   rc_append(buf, size, " sim ");
   rc_shell_word(buf, size, r->param_file);
   for (int i = 0; i < r->n_sets; i++) {
@@ -55,8 +55,13 @@ static void rc_repro_command(const rc_repro *r, const rc_spread_set *sp, const r
     rc_shell_word(buf, size, r->sets[i]);
   }
   for (int j = 0; j < sp->n; j++) {
+    /* the value in the key's documented unit, and that unit written out: the
+     * parser leaves a number in its documented unit untouched */
     char set[256];
-    snprintf(set, sizeof set, "%s=%.17g", sp->s[j].path, w->input[j]);
+    const char *u = rc_param_infos[sp->s[j].id].unit;
+    bool bare = strcmp(u, "-") == 0 || strcmp(u, "steps") == 0;
+    snprintf(set, sizeof set, "%s=%.17g%s%s", sp->s[j].path, w->input[j], bare ? "" : " ",
+             bare ? "" : u);
     rc_append(buf, size, " --set ");
     rc_shell_word(buf, size, set);
   }
@@ -68,7 +73,7 @@ static void rc_repro_command(const rc_repro *r, const rc_spread_set *sp, const r
   }
 }
 
-/* block-out counts in equal bins over [lo, hi] */
+/* outcome counts in equal bins over [lo, hi] */
 static void rc_bins(const double *x, const rc_outcome *o, size_t n, double lo, double hi,
                     rc_bin *bins) {
   double w = (hi - lo) / RC_SUMMARY_BINS;
@@ -76,33 +81,53 @@ static void rc_bins(const double *x, const rc_outcome *o, size_t n, double lo, d
     bins[b] = (rc_bin){.lo = lo + b * w, .hi = b + 1 == RC_SUMMARY_BINS ? hi : lo + (b + 1) * w};
   }
   for (size_t i = 0; i < n; i++) {
-    if (!isfinite(x[i])) continue;
+    if (!isfinite(x[i]) || !rc_outcome_is_simulated(o[i])) continue;
     int b = w > 0 ? (int)floor((x[i] - lo) / w) : 0;
     if (b < 0) b = 0;
     if (b >= RC_SUMMARY_BINS) b = RC_SUMMARY_BINS - 1;
     bins[b].n++;
+    bins[b].count[o[i]]++;
+    bins[b].failures += rc_outcome_is_failure(o[i]);
     bins[b].blockouts += o[i] == RC_OUTCOME_BLOCKOUT;
   }
   for (int b = 0; b < RC_SUMMARY_BINS; b++) {
-    bins[b].rate = bins[b].n ? (double)bins[b].blockouts / (double)bins[b].n : NAN;
-    rc_wilson(bins[b].blockouts, bins[b].n, rc_z95, &bins[b].ci_lo, &bins[b].ci_hi);
+    bins[b].rate = bins[b].n ? (double)bins[b].failures / (double)bins[b].n : NAN;
+    bins[b].blockout_rate = bins[b].n ? (double)bins[b].blockouts / (double)bins[b].n : NAN;
+    rc_wilson(bins[b].failures, bins[b].n, rc_z95, &bins[b].ci_lo, &bins[b].ci_hi);
   }
 }
 
-/* worse first: not engaged (by outcome, then index), then the longest t_engage */
-static bool rc_worse(rc_outcome oa, double ta, uint64_t ia, rc_outcome ob, double tb, uint64_t ib) {
-  bool ea = oa == RC_OUTCOME_ENGAGED, eb = ob == RC_OUTCOME_ENGAGED;
+/* worse first: failures before the rest; among failures the k-th of each class
+ * before the (k+1)-th of any (so that every class that occurs is among the worst),
+ * then by outcome and index; the rest by the longest t_engage, then index */
+typedef struct rc_rank_key {
+  bool fail;
+  long nth;          /* rank within its outcome (failures) */
+  rc_outcome o;
+  double t;
+  uint64_t i;
+} rc_rank_key;
+
+static bool rc_worse(const rc_rank_key *a, const rc_rank_key *b) {
+  if (a->fail != b->fail) return a->fail;
+  if (a->fail) {
+    if (a->nth != b->nth) return a->nth < b->nth;
+    if (a->o != b->o) return a->o < b->o;
+    return a->i < b->i;
+  }
+  bool ea = a->o == RC_OUTCOME_ENGAGED, eb = b->o == RC_OUTCOME_ENGAGED;
   if (ea != eb) return !ea;
-  if (!ea) return oa != ob ? oa < ob : ia < ib;
-  if (ta != tb) return ta > tb;
-  return ia < ib;
+  if (!ea) return a->o != b->o ? a->o < b->o : a->i < b->i;
+  if (a->t != b->t) return a->t > b->t;
+  return a->i < b->i;
 }
 
 rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const rc_repro *repro,
                            rc_summary *out, rc_diag *diag) {
   rc_status st;
   rc_outcome *oc = NULL;
-  double *v = NULL, *t_engage = NULL, *idx = NULL;
+  double *v = NULL, *t_engage = NULL, *idx = NULL, *rank = NULL;
+  bool *in_class = NULL;
   void *scratch = NULL;
   size_t n = 0, nv = 0;
   memset(out, 0, sizeof *out);
@@ -113,9 +138,20 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
   if (st != RC_OK) goto cleanup;
   out->n = (long)n;
   for (size_t i = 0; i < n; i++) out->count[oc[i]]++;
-  long bo = out->count[RC_OUTCOME_BLOCKOUT];
-  out->blockout_rate = n ? (double)bo / (double)n : NAN;
-  rc_wilson(bo, (long)n, rc_z95, &out->blockout_lo, &out->blockout_hi);
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+    if (rc_outcome_is_simulated((rc_outcome)o)) out->simulated += out->count[o];
+    if (rc_outcome_is_failure((rc_outcome)o)) out->failures += out->count[o];
+  }
+  long ns_ = out->simulated;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+    out->rate[o] = ns_ ? (double)out->count[o] / (double)ns_ : NAN;
+    rc_wilson(out->count[o], ns_, rc_z95, &out->rate_lo[o], &out->rate_hi[o]);
+  }
+  out->failure_rate = ns_ ? (double)out->failures / (double)ns_ : NAN;
+  rc_wilson(out->failures, ns_, rc_z95, &out->failure_lo, &out->failure_hi);
+  out->blockout_rate = out->rate[RC_OUTCOME_BLOCKOUT];
+  out->blockout_lo = out->rate_lo[RC_OUTCOME_BLOCKOUT];
+  out->blockout_hi = out->rate_hi[RC_OUTCOME_BLOCKOUT];
 
   /* the worst samples: by outcome and t_engage, then their indices (one column
    * at a time keeps memory at a few columns of the sweep) */
@@ -123,15 +159,21 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
   if (st != RC_OK) goto cleanup;
   int nw = 0;
   size_t pick[RC_SUMMARY_WORST];
+  rc_rank_key key[RC_SUMMARY_WORST];
+  long seen[RC_OUTCOME_COUNT_] = {0};
   for (size_t i = 0; i < n; i++) {
+    rc_rank_key k = {.fail = rc_outcome_is_failure(oc[i]), .nth = seen[oc[i]]++, .o = oc[i],
+                     .t = t_engage[i], .i = i};
     int pos = nw;
-    while (pos > 0 && rc_worse(oc[i], t_engage[i], i, oc[pick[pos - 1]], t_engage[pick[pos - 1]],
-                               pick[pos - 1]))
-      pos--;
+    while (pos > 0 && rc_worse(&k, &key[pos - 1])) pos--;
     if (pos >= RC_SUMMARY_WORST) continue;
     int last = nw < RC_SUMMARY_WORST ? nw : RC_SUMMARY_WORST - 1;
-    for (int q = last; q > pos; q--) pick[q] = pick[q - 1];
+    for (int q = last; q > pos; q--) {
+      pick[q] = pick[q - 1];
+      key[q] = key[q - 1];
+    }
     pick[pos] = i;
+    key[pos] = k;
     if (nw < RC_SUMMARY_WORST) nw++;
   }
   out->n_worst = nw;
@@ -154,11 +196,18 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
     v = NULL;
   }
 
-  /* per input: block-out bins, Spearman with t_engage, the worst samples' values */
+  /* per input: failure bins, where each failure class sits, Spearman with
+   * t_engage, the worst samples' values */
   out->n_inputs = spread->n;
   size_t ns = n < RC_SPEARMAN_MAX ? n : RC_SPEARMAN_MAX;
   scratch = malloc(rc_spearman_scratch(ns) + 1);
   if (!scratch) goto nomem;
+  bool any_fail = out->failures > 0;
+  if (any_fail) {
+    rank = malloc(ns * sizeof *rank + 1);
+    in_class = malloc(ns * sizeof *in_class + 1);
+    if (!rank || !in_class) goto nomem;
+  }
   for (int j = 0; j < spread->n; j++) {
     const rc_spread *sp = &spread->s[j];
     rc_input_bins *ib = &out->input[j];
@@ -180,6 +229,17 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
     if (nv == 0) lo = hi = 0.0;
     rc_bins(v, oc, nv, lo, hi, ib->bin);
     ib->rho = rc_spearman(v, t_engage, ns < nv ? ns : nv, scratch);
+    size_t nr = ns < nv ? ns : nv;
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) ib->pos[o] = (rc_class_pos){NAN, NAN};
+    if (any_fail && nr > 0) {
+      rc_ranks(v, nr, rank, scratch);
+      for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+        if (!rc_outcome_is_failure((rc_outcome)o) || !out->count[o]) continue;
+        for (size_t i = 0; i < nr; i++) in_class[i] = oc[i] == (rc_outcome)o;
+        long k;
+        rc_class_percentile(rank, in_class, nr, &ib->pos[o].pct, &ib->pos[o].z, &k);
+      }
+    }
     for (int w = 0; w < nw; w++) out->worst[w].input[j] = v[pick[w]];
     free(v);
     v = NULL;
@@ -198,6 +258,8 @@ cleanup:
   free(v);
   free(t_engage);
   free(idx);
+  free(rank);
+  free(in_class);
   free(scratch);
   return st;
 }
@@ -218,29 +280,56 @@ static double rc_scale(const char *unit, const char **shown) {
   return 1.0;
 }
 
-static void rc_print_bins(FILE *out, const rc_input_bins *ib) {
-  fprintf(out, "  %-24s %8s %10s %9s  %s\n", ib->unit, "samples", "block-outs", "rate", "95 % interval");
+/* the outcomes that occur among the failures, in enum order */
+static int rc_failing(const rc_summary *s, rc_outcome *list) {
+  int m = 0;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+    if (rc_outcome_is_failure((rc_outcome)o) && s->count[o]) list[m++] = (rc_outcome)o;
+  return m;
+}
+
+static void rc_print_bins(FILE *out, const rc_summary *s, const rc_input_bins *ib) {
+  rc_outcome fl[RC_OUTCOME_COUNT_];
+  int nf = rc_failing(s, fl);
+  fprintf(out, "  %-24s %8s %9s %9s  %-19s", ib->unit, "samples", "failures", "rate",
+          "95 % interval");
+  for (int f = 0; f < nf; f++) fprintf(out, " %13s", rc_outcome_name(fl[f]));
+  fputc('\n', out);
   for (int b = 0; b < RC_SUMMARY_BINS; b++) {
     const rc_bin *bn = &ib->bin[b];
-    char range[64];
+    char range[64], ci[40];
     snprintf(range, sizeof range, "[%.4g, %.4g%s", bn->lo, bn->hi, b + 1 == RC_SUMMARY_BINS ? "]" : ")");
-    if (bn->n)
-      fprintf(out, "  %-24s %8ld %10ld %8.2f%%  %.2f%% .. %.2f%%\n", range, bn->n, bn->blockouts,
-              100 * bn->rate, 100 * bn->ci_lo, 100 * bn->ci_hi);
-    else
-      fprintf(out, "  %-24s %8ld %10ld %9s\n", range, bn->n, bn->blockouts, "-");
+    if (bn->n) {
+      snprintf(ci, sizeof ci, "%.2f%% .. %.2f%%", 100 * bn->ci_lo, 100 * bn->ci_hi);
+      fprintf(out, "  %-24s %8ld %9ld %8.2f%%  %-19s", range, bn->n, bn->failures, 100 * bn->rate,
+              ci);
+    } else {
+      fprintf(out, "  %-24s %8ld %9ld %9s  %-19s", range, bn->n, bn->failures, "-", "");
+    }
+    for (int f = 0; f < nf; f++) fprintf(out, " %13ld", bn->count[fl[f]]);
+    fputc('\n', out);
   }
 }
 
 void rc_summary_print(const rc_summary *s, FILE *out) {
-  fprintf(out, "outcomes of %ld samples\n", s->n);
+  rc_outcome fl[RC_OUTCOME_COUNT_];
+  int nf = rc_failing(s, fl);
+  fprintf(out, "failure rate    %.4f %%  (%ld of %ld simulated samples did not engage; 95 %% "
+               "Wilson interval %.4f %% .. %.4f %%)\n",
+          100 * s->failure_rate, s->failures, s->simulated, 100 * s->failure_lo,
+          100 * s->failure_hi);
+  for (int f = 0; f < nf; f++)
+    fprintf(out, "  %-14s %10ld  %.4f %%  (%.4f %% .. %.4f %%)\n", rc_outcome_name(fl[f]),
+            s->count[fl[f]], 100 * s->rate[fl[f]], 100 * s->rate_lo[fl[f]],
+            100 * s->rate_hi[fl[f]]);
+  fprintf(out, "block-out rate  %.4f %%  (95 %% Wilson interval %.4f %% .. %.4f %%)\n",
+          100 * s->blockout_rate, 100 * s->blockout_lo, 100 * s->blockout_hi);
+  fprintf(out, "\noutcomes of %ld samples\n", s->n);
   for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
     if (!s->count[o]) continue;
     fprintf(out, "  %-14s %10ld  %7.3f %%\n", rc_outcome_name(o), s->count[o],
             s->n ? 100.0 * (double)s->count[o] / (double)s->n : 0.0);
   }
-  fprintf(out, "block-out rate  %.4f %%  (95 %% Wilson interval %.4f %% .. %.4f %%)\n",
-          100 * s->blockout_rate, 100 * s->blockout_lo, 100 * s->blockout_hi);
   fprintf(out, "\n%-18s %-6s %9s %10s %10s %10s %10s %10s %10s %10s\n", "metric", "unit", "n", "mean",
           "sd", "p50", "p90", "p95", "p99", "max");
   for (int k = 0; k < RC_METRIC_COUNT; k++) {
@@ -256,26 +345,61 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
             d->p95 * f, d->p99 * f, d->max * f);
   }
   for (int j = 0; j < s->n_inputs; j++) {
-    fprintf(out, "\nblock-out rate by %s\n", s->input[j].key);
-    rc_print_bins(out, &s->input[j]);
+    fprintf(out, "\nfailure rate by %s\n", s->input[j].key);
+    rc_print_bins(out, s, &s->input[j]);
+  }
+  if (s->n_inputs && nf) {
+    fprintf(out, "\nwhich spread matters: mean percentile of each failure class in each input\n"
+                 "(50 anywhere; |z| > 3 the input matters; Mann-Whitney)\n");
+    fprintf(out, "  %-32s", "input");
+    for (int f = 0; f < nf; f++) fprintf(out, " %20s", rc_outcome_name(fl[f]));
+    fputc('\n', out);
+    for (int j = 0; j < s->n_inputs; j++) {
+      fprintf(out, "  %-32s", s->input[j].key);
+      for (int f = 0; f < nf; f++) {
+        char cell[40];
+        snprintf(cell, sizeof cell, "%.0f (z %+.1f)", 100 * s->input[j].pos[fl[f]].pct,
+                 s->input[j].pos[fl[f]].z);
+        fprintf(out, " %20s", cell);
+      }
+      fputc('\n', out);
+    }
+    for (int f = 0; f < nf; f++) {
+      int best = -1;
+      for (int j = 0; j < s->n_inputs; j++) {
+        double z = fabs(s->input[j].pos[fl[f]].z);
+        if (isfinite(z) && z > 3 && (best < 0 || z > fabs(s->input[best].pos[fl[f]].z))) best = j;
+      }
+      if (best >= 0)
+        fprintf(out, "  %s points at %s (its %s samples sit at percentile %.0f)\n",
+                rc_outcome_name(fl[f]), s->input[best].key, rc_outcome_name(fl[f]),
+                100 * s->input[best].pos[fl[f]].pct);
+      else
+        fprintf(out, "  %s points at no single input\n", rc_outcome_name(fl[f]));
+    }
   }
   if (s->n_inputs) {
     fprintf(out, "\nrank correlation with t_engage (Spearman, engaged samples)\n");
     for (int j = 0; j < s->n_inputs; j++)
       fprintf(out, "  %-32s %+.3f\n", s->input[j].key, s->input[j].rho);
   }
-  fprintf(out, "\nworst samples (reproduce one alone with the command below it)\n");
+  fprintf(out, "\nworst samples, every failure class first (reproduce one alone with the "
+               "command below it)\n");
   for (int w = 0; w < s->n_worst; w++) {
     const rc_worst *ws = &s->worst[w];
     fprintf(out, "  #%llu %s", (unsigned long long)ws->index, rc_outcome_name(ws->outcome));
     if (isfinite(ws->t_engage)) fprintf(out, "  t_engage %.2f ms", ws->t_engage * 1e3);
-    for (int j = 0; j < s->n_inputs; j++)
-      fprintf(out, "  %s=%.6g", s->input[j].key, ws->input[j]);
+    for (int j = 0; j < s->n_inputs; j++) {
+      const char *u = s->input[j].unit;
+      bool bare = strcmp(u, "-") == 0 || strcmp(u, "steps") == 0;
+      fprintf(out, "  %s=%.6g%s%s", s->input[j].key, ws->input[j], bare ? "" : " ",
+              bare ? "" : u);
+    }
     fprintf(out, "\n    %s\n", ws->command);
   }
 }
 
-static void rc_jbins(FILE *out, const rc_bin *bins) {
+static void rc_jbins(FILE *out, const rc_summary *s, const rc_bin *bins) {
   fputc('[', out);
   for (int b = 0; b < RC_SUMMARY_BINS; b++) {
     const rc_bin *bn = &bins[b];
@@ -283,22 +407,46 @@ static void rc_jbins(FILE *out, const rc_bin *bins) {
     rc_json_number(out, bn->lo);
     fputs(", \"hi\": ", out);
     rc_json_number(out, bn->hi);
-    fprintf(out, ", \"n\": %ld, \"blockouts\": %ld, \"rate\": ", bn->n, bn->blockouts);
+    fprintf(out, ", \"n\": %ld, \"failures\": %ld, \"failure_rate\": ", bn->n, bn->failures);
     rc_json_number(out, bn->rate);
-    fputs(", \"ci\": [", out);
+    fputs(", \"failure_ci\": [", out);
     rc_json_number(out, bn->ci_lo);
     fputs(", ", out);
     rc_json_number(out, bn->ci_hi);
-    fputs("]}", out);
+    fprintf(out, "], \"blockouts\": %ld, \"blockout_rate\": ", bn->blockouts);
+    rc_json_number(out, bn->blockout_rate);
+    fputs(", \"outcomes\": {", out);
+    bool first = true;
+    for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+      if (!s->count[o]) continue;
+      fprintf(out, "%s\"%s\": %ld", first ? "" : ", ", rc_outcome_name(o), bn->count[o]);
+      first = false;
+    }
+    fputs("}}", out);
   }
   fputc(']', out);
 }
 
 void rc_summary_json(const rc_summary *s, FILE *out) {
-  fprintf(out, "{\"n\": %ld, \"outcomes\": {", s->n);
+  fputs("{\"failure_rate\": ", out);
+  rc_json_number(out, s->failure_rate);
+  fputs(", \"failure_ci\": [", out);
+  rc_json_number(out, s->failure_lo);
+  fputs(", ", out);
+  rc_json_number(out, s->failure_hi);
+  fprintf(out, "], \"failures\": %ld, \"simulated\": %ld, \"failure_by_outcome\": {",
+          s->failures, s->simulated);
   bool first = true;
-  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
-    fprintf(out, "%s\"%s\": %ld", first ? "" : ", ", rc_outcome_name(o), s->count[o]);
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+    if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
+    fprintf(out, "%s\"%s\": {\"count\": %ld, \"rate\": ", first ? "" : ", ",
+            rc_outcome_name(o), s->count[o]);
+    rc_json_number(out, s->rate[o]);
+    fputs(", \"ci\": [", out);
+    rc_json_number(out, s->rate_lo[o]);
+    fputs(", ", out);
+    rc_json_number(out, s->rate_hi[o]);
+    fputs("]}", out);
     first = false;
   }
   fputs("}, \"blockout_rate\": ", out);
@@ -307,7 +455,13 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   rc_json_number(out, s->blockout_lo);
   fputs(", ", out);
   rc_json_number(out, s->blockout_hi);
-  fputs("], \"metrics\": {", out);
+  fprintf(out, "], \"n\": %ld, \"outcomes\": {", s->n);
+  first = true;
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+    fprintf(out, "%s\"%s\": %ld", first ? "" : ", ", rc_outcome_name(o), s->count[o]);
+    first = false;
+  }
+  fputs("}, \"metrics\": {", out);
   for (int k = 0; k < RC_METRIC_COUNT; k++) {
     const rc_describe *d = &s->metric[k];
     fprintf(out, "%s\"%s\": {\"n\": %ld, \"mean\": ", k ? ", " : "", rc_metric_names[k], d->n);
@@ -322,7 +476,7 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   }
   fputs("}, \"z_bins\": ", out);
   if (s->z_input >= 0)
-    rc_jbins(out, s->input[s->z_input].bin);
+    rc_jbins(out, s, s->input[s->z_input].bin);
   else
     fputs("[]", out);
   fputs(", \"input_bins\": {", out);
@@ -330,7 +484,7 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     fprintf(out, "%s", j ? ", " : "");
     rc_json_string(out, s->input[j].key);
     fputs(": ", out);
-    rc_jbins(out, s->input[j].bin);
+    rc_jbins(out, s, s->input[j].bin);
   }
   fputs("}, \"spearman\": {", out);
   for (int j = 0; j < s->n_inputs; j++) {
@@ -338,6 +492,23 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     rc_json_string(out, s->input[j].key);
     fputs(": ", out);
     rc_json_number(out, s->input[j].rho);
+  }
+  fputs("}, \"failure_position\": {", out);
+  for (int j = 0; j < s->n_inputs; j++) {
+    fprintf(out, "%s", j ? ", " : "");
+    rc_json_string(out, s->input[j].key);
+    fputs(": {", out);
+    first = true;
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+      if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
+      fprintf(out, "%s\"%s\": {\"percentile\": ", first ? "" : ", ", rc_outcome_name(o));
+      rc_json_number(out, s->input[j].pos[o].pct);
+      fputs(", \"z\": ", out);
+      rc_json_number(out, s->input[j].pos[o].z);
+      fputc('}', out);
+      first = false;
+    }
+    fputc('}', out);
   }
   fputs("}, \"worst\": [", out);
   for (int w = 0; w < s->n_worst; w++) {
@@ -362,7 +533,9 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
 /* ---- the summary table ---- */
 
 rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) {
-  size_t cap = 64 + RC_METRIC_COUNT * 9 + (size_t)s->n_inputs * (RC_SUMMARY_BINS * 7 + 1) +
+  size_t cap = 64 + 4 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 9 +
+               (size_t)s->n_inputs * (RC_SUMMARY_BINS * (7 + RC_OUTCOME_COUNT_) + 1 +
+                                      2 * RC_OUTCOME_COUNT_) +
                RC_SUMMARY_WORST * (3 + RC_SPREAD_MAX);
   rc_summary_row *rows = calloc(cap, sizeof *rows);
   char(*labels)[96] = calloc(cap, sizeof *labels);
@@ -375,6 +548,17 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) 
   size_t n = 0;
 #define RC_ROW(sec, nm, st, val, txt) \
   rows[n++] = (rc_summary_row){.section = (sec), .name = (nm), .stat = (st), .value = (val), .text = (txt)}
+  RC_ROW("failure_rate", "", "rate", s->failure_rate, NULL);
+  RC_ROW("failure_rate", "", "lo95", s->failure_lo, NULL);
+  RC_ROW("failure_rate", "", "hi95", s->failure_hi, NULL);
+  RC_ROW("failure_rate", "", "failures", (double)s->failures, NULL);
+  RC_ROW("failure_rate", "", "simulated", (double)s->simulated, NULL);
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+    if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
+    RC_ROW("failure_rate", rc_outcome_name(o), "rate", s->rate[o], NULL);
+    RC_ROW("failure_rate", rc_outcome_name(o), "lo95", s->rate_lo[o], NULL);
+    RC_ROW("failure_rate", rc_outcome_name(o), "hi95", s->rate_hi[o], NULL);
+  }
   RC_ROW("samples", "", "count", (double)s->n, NULL);
   for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
     RC_ROW("outcome", rc_outcome_name(o), "count", (double)s->count[o], NULL);
@@ -402,12 +586,20 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) 
       RC_ROW("input_bin", lb, "lo", bn->lo, ib->unit);
       RC_ROW("input_bin", lb, "hi", bn->hi, ib->unit);
       RC_ROW("input_bin", lb, "n", (double)bn->n, NULL);
-      RC_ROW("input_bin", lb, "blockouts", (double)bn->blockouts, NULL);
+      RC_ROW("input_bin", lb, "failures", (double)bn->failures, NULL);
       RC_ROW("input_bin", lb, "rate", bn->rate, NULL);
       RC_ROW("input_bin", lb, "lo95", bn->ci_lo, NULL);
       RC_ROW("input_bin", lb, "hi95", bn->ci_hi, NULL);
+      RC_ROW("input_bin", lb, "blockouts", (double)bn->blockouts, NULL);
+      for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+        if (s->count[o]) RC_ROW("input_bin", lb, rc_outcome_name(o), (double)bn->count[o], NULL);
     }
     RC_ROW("spearman", ib->key, "rho", ib->rho, "t_engage");
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+      if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
+      RC_ROW("failure_position", ib->key, rc_outcome_name(o), ib->pos[o].pct, "percentile");
+      RC_ROW("failure_position", ib->key, rc_outcome_name(o), ib->pos[o].z, "z");
+    }
   }
   for (int w = 0; w < s->n_worst; w++) {
     const rc_worst *ws = &s->worst[w];

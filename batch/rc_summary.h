@@ -1,10 +1,14 @@
 /* rc_summary.h - the statistics of a sweep (SPEC 8), from its results database.
  *
- * Counts per outcome, the block-out rate with its 95 % Wilson interval, mean / sd
- * / p50 / p90 / p95 / p99 / max of every metric (exact quantiles), the block-out
- * rate by z-bin and by bins of each spread input, the Spearman rank correlation
- * of each input with t_engage, and the worst samples, each with the `railcal sim`
- * command line that reproduces it alone. Printed as a table, as JSON, and stored
+ * First the failure rate (every simulated sample that did not engage, see
+ * rc_outcome_is_failure) with its 95 % Wilson interval, broken down by outcome,
+ * the block-out rate beside it; counts per outcome, mean / sd / p50 / p90 / p95 /
+ * p99 / max of every metric (exact quantiles), the failure rate and the count of
+ * every outcome by z-bin and by bins of each spread input, where each failure
+ * class sits in each input (mean percentile and its z score: which spread
+ * matters), the Spearman rank correlation of each input with t_engage, and the
+ * worst samples (every failure class that occurs among them), each with the
+ * `railcal sim` command line that reproduces it alone. Printed as a table, as JSON, and stored
  * in the database's summary table. Memory stays bounded by a few columns of the
  * sweep (8 bytes a sample each). */
 #ifndef RC_SUMMARY_H
@@ -22,19 +26,29 @@
 /* Spearman correlations use the first this many samples (exact below it) */
 #define RC_SPEARMAN_MAX 1000000
 
-/* one bin of a block-out breakdown */
+/* one bin of a failure breakdown */
 typedef struct rc_bin {
   double lo, hi;        /* bin edges, input's documented unit */
-  long n, blockouts;
-  double rate, ci_lo, ci_hi;
+  long n;               /* simulated samples in the bin */
+  long failures, blockouts;
+  long count[RC_OUTCOME_COUNT_];  /* per outcome */
+  double rate, ci_lo, ci_hi;      /* failure rate and its 95 % Wilson interval */
+  double blockout_rate;
 } rc_bin;
 
-/* the block-out breakdown over one input */
+/* where one failure class sits in one input (rc_class_percentile) */
+typedef struct rc_class_pos {
+  double pct;           /* mean percentile of the class's samples, 0..1 (1/2: anywhere) */
+  double z;             /* its z score; |z| > 3: the input matters for this class */
+} rc_class_pos;
+
+/* the failure breakdown over one input */
 typedef struct rc_input_bins {
   const char *key;      /* input key */
   const char *unit;     /* documented unit */
   rc_bin bin[RC_SUMMARY_BINS];
   double rho;           /* Spearman with t_engage over engaged samples */
+  rc_class_pos pos[RC_OUTCOME_COUNT_];  /* per failure outcome that occurs */
 } rc_input_bins;
 
 typedef struct rc_worst {
@@ -52,6 +66,9 @@ enum { RC_METRIC_COUNT = 0 RC_RESULT_METRICS(RC_METRIC_COUNT_) };
 typedef struct rc_summary {
   long n;                                   /* samples */
   long count[RC_OUTCOME_COUNT_];            /* per outcome */
+  long simulated, failures;                 /* rc_outcome_is_simulated / _is_failure */
+  double failure_rate, failure_lo, failure_hi;  /* failures / simulated, 95 % Wilson */
+  double rate[RC_OUTCOME_COUNT_], rate_lo[RC_OUTCOME_COUNT_], rate_hi[RC_OUTCOME_COUNT_];
   double blockout_rate, blockout_lo, blockout_hi;
   rc_describe metric[RC_METRIC_COUNT];      /* in RC_RESULT_METRICS order */
   int n_inputs;
@@ -63,7 +80,8 @@ typedef struct rc_summary {
 
 /* how to write the reproduction commands */
 typedef struct rc_repro {
-  const char *exe;            /* "railcal" */
+  const char *exe;            /* the program as the user invoked it ("railcal",
+                                 "build/railcal") */
   const char *param_file;
   const char *const *sets;    /* the sweep's --set overrides */
   int n_sets;

@@ -1,4 +1,5 @@
 /* test_summary.c - sweep statistics on a hand-made results database. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -113,6 +114,14 @@ static void test_counts_and_rate(void **state) {
    * / (1 + z^2/20) = [0.0523687, 0.3604189] */
   assert_close(s->blockout_lo, 0.052368745896216595, 1e-12);
   assert_close(s->blockout_hi, 0.36041886474075696, 1e-12);
+  /* the failure rate: 3 block-outs and 1 sync failure of 20, Wilson k = 4, n = 20 */
+  assert_int_equal(s->simulated, 20);
+  assert_int_equal(s->failures, 4);
+  assert_close(s->failure_rate, 0.2, 1e-15);
+  assert_close(s->failure_lo, 0.08065766257979806, 1e-12);
+  assert_close(s->failure_hi, 0.41601743225189364, 1e-12);
+  assert_close(s->rate[RC_OUTCOME_SYNC_FAIL], 0.05, 1e-15);
+  assert_close(s->rate[RC_OUTCOME_BLOCKOUT], s->blockout_rate, 0.0);
   /* t_engage over the 16 engaged samples: 0.2 + 0.001 i */
   const rc_describe *t = &s->metric[0];
   assert_int_equal(t->n, 16);
@@ -141,20 +150,72 @@ static void test_bins_and_worst(void **state) {
   assert_int_equal(b[7].blockouts, 1); /* [2, 3): z = 2.75 */
   assert_close(b[1].rate, 0.5, 0.0);
   assert_int_equal(b[0].blockouts, 0);
-  /* worst: the block-outs by index, the sync failure, then the longest engagements */
+  /* the failure rate by bin counts the sync failure too (z = -0.25 in [-1, 0)) */
+  assert_int_equal(b[4].failures, 1);
+  assert_int_equal(b[4].count[RC_OUTCOME_SYNC_FAIL], 1);
+  assert_int_equal(b[4].blockouts, 0);
+  assert_close(b[4].rate, 0.5, 0.0);
+  assert_int_equal(b[1].count[RC_OUTCOME_BLOCKOUT], 1);
+  assert_int_equal(b[1].count[RC_OUTCOME_ENGAGED], 1);
+  /* where the classes sit in z: the block-outs have ranks 4, 8, 16 of 20, mean
+   * percentile (3.5 + 7.5 + 15.5) / 60, z = (p - 1/2) sqrt(36); the sync failure
+   * rank 10: (9.5 / 20 - 1/2) sqrt(12) */
+  assert_close(s->input[0].pos[RC_OUTCOME_BLOCKOUT].pct, 26.5 / 60, 1e-15);
+  assert_close(s->input[0].pos[RC_OUTCOME_BLOCKOUT].z, -0.35, 1e-12);
+  assert_close(s->input[0].pos[RC_OUTCOME_SYNC_FAIL].pct, 0.475, 1e-15);
+  assert_close(s->input[0].pos[RC_OUTCOME_SYNC_FAIL].z, -0.025 * sqrt(12.0), 1e-12);
+  assert_true(isnan(s->input[0].pos[RC_OUTCOME_TIMEOUT].pct));
+  /* worst: the first of each failure class (block-out 3, sync failure 9), then
+   * the further block-outs, then the longest engagements */
   assert_int_equal(s->n_worst, RC_SUMMARY_WORST);
   assert_int_equal(s->worst[0].index, 3);
-  assert_int_equal(s->worst[1].index, 7);
-  assert_int_equal(s->worst[2].index, 15);
-  assert_int_equal(s->worst[3].index, 9);
+  assert_int_equal(s->worst[1].index, 9);
+  assert_int_equal(s->worst[2].index, 7);
+  assert_int_equal(s->worst[3].index, 15);
   assert_int_equal(s->worst[4].index, 19);
   assert_int_equal(s->worst[5].index, 18);
-  /* the reproduction command: file, the sweep's overrides, the sampled inputs */
+  /* the reproduction command: file, the sweep's overrides, the sampled inputs
+   * with their documented units */
   assert_string_equal(s->worst[0].command,
-                      "railcal sim p.yaml --set 'scenario.t_cmd=0.01 s' --set scenario.z=-3.25 "
-                      "--set clutch_drag.mu_cd=0.035000000000000003");
+                      "railcal sim p.yaml --set 'scenario.t_cmd=0.01 s' --set 'scenario.z=-3.25 "
+                      "mm' --set 'clutch_drag.mu_cd=0.035000000000000003 Pa s'");
   /* z and t_engage rise together in the engaged samples */
   assert_close(s->input[0].rho, 1.0, 1e-12);
+  free(s);
+}
+
+/* the one failure set: the six outcomes of a simulated sample that did not engage */
+static void test_failure_set(void **state) {
+  (void)state;
+  int n = 0;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) n += rc_outcome_is_failure((rc_outcome)o);
+  assert_int_equal(n, 6);
+  assert_false(rc_outcome_is_failure(RC_OUTCOME_ENGAGED));
+  assert_false(rc_outcome_is_failure(RC_OUTCOME_NEUTRAL));
+  assert_false(rc_outcome_is_failure(RC_OUTCOME_NONE));
+  assert_true(rc_outcome_is_failure(RC_OUTCOME_SYNC_FAIL));
+  assert_true(rc_outcome_is_failure(RC_OUTCOME_NUMERIC));
+  assert_false(rc_outcome_is_simulated(RC_OUTCOME_NONE));
+}
+
+/* the printed summary and the JSON start with the failure rate */
+static void test_failure_first(void **state) {
+  fixture *f = *state;
+  rc_summary *s = summarize(f);
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *m = open_memstream(&buf, &len);
+  rc_summary_print(s, m);
+  fclose(m);
+  assert_true(strncmp(buf, "failure rate    20.0000 %", 25) == 0);
+  assert_non_null(strstr(buf, "SYNC_FAIL               1  5.0000 %"));
+  free(buf);
+  m = open_memstream(&buf, &len);
+  rc_summary_json(s, m);
+  fclose(m);
+  assert_true(strncmp(buf, "{\"failure_rate\": 0.20000000000000001, ", 38) == 0);
+  assert_non_null(strstr(buf, "\"failure_by_outcome\": {\"BLOCKOUT\": {\"count\": 3"));
+  free(buf);
   free(s);
 }
 
@@ -162,6 +223,8 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_counts_and_rate, setup, teardown),
       cmocka_unit_test_setup_teardown(test_bins_and_worst, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_failure_first, setup, teardown),
+      cmocka_unit_test(test_failure_set),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
