@@ -1,4 +1,5 @@
 /* railcal.c - entry point: the command table and the dispatch. */
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -54,7 +55,33 @@ static void rc_usage(FILE *out) {
         out);
 }
 
+/* the one check of standard output for every command: a write that failed
+ * (a full disk, /dev/full, a closed pipe) is an exit 1 with a message, never a
+ * silent 0 */
+static int rc_finish_stdout(int code) {
+  errno = 0;
+  bool bad = fflush(stdout) != 0 || ferror(stdout);
+  int err = errno;
+  if (fclose(stdout) != 0 && !bad) {
+    bad = true;
+    err = errno;
+  }
+  if (bad) {
+    fprintf(stderr, "railcal: cannot write the output to stdout: %s\n",
+            err ? strerror(err) : "write error");
+    return code == 0 ? 1 : code;
+  }
+  return code;
+}
+
+static int rc_main(int argc, char **argv);
+
 int main(int argc, char **argv) {
+  rc_cli_exe = argc > 0 && argv[0] && argv[0][0] ? argv[0] : "railcal";
+  return rc_finish_stdout(rc_main(argc, argv));
+}
+
+static int rc_main(int argc, char **argv) {
   if (argc < 2) {
     rc_usage(stderr);
     return 2;

@@ -6,6 +6,8 @@
 #include <stdio.h>
 #include <string.h>
 
+const char *rc_cli_exe = "railcal";
+
 int rc_cli_usage_error(const char *cmd, const char *fmt, ...) {
   va_list ap;
   fprintf(stderr, "railcal %s: ", cmd);

@@ -11,6 +11,10 @@
 #include "params/rc_params.h"
 #include "results/rc_json.h"
 
+/* the program as the user invoked it (argv[0]): the reproduction commands
+ * print it, so that they run as they are (from a clone: build/railcal) */
+extern const char *rc_cli_exe;
+
 /* the most --set overrides on one command line */
 #define RC_CLI_MAX_SETS 256
 

@@ -213,7 +213,7 @@ int rc_cmd_batch(int argc, char **argv) {
   }
 
   /* the summary of what is committed */
-  rc_repro repro = {.exe = "railcal", .param_file = c.file, .sets = NULL, .n_sets = 0,
+  rc_repro repro = {.exe = rc_cli_exe, .param_file = c.file, .sets = NULL, .n_sets = 0,
                     .noise = set->p.sigma_x > 0.0, .seed = seed};
   const char *plain_sets[RC_CLI_MAX_SETS];
   int n_plain = 0;

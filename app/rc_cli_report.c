@@ -97,7 +97,7 @@ static void rc_default_dir(char *buf, size_t size, const char *name, const char 
 
 int rc_cmd_report(int argc, char **argv) {
   const char *db = NULL, *out = NULL;
-  rc_report_opts o = {.exe = "railcal"};
+  rc_report_opts o = {.exe = rc_cli_exe};
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     bool has_arg = i + 1 < argc;

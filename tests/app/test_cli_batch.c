@@ -91,9 +91,13 @@ static void test_batch_summary(void **state) {
   want_exit_at(t, 0, __FILE__, __LINE__);
   want_has_at("stdout", t->out, "block-out rate", __FILE__, __LINE__);
   want_has_at("stdout", t->out, "Wilson", __FILE__, __LINE__);
-  want_has_at("stdout", t->out, "block-out rate by scenario.z", __FILE__, __LINE__);
+  want_has_at("stdout", t->out, "failure rate by scenario.z", __FILE__, __LINE__);
   want_has_at("stdout", t->out, "worst samples", __FILE__, __LINE__);
   want_has_at("stdout", t->out, "railcal sim ", __FILE__, __LINE__);
+  /* the failure rate is the first line of the summary */
+  const char *res = strstr(t->out, "\n\n");
+  assert_non_null(res);
+  assert_true(strncmp(res + 2, "failure rate ", 13) == 0);
   /* the summary table export */
   rc_cmd *s = RUN(fx, "export", db, "--csv", "--table", "summary");
   want_exit_at(s, 0, __FILE__, __LINE__);
@@ -217,7 +221,8 @@ static void test_worst_reproduce(void **state) {
     snprintf(cmd, sizeof cmd, "%s", jstr(one, "command"));
     const char *argv[FX_MAX_ARGS + 1];
     int argc = split_command(cmd, argv, FX_MAX_ARGS - 1);
-    assert_string_equal(argv[0], "railcal");
+    /* the program as invoked: the test runs it by its build path */
+    assert_string_equal(argv[0], RC_RAILCAL_EXE);
     argv[argc++] = "--json";
     argv[argc] = NULL;
     rc_cmd *sim = fx_run(fx, argv + 1);
