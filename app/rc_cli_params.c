@@ -31,6 +31,10 @@ int rc_cmd_params(int argc, char **argv) {
     return 0;
   }
   if (strcmp(sub, "keys") == 0) {
+    if (argc > 2 && (strcmp(argv[2], "-h") == 0 || strcmp(argv[2], "--help") == 0)) {
+      fputs(rc_params_usage, stdout);
+      return 0;
+    }
     if (argc > 2) return rc_cli_usage_error("params", "keys takes no arguments ('%s')", argv[2]);
     rc_params_write_reference(stdout);
     return 0;

@@ -617,6 +617,66 @@ static void test_help_params(void **state) {
             (const char *const[]){"check", "dump", "keys", "FILE", "--set", NULL});
   want_help(fx, (const char *const[]){"params", "check", "--help", NULL},
             (const char *const[]){"check", NULL});
+  want_help(fx, (const char *const[]){"params", "keys", "--help", NULL},
+            (const char *const[]){"keys", NULL});
+}
+
+/* run railcal args with stdout on /dev/full (a disk that is always full): the
+ * exit status, stderr in err */
+static int run_to_full(rc_fx *fx, const char *const *args, char *err, size_t size) {
+  const char *argv[FX_MAX_ARGS + 2] = {RC_RAILCAL_EXE};
+  int argc = 1;
+  for (; args[argc - 1]; argc++) argv[argc] = args[argc - 1];
+  argv[argc] = NULL;
+  char err_path[PATH_MAX];
+  snprintf(err_path, sizeof err_path, "%s/full_err_XXXXXX", fx->dir);
+  int err_fd = mkstemp(err_path);
+  assert_true(err_fd >= 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    int full = open("/dev/full", O_WRONLY);
+    if (full < 0 || dup2(full, 1) < 0 || dup2(err_fd, 2) < 0 || chdir(RC_SOURCE_DIR) != 0)
+      _exit(126);
+    execv(RC_RAILCAL_EXE, (char *const *)argv);
+    _exit(127);
+  }
+  close(err_fd);
+  int ws = 0;
+  while (waitpid(pid, &ws, 0) < 0) assert_int_equal(errno, EINTR);
+  FILE *f = fopen(err_path, "r");
+  assert_non_null(f);
+  size_t n = fread(err, 1, size - 1, f);
+  err[n] = '\0';
+  fclose(f);
+  unlink(err_path);
+  return WIFEXITED(ws) ? WEXITSTATUS(ws) : 128;
+}
+
+/* output lost on a full disk is an exit 1 with a message, for every command */
+static void test_stdout_full(void **state) {
+  rc_fx *fx = *state;
+  if (access("/dev/full", W_OK) != 0) skip();
+  const char *db = fx_path(fx, "full.db");
+  const char *const *cmds[] = {
+      (const char *const[]){"params", "dump", DOWNSHIFT, NULL},
+      (const char *const[]){"params", "keys", NULL},
+      (const char *const[]){"sim", DOWNSHIFT, "--json", NULL},
+      (const char *const[]){"sim", DOWNSHIFT, NULL},
+      (const char *const[]){"--help", NULL},
+      (const char *const[]){"batch", SCENARIOS "downshift_3_2_sweep.yaml", "--samples", "20",
+                            "--threads", "1", "--out", db, "--json", "--quiet", NULL},
+  };
+  for (size_t i = 0; i < sizeof cmds / sizeof cmds[0]; i++) {
+    char err[4096];
+    int code = run_to_full(fx, cmds[i], err, sizeof err);
+    if (code != 1 || !strstr(err, "cannot write the output to stdout")) {
+      print_error("railcal %s %s > /dev/full: exit %d, stderr: %s\n", cmds[i][0],
+                  cmds[i][1] ? cmds[i][1] : "", code, err);
+      fail();
+    }
+  }
 }
 
 static void test_help_bench(void **state) {
@@ -870,6 +930,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_json_reader_is_strict),
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
+      T(test_stdout_full),
       T(test_sim_summary),
       T(test_sim_json),
       T(test_sim_blockout),
