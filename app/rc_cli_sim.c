@@ -7,6 +7,9 @@
 #include "app/rc_cli.h"
 #include <limits.h>
 
+#include <unistd.h>
+
+#include "batch/rc_batch.h"
 #include "report/rc_report.h"
 #include "report/rc_trace_plot.h"
 
@@ -37,6 +40,8 @@ static const char rc_sim_usage[] =
     "  --seed S, --sample I  sensor-noise stream of the run (controller.sigma_x > 0):\n"
     "                        sample I of a sweep with seed S (default 0, 0); the\n"
     "                        worst-case commands of `railcal batch` use them\n"
+    "  --quiet               no progress line (shown on stderr when a run takes\n"
+    "                        longer than 2 s)\n"
     "  -h, --help            this text\n"
     "\n"
     "exit codes: 0 the simulation ran, whatever its outcome (a block-out is a\n"
@@ -87,9 +92,32 @@ static void rc_summary(const rc_model *m, const rc_result *r, const char *file) 
   rc_line("index_margin_min", r->index_margin_min, 1, "-", "its minimum while moving");
 }
 
+/* rc_run, stepped in chunks so that a long run shows its progress on out (after
+ * 2 s, then every second); the steps and so the result are those of rc_run */
+static void rc_sim_progress(const rc_model *m, const rc_inputs *in, rc_data *d,
+                            const rc_trace *trace, FILE *out) {
+  const long chunk = 1L << 16;
+  double t0 = rc_clock(), shown = 0.0;
+  bool tty = out && isatty(fileno(out));
+  rc_sim_reset(m, in, d);
+  rc_outcome o = RC_OUTCOME_NONE;
+  while (o == RC_OUTCOME_NONE) {
+    for (long k = 0; k < chunk && o == RC_OUTCOME_NONE; k++) o = rc_sim_step(m, d, trace);
+    double el = rc_clock() - t0;
+    if (out && o == RC_OUTCOME_NONE && el > 2.0 && el - shown >= 1.0) {
+      shown = el;
+      fprintf(out, "%ssim: %ld steps, t = %.4g s of at most %.4g s, %.0f s%s", tty ? "\r" : "",
+              d->step, (double)d->step * m->dt, m->t_max, el, tty ? "" : "\n");
+      fflush(out);
+    }
+  }
+  if (out && shown > 0.0 && tty) fputc('\n', out);
+}
+
 int rc_cmd_sim(int argc, char **argv) {
   rc_cli_common c = {0};
   const char *trace_path = NULL, *plot_dir = NULL;
+  bool quiet = false;
   bool json = false;
   unsigned long long seed = 0, sample = 0;
   for (int i = 1; i < argc; i++) {
@@ -102,6 +130,8 @@ int rc_cmd_sim(int argc, char **argv) {
       return 0;
     } else if (strcmp(a, "--json") == 0) {
       json = true;
+    } else if (strcmp(a, "--quiet") == 0) {
+      quiet = true;
     } else if (strcmp(a, "--seed") == 0 || strcmp(a, "--sample") == 0) {
       char *end;
       if (i + 1 >= argc || argv[i + 1][0] == '-')
@@ -132,6 +162,7 @@ int rc_cmd_sim(int argc, char **argv) {
   rc_model *m = malloc(sizeof *m);
   rc_data *d = malloc(sizeof *d);
   FILE *tf = NULL;
+  char trace_tmp[PATH_MAX + 32] = "";
   int code = 1;
   if (!set || !m || !d) {
     fputs("railcal sim: out of memory\n", stderr);
@@ -164,7 +195,9 @@ int rc_cmd_sim(int argc, char **argv) {
 
   rc_trace trace = {0};
   if (trace_path) {
-    tf = fopen(trace_path, "w");
+    /* written under a temporary name, renamed once complete */
+    snprintf(trace_tmp, sizeof trace_tmp, "%s.tmp%ld", trace_path, (long)getpid());
+    tf = fopen(trace_tmp, "w");
     if (!tf) {
       fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", trace_path, strerror(errno));
       code = 2;
@@ -176,17 +209,23 @@ int rc_cmd_sim(int argc, char **argv) {
   rc_inputs in = rc_inputs_nominal(m);
   in.seed = seed;
   in.sample = sample;
-  rc_run(m, &in, d, trace_path ? &trace : NULL);
+  rc_sim_progress(m, &in, d, trace_path ? &trace : NULL, quiet ? NULL : stderr);
   if (json)
     rc_json_result(stdout, &d->res);
   else
     rc_summary(m, &d->res, c.file);
   code = 0;
-  if (tf && fclose(tf) != 0) {
-    fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", trace_path, strerror(errno));
-    code = 2;
+  if (tf) {
+    bool bad = fflush(tf) != 0 || ferror(tf);
+    bad |= fclose(tf) != 0;
+    tf = NULL;
+    if (bad || rename(trace_tmp, trace_path) != 0) {
+      fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", trace_path,
+              errno ? strerror(errno) : "write error");
+      unlink(trace_tmp);
+      code = 1;
+    }
   }
-  tf = NULL;
   if (plot_dir && code == 0) {
     char label[64], title[PATH_MAX + 128];
     const rc_result *r = &d->res;
@@ -211,7 +250,10 @@ int rc_cmd_sim(int argc, char **argv) {
     }
   }
 cleanup:
-  if (tf) fclose(tf);
+  if (tf) {
+    fclose(tf);
+    unlink(trace_tmp);
+  }
   free(d);
   free(m);
   free(set);

@@ -365,17 +365,24 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
       fputc('\n', out);
     }
     for (int f = 0; f < nf; f++) {
-      int best = -1;
-      for (int j = 0; j < s->n_inputs; j++) {
-        double z = fabs(s->input[j].pos[fl[f]].z);
-        if (isfinite(z) && z > 3 && (best < 0 || z > fabs(s->input[best].pos[fl[f]].z))) best = j;
-      }
-      if (best >= 0)
-        fprintf(out, "  %s points at %s (its %s samples sit at percentile %.0f)\n",
-                rc_outcome_name(fl[f]), s->input[best].key, rc_outcome_name(fl[f]),
+      /* the inputs with |z| > 3, strongest first */
+      bool used[RC_SPREAD_MAX] = {false};
+      int shown = 0;
+      fprintf(out, "  %s points at", rc_outcome_name(fl[f]));
+      for (;;) {
+        int best = -1;
+        for (int j = 0; j < s->n_inputs; j++) {
+          double z = fabs(s->input[j].pos[fl[f]].z);
+          if (!used[j] && isfinite(z) && z > 3 &&
+              (best < 0 || z > fabs(s->input[best].pos[fl[f]].z)))
+            best = j;
+        }
+        if (best < 0) break;
+        used[best] = true;
+        fprintf(out, "%s %s (percentile %.0f)", shown++ ? "," : "", s->input[best].key,
                 100 * s->input[best].pos[fl[f]].pct);
-      else
-        fprintf(out, "  %s points at no single input\n", rc_outcome_name(fl[f]));
+      }
+      fputs(shown ? "\n" : " no single input\n", out);
     }
   }
   if (s->n_inputs) {

@@ -654,6 +654,17 @@ static int run_to_full(rc_fx *fx, const char *const *args, char *err, size_t siz
   return WIFEXITED(ws) ? WEXITSTATUS(ws) : 128;
 }
 
+/* a run longer than 2 s shows its progress on stderr; the result is rc_run's */
+static void test_sim_progress(void **state) {
+  rc_fx *fx = *state;
+  rc_cmd *c = RUN(fx, "sim", DOWNSHIFT, "--set", "solver.dt=1e-9", "--json");
+  want_exit(c, 0);
+  want_has(c->err, "sim: ");
+  want_has(c->err, " steps, t = ");
+  const rc_jvalue *j = fx_json(fx, c->out);
+  assert_string_equal(rc_json_member(j, "outcome")->string, "ENGAGED");
+}
+
 /* output lost on a full disk is an exit 1 with a message, for every command */
 static void test_stdout_full(void **state) {
   rc_fx *fx = *state;
@@ -931,6 +942,7 @@ int main(void) {
       cmocka_unit_test(test_json_reader_is_strict),
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
       T(test_stdout_full),
+      T(test_sim_progress),
       T(test_sim_summary),
       T(test_sim_json),
       T(test_sim_blockout),
