@@ -55,6 +55,7 @@ struct rc_store {
   int n_inputs;
   char *input_key[RC_SPREAD_MAX];
   bool reader;           /* opened by rc_store_open_read: query_only, no checkpoint */
+  int lock_fd;           /* holds the writer's lock (rc_lock_take), -1 for none */
 };
 
 /* ---- diagnostics ---- */
@@ -173,6 +174,7 @@ static rc_status rc_store_new(const char *path, const rc_run_meta *m, rc_store *
                               rc_diag *diag) {
   rc_status st = RC_OK;
   rc_store *s = calloc(1, sizeof *s);
+  if (s) s->lock_fd = -1;
   if (!s || !(s->path = strdup(path))) goto nomem;
   s->first = m->first;
   s->end = m->end;
@@ -189,6 +191,48 @@ cleanup:
   *out = s;
   return st;
 }
+
+/* ---- the writer's lock ----
+ *
+ * One process writes a database at a time: the writer holds a POSIX write lock
+ * on one byte far beyond the bytes SQLite locks (so it never meets SQLite's own
+ * locking), for as long as its store is open. The kernel drops it when the
+ * process dies, so a killed sweep never blocks its --resume, and F_GETLK names
+ * the holder's pid. POSIX locks belong to the process: the descriptor stays open
+ * until after the SQLite connection is closed (closing any descriptor of the file
+ * would drop it). */
+#define RC_STORE_LOCK_BYTE ((off_t)1 << 40)
+
+static rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
+  *fd_out = -1;
+  int fd = open(path, O_RDWR | O_CLOEXEC);
+  if (fd < 0)
+    return rc_fail(diag, RC_ERR_IO, "cannot open results database %s: %s", path,
+                   strerror(errno));
+  struct flock fl = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
+                     .l_len = 1};
+  if (fcntl(fd, F_SETLK, &fl) == 0) {
+    *fd_out = fd;
+    return RC_OK;
+  }
+  int err = errno;
+  struct flock q = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
+                    .l_len = 1};
+  long pid = fcntl(fd, F_GETLK, &q) == 0 && q.l_type != F_UNLCK ? (long)q.l_pid : 0;
+  close(fd);
+  if (err == EACCES || err == EAGAIN) {
+    if (pid > 0)
+      return rc_fail(diag, RC_ERR_IO,
+                     "%s is being written by another railcal process (pid %ld): wait for it "
+                     "to finish or stop it, then --resume",
+                     path, pid);
+    return rc_fail(diag, RC_ERR_IO, "%s is being written by another railcal process", path);
+  }
+  return rc_fail(diag, RC_ERR_IO, "cannot lock results database %s: %s", path, strerror(err));
+}
+
+/* what is wrong with a path given for a new database that exists already */
+static rc_status rc_exists_fail(const char *path, const struct stat *sb, rc_diag *diag);
 
 /* ---- connections ---- */
 
@@ -233,6 +277,13 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
   }
   if (!fresh && S_ISDIR(sb.st_mode)) {
     st = rc_fail(diag, RC_ERR_IO, "cannot open results database %s: it is a directory", path);
+    goto cleanup;
+  }
+  if (!fresh && !S_ISREG(sb.st_mode)) {
+    st = rc_fail(diag, RC_ERR_IO,
+                 "cannot open results database %s: it is not a regular file (a device or a "
+                 "pipe)",
+                 path);
     goto cleanup;
   }
   /* a reader opens read-write when it may (query_only), so that it cleans up
@@ -429,64 +480,138 @@ cleanup:
   return rc;
 }
 
+static rc_status rc_exists_fail(const char *path, const struct stat *sb, rc_diag *diag) {
+  if (S_ISDIR(sb->st_mode))
+    return rc_fail(diag, RC_ERR_IO,
+                   "%s is a directory: --out needs the name of a results database file "
+                   "(%s/results.db, say)",
+                   path, path);
+  if (!S_ISREG(sb->st_mode))
+    return rc_fail(diag, RC_ERR_IO,
+                   "%s is not a regular file (a device or a pipe): --out needs the name of a "
+                   "new results database file",
+                   path);
+  sqlite3 *db = NULL;
+  rc_diag probe = {{0}};
+  rc_status st = rc_store_open_db(path, false, false, false, &db, &probe);
+  sqlite3_close(db);
+  if (st != RC_OK)
+    return rc_fail(diag, RC_ERR_IO,
+                   "%s already exists and is no railcal results database (%s): remove it or "
+                   "write to another --out",
+                   path, probe.msg);
+  return rc_fail(diag, RC_ERR_IO,
+                 "%s already exists: continue its run with --resume, or write to another --out",
+                 path);
+}
+
+/* the temporary name beside path that a new database is built under:
+ * "<dir>/.<name>.tmp-<pid>" (malloc'ed) */
+static char *rc_tmp_name(const char *path) {
+  const char *slash = strrchr(path, '/');
+  size_t dir = slash ? (size_t)(slash - path) + 1 : 0;
+  size_t n = strlen(path) + 48;
+  char *t = malloc(n);
+  if (t) snprintf(t, n, "%.*s.%s.tmp-%ld", (int)dir, path, path + dir, (long)getpid());
+  return t;
+}
+
 rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **out,
                           rc_diag *diag) {
   rc_status st = RC_OK;
   rc_store *s = NULL;
-  char *sql = NULL;
-  bool made = false;
-  int rc = SQLITE_OK;
+  sqlite3 *db = NULL;
+  char *sql = NULL, *tmp = NULL;
+  bool made_tmp = false;
+  int rc = SQLITE_OK, lock_fd = -1;
+  struct stat sb;
 
   *out = NULL;
   st = rc_meta_check(meta, diag);
   if (st != RC_OK) goto cleanup;
-
-  /* claim the path atomically: an existing file is never overwritten */
-  int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0 && errno == EEXIST) {
-    st = rc_fail(diag, RC_ERR_IO,
-                 "%s already exists: continue its run with --resume, or write to another --out",
-                 path);
+  if (lstat(path, &sb) == 0) {
+    st = rc_exists_fail(path, &sb, diag);
     goto cleanup;
   }
+
+  /* the database is built under a temporary name and linked into place only
+   * once its tables and run row are committed: a kill at any moment leaves
+   * either no file at path or a complete, resumable one */
+  tmp = rc_tmp_name(path);
+  if (!tmp) {
+    st = rc_fail(diag, RC_ERR_NOMEM, "out of memory creating %s", path);
+    goto cleanup;
+  }
+  rc_unlink_db(tmp); /* a leftover of a killed process with our pid */
+  int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) {
     st = rc_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
                  strerror(errno));
     goto cleanup;
   }
   close(fd);
-  made = true;
-
-  st = rc_store_new(path, meta, &s, diag);
-  if (st != RC_OK) goto cleanup;
-  st = rc_store_open_db(path, true, true, false, &s->db, diag);
+  made_tmp = true;
+  st = rc_store_open_db(tmp, true, true, false, &db, diag);
   if (st != RC_OK) goto cleanup;
 
   /* the tables, the run and its inputs: all or nothing */
-  sql = rc_schema_sql(s->db, meta);
+  sql = rc_schema_sql(db, meta);
   if (!sql) {
     rc = SQLITE_NOMEM;
     goto cleanup;
   }
-  rc = sqlite3_exec(s->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
+  rc = sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
   if (rc != SQLITE_OK) goto cleanup;
-  rc = sqlite3_exec(s->db, sql, NULL, NULL, NULL);
+  rc = sqlite3_exec(db, sql, NULL, NULL, NULL);
   if (rc != SQLITE_OK) goto cleanup;
-  rc = rc_insert_run(s->db, meta);
+  rc = rc_insert_run(db, meta);
   if (rc != SQLITE_OK) goto cleanup;
-  rc = sqlite3_exec(s->db, "COMMIT", NULL, NULL, NULL);
+  rc = sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
   if (rc != SQLITE_OK) goto cleanup;
+  /* fold the WAL into the file: the file alone is the database */
+  rc = sqlite3_wal_checkpoint_v2(db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  rc = sqlite3_close(db);
+  db = NULL;
+  if (rc != SQLITE_OK) goto cleanup;
+
+  /* lock the new file before it has its name; link fails if path appeared */
+  st = rc_lock_take(tmp, &lock_fd, diag);
+  if (st != RC_OK) goto cleanup;
+  if (link(tmp, path) != 0) {
+    int err = errno;
+    if (err == EEXIST && lstat(path, &sb) == 0)
+      st = rc_exists_fail(path, &sb, diag);
+    else
+      st = rc_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
+                   strerror(err));
+    goto cleanup;
+  }
+  rc_unlink_db(tmp);
+  made_tmp = false;
+
+  st = rc_store_new(path, meta, &s, diag);
+  if (st != RC_OK) goto cleanup;
+  s->lock_fd = lock_fd;
+  lock_fd = -1;
+  st = rc_store_open_db(path, false, true, false, &s->db, diag);
+  if (st != RC_OK) goto cleanup;
   st = rc_prepare(s, diag);
 cleanup:
-  if (rc != SQLITE_OK && st == RC_OK)
-    st = rc_sql_fail(diag, s ? s->db : NULL, rc, "creating", path);
-  if (st != RC_OK) {
-    if (s) rc_rollback(s->db);
+  if (rc != SQLITE_OK && st == RC_OK) st = rc_sql_fail(diag, db, rc, "creating", path);
+  if (db) {
+    rc_rollback(db);
+    sqlite3_close(db);
+  }
+  if (lock_fd >= 0) close(lock_fd);
+  if (made_tmp) rc_unlink_db(tmp);
+  if (st != RC_OK && s) {
+    /* the complete database stays: --resume continues it */
     rc_store_close(s);
     s = NULL;
-    if (made) rc_unlink_db(path);
   }
   sqlite3_free(sql);
+  free(tmp);
   *out = s;
   return st;
 }
@@ -724,6 +849,62 @@ cleanup:
   return st;
 }
 
+/* the tables of a results database are all there and every outcome is known */
+static rc_status rc_check_contents(sqlite3 *db, const char *path, rc_diag *diag) {
+  static const char *const tables[] = {"run", "inputs", "samples", "summary"};
+  sqlite3_stmt *q = NULL;
+  rc_status st = RC_OK;
+  int rc = sqlite3_prepare_v2(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND "
+                              "name = ?1", -1, &q, NULL);
+  for (size_t t = 0; rc == SQLITE_OK && t < sizeof tables / sizeof tables[0]; t++) {
+    sqlite3_bind_text(q, 1, tables[t], -1, SQLITE_STATIC);
+    rc = sqlite3_step(q);
+    if (rc != SQLITE_ROW) break;
+    rc = SQLITE_OK;
+    if (sqlite3_column_int(q, 0) != 1) {
+      st = rc_fail(diag, RC_ERR_IO,
+                   "%s is damaged: its %s table is missing; start the sweep again into a new "
+                   "--out",
+                   path, tables[t]);
+      goto cleanup;
+    }
+    sqlite3_reset(q);
+  }
+  if (rc != SQLITE_OK) goto cleanup;
+  sqlite3_finalize(q);
+  q = NULL;
+  /* SELECT idx, outcome FROM samples WHERE outcome NOT IN ('NONE', ...) LIMIT 1 */
+  sqlite3_str *b = sqlite3_str_new(db);
+  sqlite3_str_appendall(b, "SELECT idx, outcome FROM samples WHERE outcome IS NULL OR outcome "
+                           "NOT IN (");
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+    sqlite3_str_appendf(b, "%s%Q", o > 1 ? ", " : "", rc_outcome_names[o]);
+  sqlite3_str_appendall(b, ") LIMIT 1");
+  char *sql = sqlite3_str_finish(b);
+  if (!sql) {
+    rc = SQLITE_NOMEM;
+    goto cleanup;
+  }
+  rc = sqlite3_prepare_v2(db, sql, -1, &q, NULL);
+  sqlite3_free(sql);
+  if (rc != SQLITE_OK) goto cleanup;
+  rc = sqlite3_step(q);
+  if (rc == SQLITE_ROW) {
+    const char *oc = (const char *)sqlite3_column_text(q, 1);
+    st = rc_fail(diag, RC_ERR_IO,
+                 "%s is damaged: sample %lld has the unknown outcome \"%s\"; start the sweep "
+                 "again into a new --out",
+                 path, (long long)sqlite3_column_int64(q, 0), oc ? oc : "NULL");
+    rc = SQLITE_OK;
+    goto cleanup;
+  }
+  if (rc == SQLITE_DONE) rc = SQLITE_OK;
+cleanup:
+  if (rc != SQLITE_OK && st == RC_OK) st = rc_sql_fail(diag, db, rc, "checking", path);
+  sqlite3_finalize(q);
+  return st;
+}
+
 rc_status rc_store_resume(const char *path, const rc_run_meta *meta, rc_store **out,
                           uint64_t *n_done, rc_diag *diag) {
   rc_status st = RC_OK;
@@ -737,6 +918,12 @@ rc_status rc_store_resume(const char *path, const rc_run_meta *meta, rc_store **
   st = rc_store_new(path, meta, &s, diag);
   if (st != RC_OK) goto cleanup;
   st = rc_store_open_db(path, false, true, false, &s->db, diag);
+  if (st != RC_OK) goto cleanup;
+  /* one writer at a time, refused at once with the holder's pid */
+  st = rc_lock_take(path, &s->lock_fd, diag);
+  if (st != RC_OK) goto cleanup;
+  /* damage is refused now, not after the remaining samples are computed */
+  st = rc_check_contents(s->db, path, diag);
   if (st != RC_OK) goto cleanup;
 
   /* compare and take over the run in one write transaction */
@@ -1063,6 +1250,9 @@ void rc_store_close(rc_store *s) {
     sqlite3_wal_checkpoint_v2(s->db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
     sqlite3_close(s->db);
   }
+  /* the lock goes last: closing its descriptor drops every lock of this process
+   * on the file, SQLite's too */
+  if (s->lock_fd >= 0) close(s->lock_fd);
   for (int j = 0; j < s->n_inputs; j++) free(s->input_key[j]);
   free(s->path);
   free(s);
@@ -1170,6 +1360,7 @@ rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, 
 
   *out = NULL;
   s = calloc(1, sizeof *s);
+  if (s) s->lock_fd = -1;
   if (!s || !(s->path = strdup(path))) {
     free(s);
     return rc_fail(diag, RC_ERR_NOMEM, "out of memory opening %s", path);

@@ -5,6 +5,8 @@
  * Every database lives in a fresh directory from mkdtemp; every row is a pure
  * function of its index (no random numbers). */
 #include <dirent.h>
+#include <errno.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdlib.h>
@@ -954,6 +956,143 @@ static void test_killed_writer(void **state) {
   rc_t_sql_is(path, "PRAGMA integrity_check", "ok");
 }
 
+/* a process killed at any moment of rc_store_create leaves no file at the path
+ * or a complete one that resumes with no samples */
+static void test_killed_start(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  int seen_none = 0, seen_db = 0;
+  rc_tpath(t, "start.db", path);
+  for (int k = 0; k < 40; k++) {
+    fflush(NULL);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+      rc_diag d = {{0}};
+      rc_store *c = NULL;
+      if (rc_store_create(path, &m, &c, &d) != RC_OK) _exit(2);
+      pause();
+      _exit(0);
+    }
+    /* 0 .. 100 ms into the start */
+    struct timespec wait = {0, (long)k * 2500000L};
+    nanosleep(&wait, NULL);
+    assert_int_equal(kill(pid, SIGKILL), 0);
+    int status = 0;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    struct stat sb;
+    if (stat(path, &sb) != 0) {
+      assert_int_equal(errno, ENOENT);
+      seen_none++;
+    } else {
+      rc_store *s = NULL;
+      uint64_t done = 99;
+      if (rc_store_resume(path, &m, &s, &done, &t->diag) != RC_OK) fail_msg("%s", t->diag.msg);
+      assert_int_equal(done, 0);
+      rc_store_close(s);
+      seen_db++;
+    }
+    unlink(path);
+  }
+  print_message("killed starts: %d left nothing, %d a resumable database\n", seen_none, seen_db);
+  assert_int_equal(seen_none + seen_db, 40);
+}
+
+/* a second writer is refused at once, naming the pid that holds the database;
+ * the lock goes with the process */
+static void test_concurrent_resume(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  uint64_t done = 0;
+  int up[2], down[2];
+  char c = 0;
+  assert_int_equal(rc_store_create(rc_tpath(t, "busy.db", path), &m, &s, &t->diag), RC_OK);
+  rc_t_put(s, 0, 3, &t->diag);
+  rc_store_close(s);
+  assert_int_equal(pipe(up), 0);
+  assert_int_equal(pipe(down), 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    rc_diag d = {{0}};
+    rc_store *w = NULL;
+    uint64_t n = 0;
+    if (rc_store_resume(path, &m, &w, &n, &d) != RC_OK) _exit(2);
+    if (write(up[1], "x", 1) != 1) _exit(2);
+    if (read(down[0], &c, 1) < 0) _exit(2);
+    rc_store_close(w);
+    _exit(0);
+  }
+  assert_int_equal(read(up[0], &c, 1), 1);
+  assert_int_equal(rc_store_resume(path, &m, &s, &done, &t->diag), RC_ERR_IO);
+  assert_null(s);
+  char want[64];
+  snprintf(want, sizeof want, "pid %ld", (long)pid);
+  assert_has(t->diag.msg, want);
+  assert_has(t->diag.msg, "being written by another railcal process");
+  /* a reader still reads */
+  assert_int_equal(rc_store_open_read(path, false, &s, &t->diag), RC_OK);
+  rc_store_close(s);
+  assert_int_equal(write(down[1], "x", 1), 1);
+  int status = 0;
+  assert_int_equal(waitpid(pid, &status, 0), pid);
+  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  assert_int_equal(rc_store_resume(path, &m, &s, &done, &t->diag), RC_OK);
+  assert_int_equal(done, 3);
+  rc_store_close(s);
+  close(up[0]);
+  close(up[1]);
+  close(down[0]);
+  close(down[1]);
+}
+
+/* damage is refused when the database is opened to resume */
+static void test_damaged(void **state) {
+  rc_tdb *t = *state;
+  char a[RC_PATH], b[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  uint64_t done = 0;
+  assert_int_equal(rc_store_create(rc_tpath(t, "oc.db", a), &m, &s, &t->diag), RC_OK);
+  rc_t_put(s, 0, 4, &t->diag);
+  rc_store_close(s);
+  rc_t_exec(a, "UPDATE samples SET outcome = 'SPLINTERED' WHERE idx = 2");
+  assert_int_equal(rc_store_resume(a, &m, &s, &done, &t->diag), RC_ERR_IO);
+  assert_has(t->diag.msg, "damaged");
+  assert_has(t->diag.msg, "sample 2");
+  assert_has(t->diag.msg, "\"SPLINTERED\"");
+
+  assert_int_equal(rc_store_create(rc_tpath(t, "sum.db", b), &m, &s, &t->diag), RC_OK);
+  rc_t_put(s, 0, 4, &t->diag);
+  rc_store_close(s);
+  rc_t_exec(b, "DROP TABLE summary");
+  assert_int_equal(rc_store_resume(b, &m, &s, &done, &t->diag), RC_ERR_IO);
+  assert_has(t->diag.msg, "damaged");
+  assert_has(t->diag.msg, "summary table is missing");
+}
+
+/* a directory or a device as the database: say what is wrong */
+static void test_out_not_a_file(void **state) {
+  rc_tdb *t = *state;
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  uint64_t done = 0;
+  assert_int_equal(rc_store_create(t->dir, &m, &s, &t->diag), RC_ERR_IO);
+  assert_has(t->diag.msg, "is a directory");
+  assert_false(strstr(t->diag.msg, "--resume"));
+  if (access("/dev/full", F_OK) == 0) {
+    assert_int_equal(rc_store_create("/dev/full", &m, &s, &t->diag), RC_ERR_IO);
+    assert_has(t->diag.msg, "not a regular file");
+    assert_false(strstr(t->diag.msg, "--resume"));
+    assert_int_equal(rc_store_resume("/dev/full", &m, &s, &done, &t->diag), RC_ERR_IO);
+    assert_has(t->diag.msg, "not a regular file");
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_create_append_resume, rc_tdb_setup, rc_tdb_teardown),
@@ -969,6 +1108,10 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_shards_concatenate, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_disk_full, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_killed_writer, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_killed_start, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_concurrent_resume, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_damaged, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_out_not_a_file, rc_tdb_setup, rc_tdb_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
