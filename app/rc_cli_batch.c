@@ -88,7 +88,8 @@ int rc_cmd_batch(int argc, char **argv) {
   rc_cli_common c = {0};
   const char *out_path = "results.db", *plan_name = NULL;
   uint64_t samples = 0, seed = 0, batch_size = 2048;
-  bool have_samples = false, have_seed = false, resume = false, json = false, quiet = false;
+  bool have_samples = false, have_seed = false, have_shard = false, resume = false, json = false,
+       quiet = false;
   int threads = omp_get_num_procs(), shard_k = 1, shard_n = 1;
 
   for (int i = 1; i < argc; i++) {
@@ -131,6 +132,7 @@ int rc_cmd_batch(int argc, char **argv) {
       if (!has_arg || sscanf(argv[++i], "%d/%d%c", &shard_k, &shard_n, &tail) != 2 ||
           shard_n < 1 || shard_k < 1 || shard_k > shard_n)
         return rc_cli_usage_error("batch", "--shard needs k/K with 1 <= k <= K (e.g. 2/3)");
+      have_shard = true;
     } else if (strcmp(a, "--resume") == 0) {
       resume = true;
     } else if (strcmp(a, "--json") == 0) {
@@ -167,6 +169,31 @@ int rc_cmd_batch(int argc, char **argv) {
   rc_plan plan = plan_name ? (rc_plan)rc_enum_lookup(rc_plan_names, plan_name) : set->p.plan;
   if (!have_samples) samples = (uint64_t)set->p.samples;
   if (!have_seed) seed = (uint64_t)set->p.seed;
+  /* --resume: N, seed, plan and shard not given come from the database */
+  if (resume && (!have_samples || !have_seed || !plan_name || !have_shard)) {
+    rc_store *old = NULL;
+    rc_run_info run = {0};
+    rc_diag rd = {{0}};
+    st = rc_store_open_read(out_path, false, &old, &rd);
+    if (st == RC_OK) st = rc_store_read_run(old, &run, &rd);
+    rc_store_close(old);
+    if (st != RC_OK) {
+      fprintf(stderr, "railcal batch: cannot resume: %s\n", rd.msg);
+      rc_run_info_free(&run);
+      code = rc_status_exit_code(st);
+      goto cleanup;
+    }
+    if (!have_samples && run.n_samples > 0) samples = (uint64_t)run.n_samples;
+    if (!have_seed && run.seed && !rc_parse_u64(run.seed, &seed))
+      fprintf(stderr, "railcal batch: %s: stored seed '%s' is not a number\n", out_path, run.seed);
+    if (!plan_name && run.plan && rc_enum_lookup(rc_plan_names, run.plan) >= 0)
+      plan = (rc_plan)rc_enum_lookup(rc_plan_names, run.plan);
+    if (!have_shard && run.shard_n >= 1 && run.shard_k >= 1 && run.shard_k <= run.shard_n) {
+      shard_k = run.shard_k;
+      shard_n = run.shard_n;
+    }
+    rc_run_info_free(&run);
+  }
 
   rc_batch_config cfg = {
       .set = set,
@@ -288,7 +315,11 @@ int rc_cmd_export(int argc, char **argv) {
   }
   if (!db) return rc_cli_usage_error("export", "no results database given");
   if (!csv) return rc_cli_usage_error("export", "say --csv (the only output format)");
-  FILE *out = out_path ? fopen(out_path, "w") : stdout;
+  /* --out is written under a temporary name and renamed once complete: a
+   * failed export leaves no partial file */
+  char tmp[4096] = "";
+  if (out_path) snprintf(tmp, sizeof tmp, "%s.tmp-%ld", out_path, (long)getpid());
+  FILE *out = out_path ? fopen(tmp, "w") : stdout;
   if (!out) {
     fprintf(stderr, "railcal export: cannot write '%s': %s\n", out_path, strerror(errno));
     return 2;
@@ -297,9 +328,19 @@ int rc_cmd_export(int argc, char **argv) {
   rc_status st = rc_store_export_csv(db, table, header, out, &diag);
   int code = rc_status_exit_code(st);
   if (st != RC_OK) fprintf(stderr, "railcal export: %s\n", diag.msg);
-  if (out_path && fclose(out) != 0 && code == 0) {
-    fprintf(stderr, "railcal export: cannot write '%s': %s\n", out_path, strerror(errno));
-    code = 1;
+  /* a write that failed is a failure while running (exit 1), not bad input */
+  if (st != RC_OK && ferror(out)) code = 1;
+  if (out_path) {
+    errno = 0;
+    bool bad = fflush(out) != 0 || ferror(out);
+    bad |= fclose(out) != 0;
+    if (!bad && code == 0 && rename(tmp, out_path) != 0) bad = true;
+    if (bad && code == 0) {
+      fprintf(stderr, "railcal export: cannot write '%s': %s\n", out_path,
+              errno ? strerror(errno) : "write error");
+      code = 1;
+    }
+    if (code != 0) unlink(tmp);
   }
   return code;
 }

@@ -1,7 +1,9 @@
 /* test_cli_batch.c - `railcal batch` and `railcal export` run as a user would:
  * the summary, Ctrl-C and kill -9 followed by --resume, refusals, and the worst
  * samples reproduced one by one with the printed `railcal sim` commands. */
+#include <signal.h>
 #include <sqlite3.h>
+#include <sys/resource.h>
 
 #include "util/rc_cli_fixture.h"
 
@@ -130,6 +132,95 @@ static void test_batch_refusals(void **state) {
   want_has_at("stderr", c->err, "synchronizer.mu_solid", __FILE__, __LINE__);
 }
 
+/* --resume takes N, seed, plan and shard from the database when not given; a
+ * directory as --out is named as such */
+static void test_batch_resume_defaults(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "d.db");
+  want_exit_at(RUN(fx, "batch", SWEEP, "--samples", "30", "--seed", "7", "--plan", "lhs",
+                   "--shard", "2/3", "--out", db, "--quiet"),
+               0, __FILE__, __LINE__);
+  rc_cmd *c = RUN(fx, "batch", SWEEP, "--out", db, "--resume", "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  want_has_at("stdout", c->out, "shard 2/3, samples [10, 20) of 30 (lhs, seed 7)", __FILE__,
+              __LINE__);
+  /* a given value that differs is still refused */
+  c = RUN(fx, "batch", SWEEP, "--out", db, "--resume", "--samples", "31", "--quiet");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  c = RUN(fx, "batch", SWEEP, "--samples", "5", "--out", fx->dir, "--quiet");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "is a directory", __FILE__, __LINE__);
+  assert_null(strstr(c->err, "--resume"));
+}
+
+/* run railcal args in a child whose files may not grow past limit bytes (a full
+ * disk: writes fail with EFBIG); returns the exit status, stderr in err */
+static int run_fsize(rc_fx *fx, const char *const *args, rlim_t limit, char *err, size_t size) {
+  const char *argv[FX_MAX_ARGS + 2] = {RC_RAILCAL_EXE};
+  int argc = 1;
+  for (; args[argc - 1]; argc++) argv[argc] = args[argc - 1];
+  argv[argc] = NULL;
+  char err_path[PATH_MAX];
+  snprintf(err_path, sizeof err_path, "%s/fsize_err_XXXXXX", fx->dir);
+  int err_fd = mkstemp(err_path);
+  assert_true(err_fd >= 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    struct rlimit rl = {limit, limit};
+    int null_fd = open("/dev/null", O_RDWR);
+    signal(SIGXFSZ, SIG_IGN);
+    if (null_fd < 0 || dup2(null_fd, 0) < 0 || dup2(null_fd, 1) < 0 || dup2(err_fd, 2) < 0 ||
+        setrlimit(RLIMIT_FSIZE, &rl) != 0)
+      _exit(126);
+    execv(RC_RAILCAL_EXE, (char *const *)argv);
+    _exit(127);
+  }
+  close(err_fd);
+  int ws = 0;
+  while (waitpid(pid, &ws, 0) < 0) assert_int_equal(errno, EINTR);
+  FILE *f = fopen(err_path, "r");
+  assert_non_null(f);
+  size_t n = fread(err, 1, size - 1, f);
+  err[n] = '\0';
+  fclose(f);
+  unlink(err_path);
+  return WIFEXITED(ws) ? WEXITSTATUS(ws) : 128;
+}
+
+/* a disk that fills during the sweep: exit 1 with a message, the committed
+ * samples kept, and --resume (with room again) ends with the rows of the
+ * uninterrupted sweep */
+static void test_batch_disk_full(void **state) {
+  rc_fx *fx = *state;
+  const char *full = fx_path(fx, "room.db"), *part = fx_path(fx, "tight.db");
+  fx_path(fx, "tight.db-wal");
+  fx_path(fx, "tight.db-shm");
+  want_exit_at(RUN(fx, "batch", SWEEP, "--samples", "3000", "--batch-size", "128", "--out",
+                   full, "--quiet"),
+               0, __FILE__, __LINE__);
+  char err[8192];
+  int code = run_fsize(fx,
+                       (const char *const[]){"batch", SWEEP, "--samples", "3000", "--batch-size",
+                                             "128", "--out", part, "--quiet", NULL},
+                       300 * 1024, err, sizeof err);
+  if (code != 1 || !strstr(err, part)) {
+    print_error("batch with a 300 KB file limit: exit %d, stderr: %s\n", code, err);
+    fail();
+  }
+  want_exit_at(RUN(fx, "batch", SWEEP, "--out", part, "--resume", "--quiet"), 0, __FILE__,
+               __LINE__);
+  want_same_at(export_samples(fx, full), export_samples(fx, part), "export after a full disk",
+               __FILE__, __LINE__);
+  /* export to a file that cannot grow: exit 1, and no partial file left */
+  const char *csv = fx_path(fx, "x.csv");
+  code = run_fsize(fx, (const char *const[]){"export", full, "--csv", "--out", csv, NULL},
+                   64 * 1024, err, sizeof err);
+  assert_int_equal(code, 1);
+  assert_int_equal(access(csv, F_OK), -1);
+}
+
 /* the sweep in the database has committed its first batches */
 static bool has_rows(void *arg) {
   sqlite3 *db = NULL;
@@ -249,6 +340,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_refusals, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_ctrl_c_resume, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_batch_resume_defaults, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_batch_disk_full, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_kill9_resume, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce, fx_setup, fx_teardown),
   };
