@@ -51,7 +51,7 @@ static const char rc_batch_usage[] =
     "disk, say: the database keeps every committed sample).\n";
 
 static const char rc_export_usage[] =
-    "usage: railcal export results.db --csv [--table samples|summary] [--no-header] [--out FILE]\n"
+    "usage: railcal export DB --csv [--table T] [--no-header] [--out FILE]\n"
     "\n"
     "Writes a table of a results database as CSV (for pandas or Excel) to stdout or\n"
     "FILE. samples: idx, the sampled inputs (documented units), outcome and every\n"
@@ -59,10 +59,13 @@ static const char rc_export_usage[] =
     "ids or times: exports of two sweeps compare with diff, and shard exports\n"
     "concatenated (the later ones --no-header) equal the one-process export.\n"
     "summary: section,name,stat,value,text rows of the sweep's statistics.\n"
+    "A tuning database (`railcal tune --db`) exports its tables the same way:\n"
+    "tune_run, tune_gains, tune_history, tune_validation (as stored, row order).\n"
     "\n"
     "options:\n"
     "  --csv                 CSV output (the only format)\n"
-    "  --table T             samples (default) or summary\n"
+    "  --table T             samples (default), summary, or any other table of the\n"
+    "                        file (tune_history, ...)\n"
     "  --no-header           leave out the header line\n"
     "  --out FILE            write to FILE instead of stdout\n"
     "  -h, --help            this text\n";
@@ -297,11 +300,9 @@ int rc_cmd_export(int argc, char **argv) {
     } else if (strcmp(a, "--no-header") == 0) {
       header = false;
     } else if (strcmp(a, "--table") == 0) {
-      if (i + 1 >= argc) return rc_cli_usage_error("export", "--table needs samples or summary");
+      if (i + 1 >= argc)
+        return rc_cli_usage_error("export", "--table needs a table name (samples, summary, ...)");
       table = argv[++i];
-      if (strcmp(table, "samples") != 0 && strcmp(table, "summary") != 0)
-        return rc_cli_usage_error("export", "unknown table '%s'; expected samples or summary",
-                                  table);
     } else if (strcmp(a, "--out") == 0) {
       if (i + 1 >= argc) return rc_cli_usage_error("export", "--out needs a file name");
       out_path = argv[++i];

@@ -1302,20 +1302,64 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
   const char *sql = NULL;
   int rc = SQLITE_OK;
 
-  /* the table's columns as stored, in their order (the samples table holds only
-   * what a sample is: idx, inputs, outcome, metrics) */
-  if (!table || strcmp(table, "samples") == 0) {
-    sql = "SELECT * FROM samples ORDER BY idx";
-  } else if (strcmp(table, "summary") == 0) {
-    sql = "SELECT section, name, stat, value, text FROM summary ORDER BY rowid";
-  } else {
-    st = rc_fail(diag, RC_ERR_VALUE, "unknown table \"%s\" to export (expected samples or summary)",
-                 table);
+  /* a sweep's database, or a tuning's (no application id, tune_ tables: see
+   * optimize/rc_tune_db.h): any table it holds */
+  st = rc_store_open_db(path, false, false, false, &db, diag);
+  if (st == RC_ERR_IO && db == NULL) {
+    rc_diag first = *diag;
+    st = rc_store_open_db(path, false, false, true, &db, diag);
+    sqlite3_int64 tune = 0;
+    if (st == RC_OK &&
+        (rc_query_int(db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name "
+                          "LIKE 'tune\\_%' ESCAPE '\\'",
+                      &tune, NULL) != SQLITE_OK ||
+         tune == 0)) {
+      *diag = first;
+      st = RC_ERR_IO;
+    } else if (st != RC_OK) {
+      *diag = first;
+    }
+  }
+  if (st != RC_OK) goto cleanup;
+  if (!table) table = "samples";
+  /* the names of the tables in the file, for the check and the message */
+  char names[1024] = "";
+  bool found = false;
+  rc = sqlite3_prepare_v2(db, "SELECT name FROM sqlite_master WHERE type = 'table' AND name "
+                          "NOT LIKE 'sqlite_%' ORDER BY name", -1, &q, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+    const char *nm = (const char *)sqlite3_column_text(q, 0);
+    if (!nm) continue;
+    if (strcmp(nm, table) == 0) found = true;
+    size_t len = strlen(names);
+    snprintf(names + len, sizeof names - len, "%s%s", len ? ", " : "", nm);
+  }
+  if (rc != SQLITE_DONE) goto cleanup;
+  rc = SQLITE_OK;
+  sqlite3_finalize(q);
+  q = NULL;
+  if (!found) {
+    st = rc_fail(diag, RC_ERR_VALUE, "%s has no table \"%s\" to export; its tables: %s", path,
+                 table, names[0] ? names : "none");
     goto cleanup;
   }
-  st = rc_store_open_db(path, false, false, false, &db, diag);
-  if (st != RC_OK) goto cleanup;
+  /* the table's columns as stored, in their order (the samples table holds only
+   * what a sample is: idx, inputs, outcome, metrics); rows in sample order or
+   * as written */
+  char *own = NULL;
+  if (strcmp(table, "samples") == 0)
+    sql = "SELECT * FROM samples ORDER BY idx";
+  else if (strcmp(table, "summary") == 0)
+    sql = "SELECT section, name, stat, value, text FROM summary ORDER BY rowid";
+  else
+    sql = own = sqlite3_mprintf("SELECT * FROM \"%w\" ORDER BY rowid", table);
+  if (!sql) {
+    rc = SQLITE_NOMEM;
+    goto cleanup;
+  }
   rc = sqlite3_prepare_v2(db, sql, -1, &q, NULL);
+  sqlite3_free(own);
   if (rc != SQLITE_OK) goto cleanup;
 
   int n = sqlite3_column_count(q);

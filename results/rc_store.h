@@ -119,7 +119,10 @@ void rc_store_close(rc_store *s);
  * input keys, outcome, the metrics; one row per sample in index order; numbers
  * with %.17g, NULL as an empty field; no run ids or times, so that two sweeps'
  * exports compare with diff and shard exports concatenate (without their headers)
- * to the one-process export. "summary": section,name,stat,value,text. */
+ * to the one-process export. "summary": section,name,stat,value,text. Any other
+ * table of the file (the tune_ tables of a tuning database, which has no
+ * application id) as stored, in row order; a table the file does not hold is
+ * RC_ERR_VALUE naming the tables it has. NULL table: "samples". */
 rc_status rc_store_export_csv(const char *path, const char *table, bool header, FILE *out,
                               rc_diag *diag);
 

@@ -137,6 +137,13 @@ static void test_small_run(void **state) {
   double before = jnum(rc_json_member(rc_json_member(j, "in_sample"), "before"), "objective");
   double after = jnum(rc_json_member(rc_json_member(j, "in_sample"), "after"), "objective");
   assert_true(after <= before);
+  /* export reads the tuning database that report reads */
+  rc_cmd *e = RUN(fx, "export", db, "--csv", "--table", "tune_gains");
+  want_exit(e, 0);
+  want_has(e->out, "key,unit,lower,upper,start,tuned\n");
+  e = RUN(fx, "export", db, "--csv");
+  want_exit(e, 2);
+  want_has(e->err, "tune_history");
   /* the progress went to stderr */
   want_has(c->err, "tune: ");
   want_has(c->err, "evaluations  best ");

@@ -584,10 +584,23 @@ static void test_not_railcal(void **state) {
   assert_has(t->diag.msg, "No such file");
   assert_int_equal(access(missing, F_OK), -1);
 
-  /* an unknown table */
-  free(rc_t_export(missing, "runs", true, &st, &t->diag));
+  /* a table the database does not hold: its tables are named */
+  char path[RC_PATH];
+  assert_int_equal(rc_store_create(rc_tpath(t, "tables.db", path), &m, &s, &t->diag), RC_OK);
+  rc_store_close(s);
+  free(rc_t_export(path, "runs", true, &st, &t->diag));
   assert_int_equal(st, RC_ERR_VALUE);
-  assert_has(t->diag.msg, "unknown table \"runs\"");
+  assert_has(t->diag.msg, "no table \"runs\"");
+  assert_has(t->diag.msg, "inputs, run, samples, summary");
+  /* a tuning database (no application id, tune_ tables) exports its tables */
+  char tune[RC_PATH];
+  rc_tpath(t, "tune.db", tune);
+  rc_t_exec(tune, "CREATE TABLE tune_gains (key TEXT, tuned REAL); INSERT INTO tune_gains "
+                  "VALUES ('controller.presync.Kp', 0.8), ('b,c', NULL)");
+  csv = rc_t_export(tune, "tune_gains", true, &st, &t->diag);
+  assert_int_equal(st, RC_OK);
+  assert_string_equal(csv, "key,tuned\ncontroller.presync.Kp,0.80000000000000004\n\"b,c\",\n");
+  free(csv);
 }
 
 /* rows that do not continue the prefix are refused and nothing is written */
