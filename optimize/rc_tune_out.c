@@ -5,6 +5,8 @@
 #endif
 #include "optimize/rc_tune_out.h"
 
+#include "results/rc_json.h"
+
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
@@ -228,7 +230,10 @@ rc_status rc_tune_write_dcm(const char *path, const rc_tune_spec *spec,
     fprintf(f, "\nFESTWERT %s\n", name);
     fprintf(f, "   LANGNAME \"%s\"\n", info->path);
     fprintf(f, "   EINHEIT_W \"%s\"\n", strcmp(info->unit, "-") ? info->unit : "");
-    fprintf(f, "   WERT %.17g\n", sum->tuned[i]);
+    /* the shortest decimal of the same double: what a calibration tool reads */
+    char wert[40];
+    rc_fmt_shortest(wert, sizeof wert, sum->tuned[i]);
+    fprintf(f, "   WERT %s\n", wert);
     fprintf(f, "END\n");
   }
   return rc_commit_tmp(f, tmp, path, overwrite, diag);

@@ -2,12 +2,37 @@
 #include "results/rc_json.h"
 
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 void rc_json_number(FILE *out, double v) {
   if (isfinite(v))
     fprintf(out, "%.17g", v);
   else
     fputs("null", out);
+}
+
+void rc_fmt_shortest(char *buf, size_t size, double v) {
+  if (!isfinite(v)) {
+    snprintf(buf, size, "%s", isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
+    return;
+  }
+  int p = 1;
+  for (; p < 17; p++) {
+    snprintf(buf, size, "%.*g", p, v);
+    if (strtod(buf, NULL) == v) break;
+  }
+  snprintf(buf, size, "%.*g", p, v);
+  /* plain notation for everyday magnitudes: 250, not 2.5e+02 */
+  const char *e = strchr(buf, 'e');
+  if (e) {
+    int ex = atoi(e + 1);
+    if (ex >= -5 && ex < 17) {
+      char fixed[64];
+      snprintf(fixed, sizeof fixed, "%.*f", p - 1 - ex > 0 ? p - 1 - ex : 0, v);
+      if (strtod(fixed, NULL) == v) snprintf(buf, size, "%s", fixed);
+    }
+  }
 }
 
 void rc_json_string(FILE *out, const char *s) {

@@ -98,6 +98,9 @@ static void test_dcm(void **state) {
   assert_int_equal(rc_tune_write_dcm(path, &pb->spec, &sum, false, &pb->diag), RC_OK);
   char *text = read_text(path);
   assert_int_equal(strncmp(text, "KONSERVIERUNG_FORMAT 2.0\n", 25), 0);
+  /* the shortest decimal of each double, as a calibration tool expects */
+  assert_non_null(strstr(text, "   WERT 0.0123456789\n"));
+  assert_non_null(strstr(text, "   WERT 12345.678901234567\n"));
   free(text);
   rc_dcm_value v[8];
   assert_int_equal(rc_dcm_read(path, v, 8), 4);

@@ -1,6 +1,8 @@
 /* test_json.c - the one JSON writer (results/rc_json.c): numbers that read back
  * exactly, null for what is not finite, escaped strings, one run's result with
  * the SPEC keys in order. */
+#include <math.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -67,8 +69,46 @@ static void test_result(void **state) {
   free(buf);
 }
 
+/* the shortest decimal that reads back to the same double */
+static void test_fmt_shortest(void **state) {
+  (void)state;
+  char b[40];
+  rc_fmt_shortest(b, sizeof b, 0.8);
+  assert_string_equal(b, "0.8");
+  rc_fmt_shortest(b, sizeof b, 0.1 + 0.2); /* not 0.3: the next double up */
+  assert_string_equal(b, "0.30000000000000004");
+  rc_fmt_shortest(b, sizeof b, 250.0);
+  assert_string_equal(b, "250");
+  rc_fmt_shortest(b, sizeof b, -1.5e-7);
+  assert_string_equal(b, "-1.5e-07");
+  rc_fmt_shortest(b, sizeof b, 0.00025);
+  assert_string_equal(b, "0.00025");
+  rc_fmt_shortest(b, sizeof b, 1.0 / 3);
+  assert_string_equal(b, "0.3333333333333333"); /* 16 digits suffice */
+  const double vals[] = {5e-324, 1.7976931348623157e308, 12345.678901234567, 1.0 / 1024 / 3,
+                         -0.0123456789, 100.0 + 290.0 / 3};
+  for (size_t i = 0; i < sizeof vals / sizeof vals[0]; i++) {
+    rc_fmt_shortest(b, sizeof b, vals[i]);
+    double back = strtod(b, NULL);
+    assert_memory_equal(&back, &vals[i], sizeof back);
+    /* one digit less does not read back */
+    char shorter[400];
+    int digits = 0;
+    bool lead = true; /* significant digits: leading zeros do not count */
+    for (const char *c = b; *c && *c != 'e'; c++) {
+      if (*c >= '1' && *c <= '9') lead = false;
+      digits += !lead && *c >= '0' && *c <= '9';
+    }
+    snprintf(shorter, sizeof shorter, "%.*g", digits - 1 > 0 ? digits - 1 : 1, vals[i]);
+    if (digits > 1) assert_true(strtod(shorter, NULL) != vals[i]);
+  }
+  rc_fmt_shortest(b, sizeof b, NAN);
+  assert_string_equal(b, "nan");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_fmt_shortest),
       cmocka_unit_test(test_number),
       cmocka_unit_test(test_string),
       cmocka_unit_test(test_result),
