@@ -14,13 +14,17 @@ static const char rc_report_usage[] =
     "                      [--input-bins N] [--max-points N]\n"
     "\n"
     "Writes DIR/report.html: one self-contained page (no scripts, no network; the\n"
-    "plots are PNG files beside it) that a calibration engineer can hand on. It shows\n"
-    "the block-out rate with its 95 % Wilson interval, N and the outcome counts, mean\n"
-    "and p95 t_engage, where in z and in which spread input the preselection blocks\n"
-    "out, the statistics of every metric with units, the worst samples with the\n"
+    "plots are embedded in it, so it can be mailed alone, and are also written beside\n"
+    "it as PNG, SVG, data and gnuplot script) that a calibration engineer can hand on.\n"
+    "It shows\n"
+    "the failure rate (every sample that did not engage) with its 95 % Wilson interval\n"
+    "and by outcome, the block-out rate beside it, N and the outcome counts, mean\n"
+    "and p95 t_engage, where in z and in which spread input the preselection fails\n"
+    "(each failure outcome too), the statistics of every metric with units, the worst samples with the\n"
     "`railcal sim` command that reproduces each, and the run's provenance. Plots:\n"
-    "  blockout_vs_z       block-out rate vs z with its 95 % interval band\n"
-    "  blockout_by_input   block-out rate vs each other spread input\n"
+    "  blockout_vs_z       failure rate vs z with its 95 % interval band (a line per\n"
+    "                      failure outcome when several occur)\n"
+    "  blockout_by_input   failure rate vs each other spread input\n"
     "  t_engage_hist       histogram of t_engage, the non-engaged outcomes beside it\n"
     "  phase_times         mean time per phase (P1, sync, unblock, fly, indexing,\n"
     "                      stall, override) per outcome\n"
@@ -152,6 +156,11 @@ int rc_cmd_report(int argc, char **argv) {
     printf("railcal report: wrote %s with %d plots\n", res->html, res->plots.n);
     if (res->has_sweep) {
       char r[48], lo[48], hi[48];
+      rc_report_format_rate(res->failure_rate, r, sizeof r);
+      rc_report_format_rate(res->failure_lo, lo, sizeof lo);
+      rc_report_format_rate(res->failure_hi, hi, sizeof hi);
+      printf("  failure rate %s (%ld of %ld samples did not engage; 95 %% interval %s .. %s)\n",
+             r, res->failures, res->n, lo, hi);
       rc_report_format_rate(res->blockout_rate, r, sizeof r);
       rc_report_format_rate(res->blockout_lo, lo, sizeof lo);
       rc_report_format_rate(res->blockout_hi, hi, sizeof hi);

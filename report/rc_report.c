@@ -34,7 +34,7 @@
 #define RC_REP_MAX_POINTS 20000L
 /* a bin takes part in "where" only with at least this many samples */
 #define RC_REP_MIN_BIN 5
-/* an input "moves" the block-out rate when its bins differ at this significance */
+/* an input "moves" the failure rate when its bins differ at this significance */
 #define RC_REP_ALPHA 0.01
 
 static const double rc_rep_z95 = 1.959963984540054;
@@ -71,7 +71,9 @@ typedef struct rc_rep_stat {
 typedef struct rc_rep_bins {
   int nb;
   double lo, hi, w; /* documented unit */
-  long n[RC_REP_MAX_BINS], bo[RC_REP_MAX_BINS], tn[RC_REP_MAX_BINS];
+  long n[RC_REP_MAX_BINS], tn[RC_REP_MAX_BINS];
+  long bo[RC_REP_MAX_BINS];                   /* failures (rc_outcome_is_failure) */
+  long oc[RC_OUTCOME_COUNT_][RC_REP_MAX_BINS]; /* per outcome */
   double tsum[RC_REP_MAX_BINS]; /* t_engage of the engaged samples in the bin [s] */
 } rc_rep_bins;
 
@@ -89,7 +91,7 @@ typedef struct rc_rep_input {
   long np;
   double pearson;
   rc_rep_bins bins;
-  double bo_min, bo_max; /* lowest and highest bin block-out rate */
+  double bo_min, bo_max; /* lowest and highest bin failure rate */
   int bo_min_bin, bo_max_bin;
   double chi2_p; /* chi-square test that all bins share one rate: p-value */
 } rc_rep_input;
@@ -112,7 +114,9 @@ typedef struct rc_rep_sweep {
   rc_run_info run;
   const char *db;
   long n, engaged, blockouts;
-  double rate, lo, hi;
+  double rate, lo, hi;      /* block-out rate */
+  long failures;            /* every simulated sample that did not engage */
+  double frate, flo, fhi;   /* failure rate and its 95 % Wilson interval */
   rc_rep_outcome oc[RC_OUTCOME_COUNT_];
   rc_rep_stat metric[RC_REP_N_METRICS];
   /* the summary table */
@@ -127,7 +131,7 @@ typedef struct rc_rep_sweep {
   int n_in, z, top; /* z: index of scenario.z or -1; top: most correlated with t_engage */
   bool top_spearman;
   rc_rep_input in[RC_SPREAD_MAX];
-  int which;        /* the non-z input whose bins vary the block-out rate most, or -1 */
+  int which;        /* the non-z input whose bins vary the failure rate most, or -1 */
   int zr_lo, zr_hi; /* the z bins around the highest rate with at least half of it */
   int zr_more;      /* further such regions of z */
   /* t_engage histogram of the engaged samples */
@@ -422,7 +426,8 @@ static int rc_rep_on_sample(void *user, int n, const char *const *names, const r
   (void)n;
   const char *oc = v[0].text ? v[0].text : "";
   bool engaged = strcmp(oc, "ENGAGED") == 0;
-  bool bo = !engaged && strcmp(oc, "BLOCKOUT") == 0;
+  int oi = rc_enum_lookup(rc_outcome_names, oc);
+  bool bo = oi > 0 && rc_outcome_is_failure((rc_outcome)oi);
   double t = v[1].null ? NAN : v[1].num;
   bool has_t = isfinite(t);
   if (engaged && has_t && w->h_nb > 0) {
@@ -438,6 +443,7 @@ static int rc_rep_on_sample(void *user, int n, const char *const *names, const r
     int k = rc_rep_bin_of(b, x);
     b->n[k]++;
     b->bo[k] += bo;
+    if (oi > 0) b->oc[oi][k]++;
     if (has_t) {
       b->tsum[k] += t;
       b->tn[k]++;
@@ -535,7 +541,8 @@ static int rc_rep_on_worst(void *user, int n, const char *const *names, const rc
   size_t len = 0;
   FILE *c = open_memstream(&cmd, &len);
   if (!c) return 1;
-  fprintf(c, "%s sim ", f->exe);
+  rc_rep_shell_word(c, f->exe);
+  fputs(" sim ", c);
   rc_rep_shell_word(c, w->run.param_file ? w->run.param_file : "?");
   /* the sweep's own overrides except its spreads, then the sample's inputs */
   const char *o = w->run.overrides ? w->run.overrides : "";
@@ -551,8 +558,12 @@ static int rc_rep_on_worst(void *user, int n, const char *const *names, const rc
   }
   for (int j = 0; j < w->n_in; j++) {
     ws->input[j] = v[3 + j].null ? NAN : v[3 + j].num;
+    /* in the documented unit, written out (as the summary writes it) */
     char set[256];
-    snprintf(set, sizeof set, "%s=%.17g", w->in[j].key, ws->input[j]);
+    const char *u = w->in[j].unit;
+    bool bare = !u[0] || strcmp(u, "-") == 0 || strcmp(u, "steps") == 0;
+    snprintf(set, sizeof set, "%s=%.17g%s%s", w->in[j].key, ws->input[j], bare ? "" : " ",
+             bare ? "" : u);
     fputs(" --set ", c);
     rc_rep_shell_word(c, set);
   }
@@ -563,8 +574,9 @@ static int rc_rep_on_worst(void *user, int n, const char *const *names, const rc
   return 0;
 }
 
-/* the worst samples as the summary orders them: not engaged first (by outcome,
- * then index), then the longest t_engage */
+/* the worst samples as the summary orders them: failures first, the k-th of each
+ * failure outcome before the (k+1)-th of any (then by outcome, index), then the
+ * other samples that did not engage, then the longest t_engage */
 static rc_status rc_rep_worst_sql(rc_store *s, rc_rep_sweep *w, const char *exe, rc_diag *diag) {
   char *sql = NULL;
   size_t len = 0;
@@ -572,7 +584,12 @@ static rc_status rc_rep_worst_sql(rc_store *s, rc_rep_sweep *w, const char *exe,
   if (!q) return rc_rep_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
   fputs("SELECT idx, outcome, t_engage", q);
   for (int j = 0; j < w->n_in; j++) fprintf(q, ", %s", w->in[j].col);
-  fputs(" FROM samples ORDER BY outcome = 'ENGAGED', CASE outcome", q);
+  fputs(" FROM (SELECT *, CASE outcome", q);
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+    if (rc_outcome_is_failure((rc_outcome)o)) fprintf(q, " WHEN '%s' THEN 1", rc_outcome_names[o]);
+  fputs(" ELSE 0 END AS rc_fail, ROW_NUMBER() OVER (PARTITION BY outcome ORDER BY idx) AS rc_nth "
+        "FROM samples) ORDER BY rc_fail DESC, CASE WHEN rc_fail THEN rc_nth ELSE 0 END, "
+        "outcome = 'ENGAGED', CASE outcome", q);
   for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
     fprintf(q, " WHEN '%s' THEN %d", rc_outcome_names[o], o);
   fprintf(q, " ELSE %d END, CASE WHEN outcome = 'ENGAGED' THEN -t_engage ELSE 0 END, idx LIMIT %d",
@@ -606,7 +623,10 @@ static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts 
     in->key = w->run.input_key[j] ? w->run.input_key[j] : "?";
     in->dist = w->run.input_dist[j] ? w->run.input_dist[j] : "";
     in->unit = w->run.input_unit[j] ? w->run.input_unit[j] : "";
-    in->shown = rc_unit_shown(in->unit, 1, &in->scale);
+    /* inputs in their key's documented unit, as the terminal summary, the CSV
+     * export and the reproduction commands write them */
+    in->shown = in->unit;
+    in->scale = 1.0;
     in->min = in->max = NAN;
     in->rho = in->pearson = NAN;
     rc_rep_quote(in->col, sizeof in->col, in->key);
@@ -626,6 +646,13 @@ static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts 
   w->blockouts = w->oc[RC_OUTCOME_BLOCKOUT].count;
   w->rate = w->n ? (double)w->blockouts / (double)w->n : NAN;
   rc_wilson(w->blockouts, w->n, rc_rep_z95, &w->lo, &w->hi);
+  long simulated = 0;
+  for (int k = 1; k < RC_OUTCOME_COUNT_; k++) {
+    if (rc_outcome_is_simulated((rc_outcome)k)) simulated += w->oc[k].count;
+    if (rc_outcome_is_failure((rc_outcome)k)) w->failures += w->oc[k].count;
+  }
+  w->frate = simulated ? (double)w->failures / (double)simulated : NAN;
+  rc_wilson(w->failures, simulated, rc_rep_z95, &w->flo, &w->fhi);
   w->sum_ok = w->sum_present && w->sum_n == w->n;
   for (int k = 1; k < RC_OUTCOME_COUNT_ && w->sum_ok; k++)
     if (w->sum_count[k] != w->oc[k].count) w->sum_ok = false;
@@ -712,14 +739,14 @@ static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts 
   return RC_OK;
 }
 
-/* the p-value of the chi-square test that every bin has the same block-out rate
+/* the p-value of the chi-square test that every bin has the same failure rate
  * (homogeneity of a 2 x bins table); 1 when the rate is 0 or 1 everywhere */
-static double rc_rep_chi2_p(const rc_rep_bins *b) {
+static double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt) {
   long n = 0, k = 0;
   int used = 0;
   for (int i = 0; i < b->nb; i++) {
     n += b->n[i];
-    k += b->bo[i];
+    k += cnt[i];
     used += b->n[i] > 0;
   }
   if (n == 0 || k == 0 || k == n || used < 2) return 1.0;
@@ -727,13 +754,16 @@ static double rc_rep_chi2_p(const rc_rep_bins *b) {
   for (int i = 0; i < b->nb; i++) {
     if (!b->n[i]) continue;
     double e1 = (double)b->n[i] * p, e0 = (double)b->n[i] * (1.0 - p);
-    double d1 = (double)b->bo[i] - e1, d0 = (double)(b->n[i] - b->bo[i]) - e0;
+    double d1 = (double)cnt[i] - e1, d0 = (double)(b->n[i] - cnt[i]) - e0;
     chi2 += d1 * d1 / e1 + d0 * d0 / e0;
   }
   return gsl_cdf_chisq_Q(chi2, (double)(used - 1));
 }
 
-/* after the streaming pass: where the block-out rate is highest, and which input
+/* all failures together */
+static double rc_rep_chi2_p(const rc_rep_bins *b) { return rc_rep_chi2_counts(b, b->bo); }
+
+/* after the streaming pass: where the failure rate is highest, and which input
  * moves it most (the smallest chi-square p-value below RC_REP_ALPHA) */
 static void rc_rep_where(rc_rep_sweep *w) {
   double best = RC_REP_ALPHA;
@@ -796,21 +826,36 @@ static void rc_rep_bin_range(const rc_rep_input *in, int b, char *buf, size_t si
   snprintf(buf, size, "[%s, %s%s %s", lo, hi, b + 1 == bn->nb ? "]" : ")", in->shown);
 }
 
-/* the block-out rate per bin: x (display), samples, rate, lo, hi [%], block-outs */
-static double rc_rep_write_bins(FILE *dat, const rc_rep_input *in) {
+/* the failure outcomes that occur, in enum order */
+static int rc_rep_failing(const rc_rep_sweep *w, int *list) {
+  int m = 0;
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+    if (rc_outcome_is_failure((rc_outcome)o) && w->oc[o].count) list[m++] = o;
+  return m;
+}
+
+/* the failure rate per bin: x (display), samples, rate, lo, hi [%], failures,
+ * bin edges, then the rate [%] of each failure outcome that occurs */
+static double rc_rep_write_bins(FILE *dat, const rc_rep_sweep *w, const rc_rep_input *in) {
   const rc_rep_bins *b = &in->bins;
+  int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
   double ymax = 0.0;
   fprintf(dat,
-          "# %s: bin centre [%s], samples, block-out rate [%%], 95 %% Wilson lo [%%], "
-          "hi [%%], block-outs, bin from, bin to [%s]\n",
+          "# %s: bin centre [%s], samples, failure rate [%%], 95 %% Wilson lo [%%], "
+          "hi [%%], failures, bin from, bin to [%s]",
           in->key, in->shown, in->shown);
+  for (int f = 0; f < nf; f++) fprintf(dat, ", %s rate [%%]", rc_outcome_names[fl[f]]);
+  fputc('\n', dat);
   for (int k = 0; k < b->nb; k++) {
     if (b->n[k] == 0) continue;
     double lo, hi, x0 = b->lo + k * b->w, x1 = k + 1 == b->nb ? b->hi : x0 + b->w;
     rc_wilson(b->bo[k], b->n[k], rc_rep_z95, &lo, &hi);
     double r = (double)b->bo[k] / (double)b->n[k];
-    fprintf(dat, "%.7g %ld %.7g %.7g %.7g %ld %.7g %.7g\n", 0.5 * (x0 + x1) * in->scale, b->n[k],
+    fprintf(dat, "%.7g %ld %.7g %.7g %.7g %ld %.7g %.7g", 0.5 * (x0 + x1) * in->scale, b->n[k],
             100 * r, 100 * lo, 100 * hi, b->bo[k], x0 * in->scale, x1 * in->scale);
+    for (int f = 0; f < nf; f++)
+      fprintf(dat, " %.7g", 100.0 * (double)b->oc[fl[f]][k] / (double)b->n[k]);
+    fputc('\n', dat);
     if (100 * hi > ymax) ymax = 100 * hi;
   }
   return ymax;
@@ -905,6 +950,21 @@ static rc_status rc_rep_plot_hist(rc_rep_ctx *c, const rc_rep_sweep *w) {
     fputs("  set xlabel \"no sample engaged: no t_engage\"\n", g);
     fputs("  set xrange [-1.5:1.5]\n  set xtics (\"not engaged\" 0)\n", g);
   }
+  /* the count of each not-engaged outcome written above its block: a few
+   * failures among many engagements are a block too thin to see */
+  if (has_e && blocks) {
+    int li = 0;
+    for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+      if (o == RC_OUTCOME_ENGAGED || w->oc[o].count == 0) continue;
+      char lab[64];
+      snprintf(lab, sizeof lab, "%s %ld", rc_outcome_names[o], w->oc[o].count);
+      fprintf(g, "  set label %d ", 10 + li);
+      rc_gp_str(g, lab);
+      fprintf(g, " at %.7g, graph %.3f center front tc rgb \"%s\" font \",9\"\n", xpen,
+              0.05 + 0.05 * li, rc_plot_outcome_color(rc_outcome_names[o]));
+      li++;
+    }
+  }
   fputs("  set style fill solid 0.85 border lc rgb \"#ffffff\"\n", g);
   fputs("  plot ", g);
   if (has_e)
@@ -929,8 +989,8 @@ static rc_status rc_rep_plot_hist(rc_rep_ctx *c, const rc_rep_sweep *w) {
 }
 
 /* the band, the points and the overall rate of one input's bins (inside a plot) */
-static void rc_rep_gp_rate(FILE *g, const char *dat, int index, double rate, bool legend,
-                           const char *bin_text) {
+static void rc_rep_gp_rate(FILE *g, const rc_rep_sweep *w, const char *dat, int index,
+                           double rate, bool legend, const char *bin_text) {
   fprintf(g,
           "  plot \"%s\" index %d using 1:4:5 with filledcurves fc rgb \"#f3a5a5\" fs transparent "
           "solid 0.45 %s, \\\n"
@@ -940,6 +1000,18 @@ static void rc_rep_gp_rate(FILE *g, const char *dat, int index, double rate, boo
   if (legend) {
     fputs("title ", g);
     rc_gp_str(g, bin_text);
+  }
+  /* one series per failure outcome, when more than one occurs */
+  int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
+  for (int f = 0; nf > 1 && f < nf; f++) {
+    fprintf(g, ", \\\n       \"\" index %d using 1:%d with linespoints lw 1.5 pt 5 ps 0.6 lc rgb \"%s\" ",
+            index, 9 + f, rc_plot_outcome_color(rc_outcome_names[fl[f]]));
+    if (legend) {
+      fputs("title ", g);
+      rc_gp_str(g, rc_outcome_names[fl[f]]);
+    } else {
+      fputs("notitle", g);
+    }
   }
   if (isfinite(rate)) {
     char r[48], t[96];
@@ -962,26 +1034,33 @@ static rc_status rc_rep_plot_z(rc_rep_ctx *c, const rc_rep_sweep *w) {
   rc_plot p;
   rc_status st =
       rc_plot_begin(&p, c->dir, "blockout_vs_z", 900, 500,
-                    "block-out rate vs the spline alignment z with its 95 % interval", c->diag);
+                    "failure rate (every outcome but ENGAGED) vs the spline alignment z with its "
+                    "95 % interval, one line per failure outcome", c->diag);
   if (st != RC_OK) return st;
-  double ymax = rc_rep_write_bins(p.dat, in);
+  double ymax = rc_rep_write_bins(p.dat, w, in);
   FILE *g = p.gp;
-  char r[48], title[400], bins[160], wd[32];
-  rc_report_format_rate(w->rate, r, sizeof r);
+  char r[48], title[600], bins[160], wd[32], classes[300] = "";
+  int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
+  for (int f = 0; f < nf; f++) {
+    size_t l = strlen(classes);
+    snprintf(classes + l, sizeof classes - l, "%s%s %ld", f ? ", " : ": ", rc_outcome_names[fl[f]],
+             w->oc[fl[f]].count);
+  }
+  rc_report_format_rate(w->frate, r, sizeof r);
   snprintf(title, sizeof title,
-           "Block-out rate vs spline alignment z: %ld of %ld samples block out (%s)%s",
-           w->blockouts, w->n, r,
-           w->blockouts ? "" : "\nno block-out: the band is the 95 % upper bound");
+           "Failure rate vs spline alignment z: %ld of %ld samples fail (%s)%s%s", w->failures,
+           w->n, r, classes,
+           w->failures ? "" : "\nno failure: the band is the 95 % upper bound");
   rc_fmt_num(wd, sizeof wd, in->bins.w * in->scale);
   snprintf(bins, sizeof bins, "rate per bin (%d bins of %s %s)", in->bins.nb, wd, in->shown);
   fputs("  set title ", g);
   rc_gp_str(g, title);
   fprintf(g, "\n  set xlabel \"z [%s] (spline alignment at x_gear)\"\n", in->shown);
-  fputs("  set ylabel \"block-out rate [%]\"\n", g);
+  fputs("  set ylabel \"failure rate [%]\"\n", g);
   fprintf(g, "  set yrange [0:%.5g]\n", rc_rep_ymax(ymax));
   fprintf(g, "  set xrange [%.7g:%.7g]\n", in->bins.lo * in->scale, in->bins.hi * in->scale);
   fputs("  set key below horizontal maxrows 1 noopaque nobox\n", g);
-  rc_rep_gp_rate(g, "blockout_vs_z.dat", 0, w->rate, true, bins);
+  rc_rep_gp_rate(g, w, "blockout_vs_z.dat", 0, w->frate, true, bins);
   st = rc_plot_finish(&p, c->gnuplot, c->diag);
   if (st == RC_OK) rc_rep_add_plot(c, "blockout_vs_z");
   return st;
@@ -996,24 +1075,25 @@ static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
   rc_plot p;
   rc_status st =
       rc_plot_begin(&p, c->dir, "blockout_by_input", 420 * cols, 320 * rows + 50,
-                    "block-out rate vs each spread input with its 95 % interval", c->diag);
+                    "failure rate vs each spread input with its 95 % interval, one line per "
+                    "failure outcome", c->diag);
   if (st != RC_OK) return st;
   double ymax = 0.0;
   for (int i = 0; i < n; i++) {
     if (i) fputs("\n\n", p.dat);
-    double y = rc_rep_write_bins(p.dat, &w->in[list[i]]);
+    double y = rc_rep_write_bins(p.dat, w, &w->in[list[i]]);
     if (y > ymax) ymax = y;
   }
   FILE *g = p.gp;
   char r[48], title[300];
-  rc_report_format_rate(w->rate, r, sizeof r);
+  rc_report_format_rate(w->frate, r, sizeof r);
   snprintf(title, sizeof title,
-           "Block-out rate vs each spread input (overall %s, dashed; red band: 95 %% Wilson "
-           "interval per bin)",
+           "Failure rate vs each spread input (overall %s, dashed; red band: 95 %% Wilson "
+           "interval per bin; a line per failure outcome)",
            r);
   fprintf(g, "  set multiplot layout %d,%d title ", rows, cols);
   rc_gp_str(g, title);
-  fputs("\n  set ylabel \"block-out rate [%]\"\n", g);
+  fputs("\n  set ylabel \"failure rate [%]\"\n", g);
   fprintf(g, "  set yrange [0:%.5g]\n  unset key\n  set xtics font \",9\"\n", rc_rep_ymax(ymax));
   for (int i = 0; i < n; i++) {
     const rc_rep_input *in = &w->in[list[i]];
@@ -1028,7 +1108,12 @@ static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
     if (!(xb > xa)) xb = xa + (xa != 0.0 ? 1e-6 * fabs(xa) : 1e-9);
     fprintf(g, "\n  set xrange [%.10g:%.10g]\n", xa, xb);
     rc_rep_gp_xtics(g, xa, xb, 4);
-    rc_rep_gp_rate(g, "blockout_by_input.dat", i, w->rate, false, "");
+    /* the first panel carries the legend of the outcome lines */
+    int fl[RC_OUTCOME_COUNT_];
+    bool key = i == 0 && rc_rep_failing(w, fl) > 1;
+    if (key) fputs("  set key top left font \",8\" noopaque nobox\n", g);
+    rc_rep_gp_rate(g, w, "blockout_by_input.dat", i, w->frate, key, "all failures");
+    if (key) fputs("  unset key\n", g);
   }
   fputs("  unset multiplot\n", g);
   st = rc_plot_finish(&p, c->gnuplot, c->diag);
@@ -1207,10 +1292,29 @@ static void rc_rep_card(FILE *f, const char *cls, const char *k, const char *v, 
 
 static void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
   char r[48], lo[48], hi[48], d[600], v[160];
-  rc_report_format_rate(w->rate, r, sizeof r);
-  /* how often */
+  /* how often: every sample that did not engage, by outcome */
+  rc_report_format_rate(w->frate, r, sizeof r);
   fprintf(f,
-          "<div class=\"card main%s\"><div class=\"k\">How often: block-out rate</div>"
+          "<div class=\"card main%s\"><div class=\"k\">How often: failure rate</div>"
+          "<div class=\"v\" id=\"failure-rate\" data-value=\"%.17g\">",
+          w->failures ? "" : " good", w->frate);
+  rc_html_text(f, r);
+  fprintf(f, "</div><div class=\"d\">");
+  rc_html_printf(f, "%ld of %ld samples did not engage; 95 %% Wilson interval %s – %s",
+                 w->failures, w->n, rc_rep_pct(w->flo, lo, sizeof lo),
+                 rc_rep_pct(w->fhi, hi, sizeof hi));
+  int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
+  for (int q = 0; q < nf; q++) {
+    char rr[48];
+    rc_report_format_rate(w->n ? (double)w->oc[fl[q]].count / (double)w->n : NAN, rr, sizeof rr);
+    rc_html_printf(f, "%s%s %ld (%s)", q ? ", " : ": ", rc_outcome_names[fl[q]],
+                   w->oc[fl[q]].count, rr);
+  }
+  fputs("</div></div>\n", f);
+
+  rc_report_format_rate(w->rate, r, sizeof r);
+  fprintf(f,
+          "<div class=\"card main%s\"><div class=\"k\">Of them: block-out rate</div>"
           "<div class=\"v\" id=\"blockout-rate\" data-value=\"%.17g\">",
           w->blockouts ? "" : " good", w->rate);
   rc_html_text(f, r);
@@ -1245,7 +1349,7 @@ static void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
   }
 
   /* where in z */
-  if (w->z >= 0 && w->in[w->z].bo_max_bin >= 0 && w->blockouts > 0) {
+  if (w->z >= 0 && w->in[w->z].bo_max_bin >= 0 && w->failures > 0) {
     const rc_rep_input *z = &w->in[w->z];
     const rc_rep_bins *b = &z->bins;
     char zlo[32], zhi[32], top[48];
@@ -1260,28 +1364,31 @@ static void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
     snprintf(v, sizeof v, "%s … %s %s", zlo, zhi, z->shown);
     rc_report_format_rate(z->bo_max, top, sizeof top);
     snprintf(d, sizeof d,
-             "%ld of the %ld samples in this z range block out: the bins around the worst one "
+             "%ld of the %ld samples in this z range fail: the bins around the worst one "
              "(%s) with at least half its rate%s",
-             k, n, top, w->zr_more ? "; more block-outs at other z, see the plot" : "");
+             k, n, top, w->zr_more ? "; more failures at other z, see the plot" : "");
     rc_rep_card(f, NULL, "Where in z", v, d);
   } else if (w->z >= 0) {
-    rc_rep_card(f, "good", "Where in z", "nowhere",
-                w->blockouts ? "no z bin with enough samples" : "no block-out at any z");
+    if (w->failures == 0)
+      rc_rep_card(f, "good", "Where in z", "nowhere", "no failure at any z");
+    else
+      rc_rep_card(f, NULL, "Where in z", "not in z",
+                  "no z bin with enough samples stands out: the failures are spread over z");
   }
   /* which spread */
-  if (w->which >= 0 && w->blockouts > 0) {
+  if (w->which >= 0 && w->failures > 0) {
     const rc_rep_input *in = &w->in[w->which];
     char a[48], b[48], ra[96], rb[96];
     rc_rep_bin_range(in, in->bo_min_bin, ra, sizeof ra);
     rc_rep_bin_range(in, in->bo_max_bin, rb, sizeof rb);
     char pv[32];
-    snprintf(d, sizeof d, "block-out rate from %s in %s to %s in %s (chi-square test p %s)",
+    snprintf(d, sizeof d, "failure rate from %s in %s to %s in %s (chi-square test p %s)",
              rc_rep_pct(in->bo_min, a, sizeof a), ra, rc_rep_pct(in->bo_max, b, sizeof b), rb,
              rc_rep_pvalue(in->chi2_p, true, pv, sizeof pv));
     rc_rep_card(f, "key", "Which spread moves it most", in->key, d);
-  } else if (w->blockouts > 0 && w->blockouts < w->n && w->n_in > (w->z >= 0)) {
+  } else if (w->failures > 0 && w->failures < w->n && w->n_in > (w->z >= 0)) {
     rc_rep_card(f, "key", "Which spread moves it most", "none beyond chance",
-                "no spread input other than z changes the block-out rate significantly "
+                "no spread input other than z changes the failure rate significantly "
                 "(chi-square test over its bins: every p >= 0.01)");
   }
   if (w->top >= 0) {
@@ -1370,17 +1477,24 @@ static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
 static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
   if (w->n_in == 0) return;
   fputs(
-      "<h2 id=\"inputs\">Spread inputs</h2>\n<p>The block-out rate per bin of each input "
-      "(the lowest and highest of the bins with at least 5 samples), the p-value of a "
-      "chi-square test that all its bins share one block-out rate (below 0.01, in red: the "
-      "input matters), and the correlation of each input with t_engage over the engaged "
+      "<h2 id=\"inputs\">Spread inputs</h2>\n<p>The failure rate (every sample that did "
+      "not engage) per bin of each input (the lowest and highest of the bins with at least 5 "
+      "samples), the p-value of a chi-square test that all its bins share one failure rate, "
+      "and the same test for each failure outcome alone (below 0.01, in red: the input "
+      "matters for it), and the correlation of each input with t_engage over the engaged "
       "samples.</p>\n",
       f);
+  int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
   fprintf(f,
           "<table><tr><th>input</th><th>distribution</th><th>unit</th><th>sampled range</th>"
           "<th>bins</th><th>lowest bin rate</th><th>highest bin rate</th><th>bins differ: "
-          "chi-square p</th><th>%s with t_engage</th></tr>\n",
-          w->sum_ok ? "Spearman rho" : "Pearson r");
+          "chi-square p</th>");
+  for (int q = 0; nf > 1 && q < nf; q++) {
+    fputs("<th>", f);
+    rc_html_printf(f, "%s alone: p", rc_outcome_names[fl[q]]);
+    fputs("</th>", f);
+  }
+  fprintf(f, "<th>%s with t_engage</th></tr>\n", w->sum_ok ? "Spearman rho" : "Pearson r");
   for (int j = 0; j < w->n_in; j++) {
     const rc_rep_input *in = &w->in[j];
     char a[40], b[40], lo[48], hi[48];
@@ -1404,6 +1518,13 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
             in->chi2_p < RC_REP_ALPHA ? " style=\"font-weight:bold;color:#b31b1b\"" : "");
     rc_html_text(f, rc_rep_pvalue(in->chi2_p, false, pv, sizeof pv));
     fputs("</td>", f);
+    for (int q = 0; nf > 1 && q < nf; q++) {
+      double pq = rc_rep_chi2_counts(&in->bins, in->bins.oc[fl[q]]);
+      fprintf(f, "<td class=\"n\"%s>",
+              pq < RC_REP_ALPHA ? " style=\"font-weight:bold;color:#b31b1b\"" : "");
+      rc_html_text(f, rc_rep_pvalue(pq, false, pv, sizeof pv));
+      fputs("</td>", f);
+    }
     double r = w->sum_ok && in->has_rho ? in->rho : in->pearson;
     if (isfinite(r))
       fprintf(f, "<td class=\"n\">%+.3f <span class=\"bar%s\" style=\"width:%dpx\"></span></td>", r,
@@ -1417,8 +1538,8 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
 
 static void rc_rep_html_worst(FILE *f, const rc_rep_sweep *w) {
   fputs(
-      "<h2 id=\"worst\">Worst samples</h2>\n<p>Not engaged first, then the longest "
-      "t_engage. Each command reproduces its sample alone with <code "
+      "<h2 id=\"worst\">Worst samples</h2>\n<p>Failures first, the first of every failure "
+      "outcome before the second of any, then the longest t_engage. Each command reproduces its sample alone with <code "
       "style=\"display:inline\">railcal sim</code> (run it where the sweep was run: the "
       "parameter file is named as it was given; add <code class=\"k\">--trace "
       "t.csv</code> or <code class=\"k\">--plot DIR</code> to see it).</p>\n",
@@ -1499,11 +1620,12 @@ static void rc_rep_html_run(FILE *f, const rc_rep_sweep *w) {
 
 static void rc_rep_html_sweep(FILE *f, const rc_rep_ctx *c, const rc_rep_sweep *w) {
   char cap[600], r[48];
-  rc_report_format_rate(w->rate, r, sizeof r);
+  rc_report_format_rate(w->frate, r, sizeof r);
   fputs("<h2 id=\"plots\">Plots</h2>\n<div class=\"figs\">\n", f);
   snprintf(cap, sizeof cap,
-           "Block-out rate over the spline alignment z (points per bin, band: 95 %% Wilson "
-           "interval, dashed: the overall %s).",
+           "Failure rate (every sample that did not engage) over the spline alignment z "
+           "(points per bin, band: 95 %% Wilson interval, dashed: the overall %s; one line "
+           "per failure outcome when there are several).",
            r);
   rc_rep_figure(f, c, "blockout_vs_z", cap, false);
   rc_rep_figure(f, c, "t_engage_hist",
@@ -1526,8 +1648,9 @@ static void rc_rep_html_sweep(FILE *f, const rc_rep_ctx *c, const rc_rep_sweep *
     rc_rep_figure(f, c, "t_engage_vs_input", cap, false);
   }
   rc_rep_figure(f, c, "blockout_by_input",
-                "Block-out rate against each spread input: a trend says the spread matters, a "
-                "flat line inside the band says it does not.",
+                "Failure rate against each spread input (one line per failure outcome when "
+                "there are several): a trend says the spread matters, a flat line inside the "
+                "band says it does not.",
                 true);
   fputs("</div>\n", f);
   rc_rep_html_outcomes(f, w);
@@ -1573,6 +1696,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
 
   memset(res, 0, sizeof *res);
   res->blockout_rate = res->blockout_lo = res->blockout_hi = NAN;
+  res->failure_rate = res->failure_lo = res->failure_hi = NAN;
   diag->msg[0] = '\0';
 
   /* the database: a sweep, a tuning run or both */
@@ -1706,6 +1830,10 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   if (w) {
     res->summary_used = w->sum_ok;
     res->n = w->n;
+    res->failures = w->failures;
+    res->failure_rate = w->frate;
+    res->failure_lo = w->flo;
+    res->failure_hi = w->fhi;
     res->blockouts = w->blockouts;
     res->blockout_rate = w->rate;
     res->blockout_lo = w->lo;

@@ -39,6 +39,9 @@ typedef struct rc_report_result {
   bool has_tune;                   /* ... and/or a tuning run */
   bool summary_used;               /* the summary table matched the samples */
   long n;                          /* committed samples */
+  long failures;                   /* samples that did not engage (rc_outcome_is_failure) */
+  double failure_rate;             /* failures / simulated samples (NaN without samples) */
+  double failure_lo, failure_hi;   /* its 95 % Wilson interval */
   long blockouts;                  /* BLOCKOUT samples */
   double blockout_rate;            /* blockouts / n (NaN without samples) */
   double blockout_lo, blockout_hi; /* its 95 % Wilson interval */

@@ -34,10 +34,41 @@ bool rc_rep_has_plot(const rc_rep_ctx *c, const char *name) {
   return false;
 }
 
+bool rc_html_base64_file(FILE *f, const char *path) {
+  static const char tab[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  FILE *in = fopen(path, "rb");
+  if (!in) return false;
+  unsigned char b[3];
+  size_t n;
+  while ((n = fread(b, 1, 3, in)) > 0) {
+    if (n < 3) memset(b + n, 0, 3 - n);
+    char o[4] = {tab[b[0] >> 2], tab[((b[0] & 3) << 4) | (b[1] >> 4)],
+                 n > 1 ? tab[((b[1] & 15) << 2) | (b[2] >> 6)] : '=', n > 2 ? tab[b[2] & 63] : '='};
+    fwrite(o, 1, 4, f);
+    if (n < 3) break;
+  }
+  bool ok = !ferror(in);
+  fclose(in);
+  return ok;
+}
+
 void rc_rep_figure(FILE *f, const rc_rep_ctx *c, const char *name, const char *caption, bool wide) {
   if (!rc_rep_has_plot(c, name)) return;
-  fprintf(f, "<figure%s id=\"fig-%s\"><a href=\"%s.svg\"><img src=\"%s.png\" alt=\"",
-          wide ? " class=\"wide\"" : "", name, name, name);
+  fprintf(f, "<figure%s id=\"fig-%s\"><a href=\"%s.svg\"><img ", wide ? " class=\"wide\"" : "",
+          name, name);
+  /* the PNG inside the page (a data URI), so that the page can be mailed alone;
+   * the file stays beside it */
+  char path[4096];
+  snprintf(path, sizeof path, "%s/%s.png", c->dir ? c->dir : ".", name);
+  FILE *probe = c->dir ? fopen(path, "rb") : NULL;
+  if (probe) {
+    fclose(probe);
+    fputs("src=\"data:image/png;base64,", f);
+    rc_html_base64_file(f, path);
+    fprintf(f, "\" data-file=\"%s.png\" alt=\"", name);
+  } else {
+    fprintf(f, "src=\"%s.png\" alt=\"", name);
+  }
   rc_html_text(f, caption);
   fputs("\"></a>\n<figcaption>", f);
   rc_html_text(f, caption);

@@ -157,8 +157,13 @@ static void want_local_refs(const char *dir, const char *html) {
       const char *v = at + strlen(attrs[a]);
       size_t n = strcspn(v, "\"");
       char ref[512];
-      snprintf(ref, sizeof ref, "%.*s", (int)n, v);
+      snprintf(ref, sizeof ref, "%.*s", (int)(n < 511 ? n : 511), v);
       if (ref[0] == '#') continue;
+      /* an embedded PNG: its data URI */
+      if (strncmp(ref, "data:image/png;base64,", 22) == 0) {
+        refs++;
+        continue;
+      }
       if (strstr(ref, ":") || ref[0] == '/' || strstr(ref, "..")) {
         print_error("the page references \"%s\": not a file beside it\n", ref);
         fail();
@@ -230,7 +235,9 @@ static char *report_checked(const char *db, const char *dir, rc_report_result *r
     want_plot(dir, res->plots.name[i]);
     /* every plot is shown on the page */
     char img[160];
-    snprintf(img, sizeof img, "src=\"%s.png\"", res->plots.name[i]);
+    snprintf(img, sizeof img, "src=\"data:image/png;base64,iVBORw0KGgo");
+    assert_has(html, img);
+    snprintf(img, sizeof img, "data-file=\"%s.png\"", res->plots.name[i]);
     assert_has(html, img);
   }
   want_local_refs(dir, html);

@@ -3,6 +3,7 @@
  * exact short numbers, table cells, and figures only for plots made. */
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "report/rc_report_page.h"
 #include "util/rc_test.h"
@@ -88,6 +89,21 @@ static void test_figure(void **state) {
   assert_non_null(strstr(t, "rate &lt;by&gt; z"));
   assert_null(strstr(t, "not_made"));
   free(t);
+  /* with the PNG in the report's directory, the page carries it as a data URI */
+  char dir[] = "/tmp/rc_test_page_XXXXXX", png[64];
+  assert_non_null(mkdtemp(dir));
+  snprintf(png, sizeof png, "%s/blockout_vs_z.png", dir);
+  FILE *pf = fopen(png, "wb");
+  assert_non_null(pf);
+  fwrite("\x89PNG\r\n\x1a\nab", 1, 10, pf); /* base64: iVBORw0KGgphYg== */
+  fclose(pf);
+  c.dir = dir;
+  t = capture(figure_of, &c);
+  assert_non_null(strstr(t, "src=\"data:image/png;base64,iVBORw0KGgphYg==\""));
+  assert_non_null(strstr(t, "data-file=\"blockout_vs_z.png\""));
+  free(t);
+  unlink(png);
+  rmdir(dir);
   for (int i = 0; i < RC_PLOT_LIST_MAX + 5; i++) rc_rep_add_plot(&c, "p");
   assert_int_equal(l.n, RC_PLOT_LIST_MAX);
 }

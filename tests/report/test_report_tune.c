@@ -125,7 +125,7 @@ static void test_tune_section(void **state) {
     assert_true(made(&l, "tune_gains"));
     want_plot(fx->dir, "tune_convergence");
     html = section(t, &c, false);
-    assert_has(html, "src=\"tune_convergence.png\"");
+    assert_has(html, "data-file=\"tune_convergence.png\""); /* embedded, the file beside */
     free(html);
   }
   rc_rep_tune_free(t);
