@@ -60,6 +60,9 @@ static const struct {
 #undef RC_REP_METRIC_
 #define RC_REP_N_METRICS ((int)(sizeof rc_rep_metric / sizeof rc_rep_metric[0]))
 
+/* bins with fewer samples do not set the y range of the rate plots */
+#define RC_REP_YRANGE_MIN 30
+
 /* ---- the data of a sweep ---- */
 
 typedef struct rc_rep_stat {
@@ -856,7 +859,10 @@ static double rc_rep_write_bins(FILE *dat, const rc_rep_sweep *w, const rc_rep_i
     for (int f = 0; f < nf; f++)
       fprintf(dat, " %.7g", 100.0 * (double)b->oc[fl[f]][k] / (double)b->n[k]);
     fputc('\n', dat);
-    if (100 * hi > ymax) ymax = 100 * hi;
+    /* the y range follows the bins with enough samples: the wide band of a thin
+     * tail bin would flatten every trend (it is clipped at the top instead) */
+    double top = b->n[k] >= RC_REP_YRANGE_MIN ? 100 * hi : 100 * r;
+    if (top > ymax) ymax = top;
   }
   return ymax;
 }
