@@ -97,11 +97,20 @@ add_executable(railcal
   app/rc_cli_bench.c
   app/rc_cli_batch.c
   app/rc_cli_tune.c
-  app/rc_cli_report.c)
+  app/rc_cli_report.c
+  bench/rc_min_loop.c)
 target_link_libraries(railcal PRIVATE rc_optimize rc_report rc_batch rc_results rc_core rc_params)
 target_compile_definitions(railcal PRIVATE
   RAILCAL_VERSION="${PROJECT_VERSION}"
   RAILCAL_BUILD_FLAGS="${RAILCAL_BUILD_FLAGS}")
+
+# `cmake --install build` puts railcal on the PATH (CMAKE_INSTALL_PREFIX, by
+# default /usr/local: bin/railcal) with its shipped parameter files and docs
+include(GNUInstallDirs)
+install(TARGETS railcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY params/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/railcal/params)
+install(FILES params/thesis.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/railcal/params)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 include(CTest)
 if(BUILD_TESTING)

@@ -4,6 +4,7 @@
 #include <time.h>
 
 #include "app/rc_cli.h"
+#include "bench/rc_min_loop.h"
 
 static const char rc_bench_usage[] =
     "usage: railcal bench [FILE] [--runs N] [--set key.path=value]...\n"
@@ -12,7 +13,10 @@ static const char rc_bench_usage[] =
     "params/scenarios/downshift_3_2_supervisor.yaml) on one thread, trace off,\n"
     "with z spread evenly over one pitch, and prints simulations per second and\n"
     "plant steps per second, the latter as 'N M steps/s' (controller and metrics\n"
-    "included).\n"
+    "included). Then it times a minimal step loop of the speed synchronization's\n"
+    "arithmetic (one dependent chain, compiled with the same flags) for as many\n"
+    "steps and prints the ratio of the two times per step: absolute figures depend\n"
+    "on the machine and its load, the ratio travels between machines.\n"
     "\n"
     "options:\n"
     "  --runs N              number of simulations (default 200)\n"
@@ -70,6 +74,15 @@ int rc_cmd_bench(int argc, char **argv) {
   printf("%.1f simulations/s\n", (double)runs / wall);
   printf("%.2f ns/step\n", 1e9 * wall / (double)steps);
   printf("%.1f M steps/s\n", (double)steps / wall / 1e6);
+  /* the yardstick: as many steps of the minimal loop */
+  double m0 = rc_now();
+  volatile double sink = rc_min_loop(steps);
+  (void)sink;
+  double mwall = rc_now() - m0;
+  printf("%.2f ns/step of a minimal sync-phase step loop (bench/rc_min_loop.c)\n",
+         1e9 * mwall / (double)steps);
+  printf("ratio %.2f: a railcal step costs %.2f minimal loop steps\n",
+         mwall > 0 ? wall / mwall : 0.0, mwall > 0 ? wall / mwall : 0.0);
   code = 0;
 cleanup:
   free(d);
