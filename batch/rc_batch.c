@@ -1,6 +1,8 @@
 /* rc_batch.c - sweep engine: OpenMP workers, one writer thread, progress. */
 #include "batch/rc_batch.h"
 
+#include "batch/rc_stats.h"
+
 #include <math.h>
 #include <omp.h>
 #include <pthread.h>
@@ -234,7 +236,7 @@ typedef struct rc_progress {
   uint64_t total, done0;
 } rc_progress;
 
-static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t blockouts, uint64_t computed,
+static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t failures, uint64_t computed,
                              bool final) {
   if (!pg->out) return;
   double now = rc_clock();
@@ -244,11 +246,11 @@ static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t blockouts,
   char eta[32], el[32];
   rc_duration((double)(pg->total - done) / rate, eta, sizeof eta);
   rc_duration(now - pg->t0, el, sizeof el);
-  double bo = computed ? 100.0 * (double)blockouts / (double)computed : 0.0;
-  fprintf(pg->out, "%sbatch: %llu/%llu samples (%.1f%%)  %.0f samples/s  block-outs %llu (%.2f%%)  %s %s%s",
+  double bo = computed ? 100.0 * (double)failures / (double)computed : 0.0;
+  fprintf(pg->out, "%sbatch: %llu/%llu samples (%.1f%%)  %.0f samples/s  failures %llu (%.2f%%)  %s %s%s",
           pg->tty ? "\r\033[K" : "", (unsigned long long)done, (unsigned long long)pg->total,
           pg->total ? 100.0 * (double)done / (double)pg->total : 100.0, rate,
-          (unsigned long long)blockouts, bo, final ? "elapsed" : "ETA", final ? el : eta,
+          (unsigned long long)failures, bo, final ? "elapsed" : "ETA", final ? el : eta,
           pg->tty && !final ? "" : "\n");
   fflush(pg->out);
 }
@@ -330,7 +332,10 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
     size_t cnt = rep->end - next < B ? (size_t)(rep->end - next) : B;
     /* compute one batch on all threads while the writer commits the last */
     rc_batch_map(&ctx, workers, threads, next, cnt, rc_keep_row, buf);
-    for (size_t j = 0; j < cnt; j++) rep->blockouts += buf[j].res.outcome == RC_OUTCOME_BLOCKOUT;
+    for (size_t j = 0; j < cnt; j++) {
+      rep->blockouts += buf[j].res.outcome == RC_OUTCOME_BLOCKOUT;
+      rep->failures += rc_outcome_is_failure(buf[j].res.outcome);
+    }
     computed += cnt;
     st = rc_writer_wait(&wr);
     if (st != RC_OK) break;
@@ -338,7 +343,7 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
     rep->done += cnt; /* committed once the writer is idle again */
     next += cnt;
     k++;
-    rc_progress_show(&pg, rep->done - cnt, rep->blockouts, computed, false);
+    rc_progress_show(&pg, rep->done - cnt, rep->failures, computed, false);
   }
   rc_status wst = rc_writer_wait(&wr);
   if (st == RC_OK) st = wst;
@@ -350,7 +355,7 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
     if (rc_store_count(store, &n_db, &d2) == RC_OK) rep->done = n_db;
   }
   if (next >= rep->end && st == RC_OK) rep->interrupted = false;
-  rc_progress_show(&pg, rep->done, rep->blockouts, computed, true);
+  rc_progress_show(&pg, rep->done, rep->failures, computed, true);
   rep->wall = rc_clock() - pg.t0;
   {
     rc_diag d2;

@@ -88,6 +88,7 @@ typedef struct rc_batch_report {
   uint64_t done_before;         /* committed before this call (resume) */
   uint64_t done;                /* committed after this call */
   uint64_t blockouts;           /* BLOCKOUT samples computed in this call */
+  uint64_t failures;            /* samples that did not engage (rc_outcome_is_failure) */
   double wall;                  /* seconds spent in this call */
   bool interrupted;             /* stopped before the end */
 } rc_batch_report;
