@@ -93,25 +93,37 @@ static void rc_summary(const rc_model *m, const rc_result *r, const char *file) 
 }
 
 /* rc_run, stepped in chunks so that a long run shows its progress on out (after
- * 2 s, then every second); the steps and so the result are those of rc_run */
+ * 2 s, then every second; RAILCAL_PROGRESS_AFTER=S in the environment says after
+ * S seconds and then every min(S, 1) s, for tests); the steps and so the result
+ * are those of rc_run */
 static void rc_sim_progress(const rc_model *m, const rc_inputs *in, rc_data *d,
                             const rc_trace *trace, FILE *out) {
   const long chunk = 1L << 16;
-  double t0 = rc_clock(), shown = 0.0;
+  double after = 2.0, every = 1.0;
+  const char *env = getenv("RAILCAL_PROGRESS_AFTER");
+  if (env && *env) {
+    char *end;
+    double v = strtod(env, &end);
+    if (!*end && v >= 0.0) {
+      after = v;
+      every = v < 1.0 ? v : 1.0;
+    }
+  }
+  double t0 = rc_clock(), shown = -1.0;
   bool tty = out && isatty(fileno(out));
   rc_sim_reset(m, in, d);
   rc_outcome o = RC_OUTCOME_NONE;
   while (o == RC_OUTCOME_NONE) {
     for (long k = 0; k < chunk && o == RC_OUTCOME_NONE; k++) o = rc_sim_step(m, d, trace);
     double el = rc_clock() - t0;
-    if (out && o == RC_OUTCOME_NONE && el > 2.0 && el - shown >= 1.0) {
+    if (out && o == RC_OUTCOME_NONE && el >= after && (shown < 0.0 || el - shown >= every)) {
       shown = el;
       fprintf(out, "%ssim: %ld steps, t = %.4g s of at most %.4g s, %.0f s%s", tty ? "\r" : "",
               d->step, (double)d->step * m->dt, m->t_max, el, tty ? "" : "\n");
       fflush(out);
     }
   }
-  if (out && shown > 0.0 && tty) fputc('\n', out);
+  if (out && shown >= 0.0 && tty) fputc('\n', out);
 }
 
 int rc_cmd_sim(int argc, char **argv) {

@@ -654,13 +654,20 @@ static int run_to_full(rc_fx *fx, const char *const *args, char *err, size_t siz
   return WIFEXITED(ws) ? WEXITSTATUS(ws) : 128;
 }
 
-/* a run longer than 2 s shows its progress on stderr; the result is rc_run's */
+/* a long run shows its progress on stderr (here at once: RAILCAL_PROGRESS_AFTER=0
+ * instead of 2 s, so that the test stays short); the result is rc_run's, the
+ * JSON of the same run without progress; --quiet shows none */
 static void test_sim_progress(void **state) {
   rc_fx *fx = *state;
-  rc_cmd *c = RUN(fx, "sim", DOWNSHIFT, "--set", "solver.dt=1e-9", "--json");
+  setenv("RAILCAL_PROGRESS_AFTER", "0", 1);
+  rc_cmd *c = RUN(fx, "sim", DOWNSHIFT, "--set", "solver.dt=1e-7", "--json");
+  rc_cmd *q = RUN(fx, "sim", DOWNSHIFT, "--set", "solver.dt=1e-7", "--json", "--quiet");
+  unsetenv("RAILCAL_PROGRESS_AFTER");
   want_exit(c, 0);
-  want_has(c->err, "sim: ");
-  want_has(c->err, " steps, t = ");
+  want_exit(q, 0);
+  want_empty(q->err);
+  want_has(c->err, "sim: 65536 steps, t = ");
+  assert_string_equal(c->out, q->out);
   const rc_jvalue *j = fx_json(fx, c->out);
   assert_string_equal(rc_json_member(j, "outcome")->string, "ENGAGED");
 }
