@@ -33,6 +33,10 @@ int rc_cmd_params(int argc, char **argv) {
     return 0;
   }
   if (strcmp(sub, "keys") == 0) {
+    if (argc > 2 && (strcmp(argv[2], "-h") == 0 || strcmp(argv[2], "--help") == 0)) {
+      fputs(rc_params_usage, stdout);
+      return 0;
+    }
     if (argc == 3 && strcmp(argv[2], "tune") == 0) {
       rc_tune_spec_write_reference(stdout);
       return 0;
