@@ -117,6 +117,12 @@ typedef struct rc_param_set {
   int n_files;
 } rc_param_set;
 
+/* limits of the input the loader reads, checked before libyaml sees the text (its
+ * scanner is quadratic in the nesting depth) and before keys are compared */
+#define RC_FILE_BYTES_MAX (1 << 20) /* a parameter file or a --set value [bytes] */
+#define RC_NEST_MAX 64              /* nested mappings and lists (flow and block) */
+#define RC_MAPPING_KEYS_MAX 1000    /* keys of one mapping */
+
 /* index of a parameter by its dotted path ("synchronizer.x_ring"), or -1 */
 int rc_param_find(const char *path);
 

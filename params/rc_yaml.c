@@ -59,7 +59,9 @@ static void rc_loader_init(rc_loader *L, rc_param_set *set, rc_diag *diag) {
 /* where a message of the loader starts: file:line, "--set <assignment>" or
  * "(default)" */
 static const char *rc_loader_where(const rc_loader *L, int line, char *buf, size_t size) {
-  if (L->assign)
+  if (L->assign && strlen(L->assign) > 120) /* a long one shortened: the message follows */
+    snprintf(buf, size, "--set %.100s...", L->assign);
+  else if (L->assign)
     snprintf(buf, size, "--set %s", L->assign);
   else if (!L->file)
     snprintf(buf, size, "(default)");
@@ -140,6 +142,9 @@ static rc_status rc_check_mapping(rc_loader *L, yaml_document_t *doc, const yaml
                                   const char *path) {
   char label[256];
   int n = rc_pair_count(map);
+  if (n > RC_MAPPING_KEYS_MAX)
+    return rc_err(L, rc_line(map), *path ? path : "(top level)", RC_ERR_KEY,
+                  "%d keys in one mapping; expected at most %d", n, RC_MAPPING_KEYS_MAX);
   for (int i = 0; i < n; i++) {
     const yaml_node_t *key = rc_pair_key(doc, map, i);
     const char *name = rc_scalar(key);
@@ -547,6 +552,128 @@ static rc_status rc_walk_file(rc_loader *L, yaml_document_t *doc) {
   return st;
 }
 
+/* ---- input limits ---- */
+
+/* the 1-based line at which text[0, n) nests collections deeper than
+ * RC_NEST_MAX, 0 when it does not. A cheap scan of the raw bytes, before libyaml
+ * (whose scanner is quadratic in the flow depth): the depth is the number of
+ * open [ and { plus the block indentation levels (each "- " entry one more);
+ * quoted strings and comments are skipped. It may over-count (a bracket in a
+ * block scalar), never under-count by more than a level. */
+static int rc_nesting_line(const char *text, size_t n) {
+  int indent[RC_NEST_MAX + 2], levels = 0, flow = 0, line = 1;
+  bool line_start = true;
+  char prev = '\n'; /* the previous byte; '\n' at the start of a line */
+  char last = '\0'; /* the previous non-blank byte of the line, '\0' for none */
+  for (size_t i = 0; i < n; i++) {
+    if (line_start && flow == 0) {
+      /* block indentation: pop deeper levels, push a deeper one */
+      size_t j = i;
+      while (j < n && text[j] == ' ') j++;
+      while (j < n) {
+        int col = (int)(j - i);
+        bool blank = text[j] == '\n' || text[j] == '\r' || text[j] == '#';
+        if (blank) break;
+        while (levels > 0 && indent[levels - 1] > col) levels--;
+        if (levels == 0 || indent[levels - 1] < col) indent[levels++] = col;
+        if (levels + flow > RC_NEST_MAX) return line;
+        /* "- " opens a sequence entry whose content sits deeper */
+        if (text[j] != '-' || j + 1 >= n || (text[j + 1] != ' ' && text[j + 1] != '\t')) break;
+        j++;
+        while (j < n && (text[j] == ' ' || text[j] == '\t')) j++;
+        last = '-';
+      }
+      line_start = false;
+    }
+    char c = text[i];
+    bool token_start = prev == ' ' || prev == '\t' || prev == '\n' || prev == '\r' ||
+                       (flow > 0 && (prev == '[' || prev == '{' || prev == ',' || prev == ':'));
+    if (c == '\n') {
+      line++;
+      line_start = true;
+      last = '\0';
+    } else if (c == '#' && (prev == ' ' || prev == '\t' || prev == '\n')) {
+      while (i + 1 < n && text[i + 1] != '\n') i++;
+    } else if ((c == '"' || c == '\'') && token_start) {
+      /* a quoted scalar, maybe over several lines */
+      for (i++; i < n; i++) {
+        if (text[i] == '\n') line++;
+        if (c == '"' && text[i] == '\\') {
+          if (i + 1 < n && text[i + 1] == '\n') line++;
+          i++;
+        } else if (text[i] == c) {
+          if (c == '\'' && i + 1 < n && text[i + 1] == '\'') {
+            i++;
+            continue;
+          }
+          break;
+        }
+      }
+      last = c;
+      prev = c;
+      continue;
+    } else if ((c == '[' || c == '{') &&
+               (flow > 0 || (token_start && (last == '\0' || last == ':' || last == '-' ||
+                                             last == '?')))) {
+      if (++flow + levels > RC_NEST_MAX) return line;
+    } else if ((c == ']' || c == '}') && flow > 0) {
+      flow--;
+    }
+    if (c != ' ' && c != '\t' && c != '\n' && c != '\r') last = c;
+    prev = c;
+  }
+  return 0;
+}
+
+/* the text of a file, read whole (at most RC_FILE_BYTES_MAX bytes) and checked
+ * for its nesting depth; *out is malloc'ed and NUL-terminated */
+static rc_status rc_slurp(rc_loader *L, FILE *f, const char *file, char **out, size_t *len) {
+  size_t cap = 0, n = 0;
+  char *buf = NULL;
+  *out = NULL;
+  for (;;) {
+    if (n == cap) {
+      size_t next = cap ? 2 * cap : 16384;
+      if (next > RC_FILE_BYTES_MAX + 1) next = RC_FILE_BYTES_MAX + 1;
+      char *grown = next > cap ? realloc(buf, next + 1) : NULL;
+      if (!grown) {
+        free(buf);
+        return rc_fail(L->diag, RC_ERR_NOMEM, file, NULL, NULL, "out of memory");
+      }
+      buf = grown;
+      cap = next;
+    }
+    size_t got = fread(buf + n, 1, cap - n, f);
+    n += got;
+    if (n > RC_FILE_BYTES_MAX) {
+      free(buf);
+      return rc_fail(L->diag, RC_ERR_VALUE, file, NULL, NULL,
+                     "the file is larger than %d bytes (1 MiB); expected a parameter file of "
+                     "at most 1 MiB",
+                     RC_FILE_BYTES_MAX);
+    }
+    if (got == 0) break;
+  }
+  if (ferror(f)) {
+    int errnum = errno;
+    free(buf);
+    return rc_fail(L->diag, RC_ERR_IO, file, NULL, NULL, "cannot read the parameter file: %s",
+                   rc_errno_text(errnum, (char[256]){""}, 256));
+  }
+  buf[n] = '\0';
+  int line = rc_nesting_line(buf, n);
+  if (line > 0) {
+    free(buf);
+    return rc_fail(L->diag, RC_ERR_SYNTAX, rc_loader_where(L, line, (char[600]){""}, 600), NULL,
+                   NULL,
+                   "nested deeper than %d levels; expected at most %d nested mappings and lists",
+                   RC_NEST_MAX, RC_NEST_MAX);
+  }
+  *out = buf;
+  *len = n;
+  return RC_OK;
+}
+
 /* ---- files and the base chain ---- */
 
 /* a libyaml parser failure as RC_ERR_SYNTAX */
@@ -585,24 +712,21 @@ static rc_status rc_load_doc(rc_loader *L, yaml_parser_t *parser, const char *fi
   return RC_ERR_SYNTAX;
 }
 
-/* read and parse one file; on success *doc must be deleted by the caller */
-static rc_status rc_read_file(rc_loader *L, const char *file, yaml_document_t *doc) {
+/* read and parse the open file f; on success *doc must be deleted by the caller */
+static rc_status rc_read_file(rc_loader *L, FILE *f, const char *file, yaml_document_t *doc) {
   yaml_parser_t parser;
-  rc_status st = RC_OK;
-  FILE *f = fopen(file, "rb");
-  if (!f)
-    return rc_fail(L->diag, RC_ERR_IO, file, NULL, NULL, "cannot open the parameter file: %s",
-                   rc_errno_text(errno, (char[256]){""}, 256));
+  char *text = NULL;
+  size_t len = 0;
+  rc_status st = rc_slurp(L, f, file, &text, &len);
+  if (st != RC_OK) return st;
   if (!yaml_parser_initialize(&parser)) {
-    st = RC_ERR_NOMEM;
-    snprintf(L->diag->msg, sizeof L->diag->msg, "%s: out of memory", file);
-    goto cleanup;
+    free(text);
+    return rc_fail(L->diag, RC_ERR_NOMEM, file, NULL, NULL, "out of memory");
   }
-  yaml_parser_set_input_file(&parser, f);
+  yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
   st = rc_load_doc(L, &parser, file, doc);
   yaml_parser_delete(&parser);
-cleanup:
-  fclose(f);
+  free(text);
   return st;
 }
 
@@ -681,12 +805,31 @@ static rc_status rc_read_chain(rc_loader *L, const char *path, rc_chain_files fi
                       "\"%s\" is already in the base chain (a cycle); expected a chain of "
                       "different files",
                       next);
+    if (S_ISDIR(sb.st_mode)) {
+      if (k == 0)
+        return rc_fail(L->diag, RC_ERR_IO, next, NULL, NULL,
+                       "is a directory; expected a parameter file (YAML)");
+      return rc_err(L, base_line, "base", RC_ERR_IO,
+                    "\"%s\" is a directory; expected a parameter file (YAML)", next);
+    }
+    /* it exists: a file that cannot be opened is named at the base: key */
+    FILE *f = fopen(next, "rb");
+    if (!f) {
+      char why[256];
+      rc_errno_text(errno, why, sizeof why);
+      if (k == 0)
+        return rc_fail(L->diag, RC_ERR_IO, next, NULL, NULL, "cannot open the parameter file: %s",
+                       why);
+      return rc_err(L, base_line, "base", RC_ERR_IO,
+                    "cannot open \"%s\": %s; expected a readable parameter file", next, why);
+    }
     ids[k].dev = sb.st_dev;
     ids[k].ino = sb.st_ino;
     memcpy(files[k], next, sizeof next);
     *n_files = k + 1;
     L->file = files[k];
-    rc_status st = rc_read_file(L, files[k], &docs[k]);
+    rc_status st = rc_read_file(L, f, files[k], &docs[k]);
+    fclose(f);
     if (st != RC_OK) return st;
     *n_docs = k + 1;
     st = rc_check_root(L, &docs[k]);
@@ -705,8 +848,16 @@ static rc_status rc_read_chain(rc_loader *L, const char *path, rc_chain_files fi
 static rc_status rc_parse_text(rc_loader *L, const char *text, const char *label,
                                yaml_document_t *doc) {
   yaml_parser_t parser;
+  size_t len = strlen(text);
+  if (len > RC_FILE_BYTES_MAX)
+    return rc_err(L, 0, label, RC_ERR_VALUE, "the value is %zu bytes long; expected at most %d",
+                  len, RC_FILE_BYTES_MAX);
+  if (rc_nesting_line(text, len) > 0)
+    return rc_err(L, 0, label, RC_ERR_SYNTAX,
+                  "nested deeper than %d levels; expected at most %d nested mappings and lists",
+                  RC_NEST_MAX, RC_NEST_MAX);
   if (!yaml_parser_initialize(&parser)) return rc_err(L, 0, label, RC_ERR_NOMEM, "out of memory");
-  yaml_parser_set_input_string(&parser, (const unsigned char *)text, strlen(text));
+  yaml_parser_set_input_string(&parser, (const unsigned char *)text, len);
   rc_status st = RC_OK;
   if (!yaml_parser_load(&parser, doc)) {
     st = rc_err(L, 0, label, RC_ERR_SYNTAX,

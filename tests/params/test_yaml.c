@@ -431,6 +431,79 @@ static void test_base_errors(void **state) {
   load_fails(t, "base: [a, b]\n", RC_ERR_VALUE, 1, "base", "not a file name");
 }
 
+/* the limits checked before libyaml: nesting, file size, keys per mapping; a
+ * directory as the file or as base: */
+static void test_input_limits(void **state) {
+  rc_tmp *t = *state;
+  char text[8192], where[PATH_MAX + 100];
+  size_t n = 0;
+  /* 65 open flow collections below solver: (one block level) at line 2 */
+  n = (size_t)snprintf(text, sizeof text, "# deep\nsolver: ");
+  for (int i = 0; i < RC_NEST_MAX; i++) text[n++] = '[';
+  text[n] = '\0';
+  assert_int_equal(rc_tmp_load(t, "deep.yaml", text, NULL, 0), RC_ERR_SYNTAX);
+  snprintf(where, sizeof where, "%s/deep.yaml:2: nested deeper than 64 levels; expected", t->dir);
+  assert_starts(t->diag.msg, where);
+  /* 64 levels in all are not refused for their depth (but are no solver values) */
+  text[n - 1] = '\0';
+  assert_int_not_equal(rc_tmp_load(t, "deep63.yaml", text, NULL, 0), RC_OK);
+  assert_true(strstr(t->diag.msg, "nested deeper") == NULL);
+  /* 65 block levels: a: under a: under a: ..., the 65th at line 65 */
+  n = 0;
+  for (int i = 0; i < RC_NEST_MAX + 1; i++)
+    n += (size_t)snprintf(text + n, sizeof text - n, "%*sa:\n", i, "");
+  assert_int_equal(rc_tmp_load(t, "block.yaml", text, NULL, 0), RC_ERR_SYNTAX);
+  snprintf(where, sizeof where, "%s/block.yaml:65: nested deeper than 64", t->dir);
+  assert_starts(t->diag.msg, where);
+  /* "- " entries nest too: 65 of them on one line */
+  n = (size_t)snprintf(text, sizeof text, "solver:\n  ");
+  for (int i = 0; i < RC_NEST_MAX; i++) n += (size_t)snprintf(text + n, sizeof text - n, "- ");
+  snprintf(text + n, sizeof text - n, "x\n");
+  assert_int_equal(rc_tmp_load(t, "dash.yaml", text, NULL, 0), RC_ERR_SYNTAX);
+  snprintf(where, sizeof where, "%s/dash.yaml:2: nested deeper", t->dir);
+  assert_starts(t->diag.msg, where);
+  /* brackets in comments, quoted strings and plain scalars do not count */
+  n = (size_t)snprintf(text, sizeof text, "base: %s\n# ", t->thesis);
+  for (int i = 0; i < 100; i++) text[n++] = '[';
+  n += (size_t)snprintf(text + n, sizeof text - n, "\nsolver:\n  dt: 1.0e-5 # {{{{{{{{{{{{\n  \"");
+  for (int i = 0; i < 100; i++) text[n++] = '{';
+  snprintf(text + n, sizeof text - n, "\": 1\n");
+  assert_int_equal(rc_tmp_load(t, "quoted.yaml", text, NULL, 0), RC_ERR_KEY);
+  assert_has(t->diag.msg, "unknown key");
+  assert_true(strstr(t->diag.msg, "nested deeper") == NULL);
+  /* a file larger than 1 MiB: comments */
+  char *big = malloc(RC_FILE_BYTES_MAX + 64);
+  assert_non_null(big);
+  n = (size_t)snprintf(big, 64, "solver: {}\n");
+  while (n <= RC_FILE_BYTES_MAX) n += (size_t)snprintf(big + n, 64, "# padding padding\n");
+  assert_int_equal(rc_tmp_load(t, "big.yaml", big, NULL, 0), RC_ERR_VALUE);
+  snprintf(where, sizeof where, "%s/big.yaml: the file is larger than 1048576 bytes", t->dir);
+  assert_starts(t->diag.msg, where);
+  /* 1001 keys in one mapping, named at the mapping's first line */
+  n = (size_t)snprintf(big, 64, "# wide\nsolver:\n");
+  for (int i = 0; i <= RC_MAPPING_KEYS_MAX; i++)
+    n += (size_t)snprintf(big + n, 64, "  k%d: 1\n", i);
+  load_fails(t, big, RC_ERR_KEY, 3, "solver", "1001 keys in one mapping; expected at most 1000");
+  /* a --set value: the same depth and size limits */
+  n = (size_t)snprintf(big, 64, "solver.dt=");
+  for (int i = 0; i < RC_NEST_MAX + 1; i++) big[n++] = '[';
+  big[n] = '\0';
+  assert_int_equal(rc_params_load(t->thesis, RC_OVERRIDES(big), t->set, &t->diag), RC_ERR_SYNTAX);
+  assert_starts(t->diag.msg, "--set solver.dt=[[[");
+  assert_has(t->diag.msg, ": solver.dt: nested deeper than 64 levels");
+  n = (size_t)snprintf(big, 64, "solver.dt=");
+  memset(big + n, ' ', RC_FILE_BYTES_MAX);
+  snprintf(big + n + RC_FILE_BYTES_MAX, 8, "1e-5");
+  assert_int_equal(rc_params_load(t->thesis, RC_OVERRIDES(big), t->set, &t->diag), RC_ERR_VALUE);
+  assert_has(t->diag.msg, "solver.dt: the value is 1048580 bytes long; expected at most 1048576");
+  free(big);
+  /* a directory as the file, and as base: */
+  assert_int_equal(rc_params_load(t->dir, NULL, 0, t->set, &t->diag), RC_ERR_IO);
+  snprintf(where, sizeof where, "%s: is a directory; expected a parameter file", t->dir);
+  assert_starts(t->diag.msg, where);
+  load_fails(t, "solver: {}\nbase: .\n", RC_ERR_IO, 2, "base", "is a directory; expected a parameter file");
+}
+
 /* --set for a scalar, a map element, a list, a signal, unit strings */
 static void test_overrides(void **state) {
   rc_tmp *t = *state;
@@ -551,7 +624,7 @@ int main(void) {
       T(test_missing_required),      T(test_base_chain_order),
       T(test_base_errors),           T(test_overrides),
       T(test_override_errors),       T(test_default_copy),
-      T(test_override_signal_units),
+      T(test_override_signal_units), T(test_input_limits),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
