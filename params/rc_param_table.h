@@ -39,6 +39,8 @@
     "longest run, counted from the command", SI)                                            \
   X(INT, "solver", "trace_every", trace_every, "steps", "10", 1, 1e9, 0,                    \
     "a trace row every this many plant steps", SI)                                          \
+  X(INT, "solver", "max_steps", max_steps, "steps", "100000000", 1, 2e9, 0,                 \
+    "most plant steps of one run, (t_cmd [+ t_wait_max] + t_max)/dt; more is refused", NO)  \
   /* actuator */                                                                            \
   X(REAL, "actuator", "A_piston", A_piston, "m^2", "7.0e-4", 0, 1, RC_REQ | RC_POS,         \
     "piston area", SI)                                                                      \

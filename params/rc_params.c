@@ -618,6 +618,32 @@ static rc_status rc_check_steps(const rc_param_set *s, rc_diag *d) {
   return RC_OK;
 }
 
+/* a bound on the work of one run: the command comes at t_cmd (speed_crossing: at
+ * the latest t_wait_max later), the run ends t_max after it */
+static rc_status rc_check_work(const rc_param_set *s, rc_diag *d) {
+  const rc_params *p = &s->p;
+  bool crossing = p->start == RC_START_SPEED_CROSSING;
+  double wait = crossing ? p->t_wait_max : 0.0;
+  double n_steps = (p->t_cmd + wait + p->t_max) / p->dt;
+  if (n_steps <= p->max_steps) return RC_OK;
+  rc_param_id pref[5] = {RC_P_dt, RC_P_t_max, RC_P_t_cmd, RC_P_max_steps, RC_P_t_wait_max};
+  char sum[200];
+  if (crossing)
+    snprintf(sum, sizeof sum,
+             "(scenario.t_cmd + controller.t_wait_max + solver.t_max)/solver.dt = (%.6g + %.6g + "
+             "%.6g) s / %.6g s",
+             p->t_cmd, wait, p->t_max, p->dt);
+  else
+    snprintf(sum, sizeof sum,
+             "(scenario.t_cmd + solver.t_max)/solver.dt = (%.6g + %.6g) s / %.6g s", p->t_cmd,
+             p->t_max, p->dt);
+  return rc_param_fail(d, s, rc_blame(s, pref, crossing ? 5 : 4), NULL, RC_ERR_RANGE,
+                       "a run of up to %s = %.6g plant steps is more than solver.max_steps = %d; "
+                       "expected at most max_steps steps (a larger dt, a shorter t_max or t_cmd, "
+                       "or a larger solver.max_steps)",
+                       sum, n_steps, p->max_steps);
+}
+
 /* every signal table: strictly increasing times */
 static rc_status rc_check_signals(const rc_param_set *s, rc_diag *d) {
   for (int i = 0; i < RC_PARAM_COUNT; i++) {
@@ -673,7 +699,7 @@ typedef rc_status (*rc_check_fn)(const rc_param_set *s, rc_diag *d);
 static const rc_check_fn rc_checks[] = {
     rc_check_ranges, rc_check_travel,  rc_check_cone,     rc_check_radii,
     rc_check_spring, rc_check_grooves, rc_check_valve,   rc_check_currents, rc_check_splines,
-    rc_check_steps,  rc_check_signals, rc_check_gears,
+    rc_check_steps,  rc_check_work,    rc_check_signals, rc_check_gears,
 };
 
 rc_status rc_params_validate(const rc_param_set *set, rc_diag *diag) {

@@ -247,6 +247,35 @@ static void test_step_rounding(void **state) {
   check_passes(t, "actuator:\n  t_dead: 0.05\n");
 }
 
+/* the work of one run: (t_cmd [+ t_wait_max] + t_max)/dt plant steps at most
+ * solver.max_steps (10^8 by default) */
+static void test_work_bound(void **state) {
+  rc_tmp *t = *state;
+  check_fails(t, "solver:\n  dt: 1e-12\n", RC_ERR_RANGE, 3, "solver.dt",
+              "(scenario.t_cmd + solver.t_max)/solver.dt = (0 + 1) s / 1e-12 s = 1e+12 plant "
+              "steps is more than solver.max_steps = 100000000");
+  check_fails(t, "scenario:\n  t_cmd: 10000\n", RC_ERR_RANGE, 3, "scenario.t_cmd",
+              "= (10000 + 1) s / 1e-05 s = 1.0001e+09 plant steps");
+  /* exactly 10^8 steps: dt = 2^-17 s, t_max = 10^8 dt (both exact in binary) */
+  const char *exact = "solver:\n  dt: 7.62939453125e-06\n  t_max: 762.939453125\n";
+  check_passes(t, exact);
+  /* one step more than max_steps allows, blamed on the --set */
+  rc_status st =
+      rc_tmp_load_thesis(t, "bad.yaml", exact, RC_OVERRIDES("solver.max_steps=99999999"));
+  assert_int_equal(st, RC_ERR_RANGE);
+  assert_starts(t->diag.msg, "--set solver.max_steps=");
+  assert_has(t->diag.msg, ": solver.max_steps: a run of up to");
+  assert_has(t->diag.msg, "= 1e+08 plant steps is more than solver.max_steps = 99999999");
+  /* a larger limit lets a long run through */
+  check_passes(t, "solver:\n  max_steps: 2000000000\nscenario:\n  t_cmd: 10000\n");
+  /* speed_crossing waits up to t_wait_max for the command: (0 + 100 + 1) s / 1 us */
+  check_fails(t, "controller:\n  start: speed_crossing\n  t_wait_max: 100\nsolver:\n  dt: 1e-6\n",
+              RC_ERR_RANGE, 6, "solver.dt",
+              "(scenario.t_cmd + controller.t_wait_max + solver.t_max)/solver.dt = (0 + 100 + 1) "
+              "s / 1e-06 s = 1.01e+08 plant steps");
+  check_passes(t, "controller:\n  t_wait_max: 100\nsolver:\n  dt: 1e-6\n");
+}
+
 static void test_signal_times(void **state) {
   rc_tmp *t = *state;
   check_fails(t, "scenario:\n  w_oc: {t: [0, 0.1, 0.1], v: [1, 2, 3]}\n", RC_ERR_VALUE, 3,
@@ -448,6 +477,7 @@ int main(void) {
       T(test_current_limits),
       T(test_spline_geometry),
       T(test_step_rounding),
+      T(test_work_bound),
       T(test_signal_times),
       T(test_gear_pair),
       T(test_dump_round_trip_thesis),
