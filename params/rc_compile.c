@@ -63,12 +63,13 @@ rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
     m->table_p[i] = p->table_p.v[i];
   }
   m->lag = p->tau_p > 0.0 ? 1.0 - exp(-p->dt / p->tau_p) : 1.0;
+  /* rc_params_validate (rc_check_steps) refuses more than RC_DEAD_MAX steps with
+   * the key's file and line; here only the guard of the delay line's size */
   m->n_dead = (int)lround(p->t_dead / p->dt);
-  if (m->n_dead > RC_DEAD_MAX) {
+  if (!(m->n_dead >= 0 && m->n_dead <= RC_DEAD_MAX)) {
     snprintf(diag->msg, sizeof diag->msg,
-             "actuator.t_dead: %g s is %d steps; expected at most %d steps", p->t_dead,
-             m->n_dead, RC_DEAD_MAX);
-    return RC_ERR_RANGE;
+             "internal: the parameter set did not pass rc_params_validate (actuator.t_dead)");
+    return RC_ERR_INTERNAL;
   }
 
   /* sleeve, fork and detent */

@@ -14,7 +14,8 @@
 #include "params/rc_params.h"
 
 /* build the model from a validated parameter set (rc_params_load validates);
- * fails only on values the model cannot represent, with a message in diag */
+ * every user-facing check is in rc_params_validate: a set that did not pass it
+ * may fail with RC_ERR_INTERNAL */
 rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag);
 
 #endif

@@ -99,6 +99,27 @@ static void test_step_counts(void **state) {
   free(m);
 }
 
+/* the dead time's limit is a validation error with file and line (test_params
+ * test_step_rounding); the compile step only guards the delay line of a set that
+ * skipped validation: 0.1 s of 1e-5 s steps is 10000 > RC_DEAD_MAX */
+static void test_dead_time_guard(void **state) {
+  (void)state;
+  rc_param_set *set = calloc(1, sizeof *set);
+  rc_model *m = calloc(1, sizeof *m);
+  rc_diag diag = {{0}};
+  assert_non_null(set);
+  assert_non_null(m);
+  assert_int_equal(rc_params_load(RC_THESIS, NULL, 0, set, &diag), RC_OK);
+  set->p.t_dead = RC_DEAD_MAX * set->p.dt;
+  assert_int_equal(rc_model_build(&set->p, m, &diag), RC_OK);
+  assert_int_equal(m->n_dead, RC_DEAD_MAX);
+  set->p.t_dead = 0.1;
+  assert_int_not_equal(rc_params_validate(set, &diag), RC_OK);
+  assert_int_equal(rc_model_build(&set->p, m, &diag), RC_ERR_INTERNAL);
+  free(m);
+  free(set);
+}
+
 /* timers in whole steps: multiples of the step count exactly (0.02 s is 2000
  * steps of 1e-5 s although 0.02/1e-5 is not 2000 in floating point); "at least"
  * times round up, the "longer than" t_block rounds down */
@@ -131,6 +152,7 @@ int main(void) {
       cmocka_unit_test(test_clutch_drag_coefficient),
       cmocka_unit_test(test_hydrodynamic_constant),
       cmocka_unit_test(test_step_counts),
+      cmocka_unit_test(test_dead_time_guard),
       cmocka_unit_test(test_timer_steps),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
