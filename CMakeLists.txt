@@ -51,6 +51,7 @@ string(STRIP "${RAILCAL_BUILD_FLAGS}" RAILCAL_BUILD_FLAGS)
 # params: the parameter table, units, YAML loading, validation, dump, and the
 # compile step from a parameter set to the core model
 add_library(rc_params STATIC
+  params/rc_check.c
   params/rc_compile.c
   params/rc_units.c
   params/rc_params.c

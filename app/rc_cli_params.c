@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "app/rc_cli.h"
+#include "params/rc_check.h"
 #include "params/rc_tune_spec.h"
 
 static const char rc_params_usage[] =
@@ -10,7 +11,8 @@ static const char rc_params_usage[] =
     "       railcal params dump FILE [--set key.path=value]...\n"
     "       railcal params keys [tune]\n"
     "\n"
-    "check  load and validate FILE (with its base: chain and the overrides); prints\n"
+    "check  load and validate FILE (with its base: chain and the overrides) and its\n"
+    "       spread:, sampling: and tune: sections as batch and tune read them; prints\n"
     "       'ok' or the first error as FILE:LINE: KEY: what is wrong; expected what\n"
     "dump   print the complete effective parameter set in the SPEC Appendix A\n"
     "       layout, each value in its key's documented unit with full precision:\n"
@@ -59,16 +61,22 @@ int rc_cmd_params(int argc, char **argv) {
   }
   if (!c.file) return rc_cli_usage_error("params", "no parameter file given");
 
+  if (strcmp(sub, "check") == 0) { /* everything the file holds, as sim, batch, tune read it */
+    rc_file_check *fc = malloc(sizeof *fc);
+    rc_diag diag = {{0}};
+    rc_status st = fc ? rc_params_check_file(c.file, c.sets, c.n_sets, fc, &diag) : RC_ERR_NOMEM;
+    free(fc);
+    if (st != RC_OK) fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
+    if (st == RC_OK) printf("ok: %s is a valid parameter set\n", c.file);
+    return rc_status_exit_code(st);
+  }
   rc_param_set *set = malloc(sizeof *set);
   rc_model *m = malloc(sizeof *m);
   int code = 1;
   if (!set || !m) goto cleanup;
   code = rc_cli_load(&c, set, m);
   if (code) goto cleanup;
-  if (strcmp(sub, "check") == 0)
-    printf("ok: %s is a valid parameter set\n", c.file);
-  else
-    rc_params_dump(&set->p, stdout);
+  rc_params_dump(&set->p, stdout);
 cleanup:
   free(m);
   free(set);

@@ -83,7 +83,7 @@ static void rc_origin_text(const rc_param_set *s, rc_param_id id, char *buf, siz
 }
 
 /* the start of a message about parameter id: its origin, "(default)" for a default */
-static const char *rc_param_where(const rc_param_set *s, rc_param_id id, char *buf, size_t size) {
+const char *rc_param_where(const rc_param_set *s, rc_param_id id, char *buf, size_t size) {
   char loc[600];
   rc_origin_text(s, id, loc, sizeof loc);
   snprintf(buf, size, s->origin.file[id] ? "%s" : "(%s)", loc);

@@ -25,6 +25,10 @@ rc_status rc_fail(rc_diag *d, rc_status status, const char *where, const char *p
 
 /* the unit of a message value: " " and the unit, or "" and "" for a
  * dimensionless ("-") or step-counted ("steps") unit, for "%.15g%s%s" */
+/* "file:line", "--set key.path=..." or "(default)": where parameter id of set s
+ * came from, the start of a message about it */
+const char *rc_param_where(const rc_param_set *s, rc_param_id id, char *buf, size_t size);
+
 const char *rc_unit_space(const char *unit);
 const char *rc_unit_text(const char *unit);
 

@@ -1,0 +1,37 @@
+/* rc_check.h - everything a parameter file holds, loaded and checked at once:
+ * what `railcal params check` runs, so that a file it calls valid is one that
+ * sim, batch and tune accept too. */
+#ifndef RC_CHECK_H
+#define RC_CHECK_H
+
+#include <stdbool.h>
+
+#include "core/rc_model.h"
+#include "params/rc_params.h"
+#include "params/rc_spread.h"
+#include "params/rc_tune_spec.h"
+
+/* largest Sobol sweep: GSL's sequence has 30 bits (batch/rc_sampler.c) */
+#define RC_SOBOL_SAMPLES_MAX (1u << 30)
+
+/* what a file holds, once checked (large: allocate it on the heap) */
+typedef struct rc_file_check {
+  rc_param_set set;    /* the parameters with the overrides (rc_params_load) */
+  rc_model model;      /* its model (rc_model_build) */
+  rc_spread_set spread; /* the spread: section (rc_spread_load) */
+  bool has_tune;       /* the file or its base chain has a tune: section */
+  rc_tune_spec tune;   /* then: read and resolved (rc_tune_spec_read, _resolve) */
+} rc_file_check;
+
+/* load the file at path with the "key.path=value" (and "spread.key=dist")
+ * overrides and check everything any command reads from it: the parameters
+ * (rc_params_load: ranges, geometry, gears, steps), the model, the spread:
+ * section (each distribution, each spread at both ends of its range and the
+ * chamfer geometry over the whole ranges of the spreads together, as batch
+ * does), the sampling: section as batch uses it (a sobol plan holds fewer than
+ * 2^30 samples) and, when there is one, the tune: section (as tune reads and
+ * resolves it). The first error goes to diag, naming file, line and key. */
+rc_status rc_params_check_file(const char *path, const char *const *overrides, int n_overrides,
+                               rc_file_check *out, rc_diag *diag);
+
+#endif
