@@ -39,7 +39,7 @@ void rc_batch_sample(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_sampl
   }
   row->index = i;
   /* spreads are checked one key at a time at load; two of them together may still
-   * cross a consistency check: such a sample is kept as NUMERIC, not simulated */
+   * cross a consistency check: such a sample is kept as INVALID, not simulated */
   rc_diag diag;
   if (sp->n > 1 && rc_params_validate(&w->set, &diag) != RC_OK) goto invalid;
   if (rc_model_build(&w->set.p, &w->m, &diag) != RC_OK) goto invalid;
@@ -49,7 +49,7 @@ void rc_batch_sample(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_sampl
   return;
 invalid:
   memset(&row->res, 0, sizeof row->res);
-  row->res.outcome = RC_OUTCOME_NUMERIC;
+  row->res.outcome = RC_OUTCOME_INVALID;
   row->res.t_engage = NAN;
 }
 

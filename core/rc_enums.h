@@ -32,7 +32,9 @@
   X(RETURN, "RETURN")      \
   X(ABORT, "ABORT")
 
-/* outcome of one run (SPEC section 6); NONE while the run is still going */
+/* outcome of one run (SPEC section 6); NONE while the run is still going.
+ * INVALID is no run: a sampled set that fails the parameter checks is not
+ * simulated and is counted apart (SPEC section 8), neither engaged nor failed */
 #define RC_OUTCOME_LIST(X)          \
   X(NONE, "NONE")                   \
   X(ENGAGED, "ENGAGED")             \
@@ -42,7 +44,8 @@
   X(DESYNC_ABORT, "DESYNC_ABORT")   \
   X(TIMEOUT, "TIMEOUT")             \
   X(NUMERIC, "NUMERIC")             \
-  X(NEUTRAL, "NEUTRAL")
+  X(NEUTRAL, "NEUTRAL")             \
+  X(INVALID, "INVALID")
 
 /* clutch_drag.model */
 #define RC_DRAG_MODEL_LIST(X)           \

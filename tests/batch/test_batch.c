@@ -276,8 +276,9 @@ static void test_invalid_samples(void **state) {
     const char *name = rc_outcome_name(row.res.outcome);
     if (crossed) {
       n_bad++;
-      /* SPEC 8 names it INVALID; this build records it as NUMERIC */
-      assert_true(strcmp(name, "INVALID") == 0 || strcmp(name, "NUMERIC") == 0);
+      /* SPEC 8: INVALID, not simulated */
+      assert_string_equal(name, "INVALID");
+      assert_int_equal(row.res.outcome, RC_OUTCOME_INVALID);
       assert_int_equal(row.res.steps, 0);
       assert_true(isnan(row.res.t_engage));
     } else {

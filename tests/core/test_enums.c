@@ -12,6 +12,11 @@ static void test_names_round_trip(void **state) {
   assert_string_equal(rc_phase_name(RC_PHASE_FLY), "FLY");
   assert_string_equal(rc_ctrl_state_name(RC_CTRL_OVERRIDE), "OVERRIDE");
   assert_string_equal(rc_outcome_name(RC_OUTCOME_SYNC_FAIL), "SYNC_FAIL");
+  /* the sampled set that is not run (SPEC 8), after the run outcomes: their codes
+   * stay as they were */
+  assert_string_equal(rc_outcome_name(RC_OUTCOME_INVALID), "INVALID");
+  assert_int_equal(RC_OUTCOME_NEUTRAL, 8);
+  assert_int_equal(RC_OUTCOME_INVALID, RC_OUTCOME_COUNT_ - 1);
   assert_int_equal(rc_enum_lookup(rc_drag_model_names, "none"), RC_DRAG_NONE);
   assert_int_equal(rc_enum_lookup(rc_drag_model_names, "off"), -1);
   assert_int_equal(rc_enum_lookup(rc_gear_names, "R"), RC_GEAR_R);
