@@ -7,27 +7,30 @@
 #include <string.h>
 
 /* physical dimensions of the documented units, with a phrase for messages */
-#define RC_DIM_LIST(X)                           \
-  X(NONE, "a dimensionless number")              \
-  X(STEPS, "a number of steps")                  \
-  X(TIME, "a time")                              \
-  X(AREA, "an area")                             \
-  X(PRESSURE, "a pressure")                      \
-  X(CURRENT, "a current")                        \
-  X(LENGTH, "a length")                          \
-  X(MASS, "a mass")                              \
-  X(ANGLE, "an angle")                           \
-  X(STIFFNESS, "a stiffness")                    \
-  X(VISCOSITY, "a dynamic viscosity")            \
-  X(INERTIA, "a moment of inertia")              \
-  X(FORCE, "a force")                            \
-  X(DAMPING, "a damping coefficient")            \
-  X(ANGVEL, "an angular speed")                  \
-  X(TORQUE, "a torque")                          \
-  X(ROTDAMP, "a rotational damping coefficient") \
-  X(GAIN_P, "a proportional gain")               \
-  X(GAIN_I, "an integral gain")                  \
-  X(SPEED, "a speed")
+#define RC_DIM_LIST(X)                            \
+  X(NONE, "a dimensionless number")               \
+  X(STEPS, "a number of steps")                   \
+  X(TIME, "a time")                               \
+  X(AREA, "an area")                              \
+  X(PRESSURE, "a pressure")                       \
+  X(CURRENT, "a current")                         \
+  X(LENGTH, "a length")                           \
+  X(MASS, "a mass")                               \
+  X(ANGLE, "an angle")                            \
+  X(STIFFNESS, "a stiffness")                     \
+  X(VISCOSITY, "a dynamic viscosity")             \
+  X(INERTIA, "a moment of inertia")               \
+  X(FORCE, "a force")                             \
+  X(DAMPING, "a damping coefficient")             \
+  X(ANGVEL, "an angular speed")                   \
+  X(TORQUE, "a torque")                           \
+  X(ROTDAMP, "a rotational damping coefficient")  \
+  X(GAIN_P, "a proportional gain")                \
+  X(GAIN_I, "an integral gain")                   \
+  X(SPEED, "a speed")                             \
+  X(TEMPERATURE, "a temperature")                 \
+  X(KINVISC, "a kinematic viscosity")             \
+  X(EXPANSION, "a thermal expansion coefficient")
 
 typedef enum rc_dim {
 #define RC_DIM_ENUM_(name, phrase) RC_DIM_##name,
@@ -42,93 +45,110 @@ static const char *const rc_dim_phrases[] = {
 #undef RC_DIM_PHRASE_
 };
 
-/* one unit: value [unit] = value * num / den [SI]. num and den are whole numbers
- * (or a multiple of pi for angles) so that conversions between units whose
- * ratio is a whole number or its inverse round only once. Names are in the
+/* one unit: value [unit] = value * num / den + offset [SI]. num and den are whole
+ * numbers (or a multiple of pi for angles) so that conversions between units whose
+ * ratio is a whole number or its inverse round only once. offset is 0 but for
+ * temperatures on a scale with another zero (degC: K = degC + 273.15); a
+ * difference of two values (a standard deviation) drops it. Names are in the
  * normalized form of rc_unit_normalize(). */
 typedef struct rc_unit {
   const char *name;
   rc_dim dim;
   double num, den;
+  double offset; /* [SI] */
 } rc_unit;
+
+/* 0 degC in K */
+#define RC_ZERO_CELSIUS 273.15
 
 static const rc_unit rc_unit_table[] = {
     /* no unit strings: documented only */
-    {"-", RC_DIM_NONE, 1, 1},
-    {"steps", RC_DIM_STEPS, 1, 1},
+    {"-", RC_DIM_NONE, 1, 1, 0},
+    {"steps", RC_DIM_STEPS, 1, 1, 0},
     /* length */
-    {"m", RC_DIM_LENGTH, 1, 1},
-    {"mm", RC_DIM_LENGTH, 1, 1000},
-    {"um", RC_DIM_LENGTH, 1, 1e6},
-    {"\xc2\xb5m", RC_DIM_LENGTH, 1, 1e6}, /* micro sign */
-    {"\xce\xbcm", RC_DIM_LENGTH, 1, 1e6}, /* greek mu */
-    {"cm", RC_DIM_LENGTH, 1, 100},
+    {"m", RC_DIM_LENGTH, 1, 1, 0},
+    {"mm", RC_DIM_LENGTH, 1, 1000, 0},
+    {"um", RC_DIM_LENGTH, 1, 1e6, 0},
+    {"\xc2\xb5m", RC_DIM_LENGTH, 1, 1e6, 0}, /* micro sign */
+    {"\xce\xbcm", RC_DIM_LENGTH, 1, 1e6, 0}, /* greek mu */
+    {"cm", RC_DIM_LENGTH, 1, 100, 0},
     /* angle */
-    {"deg", RC_DIM_ANGLE, RC_PI, 180},
-    {"\xc2\xb0", RC_DIM_ANGLE, RC_PI, 180}, /* degree sign */
-    {"rad", RC_DIM_ANGLE, 1, 1},
+    {"deg", RC_DIM_ANGLE, RC_PI, 180, 0},
+    {"\xc2\xb0", RC_DIM_ANGLE, RC_PI, 180, 0}, /* degree sign */
+    {"rad", RC_DIM_ANGLE, 1, 1, 0},
     /* pressure */
-    {"Pa", RC_DIM_PRESSURE, 1, 1},
-    {"kPa", RC_DIM_PRESSURE, 1000, 1},
-    {"MPa", RC_DIM_PRESSURE, 1e6, 1},
-    {"bar", RC_DIM_PRESSURE, 1e5, 1},
-    {"mbar", RC_DIM_PRESSURE, 100, 1},
+    {"Pa", RC_DIM_PRESSURE, 1, 1, 0},
+    {"kPa", RC_DIM_PRESSURE, 1000, 1, 0},
+    {"MPa", RC_DIM_PRESSURE, 1e6, 1, 0},
+    {"bar", RC_DIM_PRESSURE, 1e5, 1, 0},
+    {"mbar", RC_DIM_PRESSURE, 100, 1, 0},
     /* angular speed */
-    {"rad/s", RC_DIM_ANGVEL, 1, 1},
-    {"rpm", RC_DIM_ANGVEL, 2 * RC_PI, 60},
-    {"1/min", RC_DIM_ANGVEL, 2 * RC_PI, 60},
-    {"rev/min", RC_DIM_ANGVEL, 2 * RC_PI, 60},
-    {"deg/s", RC_DIM_ANGVEL, RC_PI, 180},
+    {"rad/s", RC_DIM_ANGVEL, 1, 1, 0},
+    {"rpm", RC_DIM_ANGVEL, 2 * RC_PI, 60, 0},
+    {"1/min", RC_DIM_ANGVEL, 2 * RC_PI, 60, 0},
+    {"rev/min", RC_DIM_ANGVEL, 2 * RC_PI, 60, 0},
+    {"deg/s", RC_DIM_ANGVEL, RC_PI, 180, 0},
     /* time */
-    {"s", RC_DIM_TIME, 1, 1},
-    {"ms", RC_DIM_TIME, 1, 1000},
-    {"us", RC_DIM_TIME, 1, 1e6},
-    {"\xc2\xb5s", RC_DIM_TIME, 1, 1e6},
-    {"\xce\xbcs", RC_DIM_TIME, 1, 1e6},
+    {"s", RC_DIM_TIME, 1, 1, 0},
+    {"ms", RC_DIM_TIME, 1, 1000, 0},
+    {"us", RC_DIM_TIME, 1, 1e6, 0},
+    {"\xc2\xb5s", RC_DIM_TIME, 1, 1e6, 0},
+    {"\xce\xbcs", RC_DIM_TIME, 1, 1e6, 0},
     /* mass */
-    {"kg", RC_DIM_MASS, 1, 1},
-    {"g", RC_DIM_MASS, 1, 1000},
+    {"kg", RC_DIM_MASS, 1, 1, 0},
+    {"g", RC_DIM_MASS, 1, 1000, 0},
     /* force */
-    {"N", RC_DIM_FORCE, 1, 1},
-    {"kN", RC_DIM_FORCE, 1000, 1},
+    {"N", RC_DIM_FORCE, 1, 1, 0},
+    {"kN", RC_DIM_FORCE, 1000, 1, 0},
     /* torque */
-    {"N m", RC_DIM_TORQUE, 1, 1},
-    {"Nm", RC_DIM_TORQUE, 1, 1},
+    {"N m", RC_DIM_TORQUE, 1, 1, 0},
+    {"Nm", RC_DIM_TORQUE, 1, 1, 0},
     /* moment of inertia */
-    {"kg m^2", RC_DIM_INERTIA, 1, 1},
-    {"kg m2", RC_DIM_INERTIA, 1, 1},
+    {"kg m^2", RC_DIM_INERTIA, 1, 1, 0},
+    {"kg m2", RC_DIM_INERTIA, 1, 1, 0},
     /* dynamic viscosity */
-    {"Pa s", RC_DIM_VISCOSITY, 1, 1},
-    {"mPa s", RC_DIM_VISCOSITY, 1, 1000},
-    {"cP", RC_DIM_VISCOSITY, 1, 1000},
+    {"Pa s", RC_DIM_VISCOSITY, 1, 1, 0},
+    {"mPa s", RC_DIM_VISCOSITY, 1, 1000, 0},
+    {"cP", RC_DIM_VISCOSITY, 1, 1000, 0},
     /* current */
-    {"A", RC_DIM_CURRENT, 1, 1},
-    {"mA", RC_DIM_CURRENT, 1, 1000},
+    {"A", RC_DIM_CURRENT, 1, 1, 0},
+    {"mA", RC_DIM_CURRENT, 1, 1000, 0},
     /* area */
-    {"m^2", RC_DIM_AREA, 1, 1},
-    {"m2", RC_DIM_AREA, 1, 1},
-    {"mm^2", RC_DIM_AREA, 1, 1e6},
-    {"mm2", RC_DIM_AREA, 1, 1e6},
-    {"cm^2", RC_DIM_AREA, 1, 1e4},
-    {"cm2", RC_DIM_AREA, 1, 1e4},
+    {"m^2", RC_DIM_AREA, 1, 1, 0},
+    {"m2", RC_DIM_AREA, 1, 1, 0},
+    {"mm^2", RC_DIM_AREA, 1, 1e6, 0},
+    {"mm2", RC_DIM_AREA, 1, 1e6, 0},
+    {"cm^2", RC_DIM_AREA, 1, 1e4, 0},
+    {"cm2", RC_DIM_AREA, 1, 1e4, 0},
     /* stiffness */
-    {"N/m", RC_DIM_STIFFNESS, 1, 1},
-    {"N/mm", RC_DIM_STIFFNESS, 1000, 1},
+    {"N/m", RC_DIM_STIFFNESS, 1, 1, 0},
+    {"N/mm", RC_DIM_STIFFNESS, 1000, 1, 0},
     /* linear damping */
-    {"N s/m", RC_DIM_DAMPING, 1, 1},
-    {"Ns/m", RC_DIM_DAMPING, 1, 1},
+    {"N s/m", RC_DIM_DAMPING, 1, 1, 0},
+    {"Ns/m", RC_DIM_DAMPING, 1, 1, 0},
     /* rotational damping */
-    {"N m s", RC_DIM_ROTDAMP, 1, 1},
-    {"Nms", RC_DIM_ROTDAMP, 1, 1},
-    {"N m s/rad", RC_DIM_ROTDAMP, 1, 1},
+    {"N m s", RC_DIM_ROTDAMP, 1, 1, 0},
+    {"Nms", RC_DIM_ROTDAMP, 1, 1, 0},
+    {"N m s/rad", RC_DIM_ROTDAMP, 1, 1, 0},
     /* controller gains */
-    {"A/m", RC_DIM_GAIN_P, 1, 1},
-    {"A/mm", RC_DIM_GAIN_P, 1000, 1},
-    {"A/(m s)", RC_DIM_GAIN_I, 1, 1},
-    {"A/(mm s)", RC_DIM_GAIN_I, 1000, 1},
+    {"A/m", RC_DIM_GAIN_P, 1, 1, 0},
+    {"A/mm", RC_DIM_GAIN_P, 1000, 1, 0},
+    {"A/(m s)", RC_DIM_GAIN_I, 1, 1, 0},
+    {"A/(mm s)", RC_DIM_GAIN_I, 1000, 1, 0},
     /* speed */
-    {"m/s", RC_DIM_SPEED, 1, 1},
-    {"mm/s", RC_DIM_SPEED, 1, 1000},
+    {"m/s", RC_DIM_SPEED, 1, 1, 0},
+    {"mm/s", RC_DIM_SPEED, 1, 1000, 0},
+    /* temperature: an affine scale */
+    {"degC", RC_DIM_TEMPERATURE, 1, 1, RC_ZERO_CELSIUS},
+    {"\xc2\xb0" "C", RC_DIM_TEMPERATURE, 1, 1, RC_ZERO_CELSIUS}, /* degree sign, C */
+    {"K", RC_DIM_TEMPERATURE, 1, 1, 0},
+    /* kinematic viscosity */
+    {"m^2/s", RC_DIM_KINVISC, 1, 1, 0},
+    {"mm^2/s", RC_DIM_KINVISC, 1, 1e6, 0},
+    {"mm2/s", RC_DIM_KINVISC, 1, 1e6, 0},
+    {"cSt", RC_DIM_KINVISC, 1, 1e6, 0},
+    /* thermal expansion coefficient */
+    {"1/K", RC_DIM_EXPANSION, 1, 1, 0},
 };
 
 #define RC_UNIT_COUNT (sizeof rc_unit_table / sizeof rc_unit_table[0])
@@ -290,8 +310,10 @@ static void rc_expected(const rc_unit *doc, char *buf, size_t size) {
            rc_dim_phrases[doc->dim], doc->name, list);
 }
 
-rc_status rc_units_convert(double value, const char *unit, const char *doc_unit, double *out,
-                           char *err, size_t err_size) {
+/* value in unit into doc_unit; a difference (difference: true) drops the zero
+ * offsets of the scales, so that 10 K is 10 degC as a difference */
+static rc_status rc_convert(double value, const char *unit, const char *doc_unit, bool difference,
+                            double *out, char *err, size_t err_size) {
   char norm[RC_UNIT_TEXT_MAX], expected[768];
   const rc_unit *doc = rc_unit_find(doc_unit);
   if (!doc) {
@@ -318,6 +340,10 @@ rc_status rc_units_convert(double value, const char *unit, const char *doc_unit,
     *out = value;
   else
     *out = rc_scale(value, u->num * doc->den, u->den * doc->num);
+  /* another zero ("313.15 K" for a key in degC): shift by the difference of the
+   * zeros, once (313.15 K is exactly 40 degC) */
+  if (!difference && u->offset != doc->offset)
+    *out += rc_scale(u->offset - doc->offset, doc->den, doc->num);
   if (!isfinite(*out)) {
     snprintf(err, err_size, "%g %s overflows in %s; expected a finite value", value, unit,
              doc->name);
@@ -326,8 +352,14 @@ rc_status rc_units_convert(double value, const char *unit, const char *doc_unit,
   return RC_OK;
 }
 
-rc_status rc_units_parse(const char *text, const char *doc_unit, double *out, char *err,
-                         size_t err_size) {
+rc_status rc_units_convert(double value, const char *unit, const char *doc_unit, double *out,
+                           char *err, size_t err_size) {
+  return rc_convert(value, unit, doc_unit, false, out, err, err_size);
+}
+
+/* "<number>[ <unit>]" into doc_unit, as a value or as a difference */
+static rc_status rc_parse(const char *text, const char *doc_unit, bool difference, double *out,
+                          char *err, size_t err_size) {
   char unit[RC_UNIT_TEXT_MAX], expected[768];
   const rc_unit *doc = rc_unit_find(doc_unit);
   double value = 0;
@@ -360,7 +392,24 @@ rc_status rc_units_parse(const char *text, const char *doc_unit, double *out, ch
   }
   memcpy(unit, s, n);
   unit[n] = '\0';
-  return rc_units_convert(value, unit, doc_unit, out, err, err_size);
+  return rc_convert(value, unit, doc_unit, difference, out, err, err_size);
+}
+
+rc_status rc_units_parse(const char *text, const char *doc_unit, double *out, char *err,
+                         size_t err_size) {
+  return rc_parse(text, doc_unit, false, out, err, err_size);
+}
+
+rc_status rc_units_parse_difference(const char *text, const char *doc_unit, double *out, char *err,
+                                    size_t err_size) {
+  return rc_parse(text, doc_unit, true, out, err, err_size);
+}
+
+bool rc_units_affine(const char *doc_unit) {
+  const rc_unit *doc = rc_unit_find(doc_unit);
+  for (size_t i = 0; doc && i < RC_UNIT_COUNT; i++)
+    if (rc_unit_table[i].dim == doc->dim && rc_unit_table[i].offset != doc->offset) return true;
+  return false;
 }
 
 void rc_units_expected(const char *doc_unit, char *buf, size_t size) {
@@ -369,5 +418,8 @@ void rc_units_expected(const char *doc_unit, char *buf, size_t size) {
 
 double rc_units_to_si(double value, const char *doc_unit) {
   const rc_unit *u = rc_unit_find(doc_unit);
-  return u ? rc_scale(value, u->num, u->den) : value;
+  if (!u) return value;
+  double si = rc_scale(value, u->num, u->den);
+  /* no "+ 0": it would turn -0 into +0 */
+  return u->offset != 0 ? si + u->offset : si;
 }

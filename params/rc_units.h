@@ -9,6 +9,10 @@
  * ratio of whole numbers divides or multiplies once ("2.5 mm" for a key in m is
  * the same double as 2.5e-3).
  *
+ * Temperatures are the one affine quantity: "313.15 K" for a key in degC is
+ * 40 (K = degC + 273.15), while a difference of temperatures (a standard
+ * deviation, rc_units_parse_difference) has no offset: "10 K" is 10 degC.
+ *
  * Dimensionless keys ("-") and step counts ("steps") take no unit string. */
 #ifndef RC_UNITS_H
 #define RC_UNITS_H
@@ -35,12 +39,21 @@ bool rc_units_number(const char *text, double *out);
 rc_status rc_units_parse(const char *text, const char *doc_unit, double *out, char *err,
                          size_t err_size);
 
+/* the same for a difference of two values (a spread's sd): scales with another
+ * zero are not shifted ("10 K" is 10 for a key in degC) */
+rc_status rc_units_parse_difference(const char *text, const char *doc_unit, double *out, char *err,
+                                    size_t err_size);
+
+/* true when doc_unit's quantity has scales with different zeros (temperature):
+ * a ratio of two of its values, like ±10 %, depends on the scale */
+bool rc_units_affine(const char *doc_unit);
+
 /* convert value, given in unit, into doc_unit (same failures as rc_units_parse) */
 rc_status rc_units_convert(double value, const char *unit, const char *doc_unit, double *out,
                            char *err, size_t err_size);
 
 /* a value in the documented unit doc_unit converted to SI ("10" mm -> 0.01 m,
- * "45" deg -> pi/4 rad); doc_unit must be known */
+ * "45" deg -> pi/4 rad, "40" degC -> 313.15 K); doc_unit must be known */
 double rc_units_to_si(double value, const char *doc_unit);
 
 /* name of the dimension of a documented unit ("length", "angular speed") */

@@ -1,4 +1,5 @@
 /* test_units.c - unit parsing and conversion (params/rc_units.c). */
+#include <math.h>
 #include <string.h>
 
 #include "params/rc_units.h"
@@ -108,6 +109,58 @@ static void test_to_si(void **state) {
   assert_true(rc_units_to_si(7.0, "-") == 7.0);
 }
 
+/* temperature is affine: K = degC + 273.15, applied once; a difference has no
+ * offset. 313.15 and 273.15 share one binade (ulp 2^-44) and differ by 40, a
+ * multiple of it, so 313.15 - 273.15 is exactly 40 in doubles. */
+static void test_temperature(void **state) {
+  (void)state;
+  char err[1024] = "";
+  double v = 0;
+  assert_true(parse_ok("40", "degC") == 40.0);
+  assert_true(parse_ok("40 degC", "degC") == 40.0);
+  assert_true(parse_ok("40 \xc2\xb0" "C", "degC") == 40.0);
+  assert_true(parse_ok("313.15 K", "degC") == 40.0);
+  assert_true(parse_ok("0 K", "degC") == -273.15);
+  /* 233.15 lies in the binade below: one rounding of the shift */
+  assert_rel(parse_ok("233.15 K", "degC"), -40.0, RC_UNIT_RTOL);
+  assert_rel(parse_ok("-40 degC", "K"), 233.15, RC_UNIT_RTOL);
+  assert_true(parse_ok("100 degC", "K") == 373.15);
+  assert_true(rc_units_to_si(40.0, "degC") == 313.15);
+  assert_true(rc_units_to_si(-273.15, "degC") == 0.0);
+  assert_true(rc_units_to_si(300.0, "K") == 300.0);
+  /* -0 stays -0 in a unit without offset (no "+ 0" in the conversion) */
+  assert_true(signbit(rc_units_to_si(-0.0, "m")));
+  /* differences: 10 K is 10 degC */
+  assert_int_equal(rc_units_parse_difference("10 K", "degC", &v, err, sizeof err), RC_OK);
+  assert_true(v == 10.0);
+  assert_int_equal(rc_units_parse_difference("10 degC", "K", &v, err, sizeof err), RC_OK);
+  assert_true(v == 10.0);
+  assert_int_equal(rc_units_parse_difference("2 mm", "m", &v, err, sizeof err), RC_OK);
+  assert_true(v == 2e-3);
+  assert_int_equal(rc_units_convert(0.0, "degC", "K", &v, err, sizeof err), RC_OK);
+  assert_true(v == 273.15);
+  assert_true(rc_units_affine("degC") && rc_units_affine("K"));
+  assert_false(rc_units_affine("m") || rc_units_affine("-") || rc_units_affine("1/K"));
+  parse_fails("40 C", "degC", RC_ERR_UNIT, "degC, \xc2\xb0" "C, K");
+  parse_fails("40 deg", "degC", RC_ERR_UNIT, "\"deg\" is an angle, not a temperature");
+  parse_fails("K", "degC", RC_ERR_VALUE, "is not a number; expected a temperature");
+}
+
+/* kinematic viscosity and the expansion coefficient of the oil law */
+static void test_oil_units(void **state) {
+  (void)state;
+  assert_true(parse_ok("35 mm^2/s", "mm^2/s") == 35.0);
+  assert_true(parse_ok("35 cSt", "mm^2/s") == 35.0);
+  assert_true(parse_ok("35 mm2/s", "mm^2/s") == 35.0);
+  assert_true(parse_ok("35 mm\xc2\xb2/s", "mm^2/s") == 35.0);
+  assert_true(parse_ok("3.5e-5 m^2/s", "mm^2/s") == 35.0);
+  assert_true(rc_units_to_si(35.0, "mm^2/s") == 3.5e-5);
+  assert_true(parse_ok("6.5e-4 1/K", "1/K") == 6.5e-4);
+  parse_fails("35 mm^2", "mm^2/s", RC_ERR_UNIT, "an area, not a kinematic viscosity");
+  parse_fails("0.03 Pa s", "mm^2/s", RC_ERR_UNIT, "a dynamic viscosity, not a kinematic");
+  assert_string_equal(rc_units_dimension("1/K"), "a thermal expansion coefficient");
+}
+
 /* an unknown unit says which units the key accepts */
 static void test_unknown_unit(void **state) {
   (void)state;
@@ -171,7 +224,8 @@ static void test_known_and_accepted(void **state) {
   (void)state;
   static const char *const documented[] = {
       "s",  "steps",  "m^2", "Pa",    "A",     "m",   "kg",    "deg", "N/m",     "-",   "Pa s",
-      "mm", "kg m^2", "N",   "N s/m", "rad/s", "N m", "N m s", "A/m", "A/(m s)", "m/s", NULL};
+      "mm", "kg m^2", "N",   "N s/m", "rad/s", "N m", "N m s", "A/m", "A/(m s)", "m/s",
+      "degC", "mm^2/s", "1/K", NULL};
   char list[512];
   for (int i = 0; documented[i]; i++) assert_true(rc_units_known(documented[i]));
   assert_false(rc_units_known("furlong"));
@@ -180,6 +234,10 @@ static void test_known_and_accepted(void **state) {
   rc_units_accepted("-", list, sizeof list);
   assert_string_equal(list, "");
   assert_string_equal(rc_units_dimension("N m"), "a torque");
+  rc_units_accepted("degC", list, sizeof list);
+  assert_string_equal(list, "degC, \xc2\xb0" "C, K");
+  rc_units_accepted("mm^2/s", list, sizeof list);
+  assert_string_equal(list, "m^2/s, mm^2/s, mm2/s, cSt");
 }
 
 int main(void) {
@@ -189,6 +247,7 @@ int main(void) {
       cmocka_unit_test(test_unknown_unit),       cmocka_unit_test(test_wrong_dimension),
       cmocka_unit_test(test_dimensionless),      cmocka_unit_test(test_not_a_number),
       cmocka_unit_test(test_convert_and_number), cmocka_unit_test(test_known_and_accepted),
+      cmocka_unit_test(test_temperature),        cmocka_unit_test(test_oil_units),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
