@@ -34,6 +34,37 @@ static long rc_steps(double T, double h, bool up) {
   return (long)(up ? ceil(r) : floor(r));
 }
 
+/* ---- oil temperature (SPEC 3.8) ---- */
+
+/* the reference points of Walther's equation [degC] and its constant [mm^2/s] */
+#define RC_OIL_T40 40.0
+#define RC_OIL_T100 100.0
+#define RC_WALTHER_C 0.7
+/* temperature of the relative density's reference [degC] */
+#define RC_OIL_T15 15.0
+
+/* log10(log10(nu + 0.7)), nu in mm^2/s */
+static double rc_walther(double nu) { return log10(log10(nu + RC_WALTHER_C)); }
+
+/* log10 of the absolute temperature of T [degC] */
+static double rc_log_tk(double T) { return log10(rc_si(RC_P_T_ref, T)); }
+
+double rc_oil_nu(const rc_params *p, double T) {
+  double x40 = rc_log_tk(RC_OIL_T40), x100 = rc_log_tk(RC_OIL_T100);
+  double B = (rc_walther(p->nu40) - rc_walther(p->nu100)) / (x100 - x40);
+  double A = rc_walther(p->nu40) + B * x40;
+  return pow(10.0, pow(10.0, A - B * rc_log_tk(T))) - RC_WALTHER_C;
+}
+
+/* nu(T) r(T): kinematic viscosity times relative density [mm^2/s] */
+static double rc_oil_nu_r(const rc_params *p, double T) {
+  return rc_oil_nu(p, T) * (1.0 - p->alpha_rho * (T - RC_OIL_T15));
+}
+
+double rc_oil_factor(const rc_params *p, double T) {
+  return rc_oil_nu_r(p, T) / rc_oil_nu_r(p, p->T_ref);
+}
+
 static void rc_pwl_from_signal(const rc_signal *s, rc_pwl *out) {
   out->n = s->n;
   for (int i = 0; i < s->n; i++) {
@@ -77,13 +108,18 @@ rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
   m->btl_k = p->n_struts * p->k_spring * (p->mu_sl + tan_theta) / (1.0 + p->mu_sl * tan_theta);
   m->btl_dL0 = p->L_spring0 - p->L_spring;
 
+  /* oil temperature: one factor on both viscosities (none: as given; times 1.0
+   * changes no bit) */
+  double s_oil = p->T_oil.has ? rc_oil_factor(p, p->T_oil.v) : 1.0;
+  double mu_oil = p->mu_oil * s_oil, mu_cd = p->mu_cd * s_oil;
+
   /* cone: hydrodynamic film (4.8)-(4.10), Stribeck (4.11) */
   double alpha = rc_si(RC_P_alpha_c, p->alpha_c);
   m->cone_arm = p->R_c / sin(alpha);
   double b_i = p->b - p->n_grooves * p->a / 2.0;
   double K_CC = 1.0 + (1.0 - p->n_grooves) * p->a / b_i;
-  m->hyd_k = K_CC * 4.0 * RC_PI * p->mu_oil * p->R_c * p->R_c * p->R_c * p->b;
-  m->stribeck_k = p->mu_oil * 4.0 * RC_PI * p->R_c * p->b * sin(alpha);
+  m->hyd_k = K_CC * 4.0 * RC_PI * mu_oil * p->R_c * p->R_c * p->R_c * p->b;
+  m->stribeck_k = mu_oil * 4.0 * RC_PI * p->R_c * p->b * sin(alpha);
 
   /* chamfers (4.12), (4.24), (4.27) */
   double beta = rc_si(RC_P_beta, p->beta);
@@ -103,12 +139,12 @@ rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
   /* clutch drag: Liu's simplified (4.33) or full (4.32) model */
   switch (p->drag_model) {
     case RC_DRAG_LIU_SIMPLIFIED:
-      m->k_cd = p->N_plates * RC_PI * p->mu_cd * (p->r2 * p->r2 - p->r1 * p->r1) * p->r_m *
+      m->k_cd = p->N_plates * RC_PI * mu_cd * (p->r2 * p->r2 - p->r1 * p->r1) * p->r_m *
                 p->r_m / p->h_cd;
       break;
     case RC_DRAG_FULL: {
       double re2 = p->r_e * p->r_e, r12 = p->r1 * p->r1;
-      m->k_cd = p->N_plates * RC_PI * p->mu_cd * (re2 * re2 - r12 * r12) / (2.0 * p->h_cd);
+      m->k_cd = p->N_plates * RC_PI * mu_cd * (re2 * re2 - r12 * r12) / (2.0 * p->h_cd);
       break;
     }
     default:

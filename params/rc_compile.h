@@ -13,6 +13,16 @@
 #include "core/rc_status.h"
 #include "params/rc_params.h"
 
+/* the oil law of SPEC 3.8. Kinematic viscosity [mm^2/s] at T [degC] by
+ * Walther's equation (ASTM D341), log10(log10(nu + 0.7)) = A - B*log10(T_K),
+ * through (40 degC, oil.nu40) and (100 degC, oil.nu100); valid for nu >= 2 */
+double rc_oil_nu(const rc_params *p, double T);
+
+/* the factor on mu_cd and mu_oil at T [degC]: s = nu(T) r(T) / (nu(T_ref) r(T_ref))
+ * with the relative density r(T) = 1 - alpha_rho*(T - 15); numerator and
+ * denominator are one expression, so s(T_ref) is exactly 1 */
+double rc_oil_factor(const rc_params *p, double T);
+
 /* build the model from a validated parameter set (rc_params_load validates);
  * fails only on values the model cannot represent, with a message in diag */
 rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag);

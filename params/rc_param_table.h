@@ -3,7 +3,8 @@
  * Each row declares a parameter once:
  *   X(type, section, key, field, unit, default, lo, hi, flags, help, model)
  * type     RC_PT_REAL, _INT, _BOOL, _ENUM_<list>, _GEAR, _GEARMAP, _SHAFTMAP,
- *          _LIST (a list of reals) or _SIGNAL (a constant or a {t, v} table)
+ *          _LIST (a list of reals), _SIGNAL (a constant or a {t, v} table) or
+ *          _OPTREAL (a real, or none: no value)
  * section  dotted YAML path of the mapping that holds the key ("controller.presync")
  * key      key name inside that mapping
  * field    member of struct rc_params that holds the value
@@ -181,6 +182,17 @@
     "spline alignment at x_gear (wrapped into one pitch)", NO)                              \
   X(ENUM_COMMAND, "scenario", "command", command, "-", "engage", 0, 0, 0,                   \
     "engage the target gear, or return it to neutral", SI)                                  \
+  X(OPTREAL, "scenario", "T_oil", T_oil, "degC", "none", -40, 150, 0,                       \
+    "oil temperature: mu_cd and mu_oil scaled by s(T) (SPEC 3.8); none: as given", NO)     \
+  /* oil (SPEC 3.8: Walther / ASTM D341 through two reference viscosities) */              \
+  X(REAL, "oil", "T_ref", T_ref, "degC", "40", -40, 150, 0,                                 \
+    "oil temperature at which mu_cd and mu_oil hold", NO)                                   \
+  X(REAL, "oil", "nu40", nu40, "mm^2/s", "35.0", 2, 1e5, RC_LO_OPEN,                        \
+    "kinematic viscosity at 40 degC (assumed DCT fluid)", NO)                               \
+  X(REAL, "oil", "nu100", nu100, "mm^2/s", "7.0", 2, 1e5, RC_LO_OPEN,                       \
+    "kinematic viscosity at 100 degC (assumed)", NO)                                        \
+  X(REAL, "oil", "alpha_rho", alpha_rho, "1/K", "6.5e-4", 0, 5e-3, 0,                       \
+    "relative density r(T) = 1 - alpha_rho*(T - 15 degC)", NO)                              \
   /* controller */                                                                          \
   X(ENUM_MODE, "controller", "mode", mode, "-", "supervisor", 0, 0, 0,                      \
     "supervisor (one controller per state) or single_pi", SI)                               \

@@ -9,6 +9,7 @@
 #include <stddef.h>
 #include <string.h>
 
+#include "params/rc_compile.h"
 #include "params/rc_params_internal.h"
 #include "params/rc_units.h"
 
@@ -27,6 +28,7 @@
 #define RC_NAMES_SHAFTMAP NULL
 #define RC_NAMES_LIST NULL
 #define RC_NAMES_SIGNAL NULL
+#define RC_NAMES_OPTREAL NULL
 
 const rc_param_info rc_param_infos[RC_PARAM_COUNT] = {
 /* clang-format off */
@@ -153,6 +155,17 @@ static void rc_set_signal(void *f, int e, double v) {
   if (e >= 0 && e < ((rc_signal *)f)->n) ((rc_signal *)f)->v[e] = v;
 }
 
+static double rc_get_opt(const void *f, int e) {
+  const rc_opt_real *o = (const rc_opt_real *)f;
+  return (void)e, o->has ? o->v : NAN;
+}
+static void rc_set_opt(void *f, int e, double v) {
+  rc_opt_real *o = (rc_opt_real *)f;
+  (void)e;
+  o->has = true;
+  o->v = v;
+}
+
 /* the C type behind each enum-like parameter type */
 #define RC_ENUM_TYPES(X)         \
   X(ENUM_DRAG, rc_drag_model)    \
@@ -181,6 +194,9 @@ static int rc_range_shafts(const void *f, int *first) {
 static int rc_range_list(const void *f, int *first) { return *first = 0, ((const rc_list *)f)->n; }
 static int rc_range_signal(const void *f, int *first) {
   return *first = 0, ((const rc_signal *)f)->n;
+}
+static int rc_range_opt(const void *f, int *first) {
+  return *first = 0, ((const rc_opt_real *)f)->has ? 1 : 0;
 }
 
 /* element labels ("gearbox.ratio.R", "actuator.table_I[2]") */
@@ -307,6 +323,15 @@ static void rc_dump_signal(FILE *out, const rc_param_info *info, const void *f) 
   fputc('}', out);
 }
 
+static void rc_dump_opt(FILE *out, const rc_param_info *info, const void *f) {
+  const rc_opt_real *o = (const rc_opt_real *)f;
+  (void)info;
+  if (o->has)
+    fprintf(out, "%.17g", o->v);
+  else
+    fputs("none", out);
+}
+
 /* the trailing comment of a dumped row: its unit, or the names of an enum */
 static void rc_comment_unit(FILE *out, const rc_param_info *info, const void *f) {
   (void)f;
@@ -388,6 +413,10 @@ const rc_param_type_ops rc_param_types[RC_PT_COUNT] = {
                     rc_set_signal, rc_range_signal, rc_label_signal, rc_check_range,
                     rc_dump_signal, rc_comment_signal, rc_doc_interval, rc_yaml_parse_signal,
                     rc_spread_signal},
+  [RC_PT_OPTREAL] = {"real or none", "a real or none", sizeof(rc_opt_real), NULL, 0, 1u,
+                     rc_get_opt, rc_set_opt, rc_range_opt, rc_label_plain, rc_check_range,
+                     rc_dump_opt, rc_comment_unit, rc_doc_interval, rc_yaml_parse_optreal,
+                     rc_spread_ok},
 };
 /* clang-format on */
 #undef RC_ENUM_NAME_OPS_
@@ -668,12 +697,38 @@ static rc_status rc_check_gears(const rc_param_set *s, rc_diag *d) {
       rc_gear_names[tg], shaft == RC_SHAFT_ODD ? 1 : 2, rc_gear_names[cur], others);
 }
 
+/* the oil law (SPEC 3.8): nu40 > nu100 (> 2 by their ranges); with T_oil set,
+ * Walther's equation inside its validity, nu >= 2 mm^2/s, at T_oil and T_ref */
+static rc_status rc_check_oil(const rc_param_set *s, rc_diag *d) {
+  const rc_params *p = &s->p;
+  rc_status st = rc_check_order(s, d, RC_ERR_RANGE, RC_P_nu100, RC_P_nu40, true,
+                                "oil.nu40 > oil.nu100 > 2 mm^2/s (the oil thins as it warms)");
+  if (st != RC_OK || !p->T_oil.has) return st;
+  for (int k = 0; k < 2; k++) {
+    double T = k ? p->T_ref : p->T_oil.v, nu = rc_oil_nu(p, T);
+    if (nu >= 2.0) continue;
+    char what[700] = "T_oil";
+    if (k) {
+      char where[600];
+      rc_origin_text(s, RC_P_T_ref, where, sizeof where);
+      snprintf(what, sizeof what, "oil.T_ref (%s)", where);
+    }
+    return rc_param_fail(d, s, RC_P_T_oil, NULL, RC_ERR_RANGE,
+                         "Walther's equation gives nu = %.6g mm^2/s at %s = %.15g degC with "
+                         "oil.nu40 = %.15g and oil.nu100 = %.15g mm^2/s, below its validity; "
+                         "expected nu(T_oil) and nu(T_ref) >= 2 mm^2/s (a cooler T_oil or T_ref, "
+                         "or a thicker oil)",
+                         nu, what, T, p->nu40, p->nu100);
+  }
+  return RC_OK;
+}
+
 typedef rc_status (*rc_check_fn)(const rc_param_set *s, rc_diag *d);
 
 static const rc_check_fn rc_checks[] = {
     rc_check_ranges, rc_check_travel,  rc_check_cone,     rc_check_radii,
     rc_check_spring, rc_check_grooves, rc_check_valve,   rc_check_currents, rc_check_splines,
-    rc_check_steps,  rc_check_signals, rc_check_gears,
+    rc_check_steps,  rc_check_signals, rc_check_gears,    rc_check_oil,
 };
 
 rc_status rc_params_validate(const rc_param_set *set, rc_diag *diag) {

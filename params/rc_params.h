@@ -33,6 +33,12 @@ typedef struct rc_signal {
   double v[RC_SIGNAL_MAX];  /* value at each point [key unit] */
 } rc_signal;
 
+/* a real that may be absent: `none` in a file */
+typedef struct rc_opt_real {
+  bool has;  /* a value is given */
+  double v;  /* the value [key unit]; 0 when none */
+} rc_opt_real;
+
 /* C type of each parameter type of the table */
 #define RC_DECL_REAL(f) double f;
 #define RC_DECL_INT(f) int f;
@@ -48,6 +54,7 @@ typedef struct rc_signal {
 #define RC_DECL_SHAFTMAP(f) double f[RC_SHAFT_COUNT_];
 #define RC_DECL_LIST(f) rc_list f;
 #define RC_DECL_SIGNAL(f) rc_signal f;
+#define RC_DECL_OPTREAL(f) rc_opt_real f;
 
 /* the complete parameter set, one field per table row (see rc_param_table.h for
  * each field's key, unit and meaning) */
@@ -74,6 +81,7 @@ typedef enum rc_param_type {
   RC_PT_SHAFTMAP,
   RC_PT_LIST,
   RC_PT_SIGNAL,
+  RC_PT_OPTREAL,
   RC_PT_COUNT
 } rc_param_type;
 
@@ -140,7 +148,8 @@ rc_status rc_params_validate(const rc_param_set *set, rc_diag *diag);
 void rc_params_dump(const rc_params *p, FILE *out);
 
 /* real value of a numeric parameter, in its documented unit; element selects
- * the gear (GEARMAP), shaft (SHAFTMAP) or index (LIST), else 0 */
+ * the gear (GEARMAP), shaft (SHAFTMAP) or index (LIST), else 0. An OPTREAL that
+ * is none reads as NAN; setting it gives it a value. */
 double rc_param_get(const rc_params *p, rc_param_id id, int element);
 void rc_param_set_value(rc_params *p, rc_param_id id, int element, double value);
 

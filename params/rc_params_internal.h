@@ -97,6 +97,10 @@ rc_status rc_yaml_parse_signal(struct rc_loader *L, struct yaml_document_s *doc,
                                const struct yaml_node_s *node, const rc_param_info *info,
                                const char *label, void *f, unsigned *mask);
 
+rc_status rc_yaml_parse_optreal(struct rc_loader *L, struct yaml_document_s *doc,
+                                const struct yaml_node_s *node, const rc_param_info *info,
+                                const char *label, void *f, unsigned *mask);
+
 /* the spread checks of rc_spread.c */
 rc_status rc_spread_ok(const rc_param_info *info, const void *f, char *err, size_t size);
 rc_status rc_spread_no(const rc_param_info *info, const void *f, char *err, size_t size);

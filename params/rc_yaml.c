@@ -364,6 +364,32 @@ rc_status rc_yaml_parse_signal(rc_loader *L, yaml_document_t *doc, const yaml_no
   return rc_parse_signal(L, doc, node, info, label, (rc_signal *)f);
 }
 
+/* a real with an optional unit, or none (any case) for no value */
+rc_status rc_yaml_parse_optreal(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
+                                const rc_param_info *info, const char *label, void *f,
+                                unsigned *mask) {
+  rc_opt_real *o = (rc_opt_real *)f;
+  const char *s = rc_scalar(node);
+  double v = 0;
+  (void)doc, (void)mask;
+  if (s && node->data.scalar.style == YAML_PLAIN_SCALAR_STYLE && !strcasecmp(s, "none")) {
+    o->has = false;
+    o->v = 0;
+    return RC_OK;
+  }
+  rc_status st = rc_parse_real(L, node, info->unit, label, &v);
+  if (st != RC_OK) {
+    /* say that none is allowed too */
+    size_t n = strlen(L->diag->msg);
+    if (n + 40 < sizeof L->diag->msg)
+      snprintf(L->diag->msg + n, sizeof L->diag->msg - n, ", or none");
+    return st;
+  }
+  o->has = true;
+  o->v = v;
+  return RC_OK;
+}
+
 /* the value node of parameter id, into the set; *mask gets the elements given */
 static rc_status rc_parse_value(rc_loader *L, yaml_document_t *doc, const yaml_node_t *node,
                                 rc_param_id id, const char *label, unsigned *mask) {

@@ -1,7 +1,9 @@
 /* test_compile.c - the compile step: SI copies of the table and the derived
  * constants of the model against hand-computed numbers. */
 #include <math.h>
+#include <string.h>
 
+#include "core/rc_sim.h"
 #include "params/rc_compile.h"
 #include "util/rc_fixture.h"
 
@@ -123,6 +125,209 @@ static void test_timer_steps(void **state) {
   free(m);
 }
 
+
+/* ---- oil temperature (SPEC 3.8) ---- */
+
+/* the thesis set with overrides, loaded and validated; status, message in diag */
+static rc_status load_oil(const char *const *sets, int n, rc_param_set *set, rc_diag *diag) {
+  memset(set, 0, sizeof *set);
+  return rc_params_load(RC_THESIS, sets, n, set, diag);
+}
+
+/* Walther's equation by hand, from the two reference points (defaults):
+ *   Z(nu) = log10(log10(nu + 0.7)), x(T) = log10(T + 273.15)
+ *   Z(35) = log10(log10(35.7)) = log10(1.552668216) = 0.191078663
+ *   Z(7)  = log10(log10(7.7))  = log10(0.886490725) = -0.052325804
+ *   x(40) = log10(313.15) = 2.495752416, x(100) = log10(373.15) = 2.571883446
+ *   B = (Z(35) - Z(7)) / (x(100) - x(40)) = 0.243404467 / 0.076131030 = 3.197178167
+ *   A = Z(35) + B x(40) = 0.191078663 + 7.979365134 = 8.170443797
+ *   20 degC: x = 2.467089899, A - B x = 0.282717838, 10^ = 1.917422583,
+ *            nu = 10^1.917422583 - 0.7 = 81.984210 mm^2/s
+ *   80 degC: A - B x = 0.024164239, nu = 10^1.057217246 - 0.7 = 10.708203
+ *  120 degC: A - B x = -0.124821288, nu = 10^0.750202854 - 0.7 = 4.926040
+ * relative density r(T) = 1 - 6.5e-4 (T - 15): r(20) = 0.99675, r(40) = 0.98375,
+ * r(80) = 0.95775; s(20) = 81.984210*0.99675 / (35*0.98375) = 2.37336 */
+static double walther_hand(double nu40, double nu100, double T) {
+  double z40 = log10(log10(nu40 + 0.7)), z100 = log10(log10(nu100 + 0.7));
+  double x40 = log10(40 + 273.15), x100 = log10(100 + 273.15);
+  double B = (z40 - z100) / (x100 - x40), A = z40 + B * x40;
+  return pow(10, pow(10, A - B * log10(T + 273.15))) - 0.7;
+}
+
+/* the law against SPEC 3.8's check values and the formula by hand */
+static void test_oil_law(void **state) {
+  (void)state;
+  rc_param_set *set = calloc(1, sizeof *set);
+  rc_diag diag = {{0}};
+  assert_non_null(set);
+  assert_int_equal(load_oil(NULL, 0, set, &diag), RC_OK);
+  const rc_params *p = &set->p;
+  assert_false(p->T_oil.has); /* default none */
+  assert_true(p->T_ref == 40 && p->nu40 == 35 && p->nu100 == 7 && p->alpha_rho == 6.5e-4);
+  /* the reference points themselves */
+  assert_close(rc_oil_nu(p, 40), 35.0, 1e-12);
+  assert_close(rc_oil_nu(p, 100), 7.0, 1e-12);
+  /* SPEC 3.8 check values, to the digits given */
+  assert_close(rc_oil_nu(p, 20), 81.98, 0.005);
+  assert_close(rc_oil_nu(p, 80), 10.708, 0.0005);
+  assert_close(rc_oil_nu(p, 120), 4.926, 0.0005);
+  assert_close(rc_oil_factor(p, 20), 2.3734, 0.00005);
+  assert_close(rc_oil_factor(p, 80), 0.29786, 0.000005);
+  /* the hand computation above, to its printed digits */
+  assert_close(rc_oil_nu(p, 20), 81.984210, 1e-6);
+  assert_close(rc_oil_nu(p, 80), 10.708203, 1e-6);
+  assert_close(rc_oil_nu(p, 120), 4.926040, 1e-6);
+  assert_close(rc_oil_factor(p, 20), 81.984210 * 0.99675 / (35 * 0.98375), 1e-6);
+  /* the formula written out, over the whole range and for another oil */
+  for (double T = -40; T <= 150; T += 9.5) {
+    assert_close(rc_oil_nu(p, T), walther_hand(35, 7, T), 1e-12 * walther_hand(35, 7, T));
+    double r = (1 - 6.5e-4 * (T - 15)) / (1 - 6.5e-4 * (40 - 15));
+    assert_close(rc_oil_factor(p, T), walther_hand(35, 7, T) / 35 * r,
+                 1e-12 * rc_oil_factor(p, T));
+  }
+  /* colder is thicker: s falls strictly with T */
+  for (double T = -40; T < 150; T += 1) assert_true(rc_oil_factor(p, T + 1) < rc_oil_factor(p, T));
+  const char *other[] = {"oil.nu40=68", "oil.nu100=9.5", "oil.alpha_rho=7e-4", "oil.T_ref=60"};
+  assert_int_equal(load_oil(other, RC_NSETS(other), set, &diag), RC_OK);
+  assert_close(rc_oil_nu(p, 0), walther_hand(68, 9.5, 0), 1e-12 * walther_hand(68, 9.5, 0));
+  double s0 = walther_hand(68, 9.5, 0) * (1 - 7e-4 * (0 - 15)) /
+              (walther_hand(68, 9.5, 60) * (1 - 7e-4 * (60 - 15)));
+  assert_close(rc_oil_factor(p, 0), s0, 1e-12 * s0);
+  free(set);
+}
+
+/* s(T_ref) is exactly 1, whatever T_ref, so a run at T_ref is the run without T_oil */
+static void test_oil_at_t_ref_is_identity(void **state) {
+  (void)state;
+  rc_param_set *set = calloc(1, sizeof *set);
+  rc_diag diag = {{0}};
+  assert_non_null(set);
+  static const double refs[] = {40, 63.7, -12.25, 149.9};
+  for (size_t i = 0; i < sizeof refs / sizeof refs[0]; i++) {
+    char ref[64];
+    snprintf(ref, sizeof ref, "oil.T_ref=%.17g", refs[i]);
+    const char *sets[] = {ref};
+    assert_int_equal(load_oil(sets, 1, set, &diag), RC_OK);
+    assert_true(rc_oil_factor(&set->p, refs[i]) == 1.0);
+  }
+  free(set);
+  /* the model and a whole run, bit for bit: none, T_ref in degC, T_ref in K */
+  const char *at_ref[] = {"scenario.T_oil=40"};
+  const char *at_ref_k[] = {"scenario.T_oil=313.15 K"};
+  const char *moved[] = {"oil.T_ref=55.5", "scenario.T_oil=55.5 degC"};
+  const char *files[] = {RC_DOWNSHIFT, RC_UPSHIFT};
+  for (int f = 0; f < 2; f++) {
+    rc_model *m0 = rc_fixture_model(files[f], NULL, 0);
+    rc_model *ms[3] = {rc_fixture_model(files[f], at_ref, 1),
+                       rc_fixture_model(files[f], at_ref_k, 1),
+                       rc_fixture_model(files[f], moved, 2)};
+    rc_data *d0 = calloc(1, sizeof *d0), *d1 = calloc(1, sizeof *d1);
+    assert_non_null(d0);
+    assert_non_null(d1);
+    rc_inputs in = rc_inputs_nominal(m0);
+    rc_outcome o0 = rc_run(m0, &in, d0, NULL);
+    assert_int_equal(o0, RC_OUTCOME_ENGAGED);
+    for (int k = 0; k < 3; k++) {
+      assert_memory_equal(m0, ms[k], sizeof *m0);
+      memset(d1, 0, sizeof *d1);
+      assert_int_equal(rc_run(ms[k], &in, d1, NULL), o0);
+      assert_memory_equal(&d0->res, &d1->res, sizeof d0->res);
+      assert_int_equal(d0->step, d1->step);
+      free(ms[k]);
+    }
+    free(d0);
+    free(d1);
+    free(m0);
+  }
+}
+
+/* the factor reaches both viscosities and nothing else */
+static void test_oil_scales_viscosities(void **state) {
+  (void)state;
+  rc_param_set *set = calloc(1, sizeof *set);
+  rc_diag diag = {{0}};
+  assert_non_null(set);
+  assert_int_equal(load_oil(NULL, 0, set, &diag), RC_OK);
+  double s20 = rc_oil_factor(&set->p, 20);
+  free(set);
+  rc_model *m0 = rc_fixture_model(RC_THESIS, NULL, 0);
+  const char *cold[] = {"scenario.T_oil=20"};
+  rc_model *m = rc_fixture_model(RC_THESIS, cold, 1);
+  assert_close(m->k_cd, m0->k_cd * s20, 1e-15 * m->k_cd);
+  assert_close(m->hyd_k, m0->hyd_k * s20, 1e-15 * m->hyd_k);
+  assert_close(m->stribeck_k, m0->stribeck_k * s20, 1e-15 * m->stribeck_k);
+  /* by hand: Liu's coefficient with mu_cd*s(20) */
+  double k = 8 * pi * 0.0315 * 2.37336 * (0.106 * 0.106 - 0.0965 * 0.0965) * 0.10125 * 0.10125 /
+             4.1e-4;
+  assert_close(m->k_cd, k, 1e-5 * k);
+  /* everything else as without T_oil */
+  rc_model copy = *m;
+  copy.k_cd = m0->k_cd;
+  copy.hyd_k = m0->hyd_k;
+  copy.stribeck_k = m0->stribeck_k;
+  assert_memory_equal(&copy, m0, sizeof copy);
+  free(m);
+  /* the full drag model is scaled the same way */
+  const char *full0[] = {"clutch_drag.model=full"};
+  const char *full[] = {"clutch_drag.model=full", "scenario.T_oil=80"};
+  m0 = rc_fixture_model(RC_THESIS, full0, 1);
+  m = rc_fixture_model(RC_THESIS, full, 2);
+  assert_close(m->k_cd, m0->k_cd * 0.297862598, 1e-8 * m->k_cd);
+  free(m);
+  free(m0);
+}
+
+/* validity: -40..150 degC, nu40 > nu100 > 2, nu >= 2 at T_oil and T_ref; units */
+static void test_oil_validation(void **state) {
+  (void)state;
+  rc_param_set *set = calloc(1, sizeof *set);
+  rc_diag diag = {{0}};
+  assert_non_null(set);
+  static const struct {
+    const char *sets[3];
+    rc_status st;
+    const char *msg;
+  } cases[] = {
+      {{"scenario.T_oil=-41"}, RC_ERR_RANGE, "scenario.T_oil: -41 degC is out of range"},
+      {{"scenario.T_oil=150.5"}, RC_ERR_RANGE, "scenario.T_oil: 150.5 degC is out of range"},
+      {{"scenario.T_oil=500 K"}, RC_ERR_RANGE, "226.85 degC is out of range; expected <= 150"},
+      {{"scenario.T_oil=40 deg"}, RC_ERR_UNIT, "\"deg\" is an angle, not a temperature"},
+      {{"scenario.T_oil=warm"}, RC_ERR_VALUE, "with unit one of degC, \xc2\xb0" "C, K, or none"},
+      {{"oil.T_ref=-50"}, RC_ERR_RANGE, "oil.T_ref: -50 degC is out of range"},
+      {{"oil.nu100=2"}, RC_ERR_RANGE, "oil.nu100: 2 mm^2/s is out of range; expected > 2"},
+      {{"oil.nu100=40"}, RC_ERR_RANGE, "nu100 = 40 mm^2/s is not less than nu40 = 35"},
+      {{"oil.nu40=7"}, RC_ERR_RANGE, "oil.nu40: nu40 = 7 mm^2/s is not greater than nu100"},
+      {{"oil.alpha_rho=0.01"}, RC_ERR_RANGE, "oil.alpha_rho: 0.01 1/K is out of range"},
+      /* a thin oil: nu(150) = 0.98 mm^2/s with nu100 = 2.5, outside Walther's validity */
+      {{"oil.nu100=2.5", "scenario.T_oil=150"}, RC_ERR_RANGE,
+       "scenario.T_oil: Walther's equation gives nu = 0.981669 mm^2/s at T_oil = 150 degC"},
+      {{"oil.nu100=2.5", "oil.T_ref=150", "scenario.T_oil=20"}, RC_ERR_RANGE,
+       "scenario.T_oil: Walther's equation gives nu = 0.981669 mm^2/s at oil.T_ref (--set"},
+  };
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    int n = 0;
+    while (n < 3 && cases[i].sets[n]) n++;
+    rc_status st = load_oil(cases[i].sets, n, set, &diag);
+    if (st != cases[i].st || !strstr(diag.msg, cases[i].msg))
+      print_error("case %zu: %d \"%s\"; wanted %d with \"%s\"\n", i, st, diag.msg, cases[i].st,
+                  cases[i].msg);
+    assert_int_equal(st, cases[i].st);
+    assert_non_null(strstr(diag.msg, cases[i].msg));
+  }
+  /* the same thin oil is fine while T_oil is none (the law is not used), and at
+   * the ends of the range with the default oil */
+  const char *thin[] = {"oil.nu100=2.5"};
+  assert_int_equal(load_oil(thin, 1, set, &diag), RC_OK);
+  const char *ends[][1] = {{"scenario.T_oil=-40"}, {"scenario.T_oil=150"}, {"scenario.T_oil=none"}};
+  for (int i = 0; i < 3; i++) assert_int_equal(load_oil(ends[i], 1, set, &diag), RC_OK);
+  assert_false(set->p.T_oil.has);
+  const char *unit[] = {"scenario.T_oil=353.15 K"};
+  assert_int_equal(load_oil(unit, 1, set, &diag), RC_OK);
+  assert_true(set->p.T_oil.has);
+  assert_close(set->p.T_oil.v, 80.0, 1e-12);
+  free(set);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_si_copies),
@@ -132,6 +337,10 @@ int main(void) {
       cmocka_unit_test(test_hydrodynamic_constant),
       cmocka_unit_test(test_step_counts),
       cmocka_unit_test(test_timer_steps),
+      cmocka_unit_test(test_oil_law),
+      cmocka_unit_test(test_oil_at_t_ref_is_identity),
+      cmocka_unit_test(test_oil_scales_viscosities),
+      cmocka_unit_test(test_oil_validation),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
