@@ -18,7 +18,12 @@
  *   its text, uniform(-pitch/2, pitch/2), may also be written out for z;
  * - a nested mapping in spread: (clutch_drag: {mu_cd: ...}) is the same as the
  *   dotted key; a spread.* override may quote its text ('...' or "...");
- * - for uniform (and ±r%) mean and sd are 0: unused. */
+ * - for uniform (and ±r%) mean and sd are 0: unused;
+ * - a temperature (scenario.T_oil, oil.T_ref: a unit with another zero) takes
+ *   uniform, normal and truncnormal only: ±r% and lognormal would depend on
+ *   the scale's zero; an sd is a difference, so 10 K is 10 degC;
+ * - a key that is none (scenario.T_oil) takes absolute distributions; ±r% of it
+ *   is refused. */
 #include "params/rc_spread.h"
 
 #include <ctype.h>
@@ -51,19 +56,22 @@ typedef struct rc_dist_row {
   const char *arg[4];  /* argument names, for messages */
   size_t field[4];     /* offsetof(rc_spread, <field of argument j>) */
   unsigned unitless;   /* bit j: argument j is a plain factor, not in the key's unit */
+  unsigned difference; /* bit j: argument j is a difference of values (an sd): in
+                          the key's unit without a scale's zero (10 K is 10 degC) */
 } rc_dist_row;
 
 #define RC_F_(m) offsetof(rc_spread, m)
 static const rc_dist_row rc_dists[] = {
-    {"uniform", RC_DIST_UNIFORM, 2, {"lo", "hi"}, {RC_F_(lo), RC_F_(hi)}, 0u},
-    {"normal", RC_DIST_NORMAL, 2, {"mean", "sd"}, {RC_F_(mean), RC_F_(sd)}, 0u},
+    {"uniform", RC_DIST_UNIFORM, 2, {"lo", "hi"}, {RC_F_(lo), RC_F_(hi)}, 0u, 0u},
+    {"normal", RC_DIST_NORMAL, 2, {"mean", "sd"}, {RC_F_(mean), RC_F_(sd)}, 0u, 2u},
     {"truncnormal",
      RC_DIST_TRUNCNORMAL,
      4,
      {"mean", "sd", "lo", "hi"},
      {RC_F_(mean), RC_F_(sd), RC_F_(lo), RC_F_(hi)},
-     0u},
-    {"lognormal", RC_DIST_LOGNORMAL, 2, {"median", "gsd"}, {RC_F_(mean), RC_F_(sd)}, 2u},
+     0u,
+     2u},
+    {"lognormal", RC_DIST_LOGNORMAL, 2, {"median", "gsd"}, {RC_F_(mean), RC_F_(sd)}, 2u, 0u},
 };
 #undef RC_F_
 #define RC_DIST_COUNT ((int)(sizeof rc_dists / sizeof rc_dists[0]))
@@ -244,6 +252,13 @@ static rc_status rc_parse_relative(const char *text, const char *rest, const rc_
     snprintf(err, size, "r = %.15g %% is negative; expected \xc2\xb1r%% with r >= 0", r);
     return RC_ERR_VALUE;
   }
+  if (isnan(nominal)) {
+    snprintf(err, size,
+             "\xc2\xb1%.15g%% of none: the key has no value to spread around; expected an "
+             "absolute distribution like uniform(lo, hi)",
+             r);
+    return RC_ERR_VALUE;
+  }
   if (nominal == 0 || !isfinite(nominal)) {
     snprintf(err, size,
              "\xc2\xb1%.15g%% of a nominal value of %.15g%s%s is no spread; expected "
@@ -323,7 +338,11 @@ static rc_status rc_parse_call(const char *text, const rc_param_info *info, rc_s
                row->arg[j], row->name);
       return RC_ERR_VALUE;
     }
-    st = rc_units_parse(arg, unit, (double *)((char *)out + row->field[j]), why, sizeof why);
+    double *field = (double *)((char *)out + row->field[j]);
+    if (row->difference >> j & 1u)
+      st = rc_units_parse_difference(arg, unit, field, why, sizeof why);
+    else
+      st = rc_units_parse(arg, unit, field, why, sizeof why);
     if (st != RC_OK) {
       snprintf(err, size, "argument %d (%s) of %s: %s", j + 1, row->arg[j], row->name, why);
       return st;
@@ -357,6 +376,16 @@ rc_status rc_spread_parse(const char *text, const rc_param_info *info, double no
     return RC_ERR_VALUE;
   }
   size_t prefix = rc_relative_prefix(buf);
+  /* a ratio of temperatures depends on the scale's zero (10 % of 40 degC is not
+   * 10 % of 313.15 K): only absolute distributions */
+  if (rc_units_affine(info->unit) &&
+      (prefix || !strncmp(buf, "lognormal", strlen("lognormal")))) {
+    snprintf(err, err_size,
+             "%s of %s depends on the zero of its scale (degC or K); expected uniform, "
+             "normal or truncnormal, like uniform(30 degC, 110 degC)",
+             prefix ? "a relative spread" : "a lognormal", rc_units_dimension(info->unit));
+    return RC_ERR_VALUE;
+  }
   if (prefix)
     st = rc_parse_relative(buf, buf + prefix, info, nominal, out, err, err_size);
   else

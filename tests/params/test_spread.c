@@ -4,6 +4,7 @@
  * file:line: key message, the SPEC 3.4 geometry corner and single-key
  * validation, quantiles and apply, and the shipped sweep files. All expected
  * numbers are worked out by hand in the comments. */
+#include <math.h>
 #include <string.h>
 
 #include "params/rc_params.h"
@@ -805,6 +806,75 @@ static void test_apply(void **state) {
   free(p);
 }
 
+
+/* ---- the oil temperature: an affine unit, a key that may be none ---- */
+
+static void test_oil_temperature(void **state) {
+  fx *f = *state;
+  /* absolute forms in degC and K; an sd is a difference: 10 K is 10 degC */
+  rc_spread s = parsed("scenario.T_oil", "uniform(30 degC, 110 degC)", NAN);
+  assert_int_equal(s.kind, RC_DIST_UNIFORM);
+  assert_true(s.lo == 30 && s.hi == 110);
+  s = parsed("scenario.T_oil", "uniform(30, 110)", NAN);
+  assert_true(s.lo == 30 && s.hi == 110);
+  s = parsed("scenario.T_oil", "uniform(303.15 K, 383.15 K)", NAN);
+  assert_close(s.lo, 30, 1e-12);
+  assert_close(s.hi, 110, 1e-12);
+  s = parsed("scenario.T_oil", "normal(70 degC, 10 K)", NAN);
+  assert_true(s.mean == 70 && s.sd == 10);
+  assert_true(s.lo == -40 && s.hi == 150); /* truncated to the key's range */
+  s = parsed("scenario.T_oil", "truncnormal(343.15 K, 5 degC, 30 degC, 110)", NAN);
+  assert_close(s.mean, 70, 1e-12);
+  assert_true(s.sd == 5 && s.lo == 30 && s.hi == 110);
+  s = parsed("oil.T_ref", "uniform(35, 45)", 40);
+  assert_true(s.lo == 35 && s.hi == 45);
+  /* relative forms and lognormal depend on the scale's zero: refused */
+  parse_fails("scenario.T_oil", "\xc2\xb1" "10%", 40, RC_ERR_VALUE,
+              "a relative spread of a temperature depends on the zero of its scale");
+  parse_fails("scenario.T_oil", "+-10%", NAN, RC_ERR_VALUE, "expected uniform, normal or");
+  parse_fails("scenario.T_oil", "lognormal(70, 1.1)", 40, RC_ERR_VALUE,
+              "a lognormal of a temperature");
+  /* beyond the validity of the law */
+  parse_fails("scenario.T_oil", "uniform(-50 degC, 20 degC)", NAN, RC_ERR_RANGE,
+              "lo = -50 degC is outside the range of scenario.T_oil; expected lo >= -40 degC");
+  parse_fails("scenario.T_oil", "normal(120, 10)", NAN, RC_ERR_RANGE, "mean + 6 sd = 180 degC");
+  parse_fails("scenario.T_oil", "uniform(30 mm, 40 mm)", NAN, RC_ERR_UNIT,
+              "\"mm\" is a length, not a temperature");
+  /* ±r% of a key that is none has no nominal */
+  parse_fails("clutch_drag.mu_cd", "\xc2\xb1" "10%", NAN, RC_ERR_VALUE, "of none");
+
+  /* a sweep over the oil temperature of a set without T_oil, with mu_cd spread too */
+  assert_int_equal(load_spread(f, "a.yaml",
+                               "  scenario.T_oil: uniform(30 degC, 110 degC)\n"
+                               "  clutch_drag.mu_cd: \xc2\xb1" "20%\n",
+                               NULL, 0),
+                   RC_OK);
+  assert_false(f->t->set->p.T_oil.has);
+  const rc_spread *t = find(&f->sp, "scenario.T_oil");
+  assert_non_null(t);
+  assert_true(t->lo == 30 && t->hi == 110);
+  /* sample u = 0.25: 30 + 0.25*80 = 50 degC, mu_cd 0.0252 + 0.25*0.0126 = 0.02835 */
+  rc_param_set *w = malloc(sizeof *w);
+  assert_non_null(w);
+  *w = *f->t->set;
+  for (int j = 0; j < f->sp.n; j++)
+    rc_spread_apply(&f->sp.s[j], &w->p, rc_spread_quantile(&f->sp.s[j], 0.25));
+  assert_true(w->p.T_oil.has && w->p.T_oil.v == 50);
+  assert_close(w->p.mu_cd, 0.02835, TOL);
+  assert_int_equal(rc_params_validate(w, &f->t->diag), RC_OK);
+  free(w);
+  /* each end of the spread must pass the oil law: a thin oil fails at the hot end
+   * (nu(150 degC) = 0.98 mm^2/s with nu100 = 2.5 mm^2/s) */
+  const char *thin[] = {"oil.nu100=2.5"};
+  assert_int_equal(load_spread(f, "b.yaml", "  scenario.T_oil: uniform(20, 150)\n", thin, 1),
+                   RC_ERR_RANGE);
+  assert_has(f->t->diag.msg, "b.yaml:3: spread.scenario.T_oil: at its hi end (scenario.T_oil = "
+                             "150 degC, the rest nominal) the parameter set is invalid: ");
+  assert_has(f->t->diag.msg, "Walther's equation gives nu = 0.981669 mm^2/s at T_oil = 150 degC");
+  assert_int_equal(load_spread(f, "c.yaml", "  scenario.T_oil: uniform(20, 100)\n", thin, 1),
+                   RC_OK);
+}
+
 /* ---- the shipped sweep files ---- */
 
 static void check_sweep(fx *f, const char *file, const char *const *keys, int n_keys) {
@@ -871,6 +941,7 @@ int main(void) {
       T(test_quantile_lognormal),
       T(test_quantile_open_end),
       T(test_apply),
+      T(test_oil_temperature),
       T(test_sweep_files),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
