@@ -42,7 +42,7 @@ synchronizer:
   mu_v: 0.02
   S1: 0.5
   S2: 5
-  mu_oil: 0.07221           # Pa s (mu in Table 2)
+  mu_oil: 0.07221           # Pa s (mu in Table 2; at oil.T_ref)
   h0: 1.0e-5                # m
   h_min: 1.0e-6             # m
   pitch: 10                 # mm (p in Table 2)
@@ -58,7 +58,8 @@ synchronizer:
 clutch_drag:
   model: liu_simplified     # liu_simplified | full | none
   N_plates: 8               # (N in Table 2)
-  mu_cd: 0.0315             # Pa s
+  mu_cd: 0.0315             # Pa s (at oil.T_ref: the assumed fluid's dynamic viscosity
+                            #       at 40 degC, nu ~ 37 mm^2/s at 850 kg/m^3)
   r1: 0.0965                # m
   r2: 0.106                 # m
   r_m: 0.10125              # m
@@ -72,3 +73,13 @@ scenario:
   target_gear: 2
   w_cc: 2000 rpm            # constant, or {t: [...], v: [...]} piecewise linear
   w_oc: 1400 rpm            # open-clutch speed at t = 0, or a measured trace (SPEC 3.6)
+  T_oil: none               # degC (SPEC 3.8); none: the viscosities as given (the
+                            #      thesis' gearbox at working temperature)
+# oil temperature law (SPEC 3.8), used only when scenario.T_oil is set: mu_cd and
+# mu_oil scale with Walther's equation through (40 degC, nu40), (100 degC, nu100)
+# and the relative density 1 - alpha_rho*(T - 15 degC). Table 2 gives no oil data.
+oil:
+  T_ref: 40                 # degC (assumed: where Table 2's mu_cd and mu_oil hold)
+  nu40: 35.0                # mm^2/s (assumed: a typical DCT fluid)
+  nu100: 7.0                # mm^2/s (assumed)
+  alpha_rho: 6.5e-4         # 1/K (assumed: typical of mineral and synthetic oils)
