@@ -847,7 +847,9 @@ static void rc_md_units(FILE *out) {
   fputs(
       "\n## Units\n\nA value may be a bare number in the key's unit or a string "
       "`\"<number> <unit>\"`\nin any unit of the same dimension. `*` and a middle dot "
-      "may stand for the space\nbetween factors (`N*m`, `kg*m^2`).\n\n"
+      "may stand for the space\nbetween factors (`N*m`, `kg*m^2`). A temperature "
+      "converts with the zero of its scale\n(`\"313.15 K\"` is 40 degC); a spread's "
+      "standard deviation is a difference (`10 K` is 10 degC).\n\n"
       "| unit | quantity | accepted unit strings |\n|---|---|---|\n",
       out);
   for (int i = 0; i < RC_PARAM_COUNT; i++) {
