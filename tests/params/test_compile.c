@@ -267,6 +267,7 @@ static void test_oil_scales_viscosities(void **state) {
   copy.stribeck_k = m0->stribeck_k;
   assert_memory_equal(&copy, m0, sizeof copy);
   free(m);
+  free(m0);
   /* the full drag model is scaled the same way */
   const char *full0[] = {"clutch_drag.model=full"};
   const char *full[] = {"clutch_drag.model=full", "scenario.T_oil=80"};
