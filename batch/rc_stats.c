@@ -120,7 +120,9 @@ bool rc_outcome_is_failure(rc_outcome o) {
   }
 }
 
-bool rc_outcome_is_simulated(rc_outcome o) { return o > RC_OUTCOME_NONE && o < RC_OUTCOME_COUNT_; }
+bool rc_outcome_is_simulated(rc_outcome o) {
+  return o > RC_OUTCOME_NONE && o < RC_OUTCOME_COUNT_ && o != RC_OUTCOME_INVALID;
+}
 
 /* ---- Wilson interval ---- */
 

@@ -118,6 +118,7 @@ typedef struct rc_rep_sweep {
   const char *db;
   long n, engaged, blockouts;
   double rate, lo, hi;      /* block-out rate */
+  long simulated;           /* samples simulated (all but INVALID) */
   long failures;            /* every simulated sample that did not engage */
   double frate, flo, fhi;   /* failure rate and its 95 % Wilson interval */
   rc_rep_outcome oc[RC_OUTCOME_COUNT_];
@@ -647,15 +648,15 @@ static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts 
   for (int k = 1; k < RC_OUTCOME_COUNT_; k++) w->n += w->oc[k].count;
   w->engaged = w->oc[RC_OUTCOME_ENGAGED].count;
   w->blockouts = w->oc[RC_OUTCOME_BLOCKOUT].count;
-  w->rate = w->n ? (double)w->blockouts / (double)w->n : NAN;
-  rc_wilson(w->blockouts, w->n, rc_rep_z95, &w->lo, &w->hi);
-  long simulated = 0;
+  /* rates are over the simulated samples (INVALID sets are not simulated) */
   for (int k = 1; k < RC_OUTCOME_COUNT_; k++) {
-    if (rc_outcome_is_simulated((rc_outcome)k)) simulated += w->oc[k].count;
+    if (rc_outcome_is_simulated((rc_outcome)k)) w->simulated += w->oc[k].count;
     if (rc_outcome_is_failure((rc_outcome)k)) w->failures += w->oc[k].count;
   }
-  w->frate = simulated ? (double)w->failures / (double)simulated : NAN;
-  rc_wilson(w->failures, simulated, rc_rep_z95, &w->flo, &w->fhi);
+  w->rate = w->simulated ? (double)w->blockouts / (double)w->simulated : NAN;
+  rc_wilson(w->blockouts, w->simulated, rc_rep_z95, &w->lo, &w->hi);
+  w->frate = w->simulated ? (double)w->failures / (double)w->simulated : NAN;
+  rc_wilson(w->failures, w->simulated, rc_rep_z95, &w->flo, &w->fhi);
   w->sum_ok = w->sum_present && w->sum_n == w->n;
   for (int k = 1; k < RC_OUTCOME_COUNT_ && w->sum_ok; k++)
     if (w->sum_count[k] != w->oc[k].count) w->sum_ok = false;
@@ -1325,8 +1326,9 @@ static void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
           w->blockouts ? "" : " good", w->rate);
   rc_html_text(f, r);
   fprintf(f, "</div><div class=\"d\">");
-  rc_html_printf(f, "%ld of %ld samples block out; 95 %% Wilson interval %s – %s", w->blockouts,
-                 w->n, rc_rep_pct(w->lo, lo, sizeof lo), rc_rep_pct(w->hi, hi, sizeof hi));
+  rc_html_printf(f, "%ld of %ld simulated samples block out; 95 %% Wilson interval %s – %s",
+                 w->blockouts, w->simulated, rc_rep_pct(w->lo, lo, sizeof lo),
+                 rc_rep_pct(w->hi, hi, sizeof hi));
   fputs("</div></div>\n", f);
 
   /* outcomes */

@@ -219,9 +219,31 @@ static void test_spearman_large(void **state) {
   free(y);
 }
 
+/* SPEC 8: the failure set is every simulated outcome but ENGAGED (and NEUTRAL,
+ * the end of a return); INVALID sets are not simulated and not failures */
+static void test_outcome_classes(void **state) {
+  (void)state;
+  const rc_outcome failures[] = {RC_OUTCOME_BLOCKOUT, RC_OUTCOME_SYNC_FAIL,
+                                 RC_OUTCOME_EARLY_UNBLOCK, RC_OUTCOME_DESYNC_ABORT,
+                                 RC_OUTCOME_TIMEOUT, RC_OUTCOME_NUMERIC};
+  int n_fail = 0;
+  for (int o = RC_OUTCOME_NONE + 1; o < RC_OUTCOME_COUNT_; o++) n_fail += rc_outcome_is_failure(o);
+  assert_int_equal(n_fail, 6);
+  for (size_t i = 0; i < sizeof failures / sizeof failures[0]; i++) {
+    assert_true(rc_outcome_is_failure(failures[i]));
+    assert_true(rc_outcome_is_simulated(failures[i]));
+  }
+  assert_false(rc_outcome_is_failure(RC_OUTCOME_ENGAGED));
+  assert_true(rc_outcome_is_simulated(RC_OUTCOME_ENGAGED));
+  assert_false(rc_outcome_is_failure(RC_OUTCOME_INVALID));
+  assert_false(rc_outcome_is_simulated(RC_OUTCOME_INVALID));
+  assert_false(rc_outcome_is_simulated(RC_OUTCOME_NONE));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_wilson_hand),
+      cmocka_unit_test(test_outcome_classes),
       cmocka_unit_test(test_quantile_type7),
       cmocka_unit_test(test_describe_known),
       cmocka_unit_test(test_describe_edges),

@@ -256,7 +256,7 @@ static void want_db_rate(const char *db, const char *html, const rc_report_resul
   assert_true(value == (double)k / (double)n);
   assert_int_equal(res->n, n);
   assert_int_equal(res->blockouts, k);
-  snprintf(nn, sizeof nn, "%ld of %ld samples block out", k, n);
+  snprintf(nn, sizeof nn, "%ld of %ld simulated samples block out", k, n);
   assert_has(html, nn);
 }
 
