@@ -2,6 +2,8 @@
  * a parameter file into a model. */
 #include "app/rc_cli.h"
 
+#include "params/rc_compile.h"
+
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>

@@ -15,7 +15,7 @@
 static const char rc_batch_usage[] =
     "usage: railcal batch FILE [--samples N] [--seed S] [--threads T] [--plan mc|lhs|sobol]\n"
     "                     [--out results.db] [--resume] [--shard k/K] [--set key.path=value]...\n"
-    "                     [--json] [--quiet]\n"
+    "                     [--engine lanes|scalar] [--json] [--quiet]\n"
     "\n"
     "Runs a Monte-Carlo sweep of the preselection in FILE over the distributions of its\n"
     "spread: section (scenario.z is always sampled over one pitch unless the section\n"
@@ -41,6 +41,8 @@ static const char rc_batch_usage[] =
     "                        contiguous range [(k-1)N/K, kN/K)\n"
     "  --set key.path=value  override a parameter, or a spread: --set 'spread.clutch_drag.mu_cd=±10%'\n"
     "  --batch-size B        samples per database transaction (default 2048)\n"
+    "  --engine E            lanes (default: 4 samples in lock step per thread) or\n"
+    "                        scalar (one at a time, the reference); same results\n"
     "  --json                print the summary as one JSON object\n"
     "  --quiet               no progress line\n"
     "  -h, --help            this text\n"
@@ -90,6 +92,7 @@ int rc_cmd_batch(int argc, char **argv) {
   uint64_t samples = 0, seed = 0, batch_size = 2048;
   bool have_samples = false, have_seed = false, resume = false, json = false, quiet = false;
   int threads = omp_get_num_procs(), shard_k = 1, shard_n = 1;
+  rc_engine engine = RC_ENGINE_LANES;
 
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -117,6 +120,10 @@ int rc_cmd_batch(int argc, char **argv) {
       if (!has_arg || !rc_parse_u64(argv[++i], &batch_size) || batch_size < 1 ||
           batch_size > 1000000)
         return rc_cli_usage_error("batch", "--batch-size needs a number from 1 to 1000000");
+    } else if (strcmp(a, "--engine") == 0) {
+      int e = has_arg ? rc_engine_parse(argv[++i]) : -1;
+      if (e < 0) return rc_cli_usage_error("batch", "--engine needs lanes or scalar");
+      engine = (rc_engine)e;
     } else if (strcmp(a, "--plan") == 0) {
       if (!has_arg) return rc_cli_usage_error("batch", "--plan needs mc, lhs or sobol");
       plan_name = argv[++i];
@@ -177,6 +184,7 @@ int rc_cmd_batch(int argc, char **argv) {
       .shard_k = shard_k,
       .shard_n = shard_n,
       .threads = threads,
+      .engine = engine,
       .batch_size = (size_t)batch_size,
       .out_path = out_path,
       .resume = resume,

@@ -15,6 +15,8 @@ rc_status rc_batch_ctx_init(rc_batch_ctx *ctx, const rc_param_set *nominal,
                             uint64_t n, rc_diag *diag) {
   ctx->nominal = nominal;
   ctx->spread = spread;
+  ctx->engine = RC_ENGINE_LANES;
+  ctx->lanes = RC_LANES_W;
   int dims = spread->n > 0 ? spread->n : 1;
   return rc_sampler_init(&ctx->sampler, plan, seed, n, dims, diag);
 }
@@ -27,7 +29,10 @@ rc_worker *rc_worker_new(const rc_batch_ctx *ctx) {
 
 void rc_worker_free(rc_worker *w) { free(w); }
 
-void rc_batch_sample(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_sample_row *row) {
+/* draw sample i's inputs into row and build its model into *m; false when the
+ * sampled set is invalid (row->res is then the NUMERIC record) */
+static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_model *m,
+                             rc_sample_row *row) {
   const rc_spread_set *sp = ctx->spread;
   double u[RC_PLAN_MAX_DIMS];
   rc_sampler_point(&ctx->sampler, i, u);
@@ -41,21 +46,87 @@ void rc_batch_sample(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_sampl
   /* spreads are checked one key at a time at load; two of them together may still
    * cross a consistency check: such a sample is kept as NUMERIC, not simulated */
   rc_diag diag;
-  if (sp->n > 1 && rc_params_validate(&w->set, &diag) != RC_OK) goto invalid;
-  if (rc_model_build(&w->set.p, &w->m, &diag) != RC_OK) goto invalid;
-  rc_inputs in = {.z = w->m.z, .seed = ctx->sampler.seed, .sample = i};
-  rc_run(&w->m, &in, &w->d, NULL);
-  row->res = w->d.res;
-  return;
-invalid:
-  memset(&row->res, 0, sizeof row->res);
-  row->res.outcome = RC_OUTCOME_NUMERIC;
-  row->res.t_engage = NAN;
+  if ((sp->n > 1 && rc_params_validate(&w->set, &diag) != RC_OK) ||
+      rc_model_build(&w->set.p, m, &diag) != RC_OK) {
+    memset(&row->res, 0, sizeof row->res);
+    row->res.outcome = RC_OUTCOME_NUMERIC;
+    row->res.t_engage = NAN;
+    return false;
+  }
+  return true;
 }
+
+void rc_batch_sample(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_sample_row *row) {
+  if (!rc_batch_prepare(ctx, w, i, &w->m[0], row)) return;
+  rc_inputs in = {.z = w->m[0].z, .seed = ctx->sampler.seed, .sample = i};
+  rc_run(&w->m[0], &in, &w->d[0], NULL);
+  row->res = w->d[0].res;
+}
+
+/* the lane engine's view of a range: samples handed out in index order */
+typedef struct rc_range {
+  const rc_batch_ctx *ctx;
+  rc_worker *w;
+  uint64_t next, end, base;
+  rc_batch_fn fn;
+  void *user;
+} rc_range;
+
+static bool rc_range_next(void *user, int lane, const rc_model **m, rc_inputs *in,
+                          uint64_t *tag) {
+  rc_range *r = user;
+  rc_sample_row *row = &r->w->row[lane];
+  while (r->next < r->end) {
+    uint64_t i = r->next++;
+    if (!rc_batch_prepare(r->ctx, r->w, i, &r->w->m[lane], row)) {
+      r->fn(r->user, i - r->base, row); /* not simulated */
+      continue;
+    }
+    *m = &r->w->m[lane];
+    *in = (rc_inputs){.z = r->w->m[lane].z, .seed = r->ctx->sampler.seed, .sample = i};
+    *tag = i;
+    return true;
+  }
+  return false;
+}
+
+static void rc_range_done(void *user, int lane, uint64_t tag, const rc_data *d) {
+  rc_range *r = user;
+  rc_sample_row *row = &r->w->row[lane];
+  row->res = d->res;
+  r->fn(r->user, tag - r->base, row);
+}
+
+void rc_batch_range(const rc_batch_ctx *ctx, rc_worker *w, uint64_t first, uint64_t count,
+                    uint64_t base, rc_batch_fn fn, void *user) {
+  rc_range r = {ctx, w, first, first + count, base, fn, user};
+  rc_data *d[RC_LANES_MAX];
+  for (int l = 0; l < RC_LANES_MAX; l++) d[l] = &w->d[l];
+  int lanes = ctx->lanes < 1 ? 1 : (ctx->lanes > RC_LANES_MAX ? RC_LANES_MAX : ctx->lanes);
+  rc_lanes_run(lanes, d, rc_range_next, rc_range_done, &r);
+}
+
+/* samples per chunk of the lane engine's dynamic schedule, per lane: long
+ * enough that the idle tail of a chunk is small */
+#define RC_CHUNK_PER_LANE 32
 
 void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
                   uint64_t first, uint64_t count, rc_batch_fn fn, void *user) {
   const int64_t n = (int64_t)count;
+  if (ctx->engine == RC_ENGINE_LANES) {
+    const int64_t chunk = (int64_t)RC_CHUNK_PER_LANE * (ctx->lanes > 0 ? ctx->lanes : 1);
+    const int64_t n_chunks = (n + chunk - 1) / chunk;
+#pragma omp parallel num_threads(threads)
+    {
+      rc_worker *w = workers[omp_get_thread_num()];
+#pragma omp for schedule(dynamic, 1)
+      for (int64_t c = 0; c < n_chunks; c++) {
+        int64_t lo = c * chunk, len = n - lo < chunk ? n - lo : chunk;
+        rc_batch_range(ctx, w, first + (uint64_t)lo, (uint64_t)len, first, fn, user);
+      }
+    }
+    return;
+  }
 #pragma omp parallel num_threads(threads)
   {
     rc_worker *w = workers[omp_get_thread_num()];
@@ -280,6 +351,7 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
   rc_shard_range(cfg->n, cfg->shard_k, cfg->shard_n, &rep->first, &rep->end);
   st = rc_batch_ctx_init(&ctx, cfg->set, cfg->spread, cfg->plan, cfg->seed, cfg->n, diag);
   if (st != RC_OK) goto cleanup;
+  ctx.engine = cfg->engine;
 
   /* the database: a new one, or the run to continue */
   rc_run_meta meta = cfg->meta;

@@ -20,6 +20,7 @@
 #include <stdio.h>
 
 #include "batch/rc_sampler.h"
+#include "core/rc_lanes.h"
 #include "core/rc_sim.h"
 #include "params/rc_spread.h"
 #include "results/rc_store.h"
@@ -29,13 +30,17 @@ typedef struct rc_batch_ctx {
   const rc_param_set *nominal;  /* the validated parameter set */
   const rc_spread_set *spread;  /* the sampled inputs */
   rc_sampler sampler;           /* plan, seed, N, dims */
+  rc_engine engine;             /* how rc_batch_map runs them (default lanes) */
+  int lanes;                    /* lanes of the lane engine (default RC_LANES_W) */
 } rc_batch_ctx;
 
-/* one worker's state (one per thread; heap: it holds a model and a run state) */
+/* one worker's state (one per thread; heap: it holds models and run states),
+ * a model, run state and row per lane; rc_batch_sample uses lane 0 */
 typedef struct rc_worker {
   rc_param_set set;  /* nominal with this sample's inputs (origins: the nominal's files) */
-  rc_model m;
-  rc_data d;
+  rc_model m[RC_LANES_MAX];
+  rc_data d[RC_LANES_MAX];
+  rc_sample_row row[RC_LANES_MAX];  /* the inputs of each lane's sample */
 } rc_worker;
 
 /* set up the context (sampler over the spread's dimensions) */
@@ -57,9 +62,15 @@ void rc_batch_sample(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_sampl
  * computed it (the row is that thread's scratch: copy what is kept) */
 typedef void (*rc_batch_fn)(void *user, uint64_t j, const rc_sample_row *row);
 
+/* samples [first, first + count) on one thread with the lane engine
+ * (ctx->lanes lanes, refilled in index order): fn(user, i - base, row) for
+ * each, in the order they end; every row equals rc_batch_sample's */
+void rc_batch_range(const rc_batch_ctx *ctx, rc_worker *w, uint64_t first, uint64_t count,
+                    uint64_t base, rc_batch_fn fn, void *user);
+
 /* the one map over samples of the sweep and the tuning objective: samples
  * [first, first + count) on threads OpenMP threads (dynamic schedule), thread t
- * using workers[t]; fn(user, j, row) for each. Whatever the thread count, each
+ * using workers[t], with ctx->engine; fn(user, j, row) for each. Whatever the thread count, each
  * sample's row is the same (it depends on its index only) */
 void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
                   uint64_t first, uint64_t count, rc_batch_fn fn, void *user);
@@ -73,6 +84,7 @@ typedef struct rc_batch_config {
   uint64_t n;                   /* samples of the whole sweep */
   int shard_k, shard_n;         /* this process runs shard k of K (1-based) */
   int threads;                  /* OpenMP threads (>= 1) */
+  rc_engine engine;             /* lanes (default, 0) or scalar */
   size_t batch_size;            /* samples per transaction */
   const char *out_path;         /* results database */
   bool resume;                  /* continue the database's run */

@@ -1,0 +1,57 @@
+/* rc_lanes.h - the lane engine: W independent runs advanced in lock step.
+ *
+ * One run's step is a chain of dependent floating-point operations, so a lone
+ * run is bound by latency. rc_lanes_run() keeps W runs (lanes) in flight and
+ * steps each of them once per round, so that the CPU overlaps their chains; a
+ * lane whose run ended takes the next sample at once (refill). Every lane runs
+ * exactly the scalar step (rc_sim_step) on its own model and state, so each
+ * result is bit-identical to rc_run() of the same sample, whatever W and
+ * whatever the order in which samples are handed out.
+ *
+ * The caller owns every state (W rc_data, the models); the engine allocates
+ * nothing, prints nothing and reads no globals. */
+#ifndef RC_LANES_H
+#define RC_LANES_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "core/rc_sim.h"
+
+/* most lanes of one engine, and the default */
+#define RC_LANES_MAX 8
+#define RC_LANES_W 4
+
+/* the engines of a sweep: lanes (the default, 0) or the scalar reference (one
+ * run at a time) */
+#define RC_ENGINES(X) \
+  X(LANES, "lanes")   \
+  X(SCALAR, "scalar")
+typedef enum rc_engine {
+#define RC_ENGINE_ENUM_(id, name) RC_ENGINE_##id,
+  RC_ENGINES(RC_ENGINE_ENUM_)
+#undef RC_ENGINE_ENUM_
+  RC_ENGINE_COUNT_
+} rc_engine;
+
+/* name of an engine, and the engine of a name (-1 when unknown) */
+const char *rc_engine_name(rc_engine e);
+int rc_engine_parse(const char *name);
+
+/* the next sample for lane `lane`: set *m (a model that stays valid until the
+ * lane's run is done: typically one per lane), *in and *tag (handed back to
+ * done) and return true, or return false when there is none left */
+typedef bool (*rc_lanes_next_fn)(void *user, int lane, const rc_model **m, rc_inputs *in,
+                                 uint64_t *tag);
+
+/* lane `lane` finished the sample `tag`; its result is d[lane]->res (with the
+ * outcome also returned by rc_run) */
+typedef void (*rc_lanes_done_fn)(void *user, int lane, uint64_t tag, const rc_data *d);
+
+/* run samples from next() on w lanes (1 <= w <= RC_LANES_MAX) with the run
+ * states d[0 .. w) until next() has none left and every lane is done; returns
+ * the number of plant steps run */
+long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
+                  void *user);
+
+#endif
