@@ -350,6 +350,68 @@ static void test_map(void **state) {
 
 /* the provenance of a sweep: the file's text, the effective parameters as
  * `params dump` prints them, the overrides one per line, the inputs, the noise */
+/* the engines: lanes (any W, 1 to 3 threads) give the scalar engine's rows, bit
+ * for bit, on both shipped sweeps; every sample reported once */
+#define RC_ENGINE_N 300
+typedef struct rc_erows {
+  rc_sample_row row[RC_ENGINE_N];
+  int calls[RC_ENGINE_N];
+} rc_erows;
+
+static void ekeep(void *user, uint64_t j, const rc_sample_row *row) {
+  rc_erows *r = user;
+  r->row[j] = *row;
+#pragma omp atomic
+  r->calls[j]++;
+}
+
+static void check_engines(const char *file, int n_inputs_min) {
+  rc_param_set *set = calloc(1, sizeof *set);
+  rc_spread_set *spread = calloc(1, sizeof *spread);
+  rc_diag diag = {{0}};
+  assert_non_null(set);
+  assert_non_null(spread);
+  assert_int_equal(rc_params_load(file, NULL, 0, set, &diag), RC_OK);
+  assert_int_equal(rc_spread_load(file, NULL, 0, set, spread, &diag), RC_OK);
+  assert_true(spread->n >= n_inputs_min);
+  rc_batch_ctx ctx;
+  assert_int_equal(rc_batch_ctx_init(&ctx, set, spread, set->p.plan, 3, 4000, &diag), RC_OK);
+  assert_int_equal(ctx.engine, RC_ENGINE_LANES); /* the default */
+  rc_worker *w[3];
+  for (int t = 0; t < 3; t++) assert_non_null(w[t] = rc_worker_new(&ctx));
+  rc_erows *ref = calloc(1, sizeof *ref), *got = calloc(1, sizeof *got);
+  assert_non_null(ref);
+  assert_non_null(got);
+  ctx.engine = RC_ENGINE_SCALAR;
+  rc_batch_map(&ctx, w, 1, 1000, RC_ENGINE_N, ekeep, ref);
+  const int lanes[] = {1, 3, 4, 8}, threads[] = {1, 2, 3, 2};
+  ctx.engine = RC_ENGINE_LANES;
+  for (int k = 0; k < 4; k++) {
+    memset(got, 0, sizeof *got);
+    ctx.lanes = lanes[k];
+    rc_batch_map(&ctx, w, threads[k], 1000, RC_ENGINE_N, ekeep, got);
+    for (int j = 0; j < RC_ENGINE_N; j++) {
+      assert_int_equal(got->calls[j], 1);
+      assert_int_equal(got->row[j].index, 1000 + (uint64_t)j);
+      assert_int_equal(got->row[j].res.outcome, ref->row[j].res.outcome);
+      assert_memory_equal(&got->row[j].res, &ref->row[j].res, sizeof ref->row[j].res);
+      assert_memory_equal(got->row[j].input, ref->row[j].input,
+                          sizeof(double) * (size_t)spread->n);
+    }
+  }
+  free(ref);
+  free(got);
+  for (int t = 0; t < 3; t++) rc_worker_free(w[t]);
+  free(spread);
+  free(set);
+}
+
+static void test_engines_equal(void **state) {
+  (void)state;
+  check_engines(RC_SWEEP, 2);
+  check_engines(RC_SOURCE_DIR "/params/scenarios/upshift_2_3_sweep.yaml", 2);
+}
+
 static void test_provenance(void **state) {
   fixture *f = *state;
   rc_batch_config cfg = {.set = f->set, .spread = f->spread};
@@ -415,6 +477,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_noise_samples_differ, setup, teardown),
       cmocka_unit_test_setup_teardown(test_invalid_samples, setup, teardown),
       cmocka_unit_test(test_shard_range),
+      cmocka_unit_test(test_engines_equal),
       cmocka_unit_test_setup_teardown(test_map, setup, teardown),
       cmocka_unit_test_setup_teardown(test_provenance, setup, teardown),
       cmocka_unit_test(test_clock_duration),

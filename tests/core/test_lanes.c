@@ -1,0 +1,238 @@
+/* test_lanes.c - the lane engine gives the scalar core's bits for every sample:
+ * every shipped scenario over a z grid of one pitch, and samples built to end
+ * in every outcome and to pass through OVERRIDE, the stall and the sync-free
+ * wait; for W = 1..8, with the lanes holding different models at once. */
+#include <stdio.h>
+#include <string.h>
+
+#include "core/rc_lanes.h"
+#include "util/rc_fixture.h"
+
+#define SCN RC_SOURCE_DIR "/params/scenarios/"
+
+/* one group of samples: a model and alignments [mm] (NAN: a z grid over one pitch) */
+typedef struct rc_case {
+  const char *file;
+  const char *sets[4];
+  double z_mm;
+  bool zero_J; /* J_eq = 0: a state that goes non-finite (NUMERIC) */
+} rc_case;
+
+static const rc_case cases[] = {
+    {RC_THESIS, {0}, NAN, false},
+    {SCN "downshift_3_2_single_pi.yaml", {0}, NAN, false},
+    {SCN "downshift_3_2_supervisor.yaml", {0}, NAN, false},
+    {SCN "downshift_3_2_sweep.yaml", {0}, NAN, false},
+    {SCN "downshift_3_2_tune.yaml", {0}, NAN, false},
+    {SCN "upshift_2_3_single_pi.yaml", {0}, NAN, false},
+    {SCN "upshift_2_3_supervisor.yaml", {0}, NAN, false},
+    {SCN "upshift_2_3_sweep.yaml", {0}, NAN, false},
+    {SCN "upshift_2_3_sync_free.yaml", {0}, NAN, false},
+    {SCN "upshift_2_3_tune.yaml", {0}, NAN, false},
+    /* sync failure: drag above the cone torque */
+    {RC_DOWNSHIFT, {"controller.sync.I_sync0=0.25", "controller.sync.I_sync=0.25"}, 2.0, false},
+    /* block-out after OVERRIDE, and OVERRIDE strong enough to engage */
+    {RC_DOWNSHIFT,
+     {"controller.index.Kp=0", "controller.index.Ki=0", "controller.override.I_override=0.3"},
+     3.0, false},
+    {RC_DOWNSHIFT,
+     {"controller.index.Kp=0", "controller.index.Ki=0", "controller.override.I_override=1.0"},
+     3.0, false},
+    /* early unblock, desync abort, command neutral, timeout, numeric */
+    {RC_DOWNSHIFT, {"synchronizer.enforce_blocking=false"}, 2.0, false},
+    {RC_DOWNSHIFT, {"synchronizer.fly_desync=true"}, 2.0, false},
+    {RC_DOWNSHIFT, {"scenario.command=neutral"}, 2.0, false},
+    {RC_DOWNSHIFT, {"solver.t_max=0.002"}, 2.0, false},
+    {RC_DOWNSHIFT, {0}, 2.0, true},
+};
+#define N_CASES ((int)(sizeof cases / sizeof cases[0]))
+#define N_GRID 24 /* z points over one pitch per scenario */
+#define N_MAX (N_CASES * N_GRID)
+
+typedef struct pool {
+  rc_model *m[N_CASES];
+  int n;
+  int model[N_MAX];    /* sample -> case */
+  rc_inputs in[N_MAX];
+  rc_result ref[N_MAX]; /* the scalar core's result */
+  /* the lane engine's pass */
+  int next;
+  int seen[N_MAX];
+  int mismatches;
+  int w;
+} pool;
+
+static int n_sets(const rc_case *c) {
+  int n = 0;
+  while (n < 4 && c->sets[n]) n++;
+  return n;
+}
+
+static pool *make_pool(void) {
+  pool *p = calloc(1, sizeof *p);
+  assert_non_null(p);
+  rc_data *d = calloc(1, sizeof *d);
+  assert_non_null(d);
+  for (int c = 0; c < N_CASES; c++) {
+    p->m[c] = rc_fixture_model(cases[c].file, cases[c].sets, n_sets(&cases[c]));
+    if (cases[c].zero_J) p->m[c]->J_eq = 0.0;
+    int k_n = isnan(cases[c].z_mm) ? N_GRID : 2;
+    for (int k = 0; k < k_n; k++) {
+      const rc_model *m = p->m[c];
+      double z = isnan(cases[c].z_mm) ? -m->pitch / 2 + m->pitch * (k + 0.5) / N_GRID
+                                      : cases[c].z_mm * 1e-3;
+      int i = p->n++;
+      p->model[i] = c;
+      p->in[i] = (rc_inputs){.z = z, .seed = 7, .sample = (uint64_t)(i * 31 + k)};
+      rc_run(m, &p->in[i], d, NULL);
+      p->ref[i] = d->res;
+    }
+  }
+  free(d);
+  return p;
+}
+
+/* bitwise equality of two results, field by field (no padding compared) */
+static bool same_bits(const rc_result *a, const rc_result *b) {
+  bool same = a->outcome == b->outcome && a->steps == b->steps;
+#define RC_SAME_(field, unit, text) same = same && !memcmp(&a->field, &b->field, sizeof(double));
+  RC_RESULT_METRICS(RC_SAME_)
+#undef RC_SAME_
+  same = same && !memcmp(&a->t_command, &b->t_command, sizeof(double));
+  same = same && !memcmp(&a->t_end, &b->t_end, sizeof(double));
+  return same && !memcmp(&a->z, &b->z, sizeof(double));
+}
+
+static bool next(void *user, int lane, const rc_model **m, rc_inputs *in, uint64_t *tag) {
+  pool *p = user;
+  assert_true(lane >= 0 && lane < p->w);
+  if (p->next >= p->n) return false;
+  int i = p->next++;
+  *m = p->m[p->model[i]];
+  *in = p->in[i];
+  *tag = (uint64_t)i;
+  return true;
+}
+
+static void done(void *user, int lane, uint64_t tag, const rc_data *d) {
+  pool *p = user;
+  assert_true(lane >= 0 && lane < p->w);
+  assert_true(tag < (uint64_t)p->n);
+  p->seen[tag]++;
+  if (!same_bits(&d->res, &p->ref[tag])) {
+    if (p->mismatches++ < 5)
+      print_error("W=%d sample %d (%s): outcome %s vs %s\n", p->w, (int)tag,
+                  cases[p->model[tag]].file, rc_outcome_name(d->res.outcome),
+                  rc_outcome_name(p->ref[tag].outcome));
+  }
+}
+
+/* the reference pass itself covers what the comparison must include */
+static void test_cases_cover(void **state) {
+  pool *p = *state;
+  int outcomes[RC_OUTCOME_COUNT_] = {0};
+  bool override = false, stall = false, sync_free = false;
+  for (int i = 0; i < p->n; i++) {
+    outcomes[p->ref[i].outcome]++;
+    override |= p->ref[i].t_override > 0.0;
+    stall |= p->ref[i].t_stall > 0.0;
+    sync_free |= strstr(cases[p->model[i]].file, "sync_free") && p->ref[i].t_wait > 0.0;
+  }
+  const rc_outcome need[] = {RC_OUTCOME_ENGAGED,       RC_OUTCOME_BLOCKOUT,
+                             RC_OUTCOME_SYNC_FAIL,     RC_OUTCOME_EARLY_UNBLOCK,
+                             RC_OUTCOME_DESYNC_ABORT,  RC_OUTCOME_TIMEOUT,
+                             RC_OUTCOME_NUMERIC,       RC_OUTCOME_NEUTRAL};
+  for (size_t k = 0; k < sizeof need / sizeof need[0]; k++) {
+    if (!outcomes[need[k]]) print_error("no sample ends %s\n", rc_outcome_name(need[k]));
+    assert_true(outcomes[need[k]] > 0);
+  }
+  assert_true(override);
+  assert_true(stall);
+  assert_true(sync_free);
+}
+
+static void run_lanes(pool *p, int w) {
+  rc_data *d[RC_LANES_MAX];
+  for (int l = 0; l < w; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  p->next = 0;
+  p->w = w;
+  p->mismatches = 0;
+  memset(p->seen, 0, sizeof p->seen);
+  long steps = rc_lanes_run(w, d, next, done, p);
+  long ref_steps = 0;
+  for (int i = 0; i < p->n; i++) {
+    assert_int_equal(p->seen[i], 1); /* every sample once, none lost in a refill */
+    ref_steps += p->ref[i].steps;
+  }
+  assert_int_equal(p->mismatches, 0);
+  assert_int_equal(steps, ref_steps);
+  for (int l = 0; l < w; l++) free(d[l]);
+}
+
+static void test_lanes_equal_scalar(void **state) {
+  for (int w = 1; w <= RC_LANES_MAX; w++) run_lanes(*state, w);
+}
+
+/* a dirty state: lanes reused from a previous pass give the same bits */
+static void test_refill_reuses_state(void **state) {
+  pool *p = *state;
+  rc_data *d[2];
+  for (int l = 0; l < 2; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  for (int pass = 0; pass < 2; pass++) {
+    p->next = 0;
+    p->w = 2;
+    p->mismatches = 0;
+    memset(p->seen, 0, sizeof p->seen);
+    rc_lanes_run(2, d, next, done, p);
+    assert_int_equal(p->mismatches, 0);
+  }
+  for (int l = 0; l < 2; l++) free(d[l]);
+}
+
+/* no sample: nothing runs, nothing is reported */
+static bool none(void *user, int lane, const rc_model **m, rc_inputs *in, uint64_t *tag) {
+  (void)user, (void)lane, (void)m, (void)in, (void)tag;
+  return false;
+}
+static void never(void *user, int lane, uint64_t tag, const rc_data *d) {
+  (void)user, (void)lane, (void)tag, (void)d;
+  fail();
+}
+static void test_empty(void **state) {
+  (void)state;
+  rc_data *d[1] = {NULL};
+  assert_int_equal(rc_lanes_run(1, d, none, never, NULL), 0);
+}
+
+static void test_engine_names(void **state) {
+  (void)state;
+  assert_int_equal(rc_engine_parse("lanes"), RC_ENGINE_LANES);
+  assert_int_equal(rc_engine_parse("scalar"), RC_ENGINE_SCALAR);
+  assert_int_equal(rc_engine_parse("lane"), -1);
+  assert_int_equal(rc_engine_parse("scalars"), -1);
+  assert_int_equal(RC_ENGINE_LANES, 0); /* a zeroed config runs lanes */
+  assert_string_equal(rc_engine_name(RC_ENGINE_SCALAR), "scalar");
+}
+
+static int setup(void **state) {
+  *state = make_pool();
+  return 0;
+}
+
+static int teardown(void **state) {
+  pool *p = *state;
+  for (int c = 0; c < N_CASES; c++) free(p->m[c]);
+  free(p);
+  return 0;
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_cases_cover),
+      cmocka_unit_test(test_lanes_equal_scalar),
+      cmocka_unit_test(test_refill_reuses_state),
+      cmocka_unit_test(test_empty),
+      cmocka_unit_test(test_engine_names),
+  };
+  return cmocka_run_group_tests(tests, setup, teardown);
+}
