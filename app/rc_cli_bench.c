@@ -1,21 +1,29 @@
-/* rc_cli_bench.c - `railcal bench`: plant steps per second on one thread. */
+/* rc_cli_bench.c - `railcal bench`: both engines and the latency floor on one thread. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
 #include "app/rc_cli.h"
+#include "core/rc_bench_floor.h"
+#include "core/rc_lanes.h"
 
 static const char rc_bench_usage[] =
-    "usage: railcal bench [FILE] [--runs N] [--set key.path=value]...\n"
+    "usage: railcal bench [FILE] [--runs N] [--rounds R] [--set key.path=value]...\n"
     "\n"
     "Runs N simulations (default 200) of FILE (default\n"
     "params/scenarios/downshift_3_2_supervisor.yaml) on one thread, trace off,\n"
-    "with z spread evenly over one pitch, and prints simulations per second and\n"
-    "plant steps per second, the latter as 'N M steps/s' (controller and metrics\n"
-    "included).\n"
+    "with z spread evenly over one pitch, with each engine: scalar (one run at a\n"
+    "time, the reference) and lanes (4 runs in lock step). Prints, per engine,\n"
+    "samples per second and sample-steps per second (plant steps, controller and\n"
+    "metrics included), and beside them the rate of the minimal loop: the bare\n"
+    "arithmetic of one speed-synchronization step on one dependent chain (the\n"
+    "latency floor of a step) and on 4 chains. The engines and the loop take\n"
+    "turns R times (default 3); each figure is the best of its R rounds.\n"
     "\n"
     "options:\n"
     "  --runs N              number of simulations (default 200)\n"
+    "  --rounds R            rounds of the comparison (default 3)\n"
     "  --set key.path=value  override one parameter (repeatable)\n"
     "  -h, --help            this text\n";
 
@@ -25,9 +33,38 @@ static double rc_now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* the bench's samples: z evenly over one pitch, so the mix of alignments is a
+ * sweep's */
+typedef struct rc_bench_src {
+  const rc_model *m;
+  long runs, next, engaged;
+} rc_bench_src;
+
+static rc_inputs rc_bench_input(const rc_model *m, long k, long runs) {
+  return (rc_inputs){.z = -m->pitch / 2 + m->pitch * ((double)k + 0.5) / (double)runs,
+                     .seed = 1, .sample = (uint64_t)k};
+}
+
+static bool rc_bench_next(void *user, int lane, const rc_model **m, rc_inputs *in,
+                          uint64_t *tag) {
+  rc_bench_src *s = user;
+  (void)lane;
+  if (s->next >= s->runs) return false;
+  *m = s->m;
+  *in = rc_bench_input(s->m, s->next, s->runs);
+  *tag = (uint64_t)s->next++;
+  return true;
+}
+
+static void rc_bench_done(void *user, int lane, uint64_t tag, const rc_data *d) {
+  rc_bench_src *s = user;
+  (void)lane, (void)tag;
+  s->engaged += d->res.outcome == RC_OUTCOME_ENGAGED;
+}
+
 int rc_cmd_bench(int argc, char **argv) {
   rc_cli_common c = {.file = "params/scenarios/downshift_3_2_supervisor.yaml"};
-  long runs = 200;
+  long runs = 200, rounds = 3;
   bool file_given = false;
   for (int i = 1; i < argc; i++) {
     int taken = rc_cli_take_set("bench", &c, argc, argv, &i);
@@ -36,11 +73,15 @@ int rc_cmd_bench(int argc, char **argv) {
     if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
       fputs(rc_bench_usage, stdout);
       return 0;
-    } else if (strcmp(argv[i], "--runs") == 0) {
-      if (i + 1 >= argc) return rc_cli_usage_error("bench", "--runs needs a number");
+    } else if (strcmp(argv[i], "--runs") == 0 || strcmp(argv[i], "--rounds") == 0) {
+      bool is_runs = argv[i][3] == 'u';
+      if (i + 1 >= argc) return rc_cli_usage_error("bench", "%s needs a number", argv[i]);
       char *end;
-      runs = strtol(argv[++i], &end, 10);
-      if (*end || runs < 1) return rc_cli_usage_error("bench", "--runs needs a positive number");
+      long v = strtol(argv[i + 1], &end, 10);
+      if (*end || v < 1)
+        return rc_cli_usage_error("bench", "%s needs a positive number", argv[i]);
+      *(is_runs ? &runs : &rounds) = v;
+      i++;
     } else if (argv[i][0] != '-' && !file_given) {
       c.file = argv[i];
       file_given = true;
@@ -50,26 +91,66 @@ int rc_cmd_bench(int argc, char **argv) {
   }
   rc_param_set *set = malloc(sizeof *set);
   rc_model *m = malloc(sizeof *m);
-  rc_data *d = malloc(sizeof *d);
+  rc_data *d = malloc(RC_LANES_W * sizeof *d);
   int code = 1;
   if (!set || !m || !d) goto cleanup;
   code = rc_cli_load(&c, set, m);
   if (code) goto cleanup;
 
-  /* z evenly over one pitch, so the mix of alignments is that of a sweep */
-  long steps = 0, engaged = 0;
-  double t0 = rc_now();
-  for (long k = 0; k < runs; k++) {
-    rc_inputs in = {.z = -m->pitch / 2 + m->pitch * ((double)k + 0.5) / (double)runs,
-                    .seed = 1, .sample = (uint64_t)k};
-    if (rc_run(m, &in, d, NULL) == RC_OUTCOME_ENGAGED) engaged++;
-    steps += d->res.steps;
+  rc_data *lane_d[RC_LANES_W];
+  for (int l = 0; l < RC_LANES_W; l++) lane_d[l] = &d[l];
+  /* the floor: a P2 step at the nominal sync force, as long as a run's steps */
+  const double F_ax = 400.0, w_sl = rc_pwl_value(&m->w_cc, 0.0) / m->i_cg;
+  double best[4] = {INFINITY, INFINITY, INFINITY, INFINITY}, sink = 0.0;
+  long steps = 0, engaged = 0, floor_steps = 0;
+  for (long r = 0; r < rounds; r++) {
+    /* scalar */
+    double t0 = rc_now();
+    steps = 0, engaged = 0;
+    for (long k = 0; k < runs; k++) {
+      rc_inputs in = rc_bench_input(m, k, runs);
+      if (rc_run(m, &in, d, NULL) == RC_OUTCOME_ENGAGED) engaged++;
+      steps += d->res.steps;
+    }
+    double t1 = rc_now();
+    /* lanes */
+    rc_bench_src src = {.m = m, .runs = runs};
+    long lane_steps = rc_lanes_run(RC_LANES_W, lane_d, rc_bench_next, rc_bench_done, &src);
+    double t2 = rc_now();
+    if (lane_steps != steps || src.engaged != engaged) {
+      fprintf(stderr, "railcal bench: the engines disagree (%ld vs %ld steps)\n", lane_steps,
+              steps);
+      code = 1;
+      goto cleanup;
+    }
+    /* the floor, on one chain and on RC_LANES_W chains */
+    floor_steps = steps;
+    sink += rc_bench_floor(m, F_ax, w_sl, floor_steps, 1);
+    double t3 = rc_now();
+    sink += rc_bench_floor(m, F_ax, w_sl, floor_steps / RC_LANES_W, RC_LANES_W);
+    double t4 = rc_now();
+    double t[4] = {t1 - t0, t2 - t1, t3 - t2, t4 - t3};
+    for (int e = 0; e < 4; e++)
+      if (t[e] < best[e]) best[e] = t[e];
   }
-  double wall = rc_now() - t0;
-  printf("bench %s: %ld runs, %ld engaged, %.3f s\n", c.file, runs, engaged, wall);
-  printf("%.1f simulations/s\n", (double)runs / wall);
-  printf("%.2f ns/step\n", 1e9 * wall / (double)steps);
-  printf("%.1f M steps/s\n", (double)steps / wall / 1e6);
+  double floor1 = (double)floor_steps / best[2];
+  double floor4 = (double)(floor_steps / RC_LANES_W * RC_LANES_W) / best[3];
+  printf("bench %s: %ld runs, %ld engaged, %ld steps, best of %ld rounds, one thread\n", c.file,
+         runs, engaged, steps, rounds);
+  printf("%-16s %12s %16s %10s %14s\n", "engine", "samples/s", "M sample-steps/s", "ns/step",
+         "of floor (1)");
+  const char *names[2] = {"scalar", "lanes (W=4)"};
+  for (int e = 0; e < 2; e++) {
+    double rate = (double)steps / best[e];
+    printf("%-16s %12.1f %16.2f %10.2f %13.3fx\n", names[e], (double)runs / best[e], rate / 1e6,
+           1e9 / rate, rate / floor1);
+  }
+  printf("%-16s %12s %16.2f %10.2f %13.3fx\n", "floor, 1 chain", "-", floor1 / 1e6, 1e9 / floor1,
+         1.0);
+  printf("%-16s %12s %16.2f %10.2f %13.3fx\n", "floor, 4 chains", "-", floor4 / 1e6,
+         1e9 / floor4, floor4 / floor1);
+  printf("lanes/scalar %.2fx\n", best[0] / best[1]);
+  if (sink == 12345.678) printf(" "); /* keep the floor's result alive */
   code = 0;
 cleanup:
   free(d);
