@@ -20,6 +20,7 @@ void rc_sim_reset(const rc_model *m, const rc_inputs *in, rc_data *d) {
   d->I = 0.0;
   d->F = 0.0;
   d->k_command = 0;
+  d->ctrl_due = 0;
   rc_metrics_reset(&d->metrics, &d->res, rc_wrap_z(m, in->z));
 }
 
@@ -52,12 +53,20 @@ static rc_outcome rc_finish(const rc_model *m, rc_data *d, rc_outcome o, double 
   return o;
 }
 
+/* all six finite: v - v is +0 for a finite v and NaN for an infinite or NaN one,
+ * and a sum of +0 stays +0 while a NaN stays NaN; one test, no branch per value */
 static bool rc_finite_state(const rc_data *d) {
   const rc_plant *s = &d->plant;
-  return isfinite(s->x) && isfinite(s->v) && isfinite(s->w_tg) && isfinite(s->q) &&
-         isfinite(d->F) && isfinite(s->w_ring);
+  double z = ((s->x - s->x) + (s->v - s->v)) + ((s->w_tg - s->w_tg) + (s->q - s->q)) +
+             ((d->F - d->F) + (s->w_ring - s->w_ring));
+  return z == 0.0;
 }
 
+/* the whole step in one body: with link-time optimization the stages (in other
+ * files) inline here, which drops the calls and the passing of their structs */
+#if defined(__GNUC__)
+__attribute__((flatten))
+#endif
 rc_outcome rc_sim_step(const rc_model *m, rc_data *d, const rc_trace *trace) {
   const long k = d->step;
   const double t = (double)k * m->dt;
@@ -71,7 +80,8 @@ rc_outcome rc_sim_step(const rc_model *m, rc_data *d, const rc_trace *trace) {
 
   /* sense + control, every n_ctrl steps, before the plant step */
   rc_metrics_input mi = {.t = t};
-  if (k % m->n_ctrl == 0) {
+  if (d->ctrl_due == 0) {
+    d->ctrl_due = m->n_ctrl; /* k % n_ctrl == 0, without a division per step */
     double w_tg = s->gear_follows_trace ? rc_pwl_value(&m->w_oc, t) / m->i_tg : s->w_tg;
     rc_sensors sens = {.t = t, .x = s->x, .w_cc = w_cc, .w_oc = w_tg * m->i_tg};
     bool was_commanded = d->ctrl.commanded;
@@ -85,6 +95,8 @@ rc_outcome rc_sim_step(const rc_model *m, rc_data *d, const rc_trace *trace) {
       return rc_finish(m, d, RC_OUTCOME_DESYNC_ABORT, t, trace);
     }
   }
+
+  d->ctrl_due--;
 
   /* actuate */
   d->F = rc_actuator_step(m, &d->act, d->I);

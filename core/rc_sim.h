@@ -143,6 +143,7 @@ typedef struct rc_data {
   double I;             /* held controller output [A] */
   double F;             /* shift force of the last step [N] */
   long k_command;       /* plant step of the command */
+  int ctrl_due;         /* plant steps to the next controller sample */
   rc_result res;
 } rc_data;
 

@@ -623,7 +623,8 @@ static void test_help_params(void **state) {
 static void test_help_bench(void **state) {
   rc_fx *fx = *state;
   want_help(fx, (const char *const[]){"bench", "--help", NULL},
-            (const char *const[]){"FILE", "--runs", "--set", "M steps/s", NULL});
+            (const char *const[]){"FILE", "--runs", "--rounds", "--set", "sample-steps per second",
+                                  "scalar", "lanes", NULL});
 }
 
 /* every option a command's help names is one the command knows: run alone
@@ -895,35 +896,49 @@ static void test_params_keys(void **state) {
 
 /* ---- 10. bench ---- */
 
-/* `bench --runs 5` runs and reports "<number> M steps/s" */
+/* the numbers of a bench table row: samples/s, M sample-steps/s, ns/step and
+ * the ratio to the one-chain floor ("-" for no samples/s: NAN) */
+static void bench_row(const char *out, const char *name, double v[4]) {
+  const char *at = strstr(out, name);
+  if (!at) {
+    print_error("no row \"%s\" in:\n%s", name, out);
+    fail();
+  }
+  at += strlen(name);
+  for (int k = 0; k < 4; k++) {
+    while (*at == ' ') at++;
+    char *end;
+    v[k] = strtod(at, &end);
+    if (end == at && *at == '-') v[k] = NAN, end = (char *)at + 1;
+    assert_true(end != at);
+    at = end;
+  }
+  assert_true(*at == 'x');
+}
+
+/* `bench --runs 5` reports both engines and the floor: rates that agree with
+ * each other (ns/step x M sample-steps/s = 1000, samples/s x steps = rate) */
 static void test_bench(void **state) {
   rc_fx *fx = *state;
-  rc_cmd *c = RUN(fx, "bench", "--runs", "5");
+  rc_cmd *c = RUN(fx, "bench", "--runs", "5", "--rounds", "1");
   want_exit(c, 0);
   want_empty(c->err);
   want_has(c->out, "5 runs");
-  bool found = false;
-  for (const char *at = c->out; at && *at; at = strchr(at, '\n'), at = at ? at + 1 : NULL) {
-    char *end;
-    double v = strtod(at, &end);
-    if (end != at && strncmp(end, " M steps/s\n", 11) == 0 && (at == c->out || at[-1] == '\n')) {
-      assert_true(isfinite(v) && v > 0);
-      found = true;
-    }
+  want_has(c->out, "M sample-steps/s");
+  const char *st = strstr(c->out, "engaged, ");
+  assert_non_null(st);
+  double steps = strtod(st + 9, NULL);
+  assert_true(steps > 5 * 1000);
+  const char *rows[] = {"scalar", "lanes (W=4)", "floor, 1 chain", "floor, 4 chains"};
+  for (int r = 0; r < 4; r++) {
+    double v[4];
+    bench_row(c->out, rows[r], v);
+    assert_true(isfinite(v[1]) && v[1] > 0);
+    assert_close(v[2] * v[1], 1000.0, 0.05 * v[2] + 0.005 * v[1] + 1e-9);
+    if (r < 2) assert_rel(v[0] * steps / 5 / 1e6, v[1], 0.01);
+    if (r == 2) assert_close(v[3], 1.0, 0.0);
   }
-  if (!found) {
-    print_error("no \"<number> M steps/s\" line in:\n%s", c->out);
-    fail();
-  }
-  /* the figures are of one run: ns/step x M steps/s = 1000, to the rounding of
-   * the printed %.2f and %.1f */
-  const char *a = strstr(c->out, " ns/step\n"), *b = strstr(c->out, " M steps/s\n");
-  assert_non_null(a);
-  assert_non_null(b);
-  while (a > c->out && a[-1] != '\n') a--;
-  while (b > c->out && b[-1] != '\n') b--;
-  double ns = strtod(a, NULL), ms = strtod(b, NULL);
-  assert_close(ns * ms, 1000.0, 0.05 * ns + 0.005 * ms + 1e-9);
+  want_has(c->out, "lanes/scalar ");
   /* the downshift engages at every alignment */
   want_has(c->out, "5 runs, 5 engaged");
   /* the engaged count is counted: with an indexing too weak for the drag
