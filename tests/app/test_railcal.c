@@ -935,7 +935,8 @@ static void test_bench(void **state) {
     bench_row(c->out, rows[r], v);
     assert_true(isfinite(v[1]) && v[1] > 0);
     assert_close(v[2] * v[1], 1000.0, 0.05 * v[2] + 0.005 * v[1] + 1e-9);
-    if (r < 2) assert_rel(v[0] * steps / 5 / 1e6, v[1], 0.01);
+    /* to the printed rounding: %.1f samples/s, %.2f M sample-steps/s */
+    if (r < 2) assert_close(v[0] * steps / 5 / 1e6, v[1], 0.001 * v[1] + 0.0051 + 0.05 * steps / 5 / 1e6);
     if (r == 2) assert_close(v[3], 1.0, 0.0);
   }
   want_has(c->out, "lanes/scalar ");
