@@ -71,7 +71,9 @@ add_library(rc_core STATIC
   core/rc_controller.c
   core/rc_plant.c
   core/rc_metrics.c
-  core/rc_sim.c)
+  core/rc_sim.c
+  core/rc_lanes.c
+  core/rc_bench_floor.c)
 target_include_directories(rc_core PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
 target_link_libraries(rc_core PUBLIC ${MATH_LIB})
 
@@ -103,8 +105,7 @@ add_executable(railcal
   app/rc_cli_bench.c
   app/rc_cli_batch.c
   app/rc_cli_tune.c
-  app/rc_cli_report.c
-  bench/rc_min_loop.c)
+  app/rc_cli_report.c)
 target_link_libraries(railcal PRIVATE rc_optimize rc_report rc_batch rc_results rc_core rc_params)
 target_compile_definitions(railcal PRIVATE
   RAILCAL_VERSION="${PROJECT_VERSION}"
