@@ -85,7 +85,7 @@ target_link_libraries(rc_batch PUBLIC rc_results rc_core rc_params PkgConfig::GS
                       OpenMP::OpenMP_C Threads::Threads ${MATH_LIB})
 
 # results: the SQLite store and CSV export (below batch)
-add_library(rc_results STATIC results/rc_store.c results/rc_json.c)
+add_library(rc_results STATIC results/rc_store.c results/rc_merge.c results/rc_json.c)
 target_include_directories(rc_results PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_results PUBLIC rc_core rc_params PkgConfig::SQLITE ${MATH_LIB})
 
@@ -101,6 +101,7 @@ add_executable(railcal
   app/rc_cli_params.c
   app/rc_cli_bench.c
   app/rc_cli_batch.c
+  app/rc_cli_merge.c
   app/rc_cli_tune.c
   app/rc_cli_report.c)
 target_link_libraries(railcal PRIVATE rc_optimize rc_report rc_batch rc_results rc_core rc_params)

@@ -24,6 +24,7 @@ static const rc_cli_command rc_commands[] = {
     {"batch", "  batch FILE    Monte-Carlo sweep over the spreads of FILE into a results database\n",
      rc_cmd_batch},
     {"export", "  export DB     write a results database table as CSV\n", rc_cmd_export},
+    {"merge", "  merge DB...   merge the shard databases of one sweep into one\n", rc_cmd_merge},
     {"tune", "  tune FILE     calibrate the TCU gains with NLopt over a fixed sample set\n",
      rc_cmd_tune},
     {"report", "  report DB     write an HTML report with plots of a sweep or tuning run\n",

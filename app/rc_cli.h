@@ -37,6 +37,7 @@ int rc_cmd_params(int argc, char **argv);
 int rc_cmd_bench(int argc, char **argv);
 int rc_cmd_batch(int argc, char **argv);
 int rc_cmd_export(int argc, char **argv);
+int rc_cmd_merge(int argc, char **argv);
 int rc_cmd_tune(int argc, char **argv);
 int rc_cmd_report(int argc, char **argv);
 int rc_cmd_plot(int argc, char **argv);

@@ -8,6 +8,8 @@
  * transaction, so a crash leaves a prefix of the run's range and an intact file. */
 #include "results/rc_store.h"
 
+#include "results/rc_merge.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <inttypes.h>
@@ -350,7 +352,8 @@ static char *rc_schema_sql(sqlite3 *db, const rc_run_meta *m) {
       "  start_time TEXT NOT NULL,\n"
       "  end_time TEXT,\n"
       "  status TEXT NOT NULL CHECK (status IN ('running', 'interrupted', 'done', 'failed')),\n"
-      "  sigma_x REAL);\n"
+      "  sigma_x REAL,\n"
+      "  fingerprint TEXT);\n"
       "CREATE TABLE inputs (\n"
       "  j INTEGER PRIMARY KEY,\n"
       "  key TEXT NOT NULL UNIQUE,\n"
@@ -429,6 +432,14 @@ cleanup:
   return rc;
 }
 
+/* the study's fingerprint into the run row (results/rc_merge.h) */
+static int rc_insert_fingerprint(sqlite3 *db, const rc_run_meta *m) {
+  char fp[RC_FINGERPRINT_SIZE], sql[96];
+  rc_run_fingerprint(m, fp);
+  snprintf(sql, sizeof sql, "UPDATE run SET fingerprint = '%s' WHERE id = 1", fp);
+  return sqlite3_exec(db, sql, NULL, NULL, NULL);
+}
+
 rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **out,
                           rc_diag *diag) {
   rc_status st = RC_OK;
@@ -473,6 +484,7 @@ rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **
   rc = sqlite3_exec(s->db, sql, NULL, NULL, NULL);
   if (rc != SQLITE_OK) goto cleanup;
   rc = rc_insert_run(s->db, meta);
+  if (rc == SQLITE_OK) rc = rc_insert_fingerprint(s->db, meta);
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_exec(s->db, "COMMIT", NULL, NULL, NULL);
   if (rc != SQLITE_OK) goto cleanup;
@@ -1214,6 +1226,19 @@ cleanup:
   }
   *out = s;
   return st;
+}
+
+rc_status rc_store_open_write(const char *path, rc_store **out, rc_diag *diag) {
+  rc_status st = rc_store_open_read(path, false, out, diag);
+  if (st != RC_OK) return st;
+  if (access(path, W_OK) != 0 ||
+      sqlite3_exec((*out)->db, "PRAGMA query_only = 0", NULL, NULL, NULL) != SQLITE_OK) {
+    rc_store_close(*out);
+    *out = NULL;
+    return rc_fail(diag, RC_ERR_IO, "cannot write to results database %s", path);
+  }
+  (*out)->reader = false;
+  return RC_OK;
 }
 
 bool rc_store_has_table(rc_store *s, const char *table) {

@@ -5,7 +5,8 @@
  *            text, the effective parameters (`params dump`), the overrides, seed,
  *            plan, N, shard k/K and its sample range [first, end), start and end
  *            time, status (running | interrupted | done | failed), the sensor
- *            noise controller.sigma_x [m] (for the reproduction commands)
+ *            noise controller.sigma_x [m] (for the reproduction commands), the
+ *            study's fingerprint (results/rc_merge.h)
  *   inputs   one row per sampled input j: key path, distribution, unit
  *   samples  one row per sample: idx, one column per input named by its key
  *            ("scenario.z", documented unit), outcome (text), one column per
@@ -138,6 +139,10 @@ rc_status rc_store_set_max_pages(rc_store *s, int max_pages);
  * none); rc_store_read_column, _read_outcomes, _count and the functions below
  * work on it, rc_store_append and the other writers are refused. */
 rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, rc_diag *diag);
+
+/* open an existing database like rc_store_open_read, but to write its summary
+ * and status (railcal merge); appending is refused */
+rc_status rc_store_open_write(const char *path, rc_store **out, rc_diag *diag);
 
 /* the database has a table of this name */
 bool rc_store_has_table(rc_store *s, const char *table);

@@ -1,0 +1,634 @@
+/* rc_merge.c - study fingerprints and the merge of shard databases. */
+#include "results/rc_merge.h"
+
+#include <errno.h>
+#include <inttypes.h>
+#include <limits.h>
+#include <math.h>
+#include <sqlite3.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#if defined(__GNUC__)
+#define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
+#else
+#define RC_PRINTF_(f, a)
+#endif
+
+/* rows copied per transaction of the merged file */
+#define RC_MERGE_TX_ROWS 65536
+/* a line of a differing parameter dump is clipped to this many characters */
+#define RC_MERGE_CLIP 120
+
+/* ---- fingerprint ---- */
+
+#define RC_FNV_OFFSET 0xcbf29ce484222325ULL
+#define RC_FNV_PRIME 0x100000001b3ULL
+
+/* one field into the hash, with its terminating NUL (so fields cannot run into each other) */
+static uint64_t rc_fnv_field(uint64_t h, const char *t) {
+  const unsigned char *p = (const unsigned char *)(t ? t : "");
+  for (;; p++) {
+    h ^= *p;
+    h *= RC_FNV_PRIME;
+    if (!*p) break;
+  }
+  return h;
+}
+
+void rc_fingerprint(const char *params_dump, const char *seed, const char *plan, uint64_t n,
+                    int n_inputs, const char *const *keys, const char *const *dists,
+                    char out[RC_FINGERPRINT_SIZE]) {
+  char num[32];
+  uint64_t h = rc_fnv_field(RC_FNV_OFFSET, "railcal study 1");
+  h = rc_fnv_field(h, params_dump);
+  h = rc_fnv_field(h, seed);
+  h = rc_fnv_field(h, plan);
+  snprintf(num, sizeof num, "%" PRIu64, n);
+  h = rc_fnv_field(h, num);
+  snprintf(num, sizeof num, "%d", n_inputs);
+  h = rc_fnv_field(h, num);
+  for (int j = 0; j < n_inputs; j++) {
+    h = rc_fnv_field(h, keys[j]);
+    h = rc_fnv_field(h, dists[j]);
+  }
+  snprintf(out, RC_FINGERPRINT_SIZE, "%016" PRIx64, h);
+}
+
+void rc_run_fingerprint(const rc_run_meta *m, char out[RC_FINGERPRINT_SIZE]) {
+  char seed[24];
+  snprintf(seed, sizeof seed, "%" PRIu64, m->seed);
+  rc_fingerprint(m->params_dump, seed, m->plan, m->n_samples, m->n_inputs, m->input_key,
+                 m->input_dist, out);
+}
+
+/* ---- the inputs ---- */
+
+typedef struct rc_merge_in {
+  char *path;
+  sqlite3 *db;
+  /* the run row */
+  char *version, *build_flags, *param_file, *param_text, *params_dump, *overrides;
+  char *seed, *plan, *status, *start_time, *fingerprint;
+  bool has_sigma_x;
+  double sigma_x;
+  int64_t n_samples, first, end;
+  int shard_k, shard_n;
+  int n_inputs;
+  char *key[RC_SPREAD_MAX], *dist[RC_SPREAD_MAX], *unit[RC_SPREAD_MAX];
+  char *columns;            /* the samples table's column names, comma-separated */
+  int n_columns;
+  int64_t count;            /* committed samples: [first, first + count) */
+  char fp[RC_FINGERPRINT_SIZE];
+} rc_merge_in;
+
+struct rc_merge {
+  int n;
+  rc_merge_in *in;
+  int *order;               /* inputs by first sample */
+  bool partial;
+  uint64_t n_present;
+  int n_missing;
+  char missing[768];        /* the missing ranges, as text */
+};
+
+static rc_status rc_mfail(rc_diag *diag, rc_status st, const char *fmt, ...) RC_PRINTF_(3, 4);
+
+static rc_status rc_mfail(rc_diag *diag, rc_status st, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(diag->msg, sizeof diag->msg, fmt, ap);
+  va_end(ap);
+  return st;
+}
+
+static char *rc_mdup(const unsigned char *t) {
+  return t ? strdup((const char *)t) : NULL;
+}
+
+static const char *rc_mstr(const char *t) {
+  return t ? t : "";
+}
+
+static void rc_merge_in_free(rc_merge_in *in) {
+  char **strs[] = {&in->path, &in->version, &in->build_flags, &in->param_file,
+                   &in->param_text, &in->params_dump, &in->overrides, &in->seed,
+                   &in->plan, &in->status, &in->start_time, &in->fingerprint, &in->columns};
+  for (size_t i = 0; i < sizeof strs / sizeof strs[0]; i++) free(*strs[i]);
+  for (int j = 0; j < RC_SPREAD_MAX; j++) {
+    free(in->key[j]);
+    free(in->dist[j]);
+    free(in->unit[j]);
+  }
+  sqlite3_close(in->db);
+  memset(in, 0, sizeof *in);
+}
+
+void rc_merge_free(rc_merge *m) {
+  if (!m) return;
+  for (int i = 0; i < m->n; i++) rc_merge_in_free(&m->in[i]);
+  free(m->in);
+  free(m->order);
+  free(m);
+}
+
+static bool rc_has_table(sqlite3 *db, const char *name) {
+  sqlite3_stmt *q = NULL;
+  bool found = false;
+  if (sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1",
+                         -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_bind_text(q, 1, name, -1, SQLITE_STATIC) == SQLITE_OK)
+    found = sqlite3_step(q) == SQLITE_ROW;
+  sqlite3_finalize(q);
+  return found;
+}
+
+/* an SQLite error while reading an input: a damaged file says so */
+static rc_status rc_read_fail(rc_diag *diag, const rc_merge_in *in, int rc) {
+  if ((rc & 0xff) == SQLITE_NOMEM) return rc_mfail(diag, RC_ERR_NOMEM, "out of memory reading %s", in->path);
+  if ((rc & 0xff) == SQLITE_CORRUPT || (rc & 0xff) == SQLITE_NOTADB)
+    return rc_mfail(diag, RC_ERR_IO, "%s is damaged (SQLite: %s); nothing was written", in->path,
+                    sqlite3_errmsg(in->db));
+  return rc_mfail(diag, RC_ERR_IO, "cannot read %s: %s; nothing was written", in->path,
+                  sqlite3_errmsg(in->db));
+}
+
+/* the file is intact: PRAGMA quick_check says ok */
+static rc_status rc_check_intact(rc_merge_in *in, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(in->db, "PRAGMA quick_check(1)", -1, &q, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_step(q);
+  rc_status st = RC_OK;
+  if (rc == SQLITE_ROW) {
+    const char *r = (const char *)sqlite3_column_text(q, 0);
+    if (!r || strcmp(r, "ok") != 0)
+      st = rc_mfail(diag, RC_ERR_IO, "%s is damaged (SQLite quick_check: %.300s); nothing was written",
+                    in->path, r ? r : "?");
+  } else {
+    st = rc_read_fail(diag, in, rc);
+  }
+  sqlite3_finalize(q);
+  return st;
+}
+
+/* the run row, by column name (files without a fingerprint column have none) */
+static rc_status rc_read_run_row(rc_merge_in *in, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(in->db, "SELECT * FROM run WHERE id = 1", -1, &q, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_step(q);
+  if (rc == SQLITE_DONE) {
+    sqlite3_finalize(q);
+    return rc_mfail(diag, RC_ERR_IO, "%s is damaged: it holds no run; nothing was written",
+                    in->path);
+  }
+  if (rc != SQLITE_ROW) {
+    rc_status st = rc_read_fail(diag, in, rc);
+    sqlite3_finalize(q);
+    return st;
+  }
+  bool seen_n = false, seen_range = false;
+  for (int c = 0; c < sqlite3_column_count(q); c++) {
+    const char *name = sqlite3_column_name(q, c);
+    const unsigned char *t = sqlite3_column_text(q, c);
+    if (!strcmp(name, "version")) in->version = rc_mdup(t);
+    else if (!strcmp(name, "build_flags")) in->build_flags = rc_mdup(t);
+    else if (!strcmp(name, "param_file")) in->param_file = rc_mdup(t);
+    else if (!strcmp(name, "param_text")) in->param_text = rc_mdup(t);
+    else if (!strcmp(name, "params_dump")) in->params_dump = rc_mdup(t);
+    else if (!strcmp(name, "overrides")) in->overrides = rc_mdup(t);
+    else if (!strcmp(name, "seed")) in->seed = rc_mdup(t);
+    else if (!strcmp(name, "plan")) in->plan = rc_mdup(t);
+    else if (!strcmp(name, "status")) in->status = rc_mdup(t);
+    else if (!strcmp(name, "start_time")) in->start_time = rc_mdup(t);
+    else if (!strcmp(name, "fingerprint")) in->fingerprint = rc_mdup(t);
+    else if (!strcmp(name, "n_samples")) { in->n_samples = sqlite3_column_int64(q, c); seen_n = true; }
+    else if (!strcmp(name, "shard_k")) in->shard_k = sqlite3_column_int(q, c);
+    else if (!strcmp(name, "shard_n")) in->shard_n = sqlite3_column_int(q, c);
+    else if (!strcmp(name, "first")) in->first = sqlite3_column_int64(q, c);
+    else if (!strcmp(name, "end")) { in->end = sqlite3_column_int64(q, c); seen_range = true; }
+    else if (!strcmp(name, "sigma_x")) {
+      in->has_sigma_x = sqlite3_column_type(q, c) != SQLITE_NULL;
+      in->sigma_x = sqlite3_column_double(q, c);
+    }
+  }
+  sqlite3_finalize(q);
+  if (!in->params_dump || !in->seed || !in->plan || !seen_n || !seen_range)
+    return rc_mfail(diag, RC_ERR_IO,
+                    "%s is damaged: its run row lacks the effective parameters, seed, plan, N or "
+                    "range; nothing was written",
+                    in->path);
+  if (in->n_samples < 0 || in->first < 0 || in->first > in->end || in->end > in->n_samples)
+    return rc_mfail(diag, RC_ERR_IO,
+                    "%s is damaged: its run row says samples [%" PRId64 ", %" PRId64
+                    ") of N = %" PRId64 "; nothing was written",
+                    in->path, in->first, in->end, in->n_samples);
+  return RC_OK;
+}
+
+static rc_status rc_read_inputs(rc_merge_in *in, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(in->db, "SELECT key, dist, unit FROM inputs ORDER BY j", -1, &q, NULL);
+  if (rc != SQLITE_OK) return rc_read_fail(diag, in, rc);
+  while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+    if (in->n_inputs >= RC_SPREAD_MAX) {
+      sqlite3_finalize(q);
+      return rc_mfail(diag, RC_ERR_IO, "%s is damaged: more than %d sampled inputs", in->path,
+                      RC_SPREAD_MAX);
+    }
+    int j = in->n_inputs++;
+    in->key[j] = rc_mdup(sqlite3_column_text(q, 0));
+    in->dist[j] = rc_mdup(sqlite3_column_text(q, 1));
+    in->unit[j] = rc_mdup(sqlite3_column_text(q, 2));
+    if (!in->key[j]) {
+      sqlite3_finalize(q);
+      return rc_mfail(diag, RC_ERR_IO, "%s is damaged: sampled input %d has no key", in->path, j + 1);
+    }
+  }
+  rc_status st = rc == SQLITE_DONE ? RC_OK : rc_read_fail(diag, in, rc);
+  sqlite3_finalize(q);
+  return st;
+}
+
+/* the samples table: its columns and its committed prefix of [first, end) */
+static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(in->db, "SELECT * FROM samples LIMIT 0", -1, &q, NULL);
+  if (rc != SQLITE_OK) return rc_read_fail(diag, in, rc);
+  sqlite3_str *b = sqlite3_str_new(NULL);
+  in->n_columns = sqlite3_column_count(q);
+  for (int c = 0; c < in->n_columns; c++)
+    sqlite3_str_appendf(b, "%s%s", c ? "," : "", sqlite3_column_name(q, c));
+  sqlite3_finalize(q);
+  in->columns = strdup(rc_mstr(sqlite3_str_value(b)));
+  sqlite3_free(sqlite3_str_finish(b));
+  if (!in->columns) return rc_mfail(diag, RC_ERR_NOMEM, "out of memory reading %s", in->path);
+
+  rc = sqlite3_prepare_v2(in->db, "SELECT count(*), min(idx), max(idx) FROM samples", -1, &q, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_step(q);
+  if (rc != SQLITE_ROW) {
+    rc_status st = rc_read_fail(diag, in, rc);
+    sqlite3_finalize(q);
+    return st;
+  }
+  int64_t count = sqlite3_column_int64(q, 0), lo = sqlite3_column_int64(q, 1),
+          hi = sqlite3_column_int64(q, 2);
+  sqlite3_finalize(q);
+  if (count > 0 && (lo != in->first || hi != in->first + count - 1 || hi >= in->end))
+    return rc_mfail(diag, RC_ERR_IO,
+                    "%s is damaged: it holds %" PRId64 " samples between %" PRId64 " and %" PRId64
+                    ", not a prefix of its shard's samples [%" PRId64 ", %" PRId64
+                    "); nothing was written",
+                    in->path, count, lo, hi, in->first, in->end);
+  in->count = count;
+  return RC_OK;
+}
+
+/* open one input read-only and read all it says */
+static rc_status rc_merge_read(rc_merge_in *in, const char *path, rc_diag *diag) {
+  if (!(in->path = strdup(path))) return rc_mfail(diag, RC_ERR_NOMEM, "out of memory");
+  rc_status st = rc_store_open_db(path, false, false, false, &in->db, diag);
+  if (st != RC_OK) {
+    /* the opener's message names the file; add that nothing happened */
+    size_t len = strlen(diag->msg);
+    snprintf(diag->msg + len, sizeof diag->msg - len, "; nothing was written");
+    return st;
+  }
+  st = rc_check_intact(in, diag);
+  if (st != RC_OK) return st;
+  if (!rc_has_table(in->db, "run") || !rc_has_table(in->db, "inputs") ||
+      !rc_has_table(in->db, "samples"))
+    return rc_mfail(diag, RC_ERR_IO,
+                    "%s is not a sweep's results database (it lacks the run, inputs or samples "
+                    "table: a tuning database?); nothing was written",
+                    path);
+  st = rc_read_run_row(in, diag);
+  if (st == RC_OK) st = rc_read_inputs(in, diag);
+  if (st == RC_OK) st = rc_read_samples(in, diag);
+  if (st != RC_OK) return st;
+  rc_fingerprint(in->params_dump, in->seed, in->plan, (uint64_t)in->n_samples, in->n_inputs,
+                 (const char *const *)in->key, (const char *const *)in->dist, in->fp);
+  if (in->fingerprint && strcmp(in->fingerprint, in->fp) != 0)
+    return rc_mfail(diag, RC_ERR_IO,
+                    "%s is damaged: its run row (fingerprint %s) does not match the fingerprint "
+                    "stored with it (%s); nothing was written",
+                    path, in->fp, in->fingerprint);
+  return RC_OK;
+}
+
+/* the first line where two texts differ, both lines clipped */
+static int rc_diff_line(const char *a, const char *b, char *la, char *lb, size_t size) {
+  int line = 1;
+  for (;;) {
+    size_t na = strcspn(a, "\n"), nb = strcspn(b, "\n");
+    if (na != nb || memcmp(a, b, na) != 0 || !a[na] || !b[nb]) {
+      snprintf(la, size, "%.*s", (int)(na < RC_MERGE_CLIP ? na : RC_MERGE_CLIP), a);
+      snprintf(lb, size, "%.*s", (int)(nb < RC_MERGE_CLIP ? nb : RC_MERGE_CLIP), b);
+      if (!*a) snprintf(la, size, "(end)");
+      if (!*b) snprintf(lb, size, "(end)");
+      return line;
+    }
+    a += na + 1;
+    b += nb + 1;
+    line++;
+  }
+}
+
+/* input b is of the study of a, or the message says what differs */
+static rc_status rc_same_study(const rc_merge_in *a, const rc_merge_in *b, rc_diag *diag) {
+  char why[700];
+  why[0] = '\0';
+  if (strcmp(a->params_dump, b->params_dump) != 0) {
+    char la[RC_MERGE_CLIP + 8], lb[RC_MERGE_CLIP + 8];
+    int line = rc_diff_line(a->params_dump, b->params_dump, la, lb, sizeof la);
+    snprintf(why, sizeof why, "the effective parameters differ (params dump line %d: \"%s\" in %s, \"%s\" in %s)",
+             line, la, a->path, lb, b->path);
+  } else if (strcmp(a->seed, b->seed) != 0) {
+    snprintf(why, sizeof why, "the seed differs (%s: %s, %s: %s)", a->path, a->seed, b->path, b->seed);
+  } else if (strcmp(a->plan, b->plan) != 0) {
+    snprintf(why, sizeof why, "the plan differs (%s: %s, %s: %s)", a->path, a->plan, b->path, b->plan);
+  } else if (a->n_samples != b->n_samples) {
+    snprintf(why, sizeof why, "the sample count N differs (%s: %" PRId64 ", %s: %" PRId64 ")",
+             a->path, a->n_samples, b->path, b->n_samples);
+  } else if (a->n_inputs != b->n_inputs) {
+    snprintf(why, sizeof why, "the number of sampled inputs differs (%s: %d, %s: %d)", a->path,
+             a->n_inputs, b->path, b->n_inputs);
+  } else {
+    for (int j = 0; j < a->n_inputs && !why[0]; j++) {
+      if (strcmp(a->key[j], b->key[j]) != 0)
+        snprintf(why, sizeof why, "sampled input %d differs (%s: %s, %s: %s)", j + 1, a->path,
+                 a->key[j], b->path, b->key[j]);
+      else if (strcmp(rc_mstr(a->dist[j]), rc_mstr(b->dist[j])) != 0)
+        snprintf(why, sizeof why, "the spread of %s differs (%s: \"%s\", %s: \"%s\")", a->key[j],
+                 a->path, rc_mstr(a->dist[j]), b->path, rc_mstr(b->dist[j]));
+    }
+  }
+  if (!why[0] && strcmp(a->columns, b->columns) != 0)
+    snprintf(why, sizeof why, "the samples tables have other columns (written by other railcal "
+             "versions: %s and %s)", rc_mstr(a->version), rc_mstr(b->version));
+  if (!why[0]) return RC_OK;
+  return rc_mfail(diag, RC_ERR_VALUE,
+                  "%s is not from the same study as %s (fingerprints %s and %s): %s; merge only "
+                  "the shards of one sweep; nothing was written",
+                  b->path, a->path, b->fp, a->fp, why);
+}
+
+static const rc_merge *rc_sort_ctx;
+
+static int rc_by_first(const void *pa, const void *pb) {
+  const rc_merge_in *a = &rc_sort_ctx->in[*(const int *)pa], *b = &rc_sort_ctx->in[*(const int *)pb];
+  if (a->first != b->first) return a->first < b->first ? -1 : 1;
+  if (a->count != b->count) return a->count > b->count ? -1 : 1;
+  return *(const int *)pa - *(const int *)pb;
+}
+
+/* append a missing range [lo, hi) to the text, naming the input that should hold it */
+static void rc_note_missing(rc_merge *m, int64_t lo, int64_t hi) {
+  size_t used = strlen(m->missing);
+  m->n_missing++;
+  if (used + 200 > sizeof m->missing) {
+    if (!strstr(m->missing, ", ..."))
+      snprintf(m->missing + used, sizeof m->missing - used, ", ...");
+    return;
+  }
+  const rc_merge_in *owner = NULL;
+  for (int i = 0; i < m->n; i++)
+    if (m->in[i].first <= lo && lo < m->in[i].end) owner = &m->in[i];
+  char who[160];
+  if (owner)
+    snprintf(who, sizeof who, " (shard %d/%d in %s stopped at %" PRId64 ", status %s)",
+             owner->shard_k, owner->shard_n, owner->path, owner->first + owner->count,
+             rc_mstr(owner->status));
+  else
+    snprintf(who, sizeof who, " (no input covers it)");
+  snprintf(m->missing + used, sizeof m->missing - used, "%s[%" PRId64 ", %" PRId64 ")%s",
+           m->n_missing > 1 ? ", " : "", lo, hi, who);
+}
+
+rc_status rc_merge_open(const char *const *paths, int n, bool partial, rc_merge **out,
+                        rc_diag *diag) {
+  rc_status st = RC_OK;
+  *out = NULL;
+  if (n < 1) return rc_mfail(diag, RC_ERR_USAGE, "no databases to merge");
+  rc_merge *m = calloc(1, sizeof *m);
+  if (!m || !(m->in = calloc((size_t)n, sizeof *m->in)) ||
+      !(m->order = calloc((size_t)n, sizeof *m->order))) {
+    rc_merge_free(m);
+    return rc_mfail(diag, RC_ERR_NOMEM, "out of memory for %d databases", n);
+  }
+  m->n = n;
+  m->partial = partial;
+  for (int i = 0; i < n && st == RC_OK; i++) {
+    st = rc_merge_read(&m->in[i], paths[i], diag);
+    if (st != RC_OK) break;
+    /* the same file twice */
+    struct stat si, sj;
+    for (int j = 0; j < i && st == RC_OK; j++)
+      if (stat(paths[i], &si) == 0 && stat(paths[j], &sj) == 0 && si.st_dev == sj.st_dev &&
+          si.st_ino == sj.st_ino)
+        st = rc_mfail(diag, RC_ERR_VALUE,
+                      "the same database is given twice (as %s and %s); nothing was written",
+                      paths[j], paths[i]);
+    if (st == RC_OK && i > 0) st = rc_same_study(&m->in[0], &m->in[i], diag);
+    for (int j = 0; j < i && st == RC_OK; j++) {
+      const rc_merge_in *a = &m->in[j], *b = &m->in[i];
+      if (a->shard_k == b->shard_k && a->shard_n == b->shard_n && a->first == b->first &&
+          a->end == b->end)
+        st = rc_mfail(diag, RC_ERR_VALUE,
+                      "%s and %s are the same shard %d/%d (samples [%" PRId64 ", %" PRId64
+                      ")): each sample may come from one shard only; nothing was written",
+                      a->path, b->path, a->shard_k, a->shard_n, a->first, a->end);
+    }
+  }
+  if (st != RC_OK) goto done;
+
+  /* no sample in two inputs; the gaps of [0, N) */
+  for (int i = 0; i < n; i++) m->order[i] = i;
+  rc_sort_ctx = m;
+  qsort(m->order, (size_t)n, sizeof *m->order, rc_by_first);
+  int64_t covered = 0, N = m->in[0].n_samples;
+  const rc_merge_in *prev = NULL;
+  for (int k = 0; k < n; k++) {
+    const rc_merge_in *in = &m->in[m->order[k]];
+    if (in->count == 0) continue;
+    int64_t lo = in->first, hi = in->first + in->count;
+    if (prev && lo < covered) {
+      st = rc_mfail(diag, RC_ERR_VALUE,
+                    "samples [%" PRId64 ", %" PRId64 ") are in both %s (shard %d/%d) and %s "
+                    "(shard %d/%d): each sample may come from one shard only; nothing was written",
+                    lo, covered < hi ? covered : hi, prev->path, prev->shard_k, prev->shard_n,
+                    in->path, in->shard_k, in->shard_n);
+      goto done;
+    }
+    if (lo > covered) rc_note_missing(m, covered, lo);
+    covered = hi;
+    prev = in;
+    m->n_present += (uint64_t)in->count;
+  }
+  if (covered < N) rc_note_missing(m, covered, N);
+  if (m->n_missing && !partial)
+    st = rc_mfail(diag, RC_ERR_VALUE,
+                  "the shards are incomplete: %" PRIu64 " of %" PRId64 " samples; missing %s; run "
+                  "or resume the missing shards, or merge what is there with --partial; nothing "
+                  "was written",
+                  m->n_present, N, m->missing);
+done:
+  if (st != RC_OK) {
+    rc_merge_free(m);
+    m = NULL;
+  }
+  *out = m;
+  return st;
+}
+
+void rc_merge_get_info(const rc_merge *m, rc_merge_info *info) {
+  const rc_merge_in *a = &m->in[0];
+  memset(info, 0, sizeof *info);
+  info->n_files = m->n;
+  info->n_samples = (uint64_t)a->n_samples;
+  info->n_present = m->n_present;
+  info->n_missing = m->n_missing;
+  info->param_file = a->param_file;
+  info->overrides = a->overrides;
+  info->params_dump = a->params_dump;
+  info->seed = a->seed;
+  info->plan = a->plan;
+  info->n_inputs = a->n_inputs;
+  for (int j = 0; j < a->n_inputs; j++) {
+    info->input_key[j] = a->key[j];
+    info->input_dist[j] = a->dist[j];
+  }
+  memcpy(info->fingerprint, a->fp, sizeof info->fingerprint);
+}
+
+void rc_merge_missing_text(const rc_merge *m, char *buf, size_t size) {
+  snprintf(buf, size, "%s", m->missing);
+}
+
+/* ---- writing ---- */
+
+/* copy every sample of one input into the merged file, in index order */
+static rc_status rc_copy_samples(sqlite3 *db, const char *out_path, const rc_merge_in *in,
+                                 rc_diag *diag) {
+  rc_status st = RC_OK;
+  sqlite3_stmt *sel = NULL, *ins = NULL;
+  int rc = sqlite3_prepare_v2(in->db, "SELECT * FROM samples ORDER BY idx", -1, &sel, NULL);
+  if (rc != SQLITE_OK) {
+    st = rc_read_fail(diag, in, rc);
+    goto cleanup;
+  }
+  sqlite3_str *b = sqlite3_str_new(db);
+  sqlite3_str_appendall(b, "INSERT INTO samples VALUES (?");
+  for (int c = 1; c < in->n_columns; c++) sqlite3_str_appendall(b, ", ?");
+  sqlite3_str_appendall(b, ")");
+  char *sql = sqlite3_str_finish(b);
+  rc = sql ? sqlite3_prepare_v2(db, sql, -1, &ins, NULL) : SQLITE_NOMEM;
+  sqlite3_free(sql);
+  if (rc != SQLITE_OK) goto write_fail;
+  long rows = 0;
+  rc = sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
+  while (rc == SQLITE_OK) {
+    int r = sqlite3_step(sel);
+    if (r == SQLITE_DONE) break;
+    if (r != SQLITE_ROW) {
+      st = rc_read_fail(diag, in, r);
+      goto cleanup;
+    }
+    /* the values as stored: bit for bit */
+    for (int c = 0; c < in->n_columns && rc == SQLITE_OK; c++)
+      rc = sqlite3_bind_value(ins, c + 1, sqlite3_column_value(sel, c));
+    if (rc != SQLITE_OK) break;
+    rc = sqlite3_step(ins);
+    if (rc != SQLITE_DONE) break;
+    rc = sqlite3_reset(ins);
+    if (rc == SQLITE_OK && ++rows % RC_MERGE_TX_ROWS == 0)
+      rc = sqlite3_exec(db, "COMMIT; BEGIN IMMEDIATE", NULL, NULL, NULL);
+  }
+  if (rc == SQLITE_OK) rc = sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
+write_fail:
+  if (rc != SQLITE_OK)
+    st = rc_mfail(diag, RC_ERR_IO, "%s while writing the merged database %s: %s",
+                  (rc & 0xff) == SQLITE_FULL ? "disk full" : "error", out_path, sqlite3_errmsg(db));
+cleanup:
+  if (!sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+  sqlite3_finalize(sel);
+  sqlite3_finalize(ins);
+  return st;
+}
+
+static void rc_unlink_all(const char *path) {
+  static const char *const suffix[] = {"", "-wal", "-shm", "-journal"};
+  char name[PATH_MAX + 16];
+  for (size_t i = 0; i < sizeof suffix / sizeof suffix[0]; i++) {
+    snprintf(name, sizeof name, "%s%s", path, suffix[i]);
+    unlink(name);
+  }
+}
+
+rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
+  const rc_merge_in *a = &m->in[0];
+  rc_run_meta meta = {
+      .version = a->version,
+      .build_flags = a->build_flags,
+      .param_file = a->param_file,
+      .param_text = a->param_text,
+      .params_dump = a->params_dump,
+      .overrides = a->overrides,
+      .plan = a->plan,
+      .n_samples = (uint64_t)a->n_samples,
+      .shard_k = 1,
+      .shard_n = 1,
+      .first = 0,
+      .end = (uint64_t)a->n_samples,
+      .n_inputs = a->n_inputs,
+      .sigma_x = a->has_sigma_x ? a->sigma_x : NAN,
+  };
+  char *end;
+  errno = 0;
+  meta.seed = strtoull(a->seed, &end, 10);
+  if (errno || *end)
+    return rc_mfail(diag, RC_ERR_IO, "%s is damaged: its seed \"%s\" is not a number", a->path,
+                    a->seed);
+  for (int j = 0; j < a->n_inputs; j++) {
+    meta.input_key[j] = a->key[j];
+    meta.input_dist[j] = a->dist[j];
+    meta.input_unit[j] = a->unit[j];
+  }
+  rc_store *store = NULL;
+  rc_status st = rc_store_create(out_path, &meta, &store, diag);
+  if (st != RC_OK) return st;
+  rc_store_close(store);
+
+  sqlite3 *db = NULL;
+  st = rc_store_open_db(out_path, false, true, false, &db, diag);
+  for (int k = 0; k < m->n && st == RC_OK; k++)
+    st = rc_copy_samples(db, out_path, &m->in[m->order[k]], diag);
+  if (st == RC_OK) {
+    /* the earliest start, finished now; incomplete when ranges are missing */
+    const char *start = a->start_time;
+    for (int i = 1; i < m->n; i++)
+      if (m->in[i].start_time && (!start || strcmp(m->in[i].start_time, start) < 0))
+        start = m->in[i].start_time;
+    sqlite3_stmt *q = NULL;
+    int rc = sqlite3_prepare_v2(db,
+                                "UPDATE run SET status = ?1, start_time = coalesce(?2, start_time), "
+                                "end_time = strftime('%Y-%m-%dT%H:%M:%SZ', 'now') WHERE id = 1",
+                                -1, &q, NULL);
+    if (rc == SQLITE_OK) rc = sqlite3_bind_text(q, 1, m->n_missing ? "interrupted" : "done", -1, SQLITE_STATIC);
+    if (rc == SQLITE_OK) rc = sqlite3_bind_text(q, 2, start, -1, SQLITE_STATIC);
+    if (rc == SQLITE_OK) rc = sqlite3_step(q);
+    if (rc != SQLITE_DONE)
+      st = rc_mfail(diag, RC_ERR_IO, "cannot write the run of the merged database %s: %s",
+                    out_path, sqlite3_errmsg(db));
+    sqlite3_finalize(q);
+  }
+  if (db) {
+    sqlite3_wal_checkpoint_v2(db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+    sqlite3_close(db);
+  }
+  if (st != RC_OK) rc_unlink_all(out_path);
+  return st;
+}

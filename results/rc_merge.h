@@ -1,0 +1,74 @@
+/* rc_merge.h - a study's fingerprint and `railcal merge`: shard databases of one
+ * sweep into one database that export, report and --resume cannot tell from a
+ * one-process run.
+ *
+ * A study is what makes sample i what it is: the effective parameters (`params
+ * dump`), the sampled inputs with their distributions, the plan, the seed and N.
+ * Its fingerprint (16 hex digits, FNV-1a 64 of those fields) is kept in the run
+ * table; the shard, the range, times and status are not part of it.
+ *
+ * Merging checks before writing anything: every input is an intact railcal
+ * results database (quick_check), its run row matches its fingerprint, all are
+ * of the same study (else: which file and what differs), each holds a prefix of
+ * its shard's range, no sample is in two inputs, and the inputs together cover
+ * [0, N) (else the missing ranges, unless partial). */
+#ifndef RC_MERGE_H
+#define RC_MERGE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "core/rc_status.h"
+#include "results/rc_store.h"
+
+/* 16 hex digits and the NUL */
+#define RC_FINGERPRINT_SIZE 17
+
+/* the fingerprint of a study from its fields (seed as decimal text) */
+void rc_fingerprint(const char *params_dump, const char *seed, const char *plan, uint64_t n,
+                    int n_inputs, const char *const *keys, const char *const *dists,
+                    char out[RC_FINGERPRINT_SIZE]);
+
+/* the fingerprint of the study of a run's metadata */
+void rc_run_fingerprint(const rc_run_meta *m, char out[RC_FINGERPRINT_SIZE]);
+
+/* the inputs of a merge, checked (opaque) */
+typedef struct rc_merge rc_merge;
+
+/* what a checked merge holds */
+typedef struct rc_merge_info {
+  int n_files;
+  uint64_t n_samples;       /* N of the study */
+  uint64_t n_present;       /* samples in the inputs together */
+  int n_missing;            /* ranges of [0, N) that no input holds */
+  const char *param_file;   /* the study's parameter file and overrides (first input) */
+  const char *overrides;    /* one per line */
+  const char *params_dump;
+  const char *seed;
+  const char *plan;
+  int n_inputs;
+  const char *input_key[RC_SPREAD_MAX];
+  const char *input_dist[RC_SPREAD_MAX];
+  char fingerprint[RC_FINGERPRINT_SIZE];
+} rc_merge_info;
+
+/* open and check paths[0 .. n); nothing is written. Refusals are RC_ERR_VALUE
+ * (different studies, a shard twice, overlapping samples, missing ranges when not
+ * partial: the message lists them) or RC_ERR_IO (not a railcal database, damaged,
+ * unreadable), each naming the file. *out is freed with rc_merge_free */
+rc_status rc_merge_open(const char *const *paths, int n, bool partial, rc_merge **out,
+                        rc_diag *diag);
+void rc_merge_get_info(const rc_merge *m, rc_merge_info *info);
+
+/* the missing ranges as text ("[0, 100), [250, 300)", with which shard stopped
+ * short), clipped to size */
+void rc_merge_missing_text(const rc_merge *m, char *buf, size_t size);
+
+/* write the merged database to out_path (never overwritten): the first input's run
+ * row as shard 1/1 over [0, N), status done (interrupted when ranges are missing),
+ * every sample in index order. On failure the new file is removed. */
+rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag);
+
+void rc_merge_free(rc_merge *m);
+
+#endif

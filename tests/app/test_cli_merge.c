@@ -1,0 +1,251 @@
+/* test_cli_merge.c - `railcal merge` run as a user would: shards 1..3 merged equal
+ * one run (samples, summary, the printed statistics, the run row, --resume), a
+ * partial set (refused with the missing ranges, or --partial and then --resume),
+ * and every refusal: other studies, a shard twice, overlapping samples, files
+ * that are not railcal databases or are damaged, an existing --out. */
+#include <sqlite3.h>
+
+#include "util/rc_cli_fixture.h"
+
+#define SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
+#define N_TEXT "300"
+
+static char *export_table(rc_fx *fx, const char *db, const char *table) {
+  rc_cmd *c = RUN(fx, "export", db, "--csv", "--table", table);
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  return c->out;
+}
+
+/* the first text column of the first row of sql on db ("" when none) */
+static void sql_text(const char *db, const char *sql, char *out, size_t size) {
+  sqlite3 *h = NULL;
+  sqlite3_stmt *q = NULL;
+  out[0] = '\0';
+  assert_int_equal(sqlite3_open_v2(db, &h, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL), SQLITE_OK);
+  int rc = sqlite3_prepare_v2(h, sql, -1, &q, NULL);
+  if (rc != SQLITE_OK) fail_msg("%s: %s", sql, sqlite3_errmsg(h));
+  rc = sqlite3_step(q);
+  if (rc == SQLITE_ROW && sqlite3_column_text(q, 0))
+    snprintf(out, size, "%s", (const char *)sqlite3_column_text(q, 0));
+  else if (rc != SQLITE_ROW && rc != SQLITE_DONE)
+    fail_msg("%s: %s", sql, sqlite3_errmsg(h));
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+}
+
+static void copy_file(const char *from, const char *to) {
+  char *cmd = NULL;
+  size_t len = 0;
+  FILE *m = open_memstream(&cmd, &len);
+  fprintf(m, "cp '%s' '%s'", from, to);
+  fclose(m);
+  assert_int_equal(system(cmd), 0);
+  free(cmd);
+}
+
+static bool exists(const char *path) { return access(path, F_OK) == 0; }
+
+/* shard k/3 of the 300-sample sweep into name (extra args appended) */
+static const char *run_shard(rc_fx *fx, const char *name, const char *shard, const char *threads) {
+  const char *db = fx_path(fx, name);
+  want_exit_at(RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--shard", shard, "--threads", threads,
+                   "--out", db, "--quiet"),
+               0, __FILE__, __LINE__);
+  return db;
+}
+
+/* the printed summary without its first two lines (the run's header and file) */
+static const char *after_header(const char *out) {
+  const char *p = strchr(out, '\n');
+  assert_non_null(p);
+  p = strchr(p + 1, '\n');
+  assert_non_null(p);
+  return p + 1;
+}
+
+/* a refusal: exit 2, the message names needle and the file, nothing written */
+static void want_refusal_at(rc_cmd *c, const char *out, const char *needle, const char *file,
+                            const char *src, int line) {
+  want_exit_at(c, 2, src, line);
+  want_has_at("stderr", c->err, needle, src, line);
+  if (file) want_has_at("stderr", c->err, file, src, line);
+  want_has_at("stderr", c->err, "nothing was written", src, line);
+  if (exists(out)) fail_msg("%s:%d: %s was written", src, line, out);
+}
+#define want_refusal(c, out, needle, file) \
+  want_refusal_at((c), (out), (needle), (file), __FILE__, __LINE__)
+
+/* shards 1..3 merged (in any order) are the one-process sweep */
+static void test_merge_equals_one_run(void **state) {
+  rc_fx *fx = *state;
+  const char *s1 = run_shard(fx, "s1.db", "1/3", "1");
+  const char *s2 = run_shard(fx, "s2.db", "2/3", "2");
+  const char *s3 = run_shard(fx, "s3.db", "3/3", "1");
+  const char *one = fx_path(fx, "one.db"), *merged = fx_path(fx, "m.db");
+  rc_cmd *r1 = RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--threads", "2", "--out", one, "--quiet");
+  want_exit(r1, 0);
+  rc_cmd *m = RUN(fx, "merge", s3, s1, s2, "--out", merged);
+  want_exit(m, 0);
+  want_empty(m->err);
+  want_same(export_table(fx, one, "samples"), export_table(fx, merged, "samples"), "samples export");
+  want_same(export_table(fx, one, "summary"), export_table(fx, merged, "summary"), "summary export");
+  want_same(after_header(r1->out), after_header(m->out), "printed summary");
+  /* the run row: the whole sweep, done, the shards' fingerprint */
+  char a[256], b[256];
+  sql_text(merged, "SELECT shard_k || '/' || shard_n || ' [' || \"first\" || ', ' || \"end\" || ') ' || status FROM run", a, sizeof a);
+  assert_string_equal(a, "1/1 [0, 300) done");
+  sql_text(merged, "SELECT fingerprint FROM run", a, sizeof a);
+  sql_text(one, "SELECT fingerprint FROM run", b, sizeof b);
+  assert_int_equal(strlen(a), 16);
+  assert_string_equal(a, b);
+  sql_text(s2, "SELECT fingerprint FROM run", b, sizeof b);
+  assert_string_equal(a, b);
+  /* --resume takes it as the finished one-process run */
+  rc_cmd *res = RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--out", merged, "--resume", "--quiet");
+  want_exit(res, 0);
+  want_same(after_header(r1->out), after_header(res->out), "resumed summary");
+  want_same(export_table(fx, one, "samples"), export_table(fx, merged, "samples"), "after resume");
+  /* and the report reads it */
+  rc_cmd *rep = RUN(fx, "report", merged, "--out", fx_path(fx, "rep"));
+  if (rep->status != 0) fail_msg("report of the merged database: %s", rep->err);
+  /* the merged file is a finished sweep for merging too: a shard on top overlaps */
+  const char *again = fx_path(fx, "again.db");
+  want_refusal(RUN(fx, "merge", merged, s2, "--out", again), again, "in both", s2);
+}
+
+/* a shard stopped short: refused with the missing range, merged with --partial,
+ * and a merged prefix resumes to the one-process sweep */
+static void test_merge_partial(void **state) {
+  rc_fx *fx = *state;
+  const char *s1 = run_shard(fx, "s1.db", "1/3", "1");
+  const char *s2 = run_shard(fx, "s2.db", "2/3", "1");
+  const char *s3 = run_shard(fx, "s3.db", "3/3", "1");
+  char tmp[64];
+  /* shard 2 killed after sample 149 was committed, shard 3 after 249 */
+  sql_text(s2, "DELETE FROM samples WHERE idx >= 150", tmp, sizeof tmp);
+  sql_text(s3, "DELETE FROM samples WHERE idx >= 250", tmp, sizeof tmp);
+  const char *out = fx_path(fx, "m.db");
+  rc_cmd *c = RUN(fx, "merge", s1, s2, s3, "--out", out);
+  want_refusal(c, out, "[150, 200) (shard 2/3 in", s2);
+  want_has(c->err, "[250, 300) (shard 3/3 in");
+  want_has(c->err, "--partial");
+  want_has(c->err, "200 of 300 samples");
+  /* only shard 1: the rest is missing, no input covers it */
+  c = RUN(fx, "merge", s1, "--out", out);
+  want_refusal(c, out, "[100, 300) (no input covers it)", NULL);
+
+  /* --partial: what is there, marked interrupted */
+  const char *part = fx_path(fx, "part.db");
+  c = RUN(fx, "merge", s1, s2, s3, "--out", part, "--partial", "--json");
+  want_exit(c, 0);
+  want_has(c->err, "partial");
+  const rc_jvalue *j = fx_json(fx, c->out);
+  assert_close(jnum(j, "n"), 200, 0);
+  sql_text(part, "SELECT status FROM run", tmp, sizeof tmp);
+  assert_string_equal(tmp, "interrupted");
+  sql_text(part, "SELECT count(*) FROM samples", tmp, sizeof tmp);
+  assert_string_equal(tmp, "200");
+
+  /* a merged prefix continues with --resume to the rows of the one-process sweep */
+  copy_file(s1, fx_path(fx, "s1b.db"));
+  const char *pre = fx_path(fx, "pre.db");
+  want_exit(RUN(fx, "merge", s1, run_shard(fx, "s2full.db", "2/3", "2"), "--out", pre, "--partial"), 0);
+  const char *one = fx_path(fx, "one.db");
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--out", one, "--quiet"), 0);
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--out", pre, "--resume", "--quiet"), 0);
+  want_same(export_table(fx, one, "samples"), export_table(fx, pre, "samples"), "resumed merge");
+  want_same(export_table(fx, one, "summary"), export_table(fx, pre, "summary"), "resumed summary");
+}
+
+/* every refusal: exit 2, the file and what differs, nothing written */
+static void test_merge_refusals(void **state) {
+  rc_fx *fx = *state;
+  const char *s1 = run_shard(fx, "s1.db", "1/3", "1");
+  const char *s2 = run_shard(fx, "s2.db", "2/3", "1");
+  const char *s3 = run_shard(fx, "s3.db", "3/3", "1");
+  const char *out = fx_path(fx, "out.db");
+  char tmp[64];
+
+  /* other studies: seed, effective parameters, N, plan */
+  const char *seed = fx_path(fx, "seed.db");
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--shard", "2/3", "--seed", "7", "--out",
+                seed, "--quiet"), 0);
+  rc_cmd *c = RUN(fx, "merge", s1, seed, s3, "--out", out);
+  want_refusal(c, out, "the seed differs", seed);
+  want_has(c->err, "not from the same study");
+  const char *par = fx_path(fx, "par.db");
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--shard", "2/3", "--set",
+                "synchronizer.mu_solid=0.085", "--out", par, "--quiet"), 0);
+  want_refusal(RUN(fx, "merge", s1, par, s3, "--out", out), out, "effective parameters differ", par);
+  const char *nn = fx_path(fx, "n.db");
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", "330", "--shard", "2/3", "--out", nn, "--quiet"), 0);
+  want_refusal(RUN(fx, "merge", s1, nn, s3, "--out", out), out, "sample count N differs", nn);
+  const char *sp = fx_path(fx, "sp.db");
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--shard", "2/3", "--set",
+                "spread.clutch_drag.mu_cd=±10%", "--out", sp, "--quiet"), 0);
+  want_refusal(RUN(fx, "merge", s1, sp, s3, "--out", out), out, "the spread of clutch_drag.mu_cd differs", sp);
+
+  /* the same shard twice, the same file twice, overlapping shards */
+  const char *s2b = fx_path(fx, "s2b.db");
+  copy_file(s2, s2b);
+  want_refusal(RUN(fx, "merge", s1, s2, s2b, s3, "--out", out), out, "the same shard 2/3", s2b);
+  want_refusal(RUN(fx, "merge", s1, s2, s2, s3, "--out", out), out, "given twice", s2);
+  const char *h1 = fx_path(fx, "h1.db");
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--shard", "1/2", "--out", h1, "--quiet"), 0);
+  c = RUN(fx, "merge", h1, s2, s3, "--out", out);
+  want_refusal(c, out, "samples [100, 150) are in both", h1);
+
+  /* not railcal's: a text file, a foreign SQLite file, a tuning-like file */
+  const char *txt = fx_write(fx, "notes.db", "these are not samples\n");
+  want_refusal(RUN(fx, "merge", s1, txt, s3, "--out", out), out, "not a railcal results database", txt);
+  const char *foreign = fx_path(fx, "foreign.db");
+  sql_text(foreign, "CREATE TABLE t (x)", tmp, sizeof tmp);
+  want_refusal(RUN(fx, "merge", s1, s2, foreign, "--out", out), out, "not a railcal results database", foreign);
+  want_refusal(RUN(fx, "merge", s1, s2, fx_path(fx, "missing.db"), "--out", out), out,
+               "No such file", "missing.db");
+
+  /* damaged: a page overwritten, a run row edited behind its fingerprint */
+  const char *bad = fx_path(fx, "bad.db");
+  copy_file(s2, bad);
+  FILE *f = fopen(bad, "r+b");
+  assert_non_null(f);
+  assert_int_equal(fseek(f, 0, SEEK_END), 0);
+  long size = ftell(f);
+  assert_true(size > 4 * 4096);
+  char junk[4096];
+  memset(junk, 0xA5, sizeof junk);
+  assert_int_equal(fseek(f, size - 2 * 4096, SEEK_SET), 0);
+  assert_int_equal(fwrite(junk, 1, sizeof junk, f), sizeof junk);
+  assert_int_equal(fclose(f), 0);
+  want_refusal(RUN(fx, "merge", s1, bad, s3, "--out", out), out, "is damaged", bad);
+  const char *edited = fx_path(fx, "edited.db");
+  copy_file(s2, edited);
+  sql_text(edited, "UPDATE run SET seed = '7'", tmp, sizeof tmp);
+  want_refusal(RUN(fx, "merge", s1, edited, s3, "--out", out), out, "does not match the fingerprint", edited);
+  const char *holes = fx_path(fx, "holes.db");
+  copy_file(s2, holes);
+  sql_text(holes, "DELETE FROM samples WHERE idx = 120", tmp, sizeof tmp);
+  want_refusal(RUN(fx, "merge", s1, holes, s3, "--out", out), out, "not a prefix", holes);
+
+  /* an existing --out is never overwritten */
+  const char *taken = fx_write(fx, "taken.db", "mine\n");
+  c = RUN(fx, "merge", s1, s2, s3, "--out", taken);
+  want_exit(c, 2);
+  want_has(c->err, "already exists");
+  char *kept = read_text(taken);
+  assert_string_equal(kept, "mine\n");
+  free(kept);
+  /* usage */
+  want_exit(RUN(fx, "merge", s1, s2, s3), 2);
+  want_exit(RUN(fx, "merge", "--out", out), 2);
+  assert_false(exists(out));
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_merge_equals_one_run, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_merge_partial, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_merge_refusals, fx_setup, fx_teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,77 @@
+/* test_merge.c - the study fingerprint: 16 hex digits, changed by every field of
+ * the study and only by those (not by the shard, range, version or times), and
+ * fields that cannot run into each other. The merge itself is tested end to end
+ * in tests/app/test_cli_merge.c. */
+#include <string.h>
+
+#include "results/rc_merge.h"
+#include "util/rc_test.h"
+
+static rc_run_meta base_meta(void) {
+  static const char *keys[] = {"scenario.z", "clutch_drag.mu_cd"};
+  static const char *dists[] = {"uniform(-pitch/2, pitch/2)", "±20%"};
+  rc_run_meta m = {.version = "0.1.0", .params_dump = "a: 1\nb: 2\n", .seed = 1, .plan = "mc",
+                   .n_samples = 300, .shard_k = 1, .shard_n = 1, .first = 0, .end = 300,
+                   .n_inputs = 2};
+  for (int j = 0; j < 2; j++) {
+    m.input_key[j] = keys[j];
+    m.input_dist[j] = dists[j];
+  }
+  return m;
+}
+
+static void test_fingerprint_fields(void **state) {
+  (void)state;
+  rc_run_meta m = base_meta();
+  char fp0[RC_FINGERPRINT_SIZE], fp[RC_FINGERPRINT_SIZE];
+  rc_run_fingerprint(&m, fp0);
+  assert_int_equal(strlen(fp0), 16);
+  assert_int_equal(strspn(fp0, "0123456789abcdef"), 16);
+  /* not part of the study: shard, range, version */
+  m.shard_k = 2;
+  m.shard_n = 3;
+  m.first = 100;
+  m.end = 200;
+  m.version = "9.9";
+  rc_run_fingerprint(&m, fp);
+  assert_string_equal(fp, fp0);
+  /* each field of the study changes it */
+  rc_run_meta v[6];
+  for (int k = 0; k < 6; k++) v[k] = base_meta();
+  v[0].params_dump = "a: 1\nb: 3\n";
+  v[1].seed = 2;
+  v[2].plan = "lhs";
+  v[3].n_samples = 301;
+  v[4].input_dist[1] = "±10%";
+  v[5].n_inputs = 1;
+  for (int k = 0; k < 6; k++) {
+    rc_run_fingerprint(&v[k], fp);
+    if (strcmp(fp, fp0) == 0) fail_msg("field %d does not change the fingerprint", k);
+  }
+  /* the seed is all 64 bits, and equals the text form */
+  m = base_meta();
+  m.seed = UINT64_MAX;
+  rc_run_fingerprint(&m, fp);
+  char fp2[RC_FINGERPRINT_SIZE];
+  rc_fingerprint(m.params_dump, "18446744073709551615", "mc", 300, 2, m.input_key, m.input_dist, fp2);
+  assert_string_equal(fp, fp2);
+}
+
+/* "ab" + "c" is not "a" + "bc": every field ends with its NUL */
+static void test_fingerprint_boundaries(void **state) {
+  (void)state;
+  char a[RC_FINGERPRINT_SIZE], b[RC_FINGERPRINT_SIZE], e[RC_FINGERPRINT_SIZE];
+  rc_fingerprint("ab", "c", "mc", 1, 0, NULL, NULL, a);
+  rc_fingerprint("a", "bc", "mc", 1, 0, NULL, NULL, b);
+  assert_string_not_equal(a, b);
+  rc_fingerprint("a", "bc", "mc", 1, 0, NULL, NULL, e);
+  assert_string_equal(b, e);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_fingerprint_fields),
+      cmocka_unit_test(test_fingerprint_boundaries),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
