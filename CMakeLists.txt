@@ -79,10 +79,26 @@ add_library(rc_batch STATIC
   batch/rc_sampler.c
   batch/rc_stats.c
   batch/rc_batch.c
+  batch/rc_mpi.c
   batch/rc_summary.c)
 target_include_directories(rc_batch PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
 target_link_libraries(rc_batch PUBLIC rc_results rc_core rc_params PkgConfig::GSL
                       OpenMP::OpenMP_C Threads::Threads ${MATH_LIB})
+
+# MPI sweeps (mpirun -n P railcal batch, batch/rc_mpi.h): AUTO builds them when
+# CMake's FindMPI finds an MPI (Debian: libopenmpi-dev), ON requires it, OFF never
+set(RAILCAL_MPI AUTO CACHE STRING "MPI sweeps: AUTO (when found), ON or OFF")
+if(NOT RAILCAL_MPI STREQUAL "OFF")
+  if(RAILCAL_MPI STREQUAL "ON")
+    find_package(MPI REQUIRED COMPONENTS C)
+  else()
+    find_package(MPI COMPONENTS C)
+  endif()
+  if(MPI_C_FOUND)
+    target_link_libraries(rc_batch PUBLIC MPI::MPI_C)
+    target_compile_definitions(rc_batch PUBLIC RAILCAL_MPI)
+  endif()
+endif()
 
 # results: the SQLite store and CSV export (below batch)
 add_library(rc_results STATIC results/rc_store.c results/rc_merge.c results/rc_json.c)

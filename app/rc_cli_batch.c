@@ -8,8 +8,10 @@
 
 #include "app/rc_cli.h"
 #include "batch/rc_batch.h"
+#include "batch/rc_mpi.h"
 #include "batch/rc_summary.h"
 #include "params/rc_spread.h"
+#include "results/rc_merge.h"
 #include "results/rc_store.h"
 
 static const char rc_batch_usage[] =
@@ -84,7 +86,30 @@ static bool rc_parse_u64(const char *s, uint64_t *out) {
   return true;
 }
 
+/* a failure of this rank before the sweep: under MPI every rank reports to rank 0,
+ * which prints them all (naming each rank); returns the exit code */
+static int rc_batch_early_fail(rc_status st, const rc_diag *diag) {
+  rc_diag all = {{0}};
+  if (rc_mpi_size() > 1) {
+    rc_mpi_agree(st, diag, NULL, &all);
+    if (rc_mpi_rank() == 0) fprintf(stderr, "railcal batch: %s\n", all.msg);
+  } else {
+    fprintf(stderr, "railcal batch: %s\n", diag->msg);
+  }
+  return rc_status_exit_code(st);
+}
+
+static int rc_cmd_batch_ranks(int argc, char **argv);
+
 int rc_cmd_batch(int argc, char **argv) {
+  /* under mpirun / srun: one sweep over all ranks; otherwise one process as ever */
+  rc_mpi_init(NULL, NULL);
+  int code = rc_cmd_batch_ranks(argc, argv);
+  rc_mpi_finalize();
+  return code;
+}
+
+static int rc_cmd_batch_ranks(int argc, char **argv) {
   rc_cli_common c = {0};
   const char *out_path = "results.db", *plan_name = NULL;
   uint64_t samples = 0, seed = 0, batch_size = 2048;
@@ -159,6 +184,10 @@ int rc_cmd_batch(int argc, char **argv) {
   /* parameters and spreads, every error with file:line:key */
   rc_status st = rc_params_load(c.file, c.sets, c.n_sets, set, &diag);
   if (st == RC_OK) st = rc_spread_load(c.file, c.sets, c.n_sets, set, spread, &diag);
+  if (st != RC_OK && rc_mpi_size() > 1) {
+    code = rc_batch_early_fail(st, &diag);
+    goto cleanup;
+  }
   if (st != RC_OK) {
     fprintf(stderr, "railcal: %s\n", diag.msg);
     code = rc_status_exit_code(st);
@@ -181,15 +210,32 @@ int rc_cmd_batch(int argc, char **argv) {
       .out_path = out_path,
       .resume = resume,
       .stop = &rc_stop_signal,
-      .progress = quiet ? NULL : stderr,
+      .progress = quiet || rc_mpi_rank() != 0 ? NULL : stderr,
       .progress_tty = isatty(STDERR_FILENO),
   };
   /* provenance: the file, the effective parameters, the overrides */
   st = rc_batch_provenance(&cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, c.file, c.sets, c.n_sets,
                            &prov, &diag);
   if (st != RC_OK) {
-    fprintf(stderr, "railcal batch: %s\n", diag.msg);
+    code = rc_batch_early_fail(st, &diag);
+    if (code == 2) code = 1;
     goto cleanup;
+  }
+  if (rc_mpi_size() > 1) {
+    /* every rank has the same study (a different file on one node stops the job) */
+    char fp[RC_FINGERPRINT_SIZE];
+    rc_run_meta m = cfg.meta;
+    m.seed = seed;
+    m.plan = rc_plan_names[plan];
+    m.n_samples = samples;
+    rc_run_fingerprint(&m, fp);
+    rc_diag all = {{0}};
+    st = rc_mpi_agree(RC_OK, &diag, fp, &all);
+    if (st != RC_OK) {
+      if (rc_mpi_rank() == 0) fprintf(stderr, "railcal batch: %s\n", all.msg);
+      code = 2;
+      goto cleanup;
+    }
   }
 
   struct sigaction sa = {0};
@@ -199,9 +245,14 @@ int rc_cmd_batch(int argc, char **argv) {
   sigaction(SIGTERM, &sa, NULL);
 
   rc_batch_report rep;
-  st = rc_batch_run(&cfg, &store, &rep, &diag);
+  st = rc_mpi_batch_run(&cfg, &store, &rep, &diag);
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
+  if (rc_mpi_rank() != 0) {
+    /* a worker: rank 0 writes, summarizes and names any failure */
+    code = st == RC_OK ? 0 : 1;
+    goto cleanup;
+  }
   if (st != RC_OK) {
     fprintf(stderr, "railcal batch: %s\n", diag.msg);
     /* refusing to start (existing file, resume mismatch) is bad input */
@@ -230,10 +281,12 @@ int rc_cmd_batch(int argc, char **argv) {
   if (json) {
     rc_summary_json(sum, stdout);
   } else {
-    printf("railcal batch %s: shard %d/%d, samples [%llu, %llu) of %llu (%s, seed %llu), %d "
+    char ranks[32] = "";
+    if (rc_mpi_size() > 1) snprintf(ranks, sizeof ranks, "%d ranks x ", rc_mpi_size());
+    printf("railcal batch %s: shard %d/%d, samples [%llu, %llu) of %llu (%s, seed %llu), %s%d "
            "threads, %.1f s, %.0f samples/s\n",
            c.file, shard_k, shard_n, (unsigned long long)rep.first, (unsigned long long)rep.end,
-           (unsigned long long)samples, rc_plan_names[plan], (unsigned long long)seed, threads,
+           (unsigned long long)samples, rc_plan_names[plan], (unsigned long long)seed, ranks, threads,
            rep.wall, rep.wall > 0 ? (double)(rep.done - rep.done_before) / rep.wall : 0.0);
     printf("results in %s\n\n", out_path);
     rc_summary_print(sum, stdout);

@@ -1,0 +1,440 @@
+/* rc_mpi.c - the sweep over MPI ranks: rank 0 dispenses chunks and writes, the
+ * other ranks compute (see rc_mpi.h). Without RAILCAL_MPI: one rank. */
+#include "batch/rc_mpi.h"
+
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#ifdef RAILCAL_MPI
+#include <mpi.h>
+#endif
+
+bool rc_mpi_launched(void) {
+  static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE",
+                                     "PMI_RANK", "MPI_LOCALNRANKS"};
+  for (size_t i = 0; i < sizeof vars / sizeof vars[0]; i++)
+    if (getenv(vars[i])) return true;
+  return false;
+}
+
+#ifndef RAILCAL_MPI
+
+int rc_mpi_init(int *argc, char ***argv) {
+  (void)argc;
+  (void)argv;
+  return 1;
+}
+int rc_mpi_rank(void) { return 0; }
+int rc_mpi_size(void) { return 1; }
+void rc_mpi_finalize(void) {}
+
+rc_status rc_mpi_agree(rc_status mine, const rc_diag *my_diag, const char *fingerprint,
+                       rc_diag *diag) {
+  (void)fingerprint;
+  if (mine != RC_OK) *diag = *my_diag;
+  return mine;
+}
+
+rc_status rc_mpi_batch_run(const rc_batch_config *cfg, rc_store **store, rc_batch_report *rep,
+                           rc_diag *diag) {
+  return rc_batch_run(cfg, store, rep, diag);
+}
+
+#else
+
+static bool rc_mpi_on = false;
+static int rc_rank = 0, rc_size = 1;
+
+enum { RC_TAG_RESULT = 1, RC_TAG_WORK = 2 };
+
+/* what a worker sends (followed by rows, or a message when status < 0) and what
+ * rank 0 answers (count 0: stop, with the job's exit status in status) */
+typedef struct rc_mpi_hdr {
+  int64_t first, count;
+  int32_t threads;
+  int32_t status;
+} rc_mpi_hdr;
+
+int rc_mpi_init(int *argc, char ***argv) {
+  if (!rc_mpi_launched()) return 1;
+  int provided = 0;
+  if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS) return 1;
+  rc_mpi_on = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rc_rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &rc_size);
+  return rc_size;
+}
+
+int rc_mpi_rank(void) { return rc_rank; }
+int rc_mpi_size(void) { return rc_size; }
+
+/* sleep a little between polls: a waiting rank leaves its core to the computing ones */
+static void rc_nap(long us) {
+  struct timespec ts = {0, us * 1000L};
+  nanosleep(&ts, NULL);
+}
+
+/* wait for a request without spinning a core */
+static void rc_mpi_wait(MPI_Request *req) {
+  int done = 0;
+  long us = 20;
+  for (;;) {
+    MPI_Test(req, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    rc_nap(us);
+    if (us < 2000) us *= 2;
+  }
+}
+
+void rc_mpi_finalize(void) {
+  if (!rc_mpi_on) return;
+  /* rank 0 may still be writing the summary: wait for it asleep */
+  MPI_Request req;
+  MPI_Ibarrier(MPI_COMM_WORLD, &req);
+  rc_mpi_wait(&req);
+  MPI_Finalize();
+  rc_mpi_on = false;
+}
+
+/* one rank's word for rc_mpi_agree */
+typedef struct rc_mpi_word {
+  int32_t status;
+  char fingerprint[24];
+  char host[64];
+  char msg[sizeof(((rc_diag *)0)->msg)];
+} rc_mpi_word;
+
+rc_status rc_mpi_agree(rc_status mine, const rc_diag *my_diag, const char *fingerprint,
+                       rc_diag *diag) {
+  if (!rc_mpi_on || rc_size == 1) {
+    if (mine != RC_OK) *diag = *my_diag;
+    return mine;
+  }
+  rc_mpi_word w;
+  memset(&w, 0, sizeof w);
+  w.status = mine;
+  snprintf(w.fingerprint, sizeof w.fingerprint, "%s", fingerprint ? fingerprint : "");
+  gethostname(w.host, sizeof w.host - 1);
+  if (mine != RC_OK) snprintf(w.msg, sizeof w.msg, "%s", my_diag->msg);
+  rc_mpi_word *all = rc_rank == 0 ? calloc((size_t)rc_size, sizeof *all) : NULL;
+  int32_t verdict = RC_OK;
+  if (rc_rank == 0 && !all) verdict = RC_ERR_NOMEM;
+  MPI_Gather(&w, (int)sizeof w, MPI_BYTE, all, (int)sizeof w, MPI_BYTE, 0, MPI_COMM_WORLD);
+  if (rc_rank == 0 && all) {
+    size_t used = 0;
+    int bad = 0;
+    diag->msg[0] = '\0';
+    for (int r = 0; r < rc_size; r++) {
+      const rc_mpi_word *x = &all[r];
+      char line[sizeof diag->msg];
+      if (x->status != RC_OK)
+        snprintf(line, sizeof line, "rank %d (%s): %s", r, x->host, x->msg);
+      else if (all[0].status == RC_OK && strcmp(x->fingerprint, all[0].fingerprint) != 0)
+        snprintf(line, sizeof line,
+                 "rank %d (%s): its parameter file gives another study than rank 0's (fingerprint "
+                 "%s, rank 0 %s): is the file different on that node?",
+                 r, x->host, x->fingerprint, all[0].fingerprint);
+      else
+        continue;
+      if (!bad) verdict = x->status != RC_OK ? x->status : RC_ERR_VALUE;
+      bad++;
+      if (used < sizeof diag->msg - 1)
+        used += (size_t)snprintf(diag->msg + used, sizeof diag->msg - used, "%s%s",
+                                 bad > 1 ? "\n" : "", line);
+    }
+    free(all);
+  }
+  MPI_Bcast(&verdict, 1, MPI_INT32_T, 0, MPI_COMM_WORLD);
+  if (verdict != RC_OK && rc_rank != 0)
+    snprintf(diag->msg, sizeof diag->msg, "stopped: another rank failed (rank 0 names it)");
+  return (rc_status)verdict;
+}
+
+/* ---- a worker ---- */
+
+static void rc_keep(void *user, uint64_t j, const rc_sample_row *row) {
+  rc_sample_row *buf = user;
+  buf[j] = *row;
+}
+
+static rc_status rc_mpi_worker(const rc_batch_config *cfg, rc_diag *diag) {
+  rc_batch_ctx ctx;
+  int threads = cfg->threads > 0 ? cfg->threads : 1;
+  size_t B = cfg->batch_size > 0 ? cfg->batch_size : 2048;
+  rc_status st = rc_batch_ctx_init(&ctx, cfg->set, cfg->spread, cfg->plan, cfg->seed, cfg->n, diag);
+  rc_worker **workers = calloc((size_t)threads, sizeof *workers);
+  char *buf = malloc(sizeof(rc_mpi_hdr) + B * sizeof(rc_sample_row));
+  if (st == RC_OK && (!workers || !buf)) {
+    st = RC_ERR_NOMEM;
+    snprintf(diag->msg, sizeof diag->msg, "out of memory for %d threads", threads);
+  }
+  for (int t = 0; st == RC_OK && t < threads; t++)
+    if (!(workers[t] = rc_worker_new(&ctx))) {
+      st = RC_ERR_NOMEM;
+      snprintf(diag->msg, sizeof diag->msg, "out of memory for %d threads", threads);
+    }
+  char host[64] = "";
+  gethostname(host, sizeof host - 1);
+  rc_mpi_hdr *h = (rc_mpi_hdr *)(void *)buf, err_hdr;
+  rc_mpi_hdr first_req = {.first = 0, .count = 0, .threads = threads, .status = 0};
+  int exit_status = 0;
+  if (st != RC_OK) {
+    /* tell rank 0 why, then wait for its stop */
+    char msg[sizeof(rc_mpi_hdr) + sizeof diag->msg + 80];
+    err_hdr = (rc_mpi_hdr){.threads = threads, .status = (int32_t)st};
+    memcpy(msg, &err_hdr, sizeof err_hdr);
+    int n = snprintf(msg + sizeof err_hdr, sizeof msg - sizeof err_hdr, "%s (on %s)", diag->msg, host);
+    MPI_Send(msg, (int)sizeof err_hdr + n + 1, MPI_BYTE, 0, RC_TAG_RESULT, MPI_COMM_WORLD);
+  } else {
+    MPI_Send(&first_req, (int)sizeof first_req, MPI_BYTE, 0, RC_TAG_RESULT, MPI_COMM_WORLD);
+  }
+  for (;;) {
+    rc_mpi_hdr work;
+    MPI_Request req;
+    MPI_Irecv(&work, (int)sizeof work, MPI_BYTE, 0, RC_TAG_WORK, MPI_COMM_WORLD, &req);
+    rc_mpi_wait(&req);
+    if (work.count <= 0) {
+      exit_status = work.status;
+      break;
+    }
+    size_t cnt = (size_t)work.count;
+    rc_sample_row *rows = (rc_sample_row *)(void *)(buf + sizeof(rc_mpi_hdr));
+    rc_batch_map(&ctx, workers, threads, (uint64_t)work.first, cnt, rc_keep, rows);
+    *h = (rc_mpi_hdr){.first = work.first, .count = work.count, .threads = threads, .status = 0};
+    MPI_Send(buf, (int)(sizeof(rc_mpi_hdr) + cnt * sizeof(rc_sample_row)), MPI_BYTE, 0,
+             RC_TAG_RESULT, MPI_COMM_WORLD);
+  }
+  if (workers)
+    for (int t = 0; t < threads; t++) rc_worker_free(workers[t]);
+  free(workers);
+  free(buf);
+  if (st == RC_OK && exit_status != 0) {
+    st = RC_ERR_IO;
+    snprintf(diag->msg, sizeof diag->msg, "stopped by rank 0 (exit %d)", exit_status);
+  }
+  return st;
+}
+
+/* ---- rank 0 ---- */
+
+typedef struct rc_slot {
+  char *buf;              /* header + rows as received */
+  size_t cap;
+} rc_slot;
+
+/* rows received that wait for their turn to be committed */
+typedef struct rc_pending {
+  int64_t first, count;
+  char *buf;              /* header + rows (owned) */
+} rc_pending;
+
+static void rc_send_work(int to, int64_t first, int64_t count, int32_t status) {
+  rc_mpi_hdr w = {.first = first, .count = count, .threads = 0, .status = status};
+  MPI_Send(&w, (int)sizeof w, MPI_BYTE, to, RC_TAG_WORK, MPI_COMM_WORLD);
+}
+
+static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
+                               rc_batch_report *rep, rc_diag *diag) {
+  rc_status st = RC_OK;
+  rc_store *store = NULL;
+  size_t B = cfg->batch_size > 0 ? cfg->batch_size : 2048;
+  int P = rc_size;
+  rc_slot *slots = calloc((size_t)P, sizeof *slots);
+  rc_sample_row *commit = malloc(B * sizeof *commit);
+  rc_pending *pend = calloc((size_t)P, sizeof *pend);   /* at most one chunk per worker */
+  int n_pend = 0;
+  int32_t *thr = calloc((size_t)P, sizeof *thr);        /* each worker's threads */
+  size_t n_commit = 0;
+  char fail_msg[sizeof diag->msg] = "";
+  int failed_rank = -1;
+
+  memset(rep, 0, sizeof *rep);
+  *store_out = NULL;
+  double t0 = rc_clock(), t_last = t0;
+  rc_shard_range(cfg->n, cfg->shard_k, cfg->shard_n, &rep->first, &rep->end);
+  rc_run_meta meta = cfg->meta;
+  meta.seed = cfg->seed;
+  meta.plan = rc_plan_names[cfg->plan];
+  meta.n_samples = cfg->n;
+  meta.shard_k = cfg->shard_k;
+  meta.shard_n = cfg->shard_n;
+  meta.first = rep->first;
+  meta.end = rep->end;
+  if (!slots || !commit || !pend || !thr) {
+    st = RC_ERR_NOMEM;
+    snprintf(diag->msg, sizeof diag->msg, "out of memory for %d ranks", P);
+  } else if (cfg->resume) {
+    st = rc_store_resume(cfg->out_path, &meta, &store, &rep->done_before, diag);
+  } else {
+    st = rc_store_create(cfg->out_path, &meta, &store, diag);
+  }
+  bool opened = st == RC_OK;
+  rep->done = rep->done_before;
+  int64_t next = (int64_t)(rep->first + rep->done_before);   /* next to hand out */
+  int64_t commit_next = next;                                /* next to commit */
+  int64_t end = (int64_t)rep->end;
+  bool dispatch = opened;
+  int active = P - 1;
+  uint64_t computed = 0;
+
+  while (active > 0) {
+    /* the next message from any worker, polled without spinning a core */
+    MPI_Status ms;
+    int flag = 0;
+    long us = 20;
+    for (;;) {
+      MPI_Iprobe(MPI_ANY_SOURCE, RC_TAG_RESULT, MPI_COMM_WORLD, &flag, &ms);
+      if (flag) break;
+      rc_nap(us);
+      if (us < 1000) us *= 2;
+    }
+    int src = ms.MPI_SOURCE, bytes = 0;
+    MPI_Get_count(&ms, MPI_BYTE, &bytes);
+    rc_slot *sl = &slots[src];
+    if ((size_t)bytes > sl->cap) {
+      char *nb = realloc(sl->buf, (size_t)bytes);
+      if (nb) {
+        sl->buf = nb;
+        sl->cap = (size_t)bytes;
+      }
+    }
+    if ((size_t)bytes > sl->cap) {
+      /* no room: take the message anyway and fail the run */
+      char *tmp = malloc((size_t)bytes);
+      MPI_Recv(tmp, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      free(tmp);
+      if (failed_rank < 0) {
+        failed_rank = 0;
+        snprintf(fail_msg, sizeof fail_msg, "out of memory for the rows of rank %d", src);
+      }
+      dispatch = false;
+    } else {
+      MPI_Recv(sl->buf, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      rc_mpi_hdr h;
+      memcpy(&h, sl->buf, sizeof h);
+      thr[src] = h.threads;
+      if (h.status < 0) {
+        if (failed_rank < 0) {
+          failed_rank = src;
+          snprintf(fail_msg, sizeof fail_msg, "rank %d failed: %.900s", src,
+                   sl->buf + sizeof h);
+        }
+        dispatch = false;
+      } else if (h.count > 0) {
+        /* the rows wait in the pending list; the buffer goes with them */
+        pend[n_pend++] = (rc_pending){.first = h.first, .count = h.count, .buf = sl->buf};
+        sl->buf = NULL;
+        sl->cap = 0;
+        computed += (uint64_t)h.count;
+      }
+    }
+    /* commit what now continues the prefix, in index order */
+    for (bool moved = true; moved && st == RC_OK;) {
+      moved = false;
+      for (int k = 0; k < n_pend && st == RC_OK; k++) {
+        rc_pending *pd = &pend[k];
+        if (pd->first != commit_next) continue;
+        const rc_sample_row *rows = (const rc_sample_row *)(const void *)(pd->buf + sizeof(rc_mpi_hdr));
+        for (int64_t j = 0; j < pd->count; j++) {
+          if (n_commit == B) {
+            st = rc_store_append(store, commit, n_commit, diag);
+            if (st != RC_OK) break;
+            rep->done += n_commit;
+            n_commit = 0;
+          }
+          commit[n_commit++] = rows[j];
+          rep->blockouts += rows[j].res.outcome == RC_OUTCOME_BLOCKOUT;
+        }
+        commit_next += pd->count;
+        free(pd->buf);
+        pend[k] = pend[--n_pend];
+        moved = true;
+        break;
+      }
+    }
+    if (st != RC_OK) dispatch = false;
+    if (cfg->stop && *cfg->stop) dispatch = false;
+    /* the worker's next chunk, or its stop (its threads were in its first message) */
+    {
+      int64_t chunk = 16 * (int64_t)(thr[src] > 0 ? thr[src] : 1);
+      if (chunk > (int64_t)B) chunk = (int64_t)B;
+      if (dispatch && next < end) {
+        if (chunk > end - next) chunk = end - next;
+        rc_send_work(src, next, chunk, 0);
+        next += chunk;
+      } else {
+        int32_t code = (st != RC_OK || failed_rank >= 0) ? 1 : (next < end ? 130 : 0);
+        rc_send_work(src, 0, 0, code);
+        active--;
+      }
+    }
+    /* progress */
+    double now = rc_clock();
+    if (cfg->progress && now - t_last >= (cfg->progress_tty ? 0.25 : 10.0)) {
+      t_last = now;
+      uint64_t have = (uint64_t)(commit_next - (int64_t)rep->first);
+      fprintf(cfg->progress, "%sbatch: %llu/%llu samples (%.1f%%) on %d ranks  %.0f samples/s%s",
+              cfg->progress_tty ? "\r\033[K" : "", (unsigned long long)have,
+              (unsigned long long)(rep->end - rep->first),
+              rep->end > rep->first ? 100.0 * (double)have / (double)(rep->end - rep->first) : 100.0,
+              P, (double)computed / (now - t0 > 1e-9 ? now - t0 : 1e-9),
+              cfg->progress_tty ? "" : "\n");
+      fflush(cfg->progress);
+    }
+  }
+  if (st == RC_OK && opened && n_commit > 0) {
+    st = rc_store_append(store, commit, n_commit, diag);
+    if (st == RC_OK) rep->done += n_commit;
+  }
+  if (opened && st != RC_OK) {
+    uint64_t n_db = 0;
+    rc_diag d2;
+    if (rc_store_count(store, &n_db, &d2) == RC_OK) rep->done = n_db;
+  }
+  if (st == RC_OK && failed_rank >= 0) {
+    st = RC_ERR_IO;
+    snprintf(diag->msg, sizeof diag->msg, "%s", fail_msg);
+  }
+  rep->interrupted = opened && rep->first + rep->done < rep->end;
+  rep->wall = rc_clock() - t0;
+  if (cfg->progress && opened) {
+    if (cfg->progress_tty) fputs("\r\033[K", cfg->progress);
+    fprintf(cfg->progress, "batch: %llu/%llu samples on %d ranks, %.1f s\n",
+            (unsigned long long)rep->done, (unsigned long long)(rep->end - rep->first), P, rep->wall);
+  }
+  if (opened) {
+    rc_diag d2;
+    const char *status = st != RC_OK ? "failed" : rep->interrupted ? "interrupted" : "done";
+    rc_status s2 = rc_store_set_status(store, status, &d2);
+    if (st == RC_OK && s2 != RC_OK) {
+      st = s2;
+      *diag = d2;
+    }
+  }
+  if (slots)
+    for (int r = 0; r < P; r++) free(slots[r].buf);
+  free(slots);
+  free(commit);
+  for (int k = 0; k < n_pend; k++) free(pend[k].buf);
+  free(pend);
+  free(thr);
+  if (opened && (st == RC_OK || st == RC_ERR_IO)) {
+    *store_out = store;
+  } else {
+    rc_store_close(store);
+  }
+  return st;
+}
+
+rc_status rc_mpi_batch_run(const rc_batch_config *cfg, rc_store **store, rc_batch_report *rep,
+                           rc_diag *diag) {
+  if (!rc_mpi_on || rc_size == 1) return rc_batch_run(cfg, store, rep, diag);
+  *store = NULL;
+  memset(rep, 0, sizeof *rep);
+  if (rc_rank == 0) return rc_mpi_master(cfg, store, rep, diag);
+  return rc_mpi_worker(cfg, diag);
+}
+
+#endif

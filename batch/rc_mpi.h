@@ -1,0 +1,50 @@
+/* rc_mpi.h - one sweep over the ranks of an MPI job (`mpirun -n P railcal batch`).
+ *
+ * Rank 0 is the dispenser and the one writer: it opens (or resumes) the results
+ * database, hands out chunks of sample indices to the workers on request (a rank
+ * that finishes early asks again: dynamic, since samples differ in cost), puts the
+ * rows that come back in index order and commits them in batches, exactly as the
+ * single-process sweep does. Ranks 1 .. P-1 compute their chunk with rc_batch_map
+ * on their OpenMP threads. Sample i depends only on (seed, i), so the database is
+ * bit-identical to the single-process one for any P and thread count.
+ *
+ * A rank that fails (its parameter file does not load, or gives other effective
+ * parameters than rank 0's) stops the job before anything is computed; a failure
+ * while running (a full disk on rank 0) stops the handing out, keeps every
+ * committed batch and makes every rank exit non-zero with a message naming the
+ * rank. A rank killed outright aborts the job (MPI's default); the database keeps
+ * its committed batches and --resume continues it.
+ *
+ * Without RAILCAL_MPI (or without mpirun) every function is the single-process
+ * one: rank 0 of 1. */
+#ifndef RC_MPI_H
+#define RC_MPI_H
+
+#include <stdbool.h>
+
+#include "batch/rc_batch.h"
+
+/* started by mpirun / srun (an MPI launcher's environment variables are set) */
+bool rc_mpi_launched(void);
+
+/* initialize MPI when launched (threads: funneled); returns the number of ranks
+ * (1 without MPI or without a launcher) */
+int rc_mpi_init(int *argc, char ***argv);
+int rc_mpi_rank(void);
+int rc_mpi_size(void);
+void rc_mpi_finalize(void);
+
+/* every rank's readiness: ok, and its fingerprint of the study; rank 0 learns
+ * whether every rank loaded the same study. Returns RC_OK on every rank when all
+ * agree; otherwise rank 0's diag names the ranks that differ or failed (with
+ * their host and message) and every rank returns an error status */
+rc_status rc_mpi_agree(rc_status mine, const rc_diag *my_diag, const char *fingerprint,
+                       rc_diag *diag);
+
+/* run the sweep over all ranks: on rank 0 like rc_batch_run (store left open for
+ * the summary, rep filled); on the others it computes what rank 0 hands out and
+ * returns with *store NULL. threads: this rank's OpenMP threads */
+rc_status rc_mpi_batch_run(const rc_batch_config *cfg, rc_store **store, rc_batch_report *rep,
+                           rc_diag *diag);
+
+#endif
