@@ -18,7 +18,8 @@ done
 # (gcc's libgomp), GSL (Sobol sequences), gnuplot for plots, Open MPI for sweeps
 # over many nodes (docs/cluster.md; a build without it works as before)
 packages=(build-essential cmake pkg-config libyaml-dev libnlopt-dev libcmocka-dev
-          libsqlite3-dev librandom123-dev libgsl-dev gnuplot-nox libopenmpi-dev openmpi-bin)
+          libsqlite3-dev librandom123-dev libgsl-dev gnuplot-nox libopenmpi-dev openmpi-bin
+          sqlite3)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -2,3 +2,10 @@ rc_add_test(batch sampler rc_batch)
 rc_add_test(batch stats rc_batch)
 rc_add_test(batch batch rc_batch)
 rc_add_test(batch summary rc_batch)
+# MPI sweeps (when built with MPI): mpirun -n 3 against one process, byte for byte
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  add_test(NAME batch/mpi
+    COMMAND sh ${RC_TESTS_DIR}/batch/test_mpi.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(batch/mpi PROPERTIES TIMEOUT 120)
+endif()
