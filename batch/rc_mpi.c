@@ -243,8 +243,14 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
   int P = rc_size;
   rc_slot *slots = calloc((size_t)P, sizeof *slots);
   rc_sample_row *commit = malloc(B * sizeof *commit);
-  rc_pending *pend = calloc((size_t)P, sizeof *pend);   /* at most one chunk per worker */
+  /* rows handed out may run this far ahead of the committed prefix (bounds the
+   * memory of rows that wait for a slow chunk before them) */
+  const int64_t window = 8 * (int64_t)B + 2 * (int64_t)(P - 1) * 256;
+  size_t cap_pend = (size_t)P + 16;
+  rc_pending *pend = calloc(cap_pend, sizeof *pend);
   int n_pend = 0;
+  int *waiting = calloc((size_t)P, sizeof *waiting);   /* workers waiting for an answer */
+  int n_waiting = 0;
   int32_t *thr = calloc((size_t)P, sizeof *thr);        /* each worker's threads */
   size_t n_commit = 0;
   char fail_msg[sizeof diag->msg] = "";
@@ -262,7 +268,7 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
   meta.shard_n = cfg->shard_n;
   meta.first = rep->first;
   meta.end = rep->end;
-  if (!slots || !commit || !pend || !thr) {
+  if (!slots || !commit || !pend || !thr || !waiting) {
     st = RC_ERR_NOMEM;
     snprintf(diag->msg, sizeof diag->msg, "out of memory for %d ranks", P);
   } else if (cfg->resume) {
@@ -324,12 +330,27 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
         dispatch = false;
       } else if (h.count > 0) {
         /* the rows wait in the pending list; the buffer goes with them */
+        if ((size_t)n_pend == cap_pend) {
+          rc_pending *grown = realloc(pend, 2 * cap_pend * sizeof *pend);
+          if (!grown) {
+            st = RC_ERR_NOMEM;
+            snprintf(diag->msg, sizeof diag->msg, "out of memory for the rows of %d ranks", P);
+            dispatch = false;
+            free(sl->buf);
+            sl->buf = NULL;
+            sl->cap = 0;
+            goto received;
+          }
+          pend = grown;
+          cap_pend *= 2;
+        }
         pend[n_pend++] = (rc_pending){.first = h.first, .count = h.count, .buf = sl->buf};
         sl->buf = NULL;
         sl->cap = 0;
         computed += (uint64_t)h.count;
       }
     }
+  received:
     /* commit what now continues the prefix, in index order */
     for (bool moved = true; moved && st == RC_OK;) {
       moved = false;
@@ -356,19 +377,27 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
     }
     if (st != RC_OK) dispatch = false;
     if (cfg->stop && *cfg->stop) dispatch = false;
-    /* the worker's next chunk, or its stop (its threads were in its first message) */
-    {
-      int64_t chunk = 16 * (int64_t)(thr[src] > 0 ? thr[src] : 1);
+    /* the next chunk of every waiting worker, or its stop; a worker waits while the
+     * rows handed out run more than the window ahead of the committed prefix */
+    waiting[n_waiting++] = src;
+    for (int k = 0; k < n_waiting;) {
+      int w = waiting[k];
+      int64_t chunk = 16 * (int64_t)(thr[w] > 0 ? thr[w] : 1);
       if (chunk > (int64_t)B) chunk = (int64_t)B;
+      if (dispatch && next < end && next - commit_next >= window) {
+        k++;
+        continue;
+      }
       if (dispatch && next < end) {
         if (chunk > end - next) chunk = end - next;
-        rc_send_work(src, next, chunk, 0);
+        rc_send_work(w, next, chunk, 0);
         next += chunk;
       } else {
         int32_t code = (st != RC_OK || failed_rank >= 0) ? 1 : (next < end ? 130 : 0);
-        rc_send_work(src, 0, 0, code);
+        rc_send_work(w, 0, 0, code);
         active--;
       }
+      waiting[k] = waiting[--n_waiting];
     }
     /* progress */
     double now = rc_clock();
@@ -420,6 +449,7 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
   for (int k = 0; k < n_pend; k++) free(pend[k].buf);
   free(pend);
   free(thr);
+  free(waiting);
   if (opened && (st == RC_OK || st == RC_ERR_IO)) {
     *store_out = store;
   } else {
