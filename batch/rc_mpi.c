@@ -49,6 +49,11 @@ static int rc_rank = 0, rc_size = 1;
 
 enum { RC_TAG_RESULT = 1, RC_TAG_WORK = 2 };
 
+/* samples a chunk holds per thread of the worker that asks (at most the batch
+ * size): 64 samples of ~0.4 ms are ~25 ms of work, fine enough to balance samples
+ * that differ 5x in cost, coarse enough that rank 0's cost per message is small */
+#define RC_MPI_CHUNK_PER_THREAD 64
+
 /* what a worker sends (followed by rows, or a message when status < 0) and what
  * rank 0 answers (count 0: stop, with the job's exit status in status) */
 typedef struct rc_mpi_hdr {
@@ -230,6 +235,13 @@ typedef struct rc_pending {
   char *buf;              /* header + rows (owned) */
 } rc_pending;
 
+/* this thread's CPU time [s]: rank 0's busy time, whatever else runs on its core */
+static double rc_cpu(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static void rc_send_work(int to, int64_t first, int64_t count, int32_t status) {
   rc_mpi_hdr w = {.first = first, .count = count, .threads = 0, .status = status};
   MPI_Send(&w, (int)sizeof w, MPI_BYTE, to, RC_TAG_WORK, MPI_COMM_WORLD);
@@ -245,7 +257,7 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
   rc_sample_row *commit = malloc(B * sizeof *commit);
   /* rows handed out may run this far ahead of the committed prefix (bounds the
    * memory of rows that wait for a slow chunk before them) */
-  const int64_t window = 8 * (int64_t)B + 2 * (int64_t)(P - 1) * 256;
+  const int64_t window = 8 * (int64_t)B + 2 * (int64_t)(P - 1) * RC_MPI_CHUNK_PER_THREAD * 8;
   size_t cap_pend = (size_t)P + 16;
   rc_pending *pend = calloc(cap_pend, sizeof *pend);
   int n_pend = 0;
@@ -284,18 +296,22 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
   bool dispatch = opened;
   int active = P - 1;
   uint64_t computed = 0;
+  /* rank 0's busy time (receiving, ordering, committing): its limit */
+  double busy = 0.0, t_busy = rc_cpu();
 
   while (active > 0) {
     /* the next message from any worker, polled without spinning a core */
     MPI_Status ms;
     int flag = 0;
     long us = 20;
+    busy += rc_cpu() - t_busy;
     for (;;) {
       MPI_Iprobe(MPI_ANY_SOURCE, RC_TAG_RESULT, MPI_COMM_WORLD, &flag, &ms);
       if (flag) break;
       rc_nap(us);
       if (us < 1000) us *= 2;
     }
+    t_busy = rc_cpu();
     int src = ms.MPI_SOURCE, bytes = 0;
     MPI_Get_count(&ms, MPI_BYTE, &bytes);
     rc_slot *sl = &slots[src];
@@ -382,7 +398,7 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
     waiting[n_waiting++] = src;
     for (int k = 0; k < n_waiting;) {
       int w = waiting[k];
-      int64_t chunk = 16 * (int64_t)(thr[w] > 0 ? thr[w] : 1);
+      int64_t chunk = RC_MPI_CHUNK_PER_THREAD * (int64_t)(thr[w] > 0 ? thr[w] : 1);
       if (chunk > (int64_t)B) chunk = (int64_t)B;
       if (dispatch && next < end && next - commit_next >= window) {
         k++;
@@ -430,8 +446,14 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
   rep->wall = rc_clock() - t0;
   if (cfg->progress && opened) {
     if (cfg->progress_tty) fputs("\r\033[K", cfg->progress);
-    fprintf(cfg->progress, "batch: %llu/%llu samples on %d ranks, %.1f s\n",
-            (unsigned long long)rep->done, (unsigned long long)(rep->end - rep->first), P, rep->wall);
+    busy += rc_cpu() - t_busy;
+    uint64_t rows = rep->done - rep->done_before;
+    fprintf(cfg->progress,
+            "batch: %llu/%llu samples on %d ranks, %.1f s; rank 0 busy %.3f s CPU, %.2f us a row "
+            "(saturates near %.0f rows/s)\n",
+            (unsigned long long)rep->done, (unsigned long long)(rep->end - rep->first), P,
+            rep->wall, busy, rows ? 1e6 * busy / (double)rows : 0.0,
+            busy > 0 ? (double)rows / busy : 0.0);
   }
   if (opened) {
     rc_diag d2;
