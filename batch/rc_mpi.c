@@ -135,10 +135,10 @@ rc_status rc_mpi_agree(rc_status mine, const rc_diag *my_diag, const char *finge
       const rc_mpi_word *x = &all[r];
       char line[sizeof diag->msg];
       if (x->status != RC_OK)
-        snprintf(line, sizeof line, "rank %d (%s): %s", r, x->host, x->msg);
+        snprintf(line, sizeof line, "rank %d (%.60s): %.900s", r, x->host, x->msg);
       else if (all[0].status == RC_OK && strcmp(x->fingerprint, all[0].fingerprint) != 0)
         snprintf(line, sizeof line,
-                 "rank %d (%s): its parameter file gives another study than rank 0's (fingerprint "
+                 "rank %d (%.60s): its parameter file gives another study than rank 0's (fingerprint "
                  "%s, rank 0 %s): is the file different on that node?",
                  r, x->host, x->fingerprint, all[0].fingerprint);
       else

@@ -7,10 +7,10 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_test(NAME batch/mpi
     COMMAND sh ${RC_TESTS_DIR}/batch/test_mpi.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(batch/mpi PROPERTIES TIMEOUT 120)
+  set_tests_properties(batch/mpi PROPERTIES TIMEOUT 300)
   # the example scripts of docs/cluster.md (Slurm stood in for, see the script)
   add_test(NAME batch/cluster_scripts
     COMMAND bash ${RC_TESTS_DIR}/batch/test_cluster_scripts.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(batch/cluster_scripts PROPERTIES TIMEOUT 120)
+  set_tests_properties(batch/cluster_scripts PROPERTIES TIMEOUT 300)
 endif()

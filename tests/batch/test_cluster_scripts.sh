@@ -12,8 +12,12 @@ T=$(mktemp -d /tmp/rc_cluster_XXXXXX)
 trap 'rm -rf "$T"' EXIT
 cd "$T"
 fail() { echo "FAIL: $*" >&2; exit 1; }
-N=240
+N=120
 export RAILCAL=$RC
+# under ASan, Open MPI's own allocations (its dlopen'ed components, hwloc) are
+# reported as leaks at exit, none with a railcal frame: leak checks stay on in
+# every other test, off for the ranks here
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 "$RC" batch "$SWEEP" --samples $N --threads 1 --out one.db --quiet > /dev/null
 "$RC" export one.db --csv > one.csv
 

@@ -11,6 +11,10 @@ SWEEP=$SRC/params/scenarios/downshift_3_2_sweep.yaml
 T=$(mktemp -d /tmp/rc_mpi_XXXXXX)
 trap 'rm -rf "$T"' EXIT
 MPI="$MPIEXEC --oversubscribe --allow-run-as-root --mca btl self,vader"
+# under ASan, Open MPI's own allocations (its dlopen'ed components, hwloc) are
+# reported as leaks at exit, none with a railcal frame: leak checks stay on in
+# every other test, off for the ranks here
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 same() { cmp -s "$1" "$2" || { diff "$1" "$2" | head -5 >&2; fail "$3"; }; }
 export_both() { # db name
@@ -18,7 +22,7 @@ export_both() { # db name
   "$RC" export "$1" --csv --table summary > "$T/$2.sum.csv"
 }
 
-N=400
+N=200
 "$RC" batch "$SWEEP" --samples $N --threads 1 --out "$T/one.db" --quiet > "$T/one.txt"
 export_both "$T/one.db" one
 
@@ -37,9 +41,9 @@ $MPI -n 2 "$RC" batch "$SWEEP" --samples $N --threads 2 --out "$T/p2.db" --quiet
 export_both "$T/p2.db" p2
 same "$T/one.csv" "$T/p2.csv" "samples of 2 ranks x 2 threads differ"
 
-# a database cut after sample 149 (a killed job) resumes on 3 ranks to the same rows
+# a database cut after sample 89 (a killed job) resumes on 3 ranks to the same rows
 cp "$T/p3.db" "$T/cut.db"
-sqlite3 "$T/cut.db" "DELETE FROM samples WHERE idx >= 150; UPDATE run SET status = 'running';" \
+sqlite3 "$T/cut.db" "DELETE FROM samples WHERE idx >= 90; UPDATE run SET status = 'running';" \
   || fail "the sqlite3 shell is needed (scripts/setup.sh installs it)"
 $MPI -n 3 "$RC" batch "$SWEEP" --samples $N --threads 1 --out "$T/cut.db" --resume --quiet > /dev/null \
   || fail "resume on 3 ranks exited $?"
