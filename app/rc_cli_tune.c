@@ -132,7 +132,33 @@ static void rc_json_figures(FILE *out, const rc_tune_figures *f, const char *pla
   rc_json_number(out, f->blockout_lo);
   fputs(", ", out);
   rc_json_number(out, f->blockout_hi);
-  fputs("]}", out);
+  fputs("]", out);
+  if (f->n_con > 0) {
+    fputs(", \"constraints\": [", out);
+    for (int k = 0; k < f->n_con; k++) {
+      fputs(k ? ", {\"value\": " : "{\"value\": ", out);
+      rc_json_number(out, f->con_value[k]);
+      fputs(", \"margin\": ", out);
+      rc_json_number(out, f->con_margin[k]);
+      fprintf(out, ", \"ok\": %s}", f->con_ok[k] ? "true" : "false");
+    }
+    fprintf(out, "], \"constraints_ok\": %s", f->con_all_ok ? "true" : "false");
+  }
+  fputs("}", out);
+}
+
+/* "v_ring p99 <= 0.5 m/s" */
+static void rc_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
+  snprintf(buf, size, "%s %s <= %s", rc_tune_metric_names[c->metric],
+           rc_tune_cstat_names[c->stat], c->text);
+}
+
+/* the constraints the tuned gains meet on the sample set and break on the
+ * validation set: true when there is none */
+static bool rc_validated(const rc_tune_summary *s) {
+  for (int k = 0; k < s->in_after.n_con; k++)
+    if (s->in_after.con_ok[k] && !s->val_after.con_ok[k]) return false;
+  return true;
 }
 
 /* ---- the command ---- */
@@ -335,7 +361,29 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
     }
   }
   const char *tp = rc_plan_names[spec->plan], *vp = rc_plan_names[spec->val_plan];
-  fputs("}, \"in_sample\": {\"before\": ", out);
+  if (spec->n_con > 0) {
+    fputs("}, \"constraints\": [", out);
+    for (int k = 0; k < spec->n_con; k++) {
+      const rc_tune_constraint *c = &spec->con[k];
+      char label[160];
+      rc_con_label(c, label, sizeof label);
+      fputs(k ? ", {\"metric\": " : "{\"metric\": ", out);
+      rc_json_string(out, rc_tune_metric_names[c->metric]);
+      fputs(", \"stat\": ", out);
+      rc_json_string(out, rc_tune_cstat_names[c->stat]);
+      fputs(", \"unit\": ", out);
+      rc_json_string(out, rc_tune_metric_units[c->metric]);
+      fputs(", \"bound\": ", out);
+      rc_json_number(out, c->bound);
+      fputs(", \"label\": ", out);
+      rc_json_string(out, label);
+      fputs("}", out);
+    }
+    fprintf(out, "], \"validated\": %s", rc_validated(&r->sum) ? "true" : "false");
+    fputs(", \"in_sample\": {\"before\": ", out);
+  } else {
+    fputs("}, \"in_sample\": {\"before\": ", out);
+  }
   rc_json_figures(out, &r->sum.in_before, tp, spec->seed);
   fputs(", \"after\": ", out);
   rc_json_figures(out, &r->sum.in_after, tp, spec->seed);
@@ -365,6 +413,11 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
   printf("objective: %s of t_engage (t_penalty %.6g s) + %.6g s * blockout_rate",
          rc_tune_stat_names[spec->objective], spec->t_penalty, spec->w_blockout);
   if (spec->has_max_blockout) printf(", subject to blockout_rate <= %.6g", spec->max_blockout_rate);
+  for (int k = 0; k < spec->n_con; k++) {
+    char label[160];
+    rc_con_label(&spec->con[k], label, sizeof label);
+    printf("%s%s", k || spec->has_max_blockout ? ", " : ", subject to ", label);
+  }
   printf("\n\n  %-32s %-8s %12s %12s %12s %12s\n", "tunable", "unit", "lower", "upper", "start",
          "tuned");
   for (int i = 0; i < spec->n; i++) {
@@ -383,6 +436,35 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
          (long long)spec->val_samples, rc_plan_names[spec->val_plan], (long long)spec->val_seed,
          r->t_val);
+  if (spec->n_con > 0) {
+    const rc_tune_figures *f[4] = {&r->sum.in_before, &r->sum.in_after, &r->sum.val_before,
+                                   &r->sum.val_after};
+    printf("\n  %-34s %-5s %23s %23s %23s %23s\n", "constraint (value, margin)", "unit",
+           "in-sample before", "in-sample after", "validation before", "validation after");
+    for (int k = 0; k < spec->n_con; k++) {
+      char label[160];
+      rc_con_label(&spec->con[k], label, sizeof label);
+      printf("  %-34s %-5s", label, rc_tune_metric_units[spec->con[k].metric]);
+      for (int j = 0; j < 4; j++) {
+        char cell[64];
+        snprintf(cell, sizeof cell, "%.5g (%+.3g)%s", f[j]->con_value[k], f[j]->con_margin[k],
+                 f[j]->con_ok[k] ? "" : " !");
+        printf(" %23s", cell);
+      }
+      printf("\n");
+    }
+    for (int k = 0; k < spec->n_con; k++) {
+      if (!(r->sum.in_after.con_ok[k] && !r->sum.val_after.con_ok[k])) continue;
+      char label[160];
+      rc_con_label(&spec->con[k], label, sizeof label);
+      printf("  NOT VALIDATED: the tuned gains meet %s on the sample set (%.5g) but break it on "
+             "the validation set (%.5g)\n",
+             label, r->sum.in_after.con_value[k], r->sum.val_after.con_value[k]);
+    }
+    if (!r->sum.in_after.con_all_ok)
+      printf("  the tuned gains break a constraint on the sample set: no gains within the bounds "
+             "met them all (marked !)\n");
+  }
   printf("\nwrote %s (railcal sim %s), %s, %s%s%s\n", job->out, job->out, job->dcm, job->history,
          job->db ? ", " : "", job->db ? job->db : "");
 }

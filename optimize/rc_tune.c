@@ -24,6 +24,7 @@ struct rc_tune_eval {
   double *t_engage;         /* per sample: t_engage (NaN unless engaged) */
   rc_outcome *outcome;
   double *scratch;
+  double *col[RC_TUNE_CON_MAX];  /* per constraint: its metric per sample */
 };
 
 rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spread,
@@ -48,6 +49,8 @@ rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spr
   e->outcome = malloc(sizeof *e->outcome * (size_t)n);
   e->scratch = malloc(sizeof *e->scratch * (size_t)n);
   if (!e->cand || !e->workers || !e->t_engage || !e->outcome || !e->scratch) goto nomem;
+  for (int k = 0; k < spec->n_con; k++)
+    if (!(e->col[k] = malloc(sizeof *e->col[k] * (size_t)n))) goto nomem;
   *e->cand = *nominal;
   rc_status st = rc_batch_ctx_init(&e->ctx, e->cand, spread, plan, seed, (uint64_t)n, diag);
   if (st != RC_OK) {
@@ -72,6 +75,7 @@ void rc_tune_eval_free(rc_tune_eval *e) {
   free(e->t_engage);
   free(e->outcome);
   free(e->scratch);
+  for (int k = 0; k < RC_TUNE_CON_MAX; k++) free(e->col[k]);
   free(e);
 }
 
@@ -119,11 +123,82 @@ void rc_tune_reduce(const rc_tune_spec *spec, const double *t_engage, const rc_o
   out->p95_t_engage = m > 0 ? rc_tune_statistic(RC_TUNE_P95, scratch, (size_t)m) : NAN;
 }
 
-/* a sample's outcome and t_engage, by its index */
+double rc_tune_metric_value(const rc_result *r, rc_tune_metric m) {
+  switch (m) {
+#define RC_TUNE_METRIC_CASE_(field, unit, text) \
+  case RC_TUNE_M_##field:                       \
+    return r->field;
+    RC_RESULT_METRICS(RC_TUNE_METRIC_CASE_)
+#undef RC_TUNE_METRIC_CASE_
+  default:
+    return NAN;
+  }
+}
+
+double rc_tune_con_statistic(rc_tune_cstat stat, double *v, size_t n) {
+  rc_describe d;
+  rc_describe_values(v, n, &d);
+  size_t m = (size_t)d.n;
+  if (m == 0) return NAN;
+  switch (stat) {
+  case RC_TUNE_CS_MEAN: {
+    /* summed in sorted order (deterministic: the order of the values only) */
+    double sum = 0;
+    for (size_t i = 0; i < m; i++) sum += v[i];
+    return sum / (double)m;
+  }
+  case RC_TUNE_CS_P50: return d.p50;
+  case RC_TUNE_CS_P90: return d.p90;
+  case RC_TUNE_CS_P95: return d.p95;
+  case RC_TUNE_CS_P99: return d.p99;
+  case RC_TUNE_CS_MAX: return d.max;
+  case RC_TUNE_CS_CVAR95: {
+    size_t k = (m + 19) / 20;
+    double sum = 0;
+    for (size_t i = m - k; i < m; i++) sum += v[i];
+    return sum / (double)k;
+  }
+  default: return NAN;
+  }
+}
+
+void rc_tune_reduce_constraints(const rc_tune_spec *spec, const double *const *cols, int64_t n,
+                                double *scratch, rc_tune_figures *out) {
+  out->n_con = spec->n_con;
+  double g = spec->has_max_blockout ? out->constraint : -INFINITY;
+  bool all = !spec->has_max_blockout || out->constraint <= 0;
+  for (int k = 0; k < spec->n_con; k++) {
+    const rc_tune_constraint *c = &spec->con[k];
+    double v = NAN;
+    if (out->infeasible)
+      v = NAN;
+    else if (c->stat == RC_TUNE_CS_RATE)
+      v = out->blockout_rate;
+    else if (c->stat == RC_TUNE_CS_UPPER95)
+      v = out->blockout_hi;
+    else {
+      memcpy(scratch, cols[k], sizeof *scratch * (size_t)n);
+      v = rc_tune_con_statistic(c->stat, scratch, (size_t)n);
+    }
+    double scale = c->bound != 0 ? fabs(c->bound) : 1.0;
+    double gk = isnan(v) ? 1.0 : (v - c->bound) / scale;
+    out->con_value[k] = v;
+    out->con_margin[k] = c->bound - v;
+    out->con_ok[k] = v <= c->bound;
+    all &= out->con_ok[k];
+    if (gk > g) g = gk;
+  }
+  if (spec->n_con > 0) out->constraint = g;
+  out->con_all_ok = all && !out->infeasible;
+}
+
+/* a sample's outcome, t_engage and constraint metrics, by its index */
 static void rc_keep_sample(void *user, uint64_t i, const rc_sample_row *row) {
   rc_tune_eval *e = user;
   e->outcome[i] = row->res.outcome;
   e->t_engage[i] = row->res.outcome == RC_OUTCOME_ENGAGED ? row->res.t_engage : NAN;
+  for (int k = 0; k < e->spec.n_con; k++)
+    e->col[k][i] = rc_tune_metric_value(&row->res, e->spec.con[k].metric);
 }
 
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
@@ -144,11 +219,14 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
       e->t_engage[i] = NAN;
       e->outcome[i] = RC_OUTCOME_NUMERIC;
     }
+    rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
+    if (e->spec.n_con > 0) out->constraint = 1.0;
     return;
   }
   for (int k = 0; k < e->threads; k++) e->workers[k]->set = *e->cand;
   rc_batch_map(&e->ctx, e->workers, e->threads, 0, (uint64_t)e->n, rc_keep_sample, e);
   rc_tune_reduce(&e->spec, e->t_engage, e->outcome, e->n, e->scratch, out);
+  rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
 }
 
 double rc_tune_eval_t_engage(const rc_tune_eval *e, int64_t i) {
@@ -193,7 +271,7 @@ rc_status rc_tune_optimizer_new(const rc_tune_spec *spec, rc_optim **out, rc_dia
   rc_optim *o = NULL;
   rc_status st = rc_optim_new(spec->n, lo, hi, &o, diag);
   if (st != RC_OK) return st;
-  st = rc_optim_set_constraint(o, spec->has_max_blockout);
+  st = rc_optim_set_constraint(o, spec->has_max_blockout || spec->n_con > 0);
   if (st == RC_OK) st = rc_optim_set_algorithm(o, spec->algorithm, diag);
   if (st == RC_OK) st = rc_optim_set_maxeval(o, spec->maxeval);
   if (st == RC_OK) st = rc_optim_set_maxtime(o, spec->maxtime);

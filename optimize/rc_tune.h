@@ -15,7 +15,11 @@
  *   statistic  mean, p95 (type-7 quantile) or cvar95 (mean of the ceil(N/20)
  *              largest t_i) of the t_i
  *   objective  statistic + w_blockout * blockout_rate
- *   constraint blockout_rate - max_blockout_rate (feasible <= 0)
+ *   constraint blockout_rate - max_blockout_rate (feasible <= 0); with
+ *              constraints: (spec->con) the largest of that and of every
+ *              (value_k - bound_k) / |bound_k| (bound 0: / 1), a NaN value
+ *              (no sample defines the metric) counting 1: one inequality for
+ *              NLopt that holds when every constraint does
  *   infeasible gains: objective 2 t_penalty + w_blockout and constraint 1,
  *              worse than any gains that can be simulated
  * The figures reported with them: the mean and p95 of t_engage over the
@@ -49,6 +53,12 @@ typedef struct rc_tune_figures {
   double blockout_rate;
   double blockout_lo, blockout_hi;  /* 95 % Wilson interval */
   bool infeasible;         /* the gains fail the parameter checks: nothing simulated */
+  int n_con;               /* the spec's constraints (spec->con) */
+  double con_value[RC_TUNE_CON_MAX];   /* the statistic of the metric (SI; NaN: no sample
+                                        * defines it, or infeasible gains) */
+  double con_margin[RC_TUNE_CON_MAX];  /* bound - value (>= 0: it holds) */
+  bool con_ok[RC_TUNE_CON_MAX];        /* value <= bound */
+  bool con_all_ok;                     /* every constraint (and max_blockout_rate) holds */
   char why[1024];          /* the check that failed */
 } rc_tune_figures;
 
@@ -79,6 +89,19 @@ double rc_tune_statistic(rc_tune_stat stat, double *t, size_t n);
  * rc_tune_eval_run reduces to (exposed for tests); scratch holds n doubles */
 void rc_tune_reduce(const rc_tune_spec *spec, const double *t_engage, const rc_outcome *outcome,
                     int64_t n, double *scratch, rc_tune_figures *out);
+
+/* the statistic stat of the finite values among v[0 .. n) (v is reordered; NaN
+ * when none) */
+double rc_tune_con_statistic(rc_tune_cstat stat, double *v, size_t n);
+
+/* the constraints of the spec into out (after rc_tune_reduce): cols[k] holds
+ * n per-sample values of constraint k's metric (unused for blockout_rate);
+ * scratch n doubles; out->constraint becomes the combined one */
+void rc_tune_reduce_constraints(const rc_tune_spec *spec, const double *const *cols, int64_t n,
+                                double *scratch, rc_tune_figures *out);
+
+/* metric m of a result (SI; NaN for blockout_rate, a property of a set) */
+double rc_tune_metric_value(const rc_result *r, rc_tune_metric m);
 
 /* a minimizer over the spec's tunables, configured from the spec (algorithm,
  * constraint, limits, tolerances, seed, start) */

@@ -21,11 +21,13 @@ struct rc_tune_db {
   int n;                     /* tunables */
   const char *key[RC_TUNE_MAX];
   sqlite3_stmt *ins_history;
+  int n_con;                 /* constraints */
+  rc_tune_constraint con[RC_TUNE_CON_MAX];
 };
 
 static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TABLE,
                                              RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
-                                             NULL};
+                                             RC_TUNE_CONSTRAINTS_TABLE, NULL};
 
 /* diag = "what path: sqlite's message"; returns RC_ERR_IO */
 static rc_status rc_sql_fail(rc_diag *d, sqlite3 *db, int rc, const char *what, const char *path) {
@@ -115,6 +117,8 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
   snprintf(t->path, sizeof t->path, "%s", path);
   t->n = spec->n;
   for (int i = 0; i < spec->n; i++) t->key[i] = rc_param_infos[spec->t[i].id].path;
+  t->n_con = spec->n_con;
+  memcpy(t->con, spec->con, sizeof t->con);
   /* a new file is claimed atomically, then opened like every railcal database */
   if (fresh) {
     int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
@@ -303,6 +307,41 @@ rc_status rc_tune_db_finish(rc_tune_db *t, const double *tuned, const rc_tune_fi
   }
   sqlite3_finalize(q);
   q = NULL;
+  if (t->n_con > 0) {
+    rc = sqlite3_exec(t->db,
+                      "CREATE TABLE " RC_TUNE_CONSTRAINTS_TABLE "(idx INTEGER, metric TEXT, stat "
+                      "TEXT, unit TEXT, bound REAL, bound_text TEXT, sample_set TEXT, gains TEXT, "
+                      "value REAL, margin REAL, ok INTEGER)",
+                      NULL, NULL, NULL);
+    if (rc != SQLITE_OK) goto fail;
+    rc = sqlite3_prepare_v2(t->db,
+                            "INSERT INTO " RC_TUNE_CONSTRAINTS_TABLE
+                            " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)",
+                            -1, &q, NULL);
+    if (rc != SQLITE_OK) goto fail;
+    for (int k = 0; k < t->n_con; k++) {
+      const rc_tune_constraint *c = &t->con[k];
+      for (int i = 0; i < 4; i++) {
+        const rc_tune_figures *f = rows[i].f;
+        sqlite3_reset(q);
+        sqlite3_bind_int(q, 1, k);
+        sqlite3_bind_text(q, 2, rc_tune_metric_names[c->metric], -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 3, rc_tune_cstat_names[c->stat], -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 4, rc_tune_metric_units[c->metric], -1, SQLITE_STATIC);
+        rc_bind_real(q, 5, c->bound);
+        sqlite3_bind_text(q, 6, c->text, -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 7, rows[i].set, -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 8, rows[i].gains, -1, SQLITE_STATIC);
+        rc_bind_real(q, 9, f->con_value[k]);
+        rc_bind_real(q, 10, f->con_margin[k]);
+        sqlite3_bind_int(q, 11, f->con_ok[k]);
+        rc = sqlite3_step(q);
+        if (rc != SQLITE_DONE) goto fail;
+      }
+    }
+    sqlite3_finalize(q);
+    q = NULL;
+  }
   rc = sqlite3_prepare_v2(t->db,
                           "UPDATE tune_run SET status = ?1, finished = " RC_TUNE_DB_NOW
                           " WHERE id = 1",

@@ -22,6 +22,12 @@
  *                   mean_t_engage REAL, p95_t_engage REAL, blockout_rate REAL,
  *                   blockout_lo REAL, blockout_hi REAL)
  *       four rows: sample_set in_sample | validation, gains before | after
+ *   tune_constraints(idx INTEGER, metric TEXT, stat TEXT, unit TEXT, bound REAL,
+ *                    bound_text TEXT, sample_set TEXT, gains TEXT, value REAL,
+ *                    margin REAL, ok INTEGER)
+ *       only with constraints: (written at the end): four rows per constraint
+ *       (idx its place in the spec), value the statistic (SI, NULL when no
+ *       sample defines it), margin bound - value, ok 1 when it holds
  *
  * The file is opened like every railcal database (rc_store_open_db: busy
  * timeout, WAL mode); each write is one transaction. An existing file is
@@ -40,6 +46,7 @@
 #define RC_TUNE_GAINS_TABLE "tune_gains"
 #define RC_TUNE_HISTORY_TABLE "tune_history"
 #define RC_TUNE_VALIDATION_TABLE "tune_validation"
+#define RC_TUNE_CONSTRAINTS_TABLE "tune_constraints"
 
 typedef struct rc_tune_db rc_tune_db;
 

@@ -26,6 +26,24 @@
 
 const char *const rc_tune_stat_names[] = {"mean", "p95", "cvar95", NULL};
 
+const char *const rc_tune_metric_names[RC_TUNE_M_COUNT + 1] = {
+#define RC_TUNE_METRIC_NAME_(field, unit, text) #field,
+    RC_RESULT_METRICS(RC_TUNE_METRIC_NAME_)
+#undef RC_TUNE_METRIC_NAME_
+    "blockout_rate", NULL};
+
+const char *const rc_tune_metric_units[RC_TUNE_M_COUNT] = {
+#define RC_TUNE_METRIC_UNIT_(field, unit, text) unit,
+    RC_RESULT_METRICS(RC_TUNE_METRIC_UNIT_)
+#undef RC_TUNE_METRIC_UNIT_
+    "-"};
+
+const char *const rc_tune_cstat_names[RC_TUNE_CS_COUNT + 1] = {
+#define RC_TUNE_CSTAT_NAME_(id, name) name,
+    RC_TUNE_CSTAT_LIST(RC_TUNE_CSTAT_NAME_)
+#undef RC_TUNE_CSTAT_NAME_
+    NULL};
+
 const char *const rc_tune_key_names[RC_TK_COUNT] = {
 #define RC_TUNE_NAME_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
   [RC_TK_##id] = key,
@@ -483,6 +501,125 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
   return RC_OK;
 }
 
+/* ---- constraints ---- */
+
+/* units of the metrics that the parameter table has none of (J, W): name, SI
+ * factor */
+static const struct {
+  const char *unit, *name;
+  double factor;
+} rc_con_units[] = {{"J", "J", 1}, {"J", "kJ", 1e3}, {"J", "mJ", 1e-3},
+                    {"W", "W", 1}, {"W", "kW", 1e3}, {"W", "mW", 1e-3}};
+
+/* a constraint's bound: "<number> <unit>" in a unit of the metric's dimension
+ * (a bare number only for a dimensionless metric), into SI */
+static rc_status rc_read_con_bound(rc_diag *d, const char *where, const char *key,
+                                   const char *text, const char *unit, double *out) {
+  char num[128], u[64] = "", err[900];
+  const char *sp = strchr(text, ' ');
+  size_t nl = sp ? (size_t)(sp - text) : strlen(text);
+  if (nl >= sizeof num) nl = sizeof num - 1;
+  memcpy(num, text, nl);
+  num[nl] = '\0';
+  if (sp) {
+    while (*sp == ' ') sp++;
+    snprintf(u, sizeof u, "%s", sp);
+  }
+  bool dimless = !strcmp(unit, "-");
+  if (!u[0] && !dimless) {
+    char acc[200] = "";
+    rc_units_accepted(unit, acc, sizeof acc);
+    for (size_t k = 0; k < sizeof rc_con_units / sizeof rc_con_units[0]; k++)
+      if (!strcmp(rc_con_units[k].unit, unit))
+        snprintf(acc + strlen(acc), sizeof acc - strlen(acc), "%s%s", acc[0] ? ", " : "",
+                 rc_con_units[k].name);
+    return rc_tune_fail(d, where, key, RC_ERR_UNIT,
+                        "\"%s\" has no unit; expected a number with a unit of %s (%s)", text, unit,
+                        acc);
+  }
+  for (size_t k = 0; k < sizeof rc_con_units / sizeof rc_con_units[0]; k++) {
+    if (strcmp(rc_con_units[k].unit, unit)) continue;
+    double v = 0;
+    if (!rc_units_number(num, &v))
+      return rc_tune_fail(d, where, key, RC_ERR_VALUE, "\"%s\" is not a number; expected e.g. 90 %s",
+                          text, unit);
+    for (size_t j = 0; j < sizeof rc_con_units / sizeof rc_con_units[0]; j++)
+      if (!strcmp(rc_con_units[j].unit, unit) && !strcmp(rc_con_units[j].name, u))
+        return *out = v * rc_con_units[j].factor, RC_OK;
+    return rc_tune_fail(d, where, key, RC_ERR_UNIT,
+                        "\"%s\" is not a unit of %s; expected %s, k%s or m%s", u, unit, unit, unit,
+                        unit);
+  }
+  rc_status st = rc_units_parse(text, unit, out, err, sizeof err);
+  if (st != RC_OK) return rc_tune_fail(d, where, key, st, "%s", err);
+  if (!isfinite(*out))
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE, "\"%s\" is not finite; expected a number",
+                        text);
+  return RC_OK;
+}
+
+/* a constraints.METRIC.STAT entry (or constraints / constraints.METRIC as a
+ * mapping); into s unless check_only */
+static rc_status rc_take_constraint(const rc_section *sec, const rc_section_entry *e,
+                                    rc_tune_spec *s, bool check_only, rc_diag *d) {
+  char where[600], metric[128], list[600] = "";
+  rc_entry_where(sec, e, where, sizeof where);
+  if (!strcmp(e->key, "constraints")) {
+    if (!strcmp(e->text, "{}") || rc_is_none(e->text)) return RC_OK;
+    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
+                        "\"%s\" is not a mapping; expected constraints: {v_ring: {p99: 0.5 m/s}}",
+                        e->text);
+  }
+  const char *rest = e->key + strlen("constraints.");
+  const char *dot = strchr(rest, '.');
+  size_t ml = dot ? (size_t)(dot - rest) : strlen(rest);
+  if (ml >= sizeof metric) ml = sizeof metric - 1;
+  memcpy(metric, rest, ml);
+  metric[ml] = '\0';
+  int m = rc_enum_lookup(rc_tune_metric_names, metric);
+  if (m < 0) {
+    for (int k = 0; rc_tune_metric_names[k]; k++)
+      snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "",
+               rc_tune_metric_names[k]);
+    return rc_tune_fail(d, where, e->key, RC_ERR_KEY,
+                        "unknown metric \"%s\"; expected one of %s", metric, list);
+  }
+  bool bo = m == RC_TUNE_M_BLOCKOUT_RATE;
+  const char *expect_stats = bo ? "rate or upper95" : "mean, p50, p90, p95, p99, max or cvar95";
+  if (!dot)
+    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
+                        "\"%s\" is not a statistic with its bound; expected {%s: BOUND} with a "
+                        "statistic %s",
+                        e->text, bo ? "upper95" : "p99", expect_stats);
+  int c = rc_enum_lookup(rc_tune_cstat_names, dot + 1);
+  bool ok = c >= 0 && (bo ? (c == RC_TUNE_CS_RATE || c == RC_TUNE_CS_UPPER95)
+                          : (c != RC_TUNE_CS_RATE && c != RC_TUNE_CS_UPPER95));
+  if (!ok)
+    return rc_tune_fail(d, where, e->key, RC_ERR_KEY,
+                        "unknown statistic \"%s\" of %s; expected %s", dot + 1, metric,
+                        expect_stats);
+  if (rc_is_none(e->text)) return RC_OK;
+  double b = 0;
+  rc_status st = rc_read_con_bound(d, where, e->key, e->text, rc_tune_metric_units[m], &b);
+  if (st != RC_OK) return st;
+  if (bo && !(b >= 0 && b <= 1))
+    return rc_tune_fail(d, where, e->key, RC_ERR_RANGE,
+                        "%.15g is outside [0, 1]; expected a rate", b);
+  if (check_only) return RC_OK;
+  if (s->n_con == RC_TUNE_CON_MAX)
+    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "more than %d constraints",
+                        RC_TUNE_CON_MAX);
+  rc_tune_constraint *k = &s->con[s->n_con++];
+  memset(k, 0, sizeof *k);
+  k->metric = (rc_tune_metric)m;
+  k->stat = (rc_tune_cstat)c;
+  k->bound = b;
+  snprintf(k->text, sizeof k->text, "%s", e->text);
+  snprintf(k->file, sizeof k->file, "%s", sec->files[e->file]);
+  k->line = e->line;
+  return RC_OK;
+}
+
 /* "objective, t_penalty, ..." for unknown keys */
 static void rc_option_list(char *buf, size_t size) {
   size_t n = 0;
@@ -492,7 +629,7 @@ static void rc_option_list(char *buf, size_t size) {
     int w = snprintf(buf + n, size - n, "%s, ", rc_tune_key_names[k]);
     if (w > 0) n += (size_t)w;
   }
-  if (n < size) snprintf(buf + n, size - n, "validation or tunables");
+  if (n < size) snprintf(buf + n, size - n, "validation, constraints or tunables");
 }
 
 rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) {
@@ -546,6 +683,8 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
       st = rc_read_option(dst, k, e->text, where, diag);
     } else if (!strncmp(e->key, "tunables.", 9)) {
       st = rc_take_tunable(sec, e, dlist, dn, diag);
+    } else if (!strcmp(e->key, "constraints") || !strncmp(e->key, "constraints.", 12)) {
+      st = rc_take_constraint(sec, e, dst, shadow_pass, diag);
     } else if (!strcmp(e->key, "tunables") || !strcmp(e->key, "validation")) {
       if (strcmp(e->text, "{}") != 0)
         st = rc_tune_fail(
@@ -606,6 +745,22 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *s, const rc_param_set *set,
                         "%lld is also the seed of the sample set (%s): not an independent set; "
                         "expected another seed",
                         (long long)s->val_seed, rc_option_where(s, RC_TK_SEED));
+  /* an upper95 bound that even no block-out in the set cannot meet */
+  for (int k = 0; k < s->n_con; k++) {
+    const rc_tune_constraint *c = &s->con[k];
+    if (c->stat != RC_TUNE_CS_UPPER95) continue;
+    const double z2 = 1.959963984540054 * 1.959963984540054;
+    double hi0 = z2 / ((double)s->samples + z2);
+    if (hi0 <= c->bound) continue;
+    double need = ceil(z2 / c->bound - z2);
+    snprintf(where, sizeof where, "%s:%d", c->file, c->line);
+    return rc_tune_fail(diag, where, "constraints.blockout_rate.upper95", RC_ERR_VALUE,
+                        "%.6g cannot hold with %lld samples (%s): even no block-out has a 95 %% "
+                        "Wilson upper bound of %.6g; expected at least %.0f samples or a bound of "
+                        "at least %.6g",
+                        c->bound, (long long)s->samples, rc_option_where(s, RC_TK_SAMPLES), hi0,
+                        need, hi0);
+  }
   for (int i = 0; i < s->n; i++) {
     rc_tunable *t = &s->t[i];
     const rc_param_info *info = &rc_param_infos[t->id];

@@ -56,6 +56,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "core/rc_sim.h"
 #include "params/rc_params.h"
 #include "params/rc_spread.h"
 #include "params/rc_tune_table.h"
@@ -75,6 +76,56 @@ typedef enum rc_tune_stat {
 
 /* "mean", "p95", "cvar95", NULL */
 extern const char *const rc_tune_stat_names[];
+
+/* most constraints of one tuning run */
+#define RC_TUNE_CON_MAX 16
+
+/* the metrics a constraint may bound: the RC_RESULT_METRICS of a sample
+ * (RC_TUNE_M_<field>), then the block-out rate of the set */
+typedef enum rc_tune_metric {
+#define RC_TUNE_METRIC_ID_(field, unit, text) RC_TUNE_M_##field,
+  RC_RESULT_METRICS(RC_TUNE_METRIC_ID_)
+#undef RC_TUNE_METRIC_ID_
+  RC_TUNE_M_BLOCKOUT_RATE,
+  RC_TUNE_M_COUNT
+} rc_tune_metric;
+
+/* "t_engage", ..., "blockout_rate" and their SI units */
+extern const char *const rc_tune_metric_names[RC_TUNE_M_COUNT + 1];
+extern const char *const rc_tune_metric_units[RC_TUNE_M_COUNT];
+
+/* the statistic of a constraint: over the samples where the metric is finite
+ * (mean, p50 .. p99 type-7 quantiles as batch's summary, max, cvar95 the mean of
+ * the ceil(m/20) largest of the m finite values); for blockout_rate only rate
+ * (the share of BLOCKOUT outcomes) and upper95 (the upper end of its 95 % Wilson
+ * interval) */
+#define RC_TUNE_CSTAT_LIST(X) \
+  X(MEAN, "mean")            \
+  X(P50, "p50")              \
+  X(P90, "p90")              \
+  X(P95, "p95")              \
+  X(P99, "p99")              \
+  X(MAX, "max")              \
+  X(CVAR95, "cvar95")        \
+  X(RATE, "rate")            \
+  X(UPPER95, "upper95")
+typedef enum rc_tune_cstat {
+#define RC_TUNE_CSTAT_ID_(id, name) RC_TUNE_CS_##id,
+  RC_TUNE_CSTAT_LIST(RC_TUNE_CSTAT_ID_)
+#undef RC_TUNE_CSTAT_ID_
+  RC_TUNE_CS_COUNT
+} rc_tune_cstat;
+extern const char *const rc_tune_cstat_names[RC_TUNE_CS_COUNT + 1];
+
+/* one constraint statistic(metric) <= bound (SI, the metric's unit) */
+typedef struct rc_tune_constraint {
+  rc_tune_metric metric;
+  rc_tune_cstat stat;
+  double bound;
+  char text[64];       /* the bound as written ("0.5 m/s") */
+  char file[512];      /* where it was given */
+  int line;
+} rc_tune_constraint;
 
 /* the options of the section (rc_tune_table.h), for where[]: RC_TK_<id> */
 typedef enum rc_tune_key {
@@ -119,6 +170,8 @@ typedef struct rc_tune_spec {
 #undef RC_TUNE_FIELD_
   int n;                      /* tunables, in the order they first appear */
   rc_tunable t[RC_TUNE_MAX];
+  int n_con;                  /* constraints: (constraints: and max_blockout_rate apart) */
+  rc_tune_constraint con[RC_TUNE_CON_MAX];
   /* where each option was given: "file:line", "--samples", or "" (default) */
   char where[RC_TK_COUNT][600];
   char section_where[600];    /* "file:line" of the first tune: key, or the file */

@@ -5,6 +5,7 @@
  * Times and the objective are in seconds (shown in ms), rates in 0..1 (shown in
  * %). Columns are found by name, so extra columns do no harm. */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,6 +17,7 @@
 #define RC_TUNE_MAX_GAINS 64
 #define RC_TUNE_MAX_STAGES 8
 #define RC_TUNE_MAX_VAL 8
+#define RC_TUNE_MAX_CON 64
 
 typedef struct rc_tune_gain {
   char *key, *unit;
@@ -28,6 +30,14 @@ typedef struct rc_tune_val {
   long n;
   double objective, mean, p95, bo, lo, hi;
 } rc_tune_val;
+
+/* a row of tune_constraints */
+typedef struct rc_tune_con {
+  int idx;
+  char metric[32], stat[16], unit[16], bound_text[64], set[24], gains[16];
+  double bound, value, margin;
+  int ok;
+} rc_tune_con;
 
 struct rc_rep_tune {
   /* tune_run's columns by name: text */
@@ -42,6 +52,8 @@ struct rc_rep_tune {
   char stage_name[RC_TUNE_MAX_STAGES][32];
   int n_val;
   rc_tune_val val[RC_TUNE_MAX_VAL];
+  int n_con_rows;
+  rc_tune_con con[RC_TUNE_MAX_CON];
   bool oom;
 };
 
@@ -164,6 +176,42 @@ static int rc_tune_on_val(void *user, int n, const char *const *names, const rc_
   return 0;
 }
 
+static int rc_tune_on_con(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_tune *t = user;
+  if (t->n_con_rows >= RC_TUNE_MAX_CON) return 1;
+  rc_tune_con *r = &t->con[t->n_con_rows++];
+  static const struct {
+    const char *col;
+    size_t off, size;
+  } texts[] = {{"metric", offsetof(rc_tune_con, metric), sizeof r->metric},
+               {"stat", offsetof(rc_tune_con, stat), sizeof r->stat},
+               {"unit", offsetof(rc_tune_con, unit), sizeof r->unit},
+               {"bound_text", offsetof(rc_tune_con, bound_text), sizeof r->bound_text},
+               {"sample_set", offsetof(rc_tune_con, set), sizeof r->set},
+               {"gains", offsetof(rc_tune_con, gains), sizeof r->gains}};
+  for (size_t k = 0; k < sizeof texts / sizeof texts[0]; k++) {
+    int c = rc_tune_col(n, names, texts[k].col);
+    snprintf((char *)r + texts[k].off, texts[k].size, "%s", c >= 0 && v[c].text ? v[c].text : "?");
+  }
+  double idx = rc_tune_num(v, rc_tune_col(n, names, "idx"));
+  double ok = rc_tune_num(v, rc_tune_col(n, names, "ok"));
+  r->idx = isfinite(idx) ? (int)idx : -1;
+  r->ok = isfinite(ok) ? (int)ok : 0;
+  r->bound = rc_tune_num(v, rc_tune_col(n, names, "bound"));
+  r->value = rc_tune_num(v, rc_tune_col(n, names, "value"));
+  r->margin = rc_tune_num(v, rc_tune_col(n, names, "margin"));
+  return 0;
+}
+
+/* the constraint row of idx, set and gains, or NULL */
+static const rc_tune_con *rc_tune_con_of(const rc_rep_tune *t, int idx, const char *set,
+                                         const char *gains) {
+  for (int i = 0; i < t->n_con_rows; i++)
+    if (t->con[i].idx == idx && !strcmp(t->con[i].set, set) && !strcmp(t->con[i].gains, gains))
+      return &t->con[i];
+  return NULL;
+}
+
 void rc_rep_tune_free(rc_rep_tune *t) {
   if (!t) return;
   for (int i = 0; i < t->n_run; i++) {
@@ -205,6 +253,9 @@ rc_status rc_rep_tune_load(rc_store *s, rc_rep_tune **out, rc_diag *diag) {
                         "SELECT * FROM " RC_TUNE_VALIDATION_TABLE " ORDER BY sample_set = 'validation', "
                         "gains = 'after', rowid",
                         NULL, 0, rc_tune_on_val, t, diag);
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_CONSTRAINTS_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_CONSTRAINTS_TABLE " ORDER BY idx, rowid", NULL,
+                        0, rc_tune_on_con, t, diag);
   if (st == RC_OK && t->oom) {
     snprintf(diag->msg, sizeof diag->msg, "out of memory for the tuning report");
     st = RC_ERR_NOMEM;
@@ -489,6 +540,47 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
       fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s – %s</td></tr>\n", r, lo, hi);
     }
     fputs("</table>\n", f);
+  }
+
+  if (t->n_con_rows > 0) {
+    static const char *const cols[4][2] = {
+        {"in_sample", "before"}, {"in_sample", "after"}, {"validation", "before"},
+        {"validation", "after"}};
+    fputs("<h3>Constraints</h3>\n<p>The statistic of each metric over the set (SI) and its "
+          "margin, bound − value (negative: broken, marked ✗).</p>\n<table><tr><th>constraint"
+          "</th><th>unit</th><th>in-sample before</th><th>in-sample after</th><th>validation "
+          "before</th><th>validation after</th></tr>\n",
+          f);
+    int not_validated = 0;
+    for (int i = 0; i < t->n_con_rows; i++) {
+      const rc_tune_con *k = &t->con[i];
+      if (rc_tune_con_of(t, k->idx, "in_sample", "before") != k) continue;
+      fputs("<tr><td><code class=\"k\">", f);
+      rc_html_printf(f, "%s %s ≤ %s", k->metric, k->stat, k->bound_text);
+      fputs("</code></td><td>", f);
+      rc_html_text(f, k->unit);
+      fputs("</td>", f);
+      for (int j = 0; j < 4; j++) {
+        const rc_tune_con *r = rc_tune_con_of(t, k->idx, cols[j][0], cols[j][1]);
+        char v[48], m[48];
+        rc_fmt_num(v, sizeof v, r ? r->value : NAN);
+        rc_fmt_num(m, sizeof m, r ? r->margin : NAN);
+        fputs("<td class=\"n\">", f);
+        rc_html_printf(f, "%s (%s%s)%s", v, r && r->margin >= 0 ? "+" : "", m,
+                       r && !r->ok ? " ✗" : "");
+        fputs("</td>", f);
+      }
+      fputs("</tr>\n", f);
+      const rc_tune_con *ia = rc_tune_con_of(t, k->idx, "in_sample", "after");
+      const rc_tune_con *va = rc_tune_con_of(t, k->idx, "validation", "after");
+      if (ia && va && ia->ok && !va->ok) not_validated++;
+    }
+    fputs("</table>\n", f);
+    if (not_validated > 0)
+      fprintf(f,
+              "<p class=\"bad\"><b>Not validated:</b> the tuned gains meet %d "
+              "constraint%s on the tuning set that the validation set breaks.</p>\n",
+              not_validated, not_validated > 1 ? "s" : "");
   }
 
   if (t->n_gains > 0) {

@@ -244,6 +244,83 @@ static void test_constraint(void **state) {
   want_has(c->err, "BOBYQA does not take the inequality constraint");
 }
 
+
+/* constraints: in the JSON with value and margin before and after on both sets,
+ * the same for one thread and two, and bad input naming file, line and key */
+static void test_constraints(void **state) {
+  rc_fx *fx = *state;
+  const char *file = tune_file(fx, "k.yaml",
+                               "  population: 5\n"
+                               "  constraints:\n"
+                               "    v_ring: {p99: 0.5 m/s}\n"
+                               "    E_f: {mean: 0.2 kJ}\n"
+                               "    blockout_rate: {rate: 0}\n");
+  char *json[2];
+  for (int t = 0; t < 2; t++) {
+    char out[64];
+    snprintf(out, sizeof out, "k_tuned%d.yaml", t);
+    const char *o = fx_path(fx, out);
+    snprintf(out, sizeof out, "k_tuned%d.dcm", t);
+    fx_path(fx, out);
+    snprintf(out, sizeof out, "k_tuned%d_history.csv", t);
+    fx_path(fx, out);
+    rc_cmd *c = RUN(fx, "tune", file, "--out", o, "--json", "--quiet", "--threads",
+                    t ? "2" : "1");
+    want_exit(c, 0);
+    const rc_jvalue *j = fx_json(fx, c->out);
+    assert_string_equal(jstr(j, "algorithm"), "ISRES+COBYLA");
+    const rc_jvalue *cons = rc_json_member(j, "constraints");
+    assert_non_null(cons);
+    assert_int_equal(cons->n, 3);
+    assert_string_equal(jstr(&cons->values[0], "metric"), "v_ring");
+    assert_string_equal(jstr(&cons->values[0], "stat"), "p99");
+    assert_true(jnum(&cons->values[1], "bound") == 200);
+    assert_non_null(rc_json_member(j, "validated"));
+    static const char *const sets[] = {"in_sample", "validation"};
+    static const char *const gains[] = {"before", "after"};
+    for (int a = 0; a < 2; a++)
+      for (int b = 0; b < 2; b++) {
+        const rc_jvalue *f = rc_json_member(rc_json_member(j, sets[a]), gains[b]);
+        const rc_jvalue *v = rc_json_member(f, "constraints");
+        assert_non_null(v);
+        assert_int_equal(v->n, 3);
+        for (int k = 0; k < 3; k++) {
+          double val = jnum(&v->values[k], "value"), m = jnum(&v->values[k], "margin");
+          double bound = jnum(&cons->values[k], "bound");
+          assert_true(val + m == bound || fabs(val + m - bound) < 1e-12 * fabs(bound) + 1e-15);
+        }
+        /* the rate constraint is the block-out rate itself */
+        assert_true(jnum(&v->values[2], "value") == jnum(f, "blockout_rate"));
+      }
+    json[t] = strdup(c->out);
+  }
+  /* the threads and timings apart, the same output */
+  char *cut[2];
+  for (int t = 0; t < 2; t++) {
+    cut[t] = strstr(json[t], "\"tunables\"");
+    assert_non_null(cut[t]);
+    char *end = strstr(cut[t], "\"outputs\"");
+    assert_non_null(end);
+    *end = '\0';
+  }
+  assert_string_equal(cut[0], cut[1]);
+  free(json[0]);
+  free(json[1]);
+  /* bad input: exit 2 with file:line: tune.KEY */
+  const char *bad = tune_file(fx, "kb.yaml", "  constraints:\n    v_ring: {p99: 0.5}\n");
+  rc_cmd *c = RUN(fx, "tune", bad, "--out", fx_path(fx, "kb_t.yaml"));
+  want_exit(c, 2);
+  assert_true(has_location(c->err, bad, 11));
+  want_has(c->err, "tune.constraints.v_ring.p99: \"0.5\" has no unit");
+  bad = tune_file(fx, "kc.yaml", "  constraints:\n    v_ring: {p97: 0.5 m/s}\n");
+  c = RUN(fx, "tune", bad, "--out", fx_path(fx, "kc_t.yaml"));
+  want_exit(c, 2);
+  want_has(c->err, "unknown statistic \"p97\"");
+  c = RUN(fx, "tune", file, "--out", fx_path(fx, "kd_t.yaml"), "--algorithm", "CRS2_LM");
+  want_exit(c, 2);
+  want_has(c->err, "CRS2_LM does not take the inequality constraint");
+}
+
 /* the history has grown past its first rows */
 static bool has_history(void *arg) {
   char *h = read_text(arg);
@@ -281,6 +358,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_bad_input, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_small_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_constraint, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_constraints, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -5,6 +5,7 @@
  * the spec; a short real tuning run that never leaves its bounds and repeats
  * its trace with the same seed. */
 #include <limits.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -310,11 +311,164 @@ static void test_short_run(void **state) {
   assert_memory_equal(xs[0], xs[1], sizeof(double) * 3 * (size_t)count[0]);
 }
 
+
+/* ---- constraints ---- */
+
+/* the statistics of a constraint on a small fixed set, by hand */
+static void test_con_statistics(void **state) {
+  (void)state;
+  /* finite values sorted: 1 1 2 3 4 5 6 9 (m = 8; the NaN and inf dropped) */
+  const double v0[] = {3, NAN, 1, 4, 1, 5, INFINITY, 9, 2, 6};
+  double v[10];
+  const struct {
+    rc_tune_cstat c;
+    double want;
+  } rows[] = {{RC_TUNE_CS_MEAN, 31.0 / 8},
+              {RC_TUNE_CS_P50, 3.5},          /* h = 7 * 0.5 = 3.5: 3 + 0.5 (4 - 3) */
+              {RC_TUNE_CS_P90, 6 + 0.3 * 3},  /* h = 6.3: 6 + 0.3 (9 - 6) */
+              {RC_TUNE_CS_P95, 6 + 0.65 * 3}, /* h = 6.65 */
+              {RC_TUNE_CS_P99, 6 + 0.93 * 3}, /* h = 6.93 */
+              {RC_TUNE_CS_MAX, 9},
+              {RC_TUNE_CS_CVAR95, 9}};        /* ceil(8/20) = 1 largest */
+  for (size_t k = 0; k < sizeof rows / sizeof rows[0]; k++) {
+    memcpy(v, v0, sizeof v);
+    assert_close(rc_tune_con_statistic(rows[k].c, v, 10), rows[k].want, TOL);
+  }
+  /* cvar95 of 1 .. 21 and two NaNs: ceil(21/20) = 2 largest, (20 + 21) / 2 */
+  double w[23];
+  for (int i = 0; i < 21; i++) w[i] = 21 - i;
+  w[21] = w[22] = NAN;
+  assert_close(rc_tune_con_statistic(RC_TUNE_CS_CVAR95, w, 23), 20.5, 0);
+  /* nothing finite: NaN */
+  double none[2] = {NAN, NAN};
+  assert_true(isnan(rc_tune_con_statistic(RC_TUNE_CS_P99, none, 2)));
+}
+
+/* the constraints of figures: values, margins, the combined inequality */
+static void test_con_reduce(void **state) {
+  (void)state;
+  rc_tune_spec spec;
+  memset(&spec, 0, sizeof spec);
+  spec.n_con = 4;
+  spec.con[0] = (rc_tune_constraint){.metric = RC_TUNE_M_v_ring, .stat = RC_TUNE_CS_MAX, .bound = 0.5};
+  spec.con[1] = (rc_tune_constraint){.metric = RC_TUNE_M_E_f, .stat = RC_TUNE_CS_MEAN, .bound = 80};
+  spec.con[2] = (rc_tune_constraint){.metric = RC_TUNE_M_BLOCKOUT_RATE,
+                                     .stat = RC_TUNE_CS_UPPER95, .bound = 0.2};
+  spec.con[3] = (rc_tune_constraint){.metric = RC_TUNE_M_BLOCKOUT_RATE, .stat = RC_TUNE_CS_RATE,
+                                     .bound = 0};
+  enum { N = 4 };
+  double c0[N] = {0.1, 0.4, NAN, 0.2}, c1[N] = {70, 90, 100, 80}, scratch[N];
+  const double *cols[4] = {c0, c1, NULL, NULL};
+  rc_tune_figures fig;
+  memset(&fig, 0, sizeof fig);
+  fig.blockout_rate = 0.25;
+  fig.blockout_hi = 0.6;
+  rc_tune_reduce_constraints(&spec, cols, N, scratch, &fig);
+  assert_int_equal(fig.n_con, 4);
+  assert_close(fig.con_value[0], 0.4, 0);
+  assert_close(fig.con_margin[0], 0.1, TOL);
+  assert_close(fig.con_value[1], 85, 0);
+  assert_close(fig.con_margin[1], -5, 0);
+  assert_close(fig.con_value[2], 0.6, 0);
+  assert_close(fig.con_value[3], 0.25, 0);
+  assert_true(fig.con_ok[0] && !fig.con_ok[1] && !fig.con_ok[2] && !fig.con_ok[3]);
+  assert_false(fig.con_all_ok);
+  /* max of (0.4-0.5)/0.5, (85-80)/80, (0.6-0.2)/0.2 = 2, (0.25-0)/1 */
+  assert_close(fig.constraint, 2.0, TOL);
+  /* all met: the largest (negative) normalized margin; with max_blockout_rate
+   * its raw difference counts too */
+  spec.n_con = 2;
+  spec.con[1].bound = 100;
+  memset(&fig, 0, sizeof fig);
+  rc_tune_reduce_constraints(&spec, cols, N, scratch, &fig);
+  assert_true(fig.con_all_ok);
+  assert_close(fig.constraint, -0.15, TOL); /* (85 - 100) / 100 against -0.2 */
+  spec.has_max_blockout = true;
+  memset(&fig, 0, sizeof fig);
+  fig.constraint = -0.01;                   /* blockout_rate - max_blockout_rate */
+  rc_tune_reduce_constraints(&spec, cols, N, scratch, &fig);
+  assert_close(fig.constraint, -0.01, 0);
+  /* a metric no sample defines: NaN, broken, counts 1 */
+  double nan4[N] = {NAN, NAN, NAN, NAN};
+  cols[0] = nan4;
+  spec.has_max_blockout = false;
+  memset(&fig, 0, sizeof fig);
+  rc_tune_reduce_constraints(&spec, cols, N, scratch, &fig);
+  assert_true(isnan(fig.con_value[0]) && !fig.con_ok[0] && !fig.con_all_ok);
+  assert_close(fig.constraint, 1.0, 0);
+}
+
+/* a toy case whose optimum a grid finds: one tunable (PRESYNC Kp), one
+ * constraint (v_ring max <= 0.8 m/s). More Kp is faster and hits the ring
+ * harder, so the constrained optimum is where v_ring max reaches the bound; the
+ * tune must land there (on the grid's best feasible point or better, feasible) */
+static void test_con_toy(void **state) {
+  fx *f = *state;
+  static const char body[] = "base: %s\n"
+                             "spread:\n"
+                             "  scenario.z: uniform(-pitch/2, pitch/2)\n"
+                             "tune:\n"
+                             "  samples: 6\n"
+                             "  maxeval: 40\n"
+                             "  algorithm: COBYLA\n"
+                             "  w_blockout: 0\n"
+                             "  xtol: 1e-6\n"
+                             "  validation: {samples: 6, seed: 9}\n"
+                             "  constraints:\n"
+                             "    v_ring: {max: 0.8 m/s}\n"
+                             "  tunables:\n"
+                             "    controller.presync.Kp: {lower: 40, upper: 200}\n";
+  char text[4096];
+  snprintf(text, sizeof text, body, RC_DOWNSHIFT);
+  FILE *out = fopen(f->path, "wb");
+  assert_non_null(out);
+  fputs(text, out);
+  assert_int_equal(fclose(out), 0);
+  rc_status st = rc_params_load(f->path, NULL, 0, f->set, &f->diag);
+  if (st == RC_OK) st = rc_spread_load(f->path, NULL, 0, f->set, &f->sp, &f->diag);
+  if (st == RC_OK) st = rc_tune_spec_read(f->path, &f->spec, &f->diag);
+  if (st == RC_OK) st = rc_tune_spec_resolve(&f->spec, f->set, &f->sp, &f->diag);
+  if (st != RC_OK) print_error("%s\n", f->diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(f->spec.n_con, 1);
+  rc_tune_eval *e = rc_new_eval(f, f->spec.samples, 2, (uint64_t)f->spec.seed);
+  /* the grid: Kp 40, 41, ... 200 */
+  double best_grid = INFINITY, kp_edge = NAN, prev_v = -1;
+  rc_tune_figures fig;
+  for (int k = 40; k <= 200; k++) {
+    double x = k;
+    rc_tune_eval_run(e, &x, &fig);
+    assert_true(fig.con_value[0] >= prev_v); /* v_ring max grows with Kp */
+    prev_v = fig.con_value[0];
+    if (fig.con_ok[0] && fig.objective < best_grid) best_grid = fig.objective;
+    if (fig.con_ok[0]) kp_edge = k;
+  }
+  assert_true(kp_edge > 60 && kp_edge < 180); /* the bound is inside the range */
+  rc_optim *o = NULL;
+  assert_int_equal(rc_tune_optimizer_new(&f->spec, &o, &f->diag), RC_OK);
+  rc_optim_result res;
+  assert_int_equal(rc_optim_run(o, rc_tune_objective, e, &res, &f->diag), RC_OK);
+  rc_optim_point best = rc_optim_history(o, res.best);
+  double x = best.x[0];
+  rc_tune_eval_run(e, &x, &fig);
+  if (!(fig.con_ok[0] && fig.objective <= best_grid && x >= kp_edge && x < kp_edge + 1))
+    print_error("tuned Kp %.9g (v_ring max %.9g, objective %.9g); grid edge %g, best %.9g\n", x,
+                fig.con_value[0], fig.objective, kp_edge, best_grid);
+  assert_true(fig.con_ok[0]);
+  assert_true(fig.objective <= best_grid);
+  assert_true(x >= kp_edge && x < kp_edge + 1);
+  rc_optim_free(o);
+  rc_tune_eval_free(e);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_threads_and_samples, setup, teardown),
       cmocka_unit_test_setup_teardown(test_infeasible, setup, teardown),
       cmocka_unit_test(test_reduce),
+      cmocka_unit_test(test_con_statistics),
+      cmocka_unit_test(test_con_reduce),
+      cmocka_unit_test_setup_teardown(test_con_toy, setup, teardown),
       cmocka_unit_test_setup_teardown(test_optimizer_from_spec, setup, teardown),
       cmocka_unit_test_setup_teardown(test_short_run, setup, teardown),
   };

@@ -20,14 +20,20 @@ static double rc_tuned_of(int i) { return 40.0 + (i + 1) / 3.0; }
 
 /* a tuning database of the shipped upshift tune file: two evaluations, the
  * four validation rows */
-static void write_tune_db(const char *path, int *n_gains) {
+static void write_tune_db(const char *path, int *n_gains, bool with_con) {
   rc_tune_job *job = NULL;
   rc_diag diag = {{0}};
   rc_status st = rc_tune_job_load(&job, RC_TUNE_FILE, &diag);
   if (st == RC_OK) st = rc_tune_job_prepare(job, &diag);
   if (st != RC_OK) print_error("%s\n", diag.msg);
   assert_int_equal(st, RC_OK);
-  const rc_tune_spec *spec = job->spec;
+  rc_tune_spec *spec = job->spec;
+  if (with_con) {
+    /* v_ring p99 <= 0.5 m/s: met on the tuning set, broken on the validation set */
+    spec->n_con = 1;
+    spec->con[0] = (rc_tune_constraint){.metric = RC_TUNE_M_v_ring, .stat = RC_TUNE_CS_P99,
+                                        .bound = 0.5, .text = "0.5 m/s"};
+  }
   rc_tune_db *db = NULL;
   st = rc_tune_db_create(path, RC_TUNE_FILE, "CRS2_LM+BOBYQA", spec, &db, &diag);
   if (st != RC_OK) print_error("%s\n", diag.msg);
@@ -57,6 +63,13 @@ static void write_tune_db(const char *path, int *n_gains) {
     f[i].blockout_rate = i % 2 ? 0.125 : 0.25;
     f[i].blockout_lo = 0.0;
     f[i].blockout_hi = 0.5;
+    if (with_con) {
+      static const double v[4] = {0.25, 0.375, 0.25, 0.625};
+      f[i].n_con = 1;
+      f[i].con_value[0] = v[i];
+      f[i].con_margin[0] = 0.5 - v[i];
+      f[i].con_ok[0] = v[i] <= 0.5;
+    }
   }
   assert_int_equal(rc_tune_db_finish(db, tuned, &f[0], &f[1], &f[2], &f[3], "done", &diag), RC_OK);
   rc_tune_db_close(db);
@@ -81,7 +94,7 @@ static void test_tune_section(void **state) {
   fixture *fx = *state;
   char path[RC_P];
   int n_gains = 0;
-  write_tune_db(fpath(fx, "tune.db", path), &n_gains);
+  write_tune_db(fpath(fx, "tune.db", path), &n_gains, false);
   rc_store *s = NULL;
   rc_diag diag = {{0}};
   assert_int_equal(rc_store_open_read(path, true, &s, &diag), RC_OK);
@@ -132,6 +145,31 @@ static void test_tune_section(void **state) {
   rc_store_close(s);
 }
 
+/* the constraints' table: value and margin of each set, and the plain warning
+ * when the validation set breaks what the tuning set met */
+static void test_tune_constraints(void **state) {
+  fixture *fx = *state;
+  char path[RC_P];
+  int n_gains = 0;
+  write_tune_db(fpath(fx, "tunec.db", path), &n_gains, true);
+  rc_store *s = NULL;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_store_open_read(path, true, &s, &diag), RC_OK);
+  rc_rep_tune *t = NULL;
+  assert_int_equal(rc_rep_tune_load(s, &t, &diag), RC_OK);
+  rc_plot_list l = {0};
+  rc_rep_ctx c = {.store = s, .dir = fx->dir, .plots = &l, .diag = &diag};
+  char *html = section(t, &c, false);
+  assert_has(html, "<h3>Constraints</h3>");
+  assert_has(html, "v_ring p99 ≤ 0.5 m/s");
+  assert_has(html, "<td class=\"n\">0.25 (+0.25)</td><td class=\"n\">0.375 (+0.125)</td>"
+                   "<td class=\"n\">0.25 (+0.25)</td><td class=\"n\">0.625 (-0.125) ✗</td>");
+  assert_has(html, "<b>Not validated:</b> the tuned gains meet 1 constraint on the tuning set");
+  free(html);
+  rc_rep_tune_free(t);
+  rc_store_close(s);
+}
+
 /* a file without tune tables: no tuning run, no error */
 static void test_no_tune_tables(void **state) {
   fixture *fx = *state;
@@ -153,6 +191,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_tune_section, setup, teardown),
       cmocka_unit_test_setup_teardown(test_no_tune_tables, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_tune_constraints, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
