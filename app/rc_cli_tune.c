@@ -391,7 +391,31 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
   rc_json_figures(out, &r->sum.val_before, vp, spec->val_seed);
   fputs(", \"after\": ", out);
   rc_json_figures(out, &r->sum.val_after, vp, spec->val_seed);
-  fputs("}, \"outputs\": {\"overlay\": ", out);
+  if (job->n_pts > 0) {
+    fputs("}, \"points\": [", out);
+    for (int k = 0; k < job->n_pts; k++) {
+      const rc_tune_point *p = &spec->pts[k];
+      fputs(k ? ", {\"name\": " : "{\"name\": ", out);
+      rc_json_string(out, p->name);
+      fputs(", \"file\": ", out);
+      rc_json_string(out, p->path);
+      fputs(", \"weight\": ", out);
+      rc_json_number(out, p->weight);
+      fputs(", \"in_sample\": {\"before\": ", out);
+      rc_json_figures(out, &r->pt[0][k], tp, spec->seed);
+      fputs(", \"after\": ", out);
+      rc_json_figures(out, &r->pt[1][k], tp, spec->seed);
+      fputs("}, \"validation\": {\"before\": ", out);
+      rc_json_figures(out, &r->pt[2][k], vp, spec->val_seed);
+      fputs(", \"after\": ", out);
+      rc_json_figures(out, &r->pt[3][k], vp, spec->val_seed);
+      fputs("}}", out);
+    }
+    fputs("]", out);
+  } else {
+    fputs("}", out);
+  }
+  fputs(", \"outputs\": {\"overlay\": ", out);
   rc_json_string(out, job->out);
   fputs(", \"dcm\": ", out);
   rc_json_string(out, job->dcm);
@@ -431,6 +455,14 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
   rc_print_figures("in-sample", "after", &r->sum.in_after);
   rc_print_figures("validation", "before", &r->sum.val_before);
   rc_print_figures("validation", "after", &r->sum.val_after);
+  for (int k = 0; k < job->n_pts; k++) {
+    printf("  point %s (weight %g, %s):\n", spec->pts[k].name, spec->pts[k].weight,
+           spec->pts[k].path);
+    static const char *const sets[4][2] = {
+        {"in-sample", "before"}, {"in-sample", "after"}, {"validation", "before"},
+        {"validation", "after"}};
+    for (int i = 0; i < 4; i++) rc_print_figures(sets[i][0], sets[i][1], &r->pt[i][k]);
+  }
   printf("  in-sample: %lld samples (%s, seed %lld); validation: %lld samples (%s, seed %lld), "
          "%.1f s\n",
          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,

@@ -25,6 +25,12 @@ struct rc_tune_eval {
   rc_outcome *outcome;
   double *scratch;
   double *col[RC_TUNE_CON_MAX];  /* per constraint: its metric per sample */
+  /* a multi-point evaluator: the points' own evaluators (n_pts > 0) */
+  int n_pts;
+  rc_tune_eval *pt[RC_TUNE_PTS_MAX];
+  double weight[RC_TUNE_PTS_MAX];
+  rc_tune_figures pt_fig[RC_TUNE_PTS_MAX];
+  double *all_scratch;
 };
 
 rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spread,
@@ -67,8 +73,103 @@ nomem:
   return RC_ERR_NOMEM;
 }
 
+rc_status rc_tune_eval_new_points(int n_pts, const rc_param_set *const *nominal,
+                                  const rc_spread_set *const *spread, const double *weight,
+                                  const rc_tune_spec *spec, rc_plan plan, uint64_t seed,
+                                  int64_t n, int threads, rc_tune_eval **out, rc_diag *diag) {
+  *out = NULL;
+  if (n_pts < 1 || n_pts > RC_TUNE_PTS_MAX || n < 1) {
+    snprintf(diag->msg, sizeof diag->msg, "%d operating points, %lld samples; expected 1 .. %d, "
+             "at least one", n_pts, (long long)n, RC_TUNE_PTS_MAX);
+    return RC_ERR_VALUE;
+  }
+  rc_tune_eval *e = calloc(1, sizeof *e);
+  if (!e) goto nomem;
+  e->spec = *spec;
+  e->n_pts = n_pts;
+  e->n = n * n_pts;
+  e->threads = threads;
+  e->all_scratch = malloc(sizeof *e->all_scratch * (size_t)e->n);
+  if (!e->all_scratch) goto nomem;
+  for (int k = 0; k < n_pts; k++) {
+    e->weight[k] = weight[k];
+    rc_status st =
+        rc_tune_eval_new(nominal[k], spread[k], spec, plan, seed, n, threads, &e->pt[k], diag);
+    if (st != RC_OK) {
+      rc_tune_eval_free(e);
+      return st;
+    }
+  }
+  *out = e;
+  return RC_OK;
+nomem:
+  rc_tune_eval_free(e);
+  snprintf(diag->msg, sizeof diag->msg, "out of memory for %d points", n_pts);
+  return RC_ERR_NOMEM;
+}
+
+int rc_tune_eval_points(const rc_tune_eval *e) { return e->n_pts; }
+
+const rc_tune_figures *rc_tune_eval_point(const rc_tune_eval *e, int k) {
+  return k >= 0 && k < e->n_pts ? &e->pt_fig[k] : NULL;
+}
+
+void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures *f,
+                     const double *weight, const double *const *t_engage, double *scratch,
+                     rc_tune_figures *out) {
+  memset(out, 0, sizeof *out);
+  double sum_t = 0;
+  int64_t m = 0;
+  out->constraint = -INFINITY;
+  out->n_con = spec->n_con;
+  out->con_all_ok = true;
+  for (int c = 0; c < spec->n_con; c++) {
+    out->con_value[c] = -INFINITY;
+    out->con_ok[c] = true;
+  }
+  for (int k = 0; k < n_pts; k++) {
+    const rc_tune_figures *p = &f[k];
+    out->n += p->n;
+    out->engaged += p->engaged;
+    out->blockouts += p->blockouts;
+    out->objective += weight[k] * p->objective;
+    out->statistic += weight[k] * p->statistic;
+    if (p->constraint > out->constraint) out->constraint = p->constraint;
+    if (p->infeasible && !out->infeasible) {
+      out->infeasible = true;
+      snprintf(out->why, sizeof out->why, "%s", p->why);
+    }
+    out->con_all_ok &= p->con_all_ok;
+    for (int c = 0; c < spec->n_con; c++) {
+      double v = p->con_value[c];
+      if (isnan(v) || isnan(out->con_value[c]))
+        out->con_value[c] = NAN;
+      else if (v > out->con_value[c])
+        out->con_value[c] = v;
+      out->con_ok[c] &= p->con_ok[c];
+    }
+    for (int64_t i = 0; i < p->n; i++)
+      if (isfinite(t_engage[k][i])) {
+        sum_t += t_engage[k][i];
+        scratch[m++] = t_engage[k][i];
+      }
+  }
+  for (int c = 0; c < spec->n_con; c++) out->con_margin[c] = spec->con[c].bound - out->con_value[c];
+  if (!(spec->has_max_blockout || spec->n_con > 0)) out->constraint = 0;
+  out->blockout_rate = out->n > 0 ? (double)out->blockouts / (double)out->n : NAN;
+  rc_wilson((long)out->blockouts, (long)out->n, RC_Z95, &out->blockout_lo, &out->blockout_hi);
+  out->mean_t_engage = out->engaged > 0 ? sum_t / (double)m : NAN;
+  out->p95_t_engage = m > 0 ? rc_tune_statistic(RC_TUNE_P95, scratch, (size_t)m) : NAN;
+  if (out->infeasible) {
+    out->mean_t_engage = out->p95_t_engage = out->blockout_rate = NAN;
+    out->blockout_lo = out->blockout_hi = NAN;
+  }
+}
+
 void rc_tune_eval_free(rc_tune_eval *e) {
   if (!e) return;
+  for (int k = 0; k < e->n_pts; k++) rc_tune_eval_free(e->pt[k]);
+  free(e->all_scratch);
   for (int k = 0; e->workers && k < e->threads; k++) rc_worker_free(e->workers[k]);
   free(e->workers);
   free(e->cand);
@@ -203,6 +304,15 @@ static void rc_keep_sample(void *user, uint64_t i, const rc_sample_row *row) {
 
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
   rc_diag vd;
+  if (e->n_pts > 0) {
+    const double *t[RC_TUNE_PTS_MAX];
+    for (int k = 0; k < e->n_pts; k++) {
+      rc_tune_eval_run(e->pt[k], x, &e->pt_fig[k]);
+      t[k] = e->pt[k]->t_engage;
+    }
+    rc_tune_combine(&e->spec, e->n_pts, e->pt_fig, e->weight, t, e->all_scratch, out);
+    return;
+  }
   *e->cand = *e->nominal;
   rc_tune_apply(&e->spec, x, &e->cand->p);
   if (rc_params_validate(e->cand, &vd) != RC_OK) {
@@ -230,10 +340,12 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
 }
 
 double rc_tune_eval_t_engage(const rc_tune_eval *e, int64_t i) {
+  if (e->n_pts > 0) return NAN;
   return i >= 0 && i < e->n ? e->t_engage[i] : NAN;
 }
 
 rc_outcome rc_tune_eval_outcome(const rc_tune_eval *e, int64_t i) {
+  if (e->n_pts > 0) return RC_OUTCOME_NUMERIC;
   return i >= 0 && i < e->n ? e->outcome[i] : RC_OUTCOME_NUMERIC;
 }
 

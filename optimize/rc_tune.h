@@ -71,6 +71,32 @@ rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spr
                            int threads, rc_tune_eval **out, rc_diag *diag);
 void rc_tune_eval_free(rc_tune_eval *e);
 
+/* an evaluator over several operating points (spec->n_pts of them, or any n_pts
+ * >= 1): point k's nominal set and spreads, each with its own sample set of the
+ * same plan, seed and n. The figures of a run: objective = sum of weight_k *
+ * objective_k, statistic likewise; counts, block-out rate (with its Wilson
+ * interval) and the t_engage figures over all samples of all points; the
+ * combined constraint the largest of the points' (every constraint must hold
+ * at every point); each constraint's value the worst over the points (NaN when
+ * one is NaN), ok when it holds at all. Evaluated point by point, each
+ * bit-identical for any thread count. */
+rc_status rc_tune_eval_new_points(int n_pts, const rc_param_set *const *nominal,
+                                  const rc_spread_set *const *spread, const double *weight,
+                                  const rc_tune_spec *spec, rc_plan plan, uint64_t seed,
+                                  int64_t n, int threads, rc_tune_eval **out, rc_diag *diag);
+
+/* operating points of an evaluator (0: a plain one) and point k's figures in
+ * the last run */
+int rc_tune_eval_points(const rc_tune_eval *e);
+const rc_tune_figures *rc_tune_eval_point(const rc_tune_eval *e, int k);
+
+/* combine per-point figures f[0 .. n_pts) with weights into out (what a
+ * multi-point run reduces to; exposed for tests); t_engage[k] holds point k's
+ * f[k].n per-sample t_engage (NaN unless engaged), scratch their total */
+void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures *f,
+                     const double *weight, const double *const *t_engage, double *scratch,
+                     rc_tune_figures *out);
+
 /* the figures of gains x (spec->n values, documented units) */
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out);
 

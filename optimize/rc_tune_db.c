@@ -27,7 +27,7 @@ struct rc_tune_db {
 
 static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TABLE,
                                              RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
-                                             RC_TUNE_CONSTRAINTS_TABLE, NULL};
+                                             RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE, NULL};
 
 /* diag = "what path: sqlite's message"; returns RC_ERR_IO */
 static rc_status rc_sql_fail(rc_diag *d, sqlite3 *db, int rc, const char *what, const char *path) {
@@ -357,6 +357,58 @@ rc_status rc_tune_db_finish(rc_tune_db *t, const double *tuned, const rc_tune_fi
   return RC_OK;
 fail:;
   rc_status st = rc_sql_fail(diag, t->db, rc, "writing the result to", t->path);
+  sqlite3_finalize(q);
+  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
+  return st;
+}
+
+rc_status rc_tune_db_points(rc_tune_db *t, const rc_tune_spec *spec,
+                            rc_tune_figures f[4][RC_TUNE_PTS_MAX], rc_diag *diag) {
+  if (!t) return RC_OK;
+  static const char *const sets[4][2] = {
+      {"in_sample", "before"}, {"in_sample", "after"}, {"validation", "before"},
+      {"validation", "after"}};
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_exec(t->db,
+                        "BEGIN IMMEDIATE; CREATE TABLE " RC_TUNE_POINTS_TABLE
+                        "(point TEXT, file TEXT, weight REAL, sample_set TEXT, gains TEXT, n "
+                        "INTEGER, objective REAL, mean_t_engage REAL, p95_t_engage REAL, "
+                        "blockout_rate REAL, blockout_lo REAL, blockout_hi REAL, constraints_ok "
+                        "INTEGER)",
+                        NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  rc = sqlite3_prepare_v2(t->db,
+                          "INSERT INTO " RC_TUNE_POINTS_TABLE
+                          " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
+                          -1, &q, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  for (int k = 0; k < spec->n_pts; k++)
+    for (int i = 0; i < 4; i++) {
+      const rc_tune_figures *g = &f[i][k];
+      sqlite3_reset(q);
+      sqlite3_bind_text(q, 1, spec->pts[k].name, -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 2, spec->pts[k].path, -1, SQLITE_STATIC);
+      rc_bind_real(q, 3, spec->pts[k].weight);
+      sqlite3_bind_text(q, 4, sets[i][0], -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 5, sets[i][1], -1, SQLITE_STATIC);
+      sqlite3_bind_int64(q, 6, g->n);
+      rc_bind_real(q, 7, g->objective);
+      rc_bind_real(q, 8, g->mean_t_engage);
+      rc_bind_real(q, 9, g->p95_t_engage);
+      rc_bind_real(q, 10, g->blockout_rate);
+      rc_bind_real(q, 11, g->blockout_lo);
+      rc_bind_real(q, 12, g->blockout_hi);
+      sqlite3_bind_int(q, 13, g->con_all_ok);
+      rc = sqlite3_step(q);
+      if (rc != SQLITE_DONE) goto fail;
+    }
+  sqlite3_finalize(q);
+  q = NULL;
+  rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  return RC_OK;
+fail:;
+  rc_status st = rc_sql_fail(diag, t->db, rc, "writing the points to", t->path);
   sqlite3_finalize(q);
   if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
   return st;

@@ -47,6 +47,7 @@
 #define RC_TUNE_HISTORY_TABLE "tune_history"
 #define RC_TUNE_VALIDATION_TABLE "tune_validation"
 #define RC_TUNE_CONSTRAINTS_TABLE "tune_constraints"
+#define RC_TUNE_POINTS_TABLE "tune_points"
 
 typedef struct rc_tune_db rc_tune_db;
 
@@ -65,6 +66,14 @@ rc_status rc_tune_db_finish(rc_tune_db *db, const double *tuned,
                             const rc_tune_figures *in_before, const rc_tune_figures *in_after,
                             const rc_tune_figures *val_before, const rc_tune_figures *val_after,
                             const char *status, rc_diag *diag);
+
+/* with operating points: the table tune_points(point TEXT, file TEXT, weight
+ * REAL, sample_set TEXT, gains TEXT, n INTEGER, objective REAL, mean_t_engage
+ * REAL, p95_t_engage REAL, blockout_rate REAL, blockout_lo REAL, blockout_hi
+ * REAL, constraints_ok INTEGER), four rows per point; f[set][point] as
+ * rc_tune_outcome.pt */
+rc_status rc_tune_db_points(rc_tune_db *db, const rc_tune_spec *spec,
+                            rc_tune_figures f[4][RC_TUNE_PTS_MAX], rc_diag *diag);
 
 /* set only the status and end time (a failed run) */
 rc_status rc_tune_db_set_status(rc_tune_db *db, const char *status, rc_diag *diag);

@@ -43,6 +43,37 @@ rc_status rc_tune_job_load(rc_tune_job **out, const char *file, rc_diag *diag) {
 
 rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
   rc_status st = rc_tune_spec_resolve(j->spec, j->set, j->spread, diag);
+  /* the operating points: parameters and spreads of each, the same mode and tunables */
+  for (int k = 0; st == RC_OK && k < j->spec->n_pts; k++) {
+    const rc_tune_point *p = &j->spec->pts[k];
+    j->pt_set[k] = malloc(sizeof *j->pt_set[k]);
+    j->pt_spread[k] = malloc(sizeof *j->pt_spread[k]);
+    j->n_pts = k + 1;
+    if (!j->pt_set[k] || !j->pt_spread[k]) {
+      snprintf(diag->msg, sizeof diag->msg, "out of memory");
+      return RC_ERR_NOMEM;
+    }
+    st = rc_params_load(p->path, NULL, 0, j->pt_set[k], diag);
+    if (st == RC_OK) st = rc_spread_load(p->path, NULL, 0, j->pt_set[k], j->pt_spread[k], diag);
+    if (st == RC_OK) st = rc_tune_spec_check_point(j->spec, k, j->set, j->pt_set[k], diag);
+    if (st != RC_OK && !strstr(diag->msg, p->path)) {
+      char msg[sizeof diag->msg];
+      snprintf(msg, sizeof msg, "%s", diag->msg);
+      snprintf(diag->msg, sizeof diag->msg, "%s:%d: tune.points.%s.file: %.700s", p->file, p->line,
+               p->name, msg);
+    }
+    /* a tunable also spread at a point would not be the shared calibration */
+    for (int i = 0; st == RC_OK && i < j->spec->n; i++)
+      for (int s = 0; st == RC_OK && s < j->pt_spread[k]->n; s++)
+        if (j->pt_spread[k]->s[s].id == j->spec->t[i].id) {
+          snprintf(diag->msg, sizeof diag->msg,
+                   "%s:%d: tune.points.%s.file: %s spreads the tunable %s (%s:%d); expected a "
+                   "key that is either tuned or spread",
+                   p->file, p->line, p->name, p->path, rc_param_infos[j->spec->t[i].id].path,
+                   j->pt_spread[k]->s[s].file, j->pt_spread[k]->s[s].line);
+          st = RC_ERR_VALUE;
+        }
+  }
   if (st == RC_OK) st = rc_tune_optimizer_new(j->spec, &j->opt, diag);
   return st;
 }
@@ -60,6 +91,10 @@ void rc_tune_job_free(rc_tune_job *j) {
   rc_tune_eval_free(o->train);
   rc_tune_eval_free(o->val);
   rc_optim_free(j->opt);
+  for (int k = 0; k < j->n_pts; k++) {
+    free(j->pt_set[k]);
+    free(j->pt_spread[k]);
+  }
   free(o->start);
   free(o->tuned);
   free(j->spec);
@@ -132,11 +167,24 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   for (int i = 0; i < spec->n; i++) o->start[i] = spec->t[i].start;
 
   /* the fixed sample set and the validation set, the outputs opened */
-  st = rc_tune_eval_new(j->set, j->spread, spec, spec->plan, (uint64_t)spec->seed, spec->samples,
-                        j->threads, &o->train, diag);
-  if (st == RC_OK)
-    st = rc_tune_eval_new(j->set, j->spread, spec, spec->val_plan, (uint64_t)spec->val_seed,
-                          spec->val_samples, j->threads, &o->val, diag);
+  if (j->n_pts > 0) {
+    double w[RC_TUNE_PTS_MAX];
+    for (int k = 0; k < j->n_pts; k++) w[k] = spec->pts[k].weight;
+    const rc_param_set *const *ps = (const rc_param_set *const *)j->pt_set;
+    const rc_spread_set *const *ss = (const rc_spread_set *const *)j->pt_spread;
+    st = rc_tune_eval_new_points(j->n_pts, ps, ss, w, spec, spec->plan, (uint64_t)spec->seed,
+                                 spec->samples, j->threads, &o->train, diag);
+    if (st == RC_OK)
+      st = rc_tune_eval_new_points(j->n_pts, ps, ss, w, spec, spec->val_plan,
+                                   (uint64_t)spec->val_seed, spec->val_samples, j->threads,
+                                   &o->val, diag);
+  } else {
+    st = rc_tune_eval_new(j->set, j->spread, spec, spec->plan, (uint64_t)spec->seed,
+                          spec->samples, j->threads, &o->train, diag);
+    if (st == RC_OK)
+      st = rc_tune_eval_new(j->set, j->spread, spec, spec->val_plan, (uint64_t)spec->val_seed,
+                            spec->val_samples, j->threads, &o->val, diag);
+  }
   if (st == RC_OK && j->db)
     st = rc_tune_db_create(j->db, j->file, rc_optim_algorithm(j->opt), spec, &o->tdb, diag);
   if (st == RC_OK) st = rc_tune_csv_open(j->history, spec, j->force, &o->csv, diag);
@@ -190,7 +238,9 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   rc_tune_summary *sum = &r->sum;
   double t_val = rc_clock();
   rc_tune_eval_run(o->train, o->start, &sum->in_before);
+  for (int k = 0; k < j->n_pts; k++) r->pt[0][k] = *rc_tune_eval_point(o->train, k);
   rc_tune_eval_run(o->train, o->tuned, &sum->in_after);
+  for (int k = 0; k < j->n_pts; k++) r->pt[1][k] = *rc_tune_eval_point(o->train, k);
   rc_optim_point first = rc_optim_history(j->opt, 0);
   if (!(memcmp(&sum->in_after.objective, &best.f.objective, sizeof(double)) == 0 &&
         memcmp(&sum->in_before.objective, &first.f.objective, sizeof(double)) == 0)) {
@@ -201,7 +251,9 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
     goto done;
   }
   rc_tune_eval_run(o->val, o->start, &sum->val_before);
+  for (int k = 0; k < j->n_pts; k++) r->pt[2][k] = *rc_tune_eval_point(o->val, k);
   rc_tune_eval_run(o->val, o->tuned, &sum->val_after);
+  for (int k = 0; k < j->n_pts; k++) r->pt[3][k] = *rc_tune_eval_point(o->val, k);
   r->t_val = rc_clock() - t_val;
   r->status = sum->status;
 
@@ -216,6 +268,8 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   if (st == RC_OK && o->tdb)
     st = rc_tune_db_finish(o->tdb, o->tuned, &sum->in_before, &sum->in_after, &sum->val_before,
                            &sum->val_after, r->status, diag);
+  if (st == RC_OK && o->tdb && j->n_pts > 0)
+    st = rc_tune_db_points(o->tdb, spec, r->pt, diag);
   if (st != RC_OK) {
     r->status = "failed";
     goto done;

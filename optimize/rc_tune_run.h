@@ -42,6 +42,9 @@ struct rc_tune_job {
   rc_spread_set *spread;        /* its spreads */
   rc_tune_spec *spec;           /* its tune: section (the caller may change it) */
   rc_optim *opt;                /* set by rc_tune_job_prepare */
+  int n_pts;                    /* operating points (spec->n_pts), loaded by prepare */
+  rc_param_set *pt_set[RC_TUNE_PTS_MAX];
+  rc_spread_set *pt_spread[RC_TUNE_PTS_MAX];
   /* set by the caller before rc_tune_job_run */
   const char *out;              /* the tuned overlay */
   const char *dcm;              /* the DCM file */
@@ -72,6 +75,9 @@ typedef struct rc_tune_outcome {
   int best_eval;                /* the best evaluation (1-based) */
   double *start, *tuned;        /* spec->n gains each (owned by the job) */
   rc_tune_summary sum;          /* before and after on both sample sets */
+  /* with operating points: each one's figures, [in_before, in_after,
+   * val_before, val_after][point] */
+  rc_tune_figures pt[4][RC_TUNE_PTS_MAX];
   double t_val;                 /* s, the validation */
 } rc_tune_outcome;
 

@@ -501,6 +501,110 @@ static rc_status rc_build_tunable(const rc_section *sec, const rc_tunable_entrie
   return RC_OK;
 }
 
+/* ---- operating points ---- */
+
+/* a points.NAME.file / points.NAME.weight entry; into s unless check_only */
+static rc_status rc_take_point(const rc_section *sec, const rc_section_entry *e, rc_tune_spec *s,
+                               bool check_only, rc_diag *d) {
+  char where[600], name[64];
+  rc_entry_where(sec, e, where, sizeof where);
+  if (!strcmp(e->key, "points")) {
+    if (!strcmp(e->text, "{}")) return RC_OK;
+    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
+                        "\"%s\" is not a mapping; expected points: {NAME: {file: FILE, weight: "
+                        "W}, ...}",
+                        e->text);
+  }
+  const char *rest = e->key + strlen("points.");
+  const char *dot = strchr(rest, '.');
+  if (!dot)
+    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
+                        "\"%s\" is not a point; expected {file: FILE, weight: W}", e->text);
+  size_t nl = (size_t)(dot - rest);
+  if (nl >= sizeof name)
+    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "point name too long");
+  memcpy(name, rest, nl);
+  name[nl] = '\0';
+  const char *attr = dot + 1;
+  bool is_file = !strcmp(attr, "file"), is_weight = !strcmp(attr, "weight");
+  if (!is_file && !is_weight)
+    return rc_tune_fail(d, where, e->key, RC_ERR_KEY, "unknown key \"%s\"; expected file or weight",
+                        attr);
+  double w = 1;
+  char path[1024];
+  if (is_weight) {
+    if (!rc_units_number(e->text, &w))
+      return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "\"%s\" is not a number; expected a "
+                          "weight > 0", e->text);
+    if (!(w > 0 && isfinite(w)))
+      return rc_tune_fail(d, where, e->key, RC_ERR_RANGE, "%.15g is not positive; expected a "
+                          "weight > 0", w);
+  } else {
+    if (!e->text[0] || !strcmp(e->text, "{}"))
+      return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "empty; expected a parameter file");
+    const char *from = sec->files[e->file];
+    const char *slash = strrchr(from, '/');
+    if (e->text[0] == '/' || !slash)
+      snprintf(path, sizeof path, "%s", e->text);
+    else
+      snprintf(path, sizeof path, "%.*s/%s", (int)(slash - from), from, e->text);
+    FILE *probe = fopen(path, "rb");
+    if (!probe)
+      return rc_tune_fail(d, where, e->key, RC_ERR_IO, "cannot read %s; expected a parameter file",
+                          path);
+    fclose(probe);
+  }
+  if (check_only) return RC_OK;
+  int k = 0;
+  while (k < s->n_pts && strcmp(s->pts[k].name, name)) k++;
+  if (k == s->n_pts) {
+    if (s->n_pts == RC_TUNE_PTS_MAX)
+      return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "more than %d points", RC_TUNE_PTS_MAX);
+    rc_tune_point *p = &s->pts[s->n_pts++];
+    memset(p, 0, sizeof *p);
+    snprintf(p->name, sizeof p->name, "%s", name);
+    p->weight = 1;
+    snprintf(p->file, sizeof p->file, "%s", sec->files[e->file]);
+    p->line = e->line;
+  }
+  if (is_weight)
+    s->pts[k].weight = w;
+  else
+    snprintf(s->pts[k].path, sizeof s->pts[k].path, "%s", path);
+  return RC_OK;
+}
+
+rc_status rc_tune_spec_check_point(const rc_tune_spec *spec, int k, const rc_param_set *set,
+                                   const rc_param_set *pset, rc_diag *diag) {
+  const rc_tune_point *p = &spec->pts[k];
+  char where[600], key[160];
+  snprintf(where, sizeof where, "%s:%d", p->file, p->line);
+  snprintf(key, sizeof key, "points.%s.file", p->name);
+  if (pset->p.mode != set->p.mode)
+    return rc_tune_fail(diag, where, key, RC_ERR_VALUE,
+                        "%s has controller.mode: %s, the tuned file %s; expected one controller "
+                        "mode for one calibration",
+                        p->path, rc_mode_names[pset->p.mode], rc_mode_names[set->p.mode]);
+  /* its own tune: section, if any, must tune the same keys within the same bounds */
+  rc_tune_spec *other = malloc(sizeof *other);
+  if (!other) return RC_ERR_NOMEM;
+  rc_diag od;
+  rc_status st = RC_OK;
+  if (rc_tune_spec_read(p->path, other, &od) == RC_OK) {
+    bool same = other->n == spec->n;
+    for (int i = 0; same && i < spec->n; i++)
+      same = other->t[i].id == spec->t[i].id && other->t[i].lower == spec->t[i].lower &&
+             other->t[i].upper == spec->t[i].upper;
+    if (!same)
+      st = rc_tune_fail(diag, where, key, RC_ERR_VALUE,
+                        "%s tunes other keys or bounds (%s); expected the tuned file's tunables "
+                        "(one shared calibration) or no tune: section",
+                        p->path, other->section_where);
+  }
+  free(other);
+  return st;
+}
+
 /* ---- constraints ---- */
 
 /* units of the metrics that the parameter table has none of (J, W): name, SI
@@ -629,7 +733,7 @@ static void rc_option_list(char *buf, size_t size) {
     int w = snprintf(buf + n, size - n, "%s, ", rc_tune_key_names[k]);
     if (w > 0) n += (size_t)w;
   }
-  if (n < size) snprintf(buf + n, size - n, "validation, constraints or tunables");
+  if (n < size) snprintf(buf + n, size - n, "validation, constraints, points or tunables");
 }
 
 rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) {
@@ -683,6 +787,8 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
       st = rc_read_option(dst, k, e->text, where, diag);
     } else if (!strncmp(e->key, "tunables.", 9)) {
       st = rc_take_tunable(sec, e, dlist, dn, diag);
+    } else if (!strcmp(e->key, "points") || !strncmp(e->key, "points.", 7)) {
+      st = rc_take_point(sec, e, dst, shadow_pass, diag);
     } else if (!strcmp(e->key, "constraints") || !strncmp(e->key, "constraints.", 12)) {
       st = rc_take_constraint(sec, e, dst, shadow_pass, diag);
     } else if (!strcmp(e->key, "tunables") || !strcmp(e->key, "validation")) {
@@ -704,6 +810,13 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
   free(scratch);
   free(scratch_list);
   for (int i = 0; st == RC_OK && i < n_list; i++) st = rc_build_tunable(sec, &list[i], out, diag);
+  for (int k = 0; st == RC_OK && k < out->n_pts; k++)
+    if (!out->pts[k].path[0]) {
+      snprintf(where, sizeof where, "%s:%d", out->pts[k].file, out->pts[k].line);
+      char key[120];
+      snprintf(key, sizeof key, "points.%s", out->pts[k].name);
+      st = rc_tune_fail(diag, where, key, RC_ERR_MISSING, "no file; expected {file: FILE, weight: W}");
+    }
   if (st == RC_OK && out->n == 0)
     st = rc_tune_fail(diag, out->section_where, "tunables", RC_ERR_MISSING,
                       "no tunables; expected tunables: {controller.presync.Kp: {lower: .., upper: "

@@ -127,6 +127,19 @@ typedef struct rc_tune_constraint {
   int line;
 } rc_tune_constraint;
 
+/* most operating points of one tuning run */
+#define RC_TUNE_PTS_MAX 8
+
+/* one operating point: a parameter file (with its spread: section) the shared
+ * tunables are evaluated at, and its weight in the objective */
+typedef struct rc_tune_point {
+  char name[64];       /* its key below points: */
+  char path[1024];     /* the file, resolved against the directory of the file that named it */
+  double weight;       /* > 0 */
+  char file[512];      /* where it was given */
+  int line;
+} rc_tune_point;
+
 /* the options of the section (rc_tune_table.h), for where[]: RC_TK_<id> */
 typedef enum rc_tune_key {
 #define RC_TUNE_ID_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
@@ -172,6 +185,8 @@ typedef struct rc_tune_spec {
   rc_tunable t[RC_TUNE_MAX];
   int n_con;                  /* constraints: (constraints: and max_blockout_rate apart) */
   rc_tune_constraint con[RC_TUNE_CON_MAX];
+  int n_pts;                  /* operating points (0: the file itself is the one point) */
+  rc_tune_point pts[RC_TUNE_PTS_MAX];
   /* where each option was given: "file:line", "--samples", or "" (default) */
   char where[RC_TK_COUNT][600];
   char section_where[600];    /* "file:line" of the first tune: key, or the file */
@@ -195,6 +210,12 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *spec, const rc_param_set *set,
 /* print the Markdown table of the options of the section (key, unit, default,
  * meaning): the table in docs/tune.md */
 void rc_tune_spec_write_reference(FILE *out);
+
+/* check that an operating point's parameter file suits the spec: the same
+ * controller mode as the tuned file (set), and a tune: section in it, if any,
+ * with the same tunables and bounds; errors name the point's line */
+rc_status rc_tune_spec_check_point(const rc_tune_spec *spec, int k, const rc_param_set *set,
+                                   const rc_param_set *point_set, rc_diag *diag);
 
 /* true when id is one of the SPEC 5 tunables */
 bool rc_tune_is_tunable(rc_param_id id);

@@ -39,6 +39,15 @@ typedef struct rc_tune_con {
   int ok;
 } rc_tune_con;
 
+/* a row of tune_points */
+typedef struct rc_tune_pt {
+  char point[64], set[24], gains[16];
+  double weight, objective, mean, p95, bo, hi;
+  long n;
+  int ok;
+} rc_tune_pt;
+#define RC_TUNE_MAX_PT_ROWS 64
+
 struct rc_rep_tune {
   /* tune_run's columns by name: text */
   int n_run;
@@ -54,6 +63,8 @@ struct rc_rep_tune {
   rc_tune_val val[RC_TUNE_MAX_VAL];
   int n_con_rows;
   rc_tune_con con[RC_TUNE_MAX_CON];
+  int n_pt_rows;
+  rc_tune_pt pt[RC_TUNE_MAX_PT_ROWS];
   bool oom;
 };
 
@@ -203,6 +214,28 @@ static int rc_tune_on_con(void *user, int n, const char *const *names, const rc_
   return 0;
 }
 
+static int rc_tune_on_pt(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_tune *t = user;
+  if (t->n_pt_rows >= RC_TUNE_MAX_PT_ROWS) return 1;
+  rc_tune_pt *r = &t->pt[t->n_pt_rows++];
+  int cp = rc_tune_col(n, names, "point"), cs = rc_tune_col(n, names, "sample_set"),
+      cg = rc_tune_col(n, names, "gains");
+  snprintf(r->point, sizeof r->point, "%s", cp >= 0 && v[cp].text ? v[cp].text : "?");
+  snprintf(r->set, sizeof r->set, "%s", cs >= 0 && v[cs].text ? v[cs].text : "?");
+  snprintf(r->gains, sizeof r->gains, "%s", cg >= 0 && v[cg].text ? v[cg].text : "?");
+  double nn = rc_tune_num(v, rc_tune_col(n, names, "n"));
+  double ok = rc_tune_num(v, rc_tune_col(n, names, "constraints_ok"));
+  r->n = isfinite(nn) ? (long)nn : 0;
+  r->ok = isfinite(ok) ? (int)ok : 0;
+  r->weight = rc_tune_num(v, rc_tune_col(n, names, "weight"));
+  r->objective = rc_tune_num(v, rc_tune_col(n, names, "objective"));
+  r->mean = rc_tune_num(v, rc_tune_col(n, names, "mean_t_engage"));
+  r->p95 = rc_tune_num(v, rc_tune_col(n, names, "p95_t_engage"));
+  r->bo = rc_tune_num(v, rc_tune_col(n, names, "blockout_rate"));
+  r->hi = rc_tune_num(v, rc_tune_col(n, names, "blockout_hi"));
+  return 0;
+}
+
 /* the constraint row of idx, set and gains, or NULL */
 static const rc_tune_con *rc_tune_con_of(const rc_rep_tune *t, int idx, const char *set,
                                          const char *gains) {
@@ -256,6 +289,9 @@ rc_status rc_rep_tune_load(rc_store *s, rc_rep_tune **out, rc_diag *diag) {
   if (st == RC_OK && rc_store_has_table(s, RC_TUNE_CONSTRAINTS_TABLE))
     st = rc_store_query(s, "SELECT * FROM " RC_TUNE_CONSTRAINTS_TABLE " ORDER BY idx, rowid", NULL,
                         0, rc_tune_on_con, t, diag);
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_POINTS_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_POINTS_TABLE " ORDER BY rowid", NULL, 0,
+                        rc_tune_on_pt, t, diag);
   if (st == RC_OK && t->oom) {
     snprintf(diag->msg, sizeof diag->msg, "out of memory for the tuning report");
     st = RC_ERR_NOMEM;
@@ -538,6 +574,36 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
       rc_tune_pct(lo, sizeof lo, v->lo);
       rc_tune_pct(hi, sizeof hi, v->hi);
       fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s – %s</td></tr>\n", r, lo, hi);
+    }
+    fputs("</table>\n", f);
+  }
+
+  if (t->n_pt_rows > 0) {
+    fputs("<h3>Operating points</h3>\n<p>One calibration over every point; the objective is "
+          "the weighted sum of the points' objectives.</p>\n<table><tr><th>point</th>"
+          "<th>weight</th><th>sample set</th><th>gains</th><th>n</th><th>objective [ms]</th>"
+          "<th>mean t_engage [ms]</th><th>p95 t_engage [ms]</th><th>block-out rate</th>"
+          "<th>Wilson upper 95 %</th><th>constraints</th></tr>\n",
+          f);
+    for (int i = 0; i < t->n_pt_rows; i++) {
+      const rc_tune_pt *p = &t->pt[i];
+      char r[48], hi[48];
+      fputs("<tr><td>", f);
+      rc_html_text(f, p->point);
+      fputs("</td>", f);
+      rc_rep_cell(f, p->weight);
+      fputs("<td>", f);
+      rc_html_text(f, p->set);
+      fputs("</td><td>", f);
+      rc_html_text(f, p->gains);
+      fprintf(f, "</td><td class=\"n\">%ld</td>", p->n);
+      rc_rep_cell(f, p->objective * 1e3);
+      rc_rep_cell(f, p->mean * 1e3);
+      rc_rep_cell(f, p->p95 * 1e3);
+      rc_tune_pct(r, sizeof r, p->bo);
+      rc_tune_pct(hi, sizeof hi, p->hi);
+      fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td></tr>\n", r, hi,
+              t->n_con_rows > 0 ? (p->ok ? "hold" : "<b>broken</b>") : "–");
     }
     fputs("</table>\n", f);
   }

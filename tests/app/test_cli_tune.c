@@ -321,6 +321,63 @@ static void test_constraints(void **state) {
   want_has(c->err, "CRS2_LM does not take the inequality constraint");
 }
 
+
+/* operating points: per-point figures in the JSON, the objective their weighted
+ * sum; a point in another controller mode or with a zero weight: exit 2 */
+static void test_points(void **state) {
+  rc_fx *fx = *state;
+  const char *base = tune_file(fx, "pbase.yaml", "");
+  char text[8192];
+  snprintf(text, sizeof text, "base: %s\nclutch_drag: {mu_cd: 0.04}\n", base);
+  fx_write(fx, "pthick.yaml", text);
+  snprintf(text, sizeof text, "base: %s\ncontroller: {mode: single_pi}\n", DOWNSHIFT);
+  fx_write(fx, "psingle.yaml", text);
+  const char *file = tune_file(fx, "pts.yaml",
+                               "  points:\n"
+                               "    warm: {file: pbase.yaml, weight: 2}\n"
+                               "    thick: {file: pthick.yaml, weight: 0.5}\n");
+  const char *out = fx_path(fx, "pts_t.yaml");
+  fx_path(fx, "pts_t.dcm");
+  fx_path(fx, "pts_t_history.csv");
+  const char *db = fx_path(fx, "pts.db");
+  rc_cmd *c = RUN(fx, "tune", file, "--out", out, "--db", db, "--json", "--quiet");
+  want_exit(c, 0);
+  const rc_jvalue *j = fx_json(fx, c->out);
+  const rc_jvalue *pts = rc_json_member(j, "points");
+  assert_non_null(pts);
+  assert_int_equal(pts->n, 2);
+  assert_string_equal(jstr(&pts->values[0], "name"), "warm");
+  assert_true(jnum(&pts->values[1], "weight") == 0.5);
+  static const char *const sets[] = {"in_sample", "validation"};
+  static const char *const gains[] = {"before", "after"};
+  for (int a = 0; a < 2; a++)
+    for (int b = 0; b < 2; b++) {
+      const rc_jvalue *all = rc_json_member(rc_json_member(j, sets[a]), gains[b]);
+      const rc_jvalue *p0 = rc_json_member(rc_json_member(&pts->values[0], sets[a]), gains[b]);
+      const rc_jvalue *p1 = rc_json_member(rc_json_member(&pts->values[1], sets[a]), gains[b]);
+      double want = 2 * jnum(p0, "objective") + 0.5 * jnum(p1, "objective");
+      assert_true(fabs(jnum(all, "objective") - want) <= 1e-12 * want);
+      assert_true(jnum(all, "n") == jnum(p0, "n") + jnum(p1, "n"));
+      assert_true(jnum(all, "blockouts") == jnum(p0, "blockouts") + jnum(p1, "blockouts"));
+    }
+  /* the report shows the points */
+  const char *rep = fx_path(fx, "pts_rep");
+  c = RUN(fx, "report", db, "--out", rep);
+  want_exit(c, 0);
+  /* bad points */
+  const char *bad = tune_file(fx, "pb.yaml", "  points:\n    s: {file: psingle.yaml}\n");
+  c = RUN(fx, "tune", bad, "--out", fx_path(fx, "pb_t.yaml"));
+  want_exit(c, 2);
+  assert_true(has_location(c->err, bad, 11));
+  want_has(c->err, "tune.points.s.file: ");
+  want_has(c->err, "controller.mode: single_pi");
+  bad = tune_file(fx, "pz.yaml", "  points:\n    s: {file: pbase.yaml, weight: 0}\n");
+  c = RUN(fx, "tune", bad, "--out", fx_path(fx, "pz_t.yaml"));
+  want_exit(c, 2);
+  assert_true(has_location(c->err, bad, 11));
+  want_has(c->err, "tune.points.s.weight: 0 is not positive");
+}
+
 /* the history has grown past its first rows */
 static bool has_history(void *arg) {
   char *h = read_text(arg);
@@ -359,6 +416,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_small_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_constraint, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_constraints, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_points, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -461,6 +461,68 @@ static void test_con_toy(void **state) {
   rc_tune_eval_free(e);
 }
 
+/* ---- operating points ---- */
+
+/* two points (the file and a copy with other oil and inertia): the figures are
+ * the weighted sums of the points' own evaluators, the same for 1 and 2 threads */
+static void test_points(void **state) {
+  fx *f = *state;
+  fx_load(f, "COBYLA");
+  f->spec.n_con = 1;
+  f->spec.con[0] = (rc_tune_constraint){.metric = RC_TUNE_M_v_ring, .stat = RC_TUNE_CS_P99,
+                                        .bound = 0.3};
+  rc_param_set *b = malloc(sizeof *b);
+  assert_non_null(b);
+  *b = *f->set;
+  b->p.mu_cd *= 1.5;
+  const rc_param_set *sets[2] = {f->set, b};
+  const rc_spread_set *sps[2] = {&f->sp, &f->sp};
+  const double w[2] = {1.5, 0.25};
+  const int64_t n = 12;
+  double x[3] = {55, 0.7, 300};
+  rc_tune_figures one[2], all[2];
+  for (int k = 0; k < 2; k++) {
+    rc_tune_eval *e = NULL;
+    assert_int_equal(rc_tune_eval_new(sets[k], sps[k], &f->spec, f->spec.plan, 3, n, 1, &e,
+                                      &f->diag),
+                     RC_OK);
+    rc_tune_eval_run(e, x, &one[k]);
+    rc_tune_eval_free(e);
+  }
+  for (int t = 0; t < 2; t++) {
+    rc_tune_eval *e = NULL;
+    assert_int_equal(rc_tune_eval_new_points(2, sets, sps, w, &f->spec, f->spec.plan, 3, n, t + 1,
+                                             &e, &f->diag),
+                     RC_OK);
+    assert_int_equal(rc_tune_eval_points(e), 2);
+    rc_tune_eval_run(e, x, &all[t]);
+    for (int k = 0; k < 2; k++)
+      assert_memory_equal(&rc_tune_eval_point(e, k)->objective, &one[k].objective, sizeof(double));
+    rc_tune_eval_free(e);
+  }
+  const rc_tune_figures *a = &all[0];
+  assert_true(a->n == 2 * n);
+  assert_true(a->engaged == one[0].engaged + one[1].engaged);
+  assert_true(a->blockouts == one[0].blockouts + one[1].blockouts);
+  assert_close(a->objective, 1.5 * one[0].objective + 0.25 * one[1].objective, TOL);
+  /* the combined constraint is the worse point's, each value the worse one */
+  double g = one[0].constraint > one[1].constraint ? one[0].constraint : one[1].constraint;
+  assert_close(a->constraint, g, 0);
+  double v = one[0].con_value[0] > one[1].con_value[0] ? one[0].con_value[0] : one[1].con_value[0];
+  assert_close(a->con_value[0], v, 0);
+  assert_true(a->con_ok[0] == (one[0].con_ok[0] && one[1].con_ok[0]));
+  /* mean t_engage over all engaged samples */
+  double want = (one[0].mean_t_engage * (double)one[0].engaged +
+                 one[1].mean_t_engage * (double)one[1].engaged) /
+                (double)(one[0].engaged + one[1].engaged);
+  assert_close(a->mean_t_engage, want, 1e-12);
+  /* one thread or two: the same bits */
+  assert_memory_equal(&all[0].objective, &all[1].objective, sizeof(double));
+  assert_memory_equal(&all[0].constraint, &all[1].constraint, sizeof(double));
+  assert_memory_equal(&all[0].p95_t_engage, &all[1].p95_t_engage, sizeof(double));
+  free(b);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_threads_and_samples, setup, teardown),
@@ -469,6 +531,7 @@ int main(void) {
       cmocka_unit_test(test_con_statistics),
       cmocka_unit_test(test_con_reduce),
       cmocka_unit_test_setup_teardown(test_con_toy, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_points, setup, teardown),
       cmocka_unit_test_setup_teardown(test_optimizer_from_spec, setup, teardown),
       cmocka_unit_test_setup_teardown(test_short_run, setup, teardown),
   };
