@@ -18,6 +18,7 @@ static const char rc_tune_usage[] =
     "                    [--seed S] [--out tuned.yaml] [--dcm tuned.dcm] [--db results.db]\n"
     "                    [--history FILE] [--validation-samples N] [--validation-seed S]\n"
     "                    [--threads T] [--force] [--json] [--quiet]\n"
+    "                    [--front METRIC:STAT [--front-size K]]\n"
     "\n"
     "Calibrates the controller gains of FILE named in its tune: section (any real\n"
     "controller key of SPEC 5, each within its lower and upper bound) with NLopt:\n"
@@ -57,6 +58,9 @@ static const char rc_tune_usage[] =
     "                          the --db file)\n"
     "  --threads T             worker threads (default: all cores)\n"
     "  --json                  print the result as one JSON object\n"
+    "  --front METRIC:STAT     also tune a trade-off front: the objective against that\n"
+    "                          constraint, tightened step by step (docs/tune.md)\n"
+    "  --front-size K          calibrations on the front (default 5, 2 .. 32)\n"
     "  --quiet                 no progress line\n"
     "  -h, --help              this text\n"
     "\n"
@@ -169,11 +173,18 @@ typedef struct rc_tune_opts {
   bool have_samples, have_seed, have_maxeval, have_maxtime, have_val_samples, have_val_seed;
   int threads;
   bool force, json, quiet;
+  const char *front;            /* METRIC:STAT of a constraint, or NULL */
+  double front_size;
 } rc_tune_opts;
+
+/* the front of this run, for the printers (NULL: none) */
+static const rc_tune_front_point *rc_front_pts;
+static int rc_front_k, rc_front_con;
 
 static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
   memset(o, 0, sizeof *o);
   o->out = "tuned.yaml";
+  o->front_size = 5;
   o->threads = omp_get_num_procs();
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -182,6 +193,14 @@ static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
     if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
       fputs(rc_tune_usage, stdout);
       return 0;
+    } else if (!strcmp(a, "--front")) {
+      if (!has_arg || !strchr(argv[i + 1], ':'))
+        return rc_cli_usage_error("tune", "--front needs METRIC:STAT of a constraint of the "
+                                  "tune: section (E_f:mean, v_ring:p99)");
+      o->front = argv[++i];
+    } else if (!strcmp(a, "--front-size")) {
+      if (!has_arg || !rc_parse_whole(argv[++i], 2, RC_TUNE_FRONT_MAX, &o->front_size))
+        return rc_cli_usage_error("tune", "--front-size needs a whole number from 2 to 32");
     } else if (!strcmp(a, "--samples")) {
       if (!has_arg || !rc_parse_whole(argv[++i], 1, 1e9, &o->samples))
         return rc_cli_usage_error("tune", "--samples needs a whole number from 1 to 1000000000");
@@ -415,6 +434,51 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
   } else {
     fputs("}", out);
   }
+  if (rc_front_pts) {
+    const rc_tune_constraint *c = &spec->con[rc_front_con];
+    fputs(", \"front\": {\"metric\": ", out);
+    rc_json_string(out, rc_tune_metric_names[c->metric]);
+    fputs(", \"stat\": ", out);
+    rc_json_string(out, rc_tune_cstat_names[c->stat]);
+    fputs(", \"unit\": ", out);
+    rc_json_string(out, rc_tune_metric_units[c->metric]);
+    fputs(", \"start\": {\"objective\": ", out);
+    rc_json_number(out, r->sum.in_before.objective);
+    fputs(", \"value\": ", out);
+    rc_json_number(out, r->sum.in_before.con_value[rc_front_con]);
+    fputs(", \"val_objective\": ", out);
+    rc_json_number(out, r->sum.val_before.objective);
+    fputs(", \"val_value\": ", out);
+    rc_json_number(out, r->sum.val_before.con_value[rc_front_con]);
+    fputs("}, \"points\": [", out);
+    for (int i = 0; i < rc_front_k; i++) {
+      const rc_tune_front_point *p = &rc_front_pts[i];
+      fputs(i ? ", {\"bound\": " : "{\"bound\": ", out);
+      rc_json_number(out, p->bound);
+      fputs(", \"objective\": ", out);
+      rc_json_number(out, p->in.objective);
+      fputs(", \"value\": ", out);
+      rc_json_number(out, p->in.con_value[rc_front_con]);
+      fputs(", \"val_objective\": ", out);
+      rc_json_number(out, p->val.objective);
+      fputs(", \"val_value\": ", out);
+      rc_json_number(out, p->val.con_value[rc_front_con]);
+      fprintf(out, ", \"feasible\": %s, \"evaluations\": %d, \"overlay\": ",
+              p->in.con_all_ok ? "true" : "false", p->evaluations);
+      rc_json_string(out, p->overlay);
+      fputs(", \"dcm\": ", out);
+      rc_json_string(out, p->dcm);
+      fputs(", \"tuned\": {", out);
+      for (int t = 0; t < spec->n; t++) {
+        if (t) fputs(", ", out);
+        rc_json_string(out, rc_param_infos[spec->t[t].id].path);
+        fputs(": ", out);
+        rc_json_number(out, p->x[t]);
+      }
+      fputs("}}", out);
+    }
+    fputs("]}", out);
+  }
   fputs(", \"outputs\": {\"overlay\": ", out);
   rc_json_string(out, job->out);
   fputs(", \"dcm\": ", out);
@@ -497,6 +561,23 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
       printf("  the tuned gains break a constraint on the sample set: no gains within the bounds "
              "met them all (marked !)\n");
   }
+  if (rc_front_pts) {
+    const rc_tune_constraint *c = &spec->con[rc_front_con];
+    printf("\n  trade-off front: objective against %s %s [%s]\n", rc_tune_metric_names[c->metric],
+           rc_tune_cstat_names[c->stat], rc_tune_metric_units[c->metric]);
+    printf("  %-6s %12s %14s %12s %14s %12s  %s\n", "point", "bound", "objective", "value",
+           "val objective", "val value", "overlay");
+    printf("  %-6s %12s %14.6g %12.6g %14.6g %12.6g  %s\n", "start", "-",
+           r->sum.in_before.objective, r->sum.in_before.con_value[rc_front_con],
+           r->sum.val_before.objective, r->sum.val_before.con_value[rc_front_con], "-");
+    for (int i = 0; i < rc_front_k; i++) {
+      const rc_tune_front_point *p = &rc_front_pts[i];
+      printf("  %-6d %12.6g %14.6g %12.6g %14.6g %12.6g  %s%s\n", i + 1, p->bound,
+             p->in.objective, p->in.con_value[rc_front_con], p->val.objective,
+             p->val.con_value[rc_front_con], p->overlay,
+             p->in.con_all_ok ? "" : "  (infeasible)");
+    }
+  }
   printf("\nwrote %s (railcal sim %s), %s, %s%s%s\n", job->out, job->out, job->dcm, job->history,
          job->db ? ", " : "", job->db ? job->db : "");
 }
@@ -522,6 +603,38 @@ int rc_cmd_tune(int argc, char **argv) {
     goto cleanup;
   }
 
+  /* --front: one of the constraints */
+  int front_con = -1;
+  if (o.front) {
+    char list[1024] = "";
+    for (int k = 0; k < job->spec->n_con; k++) {
+      const rc_tune_constraint *c = &job->spec->con[k];
+      char name[96];
+      snprintf(name, sizeof name, "%s:%s", rc_tune_metric_names[c->metric],
+               rc_tune_cstat_names[c->stat]);
+      if (!strcmp(name, o.front) && front_con < 0) front_con = k;
+      snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "", name);
+    }
+    if (front_con < 0) {
+      fprintf(stderr,
+              "railcal tune: --front %s: not a constraint of %s's tune: section (%s); expected "
+              "%s%s\n",
+              o.front, o.file, job->spec->section_where,
+              list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
+                                    "{E_f: {mean: 90 J}}",
+              list);
+      code = 2;
+      goto cleanup;
+    }
+    if (job->spec->con[front_con].bound == 0) {
+      fprintf(stderr, "railcal tune: --front %s: the bound is 0 (%s:%d), it cannot be tightened; "
+              "expected a constraint with a bound above its best value\n",
+              o.front, job->spec->con[front_con].file, job->spec->con[front_con].line);
+      code = 2;
+      goto cleanup;
+    }
+  }
+
   /* the outputs: refused before any work when they exist */
   if (o.dcm)
     snprintf(dcm_path, sizeof dcm_path, "%s", o.dcm);
@@ -540,6 +653,16 @@ int rc_cmd_tune(int argc, char **argv) {
       (code = rc_check_output(history_path, "--history", o.force, o.file)))
     goto cleanup;
   if (o.db && (code = rc_check_output(o.db, "--db", true, o.file))) goto cleanup;
+  for (int i = 1; o.front && i <= (int)o.front_size; i++) {
+    char fp[4200];
+    const char *paths[2] = {o.out, dcm_path};
+    for (int w = 0; w < 2; w++) {
+      const char *dot = strrchr(paths[w], '.'), *slash = strrchr(paths[w], '/');
+      if (!dot || (slash && dot < slash)) dot = paths[w] + strlen(paths[w]);
+      snprintf(fp, sizeof fp, "%.*s_front%d%s", (int)(dot - paths[w]), paths[w], i, dot);
+      if ((code = rc_check_output(fp, w ? "--dcm" : "--out", o.force, o.file))) goto cleanup;
+    }
+  }
 
   job->out = o.out;
   job->dcm = dcm_path;
@@ -573,6 +696,18 @@ int rc_cmd_tune(int argc, char **argv) {
     else
       code = 1;
     goto cleanup;
+  }
+  static rc_tune_front_point front[RC_TUNE_FRONT_MAX];
+  if (o.front && !r.stopped) {
+    st = rc_tune_job_front(job, &r, front_con, (int)o.front_size, front, &diag);
+    if (st != RC_OK) {
+      fprintf(stderr, "railcal tune: the front: %s\n", diag.msg);
+      code = 1;
+      goto cleanup;
+    }
+    rc_front_pts = front;
+    rc_front_k = (int)o.front_size;
+    rc_front_con = front_con;
   }
   if (o.json)
     rc_print_json(job, &r);

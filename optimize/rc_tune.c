@@ -110,6 +110,11 @@ nomem:
 
 int rc_tune_eval_points(const rc_tune_eval *e) { return e->n_pts; }
 
+void rc_tune_eval_set_spec(rc_tune_eval *e, const rc_tune_spec *spec) {
+  e->spec = *spec;
+  for (int k = 0; k < e->n_pts; k++) rc_tune_eval_set_spec(e->pt[k], spec);
+}
+
 const rc_tune_figures *rc_tune_eval_point(const rc_tune_eval *e, int k) {
   return k >= 0 && k < e->n_pts ? &e->pt_fig[k] : NULL;
 }

@@ -97,6 +97,10 @@ void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures 
                      const double *weight, const double *const *t_engage, double *scratch,
                      rc_tune_figures *out);
 
+/* replace the evaluator's spec (the same tunables and constraints, other
+ * bounds: a front's step); for every point of a multi-point one too */
+void rc_tune_eval_set_spec(rc_tune_eval *e, const rc_tune_spec *spec);
+
 /* the figures of gains x (spec->n values, documented units) */
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out);
 

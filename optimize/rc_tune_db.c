@@ -1,5 +1,6 @@
 /* rc_tune_db.c - the tune_ tables (see rc_tune_db.h), SQLite directly. */
 #include "optimize/rc_tune_db.h"
+#include "optimize/rc_tune_run.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -27,7 +28,7 @@ struct rc_tune_db {
 
 static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TABLE,
                                              RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
-                                             RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE, NULL};
+                                             RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE, RC_TUNE_FRONT_TABLE, NULL};
 
 /* diag = "what path: sqlite's message"; returns RC_ERR_IO */
 static rc_status rc_sql_fail(rc_diag *d, sqlite3 *db, int rc, const char *what, const char *path) {
@@ -409,6 +410,57 @@ rc_status rc_tune_db_points(rc_tune_db *t, const rc_tune_spec *spec,
   return RC_OK;
 fail:;
   rc_status st = rc_sql_fail(diag, t->db, rc, "writing the points to", t->path);
+  sqlite3_finalize(q);
+  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
+  return st;
+}
+
+rc_status rc_tune_db_front(rc_tune_db *t, const rc_tune_spec *spec, int con,
+                           const rc_tune_figures *start_in, const rc_tune_figures *start_val,
+                           const struct rc_tune_front_point *pts, int k, rc_diag *diag) {
+  if (!t) return RC_OK;
+  const rc_tune_constraint *c = &spec->con[con];
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_exec(t->db,
+                        "BEGIN IMMEDIATE; CREATE TABLE " RC_TUNE_FRONT_TABLE
+                        "(i INTEGER, metric TEXT, stat TEXT, unit TEXT, bound REAL, objective "
+                        "REAL, value REAL, val_objective REAL, val_value REAL, feasible INTEGER, "
+                        "overlay TEXT)",
+                        NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  rc = sqlite3_prepare_v2(t->db,
+                          "INSERT INTO " RC_TUNE_FRONT_TABLE
+                          " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)",
+                          -1, &q, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  for (int i = 0; i <= k; i++) {
+    const rc_tune_figures *in = i ? &pts[i - 1].in : start_in;
+    const rc_tune_figures *val = i ? &pts[i - 1].val : start_val;
+    sqlite3_reset(q);
+    sqlite3_bind_int(q, 1, i);
+    sqlite3_bind_text(q, 2, rc_tune_metric_names[c->metric], -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 3, rc_tune_cstat_names[c->stat], -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 4, rc_tune_metric_units[c->metric], -1, SQLITE_STATIC);
+    rc_bind_real(q, 5, i ? pts[i - 1].bound : NAN);
+    rc_bind_real(q, 6, in->objective);
+    rc_bind_real(q, 7, in->con_value[con]);
+    rc_bind_real(q, 8, val->objective);
+    rc_bind_real(q, 9, val->con_value[con]);
+    sqlite3_bind_int(q, 10, in->con_all_ok);
+    if (i)
+      sqlite3_bind_text(q, 11, pts[i - 1].overlay, -1, SQLITE_STATIC);
+    else
+      sqlite3_bind_null(q, 11);
+    rc = sqlite3_step(q);
+    if (rc != SQLITE_DONE) goto fail;
+  }
+  sqlite3_finalize(q);
+  q = NULL;
+  rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  return RC_OK;
+fail:;
+  rc_status st = rc_sql_fail(diag, t->db, rc, "writing the front to", t->path);
   sqlite3_finalize(q);
   if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
   return st;

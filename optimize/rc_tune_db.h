@@ -48,6 +48,7 @@
 #define RC_TUNE_VALIDATION_TABLE "tune_validation"
 #define RC_TUNE_CONSTRAINTS_TABLE "tune_constraints"
 #define RC_TUNE_POINTS_TABLE "tune_points"
+#define RC_TUNE_FRONT_TABLE "tune_front"
 
 typedef struct rc_tune_db rc_tune_db;
 
@@ -74,6 +75,15 @@ rc_status rc_tune_db_finish(rc_tune_db *db, const double *tuned,
  * rc_tune_outcome.pt */
 rc_status rc_tune_db_points(rc_tune_db *db, const rc_tune_spec *spec,
                             rc_tune_figures f[4][RC_TUNE_PTS_MAX], rc_diag *diag);
+
+/* a trade-off front: tune_front(i INTEGER, metric TEXT, stat TEXT, unit TEXT,
+ * bound REAL, objective REAL, value REAL, val_objective REAL, val_value REAL,
+ * feasible INTEGER, overlay TEXT), one row per point (i 1-based), and the start
+ * gains as i = 0 (bound NULL) */
+struct rc_tune_front_point;
+rc_status rc_tune_db_front(rc_tune_db *db, const rc_tune_spec *spec, int con,
+                           const rc_tune_figures *start_in, const rc_tune_figures *start_val,
+                           const struct rc_tune_front_point *pts, int k, rc_diag *diag);
 
 /* set only the status and end time (a failed run) */
 rc_status rc_tune_db_set_status(rc_tune_db *db, const char *status, rc_diag *diag);

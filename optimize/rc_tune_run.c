@@ -283,3 +283,73 @@ done:
   }
   return st;
 }
+
+/* path with "_front<i>" before its extension */
+static void rc_front_path(const char *path, int i, char *buf, size_t size) {
+  const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
+  if (!dot || (slash && dot < slash)) dot = path + strlen(path);
+  snprintf(buf, size, "%.*s_front%d%s", (int)(dot - path), path, i, dot);
+}
+
+rc_status rc_tune_job_front(rc_tune_job *j, const rc_tune_outcome *first, int con, int k,
+                            rc_tune_front_point *pts, rc_diag *diag) {
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
+  rc_tune_spec *spec = malloc(sizeof *spec);
+  if (!spec) {
+    snprintf(diag->msg, sizeof diag->msg, "out of memory");
+    return RC_ERR_NOMEM;
+  }
+  *spec = *j->spec;
+  const double b1 = spec->con[con].bound;
+  double s0 = first->sum.in_before.con_value[con];
+  /* k bounds from b1 toward the start's value s0, the last one step above it */
+  double end = isfinite(s0) && s0 < b1 ? s0 : 0.5 * b1;
+  rc_status st = RC_OK;
+  for (int i = 0; i < k && st == RC_OK; i++) {
+    rc_tune_front_point *p = &pts[i];
+    memset(p, 0, sizeof *p);
+    p->bound = b1 + (end - b1) * (double)i / (double)k;
+    spec->con[con].bound = p->bound;
+    if (i == 0) {
+      memcpy(p->x, first->tuned, sizeof *p->x * (size_t)spec->n);
+      p->evaluations = first->res.evaluations;
+    } else {
+      /* warm start from the last point */
+      for (int t = 0; t < spec->n; t++) spec->t[t].start = pts[i - 1].x[t];
+      rc_optim *opt = NULL;
+      st = rc_tune_optimizer_new(spec, &opt, diag);
+      if (st != RC_OK) break;
+      if (j->stop) rc_optim_set_stop_flag(opt, j->stop);
+      rc_tune_eval_set_spec(o->train, spec);
+      rc_optim_result res;
+      st = rc_optim_run(opt, rc_tune_objective, o->train, &res, diag);
+      if (st == RC_OK && res.best >= 0) {
+        rc_optim_point best = rc_optim_history(opt, res.best);
+        memcpy(p->x, best.x, sizeof *p->x * (size_t)spec->n);
+        p->evaluations = res.evaluations;
+      }
+      rc_optim_free(opt);
+      if (st != RC_OK) break;
+    }
+    rc_tune_eval_set_spec(o->train, spec);
+    rc_tune_eval_set_spec(o->val, spec);
+    rc_tune_eval_run(o->train, p->x, &p->in);
+    rc_tune_eval_run(o->val, p->x, &p->val);
+    rc_front_path(j->out, i + 1, p->overlay, sizeof p->overlay);
+    rc_front_path(j->dcm, i + 1, p->dcm, sizeof p->dcm);
+    rc_tune_summary sum = first->sum;
+    sum.tuned = p->x;
+    sum.in_after = p->in;
+    sum.val_after = p->val;
+    sum.evaluations = p->evaluations;
+    st = rc_tune_write_overlay(p->overlay, spec, &sum, j->force, diag);
+    if (st == RC_OK) st = rc_tune_write_dcm(p->dcm, spec, &sum, j->force, diag);
+    if (j->stop && *j->stop) break;
+  }
+  rc_tune_eval_set_spec(o->train, j->spec);
+  rc_tune_eval_set_spec(o->val, j->spec);
+  if (st == RC_OK && o->tdb) st = rc_tune_db_front(o->tdb, j->spec, con, &first->sum.in_before,
+                                                  &first->sum.val_before, pts, k, diag);
+  free(spec);
+  return st;
+}

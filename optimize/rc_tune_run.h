@@ -91,6 +91,30 @@ rc_status rc_tune_job_prepare(rc_tune_job *job, rc_diag *diag);
 /* the tuning run and its outputs */
 rc_status rc_tune_job_run(rc_tune_job *job, rc_tune_outcome *res, rc_diag *diag);
 
+/* most points of a trade-off front */
+#define RC_TUNE_FRONT_MAX 32
+
+/* one calibration of the front */
+typedef struct rc_tune_front_point {
+  double bound;                 /* the front constraint's bound (SI) */
+  double x[RC_TUNE_MAX];        /* the tuned gains */
+  int evaluations;
+  rc_tune_figures in, val;      /* on the sample set and the validation set */
+  char overlay[1100], dcm[1100];
+} rc_tune_front_point;
+
+/* the trade-off front of the objective against constraint con (after a
+ * successful rc_tune_job_run, which is the front's first point, at the bound as
+ * given): k - 1 more calibrations, bound_i = b + (end - b) i / k for i = 0 ..
+ * k - 1, each warm-started from the last tuned gains with the spec's algorithm
+ * and budget. The end is the start gains' value of the constraint on the
+ * sample set when that is below the given bound b, else b / 2 (the last bound
+ * stays one step above it). Each point is
+ * written as an overlay and a DCM file: out and dcm with _front<i> before the
+ * extension; with a database the rows go to tune_front. */
+rc_status rc_tune_job_front(rc_tune_job *job, const rc_tune_outcome *first, int con, int k,
+                            rc_tune_front_point *pts, rc_diag *diag);
+
 /* the optimizer's algorithm, normalized ("CRS2_LM+BOBYQA"), after prepare */
 const char *rc_tune_job_algorithm(const rc_tune_job *job);
 

@@ -48,6 +48,13 @@ typedef struct rc_tune_pt {
 } rc_tune_pt;
 #define RC_TUNE_MAX_PT_ROWS 64
 
+/* a row of tune_front (i 0: the start gains) */
+typedef struct rc_tune_fr {
+  int i, feasible;
+  char metric[32], stat[16], unit[16];
+  double bound, objective, value, val_objective, val_value;
+} rc_tune_fr;
+
 struct rc_rep_tune {
   /* tune_run's columns by name: text */
   int n_run;
@@ -65,6 +72,8 @@ struct rc_rep_tune {
   rc_tune_con con[RC_TUNE_MAX_CON];
   int n_pt_rows;
   rc_tune_pt pt[RC_TUNE_MAX_PT_ROWS];
+  int n_fr;
+  rc_tune_fr fr[40];
   bool oom;
 };
 
@@ -236,6 +245,27 @@ static int rc_tune_on_pt(void *user, int n, const char *const *names, const rc_s
   return 0;
 }
 
+static int rc_tune_on_fr(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_tune *t = user;
+  if (t->n_fr >= 40) return 1;
+  rc_tune_fr *r = &t->fr[t->n_fr++];
+  int cm = rc_tune_col(n, names, "metric"), cs = rc_tune_col(n, names, "stat"),
+      cu = rc_tune_col(n, names, "unit");
+  snprintf(r->metric, sizeof r->metric, "%s", cm >= 0 && v[cm].text ? v[cm].text : "?");
+  snprintf(r->stat, sizeof r->stat, "%s", cs >= 0 && v[cs].text ? v[cs].text : "?");
+  snprintf(r->unit, sizeof r->unit, "%s", cu >= 0 && v[cu].text ? v[cu].text : "?");
+  double i = rc_tune_num(v, rc_tune_col(n, names, "i"));
+  double fe = rc_tune_num(v, rc_tune_col(n, names, "feasible"));
+  r->i = isfinite(i) ? (int)i : -1;
+  r->feasible = isfinite(fe) ? (int)fe : 0;
+  r->bound = rc_tune_num(v, rc_tune_col(n, names, "bound"));
+  r->objective = rc_tune_num(v, rc_tune_col(n, names, "objective"));
+  r->value = rc_tune_num(v, rc_tune_col(n, names, "value"));
+  r->val_objective = rc_tune_num(v, rc_tune_col(n, names, "val_objective"));
+  r->val_value = rc_tune_num(v, rc_tune_col(n, names, "val_value"));
+  return 0;
+}
+
 /* the constraint row of idx, set and gains, or NULL */
 static const rc_tune_con *rc_tune_con_of(const rc_rep_tune *t, int idx, const char *set,
                                          const char *gains) {
@@ -289,6 +319,9 @@ rc_status rc_rep_tune_load(rc_store *s, rc_rep_tune **out, rc_diag *diag) {
   if (st == RC_OK && rc_store_has_table(s, RC_TUNE_CONSTRAINTS_TABLE))
     st = rc_store_query(s, "SELECT * FROM " RC_TUNE_CONSTRAINTS_TABLE " ORDER BY idx, rowid", NULL,
                         0, rc_tune_on_con, t, diag);
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_FRONT_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_FRONT_TABLE " ORDER BY i", NULL, 0,
+                        rc_tune_on_fr, t, diag);
   if (st == RC_OK && rc_store_has_table(s, RC_TUNE_POINTS_TABLE))
     st = rc_store_query(s, "SELECT * FROM " RC_TUNE_POINTS_TABLE " ORDER BY rowid", NULL, 0,
                         rc_tune_on_pt, t, diag);
@@ -489,8 +522,49 @@ static rc_status rc_tune_plot_gains(rc_rep_ctx *c, const rc_rep_tune *t) {
   return st;
 }
 
+/* the trade-off front: objective against the front's metric, tuning and
+ * validation set, the start gains marked */
+static rc_status rc_tune_plot_front(rc_rep_ctx *c, const rc_rep_tune *t) {
+  if (t->n_fr < 2) return RC_OK;
+  rc_plot p;
+  rc_status st = rc_plot_begin(&p, c->dir, "tune_front", 900, 500,
+                               "tuning trade-off front: objective against a constraint", c->diag);
+  if (st != RC_OK) return st;
+  fputs("# front: value, objective [ms], validation value, validation objective [ms]\n", p.dat);
+  for (int i = 0; i < t->n_fr; i++)
+    if (t->fr[i].i > 0)
+      fprintf(p.dat, "%.9g %.9g %.9g %.9g\n", t->fr[i].value, t->fr[i].objective * 1e3,
+              t->fr[i].val_value, t->fr[i].val_objective * 1e3);
+  fputs("\n\n# start gains\n", p.dat);
+  for (int i = 0; i < t->n_fr; i++)
+    if (t->fr[i].i == 0)
+      fprintf(p.dat, "%.9g %.9g %.9g %.9g\n", t->fr[i].value, t->fr[i].objective * 1e3,
+              t->fr[i].val_value, t->fr[i].val_objective * 1e3);
+  FILE *g = p.gp;
+  char title[200], xl[120];
+  snprintf(title, sizeof title, "Trade-off front: objective against %s %s", t->fr[0].metric,
+           t->fr[0].stat);
+  snprintf(xl, sizeof xl, "%s %s [%s]", t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
+  fputs("  set title ", g);
+  rc_gp_str(g, title);
+  fputs("\n  set xlabel ", g);
+  rc_gp_str(g, xl);
+  fputs("\n  set ylabel \"objective [ms]\"\n  set key top right\n"
+        "  plot \"tune_front.dat\" index 0 using 1:2 with linespoints pt 7 lw 2 lc rgb "
+        "\"#1f77b4\" title \"front (tuning set)\", \\\n"
+        "       \"\" index 0 using 3:4 with linespoints pt 6 lw 1 dt 2 lc rgb \"#ff7f0e\" "
+        "title \"front (validation set)\", \\\n"
+        "       \"\" index 1 using 1:2 with points pt 5 ps 2 lc rgb \"#d62728\" "
+        "title \"start calibration\"\n",
+        g);
+  st = rc_plot_finish(&p, c->gnuplot, c->diag);
+  if (st == RC_OK) rc_rep_add_plot(c, "tune_front");
+  return st;
+}
+
 rc_status rc_rep_tune_plots(rc_rep_ctx *c, const rc_rep_tune *t) {
   rc_status st = rc_tune_plot_convergence(c, t);
+  if (st == RC_OK) st = rc_tune_plot_front(c, t);
   if (st == RC_OK) st = rc_tune_plot_before_after(c, t);
   if (st == RC_OK) st = rc_tune_plot_gains(c, t);
   return st;
@@ -576,6 +650,28 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
       fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s – %s</td></tr>\n", r, lo, hi);
     }
     fputs("</table>\n", f);
+  }
+
+  if (t->n_fr > 0) {
+    fputs("<h3>Trade-off front</h3>\n<table><tr><th>point</th><th>bound</th><th>value</th>"
+          "<th>objective [ms]</th><th>validation value</th><th>validation objective [ms]</th>"
+          "<th>feasible</th></tr>\n",
+          f);
+    for (int i = 0; i < t->n_fr; i++) {
+      const rc_tune_fr *r = &t->fr[i];
+      if (r->i == 0)
+        fputs("<tr><td>start</td>", f);
+      else
+        fprintf(f, "<tr><td>%d</td>", r->i);
+      rc_rep_cell(f, r->bound);
+      rc_rep_cell(f, r->value);
+      rc_rep_cell(f, r->objective * 1e3);
+      rc_rep_cell(f, r->val_value);
+      rc_rep_cell(f, r->val_objective * 1e3);
+      fprintf(f, "<td>%s</td></tr>\n", r->feasible ? "yes" : "<b>no</b>");
+    }
+    fprintf(f, "</table>\n<p>The front's metric: <code>%s %s</code> [%s].</p>\n",
+            t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
   }
 
   if (t->n_pt_rows > 0) {
@@ -693,6 +789,10 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   rc_rep_figure(f, c, "tune_before_after",
                 "Before and after: t_engage and block-out rate with the start and the tuned "
                 "gains, on the tuning sample set and on a fresh validation set.",
+                false);
+  rc_rep_figure(f, c, "tune_front",
+                "The trade-off front: the objective of each calibration against the front's "
+                "constraint, on the tuning and the validation set, with the start calibration.",
                 false);
   rc_rep_figure(f, c, "tune_gains",
                 "The path of every tunable gain through its bounds over the evaluations.", false);

@@ -378,6 +378,74 @@ static void test_points(void **state) {
   want_has(c->err, "tune.points.s.weight: 0 is not positive");
 }
 
+
+/* the trade-off front on the one-tunable toy (PRESYNC Kp against v_ring max):
+ * each bound tighter, each calibration within it, the objective never better
+ * than the looser one's; an overlay per point; --front on a metric that is not
+ * constrained: exit 2 */
+static void test_front(void **state) {
+  rc_fx *fx = *state;
+  char text[4096];
+  snprintf(text, sizeof text,
+           "base: %s\n"
+           "spread:\n"
+           "  scenario.z: uniform(-pitch/2, pitch/2)\n"
+           "tune:\n"
+           "  samples: 6\n"
+           "  maxeval: 25\n"
+           "  algorithm: COBYLA\n"
+           "  w_blockout: 0\n"
+           "  validation: {samples: 8, seed: 9}\n"
+           "  constraints:\n"
+           "    v_ring: {max: 1.2 m/s}\n"
+           "  tunables:\n"
+           "    controller.presync.Kp: {lower: 40, upper: 200}\n",
+           DOWNSHIFT);
+  const char *file = fx_write(fx, "front.yaml", text);
+  const char *out = fx_path(fx, "front_t.yaml");
+  fx_path(fx, "front_t.dcm");
+  fx_path(fx, "front_t_history.csv");
+  for (int i = 1; i <= 4; i++) {
+    char name[64];
+    snprintf(name, sizeof name, "front_t_front%d.yaml", i);
+    fx_path(fx, name);
+    snprintf(name, sizeof name, "front_t_front%d.dcm", i);
+    fx_path(fx, name);
+  }
+  rc_cmd *c = RUN(fx, "tune", file, "--out", out, "--json", "--quiet", "--front", "v_ring:max",
+                  "--front-size", "4");
+  want_exit(c, 0);
+  const rc_jvalue *j = fx_json(fx, c->out);
+  const rc_jvalue *front = rc_json_member(j, "front");
+  assert_non_null(front);
+  assert_string_equal(jstr(front, "metric"), "v_ring");
+  const rc_jvalue *pts = rc_json_member(front, "points");
+  assert_non_null(pts);
+  assert_int_equal(pts->n, 4);
+  double start_v = jnum(rc_json_member(front, "start"), "value");
+  double prev_b = INFINITY, prev_obj = -INFINITY;
+  for (int i = 0; i < 4; i++) {
+    const rc_jvalue *p = &pts->values[i];
+    double b = jnum(p, "bound"), v = jnum(p, "value"), obj = jnum(p, "objective");
+    assert_true(b < prev_b && b > start_v); /* tighter each step, above the start's value */
+    assert_true(v <= b);                    /* the calibration meets its bound */
+    assert_true(obj >= prev_obj);           /* the front is monotone */
+    prev_b = b;
+    prev_obj = obj;
+    /* the overlay of the point runs */
+    rc_cmd *s = RUN(fx, "sim", jstr(p, "overlay"));
+    want_exit(s, 0);
+  }
+  assert_true(jnum(&pts->values[0], "bound") == 1.2);
+  /* not constrained */
+  c = RUN(fx, "tune", file, "--out", out, "--force", "--front", "E_f:mean");
+  want_exit(c, 2);
+  want_has(c->err, "--front E_f:mean: not a constraint");
+  want_has(c->err, "expected one of v_ring:max");
+  c = RUN(fx, "tune", file, "--out", out, "--force", "--front", "v_ring:max", "--front-size", "1");
+  want_exit(c, 2);
+}
+
 /* the history has grown past its first rows */
 static bool has_history(void *arg) {
   char *h = read_text(arg);
@@ -417,6 +485,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_constraint, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_constraints, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_points, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_front, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
