@@ -368,7 +368,13 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
     rc_json_number(out, r->start[i]);
     fputs(", \"tuned\": ", out);
     rc_json_number(out, r->tuned[i]);
-    fputs("}", out);
+    int ab = rc_tune_at_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
+    rc_tune_state ts = rc_tune_state_of(spec->t[i].id);
+    int64_t ran = r->sum.in_after.visits[ts];
+    fprintf(out, ", \"at_bound\": %s, \"state\": \"%s\", \"samples_in_state\": %lld, "
+            "\"identified\": %s}",
+            ab < 0 ? "\"lower\"" : ab > 0 ? "\"upper\"" : "null", rc_tune_state_names[ts],
+            (long long)ran, ran > 0 ? "true" : "false");
   }
   for (int pass = 0; pass < 2; pass++) {
     fputs(pass ? "}, \"tuned\": {" : "], \"start\": {", out);
@@ -512,6 +518,27 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
     const rc_param_info *info = &rc_param_infos[spec->t[i].id];
     printf("  %-32s %-8s %12.6g %12.6g %12.6g %12.6g\n", info->path, info->unit, spec->t[i].lower,
            spec->t[i].upper, r->start[i], r->tuned[i]);
+  }
+  /* where each gain ended and whether the set exercised it */
+  bool any = false;
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    int ab = rc_tune_at_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
+    rc_tune_state ts = rc_tune_state_of(spec->t[i].id);
+    int64_t ran = r->sum.in_after.visits[ts];
+    if (ran == 0) {
+      printf("%s  NOT IDENTIFIED: %s: no sample of the tuning set ran %s (0 of %lld); its "
+             "tuned value is arbitrary, leave it out or spread what makes %s happen\n",
+             any ? "" : "\n", info->path, rc_tune_state_names[ts], (long long)r->sum.in_after.n,
+             rc_tune_state_names[ts]);
+      any = true;
+    } else if (ab != 0) {
+      printf("%s  at %s bound: %s = %.6g %s (%lld of %lld samples ran %s); widen the bound if "
+             "the limit it stands for allows\n",
+             any ? "" : "\n", ab < 0 ? "its lower" : "its upper", info->path, r->tuned[i],
+             info->unit, (long long)ran, (long long)r->sum.in_after.n, rc_tune_state_names[ts]);
+      any = true;
+    }
   }
   printf("\n  %-11s %-7s %7s %7s %13s %13s %13s   %s\n", "sample set", "gains", "n", "engaged",
          "objective", "mean t_engage", "p95 t_engage", "block-out rate (95 % interval)");

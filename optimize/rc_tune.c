@@ -25,6 +25,7 @@ struct rc_tune_eval {
   rc_outcome *outcome;
   double *scratch;
   double *col[RC_TUNE_CON_MAX];  /* per constraint: its metric per sample */
+  unsigned char *visit;          /* per sample: bit s set when it ran state s */
   /* a multi-point evaluator: the points' own evaluators (n_pts > 0) */
   int n_pts;
   rc_tune_eval *pt[RC_TUNE_PTS_MAX];
@@ -57,6 +58,7 @@ rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spr
   if (!e->cand || !e->workers || !e->t_engage || !e->outcome || !e->scratch) goto nomem;
   for (int k = 0; k < spec->n_con; k++)
     if (!(e->col[k] = malloc(sizeof *e->col[k] * (size_t)n))) goto nomem;
+  if (!(e->visit = calloc((size_t)n, 1))) goto nomem;
   *e->cand = *nominal;
   rc_status st = rc_batch_ctx_init(&e->ctx, e->cand, spread, plan, seed, (uint64_t)n, diag);
   if (st != RC_OK) {
@@ -145,6 +147,7 @@ void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures 
       snprintf(out->why, sizeof out->why, "%s", p->why);
     }
     out->con_all_ok &= p->con_all_ok;
+    for (int s = 0; s < RC_TS_COUNT; s++) out->visits[s] += p->visits[s];
     for (int c = 0; c < spec->n_con; c++) {
       double v = p->con_value[c];
       if (isnan(v) || isnan(out->con_value[c]))
@@ -182,6 +185,7 @@ void rc_tune_eval_free(rc_tune_eval *e) {
   free(e->outcome);
   free(e->scratch);
   for (int k = 0; k < RC_TUNE_CON_MAX; k++) free(e->col[k]);
+  free(e->visit);
   free(e);
 }
 
@@ -305,6 +309,40 @@ static void rc_keep_sample(void *user, uint64_t i, const rc_sample_row *row) {
   e->t_engage[i] = row->res.outcome == RC_OUTCOME_ENGAGED ? row->res.t_engage : NAN;
   for (int k = 0; k < e->spec.n_con; k++)
     e->col[k][i] = rc_tune_metric_value(&row->res, e->spec.con[k].metric);
+  const rc_result *r = &row->res;
+  unsigned v = 0;
+  if (r->t_p1 > 0) v |= 1u << RC_TS_PRESYNC;
+  if (r->t_p2 > 0) v |= 1u << RC_TS_SYNC;
+  if (r->t_p3 > 0) v |= 1u << RC_TS_UNBLOCK;
+  if (r->t_p4 > 0) v |= 1u << RC_TS_INDEX;
+  if (r->t_override > 0) v |= 1u << RC_TS_OVERRIDE;
+  if (e->cand->p.mode == RC_MODE_SINGLE_PI) v |= 1u << RC_TS_SINGLE;
+  if (e->cand->p.command == RC_CMD_NEUTRAL) v |= 1u << RC_TS_RETURN;
+  e->visit[i] = (unsigned char)v;
+}
+
+const char *const rc_tune_state_names[RC_TS_COUNT] = {"PRESYNC", "SYNC",   "UNBLOCK", "INDEX",
+                                                      "OVERRIDE", "RETURN", "SINGLE"};
+
+rc_tune_state rc_tune_state_of(rc_param_id id) {
+  const char *path = rc_param_infos[id].path;
+  static const struct {
+    const char *prefix;
+    rc_tune_state s;
+  } map[] = {{"controller.presync.", RC_TS_PRESYNC},   {"controller.sync.", RC_TS_SYNC},
+             {"controller.unblock.", RC_TS_UNBLOCK},   {"controller.index.", RC_TS_INDEX},
+             {"controller.override.", RC_TS_OVERRIDE}, {"controller.ret.", RC_TS_RETURN},
+             {"controller.single_pi.", RC_TS_SINGLE}};
+  for (size_t k = 0; k < sizeof map / sizeof map[0]; k++)
+    if (!strncmp(path, map[k].prefix, strlen(map[k].prefix))) return map[k].s;
+  return RC_TS_SINGLE;
+}
+
+int rc_tune_at_bound(double value, double lower, double upper) {
+  double tol = 1e-6 * (upper - lower);
+  if (value <= lower + tol) return -1;
+  if (value >= upper - tol) return 1;
+  return 0;
 }
 
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
@@ -342,6 +380,8 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
   rc_batch_map(&e->ctx, e->workers, e->threads, 0, (uint64_t)e->n, rc_keep_sample, e);
   rc_tune_reduce(&e->spec, e->t_engage, e->outcome, e->n, e->scratch, out);
   rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
+  for (int64_t i = 0; i < e->n; i++)
+    for (int s = 0; s < RC_TS_COUNT; s++) out->visits[s] += (e->visit[i] >> s) & 1u;
 }
 
 double rc_tune_eval_t_engage(const rc_tune_eval *e, int64_t i) {

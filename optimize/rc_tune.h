@@ -40,6 +40,33 @@
 /* the history's aux figures of rc_optim_eval */
 enum { RC_TUNE_AUX_MEAN = 0, RC_TUNE_AUX_P95 = 1, RC_TUNE_AUX_BLOCKOUT = 2 };
 
+/* the controller states a tunable belongs to, for "how many samples ran it":
+ * a sample ran PRESYNC when t_p1 > 0, SYNC when t_p2 > 0, UNBLOCK when t_p3 >
+ * 0, INDEX when t_p4 > 0, OVERRIDE when t_override > 0 (the plant phases the
+ * supervisor's states drive, from rc_result); SINGLE: every sample under
+ * single_pi; RETURN never in an engagement (the neutral direction: every
+ * sample) */
+typedef enum rc_tune_state {
+  RC_TS_PRESYNC,
+  RC_TS_SYNC,
+  RC_TS_UNBLOCK,
+  RC_TS_INDEX,
+  RC_TS_OVERRIDE,
+  RC_TS_RETURN,
+  RC_TS_SINGLE,
+  RC_TS_COUNT
+} rc_tune_state;
+
+/* "PRESYNC", ... */
+extern const char *const rc_tune_state_names[RC_TS_COUNT];
+
+/* the state that uses tunable id */
+rc_tune_state rc_tune_state_of(rc_param_id id);
+
+/* a tuned value at (within 1e-6 of the range from) a bound: -1 lower, 1 upper,
+ * 0 inside */
+int rc_tune_at_bound(double value, double lower, double upper);
+
 /* one gain set over one sample set; times in s */
 typedef struct rc_tune_figures {
   int64_t n;               /* samples */
@@ -59,6 +86,7 @@ typedef struct rc_tune_figures {
   double con_margin[RC_TUNE_CON_MAX];  /* bound - value (>= 0: it holds) */
   bool con_ok[RC_TUNE_CON_MAX];        /* value <= bound */
   bool con_all_ok;                     /* every constraint (and max_blockout_rate) holds */
+  int64_t visits[RC_TS_COUNT];         /* samples that ran each state (rc_tune_state) */
   char why[1024];          /* the check that failed */
 } rc_tune_figures;
 

@@ -748,7 +748,7 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   if (t->n_gains > 0) {
     fputs(
         "<h3>Gains</h3>\n<table><tr><th>key</th><th>unit</th><th>lower</th><th>upper</th>"
-        "<th>start</th><th>tuned</th><th>change</th></tr>\n",
+        "<th>start</th><th>tuned</th><th>change</th><th>bounds</th></tr>\n",
         f);
     for (int k = 0; k < t->n_gains; k++) {
       const rc_tune_gain *g = &t->gain[k];
@@ -765,6 +765,13 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
         fprintf(f, "<td class=\"n\">%+.1f %%</td>", 100.0 * (g->tuned - g->start) / fabs(g->start));
       else
         fputs("<td class=\"n\">–</td>", f);
+      double tol = 1e-6 * (g->upper - g->lower);
+      if (isfinite(g->tuned) && g->tuned <= g->lower + tol)
+        fputs("<td><b>at lower bound</b>: widen it if the limit it stands for allows</td>", f);
+      else if (isfinite(g->tuned) && g->tuned >= g->upper - tol)
+        fputs("<td><b>at upper bound</b>: widen it if the limit it stands for allows</td>", f);
+      else
+        fputs("<td></td>", f);
       fputs("</tr>\n", f);
     }
     fputs("</table>\n", f);

@@ -276,6 +276,11 @@ static void test_constraints(void **state) {
     assert_string_equal(jstr(&cons->values[0], "stat"), "p99");
     assert_true(jnum(&cons->values[1], "bound") == 200);
     assert_non_null(rc_json_member(j, "validated"));
+    const rc_jvalue *tun = rc_json_member(j, "tunables");
+    assert_non_null(tun);
+    assert_string_equal(jstr(&tun->values[0], "state"), "PRESYNC");
+    assert_true(jnum(&tun->values[0], "samples_in_state") == 8); /* every sample ran it */
+    assert_true(rc_json_member(&tun->values[0], "identified")->type == RC_J_TRUE);
     static const char *const sets[] = {"in_sample", "validation"};
     static const char *const gains[] = {"before", "after"};
     for (int a = 0; a < 2; a++)

@@ -523,6 +523,92 @@ static void test_points(void **state) {
   free(b);
 }
 
+/* ---- diagnostics ---- */
+
+/* write a tuning file of the downshift with extra parameters and load it */
+static void fx_load_text(fx *f, const char *params, const char *tunables) {
+  char text[4096];
+  snprintf(text, sizeof text,
+           "base: %s\n%s"
+           "spread:\n"
+           "  scenario.z: uniform(-pitch/2, pitch/2)\n"
+           "tune:\n"
+           "  samples: 10\n"
+           "  maxeval: 5\n"
+           "  validation: {samples: 10, seed: 9}\n"
+           "  tunables:\n%s",
+           RC_DOWNSHIFT, params, tunables);
+  FILE *out = fopen(f->path, "wb");
+  assert_non_null(out);
+  fputs(text, out);
+  assert_int_equal(fclose(out), 0);
+  rc_status st = rc_params_load(f->path, NULL, 0, f->set, &f->diag);
+  if (st == RC_OK) st = rc_spread_load(f->path, NULL, 0, f->set, &f->sp, &f->diag);
+  if (st == RC_OK) st = rc_tune_spec_read(f->path, &f->spec, &f->diag);
+  if (st == RC_OK) st = rc_tune_spec_resolve(&f->spec, f->set, &f->sp, &f->diag);
+  if (st != RC_OK) print_error("%s\n", f->diag.msg);
+  assert_int_equal(st, RC_OK);
+}
+
+/* samples that ran each state: no OVERRIDE with the shipped trigger (its gain
+ * not identified), every sample with a trigger that fires in INDEX; the counts
+ * as the samples one by one give them */
+static void test_visits(void **state) {
+  fx *f = *state;
+  static const char tun[] =
+      "    controller.presync.Kp: {lower: 40, upper: 60}\n"
+      "    controller.override.I_override: {lower: 0.6, upper: 1.0}\n";
+  assert_int_equal(rc_tune_state_of(RC_P_presync_Kp), RC_TS_PRESYNC);
+  assert_int_equal(rc_tune_state_of(RC_P_I_override), RC_TS_OVERRIDE);
+  assert_int_equal(rc_tune_state_of(RC_P_I_sync0), RC_TS_SYNC);
+  assert_int_equal(rc_tune_state_of(RC_P_index_Ki), RC_TS_INDEX);
+  for (int trig = 0; trig < 2; trig++) {
+    fx_load_text(f, trig ? "controller:\n  override: {v_trig: 2, t_trig: 1 ms}\n" : "", tun);
+    rc_tune_eval *e = rc_new_eval(f, 10, 2, (uint64_t)f->spec.seed);
+    double x[2] = {50, 0.8};
+    rc_tune_figures fig;
+    rc_tune_eval_run(e, x, &fig);
+    /* by hand: each sample alone */
+    rc_param_set *cand = malloc(sizeof *cand);
+    assert_non_null(cand);
+    *cand = *f->set;
+    rc_tune_apply(&f->spec, x, &cand->p);
+    rc_batch_ctx ctx;
+    assert_int_equal(rc_batch_ctx_init(&ctx, cand, &f->sp, f->spec.plan, (uint64_t)f->spec.seed,
+                                       10, &f->diag),
+                     RC_OK);
+    rc_worker *w = rc_worker_new(&ctx);
+    int64_t ov = 0, p1 = 0, p4 = 0;
+    for (int64_t i = 0; i < 10; i++) {
+      rc_sample_row row;
+      rc_batch_sample(&ctx, w, (uint64_t)i, &row);
+      ov += row.res.t_override > 0;
+      p1 += row.res.t_p1 > 0;
+      p4 += row.res.t_p4 > 0;
+    }
+    assert_int_equal(fig.visits[RC_TS_OVERRIDE], ov);
+    assert_int_equal(fig.visits[RC_TS_PRESYNC], p1);
+    assert_int_equal(fig.visits[RC_TS_INDEX], p4);
+    assert_int_equal(fig.visits[RC_TS_PRESYNC], 10);
+    assert_int_equal(fig.visits[RC_TS_OVERRIDE], trig ? 10 : 0);
+    assert_int_equal(fig.visits[RC_TS_RETURN], 0);
+    rc_worker_free(w);
+    free(cand);
+    rc_tune_eval_free(e);
+  }
+}
+
+/* at a bound: within 1e-6 of the range */
+static void test_at_bound(void **state) {
+  (void)state;
+  assert_int_equal(rc_tune_at_bound(40, 40, 60), -1);
+  assert_int_equal(rc_tune_at_bound(40 + 1e-5, 40, 60), -1);
+  assert_int_equal(rc_tune_at_bound(40 + 1e-4, 40, 60), 0);
+  assert_int_equal(rc_tune_at_bound(50, 40, 60), 0);
+  assert_int_equal(rc_tune_at_bound(60 - 1e-5, 40, 60), 1);
+  assert_int_equal(rc_tune_at_bound(60, 40, 60), 1);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_threads_and_samples, setup, teardown),
@@ -532,6 +618,8 @@ int main(void) {
       cmocka_unit_test(test_con_reduce),
       cmocka_unit_test_setup_teardown(test_con_toy, setup, teardown),
       cmocka_unit_test_setup_teardown(test_points, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_visits, setup, teardown),
+      cmocka_unit_test(test_at_bound),
       cmocka_unit_test_setup_teardown(test_optimizer_from_spec, setup, teardown),
       cmocka_unit_test_setup_teardown(test_short_run, setup, teardown),
   };
