@@ -139,11 +139,47 @@ static void test_bad_file(void **state) {
   rc_tune_job_free(job);
 }
 
+/* the shipped block-out example: its start calibration blocks out at both
+ * points (a small set here), and the gains of docs/tune.md remove them */
+static void test_blockout_example(void **state) {
+  (void)state;
+  rc_tune_job *job = NULL;
+  rc_diag diag = {{0}};
+  rc_status st = rc_tune_job_load(
+      &job, RC_SOURCE_DIR "/params/scenarios/downshift_3_2_blockout_tune.yaml", &diag);
+  if (st == RC_OK) st = rc_tune_job_prepare(job, &diag);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(job->n_pts, 2);
+  double w[2] = {1, 1};
+  rc_tune_eval *e = NULL;
+  st = rc_tune_eval_new_points(2, (const rc_param_set *const *)job->pt_set,
+                               (const rc_spread_set *const *)job->pt_spread, w, job->spec,
+                               job->spec->plan, 1, 24, 2, &e, &diag);
+  assert_int_equal(st, RC_OK);
+  double x[RC_TUNE_MAX];
+  for (int i = 0; i < job->spec->n; i++) x[i] = job->spec->t[i].start;
+  rc_tune_figures f;
+  rc_tune_eval_run(e, x, &f);
+  assert_true(rc_tune_eval_point(e, 0)->blockouts > 0);
+  assert_true(rc_tune_eval_point(e, 1)->blockouts > 0);
+  assert_false(f.con_all_ok);
+  /* the tuned gains of docs/tune.md: no block-out, every constraint holds */
+  const double tuned[4] = {48.4092, 208.795, 33976.6, 0.367486};
+  rc_tune_eval_run(e, tuned, &f);
+  assert_int_equal(f.blockouts, 0);
+  assert_true(f.con_all_ok);
+  assert_int_equal(f.visits[RC_TS_OVERRIDE], 0); /* I_override not identified */
+  rc_tune_eval_free(e);
+  rc_tune_job_free(job);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_stopped_at_once, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_bad_file, fx_setup, fx_teardown),
+      cmocka_unit_test(test_blockout_example),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

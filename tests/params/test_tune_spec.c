@@ -450,6 +450,15 @@ static void test_shipped(void **state) {
     assert_int_equal(f->sp.s[2].element, i == 0 ? RC_SHAFT_EVEN : RC_SHAFT_ODD);
     assert_close(f->sp.s[2].hi / f->sp.s[2].lo, 1.2 / 0.8, 1e-12);
   }
+  /* the block-out example: four constraints, two points, the cold one an overlay */
+  rc_status st = resolve(f, RC_SOURCE_DIR "/params/scenarios/downshift_3_2_blockout_tune.yaml");
+  if (st != RC_OK) print_error("%s\n", f->t->diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(f->spec.n_con, 4);
+  assert_int_equal(f->spec.con[0].metric, RC_TUNE_M_BLOCKOUT_RATE);
+  assert_int_equal(f->spec.n_pts, 2);
+  assert_has(f->spec.pts[1].path, "downshift_3_2_blockout_cold.yaml");
+  assert_true(f->t->set->p.I_override == 0.25);
 }
 
 /* the reference (the table of docs/tune.md): a header, one row per option in the
