@@ -59,18 +59,20 @@ rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
     if (st != RC_OK && !strstr(diag->msg, p->path)) {
       char msg[sizeof diag->msg];
       snprintf(msg, sizeof msg, "%s", diag->msg);
-      snprintf(diag->msg, sizeof diag->msg, "%s:%d: tune.points.%s.file: %.700s", p->file, p->line,
-               p->name, msg);
+      int w = snprintf(diag->msg, sizeof diag->msg, "%s:%d: tune.points.%s.file: %.700s", p->file,
+                       p->line, p->name, msg);
+      (void)w;
     }
     /* a tunable also spread at a point would not be the shared calibration */
     for (int i = 0; st == RC_OK && i < j->spec->n; i++)
       for (int s = 0; st == RC_OK && s < j->pt_spread[k]->n; s++)
         if (j->pt_spread[k]->s[s].id == j->spec->t[i].id) {
-          snprintf(diag->msg, sizeof diag->msg,
+          int w = snprintf(diag->msg, sizeof diag->msg,
                    "%s:%d: tune.points.%s.file: %s spreads the tunable %s (%s:%d); expected a "
                    "key that is either tuned or spread",
                    p->file, p->line, p->name, p->path, rc_param_infos[j->spec->t[i].id].path,
                    j->pt_spread[k]->s[s].file, j->pt_spread[k]->s[s].line);
+          (void)w;
           st = RC_ERR_VALUE;
         }
   }

@@ -122,7 +122,7 @@ typedef struct rc_tune_constraint {
   rc_tune_metric metric;
   rc_tune_cstat stat;
   double bound;
-  char text[64];       /* the bound as written ("0.5 m/s") */
+  char text[256];      /* the bound as written ("0.5 m/s") */
   char file[512];      /* where it was given */
   int line;
 } rc_tune_constraint;
