@@ -18,6 +18,7 @@ static const char rc_tune_usage[] =
     "                    [--seed S] [--out tuned.yaml] [--dcm tuned.dcm] [--db results.db]\n"
     "                    [--history FILE] [--validation-samples N] [--validation-seed S]\n"
     "                    [--threads T] [--force] [--json] [--quiet]\n"
+    "                    [--front METRIC:STAT [--front-size K]]\n"
     "\n"
     "Calibrates the controller gains of FILE named in its tune: section (any real\n"
     "controller key of SPEC 5, each within its lower and upper bound) with NLopt:\n"
@@ -57,6 +58,9 @@ static const char rc_tune_usage[] =
     "                          the --db file)\n"
     "  --threads T             worker threads (default: all cores)\n"
     "  --json                  print the result as one JSON object\n"
+    "  --front METRIC:STAT     also tune a trade-off front: the objective against that\n"
+    "                          constraint, tightened step by step (docs/tune.md)\n"
+    "  --front-size K          calibrations on the front (default 5, 2 .. 32)\n"
     "  --quiet                 no progress line\n"
     "  -h, --help              this text\n"
     "\n"
@@ -132,7 +136,33 @@ static void rc_json_figures(FILE *out, const rc_tune_figures *f, const char *pla
   rc_json_number(out, f->blockout_lo);
   fputs(", ", out);
   rc_json_number(out, f->blockout_hi);
-  fputs("]}", out);
+  fputs("]", out);
+  if (f->n_con > 0) {
+    fputs(", \"constraints\": [", out);
+    for (int k = 0; k < f->n_con; k++) {
+      fputs(k ? ", {\"value\": " : "{\"value\": ", out);
+      rc_json_number(out, f->con_value[k]);
+      fputs(", \"margin\": ", out);
+      rc_json_number(out, f->con_margin[k]);
+      fprintf(out, ", \"ok\": %s}", f->con_ok[k] ? "true" : "false");
+    }
+    fprintf(out, "], \"constraints_ok\": %s", f->con_all_ok ? "true" : "false");
+  }
+  fputs("}", out);
+}
+
+/* "v_ring p99 <= 0.5 m/s" */
+static void rc_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
+  snprintf(buf, size, "%s %s <= %s", rc_tune_metric_names[c->metric],
+           rc_tune_cstat_names[c->stat], c->text);
+}
+
+/* the constraints the tuned gains meet on the sample set and break on the
+ * validation set: true when there is none */
+static bool rc_validated(const rc_tune_summary *s) {
+  for (int k = 0; k < s->in_after.n_con; k++)
+    if (s->in_after.con_ok[k] && !s->val_after.con_ok[k]) return false;
+  return true;
 }
 
 /* ---- the command ---- */
@@ -143,11 +173,18 @@ typedef struct rc_tune_opts {
   bool have_samples, have_seed, have_maxeval, have_maxtime, have_val_samples, have_val_seed;
   int threads;
   bool force, json, quiet;
+  const char *front;            /* METRIC:STAT of a constraint, or NULL */
+  double front_size;
 } rc_tune_opts;
+
+/* the front of this run, for the printers (NULL: none) */
+static const rc_tune_front_point *rc_front_pts;
+static int rc_front_k, rc_front_con;
 
 static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
   memset(o, 0, sizeof *o);
   o->out = "tuned.yaml";
+  o->front_size = 5;
   o->threads = omp_get_num_procs();
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -156,6 +193,14 @@ static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
     if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
       fputs(rc_tune_usage, stdout);
       return 0;
+    } else if (!strcmp(a, "--front")) {
+      if (!has_arg || !strchr(argv[i + 1], ':'))
+        return rc_cli_usage_error("tune", "--front needs METRIC:STAT of a constraint of the "
+                                  "tune: section (E_f:mean, v_ring:p99)");
+      o->front = argv[++i];
+    } else if (!strcmp(a, "--front-size")) {
+      if (!has_arg || !rc_parse_whole(argv[++i], 2, RC_TUNE_FRONT_MAX, &o->front_size))
+        return rc_cli_usage_error("tune", "--front-size needs a whole number from 2 to 32");
     } else if (!strcmp(a, "--samples")) {
       if (!has_arg || !rc_parse_whole(argv[++i], 1, 1e9, &o->samples))
         return rc_cli_usage_error("tune", "--samples needs a whole number from 1 to 1000000000");
@@ -323,7 +368,13 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
     rc_json_number(out, r->start[i]);
     fputs(", \"tuned\": ", out);
     rc_json_number(out, r->tuned[i]);
-    fputs("}", out);
+    int ab = rc_tune_at_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
+    rc_tune_state ts = rc_tune_state_of(spec->t[i].id);
+    int64_t ran = r->sum.in_after.visits[ts];
+    fprintf(out, ", \"at_bound\": %s, \"state\": \"%s\", \"samples_in_state\": %lld, "
+            "\"identified\": %s}",
+            ab < 0 ? "\"lower\"" : ab > 0 ? "\"upper\"" : "null", rc_tune_state_names[ts],
+            (long long)ran, ran > 0 ? "true" : "false");
   }
   for (int pass = 0; pass < 2; pass++) {
     fputs(pass ? "}, \"tuned\": {" : "], \"start\": {", out);
@@ -335,7 +386,29 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
     }
   }
   const char *tp = rc_plan_names[spec->plan], *vp = rc_plan_names[spec->val_plan];
-  fputs("}, \"in_sample\": {\"before\": ", out);
+  if (spec->n_con > 0) {
+    fputs("}, \"constraints\": [", out);
+    for (int k = 0; k < spec->n_con; k++) {
+      const rc_tune_constraint *c = &spec->con[k];
+      char label[160];
+      rc_con_label(c, label, sizeof label);
+      fputs(k ? ", {\"metric\": " : "{\"metric\": ", out);
+      rc_json_string(out, rc_tune_metric_names[c->metric]);
+      fputs(", \"stat\": ", out);
+      rc_json_string(out, rc_tune_cstat_names[c->stat]);
+      fputs(", \"unit\": ", out);
+      rc_json_string(out, rc_tune_metric_units[c->metric]);
+      fputs(", \"bound\": ", out);
+      rc_json_number(out, c->bound);
+      fputs(", \"label\": ", out);
+      rc_json_string(out, label);
+      fputs("}", out);
+    }
+    fprintf(out, "], \"validated\": %s", rc_validated(&r->sum) ? "true" : "false");
+    fputs(", \"in_sample\": {\"before\": ", out);
+  } else {
+    fputs("}, \"in_sample\": {\"before\": ", out);
+  }
   rc_json_figures(out, &r->sum.in_before, tp, spec->seed);
   fputs(", \"after\": ", out);
   rc_json_figures(out, &r->sum.in_after, tp, spec->seed);
@@ -343,7 +416,76 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
   rc_json_figures(out, &r->sum.val_before, vp, spec->val_seed);
   fputs(", \"after\": ", out);
   rc_json_figures(out, &r->sum.val_after, vp, spec->val_seed);
-  fputs("}, \"outputs\": {\"overlay\": ", out);
+  if (job->n_pts > 0) {
+    fputs("}, \"points\": [", out);
+    for (int k = 0; k < job->n_pts; k++) {
+      const rc_tune_point *p = &spec->pts[k];
+      fputs(k ? ", {\"name\": " : "{\"name\": ", out);
+      rc_json_string(out, p->name);
+      fputs(", \"file\": ", out);
+      rc_json_string(out, p->path);
+      fputs(", \"weight\": ", out);
+      rc_json_number(out, p->weight);
+      fputs(", \"in_sample\": {\"before\": ", out);
+      rc_json_figures(out, &r->pt[0][k], tp, spec->seed);
+      fputs(", \"after\": ", out);
+      rc_json_figures(out, &r->pt[1][k], tp, spec->seed);
+      fputs("}, \"validation\": {\"before\": ", out);
+      rc_json_figures(out, &r->pt[2][k], vp, spec->val_seed);
+      fputs(", \"after\": ", out);
+      rc_json_figures(out, &r->pt[3][k], vp, spec->val_seed);
+      fputs("}}", out);
+    }
+    fputs("]", out);
+  } else {
+    fputs("}", out);
+  }
+  if (rc_front_pts) {
+    const rc_tune_constraint *c = &spec->con[rc_front_con];
+    fputs(", \"front\": {\"metric\": ", out);
+    rc_json_string(out, rc_tune_metric_names[c->metric]);
+    fputs(", \"stat\": ", out);
+    rc_json_string(out, rc_tune_cstat_names[c->stat]);
+    fputs(", \"unit\": ", out);
+    rc_json_string(out, rc_tune_metric_units[c->metric]);
+    fputs(", \"start\": {\"objective\": ", out);
+    rc_json_number(out, r->sum.in_before.objective);
+    fputs(", \"value\": ", out);
+    rc_json_number(out, r->sum.in_before.con_value[rc_front_con]);
+    fputs(", \"val_objective\": ", out);
+    rc_json_number(out, r->sum.val_before.objective);
+    fputs(", \"val_value\": ", out);
+    rc_json_number(out, r->sum.val_before.con_value[rc_front_con]);
+    fputs("}, \"points\": [", out);
+    for (int i = 0; i < rc_front_k; i++) {
+      const rc_tune_front_point *p = &rc_front_pts[i];
+      fputs(i ? ", {\"bound\": " : "{\"bound\": ", out);
+      rc_json_number(out, p->bound);
+      fputs(", \"objective\": ", out);
+      rc_json_number(out, p->in.objective);
+      fputs(", \"value\": ", out);
+      rc_json_number(out, p->in.con_value[rc_front_con]);
+      fputs(", \"val_objective\": ", out);
+      rc_json_number(out, p->val.objective);
+      fputs(", \"val_value\": ", out);
+      rc_json_number(out, p->val.con_value[rc_front_con]);
+      fprintf(out, ", \"feasible\": %s, \"evaluations\": %d, \"overlay\": ",
+              p->in.con_all_ok ? "true" : "false", p->evaluations);
+      rc_json_string(out, p->overlay);
+      fputs(", \"dcm\": ", out);
+      rc_json_string(out, p->dcm);
+      fputs(", \"tuned\": {", out);
+      for (int t = 0; t < spec->n; t++) {
+        if (t) fputs(", ", out);
+        rc_json_string(out, rc_param_infos[spec->t[t].id].path);
+        fputs(": ", out);
+        rc_json_number(out, p->x[t]);
+      }
+      fputs("}}", out);
+    }
+    fputs("]}", out);
+  }
+  fputs(", \"outputs\": {\"overlay\": ", out);
   rc_json_string(out, job->out);
   fputs(", \"dcm\": ", out);
   rc_json_string(out, job->dcm);
@@ -365,6 +507,11 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
   printf("objective: %s of t_engage (t_penalty %.6g s) + %.6g s * blockout_rate",
          rc_tune_stat_names[spec->objective], spec->t_penalty, spec->w_blockout);
   if (spec->has_max_blockout) printf(", subject to blockout_rate <= %.6g", spec->max_blockout_rate);
+  for (int k = 0; k < spec->n_con; k++) {
+    char label[160];
+    rc_con_label(&spec->con[k], label, sizeof label);
+    printf("%s%s", k || spec->has_max_blockout ? ", " : ", subject to ", label);
+  }
   printf("\n\n  %-32s %-8s %12s %12s %12s %12s\n", "tunable", "unit", "lower", "upper", "start",
          "tuned");
   for (int i = 0; i < spec->n; i++) {
@@ -372,17 +519,92 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
     printf("  %-32s %-8s %12.6g %12.6g %12.6g %12.6g\n", info->path, info->unit, spec->t[i].lower,
            spec->t[i].upper, r->start[i], r->tuned[i]);
   }
+  /* where each gain ended and whether the set exercised it */
+  bool any = false;
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    int ab = rc_tune_at_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
+    rc_tune_state ts = rc_tune_state_of(spec->t[i].id);
+    int64_t ran = r->sum.in_after.visits[ts];
+    if (ran == 0) {
+      printf("%s  NOT IDENTIFIED: %s: no sample of the tuning set ran %s (0 of %lld); its "
+             "tuned value is arbitrary, leave it out or spread what makes %s happen\n",
+             any ? "" : "\n", info->path, rc_tune_state_names[ts], (long long)r->sum.in_after.n,
+             rc_tune_state_names[ts]);
+      any = true;
+    } else if (ab != 0) {
+      printf("%s  at %s bound: %s = %.6g %s (%lld of %lld samples ran %s); widen the bound if "
+             "the limit it stands for allows\n",
+             any ? "" : "\n", ab < 0 ? "its lower" : "its upper", info->path, r->tuned[i],
+             info->unit, (long long)ran, (long long)r->sum.in_after.n, rc_tune_state_names[ts]);
+      any = true;
+    }
+  }
   printf("\n  %-11s %-7s %7s %7s %13s %13s %13s   %s\n", "sample set", "gains", "n", "engaged",
          "objective", "mean t_engage", "p95 t_engage", "block-out rate (95 % interval)");
   rc_print_figures("in-sample", "before", &r->sum.in_before);
   rc_print_figures("in-sample", "after", &r->sum.in_after);
   rc_print_figures("validation", "before", &r->sum.val_before);
   rc_print_figures("validation", "after", &r->sum.val_after);
+  for (int k = 0; k < job->n_pts; k++) {
+    printf("  point %s (weight %g, %s):\n", spec->pts[k].name, spec->pts[k].weight,
+           spec->pts[k].path);
+    static const char *const sets[4][2] = {
+        {"in-sample", "before"}, {"in-sample", "after"}, {"validation", "before"},
+        {"validation", "after"}};
+    for (int i = 0; i < 4; i++) rc_print_figures(sets[i][0], sets[i][1], &r->pt[i][k]);
+  }
   printf("  in-sample: %lld samples (%s, seed %lld); validation: %lld samples (%s, seed %lld), "
          "%.1f s\n",
          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
          (long long)spec->val_samples, rc_plan_names[spec->val_plan], (long long)spec->val_seed,
          r->t_val);
+  if (spec->n_con > 0) {
+    const rc_tune_figures *f[4] = {&r->sum.in_before, &r->sum.in_after, &r->sum.val_before,
+                                   &r->sum.val_after};
+    printf("\n  %-34s %-5s %23s %23s %23s %23s\n", "constraint (value, margin)", "unit",
+           "in-sample before", "in-sample after", "validation before", "validation after");
+    for (int k = 0; k < spec->n_con; k++) {
+      char label[160];
+      rc_con_label(&spec->con[k], label, sizeof label);
+      printf("  %-34s %-5s", label, rc_tune_metric_units[spec->con[k].metric]);
+      for (int j = 0; j < 4; j++) {
+        char cell[64];
+        snprintf(cell, sizeof cell, "%.5g (%+.3g)%s", f[j]->con_value[k], f[j]->con_margin[k],
+                 f[j]->con_ok[k] ? "" : " !");
+        printf(" %23s", cell);
+      }
+      printf("\n");
+    }
+    for (int k = 0; k < spec->n_con; k++) {
+      if (!(r->sum.in_after.con_ok[k] && !r->sum.val_after.con_ok[k])) continue;
+      char label[160];
+      rc_con_label(&spec->con[k], label, sizeof label);
+      printf("  NOT VALIDATED: the tuned gains meet %s on the sample set (%.5g) but break it on "
+             "the validation set (%.5g)\n",
+             label, r->sum.in_after.con_value[k], r->sum.val_after.con_value[k]);
+    }
+    if (!r->sum.in_after.con_all_ok)
+      printf("  the tuned gains break a constraint on the sample set: no gains within the bounds "
+             "met them all (marked !)\n");
+  }
+  if (rc_front_pts) {
+    const rc_tune_constraint *c = &spec->con[rc_front_con];
+    printf("\n  trade-off front: objective against %s %s [%s]\n", rc_tune_metric_names[c->metric],
+           rc_tune_cstat_names[c->stat], rc_tune_metric_units[c->metric]);
+    printf("  %-6s %12s %14s %12s %14s %12s  %s\n", "point", "bound", "objective", "value",
+           "val objective", "val value", "overlay");
+    printf("  %-6s %12s %14.6g %12.6g %14.6g %12.6g  %s\n", "start", "-",
+           r->sum.in_before.objective, r->sum.in_before.con_value[rc_front_con],
+           r->sum.val_before.objective, r->sum.val_before.con_value[rc_front_con], "-");
+    for (int i = 0; i < rc_front_k; i++) {
+      const rc_tune_front_point *p = &rc_front_pts[i];
+      printf("  %-6d %12.6g %14.6g %12.6g %14.6g %12.6g  %s%s\n", i + 1, p->bound,
+             p->in.objective, p->in.con_value[rc_front_con], p->val.objective,
+             p->val.con_value[rc_front_con], p->overlay,
+             p->in.con_all_ok ? "" : "  (infeasible)");
+    }
+  }
   printf("\nwrote %s (railcal sim %s), %s, %s%s%s\n", job->out, job->out, job->dcm, job->history,
          job->db ? ", " : "", job->db ? job->db : "");
 }
@@ -408,6 +630,38 @@ int rc_cmd_tune(int argc, char **argv) {
     goto cleanup;
   }
 
+  /* --front: one of the constraints */
+  int front_con = -1;
+  if (o.front) {
+    char list[1024] = "";
+    for (int k = 0; k < job->spec->n_con; k++) {
+      const rc_tune_constraint *c = &job->spec->con[k];
+      char name[96];
+      snprintf(name, sizeof name, "%s:%s", rc_tune_metric_names[c->metric],
+               rc_tune_cstat_names[c->stat]);
+      if (!strcmp(name, o.front) && front_con < 0) front_con = k;
+      snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "", name);
+    }
+    if (front_con < 0) {
+      fprintf(stderr,
+              "railcal tune: --front %s: not a constraint of %s's tune: section (%s); expected "
+              "%s%s\n",
+              o.front, o.file, job->spec->section_where,
+              list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
+                                    "{E_f: {mean: 90 J}}",
+              list);
+      code = 2;
+      goto cleanup;
+    }
+    if (job->spec->con[front_con].bound == 0) {
+      fprintf(stderr, "railcal tune: --front %s: the bound is 0 (%s:%d), it cannot be tightened; "
+              "expected a constraint with a bound above its best value\n",
+              o.front, job->spec->con[front_con].file, job->spec->con[front_con].line);
+      code = 2;
+      goto cleanup;
+    }
+  }
+
   /* the outputs: refused before any work when they exist */
   if (o.dcm)
     snprintf(dcm_path, sizeof dcm_path, "%s", o.dcm);
@@ -426,6 +680,16 @@ int rc_cmd_tune(int argc, char **argv) {
       (code = rc_check_output(history_path, "--history", o.force, o.file)))
     goto cleanup;
   if (o.db && (code = rc_check_output(o.db, "--db", true, o.file))) goto cleanup;
+  for (int i = 1; o.front && i <= (int)o.front_size; i++) {
+    char fp[4200];
+    const char *paths[2] = {o.out, dcm_path};
+    for (int w = 0; w < 2; w++) {
+      const char *dot = strrchr(paths[w], '.'), *slash = strrchr(paths[w], '/');
+      if (!dot || (slash && dot < slash)) dot = paths[w] + strlen(paths[w]);
+      snprintf(fp, sizeof fp, "%.*s_front%d%s", (int)(dot - paths[w]), paths[w], i, dot);
+      if ((code = rc_check_output(fp, w ? "--dcm" : "--out", o.force, o.file))) goto cleanup;
+    }
+  }
 
   job->out = o.out;
   job->dcm = dcm_path;
@@ -459,6 +723,18 @@ int rc_cmd_tune(int argc, char **argv) {
     else
       code = 1;
     goto cleanup;
+  }
+  static rc_tune_front_point front[RC_TUNE_FRONT_MAX];
+  if (o.front && !r.stopped) {
+    st = rc_tune_job_front(job, &r, front_con, (int)o.front_size, front, &diag);
+    if (st != RC_OK) {
+      fprintf(stderr, "railcal tune: the front: %s\n", diag.msg);
+      code = 1;
+      goto cleanup;
+    }
+    rc_front_pts = front;
+    rc_front_k = (int)o.front_size;
+    rc_front_con = front_con;
   }
   if (o.json)
     rc_print_json(job, &r);

@@ -24,6 +24,14 @@ struct rc_tune_eval {
   double *t_engage;         /* per sample: t_engage (NaN unless engaged) */
   rc_outcome *outcome;
   double *scratch;
+  double *col[RC_TUNE_CON_MAX];  /* per constraint: its metric per sample */
+  unsigned char *visit;          /* per sample: bit s set when it ran state s */
+  /* a multi-point evaluator: the points' own evaluators (n_pts > 0) */
+  int n_pts;
+  rc_tune_eval *pt[RC_TUNE_PTS_MAX];
+  double weight[RC_TUNE_PTS_MAX];
+  rc_tune_figures pt_fig[RC_TUNE_PTS_MAX];
+  double *all_scratch;
 };
 
 rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spread,
@@ -48,6 +56,9 @@ rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spr
   e->outcome = malloc(sizeof *e->outcome * (size_t)n);
   e->scratch = malloc(sizeof *e->scratch * (size_t)n);
   if (!e->cand || !e->workers || !e->t_engage || !e->outcome || !e->scratch) goto nomem;
+  for (int k = 0; k < spec->n_con; k++)
+    if (!(e->col[k] = malloc(sizeof *e->col[k] * (size_t)n))) goto nomem;
+  if (!(e->visit = calloc((size_t)n, 1))) goto nomem;
   *e->cand = *nominal;
   rc_status st = rc_batch_ctx_init(&e->ctx, e->cand, spread, plan, seed, (uint64_t)n, diag);
   if (st != RC_OK) {
@@ -64,14 +75,117 @@ nomem:
   return RC_ERR_NOMEM;
 }
 
+rc_status rc_tune_eval_new_points(int n_pts, const rc_param_set *const *nominal,
+                                  const rc_spread_set *const *spread, const double *weight,
+                                  const rc_tune_spec *spec, rc_plan plan, uint64_t seed,
+                                  int64_t n, int threads, rc_tune_eval **out, rc_diag *diag) {
+  *out = NULL;
+  if (n_pts < 1 || n_pts > RC_TUNE_PTS_MAX || n < 1) {
+    snprintf(diag->msg, sizeof diag->msg, "%d operating points, %lld samples; expected 1 .. %d, "
+             "at least one", n_pts, (long long)n, RC_TUNE_PTS_MAX);
+    return RC_ERR_VALUE;
+  }
+  rc_tune_eval *e = calloc(1, sizeof *e);
+  if (!e) goto nomem;
+  e->spec = *spec;
+  e->n_pts = n_pts;
+  e->n = n * n_pts;
+  e->threads = threads;
+  e->all_scratch = malloc(sizeof *e->all_scratch * (size_t)e->n);
+  if (!e->all_scratch) goto nomem;
+  for (int k = 0; k < n_pts; k++) {
+    e->weight[k] = weight[k];
+    rc_status st =
+        rc_tune_eval_new(nominal[k], spread[k], spec, plan, seed, n, threads, &e->pt[k], diag);
+    if (st != RC_OK) {
+      rc_tune_eval_free(e);
+      return st;
+    }
+  }
+  *out = e;
+  return RC_OK;
+nomem:
+  rc_tune_eval_free(e);
+  snprintf(diag->msg, sizeof diag->msg, "out of memory for %d points", n_pts);
+  return RC_ERR_NOMEM;
+}
+
+int rc_tune_eval_points(const rc_tune_eval *e) { return e->n_pts; }
+
+void rc_tune_eval_set_spec(rc_tune_eval *e, const rc_tune_spec *spec) {
+  e->spec = *spec;
+  for (int k = 0; k < e->n_pts; k++) rc_tune_eval_set_spec(e->pt[k], spec);
+}
+
+const rc_tune_figures *rc_tune_eval_point(const rc_tune_eval *e, int k) {
+  return k >= 0 && k < e->n_pts ? &e->pt_fig[k] : NULL;
+}
+
+void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures *f,
+                     const double *weight, const double *const *t_engage, double *scratch,
+                     rc_tune_figures *out) {
+  memset(out, 0, sizeof *out);
+  double sum_t = 0;
+  int64_t m = 0;
+  out->constraint = -INFINITY;
+  out->n_con = spec->n_con;
+  out->con_all_ok = true;
+  for (int c = 0; c < spec->n_con; c++) {
+    out->con_value[c] = -INFINITY;
+    out->con_ok[c] = true;
+  }
+  for (int k = 0; k < n_pts; k++) {
+    const rc_tune_figures *p = &f[k];
+    out->n += p->n;
+    out->engaged += p->engaged;
+    out->blockouts += p->blockouts;
+    out->objective += weight[k] * p->objective;
+    out->statistic += weight[k] * p->statistic;
+    if (p->constraint > out->constraint) out->constraint = p->constraint;
+    if (p->infeasible && !out->infeasible) {
+      out->infeasible = true;
+      snprintf(out->why, sizeof out->why, "%s", p->why);
+    }
+    out->con_all_ok &= p->con_all_ok;
+    for (int s = 0; s < RC_TS_COUNT; s++) out->visits[s] += p->visits[s];
+    for (int c = 0; c < spec->n_con; c++) {
+      double v = p->con_value[c];
+      if (isnan(v) || isnan(out->con_value[c]))
+        out->con_value[c] = NAN;
+      else if (v > out->con_value[c])
+        out->con_value[c] = v;
+      out->con_ok[c] &= p->con_ok[c];
+    }
+    for (int64_t i = 0; i < p->n; i++)
+      if (isfinite(t_engage[k][i])) {
+        sum_t += t_engage[k][i];
+        scratch[m++] = t_engage[k][i];
+      }
+  }
+  for (int c = 0; c < spec->n_con; c++) out->con_margin[c] = spec->con[c].bound - out->con_value[c];
+  if (!(spec->has_max_blockout || spec->n_con > 0)) out->constraint = 0;
+  out->blockout_rate = out->n > 0 ? (double)out->blockouts / (double)out->n : NAN;
+  rc_wilson((long)out->blockouts, (long)out->n, RC_Z95, &out->blockout_lo, &out->blockout_hi);
+  out->mean_t_engage = out->engaged > 0 ? sum_t / (double)m : NAN;
+  out->p95_t_engage = m > 0 ? rc_tune_statistic(RC_TUNE_P95, scratch, (size_t)m) : NAN;
+  if (out->infeasible) {
+    out->mean_t_engage = out->p95_t_engage = out->blockout_rate = NAN;
+    out->blockout_lo = out->blockout_hi = NAN;
+  }
+}
+
 void rc_tune_eval_free(rc_tune_eval *e) {
   if (!e) return;
+  for (int k = 0; k < e->n_pts; k++) rc_tune_eval_free(e->pt[k]);
+  free(e->all_scratch);
   for (int k = 0; e->workers && k < e->threads; k++) rc_worker_free(e->workers[k]);
   free(e->workers);
   free(e->cand);
   free(e->t_engage);
   free(e->outcome);
   free(e->scratch);
+  for (int k = 0; k < RC_TUNE_CON_MAX; k++) free(e->col[k]);
+  free(e->visit);
   free(e);
 }
 
@@ -119,15 +233,129 @@ void rc_tune_reduce(const rc_tune_spec *spec, const double *t_engage, const rc_o
   out->p95_t_engage = m > 0 ? rc_tune_statistic(RC_TUNE_P95, scratch, (size_t)m) : NAN;
 }
 
-/* a sample's outcome and t_engage, by its index */
+double rc_tune_metric_value(const rc_result *r, rc_tune_metric m) {
+  switch (m) {
+#define RC_TUNE_METRIC_CASE_(field, unit, text) \
+  case RC_TUNE_M_##field:                       \
+    return r->field;
+    RC_RESULT_METRICS(RC_TUNE_METRIC_CASE_)
+#undef RC_TUNE_METRIC_CASE_
+  default:
+    return NAN;
+  }
+}
+
+double rc_tune_con_statistic(rc_tune_cstat stat, double *v, size_t n) {
+  rc_describe d;
+  rc_describe_values(v, n, &d);
+  size_t m = (size_t)d.n;
+  if (m == 0) return NAN;
+  switch (stat) {
+  case RC_TUNE_CS_MEAN: {
+    /* summed in sorted order (deterministic: the order of the values only) */
+    double sum = 0;
+    for (size_t i = 0; i < m; i++) sum += v[i];
+    return sum / (double)m;
+  }
+  case RC_TUNE_CS_P50: return d.p50;
+  case RC_TUNE_CS_P90: return d.p90;
+  case RC_TUNE_CS_P95: return d.p95;
+  case RC_TUNE_CS_P99: return d.p99;
+  case RC_TUNE_CS_MAX: return d.max;
+  case RC_TUNE_CS_CVAR95: {
+    size_t k = (m + 19) / 20;
+    double sum = 0;
+    for (size_t i = m - k; i < m; i++) sum += v[i];
+    return sum / (double)k;
+  }
+  default: return NAN;
+  }
+}
+
+void rc_tune_reduce_constraints(const rc_tune_spec *spec, const double *const *cols, int64_t n,
+                                double *scratch, rc_tune_figures *out) {
+  out->n_con = spec->n_con;
+  double g = spec->has_max_blockout ? out->constraint : -INFINITY;
+  bool all = !spec->has_max_blockout || out->constraint <= 0;
+  for (int k = 0; k < spec->n_con; k++) {
+    const rc_tune_constraint *c = &spec->con[k];
+    double v = NAN;
+    if (out->infeasible)
+      v = NAN;
+    else if (c->stat == RC_TUNE_CS_RATE)
+      v = out->blockout_rate;
+    else if (c->stat == RC_TUNE_CS_UPPER95)
+      v = out->blockout_hi;
+    else {
+      memcpy(scratch, cols[k], sizeof *scratch * (size_t)n);
+      v = rc_tune_con_statistic(c->stat, scratch, (size_t)n);
+    }
+    double scale = c->bound != 0 ? fabs(c->bound) : 1.0;
+    double gk = isnan(v) ? 1.0 : (v - c->bound) / scale;
+    out->con_value[k] = v;
+    out->con_margin[k] = c->bound - v;
+    out->con_ok[k] = v <= c->bound;
+    all &= out->con_ok[k];
+    if (gk > g) g = gk;
+  }
+  if (spec->n_con > 0) out->constraint = g;
+  out->con_all_ok = all && !out->infeasible;
+}
+
+/* a sample's outcome, t_engage and constraint metrics, by its index */
 static void rc_keep_sample(void *user, uint64_t i, const rc_sample_row *row) {
   rc_tune_eval *e = user;
   e->outcome[i] = row->res.outcome;
   e->t_engage[i] = row->res.outcome == RC_OUTCOME_ENGAGED ? row->res.t_engage : NAN;
+  for (int k = 0; k < e->spec.n_con; k++)
+    e->col[k][i] = rc_tune_metric_value(&row->res, e->spec.con[k].metric);
+  const rc_result *r = &row->res;
+  unsigned v = 0;
+  if (r->t_p1 > 0) v |= 1u << RC_TS_PRESYNC;
+  if (r->t_p2 > 0) v |= 1u << RC_TS_SYNC;
+  if (r->t_p3 > 0) v |= 1u << RC_TS_UNBLOCK;
+  if (r->t_p4 > 0) v |= 1u << RC_TS_INDEX;
+  if (r->t_override > 0) v |= 1u << RC_TS_OVERRIDE;
+  if (e->cand->p.mode == RC_MODE_SINGLE_PI) v |= 1u << RC_TS_SINGLE;
+  if (e->cand->p.command == RC_CMD_NEUTRAL) v |= 1u << RC_TS_RETURN;
+  e->visit[i] = (unsigned char)v;
+}
+
+const char *const rc_tune_state_names[RC_TS_COUNT] = {"PRESYNC", "SYNC",   "UNBLOCK", "INDEX",
+                                                      "OVERRIDE", "RETURN", "SINGLE"};
+
+rc_tune_state rc_tune_state_of(rc_param_id id) {
+  const char *path = rc_param_infos[id].path;
+  static const struct {
+    const char *prefix;
+    rc_tune_state s;
+  } map[] = {{"controller.presync.", RC_TS_PRESYNC},   {"controller.sync.", RC_TS_SYNC},
+             {"controller.unblock.", RC_TS_UNBLOCK},   {"controller.index.", RC_TS_INDEX},
+             {"controller.override.", RC_TS_OVERRIDE}, {"controller.ret.", RC_TS_RETURN},
+             {"controller.single_pi.", RC_TS_SINGLE}};
+  for (size_t k = 0; k < sizeof map / sizeof map[0]; k++)
+    if (!strncmp(path, map[k].prefix, strlen(map[k].prefix))) return map[k].s;
+  return RC_TS_SINGLE;
+}
+
+int rc_tune_at_bound(double value, double lower, double upper) {
+  double tol = 1e-6 * (upper - lower);
+  if (value <= lower + tol) return -1;
+  if (value >= upper - tol) return 1;
+  return 0;
 }
 
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
   rc_diag vd;
+  if (e->n_pts > 0) {
+    const double *t[RC_TUNE_PTS_MAX];
+    for (int k = 0; k < e->n_pts; k++) {
+      rc_tune_eval_run(e->pt[k], x, &e->pt_fig[k]);
+      t[k] = e->pt[k]->t_engage;
+    }
+    rc_tune_combine(&e->spec, e->n_pts, e->pt_fig, e->weight, t, e->all_scratch, out);
+    return;
+  }
   *e->cand = *e->nominal;
   rc_tune_apply(&e->spec, x, &e->cand->p);
   if (rc_params_validate(e->cand, &vd) != RC_OK) {
@@ -144,18 +372,25 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
       e->t_engage[i] = NAN;
       e->outcome[i] = RC_OUTCOME_NUMERIC;
     }
+    rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
+    if (e->spec.n_con > 0) out->constraint = 1.0;
     return;
   }
   for (int k = 0; k < e->threads; k++) e->workers[k]->set = *e->cand;
   rc_batch_map(&e->ctx, e->workers, e->threads, 0, (uint64_t)e->n, rc_keep_sample, e);
   rc_tune_reduce(&e->spec, e->t_engage, e->outcome, e->n, e->scratch, out);
+  rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
+  for (int64_t i = 0; i < e->n; i++)
+    for (int s = 0; s < RC_TS_COUNT; s++) out->visits[s] += (e->visit[i] >> s) & 1u;
 }
 
 double rc_tune_eval_t_engage(const rc_tune_eval *e, int64_t i) {
+  if (e->n_pts > 0) return NAN;
   return i >= 0 && i < e->n ? e->t_engage[i] : NAN;
 }
 
 rc_outcome rc_tune_eval_outcome(const rc_tune_eval *e, int64_t i) {
+  if (e->n_pts > 0) return RC_OUTCOME_NUMERIC;
   return i >= 0 && i < e->n ? e->outcome[i] : RC_OUTCOME_NUMERIC;
 }
 
@@ -193,7 +428,7 @@ rc_status rc_tune_optimizer_new(const rc_tune_spec *spec, rc_optim **out, rc_dia
   rc_optim *o = NULL;
   rc_status st = rc_optim_new(spec->n, lo, hi, &o, diag);
   if (st != RC_OK) return st;
-  st = rc_optim_set_constraint(o, spec->has_max_blockout);
+  st = rc_optim_set_constraint(o, spec->has_max_blockout || spec->n_con > 0);
   if (st == RC_OK) st = rc_optim_set_algorithm(o, spec->algorithm, diag);
   if (st == RC_OK) st = rc_optim_set_maxeval(o, spec->maxeval);
   if (st == RC_OK) st = rc_optim_set_maxtime(o, spec->maxtime);

@@ -15,7 +15,11 @@
  *   statistic  mean, p95 (type-7 quantile) or cvar95 (mean of the ceil(N/20)
  *              largest t_i) of the t_i
  *   objective  statistic + w_blockout * blockout_rate
- *   constraint blockout_rate - max_blockout_rate (feasible <= 0)
+ *   constraint blockout_rate - max_blockout_rate (feasible <= 0); with
+ *              constraints: (spec->con) the largest of that and of every
+ *              (value_k - bound_k) / |bound_k| (bound 0: / 1), a NaN value
+ *              (no sample defines the metric) counting 1: one inequality for
+ *              NLopt that holds when every constraint does
  *   infeasible gains: objective 2 t_penalty + w_blockout and constraint 1,
  *              worse than any gains that can be simulated
  * The figures reported with them: the mean and p95 of t_engage over the
@@ -36,6 +40,33 @@
 /* the history's aux figures of rc_optim_eval */
 enum { RC_TUNE_AUX_MEAN = 0, RC_TUNE_AUX_P95 = 1, RC_TUNE_AUX_BLOCKOUT = 2 };
 
+/* the controller states a tunable belongs to, for "how many samples ran it":
+ * a sample ran PRESYNC when t_p1 > 0, SYNC when t_p2 > 0, UNBLOCK when t_p3 >
+ * 0, INDEX when t_p4 > 0, OVERRIDE when t_override > 0 (the plant phases the
+ * supervisor's states drive, from rc_result); SINGLE: every sample under
+ * single_pi; RETURN never in an engagement (the neutral direction: every
+ * sample) */
+typedef enum rc_tune_state {
+  RC_TS_PRESYNC,
+  RC_TS_SYNC,
+  RC_TS_UNBLOCK,
+  RC_TS_INDEX,
+  RC_TS_OVERRIDE,
+  RC_TS_RETURN,
+  RC_TS_SINGLE,
+  RC_TS_COUNT
+} rc_tune_state;
+
+/* "PRESYNC", ... */
+extern const char *const rc_tune_state_names[RC_TS_COUNT];
+
+/* the state that uses tunable id */
+rc_tune_state rc_tune_state_of(rc_param_id id);
+
+/* a tuned value at (within 1e-6 of the range from) a bound: -1 lower, 1 upper,
+ * 0 inside */
+int rc_tune_at_bound(double value, double lower, double upper);
+
 /* one gain set over one sample set; times in s */
 typedef struct rc_tune_figures {
   int64_t n;               /* samples */
@@ -49,6 +80,13 @@ typedef struct rc_tune_figures {
   double blockout_rate;
   double blockout_lo, blockout_hi;  /* 95 % Wilson interval */
   bool infeasible;         /* the gains fail the parameter checks: nothing simulated */
+  int n_con;               /* the spec's constraints (spec->con) */
+  double con_value[RC_TUNE_CON_MAX];   /* the statistic of the metric (SI; NaN: no sample
+                                        * defines it, or infeasible gains) */
+  double con_margin[RC_TUNE_CON_MAX];  /* bound - value (>= 0: it holds) */
+  bool con_ok[RC_TUNE_CON_MAX];        /* value <= bound */
+  bool con_all_ok;                     /* every constraint (and max_blockout_rate) holds */
+  int64_t visits[RC_TS_COUNT];         /* samples that ran each state (rc_tune_state) */
   char why[1024];          /* the check that failed */
 } rc_tune_figures;
 
@@ -60,6 +98,36 @@ rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spr
                            const rc_tune_spec *spec, rc_plan plan, uint64_t seed, int64_t n,
                            int threads, rc_tune_eval **out, rc_diag *diag);
 void rc_tune_eval_free(rc_tune_eval *e);
+
+/* an evaluator over several operating points (spec->n_pts of them, or any n_pts
+ * >= 1): point k's nominal set and spreads, each with its own sample set of the
+ * same plan, seed and n. The figures of a run: objective = sum of weight_k *
+ * objective_k, statistic likewise; counts, block-out rate (with its Wilson
+ * interval) and the t_engage figures over all samples of all points; the
+ * combined constraint the largest of the points' (every constraint must hold
+ * at every point); each constraint's value the worst over the points (NaN when
+ * one is NaN), ok when it holds at all. Evaluated point by point, each
+ * bit-identical for any thread count. */
+rc_status rc_tune_eval_new_points(int n_pts, const rc_param_set *const *nominal,
+                                  const rc_spread_set *const *spread, const double *weight,
+                                  const rc_tune_spec *spec, rc_plan plan, uint64_t seed,
+                                  int64_t n, int threads, rc_tune_eval **out, rc_diag *diag);
+
+/* operating points of an evaluator (0: a plain one) and point k's figures in
+ * the last run */
+int rc_tune_eval_points(const rc_tune_eval *e);
+const rc_tune_figures *rc_tune_eval_point(const rc_tune_eval *e, int k);
+
+/* combine per-point figures f[0 .. n_pts) with weights into out (what a
+ * multi-point run reduces to; exposed for tests); t_engage[k] holds point k's
+ * f[k].n per-sample t_engage (NaN unless engaged), scratch their total */
+void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures *f,
+                     const double *weight, const double *const *t_engage, double *scratch,
+                     rc_tune_figures *out);
+
+/* replace the evaluator's spec (the same tunables and constraints, other
+ * bounds: a front's step); for every point of a multi-point one too */
+void rc_tune_eval_set_spec(rc_tune_eval *e, const rc_tune_spec *spec);
 
 /* the figures of gains x (spec->n values, documented units) */
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out);
@@ -79,6 +147,19 @@ double rc_tune_statistic(rc_tune_stat stat, double *t, size_t n);
  * rc_tune_eval_run reduces to (exposed for tests); scratch holds n doubles */
 void rc_tune_reduce(const rc_tune_spec *spec, const double *t_engage, const rc_outcome *outcome,
                     int64_t n, double *scratch, rc_tune_figures *out);
+
+/* the statistic stat of the finite values among v[0 .. n) (v is reordered; NaN
+ * when none) */
+double rc_tune_con_statistic(rc_tune_cstat stat, double *v, size_t n);
+
+/* the constraints of the spec into out (after rc_tune_reduce): cols[k] holds
+ * n per-sample values of constraint k's metric (unused for blockout_rate);
+ * scratch n doubles; out->constraint becomes the combined one */
+void rc_tune_reduce_constraints(const rc_tune_spec *spec, const double *const *cols, int64_t n,
+                                double *scratch, rc_tune_figures *out);
+
+/* metric m of a result (SI; NaN for blockout_rate, a property of a set) */
+double rc_tune_metric_value(const rc_result *r, rc_tune_metric m);
 
 /* a minimizer over the spec's tunables, configured from the spec (algorithm,
  * constraint, limits, tolerances, seed, start) */

@@ -1,5 +1,6 @@
 /* rc_tune_db.c - the tune_ tables (see rc_tune_db.h), SQLite directly. */
 #include "optimize/rc_tune_db.h"
+#include "optimize/rc_tune_run.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -21,11 +22,13 @@ struct rc_tune_db {
   int n;                     /* tunables */
   const char *key[RC_TUNE_MAX];
   sqlite3_stmt *ins_history;
+  int n_con;                 /* constraints */
+  rc_tune_constraint con[RC_TUNE_CON_MAX];
 };
 
 static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TABLE,
                                              RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
-                                             NULL};
+                                             RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE, RC_TUNE_FRONT_TABLE, NULL};
 
 /* diag = "what path: sqlite's message"; returns RC_ERR_IO */
 static rc_status rc_sql_fail(rc_diag *d, sqlite3 *db, int rc, const char *what, const char *path) {
@@ -115,6 +118,8 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
   snprintf(t->path, sizeof t->path, "%s", path);
   t->n = spec->n;
   for (int i = 0; i < spec->n; i++) t->key[i] = rc_param_infos[spec->t[i].id].path;
+  t->n_con = spec->n_con;
+  memcpy(t->con, spec->con, sizeof t->con);
   /* a new file is claimed atomically, then opened like every railcal database */
   if (fresh) {
     int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
@@ -303,6 +308,41 @@ rc_status rc_tune_db_finish(rc_tune_db *t, const double *tuned, const rc_tune_fi
   }
   sqlite3_finalize(q);
   q = NULL;
+  if (t->n_con > 0) {
+    rc = sqlite3_exec(t->db,
+                      "CREATE TABLE " RC_TUNE_CONSTRAINTS_TABLE "(idx INTEGER, metric TEXT, stat "
+                      "TEXT, unit TEXT, bound REAL, bound_text TEXT, sample_set TEXT, gains TEXT, "
+                      "value REAL, margin REAL, ok INTEGER)",
+                      NULL, NULL, NULL);
+    if (rc != SQLITE_OK) goto fail;
+    rc = sqlite3_prepare_v2(t->db,
+                            "INSERT INTO " RC_TUNE_CONSTRAINTS_TABLE
+                            " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)",
+                            -1, &q, NULL);
+    if (rc != SQLITE_OK) goto fail;
+    for (int k = 0; k < t->n_con; k++) {
+      const rc_tune_constraint *c = &t->con[k];
+      for (int i = 0; i < 4; i++) {
+        const rc_tune_figures *f = rows[i].f;
+        sqlite3_reset(q);
+        sqlite3_bind_int(q, 1, k);
+        sqlite3_bind_text(q, 2, rc_tune_metric_names[c->metric], -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 3, rc_tune_cstat_names[c->stat], -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 4, rc_tune_metric_units[c->metric], -1, SQLITE_STATIC);
+        rc_bind_real(q, 5, c->bound);
+        sqlite3_bind_text(q, 6, c->text, -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 7, rows[i].set, -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 8, rows[i].gains, -1, SQLITE_STATIC);
+        rc_bind_real(q, 9, f->con_value[k]);
+        rc_bind_real(q, 10, f->con_margin[k]);
+        sqlite3_bind_int(q, 11, f->con_ok[k]);
+        rc = sqlite3_step(q);
+        if (rc != SQLITE_DONE) goto fail;
+      }
+    }
+    sqlite3_finalize(q);
+    q = NULL;
+  }
   rc = sqlite3_prepare_v2(t->db,
                           "UPDATE tune_run SET status = ?1, finished = " RC_TUNE_DB_NOW
                           " WHERE id = 1",
@@ -318,6 +358,109 @@ rc_status rc_tune_db_finish(rc_tune_db *t, const double *tuned, const rc_tune_fi
   return RC_OK;
 fail:;
   rc_status st = rc_sql_fail(diag, t->db, rc, "writing the result to", t->path);
+  sqlite3_finalize(q);
+  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
+  return st;
+}
+
+rc_status rc_tune_db_points(rc_tune_db *t, const rc_tune_spec *spec,
+                            rc_tune_figures f[4][RC_TUNE_PTS_MAX], rc_diag *diag) {
+  if (!t) return RC_OK;
+  static const char *const sets[4][2] = {
+      {"in_sample", "before"}, {"in_sample", "after"}, {"validation", "before"},
+      {"validation", "after"}};
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_exec(t->db,
+                        "BEGIN IMMEDIATE; CREATE TABLE " RC_TUNE_POINTS_TABLE
+                        "(point TEXT, file TEXT, weight REAL, sample_set TEXT, gains TEXT, n "
+                        "INTEGER, objective REAL, mean_t_engage REAL, p95_t_engage REAL, "
+                        "blockout_rate REAL, blockout_lo REAL, blockout_hi REAL, constraints_ok "
+                        "INTEGER)",
+                        NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  rc = sqlite3_prepare_v2(t->db,
+                          "INSERT INTO " RC_TUNE_POINTS_TABLE
+                          " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
+                          -1, &q, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  for (int k = 0; k < spec->n_pts; k++)
+    for (int i = 0; i < 4; i++) {
+      const rc_tune_figures *g = &f[i][k];
+      sqlite3_reset(q);
+      sqlite3_bind_text(q, 1, spec->pts[k].name, -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 2, spec->pts[k].path, -1, SQLITE_STATIC);
+      rc_bind_real(q, 3, spec->pts[k].weight);
+      sqlite3_bind_text(q, 4, sets[i][0], -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 5, sets[i][1], -1, SQLITE_STATIC);
+      sqlite3_bind_int64(q, 6, g->n);
+      rc_bind_real(q, 7, g->objective);
+      rc_bind_real(q, 8, g->mean_t_engage);
+      rc_bind_real(q, 9, g->p95_t_engage);
+      rc_bind_real(q, 10, g->blockout_rate);
+      rc_bind_real(q, 11, g->blockout_lo);
+      rc_bind_real(q, 12, g->blockout_hi);
+      sqlite3_bind_int(q, 13, g->con_all_ok);
+      rc = sqlite3_step(q);
+      if (rc != SQLITE_DONE) goto fail;
+    }
+  sqlite3_finalize(q);
+  q = NULL;
+  rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  return RC_OK;
+fail:;
+  rc_status st = rc_sql_fail(diag, t->db, rc, "writing the points to", t->path);
+  sqlite3_finalize(q);
+  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
+  return st;
+}
+
+rc_status rc_tune_db_front(rc_tune_db *t, const rc_tune_spec *spec, int con,
+                           const rc_tune_figures *start_in, const rc_tune_figures *start_val,
+                           const struct rc_tune_front_point *pts, int k, rc_diag *diag) {
+  if (!t) return RC_OK;
+  const rc_tune_constraint *c = &spec->con[con];
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_exec(t->db,
+                        "BEGIN IMMEDIATE; CREATE TABLE " RC_TUNE_FRONT_TABLE
+                        "(i INTEGER, metric TEXT, stat TEXT, unit TEXT, bound REAL, objective "
+                        "REAL, value REAL, val_objective REAL, val_value REAL, feasible INTEGER, "
+                        "overlay TEXT)",
+                        NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  rc = sqlite3_prepare_v2(t->db,
+                          "INSERT INTO " RC_TUNE_FRONT_TABLE
+                          " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)",
+                          -1, &q, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  for (int i = 0; i <= k; i++) {
+    const rc_tune_figures *in = i ? &pts[i - 1].in : start_in;
+    const rc_tune_figures *val = i ? &pts[i - 1].val : start_val;
+    sqlite3_reset(q);
+    sqlite3_bind_int(q, 1, i);
+    sqlite3_bind_text(q, 2, rc_tune_metric_names[c->metric], -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 3, rc_tune_cstat_names[c->stat], -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 4, rc_tune_metric_units[c->metric], -1, SQLITE_STATIC);
+    rc_bind_real(q, 5, i ? pts[i - 1].bound : NAN);
+    rc_bind_real(q, 6, in->objective);
+    rc_bind_real(q, 7, in->con_value[con]);
+    rc_bind_real(q, 8, val->objective);
+    rc_bind_real(q, 9, val->con_value[con]);
+    sqlite3_bind_int(q, 10, in->con_all_ok);
+    if (i)
+      sqlite3_bind_text(q, 11, pts[i - 1].overlay, -1, SQLITE_STATIC);
+    else
+      sqlite3_bind_null(q, 11);
+    rc = sqlite3_step(q);
+    if (rc != SQLITE_DONE) goto fail;
+  }
+  sqlite3_finalize(q);
+  q = NULL;
+  rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  return RC_OK;
+fail:;
+  rc_status st = rc_sql_fail(diag, t->db, rc, "writing the front to", t->path);
   sqlite3_finalize(q);
   if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
   return st;

@@ -22,6 +22,12 @@
  *                   mean_t_engage REAL, p95_t_engage REAL, blockout_rate REAL,
  *                   blockout_lo REAL, blockout_hi REAL)
  *       four rows: sample_set in_sample | validation, gains before | after
+ *   tune_constraints(idx INTEGER, metric TEXT, stat TEXT, unit TEXT, bound REAL,
+ *                    bound_text TEXT, sample_set TEXT, gains TEXT, value REAL,
+ *                    margin REAL, ok INTEGER)
+ *       only with constraints: (written at the end): four rows per constraint
+ *       (idx its place in the spec), value the statistic (SI, NULL when no
+ *       sample defines it), margin bound - value, ok 1 when it holds
  *
  * The file is opened like every railcal database (rc_store_open_db: busy
  * timeout, WAL mode); each write is one transaction. An existing file is
@@ -40,6 +46,9 @@
 #define RC_TUNE_GAINS_TABLE "tune_gains"
 #define RC_TUNE_HISTORY_TABLE "tune_history"
 #define RC_TUNE_VALIDATION_TABLE "tune_validation"
+#define RC_TUNE_CONSTRAINTS_TABLE "tune_constraints"
+#define RC_TUNE_POINTS_TABLE "tune_points"
+#define RC_TUNE_FRONT_TABLE "tune_front"
 
 typedef struct rc_tune_db rc_tune_db;
 
@@ -58,6 +67,23 @@ rc_status rc_tune_db_finish(rc_tune_db *db, const double *tuned,
                             const rc_tune_figures *in_before, const rc_tune_figures *in_after,
                             const rc_tune_figures *val_before, const rc_tune_figures *val_after,
                             const char *status, rc_diag *diag);
+
+/* with operating points: the table tune_points(point TEXT, file TEXT, weight
+ * REAL, sample_set TEXT, gains TEXT, n INTEGER, objective REAL, mean_t_engage
+ * REAL, p95_t_engage REAL, blockout_rate REAL, blockout_lo REAL, blockout_hi
+ * REAL, constraints_ok INTEGER), four rows per point; f[set][point] as
+ * rc_tune_outcome.pt */
+rc_status rc_tune_db_points(rc_tune_db *db, const rc_tune_spec *spec,
+                            rc_tune_figures f[4][RC_TUNE_PTS_MAX], rc_diag *diag);
+
+/* a trade-off front: tune_front(i INTEGER, metric TEXT, stat TEXT, unit TEXT,
+ * bound REAL, objective REAL, value REAL, val_objective REAL, val_value REAL,
+ * feasible INTEGER, overlay TEXT), one row per point (i 1-based), and the start
+ * gains as i = 0 (bound NULL) */
+struct rc_tune_front_point;
+rc_status rc_tune_db_front(rc_tune_db *db, const rc_tune_spec *spec, int con,
+                           const rc_tune_figures *start_in, const rc_tune_figures *start_val,
+                           const struct rc_tune_front_point *pts, int k, rc_diag *diag);
 
 /* set only the status and end time (a failed run) */
 rc_status rc_tune_db_set_status(rc_tune_db *db, const char *status, rc_diag *diag);

@@ -5,6 +5,7 @@
  * Times and the objective are in seconds (shown in ms), rates in 0..1 (shown in
  * %). Columns are found by name, so extra columns do no harm. */
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -16,6 +17,7 @@
 #define RC_TUNE_MAX_GAINS 64
 #define RC_TUNE_MAX_STAGES 8
 #define RC_TUNE_MAX_VAL 8
+#define RC_TUNE_MAX_CON 64
 
 typedef struct rc_tune_gain {
   char *key, *unit;
@@ -28,6 +30,30 @@ typedef struct rc_tune_val {
   long n;
   double objective, mean, p95, bo, lo, hi;
 } rc_tune_val;
+
+/* a row of tune_constraints */
+typedef struct rc_tune_con {
+  int idx;
+  char metric[32], stat[16], unit[16], bound_text[64], set[24], gains[16];
+  double bound, value, margin;
+  int ok;
+} rc_tune_con;
+
+/* a row of tune_points */
+typedef struct rc_tune_pt {
+  char point[64], set[24], gains[16];
+  double weight, objective, mean, p95, bo, hi;
+  long n;
+  int ok;
+} rc_tune_pt;
+#define RC_TUNE_MAX_PT_ROWS 64
+
+/* a row of tune_front (i 0: the start gains) */
+typedef struct rc_tune_fr {
+  int i, feasible;
+  char metric[32], stat[16], unit[16];
+  double bound, objective, value, val_objective, val_value;
+} rc_tune_fr;
 
 struct rc_rep_tune {
   /* tune_run's columns by name: text */
@@ -42,6 +68,12 @@ struct rc_rep_tune {
   char stage_name[RC_TUNE_MAX_STAGES][32];
   int n_val;
   rc_tune_val val[RC_TUNE_MAX_VAL];
+  int n_con_rows;
+  rc_tune_con con[RC_TUNE_MAX_CON];
+  int n_pt_rows;
+  rc_tune_pt pt[RC_TUNE_MAX_PT_ROWS];
+  int n_fr;
+  rc_tune_fr fr[40];
   bool oom;
 };
 
@@ -164,6 +196,85 @@ static int rc_tune_on_val(void *user, int n, const char *const *names, const rc_
   return 0;
 }
 
+static int rc_tune_on_con(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_tune *t = user;
+  if (t->n_con_rows >= RC_TUNE_MAX_CON) return 1;
+  rc_tune_con *r = &t->con[t->n_con_rows++];
+  static const struct {
+    const char *col;
+    size_t off, size;
+  } texts[] = {{"metric", offsetof(rc_tune_con, metric), sizeof r->metric},
+               {"stat", offsetof(rc_tune_con, stat), sizeof r->stat},
+               {"unit", offsetof(rc_tune_con, unit), sizeof r->unit},
+               {"bound_text", offsetof(rc_tune_con, bound_text), sizeof r->bound_text},
+               {"sample_set", offsetof(rc_tune_con, set), sizeof r->set},
+               {"gains", offsetof(rc_tune_con, gains), sizeof r->gains}};
+  for (size_t k = 0; k < sizeof texts / sizeof texts[0]; k++) {
+    int c = rc_tune_col(n, names, texts[k].col);
+    snprintf((char *)r + texts[k].off, texts[k].size, "%s", c >= 0 && v[c].text ? v[c].text : "?");
+  }
+  double idx = rc_tune_num(v, rc_tune_col(n, names, "idx"));
+  double ok = rc_tune_num(v, rc_tune_col(n, names, "ok"));
+  r->idx = isfinite(idx) ? (int)idx : -1;
+  r->ok = isfinite(ok) ? (int)ok : 0;
+  r->bound = rc_tune_num(v, rc_tune_col(n, names, "bound"));
+  r->value = rc_tune_num(v, rc_tune_col(n, names, "value"));
+  r->margin = rc_tune_num(v, rc_tune_col(n, names, "margin"));
+  return 0;
+}
+
+static int rc_tune_on_pt(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_tune *t = user;
+  if (t->n_pt_rows >= RC_TUNE_MAX_PT_ROWS) return 1;
+  rc_tune_pt *r = &t->pt[t->n_pt_rows++];
+  int cp = rc_tune_col(n, names, "point"), cs = rc_tune_col(n, names, "sample_set"),
+      cg = rc_tune_col(n, names, "gains");
+  snprintf(r->point, sizeof r->point, "%s", cp >= 0 && v[cp].text ? v[cp].text : "?");
+  snprintf(r->set, sizeof r->set, "%s", cs >= 0 && v[cs].text ? v[cs].text : "?");
+  snprintf(r->gains, sizeof r->gains, "%s", cg >= 0 && v[cg].text ? v[cg].text : "?");
+  double nn = rc_tune_num(v, rc_tune_col(n, names, "n"));
+  double ok = rc_tune_num(v, rc_tune_col(n, names, "constraints_ok"));
+  r->n = isfinite(nn) ? (long)nn : 0;
+  r->ok = isfinite(ok) ? (int)ok : 0;
+  r->weight = rc_tune_num(v, rc_tune_col(n, names, "weight"));
+  r->objective = rc_tune_num(v, rc_tune_col(n, names, "objective"));
+  r->mean = rc_tune_num(v, rc_tune_col(n, names, "mean_t_engage"));
+  r->p95 = rc_tune_num(v, rc_tune_col(n, names, "p95_t_engage"));
+  r->bo = rc_tune_num(v, rc_tune_col(n, names, "blockout_rate"));
+  r->hi = rc_tune_num(v, rc_tune_col(n, names, "blockout_hi"));
+  return 0;
+}
+
+static int rc_tune_on_fr(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_tune *t = user;
+  if (t->n_fr >= 40) return 1;
+  rc_tune_fr *r = &t->fr[t->n_fr++];
+  int cm = rc_tune_col(n, names, "metric"), cs = rc_tune_col(n, names, "stat"),
+      cu = rc_tune_col(n, names, "unit");
+  snprintf(r->metric, sizeof r->metric, "%s", cm >= 0 && v[cm].text ? v[cm].text : "?");
+  snprintf(r->stat, sizeof r->stat, "%s", cs >= 0 && v[cs].text ? v[cs].text : "?");
+  snprintf(r->unit, sizeof r->unit, "%s", cu >= 0 && v[cu].text ? v[cu].text : "?");
+  double i = rc_tune_num(v, rc_tune_col(n, names, "i"));
+  double fe = rc_tune_num(v, rc_tune_col(n, names, "feasible"));
+  r->i = isfinite(i) ? (int)i : -1;
+  r->feasible = isfinite(fe) ? (int)fe : 0;
+  r->bound = rc_tune_num(v, rc_tune_col(n, names, "bound"));
+  r->objective = rc_tune_num(v, rc_tune_col(n, names, "objective"));
+  r->value = rc_tune_num(v, rc_tune_col(n, names, "value"));
+  r->val_objective = rc_tune_num(v, rc_tune_col(n, names, "val_objective"));
+  r->val_value = rc_tune_num(v, rc_tune_col(n, names, "val_value"));
+  return 0;
+}
+
+/* the constraint row of idx, set and gains, or NULL */
+static const rc_tune_con *rc_tune_con_of(const rc_rep_tune *t, int idx, const char *set,
+                                         const char *gains) {
+  for (int i = 0; i < t->n_con_rows; i++)
+    if (t->con[i].idx == idx && !strcmp(t->con[i].set, set) && !strcmp(t->con[i].gains, gains))
+      return &t->con[i];
+  return NULL;
+}
+
 void rc_rep_tune_free(rc_rep_tune *t) {
   if (!t) return;
   for (int i = 0; i < t->n_run; i++) {
@@ -205,6 +316,15 @@ rc_status rc_rep_tune_load(rc_store *s, rc_rep_tune **out, rc_diag *diag) {
                         "SELECT * FROM " RC_TUNE_VALIDATION_TABLE " ORDER BY sample_set = 'validation', "
                         "gains = 'after', rowid",
                         NULL, 0, rc_tune_on_val, t, diag);
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_CONSTRAINTS_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_CONSTRAINTS_TABLE " ORDER BY idx, rowid", NULL,
+                        0, rc_tune_on_con, t, diag);
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_FRONT_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_FRONT_TABLE " ORDER BY i", NULL, 0,
+                        rc_tune_on_fr, t, diag);
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_POINTS_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_POINTS_TABLE " ORDER BY rowid", NULL, 0,
+                        rc_tune_on_pt, t, diag);
   if (st == RC_OK && t->oom) {
     snprintf(diag->msg, sizeof diag->msg, "out of memory for the tuning report");
     st = RC_ERR_NOMEM;
@@ -402,8 +522,49 @@ static rc_status rc_tune_plot_gains(rc_rep_ctx *c, const rc_rep_tune *t) {
   return st;
 }
 
+/* the trade-off front: objective against the front's metric, tuning and
+ * validation set, the start gains marked */
+static rc_status rc_tune_plot_front(rc_rep_ctx *c, const rc_rep_tune *t) {
+  if (t->n_fr < 2) return RC_OK;
+  rc_plot p;
+  rc_status st = rc_plot_begin(&p, c->dir, "tune_front", 900, 500,
+                               "tuning trade-off front: objective against a constraint", c->diag);
+  if (st != RC_OK) return st;
+  fputs("# front: value, objective [ms], validation value, validation objective [ms]\n", p.dat);
+  for (int i = 0; i < t->n_fr; i++)
+    if (t->fr[i].i > 0)
+      fprintf(p.dat, "%.9g %.9g %.9g %.9g\n", t->fr[i].value, t->fr[i].objective * 1e3,
+              t->fr[i].val_value, t->fr[i].val_objective * 1e3);
+  fputs("\n\n# start gains\n", p.dat);
+  for (int i = 0; i < t->n_fr; i++)
+    if (t->fr[i].i == 0)
+      fprintf(p.dat, "%.9g %.9g %.9g %.9g\n", t->fr[i].value, t->fr[i].objective * 1e3,
+              t->fr[i].val_value, t->fr[i].val_objective * 1e3);
+  FILE *g = p.gp;
+  char title[200], xl[120];
+  snprintf(title, sizeof title, "Trade-off front: objective against %s %s", t->fr[0].metric,
+           t->fr[0].stat);
+  snprintf(xl, sizeof xl, "%s %s [%s]", t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
+  fputs("  set title ", g);
+  rc_gp_str(g, title);
+  fputs("\n  set xlabel ", g);
+  rc_gp_str(g, xl);
+  fputs("\n  set ylabel \"objective [ms]\"\n  set key top right\n"
+        "  plot \"tune_front.dat\" index 0 using 1:2 with linespoints pt 7 lw 2 lc rgb "
+        "\"#1f77b4\" title \"front (tuning set)\", \\\n"
+        "       \"\" index 0 using 3:4 with linespoints pt 6 lw 1 dt 2 lc rgb \"#ff7f0e\" "
+        "title \"front (validation set)\", \\\n"
+        "       \"\" index 1 using 1:2 with points pt 5 ps 2 lc rgb \"#d62728\" "
+        "title \"start calibration\"\n",
+        g);
+  st = rc_plot_finish(&p, c->gnuplot, c->diag);
+  if (st == RC_OK) rc_rep_add_plot(c, "tune_front");
+  return st;
+}
+
 rc_status rc_rep_tune_plots(rc_rep_ctx *c, const rc_rep_tune *t) {
   rc_status st = rc_tune_plot_convergence(c, t);
+  if (st == RC_OK) st = rc_tune_plot_front(c, t);
   if (st == RC_OK) st = rc_tune_plot_before_after(c, t);
   if (st == RC_OK) st = rc_tune_plot_gains(c, t);
   return st;
@@ -491,10 +652,103 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
     fputs("</table>\n", f);
   }
 
+  if (t->n_fr > 0) {
+    fputs("<h3>Trade-off front</h3>\n<table><tr><th>point</th><th>bound</th><th>value</th>"
+          "<th>objective [ms]</th><th>validation value</th><th>validation objective [ms]</th>"
+          "<th>feasible</th></tr>\n",
+          f);
+    for (int i = 0; i < t->n_fr; i++) {
+      const rc_tune_fr *r = &t->fr[i];
+      if (r->i == 0)
+        fputs("<tr><td>start</td>", f);
+      else
+        fprintf(f, "<tr><td>%d</td>", r->i);
+      rc_rep_cell(f, r->bound);
+      rc_rep_cell(f, r->value);
+      rc_rep_cell(f, r->objective * 1e3);
+      rc_rep_cell(f, r->val_value);
+      rc_rep_cell(f, r->val_objective * 1e3);
+      fprintf(f, "<td>%s</td></tr>\n", r->feasible ? "yes" : "<b>no</b>");
+    }
+    fprintf(f, "</table>\n<p>The front's metric: <code>%s %s</code> [%s].</p>\n",
+            t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
+  }
+
+  if (t->n_pt_rows > 0) {
+    fputs("<h3>Operating points</h3>\n<p>One calibration over every point; the objective is "
+          "the weighted sum of the points' objectives.</p>\n<table><tr><th>point</th>"
+          "<th>weight</th><th>sample set</th><th>gains</th><th>n</th><th>objective [ms]</th>"
+          "<th>mean t_engage [ms]</th><th>p95 t_engage [ms]</th><th>block-out rate</th>"
+          "<th>Wilson upper 95 %</th><th>constraints</th></tr>\n",
+          f);
+    for (int i = 0; i < t->n_pt_rows; i++) {
+      const rc_tune_pt *p = &t->pt[i];
+      char r[48], hi[48];
+      fputs("<tr><td>", f);
+      rc_html_text(f, p->point);
+      fputs("</td>", f);
+      rc_rep_cell(f, p->weight);
+      fputs("<td>", f);
+      rc_html_text(f, p->set);
+      fputs("</td><td>", f);
+      rc_html_text(f, p->gains);
+      fprintf(f, "</td><td class=\"n\">%ld</td>", p->n);
+      rc_rep_cell(f, p->objective * 1e3);
+      rc_rep_cell(f, p->mean * 1e3);
+      rc_rep_cell(f, p->p95 * 1e3);
+      rc_tune_pct(r, sizeof r, p->bo);
+      rc_tune_pct(hi, sizeof hi, p->hi);
+      fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td></tr>\n", r, hi,
+              t->n_con_rows > 0 ? (p->ok ? "hold" : "<b>broken</b>") : "–");
+    }
+    fputs("</table>\n", f);
+  }
+
+  if (t->n_con_rows > 0) {
+    static const char *const cols[4][2] = {
+        {"in_sample", "before"}, {"in_sample", "after"}, {"validation", "before"},
+        {"validation", "after"}};
+    fputs("<h3>Constraints</h3>\n<p>The statistic of each metric over the set (SI) and its "
+          "margin, bound − value (negative: broken, marked ✗).</p>\n<table><tr><th>constraint"
+          "</th><th>unit</th><th>in-sample before</th><th>in-sample after</th><th>validation "
+          "before</th><th>validation after</th></tr>\n",
+          f);
+    int not_validated = 0;
+    for (int i = 0; i < t->n_con_rows; i++) {
+      const rc_tune_con *k = &t->con[i];
+      if (rc_tune_con_of(t, k->idx, "in_sample", "before") != k) continue;
+      fputs("<tr><td><code class=\"k\">", f);
+      rc_html_printf(f, "%s %s ≤ %s", k->metric, k->stat, k->bound_text);
+      fputs("</code></td><td>", f);
+      rc_html_text(f, k->unit);
+      fputs("</td>", f);
+      for (int j = 0; j < 4; j++) {
+        const rc_tune_con *r = rc_tune_con_of(t, k->idx, cols[j][0], cols[j][1]);
+        char v[48], m[48];
+        rc_fmt_num(v, sizeof v, r ? r->value : NAN);
+        rc_fmt_num(m, sizeof m, r ? r->margin : NAN);
+        fputs("<td class=\"n\">", f);
+        rc_html_printf(f, "%s (%s%s)%s", v, r && r->margin >= 0 ? "+" : "", m,
+                       r && !r->ok ? " ✗" : "");
+        fputs("</td>", f);
+      }
+      fputs("</tr>\n", f);
+      const rc_tune_con *ia = rc_tune_con_of(t, k->idx, "in_sample", "after");
+      const rc_tune_con *va = rc_tune_con_of(t, k->idx, "validation", "after");
+      if (ia && va && ia->ok && !va->ok) not_validated++;
+    }
+    fputs("</table>\n", f);
+    if (not_validated > 0)
+      fprintf(f,
+              "<p class=\"bad\"><b>Not validated:</b> the tuned gains meet %d "
+              "constraint%s on the tuning set that the validation set breaks.</p>\n",
+              not_validated, not_validated > 1 ? "s" : "");
+  }
+
   if (t->n_gains > 0) {
     fputs(
         "<h3>Gains</h3>\n<table><tr><th>key</th><th>unit</th><th>lower</th><th>upper</th>"
-        "<th>start</th><th>tuned</th><th>change</th></tr>\n",
+        "<th>start</th><th>tuned</th><th>change</th><th>bounds</th></tr>\n",
         f);
     for (int k = 0; k < t->n_gains; k++) {
       const rc_tune_gain *g = &t->gain[k];
@@ -511,6 +765,13 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
         fprintf(f, "<td class=\"n\">%+.1f %%</td>", 100.0 * (g->tuned - g->start) / fabs(g->start));
       else
         fputs("<td class=\"n\">–</td>", f);
+      double tol = 1e-6 * (g->upper - g->lower);
+      if (isfinite(g->tuned) && g->tuned <= g->lower + tol)
+        fputs("<td><b>at lower bound</b>: widen it if the limit it stands for allows</td>", f);
+      else if (isfinite(g->tuned) && g->tuned >= g->upper - tol)
+        fputs("<td><b>at upper bound</b>: widen it if the limit it stands for allows</td>", f);
+      else
+        fputs("<td></td>", f);
       fputs("</tr>\n", f);
     }
     fputs("</table>\n", f);
@@ -535,6 +796,10 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   rc_rep_figure(f, c, "tune_before_after",
                 "Before and after: t_engage and block-out rate with the start and the tuned "
                 "gains, on the tuning sample set and on a fresh validation set.",
+                false);
+  rc_rep_figure(f, c, "tune_front",
+                "The trade-off front: the objective of each calibration against the front's "
+                "constraint, on the tuning and the validation set, with the start calibration.",
                 false);
   rc_rep_figure(f, c, "tune_gains",
                 "The path of every tunable gain through its bounds over the evaluations.", false);

@@ -251,6 +251,213 @@ static void test_constraint(void **state) {
   want_has(c->err, "BOBYQA does not take the inequality constraint");
 }
 
+
+/* constraints: in the JSON with value and margin before and after on both sets,
+ * the same for one thread and two, and bad input naming file, line and key */
+static void test_constraints(void **state) {
+  rc_fx *fx = *state;
+  const char *file = tune_file(fx, "k.yaml",
+                               "  population: 5\n"
+                               "  constraints:\n"
+                               "    v_ring: {p99: 0.5 m/s}\n"
+                               "    E_f: {mean: 0.2 kJ}\n"
+                               "    blockout_rate: {rate: 0}\n");
+  char *json[2];
+  for (int t = 0; t < 2; t++) {
+    char out[64];
+    snprintf(out, sizeof out, "k_tuned%d.yaml", t);
+    const char *o = fx_path(fx, out);
+    snprintf(out, sizeof out, "k_tuned%d.dcm", t);
+    fx_path(fx, out);
+    snprintf(out, sizeof out, "k_tuned%d_history.csv", t);
+    fx_path(fx, out);
+    rc_cmd *c = RUN(fx, "tune", file, "--out", o, "--json", "--quiet", "--threads",
+                    t ? "2" : "1");
+    want_exit(c, 0);
+    const rc_jvalue *j = fx_json(fx, c->out);
+    assert_string_equal(jstr(j, "algorithm"), "ISRES+COBYLA");
+    const rc_jvalue *cons = rc_json_member(j, "constraints");
+    assert_non_null(cons);
+    assert_int_equal(cons->n, 3);
+    assert_string_equal(jstr(&cons->values[0], "metric"), "v_ring");
+    assert_string_equal(jstr(&cons->values[0], "stat"), "p99");
+    assert_true(jnum(&cons->values[1], "bound") == 200);
+    assert_non_null(rc_json_member(j, "validated"));
+    const rc_jvalue *tun = rc_json_member(j, "tunables");
+    assert_non_null(tun);
+    assert_string_equal(jstr(&tun->values[0], "state"), "PRESYNC");
+    assert_true(jnum(&tun->values[0], "samples_in_state") == 8); /* every sample ran it */
+    assert_true(rc_json_member(&tun->values[0], "identified")->type == RC_J_TRUE);
+    static const char *const sets[] = {"in_sample", "validation"};
+    static const char *const gains[] = {"before", "after"};
+    for (int a = 0; a < 2; a++)
+      for (int b = 0; b < 2; b++) {
+        const rc_jvalue *f = rc_json_member(rc_json_member(j, sets[a]), gains[b]);
+        const rc_jvalue *v = rc_json_member(f, "constraints");
+        assert_non_null(v);
+        assert_int_equal(v->n, 3);
+        for (int k = 0; k < 3; k++) {
+          double val = jnum(&v->values[k], "value"), m = jnum(&v->values[k], "margin");
+          double bound = jnum(&cons->values[k], "bound");
+          assert_true(val + m == bound || fabs(val + m - bound) < 1e-12 * fabs(bound) + 1e-15);
+        }
+        /* the rate constraint is the block-out rate itself */
+        assert_true(jnum(&v->values[2], "value") == jnum(f, "blockout_rate"));
+      }
+    json[t] = strdup(c->out);
+  }
+  /* the threads and timings apart, the same output */
+  char *cut[2];
+  for (int t = 0; t < 2; t++) {
+    cut[t] = strstr(json[t], "\"tunables\"");
+    assert_non_null(cut[t]);
+    char *end = strstr(cut[t], "\"outputs\"");
+    assert_non_null(end);
+    *end = '\0';
+  }
+  assert_string_equal(cut[0], cut[1]);
+  free(json[0]);
+  free(json[1]);
+  /* bad input: exit 2 with file:line: tune.KEY */
+  const char *bad = tune_file(fx, "kb.yaml", "  constraints:\n    v_ring: {p99: 0.5}\n");
+  rc_cmd *c = RUN(fx, "tune", bad, "--out", fx_path(fx, "kb_t.yaml"));
+  want_exit(c, 2);
+  assert_true(has_location(c->err, bad, 11));
+  want_has(c->err, "tune.constraints.v_ring.p99: \"0.5\" has no unit");
+  bad = tune_file(fx, "kc.yaml", "  constraints:\n    v_ring: {p97: 0.5 m/s}\n");
+  c = RUN(fx, "tune", bad, "--out", fx_path(fx, "kc_t.yaml"));
+  want_exit(c, 2);
+  want_has(c->err, "unknown statistic \"p97\"");
+  c = RUN(fx, "tune", file, "--out", fx_path(fx, "kd_t.yaml"), "--algorithm", "CRS2_LM");
+  want_exit(c, 2);
+  want_has(c->err, "CRS2_LM does not take the inequality constraint");
+}
+
+
+/* operating points: per-point figures in the JSON, the objective their weighted
+ * sum; a point in another controller mode or with a zero weight: exit 2 */
+static void test_points(void **state) {
+  rc_fx *fx = *state;
+  const char *base = tune_file(fx, "pbase.yaml", "");
+  char text[8192];
+  snprintf(text, sizeof text, "base: %s\nclutch_drag: {mu_cd: 0.04}\n", base);
+  fx_write(fx, "pthick.yaml", text);
+  snprintf(text, sizeof text, "base: %s\ncontroller: {mode: single_pi}\n", DOWNSHIFT);
+  fx_write(fx, "psingle.yaml", text);
+  const char *file = tune_file(fx, "pts.yaml",
+                               "  points:\n"
+                               "    warm: {file: pbase.yaml, weight: 2}\n"
+                               "    thick: {file: pthick.yaml, weight: 0.5}\n");
+  const char *out = fx_path(fx, "pts_t.yaml");
+  fx_path(fx, "pts_t.dcm");
+  fx_path(fx, "pts_t_history.csv");
+  const char *db = fx_path(fx, "pts.db");
+  rc_cmd *c = RUN(fx, "tune", file, "--out", out, "--db", db, "--json", "--quiet");
+  want_exit(c, 0);
+  const rc_jvalue *j = fx_json(fx, c->out);
+  const rc_jvalue *pts = rc_json_member(j, "points");
+  assert_non_null(pts);
+  assert_int_equal(pts->n, 2);
+  assert_string_equal(jstr(&pts->values[0], "name"), "warm");
+  assert_true(jnum(&pts->values[1], "weight") == 0.5);
+  static const char *const sets[] = {"in_sample", "validation"};
+  static const char *const gains[] = {"before", "after"};
+  for (int a = 0; a < 2; a++)
+    for (int b = 0; b < 2; b++) {
+      const rc_jvalue *all = rc_json_member(rc_json_member(j, sets[a]), gains[b]);
+      const rc_jvalue *p0 = rc_json_member(rc_json_member(&pts->values[0], sets[a]), gains[b]);
+      const rc_jvalue *p1 = rc_json_member(rc_json_member(&pts->values[1], sets[a]), gains[b]);
+      double want = 2 * jnum(p0, "objective") + 0.5 * jnum(p1, "objective");
+      assert_true(fabs(jnum(all, "objective") - want) <= 1e-12 * want);
+      assert_true(jnum(all, "n") == jnum(p0, "n") + jnum(p1, "n"));
+      assert_true(jnum(all, "blockouts") == jnum(p0, "blockouts") + jnum(p1, "blockouts"));
+    }
+  /* the report shows the points */
+  const char *rep = fx_path(fx, "pts_rep");
+  c = RUN(fx, "report", db, "--out", rep);
+  want_exit(c, 0);
+  /* bad points */
+  const char *bad = tune_file(fx, "pb.yaml", "  points:\n    s: {file: psingle.yaml}\n");
+  c = RUN(fx, "tune", bad, "--out", fx_path(fx, "pb_t.yaml"));
+  want_exit(c, 2);
+  assert_true(has_location(c->err, bad, 11));
+  want_has(c->err, "tune.points.s.file: ");
+  want_has(c->err, "controller.mode: single_pi");
+  bad = tune_file(fx, "pz.yaml", "  points:\n    s: {file: pbase.yaml, weight: 0}\n");
+  c = RUN(fx, "tune", bad, "--out", fx_path(fx, "pz_t.yaml"));
+  want_exit(c, 2);
+  assert_true(has_location(c->err, bad, 11));
+  want_has(c->err, "tune.points.s.weight: 0 is not positive");
+}
+
+
+/* the trade-off front on the one-tunable toy (PRESYNC Kp against v_ring max):
+ * each bound tighter, each calibration within it, the objective never better
+ * than the looser one's; an overlay per point; --front on a metric that is not
+ * constrained: exit 2 */
+static void test_front(void **state) {
+  rc_fx *fx = *state;
+  char text[4096];
+  snprintf(text, sizeof text,
+           "base: %s\n"
+           "spread:\n"
+           "  scenario.z: uniform(-pitch/2, pitch/2)\n"
+           "tune:\n"
+           "  samples: 6\n"
+           "  maxeval: 25\n"
+           "  algorithm: COBYLA\n"
+           "  w_blockout: 0\n"
+           "  validation: {samples: 8, seed: 9}\n"
+           "  constraints:\n"
+           "    v_ring: {max: 1.2 m/s}\n"
+           "  tunables:\n"
+           "    controller.presync.Kp: {lower: 40, upper: 200}\n",
+           DOWNSHIFT);
+  const char *file = fx_write(fx, "front.yaml", text);
+  const char *out = fx_path(fx, "front_t.yaml");
+  fx_path(fx, "front_t.dcm");
+  fx_path(fx, "front_t_history.csv");
+  for (int i = 1; i <= 4; i++) {
+    char name[64];
+    snprintf(name, sizeof name, "front_t_front%d.yaml", i);
+    fx_path(fx, name);
+    snprintf(name, sizeof name, "front_t_front%d.dcm", i);
+    fx_path(fx, name);
+  }
+  rc_cmd *c = RUN(fx, "tune", file, "--out", out, "--json", "--quiet", "--front", "v_ring:max",
+                  "--front-size", "4");
+  want_exit(c, 0);
+  const rc_jvalue *j = fx_json(fx, c->out);
+  const rc_jvalue *front = rc_json_member(j, "front");
+  assert_non_null(front);
+  assert_string_equal(jstr(front, "metric"), "v_ring");
+  const rc_jvalue *pts = rc_json_member(front, "points");
+  assert_non_null(pts);
+  assert_int_equal(pts->n, 4);
+  double start_v = jnum(rc_json_member(front, "start"), "value");
+  double prev_b = INFINITY, prev_obj = -INFINITY;
+  for (int i = 0; i < 4; i++) {
+    const rc_jvalue *p = &pts->values[i];
+    double b = jnum(p, "bound"), v = jnum(p, "value"), obj = jnum(p, "objective");
+    assert_true(b < prev_b && b > start_v); /* tighter each step, above the start's value */
+    assert_true(v <= b);                    /* the calibration meets its bound */
+    assert_true(obj >= prev_obj);           /* the front is monotone */
+    prev_b = b;
+    prev_obj = obj;
+    /* the overlay of the point runs */
+    rc_cmd *s = RUN(fx, "sim", jstr(p, "overlay"));
+    want_exit(s, 0);
+  }
+  assert_true(jnum(&pts->values[0], "bound") == 1.2);
+  /* not constrained */
+  c = RUN(fx, "tune", file, "--out", out, "--force", "--front", "E_f:mean");
+  want_exit(c, 2);
+  want_has(c->err, "--front E_f:mean: not a constraint");
+  want_has(c->err, "expected one of v_ring:max");
+  c = RUN(fx, "tune", file, "--out", out, "--force", "--front", "v_ring:max", "--front-size", "1");
+  want_exit(c, 2);
+}
+
 /* the history has grown past its first rows */
 static bool has_history(void *arg) {
   char *h = read_text(arg);
@@ -288,6 +495,9 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_bad_input, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_small_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_constraint, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_constraints, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_points, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_front, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
