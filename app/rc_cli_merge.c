@@ -182,7 +182,7 @@ int rc_cmd_merge(int argc, char **argv) {
   for (int i = 0; i < n_sets; i++)
     if (strncmp(sets[i], "spread.", 7) != 0) plain[n_plain++] = sets[i];
   uint64_t seed = strtoull(info.seed, NULL, 10);
-  rc_repro repro = {.exe = "railcal", .param_file = info.param_file ? info.param_file : file,
+  rc_repro repro = {.exe = rc_cli_exe, .param_file = info.param_file ? info.param_file : file,
                     .sets = plain, .n_sets = n_plain, .noise = set->p.sigma_x > 0.0,
                     .seed = seed};
   st = rc_store_open_write(out_path, &store, &diag);
