@@ -36,4 +36,9 @@ typedef struct rc_diag {
   char msg[1024];
 } rc_diag;
 
+/* write a printf-style message into diag (when not NULL) and return st: the one
+ * way every layer reports a failure */
+rc_status rc_diag_fail(rc_diag *diag, rc_status st, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 #endif

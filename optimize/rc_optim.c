@@ -94,17 +94,6 @@ struct rc_optim {
   int best;
 };
 
-static rc_status rc_fail(rc_diag *d, rc_status st, const char *fmt, ...) RC_PRINTF_(3, 4);
-
-static rc_status rc_fail(rc_diag *d, rc_status st, const char *fmt, ...) {
-  if (!d) return st;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(d->msg, sizeof d->msg, fmt, ap);
-  va_end(ap);
-  return st;
-}
-
 static double rc_now(void) {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -148,18 +137,18 @@ static rc_status rc_parse_stage(const char *s, const char *e, rc_stage *st, rc_d
     rc_norm_name(inner, inner + strlen(inner), norm, sizeof norm);
     st->sub = rc_algo_find(norm);
     if (!st->sub)
-      return rc_fail(d, RC_ERR_VALUE,
+      return rc_diag_fail(d, RC_ERR_VALUE,
                      "unknown algorithm \"%s\" inside AUGLAG(...); expected one of %s", inner,
                      rc_optim_algorithm_list());
     snprintf(st->name, sizeof st->name, "AUGLAG(%s)", st->sub->name);
     return RC_OK;
   }
   if (!strcmp(name, "AUGLAG"))
-    return rc_fail(d, RC_ERR_VALUE,
+    return rc_diag_fail(d, RC_ERR_VALUE,
                    "AUGLAG needs its subsidiary algorithm; expected AUGLAG(BOBYQA), say");
   st->a = rc_algo_find(name);
   if (!st->a)
-    return rc_fail(d, RC_ERR_VALUE, "unknown algorithm \"%.*s\"; expected one of %s",
+    return rc_diag_fail(d, RC_ERR_VALUE, "unknown algorithm \"%.*s\"; expected one of %s",
                    (int)(e - s), s, rc_optim_algorithm_list());
   snprintf(st->name, sizeof st->name, "%s", st->a->name);
   return RC_OK;
@@ -176,14 +165,14 @@ static rc_status rc_parse_algorithm(rc_optim *o, const char *text, rc_diag *d) {
   rc_status st;
   o->n_stages = 0;
   if (plus && strchr(plus + 1, '+'))
-    return rc_fail(d, RC_ERR_VALUE,
+    return rc_diag_fail(d, RC_ERR_VALUE,
                    "\"%s\" has more than two stages; expected one algorithm or GLOBAL+LOCAL", t);
   st = rc_parse_stage(t, plus ? plus : t + strlen(t), &o->stage[0], d);
   if (st == RC_OK && plus) st = rc_parse_stage(plus + 1, t + strlen(t), &o->stage[1], d);
   if (st != RC_OK) return st;
   o->n_stages = plus ? 2 : 1;
   if (plus && (!rc_stage_global(&o->stage[0]) || rc_stage_global(&o->stage[1])))
-    return rc_fail(d, RC_ERR_VALUE,
+    return rc_diag_fail(d, RC_ERR_VALUE,
                    "\"%s\": %s is %s and %s is %s; expected GLOBAL+LOCAL, a global search (%s) "
                    "followed by a local polish",
                    t, o->stage[0].name, rc_stage_global(&o->stage[0]) ? "global" : "local",
@@ -200,14 +189,14 @@ rc_status rc_optim_new(int n, const double *lower, const double *upper, rc_optim
                        rc_diag *diag) {
   *out = NULL;
   if (n < 1 || n > RC_OPTIM_MAX_DIM)
-    return rc_fail(diag, RC_ERR_VALUE, "%d dimensions; expected 1 to %d", n, RC_OPTIM_MAX_DIM);
+    return rc_diag_fail(diag, RC_ERR_VALUE, "%d dimensions; expected 1 to %d", n, RC_OPTIM_MAX_DIM);
   for (int i = 0; i < n; i++)
     if (!(isfinite(lower[i]) && isfinite(upper[i]) && lower[i] < upper[i]))
-      return rc_fail(diag, RC_ERR_VALUE,
+      return rc_diag_fail(diag, RC_ERR_VALUE,
                      "bounds of dimension %d are [%.17g, %.17g]; expected finite lower < upper", i,
                      lower[i], upper[i]);
   rc_optim *o = calloc(1, sizeof *o);
-  if (!o) return rc_fail(diag, RC_ERR_NOMEM, "out of memory");
+  if (!o) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
   o->n = n;
   for (int i = 0; i < n; i++) {
     o->lower[i] = lower[i];
@@ -235,7 +224,7 @@ void rc_optim_free(rc_optim *o) {
 rc_status rc_optim_set_algorithm(rc_optim *o, const char *text, rc_diag *diag) {
   const char *t = text ? text : "";
   if (strlen(t) >= sizeof o->text)
-    return rc_fail(diag, RC_ERR_VALUE, "the algorithm \"%.40s...\" is too long", t);
+    return rc_diag_fail(diag, RC_ERR_VALUE, "the algorithm \"%.40s...\" is too long", t);
   rc_optim probe = {.constraint = false};
   rc_status st = rc_parse_algorithm(&probe, t, diag);
   if (st != RC_OK) return st;
@@ -318,21 +307,21 @@ rc_status rc_optim_check(const rc_optim *o, rc_diag *diag) {
   for (int k = 0; k < copy.n_stages; k++) {
     const rc_stage *s = &copy.stage[k];
     if (o->constraint && !rc_stage_constraint(s))
-      return rc_fail(diag, RC_ERR_VALUE,
+      return rc_diag_fail(diag, RC_ERR_VALUE,
                      "%s does not take the inequality constraint; expected ISRES, COBYLA or "
                      "AUGLAG(%s) for a stage of a constrained problem (e.g. ISRES+COBYLA)",
                      s->name, s->a && !s->a->global ? s->a->name : "BOBYQA");
     if (o->n < rc_stage_min_dim(s))
-      return rc_fail(diag, RC_ERR_VALUE, "%s needs at least %d dimensions, this problem has %d",
+      return rc_diag_fail(diag, RC_ERR_VALUE, "%s needs at least %d dimensions, this problem has %d",
                      s->name, rc_stage_min_dim(s), o->n);
     if (rc_stage_global(s) && o->maxeval == 0 && o->maxtime == 0)
-      return rc_fail(diag, RC_ERR_VALUE,
+      return rc_diag_fail(diag, RC_ERR_VALUE,
                      "%s is a global search and stops only on maxeval or maxtime; expected one "
                      "of them > 0",
                      s->name);
   }
   if (o->population > 0 && o->population < o->n + 1)
-    return rc_fail(diag, RC_ERR_VALUE, "population %d is below n + 1 = %d; expected 0 (NLopt's "
+    return rc_diag_fail(diag, RC_ERR_VALUE, "population %d is below n + 1 = %d; expected 0 (NLopt's "
                    "default) or at least %d", o->population, o->n + 1, o->n + 1);
   return RC_OK;
 }
@@ -540,13 +529,13 @@ static rc_status rc_run_stage(rc_optim *o, int k, double *u, int budget, double 
   nlopt_opt opt = rc_stage_opt(o, s->a ? s->a->alg : NLOPT_AUGLAG, step);
   nlopt_opt sub = NULL;
   rc_status st = RC_OK;
-  if (!opt) return rc_fail(d, RC_ERR_NOMEM, "cannot set up NLopt for %s", s->name);
+  if (!opt) return rc_diag_fail(d, RC_ERR_NOMEM, "cannot set up NLopt for %s", s->name);
   int bad = 0;
   if (!s->a) {
     sub = rc_stage_opt(o, s->sub->alg, step);
     if (!sub) {
       nlopt_destroy(opt);
-      return rc_fail(d, RC_ERR_NOMEM, "cannot set up NLopt for %s", s->name);
+      return rc_diag_fail(d, RC_ERR_NOMEM, "cannot set up NLopt for %s", s->name);
     }
     if (o->xtol <= 0) bad |= nlopt_set_xtol_abs1(sub, RC_SUB_XTOL) < 0;
     if (s->sub->global && o->population > 0)
@@ -560,7 +549,7 @@ static rc_status rc_run_stage(rc_optim *o, int k, double *u, int budget, double 
   if (budget > 0) bad |= nlopt_set_maxeval(opt, budget) < 0;
   if (limit > 0) bad |= nlopt_set_maxtime(opt, limit) < 0;
   if (bad) {
-    st = rc_fail(d, RC_ERR_INTERNAL, "NLopt refused the settings of %s: %s", s->name,
+    st = rc_diag_fail(d, RC_ERR_INTERNAL, "NLopt refused the settings of %s: %s", s->name,
                  nlopt_get_errmsg(opt) ? nlopt_get_errmsg(opt) : "no message");
     goto cleanup;
   }
@@ -574,7 +563,7 @@ static rc_status rc_run_stage(rc_optim *o, int k, double *u, int budget, double 
   o->cur = NULL;
   o->stage_end = 0;
   if (*code == NLOPT_INVALID_ARGS || *code == NLOPT_OUT_OF_MEMORY)
-    st = rc_fail(d, *code == NLOPT_OUT_OF_MEMORY ? RC_ERR_NOMEM : RC_ERR_VALUE,
+    st = rc_diag_fail(d, *code == NLOPT_OUT_OF_MEMORY ? RC_ERR_NOMEM : RC_ERR_VALUE,
                  "NLopt refused %s: %s", s->name,
                  nlopt_get_errmsg(opt) ? nlopt_get_errmsg(opt) : rc_code_text(o, *code));
 cleanup:

@@ -29,18 +29,6 @@ const char *rc_plot_outcome_color(const char *outcome) {
   return "#bcbd22";
 }
 
-static rc_status rc_plot_fail(rc_diag *diag, rc_status st, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static rc_status rc_plot_fail(rc_diag *diag, rc_status st, const char *fmt, ...) {
-  if (!diag) return st;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(diag->msg, sizeof diag->msg, fmt, ap);
-  va_end(ap);
-  return st;
-}
-
 /* ---- finding gnuplot ---- */
 
 static bool rc_is_executable(const char *path) {
@@ -82,22 +70,22 @@ bool rc_gnuplot_find(char *path, size_t size) {
 rc_status rc_mkdir_p(const char *dir, rc_diag *diag) {
   char buf[PATH_MAX];
   struct stat sb;
-  if (!dir || !dir[0]) return rc_plot_fail(diag, RC_ERR_IO, "no output directory given");
+  if (!dir || !dir[0]) return rc_diag_fail(diag, RC_ERR_IO, "no output directory given");
   if (snprintf(buf, sizeof buf, "%s", dir) >= (int)sizeof buf)
-    return rc_plot_fail(diag, RC_ERR_IO, "output directory name too long: %.200s", dir);
+    return rc_diag_fail(diag, RC_ERR_IO, "output directory name too long: %.200s", dir);
   for (char *p = buf + 1;; p++) {
     if (*p != '/' && *p != '\0') continue;
     char c = *p;
     *p = '\0';
     if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-      return rc_plot_fail(diag, RC_ERR_IO, "cannot create directory %s: %s", buf, strerror(errno));
+      return rc_diag_fail(diag, RC_ERR_IO, "cannot create directory %s: %s", buf, strerror(errno));
     *p = c;
     if (!c) break;
   }
   if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
-    return rc_plot_fail(diag, RC_ERR_IO, "cannot write into %s: it is not a directory", dir);
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot write into %s: it is not a directory", dir);
   if (access(dir, W_OK) != 0)
-    return rc_plot_fail(diag, RC_ERR_IO, "cannot write into directory %s: %s", dir,
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot write into directory %s: %s", dir,
                         strerror(errno));
   return RC_OK;
 }
@@ -121,7 +109,7 @@ static FILE *rc_plot_open(const rc_plot *p, const char *ext, rc_diag *diag) {
   char path[PATH_MAX + RC_PLOT_NAME_MAX + 8];
   snprintf(path, sizeof path, "%s/%s.%s", p->dir, p->name, ext);
   FILE *f = fopen(path, "w");
-  if (!f) rc_plot_fail(diag, RC_ERR_IO, "cannot write %s: %s", path, strerror(errno));
+  if (!f) rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", path, strerror(errno));
   return f;
 }
 
@@ -129,7 +117,7 @@ rc_status rc_plot_begin(rc_plot *p, const char *dir, const char *name, int width
                         const char *what, rc_diag *diag) {
   memset(p, 0, sizeof *p);
   if (strlen(name) > RC_PLOT_NAME_MAX || strlen(dir) >= sizeof p->dir)
-    return rc_plot_fail(diag, RC_ERR_INTERNAL, "plot name or directory too long: %s", name);
+    return rc_diag_fail(diag, RC_ERR_INTERNAL, "plot name or directory too long: %s", name);
   snprintf(p->dir, sizeof p->dir, "%s", dir);
   snprintf(p->name, sizeof p->name, "%s", name);
   p->width = width;
@@ -234,13 +222,13 @@ static rc_status rc_run_gnuplot(const char *gnuplot, const char *dir, const char
   int fds[2];
   err[0] = '\0';
   if (pipe(fds) != 0)
-    return rc_plot_fail(diag, RC_ERR_INTERNAL, "cannot run gnuplot: pipe: %s", strerror(errno));
+    return rc_diag_fail(diag, RC_ERR_INTERNAL, "cannot run gnuplot: pipe: %s", strerror(errno));
   fflush(NULL);
   pid_t pid = fork();
   if (pid < 0) {
     close(fds[0]);
     close(fds[1]);
-    return rc_plot_fail(diag, RC_ERR_INTERNAL, "cannot run gnuplot: fork: %s", strerror(errno));
+    return rc_diag_fail(diag, RC_ERR_INTERNAL, "cannot run gnuplot: fork: %s", strerror(errno));
   }
   if (pid == 0) {
     /* the child: stdin and stdout from/to /dev/null, stderr into the pipe */
@@ -274,7 +262,7 @@ static rc_status rc_run_gnuplot(const char *gnuplot, const char *dir, const char
   int ws = 0;
   while (waitpid(pid, &ws, 0) < 0) {
     if (errno != EINTR)
-      return rc_plot_fail(diag, RC_ERR_INTERNAL, "cannot wait for gnuplot: %s", strerror(errno));
+      return rc_diag_fail(diag, RC_ERR_INTERNAL, "cannot wait for gnuplot: %s", strerror(errno));
   }
   *exit_code = WIFEXITED(ws) ? WEXITSTATUS(ws) : 128 + (WIFSIGNALED(ws) ? WTERMSIG(ws) : 0);
   return RC_OK;
@@ -293,7 +281,7 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag) {
   int code = 0;
   bool bad = false;
 
-  if (!p->dat || !p->gp) return rc_plot_fail(diag, RC_ERR_INTERNAL, "plot %s is not open", p->name);
+  if (!p->dat || !p->gp) return rc_diag_fail(diag, RC_ERR_INTERNAL, "plot %s is not open", p->name);
   fputs("  set output\n}\n", p->gp);
   bad |= ferror(p->dat) != 0;
   bad |= ferror(p->gp) != 0;
@@ -301,9 +289,9 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag) {
   bad |= fclose(p->gp) != 0;
   p->dat = p->gp = NULL;
   if (bad)
-    return rc_plot_fail(diag, RC_ERR_IO, "cannot write %s/%s.dat or .gp: %s", p->dir, p->name,
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot write %s/%s.dat or .gp: %s", p->dir, p->name,
                         strerror(errno));
-  if (!gnuplot || !gnuplot[0]) return rc_plot_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
+  if (!gnuplot || !gnuplot[0]) return rc_diag_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
 
   snprintf(script, sizeof script, "%s.gp", p->name);
   snprintf(png, sizeof png, "%s/%s.png", p->dir, p->name);
@@ -314,15 +302,15 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag) {
   rc_status st = rc_run_gnuplot(gnuplot, p->dir, script, &code, err, sizeof err, diag);
   if (st != RC_OK) return st;
   rc_trim(err);
-  if (code == 127) return rc_plot_fail(diag, RC_ERR_INTERNAL, "%s (%s)", RC_GNUPLOT_MISSING, err);
+  if (code == 127) return rc_diag_fail(diag, RC_ERR_INTERNAL, "%s (%s)", RC_GNUPLOT_MISSING, err);
   if (code != 0)
-    return rc_plot_fail(diag, RC_ERR_INTERNAL, "gnuplot failed on %s/%s (exit %d): %s", p->dir,
+    return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot failed on %s/%s (exit %d): %s", p->dir,
                         script, code, err[0] ? err : "no message");
   if (!rc_png_valid(png, NULL, NULL))
-    return rc_plot_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s but wrote no valid %s.png%s%s",
+    return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s but wrote no valid %s.png%s%s",
                         p->dir, script, p->name, err[0] ? ": " : "", err);
   if (!rc_svg_valid(svg))
-    return rc_plot_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s but wrote no valid %s.svg%s%s",
+    return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s but wrote no valid %s.svg%s%s",
                         p->dir, script, p->name, err[0] ? ": " : "", err);
   return RC_OK;
 }

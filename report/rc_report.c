@@ -151,17 +151,6 @@ typedef struct rc_rep_sweep {
 
 /* ---- small helpers ---- */
 
-static rc_status rc_rep_fail(rc_diag *diag, rc_status st, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static rc_status rc_rep_fail(rc_diag *diag, rc_status st, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(diag->msg, sizeof diag->msg, fmt, ap);
-  va_end(ap);
-  return st;
-}
-
 /* a percentage for text, like the rate */
 static const char *rc_rep_pct(double rate, char *buf, size_t size) {
   rc_report_format_rate(rate, buf, size);
@@ -390,7 +379,7 @@ static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
   char *sql = NULL;
   size_t len = 0;
   FILE *q = open_memstream(&sql, &len);
-  if (!q) return rc_rep_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+  if (!q) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
   fputs("SELECT outcome, count(*), count(t_engage), min(t_engage), max(t_engage)", q);
   for (int k = 0; k < RC_REP_PHASES; k++)
     fprintf(q, ", avg(coalesce(\"%s\", 0))", rc_rep_phase_col[k]);
@@ -411,13 +400,13 @@ static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
   fputs(" FROM samples GROUP BY outcome", q);
   if (fclose(q) != 0 || !sql) {
     free(sql);
-    return rc_rep_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
   }
   rc_rep_agg a = {w};
   rc_status st = rc_store_query(s, sql, NULL, 0, rc_rep_on_agg, &a, diag);
   free(sql);
   if (st == RC_OK && w->bad_outcome[0])
-    st = rc_rep_fail(diag, RC_ERR_VALUE, "%s has samples with an unknown outcome \"%s\"", w->db,
+    st = rc_diag_fail(diag, RC_ERR_VALUE, "%s has samples with an unknown outcome \"%s\"", w->db,
                      w->bad_outcome);
   return st;
 }
@@ -466,13 +455,13 @@ static rc_status rc_rep_stream(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
   char *sql = NULL;
   size_t len = 0;
   FILE *q = open_memstream(&sql, &len);
-  if (!q) return rc_rep_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+  if (!q) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
   fputs("SELECT outcome, t_engage", q);
   for (int j = 0; j < w->n_in; j++) fprintf(q, ", %s", w->in[j].col);
   fputs(" FROM samples ORDER BY idx", q);
   if (fclose(q) != 0 || !sql) {
     free(sql);
-    return rc_rep_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
   }
   rc_status st = rc_store_query(s, sql, NULL, 0, rc_rep_on_sample, w, diag);
   free(sql);
@@ -585,7 +574,7 @@ static rc_status rc_rep_worst_sql(rc_store *s, rc_rep_sweep *w, const char *exe,
   char *sql = NULL;
   size_t len = 0;
   FILE *q = open_memstream(&sql, &len);
-  if (!q) return rc_rep_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+  if (!q) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
   fputs("SELECT idx, outcome, t_engage", q);
   for (int j = 0; j < w->n_in; j++) fprintf(q, ", %s", w->in[j].col);
   fputs(" FROM (SELECT *, CASE outcome", q);
@@ -600,7 +589,7 @@ static rc_status rc_rep_worst_sql(rc_store *s, rc_rep_sweep *w, const char *exe,
           RC_OUTCOME_COUNT_, RC_REP_WORST);
   if (fclose(q) != 0 || !sql) {
     free(sql);
-    return rc_rep_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
   }
   for (int i = 0; i < RC_REP_WORST; i++) {
     free(w->worst[i].command);
@@ -1714,7 +1703,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   st = rc_rep_tune_load(s, &tune, diag);
   if (st != RC_OK) goto cleanup;
   if (!sweep && !tune) {
-    st = rc_rep_fail(diag, RC_ERR_VALUE,
+    st = rc_diag_fail(diag, RC_ERR_VALUE,
                      "%s holds neither a sweep (tables run and samples) nor a tuning run "
                      "(table tune_run): is it a railcal results database?",
                      db);
@@ -1723,7 +1712,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   if (sweep) {
     w = calloc(1, sizeof *w);
     if (!w) {
-      st = rc_rep_fail(diag, RC_ERR_NOMEM, "out of memory for the report of %s", db);
+      st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report of %s", db);
       goto cleanup;
     }
     w->db = db;
@@ -1734,7 +1723,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
 
   /* gnuplot, then the directory */
   if (!rc_gnuplot_find(gnuplot, sizeof gnuplot)) {
-    st = rc_rep_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
+    st = rc_diag_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
     goto cleanup;
   }
   st = rc_mkdir_p(dir, diag);
@@ -1763,7 +1752,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   snprintf(tmp, sizeof tmp, "%s/.report.html.tmp", dir);
   f = fopen(tmp, "w");
   if (!f) {
-    st = rc_rep_fail(diag, RC_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
     goto cleanup;
   }
   char title[512], now[32];
@@ -1828,7 +1817,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   bad |= fclose(f) != 0;
   f = NULL;
   if (bad || rename(tmp, res->html) != 0) {
-    st = rc_rep_fail(diag, RC_ERR_IO, "cannot write %s: %s", res->html, strerror(errno));
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", res->html, strerror(errno));
     unlink(tmp);
     goto cleanup;
   }

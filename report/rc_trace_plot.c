@@ -30,17 +30,6 @@ typedef struct rc_tr {
   unsigned char *keep; /* rows written to the data files */
 } rc_tr;
 
-static rc_status rc_tr_fail(rc_diag *diag, rc_status st, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static rc_status rc_tr_fail(rc_diag *diag, rc_status st, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(diag->msg, sizeof diag->msg, fmt, ap);
-  va_end(ap);
-  return st;
-}
-
 static void rc_tr_free(rc_tr *tr) {
   free(tr->t);
   free(tr->F);
@@ -115,11 +104,11 @@ static rc_status rc_tr_read(const char *path, rc_tr *tr, rc_diag *diag) {
   long lineno = 0;
   rc_status st = RC_OK;
   FILE *f = fopen(path, "r");
-  if (!f) return rc_tr_fail(diag, RC_ERR_IO, "cannot read trace %s: %s", path, strerror(errno));
+  if (!f) return rc_diag_fail(diag, RC_ERR_IO, "cannot read trace %s: %s", path, strerror(errno));
   tr->path = path;
 
   if (getline(&line, &cap, f) < 0) {
-    st = rc_tr_fail(diag, RC_ERR_VALUE,
+    st = rc_diag_fail(diag, RC_ERR_VALUE,
                     "%s:1: empty file, expected a trace of railcal sim "
                     "--trace (header " RC_TRACE_CSV_NAMES ")",
                     path);
@@ -132,7 +121,7 @@ static rc_status rc_tr_read(const char *path, rc_tr *tr, rc_diag *diag) {
     for (int c = 0; c < nh && c < RC_TR_MAX_FIELDS; c++)
       if (strcmp(field[c], want[k]) == 0) col[k] = c;
     if (col[k] < 0 && k != C_CTRL) {
-      st = rc_tr_fail(diag, RC_ERR_VALUE,
+      st = rc_diag_fail(diag, RC_ERR_VALUE,
                       "%s:1: no column \"%s\": not a trace of railcal sim --trace (expected the "
                       "header " RC_TRACE_CSV_NAMES ")",
                       path, want[k]);
@@ -144,12 +133,12 @@ static rc_status rc_tr_read(const char *path, rc_tr *tr, rc_diag *diag) {
     if (line[strspn(line, " \t\r\n")] == '\0') continue;
     int n = rc_tr_split(line, field);
     if (n != nh) {
-      st = rc_tr_fail(diag, RC_ERR_VALUE, "%s:%ld: %d fields, the header has %d", path, lineno, n,
+      st = rc_diag_fail(diag, RC_ERR_VALUE, "%s:%ld: %d fields, the header has %d", path, lineno, n,
                       nh);
       goto cleanup;
     }
     if (tr->n == tr->cap && !rc_tr_grow(tr)) {
-      st = rc_tr_fail(diag, RC_ERR_NOMEM, "out of memory reading trace %s", path);
+      st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory reading trace %s", path);
       goto cleanup;
     }
     long i = tr->n;
@@ -157,14 +146,14 @@ static rc_status rc_tr_read(const char *path, rc_tr *tr, rc_diag *diag) {
     for (int k = 0; k < C_N; k++) {
       if (!dst[k]) continue;
       if (!rc_tr_number(field[col[k]], dst[k])) {
-        st = rc_tr_fail(diag, RC_ERR_VALUE, "%s:%ld: column %s is \"%.40s\", expected a number",
+        st = rc_diag_fail(diag, RC_ERR_VALUE, "%s:%ld: column %s is \"%.40s\", expected a number",
                         path, lineno, want[k], field[col[k]]);
         goto cleanup;
       }
     }
     int ph = rc_enum_lookup(rc_phase_names, field[col[C_PHASE]]);
     if (ph < 0) {
-      st = rc_tr_fail(diag, RC_ERR_VALUE,
+      st = rc_diag_fail(diag, RC_ERR_VALUE,
                       "%s:%ld: unknown phase \"%.40s\" (expected NEUTRAL, P1, P2, P3, FLY, P4, "
                       "ENGAGED or RETURN)",
                       path, lineno, field[col[C_PHASE]]);
@@ -175,18 +164,18 @@ static rc_status rc_tr_read(const char *path, rc_tr *tr, rc_diag *diag) {
         (signed char)(col[C_CTRL] >= 0 ? rc_enum_lookup(rc_ctrl_state_names, field[col[C_CTRL]])
                                        : -1);
     if (i > 0 && !(tr->t[i] >= tr->t[i - 1])) {
-      st = rc_tr_fail(diag, RC_ERR_VALUE, "%s:%ld: time %g goes back (previous row %g)", path,
+      st = rc_diag_fail(diag, RC_ERR_VALUE, "%s:%ld: time %g goes back (previous row %g)", path,
                       lineno, tr->t[i], tr->t[i - 1]);
       goto cleanup;
     }
     tr->n++;
   }
   if (ferror(f)) {
-    st = rc_tr_fail(diag, RC_ERR_IO, "cannot read trace %s: %s", path, strerror(errno));
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot read trace %s: %s", path, strerror(errno));
     goto cleanup;
   }
   if (tr->n == 0) {
-    st = rc_tr_fail(diag, RC_ERR_VALUE, "%s: the trace has a header but no rows", path);
+    st = rc_diag_fail(diag, RC_ERR_VALUE, "%s: the trace has a header but no rows", path);
     goto cleanup;
   }
 cleanup:
@@ -200,7 +189,7 @@ cleanup:
  * it, and every phase change */
 static rc_status rc_tr_thin(rc_tr *tr, rc_diag *diag) {
   tr->keep = calloc((size_t)tr->n, 1);
-  if (!tr->keep) return rc_tr_fail(diag, RC_ERR_NOMEM, "out of memory for trace %s", tr->path);
+  if (!tr->keep) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for trace %s", tr->path);
   if (tr->n <= RC_TR_KEEP_ALL) {
     memset(tr->keep, 1, (size_t)tr->n);
     return RC_OK;
@@ -444,7 +433,7 @@ rc_status rc_trace_plot(const char *const *csv, int n, const char *const *labels
   if (made) made->n = 0;
   diag->msg[0] = '\0';
   if (n < 1 || n > RC_TRACE_MAX_FILES)
-    return rc_tr_fail(diag, RC_ERR_USAGE, "%d trace files: give 1 to %d", n, RC_TRACE_MAX_FILES);
+    return rc_diag_fail(diag, RC_ERR_USAGE, "%d trace files: give 1 to %d", n, RC_TRACE_MAX_FILES);
 
   for (int k = 0; k < n; k++) {
     st = rc_tr_read(csv[k], &tr[k], diag);
@@ -456,7 +445,7 @@ rc_status rc_trace_plot(const char *const *csv, int n, const char *const *labels
       rc_tr_stem(csv[k], tr[k].label, sizeof tr[k].label);
   }
   if (!rc_gnuplot_find(gnuplot, sizeof gnuplot)) {
-    st = rc_tr_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
+    st = rc_diag_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
     goto cleanup;
   }
   st = rc_mkdir_p(dir, diag);

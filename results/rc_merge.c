@@ -96,16 +96,6 @@ struct rc_merge {
   char missing[768];        /* the missing ranges, as text */
 };
 
-static rc_status rc_mfail(rc_diag *diag, rc_status st, const char *fmt, ...) RC_PRINTF_(3, 4);
-
-static rc_status rc_mfail(rc_diag *diag, rc_status st, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(diag->msg, sizeof diag->msg, fmt, ap);
-  va_end(ap);
-  return st;
-}
-
 static char *rc_mdup(const unsigned char *t) {
   return t ? strdup((const char *)t) : NULL;
 }
@@ -149,11 +139,11 @@ static bool rc_has_table(sqlite3 *db, const char *name) {
 
 /* an SQLite error while reading an input: a damaged file says so */
 static rc_status rc_read_fail(rc_diag *diag, const rc_merge_in *in, int rc) {
-  if ((rc & 0xff) == SQLITE_NOMEM) return rc_mfail(diag, RC_ERR_NOMEM, "out of memory reading %s", in->path);
+  if ((rc & 0xff) == SQLITE_NOMEM) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory reading %s", in->path);
   if ((rc & 0xff) == SQLITE_CORRUPT || (rc & 0xff) == SQLITE_NOTADB)
-    return rc_mfail(diag, RC_ERR_IO, "%s is damaged (SQLite: %s); nothing was written", in->path,
+    return rc_diag_fail(diag, RC_ERR_IO, "%s is damaged (SQLite: %s); nothing was written", in->path,
                     sqlite3_errmsg(in->db));
-  return rc_mfail(diag, RC_ERR_IO, "cannot read %s: %s; nothing was written", in->path,
+  return rc_diag_fail(diag, RC_ERR_IO, "cannot read %s: %s; nothing was written", in->path,
                   sqlite3_errmsg(in->db));
 }
 
@@ -166,7 +156,7 @@ static rc_status rc_check_intact(rc_merge_in *in, rc_diag *diag) {
   if (rc == SQLITE_ROW) {
     const char *r = (const char *)sqlite3_column_text(q, 0);
     if (!r || strcmp(r, "ok") != 0)
-      st = rc_mfail(diag, RC_ERR_IO, "%s is damaged (SQLite quick_check: %.300s); nothing was written",
+      st = rc_diag_fail(diag, RC_ERR_IO, "%s is damaged (SQLite quick_check: %.300s); nothing was written",
                     in->path, r ? r : "?");
   } else {
     st = rc_read_fail(diag, in, rc);
@@ -182,7 +172,7 @@ static rc_status rc_read_run_row(rc_merge_in *in, rc_diag *diag) {
   if (rc == SQLITE_OK) rc = sqlite3_step(q);
   if (rc == SQLITE_DONE) {
     sqlite3_finalize(q);
-    return rc_mfail(diag, RC_ERR_IO, "%s is damaged: it holds no run; nothing was written",
+    return rc_diag_fail(diag, RC_ERR_IO, "%s is damaged: it holds no run; nothing was written",
                     in->path);
   }
   if (rc != SQLITE_ROW) {
@@ -217,12 +207,12 @@ static rc_status rc_read_run_row(rc_merge_in *in, rc_diag *diag) {
   }
   sqlite3_finalize(q);
   if (!in->params_dump || !in->seed || !in->plan || !seen_n || !seen_range)
-    return rc_mfail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                     "%s is damaged: its run row lacks the effective parameters, seed, plan, N or "
                     "range; nothing was written",
                     in->path);
   if (in->n_samples < 0 || in->first < 0 || in->first > in->end || in->end > in->n_samples)
-    return rc_mfail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                     "%s is damaged: its run row says samples [%" PRId64 ", %" PRId64
                     ") of N = %" PRId64 "; nothing was written",
                     in->path, in->first, in->end, in->n_samples);
@@ -236,7 +226,7 @@ static rc_status rc_read_inputs(rc_merge_in *in, rc_diag *diag) {
   while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
     if (in->n_inputs >= RC_SPREAD_MAX) {
       sqlite3_finalize(q);
-      return rc_mfail(diag, RC_ERR_IO, "%s is damaged: more than %d sampled inputs", in->path,
+      return rc_diag_fail(diag, RC_ERR_IO, "%s is damaged: more than %d sampled inputs", in->path,
                       RC_SPREAD_MAX);
     }
     int j = in->n_inputs++;
@@ -245,7 +235,7 @@ static rc_status rc_read_inputs(rc_merge_in *in, rc_diag *diag) {
     in->unit[j] = rc_mdup(sqlite3_column_text(q, 2));
     if (!in->key[j]) {
       sqlite3_finalize(q);
-      return rc_mfail(diag, RC_ERR_IO, "%s is damaged: sampled input %d has no key", in->path, j + 1);
+      return rc_diag_fail(diag, RC_ERR_IO, "%s is damaged: sampled input %d has no key", in->path, j + 1);
     }
   }
   rc_status st = rc == SQLITE_DONE ? RC_OK : rc_read_fail(diag, in, rc);
@@ -265,7 +255,7 @@ static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
   sqlite3_finalize(q);
   in->columns = strdup(rc_mstr(sqlite3_str_value(b)));
   sqlite3_free(sqlite3_str_finish(b));
-  if (!in->columns) return rc_mfail(diag, RC_ERR_NOMEM, "out of memory reading %s", in->path);
+  if (!in->columns) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory reading %s", in->path);
 
   rc = sqlite3_prepare_v2(in->db, "SELECT count(*), min(idx), max(idx) FROM samples", -1, &q, NULL);
   if (rc == SQLITE_OK) rc = sqlite3_step(q);
@@ -278,7 +268,7 @@ static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
           hi = sqlite3_column_int64(q, 2);
   sqlite3_finalize(q);
   if (count > 0 && (lo != in->first || hi != in->first + count - 1 || hi >= in->end))
-    return rc_mfail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                     "%s is damaged: it holds %" PRId64 " samples between %" PRId64 " and %" PRId64
                     ", not a prefix of its shard's samples [%" PRId64 ", %" PRId64
                     "); nothing was written",
@@ -289,7 +279,7 @@ static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
 
 /* open one input read-only and read all it says */
 static rc_status rc_merge_read(rc_merge_in *in, const char *path, rc_diag *diag) {
-  if (!(in->path = strdup(path))) return rc_mfail(diag, RC_ERR_NOMEM, "out of memory");
+  if (!(in->path = strdup(path))) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
   rc_status st = rc_store_open_db(path, false, false, false, &in->db, diag);
   if (st != RC_OK) {
     /* the opener's message names the file; add that nothing happened */
@@ -301,7 +291,7 @@ static rc_status rc_merge_read(rc_merge_in *in, const char *path, rc_diag *diag)
   if (st != RC_OK) return st;
   if (!rc_has_table(in->db, "run") || !rc_has_table(in->db, "inputs") ||
       !rc_has_table(in->db, "samples"))
-    return rc_mfail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                     "%s is not a sweep's results database (it lacks the run, inputs or samples "
                     "table: a tuning database?); nothing was written",
                     path);
@@ -312,7 +302,7 @@ static rc_status rc_merge_read(rc_merge_in *in, const char *path, rc_diag *diag)
   rc_fingerprint(in->params_dump, in->seed, in->plan, (uint64_t)in->n_samples, in->n_inputs,
                  (const char *const *)in->key, (const char *const *)in->dist, in->fp);
   if (in->fingerprint && strcmp(in->fingerprint, in->fp) != 0)
-    return rc_mfail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                     "%s is damaged: its run row (fingerprint %s) does not match the fingerprint "
                     "stored with it (%s); nothing was written",
                     path, in->fp, in->fingerprint);
@@ -370,7 +360,7 @@ static rc_status rc_same_study(const rc_merge_in *a, const rc_merge_in *b, rc_di
     snprintf(why, sizeof why, "the samples tables have other columns (written by other railcal "
              "versions: %s and %s)", rc_mstr(a->version), rc_mstr(b->version));
   if (!why[0]) return RC_OK;
-  return rc_mfail(diag, RC_ERR_VALUE,
+  return rc_diag_fail(diag, RC_ERR_VALUE,
                   "%s is not from the same study as %s (fingerprints %s and %s): %s; merge only "
                   "the shards of one sweep; nothing was written",
                   b->path, a->path, b->fp, a->fp, why);
@@ -412,12 +402,12 @@ rc_status rc_merge_open(const char *const *paths, int n, bool partial, rc_merge 
                         rc_diag *diag) {
   rc_status st = RC_OK;
   *out = NULL;
-  if (n < 1) return rc_mfail(diag, RC_ERR_USAGE, "no databases to merge");
+  if (n < 1) return rc_diag_fail(diag, RC_ERR_USAGE, "no databases to merge");
   rc_merge *m = calloc(1, sizeof *m);
   if (!m || !(m->in = calloc((size_t)n, sizeof *m->in)) ||
       !(m->order = calloc((size_t)n, sizeof *m->order))) {
     rc_merge_free(m);
-    return rc_mfail(diag, RC_ERR_NOMEM, "out of memory for %d databases", n);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for %d databases", n);
   }
   m->n = n;
   m->partial = partial;
@@ -429,7 +419,7 @@ rc_status rc_merge_open(const char *const *paths, int n, bool partial, rc_merge 
     for (int j = 0; j < i && st == RC_OK; j++)
       if (stat(paths[i], &si) == 0 && stat(paths[j], &sj) == 0 && si.st_dev == sj.st_dev &&
           si.st_ino == sj.st_ino)
-        st = rc_mfail(diag, RC_ERR_VALUE,
+        st = rc_diag_fail(diag, RC_ERR_VALUE,
                       "the same database is given twice (as %s and %s); nothing was written",
                       paths[j], paths[i]);
     if (st == RC_OK && i > 0) st = rc_same_study(&m->in[0], &m->in[i], diag);
@@ -437,7 +427,7 @@ rc_status rc_merge_open(const char *const *paths, int n, bool partial, rc_merge 
       const rc_merge_in *a = &m->in[j], *b = &m->in[i];
       if (a->shard_k == b->shard_k && a->shard_n == b->shard_n && a->first == b->first &&
           a->end == b->end)
-        st = rc_mfail(diag, RC_ERR_VALUE,
+        st = rc_diag_fail(diag, RC_ERR_VALUE,
                       "%s and %s are the same shard %d/%d (samples [%" PRId64 ", %" PRId64
                       ")): each sample may come from one shard only; nothing was written",
                       a->path, b->path, a->shard_k, a->shard_n, a->first, a->end);
@@ -456,7 +446,7 @@ rc_status rc_merge_open(const char *const *paths, int n, bool partial, rc_merge 
     if (in->count == 0) continue;
     int64_t lo = in->first, hi = in->first + in->count;
     if (prev && lo < covered) {
-      st = rc_mfail(diag, RC_ERR_VALUE,
+      st = rc_diag_fail(diag, RC_ERR_VALUE,
                     "samples [%" PRId64 ", %" PRId64 ") are in both %s (shard %d/%d) and %s "
                     "(shard %d/%d): each sample may come from one shard only; nothing was written",
                     lo, covered < hi ? covered : hi, prev->path, prev->shard_k, prev->shard_n,
@@ -470,7 +460,7 @@ rc_status rc_merge_open(const char *const *paths, int n, bool partial, rc_merge 
   }
   if (covered < N) rc_note_missing(m, covered, N);
   if (m->n_missing && !partial)
-    st = rc_mfail(diag, RC_ERR_VALUE,
+    st = rc_diag_fail(diag, RC_ERR_VALUE,
                   "the shards are incomplete: %" PRIu64 " of %" PRId64 " samples; missing %s; run "
                   "or resume the missing shards, or merge what is there with --partial; nothing "
                   "was written",
@@ -550,7 +540,7 @@ static rc_status rc_copy_samples(sqlite3 *db, const char *out_path, const rc_mer
   if (rc == SQLITE_OK) rc = sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
 write_fail:
   if (rc != SQLITE_OK)
-    st = rc_mfail(diag, RC_ERR_IO, "%s while writing the merged database %s: %s",
+    st = rc_diag_fail(diag, RC_ERR_IO, "%s while writing the merged database %s: %s",
                   (rc & 0xff) == SQLITE_FULL ? "disk full" : "error", out_path, sqlite3_errmsg(db));
 cleanup:
   if (!sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
@@ -590,7 +580,7 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
   errno = 0;
   meta.seed = strtoull(a->seed, &end, 10);
   if (errno || *end)
-    return rc_mfail(diag, RC_ERR_IO, "%s is damaged: its seed \"%s\" is not a number", a->path,
+    return rc_diag_fail(diag, RC_ERR_IO, "%s is damaged: its seed \"%s\" is not a number", a->path,
                     a->seed);
   for (int j = 0; j < a->n_inputs; j++) {
     meta.input_key[j] = a->key[j];
@@ -621,7 +611,7 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
     if (rc == SQLITE_OK) rc = sqlite3_bind_text(q, 2, start, -1, SQLITE_STATIC);
     if (rc == SQLITE_OK) rc = sqlite3_step(q);
     if (rc != SQLITE_DONE)
-      st = rc_mfail(diag, RC_ERR_IO, "cannot write the run of the merged database %s: %s",
+      st = rc_diag_fail(diag, RC_ERR_IO, "cannot write the run of the merged database %s: %s",
                     out_path, sqlite3_errmsg(db));
     sqlite3_finalize(q);
   }

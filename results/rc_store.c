@@ -62,35 +62,24 @@ struct rc_store {
 
 /* ---- diagnostics ---- */
 
-static rc_status rc_fail(rc_diag *diag, rc_status st, const char *fmt, ...) RC_PRINTF_(3, 4);
-
-static rc_status rc_fail(rc_diag *diag, rc_status st, const char *fmt, ...) {
-  if (!diag) return st;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(diag->msg, sizeof diag->msg, fmt, ap);
-  va_end(ap);
-  return st;
-}
-
 /* an SQLite failure while `doing` something to path; a full disk says so */
 static rc_status rc_sql_fail(rc_diag *diag, sqlite3 *db, int rc, const char *doing,
                              const char *path) {
   const char *msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   switch (rc & 0xff) {
     case SQLITE_NOMEM:
-      return rc_fail(diag, RC_ERR_NOMEM, "out of memory while %s %s", doing, path);
+      return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory while %s %s", doing, path);
     case SQLITE_FULL:
-      return rc_fail(diag, RC_ERR_IO, "disk full while %s %s: %s", doing, path, msg);
+      return rc_diag_fail(diag, RC_ERR_IO, "disk full while %s %s: %s", doing, path, msg);
     case SQLITE_NOTADB:
-      return rc_fail(diag, RC_ERR_IO, "%s is not a railcal results database (not an SQLite file)",
+      return rc_diag_fail(diag, RC_ERR_IO, "%s is not a railcal results database (not an SQLite file)",
                      path);
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      return rc_fail(diag, RC_ERR_IO, "%s is locked by another process while %s it: %s", path,
+      return rc_diag_fail(diag, RC_ERR_IO, "%s is locked by another process while %s it: %s", path,
                      doing, msg);
     default:
-      return rc_fail(diag, RC_ERR_IO, "error while %s %s: %s", doing, path, msg);
+      return rc_diag_fail(diag, RC_ERR_IO, "error while %s %s: %s", doing, path, msg);
   }
 }
 
@@ -144,29 +133,29 @@ static bool rc_reserved_column(const char *key) {
 /* what create and resume need of a run's metadata */
 static rc_status rc_meta_check(const rc_run_meta *m, rc_diag *diag) {
   if (!m || !m->plan || !m->params_dump)
-    return rc_fail(diag, RC_ERR_INTERNAL, "run metadata without plan or effective parameters");
+    return rc_diag_fail(diag, RC_ERR_INTERNAL, "run metadata without plan or effective parameters");
   if (m->n_inputs < 0 || m->n_inputs > RC_SPREAD_MAX)
-    return rc_fail(diag, RC_ERR_VALUE, "%d sampled inputs, at most %d are allowed", m->n_inputs,
+    return rc_diag_fail(diag, RC_ERR_VALUE, "%d sampled inputs, at most %d are allowed", m->n_inputs,
                    RC_SPREAD_MAX);
   if (m->shard_n < 1 || m->shard_k < 1 || m->shard_k > m->shard_n)
-    return rc_fail(diag, RC_ERR_VALUE, "shard %d of %d: expected 1 <= k <= K", m->shard_k,
+    return rc_diag_fail(diag, RC_ERR_VALUE, "shard %d of %d: expected 1 <= k <= K", m->shard_k,
                    m->shard_n);
   if (m->n_samples > (uint64_t)INT64_MAX || m->first > m->end || m->end > m->n_samples)
-    return rc_fail(diag, RC_ERR_VALUE,
+    return rc_diag_fail(diag, RC_ERR_VALUE,
                    "sample range [%" PRIu64 ", %" PRIu64 ") of N = %" PRIu64
                    ": expected first <= end <= N < 2^63",
                    m->first, m->end, m->n_samples);
   for (int j = 0; j < m->n_inputs; j++) {
     const char *key = m->input_key[j];
-    if (!key || !key[0]) return rc_fail(diag, RC_ERR_VALUE, "sampled input %d has no key", j + 1);
+    if (!key || !key[0]) return rc_diag_fail(diag, RC_ERR_VALUE, "sampled input %d has no key", j + 1);
     if (rc_reserved_column(key))
-      return rc_fail(diag, RC_ERR_VALUE,
+      return rc_diag_fail(diag, RC_ERR_VALUE,
                      "sampled input \"%s\" has the name of a samples column (idx, outcome or a "
                      "metric)",
                      key);
     for (int i = 0; i < j; i++)
       if (sqlite3_stricmp(key, m->input_key[i]) == 0)
-        return rc_fail(diag, RC_ERR_VALUE, "sampled input \"%s\" is listed twice", key);
+        return rc_diag_fail(diag, RC_ERR_VALUE, "sampled input \"%s\" is listed twice", key);
   }
   return RC_OK;
 }
@@ -186,7 +175,7 @@ static rc_status rc_store_new(const char *path, const rc_run_meta *m, rc_store *
   }
   goto cleanup;
 nomem:
-  st = rc_fail(diag, RC_ERR_NOMEM, "out of memory opening %s", path);
+  st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory opening %s", path);
   rc_store_close(s);
   s = NULL;
 cleanup:
@@ -209,7 +198,7 @@ static rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
   *fd_out = -1;
   int fd = open(path, O_RDWR | O_CLOEXEC);
   if (fd < 0)
-    return rc_fail(diag, RC_ERR_IO, "cannot open results database %s: %s", path,
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot open results database %s: %s", path,
                    strerror(errno));
   struct flock fl = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
                      .l_len = 1};
@@ -224,13 +213,13 @@ static rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
   close(fd);
   if (err == EACCES || err == EAGAIN) {
     if (pid > 0)
-      return rc_fail(diag, RC_ERR_IO,
+      return rc_diag_fail(diag, RC_ERR_IO,
                      "%s is being written by another railcal process (pid %ld): wait for it "
                      "to finish or stop it, then --resume",
                      path, pid);
-    return rc_fail(diag, RC_ERR_IO, "%s is being written by another railcal process", path);
+    return rc_diag_fail(diag, RC_ERR_IO, "%s is being written by another railcal process", path);
   }
-  return rc_fail(diag, RC_ERR_IO, "cannot lock results database %s: %s", path, strerror(err));
+  return rc_diag_fail(diag, RC_ERR_IO, "cannot lock results database %s: %s", path, strerror(err));
 }
 
 /* what is wrong with a path given for a new database that exists already */
@@ -250,12 +239,12 @@ cleanup:
   if (rc != SQLITE_OK) return rc_sql_fail(diag, db, rc, "reading", path);
   if (foreign_ok && app_id == 0) return RC_OK;
   if (app_id != RC_STORE_APP_ID)
-    return rc_fail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                    "%s is not a railcal results database (an SQLite file without railcal's "
                    "application id)",
                    path);
   if (schema != RC_STORE_SCHEMA)
-    return rc_fail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                    "%s has results layout %lld, this railcal reads layout %d: use the railcal "
                    "version that wrote it",
                    path, (long long)schema, RC_STORE_SCHEMA);
@@ -274,15 +263,15 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
 
   /* a clear word for a missing file or a directory */
   if (!fresh && stat(path, &sb) != 0) {
-    st = rc_fail(diag, RC_ERR_IO, "cannot open results database %s: %s", path, strerror(errno));
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot open results database %s: %s", path, strerror(errno));
     goto cleanup;
   }
   if (!fresh && S_ISDIR(sb.st_mode)) {
-    st = rc_fail(diag, RC_ERR_IO, "cannot open results database %s: it is a directory", path);
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot open results database %s: it is a directory", path);
     goto cleanup;
   }
   if (!fresh && !S_ISREG(sb.st_mode)) {
-    st = rc_fail(diag, RC_ERR_IO,
+    st = rc_diag_fail(diag, RC_ERR_IO,
                  "cannot open results database %s: it is not a regular file (a device or a "
                  "pipe)",
                  path);
@@ -311,7 +300,7 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
     if (rc != SQLITE_ROW) goto cleanup;
     const char *mode = (const char *)sqlite3_column_text(q, 0);
     if (!mode || sqlite3_stricmp(mode, "wal") != 0) {
-      st = rc_fail(diag, RC_ERR_IO, "cannot put %s into WAL mode (journal mode is %s)", path,
+      st = rc_diag_fail(diag, RC_ERR_IO, "cannot put %s into WAL mode (journal mode is %s)", path,
                    mode ? mode : "unknown");
       goto cleanup;
     }
@@ -485,12 +474,12 @@ cleanup:
 
 static rc_status rc_exists_fail(const char *path, const struct stat *sb, rc_diag *diag) {
   if (S_ISDIR(sb->st_mode))
-    return rc_fail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                    "%s is a directory: --out needs the name of a results database file "
                    "(%s/results.db, say)",
                    path, path);
   if (!S_ISREG(sb->st_mode))
-    return rc_fail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                    "%s is not a regular file (a device or a pipe): --out needs the name of a "
                    "new results database file",
                    path);
@@ -499,11 +488,11 @@ static rc_status rc_exists_fail(const char *path, const struct stat *sb, rc_diag
   rc_status st = rc_store_open_db(path, false, false, false, &db, &probe);
   sqlite3_close(db);
   if (st != RC_OK)
-    return rc_fail(diag, RC_ERR_IO,
+    return rc_diag_fail(diag, RC_ERR_IO,
                    "%s already exists and is no railcal results database (%s): remove it or "
                    "write to another --out",
                    path, probe.msg);
-  return rc_fail(diag, RC_ERR_IO,
+  return rc_diag_fail(diag, RC_ERR_IO,
                  "%s already exists: continue its run with --resume, or write to another --out",
                  path);
 }
@@ -550,13 +539,13 @@ rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **
    * either no file at path or a complete, resumable one */
   tmp = rc_tmp_name(path);
   if (!tmp) {
-    st = rc_fail(diag, RC_ERR_NOMEM, "out of memory creating %s", path);
+    st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory creating %s", path);
     goto cleanup;
   }
   rc_unlink_db(tmp); /* a leftover of a killed process with our pid */
   int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
   if (fd < 0) {
-    st = rc_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
                  strerror(errno));
     goto cleanup;
   }
@@ -595,7 +584,7 @@ rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **
     if (err == EEXIST && lstat(path, &sb) == 0)
       st = rc_exists_fail(path, &sb, diag);
     else
-      st = rc_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
+      st = rc_diag_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
                    strerror(err));
     goto cleanup;
   }
@@ -640,7 +629,7 @@ static rc_status rc_differs(rc_diag *diag, const char *path, const char *fmt, ..
   va_start(ap, fmt);
   vsnprintf(why, sizeof why, fmt, ap);
   va_end(ap);
-  return rc_fail(diag, RC_ERR_VALUE,
+  return rc_diag_fail(diag, RC_ERR_VALUE,
                  "cannot resume %s: %s; resume with the run's own settings, or start a new run "
                  "with another --out",
                  path, why);
@@ -689,7 +678,7 @@ static rc_status rc_compare_run(sqlite3 *db, const char *path, const rc_run_meta
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_step(q);
   if (rc == SQLITE_DONE) {
-    st = rc_fail(diag, RC_ERR_IO, "%s is damaged: it holds no run", path);
+    st = rc_diag_fail(diag, RC_ERR_IO, "%s is damaged: it holds no run", path);
     goto cleanup;
   }
   if (rc != SQLITE_ROW) goto cleanup;
@@ -820,7 +809,7 @@ static rc_status rc_compare_columns(rc_store *s, rc_diag *diag) {
                                              : "(none)";
     const char *have = c < n ? sqlite3_column_name(q, c) : "(none)";
     if (!have || strcmp(have, want) != 0) {
-      st = rc_fail(diag, RC_ERR_VALUE,
+      st = rc_diag_fail(diag, RC_ERR_VALUE,
                    "cannot resume %s: its samples table differs from what this railcal writes "
                    "(column %d is %s, expected %s): it was written by another railcal version",
                    s->path, c + 1, have ? have : "?", want);
@@ -847,7 +836,7 @@ static rc_status rc_check_prefix(rc_store *s, rc_diag *diag) {
   sqlite3_int64 lo = sqlite3_column_int64(q, 1), hi = sqlite3_column_int64(q, 2);
   sqlite3_int64 first = (sqlite3_int64)s->first, end = (sqlite3_int64)s->end;
   if (count > 0 && (lo != first || hi != first + count - 1 || hi >= end)) {
-    st = rc_fail(diag, RC_ERR_VALUE,
+    st = rc_diag_fail(diag, RC_ERR_VALUE,
                  "cannot resume %s: the database is not a prefix of its run's samples [%lld, "
                  "%lld): it holds %lld samples between %lld and %lld",
                  s->path, (long long)first, (long long)end, (long long)count, (long long)lo,
@@ -874,7 +863,7 @@ static rc_status rc_check_contents(sqlite3 *db, const char *path, rc_diag *diag)
     if (rc != SQLITE_ROW) break;
     rc = SQLITE_OK;
     if (sqlite3_column_int(q, 0) != 1) {
-      st = rc_fail(diag, RC_ERR_IO,
+      st = rc_diag_fail(diag, RC_ERR_IO,
                    "%s is damaged: its %s table is missing; start the sweep again into a new "
                    "--out",
                    path, tables[t]);
@@ -903,7 +892,7 @@ static rc_status rc_check_contents(sqlite3 *db, const char *path, rc_diag *diag)
   rc = sqlite3_step(q);
   if (rc == SQLITE_ROW) {
     const char *oc = (const char *)sqlite3_column_text(q, 1);
-    st = rc_fail(diag, RC_ERR_IO,
+    st = rc_diag_fail(diag, RC_ERR_IO,
                  "%s is damaged: sample %lld has the unknown outcome \"%s\"; start the sweep "
                  "again into a new --out",
                  path, (long long)sqlite3_column_int64(q, 0), oc ? oc : "NULL");
@@ -990,23 +979,23 @@ static int rc_bind_row(rc_store *s, const rc_sample_row *row) {
 rc_status rc_store_append(rc_store *s, const rc_sample_row *rows, size_t n, rc_diag *diag) {
   rc_status st = RC_OK;
   int rc = SQLITE_OK;
-  if (!s || !s->insert) return rc_fail(diag, RC_ERR_INTERNAL, "append to a closed store");
+  if (!s || !s->insert) return rc_diag_fail(diag, RC_ERR_INTERNAL, "append to a closed store");
 
   /* the rows continue the committed prefix, inside the run's range */
   uint64_t next = s->first + s->n_done;
   if (n > s->end - next)
-    return rc_fail(diag, RC_ERR_INTERNAL,
+    return rc_diag_fail(diag, RC_ERR_INTERNAL,
                    "%zu rows from sample %" PRIu64 " run past the end %" PRIu64 " of %s", n,
                    next, s->end, s->path);
   for (size_t i = 0; i < n; i++) {
     if (rows[i].index != next + i)
-      return rc_fail(diag, RC_ERR_INTERNAL,
+      return rc_diag_fail(diag, RC_ERR_INTERNAL,
                      "row %zu of a batch for %s is sample %" PRIu64 ", expected %" PRIu64
                      " (samples are appended in index order, continuing the committed prefix)",
                      i, s->path, rows[i].index, next + i);
     const char *name = rc_outcome_name(rows[i].res.outcome);
     if (!name || strcmp(name, "?") == 0)
-      return rc_fail(diag, RC_ERR_INTERNAL, "sample %" PRIu64 " has an invalid outcome %d",
+      return rc_diag_fail(diag, RC_ERR_INTERNAL, "sample %" PRIu64 " has an invalid outcome %d",
                      rows[i].index, (int)rows[i].res.outcome);
   }
   if (n == 0) return RC_OK;
@@ -1023,7 +1012,7 @@ rc_status rc_store_append(rc_store *s, const rc_sample_row *rows, size_t n, rc_d
   sqlite3_reset(s->last);
   rc = SQLITE_OK;
   if (empty != (s->n_done == 0) || (!empty && (uint64_t)last != next - 1)) {
-    st = rc_fail(diag, RC_ERR_IO,
+    st = rc_diag_fail(diag, RC_ERR_IO,
                  "%s was changed by another process (it holds samples up to %lld, this run "
                  "committed up to %lld): is a second railcal writing to it?",
                  s->path, empty ? -1LL : (long long)last, (long long)next - 1);
@@ -1056,9 +1045,9 @@ rc_status rc_store_set_status(rc_store *s, const char *status, rc_diag *diag) {
   rc_status st = RC_OK;
   sqlite3_stmt *q = NULL;
   int rc = SQLITE_OK;
-  if (!s || !s->db) return rc_fail(diag, RC_ERR_INTERNAL, "status of a closed store");
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "status of a closed store");
   if (!status || rc_enum_lookup(rc_run_statuses, status) < 0)
-    return rc_fail(diag, RC_ERR_VALUE,
+    return rc_diag_fail(diag, RC_ERR_VALUE,
                    "unknown run status \"%s\" (expected running, interrupted, done or failed)",
                    status ? status : "(null)");
 
@@ -1084,7 +1073,7 @@ rc_status rc_store_put_summary(rc_store *s, const rc_summary_row *rows, size_t n
   rc_status st = RC_OK;
   sqlite3_stmt *q = NULL;
   int rc = SQLITE_OK;
-  if (!s || !s->db) return rc_fail(diag, RC_ERR_INTERNAL, "summary of a closed store");
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "summary of a closed store");
 
   /* the old rows out and the new ones in, all or nothing */
   rc = sqlite3_exec(s->db, "BEGIN IMMEDIATE; DELETE FROM summary", NULL, NULL, NULL);
@@ -1144,10 +1133,10 @@ rc_status rc_store_read_column(rc_store *s, const char *column, double **values,
 
   *values = NULL;
   *n = 0;
-  if (!s || !s->db) return rc_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
   /* only known names reach the SQL, and quoted */
   if (!column || !rc_known_column(s, column)) {
-    st = rc_fail(diag, RC_ERR_VALUE,
+    st = rc_diag_fail(diag, RC_ERR_VALUE,
                  "no numeric column \"%s\" in the samples of %s (expected idx, an input key or "
                  "a metric)",
                  column ? column : "(null)", s->path);
@@ -1199,7 +1188,7 @@ rc_status rc_store_read_outcomes(rc_store *s, rc_outcome **outcomes, size_t *n, 
 
   *outcomes = NULL;
   *n = 0;
-  if (!s || !s->db) return rc_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
   rc = sqlite3_prepare_v2(s->db, "SELECT idx, outcome FROM samples ORDER BY idx", -1, &q, NULL);
   if (rc != SQLITE_OK) goto cleanup;
   cap = (size_t)s->n_done + 1;
@@ -1211,7 +1200,7 @@ rc_status rc_store_read_outcomes(rc_store *s, rc_outcome **outcomes, size_t *n, 
     const char *name = (const char *)sqlite3_column_text(q, 1);
     int o = name ? rc_enum_lookup(rc_outcome_names, name) : -1;
     if (o < 0) {
-      st = rc_fail(diag, RC_ERR_VALUE, "sample %lld of %s has an unknown outcome \"%s\"",
+      st = rc_diag_fail(diag, RC_ERR_VALUE, "sample %lld of %s has an unknown outcome \"%s\"",
                    (long long)sqlite3_column_int64(q, 0), s->path, name ? name : "(null)");
       rc = SQLITE_OK;
       goto cleanup;
@@ -1242,7 +1231,7 @@ cleanup:
 rc_status rc_store_count(rc_store *s, uint64_t *n, rc_diag *diag) {
   sqlite3_int64 count = 0;
   *n = 0;
-  if (!s || !s->db) return rc_fail(diag, RC_ERR_INTERNAL, "count of a closed store");
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "count of a closed store");
   int rc = rc_query_int(s->db, "SELECT count(*) FROM samples", &count, NULL);
   if (rc != SQLITE_OK) return rc_sql_fail(diag, s->db, rc, "reading", s->path);
   *n = (uint64_t)count;
@@ -1352,7 +1341,7 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
   sqlite3_finalize(q);
   q = NULL;
   if (!found) {
-    st = rc_fail(diag, RC_ERR_VALUE, "%s has no table \"%s\" to export; its tables: %s", path,
+    st = rc_diag_fail(diag, RC_ERR_VALUE, "%s has no table \"%s\" to export; its tables: %s", path,
                  table, names[0] ? names : "none");
     goto cleanup;
   }
@@ -1393,7 +1382,7 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
   }
   if (ferror(out)) {
     rc = SQLITE_OK;
-    st = rc_fail(diag, RC_ERR_IO, "cannot write the CSV export of %s: %s", path,
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot write the CSV export of %s: %s", path,
                  errno ? strerror(errno) : "write error");
     goto cleanup;
   }
@@ -1419,7 +1408,7 @@ rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, 
   if (s) s->lock_fd = -1;
   if (!s || !(s->path = strdup(path))) {
     free(s);
-    return rc_fail(diag, RC_ERR_NOMEM, "out of memory opening %s", path);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory opening %s", path);
   }
   s->reader = true;
   st = rc_store_open_db(path, false, false, foreign_ok, &s->db, diag);
@@ -1431,7 +1420,7 @@ rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, 
     if (rc != SQLITE_OK) goto cleanup;
     while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
       if (s->n_inputs >= RC_SPREAD_MAX) {
-        st = rc_fail(diag, RC_ERR_VALUE, "%s has more than %d sampled inputs", path,
+        st = rc_diag_fail(diag, RC_ERR_VALUE, "%s has more than %d sampled inputs", path,
                      RC_SPREAD_MAX);
         rc = SQLITE_OK;
         goto cleanup;
@@ -1470,7 +1459,7 @@ rc_status rc_store_open_write(const char *path, rc_store **out, rc_diag *diag) {
       sqlite3_exec((*out)->db, "PRAGMA query_only = 0", NULL, NULL, NULL) != SQLITE_OK) {
     rc_store_close(*out);
     *out = NULL;
-    return rc_fail(diag, RC_ERR_IO, "cannot write to results database %s", path);
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot write to results database %s", path);
   }
   (*out)->reader = false;
   return RC_OK;
@@ -1523,9 +1512,9 @@ rc_status rc_store_read_run(rc_store *s, rc_run_info *r, rc_diag *diag) {
   int rc = SQLITE_OK;
 
   memset(r, 0, sizeof *r);
-  if (!s || !s->db) return rc_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
   if (!rc_store_has_table(s, "run"))
-    return rc_fail(diag, RC_ERR_IO, "%s holds no sweep (it has no run table)", s->path);
+    return rc_diag_fail(diag, RC_ERR_IO, "%s holds no sweep (it has no run table)", s->path);
   rc = sqlite3_prepare_v2(s->db,
                           "SELECT version, build_flags, param_file, param_text, params_dump, "
                           "overrides, seed, plan, n_samples, shard_k, shard_n, \"first\", "
@@ -1535,7 +1524,7 @@ rc_status rc_store_read_run(rc_store *s, rc_run_info *r, rc_diag *diag) {
   rc = sqlite3_step(q);
   if (rc == SQLITE_DONE) {
     rc = SQLITE_OK;
-    st = rc_fail(diag, RC_ERR_IO, "%s is damaged: it holds no run", s->path);
+    st = rc_diag_fail(diag, RC_ERR_IO, "%s is damaged: it holds no run", s->path);
     goto cleanup;
   }
   if (rc != SQLITE_ROW) goto cleanup;
@@ -1604,18 +1593,18 @@ rc_status rc_store_query(rc_store *s, const char *sql, const double *args, int n
   const char *names[RC_STORE_QUERY_COLS];
   rc_store_value vals[RC_STORE_QUERY_COLS];
 
-  if (!s || !s->db) return rc_fail(diag, RC_ERR_INTERNAL, "query on a closed store");
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "query on a closed store");
   rc = sqlite3_prepare_v2(s->db, sql, -1, &q, NULL);
   if (rc != SQLITE_OK) goto cleanup;
   if (!q || !sqlite3_stmt_readonly(q)) {
-    st = rc_fail(diag, RC_ERR_INTERNAL, "not a read-only query on %s: %.200s", s->path, sql);
+    st = rc_diag_fail(diag, RC_ERR_INTERNAL, "not a read-only query on %s: %.200s", s->path, sql);
     goto cleanup;
   }
   for (int i = 0; i < n_args && rc == SQLITE_OK; i++) rc = rc_bind_real(q, i + 1, args[i]);
   if (rc != SQLITE_OK) goto cleanup;
   int n = sqlite3_column_count(q);
   if (n > RC_STORE_QUERY_COLS) {
-    st = rc_fail(diag, RC_ERR_INTERNAL, "a query on %s returns %d columns, at most %d", s->path,
+    st = rc_diag_fail(diag, RC_ERR_INTERNAL, "a query on %s returns %d columns, at most %d", s->path,
                  n, RC_STORE_QUERY_COLS);
     goto cleanup;
   }
@@ -1651,7 +1640,7 @@ rc_status rc_store_read_summary(rc_store *s, rc_summary_fn fn, void *user, rc_di
   rc_status st = RC_OK;
   sqlite3_stmt *q = NULL;
   int rc = SQLITE_OK;
-  if (!s || !s->db) return rc_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
   if (!rc_store_has_table(s, "summary")) return RC_OK;
   rc = sqlite3_prepare_v2(s->db,
                           "SELECT section, name, stat, value, text FROM summary ORDER BY rowid",
