@@ -420,6 +420,19 @@ static void test_trace_columns(void **state) {
   assert_string_equal(buf, "0.5,P4,OVERRIDE,1,800000,-2.5,0.004,0.125,100,99.5,0,0.25,3");
 }
 
+/* t_max counts from the command, not from t = 0: commanded at t_cmd = 0.1 s
+ * with t_max = 0.05 s (far shorter than a shift), the run ends 0.05 s after
+ * the command, at 0.15 s, without engaging */
+static void test_t_max_from_command(void **state) {
+  (void)state;
+  const char *sets[] = {"scenario.t_cmd=0.1", "solver.t_max=0.05"};
+  rc_result r = run_file(RC_DOWNSHIFT, sets, RC_NSETS(sets), 2.0);
+  assert_true(r.outcome != RC_OUTCOME_ENGAGED);
+  assert_close(r.t_command, 0.1, 1e-9);
+  assert_close(r.t_end - r.t_command, 0.05, 1e-9);
+  assert_close(r.t_end, 0.15, 1e-9);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_default_scenarios_engage),
@@ -436,6 +449,7 @@ int main(void) {
       cmocka_unit_test(test_sync_free),
       cmocka_unit_test(test_trace),
       cmocka_unit_test(test_trace_columns),
+      cmocka_unit_test(test_t_max_from_command),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
