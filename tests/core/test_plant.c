@@ -798,6 +798,31 @@ static void test_p1_detent_back_to_neutral(void **state) {
   free(t.r);
 }
 
+/* the engagement time is located inside the step: aligned in P4 at constant
+ * speed v (no force, no friction), x_in - x = f v dt is reached at t + f dt */
+static void test_p4_engage_interpolated(void **state) {
+  (void)state;
+  const char *sets[] = {"synchronizer.F_fric_c=0", "synchronizer.c_visc=0"};
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets, RC_NSETS(sets));
+  const double v = 0.4, fs[] = {0.25, 0.5, 0.9};
+  for (int i = 0; i < 3; i++) {
+    rc_plant s;
+    rc_result r;
+    rc_metrics mx;
+    start_fly(m, &s, &mx, &r, v);
+    s.phase = RC_PHASE_P4;
+    s.aligned = true;
+    s.x = 8.0e-3 - fs[i] * v * dt;
+    const double t = 0.1;
+    rc_outcome o = step(m, &s, &mx, &r, (rc_plant_input){t, 0.0, w_rpm(2000), 0.0, 3.0e-3});
+    assert_int_equal(o, RC_OUTCOME_ENGAGED);
+    assert_int_equal(s.phase, RC_PHASE_ENGAGED);
+    assert_close(s.x, 8.0e-3, 0.0);
+    assert_close(s.t_event, t + fs[i] * dt, 1e-6 * dt);
+  }
+  free(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_p1_constant_force),
@@ -824,6 +849,7 @@ int main(void) {
       cmocka_unit_test(test_return_clamp),
       cmocka_unit_test(test_return_gear_free_run),
       cmocka_unit_test(test_p1_detent_back_to_neutral),
+      cmocka_unit_test(test_p4_engage_interpolated),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
