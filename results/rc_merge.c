@@ -24,48 +24,6 @@
 /* a line of a differing parameter dump is clipped to this many characters */
 #define RC_MERGE_CLIP 120
 
-/* ---- fingerprint ---- */
-
-#define RC_FNV_OFFSET 0xcbf29ce484222325ULL
-#define RC_FNV_PRIME 0x100000001b3ULL
-
-/* one field into the hash, with its terminating NUL (so fields cannot run into each other) */
-static uint64_t rc_fnv_field(uint64_t h, const char *t) {
-  const unsigned char *p = (const unsigned char *)(t ? t : "");
-  for (;; p++) {
-    h ^= *p;
-    h *= RC_FNV_PRIME;
-    if (!*p) break;
-  }
-  return h;
-}
-
-void rc_fingerprint(const char *params_dump, const char *seed, const char *plan, uint64_t n,
-                    int n_inputs, const char *const *keys, const char *const *dists,
-                    char out[RC_FINGERPRINT_SIZE]) {
-  char num[32];
-  uint64_t h = rc_fnv_field(RC_FNV_OFFSET, "railcal study 1");
-  h = rc_fnv_field(h, params_dump);
-  h = rc_fnv_field(h, seed);
-  h = rc_fnv_field(h, plan);
-  snprintf(num, sizeof num, "%" PRIu64, n);
-  h = rc_fnv_field(h, num);
-  snprintf(num, sizeof num, "%d", n_inputs);
-  h = rc_fnv_field(h, num);
-  for (int j = 0; j < n_inputs; j++) {
-    h = rc_fnv_field(h, keys[j]);
-    h = rc_fnv_field(h, dists[j]);
-  }
-  snprintf(out, RC_FINGERPRINT_SIZE, "%016" PRIx64, h);
-}
-
-void rc_run_fingerprint(const rc_run_meta *m, char out[RC_FINGERPRINT_SIZE]) {
-  char seed[24];
-  snprintf(seed, sizeof seed, "%" PRIu64, m->seed);
-  rc_fingerprint(m->params_dump, seed, m->plan, m->n_samples, m->n_inputs, m->input_key,
-                 m->input_dist, out);
-}
-
 /* ---- the inputs ---- */
 
 typedef struct rc_merge_in {

@@ -21,17 +21,6 @@
 #include "core/rc_status.h"
 #include "results/rc_store.h"
 
-/* 16 hex digits and the NUL */
-#define RC_FINGERPRINT_SIZE 17
-
-/* the fingerprint of a study from its fields (seed as decimal text) */
-void rc_fingerprint(const char *params_dump, const char *seed, const char *plan, uint64_t n,
-                    int n_inputs, const char *const *keys, const char *const *dists,
-                    char out[RC_FINGERPRINT_SIZE]);
-
-/* the fingerprint of the study of a run's metadata */
-void rc_run_fingerprint(const rc_run_meta *m, char out[RC_FINGERPRINT_SIZE]);
-
 /* the inputs of a merge, checked (opaque) */
 typedef struct rc_merge rc_merge;
 

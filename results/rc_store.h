@@ -193,4 +193,17 @@ rc_status rc_store_query(rc_store *s, const char *sql, const double *args, int n
 typedef int (*rc_summary_fn)(void *user, const rc_summary_row *row);
 rc_status rc_store_read_summary(rc_store *s, rc_summary_fn fn, void *user, rc_diag *diag);
 
+/* ---- the study fingerprint (kept in the run row; railcal merge compares it) ---- */
+
+/* 16 hex digits and the NUL */
+#define RC_FINGERPRINT_SIZE 17
+
+/* the fingerprint of a study from its fields (seed as decimal text) */
+void rc_fingerprint(const char *params_dump, const char *seed, const char *plan, uint64_t n,
+                    int n_inputs, const char *const *keys, const char *const *dists,
+                    char out[RC_FINGERPRINT_SIZE]);
+
+/* the fingerprint of the study of a run's metadata */
+void rc_run_fingerprint(const rc_run_meta *m, char out[RC_FINGERPRINT_SIZE]);
+
 #endif
