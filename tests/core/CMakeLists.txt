@@ -1,4 +1,5 @@
 rc_add_test(core enums rc_core)
+rc_add_test(core status rc_core)
 rc_add_test(core model rc_core)
 rc_add_test(core actuator rc_core)
 rc_add_test(core controller rc_core)
