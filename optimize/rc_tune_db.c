@@ -258,6 +258,18 @@ rc_status rc_tune_db_history(rc_tune_db *t, const rc_optim_point *p, const char 
   return RC_OK;
 }
 
+/* the end of one write transaction: finalize q, then commit (rc == SQLITE_DONE)
+ * or roll back and report rc as a failure of `doing` */
+static rc_status rc_tune_db_end(rc_tune_db *t, sqlite3_stmt *q, int rc, const char *doing,
+                                rc_diag *diag) {
+  sqlite3_finalize(q);
+  if (rc == SQLITE_DONE) rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
+  if (rc == SQLITE_OK) return RC_OK;
+  rc_status st = rc_sql_fail(diag, t->db, rc, doing, t->path);
+  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
+  return st;
+}
+
 rc_status rc_tune_db_finish(rc_tune_db *t, const double *tuned, const rc_tune_figures *in_before,
                             const rc_tune_figures *in_after, const rc_tune_figures *val_before,
                             const rc_tune_figures *val_after, const char *status,
@@ -351,16 +363,9 @@ rc_status rc_tune_db_finish(rc_tune_db *t, const double *tuned, const rc_tune_fi
   sqlite3_bind_text(q, 1, status, -1, SQLITE_STATIC);
   rc = sqlite3_step(q);
   if (rc != SQLITE_DONE) goto fail;
-  sqlite3_finalize(q);
-  q = NULL;
-  rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
-  if (rc != SQLITE_OK) goto fail;
-  return RC_OK;
-fail:;
-  rc_status st = rc_sql_fail(diag, t->db, rc, "writing the result to", t->path);
-  sqlite3_finalize(q);
-  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
-  return st;
+  return rc_tune_db_end(t, q, SQLITE_DONE, "writing the result to", diag);
+fail:
+  return rc_tune_db_end(t, q, rc, "writing the result to", diag);
 }
 
 rc_status rc_tune_db_points(rc_tune_db *t, const rc_tune_spec *spec,
@@ -403,16 +408,9 @@ rc_status rc_tune_db_points(rc_tune_db *t, const rc_tune_spec *spec,
       rc = sqlite3_step(q);
       if (rc != SQLITE_DONE) goto fail;
     }
-  sqlite3_finalize(q);
-  q = NULL;
-  rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
-  if (rc != SQLITE_OK) goto fail;
-  return RC_OK;
-fail:;
-  rc_status st = rc_sql_fail(diag, t->db, rc, "writing the points to", t->path);
-  sqlite3_finalize(q);
-  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
-  return st;
+  return rc_tune_db_end(t, q, SQLITE_DONE, "writing the points to", diag);
+fail:
+  return rc_tune_db_end(t, q, rc, "writing the points to", diag);
 }
 
 rc_status rc_tune_db_front(rc_tune_db *t, const rc_tune_spec *spec, int con,
@@ -454,16 +452,9 @@ rc_status rc_tune_db_front(rc_tune_db *t, const rc_tune_spec *spec, int con,
     rc = sqlite3_step(q);
     if (rc != SQLITE_DONE) goto fail;
   }
-  sqlite3_finalize(q);
-  q = NULL;
-  rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
-  if (rc != SQLITE_OK) goto fail;
-  return RC_OK;
-fail:;
-  rc_status st = rc_sql_fail(diag, t->db, rc, "writing the front to", t->path);
-  sqlite3_finalize(q);
-  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
-  return st;
+  return rc_tune_db_end(t, q, SQLITE_DONE, "writing the front to", diag);
+fail:
+  return rc_tune_db_end(t, q, rc, "writing the front to", diag);
 }
 
 rc_status rc_tune_db_set_status(rc_tune_db *t, const char *status, rc_diag *diag) {
