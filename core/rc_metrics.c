@@ -67,11 +67,14 @@ static rc_outcome rc_metrics_plant(const rc_model *m, rc_metrics *restrict mx,
   if (ev->margin) {
     if (!mx->index_known) {
       r->index_margin = ev->index_margin;
-      r->index_margin_min = ev->index_margin;
       mx->index_known = true;
     }
-    if (!ev->stalled && ev->index_margin < r->index_margin_min)
+    /* the minimum counts only the steps that move (a stalled step, the onset
+     * included, is not a margin the indexing had) */
+    if (!ev->stalled && (!mx->index_min_known || ev->index_margin < r->index_margin_min)) {
       r->index_margin_min = ev->index_margin;
+      mx->index_min_known = true;
+    }
   }
   if (ev->dw_p4 > r->dw_peak_p4) r->dw_peak_p4 = ev->dw_p4;
   if (!ev->stalled) {

@@ -20,6 +20,7 @@ typedef struct rc_metrics {
   double t_in[RC_PHASE_COUNT_]; /* time spent in each phase after the command [s] */
   bool blocking_known;   /* blocking safety recorded */
   bool index_known;      /* index margin at contact onset recorded */
+  bool index_min_known;  /* a non-stalled contact step's margin recorded */
   bool stall_open;       /* a P4 stall is going on since t_stall_start */
   double t_stall_start;  /* start of that stall [s] */
   long n_stall;          /* its steps so far */

@@ -81,6 +81,34 @@ static void test_records(void **state) {
   assert_close(r.t_stall, 0.25, 0.0);
 }
 
+/* a stalled onset step gives index_margin but not the minimum (the minimum is
+ * over the non-stalled contact steps only); a contact that only stalls has none */
+static void test_margin_stalled_onset(void **state) {
+  (void)state;
+  rc_model m = hand_model();
+  rc_metrics mx;
+  rc_result r;
+  rc_metrics_reset(&mx, &r, 0.0);
+  double margins[] = {0.4, 1.5, 0.3, 1.2};
+  bool stalled[] = {true, false, true, false};
+  for (int i = 0; i < 4; i++) {
+    rc_plant_events ev = {.p4_contact = true, .margin = true, .index_margin = margins[i],
+                          .stalled = stalled[i]};
+    feed(&m, &mx, &r, 1.0 + 0.25 * i, &ev);
+  }
+  assert_close(r.index_margin, 0.4, 0.0);
+  assert_close(r.index_margin_min, 1.2, 0.0);
+
+  rc_metrics_reset(&mx, &r, 0.0);
+  for (int i = 0; i < 3; i++) {
+    rc_plant_events ev = {.p4_contact = true, .margin = true, .index_margin = 0.7,
+                          .stalled = true};
+    feed(&m, &mx, &r, 1.0 + 0.25 * i, &ev);
+  }
+  assert_close(r.index_margin, 0.7, 0.0);
+  assert_true(isnan(r.index_margin_min));
+}
+
 /* the stall clock: BLOCKOUT once a continuous indexing stall exceeds t_block;
  * a moving step in between restarts it */
 static void test_stall_clock(void **state) {
@@ -106,6 +134,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_phase_times),
       cmocka_unit_test(test_records),
+      cmocka_unit_test(test_margin_stalled_onset),
       cmocka_unit_test(test_stall_clock),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
