@@ -207,7 +207,8 @@ run_tests() {
   local log=$1
   shift
   ctest --test-dir "$bld" -j "$jobs" --timeout "$timeout" --stop-on-failure "$@" >>"$log" 2>&1 || true
-  grep -E 'Test +#[0-9]+: ' "$log" | grep -vE ' Passed +[0-9.]+ sec' |
+  # a skipped test (batch/slurm without Slurm) kills nothing
+  grep -E 'Test +#[0-9]+: ' "$log" | grep -vE ' Passed +[0-9.]+ sec|\*\*\*Skipped ' |
     sed -E 's/.*Test +#[0-9]+: ([^ ]+) .*\*\*\*([A-Za-z]+).*/\1 (\2)/; s/.*Test +#[0-9]+: ([^ ]+) .*/\1/' |
     head -n1 || true
 }

@@ -1,15 +1,20 @@
 #!/usr/bin/env bash
 # setup.sh - install the Debian packages railcal needs (only those missing) and
-# build it into build/ (Release). Usage: scripts/setup.sh [--sanitize] [BUILD_DIR]
+# build it into build/ (Release). Usage: scripts/setup.sh [--sanitize] [--slurm] [BUILD_DIR]
+# --slurm also installs Debian's slurm-wlm and munge, for the test of the Slurm
+# scripts under a real single-node Slurm (scripts/slurm-local.sh, docs/cluster.md);
+# without it that test is skipped. CI (.ci/run) passes it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 sanitize=OFF
+slurm=0
 build=build
 for a in "$@"; do
   case "$a" in
     --sanitize) sanitize=ON; build=build-asan ;;
-    -h|--help) sed -n '2,3p' "$0"; exit 0 ;;
+    --slurm) slurm=1 ;;
+    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
     *) build="$a" ;;
   esac
 done
@@ -24,12 +29,27 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "setup: installing ${missing[*]}" >&2
+# opt-in: a laptop needs no Slurm. Without recommends: slurm-wlm's recommended
+# plugins (HDF5, InfluxDB, IPMI, ...) are ~30 packages the single-node test
+# does not use
+slurm_missing=()
+if [ "$slurm" = 1 ]; then
+  for p in slurm-wlm munge; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || slurm_missing+=("$p")
+  done
+fi
+if [ ${#missing[@]} -gt 0 ] || [ ${#slurm_missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]} ${slurm_missing[*]}" >&2
   sudo=""
   [ "$(id -u)" -eq 0 ] || sudo=sudo
   $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+  [ ${#missing[@]} -eq 0 ] ||
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+  # the packages' own slurmctld/slurmd/munge services are not needed (and in a
+  # container policy-rc.d keeps them from starting)
+  [ ${#slurm_missing[@]} -eq 0 ] ||
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends \
+      "${slurm_missing[@]}" >/dev/null
 fi
 
 werror=OFF

@@ -14,7 +14,7 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(batch/cluster_scripts PROPERTIES TIMEOUT 300)
   # the same scripts under a real single-node Slurm (scripts/slurm-local.sh);
-  # skipped without slurm-wlm + munge or root, unless RAILCAL_REQUIRE_SLURM=1 (CI)
+  # skipped without slurm-wlm + munge or root, failed instead with RAILCAL_SLURM=require (CI)
   add_test(NAME batch/slurm
     COMMAND bash ${RC_TESTS_DIR}/batch/test_slurm.sh $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})

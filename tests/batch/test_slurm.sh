@@ -6,16 +6,18 @@
 #   sbatch --parsable --array=1-3 slurm_array.sh, then
 #   sbatch --wait --dependency=afterok:$jid slurm_merge.sh
 # each `railcal export --csv` against a one-process `railcal batch --threads 1`.
-# Skips (exit 77) without Slurm or root; RAILCAL_REQUIRE_SLURM=1 (CI) fails instead.
+# Skips (exit 77) without Slurm or root; RAILCAL_SLURM=require (CI) fails instead,
+# RAILCAL_SLURM=skip skips it always (CI's mutants, scripts/mutate.sh).
 # usage: test_slurm.sh RAILCAL SOURCE_DIR
 set -euo pipefail
 RC=$1 SRC=$2
 SWEEP=$SRC/params/scenarios/downshift_3_2_sweep.yaml
 fail() { echo "FAIL: $*" >&2; exit 1; }
 skip() {
-  [ "${RAILCAL_REQUIRE_SLURM:-0}" = 1 ] && fail "$* (RAILCAL_REQUIRE_SLURM=1)"
+  [ "${RAILCAL_SLURM:-}" = require ] && fail "$* (RAILCAL_SLURM=require)"
   echo "SKIP: $*" >&2; exit 77
 }
+[ "${RAILCAL_SLURM:-}" != skip ] || { echo "SKIP: RAILCAL_SLURM=skip" >&2; exit 77; }
 PATH=$PATH:/usr/sbin
 for b in munged mungekey slurmctld slurmd sbatch; do
   command -v $b > /dev/null || skip "$b not installed (scripts/setup.sh --slurm installs slurm-wlm and munge)"
