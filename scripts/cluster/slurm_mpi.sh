@@ -17,7 +17,8 @@ OUT=${OUT:-night.db}
 RAILCAL=${RAILCAL:-build/railcal}
 resume=()
 [ -e "$OUT" ] && resume=(--resume)
-# srun starts one railcal per task; Open MPI picks up Slurm's PMIx/PMI2
+# srun starts one railcal per task, which find each other through Slurm's PMIx
+# (Debian's Open MPI has no PMI2 support: SRUN_MPI=pmi2 for an MPI that needs it)
 srun --mpi="${SRUN_MPI:-pmix}" "$RAILCAL" batch "$FILE" --samples "$N" \
      --threads "${SLURM_CPUS_PER_TASK:-1}" --out "$OUT" "${resume[@]}" --quiet
 "$RAILCAL" export "$OUT" --csv > "${OUT%.db}.csv"

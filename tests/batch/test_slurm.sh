@@ -5,6 +5,7 @@
 #   the same, cancelled after its first committed batch, resubmitted: it resumes
 #   sbatch --parsable --array=1-3 slurm_array.sh, then
 #   sbatch --wait --dependency=afterok:$jid slurm_merge.sh
+#   task 2 again (SHARDS=3 sbatch --array=2; without SHARDS refused), the merge again
 # each `railcal export --csv` against a one-process `railcal batch --threads 1`.
 # Skips (exit 77) without Slurm or root; RAILCAL_SLURM=require (CI) fails instead,
 # RAILCAL_SLURM=skip skips it always (CI's mutants, scripts/mutate.sh).
@@ -88,4 +89,16 @@ for k in 1 2 3; do
   grep -q "shard $k/3" shard_$k.txt || fail "array task $k did not run shard $k/3: $(head -n 1 shard_$k.txt)"
 done
 cmp -s one.csv array.csv || fail "job array + merge under Slurm differs from one process"
+
+# one task again (shard 2 lost): alone, --array=2 is an array of 1 task and the
+# script refuses; with SHARDS=3 it is shard 2/3 again
+rm shard_2.db array.db array.csv
+if timeout 240 sbatch --wait --array=2 -o lone.out "$SRC/scripts/cluster/slurm_array.sh" "$SWEEP" $N > /dev/null; then
+  fail "slurm_array.sh ran --array=2 without SHARDS"
+fi
+grep -q "array index 2 is no shard of 1..1" lone.out || fail "slurm_array.sh --array=2: $(cat lone.out)"
+[ ! -e shard_2.db ] || fail "slurm_array.sh --array=2 without SHARDS wrote shard_2.db"
+SHARDS=3 wait_job --array=2 "$SRC/scripts/cluster/slurm_array.sh" "$SWEEP" $N
+OUT=array.db wait_job "$SRC/scripts/cluster/slurm_merge.sh"
+cmp -s one.csv array.csv || fail "job array with task 2 resubmitted + merge differs from one process"
 echo "slurm: all checks passed"
