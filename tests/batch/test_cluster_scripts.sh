@@ -3,7 +3,9 @@
 # Slurm: slurm_array.sh with the job-array variables Slurm would set, then
 # slurm_merge.sh; slurm_mpi.sh with an `srun` that stands in for Slurm's (mpirun
 # -n $SLURM_NTASKS); mpirun_hostfile.sh on a localhost hostfile, plain and with
-# SHARDS=2. Each result's CSV equals the single-process sweep's.
+# SHARDS=2. Each result's CSV equals the single-process sweep's. First: each
+# script is shown in docs/cluster.md as it is (one ```bash block equals the file).
+# The same scripts under a real Slurm: test_slurm.sh.
 # usage: test_cluster_scripts.sh MPIEXEC RAILCAL SOURCE_DIR
 set -euo pipefail
 MPIEXEC=$1 RC=$2 SRC=$3
@@ -14,6 +16,16 @@ cd "$T"
 fail() { echo "FAIL: $*" >&2; exit 1; }
 N=120
 export RAILCAL=$RC
+
+mkdir blocks
+awk -v dir=blocks '/^```bash$/ { n++; f = dir "/" n; printf "" > f; inb = 1; next }
+                   /^```$/ && inb { inb = 0; close(f); next }
+                   inb { print > f }' "$SRC/docs/cluster.md"
+for s in slurm_mpi slurm_array slurm_merge mpirun_hostfile; do
+  found=0
+  for b in blocks/*; do cmp -s "$b" "$SRC/scripts/cluster/$s.sh" && found=1; done
+  [ $found = 1 ] || fail "docs/cluster.md shows no \`\`\`bash block equal to scripts/cluster/$s.sh"
+done
 # under ASan, Open MPI's own allocations (its dlopen'ed components, hwloc) are
 # reported as leaks at exit, none with a railcal frame: leak checks stay on in
 # every other test, off for the ranks here
