@@ -14,6 +14,8 @@ cmd=${1:-} D=${2:-}
 
 stop() {
   local f pid
+  [ -d "$D" ] || return 0
+  D=$(cd "$D" && pwd)
   # cancel what still runs (a test that timed out), so no job step outlives slurmd
   if [ -s "$D/slurmctld.pid" ] && [ -e "$D/slurm.conf" ]; then
     SLURM_CONF=$D/slurm.conf scancel --quiet --full --user=root 2>/dev/null || true
@@ -25,12 +27,17 @@ stop() {
   for f in slurmd slurmctld munged; do
     [ -s "$D/$f.pid" ] || continue
     pid=$(cat "$D/$f.pid")
+    rm -f "$D/$f.pid"
+    # only the daemon started on DIR (its command line names DIR), not whatever
+    # process has a stale pid file's number now
+    ours "$pid" || continue
     kill "$pid" 2>/dev/null || true
     for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     kill -9 "$pid" 2>/dev/null || true
-    rm -f "$D/$f.pid"
   done
 }
+
+ours() { { tr '\0' ' ' < "/proc/$1/cmdline"; } 2>/dev/null | grep -qF "$D/"; }
 
 # a TCP port nobody listens on, from a range (Slurm's default is 6817/6818)
 free_port() {
@@ -50,6 +57,12 @@ start() {
   PATH=$PATH:/usr/sbin
   mkdir -p "$D"
   D=$(cd "$D" && pwd)
+  local f
+  for f in munged slurmctld slurmd; do
+    if [ -s "$D/$f.pid" ] && ours "$(cat "$D/$f.pid")"; then
+      echo "slurm-local: $f already runs on $D (scripts/slurm-local.sh stop $D)" >&2; exit 1
+    fi
+  done
   # munged wants the socket's directories searchable by all and writable by
   # root only (mktemp -d gives 700; /tmp itself is sticky, which munged accepts)
   chmod 755 "$D"
