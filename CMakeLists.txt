@@ -104,7 +104,8 @@ if(NOT RAILCAL_MPI STREQUAL "OFF")
 endif()
 
 # results: the SQLite store and CSV export (below batch)
-add_library(rc_results STATIC results/rc_store.c results/rc_merge.c results/rc_json.c)
+add_library(rc_results STATIC results/rc_store.c results/rc_merge.c results/rc_json.c
+                              results/rc_tally.c)
 target_include_directories(rc_results PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_results PUBLIC rc_core rc_params PkgConfig::SQLITE ${MATH_LIB})
 

@@ -57,7 +57,22 @@ struct rc_store {
   char *input_key[RC_SPREAD_MAX];
   bool reader;           /* opened by rc_store_open_read: query_only, no checkpoint */
   int lock_fd;           /* holds the writer's lock (rc_lock_take), -1 for none */
+  rc_keep_mode keep;
+  rc_tally *tally;       /* --keep failures: the committed tally */
+  rc_tally *next;        /* and the one being written */
 };
+
+/* ---- keep modes ---- */
+
+const char *rc_keep_name(rc_keep_mode k) { return k == RC_KEEP_FAILURES ? "failures" : "all"; }
+
+int rc_keep_lookup(const char *name) {
+  if (name && strcmp(name, "all") == 0) return RC_KEEP_ALL;
+  if (name && strcmp(name, "failures") == 0) return RC_KEEP_FAILURES;
+  return -1;
+}
+
+bool rc_keep_stored(rc_outcome o) { return o != RC_OUTCOME_ENGAGED && o != RC_OUTCOME_NEUTRAL; }
 
 /* ---- fingerprint ---- */
 
@@ -94,11 +109,19 @@ void rc_fingerprint(const char *params_dump, const char *seed, const char *plan,
   snprintf(out, RC_FINGERPRINT_SIZE, "%016" PRIx64, h);
 }
 
+void rc_fingerprint_keep(char fp[RC_FINGERPRINT_SIZE], rc_keep_mode keep) {
+  if (keep == RC_KEEP_ALL) return;
+  uint64_t h = rc_fnv_field(RC_FNV_OFFSET, fp);
+  h = rc_fnv_field(h, "keep failures");
+  snprintf(fp, RC_FINGERPRINT_SIZE, "%016" PRIx64, h);
+}
+
 void rc_run_fingerprint(const rc_run_meta *m, char out[RC_FINGERPRINT_SIZE]) {
   char seed[24];
   snprintf(seed, sizeof seed, "%" PRIu64, m->seed);
   rc_fingerprint(m->params_dump, seed, m->plan, m->n_samples, m->n_inputs, m->input_key,
                  m->input_dist, out);
+  rc_fingerprint_keep(out, m->keep);
 }
 
 /* ---- diagnostics ---- */
@@ -210,6 +233,11 @@ static rc_status rc_store_new(const char *path, const rc_run_meta *m, rc_store *
   if (!s || !(s->path = strdup(path))) goto nomem;
   s->first = m->first;
   s->end = m->end;
+  s->keep = m->keep;
+  if (m->keep == RC_KEEP_FAILURES &&
+      (!(s->tally = rc_tally_new(m->n_inputs, m->bin_lo, m->bin_hi)) ||
+       !(s->next = rc_tally_new(m->n_inputs, m->bin_lo, m->bin_hi))))
+    goto nomem;
   for (int j = 0; j < m->n_inputs; j++) {
     if (!(s->input_key[j] = strdup(m->input_key[j]))) goto nomem;
     s->n_inputs = j + 1;
@@ -408,6 +436,40 @@ cleanup:
 
 /* ---- create ---- */
 
+/* the tables of a --keep failures run (rc_store.h) */
+static const char rc_tally_schema[] =
+    "CREATE TABLE done (\n"
+    "  \"first\" INTEGER PRIMARY KEY,\n"
+    "  \"end\" INTEGER NOT NULL);\n"
+    "CREATE TABLE tally_input (\n"
+    "  j INTEGER PRIMARY KEY,\n"
+    "  key TEXT NOT NULL UNIQUE,\n"
+    "  lo REAL NOT NULL,\n"
+    "  hi REAL NOT NULL);\n"
+    "CREATE TABLE tally_outcome (\n"
+    "  outcome TEXT PRIMARY KEY,\n"
+    "  n INTEGER NOT NULL) WITHOUT ROWID;\n"
+    "CREATE TABLE tally_metric (\n"
+    "  metric TEXT PRIMARY KEY,\n"
+    "  n INTEGER NOT NULL,\n"
+    "  min REAL,\n"
+    "  max REAL,\n"
+    "  sum BLOB NOT NULL,\n"
+    "  sum2 BLOB NOT NULL) WITHOUT ROWID;\n"
+    "CREATE TABLE tally_hist (\n"
+    "  metric TEXT NOT NULL,\n"
+    "  bin INTEGER NOT NULL,\n"
+    "  lo REAL NOT NULL,\n"
+    "  hi REAL NOT NULL,\n"
+    "  n INTEGER NOT NULL,\n"
+    "  PRIMARY KEY (metric, bin)) WITHOUT ROWID;\n"
+    "CREATE TABLE tally_bin (\n"
+    "  input TEXT NOT NULL,\n"
+    "  bin INTEGER NOT NULL,\n"
+    "  outcome TEXT NOT NULL,\n"
+    "  n INTEGER NOT NULL,\n"
+    "  PRIMARY KEY (input, bin, outcome)) WITHOUT ROWID;\n";
+
 /* the CREATE TABLE statements of a run with these inputs (sqlite3_malloc'ed) */
 static char *rc_schema_sql(sqlite3 *db, const rc_run_meta *m) {
   sqlite3_str *b = sqlite3_str_new(db);
@@ -434,7 +496,8 @@ static char *rc_schema_sql(sqlite3 *db, const rc_run_meta *m) {
       "  end_time TEXT,\n"
       "  status TEXT NOT NULL CHECK (status IN ('running', 'interrupted', 'done', 'failed')),\n"
       "  sigma_x REAL,\n"
-      "  fingerprint TEXT);\n"
+      "  fingerprint TEXT,\n"
+      "  keep TEXT NOT NULL DEFAULT 'all' CHECK (keep IN ('all', 'failures')));\n"
       "CREATE TABLE inputs (\n"
       "  j INTEGER PRIMARY KEY,\n"
       "  key TEXT NOT NULL UNIQUE,\n"
@@ -453,6 +516,7 @@ static char *rc_schema_sql(sqlite3 *db, const rc_run_meta *m) {
   for (int k = 0; k < RC_N_METRICS; k++)
     sqlite3_str_appendf(b, ",\n  \"%w\" REAL", rc_metric_names[k]);
   sqlite3_str_appendall(b, ");\n");
+  if (m->keep == RC_KEEP_FAILURES) sqlite3_str_appendall(b, rc_tally_schema);
   if (sqlite3_str_errcode(b) != SQLITE_OK) {
     sqlite3_free(sqlite3_str_finish(b));
     return NULL;
@@ -468,8 +532,8 @@ static int rc_insert_run(sqlite3 *db, const rc_run_meta *m) {
       db,
       "INSERT INTO run (id, version, build_flags, param_file, param_text, params_dump, "
       "overrides, seed, plan, n_samples, shard_k, shard_n, \"first\", \"end\", start_time, "
-      "end_time, status, sigma_x) VALUES (1, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, "
-      RC_STORE_NOW ", NULL, 'running', ?14)",
+      "end_time, status, sigma_x, keep) VALUES (1, ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, "
+      "?13, " RC_STORE_NOW ", NULL, 'running', ?14, ?15)",
       -1, &q, NULL);
   if (rc != SQLITE_OK) goto cleanup;
   /* the seed is a full 64-bit unsigned number: exact as decimal text */
@@ -488,6 +552,7 @@ static int rc_insert_run(sqlite3 *db, const rc_run_meta *m) {
   sqlite3_bind_int64(q, 12, (sqlite3_int64)m->first);
   sqlite3_bind_int64(q, 13, (sqlite3_int64)m->end);
   rc = sqlite3_bind_double(q, 14, m->sigma_x);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_text(q, 15, rc_keep_name(m->keep), -1, SQLITE_STATIC);
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_step(q);
   if (rc != SQLITE_DONE) goto cleanup;
@@ -508,6 +573,28 @@ static int rc_insert_run(sqlite3 *db, const rc_run_meta *m) {
     sqlite3_reset(q);
   }
   rc = SQLITE_OK;
+  if (m->keep != RC_KEEP_FAILURES) goto cleanup;
+  /* the tally's input edges and the (empty) committed range */
+  sqlite3_finalize(q);
+  q = NULL;
+  rc = sqlite3_prepare_v2(db, "INSERT INTO tally_input (j, key, lo, hi) VALUES (?1, ?2, ?3, ?4)",
+                          -1, &q, NULL);
+  for (int j = 0; j < m->n_inputs && rc == SQLITE_OK; j++) {
+    sqlite3_bind_int(q, 1, j);
+    sqlite3_bind_text(q, 2, m->input_key[j], -1, SQLITE_STATIC);
+    sqlite3_bind_double(q, 3, m->bin_lo[j]);
+    sqlite3_bind_double(q, 4, m->bin_hi[j]);
+    rc = sqlite3_step(q);
+    rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+  }
+  if (rc != SQLITE_OK) goto cleanup;
+  sqlite3_finalize(q);
+  q = NULL;
+  rc = sqlite3_prepare_v2(db, "INSERT INTO done (\"first\", \"end\") VALUES (?1, ?1)", -1, &q,
+                          NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_int64(q, 1, (sqlite3_int64)m->first);
+  if (rc == SQLITE_OK) rc = sqlite3_step(q);
+  rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
 cleanup:
   sqlite3_finalize(q);
   return rc;
@@ -863,8 +950,46 @@ cleanup:
   return st;
 }
 
+/* --keep failures: the done table is one range [first, end) of the run and the
+ * stored samples lie in it: sets s->n_done */
+static rc_status rc_check_done(rc_store *s, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  rc_status st = RC_OK;
+  int rc = sqlite3_prepare_v2(s->db,
+                              "SELECT count(*), min(\"first\"), max(\"end\"), (SELECT min(idx) "
+                              "FROM samples), (SELECT max(idx) FROM samples) FROM done",
+                              -1, &q, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_step(q);
+  if (rc != SQLITE_ROW) goto cleanup;
+  rc = SQLITE_OK;
+  sqlite3_int64 rows = sqlite3_column_int64(q, 0), lo = sqlite3_column_int64(q, 1),
+                hi = sqlite3_column_int64(q, 2);
+  bool any = sqlite3_column_type(q, 3) != SQLITE_NULL;
+  sqlite3_int64 smin = sqlite3_column_int64(q, 3), smax = sqlite3_column_int64(q, 4);
+  sqlite3_int64 first = (sqlite3_int64)s->first, end = (sqlite3_int64)s->end;
+  if (rows != 1 || lo != first || hi < first || hi > end) {
+    st = rc_diag_fail(diag, RC_ERR_VALUE,
+                      "cannot resume %s: its committed samples are not one prefix of its run's "
+                      "samples [%lld, %lld) (the done table has %lld ranges from %lld to %lld)",
+                      s->path, (long long)first, (long long)end, (long long)rows, (long long)lo,
+                      (long long)hi);
+  } else if (any && (smin < first || smax >= hi)) {
+    st = rc_diag_fail(diag, RC_ERR_VALUE,
+                      "%s is damaged: it stores samples %lld .. %lld outside its committed "
+                      "range [%lld, %lld)",
+                      s->path, (long long)smin, (long long)smax, (long long)first, (long long)hi);
+  } else {
+    s->n_done = (uint64_t)(hi - first);
+  }
+cleanup:
+  if (rc != SQLITE_OK) st = rc_sql_fail(diag, s->db, rc, "reading", s->path);
+  sqlite3_finalize(q);
+  return st;
+}
+
 /* the committed samples are exactly [first, first + count): sets s->n_done */
 static rc_status rc_check_prefix(rc_store *s, rc_diag *diag) {
+  if (s->keep == RC_KEEP_FAILURES) return rc_check_done(s, diag);
   rc_status st = RC_OK;
   sqlite3_stmt *q = NULL;
   int rc = sqlite3_prepare_v2(s->db, "SELECT count(*), min(idx), max(idx) FROM samples", -1, &q,
@@ -977,8 +1102,22 @@ rc_status rc_store_resume(const char *path, const rc_run_meta *meta, rc_store **
   if (st != RC_OK) goto cleanup;
   st = rc_compare_columns(s, diag);
   if (st != RC_OK) goto cleanup;
+  rc_keep_mode db_keep = rc_store_db_keep(s->db);
+  if (db_keep != meta->keep) {
+    st = rc_differs(diag, path, "the keep mode differs (the database has --keep %s, this run --keep %s)",
+                    rc_keep_name(db_keep), rc_keep_name(meta->keep));
+    goto cleanup;
+  }
   st = rc_check_prefix(s, diag);
   if (st != RC_OK) goto cleanup;
+  if (s->keep == RC_KEEP_FAILURES) {
+    rc_tally *t = NULL;
+    st = rc_store_load_tally(s->db, path, &t, diag);
+    if (st != RC_OK) goto cleanup;
+    rc_tally_free(s->tally);
+    s->tally = t;
+    rc_tally_copy(s->next, t);
+  }
   rc = sqlite3_exec(s->db, "UPDATE run SET status = 'running', end_time = NULL WHERE id = 1",
                     NULL, NULL, NULL);
   if (rc != SQLITE_OK) goto cleanup;
@@ -1017,6 +1156,297 @@ static int rc_bind_row(rc_store *s, const rc_sample_row *row) {
   return rc;
 }
 
+/* ---- the tally tables ---- */
+
+/* an exact sum as a blob: the normalized limbs, little-endian */
+static void rc_xsum_pack(const rc_xsum *x, unsigned char *out) {
+  rc_xsum u = *x;
+  rc_xsum_normalize(&u);
+  for (int i = 0; i < RC_XSUM_LIMBS; i++) {
+    uint64_t v = (uint64_t)u.limb[i];
+    for (int b = 0; b < 8; b++) out[8 * i + b] = (unsigned char)(v >> (8 * b));
+  }
+}
+
+static bool rc_xsum_unpack(const void *blob, int len, rc_xsum *x) {
+  const unsigned char *p = blob;
+  memset(x, 0, sizeof *x);
+  if (!p || len != 8 * RC_XSUM_LIMBS) return false;
+  for (int i = 0; i < RC_XSUM_LIMBS; i++) {
+    uint64_t v = 0;
+    for (int b = 0; b < 8; b++) v |= (uint64_t)p[8 * i + b] << (8 * b);
+    x->limb[i] = (int64_t)v;
+  }
+  return true;
+}
+
+int rc_store_write_tally(sqlite3 *db, const char *const *keys, const rc_tally *now,
+                         const rc_tally *before) {
+  sqlite3_stmt *q = NULL;
+  unsigned char s1[8 * RC_XSUM_LIMBS], s2[8 * RC_XSUM_LIMBS];
+  int rc = sqlite3_prepare_v2(db, "INSERT OR REPLACE INTO tally_outcome (outcome, n) VALUES (?1, ?2)",
+                              -1, &q, NULL);
+  for (int o = 0; o < RC_OUTCOME_COUNT_ && rc == SQLITE_OK; o++) {
+    if (before ? now->outcome[o] == before->outcome[o] : now->outcome[o] == 0) continue;
+    sqlite3_bind_text(q, 1, rc_outcome_names[o], -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 2, now->outcome[o]);
+    rc = sqlite3_step(q);
+    rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+  }
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc != SQLITE_OK) return rc;
+  rc = sqlite3_prepare_v2(db,
+                          "INSERT OR REPLACE INTO tally_metric (metric, n, min, max, sum, sum2) "
+                          "VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+                          -1, &q, NULL);
+  for (int k = 0; k < RC_TALLY_METRICS && rc == SQLITE_OK; k++) {
+    const rc_tally_metric *m = &now->metric[k];
+    if (before ? m->n == before->metric[k].n : m->n == 0) continue;
+    rc_xsum_pack(&m->sum, s1);
+    rc_xsum_pack(&m->sum2, s2);
+    sqlite3_bind_text(q, 1, rc_metric_names[k], -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 2, m->n);
+    rc_bind_real(q, 3, m->min);
+    rc_bind_real(q, 4, m->max);
+    sqlite3_bind_blob(q, 5, s1, (int)sizeof s1, SQLITE_STATIC);
+    sqlite3_bind_blob(q, 6, s2, (int)sizeof s2, SQLITE_STATIC);
+    rc = sqlite3_step(q);
+    rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+  }
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc != SQLITE_OK) return rc;
+  rc = sqlite3_prepare_v2(db,
+                          "INSERT OR REPLACE INTO tally_hist (metric, bin, lo, hi, n) "
+                          "VALUES (?1, ?2, ?3, ?4, ?5)",
+                          -1, &q, NULL);
+  for (int k = 0; k < RC_TALLY_METRICS && rc == SQLITE_OK; k++) {
+    if (before && now->metric[k].n == before->metric[k].n) continue;
+    for (int b = 0; b < RC_TALLY_HBINS && rc == SQLITE_OK; b++) {
+      int64_t v = now->hist[k][b];
+      if (before ? v == before->hist[k][b] : v == 0) continue;
+      double lo, hi;
+      rc_tally_hbin_edges(b, &lo, &hi);
+      sqlite3_bind_text(q, 1, rc_metric_names[k], -1, SQLITE_STATIC);
+      sqlite3_bind_int(q, 2, b - RC_TALLY_ZERO);
+      sqlite3_bind_double(q, 3, lo);
+      sqlite3_bind_double(q, 4, hi);
+      sqlite3_bind_int64(q, 5, v);
+      rc = sqlite3_step(q);
+      rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+    }
+  }
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc != SQLITE_OK) return rc;
+  rc = sqlite3_prepare_v2(db,
+                          "INSERT OR REPLACE INTO tally_bin (input, bin, outcome, n) "
+                          "VALUES (?1, ?2, ?3, ?4)",
+                          -1, &q, NULL);
+  for (int j = 0; j < now->n_inputs && rc == SQLITE_OK; j++)
+    for (int b = 0; b < RC_TALLY_BINS && rc == SQLITE_OK; b++)
+      for (int o = 0; o < RC_OUTCOME_COUNT_ && rc == SQLITE_OK; o++) {
+        int64_t v = now->bin[j][b][o];
+        if (before ? v == before->bin[j][b][o] : v == 0) continue;
+        sqlite3_bind_text(q, 1, keys[j], -1, SQLITE_STATIC);
+        sqlite3_bind_int(q, 2, b);
+        sqlite3_bind_text(q, 3, rc_outcome_names[o], -1, SQLITE_STATIC);
+        sqlite3_bind_int64(q, 4, v);
+        rc = sqlite3_step(q);
+        rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+      }
+  sqlite3_finalize(q);
+  return rc;
+}
+
+rc_keep_mode rc_store_db_keep(sqlite3 *db) {
+  sqlite3_stmt *q = NULL;
+  rc_keep_mode k = RC_KEEP_ALL;
+  if (sqlite3_prepare_v2(db, "SELECT keep FROM run WHERE id = 1", -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW && rc_keep_lookup((const char *)sqlite3_column_text(q, 0)) ==
+                                           RC_KEEP_FAILURES)
+    k = RC_KEEP_FAILURES;
+  sqlite3_finalize(q);
+  return k;
+}
+
+/* the index of an outcome / metric name, or -1 */
+static int rc_outcome_index(const char *name) {
+  for (int o = 0; o < RC_OUTCOME_COUNT_ && name; o++)
+    if (strcmp(name, rc_outcome_names[o]) == 0) return o;
+  return -1;
+}
+
+static int rc_metric_index(const char *name) {
+  for (int k = 0; k < RC_N_METRICS && name; k++)
+    if (strcmp(name, rc_metric_names[k]) == 0) return k;
+  return -1;
+}
+
+rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  rc_tally *t = NULL;
+  char *key[RC_SPREAD_MAX] = {NULL};
+  double lo[RC_SPREAD_MAX], hi[RC_SPREAD_MAX];
+  int n = 0, bad = 0;
+  rc_status st = RC_OK;
+  *out = NULL;
+  int rc = sqlite3_prepare_v2(db, "SELECT key, lo, hi FROM tally_input ORDER BY j", -1, &q, NULL);
+  while (rc == SQLITE_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    if (n >= RC_SPREAD_MAX) {
+      bad = 1;
+      break;
+    }
+    key[n] = strdup(rc_or_empty((const char *)sqlite3_column_text(q, 0)));
+    lo[n] = sqlite3_column_double(q, 1);
+    hi[n] = sqlite3_column_double(q, 2);
+    n++;
+  }
+  if (rc == SQLITE_DONE || rc == SQLITE_ROW) rc = SQLITE_OK;
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc != SQLITE_OK) goto cleanup;
+  if (!(t = rc_tally_new(n, lo, hi))) {
+    rc = SQLITE_NOMEM;
+    goto cleanup;
+  }
+  rc = sqlite3_prepare_v2(db, "SELECT outcome, n FROM tally_outcome", -1, &q, NULL);
+  while (rc == SQLITE_OK && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    int o = rc_outcome_index((const char *)sqlite3_column_text(q, 0));
+    if (o < 0) bad = 2;
+    else t->outcome[o] = sqlite3_column_int64(q, 1);
+  }
+  if (rc == SQLITE_DONE || rc == SQLITE_ROW) rc = SQLITE_OK;
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc == SQLITE_OK)
+    rc = sqlite3_prepare_v2(db, "SELECT metric, n, min, max, sum, sum2 FROM tally_metric", -1, &q,
+                            NULL);
+  while (rc == SQLITE_OK && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    int k = rc_metric_index((const char *)sqlite3_column_text(q, 0));
+    if (k < 0) {
+      bad = 3;
+      break;
+    }
+    rc_tally_metric *m = &t->metric[k];
+    m->n = sqlite3_column_int64(q, 1);
+    m->min = rc_column_real(q, 2);
+    m->max = rc_column_real(q, 3);
+    if (!rc_xsum_unpack(sqlite3_column_blob(q, 4), sqlite3_column_bytes(q, 4), &m->sum) ||
+        !rc_xsum_unpack(sqlite3_column_blob(q, 5), sqlite3_column_bytes(q, 5), &m->sum2))
+      bad = 3;
+  }
+  if (rc == SQLITE_DONE || rc == SQLITE_ROW) rc = SQLITE_OK;
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc == SQLITE_OK)
+    rc = sqlite3_prepare_v2(db, "SELECT metric, bin, n FROM tally_hist", -1, &q, NULL);
+  while (rc == SQLITE_OK && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    int k = rc_metric_index((const char *)sqlite3_column_text(q, 0));
+    sqlite3_int64 b = sqlite3_column_int64(q, 1) + RC_TALLY_ZERO;
+    if (k < 0 || b < 0 || b >= RC_TALLY_HBINS) bad = 4;
+    else t->hist[k][b] = sqlite3_column_int64(q, 2);
+  }
+  if (rc == SQLITE_DONE || rc == SQLITE_ROW) rc = SQLITE_OK;
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc == SQLITE_OK)
+    rc = sqlite3_prepare_v2(db, "SELECT input, bin, outcome, n FROM tally_bin", -1, &q, NULL);
+  while (rc == SQLITE_OK && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    const char *in = (const char *)sqlite3_column_text(q, 0);
+    int j = -1;
+    for (int i = 0; i < n && in; i++)
+      if (strcmp(key[i], in) == 0) j = i;
+    sqlite3_int64 b = sqlite3_column_int64(q, 1);
+    int o = rc_outcome_index((const char *)sqlite3_column_text(q, 2));
+    if (j < 0 || b < 0 || b >= RC_TALLY_BINS || o < 0) bad = 5;
+    else t->bin[j][b][o] = sqlite3_column_int64(q, 3);
+  }
+  if (rc == SQLITE_DONE || rc == SQLITE_ROW) rc = SQLITE_OK;
+  sqlite3_finalize(q);
+  q = NULL;
+cleanup:
+  if (rc != SQLITE_OK) {
+    st = rc_sql_fail(diag, db, rc, "reading the tally of", path);
+  } else if (bad) {
+    static const char *const what[] = {"", "more inputs than allowed", "an unknown outcome",
+                                       "an unknown metric or a malformed sum", "a bin out of range",
+                                       "an unknown input, bin or outcome"};
+    st = rc_diag_fail(diag, RC_ERR_IO, "%s is damaged: its tally tables hold %s", path, what[bad]);
+  }
+  for (int j = 0; j < RC_SPREAD_MAX; j++) free(key[j]);
+  if (st != RC_OK) {
+    rc_tally_free(t);
+    t = NULL;
+  }
+  *out = t;
+  return st;
+}
+
+/* --keep failures: the batch's tally and its stored rows in one transaction */
+static rc_status rc_append_failures(rc_store *s, const rc_sample_row *rows, size_t n,
+                                    rc_diag *diag) {
+  rc_status st = RC_OK;
+  sqlite3_stmt *q = NULL;
+  uint64_t next = s->first + s->n_done;
+  rc_tally_copy(s->next, s->tally);
+  for (size_t i = 0; i < n; i++) rc_tally_add_row(s->next, rows[i].input, &rows[i].res);
+  rc_tally_normalize(s->next);
+
+  int rc = sqlite3_exec(s->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  /* nobody else appended to this run since */
+  sqlite3_int64 end = -1;
+  rc = sqlite3_prepare_v2(s->db, "SELECT \"end\" FROM done WHERE \"first\" = ?1", -1, &q, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_int64(q, 1, (sqlite3_int64)s->first);
+  if (rc == SQLITE_OK) rc = sqlite3_step(q);
+  if (rc == SQLITE_ROW) end = sqlite3_column_int64(q, 0);
+  if (rc == SQLITE_ROW || rc == SQLITE_DONE) rc = SQLITE_OK;
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc != SQLITE_OK) goto cleanup;
+  if (end != (sqlite3_int64)next) {
+    st = rc_diag_fail(diag, RC_ERR_IO,
+                      "%s was changed by another process (it has committed samples up to %lld, "
+                      "this run up to %lld): is a second railcal writing to it?",
+                      s->path, (long long)end - 1, (long long)next - 1);
+    goto cleanup;
+  }
+  for (size_t i = 0; i < n && rc == SQLITE_OK; i++) {
+    if (!rc_keep_stored(rows[i].res.outcome)) continue;
+    rc = rc_bind_row(s, &rows[i]);
+    if (rc == SQLITE_OK) rc = sqlite3_step(s->insert);
+    rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+    sqlite3_reset(s->insert);
+  }
+  if (rc == SQLITE_OK) rc = rc_store_write_tally(s->db, (const char *const *)s->input_key, s->next, s->tally);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_prepare_v2(s->db, "UPDATE done SET \"end\" = ?2 WHERE \"first\" = ?1", -1, &q,
+                            NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_int64(q, 1, (sqlite3_int64)s->first);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_int64(q, 2, (sqlite3_int64)(next + n));
+  if (rc == SQLITE_OK) rc = sqlite3_step(q);
+  rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc != SQLITE_OK) goto cleanup;
+  rc = sqlite3_exec(s->db, "COMMIT", NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  s->n_done += n;
+  rc_tally *t = s->tally; /* the new tally is the committed one */
+  s->tally = s->next;
+  s->next = t;
+cleanup:
+  if (rc != SQLITE_OK && st == RC_OK)
+    st = rc_sql_fail(diag, s->db, rc, "writing results to", s->path);
+  if (st == RC_ERR_NOMEM) st = RC_ERR_IO;
+  sqlite3_finalize(q);
+  sqlite3_reset(s->insert);
+  if (st != RC_OK) rc_rollback(s->db);
+  return st;
+}
+
 rc_status rc_store_append(rc_store *s, const rc_sample_row *rows, size_t n, rc_diag *diag) {
   rc_status st = RC_OK;
   int rc = SQLITE_OK;
@@ -1040,6 +1470,7 @@ rc_status rc_store_append(rc_store *s, const rc_sample_row *rows, size_t n, rc_d
                      rows[i].index, (int)rows[i].res.outcome);
   }
   if (n == 0) return RC_OK;
+  if (s->keep == RC_KEEP_FAILURES) return rc_append_failures(s, rows, n, diag);
 
   /* one transaction for the whole batch */
   rc = sqlite3_exec(s->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
@@ -1273,9 +1704,28 @@ rc_status rc_store_count(rc_store *s, uint64_t *n, rc_diag *diag) {
   sqlite3_int64 count = 0;
   *n = 0;
   if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "count of a closed store");
-  int rc = rc_query_int(s->db, "SELECT count(*) FROM samples", &count, NULL);
+  int rc = rc_query_int(s->db,
+                        s->keep == RC_KEEP_FAILURES
+                            ? "SELECT coalesce(sum(\"end\" - \"first\"), 0) FROM done"
+                            : "SELECT count(*) FROM samples",
+                        &count, NULL);
   if (rc != SQLITE_OK) return rc_sql_fail(diag, s->db, rc, "reading", s->path);
   *n = (uint64_t)count;
+  return RC_OK;
+}
+
+rc_keep_mode rc_store_keep(const rc_store *s) { return s ? s->keep : RC_KEEP_ALL; }
+
+rc_status rc_store_tally(rc_store *s, const rc_tally **t, rc_diag *diag) {
+  *t = NULL;
+  if (!s || s->keep != RC_KEEP_FAILURES)
+    return rc_diag_fail(diag, RC_ERR_VALUE, "%s keeps every sample: it has no tally",
+                        s ? s->path : "(closed store)");
+  if (!s->tally) {
+    rc_status st = rc_store_load_tally(s->db, s->path, &s->tally, diag);
+    if (st != RC_OK) return st;
+  }
+  *t = s->tally;
   return RC_OK;
 }
 
@@ -1296,6 +1746,8 @@ void rc_store_close(rc_store *s) {
    * on the file, SQLite's too */
   if (s->lock_fd >= 0) close(s->lock_fd);
   for (int j = 0; j < s->n_inputs; j++) free(s->input_key[j]);
+  rc_tally_free(s->tally);
+  rc_tally_free(s->next);
   free(s->path);
   free(s);
 }
@@ -1476,9 +1928,14 @@ rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, 
     if (rc != SQLITE_DONE) goto cleanup;
     rc = SQLITE_OK;
   }
+  if (rc_store_has_table(s, "run")) s->keep = rc_store_db_keep(s->db);
   if (rc_store_has_table(s, "samples")) {
     sqlite3_int64 count = 0;
-    rc = rc_query_int(s->db, "SELECT count(*) FROM samples", &count, NULL);
+    rc = rc_query_int(s->db,
+                      s->keep == RC_KEEP_FAILURES
+                          ? "SELECT coalesce(sum(\"end\" - \"first\"), 0) FROM done"
+                          : "SELECT count(*) FROM samples",
+                      &count, NULL);
     if (rc != SQLITE_OK) goto cleanup;
     s->n_done = (uint64_t)count;
   }

@@ -13,6 +13,18 @@
  *            metric of RC_RESULT_METRICS (SI; NULL where undefined)
  *   summary  the statistics of the run as rows (section, name, stat, value, text)
  *
+ * A run made with --keep failures (run.keep = 'failures') stores in samples only
+ * the samples that did not succeed (every outcome but ENGAGED and NEUTRAL) and
+ * keeps the mergeable summary of every committed sample (results/rc_tally.h):
+ *   done          committed sample ranges [first, end) (one row for a run)
+ *   tally_input   each input's bin edges lo, hi
+ *   tally_outcome outcome, n
+ *   tally_metric  metric, n, min, max, sum, sum2 (exact sums as 68 little-endian
+ *                 int64 limbs of 32 bits, value = sum limb[i] 2^(32 i - 1088))
+ *   tally_hist    metric, bin, lo, hi, n (nonzero bins only)
+ *   tally_bin     input, bin, outcome, n (nonzero only)
+ * The rows and the tally of a batch are written in one transaction.
+ *
  * The database is in WAL mode; rc_store_append writes a batch of rows in one
  * transaction, so a crash or kill loses at most the batch being written and the
  * database stays intact. Samples are appended in index order, so the committed
@@ -28,8 +40,23 @@
 #include "core/rc_status.h"
 #include "params/rc_params.h"
 #include "params/rc_spread.h"
+#include "results/rc_tally.h"
 
 typedef struct rc_store rc_store;
+
+/* what a sweep stores of its samples */
+typedef enum rc_keep_mode {
+  RC_KEEP_ALL,       /* every sample's row */
+  RC_KEEP_FAILURES   /* rows of the samples that did not succeed, and the tally */
+} rc_keep_mode;
+
+/* "all" | "failures" */
+const char *rc_keep_name(rc_keep_mode k);
+/* the mode of a name, or -1 */
+int rc_keep_lookup(const char *name);
+/* a sample's row is stored with --keep failures: every outcome but ENGAGED and
+ * NEUTRAL (the success of a neutral command) */
+bool rc_keep_stored(rc_outcome o);
 
 /* the one opener of railcal's database files: the sweep tables here and the tune
  * tables of optimize/rc_tune_db.h. Opens path with a busy timeout, and for
@@ -59,6 +86,9 @@ typedef struct rc_run_meta {
   const char *input_dist[RC_SPREAD_MAX];  /* "±20%" as written */
   const char *input_unit[RC_SPREAD_MAX];  /* documented unit */
   double sigma_x;             /* the nominal sensor noise, controller.sigma_x [m] */
+  rc_keep_mode keep;               /* compared on resume; part of the fingerprint */
+  double bin_lo[RC_SPREAD_MAX], bin_hi[RC_SPREAD_MAX];  /* the tally's input bin edges
+                                                           (RC_KEEP_FAILURES) */
 } rc_run_meta;
 
 /* one sample's row */
@@ -110,8 +140,25 @@ rc_status rc_store_read_column(rc_store *s, const char *column, double **values,
 /* every committed sample's outcome, in index order (malloc'ed) */
 rc_status rc_store_read_outcomes(rc_store *s, rc_outcome **outcomes, size_t *n, rc_diag *diag);
 
-/* the number of committed samples */
+/* the number of committed samples (stored or not) */
 rc_status rc_store_count(rc_store *s, uint64_t *n, rc_diag *diag);
+
+/* the store's keep mode */
+rc_keep_mode rc_store_keep(const rc_store *s);
+
+/* the tally of the committed samples of a --keep failures store (read once, then
+ * kept; owned by the store); RC_ERR_VALUE for a --keep all store */
+rc_status rc_store_tally(rc_store *s, const rc_tally **t, rc_diag *diag);
+
+/* the tally tables of an open database (rc_merge): read them into a new tally
+ * (*out, free with rc_tally_free), or write now's rows that differ from before
+ * (NULL: all nonzero rows) inside the caller's transaction (an SQLite code) */
+rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_diag *diag);
+int rc_store_write_tally(sqlite3 *db, const char *const *keys, const rc_tally *now,
+                         const rc_tally *before);
+
+/* the keep mode of an open database's run (all when it does not say) */
+rc_keep_mode rc_store_db_keep(sqlite3 *db);
 
 /* close (checkpointing the WAL); NULL is allowed */
 void rc_store_close(rc_store *s);
@@ -203,7 +250,10 @@ void rc_fingerprint(const char *params_dump, const char *seed, const char *plan,
                     int n_inputs, const char *const *keys, const char *const *dists,
                     char out[RC_FINGERPRINT_SIZE]);
 
-/* the fingerprint of the study of a run's metadata */
+/* a fingerprint of the study with this keep mode (all: unchanged) */
+void rc_fingerprint_keep(char fp[RC_FINGERPRINT_SIZE], rc_keep_mode keep);
+
+/* the fingerprint of the study of a run's metadata (with its keep mode) */
 void rc_run_fingerprint(const rc_run_meta *m, char out[RC_FINGERPRINT_SIZE]);
 
 #endif
