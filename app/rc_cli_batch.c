@@ -17,7 +17,7 @@
 static const char rc_batch_usage[] =
     "usage: railcal batch FILE [--samples N] [--seed S] [--threads T] [--plan mc|lhs|sobol]\n"
     "                     [--out results.db] [--resume] [--shard k/K] [--set key.path=value]...\n"
-    "                     [--engine lanes|scalar] [--json] [--quiet]\n"
+    "                     [--engine lanes|scalar] [--keep all|failures] [--json] [--quiet]\n"
     "\n"
     "Runs a Monte-Carlo sweep of the preselection in FILE over the distributions of its\n"
     "spread: section (scenario.z is always sampled over one pitch unless the section\n"
@@ -43,8 +43,12 @@ static const char rc_batch_usage[] =
     "                        contiguous range [(k-1)N/K, kN/K)\n"
     "  --set key.path=value  override a parameter, or a spread: --set 'spread.clutch_drag.mu_cd=±10%'\n"
     "  --batch-size B        samples per database transaction (default 2048)\n"
-    "  --engine E            lanes (default: 4 samples in lock step per thread) or\n"
+      "  --engine E            lanes (default: 4 samples in lock step per thread) or\n"
     "                        scalar (one at a time, the reference); same results\n"
+    "  --keep K              all (default: a row per sample) or failures (rows of the\n"
+    "                        samples that did not succeed, and exact counts, moments\n"
+    "                        and histograms of all: quantiles within 0.39 %; see\n"
+    "                        docs/batch.md); a resumed run keeps its mode\n"
     "  --json                print the summary as one JSON object\n"
     "  --quiet               no progress line\n"
     "  -h, --help            this text\n"
@@ -119,7 +123,8 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   const char *out_path = "results.db", *plan_name = NULL;
   uint64_t samples = 0, seed = 0, batch_size = 2048;
   bool have_samples = false, have_seed = false, have_shard = false, resume = false, json = false,
-       quiet = false;
+       quiet = false, have_keep = false;
+  rc_keep_mode keep = RC_KEEP_ALL;
   int threads = omp_get_num_procs(), shard_k = 1, shard_n = 1;
   rc_engine engine = RC_ENGINE_LANES;
 
@@ -170,6 +175,11 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
       have_shard = true;
     } else if (strcmp(a, "--resume") == 0) {
       resume = true;
+    } else if (strcmp(a, "--keep") == 0) {
+      int k = has_arg ? rc_keep_lookup(argv[++i]) : -1;
+      if (k < 0) return rc_cli_usage_error("batch", "--keep needs all or failures");
+      keep = (rc_keep_mode)k;
+      have_keep = true;
     } else if (strcmp(a, "--json") == 0) {
       json = true;
     } else if (strcmp(a, "--quiet") == 0) {
@@ -209,12 +219,13 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   if (!have_samples) samples = (uint64_t)set->p.samples;
   if (!have_seed) seed = (uint64_t)set->p.seed;
   /* --resume: N, seed, plan and shard not given come from the database */
-  if (resume && (!have_samples || !have_seed || !plan_name || !have_shard)) {
+  if (resume && (!have_samples || !have_seed || !plan_name || !have_shard || !have_keep)) {
     rc_store *old = NULL;
     rc_run_info run = {0};
     rc_diag rd = {{0}};
     st = rc_store_open_read(out_path, false, &old, &rd);
     if (st == RC_OK) st = rc_store_read_run(old, &run, &rd);
+    if (st == RC_OK && !have_keep) keep = rc_store_keep(old);
     rc_store_close(old);
     if (st != RC_OK) {
       fprintf(stderr, "railcal batch: cannot resume: %s\n", rd.msg);
@@ -247,6 +258,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
       .batch_size = (size_t)batch_size,
       .out_path = out_path,
       .resume = resume,
+      .keep = keep,
       .stop = &rc_stop_signal,
       .progress = quiet || rc_mpi_rank() != 0 ? NULL : stderr,
       .progress_tty = isatty(STDERR_FILENO),
@@ -266,6 +278,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     m.seed = seed;
     m.plan = rc_plan_names[plan];
     m.n_samples = samples;
+    rc_batch_keep_meta(&cfg, &m);
     rc_run_fingerprint(&m, fp);
     rc_diag all = {{0}};
     st = rc_mpi_agree(RC_OK, &diag, fp, &all);

@@ -228,6 +228,27 @@ void rc_batch_prov_free(rc_batch_prov *prov) {
   memset(prov, 0, sizeof *prov);
 }
 
+/* ---- keep mode ---- */
+
+/* Phi(-4): the tail left out of an unbounded input's bins */
+#define RC_KEEP_TAIL 3.1671241833119863e-05
+
+void rc_batch_keep_meta(const rc_batch_config *cfg, rc_run_meta *meta) {
+  const rc_spread_set *sp = cfg->spread;
+  meta->keep = cfg->keep;
+  for (int j = 0; j < sp->n && j < RC_SPREAD_MAX; j++) {
+    const rc_spread *s = &sp->s[j];
+    double lo = s->lo, hi = s->hi;
+    if (s->kind != RC_DIST_UNIFORM && s->kind != RC_DIST_TRUNCNORMAL) {
+      lo = rc_spread_quantile(s, RC_KEEP_TAIL);
+      hi = rc_spread_quantile(s, 1.0 - RC_KEEP_TAIL);
+    }
+    if (!isfinite(lo) || !isfinite(hi)) lo = hi = 0.0;
+    meta->bin_lo[j] = lo;
+    meta->bin_hi[j] = hi;
+  }
+}
+
 /* ---- the single writer ---- */
 
 typedef struct rc_writer {
@@ -364,6 +385,7 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
   meta.shard_n = cfg->shard_n;
   meta.first = rep->first;
   meta.end = rep->end;
+  rc_batch_keep_meta(cfg, &meta);
   if (cfg->resume) {
     st = rc_store_resume(cfg->out_path, &meta, &store, &rep->done_before, diag);
   } else {

@@ -88,6 +88,7 @@ typedef struct rc_batch_config {
   size_t batch_size;            /* samples per transaction */
   const char *out_path;         /* results database */
   bool resume;                  /* continue the database's run */
+  rc_keep_mode keep;            /* every row (default) or the failures and the tally */
   rc_run_meta meta;             /* provenance; plan/seed/n/shard/inputs are filled in */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop after the batch in flight */
   uint64_t stop_after;          /* stop once this call computed this many (0: no limit; tests) */
@@ -137,6 +138,11 @@ void rc_batch_prov_free(rc_batch_prov *prov);
 
 /* this shard's samples of a sweep of n: [floor((k-1) n / K), floor(k n / K)) */
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end);
+
+/* the keep mode of cfg into meta, with the tally's input bin edges: a uniform or
+ * truncated normal input's bounds (the summary's bins), a normal or lognormal
+ * input's quantiles at Phi(-4) and Phi(4) (0.003 % and 99.997 %) */
+void rc_batch_keep_meta(const rc_batch_config *cfg, rc_run_meta *meta);
 
 /* run (or resume) a sweep into cfg->out_path; the store is left open in *store
  * for the summary (close it with rc_store_close) */

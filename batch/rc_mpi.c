@@ -280,6 +280,7 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
   meta.shard_n = cfg->shard_n;
   meta.first = rep->first;
   meta.end = rep->end;
+  rc_batch_keep_meta(cfg, &meta);
   if (!slots || !commit || !pend || !thr || !waiting) {
     st = RC_ERR_NOMEM;
     snprintf(diag->msg, sizeof diag->msg, "out of memory for %d ranks", P);

@@ -9,6 +9,8 @@
 
 static const double rc_z95 = 1.959963984540054;
 
+_Static_assert(RC_TALLY_BINS == RC_SUMMARY_BINS, "the tally's input bins are the summary's");
+
 #define RC_METRIC_NAME_(name, unit, help) #name,
 #define RC_METRIC_UNIT_(name, unit, help) unit,
 const char *const rc_metric_names[RC_METRIC_COUNT] = {RC_RESULT_METRICS(RC_METRIC_NAME_)};
@@ -97,6 +99,25 @@ static void rc_bins(const double *x, const rc_outcome *o, size_t n, double lo, d
   }
 }
 
+/* the bins of input j from a tally: its fixed edges and exact counts */
+static void rc_tally_bins(const rc_tally *t, int j, rc_bin *bins) {
+  double lo = t->lo[j], hi = t->hi[j], w = (hi - lo) / RC_SUMMARY_BINS;
+  for (int b = 0; b < RC_SUMMARY_BINS; b++) {
+    rc_bin *bn = &bins[b];
+    *bn = (rc_bin){.lo = lo + b * w, .hi = b + 1 == RC_SUMMARY_BINS ? hi : lo + (b + 1) * w};
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+      long c = (long)t->bin[j][b][o];
+      bn->count[o] = c;
+      bn->n += c;
+      if (rc_outcome_is_failure((rc_outcome)o)) bn->failures += c;
+      if (o == RC_OUTCOME_BLOCKOUT) bn->blockouts += c;
+    }
+    bn->rate = bn->n ? (double)bn->failures / (double)bn->n : NAN;
+    bn->blockout_rate = bn->n ? (double)bn->blockouts / (double)bn->n : NAN;
+    rc_wilson(bn->failures, bn->n, rc_z95, &bn->ci_lo, &bn->ci_hi);
+  }
+}
+
 /* worse first: failures before the rest; among failures the k-th of each class
  * before the (k+1)-th of any (so that every class that occurs is among the worst),
  * then by outcome and index; the rest by the longest t_engage, then index */
@@ -137,7 +158,21 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
   st = rc_store_read_outcomes(store, &oc, &n, diag);
   if (st != RC_OK) goto cleanup;
   out->n = (long)n;
-  for (size_t i = 0; i < n; i++) out->count[oc[i]]++;
+  const rc_tally *tally = NULL;
+  out->keep = rc_store_keep(store);
+  if (out->keep == RC_KEEP_FAILURES) {
+    /* the stored rows are the failures: counts come from the tally */
+    st = rc_store_tally(store, &tally, diag);
+    if (st != RC_OK) goto cleanup;
+    out->quantile_rel_err = RC_TALLY_REL_ERR;
+    out->n = 0;
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+      out->count[o] = (long)tally->outcome[o];
+      out->n += out->count[o];
+    }
+  } else {
+    for (size_t i = 0; i < n; i++) out->count[oc[i]]++;
+  }
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
     if (rc_outcome_is_simulated((rc_outcome)o)) out->simulated += out->count[o];
     if (rc_outcome_is_failure((rc_outcome)o)) out->failures += out->count[o];
@@ -188,7 +223,18 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
   idx = NULL;
 
   /* every metric over the samples where it is defined */
-  for (int k = 0; k < RC_METRIC_COUNT; k++) {
+  for (int k = 0; k < RC_METRIC_COUNT && tally; k++) {
+    rc_describe *d = &out->metric[k];
+    d->n = (long)tally->metric[k].n;
+    rc_tally_moments(tally, k, &d->mean, &d->sd);
+    d->p50 = rc_tally_quantile(tally, k, 0.50);
+    d->p90 = rc_tally_quantile(tally, k, 0.90);
+    d->p95 = rc_tally_quantile(tally, k, 0.95);
+    d->p99 = rc_tally_quantile(tally, k, 0.99);
+    d->min = tally->metric[k].n ? tally->metric[k].min : NAN;
+    d->max = tally->metric[k].n ? tally->metric[k].max : NAN;
+  }
+  for (int k = 0; k < RC_METRIC_COUNT && !tally; k++) {
     st = rc_store_read_column(store, rc_metric_names[k], &v, &nv, diag);
     if (st != RC_OK) goto cleanup;
     rc_describe_values(v, nv, &out->metric[k]);
@@ -227,11 +273,16 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
       hi = sp->hi;
     }
     if (nv == 0) lo = hi = 0.0;
-    rc_bins(v, oc, nv, lo, hi, ib->bin);
-    ib->rho = rc_spearman(v, t_engage, ns < nv ? ns : nv, scratch);
+    if (tally) {
+      rc_tally_bins(tally, j, ib->bin);
+      ib->rho = NAN;
+    } else {
+      rc_bins(v, oc, nv, lo, hi, ib->bin);
+      ib->rho = rc_spearman(v, t_engage, ns < nv ? ns : nv, scratch);
+    }
     size_t nr = ns < nv ? ns : nv;
     for (int o = 0; o < RC_OUTCOME_COUNT_; o++) ib->pos[o] = (rc_class_pos){NAN, NAN};
-    if (any_fail && nr > 0) {
+    if (any_fail && nr > 0 && !tally) {
       rc_ranks(v, nr, rank, scratch);
       for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
         if (!rc_outcome_is_failure((rc_outcome)o) || !out->count[o]) continue;
@@ -330,8 +381,12 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
     fprintf(out, "  %-14s %10ld  %7.3f %%\n", rc_outcome_name(o), s->count[o],
             s->n ? 100.0 * (double)s->count[o] / (double)s->n : 0.0);
   }
-  fprintf(out, "\n%-18s %-6s %9s %10s %10s %10s %10s %10s %10s %10s\n", "metric", "unit", "n", "mean",
-          "sd", "p50", "p90", "p95", "p99", "max");
+  if (s->keep == RC_KEEP_FAILURES)
+    fprintf(out, "\n%-18s %-6s %9s %10s %10s %12s %12s %12s %12s %10s\n", "metric", "unit", "n",
+            "mean", "sd", "\u2248p50", "\u2248p90", "\u2248p95", "\u2248p99", "max");
+  else
+    fprintf(out, "\n%-18s %-6s %9s %10s %10s %10s %10s %10s %10s %10s\n", "metric", "unit", "n",
+            "mean", "sd", "p50", "p90", "p95", "p99", "max");
   for (int k = 0; k < RC_METRIC_COUNT; k++) {
     const rc_describe *d = &s->metric[k];
     const char *unit;
@@ -344,11 +399,18 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
             rc_metric_names[k], unit, d->n, d->mean * f, d->sd * f, d->p50 * f, d->p90 * f,
             d->p95 * f, d->p99 * f, d->max * f);
   }
+  if (s->keep == RC_KEEP_FAILURES)
+    fprintf(out, "(--keep failures: \u2248 quantiles from the histograms, within %.2f %% of the "
+                 "value; n, mean, sd, max and all counts exact)\n",
+            100 * s->quantile_rel_err);
   for (int j = 0; j < s->n_inputs; j++) {
     fprintf(out, "\nfailure rate by %s\n", s->input[j].key);
     rc_print_bins(out, s, &s->input[j]);
   }
-  if (s->n_inputs && nf) {
+  if (s->n_inputs && nf && s->keep == RC_KEEP_FAILURES)
+    fprintf(out, "\nwhich spread matters: not available with --keep failures (needs the ranks of "
+                 "every sample)\n");
+  if (s->n_inputs && nf && s->keep != RC_KEEP_FAILURES) {
     fprintf(out, "\nwhich spread matters: mean percentile of each failure class in each input\n"
                  "(50 anywhere; |z| > 3 the input matters; Mann-Whitney)\n");
     fprintf(out, "  %-32s", "input");
@@ -385,7 +447,10 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
       fputs(shown ? "\n" : " no single input\n", out);
     }
   }
-  if (s->n_inputs) {
+  if (s->n_inputs && s->keep == RC_KEEP_FAILURES)
+    fprintf(out, "\nrank correlation with t_engage: not available with --keep failures (the "
+                 "engaged samples are not stored)\n");
+  if (s->n_inputs && s->keep != RC_KEEP_FAILURES) {
     fprintf(out, "\nrank correlation with t_engage (Spearman, engaged samples)\n");
     for (int j = 0; j < s->n_inputs; j++)
       fprintf(out, "  %-32s %+.3f\n", s->input[j].key, s->input[j].rho);
@@ -462,7 +527,9 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   rc_json_number(out, s->blockout_lo);
   fputs(", ", out);
   rc_json_number(out, s->blockout_hi);
-  fprintf(out, "], \"n\": %ld, \"outcomes\": {", s->n);
+  fprintf(out, "], \"n\": %ld, ", s->n);
+  if (s->keep == RC_KEEP_FAILURES) fputs("\"keep\": \"failures\", ", out);
+  fputs("\"outcomes\": {", out);
   first = true;
   for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
     fprintf(out, "%s\"%s\": %ld", first ? "" : ", ", rc_outcome_name(o), s->count[o]);
@@ -478,6 +545,11 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     for (int q = 0; q < 6; q++) {
       fprintf(out, ", \"%s\": ", names[q]);
       rc_json_number(out, d->n ? vals[q] : NAN);
+    }
+    if (s->keep == RC_KEEP_FAILURES) {
+      fputs(", \"approximate\": true, \"approximate_stats\": [\"p50\", \"p90\", \"p95\", "
+            "\"p99\"], \"quantile_rel_err\": ", out);
+      rc_json_number(out, s->quantile_rel_err);
     }
     fputc('}', out);
   }
@@ -540,7 +612,7 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
 /* ---- the summary table ---- */
 
 rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) {
-  size_t cap = 64 + 4 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 9 +
+  size_t cap = 64 + 4 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 10 +
                (size_t)s->n_inputs * (RC_SUMMARY_BINS * (7 + RC_OUTCOME_COUNT_) + 1 +
                                       2 * RC_OUTCOME_COUNT_) +
                RC_SUMMARY_WORST * (3 + RC_SPREAD_MAX);
@@ -567,6 +639,7 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) 
     RC_ROW("failure_rate", rc_outcome_name(o), "hi95", s->rate_hi[o], NULL);
   }
   RC_ROW("samples", "", "count", (double)s->n, NULL);
+  if (s->keep == RC_KEEP_FAILURES) RC_ROW("samples", "", "keep", NAN, "failures");
   for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
     RC_ROW("outcome", rc_outcome_name(o), "count", (double)s->count[o], NULL);
   RC_ROW("blockout_rate", "", "rate", s->blockout_rate, NULL);
@@ -583,6 +656,8 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) 
     RC_ROW("metric", nm, "p95", d->n ? d->p95 : NAN, rc_metric_units[k]);
     RC_ROW("metric", nm, "p99", d->n ? d->p99 : NAN, rc_metric_units[k]);
     RC_ROW("metric", nm, "max", d->n ? d->max : NAN, rc_metric_units[k]);
+    if (s->keep == RC_KEEP_FAILURES)
+      RC_ROW("metric", nm, "quantile_rel_err", s->quantile_rel_err, "approximate: p50 p90 p95 p99");
   }
   for (int j = 0; j < s->n_inputs; j++) {
     const rc_input_bins *ib = &s->input[j];

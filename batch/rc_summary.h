@@ -76,6 +76,12 @@ typedef struct rc_summary {
   int z_input;                              /* index of scenario.z in input[], or -1 */
   int n_worst;
   rc_worst worst[RC_SUMMARY_WORST];
+  /* --keep failures: the figures come from the tally (results/rc_tally.h); the
+   * quantiles are approximate (within quantile_rel_err of the magnitude of the
+   * order statistics), Spearman and the failure positions are not available
+   * (NaN), the worst samples are the stored failures only */
+  rc_keep_mode keep;
+  double quantile_rel_err;                  /* 0 when exact */
 } rc_summary;
 
 /* how to write the reproduction commands */
@@ -89,7 +95,8 @@ typedef struct rc_repro {
   uint64_t seed;
 } rc_repro;
 
-/* compute the summary of the committed samples of a store */
+/* compute the summary of the committed samples of a store (from its tally with
+ * --keep failures) */
 rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const rc_repro *repro,
                            rc_summary *out, rc_diag *diag);
 
