@@ -42,6 +42,8 @@ typedef struct rc_merge_in {
   int n_columns;
   int64_t count;            /* committed samples: [first, first + count) */
   char fp[RC_FINGERPRINT_SIZE];
+  rc_keep_mode keep;
+  rc_tally *tally;          /* --keep failures */
 } rc_merge_in;
 
 struct rc_merge {
@@ -73,6 +75,7 @@ static void rc_merge_in_free(rc_merge_in *in) {
     free(in->unit[j]);
   }
   sqlite3_close(in->db);
+  rc_tally_free(in->tally);
   memset(in, 0, sizeof *in);
 }
 
@@ -225,14 +228,36 @@ static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
   int64_t count = sqlite3_column_int64(q, 0), lo = sqlite3_column_int64(q, 1),
           hi = sqlite3_column_int64(q, 2);
   sqlite3_finalize(q);
-  if (count > 0 && (lo != in->first || hi != in->first + count - 1 || hi >= in->end))
+  if (in->keep != RC_KEEP_FAILURES && count > 0 &&
+      (lo != in->first || hi != in->first + count - 1 || hi >= in->end))
     return rc_diag_fail(diag, RC_ERR_IO,
                     "%s is damaged: it holds %" PRId64 " samples between %" PRId64 " and %" PRId64
                     ", not a prefix of its shard's samples [%" PRId64 ", %" PRId64
                     "); nothing was written",
                     in->path, count, lo, hi, in->first, in->end);
   in->count = count;
-  return RC_OK;
+  if (in->keep != RC_KEEP_FAILURES) return RC_OK;
+  /* --keep failures: the committed range is the done table's, the rows lie in it */
+  rc = sqlite3_prepare_v2(in->db, "SELECT count(*), min(\"first\"), max(\"end\") FROM done", -1, &q,
+                          NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_step(q);
+  if (rc != SQLITE_ROW) {
+    rc_status st = rc_read_fail(diag, in, rc);
+    sqlite3_finalize(q);
+    return st;
+  }
+  int64_t rows = sqlite3_column_int64(q, 0), dlo = sqlite3_column_int64(q, 1),
+          dhi = sqlite3_column_int64(q, 2);
+  sqlite3_finalize(q);
+  if (rows != 1 || dlo != in->first || dhi < dlo || dhi > in->end ||
+      (count > 0 && (lo < dlo || hi >= dhi)))
+    return rc_diag_fail(diag, RC_ERR_IO,
+                        "%s is damaged: its committed samples (%" PRId64 " ranges in [%" PRId64
+                        ", %" PRId64 ")) are not a prefix of its shard's samples [%" PRId64
+                        ", %" PRId64 ") holding its %" PRId64 " stored rows; nothing was written",
+                        in->path, rows, dlo, dhi, in->first, in->end, count);
+  in->count = dhi - dlo;
+  return rc_store_load_tally(in->db, in->path, &in->tally, diag);
 }
 
 /* open one input read-only and read all it says */
@@ -254,11 +279,13 @@ static rc_status rc_merge_read(rc_merge_in *in, const char *path, rc_diag *diag)
                     "table: a tuning database?); nothing was written",
                     path);
   st = rc_read_run_row(in, diag);
+  in->keep = rc_store_db_keep(in->db);
   if (st == RC_OK) st = rc_read_inputs(in, diag);
   if (st == RC_OK) st = rc_read_samples(in, diag);
   if (st != RC_OK) return st;
   rc_fingerprint(in->params_dump, in->seed, in->plan, (uint64_t)in->n_samples, in->n_inputs,
                  (const char *const *)in->key, (const char *const *)in->dist, in->fp);
+  rc_fingerprint_keep(in->fp, in->keep);
   if (in->fingerprint && strcmp(in->fingerprint, in->fp) != 0)
     return rc_diag_fail(diag, RC_ERR_IO,
                     "%s is damaged: its run row (fingerprint %s) does not match the fingerprint "
@@ -313,6 +340,16 @@ static rc_status rc_same_study(const rc_merge_in *a, const rc_merge_in *b, rc_di
         snprintf(why, sizeof why, "the spread of %s differs (%s: \"%s\", %s: \"%s\")", a->key[j],
                  a->path, rc_mstr(a->dist[j]), b->path, rc_mstr(b->dist[j]));
     }
+  }
+  if (!why[0] && a->keep != b->keep)
+    snprintf(why, sizeof why, "the keep mode differs (%s: --keep %s, %s: --keep %s)", a->path,
+             rc_keep_name(a->keep), b->path, rc_keep_name(b->keep));
+  if (!why[0] && a->keep == RC_KEEP_FAILURES) {
+    for (int j = 0; j < a->n_inputs && !why[0]; j++)
+      if (a->tally->lo[j] != b->tally->lo[j] || a->tally->hi[j] != b->tally->hi[j])
+        snprintf(why, sizeof why, "the tally bins of %s differ (%s: [%.17g, %.17g], %s: [%.17g, %.17g])",
+                 a->key[j], a->path, a->tally->lo[j], a->tally->hi[j], b->path, b->tally->lo[j],
+                 b->tally->hi[j]);
   }
   if (!why[0] && strcmp(a->columns, b->columns) != 0)
     snprintf(why, sizeof why, "the samples tables have other columns (written by other railcal "
@@ -507,6 +544,57 @@ cleanup:
   return st;
 }
 
+/* --keep failures: the sum of the inputs' tallies and their committed ranges,
+ * joined where they touch (so that the merge of all shards is [0, N) like one run) */
+static rc_status rc_merge_tally(rc_merge *m, sqlite3 *db, const char *out_path, rc_diag *diag) {
+  const rc_merge_in *a = &m->in[0];
+  rc_tally *sum = rc_tally_new(a->n_inputs, a->tally->lo, a->tally->hi);
+  sqlite3_stmt *q = NULL;
+  if (!sum) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory merging into %s", out_path);
+  for (int k = 0; k < m->n; k++) rc_tally_add(sum, m->in[m->order[k]].tally);
+  rc_tally_normalize(sum);
+  int rc = sqlite3_exec(db, "BEGIN IMMEDIATE; DELETE FROM done", NULL, NULL, NULL);
+  if (rc == SQLITE_OK)
+    rc = rc_store_write_tally(db, (const char *const *)a->key, sum, NULL);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_prepare_v2(db, "INSERT INTO done (\"first\", \"end\") VALUES (?1, ?2)", -1, &q,
+                            NULL);
+  int64_t lo = -1, hi = -1;
+  for (int k = 0; k <= m->n && rc == SQLITE_OK; k++) {
+    const rc_merge_in *in = k < m->n ? &m->in[m->order[k]] : NULL;
+    if (in && in->count == 0) continue;
+    if (in && lo >= 0 && in->first == hi) {
+      hi = in->first + in->count; /* touches the range before */
+      continue;
+    }
+    if (lo >= 0) {
+      sqlite3_bind_int64(q, 1, lo);
+      sqlite3_bind_int64(q, 2, hi);
+      rc = sqlite3_step(q);
+      rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+    }
+    if (in) {
+      lo = in->first;
+      hi = in->first + in->count;
+    }
+  }
+  if (rc == SQLITE_OK && lo < 0) { /* nothing committed: the empty range at 0, like a new run */
+    sqlite3_bind_int64(q, 1, 0);
+    sqlite3_bind_int64(q, 2, 0);
+    rc = sqlite3_step(q);
+    rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+  }
+  sqlite3_finalize(q);
+  if (rc == SQLITE_OK) rc = sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
+  rc_tally_free(sum);
+  if (rc == SQLITE_OK) return RC_OK;
+  rc_status st = rc_diag_fail(diag, RC_ERR_IO, "%s while writing the merged database %s: %s",
+                              (rc & 0xff) == SQLITE_FULL ? "disk full" : "error", out_path,
+                              sqlite3_errmsg(db));
+  if (!sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+  return st;
+}
+
 static void rc_unlink_all(const char *path) {
   static const char *const suffix[] = {"", "-wal", "-shm", "-journal"};
   char name[PATH_MAX + 16];
@@ -533,6 +621,7 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
       .end = (uint64_t)a->n_samples,
       .n_inputs = a->n_inputs,
       .sigma_x = a->has_sigma_x ? a->sigma_x : NAN,
+      .keep = a->keep,
   };
   char *end;
   errno = 0;
@@ -544,6 +633,10 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
     meta.input_key[j] = a->key[j];
     meta.input_dist[j] = a->dist[j];
     meta.input_unit[j] = a->unit[j];
+    if (a->tally) {
+      meta.bin_lo[j] = a->tally->lo[j];
+      meta.bin_hi[j] = a->tally->hi[j];
+    }
   }
   rc_store *store = NULL;
   rc_status st = rc_store_create(out_path, &meta, &store, diag);
@@ -554,6 +647,7 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
   st = rc_store_open_db(out_path, false, true, false, &db, diag);
   for (int k = 0; k < m->n && st == RC_OK; k++)
     st = rc_copy_samples(db, out_path, &m->in[m->order[k]], diag);
+  if (st == RC_OK && a->keep == RC_KEEP_FAILURES) st = rc_merge_tally(m, db, out_path, diag);
   if (st == RC_OK) {
     /* the earliest start, finished now; incomplete when ranges are missing */
     const char *start = a->start_time;

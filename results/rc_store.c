@@ -1293,7 +1293,7 @@ rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_
   rc_status st = RC_OK;
   *out = NULL;
   int rc = sqlite3_prepare_v2(db, "SELECT key, lo, hi FROM tally_input ORDER BY j", -1, &q, NULL);
-  while (rc == SQLITE_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+  while ((rc == SQLITE_OK || rc == SQLITE_ROW) && (rc = sqlite3_step(q)) == SQLITE_ROW) {
     if (n >= RC_SPREAD_MAX) {
       bad = 1;
       break;
@@ -1312,7 +1312,7 @@ rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_
     goto cleanup;
   }
   rc = sqlite3_prepare_v2(db, "SELECT outcome, n FROM tally_outcome", -1, &q, NULL);
-  while (rc == SQLITE_OK && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+  while ((rc == SQLITE_OK || rc == SQLITE_ROW) && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
     int o = rc_outcome_index((const char *)sqlite3_column_text(q, 0));
     if (o < 0) bad = 2;
     else t->outcome[o] = sqlite3_column_int64(q, 1);
@@ -1323,7 +1323,7 @@ rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_
   if (rc == SQLITE_OK)
     rc = sqlite3_prepare_v2(db, "SELECT metric, n, min, max, sum, sum2 FROM tally_metric", -1, &q,
                             NULL);
-  while (rc == SQLITE_OK && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+  while ((rc == SQLITE_OK || rc == SQLITE_ROW) && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
     int k = rc_metric_index((const char *)sqlite3_column_text(q, 0));
     if (k < 0) {
       bad = 3;
@@ -1342,7 +1342,7 @@ rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_
   q = NULL;
   if (rc == SQLITE_OK)
     rc = sqlite3_prepare_v2(db, "SELECT metric, bin, n FROM tally_hist", -1, &q, NULL);
-  while (rc == SQLITE_OK && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+  while ((rc == SQLITE_OK || rc == SQLITE_ROW) && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
     int k = rc_metric_index((const char *)sqlite3_column_text(q, 0));
     sqlite3_int64 b = sqlite3_column_int64(q, 1) + RC_TALLY_ZERO;
     if (k < 0 || b < 0 || b >= RC_TALLY_HBINS) bad = 4;
@@ -1353,7 +1353,7 @@ rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_
   q = NULL;
   if (rc == SQLITE_OK)
     rc = sqlite3_prepare_v2(db, "SELECT input, bin, outcome, n FROM tally_bin", -1, &q, NULL);
-  while (rc == SQLITE_OK && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+  while ((rc == SQLITE_OK || rc == SQLITE_ROW) && !bad && (rc = sqlite3_step(q)) == SQLITE_ROW) {
     const char *in = (const char *)sqlite3_column_text(q, 0);
     int j = -1;
     for (int i = 0; i < n && in; i++)
