@@ -147,6 +147,8 @@ typedef struct rc_rep_sweep {
   bool scatter_open;
   long stride, seen, shown;
   char bad_outcome[64];
+  /* --keep failures: the tally of every committed sample (owned by the store) */
+  const rc_tally *tally;
 } rc_rep_sweep;
 
 /* ---- small helpers ---- */
@@ -602,6 +604,80 @@ static rc_status rc_rep_worst_sql(rc_store *s, rc_rep_sweep *w, const char *exe,
   return st;
 }
 
+/* ---- a --keep failures sweep: what the stored failures do not say ---- */
+
+/* counts and metric sums of every sample from the tally; the engaged samples'
+ * t_engage range and phase means are the tally's minus the stored rows' */
+static void rc_rep_from_tally(rc_rep_sweep *w) {
+  const rc_tally *t = w->tally;
+  rc_rep_outcome *e = &w->oc[RC_OUTCOME_ENGAGED];
+  long stored_t = 0;
+  double stored_phase[RC_REP_PHASES] = {0};
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+    if (o == RC_OUTCOME_ENGAGED) continue;
+    stored_t += w->oc[o].n_t;
+    for (int k = 0; k < RC_REP_PHASES; k++)
+      stored_phase[k] += w->oc[o].phase[k] * (double)w->oc[o].count;
+  }
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) w->oc[o].count = (long)t->outcome[o];
+  e->n_t = (long)t->metric[0].n - stored_t;
+  e->t_min = t->metric[0].min;
+  e->t_max = t->metric[0].max;
+  for (int k = 0; k < RC_REP_PHASES; k++) {
+    int m = rc_rep_metric_index(rc_rep_phase_col[k]);
+    double total = m >= 0 ? rc_xsum_value(&t->metric[m].sum) : NAN;
+    e->phase[k] = e->count > 0 ? (total - stored_phase[k]) / (double)e->count : 0.0;
+  }
+  for (int k = 0; k < RC_REP_N_METRICS; k++) {
+    rc_rep_stat *m = &w->metric[k];
+    m->n = (long)t->metric[k].n;
+    m->sum = rc_xsum_value(&t->metric[k].sum);
+    m->sq = rc_xsum_value(&t->metric[k].sum2);
+    m->min = t->metric[k].min;
+    m->max = t->metric[k].max;
+  }
+}
+
+/* after the streaming pass: the input bins' counts and the t_engage histogram
+ * from the tally (the histogram from its 0.39 % bins: approximate) */
+static void rc_rep_tally_bins(rc_rep_sweep *w) {
+  const rc_tally *t = w->tally;
+  for (int j = 0; j < w->n_in; j++) {
+    rc_rep_bins *b = &w->in[j].bins;
+    for (int k = 0; k < b->nb && k < RC_TALLY_BINS; k++) {
+      b->n[k] = b->bo[k] = 0;
+      for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+        b->oc[o][k] = (long)t->bin[j][k][o];
+        b->n[k] += b->oc[o][k];
+        if (rc_outcome_is_failure((rc_outcome)o)) b->bo[k] += b->oc[o][k];
+      }
+    }
+  }
+  if (w->h_nb <= 0) return;
+  memset(w->h_n, 0, sizeof w->h_n);
+  for (int hb = 0; hb < RC_TALLY_HBINS; hb++) {
+    long c = (long)t->hist[0][hb];
+    if (!c) continue;
+    double lo, hi;
+    rc_tally_hbin_edges(hb, &lo, &hi);
+    double x = 0.5 * (lo + hi);
+    int b = w->h_w > 0 ? (int)((x - w->h_lo) / w->h_w) : 0;
+    if (b < 0) b = 0;
+    if (b >= w->h_nb) b = w->h_nb - 1;
+    w->h_n[b] += c;
+  }
+  /* the failures' t_engage (rare) are no engaged samples */
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+    if (o != RC_OUTCOME_ENGAGED && w->oc[o].n_t > 0) {
+      long rest = w->oc[o].n_t;
+      for (int b = w->h_nb - 1; b >= 0 && rest > 0; b--) {
+        long d = w->h_n[b] < rest ? w->h_n[b] : rest;
+        w->h_n[b] -= d;
+        rest -= d;
+      }
+    }
+}
+
 /* ---- loading a sweep ---- */
 
 static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *o, rc_diag *diag) {
@@ -634,6 +710,11 @@ static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts 
   /* counts, phase means, metric sums and input ranges in one aggregate query */
   st = rc_rep_aggregate(s, w, diag);
   if (st != RC_OK) return st;
+  if (rc_store_keep(s) == RC_KEEP_FAILURES) {
+    st = rc_store_tally(s, &w->tally, diag);
+    if (st != RC_OK) return st;
+    rc_rep_from_tally(w);
+  }
   for (int k = 1; k < RC_OUTCOME_COUNT_; k++) w->n += w->oc[k].count;
   w->engaged = w->oc[RC_OUTCOME_ENGAGED].count;
   w->blockouts = w->oc[RC_OUTCOME_BLOCKOUT].count;
@@ -665,7 +746,15 @@ static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts 
     if (!m->n) m->max = NAN;
     m->p50 = m->p90 = m->p95 = m->p99 = NAN;
   }
-  if (!w->sum_ok) {
+  if (!w->sum_ok && w->tally) {
+    for (int k = 0; k < RC_REP_N_METRICS; k++) {
+      rc_rep_stat *m = &w->metric[k];
+      m->p50 = rc_tally_quantile(w->tally, k, 0.50);
+      m->p90 = rc_tally_quantile(w->tally, k, 0.90);
+      m->p95 = rc_tally_quantile(w->tally, k, 0.95);
+      m->p99 = rc_tally_quantile(w->tally, k, 0.99);
+    }
+  } else if (!w->sum_ok) {
     st = rc_rep_t_quantiles(s, &w->metric[0], diag);
     if (st != RC_OK) return st;
   }
@@ -716,7 +805,11 @@ static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts 
       lo = in->min;
       hi = in->max;
     }
-    rc_rep_bins_init(&in->bins, lo, hi, j == w->z ? zb : ib);
+    if (w->tally) { /* the tally's bins, filled after the streaming pass */
+      lo = w->tally->lo[j];
+      hi = w->tally->hi[j];
+    }
+    rc_rep_bins_init(&in->bins, lo, hi, w->tally ? RC_TALLY_BINS : j == w->z ? zb : ib);
   }
   const rc_rep_outcome *e = &w->oc[RC_OUTCOME_ENGAGED];
   if (e->n_t > 0) {
@@ -1444,6 +1537,17 @@ static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {
 
 static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
   fputs("<h2 id=\"statistics\">Statistics of every metric</h2>\n", f);
+  if (w->tally) {
+    fputs("<p class=\"note\">", f);
+    rc_html_printf(f,
+                   "This sweep was run with --keep failures: only the samples "
+                   "that did not succeed are stored. Counts, rates, means, sd and max are exact "
+                   "(from the stored tally); the quantiles p50 .. p99 and the t_engage histogram "
+                   "are approximate, within %.2f %% of the value; the scatter plot and the mean "
+                   "t_engage per bin need every sample's row and stay empty.",
+                   100.0 * RC_TALLY_REL_ERR);
+    fputs("</p>\n", f);
+  }
   if (!w->sum_ok)
     fputs(
         "<p class=\"note\">The summary table does not match the committed samples (an "
@@ -1733,6 +1837,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   if (sweep && w->n > 0) {
     st = rc_rep_scatter_open(&c, w, o);
     if (st == RC_OK) st = rc_rep_stream(s, w, diag);
+    if (st == RC_OK && w->tally) rc_rep_tally_bins(w);
     if (st == RC_OK) st = rc_rep_scatter_finish(&c, w);
     if (st != RC_OK) goto cleanup;
     rc_rep_where(w);
