@@ -2,3 +2,4 @@
 rc_add_test(results store rc_results)
 rc_add_test(results json rc_results)
 rc_add_test(results merge rc_results)
+rc_add_test(results tally rc_results)
