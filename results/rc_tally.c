@@ -241,7 +241,22 @@ void rc_tally_moments(const rc_tally *t, int k, double *mean, double *sd) {
     *sd = NAN;
     return;
   }
-  double ss = s2 - s1 * *mean; /* sum (x - mean)^2 */
+  /* sum (x - c)^2 = S2 - 2 c S1 + n c^2 about c = the mean, in the exact sum:
+   * products as exact pairs (fma), so that nothing cancels in double */
+  double c = *mean, c2 = -2.0 * c;
+  rc_xsum acc = m->sum2, r1 = m->sum;
+  rc_xsum_add(&r1, -s1);
+  double res1 = rc_xsum_value(&r1); /* S1 = s1 + res1 */
+  double p = c2 * s1;
+  rc_xsum_add(&acc, p);
+  rc_xsum_add(&acc, fma(c2, s1, -p));
+  rc_xsum_add(&acc, c2 * res1);
+  double q = c * c, qe = fma(c, c, -q), nq = n * q;
+  rc_xsum_add(&acc, nq);
+  rc_xsum_add(&acc, fma(n, q, -nq));
+  rc_xsum_add(&acc, n * qe);
+  double ss = rc_xsum_value(&acc);
+  (void)s2;
   if (ss < 0) ss = 0;
   *sd = sqrt(ss / (n - 1));
 }

@@ -403,6 +403,207 @@ static void test_worst_reproduce_noise(void **state) {
   }
 }
 
+/* ---- --keep failures ---- */
+
+#define COLD RC_SOURCE_DIR "/params/scenarios/downshift_3_2_cold_sweep.yaml"
+
+/* one SQL text value of db (malloc'ed, "" for NULL) */
+static char *keep_sql(const char *db, const char *sql) {
+  sqlite3 *h = NULL;
+  sqlite3_stmt *q = NULL;
+  char *out = NULL;
+  assert_int_equal(sqlite3_open_v2(db, &h, SQLITE_OPEN_READONLY, NULL), SQLITE_OK);
+  if (sqlite3_prepare_v2(h, sql, -1, &q, NULL) != SQLITE_OK) fail_msg("%s: %s", sql, sqlite3_errmsg(h));
+  int rc = sqlite3_step(q);
+  out = strdup(rc == SQLITE_ROW && sqlite3_column_text(q, 0) ? (const char *)sqlite3_column_text(q, 0) : "");
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  return out;
+}
+
+/* the tally tables and stored rows of a --keep failures database as one text */
+static char *keep_content(const char *db) {
+  static const char *const sql[] = {
+      "SELECT group_concat(\"first\" || ',' || \"end\", ';') FROM done",
+      "SELECT group_concat(j || key || lo || hi, ';') FROM tally_input",
+      "SELECT group_concat(outcome || n, ';') FROM tally_outcome",
+      "SELECT group_concat(metric || n || quote(min) || quote(max) || hex(sum) || hex(sum2), ';') "
+      "FROM tally_metric",
+      "SELECT group_concat(metric || bin || n, ';') FROM tally_hist",
+      "SELECT group_concat(input || bin || outcome || n, ';') FROM tally_bin",
+      "SELECT group_concat(idx || outcome || quote(t_p2) || quote(\"scenario.z\"), ';') FROM samples",
+  };
+  char *all = calloc(1, 1);
+  for (size_t i = 0; i < sizeof sql / sizeof sql[0]; i++) {
+    char *v = keep_sql(db, sql[i]);
+    size_t n = strlen(all) + strlen(v) + 2;
+    all = realloc(all, n);
+    strcat(all, v);
+    strcat(all, "\n");
+    free(v);
+  }
+  return all;
+}
+
+/* the line of text that starts with prefix, copied ("" when none) */
+static void keep_line(const char *text, const char *prefix, char *buf, size_t size) {
+  const char *p = line_starting(text, prefix);
+  buf[0] = '\0';
+  if (!p) return;
+  size_t n = strcspn(p, "\n");
+  snprintf(buf, size, "%.*s", (int)(n < size ? n : size - 1), p);
+}
+
+/* the value field of a summary CSV row "section,name,stat,value,text" */
+static double keep_value(const char *row) {
+  const char *p = row;
+  for (int i = 0; i < 3; i++) {
+    p = strchr(p, ',');
+    assert_non_null(p);
+    p++;
+  }
+  return *p == ',' ? NAN : strtod(p, NULL);
+}
+
+/* a --keep failures sweep against the --keep all sweep of the same study: its
+ * rows are exactly the rows that did not succeed, counts, rates, Wilson
+ * intervals, the bins of the bounded inputs, n and max are the same numbers,
+ * means and sd agree to 1e-12, quantiles within the stated 1/256 of the value */
+static void test_keep_failures_exact(void **state) {
+  rc_fx *fx = *state;
+  const char *all = fx_path(fx, "all.db"), *fail = fx_path(fx, "fail.db");
+  want_exit(RUN(fx, "batch", COLD, "--samples", "600", "--threads", "2", "--out", all, "--quiet"), 0);
+  rc_cmd *f = RUN(fx, "batch", COLD, "--samples", "600", "--threads", "1", "--batch-size", "77",
+                  "--keep", "failures", "--out", fail, "--quiet");
+  want_exit(f, 0);
+  want_has(f->out, "\u2248p99");
+  want_has(f->out, "--keep failures");
+  /* the stored rows: the failures of the full export, byte for byte */
+  char *ea = export_samples(fx, all), *ef = export_samples(fx, fail);
+  char *want = calloc(1, strlen(ea) + 1);
+  int oc = csv_column(ea, "outcome");
+  long n_fail = 0;
+  for (const char *p = ea; *p;) {
+    size_t n = strcspn(p, "\n");
+    char field[32] = "";
+    if (p != ea) csv_field(p, oc, field, sizeof field);
+    if (p == ea || strncmp(field, "ENGAGED", 7) != 0) {
+      strncat(want, p, n + 1);
+      n_fail += p != ea;
+    }
+    p += n + (p[n] == '\n');
+  }
+  assert_true(n_fail >= 3);
+  want_same(want, ef, "failure rows");
+  free(want);
+
+  rc_cmd *sa = RUN(fx, "export", all, "--csv", "--table", "summary");
+  rc_cmd *sf = RUN(fx, "export", fail, "--csv", "--table", "summary");
+  want_exit(sa, 0);
+  want_exit(sf, 0);
+  /* exact: every line of these sections */
+  static const char *const exact[] = {
+      "failure_rate,", "outcome,", "blockout_rate,", "samples,,count,",
+      "input_bin,scenario.z[", "input_bin,clutch_drag.mu_cd[", "input_bin,scenario.w_cc[",
+      "input_bin,synchronizer.mu_solid[", "worst,1,"};
+  int compared = 0;
+  for (const char *p = sa->out; *p;) {
+    size_t n = strcspn(p, "\n");
+    char row[4096];
+    snprintf(row, sizeof row, "%.*s", (int)(n < sizeof row ? n : sizeof row - 1), p);
+    p += n + (p[n] == '\n');
+    for (size_t e = 0; e < sizeof exact / sizeof exact[0]; e++) {
+      if (strncmp(row, exact[e], strlen(exact[e])) != 0) continue;
+      char line[8192];
+      snprintf(line, sizeof line, "\n%s\n", row);
+      if (!strstr(sf->out, line)) fail_msg("--keep failures lacks the exact row %s", row);
+      compared++;
+    }
+    if (strncmp(row, "metric,", 7) != 0) continue;
+    /* metric,NAME,STAT,value,unit: the same row of the failures summary */
+    char key[256], other[4096];
+    const char *c3 = strchr(strchr(strchr(row, ',') + 1, ',') + 1, ',');
+    snprintf(key, sizeof key, "%.*s,", (int)(c3 - row), row);
+    keep_line(sf->out, key, other, sizeof other);
+    if (!other[0]) fail_msg("no %s in the failures summary", key);
+    double a = keep_value(row), b = keep_value(other);
+    const char *stat = strchr(strchr(row, ',') + 1, ',') + 1;
+    if (isnan(a) && isnan(b)) continue;
+    if (!strncmp(stat, "n,", 2) || !strncmp(stat, "max,", 4)) {
+      if (a != b) fail_msg("%s: %.17g, --keep all %.17g", key, b, a);
+    } else if (!strncmp(stat, "mean,", 5)) {
+      if (!(fabs(a - b) <= 1e-13 * fabs(a))) fail_msg("%s: %.17g, --keep all %.17g", key, b, a);
+    } else if (!strncmp(stat, "sd,", 3)) {
+      /* a constant metric: --keep all's two-pass sd is rounding noise, the tally's 0 */
+      char mkey[256], mrow[4096];
+      snprintf(mkey, sizeof mkey, "%.*smean,", (int)(stat - row), row);
+      keep_line(sa->out, mkey, mrow, sizeof mrow);
+      double mean = fabs(keep_value(mrow));
+      if (!(fabs(a - b) <= 1e-10 * fabs(a) + 1e-13 * mean))
+        fail_msg("%s: %.17g, --keep all %.17g", key, b, a);
+    } else if (stat[0] == 'p') {
+      /* within the bound of the order statistics' magnitude (~ the value) */
+      if (!(fabs(a - b) <= 1.02 / 256 * fabs(a) + ldexp(1.0, -32)))
+        fail_msg("%s: %.17g, --keep all %.17g: more than 1/256 apart", key, b, a);
+    }
+    compared++;
+  }
+  assert_true(compared > 200);
+  /* the parts that need every row say so */
+  want_has(sf->out, "samples,,keep,,failures");
+  want_has(sf->out, "metric,t_engage,quantile_rel_err,0.00390625,");
+  rc_cmd *j = RUN(fx, "batch", COLD, "--samples", "600", "--out", fail, "--resume", "--json", "--quiet");
+  want_exit(j, 0);
+  want_has(j->out, "\"keep\": \"failures\"");
+  want_has(j->out, "\"approximate\": true");
+  /* usage and a mode that is not the database's */
+  want_exit(RUN(fx, "batch", COLD, "--keep", "some", "--out", fx_path(fx, "x.db")), 2);
+  rc_cmd *mix = RUN(fx, "batch", COLD, "--samples", "600", "--keep", "all", "--out", fail, "--resume",
+                    "--quiet");
+  want_exit(mix, 2);
+  want_has(mix->err, "keep mode differs");
+  /* the report reads it */
+  rc_cmd *rep = RUN(fx, "report", fail, "--out", fx_path(fx, "rep"));
+  if (rep->status != 0) fail_msg("report of a --keep failures database: %s", rep->err);
+}
+
+/* the done range of a --keep failures database reached 200 samples */
+static bool has_done(void *arg) {
+  sqlite3 *db = NULL;
+  sqlite3_stmt *q = NULL;
+  long n = 0;
+  if (sqlite3_open_v2(arg, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
+      sqlite3_prepare_v2(db, "SELECT max(\"end\") FROM done", -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW)
+    n = sqlite3_column_int64(q, 0);
+  sqlite3_finalize(q);
+  sqlite3_close(db);
+  return n >= 200;
+}
+
+/* kill -9, then --resume: the same rows and tally, bit for bit, as one run */
+static void test_keep_failures_kill9(void **state) {
+  rc_fx *fx = *state;
+  const char *full = fx_path(fx, "kf_full.db"), *part = fx_path(fx, "kf_part.db");
+  fx_path(fx, "kf_part.db-wal");
+  fx_path(fx, "kf_part.db-shm");
+  want_exit(RUN(fx, "batch", COLD, "--samples", "1200", "--keep", "failures", "--out", full,
+                "--quiet"),
+            0);
+  const char *args[] = {"batch", COLD, "--samples", "1200", "--keep", "failures", "--threads", "1",
+                        "--batch-size", "40", "--out", part, "--quiet", NULL};
+  rc_cmd *c = fx_run_signal(fx, args, has_done, (void *)part, SIGKILL);
+  want_exit(c, 128 + 9);
+  char *done = keep_sql(part, "SELECT \"end\" FROM done");
+  assert_true(atol(done) >= 200 && atol(done) < 1200);
+  free(done);
+  rc_cmd *r = RUN(fx, "batch", COLD, "--out", part, "--resume", "--threads", "2", "--quiet");
+  want_exit(r, 0);
+  want_same(keep_content(full), keep_content(part), "tally and rows after kill -9 and --resume");
+  want_same(RUN(fx, "export", full, "--csv", "--table", "summary")->out,
+            RUN(fx, "export", part, "--csv", "--table", "summary")->out, "summary");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
@@ -411,6 +612,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_batch_resume_defaults, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_disk_full, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_kill9_resume, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_keep_failures_exact, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_keep_failures_kill9, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce_noise, fx_setup, fx_teardown),
   };

@@ -208,6 +208,31 @@ static void test_moments(void **state) {
   assert_true(mean == 3.0 && isnan(sd));
   assert_int_equal(t->metric[1].n, 1);
   assert_int_equal(t->outcome[RC_OUTCOME_ENGAGED], 4);
+  /* a spread of 1e-9 on 1000 (sd / mean = 1e-12): nothing cancels */
+  rc_tally_clear(t);
+  double x[4];
+  long double lm = 0.0L, lss = 0.0L;
+  for (int i = 0; i < 4; i++) {
+    x[i] = 1000.0 + 1e-9 * i;
+    rc_t_result(&r, RC_OUTCOME_ENGAGED);
+    r.t_engage = x[i];
+    rc_tally_add_row(t, NULL, &r);
+    lm += x[i];
+  }
+  lm /= 4;
+  for (int i = 0; i < 4; i++) lss += (x[i] - lm) * (x[i] - lm);
+  rc_tally_moments(t, 0, &mean, &sd);
+  double want = (double)sqrtl(lss / 3);
+  assert_true(fabs(sd - want) <= 1e-6 * want);
+  /* a constant: sd 0 exactly */
+  rc_tally_clear(t);
+  for (int i = 0; i < 5; i++) {
+    rc_t_result(&r, RC_OUTCOME_ENGAGED);
+    r.t_engage = 0.1;
+    rc_tally_add_row(t, NULL, &r);
+  }
+  rc_tally_moments(t, 0, &mean, &sd);
+  assert_true(sd == 0.0);
   rc_tally_free(t);
 }
 
