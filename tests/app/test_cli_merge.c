@@ -241,11 +241,86 @@ static void test_merge_refusals(void **state) {
   assert_false(exists(out));
 }
 
+/* ---- --keep failures ---- */
+
+#define COLD RC_SOURCE_DIR "/params/scenarios/downshift_3_2_cold_sweep.yaml"
+
+/* the tally tables and the stored rows of a --keep failures database */
+static void keep_content(const char *db, char *out, size_t size) {
+  static const char *const sql[] = {
+      "SELECT group_concat(\"first\" || ',' || \"end\", ';') FROM done",
+      "SELECT group_concat(outcome || n, ';') FROM tally_outcome",
+      "SELECT group_concat(metric || n || quote(min) || quote(max) || hex(sum) || hex(sum2), ';') "
+      "FROM tally_metric",
+      "SELECT group_concat(metric || bin || n, ';') FROM tally_hist",
+      "SELECT group_concat(input || bin || outcome || n, ';') FROM tally_bin",
+      "SELECT group_concat(idx || outcome, ';') FROM samples",
+  };
+  out[0] = '\0';
+  for (size_t i = 0; i < sizeof sql / sizeof sql[0]; i++) {
+    size_t used = strlen(out);
+    sql_text(db, sql[i], out + used, size - used);
+    used = strlen(out);
+    if (used + 1 < size) strcat(out, "\n");
+  }
+}
+
+/* --keep failures shards (other threads and batch sizes) merged: the tally and
+ * rows of one --keep failures run bit for bit, its summary and fingerprint;
+ * shards of the two modes do not merge */
+static void test_merge_keep_failures(void **state) {
+  rc_fx *fx = *state;
+  const char *s[3];
+  const char *names[3] = {"f1.db", "f2.db", "f3.db"}, *shards[3] = {"1/3", "2/3", "3/3"},
+             *bs[3] = {"50", "2048", "33"};
+  for (int k = 0; k < 3; k++) {
+    s[k] = fx_path(fx, names[k]);
+    want_exit(RUN(fx, "batch", COLD, "--samples", "600", "--shard", shards[k], "--threads",
+                  k == 1 ? "2" : "1", "--batch-size", bs[k], "--keep", "failures", "--out", s[k],
+                  "--quiet"),
+              0);
+  }
+  const char *one = fx_path(fx, "fone.db"), *merged = fx_path(fx, "fm.db");
+  rc_cmd *r1 = RUN(fx, "batch", COLD, "--samples", "600", "--keep", "failures", "--out", one, "--quiet");
+  want_exit(r1, 0);
+  rc_cmd *m = RUN(fx, "merge", s[2], s[0], s[1], "--out", merged);
+  want_exit(m, 0);
+  static char a[1 << 20], b[1 << 20];
+  keep_content(one, a, sizeof a);
+  keep_content(merged, b, sizeof b);
+  assert_true(strlen(a) > 1000);
+  want_same(a, b, "tally tables and rows");
+  want_same(export_table(fx, one, "samples"), export_table(fx, merged, "samples"), "samples export");
+  want_same(export_table(fx, one, "summary"), export_table(fx, merged, "summary"), "summary export");
+  want_same(after_header(r1->out), after_header(m->out), "printed summary");
+  char fa[64], fb[64];
+  sql_text(merged, "SELECT fingerprint || ' ' || keep FROM run", fa, sizeof fa);
+  sql_text(one, "SELECT fingerprint || ' ' || keep FROM run", fb, sizeof fb);
+  assert_string_equal(fa, fb);
+  /* a --keep all shard is another study */
+  const char *all2 = fx_path(fx, "a2.db"), *out = fx_path(fx, "mixed.db");
+  want_exit(RUN(fx, "batch", COLD, "--samples", "600", "--shard", "2/3", "--out", all2, "--quiet"), 0);
+  want_refusal(RUN(fx, "merge", s[0], all2, s[2], "--out", out), out, "keep mode differs", all2);
+  /* a merged prefix resumes to the one run; a merge with a hole does not */
+  const char *part = fx_path(fx, "fpart.db"), *holes = fx_path(fx, "fholes.db");
+  want_exit(RUN(fx, "merge", s[0], s[1], "--partial", "--out", part), 0);
+  want_exit(RUN(fx, "batch", COLD, "--out", part, "--resume", "--quiet"), 0);
+  keep_content(part, b, sizeof b);
+  want_same(a, b, "merged prefix resumed");
+  want_exit(RUN(fx, "merge", s[0], s[2], "--partial", "--out", holes), 0);
+  sql_text(holes, "SELECT group_concat(\"first\" || '-' || \"end\") FROM done", fa, sizeof fa);
+  assert_string_equal(fa, "0-200,400-600");
+  rc_cmd *h = RUN(fx, "batch", COLD, "--out", holes, "--resume", "--quiet");
+  want_exit(h, 2);
+  want_has(h->err, "not one prefix");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_merge_equals_one_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_merge_partial, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_merge_refusals, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_merge_keep_failures, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -469,6 +469,93 @@ static void test_clock_duration(void **state) {
   assert_string_equal(buf, "?");
 }
 
+/* ---- --keep failures ---- */
+
+/* a --keep failures sweep into dir/name (threads, batch size, stop after) */
+static void keep_sweep(fixture *f, const char *name, int threads, size_t batch, bool resume,
+                       uint64_t stop_after) {
+  char path[512];
+  snprintf(path, sizeof path, "%s/%s", f->dir, name);
+  rc_batch_config cfg = {
+      .set = f->set, .spread = f->spread, .plan = RC_PLAN_LHS, .seed = 3, .n = 240,
+      .shard_k = 1, .shard_n = 1, .threads = threads, .batch_size = batch,
+      .out_path = path, .resume = resume, .stop_after = stop_after, .keep = RC_KEEP_FAILURES,
+  };
+  cfg.meta = (rc_run_meta){.version = "test", .build_flags = "", .param_file = RC_SWEEP,
+                           .param_text = "", .params_dump = "dump", .overrides = "",
+                           .n_inputs = f->spread->n};
+  for (int j = 0; j < f->spread->n; j++) {
+    cfg.meta.input_key[j] = f->spread->s[j].path;
+    cfg.meta.input_dist[j] = f->spread->s[j].text;
+    cfg.meta.input_unit[j] = rc_param_infos[f->spread->s[j].id].unit;
+  }
+  rc_store *store = NULL;
+  rc_batch_report rep;
+  rc_diag diag = {{0}};
+  rc_status st = rc_batch_run(&cfg, &store, &rep, &diag);
+  if (st != RC_OK) print_error("%s: %s\n", name, diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(rc_store_keep(store), RC_KEEP_FAILURES);
+  rc_store_close(store);
+}
+
+/* the tally of dir/name (a copy, free it) */
+static rc_tally *keep_tally(fixture *f, const char *name) {
+  char path[512];
+  snprintf(path, sizeof path, "%s/%s", f->dir, name);
+  rc_store *s = NULL;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_store_open_read(path, false, &s, &diag), RC_OK);
+  const rc_tally *t = NULL;
+  assert_int_equal(rc_store_tally(s, &t, &diag), RC_OK);
+  rc_tally *c = rc_tally_new(t->n_inputs, t->lo, t->hi);
+  rc_tally_copy(c, t);
+  rc_store_close(s);
+  return c;
+}
+
+/* the tally's input edges: a bounded input's bounds, a normal one's mean -+ 4 sd */
+static void test_keep_edges(void **state) {
+  fixture *f = *state;
+  rc_batch_config cfg = {.spread = f->spread, .keep = RC_KEEP_FAILURES};
+  rc_run_meta m = {0};
+  rc_batch_keep_meta(&cfg, &m);
+  assert_int_equal(m.keep, RC_KEEP_FAILURES);
+  int seen = 0;
+  for (int j = 0; j < f->spread->n; j++) {
+    const rc_spread *sp = &f->spread->s[j];
+    if (sp->kind == RC_DIST_UNIFORM || sp->kind == RC_DIST_TRUNCNORMAL) {
+      assert_true(m.bin_lo[j] == sp->lo && m.bin_hi[j] == sp->hi);
+    } else if (sp->kind == RC_DIST_NORMAL) {
+      assert_close(m.bin_lo[j], sp->mean - 4 * sp->sd, 1e-9 * sp->sd);
+      assert_close(m.bin_hi[j], sp->mean + 4 * sp->sd, 1e-9 * sp->sd);
+      seen++;
+    }
+  }
+  assert_true(seen >= 1); /* the shipped sweep has normal inputs */
+}
+
+/* one thread or two, one batch size or another, stopped and resumed: the same
+ * tally, bit for bit, and the same stored rows */
+static void test_keep_invariance(void **state) {
+  fixture *f = *state;
+  keep_sweep(f, "k1.db", 1, 240, false, 0);
+  keep_sweep(f, "k2.db", 2, 37, false, 100);
+  keep_sweep(f, "k2.db", 2, 50, true, 0);
+  rc_tally *a = keep_tally(f, "k1.db"), *b = keep_tally(f, "k2.db");
+  assert_memory_equal(a, b, sizeof *a);
+  long total = 0;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) total += (long)a->outcome[o];
+  assert_int_equal(total, 240);
+  assert_int_equal(a->metric[0].n, a->outcome[RC_OUTCOME_ENGAGED]);
+  rc_tally_free(a);
+  rc_tally_free(b);
+  char *x = export_text(f, "k1.db", true), *y = export_text(f, "k2.db", true);
+  assert_string_equal(x, y);
+  free(x);
+  free(y);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_thread_count_invariance, setup, teardown),
@@ -482,6 +569,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_map, setup, teardown),
       cmocka_unit_test_setup_teardown(test_provenance, setup, teardown),
       cmocka_unit_test(test_clock_duration),
+      cmocka_unit_test_setup_teardown(test_keep_edges, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_keep_invariance, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

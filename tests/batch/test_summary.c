@@ -219,11 +219,132 @@ static void test_failure_first(void **state) {
   free(s);
 }
 
+/* the same 20 samples kept with --keep failures (in three batches): only the 4
+ * failures are rows, yet counts, rates, intervals, bins and n / mean / max are
+ * the --keep all summary's; quantiles within the bound; the rest marked */
+static void test_keep_failures(void **state) {
+  fixture *f = *state;
+  rc_summary *all = summarize(f);
+  char db[300];
+  snprintf(db, sizeof db, "%s/fail.db", f->dir);
+  rc_run_meta meta = {.version = "t", .build_flags = "", .param_file = "p.yaml", .param_text = "",
+                      .params_dump = "", .overrides = "", .seed = 1, .plan = "mc",
+                      .n_samples = N_ROWS, .shard_k = 1, .shard_n = 1, .first = 0,
+                      .end = N_ROWS, .n_inputs = 2, .keep = RC_KEEP_FAILURES,
+                      .bin_lo = {-5, 0.03}, .bin_hi = {5, 0.04}};
+  meta.input_key[0] = "scenario.z";
+  meta.input_key[1] = "clutch_drag.mu_cd";
+  meta.input_dist[0] = meta.input_dist[1] = "";
+  meta.input_unit[0] = "mm";
+  meta.input_unit[1] = "Pa s";
+  rc_store *st = NULL;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_store_create(db, &meta, &st, &diag), RC_OK);
+  rc_store *src = NULL;
+  assert_int_equal(rc_store_open_read(f->db, false, &src, &diag), RC_OK);
+  /* the rows of the --keep all database, read back column by column */
+  rc_sample_row rows[N_ROWS];
+  memset(rows, 0, sizeof rows);
+  double *v = NULL;
+  size_t n = 0;
+  rc_outcome *oc = NULL;
+  assert_int_equal(rc_store_read_outcomes(src, &oc, &n, &diag), RC_OK);
+  for (size_t i = 0; i < n; i++) {
+    rows[i].index = i;
+    rows[i].res.outcome = oc[i];
+  }
+  free(oc);
+  const char *cols[] = {"scenario.z", "clutch_drag.mu_cd"};
+  for (int j = 0; j < 2; j++) {
+    assert_int_equal(rc_store_read_column(src, cols[j], &v, &n, &diag), RC_OK);
+    for (size_t i = 0; i < n; i++) rows[i].input[j] = v[i];
+    free(v);
+  }
+  int k = 0;
+#define RC_T_READ_(field, unit, text)                                                \
+  assert_int_equal(rc_store_read_column(src, rc_metric_names[k], &v, &n, &diag), RC_OK); \
+  for (size_t i = 0; i < n; i++) rows[i].res.field = v[i];                           \
+  free(v);                                                                           \
+  k++;
+  RC_RESULT_METRICS(RC_T_READ_)
+#undef RC_T_READ_
+  rc_store_close(src);
+  assert_int_equal(rc_store_append(st, rows, 7, &diag), RC_OK);
+  assert_int_equal(rc_store_append(st, rows + 7, 6, &diag), RC_OK);
+  assert_int_equal(rc_store_append(st, rows + 13, 7, &diag), RC_OK);
+  const char *sets[] = {"scenario.t_cmd=0.01 s"};
+  rc_repro repro = {.exe = "railcal", .param_file = "p.yaml", .sets = sets, .n_sets = 1};
+  rc_summary *s = calloc(1, sizeof *s);
+  assert_int_equal(rc_summary_build(st, &f->spread, &repro, s, &diag), RC_OK);
+  uint64_t stored = 0;
+  assert_int_equal(rc_store_count(st, &stored, &diag), RC_OK);
+  assert_int_equal(stored, N_ROWS);
+  rc_store_close(st);
+
+  assert_int_equal(s->keep, RC_KEEP_FAILURES);
+  assert_true(s->quantile_rel_err == 1.0 / 256);
+  assert_int_equal(s->n, all->n);
+  assert_memory_equal(s->count, all->count, sizeof s->count);
+  assert_true(s->failure_rate == all->failure_rate && s->failure_lo == all->failure_lo &&
+              s->failure_hi == all->failure_hi);
+  assert_true(s->blockout_lo == all->blockout_lo && s->blockout_hi == all->blockout_hi);
+  for (int j = 0; j < 2; j++)
+    for (int b = 0; b < RC_SUMMARY_BINS; b++) {
+      const rc_bin *x = &s->input[j].bin[b], *y = &all->input[j].bin[b];
+      assert_true(x->lo == y->lo && x->hi == y->hi);
+      assert_int_equal(x->n, y->n);
+      assert_int_equal(x->failures, y->failures);
+      assert_memory_equal(x->count, y->count, sizeof x->count);
+      assert_true((isnan(x->ci_lo) && isnan(y->ci_lo)) || x->ci_lo == y->ci_lo);
+    }
+  const rc_describe *t = &s->metric[0], *ta = &all->metric[0];
+  assert_int_equal(t->n, ta->n);
+  assert_close(t->mean, ta->mean, 1e-15);
+  assert_close(t->sd, ta->sd, 1e-15);
+  assert_true(t->max == ta->max);
+  /* p50 of 0.2 + 0.001 i lies near 0.2105: within 1/256 of it */
+  assert_true(fabs(t->p50 - ta->p50) <= ta->p50 / 256);
+  assert_true(fabs(t->p99 - ta->p99) <= ta->p99 / 256);
+  /* Spearman and the failure positions need every row */
+  assert_true(isnan(s->input[0].rho));
+  assert_true(isnan(s->input[0].pos[RC_OUTCOME_BLOCKOUT].pct));
+  /* the worst samples: the four failures, as --keep all lists them first */
+  assert_int_equal(s->n_worst, 4);
+  for (int w = 0; w < 4; w++) assert_int_equal(s->worst[w].index, all->worst[w].index);
+  /* the outputs say what is approximate */
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *o = open_memstream(&buf, &len);
+  rc_summary_print(s, o);
+  rc_summary_json(s, o);
+  fclose(o);
+  assert_non_null(strstr(buf, "\u2248p99"));
+  assert_non_null(strstr(buf, "within 0.39 %"));
+  assert_non_null(strstr(buf, "rank correlation with t_engage: not available"));
+  assert_non_null(strstr(buf, "\"keep\": \"failures\""));
+  assert_non_null(strstr(buf, "\"approximate\": true"));
+  assert_non_null(strstr(buf, "\"quantile_rel_err\": 0.00390625"));
+  free(buf);
+  /* and --keep all's do not */
+  buf = NULL;
+  o = open_memstream(&buf, &len);
+  rc_summary_print(all, o);
+  rc_summary_json(all, o);
+  fclose(o);
+  assert_null(strstr(buf, "\u2248"));
+  assert_null(strstr(buf, "approximate"));
+  assert_null(strstr(buf, "keep"));
+  free(buf);
+  free(s);
+  free(all);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_counts_and_rate, setup, teardown),
       cmocka_unit_test_setup_teardown(test_bins_and_worst, setup, teardown),
       cmocka_unit_test_setup_teardown(test_failure_first, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_keep_failures, setup, teardown),
       cmocka_unit_test(test_failure_set),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -55,6 +55,16 @@ static void test_fingerprint_fields(void **state) {
   char fp2[RC_FINGERPRINT_SIZE];
   rc_fingerprint(m.params_dump, "18446744073709551615", "mc", 300, 2, m.input_key, m.input_dist, fp2);
   assert_string_equal(fp, fp2);
+  /* the keep mode: all leaves the fingerprint as it was, failures changes it */
+  m = base_meta();
+  m.keep = RC_KEEP_FAILURES;
+  rc_run_fingerprint(&m, fp);
+  assert_string_not_equal(fp, fp0);
+  memcpy(fp2, fp0, sizeof fp2);
+  rc_fingerprint_keep(fp2, RC_KEEP_ALL);
+  assert_string_equal(fp2, fp0);
+  rc_fingerprint_keep(fp2, RC_KEEP_FAILURES);
+  assert_string_equal(fp2, fp);
 }
 
 /* "ab" + "c" is not "a" + "bc": every field ends with its NUL */
