@@ -1782,6 +1782,12 @@ static void rc_csv_value(FILE *out, sqlite3_stmt *q, int col) {
       if (!isnan(v)) fprintf(out, "%.17g", v);
       break;
     }
+    case SQLITE_BLOB: { /* the tally's exact sums: hex, as SQL's hex() */
+      const unsigned char *b = sqlite3_column_blob(q, col);
+      int n = sqlite3_column_bytes(q, col);
+      for (int i = 0; i < n && b; i++) fprintf(out, "%02X", b[i]);
+      break;
+    }
     default:
       rc_csv_text(out, (const char *)sqlite3_column_text(q, col));
       break;

@@ -170,7 +170,8 @@ void rc_store_close(rc_store *s);
  * to the one-process export. "summary": section,name,stat,value,text. Any other
  * table of the file (the tune_ tables of a tuning database, which has no
  * application id) as stored, in row order; a table the file does not hold is
- * RC_ERR_VALUE naming the tables it has. NULL table: "samples". */
+ * RC_ERR_VALUE naming the tables it has; blobs (the tally's exact sums) as hex.
+ * NULL table: "samples". A --keep failures database exports its stored rows. */
 rc_status rc_store_export_csv(const char *path, const char *table, bool header, FILE *out,
                               rc_diag *diag);
 
