@@ -1,6 +1,7 @@
 /* rc_summary.c - sweep statistics from the results database. */
 #include "batch/rc_summary.h"
 
+#include "batch/rc_sampler.h"
 #include "results/rc_json.h"
 
 #include <math.h>
@@ -116,6 +117,50 @@ static void rc_tally_bins(const rc_tally *t, int j, rc_bin *bins) {
     bn->blockout_rate = bn->n ? (double)bn->blockouts / (double)bn->n : NAN;
     rc_wilson(bn->failures, bn->n, rc_z95, &bn->ci_lo, &bn->ci_hi);
   }
+}
+
+/* --keep failures: where each failure class sits in each input, from the stored
+ * failures alone. A sample's percentile among all samples is estimated by its
+ * point u in the unit cube (the input is the inverse CDF at u, so u = F(x), the
+ * population percentile) instead of its rank among the samples; z as usual */
+static rc_status rc_tally_positions(rc_store *store, const rc_spread_set *spread,
+                                    const rc_outcome *oc, size_t n, rc_summary *out,
+                                    rc_diag *diag) {
+  rc_run_info run = {0};
+  rc_sampler smp;
+  double *idx = NULL;
+  size_t ni = 0;
+  rc_status st = rc_store_read_run(store, &run, diag);
+  int plan = st == RC_OK && run.plan ? rc_enum_lookup(rc_plan_names, run.plan) : -1;
+  uint64_t seed = run.seed ? strtoull(run.seed, NULL, 10) : 0;
+  if (st == RC_OK && plan < 0) st = rc_diag_fail(diag, RC_ERR_IO, "the run's plan \"%s\" is unknown", run.plan ? run.plan : "");
+  if (st == RC_OK)
+    st = rc_sampler_init(&smp, (rc_plan)plan, seed, (uint64_t)run.n_samples,
+                         spread->n > 0 ? spread->n : 1, diag);
+  if (st == RC_OK) st = rc_store_read_column(store, "idx", &idx, &ni, diag);
+  rc_run_info_free(&run);
+  if (st != RC_OK) {
+    free(idx);
+    return st;
+  }
+  double sum[RC_OUTCOME_COUNT_][RC_SPREAD_MAX] = {{0}};
+  long k[RC_OUTCOME_COUNT_] = {0};
+  double u[RC_PLAN_MAX_DIMS];
+  for (size_t i = 0; i < n && i < ni; i++) {
+    if (!rc_outcome_is_failure(oc[i])) continue;
+    rc_sampler_point(&smp, (uint64_t)idx[i], u);
+    k[oc[i]]++;
+    for (int j = 0; j < spread->n; j++) sum[oc[i]][j] += u[j];
+  }
+  free(idx);
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+    if (!k[o]) continue;
+    for (int j = 0; j < spread->n; j++) {
+      double pct = sum[o][j] / (double)k[o];
+      out->input[j].pos[o] = (rc_class_pos){pct, (pct - 0.5) * sqrt(12.0 * (double)k[o])};
+    }
+  }
+  return RC_OK;
 }
 
 /* worse first: failures before the rest; among failures the k-th of each class
@@ -295,6 +340,10 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
     free(v);
     v = NULL;
   }
+  if (tally && any_fail) {
+    st = rc_tally_positions(store, spread, oc, n, out, diag);
+    if (st != RC_OK) goto cleanup;
+  }
   for (int w = 0; w < nw; w++)
     rc_repro_command(repro, spread, &out->worst[w], out->worst[w].command,
                      sizeof out->worst[w].command);
@@ -407,10 +456,10 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
     fprintf(out, "\nfailure rate by %s\n", s->input[j].key);
     rc_print_bins(out, s, &s->input[j]);
   }
-  if (s->n_inputs && nf && s->keep == RC_KEEP_FAILURES)
-    fprintf(out, "\nwhich spread matters: not available with --keep failures (needs the ranks of "
-                 "every sample)\n");
-  if (s->n_inputs && nf && s->keep != RC_KEEP_FAILURES) {
+  if (s->n_inputs && nf) {
+    if (s->keep == RC_KEEP_FAILURES)
+      fprintf(out, "\n(--keep failures: \u2248 percentiles from each sample's point of the plan, "
+                   "its distribution's CDF, instead of its rank among all samples)");
     fprintf(out, "\nwhich spread matters: mean percentile of each failure class in each input\n"
                  "(50 anywhere; |z| > 3 the input matters; Mann-Whitney)\n");
     fprintf(out, "  %-32s", "input");
@@ -589,7 +638,8 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     }
     fputc('}', out);
   }
-  fputs("}, \"worst\": [", out);
+  if (s->keep == RC_KEEP_FAILURES) fputs("}, \"failure_position_approximate\": true, \"worst\": [", out);
+  else fputs("}, \"worst\": [", out);
   for (int w = 0; w < s->n_worst; w++) {
     const rc_worst *ws = &s->worst[w];
     fprintf(out, "%s{\"index\": %llu, \"outcome\": \"%s\", \"t_engage\": ", w ? ", " : "",

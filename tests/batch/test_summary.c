@@ -4,6 +4,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "batch/rc_sampler.h"
 #include "batch/rc_summary.h"
 #include "util/rc_fixture.h"
 
@@ -305,9 +306,24 @@ static void test_keep_failures(void **state) {
   /* p50 of 0.2 + 0.001 i lies near 0.2105: within 1/256 of it */
   assert_true(fabs(t->p50 - ta->p50) <= ta->p50 / 256);
   assert_true(fabs(t->p99 - ta->p99) <= ta->p99 / 256);
-  /* Spearman and the failure positions need every row */
+  /* Spearman needs every row; a failure class's position is the mean of its
+   * samples' points u of the plan (mc, seed 1, N 20): samples 3, 7, 15 block out */
   assert_true(isnan(s->input[0].rho));
-  assert_true(isnan(s->input[0].pos[RC_OUTCOME_BLOCKOUT].pct));
+  rc_sampler smp;
+  assert_int_equal(rc_sampler_init(&smp, RC_PLAN_MC, 1, N_ROWS, 2, &diag), RC_OK);
+  double u[RC_PLAN_MAX_DIMS], pct[2] = {0, 0};
+  const int bo[3] = {3, 7, 15};
+  for (int i = 0; i < 3; i++) {
+    rc_sampler_point(&smp, (uint64_t)bo[i], u);
+    pct[0] += u[0] / 3;
+    pct[1] += u[1] / 3;
+  }
+  for (int j = 0; j < 2; j++) {
+    assert_close(s->input[j].pos[RC_OUTCOME_BLOCKOUT].pct, pct[j], 1e-15);
+    assert_close(s->input[j].pos[RC_OUTCOME_BLOCKOUT].z, (pct[j] - 0.5) * sqrt(36.0), 1e-14);
+  }
+  rc_sampler_point(&smp, 9, u);
+  assert_close(s->input[1].pos[RC_OUTCOME_SYNC_FAIL].pct, u[1], 1e-15);
   /* the worst samples: the four failures, as --keep all lists them first */
   assert_int_equal(s->n_worst, 4);
   for (int w = 0; w < 4; w++) assert_int_equal(s->worst[w].index, all->worst[w].index);
@@ -323,6 +339,8 @@ static void test_keep_failures(void **state) {
   assert_non_null(strstr(buf, "rank correlation with t_engage: not available"));
   assert_non_null(strstr(buf, "\"keep\": \"failures\""));
   assert_non_null(strstr(buf, "\"approximate\": true"));
+  assert_non_null(strstr(buf, "\"failure_position_approximate\": true, \"worst\""));
+  assert_non_null(strstr(buf, "percentiles from each sample's point of the plan"));
   assert_non_null(strstr(buf, "\"quantile_rel_err\": 0.00390625"));
   free(buf);
   /* and --keep all's do not */
