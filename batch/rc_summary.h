@@ -78,8 +78,9 @@ typedef struct rc_summary {
   rc_worst worst[RC_SUMMARY_WORST];
   /* --keep failures: the figures come from the tally (results/rc_tally.h); the
    * quantiles are approximate (within quantile_rel_err of the magnitude of the
-   * order statistics), Spearman and the failure positions are not available
-   * (NaN), the worst samples are the stored failures only */
+   * order statistics), the failure positions use each failure's point of the
+   * plan as its percentile (approximate), Spearman is not available (NaN), the
+   * worst samples are the stored failures only */
   rc_keep_mode keep;
   double quantile_rel_err;                  /* 0 when exact */
 } rc_summary;

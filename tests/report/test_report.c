@@ -34,6 +34,9 @@ static const char *const rc_weak_index[] = {"controller.index.Kp=0", "controller
 
 /* ---- sweeps through the library, with their summary table as railcal batch writes it ---- */
 
+/* the keep mode of the next sweep() */
+static rc_keep_mode rc_t_keep = RC_KEEP_ALL;
+
 static void sweep(fixture *f, const char *name, const char *const *sets, int n_sets, uint64_t n) {
   char path[RC_P];
   rc_param_set *set = calloc(1, sizeof *set);
@@ -67,6 +70,7 @@ static void sweep(fixture *f, const char *name, const char *const *sets, int n_s
       .threads = 2,
       .batch_size = 64,
       .out_path = fpath(f, name, path),
+      .keep = rc_t_keep,
   };
   cfg.meta = (rc_run_meta){.version = "test",
                            .build_flags = "-O2",
@@ -405,6 +409,62 @@ static void test_report_only_blockouts(void **state) {
 }
 
 /* a stale summary: the report computes from the samples and says so */
+/* a --keep failures sweep: the report's counts, rates and intervals are those of
+ * the --keep all sweep of the same study, its plots are made, and it says what is
+ * approximate or empty */
+static void test_report_keep_failures(void **state) {
+  fixture *f = *state;
+  char db_a[RC_P], db_f[RC_P], dir_a[RC_P], dir_f[RC_P];
+  sweep(f, "ka.db", rc_weak_index, 3, 240);
+  rc_t_keep = RC_KEEP_FAILURES;
+  sweep(f, "kf.db", rc_weak_index, 3, 240);
+  rc_t_keep = RC_KEEP_ALL;
+  fpath(f, "ka.db", db_a);
+  fpath(f, "kf.db", db_f);
+  fpath(f, "ka_report", dir_a);
+  fpath(f, "kf_report", dir_f);
+  /* only the failures are rows */
+  long k = sql_long(db_a, "SELECT count(*) FROM samples WHERE outcome NOT IN ('ENGAGED', 'NEUTRAL')");
+  assert_true(k > 0 && k < 240);
+  assert_int_equal(sql_long(db_f, "SELECT count(*) FROM samples"), k);
+  rc_report_result ra, rf;
+  char *ha = report_checked(db_a, dir_a, &ra);
+  char *hf = report_checked(db_f, dir_f, &rf);
+  assert_true(rf.has_sweep && rf.summary_used);
+  assert_int_equal(rf.n, 240);
+  assert_int_equal(rf.n, ra.n);
+  assert_int_equal(rf.failures, ra.failures);
+  assert_int_equal(rf.blockouts, ra.blockouts);
+  assert_true(rf.failure_rate == ra.failure_rate && rf.failure_lo == ra.failure_lo &&
+              rf.failure_hi == ra.failure_hi);
+  assert_true(rf.blockout_rate == ra.blockout_rate && rf.blockout_lo == ra.blockout_lo &&
+              rf.blockout_hi == ra.blockout_hi);
+  static const char *const want[] = {"blockout_vs_z", "t_engage_hist", "blockout_by_input"};
+  for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) assert_true(made(&rf.plots, want[i]));
+  assert_non_null(strstr(hf, "--keep failures"));
+  assert_null(strstr(ha, "--keep failures"));
+  /* the z plot's data: the tally's 10 bins, their samples add up to all 240 */
+  char datp[RC_P + 32];
+  snprintf(datp, sizeof datp, "%s/blockout_vs_z.dat", dir_f);
+  FILE *d = fopen(datp, "r");
+  assert_non_null(d);
+  char line[512];
+  long total = 0, rows = 0;
+  while (fgets(line, sizeof line, d)) {
+    if (line[0] == '#' || line[0] == '\n') continue;
+    double x, nn;
+    if (sscanf(line, "%lf %lf", &x, &nn) == 2) {
+      total += (long)nn;
+      rows++;
+    }
+  }
+  fclose(d);
+  assert_int_equal(rows, 10);
+  assert_int_equal(total, 240);
+  free(ha);
+  free(hf);
+}
+
 static void test_report_without_summary(void **state) {
   fixture *f = *state;
   char db[RC_P], dir[RC_P];
@@ -657,6 +717,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_sweep, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_no_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_only_blockouts, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_keep_failures, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_without_summary, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_tune_only, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_sweep_and_tune, setup, teardown),
