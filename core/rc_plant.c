@@ -21,6 +21,11 @@ double rc_mu_cone(const rc_model *m, double dw_abs, double F_ax) {
   return m->mu_solid + (m->mu_solid - m->mu_v) * (m->S1 - S) / (m->S2 - m->S1);
 }
 
+double rc_cone_torque(const rc_model *m, double dw_abs, double F) {
+  double F_ax = F - m->F_fric_c > 0.0 ? F - m->F_fric_c : 0.0;
+  return rc_mu_cone(m, dw_abs, F_ax) * F_ax * m->cone_arm;
+}
+
 double rc_clutch_drag(const rc_model *m, double w_cc, double w_tg) {
   /* sgn(w_cc - w_oc)*T_cd*i_tg with T_cd = k_cd*|w_cc - w_oc| */
   return m->k_cd * (w_cc - w_tg * m->i_tg) * m->i_tg;
@@ -306,9 +311,8 @@ static void rc_p1_forces(const rc_model *m, rc_plant *s, const rc_plant_input *i
 static void rc_p2_forces(const rc_model *m, rc_plant *s, const rc_plant_input *in, double w_sl,
                          rc_plant_events *ev, rc_step_state *st) {
   const double F = in->F;
-  double F_ax = F - m->F_fric_c > 0.0 ? F - m->F_fric_c : 0.0;
   double dw0 = w_sl - s->w_tg;
-  double T_c = rc_mu_cone(m, fabs(dw0), F_ax) * F_ax * m->cone_arm;
+  double T_c = rc_cone_torque(m, fabs(dw0), F);
   double T_I = F * m->index_k;
   if (F > 0.0) {
     ev->blocking = true;

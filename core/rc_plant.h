@@ -104,6 +104,11 @@ double rc_btl(const rc_model *m, double x);
 /* Stribeck cone friction coefficient for slip |dw| [rad/s] and axial force F_ax [N] */
 double rc_mu_cone(const rc_model *m, double dw_abs, double F_ax);
 
+/* cone friction torque of P2 (4.6)-(4.8) for shift force F [N] and slip |dw|
+ * [rad/s]: mu_c(|dw|, F_ax)*F_ax*R_c/sin(alpha_c), F_ax = max(F - F_fric_c, 0)
+ * the force on the blocked ring [N m] */
+double rc_cone_torque(const rc_model *m, double dw_abs, double F);
+
 /* clutch drag torque at the gear, signed in the sense of w_sl [N m] */
 double rc_clutch_drag(const rc_model *m, double w_cc, double w_tg);
 

@@ -21,6 +21,8 @@ struct rc_tune_db {
   char path[1024];
   int n;                     /* tunables */
   const char *key[RC_TUNE_MAX];
+  double lower[RC_TUNE_MAX], upper[RC_TUNE_MAX];
+  rc_tune_state state[RC_TUNE_MAX];  /* the controller state of each tunable */
   sqlite3_stmt *ins_history;
   int n_con;                 /* constraints */
   rc_tune_constraint con[RC_TUNE_CON_MAX];
@@ -28,7 +30,8 @@ struct rc_tune_db {
 
 static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TABLE,
                                              RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
-                                             RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE, RC_TUNE_FRONT_TABLE, NULL};
+                                             RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE, RC_TUNE_FRONT_TABLE,
+                                             RC_TUNE_SYNC_TABLE, NULL};
 
 /* diag = "what path: sqlite's message"; returns RC_ERR_IO */
 static rc_status rc_sql_fail(rc_diag *d, sqlite3 *db, int rc, const char *what, const char *path) {
@@ -117,7 +120,12 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
   }
   snprintf(t->path, sizeof t->path, "%s", path);
   t->n = spec->n;
-  for (int i = 0; i < spec->n; i++) t->key[i] = rc_param_infos[spec->t[i].id].path;
+  for (int i = 0; i < spec->n; i++) {
+    t->key[i] = rc_param_infos[spec->t[i].id].path;
+    t->lower[i] = spec->t[i].lower;
+    t->upper[i] = spec->t[i].upper;
+    t->state[i] = rc_tune_state_of(spec->t[i].id);
+  }
   t->n_con = spec->n_con;
   memcpy(t->con, spec->con, sizeof t->con);
   /* a new file is claimed atomically, then opened like every railcal database */
@@ -152,7 +160,8 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
                         "algorithm TEXT, seed INTEGER, samples INTEGER, objective_kind TEXT, "
                         "started TEXT, finished TEXT, status TEXT);\n"
                         "CREATE TABLE tune_gains(key TEXT, unit TEXT, lower REAL, upper REAL, "
-                        "start REAL, tuned REAL);\n"
+                        "start REAL, tuned REAL, state TEXT, samples_in_state INTEGER, "
+                        "at_bound TEXT);\n"
                         "CREATE TABLE tune_validation(sample_set TEXT, gains TEXT, n INTEGER, "
                         "objective REAL, mean_t_engage REAL, p95_t_engage REAL, blockout_rate "
                         "REAL, blockout_lo REAL, blockout_hi REAL);\n"
@@ -191,8 +200,8 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
   sqlite3_finalize(q);
   q = NULL;
   rc = sqlite3_prepare_v2(t->db,
-                          "INSERT INTO tune_gains(key, unit, lower, upper, start, tuned) VALUES "
-                          "(?1, ?2, ?3, ?4, ?5, NULL)",
+                          "INSERT INTO tune_gains(key, unit, lower, upper, start, tuned, state) "
+                          "VALUES (?1, ?2, ?3, ?4, ?5, NULL, ?6)",
                           -1, &q, NULL);
   if (rc != SQLITE_OK) goto sql_fail;
   for (int i = 0; i < spec->n; i++) {
@@ -203,6 +212,7 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
     rc_bind_real(q, 3, spec->t[i].lower);
     rc_bind_real(q, 4, spec->t[i].upper);
     rc_bind_real(q, 5, spec->t[i].start);
+    sqlite3_bind_text(q, 6, rc_tune_state_names[t->state[i]], -1, SQLITE_STATIC);
     rc = sqlite3_step(q);
     if (rc != SQLITE_DONE) goto sql_fail;
   }
@@ -278,13 +288,21 @@ rc_status rc_tune_db_finish(rc_tune_db *t, const double *tuned, const rc_tune_fi
   sqlite3_stmt *q = NULL;
   int rc = sqlite3_exec(t->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
   if (rc != SQLITE_OK) goto fail;
-  rc = sqlite3_prepare_v2(t->db, "UPDATE tune_gains SET tuned = ?1 WHERE key = ?2", -1, &q,
-                          NULL);
+  rc = sqlite3_prepare_v2(t->db,
+                          "UPDATE tune_gains SET tuned = ?1, samples_in_state = ?3, at_bound = ?4 "
+                          "WHERE key = ?2",
+                          -1, &q, NULL);
   if (rc != SQLITE_OK) goto fail;
   for (int i = 0; i < t->n; i++) {
+    int ab = rc_tune_at_bound(tuned[i], t->lower[i], t->upper[i]);
     sqlite3_reset(q);
     rc_bind_real(q, 1, tuned[i]);
     sqlite3_bind_text(q, 2, t->key[i], -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 3, in_after->visits[t->state[i]]);
+    if (ab != 0)
+      sqlite3_bind_text(q, 4, ab < 0 ? "lower" : "upper", -1, SQLITE_STATIC);
+    else
+      sqlite3_bind_null(q, 4);
     rc = sqlite3_step(q);
     if (rc != SQLITE_DONE) goto fail;
   }
@@ -411,6 +429,52 @@ rc_status rc_tune_db_points(rc_tune_db *t, const rc_tune_spec *spec,
   return rc_tune_db_end(t, q, SQLITE_DONE, "writing the points to", diag);
 fail:
   return rc_tune_db_end(t, q, rc, "writing the points to", diag);
+}
+
+rc_status rc_tune_db_sync(rc_tune_db *t, const rc_tune_spec *spec, const char *file, int n,
+                         const rc_tune_sync *sync, rc_diag *diag) {
+  if (!t) return RC_OK;
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_exec(t->db,
+                        "BEGIN IMMEDIATE; CREATE TABLE " RC_TUNE_SYNC_TABLE
+                        "(point TEXT, file TEXT, feasible INTEGER, drag REAL, clutch_drag REAL, "
+                        "other_drag REAL, cone_max REAL, current REAL, current_from TEXT, "
+                        "pressure REAL, force REAL, mu_c REAL, w_sync REAL, reason TEXT)",
+                        NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  rc = sqlite3_prepare_v2(t->db,
+                          "INSERT INTO " RC_TUNE_SYNC_TABLE " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+                          "?8, ?9, ?10, ?11, ?12, ?13, ?14)",
+                          -1, &q, NULL);
+  if (rc != SQLITE_OK) goto fail;
+  for (int k = 0; k < n; k++) {
+    const rc_tune_sync *c = &sync[k];
+    sqlite3_reset(q);
+    if (spec->n_pts > 0) {
+      sqlite3_bind_text(q, 1, spec->pts[k].name, -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 2, spec->pts[k].path, -1, SQLITE_STATIC);
+    } else {
+      sqlite3_bind_null(q, 1);
+      sqlite3_bind_text(q, 2, file, -1, SQLITE_STATIC);
+    }
+    sqlite3_bind_int(q, 3, c->feasible);
+    rc_bind_real(q, 4, c->T_drag);
+    rc_bind_real(q, 5, c->T_clutch);
+    rc_bind_real(q, 6, c->T_other);
+    rc_bind_real(q, 7, c->T_cone);
+    rc_bind_real(q, 8, c->I_most);
+    sqlite3_bind_text(q, 9, c->I_from ? c->I_from : "", -1, SQLITE_STATIC);
+    rc_bind_real(q, 10, c->p);
+    rc_bind_real(q, 11, c->F);
+    rc_bind_real(q, 12, c->mu_c);
+    rc_bind_real(q, 13, c->w_sync);
+    sqlite3_bind_text(q, 14, c->reason, -1, SQLITE_STATIC);
+    rc = sqlite3_step(q);
+    if (rc != SQLITE_DONE) goto fail;
+  }
+  return rc_tune_db_end(t, q, SQLITE_DONE, "writing the synchronization check to", diag);
+fail:
+  return rc_tune_db_end(t, q, rc, "writing the synchronization check to", diag);
 }
 
 rc_status rc_tune_db_front(rc_tune_db *t, const rc_tune_spec *spec, int con,

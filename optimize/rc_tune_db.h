@@ -8,9 +8,13 @@
  *       ("CRS2_LM+BOBYQA"), the seed and size of the fixed sample set, mean |
  *       p95 | cvar95, start and end time (ISO 8601 UTC, finished NULL while
  *       running), status running | done | interrupted | failed
- *   tune_gains(key TEXT, unit TEXT, lower REAL, upper REAL, start REAL, tuned REAL)
+ *   tune_gains(key TEXT, unit TEXT, lower REAL, upper REAL, start REAL, tuned REAL,
+ *              state TEXT, samples_in_state INTEGER, at_bound TEXT)
  *       one row per tunable in the spec's order, values in the key's documented
- *       unit (SI for every tunable); tuned NULL until the run ends
+ *       unit (SI for every tunable); tuned NULL until the run ends; state the
+ *       controller state that uses it (rc_tune_state_names), samples_in_state
+ *       how many samples of the tuning set ran it with the tuned gains and
+ *       at_bound lower | upper | NULL (rc_tune_at_bound), both set at the end
  *   tune_history(eval INTEGER PRIMARY KEY, stage TEXT, objective REAL,
  *                mean_t_engage REAL, p95_t_engage REAL, blockout_rate REAL,
  *                "<key>" REAL ...)
@@ -39,6 +43,7 @@
 
 #include "optimize/rc_optim.h"
 #include "optimize/rc_tune.h"
+#include "optimize/rc_tune_sync.h"
 #include "params/rc_tune_spec.h"
 
 /* the tables' names, for the writer here and the reader (report/rc_report_tune.c) */
@@ -49,6 +54,7 @@
 #define RC_TUNE_CONSTRAINTS_TABLE "tune_constraints"
 #define RC_TUNE_POINTS_TABLE "tune_points"
 #define RC_TUNE_FRONT_TABLE "tune_front"
+#define RC_TUNE_SYNC_TABLE "tune_sync"
 
 typedef struct rc_tune_db rc_tune_db;
 
@@ -84,6 +90,15 @@ struct rc_tune_front_point;
 rc_status rc_tune_db_front(rc_tune_db *db, const rc_tune_spec *spec, int con,
                            const rc_tune_figures *start_in, const rc_tune_figures *start_val,
                            const struct rc_tune_front_point *pts, int k, rc_diag *diag);
+
+/* the synchronization check (optimize/rc_tune_sync.h): tune_sync(point TEXT,
+ * file TEXT, feasible INTEGER, drag REAL, clutch_drag REAL, other_drag REAL,
+ * cone_max REAL, current REAL, current_from TEXT, pressure REAL, force REAL,
+ * mu_c REAL, w_sync REAL, reason TEXT), one row per operating point (n of
+ * them; without points one, point NULL, file the tuned file); torques in N m,
+ * current A, pressure Pa, force N, w_sync rad/s */
+rc_status rc_tune_db_sync(rc_tune_db *db, const rc_tune_spec *spec, const char *file, int n,
+                         const rc_tune_sync *sync, rc_diag *diag);
 
 /* set only the status and end time (a failed run) */
 rc_status rc_tune_db_set_status(rc_tune_db *db, const char *status, rc_diag *diag);

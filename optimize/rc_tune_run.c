@@ -41,6 +41,36 @@ rc_status rc_tune_job_load(rc_tune_job **out, const char *file, rc_diag *diag) {
   return st;
 }
 
+/* the synchronization check of every point: an infeasible one is left out of
+ * the tuning, all of them infeasible is an error (the bounds, the actuator or
+ * the oil must change, not the gains) */
+static rc_status rc_tune_job_check_sync(rc_tune_job *j, rc_diag *diag) {
+  const rc_tune_spec *spec = j->spec;
+  j->n_sync = j->n_pts > 0 ? j->n_pts : 1;
+  j->n_infeasible = 0;
+  for (int k = 0; k < j->n_sync; k++) {
+    char name[128];
+    snprintf(name, sizeof name, "point %s", j->n_pts > 0 ? spec->pts[k].name : j->file);
+    if (j->n_pts == 0) snprintf(name, sizeof name, "%s", j->file);
+    rc_status st = rc_tune_sync_check(spec, j->n_pts > 0 ? j->pt_set[k] : j->set, name,
+                                      &j->sync[k], diag);
+    if (st != RC_OK) return st;
+    j->n_infeasible += !j->sync[k].feasible;
+  }
+  if (j->n_infeasible < j->n_sync) return RC_OK;
+  int w = snprintf(diag->msg, sizeof diag->msg, "%s: ",
+                   j->n_pts > 0 ? spec->pts[0].file : spec->section_where);
+  for (int k = 0; k < j->n_sync && w >= 0 && (size_t)w < sizeof diag->msg; k++)
+    w += snprintf(diag->msg + w, sizeof diag->msg - (size_t)w, "%s%s", k ? "; " : "",
+                  j->sync[k].reason);
+  if (w >= 0 && (size_t)w < sizeof diag->msg)
+    snprintf(diag->msg + w, sizeof diag->msg - (size_t)w,
+             "; expected %s the actuator can synchronize (warmer oil, less drag, a higher "
+             "upper bound of controller.sync.I_sync, or a stronger actuator)",
+             j->n_pts > 0 ? "at least one operating point" : "an operating point");
+  return RC_ERR_RANGE;
+}
+
 rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
   rc_status st = rc_tune_spec_resolve(j->spec, j->set, j->spread, diag);
   /* the operating points: parameters and spreads of each, the same mode and tunables */
@@ -76,6 +106,7 @@ rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
           st = RC_ERR_VALUE;
         }
   }
+  if (st == RC_OK) st = rc_tune_job_check_sync(j, diag);
   if (st == RC_OK) st = rc_tune_optimizer_new(j->spec, &j->opt, diag);
   return st;
 }
@@ -149,6 +180,24 @@ static bool rc_observe(void *user, const rc_optim *o, const rc_optim_point *p, i
 
 /* ---- the run ---- */
 
+/* point k's figures with the start and the tuned gains on both sets, outside
+ * the tuned objective (an infeasible point) */
+static rc_status rc_tune_eval_aside(rc_tune_job *j, int k, rc_tune_outcome *r, rc_diag *diag) {
+  const rc_tune_spec *spec = j->spec;
+  for (int set = 0; set < 2; set++) {
+    rc_tune_eval *e = NULL;
+    rc_status st = rc_tune_eval_new(j->pt_set[k], j->pt_spread[k], spec,
+                                    set ? spec->val_plan : spec->plan,
+                                    (uint64_t)(set ? spec->val_seed : spec->seed),
+                                    set ? spec->val_samples : spec->samples, j->threads, &e, diag);
+    if (st != RC_OK) return st;
+    rc_tune_eval_run(e, r->start, &r->pt[2 * set][k]);
+    rc_tune_eval_run(e, r->tuned, &r->pt[2 * set + 1][k]);
+    rc_tune_eval_free(e);
+  }
+  return RC_OK;
+}
+
 rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
   const rc_tune_spec *spec = j->spec;
@@ -169,15 +218,23 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   for (int i = 0; i < spec->n; i++) o->start[i] = spec->t[i].start;
 
   /* the fixed sample set and the validation set, the outputs opened */
+  /* the points tuned: the feasible ones (rc_tune_job_check_sync) */
+  int act[RC_TUNE_PTS_MAX], n_act = 0;
+  for (int k = 0; k < j->n_pts; k++)
+    if (j->sync[k].feasible) act[n_act++] = k;
   if (j->n_pts > 0) {
     double w[RC_TUNE_PTS_MAX];
-    for (int k = 0; k < j->n_pts; k++) w[k] = spec->pts[k].weight;
-    const rc_param_set *const *ps = (const rc_param_set *const *)j->pt_set;
-    const rc_spread_set *const *ss = (const rc_spread_set *const *)j->pt_spread;
-    st = rc_tune_eval_new_points(j->n_pts, ps, ss, w, spec, spec->plan, (uint64_t)spec->seed,
+    const rc_param_set *ps[RC_TUNE_PTS_MAX];
+    const rc_spread_set *ss[RC_TUNE_PTS_MAX];
+    for (int a = 0; a < n_act; a++) {
+      w[a] = spec->pts[act[a]].weight;
+      ps[a] = j->pt_set[act[a]];
+      ss[a] = j->pt_spread[act[a]];
+    }
+    st = rc_tune_eval_new_points(n_act, ps, ss, w, spec, spec->plan, (uint64_t)spec->seed,
                                  spec->samples, j->threads, &o->train, diag);
     if (st == RC_OK)
-      st = rc_tune_eval_new_points(j->n_pts, ps, ss, w, spec, spec->val_plan,
+      st = rc_tune_eval_new_points(n_act, ps, ss, w, spec, spec->val_plan,
                                    (uint64_t)spec->val_seed, spec->val_samples, j->threads,
                                    &o->val, diag);
   } else {
@@ -189,6 +246,8 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   }
   if (st == RC_OK && j->db)
     st = rc_tune_db_create(j->db, j->file, rc_optim_algorithm(j->opt), spec, &o->tdb, diag);
+  if (st == RC_OK && o->tdb)
+    st = rc_tune_db_sync(o->tdb, spec, j->file, j->n_sync, j->sync, diag);
   if (st == RC_OK) st = rc_tune_csv_open(j->history, spec, j->force, &o->csv, diag);
   if (st != RC_OK) return st;
 
@@ -240,9 +299,9 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   rc_tune_summary *sum = &r->sum;
   double t_val = rc_clock();
   rc_tune_eval_run(o->train, o->start, &sum->in_before);
-  for (int k = 0; k < j->n_pts; k++) r->pt[0][k] = *rc_tune_eval_point(o->train, k);
+  for (int a = 0; a < n_act; a++) r->pt[0][act[a]] = *rc_tune_eval_point(o->train, a);
   rc_tune_eval_run(o->train, o->tuned, &sum->in_after);
-  for (int k = 0; k < j->n_pts; k++) r->pt[1][k] = *rc_tune_eval_point(o->train, k);
+  for (int a = 0; a < n_act; a++) r->pt[1][act[a]] = *rc_tune_eval_point(o->train, a);
   rc_optim_point first = rc_optim_history(j->opt, 0);
   if (!(memcmp(&sum->in_after.objective, &best.f.objective, sizeof(double)) == 0 &&
         memcmp(&sum->in_before.objective, &first.f.objective, sizeof(double)) == 0)) {
@@ -253,9 +312,13 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
     goto done;
   }
   rc_tune_eval_run(o->val, o->start, &sum->val_before);
-  for (int k = 0; k < j->n_pts; k++) r->pt[2][k] = *rc_tune_eval_point(o->val, k);
+  for (int a = 0; a < n_act; a++) r->pt[2][act[a]] = *rc_tune_eval_point(o->val, a);
   rc_tune_eval_run(o->val, o->tuned, &sum->val_after);
-  for (int k = 0; k < j->n_pts; k++) r->pt[3][k] = *rc_tune_eval_point(o->val, k);
+  for (int a = 0; a < n_act; a++) r->pt[3][act[a]] = *rc_tune_eval_point(o->val, a);
+  /* an infeasible point, not tuned: its figures for the record */
+  for (int k = 0; k < j->n_pts && st == RC_OK; k++)
+    if (!j->sync[k].feasible) st = rc_tune_eval_aside(j, k, r, diag);
+  if (st != RC_OK) goto done;
   r->t_val = rc_clock() - t_val;
   r->status = sum->status;
 

@@ -25,6 +25,7 @@
 #include "optimize/rc_optim.h"
 #include "optimize/rc_tune.h"
 #include "optimize/rc_tune_out.h"
+#include "optimize/rc_tune_sync.h"
 #include "params/rc_params.h"
 #include "params/rc_spread.h"
 #include "params/rc_tune_spec.h"
@@ -45,6 +46,12 @@ struct rc_tune_job {
   int n_pts;                    /* operating points (spec->n_pts), loaded by prepare */
   rc_param_set *pt_set[RC_TUNE_PTS_MAX];
   rc_spread_set *pt_spread[RC_TUNE_PTS_MAX];
+  /* set by rc_tune_job_prepare: the synchronization check of each point ([0]
+   * the file itself without points); an infeasible point is not tuned (its
+   * figures are evaluated for the record), all of them infeasible is an error */
+  int n_sync;
+  rc_tune_sync sync[RC_TUNE_PTS_MAX];
+  int n_infeasible;
   /* set by the caller before rc_tune_job_run */
   const char *out;              /* the tuned overlay */
   const char *dcm;              /* the DCM file */

@@ -140,7 +140,7 @@ static void test_small_run(void **state) {
   /* export reads the tuning database that report reads */
   rc_cmd *e = RUN(fx, "export", db, "--csv", "--table", "tune_gains");
   want_exit(e, 0);
-  want_has(e->out, "key,unit,lower,upper,start,tuned\n");
+  want_has(e->out, "key,unit,lower,upper,start,tuned,state,samples_in_state,at_bound\n");
   e = RUN(fx, "export", db, "--csv");
   want_exit(e, 2);
   want_has(e->err, "tune_history");

@@ -161,6 +161,24 @@ static void test_stribeck(void **state) {
   free(m);
 }
 
+/* the P2 cone torque: mu_c(|dw|, F_ax) F_ax R_c/sin(alpha_c), F_ax = F - F_fric_c;
+ * 14.85 N m at 8 bar (560 N, SPEC 3.2) */
+static void test_cone_torque(void **state) {
+  (void)state;
+  rc_model *m = rc_fixture_model(RC_THESIS, NULL, 0);
+  assert_close(rc_cone_torque(m, 0.0, 560.0), 0.09 * 560.0 * cone_arm(), 1e-12);
+  assert_close(rc_cone_torque(m, 0.0, 560.0), 14.85, 5e-3);
+  assert_close(rc_cone_torque(m, 0.0, 0.0), 0.0, 0.0);
+  assert_close(rc_cone_torque(m, 0.0, -10.0), 0.0, 0.0);
+  free(m);
+  /* the sliding friction takes its share of the force first */
+  const char *sets[] = {"synchronizer.F_fric_c=20"};
+  m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
+  assert_close(rc_cone_torque(m, 0.0, 560.0), 0.09 * 540.0 * cone_arm(), 1e-12);
+  assert_close(rc_cone_torque(m, 0.0, 15.0), 0.0, 0.0);
+  free(m);
+}
+
 /* P2 without drag: t_sync = J (dw0 - delta) / T_c; friction work = J (dw0^2 - delta^2)/2 */
 static void test_p2_sync_no_drag(void **state) {
   (void)state;
@@ -830,6 +848,7 @@ int main(void) {
       cmocka_unit_test(test_break_through_load),
       cmocka_unit_test(test_blocking_torque),
       cmocka_unit_test(test_stribeck),
+      cmocka_unit_test(test_cone_torque),
       cmocka_unit_test(test_p2_sync_no_drag),
       cmocka_unit_test(test_p2_sync_liu_drag),
       cmocka_unit_test(test_contact_impact),

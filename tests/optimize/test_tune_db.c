@@ -62,6 +62,10 @@ static void rc_db_fill(rc_problem *pb, rc_tune_db *db) {
     f[i].blockout_lo = 0;
     f[i].blockout_hi = 0.4;
   }
+  /* the tuned gains' runs through the states on the tuning set */
+  f[1].visits[RC_TS_PRESYNC] = 6;
+  f[1].visits[RC_TS_SYNC] = 5;
+  f[1].visits[RC_TS_INDEX] = 4;
   assert_int_equal(rc_tune_db_finish(db, rc_tuned, &f[0], &f[1], &f[2], &f[3], "done", &pb->diag),
                    RC_OK);
 }
@@ -88,7 +92,8 @@ static void test_db_new(void **state) {
                       "id INTEGER PK, param_file TEXT, algorithm TEXT, seed INTEGER, samples "
                       "INTEGER, objective_kind TEXT, started TEXT, finished TEXT, status TEXT");
   assert_string_equal(rc_sql_columns(s, "tune_gains", buf, sizeof buf),
-                      "key TEXT, unit TEXT, lower REAL, upper REAL, start REAL, tuned REAL");
+                      "key TEXT, unit TEXT, lower REAL, upper REAL, start REAL, tuned REAL, "
+                      "state TEXT, samples_in_state INTEGER, at_bound TEXT");
   assert_string_equal(rc_sql_columns(s, "tune_history", buf, sizeof buf),
                       "eval INTEGER PK, stage TEXT, objective REAL, mean_t_engage REAL, "
                       "p95_t_engage REAL, blockout_rate REAL, controller.presync.Kp REAL, "
@@ -115,6 +120,11 @@ static void test_db_new(void **state) {
                       "controller.index.Ki:A/(m s):0.0:100000.0:20000.0 "
                       "controller.sync.t_ramp:s:0.0:0.05:0.02 "
                       "controller.presync.dx1:m:0.0001:0.002:0.001");
+  /* each tunable's state, the samples that ran it with the tuned gains, none at a bound */
+  assert_string_equal(rc_sql_text(s, "SELECT group_concat(state || ':' || samples_in_state || ':' "
+                                     "|| ifnull(at_bound, '-'), ' ') FROM tune_gains",
+                                  buf, sizeof buf),
+                      "PRESYNC:6:- INDEX:4:- SYNC:5:- PRESYNC:6:-");
   sqlite3_stmt *q = NULL;
   assert_int_equal(sqlite3_prepare_v2(s, "SELECT tuned FROM tune_gains ORDER BY rowid", -1, &q,
                                       NULL),

@@ -1,0 +1,258 @@
+/* test_tune_sync.c - the synchronization check of an operating point
+ * (optimize/rc_tune_sync.c) against hand-computed torques of Table 2, and the
+ * workflow's answer to an infeasible point: left out of the tuning and
+ * reported, or the run refused when no point is left. */
+#include <math.h>
+#include <sqlite3.h>
+#include <string.h>
+
+#include "optimize/rc_tune_db.h"
+#include "optimize/rc_tune_run.h"
+#include "util/rc_cli_fixture.h"
+
+#define RC_DOWNSHIFT_FILE RC_SOURCE_DIR "/params/scenarios/downshift_3_2_supervisor.yaml"
+
+static const double pi = 3.14159265358979323846;
+
+/* Table 2 by hand: k_cd = N pi mu_cd (r2^2 - r1^2) r_m^2 / h_cd; the 3-2
+ * downshift at 2000 rpm syncs at w_sl = w_cc/1.41, where the drag against the
+ * gear's speed-up is k_cd (2.23 w_sl - w_cc) 2.23 (10.34 N m); the cone at F
+ * gives 0.09 F R_c/sin(8 deg) (14.85 N m at 8 bar on 7 cm^2, 560 N) */
+static double hand_drag(double mu_cd_factor) {
+  double k_cd = 8 * pi * 0.0315 * mu_cd_factor * (0.106 * 0.106 - 0.0965 * 0.0965) * 0.10125 *
+                0.10125 / 4.1e-4;
+  double w_cc = 2000 * 2 * pi / 60, w_sl = w_cc / 1.41;
+  return k_cd * (2.23 * w_sl - w_cc) * 2.23;
+}
+static double hand_cone(double F) { return 0.09 * F * 0.041 / sin(8 * pi / 180); }
+
+/* a tuning file on the downshift: extra top-level text, the tunables */
+static const char *tune_file(rc_fx *fx, const char *name, const char *extra,
+                             const char *tunables) {
+  char text[4096];
+  snprintf(text, sizeof text,
+           "base: %s\n%s"
+           "spread:\n"
+           "  scenario.z: uniform(-pitch/2, pitch/2)\n"
+           "tune:\n"
+           "  samples: 3\n"
+           "  maxeval: 3\n"
+           "  validation: {samples: 4}\n"
+           "  tunables:\n%s",
+           RC_DOWNSHIFT_FILE, extra, tunables);
+  return fx_write(fx, name, text);
+}
+
+#define KP_ONLY "    controller.presync.Kp: {lower: 40, upper: 60}\n"
+
+static rc_status prepare(const char *path, rc_tune_job **job, rc_diag *diag) {
+  rc_status st = rc_tune_job_load(job, path, diag);
+  if (st == RC_OK) st = rc_tune_job_prepare(*job, diag);
+  return st;
+}
+
+/* warm oil: 10.34 N m of drag at sync against 14.85 N m at I_sync = I_max = 1 A */
+static void test_warm(void **state) {
+  rc_fx *fx = *state;
+  rc_tune_job *job = NULL;
+  rc_diag diag = {{0}};
+  rc_status st = prepare(tune_file(fx, "warm.yaml", "", KP_ONLY), &job, &diag);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(job->n_sync, 1);
+  assert_int_equal(job->n_infeasible, 0);
+  const rc_tune_sync *c = &job->sync[0];
+  assert_true(c->feasible);
+  assert_close(c->I_most, 1.0, 0.0);
+  assert_string_equal(c->I_from, "actuator.I_max");
+  assert_close(c->p, 8.0e5, 1e-9);
+  assert_close(c->F, 560.0, 1e-9);
+  assert_close(c->mu_c, 0.09, 1e-15);
+  assert_close(c->T_cone, hand_cone(560.0), 1e-9);
+  assert_close(c->T_cone, 14.85, 5e-3);
+  assert_close(c->T_drag, hand_drag(1.0), 1e-9);
+  assert_close(c->T_drag, 10.34, 5e-3);
+  assert_close(c->T_other, 0.0, 0.0);
+  assert_close(c->w_sync, 2000 * 2 * pi / 60 / 1.41, 1e-9);
+  assert_non_null(strstr(c->reason, "below the most cone torque"));
+  rc_tune_job_free(job);
+}
+
+/* cold oil at 30 degC: mu_cd times s(30) = 1.4977 (docs/model.md 5.1) makes
+ * 15.49 N m of drag at sync: more than the 14.85 N m the cone can give, with
+ * any gains. The file alone is refused (exit 2) with both torques. */
+static void test_cold_refused(void **state) {
+  rc_fx *fx = *state;
+  rc_tune_job *job = NULL;
+  rc_diag diag = {{0}};
+  const char *path = tune_file(fx, "cold.yaml", "scenario: {T_oil: 30}\n", KP_ONLY);
+  rc_status st = prepare(path, &job, &diag);
+  assert_int_equal(st, RC_ERR_RANGE);
+  assert_int_equal(rc_status_exit_code(st), 2);
+  assert_int_equal(job->n_infeasible, 1);
+  const rc_tune_sync *c = &job->sync[0];
+  assert_false(c->feasible);
+  assert_close(c->T_drag, hand_drag(1.4977), 1e-3);
+  assert_close(c->T_drag, 15.49, 5e-3);
+  assert_close(c->T_cone, hand_cone(560.0), 1e-9);
+  assert_non_null(strstr(diag.msg, path));
+  assert_non_null(strstr(diag.msg, "infeasible: clutch drag 15.5 N m at sync exceeds the most "
+                                    "cone torque the actuator can give, 14.85 N m"));
+  assert_non_null(strstr(diag.msg, "I 1 A from actuator.I_max, 8 bar, F_max 560 N"));
+  rc_tune_job_free(job);
+}
+
+/* the bound is the limit: I_sync tuned within [0.4, 0.8] A gives at most 6.75
+ * bar, 472.5 N, 12.53 N m; the drag of mu_cd x 1.25 (12.93 N m) beats it,
+ * that of mu_cd x 1.15 (11.89 N m) does not */
+static void test_bound_limits(void **state) {
+  rc_fx *fx = *state;
+  static const struct {
+    const char *mu;
+    double factor;
+    bool feasible;
+  } cases[] = {{"0.0315*1.15", 1.15, true}, {"0.0315*1.25", 1.25, false}};
+  for (int i = 0; i < 2; i++) {
+    char extra[128], name[32];
+    snprintf(extra, sizeof extra, "clutch_drag: {mu_cd: %.17g}\n", 0.0315 * cases[i].factor);
+    snprintf(name, sizeof name, "bound%d.yaml", i);
+    rc_tune_job *job = NULL;
+    rc_diag diag = {{0}};
+    rc_status st = prepare(tune_file(fx, name, extra,
+                                     KP_ONLY "    controller.sync.I_sync: {lower: 0.4, upper: "
+                                             "0.8, start: 0.6}\n"),
+                           &job, &diag);
+    assert_int_equal(st, cases[i].feasible ? RC_OK : RC_ERR_RANGE);
+    const rc_tune_sync *c = &job->sync[0];
+    assert_int_equal(c->feasible, cases[i].feasible);
+    assert_close(c->I_most, 0.8, 0.0);
+    assert_string_equal(c->I_from, "controller.sync.I_sync");
+    assert_close(c->F, 6.75e5 * 7.0e-4, 1e-9);
+    assert_close(c->T_cone, hand_cone(472.5), 1e-9);
+    assert_close(c->T_drag, hand_drag(cases[i].factor), 1e-9);
+    if (!cases[i].feasible) assert_non_null(strstr(diag.msg, "from controller.sync.I_sync"));
+    rc_tune_job_free(job);
+  }
+}
+
+/* single_pi: the PI may command up to I_max whatever its gains */
+static void test_single_pi(void **state) {
+  rc_fx *fx = *state;
+  rc_tune_job *job = NULL;
+  rc_diag diag = {{0}};
+  rc_status st = prepare(tune_file(fx, "single.yaml", "controller: {mode: single_pi}\n",
+                                   "    controller.single_pi.Kp: {lower: 100, upper: 900}\n"),
+                         &job, &diag);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_string_equal(job->sync[0].I_from, "actuator.I_max");
+  assert_close(job->sync[0].T_cone, hand_cone(560.0), 1e-9);
+  rc_tune_job_free(job);
+}
+
+/* other drag adds to the clutch drag when the gear must speed up */
+static void test_other_drag(void **state) {
+  rc_fx *fx = *state;
+  rc_tune_job *job = NULL;
+  rc_diag diag = {{0}};
+  const char *path = tune_file(fx, "other.yaml", "clutch_drag: {T_d0: 3.5, c_d: 0.01}\n",
+                               KP_ONLY);
+  rc_status st = prepare(path, &job, &diag);
+  assert_int_equal(st, RC_ERR_RANGE);
+  const rc_tune_sync *c = &job->sync[0];
+  double w_sl = 2000 * 2 * pi / 60 / 1.41;
+  assert_close(c->T_clutch, hand_drag(1.0), 1e-9);
+  assert_close(c->T_other, 3.5 + 0.01 * w_sl, 1e-12);
+  assert_close(c->T_drag, c->T_clutch + c->T_other, 1e-12);
+  assert_non_null(strstr(diag.msg, "infeasible: drag 15.3 N m at sync (clutch 10.3 N m, other "
+                                   "4.99 N m)"));
+  rc_tune_job_free(job);
+}
+
+/* two points, the cold one infeasible: it is left out of the tuning (the
+ * objective is the warm point's alone, as a run of the warm point by itself),
+ * its figures are evaluated for the record (every sample a SYNC_FAIL), and the
+ * database holds both checks */
+static void test_points(void **state) {
+  rc_fx *fx = *state;
+  const char *warm = tune_file(fx, "pwarm.yaml", "", KP_ONLY);
+  char text[2048];
+  snprintf(text, sizeof text, "base: %s\nscenario: {T_oil: 30}\n", warm);
+  fx_write(fx, "pcold.yaml", text);
+  snprintf(text, sizeof text,
+           "base: %s\ntune:\n  points:\n    warm: {file: pwarm.yaml}\n"
+           "    cold: {file: pcold.yaml, weight: 2}\n",
+           warm);
+  const char *both = fx_write(fx, "pboth.yaml", text);
+  rc_tune_job *job = NULL, *alone = NULL;
+  rc_diag diag = {{0}};
+  rc_status st = prepare(both, &job, &diag);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(job->n_sync, 2);
+  assert_int_equal(job->n_infeasible, 1);
+  assert_true(job->sync[0].feasible);
+  assert_false(job->sync[1].feasible);
+  assert_non_null(strstr(job->sync[1].reason, "point cold infeasible: clutch drag 15.5 N m"));
+  job->out = fx_path(fx, "t.yaml");
+  job->dcm = fx_path(fx, "t.dcm");
+  job->history = fx_path(fx, "t.csv");
+  job->db = fx_path(fx, "t.db");
+  rc_tune_outcome r;
+  st = rc_tune_job_run(job, &r, &diag);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  assert_int_equal(st, RC_OK);
+  /* the cold point's record: nothing engages, no sample is a block-out */
+  for (int s = 0; s < 4; s++) {
+    assert_int_equal(r.pt[s][1].n, s < 2 ? 3 : 4);
+    assert_int_equal(r.pt[s][1].engaged, 0);
+    assert_int_equal(r.pt[s][1].blockouts, 0);
+  }
+  /* the objective: the warm point's, as the warm file tuned alone */
+  st = prepare(warm, &alone, &diag);
+  assert_int_equal(st, RC_OK);
+  alone->out = fx_path(fx, "a.yaml");
+  alone->dcm = fx_path(fx, "a.dcm");
+  alone->history = fx_path(fx, "a.csv");
+  rc_tune_outcome ra;
+  st = rc_tune_job_run(alone, &ra, &diag);
+  assert_int_equal(st, RC_OK);
+  assert_memory_equal(&r.sum.in_after.objective, &ra.sum.in_after.objective, sizeof(double));
+  assert_memory_equal(&r.sum.val_before.objective, &ra.sum.val_before.objective, sizeof(double));
+  assert_int_equal(r.sum.in_after.n, 3);
+  rc_tune_job_free(alone);
+  rc_tune_job_free(job);
+  /* the database: one row per point, the cold one infeasible with both torques */
+  sqlite3 *db = NULL;
+  sqlite3_stmt *q = NULL;
+  assert_int_equal(sqlite3_open_v2(fx_path(fx, "t.db"), &db, SQLITE_OPEN_READONLY, NULL),
+                   SQLITE_OK);
+  assert_int_equal(sqlite3_prepare_v2(db,
+                                      "SELECT point, feasible, drag, cone_max, reason FROM "
+                                      "tune_sync ORDER BY rowid",
+                                      -1, &q, NULL),
+                   SQLITE_OK);
+  static const char *const names[2] = {"warm", "cold"};
+  for (int k = 0; k < 2; k++) {
+    assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+    assert_string_equal((const char *)sqlite3_column_text(q, 0), names[k]);
+    assert_int_equal(sqlite3_column_int(q, 1), k == 0);
+    assert_close(sqlite3_column_double(q, 2), hand_drag(k ? 1.4977 : 1.0), 1e-3);
+    assert_close(sqlite3_column_double(q, 3), hand_cone(560.0), 1e-9);
+  }
+  assert_int_equal(sqlite3_step(q), SQLITE_DONE);
+  sqlite3_finalize(q);
+  sqlite3_close(db);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_warm, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_cold_refused, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_bound_limits, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_single_pi, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_other_drag, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_points, fx_setup, fx_teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
