@@ -151,6 +151,32 @@ static void rc_json_figures(FILE *out, const rc_tune_figures *f, const char *pla
   fputs("}", out);
 }
 
+/* the synchronization check's figures (SI) as JSON members, after a '{' */
+static void rc_json_sync(FILE *out, const rc_tune_sync *c) {
+  fprintf(out, "\"feasible\": %s, \"reason\": ", c->feasible ? "true" : "false");
+  rc_json_string(out, c->reason);
+  fputs(", \"drag\": ", out);
+  rc_json_number(out, c->T_drag);
+  fputs(", \"cone_max\": ", out);
+  rc_json_number(out, c->T_cone);
+  fputs(", \"clutch_drag\": ", out);
+  rc_json_number(out, c->T_clutch);
+  fputs(", \"other_drag\": ", out);
+  rc_json_number(out, c->T_other);
+  fputs(", \"current\": ", out);
+  rc_json_number(out, c->I_most);
+  fputs(", \"current_from\": ", out);
+  rc_json_string(out, c->I_from ? c->I_from : "");
+  fputs(", \"pressure\": ", out);
+  rc_json_number(out, c->p);
+  fputs(", \"force\": ", out);
+  rc_json_number(out, c->F);
+  fputs(", \"mu_c\": ", out);
+  rc_json_number(out, c->mu_c);
+  fputs(", \"w_sync\": ", out);
+  rc_json_number(out, c->w_sync);
+}
+
 /* "v_ring p99 <= 0.5 m/s" */
 static void rc_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
   snprintf(buf, size, "%s %s <= %s", rc_tune_metric_names[c->metric],
@@ -426,6 +452,8 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
       rc_json_string(out, p->path);
       fputs(", \"weight\": ", out);
       rc_json_number(out, p->weight);
+      fputs(", ", out);
+      rc_json_sync(out, &job->sync[k]);
       fputs(", \"in_sample\": {\"before\": ", out);
       rc_json_figures(out, &r->pt[0][k], tp, spec->seed);
       fputs(", \"after\": ", out);
@@ -485,6 +513,21 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
     }
     fputs("]}", out);
   }
+  fprintf(out, ", \"all_points_feasible\": %s, \"sync_check\": [",
+          job->n_infeasible ? "false" : "true");
+  for (int k = 0; k < job->n_sync; k++) {
+    fputs(k ? ", {\"point\": " : "{\"point\": ", out);
+    if (job->n_pts > 0)
+      rc_json_string(out, spec->pts[k].name);
+    else
+      fputs("null", out);
+    fputs(", \"file\": ", out);
+    rc_json_string(out, job->n_pts > 0 ? spec->pts[k].path : job->file);
+    fputs(", ", out);
+    rc_json_sync(out, &job->sync[k]);
+    fputs("}", out);
+  }
+  fputs("]", out);
   fputs(", \"outputs\": {\"overlay\": ", out);
   rc_json_string(out, job->out);
   fputs(", \"dcm\": ", out);
@@ -512,7 +555,14 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
     rc_con_label(&spec->con[k], label, sizeof label);
     printf("%s%s", k || spec->has_max_blockout ? ", " : ", subject to ", label);
   }
-  printf("\n\n  %-32s %-8s %12s %12s %12s %12s\n", "tunable", "unit", "lower", "upper", "start",
+  /* can each point synchronize at all (the most cone torque within the bounds) */
+  printf("\n");
+  for (int k = 0; k < job->n_sync; k++)
+    printf("  %s%s%s\n", job->sync[k].feasible ? "synchronization: " : "INFEASIBLE: ",
+           job->sync[k].reason,
+           job->sync[k].feasible ? "" : "; not tuned (its figures below are for the record), the "
+                                        "objective and the constraints are the other points'");
+  printf("\n  %-32s %-8s %12s %12s %12s %12s\n", "tunable", "unit", "lower", "upper", "start",
          "tuned");
   for (int i = 0; i < spec->n; i++) {
     const rc_param_info *info = &rc_param_infos[spec->t[i].id];
@@ -547,8 +597,8 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
   rc_print_figures("validation", "before", &r->sum.val_before);
   rc_print_figures("validation", "after", &r->sum.val_after);
   for (int k = 0; k < job->n_pts; k++) {
-    printf("  point %s (weight %g, %s):\n", spec->pts[k].name, spec->pts[k].weight,
-           spec->pts[k].path);
+    printf("  point %s (weight %g, %s)%s:\n", spec->pts[k].name, spec->pts[k].weight,
+           spec->pts[k].path, job->sync[k].feasible ? "" : ", INFEASIBLE, not tuned");
     static const char *const sets[4][2] = {
         {"in-sample", "before"}, {"in-sample", "after"}, {"validation", "before"},
         {"validation", "after"}};

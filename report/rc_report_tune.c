@@ -21,7 +21,9 @@
 
 typedef struct rc_tune_gain {
   char *key, *unit;
+  char state[16];  /* the controller state that uses it ("" in an older database) */
   double lower, upper, start, tuned;
+  double samples;  /* samples of the tuning set that ran its state (NaN: not recorded) */
   int hist_col; /* its column in tune_history, or -1 */
 } rc_tune_gain;
 
@@ -47,6 +49,13 @@ typedef struct rc_tune_pt {
   int ok;
 } rc_tune_pt;
 #define RC_TUNE_MAX_PT_ROWS 64
+
+/* a row of tune_sync: can the point synchronize at all */
+typedef struct rc_tune_sy {
+  char point[64], file[256], from[48], reason[512];
+  int feasible;
+  double drag, cone, current, pressure, force;
+} rc_tune_sy;
 
 /* a row of tune_front (i 0: the start gains) */
 typedef struct rc_tune_fr {
@@ -74,6 +83,8 @@ struct rc_rep_tune {
   rc_tune_pt pt[RC_TUNE_MAX_PT_ROWS];
   int n_fr;
   rc_tune_fr fr[40];
+  int n_sy;
+  rc_tune_sy sy[RC_TUNE_MAX_VAL];
   bool oom;
 };
 
@@ -122,6 +133,9 @@ static int rc_tune_on_gain(void *user, int n, const char *const *names, const rc
   g->upper = rc_tune_num(v, rc_tune_col(n, names, "upper"));
   g->start = rc_tune_num(v, rc_tune_col(n, names, "start"));
   g->tuned = rc_tune_num(v, rc_tune_col(n, names, "tuned"));
+  g->samples = rc_tune_num(v, rc_tune_col(n, names, "samples_in_state"));
+  int cst = rc_tune_col(n, names, "state");
+  snprintf(g->state, sizeof g->state, "%s", cst >= 0 && v[cst].text ? v[cst].text : "");
   g->hist_col = -1;
   return 0;
 }
@@ -266,6 +280,31 @@ static int rc_tune_on_fr(void *user, int n, const char *const *names, const rc_s
   return 0;
 }
 
+static int rc_tune_on_sy(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_tune *t = user;
+  if (t->n_sy >= RC_TUNE_MAX_VAL) return 1;
+  rc_tune_sy *r = &t->sy[t->n_sy++];
+  static const struct {
+    const char *col;
+    size_t off, size;
+  } texts[] = {{"point", offsetof(rc_tune_sy, point), sizeof r->point},
+               {"file", offsetof(rc_tune_sy, file), sizeof r->file},
+               {"current_from", offsetof(rc_tune_sy, from), sizeof r->from},
+               {"reason", offsetof(rc_tune_sy, reason), sizeof r->reason}};
+  for (size_t k = 0; k < sizeof texts / sizeof texts[0]; k++) {
+    int c = rc_tune_col(n, names, texts[k].col);
+    snprintf((char *)r + texts[k].off, texts[k].size, "%s", c >= 0 && v[c].text ? v[c].text : "");
+  }
+  double fe = rc_tune_num(v, rc_tune_col(n, names, "feasible"));
+  r->feasible = isfinite(fe) ? (int)fe : 1;
+  r->drag = rc_tune_num(v, rc_tune_col(n, names, "drag"));
+  r->cone = rc_tune_num(v, rc_tune_col(n, names, "cone_max"));
+  r->current = rc_tune_num(v, rc_tune_col(n, names, "current"));
+  r->pressure = rc_tune_num(v, rc_tune_col(n, names, "pressure"));
+  r->force = rc_tune_num(v, rc_tune_col(n, names, "force"));
+  return 0;
+}
+
 /* the constraint row of idx, set and gains, or NULL */
 static const rc_tune_con *rc_tune_con_of(const rc_rep_tune *t, int idx, const char *set,
                                          const char *gains) {
@@ -322,6 +361,9 @@ rc_status rc_rep_tune_load(rc_store *s, rc_rep_tune **out, rc_diag *diag) {
   if (st == RC_OK && rc_store_has_table(s, RC_TUNE_FRONT_TABLE))
     st = rc_store_query(s, "SELECT * FROM " RC_TUNE_FRONT_TABLE " ORDER BY i", NULL, 0,
                         rc_tune_on_fr, t, diag);
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_SYNC_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_SYNC_TABLE " ORDER BY rowid", NULL, 0,
+                        rc_tune_on_sy, t, diag);
   if (st == RC_OK && rc_store_has_table(s, RC_TUNE_POINTS_TABLE))
     st = rc_store_query(s, "SELECT * FROM " RC_TUNE_POINTS_TABLE " ORDER BY rowid", NULL, 0,
                         rc_tune_on_pt, t, diag);
@@ -412,6 +454,10 @@ static rc_status rc_tune_plot_before_after(rc_rep_ctx *c, const rc_rep_tune *t) 
   static const char *const gains[2] = {"before", "after"};
   static const char *const colors[2] = {"#9e9e9e", "#1f77b4"};
   if (t->n_val == 0) return RC_OK;
+  /* no engaged sample in any set (gnuplot refuses a plot of nothing) */
+  bool any = false;
+  for (int i = 0; i < t->n_val; i++) any |= isfinite(t->val[i].mean);
+  if (!any) return RC_OK;
   rc_plot p;
   rc_status st = rc_plot_begin(&p, c->dir, "tune_before_after", 1000, 520,
                                "before/after comparison of the tuned gains", c->diag);
@@ -674,6 +720,37 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
             t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
   }
 
+  if (t->n_sy > 0) {
+    fputs("<h3>Can each point synchronize?</h3>\n<p>The most cone torque the actuator can give "
+          "within the bounds (the most current while synchronizing, the valve's pressure, the "
+          "piston force, mu_c at sync) against the drag on the gear at the sync speed. A point "
+          "where the drag is the larger cannot engage with any gains: it is not tuned.</p>\n"
+          "<table><tr><th>point</th><th>drag at sync [N m]</th><th>most cone torque [N m]</th>"
+          "<th>current [A]</th><th>limited by</th><th>force [N]</th><th></th></tr>\n",
+          f);
+    for (int i = 0; i < t->n_sy; i++) {
+      const rc_tune_sy *y = &t->sy[i];
+      fputs("<tr><td>", f);
+      rc_html_text(f, y->point[0] ? y->point : y->file);
+      fputs("</td>", f);
+      rc_rep_cell(f, y->drag);
+      rc_rep_cell(f, y->cone);
+      rc_rep_cell(f, y->current);
+      fputs("<td><code class=\"k\">", f);
+      rc_html_text(f, y->from);
+      fputs("</code></td>", f);
+      rc_rep_cell(f, y->force);
+      if (y->feasible) {
+        fputs("<td>feasible</td></tr>\n", f);
+      } else {
+        fputs("<td class=\"bad\"><b>infeasible</b>: ", f);
+        rc_html_text(f, y->reason);
+        fputs("</td></tr>\n", f);
+      }
+    }
+    fputs("</table>\n", f);
+  }
+
   if (t->n_pt_rows > 0) {
     fputs("<h3>Operating points</h3>\n<p>One calibration over every point; the objective is "
           "the weighted sum of the points' objectives.</p>\n<table><tr><th>point</th>"
@@ -747,8 +824,11 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
 
   if (t->n_gains > 0) {
     fputs(
-        "<h3>Gains</h3>\n<table><tr><th>key</th><th>unit</th><th>lower</th><th>upper</th>"
-        "<th>start</th><th>tuned</th><th>change</th><th>bounds</th></tr>\n",
+        "<h3>Gains</h3>\n<p>Samples in state: how many samples of the tuning set ran the "
+        "controller state that uses the gain, with the tuned gains; a gain of a state no "
+        "sample ran is not identified by the set.</p>\n<table><tr><th>key</th><th>unit</th>"
+        "<th>lower</th><th>upper</th><th>start</th><th>tuned</th><th>change</th><th>state</th>"
+        "<th>samples in state</th><th>bounds</th></tr>\n",
         f);
     for (int k = 0; k < t->n_gains; k++) {
       const rc_tune_gain *g = &t->gain[k];
@@ -765,6 +845,15 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
         fprintf(f, "<td class=\"n\">%+.1f %%</td>", 100.0 * (g->tuned - g->start) / fabs(g->start));
       else
         fputs("<td class=\"n\">–</td>", f);
+      fputs("<td>", f);
+      rc_html_text(f, g->state[0] ? g->state : "–");
+      fputs("</td>", f);
+      if (!isfinite(g->samples))
+        fputs("<td class=\"n\">–</td>", f);
+      else if (g->samples == 0)
+        fputs("<td class=\"n bad\"><b>0: not identified</b></td>", f);
+      else
+        fprintf(f, "<td class=\"n\">%.0f</td>", g->samples);
       double tol = 1e-6 * (g->upper - g->lower);
       if (isfinite(g->tuned) && g->tuned <= g->lower + tol)
         fputs("<td><b>at lower bound</b>: widen it if the limit it stands for allows</td>", f);
