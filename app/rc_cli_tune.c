@@ -201,6 +201,7 @@ typedef struct rc_tune_opts {
   bool force, json, quiet;
   const char *front;            /* METRIC:STAT of a constraint, or NULL */
   double front_size;
+  bool have_front_size;
 } rc_tune_opts;
 
 /* the front of this run, for the printers (NULL: none) */
@@ -227,6 +228,7 @@ static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
     } else if (!strcmp(a, "--front-size")) {
       if (!has_arg || !rc_parse_whole(argv[++i], 2, RC_TUNE_FRONT_MAX, &o->front_size))
         return rc_cli_usage_error("tune", "--front-size needs a whole number from 2 to 32");
+      o->have_front_size = true;
     } else if (!strcmp(a, "--samples")) {
       if (!has_arg || !rc_parse_whole(argv[++i], 1, 1e9, &o->samples))
         return rc_cli_usage_error("tune", "--samples needs a whole number from 1 to 1000000000");
@@ -680,8 +682,16 @@ int rc_cmd_tune(int argc, char **argv) {
     goto cleanup;
   }
 
-  /* --front: one of the constraints */
+  /* --front (or the section's front:): one of the constraints */
   int front_con = -1;
+  char front_src[700] = "--front";
+  if (!o.front && job->spec->front[0]) {
+    o.front = job->spec->front;
+    snprintf(front_src, sizeof front_src, "%s: tune.front", job->spec->where[RC_TK_FRONT]);
+  }
+  if (!o.have_front_size) {
+    o.front_size = job->spec->front_size;
+  }
   if (o.front) {
     char list[1024] = "";
     for (int k = 0; k < job->spec->n_con; k++) {
@@ -694,9 +704,9 @@ int rc_cmd_tune(int argc, char **argv) {
     }
     if (front_con < 0) {
       fprintf(stderr,
-              "railcal tune: --front %s: not a constraint of %s's tune: section (%s); expected "
+              "railcal tune: %s %s: not a constraint of %s's tune: section (%s); expected "
               "%s%s\n",
-              o.front, o.file, job->spec->section_where,
+              front_src, o.front, o.file, job->spec->section_where,
               list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
                                     "{E_f: {mean: 90 J}}",
               list);
@@ -704,9 +714,9 @@ int rc_cmd_tune(int argc, char **argv) {
       goto cleanup;
     }
     if (job->spec->con[front_con].bound == 0) {
-      fprintf(stderr, "railcal tune: --front %s: the bound is 0 (%s:%d), it cannot be tightened; "
+      fprintf(stderr, "railcal tune: %s %s: the bound is 0 (%s:%d), it cannot be tightened; "
               "expected a constraint with a bound above its best value\n",
-              o.front, job->spec->con[front_con].file, job->spec->con[front_con].line);
+              front_src, o.front, job->spec->con[front_con].file, job->spec->con[front_con].line);
       code = 2;
       goto cleanup;
     }

@@ -61,6 +61,7 @@ typedef enum rc_tune_type {
   RC_TT_I64,
   RC_TT_PLAN,
   RC_TT_VALPLAN,
+  RC_TT_FRONT,
   RC_TT_COUNT
 } rc_tune_type;
 
@@ -83,6 +84,7 @@ typedef struct rc_tune_option {
 #define RC_TUNE_HAS_I64(has) 0
 #define RC_TUNE_HAS_PLAN(has) 0
 #define RC_TUNE_HAS_VALPLAN(has) 0
+#define RC_TUNE_HAS_FRONT(has) 0
 
 /* clang-format off */
 static const rc_tune_option rc_tune_options[RC_TK_COUNT] = {
@@ -226,6 +228,7 @@ static int rc_option_find(const char *key) {
 #define RC_TUNE_SET_I64(f, def) f = def
 #define RC_TUNE_SET_PLAN(f, def) f = def
 #define RC_TUNE_SET_VALPLAN(f, def) f = def
+#define RC_TUNE_SET_FRONT(f, def) snprintf(f, sizeof f, "%s", def)
 
 static void rc_spec_defaults(rc_tune_spec *s) {
   memset(s, 0, sizeof *s);
@@ -305,6 +308,33 @@ static rc_status rc_read_plan(const rc_tune_option *o, rc_tune_spec *s, void *f,
   return st;
 }
 
+/* METRIC:STAT of the front (that it is one of the constraints is checked by
+ * the command, which knows them all), or none */
+static rc_status rc_read_front(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                               const char *text, const char *where, rc_diag *d) {
+  char metric[RC_TUNE_TEXT_MAX];
+  (void)o, (void)s;
+  if (!strcmp(text, "none")) {
+    *(char *)f = '\0';
+    return RC_OK;
+  }
+  const char *colon = strchr(text, ':');
+  size_t ml = colon ? (size_t)(colon - text) : 0;
+  if (colon && ml < sizeof metric) {
+    memcpy(metric, text, ml);
+    metric[ml] = '\0';
+  }
+  if (!colon || ml >= sizeof metric || strlen(text) >= RC_TUNE_TEXT_MAX ||
+      rc_enum_lookup(rc_tune_metric_names, metric) < 0 ||
+      rc_enum_lookup(rc_tune_cstat_names, colon + 1) < 0)
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "\"%s\" is not METRIC:STAT of a metric and a statistic; expected a "
+                        "constraint of the section like v_ring:p99 or E_f:mean, or none",
+                        text);
+  snprintf((char *)f, RC_TUNE_TEXT_MAX, "%s", text);
+  return RC_OK;
+}
+
 /* a plan of an independent set: not sobol */
 static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
                                  const char *text, const char *where, rc_diag *d) {
@@ -325,6 +355,7 @@ static const rc_tune_read_fn rc_tune_readers[RC_TT_COUNT] = {
     [RC_TT_OPTREAL] = rc_read_optional, [RC_TT_TEXT] = rc_read_text,
     [RC_TT_INT] = rc_read_int,          [RC_TT_I64] = rc_read_i64,
     [RC_TT_PLAN] = rc_read_plan,        [RC_TT_VALPLAN] = rc_read_valplan,
+    [RC_TT_FRONT] = rc_read_front,
 };
 
 /* the value text of option k, given at where */
@@ -345,10 +376,10 @@ void rc_tune_spec_write_reference(FILE *out) {
     fprintf(out, "| `%s` | %s | %s | %s |\n", rc_tune_key_names[k], o->unit, o->doc_default,
             o->help);
   }
-  fputs(
-      "| `tunables` | | (required) | at least one key with `lower` and `upper` and an "
-      "optional `start` |\n",
-      out);
+#define RC_TUNE_GROUP_ROW_(key, unit, doc_default, help) \
+  fprintf(out, "| `%s` | %s | %s | %s |\n", key, unit, doc_default, help);
+  RC_TUNE_GROUP_TABLE(RC_TUNE_GROUP_ROW_)
+#undef RC_TUNE_GROUP_ROW_
 }
 
 /* ---- the tunables ---- */

@@ -171,6 +171,7 @@ typedef struct rc_tunable {
 #define RC_TUNE_DECL_I64(f, has) int64_t f;
 #define RC_TUNE_DECL_PLAN(f, has) rc_plan f;
 #define RC_TUNE_DECL_VALPLAN(f, has) rc_plan f;
+#define RC_TUNE_DECL_FRONT(f, has) char f[RC_TUNE_TEXT_MAX];
 
 /* the complete tuning specification: one field per option of the tune table
  * (see rc_tune_table.h for each one's key, unit, default and meaning; t_penalty

@@ -8,7 +8,8 @@
  * type         STAT (mean | p95 | cvar95), REAL (a real with an optional unit),
  *              OPTREAL (a real, or none for no value: has says which), TEXT (a
  *              non-empty name), INT and I64 (whole numbers into int and int64_t),
- *              PLAN (mc | lhs | sobol), VALPLAN (mc | lhs: an independent set)
+ *              PLAN (mc | lhs | sobol), VALPLAN (mc | lhs: an independent set),
+ *              FRONT (METRIC:STAT of a constraint, or none: "")
  * has          OPTREAL: the bool member that is true when a value was given;
  *              empty for the other types
  * unit         the unit of a bare number ("-" dimensionless)
@@ -71,6 +72,38 @@
   X(VAL_SEED, "validation.seed", val_seed, I64, , "-", -1, 0, RC_TUNE_SEED_MAX, 0,         \
     "seed + 1", "must differ from `seed`")                                                 \
   X(VAL_PLAN, "validation.plan", val_plan, VALPLAN, , "-", RC_PLAN_MC, 0, 0, 0, "`mc`",    \
-    "`mc` or `lhs` (a Sobol set is the same whatever the seed: not independent)")
+    "`mc` or `lhs` (a Sobol set is the same whatever the seed: not independent)")          \
+  X(FRONT, "front", front, FRONT, , "-", "", 0, 0, 0, "none",                              \
+    "`METRIC:STAT` of a constraint (`v_ring:p99`): also tune the trade-off front against " \
+    "it, as `--front` (which overrides it); `none` removes a base file's")                 \
+  X(FRONT_SIZE, "front_size", front_size, INT, , "-", 5, 2, 32, 0, "5",                    \
+    "calibrations on the front, 2 to 32, as `--front-size`")
+
+/* the structured entries of the section, read by their own code in
+ * params/rc_tune_spec.c; rows of the reference after the options:
+ *   X(key, unit, doc_default, help) */
+#define RC_TUNE_GROUP_TABLE(X)                                                             \
+  X("tunables.KEY", "the key's", "(required)",                                            \
+    "a SPEC 5 controller key to tune: `{lower: .., upper: .., start: ..}` (start: the "    \
+    "file's value); at least one")                                                         \
+  X("tunables.KEY.lower", "the key's", "(required)", "its lower bound, a number with an "  \
+    "optional unit (`10 ms`)")                                                             \
+  X("tunables.KEY.upper", "the key's", "(required)", "its upper bound, above `lower`")     \
+  X("tunables.KEY.start", "the key's", "the file's value", "where the optimizer starts, "  \
+    "within the bounds")                                                                   \
+  X("constraints.METRIC.STAT", "the metric's", "none",                                    \
+    "the constraint STAT(METRIC) ≤ this over each point's sample set: METRIC a metric "    \
+    "of the result list, STAT `mean`, `p50`, `p90`, `p95`, `p99`, `max` or `cvar95`; a "   \
+    "bound with the metric's unit (`0.5 m/s`, `90 J`); `none` removes a base file's")      \
+  X("constraints.blockout_rate.rate", "-", "none",                                        \
+    "the constraint blockout_rate ≤ this, in [0, 1]")                                      \
+  X("constraints.blockout_rate.upper95", "-", "none",                                     \
+    "the upper end of the block-out rate's 95 % Wilson interval ≤ this (the sample set "   \
+    "must be able to show it)")                                                            \
+  X("points.NAME.file", "-", "(the file itself)",                                         \
+    "an operating point: a parameter file (resolved against this file's directory) with " \
+    "its spreads, the same `controller.mode` and tunables; tuned together, constraints at " \
+    "every point")                                                                         \
+  X("points.NAME.weight", "-", "1", "the point's weight in the objective, > 0")
 
 #endif

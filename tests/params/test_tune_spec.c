@@ -107,6 +107,8 @@ static void test_defaults(void **state) {
   assert_int_equal(s->seed, 1);
   assert_int_equal(s->plan, RC_PLAN_LHS);
   assert_int_equal(s->optimizer_seed, -1);
+  assert_string_equal(s->front, "");
+  assert_int_equal(s->front_size, 5);
   assert_int_equal(s->val_samples, 0);
   assert_int_equal(s->val_seed, -1);
   assert_int_equal(s->val_plan, RC_PLAN_MC);
@@ -137,6 +139,8 @@ static void test_every_option(void **state) {
                            "  plan: sobol\n"
                            "  optimizer_seed: 11\n"
                            "  validation: {samples: 3000, seed: 8, plan: lhs}\n"
+                           "  front: E_f:mean\n"
+                           "  front_size: 7\n"
                            "  tunables:\n"
                            "    controller.index.Ki: {lower: 0, upper: 1.0e5, start: 20000}\n"
                            "    controller:\n"
@@ -171,7 +175,9 @@ static void test_every_option(void **state) {
   assert_true(s->t[1].lower == 0.2e-3 && s->t[1].upper == 2e-3);
   assert_int_equal(s->t[2].id, RC_P_t_ramp);
   assert_true(s->t[2].start == 0.01 && s->t[2].upper == 0.05);
-  assert_int_equal(s->t[1].line, 23);
+  assert_string_equal(s->front, "E_f:mean");
+  assert_int_equal(s->front_size, 7);
+  assert_int_equal(s->t[1].line, 25);
   /* where each option was given */
   char where[PATH_MAX + 32];
   snprintf(where, sizeof where, "%s/a.yaml:8", f->t->dir);
@@ -187,6 +193,11 @@ static void test_errors(void **state) {
   char text[PATH_MAX + 4096];
   tune_fails(f, "  objectiv: mean\n", RC_ERR_KEY, 3, "objectiv", "unknown key; expected one of "
              "objective, t_penalty");
+  tune_fails(f, "  front: v_ring\n", RC_ERR_VALUE, 3, "front",
+             "\"v_ring\" is not METRIC:STAT of a metric and a statistic");
+  tune_fails(f, "  front: v_rin:p99\n", RC_ERR_VALUE, 3, "front", "expected a constraint");
+  tune_fails(f, "  front: v_ring:p98\n", RC_ERR_VALUE, 3, "front", "v_ring:p98");
+  tune_fails(f, "  front_size: 1\n", RC_ERR_RANGE, 3, "front_size", "");
   tune_fails(f, "  objective: median\n", RC_ERR_VALUE, 3, "objective",
              "\"median\" is not a valid value; expected mean, p95 or cvar95");
   tune_fails(f, "  t_penalty: 5 kg\n", RC_ERR_UNIT, 3, "t_penalty", "kg");
@@ -677,13 +688,28 @@ static void test_reference(void **state) {
   int rows = 0;
   assert_true(strncmp(line, "| key | unit | default | meaning |\n|---|---|---|---|\n", 52) == 0);
   line = strchr(strchr(line, '\n') + 1, '\n') + 1;
+  /* the options, then the structured entries (tunables, constraints, points) */
+  static const char *const groups[] = {
+#define RC_GROUP_KEY_(key, unit, doc_default, help) key,
+      RC_TUNE_GROUP_TABLE(RC_GROUP_KEY_)
+#undef RC_GROUP_KEY_
+  };
+  const int n_groups = (int)(sizeof groups / sizeof groups[0]);
   for (; *line; line = strchr(line, '\n') + 1, rows++) {
     char want[64];
-    const char *key = rows < RC_TK_COUNT ? rc_tune_key_names[rows] : "tunables";
+    assert_true(rows < RC_TK_COUNT + n_groups);
+    const char *key = rows < RC_TK_COUNT ? rc_tune_key_names[rows] : groups[rows - RC_TK_COUNT];
     snprintf(want, sizeof want, "| `%s` | ", key);
     assert_true(strncmp(line, want, strlen(want)) == 0);
   }
-  assert_int_equal(rows, RC_TK_COUNT + 1);
+  assert_int_equal(rows, RC_TK_COUNT + n_groups);
+  /* every key the section reads has its row */
+  static const char *const rows_wanted[] = {"| `front` | - | none |", "| `front_size` | - | 5 |",
+                                            "| `constraints.METRIC.STAT` | the metric's |",
+                                            "| `points.NAME.weight` | - | 1 |",
+                                            "| `tunables.KEY.start` |"};
+  for (size_t i = 0; i < sizeof rows_wanted / sizeof rows_wanted[0]; i++)
+    assert_non_null(strstr(text, rows_wanted[i]));
   /* units as the readers take them: t_penalty in s, xtol a fraction */
   assert_non_null(strstr(text, "| `t_penalty` | s | `solver.t_max` |"));
   assert_non_null(strstr(text, "| `xtol` | - | 1e-4 |"));
