@@ -368,9 +368,10 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
     out->mean_t_engage = out->p95_t_engage = out->blockout_rate = NAN;
     out->blockout_lo = out->blockout_hi = NAN;
     snprintf(out->why, sizeof out->why, "%s", vd.msg);
+    /* not simulated, as batch's samples that fail the checks: INVALID */
     for (int64_t i = 0; i < e->n; i++) {
       e->t_engage[i] = NAN;
-      e->outcome[i] = RC_OUTCOME_NUMERIC;
+      e->outcome[i] = RC_OUTCOME_INVALID;
     }
     rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
     if (e->spec.n_con > 0) out->constraint = 1.0;

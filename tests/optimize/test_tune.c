@@ -167,6 +167,11 @@ static void test_infeasible(void **state) {
   assert_true(fig.constraint == 0);
   assert_true(isnan(fig.mean_t_engage) && isnan(fig.blockout_rate));
   assert_non_null(strstr(fig.why, "I_max"));
+  /* its samples are INVALID (not simulated, as batch's), none NUMERIC */
+  for (int64_t i = 0; i < 8; i++) {
+    assert_int_equal(rc_tune_eval_outcome(e, i), RC_OUTCOME_INVALID);
+    assert_true(isnan(rc_tune_eval_t_engage(e, i)));
+  }
   /* with a constraint, the worst constraint value */
   f->spec.has_max_blockout = true;
   f->spec.max_blockout_rate = 0.01;
