@@ -659,6 +659,31 @@ void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
   }
 }
 
+/* the head of one of the section's tables: its heading, an optional
+ * paragraph and the header row (title, intro and column titles are HTML; the
+ * columns NULL-terminated) */
+static void rc_tune_table(FILE *f, const char *title, const char *intro,
+                          const char *const *cols) {
+  fprintf(f, "<h3>%s</h3>\n", title);
+  if (intro) fprintf(f, "<p>%s</p>\n", intro);
+  fputs("<table><tr>", f);
+  for (int i = 0; cols[i]; i++) fprintf(f, "<th>%s</th>", cols[i]);
+  fputs("</tr>\n", f);
+}
+
+/* a text cell (escaped), and one with a key in code */
+static void rc_tune_td(FILE *f, const char *text) {
+  fputs("<td>", f);
+  rc_html_text(f, text);
+  fputs("</td>", f);
+}
+
+static void rc_tune_td_key(FILE *f, const char *key) {
+  fputs("<td><code class=\"k\">", f);
+  rc_html_text(f, key);
+  fputs("</code></td>", f);
+}
+
 void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   fputs("<h2 id=\"tuning\">Tuning run</h2>\n<table>\n", f);
   static const char *const keys[] = {"param_file",     "algorithm", "seed",     "samples",
@@ -674,19 +699,17 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   fputs("</table>\n", f);
 
   if (t->n_val > 0) {
-    fputs(
-        "<h3>Before and after</h3>\n<table><tr><th>sample set</th><th>gains</th><th>n</th>"
-        "<th>objective [ms]</th><th>mean t_engage [ms]</th><th>p95 t_engage [ms]</th>"
-        "<th>block-out rate</th><th>95 % Wilson interval</th></tr>\n",
-        f);
+    static const char *const cols[] = {"sample set", "gains", "n", "objective [ms]",
+                                       "mean t_engage [ms]", "p95 t_engage [ms]",
+                                       "block-out rate", "95 % Wilson interval", NULL};
+    rc_tune_table(f, "Before and after", NULL, cols);
     for (int i = 0; i < t->n_val; i++) {
       const rc_tune_val *v = &t->val[i];
       char r[48], lo[48], hi[48];
-      fputs(strcmp(v->gains, "after") == 0 ? "<tr style=\"font-weight:bold\"><td>" : "<tr><td>", f);
-      rc_html_text(f, v->set);
-      fputs("</td><td>", f);
-      rc_html_text(f, v->gains);
-      fprintf(f, "</td><td class=\"n\">%ld</td>", v->n);
+      fputs(strcmp(v->gains, "after") == 0 ? "<tr style=\"font-weight:bold\">" : "<tr>", f);
+      rc_tune_td(f, v->set);
+      rc_tune_td(f, v->gains);
+      fprintf(f, "<td class=\"n\">%ld</td>", v->n);
       rc_rep_cell(f, v->objective * 1e3);
       rc_rep_cell(f, v->mean * 1e3);
       rc_rep_cell(f, v->p95 * 1e3);
@@ -699,10 +722,10 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   }
 
   if (t->n_fr > 0) {
-    fputs("<h3>Trade-off front</h3>\n<table><tr><th>point</th><th>bound</th><th>value</th>"
-          "<th>objective [ms]</th><th>validation value</th><th>validation objective [ms]</th>"
-          "<th>feasible</th></tr>\n",
-          f);
+    static const char *const cols[] = {"point", "bound", "value", "objective [ms]",
+                                       "validation value", "validation objective [ms]",
+                                       "feasible", NULL};
+    rc_tune_table(f, "Trade-off front", NULL, cols);
     for (int i = 0; i < t->n_fr; i++) {
       const rc_tune_fr *r = &t->fr[i];
       if (r->i == 0)
@@ -721,24 +744,22 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   }
 
   if (t->n_sy > 0) {
-    fputs("<h3>Can each point synchronize?</h3>\n<p>The most cone torque the actuator can give "
-          "within the bounds (the most current while synchronizing, the valve's pressure, the "
-          "piston force, mu_c at sync) against the drag on the gear at the sync speed. A point "
-          "where the drag is the larger cannot engage with any gains: it is not tuned.</p>\n"
-          "<table><tr><th>point</th><th>drag at sync [N m]</th><th>most cone torque [N m]</th>"
-          "<th>current [A]</th><th>limited by</th><th>force [N]</th><th></th></tr>\n",
-          f);
+    static const char *const cols[] = {"point", "drag at sync [N m]", "most cone torque [N m]",
+                                       "current [A]", "limited by", "force [N]", "", NULL};
+    rc_tune_table(f, "Can each point synchronize?",
+                  "The most cone torque the actuator can give within the bounds (the most "
+                  "current while synchronizing, the valve's pressure, the piston force, mu_c at "
+                  "sync) against the drag on the gear at the sync speed. A point where the drag "
+                  "is the larger cannot engage with any gains: it is not tuned.",
+                  cols);
     for (int i = 0; i < t->n_sy; i++) {
       const rc_tune_sy *y = &t->sy[i];
-      fputs("<tr><td>", f);
-      rc_html_text(f, y->point[0] ? y->point : y->file);
-      fputs("</td>", f);
+      fputs("<tr>", f);
+      rc_tune_td(f, y->point[0] ? y->point : y->file);
       rc_rep_cell(f, y->drag);
       rc_rep_cell(f, y->cone);
       rc_rep_cell(f, y->current);
-      fputs("<td><code class=\"k\">", f);
-      rc_html_text(f, y->from);
-      fputs("</code></td>", f);
+      rc_tune_td_key(f, y->from);
       rc_rep_cell(f, y->force);
       if (y->feasible) {
         fputs("<td>feasible</td></tr>\n", f);
@@ -752,24 +773,23 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   }
 
   if (t->n_pt_rows > 0) {
-    fputs("<h3>Operating points</h3>\n<p>One calibration over every point; the objective is "
-          "the weighted sum of the points' objectives.</p>\n<table><tr><th>point</th>"
-          "<th>weight</th><th>sample set</th><th>gains</th><th>n</th><th>objective [ms]</th>"
-          "<th>mean t_engage [ms]</th><th>p95 t_engage [ms]</th><th>block-out rate</th>"
-          "<th>Wilson upper 95 %</th><th>constraints</th></tr>\n",
-          f);
+    static const char *const cols[] = {"point", "weight", "sample set", "gains", "n",
+                                       "objective [ms]", "mean t_engage [ms]",
+                                       "p95 t_engage [ms]", "block-out rate",
+                                       "Wilson upper 95 %", "constraints", NULL};
+    rc_tune_table(f, "Operating points",
+                  "One calibration over every point; the objective is the weighted sum of the "
+                  "points' objectives.",
+                  cols);
     for (int i = 0; i < t->n_pt_rows; i++) {
       const rc_tune_pt *p = &t->pt[i];
       char r[48], hi[48];
-      fputs("<tr><td>", f);
-      rc_html_text(f, p->point);
-      fputs("</td>", f);
+      fputs("<tr>", f);
+      rc_tune_td(f, p->point);
       rc_rep_cell(f, p->weight);
-      fputs("<td>", f);
-      rc_html_text(f, p->set);
-      fputs("</td><td>", f);
-      rc_html_text(f, p->gains);
-      fprintf(f, "</td><td class=\"n\">%ld</td>", p->n);
+      rc_tune_td(f, p->set);
+      rc_tune_td(f, p->gains);
+      fprintf(f, "<td class=\"n\">%ld</td>", p->n);
       rc_rep_cell(f, p->objective * 1e3);
       rc_rep_cell(f, p->mean * 1e3);
       rc_rep_cell(f, p->p95 * 1e3);
@@ -785,20 +805,21 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
     static const char *const cols[4][2] = {
         {"in_sample", "before"}, {"in_sample", "after"}, {"validation", "before"},
         {"validation", "after"}};
-    fputs("<h3>Constraints</h3>\n<p>The statistic of each metric over the set (SI) and its "
-          "margin, bound − value (negative: broken, marked ✗).</p>\n<table><tr><th>constraint"
-          "</th><th>unit</th><th>in-sample before</th><th>in-sample after</th><th>validation "
-          "before</th><th>validation after</th></tr>\n",
-          f);
+    static const char *const head[] = {"constraint", "unit", "in-sample before",
+                                       "in-sample after", "validation before",
+                                       "validation after", NULL};
+    rc_tune_table(f, "Constraints",
+                  "The statistic of each metric over the set (SI) and its margin, bound − value "
+                  "(negative: broken, marked ✗).",
+                  head);
     int not_validated = 0;
     for (int i = 0; i < t->n_con_rows; i++) {
       const rc_tune_con *k = &t->con[i];
       if (rc_tune_con_of(t, k->idx, "in_sample", "before") != k) continue;
       fputs("<tr><td><code class=\"k\">", f);
       rc_html_printf(f, "%s %s ≤ %s", k->metric, k->stat, k->bound_text);
-      fputs("</code></td><td>", f);
-      rc_html_text(f, k->unit);
-      fputs("</td>", f);
+      fputs("</code></td>", f);
+      rc_tune_td(f, k->unit);
       for (int j = 0; j < 4; j++) {
         const rc_tune_con *r = rc_tune_con_of(t, k->idx, cols[j][0], cols[j][1]);
         char v[48], m[48];
@@ -823,20 +844,18 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   }
 
   if (t->n_gains > 0) {
-    fputs(
-        "<h3>Gains</h3>\n<p>Samples in state: how many samples of the tuning set ran the "
-        "controller state that uses the gain, with the tuned gains; a gain of a state no "
-        "sample ran is not identified by the set.</p>\n<table><tr><th>key</th><th>unit</th>"
-        "<th>lower</th><th>upper</th><th>start</th><th>tuned</th><th>change</th><th>state</th>"
-        "<th>samples in state</th><th>bounds</th></tr>\n",
-        f);
+    static const char *const cols[] = {"key", "unit", "lower", "upper", "start", "tuned",
+                                       "change", "state", "samples in state", "bounds", NULL};
+    rc_tune_table(f, "Gains",
+                  "Samples in state: how many samples of the tuning set ran the controller state "
+                  "that uses the gain, with the tuned gains; a gain of a state no sample ran is "
+                  "not identified by the set.",
+                  cols);
     for (int k = 0; k < t->n_gains; k++) {
       const rc_tune_gain *g = &t->gain[k];
-      fputs("<tr><td><code class=\"k\">", f);
-      rc_html_text(f, g->key);
-      fputs("</code></td><td>", f);
-      rc_html_text(f, g->unit);
-      fputs("</td>", f);
+      fputs("<tr>", f);
+      rc_tune_td_key(f, g->key);
+      rc_tune_td(f, g->unit);
       rc_rep_cell(f, g->lower);
       rc_rep_cell(f, g->upper);
       rc_rep_cell(f, g->start);
@@ -845,9 +864,7 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
         fprintf(f, "<td class=\"n\">%+.1f %%</td>", 100.0 * (g->tuned - g->start) / fabs(g->start));
       else
         fputs("<td class=\"n\">–</td>", f);
-      fputs("<td>", f);
-      rc_html_text(f, g->state[0] ? g->state : "–");
-      fputs("</td>", f);
+      rc_tune_td(f, g->state[0] ? g->state : "–");
       if (!isfinite(g->samples))
         fputs("<td class=\"n\">–</td>", f);
       else if (g->samples == 0)
