@@ -58,8 +58,10 @@ static rc_status rc_tune_job_check_sync(rc_tune_job *j, rc_diag *diag) {
     j->n_infeasible += !j->sync[k].feasible;
   }
   if (j->n_infeasible < j->n_sync) return RC_OK;
-  int w = snprintf(diag->msg, sizeof diag->msg, "%s: ",
-                   j->n_pts > 0 ? spec->pts[0].file : spec->section_where);
+  int w = j->n_pts > 0 ? snprintf(diag->msg, sizeof diag->msg, "%s:%d: tune.points: ",
+                                  spec->pts[0].file, spec->pts[0].line)
+                       : 0;
+  diag->msg[w] = '\0';
   for (int k = 0; k < j->n_sync && w >= 0 && (size_t)w < sizeof diag->msg; k++)
     w += snprintf(diag->msg + w, sizeof diag->msg - (size_t)w, "%s%s", k ? "; " : "",
                   j->sync[k].reason);

@@ -2,6 +2,7 @@
  * (optimize/rc_tune_sync.c) against hand-computed torques of Table 2, and the
  * workflow's answer to an infeasible point: left out of the tuning and
  * reported, or the run refused when no point is left. */
+#include <limits.h>
 #include <math.h>
 #include <sqlite3.h>
 #include <string.h>
@@ -95,10 +96,25 @@ static void test_cold_refused(void **state) {
   assert_close(c->T_drag, hand_drag(1.4977), 1e-3);
   assert_close(c->T_drag, 15.49, 5e-3);
   assert_close(c->T_cone, hand_cone(560.0), 1e-9);
-  assert_non_null(strstr(diag.msg, path));
+  assert_true(strncmp(diag.msg, path, strlen(path)) == 0);
+  assert_true(strncmp(diag.msg + strlen(path), " infeasible: ", 13) == 0);
   assert_non_null(strstr(diag.msg, "infeasible: clutch drag 15.5 N m at sync exceeds the most "
                                     "cone torque the actuator can give, 14.85 N m"));
   assert_non_null(strstr(diag.msg, "I 1 A from actuator.I_max, 8 bar, F_max 560 N"));
+  rc_tune_job_free(job);
+  /* points, every one infeasible: refused at the points: entry, each one named */
+  char text[2048];
+  snprintf(text, sizeof text,
+           "base: %s\ntune:\n  points:\n    a: {file: cold.yaml}\n    b: {file: cold.yaml}\n",
+           path);
+  const char *both = fx_write(fx, "cold2.yaml", text);
+  st = prepare(both, &job, &diag);
+  assert_int_equal(st, RC_ERR_RANGE);
+  char where[PATH_MAX + 64];
+  snprintf(where, sizeof where, "%s:4: tune.points: point a infeasible: ", both);
+  assert_true(strncmp(diag.msg, where, strlen(where)) == 0);
+  assert_non_null(strstr(diag.msg, "; point b infeasible: "));
+  assert_non_null(strstr(diag.msg, "expected at least one operating point the actuator can"));
   rc_tune_job_free(job);
 }
 
