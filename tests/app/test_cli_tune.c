@@ -134,6 +134,18 @@ static void test_small_run(void **state) {
   want_figures(rc_json_member(rc_json_member(j, "validation"), "after"), 10);
   want_figures(rc_json_member(rc_json_member(j, "in_sample"), "before"), 8);
   want_figures(rc_json_member(rc_json_member(j, "in_sample"), "after"), 8);
+  /* the synchronization check: 10.34 N m of drag at sync against 14.85 N m of cone
+   * torque at I_max (docs/model.md, Table 2) */
+  const rc_jvalue *sc = rc_json_member(j, "sync_check");
+  assert_non_null(sc);
+  assert_int_equal(sc->type, RC_J_ARRAY);
+  assert_int_equal(sc->n, 1);
+  assert_int_equal(rc_json_member(&sc->values[0], "feasible")->type, RC_J_TRUE);
+  want_jnull(&sc->values[0], "point");
+  assert_close(jnum(&sc->values[0], "drag"), 10.3434, 1e-3);
+  assert_close(jnum(&sc->values[0], "cone_max"), 14.8477, 1e-3);
+  assert_string_equal(jstr(&sc->values[0], "current_from"), "actuator.I_max");
+  assert_int_equal(rc_json_member(j, "all_points_feasible")->type, RC_J_TRUE);
   double before = jnum(rc_json_member(rc_json_member(j, "in_sample"), "before"), "objective");
   double after = jnum(rc_json_member(rc_json_member(j, "in_sample"), "after"), "objective");
   assert_true(after <= before);
