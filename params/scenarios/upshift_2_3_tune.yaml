@@ -15,12 +15,19 @@ spread:
 tune:
   objective: mean            # of t_engage
   w_blockout: 10             # s per unit block-out rate
-  # algorithm: the default, CRS2_LM+BOBYQA (a global search, then a local
-  # polish), or ISRES+COBYLA when max_blockout_rate makes a constraint
+  # algorithm: the default, ISRES+COBYLA with constraints (a global search,
+  # then a local polish); CRS2_LM+BOBYQA without
   maxeval: 300               # evaluations, the start included
   samples: 400               # the fixed sample set (Latin hypercube) ...
   seed: 1                    # ... its seed, and the optimizer's
   validation: {samples: 4000, seed: 2, plan: mc}
+  # the limits the objective does not see, at every sample set (docs/tune.md):
+  # the hand-tuned defaults give v_ring 0.164 m/s, E_f mean 24.0 J, P_f_peak
+  # p99 322 W on the tuning set
+  constraints:
+    v_ring: {p99: 0.3 m/s}         # ring impact speed (0.44 m/s at presync.Kp 60 A/m)
+    E_f: {mean: 26 J}              # cone friction work (wear)
+    P_f_peak: {p99: 340 W}         # peak friction power (heat)
   tunables:
     # PRESYNC (start: the hand-tuned defaults). The objective sees only time:
     # with a free hand it makes PRESYNC bang-bang and the sleeve hits the ring
