@@ -151,6 +151,32 @@ static void rc_json_figures(FILE *out, const rc_tune_figures *f, const char *pla
   fputs("}", out);
 }
 
+/* the synchronization check's figures (SI) as JSON members, after a '{' */
+static void rc_json_sync(FILE *out, const rc_tune_sync *c) {
+  fprintf(out, "\"feasible\": %s, \"reason\": ", c->feasible ? "true" : "false");
+  rc_json_string(out, c->reason);
+  fputs(", \"drag\": ", out);
+  rc_json_number(out, c->T_drag);
+  fputs(", \"cone_max\": ", out);
+  rc_json_number(out, c->T_cone);
+  fputs(", \"clutch_drag\": ", out);
+  rc_json_number(out, c->T_clutch);
+  fputs(", \"other_drag\": ", out);
+  rc_json_number(out, c->T_other);
+  fputs(", \"current\": ", out);
+  rc_json_number(out, c->I_most);
+  fputs(", \"current_from\": ", out);
+  rc_json_string(out, c->I_from ? c->I_from : "");
+  fputs(", \"pressure\": ", out);
+  rc_json_number(out, c->p);
+  fputs(", \"force\": ", out);
+  rc_json_number(out, c->F);
+  fputs(", \"mu_c\": ", out);
+  rc_json_number(out, c->mu_c);
+  fputs(", \"w_sync\": ", out);
+  rc_json_number(out, c->w_sync);
+}
+
 /* "v_ring p99 <= 0.5 m/s" */
 static void rc_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
   snprintf(buf, size, "%s %s <= %s", rc_tune_metric_names[c->metric],
@@ -175,6 +201,7 @@ typedef struct rc_tune_opts {
   bool force, json, quiet;
   const char *front;            /* METRIC:STAT of a constraint, or NULL */
   double front_size;
+  bool have_front_size;
 } rc_tune_opts;
 
 /* the front of this run, for the printers (NULL: none) */
@@ -201,6 +228,7 @@ static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
     } else if (!strcmp(a, "--front-size")) {
       if (!has_arg || !rc_parse_whole(argv[++i], 2, RC_TUNE_FRONT_MAX, &o->front_size))
         return rc_cli_usage_error("tune", "--front-size needs a whole number from 2 to 32");
+      o->have_front_size = true;
     } else if (!strcmp(a, "--samples")) {
       if (!has_arg || !rc_parse_whole(argv[++i], 1, 1e9, &o->samples))
         return rc_cli_usage_error("tune", "--samples needs a whole number from 1 to 1000000000");
@@ -426,6 +454,8 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
       rc_json_string(out, p->path);
       fputs(", \"weight\": ", out);
       rc_json_number(out, p->weight);
+      fputs(", ", out);
+      rc_json_sync(out, &job->sync[k]);
       fputs(", \"in_sample\": {\"before\": ", out);
       rc_json_figures(out, &r->pt[0][k], tp, spec->seed);
       fputs(", \"after\": ", out);
@@ -485,6 +515,21 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
     }
     fputs("]}", out);
   }
+  fprintf(out, ", \"all_points_feasible\": %s, \"sync_check\": [",
+          job->n_infeasible ? "false" : "true");
+  for (int k = 0; k < job->n_sync; k++) {
+    fputs(k ? ", {\"point\": " : "{\"point\": ", out);
+    if (job->n_pts > 0)
+      rc_json_string(out, spec->pts[k].name);
+    else
+      fputs("null", out);
+    fputs(", \"file\": ", out);
+    rc_json_string(out, job->n_pts > 0 ? spec->pts[k].path : job->file);
+    fputs(", ", out);
+    rc_json_sync(out, &job->sync[k]);
+    fputs("}", out);
+  }
+  fputs("]", out);
   fputs(", \"outputs\": {\"overlay\": ", out);
   rc_json_string(out, job->out);
   fputs(", \"dcm\": ", out);
@@ -512,7 +557,14 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
     rc_con_label(&spec->con[k], label, sizeof label);
     printf("%s%s", k || spec->has_max_blockout ? ", " : ", subject to ", label);
   }
-  printf("\n\n  %-32s %-8s %12s %12s %12s %12s\n", "tunable", "unit", "lower", "upper", "start",
+  /* can each point synchronize at all (the most cone torque within the bounds) */
+  printf("\n");
+  for (int k = 0; k < job->n_sync; k++)
+    printf("  %s%s%s\n", job->sync[k].feasible ? "synchronization: " : "INFEASIBLE: ",
+           job->sync[k].reason,
+           job->sync[k].feasible ? "" : "; not tuned (its figures below are for the record), the "
+                                        "objective and the constraints are the other points'");
+  printf("\n  %-32s %-8s %12s %12s %12s %12s\n", "tunable", "unit", "lower", "upper", "start",
          "tuned");
   for (int i = 0; i < spec->n; i++) {
     const rc_param_info *info = &rc_param_infos[spec->t[i].id];
@@ -547,8 +599,8 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
   rc_print_figures("validation", "before", &r->sum.val_before);
   rc_print_figures("validation", "after", &r->sum.val_after);
   for (int k = 0; k < job->n_pts; k++) {
-    printf("  point %s (weight %g, %s):\n", spec->pts[k].name, spec->pts[k].weight,
-           spec->pts[k].path);
+    printf("  point %s (weight %g, %s)%s:\n", spec->pts[k].name, spec->pts[k].weight,
+           spec->pts[k].path, job->sync[k].feasible ? "" : ", INFEASIBLE, not tuned");
     static const char *const sets[4][2] = {
         {"in-sample", "before"}, {"in-sample", "after"}, {"validation", "before"},
         {"validation", "after"}};
@@ -630,8 +682,16 @@ int rc_cmd_tune(int argc, char **argv) {
     goto cleanup;
   }
 
-  /* --front: one of the constraints */
+  /* --front (or the section's front:): one of the constraints */
   int front_con = -1;
+  char front_src[700] = "--front";
+  if (!o.front && job->spec->front[0]) {
+    o.front = job->spec->front;
+    snprintf(front_src, sizeof front_src, "%s: tune.front", job->spec->where[RC_TK_FRONT]);
+  }
+  if (!o.have_front_size) {
+    o.front_size = job->spec->front_size;
+  }
   if (o.front) {
     char list[1024] = "";
     for (int k = 0; k < job->spec->n_con; k++) {
@@ -644,9 +704,9 @@ int rc_cmd_tune(int argc, char **argv) {
     }
     if (front_con < 0) {
       fprintf(stderr,
-              "railcal tune: --front %s: not a constraint of %s's tune: section (%s); expected "
+              "railcal tune: %s %s: not a constraint of %s's tune: section (%s); expected "
               "%s%s\n",
-              o.front, o.file, job->spec->section_where,
+              front_src, o.front, o.file, job->spec->section_where,
               list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
                                     "{E_f: {mean: 90 J}}",
               list);
@@ -654,9 +714,9 @@ int rc_cmd_tune(int argc, char **argv) {
       goto cleanup;
     }
     if (job->spec->con[front_con].bound == 0) {
-      fprintf(stderr, "railcal tune: --front %s: the bound is 0 (%s:%d), it cannot be tightened; "
+      fprintf(stderr, "railcal tune: %s %s: the bound is 0 (%s:%d), it cannot be tightened; "
               "expected a constraint with a bound above its best value\n",
-              o.front, job->spec->con[front_con].file, job->spec->con[front_con].line);
+              front_src, o.front, job->spec->con[front_con].file, job->spec->con[front_con].line);
       code = 2;
       goto cleanup;
     }
