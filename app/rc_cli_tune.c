@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "app/rc_cli.h"
+#include "batch/rc_mpi.h"
 #include "optimize/rc_tune_run.h"
 
 static const char rc_tune_usage[] =
@@ -64,6 +65,8 @@ static const char rc_tune_usage[] =
     "  --quiet                 no progress line\n"
     "  -h, --help              this text\n"
     "\n"
+    "Under mpirun / srun every rank evaluates its share of each sample set and rank 0\n"
+    "writes and prints: the same results as one process (docs/cluster.md).\n"
     "Progress (stderr): evaluations, best objective, its block-out rate, elapsed time.\n"
     "Ctrl-C (or SIGTERM) stops the optimizer (nlopt_force_stop), validates and writes\n"
     "the best gains so far, and exits with 130 (143); a second Ctrl-C ends at once.\n"
@@ -318,15 +321,34 @@ static int rc_check_output(const char *path, const char *option, bool force, con
   return 2;
 }
 
+/* "3 ranks x " under MPI, else "" */
+static const char *rc_ranks_text(void) {
+  static char buf[32];
+  buf[0] = '\0';
+  if (rc_mpi_size() > 1) snprintf(buf, sizeof buf, "%d ranks x ", rc_mpi_size());
+  return buf;
+}
+
+/* "rank 0 (host): " under MPI, else "": who failed while running (rank 0 writes) */
+static const char *rc_rank0_text(void) {
+  static char buf[96];
+  char host[64] = "";
+  buf[0] = '\0';
+  if (rc_mpi_size() > 1 && gethostname(host, sizeof host - 1) == 0)
+    snprintf(buf, sizeof buf, "rank 0 (%s): ", host);
+  return buf;
+}
+
 /* the banner, once the sample sets are built */
 static void rc_on_start(void *user, const rc_tune_job *job) {
   (void)user;
   const rc_tune_spec *spec = job->spec;
   fprintf(stderr,
           "railcal tune %s: %d tunables, %s, %s of t_engage over %lld samples (%s, seed %lld), "
-          "%d threads\n",
+          "%s%d threads\n",
           job->file, spec->n, rc_tune_job_algorithm(job), rc_tune_stat_names[spec->objective],
-          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed, job->threads);
+          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
+          rc_ranks_text(), job->threads);
 }
 
 static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
@@ -353,6 +375,7 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
   fputs(", \"validation_time\": ", out);
   rc_json_number(out, r->t_val);
   fprintf(out, ", \"threads\": %d, \"best_eval\": %d", job->threads, r->best_eval);
+  if (rc_mpi_size() > 1) fprintf(out, ", \"ranks\": %d", rc_mpi_size());
   fputs(", \"tunables\": [", out);
   for (int i = 0; i < spec->n; i++) {
     const rc_param_info *info = &rc_param_infos[spec->t[i].id];
@@ -501,8 +524,9 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
 
 static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
   const rc_tune_spec *spec = job->spec;
-  printf("railcal tune %s: %s, %d evaluations in %.1f s (%d threads), %s\n", job->file,
-         rc_tune_job_algorithm(job), r->res.evaluations, r->res.wall, job->threads, r->status);
+  printf("railcal tune %s: %s, %d evaluations in %.1f s (%s%d threads), %s\n", job->file,
+         rc_tune_job_algorithm(job), r->res.evaluations, r->res.wall, rc_ranks_text(),
+         job->threads, r->status);
   printf("  %s\n", r->res.reason);
   printf("objective: %s of t_engage (t_penalty %.6g s) + %.6g s * blockout_rate",
          rc_tune_stat_names[spec->objective], spec->t_penalty, spec->w_blockout);
@@ -609,7 +633,50 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
          job->db ? ", " : "", job->db ? job->db : "");
 }
 
+/* rank 0's exit code on every rank (under MPI; rank 0 decided alone) */
+static int rc_rank0_code(int code) {
+  double v = rc_mpi_rank() == 0 ? (double)code : -INFINITY;
+  rc_mpi_max(&v, 1);
+  return (int)v;
+}
+
+/* the outputs: refused before any work when they exist (rank 0's files) */
+static int rc_check_outputs(const rc_tune_opts *o, const char *dcm_path,
+                            const char *history_path) {
+  int code;
+  if (!strcmp(o->out, dcm_path) || !strcmp(o->out, history_path) ||
+      !strcmp(dcm_path, history_path))
+    return rc_cli_usage_error("tune", "--out, --dcm and --history must be three different files");
+  if ((code = rc_check_output(o->out, "--out", o->force, o->file)) ||
+      (code = rc_check_output(dcm_path, "--dcm", o->force, o->file)) ||
+      (code = rc_check_output(history_path, "--history", o->force, o->file)))
+    return code;
+  if (o->db && (code = rc_check_output(o->db, "--db", true, o->file))) return code;
+  for (int i = 1; o->front && i <= (int)o->front_size; i++) {
+    char fp[4200];
+    const char *paths[2] = {o->out, dcm_path};
+    for (int w = 0; w < 2; w++) {
+      const char *dot = strrchr(paths[w], '.'), *slash = strrchr(paths[w], '/');
+      if (!dot || (slash && dot < slash)) dot = paths[w] + strlen(paths[w]);
+      snprintf(fp, sizeof fp, "%.*s_front%d%s", (int)(dot - paths[w]), paths[w], i, dot);
+      if ((code = rc_check_output(fp, w ? "--dcm" : "--out", o->force, o->file))) return code;
+    }
+  }
+  return 0;
+}
+
+static int rc_cmd_tune_ranks(int argc, char **argv);
+
 int rc_cmd_tune(int argc, char **argv) {
+  /* under mpirun / srun: every rank evaluates its share; otherwise one process */
+  rc_mpi_init(NULL, NULL);
+  int code = rc_cmd_tune_ranks(argc, argv);
+  rc_mpi_finalize();
+  return code;
+}
+
+static int rc_cmd_tune_ranks(int argc, char **argv) {
+  bool talk = rc_mpi_rank() == 0;   /* rank 0 prints, the others stay silent */
   rc_tune_opts o;
   int code = rc_parse_args(argc, argv, &o);
   if (code >= 0) return code;
@@ -624,8 +691,16 @@ int rc_cmd_tune(int argc, char **argv) {
     rc_apply_opts(&o, job->spec);
     st = rc_tune_job_prepare(job, &diag);
   }
+  if (rc_mpi_size() > 1) {
+    /* every rank loaded the same job (a different file on a node stops it) */
+    char fp[32] = "";
+    if (st == RC_OK) rc_tune_job_fingerprint(job, fp, sizeof fp);
+    rc_diag all = {{0}};
+    st = rc_mpi_agree(st, &diag, fp, &all);
+    diag = all;
+  }
   if (st != RC_OK) {
-    fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
+    if (talk) fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
     code = rc_status_exit_code(st);
     goto cleanup;
   }
@@ -643,20 +718,22 @@ int rc_cmd_tune(int argc, char **argv) {
       snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "", name);
     }
     if (front_con < 0) {
-      fprintf(stderr,
-              "railcal tune: --front %s: not a constraint of %s's tune: section (%s); expected "
-              "%s%s\n",
-              o.front, o.file, job->spec->section_where,
-              list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
-                                    "{E_f: {mean: 90 J}}",
-              list);
+      if (talk)
+        fprintf(stderr,
+                "railcal tune: --front %s: not a constraint of %s's tune: section (%s); expected "
+                "%s%s\n",
+                o.front, o.file, job->spec->section_where,
+                list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
+                                      "{E_f: {mean: 90 J}}",
+                list);
       code = 2;
       goto cleanup;
     }
     if (job->spec->con[front_con].bound == 0) {
-      fprintf(stderr, "railcal tune: --front %s: the bound is 0 (%s:%d), it cannot be tightened; "
-              "expected a constraint with a bound above its best value\n",
-              o.front, job->spec->con[front_con].file, job->spec->con[front_con].line);
+      if (talk)
+        fprintf(stderr, "railcal tune: --front %s: the bound is 0 (%s:%d), it cannot be tightened; "
+                "expected a constraint with a bound above its best value\n",
+                o.front, job->spec->con[front_con].file, job->spec->con[front_con].line);
       code = 2;
       goto cleanup;
     }
@@ -671,25 +748,8 @@ int rc_cmd_tune(int argc, char **argv) {
     snprintf(history_path, sizeof history_path, "%s", o.history);
   else
     rc_derived(o.out, "_history.csv", history_path, sizeof history_path);
-  if (!strcmp(o.out, dcm_path) || !strcmp(o.out, history_path) || !strcmp(dcm_path, history_path)) {
-    code = rc_cli_usage_error("tune", "--out, --dcm and --history must be three different files");
-    goto cleanup;
-  }
-  if ((code = rc_check_output(o.out, "--out", o.force, o.file)) ||
-      (code = rc_check_output(dcm_path, "--dcm", o.force, o.file)) ||
-      (code = rc_check_output(history_path, "--history", o.force, o.file)))
-    goto cleanup;
-  if (o.db && (code = rc_check_output(o.db, "--db", true, o.file))) goto cleanup;
-  for (int i = 1; o.front && i <= (int)o.front_size; i++) {
-    char fp[4200];
-    const char *paths[2] = {o.out, dcm_path};
-    for (int w = 0; w < 2; w++) {
-      const char *dot = strrchr(paths[w], '.'), *slash = strrchr(paths[w], '/');
-      if (!dot || (slash && dot < slash)) dot = paths[w] + strlen(paths[w]);
-      snprintf(fp, sizeof fp, "%.*s_front%d%s", (int)(dot - paths[w]), paths[w], i, dot);
-      if ((code = rc_check_output(fp, w ? "--dcm" : "--out", o.force, o.file))) goto cleanup;
-    }
-  }
+  code = rc_rank0_code(talk ? rc_check_outputs(&o, dcm_path, history_path) : 0);
+  if (code) goto cleanup;
 
   job->out = o.out;
   job->dcm = dcm_path;
@@ -698,9 +758,9 @@ int rc_cmd_tune(int argc, char **argv) {
   job->force = o.force;
   job->threads = o.threads;
   job->stop = &rc_tune_signal;
-  job->progress = o.quiet ? NULL : stderr;
+  job->progress = o.quiet || !talk ? NULL : stderr;
   job->progress_tty = isatty(STDERR_FILENO);
-  job->on_start = !o.quiet && !o.json ? rc_on_start : NULL;
+  job->on_start = !o.quiet && !o.json && talk ? rc_on_start : NULL;
 
   struct sigaction sa = {0};
   sa.sa_handler = rc_on_signal;
@@ -713,7 +773,9 @@ int rc_cmd_tune(int argc, char **argv) {
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
   if (st != RC_OK) {
-    fprintf(stderr, "railcal tune: %s\n", diag.msg);
+    if (talk)
+      fprintf(stderr, "railcal tune: %s%s\n",
+              r.failed_at == RC_TUNE_AT_SETUP ? "" : rc_rank0_text(), diag.msg);
     if (r.failed_at == RC_TUNE_AT_SETUP)
       code = rc_status_exit_code(st);
     else if (r.failed_at == RC_TUNE_AT_OPTIMIZER)
@@ -728,7 +790,7 @@ int rc_cmd_tune(int argc, char **argv) {
   if (o.front && !r.stopped) {
     st = rc_tune_job_front(job, &r, front_con, (int)o.front_size, front, &diag);
     if (st != RC_OK) {
-      fprintf(stderr, "railcal tune: the front: %s\n", diag.msg);
+      if (talk) fprintf(stderr, "railcal tune: %sthe front: %s\n", rc_rank0_text(), diag.msg);
       code = 1;
       goto cleanup;
     }
@@ -736,14 +798,15 @@ int rc_cmd_tune(int argc, char **argv) {
     rc_front_k = (int)o.front_size;
     rc_front_con = front_con;
   }
-  if (o.json)
+  if (talk && o.json)
     rc_print_json(job, &r);
-  else
+  else if (talk)
     rc_print_text(job, &r);
   fflush(stdout);
   if (r.stopped) {
-    fprintf(stderr, "railcal tune: interrupted after %d evaluations: wrote the best gains so far "
-            "(evaluation %d)\n", r.res.evaluations, r.best_eval);
+    if (talk)
+      fprintf(stderr, "railcal tune: interrupted after %d evaluations: wrote the best gains so far "
+              "(evaluation %d)\n", r.res.evaluations, r.best_eval);
     code = rc_tune_signal == SIGTERM ? 143 : 130;
   } else {
     code = 0;

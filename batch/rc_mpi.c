@@ -2,6 +2,7 @@
  * other ranks compute (see rc_mpi.h). Without RAILCAL_MPI: one rank. */
 #include "batch/rc_mpi.h"
 
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -40,6 +41,16 @@ rc_status rc_mpi_agree(rc_status mine, const rc_diag *my_diag, const char *finge
 rc_status rc_mpi_batch_run(const rc_batch_config *cfg, rc_store **store, rc_batch_report *rep,
                            rc_diag *diag) {
   return rc_batch_run(cfg, store, rep, diag);
+}
+
+void rc_mpi_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads, uint64_t first,
+                uint64_t count, rc_batch_fn fn, void *user) {
+  rc_batch_map(ctx, workers, threads, first, count, fn, user);
+}
+
+void rc_mpi_max(double *v, int n) {
+  (void)v;
+  (void)n;
 }
 
 #else
@@ -438,6 +449,13 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
     rc_diag d2;
     if (rc_store_count(store, &n_db, &d2) == RC_OK) rep->done = n_db;
   }
+  if (st != RC_OK && opened) {
+    /* rank 0's own failure (a full disk): named like a worker's */
+    char host[64] = "", msg[sizeof diag->msg];
+    gethostname(host, sizeof host - 1);
+    snprintf(msg, sizeof msg, "%s", diag->msg);
+    snprintf(diag->msg, sizeof diag->msg, "rank 0 (%.60s) failed: %.900s", host, msg);
+  }
   if (st == RC_OK && failed_rank >= 0) {
     st = RC_ERR_IO;
     snprintf(diag->msg, sizeof diag->msg, "%s", fail_msg);
@@ -487,6 +505,63 @@ rc_status rc_mpi_batch_run(const rc_batch_config *cfg, rc_store **store, rc_batc
   memset(rep, 0, sizeof *rep);
   if (rc_rank == 0) return rc_mpi_master(cfg, store, rep, diag);
   return rc_mpi_worker(cfg, diag);
+}
+
+/* ---- the tuning objective ---- */
+
+/* block r of count samples over P ranks: [count r / P, count (r + 1) / P) */
+static uint64_t rc_block_start(uint64_t count, int r, int P) {
+  uint64_t q = count / (uint64_t)P, m = count % (uint64_t)P;
+  return q * (uint64_t)r + m * (uint64_t)r / (uint64_t)P;
+}
+
+void rc_mpi_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads, uint64_t first,
+                uint64_t count, rc_batch_fn fn, void *user) {
+  if (!rc_mpi_on || rc_size == 1) {
+    rc_batch_map(ctx, workers, threads, first, count, fn, user);
+    return;
+  }
+  int P = rc_size;
+  rc_sample_row *rows = count > 0 ? malloc(count * sizeof *rows) : NULL;
+  int *counts = malloc((size_t)P * sizeof *counts), *displs = malloc((size_t)P * sizeof *displs);
+  if ((count > 0 && !rows) || !counts || !displs || count > (uint64_t)INT_MAX) {
+    char host[64] = "";
+    gethostname(host, sizeof host - 1);
+    fprintf(stderr, "railcal: rank %d (%s): out of memory for the %llu rows of an evaluation\n",
+            rc_rank, host, (unsigned long long)count);
+    fflush(stderr);
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+  for (int r = 0; r < P; r++) {
+    uint64_t a = rc_block_start(count, r, P), b = rc_block_start(count, r + 1, P);
+    displs[r] = (int)a;
+    counts[r] = (int)(b - a);
+  }
+  uint64_t mine = (uint64_t)displs[rc_rank];
+  rc_batch_map(ctx, workers, threads, first + mine, (uint64_t)counts[rc_rank], rc_keep,
+               rows + mine);
+  /* one row as an MPI type: the counts stay in rows */
+  MPI_Datatype row_type;
+  MPI_Type_contiguous((int)sizeof(rc_sample_row), MPI_BYTE, &row_type);
+  MPI_Type_commit(&row_type);
+  MPI_Request req;
+  MPI_Iallgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, rows, counts, displs, row_type,
+                  MPI_COMM_WORLD, &req);
+  rc_mpi_wait(&req);
+  MPI_Type_free(&row_type);
+  for (uint64_t j = 0; j < count; j++) fn(user, j, &rows[j]);
+  free(rows);
+  free(counts);
+  free(displs);
+}
+
+void rc_mpi_max(double *v, int n) {
+  if (!rc_mpi_on || rc_size == 1 || n <= 0 || n > 16) return;
+  double in[16];
+  memcpy(in, v, sizeof(double) * (size_t)n);
+  MPI_Request req;
+  MPI_Iallreduce(in, v, n, MPI_DOUBLE, MPI_MAX, MPI_COMM_WORLD, &req);
+  rc_mpi_wait(&req);
 }
 
 #endif

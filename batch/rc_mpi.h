@@ -15,6 +15,9 @@
  * rank. A rank killed outright aborts the job (MPI's default); the database keeps
  * its committed batches and --resume continues it.
  *
+ * A tuning run (optimize/rc_tune_run.c) runs its optimizer on every rank and
+ * splits each evaluation's fixed sample set over the ranks with rc_mpi_map.
+ *
  * Without RAILCAL_MPI (or without mpirun) every function is the single-process
  * one: rank 0 of 1. */
 #ifndef RC_MPI_H
@@ -46,5 +49,22 @@ rc_status rc_mpi_agree(rc_status mine, const rc_diag *my_diag, const char *finge
  * returns with *store NULL. threads: this rank's OpenMP threads */
 rc_status rc_mpi_batch_run(const rc_batch_config *cfg, rc_store **store, rc_batch_report *rep,
                            rc_diag *diag);
+
+/* ---- the tuning objective on every rank (`mpirun -n P railcal tune`) ----
+ * Every rank runs the same optimizer and calls these at the same points, with
+ * the same arguments: collective, each a no-op copy on one rank. */
+
+/* the samples [first, first + count) of ctx over all ranks: rank r computes the
+ * contiguous block [first + count r / P, first + count (r + 1) / P) with
+ * rc_batch_map on its threads, every block goes to every rank (MPI_Allgatherv),
+ * and fn(user, j, row) is called for every sample on every rank, in index order,
+ * on the calling thread: each rank then holds the same rows as a single process.
+ * Out of memory for the rows ends the job (MPI_Abort) naming the rank. */
+void rc_mpi_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads, uint64_t first,
+                uint64_t count, rc_batch_fn fn, void *user);
+
+/* v[k] becomes the largest of the ranks' v[k], k < n (n <= 16): a flag any rank
+ * raises, or rank 0's value when the others give -inf */
+void rc_mpi_max(double *v, int n);
 
 #endif

@@ -69,6 +69,8 @@ struct rc_optim {
   volatile sig_atomic_t *stop;
   rc_optim_observer observer;
   void *observer_user;
+  rc_optim_clock clock;    /* the clock the processes of a job agree on (NULL: own) */
+  void *clock_user;
   /* the parsed algorithm */
   rc_stage stage[RC_OPTIM_STAGES - 1];
   int n_stages;
@@ -82,6 +84,8 @@ struct rc_optim {
   bool stopped, limit_eval, limit_time;
   int stage_end;           /* the running stage evaluates while count < this (0: no limit) */
   bool stage_full;         /* ... and reached it */
+  double stage_tend;       /* with a clock: s, the running stage's time limit (0: none) */
+  bool stage_late;         /* ... and reached it */
   double cache_u[RC_OPTIM_MAX_DIM];
   rc_optim_eval cache_f;
   bool cache_ok;
@@ -99,6 +103,9 @@ static double rc_now(void) {
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
+
+/* the run's time: the agreed clock when set, else the monotonic one */
+static double rc_time(const rc_optim *o) { return o->clock ? o->clock(o->clock_user) : rc_now(); }
 
 const char *rc_optim_algorithm_list(void) {
   return "CRS2_LM, ISRES, DIRECT_L (global); BOBYQA, SBPLX, NELDERMEAD, NEWUOA_BOUND, "
@@ -292,6 +299,11 @@ void rc_optim_set_observer(rc_optim *o, rc_optim_observer fn, void *user) {
   o->observer_user = user;
 }
 
+void rc_optim_set_clock(rc_optim *o, rc_optim_clock fn, void *user) {
+  o->clock = fn;
+  o->clock_user = user;
+}
+
 const char *rc_optim_algorithm(const rc_optim *o) { return o->algo_name; }
 int rc_optim_stage_count(const rc_optim *o) { return o->n_stages; }
 
@@ -402,16 +414,18 @@ static void rc_halt(rc_optim *o) {
  * evaluated (then *f is the last evaluation, or +inf) */
 static bool rc_evaluate(rc_optim *o, const double *u, rc_optim_eval *f) {
   double x[RC_OPTIM_MAX_DIM];
-  double now = rc_now() - o->t0;
+  double now = rc_time(o) - o->t0;
   if (o->stop && *o->stop) o->stopped = true;
   if (o->maxeval > 0 && o->count >= o->maxeval) o->limit_eval = true;
   /* a stage's share is a limit of its own (CRS2 and ISRES evaluate their whole
    * first population whatever NLopt's maxeval says) */
   bool stage_full = o->stage_end > 0 && o->count >= o->stage_end;
   if (o->maxtime > 0 && now >= o->maxtime) o->limit_time = true;
+  /* with a clock, a stage's share of maxtime is kept here (not by NLopt's clock) */
+  if (o->stage_tend > 0 && now >= o->stage_tend) o->stage_late = true;
   bool room = rc_history_grow(o);
   if (!room) o->stopped = true;
-  if (o->stopped || o->limit_eval || o->limit_time || stage_full) {
+  if (o->stopped || o->limit_eval || o->limit_time || stage_full || o->stage_late) {
     if (stage_full) o->stage_full = true;
     rc_halt(o);
     if (o->cache_ok) {
@@ -429,7 +443,7 @@ static bool rc_evaluate(rc_optim *o, const double *u, rc_optim_eval *f) {
   memcpy(&o->hx[(size_t)i * (size_t)o->n], x, sizeof(double) * (size_t)o->n);
   o->hf[i] = *f;
   o->hstage[i] = o->cur_stage;
-  o->helapsed[i] = rc_now() - o->t0;
+  o->helapsed[i] = rc_time(o) - o->t0;
   if (o->best < 0 || rc_better(o, f, &o->hf[o->best])) o->best = i;
   /* the cache holds the point as NLopt gave it */
   memcpy(o->cache_u, u, sizeof(double) * (size_t)o->n);
@@ -547,7 +561,7 @@ static rc_status rc_run_stage(rc_optim *o, int k, double *u, int budget, double 
   bad |= nlopt_set_min_objective(opt, rc_nl_objective, o) < 0;
   if (o->constraint) bad |= nlopt_add_inequality_constraint(opt, rc_nl_constraint, o, 0.0) < 0;
   if (budget > 0) bad |= nlopt_set_maxeval(opt, budget) < 0;
-  if (limit > 0) bad |= nlopt_set_maxtime(opt, limit) < 0;
+  if (limit > 0 && !o->clock) bad |= nlopt_set_maxtime(opt, limit) < 0;
   if (bad) {
     st = rc_diag_fail(d, RC_ERR_INTERNAL, "NLopt refused the settings of %s: %s", s->name,
                  nlopt_get_errmsg(opt) ? nlopt_get_errmsg(opt) : "no message");
@@ -557,11 +571,12 @@ static rc_status rc_run_stage(rc_optim *o, int k, double *u, int budget, double 
   o->cur = opt;
   o->cur_stage = k;
   o->stage_end = budget > 0 ? o->count + budget : 0;
-  o->stage_full = false;
+  o->stage_full = o->stage_late = false;
   double fmin = 0;
   *code = nlopt_optimize(opt, u, &fmin);
   o->cur = NULL;
   o->stage_end = 0;
+  o->stage_tend = 0;
   if (*code == NLOPT_INVALID_ARGS || *code == NLOPT_OUT_OF_MEMORY)
     st = rc_diag_fail(d, *code == NLOPT_OUT_OF_MEMORY ? RC_ERR_NOMEM : RC_ERR_VALUE,
                  "NLopt refused %s: %s", s->name,
@@ -587,9 +602,10 @@ rc_status rc_optim_run(rc_optim *o, rc_optim_fn fn, void *user, rc_optim_result 
   o->best = -1;
   o->stopped = o->limit_eval = o->limit_time = o->stage_full = false;
   o->stage_end = 0;
+  o->stage_tend = 0;
   o->cache_ok = false;
   o->cur = NULL;
-  o->t0 = rc_now();
+  o->t0 = rc_time(o);
   /* stage 0: the start */
   o->cur_stage = 0;
   rc_scale(o, o->x0, u);
@@ -601,7 +617,7 @@ rc_status rc_optim_run(rc_optim *o, rc_optim_fn fn, void *user, rc_optim_result 
     if (o->stopped || o->limit_eval || o->limit_time) break;
     bool last = k == o->n_stages;
     int budget = 0;
-    double limit = 0, elapsed = rc_now() - o->t0;
+    double limit = 0, elapsed = rc_time(o) - o->t0;
     if (o->maxeval > 0) {
       int left = o->maxeval - o->count;
       budget = last ? left : (int)floor(o->share * (double)(o->maxeval - 1));
@@ -612,6 +628,7 @@ rc_status rc_optim_run(rc_optim *o, rc_optim_fn fn, void *user, rc_optim_result 
       limit = (last ? o->maxtime : o->share * o->maxtime) - elapsed;
       if (limit <= 0 && last) break;
       if (limit <= 0) continue;
+      if (o->clock) o->stage_tend = elapsed + limit;
     }
     /* a stage after the first starts from the best point so far (the u
      * NLopt gave for it when it is the cached one) */
@@ -637,6 +654,6 @@ rc_status rc_optim_run(rc_optim *o, rc_optim_fn fn, void *user, rc_optim_result 
   res->evaluations = o->count;
   res->best = o->best;
   res->stopped = o->stopped;
-  res->wall = rc_now() - o->t0;
+  res->wall = rc_time(o) - o->t0;
   return st;
 }

@@ -122,6 +122,16 @@ rc_status rc_optim_set_start(rc_optim *o, const double *x0);
 void rc_optim_set_stop_flag(rc_optim *o, volatile sig_atomic_t *flag);
 void rc_optim_set_observer(rc_optim *o, rc_optim_observer fn, void *user);
 
+/* the elapsed time [s, from any origin] that every process of a job running the
+ * same minimization agrees on (MPI ranks: rank 0's clock); it is called at the
+ * same points on every process (before and after each evaluation, before each
+ * stage, at the end) and may also update the stop flag to the agreed one. With a
+ * clock, maxtime and a stage's share of it are checked before each evaluation
+ * only (NLopt's own time limit is not used), so every process takes the same
+ * steps. */
+typedef double (*rc_optim_clock)(void *user);
+void rc_optim_set_clock(rc_optim *o, rc_optim_clock fn, void *user);
+
 /* check the configuration without running (algorithm, constraint, dimension,
  * a global stage without maxeval or maxtime) */
 rc_status rc_optim_check(const rc_optim *o, rc_diag *diag);

@@ -1,5 +1,6 @@
 /* rc_tune.c - the tuning objective: gains into a copy of the nominal set, the
- * fixed sample set on all threads, figures reduced in sample order. */
+ * fixed sample set on all threads (and all MPI ranks), figures reduced in sample
+ * order. */
 #include "optimize/rc_tune.h"
 
 #include <math.h>
@@ -7,6 +8,7 @@
 #include <string.h>
 
 #include "batch/rc_batch.h"
+#include "batch/rc_mpi.h"
 #include "batch/rc_stats.h"
 
 /* the normal quantile of a 95 % interval */
@@ -377,7 +379,7 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
     return;
   }
   for (int k = 0; k < e->threads; k++) e->workers[k]->set = *e->cand;
-  rc_batch_map(&e->ctx, e->workers, e->threads, 0, (uint64_t)e->n, rc_keep_sample, e);
+  rc_mpi_map(&e->ctx, e->workers, e->threads, 0, (uint64_t)e->n, rc_keep_sample, e);
   rc_tune_reduce(&e->spec, e->t_engage, e->outcome, e->n, e->scratch, out);
   rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
   for (int64_t i = 0; i < e->n; i++)

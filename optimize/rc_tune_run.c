@@ -7,7 +7,10 @@
 #include <string.h>
 
 #include "batch/rc_batch.h"
+#include "batch/rc_mpi.h"
 #include "optimize/rc_tune_db.h"
+#include "params/rc_tune_table.h"
+#include "results/rc_store.h"
 
 struct rc_tune_job_own {
   rc_tune_job job;              /* first: the public part */
@@ -15,7 +18,56 @@ struct rc_tune_job_own {
   rc_tune_db *tdb;
   rc_tune_csv *csv;
   double *start, *tuned;
+  /* under MPI: the stop every rank agrees on (set by rc_rank_clock) */
+  volatile sig_atomic_t agreed_stop;
 };
+
+/* ---- the ranks of an MPI job (`mpirun -n P railcal tune`) ----
+ * Every rank runs the same optimizer over the same objective (rc_mpi_map splits
+ * each evaluation's samples and gives every rank all rows), so every rank takes
+ * the same steps as long as what is not deterministic is agreed: the clock
+ * (rank 0's), a stop request (any rank's) and a failed write (rank 0 writes). */
+
+/* this rank writes the outputs, the history and the database */
+static bool rc_writer(void) { return rc_mpi_rank() == 0; }
+
+/* rank 0's clock and any rank's stop request, on every rank (rc_optim_clock) */
+static double rc_rank_clock(void *user) {
+  struct rc_tune_job_own *o = user;
+  double v[2] = {rc_writer() ? rc_clock() : -INFINITY, o->job.stop && *o->job.stop ? 1.0 : 0.0};
+  rc_mpi_max(v, 2);
+  if (v[1] > 0) o->agreed_stop = 1;
+  return v[0];
+}
+
+/* the optimizer's stop flag, and under MPI the agreed clock */
+static void rc_arm(struct rc_tune_job_own *o, rc_optim *opt) {
+  if (rc_mpi_size() > 1) {
+    rc_optim_set_clock(opt, rc_rank_clock, o);
+    rc_optim_set_stop_flag(opt, &o->agreed_stop);
+  } else if (o->job.stop) {
+    rc_optim_set_stop_flag(opt, o->job.stop);
+  }
+}
+
+/* a stop was requested (under MPI: as agreed at the last evaluation) */
+static bool rc_stop_asked(const struct rc_tune_job_own *o) {
+  if (rc_mpi_size() > 1) return o->agreed_stop != 0;
+  return o->job.stop && *o->job.stop;
+}
+
+/* st of this rank, failed on every rank when it failed on one (rank 0's write);
+ * on the others diag says so */
+static rc_status rc_all_ok(rc_status st, const char *what, rc_diag *diag) {
+  double v = st != RC_OK;
+  rc_mpi_max(&v, 1);
+  if (v > 0 && st == RC_OK) {
+    snprintf(diag->msg, sizeof diag->msg, "stopped: rank 0 failed %s (rank 0 names the cause)",
+             what);
+    st = RC_ERR_IO;
+  }
+  return st;
+}
 
 rc_status rc_tune_job_load(rc_tune_job **out, const char *file, rc_diag *diag) {
   struct rc_tune_job_own *o = calloc(1, sizeof *o);
@@ -80,6 +132,52 @@ rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
   return st;
 }
 
+/* one parameter set and its spreads, as text */
+static void rc_fp_set(FILE *m, const rc_param_set *set, const rc_spread_set *spread) {
+  rc_params_dump(&set->p, m);
+  for (int i = 0; i < spread->n; i++) {
+    const rc_spread *x = &spread->s[i];
+    fprintf(m, "spread %d %d %d %.17g %.17g %.17g %.17g\n", (int)x->id, x->element, (int)x->kind,
+            x->mean, x->sd, x->lo, x->hi);
+  }
+}
+
+void rc_tune_job_fingerprint(const rc_tune_job *j, char *out, size_t size) {
+  char fp[RC_FINGERPRINT_SIZE] = "";
+  char *text = NULL;
+  size_t len = 0;
+  FILE *m = open_memstream(&text, &len);
+  if (m) {
+    const rc_tune_spec *s = j->spec;
+    rc_fp_set(m, j->set, j->spread);
+    for (int k = 0; k < j->n_pts; k++) rc_fp_set(m, j->pt_set[k], j->pt_spread[k]);
+    /* every option of the tune table, then the lists */
+#define RC_FP_STAT(f, has) fprintf(m, "%d\n", (int)s->f);
+#define RC_FP_REAL(f, has) fprintf(m, "%.17g\n", s->f);
+#define RC_FP_OPTREAL(f, has) fprintf(m, "%d %.17g\n", (int)s->has, s->f);
+#define RC_FP_TEXT(f, has) fprintf(m, "%s\n", s->f);
+#define RC_FP_INT(f, has) fprintf(m, "%d\n", s->f);
+#define RC_FP_I64(f, has) fprintf(m, "%lld\n", (long long)s->f);
+#define RC_FP_PLAN(f, has) fprintf(m, "%d\n", (int)s->f);
+#define RC_FP_VALPLAN(f, has) fprintf(m, "%d\n", (int)s->f);
+#define RC_FP_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  RC_FP_##type(field, has)
+    RC_TUNE_TABLE(RC_FP_)
+#undef RC_FP_
+    for (int i = 0; i < s->n; i++)
+      fprintf(m, "t %d %.17g %.17g %.17g\n", (int)s->t[i].id, s->t[i].lower, s->t[i].upper,
+              s->t[i].start);
+    for (int k = 0; k < s->n_con; k++)
+      fprintf(m, "con %d %d %.17g\n", (int)s->con[k].metric, (int)s->con[k].stat,
+              s->con[k].bound);
+    for (int k = 0; k < s->n_pts; k++) fprintf(m, "pt %.17g\n", s->pts[k].weight);
+    if (fclose(m) == 0 && text) rc_fingerprint(text, "tune", "", 0, 0, NULL, NULL, fp);
+  }
+  free(text);
+  /* no memory for the text: "" (then every rank that ran out agrees with no one) */
+  snprintf(out, size, "%s", fp);
+}
+
 const char *rc_tune_job_algorithm(const rc_tune_job *j) {
   return j->opt ? rc_optim_algorithm(j->opt) : "";
 }
@@ -139,6 +237,7 @@ static bool rc_observe(void *user, const rc_optim *o, const rc_optim_point *p, i
   const char *stage = rc_optim_stage_name(o, p->stage);
   rc_status st = w->db ? rc_tune_db_history(w->db, p, stage, &w->diag) : RC_OK;
   if (st == RC_OK) st = rc_tune_csv_row(w->csv, p, stage, &w->diag);
+  st = rc_all_ok(st, "to write the history", &w->diag);
   if (st != RC_OK) {
     w->failed = st;
     return false;
@@ -187,9 +286,15 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
       st = rc_tune_eval_new(j->set, j->spread, spec, spec->val_plan, (uint64_t)spec->val_seed,
                             spec->val_samples, j->threads, &o->val, diag);
   }
-  if (st == RC_OK && j->db)
+  if (st == RC_OK && j->db && rc_writer())
     st = rc_tune_db_create(j->db, j->file, rc_optim_algorithm(j->opt), spec, &o->tdb, diag);
-  if (st == RC_OK) st = rc_tune_csv_open(j->history, spec, j->force, &o->csv, diag);
+  if (st == RC_OK && rc_writer()) st = rc_tune_csv_open(j->history, spec, j->force, &o->csv, diag);
+  if (rc_mpi_size() > 1) {
+    /* every rank ready, or rank 0 names the ones that are not */
+    rc_diag all = {{0}};
+    st = rc_mpi_agree(st, diag, NULL, &all);
+    if (st != RC_OK) *diag = all;
+  }
   if (st != RC_OK) return st;
 
   if (j->on_start) j->on_start(j->user, j);
@@ -200,12 +305,12 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
                     .t0 = rc_clock(),
                     .maxeval = spec->maxeval};
   rc_optim_set_observer(j->opt, rc_observe, &watch);
-  if (j->stop) rc_optim_set_stop_flag(j->opt, j->stop);
+  rc_arm(o, j->opt);
   bool signalled = false;
 
   r->failed_at = RC_TUNE_AT_OPTIMIZER;
   st = rc_optim_run(j->opt, rc_tune_objective, o->train, &r->res, diag);
-  signalled = j->stop && *j->stop;
+  signalled = rc_stop_asked(o);
   if (r->res.evaluations > 0) rc_progress_line(&watch, j->opt, r->res.evaluations, r->res.best, true);
   if (watch.failed != RC_OK) {
     r->failed_at = RC_TUNE_AT_RUN;
@@ -259,9 +364,9 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   r->t_val = rc_clock() - t_val;
   r->status = sum->status;
 
-  /* the outputs */
-  st = rc_tune_write_overlay(j->out, spec, sum, j->force, diag);
-  if (st == RC_OK) st = rc_tune_write_dcm(j->dcm, spec, sum, j->force, diag);
+  /* the outputs (rank 0's) */
+  if (rc_writer()) st = rc_tune_write_overlay(j->out, spec, sum, j->force, diag);
+  if (st == RC_OK && rc_writer()) st = rc_tune_write_dcm(j->dcm, spec, sum, j->force, diag);
   if (st == RC_OK) {
     rc_tune_csv *c = o->csv;
     o->csv = NULL;
@@ -272,6 +377,7 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
                            &sum->val_after, r->status, diag);
   if (st == RC_OK && o->tdb && j->n_pts > 0)
     st = rc_tune_db_points(o->tdb, spec, r->pt, diag);
+  st = rc_all_ok(st, "to write the outputs", diag);
   if (st != RC_OK) {
     r->status = "failed";
     goto done;
@@ -321,7 +427,7 @@ rc_status rc_tune_job_front(rc_tune_job *j, const rc_tune_outcome *first, int co
       rc_optim *opt = NULL;
       st = rc_tune_optimizer_new(spec, &opt, diag);
       if (st != RC_OK) break;
-      if (j->stop) rc_optim_set_stop_flag(opt, j->stop);
+      rc_arm(o, opt);
       rc_tune_eval_set_spec(o->train, spec);
       rc_optim_result res;
       st = rc_optim_run(opt, rc_tune_objective, o->train, &res, diag);
@@ -344,14 +450,16 @@ rc_status rc_tune_job_front(rc_tune_job *j, const rc_tune_outcome *first, int co
     sum.in_after = p->in;
     sum.val_after = p->val;
     sum.evaluations = p->evaluations;
-    st = rc_tune_write_overlay(p->overlay, spec, &sum, j->force, diag);
-    if (st == RC_OK) st = rc_tune_write_dcm(p->dcm, spec, &sum, j->force, diag);
-    if (j->stop && *j->stop) break;
+    if (rc_writer()) st = rc_tune_write_overlay(p->overlay, spec, &sum, j->force, diag);
+    if (st == RC_OK && rc_writer()) st = rc_tune_write_dcm(p->dcm, spec, &sum, j->force, diag);
+    st = rc_all_ok(st, "to write the front", diag);
+    if (rc_stop_asked(o)) break;
   }
   rc_tune_eval_set_spec(o->train, j->spec);
   rc_tune_eval_set_spec(o->val, j->spec);
   if (st == RC_OK && o->tdb) st = rc_tune_db_front(o->tdb, j->spec, con, &first->sum.in_before,
                                                   &first->sum.val_before, pts, k, diag);
+  st = rc_all_ok(st, "to write the front", diag);
   free(spec);
   return st;
 }

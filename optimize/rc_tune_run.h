@@ -115,6 +115,12 @@ typedef struct rc_tune_front_point {
 rc_status rc_tune_job_front(rc_tune_job *job, const rc_tune_outcome *first, int con, int k,
                             rc_tune_front_point *pts, rc_diag *diag);
 
+/* the fingerprint of a prepared job (16 hex digits into out, size >= 17): the
+ * effective parameters and spreads of the file and of every operating point,
+ * every option of the tune: section, the tunables, constraints and weights. The
+ * ranks of an MPI job compare it before the run (a different file on a node). */
+void rc_tune_job_fingerprint(const rc_tune_job *job, char *out, size_t size);
+
 /* the optimizer's algorithm, normalized ("CRS2_LM+BOBYQA"), after prepare */
 const char *rc_tune_job_algorithm(const rc_tune_job *job);
 

@@ -8,6 +8,14 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
     COMMAND sh ${RC_TESTS_DIR}/batch/test_mpi.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(batch/mpi PROPERTIES TIMEOUT 300)
+  # faults: a worker rank killed mid-run and resumed; rank 0's disk full (a tmpfs:
+  # skipped without mount permission)
+  foreach(fault kill diskfull)
+    add_test(NAME batch/mpi_${fault}
+      COMMAND sh ${RC_TESTS_DIR}/batch/test_mpi_faults.sh ${fault} ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
+      WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+    set_tests_properties(batch/mpi_${fault} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  endforeach()
   # the example scripts of docs/cluster.md (Slurm stood in for, see the script)
   add_test(NAME batch/cluster_scripts
     COMMAND bash ${RC_TESTS_DIR}/batch/test_cluster_scripts.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}

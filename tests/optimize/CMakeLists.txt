@@ -8,3 +8,11 @@ rc_add_test(optimize tune_run rc_optimize)
 add_dependencies(test_optimize_tune_run railcal)
 rc_add_test(optimize tune_db rc_optimize)
 add_dependencies(test_optimize_tune_db railcal)
+# tuning on MPI ranks (when built with MPI): mpirun -n 3 and -n 2 against one
+# process, byte for byte
+if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
+  add_test(NAME optimize/tune_mpi
+    COMMAND sh ${RC_TESTS_DIR}/optimize/test_tune_mpi.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(optimize/tune_mpi PROPERTIES TIMEOUT 300)
+endif()
