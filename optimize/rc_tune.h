@@ -7,9 +7,10 @@
  * thread, allocated once. An evaluation puts the gains into a copy of the
  * nominal set; gains that fail the parameter checks (I_sync0 above I_max, say)
  * are not simulated and get the infeasible figures below. Otherwise every
- * sample is run by rc_batch_map (the sweep's map, OpenMP dynamic schedule), each
- * sample's t and outcome stored by its index, and the figures are reduced in
- * sample order afterwards: bit-identical for any thread count.
+ * sample is run by rc_batch_map (the sweep's map, OpenMP dynamic schedule;
+ * under MPI rc_mpi_map, each rank its block, every row gathered to every rank),
+ * each sample's t and outcome stored by its index, and the figures are reduced
+ * in sample order afterwards: bit-identical for any thread and rank count.
  *
  *   t_i        t_engage of sample i when ENGAGED, else t_penalty
  *   statistic  mean, p95 (type-7 quantile) or cvar95 (mean of the ceil(N/20)

@@ -1,7 +1,7 @@
 /* test_optim.c - the NLopt wrapper (optimize/rc_optim.c) on objectives with
  * known minima, crossed with every algorithm offered (as NLopt's own tests
  * do): scaling, bounds never left, the history, the best point, the
- * constraint, budgets, the stop flag and reproducibility. */
+ * constraint, budgets, the stop flag, reproducibility and an agreed clock. */
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
@@ -391,6 +391,75 @@ static void test_maxtime(void **state) {
   rc_optim_free(o);
 }
 
+/* an agreed clock (MPI ranks): 10 ms a call, and the stop flag raised at a call */
+typedef struct rc_fake_clock {
+  int calls, stop_at;
+  volatile sig_atomic_t *flag;
+} rc_fake_clock;
+
+static double rc_fake_now(void *user) {
+  rc_fake_clock *c = user;
+  c->calls++;
+  if (c->stop_at > 0 && c->calls >= c->stop_at) *c->flag = 1;
+  return 100.0 + 0.01 * c->calls;
+}
+
+/* maxtime and a stage's share of it on the agreed clock alone: the same steps
+ * whatever the real time, every point within its stage's limit */
+static void test_clock(void **state) {
+  (void)state;
+  const rc_problem *pb = &rc_problems[1];
+  rc_optim *o[2];
+  rc_optim_result res[2];
+  for (int r = 0; r < 2; r++) {
+    rc_fake_clock clock = {0};
+    o[r] = rc_make(pb, "CRS2_LM+SBPLX", 0, false);
+    assert_int_equal(rc_optim_set_maxtime(o[r], 1.0), RC_OK);
+    rc_optim_set_clock(o[r], rc_fake_now, &clock);
+    rc_diag d = {{0}};
+    assert_int_equal(rc_optim_run(o[r], r ? rc_slow : pb->fn, NULL, &res[r], &d), RC_OK);
+    assert_true(clock.calls > 2 * res[r].evaluations);
+    /* the global stage ends at 0.6 s, the polish at 1 s, both on this clock */
+    const char *g = strstr(res[r].reason, "CRS2_LM: maxtime reached");
+    assert_non_null(g);
+    assert_non_null(strstr(g, "SBPLX: maxtime reached"));
+    assert_close(res[r].wall, 1.0, 0.025);
+    int in_polish = 0;
+    for (int i = 0; i < res[r].evaluations; i++) {
+      rc_optim_point p = rc_optim_history(o[r], i);
+      /* an evaluation starts before the limit and takes one tick */
+      assert_true(p.elapsed <= (p.stage == 2 ? 1.0 : 0.6) + 0.0101);
+      in_polish += p.stage == 2;
+    }
+    assert_true(in_polish > 0);
+  }
+  /* the second run's objective sleeps: the same history all the same */
+  assert_int_equal(res[0].evaluations, res[1].evaluations);
+  for (int i = 0; i < res[0].evaluations; i++) {
+    rc_optim_point p = rc_optim_history(o[0], i), q = rc_optim_history(o[1], i);
+    assert_memory_equal(p.x, q.x, sizeof(double) * (size_t)pb->n);
+    assert_memory_equal(&p.elapsed, &q.elapsed, sizeof(double));
+  }
+  for (int r = 0; r < 2; r++) rc_optim_free(o[r]);
+
+  /* the clock raises the stop flag (a stop agreed among ranks): the next
+   * evaluation is not done */
+  volatile sig_atomic_t flag = 0;
+  rc_fake_clock clock = {.stop_at = 21, .flag = &flag};
+  rc_optim *s = rc_make(pb, "SBPLX", 500, false);
+  rc_optim_set_stop_flag(s, &flag);
+  rc_optim_set_clock(s, rc_fake_now, &clock);
+  rc_optim_result rs;
+  rc_diag d = {{0}};
+  assert_int_equal(rc_optim_run(s, pb->fn, NULL, &rs, &d), RC_OK);
+  /* t0, the start's two calls, the stage's, then two an evaluation: call 21
+   * begins evaluation 10 */
+  assert_int_equal(rs.evaluations, 9);
+  assert_true(rs.stopped);
+  assert_non_null(strstr(rs.reason, "stopped"));
+  rc_optim_free(s);
+}
+
 /* ---- bad configurations ---- */
 
 static void want_bad(rc_status st, const rc_diag *d, const char *needle) {
@@ -488,7 +557,7 @@ int main(void) {
       cmocka_unit_test(test_stages_and_budget), cmocka_unit_test(test_reproducible),
       cmocka_unit_test(test_stop_flag),        cmocka_unit_test(test_observer),
       cmocka_unit_test(test_maxtime),          cmocka_unit_test(test_bad_config),
-      cmocka_unit_test(test_nan_never_best),
+      cmocka_unit_test(test_nan_never_best),   cmocka_unit_test(test_clock),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

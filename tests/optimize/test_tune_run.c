@@ -174,12 +174,42 @@ static void test_blockout_example(void **state) {
   rc_tune_job_free(job);
 }
 
+/* the fingerprint the ranks of an MPI job compare: the same for the same job,
+ * another for another option, tunable bound, parameter or operating point */
+static void test_fingerprint(void **state) {
+  (void)state;
+  const char *file = RC_SOURCE_DIR "/params/scenarios/downshift_3_2_blockout_tune.yaml";
+  char fp[6][32];
+  for (int k = 0; k < 6; k++) {
+    rc_tune_job *job = NULL;
+    rc_diag diag = {{0}};
+    rc_status st = rc_tune_job_load(&job, file, &diag);
+    if (st == RC_OK) {
+      if (k == 2) job->spec->maxeval++;
+      st = rc_tune_job_prepare(job, &diag);
+    }
+    if (st != RC_OK) print_error("%s\n", diag.msg);
+    assert_int_equal(st, RC_OK);
+    /* after prepare: the point check would refuse another bound */
+    if (k == 3) job->spec->t[1].upper *= 1 + 1e-15;
+    if (k == 4) job->set->p.k_spring *= 1.001;
+    if (k == 5) job->pt_set[1]->p.k_spring *= 1.001;
+    rc_tune_job_fingerprint(job, fp[k], sizeof fp[k]);
+    assert_int_equal(strlen(fp[k]), 16);
+    rc_tune_job_free(job);
+  }
+  assert_string_equal(fp[0], fp[1]);
+  for (int k = 2; k < 6; k++)
+    for (int m = 0; m < k; m++) assert_string_not_equal(fp[k], fp[m]);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_stopped_at_once, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_bad_file, fx_setup, fx_teardown),
       cmocka_unit_test(test_blockout_example),
+      cmocka_unit_test(test_fingerprint),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
