@@ -449,7 +449,7 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
     rc_diag d2;
     if (rc_store_count(store, &n_db, &d2) == RC_OK) rep->done = n_db;
   }
-  if (st != RC_OK && opened) {
+  if (st != RC_OK) {
     /* rank 0's own failure (a full disk): named like a worker's */
     char host[64] = "", msg[sizeof diag->msg];
     gethostname(host, sizeof host - 1);

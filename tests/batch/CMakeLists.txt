@@ -15,6 +15,9 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
       COMMAND sh ${RC_TESTS_DIR}/batch/test_mpi_faults.sh ${fault} ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
       WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
     set_tests_properties(batch/mpi_${fault} PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+    if(RAILCAL_SANITIZE)
+      set_tests_properties(batch/mpi_${fault} PROPERTIES ENVIRONMENT RC_TEST_LIGHT=1)
+    endif()
   endforeach()
   # the example scripts of docs/cluster.md (Slurm stood in for, see the script)
   add_test(NAME batch/cluster_scripts

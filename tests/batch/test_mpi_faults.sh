@@ -10,6 +10,7 @@
 #             larger completes to the rows of one process; a tune whose --db
 #             fills the disk stops every rank, naming rank 0, its history kept.
 #             Needs mount(2) (root, CAP_SYS_ADMIN): skipped (exit 77) without.
+# RC_TEST_LIGHT=1 (set by ctest in a sanitizer build, ~14x slower): fewer samples.
 # usage: test_mpi_faults.sh kill|diskfull MPIEXEC RAILCAL SOURCE_DIR
 set -eu
 MODE=$1 MPIEXEC=$2 RC=$3 SRC=$4
@@ -38,9 +39,8 @@ rows() {
 # the pid of rank $1 of the job tagged $2 (every process whose environment has both)
 rank_pid() {
   for d in /proc/[0-9]*; do
-    env=$( { tr '\0' '\n' < "$d/environ"; } 2>/dev/null) || continue
-    if printf '%s\n' "$env" | grep -qx "RC_FAULT_TAG=$2" &&
-       printf '%s\n' "$env" | grep -qx "OMPI_COMM_WORLD_RANK=$1"; then
+    grep -qa "RC_FAULT_TAG=$2" "$d/environ" 2>/dev/null || continue
+    if { tr '\0' '\n' < "$d/environ"; } 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$1"; then
       echo "${d#/proc/}"
       return 0
     fi
@@ -52,12 +52,20 @@ case $MODE in
 kill)
   # long enough (2 workers of 1 thread) that the kill lands mid-run
   N=8000
+  [ "${RC_TEST_LIGHT:-0}" = 1 ] && N=1000
   "$RC" batch "$SWEEP" --samples $N --threads 1 --out "$T/one.db" --quiet > /dev/null
   "$RC" export "$T/one.db" --csv > "$T/one.csv"
   RC_FAULT_TAG=$T $MPI -x RC_FAULT_TAG -n 3 "$RC" batch "$SWEEP" --samples $N --threads 1 \
     --batch-size 64 --out "$T/k.db" --quiet > /dev/null 2> "$T/k.err" &
   MPID=$!
-  # wait for committed rows, then kill rank 2 outright
+  # rank 2's process, then the first committed rows, then kill rank 2 outright
+  i=0
+  until pid=$(rank_pid 2 "$T"); do
+    i=$((i + 1))
+    [ $i -lt 600 ] || fail "rank 2 not found after 60 s"
+    kill -0 $MPID 2>/dev/null || fail "the job ended before rank 2 was found"
+    sleep 0.1
+  done
   i=0
   while [ "$(rows "$T/k.db")" -lt 128 ]; do
     i=$((i + 1))
@@ -65,7 +73,6 @@ kill)
     kill -0 $MPID 2>/dev/null || fail "the job ended before rows were committed"
     sleep 0.1
   done
-  pid=$(rank_pid 2 "$T") || fail "rank 2 not found"
   kill -9 "$pid"
   set +e
   wait $MPID
@@ -93,7 +100,11 @@ diskfull)
     echo "SKIP: cannot mount a tmpfs here (needs root with CAP_SYS_ADMIN)"
     exit 77
   fi
-  N=3000
+  # 160 kB left: a new database takes ~130 kB (with its WAL and shared-memory
+  # file), the rest fills after a hundred rows or so
+  head -c 40k /dev/zero > "$MNT/fill"
+  N=1000
+  [ "${RC_TEST_LIGHT:-0}" = 1 ] && N=400
   "$RC" batch "$SWEEP" --samples $N --threads 1 --out "$T/one.db" --quiet > /dev/null
   "$RC" export "$T/one.db" --csv > "$T/one.csv"
   set +e
@@ -111,6 +122,7 @@ diskfull)
   head -n $((have + 1)) "$T/one.csv" > "$T/one_prefix.csv"
   same "$T/one_prefix.csv" "$T/full.csv" "the rows kept on the full disk differ"
   # room again: --resume completes the same rows
+  rm "$MNT/fill"
   mount -o remount,size=16m "$MNT"
   $MPI -n 3 "$RC" batch "$SWEEP" --samples $N --threads 1 --out "$MNT/full.db" --resume --quiet \
     > /dev/null || fail "--resume with room again exited $?"

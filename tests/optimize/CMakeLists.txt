@@ -15,4 +15,7 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
     COMMAND sh ${RC_TESTS_DIR}/optimize/test_tune_mpi.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(optimize/tune_mpi PROPERTIES TIMEOUT 300)
+  if(RAILCAL_SANITIZE)
+    set_tests_properties(optimize/tune_mpi PROPERTIES ENVIRONMENT RC_TEST_LIGHT=1)
+  endif()
 endif()

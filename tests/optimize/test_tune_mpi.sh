@@ -8,6 +8,7 @@
 # 1 thread, and without them on 2 ranks of 2 threads. A --maxtime run ends on
 # rank 0's clock on every rank (no hang); a bad or different file on one rank
 # stops the job before anything is written, naming the rank.
+# RC_TEST_LIGHT=1 (set by ctest in a sanitizer build, ~14x slower): smaller runs.
 # usage: test_tune_mpi.sh MPIEXEC RAILCAL SOURCE_DIR
 set -eu
 MPIEXEC=$1 RC=$2 SRC=$3
@@ -53,18 +54,25 @@ compare() { # dir dir what
 }
 
 # operating points, four constraints (ISRES+COBYLA) and a front of 2, on 3 ranks
-OPTS="--maxeval 16 --samples 20 --validation-samples 40 --threads 1 --out tuned.yaml --db t.db --json --quiet"
+NE=16 NS=20
+[ "${RC_TEST_LIGHT:-0}" = 1 ] && NE=8 NS=6
+OPTS="--maxeval $NE --samples $NS --validation-samples $((2 * NS)) --threads 1 --out tuned.yaml"
+OPTS="$OPTS --db t.db --json --quiet"
 run_in bo1 "$RC" tune "$BLOCKOUT" $OPTS --front E_f:mean --front-size 2
 run_in bo3 $MPI -n 3 "$RC" tune "$BLOCKOUT" $OPTS --front E_f:mean --front-size 2
 [ -s "$T/bo1/tuned_front2.yaml" ] || fail "the front was not written"
-[ "$(wc -l < "$T/bo1/tuned_history.csv")" -eq 17 ] || fail "expected 16 evaluations in the history"
+[ "$(wc -l < "$T/bo1/tuned_history.csv")" -eq $((NE + 1)) ] ||
+  fail "expected $NE evaluations in the history"
 grep -q '"ranks": 3' "$T/bo3/out.json" || fail "the JSON of 3 ranks does not say so"
 digest bo1
 digest bo3
 compare bo1 bo3 "points, constraints and front on 3 ranks"
 
 # no constraint (CRS2_LM+BOBYQA), 2 ranks of 2 threads against one of 1 thread
-OPTS="--maxeval 24 --samples 30 --validation-samples 60 --out tuned.yaml --db t.db --json --quiet"
+NE=24 NS=30
+[ "${RC_TEST_LIGHT:-0}" = 1 ] && NE=12 NS=8
+OPTS="--maxeval $NE --samples $NS --validation-samples $((2 * NS)) --out tuned.yaml --db t.db"
+OPTS="$OPTS --json --quiet"
 run_in pl1 "$RC" tune "$PLAIN" $OPTS --threads 1
 run_in pl2 $MPI -n 2 "$RC" tune "$PLAIN" $OPTS --threads 2
 grep -q "CRS2_LM" "$T/pl1/out.json" || fail "expected the default CRS2_LM+BOBYQA"
