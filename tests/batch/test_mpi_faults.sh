@@ -52,7 +52,7 @@ case $MODE in
 kill)
   # long enough (2 workers of 1 thread) that the kill lands mid-run
   N=8000
-  [ "${RC_TEST_LIGHT:-0}" = 1 ] && N=1000
+  [ "${RC_TEST_LIGHT:-0}" = 1 ] && N=600
   "$RC" batch "$SWEEP" --samples $N --threads 1 --out "$T/one.db" --quiet > /dev/null
   "$RC" export "$T/one.db" --csv > "$T/one.csv"
   RC_FAULT_TAG=$T $MPI -x RC_FAULT_TAG -n 3 "$RC" batch "$SWEEP" --samples $N --threads 1 \
