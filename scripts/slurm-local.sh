@@ -81,10 +81,11 @@ start() {
   local node cpus cport dport
   node=$(hostname -s) cpus=$(nproc)
   cport=$(free_port 16817 16917) dport=$(free_port $((cport + 1)) 17017)
+  # addresses 127.0.0.1: the host name need not resolve (a container's often does not)
   cat > "$D/slurm.conf" <<CONF
 # single-node Slurm of scripts/slurm-local.sh
 ClusterName=railcal
-SlurmctldHost=$node
+SlurmctldHost=$node(127.0.0.1)
 SlurmctldPort=$cport
 SlurmdPort=$dport
 SlurmUser=root
@@ -114,7 +115,7 @@ SlurmdTimeout=30
 InactiveLimit=0
 KillWait=5
 MinJobAge=30
-NodeName=$node CPUs=$cpus State=UNKNOWN
+NodeName=$node NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
 PartitionName=local Nodes=$node Default=YES MaxTime=INFINITE State=UP OverSubscribe=FORCE
 CONF
   export SLURM_CONF=$D/slurm.conf
