@@ -6,7 +6,8 @@
 #   sbatch --parsable --array=1-3 slurm_array.sh, then
 #   sbatch --wait --dependency=afterok:$jid slurm_merge.sh
 #   task 2 again (SHARDS=3 sbatch --array=2; without SHARDS refused), the merge again
-# each `railcal export --csv` against a one-process `railcal batch --threads 1`.
+# each `railcal export --csv` against a one-process `railcal batch --threads 1`;
+# and that docs/cluster.md shows the slurm.conf slurm-local.sh writes.
 # Skips (exit 77) without Slurm or root; RAILCAL_SLURM=require (CI) fails instead,
 # RAILCAL_SLURM=skip skips it always (CI's mutants, scripts/mutate.sh).
 # usage: test_slurm.sh RAILCAL SOURCE_DIR
@@ -41,6 +42,14 @@ trap cleanup EXIT
 export SLURM_CONF=$T/slurm/slurm.conf
 mkdir "$T/w"
 cd "$T/w"
+# docs/cluster.md shows the slurm.conf written (with DIR, the host name, the CPUs)
+node=$(hostname -s)
+sed -e "s#$T/slurm#DIR#g" -e "s/^SlurmctldHost=$node(/SlurmctldHost=\$(hostname -s)(/" \
+    -e "s/^NodeName=$node /NodeName=\$(hostname -s) /" -e "s/ Nodes=$node / Nodes=\$(hostname -s) /" \
+    -e "s/ CPUs=$(nproc) / CPUs=\$(nproc) /" -e "s/^SlurmctldPort=.*/SlurmctldPort=16817/" \
+    -e "s/^SlurmdPort=.*/SlurmdPort=16818/" -e '/^#/d' "$SLURM_CONF" > conf.txt
+sed -n '/^ClusterName=railcal$/,/^PartitionName=/p' "$SRC/docs/cluster.md" | cmp -s - conf.txt ||
+  fail "the slurm.conf of docs/cluster.md is not the one slurm-local.sh writes: $(sed -n '/^ClusterName=railcal$/,/^PartitionName=/p' "$SRC/docs/cluster.md" | diff - conf.txt)"
 export RAILCAL=$RC
 # under ASan, Open MPI's own allocations are reported as leaks at exit
 # (test_cluster_scripts.sh): leak checks off for the ranks here
