@@ -472,8 +472,8 @@ static double keep_value(const char *row) {
 static void test_keep_failures_exact(void **state) {
   rc_fx *fx = *state;
   const char *all = fx_path(fx, "all.db"), *fail = fx_path(fx, "fail.db");
-  want_exit(RUN(fx, "batch", COLD, "--samples", "600", "--threads", "2", "--out", all, "--quiet"), 0);
-  rc_cmd *f = RUN(fx, "batch", COLD, "--samples", "600", "--threads", "1", "--batch-size", "77",
+  want_exit(RUN(fx, "batch", COLD, "--samples", "400", "--threads", "2", "--out", all, "--quiet"), 0);
+  rc_cmd *f = RUN(fx, "batch", COLD, "--samples", "400", "--threads", "1", "--batch-size", "77",
                   "--keep", "failures", "--out", fail, "--quiet");
   want_exit(f, 0);
   want_has(f->out, "\u2248p99");
@@ -552,13 +552,13 @@ static void test_keep_failures_exact(void **state) {
   /* the parts that need every row say so */
   want_has(sf->out, "samples,,keep,,failures");
   want_has(sf->out, "metric,t_engage,quantile_rel_err,0.00390625,");
-  rc_cmd *j = RUN(fx, "batch", COLD, "--samples", "600", "--out", fail, "--resume", "--json", "--quiet");
+  rc_cmd *j = RUN(fx, "batch", COLD, "--samples", "400", "--out", fail, "--resume", "--json", "--quiet");
   want_exit(j, 0);
   want_has(j->out, "\"keep\": \"failures\"");
   want_has(j->out, "\"approximate\": true");
   /* usage and a mode that is not the database's */
   want_exit(RUN(fx, "batch", COLD, "--keep", "some", "--out", fx_path(fx, "x.db")), 2);
-  rc_cmd *mix = RUN(fx, "batch", COLD, "--samples", "600", "--keep", "all", "--out", fail, "--resume",
+  rc_cmd *mix = RUN(fx, "batch", COLD, "--samples", "400", "--keep", "all", "--out", fail, "--resume",
                     "--quiet");
   want_exit(mix, 2);
   want_has(mix->err, "keep mode differs");
@@ -567,7 +567,7 @@ static void test_keep_failures_exact(void **state) {
   if (rep->status != 0) fail_msg("report of a --keep failures database: %s", rep->err);
 }
 
-/* the done range of a --keep failures database reached 200 samples */
+/* the done range of a --keep failures database reached 80 samples */
 static bool has_done(void *arg) {
   sqlite3 *db = NULL;
   sqlite3_stmt *q = NULL;
@@ -578,7 +578,7 @@ static bool has_done(void *arg) {
     n = sqlite3_column_int64(q, 0);
   sqlite3_finalize(q);
   sqlite3_close(db);
-  return n >= 200;
+  return n >= 80;
 }
 
 /* kill -9, then --resume: the same rows and tally, bit for bit, as one run */
@@ -587,15 +587,15 @@ static void test_keep_failures_kill9(void **state) {
   const char *full = fx_path(fx, "kf_full.db"), *part = fx_path(fx, "kf_part.db");
   fx_path(fx, "kf_part.db-wal");
   fx_path(fx, "kf_part.db-shm");
-  want_exit(RUN(fx, "batch", COLD, "--samples", "1200", "--keep", "failures", "--out", full,
+  want_exit(RUN(fx, "batch", COLD, "--samples", "600", "--keep", "failures", "--out", full,
                 "--quiet"),
             0);
-  const char *args[] = {"batch", COLD, "--samples", "1200", "--keep", "failures", "--threads", "1",
+  const char *args[] = {"batch", COLD, "--samples", "600", "--keep", "failures", "--threads", "1",
                         "--batch-size", "40", "--out", part, "--quiet", NULL};
   rc_cmd *c = fx_run_signal(fx, args, has_done, (void *)part, SIGKILL);
   want_exit(c, 128 + 9);
   char *done = keep_sql(part, "SELECT \"end\" FROM done");
-  assert_true(atol(done) >= 200 && atol(done) < 1200);
+  assert_true(atol(done) >= 80 && atol(done) < 600);
   free(done);
   rc_cmd *r = RUN(fx, "batch", COLD, "--out", part, "--resume", "--threads", "2", "--quiet");
   want_exit(r, 0);

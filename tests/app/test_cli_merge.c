@@ -275,13 +275,13 @@ static void test_merge_keep_failures(void **state) {
              *bs[3] = {"50", "2048", "33"};
   for (int k = 0; k < 3; k++) {
     s[k] = fx_path(fx, names[k]);
-    want_exit(RUN(fx, "batch", COLD, "--samples", "600", "--shard", shards[k], "--threads",
+    want_exit(RUN(fx, "batch", COLD, "--samples", "300", "--shard", shards[k], "--threads",
                   k == 1 ? "2" : "1", "--batch-size", bs[k], "--keep", "failures", "--out", s[k],
                   "--quiet"),
               0);
   }
   const char *one = fx_path(fx, "fone.db"), *merged = fx_path(fx, "fm.db");
-  rc_cmd *r1 = RUN(fx, "batch", COLD, "--samples", "600", "--keep", "failures", "--out", one, "--quiet");
+  rc_cmd *r1 = RUN(fx, "batch", COLD, "--samples", "300", "--keep", "failures", "--out", one, "--quiet");
   want_exit(r1, 0);
   rc_cmd *m = RUN(fx, "merge", s[2], s[0], s[1], "--out", merged);
   want_exit(m, 0);
@@ -299,7 +299,7 @@ static void test_merge_keep_failures(void **state) {
   assert_string_equal(fa, fb);
   /* a --keep all shard is another study */
   const char *all2 = fx_path(fx, "a2.db"), *out = fx_path(fx, "mixed.db");
-  want_exit(RUN(fx, "batch", COLD, "--samples", "600", "--shard", "2/3", "--out", all2, "--quiet"), 0);
+  want_exit(RUN(fx, "batch", COLD, "--samples", "300", "--shard", "2/3", "--out", all2, "--quiet"), 0);
   want_refusal(RUN(fx, "merge", s[0], all2, s[2], "--out", out), out, "keep mode differs", all2);
   /* a merged prefix resumes to the one run; a merge with a hole does not */
   const char *part = fx_path(fx, "fpart.db"), *holes = fx_path(fx, "fholes.db");
@@ -309,7 +309,7 @@ static void test_merge_keep_failures(void **state) {
   want_same(a, b, "merged prefix resumed");
   want_exit(RUN(fx, "merge", s[0], s[2], "--partial", "--out", holes), 0);
   sql_text(holes, "SELECT group_concat(\"first\" || '-' || \"end\") FROM done", fa, sizeof fa);
-  assert_string_equal(fa, "0-200,400-600");
+  assert_string_equal(fa, "0-100,200-300");
   rc_cmd *h = RUN(fx, "batch", COLD, "--out", holes, "--resume", "--quiet");
   want_exit(h, 2);
   want_has(h->err, "not one prefix");

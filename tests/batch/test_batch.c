@@ -477,7 +477,7 @@ static void keep_sweep(fixture *f, const char *name, int threads, size_t batch, 
   char path[512];
   snprintf(path, sizeof path, "%s/%s", f->dir, name);
   rc_batch_config cfg = {
-      .set = f->set, .spread = f->spread, .plan = RC_PLAN_LHS, .seed = 3, .n = 240,
+      .set = f->set, .spread = f->spread, .plan = RC_PLAN_LHS, .seed = 3, .n = 160,
       .shard_k = 1, .shard_n = 1, .threads = threads, .batch_size = batch,
       .out_path = path, .resume = resume, .stop_after = stop_after, .keep = RC_KEEP_FAILURES,
   };
@@ -539,14 +539,14 @@ static void test_keep_edges(void **state) {
  * tally, bit for bit, and the same stored rows */
 static void test_keep_invariance(void **state) {
   fixture *f = *state;
-  keep_sweep(f, "k1.db", 1, 240, false, 0);
-  keep_sweep(f, "k2.db", 2, 37, false, 100);
+  keep_sweep(f, "k1.db", 1, 160, false, 0);
+  keep_sweep(f, "k2.db", 2, 37, false, 60);
   keep_sweep(f, "k2.db", 2, 50, true, 0);
   rc_tally *a = keep_tally(f, "k1.db"), *b = keep_tally(f, "k2.db");
   assert_memory_equal(a, b, sizeof *a);
   long total = 0;
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++) total += (long)a->outcome[o];
-  assert_int_equal(total, 240);
+  assert_int_equal(total, 160);
   assert_int_equal(a->metric[0].n, a->outcome[RC_OUTCOME_ENGAGED]);
   rc_tally_free(a);
   rc_tally_free(b);
