@@ -599,7 +599,10 @@ static void test_keep_failures_kill9(void **state) {
   free(done);
   rc_cmd *r = RUN(fx, "batch", COLD, "--out", part, "--resume", "--threads", "2", "--quiet");
   want_exit(r, 0);
-  want_same(keep_content(full), keep_content(part), "tally and rows after kill -9 and --resume");
+  char *kf = keep_content(full), *kp = keep_content(part);
+  want_same(kf, kp, "tally and rows after kill -9 and --resume");
+  free(kf);
+  free(kp);
   want_same(RUN(fx, "export", full, "--csv", "--table", "summary")->out,
             RUN(fx, "export", part, "--csv", "--table", "summary")->out, "summary");
 }
