@@ -823,6 +823,355 @@ static void test_p4_engage_interpolated(void **state) {
   free(m);
 }
 
+/* ---- rare arms of the stick rule, the contacts, RETURN and the sync ---- */
+
+/* one bare plant step (events returned) */
+static rc_outcome pstep(const rc_model *m, rc_plant *s, rc_plant_events *ev, double t, double F,
+                        double w_cc, double z) {
+  rc_plant_input in = {t, F, w_cc, 0.0, z};
+  return rc_plant_step(m, s, &in, ev);
+}
+
+/* below neutral the detent force is that of neutral (L(x) uses max(x, 0)) */
+static void test_btl_below_neutral(void **state) {
+  (void)state;
+  rc_model *m = rc_fixture_model(RC_THESIS, NULL, 0);
+  assert_close(rc_btl(m, -1e-3), 1.2, 1e-12);
+  assert_close(rc_btl(m, -1e-3), rc_btl(m, 0.0), 0.0);
+  free(m);
+}
+
+/* the stick rule of SPEC 3.1 in each direction, in RETURN above x_ring (no
+ * detent there, any force sign allowed): F_fric_c = 50 N, M = 0.5 kg, so
+ * Coulomb alone changes v by 0.001 m/s per step */
+static void test_coulomb_reversal_arms(void **state) {
+  (void)state;
+  const char *sets[] = {"synchronizer.F_fric_c=50 N", "clutch_drag.model=none"};
+  rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
+  rc_plant s;
+  rc_plant_events ev;
+  const double sg[2] = {1.0, -1.0};
+  for (int i = 0; i < 2; i++) {
+    /* (a) moving at +-0.0105 m/s, no force: 10 steps of -+0.001, then the
+     * 11th would reverse it by Coulomb alone: v = 0 exactly, and it stays */
+    rc_plant_reset(m, &s);
+    s.phase = RC_PHASE_RETURN;
+    s.x = 3.0e-3;
+    s.x_ret_max = 1.0;
+    s.v = sg[i] * 0.0105;
+    for (int k = 0; k < 30; k++) {
+      double v0 = s.v;
+      pstep(m, &s, &ev, k * dt, 0.0, 200.0, 0.0);
+      assert_int_equal(s.phase, RC_PHASE_RETURN);
+      assert_true(sg[i] * s.v >= 0.0); /* never reversed */
+      if (k < 10) assert_close(s.v, v0 - sg[i] * 0.001, 1e-15);
+      if (k >= 10) assert_close(s.v, 0.0, 0.0);
+    }
+    /* sum of the ten speeds: 10 * 0.0105 - 0.001 * 55 = 0.05 m/s over dt */
+    assert_close(s.x, 3.0e-3 + sg[i] * 0.05 * dt, 1e-15);
+  }
+  /* (b) v = +2e-4 m/s against F = -30 N: the force alone would reverse it
+   * within the step (v_free < 0) but cannot beat the 50 N of static friction:
+   * v = 0, and it stays put */
+  rc_plant_reset(m, &s);
+  s.phase = RC_PHASE_RETURN;
+  s.x = 3.0e-3;
+  s.x_ret_max = 1.0;
+  s.v = 2e-4;
+  for (int k = 0; k < 5; k++) {
+    pstep(m, &s, &ev, k * dt, -30.0, 200.0, 0.0);
+    assert_close(s.v, 0.0, 0.0);
+  }
+  assert_close(s.x, 3.0e-3, 0.0);
+  /* (c) the same against F = -80 N > 50 N: it reverses, the first step with
+   * Coulomb against the old direction, v + (F - F_c)/M dt = -2.4e-3 m/s, then
+   * kinetic friction against the new one, (F + F_c)/M = -60 m/s^2 */
+  s.v = 2e-4;
+  pstep(m, &s, &ev, 0.0, -80.0, 200.0, 0.0);
+  assert_close(s.v, 2e-4 + (-80.0 - 50.0) / M * dt, 1e-15);
+  for (int k = 1; k < 5; k++) {
+    double v0 = s.v;
+    pstep(m, &s, &ev, k * dt, -80.0, 200.0, 0.0);
+    assert_close(s.v - v0, (-80.0 + 50.0) / M * dt, 1e-15);
+  }
+  /* (d) a positive force in RETURN above x_ring keeps RETURN (P1 only below
+   * x_ring) and pushes the sleeve forward up to x_ret_max, where it is held */
+  rc_plant_reset(m, &s);
+  s.phase = RC_PHASE_RETURN;
+  s.x = 3.0e-3;
+  s.x_ret_max = 3.0e-3 + 1e-7;
+  for (int k = 0; k < 20; k++) {
+    pstep(m, &s, &ev, k * dt, 100.0, 200.0, 0.0);
+    assert_int_equal(s.phase, RC_PHASE_RETURN);
+    assert_true(s.x <= s.x_ret_max);
+  }
+  /* (100 - 50)/M = 100 m/s^2: x_n - x_0 = 100 dt^2 n(n+1)/2 passes 1e-7 m at n = 4 */
+  assert_close(s.x, 3.0e-3 + 1e-7, 0.0);
+  assert_close(s.v, 0.0, 0.0);
+  free(m);
+}
+
+/* a negative force in NEUTRAL does nothing: the sleeve is at its stop */
+static void test_neutral_negative_force(void **state) {
+  (void)state;
+  rc_model *m = rc_fixture_model(RC_THESIS, NULL, 0);
+  rc_plant s;
+  rc_plant_events ev;
+  rc_plant_reset(m, &s);
+  for (int k = 0; k < 10; k++) {
+    assert_int_equal(pstep(m, &s, &ev, k * dt, -50.0, 200.0, 0.0), RC_OUTCOME_NONE);
+    assert_int_equal(ev.n_switch, 0);
+  }
+  assert_int_equal(s.phase, RC_PHASE_NEUTRAL);
+  assert_close(s.x, 0.0, 0.0);
+  assert_close(s.v, 0.0, 0.0);
+  free(m);
+}
+
+/* ENGAGED (command: neutral starts there) holds the sleeve at x_in and the
+ * gear locked to it, whatever non-negative force and w_cc */
+static void test_engaged_holds(void **state) {
+  (void)state;
+  const char *sets[] = {"scenario.command=neutral"};
+  rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
+  rc_plant s;
+  rc_plant_events ev;
+  rc_plant_reset(m, &s);
+  assert_int_equal(s.phase, RC_PHASE_ENGAGED);
+  const double Fs[] = {0.0, 50.0}, w_cc[] = {w_rpm(2000), w_rpm(2100)};
+  for (int k = 0; k < 4; k++) {
+    assert_int_equal(pstep(m, &s, &ev, k * dt, Fs[k % 2], w_cc[k / 2], 0.0), RC_OUTCOME_NONE);
+    assert_int_equal(s.phase, RC_PHASE_ENGAGED);
+    assert_close(s.x, 8.0e-3, 0.0);
+    assert_close(s.v, 0.0, 0.0);
+    assert_close(s.w_tg, w_cc[k / 2] / 1.41, 1e-12);
+  }
+  free(m);
+}
+
+/* P2 without force (enforce_blocking off): no axial force, no cone torque, no
+ * early unblocking; with the drags off the gear keeps its speed */
+static void test_p2_no_force(void **state) {
+  (void)state;
+  const char *sets[] = {"synchronizer.enforce_blocking=false", "clutch_drag.model=none"};
+  rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
+  rc_plant s;
+  rc_plant_events ev;
+  rc_plant_reset(m, &s);
+  s.phase = RC_PHASE_P2;
+  s.x = 2.5e-3;
+  double w0 = s.w_tg;
+  assert_close(w0, w_rpm(1400) / 2.23, 1e-12);
+  for (int k = 0; k < 100; k++) {
+    assert_int_equal(pstep(m, &s, &ev, k * dt, 0.0, w_rpm(2000), 0.0), RC_OUTCOME_NONE);
+    assert_false(ev.blocking);
+    assert_close(s.T_cone, 0.0, 0.0);
+  }
+  assert_int_equal(s.phase, RC_PHASE_P2);
+  assert_close(s.w_tg, w0, 0.0);
+  /* and 100 N unblocks at once: T_I = 4.26 N m > T_c = 0.09 100 R_c/sin = 2.65 N m */
+  assert_int_equal(pstep(m, &s, &ev, 0.001, 100.0, w_rpm(2000), 0.0), RC_OUTCOME_EARLY_UNBLOCK);
+  free(m);
+}
+
+/* P2 with a tiny delta_sync (1e-9 rad/s): the sync is found where the slip
+ * changes sign, located inside the step. Drags off, F = 140 N: the slip falls
+ * linearly, so t_P2 = head + J |dw_e|/T_c exactly (T_c = 0.09 140 R_c/sin(8 deg)),
+ * in the downshift (slip > 0, the gear is sped up) and the upshift (slip < 0).
+ * The default band of 0.5 rad/s ends P2 J 0.5/T_c (3 ms) earlier. */
+#define RC_UP_SINGLE_PI RC_SOURCE_DIR "/params/scenarios/upshift_2_3_single_pi.yaml"
+static void check_p2_crossing(const char *file, double J, double w_sl) {
+  const char *sets[] = {FLAT_FORCE("2e5"), "synchronizer.delta_sync=1e-9"};
+  rows t;
+  rc_result r = run_traced(file, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  double T_c = 0.09 * 140.0 * cone_arm();
+  long e = first_row(&t, RC_PHASE_P2);
+  assert_true(e > 0);
+  double head = t.r[e].t - r.t_p1, dw_e = w_sl - t.r[e].w_tg;
+  assert_true(head >= 0.0 && head <= dt);
+  assert_close(r.t_p2, head + J * fabs(dw_e) / T_c, 1e-9);
+  /* at the switch the gear is at the sleeve's speed */
+  long p3 = first_row(&t, RC_PHASE_P3);
+  assert_true(p3 > e);
+  assert_close(t.r[p3].w_tg, w_sl, 1e-9);
+  free(t.r);
+  /* the band: 0.5 rad/s before the crossing */
+  const char *band[] = {FLAT_FORCE("2e5")};
+  rc_result r5 = run_traced(file, band, RC_NSETS(band), 2e-3, &t);
+  free(t.r);
+  assert_close(r.t_p2 - r5.t_p2, J * 0.5 / T_c, 2 * dt);
+}
+
+static void test_p2_sync_at_crossing(void **state) {
+  (void)state;
+  check_p2_crossing(RC_SINGLE_PI, J_eq_2, w_rpm(2000) / 1.41);
+  double J_eq_3 = 0.0023 + 0.105 / (1.41 * 1.41);
+  check_p2_crossing(RC_UP_SINGLE_PI, J_eq_3, w_rpm(3000) / 2.23);
+}
+
+/* fly_desync with the ring turning alone (ring_turns_gear false): the gear is
+ * at w_sl when FLY starts and the residual cone torque, signed by the slip,
+ * is zero at zero slip: the gear stays exactly at w_sl through FLY (a torque
+ * of mu F_res R_c/sin = 0.53 N m would move it 0.24 mrad/s per step) */
+static void test_fly_desync_ring_alone(void **state) {
+  (void)state;
+  const char *sets[] = {FLAT_FORCE("2e5"), "synchronizer.fly_desync=true",
+                        "synchronizer.ring_turns_gear=false", "synchronizer.F_res=20 N"};
+  rows t;
+  rc_result r = run_traced(RC_SINGLE_PI, sets, RC_NSETS(sets), 2e-3, &t);
+  assert_int_equal(r.outcome, RC_OUTCOME_ENGAGED);
+  int n = 0;
+  for (long k = 0; k < t.n; k++)
+    if (t.r[k].phase == RC_PHASE_FLY) {
+      assert_close(t.r[k].w_tg, t.r[k].w_sl, 0.0);
+      n++;
+    }
+  assert_true(n > 10);
+  free(t.r);
+}
+
+/* a gear running ahead (fly_desync: 20 rad/s faster than the sleeve, z = 3 mm,
+ * the direction it must turn) needs no push: at x_gear u = v tan(beta) -
+ * (w_tg - w_sl) R_sl = 0.2 - 1.0 < 0, no impact; the contact opens, the gear
+ * turns the arc s_req = z - clearance = 1.8 mm on its own at 1 m/s, 1.8 ms,
+ * and locks in with w_lockin = 20 rad/s; no normal force at any step; the
+ * sleeve keeps 0.2 m/s (no force, no friction) and engages 4 mm / 0.2 m/s
+ * = 20 ms after reaching x_gear (plus the rest of that step: P4 starts from
+ * x_gear at the next step) */
+static void test_p4_gear_runs_ahead(void **state) {
+  (void)state;
+  const char *sets[] = {"synchronizer.fly_desync=true", "clutch_drag.model=none"};
+  rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
+  rc_plant s;
+  rc_plant_events ev;
+  rc_result r;
+  rc_metrics mx;
+  double w_sl = w_rpm(2000) / 1.41;
+  start_fly(m, &s, &mx, &r, 0.2);
+  s.w_tg = w_sl + 20.0;
+  /* x_gear - x = 1e-7 m of 2e-6 m per step: crossed at 0.05 dt */
+  pstep(m, &s, &ev, 0.0, 0.0, w_rpm(2000), 3e-3);
+  assert_int_equal(s.phase, RC_PHASE_P4);
+  double tb = ev.t_switch[0];
+  assert_close(tb, 0.05 * dt, 1e-12 * dt);
+  assert_close(s.v, 0.2, 0.0);
+  assert_close(s.w_tg, w_sl + 20.0, 0.0);
+  long k = 1, k_align = 0;
+  rc_outcome o = RC_OUTCOME_NONE;
+  for (; k < 100000 && o == RC_OUTCOME_NONE; k++) {
+    o = pstep(m, &s, &ev, k * dt, 0.0, w_rpm(2000), 3e-3);
+    assert_close(s.N, 0.0, 0.0);
+    if (o == RC_OUTCOME_NONE) assert_close(s.v, 0.2, 1e-15);
+    if (ev.lockin) {
+      k_align = k;
+      assert_close(ev.w_lockin, 20.0, 1e-12);
+      /* the sleeve is where it got to (x_gear + 0.2 m/s k dt: P4 starts from
+       * x_gear at the next step), not put on the chamfer tip */
+      assert_close(s.x, 4e-3 + 0.2 * k * dt, 1e-15);
+    }
+  }
+  assert_int_equal(o, RC_OUTCOME_ENGAGED);
+  /* q grows 1.0 m/s * dt = 1e-5 m per step: 180 steps for 1.8 mm */
+  assert_true(labs(k_align - 180) <= 1);
+  assert_close(s.t_event, tb + to_grid(tb) + 4e-3 / 0.2, 1e-12);
+  assert_close(s.t_event, tb + 4e-3 / 0.2, T_GRID);
+  free(m);
+}
+
+/* P3 with the contact open (the ring, turning alone, runs 10 rad/s ahead of
+ * the sleeve, no force): the ring turns the arc s_req = (x_ring_free - x_ring)
+ * tan(beta) = 1 mm by itself at 0.5 m/s, so FLY starts at 2 ms, located by the
+ * arc (not by x), with the sleeve still at x_ring */
+static void test_p3_open_ring_runs_ahead(void **state) {
+  (void)state;
+  const char *sets[] = {"synchronizer.ring_turns_gear=false", "clutch_drag.model=none"};
+  rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
+  rc_plant s;
+  rc_plant_events ev;
+  double w_sl = w_rpm(2000) / 1.41;
+  rc_plant_reset(m, &s);
+  s.phase = RC_PHASE_P3;
+  s.synced = true;
+  s.x = s.x_start = 2.5e-3;
+  s.s_req = 1e-3;
+  s.q = 0.0;
+  s.d = 1;
+  s.contact = false;
+  s.w_ring = w_sl + 10.0;
+  s.w_tg = w_sl;
+  long k = 0;
+  for (; k < 1000 && s.phase == RC_PHASE_P3; k++) pstep(m, &s, &ev, k * dt, 0.0, w_rpm(2000), 0.0);
+  assert_int_equal(s.phase, RC_PHASE_FLY);
+  assert_int_equal(ev.n_switch, 1);
+  assert_int_equal(ev.from[0], RC_PHASE_P3);
+  assert_close(ev.t_switch[0], 1e-3 / 0.5, 1e-9 * dt);
+  assert_close(s.x, 2.5e-3, 0.0);
+  assert_close(s.w_tg, w_sl, 0.0);
+  free(m);
+}
+
+/* a negative force in P1 (not synchronized) returns the sleeve with the gear
+ * free: it runs under its drag alone (T_d0 = 0.01 N m: -T_d0/J_eq per second),
+ * and the sleeve, under -10 N and the detent (y_max = 0: 1.2 N), reaches
+ * neutral by the Euler scheme at -22.4 m/s^2 from 1 mm; back in NEUTRAL the
+ * run goes on (command engage: no outcome) */
+static void test_return_from_p1(void **state) {
+  (void)state;
+  const char *sets[] = {"synchronizer.y_max=0", "clutch_drag.model=none", "clutch_drag.T_d0=0.01"};
+  rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
+  rc_plant s;
+  rc_plant_events ev;
+  rc_plant_reset(m, &s);
+  s.phase = RC_PHASE_P1;
+  s.x = 1e-3;
+  const double t0 = 0.01;
+  assert_int_equal(pstep(m, &s, &ev, t0, -10.0, w_rpm(2000), 0.0), RC_OUTCOME_NONE);
+  assert_int_equal(s.phase, RC_PHASE_RETURN);
+  assert_false(s.gear_locked);
+  long k = 1;
+  rc_outcome o = RC_OUTCOME_NONE;
+  for (; k < 10000 && s.phase == RC_PHASE_RETURN; k++) {
+    double w0 = s.w_tg;
+    o = pstep(m, &s, &ev, t0 + k * dt, -10.0, w_rpm(2000), 0.0);
+    if (s.phase == RC_PHASE_RETURN) assert_close(s.w_tg - w0, -0.01 / J_eq_2 * dt, 1e-13);
+  }
+  assert_int_equal(o, RC_OUTCOME_NONE);
+  assert_int_equal(s.phase, RC_PHASE_NEUTRAL);
+  assert_close(s.x, 0.0, 0.0);
+  assert_close(s.v, 0.0, 0.0);
+  assert_false(s.synced);
+  double a = (10.0 + 1.2) / M;
+  assert_close(ev.t_switch[0], t0 + euler_time(0.0, a, 1e-3), 1e-12);
+  assert_close(ev.t_switch[0], t0 + sqrt(2 * 1e-3 / a), T_GRID);
+  free(m);
+}
+
+/* a negative force while indexing (P4, not aligned) returns with the gear
+ * free: it keeps the speed the clash gave it (drags off), not w_sl */
+static void test_return_from_indexing(void **state) {
+  (void)state;
+  const char *sets[] = {"clutch_drag.model=none"};
+  rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
+  rc_plant s;
+  rc_plant_events ev;
+  rc_result r;
+  rc_metrics mx;
+  double w_sl = w_rpm(2000) / 1.41;
+  start_fly(m, &s, &mx, &r, 0.5);
+  pstep(m, &s, &ev, 0.0, 0.0, w_rpm(2000), 3e-3);
+  assert_int_equal(s.phase, RC_PHASE_P4);
+  assert_false(s.aligned);
+  double w_clash = s.w_tg;
+  assert_true(w_clash - w_sl > 0.1); /* the clash pushed the gear on, z > 0 */
+  pstep(m, &s, &ev, dt, -10.0, w_rpm(2000), 3e-3);
+  assert_int_equal(s.phase, RC_PHASE_RETURN);
+  assert_false(s.gear_locked);
+  for (int k = 2; k < 20; k++) pstep(m, &s, &ev, k * dt, -10.0, w_rpm(2000), 3e-3);
+  assert_close(s.w_tg, w_clash, 0.0);
+  free(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_p1_constant_force),
@@ -850,6 +1199,17 @@ int main(void) {
       cmocka_unit_test(test_return_gear_free_run),
       cmocka_unit_test(test_p1_detent_back_to_neutral),
       cmocka_unit_test(test_p4_engage_interpolated),
+      cmocka_unit_test(test_btl_below_neutral),
+      cmocka_unit_test(test_coulomb_reversal_arms),
+      cmocka_unit_test(test_neutral_negative_force),
+      cmocka_unit_test(test_engaged_holds),
+      cmocka_unit_test(test_p2_no_force),
+      cmocka_unit_test(test_p2_sync_at_crossing),
+      cmocka_unit_test(test_fly_desync_ring_alone),
+      cmocka_unit_test(test_p4_gear_runs_ahead),
+      cmocka_unit_test(test_p3_open_ring_runs_ahead),
+      cmocka_unit_test(test_return_from_p1),
+      cmocka_unit_test(test_return_from_indexing),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
