@@ -433,6 +433,40 @@ static void test_t_max_from_command(void **state) {
   assert_close(r.t_end, 0.15, 1e-9);
 }
 
+/* still in P4 when t_max passes: BLOCKOUT (SPEC 7), at t_cmd + t_max. The
+ * nominal downshift at z = 2 mm reaches x_gear at tb4 and indexes for t_p4 >
+ * 1 ms; with t_max 0.5 ms past tb4 the run ends in P4 */
+static void test_t_max_in_p4_is_blockout(void **state) {
+  (void)state;
+  rc_result r0 = run_file(RC_DOWNSHIFT, NULL, 0, 2.0);
+  assert_int_equal(r0.outcome, RC_OUTCOME_ENGAGED);
+  assert_true(r0.t_p4 > 1e-3);
+  double tb4 = r0.t_p1 + r0.t_p2 + r0.t_p3 + r0.t_fly; /* from the command */
+  char t_max[64];
+  snprintf(t_max, sizeof t_max, "solver.t_max=%.17g", tb4 + 0.5e-3);
+  const char *sets[] = {t_max};
+  rc_result r = run_file(RC_DOWNSHIFT, sets, RC_NSETS(sets), 2.0);
+  assert_int_equal(r.outcome, RC_OUTCOME_BLOCKOUT);
+  assert_close(r.t_end - r.t_command, tb4 + 0.5e-3, dt);
+}
+
+/* a trace without a row function writes nothing and changes nothing */
+static void test_trace_without_function(void **state) {
+  (void)state;
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, NULL, 0);
+  rc_data *d = new_data();
+  rc_inputs in = rc_inputs_nominal(m);
+  rc_trace tr = {NULL, NULL};
+  trace_rows = 0;
+  assert_int_equal(rc_run(m, &in, d, &tr), RC_OUTCOME_ENGAGED);
+  rc_result a = d->res;
+  rc_run(m, &in, d, NULL);
+  assert_int_equal(trace_rows, 0);
+  assert_true(a.t_engage == d->res.t_engage && a.steps == d->res.steps);
+  free(d);
+  free(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_default_scenarios_engage),
@@ -450,6 +484,8 @@ int main(void) {
       cmocka_unit_test(test_trace),
       cmocka_unit_test(test_trace_columns),
       cmocka_unit_test(test_t_max_from_command),
+      cmocka_unit_test(test_t_max_in_p4_is_blockout),
+      cmocka_unit_test(test_trace_without_function),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
