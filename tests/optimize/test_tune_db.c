@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "optimize/rc_tune_db.h"
+#include "optimize/rc_tune_run.h"
 #include "util/rc_cli_fixture.h"
 #include "util/rc_tune_problem.h"
 
@@ -190,10 +191,137 @@ static void test_db_next_to_sweep(void **state) {
   rc_problem_free(pb);
 }
 
+/* ---- constraints, the front, a failed run's status, refusals at create ---- */
+
+/* the problem of rc_tune_problem.h with one constraint, v_ring p99 <= 0.5 m/s */
+static rc_problem *rc_problem_con(rc_fx *fx) {
+  rc_problem *pb = calloc(1, sizeof *pb);
+  assert_non_null(pb);
+  pb->set = malloc(sizeof *pb->set);
+  assert_non_null(pb->set);
+  char text[4096];
+  snprintf(text, sizeof text,
+           "base: %s\n"
+           "spread:\n"
+           "  scenario.z: uniform(-pitch/2, pitch/2)\n"
+           "tune:\n"
+           "  samples: 6\n"
+           "  validation: {samples: 8}\n"
+           "  constraints:\n"
+           "    v_ring: {p99: 500 mm/s}\n"
+           "  tunables:\n"
+           "    controller.presync.Kp: {lower: 10, upper: 300}\n",
+           RC_DOWNSHIFT_FILE);
+  snprintf(pb->path, sizeof pb->path, "%s", fx_write(fx, "con.yaml", text));
+  rc_status st = rc_params_load(pb->path, NULL, 0, pb->set, &pb->diag);
+  if (st == RC_OK) st = rc_spread_load(pb->path, NULL, 0, pb->set, &pb->sp, &pb->diag);
+  if (st == RC_OK) st = rc_tune_spec_read(pb->path, &pb->spec, &pb->diag);
+  if (st == RC_OK) st = rc_tune_spec_resolve(&pb->spec, pb->set, &pb->sp, &pb->diag);
+  if (st != RC_OK) print_error("%s\n", pb->diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(pb->spec.n_con, 1);
+  return pb;
+}
+
+/* figures with constraint value v (bound 0.5 m/s: margin 0.5 - v, ok v <= 0.5) */
+static rc_tune_figures rc_con_figures(int n, double objective, double v) {
+  rc_tune_figures f;
+  memset(&f, 0, sizeof f);
+  f.n = n;
+  f.objective = objective;
+  f.mean_t_engage = f.p95_t_engage = 0.2;
+  f.n_con = 1;
+  f.con_value[0] = v;
+  f.con_margin[0] = 0.5 - v;
+  f.con_ok[0] = v <= 0.5;
+  f.con_all_ok = f.con_ok[0];
+  return f;
+}
+
+static void test_db_constraints_front_status(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_con(fx);
+  const char *path = fx_path(fx, "c.db");
+  fx_path(fx, "c.db-wal");
+  fx_path(fx, "c.db-shm");
+  rc_tune_db *db = NULL;
+  assert_int_equal(rc_tune_db_create(path, pb->path, "ISRES+COBYLA", &pb->spec, &db, &pb->diag),
+                   RC_OK);
+  rc_tune_figures f[4] = {rc_con_figures(6, 0.3, 0.625), rc_con_figures(6, 0.25, 0.375),
+                          rc_con_figures(8, 0.3, 0.75), rc_con_figures(8, 0.25, NAN)};
+  double tuned = 120.0;
+  assert_int_equal(rc_tune_db_finish(db, &tuned, &f[0], &f[1], &f[2], &f[3], "done", &pb->diag),
+                   RC_OK);
+  /* the front: the start (no bound, no overlay) and two tightened bounds */
+  rc_tune_front_point pts[2];
+  memset(pts, 0, sizeof pts);
+  pts[0].bound = 0.4;
+  pts[0].in = rc_con_figures(6, 0.26, 0.375);
+  pts[0].val = rc_con_figures(8, 0.27, 0.5);
+  snprintf(pts[0].overlay, sizeof pts[0].overlay, "front_1.yaml");
+  pts[1].bound = 0.25;
+  pts[1].in = rc_con_figures(6, 0.28, 0.25);
+  pts[1].in.con_all_ok = false;
+  pts[1].val = rc_con_figures(8, 0.29, 0.125);
+  snprintf(pts[1].overlay, sizeof pts[1].overlay, "front_2.yaml");
+  assert_int_equal(rc_tune_db_front(db, &pb->spec, 0, &f[0], &f[2], pts, 2, &pb->diag), RC_OK);
+  /* a later failure sets the status alone */
+  assert_int_equal(rc_tune_db_set_status(db, "failed", &pb->diag), RC_OK);
+  rc_tune_db_close(db);
+  /* without --db there is nothing to write */
+  assert_int_equal(rc_tune_db_set_status(NULL, "failed", &pb->diag), RC_OK);
+  assert_int_equal(rc_tune_db_front(NULL, &pb->spec, 0, &f[0], &f[2], pts, 2, &pb->diag), RC_OK);
+
+  sqlite3 *s = NULL;
+  char buf[2048];
+  assert_int_equal(sqlite3_open_v2(path, &s, SQLITE_OPEN_READONLY, NULL), SQLITE_OK);
+  assert_string_equal(rc_sql_columns(s, "tune_constraints", buf, sizeof buf),
+                      "idx INTEGER, metric TEXT, stat TEXT, unit TEXT, bound REAL, bound_text "
+                      "TEXT, sample_set TEXT, gains TEXT, value REAL, margin REAL, ok INTEGER");
+  /* four rows of constraint 0, in SI (500 mm/s is 0.5 m/s); NaN is NULL */
+  assert_string_equal(rc_sql_text(s, "SELECT group_concat(idx || ':' || metric || ':' || stat || "
+                                     "':' || unit || ':' || bound || ':' || bound_text || ':' || "
+                                     "sample_set || '/' || gains || ':' || ifnull(value, 'null') "
+                                     "|| ':' || ifnull(margin, 'null') || ':' || ok, ' ') FROM "
+                                     "tune_constraints",
+                                  buf, sizeof buf),
+                      "0:v_ring:p99:m/s:0.5:500 mm/s:in_sample/before:0.625:-0.125:0 "
+                      "0:v_ring:p99:m/s:0.5:500 mm/s:in_sample/after:0.375:0.125:1 "
+                      "0:v_ring:p99:m/s:0.5:500 mm/s:validation/before:0.75:-0.25:0 "
+                      "0:v_ring:p99:m/s:0.5:500 mm/s:validation/after:null:null:0");
+  assert_string_equal(rc_sql_text(s, "SELECT group_concat(ifnull(bound, 'null') || '/' || "
+                                     "objective || '/' || value || '/' || val_objective || '/' || "
+                                     "val_value || '/' || feasible || '/' || ifnull(overlay, "
+                                     "'null'), ' ') FROM tune_front ORDER BY i",
+                                  buf, sizeof buf),
+                      "null/0.3/0.625/0.3/0.75/0/null 0.4/0.26/0.375/0.27/0.5/1/front_1.yaml "
+                      "0.25/0.28/0.25/0.29/0.125/0/front_2.yaml");
+  assert_string_equal(rc_sql_text(s, "SELECT status FROM tune_run", buf, sizeof buf), "failed");
+  assert_true(strlen(rc_sql_text(s, "SELECT finished FROM tune_run", buf, sizeof buf)) == 20);
+  sqlite3_close(s);
+
+  /* refusals before anything is created: a path too long, a missing folder */
+  char lng[1200];
+  memset(lng, 'a', sizeof lng - 1);
+  lng[sizeof lng - 1] = '\0';
+  assert_int_equal(rc_tune_db_create(lng, pb->path, "BOBYQA", &pb->spec, &db, &pb->diag),
+                   RC_ERR_IO);
+  assert_null(db);
+  assert_non_null(strstr(pb->diag.msg, "path too long"));
+  const char *nodir = fx_path(fx, "no/such/dir.db");
+  assert_int_equal(rc_tune_db_create(nodir, pb->path, "BOBYQA", &pb->spec, &db, &pb->diag),
+                   RC_ERR_IO);
+  assert_null(db);
+  assert_non_null(strstr(pb->diag.msg, "cannot create"));
+  assert_non_null(strstr(pb->diag.msg, "no/such/dir.db: No such file or directory"));
+  rc_problem_free(pb);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_db_new, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_db_next_to_sweep, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_db_constraints_front_status, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
