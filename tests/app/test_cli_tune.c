@@ -489,6 +489,43 @@ static void test_ctrl_c(void **state) {
   want_exit(RUN(fx, "sim", out), 0);
 }
 
+/* the command-line options override the tune: section: seeds, validation size,
+ * maxtime; outputs derived from a .yml --out; the start line without --json;
+ * usage errors for two files and clashing outputs */
+static void test_options_override_file(void **state) {
+  rc_fx *fx = *state;
+  const char *file = tune_file(fx, "o.yaml", "");
+  const char *out = fx_path(fx, "tuned.yml");
+  const char *dcm = fx_path(fx, "tuned.dcm"), *hist = fx_path(fx, "tuned_history.csv");
+  rc_cmd *c = RUN(fx, "tune", file, "--out", out, "--seed", "5", "--validation-samples", "12",
+                  "--validation-seed", "9", "--maxtime", "600", "--maxeval", "3", "--json");
+  want_exit(c, 0);
+  const rc_jvalue *j = fx_json(fx, c->out);
+  const rc_jvalue *in = rc_json_member(rc_json_member(j, "in_sample"), "before");
+  const rc_jvalue *val = rc_json_member(rc_json_member(j, "validation"), "after");
+  assert_true(jnum(in, "seed") == 5 && jnum(in, "n") == 8);
+  assert_true(jnum(val, "seed") == 9 && jnum(val, "n") == 12);
+  assert_true(jnum(j, "evaluations") <= 3);
+  /* .yml is replaced like .yaml: tuned.dcm, tuned_history.csv */
+  assert_int_equal(access(out, R_OK), 0);
+  assert_int_equal(access(dcm, R_OK), 0);
+  assert_int_equal(access(hist, R_OK), 0);
+  /* without --json or --quiet the run starts with a line saying what it does */
+  c = RUN(fx, "tune", file, "--out", out, "--force", "--seed", "5", "--maxeval", "2");
+  want_exit(c, 0);
+  want_has(c->err, "railcal tune ");
+  want_has(c->err, ": 3 tunables, CRS2_LM+BOBYQA, mean of t_engage over 8 samples (");
+  want_has(c->err, ", seed 5), ");
+  /* usage */
+  c = RUN(fx, "tune", file, file);
+  want_exit(c, 2);
+  want_has(c->err, "one parameter file only ('");
+  c = RUN(fx, "tune", file, "--out", fx_path(fx, "x.yaml"), "--dcm", fx_path(fx, "x.yaml"));
+  want_exit(c, 2);
+  want_has(c->err, "--out, --dcm and --history must be three different files");
+  assert_int_not_equal(access(fx_path(fx, "x.yaml"), F_OK), 0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_help, fx_setup, fx_teardown),
@@ -499,6 +536,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_points, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_front, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_options_override_file, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
