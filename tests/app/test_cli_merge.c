@@ -241,11 +241,65 @@ static void test_merge_refusals(void **state) {
   assert_false(exists(out));
 }
 
+/* options, and the parameter file the summary is rebuilt from: two shards of a
+ * 20-sample sweep run with one plain and one spread override (both recorded in
+ * the run row and applied again to the file) */
+static void test_merge_options_and_params(void **state) {
+  rc_fx *fx = *state;
+  const char *a = fx_path(fx, "a.db"), *b = fx_path(fx, "b.db");
+  const char *shard[2] = {"1/2", "2/2"}, *db[2] = {a, b};
+  for (int k = 0; k < 2; k++)
+    want_exit(RUN(fx, "batch", SWEEP, "--samples", "20", "--shard", shard[k], "--set",
+                  "controller.presync.Kp=45", "--set", "spread.clutch_drag.mu_cd=±10%", "--out",
+                  db[k], "--quiet"),
+              0);
+  /* --params naming the sweep's own file: merged, its summary over all 20 */
+  const char *m = fx_path(fx, "m.db");
+  rc_cmd *c = RUN(fx, "merge", a, b, "--out", m, "--params", SWEEP);
+  want_exit(c, 0);
+  want_has(c->out, "railcal merge: 2 databases of");
+  want_has(c->out, "20 of 20 samples");
+  char tmp[64];
+  sql_text(m, "SELECT count(*) FROM samples", tmp, sizeof tmp);
+  assert_string_equal(tmp, "20");
+  /* another file: refused, it does not give the shards' parameters */
+  const char *out = fx_path(fx, "out.db");
+  c = RUN(fx, "merge", a, b, "--out", out, "--params", fx->thesis);
+  want_refusal(c, out, "no longer gives the effective parameters and spreads", fx->thesis);
+  /* a file that is not there */
+  const char *gone = fx_path(fx, "gone.yaml");
+  c = RUN(fx, "merge", a, b, "--out", out, "--params", gone);
+  want_refusal(c, out, "the sweep's parameter file is needed for the summary", "gone.yaml");
+  /* a run row without its parameter file needs --params */
+  sql_text(a, "UPDATE run SET param_file = NULL", tmp, sizeof tmp);
+  sql_text(b, "UPDATE run SET param_file = NULL", tmp, sizeof tmp);
+  c = RUN(fx, "merge", a, b, "--out", out);
+  want_exit(c, 2);
+  want_has(c->err, "records no parameter file: give it with --params");
+  want_has(c->err, a);
+  assert_false(exists(out));
+  /* options */
+  c = RUN(fx, "merge", "--help");
+  want_exit(c, 0);
+  want_has(c->out, "usage: railcal merge SHARD.db... --out MERGED.db");
+  c = RUN(fx, "merge", a, "--out");
+  want_exit(c, 2);
+  want_has(c->err, "railcal merge: --out needs a file name; see `railcal merge --help`");
+  c = RUN(fx, "merge", a, "--out", out, "--params");
+  want_exit(c, 2);
+  want_has(c->err, "--params needs a parameter file");
+  c = RUN(fx, "merge", a, "--bogus", "--out", out);
+  want_exit(c, 2);
+  want_has(c->err, "unknown option '--bogus'");
+  assert_false(exists(out));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_merge_equals_one_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_merge_partial, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_merge_refusals, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_merge_options_and_params, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
