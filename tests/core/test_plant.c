@@ -1172,6 +1172,35 @@ static void test_return_from_indexing(void **state) {
   free(m);
 }
 
+/* a P2 step that starts inside the sync band (a w_cc ramp can carry the
+ * sleeve into it between two steps: |dw0| = 0.4 rad/s < delta_sync = 0.5):
+ * synchronized at the start of the step, the friction segment ending at the
+ * slip it had, 0.4 rad/s, after no time */
+static void test_p2_starts_in_band(void **state) {
+  (void)state;
+  const char *sets[] = {"clutch_drag.model=none"};
+  rc_model *m = rc_fixture_model(RC_THESIS, sets, RC_NSETS(sets));
+  rc_plant s;
+  rc_plant_events ev;
+  double w_sl = w_rpm(2000) / 1.41;
+  rc_plant_reset(m, &s);
+  s.phase = RC_PHASE_P2;
+  s.x = 2.5e-3;
+  s.w_tg = w_sl - 0.4;
+  const double t = 0.05;
+  assert_int_equal(pstep(m, &s, &ev, t, 100.0, w_rpm(2000), 0.0), RC_OUTCOME_NONE);
+  assert_int_equal(s.phase, RC_PHASE_P3);
+  assert_int_equal(ev.n_switch, 1);
+  assert_int_equal(ev.from[0], RC_PHASE_P2);
+  assert_close(ev.t_switch[0], t, 0.0);
+  assert_true(ev.fric);
+  assert_close(ev.fric_dw0, 0.4, 1e-12);
+  assert_close(ev.fric_dw1, 0.4, 1e-12);
+  assert_close(ev.fric_h, 0.0, 0.0);
+  assert_close(s.w_tg, w_sl, 0.0);
+  free(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_p1_constant_force),
@@ -1210,6 +1239,7 @@ int main(void) {
       cmocka_unit_test(test_p3_open_ring_runs_ahead),
       cmocka_unit_test(test_return_from_p1),
       cmocka_unit_test(test_return_from_indexing),
+      cmocka_unit_test(test_p2_starts_in_band),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
