@@ -894,6 +894,18 @@ static void test_coulomb_reversal_arms(void **state) {
     pstep(m, &s, &ev, k * dt, -80.0, 200.0, 0.0);
     assert_close(s.v - v0, (-80.0 + 50.0) / M * dt, 1e-15);
   }
+  /* (c') the mirror, moving back at -2e-4 m/s: +30 N leaves it stopped, +80 N
+   * reverses it to +2.4e-3 m/s, then +60 m/s^2 */
+  s.v = -2e-4;
+  pstep(m, &s, &ev, 0.0, 30.0, 200.0, 0.0);
+  assert_close(s.v, 0.0, 0.0);
+  s.v = -2e-4;
+  pstep(m, &s, &ev, 0.0, 80.0, 200.0, 0.0);
+  assert_close(s.v, -2e-4 + (80.0 + 50.0) / M * dt, 1e-15);
+  double v1 = s.v;
+  pstep(m, &s, &ev, dt, 80.0, 200.0, 0.0);
+  assert_close(s.v - v1, (80.0 - 50.0) / M * dt, 1e-15);
+  assert_int_equal(s.phase, RC_PHASE_RETURN);
   /* (d) a positive force in RETURN above x_ring keeps RETURN (P1 only below
    * x_ring) and pushes the sleeve forward up to x_ret_max, where it is held */
   rc_plant_reset(m, &s);
