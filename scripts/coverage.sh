@@ -2,8 +2,8 @@
 # coverage.sh - line and branch coverage of the test suite, per file and per folder
 # (gcovr over a separate -O0 --coverage build in build-cov/; tests/ excluded).
 # Usage: scripts/coverage.sh [--check] [--html DIR]
-#   --check     exit 1 unless core/ has >= 98 % lines and >= 90 % branches and every
-#               other folder >= 90 % lines
+#   --check     exit 1 unless core/ has >= 98 % lines and >= 90 % branches, every
+#               other folder >= 90 % lines, and every test passed
 #   --html DIR  also write gcovr's HTML detail pages (one per source file) to DIR
 # Installs gcovr (Debian package) when it is missing.
 set -euo pipefail
@@ -40,8 +40,9 @@ cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Debug -DRAILCAL_LTO=OFF -DRAILCAL_SANI
       -DCMAKE_EXE_LINKER_FLAGS="--coverage" >/dev/null
 cmake --build "$build" -j "$(nproc)" >"$build/build.log" 2>&1 || { tail -30 "$build/build.log" >&2; exit 2; }
 find "$build" -name '*.gcda' -delete
+tests_failed=0
 ctest --test-dir "$build" -j "$(nproc)" --output-on-failure >"$build/ctest.log" 2>&1 ||
-  { grep -E 'Failed|Timeout|Exception' "$build/ctest.log" >&2; echo "coverage: tests fail (figures below still count them)" >&2; }
+  { tests_failed=1; grep -E 'Failed|Timeout|Exception' "$build/ctest.log" >&2; echo "coverage: tests fail (figures below still count them)" >&2; }
 
 # source folders only (tests/ and generated files out)
 filters=()
@@ -56,10 +57,11 @@ if [ -n "$html" ]; then
         --exclude-unreachable-branches --exclude-directories '.*/CMakeFiles/[0-9.]+' --html-details "$html/index.html" >/dev/null
 fi
 
-"$py" - "$build/coverage.json" "$check" <<'EOF'
+"$py" - "$build/coverage.json" "$check" "$tests_failed" "$build/ctest.log" <<'EOF'
 import json, sys
 data = json.load(open(sys.argv[1]))
 check = sys.argv[2] == "1"
+tests_failed = sys.argv[3] == "1"
 def pct(c, t):
     return 100.0 * c / t if t else 100.0
 folders = {}
@@ -85,8 +87,13 @@ for name, (lc, lt, bc, bt) in sorted(folders.items()):
     print(f"{name + '/':<34} {lt:>6} {lp:>6.1f}% {bt:>9} {bp:>8.1f}%  {want}: {'ok' if ok else 'BELOW'}")
 lc, lt, bc, bt = (sum(v[i] for v in folders.values()) for i in range(4))
 print(f"{'total':<34} {lt:>6} {pct(lc, lt):>6.1f}% {bt:>9} {pct(bc, bt):>8.1f}%")
+if tests_failed:
+    print(f"coverage: FAIL: the suite does not pass (see {sys.argv[4]})", file=sys.stderr)
 if fail:
-    print(f"coverage: below the threshold: {', '.join(f + '/' for f in fail)}", file=sys.stderr)
+    print(f"coverage: FAIL: below the threshold: {', '.join(f + '/' for f in fail)}", file=sys.stderr)
+if fail or tests_failed:
     if check:
         sys.exit(1)
+else:
+    print("coverage: PASS: every folder meets its threshold, every test passed")
 EOF
