@@ -917,7 +917,8 @@ static void test_coulomb_reversal_arms(void **state) {
     assert_int_equal(s.phase, RC_PHASE_RETURN);
     assert_true(s.x <= s.x_ret_max);
   }
-  /* (100 - 50)/M = 100 m/s^2: x_n - x_0 = 100 dt^2 n(n+1)/2 passes 1e-7 m at n = 4 */
+  /* (100 - 50)/M = 100 m/s^2: x_n - x_0 = 100 dt^2 n(n+1)/2 reaches 1e-7 m at n = 4;
+   * from there every step is clamped back (v = 0) */
   assert_close(s.x, 3.0e-3 + 1e-7, 0.0);
   assert_close(s.v, 0.0, 0.0);
   free(m);
