@@ -26,6 +26,7 @@ cleanup() {
   rm -rf "$T"
 }
 trap cleanup EXIT
+trap 'exit 1' INT TERM
 MPI="$MPIEXEC --oversubscribe --allow-run-as-root --mca btl self,vader"
 # as test_mpi.sh: Open MPI's own allocations are reported as leaks under ASan
 export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
