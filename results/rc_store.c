@@ -661,6 +661,22 @@ rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **
     st = rc_exists_fail(path, &sb, diag);
     goto cleanup;
   }
+  /* a -wal or -shm file without its database is what a killed run leaves when
+   * its database was deleted: SQLite would replay that old log into the new
+   * file, so refuse it instead of mixing two sweeps */
+  for (int k = 0; k < 2; k++) {
+    char side[4096];
+    const char *suffix = k == 0 ? "-wal" : "-shm";
+    int w = snprintf(side, sizeof side, "%s%s", path, suffix);
+    if (w > 0 && (size_t)w < sizeof side && lstat(side, &sb) == 0) {
+      st = rc_diag_fail(diag, RC_ERR_IO,
+                        "%s exists without its database %s: the log of an earlier database "
+                        "of that name (a killed run whose database was deleted); remove %s%s "
+                        "(rm %s-wal %s-shm) or write to another --out",
+                        side, path, path, suffix, path, path);
+      goto cleanup;
+    }
+  }
 
   /* the database is built under a temporary name and linked into place only
    * once its tables and run row are committed: a kill at any moment leaves

@@ -501,6 +501,36 @@ static void test_resume_not_prefix(void **state) {
   assert_has(t->diag.msg, "database is not a prefix");
 }
 
+/* a -wal (or -shm) left by a killed run whose database was deleted: create
+ * refuses it (SQLite would replay the old log into the new database) and leaves
+ * the leftover as it was; once it is removed, create works */
+static void test_create_leftover_wal(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH], side[RC_PATH + 8];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  const char *suffix[2] = {"-wal", "-shm"};
+  for (int k = 0; k < 2; k++) {
+    rc_tpath(t, k == 0 ? "w.db" : "s.db", path);
+    snprintf(side, sizeof side, "%s%s", path, suffix[k]);
+    FILE *f = fopen(side, "w");
+    assert_non_null(f);
+    fputs("old log", f);
+    fclose(f);
+    assert_int_equal(rc_store_create(path, &m, &s, &t->diag), RC_ERR_IO);
+    assert_null(s);
+    assert_has(t->diag.msg, side);
+    assert_has(t->diag.msg, "exists without its database");
+    struct stat sb;
+    assert_int_equal(stat(path, &sb), -1); /* no database made */
+    assert_int_equal(stat(side, &sb), 0);
+    assert_int_equal((int)sb.st_size, 7); /* the leftover untouched */
+    assert_int_equal(unlink(side), 0);
+    assert_int_equal(rc_store_create(path, &m, &s, &t->diag), RC_OK);
+    rc_store_close(s);
+  }
+}
+
 /* create never overwrites: not a database, not a file */
 static void test_create_existing(void **state) {
   rc_tdb *t = *state;
@@ -1245,6 +1275,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_resume_refusals, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_resume_not_prefix, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_create_existing, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_create_leftover_wal, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_not_railcal, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_append_out_of_order, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_nan_null, rc_tdb_setup, rc_tdb_teardown),
