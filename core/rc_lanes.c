@@ -1,7 +1,10 @@
-/* rc_lanes.c - W runs in lock step, refilled as they end. */
+/* rc_lanes.c - W runs in lock step, refilled as they end; the hot phase as
+ * vector arithmetic over the lanes. */
 #include "core/rc_lanes.h"
 
+#include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #define RC_ENGINE_NAME_(id, name) name,
 static const char *const rc_engine_names[RC_ENGINE_COUNT_] = {RC_ENGINES(RC_ENGINE_NAME_)};
@@ -20,34 +23,477 @@ int rc_engine_parse(const char *name) {
   return -1;
 }
 
+/* ---- the vector kernel: speed synchronization (P2) between controller samples ----
+ *
+ * A lane in P2 with its current held (no valve lookup due), no controller sample
+ * due and no n_max timer running out has a step of pure arithmetic: actuator lag,
+ * cone friction, clutch and other drag on the gear, one Euler step, the friction
+ * work and the peaks. That step is written below once more on vectors of lanes,
+ * operation for operation in the scalar step's order (rc_actuator_step,
+ * rc_plant_step's P2 path, rc_metrics_step), selects where the scalar code
+ * branches, so that each lane gets the scalar step's bits. The kernel computes a
+ * step for every lane first and checks, per lane, whether anything the scalar
+ * step would do differently happened (the phase ends, the ring gives way, the
+ * first blocking record, a negative force, a non-finite state, the signal table
+ * moves to its next segment); if so no lane takes the step, and the lanes that
+ * failed go back to the scalar step (rc_sim_step on their own rc_data) with the
+ * state they had before it. Bit-identity is thus by construction for the scalar
+ * steps and by identical arithmetic for the vector ones. */
+
+#if defined(__GNUC__) && !defined(RC_LANES_NO_VECTOR)
+#define RC_LANES_VECTOR 1
+#else
+#define RC_LANES_VECTOR 0
+#endif
+
+/* lanes per kernel group (one vector of doubles) */
+#define RC_VW 4
+#define RC_GROUPS ((RC_LANES_MAX + RC_VW - 1) / RC_VW)
+
+/* one group's lanes, structure of arrays: what the kernel reads and writes */
+typedef struct rc_p2_group {
+  /* state: plant, actuator, controller, metrics */
+  _Alignas(32) double kd[RC_VW];     /* plant step, as a double (exact) */
+  _Alignas(32) double budget[RC_VW]; /* steps before the n_max timer needs the scalar step */
+  _Alignas(32) double w_tg[RC_VW], p[RC_VW], F[RC_VW], T_cone[RC_VW], T_cd[RC_VW];
+  _Alignas(32) double I[RC_VW], I_last[RC_VW], p_last[RC_VW];
+  _Alignas(32) double ctrl_due[RC_VW], n_samples[RC_VW], v_est[RC_VW], x_m_prev[RC_VW];
+  _Alignas(32) double dw_m[RC_VW];
+  _Alignas(32) double F_peak[RC_VW], E_f[RC_VW], P_f_peak[RC_VW], t_override[RC_VW];
+  /* the lane's model: the constants of the step */
+  _Alignas(32) double dt[RC_VW], i_cg[RC_VW], i_tg[RC_VW], k_cd[RC_VW];
+  _Alignas(32) double F_fric_c[RC_VW], stribeck_k[RC_VW], S1[RC_VW], S2[RC_VW];
+  _Alignas(32) double S21[RC_VW], mu_solid[RC_VW], mu_v[RC_VW], mu_d[RC_VW];
+  _Alignas(32) double cone_arm[RC_VW], index_k[RC_VW], T_d0[RC_VW], c_d[RC_VW];
+  _Alignas(32) double J_eq[RC_VW], delta_sync[RC_VW], A_piston[RC_VW], lag[RC_VW];
+  _Alignas(32) double p_max[RC_VW];
+  /* controller in SYNC: sensing and the current ramp */
+  _Alignas(32) double n_ctrl[RC_VW], ctrl_dt[RC_VW], v_alpha[RC_VW], x_m[RC_VW];
+  _Alignas(32) double t_state[RC_VW], t_ramp[RC_VW], j_ramp_end[RC_VW];
+  _Alignas(32) double I_sync0[RC_VW], dI_sync[RC_VW], I_max[RC_VW];
+  /* w_cc on the segment of its table holding the lane's time, valid for t in
+   * [seg_a, seg_b): v0 + (t - t0)/den*dv, or the constant vc */
+  _Alignas(32) double seg_a[RC_VW], seg_b[RC_VW], seg_t0[RC_VW], seg_den[RC_VW];
+  _Alignas(32) double seg_v0[RC_VW], seg_dv[RC_VW], seg_vc[RC_VW];
+  /* the valve table on the segment holding |I|, valid for lo < |I| < hi:
+   * p0 + (|I| - I0)*dp/dI, or the constant pc */
+  _Alignas(32) double val_lo[RC_VW], val_hi[RC_VW], val_I0[RC_VW], val_p0[RC_VW];
+  _Alignas(32) double val_dp[RC_VW], val_dI[RC_VW], val_pc[RC_VW];
+  /* masks, all bits set for true */
+  _Alignas(32) long long seg_const[RC_VW], val_const[RC_VW], lag_on[RC_VW];
+  _Alignas(32) long long no_enforce[RC_VW], blocking_known[RC_VW], override_on[RC_VW];
+  _Alignas(32) long long ctrl_ok[RC_VW], dead[RC_VW];
+  /* bookkeeping of the scalar side, per lane */
+  long step0[RC_VW];      /* d->step when the lane entered */
+  long n_samples0[RC_VW]; /* its controller samples then */
+} rc_p2_group;
+
+static const long long rc_true = -1;
+
+/* the segment of signal s holding time t, as the kernel evaluates it: the
+ * interval of t over which rc_pwl_value takes the same branch and segment */
+static void rc_p2_segment(const rc_pwl *s, double t, rc_p2_group *g, int j) {
+  g->seg_const[j] = rc_true;
+  g->seg_t0[j] = 0.0, g->seg_den[j] = 1.0, g->seg_v0[j] = 0.0, g->seg_dv[j] = 0.0;
+  if (s->n == 1) {
+    g->seg_a[j] = -INFINITY, g->seg_b[j] = INFINITY, g->seg_vc[j] = s->v[0];
+    return;
+  }
+  const int n = s->n;
+  const double past_t0 = nextafter(s->t[0], INFINITY); /* the first t > t[0] */
+  if (t <= s->t[0]) {
+    g->seg_a[j] = -INFINITY, g->seg_b[j] = past_t0, g->seg_vc[j] = s->v[0];
+    return;
+  }
+  if (t >= s->t[n - 1]) {
+    g->seg_a[j] = s->t[n - 1] > s->t[0] ? s->t[n - 1] : past_t0;
+    g->seg_b[j] = INFINITY, g->seg_vc[j] = s->v[n - 1];
+    return;
+  }
+  /* the segment rc_pwl_value's search finds for t; valid while the search
+   * would find it again (t[i] <= t < t[i+1], t > t[0] for the first) */
+  int lo = 0, hi = n - 1;
+  while (hi - lo > 1) {
+    int mid = (lo + hi) / 2;
+    if (s->t[mid] <= t)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  const int i = lo;
+  for (int k = 0; k < n - 1; k++)
+    if (!(s->t[k] <= s->t[k + 1])) { /* not sorted: no segment, the step stays scalar */
+      g->seg_a[j] = INFINITY, g->seg_b[j] = -INFINITY, g->seg_vc[j] = 0.0;
+      return;
+    }
+  g->seg_const[j] = 0;
+  g->seg_a[j] = i == 0 ? past_t0 : s->t[i];
+  g->seg_b[j] = s->t[i + 1];
+  g->seg_t0[j] = s->t[i];
+  g->seg_den[j] = s->t[i + 1] - s->t[i];
+  g->seg_v0[j] = s->v[i];
+  g->seg_dv[j] = s->v[i + 1] - s->v[i];
+  g->seg_vc[j] = 0.0;
+}
+
+/* the valve table's segment for a current magnitude I_abs, as rc_valve_pressure
+ * evaluates it: the open interval (lo, hi) of magnitudes that take its branch */
+static void rc_p2_valve(const rc_model *m, double I_abs, rc_p2_group *g, int j) {
+  const double *tI = m->table_I, *tp = m->table_p;
+  const int n = m->n_table;
+  g->val_const[j] = rc_true;
+  g->val_I0[j] = 0.0, g->val_p0[j] = 0.0, g->val_dp[j] = 0.0, g->val_dI[j] = 1.0;
+  if (I_abs <= tI[0]) {
+    g->val_lo[j] = -INFINITY, g->val_hi[j] = nextafter(tI[0], INFINITY), g->val_pc[j] = tp[0];
+    return;
+  }
+  if (I_abs >= tI[n - 1]) {
+    double lo = nextafter(tI[n - 1], -INFINITY);
+    g->val_lo[j] = lo > tI[0] ? lo : tI[0], g->val_hi[j] = INFINITY, g->val_pc[j] = tp[n - 1];
+    return;
+  }
+  int i = 0;
+  while (I_abs > tI[i + 1]) i++;
+  /* the search ends at i for every magnitude above tI[0..i] and at most tI[i+1] */
+  double lo = tI[0];
+  for (int k = 1; k <= i; k++) lo = tI[k] > lo ? tI[k] : lo;
+  g->val_const[j] = 0;
+  g->val_lo[j] = lo;
+  g->val_hi[j] = i + 1 == n - 1 ? tI[n - 1] : nextafter(tI[i + 1], INFINITY);
+  g->val_I0[j] = tI[i], g->val_p0[j] = tp[i];
+  g->val_dp[j] = tp[i + 1] - tp[i], g->val_dI[j] = tI[i + 1] - tI[i];
+  g->val_pc[j] = 0.0;
+}
+
+/* rc_controller.c's clamp */
+static double rc_p2_clamp(double v, double lim) {
+  return v > lim ? lim : (v < -lim ? -lim : v);
+}
+
+/* can lane d take kernel steps from here? If so, load it into slot j */
+static bool rc_p2_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+  const rc_plant *s = &d->plant;
+  const rc_actuator *a = &d->act;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_P2 || s->gear_follows_trace) return false;
+  /* the controller: SYNC once commanded, without sensor noise; a sample in any
+   * other state leaves the kernel */
+  bool ctrl_ok = c->state == RC_CTRL_SYNC && c->commanded && !(m->sigma_x > 0.0);
+  if (!ctrl_ok && d->ctrl_due <= 0) return false;
+  /* dead time: only while the current stays what the line holds */
+  if (m->n_dead > 0) {
+    if (!(d->I == a->I_last)) return false;
+    for (int i = 0; i < m->n_dead; i++)
+      if (!(a->I_delay[i] == a->I_last)) return false;
+  }
+  long budget = -1;
+  if (c->commanded) {
+    /* the step from k runs while k + 1 - k_command < n_max */
+    budget = m->n_max + d->k_command - d->step - 1;
+    if (budget <= 0) return false;
+  }
+  g->kd[j] = (double)d->step;
+  g->budget[j] = budget < 0 ? INFINITY : (double)budget;
+  g->step0[j] = d->step;
+  g->n_samples0[j] = c->n_samples;
+  g->w_tg[j] = s->w_tg, g->p[j] = a->p, g->F[j] = d->F;
+  g->T_cone[j] = s->T_cone, g->T_cd[j] = s->T_cd;
+  g->I[j] = d->I, g->I_last[j] = a->I_last, g->p_last[j] = a->p_last;
+  g->ctrl_due[j] = d->ctrl_due, g->n_samples[j] = (double)c->n_samples;
+  g->v_est[j] = c->v_est, g->x_m_prev[j] = c->x_m_prev, g->dw_m[j] = c->dw_m;
+  g->F_peak[j] = d->res.F_peak, g->E_f[j] = d->res.E_f, g->P_f_peak[j] = d->res.P_f_peak;
+  g->t_override[j] = d->res.t_override;
+  g->dt[j] = m->dt, g->i_cg[j] = m->i_cg, g->i_tg[j] = m->i_tg, g->k_cd[j] = m->k_cd;
+  g->F_fric_c[j] = m->F_fric_c, g->stribeck_k[j] = m->stribeck_k;
+  g->S1[j] = m->S1, g->S2[j] = m->S2, g->S21[j] = m->S2 - m->S1;
+  g->mu_solid[j] = m->mu_solid, g->mu_v[j] = m->mu_v, g->mu_d[j] = m->mu_solid - m->mu_v;
+  g->cone_arm[j] = m->cone_arm, g->index_k[j] = m->index_k;
+  g->T_d0[j] = m->T_d0, g->c_d[j] = m->c_d, g->J_eq[j] = m->J_eq;
+  g->delta_sync[j] = m->delta_sync, g->A_piston[j] = m->A_piston, g->lag[j] = m->lag;
+  g->p_max[j] = m->p_max;
+  g->n_ctrl[j] = m->n_ctrl, g->ctrl_dt[j] = m->ctrl_dt, g->v_alpha[j] = m->v_alpha;
+  /* the rail stands at x_ring in P2: one measurement (rc_measure_x, no noise) */
+  double x_m = s->x;
+  if (m->q_x > 0.0) x_m = m->q_x * nearbyint(x_m / m->q_x);
+  g->x_m[j] = x_m;
+  g->t_state[j] = c->t_state, g->t_ramp[j] = m->t_ramp;
+  g->j_ramp_end[j] = (double)c->j_state + (double)m->n_ramp;
+  if (!(g->j_ramp_end[j] - (double)c->j_state == (double)m->n_ramp)) ctrl_ok = false;
+  g->I_sync0[j] = m->I_sync0, g->dI_sync[j] = m->I_sync - m->I_sync0, g->I_max[j] = m->I_max;
+  g->lag_on[j] = m->lag < 1.0 ? rc_true : 0;
+  g->no_enforce[j] = m->enforce_blocking ? 0 : rc_true;
+  g->blocking_known[j] = d->metrics.blocking_known ? rc_true : 0;
+  g->override_on[j] = c->state == RC_CTRL_OVERRIDE ? rc_true : 0;
+  g->ctrl_ok[j] = ctrl_ok ? rc_true : 0;
+  g->dead[j] = m->n_dead > 0 ? rc_true : 0;
+  rc_p2_segment(&m->w_cc, g->kd[j] * m->dt, g, j);
+  /* the valve segment around the current's magnitude now (the ramp moves it
+   * slowly: a new segment is a scalar step and a new entry) */
+  double I = rc_p2_clamp(m->I_sync0 + (m->I_sync - m->I_sync0) * 1.0, m->I_max);
+  if (!(c->n_samples - c->j_state >= m->n_ramp)) I = d->I;
+  rc_p2_valve(m, I < 0.0 ? -I : I, g, j);
+  return true;
+}
+
+/* lane d leaves the kernel: its state back into its rc_data */
+static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int j) {
+  long n = (long)g->kd[j] - g->step0[j]; /* kernel steps taken */
+  if (n == 0) return;
+  rc_plant *s = &d->plant;
+  rc_actuator *a = &d->act;
+  rc_controller *c = &d->ctrl;
+  d->step += n;
+  d->ctrl_due = (int)g->ctrl_due[j];
+  long n_samples = (long)g->n_samples[j];
+  if (n_samples > g->n_samples0[j]) {
+    c->n_samples = n_samples;
+    c->j = n_samples - 1;
+    c->x_m = g->x_m[j];
+    c->x_m_prev = g->x_m_prev[j];
+    c->v_est = g->v_est[j];
+    c->dw_m = g->dw_m[j];
+    c->dw_prev = g->dw_m[j];
+    c->I = g->I[j];
+  }
+  d->I = g->I[j];
+  if (m->n_dead > 0) a->head = (int)((a->head + n) % m->n_dead);
+  a->I_last = g->I_last[j];
+  a->p_last = g->p_last[j];
+  a->p = g->p[j];
+  d->F = g->F[j];
+  s->w_tg = g->w_tg[j];
+  s->T_cone = g->T_cone[j];
+  s->T_cd = g->T_cd[j];
+  s->N = 0.0;
+  s->t_event = (double)(d->step - 1) * m->dt + m->dt;
+  d->res.F_peak = g->F_peak[j];
+  d->res.E_f = g->E_f[j];
+  d->res.P_f_peak = g->P_f_peak[j];
+  d->res.t_override = g->t_override[j];
+}
+
+#if RC_LANES_VECTOR
+#if !defined(__clang__)
+/* the vector helpers below always inline: their vector return never crosses a
+ * call, whatever the target's vector ABI */
+#pragma GCC diagnostic ignored "-Wpsabi"
+#endif
+typedef double rc_vd __attribute__((vector_size(RC_VW * sizeof(double))));
+typedef long long rc_vm __attribute__((vector_size(RC_VW * sizeof(double))));
+
+#define RC_AI_ static inline __attribute__((always_inline))
+RC_AI_ rc_vd rc_ld(const double *p) {
+  rc_vd v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+RC_AI_ rc_vm rc_ldm(const long long *p) {
+  rc_vm v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+RC_AI_ void rc_st(double *p, rc_vd v) { memcpy(p, &v, sizeof v); }
+/* m ? a : b, lane by lane */
+RC_AI_ rc_vd rc_sel(rc_vm m, rc_vd a, rc_vd b) {
+  return (rc_vd)((m & (rc_vm)a) | (~m & (rc_vm)b));
+}
+/* fabs: the sign bit cleared */
+RC_AI_ rc_vd rc_vabs(rc_vd a) { return (rc_vd)((rc_vm)a & 0x7fffffffffffffffLL); }
+/* rc_sgn: 1, -1 or 0 (NaN included) */
+RC_AI_ rc_vd rc_vsgn(rc_vd v, rc_vd one, rc_vd zero) {
+  return rc_sel(v > zero, one, rc_sel(v < zero, -one, zero));
+}
+RC_AI_ bool rc_any(rc_vm m) {
+  long long r = 0;
+  for (int i = 0; i < RC_VW; i++) r |= m[i];
+  return r != 0;
+}
+
+/* run kernel steps on the lanes of `active` (bit j: lane j) until one of them
+ * cannot take the next step; returns those lanes (the step is not taken) */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
+  rc_vm act;
+  for (int j = 0; j < RC_VW; j++) act[j] = (active >> j) & 1u ? rc_true : 0;
+  const rc_vd zero = {0.0}, one = zero + 1.0, half = zero + 0.5;
+  rc_vd kd = rc_ld(g->kd), budget = rc_ld(g->budget), w_tg = rc_ld(g->w_tg), p = rc_ld(g->p);
+  rc_vd F = rc_ld(g->F), T_cone = rc_ld(g->T_cone), T_cd = rc_ld(g->T_cd);
+  rc_vd I = rc_ld(g->I), I_last = rc_ld(g->I_last), p_last = rc_ld(g->p_last);
+  rc_vd ctrl_due = rc_ld(g->ctrl_due), n_samples = rc_ld(g->n_samples);
+  rc_vd v_est = rc_ld(g->v_est), x_m_prev = rc_ld(g->x_m_prev), dw_m = rc_ld(g->dw_m);
+  rc_vd F_peak = rc_ld(g->F_peak), E_f = rc_ld(g->E_f), P_f_peak = rc_ld(g->P_f_peak);
+  rc_vd t_ov = rc_ld(g->t_override);
+  const rc_vm seg_const = rc_ldm(g->seg_const), val_const = rc_ldm(g->val_const);
+  const rc_vm lag_on = rc_ldm(g->lag_on), no_enforce = rc_ldm(g->no_enforce);
+  const rc_vm unknown = ~rc_ldm(g->blocking_known), ovr = rc_ldm(g->override_on);
+  const rc_vm ctrl_ok = rc_ldm(g->ctrl_ok), dead = rc_ldm(g->dead);
+  for (;;) {
+    const rc_vd dt = rc_ld(g->dt);
+    const rc_vd t = kd * dt;
+    /* signals: w_cc (rc_pwl_value on the lane's segment) */
+    rc_vd w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
+    w_cc = rc_sel(seg_const, rc_ld(g->seg_vc), w_cc);
+    rc_vm fail = (budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
+    const rc_vd w_sl = w_cc / rc_ld(g->i_cg);
+    const rc_vd i_tg = rc_ld(g->i_tg);
+
+    /* sense + control (SYNC) on the lanes whose sample is due */
+    const rc_vm due = ctrl_due == zero;
+    fail |= due & ~ctrl_ok;
+    const rc_vd ctrl_due1 = rc_sel(due, rc_ld(g->n_ctrl), ctrl_due) - one;
+    const rc_vd x_m = rc_ld(g->x_m);
+    const rc_vd v_est1 = v_est + rc_ld(g->v_alpha) * ((x_m - x_m_prev) / rc_ld(g->ctrl_dt) - v_est);
+    const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+    fail |= due & (rc_vabs(dw_m1) <= rc_ld(g->delta_sync)); /* SYNC -> UNBLOCK */
+    rc_vd f = (t - rc_ld(g->t_state)) / rc_ld(g->t_ramp);
+    f = rc_sel(n_samples >= rc_ld(g->j_ramp_end), one, f);
+    f = rc_sel(f > one, one, f);
+    const rc_vd I_max = rc_ld(g->I_max);
+    rc_vd I_u = rc_ld(g->I_sync0) + rc_ld(g->dI_sync) * f;
+    I_u = rc_sel(I_u > I_max, I_max, rc_sel(I_u < -I_max, -I_max, I_u));
+    const rc_vd I1 = rc_sel(due, I_u, I);
+
+    /* actuate: the valve table when the current changed, then the lag */
+    const rc_vm change = I1 != I_last;
+    fail |= dead & change;
+    rc_vd p_last1 = p_last;
+    if (rc_any(change & act)) {
+      const rc_vd I_abs = rc_sel(I1 < zero, -I1, I1);
+      fail |= change & ~((I_abs > rc_ld(g->val_lo)) & (I_abs < rc_ld(g->val_hi)));
+      rc_vd p_abs = rc_ld(g->val_p0) + (I_abs - rc_ld(g->val_I0)) * rc_ld(g->val_dp) / rc_ld(g->val_dI);
+      p_abs = rc_sel(val_const, rc_ld(g->val_pc), p_abs);
+      const rc_vd p_max = rc_ld(g->p_max);
+      p_abs = rc_sel(p_abs < p_max, p_abs, p_max);
+      p_last1 = rc_sel(change, rc_sel(I1 < zero, -p_abs, rc_sel(I1 > zero, p_abs, zero)), p_last);
+    }
+    const rc_vd p1 = rc_sel(lag_on, p + (p_last1 - p) * rc_ld(g->lag), p_last1);
+    const rc_vd F1 = p1 * rc_ld(g->A_piston);
+
+    /* plant: clutch drag, mode (a negative force returns: scalar) */
+    const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
+    fail |= F1 < zero;
+    /* P2: cone torque from the Stribeck friction (rc_mu_cone) */
+    const rc_vd F_fc = F1 - rc_ld(g->F_fric_c);
+    const rc_vd F_ax = rc_sel(F_fc > zero, F_fc, zero);
+    const rc_vd dw0 = w_sl - w_tg;
+    const rc_vd S = rc_ld(g->stribeck_k) * rc_vabs(dw0) / F_ax;
+    const rc_vd mu_solid = rc_ld(g->mu_solid), mu_v = rc_ld(g->mu_v);
+    rc_vd mu = mu_solid + rc_ld(g->mu_d) * (rc_ld(g->S1) - S) / rc_ld(g->S21);
+    mu = rc_sel(S >= rc_ld(g->S2), mu_v, mu);
+    mu = rc_sel(S <= rc_ld(g->S1), mu_solid, mu);
+    mu = rc_sel(F_ax <= zero, mu_v, mu);
+    const rc_vd T_c = mu * F_ax * rc_ld(g->cone_arm);
+    const rc_vd T_I = F1 * rc_ld(g->index_k);
+    const rc_vm pushing = F1 > zero;
+    fail |= (pushing & unknown) | (no_enforce & pushing & (T_I > T_c));
+    const rc_vd T_cone1 = rc_vsgn(dw0, one, zero) * T_c;
+    const rc_vd T_d = rc_sel(w_tg == zero, zero,
+                             -rc_vsgn(w_tg, one, zero) *
+                                 (rc_ld(g->T_d0) + rc_ld(g->c_d) * rc_vabs(w_tg)));
+    const rc_vd w_tg1 = w_tg + (T_cone1 + T_cd1 + T_d) / rc_ld(g->J_eq) * dt;
+    const rc_vd dw1 = w_sl - w_tg1;
+    /* transitions: synchronized (scalar) */
+    fail |= ((dw0 > zero) & (dw1 < zero)) | ((dw0 < zero) & (dw1 > zero));
+    fail |= rc_vabs(dw1) <= rc_ld(g->delta_sync);
+    /* terminal: a non-finite state (scalar) */
+    fail |= ~(((F1 - F1) + (w_tg1 - w_tg1)) == zero);
+    fail &= act;
+    if (rc_any(fail)) {
+      unsigned out = 0;
+      for (int j = 0; j < RC_VW; j++) out |= fail[j] ? 1u << j : 0u;
+      rc_st(g->kd, kd), rc_st(g->budget, budget), rc_st(g->w_tg, w_tg), rc_st(g->p, p);
+      rc_st(g->F, F), rc_st(g->T_cone, T_cone), rc_st(g->T_cd, T_cd);
+      rc_st(g->I, I), rc_st(g->I_last, I_last), rc_st(g->p_last, p_last);
+      rc_st(g->ctrl_due, ctrl_due), rc_st(g->n_samples, n_samples);
+      rc_st(g->v_est, v_est), rc_st(g->x_m_prev, x_m_prev), rc_st(g->dw_m, dw_m);
+      rc_st(g->F_peak, F_peak), rc_st(g->E_f, E_f), rc_st(g->P_f_peak, P_f_peak);
+      rc_st(g->t_override, t_ov);
+      return out;
+    }
+    /* metrics: friction work and power, force peak, time in OVERRIDE */
+    const rc_vd P0 = rc_vabs(T_c * dw0), P1 = rc_vabs(T_c * dw1);
+    E_f = E_f + half * (P0 + P1) * dt;
+    P_f_peak = rc_sel(P0 > P_f_peak, P0, P_f_peak);
+    P_f_peak = rc_sel(P1 > P_f_peak, P1, P_f_peak);
+    const rc_vd aF = rc_vabs(F1);
+    F_peak = rc_sel(aF > F_peak, aF, F_peak);
+    t_ov = rc_sel(ovr, t_ov + dt, t_ov);
+    /* commit */
+    v_est = rc_sel(due, v_est1, v_est);
+    x_m_prev = rc_sel(due, x_m, x_m_prev);
+    dw_m = rc_sel(due, dw_m1, dw_m);
+    n_samples = rc_sel(due, n_samples + one, n_samples);
+    ctrl_due = ctrl_due1;
+    I = I1;
+    I_last = rc_sel(change, I1, I_last);
+    p_last = p_last1;
+    w_tg = w_tg1, p = p1, F = F1, T_cone = T_cone1, T_cd = T_cd1;
+    kd = kd + one;
+    budget = budget - one;
+  }
+}
+#endif
+
+/* ---- the engine ---- */
+
 long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                   void *user) {
   const rc_model *m[RC_LANES_MAX];
   uint64_t tag[RC_LANES_MAX];
-  int live[RC_LANES_MAX]; /* the busy lanes, packed */
-  int n = 0;
+  bool live[RC_LANES_MAX] = {false};
+  unsigned in_kernel[RC_GROUPS] = {0}; /* per group, bit j: lane in the kernel */
+  rc_p2_group g[RC_GROUPS];
+  memset(g, 0, sizeof g); /* idle slots compute on zeros, never on garbage */
+  int n_live = 0;
   long steps = 0;
   if (w > RC_LANES_MAX) w = RC_LANES_MAX;
   for (int l = 0; l < w; l++) {
     rc_inputs in;
     if (!next(user, l, &m[l], &in, &tag[l])) break;
     rc_sim_reset(m[l], &in, d[l]);
-    live[n++] = l;
+    live[l] = true;
+    n_live++;
   }
-  while (n > 0) {
-    /* one round: every busy lane one step; their dependency chains overlap */
-    for (int k = 0; k < n; k++) {
-      int l = live[k];
-      if (rc_sim_step(m[l], d[l], NULL) == RC_OUTCOME_NONE) continue;
-      steps += d[l]->res.steps;
-      done(user, l, tag[l], d[l]);
-      rc_inputs in;
-      if (next(user, l, &m[l], &in, &tag[l])) {
-        rc_sim_reset(m[l], &in, d[l]);
-      } else {
-        live[k--] = live[--n]; /* the lane goes idle: close the gap */
+  while (n_live > 0) {
+    /* the lanes outside the kernel: scalar steps until the lane can enter it
+     * (or runs out of samples) */
+    for (int l = 0; l < w; l++) {
+      const int gi = l / RC_VW, j = l % RC_VW;
+      if (!live[l] || (in_kernel[gi] >> j & 1u)) continue;
+      for (;;) {
+        if (rc_sim_step(m[l], d[l], NULL) != RC_OUTCOME_NONE) {
+          steps += d[l]->res.steps;
+          done(user, l, tag[l], d[l]);
+          rc_inputs in;
+          if (!next(user, l, &m[l], &in, &tag[l])) {
+            live[l] = false;
+            n_live--;
+            break;
+          }
+          rc_sim_reset(m[l], &in, d[l]);
+          continue;
+        }
+        if (RC_LANES_VECTOR && rc_p2_enter(m[l], d[l], &g[gi], j)) {
+          in_kernel[gi] |= 1u << j;
+          break;
+        }
       }
     }
+#if RC_LANES_VECTOR
+    /* the lanes in the kernel, group by group, until some must leave it */
+    for (int gi = 0; gi < RC_GROUPS; gi++) {
+      if (!in_kernel[gi]) continue;
+      unsigned out = rc_p2_run(&g[gi], in_kernel[gi]);
+      for (int j = 0; j < RC_VW; j++) {
+        if (!(out >> j & 1u)) continue;
+        int l = gi * RC_VW + j;
+        rc_p2_leave(m[l], d[l], &g[gi], j);
+        in_kernel[gi] &= ~(1u << j);
+      }
+    }
+#endif
   }
   return steps;
 }
