@@ -58,7 +58,7 @@ typedef struct rc_p2_group {
   _Alignas(32) double w_tg[RC_VW], p[RC_VW], F[RC_VW], T_cone[RC_VW], T_cd[RC_VW];
   _Alignas(32) double I[RC_VW], I_last[RC_VW], p_last[RC_VW];
   _Alignas(32) double ctrl_due[RC_VW], n_samples[RC_VW], v_est[RC_VW], x_m_prev[RC_VW];
-  _Alignas(32) double dw_m[RC_VW];
+  _Alignas(32) double dw_m[RC_VW], x[RC_VW], v[RC_VW], Iacc[RC_VW];
   _Alignas(32) double F_peak[RC_VW], E_f[RC_VW], P_f_peak[RC_VW], t_override[RC_VW];
   /* the lane's model: the constants of the step */
   _Alignas(32) double dt[RC_VW], i_cg[RC_VW], i_tg[RC_VW], k_cd[RC_VW];
@@ -71,6 +71,10 @@ typedef struct rc_p2_group {
   _Alignas(32) double n_ctrl[RC_VW], ctrl_dt[RC_VW], v_alpha[RC_VW], x_m[RC_VW];
   _Alignas(32) double t_state[RC_VW], t_ramp[RC_VW], j_ramp_end[RC_VW];
   _Alignas(32) double I_sync0[RC_VW], dI_sync[RC_VW], I_max[RC_VW];
+  /* P1: detent, sliding friction, oil film; the controller in PRESYNC */
+  _Alignas(32) double btl_k[RC_VW], btl_dL0[RC_VW], y_max[RC_VW], x_ring[RC_VW];
+  _Alignas(32) double c_visc[RC_VW], M[RC_VW], F_c1[RC_VW], h0[RC_VW], h_d[RC_VW];
+  _Alignas(32) double hyd_k[RC_VW], e0[RC_VW], Kp[RC_VW], Ki[RC_VW];
   /* w_cc on the segment of its table holding the lane's time, valid for t in
    * [seg_a, seg_b): v0 + (t - t0)/den*dv, or the constant vc */
   _Alignas(32) double seg_a[RC_VW], seg_b[RC_VW], seg_t0[RC_VW], seg_den[RC_VW];
@@ -170,22 +174,14 @@ static double rc_p2_clamp(double v, double lim) {
   return v > lim ? lim : (v < -lim ? -lim : v);
 }
 
-/* can lane d take kernel steps from here? If so, load it into slot j */
-static bool rc_p2_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+/* the state and constants both kernels read, into slot j; false when the
+ * n_max timer leaves no step */
+static bool rc_k_load(const rc_model *m, const rc_data *d, rc_p2_group *g, int j,
+                      bool ctrl_ok) {
   const rc_plant *s = &d->plant;
   const rc_actuator *a = &d->act;
   const rc_controller *c = &d->ctrl;
-  if (s->phase != RC_PHASE_P2 || s->gear_follows_trace) return false;
-  /* the controller: SYNC once commanded, without sensor noise; a sample in any
-   * other state leaves the kernel */
-  bool ctrl_ok = c->state == RC_CTRL_SYNC && c->commanded && !(m->sigma_x > 0.0);
   if (!ctrl_ok && d->ctrl_due <= 0) return false;
-  /* dead time: only while the current stays what the line holds */
-  if (m->n_dead > 0) {
-    if (!(d->I == a->I_last)) return false;
-    for (int i = 0; i < m->n_dead; i++)
-      if (!(a->I_delay[i] == a->I_last)) return false;
-  }
   long budget = -1;
   if (c->commanded) {
     /* the step from k runs while k + 1 - k_command < n_max */
@@ -197,10 +193,12 @@ static bool rc_p2_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int
   g->step0[j] = d->step;
   g->n_samples0[j] = c->n_samples;
   g->w_tg[j] = s->w_tg, g->p[j] = a->p, g->F[j] = d->F;
+  g->x[j] = s->x, g->v[j] = s->v;
   g->T_cone[j] = s->T_cone, g->T_cd[j] = s->T_cd;
   g->I[j] = d->I, g->I_last[j] = a->I_last, g->p_last[j] = a->p_last;
   g->ctrl_due[j] = d->ctrl_due, g->n_samples[j] = (double)c->n_samples;
-  g->v_est[j] = c->v_est, g->x_m_prev[j] = c->x_m_prev, g->dw_m[j] = c->dw_m;
+  g->v_est[j] = c->v_est, g->x_m[j] = c->x_m, g->x_m_prev[j] = c->x_m_prev;
+  g->dw_m[j] = c->dw_m, g->Iacc[j] = c->pi.Iacc;
   g->F_peak[j] = d->res.F_peak, g->E_f[j] = d->res.E_f, g->P_f_peak[j] = d->res.P_f_peak;
   g->t_override[j] = d->res.t_override;
   g->dt[j] = m->dt, g->i_cg[j] = m->i_cg, g->i_tg[j] = m->i_tg, g->k_cd[j] = m->k_cd;
@@ -212,14 +210,7 @@ static bool rc_p2_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int
   g->delta_sync[j] = m->delta_sync, g->A_piston[j] = m->A_piston, g->lag[j] = m->lag;
   g->p_max[j] = m->p_max;
   g->n_ctrl[j] = m->n_ctrl, g->ctrl_dt[j] = m->ctrl_dt, g->v_alpha[j] = m->v_alpha;
-  /* the rail stands at x_ring in P2: one measurement (rc_measure_x, no noise) */
-  double x_m = s->x;
-  if (m->q_x > 0.0) x_m = m->q_x * nearbyint(x_m / m->q_x);
-  g->x_m[j] = x_m;
-  g->t_state[j] = c->t_state, g->t_ramp[j] = m->t_ramp;
-  g->j_ramp_end[j] = (double)c->j_state + (double)m->n_ramp;
-  if (!(g->j_ramp_end[j] - (double)c->j_state == (double)m->n_ramp)) ctrl_ok = false;
-  g->I_sync0[j] = m->I_sync0, g->dI_sync[j] = m->I_sync - m->I_sync0, g->I_max[j] = m->I_max;
+  g->I_max[j] = m->I_max;
   g->lag_on[j] = m->lag < 1.0 ? rc_true : 0;
   g->no_enforce[j] = m->enforce_blocking ? 0 : rc_true;
   g->blocking_known[j] = d->metrics.blocking_known ? rc_true : 0;
@@ -227,11 +218,57 @@ static bool rc_p2_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int
   g->ctrl_ok[j] = ctrl_ok ? rc_true : 0;
   g->dead[j] = m->n_dead > 0 ? rc_true : 0;
   rc_p2_segment(&m->w_cc, g->kd[j] * m->dt, g, j);
+  return true;
+}
+
+/* can lane d take P2 kernel steps from here? If so, load it into slot j */
+static bool rc_p2_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+  const rc_plant *s = &d->plant;
+  const rc_actuator *a = &d->act;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_P2 || s->gear_follows_trace) return false;
+  /* the controller: SYNC once commanded, without sensor noise; a sample in any
+   * other state leaves the kernel */
+  bool ctrl_ok = c->state == RC_CTRL_SYNC && c->commanded && !(m->sigma_x > 0.0);
+  /* dead time: only while the current stays what the line holds */
+  if (m->n_dead > 0) {
+    if (!(d->I == a->I_last)) return false;
+    for (int i = 0; i < m->n_dead; i++)
+      if (!(a->I_delay[i] == a->I_last)) return false;
+  }
+  double j_ramp_end = (double)c->j_state + (double)m->n_ramp;
+  if (!(j_ramp_end - (double)c->j_state == (double)m->n_ramp)) ctrl_ok = false;
+  if (!rc_k_load(m, d, g, j, ctrl_ok)) return false;
+  /* the rail stands at x_ring in P2: one measurement (rc_measure_x, no noise) */
+  double x_m = s->x;
+  if (m->q_x > 0.0) x_m = m->q_x * nearbyint(x_m / m->q_x);
+  g->x_m[j] = x_m;
+  g->t_state[j] = c->t_state, g->t_ramp[j] = m->t_ramp;
+  g->j_ramp_end[j] = j_ramp_end;
+  g->I_sync0[j] = m->I_sync0, g->dI_sync[j] = m->I_sync - m->I_sync0;
   /* the valve segment around the current's magnitude now (the ramp moves it
    * slowly: a new segment is a scalar step and a new entry) */
   double I = rc_p2_clamp(m->I_sync0 + (m->I_sync - m->I_sync0) * 1.0, m->I_max);
   if (!(c->n_samples - c->j_state >= m->n_ramp)) I = d->I;
   rc_p2_valve(m, I < 0.0 ? -I : I, g, j);
+  return true;
+}
+
+/* can lane d take P1 kernel steps from here? If so, load it into slot j */
+static bool rc_p1_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+  const rc_plant *s = &d->plant;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_P1 || s->gear_follows_trace || m->n_dead > 0) return false;
+  /* the controller: PRESYNC once commanded, the rail measured exactly */
+  bool ctrl_ok = c->state == RC_CTRL_PRESYNC && c->commanded && !(m->sigma_x > 0.0) &&
+                 !(m->q_x > 0.0);
+  if (!rc_k_load(m, d, g, j, ctrl_ok)) return false;
+  g->btl_k[j] = m->btl_k, g->btl_dL0[j] = m->btl_dL0, g->y_max[j] = m->y_max;
+  g->x_ring[j] = m->x_ring, g->c_visc[j] = m->c_visc, g->M[j] = m->M;
+  g->F_c1[j] = m->F_fric_c + m->F_slr, g->h0[j] = m->h0, g->h_d[j] = m->h0 - m->h_min;
+  g->hyd_k[j] = m->hyd_k, g->e0[j] = m->x_ring + m->dx1;
+  g->Kp[j] = m->presync_Kp, g->Ki[j] = m->presync_Ki;
+  rc_p2_valve(m, d->I < 0.0 ? -d->I : d->I, g, j);
   return true;
 }
 
@@ -254,6 +291,7 @@ static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int
     c->dw_m = g->dw_m[j];
     c->dw_prev = g->dw_m[j];
     c->I = g->I[j];
+    c->pi.Iacc = g->Iacc[j];
   }
   d->I = g->I[j];
   if (m->n_dead > 0) a->head = (int)((a->head + n) % m->n_dead);
@@ -262,6 +300,8 @@ static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int
   a->p = g->p[j];
   d->F = g->F[j];
   s->w_tg = g->w_tg[j];
+  s->x = g->x[j];
+  s->v = g->v[j];
   s->T_cone = g->T_cone[j];
   s->T_cd = g->T_cd[j];
   s->N = 0.0;
@@ -292,7 +332,13 @@ RC_AI_ rc_vm rc_ldm(const long long *p) {
   memcpy(&v, p, sizeof v);
   return v;
 }
-RC_AI_ void rc_st(double *p, rc_vd v) { memcpy(p, &v, sizeof v); }
+/* store the active lanes of v; the others belong to the other kernel */
+#define rc_st(p, v) rc_st_((p), (v), act)
+RC_AI_ rc_vd rc_sel(rc_vm m, rc_vd a, rc_vd b);
+RC_AI_ void rc_st_(double *p, rc_vd v, rc_vm act) {
+  v = rc_sel(act, v, rc_ld(p));
+  memcpy(p, &v, sizeof v);
+}
 /* m ? a : b, lane by lane */
 RC_AI_ rc_vd rc_sel(rc_vm m, rc_vd a, rc_vd b) {
   return (rc_vd)((m & (rc_vm)a) | (~m & (rc_vm)b));
@@ -307,6 +353,55 @@ RC_AI_ bool rc_any(rc_vm m) {
   long long r = 0;
   for (int i = 0; i < RC_VW; i++) r |= m[i];
   return r != 0;
+}
+
+/* rc_actuator_step's table lookup on the lanes whose current changed: the
+ * signed valve pressure (p_last); a magnitude off the lane's segment fails */
+RC_AI_ rc_vd rc_valve(const rc_p2_group *restrict g, rc_vm act, rc_vm change, rc_vd I1,
+                      rc_vd p_last, rc_vd zero, rc_vm *fail) {
+  if (!rc_any(change & act)) return p_last;
+  const rc_vd I_abs = rc_sel(I1 < zero, -I1, I1);
+  *fail |= change & ~((I_abs > rc_ld(g->val_lo)) & (I_abs < rc_ld(g->val_hi)));
+  rc_vd p_abs = rc_ld(g->val_p0) + (I_abs - rc_ld(g->val_I0)) * rc_ld(g->val_dp) / rc_ld(g->val_dI);
+  p_abs = rc_sel(rc_ldm(g->val_const), rc_ld(g->val_pc), p_abs);
+  const rc_vd p_max = rc_ld(g->p_max);
+  p_abs = rc_sel(p_abs < p_max, p_abs, p_max);
+  return rc_sel(change, rc_sel(I1 < zero, -p_abs, rc_sel(I1 > zero, p_abs, zero)), p_last);
+}
+
+/* copysign(a, b) */
+RC_AI_ rc_vd rc_vcopysign(rc_vd a, rc_vd b) {
+  const long long sign = (long long)0x8000000000000000ULL;
+  return (rc_vd)(((rc_vm)a & ~sign) | ((rc_vm)b & sign));
+}
+
+/* rc_coulomb_v, every branch computed and selected */
+RC_AI_ rc_vd rc_vcoulomb(rc_vd v, rc_vd F_drive, rc_vd Fc, rc_vd M, rc_vd dt, rc_vd zero) {
+  const rc_vm held = rc_vabs(F_drive) <= Fc;
+  const rc_vd from_rest = rc_sel(held, zero, (F_drive - rc_vcopysign(Fc, F_drive)) / M * dt);
+  const rc_vd v_new = v + (F_drive - rc_vcopysign(Fc, v)) / M * dt;
+  const rc_vd v_free = v + F_drive / M * dt;
+  const rc_vm pos = v > zero, neg = v < zero;
+  const rc_vm crossed = (Fc > zero) & ((pos & (v_new < zero)) | (neg & (v_new > zero)));
+  const rc_vm reversed = (pos & (v_free >= zero)) | (neg & (v_free <= zero));
+  const rc_vd moving = rc_sel(crossed & (reversed | held), zero, v_new);
+  return rc_sel(v == zero, from_rest, moving);
+}
+
+/* rc_mu_cone */
+RC_AI_ rc_vd rc_vmu(const rc_p2_group *restrict g, rc_vd dw_abs, rc_vd F_ax, rc_vd zero) {
+  const rc_vd S = rc_ld(g->stribeck_k) * dw_abs / F_ax;
+  const rc_vd mu_solid = rc_ld(g->mu_solid), mu_v = rc_ld(g->mu_v);
+  rc_vd mu = mu_solid + rc_ld(g->mu_d) * (rc_ld(g->S1) - S) / rc_ld(g->S21);
+  mu = rc_sel(S >= rc_ld(g->S2), mu_v, mu);
+  mu = rc_sel(S <= rc_ld(g->S1), mu_solid, mu);
+  return rc_sel(F_ax <= zero, mu_v, mu);
+}
+
+/* rc_other_drag */
+RC_AI_ rc_vd rc_vdrag(const rc_p2_group *restrict g, rc_vd w_tg, rc_vd one, rc_vd zero) {
+  return rc_sel(w_tg == zero, zero,
+                -rc_vsgn(w_tg, one, zero) * (rc_ld(g->T_d0) + rc_ld(g->c_d) * rc_vabs(w_tg)));
 }
 
 /* run kernel steps on the lanes of `active` (bit j: lane j) until one of them
@@ -325,7 +420,7 @@ static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
   rc_vd v_est = rc_ld(g->v_est), x_m_prev = rc_ld(g->x_m_prev), dw_m = rc_ld(g->dw_m);
   rc_vd F_peak = rc_ld(g->F_peak), E_f = rc_ld(g->E_f), P_f_peak = rc_ld(g->P_f_peak);
   rc_vd t_ov = rc_ld(g->t_override);
-  const rc_vm seg_const = rc_ldm(g->seg_const), val_const = rc_ldm(g->val_const);
+  const rc_vm seg_const = rc_ldm(g->seg_const);
   const rc_vm lag_on = rc_ldm(g->lag_on), no_enforce = rc_ldm(g->no_enforce);
   const rc_vm unknown = ~rc_ldm(g->blocking_known), ovr = rc_ldm(g->override_on);
   const rc_vm ctrl_ok = rc_ldm(g->ctrl_ok), dead = rc_ldm(g->dead);
@@ -358,16 +453,7 @@ static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
     /* actuate: the valve table when the current changed, then the lag */
     const rc_vm change = I1 != I_last;
     fail |= dead & change;
-    rc_vd p_last1 = p_last;
-    if (rc_any(change & act)) {
-      const rc_vd I_abs = rc_sel(I1 < zero, -I1, I1);
-      fail |= change & ~((I_abs > rc_ld(g->val_lo)) & (I_abs < rc_ld(g->val_hi)));
-      rc_vd p_abs = rc_ld(g->val_p0) + (I_abs - rc_ld(g->val_I0)) * rc_ld(g->val_dp) / rc_ld(g->val_dI);
-      p_abs = rc_sel(val_const, rc_ld(g->val_pc), p_abs);
-      const rc_vd p_max = rc_ld(g->p_max);
-      p_abs = rc_sel(p_abs < p_max, p_abs, p_max);
-      p_last1 = rc_sel(change, rc_sel(I1 < zero, -p_abs, rc_sel(I1 > zero, p_abs, zero)), p_last);
-    }
+    const rc_vd p_last1 = rc_valve(g, act, change, I1, p_last, zero, &fail);
     const rc_vd p1 = rc_sel(lag_on, p + (p_last1 - p) * rc_ld(g->lag), p_last1);
     const rc_vd F1 = p1 * rc_ld(g->A_piston);
 
@@ -378,20 +464,12 @@ static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
     const rc_vd F_fc = F1 - rc_ld(g->F_fric_c);
     const rc_vd F_ax = rc_sel(F_fc > zero, F_fc, zero);
     const rc_vd dw0 = w_sl - w_tg;
-    const rc_vd S = rc_ld(g->stribeck_k) * rc_vabs(dw0) / F_ax;
-    const rc_vd mu_solid = rc_ld(g->mu_solid), mu_v = rc_ld(g->mu_v);
-    rc_vd mu = mu_solid + rc_ld(g->mu_d) * (rc_ld(g->S1) - S) / rc_ld(g->S21);
-    mu = rc_sel(S >= rc_ld(g->S2), mu_v, mu);
-    mu = rc_sel(S <= rc_ld(g->S1), mu_solid, mu);
-    mu = rc_sel(F_ax <= zero, mu_v, mu);
-    const rc_vd T_c = mu * F_ax * rc_ld(g->cone_arm);
+    const rc_vd T_c = rc_vmu(g, rc_vabs(dw0), F_ax, zero) * F_ax * rc_ld(g->cone_arm);
     const rc_vd T_I = F1 * rc_ld(g->index_k);
     const rc_vm pushing = F1 > zero;
     fail |= (pushing & unknown) | (no_enforce & pushing & (T_I > T_c));
     const rc_vd T_cone1 = rc_vsgn(dw0, one, zero) * T_c;
-    const rc_vd T_d = rc_sel(w_tg == zero, zero,
-                             -rc_vsgn(w_tg, one, zero) *
-                                 (rc_ld(g->T_d0) + rc_ld(g->c_d) * rc_vabs(w_tg)));
+    const rc_vd T_d = rc_vdrag(g, w_tg, one, zero);
     const rc_vd w_tg1 = w_tg + (T_cone1 + T_cd1 + T_d) / rc_ld(g->J_eq) * dt;
     const rc_vd dw1 = w_sl - w_tg1;
     /* transitions: synchronized (scalar) */
@@ -434,6 +512,121 @@ static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
     budget = budget - one;
   }
 }
+
+/* the P1 kernel: pre-synchronization with the PRESYNC controller (rc_pi_update),
+ * the detent and self-locking (rc_p1_forces), the oil-film cone torque; same
+ * contract as rc_p2_run */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static unsigned rc_p1_run(rc_p2_group *restrict g, unsigned active) {
+  rc_vm act;
+  for (int j = 0; j < RC_VW; j++) act[j] = (active >> j) & 1u ? rc_true : 0;
+  const rc_vd zero = {0.0}, one = zero + 1.0, half = zero + 0.5;
+  rc_vd kd = rc_ld(g->kd), budget = rc_ld(g->budget), w_tg = rc_ld(g->w_tg), p = rc_ld(g->p);
+  rc_vd x = rc_ld(g->x), v = rc_ld(g->v);
+  rc_vd F = rc_ld(g->F), T_cone = rc_ld(g->T_cone), T_cd = rc_ld(g->T_cd);
+  rc_vd I = rc_ld(g->I), I_last = rc_ld(g->I_last), p_last = rc_ld(g->p_last);
+  rc_vd ctrl_due = rc_ld(g->ctrl_due), n_samples = rc_ld(g->n_samples);
+  rc_vd v_est = rc_ld(g->v_est), x_m = rc_ld(g->x_m), x_m_prev = rc_ld(g->x_m_prev);
+  rc_vd dw_m = rc_ld(g->dw_m), Iacc = rc_ld(g->Iacc);
+  rc_vd F_peak = rc_ld(g->F_peak), E_f = rc_ld(g->E_f), P_f_peak = rc_ld(g->P_f_peak);
+  rc_vd t_ov = rc_ld(g->t_override);
+  const rc_vm seg_const = rc_ldm(g->seg_const), lag_on = rc_ldm(g->lag_on);
+  const rc_vm ovr = rc_ldm(g->override_on), ctrl_ok = rc_ldm(g->ctrl_ok);
+  for (;;) {
+    const rc_vd dt = rc_ld(g->dt);
+    const rc_vd t = kd * dt;
+    rc_vd w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
+    w_cc = rc_sel(seg_const, rc_ld(g->seg_vc), w_cc);
+    rc_vm fail = (budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
+    const rc_vd w_sl = w_cc / rc_ld(g->i_cg);
+    const rc_vd i_tg = rc_ld(g->i_tg), x_ring = rc_ld(g->x_ring);
+
+    /* sense + control (PRESYNC) on the lanes whose sample is due */
+    const rc_vm due = ctrl_due == zero;
+    fail |= due & ~ctrl_ok;
+    const rc_vd ctrl_due1 = rc_sel(due, rc_ld(g->n_ctrl), ctrl_due) - one;
+    const rc_vd ctrl_dt = rc_ld(g->ctrl_dt);
+    const rc_vd v_est1 = v_est + rc_ld(g->v_alpha) * ((x - x_m_prev) / ctrl_dt - v_est);
+    const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+    fail |= due & (x >= x_ring); /* PRESYNC -> SYNC or UNBLOCK */
+    const rc_vd e = rc_ld(g->e0) - x, Kp = rc_ld(g->Kp), Ki = rc_ld(g->Ki);
+    const rc_vd I_max = rc_ld(g->I_max);
+    const rc_vd Iacc_n = Iacc + e * ctrl_dt;
+    rc_vd u = Kp * e + Ki * Iacc_n;
+    const rc_vm wind = (rc_vabs(u) > I_max) & (((e > zero) & (u > zero)) | ((e < zero) & (u < zero)));
+    u = rc_sel(wind, Kp * e + Ki * Iacc, u);
+    const rc_vd Iacc1 = rc_sel(wind, Iacc, Iacc_n);
+    u = rc_sel(u > I_max, I_max, rc_sel(u < -I_max, -I_max, u));
+    const rc_vd I1 = rc_sel(due, u, I);
+
+    /* actuate */
+    const rc_vm change = I1 != I_last;
+    const rc_vd p_last1 = rc_valve(g, act, change, I1, p_last, zero, &fail);
+    const rc_vd p1 = rc_sel(lag_on, p + (p_last1 - p) * rc_ld(g->lag), p_last1);
+    const rc_vd F1 = p1 * rc_ld(g->A_piston);
+
+    /* plant */
+    const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
+    fail |= F1 < zero;
+    rc_vd xr = rc_sel(x < x_ring, x, x_ring);
+    xr = rc_sel(xr < zero, zero, xr);
+    const rc_vd F_btl = rc_ld(g->btl_k) * (rc_ld(g->btl_dL0) + rc_ld(g->y_max) * xr / x_ring);
+    const rc_vd F_drive = F1 - F_btl - rc_ld(g->c_visc) * v;
+    const rc_vd v1 = rc_vcoulomb(v, F_drive, rc_ld(g->F_c1), rc_ld(g->M), dt, zero);
+    const rc_vd x1 = x + v1 * dt;
+    const rc_vd dw0 = w_sl - w_tg;
+    const rc_vd xh = rc_sel(x < x_ring, rc_sel(x > zero, x, zero), x_ring);
+    const rc_vd h = rc_ld(g->h0) - rc_ld(g->h_d) * xh / x_ring;
+    rc_vd T_hyd = rc_ld(g->hyd_k) * dw0 / h;
+    const rc_vd cap = rc_vmu(g, rc_vabs(dw0), F_btl, zero) * F_btl * rc_ld(g->cone_arm);
+    T_hyd = rc_sel(rc_vabs(T_hyd) > cap, rc_vcopysign(cap, T_hyd), T_hyd);
+    const rc_vd w_tg1 = w_tg + (T_hyd + T_cd1 + rc_vdrag(g, w_tg, one, zero)) / rc_ld(g->J_eq) * dt;
+    const rc_vd dw1 = w_sl - w_tg1;
+    /* transitions: the ring reached, or back to neutral (scalar) */
+    fail |= (x1 >= x_ring) | (x1 <= zero);
+    fail |= ~(((x1 - x1) + (v1 - v1)) + ((w_tg1 - w_tg1) + (F1 - F1)) == zero);
+    fail &= act;
+    if (rc_any(fail)) {
+      unsigned out = 0;
+      for (int j = 0; j < RC_VW; j++) out |= fail[j] ? 1u << j : 0u;
+      rc_st(g->kd, kd), rc_st(g->budget, budget), rc_st(g->w_tg, w_tg), rc_st(g->p, p);
+      rc_st(g->x, x), rc_st(g->v, v);
+      rc_st(g->F, F), rc_st(g->T_cone, T_cone), rc_st(g->T_cd, T_cd);
+      rc_st(g->I, I), rc_st(g->I_last, I_last), rc_st(g->p_last, p_last);
+      rc_st(g->ctrl_due, ctrl_due), rc_st(g->n_samples, n_samples);
+      rc_st(g->v_est, v_est), rc_st(g->x_m, x_m), rc_st(g->x_m_prev, x_m_prev);
+      rc_st(g->dw_m, dw_m), rc_st(g->Iacc, Iacc);
+      rc_st(g->F_peak, F_peak), rc_st(g->E_f, E_f), rc_st(g->P_f_peak, P_f_peak);
+      rc_st(g->t_override, t_ov);
+      return out;
+    }
+    /* metrics */
+    const rc_vd P0 = rc_vabs(T_hyd * dw0), P1 = rc_vabs(T_hyd * dw1);
+    E_f = E_f + half * (P0 + P1) * dt;
+    P_f_peak = rc_sel(P0 > P_f_peak, P0, P_f_peak);
+    P_f_peak = rc_sel(P1 > P_f_peak, P1, P_f_peak);
+    const rc_vd aF = rc_vabs(F1);
+    F_peak = rc_sel(aF > F_peak, aF, F_peak);
+    t_ov = rc_sel(ovr, t_ov + dt, t_ov);
+    /* commit */
+    v_est = rc_sel(due, v_est1, v_est);
+    x_m_prev = rc_sel(due, x, x_m_prev);
+    x_m = rc_sel(due, x, x_m);
+    dw_m = rc_sel(due, dw_m1, dw_m);
+    Iacc = rc_sel(due, Iacc1, Iacc);
+    n_samples = rc_sel(due, n_samples + one, n_samples);
+    ctrl_due = ctrl_due1;
+    I = I1;
+    I_last = rc_sel(change, I1, I_last);
+    p_last = p_last1;
+    x = x1, v = v1;
+    w_tg = w_tg1, p = p1, F = F1, T_cone = T_hyd, T_cd = T_cd1;
+    kd = kd + one;
+    budget = budget - one;
+  }
+}
 #endif
 
 /* ---- the engine ---- */
@@ -443,7 +636,8 @@ long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done
   const rc_model *m[RC_LANES_MAX];
   uint64_t tag[RC_LANES_MAX];
   bool live[RC_LANES_MAX] = {false};
-  unsigned in_kernel[RC_GROUPS] = {0}; /* per group, bit j: lane in the kernel */
+  /* per group, bit j: lane j in a kernel (P2, P1) */
+  unsigned in_p2[RC_GROUPS] = {0}, in_p1[RC_GROUPS] = {0};
   rc_p2_group g[RC_GROUPS];
   memset(g, 0, sizeof g); /* idle slots compute on zeros, never on garbage */
   int n_live = 0;
@@ -461,7 +655,7 @@ long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done
      * (or runs out of samples) */
     for (int l = 0; l < w; l++) {
       const int gi = l / RC_VW, j = l % RC_VW;
-      if (!live[l] || (in_kernel[gi] >> j & 1u)) continue;
+      if (!live[l] || ((in_p2[gi] | in_p1[gi]) >> j & 1u)) continue;
       for (;;) {
         if (rc_sim_step(m[l], d[l], NULL) != RC_OUTCOME_NONE) {
           steps += d[l]->res.steps;
@@ -475,22 +669,30 @@ long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done
           rc_sim_reset(m[l], &in, d[l]);
           continue;
         }
-        if (RC_LANES_VECTOR && rc_p2_enter(m[l], d[l], &g[gi], j)) {
-          in_kernel[gi] |= 1u << j;
+        if (!RC_LANES_VECTOR) continue;
+        if (rc_p2_enter(m[l], d[l], &g[gi], j)) {
+          in_p2[gi] |= 1u << j;
+          break;
+        }
+        if (rc_p1_enter(m[l], d[l], &g[gi], j)) {
+          in_p1[gi] |= 1u << j;
           break;
         }
       }
     }
 #if RC_LANES_VECTOR
-    /* the lanes in the kernel, group by group, until some must leave it */
+    /* the lanes in a kernel, group by group, until some must leave it */
     for (int gi = 0; gi < RC_GROUPS; gi++) {
-      if (!in_kernel[gi]) continue;
-      unsigned out = rc_p2_run(&g[gi], in_kernel[gi]);
-      for (int j = 0; j < RC_VW; j++) {
-        if (!(out >> j & 1u)) continue;
-        int l = gi * RC_VW + j;
-        rc_p2_leave(m[l], d[l], &g[gi], j);
-        in_kernel[gi] &= ~(1u << j);
+      for (int k = 0; k < 2; k++) {
+        unsigned *in = k == 0 ? &in_p2[gi] : &in_p1[gi];
+        if (!*in) continue;
+        unsigned out = k == 0 ? rc_p2_run(&g[gi], *in) : rc_p1_run(&g[gi], *in);
+        for (int j = 0; j < RC_VW; j++) {
+          if (!(out >> j & 1u)) continue;
+          int l = gi * RC_VW + j;
+          rc_p2_leave(m[l], d[l], &g[gi], j);
+          *in &= ~(1u << j);
+        }
       }
     }
 #endif
