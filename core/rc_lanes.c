@@ -313,11 +313,10 @@ static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int
 }
 
 #if RC_LANES_VECTOR
-#if !defined(__clang__)
 /* the vector helpers below always inline: their vector return never crosses a
  * call, whatever the target's vector ABI */
 #pragma GCC diagnostic ignored "-Wpsabi"
-#endif
+
 typedef double rc_vd __attribute__((vector_size(RC_VW * sizeof(double))));
 typedef long long rc_vm __attribute__((vector_size(RC_VW * sizeof(double))));
 
@@ -627,12 +626,30 @@ static unsigned rc_p1_run(rc_p2_group *restrict g, unsigned active) {
     budget = budget - one;
   }
 }
+#else
+/* no vector extensions: no lane enters a kernel (rc_lanes_run_stats checks
+ * RC_LANES_VECTOR), these only keep the engine's code one */
+static unsigned rc_p2_run(rc_p2_group *g, unsigned active) {
+  (void)g;
+  return active;
+}
+static unsigned rc_p1_run(rc_p2_group *g, unsigned active) {
+  (void)g;
+  return active;
+}
 #endif
 
 /* ---- the engine ---- */
 
+bool rc_lanes_vectorized(void) { return RC_LANES_VECTOR; }
+
 long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                   void *user) {
+  return rc_lanes_run_stats(w, d, next, done, user, NULL);
+}
+
+long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
+                        void *user, rc_lanes_stats *stats) {
   const rc_model *m[RC_LANES_MAX];
   uint64_t tag[RC_LANES_MAX];
   bool live[RC_LANES_MAX] = {false};
@@ -641,7 +658,7 @@ long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done
   rc_p2_group g[RC_GROUPS];
   memset(g, 0, sizeof g); /* idle slots compute on zeros, never on garbage */
   int n_live = 0;
-  long steps = 0;
+  long steps = 0, kernel_steps[2] = {0, 0};
   if (w > RC_LANES_MAX) w = RC_LANES_MAX;
   for (int l = 0; l < w; l++) {
     rc_inputs in;
@@ -680,7 +697,6 @@ long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done
         }
       }
     }
-#if RC_LANES_VECTOR
     /* the lanes in a kernel, group by group, until some must leave it */
     for (int gi = 0; gi < RC_GROUPS; gi++) {
       for (int k = 0; k < 2; k++) {
@@ -690,12 +706,13 @@ long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done
         for (int j = 0; j < RC_VW; j++) {
           if (!(out >> j & 1u)) continue;
           int l = gi * RC_VW + j;
+          kernel_steps[k] += (long)g[gi].kd[j] - g[gi].step0[j];
           rc_p2_leave(m[l], d[l], &g[gi], j);
           *in &= ~(1u << j);
         }
       }
     }
-#endif
   }
+  if (stats) *stats = (rc_lanes_stats){steps, kernel_steps[0], kernel_steps[1]};
   return steps;
 }

@@ -54,4 +54,20 @@ typedef void (*rc_lanes_done_fn)(void *user, int lane, uint64_t tag, const rc_da
 long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                   void *user);
 
+/* what one rc_lanes_run did: plant steps in all, and those the vector kernels
+ * took (the rest ran as scalar steps) */
+typedef struct rc_lanes_stats {
+  long steps;     /* plant steps of the finished samples */
+  long p2_steps;  /* steps of the speed-synchronization kernel */
+  long p1_steps;  /* steps of the pre-synchronization kernel */
+} rc_lanes_stats;
+
+/* true when the vector kernels are compiled in (GCC or Clang vector
+ * extensions); without them every step is the scalar step */
+bool rc_lanes_vectorized(void);
+
+/* rc_lanes_run, reporting into *stats (may be NULL) */
+long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
+                        void *user, rc_lanes_stats *stats);
+
 #endif

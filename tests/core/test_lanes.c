@@ -29,6 +29,30 @@ static const rc_case cases[] = {
     {SCN "upshift_2_3_sweep.yaml", {0}, NAN, false},
     {SCN "upshift_2_3_sync_free.yaml", {0}, NAN, false},
     {SCN "upshift_2_3_tune.yaml", {0}, NAN, false},
+    {SCN "downshift_3_2_blockout_cold.yaml", {0}, NAN, false},
+    {SCN "downshift_3_2_blockout_tune.yaml", {0}, NAN, false},
+    {SCN "downshift_3_2_cold_sweep.yaml", {0}, NAN, false},
+    /* what the vector kernels evaluate other than in the default scenario: a
+     * w_cc table (segments), a measured w_oc trace, pressure lag, valve dead
+     * time, a controller slower than the plant (1e-4: 10 steps, 3e-5: 3),
+     * position quantization, sensor noise, oil temperatures (the viscosity of
+     * drag and oil film), the ring giving way, the desync check */
+    {RC_DOWNSHIFT,
+     {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}"},
+     NAN, false},
+    {RC_DOWNSHIFT, {"scenario.w_oc={t: [0, 0.01, 0.3], v: [1400 rpm, 1420 rpm, 1390 rpm]}"},
+     NAN, false},
+    {RC_DOWNSHIFT, {"actuator.tau_p=0.003"}, NAN, false},
+    {RC_DOWNSHIFT, {"actuator.t_dead=0.002", "actuator.tau_p=0.001"}, NAN, false},
+    {RC_DOWNSHIFT, {"controller.ctrl_dt=1e-4"}, NAN, false},
+    {RC_DOWNSHIFT, {"controller.ctrl_dt=3e-5", "actuator.tau_p=0.002"}, NAN, false},
+    {RC_DOWNSHIFT, {"controller.q_x=1e-5"}, NAN, false},
+    {RC_DOWNSHIFT, {"controller.sigma_x=2e-5"}, NAN, false},
+    {RC_DOWNSHIFT, {"scenario.T_oil=30 degC"}, NAN, false},
+    {RC_DOWNSHIFT, {"scenario.T_oil=70 degC"}, NAN, false},
+    {RC_DOWNSHIFT, {"scenario.T_oil=110 degC"}, NAN, false},
+    {RC_DOWNSHIFT, {"synchronizer.enforce_blocking=false"}, NAN, false},
+    {RC_DOWNSHIFT, {"synchronizer.fly_desync=true", "controller.ctrl_dt=2e-5"}, NAN, false},
     /* sync failure: drag above the cone torque */
     {RC_DOWNSHIFT, {"controller.sync.I_sync0=0.25", "controller.sync.I_sync=0.25"}, 2.0, false},
     /* block-out after OVERRIDE, and OVERRIDE strong enough to engage */
@@ -173,6 +197,40 @@ static void test_lanes_equal_scalar(void **state) {
   for (int w = 1; w <= RC_LANES_MAX; w++) run_lanes(*state, w);
 }
 
+/* the vector kernels take most steps of the default downshift (both phases
+ * they cover), and none is lost: their steps are part of the total */
+static void test_kernels_take_the_hot_phases(void **state) {
+  pool *p = *state;
+  if (!rc_lanes_vectorized()) skip();
+  int n = 0;
+  for (int i = 0; i < p->n && n == 0; i++)
+    if (p->model[i] == 2) n = i; /* the first sample of downshift_3_2_supervisor */
+  pool *q = calloc(1, sizeof *q);
+  assert_non_null(q);
+  q->m[0] = p->m[2];
+  for (int k = 0; k < N_GRID; k++, q->n++) {
+    q->model[k] = 0;
+    q->in[k] = p->in[n + k];
+    q->ref[k] = p->ref[n + k];
+  }
+  rc_data *d[4];
+  for (int l = 0; l < 4; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  q->w = 4;
+  rc_lanes_stats st;
+  long steps = rc_lanes_run_stats(4, d, next, done, q, &st);
+  assert_int_equal(q->mismatches, 0);
+  assert_int_equal(st.steps, steps);
+  long ref = 0;
+  for (int k = 0; k < q->n; k++) ref += q->ref[k].steps;
+  assert_int_equal(steps, ref);
+  /* P2 is about 83 % of a run, P1 8 % (the controller samples every step) */
+  assert_true(st.p2_steps > 0.75 * (double)steps);
+  assert_true(st.p1_steps > 0.05 * (double)steps);
+  assert_true(st.p1_steps + st.p2_steps < steps);
+  for (int l = 0; l < 4; l++) free(d[l]);
+  free(q);
+}
+
 /* a dirty state: lanes reused from a previous pass give the same bits */
 static void test_refill_reuses_state(void **state) {
   pool *p = *state;
@@ -230,6 +288,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_cases_cover),
       cmocka_unit_test(test_lanes_equal_scalar),
+      cmocka_unit_test(test_kernels_take_the_hot_phases),
       cmocka_unit_test(test_refill_reuses_state),
       cmocka_unit_test(test_empty),
       cmocka_unit_test(test_engine_names),
