@@ -9,27 +9,34 @@
 #include "core/rc_lanes.h"
 
 static const char rc_bench_usage[] =
-    "usage: railcal bench [FILE] [--runs N] [--rounds R] [--set key.path=value]...\n"
+    "usage: railcal bench [FILE] [--runs N] [--rounds R] [--lanes W] [--set key.path=value]...\n"
     "\n"
     "Runs N simulations (default 200) of FILE (default\n"
     "params/scenarios/downshift_3_2_supervisor.yaml) on one thread, trace off,\n"
     "with z spread evenly over one pitch, with each engine: scalar (one run at a\n"
-    "time, the reference) and lanes (4 runs in lock step). Prints, per engine,\n"
+    "time, the reference) and lanes (W runs in lock step, vector kernels for the\n"
+    "hot phases). Prints, per engine,\n"
     "samples per second and sample-steps per second (plant steps, controller and\n"
     "metrics included), and beside them the rate of the minimal loop: the bare\n"
     "arithmetic of one speed-synchronization step on one dependent chain (the\n"
     "latency floor of a step) and on 4 chains. The engines and the loop take\n"
-    "turns R times (default 3); each figure is the best of its R rounds.\n"
+    "turns R times (default 3); each figure is the best of its R rounds, in CPU\n"
+    "time of the thread (the time it waits for a core on a busy machine is not\n"
+    "counted). Last, the share of the steps the lane engine ran in its vector\n"
+    "kernels (the rest are scalar steps).\n"
     "\n"
     "options:\n"
     "  --runs N              number of simulations (default 200)\n"
     "  --rounds R            rounds of the comparison (default 3)\n"
+    "  --lanes W             lanes of the lane engine, 1 to 8 (default 4)\n"
     "  --set key.path=value  override one parameter (repeatable)\n"
     "  -h, --help            this text\n";
 
+/* the thread's CPU time: on a shared machine the time the bench waits for a
+ * core is not the engines' */
 static double rc_now(void) {
   struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -64,7 +71,7 @@ static void rc_bench_done(void *user, int lane, uint64_t tag, const rc_data *d) 
 
 int rc_cmd_bench(int argc, char **argv) {
   rc_cli_common c = {.file = "params/scenarios/downshift_3_2_supervisor.yaml"};
-  long runs = 200, rounds = 3;
+  long runs = 200, rounds = 3, w = RC_LANES_W;
   bool file_given = false;
   for (int i = 1; i < argc; i++) {
     int taken = rc_cli_take_set("bench", &c, argc, argv, &i);
@@ -73,14 +80,17 @@ int rc_cmd_bench(int argc, char **argv) {
     if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
       fputs(rc_bench_usage, stdout);
       return 0;
-    } else if (strcmp(argv[i], "--runs") == 0 || strcmp(argv[i], "--rounds") == 0) {
-      bool is_runs = argv[i][3] == 'u';
+    } else if (strcmp(argv[i], "--runs") == 0 || strcmp(argv[i], "--rounds") == 0 ||
+               strcmp(argv[i], "--lanes") == 0) {
+      long *dst = argv[i][3] == 'u' ? &runs : argv[i][2] == 'l' ? &w : &rounds;
       if (i + 1 >= argc) return rc_cli_usage_error("bench", "%s needs a number", argv[i]);
       char *end;
       long v = strtol(argv[i + 1], &end, 10);
       if (*end || v < 1)
         return rc_cli_usage_error("bench", "%s needs a positive number", argv[i]);
-      *(is_runs ? &runs : &rounds) = v;
+      if (dst == &w && v > RC_LANES_MAX)
+        return rc_cli_usage_error("bench", "--lanes needs a number from 1 to %d", RC_LANES_MAX);
+      *dst = v;
       i++;
     } else if (argv[i][0] != '-' && !file_given) {
       c.file = argv[i];
@@ -91,18 +101,19 @@ int rc_cmd_bench(int argc, char **argv) {
   }
   rc_param_set *set = malloc(sizeof *set);
   rc_model *m = malloc(sizeof *m);
-  rc_data *d = malloc(RC_LANES_W * sizeof *d);
+  rc_data *d = malloc(RC_LANES_MAX * sizeof *d);
   int code = 1;
   if (!set || !m || !d) goto cleanup;
   code = rc_cli_load(&c, set, m);
   if (code) goto cleanup;
 
-  rc_data *lane_d[RC_LANES_W];
-  for (int l = 0; l < RC_LANES_W; l++) lane_d[l] = &d[l];
+  rc_data *lane_d[RC_LANES_MAX];
+  for (int l = 0; l < RC_LANES_MAX; l++) lane_d[l] = &d[l];
   /* the floor: a P2 step at the nominal sync force, as long as a run's steps */
   const double F_ax = 400.0, w_sl = rc_pwl_value(&m->w_cc, 0.0) / m->i_cg;
   double best[4] = {INFINITY, INFINITY, INFINITY, INFINITY}, sink = 0.0;
   long steps = 0, engaged = 0, floor_steps = 0;
+  rc_lanes_stats stats = {0};
   for (long r = 0; r < rounds; r++) {
     /* scalar */
     double t0 = rc_now();
@@ -115,7 +126,8 @@ int rc_cmd_bench(int argc, char **argv) {
     double t1 = rc_now();
     /* lanes */
     rc_bench_src src = {.m = m, .runs = runs};
-    long lane_steps = rc_lanes_run(RC_LANES_W, lane_d, rc_bench_next, rc_bench_done, &src);
+    long lane_steps =
+        rc_lanes_run_stats((int)w, lane_d, rc_bench_next, rc_bench_done, &src, &stats);
     double t2 = rc_now();
     if (lane_steps != steps || src.engaged != engaged) {
       fprintf(stderr, "railcal bench: the engines disagree (%ld vs %ld steps)\n", lane_steps,
@@ -139,7 +151,9 @@ int rc_cmd_bench(int argc, char **argv) {
          runs, engaged, steps, rounds);
   printf("%-16s %12s %16s %10s %14s\n", "engine", "samples/s", "M sample-steps/s", "ns/step",
          "of floor (1)");
-  const char *names[2] = {"scalar", "lanes (W=4)"};
+  char lanes_name[32];
+  snprintf(lanes_name, sizeof lanes_name, "lanes (W=%ld)", w);
+  const char *names[2] = {"scalar", lanes_name};
   for (int e = 0; e < 2; e++) {
     double rate = (double)steps / best[e];
     printf("%-16s %12.1f %16.2f %10.2f %13.3fx\n", names[e], (double)runs / best[e], rate / 1e6,
@@ -150,6 +164,12 @@ int rc_cmd_bench(int argc, char **argv) {
   printf("%-16s %12s %16.2f %10.2f %13.3fx\n", "floor, 4 chains", "-", floor4 / 1e6,
          1e9 / floor4, floor4 / floor1);
   printf("lanes/scalar %.2fx\n", best[0] / best[1]);
+  if (steps > 0)
+    printf("lanes: %.1f %% of the steps in the vector kernels (P2 %.1f %%, P1 %.1f %%)%s\n",
+           100.0 * (double)(stats.p2_steps + stats.p1_steps) / (double)steps,
+           100.0 * (double)stats.p2_steps / (double)steps,
+           100.0 * (double)stats.p1_steps / (double)steps,
+           rc_lanes_vectorized() ? "" : ", built without vector extensions");
   if (sink == 12345.678) printf(" "); /* keep the floor's result alive */
   code = 0;
 cleanup:

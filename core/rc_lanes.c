@@ -332,7 +332,7 @@ RC_AI_ rc_vm rc_ldm(const long long *p) {
   return v;
 }
 /* store the active lanes of v; the others belong to the other kernel */
-#define rc_st(p, v) rc_st_((p), (v), act)
+#define rc_st(p, v) rc_st_((p), (v), act) /* act: the active lanes in scope */
 RC_AI_ rc_vd rc_sel(rc_vm m, rc_vd a, rc_vd b);
 RC_AI_ void rc_st_(double *p, rc_vd v, rc_vm act) {
   v = rc_sel(act, v, rc_ld(p));
@@ -403,112 +403,167 @@ RC_AI_ rc_vd rc_vdrag(const rc_p2_group *restrict g, rc_vd w_tg, rc_vd one, rc_v
                 -rc_vsgn(w_tg, one, zero) * (rc_ld(g->T_d0) + rc_ld(g->c_d) * rc_vabs(w_tg)));
 }
 
-/* run kernel steps on the lanes of `active` (bit j: lane j) until one of them
- * cannot take the next step; returns those lanes (the step is not taken) */
+/* the P2 kernel's state in registers */
+typedef struct rc_p2_regs {
+  rc_vd kd, budget, w_tg, p, F, T_cone, T_cd, I, I_last, p_last;
+  rc_vd ctrl_due, n_samples, v_est, x_m_prev, dw_m, F_peak, E_f, P_f_peak, t_ov;
+} rc_p2_regs;
+
+RC_AI_ rc_vm rc_active(unsigned active) {
+  rc_vm act;
+  for (int j = 0; j < RC_VW; j++) act[j] = (active >> j) & 1u ? rc_true : 0;
+  return act;
+}
+
+RC_AI_ unsigned rc_bits(rc_vm fail) {
+  unsigned out = 0;
+  for (int j = 0; j < RC_VW; j++) out |= fail[j] ? 1u << j : 0u;
+  return out;
+}
+
+RC_AI_ void rc_p2_load(const rc_p2_group *restrict g, rc_p2_regs *r) {
+  r->kd = rc_ld(g->kd), r->budget = rc_ld(g->budget), r->w_tg = rc_ld(g->w_tg);
+  r->p = rc_ld(g->p), r->F = rc_ld(g->F), r->T_cone = rc_ld(g->T_cone);
+  r->T_cd = rc_ld(g->T_cd), r->I = rc_ld(g->I), r->I_last = rc_ld(g->I_last);
+  r->p_last = rc_ld(g->p_last), r->ctrl_due = rc_ld(g->ctrl_due);
+  r->n_samples = rc_ld(g->n_samples), r->v_est = rc_ld(g->v_est);
+  r->x_m_prev = rc_ld(g->x_m_prev), r->dw_m = rc_ld(g->dw_m), r->F_peak = rc_ld(g->F_peak);
+  r->E_f = rc_ld(g->E_f), r->P_f_peak = rc_ld(g->P_f_peak), r->t_ov = rc_ld(g->t_override);
+}
+
+RC_AI_ void rc_p2_store(rc_p2_group *restrict g, const rc_p2_regs *r, rc_vm act) {
+  rc_st(g->kd, r->kd), rc_st(g->budget, r->budget), rc_st(g->w_tg, r->w_tg);
+  rc_st(g->p, r->p), rc_st(g->F, r->F), rc_st(g->T_cone, r->T_cone);
+  rc_st(g->T_cd, r->T_cd), rc_st(g->I, r->I), rc_st(g->I_last, r->I_last);
+  rc_st(g->p_last, r->p_last), rc_st(g->ctrl_due, r->ctrl_due);
+  rc_st(g->n_samples, r->n_samples), rc_st(g->v_est, r->v_est);
+  rc_st(g->x_m_prev, r->x_m_prev), rc_st(g->dw_m, r->dw_m), rc_st(g->F_peak, r->F_peak);
+  rc_st(g->E_f, r->E_f), rc_st(g->P_f_peak, r->P_f_peak), rc_st(g->t_override, r->t_ov);
+}
+
+/* one P2 step of every lane from r into n; returns the active lanes that
+ * cannot take it (their n is not to be used) */
+RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, const rc_p2_regs *r,
+                        rc_p2_regs *n) {
+  const rc_vd zero = {0.0}, one = zero + 1.0, half = zero + 0.5;
+  const rc_vd w_tg = r->w_tg, p = r->p;
+  const rc_vd dt = rc_ld(g->dt);
+  const rc_vd t = r->kd * dt;
+  /* signals: w_cc (rc_pwl_value on the lane's segment) */
+  rc_vd w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
+  w_cc = rc_sel(rc_ldm(g->seg_const), rc_ld(g->seg_vc), w_cc);
+  rc_vm fail = (r->budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
+  const rc_vd w_sl = w_cc / rc_ld(g->i_cg);
+  const rc_vd i_tg = rc_ld(g->i_tg);
+
+  /* sense + control (SYNC) on the lanes whose sample is due */
+  const rc_vm due = r->ctrl_due == zero;
+  fail |= due & ~rc_ldm(g->ctrl_ok);
+  n->ctrl_due = rc_sel(due, rc_ld(g->n_ctrl), r->ctrl_due) - one;
+  const rc_vd x_m = rc_ld(g->x_m);
+  const rc_vd v_est1 =
+      r->v_est + rc_ld(g->v_alpha) * ((x_m - r->x_m_prev) / rc_ld(g->ctrl_dt) - r->v_est);
+  const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+  fail |= due & (rc_vabs(dw_m1) <= rc_ld(g->delta_sync)); /* SYNC -> UNBLOCK */
+  rc_vd f = (t - rc_ld(g->t_state)) / rc_ld(g->t_ramp);
+  f = rc_sel(r->n_samples >= rc_ld(g->j_ramp_end), one, f);
+  f = rc_sel(f > one, one, f);
+  const rc_vd I_max = rc_ld(g->I_max);
+  rc_vd I_u = rc_ld(g->I_sync0) + rc_ld(g->dI_sync) * f;
+  I_u = rc_sel(I_u > I_max, I_max, rc_sel(I_u < -I_max, -I_max, I_u));
+  const rc_vd I1 = rc_sel(due, I_u, r->I);
+
+  /* actuate: the valve table when the current changed, then the lag */
+  const rc_vm change = I1 != r->I_last;
+  fail |= rc_ldm(g->dead) & change;
+  const rc_vd p_last1 = rc_valve(g, act, change, I1, r->p_last, zero, &fail);
+  const rc_vd p1 = rc_sel(rc_ldm(g->lag_on), p + (p_last1 - p) * rc_ld(g->lag), p_last1);
+  const rc_vd F1 = p1 * rc_ld(g->A_piston);
+
+  /* plant: clutch drag, mode (a negative force returns: scalar) */
+  const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
+  fail |= F1 < zero;
+  /* P2: cone torque from the Stribeck friction (rc_mu_cone) */
+  const rc_vd F_fc = F1 - rc_ld(g->F_fric_c);
+  const rc_vd F_ax = rc_sel(F_fc > zero, F_fc, zero);
+  const rc_vd dw0 = w_sl - w_tg;
+  const rc_vd T_c = rc_vmu(g, rc_vabs(dw0), F_ax, zero) * F_ax * rc_ld(g->cone_arm);
+  const rc_vd T_I = F1 * rc_ld(g->index_k);
+  const rc_vm pushing = F1 > zero;
+  fail |= (pushing & ~rc_ldm(g->blocking_known)) |
+          (rc_ldm(g->no_enforce) & pushing & (T_I > T_c));
+  const rc_vd T_cone1 = rc_vsgn(dw0, one, zero) * T_c;
+  const rc_vd T_d = rc_vdrag(g, w_tg, one, zero);
+  const rc_vd w_tg1 = w_tg + (T_cone1 + T_cd1 + T_d) / rc_ld(g->J_eq) * dt;
+  const rc_vd dw1 = w_sl - w_tg1;
+  /* transitions: synchronized (scalar) */
+  fail |= ((dw0 > zero) & (dw1 < zero)) | ((dw0 < zero) & (dw1 > zero));
+  fail |= rc_vabs(dw1) <= rc_ld(g->delta_sync);
+  /* terminal: a non-finite state (scalar) */
+  fail |= ~(((F1 - F1) + (w_tg1 - w_tg1)) == zero);
+
+  /* metrics: friction work and power, force peak, time in OVERRIDE */
+  const rc_vd P0 = rc_vabs(T_c * dw0), P1 = rc_vabs(T_c * dw1);
+  n->E_f = r->E_f + half * (P0 + P1) * dt;
+  rc_vd P_f_peak = rc_sel(P0 > r->P_f_peak, P0, r->P_f_peak);
+  n->P_f_peak = rc_sel(P1 > P_f_peak, P1, P_f_peak);
+  const rc_vd aF = rc_vabs(F1);
+  n->F_peak = rc_sel(aF > r->F_peak, aF, r->F_peak);
+  n->t_ov = rc_sel(rc_ldm(g->override_on), r->t_ov + dt, r->t_ov);
+  /* the next state */
+  n->v_est = rc_sel(due, v_est1, r->v_est);
+  n->x_m_prev = rc_sel(due, x_m, r->x_m_prev);
+  n->dw_m = rc_sel(due, dw_m1, r->dw_m);
+  n->n_samples = rc_sel(due, r->n_samples + one, r->n_samples);
+  n->I = I1;
+  n->I_last = rc_sel(change, I1, r->I_last);
+  n->p_last = p_last1;
+  n->w_tg = w_tg1, n->p = p1, n->F = F1, n->T_cone = T_cone1, n->T_cd = T_cd1;
+  n->kd = r->kd + one;
+  n->budget = r->budget - one;
+  return fail & act;
+}
+
+/* run P2 kernel steps on the lanes of `active` (bit j: lane j) until one of
+ * them cannot take the next step; returns those lanes (the step is not taken) */
 #if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
 __attribute__((target_clones("avx2", "default")))
 #endif
 static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
-  rc_vm act;
-  for (int j = 0; j < RC_VW; j++) act[j] = (active >> j) & 1u ? rc_true : 0;
-  const rc_vd zero = {0.0}, one = zero + 1.0, half = zero + 0.5;
-  rc_vd kd = rc_ld(g->kd), budget = rc_ld(g->budget), w_tg = rc_ld(g->w_tg), p = rc_ld(g->p);
-  rc_vd F = rc_ld(g->F), T_cone = rc_ld(g->T_cone), T_cd = rc_ld(g->T_cd);
-  rc_vd I = rc_ld(g->I), I_last = rc_ld(g->I_last), p_last = rc_ld(g->p_last);
-  rc_vd ctrl_due = rc_ld(g->ctrl_due), n_samples = rc_ld(g->n_samples);
-  rc_vd v_est = rc_ld(g->v_est), x_m_prev = rc_ld(g->x_m_prev), dw_m = rc_ld(g->dw_m);
-  rc_vd F_peak = rc_ld(g->F_peak), E_f = rc_ld(g->E_f), P_f_peak = rc_ld(g->P_f_peak);
-  rc_vd t_ov = rc_ld(g->t_override);
-  const rc_vm seg_const = rc_ldm(g->seg_const);
-  const rc_vm lag_on = rc_ldm(g->lag_on), no_enforce = rc_ldm(g->no_enforce);
-  const rc_vm unknown = ~rc_ldm(g->blocking_known), ovr = rc_ldm(g->override_on);
-  const rc_vm ctrl_ok = rc_ldm(g->ctrl_ok), dead = rc_ldm(g->dead);
+  const rc_vm act = rc_active(active);
+  rc_p2_regs r, n;
+  rc_p2_load(g, &r);
   for (;;) {
-    const rc_vd dt = rc_ld(g->dt);
-    const rc_vd t = kd * dt;
-    /* signals: w_cc (rc_pwl_value on the lane's segment) */
-    rc_vd w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
-    w_cc = rc_sel(seg_const, rc_ld(g->seg_vc), w_cc);
-    rc_vm fail = (budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
-    const rc_vd w_sl = w_cc / rc_ld(g->i_cg);
-    const rc_vd i_tg = rc_ld(g->i_tg);
-
-    /* sense + control (SYNC) on the lanes whose sample is due */
-    const rc_vm due = ctrl_due == zero;
-    fail |= due & ~ctrl_ok;
-    const rc_vd ctrl_due1 = rc_sel(due, rc_ld(g->n_ctrl), ctrl_due) - one;
-    const rc_vd x_m = rc_ld(g->x_m);
-    const rc_vd v_est1 = v_est + rc_ld(g->v_alpha) * ((x_m - x_m_prev) / rc_ld(g->ctrl_dt) - v_est);
-    const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
-    fail |= due & (rc_vabs(dw_m1) <= rc_ld(g->delta_sync)); /* SYNC -> UNBLOCK */
-    rc_vd f = (t - rc_ld(g->t_state)) / rc_ld(g->t_ramp);
-    f = rc_sel(n_samples >= rc_ld(g->j_ramp_end), one, f);
-    f = rc_sel(f > one, one, f);
-    const rc_vd I_max = rc_ld(g->I_max);
-    rc_vd I_u = rc_ld(g->I_sync0) + rc_ld(g->dI_sync) * f;
-    I_u = rc_sel(I_u > I_max, I_max, rc_sel(I_u < -I_max, -I_max, I_u));
-    const rc_vd I1 = rc_sel(due, I_u, I);
-
-    /* actuate: the valve table when the current changed, then the lag */
-    const rc_vm change = I1 != I_last;
-    fail |= dead & change;
-    const rc_vd p_last1 = rc_valve(g, act, change, I1, p_last, zero, &fail);
-    const rc_vd p1 = rc_sel(lag_on, p + (p_last1 - p) * rc_ld(g->lag), p_last1);
-    const rc_vd F1 = p1 * rc_ld(g->A_piston);
-
-    /* plant: clutch drag, mode (a negative force returns: scalar) */
-    const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
-    fail |= F1 < zero;
-    /* P2: cone torque from the Stribeck friction (rc_mu_cone) */
-    const rc_vd F_fc = F1 - rc_ld(g->F_fric_c);
-    const rc_vd F_ax = rc_sel(F_fc > zero, F_fc, zero);
-    const rc_vd dw0 = w_sl - w_tg;
-    const rc_vd T_c = rc_vmu(g, rc_vabs(dw0), F_ax, zero) * F_ax * rc_ld(g->cone_arm);
-    const rc_vd T_I = F1 * rc_ld(g->index_k);
-    const rc_vm pushing = F1 > zero;
-    fail |= (pushing & unknown) | (no_enforce & pushing & (T_I > T_c));
-    const rc_vd T_cone1 = rc_vsgn(dw0, one, zero) * T_c;
-    const rc_vd T_d = rc_vdrag(g, w_tg, one, zero);
-    const rc_vd w_tg1 = w_tg + (T_cone1 + T_cd1 + T_d) / rc_ld(g->J_eq) * dt;
-    const rc_vd dw1 = w_sl - w_tg1;
-    /* transitions: synchronized (scalar) */
-    fail |= ((dw0 > zero) & (dw1 < zero)) | ((dw0 < zero) & (dw1 > zero));
-    fail |= rc_vabs(dw1) <= rc_ld(g->delta_sync);
-    /* terminal: a non-finite state (scalar) */
-    fail |= ~(((F1 - F1) + (w_tg1 - w_tg1)) == zero);
-    fail &= act;
+    rc_vm fail = rc_p2_step(g, act, &r, &n);
     if (rc_any(fail)) {
-      unsigned out = 0;
-      for (int j = 0; j < RC_VW; j++) out |= fail[j] ? 1u << j : 0u;
-      rc_st(g->kd, kd), rc_st(g->budget, budget), rc_st(g->w_tg, w_tg), rc_st(g->p, p);
-      rc_st(g->F, F), rc_st(g->T_cone, T_cone), rc_st(g->T_cd, T_cd);
-      rc_st(g->I, I), rc_st(g->I_last, I_last), rc_st(g->p_last, p_last);
-      rc_st(g->ctrl_due, ctrl_due), rc_st(g->n_samples, n_samples);
-      rc_st(g->v_est, v_est), rc_st(g->x_m_prev, x_m_prev), rc_st(g->dw_m, dw_m);
-      rc_st(g->F_peak, F_peak), rc_st(g->E_f, E_f), rc_st(g->P_f_peak, P_f_peak);
-      rc_st(g->t_override, t_ov);
-      return out;
+      rc_p2_store(g, &r, act);
+      return rc_bits(fail);
     }
-    /* metrics: friction work and power, force peak, time in OVERRIDE */
-    const rc_vd P0 = rc_vabs(T_c * dw0), P1 = rc_vabs(T_c * dw1);
-    E_f = E_f + half * (P0 + P1) * dt;
-    P_f_peak = rc_sel(P0 > P_f_peak, P0, P_f_peak);
-    P_f_peak = rc_sel(P1 > P_f_peak, P1, P_f_peak);
-    const rc_vd aF = rc_vabs(F1);
-    F_peak = rc_sel(aF > F_peak, aF, F_peak);
-    t_ov = rc_sel(ovr, t_ov + dt, t_ov);
-    /* commit */
-    v_est = rc_sel(due, v_est1, v_est);
-    x_m_prev = rc_sel(due, x_m, x_m_prev);
-    dw_m = rc_sel(due, dw_m1, dw_m);
-    n_samples = rc_sel(due, n_samples + one, n_samples);
-    ctrl_due = ctrl_due1;
-    I = I1;
-    I_last = rc_sel(change, I1, I_last);
-    p_last = p_last1;
-    w_tg = w_tg1, p = p1, F = F1, T_cone = T_cone1, T_cd = T_cd1;
-    kd = kd + one;
-    budget = budget - one;
+    r = n;
+  }
+}
+
+/* the same on two groups at once: two independent chains in one loop, which
+ * the CPU overlaps; out[0], out[1] get each group's failed lanes */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void rc_p2_run2(rc_p2_group *restrict g0, rc_p2_group *restrict g1, unsigned active0,
+                       unsigned active1, unsigned *out) {
+  const rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
+  rc_p2_regs r0, n0, r1, n1;
+  rc_p2_load(g0, &r0);
+  rc_p2_load(g1, &r1);
+  for (;;) {
+    rc_vm fail0 = rc_p2_step(g0, act0, &r0, &n0);
+    rc_vm fail1 = rc_p2_step(g1, act1, &r1, &n1);
+    if (rc_any(fail0 | fail1)) {
+      rc_p2_store(g0, &r0, act0);
+      rc_p2_store(g1, &r1, act1);
+      out[0] = rc_bits(fail0), out[1] = rc_bits(fail1);
+      return;
+    }
+    r0 = n0, r1 = n1;
   }
 }
 
@@ -637,6 +692,11 @@ static unsigned rc_p1_run(rc_p2_group *g, unsigned active) {
   (void)g;
   return active;
 }
+static void rc_p2_run2(rc_p2_group *g0, rc_p2_group *g1, unsigned active0, unsigned active1,
+                       unsigned *out) {
+  (void)g0, (void)g1;
+  out[0] = active0, out[1] = active1;
+}
 #endif
 
 /* ---- the engine ---- */
@@ -697,14 +757,22 @@ long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lane
         }
       }
     }
-    /* the lanes in a kernel, group by group, until some must leave it */
+    /* the lanes in a kernel, until some must leave it: P2 on both groups at
+     * once when both have lanes in it, then P1 group by group */
+    unsigned out[2][RC_GROUPS] = {{0}};
+    if (RC_GROUPS == 2 && in_p2[0] && in_p2[RC_GROUPS - 1]) {
+      rc_p2_run2(&g[0], &g[RC_GROUPS - 1], in_p2[0], in_p2[RC_GROUPS - 1], out[0]);
+    } else {
+      for (int gi = 0; gi < RC_GROUPS; gi++)
+        if (in_p2[gi]) out[0][gi] = rc_p2_run(&g[gi], in_p2[gi]);
+    }
+    for (int gi = 0; gi < RC_GROUPS; gi++)
+      if (in_p1[gi]) out[1][gi] = rc_p1_run(&g[gi], in_p1[gi]);
     for (int gi = 0; gi < RC_GROUPS; gi++) {
       for (int k = 0; k < 2; k++) {
         unsigned *in = k == 0 ? &in_p2[gi] : &in_p1[gi];
-        if (!*in) continue;
-        unsigned out = k == 0 ? rc_p2_run(&g[gi], *in) : rc_p1_run(&g[gi], *in);
         for (int j = 0; j < RC_VW; j++) {
-          if (!(out >> j & 1u)) continue;
+          if (!(out[k][gi] >> j & 1u)) continue;
           int l = gi * RC_VW + j;
           kernel_steps[k] += (long)g[gi].kd[j] - g[gi].step0[j];
           rc_p2_leave(m[l], d[l], &g[gi], j);
