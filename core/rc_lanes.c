@@ -79,6 +79,7 @@ typedef struct rc_p2_group {
    * [seg_a, seg_b): v0 + (t - t0)/den*dv, or the constant vc */
   _Alignas(32) double seg_a[RC_VW], seg_b[RC_VW], seg_t0[RC_VW], seg_den[RC_VW];
   _Alignas(32) double seg_v0[RC_VW], seg_dv[RC_VW], seg_vc[RC_VW];
+  _Alignas(32) double w_sl_c[RC_VW]; /* vc / i_cg on a constant segment */
   /* the valve table on the segment holding |I|, valid for lo < |I| < hi:
    * p0 + (|I| - I0)*dp/dI, or the constant pc */
   _Alignas(32) double val_lo[RC_VW], val_hi[RC_VW], val_I0[RC_VW], val_p0[RC_VW];
@@ -218,6 +219,7 @@ static bool rc_k_load(const rc_model *m, const rc_data *d, rc_p2_group *g, int j
   g->ctrl_ok[j] = ctrl_ok ? rc_true : 0;
   g->dead[j] = m->n_dead > 0 ? rc_true : 0;
   rc_p2_segment(&m->w_cc, g->kd[j] * m->dt, g, j);
+  g->w_sl_c[j] = g->seg_vc[j] / m->i_cg;
   return true;
 }
 
@@ -443,17 +445,23 @@ RC_AI_ void rc_p2_store(rc_p2_group *restrict g, const rc_p2_regs *r, rc_vm act)
 
 /* one P2 step of every lane from r into n; returns the active lanes that
  * cannot take it (their n is not to be used) */
-RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, const rc_p2_regs *r,
-                        rc_p2_regs *n) {
+RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, bool const_w,
+                        const rc_p2_regs *r, rc_p2_regs *n) {
   const rc_vd zero = {0.0}, one = zero + 1.0, half = zero + 0.5;
   const rc_vd w_tg = r->w_tg, p = r->p;
   const rc_vd dt = rc_ld(g->dt);
   const rc_vd t = r->kd * dt;
-  /* signals: w_cc (rc_pwl_value on the lane's segment) */
-  rc_vd w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
-  w_cc = rc_sel(rc_ldm(g->seg_const), rc_ld(g->seg_vc), w_cc);
+  /* signals: w_cc (rc_pwl_value on the lane's segment); a constant one (every
+   * lane's, the common case) with its w_sl from the entry */
+  rc_vd w_cc, w_sl;
+  if (const_w) {
+    w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
+  } else {
+    w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
+    w_cc = rc_sel(rc_ldm(g->seg_const), rc_ld(g->seg_vc), w_cc);
+    w_sl = w_cc / rc_ld(g->i_cg);
+  }
   rc_vm fail = (r->budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
-  const rc_vd w_sl = w_cc / rc_ld(g->i_cg);
   const rc_vd i_tg = rc_ld(g->i_tg);
 
   /* sense + control (SYNC) on the lanes whose sample is due */
@@ -465,9 +473,14 @@ RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, const rc_p2_re
       r->v_est + rc_ld(g->v_alpha) * ((x_m - r->x_m_prev) / rc_ld(g->ctrl_dt) - r->v_est);
   const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
   fail |= due & (rc_vabs(dw_m1) <= rc_ld(g->delta_sync)); /* SYNC -> UNBLOCK */
-  rc_vd f = (t - rc_ld(g->t_state)) / rc_ld(g->t_ramp);
-  f = rc_sel(r->n_samples >= rc_ld(g->j_ramp_end), one, f);
-  f = rc_sel(f > one, one, f);
+  /* the ramp, while some lane is on it */
+  const rc_vm ramp_done = r->n_samples >= rc_ld(g->j_ramp_end);
+  rc_vd f = one;
+  if (rc_any(~ramp_done & act)) {
+    f = (t - rc_ld(g->t_state)) / rc_ld(g->t_ramp);
+    f = rc_sel(ramp_done, one, f);
+    f = rc_sel(f > one, one, f);
+  }
   const rc_vd I_max = rc_ld(g->I_max);
   rc_vd I_u = rc_ld(g->I_sync0) + rc_ld(g->dI_sync) * f;
   I_u = rc_sel(I_u > I_max, I_max, rc_sel(I_u < -I_max, -I_max, I_u));
@@ -531,10 +544,11 @@ __attribute__((target_clones("avx2", "default")))
 #endif
 static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
   const rc_vm act = rc_active(active);
+  const bool const_w = !rc_any(act & ~rc_ldm(g->seg_const));
   rc_p2_regs r, n;
   rc_p2_load(g, &r);
   for (;;) {
-    rc_vm fail = rc_p2_step(g, act, &r, &n);
+    rc_vm fail = rc_p2_step(g, act, const_w, &r, &n);
     if (rc_any(fail)) {
       rc_p2_store(g, &r, act);
       return rc_bits(fail);
@@ -551,12 +565,14 @@ __attribute__((target_clones("avx2", "default")))
 static void rc_p2_run2(rc_p2_group *restrict g0, rc_p2_group *restrict g1, unsigned active0,
                        unsigned active1, unsigned *out) {
   const rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
+  const bool const_w0 = !rc_any(act0 & ~rc_ldm(g0->seg_const));
+  const bool const_w1 = !rc_any(act1 & ~rc_ldm(g1->seg_const));
   rc_p2_regs r0, n0, r1, n1;
   rc_p2_load(g0, &r0);
   rc_p2_load(g1, &r1);
   for (;;) {
-    rc_vm fail0 = rc_p2_step(g0, act0, &r0, &n0);
-    rc_vm fail1 = rc_p2_step(g1, act1, &r1, &n1);
+    rc_vm fail0 = rc_p2_step(g0, act0, const_w0, &r0, &n0);
+    rc_vm fail1 = rc_p2_step(g1, act1, const_w1, &r1, &n1);
     if (rc_any(fail0 | fail1)) {
       rc_p2_store(g0, &r0, act0);
       rc_p2_store(g1, &r1, act1);
@@ -588,13 +604,19 @@ static unsigned rc_p1_run(rc_p2_group *restrict g, unsigned active) {
   rc_vd t_ov = rc_ld(g->t_override);
   const rc_vm seg_const = rc_ldm(g->seg_const), lag_on = rc_ldm(g->lag_on);
   const rc_vm ovr = rc_ldm(g->override_on), ctrl_ok = rc_ldm(g->ctrl_ok);
+  const bool const_w = !rc_any(act & ~seg_const);
   for (;;) {
     const rc_vd dt = rc_ld(g->dt);
     const rc_vd t = kd * dt;
-    rc_vd w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
-    w_cc = rc_sel(seg_const, rc_ld(g->seg_vc), w_cc);
+    rc_vd w_cc, w_sl;
+    if (const_w) {
+      w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
+    } else {
+      w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
+      w_cc = rc_sel(seg_const, rc_ld(g->seg_vc), w_cc);
+      w_sl = w_cc / rc_ld(g->i_cg);
+    }
     rc_vm fail = (budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
-    const rc_vd w_sl = w_cc / rc_ld(g->i_cg);
     const rc_vd i_tg = rc_ld(g->i_tg), x_ring = rc_ld(g->x_ring);
 
     /* sense + control (PRESYNC) on the lanes whose sample is due */
