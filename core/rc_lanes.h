@@ -60,6 +60,7 @@ typedef struct rc_lanes_stats {
   long steps;     /* plant steps of the finished samples */
   long p2_steps;  /* steps of the speed-synchronization kernel */
   long p1_steps;  /* steps of the pre-synchronization kernel */
+  long p3_steps;  /* steps of the ring-unblocking kernel */
 } rc_lanes_stats;
 
 /* true when the vector kernels are compiled in (GCC or Clang vector
