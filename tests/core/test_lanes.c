@@ -53,6 +53,10 @@ static const rc_case cases[] = {
     {RC_DOWNSHIFT, {"scenario.T_oil=110 degC"}, NAN, false},
     {RC_DOWNSHIFT, {"synchronizer.enforce_blocking=false"}, NAN, false},
     {RC_DOWNSHIFT, {"synchronizer.fly_desync=true", "controller.ctrl_dt=2e-5"}, NAN, false},
+    /* a stall in P3 that the UNBLOCK integrator ends, and one it never ends */
+    {RC_DOWNSHIFT, {"controller.unblock.Kp=0", "controller.unblock.Ki=5000"}, NAN, false},
+    {RC_DOWNSHIFT, {"controller.unblock.Kp=0", "controller.unblock.Ki=0", "solver.t_max=0.3"},
+     2.0, false},
     /* sync failure: drag above the cone torque */
     {RC_DOWNSHIFT, {"controller.sync.I_sync0=0.25", "controller.sync.I_sync=0.25"}, 2.0, false},
     /* block-out after OVERRIDE, and OVERRIDE strong enough to engage */
@@ -155,11 +159,12 @@ static void done(void *user, int lane, uint64_t tag, const rc_data *d) {
 static void test_cases_cover(void **state) {
   pool *p = *state;
   int outcomes[RC_OUTCOME_COUNT_] = {0};
-  bool override = false, stall = false, sync_free = false;
+  bool override = false, stall = false, sync_free = false, p3_stall = false;
   for (int i = 0; i < p->n; i++) {
     outcomes[p->ref[i].outcome]++;
     override |= p->ref[i].t_override > 0.0;
     stall |= p->ref[i].t_stall > 0.0;
+    p3_stall |= p->ref[i].t_stall > 0.0 && p->ref[i].t_p4 == 0.0;
     sync_free |= strstr(cases[p->model[i]].file, "sync_free") && p->ref[i].t_wait > 0.0;
   }
   const rc_outcome need[] = {RC_OUTCOME_ENGAGED,       RC_OUTCOME_BLOCKOUT,
@@ -172,6 +177,7 @@ static void test_cases_cover(void **state) {
   }
   assert_true(override);
   assert_true(stall);
+  assert_true(p3_stall);
   assert_true(sync_free);
 }
 
