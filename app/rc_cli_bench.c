@@ -165,11 +165,14 @@ int rc_cmd_bench(int argc, char **argv) {
          1e9 / floor4, floor4 / floor1);
   printf("lanes/scalar %.2fx\n", best[0] / best[1]);
   if (steps > 0)
-    printf("lanes: %.1f %% of the steps in the vector kernels (P1 %.1f %%, P2 %.1f %%, P3 %.1f %%)%s\n",
-           100.0 * (double)(stats.p2_steps + stats.p1_steps + stats.p3_steps) / (double)steps,
+    printf("lanes: %.1f %% of the steps in the vector kernels (P1 %.1f %%, P2 %.1f %%, P3 %.1f %%, "
+           "P4 %.1f %%)%s\n",
+           100.0 * (double)(stats.p2_steps + stats.p1_steps + stats.p3_steps + stats.p4_steps) /
+               (double)steps,
            100.0 * (double)stats.p1_steps / (double)steps,
            100.0 * (double)stats.p2_steps / (double)steps,
            100.0 * (double)stats.p3_steps / (double)steps,
+           100.0 * (double)stats.p4_steps / (double)steps,
            rc_lanes_vectorized() ? "" : ", built without vector extensions");
   if (sink == 12345.678) printf(" "); /* keep the floor's result alive */
   code = 0;

@@ -60,6 +60,9 @@ typedef struct rc_p2_group {
   _Alignas(32) double ctrl_due[RC_VW], n_samples[RC_VW], v_est[RC_VW], x_m_prev[RC_VW];
   _Alignas(32) double dw_m[RC_VW], x[RC_VW], v[RC_VW], Iacc[RC_VW];
   _Alignas(32) double q[RC_VW], N[RC_VW], t_stall[RC_VW];
+  /* P4: the margin and slip records, the stall clock (open: 1.0) */
+  _Alignas(32) double im_min[RC_VW], dw_peak[RC_VW];
+  _Alignas(32) double st_open[RC_VW], n_stall[RC_VW], t_st0[RC_VW];
   _Alignas(32) double F_peak[RC_VW], E_f[RC_VW], P_f_peak[RC_VW], t_override[RC_VW];
   /* the lane's model: the constants of the step */
   _Alignas(32) double dt[RC_VW], i_cg[RC_VW], i_tg[RC_VW], k_cd[RC_VW];
@@ -80,6 +83,8 @@ typedef struct rc_p2_group {
    * (e0, Kp, Ki above) */
   _Alignas(32) double tan_beta[RC_VW], c1[RC_VW], c2[RC_VW], R_sl[RC_VW], J_b[RC_VW];
   _Alignas(32) double AB[RC_VW], d_c[RC_VW], x_start[RC_VW], s_req[RC_VW], x_gear[RC_VW];
+  _Alignas(32) double x_in[RC_VW], v_trig[RC_VW], n_block[RC_VW];
+  _Alignas(32) long long aligned[RC_VW];
   /* w_cc on the segment of its table holding the lane's time, valid for t in
    * [seg_a, seg_b): v0 + (t - t0)/den*dv, or the constant vc */
   _Alignas(32) double seg_a[RC_VW], seg_b[RC_VW], seg_t0[RC_VW], seg_den[RC_VW];
@@ -96,6 +101,7 @@ typedef struct rc_p2_group {
   /* bookkeeping of the scalar side, per lane */
   long step0[RC_VW];      /* d->step when the lane entered */
   long n_samples0[RC_VW]; /* its controller samples then */
+  bool p4[RC_VW];         /* in the P4 kernel */
 } rc_p2_group;
 
 static const long long rc_true = -1;
@@ -201,6 +207,10 @@ static bool rc_k_load(const rc_model *m, const rc_data *d, rc_p2_group *g, int j
   g->w_tg[j] = s->w_tg, g->p[j] = a->p, g->F[j] = d->F;
   g->x[j] = s->x, g->v[j] = s->v;
   g->q[j] = s->q, g->N[j] = 0.0, g->t_stall[j] = d->res.t_stall;
+  g->im_min[j] = d->res.index_margin_min, g->dw_peak[j] = d->res.dw_peak_p4;
+  g->st_open[j] = d->metrics.stall_open ? 1.0 : 0.0, g->n_stall[j] = (double)d->metrics.n_stall;
+  g->t_st0[j] = d->metrics.t_stall_start;
+  g->p4[j] = false;
   g->T_cone[j] = s->T_cone, g->T_cd[j] = s->T_cd;
   g->I[j] = d->I, g->I_last[j] = a->I_last, g->p_last[j] = a->p_last;
   g->ctrl_due[j] = d->ctrl_due, g->n_samples[j] = (double)c->n_samples;
@@ -309,6 +319,36 @@ static bool rc_p3_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int
   return true;
 }
 
+/* can lane d take P4 kernel steps from here (indexing in closed contact, or
+ * sliding in once aligned; no residual cone torque, a constant w_cc)? If so,
+ * load it into slot j */
+static bool rc_p4_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+  const rc_plant *s = &d->plant;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_P4 || !(s->aligned || s->contact) || m->F_res > 0.0 ||
+      m->w_cc.n != 1 || m->n_dead > 0 || (!s->aligned && !d->metrics.index_known))
+    return false;
+  /* the controller: INDEX once commanded, the rail measured exactly */
+  bool ctrl_ok = c->state == RC_CTRL_INDEX && c->commanded && !(m->sigma_x > 0.0) &&
+                 !(m->q_x > 0.0);
+  if (!rc_k_load(m, d, g, j, ctrl_ok)) return false;
+  g->p4[j] = true;
+  g->c_visc[j] = m->c_visc, g->M[j] = m->M, g->x_in[j] = m->x_in, g->v_trig[j] = m->v_trig;
+  g->n_block[j] = (double)m->n_block;
+  g->e0[j] = m->x_in + m->dx4;
+  g->Kp[j] = m->index_Kp, g->Ki[j] = m->index_Ki;
+  g->J_b[j] = m->J_eq;
+  g->tan_beta[j] = m->tan_beta, g->c1[j] = m->c1, g->c2[j] = m->c2, g->R_sl[j] = m->R_sl;
+  double A = m->R_sl * m->R_sl * m->c1 / m->J_eq, B = m->tan_beta * m->c2 / m->M;
+  g->AB[j] = A + B;
+  g->d_c[j] = s->d;
+  g->x_start[j] = s->x_start, g->s_req[j] = s->s_req;
+  g->aligned[j] = s->aligned ? rc_true : 0;
+  g->T_cone[j] = 0.0; /* no cone torque in P4 */
+  rc_p2_valve(m, d->I < 0.0 ? -d->I : d->I, g, j);
+  return true;
+}
+
 /* lane d leaves the kernel: its state back into its rc_data */
 static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int j) {
   long n = (long)g->kd[j] - g->step0[j]; /* kernel steps taken */
@@ -329,6 +369,7 @@ static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int
     c->dw_prev = g->dw_m[j];
     c->I = g->I[j];
     c->pi.Iacc = g->Iacc[j];
+    if (g->p4[j]) c->trig_on = false; /* every INDEX sample of the kernel was above v_trig */
   }
   d->I = g->I[j];
   if (m->n_dead > 0) a->head = (int)((a->head + n) % m->n_dead);
@@ -349,6 +390,11 @@ static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int
   d->res.P_f_peak = g->P_f_peak[j];
   d->res.t_override = g->t_override[j];
   d->res.t_stall = g->t_stall[j];
+  d->res.index_margin_min = g->im_min[j];
+  d->res.dw_peak_p4 = g->dw_peak[j];
+  d->metrics.stall_open = g->st_open[j] != 0.0;
+  d->metrics.n_stall = (long)g->n_stall[j];
+  d->metrics.t_stall_start = g->t_st0[j];
 }
 
 #if RC_LANES_VECTOR
@@ -853,6 +899,141 @@ static unsigned rc_p3_run(rc_p2_group *restrict g, unsigned active) {
     budget = budget - one;
   }
 }
+/* the P4 kernel: indexing in closed chamfer contact (margin, slip peak, stall
+ * clock) or sliding in once aligned, with the INDEX PI; same contract as
+ * rc_p2_run */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static unsigned rc_p4_run(rc_p2_group *restrict g, unsigned active) {
+  const rc_vm act = rc_active(active);
+  const rc_vd zero = {0.0}, one = zero + 1.0;
+  rc_vd kd = rc_ld(g->kd), budget = rc_ld(g->budget), w_tg = rc_ld(g->w_tg), p = rc_ld(g->p);
+  rc_vd x = rc_ld(g->x), v = rc_ld(g->v), q = rc_ld(g->q), N = rc_ld(g->N);
+  rc_vd F = rc_ld(g->F), T_cd = rc_ld(g->T_cd);
+  rc_vd I = rc_ld(g->I), I_last = rc_ld(g->I_last), p_last = rc_ld(g->p_last);
+  rc_vd ctrl_due = rc_ld(g->ctrl_due), n_samples = rc_ld(g->n_samples);
+  rc_vd v_est = rc_ld(g->v_est), x_m = rc_ld(g->x_m), x_m_prev = rc_ld(g->x_m_prev);
+  rc_vd dw_m = rc_ld(g->dw_m), Iacc = rc_ld(g->Iacc);
+  rc_vd F_peak = rc_ld(g->F_peak), t_ov = rc_ld(g->t_override), t_st = rc_ld(g->t_stall);
+  rc_vd im_min = rc_ld(g->im_min), dw_peak = rc_ld(g->dw_peak);
+  rc_vd st_open = rc_ld(g->st_open), n_stall = rc_ld(g->n_stall), t_st0 = rc_ld(g->t_st0);
+  const rc_vm lag_on = rc_ldm(g->lag_on), aligned = rc_ldm(g->aligned);
+  const rc_vm ovr = rc_ldm(g->override_on), ctrl_ok = rc_ldm(g->ctrl_ok);
+  const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c), dw_sl = zero / rc_ld(g->i_cg);
+  for (;;) {
+    const rc_vd dt = rc_ld(g->dt);
+    const rc_vd t = kd * dt;
+    rc_vm fail = (budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
+    const rc_vd i_tg = rc_ld(g->i_tg), x_in = rc_ld(g->x_in);
+
+    /* sense + control (INDEX) on the lanes whose sample is due */
+    const rc_vm due = ctrl_due == zero;
+    fail |= due & ~ctrl_ok;
+    const rc_vd ctrl_due1 = rc_sel(due, rc_ld(g->n_ctrl), ctrl_due) - one;
+    const rc_vd ctrl_dt = rc_ld(g->ctrl_dt);
+    const rc_vd v_est1 = v_est + rc_ld(g->v_alpha) * ((x - x_m_prev) / ctrl_dt - v_est);
+    const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+    /* INDEX -> ENGAGED, or the OVERRIDE trigger's clock (scalar) */
+    fail |= due & ((x >= x_in) | (v_est1 <= rc_ld(g->v_trig)));
+    const rc_vd e = rc_ld(g->e0) - x, Kp = rc_ld(g->Kp), Ki = rc_ld(g->Ki);
+    const rc_vd I_max = rc_ld(g->I_max);
+    const rc_vd Iacc_n = Iacc + e * ctrl_dt;
+    rc_vd u = Kp * e + Ki * Iacc_n;
+    const rc_vm wind = (rc_vabs(u) > I_max) & (((e > zero) & (u > zero)) | ((e < zero) & (u < zero)));
+    u = rc_sel(wind, Kp * e + Ki * Iacc, u);
+    const rc_vd Iacc1 = rc_sel(wind, Iacc, Iacc_n);
+    u = rc_sel(u > I_max, I_max, rc_sel(u < -I_max, -I_max, u));
+    const rc_vd I1 = rc_sel(due, u, I);
+
+    /* actuate */
+    const rc_vm change = I1 != I_last;
+    const rc_vd p_last1 = rc_valve(g, act, change, I1, p_last, zero, &fail);
+    const rc_vd p1 = rc_sel(lag_on, p + (p_last1 - p) * rc_ld(g->lag), p_last1);
+    const rc_vd F1 = p1 * rc_ld(g->A_piston);
+
+    /* plant */
+    const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
+    fail |= F1 < zero;
+    const rc_vd M = rc_ld(g->M), Fc = rc_ld(g->F_fric_c), c_visc = rc_ld(g->c_visc);
+    /* aligned: the sleeve slides into the gaps, the gear locked to it */
+    const rc_vd v_al = rc_vcoulomb(v, F1 - c_visc * v, Fc, M, dt, zero);
+    const rc_vd x_al = x + v_al * dt;
+    /* indexing: drags (and the residual cone's + 0.0), the margin, the contact */
+    const rc_vd T_ext = T_cd1 + rc_vdrag(g, w_tg, one, zero) + zero;
+    const rc_vd T_I = F1 * rc_ld(g->index_k);
+    const rc_vd margin = rc_sel(T_ext != zero, T_I / rc_vabs(T_ext), zero + INFINITY);
+    const rc_vd J = rc_ld(g->J_b), tan_beta = rc_ld(g->tan_beta);
+    const rc_vd R_sl = rc_ld(g->R_sl), c2 = rc_ld(g->c2), d = rc_ld(g->d_c);
+    const rc_vd F_rest = rc_sel(F1 > Fc, F1 - Fc, rc_sel(F1 < -Fc, F1 + Fc, zero));
+    const rc_vd F_move = F1 - Fc * rc_vsgn(v, one, zero) - c_visc * v;
+    const rc_vd Fn = rc_sel(v != zero, F_move, F_rest);
+    const rc_vd N_c =
+        (tan_beta * Fn / M - R_sl * d * T_ext / J + R_sl * d * dw_sl) / rc_ld(g->AB);
+    fail |= ~aligned & ~(N_c > zero); /* the contact opens: scalar */
+    const rc_vd a = (Fn - N_c * c2) / M;
+    const rc_vm stall = ~aligned & (v <= zero) & (a <= zero);
+    rc_vd v_new = v + a * dt;
+    v_new = rc_sel(v_new < zero, zero, v_new);
+    const rc_vd w_move = w_tg + (d * N_c * rc_ld(g->c1) * R_sl + T_ext) / J * dt;
+    const rc_vd v_c = rc_sel(stall, zero, v_new);
+    const rc_vd w_c = rc_sel(stall, w_sl, w_move);
+    const rc_vd x_move = x + v_c * dt;
+    const rc_vd x_c = rc_sel(stall, x, x_move);
+    const rc_vd q_c = rc_sel(stall, q, (x_move - rc_ld(g->x_start)) * tan_beta);
+    const rc_vd v1 = rc_sel(aligned, v_al, v_c), x1 = rc_sel(aligned, x_al, x_c);
+    const rc_vd w_tg1 = rc_sel(aligned, w_sl, w_c), q1 = rc_sel(aligned, q, q_c);
+    const rc_vd N1 = rc_sel(aligned, zero, N_c);
+    /* transitions: lock-in, engaged (scalar) */
+    fail |= (aligned & (x1 >= x_in)) | (~aligned & (q1 >= rc_ld(g->s_req)));
+    fail |= ~(((x1 - x1) + (v1 - v1)) + ((w_tg1 - w_tg1) + (q1 - q1)) + (F1 - F1) == zero);
+    /* metrics of an indexing step: margin minimum, slip peak, stall clock */
+    const rc_vd dw_p4 = rc_vabs(w_sl - w_tg1);
+    const rc_vm open = st_open != zero;
+    const rc_vd n_stall1 =
+        rc_sel(stall, rc_sel(open, n_stall, zero) + one, n_stall);
+    fail |= stall & (n_stall1 > rc_ld(g->n_block)); /* BLOCKOUT: scalar */
+    fail &= act;
+    if (rc_any(fail)) {
+      rc_st(g->kd, kd), rc_st(g->budget, budget), rc_st(g->w_tg, w_tg), rc_st(g->p, p);
+      rc_st(g->x, x), rc_st(g->v, v), rc_st(g->q, q), rc_st(g->N, N);
+      rc_st(g->F, F), rc_st(g->T_cd, T_cd);
+      rc_st(g->I, I), rc_st(g->I_last, I_last), rc_st(g->p_last, p_last);
+      rc_st(g->ctrl_due, ctrl_due), rc_st(g->n_samples, n_samples);
+      rc_st(g->v_est, v_est), rc_st(g->x_m, x_m), rc_st(g->x_m_prev, x_m_prev);
+      rc_st(g->dw_m, dw_m), rc_st(g->Iacc, Iacc);
+      rc_st(g->F_peak, F_peak), rc_st(g->t_override, t_ov), rc_st(g->t_stall, t_st);
+      rc_st(g->im_min, im_min), rc_st(g->dw_peak, dw_peak);
+      rc_st(g->st_open, st_open), rc_st(g->n_stall, n_stall), rc_st(g->t_st0, t_st0);
+      return rc_bits(fail);
+    }
+    const rc_vd aF = rc_vabs(F1);
+    F_peak = rc_sel(aF > F_peak, aF, F_peak);
+    t_ov = rc_sel(ovr, t_ov + dt, t_ov);
+    t_st = rc_sel(stall, t_st + dt, t_st);
+    const rc_vm indexing = ~aligned;
+    im_min = rc_sel(indexing & ~stall & (margin < im_min), margin, im_min);
+    dw_peak = rc_sel(indexing & (dw_p4 > dw_peak), dw_p4, dw_peak);
+    t_st0 = rc_sel(stall & ~open, t, t_st0);
+    st_open = rc_sel(indexing, rc_sel(stall, one, zero), st_open);
+    n_stall = n_stall1;
+    /* commit */
+    v_est = rc_sel(due, v_est1, v_est);
+    x_m_prev = rc_sel(due, x, x_m_prev);
+    x_m = rc_sel(due, x, x_m);
+    dw_m = rc_sel(due, dw_m1, dw_m);
+    Iacc = rc_sel(due, Iacc1, Iacc);
+    n_samples = rc_sel(due, n_samples + one, n_samples);
+    ctrl_due = ctrl_due1;
+    I = I1;
+    I_last = rc_sel(change, I1, I_last);
+    p_last = p_last1;
+    x = x1, v = v1, q = q1, N = N1;
+    w_tg = w_tg1, p = p1, F = F1, T_cd = T_cd1;
+    kd = kd + one;
+    budget = budget - one;
+  }
+}
 #else
 /* no vector extensions: no lane enters a kernel (rc_lanes_run_stats checks
  * RC_LANES_VECTOR), these only keep the engine's code one */
@@ -865,6 +1046,10 @@ static unsigned rc_p1_run(rc_p2_group *g, unsigned active) {
   return active;
 }
 static unsigned rc_p3_run(rc_p2_group *g, unsigned active) {
+  (void)g;
+  return active;
+}
+static unsigned rc_p4_run(rc_p2_group *g, unsigned active) {
   (void)g;
   return active;
 }
@@ -891,10 +1076,11 @@ long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lane
   bool live[RC_LANES_MAX] = {false};
   /* per group, bit j: lane j in a kernel (P2, P1) */
   unsigned in_p2[RC_GROUPS] = {0}, in_p1[RC_GROUPS] = {0}, in_p3[RC_GROUPS] = {0};
+  unsigned in_p4[RC_GROUPS] = {0};
   rc_p2_group g[RC_GROUPS];
   memset(g, 0, sizeof g); /* idle slots compute on zeros, never on garbage */
   int n_live = 0;
-  long steps = 0, kernel_steps[3] = {0, 0, 0};
+  long steps = 0, kernel_steps[4] = {0, 0, 0, 0};
   if (w > RC_LANES_MAX) w = RC_LANES_MAX;
   for (int l = 0; l < w; l++) {
     rc_inputs in;
@@ -908,7 +1094,7 @@ long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lane
      * (or runs out of samples) */
     for (int l = 0; l < w; l++) {
       const int gi = l / RC_VW, j = l % RC_VW;
-      if (!live[l] || ((in_p2[gi] | in_p1[gi] | in_p3[gi]) >> j & 1u)) continue;
+      if (!live[l] || ((in_p2[gi] | in_p1[gi] | in_p3[gi] | in_p4[gi]) >> j & 1u)) continue;
       for (;;) {
         if (rc_sim_step(m[l], d[l], NULL) != RC_OUTCOME_NONE) {
           steps += d[l]->res.steps;
@@ -935,24 +1121,41 @@ long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lane
           in_p3[gi] |= 1u << j;
           break;
         }
+        if (rc_p4_enter(m[l], d[l], &g[gi], j)) {
+          in_p4[gi] |= 1u << j;
+          break;
+        }
       }
     }
-    /* the lanes in a kernel, until some must leave it: P2 on both groups at
-     * once when both have lanes in it, then P1 group by group */
-    unsigned out[3][RC_GROUPS] = {{0}};
-    if (RC_GROUPS == 2 && in_p2[0] && in_p2[RC_GROUPS - 1]) {
-      rc_p2_run2(&g[0], &g[RC_GROUPS - 1], in_p2[0], in_p2[RC_GROUPS - 1], out[0]);
-    } else {
-      for (int gi = 0; gi < RC_GROUPS; gi++)
-        if (in_p2[gi]) out[0][gi] = rc_p2_run(&g[gi], in_p2[gi]);
-    }
-    for (int gi = 0; gi < RC_GROUPS; gi++)
-      if (in_p1[gi]) out[1][gi] = rc_p1_run(&g[gi], in_p1[gi]);
-    for (int gi = 0; gi < RC_GROUPS; gi++)
-      if (in_p3[gi]) out[2][gi] = rc_p3_run(&g[gi], in_p3[gi]);
+    /* the short phases first: until every lane is in the P2 kernel (or done),
+     * so that P2, most of a run, runs with its lanes together */
+    unsigned out[4][RC_GROUPS] = {{0}};
+    bool minor = false;
     for (int gi = 0; gi < RC_GROUPS; gi++) {
-      for (int k = 0; k < 3; k++) {
-        unsigned *in = k == 0 ? &in_p2[gi] : k == 1 ? &in_p1[gi] : &in_p3[gi];
+      if (in_p1[gi]) out[1][gi] = rc_p1_run(&g[gi], in_p1[gi]), minor = true;
+      if (in_p3[gi]) out[2][gi] = rc_p3_run(&g[gi], in_p3[gi]), minor = true;
+      if (in_p4[gi]) out[3][gi] = rc_p4_run(&g[gi], in_p4[gi]), minor = true;
+    }
+    bool outside = false;
+    for (int l = 0; l < w; l++)
+      outside |= live[l] && !((in_p2[l / RC_VW] | in_p1[l / RC_VW] | in_p3[l / RC_VW] |
+                               in_p4[l / RC_VW]) >> (l % RC_VW) & 1u);
+    if (!minor && !outside) {
+      /* P2 on both groups at once when both have lanes in it */
+      if (RC_GROUPS == 2 && in_p2[0] && in_p2[RC_GROUPS - 1]) {
+        rc_p2_run2(&g[0], &g[RC_GROUPS - 1], in_p2[0], in_p2[RC_GROUPS - 1], out[0]);
+      } else {
+        for (int gi = 0; gi < RC_GROUPS; gi++)
+          if (in_p2[gi]) out[0][gi] = rc_p2_run(&g[gi], in_p2[gi]);
+      }
+    }
+    /* the lanes that must leave their kernel: back to their rc_data */
+    for (int gi = 0; gi < RC_GROUPS; gi++) {
+      for (int k = 0; k < 4; k++) {
+        unsigned *in = k == 0   ? &in_p2[gi]
+                       : k == 1 ? &in_p1[gi]
+                       : k == 2 ? &in_p3[gi]
+                                : &in_p4[gi];
         for (int j = 0; j < RC_VW; j++) {
           if (!(out[k][gi] >> j & 1u)) continue;
           int l = gi * RC_VW + j;
@@ -963,6 +1166,7 @@ long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lane
       }
     }
   }
-  if (stats) *stats = (rc_lanes_stats){steps, kernel_steps[0], kernel_steps[1], kernel_steps[2]};
+  if (stats) *stats = (rc_lanes_stats){steps, kernel_steps[0], kernel_steps[1], kernel_steps[2],
+                                     kernel_steps[3]};
   return steps;
 }

@@ -1,12 +1,17 @@
 /* rc_lanes.h - the lane engine: W independent runs advanced in lock step.
  *
- * One run's step is a chain of dependent floating-point operations, so a lone
- * run is bound by latency. rc_lanes_run() keeps W runs (lanes) in flight and
- * steps each of them once per round, so that the CPU overlaps their chains; a
- * lane whose run ended takes the next sample at once (refill). Every lane runs
- * exactly the scalar step (rc_sim_step) on its own model and state, so each
- * result is bit-identical to rc_run() of the same sample, whatever W and
- * whatever the order in which samples are handed out.
+ * One run's step is a chain of dependent floating-point operations with many
+ * data-dependent branches. rc_lanes_run() keeps W runs (lanes) in flight; a
+ * lane whose run ended takes the next sample at once (refill). Lanes in the hot
+ * phases (P1 with the PRESYNC controller, P2 with SYNC, P3 in closed chamfer
+ * contact with UNBLOCK) are stepped together by vector kernels (core/rc_lanes.c:
+ * GCC/Clang vector extensions, 4 doubles, AVX2 chosen at run time) that repeat
+ * the scalar step's arithmetic operation for operation; any step a kernel does
+ * not cover (a controller state change, a phase boundary, a new valve-table
+ * segment, the first blocking record, a non-finite state, the n_max timer) is
+ * the scalar step (rc_sim_step) on the lane's own rc_data. So each result is
+ * bit-identical to rc_run() of the same sample, whatever W and whatever the
+ * order in which samples are handed out.
  *
  * The caller owns every state (W rc_data, the models); the engine allocates
  * nothing, prints nothing and reads no globals. */
@@ -61,6 +66,7 @@ typedef struct rc_lanes_stats {
   long p2_steps;  /* steps of the speed-synchronization kernel */
   long p1_steps;  /* steps of the pre-synchronization kernel */
   long p3_steps;  /* steps of the ring-unblocking kernel */
+  long p4_steps;  /* steps of the indexing and engagement kernel */
 } rc_lanes_stats;
 
 /* true when the vector kernels are compiled in (GCC or Clang vector
