@@ -203,8 +203,8 @@ static void test_lanes_equal_scalar(void **state) {
   for (int w = 1; w <= RC_LANES_MAX; w++) run_lanes(*state, w);
 }
 
-/* the vector kernels take most steps of the default downshift (both phases
- * they cover), and none is lost: their steps are part of the total */
+/* the vector kernels take most steps of the default downshift (each phase they
+ * cover), and none is lost: their steps are part of the total */
 static void test_kernels_take_the_hot_phases(void **state) {
   pool *p = *state;
   if (!rc_lanes_vectorized()) skip();
@@ -229,10 +229,13 @@ static void test_kernels_take_the_hot_phases(void **state) {
   long ref = 0;
   for (int k = 0; k < q->n; k++) ref += q->ref[k].steps;
   assert_int_equal(steps, ref);
-  /* P2 is about 83 % of a run, P1 8 % (the controller samples every step) */
+  /* P2 is about 83 % of a run, P1 8 %, P3 4.6 %, P4 4.5 % (the controller
+   * samples every step); the steps at phase boundaries are scalar */
   assert_true(st.p2_steps > 0.75 * (double)steps);
   assert_true(st.p1_steps > 0.05 * (double)steps);
-  assert_true(st.p1_steps + st.p2_steps < steps);
+  assert_true(st.p3_steps > 0.03 * (double)steps);
+  assert_true(st.p4_steps > 0.02 * (double)steps);
+  assert_true(st.p1_steps + st.p2_steps + st.p3_steps + st.p4_steps < steps);
   for (int l = 0; l < 4; l++) free(d[l]);
   free(q);
 }
