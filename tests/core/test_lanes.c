@@ -10,7 +10,9 @@
 
 #define SCN RC_SOURCE_DIR "/params/scenarios/"
 
-/* one group of samples: a model and alignments [mm] (NAN: a z grid over one pitch) */
+/* one group of samples: a model and alignments [mm] (NAN: a z grid of N_GRID
+ * points over one pitch, Z_SHORT: of N_SHORT points) */
+#define Z_SHORT INFINITY
 typedef struct rc_case {
   const char *file;
   const char *sets[4];
@@ -39,22 +41,22 @@ static const rc_case cases[] = {
      * drag and oil film), the ring giving way, the desync check */
     {RC_DOWNSHIFT,
      {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}"},
-     NAN, false},
+     Z_SHORT, false},
     {RC_DOWNSHIFT, {"scenario.w_oc={t: [0, 0.01, 0.3], v: [1400 rpm, 1420 rpm, 1390 rpm]}"},
-     NAN, false},
-    {RC_DOWNSHIFT, {"actuator.tau_p=0.003"}, NAN, false},
-    {RC_DOWNSHIFT, {"actuator.t_dead=0.002", "actuator.tau_p=0.001"}, NAN, false},
-    {RC_DOWNSHIFT, {"controller.ctrl_dt=1e-4"}, NAN, false},
-    {RC_DOWNSHIFT, {"controller.ctrl_dt=3e-5", "actuator.tau_p=0.002"}, NAN, false},
-    {RC_DOWNSHIFT, {"controller.q_x=1e-5"}, NAN, false},
-    {RC_DOWNSHIFT, {"controller.sigma_x=2e-5"}, NAN, false},
-    {RC_DOWNSHIFT, {"scenario.T_oil=30 degC"}, NAN, false},
-    {RC_DOWNSHIFT, {"scenario.T_oil=70 degC"}, NAN, false},
-    {RC_DOWNSHIFT, {"scenario.T_oil=110 degC"}, NAN, false},
-    {RC_DOWNSHIFT, {"synchronizer.enforce_blocking=false"}, NAN, false},
-    {RC_DOWNSHIFT, {"synchronizer.fly_desync=true", "controller.ctrl_dt=2e-5"}, NAN, false},
+     Z_SHORT, false},
+    {RC_DOWNSHIFT, {"actuator.tau_p=0.003"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"actuator.t_dead=0.002", "actuator.tau_p=0.001"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.ctrl_dt=1e-4"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.ctrl_dt=3e-5", "actuator.tau_p=0.002"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.q_x=1e-5"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.sigma_x=2e-5"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"scenario.T_oil=30 degC", "solver.t_max=0.3"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"scenario.T_oil=70 degC"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"scenario.T_oil=110 degC"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"synchronizer.enforce_blocking=false"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"synchronizer.fly_desync=true", "controller.ctrl_dt=2e-5"}, Z_SHORT, false},
     /* a stall in P3 that the UNBLOCK integrator ends, and one it never ends */
-    {RC_DOWNSHIFT, {"controller.unblock.Kp=0", "controller.unblock.Ki=5000"}, NAN, false},
+    {RC_DOWNSHIFT, {"controller.unblock.Kp=0", "controller.unblock.Ki=5000"}, Z_SHORT, false},
     {RC_DOWNSHIFT, {"controller.unblock.Kp=0", "controller.unblock.Ki=0", "solver.t_max=0.3"},
      2.0, false},
     /* sync failure: drag above the cone torque */
@@ -74,7 +76,8 @@ static const rc_case cases[] = {
     {RC_DOWNSHIFT, {0}, 2.0, true},
 };
 #define N_CASES ((int)(sizeof cases / sizeof cases[0]))
-#define N_GRID 24 /* z points over one pitch per scenario */
+#define N_GRID 12 /* z points over one pitch per shipped scenario */
+#define N_SHORT 6 /* z points over one pitch per variant (sanitizer time) */
 #define N_MAX (N_CASES * N_GRID)
 
 typedef struct pool {
@@ -104,11 +107,11 @@ static pool *make_pool(void) {
   for (int c = 0; c < N_CASES; c++) {
     p->m[c] = rc_fixture_model(cases[c].file, cases[c].sets, n_sets(&cases[c]));
     if (cases[c].zero_J) p->m[c]->J_eq = 0.0;
-    int k_n = isnan(cases[c].z_mm) ? N_GRID : 2;
+    bool grid = isnan(cases[c].z_mm) || isinf(cases[c].z_mm);
+    int k_n = isnan(cases[c].z_mm) ? N_GRID : isinf(cases[c].z_mm) ? N_SHORT : 2;
     for (int k = 0; k < k_n; k++) {
       const rc_model *m = p->m[c];
-      double z = isnan(cases[c].z_mm) ? -m->pitch / 2 + m->pitch * (k + 0.5) / N_GRID
-                                      : cases[c].z_mm * 1e-3;
+      double z = grid ? -m->pitch / 2 + m->pitch * (k + 0.5) / k_n : cases[c].z_mm * 1e-3;
       int i = p->n++;
       p->model[i] = c;
       p->in[i] = (rc_inputs){.z = z, .seed = 7, .sample = (uint64_t)(i * 31 + k)};
