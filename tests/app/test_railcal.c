@@ -795,6 +795,8 @@ static void test_usage_errors(void **state) {
       {"bench", "--bogus", NULL, NULL, "--bogus"},
       {"bench", "--runs", "0", NULL, "--runs"},
       {"bench", "--runs", "five", NULL, "--runs"},
+      {"bench", "--lanes", "9", NULL, "--lanes"},
+      {"bench", "--lanes", "0", NULL, "--lanes"},
   };
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
     const char *args[5] = {cases[i][0], cases[i][1], cases[i][2], cases[i][3], NULL};
@@ -1018,6 +1020,11 @@ static void test_bench(void **state) {
     if (r == 2) assert_close(v[3], 1.0, 0.0);
   }
   want_has(c->out, "lanes/scalar ");
+  /* the vector kernels take nearly every step of the downshift */
+  const char *share = strstr(c->out, "lanes: ");
+  assert_non_null(share);
+  assert_true(strtod(share + 7, NULL) > 90.0);
+  want_has(c->out, "% of the steps in the vector kernels");
   /* the downshift engages at every alignment */
   want_has(c->out, "5 runs, 5 engaged");
   /* the engaged count is counted: with an indexing too weak for the drag
@@ -1027,6 +1034,10 @@ static void test_bench(void **state) {
           "controller.index.Ki=0", "--set", "controller.override.I_override=0.3");
   want_exit(c, 0);
   want_has(c->out, "2 runs, 1 engaged");
+  /* W lanes: the row names W, the engines still agree (bench checks it) */
+  c = RUN(fx, "bench", "--runs", "6", "--rounds", "1", "--lanes", "8");
+  want_exit(c, 0);
+  want_has(c->out, "lanes (W=8)");
 }
 
 int main(void) {
