@@ -1,7 +1,10 @@
-/* rc_lanes.c - W runs in lock step, refilled as they end. */
+/* rc_lanes.c - W runs in lock step, refilled as they end; the hot phase as
+ * vector arithmetic over the lanes. */
 #include "core/rc_lanes.h"
 
+#include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 #define RC_ENGINE_NAME_(id, name) name,
 static const char *const rc_engine_names[RC_ENGINE_COUNT_] = {RC_ENGINES(RC_ENGINE_NAME_)};
@@ -20,34 +23,1150 @@ int rc_engine_parse(const char *name) {
   return -1;
 }
 
+/* ---- the vector kernel: speed synchronization (P2) between controller samples ----
+ *
+ * A lane in P2 with its current held (no valve lookup due), no controller sample
+ * due and no n_max timer running out has a step of pure arithmetic: actuator lag,
+ * cone friction, clutch and other drag on the gear, one Euler step, the friction
+ * work and the peaks. That step is written below once more on vectors of lanes,
+ * operation for operation in the scalar step's order (rc_actuator_step,
+ * rc_plant_step's P2 path, rc_metrics_step), selects where the scalar code
+ * branches, so that each lane gets the scalar step's bits. The kernel computes a
+ * step for every lane first and checks, per lane, whether anything the scalar
+ * step would do differently happened (the phase ends, the ring gives way, the
+ * first blocking record, a negative force, a non-finite state, the signal table
+ * moves to its next segment); if so no lane takes the step, and the lanes that
+ * failed go back to the scalar step (rc_sim_step on their own rc_data) with the
+ * state they had before it. Bit-identity is thus by construction for the scalar
+ * steps and by identical arithmetic for the vector ones. */
+
+#if defined(__GNUC__) && !defined(RC_LANES_NO_VECTOR)
+#define RC_LANES_VECTOR 1
+#else
+#define RC_LANES_VECTOR 0
+#endif
+
+/* lanes per kernel group (one vector of doubles) */
+#define RC_VW 4
+#define RC_GROUPS ((RC_LANES_MAX + RC_VW - 1) / RC_VW)
+
+/* one group's lanes, structure of arrays: what the kernel reads and writes */
+typedef struct rc_p2_group {
+  /* state: plant, actuator, controller, metrics */
+  _Alignas(32) double kd[RC_VW];     /* plant step, as a double (exact) */
+  _Alignas(32) double budget[RC_VW]; /* steps before the n_max timer needs the scalar step */
+  _Alignas(32) double w_tg[RC_VW], p[RC_VW], F[RC_VW], T_cone[RC_VW], T_cd[RC_VW];
+  _Alignas(32) double I[RC_VW], I_last[RC_VW], p_last[RC_VW];
+  _Alignas(32) double ctrl_due[RC_VW], n_samples[RC_VW], v_est[RC_VW], x_m_prev[RC_VW];
+  _Alignas(32) double dw_m[RC_VW], x[RC_VW], v[RC_VW], Iacc[RC_VW];
+  _Alignas(32) double q[RC_VW], N[RC_VW], t_stall[RC_VW];
+  /* P4: the margin and slip records, the stall clock (open: 1.0) */
+  _Alignas(32) double im_min[RC_VW], dw_peak[RC_VW];
+  _Alignas(32) double st_open[RC_VW], n_stall[RC_VW], t_st0[RC_VW];
+  _Alignas(32) double F_peak[RC_VW], E_f[RC_VW], P_f_peak[RC_VW], t_override[RC_VW];
+  /* the lane's model: the constants of the step */
+  _Alignas(32) double dt[RC_VW], i_cg[RC_VW], i_tg[RC_VW], k_cd[RC_VW];
+  _Alignas(32) double F_fric_c[RC_VW], stribeck_k[RC_VW], S1[RC_VW], S2[RC_VW];
+  _Alignas(32) double S21[RC_VW], mu_solid[RC_VW], mu_v[RC_VW], mu_d[RC_VW];
+  _Alignas(32) double cone_arm[RC_VW], index_k[RC_VW], T_d0[RC_VW], c_d[RC_VW];
+  _Alignas(32) double J_eq[RC_VW], delta_sync[RC_VW], A_piston[RC_VW], lag[RC_VW];
+  _Alignas(32) double p_max[RC_VW];
+  /* controller in SYNC: sensing and the current ramp */
+  _Alignas(32) double n_ctrl[RC_VW], ctrl_dt[RC_VW], v_alpha[RC_VW], x_m[RC_VW];
+  _Alignas(32) double t_state[RC_VW], t_ramp[RC_VW], j_ramp_end[RC_VW];
+  _Alignas(32) double I_sync0[RC_VW], dI_sync[RC_VW], I_max[RC_VW];
+  /* P1: detent, sliding friction, oil film; the controller in PRESYNC */
+  _Alignas(32) double btl_k[RC_VW], btl_dL0[RC_VW], y_max[RC_VW], x_ring[RC_VW];
+  _Alignas(32) double c_visc[RC_VW], M[RC_VW], F_c1[RC_VW], h0[RC_VW], h_d[RC_VW];
+  _Alignas(32) double hyd_k[RC_VW], e0[RC_VW], Kp[RC_VW], Ki[RC_VW];
+  /* P3: the chamfer contact turning ring and gear; the controller in UNBLOCK
+   * (e0, Kp, Ki above) */
+  _Alignas(32) double tan_beta[RC_VW], c1[RC_VW], c2[RC_VW], R_sl[RC_VW], J_b[RC_VW];
+  _Alignas(32) double AB[RC_VW], d_c[RC_VW], x_start[RC_VW], s_req[RC_VW], x_gear[RC_VW];
+  _Alignas(32) double x_in[RC_VW], v_trig[RC_VW], n_block[RC_VW];
+  _Alignas(32) long long aligned[RC_VW];
+  /* w_cc on the segment of its table holding the lane's time, valid for t in
+   * [seg_a, seg_b): v0 + (t - t0)/den*dv, or the constant vc */
+  _Alignas(32) double seg_a[RC_VW], seg_b[RC_VW], seg_t0[RC_VW], seg_den[RC_VW];
+  _Alignas(32) double seg_v0[RC_VW], seg_dv[RC_VW], seg_vc[RC_VW];
+  _Alignas(32) double w_sl_c[RC_VW]; /* vc / i_cg on a constant segment */
+  /* the valve table on the segment holding |I|, valid for lo < |I| < hi:
+   * p0 + (|I| - I0)*dp/dI, or the constant pc */
+  _Alignas(32) double val_lo[RC_VW], val_hi[RC_VW], val_I0[RC_VW], val_p0[RC_VW];
+  _Alignas(32) double val_dp[RC_VW], val_dI[RC_VW], val_pc[RC_VW];
+  /* masks, all bits set for true */
+  _Alignas(32) long long seg_const[RC_VW], val_const[RC_VW], lag_on[RC_VW];
+  _Alignas(32) long long no_enforce[RC_VW], blocking_known[RC_VW], override_on[RC_VW];
+  _Alignas(32) long long ctrl_ok[RC_VW], dead[RC_VW];
+  /* bookkeeping of the scalar side, per lane */
+  long step0[RC_VW];      /* d->step when the lane entered */
+  long n_samples0[RC_VW]; /* its controller samples then */
+  bool p4[RC_VW];         /* in the P4 kernel */
+} rc_p2_group;
+
+static const long long rc_true = -1;
+
+/* the segment of signal s holding time t, as the kernel evaluates it: the
+ * interval of t over which rc_pwl_value takes the same branch and segment */
+static void rc_p2_segment(const rc_pwl *s, double t, rc_p2_group *g, int j) {
+  g->seg_const[j] = rc_true;
+  g->seg_t0[j] = 0.0, g->seg_den[j] = 1.0, g->seg_v0[j] = 0.0, g->seg_dv[j] = 0.0;
+  if (s->n == 1) {
+    g->seg_a[j] = -INFINITY, g->seg_b[j] = INFINITY, g->seg_vc[j] = s->v[0];
+    return;
+  }
+  const int n = s->n;
+  const double past_t0 = nextafter(s->t[0], INFINITY); /* the first t > t[0] */
+  if (t <= s->t[0]) {
+    g->seg_a[j] = -INFINITY, g->seg_b[j] = past_t0, g->seg_vc[j] = s->v[0];
+    return;
+  }
+  if (t >= s->t[n - 1]) {
+    g->seg_a[j] = s->t[n - 1] > s->t[0] ? s->t[n - 1] : past_t0;
+    g->seg_b[j] = INFINITY, g->seg_vc[j] = s->v[n - 1];
+    return;
+  }
+  /* the segment rc_pwl_value's search finds for t; valid while the search
+   * would find it again (t[i] <= t < t[i+1], t > t[0] for the first) */
+  int lo = 0, hi = n - 1;
+  while (hi - lo > 1) {
+    int mid = (lo + hi) / 2;
+    if (s->t[mid] <= t)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  const int i = lo;
+  for (int k = 0; k < n - 1; k++)
+    if (!(s->t[k] <= s->t[k + 1])) { /* not sorted: no segment, the step stays scalar */
+      g->seg_a[j] = INFINITY, g->seg_b[j] = -INFINITY, g->seg_vc[j] = 0.0;
+      return;
+    }
+  g->seg_const[j] = 0;
+  g->seg_a[j] = i == 0 ? past_t0 : s->t[i];
+  g->seg_b[j] = s->t[i + 1];
+  g->seg_t0[j] = s->t[i];
+  g->seg_den[j] = s->t[i + 1] - s->t[i];
+  g->seg_v0[j] = s->v[i];
+  g->seg_dv[j] = s->v[i + 1] - s->v[i];
+  g->seg_vc[j] = 0.0;
+}
+
+/* the valve table's segment for a current magnitude I_abs, as rc_valve_pressure
+ * evaluates it: the open interval (lo, hi) of magnitudes that take its branch */
+static void rc_p2_valve(const rc_model *m, double I_abs, rc_p2_group *g, int j) {
+  const double *tI = m->table_I, *tp = m->table_p;
+  const int n = m->n_table;
+  g->val_const[j] = rc_true;
+  g->val_I0[j] = 0.0, g->val_p0[j] = 0.0, g->val_dp[j] = 0.0, g->val_dI[j] = 1.0;
+  if (I_abs <= tI[0]) {
+    g->val_lo[j] = -INFINITY, g->val_hi[j] = nextafter(tI[0], INFINITY), g->val_pc[j] = tp[0];
+    return;
+  }
+  if (I_abs >= tI[n - 1]) {
+    double lo = nextafter(tI[n - 1], -INFINITY);
+    g->val_lo[j] = lo > tI[0] ? lo : tI[0], g->val_hi[j] = INFINITY, g->val_pc[j] = tp[n - 1];
+    return;
+  }
+  int i = 0;
+  while (I_abs > tI[i + 1]) i++;
+  /* the search ends at i for every magnitude above tI[0..i] and at most tI[i+1] */
+  double lo = tI[0];
+  for (int k = 1; k <= i; k++) lo = tI[k] > lo ? tI[k] : lo;
+  g->val_const[j] = 0;
+  g->val_lo[j] = lo;
+  g->val_hi[j] = i + 1 == n - 1 ? tI[n - 1] : nextafter(tI[i + 1], INFINITY);
+  g->val_I0[j] = tI[i], g->val_p0[j] = tp[i];
+  g->val_dp[j] = tp[i + 1] - tp[i], g->val_dI[j] = tI[i + 1] - tI[i];
+  g->val_pc[j] = 0.0;
+}
+
+/* rc_controller.c's clamp */
+static double rc_p2_clamp(double v, double lim) {
+  return v > lim ? lim : (v < -lim ? -lim : v);
+}
+
+/* the state and constants both kernels read, into slot j; false when the
+ * n_max timer leaves no step */
+static bool rc_k_load(const rc_model *m, const rc_data *d, rc_p2_group *g, int j,
+                      bool ctrl_ok) {
+  const rc_plant *s = &d->plant;
+  const rc_actuator *a = &d->act;
+  const rc_controller *c = &d->ctrl;
+  if (!ctrl_ok && d->ctrl_due <= 0) return false;
+  long budget = -1;
+  if (c->commanded) {
+    /* the step from k runs while k + 1 - k_command < n_max */
+    budget = m->n_max + d->k_command - d->step - 1;
+    if (budget <= 0) return false;
+  }
+  g->kd[j] = (double)d->step;
+  g->budget[j] = budget < 0 ? INFINITY : (double)budget;
+  g->step0[j] = d->step;
+  g->n_samples0[j] = c->n_samples;
+  g->w_tg[j] = s->w_tg, g->p[j] = a->p, g->F[j] = d->F;
+  g->x[j] = s->x, g->v[j] = s->v;
+  g->q[j] = s->q, g->N[j] = 0.0, g->t_stall[j] = d->res.t_stall;
+  g->im_min[j] = d->res.index_margin_min, g->dw_peak[j] = d->res.dw_peak_p4;
+  g->st_open[j] = d->metrics.stall_open ? 1.0 : 0.0, g->n_stall[j] = (double)d->metrics.n_stall;
+  g->t_st0[j] = d->metrics.t_stall_start;
+  g->p4[j] = false;
+  g->T_cone[j] = s->T_cone, g->T_cd[j] = s->T_cd;
+  g->I[j] = d->I, g->I_last[j] = a->I_last, g->p_last[j] = a->p_last;
+  g->ctrl_due[j] = d->ctrl_due, g->n_samples[j] = (double)c->n_samples;
+  g->v_est[j] = c->v_est, g->x_m[j] = c->x_m, g->x_m_prev[j] = c->x_m_prev;
+  g->dw_m[j] = c->dw_m, g->Iacc[j] = c->pi.Iacc;
+  g->F_peak[j] = d->res.F_peak, g->E_f[j] = d->res.E_f, g->P_f_peak[j] = d->res.P_f_peak;
+  g->t_override[j] = d->res.t_override;
+  g->dt[j] = m->dt, g->i_cg[j] = m->i_cg, g->i_tg[j] = m->i_tg, g->k_cd[j] = m->k_cd;
+  g->F_fric_c[j] = m->F_fric_c, g->stribeck_k[j] = m->stribeck_k;
+  g->S1[j] = m->S1, g->S2[j] = m->S2, g->S21[j] = m->S2 - m->S1;
+  g->mu_solid[j] = m->mu_solid, g->mu_v[j] = m->mu_v, g->mu_d[j] = m->mu_solid - m->mu_v;
+  g->cone_arm[j] = m->cone_arm, g->index_k[j] = m->index_k;
+  g->T_d0[j] = m->T_d0, g->c_d[j] = m->c_d, g->J_eq[j] = m->J_eq;
+  g->delta_sync[j] = m->delta_sync, g->A_piston[j] = m->A_piston, g->lag[j] = m->lag;
+  g->p_max[j] = m->p_max;
+  g->n_ctrl[j] = m->n_ctrl, g->ctrl_dt[j] = m->ctrl_dt, g->v_alpha[j] = m->v_alpha;
+  g->I_max[j] = m->I_max;
+  g->lag_on[j] = m->lag < 1.0 ? rc_true : 0;
+  g->no_enforce[j] = m->enforce_blocking ? 0 : rc_true;
+  g->blocking_known[j] = d->metrics.blocking_known ? rc_true : 0;
+  g->override_on[j] = c->state == RC_CTRL_OVERRIDE ? rc_true : 0;
+  g->ctrl_ok[j] = ctrl_ok ? rc_true : 0;
+  g->dead[j] = m->n_dead > 0 ? rc_true : 0;
+  rc_p2_segment(&m->w_cc, g->kd[j] * m->dt, g, j);
+  g->w_sl_c[j] = g->seg_vc[j] / m->i_cg;
+  return true;
+}
+
+/* can lane d take P2 kernel steps from here? If so, load it into slot j */
+static bool rc_p2_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+  const rc_plant *s = &d->plant;
+  const rc_actuator *a = &d->act;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_P2 || s->gear_follows_trace) return false;
+  /* the controller: SYNC once commanded, without sensor noise; a sample in any
+   * other state leaves the kernel */
+  bool ctrl_ok = c->state == RC_CTRL_SYNC && c->commanded && !(m->sigma_x > 0.0);
+  /* dead time: only while the current stays what the line holds */
+  if (m->n_dead > 0) {
+    if (!(d->I == a->I_last)) return false;
+    for (int i = 0; i < m->n_dead; i++)
+      if (!(a->I_delay[i] == a->I_last)) return false;
+  }
+  double j_ramp_end = (double)c->j_state + (double)m->n_ramp;
+  if (!(j_ramp_end - (double)c->j_state == (double)m->n_ramp)) ctrl_ok = false;
+  if (!rc_k_load(m, d, g, j, ctrl_ok)) return false;
+  /* the rail stands at x_ring in P2: one measurement (rc_measure_x, no noise) */
+  double x_m = s->x;
+  if (m->q_x > 0.0) x_m = m->q_x * nearbyint(x_m / m->q_x);
+  g->x_m[j] = x_m;
+  g->t_state[j] = c->t_state, g->t_ramp[j] = m->t_ramp;
+  g->j_ramp_end[j] = j_ramp_end;
+  g->I_sync0[j] = m->I_sync0, g->dI_sync[j] = m->I_sync - m->I_sync0;
+  /* the valve segment around the current's magnitude now (the ramp moves it
+   * slowly: a new segment is a scalar step and a new entry) */
+  double I = rc_p2_clamp(m->I_sync0 + (m->I_sync - m->I_sync0) * 1.0, m->I_max);
+  if (!(c->n_samples - c->j_state >= m->n_ramp)) I = d->I;
+  rc_p2_valve(m, I < 0.0 ? -I : I, g, j);
+  return true;
+}
+
+/* can lane d take P1 kernel steps from here? If so, load it into slot j */
+static bool rc_p1_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+  const rc_plant *s = &d->plant;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_P1 || s->gear_follows_trace || m->n_dead > 0) return false;
+  /* the controller: PRESYNC once commanded, the rail measured exactly */
+  bool ctrl_ok = c->state == RC_CTRL_PRESYNC && c->commanded && !(m->sigma_x > 0.0) &&
+                 !(m->q_x > 0.0);
+  if (!rc_k_load(m, d, g, j, ctrl_ok)) return false;
+  g->btl_k[j] = m->btl_k, g->btl_dL0[j] = m->btl_dL0, g->y_max[j] = m->y_max;
+  g->x_ring[j] = m->x_ring, g->c_visc[j] = m->c_visc, g->M[j] = m->M;
+  g->F_c1[j] = m->F_fric_c + m->F_slr, g->h0[j] = m->h0, g->h_d[j] = m->h0 - m->h_min;
+  g->hyd_k[j] = m->hyd_k, g->e0[j] = m->x_ring + m->dx1;
+  g->Kp[j] = m->presync_Kp, g->Ki[j] = m->presync_Ki;
+  rc_p2_valve(m, d->I < 0.0 ? -d->I : d->I, g, j);
+  return true;
+}
+
+/* can lane d take P3 kernel steps from here (closed contact, the ring turning
+ * the gear, a constant w_cc)? If so, load it into slot j */
+static bool rc_p3_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+  const rc_plant *s = &d->plant;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_P3 || !s->contact || !m->ring_turns_gear || m->w_cc.n != 1 ||
+      m->n_dead > 0)
+    return false;
+  /* the controller: UNBLOCK once commanded, the rail measured exactly, the
+   * fly_desync check done or not asked for */
+  bool ctrl_ok = c->state == RC_CTRL_UNBLOCK && c->commanded && !(m->sigma_x > 0.0) &&
+                 !(m->q_x > 0.0) && (!m->fly_desync || c->abort_checked);
+  if (!rc_k_load(m, d, g, j, ctrl_ok)) return false;
+  g->c_visc[j] = m->c_visc, g->M[j] = m->M, g->x_gear[j] = m->x_gear;
+  g->e0[j] = m->x_gear + m->dx3;
+  g->Kp[j] = m->unblock_Kp, g->Ki[j] = m->unblock_Ki;
+  /* the body of rc_p3_forces and the constants of rc_chamfer_step */
+  const double J = m->J_eq + m->J_ring;
+  g->J_b[j] = J;
+  g->tan_beta[j] = m->tan_beta, g->c1[j] = m->c1, g->c2[j] = m->c2, g->R_sl[j] = m->R_sl;
+  double A = m->R_sl * m->R_sl * m->c1 / J, B = m->tan_beta * m->c2 / m->M;
+  g->AB[j] = A + B;
+  g->d_c[j] = s->d;
+  g->x_start[j] = s->x_start, g->s_req[j] = s->s_req;
+  g->T_cone[j] = 0.0; /* no cone torque in P3 */
+  rc_p2_valve(m, d->I < 0.0 ? -d->I : d->I, g, j);
+  return true;
+}
+
+/* can lane d take P4 kernel steps from here (indexing in closed contact, or
+ * sliding in once aligned; no residual cone torque, a constant w_cc)? If so,
+ * load it into slot j */
+static bool rc_p4_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+  const rc_plant *s = &d->plant;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_P4 || !(s->aligned || s->contact) || m->F_res > 0.0 ||
+      m->w_cc.n != 1 || m->n_dead > 0 || (!s->aligned && !d->metrics.index_known))
+    return false;
+  /* the controller: INDEX once commanded, the rail measured exactly */
+  bool ctrl_ok = c->state == RC_CTRL_INDEX && c->commanded && !(m->sigma_x > 0.0) &&
+                 !(m->q_x > 0.0);
+  if (!rc_k_load(m, d, g, j, ctrl_ok)) return false;
+  g->p4[j] = true;
+  g->c_visc[j] = m->c_visc, g->M[j] = m->M, g->x_in[j] = m->x_in, g->v_trig[j] = m->v_trig;
+  g->n_block[j] = (double)m->n_block;
+  g->e0[j] = m->x_in + m->dx4;
+  g->Kp[j] = m->index_Kp, g->Ki[j] = m->index_Ki;
+  g->J_b[j] = m->J_eq;
+  g->tan_beta[j] = m->tan_beta, g->c1[j] = m->c1, g->c2[j] = m->c2, g->R_sl[j] = m->R_sl;
+  double A = m->R_sl * m->R_sl * m->c1 / m->J_eq, B = m->tan_beta * m->c2 / m->M;
+  g->AB[j] = A + B;
+  g->d_c[j] = s->d;
+  g->x_start[j] = s->x_start, g->s_req[j] = s->s_req;
+  g->aligned[j] = s->aligned ? rc_true : 0;
+  g->T_cone[j] = 0.0; /* no cone torque in P4 */
+  rc_p2_valve(m, d->I < 0.0 ? -d->I : d->I, g, j);
+  return true;
+}
+
+/* lane d leaves the kernel: its state back into its rc_data */
+static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int j) {
+  long n = (long)g->kd[j] - g->step0[j]; /* kernel steps taken */
+  if (n == 0) return;
+  rc_plant *s = &d->plant;
+  rc_actuator *a = &d->act;
+  rc_controller *c = &d->ctrl;
+  d->step += n;
+  d->ctrl_due = (int)g->ctrl_due[j];
+  long n_samples = (long)g->n_samples[j];
+  if (n_samples > g->n_samples0[j]) {
+    c->n_samples = n_samples;
+    c->j = n_samples - 1;
+    c->x_m = g->x_m[j];
+    c->x_m_prev = g->x_m_prev[j];
+    c->v_est = g->v_est[j];
+    c->dw_m = g->dw_m[j];
+    c->dw_prev = g->dw_m[j];
+    c->I = g->I[j];
+    c->pi.Iacc = g->Iacc[j];
+    if (g->p4[j]) c->trig_on = false; /* every INDEX sample of the kernel was above v_trig */
+  }
+  d->I = g->I[j];
+  if (m->n_dead > 0) a->head = (int)((a->head + n) % m->n_dead);
+  a->I_last = g->I_last[j];
+  a->p_last = g->p_last[j];
+  a->p = g->p[j];
+  d->F = g->F[j];
+  s->w_tg = g->w_tg[j];
+  s->x = g->x[j];
+  s->v = g->v[j];
+  s->T_cone = g->T_cone[j];
+  s->T_cd = g->T_cd[j];
+  s->q = g->q[j];
+  s->N = g->N[j];
+  s->t_event = (double)(d->step - 1) * m->dt + m->dt;
+  d->res.F_peak = g->F_peak[j];
+  d->res.E_f = g->E_f[j];
+  d->res.P_f_peak = g->P_f_peak[j];
+  d->res.t_override = g->t_override[j];
+  d->res.t_stall = g->t_stall[j];
+  d->res.index_margin_min = g->im_min[j];
+  d->res.dw_peak_p4 = g->dw_peak[j];
+  d->metrics.stall_open = g->st_open[j] != 0.0;
+  d->metrics.n_stall = (long)g->n_stall[j];
+  d->metrics.t_stall_start = g->t_st0[j];
+}
+
+#if RC_LANES_VECTOR
+/* the vector helpers below always inline: their vector return never crosses a
+ * call, whatever the target's vector ABI */
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+typedef double rc_vd __attribute__((vector_size(RC_VW * sizeof(double))));
+typedef long long rc_vm __attribute__((vector_size(RC_VW * sizeof(double))));
+
+#define RC_AI_ static inline __attribute__((always_inline))
+RC_AI_ rc_vd rc_ld(const double *p) {
+  rc_vd v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+RC_AI_ rc_vm rc_ldm(const long long *p) {
+  rc_vm v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+/* store the active lanes of v; the others belong to the other kernel */
+#define rc_st(p, v) rc_st_((p), (v), act) /* act: the active lanes in scope */
+RC_AI_ rc_vd rc_sel(rc_vm m, rc_vd a, rc_vd b);
+RC_AI_ void rc_st_(double *p, rc_vd v, rc_vm act) {
+  v = rc_sel(act, v, rc_ld(p));
+  memcpy(p, &v, sizeof v);
+}
+/* m ? a : b, lane by lane */
+RC_AI_ rc_vd rc_sel(rc_vm m, rc_vd a, rc_vd b) {
+  return (rc_vd)((m & (rc_vm)a) | (~m & (rc_vm)b));
+}
+/* fabs: the sign bit cleared */
+RC_AI_ rc_vd rc_vabs(rc_vd a) { return (rc_vd)((rc_vm)a & 0x7fffffffffffffffLL); }
+/* rc_sgn: 1, -1 or 0 (NaN included) */
+RC_AI_ rc_vd rc_vsgn(rc_vd v, rc_vd one, rc_vd zero) {
+  return rc_sel(v > zero, one, rc_sel(v < zero, -one, zero));
+}
+RC_AI_ bool rc_any(rc_vm m) {
+  long long r = 0;
+  for (int i = 0; i < RC_VW; i++) r |= m[i];
+  return r != 0;
+}
+
+/* rc_actuator_step's table lookup on the lanes whose current changed: the
+ * signed valve pressure (p_last); a magnitude off the lane's segment fails */
+RC_AI_ rc_vd rc_valve(const rc_p2_group *restrict g, rc_vm act, rc_vm change, rc_vd I1,
+                      rc_vd p_last, rc_vd zero, rc_vm *fail) {
+  if (!rc_any(change & act)) return p_last;
+  const rc_vd I_abs = rc_sel(I1 < zero, -I1, I1);
+  *fail |= change & ~((I_abs > rc_ld(g->val_lo)) & (I_abs < rc_ld(g->val_hi)));
+  rc_vd p_abs = rc_ld(g->val_p0) + (I_abs - rc_ld(g->val_I0)) * rc_ld(g->val_dp) / rc_ld(g->val_dI);
+  p_abs = rc_sel(rc_ldm(g->val_const), rc_ld(g->val_pc), p_abs);
+  const rc_vd p_max = rc_ld(g->p_max);
+  p_abs = rc_sel(p_abs < p_max, p_abs, p_max);
+  return rc_sel(change, rc_sel(I1 < zero, -p_abs, rc_sel(I1 > zero, p_abs, zero)), p_last);
+}
+
+/* copysign(a, b) */
+RC_AI_ rc_vd rc_vcopysign(rc_vd a, rc_vd b) {
+  const long long sign = (long long)0x8000000000000000ULL;
+  return (rc_vd)(((rc_vm)a & ~sign) | ((rc_vm)b & sign));
+}
+
+/* rc_coulomb_v, every branch computed and selected */
+RC_AI_ rc_vd rc_vcoulomb(rc_vd v, rc_vd F_drive, rc_vd Fc, rc_vd M, rc_vd dt, rc_vd zero) {
+  const rc_vm held = rc_vabs(F_drive) <= Fc;
+  const rc_vd from_rest = rc_sel(held, zero, (F_drive - rc_vcopysign(Fc, F_drive)) / M * dt);
+  const rc_vd v_new = v + (F_drive - rc_vcopysign(Fc, v)) / M * dt;
+  const rc_vd v_free = v + F_drive / M * dt;
+  const rc_vm pos = v > zero, neg = v < zero;
+  const rc_vm crossed = (Fc > zero) & ((pos & (v_new < zero)) | (neg & (v_new > zero)));
+  const rc_vm reversed = (pos & (v_free >= zero)) | (neg & (v_free <= zero));
+  const rc_vd moving = rc_sel(crossed & (reversed | held), zero, v_new);
+  return rc_sel(v == zero, from_rest, moving);
+}
+
+/* rc_mu_cone */
+RC_AI_ rc_vd rc_vmu(const rc_p2_group *restrict g, rc_vd dw_abs, rc_vd F_ax, rc_vd zero) {
+  const rc_vd S = rc_ld(g->stribeck_k) * dw_abs / F_ax;
+  const rc_vd mu_solid = rc_ld(g->mu_solid), mu_v = rc_ld(g->mu_v);
+  rc_vd mu = mu_solid + rc_ld(g->mu_d) * (rc_ld(g->S1) - S) / rc_ld(g->S21);
+  mu = rc_sel(S >= rc_ld(g->S2), mu_v, mu);
+  mu = rc_sel(S <= rc_ld(g->S1), mu_solid, mu);
+  return rc_sel(F_ax <= zero, mu_v, mu);
+}
+
+/* rc_other_drag */
+RC_AI_ rc_vd rc_vdrag(const rc_p2_group *restrict g, rc_vd w_tg, rc_vd one, rc_vd zero) {
+  return rc_sel(w_tg == zero, zero,
+                -rc_vsgn(w_tg, one, zero) * (rc_ld(g->T_d0) + rc_ld(g->c_d) * rc_vabs(w_tg)));
+}
+
+/* the P2 kernel's state in registers */
+typedef struct rc_p2_regs {
+  rc_vd kd, budget, w_tg, p, F, T_cone, T_cd, I, I_last, p_last;
+  rc_vd ctrl_due, n_samples, v_est, x_m_prev, dw_m, F_peak, E_f, P_f_peak, t_ov;
+} rc_p2_regs;
+
+RC_AI_ rc_vm rc_active(unsigned active) {
+  rc_vm act;
+  for (int j = 0; j < RC_VW; j++) act[j] = (active >> j) & 1u ? rc_true : 0;
+  return act;
+}
+
+RC_AI_ unsigned rc_bits(rc_vm fail) {
+  unsigned out = 0;
+  for (int j = 0; j < RC_VW; j++) out |= fail[j] ? 1u << j : 0u;
+  return out;
+}
+
+RC_AI_ void rc_p2_load(const rc_p2_group *restrict g, rc_p2_regs *r) {
+  r->kd = rc_ld(g->kd), r->budget = rc_ld(g->budget), r->w_tg = rc_ld(g->w_tg);
+  r->p = rc_ld(g->p), r->F = rc_ld(g->F), r->T_cone = rc_ld(g->T_cone);
+  r->T_cd = rc_ld(g->T_cd), r->I = rc_ld(g->I), r->I_last = rc_ld(g->I_last);
+  r->p_last = rc_ld(g->p_last), r->ctrl_due = rc_ld(g->ctrl_due);
+  r->n_samples = rc_ld(g->n_samples), r->v_est = rc_ld(g->v_est);
+  r->x_m_prev = rc_ld(g->x_m_prev), r->dw_m = rc_ld(g->dw_m), r->F_peak = rc_ld(g->F_peak);
+  r->E_f = rc_ld(g->E_f), r->P_f_peak = rc_ld(g->P_f_peak), r->t_ov = rc_ld(g->t_override);
+}
+
+RC_AI_ void rc_p2_store(rc_p2_group *restrict g, const rc_p2_regs *r, rc_vm act) {
+  rc_st(g->kd, r->kd), rc_st(g->budget, r->budget), rc_st(g->w_tg, r->w_tg);
+  rc_st(g->p, r->p), rc_st(g->F, r->F), rc_st(g->T_cone, r->T_cone);
+  rc_st(g->T_cd, r->T_cd), rc_st(g->I, r->I), rc_st(g->I_last, r->I_last);
+  rc_st(g->p_last, r->p_last), rc_st(g->ctrl_due, r->ctrl_due);
+  rc_st(g->n_samples, r->n_samples), rc_st(g->v_est, r->v_est);
+  rc_st(g->x_m_prev, r->x_m_prev), rc_st(g->dw_m, r->dw_m), rc_st(g->F_peak, r->F_peak);
+  rc_st(g->E_f, r->E_f), rc_st(g->P_f_peak, r->P_f_peak), rc_st(g->t_override, r->t_ov);
+}
+
+/* one P2 step of every lane from r into n; returns the active lanes that
+ * cannot take it (their n is not to be used) */
+RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, bool const_w,
+                        const rc_p2_regs *r, rc_p2_regs *n) {
+  const rc_vd zero = {0.0}, one = zero + 1.0, half = zero + 0.5;
+  const rc_vd w_tg = r->w_tg, p = r->p;
+  const rc_vd dt = rc_ld(g->dt);
+  const rc_vd t = r->kd * dt;
+  /* signals: w_cc (rc_pwl_value on the lane's segment); a constant one (every
+   * lane's, the common case) with its w_sl from the entry */
+  rc_vd w_cc, w_sl;
+  if (const_w) {
+    w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
+  } else {
+    w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
+    w_cc = rc_sel(rc_ldm(g->seg_const), rc_ld(g->seg_vc), w_cc);
+    w_sl = w_cc / rc_ld(g->i_cg);
+  }
+  rc_vm fail = (r->budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
+  const rc_vd i_tg = rc_ld(g->i_tg);
+
+  /* sense + control (SYNC) on the lanes whose sample is due */
+  const rc_vm due = r->ctrl_due == zero;
+  fail |= due & ~rc_ldm(g->ctrl_ok);
+  n->ctrl_due = rc_sel(due, rc_ld(g->n_ctrl), r->ctrl_due) - one;
+  const rc_vd x_m = rc_ld(g->x_m);
+  const rc_vd v_est1 =
+      r->v_est + rc_ld(g->v_alpha) * ((x_m - r->x_m_prev) / rc_ld(g->ctrl_dt) - r->v_est);
+  const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+  fail |= due & (rc_vabs(dw_m1) <= rc_ld(g->delta_sync)); /* SYNC -> UNBLOCK */
+  /* the ramp, while some lane is on it */
+  const rc_vm ramp_done = r->n_samples >= rc_ld(g->j_ramp_end);
+  rc_vd f = one;
+  if (rc_any(~ramp_done & act)) {
+    f = (t - rc_ld(g->t_state)) / rc_ld(g->t_ramp);
+    f = rc_sel(ramp_done, one, f);
+    f = rc_sel(f > one, one, f);
+  }
+  const rc_vd I_max = rc_ld(g->I_max);
+  rc_vd I_u = rc_ld(g->I_sync0) + rc_ld(g->dI_sync) * f;
+  I_u = rc_sel(I_u > I_max, I_max, rc_sel(I_u < -I_max, -I_max, I_u));
+  const rc_vd I1 = rc_sel(due, I_u, r->I);
+
+  /* actuate: the valve table when the current changed, then the lag */
+  const rc_vm change = I1 != r->I_last;
+  fail |= rc_ldm(g->dead) & change;
+  const rc_vd p_last1 = rc_valve(g, act, change, I1, r->p_last, zero, &fail);
+  const rc_vd p1 = rc_sel(rc_ldm(g->lag_on), p + (p_last1 - p) * rc_ld(g->lag), p_last1);
+  const rc_vd F1 = p1 * rc_ld(g->A_piston);
+
+  /* plant: clutch drag, mode (a negative force returns: scalar) */
+  const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
+  fail |= F1 < zero;
+  /* P2: cone torque from the Stribeck friction (rc_mu_cone) */
+  const rc_vd F_fc = F1 - rc_ld(g->F_fric_c);
+  const rc_vd F_ax = rc_sel(F_fc > zero, F_fc, zero);
+  const rc_vd dw0 = w_sl - w_tg;
+  const rc_vd T_c = rc_vmu(g, rc_vabs(dw0), F_ax, zero) * F_ax * rc_ld(g->cone_arm);
+  const rc_vd T_I = F1 * rc_ld(g->index_k);
+  const rc_vm pushing = F1 > zero;
+  fail |= (pushing & ~rc_ldm(g->blocking_known)) |
+          (rc_ldm(g->no_enforce) & pushing & (T_I > T_c));
+  const rc_vd T_cone1 = rc_vsgn(dw0, one, zero) * T_c;
+  const rc_vd T_d = rc_vdrag(g, w_tg, one, zero);
+  const rc_vd w_tg1 = w_tg + (T_cone1 + T_cd1 + T_d) / rc_ld(g->J_eq) * dt;
+  const rc_vd dw1 = w_sl - w_tg1;
+  /* transitions: synchronized (scalar) */
+  fail |= ((dw0 > zero) & (dw1 < zero)) | ((dw0 < zero) & (dw1 > zero));
+  fail |= rc_vabs(dw1) <= rc_ld(g->delta_sync);
+  /* terminal: a non-finite state (scalar) */
+  fail |= ~(((F1 - F1) + (w_tg1 - w_tg1)) == zero);
+
+  /* metrics: friction work and power, force peak, time in OVERRIDE */
+  const rc_vd P0 = rc_vabs(T_c * dw0), P1 = rc_vabs(T_c * dw1);
+  n->E_f = r->E_f + half * (P0 + P1) * dt;
+  rc_vd P_f_peak = rc_sel(P0 > r->P_f_peak, P0, r->P_f_peak);
+  n->P_f_peak = rc_sel(P1 > P_f_peak, P1, P_f_peak);
+  const rc_vd aF = rc_vabs(F1);
+  n->F_peak = rc_sel(aF > r->F_peak, aF, r->F_peak);
+  n->t_ov = rc_sel(rc_ldm(g->override_on), r->t_ov + dt, r->t_ov);
+  /* the next state */
+  n->v_est = rc_sel(due, v_est1, r->v_est);
+  n->x_m_prev = rc_sel(due, x_m, r->x_m_prev);
+  n->dw_m = rc_sel(due, dw_m1, r->dw_m);
+  n->n_samples = rc_sel(due, r->n_samples + one, r->n_samples);
+  n->I = I1;
+  n->I_last = rc_sel(change, I1, r->I_last);
+  n->p_last = p_last1;
+  n->w_tg = w_tg1, n->p = p1, n->F = F1, n->T_cone = T_cone1, n->T_cd = T_cd1;
+  n->kd = r->kd + one;
+  n->budget = r->budget - one;
+  return fail & act;
+}
+
+/* run P2 kernel steps on the lanes of `active` (bit j: lane j) until one of
+ * them cannot take the next step; returns those lanes (the step is not taken) */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
+  const rc_vm act = rc_active(active);
+  const bool const_w = !rc_any(act & ~rc_ldm(g->seg_const));
+  rc_p2_regs r, n;
+  rc_p2_load(g, &r);
+  for (;;) {
+    rc_vm fail = rc_p2_step(g, act, const_w, &r, &n);
+    if (rc_any(fail)) {
+      rc_p2_store(g, &r, act);
+      return rc_bits(fail);
+    }
+    r = n;
+  }
+}
+
+/* the same on two groups at once: two independent chains in one loop, which
+ * the CPU overlaps; out[0], out[1] get each group's failed lanes */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static void rc_p2_run2(rc_p2_group *restrict g0, rc_p2_group *restrict g1, unsigned active0,
+                       unsigned active1, unsigned *out) {
+  const rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
+  const bool const_w0 = !rc_any(act0 & ~rc_ldm(g0->seg_const));
+  const bool const_w1 = !rc_any(act1 & ~rc_ldm(g1->seg_const));
+  rc_p2_regs r0, n0, r1, n1;
+  rc_p2_load(g0, &r0);
+  rc_p2_load(g1, &r1);
+  for (;;) {
+    rc_vm fail0 = rc_p2_step(g0, act0, const_w0, &r0, &n0);
+    rc_vm fail1 = rc_p2_step(g1, act1, const_w1, &r1, &n1);
+    if (rc_any(fail0 | fail1)) {
+      rc_p2_store(g0, &r0, act0);
+      rc_p2_store(g1, &r1, act1);
+      out[0] = rc_bits(fail0), out[1] = rc_bits(fail1);
+      return;
+    }
+    r0 = n0, r1 = n1;
+  }
+}
+
+/* the P1 kernel: pre-synchronization with the PRESYNC controller (rc_pi_update),
+ * the detent and self-locking (rc_p1_forces), the oil-film cone torque; same
+ * contract as rc_p2_run */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static unsigned rc_p1_run(rc_p2_group *restrict g, unsigned active) {
+  rc_vm act;
+  for (int j = 0; j < RC_VW; j++) act[j] = (active >> j) & 1u ? rc_true : 0;
+  const rc_vd zero = {0.0}, one = zero + 1.0, half = zero + 0.5;
+  rc_vd kd = rc_ld(g->kd), budget = rc_ld(g->budget), w_tg = rc_ld(g->w_tg), p = rc_ld(g->p);
+  rc_vd x = rc_ld(g->x), v = rc_ld(g->v);
+  rc_vd F = rc_ld(g->F), T_cone = rc_ld(g->T_cone), T_cd = rc_ld(g->T_cd);
+  rc_vd I = rc_ld(g->I), I_last = rc_ld(g->I_last), p_last = rc_ld(g->p_last);
+  rc_vd ctrl_due = rc_ld(g->ctrl_due), n_samples = rc_ld(g->n_samples);
+  rc_vd v_est = rc_ld(g->v_est), x_m = rc_ld(g->x_m), x_m_prev = rc_ld(g->x_m_prev);
+  rc_vd dw_m = rc_ld(g->dw_m), Iacc = rc_ld(g->Iacc);
+  rc_vd F_peak = rc_ld(g->F_peak), E_f = rc_ld(g->E_f), P_f_peak = rc_ld(g->P_f_peak);
+  rc_vd t_ov = rc_ld(g->t_override);
+  const rc_vm seg_const = rc_ldm(g->seg_const), lag_on = rc_ldm(g->lag_on);
+  const rc_vm ovr = rc_ldm(g->override_on), ctrl_ok = rc_ldm(g->ctrl_ok);
+  const bool const_w = !rc_any(act & ~seg_const);
+  for (;;) {
+    const rc_vd dt = rc_ld(g->dt);
+    const rc_vd t = kd * dt;
+    rc_vd w_cc, w_sl;
+    if (const_w) {
+      w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
+    } else {
+      w_cc = rc_ld(g->seg_v0) + (t - rc_ld(g->seg_t0)) / rc_ld(g->seg_den) * rc_ld(g->seg_dv);
+      w_cc = rc_sel(seg_const, rc_ld(g->seg_vc), w_cc);
+      w_sl = w_cc / rc_ld(g->i_cg);
+    }
+    rc_vm fail = (budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
+    const rc_vd i_tg = rc_ld(g->i_tg), x_ring = rc_ld(g->x_ring);
+
+    /* sense + control (PRESYNC) on the lanes whose sample is due */
+    const rc_vm due = ctrl_due == zero;
+    fail |= due & ~ctrl_ok;
+    const rc_vd ctrl_due1 = rc_sel(due, rc_ld(g->n_ctrl), ctrl_due) - one;
+    const rc_vd ctrl_dt = rc_ld(g->ctrl_dt);
+    const rc_vd v_est1 = v_est + rc_ld(g->v_alpha) * ((x - x_m_prev) / ctrl_dt - v_est);
+    const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+    fail |= due & (x >= x_ring); /* PRESYNC -> SYNC or UNBLOCK */
+    const rc_vd e = rc_ld(g->e0) - x, Kp = rc_ld(g->Kp), Ki = rc_ld(g->Ki);
+    const rc_vd I_max = rc_ld(g->I_max);
+    const rc_vd Iacc_n = Iacc + e * ctrl_dt;
+    rc_vd u = Kp * e + Ki * Iacc_n;
+    const rc_vm wind = (rc_vabs(u) > I_max) & (((e > zero) & (u > zero)) | ((e < zero) & (u < zero)));
+    u = rc_sel(wind, Kp * e + Ki * Iacc, u);
+    const rc_vd Iacc1 = rc_sel(wind, Iacc, Iacc_n);
+    u = rc_sel(u > I_max, I_max, rc_sel(u < -I_max, -I_max, u));
+    const rc_vd I1 = rc_sel(due, u, I);
+
+    /* actuate */
+    const rc_vm change = I1 != I_last;
+    const rc_vd p_last1 = rc_valve(g, act, change, I1, p_last, zero, &fail);
+    const rc_vd p1 = rc_sel(lag_on, p + (p_last1 - p) * rc_ld(g->lag), p_last1);
+    const rc_vd F1 = p1 * rc_ld(g->A_piston);
+
+    /* plant */
+    const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
+    fail |= F1 < zero;
+    rc_vd xr = rc_sel(x < x_ring, x, x_ring);
+    xr = rc_sel(xr < zero, zero, xr);
+    const rc_vd F_btl = rc_ld(g->btl_k) * (rc_ld(g->btl_dL0) + rc_ld(g->y_max) * xr / x_ring);
+    const rc_vd F_drive = F1 - F_btl - rc_ld(g->c_visc) * v;
+    const rc_vd v1 = rc_vcoulomb(v, F_drive, rc_ld(g->F_c1), rc_ld(g->M), dt, zero);
+    const rc_vd x1 = x + v1 * dt;
+    const rc_vd dw0 = w_sl - w_tg;
+    const rc_vd xh = rc_sel(x < x_ring, rc_sel(x > zero, x, zero), x_ring);
+    const rc_vd h = rc_ld(g->h0) - rc_ld(g->h_d) * xh / x_ring;
+    rc_vd T_hyd = rc_ld(g->hyd_k) * dw0 / h;
+    const rc_vd cap = rc_vmu(g, rc_vabs(dw0), F_btl, zero) * F_btl * rc_ld(g->cone_arm);
+    T_hyd = rc_sel(rc_vabs(T_hyd) > cap, rc_vcopysign(cap, T_hyd), T_hyd);
+    const rc_vd w_tg1 = w_tg + (T_hyd + T_cd1 + rc_vdrag(g, w_tg, one, zero)) / rc_ld(g->J_eq) * dt;
+    const rc_vd dw1 = w_sl - w_tg1;
+    /* transitions: the ring reached, or back to neutral (scalar) */
+    fail |= (x1 >= x_ring) | (x1 <= zero);
+    fail |= ~(((x1 - x1) + (v1 - v1)) + ((w_tg1 - w_tg1) + (F1 - F1)) == zero);
+    fail &= act;
+    if (rc_any(fail)) {
+      unsigned out = 0;
+      for (int j = 0; j < RC_VW; j++) out |= fail[j] ? 1u << j : 0u;
+      rc_st(g->kd, kd), rc_st(g->budget, budget), rc_st(g->w_tg, w_tg), rc_st(g->p, p);
+      rc_st(g->x, x), rc_st(g->v, v);
+      rc_st(g->F, F), rc_st(g->T_cone, T_cone), rc_st(g->T_cd, T_cd);
+      rc_st(g->I, I), rc_st(g->I_last, I_last), rc_st(g->p_last, p_last);
+      rc_st(g->ctrl_due, ctrl_due), rc_st(g->n_samples, n_samples);
+      rc_st(g->v_est, v_est), rc_st(g->x_m, x_m), rc_st(g->x_m_prev, x_m_prev);
+      rc_st(g->dw_m, dw_m), rc_st(g->Iacc, Iacc);
+      rc_st(g->F_peak, F_peak), rc_st(g->E_f, E_f), rc_st(g->P_f_peak, P_f_peak);
+      rc_st(g->t_override, t_ov);
+      return out;
+    }
+    /* metrics */
+    const rc_vd P0 = rc_vabs(T_hyd * dw0), P1 = rc_vabs(T_hyd * dw1);
+    E_f = E_f + half * (P0 + P1) * dt;
+    P_f_peak = rc_sel(P0 > P_f_peak, P0, P_f_peak);
+    P_f_peak = rc_sel(P1 > P_f_peak, P1, P_f_peak);
+    const rc_vd aF = rc_vabs(F1);
+    F_peak = rc_sel(aF > F_peak, aF, F_peak);
+    t_ov = rc_sel(ovr, t_ov + dt, t_ov);
+    /* commit */
+    v_est = rc_sel(due, v_est1, v_est);
+    x_m_prev = rc_sel(due, x, x_m_prev);
+    x_m = rc_sel(due, x, x_m);
+    dw_m = rc_sel(due, dw_m1, dw_m);
+    Iacc = rc_sel(due, Iacc1, Iacc);
+    n_samples = rc_sel(due, n_samples + one, n_samples);
+    ctrl_due = ctrl_due1;
+    I = I1;
+    I_last = rc_sel(change, I1, I_last);
+    p_last = p_last1;
+    x = x1, v = v1;
+    w_tg = w_tg1, p = p1, F = F1, T_cone = T_hyd, T_cd = T_cd1;
+    kd = kd + one;
+    budget = budget - one;
+  }
+}
+/* the P3 kernel: ring unblocking in closed chamfer contact (rc_chamfer_step's
+ * closed branch: normal force, stall, Euler step) with the UNBLOCK PI; same
+ * contract as rc_p2_run */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static unsigned rc_p3_run(rc_p2_group *restrict g, unsigned active) {
+  const rc_vm act = rc_active(active);
+  const rc_vd zero = {0.0}, one = zero + 1.0;
+  rc_vd kd = rc_ld(g->kd), budget = rc_ld(g->budget), w_tg = rc_ld(g->w_tg), p = rc_ld(g->p);
+  rc_vd x = rc_ld(g->x), v = rc_ld(g->v), q = rc_ld(g->q), N = rc_ld(g->N);
+  rc_vd F = rc_ld(g->F), T_cd = rc_ld(g->T_cd);
+  rc_vd I = rc_ld(g->I), I_last = rc_ld(g->I_last), p_last = rc_ld(g->p_last);
+  rc_vd ctrl_due = rc_ld(g->ctrl_due), n_samples = rc_ld(g->n_samples);
+  rc_vd v_est = rc_ld(g->v_est), x_m = rc_ld(g->x_m), x_m_prev = rc_ld(g->x_m_prev);
+  rc_vd dw_m = rc_ld(g->dw_m), Iacc = rc_ld(g->Iacc);
+  rc_vd F_peak = rc_ld(g->F_peak), t_ov = rc_ld(g->t_override), t_st = rc_ld(g->t_stall);
+  const rc_vm lag_on = rc_ldm(g->lag_on);
+  const rc_vm ovr = rc_ldm(g->override_on), ctrl_ok = rc_ldm(g->ctrl_ok);
+  /* a constant w_cc: its slope, rc_pwl_slope's 0, over i_cg */
+  const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c), dw_sl = zero / rc_ld(g->i_cg);
+  for (;;) {
+    const rc_vd dt = rc_ld(g->dt);
+    const rc_vd t = kd * dt;
+    rc_vm fail = (budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
+    const rc_vd i_tg = rc_ld(g->i_tg);
+
+    /* sense + control (UNBLOCK) on the lanes whose sample is due */
+    const rc_vm due = ctrl_due == zero;
+    fail |= due & ~ctrl_ok;
+    const rc_vd ctrl_due1 = rc_sel(due, rc_ld(g->n_ctrl), ctrl_due) - one;
+    const rc_vd ctrl_dt = rc_ld(g->ctrl_dt);
+    const rc_vd v_est1 = v_est + rc_ld(g->v_alpha) * ((x - x_m_prev) / ctrl_dt - v_est);
+    const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+    fail |= due & (x >= rc_ld(g->x_gear)); /* UNBLOCK -> INDEX */
+    const rc_vd e = rc_ld(g->e0) - x, Kp = rc_ld(g->Kp), Ki = rc_ld(g->Ki);
+    const rc_vd I_max = rc_ld(g->I_max);
+    const rc_vd Iacc_n = Iacc + e * ctrl_dt;
+    rc_vd u = Kp * e + Ki * Iacc_n;
+    const rc_vm wind = (rc_vabs(u) > I_max) & (((e > zero) & (u > zero)) | ((e < zero) & (u < zero)));
+    u = rc_sel(wind, Kp * e + Ki * Iacc, u);
+    const rc_vd Iacc1 = rc_sel(wind, Iacc, Iacc_n);
+    u = rc_sel(u > I_max, I_max, rc_sel(u < -I_max, -I_max, u));
+    const rc_vd I1 = rc_sel(due, u, I);
+
+    /* actuate */
+    const rc_vm change = I1 != I_last;
+    const rc_vd p_last1 = rc_valve(g, act, change, I1, p_last, zero, &fail);
+    const rc_vd p1 = rc_sel(lag_on, p + (p_last1 - p) * rc_ld(g->lag), p_last1);
+    const rc_vd F1 = p1 * rc_ld(g->A_piston);
+
+    /* plant */
+    const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
+    fail |= F1 < zero;
+    const rc_vd T_ext = T_cd1 + rc_vdrag(g, w_tg, one, zero);
+    const rc_vd J = rc_ld(g->J_b), M = rc_ld(g->M), tan_beta = rc_ld(g->tan_beta);
+    const rc_vd R_sl = rc_ld(g->R_sl), c2 = rc_ld(g->c2), d = rc_ld(g->d_c);
+    /* rc_net_drive */
+    const rc_vd Fc = rc_ld(g->F_fric_c);
+    const rc_vd F_rest = rc_sel(F1 > Fc, F1 - Fc, rc_sel(F1 < -Fc, F1 + Fc, zero));
+    const rc_vd F_move = F1 - Fc * rc_vsgn(v, one, zero) - rc_ld(g->c_visc) * v;
+    const rc_vd Fn = rc_sel(v != zero, F_move, F_rest);
+    /* closed contact: the normal force of the rigid constraint */
+    const rc_vd N1 =
+        (tan_beta * Fn / M - R_sl * d * T_ext / J + R_sl * d * dw_sl) / rc_ld(g->AB);
+    fail |= ~(N1 > zero); /* the contact opens: scalar */
+    const rc_vd a = (Fn - N1 * c2) / M;
+    const rc_vm stall = (v <= zero) & (a <= zero);
+    rc_vd v_new = v + a * dt;
+    v_new = rc_sel(v_new < zero, zero, v_new);
+    const rc_vd w_move = w_tg + (d * N1 * rc_ld(g->c1) * R_sl + T_ext) / J * dt;
+    const rc_vd v1 = rc_sel(stall, zero, v_new);
+    const rc_vd w_tg1 = rc_sel(stall, w_sl, w_move);
+    const rc_vd x_move = x + v1 * dt;
+    const rc_vd x1 = rc_sel(stall, x, x_move);
+    const rc_vd q1 = rc_sel(stall, q, (x_move - rc_ld(g->x_start)) * tan_beta);
+    /* transitions: the ring turned free (scalar) */
+    fail |= q1 >= rc_ld(g->s_req);
+    fail |= ~(((x1 - x1) + (v1 - v1)) + ((w_tg1 - w_tg1) + (q1 - q1)) + (F1 - F1) == zero);
+    fail &= act;
+    if (rc_any(fail)) {
+      rc_st(g->kd, kd), rc_st(g->budget, budget), rc_st(g->w_tg, w_tg), rc_st(g->p, p);
+      rc_st(g->x, x), rc_st(g->v, v), rc_st(g->q, q), rc_st(g->N, N);
+      rc_st(g->F, F), rc_st(g->T_cd, T_cd);
+      rc_st(g->I, I), rc_st(g->I_last, I_last), rc_st(g->p_last, p_last);
+      rc_st(g->ctrl_due, ctrl_due), rc_st(g->n_samples, n_samples);
+      rc_st(g->v_est, v_est), rc_st(g->x_m, x_m), rc_st(g->x_m_prev, x_m_prev);
+      rc_st(g->dw_m, dw_m), rc_st(g->Iacc, Iacc);
+      rc_st(g->F_peak, F_peak), rc_st(g->t_override, t_ov), rc_st(g->t_stall, t_st);
+      return rc_bits(fail);
+    }
+    /* metrics: force peak, time in OVERRIDE, stalled time */
+    const rc_vd aF = rc_vabs(F1);
+    F_peak = rc_sel(aF > F_peak, aF, F_peak);
+    t_ov = rc_sel(ovr, t_ov + dt, t_ov);
+    t_st = rc_sel(stall, t_st + dt, t_st);
+    /* commit */
+    v_est = rc_sel(due, v_est1, v_est);
+    x_m_prev = rc_sel(due, x, x_m_prev);
+    x_m = rc_sel(due, x, x_m);
+    dw_m = rc_sel(due, dw_m1, dw_m);
+    Iacc = rc_sel(due, Iacc1, Iacc);
+    n_samples = rc_sel(due, n_samples + one, n_samples);
+    ctrl_due = ctrl_due1;
+    I = I1;
+    I_last = rc_sel(change, I1, I_last);
+    p_last = p_last1;
+    x = x1, v = v1, q = q1, N = N1;
+    w_tg = w_tg1, p = p1, F = F1, T_cd = T_cd1;
+    kd = kd + one;
+    budget = budget - one;
+  }
+}
+/* the P4 kernel: indexing in closed chamfer contact (margin, slip peak, stall
+ * clock) or sliding in once aligned, with the INDEX PI; same contract as
+ * rc_p2_run */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+static unsigned rc_p4_run(rc_p2_group *restrict g, unsigned active) {
+  const rc_vm act = rc_active(active);
+  const rc_vd zero = {0.0}, one = zero + 1.0;
+  rc_vd kd = rc_ld(g->kd), budget = rc_ld(g->budget), w_tg = rc_ld(g->w_tg), p = rc_ld(g->p);
+  rc_vd x = rc_ld(g->x), v = rc_ld(g->v), q = rc_ld(g->q), N = rc_ld(g->N);
+  rc_vd F = rc_ld(g->F), T_cd = rc_ld(g->T_cd);
+  rc_vd I = rc_ld(g->I), I_last = rc_ld(g->I_last), p_last = rc_ld(g->p_last);
+  rc_vd ctrl_due = rc_ld(g->ctrl_due), n_samples = rc_ld(g->n_samples);
+  rc_vd v_est = rc_ld(g->v_est), x_m = rc_ld(g->x_m), x_m_prev = rc_ld(g->x_m_prev);
+  rc_vd dw_m = rc_ld(g->dw_m), Iacc = rc_ld(g->Iacc);
+  rc_vd F_peak = rc_ld(g->F_peak), t_ov = rc_ld(g->t_override), t_st = rc_ld(g->t_stall);
+  rc_vd im_min = rc_ld(g->im_min), dw_peak = rc_ld(g->dw_peak);
+  rc_vd st_open = rc_ld(g->st_open), n_stall = rc_ld(g->n_stall), t_st0 = rc_ld(g->t_st0);
+  const rc_vm lag_on = rc_ldm(g->lag_on), aligned = rc_ldm(g->aligned);
+  const rc_vm ovr = rc_ldm(g->override_on), ctrl_ok = rc_ldm(g->ctrl_ok);
+  const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c), dw_sl = zero / rc_ld(g->i_cg);
+  for (;;) {
+    const rc_vd dt = rc_ld(g->dt);
+    const rc_vd t = kd * dt;
+    rc_vm fail = (budget <= zero) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
+    const rc_vd i_tg = rc_ld(g->i_tg), x_in = rc_ld(g->x_in);
+
+    /* sense + control (INDEX) on the lanes whose sample is due */
+    const rc_vm due = ctrl_due == zero;
+    fail |= due & ~ctrl_ok;
+    const rc_vd ctrl_due1 = rc_sel(due, rc_ld(g->n_ctrl), ctrl_due) - one;
+    const rc_vd ctrl_dt = rc_ld(g->ctrl_dt);
+    const rc_vd v_est1 = v_est + rc_ld(g->v_alpha) * ((x - x_m_prev) / ctrl_dt - v_est);
+    const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+    /* INDEX -> ENGAGED, or the OVERRIDE trigger's clock (scalar) */
+    fail |= due & ((x >= x_in) | (v_est1 <= rc_ld(g->v_trig)));
+    const rc_vd e = rc_ld(g->e0) - x, Kp = rc_ld(g->Kp), Ki = rc_ld(g->Ki);
+    const rc_vd I_max = rc_ld(g->I_max);
+    const rc_vd Iacc_n = Iacc + e * ctrl_dt;
+    rc_vd u = Kp * e + Ki * Iacc_n;
+    const rc_vm wind = (rc_vabs(u) > I_max) & (((e > zero) & (u > zero)) | ((e < zero) & (u < zero)));
+    u = rc_sel(wind, Kp * e + Ki * Iacc, u);
+    const rc_vd Iacc1 = rc_sel(wind, Iacc, Iacc_n);
+    u = rc_sel(u > I_max, I_max, rc_sel(u < -I_max, -I_max, u));
+    const rc_vd I1 = rc_sel(due, u, I);
+
+    /* actuate */
+    const rc_vm change = I1 != I_last;
+    const rc_vd p_last1 = rc_valve(g, act, change, I1, p_last, zero, &fail);
+    const rc_vd p1 = rc_sel(lag_on, p + (p_last1 - p) * rc_ld(g->lag), p_last1);
+    const rc_vd F1 = p1 * rc_ld(g->A_piston);
+
+    /* plant */
+    const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
+    fail |= F1 < zero;
+    const rc_vd M = rc_ld(g->M), Fc = rc_ld(g->F_fric_c), c_visc = rc_ld(g->c_visc);
+    /* aligned: the sleeve slides into the gaps, the gear locked to it */
+    const rc_vd v_al = rc_vcoulomb(v, F1 - c_visc * v, Fc, M, dt, zero);
+    const rc_vd x_al = x + v_al * dt;
+    /* indexing: drags (and the residual cone's + 0.0), the margin, the contact */
+    const rc_vd T_ext = T_cd1 + rc_vdrag(g, w_tg, one, zero) + zero;
+    const rc_vd T_I = F1 * rc_ld(g->index_k);
+    const rc_vd margin = rc_sel(T_ext != zero, T_I / rc_vabs(T_ext), zero + INFINITY);
+    const rc_vd J = rc_ld(g->J_b), tan_beta = rc_ld(g->tan_beta);
+    const rc_vd R_sl = rc_ld(g->R_sl), c2 = rc_ld(g->c2), d = rc_ld(g->d_c);
+    const rc_vd F_rest = rc_sel(F1 > Fc, F1 - Fc, rc_sel(F1 < -Fc, F1 + Fc, zero));
+    const rc_vd F_move = F1 - Fc * rc_vsgn(v, one, zero) - c_visc * v;
+    const rc_vd Fn = rc_sel(v != zero, F_move, F_rest);
+    const rc_vd N_c =
+        (tan_beta * Fn / M - R_sl * d * T_ext / J + R_sl * d * dw_sl) / rc_ld(g->AB);
+    fail |= ~aligned & ~(N_c > zero); /* the contact opens: scalar */
+    const rc_vd a = (Fn - N_c * c2) / M;
+    const rc_vm stall = ~aligned & (v <= zero) & (a <= zero);
+    rc_vd v_new = v + a * dt;
+    v_new = rc_sel(v_new < zero, zero, v_new);
+    const rc_vd w_move = w_tg + (d * N_c * rc_ld(g->c1) * R_sl + T_ext) / J * dt;
+    const rc_vd v_c = rc_sel(stall, zero, v_new);
+    const rc_vd w_c = rc_sel(stall, w_sl, w_move);
+    const rc_vd x_move = x + v_c * dt;
+    const rc_vd x_c = rc_sel(stall, x, x_move);
+    const rc_vd q_c = rc_sel(stall, q, (x_move - rc_ld(g->x_start)) * tan_beta);
+    const rc_vd v1 = rc_sel(aligned, v_al, v_c), x1 = rc_sel(aligned, x_al, x_c);
+    const rc_vd w_tg1 = rc_sel(aligned, w_sl, w_c), q1 = rc_sel(aligned, q, q_c);
+    const rc_vd N1 = rc_sel(aligned, zero, N_c);
+    /* transitions: lock-in, engaged (scalar) */
+    fail |= (aligned & (x1 >= x_in)) | (~aligned & (q1 >= rc_ld(g->s_req)));
+    fail |= ~(((x1 - x1) + (v1 - v1)) + ((w_tg1 - w_tg1) + (q1 - q1)) + (F1 - F1) == zero);
+    /* metrics of an indexing step: margin minimum, slip peak, stall clock */
+    const rc_vd dw_p4 = rc_vabs(w_sl - w_tg1);
+    const rc_vm open = st_open != zero;
+    const rc_vd n_stall1 =
+        rc_sel(stall, rc_sel(open, n_stall, zero) + one, n_stall);
+    fail |= stall & (n_stall1 > rc_ld(g->n_block)); /* BLOCKOUT: scalar */
+    fail &= act;
+    if (rc_any(fail)) {
+      rc_st(g->kd, kd), rc_st(g->budget, budget), rc_st(g->w_tg, w_tg), rc_st(g->p, p);
+      rc_st(g->x, x), rc_st(g->v, v), rc_st(g->q, q), rc_st(g->N, N);
+      rc_st(g->F, F), rc_st(g->T_cd, T_cd);
+      rc_st(g->I, I), rc_st(g->I_last, I_last), rc_st(g->p_last, p_last);
+      rc_st(g->ctrl_due, ctrl_due), rc_st(g->n_samples, n_samples);
+      rc_st(g->v_est, v_est), rc_st(g->x_m, x_m), rc_st(g->x_m_prev, x_m_prev);
+      rc_st(g->dw_m, dw_m), rc_st(g->Iacc, Iacc);
+      rc_st(g->F_peak, F_peak), rc_st(g->t_override, t_ov), rc_st(g->t_stall, t_st);
+      rc_st(g->im_min, im_min), rc_st(g->dw_peak, dw_peak);
+      rc_st(g->st_open, st_open), rc_st(g->n_stall, n_stall), rc_st(g->t_st0, t_st0);
+      return rc_bits(fail);
+    }
+    const rc_vd aF = rc_vabs(F1);
+    F_peak = rc_sel(aF > F_peak, aF, F_peak);
+    t_ov = rc_sel(ovr, t_ov + dt, t_ov);
+    t_st = rc_sel(stall, t_st + dt, t_st);
+    const rc_vm indexing = ~aligned;
+    im_min = rc_sel(indexing & ~stall & (margin < im_min), margin, im_min);
+    dw_peak = rc_sel(indexing & (dw_p4 > dw_peak), dw_p4, dw_peak);
+    t_st0 = rc_sel(stall & ~open, t, t_st0);
+    st_open = rc_sel(indexing, rc_sel(stall, one, zero), st_open);
+    n_stall = n_stall1;
+    /* commit */
+    v_est = rc_sel(due, v_est1, v_est);
+    x_m_prev = rc_sel(due, x, x_m_prev);
+    x_m = rc_sel(due, x, x_m);
+    dw_m = rc_sel(due, dw_m1, dw_m);
+    Iacc = rc_sel(due, Iacc1, Iacc);
+    n_samples = rc_sel(due, n_samples + one, n_samples);
+    ctrl_due = ctrl_due1;
+    I = I1;
+    I_last = rc_sel(change, I1, I_last);
+    p_last = p_last1;
+    x = x1, v = v1, q = q1, N = N1;
+    w_tg = w_tg1, p = p1, F = F1, T_cd = T_cd1;
+    kd = kd + one;
+    budget = budget - one;
+  }
+}
+#else
+/* no vector extensions: no lane enters a kernel (rc_lanes_run_stats checks
+ * RC_LANES_VECTOR), these only keep the engine's code one */
+static unsigned rc_p2_run(rc_p2_group *g, unsigned active) {
+  (void)g;
+  return active;
+}
+static unsigned rc_p1_run(rc_p2_group *g, unsigned active) {
+  (void)g;
+  return active;
+}
+static unsigned rc_p3_run(rc_p2_group *g, unsigned active) {
+  (void)g;
+  return active;
+}
+static unsigned rc_p4_run(rc_p2_group *g, unsigned active) {
+  (void)g;
+  return active;
+}
+static void rc_p2_run2(rc_p2_group *g0, rc_p2_group *g1, unsigned active0, unsigned active1,
+                       unsigned *out) {
+  (void)g0, (void)g1;
+  out[0] = active0, out[1] = active1;
+}
+#endif
+
+/* ---- the engine ---- */
+
+bool rc_lanes_vectorized(void) { return RC_LANES_VECTOR; }
+
 long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                   void *user) {
+  return rc_lanes_run_stats(w, d, next, done, user, NULL);
+}
+
+long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
+                        void *user, rc_lanes_stats *stats) {
   const rc_model *m[RC_LANES_MAX];
   uint64_t tag[RC_LANES_MAX];
-  int live[RC_LANES_MAX]; /* the busy lanes, packed */
-  int n = 0;
-  long steps = 0;
+  bool live[RC_LANES_MAX] = {false};
+  /* per group, bit j: lane j in a kernel (P2, P1) */
+  unsigned in_p2[RC_GROUPS] = {0}, in_p1[RC_GROUPS] = {0}, in_p3[RC_GROUPS] = {0};
+  unsigned in_p4[RC_GROUPS] = {0};
+  rc_p2_group g[RC_GROUPS];
+  memset(g, 0, sizeof g); /* idle slots compute on zeros, never on garbage */
+  int n_live = 0;
+  long steps = 0, kernel_steps[4] = {0, 0, 0, 0};
   if (w > RC_LANES_MAX) w = RC_LANES_MAX;
   for (int l = 0; l < w; l++) {
     rc_inputs in;
     if (!next(user, l, &m[l], &in, &tag[l])) break;
     rc_sim_reset(m[l], &in, d[l]);
-    live[n++] = l;
+    live[l] = true;
+    n_live++;
   }
-  while (n > 0) {
-    /* one round: every busy lane one step; their dependency chains overlap */
-    for (int k = 0; k < n; k++) {
-      int l = live[k];
-      if (rc_sim_step(m[l], d[l], NULL) == RC_OUTCOME_NONE) continue;
-      steps += d[l]->res.steps;
-      done(user, l, tag[l], d[l]);
-      rc_inputs in;
-      if (next(user, l, &m[l], &in, &tag[l])) {
-        rc_sim_reset(m[l], &in, d[l]);
+  while (n_live > 0) {
+    /* the lanes outside the kernel: scalar steps until the lane can enter it
+     * (or runs out of samples) */
+    for (int l = 0; l < w; l++) {
+      const int gi = l / RC_VW, j = l % RC_VW;
+      if (!live[l] || ((in_p2[gi] | in_p1[gi] | in_p3[gi] | in_p4[gi]) >> j & 1u)) continue;
+      for (;;) {
+        if (rc_sim_step(m[l], d[l], NULL) != RC_OUTCOME_NONE) {
+          steps += d[l]->res.steps;
+          done(user, l, tag[l], d[l]);
+          rc_inputs in;
+          if (!next(user, l, &m[l], &in, &tag[l])) {
+            live[l] = false;
+            n_live--;
+            break;
+          }
+          rc_sim_reset(m[l], &in, d[l]);
+          continue;
+        }
+        if (!RC_LANES_VECTOR) continue;
+        if (rc_p2_enter(m[l], d[l], &g[gi], j)) {
+          in_p2[gi] |= 1u << j;
+          break;
+        }
+        if (rc_p1_enter(m[l], d[l], &g[gi], j)) {
+          in_p1[gi] |= 1u << j;
+          break;
+        }
+        if (rc_p3_enter(m[l], d[l], &g[gi], j)) {
+          in_p3[gi] |= 1u << j;
+          break;
+        }
+        if (rc_p4_enter(m[l], d[l], &g[gi], j)) {
+          in_p4[gi] |= 1u << j;
+          break;
+        }
+      }
+    }
+    /* the short phases first: until every lane is in the P2 kernel (or done),
+     * so that P2, most of a run, runs with its lanes together */
+    unsigned out[4][RC_GROUPS] = {{0}};
+    bool minor = false;
+    for (int gi = 0; gi < RC_GROUPS; gi++) {
+      if (in_p1[gi]) out[1][gi] = rc_p1_run(&g[gi], in_p1[gi]), minor = true;
+      if (in_p3[gi]) out[2][gi] = rc_p3_run(&g[gi], in_p3[gi]), minor = true;
+      if (in_p4[gi]) out[3][gi] = rc_p4_run(&g[gi], in_p4[gi]), minor = true;
+    }
+    bool outside = false;
+    for (int l = 0; l < w; l++)
+      outside |= live[l] && !((in_p2[l / RC_VW] | in_p1[l / RC_VW] | in_p3[l / RC_VW] |
+                               in_p4[l / RC_VW]) >> (l % RC_VW) & 1u);
+    if (!minor && !outside) {
+      /* P2 on both groups at once when both have lanes in it */
+      if (RC_GROUPS == 2 && in_p2[0] && in_p2[RC_GROUPS - 1]) {
+        rc_p2_run2(&g[0], &g[RC_GROUPS - 1], in_p2[0], in_p2[RC_GROUPS - 1], out[0]);
       } else {
-        live[k--] = live[--n]; /* the lane goes idle: close the gap */
+        for (int gi = 0; gi < RC_GROUPS; gi++)
+          if (in_p2[gi]) out[0][gi] = rc_p2_run(&g[gi], in_p2[gi]);
+      }
+    }
+    /* the lanes that must leave their kernel: back to their rc_data */
+    for (int gi = 0; gi < RC_GROUPS; gi++) {
+      for (int k = 0; k < 4; k++) {
+        unsigned *in = k == 0   ? &in_p2[gi]
+                       : k == 1 ? &in_p1[gi]
+                       : k == 2 ? &in_p3[gi]
+                                : &in_p4[gi];
+        for (int j = 0; j < RC_VW; j++) {
+          if (!(out[k][gi] >> j & 1u)) continue;
+          int l = gi * RC_VW + j;
+          kernel_steps[k] += (long)g[gi].kd[j] - g[gi].step0[j];
+          rc_p2_leave(m[l], d[l], &g[gi], j);
+          *in &= ~(1u << j);
+        }
       }
     }
   }
+  if (stats) *stats = (rc_lanes_stats){steps, kernel_steps[0], kernel_steps[1], kernel_steps[2],
+                                     kernel_steps[3]};
   return steps;
 }

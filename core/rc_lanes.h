@@ -1,12 +1,17 @@
 /* rc_lanes.h - the lane engine: W independent runs advanced in lock step.
  *
- * One run's step is a chain of dependent floating-point operations, so a lone
- * run is bound by latency. rc_lanes_run() keeps W runs (lanes) in flight and
- * steps each of them once per round, so that the CPU overlaps their chains; a
- * lane whose run ended takes the next sample at once (refill). Every lane runs
- * exactly the scalar step (rc_sim_step) on its own model and state, so each
- * result is bit-identical to rc_run() of the same sample, whatever W and
- * whatever the order in which samples are handed out.
+ * One run's step is a chain of dependent floating-point operations with many
+ * data-dependent branches. rc_lanes_run() keeps W runs (lanes) in flight; a
+ * lane whose run ended takes the next sample at once (refill). Lanes in the hot
+ * phases (P1 with the PRESYNC controller, P2 with SYNC, P3 in closed chamfer
+ * contact with UNBLOCK) are stepped together by vector kernels (core/rc_lanes.c:
+ * GCC/Clang vector extensions, 4 doubles, AVX2 chosen at run time) that repeat
+ * the scalar step's arithmetic operation for operation; any step a kernel does
+ * not cover (a controller state change, a phase boundary, a new valve-table
+ * segment, the first blocking record, a non-finite state, the n_max timer) is
+ * the scalar step (rc_sim_step) on the lane's own rc_data. So each result is
+ * bit-identical to rc_run() of the same sample, whatever W and whatever the
+ * order in which samples are handed out.
  *
  * The caller owns every state (W rc_data, the models); the engine allocates
  * nothing, prints nothing and reads no globals. */
@@ -53,5 +58,23 @@ typedef void (*rc_lanes_done_fn)(void *user, int lane, uint64_t tag, const rc_da
  * the number of plant steps run */
 long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                   void *user);
+
+/* what one rc_lanes_run did: plant steps in all, and those the vector kernels
+ * took (the rest ran as scalar steps) */
+typedef struct rc_lanes_stats {
+  long steps;     /* plant steps of the finished samples */
+  long p2_steps;  /* steps of the speed-synchronization kernel */
+  long p1_steps;  /* steps of the pre-synchronization kernel */
+  long p3_steps;  /* steps of the ring-unblocking kernel */
+  long p4_steps;  /* steps of the indexing and engagement kernel */
+} rc_lanes_stats;
+
+/* true when the vector kernels are compiled in (GCC or Clang vector
+ * extensions); without them every step is the scalar step */
+bool rc_lanes_vectorized(void);
+
+/* rc_lanes_run, reporting into *stats (may be NULL) */
+long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
+                        void *user, rc_lanes_stats *stats);
 
 #endif

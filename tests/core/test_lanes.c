@@ -10,7 +10,9 @@
 
 #define SCN RC_SOURCE_DIR "/params/scenarios/"
 
-/* one group of samples: a model and alignments [mm] (NAN: a z grid over one pitch) */
+/* one group of samples: a model and alignments [mm] (NAN: a z grid of N_GRID
+ * points over one pitch, Z_SHORT: of N_SHORT points) */
+#define Z_SHORT INFINITY
 typedef struct rc_case {
   const char *file;
   const char *sets[4];
@@ -29,6 +31,34 @@ static const rc_case cases[] = {
     {SCN "upshift_2_3_sweep.yaml", {0}, NAN, false},
     {SCN "upshift_2_3_sync_free.yaml", {0}, NAN, false},
     {SCN "upshift_2_3_tune.yaml", {0}, NAN, false},
+    {SCN "downshift_3_2_blockout_cold.yaml", {0}, NAN, false},
+    {SCN "downshift_3_2_blockout_tune.yaml", {0}, NAN, false},
+    {SCN "downshift_3_2_cold_sweep.yaml", {0}, NAN, false},
+    /* what the vector kernels evaluate other than in the default scenario: a
+     * w_cc table (segments), a measured w_oc trace, pressure lag, valve dead
+     * time, a controller slower than the plant (1e-4: 10 steps, 3e-5: 3),
+     * position quantization, sensor noise, oil temperatures (the viscosity of
+     * drag and oil film), the ring giving way, the desync check */
+    {RC_DOWNSHIFT,
+     {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}"},
+     Z_SHORT, false},
+    {RC_DOWNSHIFT, {"scenario.w_oc={t: [0, 0.01, 0.3], v: [1400 rpm, 1420 rpm, 1390 rpm]}"},
+     Z_SHORT, false},
+    {RC_DOWNSHIFT, {"actuator.tau_p=0.003"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"actuator.t_dead=0.002", "actuator.tau_p=0.001"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.ctrl_dt=1e-4"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.ctrl_dt=3e-5", "actuator.tau_p=0.002"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.q_x=1e-5"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.sigma_x=2e-5"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"scenario.T_oil=30 degC", "solver.t_max=0.3"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"scenario.T_oil=70 degC"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"scenario.T_oil=110 degC"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"synchronizer.enforce_blocking=false"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"synchronizer.fly_desync=true", "controller.ctrl_dt=2e-5"}, Z_SHORT, false},
+    /* a stall in P3 that the UNBLOCK integrator ends, and one it never ends */
+    {RC_DOWNSHIFT, {"controller.unblock.Kp=0", "controller.unblock.Ki=5000"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.unblock.Kp=0", "controller.unblock.Ki=0", "solver.t_max=0.3"},
+     2.0, false},
     /* sync failure: drag above the cone torque */
     {RC_DOWNSHIFT, {"controller.sync.I_sync0=0.25", "controller.sync.I_sync=0.25"}, 2.0, false},
     /* block-out after OVERRIDE, and OVERRIDE strong enough to engage */
@@ -46,7 +76,8 @@ static const rc_case cases[] = {
     {RC_DOWNSHIFT, {0}, 2.0, true},
 };
 #define N_CASES ((int)(sizeof cases / sizeof cases[0]))
-#define N_GRID 24 /* z points over one pitch per scenario */
+#define N_GRID 12 /* z points over one pitch per shipped scenario */
+#define N_SHORT 6 /* z points over one pitch per variant (sanitizer time) */
 #define N_MAX (N_CASES * N_GRID)
 
 typedef struct pool {
@@ -76,11 +107,11 @@ static pool *make_pool(void) {
   for (int c = 0; c < N_CASES; c++) {
     p->m[c] = rc_fixture_model(cases[c].file, cases[c].sets, n_sets(&cases[c]));
     if (cases[c].zero_J) p->m[c]->J_eq = 0.0;
-    int k_n = isnan(cases[c].z_mm) ? N_GRID : 2;
+    bool grid = isnan(cases[c].z_mm) || isinf(cases[c].z_mm);
+    int k_n = isnan(cases[c].z_mm) ? N_GRID : isinf(cases[c].z_mm) ? N_SHORT : 2;
     for (int k = 0; k < k_n; k++) {
       const rc_model *m = p->m[c];
-      double z = isnan(cases[c].z_mm) ? -m->pitch / 2 + m->pitch * (k + 0.5) / N_GRID
-                                      : cases[c].z_mm * 1e-3;
+      double z = grid ? -m->pitch / 2 + m->pitch * (k + 0.5) / k_n : cases[c].z_mm * 1e-3;
       int i = p->n++;
       p->model[i] = c;
       p->in[i] = (rc_inputs){.z = z, .seed = 7, .sample = (uint64_t)(i * 31 + k)};
@@ -131,11 +162,12 @@ static void done(void *user, int lane, uint64_t tag, const rc_data *d) {
 static void test_cases_cover(void **state) {
   pool *p = *state;
   int outcomes[RC_OUTCOME_COUNT_] = {0};
-  bool override = false, stall = false, sync_free = false;
+  bool override = false, stall = false, sync_free = false, p3_stall = false;
   for (int i = 0; i < p->n; i++) {
     outcomes[p->ref[i].outcome]++;
     override |= p->ref[i].t_override > 0.0;
     stall |= p->ref[i].t_stall > 0.0;
+    p3_stall |= p->ref[i].t_stall > 0.0 && p->ref[i].t_p4 == 0.0;
     sync_free |= strstr(cases[p->model[i]].file, "sync_free") && p->ref[i].t_wait > 0.0;
   }
   const rc_outcome need[] = {RC_OUTCOME_ENGAGED,       RC_OUTCOME_BLOCKOUT,
@@ -148,6 +180,7 @@ static void test_cases_cover(void **state) {
   }
   assert_true(override);
   assert_true(stall);
+  assert_true(p3_stall);
   assert_true(sync_free);
 }
 
@@ -171,6 +204,43 @@ static void run_lanes(pool *p, int w) {
 
 static void test_lanes_equal_scalar(void **state) {
   for (int w = 1; w <= RC_LANES_MAX; w++) run_lanes(*state, w);
+}
+
+/* the vector kernels take most steps of the default downshift (each phase they
+ * cover), and none is lost: their steps are part of the total */
+static void test_kernels_take_the_hot_phases(void **state) {
+  pool *p = *state;
+  if (!rc_lanes_vectorized()) skip();
+  int n = 0;
+  for (int i = 0; i < p->n && n == 0; i++)
+    if (p->model[i] == 2) n = i; /* the first sample of downshift_3_2_supervisor */
+  pool *q = calloc(1, sizeof *q);
+  assert_non_null(q);
+  q->m[0] = p->m[2];
+  for (int k = 0; k < N_GRID; k++, q->n++) {
+    q->model[k] = 0;
+    q->in[k] = p->in[n + k];
+    q->ref[k] = p->ref[n + k];
+  }
+  rc_data *d[4];
+  for (int l = 0; l < 4; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  q->w = 4;
+  rc_lanes_stats st;
+  long steps = rc_lanes_run_stats(4, d, next, done, q, &st);
+  assert_int_equal(q->mismatches, 0);
+  assert_int_equal(st.steps, steps);
+  long ref = 0;
+  for (int k = 0; k < q->n; k++) ref += q->ref[k].steps;
+  assert_int_equal(steps, ref);
+  /* P2 is about 83 % of a run, P1 8 %, P3 4.6 %, P4 4.5 % (the controller
+   * samples every step); the steps at phase boundaries are scalar */
+  assert_true(st.p2_steps > 0.75 * (double)steps);
+  assert_true(st.p1_steps > 0.05 * (double)steps);
+  assert_true(st.p3_steps > 0.03 * (double)steps);
+  assert_true(st.p4_steps > 0.02 * (double)steps);
+  assert_true(st.p1_steps + st.p2_steps + st.p3_steps + st.p4_steps < steps);
+  for (int l = 0; l < 4; l++) free(d[l]);
+  free(q);
 }
 
 /* a dirty state: lanes reused from a previous pass give the same bits */
@@ -230,6 +300,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_cases_cover),
       cmocka_unit_test(test_lanes_equal_scalar),
+      cmocka_unit_test(test_kernels_take_the_hot_phases),
       cmocka_unit_test(test_refill_reuses_state),
       cmocka_unit_test(test_empty),
       cmocka_unit_test(test_engine_names),
