@@ -1,5 +1,5 @@
-/* rc_mpi.c - the sweep over MPI ranks: rank 0 dispenses chunks and writes, the
- * other ranks compute (see rc_mpi.h). Without RAILCAL_MPI: one rank. */
+/* rc_mpi.c - the sweep over MPI ranks: rank 0 dispenses chunks and writes, every
+ * rank computes (rank 0 on a thread of its own beside its MPI loop; see rc_mpi.h). Without RAILCAL_MPI: one rank. */
 #include "batch/rc_mpi.h"
 
 #include <limits.h>
@@ -10,6 +10,7 @@
 
 #ifdef RAILCAL_MPI
 #include <mpi.h>
+#include <pthread.h>
 #endif
 
 bool rc_mpi_launched(void) {
@@ -258,6 +259,118 @@ static void rc_send_work(int to, int64_t first, int64_t count, int32_t status) {
   MPI_Send(&w, (int)sizeof w, MPI_BYTE, to, RC_TAG_WORK, MPI_COMM_WORLD);
 }
 
+/* rank 0's own worker: a thread that computes the chunks rank 0 gives itself,
+ * so that P ranks are P workers (the MPI loop, which only waits, receives and
+ * commits, runs beside it). It makes no MPI call; rank 0's loop hands it a chunk
+ * and a buffer, and takes the buffer back (header + rows) once it is done. */
+enum { RC_LOCAL_IDLE, RC_LOCAL_WORK, RC_LOCAL_DONE, RC_LOCAL_STOP };
+
+typedef struct rc_local {
+  pthread_mutex_t mu;
+  pthread_cond_t cv;
+  int state;                /* RC_LOCAL_* */
+  int64_t first, count;     /* the chunk */
+  char *buf;                /* header + rows of the chunk */
+  int threads;
+  rc_batch_ctx ctx;
+  rc_worker **workers;
+  pthread_t thread;
+  bool running;             /* the thread was started */
+} rc_local;
+
+static void *rc_local_main(void *arg) {
+  rc_local *l = arg;
+  for (;;) {
+    pthread_mutex_lock(&l->mu);
+    while (l->state != RC_LOCAL_WORK && l->state != RC_LOCAL_STOP)
+      pthread_cond_wait(&l->cv, &l->mu);
+    bool stop = l->state == RC_LOCAL_STOP;
+    int64_t first = l->first, count = l->count;
+    char *buf = l->buf;
+    pthread_mutex_unlock(&l->mu);
+    if (stop) return NULL;
+    rc_sample_row *rows = (rc_sample_row *)(void *)(buf + sizeof(rc_mpi_hdr));
+    rc_batch_map(&l->ctx, l->workers, l->threads, (uint64_t)first, (size_t)count, rc_keep, rows);
+    rc_mpi_hdr h = {.first = first, .count = count, .threads = l->threads, .status = 0};
+    memcpy(buf, &h, sizeof h);
+    pthread_mutex_lock(&l->mu);
+    l->state = RC_LOCAL_DONE;
+    pthread_mutex_unlock(&l->mu);
+  }
+}
+
+/* start rank 0's worker; false (and nothing running) when there is no memory */
+static bool rc_local_start(rc_local *l, const rc_batch_config *cfg, rc_diag *diag) {
+  memset(l, 0, sizeof *l);
+  l->threads = cfg->threads > 0 ? cfg->threads : 1;
+  if (rc_batch_ctx_init(&l->ctx, cfg->set, cfg->spread, cfg->plan, cfg->seed, cfg->n, diag) !=
+      RC_OK)
+    return false;
+  l->workers = calloc((size_t)l->threads, sizeof *l->workers);
+  bool ok = l->workers != NULL;
+  for (int t = 0; ok && t < l->threads; t++) ok = (l->workers[t] = rc_worker_new(&l->ctx)) != NULL;
+  if (ok) {
+    pthread_mutex_init(&l->mu, NULL);
+    pthread_cond_init(&l->cv, NULL);
+    l->state = RC_LOCAL_IDLE;
+    ok = pthread_create(&l->thread, NULL, rc_local_main, l) == 0;
+    if (!ok) {
+      pthread_mutex_destroy(&l->mu);
+      pthread_cond_destroy(&l->cv);
+    }
+  }
+  if (!ok) {
+    if (l->workers)
+      for (int t = 0; t < l->threads; t++) rc_worker_free(l->workers[t]);
+    free(l->workers);
+    l->workers = NULL;
+    snprintf(diag->msg, sizeof diag->msg, "out of memory for rank 0's %d threads", l->threads);
+    return false;
+  }
+  l->running = true;
+  return true;
+}
+
+/* rank 0's worker is done with its chunk: take its buffer (NULL when not) */
+static char *rc_local_take(rc_local *l) {
+  if (!l->running) return NULL;
+  char *buf = NULL;
+  pthread_mutex_lock(&l->mu);
+  if (l->state == RC_LOCAL_DONE) {
+    buf = l->buf;
+    l->buf = NULL;
+    l->state = RC_LOCAL_IDLE;
+  }
+  pthread_mutex_unlock(&l->mu);
+  return buf;
+}
+
+/* give rank 0's worker a chunk (buf: room for the header and count rows), or
+ * stop it (count 0) */
+static void rc_local_give(rc_local *l, int64_t first, int64_t count, char *buf) {
+  pthread_mutex_lock(&l->mu);
+  l->first = first;
+  l->count = count;
+  l->buf = buf;
+  l->state = count > 0 ? RC_LOCAL_WORK : RC_LOCAL_STOP;
+  pthread_cond_signal(&l->cv);
+  pthread_mutex_unlock(&l->mu);
+}
+
+/* rows that wait for their turn (the buffer goes with them); false when there is
+ * no memory to hold one more entry */
+static bool rc_pend_push(rc_pending **pend, int *n_pend, size_t *cap_pend, int64_t first,
+                         int64_t count, char *buf) {
+  if ((size_t)*n_pend == *cap_pend) {
+    rc_pending *grown = realloc(*pend, 2 * *cap_pend * sizeof **pend);
+    if (!grown) return false;
+    *pend = grown;
+    *cap_pend *= 2;
+  }
+  (*pend)[(*n_pend)++] = (rc_pending){.first = first, .count = count, .buf = buf};
+  return true;
+}
+
 static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
                                rc_batch_report *rep, rc_diag *diag) {
   rc_status st = RC_OK;
@@ -268,7 +381,7 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
   rc_sample_row *commit = malloc(B * sizeof *commit);
   /* rows handed out may run this far ahead of the committed prefix (bounds the
    * memory of rows that wait for a slow chunk before them) */
-  const int64_t window = 8 * (int64_t)B + 2 * (int64_t)(P - 1) * RC_MPI_CHUNK_PER_THREAD * 8;
+  const int64_t window = 8 * (int64_t)B + 2 * (int64_t)P * RC_MPI_CHUNK_PER_THREAD * 8;
   size_t cap_pend = (size_t)P + 16;
   rc_pending *pend = calloc(cap_pend, sizeof *pend);
   int n_pend = 0;
@@ -306,7 +419,14 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
   int64_t commit_next = next;                                /* next to commit */
   int64_t end = (int64_t)rep->end;
   bool dispatch = opened;
-  int active = P - 1;
+  /* rank 0 computes too, on its own thread */
+  rc_local local = {.running = false};
+  if (opened && !rc_local_start(&local, cfg, diag)) {
+    st = RC_ERR_NOMEM;
+    dispatch = false;
+  }
+  bool local_asks = local.running; /* its first request */
+  int active = P - 1 + (local.running ? 1 : 0);
   uint64_t computed = 0;
   /* rank 0's busy time (receiving, ordering, committing): its limit */
   double busy = 0.0, t_busy = rc_cpu();
@@ -317,68 +437,83 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
     int flag = 0;
     long us = 20;
     busy += rc_cpu() - t_busy;
+    char *local_buf = NULL;
+    bool from_local = false;
     for (;;) {
+      if (local_asks || (local_buf = rc_local_take(&local)) != NULL) {
+        local_asks = false;
+        from_local = true;
+        break;
+      }
       MPI_Iprobe(MPI_ANY_SOURCE, RC_TAG_RESULT, MPI_COMM_WORLD, &flag, &ms);
       if (flag) break;
       rc_nap(us);
       if (us < 1000) us *= 2;
     }
     t_busy = rc_cpu();
-    int src = ms.MPI_SOURCE, bytes = 0;
-    MPI_Get_count(&ms, MPI_BYTE, &bytes);
-    rc_slot *sl = &slots[src];
-    if ((size_t)bytes > sl->cap) {
-      char *nb = realloc(sl->buf, (size_t)bytes);
-      if (nb) {
-        sl->buf = nb;
-        sl->cap = (size_t)bytes;
+    int src = from_local ? 0 : ms.MPI_SOURCE;
+    if (from_local) {
+      thr[0] = local.threads;
+      if (local_buf) {
+        rc_mpi_hdr h;
+        memcpy(&h, local_buf, sizeof h);
+        if (!rc_pend_push(&pend, &n_pend, &cap_pend, h.first, h.count, local_buf)) {
+          st = RC_ERR_NOMEM;
+          snprintf(diag->msg, sizeof diag->msg, "out of memory for the rows of %d ranks", P);
+          dispatch = false;
+          free(local_buf);
+        } else {
+          computed += (uint64_t)h.count;
+        }
       }
-    }
-    if ((size_t)bytes > sl->cap) {
-      /* no room: take the message anyway and fail the run */
-      char *tmp = malloc((size_t)bytes);
-      MPI_Recv(tmp, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      free(tmp);
-      if (failed_rank < 0) {
-        failed_rank = 0;
-        snprintf(fail_msg, sizeof fail_msg, "out of memory for the rows of rank %d", src);
-      }
-      dispatch = false;
     } else {
-      MPI_Recv(sl->buf, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-      rc_mpi_hdr h;
-      memcpy(&h, sl->buf, sizeof h);
-      thr[src] = h.threads;
-      if (h.status < 0) {
+      int bytes = 0;
+      MPI_Get_count(&ms, MPI_BYTE, &bytes);
+      rc_slot *sl = &slots[src];
+      if ((size_t)bytes > sl->cap) {
+        char *nb = realloc(sl->buf, (size_t)bytes);
+        if (nb) {
+          sl->buf = nb;
+          sl->cap = (size_t)bytes;
+        }
+      }
+      if ((size_t)bytes > sl->cap) {
+        /* no room: take the message anyway and fail the run */
+        char *tmp = malloc((size_t)bytes);
+        MPI_Recv(tmp, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        free(tmp);
         if (failed_rank < 0) {
-          failed_rank = src;
-          snprintf(fail_msg, sizeof fail_msg, "rank %d failed: %.900s", src,
-                   sl->buf + sizeof h);
+          failed_rank = 0;
+          snprintf(fail_msg, sizeof fail_msg, "out of memory for the rows of rank %d", src);
         }
         dispatch = false;
-      } else if (h.count > 0) {
-        /* the rows wait in the pending list; the buffer goes with them */
-        if ((size_t)n_pend == cap_pend) {
-          rc_pending *grown = realloc(pend, 2 * cap_pend * sizeof *pend);
-          if (!grown) {
+      } else {
+        MPI_Recv(sl->buf, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        rc_mpi_hdr h;
+        memcpy(&h, sl->buf, sizeof h);
+        thr[src] = h.threads;
+        if (h.status < 0) {
+          if (failed_rank < 0) {
+            failed_rank = src;
+            snprintf(fail_msg, sizeof fail_msg, "rank %d failed: %.900s", src,
+                     sl->buf + sizeof h);
+          }
+          dispatch = false;
+        } else if (h.count > 0) {
+          /* the rows wait in the pending list; the buffer goes with them */
+          if (!rc_pend_push(&pend, &n_pend, &cap_pend, h.first, h.count, sl->buf)) {
             st = RC_ERR_NOMEM;
             snprintf(diag->msg, sizeof diag->msg, "out of memory for the rows of %d ranks", P);
             dispatch = false;
             free(sl->buf);
-            sl->buf = NULL;
-            sl->cap = 0;
-            goto received;
+          } else {
+            computed += (uint64_t)h.count;
           }
-          pend = grown;
-          cap_pend *= 2;
+          sl->buf = NULL;
+          sl->cap = 0;
         }
-        pend[n_pend++] = (rc_pending){.first = h.first, .count = h.count, .buf = sl->buf};
-        sl->buf = NULL;
-        sl->cap = 0;
-        computed += (uint64_t)h.count;
       }
     }
-  received:
     /* commit what now continues the prefix, in index order */
     for (bool moved = true; moved && st == RC_OK;) {
       moved = false;
@@ -416,13 +551,29 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
         k++;
         continue;
       }
+      char *lbuf = NULL;
+      if (dispatch && next < end && w == 0) {
+        if (chunk > end - next) chunk = end - next;
+        lbuf = malloc(sizeof(rc_mpi_hdr) + (size_t)chunk * sizeof(rc_sample_row));
+        if (!lbuf) {
+          st = RC_ERR_NOMEM;
+          snprintf(diag->msg, sizeof diag->msg, "out of memory for the rows of rank 0");
+          dispatch = false;
+        }
+      }
       if (dispatch && next < end) {
         if (chunk > end - next) chunk = end - next;
-        rc_send_work(w, next, chunk, 0);
+        if (w == 0)
+          rc_local_give(&local, next, chunk, lbuf);
+        else
+          rc_send_work(w, next, chunk, 0);
         next += chunk;
       } else {
         int32_t code = (st != RC_OK || failed_rank >= 0) ? 1 : (next < end ? 130 : 0);
-        rc_send_work(w, 0, 0, code);
+        if (w == 0)
+          rc_local_give(&local, 0, 0, NULL);
+        else
+          rc_send_work(w, 0, 0, code);
         active--;
       }
       waiting[k] = waiting[--n_waiting];
@@ -440,6 +591,13 @@ static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
               cfg->progress_tty ? "" : "\n");
       fflush(cfg->progress);
     }
+  }
+  if (local.running) {
+    pthread_join(local.thread, NULL);
+    pthread_mutex_destroy(&local.mu);
+    pthread_cond_destroy(&local.cv);
+    for (int t = 0; t < local.threads; t++) rc_worker_free(local.workers[t]);
+    free(local.workers);
   }
   if (st == RC_OK && opened && n_commit > 0) {
     st = rc_store_append(store, commit, n_commit, diag);

@@ -4,8 +4,9 @@
  * database, hands out chunks of sample indices to the workers on request (a rank
  * that finishes early asks again: dynamic, since samples differ in cost), puts the
  * rows that come back in index order and commits them in batches, exactly as the
- * single-process sweep does. Ranks 1 .. P-1 compute their chunk with rc_batch_map
- * on their OpenMP threads. Sample i depends only on (seed, i), so the database is
+ * single-process sweep does. Every rank computes its chunks with rc_batch_map on
+ * its OpenMP threads, rank 0 on a thread of its own beside its MPI loop (which
+ * alone calls MPI). Sample i depends only on (seed, i), so the database is
  * bit-identical to the single-process one for any P and thread count.
  *
  * A rank that fails (its parameter file does not load, or gives other effective

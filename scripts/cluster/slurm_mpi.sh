@@ -1,7 +1,7 @@
 #!/bin/bash
 # slurm_mpi.sh - one sweep over all the ranks of a Slurm allocation (docs/cluster.md).
-# Rank 0 hands out chunks of samples and writes night.db; every other rank computes
-# on its cpus-per-task OpenMP threads. Resubmitting the same script after a kill or
+# Rank 0 hands out chunks of samples and writes night.db; every rank (rank 0 too)
+# computes on its cpus-per-task OpenMP threads. Resubmitting the same script after a kill or
 # a time-out continues the sweep (--resume) to the same rows.
 #   sbatch scripts/cluster/slurm_mpi.sh params/scenarios/downshift_3_2_sweep.yaml 1000000
 #SBATCH --job-name=railcal-mpi
