@@ -433,11 +433,10 @@ RC_AI_ rc_vd rc_vabs(rc_vd a) { return (rc_vd)((rc_vm)a & 0x7fffffffffffffffLL);
 RC_AI_ rc_vd rc_vsgn(rc_vd v, rc_vd one, rc_vd zero) {
   return rc_sel(v > zero, one, rc_sel(v < zero, -one, zero));
 }
-RC_AI_ bool rc_any(rc_vm m) {
-  long long r = 0;
-  for (int i = 0; i < RC_VW; i++) r |= m[i];
-  return r != 0;
-}
+/* the lane helpers below are written out for the 4 lanes, without a loop or a
+ * branch: they inline at dozens of sites, and a loop there is a branch per site */
+_Static_assert(RC_VW == 4, "the lane helpers are written out for 4 lanes");
+RC_AI_ bool rc_any(rc_vm m) { return ((m[0] | m[1]) | (m[2] | m[3])) != 0; }
 
 /* rc_actuator_step's table lookup on the lanes whose current changed: the
  * signed valve pressure (p_last); a magnitude off the lane's segment fails */
@@ -495,15 +494,16 @@ typedef struct rc_p2_regs {
 } rc_p2_regs;
 
 RC_AI_ rc_vm rc_active(unsigned active) {
-  rc_vm act;
-  for (int j = 0; j < RC_VW; j++) act[j] = (active >> j) & 1u ? rc_true : 0;
+  /* bit j of active -> all ones (rc_true) or 0 in lane j */
+  rc_vm act = {-(long long)(active & 1u), -(long long)((active >> 1) & 1u),
+               -(long long)((active >> 2) & 1u), -(long long)((active >> 3) & 1u)};
   return act;
 }
 
 RC_AI_ unsigned rc_bits(rc_vm fail) {
-  unsigned out = 0;
-  for (int j = 0; j < RC_VW; j++) out |= fail[j] ? 1u << j : 0u;
-  return out;
+  /* a lane's mask is all ones or 0: its lowest bit says which */
+  return ((unsigned)(fail[0] & 1) | (unsigned)(fail[1] & 1) << 1) |
+         ((unsigned)(fail[2] & 1) << 2 | (unsigned)(fail[3] & 1) << 3);
 }
 
 RC_AI_ void rc_p2_load(const rc_p2_group *restrict g, rc_p2_regs *r) {
@@ -748,8 +748,7 @@ static unsigned rc_p1_run(rc_p2_group *restrict g, unsigned active) {
     fail |= ~(((x1 - x1) + (v1 - v1)) + ((w_tg1 - w_tg1) + (F1 - F1)) == zero);
     fail &= act;
     if (rc_any(fail)) {
-      unsigned out = 0;
-      for (int j = 0; j < RC_VW; j++) out |= fail[j] ? 1u << j : 0u;
+      unsigned out = rc_bits(fail);
       rc_st(g->kd, kd), rc_st(g->budget, budget), rc_st(g->w_tg, w_tg), rc_st(g->p, p);
       rc_st(g->x, x), rc_st(g->v, v);
       rc_st(g->F, F), rc_st(g->T_cone, T_cone), rc_st(g->T_cd, T_cd);

@@ -73,6 +73,17 @@ static const rc_case cases[] = {
     {RC_DOWNSHIFT, {"synchronizer.fly_desync=true"}, 2.0, false},
     {RC_DOWNSHIFT, {"scenario.command=neutral"}, 2.0, false},
     {RC_DOWNSHIFT, {"solver.t_max=0.002"}, 2.0, false},
+    /* what makes a lane leave (or never enter) a kernel: the ring running alone
+     * in P3, a residual cone force in P4, a w_cc table that starts after the
+     * command and ends before the run does (its value held at both ends), a
+     * valve table that ends below I_max (the current saturates the table) */
+    {RC_DOWNSHIFT, {"synchronizer.ring_turns_gear=false"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"synchronizer.F_res=5"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"scenario.w_cc={t: [0.05, 0.08], v: [2000 rpm, 2040 rpm]}"}, Z_SHORT, false},
+    {RC_DOWNSHIFT,
+     {"actuator.table_I=[0.0, 0.1, 0.2, 0.4, 0.6]", "actuator.table_p=[0.0, 0.0, 1.0e5, 4.0e5, 8.0e5]"},
+     Z_SHORT, false},
+    {RC_UPSHIFT, {"synchronizer.ring_turns_gear=false", "synchronizer.F_res=5"}, Z_SHORT, false},
     {RC_DOWNSHIFT, {0}, 2.0, true},
 };
 #define N_CASES ((int)(sizeof cases / sizeof cases[0]))
@@ -282,6 +293,9 @@ static void test_engine_names(void **state) {
   assert_int_equal(rc_engine_parse("scalars"), -1);
   assert_int_equal(RC_ENGINE_LANES, 0); /* a zeroed config runs lanes */
   assert_string_equal(rc_engine_name(RC_ENGINE_SCALAR), "scalar");
+  assert_string_equal(rc_engine_name(RC_ENGINE_LANES), "lanes");
+  assert_string_equal(rc_engine_name(RC_ENGINE_COUNT_), "?");
+  assert_string_equal(rc_engine_name((rc_engine)-1), "?");
 }
 
 static int setup(void **state) {
