@@ -14,8 +14,8 @@ static const char rc_bench_usage[] =
     "Runs N simulations (default 200) of FILE (default\n"
     "params/scenarios/downshift_3_2_supervisor.yaml) on one thread, trace off,\n"
     "with z spread evenly over one pitch, with each engine: scalar (one run at a\n"
-    "time, the reference) and lanes (W runs in lock step, vector kernels for the\n"
-    "hot phases). Prints, per engine,\n"
+    "time, the reference) and lanes (W runs in flight, stepped 4 at a time by\n"
+    "vector kernels for the hot phases). Prints, per engine,\n"
     "samples per second and sample-steps per second (plant steps, controller and\n"
     "metrics included), and beside them the rate of the minimal loop: the bare\n"
     "arithmetic of one speed-synchronization step on one dependent chain (the\n"
@@ -23,12 +23,13 @@ static const char rc_bench_usage[] =
     "turns R times (default 3); each figure is the best of its R rounds, in CPU\n"
     "time of the thread (the time it waits for a core on a busy machine is not\n"
     "counted). Last, the share of the steps the lane engine ran in its vector\n"
-    "kernels (the rest are scalar steps).\n"
+    "kernels (the rest are scalar steps), and how many lanes each kernel's vector\n"
+    "steps carried on average (of 4).\n"
     "\n"
     "options:\n"
     "  --runs N              number of simulations (default 200)\n"
     "  --rounds R            rounds of the comparison (default 3)\n"
-    "  --lanes W             lanes of the lane engine, 1 to 8 (default 4)\n"
+    "  --lanes W             lanes in flight of the lane engine, 1 to 32 (default 16)\n"
     "  --set key.path=value  override one parameter (repeatable)\n"
     "  -h, --help            this text\n";
 
@@ -174,6 +175,14 @@ int rc_cmd_bench(int argc, char **argv) {
            100.0 * (double)stats.p3_steps / (double)steps,
            100.0 * (double)stats.p4_steps / (double)steps,
            rc_lanes_vectorized() ? "" : ", built without vector extensions");
+  if (rc_lanes_vectorized()) {
+    const long k_steps[4] = {stats.p2_steps, stats.p1_steps, stats.p3_steps, stats.p4_steps};
+    double per[4];
+    for (int k = 0; k < 4; k++)
+      per[k] = stats.vector_steps[k] > 0 ? (double)k_steps[k] / (double)stats.vector_steps[k] : 0.0;
+    printf("lanes per vector step (of 4): P1 %.2f, P2 %.2f, P3 %.2f, P4 %.2f\n", per[1], per[0],
+           per[2], per[3]);
+  }
   if (sink == 12345.678) printf(" "); /* keep the floor's result alive */
   code = 0;
 cleanup:

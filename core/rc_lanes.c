@@ -48,7 +48,9 @@ int rc_engine_parse(const char *name) {
 
 /* lanes per kernel group (one vector of doubles) */
 #define RC_VW 4
-#define RC_GROUPS ((RC_LANES_MAX + RC_VW - 1) / RC_VW)
+/* kernel groups of one engine: a vector of lanes for every RC_VW lanes, and
+ * one more for each kernel (part-filled) */
+#define RC_LANES_GROUPS ((RC_LANES_MAX + RC_VW - 1) / RC_VW + 4)
 
 /* one group's lanes, structure of arrays: what the kernel reads and writes */
 typedef struct rc_p2_group {
@@ -623,7 +625,7 @@ RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, bool const_w,
 /* run P2 kernel steps on the lanes of `active` (bit j: lane j) until one of
  * them cannot take the next step; returns those lanes (the step is not taken) */
 #if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
 static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
   const rc_vm act = rc_active(active);
@@ -643,7 +645,7 @@ static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
 /* the same on two groups at once: two independent chains in one loop, which
  * the CPU overlaps; out[0], out[1] get each group's failed lanes */
 #if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
 static void rc_p2_run2(rc_p2_group *restrict g0, rc_p2_group *restrict g1, unsigned active0,
                        unsigned active1, unsigned *out) {
@@ -670,7 +672,7 @@ static void rc_p2_run2(rc_p2_group *restrict g0, rc_p2_group *restrict g1, unsig
  * the detent and self-locking (rc_p1_forces), the oil-film cone torque; same
  * contract as rc_p2_run */
 #if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
 static unsigned rc_p1_run(rc_p2_group *restrict g, unsigned active) {
   rc_vm act;
@@ -789,7 +791,7 @@ static unsigned rc_p1_run(rc_p2_group *restrict g, unsigned active) {
  * closed branch: normal force, stall, Euler step) with the UNBLOCK PI; same
  * contract as rc_p2_run */
 #if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
 static unsigned rc_p3_run(rc_p2_group *restrict g, unsigned active) {
   const rc_vm act = rc_active(active);
@@ -902,7 +904,7 @@ static unsigned rc_p3_run(rc_p2_group *restrict g, unsigned active) {
  * clock) or sliding in once aligned, with the INDEX PI; same contract as
  * rc_p2_run */
 #if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("avx2", "default")))
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #endif
 static unsigned rc_p4_run(rc_p2_group *restrict g, unsigned active) {
   const rc_vm act = rc_active(active);
@@ -1068,104 +1070,240 @@ long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done
   return rc_lanes_run_stats(w, d, next, done, user, NULL);
 }
 
+/* the kernels by index: 0 P2, 1 P1, 2 P3, 3 P4 (rc_lanes_stats' order) */
+#define RC_KERNELS 4
+
+/* the kernel of a lane's phase (-1: none covers it) */
+static int rc_kernel_of(const rc_data *d) {
+  switch (d->plant.phase) {
+    case RC_PHASE_P2: return 0;
+    case RC_PHASE_P1: return 1;
+    case RC_PHASE_P3: return 2;
+    case RC_PHASE_P4: return 3;
+    default: return -1;
+  }
+}
+
+/* can lane d take steps of kernel k from here? If so, load it into slot j */
+static bool rc_kernel_enter(int k, const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
+  switch (k) {
+    case 0: return rc_p2_enter(m, d, g, j);
+    case 1: return rc_p1_enter(m, d, g, j);
+    case 2: return rc_p3_enter(m, d, g, j);
+    default: return rc_p4_enter(m, d, g, j);
+  }
+}
+
+static unsigned rc_kernel_run(int k, rc_p2_group *g, unsigned active) {
+  switch (k) {
+    case 0: return rc_p2_run(g, active);
+    case 1: return rc_p1_run(g, active);
+    case 2: return rc_p3_run(g, active);
+    default: return rc_p4_run(g, active);
+  }
+}
+
+/* the lanes in flight and the kernel groups they sit in. A group holds up to
+ * RC_VW lanes of one kernel (slot j of its vectors: lane lane_at[j]); a lane
+ * outside every group takes scalar steps. Groups run only when full while
+ * enough lanes are in flight, so the short phases share vector steps too. */
+typedef struct rc_flight {
+  int w;                                   /* lanes */
+  int n_groups;                            /* groups in use or free */
+  const rc_model *m[RC_LANES_MAX];
+  rc_data *const *d;
+  signed char grp[RC_LANES_MAX];           /* group of lane l, -1 outside */
+  signed char slot[RC_LANES_MAX];          /* its slot there */
+  signed char kind[RC_LANES_GROUPS];       /* kernel of group G, -1 free */
+  unsigned act[RC_LANES_GROUPS];           /* its occupied slots, bit j */
+  signed char lane_at[RC_LANES_GROUPS][RC_VW];
+  long kernel_steps[RC_KERNELS];           /* lane-steps each kernel took */
+  long vector_steps[RC_KERNELS];           /* its vector steps */
+  rc_p2_group g[RC_LANES_GROUPS];
+} rc_flight;
+
+static int rc_count(unsigned a) { return __builtin_popcount(a); }
+
+/* lane l leaves its group: its state back into its rc_data */
+static void rc_flight_leave(rc_flight *f, int l) {
+  const int G = f->grp[l], j = f->slot[l];
+  rc_p2_group *g = &f->g[G];
+  f->kernel_steps[f->kind[G]] += (long)g->kd[j] - g->step0[j];
+  rc_p2_leave(f->m[l], f->d[l], g, j);
+  f->act[G] &= ~(1u << j);
+  if (!f->act[G]) f->kind[G] = -1;
+  f->grp[l] = -1;
+}
+
+/* lane l (outside) into group G of kernel k, a free slot; false when the
+ * kernel cannot take its next step */
+static bool rc_flight_put(rc_flight *f, int l, int k, int G) {
+  int j = 0;
+  while (f->act[G] >> j & 1u) j++;
+  if (!rc_kernel_enter(k, f->m[l], f->d[l], &f->g[G], j)) return false;
+  f->kind[G] = (signed char)k;
+  f->act[G] |= 1u << j;
+  f->lane_at[G][j] = (signed char)l;
+  f->grp[l] = (signed char)G, f->slot[l] = (signed char)j;
+  return true;
+}
+
+/* the fullest group of kernel k with a free slot (-1: none) */
+static int rc_flight_open(const rc_flight *f, int k, int skip) {
+  int best = -1;
+  for (int G = 0; G < f->n_groups; G++)
+    if (G != skip && f->kind[G] == k && rc_count(f->act[G]) < RC_VW &&
+        (best < 0 || rc_count(f->act[G]) > rc_count(f->act[best])))
+      best = G;
+  return best;
+}
+
+/* the lanes of kernel k's part-filled groups moved together: every group of k
+ * full but one */
+static void rc_flight_pack(rc_flight *f, int k) {
+  for (;;) {
+    int into = rc_flight_open(f, k, -1);
+    if (into < 0) return;
+    int from = -1; /* the emptiest other open group */
+    for (int G = 0; G < f->n_groups; G++)
+      if (G != into && f->kind[G] == k && rc_count(f->act[G]) < RC_VW &&
+          (from < 0 || rc_count(f->act[G]) < rc_count(f->act[from])))
+        from = G;
+    if (from < 0) return;
+    const int l = f->lane_at[from][__builtin_ctz(f->act[from])];
+    rc_flight_leave(f, l);
+    rc_flight_put(f, l, k, into); /* when it cannot enter, it steps outside */
+  }
+}
+
+/* lane l (outside) into a group of its phase's kernel; false when none takes it */
+static bool rc_flight_join(rc_flight *f, int l) {
+  const int k = rc_kernel_of(f->d[l]);
+  if (k < 0) return false;
+  int G = rc_flight_open(f, k, -1);
+  if (G < 0) {
+    for (int pass = 0; pass < 2 && G < 0; pass++) {
+      for (int H = 0; H < f->n_groups && G < 0; H++)
+        if (f->kind[H] < 0) G = H;
+      /* no free group: with every kernel's lanes packed one is free */
+      for (int q = 0; q < RC_KERNELS && G < 0 && pass == 0; q++) rc_flight_pack(f, q);
+    }
+    if (G < 0) return false;
+  }
+  return rc_flight_put(f, l, k, G);
+}
+
+/* the group to run next: a full one (the short phases first), else, with lanes
+ * still to come, the kernel with a vector's worth of lanes packed, else the
+ * fullest group; -1 when no lane is in a group */
+static int rc_flight_pick(rc_flight *f, bool draining) {
+  static const int order[RC_KERNELS] = {3, 2, 1, 0};
+  for (int o = 0; o < RC_KERNELS; o++)
+    for (int G = 0; G < f->n_groups; G++)
+      if (f->kind[G] == order[o] && rc_count(f->act[G]) == RC_VW) return G;
+  int lanes[RC_KERNELS] = {0, 0, 0, 0};
+  for (int G = 0; G < f->n_groups; G++)
+    if (f->kind[G] >= 0) lanes[f->kind[G]] += rc_count(f->act[G]);
+  if (!draining)
+    for (int o = 0; o < RC_KERNELS; o++)
+      if (lanes[order[o]] >= RC_VW) {
+        rc_flight_pack(f, order[o]);
+        for (int G = 0; G < f->n_groups; G++)
+          if (f->kind[G] == order[o] && rc_count(f->act[G]) == RC_VW) return G;
+      }
+  int best = -1;
+  for (int G = 0; G < f->n_groups; G++)
+    if (f->kind[G] >= 0 && (best < 0 || rc_count(f->act[G]) > rc_count(f->act[best]))) best = G;
+  return best;
+}
+
+/* a full P2 group other than G (-1: none) */
+static int rc_flight_other_p2(const rc_flight *f, int G) {
+  for (int H = 0; H < f->n_groups; H++)
+    if (H != G && f->kind[H] == 0 && rc_count(f->act[H]) == RC_VW) return H;
+  return -1;
+}
+
+/* run group G (and H, another P2 group, when H >= 0) until a lane cannot take
+ * the next step; those lanes leave */
+static void rc_flight_run(rc_flight *f, int G, int H) {
+  const int k = f->kind[G];
+  unsigned out[2];
+  const double kd0 = f->g[G].kd[__builtin_ctz(f->act[G])];
+  if (H >= 0)
+    rc_p2_run2(&f->g[G], &f->g[H], f->act[G], f->act[H], out);
+  else
+    out[0] = rc_kernel_run(k, &f->g[G], f->act[G]);
+  const long n = (long)(f->g[G].kd[__builtin_ctz(f->act[G])] - kd0);
+  f->vector_steps[k] += H >= 0 ? 2 * n : n;
+  for (int i = 0; i < (H >= 0 ? 2 : 1); i++) {
+    const int X = i == 0 ? G : H;
+    for (int j = 0; j < RC_VW; j++)
+      if (out[i] >> j & 1u) rc_flight_leave(f, f->lane_at[X][j]);
+  }
+}
+
 long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                         void *user, rc_lanes_stats *stats) {
-  const rc_model *m[RC_LANES_MAX];
+  if (w > RC_LANES_MAX) w = RC_LANES_MAX;
+  if (w < 1) w = 1;
+  rc_flight f_, *f = &f_;
+  f->w = w;
+  f->d = d;
+  f->n_groups = (w + RC_VW - 1) / RC_VW + RC_KERNELS;
+  if (f->n_groups > RC_LANES_GROUPS) f->n_groups = RC_LANES_GROUPS;
+  memset(f->g, 0, (size_t)f->n_groups * sizeof f->g[0]); /* idle slots compute on zeros */
+  for (int G = 0; G < f->n_groups; G++) f->kind[G] = -1, f->act[G] = 0;
+  for (int k = 0; k < RC_KERNELS; k++) f->kernel_steps[k] = 0, f->vector_steps[k] = 0;
   uint64_t tag[RC_LANES_MAX];
   bool live[RC_LANES_MAX] = {false};
-  /* per group, bit j: lane j in a kernel (P2, P1) */
-  unsigned in_p2[RC_GROUPS] = {0}, in_p1[RC_GROUPS] = {0}, in_p3[RC_GROUPS] = {0};
-  unsigned in_p4[RC_GROUPS] = {0};
-  rc_p2_group g[RC_GROUPS];
-  memset(g, 0, sizeof g); /* idle slots compute on zeros, never on garbage */
   int n_live = 0;
-  long steps = 0, kernel_steps[4] = {0, 0, 0, 0};
-  if (w > RC_LANES_MAX) w = RC_LANES_MAX;
+  bool draining = false; /* next() has run out */
+  long steps = 0;
   for (int l = 0; l < w; l++) {
+    f->grp[l] = -1;
     rc_inputs in;
-    if (!next(user, l, &m[l], &in, &tag[l])) break;
-    rc_sim_reset(m[l], &in, d[l]);
+    if (draining || !next(user, l, &f->m[l], &in, &tag[l])) {
+      draining = true;
+      continue;
+    }
+    rc_sim_reset(f->m[l], &in, d[l]);
     live[l] = true;
     n_live++;
   }
   while (n_live > 0) {
-    /* the lanes outside the kernel: scalar steps until the lane can enter it
-     * (or runs out of samples) */
+    /* the lanes outside the groups: scalar steps until the lane joins one (or
+     * runs out of samples) */
     for (int l = 0; l < w; l++) {
-      const int gi = l / RC_VW, j = l % RC_VW;
-      if (!live[l] || ((in_p2[gi] | in_p1[gi] | in_p3[gi] | in_p4[gi]) >> j & 1u)) continue;
+      if (!live[l] || f->grp[l] >= 0) continue;
       for (;;) {
-        if (rc_sim_step(m[l], d[l], NULL) != RC_OUTCOME_NONE) {
+        if (rc_sim_step(f->m[l], d[l], NULL) != RC_OUTCOME_NONE) {
           steps += d[l]->res.steps;
           done(user, l, tag[l], d[l]);
           rc_inputs in;
-          if (!next(user, l, &m[l], &in, &tag[l])) {
+          if (draining || !next(user, l, &f->m[l], &in, &tag[l])) {
+            draining = true;
             live[l] = false;
             n_live--;
             break;
           }
-          rc_sim_reset(m[l], &in, d[l]);
+          rc_sim_reset(f->m[l], &in, d[l]);
           continue;
         }
-        if (!RC_LANES_VECTOR) continue;
-        if (rc_p2_enter(m[l], d[l], &g[gi], j)) {
-          in_p2[gi] |= 1u << j;
-          break;
-        }
-        if (rc_p1_enter(m[l], d[l], &g[gi], j)) {
-          in_p1[gi] |= 1u << j;
-          break;
-        }
-        if (rc_p3_enter(m[l], d[l], &g[gi], j)) {
-          in_p3[gi] |= 1u << j;
-          break;
-        }
-        if (rc_p4_enter(m[l], d[l], &g[gi], j)) {
-          in_p4[gi] |= 1u << j;
-          break;
-        }
+        if (RC_LANES_VECTOR && rc_flight_join(f, l)) break;
       }
     }
-    /* the short phases first: until every lane is in the P2 kernel (or done),
-     * so that P2, most of a run, runs with its lanes together */
-    unsigned out[4][RC_GROUPS] = {{0}};
-    bool minor = false;
-    for (int gi = 0; gi < RC_GROUPS; gi++) {
-      if (in_p1[gi]) out[1][gi] = rc_p1_run(&g[gi], in_p1[gi]), minor = true;
-      if (in_p3[gi]) out[2][gi] = rc_p3_run(&g[gi], in_p3[gi]), minor = true;
-      if (in_p4[gi]) out[3][gi] = rc_p4_run(&g[gi], in_p4[gi]), minor = true;
-    }
-    bool outside = false;
-    for (int l = 0; l < w; l++)
-      outside |= live[l] && !((in_p2[l / RC_VW] | in_p1[l / RC_VW] | in_p3[l / RC_VW] |
-                               in_p4[l / RC_VW]) >> (l % RC_VW) & 1u);
-    if (!minor && !outside) {
-      /* P2 on both groups at once when both have lanes in it */
-      if (RC_GROUPS == 2 && in_p2[0] && in_p2[RC_GROUPS - 1]) {
-        rc_p2_run2(&g[0], &g[RC_GROUPS - 1], in_p2[0], in_p2[RC_GROUPS - 1], out[0]);
-      } else {
-        for (int gi = 0; gi < RC_GROUPS; gi++)
-          if (in_p2[gi]) out[0][gi] = rc_p2_run(&g[gi], in_p2[gi]);
-      }
-    }
-    /* the lanes that must leave their kernel: back to their rc_data */
-    for (int gi = 0; gi < RC_GROUPS; gi++) {
-      for (int k = 0; k < 4; k++) {
-        unsigned *in = k == 0   ? &in_p2[gi]
-                       : k == 1 ? &in_p1[gi]
-                       : k == 2 ? &in_p3[gi]
-                                : &in_p4[gi];
-        for (int j = 0; j < RC_VW; j++) {
-          if (!(out[k][gi] >> j & 1u)) continue;
-          int l = gi * RC_VW + j;
-          kernel_steps[k] += (long)g[gi].kd[j] - g[gi].step0[j];
-          rc_p2_leave(m[l], d[l], &g[gi], j);
-          *in &= ~(1u << j);
-        }
-      }
-    }
+    const int G = rc_flight_pick(f, draining);
+    if (G < 0) continue;
+    rc_flight_run(f, G, f->kind[G] == 0 && rc_count(f->act[G]) == RC_VW
+                            ? rc_flight_other_p2(f, G)
+                            : -1);
   }
-  if (stats) *stats = (rc_lanes_stats){steps, kernel_steps[0], kernel_steps[1], kernel_steps[2],
-                                     kernel_steps[3]};
+  if (stats) {
+    *stats = (rc_lanes_stats){steps, f->kernel_steps[0], f->kernel_steps[1], f->kernel_steps[2],
+                              f->kernel_steps[3],
+                              {f->vector_steps[0], f->vector_steps[1], f->vector_steps[2],
+                               f->vector_steps[3]}};
+  }
   return steps;
 }

@@ -24,8 +24,8 @@
 #include "core/rc_sim.h"
 
 /* most lanes of one engine, and the default */
-#define RC_LANES_MAX 8
-#define RC_LANES_W 4
+#define RC_LANES_MAX 32
+#define RC_LANES_W 16
 
 /* the engines of a sweep: lanes (the default, 0) or the scalar reference (one
  * run at a time) */
@@ -67,6 +67,8 @@ typedef struct rc_lanes_stats {
   long p1_steps;  /* steps of the pre-synchronization kernel */
   long p3_steps;  /* steps of the ring-unblocking kernel */
   long p4_steps;  /* steps of the indexing and engagement kernel */
+  long vector_steps[4]; /* vector steps of each kernel (P2, P1, P3, P4): its
+                         * steps over these are its lanes per vector step */
 } rc_lanes_stats;
 
 /* true when the vector kernels are compiled in (GCC or Clang vector

@@ -1,7 +1,8 @@
 /* test_lanes.c - the lane engine gives the scalar core's bits for every sample:
  * every shipped scenario over a z grid of one pitch, and samples built to end
  * in every outcome and to pass through OVERRIDE, the stall and the sync-free
- * wait; for W = 1..8, with the lanes holding different models at once. */
+ * wait; for W from 1 to 32 lanes in flight, with the lanes holding different
+ * models at once. */
 #include <stdio.h>
 #include <string.h>
 
@@ -214,7 +215,10 @@ static void run_lanes(pool *p, int w) {
 }
 
 static void test_lanes_equal_scalar(void **state) {
-  for (int w = 1; w <= RC_LANES_MAX; w++) run_lanes(*state, w);
+  /* fewer lanes than a vector, one vector, several with part-filled groups,
+   * enough for every kernel to fill one (13), the default, the most */
+  static const int ws[] = {1, 2, 3, 4, 5, 7, 8, 13, RC_LANES_W, RC_LANES_MAX};
+  for (size_t k = 0; k < sizeof ws / sizeof ws[0]; k++) run_lanes(*state, ws[k]);
 }
 
 /* the vector kernels take most steps of the default downshift (each phase they
@@ -251,6 +255,58 @@ static void test_kernels_take_the_hot_phases(void **state) {
   assert_true(st.p4_steps > 0.02 * (double)steps);
   assert_true(st.p1_steps + st.p2_steps + st.p3_steps + st.p4_steps < steps);
   for (int l = 0; l < 4; l++) free(d[l]);
+  free(q);
+}
+
+/* samples that do not run in step (four models whose phases last differently,
+ * interleaved, each over a z grid): with 16 lanes in flight the lanes of each
+ * short phase wait for each other, so every kernel's vector steps carry nearly
+ * 4 lanes, not the 1 or 2 of lanes that each run their own short phase */
+static void test_short_phases_share_vector_steps(void **state) {
+  pool *p = *state;
+  if (!rc_lanes_vectorized()) skip();
+  int pick[4] = {2, 3, -1, -1}; /* the supervisor, the sweep's nominal, warm and hot oil */
+  for (int c = 0; c < N_CASES; c++) {
+    if (cases[c].sets[0] && strstr(cases[c].sets[0], "T_oil=70")) pick[2] = c;
+    if (cases[c].sets[0] && strstr(cases[c].sets[0], "T_oil=110")) pick[3] = c;
+  }
+  assert_true(pick[2] >= 0 && pick[3] >= 0);
+  pool *q = calloc(1, sizeof *q);
+  assert_non_null(q);
+  int first[4], count[4] = {0};
+  for (int k = 0; k < 4; k++) {
+    q->m[k] = p->m[pick[k]];
+    first[k] = -1;
+    for (int i = 0; i < p->n; i++)
+      if (p->model[i] == pick[k]) {
+        if (first[k] < 0) first[k] = i;
+        count[k]++;
+      }
+  }
+  for (int r = 0; r < 24; r++) /* 96 samples: the idle tail of the last 16 is small */
+    for (int k = 0; k < 4; k++, q->n++) {
+      int i = first[k] + (r * 5) % count[k];
+      q->model[q->n] = k;
+      q->in[q->n] = p->in[i];
+      q->ref[q->n] = p->ref[i];
+    }
+  rc_data *d[RC_LANES_W];
+  for (int l = 0; l < RC_LANES_W; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  q->w = RC_LANES_W;
+  rc_lanes_stats st;
+  long steps = rc_lanes_run_stats(RC_LANES_W, d, next, done, q, &st);
+  assert_int_equal(q->mismatches, 0);
+  for (int i = 0; i < q->n; i++) assert_int_equal(q->seen[i], 1);
+  const long k_steps[4] = {st.p2_steps, st.p1_steps, st.p3_steps, st.p4_steps};
+  for (int k = 0; k < 4; k++) {
+    assert_true(st.vector_steps[k] > 0);
+    double per = (double)k_steps[k] / (double)st.vector_steps[k];
+    print_message("kernel %d: %.2f lanes per vector step\n", k, per);
+    assert_true(per > 3.0);
+    assert_true(per <= 4.0);
+  }
+  assert_true(steps > 0);
+  for (int l = 0; l < RC_LANES_W; l++) free(d[l]);
   free(q);
 }
 
@@ -315,6 +371,7 @@ int main(void) {
       cmocka_unit_test(test_cases_cover),
       cmocka_unit_test(test_lanes_equal_scalar),
       cmocka_unit_test(test_kernels_take_the_hot_phases),
+      cmocka_unit_test(test_short_phases_share_vector_steps),
       cmocka_unit_test(test_refill_reuses_state),
       cmocka_unit_test(test_empty),
       cmocka_unit_test(test_engine_names),
