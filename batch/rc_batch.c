@@ -6,6 +6,7 @@
 #include <math.h>
 #include <omp.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -72,14 +73,16 @@ typedef struct rc_range {
   uint64_t next, end, base;
   rc_batch_fn fn;
   void *user;
+  _Atomic uint64_t *shared; /* the next index of all threads (NULL: next) */
 } rc_range;
 
 static bool rc_range_next(void *user, int lane, const rc_model **m, rc_inputs *in,
                           uint64_t *tag) {
   rc_range *r = user;
   rc_sample_row *row = &r->w->row[lane];
-  while (r->next < r->end) {
-    uint64_t i = r->next++;
+  for (;;) {
+    uint64_t i = r->shared ? atomic_fetch_add(r->shared, 1) : r->next++;
+    if (i >= r->end) break;
     if (!rc_batch_prepare(r->ctx, r->w, i, &r->w->m[lane], row)) {
       r->fn(r->user, i - r->base, row); /* not simulated */
       continue;
@@ -99,33 +102,33 @@ static void rc_range_done(void *user, int lane, uint64_t tag, const rc_data *d) 
   r->fn(r->user, tag - r->base, row);
 }
 
-void rc_batch_range(const rc_batch_ctx *ctx, rc_worker *w, uint64_t first, uint64_t count,
-                    uint64_t base, rc_batch_fn fn, void *user) {
-  rc_range r = {ctx, w, first, first + count, base, fn, user};
+/* the samples of r on the lanes of its worker */
+static void rc_range_run(rc_range *r) {
   rc_data *d[RC_LANES_MAX];
-  for (int l = 0; l < RC_LANES_MAX; l++) d[l] = &w->d[l];
-  int lanes = ctx->lanes < 1 ? 1 : (ctx->lanes > RC_LANES_MAX ? RC_LANES_MAX : ctx->lanes);
-  rc_lanes_run(lanes, d, rc_range_next, rc_range_done, &r);
+  for (int l = 0; l < RC_LANES_MAX; l++) d[l] = &r->w->d[l];
+  const int n = r->ctx->lanes;
+  rc_lanes_run(n < 1 ? 1 : (n > RC_LANES_MAX ? RC_LANES_MAX : n), d, rc_range_next,
+               rc_range_done, r);
 }
 
-/* samples per chunk of the lane engine's dynamic schedule, per lane: long
- * enough that the idle tail of a chunk is small */
-#define RC_CHUNK_PER_LANE 32
+void rc_batch_range(const rc_batch_ctx *ctx, rc_worker *w, uint64_t first, uint64_t count,
+                    uint64_t base, rc_batch_fn fn, void *user) {
+  rc_range r = {ctx, w, first, first + count, base, fn, user, NULL};
+  rc_range_run(&r);
+}
 
 void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
                   uint64_t first, uint64_t count, rc_batch_fn fn, void *user) {
   const int64_t n = (int64_t)count;
   if (ctx->engine == RC_ENGINE_LANES) {
-    const int64_t chunk = (int64_t)RC_CHUNK_PER_LANE * (ctx->lanes > 0 ? ctx->lanes : 1);
-    const int64_t n_chunks = (n + chunk - 1) / chunk;
+    /* each thread keeps its lanes in flight over the whole range and takes the
+     * next sample from one shared counter: the lanes of a thread run with
+     * fewer samples than lanes only at the end of the range */
+    _Atomic uint64_t next = first;
 #pragma omp parallel num_threads(threads)
     {
-      rc_worker *w = workers[omp_get_thread_num()];
-#pragma omp for schedule(dynamic, 1)
-      for (int64_t c = 0; c < n_chunks; c++) {
-        int64_t lo = c * chunk, len = n - lo < chunk ? n - lo : chunk;
-        rc_batch_range(ctx, w, first + (uint64_t)lo, (uint64_t)len, first, fn, user);
-      }
+      rc_range r = {ctx, workers[omp_get_thread_num()], 0, first + count, first, fn, user, &next};
+      rc_range_run(&r);
     }
     return;
   }
