@@ -182,6 +182,9 @@ int rc_cmd_bench(int argc, char **argv) {
       per[k] = stats.vector_steps[k] > 0 ? (double)k_steps[k] / (double)stats.vector_steps[k] : 0.0;
     printf("lanes per vector step (of 4): P1 %.2f, P2 %.2f, P3 %.2f, P4 %.2f\n", per[1], per[0],
            per[2], per[3]);
+    printf("lanes: %.1f %% of the P2 steps at the actuator's fixed point (steady kernel)\n",
+           stats.p2_steps > 0 ? 100.0 * (double)stats.p2_steady_steps / (double)stats.p2_steps
+                              : 0.0);
   }
   if (sink == 12345.678) printf(" "); /* keep the floor's result alive */
   code = 0;

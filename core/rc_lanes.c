@@ -2,6 +2,7 @@
  * vector arithmetic over the lanes. */
 #include "core/rc_lanes.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stddef.h>
 #include <string.h>
@@ -50,7 +51,7 @@ int rc_engine_parse(const char *name) {
 #define RC_VW 4
 /* kernel groups of one engine: a vector of lanes for every RC_VW lanes, and
  * one more for each kernel (part-filled) */
-#define RC_LANES_GROUPS ((RC_LANES_MAX + RC_VW - 1) / RC_VW + 4)
+#define RC_LANES_GROUPS ((RC_LANES_MAX + RC_VW - 1) / RC_VW + 5)
 
 /* one group's lanes, structure of arrays: what the kernel reads and writes */
 typedef struct rc_p2_group {
@@ -351,6 +352,41 @@ static bool rc_p4_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int
   return true;
 }
 
+/* is lane d, in P2, past the current ramp and at the fixed point of its
+ * actuator: every step a controller sample (ctrl_dt = dt), the ramp done, the
+ * current what the line holds, the pressure not moving, the rail measurement
+ * what the last sample saw, a constant w_cc? Then its P2 steps change only the
+ * gear speed, the speed filter and the friction records (rc_p2s_run) */
+static bool rc_p2_steady(const rc_model *m, const rc_data *d) {
+  const rc_plant *s = &d->plant;
+  const rc_actuator *a = &d->act;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_P2 || s->gear_follows_trace || m->w_cc.n != 1) return false;
+  if (!(c->state == RC_CTRL_SYNC && c->commanded && !(m->sigma_x > 0.0))) return false;
+  if (m->n_ctrl != 1 || d->ctrl_due != 0) return false;
+  const double j_ramp_end = (double)c->j_state + (double)m->n_ramp;
+  if (!(j_ramp_end - (double)c->j_state == (double)m->n_ramp)) return false;
+  if (!((double)c->n_samples >= j_ramp_end)) return false;
+  /* the current of every sample from here (rc_p2_step with the ramp done) */
+  const double I_u = rc_p2_clamp(m->I_sync0 + (m->I_sync - m->I_sync0) * 1.0, m->I_max);
+  if (!(I_u == a->I_last)) return false;
+  if (m->n_dead > 0) {
+    if (!(d->I == a->I_last)) return false;
+    for (int i = 0; i < m->n_dead; i++)
+      if (!(a->I_delay[i] == a->I_last)) return false;
+  }
+  /* the pressure of every step from here */
+  const double p1 = m->lag < 1.0 ? a->p + (a->p_last - a->p) * m->lag : a->p_last;
+  if (m->lag < 1.0 && memcmp(&p1, &a->p, sizeof p1) != 0) return false;
+  const double F1 = p1 * m->A_piston;
+  if (!(F1 - F1 == 0.0) || F1 < 0.0) return false;
+  if (F1 > 0.0 && !d->metrics.blocking_known) return false;
+  /* the rail measurement (rc_p2_enter's) is the last sample's */
+  double x_m = s->x;
+  if (m->q_x > 0.0) x_m = m->q_x * nearbyint(x_m / m->q_x);
+  return memcmp(&x_m, &c->x_m_prev, sizeof x_m) == 0;
+}
+
 /* lane d leaves the kernel: its state back into its rc_data */
 static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int j) {
   long n = (long)g->kd[j] - g->step0[j]; /* kernel steps taken */
@@ -570,6 +606,9 @@ RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, bool const_w,
   rc_vd I_u = rc_ld(g->I_sync0) + rc_ld(g->dI_sync) * f;
   I_u = rc_sel(I_u > I_max, I_max, rc_sel(I_u < -I_max, -I_max, I_u));
   const rc_vd I1 = rc_sel(due, I_u, r->I);
+  /* the first sample after the ramp (the current settles on I_sync): the lane
+   * takes it as a scalar step and leaves for the steady kernel */
+  fail |= due & (r->n_samples == rc_ld(g->j_ramp_end));
 
   /* actuate: the valve table when the current changed, then the lag */
   const rc_vm change = I1 != r->I_last;
@@ -665,6 +704,152 @@ static void rc_p2_run2(rc_p2_group *restrict g0, rc_p2_group *restrict g1, unsig
       return;
     }
     r0 = n0, r1 = n1;
+  }
+}
+
+
+/* ---- P2 at the fixed point of the actuator: the steady kernel ----
+ *
+ * For lanes that rc_p2_steady admits, rc_p2_step's current, pressure, force,
+ * axial cone force, index torque and rail-speed quotient are the same every
+ * step: they are computed once, by the same expressions, and the step keeps
+ * what still moves (the gear speed, the speed filter, the torques, the
+ * friction work and peak power). Several groups run in one loop: their chains
+ * are independent, so the CPU overlaps them. */
+
+/* what is the same every step, per group */
+typedef struct rc_p2s_const {
+  rc_vd q, F_ax, T_I, ff, I_u, p1, F1, aF;
+  rc_vm chk; /* pushing without the blocking enforced: T_I > T_c leaves */
+} rc_p2s_const;
+
+/* what moves, per group */
+typedef struct rc_p2s_regs {
+  rc_vd w_tg, v_est, dw_m, T_cone, T_cd, E_f, P_f_peak;
+} rc_p2s_regs;
+
+RC_AI_ void rc_p2s_init(const rc_p2_group *restrict g, rc_p2s_const *c, rc_p2s_regs *r) {
+  const rc_vd zero = {0.0}, one = zero + 1.0;
+  const rc_vd I_max = rc_ld(g->I_max);
+  rc_vd I_u = rc_ld(g->I_sync0) + rc_ld(g->dI_sync) * one;
+  c->I_u = rc_sel(I_u > I_max, I_max, rc_sel(I_u < -I_max, -I_max, I_u));
+  const rc_vd p = rc_ld(g->p), p_last = rc_ld(g->p_last);
+  c->p1 = rc_sel(rc_ldm(g->lag_on), p + (p_last - p) * rc_ld(g->lag), p_last);
+  c->F1 = c->p1 * rc_ld(g->A_piston);
+  const rc_vd F_fc = c->F1 - rc_ld(g->F_fric_c);
+  c->F_ax = rc_sel(F_fc > zero, F_fc, zero);
+  c->T_I = c->F1 * rc_ld(g->index_k);
+  c->chk = rc_ldm(g->no_enforce) & (c->F1 > zero);
+  c->ff = c->F1 - c->F1;
+  c->q = (rc_ld(g->x_m) - rc_ld(g->x_m_prev)) / rc_ld(g->ctrl_dt);
+  c->aF = rc_vabs(c->F1);
+  r->w_tg = rc_ld(g->w_tg), r->v_est = rc_ld(g->v_est), r->dw_m = rc_ld(g->dw_m);
+  r->T_cone = rc_ld(g->T_cone), r->T_cd = rc_ld(g->T_cd), r->E_f = rc_ld(g->E_f);
+  r->P_f_peak = rc_ld(g->P_f_peak);
+}
+
+/* one steady step of every lane of g from r into n; the lanes that cannot
+ * take it (rc_p2_step's tests that can still fire) */
+RC_AI_ rc_vm rc_p2s_step(const rc_p2_group *restrict g, const rc_p2s_const *c,
+                         const rc_p2s_regs *r, rc_p2s_regs *n) {
+  const rc_vd zero = {0.0}, one = zero + 1.0, half = zero + 0.5;
+  const rc_vd w_tg = r->w_tg, dt = rc_ld(g->dt), i_tg = rc_ld(g->i_tg);
+  const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
+  const rc_vd delta_sync = rc_ld(g->delta_sync);
+  /* sense + control (SYNC, every step) */
+  n->v_est = r->v_est + rc_ld(g->v_alpha) * (c->q - r->v_est);
+  const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+  rc_vm fail = rc_vabs(dw_m1) <= delta_sync;
+  n->dw_m = dw_m1;
+  /* plant: clutch drag, cone torque, other drag, the Euler step */
+  const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
+  const rc_vd dw0 = w_sl - w_tg;
+  const rc_vd T_c = rc_vmu(g, rc_vabs(dw0), c->F_ax, zero) * c->F_ax * rc_ld(g->cone_arm);
+  fail |= c->chk & (c->T_I > T_c);
+  const rc_vd T_cone1 = rc_vsgn(dw0, one, zero) * T_c;
+  const rc_vd T_d = rc_vdrag(g, w_tg, one, zero);
+  const rc_vd w_tg1 = w_tg + (T_cone1 + T_cd1 + T_d) / rc_ld(g->J_eq) * dt;
+  const rc_vd dw1 = w_sl - w_tg1;
+  fail |= ((dw0 > zero) & (dw1 < zero)) | ((dw0 < zero) & (dw1 > zero));
+  fail |= rc_vabs(dw1) <= delta_sync;
+  fail |= ~((c->ff + (w_tg1 - w_tg1)) == zero);
+  /* metrics: friction work and power */
+  const rc_vd P0 = rc_vabs(T_c * dw0), P1 = rc_vabs(T_c * dw1);
+  n->E_f = r->E_f + half * (P0 + P1) * dt;
+  const rc_vd P_f_peak = rc_sel(P0 > r->P_f_peak, P0, r->P_f_peak);
+  n->P_f_peak = rc_sel(P1 > P_f_peak, P1, P_f_peak);
+  n->w_tg = w_tg1, n->T_cone = T_cone1, n->T_cd = T_cd1;
+  return fail;
+}
+
+/* group g after k steady steps, r its state then */
+RC_AI_ void rc_p2s_store(rc_p2_group *restrict g, const rc_p2s_const *c, const rc_p2s_regs *r,
+                         rc_vm act, long k) {
+  if (k == 0) return;
+  const rc_vd zero = {0.0}, one = zero + 1.0, kv = one * (double)k;
+  rc_st(g->w_tg, r->w_tg), rc_st(g->v_est, r->v_est), rc_st(g->dw_m, r->dw_m);
+  rc_st(g->T_cone, r->T_cone), rc_st(g->T_cd, r->T_cd), rc_st(g->E_f, r->E_f);
+  rc_st(g->P_f_peak, r->P_f_peak);
+  rc_st(g->p, c->p1), rc_st(g->F, c->F1), rc_st(g->I, c->I_u), rc_st(g->x_m_prev, rc_ld(g->x_m));
+  const rc_vd F_peak = rc_ld(g->F_peak);
+  rc_st(g->F_peak, rc_sel(c->aF > F_peak, c->aF, F_peak));
+  rc_st(g->ctrl_due, rc_ld(g->n_ctrl) - one);
+  rc_st(g->n_samples, rc_ld(g->n_samples) + kv);
+  rc_st(g->kd, rc_ld(g->kd) + kv);
+  rc_st(g->budget, rc_ld(g->budget) - kv);
+}
+
+/* the steps the budgets of ng groups leave: the n_max timer */
+static long rc_p2s_bound(rc_p2_group *const *gs, const unsigned *active, int ng) {
+  double b = INFINITY;
+  for (int i = 0; i < ng; i++)
+    for (int j = 0; j < RC_VW; j++)
+      if (active[i] >> j & 1u && gs[i]->budget[j] < b) b = gs[i]->budget[j];
+  return b > (double)LONG_MAX / 2 ? LONG_MAX / 2 : (long)b;
+}
+
+/* run ng (1 to RC_P2S_CHAINS) groups of steady lanes together until a lane
+ * cannot take the next step or the n_max timer needs the scalar step; out[i]
+ * gets group i's lanes that leave */
+#define RC_P2S_CHAINS 4
+RC_AI_ void rc_p2s_loop(rc_p2_group *const *gs, const unsigned *active, unsigned *out,
+                        const int ng) {
+  rc_p2s_const c[RC_P2S_CHAINS];
+  rc_p2s_regs r[RC_P2S_CHAINS], n[RC_P2S_CHAINS];
+  rc_vm act[RC_P2S_CHAINS];
+  for (int i = 0; i < ng; i++) {
+    act[i] = rc_active(active[i]);
+    rc_p2s_init(gs[i], &c[i], &r[i]);
+  }
+  const long bound = rc_p2s_bound(gs, active, ng);
+  long k = 0;
+  for (;;) {
+    rc_vm fail[RC_P2S_CHAINS], any = {0};
+    for (int i = 0; i < ng; i++) {
+      fail[i] = rc_p2s_step(gs[i], &c[i], &r[i], &n[i]) & act[i];
+      any |= fail[i];
+    }
+    if (k >= bound || rc_any(any)) {
+      for (int i = 0; i < ng; i++) {
+        rc_p2s_store(gs[i], &c[i], &r[i], act[i], k);
+        out[i] = k >= bound ? active[i] : rc_bits(fail[i]);
+      }
+      return;
+    }
+    for (int i = 0; i < ng; i++) r[i] = n[i];
+    k++;
+  }
+}
+
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#endif
+static void rc_p2s_run(rc_p2_group *const *gs, const unsigned *active, unsigned *out, int ng) {
+  switch (ng) {
+    case 1: rc_p2s_loop(gs, active, out, 1); break;
+    case 2: rc_p2s_loop(gs, active, out, 2); break;
+    case 3: rc_p2s_loop(gs, active, out, 3); break;
+    default: rc_p2s_loop(gs, active, out, 4); break;
   }
 }
 
@@ -1059,6 +1244,11 @@ static void rc_p2_run2(rc_p2_group *g0, rc_p2_group *g1, unsigned active0, unsig
   (void)g0, (void)g1;
   out[0] = active0, out[1] = active1;
 }
+#define RC_P2S_CHAINS 4
+static void rc_p2s_run(rc_p2_group *const *gs, const unsigned *active, unsigned *out, int ng) {
+  (void)gs;
+  for (int i = 0; i < ng; i++) out[i] = active[i];
+}
 #endif
 
 /* ---- the engine ---- */
@@ -1070,13 +1260,15 @@ long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done
   return rc_lanes_run_stats(w, d, next, done, user, NULL);
 }
 
-/* the kernels by index: 0 P2, 1 P1, 2 P3, 3 P4 (rc_lanes_stats' order) */
-#define RC_KERNELS 4
+/* the kernels by index: 0 P2, 1 P1, 2 P3, 3 P4 (rc_lanes_stats' order), 4 P2
+ * at the actuator's fixed point */
+#define RC_KERNELS 5
+#define RC_K_STEADY 4
 
 /* the kernel of a lane's phase (-1: none covers it) */
-static int rc_kernel_of(const rc_data *d) {
+static int rc_kernel_of(const rc_model *m, const rc_data *d) {
   switch (d->plant.phase) {
-    case RC_PHASE_P2: return 0;
+    case RC_PHASE_P2: return RC_LANES_VECTOR && rc_p2_steady(m, d) ? RC_K_STEADY : 0;
     case RC_PHASE_P1: return 1;
     case RC_PHASE_P3: return 2;
     case RC_PHASE_P4: return 3;
@@ -1087,7 +1279,8 @@ static int rc_kernel_of(const rc_data *d) {
 /* can lane d take steps of kernel k from here? If so, load it into slot j */
 static bool rc_kernel_enter(int k, const rc_model *m, const rc_data *d, rc_p2_group *g, int j) {
   switch (k) {
-    case 0: return rc_p2_enter(m, d, g, j);
+    case 0:
+    case RC_K_STEADY: return rc_p2_enter(m, d, g, j);
     case 1: return rc_p1_enter(m, d, g, j);
     case 2: return rc_p3_enter(m, d, g, j);
     default: return rc_p4_enter(m, d, g, j);
@@ -1095,7 +1288,9 @@ static bool rc_kernel_enter(int k, const rc_model *m, const rc_data *d, rc_p2_gr
 }
 
 static unsigned rc_kernel_run(int k, rc_p2_group *g, unsigned active) {
+  unsigned out;
   switch (k) {
+    case RC_K_STEADY: rc_p2s_run(&g, &active, &out, 1); return out;
     case 0: return rc_p2_run(g, active);
     case 1: return rc_p1_run(g, active);
     case 2: return rc_p3_run(g, active);
@@ -1178,7 +1373,7 @@ static void rc_flight_pack(rc_flight *f, int k) {
 
 /* lane l (outside) into a group of its phase's kernel; false when none takes it */
 static bool rc_flight_join(rc_flight *f, int l) {
-  const int k = rc_kernel_of(f->d[l]);
+  const int k = rc_kernel_of(f->m[l], f->d[l]);
   if (k < 0) return false;
   int G = rc_flight_open(f, k, -1);
   if (G < 0) {
@@ -1197,11 +1392,11 @@ static bool rc_flight_join(rc_flight *f, int l) {
  * still to come, the kernel with a vector's worth of lanes packed, else the
  * fullest group; -1 when no lane is in a group */
 static int rc_flight_pick(rc_flight *f, bool draining) {
-  static const int order[RC_KERNELS] = {3, 2, 1, 0};
+  static const int order[RC_KERNELS] = {3, 2, 1, 0, RC_K_STEADY};
   for (int o = 0; o < RC_KERNELS; o++)
     for (int G = 0; G < f->n_groups; G++)
       if (f->kind[G] == order[o] && rc_count(f->act[G]) == RC_VW) return G;
-  int lanes[RC_KERNELS] = {0, 0, 0, 0};
+  int lanes[RC_KERNELS] = {0};
   for (int G = 0; G < f->n_groups; G++)
     if (f->kind[G] >= 0) lanes[f->kind[G]] += rc_count(f->act[G]);
   if (!draining)
@@ -1217,30 +1412,39 @@ static int rc_flight_pick(rc_flight *f, bool draining) {
   return best;
 }
 
-/* a full P2 group other than G (-1: none) */
-static int rc_flight_other_p2(const rc_flight *f, int G) {
-  for (int H = 0; H < f->n_groups; H++)
-    if (H != G && f->kind[H] == 0 && rc_count(f->act[H]) == RC_VW) return H;
-  return -1;
+/* full groups of kernel k other than G, into gs[1 ..] (at most n - 1); their
+ * number plus one */
+static int rc_flight_more(const rc_flight *f, int k, int G, int *gs, int n) {
+  int ng = 1;
+  gs[0] = G;
+  if (rc_count(f->act[G]) < RC_VW) return ng;
+  for (int H = 0; H < f->n_groups && ng < n; H++)
+    if (H != G && f->kind[H] == k && rc_count(f->act[H]) == RC_VW) gs[ng++] = H;
+  return ng;
 }
 
-/* run group G (and H, another P2 group, when H >= 0) until a lane cannot take
- * the next step; those lanes leave */
-static void rc_flight_run(rc_flight *f, int G, int H) {
+/* run group G (with other full groups of its kernel, for the two P2 kernels)
+ * until a lane cannot take the next step; those lanes leave */
+static void rc_flight_run(rc_flight *f, int G) {
   const int k = f->kind[G];
-  unsigned out[2];
-  const double kd0 = f->g[G].kd[__builtin_ctz(f->act[G])];
-  if (H >= 0)
-    rc_p2_run2(&f->g[G], &f->g[H], f->act[G], f->act[H], out);
+  int gi[RC_P2S_CHAINS];
+  unsigned out[RC_P2S_CHAINS], act[RC_P2S_CHAINS];
+  rc_p2_group *gs[RC_P2S_CHAINS];
+  const int ng = k == RC_K_STEADY ? rc_flight_more(f, k, G, gi, RC_P2S_CHAINS)
+                 : k == 0         ? rc_flight_more(f, k, G, gi, 2)
+                                  : rc_flight_more(f, k, G, gi, 1);
+  for (int i = 0; i < ng; i++) gs[i] = &f->g[gi[i]], act[i] = f->act[gi[i]];
+  const double kd0 = gs[0]->kd[__builtin_ctz(act[0])];
+  if (k == RC_K_STEADY)
+    rc_p2s_run(gs, act, out, ng);
+  else if (ng == 2)
+    rc_p2_run2(gs[0], gs[1], act[0], act[1], out);
   else
-    out[0] = rc_kernel_run(k, &f->g[G], f->act[G]);
-  const long n = (long)(f->g[G].kd[__builtin_ctz(f->act[G])] - kd0);
-  f->vector_steps[k] += H >= 0 ? 2 * n : n;
-  for (int i = 0; i < (H >= 0 ? 2 : 1); i++) {
-    const int X = i == 0 ? G : H;
+    out[0] = rc_kernel_run(k, gs[0], act[0]);
+  f->vector_steps[k] += ng * (long)(gs[0]->kd[__builtin_ctz(act[0])] - kd0);
+  for (int i = 0; i < ng; i++)
     for (int j = 0; j < RC_VW; j++)
-      if (out[i] >> j & 1u) rc_flight_leave(f, f->lane_at[X][j]);
-  }
+      if (out[i] >> j & 1u) rc_flight_leave(f, f->lane_at[gi[i]][j]);
 }
 
 long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
@@ -1295,15 +1499,17 @@ long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lane
     }
     const int G = rc_flight_pick(f, draining);
     if (G < 0) continue;
-    rc_flight_run(f, G, f->kind[G] == 0 && rc_count(f->act[G]) == RC_VW
-                            ? rc_flight_other_p2(f, G)
-                            : -1);
+    rc_flight_run(f, G);
   }
   if (stats) {
-    *stats = (rc_lanes_stats){steps, f->kernel_steps[0], f->kernel_steps[1], f->kernel_steps[2],
-                              f->kernel_steps[3],
-                              {f->vector_steps[0], f->vector_steps[1], f->vector_steps[2],
-                               f->vector_steps[3]}};
+    const long *ks = f->kernel_steps, *vs = f->vector_steps;
+    *stats = (rc_lanes_stats){steps,
+                              ks[0] + ks[RC_K_STEADY],
+                              ks[1],
+                              ks[2],
+                              ks[3],
+                              ks[RC_K_STEADY],
+                              {vs[0] + vs[RC_K_STEADY], vs[1], vs[2], vs[3]}};
   }
   return steps;
 }

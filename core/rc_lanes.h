@@ -67,6 +67,8 @@ typedef struct rc_lanes_stats {
   long p1_steps;  /* steps of the pre-synchronization kernel */
   long p3_steps;  /* steps of the ring-unblocking kernel */
   long p4_steps;  /* steps of the indexing and engagement kernel */
+  long p2_steady_steps; /* of p2_steps, those at the actuator's fixed point
+                         * (the current ramp done, the pressure settled) */
   long vector_steps[4]; /* vector steps of each kernel (P2, P1, P3, P4): its
                          * steps over these are its lanes per vector step */
 } rc_lanes_stats;

@@ -254,6 +254,10 @@ static void test_kernels_take_the_hot_phases(void **state) {
   assert_true(st.p3_steps > 0.03 * (double)steps);
   assert_true(st.p4_steps > 0.02 * (double)steps);
   assert_true(st.p1_steps + st.p2_steps + st.p3_steps + st.p4_steps < steps);
+  /* the current ramp is 20 ms of P2's 170 ms or so: past it the current and
+   * the pressure hold, and the steady kernel takes the P2 steps */
+  assert_true(st.p2_steady_steps > 0.8 * (double)st.p2_steps);
+  assert_true(st.p2_steady_steps < 0.95 * (double)st.p2_steps);
   for (int l = 0; l < 4; l++) free(d[l]);
   free(q);
 }
