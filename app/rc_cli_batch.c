@@ -43,7 +43,7 @@ static const char rc_batch_usage[] =
     "                        contiguous range [(k-1)N/K, kN/K)\n"
     "  --set key.path=value  override a parameter, or a spread: --set 'spread.clutch_drag.mu_cd=±10%'\n"
     "  --batch-size B        samples per database transaction (default 2048)\n"
-      "  --engine E            lanes (default: 16 samples in flight per thread, 4 to a\n"
+      "  --engine E            lanes (default: 32 samples in flight per thread, 4 to a\n"
     "                        vector step) or scalar (one at a time, the reference);\n"
     "                        same results\n"
     "  --keep K              all (default: a row per sample) or failures (rows of the\n"

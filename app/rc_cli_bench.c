@@ -29,7 +29,7 @@ static const char rc_bench_usage[] =
     "options:\n"
     "  --runs N              number of simulations (default 200)\n"
     "  --rounds R            rounds of the comparison (default 3)\n"
-    "  --lanes W             lanes in flight of the lane engine, 1 to 32 (default 16)\n"
+    "  --lanes W             lanes in flight of the lane engine, 1 to 64 (default 32)\n"
     "  --set key.path=value  override one parameter (repeatable)\n"
     "  -h, --help            this text\n";
 

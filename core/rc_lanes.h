@@ -24,8 +24,8 @@
 #include "core/rc_sim.h"
 
 /* most lanes of one engine, and the default */
-#define RC_LANES_MAX 32
-#define RC_LANES_W 16
+#define RC_LANES_MAX 64
+#define RC_LANES_W 32
 
 /* the engines of a sweep: lanes (the default, 0) or the scalar reference (one
  * run at a time) */

@@ -795,7 +795,7 @@ static void test_usage_errors(void **state) {
       {"bench", "--bogus", NULL, NULL, "--bogus"},
       {"bench", "--runs", "0", NULL, "--runs"},
       {"bench", "--runs", "five", NULL, "--runs"},
-      {"bench", "--lanes", "33", NULL, "--lanes"},
+      {"bench", "--lanes", "65", NULL, "--lanes"},
       {"bench", "--lanes", "0", NULL, "--lanes"},
   };
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
@@ -1009,7 +1009,7 @@ static void test_bench(void **state) {
   assert_non_null(st);
   double steps = strtod(st + 9, NULL);
   assert_true(steps > 5 * 1000);
-  const char *rows[] = {"scalar", "lanes (W=16)", "floor, 1 chain", "floor, 4 chains"};
+  const char *rows[] = {"scalar", "lanes (W=32)", "floor, 1 chain", "floor, 4 chains"};
   for (int r = 0; r < 4; r++) {
     double v[4];
     bench_row(c->out, rows[r], v);
@@ -1025,7 +1025,7 @@ static void test_bench(void **state) {
   assert_non_null(share);
   assert_true(strtod(share + 7, NULL) > 90.0);
   want_has(c->out, "% of the steps in the vector kernels");
-  /* 5 runs on 16 lanes: each kernel's vector steps carry 1 to 4 lanes */
+  /* 5 runs on 32 lanes: each kernel's vector steps carry 1 to 4 lanes */
   const char *per = strstr(c->out, "lanes per vector step (of 4): P1 ");
   assert_non_null(per);
   per += strlen("lanes per vector step (of 4): P1 ");
@@ -1046,9 +1046,9 @@ static void test_bench(void **state) {
   want_exit(c, 0);
   want_has(c->out, "2 runs, 1 engaged");
   /* W lanes: the row names W, the engines still agree (bench checks it) */
-  c = RUN(fx, "bench", "--runs", "6", "--rounds", "1", "--lanes", "32");
+  c = RUN(fx, "bench", "--runs", "6", "--rounds", "1", "--lanes", "64");
   want_exit(c, 0);
-  want_has(c->out, "lanes (W=32)");
+  want_has(c->out, "lanes (W=64)");
 }
 
 int main(void) {

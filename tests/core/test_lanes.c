@@ -197,7 +197,7 @@ static void test_cases_cover(void **state) {
 }
 
 static void run_lanes(pool *p, int w) {
-  rc_data *d[RC_LANES_MAX];
+  rc_data *d[RC_LANES_MAX] = {NULL};
   for (int l = 0; l < w; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
   p->next = 0;
   p->w = w;
@@ -217,7 +217,7 @@ static void run_lanes(pool *p, int w) {
 static void test_lanes_equal_scalar(void **state) {
   /* fewer lanes than a vector, one vector, several with part-filled groups,
    * enough for every kernel to fill one (13), the default, the most */
-  static const int ws[] = {1, 2, 3, 4, 5, 7, 8, 13, RC_LANES_W, RC_LANES_MAX};
+  static const int ws[] = {1, 2, 3, 4, 5, 7, 8, 13, 16, RC_LANES_W, RC_LANES_MAX};
   for (size_t k = 0; k < sizeof ws / sizeof ws[0]; k++) run_lanes(*state, ws[k]);
 }
 
@@ -294,11 +294,11 @@ static void test_short_phases_share_vector_steps(void **state) {
       q->in[q->n] = p->in[i];
       q->ref[q->n] = p->ref[i];
     }
-  rc_data *d[RC_LANES_W];
-  for (int l = 0; l < RC_LANES_W; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
-  q->w = RC_LANES_W;
+  rc_data *d[16];
+  for (int l = 0; l < 16; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  q->w = 16;
   rc_lanes_stats st;
-  long steps = rc_lanes_run_stats(RC_LANES_W, d, next, done, q, &st);
+  long steps = rc_lanes_run_stats(16, d, next, done, q, &st);
   assert_int_equal(q->mismatches, 0);
   for (int i = 0; i < q->n; i++) assert_int_equal(q->seen[i], 1);
   const long k_steps[4] = {st.p2_steps, st.p1_steps, st.p3_steps, st.p4_steps};
@@ -310,7 +310,7 @@ static void test_short_phases_share_vector_steps(void **state) {
     assert_true(per <= 4.0);
   }
   assert_true(steps > 0);
-  for (int l = 0; l < RC_LANES_W; l++) free(d[l]);
+  for (int l = 0; l < 16; l++) free(d[l]);
   free(q);
 }
 
