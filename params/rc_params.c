@@ -234,13 +234,14 @@ static rc_status rc_check_range(const rc_param_set *s, rc_param_id id, rc_diag *
   const void *f = RC_CFIELD(&s->p, id);
   char label[160], u[32];
   int first = 0, end = t->range(f, &first);
-  rc_unit_sfx(info, u, sizeof u);
   for (int e = first; e < end; e++) {
     double v = t->get(f, e);
     bool lo_open = info->flags & RC_LO_OPEN, hi_open = info->flags & RC_HI_OPEN;
     bool lo_ok = lo_open ? v > info->lo : v >= info->lo;
     bool hi_ok = hi_open ? v < info->hi : v <= info->hi;
     if (lo_ok && hi_ok) continue;
+    /* the message only for a value out of range: a sweep checks every sample */
+    rc_unit_sfx(info, u, sizeof u);
     t->label(info, f, e, label, sizeof label);
     if (!lo_ok)
       return rc_param_fail(d, s, id, label, RC_ERR_RANGE,

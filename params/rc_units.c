@@ -200,8 +200,11 @@ static bool rc_unit_normalize(const char *in, char *out, size_t size) {
 
 /* the unit row of a normalized name, or NULL */
 static const rc_unit *rc_unit_find(const char *name) {
+  /* the first letter before the whole name: a sweep converts every key of
+   * every sample */
   for (size_t i = 0; i < RC_UNIT_COUNT; i++)
-    if (strcmp(rc_unit_table[i].name, name) == 0) return &rc_unit_table[i];
+    if (rc_unit_table[i].name[0] == name[0] && strcmp(rc_unit_table[i].name, name) == 0)
+      return &rc_unit_table[i];
   return NULL;
 }
 
