@@ -1,20 +1,26 @@
-/* rc_lanes.h - the lane engine: W independent runs advanced in lock step.
+/* rc_lanes.h - the lane engine: W independent runs in flight, stepped 4 at a
+ * time by vector kernels.
  *
  * One run's step is a chain of dependent floating-point operations with many
  * data-dependent branches. rc_lanes_run() keeps W runs (lanes) in flight; a
  * lane whose run ended takes the next sample at once (refill). Lanes in the hot
  * phases (P1 with the PRESYNC controller, P2 with SYNC, P3 in closed chamfer
- * contact with UNBLOCK) are stepped together by vector kernels (core/rc_lanes.c:
- * GCC/Clang vector extensions, 4 doubles, AVX2 chosen at run time) that repeat
- * the scalar step's arithmetic operation for operation; any step a kernel does
- * not cover (a controller state change, a phase boundary, a new valve-table
- * segment, the first blocking record, a non-finite state, the n_max timer) is
- * the scalar step (rc_sim_step) on the lane's own rc_data. So each result is
- * bit-identical to rc_run() of the same sample, whatever W and whatever the
- * order in which samples are handed out.
+ * contact with UNBLOCK, P4 with INDEX) join a group of 4 lanes of their phase's
+ * kernel (core/rc_lanes.c: GCC/Clang vector extensions, 4 doubles, AVX-512 or
+ * AVX2 chosen at run time), which repeats the scalar step's arithmetic operation
+ * for operation; a group runs when it is full (while enough lanes are in
+ * flight), so the lanes of the short phases share vector steps too. P2 past
+ * the current ramp, with the actuator settled, has a kernel of its own that
+ * computes what no longer changes once. Any step a kernel does not cover (a
+ * controller state change, a phase boundary, a new valve-table segment, the
+ * first blocking record, a non-finite state, the n_max timer) is the scalar
+ * step (rc_sim_step) on the lane's own rc_data. So each result is bit-identical
+ * to rc_run() of the same sample, whatever W and whatever the order in which
+ * samples are handed out.
  *
  * The caller owns every state (W rc_data, the models); the engine allocates
- * nothing, prints nothing and reads no globals. */
+ * nothing (its groups of lanes live on the stack, about 80 kB), prints nothing and reads
+ * no globals. */
 #ifndef RC_LANES_H
 #define RC_LANES_H
 
@@ -23,7 +29,8 @@
 
 #include "core/rc_sim.h"
 
-/* most lanes of one engine, and the default */
+/* most lanes in flight of one engine, and the default (enough that every
+ * kernel fills its groups while some lanes wait in part-filled ones) */
 #define RC_LANES_MAX 64
 #define RC_LANES_W 32
 
@@ -55,7 +62,8 @@ typedef void (*rc_lanes_done_fn)(void *user, int lane, uint64_t tag, const rc_da
 
 /* run samples from next() on w lanes (1 <= w <= RC_LANES_MAX) with the run
  * states d[0 .. w) until next() has none left and every lane is done; returns
- * the number of plant steps run */
+ * the number of plant steps run. Once next() returned false it is not called
+ * again. */
 long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                   void *user);
 
