@@ -14,11 +14,20 @@
 /* one group of samples: a model and alignments [mm] (NAN: a z grid of N_GRID
  * points over one pitch, Z_SHORT: of N_SHORT points) */
 #define Z_SHORT INFINITY
+/* what a case changes in the compiled model, past what the loader accepts */
+enum {
+  TW_NONE,
+  TW_ZERO_J,        /* J_eq = 0: a state that goes non-finite (NUMERIC) */
+  TW_WCC_UNSORTED,  /* w_cc's times out of order: no kernel segment */
+  TW_WCC_ONE_TIME,  /* w_cc's two points at one time */
+  TW_VALVE_UNSORTED, /* the valve table's currents out of order */
+  TW_I_MAX_LOW       /* I_max 0.8 A below I_sync 1 A: the controller clamps */
+};
 typedef struct rc_case {
   const char *file;
   const char *sets[4];
   double z_mm;
-  bool zero_J; /* J_eq = 0: a state that goes non-finite (NUMERIC) */
+  int tweak; /* TW_* */
 } rc_case;
 
 static const rc_case cases[] = {
@@ -85,7 +94,35 @@ static const rc_case cases[] = {
      {"actuator.table_I=[0.0, 0.1, 0.2, 0.4, 0.6]", "actuator.table_p=[0.0, 0.0, 1.0e5, 4.0e5, 8.0e5]"},
      Z_SHORT, false},
     {RC_UPSHIFT, {"synchronizer.ring_turns_gear=false", "synchronizer.F_res=5"}, Z_SHORT, false},
-    {RC_DOWNSHIFT, {0}, 2.0, true},
+    {RC_DOWNSHIFT, {0}, 2.0, TW_ZERO_J},
+    /* the steady kernel's admission and exits (test_steady_kernel_admission):
+     * a pressure lag that settles within P2 and one that does not, dead time
+     * alone, I_sync above I_max (the clamp), no pressure at all (no current in
+     * SYNC: the sleeve stays put until the timer ends P2), a timeout inside
+     * the steady kernel */
+    {RC_DOWNSHIFT, {"actuator.tau_p=0.0003", "controller.sync.I_sync0=1.0"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"actuator.tau_p=0.05", "controller.sync.I_sync0=1.0"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"actuator.t_dead=0.002", "controller.sync.I_sync0=1.0"}, Z_SHORT, false},
+    {RC_DOWNSHIFT, {"controller.sync.I_sync0=0", "controller.sync.I_sync=0", "solver.t_max=0.05"},
+     Z_SHORT, false},
+    {RC_DOWNSHIFT, {"solver.t_max=0.06"}, Z_SHORT, false},
+    /* the n_max timer at a step where a lane outside would join (sensor noise
+     * and a slower controller: the P2 kernel refused at every sample), and
+     * OVERRIDE between the samples of a slower controller */
+    {RC_DOWNSHIFT, {"controller.sigma_x=2e-5", "controller.ctrl_dt=1e-4", "solver.t_max=0.06"},
+     Z_SHORT, false},
+    {RC_DOWNSHIFT,
+     {"controller.index.Kp=0", "controller.index.Ki=0", "controller.override.I_override=1.0",
+      "controller.ctrl_dt=1e-4"},
+     3.0, false},
+    {RC_DOWNSHIFT, {"synchronizer.fly_desync=true"}, Z_SHORT, false},
+    /* tables the loader refuses, set in the model: w_cc out of order, w_cc
+     * with both points at one time, the valve currents out of order */
+    {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}"},
+     Z_SHORT, TW_WCC_UNSORTED},
+    {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05], v: [2000 rpm, 2030 rpm]}"}, Z_SHORT, TW_WCC_ONE_TIME},
+    {RC_DOWNSHIFT, {0}, Z_SHORT, TW_VALVE_UNSORTED},
+    {RC_DOWNSHIFT, {0}, Z_SHORT, TW_I_MAX_LOW},
 };
 #define N_CASES ((int)(sizeof cases / sizeof cases[0]))
 #define N_GRID 12 /* z points over one pitch per shipped scenario */
@@ -118,7 +155,15 @@ static pool *make_pool(void) {
   assert_non_null(d);
   for (int c = 0; c < N_CASES; c++) {
     p->m[c] = rc_fixture_model(cases[c].file, cases[c].sets, n_sets(&cases[c]));
-    if (cases[c].zero_J) p->m[c]->J_eq = 0.0;
+    rc_model *mt = p->m[c];
+    switch (cases[c].tweak) {
+      case TW_ZERO_J: mt->J_eq = 0.0; break;
+      case TW_WCC_UNSORTED: mt->w_cc.t[1] = 0.1, mt->w_cc.t[2] = 0.05; break;
+      case TW_WCC_ONE_TIME: mt->w_cc.t[1] = mt->w_cc.t[0]; break;
+      case TW_VALVE_UNSORTED: mt->table_I[1] = 0.3; break; /* 0, 0.3, 0.2, 0.4, ... */
+      case TW_I_MAX_LOW: mt->I_max = 0.8; break;
+      default: break;
+    }
     bool grid = isnan(cases[c].z_mm) || isinf(cases[c].z_mm);
     int k_n = isnan(cases[c].z_mm) ? N_GRID : isinf(cases[c].z_mm) ? N_SHORT : 2;
     for (int k = 0; k < k_n; k++) {
@@ -314,6 +359,158 @@ static void test_short_phases_share_vector_steps(void **state) {
   free(q);
 }
 
+/* does case c override `key` (NULL: yes)? */
+static bool has_set(int c, const char *key) {
+  if (!key) return true;
+  for (int k = 0; k < n_sets(&cases[c]); k++)
+    if (!strcmp(cases[c].sets[k], key)) return true;
+  return false;
+}
+
+/* the first case of this tweak with both overrides, -1: none */
+static int find_case(const char *key, const char *key2, int tweak) {
+  for (int c = 0; c < N_CASES; c++)
+    if (cases[c].tweak == tweak && has_set(c, key) && has_set(c, key2)) return c;
+  return -1;
+}
+
+/* the samples of case c alone through w lanes: the scalar core's bits, the
+ * engine's stats into st; the outcomes counted into outcomes */
+static void run_case(const pool *p, int c, int w, rc_lanes_stats *st, int *outcomes) {
+  pool *q = calloc(1, sizeof *q);
+  assert_non_null(q);
+  q->m[0] = p->m[c];
+  for (int i = 0; i < p->n; i++)
+    if (p->model[i] == c) {
+      q->model[q->n] = 0;
+      q->in[q->n] = p->in[i];
+      q->ref[q->n] = p->ref[i];
+      if (outcomes) outcomes[p->ref[i].outcome]++;
+      q->n++;
+    }
+  assert_true(q->n > 0);
+  rc_data *d[RC_LANES_MAX];
+  for (int l = 0; l < w; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  q->w = w;
+  long steps = rc_lanes_run_stats(w, d, next, done, q, st);
+  assert_int_equal(q->mismatches, 0);
+  long ref = 0;
+  for (int i = 0; i < q->n; i++) {
+    assert_int_equal(q->seen[i], 1);
+    ref += q->ref[i].steps;
+  }
+  assert_int_equal(steps, ref);
+  for (int l = 0; l < w; l++) free(d[l]);
+  free(q);
+}
+
+/* which P2 lanes the steady kernel takes: those whose current, pressure and
+ * rail measurement stand still past the ramp, with a controller sample every
+ * step and a constant w_cc; the others keep to the P2 kernel */
+static void test_steady_kernel_admission(void **state) {
+  pool *p = *state;
+  if (!rc_lanes_vectorized()) skip();
+  static const char *const flat = "controller.sync.I_sync0=1.0";
+  static const struct {
+    const char *key, *key2;
+    int tweak;
+    bool steady; /* the steady kernel takes steps */
+  } want[] = {
+      /* the pressure lag reaches its fixed point during a flat ramp (lag 0.03
+       * per step, the ramp 2000 steps), or it moves all through P2 (lag 2e-4);
+       * after a ramp that moves the current the lane never settles before the
+       * first sample after the ramp, where the steady kernel is tried */
+      {"actuator.tau_p=0.0003", flat, TW_NONE, true},
+      {"actuator.tau_p=0.05", flat, TW_NONE, false},
+      {"actuator.tau_p=0.003", NULL, TW_NONE, false},
+      /* dead time: once the line holds I_sync only (a flat ramp) */
+      {"actuator.t_dead=0.002", flat, TW_NONE, true},
+      {NULL, NULL, TW_I_MAX_LOW, true},
+      /* no pressure: nothing pushes, no blocking record needed */
+      {"controller.sync.I_sync=0", "controller.sync.I_sync0=0", TW_NONE, true},
+      {"controller.q_x=1e-5", NULL, TW_NONE, true},
+      /* a sample every 10 or 3 steps, sensor noise (no P2 kernel either), a
+       * w_cc table: never */
+      {"controller.ctrl_dt=1e-4", NULL, TW_NONE, false},
+      {"controller.ctrl_dt=3e-5", "actuator.tau_p=0.002", TW_NONE, false},
+      {"controller.sigma_x=2e-5", NULL, TW_NONE, false},
+      {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}",
+       NULL, TW_NONE, false},
+      /* a measured w_oc trace: the gear is free of it in P2 */
+      {"scenario.w_oc={t: [0, 0.01, 0.3], v: [1400 rpm, 1420 rpm, 1390 rpm]}", NULL, TW_NONE,
+       true},
+  };
+  for (size_t k = 0; k < sizeof want / sizeof want[0]; k++) {
+    int c = find_case(want[k].key, want[k].key2, want[k].tweak);
+    const char *key = want[k].key ? want[k].key : "(tweak)";
+    if (c < 0) print_error("no case %s\n", key);
+    assert_true(c >= 0);
+    rc_lanes_stats st;
+    run_case(p, c, 4, &st, NULL);
+    print_message("%-40.40s P2 %ld steps, steady %ld\n", key, st.p2_steps,
+                  st.p2_steady_steps);
+    if (want[k].steady) /* most of P2: all but the ramp */
+      assert_true(st.p2_steady_steps > 0.3 * (double)st.p2_steps);
+    else
+      assert_int_equal(st.p2_steady_steps, 0);
+  }
+}
+
+/* the n_max timer inside the steady kernel: samples whose timer runs out in
+ * P2 (t_max 60 ms, P2 from 16 ms on and lasting well past it) end SYNC_FAIL
+ * at t_max after the command, with the scalar core's bits, the steady kernel
+ * having taken most of their P2 steps; with 4, 5 and 8 lanes (one,
+ * part-filled and two steady groups at once) */
+static void test_timeout_in_steady_kernel(void **state) {
+  pool *p = *state;
+  if (!rc_lanes_vectorized()) skip();
+  int c = find_case("solver.t_max=0.06", NULL, TW_NONE);
+  assert_true(c >= 0);
+  for (int i = 0; i < p->n; i++)
+    if (p->model[i] == c) {
+      assert_int_equal(p->ref[i].outcome, RC_OUTCOME_SYNC_FAIL);
+      assert_true(p->ref[i].t_p2 > 0.0 && p->ref[i].t_p3 == 0.0);
+      assert_true(fabs(p->ref[i].t_end - p->ref[i].t_command - 0.06) < 1e-9);
+    }
+  static const int ws[] = {4, 5, 8};
+  for (size_t k = 0; k < sizeof ws / sizeof ws[0]; k++) {
+    int outcomes[RC_OUTCOME_COUNT_] = {0};
+    rc_lanes_stats st;
+    run_case(p, c, ws[k], &st, outcomes);
+    assert_int_equal(outcomes[RC_OUTCOME_SYNC_FAIL], N_SHORT);
+    assert_true(st.p2_steady_steps > 0.5 * (double)st.p2_steps);
+  }
+}
+
+/* lanes out of range: 0 runs as 1, more than RC_LANES_MAX as RC_LANES_MAX */
+static void test_lane_count_clamped(void **state) {
+  pool *p = *state;
+  int c = find_case("actuator.tau_p=0.0003", "controller.sync.I_sync0=1.0", TW_NONE);
+  assert_true(c >= 0);
+  pool *q = calloc(1, sizeof *q);
+  assert_non_null(q);
+  q->m[0] = p->m[c];
+  for (int i = 0; i < p->n; i++)
+    if (p->model[i] == c && q->n < 2) {
+      q->in[q->n] = p->in[i];
+      q->ref[q->n++] = p->ref[i];
+    }
+  rc_data *d[RC_LANES_MAX + 1] = {NULL};
+  for (int l = 0; l < RC_LANES_MAX; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  static const int ws[] = {0, -3, RC_LANES_MAX + 1};
+  for (size_t k = 0; k < sizeof ws / sizeof ws[0]; k++) {
+    q->next = 0;
+    q->mismatches = 0;
+    memset(q->seen, 0, sizeof q->seen);
+    q->w = ws[k] < 1 ? 1 : RC_LANES_MAX; /* the lanes next() and done() may see */
+    rc_lanes_run(ws[k], d, next, done, q);
+    assert_int_equal(q->mismatches, 0);
+    for (int i = 0; i < q->n; i++) assert_int_equal(q->seen[i], 1);
+  }
+  for (int l = 0; l < RC_LANES_MAX; l++) free(d[l]);
+  free(q);
+}
+
 /* a dirty state: lanes reused from a previous pass give the same bits */
 static void test_refill_reuses_state(void **state) {
   pool *p = *state;
@@ -376,6 +573,9 @@ int main(void) {
       cmocka_unit_test(test_lanes_equal_scalar),
       cmocka_unit_test(test_kernels_take_the_hot_phases),
       cmocka_unit_test(test_short_phases_share_vector_steps),
+      cmocka_unit_test(test_steady_kernel_admission),
+      cmocka_unit_test(test_timeout_in_steady_kernel),
+      cmocka_unit_test(test_lane_count_clamped),
       cmocka_unit_test(test_refill_reuses_state),
       cmocka_unit_test(test_empty),
       cmocka_unit_test(test_engine_names),
