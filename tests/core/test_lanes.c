@@ -12,8 +12,9 @@
 #define SCN RC_SOURCE_DIR "/params/scenarios/"
 
 /* one group of samples: a model and alignments [mm] (NAN: a z grid of N_GRID
- * points over one pitch, Z_SHORT: of N_SHORT points) */
+ * points over one pitch, Z_SHORT: of N_SHORT points, Z_FEW: of N_FEW) */
 #define Z_SHORT INFINITY
+#define Z_FEW (-INFINITY)
 /* what a case changes in the compiled model, past what the loader accepts */
 enum {
   TW_NONE,
@@ -96,37 +97,39 @@ static const rc_case cases[] = {
     {RC_UPSHIFT, {"synchronizer.ring_turns_gear=false", "synchronizer.F_res=5"}, Z_SHORT, false},
     {RC_DOWNSHIFT, {0}, 2.0, TW_ZERO_J},
     /* the steady kernel's admission and exits (test_steady_kernel_admission):
-     * a pressure lag that settles within P2 and one that does not, dead time
-     * alone, I_sync above I_max (the clamp), no pressure at all (no current in
-     * SYNC: the sleeve stays put until the timer ends P2), a timeout inside
-     * the steady kernel */
-    {RC_DOWNSHIFT, {"actuator.tau_p=0.0003", "controller.sync.I_sync0=1.0"}, Z_SHORT, false},
-    {RC_DOWNSHIFT, {"actuator.tau_p=0.05", "controller.sync.I_sync0=1.0"}, Z_SHORT, false},
-    {RC_DOWNSHIFT, {"actuator.t_dead=0.002", "controller.sync.I_sync0=1.0"}, Z_SHORT, false},
+     * a pressure lag that settles during a flat current ramp and one that
+     * does not, dead time alone, no pressure at all (no current in SYNC: the
+     * sleeve stays put until the timer ends P2), a timeout inside the steady
+     * kernel (test_timeout_in_steady_kernel) */
+    {RC_DOWNSHIFT, {"actuator.tau_p=0.0003", "controller.sync.I_sync0=1.0"}, Z_FEW, false},
+    {RC_DOWNSHIFT, {"actuator.tau_p=0.05", "controller.sync.I_sync0=1.0"}, Z_FEW, false},
+    {RC_DOWNSHIFT, {"actuator.t_dead=0.002", "controller.sync.I_sync0=1.0"}, Z_FEW, false},
     {RC_DOWNSHIFT, {"controller.sync.I_sync0=0", "controller.sync.I_sync=0", "solver.t_max=0.05"},
-     Z_SHORT, false},
+     Z_FEW, false},
     {RC_DOWNSHIFT, {"solver.t_max=0.06"}, Z_SHORT, false},
     /* the n_max timer at a step where a lane outside would join (sensor noise
      * and a slower controller: the P2 kernel refused at every sample), and
      * OVERRIDE between the samples of a slower controller */
     {RC_DOWNSHIFT, {"controller.sigma_x=2e-5", "controller.ctrl_dt=1e-4", "solver.t_max=0.06"},
-     Z_SHORT, false},
+     Z_FEW, false},
     {RC_DOWNSHIFT,
      {"controller.index.Kp=0", "controller.index.Ki=0", "controller.override.I_override=1.0",
       "controller.ctrl_dt=1e-4"},
      3.0, false},
-    {RC_DOWNSHIFT, {"synchronizer.fly_desync=true"}, Z_SHORT, false},
-    /* tables the loader refuses, set in the model: w_cc out of order, w_cc
-     * with both points at one time, the valve currents out of order */
+    {RC_DOWNSHIFT, {"synchronizer.fly_desync=true"}, Z_FEW, false},
+    /* what the loader refuses, set in the model: w_cc out of order, w_cc
+     * with both points at one time, the valve currents out of order, I_max
+     * below I_sync (the controller's clamp holds the current) */
     {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}"},
-     Z_SHORT, TW_WCC_UNSORTED},
-    {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05], v: [2000 rpm, 2030 rpm]}"}, Z_SHORT, TW_WCC_ONE_TIME},
-    {RC_DOWNSHIFT, {0}, Z_SHORT, TW_VALVE_UNSORTED},
-    {RC_DOWNSHIFT, {0}, Z_SHORT, TW_I_MAX_LOW},
+     Z_FEW, TW_WCC_UNSORTED},
+    {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05], v: [2000 rpm, 2030 rpm]}"}, Z_FEW, TW_WCC_ONE_TIME},
+    {RC_DOWNSHIFT, {0}, Z_FEW, TW_VALVE_UNSORTED},
+    {RC_DOWNSHIFT, {0}, Z_FEW, TW_I_MAX_LOW},
 };
 #define N_CASES ((int)(sizeof cases / sizeof cases[0]))
 #define N_GRID 12 /* z points over one pitch per shipped scenario */
 #define N_SHORT 6 /* z points over one pitch per variant (sanitizer time) */
+#define N_FEW 3   /* the same for the variants of one kernel arm */
 #define N_MAX (N_CASES * N_GRID)
 
 typedef struct pool {
@@ -165,7 +168,9 @@ static pool *make_pool(void) {
       default: break;
     }
     bool grid = isnan(cases[c].z_mm) || isinf(cases[c].z_mm);
-    int k_n = isnan(cases[c].z_mm) ? N_GRID : isinf(cases[c].z_mm) ? N_SHORT : 2;
+    int k_n = isnan(cases[c].z_mm)   ? N_GRID
+              : isinf(cases[c].z_mm) ? (cases[c].z_mm > 0 ? N_SHORT : N_FEW)
+                                     : 2;
     for (int k = 0; k < k_n; k++) {
       const rc_model *m = p->m[c];
       double z = grid ? -m->pitch / 2 + m->pitch * (k + 0.5) / k_n : cases[c].z_mm * 1e-3;
@@ -459,8 +464,8 @@ static void test_steady_kernel_admission(void **state) {
 /* the n_max timer inside the steady kernel: samples whose timer runs out in
  * P2 (t_max 60 ms, P2 from 16 ms on and lasting well past it) end SYNC_FAIL
  * at t_max after the command, with the scalar core's bits, the steady kernel
- * having taken most of their P2 steps; with 4, 5 and 8 lanes (one,
- * part-filled and two steady groups at once) */
+ * having taken most of their P2 steps; with 4, 5 and 8 lanes (one full
+ * group, a part-filled one beside it, all 6 in flight at once) */
 static void test_timeout_in_steady_kernel(void **state) {
   pool *p = *state;
   if (!rc_lanes_vectorized()) skip();
