@@ -107,10 +107,12 @@ static const rc_case cases[] = {
     {RC_DOWNSHIFT, {"controller.sync.I_sync0=0", "controller.sync.I_sync=0", "solver.t_max=0.05"},
      Z_FEW, false},
     {RC_DOWNSHIFT, {"solver.t_max=0.06"}, Z_SHORT, false},
-    /* the n_max timer at a step where a lane outside would join (sensor noise
-     * and a slower controller: the P2 kernel refused at every sample), and
-     * OVERRIDE between the samples of a slower controller */
-    {RC_DOWNSHIFT, {"controller.sigma_x=2e-5", "controller.ctrl_dt=1e-4", "solver.t_max=0.06"},
+    /* the n_max timer at a step where a lane outside would join: sensor noise
+     * and a controller sample every 10 steps (the P2 kernel refuses a lane at
+     * its sample), t_max 60.02 ms: the timer's last step follows a sample
+     * taken outside, the lane's entry finds no step left; and OVERRIDE
+     * between the samples of a slower controller */
+    {RC_DOWNSHIFT, {"controller.sigma_x=2e-5", "controller.ctrl_dt=1e-4", "solver.t_max=0.06002"},
      Z_FEW, false},
     {RC_DOWNSHIFT,
      {"controller.index.Kp=0", "controller.index.Ki=0", "controller.override.I_override=1.0",
@@ -123,7 +125,7 @@ static const rc_case cases[] = {
     {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}"},
      Z_FEW, TW_WCC_UNSORTED},
     {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05], v: [2000 rpm, 2030 rpm]}"}, Z_FEW, TW_WCC_ONE_TIME},
-    {RC_DOWNSHIFT, {0}, Z_FEW, TW_VALVE_UNSORTED},
+    {RC_DOWNSHIFT, {"solver.t_max=0.3"}, Z_FEW, TW_VALVE_UNSORTED},
     {RC_DOWNSHIFT, {0}, Z_FEW, TW_I_MAX_LOW},
 };
 #define N_CASES ((int)(sizeof cases / sizeof cases[0]))
@@ -163,7 +165,7 @@ static pool *make_pool(void) {
       case TW_ZERO_J: mt->J_eq = 0.0; break;
       case TW_WCC_UNSORTED: mt->w_cc.t[1] = 0.1, mt->w_cc.t[2] = 0.05; break;
       case TW_WCC_ONE_TIME: mt->w_cc.t[1] = mt->w_cc.t[0]; break;
-      case TW_VALVE_UNSORTED: mt->table_I[1] = 0.3; break; /* 0, 0.3, 0.2, 0.4, ... */
+      case TW_VALVE_UNSORTED: mt->table_I[3] = 0.15; break; /* 0, 0.1, 0.2, 0.15, 0.6, ... */
       case TW_I_MAX_LOW: mt->I_max = 0.8; break;
       default: break;
     }
