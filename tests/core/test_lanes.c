@@ -267,9 +267,10 @@ static void run_lanes(pool *p, int w) {
 }
 
 static void test_lanes_equal_scalar(void **state) {
-  /* fewer lanes than a vector, one vector, several with part-filled groups,
-   * enough for every kernel to fill one (13), the default, the most */
-  static const int ws[] = {1, 2, 3, 4, 5, 7, 8, 13, 16, RC_LANES_W, RC_LANES_MAX};
+  /* fewer lanes than a vector, one vector, several with part-filled groups
+   * (9: 8 groups for 9 lanes of five kernels, packed to free one), enough for
+   * every kernel to fill one (13), the default, the most */
+  static const int ws[] = {1, 2, 3, 4, 5, 7, 8, 9, 13, 16, RC_LANES_W, RC_LANES_MAX};
   for (size_t k = 0; k < sizeof ws / sizeof ws[0]; k++) run_lanes(*state, ws[k]);
 }
 
