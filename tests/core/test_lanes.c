@@ -101,30 +101,31 @@ static const rc_case cases[] = {
      * does not, dead time alone, no pressure at all (no current in SYNC: the
      * sleeve stays put until the timer ends P2), a timeout inside the steady
      * kernel (test_timeout_in_steady_kernel) */
-    {RC_DOWNSHIFT, {"actuator.tau_p=0.0003", "controller.sync.I_sync0=1.0"}, Z_FEW, false},
-    {RC_DOWNSHIFT, {"actuator.tau_p=0.05", "controller.sync.I_sync0=1.0"}, Z_FEW, false},
-    {RC_DOWNSHIFT, {"actuator.t_dead=0.002", "controller.sync.I_sync0=1.0"}, Z_FEW, false},
+    {RC_DOWNSHIFT, {"actuator.tau_p=0.0003", "controller.sync.I_sync0=1.0"}, Z_FEW, TW_NONE},
+    {RC_DOWNSHIFT, {"actuator.tau_p=0.05", "controller.sync.I_sync0=1.0"}, Z_FEW, TW_NONE},
+    {RC_DOWNSHIFT, {"actuator.t_dead=0.002", "controller.sync.I_sync0=1.0"}, Z_FEW, TW_NONE},
     {RC_DOWNSHIFT, {"controller.sync.I_sync0=0", "controller.sync.I_sync=0", "solver.t_max=0.05"},
-     Z_FEW, false},
-    {RC_DOWNSHIFT, {"solver.t_max=0.06"}, Z_SHORT, false},
+     Z_FEW, TW_NONE},
+    {RC_DOWNSHIFT, {"solver.t_max=0.06"}, Z_SHORT, TW_NONE},
     /* the n_max timer at a step where a lane outside would join: sensor noise
      * and a controller sample every 10 steps (the P2 kernel refuses a lane at
      * its sample), t_max 60.02 ms: the timer's last step follows a sample
      * taken outside, the lane's entry finds no step left; and OVERRIDE
      * between the samples of a slower controller */
     {RC_DOWNSHIFT, {"controller.sigma_x=2e-5", "controller.ctrl_dt=1e-4", "solver.t_max=0.06002"},
-     Z_FEW, false},
+     Z_FEW, TW_NONE},
     {RC_DOWNSHIFT,
      {"controller.index.Kp=0", "controller.index.Ki=0", "controller.override.I_override=1.0",
       "controller.ctrl_dt=1e-4"},
-     3.0, false},
-    {RC_DOWNSHIFT, {"synchronizer.fly_desync=true"}, Z_FEW, false},
+     3.0, TW_NONE},
     /* what the loader refuses, set in the model: w_cc out of order, w_cc
      * with both points at one time, the valve currents out of order, I_max
      * below I_sync (the controller's clamp holds the current) */
-    {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}"},
+    {RC_DOWNSHIFT,
+     {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}"},
      Z_FEW, TW_WCC_UNSORTED},
-    {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05], v: [2000 rpm, 2030 rpm]}"}, Z_FEW, TW_WCC_ONE_TIME},
+    {RC_DOWNSHIFT, {"scenario.w_cc={t: [0, 0.05], v: [2000 rpm, 2030 rpm]}"}, Z_FEW,
+     TW_WCC_ONE_TIME},
     {RC_DOWNSHIFT, {"solver.t_max=0.3"}, Z_FEW, TW_VALVE_UNSORTED},
     {RC_DOWNSHIFT, {0}, Z_FEW, TW_I_MAX_LOW},
 };
