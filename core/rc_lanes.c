@@ -49,6 +49,16 @@ int rc_engine_parse(const char *name) {
 
 /* lanes per kernel group (one vector of doubles) */
 #define RC_VW 4
+/* the kernels in copies for AVX-512, AVX2 and SSE2, one chosen at run time
+ * (GCC on x86-64 ELF, optimized builds: an unoptimized build, for coverage or
+ * the sanitizers, has the one generic copy) */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__) && defined(__OPTIMIZE__)
+#define RC_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#else
+#define RC_KERNEL_CLONES
+#endif
+
 /* kernel groups of one engine: a vector of lanes for every RC_VW lanes, and
  * one more for each kernel (part-filled) */
 #define RC_LANES_GROUPS ((RC_LANES_MAX + RC_VW - 1) / RC_VW + 5)
@@ -101,6 +111,7 @@ typedef struct rc_p2_group {
   _Alignas(32) long long seg_const[RC_VW], val_const[RC_VW], lag_on[RC_VW];
   _Alignas(32) long long no_enforce[RC_VW], blocking_known[RC_VW], override_on[RC_VW];
   _Alignas(32) long long ctrl_ok[RC_VW], dead[RC_VW];
+  _Alignas(32) long long may_steady[RC_VW]; /* P2: the steady kernel can take the lane */
   /* bookkeeping of the scalar side, per lane */
   long step0[RC_VW];      /* d->step when the lane entered */
   long n_samples0[RC_VW]; /* its controller samples then */
@@ -267,6 +278,7 @@ static bool rc_p2_enter(const rc_model *m, const rc_data *d, rc_p2_group *g, int
   g->t_state[j] = c->t_state, g->t_ramp[j] = m->t_ramp;
   g->j_ramp_end[j] = j_ramp_end;
   g->I_sync0[j] = m->I_sync0, g->dI_sync[j] = m->I_sync - m->I_sync0;
+  g->may_steady[j] = ctrl_ok && m->n_ctrl == 1 && m->w_cc.n == 1 ? rc_true : 0;
   /* the valve segment around the current's magnitude now (the ramp moves it
    * slowly: a new segment is a scalar step and a new entry) */
   double I = rc_p2_clamp(m->I_sync0 + (m->I_sync - m->I_sync0) * 1.0, m->I_max);
@@ -606,9 +618,6 @@ RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, bool const_w,
   rc_vd I_u = rc_ld(g->I_sync0) + rc_ld(g->dI_sync) * f;
   I_u = rc_sel(I_u > I_max, I_max, rc_sel(I_u < -I_max, -I_max, I_u));
   const rc_vd I1 = rc_sel(due, I_u, r->I);
-  /* the first sample after the ramp (the current settles on I_sync): the lane
-   * takes it as a scalar step and leaves for the steady kernel */
-  fail |= due & (r->n_samples == rc_ld(g->j_ramp_end));
 
   /* actuate: the valve table when the current changed, then the lag */
   const rc_vm change = I1 != r->I_last;
@@ -616,6 +625,13 @@ RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, bool const_w,
   const rc_vd p_last1 = rc_valve(g, act, change, I1, r->p_last, zero, &fail);
   const rc_vd p1 = rc_sel(rc_ldm(g->lag_on), p + (p_last1 - p) * rc_ld(g->lag), p_last1);
   const rc_vd F1 = p1 * rc_ld(g->A_piston);
+  /* past the ramp, with the current held and the pressure at its fixed point
+   * (bit for bit) and the last sample's rail measurement: the lane takes this
+   * step as a scalar step and leaves for the steady kernel (rc_p2_steady) */
+  const rc_vm lag_on = rc_ldm(g->lag_on);
+  const rc_vm p_held = ~lag_on | ((rc_vm)p1 == (rc_vm)p);
+  fail |= rc_ldm(g->may_steady) & due & ramp_done & ~change & p_held &
+          ((rc_vm)x_m == (rc_vm)r->x_m_prev);
 
   /* plant: clutch drag, mode (a negative force returns: scalar) */
   const rc_vd T_cd1 = rc_ld(g->k_cd) * (w_cc - w_tg * i_tg) * i_tg;
@@ -663,9 +679,7 @@ RC_AI_ rc_vm rc_p2_step(const rc_p2_group *restrict g, rc_vm act, bool const_w,
 
 /* run P2 kernel steps on the lanes of `active` (bit j: lane j) until one of
  * them cannot take the next step; returns those lanes (the step is not taken) */
-#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
-#endif
+RC_KERNEL_CLONES
 static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
   const rc_vm act = rc_active(active);
   const bool const_w = !rc_any(act & ~rc_ldm(g->seg_const));
@@ -683,9 +697,7 @@ static unsigned rc_p2_run(rc_p2_group *restrict g, unsigned active) {
 
 /* the same on two groups at once: two independent chains in one loop, which
  * the CPU overlaps; out[0], out[1] get each group's failed lanes */
-#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
-#endif
+RC_KERNEL_CLONES
 static void rc_p2_run2(rc_p2_group *restrict g0, rc_p2_group *restrict g1, unsigned active0,
                        unsigned active1, unsigned *out) {
   const rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
@@ -841,9 +853,7 @@ RC_AI_ void rc_p2s_loop(rc_p2_group *const *gs, const unsigned *active, unsigned
   }
 }
 
-#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
-#endif
+RC_KERNEL_CLONES
 static void rc_p2s_run(rc_p2_group *const *gs, const unsigned *active, unsigned *out, int ng) {
   switch (ng) {
     case 1: rc_p2s_loop(gs, active, out, 1); break;
@@ -856,9 +866,7 @@ static void rc_p2s_run(rc_p2_group *const *gs, const unsigned *active, unsigned 
 /* the P1 kernel: pre-synchronization with the PRESYNC controller (rc_pi_update),
  * the detent and self-locking (rc_p1_forces), the oil-film cone torque; same
  * contract as rc_p2_run */
-#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
-#endif
+RC_KERNEL_CLONES
 static unsigned rc_p1_run(rc_p2_group *restrict g, unsigned active) {
   rc_vm act;
   for (int j = 0; j < RC_VW; j++) act[j] = (active >> j) & 1u ? rc_true : 0;
@@ -975,9 +983,7 @@ static unsigned rc_p1_run(rc_p2_group *restrict g, unsigned active) {
 /* the P3 kernel: ring unblocking in closed chamfer contact (rc_chamfer_step's
  * closed branch: normal force, stall, Euler step) with the UNBLOCK PI; same
  * contract as rc_p2_run */
-#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
-#endif
+RC_KERNEL_CLONES
 static unsigned rc_p3_run(rc_p2_group *restrict g, unsigned active) {
   const rc_vm act = rc_active(active);
   const rc_vd zero = {0.0}, one = zero + 1.0;
@@ -1088,9 +1094,7 @@ static unsigned rc_p3_run(rc_p2_group *restrict g, unsigned active) {
 /* the P4 kernel: indexing in closed chamfer contact (margin, slip peak, stall
  * clock) or sliding in once aligned, with the INDEX PI; same contract as
  * rc_p2_run */
-#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
-__attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
-#endif
+RC_KERNEL_CLONES
 static unsigned rc_p4_run(rc_p2_group *restrict g, unsigned active) {
   const rc_vm act = rc_active(active);
   const rc_vd zero = {0.0}, one = zero + 1.0;
@@ -1288,9 +1292,7 @@ static bool rc_kernel_enter(int k, const rc_model *m, const rc_data *d, rc_p2_gr
 }
 
 static unsigned rc_kernel_run(int k, rc_p2_group *g, unsigned active) {
-  unsigned out;
-  switch (k) {
-    case RC_K_STEADY: rc_p2s_run(&g, &active, &out, 1); return out;
+  switch (k) { /* the steady kernel: rc_flight_run */
     case 0: return rc_p2_run(g, active);
     case 1: return rc_p1_run(g, active);
     case 2: return rc_p3_run(g, active);

@@ -427,11 +427,12 @@ static void test_steady_kernel_admission(void **state) {
   } want[] = {
       /* the pressure lag reaches its fixed point during a flat ramp (lag 0.03
        * per step, the ramp 2000 steps), or it moves all through P2 (lag 2e-4);
-       * after a ramp that moves the current the lane never settles before the
-       * first sample after the ramp, where the steady kernel is tried */
+       * after a ramp that moves the current (lag 3e-3) the P2 kernel hands the
+       * lane over once the pressure has settled to the bit, some 35 time
+       * constants after the ramp */
       {"actuator.tau_p=0.0003", flat, TW_NONE, true},
       {"actuator.tau_p=0.05", flat, TW_NONE, false},
-      {"actuator.tau_p=0.003", NULL, TW_NONE, false},
+      {"actuator.tau_p=0.003", NULL, TW_NONE, true},
       /* dead time: once the line holds I_sync only (a flat ramp) */
       {"actuator.t_dead=0.002", flat, TW_NONE, true},
       {NULL, NULL, TW_I_MAX_LOW, true},
