@@ -267,6 +267,26 @@ static void run_lanes(pool *p, int w) {
   for (int l = 0; l < w; l++) free(d[l]);
 }
 
+/* the samples of q on w lanes with the engine's figures in *st: every sample
+ * once, each with the scalar core's bits, the steps those of the scalar runs;
+ * returns the steps */
+static long run_pool_stats(pool *q, int w, rc_lanes_stats *st) {
+  rc_data *d[RC_LANES_MAX] = {NULL};
+  for (int l = 0; l < w; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  q->w = w;
+  long steps = rc_lanes_run_stats(w, d, next, done, q, st);
+  assert_int_equal(q->mismatches, 0);
+  assert_int_equal(st->steps, steps);
+  long ref = 0;
+  for (int i = 0; i < q->n; i++) {
+    assert_int_equal(q->seen[i], 1);
+    ref += q->ref[i].steps;
+  }
+  assert_int_equal(steps, ref);
+  for (int l = 0; l < w; l++) free(d[l]);
+  return steps;
+}
+
 static void test_lanes_equal_scalar(void **state) {
   /* fewer lanes than a vector, one vector, several with part-filled groups
    * (9: 8 groups for 9 lanes of five kernels, packed to free one), enough for
@@ -291,16 +311,8 @@ static void test_kernels_take_the_hot_phases(void **state) {
     q->in[k] = p->in[n + k];
     q->ref[k] = p->ref[n + k];
   }
-  rc_data *d[4];
-  for (int l = 0; l < 4; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
-  q->w = 4;
   rc_lanes_stats st;
-  long steps = rc_lanes_run_stats(4, d, next, done, q, &st);
-  assert_int_equal(q->mismatches, 0);
-  assert_int_equal(st.steps, steps);
-  long ref = 0;
-  for (int k = 0; k < q->n; k++) ref += q->ref[k].steps;
-  assert_int_equal(steps, ref);
+  long steps = run_pool_stats(q, 4, &st);
   /* P2 is about 83 % of a run, P1 8 %, P3 4.6 %, P4 4.5 % (the controller
    * samples every step); the steps at phase boundaries are scalar */
   assert_true(st.p2_steps > 0.75 * (double)steps);
@@ -312,7 +324,6 @@ static void test_kernels_take_the_hot_phases(void **state) {
    * the pressure hold, and the steady kernel takes the P2 steps */
   assert_true(st.p2_steady_steps > 0.8 * (double)st.p2_steps);
   assert_true(st.p2_steady_steps < 0.95 * (double)st.p2_steps);
-  for (int l = 0; l < 4; l++) free(d[l]);
   free(q);
 }
 
@@ -348,13 +359,8 @@ static void test_short_phases_share_vector_steps(void **state) {
       q->in[q->n] = p->in[i];
       q->ref[q->n] = p->ref[i];
     }
-  rc_data *d[16];
-  for (int l = 0; l < 16; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
-  q->w = 16;
   rc_lanes_stats st;
-  long steps = rc_lanes_run_stats(16, d, next, done, q, &st);
-  assert_int_equal(q->mismatches, 0);
-  for (int i = 0; i < q->n; i++) assert_int_equal(q->seen[i], 1);
+  long steps = run_pool_stats(q, 16, &st);
   const long k_steps[4] = {st.p2_steps, st.p1_steps, st.p3_steps, st.p4_steps};
   for (int k = 0; k < 4; k++) {
     assert_true(st.vector_steps[k] > 0);
@@ -364,7 +370,6 @@ static void test_short_phases_share_vector_steps(void **state) {
     assert_true(per <= 4.0);
   }
   assert_true(steps > 0);
-  for (int l = 0; l < 16; l++) free(d[l]);
   free(q);
 }
 
@@ -398,18 +403,7 @@ static void run_case(const pool *p, int c, int w, rc_lanes_stats *st, int *outco
       q->n++;
     }
   assert_true(q->n > 0);
-  rc_data *d[RC_LANES_MAX];
-  for (int l = 0; l < w; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
-  q->w = w;
-  long steps = rc_lanes_run_stats(w, d, next, done, q, st);
-  assert_int_equal(q->mismatches, 0);
-  long ref = 0;
-  for (int i = 0; i < q->n; i++) {
-    assert_int_equal(q->seen[i], 1);
-    ref += q->ref[i].steps;
-  }
-  assert_int_equal(steps, ref);
-  for (int l = 0; l < w; l++) free(d[l]);
+  run_pool_stats(q, w, st);
   free(q);
 }
 
