@@ -136,6 +136,11 @@ typedef struct rc_rep_sweep {
   bool top_spearman;
   rc_rep_input in[RC_SPREAD_MAX];
   int which;        /* the non-z input whose bins vary the failure rate most, or -1 */
+  /* "Where in z": the failures over z in the summary's RC_TALLY_BINS bins,
+   * counted from the rows or taken from the tally (one computation for both) */
+  rc_rep_bins zt;
+  double z_p;       /* chi-square p that every z bin has the same failure rate */
+  bool z_window;    /* z matters (z_p < RC_REP_ALPHA): zr_lo .. zr_hi is highlighted */
   int zr_lo, zr_hi; /* the z bins around the highest rate with at least half of it */
   int zr_more;      /* further such regions of z */
   /* t_engage histogram of the engaged samples */
@@ -434,6 +439,13 @@ static int rc_rep_on_sample(void *user, int n, const char *const *names, const r
   for (int j = 0; j < w->n_in; j++) {
     if (v[2 + j].null) continue;
     double x = v[2 + j].num;
+    if (j == w->z && oi > 0 && rc_outcome_is_simulated((rc_outcome)oi)) {
+      /* the tally's rule, so that rows and tally give the same bins */
+      int k = w->zt.nb == RC_TALLY_BINS ? rc_tally_ibin(x, w->zt.lo, w->zt.hi) : 0;
+      w->zt.n[k]++;
+      w->zt.bo[k] += bo;
+      w->zt.oc[oi][k]++;
+    }
     rc_rep_bins *b = &w->in[j].bins;
     int k = rc_rep_bin_of(b, x);
     b->n[k]++;
@@ -653,6 +665,7 @@ static void rc_rep_tally_bins(rc_rep_sweep *w) {
       }
     }
   }
+  if (w->z >= 0) w->zt = w->in[w->z].bins;
   if (w->h_nb <= 0) return;
   memset(w->h_n, 0, sizeof w->h_n);
   for (int hb = 0; hb < RC_TALLY_HBINS; hb++) {
@@ -810,6 +823,7 @@ static rc_status rc_rep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts 
       hi = w->tally->hi[j];
     }
     rc_rep_bins_init(&in->bins, lo, hi, w->tally ? RC_TALLY_BINS : j == w->z ? zb : ib);
+    if (j == w->z) rc_rep_bins_init(&w->zt, lo, hi, RC_TALLY_BINS);
   }
   const rc_rep_outcome *e = &w->oc[RC_OUTCOME_ENGAGED];
   if (e->n_t > 0) {
@@ -849,18 +863,55 @@ static double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt) {
 /* all failures together */
 static double rc_rep_chi2_p(const rc_rep_bins *b) { return rc_rep_chi2_counts(b, b->bo); }
 
+/* "Where in z", from the z bins of the summary's rule (w->zt, the same from the
+ * rows and from the tally): the chi-square test that every bin fails equally
+ * often; only when it rejects (p < RC_REP_ALPHA) the contiguous region around
+ * the worst bin (of those with at least RC_REP_MIN_BIN samples) where the rate
+ * is at least half of it, and how many other such regions there are */
+static void rc_rep_z_where(rc_rep_sweep *w) {
+  const rc_rep_bins *b = &w->zt;
+  w->z_p = rc_rep_chi2_p(b);
+  w->z_window = false;
+  int top = -1;
+  double top_rate = 0.0;
+  for (int k = 0; k < b->nb; k++) {
+    if (b->n[k] < RC_REP_MIN_BIN) continue;
+    double r = (double)b->bo[k] / (double)b->n[k];
+    if (r > top_rate) {
+      top_rate = r;
+      top = k;
+    }
+  }
+  if (top < 0 || !(w->z_p < RC_REP_ALPHA)) return;
+  double thr = 0.5 * top_rate;
+#define RC_REP_HIGH_(k) (b->n[k] > 0 && (double)b->bo[k] / (double)b->n[k] >= thr)
+  w->zr_lo = w->zr_hi = top;
+  while (w->zr_lo > 0 && RC_REP_HIGH_(w->zr_lo - 1)) w->zr_lo--;
+  while (w->zr_hi + 1 < b->nb && RC_REP_HIGH_(w->zr_hi + 1)) w->zr_hi++;
+  w->zr_more = 0;
+  for (int k = 0; k < b->nb; k++)
+    if (RC_REP_HIGH_(k) && (k == 0 || !RC_REP_HIGH_(k - 1)) && (k < w->zr_lo || k > w->zr_hi))
+      w->zr_more++;
+#undef RC_REP_HIGH_
+  w->z_window = true;
+}
+
 /* after the streaming pass: where the failure rate is highest, and which input
  * moves it most (the smallest chi-square p-value below RC_REP_ALPHA) */
 static void rc_rep_where(rc_rep_sweep *w) {
+  w->z_p = NAN;
+  if (w->z >= 0) rc_rep_z_where(w);
   double best = RC_REP_ALPHA;
   for (int j = 0; j < w->n_in; j++) {
     rc_rep_input *in = &w->in[j];
     in->bo_min = INFINITY;
     in->bo_max = -INFINITY;
     in->bo_min_bin = in->bo_max_bin = -1;
-    for (int b = 0; b < in->bins.nb; b++) {
-      if (in->bins.n[b] < RC_REP_MIN_BIN) continue;
-      double r = (double)in->bins.bo[b] / (double)in->bins.n[b];
+    /* z's row of the inputs table is the card's test, over the card's bins */
+    const rc_rep_bins *bins = j == w->z ? &w->zt : &in->bins;
+    for (int b = 0; b < bins->nb; b++) {
+      if (bins->n[b] < RC_REP_MIN_BIN) continue;
+      double r = (double)bins->bo[b] / (double)bins->n[b];
       if (r < in->bo_min) {
         in->bo_min = r;
         in->bo_min_bin = b;
@@ -870,22 +921,7 @@ static void rc_rep_where(rc_rep_sweep *w) {
         in->bo_max_bin = b;
       }
     }
-    in->chi2_p = rc_rep_chi2_p(&in->bins);
-    if (j == w->z && in->bo_max_bin >= 0 && in->bo_max > 0.0) {
-      /* the contiguous region of z around the worst bin where the rate is at least half of
-       * it, and how many other such regions there are */
-      const rc_rep_bins *b = &in->bins;
-      double thr = 0.5 * in->bo_max;
-#define RC_REP_HIGH_(k) (b->n[k] > 0 && (double)b->bo[k] / (double)b->n[k] >= thr)
-      w->zr_lo = w->zr_hi = in->bo_max_bin;
-      while (w->zr_lo > 0 && RC_REP_HIGH_(w->zr_lo - 1)) w->zr_lo--;
-      while (w->zr_hi + 1 < b->nb && RC_REP_HIGH_(w->zr_hi + 1)) w->zr_hi++;
-      w->zr_more = 0;
-      for (int k = 0; k < b->nb; k++)
-        if (RC_REP_HIGH_(k) && (k == 0 || !RC_REP_HIGH_(k - 1)) && (k < w->zr_lo || k > w->zr_hi))
-          w->zr_more++;
-#undef RC_REP_HIGH_
-    }
+    in->chi2_p = j == w->z ? w->z_p : rc_rep_chi2_p(&in->bins);
     if (j != w->z && in->bo_max_bin >= 0 && in->chi2_p < best) {
       best = in->chi2_p;
       w->which = j;
@@ -1438,32 +1474,39 @@ static void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
                 "no sample engaged, so there is no t_engage");
   }
 
-  /* where in z */
-  if (w->z >= 0 && w->in[w->z].bo_max_bin >= 0 && w->failures > 0) {
+  /* where in z: a window only when the test says z matters, its p beside it */
+  if (w->z >= 0) {
     const rc_rep_input *z = &w->in[w->z];
-    const rc_rep_bins *b = &z->bins;
-    char zlo[32], zhi[32], top[48];
-    long n = 0, k = 0;
-    for (int q = w->zr_lo; q <= w->zr_hi; q++) {
-      n += b->n[q];
-      k += b->bo[q];
-    }
-    rc_rep_num(b->lo + w->zr_lo * b->w, z->scale, zlo, sizeof zlo);
-    rc_rep_num(w->zr_hi + 1 == b->nb ? b->hi : b->lo + (w->zr_hi + 1) * b->w, z->scale, zhi,
-               sizeof zhi);
-    snprintf(v, sizeof v, "%s … %s %s", zlo, zhi, z->shown);
-    rc_report_format_rate(z->bo_max, top, sizeof top);
-    snprintf(d, sizeof d,
-             "%ld of the %ld samples in this z range fail: the bins around the worst one "
-             "(%s) with at least half its rate%s",
-             k, n, top, w->zr_more ? "; more failures at other z, see the plot" : "");
-    rc_rep_card(f, NULL, "Where in z", v, d);
-  } else if (w->z >= 0) {
-    if (w->failures == 0)
+    const rc_rep_bins *b = &w->zt;
+    char pv[32], test[200];
+    snprintf(test, sizeof test, "chi-square test of one failure rate over %d z bins: p %s", b->nb,
+             rc_rep_pvalue(w->z_p, true, pv, sizeof pv));
+    if (w->failures == 0) {
       rc_rep_card(f, "good", "Where in z", "nowhere", "no failure at any z");
-    else
-      rc_rep_card(f, NULL, "Where in z", "not in z",
-                  "no z bin with enough samples stands out: the failures are spread over z");
+    } else if (w->z_window) {
+      char zlo[32], zhi[32], top[48];
+      long n = 0, k = 0;
+      for (int q = w->zr_lo; q <= w->zr_hi; q++) {
+        n += b->n[q];
+        k += b->bo[q];
+      }
+      rc_rep_num(b->lo + w->zr_lo * b->w, z->scale, zlo, sizeof zlo);
+      rc_rep_num(w->zr_hi + 1 == b->nb ? b->hi : b->lo + (w->zr_hi + 1) * b->w, z->scale, zhi,
+                 sizeof zhi);
+      snprintf(v, sizeof v, "%s … %s %s", zlo, zhi, z->shown);
+      rc_report_format_rate(n ? (double)k / (double)n : NAN, top, sizeof top);
+      snprintf(d, sizeof d,
+               "%ld of the %ld samples in this z range fail (%s): the bins around the worst one "
+               "with at least half its rate%s; z matters: %s, below 0.01",
+               k, n, top, w->zr_more ? "; more failures at other z, see the plot" : "", test);
+      rc_rep_card(f, NULL, "Where in z", v, d);
+    } else {
+      snprintf(d, sizeof d,
+               "the failures are spread over z: no z window stands out beyond chance (%s, not "
+               "below 0.01)",
+               test);
+      rc_rep_card(f, NULL, "Where in z", "not in z", d);
+    }
   }
   /* which spread */
   if (w->which >= 0 && w->failures > 0) {
@@ -1608,7 +1651,8 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
     fputs("</td><td class=\"n\">", f);
     rc_html_printf(f, "%s – %s", rc_rep_num(in->min, in->scale, a, sizeof a),
                    rc_rep_num(in->max, in->scale, b, sizeof b));
-    fprintf(f, "</td><td class=\"n\">%d</td>", in->bins.nb);
+    const rc_rep_bins *bins = j == w->z ? &w->zt : &in->bins;
+    fprintf(f, "</td><td class=\"n\">%d</td>", bins->nb);
     if (in->bo_max_bin >= 0)
       fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s</td>",
               rc_rep_pct(in->bo_min, lo, sizeof lo), rc_rep_pct(in->bo_max, hi, sizeof hi));
@@ -1620,7 +1664,7 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
     rc_html_text(f, rc_rep_pvalue(in->chi2_p, false, pv, sizeof pv));
     fputs("</td>", f);
     for (int q = 0; nf > 1 && q < nf; q++) {
-      double pq = rc_rep_chi2_counts(&in->bins, in->bins.oc[fl[q]]);
+      double pq = rc_rep_chi2_counts(bins, bins->oc[fl[q]]);
       fprintf(f, "<td class=\"n\"%s>",
               pq < RC_REP_ALPHA ? " style=\"font-weight:bold;color:#b31b1b\"" : "");
       rc_html_text(f, rc_rep_pvalue(pq, false, pv, sizeof pv));
@@ -1798,6 +1842,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   memset(res, 0, sizeof *res);
   res->blockout_rate = res->blockout_lo = res->blockout_hi = NAN;
   res->failure_rate = res->failure_lo = res->failure_hi = NAN;
+  res->z_p = res->z_lo = res->z_hi = NAN;
   diag->msg[0] = '\0';
 
   /* the database: a sweep, a tuning run or both */
@@ -1940,6 +1985,12 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
     res->blockout_rate = w->rate;
     res->blockout_lo = w->lo;
     res->blockout_hi = w->hi;
+    if (w->z >= 0 && w->failures > 0) res->z_p = w->z_p;
+    if (w->z >= 0 && w->failures > 0 && w->z_window) {
+      const rc_rep_bins *b = &w->zt;
+      res->z_lo = b->lo + w->zr_lo * b->w;
+      res->z_hi = w->zr_hi + 1 == b->nb ? b->hi : b->lo + (w->zr_hi + 1) * b->w;
+    }
   }
 cleanup:
   if (f) {

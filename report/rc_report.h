@@ -45,6 +45,10 @@ typedef struct rc_report_result {
   long blockouts;                  /* BLOCKOUT samples */
   double blockout_rate;            /* blockouts / n (NaN without samples) */
   double blockout_lo, blockout_hi; /* its 95 % Wilson interval */
+  /* "Where in z": the chi-square p of one failure rate over the z bins (NaN
+   * without z or failures) and the highlighted window (NaN when z does not
+   * matter, p >= 0.01), in z's documented unit (mm) */
+  double z_p, z_lo, z_hi;
 } rc_report_result;
 
 /* write dir/report.html and its plots from the results database db (a sweep, a

@@ -11,6 +11,7 @@
  * database, no gnuplot) and the read-only store queries. */
 #include <dirent.h>
 #include <errno.h>
+#include <math.h>
 #include <sqlite3.h>
 #include <stdlib.h>
 #include <string.h>
@@ -465,6 +466,71 @@ static void test_report_keep_failures(void **state) {
   free(hf);
 }
 
+/* the "Where in z" card of a page (malloc'd), from its title to the end of the card */
+static char *z_card(const char *html) {
+  const char *at = strstr(html, "Where in z");
+  assert_non_null(at);
+  const char *end = strstr(at, "</div></div>");
+  assert_non_null(end);
+  char *card = strndup(at, (size_t)(end - at));
+  assert_non_null(card);
+  return card;
+}
+
+/* "Where in z" (issue 18 item 1): one computation from the rows (--keep all)
+ * and from the tally (--keep failures) of the same study, so both pages give
+ * the same card; a window only when the chi-square test over the z bins
+ * rejects one failure rate (p < 0.01), and the test with its p beside it */
+static void test_report_where_in_z(void **state) {
+  fixture *f = *state;
+  char db_a[RC_P], db_f[RC_P], dir_a[RC_P], dir_f[RC_P];
+  /* the weak indexing controller blocks out at most z above about 1 mm */
+  sweep(f, "za.db", rc_weak_index, 3, 240);
+  rc_t_keep = RC_KEEP_FAILURES;
+  sweep(f, "zf.db", rc_weak_index, 3, 240);
+  rc_t_keep = RC_KEEP_ALL;
+  rc_report_result ra, rf;
+  char *ha = report_checked(fpath(f, "za.db", db_a), fpath(f, "za_report", dir_a), &ra);
+  char *hf = report_checked(fpath(f, "zf.db", db_f), fpath(f, "zf_report", dir_f), &rf);
+  assert_true(ra.z_p < 0.01);
+  assert_true(ra.z_p == rf.z_p && ra.z_lo == rf.z_lo && ra.z_hi == rf.z_hi);
+  /* the window is where z blocks out: above about 1 mm, up to the end of the pitch (5 mm) */
+  assert_true(ra.z_lo > 0.5 && ra.z_lo <= 1.5);
+  assert_true(fabs(ra.z_hi - 5.0) < 1e-9);
+  char *ca = z_card(ha), *cf = z_card(hf);
+  assert_string_equal(ca, cf);
+  assert_has(ca, "chi-square test of one failure rate over 10 z bins: p ");
+  assert_has(ca, "z matters");
+  free(ca);
+  free(cf);
+  free(ha);
+  free(hf);
+
+  /* too little sync current: the failures follow the clutch-oil viscosity, not z */
+  static const char *const weak_sync[] = {"controller.sync.I_sync=0.75",
+                                          "controller.sync.I_sync0=0.75"};
+  sweep(f, "zs.db", weak_sync, 2, 240);
+  rc_t_keep = RC_KEEP_FAILURES;
+  sweep(f, "zsf.db", weak_sync, 2, 240);
+  rc_t_keep = RC_KEEP_ALL;
+  char *hs = report_checked(fpath(f, "zs.db", db_a), fpath(f, "zs_report", dir_a), &ra);
+  char *hsf = report_checked(fpath(f, "zsf.db", db_f), fpath(f, "zsf_report", dir_f), &rf);
+  assert_true(ra.failures > 10 && ra.failures < 200);
+  assert_true(ra.z_p >= 0.01 && ra.z_p == rf.z_p);
+  assert_true(isnan(ra.z_lo) && isnan(rf.z_lo));
+  ca = z_card(hs);
+  cf = z_card(hsf);
+  assert_string_equal(ca, cf);
+  assert_has(ca, "not in z");
+  assert_has(ca, "not below 0.01");
+  /* and the spread that does move it is named */
+  assert_has(hs, "Which spread moves it most</div><div class=\"v\">clutch_drag.mu_cd");
+  free(ca);
+  free(cf);
+  free(hs);
+  free(hsf);
+}
+
 static void test_report_without_summary(void **state) {
   fixture *f = *state;
   char db[RC_P], dir[RC_P];
@@ -718,6 +784,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_no_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_only_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_keep_failures, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_where_in_z, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_without_summary, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_tune_only, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_sweep_and_tune, setup, teardown),
