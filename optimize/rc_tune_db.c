@@ -20,6 +20,7 @@ struct rc_tune_db {
   sqlite3 *db;
   char path[1024];
   int n;                     /* tunables */
+  bool has_con;              /* constraints: the history's violation column is filled */
   const char *key[RC_TUNE_MAX];
   double lower[RC_TUNE_MAX], upper[RC_TUNE_MAX];
   rc_tune_state state[RC_TUNE_MAX];  /* the controller state of each tunable */
@@ -120,6 +121,7 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
   }
   snprintf(t->path, sizeof t->path, "%s", path);
   t->n = spec->n;
+  t->has_con = spec->has_max_blockout || spec->n_con > 0;
   for (int i = 0; i < spec->n; i++) {
     t->key[i] = rc_param_infos[spec->t[i].id].path;
     t->lower[i] = spec->t[i].lower;
@@ -167,7 +169,7 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
                         "REAL, blockout_lo REAL, blockout_hi REAL);\n"
                         "CREATE TABLE tune_history(eval INTEGER PRIMARY KEY, stage TEXT, "
                         "objective REAL, mean_t_engage REAL, p95_t_engage REAL, blockout_rate "
-                        "REAL");
+                        "REAL, violation REAL");
   for (int i = 0; i < spec->n; i++) {
     sqlite3_str_appendall(b, ", ");
     rc_sql_ident(b, rc_param_infos[spec->t[i].id].path);
@@ -223,8 +225,8 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
 
   /* the history insert, reused per evaluation */
   b = sqlite3_str_new(t->db);
-  sqlite3_str_appendall(b, "INSERT INTO tune_history VALUES (?1, ?2, ?3, ?4, ?5, ?6");
-  for (int i = 0; i < spec->n; i++) sqlite3_str_appendf(b, ", ?%d", 7 + i);
+  sqlite3_str_appendall(b, "INSERT INTO tune_history VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7");
+  for (int i = 0; i < spec->n; i++) sqlite3_str_appendf(b, ", ?%d", 8 + i);
   sqlite3_str_appendall(b, ")");
   sql = sqlite3_str_finish(b);
   b = NULL;
@@ -261,7 +263,11 @@ rc_status rc_tune_db_history(rc_tune_db *t, const rc_optim_point *p, const char 
   sqlite3_bind_text(q, 2, stage, -1, SQLITE_TRANSIENT);
   rc_bind_real(q, 3, p->f.objective);
   for (int k = 0; k < 3; k++) rc_bind_real(q, 4 + k, p->f.aux[k]);
-  for (int i = 0; i < t->n; i++) rc_bind_real(q, 7 + i, p->x[i]);
+  if (t->has_con)
+    rc_bind_real(q, 7, p->f.constraint);
+  else
+    sqlite3_bind_null(q, 7);
+  for (int i = 0; i < t->n; i++) rc_bind_real(q, 8 + i, p->x[i]);
   int rc = sqlite3_step(q);
   sqlite3_reset(q);
   if (rc != SQLITE_DONE) return rc_sql_fail(diag, t->db, rc, "writing the history to", t->path);

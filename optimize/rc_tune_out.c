@@ -245,6 +245,7 @@ struct rc_tune_csv {
   FILE *f;
   char path[PATH_MAX];
   int n;
+  bool has_con;  /* constraints: the violation column is filled */
   bool failed;
 };
 
@@ -272,7 +273,8 @@ rc_status rc_tune_csv_open(const char *path, const rc_tune_spec *spec, bool over
   }
   snprintf(c->path, sizeof c->path, "%s", path);
   c->n = spec->n;
-  fprintf(c->f, "eval,stage,objective,mean_t_engage,p95_t_engage,blockout_rate");
+  c->has_con = spec->has_max_blockout || spec->n_con > 0;
+  fprintf(c->f, "eval,stage,objective,mean_t_engage,p95_t_engage,blockout_rate,violation");
   for (int i = 0; i < spec->n; i++) fprintf(c->f, ",%s", rc_param_infos[spec->t[i].id].path);
   fprintf(c->f, "\n");
   fflush(c->f);
@@ -289,6 +291,8 @@ rc_status rc_tune_csv_row(rc_tune_csv *c, const rc_optim_point *p, const char *s
     fputc(',', c->f);
     rc_csv_num(c->f, p->f.aux[k]);
   }
+  fputc(',', c->f);
+  if (c->has_con) rc_csv_num(c->f, p->f.constraint);
   for (int i = 0; i < c->n; i++) {
     fputc(',', c->f);
     rc_csv_num(c->f, p->x[i]);

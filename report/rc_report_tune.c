@@ -72,6 +72,7 @@ struct rc_rep_tune {
   rc_tune_gain gain[RC_TUNE_MAX_GAINS];
   long n_hist, cap_hist;
   double *eval, *obj, *mean, *p95, *bo, *g; /* g: n_hist x n_gains */
+  double *viol; /* the largest normalized constraint violation (> 0: infeasible; NaN: none) */
   int *stage;
   int n_stages;
   char stage_name[RC_TUNE_MAX_STAGES][32];
@@ -142,7 +143,7 @@ static int rc_tune_on_gain(void *user, int n, const char *const *names, const rc
 
 static bool rc_tune_grow(rc_rep_tune *t) {
   long cap = t->cap_hist ? 2 * t->cap_hist : 256;
-  double **arrs[] = {&t->eval, &t->obj, &t->mean, &t->p95, &t->bo};
+  double **arrs[] = {&t->eval, &t->obj, &t->mean, &t->p95, &t->bo, &t->viol};
   for (size_t i = 0; i < sizeof arrs / sizeof arrs[0]; i++) {
     double *a = realloc(*arrs[i], (size_t)cap * sizeof(double));
     if (!a) return false;
@@ -172,6 +173,7 @@ static int rc_tune_on_hist(void *user, int n, const char *const *names, const rc
   t->mean[i] = rc_tune_num(v, rc_tune_col(n, names, "mean_t_engage"));
   t->p95[i] = rc_tune_num(v, rc_tune_col(n, names, "p95_t_engage"));
   t->bo[i] = rc_tune_num(v, rc_tune_col(n, names, "blockout_rate"));
+  t->viol[i] = rc_tune_num(v, rc_tune_col(n, names, "violation"));
   int cs = rc_tune_col(n, names, "stage");
   const char *stage = cs >= 0 && v[cs].text ? v[cs].text : "";
   int s = 0;
@@ -329,6 +331,7 @@ void rc_rep_tune_free(rc_rep_tune *t) {
   free(t->mean);
   free(t->p95);
   free(t->bo);
+  free(t->viol);
   free(t->g);
   free(t->stage);
   free(t);
@@ -388,6 +391,19 @@ static const rc_tune_val *rc_tune_val_of(const rc_rep_tune *t, const char *set, 
 
 /* ---- plots ---- */
 
+/* an evaluation that met every constraint (an older history without the
+ * violation column, or a run without constraints: every one) */
+static bool rc_tune_feasible(const rc_rep_tune *t, long i) { return !(t->viol[i] > 0.0); }
+
+/* the best feasible evaluation (the optimizer's choice), -1 when none is */
+static long rc_tune_best_feasible(const rc_rep_tune *t) {
+  long best = -1;
+  for (long i = 0; i < t->n_hist; i++)
+    if (rc_tune_feasible(t, i) && isfinite(t->obj[i]) && (best < 0 || t->obj[i] < t->obj[best]))
+      best = i;
+  return best;
+}
+
 static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
   if (t->n_hist == 0) return RC_OK;
   rc_plot p;
@@ -395,32 +411,59 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
       rc_plot_begin(&p, c->dir, "tune_convergence", 900, 500,
                     "tuning convergence: objective and block-out rate per evaluation", c->diag);
   if (st != RC_OK) return st;
+  /* best so far: over the feasible evaluations only; the infeasible ones apart */
   double best = INFINITY;
-  long best_i = -1;
+  long n_bad = 0;
   fputs(
-      "# every evaluation: eval, objective [ms], best so far [ms], block-out rate [%], mean "
-      "t_engage [ms], p95 t_engage [ms]\n",
+      "# every evaluation: eval, objective [ms], best feasible so far [ms], block-out rate [%], "
+      "mean t_engage [ms], p95 t_engage [ms], largest normalized constraint violation (> 0: "
+      "infeasible)\n",
       p.dat);
   for (long i = 0; i < t->n_hist; i++) {
-    if (isfinite(t->obj[i]) && t->obj[i] < best) {
-      best = t->obj[i];
-      best_i = i;
-    }
-    fprintf(p.dat, "%.17g %.7g %.7g %.7g %.7g %.7g\n", t->eval[i], t->obj[i] * 1e3,
-            isfinite(best) ? best * 1e3 : NAN, t->bo[i] * 100, t->mean[i] * 1e3, t->p95[i] * 1e3);
+    if (rc_tune_feasible(t, i) && isfinite(t->obj[i]) && t->obj[i] < best) best = t->obj[i];
+    n_bad += !rc_tune_feasible(t, i);
+    fprintf(p.dat, "%.17g %.7g %.7g %.7g %.7g %.7g %.7g\n", t->eval[i], t->obj[i] * 1e3,
+            isfinite(best) ? best * 1e3 : NAN, t->bo[i] * 100, t->mean[i] * 1e3, t->p95[i] * 1e3,
+            t->viol[i]);
   }
+  /* one block per stage with feasible points, then the infeasible ones (data index of each) */
+  int idx[RC_TUNE_MAX_STAGES], n_idx = 1, bad_idx = -1;
   for (int s = 0; s < t->n_stages; s++) {
-    fprintf(p.dat, "\n\n# stage %s: eval, objective [ms]\n", t->stage_name[s]);
+    long k = 0;
+    for (long i = 0; i < t->n_hist; i++) k += t->stage[i] == s && rc_tune_feasible(t, i);
+    idx[s] = -1;
+    if (!k) continue;
+    idx[s] = n_idx++;
+    fprintf(p.dat, "\n\n# stage %s, feasible evaluations: eval, objective [ms]\n",
+            t->stage_name[s]);
     for (long i = 0; i < t->n_hist; i++)
-      if (t->stage[i] == s) fprintf(p.dat, "%.17g %.7g\n", t->eval[i], t->obj[i] * 1e3);
+      if (t->stage[i] == s && rc_tune_feasible(t, i))
+        fprintf(p.dat, "%.17g %.7g\n", t->eval[i], t->obj[i] * 1e3);
+  }
+  if (n_bad) {
+    bad_idx = n_idx++;
+    fputs("\n\n# infeasible evaluations (a constraint broken): eval, objective [ms], violation\n",
+          p.dat);
+    for (long i = 0; i < t->n_hist; i++)
+      if (!rc_tune_feasible(t, i))
+        fprintf(p.dat, "%.17g %.7g %.7g\n", t->eval[i], t->obj[i] * 1e3, t->viol[i]);
   }
   FILE *g = p.gp;
   const char *alg = rc_tune_run(t, "algorithm"), *kind = rc_tune_run(t, "objective_kind");
-  char title[400], b[32];
-  rc_fmt_num(b, sizeof b, best * 1e3);
-  snprintf(title, sizeof title,
-           "Tuning convergence: %s, objective %s\nbest %s ms at evaluation %.0f of %ld",
-           alg ? alg : "?", kind ? kind : "?", b, best_i >= 0 ? t->eval[best_i] : NAN, t->n_hist);
+  char title[400], b[32], head[200];
+  long bi = rc_tune_best_feasible(t);
+  rc_fmt_num(b, sizeof b, bi >= 0 ? t->obj[bi] * 1e3 : NAN);
+  if (bi >= 0)
+    snprintf(head, sizeof head, "best %s%s ms at evaluation %.0f of %ld", n_bad ? "feasible " : "",
+             b, t->eval[bi], t->n_hist);
+  else
+    snprintf(head, sizeof head, "no feasible evaluation among %ld", t->n_hist);
+  if (n_bad)
+    snprintf(title + 0, sizeof title, "Tuning convergence: %s, objective %s\n%s; %ld infeasible",
+             alg ? alg : "?", kind ? kind : "?", head, n_bad);
+  else
+    snprintf(title, sizeof title, "Tuning convergence: %s, objective %s\n%s", alg ? alg : "?",
+             kind ? kind : "?", head);
   fputs("  set title ", g);
   rc_gp_str(g, title);
   fputs(
@@ -429,21 +472,31 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
       "  set y2range [0:*]\n  set key top right\n",
       g);
   fputs("  plot ", g);
+  bool first = true;
   for (int s = 0; s < t->n_stages; s++) {
+    if (idx[s] < 0) continue;
     char ttl[64];
     snprintf(ttl, sizeof ttl, "objective (%s)", t->stage_name[s][0] ? t->stage_name[s] : "eval");
     fprintf(g,
             "%s\"tune_convergence.dat\" index %d using 1:2 with points pt 7 ps 0.6 lc rgb \"%s\" "
             "title ",
-            s ? ", \\\n       " : "", s + 1, rc_plot_colors[(s == 1 ? 2 : s) % 8]);
+            first ? "" : ", \\\n       ", idx[s], rc_plot_colors[(s == 1 ? 2 : s) % 8]);
     rc_gp_str(g, ttl);
+    first = false;
+  }
+  if (bad_idx >= 0) {
+    fprintf(g,
+            "%s\"tune_convergence.dat\" index %d using 1:2 with points pt 2 ps 0.7 lc rgb "
+            "\"#9e9e9e\" title \"infeasible (a constraint broken)\"",
+            first ? "" : ", \\\n       ", bad_idx);
+    first = false;
   }
   fprintf(g,
           "%s\"tune_convergence.dat\" index 0 using 1:3 with steps lw 2.5 lc rgb \"#111111\" "
-          "title \"best so far\", \\\n"
+          "title \"best feasible so far\", \\\n"
           "       \"\" index 0 using 1:4 axes x1y2 with lines lw 1.2 lc rgb \"#d62728\" "
           "title \"block-out rate (right axis)\"\n",
-          t->n_stages ? ", \\\n       " : "");
+          first ? "" : ", \\\n       ");
   st = rc_plot_finish(&p, c->gnuplot, c->diag);
   if (st == RC_OK) rc_rep_add_plot(c, "tune_convergence");
   return st;
@@ -896,8 +949,9 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
 
   fputs("<div class=\"figs\">\n", f);
   rc_rep_figure(f, c, "tune_convergence",
-                "Convergence: the objective of every evaluation (points), the best so far "
-                "(black steps) and the block-out rate of each evaluation (red, right axis).",
+                "Convergence: the objective of every evaluation (points; grey crosses: "
+                "infeasible, a constraint broken), the best feasible so far (black steps) and "
+                "the block-out rate of each evaluation (red, right axis).",
                 false);
   rc_rep_figure(f, c, "tune_before_after",
                 "Before and after: t_engage and block-out rate with the start and the tuned "

@@ -7,8 +7,19 @@
  * evaluations of a few samples. */
 #include "params/rc_params.h"
 #include "util/rc_cli_fixture.h"
+#include "util/rc_tmpdir.h"
 
 #define DOWNSHIFT RC_SOURCE_DIR "/params/scenarios/downshift_3_2_supervisor.yaml"
+
+/* teardown that also removes what the listed files leave (a report directory) */
+static int fx_teardown_tree(void **state) {
+  rc_fx *fx = *state;
+  char dir[sizeof fx->dir];
+  snprintf(dir, sizeof dir, "%s", fx->dir);
+  int r = fx_teardown(state);
+  rc_rm_tree(dir);
+  return r;
+}
 
 /* a small tuning file: 8 samples, a few evaluations; extra goes into tune: */
 static const char *tune_file(rc_fx *fx, const char *name, const char *extra) {
@@ -191,7 +202,7 @@ static void test_small_run(void **state) {
   for (const char *p = h; *p; p++) lines += *p == '\n';
   assert_int_equal(lines, (int)evals + 1);
   static const char head[] =
-      "eval,stage,objective,mean_t_engage,p95_t_engage,blockout_rate,"
+      "eval,stage,objective,mean_t_engage,p95_t_engage,blockout_rate,violation,"
       "controller.presync.Kp,controller.sync.I_sync0,controller.index.Ki\n"
       "1,start,";
   assert_int_equal(strncmp(h, head, strlen(head)), 0);
@@ -261,6 +272,82 @@ static void test_constraint(void **state) {
   c = RUN(fx, "tune", file, "--out", fx_path(fx, "c2.yaml"), "--algorithm", "BOBYQA");
   want_exit(c, 2);
   want_has(c->err, "BOBYQA does not take the inequality constraint");
+}
+
+/* the history's feasibility (issue 18 item 2): the violation column in the CSV
+ * and the database, the tuned gains the best feasible evaluation, and the
+ * report's convergence plot titled by it with the infeasible ones apart */
+static void test_history_feasibility(void **state) {
+  rc_fx *fx = *state;
+  const char *file = tune_file(fx, "h.yaml",
+                               "  population: 5\n"
+                               "  constraints:\n    v_ring: {p99: 0.3 m/s}\n");
+  const char *out = fx_path(fx, "h_tuned.yaml"), *hist = fx_path(fx, "h_tuned_history.csv");
+  const char *db = fx_path(fx, "h.db");
+  fx_path(fx, "h_tuned.dcm");
+  fx_path(fx, "h.db-wal");
+  fx_path(fx, "h.db-shm");
+  rc_cmd *c = RUN(fx, "tune", file, "--out", out, "--db", db, "--maxeval", "12", "--json",
+                  "--quiet");
+  want_exit(c, 0);
+  const rc_jvalue *j = fx_json(fx, c->out);
+  int best = (int)jnum(j, "best_eval");
+  char *csv = read_text(hist);
+  assert_non_null(csv);
+  want_has(csv, "eval,stage,objective,mean_t_engage,p95_t_engage,blockout_rate,violation,"
+                "controller.presync.Kp,");
+  /* every row: its violation; the best feasible one is the tuned gains' */
+  int rows = 0, bad = 0, best_feasible = -1, best_any = -1;
+  double fmin = INFINITY, amin = INFINITY;
+  for (char *line = strchr(csv, '\n') + 1; *line; line = strchr(line, '\n') + 1) {
+    int eval;
+    char stage[32];
+    double obj, mean, p95, rate, viol;
+    assert_int_equal(sscanf(line, "%d,%31[^,],%lf,%lf,%lf,%lf,%lf,", &eval, stage, &obj, &mean,
+                            &p95, &rate, &viol), 7);
+    rows++;
+    bad += viol > 0;
+    if (viol <= 0 && obj < fmin) fmin = obj, best_feasible = eval;
+    if (obj < amin) amin = obj, best_any = eval;
+  }
+  assert_int_equal(rows, 12);
+  assert_true(bad > 0 && bad < rows);
+  assert_int_equal(best, best_feasible);
+  /* an infeasible evaluation beats it (what the plot's title named as "best" before) */
+  assert_true(best_any != best_feasible && amin < fmin);
+  /* the database holds the same column */
+  c = RUN(fx, "export", db, "--csv", "--table", "tune_history");
+  want_exit(c, 0);
+  assert_string_equal(c->out, csv);
+  /* the report: best feasible in the title, the infeasible ones drawn apart */
+  const char *dir = fx_path(fx, "h_report");
+  c = RUN(fx, "report", db, "--out", dir);
+  want_exit(c, 0);
+  char gp[PATH_MAX + 32], want[96];
+  snprintf(gp, sizeof gp, "%s/tune_convergence.gp", dir);
+  char *text = read_text(gp);
+  assert_non_null(text);
+  snprintf(want, sizeof want, "best feasible %.4g ms at evaluation %d of 12; %d infeasible",
+           fmin * 1e3, best, bad);
+  want_has(text, want);
+  want_has(text, "title \"infeasible (a constraint broken)\"");
+  want_has(text, "title \"best feasible so far\"");
+  free(text);
+  free(csv);
+  /* without constraints the column is empty */
+  const char *plain = tune_file(fx, "hp.yaml", "");
+  out = fx_path(fx, "hp_tuned.yaml");
+  hist = fx_path(fx, "hp_tuned_history.csv");
+  fx_path(fx, "hp_tuned.dcm");
+  want_exit(RUN(fx, "tune", plain, "--out", out, "--quiet"), 0);
+  csv = read_text(hist);
+  assert_non_null(csv);
+  char *row = strchr(csv, '\n') + 1;
+  int commas = 0;
+  char *p = row;
+  while (commas < 6 && *p) commas += *p++ == ',';
+  assert_int_equal(*p, ','); /* the 7th field (violation) is empty */
+  free(csv);
 }
 
 
@@ -545,6 +632,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_small_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_constraint, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_constraints, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_history_feasibility, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_points, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_front, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown),

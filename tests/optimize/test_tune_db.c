@@ -97,7 +97,8 @@ static void test_db_new(void **state) {
                       "state TEXT, samples_in_state INTEGER, at_bound TEXT");
   assert_string_equal(rc_sql_columns(s, "tune_history", buf, sizeof buf),
                       "eval INTEGER PK, stage TEXT, objective REAL, mean_t_engage REAL, "
-                      "p95_t_engage REAL, blockout_rate REAL, controller.presync.Kp REAL, "
+                      "p95_t_engage REAL, blockout_rate REAL, violation REAL, "
+                      "controller.presync.Kp REAL, "
                       "controller.index.Ki REAL, controller.sync.t_ramp REAL, "
                       "controller.presync.dx1 REAL");
   assert_string_equal(rc_sql_columns(s, "tune_validation", buf, sizeof buf),

@@ -289,11 +289,11 @@ static void test_csv(void **state) {
   assert_int_equal(rc_tune_csv_close(c, &pb->diag), RC_OK);
   char *text = read_text(path);
   want_same(text,
-            "eval,stage,objective,mean_t_engage,p95_t_engage,blockout_rate,"
+            "eval,stage,objective,mean_t_engage,p95_t_engage,blockout_rate,violation,"
             "controller.presync.Kp,controller.index.Ki,controller.sync.t_ramp,"
             "controller.presync.dx1\n"
-            "1,start,0.25,0.20000000000000001,,0,0.10000000000000001,2,3,4\n"
-            "2,CRS2_LM,0.25,0.20000000000000001,,0,0.10000000000000001,2,3,4\n",
+            "1,start,0.25,0.20000000000000001,,0,,0.10000000000000001,2,3,4\n"
+            "2,CRS2_LM,0.25,0.20000000000000001,,0,,0.10000000000000001,2,3,4\n",
             "history CSV");
   free(text);
   assert_int_equal(rc_tune_csv_open(path, &pb->spec, false, &c, &pb->diag), RC_ERR_IO);
