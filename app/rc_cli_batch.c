@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "app/rc_cli.h"
+#include "params/rc_check.h"
 #include "batch/rc_batch.h"
 #include "batch/rc_mpi.h"
 #include "batch/rc_summary.h"
@@ -205,8 +206,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   if (!set || !spread || !sum) goto cleanup;
 
   /* parameters and spreads, every error with file:line:key */
-  rc_status st = rc_params_load(c.file, c.sets, c.n_sets, set, &diag);
-  if (st == RC_OK) st = rc_spread_load(c.file, c.sets, c.n_sets, set, spread, &diag);
+  rc_status st = rc_file_load_run(c.file, c.sets, c.n_sets, set, spread, &diag);
   if (st != RC_OK && rc_mpi_size() > 1) {
     code = rc_batch_early_fail(st, &diag);
     goto cleanup;

@@ -5,6 +5,7 @@
 #include "app/rc_cli.h"
 #include "params/rc_check.h"
 #include "params/rc_tune_spec.h"
+#include "optimize/rc_tune_run.h"
 
 static const char rc_params_usage[] =
     "usage: railcal params check FILE [--set key.path=value]...\n"
@@ -26,6 +27,23 @@ static const char rc_params_usage[] =
     "  -h, --help            this text\n"
     "\n"
     "exit codes: 0 valid, 2 bad input, 1 internal failure.\n";
+
+/* the checks of `railcal tune FILE` without options, up to its first evaluation:
+ * the files, the section resolved, every operating point, the synchronization
+ * check, the optimizer's configuration and the section's front: */
+static rc_status rc_check_tune(const char *file, rc_diag *diag) {
+  rc_tune_job *job = NULL;
+  rc_status st = rc_tune_job_load(&job, file, diag);
+  if (st == RC_OK) st = rc_tune_job_prepare(job, diag);
+  if (st == RC_OK && job->spec->front[0]) {
+    char src[700];
+    int con;
+    snprintf(src, sizeof src, "%s: tune.front", job->spec->where[RC_TK_FRONT]);
+    st = rc_tune_front_constraint(job, job->spec->front, src, &con, diag);
+  }
+  rc_tune_job_free(job);
+  return st;
+}
 
 int rc_cmd_params(int argc, char **argv) {
   if (argc < 2) return rc_cli_usage_error("params", "expected check, dump or keys");
@@ -69,6 +87,9 @@ int rc_cmd_params(int argc, char **argv) {
     rc_file_check *fc = malloc(sizeof *fc);
     rc_diag diag = {{0}};
     rc_status st = fc ? rc_params_check_file(c.file, c.sets, c.n_sets, fc, &diag) : RC_ERR_NOMEM;
+    /* a tune: section: exactly what tune runs before its first evaluation (tune
+     * takes no --set, so with overrides the section is checked as read above) */
+    if (st == RC_OK && fc->has_tune && c.n_sets == 0) st = rc_check_tune(c.file, &diag);
     free(fc);
     if (st != RC_OK) fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
     if (st == RC_OK) printf("ok: %s is a valid parameter set\n", c.file);

@@ -210,6 +210,8 @@ typedef struct rc_tune_opts {
 /* the front of this run, for the printers (NULL: none) */
 static const rc_tune_front_point *rc_front_pts;
 static int rc_front_k, rc_front_con;
+/* the front's constraint does not bind at its first calibration: the warning */
+static char rc_front_warning[640];
 
 static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
   memset(o, 0, sizeof *o);
@@ -509,7 +511,12 @@ static void rc_print_json(const rc_tune_job *job, const rc_tune_outcome *r) {
     rc_json_number(out, r->sum.val_before.objective);
     fputs(", \"val_value\": ", out);
     rc_json_number(out, r->sum.val_before.con_value[rc_front_con]);
-    fputs("}, \"points\": [", out);
+    fprintf(out, "}, \"binds\": %s, \"warning\": ", rc_front_warning[0] ? "false" : "true");
+    if (rc_front_warning[0])
+      rc_json_string(out, rc_front_warning);
+    else
+      fputs("null", out);
+    fputs(", \"points\": [", out);
     for (int i = 0; i < rc_front_k; i++) {
       const rc_tune_front_point *p = &rc_front_pts[i];
       fputs(i ? ", {\"bound\": " : "{\"bound\": ", out);
@@ -668,6 +675,7 @@ static void rc_print_text(const rc_tune_job *job, const rc_tune_outcome *r) {
     const rc_tune_constraint *c = &spec->con[rc_front_con];
     printf("\n  trade-off front: objective against %s %s [%s]\n", rc_tune_metric_names[c->metric],
            rc_tune_cstat_names[c->stat], rc_tune_metric_units[c->metric]);
+    if (rc_front_warning[0]) printf("  WARNING: %s\n", rc_front_warning);
     printf("  %-6s %12s %14s %12s %14s %12s  %s\n", "point", "bound", "objective", "value",
            "val objective", "val value", "overlay");
     printf("  %-6s %12s %14.6g %12.6g %14.6g %12.6g  %s\n", "start", "-",
@@ -767,36 +775,10 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
   if (!o.have_front_size) {
     o.front_size = job->spec->front_size;
   }
-  if (o.front) {
-    char list[1024] = "";
-    for (int k = 0; k < job->spec->n_con; k++) {
-      const rc_tune_constraint *c = &job->spec->con[k];
-      char name[96];
-      snprintf(name, sizeof name, "%s:%s", rc_tune_metric_names[c->metric],
-               rc_tune_cstat_names[c->stat]);
-      if (!strcmp(name, o.front) && front_con < 0) front_con = k;
-      snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "", name);
-    }
-    if (front_con < 0) {
-      if (talk)
-        fprintf(stderr,
-                "railcal tune: %s %s: not a constraint of %s's tune: section (%s); expected "
-                "%s%s\n",
-                front_src, o.front, o.file, job->spec->section_where,
-                list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
-                                      "{E_f: {mean: 90 J}}",
-                list);
-      code = 2;
-      goto cleanup;
-    }
-    if (job->spec->con[front_con].bound == 0) {
-      if (talk)
-        fprintf(stderr, "railcal tune: %s %s: the bound is 0 (%s:%d), it cannot be tightened; "
-                "expected a constraint with a bound above its best value\n",
-                front_src, o.front, job->spec->con[front_con].file, job->spec->con[front_con].line);
-      code = 2;
-      goto cleanup;
-    }
+  if (o.front && rc_tune_front_constraint(job, o.front, front_src, &front_con, &diag) != RC_OK) {
+    if (talk) fprintf(stderr, "railcal tune: %s\n", diag.msg);
+    code = 2;
+    goto cleanup;
   }
 
   /* the outputs: refused before any work when they exist */
@@ -848,6 +830,20 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
   }
   static rc_tune_front_point front[RC_TUNE_FRONT_MAX];
   if (o.front && !r.stopped) {
+    /* a constraint that does not bind at the first calibration gives a flat front */
+    double next = NAN;
+    if (!rc_tune_front_binds(job->spec, &r, front_con, (int)o.front_size, &next)) {
+      const rc_tune_constraint *c = &job->spec->con[front_con];
+      snprintf(rc_front_warning, sizeof rc_front_warning,
+               "%s %s: the constraint does not bind: the tuned gains give %.6g %s, below its "
+               "bound %.6g %s and below the next bound of the front %.6g %s, so the front is "
+               "flat until the bound passes the value; expected a constraint that binds (its "
+               "margin near 0 in the constraint table)",
+               front_src, o.front, r.sum.in_after.con_value[front_con],
+               rc_tune_metric_units[c->metric], c->bound, rc_tune_metric_units[c->metric], next,
+               rc_tune_metric_units[c->metric]);
+      if (talk) fprintf(stderr, "railcal tune: warning: %s\n", rc_front_warning);
+    }
     st = rc_tune_job_front(job, &r, front_con, (int)o.front_size, front, &diag);
     if (st != RC_OK) {
       if (talk) fprintf(stderr, "railcal tune: %sthe front: %s\n", rc_rank0_text(), diag.msg);

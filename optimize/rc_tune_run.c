@@ -9,6 +9,7 @@
 #include "batch/rc_batch.h"
 #include "batch/rc_mpi.h"
 #include "optimize/rc_tune_db.h"
+#include "params/rc_check.h"
 #include "params/rc_tune_table.h"
 #include "results/rc_store.h"
 
@@ -86,8 +87,7 @@ rc_status rc_tune_job_load(rc_tune_job **out, const char *file, rc_diag *diag) {
   j->file = file;
   j->threads = 1;
   /* the parameters, the spreads and the tune: section, every error file:line:key */
-  rc_status st = rc_params_load(file, NULL, 0, j->set, diag);
-  if (st == RC_OK) st = rc_spread_load(file, NULL, 0, j->set, j->spread, diag);
+  rc_status st = rc_file_load_run(file, NULL, 0, j->set, j->spread, diag);
   if (st == RC_OK) st = rc_tune_spec_read(file, j->spec, diag);
   *out = j;
   return st;
@@ -129,7 +129,6 @@ rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
   rc_status st = rc_tune_spec_resolve(j->spec, j->set, j->spread, diag);
   /* the operating points: parameters and spreads of each, the same mode and tunables */
   for (int k = 0; st == RC_OK && k < j->spec->n_pts; k++) {
-    const rc_tune_point *p = &j->spec->pts[k];
     j->pt_set[k] = malloc(sizeof *j->pt_set[k]);
     j->pt_spread[k] = malloc(sizeof *j->pt_spread[k]);
     j->n_pts = k + 1;
@@ -137,32 +136,46 @@ rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
       snprintf(diag->msg, sizeof diag->msg, "out of memory");
       return RC_ERR_NOMEM;
     }
-    st = rc_params_load(p->path, NULL, 0, j->pt_set[k], diag);
-    if (st == RC_OK) st = rc_spread_load(p->path, NULL, 0, j->pt_set[k], j->pt_spread[k], diag);
-    if (st == RC_OK) st = rc_tune_spec_check_point(j->spec, k, j->set, j->pt_set[k], diag);
-    if (st != RC_OK && !strstr(diag->msg, p->path)) {
-      char msg[sizeof diag->msg];
-      snprintf(msg, sizeof msg, "%s", diag->msg);
-      int w = snprintf(diag->msg, sizeof diag->msg, "%s:%d: tune.points.%s.file: %.700s", p->file,
-                       p->line, p->name, msg);
-      (void)w;
-    }
-    /* a tunable also spread at a point would not be the shared calibration */
-    for (int i = 0; st == RC_OK && i < j->spec->n; i++)
-      for (int s = 0; st == RC_OK && s < j->pt_spread[k]->n; s++)
-        if (j->pt_spread[k]->s[s].id == j->spec->t[i].id) {
-          int w = snprintf(diag->msg, sizeof diag->msg,
-                   "%s:%d: tune.points.%s.file: %s spreads the tunable %s (%s:%d); expected a "
-                   "key that is either tuned or spread",
-                   p->file, p->line, p->name, p->path, rc_param_infos[j->spec->t[i].id].path,
-                   j->pt_spread[k]->s[s].file, j->pt_spread[k]->s[s].line);
-          (void)w;
-          st = RC_ERR_VALUE;
-        }
+    st = rc_tune_point_load(j->spec, k, j->set, j->pt_set[k], j->pt_spread[k], diag);
   }
   if (st == RC_OK) st = rc_tune_job_check_sync(j, diag);
   if (st == RC_OK) st = rc_tune_optimizer_new(j->spec, &j->opt, diag);
   return st;
+}
+
+rc_status rc_tune_front_constraint(const rc_tune_job *j, const char *front, const char *src,
+                                   int *con, rc_diag *diag) {
+  const rc_tune_spec *spec = j->spec;
+  char list[1024] = "";
+  *con = -1;
+  for (int k = 0; k < spec->n_con; k++) {
+    const rc_tune_constraint *c = &spec->con[k];
+    char name[96];
+    snprintf(name, sizeof name, "%s:%s", rc_tune_metric_names[c->metric],
+             rc_tune_cstat_names[c->stat]);
+    if (!strcmp(name, front) && *con < 0) *con = k;
+    snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "", name);
+  }
+  int w = 0;
+  if (*con < 0) {
+    w = snprintf(diag->msg, sizeof diag->msg,
+                 "%s %s: not a constraint of %s's tune: section (%s); expected %s%s", src, front,
+                 j->file, spec->section_where,
+                 list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
+                                       "{E_f: {mean: 90 J}}",
+                 list);
+    (void)w;
+    return RC_ERR_VALUE;
+  }
+  if (spec->con[*con].bound == 0) {
+    w = snprintf(diag->msg, sizeof diag->msg,
+                 "%s %s: the bound is 0 (%s:%d), it cannot be tightened; expected a constraint "
+                 "with a bound above its best value",
+                 src, front, spec->con[*con].file, spec->con[*con].line);
+    (void)w;
+    return RC_ERR_VALUE;
+  }
+  return RC_OK;
 }
 
 /* one parameter set and its spreads, as text */
@@ -465,6 +478,22 @@ static void rc_front_path(const char *path, int i, char *buf, size_t size) {
   snprintf(buf, size, "%.*s_front%d%s", (int)(dot - path), path, i, dot);
 }
 
+/* where the front's bounds end: the start's value when below the bound, else half of it */
+static double rc_front_end(const rc_tune_spec *spec, const rc_tune_outcome *first, int con) {
+  const double b1 = spec->con[con].bound;
+  double s0 = first->sum.in_before.con_value[con];
+  return isfinite(s0) && s0 < b1 ? s0 : 0.5 * b1;
+}
+
+bool rc_tune_front_binds(const rc_tune_spec *spec, const rc_tune_outcome *first, int con, int k,
+                         double *next_bound) {
+  const double b1 = spec->con[con].bound;
+  *next_bound = b1 + (rc_front_end(spec, first, con) - b1) / (double)k;
+  double v = first->sum.in_after.con_value[con];
+  /* a value that no sample defines counts as broken: it binds */
+  return !isfinite(v) || v >= *next_bound;
+}
+
 rc_status rc_tune_job_front(rc_tune_job *j, const rc_tune_outcome *first, int con, int k,
                             rc_tune_front_point *pts, rc_diag *diag) {
   struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
@@ -475,9 +504,8 @@ rc_status rc_tune_job_front(rc_tune_job *j, const rc_tune_outcome *first, int co
   }
   *spec = *j->spec;
   const double b1 = spec->con[con].bound;
-  double s0 = first->sum.in_before.con_value[con];
-  /* k bounds from b1 toward the start's value s0, the last one step above it */
-  double end = isfinite(s0) && s0 < b1 ? s0 : 0.5 * b1;
+  /* k bounds from b1 toward the start's value, the last one step above it */
+  double end = rc_front_end(spec, first, con);
   rc_status st = RC_OK;
   for (int i = 0; i < k && st == RC_OK; i++) {
     rc_tune_front_point *p = &pts[i];

@@ -122,6 +122,22 @@ typedef struct rc_tune_front_point {
 rc_status rc_tune_job_front(rc_tune_job *job, const rc_tune_outcome *first, int con, int k,
                             rc_tune_front_point *pts, rc_diag *diag);
 
+/* the constraint of a trade-off front (front "METRIC:STAT", given by src:
+ * "--front" or "FILE:LINE: tune.front") after rc_tune_job_prepare: one of the
+ * section's constraints (its index into *con) with a bound other than 0, else
+ * RC_ERR_VALUE naming src and the constraints there are */
+rc_status rc_tune_front_constraint(const rc_tune_job *job, const char *front, const char *src,
+                                   int *con, rc_diag *diag);
+
+/* whether the front's constraint con binds at its first calibration (first,
+ * the run at the bound as given): the tuned gains' value on the sample set
+ * reaches the front's second bound (into *next_bound), so that tightening the
+ * bound one step moves the calibration. When it does not, the constraint is
+ * inactive and the first points of the front are the same calibration (a flat
+ * front): the command says so. */
+bool rc_tune_front_binds(const rc_tune_spec *spec, const rc_tune_outcome *first, int con, int k,
+                         double *next_bound);
+
 /* the fingerprint of a prepared job (16 hex digits into out, size >= 17): the
  * effective parameters and spreads of the file and of every operating point,
  * every option of the tune: section, the tunables, constraints and weights. The

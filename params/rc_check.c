@@ -32,13 +32,60 @@ static rc_status rc_has_tune(const char *path, bool *has, rc_diag *diag) {
   return st;
 }
 
+rc_status rc_file_load_run(const char *path, const char *const *overrides, int n_overrides,
+                           rc_param_set *set, rc_spread_set *spread, rc_diag *diag) {
+  rc_status st = rc_params_load(path, overrides, n_overrides, set, diag);
+  if (st == RC_OK) st = rc_spread_load(path, overrides, n_overrides, set, spread, diag);
+  return st;
+}
+
+/* diag's message with the point named after it: "<msg> (operating point NAME, named at
+ * FILE:LINE: tune.points.NAME.file)"; a message that names no file of the point's
+ * (a read error) gets the including file's location in front */
+static void rc_point_blame(const rc_tune_point *p, rc_diag *diag) {
+  char msg[sizeof diag->msg];
+  snprintf(msg, sizeof msg, "%s", diag->msg);
+  int w;
+  if (strstr(msg, p->path) || strstr(msg, "operating point"))
+    w = snprintf(diag->msg, sizeof diag->msg, "%.900s (operating point %s, named at %s:%d: "
+                 "tune.points.%s.file)", msg, p->name, p->file, p->line, p->name);
+  else
+    w = snprintf(diag->msg, sizeof diag->msg, "%s:%d: tune.points.%s.file: %s: %.700s", p->file,
+                 p->line, p->name, p->path, msg);
+  (void)w;
+}
+
+rc_status rc_tune_point_load(const rc_tune_spec *spec, int k, const rc_param_set *set,
+                             rc_param_set *pset, rc_spread_set *pspread, rc_diag *diag) {
+  const rc_tune_point *p = &spec->pts[k];
+  rc_status st = rc_file_load_run(p->path, NULL, 0, pset, pspread, diag);
+  if (st != RC_OK) {
+    rc_point_blame(p, diag);
+    return st;
+  }
+  if (st == RC_OK) st = rc_tune_spec_check_point(spec, k, set, pset, diag);
+  if (st != RC_OK) return st;
+  /* a tunable also spread at a point would not be the shared calibration */
+  for (int i = 0; i < spec->n; i++)
+    for (int s = 0; s < pspread->n; s++)
+      if (pspread->s[s].id == spec->t[i].id) {
+        int w = snprintf(diag->msg, sizeof diag->msg,
+                         "%s:%d: tune.points.%s.file: %s spreads the tunable %s (%s:%d); "
+                         "expected a key that is either tuned or spread",
+                         p->file, p->line, p->name, p->path, rc_param_infos[spec->t[i].id].path,
+                         pspread->s[s].file, pspread->s[s].line);
+        (void)w;
+        return RC_ERR_VALUE;
+      }
+  return RC_OK;
+}
+
 rc_status rc_params_check_file(const char *path, const char *const *overrides, int n_overrides,
                                rc_file_check *out, rc_diag *diag) {
   memset(out, 0, sizeof *out);
   diag->msg[0] = '\0';
-  rc_status st = rc_params_load(path, overrides, n_overrides, &out->set, diag);
+  rc_status st = rc_file_load_run(path, overrides, n_overrides, &out->set, &out->spread, diag);
   if (st == RC_OK) st = rc_model_build(&out->set.p, &out->model, diag);
-  if (st == RC_OK) st = rc_spread_load(path, overrides, n_overrides, &out->set, &out->spread, diag);
   if (st == RC_OK) st = rc_check_sampling(&out->set, diag);
   if (st == RC_OK) st = rc_has_tune(path, &out->has_tune, diag);
   if (st == RC_OK && out->has_tune) st = rc_tune_spec_read(path, &out->tune, diag);

@@ -23,6 +23,21 @@ typedef struct rc_file_check {
   rc_tune_spec tune;   /* then: read and resolved (rc_tune_spec_read, _resolve) */
 } rc_file_check;
 
+/* the parameters and the spreads of the file at path with the overrides, as
+ * sim, batch and tune read them (rc_params_load, then rc_spread_load): the one
+ * load that batch, tune and `params check` share; errors name file, line, key */
+rc_status rc_file_load_run(const char *path, const char *const *overrides, int n_overrides,
+                           rc_param_set *set, rc_spread_set *spread, rc_diag *diag);
+
+/* operating point k of a resolved spec (spec->pts[k]) of the tuned file's set:
+ * its parameters and spreads (rc_file_load_run), the same controller.mode, its
+ * own tune: section (if any) valid and with the same tunables and bounds, and
+ * none of the tunables spread. An error in the point's files names their
+ * file:line:key (with the point and where it is named); one about the point as
+ * a whole names the including file's line, tune.points.NAME.file. */
+rc_status rc_tune_point_load(const rc_tune_spec *spec, int k, const rc_param_set *set,
+                             rc_param_set *pset, rc_spread_set *pspread, rc_diag *diag);
+
 /* load the file at path with the "key.path=value" (and "spread.key=dist")
  * overrides and check everything any command reads from it: the parameters
  * (rc_params_load: ranges, geometry, gears, steps), the model, the spread:

@@ -6,7 +6,10 @@
  * - integers (maxeval, samples, seeds, population) are plain whole numbers; the
  *   seeds go up to 2^53 - 1 (exact in the double a YAML number is read into);
  * - `none` is accepted for max_blockout_rate (no constraint) and for a tunable
- *   (removed), so that an outer file can undo what its base gave;
+ *   (removed), so that an outer file can undo what its base gave; the same for
+ *   every list-like key (constraints, constraints.METRIC, points, points.NAME,
+ *   tunables): `none` removes every entry below it that the base files gave,
+ *   and an entry below it in the same file is refused (rc_none_removes);
  * - the default validation set is max(2000, samples) samples of plan mc with
  *   seed + 1; the default optimizer seed is the sample seed. */
 #include "params/rc_tune_spec.h"
@@ -16,6 +19,7 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "params/rc_params_internal.h"
 #include "params/rc_units.h"
@@ -540,17 +544,19 @@ static rc_status rc_take_point(const rc_section *sec, const rc_section_entry *e,
   char where[600], name[64];
   rc_entry_where(sec, e, where, sizeof where);
   if (!strcmp(e->key, "points")) {
-    if (!strcmp(e->text, "{}")) return RC_OK;
+    if (!strcmp(e->text, "{}") || rc_is_none(e->text)) return RC_OK; /* none: rc_none_removes */
     return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
                         "\"%s\" is not a mapping; expected points: {NAME: {file: FILE, weight: "
-                        "W}, ...}",
+                        "W}, ...} or none",
                         e->text);
   }
   const char *rest = e->key + strlen("points.");
   const char *dot = strchr(rest, '.');
+  if (!dot && rc_is_none(e->text)) return RC_OK; /* points.NAME: none (rc_none_removes) */
   if (!dot)
     return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
-                        "\"%s\" is not a point; expected {file: FILE, weight: W}", e->text);
+                        "\"%s\" is not a point; expected {file: FILE, weight: W} or none",
+                        e->text);
   size_t nl = (size_t)(dot - rest);
   if (nl >= sizeof name)
     return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "point name too long");
@@ -579,6 +585,10 @@ static rc_status rc_take_point(const rc_section *sec, const rc_section_entry *e,
       snprintf(path, sizeof path, "%s", e->text);
     else
       snprintf(path, sizeof path, "%.*s/%s", (int)(slash - from), from, e->text);
+    struct stat sb;
+    if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode))
+      return rc_tune_fail(d, where, e->key, RC_ERR_IO, "%s is %s; expected a parameter file",
+                          path, S_ISDIR(sb.st_mode) ? "a directory" : "not a regular file");
     FILE *probe = fopen(path, "rb");
     if (!probe)
       return rc_tune_fail(d, where, e->key, RC_ERR_IO, "cannot read %s; expected a parameter file",
@@ -590,7 +600,10 @@ static rc_status rc_take_point(const rc_section *sec, const rc_section_entry *e,
   while (k < s->n_pts && strcmp(s->pts[k].name, name)) k++;
   if (k == s->n_pts) {
     if (s->n_pts == RC_TUNE_PTS_MAX)
-      return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "more than %d points", RC_TUNE_PTS_MAX);
+      return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
+                          "more than %d points; expected at most %d operating points in one "
+                          "tune (split the operating range into several tunes)",
+                          RC_TUNE_PTS_MAX, RC_TUNE_PTS_MAX);
     rc_tune_point *p = &s->pts[s->n_pts++];
     memset(p, 0, sizeof *p);
     snprintf(p->name, sizeof p->name, "%s", name);
@@ -616,21 +629,50 @@ rc_status rc_tune_spec_check_point(const rc_tune_spec *spec, int k, const rc_par
                         "%s has controller.mode: %s, the tuned file %s; expected one controller "
                         "mode for one calibration",
                         p->path, rc_mode_names[pset->p.mode], rc_mode_names[set->p.mode]);
-  /* its own tune: section, if any, must tune the same keys within the same bounds */
+  /* its own tune: section, if any, must be valid and tune the same keys within
+   * the same bounds; what is wrong in it is blamed on its own line */
   rc_tune_spec *other = malloc(sizeof *other);
   if (!other) return RC_ERR_NOMEM;
-  rc_diag od;
-  rc_status st = RC_OK;
-  if (rc_tune_spec_read(p->path, other, &od) == RC_OK) {
-    bool same = other->n == spec->n;
-    for (int i = 0; same && i < spec->n; i++)
-      same = other->t[i].id == spec->t[i].id && other->t[i].lower == spec->t[i].lower &&
-             other->t[i].upper == spec->t[i].upper;
-    if (!same)
-      st = rc_tune_fail(diag, where, key, RC_ERR_VALUE,
-                        "%s tunes other keys or bounds (%s); expected the tuned file's tunables "
-                        "(one shared calibration) or no tune: section",
-                        p->path, other->section_where);
+  rc_diag od = {{0}};
+  rc_status st = rc_tune_spec_read(p->path, other, &od);
+  if (st == RC_ERR_MISSING && other->section_where[0] == '\0') {
+    st = RC_OK; /* no tune: section: nothing to compare */
+  } else if (st != RC_OK) {
+    int w = snprintf(diag->msg, sizeof diag->msg, "%s (operating point %s, named at %s)", od.msg,
+                     p->name, where);
+    (void)w;
+  } else {
+    int i = 0;
+    while (i < spec->n && i < other->n && other->t[i].id == spec->t[i].id &&
+           other->t[i].lower == spec->t[i].lower && other->t[i].upper == spec->t[i].upper)
+      i++;
+    if (i < spec->n || i < other->n) {
+      char at[600], okey[200];
+      const rc_tunable *t = i < other->n ? &other->t[i] : NULL;
+      if (t) {
+        snprintf(at, sizeof at, "%s:%d", t->file, t->line);
+        snprintf(okey, sizeof okey, "tunables.%s", rc_param_infos[t->id].path);
+      } else {
+        snprintf(at, sizeof at, "%s", other->section_where);
+        snprintf(okey, sizeof okey, "tunables");
+      }
+      const rc_tunable *u = i < spec->n ? &spec->t[i] : NULL;
+      char want[300] = "no more tunables";
+      if (u)
+        snprintf(want, sizeof want, "%s in [%.15g, %.15g] as %s:%d", rc_param_infos[u->id].path,
+                 u->lower, u->upper, u->file, u->line);
+      if (t)
+        st = rc_tune_fail(diag, at, okey, RC_ERR_VALUE,
+                          "[%.15g, %.15g] in operating point %s (named at %s), another tunable "
+                          "or bound than the tuned file's; expected %s (one shared "
+                          "calibration) or no tune: section",
+                          t->lower, t->upper, p->name, where, want);
+      else
+        st = rc_tune_fail(diag, at, okey, RC_ERR_VALUE,
+                          "operating point %s (named at %s) tunes fewer keys than the tuned "
+                          "file; expected %s (one shared calibration) or no tune: section",
+                          p->name, where, want);
+    }
   }
   free(other);
   return st;
@@ -693,6 +735,21 @@ static rc_status rc_read_con_bound(rc_diag *d, const char *where, const char *ke
   return RC_OK;
 }
 
+/* true for a metric that is never negative (SPEC 6): the times, the peak |F|,
+ * |dw| and friction power, the friction work and the torque ratios; a bound
+ * below 0 on one can never hold. The speeds v_ring, v_gear and w_lockin are
+ * signed. */
+static bool rc_metric_nonnegative(rc_tune_metric m) {
+  switch (m) {
+  case RC_TUNE_M_v_ring:
+  case RC_TUNE_M_v_gear:
+  case RC_TUNE_M_w_lockin:
+    return false;
+  default:
+    return true;
+  }
+}
+
 /* a constraints.METRIC.STAT entry (or constraints / constraints.METRIC as a
  * mapping); into s unless check_only */
 static rc_status rc_take_constraint(const rc_section *sec, const rc_section_entry *e,
@@ -721,6 +778,7 @@ static rc_status rc_take_constraint(const rc_section *sec, const rc_section_entr
   }
   bool bo = m == RC_TUNE_M_BLOCKOUT_RATE;
   const char *expect_stats = bo ? "rate or upper95" : "mean, p50, p90, p95, p99, max or cvar95";
+  if (!dot && rc_is_none(e->text)) return RC_OK; /* constraints.METRIC: none (rc_none_removes) */
   if (!dot)
     return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
                         "\"%s\" is not a statistic with its bound; expected {%s: BOUND} with a "
@@ -740,9 +798,14 @@ static rc_status rc_take_constraint(const rc_section *sec, const rc_section_entr
   if (bo && !(b >= 0 && b <= 1))
     return rc_tune_fail(d, where, e->key, RC_ERR_RANGE,
                         "%.15g is outside [0, 1]; expected a rate", b);
+  if (!bo && b < 0 && rc_metric_nonnegative((rc_tune_metric)m))
+    return rc_tune_fail(d, where, e->key, RC_ERR_RANGE,
+                        "%s can never hold: %s is never negative; expected a bound >= 0%s%s",
+                        e->text, metric, RC_UNIT_(rc_tune_metric_units[m]));
   if (check_only) return RC_OK;
   if (s->n_con == RC_TUNE_CON_MAX)
-    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "more than %d constraints",
+    return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
+                        "more than %d constraints; expected at most %d", RC_TUNE_CON_MAX,
                         RC_TUNE_CON_MAX);
   rc_tune_constraint *k = &s->con[s->n_con++];
   memset(k, 0, sizeof *k);
@@ -752,6 +815,46 @@ static rc_status rc_take_constraint(const rc_section *sec, const rc_section_entr
   snprintf(k->text, sizeof k->text, "%s", e->text);
   snprintf(k->file, sizeof k->file, "%s", sec->files[e->file]);
   k->line = e->line;
+  return RC_OK;
+}
+
+/* ---- `none` for a list-like key ---- */
+
+/* the keys that hold a list of entries below them: constraints, constraints.METRIC,
+ * points, points.NAME, tunables (tunables.KEY merges attribute by attribute) */
+static bool rc_list_key(const char *key) {
+  if (!strcmp(key, "constraints") || !strcmp(key, "points") || !strcmp(key, "tunables"))
+    return true;
+  const char *rest = !strncmp(key, "constraints.", 12) ? key + 12
+                     : !strncmp(key, "points.", 7)      ? key + 7
+                                                        : NULL;
+  return rest && rest[0] && !strchr(rest, '.');
+}
+
+/* `KEY: none` of a list-like key in a file removes every entry below KEY that
+ * the files it is based on (deeper in the chain) gave: removed[i] marks them,
+ * to be checked as the entries an outer file replaced are. An entry below KEY
+ * in the same file as the `none` is refused; one of an outer file stays. */
+static rc_status rc_none_removes(const rc_section *sec, bool *removed, rc_diag *d) {
+  for (int i = 0; i < sec->n; i++) {
+    const rc_section_entry *e = &sec->e[i];
+    if (e->shadowed || !rc_is_none(e->text) || !rc_list_key(e->key)) continue;
+    size_t kl = strlen(e->key);
+    for (int j = 0; j < sec->n; j++) {
+      const rc_section_entry *x = &sec->e[j];
+      if (x->shadowed || strncmp(x->key, e->key, kl) != 0 || x->key[kl] != '.') continue;
+      if (x->file > e->file) {
+        removed[j] = true;
+      } else if (x->file == e->file) {
+        char where[600];
+        rc_entry_where(sec, x, where, sizeof where);
+        return rc_tune_fail(d, where, x->key, RC_ERR_VALUE,
+                            "%s: none (line %d) and %s in the same file; expected one of them "
+                            "(none removes what the base files give)",
+                            e->key, e->line, x->key);
+      }
+    }
+  }
   return RC_OK;
 }
 
@@ -804,10 +907,20 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
     st = RC_ERR_NOMEM;
     goto cleanup;
   }
+  /* `none` of a list-like key: the base files' entries below it no longer count */
+  bool *removed = calloc((size_t)sec->n + 1, sizeof *removed);
+  if (!removed) {
+    free(scratch);
+    free(scratch_list);
+    snprintf(diag->msg, sizeof diag->msg, "%s: out of memory reading the tune section", path);
+    st = RC_ERR_NOMEM;
+    goto cleanup;
+  }
+  st = rc_none_removes(sec, removed, diag);
   for (int i = 0; st == RC_OK && i < 2 * sec->n; i++) {
     const rc_section_entry *e = &sec->e[i % sec->n];
     bool shadow_pass = i >= sec->n;
-    if (e->shadowed != shadow_pass) continue;
+    if ((e->shadowed || removed[i % sec->n]) != shadow_pass) continue;
     rc_tune_spec *dst = shadow_pass ? scratch : out;
     rc_tunable_entries *dlist = shadow_pass ? scratch_list : list;
     int *dn = shadow_pass ? &n_scratch : &n_list;
@@ -823,7 +936,7 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
     } else if (!strcmp(e->key, "constraints") || !strncmp(e->key, "constraints.", 12)) {
       st = rc_take_constraint(sec, e, dst, shadow_pass, diag);
     } else if (!strcmp(e->key, "tunables") || !strcmp(e->key, "validation")) {
-      if (strcmp(e->text, "{}") != 0)
+      if (strcmp(e->text, "{}") != 0 && !(e->key[0] == 't' && rc_is_none(e->text)))
         st = rc_tune_fail(
             diag, where, e->key, RC_ERR_VALUE, "\"%s\" is not a mapping; expected %s", e->text,
             e->key[0] == 't' ? "tunables: {controller.presync.Kp: {lower: .., upper: ..}}"
@@ -838,6 +951,7 @@ rc_status rc_tune_spec_read(const char *path, rc_tune_spec *out, rc_diag *diag) 
       st = rc_tune_fail(diag, where, e->key, RC_ERR_KEY, "unknown key; expected one of %s", all);
     }
   }
+  free(removed);
   free(scratch);
   free(scratch_list);
   for (int i = 0; st == RC_OK && i < n_list; i++) st = rc_build_tunable(sec, &list[i], out, diag);

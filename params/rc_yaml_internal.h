@@ -15,8 +15,16 @@
 
 /* longest base chain: the files of rc_param_set */
 #define RC_CHAIN_MAX 8
-/* most distinct keys of a spread: section over its whole base chain */
-#define RC_SECTION_MAX 128
+/* most keys one file's section can need: the tune: section at every limit of
+ * rc_tune_spec.h (20 options and 4 mappings; 19 tunables, each with 3
+ * attributes, its mapping or `none`; 16 constraints with their metric's
+ * mapping; 8 points of 2 keys and a mapping) is 24 + 76 + 32 + 24 = 156 */
+#define RC_SECTION_FILE_MAX 160
+/* most entries of a section over its whole base chain, the ones an outer file
+ * replaced included: every file of the longest chain with a full section, so
+ * that the limits of the section's contents (8 points, 19 tunables, 16
+ * constraints, RC_SPREAD_MAX spreads) are the ones a user meets */
+#define RC_SECTION_MAX (RC_CHAIN_MAX * RC_SECTION_FILE_MAX)
 
 /* the file names of a base chain, outermost first (rc_param_set.files) */
 typedef char (*rc_chain_files)[512];

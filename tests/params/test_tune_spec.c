@@ -669,8 +669,12 @@ static void test_point_check(void **state) {
   assert_int_equal(rc_params_load(wide, NULL, 0, ps, &f->t->diag), RC_OK);
   assert_int_equal(rc_tune_spec_check_point(&f->spec, 1, f->t->set, ps, &f->t->diag),
                    RC_ERR_VALUE);
-  assert_has(f->t->diag.msg, "tune.points.b.file: ");
-  assert_has(f->t->diag.msg, "tunes other keys or bounds");
+  /* the other bound is blamed on the point file's own line (issue 18 item 16),
+   * with where the point is named */
+  snprintf(where, sizeof where, "%s/wide.yaml:4: tune.tunables.controller.presync.Kp: [10, 300] "
+           "in operating point b (named at %s/pc.yaml:5)", f->t->dir, f->t->dir);
+  assert_starts(f->t->diag.msg, where);
+  assert_has(f->t->diag.msg, "expected controller.presync.Kp in [10, 200]");
   assert_int_equal(rc_params_load(f->t->thesis, NULL, 0, ps, &f->t->diag), RC_OK);
   assert_int_equal(rc_tune_spec_check_point(&f->spec, 2, f->t->set, ps, &f->t->diag), RC_OK);
   free(ps);
