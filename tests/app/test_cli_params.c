@@ -148,9 +148,136 @@ static void test_tune_refusals(void **state) {
   want_has(c->out, "is a valid parameter set");
 }
 
+/* `none` for every list-like key of an overlay (issue 18 item 5): constraints,
+ * constraints.METRIC, points, points.NAME and tunables drop what the base gave,
+ * seen in what tune then runs; `none` beside an entry below it in one file is
+ * refused at that entry's line */
+static void test_list_none(void **state) {
+  rc_fx *fx = *state;
+  char text[2048];
+  snprintf(text, sizeof text, "base: %s\nspread:\n  scenario.z: uniform(-pitch/2, pitch/2)\n",
+           DOWNSHIFT);
+  fx_write(fx, "lb_pt.yaml", text);
+  tune_file(fx, "lb.yaml", "",
+            "  population: 5\n"
+            "  constraints:\n    v_ring: {p99: 0.5 m/s}\n    E_f: {mean: 0.2 kJ}\n"
+            "  points:\n    a: {file: lb_pt.yaml}\n    b: {file: lb_pt.yaml, weight: 2}\n",
+            NULL);
+  static const struct {
+    const char *name, *tune;
+    const char *algorithm;
+    int n_con, n_pts;
+  } cases[] = {
+      {"o_base.yaml", "  population: 5\n", "ISRES+COBYLA", 2, 2},
+      {"o_con.yaml", "  constraints: none\n", "CRS2_LM+BOBYQA", 0, 2},
+      {"o_metric.yaml", "  constraints: {v_ring: none}\n", "ISRES+COBYLA", 1, 2},
+      {"o_pts.yaml", "  points: none\n", "ISRES+COBYLA", 2, 0},
+      {"o_pt.yaml", "  points: {a: none}\n", "ISRES+COBYLA", 2, 1},
+  };
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    snprintf(text, sizeof text, "base: lb.yaml\ntune:\n%s", cases[i].tune);
+    const char *o = fx_write(fx, cases[i].name, text);
+    char out[PATH_MAX];
+    snprintf(out, sizeof out, "%s/t%zu.yaml", fx->dir, i);
+    want_exit(RUN(fx, "params", "check", o), 0);
+    rc_cmd *c = RUN(fx, "tune", o, "--out", out, "--json", "--quiet");
+    want_exit(c, 0);
+    const rc_jvalue *j = fx_json(fx, c->out);
+    assert_string_equal(jstr(j, "algorithm"), cases[i].algorithm);
+    const rc_jvalue *con = rc_json_member(j, "constraints"), *pts = rc_json_member(j, "points");
+    assert_int_equal(con ? con->n : 0, cases[i].n_con);
+    assert_int_equal(pts ? pts->n : 0, cases[i].n_pts);
+    if (cases[i].n_pts == 1) assert_string_equal(jstr(&pts->values[0], "name"), "b");
+    if (cases[i].n_con == 1) assert_string_equal(jstr(&con->values[0], "metric"), "E_f");
+  }
+  const char *both = fx_write(fx, "o_both.yaml",
+                              "base: lb.yaml\ntune:\n  constraints: none\n"
+                              "  constraints.E_f: {mean: 90 J}\n");
+  same_refusal(fx, both, both, 4, "constraints: none (line 3) and constraints.E_f.mean in the "
+                                  "same file");
+}
+
+/* a bound that can never hold (issue 18 item 6): refused at load time at its
+ * file:line:key, by tune and params check alike, before any evaluation */
+static void test_impossible_bounds(void **state) {
+  rc_fx *fx = *state;
+  static const struct {
+    const char *con, *want;
+  } cases[] = {
+      {"    E_f: {mean: -5 J}\n", "tune.constraints.E_f.mean: -5 J can never hold: E_f is never "
+                                  "negative; expected a bound >= 0 J"},
+      {"    blocking_safety: {max: -1}\n", "tune.constraints.blocking_safety.max: -1 can never "
+                                          "hold"},
+      {"    t_override: {p99: -1 ms}\n", "tune.constraints.t_override.p99: -1 ms can never hold"},
+      {"    blockout_rate: {rate: 1.5}\n", "tune.constraints.blockout_rate.rate: 1.5 is outside "
+                                           "[0, 1]"},
+      {"    blockout_rate: {upper95: -0.1}\n", "is outside [0, 1]"},
+  };
+  for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+    char extra[256], name[32];
+    snprintf(extra, sizeof extra, "  population: 5\n  constraints:\n%s", cases[i].con);
+    snprintf(name, sizeof name, "never%zu.yaml", i);
+    const char *t = tune_file(fx, name, "", extra, NULL);
+    same_refusal(fx, t, t, 10, cases[i].want);
+  }
+  /* a signed metric may take a negative bound */
+  const char *ok = tune_file(fx, "signed.yaml", "",
+                             "  population: 5\n  constraints:\n    w_lockin: {max: -1 rad/s}\n",
+                             NULL);
+  want_exit(RUN(fx, "params", "check", ok), 0);
+}
+
+/* the section's size (issue 18 item 17): the loader holds what its real limits
+ * allow, so 8 points (RC_TUNE_PTS_MAX) with 16 constraints (RC_TUNE_CON_MAX)
+ * restated by every file of a chain of 4 load (before: "more than 128 keys in
+ * tune:"), and the 9th point or the 17th constraint is refused at its line
+ * naming the limit */
+static void test_section_limits(void **state) {
+  rc_fx *fx = *state;
+  char text[8192], pt[1024];
+  snprintf(pt, sizeof pt, "base: %s\nspread:\n  scenario.z: uniform(-pitch/2, pitch/2)\n",
+           DOWNSHIFT);
+  fx_write(fx, "lim_pt.yaml", pt);
+  static const char *const metrics[] = {"v_ring", "E_f", "P_f_peak"};
+  static const char *const bounds[] = {"0.6 m/s", "0.3 kJ", "5 kW"};
+  static const char *const stats[] = {"mean", "p50", "p90", "p95", "p99", "max", "cvar95"};
+  /* the full section: 8 points, 16 constraints */
+  char section[6144] = "  population: 5\n  points:\n";
+  for (int k = 0; k < 8; k++)
+    snprintf(section + strlen(section), sizeof section - strlen(section),
+             "    p%d: {file: lim_pt.yaml, weight: %d}\n", k, k + 1);
+  strcat(section, "  constraints:\n");
+  int n_con = 0;
+  for (int m = 0; m < 3; m++)
+    for (int q = 0; q < 7 && n_con < 16; q++, n_con++)
+      snprintf(section + strlen(section), sizeof section - strlen(section),
+               "    %s.%s: %s\n", metrics[m], stats[q], bounds[m]);
+  const char *base = tune_file(fx, "lim0.yaml", "", section, NULL);
+  /* three overlays, each restating the whole section */
+  for (int f = 1; f <= 3; f++) {
+    char name[32];
+    snprintf(text, sizeof text, "base: lim%d.yaml\ntune:\n%s  tunables:\n"
+             "    controller.presync.Kp: {lower: 10, upper: 300}\n", f - 1, section);
+    snprintf(name, sizeof name, "lim%d.yaml", f);
+    base = fx_write(fx, name, text);
+  }
+  rc_cmd *c = RUN(fx, "params", "check", base);
+  want_exit(c, 0);
+  /* one point more: refused at the 9th point's line */
+  snprintf(text, sizeof text, "base: lim3.yaml\ntune:\n  points:\n    p8: {file: lim_pt.yaml}\n");
+  const char *nine = fx_write(fx, "lim_9pts.yaml", text);
+  same_refusal(fx, nine, nine, 4, "tune.points.p8.file: more than 8 points; expected at most 8");
+  snprintf(text, sizeof text, "base: lim3.yaml\ntune:\n  constraints:\n    P_f_peak.p99: 5 kW\n");
+  const char *more = fx_write(fx, "lim_17con.yaml", text);
+  same_refusal(fx, more, more, 4, "more than 16 constraints; expected at most 16");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_tune_refusals, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_list_none, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_impossible_bounds, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_section_limits, fx_setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
