@@ -567,6 +567,73 @@ static bool has_history(void *arg) {
 }
 
 /* Ctrl-C: the optimizer stops, the best so far is validated and written, 130 */
+/* the shipped front example (issue 18 item 3): its constraint binds at the
+ * first calibration, the points differ and trade time for impact speed; a front
+ * against a constraint that does not bind is reported (a warning line in the
+ * text and on stderr, binds: false and the warning in the JSON) */
+static void test_front_binds(void **state) {
+  rc_fx *fx = *state;
+  const char *file = RC_SOURCE_DIR "/params/scenarios/downshift_3_2_front.yaml";
+  const char *out = fx_path(fx, "fb.yaml");
+  fx_path(fx, "fb.dcm");
+  fx_path(fx, "fb_history.csv");
+  for (int i = 1; i <= 3; i++) {
+    char name[64];
+    snprintf(name, sizeof name, "fb_front%d.yaml", i);
+    fx_path(fx, name);
+    snprintf(name, sizeof name, "fb_front%d.dcm", i);
+    fx_path(fx, name);
+  }
+  rc_cmd *c = RUN(fx, "tune", file, "--out", out, "--json", "--quiet");
+  want_exit(c, 0);
+  want_empty(c->err);
+  const rc_jvalue *front = rc_json_member(fx_json(fx, c->out), "front");
+  assert_non_null(front);
+  assert_string_equal(jstr(front, "metric"), "v_ring");
+  assert_string_equal(jstr(front, "stat"), "p99");
+  assert_int_equal(rc_json_member(front, "binds")->type, RC_J_TRUE);
+  assert_int_equal(rc_json_member(front, "warning")->type, RC_J_NULL);
+  const rc_jvalue *pts = rc_json_member(front, "points");
+  assert_int_equal(pts->n, 3);
+  /* the first calibration sits at its bound; each tighter bound costs time */
+  const rc_jvalue *p0 = &pts->values[0];
+  assert_true(jnum(p0, "value") <= jnum(p0, "bound"));
+  assert_true(jnum(p0, "value") > 0.99 * jnum(p0, "bound"));
+  for (int i = 1; i < 3; i++) {
+    const rc_jvalue *a = &pts->values[i - 1], *b = &pts->values[i];
+    assert_true(jnum(b, "value") < jnum(a, "value") - 0.01); /* m/s: another calibration */
+    assert_true(jnum(b, "objective") > jnum(a, "objective"));
+    assert_true(jnum(b, "val_objective") > jnum(a, "val_objective"));
+    assert_int_equal(rc_json_member(b, "feasible")->type, RC_J_TRUE);
+  }
+
+  /* a constraint far from binding: E_f mean <= 200 J where the gains give ~76 J */
+  const char *loose = tune_file(fx, "loose.yaml",
+                                "  population: 5\n  constraints:\n    E_f: {mean: 200 J}\n");
+  const char *lo = fx_path(fx, "lo.yaml");
+  fx_path(fx, "lo.dcm");
+  fx_path(fx, "lo_history.csv");
+  for (int i = 1; i <= 2; i++) {
+    char name[64];
+    snprintf(name, sizeof name, "lo_front%d.yaml", i);
+    fx_path(fx, name);
+    snprintf(name, sizeof name, "lo_front%d.dcm", i);
+    fx_path(fx, name);
+  }
+  c = RUN(fx, "tune", loose, "--out", lo, "--json", "--quiet", "--front", "E_f:mean",
+          "--front-size", "2");
+  want_exit(c, 0);
+  want_has(c->err, "railcal tune: warning: --front E_f:mean: the constraint does not bind");
+  front = rc_json_member(fx_json(fx, c->out), "front");
+  assert_int_equal(rc_json_member(front, "binds")->type, RC_J_FALSE);
+  want_has(jstr(front, "warning"), "the front is flat until the bound passes the value");
+  c = RUN(fx, "tune", loose, "--out", lo, "--force", "--quiet", "--front", "E_f:mean",
+          "--front-size", "2");
+  want_exit(c, 0);
+  want_has(c->out, "  WARNING: --front E_f:mean: the constraint does not bind: the tuned gains "
+                   "give ");
+}
+
 static void test_ctrl_c(void **state) {
   rc_fx *fx = *state;
   const char *file = tune_file(fx, "i.yaml", "");
@@ -635,6 +702,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_history_feasibility, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_points, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_front, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_front_binds, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_options_override_file, fx_setup, fx_teardown),
   };
