@@ -33,3 +33,10 @@ add_test(NAME docs/parameters
 add_test(NAME docs/tune
   COMMAND sh -c "$<TARGET_FILE:railcal> params keys tune > ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md && sed -n '/^| key | unit | default | meaning |$/,/^$/p' docs/tune.md | sed '/^$/d' | diff -u - ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md"
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# the validation study of docs/validation.md: its commands at small size, every number
+# within the tolerance stated beside it (scripts/validate.sh regenerates the page)
+add_test(NAME docs/validation
+  COMMAND scripts/validate.sh --check $<TARGET_FILE:railcal>
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(docs/validation PROPERTIES TIMEOUT 300)
