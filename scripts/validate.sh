@@ -44,12 +44,10 @@ out() { printf '%s\n' "$@" >>"$DOC"; }
 # sim FILE [ARGS...]: the --json object of one run
 sim() { "$R" sim "$@" --json --quiet; }
 # jv JSON KEY: one field of a flat --json object ("null" when undefined)
-jv() { printf '%s\n' "$1" | sed -n "s/.*\"$2\": \"\{0,1\}\([^,\"}]*\).*/\1/p"; }
-# fmt VALUE SCALE DECIMALS: VALUE*SCALE with DECIMALS decimals, "–" when undefined
-fmt() {
-  awk -v v="$1" -v s="$2" -v d="$3" 'BEGIN { if (v == "" || v == "null") print "–";
-    else { x = sprintf("%." d "f", v * s); if (x ~ /^-0(\.0*)?$/) x = substr(x, 2); print x } }'
-}
+jv() { local re="\"$2\": \"?([^,\"}]*)"; [[ $1 =~ $re ]] && printf '%s\n' "${BASH_REMATCH[1]}"; }
+# fmt VALUE SCALE DECIMALS: VALUE*SCALE with DECIMALS decimals, "–" when undefined;
+# written as a placeholder that one awk pass over the page formats at the end
+fmt() { printf '@@%s@%s@%s@@' "${1:-null}" "$2" "$3"; }
 # col CSV ROW NAME: a trace cell (ROW 1 = first data row, "last" = last row)
 col() {
   awk -F, -v r="$2" -v name="$3" 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == name) c = i; next }
@@ -102,7 +100,7 @@ img() { out "" "![$2]($(basename "$FIG")/$1.png)" "" "([SVG]($(basename "$FIG")/
 head_rows() { out "" "| quantity | railcal | tolerance | thesis |" "|---|---|---|---|"; }
 row() { out "| $1 | $2 | ± $3 | $4 |"; }
 sh_block() { out "" '```sh'; printf '%s\n' "$@" >>"$DOC"; out '```'; }
-verdict() { out "" "**Verdict: $1.** $2"; }
+verdict() { local v=$1; shift; out "" "**Verdict: $v.** $1"; shift; [ $# -eq 0 ] || out "$@"; }
 
 # =============================================================================
 out "# Validation: the thesis, reproduced" ""
@@ -182,7 +180,7 @@ verdict "$V1; $V2; reproduces the force drop in ring unblocking" \
   "the net torque that speeds the gear up falls to a third as the open shaft passes the" \
   "engine speed. The thesis' 100 ms is a figure it quotes from a manual-transmission" \
   "reference, and its own J_red/4 runs (section 4) shorten its synchronization by" \
-  "almost 100 ms, which its own synchronization cannot have done at 100 ms. The" \
+  "almost 100 ms, which a synchronization of 100 ms would not leave room for. The" \
   "override does not fire with the shipped gains (their INDEX PI pushes the gear round" \
   "without a stall); sections 5 and 6 use a weaker INDEX PI to reach it."
 summ "Downshift 3-2: preselection < 200 ms, sync ≈ 100 ms" "$(fmt "$DN_TE" 1e3 1) ms, sync $(fmt "$DN_TP2" 1e3 1) ms" "$V1; $V2"
@@ -779,7 +777,7 @@ verdict "$V1" \
   "The shares depend on the calibration railcal had to choose (the thesis gives no" \
   "gains): the shipped INDEX PI never lets the override act, and then the override level" \
   "does not matter."
-summ "Half-force override MC: block-out share" "$(pct "$HB") % half, $(pct "$FB") % full force" "$V1"
+summ "Half-force override MC: block-out share" "block-outs at half force, fewer at full force (shares in section 12)" "$V1"
 
 # =============================================================================
 out "" "## Summary" "" "| claim (thesis) | railcal | verdict |" "|---|---|---|"
@@ -793,6 +791,13 @@ out "" "Choices this study makes where the thesis is silent: the controller gain
 # =============================================================================
 say "done"
 [ -t 2 ] && echo >&2
+awk '{ out = ""
+  while (match($0, /@@[^@]*@[^@]*@[^@]*@@/)) {
+    split(substr($0, RSTART + 2, RLENGTH - 4), f, "@")
+    if (f[1] == "" || f[1] == "null") x = "–"
+    else { x = sprintf("%." f[3] "f", f[1] * f[2]); if (x ~ /^-0(\.0*)?$/) x = substr(x, 2) }
+    out = out substr($0, 1, RSTART - 1) x; $0 = substr($0, RSTART + RLENGTH) }
+  print out $0 }' "$DOC" >"$DOC.fmt" && mv "$DOC.fmt" "$DOC"
 if [ "$MODE" = full ]; then
   cp "$DOC" docs/validation.md
   echo "validate.sh: docs/validation.md and $FIG/ written in $(( $(date +%s) - T0 )) s" >&2
