@@ -70,6 +70,20 @@ tplot() {
   local args=()
   while [ $# -ge 2 ]; do args+=("$1" --label "$2"); shift 2; done
   "$R" plot "${args[@]}" --title "$title" --out "$W/plot_$name" >/dev/null
+  # restyled as railcal plot invites (its .gp beside the data): the speed panel's key
+  # moved off the curves (TP_KEY), a thesis claim marked on the position panel
+  # (TP_MARK="t_ms label")
+  if [ -n "${TP_KEY:-}${TP_MARK:-}" ]; then
+    awk -v key="${TP_KEY:-}" -v mark="${TP_MARK:-}" '
+      /^  set title "sleeve speed/ && key != "" { print "  set key " key " font \",9\"" }
+      /^  plot .*using 1:3 / && mark != "" && !done {
+        t = mark; sub(/ .*/, "", t); l = mark; sub(/^[^ ]* /, "", l)
+        print "  set arrow from " t ", graph 0 to " t ", graph 1 nohead lw 2 dt 4 lc rgb \"#2ca02c\""
+        print "  set label \"" l "\" at " t ", graph 0.62 right offset -0.5, 0 tc rgb \"#2ca02c\" font \",9\""
+        done = 1 }
+      { print }' "$W/plot_$name/trace_overview.gp" >"$W/plot_$name/restyled.gp"
+    (cd "$W/plot_$name" && gnuplot restyled.gp)
+  fi
   cp "$W/plot_$name/trace_overview.png" "$FIG/$name.png"
   cp "$W/plot_$name/trace_overview.svg" "$FIG/$name.svg"
 }
@@ -166,7 +180,7 @@ row "\`v_gear\` speed at the gear splines" "$(fmt "$(jv "$J" v_gear)" 1e3 1) mm/
 row "sleeve speed w_sl (trace)" "$(rpm "$(col "$W/down.csv" 1 w_sl)") rpm" "0.1 rpm" "figure only"
 row "gear speed w_tg at the command (trace)" "$(rpm "$(col "$W/down.csv" 1 w_tg)") rpm" "0.1 rpm" "figure only"
 row "rail position at the end (trace)" "$(fmt "$(col "$W/down.csv" last x)" 1e3 3) mm" "0.001 mm" "8 mm (x_sleeve_in)"
-tplot downshift "Downshift 3-2, supervisor (thesis Figures 56-58)" \
+TP_MARK="200 thesis: preselection < 200 ms" tplot downshift "Downshift 3-2, supervisor (thesis Figures 56-58)" \
   "$W/down_zm3.csv" "z = -3 mm" "$W/down.csv" "z = 2 mm (shipped)" "$W/down_z45.csv" "z = 4.5 mm"
 img downshift "Downshift 3-2 with the supervisor: force, rail position with phases, gear and sleeve speed"
 if le "$DN_TE" 0.2; then V1="reproduces the 200 ms bound"; else V1="differs on the 200 ms bound (a few ms over)"; fi
@@ -222,7 +236,7 @@ for tr in 0 0.02 0.06 0.1; do
   prev=$tp2
   row "\`t_p2\` with the SYNC ramp \`t_ramp\` = $(fmt $tr 1e3 0) ms" "$(fmt "$tp2" 1e3 2) ms" "0.01 ms" "longer with a slower rise"
 done
-tplot upshift "Upshift 2-3, supervisor (thesis Figures 61-63): SYNC current ramp" \
+TP_MARK="200 thesis: preselection < 200 ms" tplot upshift "Upshift 2-3, supervisor (thesis Figures 61-63): SYNC current ramp" \
   "$W/up_ramp0.csv" "t_ramp = 0" "$W/up.csv" "t_ramp = 20 ms (shipped)" "$W/up_ramp0.1.csv" "t_ramp = 100 ms"
 img upshift "Upshift 2-3 with the supervisor, three SYNC current ramps"
 if le "$UP_TE" 0.2; then V1="reproduces the 200 ms bound"; else V1="differs on the 200 ms bound"; fi
@@ -490,7 +504,7 @@ row "\`F_peak\`" "$(fmt "$(jv "$JX" F_peak)" 1 1) N" "0.1 N" "about the same for
 row "\`E_f\` cone friction work" "$(fmt "$(jv "$JX" E_f)" 1 2) J" "0.01 J" "less wear"
 row "command start (section 2): \`E_f\`" "$(fmt "$(jv "$JU" E_f)" 1 2) J" "0.01 J" "–"
 row "command start: \`F_peak\`" "$(fmt "$(jv "$JU" F_peak)" 1 1) N" "0.1 N" "–"
-tplot sync_free "Upshift 2-3, sync-free start at the speed crossing (thesis Figures 68-69)" \
+TP_KEY="top right" tplot sync_free "Upshift 2-3, sync-free start at the speed crossing (thesis Figures 68-69)" \
   "$W/sf.csv" "sync-free (speed_crossing)" "$W/up.csv" "command at t = 0"
 img sync_free "Sync-free upshift against the commanded one"
 if le "$(jv "$JX" t_p2)" 0.02 && in_range "$(jv "$JX" t_engage)" 0.03 0.05; then V1="reproduces"; else V1="differs"; fi
