@@ -33,3 +33,13 @@ add_test(NAME docs/parameters
 add_test(NAME docs/tune
   COMMAND sh -c "$<TARGET_FILE:railcal> params keys tune > ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md && sed -n '/^| key | unit | default | meaning |$/,/^$/p' docs/tune.md | sed '/^$/d' | diff -u - ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md"
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# golden outputs: every sim/trace of the shipped scenarios, both shipped sweeps and a
+# short tune, byte for byte against tests/golden/ (scripts/golden.sh; ~15 s at Release;
+# not in sanitizer or unoptimized builds, where it would take minutes)
+if(NOT RAILCAL_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+  add_test(NAME golden/outputs
+    COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/golden.sh --check $<TARGET_FILE:railcal>
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(golden/outputs PROPERTIES TIMEOUT 300)
+endif()
