@@ -2,8 +2,8 @@
 # validate.sh - the validation study: the thesis' claims side by side with railcal's
 # numbers and plots. Writes docs/validation.md and docs/validation/*.png, *.svg.
 #
-# Usage: scripts/validate.sh [RAILCAL]          the full study (builds build/railcal
-#                                               when no binary is given and it is missing)
+# Usage: scripts/validate.sh [RAILCAL]          the full study (with no binary given,
+#                                               build/railcal is built or brought up to date)
 #        scripts/validate.sh --check [RAILCAL]  the CI test (ctest docs/validation): the
 #                                               same commands, the Monte-Carlo runs at
 #                                               2 000 samples, no plots; every number of
@@ -19,11 +19,13 @@ cd "$(dirname "$0")/.."
 MODE=full
 if [ "${1:-}" = "--check" ]; then MODE=check; shift; fi
 if [ "${1:-}" = "-h" ] || [ "${1:-}" = "--help" ]; then sed -n '2,16p' "$0"; exit 0; fi
-R=${1:-build/railcal}
-if [ ! -x "$R" ]; then
-  if [ $# -ge 1 ]; then echo "validate.sh: $R is not an executable" >&2; exit 2; fi
-  echo "validate.sh: building build/railcal" >&2
-  cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+if [ $# -ge 1 ]; then
+  R=$1
+  if [ ! -x "$R" ]; then echo "validate.sh: $R is not an executable" >&2; exit 2; fi
+else
+  # no binary given: build/railcal, built (or brought up to date) first
+  R=build/railcal
+  [ -d build ] || cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build -j2 --target railcal >/dev/null
 fi
 if [ "$MODE" = full ]; then MC_N=10000; else MC_N=2000; fi
