@@ -750,8 +750,8 @@ out "**Thesis** (§6.3.1): the second set's override \"allows only half of the f
   "spread of the downshift (\`downshift_3_2_sweep.yaml\`: z over one pitch, oil," \
   "plate gap, inertias, spring, cone wear, driving speeds) with the weak INDEX PI and" \
   "the override at half force (\`params/validation/halfforce_sweep.yaml\`) and at full" \
-  "force (\`fullforce_sweep.yaml\`), 10 000 Monte-Carlo samples each (the CI test reruns" \
-  "the first 2 000: the tolerances below are about three of its standard errors)."
+  "force (\`fullforce_sweep.yaml\`), 10 000 Monte-Carlo samples each (the CI test reruns them" \
+  "with 2 000: the tolerances below are about three of its standard errors)."
 sh_block "build/railcal batch params/validation/halfforce_sweep.yaml --samples 10000 --out half.db --json --quiet" \
   "build/railcal batch params/validation/fullforce_sweep.yaml --samples 10000 --out full.db --json --quiet"
 "$R" batch $V/halfforce_sweep.yaml --samples $MC_N --out "$W/half.db" --json --quiet >"$W/half.json"
@@ -773,6 +773,7 @@ row "half force: its 95 % Wilson interval" "[$(pct "$(mcv "$W/half.json" blockou
 row "half force: failure rate (every outcome but ENGAGED)" "$(pct "$(mcv "$W/half.json" failure_rate)") %" "1.5 %" "–"
 row "full force: block-out share" "$(pct "$(mcv "$W/full.json" blockout_rate)") %" "0.3 %" "fewer with more force"
 row "full force: its 95 % Wilson interval" "[$(pct "$(mcv "$W/full.json" blockout_ci 1)"), $(pct "$(mcv "$W/full.json" blockout_ci 2)")] %" "0.3 %" "–"
+row "full force: failure rate (SYNC_FAIL of the thickest oil)" "$(pct "$(mcv "$W/full.json" failure_rate)") %" "0.3 %" "–"
 gplot halfforce_mc 900 500 <<EOF
   set title 'Downshift 3-2, everyday spread, weak INDEX PI: block-out share by spline alignment'
   set xlabel 'spline alignment z [mm]  (z > 0: against the clutch drag)'
