@@ -158,8 +158,8 @@ summ() { SUMMARY+=("| $1 | $2 | $3 |"); }
 # 1 downshift with the supervisor
 say "downshift"
 out "" "## 1 Downshift 3 → 2, supervisor" ""
-out "**Thesis** (§6.3.1, Figures 56–58; §4.5): the adaptive (supervisor) control of a 3-2" \
-  "downshift \"reduces the synchronization time while controlling every phase as a" \
+out "**Thesis** (§6.3.1, Figures 56–58; §4.5): with the adaptive (supervisor) control of a 3-2" \
+  "downshift \"it is possible to reduce the synchronization time while controlling every phase as" \
   "separate system\"; after the synchronization at maximum force \"the force drops" \
   "during the ring rotation and causes the sleeve to slow down\"; the delay in indexing" \
   "\"only occurs when the gear has to be turned opposite to the clutch drag torque\"." \
@@ -209,7 +209,7 @@ summ "Downshift 3-2: preselection < 200 ms, sync ≈ 100 ms" "$(fmt "$DN_TE" 1e3
 say "upshift"
 out "" "## 2 Upshift 2 → 3, supervisor" ""
 out "**Thesis** (§6.3.1, Figures 61–63): the 2-3 upshift with open-loop control of the" \
-  "main synchronization, whose goal is \"a slower force increase, so that possible early" \
+  "main synchronization, whose goal is \"to have slower force increase, so that possible early" \
   "ring unlocking can be avoided\"; \"if the shift force increase is delayed, the duration" \
   "of the synchronization time also increased accordingly\"; \"because of the larger" \
   "speed difference between sleeve and gear speed at the start of the main" \
@@ -636,7 +636,7 @@ out "" "## 10 Cold oil" ""
 out "**Thesis** (§3.3, §4.5, §6.1): drag torque varies with \"operating conditions, speed or" \
   "temperature differences\"; synchronization becomes impossible \"if the drag torque is" \
   "higher than the theoretically highest cone torque\"; §6.1 names \"high oil viscosity" \
-  "at low temperature\"; the model assumes \"the preselection process takes place under" \
+  "at low temperature\"; the model assumes \"the preselection process takes places under" \
   "the working temperature of the gearbox\" (§4.5). railcal's optional \`scenario.T_oil\`" \
   "scales both oil viscosities by Walther's equation, Table 2's values taken at 40 °C" \
   "([model.md §5.1](model.md#51-oil-temperature)), which states that the 3-2 downshift" \
