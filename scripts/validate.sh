@@ -354,7 +354,7 @@ verdict "reproduces the instant pre-sync and hard ring impact of the single PI a
   "pushes with the full 560 N in P2 either way, so the synchronization cannot get" \
   "shorter; the thesis' shorter synchronization with the stiffer spring must come from" \
   "its controller's response, which is not in its text."
-summ "Single PI vs supervisor (Figs 52-55)" "t_p1 $(fmt "$(jv "$JP" t_p1)" 1e3 1) vs $(fmt "$(jv "$JS" t_p1)" 1e3 1) ms; v_ring $(fmt "$(jv "$JP" v_ring)" 1 2) vs $(fmt "$(jv "$JS" v_ring)" 1 2) m/s" "reproduces; $V1; $V2"
+summ "Single PI vs supervisor (Figs 52-55)" "t_p1 $(fmt "$(jv "$JP" t_p1)" 1e3 1) vs $(fmt "$(jv "$JS" t_p1)" 1e3 1) ms; v_ring $(fmt "$(jv "$JP" v_ring)" 1 2) vs $(fmt "$(jv "$JS" v_ring)" 1 2) m/s" "reproduces the pre-sync and ring impact, and different peaks; differs on where the indexing delay is largest; $V1; $V2"
 
 # =============================================================================
 # 4 J_red / 4
@@ -800,7 +800,8 @@ verdict "$V1" \
 summ "Half-force override MC: block-out share" "block-outs at half force, fewer at full force (shares in section 12)" "$V1"
 
 # =============================================================================
-out "" "## Summary" "" "| claim (thesis) | railcal | verdict |" "|---|---|---|"
+out "" "## Summary" "" "The numbers of the sections above, rounded (the check compares these exactly)." \
+  "" "| claim (thesis) | railcal | verdict |" "|---|---|---|"
 printf '%s\n' "${SUMMARY[@]}" >>"$DOC"
 out "" "Choices this study makes where the thesis is silent: the controller gains (railcal's" \
   "hand-tuned defaults, and for sections 5, 6 and 12 a weak INDEX PI so that the" \
