@@ -39,14 +39,27 @@ rc_status rc_file_load_run(const char *path, const char *const *overrides, int n
   return st;
 }
 
-/* diag's message with the point named after it: "<msg> (operating point NAME, named at
- * FILE:LINE: tune.points.NAME.file)"; a message that names no file of the point's
- * (a read error) gets the including file's location in front */
+/* true when a message starts with a location "FILE:LINE: " */
+static bool rc_has_location(const char *msg) {
+  const char *c = strchr(msg, ':');
+  while (c && c[1] >= '0' && c[1] <= '9') {
+    const char *d = c + 1;
+    while (*d >= '0' && *d <= '9') d++;
+    if (d[0] == ':' && d[1] == ' ') return c > msg;
+    c = strchr(c + 1, ':');
+  }
+  return false;
+}
+
+/* diag's message about a point's files with the point named after it: "<msg>
+ * (operating point NAME, named at FILE:LINE: tune.points.NAME.file)", blamed on
+ * the line in the point's files it names; a message without a location (a read
+ * error) gets the including file's location in front */
 static void rc_point_blame(const rc_tune_point *p, rc_diag *diag) {
   char msg[sizeof diag->msg];
   snprintf(msg, sizeof msg, "%s", diag->msg);
   int w;
-  if (strstr(msg, p->path) || strstr(msg, "operating point"))
+  if (rc_has_location(msg))
     w = snprintf(diag->msg, sizeof diag->msg, "%.900s (operating point %s, named at %s:%d: "
                  "tune.points.%s.file)", msg, p->name, p->file, p->line, p->name);
   else

@@ -101,6 +101,14 @@ static void test_tune_refusals(void **state) {
   const char *wide = fx_write(fx, "wide.yaml", text);
   t = tune_file(fx, "p_wide.yaml", "", "  points:\n    a: {file: wide.yaml}\n", NULL);
   same_refusal(fx, t, wide, 4, "tune.tunables.controller.presync.Kp: [20, 300] in operating point a");
+  /* an error in a point's base chain: blamed on that file's line */
+  snprintf(text, sizeof text, "base: %s\nsynchronizer: {mu_solidd: 0.1}\n", DOWNSHIFT);
+  const char *bad_base = fx_write(fx, "bad_base.yaml", text);
+  fx_write(fx, "pt_bad.yaml", "base: bad_base.yaml\n");
+  t = tune_file(fx, "p_bad.yaml", "", "  points:\n    a: {file: pt_bad.yaml}\n", NULL);
+  same_refusal(fx, t, bad_base, 2, "synchronizer.mu_solidd");
+  want_has(fx->cmds[fx->n_cmds - 1].err, "(operating point a, named at ");
+  assert_true(strncmp(message(&fx->cmds[fx->n_cmds - 1]), bad_base, strlen(bad_base)) == 0);
   /* a bound that can never hold in a point's own section: its file and line */
   snprintf(text, sizeof text,
            "base: %s\ntune:\n  constraints:\n    E_f: {mean: -5 J}\n"
