@@ -39,6 +39,68 @@ rc_status rc_file_load_run(const char *path, const char *const *overrides, int n
   return st;
 }
 
+/* (rc_tune_spec.h) the point's mode, and its own tune: section valid with the
+ * tuned file's tunables and bounds; what is wrong in it names its own line */
+rc_status rc_tune_spec_check_point(const rc_tune_spec *spec, int k, const rc_param_set *set,
+                                   const rc_param_set *pset, rc_diag *diag) {
+  const rc_tune_point *p = &spec->pts[k];
+  char where[600], key[160];
+  snprintf(where, sizeof where, "%s:%d", p->file, p->line);
+  snprintf(key, sizeof key, "points.%s.file", p->name);
+  if (pset->p.mode != set->p.mode)
+    return rc_fail(diag, RC_ERR_VALUE, where, "tune.", key,
+                   "%s has controller.mode: %s, the tuned file %s; expected one controller mode "
+                   "for one calibration",
+                   p->path, rc_mode_names[pset->p.mode], rc_mode_names[set->p.mode]);
+  /* its own tune: section, if any, must be valid and tune the same keys within
+   * the same bounds; what is wrong in it is blamed on its own line */
+  rc_tune_spec *other = malloc(sizeof *other);
+  if (!other) return RC_ERR_NOMEM;
+  rc_diag od = {{0}};
+  rc_status st = rc_tune_spec_read(p->path, other, &od);
+  if (st == RC_ERR_MISSING && other->section_where[0] == '\0') {
+    st = RC_OK; /* no tune: section: nothing to compare */
+  } else if (st != RC_OK) {
+    int w = snprintf(diag->msg, sizeof diag->msg, "%s (operating point %s, named at %s)", od.msg,
+                     p->name, where);
+    (void)w;
+  } else {
+    int i = 0;
+    while (i < spec->n && i < other->n && other->t[i].id == spec->t[i].id &&
+           other->t[i].lower == spec->t[i].lower && other->t[i].upper == spec->t[i].upper)
+      i++;
+    if (i < spec->n || i < other->n) {
+      char at[600], okey[200];
+      const rc_tunable *t = i < other->n ? &other->t[i] : NULL;
+      if (t) {
+        snprintf(at, sizeof at, "%s:%d", t->file, t->line);
+        snprintf(okey, sizeof okey, "tunables.%s", rc_param_infos[t->id].path);
+      } else {
+        snprintf(at, sizeof at, "%s", other->section_where);
+        snprintf(okey, sizeof okey, "tunables");
+      }
+      const rc_tunable *u = i < spec->n ? &spec->t[i] : NULL;
+      char want[300] = "no more tunables";
+      if (u)
+        snprintf(want, sizeof want, "%s in [%.15g, %.15g] as %s:%d", rc_param_infos[u->id].path,
+                 u->lower, u->upper, u->file, u->line);
+      if (t)
+        st = rc_fail(diag, RC_ERR_VALUE, at, "tune.", okey,
+                     "[%.15g, %.15g] in operating point %s (named at %s), another tunable or "
+                     "bound than the tuned file's; expected %s (one shared calibration) or no "
+                     "tune: section",
+                     t->lower, t->upper, p->name, where, want);
+      else
+        st = rc_fail(diag, RC_ERR_VALUE, at, "tune.", okey,
+                     "operating point %s (named at %s) tunes fewer keys than the tuned file; "
+                     "expected %s (one shared calibration) or no tune: section",
+                     p->name, where, want);
+    }
+  }
+  free(other);
+  return st;
+}
+
 /* true when a message starts with a location "FILE:LINE: " */
 static bool rc_has_location(const char *msg) {
   const char *c = strchr(msg, ':');

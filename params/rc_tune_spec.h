@@ -213,8 +213,10 @@ rc_status rc_tune_spec_resolve(rc_tune_spec *spec, const rc_param_set *set,
 void rc_tune_spec_write_reference(FILE *out);
 
 /* check that an operating point's parameter file suits the spec: the same
- * controller mode as the tuned file (set), and a tune: section in it, if any,
- * with the same tunables and bounds; errors name the point's line */
+ * controller mode as the tuned file (set; an error names the point's line), and
+ * a tune: section in it, if any, valid and with the same tunables and bounds
+ * (an error names the point file's own line, then the point and where it is
+ * named). Defined in rc_check.c, beside the rest of a point's checks. */
 rc_status rc_tune_spec_check_point(const rc_tune_spec *spec, int k, const rc_param_set *set,
                                    const rc_param_set *point_set, rc_diag *diag);
 
