@@ -15,6 +15,9 @@
 #       overrides at its own scenario.z); single runs first, then the others, each in
 #       name order; a trace byte-identical to one of an earlier
 #       file is stored as the line `same as OTHER.trace.csv`
+#   sim/downshift_3_2_blockout_tune.p4_steps.csv
+#       the P4 rows of its trace at every step (solver.trace_every=1,
+#       outcome.t_block=2e-3): the steps around a stall that the trace skips
 #   sweep/NAME.summary.txt, sweep/NAME.samples.csv, sweep/NAME.summary.csv
 #       `railcal batch --samples 4000 --threads 2` of the two shipped sweeps: its text
 #       summary, `export --csv` of the samples and of the summary table
@@ -92,6 +95,12 @@ for f in $scenarios; do
     mv "$work/trace.csv" "$set_dir/sim/$name.trace.csv"
   fi
 done
+
+# the indexing of a block-out at every step (the stall and the step before it,
+# which trace_every would skip): the P4 rows, t_block cut to 2 ms
+run sim params/scenarios/downshift_3_2_blockout_tune.yaml --quiet --set solver.trace_every=1 \
+  --set outcome.t_block=2e-3 --trace "$work/trace.csv" > /dev/null
+awk -F, 'NR == 1 || $2 == "P4"' "$work/trace.csv" > "$set_dir/sim/downshift_3_2_blockout_tune.p4_steps.csv"
 
 # sweeps: summary, samples and summary table of both shipped sweeps
 for name in downshift_3_2_sweep upshift_2_3_sweep; do
