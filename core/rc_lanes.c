@@ -1047,10 +1047,11 @@ static unsigned rc_p3_run(rc_p2_group *restrict g, unsigned active) {
     const rc_vd a = (Fn - N1 * c2) / M;
     const rc_vm stall = (v <= zero) & (a <= zero);
     rc_vd v_new = v + a * dt;
-    v_new = rc_sel(v_new < zero, zero, v_new);
+    const rc_vm stop = v_new < zero; /* stops in the step: body at w_sl */
+    v_new = rc_sel(stop, zero, v_new);
     const rc_vd w_move = w_tg + (d * N1 * rc_ld(g->c1) * R_sl + T_ext) / J * dt;
     const rc_vd v1 = rc_sel(stall, zero, v_new);
-    const rc_vd w_tg1 = rc_sel(stall, w_sl, w_move);
+    const rc_vd w_tg1 = rc_sel(stall | stop, w_sl, w_move);
     const rc_vd x_move = x + v1 * dt;
     const rc_vd x1 = rc_sel(stall, x, x_move);
     const rc_vd q1 = rc_sel(stall, q, (x_move - rc_ld(g->x_start)) * tan_beta);
@@ -1164,10 +1165,11 @@ static unsigned rc_p4_run(rc_p2_group *restrict g, unsigned active) {
     const rc_vd a = (Fn - N_c * c2) / M;
     const rc_vm stall = ~aligned & (v <= zero) & (a <= zero);
     rc_vd v_new = v + a * dt;
-    v_new = rc_sel(v_new < zero, zero, v_new);
+    const rc_vm stop = v_new < zero; /* stops in the step: gear at w_sl */
+    v_new = rc_sel(stop, zero, v_new);
     const rc_vd w_move = w_tg + (d * N_c * rc_ld(g->c1) * R_sl + T_ext) / J * dt;
     const rc_vd v_c = rc_sel(stall, zero, v_new);
-    const rc_vd w_c = rc_sel(stall, w_sl, w_move);
+    const rc_vd w_c = rc_sel(stall | stop, w_sl, w_move);
     const rc_vd x_move = x + v_c * dt;
     const rc_vd x_c = rc_sel(stall, x, x_move);
     const rc_vd q_c = rc_sel(stall, q, (x_move - rc_ld(g->x_start)) * tan_beta);

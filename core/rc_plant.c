@@ -147,7 +147,13 @@ static bool rc_chamfer_step(const rc_model *m, rc_plant *s, rc_body *b, double F
         return true;
       }
       double v_new = s->v + a * dt;
-      if (v_new < 0.0) v_new = 0.0;
+      if (v_new < 0.0) {
+        /* the sleeve stops within the step: x and so q stay, the body ends
+         * the step at the sleeve's speed (not stall time) */
+        s->v = 0.0;
+        *b->w = w_sl;
+        return false;
+      }
       *b->w += (d * N * m->c1 * m->R_sl + b->T_ext) / b->J * dt;
       s->v = v_new;
       s->x += s->v * dt;
@@ -186,12 +192,13 @@ static void rc_enter_p3(const rc_model *m, rc_plant *s, rc_plant_events *ev, dou
   s->contact = true;
 }
 
-/* P1 -> P2 (or straight to P3 when already synchronized) at time tb */
+/* P1 -> P2 (or straight to P3 when already synchronized) at time tb, the
+ * sleeve hitting the ring at v_hit */
 static void rc_enter_p2(const rc_model *m, rc_plant *s, rc_plant_events *ev, double tb,
-                        double w_sl) {
+                        double w_sl, double v_hit) {
   rc_switch(s, ev, RC_PHASE_P2, tb);
   ev->ring = true;
-  ev->v_ring = s->v;
+  ev->v_ring = v_hit;
   s->v = 0.0;
   s->x = m->x_ring;
   if (s->gear_follows_trace) {
@@ -212,11 +219,12 @@ static void rc_enter_fly(const rc_model *m, rc_plant *s, rc_plant_events *ev, do
   if (!m->fly_desync || !m->ring_turns_gear) s->w_tg = w_sl;
 }
 
+/* FLY -> P4 at time tb, the sleeve reaching the gear splines at v_hit */
 static void rc_enter_p4(const rc_model *m, rc_plant *s, rc_plant_events *ev, double tb,
-                        double w_sl, double z) {
+                        double w_sl, double z, double v_hit) {
   rc_switch(s, ev, RC_PHASE_P4, tb);
   ev->gear = true;
-  ev->v_gear = s->v;
+  ev->v_gear = v_hit;
   s->x_start = m->x_gear;
   s->q = 0.0;
   double az = fabs(z);
@@ -260,6 +268,7 @@ static void rc_stage_mode(const rc_model *m, rc_plant *s, rc_plant_events *ev, d
 typedef struct rc_step_state {
   rc_phase phase;    /* phase that was integrated */
   double x0, q0;     /* sleeve position and contact arc at the start [m] */
+  double v0;         /* sleeve velocity at the start [m/s] */
   double dw0, dw1;   /* P2: slip at start and end [rad/s] */
   bool was_closed;   /* P3, P4: contact closed at the start */
   bool aligned;      /* P4: integrated as aligned */
@@ -402,6 +411,7 @@ static void rc_stage_forces(const rc_model *m, rc_plant *s, const rc_plant_input
                             double w_sl, double dw_sl, rc_plant_events *ev, rc_step_state *st) {
   st->phase = s->phase;
   st->x0 = s->x;
+  st->v0 = s->v;
   st->q0 = s->q;
   st->was_closed = s->contact;
   st->aligned = s->aligned;
@@ -445,7 +455,9 @@ static rc_outcome rc_stage_transitions(const rc_model *m, rc_plant *s, const rc_
   switch (st->phase) {
     case RC_PHASE_P1:
       if (s->x >= m->x_ring) {
-        rc_enter_p2(m, s, ev, t + rc_frac(x0, s->x, m->x_ring) * dt, w_sl);
+        /* impact speed at x_ring, interpolated like the time */
+        double f = rc_frac(x0, s->x, m->x_ring);
+        rc_enter_p2(m, s, ev, t + f * dt, w_sl, st->v0 + f * (s->v - st->v0));
       } else if (s->x <= 0.0) {
         /* the detent pushed the sleeve back to neutral */
         double tb = t + rc_frac(x0, s->x, 0.0) * dt;
@@ -487,9 +499,11 @@ static rc_outcome rc_stage_transitions(const rc_model *m, rc_plant *s, const rc_
 
     case RC_PHASE_FLY:
       if (s->x >= m->x_gear) {
-        double tb = t + rc_frac(x0, s->x, m->x_gear) * dt;
+        /* time and speed at x_gear interpolated within the step */
+        double f = rc_frac(x0, s->x, m->x_gear);
+        double tb = t + f * dt;
         s->x = m->x_gear;
-        rc_enter_p4(m, s, ev, tb, w_sl, in->z);
+        rc_enter_p4(m, s, ev, tb, w_sl, in->z, st->v0 + f * (s->v - st->v0));
         if (!s->aligned) {
           /* first contact with the gear splines: clash impact */
           rc_body b = {&s->w_tg, m->J_eq, 0.0};

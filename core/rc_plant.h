@@ -83,8 +83,9 @@ typedef struct rc_plant_events {
   double fric_h;                      /* fric: length [s] */
   double T_c, T_I;                    /* blocking: cone and index torque [N m] */
   double index_margin;                /* margin: T_I/|T_ext| [-] */
-  double v_ring;                      /* ring: sleeve speed [m/s] */
-  double v_gear;                      /* gear: sleeve speed before the impact [m/s] */
+  double v_ring;                      /* ring: sleeve speed at x_ring [m/s] */
+  double v_gear;                      /* gear: sleeve speed at x_gear, before the
+                                       * impact [m/s] (both interpolated in the step) */
   double w_lockin;                    /* lockin: gear minus sleeve speed [rad/s] */
 } rc_plant_events;
 

@@ -1232,6 +1232,162 @@ static void test_p2_starts_in_band(void **state) {
   free(m);
 }
 
+/* ---- SPEC 2026-12-23: the stop step, impact speeds at their station ---- */
+
+/* v_ring: the sleeve crosses x_ring a quarter into a step that accelerates it
+ * from 0.1 m/s by (F - F_BTL)/M dt ~ 6 mm/s: the recorded speed is the one at
+ * x_ring, v0 + f (v1 - v0), not the end-of-step v1 */
+static void test_v_ring_interpolated(void **state) {
+  (void)state;
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, NULL, 0);
+  const double v0 = 0.1, F = 300.0, fr = 0.25;
+  rc_plant s;
+  rc_plant_events ev;
+  rc_result r;
+  rc_metrics mx;
+  start(m, &s, &mx, &r);
+  s.phase = RC_PHASE_P1;
+  s.v = v0;
+  /* by hand: no sleeve friction in thesis.yaml, so a = (F - F_BTL(x0))/M */
+  double v1 = v0 + (F - rc_btl(m, m->x_ring)) / M * dt; /* F_BTL flat at x_ring */
+  double x0 = m->x_ring - fr * v1 * dt;
+  v1 = v0 + (F - rc_btl(m, x0)) / M * dt;
+  s.x = x0;
+  double x1 = x0 + v1 * dt, f = (m->x_ring - x0) / (x1 - x0);
+  assert_close(f, fr, 1e-6);
+  step(m, &s, &mx, &r, (rc_plant_input){0.05, F, w_rpm(2000), 0.0, 3e-3});
+  assert_int_equal(s.phase, RC_PHASE_P2);
+  assert_close(r.v_ring, v0 + f * (v1 - v0), 1e-15);
+  assert_close(r.v_ring, 0.1 + 0.25 * (v1 - 0.1), 1e-9);
+  assert_true(v1 - r.v_ring > 4e-3); /* 3/4 of the step's gain in speed */
+  assert_close(s.v, 0.0, 0.0);
+  assert_close(s.x, m->x_ring, 0.0);
+  /* the bare plant reports the same through its events */
+  start(m, &s, &mx, &r);
+  s.phase = RC_PHASE_P1, s.v = v0, s.x = x0;
+  pstep(m, &s, &ev, 0.05, F, w_rpm(2000), 3e-3);
+  assert_true(ev.ring);
+  assert_close(ev.v_ring, v0 + f * (v1 - v0), 1e-15);
+  free(m);
+}
+
+/* v_gear: 0.1 um before x_gear at 20 mm/s under 200 N (a = 400 m/s^2, no
+ * friction): v1 = 24 mm/s, f = 1e-7/(v1 dt) = 5/12, v_gear = 20 + 5/12*4 mm/s;
+ * the contact impact then acts on v1: the sleeve keeps A/(A+B) of it */
+static void test_v_gear_interpolated(void **state) {
+  (void)state;
+  const char *sets[] = {"synchronizer.F_fric_c=0", "synchronizer.c_visc=0"};
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets, RC_NSETS(sets));
+  rc_plant s;
+  rc_result r;
+  rc_metrics mx;
+  const double v0 = 0.02, F = 200.0;
+  start_fly(m, &s, &mx, &r, v0);
+  double x0 = s.x, v1 = v0 + F / M * dt, x1 = x0 + v1 * dt;
+  double f = (4.0e-3 - x0) / (x1 - x0);
+  assert_close(f, 5.0 / 12.0, 1e-6);
+  step(m, &s, &mx, &r, (rc_plant_input){0.1, F, w_rpm(2000), 0.0, 3.0e-3});
+  assert_int_equal(s.phase, RC_PHASE_P4);
+  assert_close(r.v_gear, v0 + f * (v1 - v0), 1e-15);
+  assert_close(r.v_gear, 0.02 + 5.0 / 12.0 * 0.004, 1e-8);
+  double c45 = cos(pi / 4), c1 = c45 - 0.08 * c45, c2 = c45 + 0.08 * c45;
+  double A = 0.05 * 0.05 * c1 / J_eq_2, B = 1.0 * c2 / M;
+  assert_close(s.v, v1 * A / (A + B), 1e-12);
+  free(m);
+}
+
+/* closed chamfer contact, the sleeve creeping at 1 um/s with no force against
+ * the clutch drag: N > 0 decelerates it by ~20 m/s^2, so v + a dt < 0 within
+ * the step: v = 0, x and q stay, the body ends the step at w_sl (not at its
+ * integrated speed), and the step is no stall; the next one (v = 0, a < 0)
+ * stalls. P3 (ring + gear, d = d_sync = +1) and P4 (gear, z > 0 against the
+ * decelerating drag of the downshift) */
+static void check_stop_step(rc_phase phase) {
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, NULL, 0);
+  rc_plant s;
+  rc_plant_events ev;
+  rc_result r;
+  rc_metrics mx;
+  const double w_cc = w_rpm(2000), w_sl = w_cc / 1.41, w_tg0 = w_sl - 0.5;
+  start_fly(m, &s, &mx, &r, 1e-6);
+  bool p3 = phase == RC_PHASE_P3;
+  double x_start = p3 ? m->x_ring : m->x_gear, J_b = p3 ? m->J_eq + m->J_ring : m->J_eq;
+  s.phase = phase;
+  s.contact = true;
+  s.x_start = x_start;
+  s.x = x_start + 1e-4;
+  s.q = 1e-4 * m->tan_beta;
+  s.s_req = p3 ? (m->x_ring_free - m->x_ring) * m->tan_beta : 1.8e-3;
+  s.d = 1;
+  s.w_tg = w_tg0;
+  const double x0 = s.x, q0 = s.q;
+  /* by hand: the normal force of the constraint with F = 0 (no friction) */
+  double T_ext = rc_clutch_drag(m, w_cc, w_tg0) + rc_other_drag(m, w_tg0);
+  assert_true(T_ext < 0.0);
+  double c45 = cos(pi / 4), c1 = c45 - 0.08 * c45, c2 = c45 + 0.08 * c45;
+  double A = 0.05 * 0.05 * c1 / J_b, B = 1.0 * c2 / M;
+  double N = -0.05 * T_ext / J_b / (A + B), a = -N * c2 / M;
+  assert_true(1e-6 + a * dt < 0.0);
+  /* what the body would have reached, integrated (the old step) */
+  double w_int = w_tg0 + (N * c1 * 0.05 + T_ext) / J_b * dt;
+  assert_true(fabs(w_int - w_sl) > 0.4);
+  pstep(m, &s, &ev, 0.1, 0.0, w_cc, 3e-3);
+  assert_int_equal(s.phase, phase);
+  assert_close(s.N, N, 1e-9 * N);
+  assert_close(s.v, 0.0, 0.0);
+  assert_close(s.x, x0, 0.0);
+  assert_close(s.q, q0, 0.0);
+  assert_close(s.w_tg, w_sl, 0.0);
+  assert_true(s.contact);
+  assert_false(ev.stalled);
+  if (!p3) assert_close(ev.dw_p4, 0.0, 0.0);
+  /* the next step: at rest, pushed back: a stall, body held at w_sl */
+  pstep(m, &s, &ev, 0.1 + dt, 0.0, w_cc, 3e-3);
+  assert_true(ev.stalled);
+  assert_close(s.w_tg, w_sl, 0.0);
+  assert_close(s.x, x0, 0.0);
+  free(m);
+}
+
+static void test_stop_step_p3(void **state) {
+  (void)state;
+  check_stop_step(RC_PHASE_P3);
+}
+
+static void test_stop_step_p4(void **state) {
+  (void)state;
+  check_stop_step(RC_PHASE_P4);
+}
+
+/* the stop step through the metrics: not stall time; the margin of that step
+ * (closed P4 contact, moving) counts into index_margin_min */
+static void test_stop_step_not_stall_time(void **state) {
+  (void)state;
+  rc_model *m = rc_fixture_model(RC_DOWNSHIFT, NULL, 0);
+  rc_plant s;
+  rc_result r;
+  rc_metrics mx;
+  const double w_cc = w_rpm(2000), w_sl = w_cc / 1.41;
+  start_fly(m, &s, &mx, &r, 1e-6);
+  s.phase = RC_PHASE_P4;
+  s.contact = true;
+  s.x_start = m->x_gear;
+  s.x = m->x_gear + 1e-4;
+  s.q = 1e-4 * m->tan_beta;
+  s.s_req = 1.8e-3;
+  s.d = 1;
+  const double F = 10.0; /* T_I = F index_k, below the drag: the sleeve stops */
+  double T_ext = rc_clutch_drag(m, w_cc, w_sl) + rc_other_drag(m, w_sl);
+  step(m, &s, &mx, &r, (rc_plant_input){0.1, F, w_cc, 0.0, 3e-3});
+  assert_close(s.v, 0.0, 0.0);
+  assert_close(s.w_tg, w_sl, 0.0);
+  assert_close(r.t_stall, 0.0, 0.0);
+  assert_close(r.index_margin_min, F * m->index_k / fabs(T_ext), 1e-12);
+  step(m, &s, &mx, &r, (rc_plant_input){0.1 + dt, F, w_cc, 0.0, 3e-3});
+  assert_close(r.t_stall, dt, 0.0);
+  free(m);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_p1_constant_force),
@@ -1272,6 +1428,11 @@ int main(void) {
       cmocka_unit_test(test_return_from_p1),
       cmocka_unit_test(test_return_from_indexing),
       cmocka_unit_test(test_p2_starts_in_band),
+      cmocka_unit_test(test_v_ring_interpolated),
+      cmocka_unit_test(test_v_gear_interpolated),
+      cmocka_unit_test(test_stop_step_p3),
+      cmocka_unit_test(test_stop_step_p4),
+      cmocka_unit_test(test_stop_step_not_stall_time),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
