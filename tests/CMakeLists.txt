@@ -43,3 +43,13 @@ if(NOT RAILCAL_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|M
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(golden/outputs PROPERTIES TIMEOUT 300)
 endif()
+
+# the validation study of docs/validation.md: its commands at small size, every number
+# within the tolerance stated beside it (scripts/validate.sh regenerates the page; ~15 s
+# of CPU at Release; like golden/outputs, not in sanitizer or unoptimized builds)
+if(NOT RAILCAL_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+  add_test(NAME docs/validation
+    COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/validate.sh --check $<TARGET_FILE:railcal>
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(docs/validation PROPERTIES TIMEOUT 300)
+endif()
