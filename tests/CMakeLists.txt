@@ -34,20 +34,18 @@ add_test(NAME docs/tune
   COMMAND sh -c "$<TARGET_FILE:railcal> params keys tune > ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md && sed -n '/^| key | unit | default | meaning |$/,/^$/p' docs/tune.md | sed '/^$/d' | diff -u - ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md"
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
+# the whole-program checks, not in sanitizer or unoptimized builds (minutes there).
 # golden outputs: every sim/trace of the shipped scenarios, both shipped sweeps and a
-# short tune, byte for byte against tests/golden/ (scripts/golden.sh; ~15 s at Release;
-# not in sanitizer or unoptimized builds, where it would take minutes)
+# short tune, byte for byte against tests/golden/ (scripts/golden.sh; ~15 s at Release)
 if(NOT RAILCAL_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
   add_test(NAME golden/outputs
     COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/golden.sh --check $<TARGET_FILE:railcal>
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(golden/outputs PROPERTIES TIMEOUT 300)
-endif()
 
-# the validation study of docs/validation.md: its commands at small size, every number
-# within the tolerance stated beside it (scripts/validate.sh regenerates the page; ~15 s
-# of CPU at Release; like golden/outputs, not in sanitizer or unoptimized builds)
-if(NOT RAILCAL_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|MinSizeRel)$")
+  # the validation study of docs/validation.md: its commands at small size, every
+  # number within the tolerance stated beside it (scripts/validate.sh regenerates the
+  # page; ~15 s of CPU at Release)
   add_test(NAME docs/validation
     COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/validate.sh --check $<TARGET_FILE:railcal>
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
