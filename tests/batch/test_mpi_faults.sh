@@ -51,8 +51,9 @@ rank_pid() {
 
 case $MODE in
 kill)
-  # long enough (2 workers of 1 thread) that the kill lands mid-run
-  N=8000
+  # long enough (2 workers of 1 thread) that the kill lands mid-run, also on a loaded
+  # machine (8000 samples could end before the poll below saw 128 committed rows)
+  N=30000
   [ "${RC_TEST_LIGHT:-0}" = 1 ] && N=600
   "$RC" batch "$SWEEP" --samples $N --threads 1 --out "$T/one.db" --quiet > /dev/null
   "$RC" export "$T/one.db" --csv > "$T/one.csv"
@@ -64,7 +65,7 @@ kill)
   until pid=$(rank_pid 2 "$T"); do
     i=$((i + 1))
     [ $i -lt 600 ] || fail "rank 2 not found after 60 s"
-    kill -0 $MPID 2>/dev/null || fail "the job ended before rank 2 was found"
+    kill -0 $MPID 2>/dev/null || { cat "$T/k.err" >&2; fail "the job ended before rank 2 was found"; }
     sleep 0.1
   done
   i=0
