@@ -16,7 +16,7 @@ int rc_cli_usage_error(const char *cmd, const char *fmt, ...) {
   va_start(ap, fmt);
   vfprintf(stderr, fmt, ap);
   va_end(ap);
-  fprintf(stderr, "; see `railcal %s --help`\n", cmd);
+  fprintf(stderr, "; see `%s %s --help`\n", rc_cli_exe, cmd);
   return 2;
 }
 
@@ -54,4 +54,81 @@ int rc_cli_load(const rc_cli_common *c, rc_param_set *set, rc_model *m) {
     return rc_status_exit_code(st);
   }
   return 0;
+}
+
+/* the option of s that argument a names ("--set" or "--set=..."), or NULL */
+static const rc_cli_opt *rc_cli_find(const rc_cli_spec *s, const char *a, bool *inline_value) {
+  for (int k = 0; k < s->n_opts; k++) {
+    size_t n = strlen(s->opts[k].name);
+    if (strncmp(a, s->opts[k].name, n) != 0) continue;
+    if (a[n] == '\0' || (a[n] == '=' && s->opts[k].arg)) {
+      *inline_value = a[n] == '=';
+      return &s->opts[k];
+    }
+  }
+  return NULL;
+}
+
+int rc_cli_check(const rc_cli_spec *s, int argc, char **argv, int first) {
+  for (int i = first; i < argc; i++)
+    if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) return 0;
+  int seen[64] = {0};
+  if (s->n_opts > 64) return rc_cli_usage_error(s->cmd, "more than 64 options in its table");
+  for (int i = first; i < argc; i++) {
+    bool inline_value = false;
+    const rc_cli_opt *o = rc_cli_find(s, argv[i], &inline_value);
+    if (!o) continue;
+    int k = (int)(o - s->opts);
+    if (seen[k] && !o->many)
+      return rc_cli_usage_error(s->cmd, "%s is given twice; give it once", o->name);
+    seen[k]++;
+    if (o->arg && !inline_value) i++; /* its value, whatever it looks like */
+  }
+  for (int k = 0; k < s->n_opts; k++) {
+    if (!seen[k] || !s->opts[k].needs) continue;
+    bool have = false;
+    for (int j = 0; j < s->n_opts; j++)
+      have |= seen[j] && strcmp(s->opts[j].name, s->opts[k].needs) == 0;
+    if (!have)
+      return rc_cli_usage_error(s->cmd, "%s is given without %s, which it only works with",
+                                s->opts[k].name, s->opts[k].needs);
+  }
+  return 0;
+}
+
+/* "[--opt ARG]" of option k with the options that need it nested inside */
+static void rc_cli_opt_text(const rc_cli_spec *s, int k, char *buf, size_t size) {
+  const rc_cli_opt *o = &s->opts[k];
+  size_t n = (size_t)snprintf(buf, size, "%s%s%s%s", o->required ? "" : "[", o->name,
+                              o->arg ? " " : "", o->arg ? o->arg : "");
+  for (int j = 0; j < s->n_opts && n < size; j++)
+    if (s->opts[j].needs && strcmp(s->opts[j].needs, o->name) == 0) {
+      char inner[256];
+      rc_cli_opt_text(s, j, inner, sizeof inner);
+      n += (size_t)snprintf(buf + n, size - n, " %s", inner);
+    }
+  if (n < size) snprintf(buf + n, size - n, "%s%s", o->required ? "" : "]", o->many ? "..." : "");
+}
+
+void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out) {
+  char head[128];
+  int indent = snprintf(head, sizeof head, "%srailcal %s%s%s", lead, s->cmd,
+                        s->operands ? " " : "", s->operands ? s->operands : "");
+  fputs(head, out);
+  int col = indent;
+  indent = (int)strlen(lead) + (int)strlen("railcal ") + (int)strlen(s->cmd) + 1;
+  for (int k = 0; k < s->n_opts; k++) {
+    char word[512];
+    if (s->opts[k].needs) continue; /* inside the one it needs */
+    rc_cli_opt_text(s, k, word, sizeof word);
+    int len = (int)strlen(word);
+    if (col + 1 + len > 92) {
+      fprintf(out, "\n%*s%s", indent, "", word);
+      col = indent + len;
+    } else {
+      fprintf(out, " %s", word);
+      col += 1 + len;
+    }
+  }
+  fputc('\n', out);
 }

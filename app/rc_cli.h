@@ -32,6 +32,43 @@ int rc_cli_take_set(const char *cmd, rc_cli_common *c, int argc, char **argv, in
 /* load, validate and build: prints the diagnostic and returns the exit code (0 ok) */
 int rc_cli_load(const rc_cli_common *c, rc_param_set *set, rc_model *m);
 
+/* one option of a command: the one table that its usage synopsis is printed
+ * from, that README's command table is checked against (tests/app/test_cli_docs)
+ * and that the shared rule below checks every command line with */
+typedef struct rc_cli_opt {
+  const char *name;  /* "--samples" */
+  const char *arg;   /* placeholder of its value ("N", "mc|lhs|sobol"); NULL: a flag */
+  bool many;         /* may be given more than once (--set, --label) */
+  const char *needs; /* only together with this option (--front-size: --front), or NULL */
+  bool required;     /* the command needs it (merge --out): shown without brackets */
+} rc_cli_opt;
+
+#define RC_CLI_FLAG(name) {(name), NULL, false, NULL, false}
+#define RC_CLI_VALUE(name, arg) {(name), (arg), false, NULL, false}
+#define RC_CLI_MANY(name, arg) {(name), (arg), true, NULL, false}
+
+/* a command's command line: "railcal CMD OPERANDS [options]" */
+typedef struct rc_cli_spec {
+  const char *cmd;      /* "batch", "params check" */
+  const char *operands; /* "FILE", "SHARD.db...", "[FILE]" (before the options) */
+  const rc_cli_opt *opts;
+  int n_opts;
+} rc_cli_spec;
+
+#define RC_CLI_SPEC(cmd, operands, opts) \
+  {(cmd), (operands), (opts), (int)(sizeof(opts) / sizeof(opts)[0])}
+
+/* the one rule of every command line: an option given twice (unless it may
+ * repeat) and an option without the one it needs are usage errors naming the
+ * option; values of the options are skipped, unknown options are left to the
+ * command. With -h/--help anywhere nothing is checked (help wins). Returns 0
+ * or 2 (the error printed) */
+int rc_cli_check(const rc_cli_spec *s, int argc, char **argv, int first);
+
+/* the synopsis "usage: railcal CMD OPERANDS [--opt ARG]..." wrapped at
+ * 92 columns; lead is "usage: " or the indent of a further synopsis */
+void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out);
+
 /* print a usage error ("railcal CMD: what; see railcal CMD --help"), return 2 */
 int rc_cli_usage_error(const char *cmd, const char *fmt, ...);
 

@@ -14,16 +14,30 @@
 #include "results/rc_merge.h"
 #include "results/rc_store.h"
 
+static const rc_cli_opt rc_batch_cli_opts[] = {
+    RC_CLI_VALUE("--samples", "N"),
+    RC_CLI_VALUE("--seed", "S"),
+    RC_CLI_VALUE("--threads", "T"),
+    RC_CLI_VALUE("--plan", "mc|lhs|sobol"),
+    RC_CLI_VALUE("--out", "results.db"),
+    RC_CLI_FLAG("--resume"),
+    RC_CLI_VALUE("--shard", "k/K"),
+    RC_CLI_VALUE("--batch-size", "B"),
+    RC_CLI_VALUE("--engine", "lanes|scalar"),
+    RC_CLI_VALUE("--keep", "all|failures"),
+    RC_CLI_MANY("--set", "k=v"),
+    RC_CLI_FLAG("--json"),
+    RC_CLI_FLAG("--quiet"),
+};
+static const rc_cli_spec rc_batch_cli_spec = RC_CLI_SPEC("batch", "FILE", rc_batch_cli_opts);
+
 static const char rc_batch_usage[] =
-    "usage: railcal batch FILE [--samples N] [--seed S] [--threads T] [--plan mc|lhs|sobol]\n"
-    "                     [--out results.db] [--resume] [--shard k/K] [--set key.path=value]...\n"
-    "                     [--engine lanes|scalar] [--keep all|failures] [--json] [--quiet]\n"
     "\n"
     "Runs a Monte-Carlo sweep of the preselection in FILE over the distributions of its\n"
     "spread: section (scenario.z is always sampled over one pitch unless the section\n"
     "says `scenario.z: none`), writes every sample into an SQLite database and prints\n"
     "the summary: outcomes, block-out rate with its 95 % Wilson interval, statistics\n"
-    "of every metric, block-out rate by z and by each input, rank correlations, and\n"
+    "of every metric, failure rate by z and by each input, rank correlations, and\n"
     "the worst samples with the `railcal sim` command that reproduces each alone.\n"
     "Sample i depends only on (seed, plan, N, i): the rows are identical whatever the\n"
     "thread count, shard or resume point.\n"
@@ -59,8 +73,15 @@ static const char rc_batch_usage[] =
     "exit codes: 0 the sweep completed, 2 bad input, 1 a failure while running (a full\n"
     "disk, say: the database keeps every committed sample).\n";
 
+static const rc_cli_opt rc_export_cli_opts[] = {
+    {"--csv", NULL, false, NULL, true},
+    RC_CLI_VALUE("--table", "samples|summary|tune_...|tally_..."),
+    RC_CLI_FLAG("--no-header"),
+    RC_CLI_VALUE("--out", "FILE"),
+};
+static const rc_cli_spec rc_export_cli_spec = RC_CLI_SPEC("export", "DB", rc_export_cli_opts);
+
 static const char rc_export_usage[] =
-    "usage: railcal export DB --csv [--table T] [--no-header] [--out FILE]\n"
     "\n"
     "Writes a table of a results database as CSV (for pandas or Excel) to stdout or\n"
     "FILE. samples: idx, the sampled inputs (documented units), outcome and every\n"
@@ -129,6 +150,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   int threads = omp_get_num_procs(), shard_k = 1, shard_n = 1;
   rc_engine engine = RC_ENGINE_LANES;
 
+  if (rc_cli_check(&rc_batch_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     int taken = rc_cli_take_set("batch", &c, argc, argv, &i);
@@ -136,6 +158,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     if (taken) continue;
     bool has_arg = i + 1 < argc;
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      rc_cli_synopsis(&rc_batch_cli_spec, "usage: ", stdout);
       fputs(rc_batch_usage, stdout);
       return 0;
     } else if (strcmp(a, "--samples") == 0) {
@@ -365,9 +388,11 @@ cleanup:
 int rc_cmd_export(int argc, char **argv) {
   const char *db = NULL, *table = "samples", *out_path = NULL;
   bool csv = false, header = true;
+  if (rc_cli_check(&rc_export_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      rc_cli_synopsis(&rc_export_cli_spec, "usage: ", stdout);
       fputs(rc_export_usage, stdout);
       return 0;
     } else if (strcmp(a, "--csv") == 0) {

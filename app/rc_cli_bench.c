@@ -8,8 +8,15 @@
 #include "core/rc_bench_floor.h"
 #include "core/rc_lanes.h"
 
+static const rc_cli_opt rc_bench_cli_opts[] = {
+    RC_CLI_VALUE("--runs", "N"),
+    RC_CLI_VALUE("--rounds", "R"),
+    RC_CLI_VALUE("--lanes", "W"),
+    RC_CLI_MANY("--set", "k=v"),
+};
+static const rc_cli_spec rc_bench_cli_spec = RC_CLI_SPEC("bench", "[FILE]", rc_bench_cli_opts);
+
 static const char rc_bench_usage[] =
-    "usage: railcal bench [FILE] [--runs N] [--rounds R] [--lanes W] [--set key.path=value]...\n"
     "\n"
     "Runs N simulations (default 200) of FILE (default\n"
     "params/scenarios/downshift_3_2_supervisor.yaml) on one thread, trace off,\n"
@@ -74,11 +81,13 @@ int rc_cmd_bench(int argc, char **argv) {
   rc_cli_common c = {.file = "params/scenarios/downshift_3_2_supervisor.yaml"};
   long runs = 200, rounds = 3, w = RC_LANES_W;
   bool file_given = false;
+  if (rc_cli_check(&rc_bench_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     int taken = rc_cli_take_set("bench", &c, argc, argv, &i);
     if (taken < 0) return 2;
     if (taken) continue;
     if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
+      rc_cli_synopsis(&rc_bench_cli_spec, "usage: ", stdout);
       fputs(rc_bench_usage, stdout);
       return 0;
     } else if (strcmp(argv[i], "--runs") == 0 || strcmp(argv[i], "--rounds") == 0 ||

@@ -8,8 +8,15 @@
 #include "results/rc_merge.h"
 #include "results/rc_store.h"
 
+static const rc_cli_opt rc_merge_cli_opts[] = {
+    {"--out", "MERGED.db", false, NULL, true},
+    RC_CLI_FLAG("--partial"),
+    RC_CLI_VALUE("--params", "FILE"),
+    RC_CLI_FLAG("--json"),
+};
+static const rc_cli_spec rc_merge_cli_spec = RC_CLI_SPEC("merge", "SHARD.db...", rc_merge_cli_opts);
+
 static const char rc_merge_usage[] =
-    "usage: railcal merge SHARD.db... --out MERGED.db [--partial] [--params FILE] [--json]\n"
     "\n"
     "Merges the databases of the shards of one sweep (`railcal batch --shard k/K`, a\n"
     "Slurm job array, say) into one database that export, report and --resume cannot\n"
@@ -79,10 +86,15 @@ int rc_cmd_merge(int argc, char **argv) {
   int n_files = 0;
   bool partial = false, json = false;
   if (!files) return 1;
+  if (rc_cli_check(&rc_merge_cli_spec, argc, argv, 1)) {
+    free(files);
+    return 2;
+  }
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     bool has_arg = i + 1 < argc;
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      rc_cli_synopsis(&rc_merge_cli_spec, "usage: ", stdout);
       fputs(rc_merge_usage, stdout);
       free(files);
       return 0;

@@ -6,10 +6,16 @@
 #include "params/rc_check.h"
 #include "params/rc_tune_spec.h"
 
+static const rc_cli_opt rc_params_cli_opts[] = {
+    RC_CLI_MANY("--set", "k=v"),
+};
+static const rc_cli_spec rc_params_cli_specs[] = {
+    RC_CLI_SPEC("params check", "FILE", rc_params_cli_opts),
+    RC_CLI_SPEC("params dump", "FILE", rc_params_cli_opts),
+    {"params keys", "[tune]", NULL, 0},
+};
+
 static const char rc_params_usage[] =
-    "usage: railcal params check FILE [--set key.path=value]...\n"
-    "       railcal params dump FILE [--set key.path=value]...\n"
-    "       railcal params keys [tune]\n"
     "\n"
     "check  load and validate FILE (with its base: chain and the overrides) and its\n"
     "       spread:, sampling: and tune: sections as batch and tune read them; prints\n"
@@ -27,17 +33,21 @@ static const char rc_params_usage[] =
     "\n"
     "exit codes: 0 valid, 2 bad input, 1 internal failure.\n";
 
+static int rc_params_help(void) {
+  for (int k = 0; k < 3; k++) rc_cli_synopsis(&rc_params_cli_specs[k], k ? "       " : "usage: ", stdout);
+  fputs(rc_params_usage, stdout);
+  return 0;
+}
+
 int rc_cmd_params(int argc, char **argv) {
   if (argc < 2) return rc_cli_usage_error("params", "expected check, dump or keys");
   const char *sub = argv[1];
   if (strcmp(sub, "-h") == 0 || strcmp(sub, "--help") == 0) {
-    fputs(rc_params_usage, stdout);
-    return 0;
+    return rc_params_help();
   }
   if (strcmp(sub, "keys") == 0) {
     if (argc > 2 && (strcmp(argv[2], "-h") == 0 || strcmp(argv[2], "--help") == 0)) {
-      fputs(rc_params_usage, stdout);
-      return 0;
+      return rc_params_help();
     }
     if (argc == 3 && strcmp(argv[2], "tune") == 0) {
       rc_tune_spec_write_reference(stdout);
@@ -51,13 +61,13 @@ int rc_cmd_params(int argc, char **argv) {
     return rc_cli_usage_error("params", "unknown subcommand '%s'", sub);
 
   rc_cli_common c = {0};
+  if (rc_cli_check(&rc_params_cli_specs[sub[0] == 'c' ? 0 : 1], argc, argv, 2)) return 2;
   for (int i = 2; i < argc; i++) {
     int taken = rc_cli_take_set("params", &c, argc, argv, &i);
     if (taken < 0) return 2;
     if (taken) continue;
     if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
-      fputs(rc_params_usage, stdout);
-      return 0;
+      return rc_params_help();
     }
     if (argv[i][0] == '-') return rc_cli_usage_error("params", "unknown option '%s'", argv[i]);
     if (c.file) return rc_cli_usage_error("params", "one parameter file only");

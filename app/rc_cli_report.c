@@ -9,9 +9,16 @@
 #include "report/rc_report.h"
 #include "report/rc_trace_plot.h"
 
+static const rc_cli_opt rc_report_cli_opts[] = {
+    RC_CLI_VALUE("--out", "DIR"),
+    RC_CLI_VALUE("--title", "T"),
+    RC_CLI_VALUE("--z-bins", "N"),
+    RC_CLI_VALUE("--input-bins", "N"),
+    RC_CLI_VALUE("--max-points", "N"),
+};
+static const rc_cli_spec rc_report_cli_spec = RC_CLI_SPEC("report", "results.db", rc_report_cli_opts);
+
 static const char rc_report_usage[] =
-    "usage: railcal report results.db [--out DIR] [--title TEXT] [--z-bins N]\n"
-    "                      [--input-bins N] [--max-points N]\n"
     "\n"
     "Writes DIR/report.html: one self-contained page (no scripts, no network; the\n"
     "plots are embedded in it, so it can be mailed alone, and are also written beside\n"
@@ -51,8 +58,14 @@ static const char rc_report_usage[] =
     "not a railcal database, an unknown option, an unwritable DIR); 1 an internal\n"
     "failure (gnuplot missing or failing: the message says which).\n";
 
+static const rc_cli_opt rc_plot_cli_opts[] = {
+    RC_CLI_VALUE("--out", "DIR"),
+    RC_CLI_MANY("--label", "L"),
+    RC_CLI_VALUE("--title", "T"),
+};
+static const rc_cli_spec rc_plot_cli_spec = RC_CLI_SPEC("plot", "trace.csv...", rc_plot_cli_opts);
+
 static const char rc_plot_usage[] =
-    "usage: railcal plot TRACE.csv... [--out DIR] [--label TEXT]... [--title TEXT]\n"
     "\n"
     "Plots traces written by `railcal sim FILE --trace TRACE.csv` (columns\n"
     "t,phase,ctrl,I,p,F,x,v,w_sl,w_tg,T_cone,T_cd,N, SI units) as the thesis does:\n"
@@ -102,11 +115,13 @@ static void rc_default_dir(char *buf, size_t size, const char *name, const char 
 int rc_cmd_report(int argc, char **argv) {
   const char *db = NULL, *out = NULL;
   rc_report_opts o = {.exe = rc_cli_exe};
+  if (rc_cli_check(&rc_report_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     bool has_arg = i + 1 < argc;
     long v;
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      rc_cli_synopsis(&rc_report_cli_spec, "usage: ", stdout);
       fputs(rc_report_usage, stdout);
       return 0;
     } else if (strcmp(a, "--out") == 0) {
@@ -181,10 +196,12 @@ int rc_cmd_plot(int argc, char **argv) {
   const char *files[RC_TRACE_MAX_FILES], *labels[RC_TRACE_MAX_FILES] = {NULL};
   const char *out = NULL, *title = NULL;
   int n = 0, n_labels = 0;
+  if (rc_cli_check(&rc_plot_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     bool has_arg = i + 1 < argc;
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      rc_cli_synopsis(&rc_plot_cli_spec, "usage: ", stdout);
       fputs(rc_plot_usage, stdout);
       return 0;
     } else if (strcmp(a, "--out") == 0) {

@@ -13,9 +13,18 @@
 #include "report/rc_report.h"
 #include "report/rc_trace_plot.h"
 
+static const rc_cli_opt rc_sim_cli_opts[] = {
+    RC_CLI_MANY("--set", "k=v"),
+    RC_CLI_VALUE("--trace", "out.csv"),
+    RC_CLI_VALUE("--plot", "DIR"),
+    RC_CLI_VALUE("--seed", "S"),
+    RC_CLI_VALUE("--sample", "I"),
+    RC_CLI_FLAG("--json"),
+    RC_CLI_FLAG("--quiet"),
+};
+static const rc_cli_spec rc_sim_cli_spec = RC_CLI_SPEC("sim", "FILE", rc_sim_cli_opts);
+
 static const char rc_sim_usage[] =
-    "usage: railcal sim FILE [--set key.path=value]... [--trace out.csv] [--json]\n"
-    "                   [--seed S --sample I] [--plot DIR]\n"
     "\n"
     "Simulates one gear preselection with the parameter file FILE and prints its\n"
     "outcome, the time spent in each phase and the metrics, with units.\n"
@@ -130,12 +139,14 @@ int rc_cmd_sim(int argc, char **argv) {
   bool quiet = false;
   bool json = false;
   unsigned long long seed = 0, sample = 0;
+  if (rc_cli_check(&rc_sim_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     int taken = rc_cli_take_set("sim", &c, argc, argv, &i);
     if (taken < 0) return 2;
     if (taken) continue;
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+      rc_cli_synopsis(&rc_sim_cli_spec, "usage: ", stdout);
       fputs(rc_sim_usage, stdout);
       return 0;
     } else if (strcmp(a, "--json") == 0) {

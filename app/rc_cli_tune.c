@@ -14,12 +14,28 @@
 #include "batch/rc_mpi.h"
 #include "optimize/rc_tune_run.h"
 
+static const rc_cli_opt rc_tune_cli_opts[] = {
+    RC_CLI_VALUE("--samples", "N"),
+    RC_CLI_VALUE("--algorithm", "NAME"),
+    RC_CLI_VALUE("--maxeval", "N"),
+    RC_CLI_VALUE("--maxtime", "S"),
+    RC_CLI_VALUE("--seed", "S"),
+    RC_CLI_VALUE("--validation-samples", "N"),
+    RC_CLI_VALUE("--validation-seed", "S"),
+    RC_CLI_VALUE("--out", "tuned.yaml"),
+    RC_CLI_VALUE("--dcm", "tuned.dcm"),
+    RC_CLI_VALUE("--history", "FILE"),
+    RC_CLI_VALUE("--db", "results.db"),
+    RC_CLI_FLAG("--force"),
+    RC_CLI_VALUE("--threads", "T"),
+    RC_CLI_VALUE("--front", "METRIC:STAT"),
+    {"--front-size", "K", false, "--front", false},
+    RC_CLI_FLAG("--json"),
+    RC_CLI_FLAG("--quiet"),
+};
+static const rc_cli_spec rc_tune_cli_spec = RC_CLI_SPEC("tune", "FILE", rc_tune_cli_opts);
+
 static const char rc_tune_usage[] =
-    "usage: railcal tune FILE [--samples N] [--algorithm NAME] [--maxeval N] [--maxtime S]\n"
-    "                    [--seed S] [--out tuned.yaml] [--dcm tuned.dcm] [--db results.db]\n"
-    "                    [--history FILE] [--validation-samples N] [--validation-seed S]\n"
-    "                    [--threads T] [--force] [--json] [--quiet]\n"
-    "                    [--front METRIC:STAT [--front-size K]]\n"
     "\n"
     "Calibrates the controller gains of FILE named in its tune: section (any real\n"
     "controller key of SPEC 5, each within its lower and upper bound) with NLopt:\n"
@@ -30,7 +46,12 @@ static const char rc_tune_usage[] =
     "that does not engage counts t_penalty) plus w_blockout times the block-out rate,\n"
     "optionally with the constraint blockout_rate <= max_blockout_rate. The starting\n"
     "and the tuned gains are then both evaluated on a fresh, independent validation\n"
-    "set. See docs/tune.md for the tune: section.\n"
+    "set. In the tune: section, constraints: bounds statistics of any metric\n"
+    "(constraints: {v_ring: {p99: 0.5 m/s}, E_f: {mean: 90 J}, blockout_rate: {rate: 0}};\n"
+    "a bound none removes the base file's) and points: lists further operating points,\n"
+    "each a parameter file with its spreads, tuned together under the constraints at\n"
+    "every point (points: {cold: {file: cold.yaml, weight: 1}}). See docs/tune.md\n"
+    "for every key of the tune: section (`railcal params keys tune`).\n"
     "\n"
     "options (each overrides the tune: section):\n"
     "  --samples N             size of the fixed sample set (tune.samples)\n"
@@ -216,11 +237,13 @@ static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
   o->out = "tuned.yaml";
   o->front_size = 5;
   o->threads = omp_get_num_procs();
+  if (rc_cli_check(&rc_tune_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     bool has_arg = i + 1 < argc;
     double v = 0;
     if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+      rc_cli_synopsis(&rc_tune_cli_spec, "usage: ", stdout);
       fputs(rc_tune_usage, stdout);
       return 0;
     } else if (!strcmp(a, "--front")) {

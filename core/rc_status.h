@@ -19,7 +19,8 @@
   X(ERR_GEAR, -9, "invalid gear pair")                            \
   X(ERR_USAGE, -10, "bad command line")                           \
   X(ERR_NOMEM, -11, "out of memory")                              \
-  X(ERR_INTERNAL, -12, "internal error")
+  X(ERR_INTERNAL, -12, "internal error")                          \
+  X(ERR_WRITE, -13, "cannot write an output (a full disk, say)")
 
 #define RC_STATUS_ENUM_(name, value, text) RC_##name = value,
 typedef enum rc_status { RC_STATUS_LIST(RC_STATUS_ENUM_) } rc_status;
@@ -37,7 +38,9 @@ typedef struct rc_diag {
 } rc_diag;
 
 /* write a printf-style message into diag (when not NULL) and return st: the one
- * way every layer reports a failure */
+ * way every layer reports a failure. A message longer than the diagnostic keeps
+ * its end (the cause, an errno text) whole: its longest words (paths) are
+ * shortened in the middle ("/srv/a...b/night.db") until it fits */
 rc_status rc_diag_fail(rc_diag *diag, rc_status st, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 

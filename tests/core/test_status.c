@@ -23,6 +23,7 @@ static void test_exit_codes(void **state) {
   assert_int_equal(rc_status_exit_code(RC_OK), 0);
   assert_int_equal(rc_status_exit_code(RC_ERR_NOMEM), 1);
   assert_int_equal(rc_status_exit_code(RC_ERR_INTERNAL), 1);
+  assert_int_equal(rc_status_exit_code(RC_ERR_WRITE), 1);
   const rc_status input[] = {RC_ERR_IO,    RC_ERR_SYNTAX,   RC_ERR_KEY,      RC_ERR_MISSING,
                              RC_ERR_VALUE, RC_ERR_UNIT,     RC_ERR_RANGE,    RC_ERR_GEOMETRY,
                              RC_ERR_GEAR,  RC_ERR_USAGE};
@@ -46,11 +47,41 @@ static void test_diag_fail(void **state) {
   assert_int_equal(rc_diag_fail(NULL, RC_ERR_KEY, "ignored %d", 1), RC_ERR_KEY);
 }
 
+/* a message too long for the diagnostic (a 4 kB path) keeps its cause whole:
+ * the path is shortened in the middle, its start and end kept */
+static void test_diag_long_path(void **state) {
+  (void)state;
+  static char path[4001];
+  for (int i = 0; i < 4000; i++) path[i] = i % 50 == 0 ? '/' : (char)('a' + i % 26);
+  path[4000] = '\0';
+  rc_diag d = {{0}};
+  rc_diag_fail(&d, RC_ERR_WRITE, "cannot write %s: %s (and %s again)", path,
+               "No space left on device", path);
+  size_t n = strlen(d.msg);
+  assert_true(n < sizeof d.msg);
+  assert_true(n > sizeof d.msg - 64); /* shortened no more than needed */
+  assert_non_null(strstr(d.msg, ": No space left on device (and "));
+  assert_int_equal(d.msg[n - 1], ')');
+  assert_int_equal(strncmp(d.msg, "cannot write /bcdefghij", 23), 0);
+  assert_non_null(strstr(d.msg, "..."));
+  /* both copies keep the path's end */
+  const char *end = path + 4000 - 6;
+  const char *first = strstr(d.msg, end);
+  assert_non_null(first);
+  assert_non_null(strstr(first + 1, end));
+  /* one long word is shortened to just the size */
+  static char word[3000];
+  memset(word, 'x', sizeof word - 1);
+  rc_diag_fail(&d, RC_ERR_IO, "%s", word);
+  assert_int_equal(strlen(d.msg), sizeof d.msg - 1);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_status_names),
       cmocka_unit_test(test_exit_codes),
       cmocka_unit_test(test_diag_fail),
+      cmocka_unit_test(test_diag_long_path),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

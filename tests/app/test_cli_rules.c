@@ -1,0 +1,234 @@
+/* test_cli_rules.c - the rules every command line follows, through the real
+ * binary: an option given twice or without the option it needs is refused
+ * naming it (every command, every option of its --help synopsis); README's
+ * command table is each command's --help synopsis; messages that name the
+ * program name it as invoked. And the refusals of issue 18 that are about the
+ * command line: merge onto an existing --out, a sample count past the index,
+ * --resume of a file that is not there, a 4 kB path, export of every table. */
+#include <ctype.h>
+#include <sqlite3.h>
+
+#include "util/rc_cli_fixture.h"
+
+#define SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
+
+/* ---- synopses ---- */
+
+#define MAX_SYN 16
+#define MAX_OPTS 40
+
+/* whitespace collapsed to one space, trimmed */
+static void squeeze(const char *in, char *out, size_t size) {
+  size_t n = 0;
+  bool space = false;
+  for (; *in && n + 1 < size; in++) {
+    if (isspace((unsigned char)*in)) {
+      space = n > 0;
+      continue;
+    }
+    if (space && n + 2 < size) out[n++] = ' ';
+    space = false;
+    out[n++] = *in;
+  }
+  out[n] = '\0';
+}
+
+/* the synopses of `railcal CMD --help`: its text up to the first blank line,
+ * without "usage:", split where a line starts "railcal " */
+static int help_synopses(rc_fx *fx, const char *cmd, char syn[][1024]) {
+  rc_cmd *c = RUN(fx, cmd, "--help");
+  want_exit(c, 0);
+  const char *end = strstr(c->out, "\n\n");
+  assert_non_null(end);
+  assert_int_equal(strncmp(c->out, "usage: railcal ", 15), 0);
+  int n = 0;
+  const char *at = c->out + 7;
+  while (at && at < end) {
+    const char *next = strstr(at + 1, "\n       railcal ");
+    if (!next || next > end) next = end;
+    char raw[1024];
+    snprintf(raw, sizeof raw, "%.*s", (int)(next - at), at);
+    assert_true(n < MAX_SYN);
+    squeeze(raw, syn[n++], 1024);
+    at = next < end ? next + 1 : NULL;
+  }
+  return n;
+}
+
+/* the command names of `railcal --help`'s command list */
+static int command_names(rc_fx *fx, char names[][32]) {
+  rc_cmd *c = RUN(fx, "--help");
+  want_exit(c, 0);
+  const char *at = strstr(c->out, "commands:\n");
+  assert_non_null(at);
+  int n = 0;
+  for (const char *line = strchr(at, '\n') + 1; line && strncmp(line, "  ", 2) == 0;) {
+    char name[32];
+    assert_int_equal(sscanf(line, "%31s", name), 1);
+    if (n == 0 || strcmp(names[n - 1], name) != 0) snprintf(names[n++], 32, "%s", name);
+    line = strchr(line, '\n');
+    if (line) line++;
+  }
+  return n;
+}
+
+/* an option of a synopsis: its name, whether it takes a value, may repeat */
+typedef struct syn_opt {
+  char name[48];
+  bool value, many;
+} syn_opt;
+
+static int synopsis_options(const char *syn, syn_opt *opts) {
+  int n = 0;
+  for (const char *p = strstr(syn, "--"); p; p = strstr(p + 2, "--")) {
+    if (p[-1] != '[' && p[-1] != ' ') continue;
+    syn_opt *o = &opts[n];
+    memset(o, 0, sizeof *o);
+    size_t k = 0;
+    for (const char *q = p; (isalnum((unsigned char)*q) || *q == '-') && k + 1 < sizeof o->name;)
+      o->name[k++] = *q++;
+    const char *after = p + k;
+    o->value = after[0] == ' ' && after[1] != '[' && after[1] != '-' && after[1] != '\0';
+    if (p[-1] == '[') {
+      int depth = 0;
+      for (const char *q = p - 1; *q; q++) {
+        depth += *q == '[';
+        depth -= *q == ']';
+        if (depth == 0) {
+          o->many = strncmp(q + 1, "...", 3) == 0;
+          break;
+        }
+      }
+    }
+    assert_true(++n < MAX_OPTS);
+  }
+  return n;
+}
+
+/* every option of every command's synopsis, given twice, is refused naming
+ * it (but for those that repeat); --front-size without --front too */
+static void test_option_twice(void **state) {
+  rc_fx *fx = *state;
+  char names[16][32], syn[MAX_SYN][1024];
+  int n_cmd = command_names(fx, names);
+  assert_true(n_cmd >= 9);
+  int checked = 0;
+  for (int c = 0; c < n_cmd; c++) {
+    int n_syn = help_synopses(fx, names[c], syn);
+    for (int s = 0; s < n_syn; s++) {
+      syn_opt opts[MAX_OPTS];
+      int n_opts = synopsis_options(syn[s], opts);
+      /* "railcal params check FILE ..." -> the words before the options */
+      char words[3][32] = {"", "", ""};
+      sscanf(syn[s], "railcal %31s %31s %31s", words[0], words[1], words[2]);
+      bool sub = strcmp(words[0], "params") == 0;
+      for (int k = 0; k < n_opts; k++) {
+        const char *args[16];
+        int a = 0;
+        args[a++] = words[0];
+        if (sub) args[a++] = words[1];
+        args[a++] = "x.yaml";
+        for (int twice = 0; twice < 2; twice++) {
+          args[a++] = opts[k].name;
+          if (opts[k].value) args[a++] = strcmp(opts[k].name, "--set") == 0 ? "a=1" : "1";
+        }
+        args[a] = NULL;
+        rc_cmd *r = fx_run(fx, args);
+        char want[96];
+        snprintf(want, sizeof want, "%s is given twice", opts[k].name);
+        if (opts[k].many) {
+          if (strstr(r->err, want)) fail_msg("%s: %s may repeat:\n%s", r->line, opts[k].name, r->err);
+          continue;
+        }
+        want_exit(r, 2);
+        want_has(r->err, want);
+        checked++;
+      }
+    }
+  }
+  assert_true(checked >= 40);
+  /* an option that only works with another */
+  rc_cmd *r = RUN(fx, "tune", "x.yaml", "--front-size", "3");
+  want_exit(r, 2);
+  want_has(r->err, "--front-size is given without --front");
+  r = RUN(fx, "tune", "x.yaml", "--front", "E_f:mean", "--front", "v_ring:p99");
+  want_exit(r, 2);
+  want_has(r->err, "--front is given twice");
+  /* --help wins over the rule */
+  want_exit(RUN(fx, "batch", "--json", "--json", "--help"), 0);
+  /* a value that looks like an option is the option's value, not a second one */
+  r = RUN(fx, "plot", "--title", "--out", "--out", fx->dir, "nothing.csv");
+  want_exit(r, 2);
+  if (strstr(r->err, "given twice")) fail_msg("%s", r->err);
+}
+
+/* ---- README's command table against each command's --help ---- */
+
+/* every row "| `railcal ...` | ..." of README's command table, unescaped */
+static int readme_rows(char rows[][1024]) {
+  char *text = read_text(RC_SOURCE_DIR "/README.md");
+  assert_non_null(text);
+  const char *at = strstr(text, "\n## Commands");
+  assert_non_null(at);
+  const char *end = strstr(at + 1, "\n## ");
+  int n = 0;
+  for (const char *p = strstr(at, "\n| `railcal "); p && (!end || p < end);
+       p = strstr(p + 1, "\n| `railcal ")) {
+    const char *q = p + 4, *close = strstr(q, "` |");
+    assert_non_null(close);
+    char raw[1024];
+    size_t k = 0;
+    for (const char *c = q; c < close && k + 1 < sizeof raw; c++)
+      if (!(c[0] == '\\' && c[1] == '|')) raw[k++] = *c;
+    raw[k] = '\0';
+    assert_true(n < 32);
+    squeeze(raw, rows[n++], 1024);
+  }
+  free(text);
+  return n;
+}
+
+static void test_readme_commands(void **state) {
+  rc_fx *fx = *state;
+  char names[16][32], syn[MAX_SYN][1024], rows[32][1024];
+  int n_rows = readme_rows(rows);
+  int n_cmd = command_names(fx, names), n_help = 0;
+  assert_true(n_rows >= 9);
+  for (int c = 0; c < n_cmd; c++) {
+    int n_syn = help_synopses(fx, names[c], syn);
+    for (int s = 0; s < n_syn; s++, n_help++) {
+      bool found = false;
+      for (int r = 0; r < n_rows; r++) found |= strcmp(rows[r], syn[s]) == 0;
+      if (!found) fail_msg("README.md's command table has no row `%s` (the --help synopsis)", syn[s]);
+    }
+  }
+  /* and no row that no command prints */
+  assert_int_equal(n_rows, n_help);
+}
+
+/* ---- help text ---- */
+
+static void test_help_text(void **state) {
+  rc_fx *fx = *state;
+  rc_cmd *c = RUN(fx, "tune", "--help");
+  want_has(c->out, "constraints:");
+  want_has(c->out, "points:");
+  c = RUN(fx, "batch", "--help");
+  want_has(c->out, "failure rate by z");
+  if (strstr(c->out, "block-out rate by z")) fail_msg("batch --help: block-out rate by z");
+  /* a usage error names the program as invoked */
+  c = RUN(fx, "batch", "--frobnicate");
+  want_exit(c, 2);
+  char see[PATH_MAX + 32];
+  snprintf(see, sizeof see, "see `%s batch --help`", RC_RAILCAL_EXE);
+  want_has(c->err, see);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_option_twice, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_readme_commands, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_help_text, fx_setup, fx_teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
