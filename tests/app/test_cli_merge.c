@@ -358,7 +358,7 @@ static void test_merge_options_and_params(void **state) {
   want_has(c->out, "usage: railcal merge SHARD.db... --out MERGED.db");
   c = RUN(fx, "merge", a, "--out");
   want_exit(c, 2);
-  want_has(c->err, "railcal merge: --out needs a file name; see `railcal merge --help`");
+  want_has(c->err, "railcal merge: --out needs a file name; see `" RC_RAILCAL_EXE " merge --help`");
   c = RUN(fx, "merge", a, "--out", out, "--params");
   want_exit(c, 2);
   want_has(c->err, "--params needs a parameter file");
