@@ -145,9 +145,11 @@ void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int thread
 }
 
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end) {
-  /* 128-bit free: n < 2^31 * 2^32 keeps (k * n) in 64 bits for K < 2^31 */
-  *first = (uint64_t)(k - 1) * n / (uint64_t)K;
-  *end = (uint64_t)k * n / (uint64_t)K;
+  /* floor(k n / K) without overflow for any n: n = q K + r, so k n / K =
+   * k q + floor(k r / K), and k r < K^2 < 2^62 */
+  uint64_t q = n / (uint64_t)K, r = n % (uint64_t)K;
+  *first = (uint64_t)(k - 1) * q + (uint64_t)(k - 1) * r / (uint64_t)K;
+  *end = (uint64_t)k * q + (uint64_t)k * r / (uint64_t)K;
 }
 
 /* ---- provenance ---- */

@@ -136,7 +136,13 @@ rc_status rc_batch_provenance(rc_batch_config *cfg, const char *version, const c
                               rc_batch_prov *prov, rc_diag *diag);
 void rc_batch_prov_free(rc_batch_prov *prov);
 
-/* this shard's samples of a sweep of n: [floor((k-1) n / K), floor(k n / K)) */
+/* the most samples a sweep can index: 2^62 (the Latin hypercube's Feistel
+ * permutation runs over the smallest power of four >= N in 64 bits; the sample
+ * index is an SQLite int64); sobol allows fewer (2^30) */
+#define RC_BATCH_MAX_SAMPLES (UINT64_C(1) << 62)
+
+/* this shard's samples of a sweep of n: [floor((k-1) n / K), floor(k n / K)),
+ * exact for any n */
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end);
 
 /* the keep mode of cfg into meta, with the tally's input bin edges: a uniform or

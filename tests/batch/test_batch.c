@@ -304,6 +304,13 @@ static void test_shard_range(void **state) {
     prev = end;
   }
   assert_int_equal(prev, 1000003);
+  /* no overflow at the largest N: 2 * 2^62 / 3 = 3074457345618258602.67 */
+  rc_shard_range(RC_BATCH_MAX_SAMPLES, 3, 3, &first, &end);
+  assert_true(first == UINT64_C(3074457345618258602));
+  assert_true(end == RC_BATCH_MAX_SAMPLES);
+  rc_shard_range(UINT64_C(9223372036854775807), 3, 3, &first, &end);
+  assert_true(first == UINT64_C(6148914691236517204));
+  assert_true(end == UINT64_C(9223372036854775807));
 }
 
 /* the one map: every sample's row equals rc_batch_sample's alone, at its index,
