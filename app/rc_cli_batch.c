@@ -1,5 +1,6 @@
 /* rc_cli_batch.c - `railcal batch` (a Monte-Carlo sweep) and `railcal export`. */
 #include <errno.h>
+#include <inttypes.h>
 #include <omp.h>
 #include <signal.h>
 #include <stdlib.h>
@@ -164,6 +165,11 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     } else if (strcmp(a, "--samples") == 0) {
       if (!has_arg || !rc_parse_u64(argv[++i], &samples) || samples == 0)
         return rc_cli_usage_error("batch", "--samples needs a positive whole number");
+      if (samples > RC_BATCH_MAX_SAMPLES)
+        return rc_cli_usage_error("batch",
+                                  "--samples %s is more than a sweep can index: at most "
+                                  "%" PRIu64 " (2^62)",
+                                  argv[i], RC_BATCH_MAX_SAMPLES);
       have_samples = true;
     } else if (strcmp(a, "--seed") == 0) {
       if (!has_arg || !rc_parse_u64(argv[++i], &seed))
@@ -247,6 +253,12 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     rc_store *old = NULL;
     rc_run_info run = {0};
     rc_diag rd = {{0}};
+    st = rc_store_resume_exists(out_path, &rd);
+    if (st != RC_OK) {
+      fprintf(stderr, "railcal batch: %s\n", rd.msg);
+      code = 2;
+      goto cleanup;
+    }
     st = rc_store_open_read(out_path, false, &old, &rd);
     if (st == RC_OK) st = rc_store_read_run(old, &run, &rd);
     if (st == RC_OK && !have_keep) keep = rc_store_keep(old);

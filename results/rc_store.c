@@ -1088,6 +1088,15 @@ cleanup:
   return st;
 }
 
+rc_status rc_store_resume_exists(const char *path, rc_diag *diag) {
+  struct stat sb;
+  if (lstat(path, &sb) == 0 || errno != ENOENT) return RC_OK;
+  return rc_diag_fail(diag, RC_ERR_IO,
+                      "cannot resume %s: there is no such file, so nothing was started; the "
+                      "same command without --resume starts it",
+                      path);
+}
+
 rc_status rc_store_resume(const char *path, const rc_run_meta *meta, rc_store **out,
                           uint64_t *n_done, rc_diag *diag) {
   rc_status st = RC_OK;
@@ -1096,6 +1105,8 @@ rc_status rc_store_resume(const char *path, const rc_run_meta *meta, rc_store **
 
   *out = NULL;
   if (n_done) *n_done = 0;
+  st = rc_store_resume_exists(path, diag);
+  if (st != RC_OK) return st;
   st = rc_meta_check(meta, diag);
   if (st != RC_OK) goto cleanup;
   st = rc_store_new(path, meta, &s, diag);
@@ -1810,6 +1821,30 @@ static void rc_csv_value(FILE *out, sqlite3_stmt *q, int col) {
   }
 }
 
+/* "SELECT * FROM table ORDER BY <its primary key columns>" (sqlite3_mprintf'ed) */
+static int rc_pk_order_sql(sqlite3 *db, const char *table, char **sql) {
+  sqlite3_stmt *q = NULL;
+  *sql = NULL;
+  int rc = sqlite3_prepare_v2(db, "SELECT name FROM pragma_table_info(?1) WHERE pk > 0 ORDER BY pk",
+                              -1, &q, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_bind_text(q, 1, table, -1, SQLITE_STATIC);
+  char *s = rc == SQLITE_OK ? sqlite3_mprintf("SELECT * FROM \"%w\"", table) : NULL;
+  int k = 0;
+  while (rc == SQLITE_OK && s && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    char *t = sqlite3_mprintf("%s%s\"%w\"", s, k++ ? ", " : " ORDER BY ",
+                              (const char *)sqlite3_column_text(q, 0));
+    sqlite3_free(s);
+    s = t;
+    rc = SQLITE_OK;
+  }
+  if (rc == SQLITE_DONE) rc = SQLITE_OK;
+  sqlite3_finalize(q);
+  if (rc == SQLITE_OK && !s) rc = SQLITE_NOMEM;
+  if (rc != SQLITE_OK) sqlite3_free(s);
+  else *sql = s;
+  return rc;
+}
+
 rc_status rc_store_export_csv(const char *path, const char *table, bool header, FILE *out,
                               rc_diag *diag) {
   rc_status st = RC_OK;
@@ -1876,6 +1911,13 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
   }
   rc = sqlite3_prepare_v2(db, sql, -1, &q, NULL);
   sqlite3_free(own);
+  own = NULL;
+  if (rc != SQLITE_OK && strcmp(table, "samples") != 0 && strcmp(table, "summary") != 0) {
+    /* a WITHOUT ROWID table (the tally_* of --keep failures): its primary key order */
+    rc = rc_pk_order_sql(db, table, &own);
+    if (rc == SQLITE_OK) rc = sqlite3_prepare_v2(db, own, -1, &q, NULL);
+    sqlite3_free(own);
+  }
   if (rc != SQLITE_OK) goto cleanup;
 
   int n = sqlite3_column_count(q);

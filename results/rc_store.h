@@ -112,6 +112,11 @@ typedef struct rc_summary_row {
 rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **out,
                           rc_diag *diag);
 
+/* a database to resume is there: else RC_ERR_IO "cannot resume PATH: there is
+ * no such file, so nothing was started; the same command without --resume
+ * starts it" */
+rc_status rc_store_resume_exists(const char *path, rc_diag *diag);
+
 /* open an existing database to continue its run: refuses (RC_ERR_VALUE, saying
  * what differs) unless params_dump, seed, plan, n_samples, shard and inputs equal
  * meta's; *n_done = committed samples (a prefix of [first, end)); status -> running */
