@@ -638,6 +638,14 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
       meta.bin_hi[j] = a->tally->hi[j];
     }
   }
+  /* merge has no --resume: an existing database is never the place to merge into */
+  struct stat sb;
+  if (lstat(out_path, &sb) == 0 && S_ISREG(sb.st_mode))
+    return rc_diag_fail(diag, RC_ERR_IO,
+                        "%s already exists: merge never overwrites or adds to a database; "
+                        "give another --out, or remove %s (and its -wal, -shm) first; nothing "
+                        "was written",
+                        out_path, out_path);
   rc_store *store = NULL;
   rc_status st = rc_store_create(out_path, &meta, &store, diag);
   if (st != RC_OK) return st;
