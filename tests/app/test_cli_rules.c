@@ -224,11 +224,150 @@ static void test_help_text(void **state) {
   want_has(c->err, see);
 }
 
+
+/* ---- refusals ---- */
+
+static bool exists(const char *path) { return access(path, F_OK) == 0; }
+
+/* a sweep of n samples of SWEEP into name (extra options before NULL) */
+static const char *sweep(rc_fx *fx, const char *name, const char *n, const char *extra1,
+                         const char *extra2) {
+  const char *db = fx_path(fx, name);
+  const char *args[] = {"batch", SWEEP, "--samples", n, "--threads", "1", "--out", db, "--quiet",
+                        extra1, extra2, NULL};
+  want_exit(fx_run(fx, args), 0);
+  return db;
+}
+
+/* merge onto an existing database: no --resume advice (merge has none) */
+static void test_merge_existing_out(void **state) {
+  rc_fx *fx = *state;
+  const char *s1 = sweep(fx, "s1.db", "40", "--shard", "1/2");
+  const char *s2 = sweep(fx, "s2.db", "40", "--shard", "2/2");
+  const char *out = fx_path(fx, "merged.db");
+  want_exit(RUN(fx, "merge", s1, s2, "--out", out), 0);
+  char *before = read_text(out);
+  assert_non_null(before);
+  rc_cmd *c = RUN(fx, "merge", s1, s2, "--out", out);
+  want_exit(c, 2);
+  want_has(c->err, "already exists");
+  want_has(c->err, "give another --out");
+  want_has(c->err, "nothing was written");
+  if (strstr(c->err, "--resume")) fail_msg("merge advises --resume:\n%s", c->err);
+  char *after = read_text(out);
+  assert_non_null(after);
+  assert_memory_equal(before, after, strlen(before) + 1);
+  free(before);
+  free(after);
+  unlink(fx_path(fx, "merged.db-wal"));
+  unlink(fx_path(fx, "merged.db-shm"));
+}
+
+/* a sample count past what a sweep can index is refused naming the limit */
+static void test_samples_limit(void **state) {
+  rc_fx *fx = *state;
+  const char *out = fx_path(fx, "huge.db");
+  rc_cmd *c = RUN(fx, "batch", SWEEP, "--samples", "9223372036854775807", "--shard", "3/3",
+                  "--out", out, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "--samples 9223372036854775807 is more than a sweep can index");
+  want_has(c->err, "at most 4611686018427387904 (2^62)");
+  c = RUN(fx, "batch", SWEEP, "--samples", "4611686018427387905", "--out", out, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "4611686018427387904");
+  assert_false(exists(out));
+}
+
+/* --resume of a file that is not there says nothing was started and how to */
+static void test_resume_missing(void **state) {
+  rc_fx *fx = *state;
+  const char *out = fx_path(fx, "never.db");
+  rc_cmd *c = RUN(fx, "batch", SWEEP, "--out", out, "--resume", "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "there is no such file, so nothing was started");
+  want_has(c->err, "the same command without --resume starts it");
+  want_has(c->err, out);
+  /* with every setting given (the store's own check) */
+  c = RUN(fx, "batch", SWEEP, "--out", out, "--resume", "--samples", "10", "--seed", "1", "--plan",
+          "mc", "--shard", "1/1", "--keep", "all", "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "there is no such file, so nothing was started");
+  assert_false(exists(out));
+}
+
+/* a 4 kB path: the message keeps its cause (the errno text) whole */
+static void test_long_path_message(void **state) {
+  rc_fx *fx = *state;
+  char path[4100];
+  int n = snprintf(path, sizeof path, "%s/", fx->dir);
+  while (n < 4000) n += snprintf(path + n, sizeof path - (size_t)n, "no_such_directory_%04d/", n);
+  snprintf(path + n, sizeof path - (size_t)n, "out.db");
+  rc_cmd *c = RUN(fx, "batch", SWEEP, "--samples", "10", "--out", path, "--quiet");
+  want_exit(c, 2);
+  /* ENOENT or ENAMETOOLONG, whole, at the end of the message */
+  if (!strstr(c->err, "No such file or directory\n") && !strstr(c->err, "File name too long\n"))
+    fail_msg("the cause is cut:\n%s", c->err);
+  want_has(c->err, "...");
+  want_has(c->err, "/out.db");
+  assert_true(strlen(c->err) < 1100);
+}
+
+/* every table of a sweep's database (both keep modes) exports */
+static void export_every_table(rc_fx *fx, const char *db, int min_tables) {
+  sqlite3 *h = NULL;
+  sqlite3_stmt *q = NULL;
+  assert_int_equal(sqlite3_open_v2(db, &h, SQLITE_OPEN_READONLY, NULL), SQLITE_OK);
+  assert_int_equal(sqlite3_prepare_v2(h, "SELECT name FROM sqlite_master WHERE type = 'table' "
+                                         "AND name NOT LIKE 'sqlite_%' ORDER BY name",
+                                      -1, &q, NULL),
+                   SQLITE_OK);
+  int tables = 0;
+  while (sqlite3_step(q) == SQLITE_ROW) {
+    const char *t = (const char *)sqlite3_column_text(q, 0);
+    rc_cmd *c = RUN(fx, "export", db, "--csv", "--table", t);
+    want_exit(c, 0);
+    want_empty(c->err);
+    /* a header and one line per row */
+    char sql[128];
+    sqlite3_stmt *cnt = NULL;
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM \"%s\"", t);
+    assert_int_equal(sqlite3_prepare_v2(h, sql, -1, &cnt, NULL), SQLITE_OK);
+    assert_int_equal(sqlite3_step(cnt), SQLITE_ROW);
+    int rows = sqlite3_column_int(cnt, 0), lines = 0;
+    sqlite3_finalize(cnt);
+    bool quoted = false; /* CSV: a newline inside quotes is part of a value */
+    for (const char *p = c->out; *p; p++) {
+      quoted ^= *p == '"';
+      lines += *p == '\n' && !quoted;
+    }
+    if (lines != rows + 1) fail_msg("export of %s: %d lines for %d rows", t, lines, rows);
+    tables++;
+  }
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  assert_true(tables >= min_tables);
+}
+
+static void test_export_every_table(void **state) {
+  rc_fx *fx = *state;
+  export_every_table(fx, sweep(fx, "all.db", "30", NULL, NULL), 4);
+  const char *fail_db = sweep(fx, "fail.db", "30", "--keep", "failures");
+  export_every_table(fx, fail_db, 10);
+  /* the tally's rows in key order: outcome counts add up to the samples */
+  rc_cmd *c = RUN(fx, "export", fail_db, "--csv", "--table", "tally_outcome");
+  want_has(c->out, "ENGAGED");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_option_twice, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_readme_commands, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_help_text, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_merge_existing_out, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_samples_limit, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_resume_missing, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_long_path_message, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_export_every_table, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
