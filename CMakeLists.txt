@@ -136,6 +136,10 @@ install(TARGETS railcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY params/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/railcal/params)
 install(FILES params/thesis.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/railcal/params)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# an installed railcal finds the shipped parameter files beside itself (any prefix)
+file(RELATIVE_PATH RAILCAL_BIN_TO_PARAMS ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_DATADIR}/railcal/params)
+target_compile_definitions(railcal PRIVATE RAILCAL_BIN_TO_PARAMS="${RAILCAL_BIN_TO_PARAMS}")
 
 include(CTest)
 if(BUILD_TESTING)

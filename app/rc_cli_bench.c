@@ -2,7 +2,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <limits.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "app/rc_cli.h"
 #include "core/rc_bench_floor.h"
@@ -19,7 +21,8 @@ static const rc_cli_spec rc_bench_cli_spec = RC_CLI_SPEC("bench", "[FILE]", rc_b
 static const char rc_bench_usage[] =
     "\n"
     "Runs N simulations (default 200) of FILE (default\n"
-    "params/scenarios/downshift_3_2_supervisor.yaml) on one thread, trace off,\n"
+    "params/scenarios/downshift_3_2_supervisor.yaml, or where railcal is installed\n"
+    "BIN/../share/railcal/params/scenarios/...) on one thread, trace off,\n"
     "with z spread evenly over one pitch, with each engine: scalar (one run at a\n"
     "time, the reference) and lanes (W runs in flight, stepped 4 at a time by\n"
     "vector kernels for the hot phases). Prints, per engine,\n"
@@ -77,6 +80,34 @@ static void rc_bench_done(void *user, int lane, uint64_t tag, const rc_data *d) 
   s->engaged += d->res.outcome == RC_OUTCOME_ENGAGED;
 }
 
+#ifndef RAILCAL_BIN_TO_PARAMS
+#define RAILCAL_BIN_TO_PARAMS "../share/railcal/params"
+#endif
+
+/* the default scenario: params/scenarios/... from a clone, else the installed
+ * share/railcal/params beside the executable (bin/../share/railcal/params);
+ * false with the error printed when neither is there */
+static bool rc_bench_default(char *buf, size_t size, const char *rel) {
+  if (access(rel, R_OK) == 0) {
+    snprintf(buf, size, "%s", rel);
+    return true;
+  }
+  char exe[PATH_MAX];
+  ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+  if (n > 0) {
+    exe[n] = '\0';
+    char *slash = strrchr(exe, '/');
+    if (slash) *slash = '\0';
+    snprintf(buf, size, "%s/" RAILCAL_BIN_TO_PARAMS "/%s", exe, rel + strlen("params/"));
+    if (access(buf, R_OK) == 0) return true;
+  }
+  fprintf(stderr,
+          "railcal bench: no FILE given, and the default scenario is neither %s (from a "
+          "clone) nor %s (installed): give a parameter file\n",
+          rel, n > 0 ? buf : "share/railcal/params/... beside the executable");
+  return false;
+}
+
 int rc_cmd_bench(int argc, char **argv) {
   rc_cli_common c = {.file = "params/scenarios/downshift_3_2_supervisor.yaml"};
   long runs = 200, rounds = 3, w = RC_LANES_W;
@@ -109,6 +140,9 @@ int rc_cmd_bench(int argc, char **argv) {
       return rc_cli_usage_error("bench", "unexpected argument '%s'", argv[i]);
     }
   }
+  char default_file[PATH_MAX + 64];
+  if (!file_given && !rc_bench_default(default_file, sizeof default_file, c.file)) return 2;
+  if (!file_given) c.file = default_file;
   rc_param_set *set = malloc(sizeof *set);
   rc_model *m = malloc(sizeof *m);
   rc_data *d = malloc(RC_LANES_MAX * sizeof *d);

@@ -358,6 +358,47 @@ static void test_export_every_table(void **state) {
   want_has(c->out, "ENGAGED");
 }
 
+/* an installed railcal (cmake --install --prefix TMP) benches its installed
+ * default scenario from any directory; a missing one names both places */
+static void test_installed_bench(void **state) {
+  rc_fx *fx = *state;
+  char cmd[4 * PATH_MAX], line[PATH_MAX + 256];
+  snprintf(cmd, sizeof cmd, "cmake --install '%s' --prefix '%s/inst' >/dev/null 2>&1", RC_BINARY_DIR,
+           fx->dir);
+  assert_int_equal(system(cmd), 0);
+  snprintf(cmd, sizeof cmd, "cd '%s' && '%s/inst/bin/railcal' bench --runs 4 --rounds 1 2>&1; echo rc=$?",
+           fx->dir, fx->dir);
+  FILE *p = popen(cmd, "r");
+  assert_non_null(p);
+  char *out = calloc(1, 65536);
+  assert_non_null(out);
+  size_t n = 0;
+  while (fgets(line, sizeof line, p) && n + strlen(line) < 65535) {
+    memcpy(out + n, line, strlen(line));
+    n += strlen(line);
+  }
+  pclose(p);
+  want_has(out, "/inst/bin/../share/railcal/params/scenarios/downshift_3_2_supervisor.yaml: 4 runs");
+  want_has(out, "rc=0");
+  /* without the installed files: both places named, exit 2 */
+  snprintf(cmd, sizeof cmd, "rm -rf '%s/inst/share' && cd '%s' && '%s/inst/bin/railcal' bench 2>&1; "
+           "echo rc=$?", fx->dir, fx->dir, fx->dir);
+  p = popen(cmd, "r");
+  assert_non_null(p);
+  n = 0;
+  while (fgets(line, sizeof line, p) && n + strlen(line) < 65535) {
+    memcpy(out + n, line, strlen(line));
+    n += strlen(line);
+  }
+  out[n] = '\0';
+  pclose(p);
+  want_has(out, "neither params/scenarios/downshift_3_2_supervisor.yaml (from a clone) nor ");
+  want_has(out, "rc=2");
+  free(out);
+  snprintf(cmd, sizeof cmd, "rm -rf '%s/inst'", fx->dir);
+  assert_int_equal(system(cmd), 0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_option_twice, fx_setup, fx_teardown),
@@ -368,6 +409,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_resume_missing, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_long_path_message, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_export_every_table, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_installed_bench, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
