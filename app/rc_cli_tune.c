@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <limits.h>
 #include <unistd.h>
 
 #include "app/rc_cli.h"
@@ -851,8 +852,20 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
 
+  /* a --db this run creates and cannot even set up is removed again (no
+   * database left as if it held a run); one with committed evaluations stays */
+  struct stat db_sb;
+  bool db_new = o.db && talk && lstat(o.db, &db_sb) != 0;
   rc_tune_outcome r;
   st = rc_tune_job_run(job, &r, &diag);
+  if (st != RC_OK && db_new && r.failed_at != RC_TUNE_AT_RUN) {
+    static const char *const side[] = {"", "-wal", "-shm", "-journal"};
+    char name[PATH_MAX + 16];
+    for (int k = 0; k < 4; k++) {
+      snprintf(name, sizeof name, "%s%s", o.db, side[k]);
+      unlink(name);
+    }
+  }
   signal(SIGINT, SIG_DFL);
   signal(SIGTERM, SIG_DFL);
   if (st != RC_OK) {

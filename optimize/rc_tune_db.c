@@ -33,19 +33,23 @@ static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TA
                                              RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE, RC_TUNE_FRONT_TABLE,
                                              RC_TUNE_SYNC_TABLE, NULL};
 
-/* diag = "what path: sqlite's message"; returns RC_ERR_IO */
+/* diag = "what path: sqlite's message"; RC_ERR_WRITE (exit 1) for a full disk or
+ * an I/O error, with the system's error text; else RC_ERR_IO */
 static rc_status rc_sql_fail(rc_diag *d, sqlite3 *db, int rc, const char *what, const char *path) {
   const char *msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   int code = rc & 0xff;
-  if (code == SQLITE_FULL)
-    snprintf(d->msg, sizeof d->msg, "disk full while %s %.600s: %.300s", what, path, msg);
-  else if (code == SQLITE_NOTADB)
-    snprintf(d->msg, sizeof d->msg,
-             "%.600s is not an SQLite database; expected a new --db file or a results database",
-             path);
-  else
-    snprintf(d->msg, sizeof d->msg, "%s %.600s: %.300s", what, path, msg);
-  return RC_ERR_IO;
+  if (code == SQLITE_FULL || code == SQLITE_IOERR) {
+    const char *os = rc_store_write_cause(db, path);
+    return rc_diag_fail(d, RC_ERR_WRITE, "%s while %s %s: %s%s%s%s",
+                        code == SQLITE_FULL ? "disk full" : "write error", what, path, msg,
+                        os[0] ? " (" : "", os, os[0] ? ")" : "");
+  }
+  if (code == SQLITE_NOTADB)
+    return rc_diag_fail(d, RC_ERR_IO,
+                        "%s is not an SQLite database; expected a new --db file or a results "
+                        "database",
+                        path);
+  return rc_diag_fail(d, RC_ERR_IO, "%s %s: %s", what, path, msg);
 }
 
 static void rc_bind_real(sqlite3_stmt *q, int i, double v) {

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -160,11 +161,38 @@ rc_status rc_plot_begin(rc_plot *p, const char *dir, const char *name, int width
   return RC_OK;
 }
 
+/* remove the plot's files: nothing of a plot that failed is left as if complete */
+static void rc_plot_remove(const rc_plot *p) {
+  static const char *const ext[] = {"dat", "gp", "png", "svg"};
+  char path[PATH_MAX + RC_PLOT_NAME_MAX + 8];
+  for (int k = 0; k < 4; k++) {
+    snprintf(path, sizeof path, "%s/%s.%s", p->dir, p->name, ext[k]);
+    unlink(path);
+  }
+}
+
 void rc_plot_abort(rc_plot *p) {
   if (!p) return;
+  bool open = p->dat || p->gp;
   if (p->dat) fclose(p->dat);
   if (p->gp) fclose(p->gp);
   p->dat = p->gp = NULL;
+  if (open) rc_plot_remove(p);
+}
+
+/* an image gnuplot could not write whole: the disk's state names the cause
+ * (ENOSPC when the file system has no room left) */
+static rc_status rc_image_fail(const rc_plot *p, const char *ext, const char *err,
+                               rc_diag *diag) {
+  struct statvfs fs;
+  bool full = statvfs(p->dir, &fs) == 0 && (unsigned long long)fs.f_bavail * fs.f_frsize < 65536;
+  rc_plot_remove(p);
+  if (full)
+    return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s/%s.%s: %s (gnuplot wrote it "
+                        "incomplete; the plot's files are removed)",
+                        p->dir, p->name, ext, strerror(ENOSPC));
+  return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s.gp but wrote no valid %s.%s%s%s",
+                      p->dir, p->name, p->name, ext, err[0] ? ": " : "", err);
 }
 
 /* ---- checking the images ---- */
@@ -186,6 +214,14 @@ bool rc_png_valid(const char *path, int *w, int *h) {
   unsigned long hh =
       (unsigned long)b[20] << 24 | (unsigned long)b[21] << 16 | (unsigned long)b[22] << 8 | b[23];
   if (ww == 0 || hh == 0) return false;
+  /* complete: the file ends with the IEND chunk (a full disk cuts it short) */
+  static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
+  unsigned char e[12];
+  f = fopen(path, "rb");
+  if (!f) return false;
+  bool whole = fseek(f, -12, SEEK_END) == 0 && fread(e, 1, 12, f) == 12 && !memcmp(e, iend, 12);
+  fclose(f);
+  if (!whole) return false;
   if (w) *w = (int)ww;
   if (h) *h = (int)hh;
   return true;
@@ -283,14 +319,22 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag) {
 
   if (!p->dat || !p->gp) return rc_diag_fail(diag, RC_ERR_INTERNAL, "plot %s is not open", p->name);
   fputs("  set output\n}\n", p->gp);
-  bad |= ferror(p->dat) != 0;
-  bad |= ferror(p->gp) != 0;
-  bad |= fclose(p->dat) != 0;
-  bad |= fclose(p->gp) != 0;
+  /* the first error's errno: fclose of the other file must not overwrite it */
+  int err_no = 0;
+  const char *which = "dat";
+  errno = 0;
+  if (fflush(p->dat) != 0 || ferror(p->dat)) bad = true, err_no = errno;
+  if (fclose(p->dat) != 0 && !bad) bad = true, err_no = errno;
+  errno = 0;
+  if (!bad && (fflush(p->gp) != 0 || ferror(p->gp))) bad = true, err_no = errno, which = "gp";
+  if (fclose(p->gp) != 0 && !bad) bad = true, err_no = errno, which = "gp";
   p->dat = p->gp = NULL;
-  if (bad)
-    return rc_diag_fail(diag, RC_ERR_IO, "cannot write %s/%s.dat or .gp: %s", p->dir, p->name,
-                        strerror(errno));
+  if (bad) {
+    rc_plot_remove(p);
+    return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s/%s.%s: %s (the plot's files are "
+                        "removed)", p->dir, p->name, which,
+                        err_no ? strerror(err_no) : "write error");
+  }
   if (!gnuplot || !gnuplot[0]) return rc_diag_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
 
   snprintf(script, sizeof script, "%s.gp", p->name);
@@ -300,17 +344,22 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag) {
   unlink(png);
   unlink(svg);
   rc_status st = rc_run_gnuplot(gnuplot, p->dir, script, &code, err, sizeof err, diag);
-  if (st != RC_OK) return st;
+  if (st != RC_OK) {
+    rc_plot_remove(p);
+    return st;
+  }
   rc_trim(err);
-  if (code == 127) return rc_diag_fail(diag, RC_ERR_INTERNAL, "%s (%s)", RC_GNUPLOT_MISSING, err);
-  if (code != 0)
+  if (code == 127) {
+    rc_plot_remove(p);
+    return rc_diag_fail(diag, RC_ERR_INTERNAL, "%s (%s)", RC_GNUPLOT_MISSING, err);
+  }
+  if (code != 0) {
+    rc_status img = rc_image_fail(p, "png", err, diag);
+    if (img == RC_ERR_WRITE) return img;
     return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot failed on %s/%s (exit %d): %s", p->dir,
                         script, code, err[0] ? err : "no message");
-  if (!rc_png_valid(png, NULL, NULL))
-    return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s but wrote no valid %s.png%s%s",
-                        p->dir, script, p->name, err[0] ? ": " : "", err);
-  if (!rc_svg_valid(svg))
-    return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s but wrote no valid %s.svg%s%s",
-                        p->dir, script, p->name, err[0] ? ": " : "", err);
+  }
+  if (!rc_png_valid(png, NULL, NULL)) return rc_image_fail(p, "png", err, diag);
+  if (!rc_svg_valid(svg)) return rc_image_fail(p, "svg", err, diag);
   return RC_OK;
 }

@@ -1918,11 +1918,14 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
       "Block-out intervals are 95 % Wilson score intervals.</p></footer>\n",
       f);
   rc_html_end(f);
-  bool bad = ferror(f) != 0;
+  errno = 0;
+  bool bad = fflush(f) != 0 || ferror(f) != 0;
   bad |= fclose(f) != 0;
   f = NULL;
   if (bad || rename(tmp, res->html) != 0) {
-    st = rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", res->html, strerror(errno));
+    /* a write that failed (a full disk): exit 1, nothing left as if complete */
+    st = rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s: %s", res->html,
+                      errno ? strerror(errno) : "write error");
     unlink(tmp);
     goto cleanup;
   }

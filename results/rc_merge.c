@@ -13,6 +13,18 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+/* a write of the merged database that failed: a full disk or an I/O error is
+ * exit 1 (RC_ERR_WRITE), with the system's error text */
+static rc_status rc_merge_write_fail(rc_diag *diag, sqlite3 *db, int rc, const char *out_path) {
+  int code = rc & 0xff;
+  bool write = code == SQLITE_FULL || code == SQLITE_IOERR;
+  const char *os = write ? rc_store_write_cause(db, out_path) : "";
+  return rc_diag_fail(diag, write ? RC_ERR_WRITE : RC_ERR_IO,
+                      "%s while writing the merged database %s: %s%s%s%s",
+                      code == SQLITE_FULL ? "disk full" : "error", out_path, sqlite3_errmsg(db),
+                      os[0] ? " (" : "", os, os[0] ? ")" : "");
+}
+
 #if defined(__GNUC__)
 #define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
 #else
@@ -535,8 +547,7 @@ static rc_status rc_copy_samples(sqlite3 *db, const char *out_path, const rc_mer
   if (rc == SQLITE_OK) rc = sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
 write_fail:
   if (rc != SQLITE_OK)
-    st = rc_diag_fail(diag, RC_ERR_IO, "%s while writing the merged database %s: %s",
-                  (rc & 0xff) == SQLITE_FULL ? "disk full" : "error", out_path, sqlite3_errmsg(db));
+    st = rc_merge_write_fail(diag, db, rc, out_path);
 cleanup:
   if (!sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
   sqlite3_finalize(sel);
@@ -588,9 +599,7 @@ static rc_status rc_merge_tally(rc_merge *m, sqlite3 *db, const char *out_path, 
   if (rc == SQLITE_OK) rc = sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
   rc_tally_free(sum);
   if (rc == SQLITE_OK) return RC_OK;
-  rc_status st = rc_diag_fail(diag, RC_ERR_IO, "%s while writing the merged database %s: %s",
-                              (rc & 0xff) == SQLITE_FULL ? "disk full" : "error", out_path,
-                              sqlite3_errmsg(db));
+  rc_status st = rc_merge_write_fail(diag, db, rc, out_path);
   if (!sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
   return st;
 }

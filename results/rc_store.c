@@ -18,6 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
 
 #if defined(__GNUC__)
@@ -127,6 +128,18 @@ void rc_run_fingerprint(const rc_run_meta *m, char out[RC_FINGERPRINT_SIZE]) {
 /* ---- diagnostics ---- */
 
 /* an SQLite failure while `doing` something to path; a full disk says so */
+const char *rc_store_write_cause(void *db, const char *path) {
+  int os = db ? sqlite3_system_errno((sqlite3 *)db) : 0;
+  if (os) return strerror(os);
+  char dir[4096];
+  const char *slash = strrchr(path, '/');
+  snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - path) + 1 : 1, slash ? path : ".");
+  struct statvfs fs;
+  if (statvfs(dir, &fs) == 0 && (unsigned long long)fs.f_bavail * fs.f_frsize < 65536)
+    return strerror(ENOSPC);
+  return "";
+}
+
 static rc_status rc_sql_fail(rc_diag *diag, sqlite3 *db, int rc, const char *doing,
                              const char *path) {
   const char *msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
@@ -134,7 +147,13 @@ static rc_status rc_sql_fail(rc_diag *diag, sqlite3 *db, int rc, const char *doi
     case SQLITE_NOMEM:
       return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory while %s %s", doing, path);
     case SQLITE_FULL:
-      return rc_diag_fail(diag, RC_ERR_IO, "disk full while %s %s: %s", doing, path, msg);
+    case SQLITE_IOERR: /* a write that failed: exit 1, with the system's error */
+    {
+      const char *os = rc_store_write_cause(db, path);
+      return rc_diag_fail(diag, RC_ERR_WRITE, "%s while %s %s: %s%s%s%s",
+                          (rc & 0xff) == SQLITE_FULL ? "disk full" : "write error", doing, path,
+                          msg, os[0] ? " (" : "", os, os[0] ? ")" : "");
+    }
     case SQLITE_NOTADB:
       return rc_diag_fail(diag, RC_ERR_IO, "%s is not a railcal results database (not an SQLite file)",
                      path);

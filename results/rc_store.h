@@ -112,6 +112,11 @@ typedef struct rc_summary_row {
 rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **out,
                           rc_diag *diag);
 
+/* the system's error text of SQLite's last failed write on db (an sqlite3 *):
+ * its errno, or for a full disk SQLite does not attribute (tmpfs) ENOSPC's when
+ * the file system of path has no room left; "" when neither */
+const char *rc_store_write_cause(void *db, const char *path);
+
 /* a database to resume is there: else RC_ERR_IO "cannot resume PATH: there is
  * no such file, so nothing was started; the same command without --resume
  * starts it" */

@@ -20,6 +20,9 @@ if [ ${#docs[@]} -eq 0 ]; then
 fi
 work=$(mktemp -d /tmp/railcal_docs_XXXXXX)
 trap 'rm -rf "$work"' EXIT
+# one copy of the binary for every doc (a rebuild meanwhile cannot change it)
+cp "$exe" "$work/railcal"
+exe=$work/railcal
 failed=0 ran=0 skipped=0
 t_all=$(date +%s.%N)
 
