@@ -1832,7 +1832,8 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   }
   st = rc_mkdir_p(dir, diag);
   if (st != RC_OK) goto cleanup;
-  rc_rep_ctx c = {s, dir, gnuplot, &res->plots, diag};
+  rc_rep_ctx c = {s, dir, gnuplot, &res->plots, diag,
+                  opts && opts->exe ? opts->exe : "railcal"};
 
   if (sweep && w->n > 0) {
     st = rc_rep_scatter_open(&c, w, o);
@@ -1886,12 +1887,13 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
       fputs("<p class=\"note\">", f);
       bool running = strcmp(w->run.status, "running") == 0;
       rc_html_printf(
-          f, "The sweep is %s: %ld of its %" PRId64 " samples are committed and reported here%s",
+          f, "The sweep is %s: %ld of its %" PRId64 " samples are committed and reported here%s%s",
           running ? "still running (or was killed)" : w->run.status, w->n,
           w->run.end - w->run.first,
-          running ? "; report again when it is done, or continue a killed one with "
-                    "`railcal batch ... --resume`."
-                  : " (continue it with `railcal batch ... --resume`).");
+          running ? "; report again when it is done, or continue a killed one with `"
+                  : " (continue it with `",
+          c.exe);
+      rc_html_printf(f, "%s", running ? " batch ... --resume`." : " batch ... --resume`).");
       fputs("</p>\n", f);
     }
     if (w->n > 0) {

@@ -18,6 +18,7 @@ typedef struct rc_rep_ctx {
   const char *gnuplot;
   rc_plot_list *plots;
   rc_diag *diag;
+  const char *exe; /* the program in printed commands, as invoked ("build/railcal") */
 } rc_rep_ctx;
 
 /* record a finished plot's name */

@@ -884,7 +884,7 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
     /* the tuned gains as --set options, to try them */
     const char *pf = rc_tune_run(t, "param_file");
     fputs("<p>Try the tuned gains in a sweep:</p>\n<table><tr><td><code>", f);
-    rc_html_printf(f, "railcal batch %s", pf && pf[0] ? pf : "FILE");
+    rc_html_printf(f, "%s batch %s", c->exe ? c->exe : "railcal", pf && pf[0] ? pf : "FILE");
     for (int k = 0; k < t->n_gains; k++)
       if (isfinite(t->gain[k].tuned)) {
         char v[40];

@@ -4,6 +4,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <unistd.h>
+
 #include "report/rc_plot.h"
 #include "util/rc_report_fixture.h"
 
@@ -45,9 +47,12 @@ static void write_png_header(const char *path, unsigned w, unsigned h, bool good
     b[20 + i] = (unsigned char)(h >> (24 - 8 * i));
   }
   if (!good) b[1] = 'X';
+  /* the end of a complete PNG: the IEND chunk */
+  static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xae, 0x42, 0x60, 0x82};
   FILE *f = fopen(path, "wb");
   assert_non_null(f);
   assert_int_equal(fwrite(b, 1, sizeof b, f), sizeof b);
+  assert_int_equal(fwrite(iend, 1, sizeof iend, f), sizeof iend);
   fclose(f);
 }
 
@@ -59,6 +64,9 @@ static void test_png_valid(void **state) {
   assert_true(rc_png_valid(p, &w, &h));
   assert_int_equal(w, 640);
   assert_int_equal(h, 480);
+  /* cut short (a full disk): the header alone is no PNG */
+  assert_int_equal(truncate(p, 33), 0);
+  assert_false(rc_png_valid(p, &w, &h));
   write_png_header(p, 640, 480, false);
   assert_false(rc_png_valid(p, NULL, NULL));
   write_png_header(p, 0, 480, true);

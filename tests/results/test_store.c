@@ -609,7 +609,7 @@ static void test_not_railcal(void **state) {
   rc_tpath(t, "missing.db", missing);
   assert_int_equal(rc_store_resume(missing, &m, &s, &done, &t->diag), RC_ERR_IO);
   assert_has(t->diag.msg, missing);
-  assert_has(t->diag.msg, "No such file");
+  assert_has(t->diag.msg, "no such file, so nothing was started");
   free(rc_t_export(missing, "samples", true, &st, &t->diag));
   assert_int_equal(st, RC_ERR_IO);
   assert_has(t->diag.msg, "No such file");
@@ -907,13 +907,13 @@ static void test_disk_full(void **state) {
   rc_t_put(s, 0, 4, &t->diag);
   /* no page more than the file has now */
   assert_int_equal(rc_store_set_max_pages(s, 1), RC_OK);
-  assert_int_equal(rc_t_append(s, 4, 2004, &t->diag), RC_ERR_IO);
+  assert_int_equal(rc_t_append(s, 4, 2004, &t->diag), RC_ERR_WRITE);
   snprintf(want, sizeof want, "disk full while writing results to %s: ", path);
   assert_has(t->diag.msg, want);
   assert_int_equal(rc_store_count(s, &n, &t->diag), RC_OK);
   assert_int_equal(n, 4);
   /* still full: a second try fails the same way and changes nothing */
-  assert_int_equal(rc_t_append(s, 4, 2004, &t->diag), RC_ERR_IO);
+  assert_int_equal(rc_t_append(s, 4, 2004, &t->diag), RC_ERR_WRITE);
   assert_has(t->diag.msg, "disk full");
   rc_t_check_rows(s, 2, 0, 4);
   assert_int_equal(rc_store_set_status(s, "failed", &t->diag), RC_OK);
