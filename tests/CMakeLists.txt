@@ -29,13 +29,6 @@ add_test(NAME docs/parameters
   COMMAND sh -c "$<TARGET_FILE:railcal> params keys | diff -u docs/parameters.md -"
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
-# the docs that run: every ```sh block of README.md and docs/*.md, from a scratch
-# copy of the repository with the built railcal as build/railcal
-add_test(NAME docs/examples
-  COMMAND ${RC_TESTS_DIR}/docs/run_examples.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:railcal>
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-set_tests_properties(docs/examples PROPERTIES TIMEOUT 1200)
-
 # the options table of docs/tune.md is the output of `railcal params keys tune`
 add_test(NAME docs/tune
   COMMAND sh -c "$<TARGET_FILE:railcal> params keys tune > ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md && sed -n '/^| key | unit | default | meaning |$/,/^$/p' docs/tune.md | sed '/^$/d' | diff -u - ${CMAKE_CURRENT_BINARY_DIR}/tune_keys.md"
@@ -57,4 +50,12 @@ if(NOT RAILCAL_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|M
     COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/validate.sh --check $<TARGET_FILE:railcal>
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(docs/validation PROPERTIES TIMEOUT 300)
+
+  # the docs that run: every ```sh block of README.md and docs/*.md, from a scratch
+  # copy of the repository with the built railcal as build/railcal (they run the
+  # documented sizes as written: minutes under a sanitizer, so optimized builds only)
+  add_test(NAME docs/examples
+    COMMAND ${RC_TESTS_DIR}/docs/run_examples.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:railcal>
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(docs/examples PROPERTIES TIMEOUT 1200)
 endif()
