@@ -21,6 +21,11 @@
 /* stream tags in bits 56..62 of the second counter word (mc uses tag 0) */
 #define RC_TAG_FEISTEL (UINT64_C(1) << 56)
 #define RC_TAG_JITTER (UINT64_C(2) << 56)
+/* saltelli: the linear scramble (word 0 = coordinate * 32 + digit), the digital
+ * shift (word 0 = coordinate); saltelli_mc: the points (word 0 = row) */
+#define RC_TAG_SCRAMBLE (UINT64_C(3) << 56)
+#define RC_TAG_SALTELLI_MC (UINT64_C(4) << 56)
+#define RC_TAG_SHIFT (UINT64_C(5) << 56)
 
 /* rounds of the LHS Feistel network (Luby-Rackoff: 4 give a strong permutation) */
 #define RC_FEISTEL_ROUNDS 4
@@ -130,6 +135,9 @@ cleanup:
   return rc;
 }
 
+static rc_status rc_saltelli_init(rc_sampler *p, rc_plan kind, uint64_t seed, uint64_t n,
+                                  int dims, rc_diag *diag);
+
 rc_status rc_sampler_init(rc_sampler *p, rc_plan kind, uint64_t seed, uint64_t n, int dims,
                           rc_diag *diag) {
   memset(p, 0, sizeof *p);
@@ -145,6 +153,7 @@ rc_status rc_sampler_init(rc_sampler *p, rc_plan kind, uint64_t seed, uint64_t n
     rc_sampler_fail(diag, "a sweep needs at least one sample");
     return RC_ERR_RANGE;
   }
+  if (rc_plan_is_saltelli(kind)) return rc_saltelli_init(p, kind, seed, n, dims, diag);
   if (kind == RC_PLAN_SOBOL && n >= (UINT64_C(1) << RC_SOBOL_BITS)) {
     rc_sampler_fail(diag, "a Sobol sweep holds fewer than 2^30 samples (GSL's 30 bits)");
     return RC_ERR_RANGE;
@@ -163,6 +172,107 @@ rc_status rc_sampler_init(rc_sampler *p, rc_plan kind, uint64_t seed, uint64_t n
     if (rc != RC_OK) return rc;
   }
   return RC_OK;
+}
+
+bool rc_plan_is_saltelli(rc_plan kind) {
+  return kind == RC_PLAN_SALTELLI || kind == RC_PLAN_SALTELLI_MC;
+}
+
+/* parity of the set bits of x */
+static uint32_t rc_parity(uint32_t x) {
+  x ^= x >> 16;
+  x ^= x >> 8;
+  x ^= x >> 4;
+  x ^= x >> 2;
+  x ^= x >> 1;
+  return x & 1;
+}
+
+/* Matousek's linear matrix scramble of coordinate c: output digit k (k = 0 the
+ * most significant, bit RC_SOBOL_BITS - 1) is input digit k XOR a random subset
+ * of the more significant input digits; applied to the direction numbers (it
+ * is linear over GF(2)), then a random digital shift */
+static void rc_saltelli_scramble(rc_sampler *p, int c) {
+  const uint32_t all = (UINT32_C(1) << RC_SOBOL_BITS) - 1;
+  uint32_t row[RC_SOBOL_BITS];
+  for (int k = 0; k < RC_SOBOL_BITS; k++) {
+    uint32_t own = UINT32_C(1) << (RC_SOBOL_BITS - 1 - k);
+    uint32_t above = all & ~((own << 1) - 1);
+    uint32_t r = (uint32_t)rc_philox(p->seed, (uint64_t)c * 32 + (uint64_t)k,
+                                     RC_PLAN_STREAM | RC_TAG_SCRAMBLE);
+    row[k] = own | (r & above);
+  }
+  for (int b = 0; b < RC_SOBOL_BITS; b++) {
+    uint32_t v = p->sobol_v[c][b], out = 0;
+    for (int k = 0; k < RC_SOBOL_BITS; k++)
+      out |= rc_parity(row[k] & v) << (RC_SOBOL_BITS - 1 - k);
+    p->sobol_v[c][b] = out;
+  }
+  p->sobol_shift[c] = (uint32_t)rc_philox(p->seed, (uint64_t)c, RC_PLAN_STREAM | RC_TAG_SHIFT) & all;
+}
+
+static rc_status rc_saltelli_init(rc_sampler *p, rc_plan kind, uint64_t seed, uint64_t n,
+                                  int dims, rc_diag *diag) {
+  if (dims < 1 || 2 * dims > RC_PLAN_MAX_DIMS) {
+    rc_sampler_fail(diag, "a Saltelli design takes 1 to 20 spread inputs (A and B use 2d "
+                          "dimensions of at most 40)");
+    return RC_ERR_RANGE;
+  }
+  if (n % (uint64_t)(dims + 2) != 0) {
+    if (diag)
+      snprintf(diag->msg, sizeof diag->msg,
+               "sampling: a Saltelli design of %d inputs has N (d + 2) runs: %llu is not a "
+               "multiple of %d",
+               dims, (unsigned long long)n, dims + 2);
+    return RC_ERR_RANGE;
+  }
+  p->kind = kind;
+  p->seed = seed;
+  p->n = n;
+  p->dims = dims;
+  p->base_n = n / (uint64_t)(dims + 2);
+  if (kind == RC_PLAN_SALTELLI_MC) return RC_OK;
+  if (p->base_n >= (UINT64_C(1) << RC_SOBOL_BITS)) {
+    rc_sampler_fail(diag, "a Saltelli design over Sobol points holds fewer than 2^30 rows");
+    return RC_ERR_RANGE;
+  }
+  /* the direction numbers of 2d coordinates for points 0 .. N - 1 */
+  p->n = p->base_n;
+  p->dims = 2 * dims;
+  rc_status rc = rc_sobol_read_gsl(p, diag);
+  p->n = n;
+  p->dims = dims;
+  if (rc != RC_OK) return rc;
+  for (int c = 0; c < 2 * dims; c++) rc_saltelli_scramble(p, c);
+  return RC_OK;
+}
+
+void rc_sampler_saltelli_row(const rc_sampler *p, uint64_t i, int *block, uint64_t *row) {
+  uint64_t nb = p->base_n ? p->base_n : 1;
+  *block = (int)(i / nb);
+  *row = i % nb;
+}
+
+/* coordinate c of row r of the 2d-dimensional point set */
+static double rc_saltelli_coord(const rc_sampler *p, uint64_t r, int c) {
+  if (p->kind == RC_PLAN_SALTELLI_MC)
+    return rc_u01(rc_philox(p->seed, r, RC_PLAN_STREAM | RC_TAG_SALTELLI_MC | (uint64_t)c));
+  const uint64_t g = r ^ (r >> 1);
+  uint32_t num = p->sobol_shift[c];
+  for (int b = 0; (g >> b) != 0; b++)
+    if ((g >> b) & 1) num ^= p->sobol_v[c][b];
+  return ((double)num + 0.5) * RC_SOBOL_SCALE;
+}
+
+static void rc_saltelli_point(const rc_sampler *p, uint64_t i, double *u) {
+  int block;
+  uint64_t r;
+  rc_sampler_saltelli_row(p, i, &block, &r);
+  for (int j = 0; j < p->dims; j++) {
+    /* A: the first d coordinates; B: the last d; E_k: A with column k from B */
+    bool from_b = block == 1 || (block >= 2 && j == block - 2);
+    u[j] = rc_saltelli_coord(p, r, from_b ? p->dims + j : j);
+  }
 }
 
 /* (s + jitter) / n, kept below 1 and inside stratum s where rounding allows */
@@ -205,6 +315,10 @@ void rc_sampler_point(const rc_sampler *p, uint64_t i, double *u) {
       }
       break;
     }
+    case RC_PLAN_SALTELLI:
+    case RC_PLAN_SALTELLI_MC:
+      rc_saltelli_point(p, i, u);
+      break;
     default:
       for (int j = 0; j < p->dims; j++) u[j] = NAN;
       break;

@@ -73,11 +73,14 @@
   X(COMMAND, "command")                  \
   X(SPEED_CROSSING, "speed_crossing")
 
-/* sampling.plan: plain Monte-Carlo, Latin hypercube, Sobol */
-#define RC_PLAN_LIST(X) \
-  X(MC, "mc")           \
-  X(LHS, "lhs")         \
-  X(SOBOL, "sobol")
+/* sampling.plan: plain Monte-Carlo, Latin hypercube, Sobol; the Saltelli design
+ * of Sobol indices (SPEC 8.3) from a scrambled Sobol or a Monte-Carlo point set */
+#define RC_PLAN_LIST(X)         \
+  X(MC, "mc")                   \
+  X(LHS, "lhs")                 \
+  X(SOBOL, "sobol")             \
+  X(SALTELLI, "saltelli")       \
+  X(SALTELLI_MC, "saltelli_mc")
 
 /* gears of the thesis' gearbox: odd on clutch K1, even and R on K2 */
 #define RC_GEAR_LIST(X) \

@@ -1,0 +1,85 @@
+/* rc_sobol.h - Sobol sensitivity indices from a Saltelli design (SPEC 8.3).
+ *
+ * The design has N row tuples and d inputs: the outputs Y of the blocks A, B,
+ * E_1 .. E_d (E_i = A with column i taken from B), block-major as they are
+ * stored: y[b * N + r] is row r of block b (b = 0 A, 1 B, 2 + i E_i).
+ *   V    = Var(Y) over the 2N rows of A and B (divided by 2N, as SALib)
+ *   S_i  = mean(Y_B (Y_Ei - Y_A)) / V          (Saltelli 2010)
+ *   ST_i = mean((Y_A - Y_Ei)^2) / (2 V)        (Jansen 1999)
+ * Y is first centred on its mean over every usable row of the design, as
+ * OpenTURNS and SALib do: S_i's estimator is not shift-invariant, and on raw
+ * values its variance grows with (mean / sd)^2 (t_engage: about 20^2). V and
+ * ST_i do not change. So the indices equal OpenTURNS'
+ * MauntzKucherenkoSensitivityAlgorithm (first order) and
+ * JansenSensitivityAlgorithm (total) and SALib's sobol.analyze up to rounding.
+ *
+ * 95 % intervals: bootstrap percentile intervals over the N row tuples (a
+ * tuple is resampled whole, with its d + 2 rows), the same resamples for every
+ * index and every metric. Resample b, draw k picks tuple
+ * floor(w N / 2^32), w a 32-bit half of Philox2x64-10 under key = seed at
+ * counter (k / 4, RC_SOBOL_BOOT_STREAM | b) (bias below N / 2^32). A tuple with
+ * a non-finite value of a metric (t_engage of a run that did not engage, say)
+ * is left out for that metric, in the estimate and in every resample; the
+ * count is reported. The result is a pure function of (y, N, d, seed,
+ * resamples): bit-identical for any thread count. */
+#ifndef RC_SOBOL_H
+#define RC_SOBOL_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "core/rc_status.h"
+
+/* inputs of a design (RC_PLAN_MAX_DIMS / 2: A and B take 2d dimensions) */
+#define RC_SOBOL_MAX_INPUTS 20
+#define RC_SOBOL_RESAMPLES 500
+/* the bootstrap's counter stream (second counter word) */
+#define RC_SOBOL_BOOT_STREAM ((UINT64_C(1) << 63) | (UINT64_C(6) << 56))
+
+/* warnings of one index (bits) */
+enum {
+  RC_SOBOL_WIDE_S = 1,    /* S_i's interval is wider than |S_i| */
+  RC_SOBOL_WIDE_ST = 2,   /* ST_i's interval is wider than |ST_i| */
+  RC_SOBOL_ST_BELOW = 4   /* ST_i < S_i beyond the intervals: too few samples */
+};
+
+/* one input's indices */
+typedef struct rc_sobol_index {
+  double S, S_lo, S_hi;     /* first order and its 95 % interval [-] */
+  double ST, ST_lo, ST_hi;  /* total and its 95 % interval [-] */
+  int warn;                 /* RC_SOBOL_* bits */
+} rc_sobol_index;
+
+/* the indices of one metric */
+typedef struct rc_sobol_result {
+  int d;                    /* inputs */
+  uint64_t n;               /* row tuples of the design */
+  uint64_t used;            /* tuples whose d + 2 values are finite */
+  double mean;              /* mean of Y over the used rows of A and B [metric unit] */
+  double var;               /* V [metric unit^2] */
+  double sum_S, sum_lo, sum_hi;  /* sum of the S_i and its 95 % interval [-] */
+  rc_sobol_index in[RC_SOBOL_MAX_INPUTS];
+  int warn;                 /* the union of the inputs' warnings */
+  bool constant;            /* V = 0 (or fewer than 2 tuples): no indices (NaN) */
+} rc_sobol_result;
+
+/* the choices of an estimate */
+typedef struct rc_sobol_opts {
+  uint64_t seed;            /* bootstrap key */
+  int resamples;            /* bootstrap resamples (0: none, the intervals are NaN) */
+  int threads;              /* OpenMP threads of the bootstrap (>= 1) */
+} rc_sobol_opts;
+
+/* defaults: seed 1, RC_SOBOL_RESAMPLES, one thread */
+rc_sobol_opts rc_sobol_default_opts(void);
+
+/* the indices of m metrics over the same design: y[k] holds metric k's
+ * N (d + 2) values block-major (see above); out[k] its result. RC_ERR_RANGE
+ * for d outside [1, RC_SOBOL_MAX_INPUTS] or n = 0, RC_ERR_NOMEM */
+rc_status rc_sobol_estimate(const double *const *y, int m, uint64_t n, int d,
+                            const rc_sobol_opts *opts, rc_sobol_result *out, rc_diag *diag);
+
+/* the tuple of draw k of resample b (exposed for tests) */
+uint64_t rc_sobol_draw(uint64_t seed, int b, uint64_t k, uint64_t n);
+
+#endif
