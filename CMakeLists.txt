@@ -84,7 +84,8 @@ add_library(rc_batch STATIC
   batch/rc_batch.c
   batch/rc_mpi.c
   batch/rc_summary.c
-  batch/rc_sobol.c)
+  batch/rc_sobol.c
+  batch/rc_sobol_study.c)
 target_include_directories(rc_batch PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
 target_link_libraries(rc_batch PUBLIC rc_results rc_core rc_params PkgConfig::GSL
                       OpenMP::OpenMP_C Threads::Threads ${MATH_LIB})

@@ -9,13 +9,15 @@
 #include "app/rc_cli.h"
 #include "batch/rc_batch.h"
 #include "batch/rc_mpi.h"
+#include "batch/rc_sobol_study.h"
 #include "batch/rc_summary.h"
 #include "params/rc_spread.h"
 #include "results/rc_merge.h"
 #include "results/rc_store.h"
 
 static const char rc_batch_usage[] =
-    "usage: railcal batch FILE [--samples N] [--seed S] [--threads T] [--plan mc|lhs|sobol]\n"
+    "usage: railcal batch FILE [--samples N] [--seed S] [--threads T]\n"
+    "                     [--plan mc|lhs|sobol|saltelli|saltelli_mc]\n"
     "                     [--out results.db] [--resume] [--shard k/K] [--set key.path=value]...\n"
     "                     [--engine lanes|scalar] [--keep all|failures] [--json] [--quiet]\n"
     "\n"
@@ -34,7 +36,12 @@ static const char rc_batch_usage[] =
     "                        (default sampling.seed)\n"
     "  --threads T           worker threads (default: all cores)\n"
     "  --plan P              mc (Philox Monte-Carlo), lhs (Latin hypercube) or sobol\n"
-    "                        (default sampling.plan)\n"
+    "                        (default sampling.plan); saltelli: the design of Sobol\n"
+    "                        indices over a scrambled Sobol point set (saltelli_mc: over\n"
+    "                        Monte-Carlo points), N = --samples row tuples, N (d + 2)\n"
+    "                        runs for d spread inputs, and the indices S_i, ST_i of\n"
+    "                        t_engage, E_f, v_ring and the failure indicator with 95 %\n"
+    "                        intervals (docs/sensitivity.md)\n"
     "  --out FILE            results database (default results.db); an existing file\n"
     "                        is never overwritten: use --resume or another name\n"
     "  --resume              continue the interrupted sweep in --out; refused if the\n"
@@ -160,11 +167,13 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
       if (e < 0) return rc_cli_usage_error("batch", "--engine needs lanes or scalar");
       engine = (rc_engine)e;
     } else if (strcmp(a, "--plan") == 0) {
-      if (!has_arg) return rc_cli_usage_error("batch", "--plan needs mc, lhs or sobol");
+      if (!has_arg)
+        return rc_cli_usage_error("batch", "--plan needs mc, lhs, sobol, saltelli or saltelli_mc");
       plan_name = argv[++i];
       if (rc_enum_lookup(rc_plan_names, plan_name) < 0)
-        return rc_cli_usage_error("batch", "unknown plan '%s'; expected mc, lhs or sobol",
-                                  plan_name);
+        return rc_cli_usage_error(
+            "batch", "unknown plan '%s'; expected mc, lhs, sobol, saltelli or saltelli_mc",
+            plan_name);
     } else if (strcmp(a, "--out") == 0) {
       if (!has_arg) return rc_cli_usage_error("batch", "--out needs a file name");
       out_path = argv[++i];
@@ -199,10 +208,11 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   rc_param_set *set = malloc(sizeof *set);
   rc_spread_set *spread = malloc(sizeof *spread);
   rc_summary *sum = malloc(sizeof *sum);
+  rc_sobol_study *study = malloc(sizeof *study);
   rc_batch_prov prov = {0};
   rc_store *store = NULL;
   rc_diag diag = {{0}};
-  if (!set || !spread || !sum) goto cleanup;
+  if (!set || !spread || !sum || !study) goto cleanup;
 
   /* parameters and spreads, every error with file:line:key */
   rc_status st = rc_params_load(c.file, c.sets, c.n_sets, set, &diag);
@@ -220,6 +230,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   if (!have_samples) samples = (uint64_t)set->p.samples;
   if (!have_seed) seed = (uint64_t)set->p.seed;
   /* --resume: N, seed, plan and shard not given come from the database */
+  bool samples_are_runs = false;
   if (resume && (!have_samples || !have_seed || !plan_name || !have_shard || !have_keep)) {
     rc_store *old = NULL;
     rc_run_info run = {0};
@@ -234,7 +245,10 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
       code = rc_status_exit_code(st);
       goto cleanup;
     }
-    if (!have_samples && run.n_samples > 0) samples = (uint64_t)run.n_samples;
+    if (!have_samples && run.n_samples > 0) {
+      samples = (uint64_t)run.n_samples;
+      samples_are_runs = true; /* a saltelli run stores its N (d + 2) runs */
+    }
     if (!have_seed && run.seed && !rc_parse_u64(run.seed, &seed))
       fprintf(stderr, "railcal batch: %s: stored seed '%s' is not a number\n", out_path, run.seed);
     if (!plan_name && run.plan && rc_enum_lookup(rc_plan_names, run.plan) >= 0)
@@ -246,12 +260,28 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     rc_run_info_free(&run);
   }
 
+  /* a Saltelli design: N row tuples, N (d + 2) runs */
+  uint64_t runs = samples;
+  if (rc_plan_is_saltelli(plan)) {
+    const int d = spread->n;
+    const char *why = d < 1 || d > RC_SOBOL_MAX_INPUTS ? "it needs 1 to 20 spread inputs"
+                      : keep == RC_KEEP_FAILURES ? "it needs every run: --keep all"
+                      : NULL;
+    if (!why && !samples_are_runs && samples > UINT64_MAX / (uint64_t)(d + 2)) why = "N is too large";
+    if (why) {
+      code = rc_batch_early_fail(rc_diag_fail(&diag, RC_ERR_VALUE, "%s: a %s design of Sobol indices: %s",
+                                              c.file, rc_plan_names[plan], why), &diag);
+      goto cleanup;
+    }
+    if (!samples_are_runs) runs = samples * (uint64_t)(d + 2);
+  }
+
   rc_batch_config cfg = {
       .set = set,
       .spread = spread,
       .plan = plan,
       .seed = seed,
-      .n = samples,
+      .n = runs,
       .shard_k = shard_k,
       .shard_n = shard_n,
       .threads = threads,
@@ -278,7 +308,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     rc_run_meta m = cfg.meta;
     m.seed = seed;
     m.plan = rc_plan_names[plan];
-    m.n_samples = samples;
+    m.n_samples = runs;
     rc_batch_keep_meta(&cfg, &m);
     rc_run_fingerprint(&m, fp);
     rc_diag all = {{0}};
@@ -326,10 +356,13 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   repro.n_sets = n_plain;
   st = rc_summary_build(store, spread, &repro, sum, &diag);
   if (st == RC_OK) st = rc_summary_store(store, sum, &diag);
+  if (st == RC_OK) st = rc_sobol_study_build(store, spread, threads, study, &diag);
+  if (st == RC_OK) st = rc_sobol_study_store(store, study, &diag);
   if (st != RC_OK) {
     fprintf(stderr, "railcal batch: summary: %s\n", diag.msg);
     goto cleanup;
   }
+  sum->sobol = study;
   if (json) {
     rc_summary_json(sum, stdout);
   } else {
@@ -338,7 +371,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     printf("railcal batch %s: shard %d/%d, samples [%llu, %llu) of %llu (%s, seed %llu), %s%d "
            "threads, %.1f s, %.0f samples/s\n",
            c.file, shard_k, shard_n, (unsigned long long)rep.first, (unsigned long long)rep.end,
-           (unsigned long long)samples, rc_plan_names[plan], (unsigned long long)seed, ranks, threads,
+           (unsigned long long)runs, rc_plan_names[plan], (unsigned long long)seed, ranks, threads,
            rep.wall, rep.wall > 0 ? (double)(rep.done - rep.done_before) / rep.wall : 0.0);
     printf("results in %s\n\n", out_path);
     rc_summary_print(sum, stdout);
@@ -356,6 +389,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
 cleanup:
   rc_store_close(store);
   rc_batch_prov_free(&prov);
+  free(study);
   free(sum);
   free(spread);
   free(set);

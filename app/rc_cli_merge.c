@@ -1,9 +1,11 @@
 /* rc_cli_merge.c - `railcal merge`: the shard databases of one sweep into one. */
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "app/rc_cli.h"
 #include "batch/rc_summary.h"
+#include "batch/rc_sobol_study.h"
 #include "params/rc_spread.h"
 #include "results/rc_merge.h"
 #include "results/rc_store.h"
@@ -129,8 +131,9 @@ int rc_cmd_merge(int argc, char **argv) {
   rc_param_set *set = malloc(sizeof *set);
   rc_spread_set *spread = malloc(sizeof *spread);
   rc_summary *sum = malloc(sizeof *sum);
+  rc_sobol_study *study = malloc(sizeof *study);
   bool written = false;
-  if (!set || !spread || !sum) goto cleanup;
+  if (!set || !spread || !sum || !study) goto cleanup;
 
   /* every check before anything is written */
   rc_status st = rc_merge_open(files, n_files, partial, &m, &diag);
@@ -188,10 +191,13 @@ int rc_cmd_merge(int argc, char **argv) {
   st = rc_store_open_write(out_path, &store, &diag);
   if (st == RC_OK) st = rc_summary_build(store, spread, &repro, sum, &diag);
   if (st == RC_OK) st = rc_summary_store(store, sum, &diag);
+  if (st == RC_OK) st = rc_sobol_study_build(store, spread, omp_get_num_procs(), study, &diag);
+  if (st == RC_OK) st = rc_sobol_study_store(store, study, &diag);
   if (st != RC_OK) {
     fprintf(stderr, "railcal merge: summary of %s: %s\n", out_path, diag.msg);
     goto cleanup;
   }
+  sum->sobol = study;
   if (json) {
     rc_summary_json(sum, stdout);
   } else {
@@ -226,6 +232,7 @@ cleanup:
   }
   rc_merge_free(m);
   free(overrides);
+  free(study);
   free(sum);
   free(spread);
   free(set);

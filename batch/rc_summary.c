@@ -2,6 +2,7 @@
 #include "batch/rc_summary.h"
 
 #include "batch/rc_sampler.h"
+#include "batch/rc_sobol_study.h"
 #include "results/rc_json.h"
 
 #include <math.h>
@@ -518,6 +519,7 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
     }
     fprintf(out, "\n    %s\n", ws->command);
   }
+  if (s->sobol) rc_sobol_study_print(s->sobol, out);
 }
 
 static void rc_jbins(FILE *out, const rc_summary *s, const rc_bin *bins) {
@@ -656,7 +658,12 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     rc_json_string(out, ws->command);
     fputc('}', out);
   }
-  fputs("]}\n", out);
+  fputc(']', out);
+  if (s->sobol && s->sobol->saltelli) {
+    fputs(", \"sobol\": ", out);
+    rc_sobol_study_json(s->sobol, out);
+  }
+  fputs("}\n", out);
 }
 
 /* ---- the summary table ---- */

@@ -83,6 +83,9 @@ typedef struct rc_summary {
    * worst samples are the stored failures only */
   rc_keep_mode keep;
   double quantile_rel_err;                  /* 0 when exact */
+  /* a saltelli sweep's Sobol indices (batch/rc_sobol_study.h), set by the
+   * caller after rc_summary_build: printed after the summary, "sobol" in JSON */
+  const struct rc_sobol_study *sobol;
 } rc_summary;
 
 /* how to write the reproduction commands */

@@ -470,6 +470,22 @@ static const char rc_tally_schema[] =
     "  n INTEGER NOT NULL,\n"
     "  PRIMARY KEY (input, bin, outcome)) WITHOUT ROWID;\n";
 
+/* a saltelli run: the views of its samples by block and row (rc_store.h) */
+static void rc_sobol_views(sqlite3_str *b, const rc_run_meta *m) {
+  if (!m->plan || strncmp(m->plan, "saltelli", 8) != 0 || m->n_inputs < 1) return;
+  unsigned long long nb = m->n_samples / (uint64_t)(m->n_inputs + 2);
+  if (nb == 0) return;
+  const char *cols =
+      "idx / %llu AS block_index, CASE idx / %llu WHEN 0 THEN 'A' WHEN 1 THEN 'B' ELSE 'E' || "
+      "(idx / %llu - 1) END AS block, idx %% %llu AS \"row\", samples.* FROM samples";
+  sqlite3_str_appendall(b, "CREATE VIEW sobol_design AS SELECT ");
+  sqlite3_str_appendf(b, cols, nb, nb, nb, nb);
+  sqlite3_str_appendall(b, " ORDER BY idx;\nCREATE VIEW sobol_salib AS SELECT ");
+  sqlite3_str_appendf(b, cols, nb, nb, nb, nb);
+  sqlite3_str_appendf(b, " ORDER BY idx %% %llu, CASE idx / %llu WHEN 0 THEN 0 WHEN 1 THEN %d ELSE "
+                         "idx / %llu - 1 END;\n", nb, nb, m->n_inputs + 1, nb);
+}
+
 /* the CREATE TABLE statements of a run with these inputs (sqlite3_malloc'ed) */
 static char *rc_schema_sql(sqlite3 *db, const rc_run_meta *m) {
   sqlite3_str *b = sqlite3_str_new(db);
@@ -517,6 +533,7 @@ static char *rc_schema_sql(sqlite3 *db, const rc_run_meta *m) {
     sqlite3_str_appendf(b, ",\n  \"%w\" REAL", rc_metric_names[k]);
   sqlite3_str_appendall(b, ");\n");
   if (m->keep == RC_KEEP_FAILURES) sqlite3_str_appendall(b, rc_tally_schema);
+  rc_sobol_views(b, m);
   if (sqlite3_str_errcode(b) != SQLITE_OK) {
     sqlite3_free(sqlite3_str_finish(b));
     return NULL;
@@ -1591,6 +1608,47 @@ cleanup:
   return st;
 }
 
+rc_status rc_store_put_sobol(rc_store *s, const rc_sobol_row *rows, size_t n, rc_diag *diag) {
+  rc_status st = RC_OK;
+  sqlite3_stmt *q = NULL;
+  int rc = SQLITE_OK;
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "sobol indices of a closed store");
+  rc = sqlite3_exec(s->db,
+                    "BEGIN IMMEDIATE; CREATE TABLE IF NOT EXISTS sobol_indices (\n"
+                    "  metric TEXT NOT NULL, unit TEXT, kind TEXT NOT NULL, input TEXT, spread TEXT,\n"
+                    "  n INTEGER, used INTEGER, mean REAL, variance REAL,\n"
+                    "  S REAL, S_lo REAL, S_hi REAL, ST REAL, ST_lo REAL, ST_hi REAL, warning TEXT);\n"
+                    "DELETE FROM sobol_indices",
+                    NULL, NULL, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  rc = sqlite3_prepare_v2(s->db,
+                          "INSERT INTO sobol_indices VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, "
+                          "?10, ?11, ?12, ?13, ?14, ?15, ?16)",
+                          -1, &q, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  for (size_t i = 0; i < n; i++) {
+    const rc_sobol_row *r = &rows[i];
+    const char *text[5] = {r->metric, r->unit, r->kind, r->input, r->spread};
+    for (int c = 0; c < 5; c++) sqlite3_bind_text(q, 1 + c, text[c], -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 6, r->n);
+    sqlite3_bind_int64(q, 7, r->used);
+    const double v[8] = {r->mean, r->variance, r->S, r->S_lo, r->S_hi, r->ST, r->ST_lo, r->ST_hi};
+    for (int c = 0; c < 8; c++) rc_bind_real(q, 8 + c, v[c]);
+    rc = sqlite3_bind_text(q, 16, r->warning, -1, SQLITE_STATIC);
+    if (rc != SQLITE_OK) goto cleanup;
+    rc = sqlite3_step(q);
+    if (rc != SQLITE_DONE) goto cleanup;
+    sqlite3_reset(q);
+    rc = SQLITE_OK;
+  }
+  rc = sqlite3_exec(s->db, "COMMIT", NULL, NULL, NULL);
+cleanup:
+  if (rc != SQLITE_OK) st = rc_sql_fail(diag, s->db, rc, "writing the Sobol indices to", s->path);
+  sqlite3_finalize(q);
+  if (st != RC_OK) rc_rollback(s->db);
+  return st;
+}
+
 rc_status rc_store_set_max_pages(rc_store *s, int max_pages) {
   char sql[64];
   if (!s || !s->db || max_pages < 1) return RC_ERR_INTERNAL;
@@ -1841,13 +1899,18 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
   /* the names of the tables in the file, for the check and the message */
   char names[1024] = "";
   bool found = false;
-  rc = sqlite3_prepare_v2(db, "SELECT name FROM sqlite_master WHERE type = 'table' AND name "
-                          "NOT LIKE 'sqlite_%' ORDER BY name", -1, &q, NULL);
+  bool view = false;
+  rc = sqlite3_prepare_v2(db, "SELECT name, type FROM sqlite_master WHERE type IN ('table', "
+                          "'view') AND name NOT LIKE 'sqlite_%' ORDER BY name", -1, &q, NULL);
   if (rc != SQLITE_OK) goto cleanup;
   while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
     const char *nm = (const char *)sqlite3_column_text(q, 0);
+    const char *ty = (const char *)sqlite3_column_text(q, 1);
     if (!nm) continue;
-    if (strcmp(nm, table) == 0) found = true;
+    if (strcmp(nm, table) == 0) {
+      found = true;
+      view = ty && strcmp(ty, "view") == 0; /* in its own order */
+    }
     size_t len = strlen(names);
     snprintf(names + len, sizeof names - len, "%s%s", len ? ", " : "", nm);
   }
@@ -1868,6 +1931,8 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
     sql = "SELECT * FROM samples ORDER BY idx";
   else if (strcmp(table, "summary") == 0)
     sql = "SELECT section, name, stat, value, text FROM summary ORDER BY rowid";
+  else if (view)
+    sql = own = sqlite3_mprintf("SELECT * FROM \"%w\"", table);
   else
     sql = own = sqlite3_mprintf("SELECT * FROM \"%w\" ORDER BY rowid", table);
   if (!sql) {

@@ -175,6 +175,27 @@ void rc_store_close(rc_store *s);
 rc_status rc_store_export_csv(const char *path, const char *table, bool header, FILE *out,
                               rc_diag *diag);
 
+/* ---- Sobol indices of a saltelli sweep (batch/rc_sobol_study.h) ---- */
+
+/* one row of the sobol_indices table: a metric's row (kind "metric": n, used,
+ * mean, variance and the sum of its S_i in S, S_lo, S_hi) or an input's indices
+ * (kind "index") */
+typedef struct rc_sobol_row {
+  const char *metric, *unit, *kind, *input, *spread;
+  int64_t n, used;             /* row tuples of the design, those with finite values */
+  double mean, variance;       /* metric unit, its square (metric rows) */
+  double S, S_lo, S_hi, ST, ST_lo, ST_hi;
+  const char *warning;         /* NULL or the warnings, comma-separated */
+} rc_sobol_row;
+
+/* replace the sobol_indices table (created when missing) with these rows, in
+ * one transaction. A saltelli run's database also has two views of its samples
+ * (made with the schema): sobol_design (block_index 0 A, 1 B, 2 + k E_k; block
+ * "A", "B", "E1" ..; row; then every samples column, in idx order: the layout
+ * of OpenTURNS' SobolIndicesExperiment) and sobol_salib (the same, in SALib's
+ * order: per row A, E1 .. Ed, B) */
+rc_status rc_store_put_sobol(rc_store *s, const rc_sobol_row *rows, size_t n, rc_diag *diag);
+
 /* for tests: limit the database to max_pages pages (PRAGMA max_page_count, this
  * connection only; SQLite keeps it at least the current size), so that appends
  * meet a "full disk" */

@@ -1,0 +1,278 @@
+/* rc_sobol_study.c - Sobol indices of a saltelli sweep from its database. */
+#include "batch/rc_sobol_study.h"
+
+#include "batch/rc_batch.h"
+#include "batch/rc_sampler.h"
+#include "batch/rc_stats.h"
+#include "batch/rc_summary.h"
+#include "results/rc_json.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void rc_sobol_warn_text(int warn, char *buf, size_t size) {
+  buf[0] = '\0';
+  static const char *const text[3] = {"S interval wider than S", "ST interval wider than ST",
+                                      "ST < S beyond the intervals"};
+  for (int k = 0; k < 3; k++) {
+    if (!(warn & (1 << k))) continue;
+    size_t len = strlen(buf);
+    snprintf(buf + len, size - len, "%s%s", len ? ", " : "", text[k]);
+  }
+}
+
+/* the metrics of the study: the defaults the X-list holds, and the indicator */
+static void rc_study_metrics(rc_sobol_study *s) {
+  static const char *const names[] = RC_SOBOL_METRICS;
+  s->m = 0;
+  for (size_t k = 0; k < sizeof names / sizeof names[0] && s->m < RC_SOBOL_MAX_METRICS; k++) {
+    if (strcmp(names[k], "failure") == 0) {
+      s->metric[s->m] = "failure";
+      s->unit[s->m++] = "-";
+      continue;
+    }
+    for (int j = 0; j < RC_METRIC_COUNT; j++)
+      if (strcmp(rc_metric_names[j], names[k]) == 0) {
+        s->metric[s->m] = rc_metric_names[j];
+        s->unit[s->m++] = rc_metric_units[j];
+      }
+  }
+}
+
+/* the run row's plan, seed, N and the committed count; false when no indices */
+static rc_status rc_study_check(rc_store *store, const rc_spread_set *spread, rc_sobol_study *s,
+                                rc_diag *diag) {
+  rc_run_info run = {0};
+  rc_status st = rc_store_read_run(store, &run, diag);
+  if (st != RC_OK) return st;
+  int plan = run.plan ? rc_enum_lookup(rc_plan_names, run.plan) : -1;
+  s->saltelli = plan >= 0 && rc_plan_is_saltelli((rc_plan)plan);
+  if (s->saltelli) {
+    s->plan = rc_plan_names[plan];
+    s->d = spread->n;
+    s->runs = (uint64_t)run.n_samples;
+    s->n = s->d > 0 ? s->runs / (uint64_t)(s->d + 2) : 0;
+    s->opts.seed = run.seed ? strtoull(run.seed, NULL, 10) : 0;
+  }
+  rc_run_info_free(&run);
+  if (!s->saltelli) return RC_OK;
+  st = rc_store_count(store, &s->committed, diag);
+  if (st != RC_OK) return st;
+  s->complete = true;
+  if (rc_store_keep(store) == RC_KEEP_FAILURES) {
+    s->complete = false;
+    snprintf(s->why, sizeof s->why, "--keep failures stores no successes: no Sobol indices");
+  } else if (s->committed < s->runs || s->n == 0 || s->d < 1 || s->d > RC_SOBOL_MAX_INPUTS) {
+    s->complete = false;
+    snprintf(s->why, sizeof s->why,
+             "%llu of the design's %llu runs are committed (a shard or an interrupted sweep): "
+             "the indices need them all (resume, or merge the shards)",
+             (unsigned long long)s->committed, (unsigned long long)s->runs);
+  }
+  return RC_OK;
+}
+
+rc_status rc_sobol_study_build(rc_store *store, const rc_spread_set *spread, int threads,
+                               rc_sobol_study *out, rc_diag *diag) {
+  memset(out, 0, sizeof *out);
+  double t0 = rc_clock();
+  out->opts = rc_sobol_default_opts();
+  out->opts.threads = threads > 0 ? threads : 1;
+  rc_status st = rc_study_check(store, spread, out, diag);
+  if (st != RC_OK || !out->saltelli || !out->complete) return st;
+  for (int j = 0; j < out->d; j++) {
+    out->key[j] = spread->s[j].path;
+    out->dist[j] = spread->s[j].text;
+  }
+  rc_study_metrics(out);
+  double *y[RC_SOBOL_MAX_METRICS] = {NULL};
+  rc_outcome *oc = NULL;
+  size_t nv = 0;
+  for (int k = 0; k < out->m && st == RC_OK; k++) {
+    if (strcmp(out->metric[k], "failure") != 0) {
+      st = rc_store_read_column(store, out->metric[k], &y[k], &nv, diag);
+      if (st == RC_OK && nv != out->runs)
+        st = rc_diag_fail(diag, RC_ERR_IO, "the samples table holds %zu rows, not the %llu runs of "
+                          "the design", nv, (unsigned long long)out->runs);
+      continue;
+    }
+    st = rc_store_read_outcomes(store, &oc, &nv, diag);
+    if (st != RC_OK) break;
+    y[k] = malloc((nv + 1) * sizeof *y[k]);
+    if (!y[k] || nv != out->runs) {
+      st = rc_diag_fail(diag, y[k] ? RC_ERR_IO : RC_ERR_NOMEM,
+                        "cannot read the outcomes of the %llu runs", (unsigned long long)out->runs);
+      break;
+    }
+    for (size_t i = 0; i < nv; i++)
+      y[k][i] = !rc_outcome_is_simulated(oc[i]) ? NAN : rc_outcome_is_failure(oc[i]) ? 1.0 : 0.0;
+  }
+  if (st == RC_OK)
+    st = rc_sobol_estimate((const double *const *)y, out->m, out->n, out->d, &out->opts, out->r,
+                           diag);
+  for (int k = 0; k < out->m; k++) free(y[k]);
+  free(oc);
+  out->seconds = rc_clock() - t0;
+  return st;
+}
+
+/* display scale: times in ms, speeds in mm/s */
+static double rc_study_scale(const char *unit, const char **shown) {
+  *shown = unit;
+  if (strcmp(unit, "s") == 0) *shown = "ms";
+  if (strcmp(unit, "m/s") == 0) *shown = "mm/s";
+  return strcmp(unit, "s") == 0 || strcmp(unit, "m/s") == 0 ? 1e3 : 1.0;
+}
+
+/* input order by ST_i, largest first (NaN last), then by index */
+static void rc_study_order(const rc_sobol_result *r, int *order) {
+  for (int i = 0; i < r->d; i++) order[i] = i;
+  for (int i = 1; i < r->d; i++)
+    for (int k = i; k > 0; k--) {
+      double a = r->in[order[k]].ST, b = r->in[order[k - 1]].ST;
+      bool before = isfinite(a) && (!isfinite(b) || a > b);
+      if (!before) break;
+      int t = order[k];
+      order[k] = order[k - 1];
+      order[k - 1] = t;
+    }
+}
+
+void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
+  if (!s->saltelli) return;
+  fprintf(out, "\nSobol indices (%s design: N = %llu row tuples x %d blocks = %llu runs)\n",
+          s->plan, (unsigned long long)s->n, s->d + 2, (unsigned long long)s->runs);
+  if (!s->complete) {
+    fprintf(out, "  none: %s\n", s->why);
+    return;
+  }
+  fprintf(out, "S_i first order (Saltelli 2010), ST_i total (Jansen); 95 %% bootstrap percentile "
+               "intervals, %d resamples of the row tuples; %.2f s\n",
+          s->opts.resamples, s->seconds);
+  for (int k = 0; k < s->m; k++) {
+    const rc_sobol_result *r = &s->r[k];
+    const char *unit;
+    double f = rc_study_scale(s->unit[k], &unit);
+    fprintf(out, "\n%s [%s]: mean %.4g, sd %.4g, variance %.4g %s^2 over %llu of %llu tuples",
+            s->metric[k], unit, r->mean * f, sqrt(r->var) * f, r->var, s->unit[k],
+            (unsigned long long)r->used, (unsigned long long)r->n);
+    if (r->constant) {
+      fprintf(out, "\n  no indices: the metric does not vary\n");
+      continue;
+    }
+    fprintf(out, "\n  sum S_i %.3f (%.3f .. %.3f): %.0f %% of the variance is in interactions\n",
+            r->sum_S, r->sum_lo, r->sum_hi, 100 * (1 - r->sum_S));
+    fprintf(out, "  %-28s %-34s %7s %-17s %7s %-17s\n", "input", "spread", "S_i", "95 % interval",
+            "ST_i", "95 % interval");
+    int order[RC_SOBOL_MAX_INPUTS];
+    rc_study_order(r, order);
+    for (int q = 0; q < r->d; q++) {
+      const rc_sobol_index *x = &r->in[order[q]];
+      char a[40], b[40], w[128];
+      snprintf(a, sizeof a, "%.3f .. %.3f", x->S_lo, x->S_hi);
+      snprintf(b, sizeof b, "%.3f .. %.3f", x->ST_lo, x->ST_hi);
+      rc_sobol_warn_text(x->warn, w, sizeof w);
+      fprintf(out, "  %-28s %-34s %7.3f %-17s %7.3f %-17s%s%s\n", s->key[order[q]],
+              s->dist[order[q]], x->S, a, x->ST, b, w[0] ? "  ! " : "", w);
+    }
+    if (r->warn & RC_SOBOL_ST_BELOW)
+      fprintf(out, "  ! ST_i < S_i beyond the intervals: too few samples for this metric\n");
+    if (r->used < r->n)
+      fprintf(out, "  (%llu tuples left out: the metric is undefined in one of their runs)\n",
+              (unsigned long long)(r->n - r->used));
+  }
+}
+
+static void rc_jpair(FILE *out, const char *name, double lo, double hi) {
+  fprintf(out, ", \"%s\": [", name);
+  rc_json_number(out, lo);
+  fputs(", ", out);
+  rc_json_number(out, hi);
+  fputc(']', out);
+}
+
+static void rc_study_json_metric(const rc_sobol_study *s, int k, FILE *out) {
+  const rc_sobol_result *r = &s->r[k];
+  fprintf(out, "{\"unit\": \"%s\", \"tuples_used\": %llu, \"mean\": ", s->unit[k],
+          (unsigned long long)r->used);
+  rc_json_number(out, r->mean);
+  fputs(", \"variance\": ", out);
+  rc_json_number(out, r->var);
+  fputs(", \"sum_S\": ", out);
+  rc_json_number(out, r->sum_S);
+  rc_jpair(out, "sum_S_ci", r->sum_lo, r->sum_hi);
+  fputs(", \"indices\": [", out);
+  for (int i = 0; i < r->d; i++) {
+    const rc_sobol_index *x = &r->in[i];
+    fprintf(out, "%s{\"input\": ", i ? ", " : "");
+    rc_json_string(out, s->key[i]);
+    fputs(", \"spread\": ", out);
+    rc_json_string(out, s->dist[i]);
+    fputs(", \"S\": ", out);
+    rc_json_number(out, x->S);
+    rc_jpair(out, "S_ci", x->S_lo, x->S_hi);
+    fputs(", \"ST\": ", out);
+    rc_json_number(out, x->ST);
+    rc_jpair(out, "ST_ci", x->ST_lo, x->ST_hi);
+    char w[128];
+    rc_sobol_warn_text(x->warn, w, sizeof w);
+    fputs(", \"warning\": ", out);
+    rc_json_string(out, w);
+    fputc('}', out);
+  }
+  fputs("]}", out);
+}
+
+void rc_sobol_study_json(const rc_sobol_study *s, FILE *out) {
+  fprintf(out, "{\"design\": \"%s\", \"N\": %llu, \"d\": %d, \"runs\": %llu, \"complete\": %s",
+          s->plan ? s->plan : "", (unsigned long long)s->n, s->d, (unsigned long long)s->runs,
+          s->complete ? "true" : "false");
+  if (!s->complete) {
+    fputs(", \"why\": ", out);
+    rc_json_string(out, s->why);
+    fputs("}", out);
+    return;
+  }
+  fprintf(out, ", \"resamples\": %d, \"confidence\": 0.95, \"metrics\": {", s->opts.resamples);
+  for (int k = 0; k < s->m; k++) {
+    fprintf(out, "%s\"%s\": ", k ? ", " : "", s->metric[k]);
+    rc_study_json_metric(s, k, out);
+  }
+  fputs("}}", out);
+}
+
+rc_status rc_sobol_study_store(rc_store *store, const rc_sobol_study *s, rc_diag *diag) {
+  if (!s->saltelli || !s->complete) return RC_OK;
+  size_t cap = (size_t)s->m * (size_t)(s->d + 1);
+  rc_sobol_row *rows = calloc(cap + 1, sizeof *rows);
+  char(*warn)[128] = calloc(cap + 1, sizeof *warn);
+  if (!rows || !warn) {
+    free(rows);
+    free(warn);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the Sobol table");
+  }
+  size_t n = 0;
+  for (int k = 0; k < s->m; k++) {
+    const rc_sobol_result *r = &s->r[k];
+    rows[n++] = (rc_sobol_row){.metric = s->metric[k], .unit = s->unit[k], .kind = "metric",
+                               .n = (int64_t)r->n, .used = (int64_t)r->used, .mean = r->mean,
+                               .variance = r->var, .S = r->sum_S, .S_lo = r->sum_lo,
+                               .S_hi = r->sum_hi, .ST = NAN, .ST_lo = NAN, .ST_hi = NAN};
+    for (int i = 0; i < r->d; i++) {
+      const rc_sobol_index *x = &r->in[i];
+      rc_sobol_warn_text(x->warn, warn[n], sizeof warn[n]);
+      rows[n] = (rc_sobol_row){.metric = s->metric[k], .unit = s->unit[k], .kind = "index",
+                               .input = s->key[i], .spread = s->dist[i], .n = (int64_t)r->n,
+                               .used = (int64_t)r->used, .mean = r->mean, .variance = r->var,
+                               .S = x->S, .S_lo = x->S_lo, .S_hi = x->S_hi, .ST = x->ST,
+                               .ST_lo = x->ST_lo, .ST_hi = x->ST_hi,
+                               .warning = warn[n][0] ? warn[n] : NULL};
+      n++;
+    }
+  }
+  rc_status st = rc_store_put_sobol(store, rows, n, diag);
+  free(rows);
+  free(warn);
+  return st;
+}
