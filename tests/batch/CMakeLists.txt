@@ -3,6 +3,7 @@ rc_add_test(batch stats rc_batch)
 rc_add_test(batch batch rc_batch)
 rc_add_test(batch summary rc_batch)
 rc_add_test(batch sobol rc_batch)
+rc_add_test(batch sobol_study rc_batch)
 # MPI sweeps (when built with MPI): mpirun -n 3 against one process, byte for byte
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_test(NAME batch/mpi
