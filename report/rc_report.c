@@ -25,6 +25,7 @@
 #include "report/rc_plot.h"
 #include "report/rc_report_page.h"
 #include "report/rc_report_tune.h"
+#include "report/rc_report_sobol.h"
 #include "results/rc_store.h"
 
 #define RC_REP_MAX_BINS 64
@@ -1790,6 +1791,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   rc_store *s = NULL;
   rc_rep_sweep *w = NULL;
   rc_rep_tune *tune = NULL;
+  rc_rep_sobol *sobol = NULL;
   FILE *f = NULL;
   char gnuplot[PATH_MAX], tmp[PATH_MAX + 32];
   rc_report_opts defaults = {0};
@@ -1805,6 +1807,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   if (st != RC_OK) goto cleanup;
   bool sweep = rc_store_has_table(s, "run") && rc_store_has_table(s, "samples");
   st = rc_rep_tune_load(s, &tune, diag);
+  if (st == RC_OK) st = rc_rep_sobol_load(s, &sobol, diag);
   if (st != RC_OK) goto cleanup;
   if (!sweep && !tune) {
     st = rc_diag_fail(diag, RC_ERR_VALUE,
@@ -1845,6 +1848,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
     if (st == RC_OK) st = rc_rep_plot_hist(&c, w);
     if (st == RC_OK) st = rc_rep_plot_phases(&c, w);
     if (st == RC_OK) st = rc_rep_plot_inputs(&c, w);
+    if (st == RC_OK && sobol) st = rc_rep_sobol_plots(&c, sobol);
     if (st != RC_OK) goto cleanup;
   }
   if (tune) {
@@ -1878,6 +1882,7 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
         "href=\"#statistics\">statistics</a> · <a href=\"#inputs\">inputs</a> · <a "
         "href=\"#worst\">worst samples</a>",
         f);
+  if (sweep && w->n > 0 && sobol) fputs(" · <a href=\"#sobol\">Sobol indices</a>", f);
   if (tune) fputs(" · <a href=\"#tuning\">tuning</a>", f);
   if (sweep) fputs(" · <a href=\"#provenance\">provenance</a>", f);
   fputs("</p>\n", f);
@@ -1905,10 +1910,12 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
     rc_rep_tune_cards(f, tune);
     fputs("</div>\n", f);
   }
-  if (sweep && w->n > 0)
+  if (sweep && w->n > 0) {
     rc_rep_html_sweep(f, &c, w);
-  else if (sweep)
+    if (sobol) rc_rep_sobol_html(f, &c, sobol);
+  } else if (sweep) {
     fputs("<p class=\"note\">The sweep has no committed samples yet.</p>\n", f);
+  }
   if (tune) rc_rep_tune_html(f, &c, tune);
   if (sweep) rc_rep_html_run(f, w);
   fputs(
@@ -1948,6 +1955,7 @@ cleanup:
   }
   rc_rep_sweep_free(w);
   rc_rep_tune_free(tune);
+  rc_rep_sobol_free(sobol);
   rc_store_close(s);
   return st;
 }

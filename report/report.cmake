@@ -5,6 +5,7 @@ add_library(rc_report STATIC
   report/rc_report.c
   report/rc_report_page.c
   report/rc_report_tune.c
+  report/rc_report_sobol.c
   report/rc_trace_plot.c
   report/rc_plot.c
   report/rc_html.c)

@@ -1,0 +1,90 @@
+/* test_report_sobol.c - the Sobol section of `railcal report`
+ * (report/rc_report_sobol.c): a saltelli sweep's report has the bar chart and
+ * one table per metric, inputs sorted by ST_i; another sweep's has neither. */
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+#include "report/rc_plot.h"
+#include "report/rc_report.h"
+#include "util/rc_test.h"
+#include "util/rc_tmpdir.h"
+
+#define SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
+
+static char dir[64];
+
+static int sh(const char *fmt, ...) {
+  char cmd[2048], full[2200];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(cmd, sizeof cmd, fmt, ap);
+  va_end(ap);
+  snprintf(full, sizeof full, "cd %s && %s", dir, cmd);
+  int rc = system(full);
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
+static char *slurp(const char *name) {
+  char path[256];
+  snprintf(path, sizeof path, "%s/%s", dir, name);
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  char *buf = malloc(1 << 22);
+  size_t n = fread(buf, 1, (1 << 22) - 1, f);
+  buf[n] = '\0';
+  fclose(f);
+  return buf;
+}
+
+static void test_saltelli_report(void **state) {
+  (void)state;
+  char gp[4096];
+  if (!rc_gnuplot_find(gp, sizeof gp)) skip();
+  assert_int_equal(sh(RC_RAILCAL_EXE " batch " SWEEP " --plan saltelli --samples 32 --quiet "
+                                     "--out s.db > /dev/null"),
+                   0);
+  char db[128], out[128];
+  snprintf(db, sizeof db, "%s/s.db", dir);
+  snprintf(out, sizeof out, "%s/rep", dir);
+  rc_report_result res;
+  rc_diag diag = {""};
+  assert_int_equal(rc_report_write(db, out, NULL, &res, &diag), RC_OK);
+  char png[160];
+  snprintf(png, sizeof png, "%s/rep/sobol_indices.png", dir);
+  assert_true(rc_png_valid(png, NULL, NULL));
+  char *html = slurp("rep/report.html");
+  assert_non_null(html);
+  assert_non_null(strstr(html, "<h2 id=\"sobol\">Which tolerance drives it: Sobol indices</h2>"));
+  assert_non_null(strstr(html, "<h3>t_engage</h3>"));
+  assert_non_null(strstr(html, "<h3>failure indicator</h3>"));
+  /* v_ring moves with the detent spring alone: it heads its table */
+  const char *v = strstr(html, "<h3>v_ring</h3>");
+  assert_non_null(v);
+  const char *first = strstr(v, "<tr><td>");
+  assert_non_null(first);
+  assert_true(strncmp(first, "<tr><td>synchronizer.k_spring</td><td>±15%</td>", 48) == 0);
+  /* the data file: one block per metric with indices, sorted by ST (column 5) */
+  char *dat = slurp("rep/sobol_indices.dat");
+  assert_non_null(strstr(dat, "# t_engage: input position, S, S_lo, S_hi, ST"));
+  free(dat);
+  free(html);
+  /* an mc sweep: no section */
+  assert_int_equal(sh(RC_RAILCAL_EXE " batch " SWEEP " --samples 20 --quiet --out m.db > "
+                                     "/dev/null && " RC_RAILCAL_EXE " report m.db --out mrep > "
+                                     "/dev/null"),
+                   0);
+  html = slurp("mrep/report.html");
+  assert_null(strstr(html, "id=\"sobol\""));
+  free(html);
+}
+
+int main(void) {
+  snprintf(dir, sizeof dir, "/tmp/rc_report_sobol_XXXXXX");
+  if (!mkdtemp(dir)) return 1;
+  const struct CMUnitTest tests[] = {cmocka_unit_test(test_saltelli_report)};
+  int rc = cmocka_run_group_tests(tests, NULL, NULL);
+  rc_rm_tree(dir);
+  return rc;
+}
