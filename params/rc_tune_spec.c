@@ -301,9 +301,12 @@ static rc_status rc_read_i64(const rc_tune_option *o, rc_tune_spec *s, void *f, 
 
 static rc_status rc_read_plan(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
                               const char *text, const char *where, rc_diag *d) {
+  /* the plans of a sample set (not the Saltelli designs of Sobol indices), in
+   * rc_plan order */
+  static const char *const tune_plans[] = {"mc", "lhs", "sobol", NULL};
   int i = 0;
   (void)o, (void)s;
-  rc_status st = rc_read_name(d, where, key, text, rc_plan_names, &i);
+  rc_status st = rc_read_name(d, where, key, text, tune_plans, &i);
   *(rc_plan *)f = (rc_plan)i;
   return st;
 }
@@ -342,6 +345,11 @@ static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void 
   int i = 0;
   (void)o, (void)s;
   rc_status st = rc_read_name(d, where, key, text, val_plans, &i);
+  if (st == RC_ERR_VALUE && strncmp(text, "saltelli", 8) == 0 &&
+      rc_enum_lookup(rc_plan_names, text) >= 0)
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "a Saltelli design (Sobol indices) is not a set of independent samples; "
+                        "expected mc or lhs");
   if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) >= 0)
     return rc_tune_fail(d, where, key, RC_ERR_VALUE,
                         "sobol gives the same points whatever the seed: not an independent "
