@@ -9,9 +9,10 @@
  * Y is first centred on its mean over every usable row of the design, as
  * OpenTURNS and SALib do: S_i's estimator is not shift-invariant, and on raw
  * values its variance grows with (mean / sd)^2 (t_engage: about 20^2). V and
- * ST_i do not change. So the indices equal OpenTURNS'
- * MauntzKucherenkoSensitivityAlgorithm (first order) and
- * JansenSensitivityAlgorithm (total) and SALib's sobol.analyze up to rounding.
+ * ST_i do not change. So the indices equal SALib's sobol.analyze up to
+ * rounding, and OpenTURNS' MauntzKucherenkoSensitivityAlgorithm (first order)
+ * and JansenSensitivityAlgorithm (total) up to O(1/N) (they divide by N - 1 and
+ * take V from block A alone).
  *
  * 95 % intervals: bootstrap percentile intervals over the N row tuples (a
  * tuple is resampled whole, with its d + 2 rows), the same resamples for every

@@ -154,15 +154,17 @@ void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
     const rc_sobol_result *r = &s->r[k];
     const char *unit;
     double f = rc_study_scale(s->unit[k], &unit);
-    fprintf(out, "\n%s [%s]: mean %.4g, sd %.4g, variance %.4g %s^2 over %llu of %llu tuples",
-            s->metric[k], unit, r->mean * f, sqrt(r->var) * f, r->var, s->unit[k],
+    bool bare = strcmp(s->unit[k], "-") == 0;
+    fprintf(out, "\n%s [%s]: mean %.4g, sd %.4g, variance %.4g%s%s%s over %llu of %llu tuples",
+            s->metric[k], unit, r->mean * f, sqrt(r->var) * f, r->var, bare ? "" : " ",
+            bare ? "" : s->unit[k], bare ? "" : "^2",
             (unsigned long long)r->used, (unsigned long long)r->n);
     if (r->constant) {
       fprintf(out, "\n  no indices: the metric does not vary\n");
       continue;
     }
     fprintf(out, "\n  sum S_i %.3f (%.3f .. %.3f): %.0f %% of the variance is in interactions\n",
-            r->sum_S, r->sum_lo, r->sum_hi, 100 * (1 - r->sum_S));
+            r->sum_S, r->sum_lo, r->sum_hi, 100 * fmin(1.0, fmax(0.0, 1 - r->sum_S)));
     fprintf(out, "  %-28s %-34s %7s %-17s %7s %-17s\n", "input", "spread", "S_i", "95 % interval",
             "ST_i", "95 % interval");
     int order[RC_SOBOL_MAX_INPUTS];
