@@ -166,13 +166,14 @@ static void test_indicator(void **state) {
 }
 
 /* coverage of the 95 % intervals over 100 seeds of independent (Monte-Carlo)
- * designs, pooled over the indices of each function; N = 1024 keeps the
- * 100 x 500 bootstraps in a second or two under ASan (the bootstrap is
- * O(resamples N d) per design) */
+ * designs, pooled over the indices of each function. N = 512, not 2^13: the
+ * 200 bootstraps of 500 resamples cost O(500 N (d + 2)) each, about 10 s of
+ * CPU under ASan at N = 512 (20 s at N = 1024, minutes at 2^13); the coverage
+ * measured at N = 1024 (94.5 %, 94.6 %) is in docs/sensitivity.md */
 static void test_coverage(void **state) {
   (void)state;
   const int seeds = 100;
-  const uint64_t n = 1024;
+  const uint64_t n = 512;
   struct {
     fn_t f;
     const double *par;
