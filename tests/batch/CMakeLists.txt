@@ -33,3 +33,11 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(batch/slurm PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
+# the exports of a saltelli sweep in OpenTURNS' and SALib's layouts (python3 only)
+find_program(RC_PYTHON3 python3)
+if(RC_PYTHON3)
+  add_test(NAME batch/sobol_layout
+    COMMAND ${RC_PYTHON3} ${RC_TESTS_DIR}/batch/test_sobol_layout.py $<TARGET_FILE:railcal>
+            ${CMAKE_SOURCE_DIR}/params/scenarios/downshift_3_2_sweep.yaml
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endif()
