@@ -2,12 +2,11 @@
  * (batch/rc_sobol_study.c) through `railcal batch`, `merge` and `export`: the
  * same indices bit for bit for 1 and 2 threads and for two shards merged; a
  * metric that does not depend on an input has ST_i = 0 exactly. */
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 
 #include "util/rc_test.h"
+#include "util/rc_shell.h"
 #include "util/rc_tmpdir.h"
 
 #define SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
@@ -26,30 +25,8 @@ static int teardown(void **state) {
   return 0;
 }
 
-/* run a shell command in dir; its exit code */
-static int sh(const char *fmt, ...) {
-  char cmd[4096], full[4400];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(cmd, sizeof cmd, fmt, ap);
-  va_end(ap);
-  snprintf(full, sizeof full, "cd %s && %s", dir, cmd);
-  int rc = system(full);
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-/* a file of dir, whole (malloc'ed) */
-static char *slurp(const char *name) {
-  char path[256];
-  snprintf(path, sizeof path, "%s/%s", dir, name);
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  char *buf = malloc(1 << 20);
-  size_t n = fread(buf, 1, (1 << 20) - 1, f);
-  buf[n] = '\0';
-  fclose(f);
-  return buf;
-}
+#define sh(...) rc_sh(dir, __VA_ARGS__)
+#define slurp(name) rc_slurp(dir, name)
 
 static void assert_same_file(const char *a, const char *b) {
   char *x = slurp(a), *y = slurp(b);

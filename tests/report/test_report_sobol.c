@@ -1,42 +1,21 @@
 /* test_report_sobol.c - the Sobol section of `railcal report`
  * (report/rc_report_sobol.c): a saltelli sweep's report has the bar chart and
  * one table per metric, inputs sorted by ST_i; another sweep's has neither. */
-#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
 
 #include "report/rc_plot.h"
 #include "report/rc_report.h"
 #include "util/rc_test.h"
+#include "util/rc_shell.h"
 #include "util/rc_tmpdir.h"
 
 #define SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
 
 static char dir[64];
 
-static int sh(const char *fmt, ...) {
-  char cmd[2048], full[2200];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(cmd, sizeof cmd, fmt, ap);
-  va_end(ap);
-  snprintf(full, sizeof full, "cd %s && %s", dir, cmd);
-  int rc = system(full);
-  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-}
-
-static char *slurp(const char *name) {
-  char path[256];
-  snprintf(path, sizeof path, "%s/%s", dir, name);
-  FILE *f = fopen(path, "rb");
-  if (!f) return NULL;
-  char *buf = malloc(1 << 22);
-  size_t n = fread(buf, 1, (1 << 22) - 1, f);
-  buf[n] = '\0';
-  fclose(f);
-  return buf;
-}
+#define sh(...) rc_sh(dir, __VA_ARGS__)
+#define slurp(name) rc_slurp(dir, name)
 
 static void test_saltelli_report(void **state) {
   (void)state;
