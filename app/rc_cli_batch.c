@@ -17,7 +17,8 @@
 static const char rc_batch_usage[] =
     "usage: railcal batch FILE [--samples N] [--seed S] [--threads T] [--plan mc|lhs|sobol]\n"
     "                     [--out results.db] [--resume] [--shard k/K] [--set key.path=value]...\n"
-    "                     [--engine lanes|scalar] [--keep all|failures] [--json] [--quiet]\n"
+    "                     [--engine lanes|scalar] [--keep all|failures] [--failures LIST]\n"
+    "                     [--json] [--quiet]\n"
     "\n"
     "Runs a Monte-Carlo sweep of the preselection in FILE over the distributions of its\n"
     "spread: section (scenario.z is always sampled over one pitch unless the section\n"
@@ -50,6 +51,10 @@ static const char rc_batch_usage[] =
     "                        samples that did not succeed, and exact counts, moments\n"
     "                        and histograms of all: quantiles within 0.39 %; see\n"
     "                        docs/batch.md); a resumed run keeps its mode\n"
+    "  --failures LIST       the study's failure set for the margin (SPEC 8.1), e.g.\n"
+    "                        BLOCKOUT,SYNC_FAIL (default: every failure outcome);\n"
+    "                        another failure has margin 1. Part of the study: a\n"
+    "                        resume must name the same set\n"
     "  --json                print the summary as one JSON object\n"
     "  --quiet               no progress line\n"
     "  -h, --help            this text\n"
@@ -126,6 +131,8 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   bool have_samples = false, have_seed = false, have_shard = false, resume = false, json = false,
        quiet = false, have_keep = false;
   rc_keep_mode keep = RC_KEEP_ALL;
+  unsigned failure_set = 0;
+  const char *failures = NULL;
   int threads = omp_get_num_procs(), shard_k = 1, shard_n = 1;
   rc_engine engine = RC_ENGINE_LANES;
 
@@ -181,6 +188,12 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
       if (k < 0) return rc_cli_usage_error("batch", "--keep needs all or failures");
       keep = (rc_keep_mode)k;
       have_keep = true;
+    } else if (strcmp(a, "--failures") == 0) {
+      char err[256];
+      if (!has_arg) return rc_cli_usage_error("batch", "--failures needs a list of outcomes");
+      failures = argv[++i];
+      if (!rc_failure_set_parse(failures, &failure_set, err, sizeof err))
+        return rc_cli_usage_error("batch", "--failures: %s", err);
     } else if (strcmp(a, "--json") == 0) {
       json = true;
     } else if (strcmp(a, "--quiet") == 0) {
@@ -260,6 +273,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
       .out_path = out_path,
       .resume = resume,
       .keep = keep,
+      .failure_set = failure_set,
       .stop = &rc_stop_signal,
       .progress = quiet || rc_mpi_rank() != 0 ? NULL : stderr,
       .progress_tty = isatty(STDERR_FILENO),
@@ -317,7 +331,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
 
   /* the summary of what is committed */
   rc_repro repro = {.exe = rc_cli_exe, .param_file = c.file, .sets = NULL, .n_sets = 0,
-                    .noise = set->p.sigma_x > 0.0, .seed = seed};
+                    .noise = set->p.sigma_x > 0.0, .seed = seed, .failures = failures};
   const char *plain_sets[RC_CLI_MAX_SETS];
   int n_plain = 0;
   for (int i = 0; i < c.n_sets; i++)

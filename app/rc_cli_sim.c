@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "batch/rc_batch.h"
+#include "batch/rc_stats.h"
 #include "report/rc_report.h"
 #include "report/rc_trace_plot.h"
 
@@ -35,11 +36,14 @@ static const char rc_sim_usage[] =
     "                        t_engage, t_p1, t_p2, t_p3, t_fly, t_p4, t_stall,\n"
     "                        t_override, F_peak, v_ring, v_gear, w_lockin,\n"
     "                        dw_peak_p4, E_f, P_f_peak, blocking_safety,\n"
-    "                        index_margin, index_margin_min, t_wait (SI units;\n"
-    "                        null where a metric is undefined)\n"
+    "                        index_margin, index_margin_min, t_wait, margin (SI\n"
+    "                        units; null where a metric is undefined)\n"
     "  --seed S, --sample I  sensor-noise stream of the run (controller.sigma_x > 0):\n"
     "                        sample I of a sweep with seed S (default 0, 0); the\n"
     "                        worst-case commands of `railcal batch` use them\n"
+    "  --failures LIST       the failure outcomes the margin counts (default all:\n"
+    "                        BLOCKOUT,SYNC_FAIL,EARLY_UNBLOCK,DESYNC_ABORT,TIMEOUT,\n"
+    "                        NUMERIC); another failure has margin 1 (SPEC 8.1)\n"
     "  --quiet               no progress line (shown on stderr when a run takes\n"
     "                        longer than 2 s)\n"
     "  -h, --help            this text\n"
@@ -88,6 +92,7 @@ static void rc_summary(const rc_model *m, const rc_result *r, const char *file) 
   rc_line("blocking_safety", r->blocking_safety, 1, "-", "T_c/T_I (> 1: ring blocks)");
   rc_line("index_margin", r->index_margin, 1, "-", "T_I/|T_ext| at contact");
   rc_line("index_margin_min", r->index_margin_min, 1, "-", "its minimum while moving");
+  rc_line("margin", r->margin, 1, "-", "failure margin (> 0 success, <= 0 failure)");
 }
 
 /* rc_run, stepped in chunks so that a long run shows its progress on out (after
@@ -130,6 +135,7 @@ int rc_cmd_sim(int argc, char **argv) {
   bool quiet = false;
   bool json = false;
   unsigned long long seed = 0, sample = 0;
+  unsigned failure_set = 0;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     int taken = rc_cli_take_set("sim", &c, argc, argv, &i);
@@ -152,6 +158,11 @@ int rc_cmd_sim(int argc, char **argv) {
         seed = v;
       else
         sample = v;
+    } else if (strcmp(a, "--failures") == 0) {
+      char err[256];
+      if (i + 1 >= argc) return rc_cli_usage_error("sim", "--failures needs a list of outcomes");
+      if (!rc_failure_set_parse(argv[++i], &failure_set, err, sizeof err))
+        return rc_cli_usage_error("sim", "--failures: %s", err);
     } else if (strcmp(a, "--plot") == 0) {
       if (i + 1 >= argc) return rc_cli_usage_error("sim", "--plot needs a directory");
       plot_dir = argv[++i];
@@ -180,6 +191,7 @@ int rc_cmd_sim(int argc, char **argv) {
   }
   code = rc_cli_load(&c, set, m);
   if (code) goto cleanup;
+  m->failure_set = failure_set;
 
   /* --plot: gnuplot and the directory first, the trace into it unless --trace says */
   char plot_trace[PATH_MAX + 16];

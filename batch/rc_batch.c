@@ -54,8 +54,10 @@ static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, 
     memset(&row->res, 0, sizeof row->res);
     row->res.outcome = RC_OUTCOME_INVALID;
     row->res.t_engage = NAN;
+    row->res.margin = NAN; /* not simulated: no margin */
     return false;
   }
+  m->failure_set = ctx->failure_set;
   return true;
 }
 
@@ -192,6 +194,12 @@ rc_status rc_batch_provenance(rc_batch_config *cfg, const char *version, const c
   FILE *ds = open_memstream(&prov->params_dump, &dump_len);
   if (!ds) goto nomem;
   rc_params_dump(&cfg->set->p, ds);
+  if (cfg->failure_set) {
+    /* a study of a failure subset: its margins differ, so does its study */
+    char list[256];
+    rc_failure_set_format(cfg->failure_set, list, sizeof list);
+    fprintf(ds, "failures: %s\n", list);
+  }
   fclose(ds);
   size_t olen = 1;
   for (int i = 0; i < n_sets; i++) olen += strlen(sets[i]) + 1;
@@ -378,6 +386,7 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
   st = rc_batch_ctx_init(&ctx, cfg->set, cfg->spread, cfg->plan, cfg->seed, cfg->n, diag);
   if (st != RC_OK) goto cleanup;
   ctx.engine = cfg->engine;
+  ctx.failure_set = cfg->failure_set;
 
   /* the database: a new one, or the run to continue */
   rc_run_meta meta = cfg->meta;

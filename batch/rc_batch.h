@@ -32,6 +32,8 @@ typedef struct rc_batch_ctx {
   rc_sampler sampler;           /* plan, seed, N, dims */
   rc_engine engine;             /* how rc_batch_map runs them (default lanes) */
   int lanes;                    /* lanes of the lane engine (default RC_LANES_W) */
+  unsigned failure_set;         /* the study's failure outcomes for the margin
+                                   (RC_OUTCOME_BIT; 0: every failure outcome) */
 } rc_batch_ctx;
 
 /* one worker's state (one per thread; heap: it holds models and run states),
@@ -89,6 +91,8 @@ typedef struct rc_batch_config {
   const char *out_path;         /* results database */
   bool resume;                  /* continue the database's run */
   rc_keep_mode keep;            /* every row (default) or the failures and the tally */
+  unsigned failure_set;         /* --failures: the margin's failure outcomes (0: all);
+                                   a line of the params dump (compared on resume) */
   rc_run_meta meta;             /* provenance; plan/seed/n/shard/inputs are filled in */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop after the batch in flight */
   uint64_t stop_after;          /* stop once this call computed this many (0: no limit; tests) */

@@ -8,6 +8,8 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <string.h>
 
 /* ranges at most this long are finished by insertion sort */
 #define RC_SORT_SMALL 16
@@ -106,6 +108,47 @@ static void rc_sort(double *key, size_t *pay, size_t n) {
 
 /* ---- outcomes ---- */
 
+bool rc_failure_set_parse(const char *list, unsigned *set, char *err, size_t err_size) {
+  *set = 0;
+  const char *p = list;
+  while (*p) {
+    const char *end = strchr(p, ',');
+    size_t len = end ? (size_t)(end - p) : strlen(p);
+    int found = -1;
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+      const char *nm = rc_outcome_name((rc_outcome)o);
+      if (rc_outcome_is_failure((rc_outcome)o) && strlen(nm) == len && !strncmp(nm, p, len))
+        found = o;
+    }
+    if (found < 0) {
+      snprintf(err, err_size,
+               "'%.*s' is no failure outcome; expected a comma-separated list of BLOCKOUT, "
+               "SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC",
+               (int)(len > 64 ? 64 : len), p);
+      return false;
+    }
+    *set |= 1u << (unsigned)found;
+    p += len;
+    if (*p == ',') p++;
+  }
+  if (!*set) {
+    snprintf(err, err_size, "an empty failure set; expected e.g. BLOCKOUT,SYNC_FAIL");
+    return false;
+  }
+  return true;
+}
+
+void rc_failure_set_format(unsigned set, char *buf, size_t size) {
+  size_t n = 0;
+  buf[0] = '\0';
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+    if (!(set & (1u << (unsigned)o))) continue;
+    int k = snprintf(buf + n, n < size ? size - n : 0, "%s%s", n ? "," : "",
+                     rc_outcome_name((rc_outcome)o));
+    if (k > 0) n += (size_t)k;
+  }
+}
+
 bool rc_outcome_is_failure(rc_outcome o) {
   switch (o) {
     case RC_OUTCOME_BLOCKOUT:
@@ -164,6 +207,9 @@ void rc_describe_values(double *v, size_t n, rc_describe *out) {
   rc_sort(v, NULL, m);
 
   out->n = (long)m;
+  out->p0_1 = rc_quantile_sorted(v, m, 0.001);
+  out->p1 = rc_quantile_sorted(v, m, 0.01);
+  out->p5 = rc_quantile_sorted(v, m, 0.05);
   out->p50 = rc_quantile_sorted(v, m, 0.50);
   out->p90 = rc_quantile_sorted(v, m, 0.90);
   out->p95 = rc_quantile_sorted(v, m, 0.95);

@@ -12,6 +12,14 @@
  * that were not simulated (NONE; a sample refused as invalid) are no failure */
 bool rc_outcome_is_failure(rc_outcome o);
 
+/* a study's failure set (SPEC 8.1) from a comma-separated list of failure
+ * outcomes ("BLOCKOUT,SYNC_FAIL") as RC_OUTCOME_BIT bits; false (with the
+ * offending name in err) for an empty list or a name that is no failure outcome */
+bool rc_failure_set_parse(const char *list, unsigned *set, char *err, size_t err_size);
+
+/* the names of a failure set, comma-separated, in outcome order */
+void rc_failure_set_format(unsigned set, char *buf, size_t size);
+
 /* the sample was simulated (counts in the failure rate's denominator) */
 bool rc_outcome_is_simulated(rc_outcome o);
 
@@ -23,6 +31,7 @@ void rc_wilson(long k, long n, double z, double *lo, double *hi);
 typedef struct rc_describe {
   long n;                       /* finite values */
   double mean, sd;              /* sd: sample standard deviation (n - 1) */
+  double p0_1, p1, p5;          /* the low quantiles p0.1, p1, p5 (exact) */
   double p50, p90, p95, p99;    /* exact quantiles (see rc_quantile_sorted) */
   double max, min;
 } rc_describe;

@@ -68,6 +68,10 @@ static void rc_repro_command(const rc_repro *r, const rc_spread_set *sp, const r
     rc_append(buf, size, " --set ");
     rc_shell_word(buf, size, set);
   }
+  if (r->failures) {
+    rc_append(buf, size, " --failures ");
+    rc_shell_word(buf, size, r->failures);
+  }
   if (r->noise) {
     char tail[96];
     snprintf(tail, sizeof tail, " --seed %llu --sample %llu", (unsigned long long)r->seed,
@@ -272,6 +276,9 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
     rc_describe *d = &out->metric[k];
     d->n = (long)tally->metric[k].n;
     rc_tally_moments(tally, k, &d->mean, &d->sd);
+    d->p0_1 = rc_tally_quantile(tally, k, 0.001);
+    d->p1 = rc_tally_quantile(tally, k, 0.01);
+    d->p5 = rc_tally_quantile(tally, k, 0.05);
     d->p50 = rc_tally_quantile(tally, k, 0.50);
     d->p90 = rc_tally_quantile(tally, k, 0.90);
     d->p95 = rc_tally_quantile(tally, k, 0.95);
@@ -431,11 +438,15 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
             s->n ? 100.0 * (double)s->count[o] / (double)s->n : 0.0);
   }
   if (s->keep == RC_KEEP_FAILURES)
-    fprintf(out, "\n%-18s %-6s %9s %10s %10s %12s %12s %12s %12s %10s\n", "metric", "unit", "n",
-            "mean", "sd", "\u2248p50", "\u2248p90", "\u2248p95", "\u2248p99", "max");
+    fprintf(out,
+            "\n%-18s %-6s %9s %10s %10s %10s %12s %12s %12s %12s %12s %12s %12s %10s\n",
+            "metric", "unit", "n", "mean", "sd", "min", "\u2248p0.1", "\u2248p1", "\u2248p5",
+            "\u2248p50", "\u2248p90", "\u2248p95", "\u2248p99", "max");
   else
-    fprintf(out, "\n%-18s %-6s %9s %10s %10s %10s %10s %10s %10s %10s\n", "metric", "unit", "n",
-            "mean", "sd", "p50", "p90", "p95", "p99", "max");
+    fprintf(out,
+            "\n%-18s %-6s %9s %10s %10s %10s %10s %10s %10s %10s %10s %10s %10s %10s\n",
+            "metric", "unit", "n", "mean", "sd", "min", "p0.1", "p1", "p5", "p50", "p90", "p95",
+            "p99", "max");
   for (int k = 0; k < RC_METRIC_COUNT; k++) {
     const rc_describe *d = &s->metric[k];
     const char *unit;
@@ -444,9 +455,11 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
       fprintf(out, "%-18s %-6s %9ld\n", rc_metric_names[k], unit, d->n);
       continue;
     }
-    fprintf(out, "%-18s %-6s %9ld %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g\n",
-            rc_metric_names[k], unit, d->n, d->mean * f, d->sd * f, d->p50 * f, d->p90 * f,
-            d->p95 * f, d->p99 * f, d->max * f);
+    fprintf(out,
+            "%-18s %-6s %9ld %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g %10.4g "
+            "%10.4g %10.4g\n",
+            rc_metric_names[k], unit, d->n, d->mean * f, d->sd * f, d->min * f, d->p0_1 * f,
+            d->p1 * f, d->p5 * f, d->p50 * f, d->p90 * f, d->p95 * f, d->p99 * f, d->max * f);
   }
   if (s->keep == RC_KEEP_FAILURES)
     fprintf(out, "(--keep failures: \u2248 quantiles from the histograms, within %.2f %% of the "
@@ -588,16 +601,17 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   for (int k = 0; k < RC_METRIC_COUNT; k++) {
     const rc_describe *d = &s->metric[k];
     fprintf(out, "%s\"%s\": {\"n\": %ld, \"mean\": ", k ? ", " : "", rc_metric_names[k], d->n);
-    double vals[] = {d->sd, d->p50, d->p90, d->p95, d->p99, d->max};
-    const char *names[] = {"sd", "p50", "p90", "p95", "p99", "max"};
+    double vals[] = {d->sd, d->p50, d->p90, d->p95, d->p99, d->max,
+                     d->min, d->p0_1, d->p1, d->p5};
+    const char *names[] = {"sd", "p50", "p90", "p95", "p99", "max", "min", "p0.1", "p1", "p5"};
     rc_json_number(out, d->n ? d->mean : NAN);
-    for (int q = 0; q < 6; q++) {
+    for (int q = 0; q < 10; q++) {
       fprintf(out, ", \"%s\": ", names[q]);
       rc_json_number(out, d->n ? vals[q] : NAN);
     }
     if (s->keep == RC_KEEP_FAILURES) {
       fputs(", \"approximate\": true, \"approximate_stats\": [\"p50\", \"p90\", \"p95\", "
-            "\"p99\"], \"quantile_rel_err\": ", out);
+            "\"p99\", \"p0.1\", \"p1\", \"p5\"], \"quantile_rel_err\": ", out);
       rc_json_number(out, s->quantile_rel_err);
     }
     fputc('}', out);
@@ -706,8 +720,13 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) 
     RC_ROW("metric", nm, "p95", d->n ? d->p95 : NAN, rc_metric_units[k]);
     RC_ROW("metric", nm, "p99", d->n ? d->p99 : NAN, rc_metric_units[k]);
     RC_ROW("metric", nm, "max", d->n ? d->max : NAN, rc_metric_units[k]);
+    RC_ROW("metric", nm, "min", d->n ? d->min : NAN, rc_metric_units[k]);
+    RC_ROW("metric", nm, "p0.1", d->n ? d->p0_1 : NAN, rc_metric_units[k]);
+    RC_ROW("metric", nm, "p1", d->n ? d->p1 : NAN, rc_metric_units[k]);
+    RC_ROW("metric", nm, "p5", d->n ? d->p5 : NAN, rc_metric_units[k]);
     if (s->keep == RC_KEEP_FAILURES)
-      RC_ROW("metric", nm, "quantile_rel_err", s->quantile_rel_err, "approximate: p50 p90 p95 p99");
+      RC_ROW("metric", nm, "quantile_rel_err", s->quantile_rel_err,
+             "approximate: p50 p90 p95 p99 p0.1 p1 p5");
   }
   for (int j = 0; j < s->n_inputs; j++) {
     const rc_input_bins *ib = &s->input[j];

@@ -94,6 +94,7 @@ typedef struct rc_repro {
   int n_sets;
   bool noise;                 /* sensor noise on: add --seed and --sample */
   uint64_t seed;
+  const char *failures;       /* the study's --failures list, NULL: the default */
 } rc_repro;
 
 /* compute the summary of the committed samples of a store (from its tally with

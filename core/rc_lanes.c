@@ -76,6 +76,7 @@ typedef struct rc_p2_group {
   /* P4: the margin and slip records, the stall clock (open: 1.0) */
   _Alignas(32) double im_min[RC_VW], dw_peak[RC_VW];
   _Alignas(32) double st_open[RC_VW], n_stall[RC_VW], t_st0[RC_VW];
+  _Alignas(32) double n_stall_max[RC_VW]; /* the longest stall [steps] (the margin) */
   _Alignas(32) double F_peak[RC_VW], E_f[RC_VW], P_f_peak[RC_VW], t_override[RC_VW];
   /* the lane's model: the constants of the step */
   _Alignas(32) double dt[RC_VW], i_cg[RC_VW], i_tg[RC_VW], k_cd[RC_VW];
@@ -224,6 +225,7 @@ static bool rc_k_load(const rc_model *m, const rc_data *d, rc_p2_group *g, int j
   g->im_min[j] = d->res.index_margin_min, g->dw_peak[j] = d->res.dw_peak_p4;
   g->st_open[j] = d->metrics.stall_open ? 1.0 : 0.0, g->n_stall[j] = (double)d->metrics.n_stall;
   g->t_st0[j] = d->metrics.t_stall_start;
+  g->n_stall_max[j] = (double)d->metrics.n_stall_max;
   g->p4[j] = false;
   g->T_cone[j] = s->T_cone, g->T_cd[j] = s->T_cd;
   g->I[j] = d->I, g->I_last[j] = a->I_last, g->p_last[j] = a->p_last;
@@ -445,6 +447,7 @@ static void rc_p2_leave(const rc_model *m, rc_data *d, const rc_p2_group *g, int
   d->metrics.stall_open = g->st_open[j] != 0.0;
   d->metrics.n_stall = (long)g->n_stall[j];
   d->metrics.t_stall_start = g->t_st0[j];
+  d->metrics.n_stall_max = (long)g->n_stall_max[j];
 }
 
 #if RC_LANES_VECTOR
@@ -1108,6 +1111,7 @@ static unsigned rc_p4_run(rc_p2_group *restrict g, unsigned active) {
   rc_vd F_peak = rc_ld(g->F_peak), t_ov = rc_ld(g->t_override), t_st = rc_ld(g->t_stall);
   rc_vd im_min = rc_ld(g->im_min), dw_peak = rc_ld(g->dw_peak);
   rc_vd st_open = rc_ld(g->st_open), n_stall = rc_ld(g->n_stall), t_st0 = rc_ld(g->t_st0);
+  rc_vd n_stall_max = rc_ld(g->n_stall_max);
   const rc_vm lag_on = rc_ldm(g->lag_on), aligned = rc_ldm(g->aligned);
   const rc_vm ovr = rc_ldm(g->override_on), ctrl_ok = rc_ldm(g->ctrl_ok);
   const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c), dw_sl = zero / rc_ld(g->i_cg);
@@ -1195,6 +1199,7 @@ static unsigned rc_p4_run(rc_p2_group *restrict g, unsigned active) {
       rc_st(g->F_peak, F_peak), rc_st(g->t_override, t_ov), rc_st(g->t_stall, t_st);
       rc_st(g->im_min, im_min), rc_st(g->dw_peak, dw_peak);
       rc_st(g->st_open, st_open), rc_st(g->n_stall, n_stall), rc_st(g->t_st0, t_st0);
+      rc_st(g->n_stall_max, n_stall_max);
       return rc_bits(fail);
     }
     const rc_vd aF = rc_vabs(F1);
@@ -1207,6 +1212,7 @@ static unsigned rc_p4_run(rc_p2_group *restrict g, unsigned active) {
     t_st0 = rc_sel(stall & ~open, t, t_st0);
     st_open = rc_sel(indexing, rc_sel(stall, one, zero), st_open);
     n_stall = n_stall1;
+    n_stall_max = rc_sel(n_stall1 > n_stall_max, n_stall1, n_stall_max);
     /* commit */
     v_est = rc_sel(due, v_est1, v_est);
     x_m_prev = rc_sel(due, x, x_m_prev);

@@ -17,6 +17,7 @@ void rc_metrics_reset(rc_metrics *mx, rc_result *r, double z) {
       .index_margin = NAN,
       .index_margin_min = NAN,
       .t_wait = NAN,
+      .margin = NAN,
       .t_command = NAN,
       .t_end = NAN,
       .z = z,
@@ -86,7 +87,8 @@ static rc_outcome rc_metrics_plant(const rc_model *m, rc_metrics *restrict mx,
     mx->stall_open = true;
     mx->n_stall = 0;
   }
-  if (++mx->n_stall > m->n_block) return RC_OUTCOME_BLOCKOUT;
+  if (++mx->n_stall > mx->n_stall_max) mx->n_stall_max = mx->n_stall;
+  if (mx->n_stall > m->n_block) return RC_OUTCOME_BLOCKOUT;
   return RC_OUTCOME_NONE;
 }
 
@@ -104,8 +106,36 @@ rc_outcome rc_metrics_step(const rc_model *m, rc_metrics *mx, rc_result *r,
   return rc_metrics_plant(m, mx, r, in->t, in->plant);
 }
 
+double rc_margin(const rc_margin_end *e) {
+  unsigned set = e->failure_set ? e->failure_set : RC_FAILURE_ALL;
+  switch (e->outcome) {
+    case RC_OUTCOME_NONE:
+    case RC_OUTCOME_INVALID:
+      return NAN;
+    case RC_OUTCOME_ENGAGED:
+    case RC_OUTCOME_NEUTRAL: {
+      /* success: the share of t_max left, and of t_block the longest stall left */
+      double g_time = (double)(e->n_max - e->n_engage) / (double)e->n_max;
+      double g_stall = 1.0 - (double)e->n_stall_max / (double)(e->n_block + 1);
+      return g_time < g_stall ? g_time : g_stall;
+    }
+    default:
+      break;
+  }
+  if (!(set & RC_OUTCOME_BIT(e->outcome))) return 1.0;
+  if (e->outcome == RC_OUTCOME_SYNC_FAIL) {
+    /* the share of the slip at the start of P2 still left (1 when it grew or
+     * there was none to start with) */
+    double share = e->dw_end / e->dw_p2;
+    return -(share < 1.0 ? share : 1.0);
+  }
+  /* the share of the stroke not made */
+  if (e->outcome == RC_OUTCOME_BLOCKOUT) return -(e->x_in - e->x_end) / e->x_in;
+  return -1.0;
+}
+
 void rc_metrics_finish(rc_metrics *mx, rc_result *r, rc_phase phase, rc_outcome o, double t_end,
-                       long steps) {
+                       long steps, rc_margin_end *e) {
   rc_metrics_switch(mx, phase, t_end);
   r->outcome = o;
   r->t_end = t_end;
@@ -116,4 +146,8 @@ void rc_metrics_finish(rc_metrics *mx, rc_result *r, rc_phase phase, rc_outcome 
   r->t_fly = mx->t_in[RC_PHASE_FLY];
   r->t_p4 = mx->t_in[RC_PHASE_P4];
   if (o == RC_OUTCOME_ENGAGED || o == RC_OUTCOME_NEUTRAL) r->t_engage = t_end - r->t_command;
+  e->outcome = o;
+  e->n_stall_max = r->n_stall_max = mx->n_stall_max;
+  e->dw_p2 = mx->dw_p2;
+  r->margin = rc_margin(e);
 }

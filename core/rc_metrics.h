@@ -24,7 +24,34 @@ typedef struct rc_metrics {
   bool stall_open;       /* a P4 stall is going on since t_stall_start */
   double t_stall_start;  /* start of that stall [s] */
   long n_stall;          /* its steps so far */
+  long n_stall_max;      /* the longest continuous P4 stall so far [plant steps] */
+  double dw_p2;          /* |w_sl - w_tg| at the start of P2 (latest entry) [rad/s] */
 } rc_metrics;
+
+/* the failure outcomes (SPEC 8: every simulated sample that did not engage), as
+ * a set of outcome bits (1u << outcome): the default failure set of a study */
+#define RC_OUTCOME_BIT(o) (1u << (unsigned)(o))
+#define RC_FAILURE_ALL                                                               \
+  (RC_OUTCOME_BIT(RC_OUTCOME_BLOCKOUT) | RC_OUTCOME_BIT(RC_OUTCOME_SYNC_FAIL) |     \
+   RC_OUTCOME_BIT(RC_OUTCOME_EARLY_UNBLOCK) | RC_OUTCOME_BIT(RC_OUTCOME_DESYNC_ABORT) | \
+   RC_OUTCOME_BIT(RC_OUTCOME_TIMEOUT) | RC_OUTCOME_BIT(RC_OUTCOME_NUMERIC))
+
+/* how a run ended, for the failure margin (SPEC 8.1), in step counts */
+typedef struct rc_margin_end {
+  rc_outcome outcome;
+  unsigned failure_set;  /* failure outcomes of the study (RC_OUTCOME_BIT); 0: RC_FAILURE_ALL */
+  long n_engage;         /* plant steps from the command to the end */
+  long n_max, n_block;   /* t_max, t_block [plant steps] */
+  long n_stall_max;      /* longest continuous P4 stall [plant steps] */
+  double dw_p2;          /* |w_sl - w_tg| at the start of P2 [rad/s] */
+  double dw_end;         /* |w_sl - w_tg| at the end [rad/s] */
+  double x_in, x_end;    /* engaged and final sleeve position [m] */
+} rc_margin_end;
+
+/* the failure margin g of SPEC 8.1: > 0 for a success, <= 0 for a failure of
+ * the study's set (a failure outside it is a success with g = 1); NaN for a run
+ * that did not end (NONE) or was not simulated (INVALID) */
+double rc_margin(const rc_margin_end *e);
 
 /* what the metrics stage sees of one step */
 typedef struct rc_metrics_input {
@@ -45,8 +72,9 @@ rc_outcome rc_metrics_step(const rc_model *m, rc_metrics *mx, struct rc_result *
                            const rc_metrics_input *in);
 
 /* close the run at t_end [s] in phase `phase` with outcome o after `steps`
- * plant steps: phase times, engagement time, end */
+ * plant steps: phase times, engagement time, end; the margin from e (its
+ * outcome, n_stall_max and dw_p2 are filled in here) */
 void rc_metrics_finish(rc_metrics *mx, struct rc_result *r, rc_phase phase, rc_outcome o,
-                       double t_end, long steps);
+                       double t_end, long steps, rc_margin_end *e);
 
 #endif

@@ -119,6 +119,8 @@ typedef struct rc_model {
 
   /* outcome */
   double t_block;          /* [s] */
+  unsigned failure_set;    /* the study's failure outcomes for the margin (SPEC 8.1),
+                            * bits 1u << outcome; 0 (as built): every failure outcome */
 
   /* timers in whole steps, so that timing rules agree to the sample: a time T
    * counts n = the least whole number with n*h >= T (a T within 1e-9 of a

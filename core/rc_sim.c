@@ -48,7 +48,18 @@ static void rc_emit(const rc_model *m, const rc_data *d, const rc_trace *trace, 
 /* close the run: outcome, phase times, engagement time */
 static rc_outcome rc_finish(const rc_model *m, rc_data *d, rc_outcome o, double t_end,
                             const rc_trace *trace) {
-  rc_metrics_finish(&d->metrics, &d->res, d->plant.phase, o, t_end, d->step);
+  /* the end state the margin needs, at the end of the last step */
+  const double t_last = (double)d->step * m->dt;
+  rc_margin_end e = {
+      .failure_set = m->failure_set,
+      .n_engage = d->step - d->k_command,
+      .n_max = m->n_max,
+      .n_block = m->n_block,
+      .dw_end = fabs(rc_pwl_value(&m->w_cc, t_last) / m->i_cg - d->plant.w_tg),
+      .x_in = m->x_in,
+      .x_end = d->plant.x,
+  };
+  rc_metrics_finish(&d->metrics, &d->res, d->plant.phase, o, t_end, d->step, &e);
   if (trace && trace->fn) rc_emit(m, d, trace, t_end);
   return o;
 }
@@ -114,6 +125,9 @@ rc_outcome rc_sim_step(const rc_model *m, rc_data *d, const rc_trace *trace) {
   mi.plant = &ev;
   rc_outcome verdict = rc_metrics_step(m, &d->metrics, r, &mi);
   if (o == RC_OUTCOME_NONE) o = verdict;
+  /* the slip at the start of P2, for the margin of a SYNC_FAIL */
+  if (ev.n_switch && s->phase == RC_PHASE_P2)
+    d->metrics.dw_p2 = fabs(rc_pwl_value(&m->w_cc, t_end) / m->i_cg - s->w_tg);
 
   /* terminal events */
   if (!rc_finite_state(d)) return rc_finish(m, d, RC_OUTCOME_NUMERIC, t_end, trace);

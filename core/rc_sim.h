@@ -53,7 +53,8 @@ rc_inputs rc_inputs_nominal(const rc_model *m);
   X(blocking_safety, "-", "T_c/T_I at the first P2 step with F > 0")           \
   X(index_margin, "-", "T_I/|T_ext| at the onset of P4 contact")               \
   X(index_margin_min, "-", "its minimum over non-stalled contact steps")       \
-  X(t_wait, "s", "request -> command")
+  X(t_wait, "s", "request -> command")                                        \
+  X(margin, "-", "failure margin g: > 0 success, <= 0 failure (SPEC 8.1)")
 
 /* outcome and metrics of one run (SPEC 6), SI units; NaN where undefined. The
  * metric fields are generated from RC_RESULT_METRICS, in its order. */
@@ -66,6 +67,7 @@ typedef struct rc_result {
   double t_end;             /* time of the terminal event [s] */
   double z;                 /* wrapped alignment used [m] */
   long steps;               /* plant steps run */
+  long n_stall_max;         /* longest continuous P4 stall [plant steps] (margin) */
 } rc_result;
 
 /* the columns of a trace row (SPEC 6), in CSV order: X(name, kind, unit, text),

@@ -38,6 +38,7 @@ static const char *const json_keys[] = {
     "t_fly",      "t_p4",             "t_stall",  "t_override", "F_peak",
     "v_ring",     "v_gear",           "w_lockin", "dw_peak_p4", "E_f",
     "P_f_peak",   "blocking_safety",  "index_margin", "index_margin_min", "t_wait",
+    "margin",
 };
 #define N_JSON_KEYS ((int)(sizeof json_keys / sizeof json_keys[0]))
 

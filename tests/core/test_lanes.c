@@ -190,7 +190,8 @@ static pool *make_pool(void) {
 
 /* bitwise equality of two results, field by field (no padding compared) */
 static bool same_bits(const rc_result *a, const rc_result *b) {
-  bool same = a->outcome == b->outcome && a->steps == b->steps;
+  bool same = a->outcome == b->outcome && a->steps == b->steps &&
+              a->n_stall_max == b->n_stall_max;
 #define RC_SAME_(field, unit, text) same = same && !memcmp(&a->field, &b->field, sizeof(double));
   RC_RESULT_METRICS(RC_SAME_)
 #undef RC_SAME_

@@ -43,7 +43,9 @@ static void test_phase_times(void **state) {
   feed(&m, &mx, &r, 1.25, &ev);
   ev = (rc_plant_events){.n_switch = 1, .from = {RC_PHASE_P2}, .t_switch = {2.5}};
   feed(&m, &mx, &r, 2.25, &ev);
-  rc_metrics_finish(&mx, &r, RC_PHASE_P3, RC_OUTCOME_ENGAGED, 3.0, 12);
+  rc_margin_end e = {.n_engage = 10, .n_max = 40, .n_block = 4};
+  rc_metrics_finish(&mx, &r, RC_PHASE_P3, RC_OUTCOME_ENGAGED, 3.0, 12, &e);
+  assert_close(r.margin, 30.0 / 40.0, 0.0); /* no stall: the time term */
   assert_close(r.t_p1, 0.25 + 0.5, 0.0);
   assert_close(r.t_p2, 1.0, 0.0);
   assert_close(r.t_p3, 0.5, 0.0);
@@ -130,12 +132,77 @@ static void test_stall_clock(void **state) {
   assert_close(r.t_stall, 8 * 0.25, 0.0);
 }
 
+/* the longest continuous stall is what the margin of a success sees: stalls
+ * of 3 then 2 steps with n_block = 4 give 1 - 3/5 when it is below the time
+ * term */
+static void test_margin_longest_stall(void **state) {
+  (void)state;
+  rc_model m = hand_model();
+  rc_metrics mx;
+  rc_result r;
+  rc_metrics_reset(&mx, &r, 0.0);
+  assert_true(isnan(r.margin));
+  rc_plant_events stall = {.p4_contact = true, .stalled = true};
+  rc_plant_events move = {.p4_contact = true, .stalled = false};
+  double t = 0.0;
+  for (int k = 0; k < 3; k++, t += m.dt) feed(&m, &mx, &r, t, &stall);
+  feed(&m, &mx, &r, t, &move);
+  for (int k = 0; k < 2; k++, t += m.dt) feed(&m, &mx, &r, t, &stall);
+  assert_int_equal(mx.n_stall_max, 3);
+  rc_margin_end e = {.n_engage = 10, .n_max = 100, .n_block = 4};
+  rc_metrics_finish(&mx, &r, RC_PHASE_P4, RC_OUTCOME_ENGAGED, 3.0, 12, &e);
+  assert_close(r.margin, 1.0 - 3.0 / 5.0, 0.0); /* 0.4 < 90/100 */
+}
+
+/* every branch of SPEC 8.1 on hand-made end states */
+static void test_margin_branches(void **state) {
+  (void)state;
+  rc_margin_end e = {.n_engage = 300, .n_max = 1000, .n_block = 99, .n_stall_max = 10,
+                     .dw_p2 = 40.0, .dw_end = 10.0, .x_in = 0.008, .x_end = 0.006};
+  /* success: min(700/1000, 1 - 10/100) */
+  e.outcome = RC_OUTCOME_ENGAGED;
+  assert_close(rc_margin(&e), 0.7, 0.0);
+  e.n_stall_max = 50;
+  assert_close(rc_margin(&e), 0.5, 0.0);
+  e.outcome = RC_OUTCOME_NEUTRAL;
+  assert_close(rc_margin(&e), 0.5, 0.0);
+  /* SYNC_FAIL: the share of the slip left, at most 1 */
+  e.outcome = RC_OUTCOME_SYNC_FAIL;
+  assert_close(rc_margin(&e), -0.25, 0.0);
+  e.dw_end = 80.0;
+  assert_close(rc_margin(&e), -1.0, 0.0);
+  e.dw_p2 = 0.0;
+  assert_close(rc_margin(&e), -1.0, 0.0); /* no slip at the start: 1 */
+  /* BLOCKOUT: the share of the stroke not made */
+  e.outcome = RC_OUTCOME_BLOCKOUT;
+  assert_close(rc_margin(&e), -0.25, 1e-15);
+  const rc_outcome minus_one[] = {RC_OUTCOME_EARLY_UNBLOCK, RC_OUTCOME_DESYNC_ABORT,
+                                  RC_OUTCOME_TIMEOUT, RC_OUTCOME_NUMERIC};
+  for (int i = 0; i < 4; i++) {
+    e.outcome = minus_one[i];
+    assert_close(rc_margin(&e), -1.0, 0.0);
+  }
+  /* a failure outside the study's set is a success with g = 1 */
+  e.failure_set = RC_OUTCOME_BIT(RC_OUTCOME_SYNC_FAIL);
+  e.outcome = RC_OUTCOME_BLOCKOUT;
+  assert_close(rc_margin(&e), 1.0, 0.0);
+  e.outcome = RC_OUTCOME_TIMEOUT;
+  assert_close(rc_margin(&e), 1.0, 0.0);
+  e.outcome = RC_OUTCOME_SYNC_FAIL;
+  assert_close(rc_margin(&e), -1.0, 0.0);
+  /* not run: no margin */
+  e.outcome = RC_OUTCOME_INVALID;
+  assert_true(isnan(rc_margin(&e)));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_phase_times),
       cmocka_unit_test(test_records),
       cmocka_unit_test(test_margin_stalled_onset),
       cmocka_unit_test(test_stall_clock),
+      cmocka_unit_test(test_margin_longest_stall),
+      cmocka_unit_test(test_margin_branches),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
