@@ -607,6 +607,69 @@ static void test_keep_failures_kill9(void **state) {
             RUN(fx, "export", part, "--csv", "--table", "summary")->out, "summary");
 }
 
+/* the margin column of every sample (SPEC 8.1): <= 0 exactly for the study's
+ * failures; --failures SYNC_FAIL makes a block-out a success with margin 1 (the
+ * engaged rows keep their margins), is part of the study (a resume with another
+ * set is refused) and is carried by the reproduce commands */
+#define BLOCKOUT_COLD RC_SOURCE_DIR "/params/scenarios/downshift_3_2_blockout_cold.yaml"
+static void test_failure_set(void **state) {
+  rc_fx *fx = *state;
+  const char *all = fx_path(fx, "all.db"), *sub = fx_path(fx, "sub.db");
+  want_exit_at(RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "40", "--out", all, "--quiet"), 0,
+               __FILE__, __LINE__);
+  rc_cmd *c = RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "40", "--out", sub, "--quiet",
+                  "--failures", "SYNC_FAIL", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  char *ca = export_samples(fx, all), *cs = export_samples(fx, sub);
+  int col_o = csv_column(ca, "outcome"), col_g = csv_column(ca, "margin");
+  int blockouts = 0;
+  for (long i = 0; i < 40; i++) {
+    char ra[8192], rs[8192], o[64], ga[64], gs[64];
+    csv_row(ca, i, ra, sizeof ra);
+    csv_row(cs, i, rs, sizeof rs);
+    csv_field(ra, col_o, o, sizeof o);
+    csv_field(ra, col_g, ga, sizeof ga);
+    csv_field(rs, col_g, gs, sizeof gs);
+    double g = atof(ga);
+    if (strcmp(o, "BLOCKOUT") == 0) {
+      blockouts++;
+      assert_true(g < 0.0 && g > -1.0); /* a share of the stroke not made */
+      assert_string_equal(gs, "1");
+    } else {
+      assert_string_equal(o, "ENGAGED");
+      assert_true(g > 0.0 && g <= 1.0);
+      assert_string_equal(gs, ga);
+    }
+  }
+  assert_true(blockouts > 0); /* the scenario blocks out about a third of the time */
+  /* the reproduce command of a block-out names the set and gives margin 1 */
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const rc_jvalue *one = &rc_json_member(j, "worst")->values[0];
+  assert_string_equal(jstr(one, "outcome"), "BLOCKOUT");
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd, "%s", jstr(one, "command"));
+  assert_non_null(strstr(cmd, " --failures SYNC_FAIL"));
+  const char *argv[FX_MAX_ARGS + 1];
+  int argc = split_command(cmd, argv, FX_MAX_ARGS - 1);
+  argv[argc++] = "--json";
+  argv[argc] = NULL;
+  rc_cmd *sim = fx_run(fx, argv + 1);
+  want_exit_at(sim, 0, __FILE__, __LINE__);
+  assert_close(jnum_at(fx_json_at(fx, sim->out, __FILE__, __LINE__), "margin", __FILE__,
+                       __LINE__),
+               1.0, 0.0);
+  /* part of the study; a bad list is bad input */
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "40", "--out", sub, "--resume", "--quiet");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--out", fx_path(fx, "x.db"), "--failures", "ENGAGED");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "'ENGAGED' is no failure outcome", __FILE__, __LINE__);
+  c = RUN(fx, "sim", BLOCKOUT_COLD, "--failures", "BLOCKOUT,,");
+  want_exit_at(c, 2, __FILE__, __LINE__); /* an empty item is no outcome */
+  c = RUN(fx, "sim", BLOCKOUT_COLD, "--failures", "");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
@@ -618,6 +681,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_keep_failures_exact, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_keep_failures_kill9, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_failure_set, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce_noise, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -240,6 +240,37 @@ static void test_outcome_classes(void **state) {
   assert_false(rc_outcome_is_simulated(RC_OUTCOME_NONE));
 }
 
+/* the low quantiles of the summary (SPEC 8.1): 1 .. 1001 has p0.1 = 2, p1 = 11,
+ * p5 = 51 (type 7: h = 1000 p), min 1 */
+static void test_describe_low_quantiles(void **state) {
+  (void)state;
+  double v[1001];
+  for (int i = 0; i < 1001; i++) v[i] = (double)(1001 - i);
+  rc_describe d;
+  rc_describe_values(v, 1001, &d);
+  assert_close(d.min, 1.0, 0.0);
+  assert_close(d.p0_1, 2.0, 1e-12);
+  assert_close(d.p1, 11.0, 1e-12);
+  assert_close(d.p5, 51.0, 1e-12);
+}
+
+/* a study's failure set from its names; anything else is refused by name */
+static void test_failure_set_parse(void **state) {
+  (void)state;
+  unsigned set;
+  char err[256], buf[128];
+  assert_true(rc_failure_set_parse("SYNC_FAIL,BLOCKOUT", &set, err, sizeof err));
+  assert_int_equal(set, (1u << RC_OUTCOME_BLOCKOUT) | (1u << RC_OUTCOME_SYNC_FAIL));
+  rc_failure_set_format(set, buf, sizeof buf);
+  assert_string_equal(buf, "BLOCKOUT,SYNC_FAIL");
+  assert_false(rc_failure_set_parse("BLOCKOUT,NEUTRAL", &set, err, sizeof err));
+  assert_non_null(strstr(err, "'NEUTRAL' is no failure outcome"));
+  assert_false(rc_failure_set_parse("BLOCK", &set, err, sizeof err));
+  assert_false(rc_failure_set_parse("", &set, err, sizeof err));
+  assert_true(rc_failure_set_parse("TIMEOUT", &set, err, sizeof err));
+  assert_int_equal(set, 1u << RC_OUTCOME_TIMEOUT);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_wilson_hand),
@@ -251,6 +282,8 @@ int main(void) {
       cmocka_unit_test(test_spearman_known),
       cmocka_unit_test(test_spearman_nan_and_degenerate),
       cmocka_unit_test(test_spearman_large),
+      cmocka_unit_test(test_describe_low_quantiles),
+      cmocka_unit_test(test_failure_set_parse),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
