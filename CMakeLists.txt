@@ -81,6 +81,7 @@ target_link_libraries(rc_core PUBLIC ${MATH_LIB})
 add_library(rc_batch STATIC
   batch/rc_sampler.c
   batch/rc_stats.c
+  batch/rc_strata.c
   batch/rc_batch.c
   batch/rc_mpi.c
   batch/rc_summary.c)

@@ -15,7 +15,8 @@
 #include "results/rc_store.h"
 
 static const char rc_batch_usage[] =
-    "usage: railcal batch FILE [--samples N] [--seed S] [--threads T] [--plan mc|lhs|sobol]\n"
+    "usage: railcal batch FILE [--samples N] [--seed S] [--threads T]\n"
+    "                     [--plan mc|lhs|sobol|stratified] [--strata K] [--neyman PILOT.db]\n"
     "                     [--out results.db] [--resume] [--shard k/K] [--set key.path=value]...\n"
     "                     [--engine lanes|scalar] [--keep all|failures] [--failures LIST]\n"
     "                     [--json] [--quiet]\n"
@@ -55,6 +56,12 @@ static const char rc_batch_usage[] =
     "                        BLOCKOUT,SYNC_FAIL (default: every failure outcome);\n"
     "                        another failure has margin 1. Part of the study: a\n"
     "                        resume must name the same set\n"
+    "  --strata K            with --plan stratified: K strata of equal probability in\n"
+    "                        z (default 10), proportional allocation; the summary adds\n"
+    "                        the stratified failure and block-out rates\n"
+    "  --neyman PILOT.db     with --plan stratified: Neyman allocation from the\n"
+    "                        failures per z stratum of a pilot sweep's database\n"
+    "                        (a resume repeats --strata and --neyman)\n"
     "  --json                print the summary as one JSON object\n"
     "  --quiet               no progress line\n"
     "  -h, --help            this text\n"
@@ -116,6 +123,56 @@ static int rc_batch_early_fail(rc_status st, const rc_diag *diag) {
 
 static int rc_cmd_batch_ranks(int argc, char **argv);
 
+/* the strata of a stratified sweep: K over z (which must be sampled, every row
+ * stored), proportional or Neyman from the pilot database's failures per z
+ * stratum (z uniform: its stratum from its stored value) */
+static rc_status rc_batch_strata(const rc_spread_set *spread, rc_keep_mode keep, int K,
+                                 uint64_t samples, const char *pilot, uint64_t *n_k,
+                                 rc_diag *diag) {
+  if (spread->n == 0 || strcmp(spread->s[0].path, "scenario.z") != 0) {
+    snprintf(diag->msg, sizeof diag->msg, "--plan stratified stratifies scenario.z, which this "
+             "study does not sample");
+    return RC_ERR_VALUE;
+  }
+  if (keep != RC_KEEP_ALL) {
+    snprintf(diag->msg, sizeof diag->msg, "--plan stratified needs every row: --keep all");
+    return RC_ERR_VALUE;
+  }
+  if ((uint64_t)K > samples) {
+    snprintf(diag->msg, sizeof diag->msg, "--strata %d exceeds the %llu samples", K,
+             (unsigned long long)samples);
+    return RC_ERR_RANGE;
+  }
+  if (!pilot) return RC_OK;
+  const rc_spread *z = &spread->s[0];
+  if (z->kind != RC_DIST_UNIFORM) {
+    snprintf(diag->msg, sizeof diag->msg, "--neyman needs a uniform scenario.z");
+    return RC_ERR_VALUE;
+  }
+  rc_store *db = NULL;
+  double *zv = NULL;
+  rc_outcome *o = NULL;
+  size_t nz = 0, no = 0;
+  rc_status st = rc_store_open_read(pilot, false, &db, diag);
+  if (st == RC_OK) st = rc_store_read_column(db, "scenario.z", &zv, &nz, diag);
+  if (st == RC_OK) st = rc_store_read_outcomes(db, &o, &no, diag);
+  if (st == RC_OK && nz != no) {
+    snprintf(diag->msg, sizeof diag->msg, "pilot %s: not every sample is stored (--keep all)",
+             pilot);
+    st = RC_ERR_VALUE;
+  }
+  if (st == RC_OK) {
+    long n_p[RC_STRATA_MAX], f_p[RC_STRATA_MAX];
+    for (size_t i = 0; i < nz; i++) zv[i] = (zv[i] - z->lo) / (z->hi - z->lo);
+    rc_strata_pilot(K, zv, o, nz, n_p, f_p);
+    st = rc_strata_neyman(K, n_p, f_p, samples, n_k, diag);
+  }
+  free(zv);
+  free(o);
+  rc_store_close(db);
+  return st;
+}
+
 int rc_cmd_batch(int argc, char **argv) {
   /* under mpirun / srun: one sweep over all ranks; otherwise one process as ever */
   rc_mpi_init(NULL, NULL);
@@ -132,7 +189,8 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
        quiet = false, have_keep = false;
   rc_keep_mode keep = RC_KEEP_ALL;
   unsigned failure_set = 0;
-  const char *failures = NULL;
+  const char *failures = NULL, *neyman = NULL;
+  uint64_t strata = 0;
   int threads = omp_get_num_procs(), shard_k = 1, shard_n = 1;
   rc_engine engine = RC_ENGINE_LANES;
 
@@ -167,11 +225,12 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
       if (e < 0) return rc_cli_usage_error("batch", "--engine needs lanes or scalar");
       engine = (rc_engine)e;
     } else if (strcmp(a, "--plan") == 0) {
-      if (!has_arg) return rc_cli_usage_error("batch", "--plan needs mc, lhs or sobol");
+      if (!has_arg)
+        return rc_cli_usage_error("batch", "--plan needs mc, lhs, sobol or stratified");
       plan_name = argv[++i];
       if (rc_enum_lookup(rc_plan_names, plan_name) < 0)
-        return rc_cli_usage_error("batch", "unknown plan '%s'; expected mc, lhs or sobol",
-                                  plan_name);
+        return rc_cli_usage_error(
+            "batch", "unknown plan '%s'; expected mc, lhs, sobol or stratified", plan_name);
     } else if (strcmp(a, "--out") == 0) {
       if (!has_arg) return rc_cli_usage_error("batch", "--out needs a file name");
       out_path = argv[++i];
@@ -194,6 +253,12 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
       failures = argv[++i];
       if (!rc_failure_set_parse(failures, &failure_set, err, sizeof err))
         return rc_cli_usage_error("batch", "--failures: %s", err);
+    } else if (strcmp(a, "--strata") == 0) {
+      if (!has_arg || !rc_parse_u64(argv[++i], &strata) || strata < 1 || strata > RC_STRATA_MAX)
+        return rc_cli_usage_error("batch", "--strata needs a number from 1 to %d", RC_STRATA_MAX);
+    } else if (strcmp(a, "--neyman") == 0) {
+      if (!has_arg) return rc_cli_usage_error("batch", "--neyman needs a pilot database");
+      neyman = argv[++i];
     } else if (strcmp(a, "--json") == 0) {
       json = true;
     } else if (strcmp(a, "--quiet") == 0) {
@@ -259,6 +324,22 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     rc_run_info_free(&run);
   }
 
+  /* stratified on z: the strata and their allocation */
+  uint64_t strata_n[RC_STRATA_MAX];
+  if (plan != RC_PLAN_STRATIFIED && (strata || neyman)) {
+    code = rc_cli_usage_error("batch", "--strata and --neyman need --plan stratified");
+    goto cleanup;
+  }
+  if (plan == RC_PLAN_STRATIFIED) {
+    if (!strata) strata = samples < 10 ? samples : 10;
+    st = rc_batch_strata(spread, keep, (int)strata, samples, neyman, strata_n, &diag);
+    if (st != RC_OK) {
+      fprintf(stderr, "railcal batch: %s\n", diag.msg);
+      code = rc_status_exit_code(st);
+      goto cleanup;
+    }
+  }
+
   rc_batch_config cfg = {
       .set = set,
       .spread = spread,
@@ -274,6 +355,8 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
       .resume = resume,
       .keep = keep,
       .failure_set = failure_set,
+      .strata = (int)strata,
+      .strata_n = neyman ? strata_n : NULL,
       .stop = &rc_stop_signal,
       .progress = quiet || rc_mpi_rank() != 0 ? NULL : stderr,
       .progress_tty = isatty(STDERR_FILENO),
@@ -339,6 +422,14 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   repro.sets = plain_sets;
   repro.n_sets = n_plain;
   st = rc_summary_build(store, spread, &repro, sum, &diag);
+  if (st == RC_OK && plan == RC_PLAN_STRATIFIED) {
+    rc_sampler sp;
+    st = rc_sampler_init(&sp, plan, seed, samples, spread->n, &diag);
+    if (st == RC_OK) st = rc_sampler_stratify(&sp, (int)strata, cfg.strata_n, &diag);
+    if (st == RC_OK) st = rc_strata_from_store(store, &sp, &sum->strata, &diag);
+    sum->stratified = st == RC_OK;
+    sum->strata.neyman = neyman != NULL;
+  }
   if (st == RC_OK) st = rc_summary_store(store, sum, &diag);
   if (st != RC_OK) {
     fprintf(stderr, "railcal batch: summary: %s\n", diag.msg);

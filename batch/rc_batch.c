@@ -32,6 +32,13 @@ rc_worker *rc_worker_new(const rc_batch_ctx *ctx) {
 
 void rc_worker_free(rc_worker *w) { free(w); }
 
+rc_status rc_batch_ctx_config(rc_batch_ctx *ctx, const rc_batch_config *cfg, rc_diag *diag) {
+  ctx->failure_set = cfg->failure_set;
+  if (cfg->plan == RC_PLAN_STRATIFIED && cfg->strata > 0)
+    return rc_sampler_stratify(&ctx->sampler, cfg->strata, cfg->strata_n, diag);
+  return RC_OK;
+}
+
 /* draw sample i's inputs into row and build its model into *m; false when the
  * sampled set is invalid (row->res is then the NUMERIC record) */
 static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_model *m,
@@ -199,6 +206,13 @@ rc_status rc_batch_provenance(rc_batch_config *cfg, const char *version, const c
     char list[256];
     rc_failure_set_format(cfg->failure_set, list, sizeof list);
     fprintf(ds, "failures: %s\n", list);
+  }
+  if (cfg->plan == RC_PLAN_STRATIFIED && cfg->strata > 0) {
+    /* the strata and their allocation define the samples */
+    fprintf(ds, "strata: %d", cfg->strata);
+    for (int k = 0; cfg->strata_n && k < cfg->strata; k++)
+      fprintf(ds, "%s%llu", k ? "," : " neyman ", (unsigned long long)cfg->strata_n[k]);
+    fputc('\n', ds);
   }
   fclose(ds);
   size_t olen = 1;
@@ -386,7 +400,8 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
   st = rc_batch_ctx_init(&ctx, cfg->set, cfg->spread, cfg->plan, cfg->seed, cfg->n, diag);
   if (st != RC_OK) goto cleanup;
   ctx.engine = cfg->engine;
-  ctx.failure_set = cfg->failure_set;
+  st = rc_batch_ctx_config(&ctx, cfg, diag);
+  if (st != RC_OK) goto cleanup;
 
   /* the database: a new one, or the run to continue */
   rc_run_meta meta = cfg->meta;

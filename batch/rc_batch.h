@@ -25,6 +25,8 @@
 #include "params/rc_spread.h"
 #include "results/rc_store.h"
 
+struct rc_batch_config;
+
 /* the read-only context every worker shares */
 typedef struct rc_batch_ctx {
   const rc_param_set *nominal;  /* the validated parameter set */
@@ -49,6 +51,10 @@ typedef struct rc_worker {
 rc_status rc_batch_ctx_init(rc_batch_ctx *ctx, const rc_param_set *nominal,
                             const rc_spread_set *spread, rc_plan plan, uint64_t seed,
                             uint64_t n, rc_diag *diag);
+
+/* what a sweep's config adds to its context: the failure set, the strata */
+rc_status rc_batch_ctx_config(rc_batch_ctx *ctx, const struct rc_batch_config *cfg,
+                              rc_diag *diag);
 
 /* a worker ready for rc_batch_sample */
 rc_worker *rc_worker_new(const rc_batch_ctx *ctx);
@@ -93,6 +99,9 @@ typedef struct rc_batch_config {
   rc_keep_mode keep;            /* every row (default) or the failures and the tally */
   unsigned failure_set;         /* --failures: the margin's failure outcomes (0: all);
                                    a line of the params dump (compared on resume) */
+  int strata;                   /* plan stratified: strata (0: the sampler's default) */
+  const uint64_t *strata_n;     /* their samples (NULL: proportional); with strata,
+                                   a line of the params dump */
   rc_run_meta meta;             /* provenance; plan/seed/n/shard/inputs are filled in */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop after the batch in flight */
   uint64_t stop_after;          /* stop once this call computed this many (0: no limit; tests) */

@@ -181,7 +181,7 @@ static rc_status rc_mpi_worker(const rc_batch_config *cfg, rc_diag *diag) {
   int threads = cfg->threads > 0 ? cfg->threads : 1;
   size_t B = cfg->batch_size > 0 ? cfg->batch_size : 2048;
   rc_status st = rc_batch_ctx_init(&ctx, cfg->set, cfg->spread, cfg->plan, cfg->seed, cfg->n, diag);
-  ctx.failure_set = cfg->failure_set;
+  if (st == RC_OK) st = rc_batch_ctx_config(&ctx, cfg, diag);
   rc_worker **workers = calloc((size_t)threads, sizeof *workers);
   char *buf = malloc(sizeof(rc_mpi_hdr) + B * sizeof(rc_sample_row));
   if (st == RC_OK && (!workers || !buf)) {
@@ -307,7 +307,7 @@ static bool rc_local_start(rc_local *l, const rc_batch_config *cfg, rc_diag *dia
   if (rc_batch_ctx_init(&l->ctx, cfg->set, cfg->spread, cfg->plan, cfg->seed, cfg->n, diag) !=
       RC_OK)
     return false;
-  l->ctx.failure_set = cfg->failure_set;
+  if (rc_batch_ctx_config(&l->ctx, cfg, diag) != RC_OK) return false;
   l->workers = calloc((size_t)l->threads, sizeof *l->workers);
   bool ok = l->workers != NULL;
   for (int t = 0; ok && t < l->threads; t++) ok = (l->workers[t] = rc_worker_new(&l->ctx)) != NULL;

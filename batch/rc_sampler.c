@@ -157,12 +157,51 @@ rc_status rc_sampler_init(rc_sampler *p, rc_plan kind, uint64_t seed, uint64_t n
   /* lhs: half of the bits of the smallest power of four >= n */
   if (kind == RC_PLAN_LHS) p->feistel_half_bits = (rc_bit_length(n - 1) + 1) / 2;
 
+  if (kind == RC_PLAN_STRATIFIED) return rc_sampler_stratify(p, n < 10 ? (int)n : 10, NULL, diag);
+
   /* sobol: the seed is not used (GSL's sequence is unscrambled) */
   if (kind == RC_PLAN_SOBOL && dims > 0) {
     rc_status rc = rc_sobol_read_gsl(p, diag);
     if (rc != RC_OK) return rc;
   }
   return RC_OK;
+}
+
+rc_status rc_sampler_stratify(rc_sampler *p, int K, const uint64_t *n_k, rc_diag *diag) {
+  if (K < 1 || K > RC_STRATA_MAX || (uint64_t)K > p->n) {
+    rc_sampler_fail(diag, "strata: K must lie in [1, 256] and not exceed the samples");
+    return RC_ERR_RANGE;
+  }
+  uint64_t end = 0;
+  for (int k = 0; k < K; k++) {
+    if (n_k && n_k[k] == 0) {
+      rc_sampler_fail(diag, "strata: every stratum needs at least one sample");
+      return RC_ERR_RANGE;
+    }
+    /* floor((k+1) n / K) without overflow for any n < 2^64 */
+    uint64_t q = p->n / (uint64_t)K, r = p->n % (uint64_t)K;
+    end = n_k ? end + n_k[k] : q * (uint64_t)(k + 1) + r * (uint64_t)(k + 1) / (uint64_t)K;
+    p->strata_end[k] = end;
+  }
+  if (end != p->n) {
+    rc_sampler_fail(diag, "strata: the allocation does not add up to the samples");
+    return RC_ERR_RANGE;
+  }
+  p->strata = K;
+  return RC_OK;
+}
+
+int rc_sampler_stratum(const rc_sampler *p, uint64_t i) {
+  if (p->kind != RC_PLAN_STRATIFIED || i >= p->n || p->strata < 1) return -1;
+  int lo = 0, hi = p->strata - 1;
+  while (lo < hi) {
+    int mid = (lo + hi) / 2;
+    if (i < p->strata_end[mid])
+      hi = mid;
+    else
+      lo = mid + 1;
+  }
+  return lo;
 }
 
 /* (s + jitter) / n, kept below 1 and inside stratum s where rounding allows */
@@ -205,6 +244,12 @@ void rc_sampler_point(const rc_sampler *p, uint64_t i, double *u) {
       }
       break;
     }
+    case RC_PLAN_STRATIFIED:
+      for (int j = 0; j < p->dims; j++)
+        u[j] = rc_u01(rc_philox(p->seed, i, RC_PLAN_STREAM | (uint64_t)j));
+      if (p->dims > 0)
+        u[0] = rc_lhs_coordinate((uint64_t)rc_sampler_stratum(p, i), (uint64_t)p->strata, u[0]);
+      break;
     default:
       for (int j = 0; j < p->dims; j++) u[j] = NAN;
       break;

@@ -26,6 +26,8 @@
 #define RC_PLAN_STREAM (UINT64_C(1) << 63)
 #define RC_PLAN_MAX_DIMS 40
 #define RC_SOBOL_BITS 30
+/* most strata of a stratified plan */
+#define RC_STRATA_MAX 256
 
 typedef struct rc_sampler {
   rc_plan kind;
@@ -36,6 +38,10 @@ typedef struct rc_sampler {
   int feistel_half_bits;
   /* sobol: direction numbers v[j][bit], scaled to RC_SOBOL_BITS bits */
   uint32_t sobol_v[RC_PLAN_MAX_DIMS][RC_SOBOL_BITS];
+  /* stratified: K strata of equal probability in dimension 0 (z, always the
+   * first input), stratum k holding samples [end[k-1], end[k]) (end[-1] = 0) */
+  int strata;
+  uint64_t strata_end[RC_STRATA_MAX];
 } rc_sampler;
 
 /* set up a plan; fails on dims outside [0, RC_PLAN_MAX_DIMS], n = 0, or (sobol)
@@ -47,6 +53,18 @@ rc_status rc_sampler_init(rc_sampler *p, rc_plan kind, uint64_t seed, uint64_t n
 
 /* point of sample i (0 <= i < n): u[j] in (0, 1) for j < dims; NaN for i >= n */
 void rc_sampler_point(const rc_sampler *p, uint64_t i, double *u);
+
+/* stratified plan: K strata (1 <= K <= RC_STRATA_MAX, K <= n) over dimension 0
+ * with n_k[k] samples in stratum k (summing to n), or proportional allocation
+ * (n_k NULL: stratum k holds [floor(k n/K), floor((k+1) n/K))). The point of
+ * sample i in stratum k: u[0] = (k + U)/K, the other coordinates plain mc, U
+ * the mc draw of dimension 0. rc_sampler_init of a stratified plan sets 10
+ * proportional strata (or n when n < 10) */
+rc_status rc_sampler_stratify(rc_sampler *p, int K, const uint64_t *n_k, rc_diag *diag);
+
+/* the stratum of sample i of a stratified plan (-1 outside the sweep or for
+ * another plan) */
+int rc_sampler_stratum(const rc_sampler *p, uint64_t i);
 
 /* the LHS permutation: stratum of sample i in dimension j (exposed for tests);
  * UINT64_MAX for i >= n */

@@ -431,6 +431,7 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
             100 * s->rate_hi[fl[f]]);
   fprintf(out, "block-out rate  %.4f %%  (95 %% Wilson interval %.4f %% .. %.4f %%)\n",
           100 * s->blockout_rate, 100 * s->blockout_lo, 100 * s->blockout_hi);
+  if (s->stratified) rc_strata_print(&s->strata, out);
   fprintf(out, "\noutcomes of %ld samples\n", s->n);
   for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
     if (!s->count[o]) continue;
@@ -589,7 +590,9 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   rc_json_number(out, s->blockout_lo);
   fputs(", ", out);
   rc_json_number(out, s->blockout_hi);
-  fprintf(out, "], \"n\": %ld, ", s->n);
+  fputs("], ", out);
+  if (s->stratified) rc_strata_json(&s->strata, out);
+  fprintf(out, "\"n\": %ld, ", s->n);
   if (s->keep == RC_KEEP_FAILURES) fputs("\"keep\": \"failures\", ", out);
   fputs("\"outcomes\": {", out);
   first = true;
@@ -676,7 +679,7 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
 /* ---- the summary table ---- */
 
 rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) {
-  size_t cap = 64 + 4 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 10 +
+  size_t cap = 64 + 16 + 4 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 14 +
                (size_t)s->n_inputs * (RC_SUMMARY_BINS * (7 + RC_OUTCOME_COUNT_) + 1 +
                                       2 * RC_OUTCOME_COUNT_) +
                RC_SUMMARY_WORST * (3 + RC_SPREAD_MAX);
@@ -709,6 +712,19 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) 
   RC_ROW("blockout_rate", "", "rate", s->blockout_rate, NULL);
   RC_ROW("blockout_rate", "", "lo95", s->blockout_lo, NULL);
   RC_ROW("blockout_rate", "", "hi95", s->blockout_hi, NULL);
+  if (s->stratified) {
+    /* stratified on z (SPEC 8.2): estimate, variance, interval, plain variance */
+    const rc_strata_rate *sr[2] = {&s->strata.failure, &s->strata.blockout};
+    const char *nm[2] = {"failure_rate", "blockout_rate"};
+    for (int r = 0; r < 2; r++) {
+      RC_ROW("stratified", nm[r], "rate", sr[r]->p, NULL);
+      RC_ROW("stratified", nm[r], "var", sr[r]->var, NULL);
+      RC_ROW("stratified", nm[r], "lo95", sr[r]->lo, NULL);
+      RC_ROW("stratified", nm[r], "hi95", sr[r]->hi, NULL);
+      RC_ROW("stratified", nm[r], "var_plain", sr[r]->var_plain, NULL);
+    }
+    RC_ROW("stratified", "", "strata", (double)s->strata.K, NULL);
+  }
   for (int k = 0; k < RC_METRIC_COUNT; k++) {
     const rc_describe *d = &s->metric[k];
     const char *nm = rc_metric_names[k];

@@ -17,6 +17,7 @@
 #include <stdio.h>
 
 #include "batch/rc_stats.h"
+#include "batch/rc_strata.h"
 #include "core/rc_sim.h"
 #include "params/rc_spread.h"
 #include "results/rc_store.h"
@@ -83,6 +84,10 @@ typedef struct rc_summary {
    * worst samples are the stored failures only */
   rc_keep_mode keep;
   double quantile_rel_err;                  /* 0 when exact */
+  /* plan stratified: the stratified estimates on z (set by the caller after
+   * rc_summary_build, from rc_strata_from_store) */
+  bool stratified;
+  rc_strata_est strata;
 } rc_summary;
 
 /* how to write the reproduction commands */

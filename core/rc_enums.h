@@ -73,11 +73,12 @@
   X(COMMAND, "command")                  \
   X(SPEED_CROSSING, "speed_crossing")
 
-/* sampling.plan: plain Monte-Carlo, Latin hypercube, Sobol */
+/* sampling.plan: plain Monte-Carlo, Latin hypercube, Sobol, stratified on z */
 #define RC_PLAN_LIST(X) \
   X(MC, "mc")           \
   X(LHS, "lhs")         \
-  X(SOBOL, "sobol")
+  X(SOBOL, "sobol")     \
+  X(STRATIFIED, "stratified")
 
 /* gears of the thesis' gearbox: odd on clutch K1, even and R on K2 */
 #define RC_GEAR_LIST(X) \

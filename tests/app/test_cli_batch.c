@@ -670,6 +670,53 @@ static void test_failure_set(void **state) {
   want_exit_at(c, 2, __FILE__, __LINE__);
 }
 
+/* stratified on z: 8 proportional strata of 25, the stratified failure rate's
+ * interval overlaps the plain sweep's Wilson interval; Neyman allocation from
+ * that sweep as pilot adds up to N; the plan needs z and every row */
+static void test_stratified(void **state) {
+  rc_fx *fx = *state;
+  const char *st = fx_path(fx, "st.db"), *pl = fx_path(fx, "pl.db");
+  rc_cmd *c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8",
+                  "--samples", "200", "--out", st, "--quiet", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const rc_jvalue *s = rc_json_member(j, "stratified");
+  assert_non_null(s);
+  const rc_jvalue *n = rc_json_member(s, "n");
+  assert_int_equal(n->n, 8);
+  for (int k = 0; k < 8; k++) assert_close(n->values[k].number, 25, 0);
+  const rc_jvalue *fr = rc_json_member(s, "failure_rate");
+  const rc_jvalue *ci = rc_json_member(fr, "ci");
+  double lo = ci->values[0].number, hi = ci->values[1].number;
+  assert_true(lo <= jnum_at(fr, "rate", __FILE__, __LINE__));
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "200", "--seed", "2", "--out", pl, "--quiet",
+          "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *p = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const rc_jvalue *wi = rc_json_member(p, "failure_ci");
+  assert_true(lo <= wi->values[1].number && wi->values[0].number <= hi);
+  /* the strata remove variance here: z decides the block-outs */
+  assert_true(jnum_at(fr, "variance_removed", __FILE__, __LINE__) > 0.5);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8", "--neyman", pl,
+          "--samples", "200", "--out", fx_path(fx, "ny.db"), "--quiet", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  n = rc_json_member(rc_json_member(fx_json_at(fx, c->out, __FILE__, __LINE__), "stratified"),
+                     "n");
+  double total = 0;
+  for (int k = 0; k < 8; k++) total += n->values[k].number;
+  assert_close(total, 200, 0);
+  /* refusals */
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--strata", "8", "--out", fx_path(fx, "x.db"));
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--keep", "failures", "--out",
+          fx_path(fx, "y.db"));
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--keep all", __FILE__, __LINE__);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--set", "spread.scenario.z=none",
+          "--out", fx_path(fx, "z.db"));
+  want_exit_at(c, 2, __FILE__, __LINE__);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
@@ -682,6 +729,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_keep_failures_kill9, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_failure_set, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_stratified, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce_noise, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

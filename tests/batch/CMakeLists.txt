@@ -2,6 +2,7 @@ rc_add_test(batch sampler rc_batch)
 rc_add_test(batch stats rc_batch)
 rc_add_test(batch batch rc_batch)
 rc_add_test(batch summary rc_batch)
+rc_add_test(batch strata rc_batch)
 # MPI sweeps (when built with MPI): mpirun -n 3 against one process, byte for byte
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_test(NAME batch/mpi

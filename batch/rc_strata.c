@@ -1,0 +1,170 @@
+/* rc_strata.c - stratified Monte-Carlo on z: estimate and Neyman allocation. */
+#include "batch/rc_strata.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "batch/rc_stats.h"
+#include "results/rc_json.h"
+#include "results/rc_store.h"
+
+/* 95 % normal quantile */
+#define RC_Z95 1.959963984540054
+
+/* the estimate of one rate from the per-stratum counts k[] of n[] */
+static void rc_strata_rate_of(int K, const long *n, const long *k, long total,
+                              rc_strata_rate *r) {
+  double w = 1.0 / (double)K, p = 0.0, var = 0.0;
+  for (int s = 0; s < K; s++) {
+    double ps = (double)k[s] / (double)n[s];
+    p += w * ps;
+    var += w * w * ps * (1.0 - ps) / (double)n[s];
+  }
+  double h = RC_Z95 * sqrt(var);
+  r->p = p;
+  r->var = var;
+  r->lo = p - h < 0.0 ? 0.0 : p - h;
+  r->hi = p + h > 1.0 ? 1.0 : p + h;
+  r->var_plain = p * (1.0 - p) / (double)total;
+}
+
+void rc_strata_estimate(const rc_sampler *p, const double *idx, const rc_outcome *o, size_t n,
+                        rc_strata_est *e) {
+  memset(e, 0, sizeof *e);
+  e->K = p->strata;
+  for (size_t i = 0; i < n; i++) {
+    int s = rc_sampler_stratum(p, (uint64_t)idx[i]);
+    if (s < 0 || !rc_outcome_is_simulated(o[i])) continue;
+    e->n[s]++;
+    e->total++;
+    e->fail[s] += rc_outcome_is_failure(o[i]);
+    e->block[s] += o[i] == RC_OUTCOME_BLOCKOUT;
+  }
+  e->complete = e->K > 0;
+  for (int s = 0; s < e->K; s++) e->complete = e->complete && e->n[s] > 0;
+  if (!e->complete) {
+    rc_strata_rate none = {NAN, NAN, NAN, NAN, NAN};
+    e->failure = e->blockout = none;
+    return;
+  }
+  rc_strata_rate_of(e->K, e->n, e->fail, e->total, &e->failure);
+  rc_strata_rate_of(e->K, e->n, e->block, e->total, &e->blockout);
+}
+
+rc_status rc_strata_neyman(int K, const long *n_pilot, const long *f_pilot, uint64_t N,
+                           uint64_t *n_k, rc_diag *diag) {
+  if (K < 1 || K > RC_STRATA_MAX || N < 2 * (uint64_t)K) {
+    snprintf(diag->msg, sizeof diag->msg,
+             "Neyman allocation: %llu samples cannot give each of %d strata 2",
+             (unsigned long long)N, K);
+    return RC_ERR_RANGE;
+  }
+  double sd[RC_STRATA_MAX], sum = 0.0, rem[RC_STRATA_MAX];
+  for (int k = 0; k < K; k++) {
+    double q = ((double)f_pilot[k] + 0.5) / ((double)n_pilot[k] + 1.0);
+    sd[k] = sqrt(q * (1.0 - q));
+    sum += sd[k];
+  }
+  uint64_t rest = N - 2 * (uint64_t)K, given = 0;
+  for (int k = 0; k < K; k++) {
+    double share = (double)rest * sd[k] / sum;
+    uint64_t whole = (uint64_t)floor(share);
+    if (whole > rest - given) whole = rest - given;
+    n_k[k] = 2 + whole;
+    given += whole;
+    rem[k] = share - (double)whole;
+  }
+  /* the samples left by the floors go to the largest remainders */
+  while (given < rest) {
+    int best = 0;
+    for (int k = 1; k < K; k++)
+      if (rem[k] > rem[best]) best = k;
+    n_k[best]++;
+    rem[best] = -1.0;
+    given++;
+  }
+  return RC_OK;
+}
+
+void rc_strata_pilot(int K, const double *u, const rc_outcome *o, size_t n, long *n_pilot,
+                     long *f_pilot) {
+  for (int k = 0; k < K; k++) n_pilot[k] = f_pilot[k] = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (!rc_outcome_is_simulated(o[i]) || !(u[i] >= 0.0 && u[i] <= 1.0)) continue;
+    int k = (int)floor(u[i] * K);
+    if (k >= K) k = K - 1;
+    n_pilot[k]++;
+    f_pilot[k] += rc_outcome_is_failure(o[i]);
+  }
+}
+
+rc_status rc_strata_from_store(rc_store *store, const rc_sampler *p, rc_strata_est *e,
+                               rc_diag *diag) {
+  double *idx = NULL;
+  rc_outcome *o = NULL;
+  size_t ni = 0, no = 0;
+  rc_status st = rc_store_read_column(store, "idx", &idx, &ni, diag);
+  if (st == RC_OK) st = rc_store_read_outcomes(store, &o, &no, diag);
+  if (st == RC_OK && ni != no) {
+    snprintf(diag->msg, sizeof diag->msg,
+             "stratified estimate: %zu stored rows for %zu committed samples (every row must "
+             "be stored: --keep all)",
+             ni, no);
+    st = RC_ERR_VALUE;
+  }
+  if (st == RC_OK) rc_strata_estimate(p, idx, o, ni, e);
+  free(idx);
+  free(o);
+  return st;
+}
+
+/* one rate's line: estimate, interval, and the variance the strata removed */
+static void rc_strata_line(const char *name, const rc_strata_rate *r, FILE *out) {
+  double removed = r->var_plain > 0.0 ? 1.0 - r->var / r->var_plain : NAN;
+  fprintf(out, "  %-14s %.4f %%  (95 %% interval %.4f %% .. %.4f %%; sd %.3g %%, plain MC "
+               "sd %.3g %%: the strata removed %.1f %% of the variance)\n",
+          name, 100 * r->p, 100 * r->lo, 100 * r->hi, 100 * sqrt(r->var),
+          100 * sqrt(r->var_plain), 100 * removed);
+}
+
+void rc_strata_print(const rc_strata_est *e, FILE *out) {
+  fprintf(out, "stratified on z (%d strata of equal probability, %ld simulated samples):\n", e->K,
+          e->total);
+  if (!e->complete) {
+    fputs("  (a stratum has no simulated sample yet: no stratified estimate)\n", out);
+    return;
+  }
+  rc_strata_line("failure rate", &e->failure, out);
+  rc_strata_line("block-out rate", &e->blockout, out);
+  if (e->neyman)
+    fputs("  (Neyman allocation: the plain rates above weight the strata by their sample "
+          "counts and are no estimate; use these)\n", out);
+}
+
+void rc_strata_json(const rc_strata_est *e, FILE *out) {
+  const rc_strata_rate *r[2] = {&e->failure, &e->blockout};
+  const char *nm[2] = {"failure_rate", "blockout_rate"};
+  fprintf(out, "\"stratified\": {\"strata\": %d, \"simulated\": %ld", e->K, e->total);
+  for (int k = 0; k < 2; k++) {
+    fprintf(out, ", \"%s\": {\"rate\": ", nm[k]);
+    rc_json_number(out, r[k]->p);
+    fputs(", \"var\": ", out);
+    rc_json_number(out, r[k]->var);
+    fputs(", \"ci\": [", out);
+    rc_json_number(out, r[k]->lo);
+    fputs(", ", out);
+    rc_json_number(out, r[k]->hi);
+    fputs("], \"var_plain\": ", out);
+    rc_json_number(out, r[k]->var_plain);
+    fputs(", \"variance_removed\": ", out);
+    rc_json_number(out, r[k]->var_plain > 0.0 ? 1.0 - r[k]->var / r[k]->var_plain : NAN);
+    fputc('}', out);
+  }
+  fputs(", \"n\": [", out);
+  for (int k = 0; k < e->K; k++) fprintf(out, "%s%ld", k ? ", " : "", e->n[k]);
+  fputs("], \"failures\": [", out);
+  for (int k = 0; k < e->K; k++) fprintf(out, "%s%ld", k ? ", " : "", e->fail[k]);
+  fputs("]}, ", out);
+}

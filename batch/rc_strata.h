@@ -1,0 +1,73 @@
+/* rc_strata.h - stratified Monte-Carlo on z (SPEC 8.2): the estimate of the
+ * failure rate and of the block-out rate from K strata of equal probability,
+ * and the Neyman allocation of a sweep's samples from a pilot.
+ *
+ * With w_k = 1/K and n_k simulated samples of which f_k fail in stratum k:
+ *   p = sum w_k p_k,  p_k = f_k/n_k,  Var = sum w_k^2 p_k (1 - p_k)/n_k,
+ * the 95 % interval p +- 1.96 sqrt(Var) (clipped to [0, 1]). Beside it the
+ * variance plain Monte-Carlo would have with the same samples, p (1 - p)/n: the
+ * share of it the strata removed is 1 - Var/Var_plain. */
+#ifndef RC_STRATA_H
+#define RC_STRATA_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "batch/rc_sampler.h"
+#include "core/rc_enums.h"
+#include "core/rc_status.h"
+
+/* one stratified estimate of a rate */
+typedef struct rc_strata_rate {
+  double p;            /* sum w_k p_k */
+  double var;          /* sum w_k^2 p_k (1 - p_k)/n_k */
+  double lo, hi;       /* 95 % normal interval, clipped to [0, 1] */
+  double var_plain;    /* p (1 - p)/n: plain Monte-Carlo with the same n */
+} rc_strata_rate;
+
+typedef struct rc_strata_est {
+  int K;                           /* strata */
+  long n[RC_STRATA_MAX];           /* simulated samples per stratum */
+  long fail[RC_STRATA_MAX];        /* failures (rc_outcome_is_failure) */
+  long block[RC_STRATA_MAX];       /* block-outs */
+  long total;                      /* simulated samples */
+  bool complete;                   /* every stratum has a simulated sample (else NaN) */
+  bool neyman;                     /* the allocation was not proportional (set by the
+                                      caller: the plain rates are then biased) */
+  rc_strata_rate failure, blockout;
+} rc_strata_est;
+
+/* the estimate from the committed samples idx[0 .. n) with outcomes o[] of a
+ * stratified plan p (the sample's stratum from its index) */
+void rc_strata_estimate(const rc_sampler *p, const double *idx, const rc_outcome *o, size_t n,
+                        rc_strata_est *e);
+
+/* Neyman allocation of N samples to K strata from a pilot with n_pilot[k]
+ * samples and f_pilot[k] failures in stratum k: 2 samples each, the rest in
+ * proportion to sd_k = sqrt(q_k (1 - q_k)), q_k = (f_k + 1/2)/(n_k + 1) (so a
+ * stratum without pilot failures keeps a share), by largest remainder (ties to
+ * the lower stratum); RC_ERR_RANGE when N < 2K */
+rc_status rc_strata_neyman(int K, const long *n_pilot, const long *f_pilot, uint64_t N,
+                           uint64_t *n_k, rc_diag *diag);
+
+/* the strata of a pilot's samples from their u of z in [0, 1) (the z
+ * distribution's CDF at the stored z): stratum floor(u K); counts and failures
+ * into n_pilot[K], f_pilot[K] (zeroed first) */
+void rc_strata_pilot(int K, const double *u, const rc_outcome *o, size_t n, long *n_pilot,
+                     long *f_pilot);
+
+struct rc_store;
+
+/* the estimate of a stratified sweep's committed samples (every row stored:
+ * --keep all) */
+rc_status rc_strata_from_store(struct rc_store *store, const rc_sampler *p, rc_strata_est *e,
+                               rc_diag *diag);
+
+/* the estimates as lines of the text summary, and as JSON members
+ * ("stratified": {...}, with a trailing comma and space) */
+void rc_strata_print(const rc_strata_est *e, FILE *out);
+void rc_strata_json(const rc_strata_est *e, FILE *out);
+
+#endif
