@@ -182,8 +182,8 @@ static void rc_json_sync(FILE *out, const rc_tune_sync *c) {
 
 /* "v_ring p99 <= 0.5 m/s" */
 static void rc_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
-  snprintf(buf, size, "%s %s <= %s", rc_tune_metric_names[c->metric],
-           rc_tune_cstat_names[c->stat], c->text);
+  snprintf(buf, size, "%s %s %s %s", rc_tune_metric_names[c->metric],
+           rc_tune_cstat_names[c->stat], rc_tune_cstat_lower(c->stat) ? ">=" : "<=", c->text);
 }
 
 /* the constraints the tuned gains meet on the sample set and break on the

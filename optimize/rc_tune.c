@@ -164,7 +164,10 @@ void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures 
         scratch[m++] = t_engage[k][i];
       }
   }
-  for (int c = 0; c < spec->n_con; c++) out->con_margin[c] = spec->con[c].bound - out->con_value[c];
+  for (int c = 0; c < spec->n_con; c++)
+    out->con_margin[c] = rc_tune_cstat_lower(spec->con[c].stat)
+                             ? out->con_value[c] - spec->con[c].bound
+                             : spec->con[c].bound - out->con_value[c];
   if (!(spec->has_max_blockout || spec->n_con > 0)) out->constraint = 0;
   out->blockout_rate = out->n > 0 ? (double)out->blockouts / (double)out->n : NAN;
   rc_wilson((long)out->blockouts, (long)out->n, RC_Z95, &out->blockout_lo, &out->blockout_hi);
@@ -264,6 +267,10 @@ double rc_tune_con_statistic(rc_tune_cstat stat, double *v, size_t n) {
   case RC_TUNE_CS_P95: return d.p95;
   case RC_TUNE_CS_P99: return d.p99;
   case RC_TUNE_CS_MAX: return d.max;
+  case RC_TUNE_CS_MIN: return d.min;
+  case RC_TUNE_CS_P0_1: return d.p0_1;
+  case RC_TUNE_CS_P1: return d.p1;
+  case RC_TUNE_CS_P5: return d.p5;
   case RC_TUNE_CS_CVAR95: {
     size_t k = (m + 19) / 20;
     double sum = 0;
@@ -293,10 +300,12 @@ void rc_tune_reduce_constraints(const rc_tune_spec *spec, const double *const *c
       v = rc_tune_con_statistic(c->stat, scratch, (size_t)n);
     }
     double scale = c->bound != 0 ? fabs(c->bound) : 1.0;
-    double gk = isnan(v) ? 1.0 : (v - c->bound) / scale;
+    /* a lower bound (min, p0.1, p1, p5) holds when v >= bound */
+    bool lower = rc_tune_cstat_lower(c->stat);
+    double gk = isnan(v) ? 1.0 : (lower ? c->bound - v : v - c->bound) / scale;
     out->con_value[k] = v;
-    out->con_margin[k] = c->bound - v;
-    out->con_ok[k] = v <= c->bound;
+    out->con_margin[k] = lower ? v - c->bound : c->bound - v;
+    out->con_ok[k] = lower ? v >= c->bound : v <= c->bound;
     all &= out->con_ok[k];
     if (gk > g) g = gk;
   }

@@ -478,6 +478,8 @@ rc_status rc_tune_job_front(rc_tune_job *j, const rc_tune_outcome *first, int co
   double s0 = first->sum.in_before.con_value[con];
   /* k bounds from b1 toward the start's value s0, the last one step above it */
   double end = isfinite(s0) && s0 < b1 ? s0 : 0.5 * b1;
+  if (rc_tune_cstat_lower(spec->con[con].stat)) /* a lower bound loosens downwards too, */
+    end = isfinite(s0) && s0 > b1 ? s0 : b1 + 0.5 * fabs(b1); /* tightens upwards */
   rc_status st = RC_OK;
   for (int i = 0; i < k && st == RC_OK; i++) {
     rc_tune_front_point *p = &pts[i];

@@ -342,6 +342,9 @@ static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void 
   int i = 0;
   (void)o, (void)s;
   rc_status st = rc_read_name(d, where, key, text, val_plans, &i);
+  if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) == RC_PLAN_STRATIFIED)
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "a validation set is plain: expected mc or lhs");
   if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) >= 0)
     return rc_tune_fail(d, where, key, RC_ERR_VALUE,
                         "sobol gives the same points whatever the seed: not an independent "
@@ -720,7 +723,9 @@ static rc_status rc_take_constraint(const rc_section *sec, const rc_section_entr
                         "unknown metric \"%s\"; expected one of %s", metric, list);
   }
   bool bo = m == RC_TUNE_M_BLOCKOUT_RATE;
-  const char *expect_stats = bo ? "rate or upper95" : "mean, p50, p90, p95, p99, max or cvar95";
+  const char *expect_stats =
+      bo ? "rate or upper95"
+         : "mean, p50, p90, p95, p99, max or cvar95 (at most), min, p0.1, p1 or p5 (at least)";
   if (!dot)
     return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
                         "\"%s\" is not a statistic with its bound; expected {%s: BOUND} with a "

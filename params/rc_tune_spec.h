@@ -96,7 +96,8 @@ extern const char *const rc_tune_metric_units[RC_TUNE_M_COUNT];
 
 /* the statistic of a constraint: over the samples where the metric is finite
  * (mean, p50 .. p99 type-7 quantiles as batch's summary, max, cvar95 the mean of
- * the ceil(m/20) largest of the m finite values); for blockout_rate only rate
+ * the ceil(m/20) largest of the m finite values; the lower bounds min, p0.1, p1,
+ * p5, see rc_tune_cstat_lower); for blockout_rate only rate
  * (the share of BLOCKOUT outcomes) and upper95 (the upper end of its 95 % Wilson
  * interval) */
 #define RC_TUNE_CSTAT_LIST(X) \
@@ -108,7 +109,11 @@ extern const char *const rc_tune_metric_units[RC_TUNE_M_COUNT];
   X(MAX, "max")              \
   X(CVAR95, "cvar95")        \
   X(RATE, "rate")            \
-  X(UPPER95, "upper95")
+  X(UPPER95, "upper95")      \
+  X(MIN, "min")              \
+  X(P0_1, "p0.1")            \
+  X(P1, "p1")                \
+  X(P5, "p5")
 typedef enum rc_tune_cstat {
 #define RC_TUNE_CSTAT_ID_(id, name) RC_TUNE_CS_##id,
   RC_TUNE_CSTAT_LIST(RC_TUNE_CSTAT_ID_)
@@ -116,6 +121,13 @@ typedef enum rc_tune_cstat {
   RC_TUNE_CS_COUNT
 } rc_tune_cstat;
 extern const char *const rc_tune_cstat_names[RC_TUNE_CS_COUNT + 1];
+
+/* the low statistics (min, p0.1, p1, p5) are lower bounds: the constraint is
+ * statistic >= bound (a margin to keep, `margin: {p0.1: 0.05}`); the others
+ * are upper bounds, statistic <= bound */
+static inline bool rc_tune_cstat_lower(rc_tune_cstat s) {
+  return s == RC_TUNE_CS_MIN || s == RC_TUNE_CS_P0_1 || s == RC_TUNE_CS_P1 || s == RC_TUNE_CS_P5;
+}
 
 /* one constraint statistic(metric) <= bound (SI, the metric's unit) */
 typedef struct rc_tune_constraint {

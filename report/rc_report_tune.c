@@ -817,7 +817,9 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
       const rc_tune_con *k = &t->con[i];
       if (rc_tune_con_of(t, k->idx, "in_sample", "before") != k) continue;
       fputs("<tr><td><code class=\"k\">", f);
-      rc_html_printf(f, "%s %s ≤ %s", k->metric, k->stat, k->bound_text);
+      rc_html_printf(f, "%s %s %s %s", k->metric, k->stat,
+                     rc_tune_cstat_lower(rc_enum_lookup(rc_tune_cstat_names, k->stat)) ? "≥" : "≤",
+                     k->bound_text);
       fputs("</code></td>", f);
       rc_tune_td(f, k->unit);
       for (int j = 0; j < 4; j++) {

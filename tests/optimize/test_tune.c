@@ -403,6 +403,37 @@ static void test_con_reduce(void **state) {
   assert_close(fig.constraint, 1.0, 0);
 }
 
+/* the low statistics are lower bounds (SPEC 8.1: a margin to keep): margin of
+ * 0.3 0.1 -0.2 0.5 (NaN dropped) has min -0.2, p5 = -0.2 + 0.15 * 0.3 = -0.155
+ * (h = 3 * 0.05); {min: 0} and {p5: -0.5} give values -0.2 and -0.155, margins
+ * -0.2 (broken) and 0.345 (met), the inequality (0 - -0.2)/1 = 0.2 */
+static void test_con_lower_bounds(void **state) {
+  (void)state;
+  rc_tune_spec spec;
+  memset(&spec, 0, sizeof spec);
+  spec.n_con = 2;
+  spec.con[0] = (rc_tune_constraint){.metric = RC_TUNE_M_margin, .stat = RC_TUNE_CS_MIN, .bound = 0};
+  spec.con[1] = (rc_tune_constraint){.metric = RC_TUNE_M_margin, .stat = RC_TUNE_CS_P5, .bound = -0.5};
+  enum { N = 5 };
+  double c0[N] = {0.3, 0.1, NAN, -0.2, 0.5}, scratch[N];
+  const double *cols[2] = {c0, c0};
+  rc_tune_figures fig;
+  memset(&fig, 0, sizeof fig);
+  rc_tune_reduce_constraints(&spec, cols, N, scratch, &fig);
+  assert_close(fig.con_value[0], -0.2, 0);
+  assert_close(fig.con_margin[0], -0.2, 0);
+  assert_close(fig.con_value[1], -0.155, TOL);
+  assert_close(fig.con_margin[1], 0.345, TOL);
+  assert_true(!fig.con_ok[0] && fig.con_ok[1] && !fig.con_all_ok);
+  assert_close(fig.constraint, 0.2, TOL); /* max(0.2/1, (-0.5 + 0.155)/0.5) */
+  /* p0.1 and p1 of 1 .. 1001: 2 and 11 */
+  double v[1001];
+  for (int i = 0; i < 1001; i++) v[i] = i + 1;
+  assert_close(rc_tune_con_statistic(RC_TUNE_CS_P0_1, v, 1001), 2, TOL);
+  assert_close(rc_tune_con_statistic(RC_TUNE_CS_P1, v, 1001), 11, TOL);
+  assert_true(rc_tune_cstat_lower(RC_TUNE_CS_P0_1) && !rc_tune_cstat_lower(RC_TUNE_CS_P99));
+}
+
 /* a toy case whose optimum a grid finds: one tunable (PRESYNC Kp), one
  * constraint (v_ring max <= 0.8 m/s). More Kp is faster and hits the ring
  * harder, so the constrained optimum is where v_ring max reaches the bound; the
@@ -620,6 +651,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_infeasible, setup, teardown),
       cmocka_unit_test(test_reduce),
       cmocka_unit_test(test_con_statistics),
+      cmocka_unit_test(test_con_lower_bounds),
       cmocka_unit_test(test_con_reduce),
       cmocka_unit_test_setup_teardown(test_con_toy, setup, teardown),
       cmocka_unit_test_setup_teardown(test_points, setup, teardown),

@@ -208,7 +208,7 @@ static void test_errors(void **state) {
   tune_fails(f, "  maxeval: 10.5\n", RC_ERR_VALUE, 3, "maxeval", "not a whole number");
   tune_fails(f, "  samples: 0\n", RC_ERR_RANGE, 3, "samples", "expected 1 ..");
   tune_fails(f, "  seed: -1\n", RC_ERR_RANGE, 3, "seed", "outside its range");
-  tune_fails(f, "  plan: random\n", RC_ERR_VALUE, 3, "plan", "expected mc, lhs or sobol");
+  tune_fails(f, "  plan: random\n", RC_ERR_VALUE, 3, "plan", "expected mc, lhs, sobol or stratified");
   tune_fails(f, "  global_share: 1\n", RC_ERR_RANGE, 3, "global_share", "exclusive");
   tune_fails(f, "  algorithm: {}\n", RC_ERR_VALUE, 3, "algorithm", "an empty mapping");
   tune_fails(f, "  validation: {plan: sobol}\n", RC_ERR_VALUE, 3, "validation.plan",
