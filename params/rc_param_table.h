@@ -265,7 +265,8 @@
     "a continuous stall in P4 longer than this is a BLOCKOUT", SI)                          \
   /* sampling (railcal batch; its command-line options override these) */                   \
   X(ENUM_PLAN, "sampling", "plan", plan, "-", "mc", 0, 0, 0,                                \
-    "sampling plan: mc (Philox Monte-Carlo), lhs (Latin hypercube) or sobol", NO)           \
+    "sampling plan: mc (Philox Monte-Carlo), lhs (Latin hypercube), sobol or stratified "   \
+    "(10 strata of z, docs/rare.md)", NO)                                                     \
   X(INT, "sampling", "samples", samples, "-", "10000", 1, 2e9, 0,                           \
     "number of samples of a sweep", NO)                                                     \
   X(INT, "sampling", "seed", seed, "-", "1", 0, 2147483647, 0,                              \

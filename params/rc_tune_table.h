@@ -94,7 +94,9 @@
   X("constraints.METRIC.STAT", "the metric's", "none",                                    \
     "the constraint STAT(METRIC) ≤ this over each point's sample set: METRIC a metric "    \
     "of the result list, STAT `mean`, `p50`, `p90`, `p95`, `p99`, `max` or `cvar95`; a "   \
-    "bound with the metric's unit (`0.5 m/s`, `90 J`); `none` removes a base file's")      \
+    "bound with the metric's unit (`0.5 m/s`, `90 J`); `none` removes a base file's. "     \
+    "STAT `min`, `p0.1`, `p1` or `p5`: the constraint STAT(METRIC) ≥ this "                \
+    "(`margin: {p0.1: 0.05}`, docs/rare.md)")                                             \
   X("constraints.blockout_rate.rate", "-", "none",                                        \
     "the constraint blockout_rate ≤ this, in [0, 1]")                                      \
   X("constraints.blockout_rate.upper95", "-", "none",                                     \
