@@ -1832,7 +1832,8 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   }
   st = rc_mkdir_p(dir, diag);
   if (st != RC_OK) goto cleanup;
-  rc_rep_ctx c = {s, dir, gnuplot, &res->plots, diag};
+  rc_rep_ctx c = {s, dir, gnuplot, &res->plots, diag,
+                  opts && opts->exe ? opts->exe : "railcal"};
 
   if (sweep && w->n > 0) {
     st = rc_rep_scatter_open(&c, w, o);
@@ -1886,12 +1887,13 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
       fputs("<p class=\"note\">", f);
       bool running = strcmp(w->run.status, "running") == 0;
       rc_html_printf(
-          f, "The sweep is %s: %ld of its %" PRId64 " samples are committed and reported here%s",
+          f, "The sweep is %s: %ld of its %" PRId64 " samples are committed and reported here%s%s",
           running ? "still running (or was killed)" : w->run.status, w->n,
           w->run.end - w->run.first,
-          running ? "; report again when it is done, or continue a killed one with "
-                    "`railcal batch ... --resume`."
-                  : " (continue it with `railcal batch ... --resume`).");
+          running ? "; report again when it is done, or continue a killed one with `"
+                  : " (continue it with `",
+          c.exe);
+      rc_html_printf(f, "%s", running ? " batch ... --resume`." : " batch ... --resume`).");
       fputs("</p>\n", f);
     }
     if (w->n > 0) {
@@ -1918,11 +1920,14 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
       "Block-out intervals are 95 % Wilson score intervals.</p></footer>\n",
       f);
   rc_html_end(f);
-  bool bad = ferror(f) != 0;
+  errno = 0;
+  bool bad = fflush(f) != 0 || ferror(f) != 0;
   bad |= fclose(f) != 0;
   f = NULL;
   if (bad || rename(tmp, res->html) != 0) {
-    st = rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", res->html, strerror(errno));
+    /* a write that failed (a full disk): exit 1, nothing left as if complete */
+    st = rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s: %s", res->html,
+                      errno ? strerror(errno) : "write error");
     unlink(tmp);
     goto cleanup;
   }
