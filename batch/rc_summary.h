@@ -17,6 +17,7 @@
 #include <stdio.h>
 
 #include "batch/rc_stats.h"
+#include "batch/rc_strata.h"
 #include "core/rc_sim.h"
 #include "params/rc_spread.h"
 #include "results/rc_store.h"
@@ -86,6 +87,10 @@ typedef struct rc_summary {
   /* a saltelli sweep's Sobol indices (batch/rc_sobol_study.h), set by the
    * caller after rc_summary_build: printed after the summary, "sobol" in JSON */
   const struct rc_sobol_study *sobol;
+  /* plan stratified: the stratified estimates on z (set by the caller after
+   * rc_summary_build, from rc_strata_from_store) */
+  bool stratified;
+  rc_strata_est strata;
 } rc_summary;
 
 /* how to write the reproduction commands */
@@ -97,6 +102,7 @@ typedef struct rc_repro {
   int n_sets;
   bool noise;                 /* sensor noise on: add --seed and --sample */
   uint64_t seed;
+  const char *failures;       /* the study's --failures list, NULL: the default */
 } rc_repro;
 
 /* compute the summary of the committed samples of a store (from its tally with

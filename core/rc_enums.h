@@ -74,13 +74,15 @@
   X(SPEED_CROSSING, "speed_crossing")
 
 /* sampling.plan: plain Monte-Carlo, Latin hypercube, Sobol; the Saltelli design
- * of Sobol indices (SPEC 8.3) from a scrambled Sobol or a Monte-Carlo point set */
+ * of Sobol indices (SPEC 8.3) from a scrambled Sobol or a Monte-Carlo point set;
+ * stratified on z (SPEC 8.2) */
 #define RC_PLAN_LIST(X)         \
   X(MC, "mc")                   \
   X(LHS, "lhs")                 \
   X(SOBOL, "sobol")             \
   X(SALTELLI, "saltelli")       \
-  X(SALTELLI_MC, "saltelli_mc")
+  X(SALTELLI_MC, "saltelli_mc") \
+  X(STRATIFIED, "stratified")
 
 /* gears of the thesis' gearbox: odd on clutch K1, even and R on K2 */
 #define RC_GEAR_LIST(X) \

@@ -482,6 +482,9 @@ static void rc_front_path(const char *path, int i, char *buf, size_t size) {
 static double rc_front_end(const rc_tune_spec *spec, const rc_tune_outcome *first, int con) {
   const double b1 = spec->con[con].bound;
   double s0 = first->sum.in_before.con_value[con];
+  /* an upper bound tightens downwards; a lower bound (min, p0.1, p1, p5) upwards */
+  if (rc_tune_cstat_lower(spec->con[con].stat))
+    return isfinite(s0) && s0 > b1 ? s0 : b1 + 0.5 * fabs(b1);
   return isfinite(s0) && s0 < b1 ? s0 : 0.5 * b1;
 }
 
@@ -491,6 +494,7 @@ bool rc_tune_front_binds(const rc_tune_spec *spec, const rc_tune_outcome *first,
   *next_bound = b1 + (rc_front_end(spec, first, con) - b1) / (double)k;
   double v = first->sum.in_after.con_value[con];
   /* a value that no sample defines counts as broken: it binds */
+  if (rc_tune_cstat_lower(spec->con[con].stat)) return !isfinite(v) || v <= *next_bound;
   return !isfinite(v) || v >= *next_bound;
 }
 

@@ -305,13 +305,13 @@ static rc_status rc_read_i64(const rc_tune_option *o, rc_tune_spec *s, void *f, 
 
 static rc_status rc_read_plan(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
                               const char *text, const char *where, rc_diag *d) {
-  /* the plans of a sample set (not the Saltelli designs of Sobol indices), in
-   * rc_plan order */
-  static const char *const tune_plans[] = {"mc", "lhs", "sobol", NULL};
+  /* the plans of a sample set (not the Saltelli designs of Sobol indices),
+   * mapped to rc_plan by name */
+  static const char *const tune_plans[] = {"mc", "lhs", "sobol", "stratified", NULL};
   int i = 0;
   (void)o, (void)s;
   rc_status st = rc_read_name(d, where, key, text, tune_plans, &i);
-  *(rc_plan *)f = (rc_plan)i;
+  *(rc_plan *)f = (rc_plan)rc_enum_lookup(rc_plan_names, tune_plans[i]);
   return st;
 }
 
@@ -354,6 +354,9 @@ static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void 
     return rc_tune_fail(d, where, key, RC_ERR_VALUE,
                         "a Saltelli design (Sobol indices) is not a set of independent samples; "
                         "expected mc or lhs");
+  if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) == RC_PLAN_STRATIFIED)
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "a validation set is plain: expected mc or lhs");
   if (st == RC_ERR_VALUE && rc_enum_lookup(rc_plan_names, text) >= 0)
     return rc_tune_fail(d, where, key, RC_ERR_VALUE,
                         "sobol gives the same points whatever the seed: not an independent "
@@ -725,7 +728,9 @@ static rc_status rc_take_constraint(const rc_section *sec, const rc_section_entr
                         "unknown metric \"%s\"; expected one of %s", metric, list);
   }
   bool bo = m == RC_TUNE_M_BLOCKOUT_RATE;
-  const char *expect_stats = bo ? "rate or upper95" : "mean, p50, p90, p95, p99, max or cvar95";
+  const char *expect_stats =
+      bo ? "rate or upper95"
+         : "mean, p50, p90, p95, p99, max or cvar95 (at most), min, p0.1, p1 or p5 (at least)";
   if (!dot && rc_is_none(e->text)) return RC_OK; /* constraints.METRIC: none (rc_none_removes) */
   if (!dot)
     return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,

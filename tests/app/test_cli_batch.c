@@ -607,6 +607,116 @@ static void test_keep_failures_kill9(void **state) {
             RUN(fx, "export", part, "--csv", "--table", "summary")->out, "summary");
 }
 
+/* the margin column of every sample (SPEC 8.1): <= 0 exactly for the study's
+ * failures; --failures SYNC_FAIL makes a block-out a success with margin 1 (the
+ * engaged rows keep their margins), is part of the study (a resume with another
+ * set is refused) and is carried by the reproduce commands */
+#define BLOCKOUT_COLD RC_SOURCE_DIR "/params/scenarios/downshift_3_2_blockout_cold.yaml"
+static void test_failure_set(void **state) {
+  rc_fx *fx = *state;
+  const char *all = fx_path(fx, "all.db"), *sub = fx_path(fx, "sub.db");
+  want_exit_at(RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "40", "--out", all, "--quiet"), 0,
+               __FILE__, __LINE__);
+  rc_cmd *c = RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "40", "--out", sub, "--quiet",
+                  "--failures", "SYNC_FAIL", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  char *ca = export_samples(fx, all), *cs = export_samples(fx, sub);
+  int col_o = csv_column(ca, "outcome"), col_g = csv_column(ca, "margin");
+  int blockouts = 0;
+  for (long i = 0; i < 40; i++) {
+    char ra[8192], rs[8192], o[64], ga[64], gs[64];
+    csv_row(ca, i, ra, sizeof ra);
+    csv_row(cs, i, rs, sizeof rs);
+    csv_field(ra, col_o, o, sizeof o);
+    csv_field(ra, col_g, ga, sizeof ga);
+    csv_field(rs, col_g, gs, sizeof gs);
+    double g = atof(ga);
+    if (strcmp(o, "BLOCKOUT") == 0) {
+      blockouts++;
+      assert_true(g < 0.0 && g > -1.0); /* a share of the stroke not made */
+      assert_string_equal(gs, "1");
+    } else {
+      assert_string_equal(o, "ENGAGED");
+      assert_true(g > 0.0 && g <= 1.0);
+      assert_string_equal(gs, ga);
+    }
+  }
+  assert_true(blockouts > 0); /* the scenario blocks out about a third of the time */
+  /* the reproduce command of a block-out names the set and gives margin 1 */
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const rc_jvalue *one = &rc_json_member(j, "worst")->values[0];
+  assert_string_equal(jstr(one, "outcome"), "BLOCKOUT");
+  char cmd[4096];
+  snprintf(cmd, sizeof cmd, "%s", jstr(one, "command"));
+  assert_non_null(strstr(cmd, " --failures SYNC_FAIL"));
+  const char *argv[FX_MAX_ARGS + 1];
+  int argc = split_command(cmd, argv, FX_MAX_ARGS - 1);
+  argv[argc++] = "--json";
+  argv[argc] = NULL;
+  rc_cmd *sim = fx_run(fx, argv + 1);
+  want_exit_at(sim, 0, __FILE__, __LINE__);
+  assert_close(jnum_at(fx_json_at(fx, sim->out, __FILE__, __LINE__), "margin", __FILE__,
+                       __LINE__),
+               1.0, 0.0);
+  /* part of the study; a bad list is bad input */
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "40", "--out", sub, "--resume", "--quiet");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--out", fx_path(fx, "x.db"), "--failures", "ENGAGED");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "'ENGAGED' is no failure outcome", __FILE__, __LINE__);
+  c = RUN(fx, "sim", BLOCKOUT_COLD, "--failures", "BLOCKOUT,,");
+  want_exit_at(c, 2, __FILE__, __LINE__); /* an empty item is no outcome */
+  c = RUN(fx, "sim", BLOCKOUT_COLD, "--failures", "");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+}
+
+/* stratified on z: 8 proportional strata of 25, the stratified failure rate's
+ * interval overlaps the plain sweep's Wilson interval; Neyman allocation from
+ * that sweep as pilot adds up to N; the plan needs z and every row */
+static void test_stratified(void **state) {
+  rc_fx *fx = *state;
+  const char *st = fx_path(fx, "st.db"), *pl = fx_path(fx, "pl.db");
+  rc_cmd *c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8",
+                  "--samples", "200", "--out", st, "--quiet", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const rc_jvalue *s = rc_json_member(j, "stratified");
+  assert_non_null(s);
+  const rc_jvalue *n = rc_json_member(s, "n");
+  assert_int_equal(n->n, 8);
+  for (int k = 0; k < 8; k++) assert_close(n->values[k].number, 25, 0);
+  const rc_jvalue *fr = rc_json_member(s, "failure_rate");
+  const rc_jvalue *ci = rc_json_member(fr, "ci");
+  double lo = ci->values[0].number, hi = ci->values[1].number;
+  assert_true(lo <= jnum_at(fr, "rate", __FILE__, __LINE__));
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "200", "--seed", "2", "--out", pl, "--quiet",
+          "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *p = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const rc_jvalue *wi = rc_json_member(p, "failure_ci");
+  assert_true(lo <= wi->values[1].number && wi->values[0].number <= hi);
+  /* the strata remove variance here: z decides the block-outs */
+  assert_true(jnum_at(fr, "variance_removed", __FILE__, __LINE__) > 0.5);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8", "--neyman", pl,
+          "--samples", "200", "--out", fx_path(fx, "ny.db"), "--quiet", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  n = rc_json_member(rc_json_member(fx_json_at(fx, c->out, __FILE__, __LINE__), "stratified"),
+                     "n");
+  double total = 0;
+  for (int k = 0; k < 8; k++) total += n->values[k].number;
+  assert_close(total, 200, 0);
+  /* refusals */
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--strata", "8", "--out", fx_path(fx, "x.db"));
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--keep", "failures", "--out",
+          fx_path(fx, "y.db"));
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--keep all", __FILE__, __LINE__);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--set", "spread.scenario.z=none",
+          "--out", fx_path(fx, "z.db"));
+  want_exit_at(c, 2, __FILE__, __LINE__);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
@@ -618,6 +728,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_keep_failures_exact, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_keep_failures_kill9, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_failure_set, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_stratified, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce_noise, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
