@@ -57,7 +57,8 @@ add_library(rc_params STATIC
   params/rc_params.c
   params/rc_yaml.c
   params/rc_spread.c
-  params/rc_tune_spec.c)
+  params/rc_tune_spec.c
+  params/rc_cycle.c)
 target_include_directories(rc_params PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_params PUBLIC rc_core PkgConfig::YAML PkgConfig::GSL ${MATH_LIB})
 

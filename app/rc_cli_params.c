@@ -9,17 +9,19 @@
 static const char rc_params_usage[] =
     "usage: railcal params check FILE [--set key.path=value]...\n"
     "       railcal params dump FILE [--set key.path=value]...\n"
-    "       railcal params keys [tune]\n"
+    "       railcal params keys [tune|cycle]\n"
     "\n"
     "check  load and validate FILE (with its base: chain and the overrides) and its\n"
-    "       spread:, sampling: and tune: sections as batch and tune read them; prints\n"
+    "       spread:, sampling:, tune: and cycle: sections as batch, tune and cycle\n"
+    "       read them (a cycle's speed trace and events too); prints\n"
     "       'ok' or the first error as FILE:LINE: KEY: what is wrong; expected what\n"
     "dump   print the complete effective parameter set in the SPEC Appendix A\n"
     "       layout, each value in its key's documented unit with full precision:\n"
     "       the output is a parameter file that reproduces the run bit for bit\n"
     "keys   print the reference of every key (unit, default, range, meaning) as\n"
     "       Markdown; docs/parameters.md is this output (tune: the table of the\n"
-    "       tune: section's options in docs/tune.md)\n"
+    "       tune: section's options in docs/tune.md; cycle: the cycle: section's\n"
+    "       keys in docs/cycle.md)\n"
     "\n"
     "options:\n"
     "  --set key.path=value  override one parameter (repeatable)\n"
@@ -41,6 +43,10 @@ int rc_cmd_params(int argc, char **argv) {
     }
     if (argc == 3 && strcmp(argv[2], "tune") == 0) {
       rc_tune_spec_write_reference(stdout);
+      return 0;
+    }
+    if (argc == 3 && strcmp(argv[2], "cycle") == 0) {
+      rc_cycle_write_reference(stdout);
       return 0;
     }
     if (argc > 2) return rc_cli_usage_error("params", "keys takes no arguments ('%s')", argv[2]);
@@ -69,9 +75,13 @@ int rc_cmd_params(int argc, char **argv) {
     rc_file_check *fc = malloc(sizeof *fc);
     rc_diag diag = {{0}};
     rc_status st = fc ? rc_params_check_file(c.file, c.sets, c.n_sets, fc, &diag) : RC_ERR_NOMEM;
-    free(fc);
     if (st != RC_OK) fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
-    if (st == RC_OK) printf("ok: %s is a valid parameter set\n", c.file);
+    if (st == RC_OK && fc->has_cycle)
+      printf("ok: %s is a valid parameter set and drive cycle (%d events)\n", c.file,
+             fc->cycle_events);
+    else if (st == RC_OK)
+      printf("ok: %s is a valid parameter set\n", c.file);
+    free(fc);
     return rc_status_exit_code(st);
   }
   rc_param_set *set = malloc(sizeof *set);

@@ -32,6 +32,20 @@ static rc_status rc_has_tune(const char *path, bool *has, rc_diag *diag) {
   return st;
 }
 
+/* the cycle: section, its trace and its events, as railcal cycle reads them */
+static rc_status rc_check_cycle(const char *path, rc_file_check *out, rc_diag *diag) {
+  rc_status st = rc_cycle_read(path, &out->cycle, diag);
+  if (st == RC_OK) st = rc_cycle_check(&out->cycle, &out->set, &out->spread, diag);
+  rc_cycle_trace tr = {0};
+  rc_cycle_events ev = {0};
+  if (st == RC_OK) st = rc_cycle_trace_read(out->cycle.speed, &tr, diag);
+  if (st == RC_OK) st = rc_cycle_events_make(&out->cycle, &out->set.p, &tr, &ev, diag);
+  out->cycle_events = ev.n;
+  rc_cycle_events_free(&ev);
+  rc_cycle_trace_free(&tr);
+  return st;
+}
+
 rc_status rc_params_check_file(const char *path, const char *const *overrides, int n_overrides,
                                rc_file_check *out, rc_diag *diag) {
   memset(out, 0, sizeof *out);
@@ -44,6 +58,8 @@ rc_status rc_params_check_file(const char *path, const char *const *overrides, i
   if (st == RC_OK && out->has_tune) st = rc_tune_spec_read(path, &out->tune, diag);
   if (st == RC_OK && out->has_tune)
     st = rc_tune_spec_resolve(&out->tune, &out->set, &out->spread, diag);
+  if (st == RC_OK) st = rc_cycle_has(path, &out->has_cycle, diag);
+  if (st == RC_OK && out->has_cycle) st = rc_check_cycle(path, out, diag);
   if (st == RC_OK) diag->msg[0] = '\0';
   return st;
 }

@@ -7,6 +7,7 @@
 #include <stdbool.h>
 
 #include "core/rc_model.h"
+#include "params/rc_cycle.h"
 #include "params/rc_params.h"
 #include "params/rc_spread.h"
 #include "params/rc_tune_spec.h"
@@ -21,6 +22,10 @@ typedef struct rc_file_check {
   rc_spread_set spread; /* the spread: section (rc_spread_load) */
   bool has_tune;       /* the file or its base chain has a tune: section */
   rc_tune_spec tune;   /* then: read and resolved (rc_tune_spec_read, _resolve) */
+  bool has_cycle;      /* the file or its base chain has a cycle: section */
+  rc_cycle_spec cycle; /* then: read and checked (rc_cycle_read, _check), its speed
+                        * trace read and its events made */
+  int cycle_events;    /* the events of the cycle (all repeats) */
 } rc_file_check;
 
 /* load the file at path with the "key.path=value" (and "spread.key=dist")
@@ -29,8 +34,9 @@ typedef struct rc_file_check {
  * section (each distribution, each spread at both ends of its range and the
  * chamfer geometry over the whole ranges of the spreads together, as batch
  * does), the sampling: section as batch uses it (a sobol plan holds fewer than
- * 2^30 samples) and, when there is one, the tune: section (as tune reads and
- * resolves it). The first error goes to diag, naming file, line and key. */
+ * 2^30 samples), when there is one, the tune: section (as tune reads and
+ * resolves it) and, when there is one, the cycle: section (as cycle reads it,
+ * with its speed trace and events). The first error goes to diag, naming file, line and key. */
 rc_status rc_params_check_file(const char *path, const char *const *overrides, int n_overrides,
                                rc_file_check *out, rc_diag *diag);
 

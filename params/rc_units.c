@@ -30,7 +30,8 @@
   X(SPEED, "a speed")                             \
   X(TEMPERATURE, "a temperature")                 \
   X(KINVISC, "a kinematic viscosity")             \
-  X(EXPANSION, "a thermal expansion coefficient")
+  X(EXPANSION, "a thermal expansion coefficient") \
+  X(ACCEL, "an acceleration")
 
 typedef enum rc_dim {
 #define RC_DIM_ENUM_(name, phrase) RC_DIM_##name,
@@ -72,6 +73,7 @@ static const rc_unit rc_unit_table[] = {
     {"\xc2\xb5m", RC_DIM_LENGTH, 1, 1e6, 0}, /* micro sign */
     {"\xce\xbcm", RC_DIM_LENGTH, 1, 1e6, 0}, /* greek mu */
     {"cm", RC_DIM_LENGTH, 1, 100, 0},
+    {"km", RC_DIM_LENGTH, 1000, 1, 0},
     /* angle */
     {"deg", RC_DIM_ANGLE, RC_PI, 180, 0},
     {"\xc2\xb0", RC_DIM_ANGLE, RC_PI, 180, 0}, /* degree sign */
@@ -138,6 +140,10 @@ static const rc_unit rc_unit_table[] = {
     /* speed */
     {"m/s", RC_DIM_SPEED, 1, 1, 0},
     {"mm/s", RC_DIM_SPEED, 1, 1000, 0},
+    {"km/h", RC_DIM_SPEED, 1000, 3600, 0},
+    /* acceleration (drive cycles) */
+    {"m/s^2", RC_DIM_ACCEL, 1, 1, 0},
+    {"m/s2", RC_DIM_ACCEL, 1, 1, 0},
     /* temperature: an affine scale */
     {"degC", RC_DIM_TEMPERATURE, 1, 1, RC_ZERO_CELSIUS},
     {"\xc2\xb0" "C", RC_DIM_TEMPERATURE, 1, 1, RC_ZERO_CELSIUS}, /* degree sign, C */

@@ -28,8 +28,9 @@ static const char rc_set_origin[] = "--set";
 
 /* top-level keys that belong to later layers: the batch layer reads spread (with
  * rc_yaml_read_spread), the tuning layer reads tune (rc_yaml_read_section, and
- * rc_tune_spec.c checks every key of it); the parameter loader skips them */
-static const char *const rc_skipped_sections[] = {"spread", "tune", NULL};
+ * rc_tune_spec.c checks every key of it), rc_cycle.c reads cycle the same way;
+ * the parameter loader skips them */
+static const char *const rc_skipped_sections[] = {"spread", "tune", "cycle", NULL};
 
 /* state of one load */
 typedef struct rc_loader {
@@ -434,7 +435,7 @@ static int rc_add_name(rc_name *names, int n, const char *s, size_t len) {
 
 /* the valid keys of a mapping at path ("" for the top level) */
 static int rc_level_names(const char *path, rc_name *names) {
-  static const char *const extra[] = {"base", "spread", "tune", NULL};
+  static const char *const extra[] = {"base", "spread", "tune", "cycle", NULL};
   size_t plen = strlen(path);
   int n = 0;
   for (int i = 0; i < RC_PARAM_COUNT; i++) {
