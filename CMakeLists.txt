@@ -84,7 +84,8 @@ add_library(rc_batch STATIC
   batch/rc_stats.c
   batch/rc_batch.c
   batch/rc_mpi.c
-  batch/rc_summary.c)
+  batch/rc_summary.c
+  batch/rc_cycle_study.c)
 target_include_directories(rc_batch PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
 target_link_libraries(rc_batch PUBLIC rc_results rc_core rc_params PkgConfig::GSL
                       OpenMP::OpenMP_C Threads::Threads ${MATH_LIB})
@@ -124,7 +125,8 @@ add_executable(railcal
   app/rc_cli_batch.c
   app/rc_cli_merge.c
   app/rc_cli_tune.c
-  app/rc_cli_report.c)
+  app/rc_cli_report.c
+  app/rc_cli_cycle.c)
 target_link_libraries(railcal PRIVATE rc_optimize rc_report rc_batch rc_results rc_core rc_params)
 target_compile_definitions(railcal PRIVATE
   RAILCAL_VERSION="${PROJECT_VERSION}"

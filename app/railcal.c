@@ -32,6 +32,8 @@ static const rc_cli_command rc_commands[] = {
      rc_cmd_report},
     {"plot", "  plot CSV...   plot traces of `railcal sim --trace` (force, position, speeds)\n",
      rc_cmd_plot},
+    {"cycle", "  cycle FILE    the preselections of a drive cycle, and a fleet driving it\n",
+     rc_cmd_cycle},
 };
 #define RC_N_COMMANDS ((int)(sizeof rc_commands / sizeof rc_commands[0]))
 

@@ -74,21 +74,43 @@ typedef struct rc_range {
   rc_batch_fn fn;
   void *user;
   _Atomic uint64_t *shared; /* the next index of all threads (NULL: next) */
+  rc_batch_job_fn job;      /* rc_batch_eval: the job's parameters (NULL: the sampler) */
+  void *job_user;
 } rc_range;
+
+/* job j of rc_batch_eval into the worker's set and *m; false when its set is
+ * invalid (row->res is then the INVALID record) */
+static bool rc_batch_prepare_job(const rc_range *r, uint64_t j, rc_model *m, rc_sample_row *row,
+                                 uint64_t *sample) {
+  row->index = j;
+  *sample = j;
+  rc_diag diag;
+  if (!r->job(r->job_user, j, &r->w->set.p, sample, row) ||
+      rc_params_validate(&r->w->set, &diag) != RC_OK ||
+      rc_model_build(&r->w->set.p, m, &diag) != RC_OK) {
+    memset(&row->res, 0, sizeof row->res);
+    row->res.outcome = RC_OUTCOME_INVALID;
+    row->res.t_engage = NAN;
+    return false;
+  }
+  return true;
+}
 
 static bool rc_range_next(void *user, int lane, const rc_model **m, rc_inputs *in,
                           uint64_t *tag) {
   rc_range *r = user;
   rc_sample_row *row = &r->w->row[lane];
   for (;;) {
-    uint64_t i = r->shared ? atomic_fetch_add(r->shared, 1) : r->next++;
+    uint64_t i = r->shared ? atomic_fetch_add(r->shared, 1) : r->next++, sample = i;
     if (i >= r->end) break;
-    if (!rc_batch_prepare(r->ctx, r->w, i, &r->w->m[lane], row)) {
+    bool ok = r->job ? rc_batch_prepare_job(r, i, &r->w->m[lane], row, &sample)
+                     : rc_batch_prepare(r->ctx, r->w, i, &r->w->m[lane], row);
+    if (!ok) {
       r->fn(r->user, i - r->base, row); /* not simulated */
       continue;
     }
     *m = &r->w->m[lane];
-    *in = (rc_inputs){.z = r->w->m[lane].z, .seed = r->ctx->sampler.seed, .sample = i};
+    *in = (rc_inputs){.z = r->w->m[lane].z, .seed = r->ctx->sampler.seed, .sample = sample};
     *tag = i;
     return true;
   }
@@ -113,7 +135,7 @@ static void rc_range_run(rc_range *r) {
 
 void rc_batch_range(const rc_batch_ctx *ctx, rc_worker *w, uint64_t first, uint64_t count,
                     uint64_t base, rc_batch_fn fn, void *user) {
-  rc_range r = {ctx, w, first, first + count, base, fn, user, NULL};
+  rc_range r = {ctx, w, first, first + count, base, fn, user, NULL, NULL, NULL};
   rc_range_run(&r);
 }
 
@@ -127,7 +149,8 @@ void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int thread
     _Atomic uint64_t next = first;
 #pragma omp parallel num_threads(threads)
     {
-      rc_range r = {ctx, workers[omp_get_thread_num()], 0, first + count, first, fn, user, &next};
+      rc_range r = {ctx,  workers[omp_get_thread_num()], 0, first + count, first, fn, user, &next,
+                    NULL, NULL};
       rc_range_run(&r);
     }
     return;
@@ -140,6 +163,34 @@ void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int thread
     for (int64_t j = 0; j < n; j++) {
       rc_batch_sample(ctx, w, first + (uint64_t)j, &row);
       fn(user, (uint64_t)j, &row);
+    }
+  }
+}
+
+void rc_batch_eval(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
+                   uint64_t first, uint64_t count, rc_batch_job_fn job, void *job_user,
+                   rc_batch_fn fn, void *user) {
+  _Atomic uint64_t next = first;
+#pragma omp parallel num_threads(threads)
+  {
+    rc_range r = {ctx, workers[omp_get_thread_num()], 0, first + count, first, fn, user, &next,
+                  job, job_user};
+    if (ctx->engine == RC_ENGINE_LANES) {
+      rc_range_run(&r);
+    } else {
+      /* the scalar reference: one job at a time, in the same hand-out order */
+      rc_data *d = &r.w->d[0];
+      for (;;) {
+        uint64_t i = atomic_fetch_add(&next, 1), sample = i;
+        if (i >= r.end) break;
+        rc_sample_row *row = &r.w->row[0];
+        if (rc_batch_prepare_job(&r, i, &r.w->m[0], row, &sample)) {
+          rc_inputs in = {.z = r.w->m[0].z, .seed = ctx->sampler.seed, .sample = sample};
+          rc_run(&r.w->m[0], &in, d, NULL);
+          row->res = d->res;
+        }
+        fn(user, i - first, row);
+      }
     }
   }
 }
@@ -388,7 +439,7 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
   meta.shard_n = cfg->shard_n;
   meta.first = rep->first;
   meta.end = rep->end;
-  rc_batch_keep_meta(cfg, &meta);
+  if (!cfg->job) rc_batch_keep_meta(cfg, &meta); /* jobs: the caller's meta says */
   if (cfg->resume) {
     st = rc_store_resume(cfg->out_path, &meta, &store, &rep->done_before, diag);
   } else {
@@ -430,7 +481,10 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
     rc_sample_row *buf = bufs[k & 1];
     size_t cnt = rep->end - next < B ? (size_t)(rep->end - next) : B;
     /* compute one batch on all threads while the writer commits the last */
-    rc_batch_map(&ctx, workers, threads, next, cnt, rc_keep_row, buf);
+    if (cfg->job)
+      rc_batch_eval(&ctx, workers, threads, next, cnt, cfg->job, cfg->job_user, rc_keep_row, buf);
+    else
+      rc_batch_map(&ctx, workers, threads, next, cnt, rc_keep_row, buf);
     for (size_t j = 0; j < cnt; j++) {
       rep->blockouts += buf[j].res.outcome == RC_OUTCOME_BLOCKOUT;
       rep->failures += rc_outcome_is_failure(buf[j].res.outcome);

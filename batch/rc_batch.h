@@ -75,6 +75,25 @@ void rc_batch_range(const rc_batch_ctx *ctx, rc_worker *w, uint64_t first, uint6
 void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
                   uint64_t first, uint64_t count, rc_batch_fn fn, void *user);
 
+/* job j of rc_batch_eval: put its parameters into p (the worker's copy of the
+ * nominal: whatever an earlier job changed is still there, so a job sets every
+ * key that any job changes), its sensor-noise stream index into *sample (preset
+ * to j) and what the row should record into row->input; false when the job is
+ * not to be simulated (recorded INVALID). Called on the worker's thread. */
+typedef bool (*rc_batch_job_fn)(void *user, uint64_t j, rc_params *p, uint64_t *sample,
+                                rc_sample_row *row);
+
+/* evaluate a list of jobs [first, first + count), each a (sample id, model
+ * overlay) given by job(), on threads OpenMP threads with ctx->engine (lanes or
+ * scalar), thread t using workers[t]: job(job_user, ...) fills it, the job's set is validated and built
+ * (INVALID when it fails), run with the noise stream (ctx->sampler.seed,
+ * *sample) and z = its scenario.z, and fn(user, j - first, row) called with the
+ * result. Each row depends only on its job, whatever the thread count. The
+ * sweep-independent sibling of rc_batch_map (drive cycles use it). */
+void rc_batch_eval(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
+                   uint64_t first, uint64_t count, rc_batch_job_fn job, void *job_user,
+                   rc_batch_fn fn, void *user);
+
 /* a sweep */
 typedef struct rc_batch_config {
   const rc_param_set *set;      /* nominal parameters */
@@ -89,6 +108,10 @@ typedef struct rc_batch_config {
   const char *out_path;         /* results database */
   bool resume;                  /* continue the database's run */
   rc_keep_mode keep;            /* every row (default) or the failures and the tally */
+  rc_batch_job_fn job;          /* NULL: sample i of the sampler; else job i of rc_batch_eval
+                                 * (a drive cycle's events: batch/rc_cycle_study.h), with
+                                 * meta's inputs and keep mode as the caller set them */
+  void *job_user;
   rc_run_meta meta;             /* provenance; plan/seed/n/shard/inputs are filled in */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop after the batch in flight */
   uint64_t stop_after;          /* stop once this call computed this many (0: no limit; tests) */

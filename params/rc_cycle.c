@@ -157,7 +157,7 @@ static rc_status rc_cycle_read_gear(rc_cycle_spec *s, const char *key, const cha
                          dot + 1, id == -2 ? "not numeric (or a whole map)" : "not a parameter");
   const rc_param_info *info = &rc_param_infos[id];
   for (int i = 0; i < RC_CYCLE_SET_COUNT; i++)
-    if (rc_cycle_set_keys[i] == id)
+    if ((int)rc_cycle_set_keys[i] == id)
       return rc_cycle_fail(d, where, key, RC_ERR_KEY,
                            "%s is set by the cycle for every event; expected another key",
                            info->path);

@@ -1,0 +1,360 @@
+/* rc_cli_cycle.c - `railcal cycle`: the events of a drive cycle, and a fleet of
+ * vehicles driving it (SPEC 10). */
+#include <math.h>
+#include <omp.h>
+#include <signal.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "app/rc_cli.h"
+#include "batch/rc_cycle_study.h"
+#include "batch/rc_stats.h"
+#include "params/rc_check.h"
+
+static const char rc_cycle_usage[] =
+    "usage: railcal cycle FILE --events [--csv | --json] [--set key.path=value]...\n"
+    "       railcal cycle FILE --vehicles N [--seed S] [--threads T] [--out DB] [--resume]\n"
+    "                          [--engine lanes|scalar] [--json] [--quiet] [--set ...]...\n"
+    "       railcal cycle FILE --vehicles N [--seed S] --command V:E\n"
+    "\n"
+    "FILE is a parameter file with a cycle: section (SPEC 10; `railcal params keys\n"
+    "cycle`): a speed trace, the vehicle and its shift rule, the oil warm-up. Each\n"
+    "change of gear or of preselected gear above v_min is an event: a preselection\n"
+    "of the target gear from the current one, at w_cc = engine speed, w_oc =\n"
+    "w_oc_ratio * w_cc and the oil temperature of that moment.\n"
+    "\n"
+    "  --events        list the events: time, gears, w_cc, w_oc, T_oil (text, --csv\n"
+    "                  or --json), then the counts per gear pair and the distance\n"
+    "  --vehicles N    simulate N vehicles: vehicle i draws its parts (every spread\n"
+    "                  input but scenario.z) once from (seed, i); event e of vehicle\n"
+    "                  i draws z and sensor noise from (seed, i, e). Every event goes\n"
+    "                  into the results database (a sweep's, one row per event:\n"
+    "                  `railcal export DB --csv`), the fleet's answers into its\n"
+    "                  summary table and on stdout: failure rate per event, per gear\n"
+    "                  pair and per oil temperature (95 % Wilson), the probability\n"
+    "                  that a cycle fails, failures per 1000 km, per target gear the\n"
+    "                  friction work per cycle (mean, p99 over vehicles) and over\n"
+    "                  life_km, the peak friction power and the mean t_engage;\n"
+    "                  the `railcal sim` commands of the first failed events\n"
+    "  --seed S        seed of the parts, z and noise (default: sampling.seed)\n"
+    "  --threads T     worker threads (default: all cores); results do not depend\n"
+    "                  on it\n"
+    "  --out DB        results database (default cycle.db; never overwritten)\n"
+    "  --resume        continue an interrupted study in DB (the same command)\n"
+    "  --engine E      lanes (default) or scalar (the reference; same bits)\n"
+    "  --command V:E   print the `railcal sim` command that reproduces event E of\n"
+    "                  vehicle V bit for bit (nothing is simulated)\n"
+    "  --json          the events or the answers as one JSON object\n"
+    "  --quiet         no progress line\n"
+    "  -h, --help      this text\n"
+    "\n"
+    "Ctrl-C or SIGTERM commits the events done so far and stops (exit 130 / 143);\n"
+    "--resume continues. Exit codes: 0 done, 2 bad input, 1 internal failure.\n";
+
+static volatile sig_atomic_t rc_cycle_stop = 0;
+
+static void rc_cycle_on_signal(int sig) {
+  rc_cycle_stop = sig;
+  signal(sig, SIG_DFL);
+}
+
+/* what the command line asks */
+typedef struct rc_cycle_cli {
+  rc_cli_common c;
+  bool events, json, csv, quiet, resume, have_seed;
+  unsigned long long vehicles, seed, cmd_v, cmd_e;
+  bool command;
+  int threads;
+  rc_engine engine;
+  const char *out;
+} rc_cycle_cli;
+
+/* a whole number option */
+static int rc_cycle_number(const char *opt, const char *text, unsigned long long lo,
+                           unsigned long long hi, unsigned long long *out) {
+  char *end;
+  if (!text || text[0] == '-' || !*text)
+    return rc_cli_usage_error("cycle", "%s needs a whole number from %llu to %llu", opt, lo, hi);
+  unsigned long long v = strtoull(text, &end, 10);
+  if (*end || v < lo || v > hi)
+    return rc_cli_usage_error("cycle", "%s needs a whole number from %llu to %llu, not '%s'",
+                              opt, lo, hi, text);
+  *out = v;
+  return 0;
+}
+
+static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
+  unsigned long long t = 0;
+  for (int i = 1; i < argc; i++) {
+    const char *a = argv[i], *next = i + 1 < argc ? argv[i + 1] : NULL;
+    int taken = rc_cli_take_set("cycle", &o->c, argc, argv, &i);
+    if (taken < 0) return 2;
+    if (taken) continue;
+    if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+      fputs(rc_cycle_usage, stdout);
+      return -1;
+    } else if (!strcmp(a, "--events")) {
+      o->events = true;
+    } else if (!strcmp(a, "--json")) {
+      o->json = true;
+    } else if (!strcmp(a, "--csv")) {
+      o->csv = true;
+    } else if (!strcmp(a, "--quiet")) {
+      o->quiet = true;
+    } else if (!strcmp(a, "--resume")) {
+      o->resume = true;
+    } else if (!strcmp(a, "--vehicles")) {
+      if (rc_cycle_number(a, next, 1, (1ULL << 31) - 1, &o->vehicles)) return 2;
+      i++;
+    } else if (!strcmp(a, "--seed")) {
+      if (rc_cycle_number(a, next, 0, 9007199254740991ULL, &o->seed)) return 2;
+      o->have_seed = true;
+      i++;
+    } else if (!strcmp(a, "--threads")) {
+      if (rc_cycle_number(a, next, 1, 1024, &t)) return 2;
+      o->threads = (int)t;
+      i++;
+    } else if (!strcmp(a, "--out")) {
+      if (!next) return rc_cli_usage_error("cycle", "--out needs a file name");
+      o->out = argv[++i];
+    } else if (!strcmp(a, "--engine")) {
+      int e = next ? rc_engine_parse(next) : -1;
+      if (e < 0) return rc_cli_usage_error("cycle", "--engine needs lanes or scalar");
+      o->engine = (rc_engine)e;
+      i++;
+    } else if (!strcmp(a, "--command")) {
+      char *end;
+      if (!next) return rc_cli_usage_error("cycle", "--command needs V:E (vehicle:event)");
+      o->cmd_v = strtoull(next, &end, 10);
+      if (*end != ':' || end == next || !end[1])
+        return rc_cli_usage_error("cycle", "--command needs V:E (vehicle:event), not '%s'", next);
+      char *e2;
+      o->cmd_e = strtoull(end + 1, &e2, 10);
+      if (*e2) return rc_cli_usage_error("cycle", "--command needs V:E (vehicle:event), not '%s'", next);
+      o->command = true;
+      i++;
+    } else if (a[0] == '-') {
+      return rc_cli_usage_error("cycle", "unknown option '%s'", a);
+    } else if (!o->c.file) {
+      o->c.file = a;
+    } else {
+      return rc_cli_usage_error("cycle", "one cycle file only ('%s' and '%s')", o->c.file, a);
+    }
+  }
+  if (!o->c.file) return rc_cli_usage_error("cycle", "no cycle file given");
+  if (!o->events && !o->vehicles)
+    return rc_cli_usage_error("cycle", "expected --events or --vehicles N");
+  if (o->events && o->vehicles)
+    return rc_cli_usage_error("cycle", "--events and --vehicles are two uses; give one");
+  if (o->csv && o->json) return rc_cli_usage_error("cycle", "--csv or --json, not both");
+  if (o->csv && !o->events) return rc_cli_usage_error("cycle", "--csv lists --events only");
+  return 0;
+}
+
+/* ---- --events ---- */
+
+static void rc_events_print(const rc_cycle_cli *o, const rc_cycle_events *ev) {
+  long pairs[RC_GEAR_COUNT_][RC_GEAR_COUNT_] = {{0}};
+  for (int k = 0; k < ev->n; k++) pairs[ev->e[k].gear][ev->e[k].target]++;
+  if (o->csv) {
+    printf("event,t,current_gear,target_gear,w_cc,w_oc,T_oil,v\n");
+    for (int k = 0; k < ev->n; k++) {
+      const rc_cycle_event *e = &ev->e[k];
+      printf("%d,%.17g,%s,%s,%.17g,%.17g,", k, e->t, rc_gear_names[e->gear],
+             rc_gear_names[e->target], e->w_cc, e->w_oc);
+      if (isfinite(e->T_oil)) printf("%.17g", e->T_oil);
+      printf(",%.17g\n", e->v);
+    }
+    return;
+  }
+  if (o->json) {
+    printf("{\"events\": %d, \"km\": %.17g, \"cycle_km\": %.17g, \"list\": [", ev->n, ev->km,
+           ev->cycle_km);
+    for (int k = 0; k < ev->n; k++) {
+      const rc_cycle_event *e = &ev->e[k];
+      printf("%s\n  {\"t\": %.17g, \"current_gear\": \"%s\", \"target_gear\": \"%s\", "
+             "\"w_cc\": %.17g, \"w_oc\": %.17g, \"T_oil\": ",
+             k ? "," : "", e->t, rc_gear_names[e->gear], rc_gear_names[e->target], e->w_cc,
+             e->w_oc);
+      if (isfinite(e->T_oil))
+        printf("%.17g}", e->T_oil);
+      else
+        printf("null}");
+    }
+    printf("], \"pairs\": {");
+    bool first = true;
+    for (int c = 1; c < RC_GEAR_COUNT_; c++)
+      for (int t = 1; t < RC_GEAR_COUNT_; t++)
+        if (pairs[c][t]) {
+          printf("%s\"%s->%s\": %ld", first ? "" : ", ", rc_gear_names[c], rc_gear_names[t],
+                 pairs[c][t]);
+          first = false;
+        }
+    printf("}}\n");
+    return;
+  }
+  printf("railcal cycle %s: %d events in %.3f km\n", o->c.file, ev->n, ev->km);
+  printf("  event        t [s]  gears    w_cc [rad/s]  w_oc [rad/s]  T_oil [degC]  v [km/h]\n");
+  for (int k = 0; k < ev->n; k++) {
+    const rc_cycle_event *e = &ev->e[k];
+    printf("  %5d  %11.1f  %s -> %s  %12.4f  %12.4f  %12.3f  %8.1f\n", k, e->t,
+           rc_gear_names[e->gear], rc_gear_names[e->target], e->w_cc, e->w_oc, e->T_oil,
+           e->v * 3.6);
+  }
+  printf("per gear pair:");
+  for (int c = 1; c < RC_GEAR_COUNT_; c++)
+    for (int t = 1; t < RC_GEAR_COUNT_; t++)
+      if (pairs[c][t]) printf(" %s->%s %ld", rc_gear_names[c], rc_gear_names[t], pairs[c][t]);
+  printf("\n");
+}
+
+/* ---- --vehicles ---- */
+
+/* the answers and the commands of the first failed events into the summary, the
+ * commands on stdout (show) */
+static rc_status rc_cycle_failures(const rc_cycle_cli *o, const rc_cycle_jobs *jobs, rc_store *st,
+                                   const rc_cycle_answers *a, bool show, rc_diag *diag) {
+  enum { SHOWN = 10 };
+  rc_outcome *out = NULL;
+  size_t n = 0;
+  rc_status s = rc_store_read_outcomes(st, &out, &n, diag);
+  if (s != RC_OK) return s;
+  rc_summary_row rows[SHOWN];
+  char *texts[SHOWN] = {NULL}, names[SHOWN][48];
+  int m = 0;
+  for (size_t k = 0; k < n && m < SHOWN; k++) {
+    if (!rc_outcome_is_failure(out[k])) continue;
+    size_t len = 0;
+    FILE *f = open_memstream(&texts[m], &len);
+    if (!f) break;
+    rc_cycle_print_command(f, rc_cli_exe, o->c.file, o->c.sets, o->c.n_sets, jobs, k);
+    fclose(f);
+    if (texts[m][0] && texts[m][strlen(texts[m]) - 1] == '\n') texts[m][strlen(texts[m]) - 1] = 0;
+    const uint64_t E = (uint64_t)jobs->ev->n;
+    snprintf(names[m], sizeof names[m], "%llu:%llu", (unsigned long long)(k / E),
+             (unsigned long long)(k % E));
+    if (show) {
+      const rc_cycle_event *e = &jobs->ev->e[k % E];
+      printf("%s  vehicle:event %s  t = %.0f s  %s -> %s  T_oil %.1f degC  %s\n  %s\n",
+             m ? "" : "\nfirst failed events (each reproduced by its command)\n", names[m], e->t,
+             rc_gear_names[e->gear], rc_gear_names[e->target], e->T_oil,
+             rc_outcome_name(out[k]), texts[m]);
+    }
+    rows[m] = (rc_summary_row){"cycle_failure", names[m], "command", NAN, texts[m]};
+    m++;
+  }
+  free(out);
+  s = rc_cycle_answers_store(st, a, rows, (size_t)m, diag);
+  for (int i = 0; i < m; i++) free(texts[i]);
+  return s;
+}
+
+static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_set *spread,
+                          rc_cycle_spec *spec, rc_cycle_events *ev) {
+  rc_diag diag = {{0}};
+  rc_cycle_jobs jobs;
+  uint64_t seed = o->have_seed ? o->seed : (uint64_t)set->p.seed;
+  rc_status st = rc_cycle_jobs_init(&jobs, set, spread, spec, ev, seed, o->vehicles, &diag);
+  if (st != RC_OK) {
+    fprintf(stderr, "railcal cycle: %s\n", diag.msg);
+    return rc_status_exit_code(st);
+  }
+  if (o->command) {
+    if (o->cmd_v >= o->vehicles || o->cmd_e >= (unsigned long long)ev->n)
+      return rc_cli_usage_error("cycle", "--command %llu:%llu is not an event of %llu vehicles "
+                                "x %d events", o->cmd_v, o->cmd_e, o->vehicles, ev->n);
+    rc_cycle_print_command(stdout, rc_cli_exe, o->c.file, o->c.sets, o->c.n_sets, &jobs,
+                           o->cmd_v * (uint64_t)ev->n + o->cmd_e);
+    return 0;
+  }
+  rc_batch_prov prov = {0};
+  rc_store *store = NULL;
+  const char *out_path = o->out ? o->out : "cycle.db";
+  rc_batch_config cfg = {
+      .set = set, .spread = spread, .plan = RC_PLAN_MC, .seed = seed,
+      .n = o->vehicles * (uint64_t)ev->n, .shard_k = 1, .shard_n = 1,
+      .threads = o->threads > 0 ? o->threads : omp_get_num_procs(), .engine = o->engine,
+      .out_path = out_path, .resume = o->resume, .keep = RC_KEEP_ALL,
+      .job = rc_cycle_job, .job_user = &jobs, .stop = &rc_cycle_stop,
+      .progress = o->quiet ? NULL : stderr, .progress_tty = isatty(STDERR_FILENO)};
+  int code = 1;
+  st = rc_batch_provenance(&cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, o->c.file, o->c.sets,
+                           o->c.n_sets, &prov, &diag);
+  if (st != RC_OK) goto fail;
+  rc_cycle_meta(&jobs, &cfg.meta);
+  struct sigaction sa = {0};
+  sa.sa_handler = rc_cycle_on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+  rc_batch_report rep;
+  st = rc_batch_run(&cfg, &store, &rep, &diag);
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
+  if (st != RC_OK) {
+    code = store ? 1 : rc_status_exit_code(st);
+    goto fail;
+  }
+  if (rep.interrupted) {
+    fprintf(stderr,
+            "railcal cycle: interrupted: %llu of %llu events committed in %s; continue with "
+            "the same command and --resume\n",
+            (unsigned long long)rep.done, (unsigned long long)cfg.n, out_path);
+    code = rc_cycle_stop == SIGTERM ? 143 : 130;
+    goto done;
+  }
+  rc_cycle_answers *a = malloc(sizeof *a);
+  st = a ? rc_cycle_answers_read(store, spec, ev, o->vehicles, a, &diag) : RC_ERR_NOMEM;
+  if (st == RC_OK && o->json) {
+    rc_cycle_answers_json(stdout, a);
+  } else if (st == RC_OK) {
+    printf("railcal cycle %s: %llu vehicles, seed %llu, %d threads, %.1f s, %.0f events/s\n"
+           "results in %s\n\n",
+           o->c.file, o->vehicles, (unsigned long long)seed, cfg.threads, rep.wall,
+           rep.wall > 0 ? (double)(rep.done - rep.done_before) / rep.wall : 0.0, out_path);
+    rc_cycle_answers_text(stdout, a);
+  }
+  if (st == RC_OK) st = rc_cycle_failures(o, &jobs, store, a, !o->json, &diag);
+  free(a);
+  if (st != RC_OK) goto fail;
+  code = 0;
+  goto done;
+fail:
+  fprintf(stderr, "railcal cycle: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
+  if (code == 0) code = 1;
+done:
+  rc_store_close(store);
+  rc_batch_prov_free(&prov);
+  return code;
+}
+
+int rc_cmd_cycle(int argc, char **argv) {
+  rc_cycle_cli o = {.engine = RC_ENGINE_LANES};
+  int code = rc_cycle_args(argc, argv, &o);
+  if (code) return code < 0 ? 0 : code;
+  rc_file_check *fc = malloc(sizeof *fc);
+  rc_diag diag = {{0}};
+  rc_cycle_trace tr = {0};
+  rc_cycle_events ev = {0};
+  rc_status st = fc ? rc_params_check_file(o.c.file, o.c.sets, o.c.n_sets, fc, &diag) : RC_ERR_NOMEM;
+  if (st == RC_OK && !fc->has_cycle)
+    st = rc_diag_fail(&diag, RC_ERR_MISSING,
+                      "%s: no cycle: section; expected a cycle file (SPEC 10, railcal params "
+                      "keys cycle)",
+                      o.c.file);
+  if (st == RC_OK) st = rc_cycle_trace_read(fc->cycle.speed, &tr, &diag);
+  if (st == RC_OK) st = rc_cycle_events_make(&fc->cycle, &fc->set.p, &tr, &ev, &diag);
+  if (st != RC_OK) {
+    fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
+    code = rc_status_exit_code(st);
+  } else if (o.events) {
+    rc_events_print(&o, &ev);
+  } else {
+    code = rc_cycle_study(&o, &fc->set, &fc->spread, &fc->cycle, &ev);
+  }
+  rc_cycle_events_free(&ev);
+  rc_cycle_trace_free(&tr);
+  free(fc);
+  return code;
+}

@@ -1,0 +1,432 @@
+/* rc_cycle_study.c - the jobs and the answers of a drive-cycle study (SPEC 10). */
+#include "batch/rc_cycle_study.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "batch/rc_stats.h"
+
+/* the normal quantile of a 95 % interval */
+#define RC_Z95 1.959963984540054
+
+static const char *const rc_cycle_input_keys[RC_CYCLE_INPUTS] = {
+    "cycle.vehicle",        "cycle.event",          "cycle.t",      "scenario.current_gear",
+    "scenario.target_gear", "scenario.w_cc",        "scenario.w_oc", "scenario.T_oil"};
+static const char *const rc_cycle_input_units[RC_CYCLE_INPUTS] = {"-",     "-",     "s",
+                                                                  "-",     "-",     "rad/s",
+                                                                  "rad/s", "degC"};
+
+uint64_t rc_cycle_sample_id(uint64_t i, uint64_t e) { return i << 32 | e; }
+
+rc_status rc_cycle_jobs_init(rc_cycle_jobs *jobs, const rc_param_set *nominal,
+                             const rc_spread_set *spread, const rc_cycle_spec *spec,
+                             const rc_cycle_events *ev, uint64_t seed, uint64_t vehicles,
+                             rc_diag *diag) {
+  memset(jobs, 0, sizeof *jobs);
+  *jobs = (rc_cycle_jobs){nominal, spread, spec, ev, {0}, -1, vehicles};
+  if (spread->n > RC_CYCLE_SPREAD_MAX)
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "%d spread inputs; expected at most %d in a cycle study", spread->n,
+                        RC_CYCLE_SPREAD_MAX);
+  if (ev->n < 1 || ev->n > RC_CYCLE_EVENTS_MAX)
+    return rc_diag_fail(diag, RC_ERR_VALUE, "%d events per vehicle; expected 1 to %d", ev->n,
+                        RC_CYCLE_EVENTS_MAX);
+  if (vehicles < 1 || vehicles >= (UINT64_C(1) << 31))
+    return rc_diag_fail(diag, RC_ERR_RANGE, "%llu vehicles; expected 1 to 2^31 - 1",
+                        (unsigned long long)vehicles);
+  for (int j = 0; j < spread->n; j++)
+    if (spread->s[j].id == RC_P_z) jobs->z_input = j;
+  /* mc points of any index: vehicles (parts) and sample ids (z) */
+  return rc_sampler_init(&jobs->sampler, RC_PLAN_MC, seed, UINT64_MAX, spread->n, diag);
+}
+
+bool rc_cycle_job(void *user, uint64_t k, rc_params *p, uint64_t *sample, rc_sample_row *row) {
+  const rc_cycle_jobs *J = user;
+  const rc_spread_set *sp = J->spread;
+  const uint64_t E = (uint64_t)J->ev->n, i = k / E, e = k % E;
+  const rc_cycle_event *ev = &J->ev->e[e];
+  double u[RC_PLAN_MAX_DIMS], uz[RC_PLAN_MAX_DIMS];
+  *sample = rc_cycle_sample_id(i, e);
+  rc_sampler_point(&J->sampler, i, u);
+  if (J->z_input >= 0) rc_sampler_point(&J->sampler, *sample, uz);
+  for (int j = 0; j < sp->n; j++) {
+    double value = rc_spread_quantile(&sp->s[j], j == J->z_input ? uz[j] : u[j]);
+    rc_spread_apply(&sp->s[j], p, value);
+    row->input[RC_CYCLE_INPUTS + j] = value;
+  }
+  /* per_gear values of the other gears back to nominal, then the event's */
+  for (int g = 0; g < J->spec->n_per_gear; g++) {
+    const rc_cycle_override *o = &J->spec->per_gear[g];
+    rc_param_set_value(p, o->id, o->element, rc_param_get(&J->nominal->p, o->id, o->element));
+  }
+  rc_cycle_apply(J->spec, ev, p);
+  row->index = k;
+  const double in[RC_CYCLE_INPUTS] = {(double)i,         (double)e,     ev->t,
+                                      (double)ev->gear,  (double)ev->target,
+                                      ev->w_cc,          ev->w_oc,
+                                      p->T_oil.has ? p->T_oil.v : NAN};
+  memcpy(row->input, in, sizeof in);
+  return true;
+}
+
+void rc_cycle_meta(const rc_cycle_jobs *jobs, rc_run_meta *meta) {
+  const rc_spread_set *sp = jobs->spread;
+  meta->n_inputs = RC_CYCLE_INPUTS + sp->n;
+  for (int j = 0; j < RC_CYCLE_INPUTS; j++) {
+    meta->input_key[j] = rc_cycle_input_keys[j];
+    meta->input_dist[j] = "cycle";
+    meta->input_unit[j] = rc_cycle_input_units[j];
+  }
+  for (int j = 0; j < sp->n; j++) {
+    meta->input_key[RC_CYCLE_INPUTS + j] = sp->s[j].path;
+    meta->input_dist[RC_CYCLE_INPUTS + j] = sp->s[j].text;
+    meta->input_unit[RC_CYCLE_INPUTS + j] = rc_param_infos[sp->s[j].id].unit;
+  }
+  meta->keep = RC_KEEP_ALL;
+}
+
+void rc_cycle_print_command(FILE *out, const char *exe, const char *file,
+                            const char *const *sets, int n_sets, const rc_cycle_jobs *jobs,
+                            uint64_t k) {
+  rc_params *p = malloc(sizeof *p);
+  rc_sample_row *row = malloc(sizeof *row);
+  if (!p || !row) {
+    free(p);
+    free(row);
+    fprintf(out, "(out of memory)\n");
+    return;
+  }
+  *p = jobs->nominal->p;
+  uint64_t sample = 0;
+  rc_cycle_job((void *)jobs, k, p, &sample, row);
+  fprintf(out, "%s sim %s", exe, file);
+  for (int i = 0; i < n_sets; i++)
+    if (strncmp(sets[i], "spread.", 7)) fprintf(out, " --set '%s'", sets[i]);
+  for (int j = 0; j < jobs->spread->n; j++)
+    fprintf(out, " --set %s=%.17g", jobs->spread->s[j].path, row->input[RC_CYCLE_INPUTS + j]);
+  rc_cycle_print_sets(out, jobs->spec, &jobs->ev->e[k % (uint64_t)jobs->ev->n]);
+  fprintf(out, " --seed %llu --sample %llu\n", (unsigned long long)jobs->sampler.seed,
+          (unsigned long long)sample);
+  free(p);
+  free(row);
+}
+
+/* ---- the answers ---- */
+
+static void rc_rate_set(rc_cycle_rate *r) {
+  r->rate = r->n > 0 ? (double)r->k / (double)r->n : NAN;
+  rc_wilson(r->k, r->n, RC_Z95, &r->lo, &r->hi);
+}
+
+static int rc_cmp_double(const void *a, const void *b) {
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* the oil bins over the events' temperatures */
+static void rc_oil_bins(const double *T, size_t n, rc_cycle_answers *a) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (size_t k = 0; k < n; k++)
+    if (isfinite(T[k])) {
+      lo = fmin(lo, T[k]);
+      hi = fmax(hi, T[k]);
+    }
+  a->n_oil = 0;
+  if (!(lo <= hi)) return;
+  double b0 = floor(lo / RC_CYCLE_OIL_BIN) * RC_CYCLE_OIL_BIN;
+  int nb = (int)floor((hi - b0) / RC_CYCLE_OIL_BIN) + 1;
+  a->n_oil = nb < RC_CYCLE_OIL_BINS ? nb : RC_CYCLE_OIL_BINS;
+  for (int b = 0; b < a->n_oil; b++) a->oil_lo[b] = b0 + b * RC_CYCLE_OIL_BIN;
+}
+
+/* per gear: friction work per cycle over the vehicles (W[i] for vehicle i) */
+static void rc_gear_work(double *W, uint64_t N, const rc_cycle_answers *a, rc_cycle_gear *g) {
+  double sum = 0, sum2 = 0;
+  for (uint64_t i = 0; i < N; i++) sum += W[i];
+  double mean = sum / (double)N;
+  for (uint64_t i = 0; i < N; i++) sum2 += (W[i] - mean) * (W[i] - mean);
+  double sd = N > 1 ? sqrt(sum2 / (double)(N - 1)) : 0.0;
+  qsort(W, N, sizeof *W, rc_cmp_double);
+  g->E_cycle_mean = mean;
+  g->E_cycle_lo = mean - RC_Z95 * sd / sqrt((double)N);
+  g->E_cycle_hi = mean + RC_Z95 * sd / sqrt((double)N);
+  g->E_cycle_p99 = rc_quantile_sorted(W, N, 0.99);
+  g->E_life_mean = mean * a->life_km / a->cycle_km;
+  g->E_life_p99 = g->E_cycle_p99 * a->life_km / a->cycle_km;
+}
+
+rc_status rc_cycle_answers_compute(const rc_cycle_spec *spec, const rc_cycle_events *ev,
+                                   uint64_t N, const rc_outcome *outcome, const double *T,
+                                   const double *E_f, const double *P_f, const double *t_eng,
+                                   rc_cycle_answers *a, rc_diag *diag) {
+  const uint64_t E = (uint64_t)ev->n;
+  const size_t n = (size_t)(N * E);
+  memset(a, 0, sizeof *a);
+  a->vehicles = N;
+  a->events = ev->n;
+  a->km = ev->km;
+  a->cycle_km = ev->cycle_km;
+  a->life_km = spec->life_km;
+  double *W = calloc((size_t)N * RC_GEAR_COUNT_, sizeof *W);
+  long *t_n = calloc(RC_GEAR_COUNT_, sizeof *t_n);
+  double t_sum[RC_GEAR_COUNT_] = {0};
+  bool *cyc = calloc((size_t)spec->repeat, sizeof *cyc);
+  if (!W || !t_n || !cyc) {
+    free(W), free(t_n), free(cyc);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the answers of %llu vehicles",
+                        (unsigned long long)N);
+  }
+  rc_oil_bins(T, n, a);
+  for (int g = 0; g < RC_GEAR_COUNT_; g++) a->gear[g].P_f_peak = NAN;
+  for (uint64_t i = 0; i < N; i++) {
+    memset(cyc, 0, (size_t)spec->repeat * sizeof *cyc);
+    for (uint64_t e = 0; e < E; e++) {
+      const size_t k = (size_t)(i * E + e);
+      const rc_cycle_event *x = &ev->e[e];
+      const rc_outcome o = outcome[k];
+      a->outcome[o]++;
+      if (!rc_outcome_is_simulated(o)) {
+        a->invalid++;
+        continue;
+      }
+      const bool fail = rc_outcome_is_failure(o);
+      a->simulated++;
+      a->per_event.n++, a->per_event.k += fail;
+      a->pair[x->gear][x->target].n++, a->pair[x->gear][x->target].k += fail;
+      if (a->n_oil > 0 && isfinite(T[k])) {
+        int b = (int)floor((T[k] - a->oil_lo[0]) / RC_CYCLE_OIL_BIN);
+        b = b < 0 ? 0 : b >= a->n_oil ? a->n_oil - 1 : b;
+        a->oil[b].n++, a->oil[b].k += fail;
+      }
+      if (fail) cyc[x->rep] = true;
+      rc_cycle_gear *g = &a->gear[x->target];
+      g->events++;
+      if (isfinite(E_f[k])) W[i * RC_GEAR_COUNT_ + x->target] += E_f[k] / spec->repeat;
+      if (isfinite(P_f[k]) && !(P_f[k] <= g->P_f_peak)) g->P_f_peak = P_f[k];
+      if (o == RC_OUTCOME_ENGAGED && isfinite(t_eng[k])) {
+        t_sum[x->target] += t_eng[k];
+        t_n[x->target]++;
+      }
+    }
+    for (int r = 0; r < spec->repeat; r++) a->cycle_fail.n++, a->cycle_fail.k += cyc[r];
+  }
+  rc_rate_set(&a->per_event);
+  rc_rate_set(&a->cycle_fail);
+  for (int c = 0; c < RC_GEAR_COUNT_; c++)
+    for (int t = 0; t < RC_GEAR_COUNT_; t++) rc_rate_set(&a->pair[c][t]);
+  for (int b = 0; b < a->n_oil; b++) rc_rate_set(&a->oil[b]);
+  /* failures per 1000 km: the per-event rate times the events per 1000 km */
+  const double per = 1000.0 * (double)E / ev->km;
+  a->per_1000km = (double)a->per_event.k / ((double)N * ev->km) * 1000.0;
+  a->per_1000km_lo = a->per_event.lo * per;
+  a->per_1000km_hi = a->per_event.hi * per;
+  double *col = malloc((size_t)N * sizeof *col);
+  for (int g = RC_GEAR_1; col && g <= RC_GEAR_7; g++) {
+    for (uint64_t i = 0; i < N; i++) col[i] = W[i * RC_GEAR_COUNT_ + g];
+    rc_gear_work(col, N, a, &a->gear[g]);
+    a->gear[g].t_engage_mean = t_n[g] ? t_sum[g] / (double)t_n[g] : NAN;
+  }
+  rc_status st = col ? RC_OK : rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  free(col), free(W), free(t_n), free(cyc);
+  return st;
+}
+
+rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc_cycle_events *ev,
+                                uint64_t N, rc_cycle_answers *a, rc_diag *diag) {
+  rc_outcome *o = NULL;
+  double *T = NULL, *E = NULL, *P = NULL, *t = NULL;
+  size_t n = 0, n2 = 0;
+  rc_status st = rc_store_read_outcomes(s, &o, &n, diag);
+  if (st == RC_OK) st = rc_store_read_column(s, "scenario.T_oil", &T, &n2, diag);
+  if (st == RC_OK) st = rc_store_read_column(s, "E_f", &E, &n2, diag);
+  if (st == RC_OK) st = rc_store_read_column(s, "P_f_peak", &P, &n2, diag);
+  if (st == RC_OK) st = rc_store_read_column(s, "t_engage", &t, &n2, diag);
+  if (st == RC_OK && n != (size_t)(N * (uint64_t)ev->n))
+    st = rc_diag_fail(diag, RC_ERR_INTERNAL, "the database holds %zu events; expected %llu", n,
+                      (unsigned long long)(N * (uint64_t)ev->n));
+  if (st == RC_OK) st = rc_cycle_answers_compute(spec, ev, N, o, T, E, P, t, a, diag);
+  free(o), free(T), free(E), free(P), free(t);
+  return st;
+}
+
+/* ---- output ---- */
+
+static void rc_rate_text(FILE *out, const char *label, const rc_cycle_rate *r) {
+  fprintf(out, "  %-22s %7ld / %-8ld %9.4f %%  [%.4f, %.4f] %%\n", label, r->k, r->n,
+          100.0 * r->rate, 100.0 * r->lo, 100.0 * r->hi);
+}
+
+void rc_cycle_answers_text(FILE *out, const rc_cycle_answers *a) {
+  char label[64];
+  fprintf(out, "%llu vehicles x %ld events (%.3f km each, %ld simulated, %ld invalid)\n\n",
+          (unsigned long long)a->vehicles, a->events, a->km, a->simulated, a->invalid);
+  fprintf(out, "failures                 failed / events       rate   (95 %% Wilson)\n");
+  rc_rate_text(out, "per event", &a->per_event);
+  rc_rate_text(out, "cycles failed", &a->cycle_fail);
+  fprintf(out, "  %-22s %9.4g  [%.4g, %.4g]\n", "failures per 1000 km", a->per_1000km,
+          a->per_1000km_lo, a->per_1000km_hi);
+  fprintf(out, "\noutcomes\n");
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+    if (a->outcome[o]) fprintf(out, "  %-22s %7ld\n", rc_outcome_name((rc_outcome)o), a->outcome[o]);
+  fprintf(out, "\nfailure rate per gear pair (current -> target)\n");
+  for (int c = 1; c < RC_GEAR_COUNT_; c++)
+    for (int t = 1; t < RC_GEAR_COUNT_; t++)
+      if (a->pair[c][t].n) {
+        snprintf(label, sizeof label, "%s -> %s", rc_gear_names[c], rc_gear_names[t]);
+        rc_rate_text(out, label, &a->pair[c][t]);
+      }
+  if (a->n_oil) fprintf(out, "\nfailure rate per oil temperature\n");
+  for (int b = 0; b < a->n_oil; b++)
+    if (a->oil[b].n) {
+      snprintf(label, sizeof label, "T_oil %g..%g degC", a->oil_lo[b],
+               a->oil_lo[b] + RC_CYCLE_OIL_BIN);
+      rc_rate_text(out, label, &a->oil[b]);
+    }
+  fprintf(out, "\nper target gear   events  E_f/cycle mean [J] (95 %%)   p99 [J]   "
+               "life mean [kJ]  life p99 [kJ]  P_f_peak [kW]  t_engage [ms]\n");
+  for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) {
+    const rc_cycle_gear *x = &a->gear[g];
+    if (!x->events) continue;
+    fprintf(out, "  %-14s %7ld  %9.4g [%.4g, %.4g]  %9.4g  %14.4g  %13.4g  %13.4g  %13.4g\n",
+            rc_gear_names[g], x->events, x->E_cycle_mean, x->E_cycle_lo, x->E_cycle_hi,
+            x->E_cycle_p99, x->E_life_mean / 1e3, x->E_life_p99 / 1e3, x->P_f_peak / 1e3,
+            x->t_engage_mean * 1e3);
+  }
+  fprintf(out, "(life: x %.6g km / %.5g km per cycle)\n", a->life_km, a->cycle_km);
+}
+
+/* a number or null */
+static void rc_jnum(FILE *out, double v) {
+  if (isfinite(v))
+    fprintf(out, "%.17g", v);
+  else
+    fputs("null", out);
+}
+
+static void rc_jrate(FILE *out, const rc_cycle_rate *r) {
+  fprintf(out, "{\"failed\": %ld, \"events\": %ld, \"rate\": ", r->k, r->n);
+  rc_jnum(out, r->rate);
+  fputs(", \"lo95\": ", out);
+  rc_jnum(out, r->lo);
+  fputs(", \"hi95\": ", out);
+  rc_jnum(out, r->hi);
+  fputs("}", out);
+}
+
+void rc_cycle_answers_json(FILE *out, const rc_cycle_answers *a) {
+  fprintf(out, "{\"vehicles\": %llu, \"events_per_vehicle\": %ld, \"km_per_vehicle\": ",
+          (unsigned long long)a->vehicles, a->events);
+  rc_jnum(out, a->km);
+  fprintf(out, ", \"simulated\": %ld, \"invalid\": %ld, \"outcomes\": {", a->simulated,
+          a->invalid);
+  bool first = true;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+    if (a->outcome[o]) {
+      fprintf(out, "%s\"%s\": %ld", first ? "" : ", ", rc_outcome_name((rc_outcome)o),
+              a->outcome[o]);
+      first = false;
+    }
+  fputs("}, \"per_event\": ", out);
+  rc_jrate(out, &a->per_event);
+  fputs(", \"cycle_failed\": ", out);
+  rc_jrate(out, &a->cycle_fail);
+  fputs(", \"failures_per_1000km\": {\"value\": ", out);
+  rc_jnum(out, a->per_1000km);
+  fputs(", \"lo95\": ", out);
+  rc_jnum(out, a->per_1000km_lo);
+  fputs(", \"hi95\": ", out);
+  rc_jnum(out, a->per_1000km_hi);
+  fputs("}, \"pairs\": [", out);
+  first = true;
+  for (int c = 1; c < RC_GEAR_COUNT_; c++)
+    for (int t = 1; t < RC_GEAR_COUNT_; t++)
+      if (a->pair[c][t].n) {
+        fprintf(out, "%s{\"current\": \"%s\", \"target\": \"%s\", \"rate\": ", first ? "" : ", ",
+                rc_gear_names[c], rc_gear_names[t]);
+        rc_jrate(out, &a->pair[c][t]);
+        fputs("}", out);
+        first = false;
+      }
+  fputs("], \"oil\": [", out);
+  for (int b = 0; b < a->n_oil; b++) {
+    fprintf(out, "%s{\"T_lo\": %.17g, \"T_hi\": %.17g, \"rate\": ", b ? ", " : "", a->oil_lo[b],
+            a->oil_lo[b] + RC_CYCLE_OIL_BIN);
+    rc_jrate(out, &a->oil[b]);
+    fputs("}", out);
+  }
+  fputs("], \"gears\": [", out);
+  first = true;
+  for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) {
+    const rc_cycle_gear *x = &a->gear[g];
+    if (!x->events) continue;
+    fprintf(out, "%s{\"gear\": \"%s\", \"events\": %ld", first ? "" : ", ", rc_gear_names[g],
+            x->events);
+    const char *names[] = {"E_cycle_mean", "E_cycle_lo95", "E_cycle_hi95", "E_cycle_p99",
+                           "E_life_mean",  "E_life_p99",   "P_f_peak",     "t_engage_mean"};
+    const double v[] = {x->E_cycle_mean, x->E_cycle_lo, x->E_cycle_hi, x->E_cycle_p99,
+                        x->E_life_mean,  x->E_life_p99, x->P_f_peak,   x->t_engage_mean};
+    for (int k = 0; k < 8; k++) {
+      fprintf(out, ", \"%s\": ", names[k]);
+      rc_jnum(out, v[k]);
+    }
+    fputs("}", out);
+    first = false;
+  }
+  fputs("]}\n", out);
+}
+
+/* summary rows of a rate */
+static size_t rc_rate_rows(rc_summary_row *r, const char *section, const char *name,
+                           const rc_cycle_rate *x) {
+  const char *stats[] = {"failed", "events", "rate", "lo95", "hi95"};
+  const double v[] = {(double)x->k, (double)x->n, x->rate, x->lo, x->hi};
+  for (int i = 0; i < 5; i++) r[i] = (rc_summary_row){section, name, stats[i], v[i], NULL};
+  return 5;
+}
+
+rc_status rc_cycle_answers_store(rc_store *s, const rc_cycle_answers *a,
+                                 const rc_summary_row *extra, size_t n_extra, rc_diag *diag) {
+  enum { MAX = 5 * 64 + 5 * RC_CYCLE_OIL_BINS + 10 * 8 + 64 };
+  rc_summary_row *rows = malloc((MAX + n_extra) * sizeof *rows);
+  char (*names)[32] = malloc(80 * sizeof *names);
+  if (!rows || !names) {
+    free(rows), free(names);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary");
+  }
+  size_t n = 0;
+  int nn = 0;
+  rows[n++] = (rc_summary_row){"cycle", "", "vehicles", (double)a->vehicles, NULL};
+  rows[n++] = (rc_summary_row){"cycle", "", "events_per_vehicle", (double)a->events, NULL};
+  rows[n++] = (rc_summary_row){"cycle", "", "km_per_vehicle", a->km, NULL};
+  n += rc_rate_rows(&rows[n], "cycle", "per_event", &a->per_event);
+  n += rc_rate_rows(&rows[n], "cycle", "cycle_failed", &a->cycle_fail);
+  rows[n++] = (rc_summary_row){"cycle", "failures_per_1000km", "value", a->per_1000km, NULL};
+  rows[n++] = (rc_summary_row){"cycle", "failures_per_1000km", "lo95", a->per_1000km_lo, NULL};
+  rows[n++] = (rc_summary_row){"cycle", "failures_per_1000km", "hi95", a->per_1000km_hi, NULL};
+  for (int c = 1; c < RC_GEAR_COUNT_; c++)
+    for (int t = 1; t < RC_GEAR_COUNT_; t++)
+      if (a->pair[c][t].n) {
+        snprintf(names[nn], 32, "%s->%s", rc_gear_names[c], rc_gear_names[t]);
+        n += rc_rate_rows(&rows[n], "cycle_pair", names[nn++], &a->pair[c][t]);
+      }
+  for (int b = 0; b < a->n_oil; b++) {
+    snprintf(names[nn], 32, "%g..%g degC", a->oil_lo[b], a->oil_lo[b] + RC_CYCLE_OIL_BIN);
+    n += rc_rate_rows(&rows[n], "cycle_oil", names[nn++], &a->oil[b]);
+  }
+  for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) {
+    const rc_cycle_gear *x = &a->gear[g];
+    const char *stats[] = {"events",      "E_cycle_mean", "E_cycle_lo95", "E_cycle_hi95",
+                           "E_cycle_p99", "E_life_mean",  "E_life_p99",   "P_f_peak",
+                           "t_engage_mean"};
+    const double v[] = {(double)x->events, x->E_cycle_mean, x->E_cycle_lo,
+                        x->E_cycle_hi,     x->E_cycle_p99,  x->E_life_mean,
+                        x->E_life_p99,     x->P_f_peak,     x->t_engage_mean};
+    for (int k = 0; k < 9; k++)
+      rows[n++] = (rc_summary_row){"cycle_gear", rc_gear_names[g], stats[k], v[k], NULL};
+  }
+  for (size_t i = 0; i < n_extra; i++) rows[n++] = extra[i];
+  rc_status st = rc_store_put_summary(s, rows, n, diag);
+  free(rows), free(names);
+  return st;
+}

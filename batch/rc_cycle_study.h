@@ -1,0 +1,128 @@
+/* rc_cycle_study.h - drive-cycle studies (SPEC 10): N vehicles, each driving the
+ * events of a cycle, run on the batch engine (rc_batch_run with a job list) into
+ * a results database, and the fleet's answers.
+ *
+ * Job k of a study of N vehicles and E events per vehicle is event e = k mod E of
+ * vehicle i = k / E. Vehicle i's parts (every spread input but scenario.z) are
+ * the Monte-Carlo point of index i (Philox key seed, counter (i, 2^63 + input
+ * j)); event e of vehicle i has the sample id s = i 2^32 + e: its z is the
+ * Monte-Carlo point of index s (input 0) and its sensor noise the stream (seed,
+ * s). So a job depends only on (seed, i, e): bit-identical over thread counts,
+ * resume points and the engine (lanes or scalar), and `railcal sim FILE --set
+ * ... --seed S --sample s` reproduces it.
+ *
+ * The database is a sweep's (results/rc_store.h) with these inputs per row:
+ * cycle.vehicle, cycle.event, cycle.t [s], scenario.current_gear,
+ * scenario.target_gear, scenario.w_cc [rad/s], scenario.w_oc [rad/s],
+ * scenario.T_oil [degC], then the spread inputs (documented units); the fleet
+ * answers go into its summary table (sections cycle, cycle_pair, cycle_oil,
+ * cycle_gear, cycle_vehicle, cycle_failure). */
+#ifndef RC_CYCLE_STUDY_H
+#define RC_CYCLE_STUDY_H
+
+#include <stdint.h>
+#include <stdio.h>
+
+#include "batch/rc_batch.h"
+#include "batch/rc_sampler.h"
+#include "params/rc_cycle.h"
+
+/* inputs a row records before the spread's */
+#define RC_CYCLE_INPUTS 8
+/* most spread inputs of a cycle study */
+#define RC_CYCLE_SPREAD_MAX (RC_SPREAD_MAX - RC_CYCLE_INPUTS)
+/* most events per vehicle (the sample id holds e in 32 bits) */
+#define RC_CYCLE_EVENTS_MAX 100000000
+/* oil-temperature bins of the answers [degC wide] and their most */
+#define RC_CYCLE_OIL_BIN 5.0
+#define RC_CYCLE_OIL_BINS 40
+
+/* the jobs of a study (read-only while it runs) */
+typedef struct rc_cycle_jobs {
+  const rc_param_set *nominal;
+  const rc_spread_set *spread;
+  const rc_cycle_spec *spec;
+  const rc_cycle_events *ev;
+  rc_sampler sampler;   /* mc over the spread's inputs, key seed */
+  int z_input;          /* index of scenario.z in the spread, -1 when not spread */
+  uint64_t vehicles;
+} rc_cycle_jobs;
+
+/* set up the jobs of N vehicles; errors: too many spread inputs or events */
+rc_status rc_cycle_jobs_init(rc_cycle_jobs *jobs, const rc_param_set *nominal,
+                             const rc_spread_set *spread, const rc_cycle_spec *spec,
+                             const rc_cycle_events *ev, uint64_t seed, uint64_t vehicles,
+                             rc_diag *diag);
+
+/* the rc_batch_job_fn of a study (user: the rc_cycle_jobs) */
+bool rc_cycle_job(void *user, uint64_t k, rc_params *p, uint64_t *sample, rc_sample_row *row);
+
+/* the sample id (noise stream, z) of event e of vehicle i */
+uint64_t rc_cycle_sample_id(uint64_t i, uint64_t e);
+
+/* the study's inputs into meta (keys, units; the distributions of the spread) */
+void rc_cycle_meta(const rc_cycle_jobs *jobs, rc_run_meta *meta);
+
+/* print the `railcal sim` command that reproduces job k bit for bit: exe, the
+ * cycle file, the command line's --set overrides, the vehicle's parts, the
+ * event's z and scenario, --seed and --sample */
+void rc_cycle_print_command(FILE *out, const char *exe, const char *file,
+                            const char *const *sets, int n_sets, const rc_cycle_jobs *jobs,
+                            uint64_t k);
+
+/* a count with its rate and 95 % Wilson interval */
+typedef struct rc_cycle_rate {
+  long k, n;
+  double rate, lo, hi;
+} rc_cycle_rate;
+
+/* per target gear over the fleet */
+typedef struct rc_cycle_gear {
+  long events;               /* of all vehicles */
+  double E_cycle_mean;       /* friction work per cycle, mean over vehicles [J] */
+  double E_cycle_lo, E_cycle_hi; /* its 95 % interval (normal, over vehicles) [J] */
+  double E_cycle_p99;        /* p99 over vehicles [J] */
+  double E_life_mean, E_life_p99; /* x life_km / cycle_km [J] */
+  double P_f_peak;           /* largest peak friction power [W] */
+  double t_engage_mean;      /* over the engaged events [s] */
+} rc_cycle_gear;
+
+/* the fleet's answers */
+typedef struct rc_cycle_answers {
+  uint64_t vehicles;
+  long events;                  /* per vehicle */
+  long simulated, invalid;      /* over the fleet */
+  long outcome[RC_OUTCOME_COUNT_];
+  rc_cycle_rate per_event;      /* failures / simulated events */
+  rc_cycle_rate pair[RC_GEAR_COUNT_][RC_GEAR_COUNT_]; /* [current][target] */
+  int n_oil;                    /* oil bins (0: no T_oil) */
+  double oil_lo[RC_CYCLE_OIL_BINS];
+  rc_cycle_rate oil[RC_CYCLE_OIL_BINS]; /* [oil_lo, oil_lo + RC_CYCLE_OIL_BIN) */
+  rc_cycle_rate cycle_fail;     /* cycles (vehicle x repeat) with a failed event */
+  double per_1000km, per_1000km_lo, per_1000km_hi; /* failures per 1000 km */
+  double km;                    /* per vehicle (all repeats) */
+  double cycle_km, life_km;
+  rc_cycle_gear gear[RC_GEAR_COUNT_];
+} rc_cycle_answers;
+
+/* the answers from the rows of a study, job k = i E + e: outcome, T_oil [degC,
+ * NaN: none], E_f [J], P_f_peak [W], t_engage [s]; vehicle_fail gets (if not
+ * NULL) each vehicle's failures. RC_ERR_NOMEM */
+rc_status rc_cycle_answers_compute(const rc_cycle_spec *spec, const rc_cycle_events *ev,
+                                   uint64_t vehicles, const rc_outcome *outcome,
+                                   const double *T_oil, const double *E_f, const double *P_f,
+                                   const double *t_engage, rc_cycle_answers *a, rc_diag *diag);
+
+/* the answers as text, as JSON (one object), as summary rows into a store */
+void rc_cycle_answers_text(FILE *out, const rc_cycle_answers *a);
+void rc_cycle_answers_json(FILE *out, const rc_cycle_answers *a);
+/* the summary rows of the answers and then extra[0 .. n_extra) (the reproduction
+ * commands of failed events, say) replace the store's summary table */
+rc_status rc_cycle_answers_store(rc_store *s, const rc_cycle_answers *a,
+                                 const rc_summary_row *extra, size_t n_extra, rc_diag *diag);
+
+/* read the rows of a finished study from its store and compute the answers */
+rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc_cycle_events *ev,
+                                uint64_t vehicles, rc_cycle_answers *a, rc_diag *diag);
+
+#endif
