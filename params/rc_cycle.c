@@ -303,9 +303,11 @@ rc_status rc_cycle_check(const rc_cycle_spec *spec, const rc_param_set *set,
                    spec->has_oil ? " or T_oil (with oil: none T_oil may be spread)" : "");
   for (int k = 0; k < spec->n_per_gear; k++) {
     const rc_cycle_override *o = &spec->per_gear[k];
+    char label[160];
+    snprintf(label, sizeof label, "%s.%s", rc_gear_names[o->gear], o->path);
     for (int j = 0; j < spread->n; j++)
       if ((int)spread->s[j].id == (int)o->id && spread->s[j].element == o->element)
-        return rc_cycle_fail(diag, o->where, o->path, RC_ERR_KEY,
+        return rc_fail(diag, RC_ERR_KEY, o->where, "cycle.per_gear.", label,
                              "is also spread (%s:%d); expected a per_gear key or a spread, not "
                              "both",
                              spread->s[j].file, spread->s[j].line);

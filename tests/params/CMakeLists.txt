@@ -6,6 +6,7 @@ rc_add_test(params spread rc_params)
 rc_add_test(params tune_spec rc_params)
 rc_add_test(params compile rc_params)
 rc_add_test(params check rc_params)
+rc_add_test(params cycle rc_params)
 # layering: params/ includes only core/ and itself
 add_test(NAME params/layering_includes
   COMMAND sh -c "! grep -rnE '#include \"(batch|results|optimize|report|app)/' params/"
