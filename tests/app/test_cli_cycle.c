@@ -1,0 +1,197 @@
+/* test_cli_cycle.c - `railcal cycle` run as a user would: the events of the
+ * shipped WLTC example (SPEC 10's check values) as CSV and JSON, a fleet study
+ * bit-identical over thread counts and engines, one event reproduced bit for bit
+ * by its printed `railcal sim` command, a one-event trace whose per-event rate
+ * equals a `batch` of that scenario with the same parts, and bad input. */
+#include "util/rc_cli_fixture.h"
+
+#define WLTC RC_SOURCE_DIR "/params/scenarios/wltc_cold_start_cycle.yaml"
+
+/* a cycle file over trace csv: the thesis, cold oil at 20 degC throughout, parts
+ * spread per vehicle (clutch-oil viscosity, cone friction), z per event */
+static const char *cold_cycle(rc_fx *fx, const char *name, const char *csv, const char *z,
+                              const char *mu_cd) {
+  char body[4096], csvname[64];
+  snprintf(csvname, sizeof csvname, "%s.csv", name);
+  fx_write(fx, csvname, csv);
+  snprintf(body, sizeof body,
+           "cycle:\n  speed: %s\n  oil: {T_start: 20 degC, T_end: 20 degC, tau: 900 s}\n"
+           "controller: {mode: supervisor}\n"
+           "spread:\n  scenario.z: %s\n  clutch_drag.mu_cd: %s\n"
+           "  synchronizer.mu_solid: truncnormal(0.09, 0.005, 0.08, 0.10)\n",
+           csvname, z, mu_cd);
+  return fx_write_thesis(fx, name, body);
+}
+
+/* launch to 50 km/h, then down to 10 km/h: up- and downshift events */
+static const char kTrace[] = "t_s,v_kmh\n0,0\n1,50\n2,50\n3,50\n4,40\n5,30\n6,20\n7,10\n8,10\n";
+
+/* the WLTC example's events: 197, the first one as SPEC 10 gives it */
+static void test_events(void **state) {
+  rc_fx *fx = *state;
+  rc_cmd *c = RUN(fx, "cycle", WLTC, "--events", "--csv");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  int lines = 0;
+  for (const char *p = c->out; (p = strchr(p, '\n')); p++) lines++;
+  assert_int_equal(lines, 198);
+  want_has_at("csv", c->out, "event,t,current_gear,target_gear,w_cc,w_oc,T_oil,v\n0,18,2,3,177.78055",
+              __FILE__, __LINE__);
+  c = RUN(fx, "cycle", WLTC, "--events", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  assert_close(jnum(j, "events"), 197, 0);
+  assert_close(jnum(j, "km"), 23.266, 5e-4);
+  const rc_jvalue *pairs = rc_json_member(j, "pairs");
+  assert_close(jnum(pairs, "3->2"), 24, 0);
+  assert_close(jnum(pairs, "7->6"), 3, 0);
+  const rc_jvalue *first = &rc_json_member(j, "list")->values[0];
+  assert_close(jnum(first, "w_oc"), 124.4464, 5e-5);
+  assert_close(jnum(first, "T_oil"), 21.386, 5e-4);
+  c = RUN(fx, "cycle", WLTC, "--events");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  want_has_at("text", c->out, "197 events in 23.266 km", __FILE__, __LINE__);
+  /* params check and keys know the section */
+  c = RUN(fx, "params", "check", WLTC);
+  want_has_at("check", c->out, "(197 events)", __FILE__, __LINE__);
+  c = RUN(fx, "params", "keys", "cycle");
+  want_has_at("keys", c->out, "`cycle.shift.n_up` | rad/s | 2000 rpm", __FILE__, __LINE__);
+}
+
+/* the events export of a study without its run-specific nothing: every row */
+static char *study(rc_fx *fx, const char *file, const char *db, const char *threads,
+                   const char *engine) {
+  rc_cmd *c = RUN(fx, "cycle", file, "--vehicles", "3", "--seed", "7", "--threads", threads,
+                  "--engine", engine, "--out", db, "--quiet", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  assert_close(jnum(j, "vehicles"), 3, 0);
+  c = RUN(fx, "export", db, "--csv");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  return c->out;
+}
+
+/* threads and engines give the same bits; the rows are the events of 3 vehicles */
+static void test_study_identical(void **state) {
+  rc_fx *fx = *state;
+  const char *file = cold_cycle(fx, "s.yaml", kTrace, "uniform(-pitch/2, pitch/2)",
+                                "uniform(0.02, 0.05)");
+  rc_cmd *ev = RUN(fx, "cycle", file, "--events", "--json");
+  want_exit_at(ev, 0, __FILE__, __LINE__);
+  double E = jnum(fx_json_at(fx, ev->out, __FILE__, __LINE__), "events");
+  assert_true(E >= 5);
+  char *a = study(fx, file, fx_path(fx, "a.db"), "1", "lanes");
+  char *b = study(fx, file, fx_path(fx, "b.db"), "2", "lanes");
+  char *s = study(fx, file, fx_path(fx, "c.db"), "2", "scalar");
+  want_same_at(a, b, "1 vs 2 threads", __FILE__, __LINE__);
+  want_same_at(a, s, "lanes vs scalar", __FILE__, __LINE__);
+  int rows = -1;
+  for (const char *p = a; (p = strchr(p, '\n')); p++) rows++;
+  assert_int_equal(rows, 3 * (int)E);
+  /* an existing database is never overwritten */
+  rc_cmd *c = RUN(fx, "cycle", file, "--vehicles", "3", "--seed", "7", "--out",
+                  fx_path(fx, "a.db"), "--quiet");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+}
+
+/* field k of CSV line row */
+static double csv_num(const char *row, int k) {
+  for (int i = 0; i < k; i++) row = strchr(row, ',') + 1;
+  return strtod(row, NULL);
+}
+
+/* event 2 of vehicle 1, from the database and from `railcal sim` of its command */
+static void test_reproduce(void **state) {
+  rc_fx *fx = *state;
+  const char *file = cold_cycle(fx, "r.yaml", kTrace, "uniform(-pitch/2, pitch/2)",
+                                "uniform(0.02, 0.05)");
+  char *csv = study(fx, file, fx_path(fx, "r.db"), "2", "lanes");
+  rc_cmd *ev = RUN(fx, "cycle", file, "--events", "--json");
+  int E = (int)jnum(fx_json_at(fx, ev->out, __FILE__, __LINE__), "events");
+  char key[32];
+  snprintf(key, sizeof key, "\n%d,1,2,", E + 2); /* idx, vehicle 1, event 2 */
+  const char *row = strstr(csv, key);
+  assert_non_null(row);
+  row++;
+  rc_cmd *c = RUN(fx, "cycle", file, "--vehicles", "3", "--seed", "7", "--command", "1:2");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  /* split the command into arguments (no quotes: no --set on the command line) */
+  static char buf[8192];
+  snprintf(buf, sizeof buf, "%s", c->out);
+  const char *args[FX_MAX_ARGS + 1] = {0};
+  int n = 0;
+  for (char *tok = strtok(buf, " \n"); tok; tok = strtok(NULL, " \n")) {
+    assert_true(n < FX_MAX_ARGS);
+    args[n++] = tok;
+  }
+  assert_true(n > 3 && !strcmp(args[1], "sim"));
+  args[n++] = "--json";
+  args[n] = NULL;
+  rc_cmd *sim = fx_run(fx, args + 1);
+  want_exit_at(sim, 0, __FILE__, __LINE__);
+  const rc_jvalue *j = fx_json_at(fx, sim->out, __FILE__, __LINE__);
+  /* columns: idx, 8 cycle inputs, 3 spread inputs, outcome, t_engage, ... E_f at 14 + 13 */
+  const char *outcome = jstr(j, "outcome");
+  assert_non_null(strstr(row, outcome));
+  const char *metrics[] = {"t_p1", "t_p2", "F_peak", "v_ring", "E_f", "P_f_peak"};
+  const int cols[] = {14, 15, 21, 22, 26, 27};
+  for (int k = 0; k < 6; k++) assert_close(jnum(j, metrics[k]), csv_num(row, cols[k]), 0);
+}
+
+/* one event per vehicle: the per-event rate is a batch's over the same parts */
+static void test_equals_batch(void **state) {
+  rc_fx *fx = *state;
+  const char *file =
+      cold_cycle(fx, "one.yaml", "t_s,v_kmh\n0,0\n1,10\n2,20\n3,20\n4,20\n5,20\n", "none",
+                 "uniform(0.02, 0.08)"); /* thick oil: some fail */
+  rc_cmd *ev = RUN(fx, "cycle", file, "--events", "--csv");
+  want_exit_at(ev, 0, __FILE__, __LINE__);
+  const char *row = strchr(ev->out, '\n') + 1;
+  assert_int_equal(strchr(row, '\n')[1], '\0'); /* exactly one event: 2 -> 3 */
+  char w_cc[80], w_oc[80], T[80];
+  const char *f4 = row;
+  for (int i = 0; i < 4; i++) f4 = strchr(f4, ',') + 1;
+  snprintf(w_cc, sizeof w_cc, "scenario.w_cc=%.*s", (int)strcspn(f4, ","), f4);
+  f4 = strchr(f4, ',') + 1;
+  snprintf(w_oc, sizeof w_oc, "scenario.w_oc=%.*s", (int)strcspn(f4, ","), f4);
+  f4 = strchr(f4, ',') + 1;
+  snprintf(T, sizeof T, "scenario.T_oil=%.*s", (int)strcspn(f4, ","), f4);
+  rc_cmd *cy = RUN(fx, "cycle", file, "--vehicles", "40", "--seed", "5", "--out",
+                   fx_path(fx, "one.db"), "--quiet", "--json");
+  want_exit_at(cy, 0, __FILE__, __LINE__);
+  const rc_jvalue *jc = fx_json_at(fx, cy->out, __FILE__, __LINE__);
+  const rc_jvalue *pe = rc_json_member(jc, "per_event");
+  rc_cmd *ba = RUN(fx, "batch", file, "--samples", "40", "--seed", "5", "--out",
+                   fx_path(fx, "b.db"), "--quiet", "--json", "--set", "scenario.current_gear=2",
+                   "--set", "scenario.target_gear=3", "--set", w_cc, "--set", w_oc, "--set", T);
+  want_exit_at(ba, 0, __FILE__, __LINE__);
+  const rc_jvalue *jb = fx_json_at(fx, ba->out, __FILE__, __LINE__);
+  assert_close(jnum(pe, "rate"), jnum(jb, "failure_rate"), 0);
+  assert_close(jnum(pe, "failed"), jnum(jb, "failures"), 0);
+  assert_true(jnum(pe, "failed") > 0 && jnum(pe, "failed") < 40); /* the test can tell */
+}
+
+/* bad input: exit 2 with the file and key */
+static void test_bad_input(void **state) {
+  rc_fx *fx = *state;
+  rc_cmd *c = RUN(fx, "cycle", fx->thesis, "--events");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "no cycle: section", __FILE__, __LINE__);
+  fx_write(fx, "w.csv", kTrace);
+  const char *bad = fx_write_thesis(fx, "w.yaml",
+                                    "cycle: {speed: w.csv}\nspread:\n  scenario.w_cc: ±5%\n");
+  c = RUN(fx, "cycle", bad, "--vehicles", "2");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "spread scenario.w_cc", __FILE__, __LINE__);
+  c = RUN(fx, "cycle", WLTC);
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  c = RUN(fx, "cycle", WLTC, "--vehicles", "2", "--command", "2:0");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+}
+
+#define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
+
+int main(void) {
+  const struct CMUnitTest tests[] = {T(test_events), T(test_study_identical), T(test_reproduce),
+                                     T(test_equals_batch), T(test_bad_input)};
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
