@@ -14,3 +14,6 @@ rc_add_test(app cli_merge rc_results)
 add_dependencies(test_app_cli_merge railcal)
 rc_add_test(app cli_cycle rc_core)
 add_dependencies(test_app_cli_cycle railcal)
+# every ```sh block of docs/cycle.md runs
+add_test(NAME app/docs_cycle
+  COMMAND sh ${CMAKE_SOURCE_DIR}/tests/app/test_docs_cycle.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:railcal>)
