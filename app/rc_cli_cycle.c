@@ -15,7 +15,8 @@
 static const char rc_cycle_usage[] =
     "usage: railcal cycle FILE --events [--csv | --json] [--set key.path=value]...\n"
     "       railcal cycle FILE --vehicles N [--seed S] [--threads T] [--out DB] [--resume]\n"
-    "                          [--engine lanes|scalar] [--json] [--quiet] [--set ...]...\n"
+    "                          [--engine lanes|scalar] [--batch-size B] [--json] [--quiet]\n"
+    "                          [--set key.path=value]...\n"
     "       railcal cycle FILE --vehicles N [--seed S] --command V:E\n"
     "\n"
     "FILE is a parameter file with a cycle: section (SPEC 10; `railcal params keys\n"
@@ -42,6 +43,7 @@ static const char rc_cycle_usage[] =
     "                  on it\n"
     "  --out DB        results database (default cycle.db; never overwritten)\n"
     "  --resume        continue an interrupted study in DB (the same command)\n"
+    "  --batch-size B  events per transaction (default 2048)\n"
     "  --engine E      lanes (default) or scalar (the reference; same bits)\n"
     "  --command V:E   print the `railcal sim` command that reproduces event E of\n"
     "                  vehicle V bit for bit (nothing is simulated)\n"
@@ -63,7 +65,7 @@ static void rc_cycle_on_signal(int sig) {
 typedef struct rc_cycle_cli {
   rc_cli_common c;
   bool events, json, csv, quiet, resume, have_seed;
-  unsigned long long vehicles, seed, cmd_v, cmd_e;
+  unsigned long long vehicles, seed, cmd_v, cmd_e, batch_size;
   bool command;
   int threads;
   rc_engine engine;
@@ -110,6 +112,9 @@ static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
     } else if (!strcmp(a, "--seed")) {
       if (rc_cycle_number(a, next, 0, 9007199254740991ULL, &o->seed)) return 2;
       o->have_seed = true;
+      i++;
+    } else if (!strcmp(a, "--batch-size")) {
+      if (rc_cycle_number(a, next, 1, 1000000, &o->batch_size)) return 2;
       i++;
     } else if (!strcmp(a, "--threads")) {
       if (rc_cycle_number(a, next, 1, 1024, &t)) return 2;
@@ -276,6 +281,7 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
       .n = o->vehicles * (uint64_t)ev->n, .shard_k = 1, .shard_n = 1,
       .threads = o->threads > 0 ? o->threads : omp_get_num_procs(), .engine = o->engine,
       .out_path = out_path, .resume = o->resume, .keep = RC_KEEP_ALL,
+      .batch_size = (size_t)o->batch_size,
       .job = rc_cycle_job, .job_user = &jobs, .stop = &rc_cycle_stop,
       .progress = o->quiet ? NULL : stderr, .progress_tty = isatty(STDERR_FILENO)};
   int code = 1;

@@ -12,7 +12,7 @@ rc_add_test(app cli rc_results rc_core)
 target_sources(test_app_cli PRIVATE ${CMAKE_SOURCE_DIR}/app/rc_cli.c)
 rc_add_test(app cli_merge rc_results)
 add_dependencies(test_app_cli_merge railcal)
-rc_add_test(app cli_cycle rc_core)
+rc_add_test(app cli_cycle rc_results)
 add_dependencies(test_app_cli_cycle railcal)
 # every ```sh block of docs/cycle.md runs
 add_test(NAME app/docs_cycle

@@ -3,6 +3,8 @@
  * bit-identical over thread counts and engines, one event reproduced bit for bit
  * by its printed `railcal sim` command, a one-event trace whose per-event rate
  * equals a `batch` of that scenario with the same parts, and bad input. */
+#include <sqlite3.h>
+
 #include "util/rc_cli_fixture.h"
 
 #define WLTC RC_SOURCE_DIR "/params/scenarios/wltc_cold_start_cycle.yaml"
@@ -170,6 +172,46 @@ static void test_equals_batch(void **state) {
   assert_true(jnum(pe, "failed") > 0 && jnum(pe, "failed") < 40); /* the test can tell */
 }
 
+/* the study in the database has committed its first batches */
+static bool has_rows(void *arg) {
+  sqlite3 *db = NULL;
+  sqlite3_stmt *q = NULL;
+  long n = 0;
+  if (sqlite3_open_v2(arg, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
+      sqlite3_prepare_v2(db, "SELECT count(*) FROM samples", -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW)
+    n = sqlite3_column_int64(q, 0);
+  sqlite3_finalize(q);
+  sqlite3_close(db);
+  return n >= 32;
+}
+
+/* killed (-9) part way, then resumed: the rows and answers of the uninterrupted study */
+static void test_kill_resume(void **state) {
+  rc_fx *fx = *state;
+  const char *file = cold_cycle(fx, "k.yaml", kTrace, "uniform(-pitch/2, pitch/2)",
+                                "uniform(0.02, 0.05)");
+  const char *full = fx_path(fx, "full.db"), *part = fx_path(fx, "part.db");
+  fx_path(fx, "part.db-wal");
+  fx_path(fx, "part.db-shm");
+  rc_cmd *a = RUN(fx, "cycle", file, "--vehicles", "60", "--batch-size", "8", "--out", full,
+                  "--quiet", "--json");
+  want_exit_at(a, 0, __FILE__, __LINE__);
+  const char *args[] = {"cycle", file, "--vehicles", "60", "--batch-size", "8", "--threads", "1",
+                        "--out", part, "--quiet", "--json", NULL};
+  rc_cmd *k = fx_run_signal(fx, args, has_rows, (void *)part, SIGKILL);
+  want_exit_at(k, 128 + 9, __FILE__, __LINE__);
+  rc_cmd *r = RUN(fx, "cycle", file, "--vehicles", "60", "--batch-size", "8", "--out", part,
+                  "--quiet", "--json", "--resume");
+  want_exit_at(r, 0, __FILE__, __LINE__);
+  want_same_at(a->out, r->out, "answers", __FILE__, __LINE__);
+  rc_cmd *ea = RUN(fx, "export", full, "--csv"), *eb = RUN(fx, "export", part, "--csv");
+  want_same_at(ea->out, eb->out, "resumed export", __FILE__, __LINE__);
+  /* another fleet size is another study: refused */
+  rc_cmd *x = RUN(fx, "cycle", file, "--vehicles", "61", "--out", part, "--quiet", "--resume");
+  want_exit_at(x, 2, __FILE__, __LINE__);
+}
+
 /* bad input: exit 2 with the file and key */
 static void test_bad_input(void **state) {
   rc_fx *fx = *state;
@@ -192,6 +234,7 @@ static void test_bad_input(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {T(test_events), T(test_study_identical), T(test_reproduce),
-                                     T(test_equals_batch), T(test_bad_input)};
+                                     T(test_equals_batch), T(test_kill_resume),
+                                     T(test_bad_input)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
