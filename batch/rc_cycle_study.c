@@ -24,7 +24,7 @@ rc_status rc_cycle_jobs_init(rc_cycle_jobs *jobs, const rc_param_set *nominal,
                              const rc_cycle_events *ev, uint64_t seed, uint64_t vehicles,
                              rc_diag *diag) {
   memset(jobs, 0, sizeof *jobs);
-  *jobs = (rc_cycle_jobs){nominal, spread, spec, ev, {0}, -1, vehicles};
+  *jobs = (rc_cycle_jobs){nominal, spread, spec, ev, {0}, -1, vehicles, ""};
   if (spread->n > RC_CYCLE_SPREAD_MAX)
     return rc_diag_fail(diag, RC_ERR_VALUE,
                         "%d spread inputs; expected at most %d in a cycle study", spread->n,
@@ -37,6 +37,22 @@ rc_status rc_cycle_jobs_init(rc_cycle_jobs *jobs, const rc_param_set *nominal,
                         (unsigned long long)vehicles);
   for (int j = 0; j < spread->n; j++)
     if (spread->s[j].id == RC_P_z) jobs->z_input = j;
+  /* FNV-1a over what makes the events: their scenarios and the per_gear values */
+  uint64_t h = 1469598103934665603u;
+  for (int k = 0; k < ev->n; k++) {
+    const rc_cycle_event *e = &ev->e[k];
+    const double v[] = {e->t, (double)e->gear, (double)e->target, e->w_cc, e->w_oc, e->T_oil};
+    const unsigned char *b = (const unsigned char *)v;
+    for (size_t i = 0; i < sizeof v; i++) h = (h ^ b[i]) * 1099511628211u;
+  }
+  for (int k = 0; k < spec->n_per_gear; k++) {
+    const rc_cycle_override *o = &spec->per_gear[k];
+    const double v[] = {(double)o->gear, (double)o->id, (double)o->element, o->value};
+    const unsigned char *b = (const unsigned char *)v;
+    for (size_t i = 0; i < sizeof v; i++) h = (h ^ b[i]) * 1099511628211u;
+  }
+  snprintf(jobs->fingerprint, sizeof jobs->fingerprint, "%d events %016llx", ev->n,
+           (unsigned long long)h);
   /* mc points of any index: vehicles (parts) and sample ids (z) */
   return rc_sampler_init(&jobs->sampler, RC_PLAN_MC, seed, UINT64_MAX, spread->n, diag);
 }
@@ -75,7 +91,7 @@ void rc_cycle_meta(const rc_cycle_jobs *jobs, rc_run_meta *meta) {
   meta->n_inputs = RC_CYCLE_INPUTS + sp->n;
   for (int j = 0; j < RC_CYCLE_INPUTS; j++) {
     meta->input_key[j] = rc_cycle_input_keys[j];
-    meta->input_dist[j] = "cycle";
+    meta->input_dist[j] = j == 1 ? jobs->fingerprint : "cycle";
     meta->input_unit[j] = rc_cycle_input_units[j];
   }
   for (int j = 0; j < sp->n; j++) {

@@ -46,6 +46,9 @@ typedef struct rc_cycle_jobs {
   rc_sampler sampler;   /* mc over the spread's inputs, key seed */
   int z_input;          /* index of scenario.z in the spread, -1 when not spread */
   uint64_t vehicles;
+  char fingerprint[64]; /* "events <hash>": the events and per_gear values (FNV-1a),
+                         * the dist of cycle.event, so that --resume refuses a study
+                         * whose cycle: section changed */
 } rc_cycle_jobs;
 
 /* set up the jobs of N vehicles; errors: too many spread inputs or events */

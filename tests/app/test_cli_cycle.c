@@ -210,6 +210,13 @@ static void test_kill_resume(void **state) {
   /* another fleet size is another study: refused */
   rc_cmd *x = RUN(fx, "cycle", file, "--vehicles", "61", "--out", part, "--quiet", "--resume");
   want_exit_at(x, 2, __FILE__, __LINE__);
+  /* and so is another cycle over the same model (a warmer start) */
+  char body[512];
+  snprintf(body, sizeof body, "base: %s\ncycle: {oil: {T_start: 25 degC}}\n", file);
+  const char *warm = fx_write(fx, "warm.yaml", body);
+  x = RUN(fx, "cycle", warm, "--vehicles", "60", "--out", part, "--quiet", "--resume");
+  want_exit_at(x, 2, __FILE__, __LINE__);
+  want_has_at("stderr", x->err, "cycle.event", __FILE__, __LINE__);
 }
 
 /* bad input: exit 2 with the file and key */
