@@ -17,3 +17,8 @@ add_dependencies(test_app_cli_cycle railcal)
 # every ```sh block of docs/cycle.md runs
 add_test(NAME app/docs_cycle
   COMMAND sh ${CMAKE_SOURCE_DIR}/tests/app/test_docs_cycle.sh ${CMAKE_SOURCE_DIR} $<TARGET_FILE:railcal>)
+# sanitizer builds (~14x slower): smaller fleets in test_cli_cycle
+if(RAILCAL_SANITIZE)
+  set_tests_properties(app/cli_cycle PROPERTIES
+    ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout;RC_TEST_LIGHT=1")
+endif()

@@ -139,6 +139,12 @@ static void test_reproduce(void **state) {
   for (int k = 0; k < 6; k++) assert_close(jnum(j, metrics[k]), csv_num(row, cols[k]), 0);
 }
 
+/* RC_TEST_LIGHT=1 (sanitizer builds, ~14x slower): smaller fleets */
+static const char *fleet(const char *full, const char *light) {
+  const char *e = getenv("RC_TEST_LIGHT");
+  return e && !strcmp(e, "1") ? light : full;
+}
+
 /* one event per vehicle: the per-event rate is a batch's over the same parts */
 static void test_equals_batch(void **state) {
   rc_fx *fx = *state;
@@ -157,19 +163,20 @@ static void test_equals_batch(void **state) {
   snprintf(w_oc, sizeof w_oc, "scenario.w_oc=%.*s", (int)strcspn(f4, ","), f4);
   f4 = strchr(f4, ',') + 1;
   snprintf(T, sizeof T, "scenario.T_oil=%.*s", (int)strcspn(f4, ","), f4);
-  rc_cmd *cy = RUN(fx, "cycle", file, "--vehicles", "40", "--seed", "5", "--out",
+  const char *N = fleet("40", "16");
+  rc_cmd *cy = RUN(fx, "cycle", file, "--vehicles", N, "--seed", "5", "--out",
                    fx_path(fx, "one.db"), "--quiet", "--json");
   want_exit_at(cy, 0, __FILE__, __LINE__);
   const rc_jvalue *jc = fx_json_at(fx, cy->out, __FILE__, __LINE__);
   const rc_jvalue *pe = rc_json_member(jc, "per_event");
-  rc_cmd *ba = RUN(fx, "batch", file, "--samples", "40", "--seed", "5", "--out",
+  rc_cmd *ba = RUN(fx, "batch", file, "--samples", N, "--seed", "5", "--out",
                    fx_path(fx, "b.db"), "--quiet", "--json", "--set", "scenario.current_gear=2",
                    "--set", "scenario.target_gear=3", "--set", w_cc, "--set", w_oc, "--set", T);
   want_exit_at(ba, 0, __FILE__, __LINE__);
   const rc_jvalue *jb = fx_json_at(fx, ba->out, __FILE__, __LINE__);
   assert_close(jnum(pe, "rate"), jnum(jb, "failure_rate"), 0);
   assert_close(jnum(pe, "failed"), jnum(jb, "failures"), 0);
-  assert_true(jnum(pe, "failed") > 0 && jnum(pe, "failed") < 40); /* the test can tell */
+  assert_true(jnum(pe, "failed") > 0 && jnum(pe, "failed") < atoi(N)); /* the test can tell */
 }
 
 /* the study in the database has committed its first batches */
@@ -189,19 +196,20 @@ static bool has_rows(void *arg) {
 /* killed (-9) part way, then resumed: the rows and answers of the uninterrupted study */
 static void test_kill_resume(void **state) {
   rc_fx *fx = *state;
+  const char *N = fleet("60", "20");
   const char *file = cold_cycle(fx, "k.yaml", kTrace, "uniform(-pitch/2, pitch/2)",
                                 "uniform(0.02, 0.05)");
   const char *full = fx_path(fx, "full.db"), *part = fx_path(fx, "part.db");
   fx_path(fx, "part.db-wal");
   fx_path(fx, "part.db-shm");
-  rc_cmd *a = RUN(fx, "cycle", file, "--vehicles", "60", "--batch-size", "8", "--out", full,
+  rc_cmd *a = RUN(fx, "cycle", file, "--vehicles", N, "--batch-size", "8", "--out", full,
                   "--quiet", "--json");
   want_exit_at(a, 0, __FILE__, __LINE__);
-  const char *args[] = {"cycle", file, "--vehicles", "60", "--batch-size", "8", "--threads", "1",
+  const char *args[] = {"cycle", file, "--vehicles", N, "--batch-size", "8", "--threads", "1",
                         "--out", part, "--quiet", "--json", NULL};
   rc_cmd *k = fx_run_signal(fx, args, has_rows, (void *)part, SIGKILL);
   want_exit_at(k, 128 + 9, __FILE__, __LINE__);
-  rc_cmd *r = RUN(fx, "cycle", file, "--vehicles", "60", "--batch-size", "8", "--out", part,
+  rc_cmd *r = RUN(fx, "cycle", file, "--vehicles", N, "--batch-size", "8", "--out", part,
                   "--quiet", "--json", "--resume");
   want_exit_at(r, 0, __FILE__, __LINE__);
   want_same_at(a->out, r->out, "answers", __FILE__, __LINE__);
@@ -209,12 +217,13 @@ static void test_kill_resume(void **state) {
   want_same_at(ea->out, eb->out, "resumed export", __FILE__, __LINE__);
   /* another fleet size is another study: refused */
   rc_cmd *x = RUN(fx, "cycle", file, "--vehicles", "61", "--out", part, "--quiet", "--resume");
+  (void)N;
   want_exit_at(x, 2, __FILE__, __LINE__);
   /* and so is another cycle over the same model (a warmer start) */
   char body[512];
   snprintf(body, sizeof body, "base: %s\ncycle: {oil: {T_start: 25 degC}}\n", file);
   const char *warm = fx_write(fx, "warm.yaml", body);
-  x = RUN(fx, "cycle", warm, "--vehicles", "60", "--out", part, "--quiet", "--resume");
+  x = RUN(fx, "cycle", warm, "--vehicles", N, "--out", part, "--quiet", "--resume");
   want_exit_at(x, 2, __FILE__, __LINE__);
   want_has_at("stderr", x->err, "cycle.event", __FILE__, __LINE__);
 }
