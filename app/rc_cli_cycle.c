@@ -283,7 +283,8 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
       .out_path = out_path, .resume = o->resume, .keep = RC_KEEP_ALL,
       .batch_size = (size_t)o->batch_size,
       .job = rc_cycle_job, .job_user = &jobs, .stop = &rc_cycle_stop,
-      .progress = o->quiet ? NULL : stderr, .progress_tty = isatty(STDERR_FILENO)};
+      .progress = o->quiet ? NULL : stderr, .progress_tty = isatty(STDERR_FILENO),
+      .progress_what = "events"};
   int code = 1;
   st = rc_batch_provenance(&cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, o->c.file, o->c.sets,
                            o->c.n_sets, &prov, &diag);

@@ -379,6 +379,8 @@ void rc_duration(double s, char *buf, size_t size) {
 
 typedef struct rc_progress {
   FILE *out;
+  const char *what;  /* "samples" or the config's word */
+  const char *cmd;   /* "batch" or "cycle" */
   bool tty;
   double t0, t_last;
   uint64_t total, done0;
@@ -395,9 +397,10 @@ static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t failures, 
   rc_duration((double)(pg->total - done) / rate, eta, sizeof eta);
   rc_duration(now - pg->t0, el, sizeof el);
   double bo = computed ? 100.0 * (double)failures / (double)computed : 0.0;
-  fprintf(pg->out, "%sbatch: %llu/%llu samples (%.1f%%)  %.0f samples/s  failures %llu (%.2f%%)  %s %s%s",
-          pg->tty ? "\r\033[K" : "", (unsigned long long)done, (unsigned long long)pg->total,
-          pg->total ? 100.0 * (double)done / (double)pg->total : 100.0, rate,
+  fprintf(pg->out, "%s%s: %llu/%llu %s (%.1f%%)  %.0f %s/s  failures %llu (%.2f%%)  %s %s%s",
+          pg->tty ? "\r\033[K" : "", pg->cmd, (unsigned long long)done,
+          (unsigned long long)pg->total, pg->what,
+          pg->total ? 100.0 * (double)done / (double)pg->total : 100.0, rate, pg->what,
           (unsigned long long)failures, bo, final ? "elapsed" : "ETA", final ? el : eta,
           pg->tty && !final ? "" : "\n");
   fflush(pg->out);
@@ -469,6 +472,8 @@ rc_status rc_batch_run(const rc_batch_config *cfg, rc_store **store_out, rc_batc
   writer_started = true;
 
   rc_progress pg = {.out = cfg->progress, .tty = cfg->progress_tty, .t0 = rc_clock(),
+                    .what = cfg->progress_what ? cfg->progress_what : "samples",
+                    .cmd = cfg->progress_what ? "cycle" : "batch",
                     .total = rep->end - rep->first, .done0 = rep->done_before};
   pg.t_last = pg.t0;
   uint64_t next = rep->first + rep->done_before, computed = 0;

@@ -116,6 +116,7 @@ typedef struct rc_batch_config {
   volatile sig_atomic_t *stop;  /* set asynchronously to stop after the batch in flight */
   uint64_t stop_after;          /* stop once this call computed this many (0: no limit; tests) */
   FILE *progress;               /* progress line (NULL: none) */
+  const char *progress_what;    /* "events" (a drive cycle); NULL: "batch: ... samples" */
   bool progress_tty;            /* redraw one line (terminal) or a line every few seconds */
 } rc_batch_config;
 
