@@ -12,16 +12,10 @@ static const rc_cli_opt rc_params_cli_opts[] = {
 static const rc_cli_spec rc_params_cli_specs[] = {
     RC_CLI_SPEC("params check", "FILE", rc_params_cli_opts),
     RC_CLI_SPEC("params dump", "FILE", rc_params_cli_opts),
-    {"params keys", "[tune]", NULL, 0},
+    {"params keys", "[tune|cycle]", NULL, 0},
 };
 
 static const char rc_params_usage[] =
-<<<<<<< HEAD
-    "usage: railcal params check FILE [--set key.path=value]...\n"
-    "       railcal params dump FILE [--set key.path=value]...\n"
-    "       railcal params keys [tune|cycle]\n"
-=======
->>>>>>> main
     "\n"
     "check  load and validate FILE (with its base: chain and the overrides) and its\n"
     "       spread:, sampling:, tune: and cycle: sections as batch, tune and cycle\n"
