@@ -13,7 +13,7 @@
 #include "params/rc_check.h"
 
 static const char rc_cycle_usage[] =
-    "usage: railcal cycle FILE --events [--csv | --json] [--set key.path=value]...\n"
+    "usage: railcal cycle FILE --events [--csv] [--json] [--set key.path=value]...\n"
     "       railcal cycle FILE --vehicles N [--seed S] [--threads T] [--out DB] [--resume]\n"
     "                          [--engine lanes|scalar] [--batch-size B] [--json] [--quiet]\n"
     "                          [--set key.path=value]...\n"
@@ -88,6 +88,13 @@ static int rc_cycle_number(const char *opt, const char *text, unsigned long long
 
 static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
   unsigned long long t = 0;
+  /* every option but --set once, before any value is read */
+  for (int i = 1; i < argc; i++) {
+    if (strncmp(argv[i], "--", 2) || !strncmp(argv[i], "--set", 5)) continue;
+    for (int k = 1; k < i; k++)
+      if (!strcmp(argv[k], argv[i]) && (k == 1 || strcmp(argv[k - 1], "--set")))
+        return rc_cli_usage_error("cycle", "%s is given twice", argv[i]);
+  }
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i], *next = i + 1 < argc ? argv[i + 1] : NULL;
     int taken = rc_cli_take_set("cycle", &o->c, argc, argv, &i);
