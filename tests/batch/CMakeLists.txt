@@ -2,6 +2,8 @@ rc_add_test(batch sampler rc_batch)
 rc_add_test(batch stats rc_batch)
 rc_add_test(batch batch rc_batch)
 rc_add_test(batch summary rc_batch)
+rc_add_test(batch sobol rc_batch)
+rc_add_test(batch sobol_study rc_batch)
 # MPI sweeps (when built with MPI): mpirun -n 3 against one process, byte for byte
 if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_test(NAME batch/mpi
@@ -30,4 +32,12 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
     COMMAND bash ${RC_TESTS_DIR}/batch/test_slurm.sh $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(batch/slurm PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()
+# the exports of a saltelli sweep in OpenTURNS' and SALib's layouts (python3 only)
+find_program(RC_PYTHON3 python3)
+if(RC_PYTHON3)
+  add_test(NAME batch/sobol_layout
+    COMMAND ${RC_PYTHON3} ${RC_TESTS_DIR}/batch/test_sobol_layout.py $<TARGET_FILE:railcal>
+            ${CMAKE_SOURCE_DIR}/params/scenarios/downshift_3_2_sweep.yaml
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
