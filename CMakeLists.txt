@@ -57,7 +57,8 @@ add_library(rc_params STATIC
   params/rc_params.c
   params/rc_yaml.c
   params/rc_spread.c
-  params/rc_tune_spec.c)
+  params/rc_tune_spec.c
+  params/rc_cycle.c)
 target_include_directories(rc_params PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_params PUBLIC rc_core PkgConfig::YAML PkgConfig::GSL ${MATH_LIB})
 
@@ -85,6 +86,7 @@ add_library(rc_batch STATIC
   batch/rc_batch.c
   batch/rc_mpi.c
   batch/rc_summary.c
+  batch/rc_cycle_study.c
   batch/rc_sobol.c
   batch/rc_sobol_study.c)
 target_include_directories(rc_batch PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
@@ -126,7 +128,8 @@ add_executable(railcal
   app/rc_cli_batch.c
   app/rc_cli_merge.c
   app/rc_cli_tune.c
-  app/rc_cli_report.c)
+  app/rc_cli_report.c
+  app/rc_cli_cycle.c)
 target_link_libraries(railcal PRIVATE rc_optimize rc_report rc_batch rc_results rc_core rc_params)
 target_compile_definitions(railcal PRIVATE
   RAILCAL_VERSION="${PROJECT_VERSION}"
