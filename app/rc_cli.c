@@ -7,6 +7,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 const char *rc_cli_exe = "railcal";
 
@@ -131,4 +132,9 @@ void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out) {
     }
   }
   fputc('\n', out);
+}
+
+bool rc_cli_write_in_place(const char *path) {
+  struct stat st;
+  return stat(path, &st) == 0 && !S_ISREG(st.st_mode);
 }

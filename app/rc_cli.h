@@ -69,6 +69,13 @@ int rc_cli_check(const rc_cli_spec *s, int argc, char **argv, int first);
  * 92 columns; lead is "usage: " or the indent of a further synopsis */
 void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out);
 
+/* whether an output path is written in place rather than under a temporary
+ * name renamed over it: a path that exists and is not a regular file (a device
+ * such as /dev/full or /dev/stdout, a FIFO). Renaming a finished temporary file
+ * over such a path would replace the device or pipe with a plain file (as root,
+ * even in /dev). */
+bool rc_cli_write_in_place(const char *path);
+
 /* print a usage error ("railcal CMD: what; see railcal CMD --help"), return 2 */
 int rc_cli_usage_error(const char *cmd, const char *fmt, ...);
 

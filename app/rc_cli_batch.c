@@ -567,10 +567,11 @@ int rc_cmd_export(int argc, char **argv) {
   if (!db) return rc_cli_usage_error("export", "no results database given");
   if (!csv) return rc_cli_usage_error("export", "say --csv (the only output format)");
   /* --out is written under a temporary name and renamed once complete: a
-   * failed export leaves no partial file */
+   * failed export leaves no partial file (a device or FIFO is written in place) */
   char tmp[4096] = "";
-  if (out_path) snprintf(tmp, sizeof tmp, "%s.tmp-%ld", out_path, (long)getpid());
-  FILE *out = out_path ? fopen(tmp, "w") : stdout;
+  if (out_path && !rc_cli_write_in_place(out_path))
+    snprintf(tmp, sizeof tmp, "%s.tmp-%ld", out_path, (long)getpid());
+  FILE *out = out_path ? fopen(tmp[0] ? tmp : out_path, "w") : stdout;
   if (!out) {
     fprintf(stderr, "railcal export: cannot write '%s': %s\n", out_path, strerror(errno));
     return 2;
@@ -585,13 +586,13 @@ int rc_cmd_export(int argc, char **argv) {
     errno = 0;
     bool bad = fflush(out) != 0 || ferror(out);
     bad |= fclose(out) != 0;
-    if (!bad && code == 0 && rename(tmp, out_path) != 0) bad = true;
+    if (!bad && code == 0 && tmp[0] && rename(tmp, out_path) != 0) bad = true;
     if (bad && code == 0) {
       fprintf(stderr, "railcal export: cannot write '%s': %s\n", out_path,
               errno ? strerror(errno) : "write error");
       code = 1;
     }
-    if (code != 0) unlink(tmp);
+    if (code != 0 && tmp[0]) unlink(tmp);
   }
   return code;
 }

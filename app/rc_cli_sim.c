@@ -229,9 +229,11 @@ int rc_cmd_sim(int argc, char **argv) {
 
   rc_trace trace = {0};
   if (trace_path) {
-    /* written under a temporary name, renamed once complete */
-    snprintf(trace_tmp, sizeof trace_tmp, "%s.tmp%ld", trace_path, (long)getpid());
-    tf = fopen(trace_tmp, "w");
+    /* written under a temporary name, renamed once complete (a device or FIFO
+     * in place) */
+    if (!rc_cli_write_in_place(trace_path))
+      snprintf(trace_tmp, sizeof trace_tmp, "%s.tmp%ld", trace_path, (long)getpid());
+    tf = fopen(trace_tmp[0] ? trace_tmp : trace_path, "w");
     if (!tf) {
       fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", trace_path, strerror(errno));
       code = 2;
@@ -253,10 +255,10 @@ int rc_cmd_sim(int argc, char **argv) {
     bool bad = fflush(tf) != 0 || ferror(tf);
     bad |= fclose(tf) != 0;
     tf = NULL;
-    if (bad || rename(trace_tmp, trace_path) != 0) {
+    if (bad || (trace_tmp[0] && rename(trace_tmp, trace_path) != 0)) {
       fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", trace_path,
               errno ? strerror(errno) : "write error");
-      unlink(trace_tmp);
+      if (trace_tmp[0]) unlink(trace_tmp);
       code = 1;
     }
   }
@@ -286,7 +288,7 @@ int rc_cmd_sim(int argc, char **argv) {
 cleanup:
   if (tf) {
     fclose(tf);
-    unlink(trace_tmp);
+    if (trace_tmp[0]) unlink(trace_tmp);
   }
   free(d);
   free(m);

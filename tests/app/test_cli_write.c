@@ -4,6 +4,7 @@
  * onto /dev/full: exit 1 (not 2), the message names the file and the system's
  * error, and no partial file is left as if complete. */
 #include <dirent.h>
+#include <sys/stat.h>
 #include <sys/mount.h>
 
 #include "util/rc_cli_fixture.h"
@@ -124,10 +125,53 @@ static void test_dev_full(void **state) {
   assert_int_equal(WEXITSTATUS(st), 1);
 }
 
+/* an output path that is a FIFO (as a device like /dev/full or /dev/stdout) is
+ * written in place: the temporary-name-and-rename of a regular file would put a
+ * plain file in its place (the pipe's reader gets nothing; as root, in /dev, the
+ * device would be gone) */
+static void fifo_keeps(rc_fx *fx, const char *what, const char *fifo, const char *args,
+                       const char *expect) {
+  char got[PATH_MAX + 8], cmd[4 * PATH_MAX];
+  snprintf(got, sizeof got, "%s.got", fifo);
+  unlink(fifo);
+  assert_int_equal(mkfifo(fifo, 0600), 0);
+  snprintf(cmd, sizeof cmd, "timeout 20 cat '%s' > '%s' & '%s' %s; code=$?; wait; exit $code", fifo, got,
+           RC_RAILCAL_EXE, args);
+  int st = system(cmd);
+  assert_true(WIFEXITED(st));
+  if (WEXITSTATUS(st) != 0) fail_msg("%s into a FIFO exited %d", what, WEXITSTATUS(st));
+  struct stat sb;
+  assert_int_equal(stat(fifo, &sb), 0);
+  if (!S_ISFIFO(sb.st_mode)) fail_msg("%s replaced the FIFO %s with another file", what, fifo);
+  FILE *f = fopen(got, "r");
+  assert_non_null(f);
+  char line[256] = "";
+  if (!fgets(line, sizeof line, f)) line[0] = '\0';
+  fclose(f);
+  if (!strstr(line, expect)) fail_msg("%s: the FIFO's reader got \"%s\"", what, line);
+  unlink(got);
+  unlink(fifo);
+  (void)fx;
+}
+
+static void test_fifo_in_place(void **state) {
+  wfx *w = *state;
+  rc_fx *fx = w->fx;
+  const char *db = fx_path(fx, "f.db"), *fifo = fx_path(fx, "pipe");
+  fx_path(fx, "pipe.got"), fx_path(fx, "f.db-wal"), fx_path(fx, "f.db-shm");
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", "20", "--out", db, "--quiet"), 0);
+  char args[3 * PATH_MAX];
+  snprintf(args, sizeof args, "export '%s' --csv --out '%s'", db, fifo);
+  fifo_keeps(fx, "export --out", fifo, args, "idx,");
+  snprintf(args, sizeof args, "sim '%s' --trace '%s' --quiet > /dev/null", SUPERVISOR, fifo);
+  fifo_keeps(fx, "sim --trace", fifo, args, "t,");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_full_disk, w_setup, w_teardown),
       cmocka_unit_test_setup_teardown(test_dev_full, w_setup, w_teardown),
+      cmocka_unit_test_setup_teardown(test_fifo_in_place, w_setup, w_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
