@@ -27,7 +27,8 @@
 #
 # Normalized (they differ between checkouts and runs, not between results): the program
 # path in printed commands (-> railcal), the scratch folder (-> OUT), the absolute
-# repository root (-> ROOT), wall-clock times and rates (-> T s, R samples/s).
+# repository root (-> ROOT), a tuned overlay's base: path (relative when the checkout and the
+# scratch folder are near each other; -> ROOT/params/...), wall-clock times and rates (-> T s, R samples/s).
 set -euo pipefail
 here=$(pwd -P)
 cd "$(dirname "$0")/.."
@@ -66,6 +67,7 @@ run() { "$bin_abs" "$@"; }
 normalize() {
   sed -e "s#$bin_abs#railcal#g" -e "s#$bin#railcal#g" -e "s#$root/build/railcal#railcal#g" \
       -e "s#$work#OUT#g" -e "s#$root#ROOT#g" \
+      -e 's#^base: .*/params/scenarios/#base: ROOT/params/scenarios/#' \
       -e 's#[0-9][0-9.]* samples/s#R samples/s#g' \
       -e 's#, [0-9][0-9.]* s, #, T s, #g' \
       -e 's#evaluations in [0-9][0-9.]* s#evaluations in T s#g' \
