@@ -59,3 +59,9 @@ if(NOT RAILCAL_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|M
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(docs/examples PROPERTIES TIMEOUT 1200)
 endif()
+
+# every mutant of scripts/mutants.tsv still finds its text exactly once (a change
+# that moves a mutated expression updates the list; CI's mutants would call it STALE)
+add_test(NAME scripts/mutants
+  COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/mutate.sh --check
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
