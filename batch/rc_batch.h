@@ -178,6 +178,9 @@ void rc_batch_prov_free(rc_batch_prov *prov);
  * index is an SQLite int64); sobol allows fewer (2^30) */
 #define RC_BATCH_MAX_SAMPLES (UINT64_C(1) << 62)
 
+/* samples per database transaction when --batch-size is not given */
+#define RC_BATCH_SIZE_DEFAULT 2048
+
 /* this shard's samples of a sweep of n: [floor((k-1) n / K), floor(k n / K)),
  * exact for any n */
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end);

@@ -12,4 +12,8 @@
 /* largest speed_crossing slope window, t_slope/ctrl_dt [controller samples] */
 #define RC_SLOPE_WINDOW_MAX 4096
 
+/* the standard normal quantile of 0.975: the half-width factor of every 95 %
+ * interval (Wilson, normal, stratified) in the layers above */
+#define RC_Z95 1.959963984540054
+
 #endif
