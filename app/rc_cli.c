@@ -4,12 +4,61 @@
 
 #include "params/rc_compile.h"
 
+#include <errno.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
 
 const char *rc_cli_exe = "railcal";
+
+bool rc_cli_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out) {
+  if (!s || !*s || s[0] == '-' || s[0] == '+' || s[0] == ' ') return false;
+  char *end;
+  errno = 0;
+  unsigned long long v = strtoull(s, &end, 10);
+  if (errno || *end || end == s || v < lo || v > hi) return false;
+  *out = (uint64_t)v;
+  return true;
+}
+
+bool rc_cli_parse_double(const char *s, double lo, double hi, double *out) {
+  if (!s || !*s) return false;
+  char *end;
+  errno = 0;
+  double v = strtod(s, &end);
+  if (errno || *end || end == s || !isfinite(v) || !(v >= lo && v <= hi)) return false;
+  *out = v;
+  return true;
+}
+
+/* the signal that stopped a long command (0: none); the one mutable global of
+ * app/, as a signal handler can reach nothing else */
+static volatile sig_atomic_t rc_cli_stop_signal = 0;
+
+static void rc_cli_on_stop(int sig) {
+  rc_cli_stop_signal = sig;
+  /* a second signal ends the process at once */
+  signal(sig, SIG_DFL);
+}
+
+volatile sig_atomic_t *rc_cli_stop_catch(void) {
+  struct sigaction sa = {0};
+  sa.sa_handler = rc_cli_on_stop;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+  return &rc_cli_stop_signal;
+}
+
+void rc_cli_stop_release(void) {
+  signal(SIGINT, SIG_DFL);
+  signal(SIGTERM, SIG_DFL);
+}
+
+int rc_cli_stop_code(void) { return rc_cli_stop_signal == SIGTERM ? 143 : 130; }
 
 int rc_cli_usage_error(const char *cmd, const char *fmt, ...) {
   va_list ap;

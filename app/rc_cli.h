@@ -3,7 +3,9 @@
 #ifndef RC_CLI_H
 #define RC_CLI_H
 
+#include <signal.h>
 #include <stdbool.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "core/rc_model.h"
@@ -75,6 +77,21 @@ void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out);
  * over such a path would replace the device or pipe with a plain file (as root,
  * even in /dev). */
 bool rc_cli_write_in_place(const char *path);
+
+/* a whole decimal number from lo to hi: "", a sign, trailing text and overflow are
+ * refused (false, *out untouched) */
+bool rc_cli_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
+
+/* a finite real number from lo to hi (false, *out untouched, otherwise) */
+bool rc_cli_parse_double(const char *s, double lo, double hi, double *out);
+
+/* the long commands' Ctrl-C and kill: rc_cli_stop_catch() makes SIGINT and SIGTERM
+ * set the flag it returns (a second signal ends the process at once), so the sweep
+ * or tune stops at its next commit; rc_cli_stop_release() restores the defaults.
+ * rc_cli_stop_code() is the exit code after a stop: 130 (SIGINT), 143 (SIGTERM) */
+volatile sig_atomic_t *rc_cli_stop_catch(void);
+void rc_cli_stop_release(void);
+int rc_cli_stop_code(void);
 
 /* print a usage error ("railcal CMD: what; see railcal CMD --help"), return 2 */
 int rc_cli_usage_error(const char *cmd, const char *fmt, ...);

@@ -127,11 +127,57 @@ static void test_load(void **state) {
   free(a);
 }
 
+/* the shared number parsers: bounds inclusive, signs, trailing text, overflow and
+ * non-finite values refused with *out untouched */
+static void test_parse_numbers(void **state) {
+  (void)state;
+  uint64_t u = 7;
+  assert_true(rc_cli_parse_u64("0", 0, 10, &u) && u == 0);
+  assert_true(rc_cli_parse_u64("10", 0, 10, &u) && u == 10);
+  assert_true(rc_cli_parse_u64("18446744073709551615", 0, UINT64_MAX, &u) &&
+              u == UINT64_MAX);
+  u = 7;
+  const char *bad_u[] = {"", "-1", "+1", " 1", "1x", "11", "18446744073709551616", "1.0"};
+  for (size_t k = 0; k < sizeof bad_u / sizeof *bad_u; k++) {
+    assert_false(rc_cli_parse_u64(bad_u[k], 0, 10, &u));
+    assert_int_equal(u, 7);
+  }
+  assert_false(rc_cli_parse_u64("0", 1, 10, &u));
+  assert_false(rc_cli_parse_u64(NULL, 0, 10, &u));
+  double d = 3.5;
+  assert_true(rc_cli_parse_double("2.5e-1", 0, 1, &d) && d == 0.25);
+  assert_true(rc_cli_parse_double("-1", -1, 1, &d) && d == -1.0);
+  d = 3.5;
+  const char *bad_d[] = {"", "x", "1e999", "nan", "inf", "0.5s", "1.0001"};
+  for (size_t k = 0; k < sizeof bad_d / sizeof *bad_d; k++) {
+    assert_false(rc_cli_parse_double(bad_d[k], -1, 1, &d));
+    assert_true(d == 3.5);
+  }
+}
+
+/* the stop flag: a caught SIGTERM sets it and gives exit code 143, SIGINT 130; a
+ * second signal would end the process (the handler re-arms the default) */
+static void test_stop_signal(void **state) {
+  (void)state;
+  volatile sig_atomic_t *stop = rc_cli_stop_catch();
+  assert_int_equal(*stop, 0);
+  raise(SIGTERM);
+  assert_int_equal(*stop, SIGTERM);
+  assert_int_equal(rc_cli_stop_code(), 143);
+  rc_cli_stop_catch();
+  raise(SIGINT);
+  assert_int_equal(*stop, SIGINT);
+  assert_int_equal(rc_cli_stop_code(), 130);
+  rc_cli_stop_release();
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_usage_error),
       cmocka_unit_test(test_take_set),
       cmocka_unit_test(test_load),
+      cmocka_unit_test(test_parse_numbers),
+      cmocka_unit_test(test_stop_signal),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
