@@ -1,43 +1,7 @@
-/* rc_tune_db.h - the tables of a tuning run in an SQLite file (`--db`), the
- * contract with the report layer:
- *
- *   tune_run(id INTEGER PRIMARY KEY, param_file TEXT, algorithm TEXT,
- *            seed INTEGER, samples INTEGER, objective_kind TEXT, started TEXT,
- *            finished TEXT, status TEXT)
- *       one row (id 1): the tuned file as given, the normalized algorithm
- *       ("CRS2_LM+BOBYQA"), the seed and size of the fixed sample set, mean |
- *       p95 | cvar95, start and end time (ISO 8601 UTC, finished NULL while
- *       running), status running | done | interrupted | failed
- *   tune_gains(key TEXT, unit TEXT, lower REAL, upper REAL, start REAL, tuned REAL,
- *              state TEXT, samples_in_state INTEGER, at_bound TEXT)
- *       one row per tunable in the spec's order, values in the key's documented
- *       unit (SI for every tunable); tuned NULL until the run ends; state the
- *       controller state that uses it (rc_tune_state_names), samples_in_state
- *       how many samples of the tuning set ran it with the tuned gains and
- *       at_bound lower | upper | NULL (rc_tune_at_bound), both set at the end
- *   tune_history(eval INTEGER PRIMARY KEY, stage TEXT, objective REAL,
- *                mean_t_engage REAL, p95_t_engage REAL, blockout_rate REAL,
- *                "<key>" REAL ...)
- *       one row per evaluation as it happens (eval 1-based; stage "start" or the
- *       optimizer stage's algorithm, e.g. "CRS2_LM"); objective and times in s;
- *       NULL for undefined figures (no engaged sample, infeasible gains); one
- *       column per tunable named by its key ("controller.presync.Kp")
- *   tune_validation(sample_set TEXT, gains TEXT, n INTEGER, objective REAL,
- *                   mean_t_engage REAL, p95_t_engage REAL, blockout_rate REAL,
- *                   blockout_lo REAL, blockout_hi REAL)
- *       four rows: sample_set in_sample | validation, gains before | after
- *   tune_constraints(idx INTEGER, metric TEXT, stat TEXT, unit TEXT, bound REAL,
- *                    bound_text TEXT, sample_set TEXT, gains TEXT, value REAL,
- *                    margin REAL, ok INTEGER)
- *       only with constraints: (written at the end): four rows per constraint
- *       (idx its place in the spec), value the statistic (SI, NULL when no
- *       sample defines it), margin bound - value, ok 1 when it holds
- *
- * The file is opened like every railcal database (rc_store_open_db: busy
- * timeout, WAL mode); each write is one transaction. An existing file is
- * refused when it already has any tune_ table (a second tuning run: never
- * overwritten), otherwise the tables are added (a tuning next to a sweep's
- * tables). A new file gets no application id. */
+/* rc_tune_db.h - a tuning run's record in its SQLite file (`--db`): the tuner's
+ * figures (optimize/rc_tune.h) turned into the rows of the tune_ tables, whose
+ * names, layout and SQL are results/rc_tune_store.h. Every writer accepts a NULL
+ * db (no --db given) and then does nothing. */
 #ifndef RC_TUNE_DB_H
 #define RC_TUNE_DB_H
 
@@ -45,16 +9,7 @@
 #include "optimize/rc_tune.h"
 #include "optimize/rc_tune_sync.h"
 #include "params/rc_tune_spec.h"
-
-/* the tables' names, for the writer here and the reader (report/rc_report_tune.c) */
-#define RC_TUNE_RUN_TABLE "tune_run"
-#define RC_TUNE_GAINS_TABLE "tune_gains"
-#define RC_TUNE_HISTORY_TABLE "tune_history"
-#define RC_TUNE_VALIDATION_TABLE "tune_validation"
-#define RC_TUNE_CONSTRAINTS_TABLE "tune_constraints"
-#define RC_TUNE_POINTS_TABLE "tune_points"
-#define RC_TUNE_FRONT_TABLE "tune_front"
-#define RC_TUNE_SYNC_TABLE "tune_sync"
+#include "results/rc_tune_store.h"
 
 typedef struct rc_tune_db rc_tune_db;
 

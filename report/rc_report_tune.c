@@ -1,5 +1,5 @@
 /* rc_report_tune.c - the tuning-run part of the report: the tune_* tables that
- * `railcal tune --db` writes (defined in optimize/rc_tune_db.h), the convergence
+ * `railcal tune --db` writes (defined in results/rc_tune_store.h), the convergence
  * plot, the before/after comparison and the gains' path.
  *
  * Times and the objective are in seconds (shown in ms), rates in 0..1 (shown in
@@ -11,7 +11,7 @@
 
 #include "report/rc_report_tune.h"
 
-#include "optimize/rc_tune_db.h"
+#include "results/rc_tune_store.h"
 #include "report/rc_html.h"
 
 #define RC_TUNE_MAX_GAINS 64

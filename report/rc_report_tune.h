@@ -1,5 +1,5 @@
 /* rc_report_tune.h - the tuning-run section of the report: the tune_* tables
- * that `railcal tune --db` writes (optimize/rc_tune_db.h), its plots, cards
+ * that `railcal tune --db` writes (results/rc_tune_store.h), its plots, cards
  * and part of the page. rc_report_write calls it; it knows nothing of the sweep. */
 #ifndef RC_REPORT_TUNE_H
 #define RC_REPORT_TUNE_H

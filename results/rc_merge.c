@@ -1,5 +1,6 @@
 /* rc_merge.c - study fingerprints and the merge of shard databases. */
 #include "results/rc_merge.h"
+#include "results/rc_store_impl.h"
 
 #include <errno.h>
 #include <inttypes.h>

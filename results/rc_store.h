@@ -58,16 +58,6 @@ int rc_keep_lookup(const char *name);
  * NEUTRAL (the success of a neutral command) */
 bool rc_keep_stored(rc_outcome o);
 
-/* the one opener of railcal's database files: the sweep tables here and the tune
- * tables of optimize/rc_tune_db.h. Opens path with a busy timeout, and for
- * writing in WAL mode with synchronous=NORMAL. fresh: a file just made (empty);
- * otherwise it must exist and be a railcal results database or, with foreign_ok,
- * any SQLite file without an application id. Errors name the file (RC_ERR_IO;
- * "not an SQLite file", a directory, a missing file, a foreign layout). */
-typedef struct sqlite3 sqlite3;
-rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool foreign_ok,
-                           sqlite3 **out, rc_diag *diag);
-
 /* what a run is: everything resume compares, plus provenance */
 typedef struct rc_run_meta {
   const char *version;        /* railcal version */
@@ -112,11 +102,6 @@ typedef struct rc_summary_row {
 rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **out,
                           rc_diag *diag);
 
-/* the system's error text of SQLite's last failed write on db (an sqlite3 *):
- * its errno, or for a full disk SQLite does not attribute (tmpfs) ENOSPC's when
- * the file system of path has no room left; "" when neither */
-const char *rc_store_write_cause(void *db, const char *path);
-
 /* a database to resume is there: else RC_ERR_IO "cannot resume PATH: there is
  * no such file, so nothing was started; the same command without --resume
  * starts it" */
@@ -159,16 +144,6 @@ rc_keep_mode rc_store_keep(const rc_store *s);
 /* the tally of the committed samples of a --keep failures store (read once, then
  * kept; owned by the store); RC_ERR_VALUE for a --keep all store */
 rc_status rc_store_tally(rc_store *s, const rc_tally **t, rc_diag *diag);
-
-/* the tally tables of an open database (rc_merge): read them into a new tally
- * (*out, free with rc_tally_free), or write now's rows that differ from before
- * (NULL: all nonzero rows) inside the caller's transaction (an SQLite code) */
-rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_diag *diag);
-int rc_store_write_tally(sqlite3 *db, const char *const *keys, const rc_tally *now,
-                         const rc_tally *before);
-
-/* the keep mode of an open database's run (all when it does not say) */
-rc_keep_mode rc_store_db_keep(sqlite3 *db);
 
 /* close (checkpointing the WAL); NULL is allowed */
 void rc_store_close(rc_store *s);

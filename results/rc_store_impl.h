@@ -1,0 +1,114 @@
+/* rc_store_impl.h - private to results/: the store object and the SQLite helpers
+ * that the store's files (rc_store_*.c), the merge and the tune tables share. No
+ * file outside results/ includes it: the public face is results/rc_store.h. */
+#ifndef RC_STORE_IMPL_H
+#define RC_STORE_IMPL_H
+
+#include <sqlite3.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "results/rc_store.h"
+
+#if defined(__GNUC__)
+#define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
+#else
+#define RC_PRINTF_(f, a)
+#endif
+
+/* "rcal" in the SQLite header: the file is a railcal results database */
+#define RC_STORE_APP_ID 0x7263616c
+/* layout of the tables (user_version); change it whenever a table changes */
+#define RC_STORE_SCHEMA 1
+/* the current time as ISO 8601 UTC, in SQL */
+#define RC_STORE_NOW "strftime('%Y-%m-%dT%H:%M:%SZ', 'now')"
+
+/* the metric columns of the samples table, in output order, from the one list */
+#define RC_METRIC_ONE_(field, unit, text) +1
+#define RC_N_METRICS (0 RC_RESULT_METRICS(RC_METRIC_ONE_))
+extern const char *const rc_store_metric_names[RC_N_METRICS];
+
+struct rc_store {
+  sqlite3 *db;
+  char *path;
+  sqlite3_stmt *insert;  /* one sample row, prepared once */
+  sqlite3_stmt *last;    /* the highest committed index, prepared once */
+  uint64_t first, end;   /* the run's samples [first, end) */
+  uint64_t n_done;       /* committed samples: [first, first + n_done) */
+  int n_inputs;
+  char *input_key[RC_SPREAD_MAX];
+  bool reader;           /* opened by rc_store_open_read: query_only, no checkpoint */
+  int lock_fd;           /* holds the writer's lock (rc_lock_take), -1 for none */
+  rc_keep_mode keep;
+  rc_tally *tally;       /* --keep failures: the committed tally */
+  rc_tally *next;        /* and the one being written */
+};
+
+/* ---- opening (rc_store_open.c) ---- */
+
+/* the one opener of railcal's database files: the sweep tables and the tune
+ * tables (results/rc_tune_store.h). Opens path with a busy timeout, and for
+ * writing in WAL mode with synchronous=NORMAL. fresh: a file just made (empty);
+ * otherwise it must exist and be a railcal results database or, with foreign_ok,
+ * any SQLite file without an application id. Errors name the file (RC_ERR_IO;
+ * "not an SQLite file", a directory, a missing file, a foreign layout). */
+rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool foreign_ok,
+                           sqlite3 **out, rc_diag *diag);
+
+/* a store object holding path and the run's range and keys, no connection yet */
+rc_status rc_store_new(const char *path, const rc_run_meta *m, rc_store **out, rc_diag *diag);
+
+/* take the writer's lock on path (*fd_out holds it until closed) */
+rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag);
+
+/* remove a database file with its WAL, shared memory and journal */
+void rc_unlink_db(const char *path);
+
+/* the keep mode of an open database's run (all when it does not say) */
+rc_keep_mode rc_store_db_keep(sqlite3 *db);
+
+/* the system's error text of SQLite's last failed write on db: its errno, or for
+ * a full disk SQLite does not attribute (tmpfs) ENOSPC's when the file system of
+ * path has no room left; "" when neither */
+const char *rc_store_write_cause(sqlite3 *db, const char *path);
+
+/* an SQLite failure while `doing` something to path as a message: a full disk or
+ * an I/O error is RC_ERR_WRITE (exit 1) with the system's error text */
+rc_status rc_sql_fail(rc_diag *diag, sqlite3 *db, int rc, const char *doing, const char *path);
+
+/* *st = the RC_ERR_WRITE of a full disk or an I/O error (rc) while `doing`
+ * something to path, true; false for any other failure */
+bool rc_sql_write_fail(rc_diag *diag, sqlite3 *db, int rc, const char *doing, const char *path,
+                       rc_status *st);
+
+/* roll back the open transaction, if any */
+void rc_rollback(sqlite3 *db);
+/* NaN is stored as NULL */
+int rc_bind_real(sqlite3_stmt *q, int col, double v);
+/* NULL is read as NaN */
+double rc_column_real(sqlite3_stmt *q, int col);
+/* the first column of the first row of sql; *is_null when it is NULL */
+int rc_query_int(sqlite3 *db, const char *sql, sqlite3_int64 *v, bool *is_null);
+/* text or "" for NULL, for comparisons */
+const char *rc_or_empty(const char *t);
+/* the database has a table (not a view) of this name */
+bool rc_db_has_table(sqlite3 *db, const char *table);
+
+/* ---- create (rc_store_create.c) ---- */
+
+/* what create and resume need of a run's metadata */
+rc_status rc_meta_check(const rc_run_meta *m, rc_diag *diag);
+/* the statements an appending store reuses */
+rc_status rc_prepare(rc_store *s, rc_diag *diag);
+
+/* ---- the tally tables (rc_store_append.c) ---- */
+
+/* read the tally tables of an open database into a new tally (*out, free with
+ * rc_tally_free) */
+rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_diag *diag);
+/* write now's rows that differ from before (NULL: all nonzero rows) inside the
+ * caller's transaction (an SQLite code) */
+int rc_store_write_tally(sqlite3 *db, const char *const *keys, const rc_tally *now,
+                         const rc_tally *before);
+
+#endif

@@ -1,0 +1,422 @@
+/* rc_store_open.c - opening railcal's database files: the one opener (busy
+ * timeout, WAL, the layout check), the writer's lock, the store object, SQLite
+ * failures as messages, and the small SQLite helpers the store's files share. */
+#include "results/rc_store.h"
+#include "results/rc_store_impl.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+#include <sqlite3.h>
+
+/* how long a statement waits for another connection's lock [ms] */
+#define RC_STORE_BUSY_MS 10000
+
+/* the metric columns, in output order, from the one list */
+#define RC_METRIC_NAME_(field, unit, text) #field,
+const char *const rc_store_metric_names[RC_N_METRICS] = {RC_RESULT_METRICS(RC_METRIC_NAME_)};
+#undef RC_METRIC_NAME_
+
+const char *rc_keep_name(rc_keep_mode k) { return k == RC_KEEP_FAILURES ? "failures" : "all"; }
+
+int rc_keep_lookup(const char *name) {
+  if (name && strcmp(name, "all") == 0) return RC_KEEP_ALL;
+  if (name && strcmp(name, "failures") == 0) return RC_KEEP_FAILURES;
+  return -1;
+}
+
+bool rc_keep_stored(rc_outcome o) { return o != RC_OUTCOME_ENGAGED && o != RC_OUTCOME_NEUTRAL; }
+
+/* an SQLite failure while `doing` something to path; a full disk says so */
+const char *rc_store_write_cause(sqlite3 *db, const char *path) {
+  int os = db ? sqlite3_system_errno(db) : 0;
+  if (os) return strerror(os);
+  char dir[4096];
+  const char *slash = strrchr(path, '/');
+  snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - path) + 1 : 1, slash ? path : ".");
+  struct statvfs fs;
+  if (statvfs(dir, &fs) == 0 && (unsigned long long)fs.f_bavail * fs.f_frsize < 65536)
+    return strerror(ENOSPC);
+  return "";
+}
+
+bool rc_sql_write_fail(rc_diag *diag, sqlite3 *db, int rc, const char *doing, const char *path,
+                       rc_status *st) {
+  int code = rc & 0xff;
+  if (code != SQLITE_FULL && code != SQLITE_IOERR) return false;
+  const char *msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  const char *os = rc_store_write_cause(db, path);
+  *st = rc_diag_fail(diag, RC_ERR_WRITE, "%s while %s %s: %s%s%s%s",
+                     code == SQLITE_FULL ? "disk full" : "write error", doing, path, msg,
+                     os[0] ? " (" : "", os, os[0] ? ")" : "");
+  return true;
+}
+
+rc_status rc_sql_fail(rc_diag *diag, sqlite3 *db, int rc, const char *doing, const char *path) {
+  const char *msg = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+  rc_status st;
+  /* a write that failed: exit 1, with the system's error */
+  if (rc_sql_write_fail(diag, db, rc, doing, path, &st)) return st;
+  switch (rc & 0xff) {
+    case SQLITE_NOMEM:
+      return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory while %s %s", doing, path);
+    case SQLITE_NOTADB:
+      return rc_diag_fail(diag, RC_ERR_IO, "%s is not a railcal results database (not an SQLite file)",
+                     path);
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return rc_diag_fail(diag, RC_ERR_IO, "%s is locked by another process while %s it: %s", path,
+                     doing, msg);
+    default:
+      return rc_diag_fail(diag, RC_ERR_IO, "error while %s %s: %s", doing, path, msg);
+  }
+}
+
+/* roll back the open transaction, if any */
+void rc_rollback(sqlite3 *db) {
+  if (db && !sqlite3_get_autocommit(db)) sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+}
+
+/* NaN is stored as NULL */
+int rc_bind_real(sqlite3_stmt *q, int col, double v) {
+  return isnan(v) ? sqlite3_bind_null(q, col) : sqlite3_bind_double(q, col, v);
+}
+
+/* NULL is read as NaN */
+double rc_column_real(sqlite3_stmt *q, int col) {
+  return sqlite3_column_type(q, col) == SQLITE_NULL ? NAN : sqlite3_column_double(q, col);
+}
+
+/* the first column of the first row of sql; *is_null when it is NULL */
+int rc_query_int(sqlite3 *db, const char *sql, sqlite3_int64 *v, bool *is_null) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(db, sql, -1, &q, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  rc = sqlite3_step(q);
+  if (rc != SQLITE_ROW) goto cleanup;
+  *v = sqlite3_column_int64(q, 0);
+  if (is_null) *is_null = sqlite3_column_type(q, 0) == SQLITE_NULL;
+  rc = SQLITE_OK;
+cleanup:
+  sqlite3_finalize(q);
+  return rc;
+}
+
+/* text or "" for NULL, for comparisons */
+const char *rc_or_empty(const char *t) {
+  return t ? t : "";
+}
+
+/* a store object holding path and the run's range and keys, no connection yet */
+rc_status rc_store_new(const char *path, const rc_run_meta *m, rc_store **out,
+                              rc_diag *diag) {
+  rc_status st = RC_OK;
+  rc_store *s = calloc(1, sizeof *s);
+  if (s) s->lock_fd = -1;
+  if (!s || !(s->path = strdup(path))) goto nomem;
+  s->first = m->first;
+  s->end = m->end;
+  s->keep = m->keep;
+  if (m->keep == RC_KEEP_FAILURES &&
+      (!(s->tally = rc_tally_new(m->n_inputs, m->bin_lo, m->bin_hi)) ||
+       !(s->next = rc_tally_new(m->n_inputs, m->bin_lo, m->bin_hi))))
+    goto nomem;
+  for (int j = 0; j < m->n_inputs; j++) {
+    if (!(s->input_key[j] = strdup(m->input_key[j]))) goto nomem;
+    s->n_inputs = j + 1;
+  }
+  goto cleanup;
+nomem:
+  st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory opening %s", path);
+  rc_store_close(s);
+  s = NULL;
+cleanup:
+  *out = s;
+  return st;
+}
+
+/* ---- the writer's lock ----
+ *
+ * One process writes a database at a time: the writer holds a POSIX write lock
+ * on one byte far beyond the bytes SQLite locks (so it never meets SQLite's own
+ * locking), for as long as its store is open. The kernel drops it when the
+ * process dies, so a killed sweep never blocks its --resume, and F_GETLK names
+ * the holder's pid. POSIX locks belong to the process: the descriptor stays open
+ * until after the SQLite connection is closed (closing any descriptor of the file
+ * would drop it). */
+#define RC_STORE_LOCK_BYTE ((off_t)1 << 40)
+
+rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
+  *fd_out = -1;
+  int fd = open(path, O_RDWR | O_CLOEXEC);
+  if (fd < 0)
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot open results database %s: %s", path,
+                   strerror(errno));
+  struct flock fl = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
+                     .l_len = 1};
+  if (fcntl(fd, F_SETLK, &fl) == 0) {
+    *fd_out = fd;
+    return RC_OK;
+  }
+  int err = errno;
+  struct flock q = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
+                    .l_len = 1};
+  long pid = fcntl(fd, F_GETLK, &q) == 0 && q.l_type != F_UNLCK ? (long)q.l_pid : 0;
+  close(fd);
+  if (err == EACCES || err == EAGAIN) {
+    if (pid > 0)
+      return rc_diag_fail(diag, RC_ERR_IO,
+                     "%s is being written by another railcal process (pid %ld): wait for it "
+                     "to finish or stop it, then --resume",
+                     path, pid);
+    return rc_diag_fail(diag, RC_ERR_IO, "%s is being written by another railcal process", path);
+  }
+  return rc_diag_fail(diag, RC_ERR_IO, "cannot lock results database %s: %s", path, strerror(err));
+}
+
+/* an SQLite file is railcal's, of this layout; with foreign_ok also an SQLite
+ * file without any application id (a database another tool wrote) */
+static rc_status rc_check_railcal(sqlite3 *db, const char *path, bool foreign_ok,
+                                  rc_diag *diag) {
+  sqlite3_int64 app_id = 0, schema = 0;
+  int rc = rc_query_int(db, "PRAGMA application_id", &app_id, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  rc = rc_query_int(db, "PRAGMA user_version", &schema, NULL);
+cleanup:
+  if (rc != SQLITE_OK) return rc_sql_fail(diag, db, rc, "reading", path);
+  if (foreign_ok && app_id == 0) return RC_OK;
+  if (app_id != RC_STORE_APP_ID)
+    return rc_diag_fail(diag, RC_ERR_IO,
+                   "%s is not a railcal results database (an SQLite file without railcal's "
+                   "application id)",
+                   path);
+  if (schema != RC_STORE_SCHEMA)
+    return rc_diag_fail(diag, RC_ERR_IO,
+                   "%s has results layout %lld, this railcal reads layout %d: use the railcal "
+                   "version that wrote it",
+                   path, (long long)schema, RC_STORE_SCHEMA);
+  return RC_OK;
+}
+
+/* open path with railcal's settings: a busy timeout, and for writing WAL mode and
+ * synchronous=NORMAL. A file that existed before must be a railcal database. */
+rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool foreign_ok,
+                           sqlite3 **out, rc_diag *diag) {
+  rc_status st = RC_OK;
+  sqlite3 *db = NULL;
+  sqlite3_stmt *q = NULL;
+  struct stat sb;
+  int rc = SQLITE_OK;
+
+  /* a clear word for a missing file or a directory */
+  if (!fresh && stat(path, &sb) != 0) {
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot open results database %s: %s", path, strerror(errno));
+    goto cleanup;
+  }
+  if (!fresh && S_ISDIR(sb.st_mode)) {
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot open results database %s: it is a directory", path);
+    goto cleanup;
+  }
+  if (!fresh && !S_ISREG(sb.st_mode)) {
+    st = rc_diag_fail(diag, RC_ERR_IO,
+                 "cannot open results database %s: it is not a regular file (a device or a "
+                 "pipe)",
+                 path);
+    goto cleanup;
+  }
+  /* a reader opens read-write when it may (query_only), so that it cleans up
+   * the WAL files when it closes last; a read-only file is opened read-only */
+  bool rw = writable || access(path, W_OK) == 0;
+  rc = sqlite3_open_v2(path, &db, rw ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  rc = sqlite3_busy_timeout(db, RC_STORE_BUSY_MS);
+  if (rc != SQLITE_OK) goto cleanup;
+  if (!writable) {
+    rc = sqlite3_exec(db, "PRAGMA query_only = 1", NULL, NULL, NULL);
+    if (rc != SQLITE_OK) goto cleanup;
+  }
+  if (!fresh) {
+    st = rc_check_railcal(db, path, foreign_ok, diag);
+    if (st != RC_OK) goto cleanup;
+  }
+  if (writable) {
+    /* WAL: a crash loses at most the open transaction */
+    rc = sqlite3_prepare_v2(db, "PRAGMA journal_mode=WAL", -1, &q, NULL);
+    if (rc != SQLITE_OK) goto cleanup;
+    rc = sqlite3_step(q);
+    if (rc != SQLITE_ROW) goto cleanup;
+    const char *mode = (const char *)sqlite3_column_text(q, 0);
+    if (!mode || sqlite3_stricmp(mode, "wal") != 0) {
+      st = rc_diag_fail(diag, RC_ERR_IO, "cannot put %s into WAL mode (journal mode is %s)", path,
+                   mode ? mode : "unknown");
+      goto cleanup;
+    }
+    sqlite3_finalize(q);
+    q = NULL;
+    rc = sqlite3_exec(db, "PRAGMA synchronous=NORMAL", NULL, NULL, NULL);
+    if (rc != SQLITE_OK) goto cleanup;
+  }
+  rc = SQLITE_OK;
+cleanup:
+  if (rc != SQLITE_OK && st == RC_OK) st = rc_sql_fail(diag, db, rc, "opening", path);
+  sqlite3_finalize(q);
+  if (st != RC_OK) {
+    sqlite3_close(db);
+    db = NULL;
+  }
+  *out = db;
+  return st;
+}
+
+/* remove a database file that create made, with its WAL and shared memory */
+void rc_unlink_db(const char *path) {
+  static const char *const suffix[] = {"", "-wal", "-shm", "-journal"};
+  size_t n = strlen(path) + 16;
+  char *name = malloc(n);
+  if (!name) {
+    unlink(path);
+    return;
+  }
+  for (size_t i = 0; i < sizeof suffix / sizeof suffix[0]; i++) {
+    snprintf(name, n, "%s%s", path, suffix[i]);
+    unlink(name);
+  }
+  free(name);
+}
+
+rc_keep_mode rc_store_db_keep(sqlite3 *db) {
+  sqlite3_stmt *q = NULL;
+  rc_keep_mode k = RC_KEEP_ALL;
+  if (sqlite3_prepare_v2(db, "SELECT keep FROM run WHERE id = 1", -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW && rc_keep_lookup((const char *)sqlite3_column_text(q, 0)) ==
+                                           RC_KEEP_FAILURES)
+    k = RC_KEEP_FAILURES;
+  sqlite3_finalize(q);
+  return k;
+}
+
+rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, rc_diag *diag) {
+  rc_status st = RC_OK;
+  sqlite3_stmt *q = NULL;
+  rc_store *s = NULL;
+  int rc = SQLITE_OK;
+
+  *out = NULL;
+  s = calloc(1, sizeof *s);
+  if (s) s->lock_fd = -1;
+  if (!s || !(s->path = strdup(path))) {
+    free(s);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory opening %s", path);
+  }
+  s->reader = true;
+  st = rc_store_open_db(path, false, false, foreign_ok, &s->db, diag);
+  if (st != RC_OK) goto cleanup;
+
+  /* the inputs name the samples table's input columns */
+  if (rc_store_has_table(s, "inputs")) {
+    rc = sqlite3_prepare_v2(s->db, "SELECT key FROM inputs ORDER BY j", -1, &q, NULL);
+    if (rc != SQLITE_OK) goto cleanup;
+    while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+      if (s->n_inputs >= RC_SPREAD_MAX) {
+        st = rc_diag_fail(diag, RC_ERR_VALUE, "%s has more than %d sampled inputs", path,
+                     RC_SPREAD_MAX);
+        rc = SQLITE_OK;
+        goto cleanup;
+      }
+      const char *key = (const char *)sqlite3_column_text(q, 0);
+      if (!(s->input_key[s->n_inputs] = strdup(rc_or_empty(key)))) {
+        rc = SQLITE_NOMEM;
+        goto cleanup;
+      }
+      s->n_inputs++;
+    }
+    if (rc != SQLITE_DONE) goto cleanup;
+    rc = SQLITE_OK;
+  }
+  if (rc_store_has_table(s, "run")) s->keep = rc_store_db_keep(s->db);
+  if (rc_store_has_table(s, "samples")) {
+    sqlite3_int64 count = 0;
+    rc = rc_query_int(s->db,
+                      s->keep == RC_KEEP_FAILURES
+                          ? "SELECT coalesce(sum(\"end\" - \"first\"), 0) FROM done"
+                          : "SELECT count(*) FROM samples",
+                      &count, NULL);
+    if (rc != SQLITE_OK) goto cleanup;
+    s->n_done = (uint64_t)count;
+  }
+cleanup:
+  if (rc != SQLITE_OK && st == RC_OK) st = rc_sql_fail(diag, s->db, rc, "reading", path);
+  sqlite3_finalize(q);
+  if (st != RC_OK) {
+    rc_store_close(s);
+    s = NULL;
+  }
+  *out = s;
+  return st;
+}
+
+rc_status rc_store_open_write(const char *path, rc_store **out, rc_diag *diag) {
+  rc_status st = rc_store_open_read(path, false, out, diag);
+  if (st != RC_OK) return st;
+  if (access(path, W_OK) != 0 ||
+      sqlite3_exec((*out)->db, "PRAGMA query_only = 0", NULL, NULL, NULL) != SQLITE_OK) {
+    rc_store_close(*out);
+    *out = NULL;
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot write to results database %s", path);
+  }
+  (*out)->reader = false;
+  return RC_OK;
+}
+
+bool rc_db_has_table(sqlite3 *db, const char *table) {
+  sqlite3_stmt *q = NULL;
+  bool found = false;
+  if (!db || !table) return false;
+  if (sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1", -1,
+                         &q, NULL) == SQLITE_OK &&
+      sqlite3_bind_text(q, 1, table, -1, SQLITE_STATIC) == SQLITE_OK)
+    found = sqlite3_step(q) == SQLITE_ROW;
+  sqlite3_finalize(q);
+  return found;
+}
+
+bool rc_store_has_table(rc_store *s, const char *table) {
+  return s && rc_db_has_table(s->db, table);
+}
+
+rc_keep_mode rc_store_keep(const rc_store *s) { return s ? s->keep : RC_KEEP_ALL; }
+
+rc_status rc_store_set_max_pages(rc_store *s, int max_pages) {
+  char sql[64];
+  if (!s || !s->db || max_pages < 1) return RC_ERR_INTERNAL;
+  snprintf(sql, sizeof sql, "PRAGMA max_page_count = %d", max_pages);
+  return sqlite3_exec(s->db, sql, NULL, NULL, NULL) == SQLITE_OK ? RC_OK : RC_ERR_IO;
+}
+
+void rc_store_close(rc_store *s) {
+  if (!s) return;
+  sqlite3_finalize(s->insert);
+  sqlite3_finalize(s->last);
+  if (s->db && s->reader) {
+    /* a reader leaves the WAL to the writer (it may still be running) */
+    sqlite3_close(s->db);
+  } else if (s->db) {
+    /* fold the WAL into the database file, then close */
+    rc_rollback(s->db);
+    sqlite3_wal_checkpoint_v2(s->db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+    sqlite3_close(s->db);
+  }
+  /* the lock goes last: closing its descriptor drops every lock of this process
+   * on the file, SQLite's too */
+  if (s->lock_fd >= 0) close(s->lock_fd);
+  for (int j = 0; j < s->n_inputs; j++) free(s->input_key[j]);
+  rc_tally_free(s->tally);
+  rc_tally_free(s->next);
+  free(s->path);
+  free(s);
+}

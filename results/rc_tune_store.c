@@ -1,0 +1,507 @@
+/* rc_tune_store.c - the tune_ tables of a tuning run (rc_tune_store.h): their
+ * CREATEs, inserts and updates, each write one transaction. */
+#include "results/rc_tune_store.h"
+#include "results/rc_store_impl.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <sqlite3.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "params/rc_params.h"
+
+struct rc_tune_store {
+  sqlite3 *db;
+  char path[1024];
+  int n;                     /* tunables */
+  const char *key[RC_TUNE_MAX];
+  sqlite3_stmt *ins_history; /* one history row, prepared once */
+  int n_con;                 /* constraints */
+  rc_tune_constraint con[RC_TUNE_CON_MAX];
+};
+
+static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TABLE,
+                                             RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
+                                             RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE,
+                                             RC_TUNE_FRONT_TABLE, RC_TUNE_SYNC_TABLE, NULL};
+
+/* the four validation rows: sample set and gains */
+static const char *const rc_tune_sets[4][2] = {
+    {"in_sample", "before"}, {"in_sample", "after"}, {"validation", "before"},
+    {"validation", "after"}};
+
+/* diag = "what path: sqlite's message"; RC_ERR_WRITE (exit 1) for a full disk or
+ * an I/O error, with the system's error text; else RC_ERR_IO */
+static rc_status rc_tune_sql_fail(rc_diag *d, sqlite3 *db, int rc, const char *what,
+                                  const char *path) {
+  rc_status st;
+  if (rc_sql_write_fail(d, db, rc, what, path, &st)) return st;
+  if ((rc & 0xff) == SQLITE_NOTADB)
+    return rc_diag_fail(d, RC_ERR_IO,
+                        "%s is not an SQLite database; expected a new --db file or a results "
+                        "database",
+                        path);
+  return rc_diag_fail(d, RC_ERR_IO, "%s %s: %s", what, path,
+                      db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
+}
+
+/* a finite number, else NULL */
+static void rc_bind_finite(sqlite3_stmt *q, int i, double v) {
+  if (isfinite(v))
+    sqlite3_bind_double(q, i, v);
+  else
+    sqlite3_bind_null(q, i);
+}
+
+/* ---- create ---- */
+
+/* the first tune_ table the database has, or NULL (an SQLite code) */
+static int rc_existing_table(sqlite3 *db, const char **name) {
+  sqlite3_stmt *q = NULL;
+  *name = NULL;
+  int rc = sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE type IN ('table', 'view') "
+                              "AND name = ?1", -1, &q, NULL);
+  for (int i = 0; rc == SQLITE_OK && rc_tune_tables[i] && !*name; i++) {
+    sqlite3_reset(q);
+    sqlite3_bind_text(q, 1, rc_tune_tables[i], -1, SQLITE_STATIC);
+    int s = sqlite3_step(q);
+    if (s == SQLITE_ROW)
+      *name = rc_tune_tables[i];
+    else if (s != SQLITE_DONE)
+      rc = s;
+  }
+  sqlite3_finalize(q);
+  return rc;
+}
+
+/* a store for path with the spec's tunables and constraints, no connection yet */
+static rc_status rc_tune_store_new(const char *path, const rc_tune_spec *spec,
+                                   const struct stat *sb, bool fresh, rc_tune_store **out,
+                                   rc_diag *diag) {
+  *out = NULL;
+  if (strlen(path) >= sizeof((rc_tune_store *)0)->path) {
+    snprintf(diag->msg, sizeof diag->msg, "%.600s...: path too long", path);
+    return RC_ERR_IO;
+  }
+  if (!fresh && S_ISDIR(sb->st_mode)) {
+    snprintf(diag->msg, sizeof diag->msg, "cannot use %.600s as --db: it is a directory", path);
+    return RC_ERR_IO;
+  }
+  rc_tune_store *t = calloc(1, sizeof *t);
+  if (!t) {
+    snprintf(diag->msg, sizeof diag->msg, "out of memory");
+    return RC_ERR_NOMEM;
+  }
+  snprintf(t->path, sizeof t->path, "%s", path);
+  t->n = spec->n;
+  for (int i = 0; i < spec->n; i++) t->key[i] = rc_param_infos[spec->t[i].id].path;
+  t->n_con = spec->n_con;
+  memcpy(t->con, spec->con, sizeof t->con);
+  *out = t;
+  return RC_OK;
+}
+
+/* the CREATEs of the tables every tuning has, in a transaction left open
+ * (sqlite3_malloc'ed; NULL when out of memory) */
+static char *rc_tune_schema_sql(sqlite3 *db, const rc_tune_spec *spec) {
+  sqlite3_str *b = sqlite3_str_new(db);
+  sqlite3_str_appendall(b,
+                        "BEGIN IMMEDIATE;\n"
+                        "CREATE TABLE tune_run(id INTEGER PRIMARY KEY, param_file TEXT, "
+                        "algorithm TEXT, seed INTEGER, samples INTEGER, objective_kind TEXT, "
+                        "started TEXT, finished TEXT, status TEXT);\n"
+                        "CREATE TABLE tune_gains(key TEXT, unit TEXT, lower REAL, upper REAL, "
+                        "start REAL, tuned REAL, state TEXT, samples_in_state INTEGER, "
+                        "at_bound TEXT);\n"
+                        "CREATE TABLE tune_validation(sample_set TEXT, gains TEXT, n INTEGER, "
+                        "objective REAL, mean_t_engage REAL, p95_t_engage REAL, blockout_rate "
+                        "REAL, blockout_lo REAL, blockout_hi REAL);\n"
+                        "CREATE TABLE tune_history(eval INTEGER PRIMARY KEY, stage TEXT, "
+                        "objective REAL, mean_t_engage REAL, p95_t_engage REAL, blockout_rate "
+                        "REAL, violation REAL");
+  for (int i = 0; i < spec->n; i++)
+    sqlite3_str_appendf(b, ", \"%w\" REAL", rc_param_infos[spec->t[i].id].path);
+  sqlite3_str_appendall(b, ");\n");
+  return sqlite3_str_finish(b);
+}
+
+/* the run row and the gains rows (an SQLite code) */
+static int rc_tune_insert_run(rc_tune_store *t, const char *param_file, const char *algorithm,
+                              const rc_tune_spec *spec, const char *const *state) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(t->db,
+                              "INSERT INTO tune_run(id, param_file, algorithm, seed, samples, "
+                              "objective_kind, started, finished, status) VALUES (1, ?1, ?2, ?3, "
+                              "?4, ?5, " RC_STORE_NOW ", NULL, 'running')",
+                              -1, &q, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  sqlite3_bind_text(q, 1, param_file, -1, SQLITE_STATIC);
+  sqlite3_bind_text(q, 2, algorithm, -1, SQLITE_STATIC);
+  sqlite3_bind_int64(q, 3, spec->seed);
+  sqlite3_bind_int64(q, 4, spec->samples);
+  sqlite3_bind_text(q, 5, rc_tune_stat_names[spec->objective], -1, SQLITE_STATIC);
+  rc = sqlite3_step(q);
+  if (rc != SQLITE_DONE) goto cleanup;
+  sqlite3_finalize(q);
+  q = NULL;
+  rc = sqlite3_prepare_v2(t->db,
+                          "INSERT INTO tune_gains(key, unit, lower, upper, start, tuned, state) "
+                          "VALUES (?1, ?2, ?3, ?4, ?5, NULL, ?6)",
+                          -1, &q, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    sqlite3_reset(q);
+    sqlite3_bind_text(q, 1, info->path, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 2, info->unit, -1, SQLITE_STATIC);
+    rc_bind_finite(q, 3, spec->t[i].lower);
+    rc_bind_finite(q, 4, spec->t[i].upper);
+    rc_bind_finite(q, 5, spec->t[i].start);
+    sqlite3_bind_text(q, 6, state[i], -1, SQLITE_STATIC);
+    rc = sqlite3_step(q);
+    if (rc != SQLITE_DONE) goto cleanup;
+  }
+  rc = SQLITE_OK;
+cleanup:
+  sqlite3_finalize(q);
+  return rc;
+}
+
+/* the history insert, reused per evaluation (an SQLite code) */
+static int rc_tune_prepare_history(rc_tune_store *t) {
+  sqlite3_str *b = sqlite3_str_new(t->db);
+  sqlite3_str_appendall(b, "INSERT INTO tune_history VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7");
+  for (int i = 0; i < t->n; i++) sqlite3_str_appendf(b, ", ?%d", 8 + i);
+  sqlite3_str_appendall(b, ")");
+  char *sql = sqlite3_str_finish(b);
+  if (!sql) return SQLITE_NOMEM;
+  int rc = sqlite3_prepare_v2(t->db, sql, -1, &t->ins_history, NULL);
+  sqlite3_free(sql);
+  return rc;
+}
+
+rc_status rc_tune_store_create(const char *path, const char *param_file, const char *algorithm,
+                               const rc_tune_spec *spec, const char *const *state,
+                               rc_tune_store **out, rc_diag *diag) {
+  struct stat sb;
+  bool fresh = stat(path, &sb) != 0;
+  const char *table = NULL;
+  rc_tune_store *t = NULL;
+  rc_status st = rc_tune_store_new(path, spec, &sb, fresh, &t, diag);
+  *out = NULL;
+  if (st != RC_OK) return st;
+  /* a new file is claimed atomically, then opened like every railcal database */
+  if (fresh) {
+    int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0) {
+      snprintf(diag->msg, sizeof diag->msg, "cannot create %.600s: %.200s", path, strerror(errno));
+      free(t);
+      return RC_ERR_IO;
+    }
+    close(fd);
+  }
+  int rc = SQLITE_OK;
+  st = rc_store_open_db(path, fresh, true, true, &t->db, diag);
+  if (st != RC_OK) goto cleanup;
+  /* an existing file: refuse a second tuning run */
+  rc = rc_existing_table(t->db, &table);
+  if (rc != SQLITE_OK) goto sql_fail;
+  if (table) {
+    snprintf(diag->msg, sizeof diag->msg,
+             "%.600s already holds a tuning run (table %s); expected a new --db file or a "
+             "results database without tune_ tables (it is never overwritten)",
+             path, table);
+    st = RC_ERR_IO;
+    goto cleanup;
+  }
+  /* the tables, the run row and the gains: one transaction */
+  char *sql = rc_tune_schema_sql(t->db, spec);
+  rc = sql ? sqlite3_exec(t->db, sql, NULL, NULL, NULL) : SQLITE_NOMEM;
+  sqlite3_free(sql);
+  if (rc == SQLITE_OK) rc = rc_tune_insert_run(t, param_file, algorithm, spec, state);
+  if (rc == SQLITE_OK) rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
+  if (rc == SQLITE_OK) rc = rc_tune_prepare_history(t);
+  if (rc != SQLITE_OK) goto sql_fail;
+  *out = t;
+  return RC_OK;
+
+sql_fail:
+  st = rc_tune_sql_fail(diag, t->db, rc, fresh ? "creating" : "adding the tune tables to", path);
+cleanup:
+  if (t->db && !sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
+  sqlite3_finalize(t->ins_history);
+  sqlite3_close(t->db);
+  if (fresh) rc_unlink_db(path);
+  free(t);
+  return st;
+}
+
+/* ---- rows ---- */
+
+rc_status rc_tune_store_history(rc_tune_store *t, int eval, const char *stage, double objective,
+                                const double aux[3], double violation, const double *x,
+                                rc_diag *diag) {
+  sqlite3_stmt *q = t->ins_history;
+  sqlite3_reset(q);
+  sqlite3_bind_int64(q, 1, eval);
+  sqlite3_bind_text(q, 2, stage, -1, SQLITE_TRANSIENT);
+  rc_bind_finite(q, 3, objective);
+  for (int k = 0; k < 3; k++) rc_bind_finite(q, 4 + k, aux[k]);
+  rc_bind_finite(q, 7, violation);
+  for (int i = 0; i < t->n; i++) rc_bind_finite(q, 8 + i, x[i]);
+  int rc = sqlite3_step(q);
+  sqlite3_reset(q);
+  if (rc != SQLITE_DONE) return rc_tune_sql_fail(diag, t->db, rc, "writing the history to", t->path);
+  return RC_OK;
+}
+
+/* the end of one write transaction: finalize q, then commit (rc == SQLITE_DONE)
+ * or roll back and report rc as a failure of `doing` */
+static rc_status rc_tune_end(rc_tune_store *t, sqlite3_stmt *q, int rc, const char *doing,
+                             rc_diag *diag) {
+  sqlite3_finalize(q);
+  if (rc == SQLITE_DONE) rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
+  if (rc == SQLITE_OK) return RC_OK;
+  rc_status st = rc_tune_sql_fail(diag, t->db, rc, doing, t->path);
+  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
+  return st;
+}
+
+/* a table made and its insert prepared inside a new transaction (an SQLite code);
+ * begin: "BEGIN IMMEDIATE; CREATE TABLE ..." or just "BEGIN IMMEDIATE" */
+static int rc_tune_begin(rc_tune_store *t, const char *begin, const char *insert,
+                         sqlite3_stmt **q) {
+  *q = NULL;
+  int rc = sqlite3_exec(t->db, begin, NULL, NULL, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_prepare_v2(t->db, insert, -1, q, NULL);
+  return rc;
+}
+
+/* the tuned gains: value, samples that ran their state, at_bound */
+static int rc_tune_put_gains(rc_tune_store *t, const double *tuned, const int64_t *in_state,
+                             const int *at_bound) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(t->db,
+                              "UPDATE tune_gains SET tuned = ?1, samples_in_state = ?3, "
+                              "at_bound = ?4 WHERE key = ?2",
+                              -1, &q, NULL);
+  for (int i = 0; i < t->n && rc == SQLITE_OK; i++) {
+    sqlite3_reset(q);
+    rc_bind_finite(q, 1, tuned[i]);
+    sqlite3_bind_text(q, 2, t->key[i], -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 3, in_state[i]);
+    if (at_bound[i] != 0)
+      sqlite3_bind_text(q, 4, at_bound[i] < 0 ? "lower" : "upper", -1, SQLITE_STATIC);
+    else
+      sqlite3_bind_null(q, 4);
+    rc = sqlite3_step(q);
+    rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+  }
+  sqlite3_finalize(q);
+  return rc;
+}
+
+/* the figures of a validation or points row from column `col` on: n, objective,
+ * mean and p95 t_engage, block-out rate and its interval */
+static void rc_tune_bind_figs(sqlite3_stmt *q, int col, const rc_tune_store_figs *f) {
+  sqlite3_bind_int64(q, col, f->n);
+  const double v[6] = {f->objective,     f->mean_t_engage, f->p95_t_engage,
+                       f->blockout_rate, f->blockout_lo,   f->blockout_hi};
+  for (int c = 0; c < 6; c++) rc_bind_finite(q, col + 1 + c, v[c]);
+}
+
+/* the four validation rows */
+static int rc_tune_put_validation(rc_tune_store *t, const rc_tune_store_figs f[4]) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(t->db,
+                              "INSERT INTO tune_validation(sample_set, gains, n, objective, "
+                              "mean_t_engage, p95_t_engage, blockout_rate, blockout_lo, "
+                              "blockout_hi) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
+                              -1, &q, NULL);
+  for (int i = 0; i < 4 && rc == SQLITE_OK; i++) {
+    sqlite3_reset(q);
+    sqlite3_bind_text(q, 1, rc_tune_sets[i][0], -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 2, rc_tune_sets[i][1], -1, SQLITE_STATIC);
+    rc_tune_bind_figs(q, 3, &f[i]);
+    rc = sqlite3_step(q);
+    rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+  }
+  sqlite3_finalize(q);
+  return rc;
+}
+
+/* with constraints: four rows per constraint */
+static int rc_tune_put_constraints(rc_tune_store *t, const rc_tune_store_figs f[4]) {
+  if (t->n_con == 0) return SQLITE_OK;
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_exec(t->db,
+                        "CREATE TABLE " RC_TUNE_CONSTRAINTS_TABLE "(idx INTEGER, metric TEXT, stat "
+                        "TEXT, unit TEXT, bound REAL, bound_text TEXT, sample_set TEXT, gains TEXT, "
+                        "value REAL, margin REAL, ok INTEGER)",
+                        NULL, NULL, NULL);
+  if (rc == SQLITE_OK)
+    rc = sqlite3_prepare_v2(t->db,
+                            "INSERT INTO " RC_TUNE_CONSTRAINTS_TABLE
+                            " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)",
+                            -1, &q, NULL);
+  for (int k = 0; k < t->n_con && rc == SQLITE_OK; k++) {
+    const rc_tune_constraint *c = &t->con[k];
+    for (int i = 0; i < 4 && rc == SQLITE_OK; i++) {
+      sqlite3_reset(q);
+      sqlite3_bind_int(q, 1, k);
+      sqlite3_bind_text(q, 2, rc_tune_metric_names[c->metric], -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 3, rc_tune_cstat_names[c->stat], -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 4, rc_tune_metric_units[c->metric], -1, SQLITE_STATIC);
+      rc_bind_finite(q, 5, c->bound);
+      sqlite3_bind_text(q, 6, c->text, -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 7, rc_tune_sets[i][0], -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 8, rc_tune_sets[i][1], -1, SQLITE_STATIC);
+      rc_bind_finite(q, 9, f[i].con_value[k]);
+      rc_bind_finite(q, 10, f[i].con_margin[k]);
+      sqlite3_bind_int(q, 11, f[i].con_ok[k]);
+      rc = sqlite3_step(q);
+      rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+    }
+  }
+  sqlite3_finalize(q);
+  return rc;
+}
+
+/* the status and end time of the run row */
+static int rc_tune_put_status(rc_tune_store *t, const char *status) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(t->db,
+                              "UPDATE tune_run SET status = ?1, finished = " RC_STORE_NOW
+                              " WHERE id = 1",
+                              -1, &q, NULL);
+  if (rc == SQLITE_OK) {
+    sqlite3_bind_text(q, 1, status, -1, SQLITE_STATIC);
+    rc = sqlite3_step(q);
+    if (rc == SQLITE_DONE) rc = SQLITE_OK;
+  }
+  sqlite3_finalize(q);
+  return rc;
+}
+
+rc_status rc_tune_store_finish(rc_tune_store *t, const double *tuned, const int64_t *in_state,
+                               const int *at_bound, const rc_tune_store_figs f[4],
+                               const char *status, rc_diag *diag) {
+  int rc = sqlite3_exec(t->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
+  if (rc == SQLITE_OK) rc = rc_tune_put_gains(t, tuned, in_state, at_bound);
+  if (rc == SQLITE_OK) rc = rc_tune_put_validation(t, f);
+  if (rc == SQLITE_OK) rc = rc_tune_put_constraints(t, f);
+  if (rc == SQLITE_OK) rc = rc_tune_put_status(t, status);
+  return rc_tune_end(t, NULL, rc == SQLITE_OK ? SQLITE_DONE : rc, "writing the result to", diag);
+}
+
+rc_status rc_tune_store_points(rc_tune_store *t, const rc_tune_spec *spec,
+                               const rc_tune_store_figs f[4][RC_TUNE_PTS_MAX], rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int rc = rc_tune_begin(t,
+                         "BEGIN IMMEDIATE; CREATE TABLE " RC_TUNE_POINTS_TABLE
+                         "(point TEXT, file TEXT, weight REAL, sample_set TEXT, gains TEXT, n "
+                         "INTEGER, objective REAL, mean_t_engage REAL, p95_t_engage REAL, "
+                         "blockout_rate REAL, blockout_lo REAL, blockout_hi REAL, constraints_ok "
+                         "INTEGER)",
+                         "INSERT INTO " RC_TUNE_POINTS_TABLE
+                         " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13)",
+                         &q);
+  for (int k = 0; k < spec->n_pts && rc == SQLITE_OK; k++)
+    for (int i = 0; i < 4 && rc == SQLITE_OK; i++) {
+      sqlite3_reset(q);
+      sqlite3_bind_text(q, 1, spec->pts[k].name, -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 2, spec->pts[k].path, -1, SQLITE_STATIC);
+      rc_bind_finite(q, 3, spec->pts[k].weight);
+      sqlite3_bind_text(q, 4, rc_tune_sets[i][0], -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 5, rc_tune_sets[i][1], -1, SQLITE_STATIC);
+      rc_tune_bind_figs(q, 6, &f[i][k]);
+      sqlite3_bind_int(q, 13, f[i][k].con_all_ok);
+      rc = sqlite3_step(q);
+      rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+    }
+  return rc_tune_end(t, q, rc == SQLITE_OK ? SQLITE_DONE : rc, "writing the points to", diag);
+}
+
+rc_status rc_tune_store_sync(rc_tune_store *t, const rc_tune_spec *spec, const char *file,
+                             int n, const rc_tune_store_sync_row *rows, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int rc = rc_tune_begin(t,
+                         "BEGIN IMMEDIATE; CREATE TABLE " RC_TUNE_SYNC_TABLE
+                         "(point TEXT, file TEXT, feasible INTEGER, drag REAL, clutch_drag REAL, "
+                         "other_drag REAL, cone_max REAL, current REAL, current_from TEXT, "
+                         "pressure REAL, force REAL, mu_c REAL, w_sync REAL, reason TEXT)",
+                         "INSERT INTO " RC_TUNE_SYNC_TABLE " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+                         "?8, ?9, ?10, ?11, ?12, ?13, ?14)",
+                         &q);
+  for (int k = 0; k < n && rc == SQLITE_OK; k++) {
+    const rc_tune_store_sync_row *c = &rows[k];
+    sqlite3_reset(q);
+    if (spec->n_pts > 0) {
+      sqlite3_bind_text(q, 1, spec->pts[k].name, -1, SQLITE_STATIC);
+      sqlite3_bind_text(q, 2, spec->pts[k].path, -1, SQLITE_STATIC);
+    } else {
+      sqlite3_bind_null(q, 1);
+      sqlite3_bind_text(q, 2, file, -1, SQLITE_STATIC);
+    }
+    sqlite3_bind_int(q, 3, c->feasible);
+    const double torque[5] = {c->drag, c->clutch_drag, c->other_drag, c->cone_max, c->current};
+    for (int i = 0; i < 5; i++) rc_bind_finite(q, 4 + i, torque[i]);
+    sqlite3_bind_text(q, 9, c->current_from ? c->current_from : "", -1, SQLITE_STATIC);
+    const double rest[4] = {c->pressure, c->force, c->mu_c, c->w_sync};
+    for (int i = 0; i < 4; i++) rc_bind_finite(q, 10 + i, rest[i]);
+    sqlite3_bind_text(q, 14, c->reason, -1, SQLITE_STATIC);
+    rc = sqlite3_step(q);
+    rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+  }
+  return rc_tune_end(t, q, rc == SQLITE_OK ? SQLITE_DONE : rc,
+                     "writing the synchronization check to", diag);
+}
+
+rc_status rc_tune_store_front(rc_tune_store *t, const rc_tune_spec *spec, int con,
+                              const rc_tune_store_front_row *rows, int n, rc_diag *diag) {
+  const rc_tune_constraint *c = &spec->con[con];
+  sqlite3_stmt *q = NULL;
+  int rc = rc_tune_begin(t,
+                         "BEGIN IMMEDIATE; CREATE TABLE " RC_TUNE_FRONT_TABLE
+                         "(i INTEGER, metric TEXT, stat TEXT, unit TEXT, bound REAL, objective "
+                         "REAL, value REAL, val_objective REAL, val_value REAL, feasible INTEGER, "
+                         "overlay TEXT)",
+                         "INSERT INTO " RC_TUNE_FRONT_TABLE
+                         " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)",
+                         &q);
+  for (int i = 0; i < n && rc == SQLITE_OK; i++) {
+    const rc_tune_store_front_row *r = &rows[i];
+    sqlite3_reset(q);
+    sqlite3_bind_int(q, 1, i);
+    sqlite3_bind_text(q, 2, rc_tune_metric_names[c->metric], -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 3, rc_tune_cstat_names[c->stat], -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 4, rc_tune_metric_units[c->metric], -1, SQLITE_STATIC);
+    const double v[5] = {r->bound, r->objective, r->value, r->val_objective, r->val_value};
+    for (int k = 0; k < 5; k++) rc_bind_finite(q, 5 + k, v[k]);
+    sqlite3_bind_int(q, 10, r->feasible);
+    if (r->overlay)
+      sqlite3_bind_text(q, 11, r->overlay, -1, SQLITE_STATIC);
+    else
+      sqlite3_bind_null(q, 11);
+    rc = sqlite3_step(q);
+    rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+  }
+  return rc_tune_end(t, q, rc == SQLITE_OK ? SQLITE_DONE : rc, "writing the front to", diag);
+}
+
+rc_status rc_tune_store_set_status(rc_tune_store *t, const char *status, rc_diag *diag) {
+  int rc = rc_tune_put_status(t, status);
+  if (rc != SQLITE_OK) return rc_tune_sql_fail(diag, t->db, rc, "writing the status to", t->path);
+  return RC_OK;
+}
+
+void rc_tune_store_close(rc_tune_store *t) {
+  if (!t) return;
+  sqlite3_finalize(t->ins_history);
+  sqlite3_close(t->db);
+  free(t);
+}
