@@ -1,4 +1,5 @@
-/* rc_merge.c - study fingerprints and the merge of shard databases. */
+/* rc_merge.c - the merge of shard databases: reading and checking the inputs,
+ * writing the merged database, and the study's parameters for its summary. */
 #include "results/rc_merge.h"
 #include "results/rc_store_impl.h"
 
@@ -25,12 +26,6 @@ static rc_status rc_merge_write_fail(rc_diag *diag, sqlite3 *db, int rc, const c
                       code == SQLITE_FULL ? "disk full" : "error", out_path, sqlite3_errmsg(db),
                       os[0] ? " (" : "", os, os[0] ? ")" : "");
 }
-
-#if defined(__GNUC__)
-#define RC_PRINTF_(f, a) __attribute__((format(printf, f, a)))
-#else
-#define RC_PRINTF_(f, a)
-#endif
 
 /* rows copied per transaction of the merged file */
 #define RC_MERGE_TX_ROWS 65536
@@ -98,17 +93,6 @@ void rc_merge_free(rc_merge *m) {
   free(m->in);
   free(m->order);
   free(m);
-}
-
-static bool rc_has_table(sqlite3 *db, const char *name) {
-  sqlite3_stmt *q = NULL;
-  bool found = false;
-  if (sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = ?1",
-                         -1, &q, NULL) == SQLITE_OK &&
-      sqlite3_bind_text(q, 1, name, -1, SQLITE_STATIC) == SQLITE_OK)
-    found = sqlite3_step(q) == SQLITE_ROW;
-  sqlite3_finalize(q);
-  return found;
 }
 
 /* an SQLite error while reading an input: a damaged file says so */
@@ -217,6 +201,18 @@ static rc_status rc_read_inputs(rc_merge_in *in, rc_diag *diag) {
   return st;
 }
 
+/* the three integers of the one row of sql */
+static rc_status rc_read_three(const rc_merge_in *in, const char *sql, int64_t v[3],
+                               rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(in->db, sql, -1, &q, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_step(q);
+  rc_status st = rc == SQLITE_ROW ? RC_OK : rc_read_fail(diag, in, rc);
+  for (int k = 0; k < 3 && st == RC_OK; k++) v[k] = sqlite3_column_int64(q, k);
+  sqlite3_finalize(q);
+  return st;
+}
+
 /* the samples table: its columns and its committed prefix of [first, end) */
 static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
   sqlite3_stmt *q = NULL;
@@ -231,16 +227,10 @@ static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
   sqlite3_free(sqlite3_str_finish(b));
   if (!in->columns) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory reading %s", in->path);
 
-  rc = sqlite3_prepare_v2(in->db, "SELECT count(*), min(idx), max(idx) FROM samples", -1, &q, NULL);
-  if (rc == SQLITE_OK) rc = sqlite3_step(q);
-  if (rc != SQLITE_ROW) {
-    rc_status st = rc_read_fail(diag, in, rc);
-    sqlite3_finalize(q);
-    return st;
-  }
-  int64_t count = sqlite3_column_int64(q, 0), lo = sqlite3_column_int64(q, 1),
-          hi = sqlite3_column_int64(q, 2);
-  sqlite3_finalize(q);
+  int64_t v[3];
+  rc_status st = rc_read_three(in, "SELECT count(*), min(idx), max(idx) FROM samples", v, diag);
+  if (st != RC_OK) return st;
+  int64_t count = v[0], lo = v[1], hi = v[2];
   if (in->keep != RC_KEEP_FAILURES && count > 0 &&
       (lo != in->first || hi != in->first + count - 1 || hi >= in->end))
     return rc_diag_fail(diag, RC_ERR_IO,
@@ -251,17 +241,9 @@ static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
   in->count = count;
   if (in->keep != RC_KEEP_FAILURES) return RC_OK;
   /* --keep failures: the committed range is the done table's, the rows lie in it */
-  rc = sqlite3_prepare_v2(in->db, "SELECT count(*), min(\"first\"), max(\"end\") FROM done", -1, &q,
-                          NULL);
-  if (rc == SQLITE_OK) rc = sqlite3_step(q);
-  if (rc != SQLITE_ROW) {
-    rc_status st = rc_read_fail(diag, in, rc);
-    sqlite3_finalize(q);
-    return st;
-  }
-  int64_t rows = sqlite3_column_int64(q, 0), dlo = sqlite3_column_int64(q, 1),
-          dhi = sqlite3_column_int64(q, 2);
-  sqlite3_finalize(q);
+  st = rc_read_three(in, "SELECT count(*), min(\"first\"), max(\"end\") FROM done", v, diag);
+  if (st != RC_OK) return st;
+  int64_t rows = v[0], dlo = v[1], dhi = v[2];
   if (rows != 1 || dlo != in->first || dhi < dlo || dhi > in->end ||
       (count > 0 && (lo < dlo || hi >= dhi)))
     return rc_diag_fail(diag, RC_ERR_IO,
@@ -285,8 +267,8 @@ static rc_status rc_merge_read(rc_merge_in *in, const char *path, rc_diag *diag)
   }
   st = rc_check_intact(in, diag);
   if (st != RC_OK) return st;
-  if (!rc_has_table(in->db, "run") || !rc_has_table(in->db, "inputs") ||
-      !rc_has_table(in->db, "samples"))
+  if (!rc_db_has_table(in->db, "run") || !rc_db_has_table(in->db, "inputs") ||
+      !rc_db_has_table(in->db, "samples"))
     return rc_diag_fail(diag, RC_ERR_IO,
                     "%s is not a sweep's results database (it lacks the run, inputs or samples "
                     "table: a tuning database?); nothing was written",
@@ -605,15 +587,6 @@ static rc_status rc_merge_tally(rc_merge *m, sqlite3 *db, const char *out_path, 
   return st;
 }
 
-static void rc_unlink_all(const char *path) {
-  static const char *const suffix[] = {"", "-wal", "-shm", "-journal"};
-  char name[PATH_MAX + 16];
-  for (size_t i = 0; i < sizeof suffix / sizeof suffix[0]; i++) {
-    snprintf(name, sizeof name, "%s%s", path, suffix[i]);
-    unlink(name);
-  }
-}
-
 rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
   const rc_merge_in *a = &m->in[0];
   rc_run_meta meta = {
@@ -689,6 +662,74 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
     sqlite3_wal_checkpoint_v2(db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
     sqlite3_close(db);
   }
-  if (st != RC_OK) rc_unlink_all(out_path);
+  if (st != RC_OK) rc_unlink_db(out_path);
   return st;
 }
+
+/* ---- the study's parameters, for the summary ---- */
+
+/* the --set overrides of the run row, one per line, as an argv (in place) */
+static int rc_split_lines(char *text, const char **sets, int max) {
+  int n = 0;
+  for (char *p = text; p && *p && n < max;) {
+    char *nl = strchr(p, '\n');
+    if (nl) *nl = '\0';
+    if (*p) sets[n++] = p;
+    p = nl ? nl + 1 : NULL;
+  }
+  return n;
+}
+
+/* the parameter file still gives the study's effective parameters and spreads */
+static rc_status rc_check_params(const rc_merge_study *s, const rc_merge_info *info,
+                                 rc_diag *diag) {
+  char *dump = NULL;
+  size_t len = 0;
+  FILE *ds = open_memstream(&dump, &len);
+  if (!ds) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  rc_params_dump(&s->set.p, ds);
+  fclose(ds);
+  bool same = strcmp(dump, info->params_dump) == 0 && s->spread.n == info->n_inputs;
+  free(dump);
+  for (int j = 0; same && j < s->spread.n; j++)
+    same = strcmp(s->spread.s[j].path, info->input_key[j]) == 0 &&
+           strcmp(s->spread.s[j].text, info->input_dist[j] ? info->input_dist[j] : "") == 0;
+  if (same) return RC_OK;
+  return rc_diag_fail(diag, RC_ERR_VALUE,
+                      "%s (with the sweep's overrides) no longer gives the effective parameters "
+                      "and spreads of the shards, so the summary cannot be rebuilt; give the "
+                      "sweep's parameter file with --params; nothing was written",
+                      s->file);
+}
+
+rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_study *s,
+                              rc_diag *diag) {
+  rc_merge_info info;
+  rc_merge_get_info(m, &info);
+  s->file = params ? params : info.param_file;
+  s->overrides = strdup(info.overrides ? info.overrides : "");
+  s->n_sets = 0;
+  if (!s->overrides || !s->file)
+    return rc_diag_fail(diag, RC_ERR_VALUE, "%s records no parameter file: give it with --params",
+                        m->in[0].path);
+  s->n_sets = rc_split_lines(s->overrides, s->sets, RC_MERGE_MAX_SETS);
+  rc_status st = rc_params_load(s->file, s->sets, s->n_sets, &s->set, diag);
+  if (st == RC_OK) st = rc_spread_load(s->file, s->sets, s->n_sets, &s->set, &s->spread, diag);
+  if (st != RC_OK) {
+    char why[sizeof diag->msg];
+    snprintf(why, sizeof why, "%s", diag->msg);
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "the sweep's parameter file is needed for the summary (give it with "
+                        "--params if it moved): %s; nothing was written",
+                        why);
+  }
+  return rc_check_params(s, &info, diag);
+}
+
+void rc_merge_study_free(rc_merge_study *s) {
+  if (!s) return;
+  free(s->overrides);
+  s->overrides = NULL;
+}
+
+void rc_merge_remove(const char *out_path) { rc_unlink_db(out_path); }

@@ -19,6 +19,8 @@
 #include <stdint.h>
 
 #include "core/rc_status.h"
+#include "params/rc_params.h"
+#include "params/rc_spread.h"
 #include "results/rc_store.h"
 
 /* the inputs of a merge, checked (opaque) */
@@ -59,5 +61,30 @@ void rc_merge_missing_text(const rc_merge *m, char *buf, size_t size);
 rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag);
 
 void rc_merge_free(rc_merge *m);
+
+/* the --set overrides a run row may record */
+#define RC_MERGE_MAX_SETS 256
+
+/* what the summary of the merged sweep is rebuilt from */
+typedef struct rc_merge_study {
+  const char *file;                      /* the parameter file: --params, else the recorded one */
+  char *overrides;                       /* the recorded --set lines, split in place (owned) */
+  const char *sets[RC_MERGE_MAX_SETS];   /* into overrides */
+  int n_sets;
+  rc_param_set set;                      /* the file with the overrides */
+  rc_spread_set spread;                  /* its spreads */
+} rc_merge_study;
+
+/* load the study's parameter file (params, or the one the first input recorded)
+ * with its recorded overrides; it must still give the study's effective
+ * parameters and spreads, else RC_ERR_VALUE saying so (nothing was written).
+ * Free with rc_merge_study_free */
+rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_study *s,
+                              rc_diag *diag);
+void rc_merge_study_free(rc_merge_study *s);
+
+/* remove a merged database (with its -wal, -shm) that must not stay: its summary
+ * could not be written */
+void rc_merge_remove(const char *out_path);
 
 #endif
