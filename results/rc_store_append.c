@@ -51,26 +51,35 @@ static bool rc_xsum_unpack(const void *blob, int len, rc_xsum *x) {
   return true;
 }
 
-int rc_store_write_tally(sqlite3 *db, const char *const *keys, const rc_tally *now,
-                         const rc_tally *before) {
-  sqlite3_stmt *q = NULL;
-  unsigned char s1[8 * RC_XSUM_LIMBS], s2[8 * RC_XSUM_LIMBS];
-  int rc = sqlite3_prepare_v2(db, "INSERT OR REPLACE INTO tally_outcome (outcome, n) VALUES (?1, ?2)",
-                              -1, &q, NULL);
+/* step one insert and reset it for the next row (an SQLite code) */
+static int rc_step_insert(sqlite3_stmt *q) {
+  int rc = sqlite3_step(q);
+  return rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+}
+
+/* the rows of one tally table that differ from before (NULL: the nonzero ones)
+ * into its prepared insert q (an SQLite code) */
+typedef int (*rc_tally_put_fn)(sqlite3_stmt *q, const char *const *keys, const rc_tally *now,
+                               const rc_tally *before);
+
+static int rc_put_outcomes(sqlite3_stmt *q, const char *const *keys, const rc_tally *now,
+                           const rc_tally *before) {
+  (void)keys;
+  int rc = SQLITE_OK;
   for (int o = 0; o < RC_OUTCOME_COUNT_ && rc == SQLITE_OK; o++) {
     if (before ? now->outcome[o] == before->outcome[o] : now->outcome[o] == 0) continue;
     sqlite3_bind_text(q, 1, rc_outcome_names[o], -1, SQLITE_STATIC);
     sqlite3_bind_int64(q, 2, now->outcome[o]);
-    rc = sqlite3_step(q);
-    rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+    rc = rc_step_insert(q);
   }
-  sqlite3_finalize(q);
-  q = NULL;
-  if (rc != SQLITE_OK) return rc;
-  rc = sqlite3_prepare_v2(db,
-                          "INSERT OR REPLACE INTO tally_metric (metric, n, min, max, sum, sum2) "
-                          "VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
-                          -1, &q, NULL);
+  return rc;
+}
+
+static int rc_put_metrics(sqlite3_stmt *q, const char *const *keys, const rc_tally *now,
+                          const rc_tally *before) {
+  (void)keys;
+  unsigned char s1[8 * RC_XSUM_LIMBS], s2[8 * RC_XSUM_LIMBS];
+  int rc = SQLITE_OK;
   for (int k = 0; k < RC_TALLY_METRICS && rc == SQLITE_OK; k++) {
     const rc_tally_metric *m = &now->metric[k];
     if (before ? m->n == before->metric[k].n : m->n == 0) continue;
@@ -82,16 +91,15 @@ int rc_store_write_tally(sqlite3 *db, const char *const *keys, const rc_tally *n
     rc_bind_real(q, 4, m->max);
     sqlite3_bind_blob(q, 5, s1, (int)sizeof s1, SQLITE_STATIC);
     sqlite3_bind_blob(q, 6, s2, (int)sizeof s2, SQLITE_STATIC);
-    rc = sqlite3_step(q);
-    rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+    rc = rc_step_insert(q);
   }
-  sqlite3_finalize(q);
-  q = NULL;
-  if (rc != SQLITE_OK) return rc;
-  rc = sqlite3_prepare_v2(db,
-                          "INSERT OR REPLACE INTO tally_hist (metric, bin, lo, hi, n) "
-                          "VALUES (?1, ?2, ?3, ?4, ?5)",
-                          -1, &q, NULL);
+  return rc;
+}
+
+static int rc_put_hist(sqlite3_stmt *q, const char *const *keys, const rc_tally *now,
+                       const rc_tally *before) {
+  (void)keys;
+  int rc = SQLITE_OK;
   for (int k = 0; k < RC_TALLY_METRICS && rc == SQLITE_OK; k++) {
     if (before && now->metric[k].n == before->metric[k].n) continue;
     for (int b = 0; b < RC_TALLY_HBINS && rc == SQLITE_OK; b++) {
@@ -104,17 +112,15 @@ int rc_store_write_tally(sqlite3 *db, const char *const *keys, const rc_tally *n
       sqlite3_bind_double(q, 3, lo);
       sqlite3_bind_double(q, 4, hi);
       sqlite3_bind_int64(q, 5, v);
-      rc = sqlite3_step(q);
-      rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+      rc = rc_step_insert(q);
     }
   }
-  sqlite3_finalize(q);
-  q = NULL;
-  if (rc != SQLITE_OK) return rc;
-  rc = sqlite3_prepare_v2(db,
-                          "INSERT OR REPLACE INTO tally_bin (input, bin, outcome, n) "
-                          "VALUES (?1, ?2, ?3, ?4)",
-                          -1, &q, NULL);
+  return rc;
+}
+
+static int rc_put_bins(sqlite3_stmt *q, const char *const *keys, const rc_tally *now,
+                       const rc_tally *before) {
+  int rc = SQLITE_OK;
   for (int j = 0; j < now->n_inputs && rc == SQLITE_OK; j++)
     for (int b = 0; b < RC_TALLY_BINS && rc == SQLITE_OK; b++)
       for (int o = 0; o < RC_OUTCOME_COUNT_ && rc == SQLITE_OK; o++) {
@@ -124,10 +130,33 @@ int rc_store_write_tally(sqlite3 *db, const char *const *keys, const rc_tally *n
         sqlite3_bind_int(q, 2, b);
         sqlite3_bind_text(q, 3, rc_outcome_names[o], -1, SQLITE_STATIC);
         sqlite3_bind_int64(q, 4, v);
-        rc = sqlite3_step(q);
-        rc = rc == SQLITE_DONE ? sqlite3_reset(q) : rc;
+        rc = rc_step_insert(q);
       }
-  sqlite3_finalize(q);
+  return rc;
+}
+
+int rc_store_write_tally(sqlite3 *db, const char *const *keys, const rc_tally *now,
+                         const rc_tally *before) {
+  static const struct {
+    const char *sql;
+    rc_tally_put_fn put;
+  } tables[] = {
+      {"INSERT OR REPLACE INTO tally_outcome (outcome, n) VALUES (?1, ?2)", rc_put_outcomes},
+      {"INSERT OR REPLACE INTO tally_metric (metric, n, min, max, sum, sum2) "
+       "VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+       rc_put_metrics},
+      {"INSERT OR REPLACE INTO tally_hist (metric, bin, lo, hi, n) VALUES (?1, ?2, ?3, ?4, ?5)",
+       rc_put_hist},
+      {"INSERT OR REPLACE INTO tally_bin (input, bin, outcome, n) VALUES (?1, ?2, ?3, ?4)",
+       rc_put_bins},
+  };
+  int rc = SQLITE_OK;
+  for (size_t k = 0; k < sizeof tables / sizeof tables[0] && rc == SQLITE_OK; k++) {
+    sqlite3_stmt *q = NULL;
+    rc = sqlite3_prepare_v2(db, tables[k].sql, -1, &q, NULL);
+    if (rc == SQLITE_OK) rc = tables[k].put(q, keys, now, before);
+    sqlite3_finalize(q);
+  }
   return rc;
 }
 

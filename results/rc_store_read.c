@@ -18,109 +18,99 @@ static bool rc_known_column(const rc_store *s, const char *column) {
   return false;
 }
 
-rc_status rc_store_read_column(rc_store *s, const char *column, double **values, size_t *n,
-                               rc_diag *diag) {
+/* double the capacity of the array *v of elements of size bytes; false when out
+ * of memory (*v is kept) */
+static bool rc_grow(void **v, size_t *cap, size_t size) {
+  void *grown = realloc(*v, 2 * *cap * size);
+  if (!grown) return false;
+  *v = grown;
+  *cap *= 2;
+  return true;
+}
+
+/* one result row into slot: RC_OK, or a refusal with diag set */
+typedef rc_status (*rc_row_read_fn)(const rc_store *s, sqlite3_stmt *q, void *slot,
+                                    rc_diag *diag);
+
+/* every row of sql, each read by fn into the next element (size bytes) of a
+ * malloc'ed array: *out, *n on success */
+static rc_status rc_read_rows(rc_store *s, const char *sql, size_t size, rc_row_read_fn fn,
+                              void **out, size_t *n, rc_diag *diag) {
   rc_status st = RC_OK;
   sqlite3_stmt *q = NULL;
-  char *sql = NULL;
-  double *v = NULL;
-  size_t count = 0, cap = 0;
-  int rc = SQLITE_OK;
-
-  *values = NULL;
-  *n = 0;
-  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
-  /* only known names reach the SQL, and quoted */
-  if (!column || !rc_known_column(s, column)) {
-    st = rc_diag_fail(diag, RC_ERR_VALUE,
-                 "no numeric column \"%s\" in the samples of %s (expected idx, an input key or "
-                 "a metric)",
-                 column ? column : "(null)", s->path);
-    goto cleanup;
-  }
-  sql = sqlite3_mprintf("SELECT \"%w\" FROM samples ORDER BY idx", column);
-  if (!sql) {
-    rc = SQLITE_NOMEM;
-    goto cleanup;
-  }
-  rc = sqlite3_prepare_v2(s->db, sql, -1, &q, NULL);
-  if (rc != SQLITE_OK) goto cleanup;
-  cap = (size_t)s->n_done + 1;
-  if (!(v = malloc(cap * sizeof *v))) {
-    rc = SQLITE_NOMEM;
-    goto cleanup;
-  }
-  while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
-    if (count == cap) {
-      double *grown = realloc(v, 2 * cap * sizeof *v);
-      if (!grown) {
-        rc = SQLITE_NOMEM;
-        goto cleanup;
-      }
-      v = grown;
-      cap *= 2;
+  size_t count = 0, cap = (size_t)s->n_done + 1;
+  unsigned char *v = NULL;
+  int rc = sqlite3_prepare_v2(s->db, sql, -1, &q, NULL);
+  if (rc == SQLITE_OK && !(v = malloc(cap * size))) rc = SQLITE_NOMEM;
+  while (rc == SQLITE_OK && st == RC_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    rc = SQLITE_OK;
+    if (count == cap && !rc_grow((void **)&v, &cap, size)) {
+      rc = SQLITE_NOMEM;
+      break;
     }
-    v[count++] = rc_column_real(q, 0);
+    st = fn(s, q, v + count * size, diag);
+    count++;
   }
-  if (rc != SQLITE_DONE) goto cleanup;
-  rc = SQLITE_OK;
-  *values = v;
-  *n = count;
-  v = NULL;
-cleanup:
+  if (rc == SQLITE_DONE) rc = SQLITE_OK;
   if (rc != SQLITE_OK) st = rc_sql_fail(diag, s->db, rc, "reading", s->path);
+  if (st == RC_OK) {
+    *out = v;
+    *n = count;
+    v = NULL;
+  }
   free(v);
-  sqlite3_free(sql);
   sqlite3_finalize(q);
   return st;
 }
 
-rc_status rc_store_read_outcomes(rc_store *s, rc_outcome **outcomes, size_t *n, rc_diag *diag) {
-  rc_status st = RC_OK;
-  sqlite3_stmt *q = NULL;
-  rc_outcome *v = NULL;
-  size_t count = 0, cap = 0;
-  int rc = SQLITE_OK;
+/* a number, NaN for NULL */
+static rc_status rc_read_real(const rc_store *s, sqlite3_stmt *q, void *slot, rc_diag *diag) {
+  (void)s;
+  (void)diag;
+  *(double *)slot = rc_column_real(q, 0);
+  return RC_OK;
+}
 
+/* an outcome by name; an unknown one is refused */
+static rc_status rc_read_outcome(const rc_store *s, sqlite3_stmt *q, void *slot,
+                                 rc_diag *diag) {
+  const char *name = (const char *)sqlite3_column_text(q, 1);
+  int o = name ? rc_enum_lookup(rc_outcome_names, name) : -1;
+  if (o < 0)
+    return rc_diag_fail(diag, RC_ERR_VALUE, "sample %lld of %s has an unknown outcome \"%s\"",
+                        (long long)sqlite3_column_int64(q, 0), s->path, name ? name : "(null)");
+  *(rc_outcome *)slot = (rc_outcome)o;
+  return RC_OK;
+}
+
+rc_status rc_store_read_column(rc_store *s, const char *column, double **values, size_t *n,
+                               rc_diag *diag) {
+  *values = NULL;
+  *n = 0;
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
+  /* only known names reach the SQL, and quoted */
+  if (!column || !rc_known_column(s, column))
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "no numeric column \"%s\" in the samples of %s (expected idx, an input "
+                        "key or a metric)",
+                        column ? column : "(null)", s->path);
+  char *sql = sqlite3_mprintf("SELECT \"%w\" FROM samples ORDER BY idx", column);
+  if (!sql) return rc_sql_fail(diag, s->db, SQLITE_NOMEM, "reading", s->path);
+  void *v = NULL;
+  rc_status st = rc_read_rows(s, sql, sizeof **values, rc_read_real, &v, n, diag);
+  sqlite3_free(sql);
+  *values = v;
+  return st;
+}
+
+rc_status rc_store_read_outcomes(rc_store *s, rc_outcome **outcomes, size_t *n, rc_diag *diag) {
   *outcomes = NULL;
   *n = 0;
   if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
-  rc = sqlite3_prepare_v2(s->db, "SELECT idx, outcome FROM samples ORDER BY idx", -1, &q, NULL);
-  if (rc != SQLITE_OK) goto cleanup;
-  cap = (size_t)s->n_done + 1;
-  if (!(v = malloc(cap * sizeof *v))) {
-    rc = SQLITE_NOMEM;
-    goto cleanup;
-  }
-  while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
-    const char *name = (const char *)sqlite3_column_text(q, 1);
-    int o = name ? rc_enum_lookup(rc_outcome_names, name) : -1;
-    if (o < 0) {
-      st = rc_diag_fail(diag, RC_ERR_VALUE, "sample %lld of %s has an unknown outcome \"%s\"",
-                   (long long)sqlite3_column_int64(q, 0), s->path, name ? name : "(null)");
-      rc = SQLITE_OK;
-      goto cleanup;
-    }
-    if (count == cap) {
-      rc_outcome *grown = realloc(v, 2 * cap * sizeof *v);
-      if (!grown) {
-        rc = SQLITE_NOMEM;
-        goto cleanup;
-      }
-      v = grown;
-      cap *= 2;
-    }
-    v[count++] = (rc_outcome)o;
-  }
-  if (rc != SQLITE_DONE) goto cleanup;
-  rc = SQLITE_OK;
+  void *v = NULL;
+  rc_status st = rc_read_rows(s, "SELECT idx, outcome FROM samples ORDER BY idx",
+                              sizeof **outcomes, rc_read_outcome, &v, n, diag);
   *outcomes = v;
-  *n = count;
-  v = NULL;
-cleanup:
-  if (rc != SQLITE_OK) st = rc_sql_fail(diag, s->db, rc, "reading", s->path);
-  free(v);
-  sqlite3_finalize(q);
   return st;
 }
 
