@@ -1,0 +1,146 @@
+/* test_store_create.c - a new results database (results/rc_store_create.c): an
+ * existing --out, a leftover log, a path that is no file, and a kill during create
+ * that leaves no file or a complete one. */
+#include "results/rc_store_fixture.h"
+
+/* create never overwrites: not a database, not a file */
+static void test_create_existing(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH], notes[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  uint64_t done = 0;
+
+  assert_int_equal(rc_store_create(rc_tpath(t, "a.db", path), &m, &s, &t->diag), RC_OK);
+  rc_t_put(s, 0, 2, &t->diag);
+  rc_store_close(s);
+  assert_int_equal(rc_store_create(path, &m, &s, &t->diag), RC_ERR_IO);
+  assert_null(s);
+  assert_has(t->diag.msg, path);
+  assert_has(t->diag.msg, "already exists");
+  assert_has(t->diag.msg, "--resume");
+  assert_has(t->diag.msg, "--out");
+  assert_int_equal(rc_store_resume(path, &m, &s, &done, &t->diag), RC_OK);
+  assert_int_equal(done, 2);
+  rc_store_close(s);
+
+  /* some other file stays as it was */
+  FILE *f = fopen(rc_tpath(t, "notes.txt", notes), "w");
+  assert_non_null(f);
+  fputs("keep me\n", f);
+  fclose(f);
+  assert_int_equal(rc_store_create(notes, &m, &s, &t->diag), RC_ERR_IO);
+  assert_has(t->diag.msg, "already exists");
+  char buf[32] = "";
+  f = fopen(notes, "r");
+  assert_non_null(f);
+  assert_non_null(fgets(buf, sizeof buf, f));
+  fclose(f);
+  assert_string_equal(buf, "keep me\n");
+
+  /* a directory that does not exist */
+  assert_int_equal(rc_store_create(rc_tpath(t, "no/such.db", path), &m, &s, &t->diag),
+                   RC_ERR_IO);
+  assert_has(t->diag.msg, "cannot create results database");
+}
+
+/* a -wal (or -shm) left by a killed run whose database was deleted: create
+ * refuses it (SQLite would replay the old log into the new database) and leaves
+ * the leftover as it was; once it is removed, create works */
+static void test_create_leftover_wal(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH], side[RC_PATH + 8];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  const char *suffix[2] = {"-wal", "-shm"};
+  for (int k = 0; k < 2; k++) {
+    rc_tpath(t, k == 0 ? "w.db" : "s.db", path);
+    snprintf(side, sizeof side, "%s%s", path, suffix[k]);
+    FILE *f = fopen(side, "w");
+    assert_non_null(f);
+    fputs("old log", f);
+    fclose(f);
+    assert_int_equal(rc_store_create(path, &m, &s, &t->diag), RC_ERR_IO);
+    assert_null(s);
+    assert_has(t->diag.msg, side);
+    assert_has(t->diag.msg, "exists without its database");
+    struct stat sb;
+    assert_int_equal(stat(path, &sb), -1); /* no database made */
+    assert_int_equal(stat(side, &sb), 0);
+    assert_int_equal((int)sb.st_size, 7); /* the leftover untouched */
+    assert_int_equal(unlink(side), 0);
+    assert_int_equal(rc_store_create(path, &m, &s, &t->diag), RC_OK);
+    rc_store_close(s);
+  }
+}
+
+/* a directory or a device as the database: say what is wrong */
+static void test_out_not_a_file(void **state) {
+  rc_tdb *t = *state;
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  uint64_t done = 0;
+  assert_int_equal(rc_store_create(t->dir, &m, &s, &t->diag), RC_ERR_IO);
+  assert_has(t->diag.msg, "is a directory");
+  assert_false(strstr(t->diag.msg, "--resume"));
+  if (access("/dev/full", F_OK) == 0) {
+    assert_int_equal(rc_store_create("/dev/full", &m, &s, &t->diag), RC_ERR_IO);
+    assert_has(t->diag.msg, "not a regular file");
+    assert_false(strstr(t->diag.msg, "--resume"));
+    assert_int_equal(rc_store_resume("/dev/full", &m, &s, &done, &t->diag), RC_ERR_IO);
+    assert_has(t->diag.msg, "not a regular file");
+  }
+}
+
+/* a process killed at any moment of rc_store_create leaves no file at the path
+ * or a complete one that resumes with no samples */
+static void test_killed_start(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  int seen_none = 0, seen_db = 0;
+  rc_tpath(t, "start.db", path);
+  for (int k = 0; k < 40; k++) {
+    fflush(NULL);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+      rc_diag d = {{0}};
+      rc_store *c = NULL;
+      if (rc_store_create(path, &m, &c, &d) != RC_OK) _exit(2);
+      pause();
+      _exit(0);
+    }
+    /* 0 .. 100 ms into the start */
+    struct timespec wait = {0, (long)k * 2500000L};
+    nanosleep(&wait, NULL);
+    assert_int_equal(kill(pid, SIGKILL), 0);
+    int status = 0;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    struct stat sb;
+    if (stat(path, &sb) != 0) {
+      assert_int_equal(errno, ENOENT);
+      seen_none++;
+    } else {
+      rc_store *s = NULL;
+      uint64_t done = 99;
+      if (rc_store_resume(path, &m, &s, &done, &t->diag) != RC_OK) fail_msg("%s", t->diag.msg);
+      assert_int_equal(done, 0);
+      rc_store_close(s);
+      seen_db++;
+    }
+    unlink(path);
+  }
+  print_message("killed starts: %d left nothing, %d a resumable database\n", seen_none, seen_db);
+  assert_int_equal(seen_none + seen_db, 40);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_create_existing, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_create_leftover_wal, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_out_not_a_file, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_killed_start, rc_tdb_setup, rc_tdb_teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}

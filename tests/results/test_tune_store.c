@@ -1,0 +1,111 @@
+/* test_tune_store.c - the SQL of the tune_ tables (results/rc_tune_store.c),
+ * driven with hand-made rows: the run and gains rows of a new file, a history
+ * row with an undefined figure stored as NULL, the end (tuned values bit for bit,
+ * at_bound, samples_in_state, four validation rows, status), the status of a
+ * failed run, and a second tuning run in the same file refused. */
+#include <math.h>
+#include <sqlite3.h>
+
+#include "results/rc_tune_store.h"
+#include "util/rc_cli_fixture.h"
+#include "util/rc_tune_problem.h"
+
+/* the rows of sql as "a|b|..;" text ("NULL" for NULL), into buf */
+static const char *rc_t_rows(const char *path, const char *sql, char *buf, size_t size) {
+  sqlite3 *db = NULL;
+  sqlite3_stmt *q = NULL;
+  size_t n = 0;
+  buf[0] = '\0';
+  assert_int_equal(sqlite3_open_v2(path, &db, SQLITE_OPEN_READONLY, NULL), SQLITE_OK);
+  assert_int_equal(sqlite3_prepare_v2(db, sql, -1, &q, NULL), SQLITE_OK);
+  while (sqlite3_step(q) == SQLITE_ROW && n < size)
+    for (int c = 0; c < sqlite3_column_count(q) && n < size; c++) {
+      const char *t = (const char *)sqlite3_column_text(q, c);
+      n += (size_t)snprintf(buf + n, size - n, "%s%s", t ? t : "NULL",
+                            c + 1 < sqlite3_column_count(q) ? "|" : ";");
+    }
+  sqlite3_finalize(q);
+  sqlite3_close(db);
+  return buf;
+}
+
+static const char *const rc_t_states[4] = {"presync", "index", "sync", "presync"};
+
+/* a new file: run and gains rows, a history row, the end */
+static void test_tune_store_rows(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  const char *path = fx_path(fx, "tune.db");
+  rc_tune_store *t = NULL;
+  char buf[2048];
+  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "BOBYQA", &pb->spec, rc_t_states, &t,
+                                        &pb->diag),
+                   RC_OK);
+  assert_string_equal(rc_t_rows(path, "SELECT id, param_file, algorithm, seed, samples, "
+                                      "objective_kind, finished, status FROM tune_run", buf,
+                                sizeof buf),
+                      "1|tune.yaml|BOBYQA|1|6|mean|NULL|running;");
+  assert_string_equal(rc_t_rows(path, "SELECT key, state, tuned FROM tune_gains ORDER BY rowid",
+                                buf, sizeof buf),
+                      "controller.presync.Kp|presync|NULL;controller.index.Ki|index|NULL;"
+                      "controller.sync.t_ramp|sync|NULL;controller.presync.dx1|presync|NULL;");
+  /* an evaluation without engaged samples: mean and p95 NULL, no violation */
+  const double aux[3] = {NAN, INFINITY, 0.25}, x[4] = {50, 1000, 0.01, 1e-3};
+  assert_int_equal(rc_tune_store_history(t, 1, "start", 0.5, aux, NAN, x, &pb->diag), RC_OK);
+  assert_string_equal(rc_t_rows(path, "SELECT * FROM tune_history", buf, sizeof buf),
+                      "1|start|0.5|NULL|NULL|0.25|NULL|50.0|1000.0|0.01|0.001;");
+  /* the end: at the upper bound, at the lower one, inside */
+  const double tuned[4] = {300, 0, 0.0123456789, 1e-3};
+  const int64_t in_state[4] = {6, 5, 4, 6};
+  const int at_bound[4] = {1, -1, 0, 0};
+  rc_tune_store_figs f[4] = {{.n = 6, .objective = 1.0}, {.n = 6, .objective = 0.75},
+                             {.n = 8, .objective = 1.25}, {.n = 8, .objective = NAN}};
+  assert_int_equal(rc_tune_store_finish(t, tuned, in_state, at_bound, f, "done", &pb->diag),
+                   RC_OK);
+  assert_string_equal(rc_t_rows(path, "SELECT tuned = 0.0123456789, samples_in_state, at_bound "
+                                      "FROM tune_gains ORDER BY rowid",
+                                buf, sizeof buf),
+                      "0|6|upper;0|5|lower;1|4|NULL;0|6|NULL;");
+  assert_string_equal(rc_t_rows(path, "SELECT sample_set, gains, n, objective FROM tune_validation "
+                                      "ORDER BY rowid",
+                                buf, sizeof buf),
+                      "in_sample|before|6|1.0;in_sample|after|6|0.75;validation|before|8|1.25;"
+                      "validation|after|8|NULL;");
+  assert_string_equal(rc_t_rows(path, "SELECT status, finished IS NOT NULL FROM tune_run", buf,
+                                sizeof buf),
+                      "done|1;");
+  assert_int_equal(rc_tune_store_set_status(t, "failed", &pb->diag), RC_OK);
+  assert_string_equal(rc_t_rows(path, "SELECT status FROM tune_run", buf, sizeof buf), "failed;");
+  rc_tune_store_close(t);
+  rc_problem_free(pb);
+}
+
+/* a second tuning run into the same file is refused and the first one stays */
+static void test_tune_store_second_run(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  const char *path = fx_path(fx, "tune.db");
+  rc_tune_store *t = NULL;
+  char buf[256];
+  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "SBPLX", &pb->spec, rc_t_states, &t,
+                                        &pb->diag),
+                   RC_OK);
+  rc_tune_store_close(t);
+  t = NULL;
+  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "SBPLX", &pb->spec, rc_t_states, &t,
+                                        &pb->diag),
+                   RC_ERR_IO);
+  assert_null(t);
+  assert_non_null(strstr(pb->diag.msg, "already holds a tuning run (table tune_run)"));
+  assert_string_equal(rc_t_rows(path, "SELECT algorithm, status FROM tune_run", buf, sizeof buf),
+                      "SBPLX|running;");
+  rc_problem_free(pb);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_tune_store_rows, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_tune_store_second_run, fx_setup, fx_teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
