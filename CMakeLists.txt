@@ -88,7 +88,9 @@ add_library(rc_batch STATIC
   batch/rc_summary.c
   batch/rc_cycle_study.c
   batch/rc_sobol.c
-  batch/rc_sobol_study.c)
+  batch/rc_sobol_study.c
+  batch/rc_subset.c
+  batch/rc_rare_study.c)
 target_include_directories(rc_batch PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
 target_link_libraries(rc_batch PUBLIC rc_results rc_core rc_params PkgConfig::GSL
                       OpenMP::OpenMP_C Threads::Threads ${MATH_LIB})
@@ -110,7 +112,7 @@ endif()
 
 # results: the SQLite store and CSV export (below batch)
 add_library(rc_results STATIC results/rc_store.c results/rc_merge.c results/rc_json.c
-                              results/rc_tally.c)
+                              results/rc_tally.c results/rc_rare_store.c)
 target_include_directories(rc_results PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_results PUBLIC rc_core rc_params PkgConfig::SQLITE ${MATH_LIB})
 
@@ -118,6 +120,8 @@ target_link_libraries(rc_results PUBLIC rc_core rc_params PkgConfig::SQLITE ${MA
 # libraries in their own files
 include(${CMAKE_SOURCE_DIR}/optimize/optimize.cmake)
 include(${CMAKE_SOURCE_DIR}/report/report.cmake)
+# the rare-event report section (railcal rare)
+target_sources(rc_report PRIVATE report/rc_report_rare.c)
 
 add_executable(railcal
   app/railcal.c
@@ -129,7 +133,8 @@ add_executable(railcal
   app/rc_cli_merge.c
   app/rc_cli_tune.c
   app/rc_cli_report.c
-  app/rc_cli_cycle.c)
+  app/rc_cli_cycle.c
+  app/rc_cli_rare.c)
 target_link_libraries(railcal PRIVATE rc_optimize rc_report rc_batch rc_results rc_core rc_params)
 target_compile_definitions(railcal PRIVATE
   RAILCAL_VERSION="${PROJECT_VERSION}"

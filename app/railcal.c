@@ -24,6 +24,8 @@ static const rc_cli_command rc_commands[] = {
     {"bench", "  bench         measure plant steps per second on one thread\n", rc_cmd_bench},
     {"batch", "  batch FILE    Monte-Carlo sweep over the spreads of FILE into a results database\n",
      rc_cmd_batch},
+    {"rare", "  rare FILE     the failure probability by subset simulation (rates down to 1e-7)\n",
+     rc_cmd_rare},
     {"export", "  export DB     write a results database table as CSV\n", rc_cmd_export},
     {"merge", "  merge DB...   merge the shard databases of one sweep into one\n", rc_cmd_merge},
     {"tune", "  tune FILE     calibrate the TCU gains with NLopt over a fixed sample set\n",

@@ -107,5 +107,6 @@ int rc_cmd_tune(int argc, char **argv);
 int rc_cmd_report(int argc, char **argv);
 int rc_cmd_plot(int argc, char **argv);
 int rc_cmd_cycle(int argc, char **argv);
+int rc_cmd_rare(int argc, char **argv);
 
 #endif

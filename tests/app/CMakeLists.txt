@@ -28,3 +28,5 @@ if(RAILCAL_SANITIZE)
   set_tests_properties(app/cli_cycle PROPERTIES
     ENVIRONMENT "CMOCKA_MESSAGE_OUTPUT=stdout;RC_TEST_LIGHT=1")
 endif()
+rc_add_test(app cli_rare rc_results)
+add_dependencies(test_app_cli_rare railcal)

@@ -42,3 +42,5 @@ if(RC_PYTHON3)
             ${CMAKE_SOURCE_DIR}/params/scenarios/downshift_3_2_sweep.yaml
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
+rc_add_test(batch subset rc_batch)
+rc_add_test(batch rare_study rc_batch)

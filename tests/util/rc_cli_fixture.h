@@ -30,7 +30,7 @@
 
 /* ---- the fixture: a temporary directory, commands run, JSON parsed ---- */
 
-#define FX_MAX_CMDS 96
+#define FX_MAX_CMDS 128
 #define FX_MAX_JSON 48
 #define FX_MAX_FILES 48
 #define FX_MAX_ARGS 32

@@ -1,0 +1,446 @@
+/* rc_rare_study.c - subset simulation on the lane engine, its levels in the database. */
+#include "batch/rc_rare_study.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "batch/rc_batch.h"
+#include "batch/rc_stats.h"
+#include "core/rc_metrics.h"
+#include "results/rc_json.h"
+
+/* the evaluation context: the model, the workers, the states of one call */
+typedef struct rc_rare_eval {
+  const rc_rare_config *cfg;
+  rc_batch_ctx ctx;
+  rc_worker *workers[1024];
+  int threads;
+  const double *x;       /* the call's states (n x d) */
+  const uint64_t *id;
+  double *g;
+  int32_t *aux;
+  double t0;             /* the estimate's start, for the progress lines */
+} rc_rare_eval;
+
+/* the input values of state x (documented units) */
+static void rc_rare_inputs(const rc_spread_set *sp, const double *x, double *value) {
+  for (int j = 0; j < sp->n; j++) value[j] = rc_spread_quantile(&sp->s[j], rc_subset_u(x[j]));
+}
+
+/* job j: the spread inputs of state j and its noise stream */
+static bool rc_rare_job(void *user, uint64_t j, rc_params *p, uint64_t *sample,
+                        rc_sample_row *row) {
+  const rc_rare_eval *e = user;
+  const rc_spread_set *sp = e->cfg->spread;
+  rc_rare_inputs(sp, e->x + j * (uint64_t)sp->n, row->input);
+  for (int k = 0; k < sp->n; k++) rc_spread_apply(&sp->s[k], p, row->input[k]);
+  *sample = e->id[j];
+  return true;
+}
+
+/* the margin of the study's failure set */
+static double rc_rare_margin(unsigned failure_set, const rc_result *res) {
+  if (!rc_outcome_is_simulated(res->outcome)) return NAN;
+  if (failure_set && rc_outcome_is_failure(res->outcome) &&
+      !(failure_set & RC_OUTCOME_BIT(res->outcome)))
+    return 1.0; /* a failure outside the set: a success */
+  return res->margin;
+}
+
+static void rc_rare_done(void *user, uint64_t j, const rc_sample_row *row) {
+  rc_rare_eval *e = user;
+  e->g[j] = rc_rare_margin(e->cfg->failure_set, &row->res);
+  e->aux[j] = (int32_t)row->res.outcome;
+}
+
+/* the estimator's callback: n states on the lane engine, all threads */
+static void rc_rare_g(void *user, const double *x, const uint64_t *id, uint64_t n, double *g,
+                      int32_t *aux) {
+  rc_rare_eval *e = user;
+  e->x = x;
+  e->id = id;
+  e->g = g;
+  e->aux = aux;
+  rc_batch_eval(&e->ctx, e->workers, e->threads, 0, n, rc_rare_job, e, rc_rare_done, e);
+}
+
+/* the options' fingerprint of an estimate, compared on resume */
+static void rc_rare_fingerprint(const rc_rare_config *cfg, char *buf, size_t size) {
+  const rc_subset_opts *o = &cfg->opts;
+  char fs[128] = "all";
+  if (cfg->failure_set) rc_failure_set_format(cfg->failure_set, fs, sizeof fs);
+  int n = snprintf(buf, size, "n_level %llu p0 %.17g proposal %.17g max_levels %d target_cov %.17g "
+                   "seed %llu failures %s",
+                   (unsigned long long)o->n_level, o->p0, o->proposal, o->max_levels,
+                   o->target_cov, (unsigned long long)o->seed, fs);
+  for (int i = 0; i < cfg->n_sets && n > 0 && (size_t)n < size; i++)
+    n += snprintf(buf + n, size - (size_t)n, " --set %s", cfg->sets[i]);
+}
+
+/* ---- the database ---- */
+
+typedef struct rc_rare_commit {
+  const rc_rare_config *cfg;
+  rc_rare_store *store;
+  rc_rare_states st;
+  rc_diag *diag;
+  rc_status status;
+  double t0;
+} rc_rare_commit;
+
+static void rc_rare_level_to_row(const rc_subset_level *L, rc_rare_level_row *r) {
+  *r = (rc_rare_level_row){L->run,   L->level, L->threshold, L->p_cond,      (int64_t)L->n,
+                           (int64_t)L->chains, (int64_t)L->runs, (int64_t)L->proposed,
+                           (int64_t)L->moved, (int64_t)L->failures, L->accept, L->gamma,
+                           L->delta, L->g_min, L->g_max, rc_subset_end_names[L->end]};
+}
+
+static void rc_rare_row_to_level(const rc_rare_level_row *r, rc_subset_level *L) {
+  *L = (rc_subset_level){.run = r->run, .level = r->level, .threshold = r->threshold,
+                         .p_cond = r->p_cond, .n = (uint64_t)r->n, .chains = (uint64_t)r->chains,
+                         .runs = (uint64_t)r->runs, .proposed = (uint64_t)r->proposed,
+                         .moved = (uint64_t)r->moved, .accept = r->accept,
+                         .failures = (uint64_t)r->failures, .gamma = r->gamma,
+                         .delta = isnan(r->delta) ? INFINITY : r->delta, .g_min = r->g_min,
+                         .g_max = r->g_max, .end = 0};
+  for (int k = 0; k < 4; k++)
+    if (strcmp(r->end, rc_subset_end_names[k]) == 0) L->end = k;
+}
+
+/* after each level: its states and row in one transaction, a progress line */
+static bool rc_rare_commit_level(void *user, const rc_subset *s) {
+  rc_rare_commit *c = user;
+  const rc_subset_level *L = &s->lv[s->n_levels - 1];
+  const int d = s->o.d;
+  rc_rare_states *st = &c->st;
+  for (uint64_t k = 0; k < s->o.n_level; k++) {
+    rc_rare_inputs(c->cfg->spread, s->x + k * (uint64_t)d, st->input + k * (uint64_t)d);
+    st->outcome[k] = s->aux[k];
+  }
+  memcpy(st->x, s->x, (size_t)s->o.n_level * (size_t)d * sizeof *st->x);
+  memcpy(st->g, s->g, (size_t)s->o.n_level * sizeof *st->g);
+  memcpy(st->eval_id, s->id, (size_t)s->o.n_level * sizeof *st->eval_id);
+  memcpy(st->chain, s->chain, (size_t)s->o.n_level * sizeof *st->chain);
+  memcpy(st->step, s->step, (size_t)s->o.n_level * sizeof *st->step);
+  memcpy(st->fresh, s->fresh, (size_t)s->o.n_level);
+  rc_rare_level_row row;
+  rc_rare_level_to_row(L, &row);
+  c->status = rc_rare_store_put_level(c->store, &row, st, c->diag);
+  if (c->status != RC_OK) return false;
+  if (c->cfg->progress) {
+    fprintf(c->cfg->progress,
+            "rare: run %d level %d: threshold %.4g, P %.3f, accept %.2f, %llu runs, %.1f s%s\n",
+            L->run, L->level, L->threshold, L->p_cond, isnan(L->accept) ? 1.0 : L->accept,
+            (unsigned long long)L->runs, rc_clock() - c->t0,
+            L->end == RC_SUBSET_GOING ? "" : L->end == RC_SUBSET_REACHED ? " (reached g <= 0)"
+                                                                          : " (ended)");
+    fflush(c->cfg->progress);
+  }
+  return !(c->cfg->stop && *c->cfg->stop);
+}
+
+/* resume: the levels and the last level's states back into the estimator */
+static rc_status rc_rare_restore(rc_rare_store *store, rc_subset *ss, int *levels, rc_diag *diag) {
+  rc_rare_level_row *rows = NULL;
+  int n = 0;
+  rc_status st = rc_rare_store_levels(store, &rows, &n, diag);
+  if (st != RC_OK || n == 0) {
+    free(rows);
+    *levels = 0;
+    return st;
+  }
+  if (n > RC_SUBSET_MAX_RUNS * RC_SUBSET_MAX_LEVELS) n = RC_SUBSET_MAX_RUNS * RC_SUBSET_MAX_LEVELS;
+  for (int k = 0; k < n; k++) rc_rare_row_to_level(&rows[k], &ss->lv[k]);
+  rc_rare_states S;
+  st = rc_rare_store_states(store, rows[n - 1].run, rows[n - 1].level, false, &S, diag);
+  free(rows);
+  if (st != RC_OK) return st;
+  if (S.n != ss->o.n_level || S.d != ss->o.d) {
+    rc_rare_states_free(&S);
+    return rc_diag_fail(diag, RC_ERR_IO, "the last level holds %llu states of %d inputs, not %llu of %d",
+                        (unsigned long long)S.n, S.d, (unsigned long long)ss->o.n_level, ss->o.d);
+  }
+  const size_t N = (size_t)S.n;
+  memcpy(ss->x, S.x, N * (size_t)S.d * sizeof *ss->x);
+  memcpy(ss->g, S.g, N * sizeof *ss->g);
+  memcpy(ss->id, S.eval_id, N * sizeof *ss->id);
+  memcpy(ss->chain, S.chain, N * sizeof *ss->chain);
+  memcpy(ss->step, S.step, N * sizeof *ss->step);
+  memcpy(ss->fresh, S.fresh, N);
+  memcpy(ss->aux, S.outcome, N * sizeof *ss->aux);
+  rc_rare_states_free(&S);
+  rc_subset_restore(ss, n);
+  *levels = n;
+  return RC_OK;
+}
+
+/* ---- the failures and their commands ---- */
+
+/* a word for sh: bare when safe, else in single quotes */
+static int rc_rare_word(char *buf, size_t size, const char *w) {
+  bool bare = *w != '\0';
+  for (const char *p = w; *p; p++)
+    if (!strchr("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789._/=:,+-", *p))
+      bare = false;
+  if (bare) return snprintf(buf, size, "%s", w);
+  size_t o = 0;
+  if (o + 1 < size) buf[o++] = '\'';
+  for (const char *p = w; *p && o + 5 < size; p++) {
+    if (*p == '\'') {
+      memcpy(buf + o, "'\\''", 4);
+      o += 4;
+    } else {
+      buf[o++] = *p;
+    }
+  }
+  if (o + 1 < size) buf[o++] = '\'';
+  buf[o] = '\0';
+  return (int)o;
+}
+
+static void rc_rare_command(const rc_rare_config *cfg, const double *input, uint64_t eval_id,
+                            char *buf, size_t size) {
+  size_t o = (size_t)snprintf(buf, size, "%s sim ", cfg->exe ? cfg->exe : "railcal");
+  o += (size_t)rc_rare_word(buf + o, size - o, cfg->param_file);
+  for (int i = 0; i < cfg->n_sets && o + 16 < size; i++) {
+    if (strncmp(cfg->sets[i], "spread.", 7) == 0) continue;
+    o += (size_t)snprintf(buf + o, size - o, " --set ");
+    o += (size_t)rc_rare_word(buf + o, size - o, cfg->sets[i]);
+  }
+  const rc_spread_set *sp = cfg->spread;
+  for (int j = 0; j < sp->n && o + 16 < size; j++) {
+    const char *u = rc_param_infos[sp->s[j].id].unit;
+    bool bare = strcmp(u, "-") == 0 || strcmp(u, "steps") == 0;
+    char set[256];
+    snprintf(set, sizeof set, "%s=%.17g%s%s", sp->s[j].path, input[j], bare ? "" : " ",
+             bare ? "" : u);
+    o += (size_t)snprintf(buf + o, size - o, " --set ");
+    o += (size_t)rc_rare_word(buf + o, size - o, set);
+  }
+  if (cfg->failure_set && o + 16 < size) {
+    char fs[128];
+    rc_failure_set_format(cfg->failure_set, fs, sizeof fs);
+    o += (size_t)snprintf(buf + o, size - o, " --failures %s", fs);
+  }
+  if (o + 8 < size)
+    snprintf(buf + o, size - o, " --seed %llu --sample %llu", (unsigned long long)cfg->opts.seed,
+             (unsigned long long)eval_id);
+}
+
+/* the lowest-g failure states of the last run's last level, one per model run */
+static void rc_rare_failures(const rc_rare_config *cfg, rc_rare_study *out) {
+  const rc_subset *s = out->ss;
+  out->n_fail = 0;
+  if (s->n_levels == 0) return;
+  const int d = s->o.d;
+  for (uint64_t k = 0; k < s->o.n_level; k++) {
+    if (!(s->g[k] <= 0)) continue;
+    bool seen = false;
+    for (int i = 0; i < out->n_fail; i++) seen |= out->fail[i].eval_id == s->id[k];
+    if (seen) continue;
+    if (out->n_fail == RC_RARE_SHOWN && s->g[k] >= out->fail[RC_RARE_SHOWN - 1].g) continue;
+    int at = out->n_fail < RC_RARE_SHOWN ? out->n_fail++ : RC_RARE_SHOWN - 1;
+    /* insert by g */
+    while (at > 0 && out->fail[at - 1].g > s->g[k]) {
+      out->fail[at] = out->fail[at - 1];
+      at--;
+    }
+    rc_rare_failure *f = &out->fail[at];
+    f->run = s->run;
+    f->level = s->level;
+    f->eval_id = s->id[k];
+    f->g = s->g[k];
+    f->outcome = s->aux[k];
+    double input[RC_SPREAD_MAX];
+    rc_rare_inputs(cfg->spread, s->x + k * (uint64_t)d, input);
+    rc_rare_command(cfg, input, f->eval_id, f->command, sizeof f->command);
+  }
+}
+
+/* ---- the estimate ---- */
+
+static rc_status rc_rare_open(const rc_rare_config *cfg, const char *fp, rc_rare_store **store,
+                              rc_diag *diag) {
+  rc_rare_meta meta = {.version = cfg->version, .param_file = cfg->param_file,
+                       .param_text = "", .fingerprint = fp, .d = cfg->spread->n};
+  for (int j = 0; j < cfg->spread->n; j++) {
+    meta.key[j] = cfg->spread->s[j].path;
+    meta.unit[j] = rc_param_infos[cfg->spread->s[j].id].unit;
+    meta.dist[j] = cfg->spread->s[j].text;
+  }
+  return cfg->resume ? rc_rare_store_open(cfg->out_path, &meta, store, diag)
+                     : rc_rare_store_create(cfg->out_path, &meta, store, diag);
+}
+
+/* the estimate's figures into the database's meta table */
+static rc_status rc_rare_store_estimate(rc_rare_store *store, const rc_rare_study *s,
+                                        rc_diag *diag) {
+  char v[64];
+  const struct {
+    const char *key;
+    double value;
+  } kv[] = {{"p", s->r.p},   {"cov", s->r.cov},   {"cov_max", s->r.cov_max},
+            {"lo95", s->r.lo}, {"hi95", s->r.hi}, {"model_runs", (double)s->r.model_runs}};
+  rc_status st = RC_OK;
+  for (size_t k = 0; k < sizeof kv / sizeof kv[0] && st == RC_OK; k++) {
+    snprintf(v, sizeof v, "%.17g", kv[k].value);
+    st = rc_rare_store_set(store, kv[k].key, v, diag);
+  }
+  if (st == RC_OK) st = rc_rare_store_set(store, "end", rc_subset_end_names[s->r.end], diag);
+  return st;
+}
+
+rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *diag) {
+  memset(out, 0, sizeof *out);
+  double t0 = rc_clock();
+  if (cfg->failure_set) rc_failure_set_format(cfg->failure_set, out->failures, sizeof out->failures);
+  rc_subset_opts o = cfg->opts;
+  o.d = cfg->spread->n;
+  o.periodic = 0;
+  for (int j = 0; j < cfg->spread->n; j++)
+    if (cfg->spread->s[j].id == RC_P_z && cfg->spread->s[j].kind == RC_DIST_UNIFORM)
+      o.periodic |= UINT64_C(1) << j;
+  rc_status st = rc_subset_check(&o, diag);
+  if (st != RC_OK) return st;
+  rc_rare_eval *e = calloc(1, sizeof *e);
+  out->ss = rc_subset_new(&o);
+  rc_rare_commit c = {.cfg = cfg, .diag = diag, .status = RC_OK, .t0 = t0};
+  if (!e || !out->ss || !rc_rare_states_alloc(&c.st, o.n_level, o.d)) {
+    free(e);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for %llu states per level",
+                        (unsigned long long)o.n_level);
+  }
+  e->cfg = cfg;
+  e->threads = cfg->threads < 1 ? 1 : cfg->threads > 1024 ? 1024 : cfg->threads;
+  st = rc_batch_ctx_init(&e->ctx, cfg->set, cfg->spread, RC_PLAN_MC, o.seed, 1, diag);
+  e->ctx.engine = cfg->engine;
+  for (int t = 0; t < e->threads && st == RC_OK; t++)
+    if (!(e->workers[t] = rc_worker_new(&e->ctx))) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  char fp[2048];
+  rc_rare_fingerprint(cfg, fp, sizeof fp);
+  if (st == RC_OK) st = rc_rare_open(cfg, fp, &c.store, diag);
+  if (st == RC_OK && cfg->resume) st = rc_rare_restore(c.store, out->ss, &out->levels_resumed, diag);
+  if (st == RC_OK) {
+    rc_rare_store_set(c.store, "status", "running", diag);
+    out->complete = rc_subset_run(out->ss, rc_rare_g, e, rc_rare_commit_level, &c);
+    st = c.status;
+  }
+  if (c.store) {
+    rc_subset_estimate(out->ss, &out->r);
+    rc_rare_failures(cfg, out);
+    if (st == RC_OK && out->complete) st = rc_rare_store_estimate(c.store, out, diag);
+    rc_status s2 = rc_rare_store_set(c.store, "status", out->complete && st == RC_OK ? "done"
+                                                        : "interrupted", diag);
+    if (st == RC_OK) st = s2;
+    rc_rare_store_close(c.store);
+  }
+  for (int t = 0; t < e->threads; t++) rc_worker_free(e->workers[t]);
+  free(e);
+  rc_rare_states_free(&c.st);
+  out->wall = rc_clock() - t0;
+  return st;
+}
+
+void rc_rare_study_free(rc_rare_study *s) {
+  rc_subset_free(s->ss);
+  s->ss = NULL;
+}
+
+/* ---- output ---- */
+
+void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out) {
+  const rc_subset_opts *o = &s->ss->o;
+  fprintf(out, "subset simulation of %s (failures: %s)\n", cfg->param_file,
+          s->failures[0] ? s->failures : "every failure outcome");
+  fprintf(out, "  N = %llu states per level, p0 = %g, proposal %g, seed %llu, %d inputs%s\n",
+          (unsigned long long)o->n_level, o->p0, o->proposal, (unsigned long long)o->seed, o->d,
+          o->periodic ? " (scenario.z periodic)" : "");
+  if (s->levels_resumed) fprintf(out, "  resumed after %d committed levels\n", s->levels_resumed);
+  fprintf(out, "\n%4s %5s %11s %8s %7s %7s %7s %8s %7s %7s\n", "run", "level", "threshold",
+          "P_level", "accept", "chains", "runs", "g <= 0", "gamma", "delta");
+  for (int k = 0; k < s->ss->n_levels; k++) {
+    const rc_subset_level *L = &s->ss->lv[k];
+    char acc[16] = "-";
+    if (!isnan(L->accept)) snprintf(acc, sizeof acc, "%.3f", L->accept);
+    fprintf(out, "%4d %5d %11.4g %8.4f %7s %7llu %7llu %8llu %7.2f %7.3f%s\n", L->run, L->level,
+            L->threshold, L->p_cond, acc, (unsigned long long)L->chains,
+            (unsigned long long)L->runs, (unsigned long long)L->failures, L->gamma, L->delta,
+            L->end == RC_SUBSET_GOING ? "" : L->end == RC_SUBSET_REACHED ? "  reached" : "  ended");
+  }
+  const rc_subset_result *r = &s->r;
+  fputc('\n', out);
+  if (!s->complete) fprintf(out, "interrupted: the levels above are committed; --resume continues\n");
+  if (r->runs == 0) return;
+  if (!r->reached)
+    fprintf(out, "! the last run ended without reaching g <= 0 (%s): %s\n",
+            rc_subset_end_names[r->end],
+            r->end == RC_SUBSET_STALLED
+                ? "the margin is flat at the threshold (docs/rare.md: when to trust it)"
+                : "raise --max-levels or --n-level");
+  fprintf(out, "failure probability p = %.4g  (95 %% interval %.4g .. %.4g)\n", r->p, r->lo, r->hi);
+  fprintf(out, "  CoV %.3f (Au & Beck delta, levels uncorrelated); %.3f (levels fully correlated, "
+               "the interval's)\n", r->cov, r->cov_max);
+  fprintf(out, "  %llu model runs in %d run%s of %d levels, %.1f s", (unsigned long long)r->model_runs,
+          r->runs, r->runs == 1 ? "" : "s", r->levels, s->wall);
+  if (r->p > 0 && r->cov > 0 && isfinite(r->cov))
+    fprintf(out, "; plain Monte-Carlo needs ~%.3g runs for the same CoV",
+            (1 - r->p) / (r->p * r->cov * r->cov));
+  fputc('\n', out);
+  if (s->n_fail) fprintf(out, "\nfailures of the last level (lowest margin first):\n");
+  for (int i = 0; i < s->n_fail; i++)
+    fprintf(out, "  g %.4g %s\n    %s\n", s->fail[i].g, rc_outcome_name((rc_outcome)s->fail[i].outcome),
+            s->fail[i].command);
+}
+
+static void rc_jnum(FILE *out, const char *key, double v, bool comma) {
+  fprintf(out, "%s\"%s\": ", comma ? ", " : "", key);
+  rc_json_number(out, v);
+}
+
+void rc_rare_json(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out) {
+  const rc_subset_result *r = &s->r;
+  const rc_subset_opts *o = &s->ss->o;
+  fputs("{\"file\": ", out);
+  rc_json_string(out, cfg->param_file);
+  fputs(", \"failures\": ", out);
+  rc_json_string(out, s->failures[0] ? s->failures : "all");
+  fprintf(out, ", \"n_level\": %llu", (unsigned long long)o->n_level);
+  rc_jnum(out, "p0", o->p0, true);
+  rc_jnum(out, "proposal", o->proposal, true);
+  fprintf(out, ", \"seed\": %llu, \"complete\": %s, \"reached\": %s, \"end\": \"%s\"",
+          (unsigned long long)o->seed, s->complete ? "true" : "false",
+          r->reached ? "true" : "false", rc_subset_end_names[r->end]);
+  rc_jnum(out, "p", r->p, true);
+  rc_jnum(out, "cov", r->cov, true);
+  rc_jnum(out, "cov_max", r->cov_max, true);
+  fputs(", \"ci\": [", out);
+  rc_json_number(out, r->lo);
+  fputs(", ", out);
+  rc_json_number(out, r->hi);
+  fprintf(out, "], \"model_runs\": %llu, \"runs\": %d, \"levels\": [", (unsigned long long)r->model_runs,
+          r->runs);
+  for (int k = 0; k < s->ss->n_levels; k++) {
+    const rc_subset_level *L = &s->ss->lv[k];
+    fprintf(out, "%s{\"run\": %d, \"level\": %d", k ? ", " : "", L->run, L->level);
+    rc_jnum(out, "threshold", L->threshold, true);
+    rc_jnum(out, "p_cond", L->p_cond, true);
+    rc_jnum(out, "accept", L->accept, true);
+    fprintf(out, ", \"n\": %llu, \"chains\": %llu, \"runs\": %llu, \"failures\": %llu",
+            (unsigned long long)L->n, (unsigned long long)L->chains, (unsigned long long)L->runs,
+            (unsigned long long)L->failures);
+    rc_jnum(out, "gamma", L->gamma, true);
+    rc_jnum(out, "delta", L->delta, true);
+    fprintf(out, ", \"end\": \"%s\"}", rc_subset_end_names[L->end]);
+  }
+  fputs("], \"failure_samples\": [", out);
+  for (int i = 0; i < s->n_fail; i++) {
+    fprintf(out, "%s{\"eval_id\": %llu", i ? ", " : "", (unsigned long long)s->fail[i].eval_id);
+    rc_jnum(out, "g", s->fail[i].g, true);
+    fprintf(out, ", \"outcome\": \"%s\", \"command\": ",
+            rc_outcome_name((rc_outcome)s->fail[i].outcome));
+    rc_json_string(out, s->fail[i].command);
+    fputc('}', out);
+  }
+  fputs("]}\n", out);
+}

@@ -1,0 +1,213 @@
+/* rc_report_rare.c - the subset simulation's section of the report: estimate, levels, plots. */
+#include "report/rc_report_rare.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "report/rc_html.h"
+#include "results/rc_rare_store.h"
+
+#define RC_RR_BINS 40
+#define RC_RR_PANELS 12
+
+/* the database read once: levels and the states of every level */
+typedef struct rc_rr {
+  rc_rare_store *store;
+  rc_rare_level_row *lv;
+  int n;
+  rc_rare_states *st; /* per level */
+  int d;
+  const char *const *key;
+} rc_rr;
+
+static void rc_rr_free(rc_rr *r) {
+  for (int k = 0; r->st && k < r->n; k++) rc_rare_states_free(&r->st[k]);
+  free(r->st);
+  free(r->lv);
+  rc_rare_store_close(r->store);
+}
+
+static rc_status rc_rr_load(rc_rr *r, const char *db, rc_diag *diag) {
+  memset(r, 0, sizeof *r);
+  rc_status st = rc_rare_store_open(db, NULL, &r->store, diag);
+  if (st == RC_OK) st = rc_rare_store_levels(r->store, &r->lv, &r->n, diag);
+  if (st == RC_OK && r->n == 0) st = rc_diag_fail(diag, RC_ERR_VALUE, "%s holds no level yet", db);
+  if (st != RC_OK) return st;
+  r->d = rc_rare_store_inputs(r->store, &r->key);
+  r->st = calloc((size_t)r->n, sizeof *r->st);
+  if (!r->st) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  for (int k = 0; k < r->n && st == RC_OK; k++)
+    st = rc_rare_store_states(r->store, r->lv[k].run, r->lv[k].level, true, &r->st[k], diag);
+  return st;
+}
+
+/* threshold against level, one line per run */
+static rc_status rc_rr_threshold(const rc_rr *r, const char *dir, const char *gnuplot,
+                                 rc_diag *diag) {
+  rc_plot p;
+  rc_status st = rc_plot_begin(&p, dir, "rare_threshold", 800, 420,
+                               "subset simulation: the threshold of g per level", diag);
+  if (st != RC_OK) return st;
+  int runs = 0;
+  for (int k = 0; k < r->n; k++) {
+    if (r->lv[k].level == 0) fprintf(p.dat, "%s# run %d: level, threshold, g_min\n", runs++ ? "\n\n" : "", r->lv[k].run);
+    fprintf(p.dat, "%d %.9g %.9g\n", r->lv[k].level, r->lv[k].threshold, r->lv[k].g_min);
+  }
+  fputs("  set xlabel \"level\"\n  set ylabel \"margin g [-]\"\n  set grid\n  set key top right\n"
+        "  set xtics 1\n", p.gp);
+  fprintf(p.gp, "  plot for [i=0:%d] \"rare_threshold.dat\" index i using 1:2 with linespoints lw 2 "
+                "title sprintf(\"threshold, run %%d\", i), \\\n"
+                "       \"rare_threshold.dat\" index 0 using 1:3 with points pt 6 lc rgb \"#888888\" "
+                "title \"lowest g of the level (run 0)\", 0 with lines lc rgb \"#cc3311\" dt 2 "
+                "title \"g = 0: failure\"\n",
+          runs - 1);
+  st = rc_plot_finish(&p, gnuplot, diag);
+  return st;
+}
+
+/* histograms of g per level of run 0 over one common range */
+static rc_status rc_rr_hist(const rc_rr *r, const char *dir, const char *gnuplot, rc_diag *diag) {
+  double lo = INFINITY, hi = -INFINITY;
+  int levels = 0;
+  for (int k = 0; k < r->n && r->lv[k].run == 0; k++, levels++)
+    for (uint64_t i = 0; i < r->st[k].n; i++)
+      if (isfinite(r->st[k].g[i])) lo = fmin(lo, r->st[k].g[i]), hi = fmax(hi, r->st[k].g[i]);
+  if (!(hi > lo)) hi = lo + 1;
+  rc_plot p;
+  rc_status st = rc_plot_begin(&p, dir, "rare_g_hist", 800, 420,
+                               "subset simulation: histogram of the margin g per level (run 0)",
+                               diag);
+  if (st != RC_OK) return st;
+  const double w = (hi - lo) / RC_RR_BINS;
+  for (int k = 0; k < levels; k++) {
+    long count[RC_RR_BINS] = {0};
+    for (uint64_t i = 0; i < r->st[k].n; i++) {
+      double g = r->st[k].g[i];
+      if (!isfinite(g)) continue;
+      int b = (int)floor((g - lo) / w);
+      count[b < 0 ? 0 : b >= RC_RR_BINS ? RC_RR_BINS - 1 : b]++;
+    }
+    fprintf(p.dat, "%s# level %d: bin centre of g, states\n", k ? "\n\n" : "", k);
+    for (int b = 0; b < RC_RR_BINS; b++) fprintf(p.dat, "%.9g %ld\n", lo + (b + 0.5) * w, count[b]);
+  }
+  fputs("  set xlabel \"margin g [-]\"\n  set ylabel \"states\"\n  set grid\n  set key top left\n",
+        p.gp);
+  fprintf(p.gp, "  set arrow from 0, graph 0 to 0, graph 1 nohead lc rgb \"#cc3311\" dt 2\n"
+                "  plot for [i=0:%d] \"rare_g_hist.dat\" index i using 1:2 with steps lw 2 "
+                "title sprintf(\"level %%d\", i)\n",
+          levels - 1);
+  return rc_plot_finish(&p, gnuplot, diag);
+}
+
+/* per input: every state against g, the failures in red */
+static rc_status rc_rr_failures(const rc_rr *r, const char *dir, const char *gnuplot,
+                                rc_diag *diag) {
+  int panels = r->d < RC_RR_PANELS ? r->d : RC_RR_PANELS, cols = panels < 3 ? panels : 3;
+  int rows = (panels + cols - 1) / cols;
+  rc_plot p;
+  rc_status st = rc_plot_begin(&p, dir, "rare_failures", 330 * cols, 260 * rows + 30,
+                               "subset simulation: the states by input, failures (g <= 0) red",
+                               diag);
+  if (st != RC_OK) return st;
+  /* block 0: every state; block 1: the failures; columns g, then the inputs */
+  for (int b = 0; b < 2; b++) {
+    fprintf(p.dat, "%s# %s: g, then the inputs in their documented units\n", b ? "\n\n" : "",
+            b ? "failures" : "states of every level");
+    for (int k = 0; k < r->n; k++)
+      for (uint64_t i = 0; i < r->st[k].n; i++) {
+        double g = r->st[k].g[i];
+        if (!isfinite(g) || (b == 1 && g > 0)) continue;
+        fprintf(p.dat, "%.9g", g);
+        for (int j = 0; j < r->d; j++) fprintf(p.dat, " %.9g", r->st[k].input[i * (uint64_t)r->d + (uint64_t)j]);
+        fputc('\n', p.dat);
+      }
+  }
+  fprintf(p.gp, "  set multiplot layout %d,%d\n  set grid\n  set ylabel \"g [-]\"\n", rows, cols);
+  for (int j = 0; j < panels; j++) {
+    fputs("  set xlabel ", p.gp);
+    rc_gp_str(p.gp, r->key[j]);
+    fprintf(p.gp, "\n  plot \"rare_failures.dat\" index 0 using %d:1 with dots lc rgb \"#999999\" "
+                  "notitle, \"\" index 1 using %d:1 with points pt 7 ps 0.5 lc rgb \"#cc3311\" "
+                  "notitle\n",
+            j + 2, j + 2);
+  }
+  fputs("  unset multiplot\n", p.gp);
+  return rc_plot_finish(&p, gnuplot, diag);
+}
+
+static void rc_rr_figure(FILE *f, const char *name, const char *caption) {
+  fprintf(f, "<figure><img src=\"%s.png\" alt=\"", name);
+  rc_html_text(f, caption);
+  fprintf(f, "\"><figcaption>");
+  rc_html_text(f, caption);
+  fprintf(f, " (<a href=\"%s.svg\">svg</a>, <a href=\"%s.dat\">data</a>, <a href=\"%s.gp\">"
+             "script</a>)</figcaption></figure>\n", name, name, name);
+}
+
+/* the estimate and the table of levels */
+static void rc_rr_html(FILE *f, rc_rr *r) {
+  char *p = rc_rare_store_get(r->store, "p"), *lo = rc_rare_store_get(r->store, "lo95"),
+       *hi = rc_rare_store_get(r->store, "hi95"), *cov = rc_rare_store_get(r->store, "cov"),
+       *cmax = rc_rare_store_get(r->store, "cov_max"),
+       *runs = rc_rare_store_get(r->store, "model_runs"),
+       *status = rc_rare_store_get(r->store, "status"), *end = rc_rare_store_get(r->store, "end");
+  fputs("<section id=\"rare\">\n<h2>Rare failures: subset simulation</h2>\n", f);
+  char b1[32], b2[32], b3[32];
+  if (p && lo && hi) {
+    rc_fmt_num(b1, sizeof b1, atof(p));
+    rc_fmt_num(b2, sizeof b2, atof(lo));
+    rc_fmt_num(b3, sizeof b3, atof(hi));
+    fputs("<p>Failure probability <b>", f);
+    rc_html_printf(f, "p = %s", b1);
+    fputs("</b> ", f);
+    rc_html_printf(f, "(95 %% interval %s .. %s), CoV %.3f (Au & Beck), %.3f (levels fully "
+                      "correlated), %s model runs; the estimate %s.", b2, b3,
+                   cov ? atof(cov) : NAN, cmax ? atof(cmax) : NAN, runs ? runs : "?",
+                   end && strcmp(end, "reached") == 0 ? "reached g <= 0"
+                                                      : "did not reach g <= 0: do not trust it");
+    fputs("</p>\n", f);
+  } else {
+    fputs("<p>", f);
+    rc_html_printf(f, "No estimate yet (status %s): the committed levels are shown.",
+                   status ? status : "?");
+    fputs("</p>\n", f);
+  }
+  fputs("<table><tr><th>run</th><th>level</th><th>threshold</th><th>P(level)</th><th>accept</th>"
+        "<th>chains</th><th>runs</th><th>g &lt;= 0</th><th>delta</th></tr>\n", f);
+  for (int k = 0; k < r->n; k++) {
+    const rc_rare_level_row *L = &r->lv[k];
+    rc_fmt_num(b1, sizeof b1, L->threshold);
+    rc_fmt_num(b2, sizeof b2, L->accept);
+    fprintf(f, "<tr><td>%d</td><td>%d</td><td>%s</td><td>%.4f</td><td>%s</td><td>%lld</td>"
+               "<td>%lld</td><td>%lld</td><td>%.3f</td></tr>\n", L->run, L->level, b1, L->p_cond,
+            b2, (long long)L->chains, (long long)L->runs, (long long)L->failures, L->delta);
+  }
+  fputs("</table>\n", f);
+  free(p), free(lo), free(hi), free(cov), free(cmax), free(runs), free(status), free(end);
+}
+
+rc_status rc_report_rare(FILE *html, const char *dir, const char *gnuplot, const char *rare_db,
+                         rc_plot_list *plots, rc_diag *diag) {
+  rc_rr r;
+  rc_status st = rc_rr_load(&r, rare_db, diag);
+  if (st == RC_OK) st = rc_rr_threshold(&r, dir, gnuplot, diag);
+  if (st == RC_OK) st = rc_rr_hist(&r, dir, gnuplot, diag);
+  if (st == RC_OK) st = rc_rr_failures(&r, dir, gnuplot, diag);
+  if (st == RC_OK) {
+    static const char *const names[3] = {"rare_threshold", "rare_g_hist", "rare_failures"};
+    for (int k = 0; plots && k < 3 && plots->n < RC_PLOT_LIST_MAX; k++)
+      snprintf(plots->name[plots->n++], sizeof plots->name[0], "%s", names[k]);
+    rc_rr_html(html, &r);
+    rc_rr_figure(html, "rare_threshold", "The threshold of each level: the levels step down to "
+                 "g = 0; a threshold that stops above 0 is a flat margin");
+    rc_rr_figure(html, "rare_g_hist", "The margin g of each level's states (run 0): each level "
+                 "holds the lowest p0 share of the one before");
+    rc_rr_figure(html, "rare_failures", "Every state against g per input, the failures red: "
+                 "where in the inputs the failure region lies");
+    fputs("</section>\n", html);
+    if (ferror(html)) st = rc_diag_fail(diag, RC_ERR_IO, "cannot write the rare section");
+  }
+  rc_rr_free(&r);
+  return st;
+}

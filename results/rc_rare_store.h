@@ -1,0 +1,105 @@
+/* rc_rare_store.h - the database of a subset simulation (railcal rare, SPEC 8.2).
+ *
+ * One SQLite file (WAL) per estimate, with the tables
+ *   rare_meta     key, value: railcal version, parameter file and its text, the
+ *                 options' fingerprint (compared on resume), seed, inputs, status
+ *                 (running | interrupted | done), the estimate when done
+ *   rare_inputs   j, key, unit, dist: the spread inputs in their order
+ *   rare_levels   one row per level of every run: run, level, threshold, p_cond,
+ *                 n, chains, runs, proposed, moved, accept, failures, gamma,
+ *                 delta, g_min, g_max, end
+ *   rare_samples  every state of every level: run, level, k (its place in the
+ *                 level), chain, step, fresh (1: this level's new model run, 0: a
+ *                 seed or a repeated state), eval_id (the model run it came from:
+ *                 the `railcal sim --sample` of its sensor noise), g (the
+ *                 margin), outcome, x (its d standard normal coordinates, a blob
+ *                 of little-endian doubles, for resume) and one REAL column per
+ *                 input named by its key (documented unit)
+ * A level's samples and its row are written in one transaction: a kill loses at
+ * most the level being computed, and resume continues after the last level. */
+#ifndef RC_RARE_STORE_H
+#define RC_RARE_STORE_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "core/rc_status.h"
+
+typedef struct rc_rare_store rc_rare_store;
+
+#define RC_RARE_MAX_INPUTS 64
+
+/* what an estimate is: stored at create, compared on resume */
+typedef struct rc_rare_meta {
+  const char *version;     /* railcal version (build flags appended by the caller) */
+  const char *param_file;  /* the parameter file as given */
+  const char *param_text;  /* its text */
+  const char *fingerprint; /* the options and overrides that fix the estimate, one line */
+  int d;
+  const char *key[RC_RARE_MAX_INPUTS];  /* input keys */
+  const char *unit[RC_RARE_MAX_INPUTS]; /* their documented units */
+  const char *dist[RC_RARE_MAX_INPUTS]; /* their distributions as written */
+} rc_rare_meta;
+
+/* one level (batch/rc_subset.h's rc_subset_level as stored) */
+typedef struct rc_rare_level_row {
+  int run, level;
+  double threshold, p_cond;
+  int64_t n, chains, runs, proposed, moved, failures;
+  double accept, gamma, delta, g_min, g_max;
+  const char *end;  /* "going" | "reached" | "max_levels" | "stalled" (read: owned by the
+                       store until the next read) */
+} rc_rare_level_row;
+
+/* a level's states, column-wise (n of them, d inputs) */
+typedef struct rc_rare_states {
+  uint64_t n;
+  int d;
+  double *x;          /* n x d standard normal coordinates */
+  double *input;      /* n x d inputs (documented unit); may be NULL when reading */
+  double *g;
+  int32_t *outcome;   /* rc_outcome */
+  uint64_t *eval_id;
+  uint32_t *chain, *step;
+  uint8_t *fresh;
+} rc_rare_states;
+
+/* a new database at path (an existing file is refused: --resume or another --out) */
+rc_status rc_rare_store_create(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
+                               rc_diag *diag);
+
+/* an existing database; writable for resume (its fingerprint must equal
+ * meta->fingerprint and its inputs meta's), read-only when meta is NULL */
+rc_status rc_rare_store_open(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
+                             rc_diag *diag);
+
+void rc_rare_store_close(rc_rare_store *s);
+
+/* a level's row and states in one transaction */
+rc_status rc_rare_store_put_level(rc_rare_store *s, const rc_rare_level_row *row,
+                                  const rc_rare_states *st, rc_diag *diag);
+
+/* set a meta value (status, the estimate's figures) */
+rc_status rc_rare_store_set(rc_rare_store *s, const char *key, const char *value, rc_diag *diag);
+
+/* a meta value, malloc'ed (NULL: none) */
+char *rc_rare_store_get(rc_rare_store *s, const char *key);
+
+/* the inputs: d and the keys (valid while the store is open) */
+int rc_rare_store_inputs(const rc_rare_store *s, const char *const **key);
+
+/* every level in (run, level) order: *rows malloc'ed (free with free()); the end
+ * names point into the store's static names */
+rc_status rc_rare_store_levels(rc_rare_store *s, rc_rare_level_row **rows, int *n,
+                               rc_diag *diag);
+
+/* the states of one level (st->n from the store; arrays malloc'ed, free with
+ * rc_rare_states_free); with_inputs also reads the input columns */
+rc_status rc_rare_store_states(rc_rare_store *s, int run, int level, bool with_inputs,
+                               rc_rare_states *st, rc_diag *diag);
+
+/* arrays for n states of d inputs (false: out of memory) */
+bool rc_rare_states_alloc(rc_rare_states *st, uint64_t n, int d);
+void rc_rare_states_free(rc_rare_states *st);
+
+#endif

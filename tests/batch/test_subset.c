@@ -1,0 +1,309 @@
+/* test_subset.c - subset simulation on limit states whose p is known exactly:
+ * the linear g = beta - sum(x)/sqrt(d) (d = 2, 10; p = 1e-3, 1e-4, 1e-6), the
+ * periodic window (z ~ U(0, 1) fails when |z - 1/2| < w/2 and u > c, p = w Phi(-c),
+ * in the middle and across the wrap of z) and a series system (min of two
+ * linear ones); over 200 seeds the 95 % interval covers p in 90-98 % of the runs
+ * and the mean of p-hat lies within 3 standard errors of p. Besides: the
+ * options refused, bit-identity for any evaluation order, a level by hand,
+ * resume from a level, a flat margin stalls, the runs for target_cov. */
+#include <gsl/gsl_cdf.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "batch/rc_subset.h"
+#include "util/rc_test.h"
+
+/* the analytic limit states */
+typedef enum { LS_LINEAR, LS_WINDOW, LS_WINDOW_WRAP, LS_SERIES, LS_FLAT } rc_ls_kind;
+
+typedef struct rc_ls {
+  rc_ls_kind kind;
+  int d;
+  double beta;     /* linear, series */
+  double w, c;     /* window: width in z, threshold in u */
+  uint64_t calls;  /* model runs asked for */
+  bool reverse;    /* evaluate the batch back to front (order independence) */
+} rc_ls;
+
+static double rc_ls_one(const rc_ls *ls, const double *x) {
+  switch (ls->kind) {
+  case LS_LINEAR: {
+    double s = 0;
+    for (int j = 0; j < ls->d; j++) s += x[j];
+    return ls->beta - s / sqrt((double)ls->d);
+  }
+  case LS_WINDOW:
+  case LS_WINDOW_WRAP: {
+    double z = gsl_cdf_ugaussian_P(x[0]);
+    if (ls->kind == LS_WINDOW_WRAP) z = z < 0.5 ? z + 0.5 : z - 0.5; /* window at 0 == 1 */
+    return fmax(fabs(z - 0.5) - ls->w / 2, (ls->c - x[1]) / 10);
+  }
+  case LS_SERIES: {
+    double g1 = ls->beta - (x[0] + x[1]) / sqrt(2.0), g2 = ls->beta - (x[0] - x[1]) / sqrt(2.0);
+    return fmin(g1, g2);
+  }
+  case LS_FLAT:
+    return x[0] > 1 ? 0.5 : 1.0 + 0.01 * x[0]; /* 16 % share g = 0.5 */
+  }
+  return NAN;
+}
+
+static void rc_ls_eval(void *user, const double *x, const uint64_t *id, uint64_t n, double *g,
+                       int32_t *aux) {
+  rc_ls *ls = user;
+  for (uint64_t i = 0; i < n; i++) {
+    uint64_t k = ls->reverse ? n - 1 - i : i;
+    g[k] = rc_ls_one(ls, x + k * (uint64_t)ls->d);
+    aux[k] = (int32_t)(id[k] % 1000); /* carried with the state */
+  }
+  ls->calls += n;
+}
+
+static double rc_ls_p(const rc_ls *ls) {
+  double q = gsl_cdf_ugaussian_Q(ls->beta);
+  switch (ls->kind) {
+  case LS_LINEAR: return q;
+  case LS_WINDOW:
+  case LS_WINDOW_WRAP: return ls->w * gsl_cdf_ugaussian_Q(ls->c);
+  case LS_SERIES: return 1 - (1 - q) * (1 - q);
+  default: return NAN;
+  }
+}
+
+static rc_subset_opts rc_opts(const rc_ls *ls, uint64_t n, uint64_t seed) {
+  rc_subset_opts o = rc_subset_default_opts();
+  o.n_level = n;
+  o.seed = seed;
+  o.d = ls->d;
+  o.periodic = ls->kind == LS_WINDOW || ls->kind == LS_WINDOW_WRAP ? 1 : 0;
+  return o;
+}
+
+/* one estimate */
+static void rc_estimate(rc_ls *ls, const rc_subset_opts *o, rc_subset_result *r) {
+  rc_subset *s = rc_subset_new(o);
+  assert_non_null(s);
+  assert_true(rc_subset_run(s, rc_ls_eval, ls, NULL, NULL));
+  rc_subset_estimate(s, r);
+  rc_subset_free(s);
+}
+
+/* coverage and bias over 200 seeds */
+static void rc_coverage(rc_ls ls, uint64_t n, const char *what) {
+  const int seeds = 200;
+  const double p = rc_ls_p(&ls);
+  int covered = 0, reached = 0;
+  double sum = 0, sum2 = 0, cov_sum = 0, cov_max_sum = 0, runs = 0;
+  for (int k = 0; k < seeds; k++) {
+    rc_subset_opts o = rc_opts(&ls, n, 1000 + (uint64_t)k);
+    rc_subset_result r;
+    rc_estimate(&ls, &o, &r);
+    covered += r.lo <= p && p <= r.hi;
+    reached += r.reached;
+    sum += r.p;
+    sum2 += r.p * r.p;
+    cov_sum += r.cov;
+    cov_max_sum += r.cov_max;
+    runs += (double)r.model_runs;
+  }
+  double mean = sum / seeds, sd = sqrt(fmax(0, sum2 / seeds - mean * mean));
+  double se = sd / sqrt((double)seeds);
+  printf("%-24s p %.3g: covered %d/200, mean p-hat %.4g (%+.2f se), sd/p %.3f, mean delta %.3f, "
+         "bound %.3f, %.0f runs\n",
+         what, p, covered, mean, (mean - p) / se, sd / p, cov_sum / seeds, cov_max_sum / seeds,
+         runs / seeds);
+  assert_int_equal(reached, seeds);
+  /* the interval (from the correlated-levels bound) covers at least 90 %; it is
+   * conservative, but no more than 2.5 times as wide as the spread of p-hat needs,
+   * and delta (uncorrelated levels) is no more than the spread */
+  assert_true(covered >= 180);
+  assert_true(cov_max_sum / seeds <= 2.5 * sd / p);
+  assert_true(cov_sum / seeds <= 1.1 * sd / p);
+  assert_true(fabs(mean - p) <= 3 * se);
+}
+
+static rc_ls rc_linear(int d, double p) {
+  return (rc_ls){.kind = LS_LINEAR, .d = d, .beta = gsl_cdf_ugaussian_Qinv(p)};
+}
+
+static void test_linear_d2(void **state) {
+  (void)state;
+  rc_coverage(rc_linear(2, 1e-3), 1000, "linear d=2");
+  rc_coverage(rc_linear(2, 1e-4), 1000, "linear d=2");
+  rc_coverage(rc_linear(2, 1e-6), 1000, "linear d=2");
+}
+
+static void test_linear_d10(void **state) {
+  (void)state;
+  rc_coverage(rc_linear(10, 1e-3), 1000, "linear d=10");
+  rc_coverage(rc_linear(10, 1e-4), 1000, "linear d=10");
+  rc_coverage(rc_linear(10, 1e-6), 1000, "linear d=10");
+}
+
+/* z periodic: the window in the middle of z and across its wrap give the same p */
+static void test_window(void **state) {
+  (void)state;
+  rc_ls mid = {.kind = LS_WINDOW, .d = 2, .w = 0.05, .c = 3.0};
+  rc_coverage(mid, 1000, "window |z-1/2| < w/2");
+  rc_ls wrap = mid;
+  wrap.kind = LS_WINDOW_WRAP;
+  rc_coverage(wrap, 1000, "window across the wrap");
+}
+
+static void test_series(void **state) {
+  (void)state;
+  rc_ls ls = {.kind = LS_SERIES, .d = 2, .beta = gsl_cdf_ugaussian_Qinv(5e-5)};
+  rc_coverage(ls, 1000, "series min(g1, g2)");
+}
+
+/* the estimate is a pure function of the options: evaluating a batch back to
+ * front changes nothing, another seed changes it */
+static void test_order_independent(void **state) {
+  (void)state;
+  rc_ls a = rc_linear(3, 1e-4), b = a;
+  b.reverse = true;
+  rc_subset_opts o = rc_opts(&a, 200, 7);
+  rc_subset_result ra, rb, rc;
+  rc_estimate(&a, &o, &ra);
+  rc_estimate(&b, &o, &rb);
+  assert_true(ra.p == rb.p && ra.cov == rb.cov && ra.model_runs == rb.model_runs);
+  assert_int_equal(a.calls, ra.model_runs);
+  o.seed = 8;
+  rc_estimate(&a, &o, &rc);
+  assert_true(rc.p != ra.p);
+}
+
+/* level 0 by hand: p0 N = 10 of N = 100; the threshold is the 10th smallest g,
+ * P_0 = 10/100, delta_0 = sqrt(0.9/(100 0.1)) = 0.3; level 1 holds the seeds at
+ * the chain starts, every state below b(0), chains of 10 */
+static void test_level_by_hand(void **state) {
+  (void)state;
+  rc_ls ls = rc_linear(2, 1e-4);
+  rc_subset_opts o = rc_opts(&ls, 100, 3);
+  rc_subset *s = rc_subset_new(&o);
+  assert_true(rc_subset_step(s, rc_ls_eval, &ls));
+  double sorted[100];
+  memcpy(sorted, s->g, sizeof sorted);
+  for (int i = 1; i < 100; i++)
+    for (int k = i; k > 0 && sorted[k] < sorted[k - 1]; k--) {
+      double t = sorted[k];
+      sorted[k] = sorted[k - 1];
+      sorted[k - 1] = t;
+    }
+  const rc_subset_level *L0 = &s->lv[0];
+  assert_true(L0->threshold == sorted[9]);
+  assert_close(L0->p_cond, 0.1, 1e-15);
+  assert_close(L0->delta, 0.3, 1e-12);
+  assert_int_equal(L0->runs, 100);
+  assert_int_equal(L0->end, RC_SUBSET_GOING);
+  double seeds[100];
+  int ns = 0;
+  for (int k = 0; k < 100; k++)
+    if (s->g[k] <= sorted[9]) seeds[ns++] = s->g[k];
+  assert_int_equal(ns, 10);
+  assert_true(rc_subset_step(s, rc_ls_eval, &ls));
+  const rc_subset_level *L1 = &s->lv[1];
+  assert_int_equal(L1->chains, 10);
+  assert_int_equal(L1->proposed, 90);
+  assert_true(L1->runs <= 90 && L1->moved <= L1->runs);
+  for (int c = 0; c < 10; c++) {
+    assert_true(s->g[c * 10] == seeds[c]); /* the seeds in index order */
+    assert_int_equal(s->step[c * 10], 0);
+    assert_int_equal(s->chain[c * 10 + 9], c);
+  }
+  for (int k = 0; k < 100; k++) {
+    assert_true(s->g[k] <= L0->threshold);
+    assert_int_equal(s->aux[k], (int32_t)(s->id[k] % 1000)); /* the code follows its state */
+    assert_true(s->fresh[k] == (s->id[k] == rc_subset_eval_id(&o, 0, 1, (uint64_t)k)));
+  }
+  assert_true(L1->threshold < L0->threshold);
+  rc_subset_free(s);
+}
+
+/* killed after level 1, resumed from what a store would hold: the same estimate */
+static void test_resume(void **state) {
+  (void)state;
+  rc_ls ls = rc_linear(2, 1e-5);
+  rc_subset_opts o = rc_opts(&ls, 200, 11);
+  rc_subset_result full, again;
+  rc_estimate(&ls, &o, &full);
+  rc_subset *s = rc_subset_new(&o), *t = rc_subset_new(&o);
+  assert_true(rc_subset_step(s, rc_ls_eval, &ls) && rc_subset_step(s, rc_ls_eval, &ls));
+  /* the new estimator gets the levels and the last level's states */
+  memcpy(t->lv, s->lv, sizeof t->lv);
+  memcpy(t->x, s->x, 200 * 2 * sizeof *t->x);
+  memcpy(t->g, s->g, 200 * sizeof *t->g);
+  memcpy(t->id, s->id, 200 * sizeof *t->id);
+  memcpy(t->aux, s->aux, 200 * sizeof *t->aux);
+  rc_subset_restore(t, 2);
+  rc_subset_free(s);
+  assert_true(rc_subset_run(t, rc_ls_eval, &ls, NULL, NULL));
+  rc_subset_estimate(t, &again);
+  rc_subset_free(t);
+  assert_true(again.p == full.p && again.cov == full.cov && again.model_runs == full.model_runs);
+}
+
+/* a margin that is flat at 0.5 for 16 % of the states: the threshold stops there */
+static void test_flat_stalls(void **state) {
+  (void)state;
+  rc_ls ls = {.kind = LS_FLAT, .d = 1};
+  rc_subset_opts o = rc_opts(&ls, 200, 1);
+  rc_subset_result r;
+  rc_estimate(&ls, &o, &r);
+  assert_int_equal(r.end, RC_SUBSET_STALLED);
+  assert_false(r.reached);
+  assert_true(r.p == 0 && r.lo == 0 && r.hi > 0);
+}
+
+/* target_cov: independent runs until the CoV is below it, averaged */
+static void test_target_cov(void **state) {
+  (void)state;
+  rc_ls ls = rc_linear(2, 1e-3);
+  rc_subset_opts o = rc_opts(&ls, 200, 5);
+  rc_subset_result one, many;
+  rc_estimate(&ls, &o, &one);
+  o.target_cov = one.cov / 2;
+  rc_estimate(&ls, &o, &many);
+  assert_true(many.runs >= 3 && many.cov <= o.target_cov);
+  assert_true(many.p_run[0] == one.p); /* run 0 is the single run */
+  double sum = 0;
+  for (int r = 0; r < many.runs; r++) sum += many.p_run[r];
+  assert_close(many.p, sum / many.runs, 1e-18);
+}
+
+static void test_options_refused(void **state) {
+  (void)state;
+  rc_diag d;
+  rc_subset_opts o = rc_subset_default_opts();
+  assert_int_equal(rc_subset_check(&o, &d), RC_OK);
+  o.n_level = 5;
+  assert_int_equal(rc_subset_check(&o, &d), RC_ERR_RANGE);
+  assert_non_null(strstr(d.msg, "--n-level"));
+  o = rc_subset_default_opts();
+  o.p0 = 0.7;
+  assert_int_equal(rc_subset_check(&o, &d), RC_ERR_RANGE);
+  assert_non_null(strstr(d.msg, "--p0"));
+  o = rc_subset_default_opts();
+  o.proposal = 0;
+  assert_int_equal(rc_subset_check(&o, &d), RC_ERR_RANGE);
+  assert_non_null(strstr(d.msg, "--proposal"));
+  o = rc_subset_default_opts();
+  o.max_levels = 0;
+  assert_int_equal(rc_subset_check(&o, &d), RC_ERR_RANGE);
+  assert_non_null(strstr(d.msg, "--max-levels"));
+  o = rc_subset_default_opts();
+  o.target_cov = -1;
+  assert_int_equal(rc_subset_check(&o, &d), RC_ERR_RANGE);
+  assert_non_null(strstr(d.msg, "--target-cov"));
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_options_refused), cmocka_unit_test(test_level_by_hand),
+      cmocka_unit_test(test_order_independent), cmocka_unit_test(test_resume),
+      cmocka_unit_test(test_flat_stalls),     cmocka_unit_test(test_target_cov),
+      cmocka_unit_test(test_linear_d2),       cmocka_unit_test(test_linear_d10),
+      cmocka_unit_test(test_window),          cmocka_unit_test(test_series),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,145 @@
+/* test_report_rare.c - the rare-event section (report/rc_report_rare.c): from a
+ * database written by hand (two levels, a known estimate) the three plots are
+ * valid PNG/SVG, their data holds the thresholds, the per-level histograms (each
+ * level's counts add up to its states) and the failures; the HTML names the
+ * estimate and every level; a database without levels is refused. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "core/rc_enums.h"
+#include "report/rc_report_rare.h"
+#include "results/rc_rare_store.h"
+#include "util/rc_shell.h"
+#include "util/rc_test.h"
+#include "util/rc_tmpdir.h"
+
+static char dir[64];
+
+static int rc_setup(void **state) {
+  (void)state;
+  snprintf(dir, sizeof dir, "/tmp/rc_report_rare_XXXXXX");
+  return mkdtemp(dir) ? 0 : -1;
+}
+
+static int rc_teardown(void **state) {
+  (void)state;
+  rc_rm_tree(dir);
+  return 0;
+}
+
+/* level l of 10 states: g = (l ? 0.3 : 1) * (k - 2) / 10, so level 1 has two failures */
+static void rc_write_db(const char *path, int levels) {
+  rc_rare_meta m = {.version = "t", .param_file = "f.yaml", .param_text = "",
+                    .fingerprint = "fp", .d = 2};
+  m.key[0] = "scenario.z";
+  m.key[1] = "clutch_drag.mu_cd";
+  rc_rare_store *s;
+  rc_diag d;
+  assert_int_equal(rc_rare_store_create(path, &m, &s, &d), RC_OK);
+  for (int l = 0; l < levels; l++) {
+    rc_rare_states st;
+    assert_true(rc_rare_states_alloc(&st, 10, 2));
+    for (uint64_t k = 0; k < 10; k++) {
+      st.x[2 * k] = st.x[2 * k + 1] = 0;
+      st.input[2 * k] = 1e-3 * (double)k;
+      st.input[2 * k + 1] = 0.03 + 1e-3 * (double)l;
+      st.g[k] = (l ? 0.3 : 1.0) * ((double)k - 2) / 10 + (l ? 0 : 0.25);
+      st.outcome[k] = st.g[k] <= 0 ? RC_OUTCOME_SYNC_FAIL : RC_OUTCOME_ENGAGED;
+      st.eval_id[k] = (uint64_t)l * 10 + k;
+      st.chain[k] = (uint32_t)k;
+      st.step[k] = 0;
+      st.fresh[k] = 1;
+    }
+    rc_rare_level_row row = {.run = 0, .level = l, .threshold = l ? 0 : 0.125, .p_cond = 0.2,
+                             .n = 10, .runs = 10, .accept = l ? 0.5 : NAN, .delta = 0.4,
+                             .failures = l ? 2 : 0, .g_min = -0.06, .g_max = 1,
+                             .end = l ? "reached" : "going"};
+    assert_int_equal(rc_rare_store_put_level(s, &row, &st, &d), RC_OK);
+    rc_rare_states_free(&st);
+  }
+  if (levels == 2) {
+    rc_rare_store_set(s, "p", "0.04", &d);
+    rc_rare_store_set(s, "lo95", "0.01", &d);
+    rc_rare_store_set(s, "hi95", "0.16", &d);
+    rc_rare_store_set(s, "end", "reached", &d);
+  }
+  rc_rare_store_close(s);
+}
+
+static void test_section(void **state) {
+  (void)state;
+  char gp[4096];
+  if (!rc_gnuplot_find(gp, sizeof gp)) skip();
+  char db[128], html_path[128];
+  snprintf(db, sizeof db, "%s/r.db", dir);
+  snprintf(html_path, sizeof html_path, "%s/section.html", dir);
+  rc_write_db(db, 2);
+  FILE *f = fopen(html_path, "w");
+  rc_plot_list plots = {0};
+  rc_diag d;
+  rc_status st = rc_report_rare(f, dir, gp, db, &plots, &d);
+  fclose(f);
+  if (st != RC_OK) print_error("%s\n", d.msg);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(plots.n, 3);
+  const char *names[3] = {"rare_threshold", "rare_g_hist", "rare_failures"};
+  for (int k = 0; k < 3; k++) {
+    char png[160], svg[160];
+    snprintf(png, sizeof png, "%s/%s.png", dir, names[k]);
+    snprintf(svg, sizeof svg, "%s/%s.svg", dir, names[k]);
+    assert_string_equal(plots.name[k], names[k]);
+    assert_true(rc_png_valid(png, NULL, NULL));
+    assert_true(rc_svg_valid(svg));
+  }
+  char *html = rc_slurp(dir, "section.html");
+  assert_non_null(strstr(html, "<section id=\"rare\">"));
+  assert_non_null(strstr(html, "p = 0.04</b> (95 % interval 0.01 .. 0.16)"));
+  assert_non_null(strstr(html, "reached g &lt;= 0"));
+  assert_non_null(strstr(html, "<tr><td>0</td><td>1</td><td>0</td><td>0.2000</td><td>0.5</td>"));
+  assert_non_null(strstr(html, "rare_failures.png"));
+  free(html);
+  /* the thresholds, and level 1's histogram adds up to its 10 states */
+  char *thr = rc_slurp(dir, "rare_threshold.dat"), *hist = rc_slurp(dir, "rare_g_hist.dat");
+  assert_non_null(strstr(thr, "0 0.125 -0.06\n1 0 -0.06\n"));
+  char *lv1 = strstr(hist, "# level 1");
+  assert_non_null(lv1);
+  long sum = 0;
+  for (char *p = strchr(lv1, '\n') + 1; *p; p = strchr(p, '\n') + 1) {
+    double c, n;
+    if (sscanf(p, "%lf %lf", &c, &n) == 2) sum += (long)n;
+    if (!strchr(p, '\n')) break;
+  }
+  assert_int_equal(sum, 10);
+  free(thr);
+  free(hist);
+  /* the failures' block: the two states with g <= 0 of level 1 (g -0.06, -0.03) and
+   * the state of g = 0 */
+  char *fail = rc_slurp(dir, "rare_failures.dat");
+  char *b1 = strstr(fail, "# failures");
+  assert_non_null(b1);
+  int rows = 0;
+  for (char *p = strchr(b1, '\n') + 1; p && *p; p = strchr(p, '\n') ? strchr(p, '\n') + 1 : NULL)
+    rows += *p != '\n' && *p != '#';
+  assert_int_equal(rows, 3);
+  free(fail);
+}
+
+static void test_no_levels(void **state) {
+  (void)state;
+  char db[128];
+  snprintf(db, sizeof db, "%s/e.db", dir);
+  rc_write_db(db, 0);
+  rc_diag d;
+  FILE *f = fopen("/dev/null", "w");
+  assert_int_equal(rc_report_rare(f, dir, "gnuplot", db, NULL, &d), RC_ERR_VALUE);
+  fclose(f);
+  assert_non_null(strstr(d.msg, "no level"));
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_section, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_no_levels, rc_setup, rc_teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
