@@ -54,7 +54,7 @@ static rc_status rc_rr_threshold(const rc_rr *r, const char *dir, const char *gn
     if (r->lv[k].level == 0) fprintf(p.dat, "%s# run %d: level, threshold, g_min\n", runs++ ? "\n\n" : "", r->lv[k].run);
     fprintf(p.dat, "%d %.9g %.9g\n", r->lv[k].level, r->lv[k].threshold, r->lv[k].g_min);
   }
-  fputs("  set xlabel \"level\"\n  set ylabel \"margin g [-]\"\n  set grid\n  set key top right\n"
+  fputs("  set xlabel \"level\"\n  set ylabel \"margin g [-]\"\n  set grid\n  set key bottom left\n"
         "  set xtics 1\n", p.gp);
   fprintf(p.gp, "  plot for [i=0:%d] \"rare_threshold.dat\" index i using 1:2 with linespoints lw 2 "
                 "title sprintf(\"threshold, run %%d\", i), \\\n"
@@ -123,7 +123,9 @@ static rc_status rc_rr_failures(const rc_rr *r, const char *dir, const char *gnu
         fputc('\n', p.dat);
       }
   }
-  fprintf(p.gp, "  set multiplot layout %d,%d\n  set grid\n  set ylabel \"g [-]\"\n", rows, cols);
+  fprintf(p.gp, "  set multiplot layout %d,%d\n  set grid\n  set ylabel \"g [-]\"\n"
+                "  set format x \"%%.3g\"\n  set xtics rotate by 30 right font \",8\"\n",
+          rows, cols);
   for (int j = 0; j < panels; j++) {
     fputs("  set xlabel ", p.gp);
     rc_gp_str(p.gp, r->key[j]);
