@@ -67,8 +67,9 @@ static const char rc_batch_usage[] =
     "  --shard k/K           run shard k of K (1-based) of the same N samples: the\n"
     "                        contiguous range [(k-1)N/K, kN/K)\n"
     "  --set key.path=value  override a parameter, or a spread: --set 'spread.clutch_drag.mu_cd=±10%'\n"
-    "  --batch-size B        samples per database transaction (default 2048)\n"
-      "  --engine E            lanes (default: 32 samples in flight per thread, 4 to a\n"
+    "  --batch-size B        samples per database transaction (default "
+    RC_BATCH_SIZE_DEFAULT_TEXT ")\n"
+    "  --engine E            lanes (default: 32 samples in flight per thread, 4 to a\n"
     "                        vector step) or scalar (one at a time, the reference);\n"
     "                        same results\n"
     "  --keep K              all (default: a row per sample) or failures (rows of the\n"
@@ -121,22 +122,17 @@ static const char rc_export_usage[] =
     "  --out FILE            write to FILE instead of stdout\n"
     "  -h, --help            this text\n";
 
-static volatile sig_atomic_t rc_stop_signal = 0;
-
-static void rc_on_signal(int sig) {
-  rc_stop_signal = sig;
-  /* a second signal ends the process at once */
-  signal(sig, SIG_DFL);
-}
-
-static bool rc_parse_u64(const char *s, uint64_t *out) {
-  char *end;
-  errno = 0;
-  unsigned long long v = strtoull(s, &end, 10);
-  if (errno || *end || end == s || s[0] == '-') return false;
-  *out = v;
-  return true;
-}
+/* what the command line asks */
+typedef struct rc_batch_cli {
+  rc_cli_common c;
+  const char *out_path, *plan_name, *failures, *neyman;
+  uint64_t samples, seed, batch_size, strata;
+  bool have_samples, have_seed, have_shard, have_keep, resume, json, quiet;
+  rc_keep_mode keep;
+  unsigned failure_set;
+  int threads, shard_k, shard_n;
+  rc_engine engine;
+} rc_batch_cli;
 
 /* a failure of this rank before the sweep: under MPI every rank reports to rank 0,
  * which prints them all (naming each rank); returns the exit code */
@@ -211,256 +207,362 @@ int rc_cmd_batch(int argc, char **argv) {
   return code;
 }
 
-static int rc_cmd_batch_ranks(int argc, char **argv) {
-  rc_cli_common c = {0};
-  const char *out_path = "results.db", *plan_name = NULL;
-  uint64_t samples = 0, seed = 0, batch_size = 2048;
-  bool have_samples = false, have_seed = false, have_shard = false, resume = false, json = false,
-       quiet = false, have_keep = false;
-  rc_keep_mode keep = RC_KEEP_ALL;
-  unsigned failure_set = 0;
-  const char *failures = NULL, *neyman = NULL;
-  uint64_t strata = 0;
-  int threads = omp_get_num_procs(), shard_k = 1, shard_n = 1;
-  rc_engine engine = RC_ENGINE_LANES;
+/* ---- the command line ---- */
 
+/* an option with a whole-number value at argv[*i] (0 not one of them, 1 taken, 2
+ * a usage error printed) */
+static int rc_batch_number_option(rc_batch_cli *o, int argc, char **argv, int *i) {
+  const char *a = argv[*i], *v = *i + 1 < argc ? argv[*i + 1] : NULL;
+  uint64_t t;
+  if (strcmp(a, "--samples") == 0) {
+    if (!rc_cli_parse_u64(v, 1, UINT64_MAX, &o->samples))
+      return rc_cli_usage_error("batch", "--samples needs a positive whole number");
+    if (o->samples > RC_BATCH_MAX_SAMPLES)
+      return rc_cli_usage_error("batch",
+                                "--samples %s is more than a sweep can index: at most "
+                                "%" PRIu64 " (2^62)",
+                                v, RC_BATCH_MAX_SAMPLES);
+    o->have_samples = true;
+  } else if (strcmp(a, "--seed") == 0) {
+    if (!rc_cli_parse_u64(v, 0, UINT64_MAX, &o->seed))
+      return rc_cli_usage_error("batch", "--seed needs a whole number >= 0");
+    o->have_seed = true;
+  } else if (strcmp(a, "--threads") == 0) {
+    if (!rc_cli_parse_u64(v, 1, 1024, &t))
+      return rc_cli_usage_error("batch", "--threads needs a number from 1 to 1024");
+    o->threads = (int)t;
+  } else if (strcmp(a, "--batch-size") == 0) {
+    if (!rc_cli_parse_u64(v, 1, 1000000, &o->batch_size))
+      return rc_cli_usage_error("batch", "--batch-size needs a number from 1 to 1000000");
+  } else if (strcmp(a, "--strata") == 0) {
+    if (!rc_cli_parse_u64(v, 1, RC_STRATA_MAX, &o->strata))
+      return rc_cli_usage_error("batch", "--strata needs a number from 1 to %d", RC_STRATA_MAX);
+  } else if (strcmp(a, "--shard") == 0) {
+    char tail;
+    if (!v || sscanf(v, "%d/%d%c", &o->shard_k, &o->shard_n, &tail) != 2 || o->shard_n < 1 ||
+        o->shard_k < 1 || o->shard_k > o->shard_n)
+      return rc_cli_usage_error("batch", "--shard needs k/K with 1 <= k <= K (e.g. 2/3)");
+    o->have_shard = true;
+  } else {
+    return 0;
+  }
+  ++*i;
+  return 1;
+}
+
+/* an option that names something at argv[*i] (0 not one of them, 1 taken, 2 a
+ * usage error printed) */
+static int rc_batch_name_option(rc_batch_cli *o, int argc, char **argv, int *i) {
+  const char *a = argv[*i], *v = *i + 1 < argc ? argv[*i + 1] : NULL;
+  if (strcmp(a, "--engine") == 0) {
+    int e = v ? rc_engine_parse(v) : -1;
+    if (e < 0) return rc_cli_usage_error("batch", "--engine needs lanes or scalar");
+    o->engine = (rc_engine)e;
+  } else if (strcmp(a, "--plan") == 0) {
+    if (!v)
+      return rc_cli_usage_error("batch", "--plan needs mc, lhs, sobol, saltelli, saltelli_mc or stratified");
+    o->plan_name = v;
+    if (rc_enum_lookup(rc_plan_names, v) < 0)
+      return rc_cli_usage_error(
+          "batch", "unknown plan '%s'; expected mc, lhs, sobol, saltelli, saltelli_mc or stratified",
+          v);
+  } else if (strcmp(a, "--out") == 0) {
+    if (!v) return rc_cli_usage_error("batch", "--out needs a file name");
+    o->out_path = v;
+  } else if (strcmp(a, "--keep") == 0) {
+    int k = v ? rc_keep_lookup(v) : -1;
+    if (k < 0) return rc_cli_usage_error("batch", "--keep needs all or failures");
+    o->keep = (rc_keep_mode)k;
+    o->have_keep = true;
+  } else if (strcmp(a, "--failures") == 0) {
+    char err[256];
+    if (!v) return rc_cli_usage_error("batch", "--failures needs a list of outcomes");
+    o->failures = v;
+    if (!rc_failure_set_parse(v, &o->failure_set, err, sizeof err))
+      return rc_cli_usage_error("batch", "--failures: %s", err);
+  } else if (strcmp(a, "--neyman") == 0) {
+    if (!v) return rc_cli_usage_error("batch", "--neyman needs a pilot database");
+    o->neyman = v;
+  } else {
+    return 0;
+  }
+  ++*i;
+  return 1;
+}
+
+/* the command line into o: 0, 2 (a usage error printed) or -1 (help printed) */
+static int rc_batch_args(int argc, char **argv, rc_batch_cli *o) {
   if (rc_cli_check(&rc_batch_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
-    int taken = rc_cli_take_set("batch", &c, argc, argv, &i);
+    int taken = rc_cli_take_set("batch", &o->c, argc, argv, &i);
     if (taken < 0) return 2;
     if (taken) continue;
-    bool has_arg = i + 1 < argc;
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
       rc_cli_synopsis(&rc_batch_cli_spec, "usage: ", stdout);
       fputs(rc_batch_usage, stdout);
-      return 0;
-    } else if (strcmp(a, "--samples") == 0) {
-      if (!has_arg || !rc_parse_u64(argv[++i], &samples) || samples == 0)
-        return rc_cli_usage_error("batch", "--samples needs a positive whole number");
-      if (samples > RC_BATCH_MAX_SAMPLES)
-        return rc_cli_usage_error("batch",
-                                  "--samples %s is more than a sweep can index: at most "
-                                  "%" PRIu64 " (2^62)",
-                                  argv[i], RC_BATCH_MAX_SAMPLES);
-      have_samples = true;
-    } else if (strcmp(a, "--seed") == 0) {
-      if (!has_arg || !rc_parse_u64(argv[++i], &seed))
-        return rc_cli_usage_error("batch", "--seed needs a whole number >= 0");
-      have_seed = true;
-    } else if (strcmp(a, "--threads") == 0) {
-      uint64_t t;
-      if (!has_arg || !rc_parse_u64(argv[++i], &t) || t < 1 || t > 1024)
-        return rc_cli_usage_error("batch", "--threads needs a number from 1 to 1024");
-      threads = (int)t;
-    } else if (strcmp(a, "--batch-size") == 0) {
-      if (!has_arg || !rc_parse_u64(argv[++i], &batch_size) || batch_size < 1 ||
-          batch_size > 1000000)
-        return rc_cli_usage_error("batch", "--batch-size needs a number from 1 to 1000000");
-    } else if (strcmp(a, "--engine") == 0) {
-      int e = has_arg ? rc_engine_parse(argv[++i]) : -1;
-      if (e < 0) return rc_cli_usage_error("batch", "--engine needs lanes or scalar");
-      engine = (rc_engine)e;
-    } else if (strcmp(a, "--plan") == 0) {
-      if (!has_arg)
-        return rc_cli_usage_error("batch", "--plan needs mc, lhs, sobol, saltelli, saltelli_mc or stratified");
-      plan_name = argv[++i];
-      if (rc_enum_lookup(rc_plan_names, plan_name) < 0)
-        return rc_cli_usage_error(
-            "batch", "unknown plan '%s'; expected mc, lhs, sobol, saltelli, saltelli_mc or stratified",
-            plan_name);
-    } else if (strcmp(a, "--out") == 0) {
-      if (!has_arg) return rc_cli_usage_error("batch", "--out needs a file name");
-      out_path = argv[++i];
-    } else if (strcmp(a, "--shard") == 0) {
-      char tail;
-      if (!has_arg || sscanf(argv[++i], "%d/%d%c", &shard_k, &shard_n, &tail) != 2 ||
-          shard_n < 1 || shard_k < 1 || shard_k > shard_n)
-        return rc_cli_usage_error("batch", "--shard needs k/K with 1 <= k <= K (e.g. 2/3)");
-      have_shard = true;
-    } else if (strcmp(a, "--resume") == 0) {
-      resume = true;
-    } else if (strcmp(a, "--keep") == 0) {
-      int k = has_arg ? rc_keep_lookup(argv[++i]) : -1;
-      if (k < 0) return rc_cli_usage_error("batch", "--keep needs all or failures");
-      keep = (rc_keep_mode)k;
-      have_keep = true;
-    } else if (strcmp(a, "--failures") == 0) {
-      char err[256];
-      if (!has_arg) return rc_cli_usage_error("batch", "--failures needs a list of outcomes");
-      failures = argv[++i];
-      if (!rc_failure_set_parse(failures, &failure_set, err, sizeof err))
-        return rc_cli_usage_error("batch", "--failures: %s", err);
-    } else if (strcmp(a, "--strata") == 0) {
-      if (!has_arg || !rc_parse_u64(argv[++i], &strata) || strata < 1 || strata > RC_STRATA_MAX)
-        return rc_cli_usage_error("batch", "--strata needs a number from 1 to %d", RC_STRATA_MAX);
-    } else if (strcmp(a, "--neyman") == 0) {
-      if (!has_arg) return rc_cli_usage_error("batch", "--neyman needs a pilot database");
-      neyman = argv[++i];
+      return -1;
+    }
+    if ((taken = rc_batch_number_option(o, argc, argv, &i)) == 0)
+      taken = rc_batch_name_option(o, argc, argv, &i);
+    if (taken == 2) return 2;
+    if (taken) continue;
+    if (strcmp(a, "--resume") == 0) {
+      o->resume = true;
     } else if (strcmp(a, "--json") == 0) {
-      json = true;
+      o->json = true;
     } else if (strcmp(a, "--quiet") == 0) {
-      quiet = true;
+      o->quiet = true;
     } else if (a[0] == '-') {
       return rc_cli_usage_error("batch", "unknown option '%s'", a);
-    } else if (!c.file) {
-      c.file = a;
+    } else if (!o->c.file) {
+      o->c.file = a;
     } else {
-      return rc_cli_usage_error("batch", "one parameter file only ('%s' and '%s')", c.file, a);
+      return rc_cli_usage_error("batch", "one parameter file only ('%s' and '%s')", o->c.file, a);
     }
   }
-  if (!c.file) return rc_cli_usage_error("batch", "no parameter file given");
+  if (!o->c.file) return rc_cli_usage_error("batch", "no parameter file given");
+  return 0;
+}
 
-  int code = 1;
+/* ---- the study ---- */
+
+/* the sweep the command runs, once its defaults are resolved */
+typedef struct rc_batch_study {
+  rc_plan plan;
+  uint64_t runs;                    /* jobs: samples, or N (d + 2) for a Saltelli design */
+  uint64_t strata_n[RC_STRATA_MAX]; /* --neyman's allocation */
+} rc_batch_study;
+
+/* --resume: N, seed, plan, shard and keep mode not given come from the database
+ * (*samples_are_runs: the stored N counts a Saltelli design's runs). Returns the
+ * exit code (0: go on) */
+static int rc_batch_resume_defaults(rc_batch_cli *o, rc_plan *plan, bool *samples_are_runs) {
+  rc_store *old = NULL;
+  rc_run_info run = {0};
+  rc_diag rd = {{0}};
+  rc_status st = rc_store_resume_exists(o->out_path, &rd);
+  if (st != RC_OK) {
+    fprintf(stderr, "railcal batch: %s\n", rd.msg);
+    return 2;
+  }
+  st = rc_store_open_read(o->out_path, false, &old, &rd);
+  if (st == RC_OK) st = rc_store_read_run(old, &run, &rd);
+  if (st == RC_OK && !o->have_keep) o->keep = rc_store_keep(old);
+  rc_store_close(old);
+  if (st != RC_OK) {
+    fprintf(stderr, "railcal batch: cannot resume: %s\n", rd.msg);
+    rc_run_info_free(&run);
+    return rc_status_exit_code(st);
+  }
+  if (!o->have_samples && run.n_samples > 0) {
+    o->samples = (uint64_t)run.n_samples;
+    *samples_are_runs = true; /* a saltelli run stores its N (d + 2) runs */
+  }
+  if (!o->have_seed && run.seed && !rc_cli_parse_u64(run.seed, 0, UINT64_MAX, &o->seed))
+    fprintf(stderr, "railcal batch: %s: stored seed '%s' is not a number\n", o->out_path,
+            run.seed);
+  if (!o->plan_name && run.plan && rc_enum_lookup(rc_plan_names, run.plan) >= 0)
+    *plan = (rc_plan)rc_enum_lookup(rc_plan_names, run.plan);
+  if (!o->have_shard && run.shard_n >= 1 && run.shard_k >= 1 && run.shard_k <= run.shard_n) {
+    o->shard_k = run.shard_k;
+    o->shard_n = run.shard_n;
+  }
+  rc_run_info_free(&run);
+  return 0;
+}
+
+/* plan, N and seed from the command line, the database (--resume) or the file;
+ * a Saltelli design's runs; the strata. Returns the exit code (0: go on) */
+static int rc_batch_resolve(rc_batch_cli *o, const rc_param_set *set, const rc_spread_set *spread,
+                            rc_batch_study *s) {
+  s->plan = o->plan_name ? (rc_plan)rc_enum_lookup(rc_plan_names, o->plan_name) : set->p.plan;
+  if (!o->have_samples) o->samples = (uint64_t)set->p.samples;
+  if (!o->have_seed) o->seed = (uint64_t)set->p.seed;
+  bool samples_are_runs = false;
+  if (o->resume && (!o->have_samples || !o->have_seed || !o->plan_name || !o->have_shard ||
+                    !o->have_keep)) {
+    int code = rc_batch_resume_defaults(o, &s->plan, &samples_are_runs);
+    if (code) return code;
+  }
+  /* a Saltelli design: N row tuples, N (d + 2) runs */
+  s->runs = o->samples;
+  rc_diag diag = {{0}};
+  if (rc_plan_is_saltelli(s->plan)) {
+    const int d = spread->n;
+    const char *why = d < 1 || d > RC_SOBOL_MAX_INPUTS ? "it needs 1 to 20 spread inputs"
+                      : o->keep == RC_KEEP_FAILURES ? "it needs every run: --keep all"
+                      : NULL;
+    if (!why && !samples_are_runs && o->samples > UINT64_MAX / (uint64_t)(d + 2))
+      why = "N is too large";
+    if (why)
+      return rc_batch_early_fail(rc_diag_fail(&diag, RC_ERR_VALUE,
+                                              "%s: a %s design of Sobol indices: %s", o->c.file,
+                                              rc_plan_names[s->plan], why),
+                                 &diag);
+    if (!samples_are_runs) s->runs = o->samples * (uint64_t)(d + 2);
+  }
+  /* stratified on z: the strata and their allocation */
+  if (s->plan != RC_PLAN_STRATIFIED && (o->strata || o->neyman))
+    return rc_cli_usage_error("batch", "--strata and --neyman need --plan stratified");
+  if (s->plan == RC_PLAN_STRATIFIED) {
+    if (!o->strata) o->strata = o->samples < 10 ? o->samples : 10;
+    rc_status st = rc_batch_strata(spread, o->keep, (int)o->strata, o->samples, o->neyman,
+                                   s->strata_n, &diag);
+    if (st != RC_OK) {
+      fprintf(stderr, "railcal batch: %s\n", diag.msg);
+      return rc_status_exit_code(st);
+    }
+  }
+  return 0;
+}
+
+/* the sweep's config (its provenance still to fill in) */
+static rc_batch_config rc_batch_cfg(const rc_batch_cli *o, const rc_param_set *set,
+                                    const rc_spread_set *spread, const rc_batch_study *s) {
+  return (rc_batch_config){
+      .set = set,
+      .spread = spread,
+      .plan = s->plan,
+      .seed = o->seed,
+      .n = s->runs,
+      .shard_k = o->shard_k,
+      .shard_n = o->shard_n,
+      .threads = o->threads,
+      .engine = o->engine,
+      .batch_size = (size_t)o->batch_size,
+      .out_path = o->out_path,
+      .resume = o->resume,
+      .keep = o->keep,
+      .failure_set = o->failure_set,
+      .strata = (int)o->strata,
+      .strata_n = o->neyman ? s->strata_n : NULL,
+      .progress = o->quiet || rc_mpi_rank() != 0 ? NULL : stderr,
+      .progress_tty = isatty(STDERR_FILENO),
+  };
+}
+
+/* under MPI every rank has the same study (a different file on one node stops
+ * the job); 0 or the exit code */
+static int rc_batch_agree(const rc_batch_config *cfg) {
+  if (rc_mpi_size() <= 1) return 0;
+  char fp[RC_FINGERPRINT_SIZE];
+  rc_run_meta m;
+  rc_sweep_meta(cfg, 0, 0, &m);
+  rc_run_fingerprint(&m, fp);
+  rc_diag none = {{0}}, all = {{0}};
+  if (rc_mpi_agree(RC_OK, &none, fp, &all) == RC_OK) return 0;
+  if (rc_mpi_rank() == 0) fprintf(stderr, "railcal batch: %s\n", all.msg);
+  return 2;
+}
+
+/* ---- the summary ---- */
+
+/* the statistics of what is committed into sum (and its table): the summary, the
+ * stratified rates, the Sobol indices */
+static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
+                                    const rc_param_set *set, const rc_spread_set *spread,
+                                    const rc_batch_config *cfg, rc_summary *sum,
+                                    rc_sobol_study *study, rc_diag *diag) {
+  rc_repro repro = {.exe = rc_cli_exe, .param_file = o->c.file, .sets = NULL, .n_sets = 0,
+                    .noise = set->p.sigma_x > 0.0, .seed = o->seed, .failures = o->failures};
+  const char *plain_sets[RC_CLI_MAX_SETS];
+  int n_plain = 0;
+  for (int i = 0; i < o->c.n_sets; i++)
+    if (strncmp(o->c.sets[i], "spread.", 7) != 0) plain_sets[n_plain++] = o->c.sets[i];
+  repro.sets = plain_sets;
+  repro.n_sets = n_plain;
+  rc_status st = rc_summary_build(store, spread, &repro, sum, diag);
+  if (st == RC_OK && cfg->plan == RC_PLAN_STRATIFIED) {
+    rc_sampler sp;
+    st = rc_sampler_init(&sp, cfg->plan, o->seed, o->samples, spread->n, diag);
+    if (st == RC_OK) st = rc_sampler_stratify(&sp, (int)o->strata, cfg->strata_n, diag);
+    if (st == RC_OK) st = rc_strata_from_store(store, &sp, &sum->strata, diag);
+    sum->stratified = st == RC_OK;
+    sum->strata.neyman = o->neyman != NULL;
+  }
+  if (st == RC_OK) st = rc_summary_store(store, sum, diag);
+  if (st == RC_OK) st = rc_sobol_study_build(store, spread, o->threads, study, diag);
+  if (st == RC_OK) st = rc_sobol_study_store(store, study, diag);
+  if (st == RC_OK) sum->sobol = study;
+  return st;
+}
+
+/* the summary on stdout, then the interruption's note; the exit code */
+static int rc_batch_print(const rc_batch_cli *o, const rc_batch_config *cfg,
+                          const rc_batch_report *rep, const rc_summary *sum) {
+  if (o->json) {
+    rc_summary_json(sum, stdout);
+  } else {
+    char ranks[32] = "";
+    if (rc_mpi_size() > 1) snprintf(ranks, sizeof ranks, "%d ranks x ", rc_mpi_size());
+    printf("railcal batch %s: shard %d/%d, samples [%llu, %llu) of %llu (%s, seed %llu), %s%d "
+           "threads, %.1f s, %.0f samples/s\n",
+           o->c.file, o->shard_k, o->shard_n, (unsigned long long)rep->first,
+           (unsigned long long)rep->end, (unsigned long long)cfg->n, rc_plan_names[cfg->plan],
+           (unsigned long long)o->seed, ranks, o->threads, rep->wall,
+           rep->wall > 0 ? (double)(rep->done - rep->done_before) / rep->wall : 0.0);
+    printf("results in %s\n\n", o->out_path);
+    rc_summary_print(sum, stdout);
+  }
+  if (!rep->interrupted) return 0;
+  fprintf(stderr,
+          "railcal batch: interrupted: %llu of %llu samples committed in %s; continue with "
+          "the same command and --resume\n",
+          (unsigned long long)rep->done, (unsigned long long)(rep->end - rep->first),
+          o->out_path);
+  return rc_cli_stop_code();
+}
+
+/* ---- the command ---- */
+
+/* load, resolve and agree on the study, fill in its provenance; 0 or the exit code */
+static int rc_batch_prepare(rc_batch_cli *o, rc_param_set *set, rc_spread_set *spread,
+                            rc_batch_study *s, rc_batch_config *cfg, rc_batch_prov *prov) {
+  rc_diag diag = {{0}};
+  /* parameters and spreads, every error with file:line:key */
+  rc_status st = rc_file_load_run(o->c.file, o->c.sets, o->c.n_sets, set, spread, &diag);
+  if (st != RC_OK && rc_mpi_size() > 1) return rc_batch_early_fail(st, &diag);
+  if (st != RC_OK) {
+    fprintf(stderr, "railcal: %s\n", diag.msg);
+    return rc_status_exit_code(st);
+  }
+  int code = rc_batch_resolve(o, set, spread, s);
+  if (code) return code;
+  *cfg = rc_batch_cfg(o, set, spread, s);
+  /* provenance: the file, the effective parameters, the overrides */
+  st = rc_batch_provenance(cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, o->c.file, o->c.sets,
+                           o->c.n_sets, prov, &diag);
+  if (st != RC_OK) {
+    code = rc_batch_early_fail(st, &diag);
+    return code == 2 ? 1 : code;
+  }
+  return rc_batch_agree(cfg);
+}
+
+static int rc_cmd_batch_ranks(int argc, char **argv) {
+  rc_batch_cli o = {.out_path = "results.db", .batch_size = RC_BATCH_SIZE_DEFAULT,
+                    .keep = RC_KEEP_ALL, .threads = omp_get_num_procs(), .shard_k = 1,
+                    .shard_n = 1, .engine = RC_ENGINE_LANES};
+  int code = rc_batch_args(argc, argv, &o);
+  if (code) return code < 0 ? 0 : code;
+  code = 1;
   rc_param_set *set = malloc(sizeof *set);
   rc_spread_set *spread = malloc(sizeof *spread);
   rc_summary *sum = malloc(sizeof *sum);
   rc_sobol_study *study = malloc(sizeof *study);
+  rc_batch_study *s = malloc(sizeof *s);
   rc_batch_prov prov = {0};
   rc_store *store = NULL;
   rc_diag diag = {{0}};
-  if (!set || !spread || !sum || !study) goto cleanup;
+  rc_batch_config cfg;
+  if (!set || !spread || !sum || !study || !s) goto cleanup;
+  if ((code = rc_batch_prepare(&o, set, spread, s, &cfg, &prov)) != 0) goto cleanup;
 
-  /* parameters and spreads, every error with file:line:key */
-  rc_status st = rc_file_load_run(c.file, c.sets, c.n_sets, set, spread, &diag);
-  if (st != RC_OK && rc_mpi_size() > 1) {
-    code = rc_batch_early_fail(st, &diag);
-    goto cleanup;
-  }
-  if (st != RC_OK) {
-    fprintf(stderr, "railcal: %s\n", diag.msg);
-    code = rc_status_exit_code(st);
-    goto cleanup;
-  }
-  rc_plan plan = plan_name ? (rc_plan)rc_enum_lookup(rc_plan_names, plan_name) : set->p.plan;
-  if (!have_samples) samples = (uint64_t)set->p.samples;
-  if (!have_seed) seed = (uint64_t)set->p.seed;
-  /* --resume: N, seed, plan and shard not given come from the database */
-  bool samples_are_runs = false;
-  if (resume && (!have_samples || !have_seed || !plan_name || !have_shard || !have_keep)) {
-    rc_store *old = NULL;
-    rc_run_info run = {0};
-    rc_diag rd = {{0}};
-    st = rc_store_resume_exists(out_path, &rd);
-    if (st != RC_OK) {
-      fprintf(stderr, "railcal batch: %s\n", rd.msg);
-      code = 2;
-      goto cleanup;
-    }
-    st = rc_store_open_read(out_path, false, &old, &rd);
-    if (st == RC_OK) st = rc_store_read_run(old, &run, &rd);
-    if (st == RC_OK && !have_keep) keep = rc_store_keep(old);
-    rc_store_close(old);
-    if (st != RC_OK) {
-      fprintf(stderr, "railcal batch: cannot resume: %s\n", rd.msg);
-      rc_run_info_free(&run);
-      code = rc_status_exit_code(st);
-      goto cleanup;
-    }
-    if (!have_samples && run.n_samples > 0) {
-      samples = (uint64_t)run.n_samples;
-      samples_are_runs = true; /* a saltelli run stores its N (d + 2) runs */
-    }
-    if (!have_seed && run.seed && !rc_parse_u64(run.seed, &seed))
-      fprintf(stderr, "railcal batch: %s: stored seed '%s' is not a number\n", out_path, run.seed);
-    if (!plan_name && run.plan && rc_enum_lookup(rc_plan_names, run.plan) >= 0)
-      plan = (rc_plan)rc_enum_lookup(rc_plan_names, run.plan);
-    if (!have_shard && run.shard_n >= 1 && run.shard_k >= 1 && run.shard_k <= run.shard_n) {
-      shard_k = run.shard_k;
-      shard_n = run.shard_n;
-    }
-    rc_run_info_free(&run);
-  }
-
-  /* a Saltelli design: N row tuples, N (d + 2) runs */
-  uint64_t runs = samples;
-  if (rc_plan_is_saltelli(plan)) {
-    const int d = spread->n;
-    const char *why = d < 1 || d > RC_SOBOL_MAX_INPUTS ? "it needs 1 to 20 spread inputs"
-                      : keep == RC_KEEP_FAILURES ? "it needs every run: --keep all"
-                      : NULL;
-    if (!why && !samples_are_runs && samples > UINT64_MAX / (uint64_t)(d + 2)) why = "N is too large";
-    if (why) {
-      code = rc_batch_early_fail(rc_diag_fail(&diag, RC_ERR_VALUE, "%s: a %s design of Sobol indices: %s",
-                                              c.file, rc_plan_names[plan], why), &diag);
-      goto cleanup;
-    }
-    if (!samples_are_runs) runs = samples * (uint64_t)(d + 2);
-  }
-
-  /* stratified on z: the strata and their allocation */
-  uint64_t strata_n[RC_STRATA_MAX];
-  if (plan != RC_PLAN_STRATIFIED && (strata || neyman)) {
-    code = rc_cli_usage_error("batch", "--strata and --neyman need --plan stratified");
-    goto cleanup;
-  }
-  if (plan == RC_PLAN_STRATIFIED) {
-    if (!strata) strata = samples < 10 ? samples : 10;
-    st = rc_batch_strata(spread, keep, (int)strata, samples, neyman, strata_n, &diag);
-    if (st != RC_OK) {
-      fprintf(stderr, "railcal batch: %s\n", diag.msg);
-      code = rc_status_exit_code(st);
-      goto cleanup;
-    }
-  }
-
-  rc_batch_config cfg = {
-      .set = set,
-      .spread = spread,
-      .plan = plan,
-      .seed = seed,
-      .n = runs,
-      .shard_k = shard_k,
-      .shard_n = shard_n,
-      .threads = threads,
-      .engine = engine,
-      .batch_size = (size_t)batch_size,
-      .out_path = out_path,
-      .resume = resume,
-      .keep = keep,
-      .failure_set = failure_set,
-      .strata = (int)strata,
-      .strata_n = neyman ? strata_n : NULL,
-      .stop = &rc_stop_signal,
-      .progress = quiet || rc_mpi_rank() != 0 ? NULL : stderr,
-      .progress_tty = isatty(STDERR_FILENO),
-  };
-  /* provenance: the file, the effective parameters, the overrides */
-  st = rc_batch_provenance(&cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, c.file, c.sets, c.n_sets,
-                           &prov, &diag);
-  if (st != RC_OK) {
-    code = rc_batch_early_fail(st, &diag);
-    if (code == 2) code = 1;
-    goto cleanup;
-  }
-  if (rc_mpi_size() > 1) {
-    /* every rank has the same study (a different file on one node stops the job) */
-    char fp[RC_FINGERPRINT_SIZE];
-    rc_run_meta m = cfg.meta;
-    m.seed = seed;
-    m.plan = rc_plan_names[plan];
-    m.n_samples = runs;
-    rc_batch_keep_meta(&cfg, &m);
-    rc_run_fingerprint(&m, fp);
-    rc_diag all = {{0}};
-    st = rc_mpi_agree(RC_OK, &diag, fp, &all);
-    if (st != RC_OK) {
-      if (rc_mpi_rank() == 0) fprintf(stderr, "railcal batch: %s\n", all.msg);
-      code = 2;
-      goto cleanup;
-    }
-  }
-
-  struct sigaction sa = {0};
-  sa.sa_handler = rc_on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
-
+  cfg.stop = rc_cli_stop_catch();
   rc_batch_report rep;
-  st = rc_mpi_batch_run(&cfg, &store, &rep, &diag);
-  signal(SIGINT, SIG_DFL);
-  signal(SIGTERM, SIG_DFL);
+  rc_status st = rc_mpi_batch_run(&cfg, &store, &rep, &diag);
+  rc_cli_stop_release();
   if (rc_mpi_rank() != 0) {
     /* a worker: rank 0 writes, summarizes and names any failure */
     code = st == RC_OK ? 0 : 1;
@@ -472,62 +574,22 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     code = store ? 1 : rc_status_exit_code(st);
     if (store)
       fprintf(stderr, "railcal batch: %s keeps the %llu samples committed before the error\n",
-              out_path, (unsigned long long)rep.done);
+              o.out_path, (unsigned long long)rep.done);
     goto cleanup;
   }
-
   /* the summary of what is committed */
-  rc_repro repro = {.exe = rc_cli_exe, .param_file = c.file, .sets = NULL, .n_sets = 0,
-                    .noise = set->p.sigma_x > 0.0, .seed = seed, .failures = failures};
-  const char *plain_sets[RC_CLI_MAX_SETS];
-  int n_plain = 0;
-  for (int i = 0; i < c.n_sets; i++)
-    if (strncmp(c.sets[i], "spread.", 7) != 0) plain_sets[n_plain++] = c.sets[i];
-  repro.sets = plain_sets;
-  repro.n_sets = n_plain;
-  st = rc_summary_build(store, spread, &repro, sum, &diag);
-  if (st == RC_OK && plan == RC_PLAN_STRATIFIED) {
-    rc_sampler sp;
-    st = rc_sampler_init(&sp, plan, seed, samples, spread->n, &diag);
-    if (st == RC_OK) st = rc_sampler_stratify(&sp, (int)strata, cfg.strata_n, &diag);
-    if (st == RC_OK) st = rc_strata_from_store(store, &sp, &sum->strata, &diag);
-    sum->stratified = st == RC_OK;
-    sum->strata.neyman = neyman != NULL;
-  }
-  if (st == RC_OK) st = rc_summary_store(store, sum, &diag);
-  if (st == RC_OK) st = rc_sobol_study_build(store, spread, threads, study, &diag);
-  if (st == RC_OK) st = rc_sobol_study_store(store, study, &diag);
+  st = rc_batch_summarize(store, &o, set, spread, &cfg, sum, study, &diag);
   if (st != RC_OK) {
     fprintf(stderr, "railcal batch: summary: %s\n", diag.msg);
+    code = 1;
     goto cleanup;
   }
-  sum->sobol = study;
-  if (json) {
-    rc_summary_json(sum, stdout);
-  } else {
-    char ranks[32] = "";
-    if (rc_mpi_size() > 1) snprintf(ranks, sizeof ranks, "%d ranks x ", rc_mpi_size());
-    printf("railcal batch %s: shard %d/%d, samples [%llu, %llu) of %llu (%s, seed %llu), %s%d "
-           "threads, %.1f s, %.0f samples/s\n",
-           c.file, shard_k, shard_n, (unsigned long long)rep.first, (unsigned long long)rep.end,
-           (unsigned long long)runs, rc_plan_names[plan], (unsigned long long)seed, ranks, threads,
-           rep.wall, rep.wall > 0 ? (double)(rep.done - rep.done_before) / rep.wall : 0.0);
-    printf("results in %s\n\n", out_path);
-    rc_summary_print(sum, stdout);
-  }
-  if (rep.interrupted) {
-    fprintf(stderr,
-            "railcal batch: interrupted: %llu of %llu samples committed in %s; continue with "
-            "the same command and --resume\n",
-            (unsigned long long)rep.done, (unsigned long long)(rep.end - rep.first), out_path);
-    code = rc_stop_signal == SIGTERM ? 143 : 130;
-  } else {
-    code = 0;
-  }
+  code = rc_batch_print(&o, &cfg, &rep, sum);
 
 cleanup:
   rc_store_close(store);
   rc_batch_prov_free(&prov);
+  free(s);
   free(study);
   free(sum);
   free(spread);

@@ -43,7 +43,7 @@ static const char rc_cycle_usage[] =
     "                  on it\n"
     "  --out DB        results database (default cycle.db; never overwritten)\n"
     "  --resume        continue an interrupted study in DB (the same command)\n"
-    "  --batch-size B  events per transaction (default 2048)\n"
+    "  --batch-size B  events per transaction (default " RC_BATCH_SIZE_DEFAULT_TEXT ")\n"
     "  --engine E      lanes (default) or scalar (the reference; same bits)\n"
     "  --command V:E   print the `railcal sim` command that reproduces event E of\n"
     "                  vehicle V bit for bit (nothing is simulated)\n"
@@ -53,13 +53,6 @@ static const char rc_cycle_usage[] =
     "\n"
     "Ctrl-C or SIGTERM commits the events done so far and stops (exit 130 / 143);\n"
     "--resume continues. Exit codes: 0 done, 2 bad input, 1 internal failure.\n";
-
-static volatile sig_atomic_t rc_cycle_stop = 0;
-
-static void rc_cycle_on_signal(int sig) {
-  rc_cycle_stop = sig;
-  signal(sig, SIG_DFL);
-}
 
 /* what the command line asks */
 typedef struct rc_cycle_cli {
@@ -75,11 +68,10 @@ typedef struct rc_cycle_cli {
 /* a whole number option */
 static int rc_cycle_number(const char *opt, const char *text, unsigned long long lo,
                            unsigned long long hi, unsigned long long *out) {
-  char *end;
   if (!text || text[0] == '-' || !*text)
     return rc_cli_usage_error("cycle", "%s needs a whole number from %llu to %llu", opt, lo, hi);
-  unsigned long long v = strtoull(text, &end, 10);
-  if (*end || v < lo || v > hi)
+  uint64_t v;
+  if (!rc_cli_parse_u64(text, lo, hi, &v))
     return rc_cli_usage_error("cycle", "%s needs a whole number from %llu to %llu, not '%s'",
                               opt, lo, hi, text);
   *out = v;
@@ -262,6 +254,40 @@ static rc_status rc_cycle_failures(const rc_cycle_cli *o, const rc_cycle_jobs *j
   return s;
 }
 
+/* the fleet's answers from a finished study's store: on stdout (text or JSON)
+ * and into its summary table with the first failed events */
+static rc_status rc_cycle_answer(const rc_cycle_cli *o, const rc_cycle_jobs *jobs,
+                                 const rc_batch_config *cfg, const rc_batch_report *rep,
+                                 rc_store *store, rc_diag *diag) {
+  rc_cycle_answers *a = malloc(sizeof *a);
+  rc_status st = a ? rc_cycle_answers_read(store, jobs->spec, jobs->ev, o->vehicles, a, diag)
+                   : RC_ERR_NOMEM;
+  if (st == RC_OK && o->json) {
+    rc_cycle_answers_json(stdout, a);
+  } else if (st == RC_OK) {
+    printf("railcal cycle %s: %llu vehicles, seed %llu, %d threads, %.1f s, %.0f events/s\n"
+           "results in %s\n\n",
+           o->c.file, o->vehicles, (unsigned long long)cfg->seed, cfg->threads, rep->wall,
+           rep->wall > 0 ? (double)(rep->done - rep->done_before) / rep->wall : 0.0,
+           cfg->out_path);
+    rc_cycle_answers_text(stdout, a);
+  }
+  if (st == RC_OK) st = rc_cycle_failures(o, jobs, store, a, !o->json, diag);
+  free(a);
+  return st;
+}
+
+/* --command V:E: the reproduction command of one event; the exit code */
+static int rc_cycle_command(const rc_cycle_cli *o, const rc_cycle_jobs *jobs) {
+  const rc_cycle_events *ev = jobs->ev;
+  if (o->cmd_v >= o->vehicles || o->cmd_e >= (unsigned long long)ev->n)
+    return rc_cli_usage_error("cycle", "--command %llu:%llu is not an event of %llu vehicles "
+                              "x %d events", o->cmd_v, o->cmd_e, o->vehicles, ev->n);
+  rc_cycle_print_command(stdout, rc_cli_exe, o->c.file, o->c.sets, o->c.n_sets, jobs,
+                         o->cmd_v * (uint64_t)ev->n + o->cmd_e);
+  return 0;
+}
+
 static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_set *spread,
                           rc_cycle_spec *spec, rc_cycle_events *ev) {
   rc_diag diag = {{0}};
@@ -272,24 +298,16 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
     fprintf(stderr, "railcal cycle: %s\n", diag.msg);
     return rc_status_exit_code(st);
   }
-  if (o->command) {
-    if (o->cmd_v >= o->vehicles || o->cmd_e >= (unsigned long long)ev->n)
-      return rc_cli_usage_error("cycle", "--command %llu:%llu is not an event of %llu vehicles "
-                                "x %d events", o->cmd_v, o->cmd_e, o->vehicles, ev->n);
-    rc_cycle_print_command(stdout, rc_cli_exe, o->c.file, o->c.sets, o->c.n_sets, &jobs,
-                           o->cmd_v * (uint64_t)ev->n + o->cmd_e);
-    return 0;
-  }
+  if (o->command) return rc_cycle_command(o, &jobs);
+  /* the events of every vehicle: a sweep of jobs (batch/rc_sweep.h) */
   rc_batch_prov prov = {0};
   rc_store *store = NULL;
-  const char *out_path = o->out ? o->out : "cycle.db";
   rc_batch_config cfg = {
       .set = set, .spread = spread, .plan = RC_PLAN_MC, .seed = seed,
       .n = o->vehicles * (uint64_t)ev->n, .shard_k = 1, .shard_n = 1,
       .threads = o->threads > 0 ? o->threads : omp_get_num_procs(), .engine = o->engine,
-      .out_path = out_path, .resume = o->resume, .keep = RC_KEEP_ALL,
-      .batch_size = (size_t)o->batch_size,
-      .job = rc_cycle_job, .job_user = &jobs, .stop = &rc_cycle_stop,
+      .out_path = o->out ? o->out : "cycle.db", .resume = o->resume, .keep = RC_KEEP_ALL,
+      .batch_size = (size_t)o->batch_size, .job = rc_cycle_job, .job_user = &jobs,
       .progress = o->quiet ? NULL : stderr, .progress_tty = isatty(STDERR_FILENO),
       .progress_what = "events"};
   int code = 1;
@@ -297,15 +315,10 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
                            o->c.n_sets, &prov, &diag);
   if (st != RC_OK) goto fail;
   rc_cycle_meta(&jobs, &cfg.meta);
-  struct sigaction sa = {0};
-  sa.sa_handler = rc_cycle_on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
+  cfg.stop = rc_cli_stop_catch();
   rc_batch_report rep;
   st = rc_batch_run(&cfg, &store, &rep, &diag);
-  signal(SIGINT, SIG_DFL);
-  signal(SIGTERM, SIG_DFL);
+  rc_cli_stop_release();
   if (st != RC_OK) {
     code = store ? 1 : rc_status_exit_code(st);
     goto fail;
@@ -314,23 +327,11 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
     fprintf(stderr,
             "railcal cycle: interrupted: %llu of %llu events committed in %s; continue with "
             "the same command and --resume\n",
-            (unsigned long long)rep.done, (unsigned long long)cfg.n, out_path);
-    code = rc_cycle_stop == SIGTERM ? 143 : 130;
+            (unsigned long long)rep.done, (unsigned long long)cfg.n, cfg.out_path);
+    code = rc_cli_stop_code();
     goto done;
   }
-  rc_cycle_answers *a = malloc(sizeof *a);
-  st = a ? rc_cycle_answers_read(store, spec, ev, o->vehicles, a, &diag) : RC_ERR_NOMEM;
-  if (st == RC_OK && o->json) {
-    rc_cycle_answers_json(stdout, a);
-  } else if (st == RC_OK) {
-    printf("railcal cycle %s: %llu vehicles, seed %llu, %d threads, %.1f s, %.0f events/s\n"
-           "results in %s\n\n",
-           o->c.file, o->vehicles, (unsigned long long)seed, cfg.threads, rep.wall,
-           rep.wall > 0 ? (double)(rep.done - rep.done_before) / rep.wall : 0.0, out_path);
-    rc_cycle_answers_text(stdout, a);
-  }
-  if (st == RC_OK) st = rc_cycle_failures(o, &jobs, store, a, !o->json, &diag);
-  free(a);
+  st = rc_cycle_answer(o, &jobs, &cfg, &rep, store, &diag);
   if (st != RC_OK) goto fail;
   code = 0;
   goto done;

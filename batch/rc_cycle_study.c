@@ -6,9 +6,9 @@
 #include <string.h>
 
 #include "batch/rc_stats.h"
+#include "core/rc_limits.h"
 
 /* the normal quantile of a 95 % interval */
-#define RC_Z95 1.959963984540054
 
 static const char *const rc_cycle_input_keys[RC_CYCLE_INPUTS] = {
     "cycle.vehicle",        "cycle.event",          "cycle.t",      "scenario.current_gear",
@@ -17,7 +17,8 @@ static const char *const rc_cycle_input_units[RC_CYCLE_INPUTS] = {"-",     "-", 
                                                                   "-",     "-",     "rad/s",
                                                                   "rad/s", "degC"};
 
-uint64_t rc_cycle_sample_id(uint64_t i, uint64_t e) { return i << 32 | e; }
+/* the sample id (noise stream, z) of event e of vehicle i */
+static uint64_t rc_cycle_sample_id(uint64_t i, uint64_t e) { return i << 32 | e; }
 
 rc_status rc_cycle_jobs_init(rc_cycle_jobs *jobs, const rc_param_set *nominal,
                              const rc_spread_set *spread, const rc_cycle_spec *spec,
@@ -172,10 +173,13 @@ static void rc_gear_work(double *W, uint64_t N, const rc_cycle_answers *a, rc_cy
   g->E_life_p99 = g->E_cycle_p99 * a->life_km / a->cycle_km;
 }
 
-rc_status rc_cycle_answers_compute(const rc_cycle_spec *spec, const rc_cycle_events *ev,
-                                   uint64_t N, const rc_outcome *outcome, const double *T,
-                                   const double *E_f, const double *P_f, const double *t_eng,
-                                   rc_cycle_answers *a, rc_diag *diag) {
+/* the answers from the rows of a study, job k = i E + e: outcome, T_oil [degC,
+ * NaN: none], E_f [J], P_f_peak [W], t_engage [s]. RC_ERR_NOMEM */
+static rc_status rc_cycle_answers_compute(const rc_cycle_spec *spec, const rc_cycle_events *ev,
+                                          uint64_t N, const rc_outcome *outcome, const double *T,
+                                          const double *E_f, const double *P_f,
+                                          const double *t_eng, rc_cycle_answers *a,
+                                          rc_diag *diag) {
   const uint64_t E = (uint64_t)ev->n;
   const size_t n = (size_t)(N * E);
   memset(a, 0, sizeof *a);

@@ -60,9 +60,6 @@ rc_status rc_cycle_jobs_init(rc_cycle_jobs *jobs, const rc_param_set *nominal,
 /* the rc_batch_job_fn of a study (user: the rc_cycle_jobs) */
 bool rc_cycle_job(void *user, uint64_t k, rc_params *p, uint64_t *sample, rc_sample_row *row);
 
-/* the sample id (noise stream, z) of event e of vehicle i */
-uint64_t rc_cycle_sample_id(uint64_t i, uint64_t e);
-
 /* the study's inputs into meta (keys, units; the distributions of the spread) */
 void rc_cycle_meta(const rc_cycle_jobs *jobs, rc_run_meta *meta);
 
@@ -107,14 +104,6 @@ typedef struct rc_cycle_answers {
   double cycle_km, life_km;
   rc_cycle_gear gear[RC_GEAR_COUNT_];
 } rc_cycle_answers;
-
-/* the answers from the rows of a study, job k = i E + e: outcome, T_oil [degC,
- * NaN: none], E_f [J], P_f_peak [W], t_engage [s]; vehicle_fail gets (if not
- * NULL) each vehicle's failures. RC_ERR_NOMEM */
-rc_status rc_cycle_answers_compute(const rc_cycle_spec *spec, const rc_cycle_events *ev,
-                                   uint64_t vehicles, const rc_outcome *outcome,
-                                   const double *T_oil, const double *E_f, const double *P_f,
-                                   const double *t_engage, rc_cycle_answers *a, rc_diag *diag);
 
 /* the answers as text, as JSON (one object), as summary rows into a store */
 void rc_cycle_answers_text(FILE *out, const rc_cycle_answers *a);

@@ -13,14 +13,6 @@
 #include <pthread.h>
 #endif
 
-bool rc_mpi_launched(void) {
-  static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE",
-                                     "PMI_RANK", "MPI_LOCALNRANKS"};
-  for (size_t i = 0; i < sizeof vars / sizeof vars[0]; i++)
-    if (getenv(vars[i])) return true;
-  return false;
-}
-
 #ifndef RAILCAL_MPI
 
 int rc_mpi_init(int *argc, char ***argv) {
@@ -55,6 +47,15 @@ void rc_mpi_max(double *v, int n) {
 }
 
 #else
+
+/* started by mpirun / srun (an MPI launcher's environment variables are set) */
+static bool rc_mpi_launched(void) {
+  static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE",
+                                     "PMI_RANK", "MPI_LOCALNRANKS"};
+  for (size_t i = 0; i < sizeof vars / sizeof vars[0]; i++)
+    if (getenv(vars[i])) return true;
+  return false;
+}
 
 static bool rc_mpi_on = false;
 static int rc_rank = 0, rc_size = 1;
@@ -176,38 +177,33 @@ static void rc_keep(void *user, uint64_t j, const rc_sample_row *row) {
   buf[j] = *row;
 }
 
-static rc_status rc_mpi_worker(const rc_batch_config *cfg, rc_diag *diag) {
-  rc_batch_ctx ctx;
-  int threads = cfg->threads > 0 ? cfg->threads : 1;
-  size_t B = cfg->batch_size > 0 ? cfg->batch_size : 2048;
-  rc_status st = rc_batch_ctx_init(&ctx, cfg->set, cfg->spread, cfg->plan, cfg->seed, cfg->n, diag);
-  if (st == RC_OK) st = rc_batch_ctx_config(&ctx, cfg, diag);
-  rc_worker **workers = calloc((size_t)threads, sizeof *workers);
-  char *buf = malloc(sizeof(rc_mpi_hdr) + B * sizeof(rc_sample_row));
-  if (st == RC_OK && (!workers || !buf)) {
-    st = RC_ERR_NOMEM;
-    snprintf(diag->msg, sizeof diag->msg, "out of memory for %d threads", threads);
-  }
-  for (int t = 0; st == RC_OK && t < threads; t++)
-    if (!(workers[t] = rc_worker_new(&ctx))) {
-      st = RC_ERR_NOMEM;
-      snprintf(diag->msg, sizeof diag->msg, "out of memory for %d threads", threads);
-    }
+/* tell rank 0 why this rank cannot take part (it then waits for its stop) */
+static void rc_mpi_refuse(rc_status st, int threads, const rc_diag *diag) {
   char host[64] = "";
   gethostname(host, sizeof host - 1);
-  rc_mpi_hdr *h = (rc_mpi_hdr *)(void *)buf, err_hdr;
-  rc_mpi_hdr first_req = {.first = 0, .count = 0, .threads = threads, .status = 0};
-  int exit_status = 0;
+  char msg[sizeof(rc_mpi_hdr) + sizeof diag->msg + 80];
+  rc_mpi_hdr h = {.threads = threads, .status = (int32_t)st};
+  memcpy(msg, &h, sizeof h);
+  int n = snprintf(msg + sizeof h, sizeof msg - sizeof h, "%s (on %s)", diag->msg, host);
+  MPI_Send(msg, (int)sizeof h + n + 1, MPI_BYTE, 0, RC_TAG_RESULT, MPI_COMM_WORLD);
+}
+
+static rc_status rc_mpi_worker(const rc_batch_config *cfg, rc_diag *diag) {
+  rc_batch_pool pool;
+  size_t B = cfg->batch_size > 0 ? cfg->batch_size : RC_BATCH_SIZE_DEFAULT;
+  rc_status st = rc_batch_pool_init(&pool, cfg, diag);
+  char *buf = malloc(sizeof(rc_mpi_hdr) + B * sizeof(rc_sample_row));
+  if (st == RC_OK && !buf)
+    st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for %d threads", pool.threads);
+  const int threads = pool.threads;
   if (st != RC_OK) {
-    /* tell rank 0 why, then wait for its stop */
-    char msg[sizeof(rc_mpi_hdr) + sizeof diag->msg + 80];
-    err_hdr = (rc_mpi_hdr){.threads = threads, .status = (int32_t)st};
-    memcpy(msg, &err_hdr, sizeof err_hdr);
-    int n = snprintf(msg + sizeof err_hdr, sizeof msg - sizeof err_hdr, "%s (on %s)", diag->msg, host);
-    MPI_Send(msg, (int)sizeof err_hdr + n + 1, MPI_BYTE, 0, RC_TAG_RESULT, MPI_COMM_WORLD);
+    rc_mpi_refuse(st, threads, diag);
   } else {
+    rc_mpi_hdr first_req = {.first = 0, .count = 0, .threads = threads, .status = 0};
     MPI_Send(&first_req, (int)sizeof first_req, MPI_BYTE, 0, RC_TAG_RESULT, MPI_COMM_WORLD);
   }
+  /* compute what rank 0 hands out until it says stop */
+  int exit_status = 0;
   for (;;) {
     rc_mpi_hdr work;
     MPI_Request req;
@@ -218,35 +214,21 @@ static rc_status rc_mpi_worker(const rc_batch_config *cfg, rc_diag *diag) {
       break;
     }
     size_t cnt = (size_t)work.count;
-    rc_sample_row *rows = (rc_sample_row *)(void *)(buf + sizeof(rc_mpi_hdr));
-    rc_batch_map(&ctx, workers, threads, (uint64_t)work.first, cnt, rc_keep, rows);
-    *h = (rc_mpi_hdr){.first = work.first, .count = work.count, .threads = threads, .status = 0};
+    rc_batch_pool_rows(&pool, (uint64_t)work.first, cnt,
+                       (rc_sample_row *)(void *)(buf + sizeof(rc_mpi_hdr)));
+    rc_mpi_hdr h = {.first = work.first, .count = work.count, .threads = threads, .status = 0};
+    memcpy(buf, &h, sizeof h);
     MPI_Send(buf, (int)(sizeof(rc_mpi_hdr) + cnt * sizeof(rc_sample_row)), MPI_BYTE, 0,
              RC_TAG_RESULT, MPI_COMM_WORLD);
   }
-  if (workers)
-    for (int t = 0; t < threads; t++) rc_worker_free(workers[t]);
-  free(workers);
+  rc_batch_pool_free(&pool);
   free(buf);
-  if (st == RC_OK && exit_status != 0) {
-    st = RC_ERR_IO;
-    snprintf(diag->msg, sizeof diag->msg, "stopped by rank 0 (exit %d)", exit_status);
-  }
+  if (st == RC_OK && exit_status != 0)
+    st = rc_diag_fail(diag, RC_ERR_IO, "stopped by rank 0 (exit %d)", exit_status);
   return st;
 }
 
-/* ---- rank 0 ---- */
-
-typedef struct rc_slot {
-  char *buf;              /* header + rows as received */
-  size_t cap;
-} rc_slot;
-
-/* rows received that wait for their turn to be committed */
-typedef struct rc_pending {
-  int64_t first, count;
-  char *buf;              /* header + rows (owned) */
-} rc_pending;
+/* ---- rank 0's own worker ---- */
 
 /* this thread's CPU time [s]: rank 0's busy time, whatever else runs on its core */
 static double rc_cpu(void) {
@@ -262,7 +244,7 @@ static void rc_send_work(int to, int64_t first, int64_t count, int32_t status) {
 
 /* rank 0's own worker: a thread that computes the chunks rank 0 gives itself,
  * so that P ranks are P workers (the MPI loop, which only waits, receives and
- * commits, runs beside it). It makes no MPI call; rank 0's loop hands it a chunk
+ * orders, runs beside it). It makes no MPI call; rank 0's loop hands it a chunk
  * and a buffer, and takes the buffer back (header + rows) once it is done. */
 enum { RC_LOCAL_IDLE, RC_LOCAL_WORK, RC_LOCAL_DONE, RC_LOCAL_STOP };
 
@@ -272,9 +254,7 @@ typedef struct rc_local {
   int state;                /* RC_LOCAL_* */
   int64_t first, count;     /* the chunk */
   char *buf;                /* header + rows of the chunk */
-  int threads;
-  rc_batch_ctx ctx;
-  rc_worker **workers;
+  rc_batch_pool pool;
   pthread_t thread;
   bool running;             /* the thread was started */
 } rc_local;
@@ -290,9 +270,9 @@ static void *rc_local_main(void *arg) {
     char *buf = l->buf;
     pthread_mutex_unlock(&l->mu);
     if (stop) return NULL;
-    rc_sample_row *rows = (rc_sample_row *)(void *)(buf + sizeof(rc_mpi_hdr));
-    rc_batch_map(&l->ctx, l->workers, l->threads, (uint64_t)first, (size_t)count, rc_keep, rows);
-    rc_mpi_hdr h = {.first = first, .count = count, .threads = l->threads, .status = 0};
+    rc_batch_pool_rows(&l->pool, (uint64_t)first, (uint64_t)count,
+                       (rc_sample_row *)(void *)(buf + sizeof(rc_mpi_hdr)));
+    rc_mpi_hdr h = {.first = first, .count = count, .threads = l->pool.threads, .status = 0};
     memcpy(buf, &h, sizeof h);
     pthread_mutex_lock(&l->mu);
     l->state = RC_LOCAL_DONE;
@@ -303,30 +283,16 @@ static void *rc_local_main(void *arg) {
 /* start rank 0's worker; false (and nothing running) when there is no memory */
 static bool rc_local_start(rc_local *l, const rc_batch_config *cfg, rc_diag *diag) {
   memset(l, 0, sizeof *l);
-  l->threads = cfg->threads > 0 ? cfg->threads : 1;
-  if (rc_batch_ctx_init(&l->ctx, cfg->set, cfg->spread, cfg->plan, cfg->seed, cfg->n, diag) !=
-      RC_OK)
-    return false;
-  if (rc_batch_ctx_config(&l->ctx, cfg, diag) != RC_OK) return false;
-  l->workers = calloc((size_t)l->threads, sizeof *l->workers);
-  bool ok = l->workers != NULL;
-  for (int t = 0; ok && t < l->threads; t++) ok = (l->workers[t] = rc_worker_new(&l->ctx)) != NULL;
-  if (ok) {
-    pthread_mutex_init(&l->mu, NULL);
-    pthread_cond_init(&l->cv, NULL);
-    l->state = RC_LOCAL_IDLE;
-    ok = pthread_create(&l->thread, NULL, rc_local_main, l) == 0;
-    if (!ok) {
-      pthread_mutex_destroy(&l->mu);
-      pthread_cond_destroy(&l->cv);
-    }
-  }
-  if (!ok) {
-    if (l->workers)
-      for (int t = 0; t < l->threads; t++) rc_worker_free(l->workers[t]);
-    free(l->workers);
-    l->workers = NULL;
-    snprintf(diag->msg, sizeof diag->msg, "out of memory for rank 0's %d threads", l->threads);
+  if (rc_batch_pool_init(&l->pool, cfg, diag) != RC_OK) return false;
+  pthread_mutex_init(&l->mu, NULL);
+  pthread_cond_init(&l->cv, NULL);
+  l->state = RC_LOCAL_IDLE;
+  if (pthread_create(&l->thread, NULL, rc_local_main, l) != 0) {
+    pthread_mutex_destroy(&l->mu);
+    pthread_cond_destroy(&l->cv);
+    rc_batch_pool_free(&l->pool);
+    snprintf(diag->msg, sizeof diag->msg, "out of memory for rank 0's %d threads",
+             l->pool.threads);
     return false;
   }
   l->running = true;
@@ -359,304 +325,315 @@ static void rc_local_give(rc_local *l, int64_t first, int64_t count, char *buf) 
   pthread_mutex_unlock(&l->mu);
 }
 
-/* rows that wait for their turn (the buffer goes with them); false when there is
- * no memory to hold one more entry */
-static bool rc_pend_push(rc_pending **pend, int *n_pend, size_t *cap_pend, int64_t first,
-                         int64_t count, char *buf) {
-  if ((size_t)*n_pend == *cap_pend) {
-    rc_pending *grown = realloc(*pend, 2 * *cap_pend * sizeof **pend);
-    if (!grown) return false;
-    *pend = grown;
-    *cap_pend *= 2;
+/* end rank 0's worker (told to stop already) */
+static void rc_local_join(rc_local *l) {
+  if (!l->running) return;
+  pthread_join(l->thread, NULL);
+  pthread_mutex_destroy(&l->mu);
+  pthread_cond_destroy(&l->cv);
+  rc_batch_pool_free(&l->pool);
+  l->running = false;
+}
+
+/* ---- rank 0: dispense, receive, order ---- */
+
+typedef struct rc_slot {
+  char *buf;              /* header + rows as received */
+  size_t cap;
+} rc_slot;
+
+/* rows received that wait for their turn to be committed */
+typedef struct rc_pending {
+  int64_t first, count;
+  char *buf;              /* header + rows (owned) */
+} rc_pending;
+
+/* rank 0's state over one sweep */
+typedef struct rc_master {
+  const rc_batch_config *cfg;
+  rc_batch_report *rep;
+  rc_sweep *sw;             /* the driver (NULL: the database did not open) */
+  int P;
+  int64_t B, window;        /* rows per batch; how far hand-out may run ahead */
+  rc_slot *slots;           /* a receive buffer per rank */
+  rc_pending *pend;         /* rows waiting for their turn */
+  int n_pend;
+  size_t cap_pend;
+  int *waiting;             /* workers waiting for an answer */
+  int n_waiting;
+  int32_t *thr;             /* each worker's threads */
+  int64_t next, commit_next, end; /* next to hand out, next to commit, the end */
+  bool dispatch;            /* still handing out */
+  rc_local local;           /* rank 0's own worker */
+  bool local_asks;          /* its first request */
+  int active;               /* workers not yet told to stop */
+  uint64_t computed;        /* rows received */
+  double busy, t_busy;      /* rank 0's busy CPU time (receiving, ordering) */
+  rc_status st;             /* rank 0's own failure */
+  rc_diag *diag;
+  char fail_msg[sizeof(((rc_diag *)0)->msg)];
+  int failed_rank;          /* the first worker that failed (-1: none) */
+} rc_master;
+
+/* rank 0's own failure: handing out stops */
+static void rc_master_fail(rc_master *m, rc_status st, const char *what) {
+  if (m->st == RC_OK) {
+    m->st = st;
+    snprintf(m->diag->msg, sizeof m->diag->msg, "%s", what);
   }
-  (*pend)[(*n_pend)++] = (rc_pending){.first = first, .count = count, .buf = buf};
+  m->dispatch = false;
+}
+
+/* a worker's failure (the first is named): handing out stops */
+static void rc_master_blame(rc_master *m, int rank, const char *msg) {
+  if (m->failed_rank < 0) {
+    m->failed_rank = rank;
+    snprintf(m->fail_msg, sizeof m->fail_msg, "%s", msg);
+  }
+  m->dispatch = false;
+}
+
+/* the database, the buffers and rank 0's worker */
+static void rc_master_init(rc_master *m, const rc_batch_config *cfg, rc_batch_report *rep,
+                           rc_diag *diag) {
+  const int P = rc_size;
+  *m = (rc_master){.cfg = cfg, .rep = rep, .P = P, .diag = diag, .failed_rank = -1};
+  m->B = (int64_t)(cfg->batch_size > 0 ? cfg->batch_size : RC_BATCH_SIZE_DEFAULT);
+  /* rows handed out may run this far ahead of the committed prefix (bounds the
+   * memory of rows that wait for a slow chunk before them) */
+  m->window = 8 * m->B + 2 * (int64_t)P * RC_MPI_CHUNK_PER_THREAD * 8;
+  m->cap_pend = (size_t)P + 16;
+  m->slots = calloc((size_t)P, sizeof *m->slots);
+  m->pend = calloc(m->cap_pend, sizeof *m->pend);
+  m->waiting = calloc((size_t)P, sizeof *m->waiting);
+  m->thr = calloc((size_t)P, sizeof *m->thr);
+  memset(rep, 0, sizeof *rep);
+  rc_shard_range(cfg->n, cfg->shard_k, cfg->shard_n, &rep->first, &rep->end);
+  if (!m->slots || !m->pend || !m->thr || !m->waiting)
+    m->st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for %d ranks", P);
+  else
+    m->st = rc_sweep_open(cfg, P, &m->sw, rep, diag);
+  m->next = m->commit_next = (int64_t)(rep->first + rep->done_before);
+  m->end = (int64_t)rep->end;
+  m->dispatch = m->sw != NULL;
+  /* rank 0 computes too, on its own thread */
+  if (m->sw && !rc_local_start(&m->local, cfg, diag)) {
+    m->st = RC_ERR_NOMEM;
+    m->dispatch = false;
+  }
+  m->local_asks = m->local.running;
+  m->active = P - 1 + (m->local.running ? 1 : 0);
+  m->t_busy = rc_cpu();
+}
+
+/* rows that wait for their turn (the buffer goes with them) */
+static void rc_master_pend(rc_master *m, char *buf) {
+  rc_mpi_hdr h;
+  memcpy(&h, buf, sizeof h);
+  if ((size_t)m->n_pend == m->cap_pend) {
+    rc_pending *grown = realloc(m->pend, 2 * m->cap_pend * sizeof *m->pend);
+    if (!grown) {
+      free(buf);
+      char msg[64];
+      snprintf(msg, sizeof msg, "out of memory for the rows of %d ranks", m->P);
+      rc_master_fail(m, RC_ERR_NOMEM, msg);
+      return;
+    }
+    m->pend = grown;
+    m->cap_pend *= 2;
+  }
+  m->pend[m->n_pend++] = (rc_pending){.first = h.first, .count = h.count, .buf = buf};
+  m->computed += (uint64_t)h.count;
+}
+
+/* the next message from any worker, polled without spinning a core: rank 0's
+ * own (true, *local_buf its rows or NULL for its first request) or an MPI one */
+static bool rc_master_poll(rc_master *m, MPI_Status *ms, char **local_buf) {
+  long us = 20;
+  m->busy += rc_cpu() - m->t_busy;
+  for (;;) {
+    if (m->local_asks || (*local_buf = rc_local_take(&m->local)) != NULL) {
+      m->local_asks = false;
+      m->t_busy = rc_cpu();
+      return true;
+    }
+    int flag = 0;
+    MPI_Iprobe(MPI_ANY_SOURCE, RC_TAG_RESULT, MPI_COMM_WORLD, &flag, ms);
+    if (flag) break;
+    rc_nap(us);
+    if (us < 1000) us *= 2;
+  }
+  m->t_busy = rc_cpu();
+  return false;
+}
+
+/* receive the message of ms: rows (to the pending list), a first request or a
+ * worker's failure */
+static void rc_master_recv(rc_master *m, const MPI_Status *ms) {
+  const int src = ms->MPI_SOURCE;
+  int bytes = 0;
+  MPI_Get_count(ms, MPI_BYTE, &bytes);
+  rc_slot *sl = &m->slots[src];
+  if ((size_t)bytes > sl->cap) {
+    char *nb = realloc(sl->buf, (size_t)bytes);
+    if (nb) {
+      sl->buf = nb;
+      sl->cap = (size_t)bytes;
+    }
+  }
+  if ((size_t)bytes > sl->cap) {
+    /* no room: take the message anyway and fail the run */
+    char *tmp = malloc((size_t)bytes);
+    MPI_Recv(tmp, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    free(tmp);
+    char msg[64];
+    snprintf(msg, sizeof msg, "out of memory for the rows of rank %d", src);
+    rc_master_blame(m, 0, msg);
+    return;
+  }
+  MPI_Recv(sl->buf, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+  rc_mpi_hdr h;
+  memcpy(&h, sl->buf, sizeof h);
+  m->thr[src] = h.threads;
+  if (h.status < 0) {
+    char msg[sizeof m->fail_msg];
+    snprintf(msg, sizeof msg, "rank %d failed: %.900s", src, sl->buf + sizeof h);
+    rc_master_blame(m, src, msg);
+  } else if (h.count > 0) {
+    /* the rows wait in the pending list; the buffer goes with them */
+    rc_master_pend(m, sl->buf);
+    sl->buf = NULL;
+    sl->cap = 0;
+  }
+}
+
+/* the rows of a chunk into the driver, batch by batch */
+static rc_status rc_master_put(rc_master *m, const rc_sample_row *rows, int64_t count) {
+  for (int64_t j = 0; j < count;) {
+    size_t room;
+    rc_sample_row *dst = rc_sweep_rows(m->sw, &room);
+    size_t n = (uint64_t)(count - j) < room ? (size_t)(count - j) : room;
+    memcpy(dst, rows + j, n * sizeof *rows);
+    rc_status st = rc_sweep_add(m->sw, n, m->diag);
+    if (st != RC_OK) return st;
+    j += (int64_t)n;
+  }
+  return RC_OK;
+}
+
+/* commit what now continues the prefix, in index order */
+static void rc_master_commit(rc_master *m) {
+  for (bool moved = true; moved && m->st == RC_OK;) {
+    moved = false;
+    for (int k = 0; k < m->n_pend; k++) {
+      rc_pending *pd = &m->pend[k];
+      if (pd->first != m->commit_next) continue;
+      m->st = rc_master_put(m, (const rc_sample_row *)(const void *)(pd->buf + sizeof(rc_mpi_hdr)),
+                            pd->count);
+      m->commit_next += pd->count;
+      free(pd->buf);
+      m->pend[k] = m->pend[--m->n_pend];
+      moved = true;
+      break;
+    }
+  }
+  if (m->st != RC_OK) m->dispatch = false;
+}
+
+/* worker w's next chunk; false when it must wait (the rows handed out run more
+ * than the window ahead of the committed prefix) */
+static bool rc_master_give(rc_master *m, int w) {
+  int64_t chunk = RC_MPI_CHUNK_PER_THREAD * (int64_t)(m->thr[w] > 0 ? m->thr[w] : 1);
+  if (chunk > m->B) chunk = m->B;
+  if (m->next - m->commit_next >= m->window) return false;
+  if (chunk > m->end - m->next) chunk = m->end - m->next;
+  if (w == 0) {
+    char *lbuf = malloc(sizeof(rc_mpi_hdr) + (size_t)chunk * sizeof(rc_sample_row));
+    if (!lbuf) {
+      rc_master_fail(m, RC_ERR_NOMEM, "out of memory for the rows of rank 0");
+      return true; /* answered below with its stop */
+    }
+    rc_local_give(&m->local, m->next, chunk, lbuf);
+  } else {
+    rc_send_work(w, m->next, chunk, 0);
+  }
+  m->next += chunk;
   return true;
+}
+
+/* answer every waiting worker: its next chunk, or its stop with the job's exit */
+static void rc_master_answer(rc_master *m) {
+  for (int k = 0; k < m->n_waiting;) {
+    int w = m->waiting[k];
+    if (m->dispatch && m->next < m->end) {
+      if (!rc_master_give(m, w)) {
+        k++;
+        continue;
+      }
+      if (m->dispatch) {
+        m->waiting[k] = m->waiting[--m->n_waiting];
+        continue;
+      }
+    }
+    int32_t code = (m->st != RC_OK || m->failed_rank >= 0) ? 1 : (m->next < m->end ? 130 : 0);
+    if (w == 0)
+      rc_local_give(&m->local, 0, 0, NULL);
+    else
+      rc_send_work(w, 0, 0, code);
+    m->active--;
+    m->waiting[k] = m->waiting[--m->n_waiting];
+  }
+}
+
+/* the end: rank 0's worker joined, the driver closed, failures named */
+static rc_status rc_master_finish(rc_master *m, rc_store **store_out) {
+  rc_local_join(&m->local);
+  m->busy += rc_cpu() - m->t_busy;
+  /* a worker's failure, when rank 0 itself did not fail, is the job's */
+  bool blamed = m->st == RC_OK && m->failed_rank >= 0;
+  if (blamed) snprintf(m->diag->msg, sizeof m->diag->msg, "%s", m->fail_msg);
+  rc_status st = blamed ? RC_ERR_IO : m->st;
+  if (m->sw) st = rc_sweep_close(m->sw, st, m->busy, store_out, m->diag);
+  if (st != RC_OK && !blamed) {
+    /* rank 0's own failure (a full disk): named like a worker's */
+    char host[64] = "", msg[sizeof m->diag->msg];
+    gethostname(host, sizeof host - 1);
+    snprintf(msg, sizeof msg, "%s", m->diag->msg);
+    snprintf(m->diag->msg, sizeof m->diag->msg, "rank 0 (%.60s) failed: %.900s", host, msg);
+  }
+  if (m->slots)
+    for (int r = 0; r < m->P; r++) free(m->slots[r].buf);
+  free(m->slots);
+  for (int k = 0; k < m->n_pend; k++) free(m->pend[k].buf);
+  free(m->pend);
+  free(m->thr);
+  free(m->waiting);
+  return st;
 }
 
 static rc_status rc_mpi_master(const rc_batch_config *cfg, rc_store **store_out,
                                rc_batch_report *rep, rc_diag *diag) {
-  rc_status st = RC_OK;
-  rc_store *store = NULL;
-  size_t B = cfg->batch_size > 0 ? cfg->batch_size : 2048;
-  int P = rc_size;
-  rc_slot *slots = calloc((size_t)P, sizeof *slots);
-  rc_sample_row *commit = malloc(B * sizeof *commit);
-  /* rows handed out may run this far ahead of the committed prefix (bounds the
-   * memory of rows that wait for a slow chunk before them) */
-  const int64_t window = 8 * (int64_t)B + 2 * (int64_t)P * RC_MPI_CHUNK_PER_THREAD * 8;
-  size_t cap_pend = (size_t)P + 16;
-  rc_pending *pend = calloc(cap_pend, sizeof *pend);
-  int n_pend = 0;
-  int *waiting = calloc((size_t)P, sizeof *waiting);   /* workers waiting for an answer */
-  int n_waiting = 0;
-  int32_t *thr = calloc((size_t)P, sizeof *thr);        /* each worker's threads */
-  size_t n_commit = 0;
-  char fail_msg[sizeof diag->msg] = "";
-  int failed_rank = -1;
-
-  memset(rep, 0, sizeof *rep);
+  rc_master m;
   *store_out = NULL;
-  double t0 = rc_clock(), t_last = t0;
-  rc_shard_range(cfg->n, cfg->shard_k, cfg->shard_n, &rep->first, &rep->end);
-  rc_run_meta meta = cfg->meta;
-  meta.seed = cfg->seed;
-  meta.plan = rc_plan_names[cfg->plan];
-  meta.n_samples = cfg->n;
-  meta.shard_k = cfg->shard_k;
-  meta.shard_n = cfg->shard_n;
-  meta.first = rep->first;
-  meta.end = rep->end;
-  rc_batch_keep_meta(cfg, &meta);
-  if (!slots || !commit || !pend || !thr || !waiting) {
-    st = RC_ERR_NOMEM;
-    snprintf(diag->msg, sizeof diag->msg, "out of memory for %d ranks", P);
-  } else if (cfg->resume) {
-    st = rc_store_resume(cfg->out_path, &meta, &store, &rep->done_before, diag);
-  } else {
-    st = rc_store_create(cfg->out_path, &meta, &store, diag);
-  }
-  bool opened = st == RC_OK;
-  rep->done = rep->done_before;
-  int64_t next = (int64_t)(rep->first + rep->done_before);   /* next to hand out */
-  int64_t commit_next = next;                                /* next to commit */
-  int64_t end = (int64_t)rep->end;
-  bool dispatch = opened;
-  /* rank 0 computes too, on its own thread */
-  rc_local local = {.running = false};
-  if (opened && !rc_local_start(&local, cfg, diag)) {
-    st = RC_ERR_NOMEM;
-    dispatch = false;
-  }
-  bool local_asks = local.running; /* its first request */
-  int active = P - 1 + (local.running ? 1 : 0);
-  uint64_t computed = 0;
-  /* rank 0's busy time (receiving, ordering, committing): its limit */
-  double busy = 0.0, t_busy = rc_cpu();
-
-  while (active > 0) {
-    /* the next message from any worker, polled without spinning a core */
+  rc_master_init(&m, cfg, rep, diag);
+  while (m.active > 0) {
     MPI_Status ms;
-    int flag = 0;
-    long us = 20;
-    busy += rc_cpu() - t_busy;
     char *local_buf = NULL;
-    bool from_local = false;
-    for (;;) {
-      if (local_asks || (local_buf = rc_local_take(&local)) != NULL) {
-        local_asks = false;
-        from_local = true;
-        break;
-      }
-      MPI_Iprobe(MPI_ANY_SOURCE, RC_TAG_RESULT, MPI_COMM_WORLD, &flag, &ms);
-      if (flag) break;
-      rc_nap(us);
-      if (us < 1000) us *= 2;
-    }
-    t_busy = rc_cpu();
-    int src = from_local ? 0 : ms.MPI_SOURCE;
-    if (from_local) {
-      thr[0] = local.threads;
-      if (local_buf) {
-        rc_mpi_hdr h;
-        memcpy(&h, local_buf, sizeof h);
-        if (!rc_pend_push(&pend, &n_pend, &cap_pend, h.first, h.count, local_buf)) {
-          st = RC_ERR_NOMEM;
-          snprintf(diag->msg, sizeof diag->msg, "out of memory for the rows of %d ranks", P);
-          dispatch = false;
-          free(local_buf);
-        } else {
-          computed += (uint64_t)h.count;
-        }
-      }
+    int src = 0;
+    if (rc_master_poll(&m, &ms, &local_buf)) {
+      m.thr[0] = m.local.pool.threads;
+      if (local_buf) rc_master_pend(&m, local_buf);
     } else {
-      int bytes = 0;
-      MPI_Get_count(&ms, MPI_BYTE, &bytes);
-      rc_slot *sl = &slots[src];
-      if ((size_t)bytes > sl->cap) {
-        char *nb = realloc(sl->buf, (size_t)bytes);
-        if (nb) {
-          sl->buf = nb;
-          sl->cap = (size_t)bytes;
-        }
-      }
-      if ((size_t)bytes > sl->cap) {
-        /* no room: take the message anyway and fail the run */
-        char *tmp = malloc((size_t)bytes);
-        MPI_Recv(tmp, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        free(tmp);
-        if (failed_rank < 0) {
-          failed_rank = 0;
-          snprintf(fail_msg, sizeof fail_msg, "out of memory for the rows of rank %d", src);
-        }
-        dispatch = false;
-      } else {
-        MPI_Recv(sl->buf, bytes, MPI_BYTE, src, RC_TAG_RESULT, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
-        rc_mpi_hdr h;
-        memcpy(&h, sl->buf, sizeof h);
-        thr[src] = h.threads;
-        if (h.status < 0) {
-          if (failed_rank < 0) {
-            failed_rank = src;
-            snprintf(fail_msg, sizeof fail_msg, "rank %d failed: %.900s", src,
-                     sl->buf + sizeof h);
-          }
-          dispatch = false;
-        } else if (h.count > 0) {
-          /* the rows wait in the pending list; the buffer goes with them */
-          if (!rc_pend_push(&pend, &n_pend, &cap_pend, h.first, h.count, sl->buf)) {
-            st = RC_ERR_NOMEM;
-            snprintf(diag->msg, sizeof diag->msg, "out of memory for the rows of %d ranks", P);
-            dispatch = false;
-            free(sl->buf);
-          } else {
-            computed += (uint64_t)h.count;
-          }
-          sl->buf = NULL;
-          sl->cap = 0;
-        }
-      }
+      src = ms.MPI_SOURCE;
+      rc_master_recv(&m, &ms);
     }
-    /* commit what now continues the prefix, in index order */
-    for (bool moved = true; moved && st == RC_OK;) {
-      moved = false;
-      for (int k = 0; k < n_pend && st == RC_OK; k++) {
-        rc_pending *pd = &pend[k];
-        if (pd->first != commit_next) continue;
-        const rc_sample_row *rows = (const rc_sample_row *)(const void *)(pd->buf + sizeof(rc_mpi_hdr));
-        for (int64_t j = 0; j < pd->count; j++) {
-          if (n_commit == B) {
-            st = rc_store_append(store, commit, n_commit, diag);
-            if (st != RC_OK) break;
-            rep->done += n_commit;
-            n_commit = 0;
-          }
-          commit[n_commit++] = rows[j];
-          rep->blockouts += rows[j].res.outcome == RC_OUTCOME_BLOCKOUT;
-        }
-        commit_next += pd->count;
-        free(pd->buf);
-        pend[k] = pend[--n_pend];
-        moved = true;
-        break;
-      }
-    }
-    if (st != RC_OK) dispatch = false;
-    if (cfg->stop && *cfg->stop) dispatch = false;
-    /* the next chunk of every waiting worker, or its stop; a worker waits while the
-     * rows handed out run more than the window ahead of the committed prefix */
-    waiting[n_waiting++] = src;
-    for (int k = 0; k < n_waiting;) {
-      int w = waiting[k];
-      int64_t chunk = RC_MPI_CHUNK_PER_THREAD * (int64_t)(thr[w] > 0 ? thr[w] : 1);
-      if (chunk > (int64_t)B) chunk = (int64_t)B;
-      if (dispatch && next < end && next - commit_next >= window) {
-        k++;
-        continue;
-      }
-      char *lbuf = NULL;
-      if (dispatch && next < end && w == 0) {
-        if (chunk > end - next) chunk = end - next;
-        lbuf = malloc(sizeof(rc_mpi_hdr) + (size_t)chunk * sizeof(rc_sample_row));
-        if (!lbuf) {
-          st = RC_ERR_NOMEM;
-          snprintf(diag->msg, sizeof diag->msg, "out of memory for the rows of rank 0");
-          dispatch = false;
-        }
-      }
-      if (dispatch && next < end) {
-        if (chunk > end - next) chunk = end - next;
-        if (w == 0)
-          rc_local_give(&local, next, chunk, lbuf);
-        else
-          rc_send_work(w, next, chunk, 0);
-        next += chunk;
-      } else {
-        int32_t code = (st != RC_OK || failed_rank >= 0) ? 1 : (next < end ? 130 : 0);
-        if (w == 0)
-          rc_local_give(&local, 0, 0, NULL);
-        else
-          rc_send_work(w, 0, 0, code);
-        active--;
-      }
-      waiting[k] = waiting[--n_waiting];
-    }
-    /* progress */
-    double now = rc_clock();
-    if (cfg->progress && now - t_last >= (cfg->progress_tty ? 0.25 : 10.0)) {
-      t_last = now;
-      uint64_t have = (uint64_t)(commit_next - (int64_t)rep->first);
-      fprintf(cfg->progress, "%sbatch: %llu/%llu samples (%.1f%%) on %d ranks  %.0f samples/s%s",
-              cfg->progress_tty ? "\r\033[K" : "", (unsigned long long)have,
-              (unsigned long long)(rep->end - rep->first),
-              rep->end > rep->first ? 100.0 * (double)have / (double)(rep->end - rep->first) : 100.0,
-              P, (double)computed / (now - t0 > 1e-9 ? now - t0 : 1e-9),
-              cfg->progress_tty ? "" : "\n");
-      fflush(cfg->progress);
-    }
+    if (m.sw) rc_master_commit(&m);
+    if (cfg->stop && *cfg->stop) m.dispatch = false;
+    m.waiting[m.n_waiting++] = src;
+    rc_master_answer(&m);
+    if (m.sw) rc_sweep_show_ranks(m.sw, m.computed);
   }
-  if (local.running) {
-    pthread_join(local.thread, NULL);
-    pthread_mutex_destroy(&local.mu);
-    pthread_cond_destroy(&local.cv);
-    for (int t = 0; t < local.threads; t++) rc_worker_free(local.workers[t]);
-    free(local.workers);
-  }
-  if (st == RC_OK && opened && n_commit > 0) {
-    st = rc_store_append(store, commit, n_commit, diag);
-    if (st == RC_OK) rep->done += n_commit;
-  }
-  if (opened && st != RC_OK) {
-    uint64_t n_db = 0;
-    rc_diag d2;
-    if (rc_store_count(store, &n_db, &d2) == RC_OK) rep->done = n_db;
-  }
-  if (st != RC_OK) {
-    /* rank 0's own failure (a full disk): named like a worker's */
-    char host[64] = "", msg[sizeof diag->msg];
-    gethostname(host, sizeof host - 1);
-    snprintf(msg, sizeof msg, "%s", diag->msg);
-    snprintf(diag->msg, sizeof diag->msg, "rank 0 (%.60s) failed: %.900s", host, msg);
-  }
-  if (st == RC_OK && failed_rank >= 0) {
-    st = RC_ERR_IO;
-    snprintf(diag->msg, sizeof diag->msg, "%s", fail_msg);
-  }
-  rep->interrupted = opened && rep->first + rep->done < rep->end;
-  rep->wall = rc_clock() - t0;
-  if (cfg->progress && opened) {
-    if (cfg->progress_tty) fputs("\r\033[K", cfg->progress);
-    busy += rc_cpu() - t_busy;
-    uint64_t rows = rep->done - rep->done_before;
-    fprintf(cfg->progress,
-            "batch: %llu/%llu samples on %d ranks, %.1f s; rank 0 busy %.3f s CPU, %.2f us a row "
-            "(saturates near %.0f rows/s)\n",
-            (unsigned long long)rep->done, (unsigned long long)(rep->end - rep->first), P,
-            rep->wall, busy, rows ? 1e6 * busy / (double)rows : 0.0,
-            busy > 0 ? (double)rows / busy : 0.0);
-  }
-  if (opened) {
-    rc_diag d2;
-    const char *status = st != RC_OK ? "failed" : rep->interrupted ? "interrupted" : "done";
-    rc_status s2 = rc_store_set_status(store, status, &d2);
-    if (st == RC_OK && s2 != RC_OK) {
-      st = s2;
-      *diag = d2;
-    }
-  }
-  if (slots)
-    for (int r = 0; r < P; r++) free(slots[r].buf);
-  free(slots);
-  free(commit);
-  for (int k = 0; k < n_pend; k++) free(pend[k].buf);
-  free(pend);
-  free(thr);
-  free(waiting);
-  if (opened && (st == RC_OK || st == RC_ERR_IO)) {
-    *store_out = store;
-  } else {
-    rc_store_close(store);
-  }
-  return st;
+  return rc_master_finish(&m, store_out);
 }
 
 rc_status rc_mpi_batch_run(const rc_batch_config *cfg, rc_store **store, rc_batch_report *rep,

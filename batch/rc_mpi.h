@@ -1,12 +1,14 @@
 /* rc_mpi.h - one sweep over the ranks of an MPI job (`mpirun -n P railcal batch`).
  *
  * Rank 0 is the dispenser and the one writer: it opens (or resumes) the results
- * database, hands out chunks of sample indices to the workers on request (a rank
- * that finishes early asks again: dynamic, since samples differ in cost), puts the
- * rows that come back in index order and commits them in batches, exactly as the
- * single-process sweep does. Every rank computes its chunks with rc_batch_map on
- * its OpenMP threads, rank 0 on a thread of its own beside its MPI loop (which
- * alone calls MPI). Sample i depends only on (seed, i), so the database is
+ * database through the sweep driver (batch/rc_sweep.h), hands out chunks of job
+ * indices to the workers on request (a rank that finishes early asks again:
+ * dynamic, since samples differ in cost), puts the rows that come back in index
+ * order and gives them to the driver, which commits them in batches exactly as
+ * for the single-process sweep. Every rank computes its chunks of the sweep's
+ * list (rc_batch_pool_rows: the plan's samples or cfg->job's) on its OpenMP
+ * threads, rank 0 on a thread of its own beside its MPI loop (which alone calls
+ * MPI). Sample i depends only on (seed, i), so the database is
  * bit-identical to the single-process one for any P and thread count.
  *
  * A rank that fails (its parameter file does not load, or gives other effective
@@ -27,9 +29,6 @@
 #include <stdbool.h>
 
 #include "batch/rc_batch.h"
-
-/* started by mpirun / srun (an MPI launcher's environment variables are set) */
-bool rc_mpi_launched(void);
 
 /* initialize MPI when launched (threads: funneled); returns the number of ranks
  * (1 without MPI or without a launcher) */

@@ -11,7 +11,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-void rc_sobol_warn_text(int warn, char *buf, size_t size) {
+/* the warnings of an index as text ("" for none): "S interval wider than S",
+ * "ST interval wider than ST", "ST < S beyond the intervals" */
+static void rc_sobol_warn_text(int warn, char *buf, size_t size) {
   buf[0] = '\0';
   static const char *const text[3] = {"S interval wider than S", "ST interval wider than ST",
                                       "ST < S beyond the intervals"};

@@ -53,8 +53,4 @@ void rc_sobol_study_json(const rc_sobol_study *s, FILE *out);
 /* the sobol_indices table (nothing for another plan or an incomplete sweep) */
 rc_status rc_sobol_study_store(rc_store *store, const rc_sobol_study *s, rc_diag *diag);
 
-/* the warnings of an index as text ("" for none): "S interval wider than S",
- * "ST interval wider than ST", "ST < S beyond the intervals" */
-void rc_sobol_warn_text(int warn, char *buf, size_t size);
-
 #endif

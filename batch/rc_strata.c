@@ -7,11 +7,11 @@
 #include <string.h>
 
 #include "batch/rc_stats.h"
+#include "core/rc_limits.h"
 #include "results/rc_json.h"
 #include "results/rc_store.h"
 
 /* 95 % normal quantile */
-#define RC_Z95 1.959963984540054
 
 /* the estimate of one rate from the per-stratum counts k[] of n[] */
 static void rc_strata_rate_of(int K, const long *n, const long *k, long total,

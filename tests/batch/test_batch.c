@@ -1,6 +1,6 @@
-/* test_batch.c - the sweep engine: rows identical whatever the thread count,
- * shard or resume point (compared as exact CSV exports), and the pure per-sample
- * function. */
+/* test_batch.c - the sweep engine on one process: rows identical whatever the
+ * thread count, shard or resume point (compared as exact CSV exports), the pure
+ * per-sample function, the map over samples and over job lists. */
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -51,7 +51,7 @@ static rc_batch_report sweep(fixture *f, const char *name, rc_plan plan, uint64_
   rc_batch_config cfg = {
       .set = f->set, .spread = f->spread, .plan = plan, .seed = 11, .n = n,
       .shard_k = k, .shard_n = K, .threads = threads, .batch_size = 37,
-      .out_path = path, .resume = resume, .stop_after = stop_after,
+      .out_path = path, .resume = resume,
   };
   cfg.meta = (rc_run_meta){.version = "test", .build_flags = "", .param_file = RC_SWEEP,
                            .param_text = "", .params_dump = "dump", .overrides = "",
@@ -64,7 +64,7 @@ static rc_batch_report sweep(fixture *f, const char *name, rc_plan plan, uint64_
   rc_store *store = NULL;
   rc_batch_report rep;
   rc_diag diag = {{0}};
-  rc_status st = rc_batch_run(&cfg, &store, &rep, &diag);
+  rc_status st = rc_batch_run_part(&cfg, stop_after, &store, &rep, &diag);
   if (st != RC_OK) print_error("%s: %s\n", name, diag.msg);
   assert_int_equal(st, RC_OK);
   rc_store_close(store);
@@ -294,25 +294,6 @@ static void test_invalid_samples(void **state) {
   free(spread);
 }
 
-/* shard ranges partition [0, n) */
-static void test_shard_range(void **state) {
-  (void)state;
-  uint64_t first, end, prev = 0;
-  for (int k = 1; k <= 7; k++) {
-    rc_shard_range(1000003, k, 7, &first, &end);
-    assert_int_equal(first, prev);
-    prev = end;
-  }
-  assert_int_equal(prev, 1000003);
-  /* no overflow at the largest N: 2 * 2^62 / 3 = 3074457345618258602.67 */
-  rc_shard_range(RC_BATCH_MAX_SAMPLES, 3, 3, &first, &end);
-  assert_true(first == UINT64_C(3074457345618258602));
-  assert_true(end == RC_BATCH_MAX_SAMPLES);
-  rc_shard_range(UINT64_C(9223372036854775807), 3, 3, &first, &end);
-  assert_true(first == UINT64_C(6148914691236517204));
-  assert_true(end == UINT64_C(9223372036854775807));
-}
-
 /* the one map: every sample's row equals rc_batch_sample's alone, at its index,
  * with 1 and 3 threads, from a first sample other than 0 */
 typedef struct rc_rows {
@@ -356,8 +337,60 @@ static void test_map(void **state) {
   for (int t = 0; t < 3; t++) rc_worker_free(w[t]);
 }
 
-/* the provenance of a sweep: the file's text, the effective parameters as
- * `params dump` prints them, the overrides one per line, the inputs, the noise */
+/* a job list (rc_batch_eval) whose job j is the plan's sample j: every row is
+ * rc_batch_sample's, on the lane engine with 1 and 3 threads and on the scalar
+ * engine, from a first job other than 0; each job reported once */
+typedef struct rc_sample_jobs {
+  const rc_batch_ctx *ctx;
+} rc_sample_jobs;
+
+static bool sample_job(void *user, uint64_t j, rc_params *p, uint64_t *sample,
+                       rc_sample_row *row) {
+  const rc_batch_ctx *ctx = ((rc_sample_jobs *)user)->ctx;
+  double u[RC_PLAN_MAX_DIMS];
+  rc_sampler_point(&ctx->sampler, j, u);
+  for (int k = 0; k < ctx->spread->n; k++) {
+    row->input[k] = rc_spread_quantile(&ctx->spread->s[k], u[k]);
+    rc_spread_apply(&ctx->spread->s[k], p, row->input[k]);
+  }
+  assert_true(*sample == j); /* preset to the job's index */
+  return true;
+}
+
+static void test_eval(void **state) {
+  fixture *f = *state;
+  rc_batch_ctx ctx;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_batch_ctx_init(&ctx, f->set, f->spread, RC_PLAN_LHS, 11, 100, &diag),
+                   RC_OK);
+  rc_worker *w[3];
+  for (int t = 0; t < 3; t++) assert_non_null(w[t] = rc_worker_new(&ctx));
+  rc_sample_jobs jobs = {&ctx};
+  rc_rows *got = calloc(1, sizeof *got);
+  assert_non_null(got);
+  const rc_engine engines[] = {RC_ENGINE_LANES, RC_ENGINE_LANES, RC_ENGINE_SCALAR};
+  const int threads[] = {1, 3, 2};
+  int engaged = 0;
+  for (int k = 0; k < 3; k++) {
+    memset(got, 0, sizeof *got);
+    ctx.engine = engines[k];
+    rc_batch_eval(&ctx, w, threads[k], 50, 40, sample_job, &jobs, keep, got);
+    for (int j = 0; j < 40; j++) {
+      assert_int_equal(got->calls[j], 1);
+      rc_sample_row alone;
+      rc_batch_sample(&ctx, w[0], 50 + (uint64_t)j, &alone);
+      assert_int_equal(got->row[j].index, 50 + (uint64_t)j);
+      assert_int_equal(got->row[j].res.outcome, alone.res.outcome);
+      assert_memory_equal(got->row[j].input, alone.input, sizeof(double) * (size_t)f->spread->n);
+      assert_memory_equal(&got->row[j].res, &alone.res, sizeof alone.res);
+      engaged += alone.res.outcome == RC_OUTCOME_ENGAGED;
+    }
+  }
+  assert_true(engaged > 0);
+  free(got);
+  for (int t = 0; t < 3; t++) rc_worker_free(w[t]);
+}
+
 /* the engines: lanes (any W, 1 to 3 threads) give the scalar engine's rows, bit
  * for bit, on both shipped sweeps; every sample reported once */
 #define RC_ENGINE_N 300
@@ -420,62 +453,6 @@ static void test_engines_equal(void **state) {
   check_engines(RC_SOURCE_DIR "/params/scenarios/upshift_2_3_sweep.yaml", 2);
 }
 
-static void test_provenance(void **state) {
-  fixture *f = *state;
-  rc_batch_config cfg = {.set = f->set, .spread = f->spread};
-  rc_batch_prov prov;
-  rc_diag diag = {{0}};
-  const char *sets[] = {"controller.index.Kp=0", "spread.clutch_drag.mu_cd=±10%"};
-  assert_int_equal(rc_batch_provenance(&cfg, "9.9", "-O2", RC_SWEEP, sets, 2, &prov, &diag), RC_OK);
-  assert_string_equal(cfg.meta.version, "9.9");
-  assert_string_equal(cfg.meta.build_flags, "-O2");
-  assert_string_equal(cfg.meta.param_file, RC_SWEEP);
-  assert_string_equal(cfg.meta.overrides, "controller.index.Kp=0\nspread.clutch_drag.mu_cd=±10%\n");
-  FILE *src = fopen(RC_SWEEP, "rb");
-  assert_non_null(src);
-  char text[1 << 16];
-  size_t n = fread(text, 1, sizeof text - 1, src);
-  fclose(src);
-  text[n] = '\0';
-  assert_string_equal(cfg.meta.param_text, text);
-  char *dump = NULL;
-  size_t len = 0;
-  FILE *d = open_memstream(&dump, &len);
-  rc_params_dump(&f->set->p, d);
-  fclose(d);
-  assert_string_equal(cfg.meta.params_dump, dump);
-  free(dump);
-  assert_int_equal(cfg.meta.n_inputs, f->spread->n);
-  for (int j = 0; j < f->spread->n; j++)
-    assert_string_equal(cfg.meta.input_key[j], f->spread->s[j].path);
-  assert_true(cfg.meta.sigma_x == f->set->p.sigma_x);
-  rc_batch_prov_free(&prov);
-  assert_null(prov.param_text);
-  /* a file that is gone */
-  assert_int_equal(rc_batch_provenance(&cfg, "9.9", "", "/nonexistent/x.yaml", NULL, 0, &prov,
-                                       &diag),
-                   RC_ERR_IO);
-  assert_non_null(strstr(diag.msg, "/nonexistent/x.yaml"));
-}
-
-/* the clock runs forward; durations read as a progress line shows them */
-static void test_clock_duration(void **state) {
-  (void)state;
-  double a = rc_clock(), b = rc_clock();
-  assert_true(b >= a);
-  char buf[32];
-  rc_duration(42.4, buf, sizeof buf);
-  assert_string_equal(buf, "42s");
-  rc_duration(187, buf, sizeof buf);
-  assert_string_equal(buf, "3m07s");
-  rc_duration(7500, buf, sizeof buf);
-  assert_string_equal(buf, "2h05m");
-  rc_duration(-1, buf, sizeof buf);
-  assert_string_equal(buf, "?");
-  rc_duration(NAN, buf, sizeof buf);
-  assert_string_equal(buf, "?");
-}
-
 /* ---- --keep failures ---- */
 
 /* a --keep failures sweep into dir/name (threads, batch size, stop after) */
@@ -486,7 +463,7 @@ static void keep_sweep(fixture *f, const char *name, int threads, size_t batch, 
   rc_batch_config cfg = {
       .set = f->set, .spread = f->spread, .plan = RC_PLAN_LHS, .seed = 3, .n = 160,
       .shard_k = 1, .shard_n = 1, .threads = threads, .batch_size = batch,
-      .out_path = path, .resume = resume, .stop_after = stop_after, .keep = RC_KEEP_FAILURES,
+      .out_path = path, .resume = resume, .keep = RC_KEEP_FAILURES,
   };
   cfg.meta = (rc_run_meta){.version = "test", .build_flags = "", .param_file = RC_SWEEP,
                            .param_text = "", .params_dump = "dump", .overrides = "",
@@ -499,7 +476,7 @@ static void keep_sweep(fixture *f, const char *name, int threads, size_t batch, 
   rc_store *store = NULL;
   rc_batch_report rep;
   rc_diag diag = {{0}};
-  rc_status st = rc_batch_run(&cfg, &store, &rep, &diag);
+  rc_status st = rc_batch_run_part(&cfg, stop_after, &store, &rep, &diag);
   if (st != RC_OK) print_error("%s: %s\n", name, diag.msg);
   assert_int_equal(st, RC_OK);
   assert_int_equal(rc_store_keep(store), RC_KEEP_FAILURES);
@@ -519,27 +496,6 @@ static rc_tally *keep_tally(fixture *f, const char *name) {
   rc_tally_copy(c, t);
   rc_store_close(s);
   return c;
-}
-
-/* the tally's input edges: a bounded input's bounds, a normal one's mean -+ 4 sd */
-static void test_keep_edges(void **state) {
-  fixture *f = *state;
-  rc_batch_config cfg = {.spread = f->spread, .keep = RC_KEEP_FAILURES};
-  rc_run_meta m = {0};
-  rc_batch_keep_meta(&cfg, &m);
-  assert_int_equal(m.keep, RC_KEEP_FAILURES);
-  int seen = 0;
-  for (int j = 0; j < f->spread->n; j++) {
-    const rc_spread *sp = &f->spread->s[j];
-    if (sp->kind == RC_DIST_UNIFORM || sp->kind == RC_DIST_TRUNCNORMAL) {
-      assert_true(m.bin_lo[j] == sp->lo && m.bin_hi[j] == sp->hi);
-    } else if (sp->kind == RC_DIST_NORMAL) {
-      assert_close(m.bin_lo[j], sp->mean - 4 * sp->sd, 1e-9 * sp->sd);
-      assert_close(m.bin_hi[j], sp->mean + 4 * sp->sd, 1e-9 * sp->sd);
-      seen++;
-    }
-  }
-  assert_true(seen >= 1); /* the shipped sweep has normal inputs */
 }
 
 /* one thread or two, one batch size or another, stopped and resumed: the same
@@ -571,12 +527,9 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_sample_is_pure, setup, teardown),
       cmocka_unit_test_setup_teardown(test_noise_samples_differ, setup, teardown),
       cmocka_unit_test_setup_teardown(test_invalid_samples, setup, teardown),
-      cmocka_unit_test(test_shard_range),
       cmocka_unit_test(test_engines_equal),
       cmocka_unit_test_setup_teardown(test_map, setup, teardown),
-      cmocka_unit_test_setup_teardown(test_provenance, setup, teardown),
-      cmocka_unit_test(test_clock_duration),
-      cmocka_unit_test_setup_teardown(test_keep_edges, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_eval, setup, teardown),
       cmocka_unit_test_setup_teardown(test_keep_invariance, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,0 +1,270 @@
+/* test_sweep.c - the sweep driver: rows fed in any chunking commit the same
+ * database, a stop and a resume continue it, and the run's metadata (shard
+ * ranges, provenance, the tally's bin edges) and progress helpers. */
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "batch/rc_batch.h"
+#include "batch/rc_sweep.h"
+#include "util/rc_fixture.h"
+
+#define RC_SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
+
+typedef struct fixture {
+  char dir[256];
+  rc_param_set *set;
+  rc_spread_set *spread;
+} fixture;
+
+static int setup(void **state) {
+  fixture *f = calloc(1, sizeof *f);
+  snprintf(f->dir, sizeof f->dir, "/tmp/rc_test_sweep_XXXXXX");
+  if (!mkdtemp(f->dir)) return -1;
+  f->set = calloc(1, sizeof *f->set);
+  f->spread = calloc(1, sizeof *f->spread);
+  rc_diag diag = {{0}};
+  if (rc_params_load(RC_SWEEP, NULL, 0, f->set, &diag) != RC_OK ||
+      rc_spread_load(RC_SWEEP, NULL, 0, f->set, f->spread, &diag) != RC_OK) {
+    fprintf(stderr, "%s\n", diag.msg);
+    return -1;
+  }
+  *state = f;
+  return 0;
+}
+
+static int teardown(void **state) {
+  fixture *f = *state;
+  char cmd[512];
+  snprintf(cmd, sizeof cmd, "rm -rf '%s'", f->dir);
+  if (system(cmd) != 0) return -1;
+  free(f->set);
+  free(f->spread);
+  free(f);
+  return 0;
+}
+
+/* a sweep's config of n samples (plan mc, seed 11) into dir/name */
+static rc_batch_config config(fixture *f, const char *name, uint64_t n, size_t batch,
+                              bool resume, char *path, size_t size) {
+  snprintf(path, size, "%s/%s", f->dir, name);
+  rc_batch_config cfg = {
+      .set = f->set, .spread = f->spread, .plan = RC_PLAN_MC, .seed = 11, .n = n,
+      .shard_k = 1, .shard_n = 1, .threads = 2, .batch_size = batch,
+      .out_path = path, .resume = resume,
+  };
+  cfg.meta = (rc_run_meta){.version = "test", .build_flags = "", .param_file = RC_SWEEP,
+                           .param_text = "", .params_dump = "dump", .overrides = "",
+                           .n_inputs = f->spread->n};
+  for (int j = 0; j < f->spread->n; j++) {
+    cfg.meta.input_key[j] = f->spread->s[j].path;
+    cfg.meta.input_dist[j] = f->spread->s[j].text;
+    cfg.meta.input_unit[j] = rc_param_infos[f->spread->s[j].id].unit;
+  }
+  return cfg;
+}
+
+/* the exact CSV export of dir/name (malloc'ed text) */
+static char *export_text(fixture *f, const char *name) {
+  char path[512];
+  snprintf(path, sizeof path, "%s/%s", f->dir, name);
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_store_export_csv(path, "samples", true, out, &diag), RC_OK);
+  fclose(out);
+  return buf;
+}
+
+/* feed the driver rows [next, until) computed one by one, in chunks of 1, 2, 3,
+ * ... rows (crossing the batch boundaries anywhere) */
+static void feed(rc_sweep *sw, const rc_batch_ctx *ctx, rc_worker *w, uint64_t until) {
+  rc_diag diag = {{0}};
+  for (size_t chunk = 1; rc_sweep_next(sw) < until; chunk++) {
+    size_t room;
+    rc_sample_row *rows = rc_sweep_rows(sw, &room);
+    size_t n = chunk < room ? chunk : room;
+    if (n > until - rc_sweep_next(sw)) n = (size_t)(until - rc_sweep_next(sw));
+    for (size_t j = 0; j < n; j++) rc_batch_sample(ctx, w, rc_sweep_next(sw) + j, &rows[j]);
+    assert_int_equal(rc_sweep_add(sw, n, &diag), RC_OK);
+  }
+}
+
+/* rows handed over in uneven chunks, the sweep closed part way (interrupted) and
+ * resumed: the database equals the OpenMP feeder's, row for row */
+static void test_driver_chunks_resume(void **state) {
+  fixture *f = *state;
+  char path[512];
+  rc_diag diag = {{0}};
+  rc_batch_config ref = config(f, "ref.db", 90, 37, false, path, sizeof path);
+  rc_store *store = NULL;
+  rc_batch_report rep;
+  assert_int_equal(rc_batch_run(&ref, &store, &rep, &diag), RC_OK);
+  assert_int_equal(rep.done, 90);
+  rc_store_close(store);
+
+  rc_batch_ctx ctx;
+  assert_int_equal(rc_batch_ctx_init(&ctx, f->set, f->spread, RC_PLAN_MC, 11, 90, &diag), RC_OK);
+  rc_worker *w = rc_worker_new(&ctx);
+  assert_non_null(w);
+  char path2[512];
+  rc_batch_config cfg = config(f, "fed.db", 90, 16, false, path2, sizeof path2);
+  rc_sweep *sw = NULL;
+  assert_int_equal(rc_sweep_open(&cfg, 1, &sw, &rep, &diag), RC_OK);
+  assert_int_equal(rc_sweep_batch(sw), 16);
+  assert_int_equal(rc_sweep_next(sw), 0);
+  assert_false(rc_sweep_stopping(sw));
+  feed(sw, &ctx, w, 41);
+  store = NULL;
+  assert_int_equal(rc_sweep_close(sw, RC_OK, 0.0, &store, &diag), RC_OK);
+  /* the partial last batch is committed too */
+  assert_int_equal(rep.done, 41);
+  assert_true(rep.interrupted);
+  rc_store_close(store);
+
+  cfg.resume = true;
+  assert_int_equal(rc_sweep_open(&cfg, 1, &sw, &rep, &diag), RC_OK);
+  assert_int_equal(rep.done_before, 41);
+  assert_int_equal(rc_sweep_next(sw), 41);
+  feed(sw, &ctx, w, 90);
+  store = NULL;
+  assert_int_equal(rc_sweep_close(sw, RC_OK, 0.0, &store, &diag), RC_OK);
+  assert_int_equal(rep.done, 90);
+  assert_false(rep.interrupted);
+  rc_store_close(store);
+  rc_worker_free(w);
+
+  char *a = export_text(f, "ref.db"), *b = export_text(f, "fed.db");
+  assert_string_equal(a, b);
+  free(a);
+  free(b);
+}
+
+/* an existing database is never overwritten: the driver refuses to open and
+ * leaves nothing open */
+static void test_driver_refuses(void **state) {
+  fixture *f = *state;
+  char path[512];
+  rc_diag diag = {{0}};
+  rc_batch_config cfg = config(f, "once.db", 10, 0, false, path, sizeof path);
+  rc_store *store = NULL;
+  rc_batch_report rep;
+  assert_int_equal(rc_batch_run(&cfg, &store, &rep, &diag), RC_OK);
+  rc_store_close(store);
+  static char mark;
+  rc_sweep *sw = (rc_sweep *)(void *)&mark; /* overwritten with NULL on failure */
+  assert_int_not_equal(rc_sweep_open(&cfg, 1, &sw, &rep, &diag), RC_OK);
+  assert_null(sw);
+  assert_true(diag.msg[0] != '\0');
+}
+
+/* the provenance of a sweep: the file's text, the effective parameters as
+ * `params dump` prints them, the overrides one per line, the inputs, the noise */
+static void test_provenance(void **state) {
+  fixture *f = *state;
+  rc_batch_config cfg = {.set = f->set, .spread = f->spread};
+  rc_batch_prov prov;
+  rc_diag diag = {{0}};
+  const char *sets[] = {"controller.index.Kp=0", "spread.clutch_drag.mu_cd=±10%"};
+  assert_int_equal(rc_batch_provenance(&cfg, "9.9", "-O2", RC_SWEEP, sets, 2, &prov, &diag), RC_OK);
+  assert_string_equal(cfg.meta.version, "9.9");
+  assert_string_equal(cfg.meta.build_flags, "-O2");
+  assert_string_equal(cfg.meta.param_file, RC_SWEEP);
+  assert_string_equal(cfg.meta.overrides, "controller.index.Kp=0\nspread.clutch_drag.mu_cd=±10%\n");
+  FILE *src = fopen(RC_SWEEP, "rb");
+  assert_non_null(src);
+  char text[1 << 16];
+  size_t n = fread(text, 1, sizeof text - 1, src);
+  fclose(src);
+  text[n] = '\0';
+  assert_string_equal(cfg.meta.param_text, text);
+  char *dump = NULL;
+  size_t len = 0;
+  FILE *d = open_memstream(&dump, &len);
+  rc_params_dump(&f->set->p, d);
+  fclose(d);
+  assert_string_equal(cfg.meta.params_dump, dump);
+  free(dump);
+  assert_int_equal(cfg.meta.n_inputs, f->spread->n);
+  for (int j = 0; j < f->spread->n; j++)
+    assert_string_equal(cfg.meta.input_key[j], f->spread->s[j].path);
+  assert_true(cfg.meta.sigma_x == f->set->p.sigma_x);
+  rc_batch_prov_free(&prov);
+  assert_null(prov.param_text);
+  /* a file that is gone */
+  assert_int_equal(rc_batch_provenance(&cfg, "9.9", "", "/nonexistent/x.yaml", NULL, 0, &prov,
+                                       &diag),
+                   RC_ERR_IO);
+  assert_non_null(strstr(diag.msg, "/nonexistent/x.yaml"));
+}
+
+/* the clock runs forward; durations read as a progress line shows them */
+static void test_clock_duration(void **state) {
+  (void)state;
+  double a = rc_clock(), b = rc_clock();
+  assert_true(b >= a);
+  char buf[32];
+  rc_duration(42.4, buf, sizeof buf);
+  assert_string_equal(buf, "42s");
+  rc_duration(187, buf, sizeof buf);
+  assert_string_equal(buf, "3m07s");
+  rc_duration(7500, buf, sizeof buf);
+  assert_string_equal(buf, "2h05m");
+  rc_duration(-1, buf, sizeof buf);
+  assert_string_equal(buf, "?");
+  rc_duration(NAN, buf, sizeof buf);
+  assert_string_equal(buf, "?");
+}
+
+/* shard ranges partition [0, n) */
+static void test_shard_range(void **state) {
+  (void)state;
+  uint64_t first, end, prev = 0;
+  for (int k = 1; k <= 7; k++) {
+    rc_shard_range(1000003, k, 7, &first, &end);
+    assert_int_equal(first, prev);
+    prev = end;
+  }
+  assert_int_equal(prev, 1000003);
+  /* no overflow at the largest N: 2 * 2^62 / 3 = 3074457345618258602.67 */
+  rc_shard_range(RC_BATCH_MAX_SAMPLES, 3, 3, &first, &end);
+  assert_true(first == UINT64_C(3074457345618258602));
+  assert_true(end == RC_BATCH_MAX_SAMPLES);
+  rc_shard_range(UINT64_C(9223372036854775807), 3, 3, &first, &end);
+  assert_true(first == UINT64_C(6148914691236517204));
+  assert_true(end == UINT64_C(9223372036854775807));
+}
+
+/* the tally's input edges: a bounded input's bounds, a normal one's mean -+ 4 sd */
+static void test_keep_edges(void **state) {
+  fixture *f = *state;
+  rc_batch_config cfg = {.spread = f->spread, .keep = RC_KEEP_FAILURES};
+  rc_run_meta m = {0};
+  rc_sweep_meta(&cfg, 0, 0, &m);
+  assert_int_equal(m.keep, RC_KEEP_FAILURES);
+  int seen = 0;
+  for (int j = 0; j < f->spread->n; j++) {
+    const rc_spread *sp = &f->spread->s[j];
+    if (sp->kind == RC_DIST_UNIFORM || sp->kind == RC_DIST_TRUNCNORMAL) {
+      assert_true(m.bin_lo[j] == sp->lo && m.bin_hi[j] == sp->hi);
+    } else if (sp->kind == RC_DIST_NORMAL) {
+      assert_close(m.bin_lo[j], sp->mean - 4 * sp->sd, 1e-9 * sp->sd);
+      assert_close(m.bin_hi[j], sp->mean + 4 * sp->sd, 1e-9 * sp->sd);
+      seen++;
+    }
+  }
+  assert_true(seen >= 1); /* the shipped sweep has normal inputs */
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_driver_chunks_resume, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_driver_refuses, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_provenance, setup, teardown),
+      cmocka_unit_test(test_clock_duration),
+      cmocka_unit_test(test_shard_range),
+      cmocka_unit_test_setup_teardown(test_keep_edges, setup, teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
