@@ -166,7 +166,15 @@ typedef struct rc_writer {
   bool quit;
   rc_status status;           /* first failure */
   rc_diag diag;
+  double cpu;                 /* its CPU time in the store's appends [s] */
 } rc_writer;
+
+/* this thread's CPU time [s] */
+static double rc_thread_cpu(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
 
 static void *rc_writer_main(void *arg) {
   rc_writer *w = arg;
@@ -178,8 +186,11 @@ static void *rc_writer_main(void *arg) {
     size_t n = w->n_rows;
     pthread_mutex_unlock(&w->lock);
     rc_diag diag = {{0}};
+    double c0 = rc_thread_cpu();
     rc_status st = w->status == RC_OK ? rc_store_append(w->store, rows, n, &diag) : w->status;
+    double c1 = rc_thread_cpu();
     pthread_mutex_lock(&w->lock);
+    w->cpu += c1 - c0;
     if (st != RC_OK && w->status == RC_OK) {
       w->status = st;
       w->diag = diag;
@@ -414,7 +425,8 @@ void rc_sweep_show_ranks(rc_sweep *sw, uint64_t computed) {
   fflush(pg->out);
 }
 
-/* the last line: one process's elapsed time, or rank 0's load over the ranks */
+/* the last line: one process's elapsed time, or rank 0's load over the ranks
+ * (busy: its MPI loop's CPU time, to which the writer's is added) */
 static void rc_sweep_final_line(rc_sweep *sw, double busy) {
   const rc_batch_report *rep = sw->rep;
   if (sw->ranks <= 1) {
@@ -425,6 +437,7 @@ static void rc_sweep_final_line(rc_sweep *sw, double busy) {
   if (!out) return;
   if (sw->pg.tty) fputs("\r\033[K", out);
   uint64_t rows = rep->done - rep->done_before;
+  busy += sw->wr.cpu; /* the SQLite inserts run on the writer thread */
   fprintf(out,
           "batch: %llu/%llu samples on %d ranks, %.1f s; rank 0 busy %.3f s CPU, %.2f us a row "
           "(saturates near %.0f rows/s)\n",
@@ -449,7 +462,7 @@ rc_status rc_sweep_close(rc_sweep *sw, rc_status st, double busy, rc_store **sto
     st = wst;
     *diag = sw->wr.diag;
   }
-  rc_writer_stop(&sw->wr);
+  rc_writer_stop(&sw->wr); /* joined: its cpu is final */
   if (st != RC_OK) {
     /* a failed batch was rolled back: count what is really committed */
     uint64_t n_db = 0;

@@ -164,10 +164,11 @@ void rc_sweep_show_ranks(rc_sweep *sw, uint64_t computed);
 
 /* end the sweep: the last rows committed, the writer stopped, rep->done the
  * committed count, the final progress line (with ranks > 1: rank 0's `busy` CPU
- * seconds), the run's status ("done", "interrupted" or "failed" when st or a
- * commit failed). Returns st or the first failure (diag: a commit's when st was
- * RC_OK); the store goes into *store (for the summary) when the result is RC_OK
- * or RC_ERR_IO, otherwise it is closed. sw is freed */
+ * seconds in its MPI loop, to which the writer thread's are added), the run's
+ * status ("done", "interrupted" or "failed" when st or a commit failed).
+ * Returns st or the first failure (diag: a commit's when st was RC_OK); the
+ * store goes into *store (for the summary) when the result is RC_OK or
+ * RC_ERR_IO, otherwise it is closed. sw is freed */
 rc_status rc_sweep_close(rc_sweep *sw, rc_status st, double busy, rc_store **store,
                          rc_diag *diag);
 
