@@ -70,6 +70,13 @@ int rc_cli_usage_error(const char *cmd, const char *fmt, ...) {
   return 2;
 }
 
+int rc_cli_take_operand(const char *cmd, const char *what, const char **file, const char *a) {
+  if (a[0] == '-') return rc_cli_usage_error(cmd, "unknown option '%s'", a);
+  if (*file) return rc_cli_usage_error(cmd, "one %s only ('%s' and '%s')", what, *file, a);
+  *file = a;
+  return 0;
+}
+
 int rc_cli_take_set(const char *cmd, rc_cli_common *c, int argc, char **argv, int *i) {
   const char *a = argv[*i], *value = NULL;
   if (strcmp(a, "--set") == 0) {

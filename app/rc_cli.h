@@ -93,6 +93,10 @@ volatile sig_atomic_t *rc_cli_stop_catch(void);
 void rc_cli_stop_release(void);
 int rc_cli_stop_code(void);
 
+/* a command's operand a ("FILE"): an option it does not know, or a second operand
+ * ("one `what` only"), is a usage error. Returns 0 (*file set) or 2 (printed) */
+int rc_cli_take_operand(const char *cmd, const char *what, const char **file, const char *a);
+
 /* print a usage error ("railcal CMD: what; see railcal CMD --help"), return 2 */
 int rc_cli_usage_error(const char *cmd, const char *fmt, ...);
 

@@ -313,12 +313,8 @@ static int rc_batch_args(int argc, char **argv, rc_batch_cli *o) {
       o->json = true;
     } else if (strcmp(a, "--quiet") == 0) {
       o->quiet = true;
-    } else if (a[0] == '-') {
-      return rc_cli_usage_error("batch", "unknown option '%s'", a);
-    } else if (!o->c.file) {
-      o->c.file = a;
-    } else {
-      return rc_cli_usage_error("batch", "one parameter file only ('%s' and '%s')", o->c.file, a);
+    } else if (rc_cli_take_operand("batch", "parameter file", &o->c.file, a)) {
+      return 2;
     }
   }
   if (!o->c.file) return rc_cli_usage_error("batch", "no parameter file given");

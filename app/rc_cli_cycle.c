@@ -138,12 +138,8 @@ static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
       if (*e2) return rc_cli_usage_error("cycle", "--command needs V:E (vehicle:event), not '%s'", next);
       o->command = true;
       i++;
-    } else if (a[0] == '-') {
-      return rc_cli_usage_error("cycle", "unknown option '%s'", a);
-    } else if (!o->c.file) {
-      o->c.file = a;
-    } else {
-      return rc_cli_usage_error("cycle", "one cycle file only ('%s' and '%s')", o->c.file, a);
+    } else if (rc_cli_take_operand("cycle", "cycle file", &o->c.file, a)) {
+      return 2;
     }
   }
   if (!o->c.file) return rc_cli_usage_error("cycle", "no cycle file given");

@@ -130,6 +130,22 @@ static void test_batch_refusals(void **state) {
   want_exit_at(c, 2, __FILE__, __LINE__);
   assert_true(has_location(c->err, bad, 3));
   want_has_at("stderr", c->err, "synchronizer.mu_solid", __FILE__, __LINE__);
+  /* usage errors: a second file, an unknown option, a signed or overlong number */
+  c = RUN(fx, "batch", SWEEP, SWEEP, "--samples", "20", "--quiet");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "one parameter file only", __FILE__, __LINE__);
+  c = RUN(fx, "batch", SWEEP, "--sample", "20");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "unknown option '--sample'", __FILE__, __LINE__);
+  c = RUN(fx, "batch", SWEEP, "--samples", "-3");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--samples needs a positive whole number", __FILE__, __LINE__);
+  c = RUN(fx, "batch", SWEEP, "--threads", "1025");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--threads needs a number from 1 to 1024", __FILE__, __LINE__);
+  c = RUN(fx, "batch", SWEEP, "--seed", "99999999999999999999");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--seed needs a whole number", __FILE__, __LINE__);
 }
 
 /* --resume takes N, seed, plan and shard from the database when not given; a

@@ -244,6 +244,19 @@ static void test_bad_input(void **state) {
   want_exit_at(c, 2, __FILE__, __LINE__);
   c = RUN(fx, "cycle", WLTC, "--vehicles", "2", "--command", "2:0");
   want_exit_at(c, 2, __FILE__, __LINE__);
+  /* usage errors: a second file, an unknown option, a number out of range */
+  c = RUN(fx, "cycle", WLTC, WLTC, "--events");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "one cycle file only", __FILE__, __LINE__);
+  c = RUN(fx, "cycle", WLTC, "--event");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "unknown option '--event'", __FILE__, __LINE__);
+  c = RUN(fx, "cycle", WLTC, "--vehicles", "0");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--vehicles needs a whole number from 1 to", __FILE__, __LINE__);
+  c = RUN(fx, "cycle", WLTC, "--vehicles", "-2");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--vehicles needs a whole number from 1 to", __FILE__, __LINE__);
 }
 
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
