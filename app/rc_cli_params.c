@@ -5,6 +5,7 @@
 #include "app/rc_cli.h"
 #include "params/rc_check.h"
 #include "params/rc_tune_spec.h"
+#include "optimize/rc_tune_front.h"
 #include "optimize/rc_tune_run.h"
 
 static const rc_cli_opt rc_params_cli_opts[] = {
@@ -43,12 +44,11 @@ static rc_status rc_check_tune(const char *file, rc_diag *diag) {
   rc_tune_job *job = NULL;
   rc_status st = rc_tune_job_load(&job, file, diag);
   if (st == RC_OK) st = rc_tune_job_prepare(job, diag);
-  if (st == RC_OK && job->spec->front[0]) {
-    char src[700];
-    int con;
-    snprintf(src, sizeof src, "%s: tune.front", job->spec->where[RC_TK_FRONT]);
-    st = rc_tune_front_constraint(job, job->spec->front, src, &con, diag);
-  }
+  /* the section's front: (--front is an option of tune, not of the file) */
+  rc_tune_front *f = st == RC_OK ? malloc(sizeof *f) : NULL;
+  if (st == RC_OK && !f) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  if (st == RC_OK) st = rc_tune_front_resolve(job->spec, job->file, NULL, 0, f, diag);
+  free(f);
   rc_tune_job_free(job);
   return st;
 }

@@ -10,9 +10,7 @@
 #include "batch/rc_batch.h"
 #include "batch/rc_mpi.h"
 #include "batch/rc_stats.h"
-
-/* the normal quantile of a 95 % interval */
-#define RC_Z95 1.959963984540054
+#include "core/rc_limits.h"
 
 struct rc_tune_eval {
   const rc_param_set *nominal;
@@ -123,9 +121,12 @@ const rc_tune_figures *rc_tune_eval_point(const rc_tune_eval *e, int k) {
   return k >= 0 && k < e->n_pts ? &e->pt_fig[k] : NULL;
 }
 
-void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures *f,
-                     const double *weight, const double *const *t_engage, double *scratch,
-                     rc_tune_figures *out) {
+/* combine per-point figures f[0 .. n_pts) with weights into out (what a
+ * multi-point run reduces to); t_engage[k] holds point k's f[k].n per-sample
+ * t_engage (NaN unless engaged), scratch their total */
+static void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures *f,
+                            const double *weight, const double *const *t_engage,
+                            double *scratch, rc_tune_figures *out) {
   memset(out, 0, sizeof *out);
   double sum_t = 0;
   int64_t m = 0;
@@ -238,7 +239,8 @@ void rc_tune_reduce(const rc_tune_spec *spec, const double *t_engage, const rc_o
   out->p95_t_engage = m > 0 ? rc_tune_statistic(RC_TUNE_P95, scratch, (size_t)m) : NAN;
 }
 
-double rc_tune_metric_value(const rc_result *r, rc_tune_metric m) {
+/* metric m of a result (SI; NaN for blockout_rate, a property of a set) */
+static double rc_tune_metric_value(const rc_result *r, rc_tune_metric m) {
   switch (m) {
 #define RC_TUNE_METRIC_CASE_(field, unit, text) \
   case RC_TUNE_M_##field:                       \

@@ -119,13 +119,6 @@ rc_status rc_tune_eval_new_points(int n_pts, const rc_param_set *const *nominal,
 int rc_tune_eval_points(const rc_tune_eval *e);
 const rc_tune_figures *rc_tune_eval_point(const rc_tune_eval *e, int k);
 
-/* combine per-point figures f[0 .. n_pts) with weights into out (what a
- * multi-point run reduces to; exposed for tests); t_engage[k] holds point k's
- * f[k].n per-sample t_engage (NaN unless engaged), scratch their total */
-void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_figures *f,
-                     const double *weight, const double *const *t_engage, double *scratch,
-                     rc_tune_figures *out);
-
 /* replace the evaluator's spec (the same tunables and constraints, other
  * bounds: a front's step); for every point of a multi-point one too */
 void rc_tune_eval_set_spec(rc_tune_eval *e, const rc_tune_spec *spec);
@@ -158,9 +151,6 @@ double rc_tune_con_statistic(rc_tune_cstat stat, double *v, size_t n);
  * scratch n doubles; out->constraint becomes the combined one */
 void rc_tune_reduce_constraints(const rc_tune_spec *spec, const double *const *cols, int64_t n,
                                 double *scratch, rc_tune_figures *out);
-
-/* metric m of a result (SI; NaN for blockout_rate, a property of a set) */
-double rc_tune_metric_value(const rc_result *r, rc_tune_metric m);
 
 /* a minimizer over the spec's tunables, configured from the spec (algorithm,
  * constraint, limits, tolerances, seed, start) */

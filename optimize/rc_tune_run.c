@@ -143,41 +143,6 @@ rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
   return st;
 }
 
-rc_status rc_tune_front_constraint(const rc_tune_job *j, const char *front, const char *src,
-                                   int *con, rc_diag *diag) {
-  const rc_tune_spec *spec = j->spec;
-  char list[1024] = "";
-  *con = -1;
-  for (int k = 0; k < spec->n_con; k++) {
-    const rc_tune_constraint *c = &spec->con[k];
-    char name[96];
-    snprintf(name, sizeof name, "%s:%s", rc_tune_metric_names[c->metric],
-             rc_tune_cstat_names[c->stat]);
-    if (!strcmp(name, front) && *con < 0) *con = k;
-    snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "", name);
-  }
-  int w = 0;
-  if (*con < 0) {
-    w = snprintf(diag->msg, sizeof diag->msg,
-                 "%s %s: not a constraint of %s's tune: section (%s); expected %s%s", src, front,
-                 j->file, spec->section_where,
-                 list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
-                                       "{E_f: {mean: 90 J}}",
-                 list);
-    (void)w;
-    return RC_ERR_VALUE;
-  }
-  if (spec->con[*con].bound == 0) {
-    w = snprintf(diag->msg, sizeof diag->msg,
-                 "%s %s: the bound is 0 (%s:%d), it cannot be tightened; expected a constraint "
-                 "with a bound above its best value",
-                 src, front, spec->con[*con].file, spec->con[*con].line);
-    (void)w;
-    return RC_ERR_VALUE;
-  }
-  return RC_OK;
-}
-
 /* one parameter set and its spreads, as text */
 static void rc_fp_set(FILE *m, const rc_param_set *set, const rc_spread_set *spread) {
   rc_params_dump(&set->p, m);
@@ -313,30 +278,21 @@ static rc_status rc_tune_eval_aside(rc_tune_job *j, int k, rc_tune_outcome *r, r
   return RC_OK;
 }
 
-rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
-  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
-  const rc_tune_spec *spec = j->spec;
-  memset(r, 0, sizeof *r);
-  r->failed_at = RC_TUNE_AT_SETUP;
-  r->status = "failed";
-  bool db_done = false;
-  rc_status st = RC_OK;
-
-  o->start = malloc(sizeof *o->start * (size_t)spec->n);
-  o->tuned = malloc(sizeof *o->tuned * (size_t)spec->n);
-  if (!o->start || !o->tuned) {
-    snprintf(diag->msg, sizeof diag->msg, "out of memory");
-    return RC_ERR_NOMEM;
-  }
-  r->start = o->start;
-  r->tuned = o->tuned;
-  for (int i = 0; i < spec->n; i++) o->start[i] = spec->t[i].start;
-
-  /* the fixed sample set and the validation set, the outputs opened */
-  /* the points tuned: the feasible ones (rc_tune_job_check_sync) */
-  int act[RC_TUNE_PTS_MAX], n_act = 0;
+/* the points tuned: the feasible ones (rc_tune_job_check_sync), their indices
+ * into act; returns how many */
+static int rc_active_points(const rc_tune_job *j, int *act) {
+  int n_act = 0;
   for (int k = 0; k < j->n_pts; k++)
     if (j->sync[k].feasible) act[n_act++] = k;
+  return n_act;
+}
+
+/* the fixed sample set and the validation set: over the points tuned, or over
+ * the file itself without points */
+static rc_status rc_open_sets(rc_tune_job *j, const int *act, int n_act, rc_diag *diag) {
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
+  const rc_tune_spec *spec = j->spec;
+  rc_status st;
   if (j->n_pts > 0) {
     double w[RC_TUNE_PTS_MAX];
     const rc_param_set *ps[RC_TUNE_PTS_MAX];
@@ -359,6 +315,15 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
       st = rc_tune_eval_new(j->set, j->spread, spec, spec->val_plan, (uint64_t)spec->val_seed,
                             spec->val_samples, j->threads, &o->val, diag);
   }
+  return st;
+}
+
+/* the sample sets and the outputs (rank 0's: the database, the history), on
+ * every rank or, naming the ranks that are not ready, on none */
+static rc_status rc_run_setup(rc_tune_job *j, const int *act, int n_act, rc_diag *diag) {
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
+  const rc_tune_spec *spec = j->spec;
+  rc_status st = rc_open_sets(j, act, n_act, diag);
   if (st == RC_OK && j->db && rc_writer())
     st = rc_tune_db_create(j->db, j->file, rc_optim_algorithm(j->opt), spec, &o->tdb, diag);
   if (st == RC_OK && o->tdb)
@@ -370,28 +335,31 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
     st = rc_mpi_agree(st, diag, NULL, &all);
     if (st != RC_OK) *diag = all;
   }
-  if (st != RC_OK) return st;
+  return st;
+}
 
+/* the optimizer over the sample set, the history and the progress line after
+ * every evaluation; on success the best gains in r->tuned */
+static rc_status rc_run_optimizer(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
   if (j->on_start) j->on_start(j->user, j);
   rc_watch watch = {.db = o->tdb,
                     .csv = o->csv,
                     .progress = j->progress,
                     .tty = j->progress_tty,
                     .t0 = rc_clock(),
-                    .maxeval = spec->maxeval};
+                    .maxeval = j->spec->maxeval};
   rc_optim_set_observer(j->opt, rc_observe, &watch);
   rc_arm(o, j->opt);
-  bool signalled = false;
 
   r->failed_at = RC_TUNE_AT_OPTIMIZER;
-  st = rc_optim_run(j->opt, rc_tune_objective, o->train, &r->res, diag);
-  signalled = rc_stop_asked(o);
+  rc_status st = rc_optim_run(j->opt, rc_tune_objective, o->train, &r->res, diag);
+  bool signalled = rc_stop_asked(o);
   if (r->res.evaluations > 0) rc_progress_line(&watch, j->opt, r->res.evaluations, r->res.best, true);
   if (watch.failed != RC_OK) {
     r->failed_at = RC_TUNE_AT_RUN;
     *diag = watch.diag;
-    st = watch.failed;
-    goto done;
+    return watch.failed;
   }
   if (st != RC_OK || r->res.best < 0) {
     if (!diag->msg[0]) snprintf(diag->msg, sizeof diag->msg, "no evaluation was done");
@@ -399,16 +367,30 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
       r->status = "interrupted";
       st = RC_ERR_INTERNAL;
     }
-    goto done;
+    return st;
   }
   r->failed_at = RC_TUNE_AT_RUN;
   rc_optim_point best = rc_optim_history(j->opt, r->res.best);
   r->best_eval = best.eval;
-  memcpy(o->tuned, best.x, sizeof *o->tuned * (size_t)spec->n);
-
-  /* before and after on the sample set (deterministic: the numbers of the
-   * history again) and on the validation set */
+  memcpy(o->tuned, best.x, sizeof *o->tuned * (size_t)j->spec->n);
   r->stopped = r->res.stopped || signalled;
+  return RC_OK;
+}
+
+/* gains x on one sample set: its figures into *all, each point tuned's into
+ * pt[act[a]] */
+static void rc_eval_points(rc_tune_eval *e, const double *x, rc_tune_figures *all,
+                           rc_tune_figures *pt, const int *act, int n_act) {
+  rc_tune_eval_run(e, x, all);
+  for (int a = 0; a < n_act; a++) pt[act[a]] = *rc_tune_eval_point(e, a);
+}
+
+/* before and after on the sample set (deterministic: the numbers of the
+ * history again) and on the validation set */
+static rc_status rc_run_validate(rc_tune_job *j, const int *act, int n_act, rc_tune_outcome *r,
+                                 rc_diag *diag) {
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
+  rc_optim_point best = rc_optim_history(j->opt, r->res.best);
   r->sum = (rc_tune_summary){.param_file = j->file,
                              .algorithm = rc_optim_algorithm(j->opt),
                              .status = r->stopped ? "interrupted" : "done",
@@ -419,31 +401,35 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
                              .tuned = o->tuned};
   rc_tune_summary *sum = &r->sum;
   double t_val = rc_clock();
-  rc_tune_eval_run(o->train, o->start, &sum->in_before);
-  for (int a = 0; a < n_act; a++) r->pt[0][act[a]] = *rc_tune_eval_point(o->train, a);
-  rc_tune_eval_run(o->train, o->tuned, &sum->in_after);
-  for (int a = 0; a < n_act; a++) r->pt[1][act[a]] = *rc_tune_eval_point(o->train, a);
+  rc_eval_points(o->train, o->start, &sum->in_before, r->pt[0], act, n_act);
+  rc_eval_points(o->train, o->tuned, &sum->in_after, r->pt[1], act, n_act);
   rc_optim_point first = rc_optim_history(j->opt, 0);
   if (!(memcmp(&sum->in_after.objective, &best.f.objective, sizeof(double)) == 0 &&
         memcmp(&sum->in_before.objective, &first.f.objective, sizeof(double)) == 0)) {
     snprintf(diag->msg, sizeof diag->msg,
              "internal error: the objective is not reproducible (%.17g vs %.17g)",
              sum->in_after.objective, best.f.objective);
-    st = RC_ERR_INTERNAL;
-    goto done;
+    return RC_ERR_INTERNAL;
   }
-  rc_tune_eval_run(o->val, o->start, &sum->val_before);
-  for (int a = 0; a < n_act; a++) r->pt[2][act[a]] = *rc_tune_eval_point(o->val, a);
-  rc_tune_eval_run(o->val, o->tuned, &sum->val_after);
-  for (int a = 0; a < n_act; a++) r->pt[3][act[a]] = *rc_tune_eval_point(o->val, a);
+  rc_eval_points(o->val, o->start, &sum->val_before, r->pt[2], act, n_act);
+  rc_eval_points(o->val, o->tuned, &sum->val_after, r->pt[3], act, n_act);
   /* an infeasible point, not tuned: its figures for the record */
+  rc_status st = RC_OK;
   for (int k = 0; k < j->n_pts && st == RC_OK; k++)
     if (!j->sync[k].feasible) st = rc_tune_eval_aside(j, k, r, diag);
-  if (st != RC_OK) goto done;
+  if (st != RC_OK) return st;
   r->t_val = rc_clock() - t_val;
   r->status = sum->status;
+  return RC_OK;
+}
 
-  /* the outputs (rank 0's) */
+/* the outputs (rank 0's): overlay, DCM file, the history closed, the database's
+ * figures; failed on every rank when they failed on rank 0 */
+static rc_status rc_run_write(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
+  const rc_tune_spec *spec = j->spec;
+  const rc_tune_summary *sum = &r->sum;
+  rc_status st = RC_OK;
   if (rc_writer()) st = rc_tune_write_overlay(j->out, spec, sum, j->force, diag);
   if (st == RC_OK && rc_writer()) st = rc_tune_write_dcm(j->dcm, spec, sum, j->force, diag);
   if (st == RC_OK) {
@@ -457,49 +443,89 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   if (st == RC_OK && o->tdb && j->n_pts > 0)
     st = rc_tune_db_points(o->tdb, spec, r->pt, diag);
   st = rc_all_ok(st, "to write the outputs", diag);
-  if (st != RC_OK) {
-    r->status = "failed";
-    goto done;
-  }
-  db_done = true;
+  if (st != RC_OK) r->status = "failed";
+  return st;
+}
 
-done:
-  if (o->tdb && !db_done) {
+rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
+  const rc_tune_spec *spec = j->spec;
+  memset(r, 0, sizeof *r);
+  r->failed_at = RC_TUNE_AT_SETUP;
+  r->status = "failed";
+
+  o->start = malloc(sizeof *o->start * (size_t)spec->n);
+  o->tuned = malloc(sizeof *o->tuned * (size_t)spec->n);
+  if (!o->start || !o->tuned) {
+    snprintf(diag->msg, sizeof diag->msg, "out of memory");
+    return RC_ERR_NOMEM;
+  }
+  r->start = o->start;
+  r->tuned = o->tuned;
+  for (int i = 0; i < spec->n; i++) o->start[i] = spec->t[i].start;
+
+  /* the sample sets and the outputs, then optimize, validate, write */
+  int act[RC_TUNE_PTS_MAX];
+  int n_act = rc_active_points(j, act);
+  rc_status st = rc_run_setup(j, act, n_act, diag);
+  if (st != RC_OK) return st;
+  st = rc_run_optimizer(j, r, diag);
+  if (st == RC_OK) st = rc_run_validate(j, act, n_act, r, diag);
+  if (st == RC_OK) st = rc_run_write(j, r, diag);
+  /* a run that did not finish: its status in the database */
+  if (st != RC_OK && o->tdb) {
     rc_diag d2;
     rc_tune_db_set_status(o->tdb, r->status, &d2);
   }
   return st;
 }
 
-/* path with "_front<i>" before its extension */
-static void rc_front_path(const char *path, int i, char *buf, size_t size) {
-  const char *dot = strrchr(path, '.'), *slash = strrchr(path, '/');
-  if (!dot || (slash && dot < slash)) dot = path + strlen(path);
-  snprintf(buf, size, "%.*s_front%d%s", (int)(dot - path), path, i, dot);
+/* one more calibration of the front at spec's bound, warm-started from prev's
+ * gains, into p->x */
+static rc_status rc_front_calibrate(struct rc_tune_job_own *o, rc_tune_spec *spec,
+                                    const rc_tune_front_point *prev, rc_tune_front_point *p,
+                                    rc_diag *diag) {
+  for (int t = 0; t < spec->n; t++) spec->t[t].start = prev->x[t];
+  rc_optim *opt = NULL;
+  rc_status st = rc_tune_optimizer_new(spec, &opt, diag);
+  if (st != RC_OK) return st;
+  rc_arm(o, opt);
+  rc_tune_eval_set_spec(o->train, spec);
+  rc_optim_result res;
+  st = rc_optim_run(opt, rc_tune_objective, o->train, &res, diag);
+  if (st == RC_OK && res.best >= 0) {
+    rc_optim_point best = rc_optim_history(opt, res.best);
+    memcpy(p->x, best.x, sizeof *p->x * (size_t)spec->n);
+    p->evaluations = res.evaluations;
+  }
+  rc_optim_free(opt);
+  return st;
 }
 
-/* where the front's bounds end: the start's value when below the bound, else half of it */
-static double rc_front_end(const rc_tune_spec *spec, const rc_tune_outcome *first, int con) {
-  const double b1 = spec->con[con].bound;
-  double s0 = first->sum.in_before.con_value[con];
-  /* an upper bound tightens downwards; a lower bound (min, p0.1, p1, p5) upwards */
-  if (rc_tune_cstat_lower(spec->con[con].stat))
-    return isfinite(s0) && s0 > b1 ? s0 : b1 + 0.5 * fabs(b1);
-  return isfinite(s0) && s0 < b1 ? s0 : 0.5 * b1;
+/* point p's figures on both sets and its overlay and DCM file (i: 1-based) */
+static rc_status rc_front_write(struct rc_tune_job_own *o, const rc_tune_spec *spec,
+                                const rc_tune_outcome *first, int i, rc_tune_front_point *p,
+                                rc_diag *diag) {
+  rc_tune_job *j = &o->job;
+  rc_tune_eval_set_spec(o->train, spec);
+  rc_tune_eval_set_spec(o->val, spec);
+  rc_tune_eval_run(o->train, p->x, &p->in);
+  rc_tune_eval_run(o->val, p->x, &p->val);
+  rc_tune_front_path(j->out, i, p->overlay, sizeof p->overlay);
+  rc_tune_front_path(j->dcm, i, p->dcm, sizeof p->dcm);
+  rc_tune_summary sum = first->sum;
+  sum.tuned = p->x;
+  sum.in_after = p->in;
+  sum.val_after = p->val;
+  sum.evaluations = p->evaluations;
+  rc_status st = RC_OK;
+  if (rc_writer()) st = rc_tune_write_overlay(p->overlay, spec, &sum, j->force, diag);
+  if (st == RC_OK && rc_writer()) st = rc_tune_write_dcm(p->dcm, spec, &sum, j->force, diag);
+  return rc_all_ok(st, "to write the front", diag);
 }
 
-bool rc_tune_front_binds(const rc_tune_spec *spec, const rc_tune_outcome *first, int con, int k,
-                         double *next_bound) {
-  const double b1 = spec->con[con].bound;
-  *next_bound = b1 + (rc_front_end(spec, first, con) - b1) / (double)k;
-  double v = first->sum.in_after.con_value[con];
-  /* a value that no sample defines counts as broken: it binds */
-  if (rc_tune_cstat_lower(spec->con[con].stat)) return !isfinite(v) || v <= *next_bound;
-  return !isfinite(v) || v >= *next_bound;
-}
-
-rc_status rc_tune_job_front(rc_tune_job *j, const rc_tune_outcome *first, int con, int k,
-                            rc_tune_front_point *pts, rc_diag *diag) {
+rc_status rc_tune_job_front(rc_tune_job *j, const rc_tune_outcome *first, rc_tune_front *f,
+                            rc_diag *diag) {
   struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
   rc_tune_spec *spec = malloc(sizeof *spec);
   if (!spec) {
@@ -507,56 +533,27 @@ rc_status rc_tune_job_front(rc_tune_job *j, const rc_tune_outcome *first, int co
     return RC_ERR_NOMEM;
   }
   *spec = *j->spec;
-  const double b1 = spec->con[con].bound;
-  /* k bounds from b1 toward the start's value, the last one step above it */
-  double end = rc_front_end(spec, first, con);
+  /* k bounds from the given one toward the start's value, the last one step above it */
   rc_status st = RC_OK;
-  for (int i = 0; i < k && st == RC_OK; i++) {
-    rc_tune_front_point *p = &pts[i];
+  for (int i = 0; i < f->k && st == RC_OK; i++) {
+    rc_tune_front_point *p = &f->pts[i];
     memset(p, 0, sizeof *p);
-    p->bound = b1 + (end - b1) * (double)i / (double)k;
-    spec->con[con].bound = p->bound;
+    p->bound = rc_tune_front_bound(j->spec, &first->sum, f, i);
+    spec->con[f->con].bound = p->bound;
     if (i == 0) {
       memcpy(p->x, first->tuned, sizeof *p->x * (size_t)spec->n);
       p->evaluations = first->res.evaluations;
     } else {
-      /* warm start from the last point */
-      for (int t = 0; t < spec->n; t++) spec->t[t].start = pts[i - 1].x[t];
-      rc_optim *opt = NULL;
-      st = rc_tune_optimizer_new(spec, &opt, diag);
-      if (st != RC_OK) break;
-      rc_arm(o, opt);
-      rc_tune_eval_set_spec(o->train, spec);
-      rc_optim_result res;
-      st = rc_optim_run(opt, rc_tune_objective, o->train, &res, diag);
-      if (st == RC_OK && res.best >= 0) {
-        rc_optim_point best = rc_optim_history(opt, res.best);
-        memcpy(p->x, best.x, sizeof *p->x * (size_t)spec->n);
-        p->evaluations = res.evaluations;
-      }
-      rc_optim_free(opt);
+      st = rc_front_calibrate(o, spec, &f->pts[i - 1], p, diag);
       if (st != RC_OK) break;
     }
-    rc_tune_eval_set_spec(o->train, spec);
-    rc_tune_eval_set_spec(o->val, spec);
-    rc_tune_eval_run(o->train, p->x, &p->in);
-    rc_tune_eval_run(o->val, p->x, &p->val);
-    rc_front_path(j->out, i + 1, p->overlay, sizeof p->overlay);
-    rc_front_path(j->dcm, i + 1, p->dcm, sizeof p->dcm);
-    rc_tune_summary sum = first->sum;
-    sum.tuned = p->x;
-    sum.in_after = p->in;
-    sum.val_after = p->val;
-    sum.evaluations = p->evaluations;
-    if (rc_writer()) st = rc_tune_write_overlay(p->overlay, spec, &sum, j->force, diag);
-    if (st == RC_OK && rc_writer()) st = rc_tune_write_dcm(p->dcm, spec, &sum, j->force, diag);
-    st = rc_all_ok(st, "to write the front", diag);
+    st = rc_front_write(o, spec, first, i + 1, p, diag);
     if (rc_stop_asked(o)) break;
   }
   rc_tune_eval_set_spec(o->train, j->spec);
   rc_tune_eval_set_spec(o->val, j->spec);
-  if (st == RC_OK && o->tdb) st = rc_tune_db_front(o->tdb, j->spec, con, &first->sum.in_before,
-                                                  &first->sum.val_before, pts, k, diag);
+  if (st == RC_OK && o->tdb) st = rc_tune_db_front(o->tdb, j->spec, f->con, &first->sum.in_before,
+                                                  &first->sum.val_before, f->pts, f->k, diag);
   st = rc_all_ok(st, "to write the front", diag);
   free(spec);
   return st;

@@ -24,6 +24,7 @@
 
 #include "optimize/rc_optim.h"
 #include "optimize/rc_tune.h"
+#include "optimize/rc_tune_front.h"
 #include "optimize/rc_tune_out.h"
 #include "optimize/rc_tune_sync.h"
 #include "params/rc_params.h"
@@ -98,45 +99,15 @@ rc_status rc_tune_job_prepare(rc_tune_job *job, rc_diag *diag);
 /* the tuning run and its outputs */
 rc_status rc_tune_job_run(rc_tune_job *job, rc_tune_outcome *res, rc_diag *diag);
 
-/* most points of a trade-off front */
-#define RC_TUNE_FRONT_MAX 32
-
-/* one calibration of the front */
-typedef struct rc_tune_front_point {
-  double bound;                 /* the front constraint's bound (SI) */
-  double x[RC_TUNE_MAX];        /* the tuned gains */
-  int evaluations;
-  rc_tune_figures in, val;      /* on the sample set and the validation set */
-  char overlay[1100], dcm[1100];
-} rc_tune_front_point;
-
-/* the trade-off front of the objective against constraint con (after a
- * successful rc_tune_job_run, which is the front's first point, at the bound as
- * given): k - 1 more calibrations, bound_i = b + (end - b) i / k for i = 0 ..
- * k - 1, each warm-started from the last tuned gains with the spec's algorithm
- * and budget. The end is the start gains' value of the constraint on the
- * sample set when that is below the given bound b, else b / 2 (the last bound
- * stays one step above it). Each point is
- * written as an overlay and a DCM file: out and dcm with _front<i> before the
- * extension; with a database the rows go to tune_front. */
-rc_status rc_tune_job_front(rc_tune_job *job, const rc_tune_outcome *first, int con, int k,
-                            rc_tune_front_point *pts, rc_diag *diag);
-
-/* the constraint of a trade-off front (front "METRIC:STAT", given by src:
- * "--front" or "FILE:LINE: tune.front") after rc_tune_job_prepare: one of the
- * section's constraints (its index into *con) with a bound other than 0, else
- * RC_ERR_VALUE naming src and the constraints there are */
-rc_status rc_tune_front_constraint(const rc_tune_job *job, const char *front, const char *src,
-                                   int *con, rc_diag *diag);
-
-/* whether the front's constraint con binds at its first calibration (first,
- * the run at the bound as given): the tuned gains' value on the sample set
- * reaches the front's second bound (into *next_bound), so that tightening the
- * bound one step moves the calibration. When it does not, the constraint is
- * inactive and the first points of the front are the same calibration (a flat
- * front): the command says so. */
-bool rc_tune_front_binds(const rc_tune_spec *spec, const rc_tune_outcome *first, int con, int k,
-                         double *next_bound);
+/* the trade-off front of the objective against the constraint of f (chosen by
+ * rc_tune_front_resolve) after a successful rc_tune_job_run (first), which is
+ * the front's first point, at the bound as given: f->k - 1 more calibrations at
+ * the bounds of rc_tune_front_bound, each warm-started from the last tuned gains
+ * with the spec's algorithm and budget, into f->pts. Each point is written as an
+ * overlay and a DCM file (rc_tune_front_path of out and dcm); with a database
+ * the rows go to tune_front. */
+rc_status rc_tune_job_front(rc_tune_job *job, const rc_tune_outcome *first, rc_tune_front *f,
+                            rc_diag *diag);
 
 /* the fingerprint of a prepared job (16 hex digits into out, size >= 17): the
  * effective parameters and spreads of the file and of every operating point,

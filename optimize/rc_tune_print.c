@@ -1,0 +1,499 @@
+/* rc_tune_print.c - a tune's banner, text report and JSON object. */
+#include "optimize/rc_tune_print.h"
+
+#include <math.h>
+#include <stdio.h>
+
+#include "batch/rc_mpi.h"
+#include "results/rc_json.h"
+
+/* "3 ranks x " under MPI, else "" */
+static const char *rc_ranks_text(char *buf, size_t size) {
+  buf[0] = '\0';
+  if (rc_mpi_size() > 1) snprintf(buf, size, "%d ranks x ", rc_mpi_size());
+  return buf;
+}
+
+/* "v_ring p99 <= 0.5 m/s" */
+static void rc_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
+  snprintf(buf, size, "%s %s %s %s", rc_tune_metric_names[c->metric],
+           rc_tune_cstat_names[c->stat], rc_tune_cstat_lower(c->stat) ? ">=" : "<=", c->text);
+}
+
+/* the constraints the tuned gains meet on the sample set and break on the
+ * validation set: true when there is none */
+static bool rc_validated(const rc_tune_summary *s) {
+  for (int k = 0; k < s->in_after.n_con; k++)
+    if (s->in_after.con_ok[k] && !s->val_after.con_ok[k]) return false;
+  return true;
+}
+
+void rc_tune_print_banner(void *out, const rc_tune_job *job) {
+  const rc_tune_spec *spec = job->spec;
+  char ranks[32];
+  fprintf((FILE *)out,
+          "railcal tune %s: %d tunables, %s, %s of t_engage over %lld samples (%s, seed %lld), "
+          "%s%d threads\n",
+          job->file, spec->n, rc_tune_job_algorithm(job), rc_tune_stat_names[spec->objective],
+          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
+          rc_ranks_text(ranks, sizeof ranks), job->threads);
+}
+
+/* ---- the text report ---- */
+
+/* one row of the figures table */
+static void rc_text_figures(FILE *out, const char *set, const char *gains,
+                            const rc_tune_figures *f) {
+  char obj[32] = "-", mean[32] = "-", p95[32] = "-", rate[96] = "-";
+  if (isfinite(f->objective)) snprintf(obj, sizeof obj, "%.6g s", f->objective);
+  if (isfinite(f->mean_t_engage)) snprintf(mean, sizeof mean, "%.5g ms", 1e3 * f->mean_t_engage);
+  if (isfinite(f->p95_t_engage)) snprintf(p95, sizeof p95, "%.5g ms", 1e3 * f->p95_t_engage);
+  if (isfinite(f->blockout_rate))
+    snprintf(rate, sizeof rate, "%.3f %% (%.3f .. %.3f %%)", 100 * f->blockout_rate,
+             100 * f->blockout_lo, 100 * f->blockout_hi);
+  fprintf(out, "  %-11s %-7s %7lld %7lld %13s %13s %13s   %s%s\n", set, gains, (long long)f->n,
+          (long long)f->engaged, obj, mean, p95, rate, f->infeasible ? "  (infeasible)" : "");
+}
+
+/* the first lines: algorithm, evaluations, the objective and the synchronization check */
+static void rc_text_head(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r) {
+  const rc_tune_spec *spec = job->spec;
+  char ranks[32];
+  fprintf(out, "railcal tune %s: %s, %d evaluations in %.1f s (%s%d threads), %s\n", job->file,
+          rc_tune_job_algorithm(job), r->res.evaluations, r->res.wall,
+          rc_ranks_text(ranks, sizeof ranks), job->threads, r->status);
+  fprintf(out, "  %s\n", r->res.reason);
+  fprintf(out, "objective: %s of t_engage (t_penalty %.6g s) + %.6g s * blockout_rate",
+          rc_tune_stat_names[spec->objective], spec->t_penalty, spec->w_blockout);
+  if (spec->has_max_blockout)
+    fprintf(out, ", subject to blockout_rate <= %.6g", spec->max_blockout_rate);
+  for (int k = 0; k < spec->n_con; k++) {
+    char label[160];
+    rc_con_label(&spec->con[k], label, sizeof label);
+    fprintf(out, "%s%s", k || spec->has_max_blockout ? ", " : ", subject to ", label);
+  }
+  /* can each point synchronize at all (the most cone torque within the bounds) */
+  fprintf(out, "\n");
+  for (int k = 0; k < job->n_sync; k++)
+    fprintf(out, "  %s%s%s\n", job->sync[k].feasible ? "synchronization: " : "INFEASIBLE: ",
+            job->sync[k].reason,
+            job->sync[k].feasible ? "" : "; not tuned (its figures below are for the record), "
+                                         "the objective and the constraints are the other points'");
+}
+
+/* the tunables table, then where each gain ended and whether the set exercised it */
+static void rc_text_tunables(FILE *out, const rc_tune_spec *spec, const rc_tune_outcome *r) {
+  fprintf(out, "\n  %-32s %-8s %12s %12s %12s %12s\n", "tunable", "unit", "lower", "upper",
+          "start", "tuned");
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    fprintf(out, "  %-32s %-8s %12.6g %12.6g %12.6g %12.6g\n", info->path, info->unit,
+            spec->t[i].lower, spec->t[i].upper, r->start[i], r->tuned[i]);
+  }
+  bool any = false;
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    int ab = rc_tune_at_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
+    rc_tune_state ts = rc_tune_state_of(spec->t[i].id);
+    int64_t ran = r->sum.in_after.visits[ts];
+    if (ran == 0) {
+      fprintf(out,
+              "%s  NOT IDENTIFIED: %s: no sample of the tuning set ran %s (0 of %lld); its "
+              "tuned value is arbitrary, leave it out or spread what makes %s happen\n",
+              any ? "" : "\n", info->path, rc_tune_state_names[ts], (long long)r->sum.in_after.n,
+              rc_tune_state_names[ts]);
+      any = true;
+    } else if (ab != 0) {
+      fprintf(out,
+              "%s  at %s bound: %s = %.6g %s (%lld of %lld samples ran %s); widen the bound if "
+              "the limit it stands for allows\n",
+              any ? "" : "\n", ab < 0 ? "its lower" : "its upper", info->path, r->tuned[i],
+              info->unit, (long long)ran, (long long)r->sum.in_after.n, rc_tune_state_names[ts]);
+      any = true;
+    }
+  }
+}
+
+/* the figures table: both gains on both sets, then per operating point */
+static void rc_text_sets(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r) {
+  const rc_tune_spec *spec = job->spec;
+  static const char *const sets[4][2] = {
+      {"in-sample", "before"}, {"in-sample", "after"}, {"validation", "before"},
+      {"validation", "after"}};
+  fprintf(out, "\n  %-11s %-7s %7s %7s %13s %13s %13s   %s\n", "sample set", "gains", "n",
+          "engaged", "objective", "mean t_engage", "p95 t_engage",
+          "block-out rate (95 % interval)");
+  rc_text_figures(out, "in-sample", "before", &r->sum.in_before);
+  rc_text_figures(out, "in-sample", "after", &r->sum.in_after);
+  rc_text_figures(out, "validation", "before", &r->sum.val_before);
+  rc_text_figures(out, "validation", "after", &r->sum.val_after);
+  for (int k = 0; k < job->n_pts; k++) {
+    fprintf(out, "  point %s (weight %g, %s)%s:\n", spec->pts[k].name, spec->pts[k].weight,
+            spec->pts[k].path, job->sync[k].feasible ? "" : ", INFEASIBLE, not tuned");
+    for (int i = 0; i < 4; i++) rc_text_figures(out, sets[i][0], sets[i][1], &r->pt[i][k]);
+  }
+  fprintf(out,
+          "  in-sample: %lld samples (%s, seed %lld); validation: %lld samples (%s, seed %lld), "
+          "%.1f s\n",
+          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
+          (long long)spec->val_samples, rc_plan_names[spec->val_plan], (long long)spec->val_seed,
+          r->t_val);
+}
+
+/* the constraints table (value and margin before and after on both sets) and
+ * the ones the tuned gains break */
+static void rc_text_constraints(FILE *out, const rc_tune_spec *spec, const rc_tune_summary *s) {
+  const rc_tune_figures *f[4] = {&s->in_before, &s->in_after, &s->val_before, &s->val_after};
+  fprintf(out, "\n  %-34s %-5s %23s %23s %23s %23s\n", "constraint (value, margin)", "unit",
+          "in-sample before", "in-sample after", "validation before", "validation after");
+  for (int k = 0; k < spec->n_con; k++) {
+    char label[160];
+    rc_con_label(&spec->con[k], label, sizeof label);
+    fprintf(out, "  %-34s %-5s", label, rc_tune_metric_units[spec->con[k].metric]);
+    for (int j = 0; j < 4; j++) {
+      char cell[64];
+      snprintf(cell, sizeof cell, "%.5g (%+.3g)%s", f[j]->con_value[k], f[j]->con_margin[k],
+               f[j]->con_ok[k] ? "" : " !");
+      fprintf(out, " %23s", cell);
+    }
+    fprintf(out, "\n");
+  }
+  for (int k = 0; k < spec->n_con; k++) {
+    if (!(s->in_after.con_ok[k] && !s->val_after.con_ok[k])) continue;
+    char label[160];
+    rc_con_label(&spec->con[k], label, sizeof label);
+    fprintf(out,
+            "  NOT VALIDATED: the tuned gains meet %s on the sample set (%.5g) but break it on "
+            "the validation set (%.5g)\n",
+            label, s->in_after.con_value[k], s->val_after.con_value[k]);
+  }
+  if (!s->in_after.con_all_ok)
+    fprintf(out, "  the tuned gains break a constraint on the sample set: no gains within the "
+                 "bounds met them all (marked !)\n");
+}
+
+/* the front table: the start, then each calibration with its overlay */
+static void rc_text_front(FILE *out, const rc_tune_spec *spec, const rc_tune_summary *s,
+                          const rc_tune_front *f) {
+  const rc_tune_constraint *c = &spec->con[f->con];
+  fprintf(out, "\n  trade-off front: objective against %s %s [%s]\n",
+          rc_tune_metric_names[c->metric], rc_tune_cstat_names[c->stat],
+          rc_tune_metric_units[c->metric]);
+  if (f->warning[0]) fprintf(out, "  WARNING: %s\n", f->warning);
+  fprintf(out, "  %-6s %12s %14s %12s %14s %12s  %s\n", "point", "bound", "objective", "value",
+          "val objective", "val value", "overlay");
+  fprintf(out, "  %-6s %12s %14.6g %12.6g %14.6g %12.6g  %s\n", "start", "-",
+          s->in_before.objective, s->in_before.con_value[f->con], s->val_before.objective,
+          s->val_before.con_value[f->con], "-");
+  for (int i = 0; i < f->k; i++) {
+    const rc_tune_front_point *p = &f->pts[i];
+    fprintf(out, "  %-6d %12.6g %14.6g %12.6g %14.6g %12.6g  %s%s\n", i + 1, p->bound,
+            p->in.objective, p->in.con_value[f->con], p->val.objective,
+            p->val.con_value[f->con], p->overlay, p->in.con_all_ok ? "" : "  (infeasible)");
+  }
+}
+
+void rc_tune_print_text(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r,
+                        const rc_tune_front *f) {
+  const rc_tune_spec *spec = job->spec;
+  rc_text_head(out, job, r);
+  rc_text_tunables(out, spec, r);
+  rc_text_sets(out, job, r);
+  if (spec->n_con > 0) rc_text_constraints(out, spec, &r->sum);
+  if (f) rc_text_front(out, spec, &r->sum, f);
+  fprintf(out, "\nwrote %s (railcal sim %s), %s, %s%s%s\n", job->out, job->out, job->dcm,
+          job->history, job->db ? ", " : "", job->db ? job->db : "");
+}
+
+/* ---- the JSON object ---- */
+
+/* a figures object {n, seed, plan, engaged, ...} */
+static void rc_json_figures(FILE *out, const rc_tune_figures *f, const char *plan, int64_t seed) {
+  fprintf(out, "{\"n\": %lld, \"seed\": %lld, \"plan\": ", (long long)f->n, (long long)seed);
+  rc_json_string(out, plan);
+  fprintf(out, ", \"engaged\": %lld, \"blockouts\": %lld, \"objective\": ",
+          (long long)f->engaged, (long long)f->blockouts);
+  rc_json_number(out, f->objective);
+  fputs(", \"mean_t_engage\": ", out);
+  rc_json_number(out, f->mean_t_engage);
+  fputs(", \"p95_t_engage\": ", out);
+  rc_json_number(out, f->p95_t_engage);
+  fputs(", \"blockout_rate\": ", out);
+  rc_json_number(out, f->blockout_rate);
+  fputs(", \"blockout_ci\": [", out);
+  rc_json_number(out, f->blockout_lo);
+  fputs(", ", out);
+  rc_json_number(out, f->blockout_hi);
+  fputs("]", out);
+  if (f->n_con > 0) {
+    fputs(", \"constraints\": [", out);
+    for (int k = 0; k < f->n_con; k++) {
+      fputs(k ? ", {\"value\": " : "{\"value\": ", out);
+      rc_json_number(out, f->con_value[k]);
+      fputs(", \"margin\": ", out);
+      rc_json_number(out, f->con_margin[k]);
+      fprintf(out, ", \"ok\": %s}", f->con_ok[k] ? "true" : "false");
+    }
+    fprintf(out, "], \"constraints_ok\": %s", f->con_all_ok ? "true" : "false");
+  }
+  fputs("}", out);
+}
+
+/* the synchronization check's figures (SI) as JSON members, after a '{' */
+static void rc_json_sync(FILE *out, const rc_tune_sync *c) {
+  fprintf(out, "\"feasible\": %s, \"reason\": ", c->feasible ? "true" : "false");
+  rc_json_string(out, c->reason);
+  fputs(", \"drag\": ", out);
+  rc_json_number(out, c->T_drag);
+  fputs(", \"cone_max\": ", out);
+  rc_json_number(out, c->T_cone);
+  fputs(", \"clutch_drag\": ", out);
+  rc_json_number(out, c->T_clutch);
+  fputs(", \"other_drag\": ", out);
+  rc_json_number(out, c->T_other);
+  fputs(", \"current\": ", out);
+  rc_json_number(out, c->I_most);
+  fputs(", \"current_from\": ", out);
+  rc_json_string(out, c->I_from ? c->I_from : "");
+  fputs(", \"pressure\": ", out);
+  rc_json_number(out, c->p);
+  fputs(", \"force\": ", out);
+  rc_json_number(out, c->F);
+  fputs(", \"mu_c\": ", out);
+  rc_json_number(out, c->mu_c);
+  fputs(", \"w_sync\": ", out);
+  rc_json_number(out, c->w_sync);
+}
+
+/* {"key": value, ...} of the tunables' paths (after the '{') */
+static void rc_json_gains(FILE *out, const rc_tune_spec *spec, const double *x) {
+  for (int i = 0; i < spec->n; i++) {
+    if (i) fputs(", ", out);
+    rc_json_string(out, rc_param_infos[spec->t[i].id].path);
+    fputs(": ", out);
+    rc_json_number(out, x[i]);
+  }
+}
+
+/* the object's first members: the run, the objective, the optimizer's end */
+static void rc_json_head(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r) {
+  const rc_tune_spec *spec = job->spec;
+  fputs("{\"file\": ", out);
+  rc_json_string(out, job->file);
+  fputs(", \"algorithm\": ", out);
+  rc_json_string(out, rc_tune_job_algorithm(job));
+  fputs(", \"objective_kind\": ", out);
+  rc_json_string(out, rc_tune_stat_names[spec->objective]);
+  fputs(", \"t_penalty\": ", out);
+  rc_json_number(out, spec->t_penalty);
+  fputs(", \"w_blockout\": ", out);
+  rc_json_number(out, spec->w_blockout);
+  fputs(", \"max_blockout_rate\": ", out);
+  rc_json_number(out, spec->has_max_blockout ? spec->max_blockout_rate : NAN);
+  fputs(", \"status\": ", out);
+  rc_json_string(out, r->status);
+  fputs(", \"reason\": ", out);
+  rc_json_string(out, r->res.reason);
+  fprintf(out, ", \"evaluations\": %d, \"wall_time\": ", r->res.evaluations);
+  rc_json_number(out, r->res.wall);
+  fputs(", \"validation_time\": ", out);
+  rc_json_number(out, r->t_val);
+  fprintf(out, ", \"threads\": %d, \"best_eval\": %d", job->threads, r->best_eval);
+  if (rc_mpi_size() > 1) fprintf(out, ", \"ranks\": %d", rc_mpi_size());
+}
+
+/* "tunables": [...], each with its bounds, start, tuned and whether it was exercised,
+ * then "start": {...} and "tuned": {...} (left open) */
+static void rc_json_tunables(FILE *out, const rc_tune_spec *spec, const rc_tune_outcome *r) {
+  fputs(", \"tunables\": [", out);
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    fputs(i ? ", {\"key\": " : "{\"key\": ", out);
+    rc_json_string(out, info->path);
+    fputs(", \"unit\": ", out);
+    rc_json_string(out, info->unit);
+    fputs(", \"lower\": ", out);
+    rc_json_number(out, spec->t[i].lower);
+    fputs(", \"upper\": ", out);
+    rc_json_number(out, spec->t[i].upper);
+    fputs(", \"start\": ", out);
+    rc_json_number(out, r->start[i]);
+    fputs(", \"tuned\": ", out);
+    rc_json_number(out, r->tuned[i]);
+    int ab = rc_tune_at_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
+    rc_tune_state ts = rc_tune_state_of(spec->t[i].id);
+    int64_t ran = r->sum.in_after.visits[ts];
+    fprintf(out, ", \"at_bound\": %s, \"state\": \"%s\", \"samples_in_state\": %lld, "
+            "\"identified\": %s}",
+            ab < 0 ? "\"lower\"" : ab > 0 ? "\"upper\"" : "null", rc_tune_state_names[ts],
+            (long long)ran, ran > 0 ? "true" : "false");
+  }
+  fputs("], \"start\": {", out);
+  rc_json_gains(out, spec, r->start);
+  fputs("}, \"tuned\": {", out);
+  rc_json_gains(out, spec, r->tuned);
+}
+
+/* closes "tuned", then the constraints (when there are) and "validated" */
+static void rc_json_constraints(FILE *out, const rc_tune_spec *spec, const rc_tune_summary *s) {
+  fputs("}", out);
+  if (spec->n_con == 0) return;
+  fputs(", \"constraints\": [", out);
+  for (int k = 0; k < spec->n_con; k++) {
+    const rc_tune_constraint *c = &spec->con[k];
+    char label[160];
+    rc_con_label(c, label, sizeof label);
+    fputs(k ? ", {\"metric\": " : "{\"metric\": ", out);
+    rc_json_string(out, rc_tune_metric_names[c->metric]);
+    fputs(", \"stat\": ", out);
+    rc_json_string(out, rc_tune_cstat_names[c->stat]);
+    fputs(", \"unit\": ", out);
+    rc_json_string(out, rc_tune_metric_units[c->metric]);
+    fputs(", \"bound\": ", out);
+    rc_json_number(out, c->bound);
+    fputs(", \"label\": ", out);
+    rc_json_string(out, label);
+    fputs("}", out);
+  }
+  fprintf(out, "], \"validated\": %s", rc_validated(s) ? "true" : "false");
+}
+
+/* "in_sample": {"before", "after"}, "validation": {...} of four figures (the
+ * last object left open) */
+static void rc_json_sets(FILE *out, const rc_tune_spec *spec, const rc_tune_figures *in_before,
+                         const rc_tune_figures *in_after, const rc_tune_figures *val_before,
+                         const rc_tune_figures *val_after) {
+  const char *tp = rc_plan_names[spec->plan], *vp = rc_plan_names[spec->val_plan];
+  fputs("\"in_sample\": {\"before\": ", out);
+  rc_json_figures(out, in_before, tp, spec->seed);
+  fputs(", \"after\": ", out);
+  rc_json_figures(out, in_after, tp, spec->seed);
+  fputs("}, \"validation\": {\"before\": ", out);
+  rc_json_figures(out, val_before, vp, spec->val_seed);
+  fputs(", \"after\": ", out);
+  rc_json_figures(out, val_after, vp, spec->val_seed);
+}
+
+/* closes "validation", then "points": [...] of the operating points (when there are) */
+static void rc_json_points(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r) {
+  const rc_tune_spec *spec = job->spec;
+  if (job->n_pts == 0) {
+    fputs("}", out);
+    return;
+  }
+  fputs("}, \"points\": [", out);
+  for (int k = 0; k < job->n_pts; k++) {
+    const rc_tune_point *p = &spec->pts[k];
+    fputs(k ? ", {\"name\": " : "{\"name\": ", out);
+    rc_json_string(out, p->name);
+    fputs(", \"file\": ", out);
+    rc_json_string(out, p->path);
+    fputs(", \"weight\": ", out);
+    rc_json_number(out, p->weight);
+    fputs(", ", out);
+    rc_json_sync(out, &job->sync[k]);
+    fputs(", ", out);
+    rc_json_sets(out, spec, &r->pt[0][k], &r->pt[1][k], &r->pt[2][k], &r->pt[3][k]);
+    fputs("}}", out);
+  }
+  fputs("]", out);
+}
+
+/* one calibration of the front */
+static void rc_json_front_point(FILE *out, const rc_tune_spec *spec, int con,
+                                const rc_tune_front_point *p) {
+  fputs("{\"bound\": ", out);
+  rc_json_number(out, p->bound);
+  fputs(", \"objective\": ", out);
+  rc_json_number(out, p->in.objective);
+  fputs(", \"value\": ", out);
+  rc_json_number(out, p->in.con_value[con]);
+  fputs(", \"val_objective\": ", out);
+  rc_json_number(out, p->val.objective);
+  fputs(", \"val_value\": ", out);
+  rc_json_number(out, p->val.con_value[con]);
+  fprintf(out, ", \"feasible\": %s, \"evaluations\": %d, \"overlay\": ",
+          p->in.con_all_ok ? "true" : "false", p->evaluations);
+  rc_json_string(out, p->overlay);
+  fputs(", \"dcm\": ", out);
+  rc_json_string(out, p->dcm);
+  fputs(", \"tuned\": {", out);
+  rc_json_gains(out, spec, p->x);
+  fputs("}}", out);
+}
+
+/* "front": {metric, stat, unit, start, binds, warning, points} */
+static void rc_json_front(FILE *out, const rc_tune_spec *spec, const rc_tune_summary *s,
+                          const rc_tune_front *f) {
+  const rc_tune_constraint *c = &spec->con[f->con];
+  fputs(", \"front\": {\"metric\": ", out);
+  rc_json_string(out, rc_tune_metric_names[c->metric]);
+  fputs(", \"stat\": ", out);
+  rc_json_string(out, rc_tune_cstat_names[c->stat]);
+  fputs(", \"unit\": ", out);
+  rc_json_string(out, rc_tune_metric_units[c->metric]);
+  fputs(", \"start\": {\"objective\": ", out);
+  rc_json_number(out, s->in_before.objective);
+  fputs(", \"value\": ", out);
+  rc_json_number(out, s->in_before.con_value[f->con]);
+  fputs(", \"val_objective\": ", out);
+  rc_json_number(out, s->val_before.objective);
+  fputs(", \"val_value\": ", out);
+  rc_json_number(out, s->val_before.con_value[f->con]);
+  fprintf(out, "}, \"binds\": %s, \"warning\": ", f->warning[0] ? "false" : "true");
+  if (f->warning[0])
+    rc_json_string(out, f->warning);
+  else
+    fputs("null", out);
+  fputs(", \"points\": [", out);
+  for (int i = 0; i < f->k; i++) {
+    if (i) fputs(", ", out);
+    rc_json_front_point(out, spec, f->con, &f->pts[i]);
+  }
+  fputs("]}", out);
+}
+
+/* "all_points_feasible", "sync_check": [...] and "outputs": {...}, closing the object */
+static void rc_json_tail(FILE *out, const rc_tune_job *job) {
+  const rc_tune_spec *spec = job->spec;
+  fprintf(out, ", \"all_points_feasible\": %s, \"sync_check\": [",
+          job->n_infeasible ? "false" : "true");
+  for (int k = 0; k < job->n_sync; k++) {
+    fputs(k ? ", {\"point\": " : "{\"point\": ", out);
+    if (job->n_pts > 0)
+      rc_json_string(out, spec->pts[k].name);
+    else
+      fputs("null", out);
+    fputs(", \"file\": ", out);
+    rc_json_string(out, job->n_pts > 0 ? spec->pts[k].path : job->file);
+    fputs(", ", out);
+    rc_json_sync(out, &job->sync[k]);
+    fputs("}", out);
+  }
+  fputs("]", out);
+  fputs(", \"outputs\": {\"overlay\": ", out);
+  rc_json_string(out, job->out);
+  fputs(", \"dcm\": ", out);
+  rc_json_string(out, job->dcm);
+  fputs(", \"history\": ", out);
+  rc_json_string(out, job->history);
+  fputs(", \"db\": ", out);
+  if (job->db)
+    rc_json_string(out, job->db);
+  else
+    fputs("null", out);
+  fputs("}}\n", out);
+}
+
+void rc_tune_print_json(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r,
+                        const rc_tune_front *f) {
+  rc_json_head(out, job, r);
+  rc_json_tunables(out, job->spec, r);
+  rc_json_constraints(out, job->spec, &r->sum);
+  fputs(", ", out);
+  rc_json_sets(out, job->spec, &r->sum.in_before, &r->sum.in_after, &r->sum.val_before,
+               &r->sum.val_after);
+  rc_json_points(out, job, r);
+  if (f) rc_json_front(out, job->spec, &r->sum, f);
+  rc_json_tail(out, job);
+}
