@@ -1,13 +1,14 @@
 /* rc_cli_sim.c - `railcal sim`: one preselection, summary or JSON. */
 #include <errno.h>
+#include <float.h>
+#include <limits.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "app/rc_cli.h"
-#include <limits.h>
-
-#include <unistd.h>
 
 #include "batch/rc_batch.h"
 #include "batch/rc_stats.h"
@@ -67,12 +68,56 @@ static void rc_trace_csv(void *user, const rc_trace_row *rc_trace_r_) {
   fprintf((FILE *)user, RC_TRACE_CSV_FORMAT "\n", RC_TRACE_CSV_ARGS);
 }
 
+/* one line of the summary: a metric of rc_result, scaled into its unit */
+typedef struct rc_sim_line {
+  const char *name;
+  size_t field;      /* offset of the double in rc_result */
+  double scale;      /* SI -> the unit shown */
+  const char *unit, *note;
+} rc_sim_line;
+
+#define RC_SIM_LINE(f, scale, unit, note) {#f, offsetof(rc_result, f), (scale), (unit), (note)}
+
+static const rc_sim_line rc_sim_phases[] = {
+    RC_SIM_LINE(t_p1, 1e3, "ms", "pre-synchronization"),
+    RC_SIM_LINE(t_p2, 1e3, "ms", "speed synchronization"),
+    RC_SIM_LINE(t_p3, 1e3, "ms", "ring unblocking"),
+    RC_SIM_LINE(t_fly, 1e3, "ms", "free fly"),
+    RC_SIM_LINE(t_p4, 1e3, "ms", "indexing and engagement"),
+    RC_SIM_LINE(t_stall, 1e3, "ms", "stalled on a chamfer"),
+    RC_SIM_LINE(t_override, 1e3, "ms", "in OVERRIDE"),
+};
+
+static const rc_sim_line rc_sim_metrics[] = {
+    RC_SIM_LINE(F_peak, 1, "N", "peak shift force"),
+    RC_SIM_LINE(v_ring, 1e3, "mm/s", "ring impact speed"),
+    RC_SIM_LINE(v_gear, 1e3, "mm/s", "speed at the gear splines"),
+    RC_SIM_LINE(w_lockin, 1, "rad/s", "relative speed at lock-in"),
+    RC_SIM_LINE(dw_peak_p4, 1, "rad/s", "peak |w_sl - w_tg| in P4"),
+    RC_SIM_LINE(E_f, 1, "J", "cone friction work"),
+    RC_SIM_LINE(P_f_peak, 1, "W", "peak friction power"),
+    RC_SIM_LINE(blocking_safety, 1, "-", "T_c/T_I (> 1: ring blocks)"),
+    RC_SIM_LINE(index_margin, 1, "-", "T_I/|T_ext| at contact"),
+    RC_SIM_LINE(index_margin_min, 1, "-", "its minimum while moving"),
+    RC_SIM_LINE(margin, 1, "-", "failure margin (> 0 success, <= 0 failure)"),
+};
+
 /* a value with its unit, or "-" when undefined */
 static void rc_line(const char *name, double v, double scale, const char *unit, const char *note) {
   if (isfinite(v))
     printf("  %-18s %10.4g %-6s %s\n", name, v * scale, unit, note);
   else
     printf("  %-18s %10s %-6s %s\n", name, "-", unit, note);
+}
+
+/* the lines of a table, under its heading */
+static void rc_lines(const char *heading, const rc_sim_line *l, size_t n, const rc_result *r) {
+  printf("%s\n", heading);
+  for (size_t k = 0; k < n; k++) {
+    double v;
+    memcpy(&v, (const char *)r + l[k].field, sizeof v);
+    rc_line(l[k].name, v, l[k].scale, l[k].unit, l[k].note);
+  }
 }
 
 static void rc_summary(const rc_model *m, const rc_result *r, const char *file) {
@@ -83,26 +128,8 @@ static void rc_summary(const rc_model *m, const rc_result *r, const char *file) 
   rc_line("t_engage", r->t_engage, 1e3, "ms", "command -> engaged");
   if (m->start == RC_START_SPEED_CROSSING)
     rc_line("t_wait", r->t_wait, 1e3, "ms", "request -> command (speed crossing)");
-  printf("phases\n");
-  rc_line("t_p1", r->t_p1, 1e3, "ms", "pre-synchronization");
-  rc_line("t_p2", r->t_p2, 1e3, "ms", "speed synchronization");
-  rc_line("t_p3", r->t_p3, 1e3, "ms", "ring unblocking");
-  rc_line("t_fly", r->t_fly, 1e3, "ms", "free fly");
-  rc_line("t_p4", r->t_p4, 1e3, "ms", "indexing and engagement");
-  rc_line("t_stall", r->t_stall, 1e3, "ms", "stalled on a chamfer");
-  rc_line("t_override", r->t_override, 1e3, "ms", "in OVERRIDE");
-  printf("metrics\n");
-  rc_line("F_peak", r->F_peak, 1, "N", "peak shift force");
-  rc_line("v_ring", r->v_ring, 1e3, "mm/s", "ring impact speed");
-  rc_line("v_gear", r->v_gear, 1e3, "mm/s", "speed at the gear splines");
-  rc_line("w_lockin", r->w_lockin, 1, "rad/s", "relative speed at lock-in");
-  rc_line("dw_peak_p4", r->dw_peak_p4, 1, "rad/s", "peak |w_sl - w_tg| in P4");
-  rc_line("E_f", r->E_f, 1, "J", "cone friction work");
-  rc_line("P_f_peak", r->P_f_peak, 1, "W", "peak friction power");
-  rc_line("blocking_safety", r->blocking_safety, 1, "-", "T_c/T_I (> 1: ring blocks)");
-  rc_line("index_margin", r->index_margin, 1, "-", "T_I/|T_ext| at contact");
-  rc_line("index_margin_min", r->index_margin_min, 1, "-", "its minimum while moving");
-  rc_line("margin", r->margin, 1, "-", "failure margin (> 0 success, <= 0 failure)");
+  rc_lines("phases", rc_sim_phases, sizeof rc_sim_phases / sizeof rc_sim_phases[0], r);
+  rc_lines("metrics", rc_sim_metrics, sizeof rc_sim_metrics / sizeof rc_sim_metrics[0], r);
 }
 
 /* rc_run, stepped in chunks so that a long run shows its progress on out (after
@@ -114,13 +141,10 @@ static void rc_sim_progress(const rc_model *m, const rc_inputs *in, rc_data *d,
   const long chunk = 1L << 16;
   double after = 2.0, every = 1.0;
   const char *env = getenv("RAILCAL_PROGRESS_AFTER");
-  if (env && *env) {
-    char *end;
-    double v = strtod(env, &end);
-    if (!*end && v >= 0.0) {
-      after = v;
-      every = v < 1.0 ? v : 1.0;
-    }
+  double v;
+  if (env && rc_cli_parse_double(env, 0.0, DBL_MAX, &v)) {
+    after = v;
+    every = v < 1.0 ? v : 1.0;
   }
   double t0 = rc_clock(), shown = -1.0;
   bool tty = out && isatty(fileno(out));
@@ -139,17 +163,22 @@ static void rc_sim_progress(const rc_model *m, const rc_inputs *in, rc_data *d,
   if (out && shown >= 0.0 && tty) fputc('\n', out);
 }
 
-int rc_cmd_sim(int argc, char **argv) {
-  rc_cli_common c = {0};
-  const char *trace_path = NULL, *plot_dir = NULL;
-  bool quiet = false;
-  bool json = false;
-  unsigned long long seed = 0, sample = 0;
-  unsigned failure_set = 0;
+/* the command line of sim */
+typedef struct rc_sim_opts {
+  rc_cli_common c;
+  const char *trace_path, *plot_dir;
+  bool quiet, json;
+  uint64_t seed, sample;       /* the sensor-noise stream */
+  unsigned failure_set;        /* the failures the margin counts (0: all) */
+  char plot_trace[PATH_MAX + 16];  /* --plot without --trace: DIR/trace.csv */
+} rc_sim_opts;
+
+/* the command line into o: -1 to run, else the exit code (0 after --help) */
+static int rc_sim_parse(int argc, char **argv, rc_sim_opts *o) {
   if (rc_cli_check(&rc_sim_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
-    int taken = rc_cli_take_set("sim", &c, argc, argv, &i);
+    int taken = rc_cli_take_set("sim", &o->c, argc, argv, &i);
     if (taken < 0) return 2;
     if (taken) continue;
     if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
@@ -157,134 +186,146 @@ int rc_cmd_sim(int argc, char **argv) {
       fputs(rc_sim_usage, stdout);
       return 0;
     } else if (strcmp(a, "--json") == 0) {
-      json = true;
+      o->json = true;
     } else if (strcmp(a, "--quiet") == 0) {
-      quiet = true;
+      o->quiet = true;
     } else if (strcmp(a, "--seed") == 0 || strcmp(a, "--sample") == 0) {
-      char *end;
-      if (i + 1 >= argc || argv[i + 1][0] == '-')
+      uint64_t *v = strcmp(a, "--seed") == 0 ? &o->seed : &o->sample;
+      if (i + 1 >= argc || !rc_cli_parse_u64(argv[++i], 0, UINT64_MAX, v))
         return rc_cli_usage_error("sim", "%s needs a whole number >= 0", a);
-      unsigned long long v = strtoull(argv[++i], &end, 10);
-      if (*end) return rc_cli_usage_error("sim", "%s needs a whole number >= 0", a);
-      if (a[2] == 's' && a[3] == 'e' && a[4] == 'e')
-        seed = v;
-      else
-        sample = v;
     } else if (strcmp(a, "--failures") == 0) {
       char err[256];
       if (i + 1 >= argc) return rc_cli_usage_error("sim", "--failures needs a list of outcomes");
-      if (!rc_failure_set_parse(argv[++i], &failure_set, err, sizeof err))
+      if (!rc_failure_set_parse(argv[++i], &o->failure_set, err, sizeof err))
         return rc_cli_usage_error("sim", "--failures: %s", err);
     } else if (strcmp(a, "--plot") == 0) {
       if (i + 1 >= argc) return rc_cli_usage_error("sim", "--plot needs a directory");
-      plot_dir = argv[++i];
+      o->plot_dir = argv[++i];
     } else if (strcmp(a, "--trace") == 0) {
       if (i + 1 >= argc) return rc_cli_usage_error("sim", "--trace needs a file name");
-      trace_path = argv[++i];
+      o->trace_path = argv[++i];
     } else if (a[0] == '-') {
       return rc_cli_usage_error("sim", "unknown option '%s'", a);
-    } else if (!c.file) {
-      c.file = a;
+    } else if (!o->c.file) {
+      o->c.file = a;
     } else {
-      return rc_cli_usage_error("sim", "one parameter file only ('%s' and '%s')", c.file, a);
+      return rc_cli_usage_error("sim", "one parameter file only ('%s' and '%s')", o->c.file, a);
     }
   }
-  if (!c.file) return rc_cli_usage_error("sim", "no parameter file given");
+  if (!o->c.file) return rc_cli_usage_error("sim", "no parameter file given");
+  return -1;
+}
+
+/* --plot: gnuplot and the directory first, the trace into it unless --trace
+ * says; 0 or the exit code */
+static int rc_sim_plot_prepare(rc_sim_opts *o) {
+  char gnuplot[PATH_MAX];
+  rc_diag pd = {{0}};
+  if (!rc_gnuplot_find(gnuplot, sizeof gnuplot)) {
+    fprintf(stderr, "railcal sim: %s\n", RC_GNUPLOT_MISSING);
+    return 1;
+  }
+  rc_status pst = rc_mkdir_p(o->plot_dir, &pd);
+  if (pst != RC_OK) {
+    fprintf(stderr, "railcal sim: %s\n", pd.msg);
+    return rc_status_exit_code(pst);
+  }
+  if (!o->trace_path) {
+    snprintf(o->plot_trace, sizeof o->plot_trace, "%s/trace.csv", o->plot_dir);
+    o->trace_path = o->plot_trace;
+  }
+  return 0;
+}
+
+/* the trace file with its header, written under a temporary name (into tmp,
+ * "" for a device or FIFO written in place) renamed once complete; 0 or 2 */
+static int rc_sim_trace_open(const char *path, char *tmp, size_t size, FILE **tf) {
+  if (!rc_cli_write_in_place(path)) snprintf(tmp, size, "%s.tmp%ld", path, (long)getpid());
+  *tf = fopen(tmp[0] ? tmp : path, "w");
+  if (!*tf) {
+    fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", path, strerror(errno));
+    return 2;
+  }
+  fputs(RC_TRACE_CSV_NAMES "\n", *tf);
+  return 0;
+}
+
+/* the trace file completed and renamed into place: 0, or 1 (the temporary removed) */
+static int rc_sim_trace_close(FILE *tf, const char *path, const char *tmp) {
+  bool bad = fflush(tf) != 0 || ferror(tf);
+  bad |= fclose(tf) != 0;
+  if (!bad && !(tmp[0] && rename(tmp, path) != 0)) return 0;
+  fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", path,
+          errno ? strerror(errno) : "write error");
+  if (tmp[0]) unlink(tmp);
+  return 1;
+}
+
+/* the plots of the trace into the --plot directory: 0 or the exit code */
+static int rc_sim_plot(const rc_sim_opts *o, const rc_result *r) {
+  char label[64], title[PATH_MAX + 128];
+  snprintf(label, sizeof label, "z = %.4g mm", r->z * 1e3);
+  if (isfinite(r->t_engage))
+    snprintf(title, sizeof title, "railcal sim %s: %s in %.4g ms, z = %.4g mm", o->c.file,
+             rc_outcome_name(r->outcome), r->t_engage * 1e3, r->z * 1e3);
+  else
+    snprintf(title, sizeof title, "railcal sim %s: %s, z = %.4g mm", o->c.file,
+             rc_outcome_name(r->outcome), r->z * 1e3);
+  const char *files[1] = {o->trace_path}, *labels[1] = {label};
+  rc_plot_list made;
+  rc_diag pd = {{0}};
+  rc_status pst = rc_trace_plot(files, 1, labels, title, o->plot_dir, &made, &pd);
+  if (pst != RC_OK) {
+    fprintf(stderr, "railcal sim: %s\n", pd.msg);
+    return rc_status_exit_code(pst);
+  }
+  if (!o->json)
+    printf("plots\n  %s/trace_overview.png (and trace_force, trace_position, trace_speed; "
+           ".png .svg .dat .gp)\n",
+           o->plot_dir);
+  return 0;
+}
+
+int rc_cmd_sim(int argc, char **argv) {
+  rc_sim_opts o = {0};
+  int code = rc_sim_parse(argc, argv, &o);
+  if (code >= 0) return code;
 
   rc_param_set *set = malloc(sizeof *set);
   rc_model *m = malloc(sizeof *m);
   rc_data *d = malloc(sizeof *d);
   FILE *tf = NULL;
   char trace_tmp[PATH_MAX + 32] = "";
-  int code = 1;
+  code = 1;
   if (!set || !m || !d) {
     fputs("railcal sim: out of memory\n", stderr);
     goto cleanup;
   }
-  code = rc_cli_load(&c, set, m);
+  code = rc_cli_load(&o.c, set, m);
   if (code) goto cleanup;
-  m->failure_set = failure_set;
-
-  /* --plot: gnuplot and the directory first, the trace into it unless --trace says */
-  char plot_trace[PATH_MAX + 16];
-  if (plot_dir) {
-    char gnuplot[PATH_MAX];
-    rc_diag pd = {{0}};
-    if (!rc_gnuplot_find(gnuplot, sizeof gnuplot)) {
-      fprintf(stderr, "railcal sim: %s\n", RC_GNUPLOT_MISSING);
-      code = 1;
-      goto cleanup;
-    }
-    rc_status pst = rc_mkdir_p(plot_dir, &pd);
-    if (pst != RC_OK) {
-      fprintf(stderr, "railcal sim: %s\n", pd.msg);
-      code = rc_status_exit_code(pst);
-      goto cleanup;
-    }
-    if (!trace_path) {
-      snprintf(plot_trace, sizeof plot_trace, "%s/trace.csv", plot_dir);
-      trace_path = plot_trace;
-    }
-  }
-
+  m->failure_set = o.failure_set;
+  if (o.plot_dir && (code = rc_sim_plot_prepare(&o))) goto cleanup;
   rc_trace trace = {0};
-  if (trace_path) {
-    /* written under a temporary name, renamed once complete (a device or FIFO
-     * in place) */
-    if (!rc_cli_write_in_place(trace_path))
-      snprintf(trace_tmp, sizeof trace_tmp, "%s.tmp%ld", trace_path, (long)getpid());
-    tf = fopen(trace_tmp[0] ? trace_tmp : trace_path, "w");
-    if (!tf) {
-      fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", trace_path, strerror(errno));
-      code = 2;
-      goto cleanup;
-    }
-    fputs(RC_TRACE_CSV_NAMES "\n", tf);
+  if (o.trace_path) {
+    if ((code = rc_sim_trace_open(o.trace_path, trace_tmp, sizeof trace_tmp, &tf))) goto cleanup;
     trace = (rc_trace){rc_trace_csv, tf};
   }
+
+  /* the run, its result, then the trace completed and plotted */
   rc_inputs in = rc_inputs_nominal(m);
-  in.seed = seed;
-  in.sample = sample;
-  rc_sim_progress(m, &in, d, trace_path ? &trace : NULL, quiet ? NULL : stderr);
-  if (json)
+  in.seed = o.seed;
+  in.sample = o.sample;
+  rc_sim_progress(m, &in, d, o.trace_path ? &trace : NULL, o.quiet ? NULL : stderr);
+  if (o.json)
     rc_json_result(stdout, &d->res);
   else
-    rc_summary(m, &d->res, c.file);
+    rc_summary(m, &d->res, o.c.file);
   code = 0;
   if (tf) {
-    bool bad = fflush(tf) != 0 || ferror(tf);
-    bad |= fclose(tf) != 0;
+    code = rc_sim_trace_close(tf, o.trace_path, trace_tmp);
     tf = NULL;
-    if (bad || (trace_tmp[0] && rename(trace_tmp, trace_path) != 0)) {
-      fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", trace_path,
-              errno ? strerror(errno) : "write error");
-      if (trace_tmp[0]) unlink(trace_tmp);
-      code = 1;
-    }
   }
-  if (plot_dir && code == 0) {
-    char label[64], title[PATH_MAX + 128];
-    const rc_result *r = &d->res;
-    snprintf(label, sizeof label, "z = %.4g mm", r->z * 1e3);
-    if (isfinite(r->t_engage))
-      snprintf(title, sizeof title, "railcal sim %s: %s in %.4g ms, z = %.4g mm", c.file,
-               rc_outcome_name(r->outcome), r->t_engage * 1e3, r->z * 1e3);
-    else
-      snprintf(title, sizeof title, "railcal sim %s: %s, z = %.4g mm", c.file,
-               rc_outcome_name(r->outcome), r->z * 1e3);
-    const char *files[1] = {trace_path}, *labels[1] = {label};
-    rc_plot_list made;
-    rc_diag pd = {{0}};
-    rc_status pst = rc_trace_plot(files, 1, labels, title, plot_dir, &made, &pd);
-    if (pst != RC_OK) {
-      fprintf(stderr, "railcal sim: %s\n", pd.msg);
-      code = rc_status_exit_code(pst);
-    } else if (!json) {
-      printf("plots\n  %s/trace_overview.png (and trace_force, trace_position, trace_speed; "
-             ".png .svg .dat .gp)\n",
-             plot_dir);
-    }
-  }
+  if (o.plot_dir && code == 0) code = rc_sim_plot(&o, &d->res);
 cleanup:
   if (tf) {
     fclose(tf);
