@@ -459,28 +459,29 @@ static bool rc_evaluate(rc_optim *o, const double *u, rc_optim_eval *f) {
   return true;
 }
 
+/* the objective or the constraint at u for NLopt. The point just evaluated
+ * again (CRS2 and ISRES take the start into their first population, a polish
+ * starts at the best point): the cached value, deterministic and free. NaN is
+ * kept in the history; NLopt sees the worst value */
+static double rc_nl_value(rc_optim *o, unsigned n, const double *u, bool constraint) {
+  rc_optim_eval f;
+  const rc_optim_eval *e = &o->cache_f;
+  if (!(o->cache_ok && !memcmp(o->cache_u, u, sizeof(double) * n))) {
+    rc_evaluate(o, u, &f);
+    e = &f;
+  }
+  double v = constraint ? e->constraint : e->objective;
+  return isnan(v) ? HUGE_VAL : v;
+}
+
 static double rc_nl_objective(unsigned n, const double *u, double *grad, void *data) {
   (void)grad;
-  rc_optim *o = data;
-  /* the point just evaluated again (CRS2 and ISRES take the start into their
-   * first population, a polish starts at the best point): the cached value,
-   * deterministic and free */
-  if (o->cache_ok && !memcmp(o->cache_u, u, sizeof(double) * n))
-    return isnan(o->cache_f.objective) ? HUGE_VAL : o->cache_f.objective;
-  rc_optim_eval f;
-  rc_evaluate(o, u, &f);
-  /* NaN is kept in the history; NLopt sees the worst value */
-  return isnan(f.objective) ? HUGE_VAL : f.objective;
+  return rc_nl_value(data, n, u, false);
 }
 
 static double rc_nl_constraint(unsigned n, const double *u, double *grad, void *data) {
   (void)grad;
-  rc_optim *o = data;
-  if (o->cache_ok && !memcmp(o->cache_u, u, sizeof(double) * n))
-    return isnan(o->cache_f.constraint) ? HUGE_VAL : o->cache_f.constraint;
-  rc_optim_eval f;
-  rc_evaluate(o, u, &f);
-  return isnan(f.constraint) ? HUGE_VAL : f.constraint;
+  return rc_nl_value(data, n, u, true);
 }
 
 /* ---- stages ---- */

@@ -302,6 +302,16 @@ static void rc_json_head(FILE *out, const rc_tune_job *job, const rc_tune_outcom
   if (rc_mpi_size() > 1) fprintf(out, ", \"ranks\": %d", rc_mpi_size());
 }
 
+/* "metric": ..., "stat": ..., "unit": ... of a constraint (after a '{') */
+static void rc_json_metric(FILE *out, const rc_tune_constraint *c) {
+  fputs("\"metric\": ", out);
+  rc_json_string(out, rc_tune_metric_names[c->metric]);
+  fputs(", \"stat\": ", out);
+  rc_json_string(out, rc_tune_cstat_names[c->stat]);
+  fputs(", \"unit\": ", out);
+  rc_json_string(out, rc_tune_metric_units[c->metric]);
+}
+
 /* "tunables": [...], each with its bounds, start, tuned and whether it was exercised,
  * then "start": {...} and "tuned": {...} (left open) */
 static void rc_json_tunables(FILE *out, const rc_tune_spec *spec, const rc_tune_outcome *r) {
@@ -343,12 +353,8 @@ static void rc_json_constraints(FILE *out, const rc_tune_spec *spec, const rc_tu
     const rc_tune_constraint *c = &spec->con[k];
     char label[160];
     rc_con_label(c, label, sizeof label);
-    fputs(k ? ", {\"metric\": " : "{\"metric\": ", out);
-    rc_json_string(out, rc_tune_metric_names[c->metric]);
-    fputs(", \"stat\": ", out);
-    rc_json_string(out, rc_tune_cstat_names[c->stat]);
-    fputs(", \"unit\": ", out);
-    rc_json_string(out, rc_tune_metric_units[c->metric]);
+    fputs(k ? ", {" : "{", out);
+    rc_json_metric(out, c);
     fputs(", \"bound\": ", out);
     rc_json_number(out, c->bound);
     fputs(", \"label\": ", out);
@@ -426,12 +432,8 @@ static void rc_json_front_point(FILE *out, const rc_tune_spec *spec, int con,
 static void rc_json_front(FILE *out, const rc_tune_spec *spec, const rc_tune_summary *s,
                           const rc_tune_front *f) {
   const rc_tune_constraint *c = &spec->con[f->con];
-  fputs(", \"front\": {\"metric\": ", out);
-  rc_json_string(out, rc_tune_metric_names[c->metric]);
-  fputs(", \"stat\": ", out);
-  rc_json_string(out, rc_tune_cstat_names[c->stat]);
-  fputs(", \"unit\": ", out);
-  rc_json_string(out, rc_tune_metric_units[c->metric]);
+  fputs(", \"front\": {", out);
+  rc_json_metric(out, c);
   fputs(", \"start\": {\"objective\": ", out);
   rc_json_number(out, s->in_before.objective);
   fputs(", \"value\": ", out);
