@@ -788,6 +788,11 @@ static void test_usage_errors(void **state) {
       {"sim", NULL, NULL, NULL, "no parameter file"},
       {"sim", DOWNSHIFT, DOWNSHIFT, NULL, "one parameter file"},
       {"sim", DOWNSHIFT, "--trace", NULL, "--trace"},
+      /* the sensor-noise stream: a whole number from 0 to 2^64 - 1, nothing else */
+      {"sim", DOWNSHIFT, "--seed", "-3", "--seed needs a whole number >= 0"},
+      {"sim", DOWNSHIFT, "--sample", "", "--sample needs a whole number >= 0"},
+      {"sim", DOWNSHIFT, "--seed", "18446744073709551616", "--seed needs a whole number >= 0"},
+      {"sim", DOWNSHIFT, "--sample", "+5", "--sample needs a whole number >= 0"},
       {"params", NULL, NULL, NULL, "check"},
       {"params", "bogus", NULL, NULL, "bogus"},
       {"params", "check", NULL, NULL, "no parameter file"},
