@@ -1,5 +1,6 @@
-/* rc_cli_tune.c - `railcal tune`: NLopt calibration of the TCU gains over a
- * fixed sample set, validated on an independent one (docs/tune.md). */
+/* rc_cli_tune.c - `railcal tune` (docs/tune.md): its options, the outputs it
+ * refuses to replace, the stop signals and the exit codes; the calibration, its
+ * front and its report are optimize/ (rc_tune_run, rc_tune_front, rc_tune_print). */
 #include <float.h>
 #include <limits.h>
 #include <math.h>
