@@ -3,6 +3,8 @@
 
 #include <string.h>
 
+#include "core/rc_phys.h"
+
 double rc_valve_pressure(const rc_model *m, double I_abs) {
   const double *tI = m->table_I, *tp = m->table_p;
   int n = m->n_table;
@@ -14,9 +16,9 @@ double rc_valve_pressure(const rc_model *m, double I_abs) {
   } else {
     int i = 0;
     while (I_abs > tI[i + 1]) i++;
-    p = tp[i] + (I_abs - tI[i]) * (tp[i + 1] - tp[i]) / (tI[i + 1] - tI[i]);
+    p = rc_phys_valve_segment(I_abs, tI[i], tp[i], tp[i + 1] - tp[i], tI[i + 1] - tI[i]);
   }
-  return p < m->p_max ? p : m->p_max;
+  return rc_phys_valve_cap(p, m->p_max);
 }
 
 void rc_actuator_reset(const rc_model *m, rc_actuator *a) {
@@ -38,14 +40,11 @@ double rc_actuator_step(const rc_model *m, rc_actuator *a, double I) {
   /* the current is held between controller samples: look the table up on change */
   if (I != a->I_last) {
     double p_abs = rc_valve_pressure(m, I < 0.0 ? -I : I);
-    a->p_last = I < 0.0 ? -p_abs : (I > 0.0 ? p_abs : 0.0);
+    a->p_last = rc_phys_valve_signed(I, p_abs);
     a->I_last = I;
   }
   double p_cmd = a->p_last;
   /* first-order lag, integrated exactly per step */
-  if (m->lag < 1.0)
-    a->p += (p_cmd - a->p) * m->lag;
-  else
-    a->p = p_cmd;
+  a->p = rc_phys_pressure_lag(m->lag < 1.0, a->p, p_cmd, m->lag);
   return a->p * m->A_piston;
 }

@@ -4,11 +4,12 @@
 #include <math.h>
 #include <string.h>
 
+#include "core/rc_phys.h"
 #include "core/rc_rng.h"
 
 static double rc_fabs(double v) { return v < 0.0 ? -v : v; }
 
-static double rc_clamp(double v, double lim) { return v > lim ? lim : (v < -lim ? -lim : v); }
+static double rc_clamp(double v, double lim) { return rc_phys_clamp(v, lim); }
 
 double rc_gauss(uint64_t seed, uint64_t sample, uint64_t counter) {
   philox2x64_ctr_t r = rc_philox2(seed, sample, counter);
@@ -18,16 +19,7 @@ double rc_gauss(uint64_t seed, uint64_t sample, uint64_t counter) {
 }
 
 double rc_pi_update(rc_pi *pi, double e, double Kp, double Ki, double h, double I_max) {
-  /* backward Euler integral; clamping anti-windup: keep the old integral while
-   * the output saturates and the error pushes further into saturation */
-  double Iacc = pi->Iacc + e * h;
-  double u = Kp * e + Ki * Iacc;
-  if (rc_fabs(u) > I_max && ((e > 0.0 && u > 0.0) || (e < 0.0 && u < 0.0))) {
-    u = Kp * e + Ki * pi->Iacc;
-  } else {
-    pi->Iacc = Iacc;
-  }
-  return rc_clamp(u, I_max);
+  return rc_phys_pi_step(pi->Iacc, e, Kp, Ki, h, I_max, &pi->Iacc);
 }
 
 void rc_controller_reset(const rc_model *m, rc_controller *c, uint64_t seed, uint64_t sample) {
@@ -159,7 +151,7 @@ static double rc_output(const rc_model *m, rc_controller *c, double t) {
       /* the ramp ends at its n_ramp-th sample */
       double f = c->j - c->j_state >= m->n_ramp ? 1.0 : (t - c->t_state) / m->t_ramp;
       if (f > 1.0) f = 1.0;
-      return rc_clamp(m->I_sync0 + (m->I_sync - m->I_sync0) * f, m->I_max);
+      return rc_phys_sync_ramp(m->I_sync0, m->I_sync - m->I_sync0, f, m->I_max);
     }
     case RC_CTRL_UNBLOCK:
       return rc_pi_update(&c->pi, m->x_gear + m->dx3 - x, m->unblock_Kp, m->unblock_Ki, h, m->I_max);
@@ -185,7 +177,7 @@ double rc_controller_sample(const rc_model *m, rc_controller *c, const rc_sensor
   /* sense */
   c->x_m = rc_measure_x(m, c, s->x);
   if (c->n_samples == 0) c->x_m_prev = c->x_m;
-  c->v_est += m->v_alpha * ((c->x_m - c->x_m_prev) / m->ctrl_dt - c->v_est);
+  c->v_est = rc_phys_speed_filter(c->v_est, c->x_m, c->x_m_prev, m->ctrl_dt, m->v_alpha);
   c->x_m_prev = c->x_m;
   double w_sl = s->w_cc / m->i_cg, w_tg = s->w_oc / m->i_tg;
   c->dw_m = w_sl - w_tg;

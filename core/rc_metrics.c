@@ -3,6 +3,7 @@
 
 #include <math.h>
 
+#include "core/rc_phys.h"
 #include "core/rc_sim.h"
 
 void rc_metrics_reset(rc_metrics *mx, rc_result *r, double z) {
@@ -33,7 +34,7 @@ static void rc_metrics_switch(rc_metrics *mx, rc_phase from, double t) {
 /* cone friction work and power over a segment (trapezoid in |dw|) */
 static void rc_metrics_friction(rc_result *r, const rc_plant_events *ev) {
   double P0 = fabs(ev->fric_T * ev->fric_dw0), P1 = fabs(ev->fric_T * ev->fric_dw1);
-  r->E_f += 0.5 * (P0 + P1) * ev->fric_h;
+  r->E_f = rc_phys_friction_work(r->E_f, P0, P1, ev->fric_h);
   if (P0 > r->P_f_peak) r->P_f_peak = P0;
   if (P1 > r->P_f_peak) r->P_f_peak = P1;
 }

@@ -3,37 +3,32 @@
 
 #include <math.h>
 
-static double rc_sgn(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
+#include "core/rc_phys.h"
+
+static double rc_sgn(double v) { return rc_phys_sgn(v); }
 
 /* ---- forces and torques (SPEC 3.1, 3.2) ---- */
 
 double rc_btl(const rc_model *m, double x) {
-  double xr = x < m->x_ring ? x : m->x_ring;
-  if (xr < 0.0) xr = 0.0;
-  return m->btl_k * (m->btl_dL0 + m->y_max * xr / m->x_ring);
+  return rc_phys_btl(x, m->x_ring, m->btl_k, m->btl_dL0, m->y_max);
 }
 
 double rc_mu_cone(const rc_model *m, double dw_abs, double F_ax) {
-  if (F_ax <= 0.0) return m->mu_v; /* S = +inf */
-  double S = m->stribeck_k * dw_abs / F_ax;
-  if (S <= m->S1) return m->mu_solid;
-  if (S >= m->S2) return m->mu_v;
-  return m->mu_solid + (m->mu_solid - m->mu_v) * (m->S1 - S) / (m->S2 - m->S1);
+  return rc_phys_mu_cone(dw_abs, F_ax, m->stribeck_k, m->S1, m->S2, m->S2 - m->S1, m->mu_solid,
+                         m->mu_v, m->mu_solid - m->mu_v);
 }
 
 double rc_cone_torque(const rc_model *m, double dw_abs, double F) {
-  double F_ax = F - m->F_fric_c > 0.0 ? F - m->F_fric_c : 0.0;
+  double F_ax = rc_phys_cone_axial(F, m->F_fric_c);
   return rc_mu_cone(m, dw_abs, F_ax) * F_ax * m->cone_arm;
 }
 
 double rc_clutch_drag(const rc_model *m, double w_cc, double w_tg) {
-  /* sgn(w_cc - w_oc)*T_cd*i_tg with T_cd = k_cd*|w_cc - w_oc| */
-  return m->k_cd * (w_cc - w_tg * m->i_tg) * m->i_tg;
+  return rc_phys_clutch_drag(w_cc, w_tg, m->k_cd, m->i_tg);
 }
 
 double rc_other_drag(const rc_model *m, double w_tg) {
-  if (w_tg == 0.0) return 0.0;
-  return -rc_sgn(w_tg) * (m->T_d0 + m->c_d * fabs(w_tg));
+  return rc_phys_other_drag(w_tg, m->T_d0, m->c_d);
 }
 
 /* residual cone torque once the ring is free, signed towards w_sl [N m] */
@@ -48,26 +43,13 @@ static double rc_residual_cone(const rc_model *m, double w_sl, double w_tg) {
 /* velocity after one step under F_drive (all but the Coulomb forces) and
  * Coulomb forces of magnitude Fc: they can stop the sleeve, never reverse it */
 static double rc_coulomb_v(double v, double F_drive, double Fc, double M, double dt) {
-  if (v == 0.0) {
-    if (fabs(F_drive) <= Fc) return 0.0;
-    return (F_drive - copysign(Fc, F_drive)) / M * dt;
-  }
-  double v_new = v + (F_drive - copysign(Fc, v)) / M * dt;
-  if (Fc > 0.0 && ((v > 0.0 && v_new < 0.0) || (v < 0.0 && v_new > 0.0))) {
-    double v_free = v + F_drive / M * dt;
-    bool coulomb_reversed = (v > 0.0 && v_free >= 0.0) || (v < 0.0 && v_free <= 0.0);
-    if (coulomb_reversed || fabs(F_drive) <= Fc) return 0.0;
-  }
-  return v_new;
+  return rc_phys_coulomb_v(v, F_drive, Fc, M, dt);
 }
 
 /* driving force after sliding friction: at rest the Coulomb part cancels at
  * most the applied force (stick), in motion it opposes v */
 static double rc_net_drive(const rc_model *m, double F, double v) {
-  if (v != 0.0) return F - m->F_fric_c * rc_sgn(v) - m->c_visc * v;
-  if (F > m->F_fric_c) return F - m->F_fric_c;
-  if (F < -m->F_fric_c) return F + m->F_fric_c;
-  return 0.0;
+  return rc_phys_net_drive(F, v, m->F_fric_c, m->c_visc);
 }
 
 /* ---- phase bookkeeping ---- */
@@ -116,10 +98,10 @@ typedef struct rc_body {
 
 /* plastic impact along the constraint when the contact starts or closes */
 static void rc_contact_impact(const rc_model *m, rc_plant *s, rc_body *b, double w_sl) {
-  double A = m->R_sl * m->R_sl * m->c1 / b->J, B = m->tan_beta * m->c2 / m->M;
+  double AB = rc_phys_chamfer_ab(m->R_sl, m->c1, b->J, m->tan_beta, m->c2, m->M);
   double u = s->v * m->tan_beta - s->d * (*b->w - w_sl) * m->R_sl;
   if (u > 0.0) {
-    double P = u / (A + B);
+    double P = u / AB;
     s->v -= P * m->c2 / m->M;
     *b->w += s->d * P * m->c1 * m->R_sl / b->J;
   }
@@ -129,14 +111,13 @@ static void rc_contact_impact(const rc_model *m, rc_plant *s, rc_body *b, double
 /* one step in chamfer contact (closed or open); returns true while stalled */
 static bool rc_chamfer_step(const rc_model *m, rc_plant *s, rc_body *b, double F, double w_sl,
                             double dw_sl, double dt) {
-  double A = m->R_sl * m->R_sl * m->c1 / b->J, B = m->tan_beta * m->c2 / m->M;
+  double AB = rc_phys_chamfer_ab(m->R_sl, m->c1, b->J, m->tan_beta, m->c2, m->M);
   double Fn = rc_net_drive(m, F, s->v);
   double d = s->d;
   s->N = 0.0;
   if (s->contact) {
     /* normal force from the rigid constraint ddq = ddx*tan(beta) */
-    double N = (m->tan_beta * Fn / m->M - m->R_sl * d * b->T_ext / b->J + m->R_sl * d * dw_sl) /
-               (A + B);
+    double N = rc_phys_chamfer_normal(Fn, b->T_ext, dw_sl, d, m->tan_beta, m->R_sl, m->M, b->J, AB);
     if (N > 0.0) {
       double a = (Fn - N * m->c2) / m->M;
       s->N = N;
@@ -154,7 +135,7 @@ static bool rc_chamfer_step(const rc_model *m, rc_plant *s, rc_body *b, double F
         *b->w = w_sl;
         return false;
       }
-      *b->w += (d * N * m->c1 * m->R_sl + b->T_ext) / b->J * dt;
+      *b->w = rc_phys_chamfer_spin(*b->w, N, b->T_ext, d, m->c1, m->R_sl, b->J, dt);
       s->v = v_new;
       s->x += s->v * dt;
       s->q = (s->x - s->x_start) * m->tan_beta;
@@ -165,7 +146,7 @@ static bool rc_chamfer_step(const rc_model *m, rc_plant *s, rc_body *b, double F
   /* open contact: sleeve free, body under its drags alone */
   s->v = rc_coulomb_v(s->v, F - m->c_visc * s->v, m->F_fric_c, m->M, dt);
   s->x += s->v * dt;
-  *b->w += b->T_ext / b->J * dt;
+  *b->w = rc_phys_spin(*b->w, b->T_ext, b->J, dt);
   s->q += d * (*b->w - w_sl) * m->R_sl * dt;
   double q_sleeve = (s->x - s->x_start) * m->tan_beta;
   if (s->q <= q_sleeve && s->q < s->s_req) {
@@ -282,7 +263,7 @@ static void rc_gear_free(const rc_model *m, rc_plant *s, double t, double w_cc, 
     return;
   }
   double T = rc_clutch_drag(m, w_cc, s->w_tg) + rc_other_drag(m, s->w_tg);
-  s->w_tg += T / m->J_eq * dt;
+  s->w_tg = rc_phys_spin(s->w_tg, T, m->J_eq, dt);
 }
 
 static void rc_fric(rc_plant_events *ev, double T, double dw0, double dw1, double h) {
@@ -303,13 +284,10 @@ static void rc_p1_forces(const rc_model *m, rc_plant *s, const rc_plant_input *i
   s->x += s->v * dt;
   double dw0 = w_sl - s->w_tg;
   if (!s->gear_follows_trace) {
-    double xr = x0 < m->x_ring ? (x0 > 0.0 ? x0 : 0.0) : m->x_ring;
-    double h = m->h0 - (m->h0 - m->h_min) * xr / m->x_ring;
-    double T_hyd = m->hyd_k * dw0 / h;
     double cap = rc_mu_cone(m, fabs(dw0), F_btl) * F_btl * m->cone_arm;
-    if (fabs(T_hyd) > cap) T_hyd = copysign(cap, T_hyd);
+    double T_hyd = rc_phys_oil_film(dw0, x0, m->x_ring, m->h0, m->h0 - m->h_min, m->hyd_k, cap);
     s->T_cone = T_hyd;
-    s->w_tg += (T_hyd + s->T_cd + rc_other_drag(m, s->w_tg)) / m->J_eq * dt;
+    s->w_tg = rc_phys_spin(s->w_tg, T_hyd + s->T_cd + rc_other_drag(m, s->w_tg), m->J_eq, dt);
     rc_fric(ev, T_hyd, dw0, w_sl - s->w_tg, dt);
   } else {
     s->w_tg = rc_pwl_value(&m->w_oc, in->t + dt) / m->i_tg;
@@ -333,7 +311,7 @@ static void rc_p2_forces(const rc_model *m, rc_plant *s, const rc_plant_input *i
     return;
   }
   s->T_cone = rc_sgn(dw0) * T_c;
-  s->w_tg += (s->T_cone + s->T_cd + rc_other_drag(m, s->w_tg)) / m->J_eq * m->dt;
+  s->w_tg = rc_phys_spin(s->w_tg, s->T_cone + s->T_cd + rc_other_drag(m, s->w_tg), m->J_eq, m->dt);
   st->dw0 = dw0;
   st->dw1 = w_sl - s->w_tg;
   rc_fric(ev, T_c, dw0, st->dw1, m->dt);
@@ -359,7 +337,7 @@ static void rc_fly_forces(const rc_model *m, rc_plant *s, const rc_plant_input *
   s->x += s->v * dt;
   if (m->fly_desync) {
     double T = s->T_cd + rc_other_drag(m, s->w_tg) + rc_residual_cone(m, w_sl, s->w_tg);
-    s->w_tg += T / m->J_eq * dt;
+    s->w_tg = rc_phys_spin(s->w_tg, T, m->J_eq, dt);
   } else {
     s->w_tg = w_sl;
   }
