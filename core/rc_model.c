@@ -4,12 +4,13 @@
 
 #include <math.h>
 
+#include "core/rc_phys.h"
+
 double rc_wrap_z(const rc_model *m, double z) {
   return z - m->pitch * floor((z + m->pitch / 2.0) / m->pitch);
 }
 
-/* index i of the segment [t[i], t[i+1]] holding t, for t inside the table */
-static int rc_pwl_segment(const rc_pwl *s, double t) {
+int rc_pwl_segment(const rc_pwl *s, double t) {
   int lo = 0, hi = s->n - 1;
   while (hi - lo > 1) {
     int mid = (lo + hi) / 2;
@@ -25,8 +26,7 @@ double rc_pwl_value(const rc_pwl *s, double t) {
   if (s->n == 1 || t <= s->t[0]) return s->v[0];
   if (t >= s->t[s->n - 1]) return s->v[s->n - 1];
   int i = rc_pwl_segment(s, t);
-  double f = (t - s->t[i]) / (s->t[i + 1] - s->t[i]);
-  return s->v[i] + f * (s->v[i + 1] - s->v[i]);
+  return rc_phys_pwl_lerp(t, s->t[i], s->t[i + 1] - s->t[i], s->v[i], s->v[i + 1] - s->v[i]);
 }
 
 double rc_pwl_slope(const rc_pwl *s, double t) {

@@ -138,6 +138,11 @@ double rc_wrap_z(const rc_model *m, double z);
 
 /* value of a signal at time t (held constant outside the table) */
 double rc_pwl_value(const rc_pwl *s, double t);
+
+/* index i of the segment [t[i], t[i+1]] holding t, for t inside the table
+ * (t[0] < t < t[n-1]): the one rc_pwl_value interpolates on */
+int rc_pwl_segment(const rc_pwl *s, double t);
+
 /* slope of a signal at time t (0 outside the table and for a constant) */
 double rc_pwl_slope(const rc_pwl *s, double t);
 

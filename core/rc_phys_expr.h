@@ -30,6 +30,14 @@ RC_PHYS_ RC_T RC_F(clamp)(RC_T v, RC_T lim) {
   return RC_SEL(v > lim, lim, RC_SEL(v < -lim, -lim, v));
 }
 
+/* ---- signals ---- */
+
+/* a piecewise-linear signal at time t on its segment from (t0, v0), length
+ * den, rise dv */
+RC_PHYS_ RC_T RC_F(pwl_lerp)(RC_T t, RC_T t0, RC_T den, RC_T v0, RC_T dv) {
+  return v0 + (t - t0) / den * dv;
+}
+
 /* ---- plant: drags and the gear's Euler step (SPEC 3.2) ---- */
 
 /* clutch drag at the gear, signed in the sense of w_sl [N m]:
@@ -134,6 +142,9 @@ RC_PHYS_ RC_T RC_F(chamfer_normal)(RC_T Fn, RC_T T_ext, RC_T dw_sl, RC_T d, RC_T
                                    RC_T R_sl, RC_T M, RC_T J, RC_T AB) {
   return (tan_beta * Fn / M - R_sl * d * T_ext / J + R_sl * d * dw_sl) / AB;
 }
+
+/* the sleeve's acceleration against the normal force N [m/s^2] */
+RC_PHYS_ RC_T RC_F(chamfer_accel)(RC_T Fn, RC_T N, RC_T c2, RC_T M) { return (Fn - N * c2) / M; }
 
 /* the body's speed after a step pushed by the normal force N [rad/s] */
 RC_PHYS_ RC_T RC_F(chamfer_spin)(RC_T w, RC_T N, RC_T T_ext, RC_T d, RC_T c1, RC_T R_sl, RC_T J,

@@ -119,7 +119,7 @@ static bool rc_chamfer_step(const rc_model *m, rc_plant *s, rc_body *b, double F
     /* normal force from the rigid constraint ddq = ddx*tan(beta) */
     double N = rc_phys_chamfer_normal(Fn, b->T_ext, dw_sl, d, m->tan_beta, m->R_sl, m->M, b->J, AB);
     if (N > 0.0) {
-      double a = (Fn - N * m->c2) / m->M;
+      double a = rc_phys_chamfer_accel(Fn, N, m->c2, m->M);
       s->N = N;
       if (s->v <= 0.0 && a <= 0.0) {
         /* stall: sleeve and body held */

@@ -1,0 +1,53 @@
+/* rc_lanes_kernels.h - the lane kernels' entries and the vector blocks they
+ * share. A kernel runs one group (or, for the P2 kernels, up to
+ * RC_KERNEL_CHAINS groups at once as independent chains) until a lane cannot
+ * take the next step as the scalar step would; it returns those lanes per group
+ * in out[] (bit j: slot j), their state as before that step. */
+#ifndef RC_LANES_KERNELS_H
+#define RC_LANES_KERNELS_H
+
+#include "core/rc_lanes_group.h"
+
+/* most groups one kernel run takes */
+#define RC_KERNEL_CHAINS 4
+
+/* the kernels: ng groups gs[0 .. ng) with the occupied slots active[i] */
+typedef void rc_kernel_run_fn(rc_lane_group *const *gs, const unsigned *active, unsigned *out,
+                              int ng);
+rc_kernel_run_fn rc_kernel_p2_run;        /* P2, SYNC (core/rc_lanes_p2.c), ng <= 2 */
+rc_kernel_run_fn rc_kernel_p2_steady_run; /* P2 at the actuator's fixed point */
+rc_kernel_run_fn rc_kernel_p1_run;        /* P1, PRESYNC (core/rc_lanes_contact.c), ng 1 */
+rc_kernel_run_fn rc_kernel_p3_run;        /* P3 closed contact, UNBLOCK, ng 1 */
+rc_kernel_run_fn rc_kernel_p4_run;        /* P4 indexing or sliding in, INDEX, ng 1 */
+
+#if RC_LANES_VECTOR
+/* the actuator of one step (rc_actuator_step without dead time): the valve
+ * table where the current I1 changed, the pressure lag, the force */
+typedef struct rc_vact {
+  rc_vm change;  /* the current changed: a table lookup */
+  rc_vd p_last;  /* signed valve pressure [Pa] */
+  rc_vd p, F;    /* piston pressure [Pa] and shift force [N] after the step */
+} rc_vact;
+
+RC_AI_ rc_vact rc_actuate(const rc_lane_group *restrict g, rc_vm act, rc_vd I1, rc_vd I_last,
+                          rc_vd p_last, rc_vd p, rc_vm *fail) {
+  rc_vact a;
+  a.change = I1 != I_last;
+  a.p_last = rc_valve(g, act, a.change, I1, p_last, fail);
+  a.p = rc_vphys_pressure_lag(rc_ldm(g->lag_on), p, a.p_last, rc_ld(g->lag));
+  a.F = a.p * rc_ld(g->A_piston);
+  return a;
+}
+
+/* the friction metrics of a step under cone torque T with slip dw0 -> dw1:
+ * the work (trapezoid) and the peak power */
+RC_AI_ void rc_friction(rc_vd T, rc_vd dw0, rc_vd dw1, rc_vd dt, rc_vd E_f, rc_vd P_f_peak,
+                        rc_vd *E_f1, rc_vd *P_f_peak1) {
+  const rc_vd P0 = rc_vabs(T * dw0), P1 = rc_vabs(T * dw1);
+  *E_f1 = rc_vphys_friction_work(E_f, P0, P1, dt);
+  const rc_vd peak = rc_sel(P0 > P_f_peak, P0, P_f_peak);
+  *P_f_peak1 = rc_sel(P1 > peak, P1, peak);
+}
+#endif
+
+#endif

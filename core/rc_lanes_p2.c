@@ -1,0 +1,352 @@
+/* rc_lanes_p2.c - the lane kernels of speed synchronization (P2): the P2
+ * kernel (between controller samples, the SYNC ramp) and the steady kernel
+ * (past the ramp, at the actuator's fixed point). */
+#include <limits.h>
+#include <math.h>
+
+#include "core/rc_lanes_kernels.h"
+
+/* ---- the P2 kernel: speed synchronization between controller samples ----
+ *
+ * A lane in P2 with its current held (no valve lookup due), no controller sample
+ * due and no n_max timer running out has a step of pure arithmetic: actuator lag,
+ * cone friction, clutch and other drag on the gear, one Euler step, the friction
+ * work and the peaks. That step is written below once more on vectors of lanes,
+ * operation for operation in the scalar step's order (rc_actuator_step,
+ * rc_plant_step's P2 path, rc_metrics_step), selects where the scalar code
+ * branches, so that each lane gets the scalar step's bits. The kernel computes a
+ * step for every lane first and checks, per lane, whether anything the scalar
+ * step would do differently happened (the phase ends, the ring gives way, the
+ * first blocking record, a negative force, a non-finite state, the signal table
+ * moves to its next segment); if so no lane takes the step, and the lanes that
+ * failed go back to the scalar step (rc_sim_step on their own rc_data) with the
+ * state they had before it. Bit-identity is thus by construction for the scalar
+ * steps and by identical arithmetic for the vector ones. */
+
+#if RC_LANES_VECTOR
+/* the gear in P2 over one step (rc_p2_forces): clutch drag, cone torque from
+ * the Stribeck friction, other drag, the Euler step */
+typedef struct rc_p2_gear {
+  rc_vd T_cd, T_c, T_cone, w_tg; /* drag, cone torque and its signed one, speed after */
+  rc_vd dw0, dw1;                /* slip at the start and the end of the step */
+} rc_p2_gear;
+
+/* ... from w_tg under axial force F_ax; a step that synchronizes fails (the
+ * transition is the scalar step's) */
+RC_AI_ rc_p2_gear rc_p2_gear_step(const rc_lane_group *restrict g, rc_vd w_cc, rc_vd w_sl,
+                                  rc_vd w_tg, rc_vd F_ax, rc_vm *fail) {
+  rc_p2_gear r;
+  r.T_cd = rc_vclutch(g, w_cc, w_tg);
+  r.dw0 = w_sl - w_tg;
+  r.T_c = rc_vmu(g, rc_vabs(r.dw0), F_ax) * F_ax * rc_ld(g->cone_arm);
+  r.T_cone = rc_vphys_sgn(r.dw0) * r.T_c;
+  r.w_tg = rc_vphys_spin(w_tg, r.T_cone + r.T_cd + rc_vdrag(g, w_tg), rc_ld(g->J_eq), rc_ld(g->dt));
+  r.dw1 = w_sl - r.w_tg;
+  *fail |= ((r.dw0 > 0.0) & (r.dw1 < 0.0)) | ((r.dw0 < 0.0) & (r.dw1 > 0.0));
+  *fail |= rc_vabs(r.dw1) <= rc_ld(g->delta_sync);
+  return r;
+}
+
+/* the P2 kernel's state in registers */
+typedef struct rc_p2_regs {
+  rc_vd kd, budget, w_tg, p, F, T_cone, T_cd, I, I_last, p_last;
+  rc_vd ctrl_due, n_samples, v_est, x_m_prev, dw_m, F_peak, E_f, P_f_peak, t_ov;
+} rc_p2_regs;
+
+RC_AI_ void rc_p2_load(const rc_lane_group *restrict g, rc_p2_regs *r) {
+  r->kd = rc_ld(g->kd), r->budget = rc_ld(g->budget), r->w_tg = rc_ld(g->w_tg);
+  r->p = rc_ld(g->p), r->F = rc_ld(g->F), r->T_cone = rc_ld(g->T_cone);
+  r->T_cd = rc_ld(g->T_cd), r->I = rc_ld(g->I), r->I_last = rc_ld(g->I_last);
+  r->p_last = rc_ld(g->p_last), r->ctrl_due = rc_ld(g->ctrl_due);
+  r->n_samples = rc_ld(g->n_samples), r->v_est = rc_ld(g->v_est);
+  r->x_m_prev = rc_ld(g->x_m_prev), r->dw_m = rc_ld(g->dw_m), r->F_peak = rc_ld(g->F_peak);
+  r->E_f = rc_ld(g->E_f), r->P_f_peak = rc_ld(g->P_f_peak), r->t_ov = rc_ld(g->t_override);
+}
+
+RC_AI_ void rc_p2_store(rc_lane_group *restrict g, const rc_p2_regs *r, rc_vm act) {
+  rc_st(g->kd, r->kd), rc_st(g->budget, r->budget), rc_st(g->w_tg, r->w_tg);
+  rc_st(g->p, r->p), rc_st(g->F, r->F), rc_st(g->T_cone, r->T_cone);
+  rc_st(g->T_cd, r->T_cd), rc_st(g->I, r->I), rc_st(g->I_last, r->I_last);
+  rc_st(g->p_last, r->p_last), rc_st(g->ctrl_due, r->ctrl_due);
+  rc_st(g->n_samples, r->n_samples), rc_st(g->v_est, r->v_est);
+  rc_st(g->x_m_prev, r->x_m_prev), rc_st(g->dw_m, r->dw_m), rc_st(g->F_peak, r->F_peak);
+  rc_st(g->E_f, r->E_f), rc_st(g->P_f_peak, r->P_f_peak), rc_st(g->t_override, r->t_ov);
+}
+
+/* one P2 step of every lane from r into n; returns the active lanes that
+ * cannot take it (their n is not to be used) */
+RC_AI_ rc_vm rc_p2_step(const rc_lane_group *restrict g, rc_vm act, bool const_w,
+                        const rc_p2_regs *r, rc_p2_regs *n) {
+  const rc_vd zero = {0.0}, one = zero + 1.0;
+  const rc_vd w_tg = r->w_tg, p = r->p;
+  const rc_vd dt = rc_ld(g->dt);
+  const rc_vd t = r->kd * dt;
+  /* signals: w_cc (rc_pwl_value on the lane's segment); a constant one (every
+   * lane's, the common case) with its w_sl from the entry */
+  rc_vd w_cc, w_sl;
+  if (const_w) {
+    w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
+  } else {
+    w_cc = rc_vw_cc(g, t);
+    w_sl = w_cc / rc_ld(g->i_cg);
+  }
+  rc_vm fail = rc_step_fail0(g, t, r->budget);
+  const rc_vd i_tg = rc_ld(g->i_tg);
+
+  /* sense + control (SYNC) on the lanes whose sample is due */
+  const rc_vm due = r->ctrl_due == zero;
+  fail |= due & ~rc_ldm(g->ctrl_ok);
+  n->ctrl_due = rc_sel(due, rc_ld(g->n_ctrl), r->ctrl_due) - one;
+  const rc_vd x_m = rc_ld(g->x_m);
+  const rc_vd v_est1 =
+      rc_vphys_speed_filter(r->v_est, x_m, r->x_m_prev, rc_ld(g->ctrl_dt), rc_ld(g->v_alpha));
+  const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+  fail |= due & (rc_vabs(dw_m1) <= rc_ld(g->delta_sync)); /* SYNC -> UNBLOCK */
+  /* the ramp, while some lane is on it */
+  const rc_vm ramp_done = r->n_samples >= rc_ld(g->j_ramp_end);
+  rc_vd f = one;
+  if (rc_any(~ramp_done & act)) {
+    f = (t - rc_ld(g->t_state)) / rc_ld(g->t_ramp);
+    f = rc_sel(ramp_done, one, f);
+    f = rc_sel(f > one, one, f);
+  }
+  const rc_vd I_u = rc_vphys_sync_ramp(rc_ld(g->I_sync0), rc_ld(g->dI_sync), f, rc_ld(g->I_max));
+  const rc_vd I1 = rc_sel(due, I_u, r->I);
+
+  /* actuate: the valve table when the current changed, then the lag */
+  const rc_vact ac = rc_actuate(g, act, I1, r->I_last, r->p_last, p, &fail);
+  const rc_vm change = ac.change;
+  fail |= rc_ldm(g->dead) & change;
+  const rc_vd p_last1 = ac.p_last, p1 = ac.p, F1 = ac.F;
+  /* past the ramp, with the current held and the pressure at its fixed point
+   * (bit for bit) and the last sample's rail measurement: the lane takes this
+   * step as a scalar step and leaves for the steady kernel (rc_p2_steady) */
+  const rc_vm lag_on = rc_ldm(g->lag_on);
+  const rc_vm p_held = ~lag_on | ((rc_vm)p1 == (rc_vm)p);
+  fail |= rc_ldm(g->may_steady) & due & ramp_done & ~change & p_held &
+          ((rc_vm)x_m == (rc_vm)r->x_m_prev);
+
+  /* plant: mode (a negative force returns: scalar), the cone torque and the
+   * gear (rc_p2_gear) */
+  fail |= F1 < zero;
+  const rc_vd F_ax = rc_vphys_cone_axial(F1, rc_ld(g->F_fric_c));
+  const rc_p2_gear gr = rc_p2_gear_step(g, w_cc, w_sl, w_tg, F_ax, &fail);
+  const rc_vd T_I = F1 * rc_ld(g->index_k);
+  const rc_vm pushing = F1 > zero;
+  fail |= (pushing & ~rc_ldm(g->blocking_known)) |
+          (rc_ldm(g->no_enforce) & pushing & (T_I > gr.T_c));
+  /* terminal: a non-finite state (scalar) */
+  fail |= ~(((F1 - F1) + (gr.w_tg - gr.w_tg)) == zero);
+
+  /* metrics: friction work and power, force peak, time in OVERRIDE */
+  rc_friction(gr.T_c, gr.dw0, gr.dw1, dt, r->E_f, r->P_f_peak, &n->E_f, &n->P_f_peak);
+  const rc_vd aF = rc_vabs(F1);
+  n->F_peak = rc_sel(aF > r->F_peak, aF, r->F_peak);
+  n->t_ov = rc_sel(rc_ldm(g->override_on), r->t_ov + dt, r->t_ov);
+  /* the next state */
+  n->v_est = rc_sel(due, v_est1, r->v_est);
+  n->x_m_prev = rc_sel(due, x_m, r->x_m_prev);
+  n->dw_m = rc_sel(due, dw_m1, r->dw_m);
+  n->n_samples = rc_sel(due, r->n_samples + one, r->n_samples);
+  n->I = I1;
+  n->I_last = rc_sel(change, I1, r->I_last);
+  n->p_last = p_last1;
+  n->w_tg = gr.w_tg, n->p = p1, n->F = F1, n->T_cone = gr.T_cone, n->T_cd = gr.T_cd;
+  n->kd = r->kd + one;
+  n->budget = r->budget - one;
+  return fail & act;
+}
+
+/* run P2 kernel steps on the lanes of `active` (bit j: lane j) until one of
+ * them cannot take the next step; returns those lanes (the step is not taken) */
+RC_KERNEL_CLONES
+static unsigned rc_p2_run1(rc_lane_group *restrict g, unsigned active) {
+  const rc_vm act = rc_active(active);
+  const bool const_w = !rc_any(act & ~rc_ldm(g->seg_const));
+  rc_p2_regs r, n;
+  rc_p2_load(g, &r);
+  for (;;) {
+    rc_vm fail = rc_p2_step(g, act, const_w, &r, &n);
+    if (rc_any(fail)) {
+      rc_p2_store(g, &r, act);
+      return rc_bits(fail);
+    }
+    r = n;
+  }
+}
+
+/* the same on two groups at once: two independent chains in one loop, which
+ * the CPU overlaps; out[0], out[1] get each group's failed lanes */
+RC_KERNEL_CLONES
+static void rc_p2_run2(rc_lane_group *restrict g0, rc_lane_group *restrict g1, unsigned active0,
+                       unsigned active1, unsigned *out) {
+  const rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
+  const bool const_w0 = !rc_any(act0 & ~rc_ldm(g0->seg_const));
+  const bool const_w1 = !rc_any(act1 & ~rc_ldm(g1->seg_const));
+  rc_p2_regs r0, n0, r1, n1;
+  rc_p2_load(g0, &r0);
+  rc_p2_load(g1, &r1);
+  for (;;) {
+    rc_vm fail0 = rc_p2_step(g0, act0, const_w0, &r0, &n0);
+    rc_vm fail1 = rc_p2_step(g1, act1, const_w1, &r1, &n1);
+    if (rc_any(fail0 | fail1)) {
+      rc_p2_store(g0, &r0, act0);
+      rc_p2_store(g1, &r1, act1);
+      out[0] = rc_bits(fail0), out[1] = rc_bits(fail1);
+      return;
+    }
+    r0 = n0, r1 = n1;
+  }
+}
+
+
+/* ---- P2 at the fixed point of the actuator: the steady kernel ----
+ *
+ * For lanes that rc_p2_steady admits, rc_p2_step's current, pressure, force,
+ * axial cone force, index torque and rail-speed quotient are the same every
+ * step: they are computed once, by the same expressions, and the step keeps
+ * what still moves (the gear speed, the speed filter, the torques, the
+ * friction work and peak power). Several groups run in one loop: their chains
+ * are independent, so the CPU overlaps them. */
+
+/* what is the same every step, per group */
+typedef struct rc_p2s_const {
+  rc_vd q, F_ax, T_I, ff, I_u, p1, F1, aF;
+  rc_vm chk; /* pushing without the blocking enforced: T_I > T_c leaves */
+} rc_p2s_const;
+
+/* what moves, per group */
+typedef struct rc_p2s_regs {
+  rc_vd w_tg, v_est, dw_m, T_cone, T_cd, E_f, P_f_peak;
+} rc_p2s_regs;
+
+RC_AI_ void rc_p2s_init(const rc_lane_group *restrict g, rc_p2s_const *c, rc_p2s_regs *r) {
+  const rc_vd zero = {0.0}, one = zero + 1.0;
+  c->I_u = rc_vphys_sync_ramp(rc_ld(g->I_sync0), rc_ld(g->dI_sync), one, rc_ld(g->I_max));
+  const rc_vd p = rc_ld(g->p), p_last = rc_ld(g->p_last);
+  c->p1 = rc_vphys_pressure_lag(rc_ldm(g->lag_on), p, p_last, rc_ld(g->lag));
+  c->F1 = c->p1 * rc_ld(g->A_piston);
+  c->F_ax = rc_vphys_cone_axial(c->F1, rc_ld(g->F_fric_c));
+  c->T_I = c->F1 * rc_ld(g->index_k);
+  c->chk = rc_ldm(g->no_enforce) & (c->F1 > zero);
+  c->ff = c->F1 - c->F1;
+  c->q = (rc_ld(g->x_m) - rc_ld(g->x_m_prev)) / rc_ld(g->ctrl_dt);
+  c->aF = rc_vabs(c->F1);
+  r->w_tg = rc_ld(g->w_tg), r->v_est = rc_ld(g->v_est), r->dw_m = rc_ld(g->dw_m);
+  r->T_cone = rc_ld(g->T_cone), r->T_cd = rc_ld(g->T_cd), r->E_f = rc_ld(g->E_f);
+  r->P_f_peak = rc_ld(g->P_f_peak);
+}
+
+/* one steady step of every lane of g from r into n; the lanes that cannot
+ * take it (rc_p2_step's tests that can still fire) */
+RC_AI_ rc_vm rc_p2s_step(const rc_lane_group *restrict g, const rc_p2s_const *c,
+                         const rc_p2s_regs *r, rc_p2s_regs *n) {
+  const rc_vd zero = {0.0};
+  const rc_vd w_tg = r->w_tg, dt = rc_ld(g->dt), i_tg = rc_ld(g->i_tg);
+  const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
+  /* sense + control (SYNC, every step): the rail's speed quotient is c->q */
+  n->v_est = r->v_est + rc_ld(g->v_alpha) * (c->q - r->v_est);
+  const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
+  rc_vm fail = rc_vabs(dw_m1) <= rc_ld(g->delta_sync);
+  n->dw_m = dw_m1;
+  /* plant: the cone torque and the gear */
+  const rc_p2_gear gr = rc_p2_gear_step(g, w_cc, w_sl, w_tg, c->F_ax, &fail);
+  fail |= c->chk & (c->T_I > gr.T_c);
+  fail |= ~((c->ff + (gr.w_tg - gr.w_tg)) == zero);
+  /* metrics: friction work and power */
+  rc_friction(gr.T_c, gr.dw0, gr.dw1, dt, r->E_f, r->P_f_peak, &n->E_f, &n->P_f_peak);
+  n->w_tg = gr.w_tg, n->T_cone = gr.T_cone, n->T_cd = gr.T_cd;
+  return fail;
+}
+
+/* group g after k steady steps, r its state then */
+RC_AI_ void rc_p2s_store(rc_lane_group *restrict g, const rc_p2s_const *c, const rc_p2s_regs *r,
+                         rc_vm act, long k) {
+  if (k == 0) return;
+  const rc_vd zero = {0.0}, one = zero + 1.0, kv = one * (double)k;
+  rc_st(g->w_tg, r->w_tg), rc_st(g->v_est, r->v_est), rc_st(g->dw_m, r->dw_m);
+  rc_st(g->T_cone, r->T_cone), rc_st(g->T_cd, r->T_cd), rc_st(g->E_f, r->E_f);
+  rc_st(g->P_f_peak, r->P_f_peak);
+  rc_st(g->p, c->p1), rc_st(g->F, c->F1), rc_st(g->I, c->I_u), rc_st(g->x_m_prev, rc_ld(g->x_m));
+  const rc_vd F_peak = rc_ld(g->F_peak);
+  rc_st(g->F_peak, rc_sel(c->aF > F_peak, c->aF, F_peak));
+  rc_st(g->ctrl_due, rc_ld(g->n_ctrl) - one);
+  rc_st(g->n_samples, rc_ld(g->n_samples) + kv);
+  rc_st(g->kd, rc_ld(g->kd) + kv);
+  rc_st(g->budget, rc_ld(g->budget) - kv);
+}
+
+/* the steps the budgets of ng groups leave: the n_max timer */
+static long rc_p2s_bound(rc_lane_group *const *gs, const unsigned *active, int ng) {
+  double b = INFINITY;
+  for (int i = 0; i < ng; i++)
+    for (int j = 0; j < RC_VW; j++)
+      if (active[i] >> j & 1u && gs[i]->budget[j] < b) b = gs[i]->budget[j];
+  return b > (double)LONG_MAX / 2 ? LONG_MAX / 2 : (long)b;
+}
+
+/* run ng (1 to RC_KERNEL_CHAINS) groups of steady lanes together until a lane
+ * cannot take the next step or the n_max timer needs the scalar step; out[i]
+ * gets group i's lanes that leave */
+RC_AI_ void rc_p2s_loop(rc_lane_group *const *gs, const unsigned *active, unsigned *out,
+                        const int ng) {
+  rc_p2s_const c[RC_KERNEL_CHAINS];
+  rc_p2s_regs r[RC_KERNEL_CHAINS], n[RC_KERNEL_CHAINS];
+  rc_vm act[RC_KERNEL_CHAINS];
+  for (int i = 0; i < ng; i++) {
+    act[i] = rc_active(active[i]);
+    rc_p2s_init(gs[i], &c[i], &r[i]);
+  }
+  const long bound = rc_p2s_bound(gs, active, ng);
+  long k = 0;
+  for (;;) {
+    rc_vm fail[RC_KERNEL_CHAINS], any = {0};
+    for (int i = 0; i < ng; i++) {
+      fail[i] = rc_p2s_step(gs[i], &c[i], &r[i], &n[i]) & act[i];
+      any |= fail[i];
+    }
+    if (k >= bound || rc_any(any)) {
+      for (int i = 0; i < ng; i++) {
+        rc_p2s_store(gs[i], &c[i], &r[i], act[i], k);
+        out[i] = k >= bound ? active[i] : rc_bits(fail[i]);
+      }
+      return;
+    }
+    for (int i = 0; i < ng; i++) r[i] = n[i];
+    k++;
+  }
+}
+
+RC_KERNEL_CLONES
+void rc_kernel_p2_steady_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out,
+                             int ng) {
+  switch (ng) {
+    case 1: rc_p2s_loop(gs, active, out, 1); break;
+    case 2: rc_p2s_loop(gs, active, out, 2); break;
+    case 3: rc_p2s_loop(gs, active, out, 3); break;
+    default: rc_p2s_loop(gs, active, out, 4); break;
+  }
+}
+
+
+/* the P2 kernel on one group, or two at once */
+void rc_kernel_p2_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out, int ng) {
+  if (ng == 2)
+    rc_p2_run2(gs[0], gs[1], active[0], active[1], out);
+  else
+    out[0] = rc_p2_run1(gs[0], active[0]);
+}
+
+#else
+/* no vector extensions: no lane enters a kernel (rc_lanes_run_stats checks
+ * RC_LANES_VECTOR); these keep the engine's code one */
+void rc_kernel_p2_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out, int ng) {
+  (void)gs;
+  for (int i = 0; i < ng; i++) out[i] = active[i];
+}
+void rc_kernel_p2_steady_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out,
+                             int ng) {
+  (void)gs;
+  for (int i = 0; i < ng; i++) out[i] = active[i];
+}
+#endif

@@ -1,0 +1,120 @@
+/* rc_vec.h - the lane vector: RC_VW doubles in one GCC/Clang vector, its masks,
+ * loads, stores, selects, and the physics of core/rc_phys_expr.h on it
+ * (rc_vphys_*), the same text the scalar core runs (core/rc_phys.h).
+ *
+ * A mask has all bits set in a lane for true, none for false (the vector
+ * extension's comparisons give that). The helpers always inline: their vector
+ * return never crosses a call, whatever the target's vector ABI. */
+#ifndef RC_VEC_H
+#define RC_VEC_H
+
+#include <stdbool.h>
+#include <string.h>
+
+#if defined(__GNUC__) && !defined(RC_LANES_NO_VECTOR)
+#define RC_LANES_VECTOR 1
+#else
+#define RC_LANES_VECTOR 0
+#endif
+
+/* lanes per kernel group (one vector of doubles) */
+#define RC_VW 4
+
+/* the kernels in copies for AVX-512, AVX2 and SSE2, one chosen at run time
+ * (GCC on x86-64 ELF, optimized builds: an unoptimized build, for coverage or
+ * the sanitizers, has the one generic copy) */
+#if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__) && defined(__OPTIMIZE__)
+#define RC_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+#else
+#define RC_KERNEL_CLONES
+#endif
+
+/* a mask word of one lane: all bits set for true */
+static const long long rc_true = -1;
+
+#if RC_LANES_VECTOR
+#pragma GCC diagnostic ignored "-Wpsabi"
+
+typedef double rc_vd __attribute__((vector_size(RC_VW * sizeof(double))));
+typedef long long rc_vm __attribute__((vector_size(RC_VW * sizeof(double))));
+
+#define RC_AI_ static inline __attribute__((always_inline))
+
+/* ---- loads, stores, selects ---- */
+
+RC_AI_ rc_vd rc_ld(const double *p) {
+  rc_vd v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+RC_AI_ rc_vm rc_ldm(const long long *p) {
+  rc_vm v;
+  memcpy(&v, p, sizeof v);
+  return v;
+}
+/* m ? a : b, lane by lane */
+RC_AI_ rc_vd rc_sel(rc_vm m, rc_vd a, rc_vd b) {
+  return (rc_vd)((m & (rc_vm)a) | (~m & (rc_vm)b));
+}
+/* store the active lanes of v; the others belong to another kernel */
+RC_AI_ void rc_st_(double *p, rc_vd v, rc_vm act) {
+  v = rc_sel(act, v, rc_ld(p));
+  memcpy(p, &v, sizeof v);
+}
+#define rc_st(p, v) rc_st_((p), (v), act) /* act: the active lanes in scope */
+
+/* fabs: the sign bit cleared */
+RC_AI_ rc_vd rc_vabs(rc_vd a) { return (rc_vd)((rc_vm)a & 0x7fffffffffffffffLL); }
+/* copysign(a, b) */
+RC_AI_ rc_vd rc_vcopysign(rc_vd a, rc_vd b) {
+  const long long sign = (long long)0x8000000000000000ULL;
+  return (rc_vd)(((rc_vm)a & ~sign) | ((rc_vm)b & sign));
+}
+
+/* ---- masks and lane bits ---- */
+
+/* the lane helpers below are written out for the 4 lanes, without a loop or a
+ * branch: they inline at dozens of sites, and a loop there is a branch per site */
+_Static_assert(RC_VW == 4, "the lane helpers are written out for 4 lanes");
+RC_AI_ bool rc_any(rc_vm m) { return ((m[0] | m[1]) | (m[2] | m[3])) != 0; }
+
+/* bit j of active -> all ones (rc_true) or 0 in lane j */
+RC_AI_ rc_vm rc_active(unsigned active) {
+  rc_vm act = {-(long long)(active & 1u), -(long long)((active >> 1) & 1u),
+               -(long long)((active >> 2) & 1u), -(long long)((active >> 3) & 1u)};
+  return act;
+}
+
+/* a lane's mask is all ones or 0: its lowest bit says which */
+RC_AI_ unsigned rc_bits(rc_vm fail) {
+  return ((unsigned)(fail[0] & 1) | (unsigned)(fail[1] & 1) << 1) |
+         ((unsigned)(fail[2] & 1) << 2 | (unsigned)(fail[3] & 1) << 3);
+}
+
+/* ---- the physics on vectors ---- */
+
+#define RC_T rc_vd
+#define RC_M rc_vm
+#define RC_F(name) rc_vphys_##name
+#define RC_K(c) ((c) - (rc_vd){0}) /* c - (+0) is c, -0 included */
+#define RC_SEL(m, a, b) rc_sel((m), (a), (b))
+#define RC_AND(a, b) ((a) & (b))
+#define RC_OR(a, b) ((a) | (b))
+#define RC_NOT(a) (~(a))
+#define RC_ABS(a) rc_vabs(a)
+#define RC_COPYSIGN(a, b) rc_vcopysign((a), (b))
+#include "core/rc_phys_expr.h"
+#undef RC_T
+#undef RC_M
+#undef RC_F
+#undef RC_K
+#undef RC_SEL
+#undef RC_AND
+#undef RC_OR
+#undef RC_NOT
+#undef RC_ABS
+#undef RC_COPYSIGN
+
+#endif /* RC_LANES_VECTOR */
+#endif
