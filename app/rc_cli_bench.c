@@ -108,6 +108,52 @@ static bool rc_bench_default(char *buf, size_t size, const char *rel) {
   return false;
 }
 
+/* the table: each engine's rates beside the floor, the kernels' shares */
+static void rc_bench_print(const char *file, long runs, long rounds, long w, long engaged,
+                           long steps, long floor_steps, const double best[4],
+                           const rc_lanes_stats *st) {
+  double floor1 = (double)floor_steps / best[2];
+  double floor4 = (double)(floor_steps / RC_LANES_W * RC_LANES_W) / best[3];
+  printf("bench %s: %ld runs, %ld engaged, %ld steps, best of %ld rounds, one thread\n", file,
+         runs, engaged, steps, rounds);
+  printf("%-16s %12s %16s %10s %14s\n", "engine", "samples/s", "M sample-steps/s", "ns/step",
+         "of floor (1)");
+  char lanes_name[32];
+  snprintf(lanes_name, sizeof lanes_name, "lanes (W=%ld)", w);
+  const char *names[2] = {"scalar", lanes_name};
+  for (int e = 0; e < 2; e++) {
+    double rate = (double)steps / best[e];
+    printf("%-16s %12.1f %16.2f %10.2f %13.3fx\n", names[e], (double)runs / best[e], rate / 1e6,
+           1e9 / rate, rate / floor1);
+  }
+  printf("%-16s %12s %16.2f %10.2f %13.3fx\n", "floor, 1 chain", "-", floor1 / 1e6, 1e9 / floor1,
+         1.0);
+  printf("%-16s %12s %16.2f %10.2f %13.3fx\n", "floor, 4 chains", "-", floor4 / 1e6,
+         1e9 / floor4, floor4 / floor1);
+  printf("lanes/scalar %.2fx\n", best[0] / best[1]);
+  if (steps > 0)
+    printf("lanes: %.1f %% of the steps in the vector kernels (P1 %.1f %%, P2 %.1f %%, P3 %.1f %%, "
+           "P4 %.1f %%)%s\n",
+           100.0 * (double)(st->p2_steps + st->p1_steps + st->p3_steps + st->p4_steps) /
+               (double)steps,
+           100.0 * (double)st->p1_steps / (double)steps,
+           100.0 * (double)st->p2_steps / (double)steps,
+           100.0 * (double)st->p3_steps / (double)steps,
+           100.0 * (double)st->p4_steps / (double)steps,
+           rc_lanes_vectorized() ? "" : ", built without vector extensions");
+  if (rc_lanes_vectorized()) {
+    const long k_steps[4] = {st->p2_steps, st->p1_steps, st->p3_steps, st->p4_steps};
+    double per[4];
+    for (int k = 0; k < 4; k++)
+      per[k] = st->vector_steps[k] > 0 ? (double)k_steps[k] / (double)st->vector_steps[k] : 0.0;
+    printf("lanes per vector step (of 4): P1 %.2f, P2 %.2f, P3 %.2f, P4 %.2f\n", per[1], per[0],
+           per[2], per[3]);
+    printf("lanes: %.1f %% of the P2 steps at the actuator's fixed point (steady kernel)\n",
+           st->p2_steps > 0 ? 100.0 * (double)st->p2_steady_steps / (double)st->p2_steps
+                              : 0.0);
+  }
+}
+
 int rc_cmd_bench(int argc, char **argv) {
   rc_cli_common c = {.file = "params/scenarios/downshift_3_2_supervisor.yaml"};
   long runs = 200, rounds = 3, w = RC_LANES_W;
@@ -189,46 +235,7 @@ int rc_cmd_bench(int argc, char **argv) {
     for (int e = 0; e < 4; e++)
       if (t[e] < best[e]) best[e] = t[e];
   }
-  double floor1 = (double)floor_steps / best[2];
-  double floor4 = (double)(floor_steps / RC_LANES_W * RC_LANES_W) / best[3];
-  printf("bench %s: %ld runs, %ld engaged, %ld steps, best of %ld rounds, one thread\n", c.file,
-         runs, engaged, steps, rounds);
-  printf("%-16s %12s %16s %10s %14s\n", "engine", "samples/s", "M sample-steps/s", "ns/step",
-         "of floor (1)");
-  char lanes_name[32];
-  snprintf(lanes_name, sizeof lanes_name, "lanes (W=%ld)", w);
-  const char *names[2] = {"scalar", lanes_name};
-  for (int e = 0; e < 2; e++) {
-    double rate = (double)steps / best[e];
-    printf("%-16s %12.1f %16.2f %10.2f %13.3fx\n", names[e], (double)runs / best[e], rate / 1e6,
-           1e9 / rate, rate / floor1);
-  }
-  printf("%-16s %12s %16.2f %10.2f %13.3fx\n", "floor, 1 chain", "-", floor1 / 1e6, 1e9 / floor1,
-         1.0);
-  printf("%-16s %12s %16.2f %10.2f %13.3fx\n", "floor, 4 chains", "-", floor4 / 1e6,
-         1e9 / floor4, floor4 / floor1);
-  printf("lanes/scalar %.2fx\n", best[0] / best[1]);
-  if (steps > 0)
-    printf("lanes: %.1f %% of the steps in the vector kernels (P1 %.1f %%, P2 %.1f %%, P3 %.1f %%, "
-           "P4 %.1f %%)%s\n",
-           100.0 * (double)(stats.p2_steps + stats.p1_steps + stats.p3_steps + stats.p4_steps) /
-               (double)steps,
-           100.0 * (double)stats.p1_steps / (double)steps,
-           100.0 * (double)stats.p2_steps / (double)steps,
-           100.0 * (double)stats.p3_steps / (double)steps,
-           100.0 * (double)stats.p4_steps / (double)steps,
-           rc_lanes_vectorized() ? "" : ", built without vector extensions");
-  if (rc_lanes_vectorized()) {
-    const long k_steps[4] = {stats.p2_steps, stats.p1_steps, stats.p3_steps, stats.p4_steps};
-    double per[4];
-    for (int k = 0; k < 4; k++)
-      per[k] = stats.vector_steps[k] > 0 ? (double)k_steps[k] / (double)stats.vector_steps[k] : 0.0;
-    printf("lanes per vector step (of 4): P1 %.2f, P2 %.2f, P3 %.2f, P4 %.2f\n", per[1], per[0],
-           per[2], per[3]);
-    printf("lanes: %.1f %% of the P2 steps at the actuator's fixed point (steady kernel)\n",
-           stats.p2_steps > 0 ? 100.0 * (double)stats.p2_steady_steps / (double)stats.p2_steps
-                              : 0.0);
-  }
+  rc_bench_print(c.file, runs, rounds, w, engaged, steps, floor_steps, best, &stats);
   if (sink == 12345.678) printf(" "); /* keep the floor's result alive */
   code = 0;
 cleanup:

@@ -86,7 +86,7 @@ void rc_group_leave(const rc_model *m, rc_data *d, const rc_lane_group *g, int j
 
 /* rc_actuator_step's table lookup on the lanes whose current changed: the
  * signed valve pressure (p_last); a magnitude off the lane's segment fails */
-RC_AI_ rc_vd rc_valve(const rc_lane_group *restrict g, rc_vm act, rc_vm change, rc_vd I1,
+static RC_AI_ rc_vd rc_valve(const rc_lane_group *restrict g, rc_vm act, rc_vm change, rc_vd I1,
                       rc_vd p_last, rc_vm *fail) {
   if (!rc_any(change & act)) return p_last;
   const rc_vd I_abs = rc_sel(I1 < 0.0, -I1, I1);
@@ -99,23 +99,23 @@ RC_AI_ rc_vd rc_valve(const rc_lane_group *restrict g, rc_vm act, rc_vm change, 
 }
 
 /* rc_mu_cone */
-RC_AI_ rc_vd rc_vmu(const rc_lane_group *restrict g, rc_vd dw_abs, rc_vd F_ax) {
+static RC_AI_ rc_vd rc_vmu(const rc_lane_group *restrict g, rc_vd dw_abs, rc_vd F_ax) {
   return rc_vphys_mu_cone(dw_abs, F_ax, rc_ld(g->stribeck_k), rc_ld(g->S1), rc_ld(g->S2),
                           rc_ld(g->S21), rc_ld(g->mu_solid), rc_ld(g->mu_v), rc_ld(g->mu_d));
 }
 
 /* rc_other_drag */
-RC_AI_ rc_vd rc_vdrag(const rc_lane_group *restrict g, rc_vd w_tg) {
+static RC_AI_ rc_vd rc_vdrag(const rc_lane_group *restrict g, rc_vd w_tg) {
   return rc_vphys_other_drag(w_tg, rc_ld(g->T_d0), rc_ld(g->c_d));
 }
 
 /* rc_clutch_drag */
-RC_AI_ rc_vd rc_vclutch(const rc_lane_group *restrict g, rc_vd w_cc, rc_vd w_tg) {
+static RC_AI_ rc_vd rc_vclutch(const rc_lane_group *restrict g, rc_vd w_cc, rc_vd w_tg) {
   return rc_vphys_clutch_drag(w_cc, w_tg, rc_ld(g->k_cd), rc_ld(g->i_tg));
 }
 
 /* the signal w_cc on the lane's segment (rc_pwl_value) */
-RC_AI_ rc_vd rc_vw_cc(const rc_lane_group *restrict g, rc_vd t) {
+static RC_AI_ rc_vd rc_vw_cc(const rc_lane_group *restrict g, rc_vd t) {
   const rc_vd w_cc = rc_vphys_pwl_lerp(t, rc_ld(g->seg_t0), rc_ld(g->seg_den), rc_ld(g->seg_v0),
                                        rc_ld(g->seg_dv));
   return rc_sel(rc_ldm(g->seg_const), rc_ld(g->seg_vc), w_cc);
@@ -123,7 +123,7 @@ RC_AI_ rc_vd rc_vw_cc(const rc_lane_group *restrict g, rc_vd t) {
 
 /* the lane's time and the fail mask it starts a step with: the n_max timer,
  * w_cc off the lane's segment */
-RC_AI_ rc_vm rc_step_fail0(const rc_lane_group *restrict g, rc_vd t, rc_vd budget) {
+static RC_AI_ rc_vm rc_step_fail0(const rc_lane_group *restrict g, rc_vd t, rc_vd budget) {
   return (budget <= 0.0) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
 }
 #endif /* RC_LANES_VECTOR */

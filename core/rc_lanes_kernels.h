@@ -29,7 +29,7 @@ typedef struct rc_vact {
   rc_vd p, F;    /* piston pressure [Pa] and shift force [N] after the step */
 } rc_vact;
 
-RC_AI_ rc_vact rc_actuate(const rc_lane_group *restrict g, rc_vm act, rc_vd I1, rc_vd I_last,
+static RC_AI_ rc_vact rc_actuate(const rc_lane_group *restrict g, rc_vm act, rc_vd I1, rc_vd I_last,
                           rc_vd p_last, rc_vd p, rc_vm *fail) {
   rc_vact a;
   a.change = I1 != I_last;
@@ -41,7 +41,7 @@ RC_AI_ rc_vact rc_actuate(const rc_lane_group *restrict g, rc_vm act, rc_vd I1, 
 
 /* the friction metrics of a step under cone torque T with slip dw0 -> dw1:
  * the work (trapezoid) and the peak power */
-RC_AI_ void rc_friction(rc_vd T, rc_vd dw0, rc_vd dw1, rc_vd dt, rc_vd E_f, rc_vd P_f_peak,
+static RC_AI_ void rc_friction(rc_vd T, rc_vd dw0, rc_vd dw1, rc_vd dt, rc_vd E_f, rc_vd P_f_peak,
                         rc_vd *E_f1, rc_vd *P_f_peak1) {
   const rc_vd P0 = rc_vabs(T * dw0), P1 = rc_vabs(T * dw1);
   *E_f1 = rc_vphys_friction_work(E_f, P0, P1, dt);

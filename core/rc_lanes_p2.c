@@ -33,7 +33,7 @@ typedef struct rc_p2_gear {
 
 /* ... from w_tg under axial force F_ax; a step that synchronizes fails (the
  * transition is the scalar step's) */
-RC_AI_ rc_p2_gear rc_p2_gear_step(const rc_lane_group *restrict g, rc_vd w_cc, rc_vd w_sl,
+static RC_AI_ rc_p2_gear rc_p2_gear_step(const rc_lane_group *restrict g, rc_vd w_cc, rc_vd w_sl,
                                   rc_vd w_tg, rc_vd F_ax, rc_vm *fail) {
   rc_p2_gear r;
   r.T_cd = rc_vclutch(g, w_cc, w_tg);
@@ -53,7 +53,7 @@ typedef struct rc_p2_regs {
   rc_vd ctrl_due, n_samples, v_est, x_m_prev, dw_m, F_peak, E_f, P_f_peak, t_ov;
 } rc_p2_regs;
 
-RC_AI_ void rc_p2_load(const rc_lane_group *restrict g, rc_p2_regs *r) {
+static RC_AI_ void rc_p2_load(const rc_lane_group *restrict g, rc_p2_regs *r) {
   r->kd = rc_ld(g->kd), r->budget = rc_ld(g->budget), r->w_tg = rc_ld(g->w_tg);
   r->p = rc_ld(g->p), r->F = rc_ld(g->F), r->T_cone = rc_ld(g->T_cone);
   r->T_cd = rc_ld(g->T_cd), r->I = rc_ld(g->I), r->I_last = rc_ld(g->I_last);
@@ -63,7 +63,7 @@ RC_AI_ void rc_p2_load(const rc_lane_group *restrict g, rc_p2_regs *r) {
   r->E_f = rc_ld(g->E_f), r->P_f_peak = rc_ld(g->P_f_peak), r->t_ov = rc_ld(g->t_override);
 }
 
-RC_AI_ void rc_p2_store(rc_lane_group *restrict g, const rc_p2_regs *r, rc_vm act) {
+static RC_AI_ void rc_p2_store(rc_lane_group *restrict g, const rc_p2_regs *r, rc_vm act) {
   rc_st(g->kd, r->kd), rc_st(g->budget, r->budget), rc_st(g->w_tg, r->w_tg);
   rc_st(g->p, r->p), rc_st(g->F, r->F), rc_st(g->T_cone, r->T_cone);
   rc_st(g->T_cd, r->T_cd), rc_st(g->I, r->I), rc_st(g->I_last, r->I_last);
@@ -75,7 +75,7 @@ RC_AI_ void rc_p2_store(rc_lane_group *restrict g, const rc_p2_regs *r, rc_vm ac
 
 /* one P2 step of every lane from r into n; returns the active lanes that
  * cannot take it (their n is not to be used) */
-RC_AI_ rc_vm rc_p2_step(const rc_lane_group *restrict g, rc_vm act, bool const_w,
+static RC_AI_ rc_vm rc_p2_step(const rc_lane_group *restrict g, rc_vm act, bool const_w,
                         const rc_p2_regs *r, rc_p2_regs *n) {
   const rc_vd zero = {0.0}, one = zero + 1.0;
   const rc_vd w_tg = r->w_tg, p = r->p;
@@ -220,7 +220,7 @@ typedef struct rc_p2s_regs {
   rc_vd w_tg, v_est, dw_m, T_cone, T_cd, E_f, P_f_peak;
 } rc_p2s_regs;
 
-RC_AI_ void rc_p2s_init(const rc_lane_group *restrict g, rc_p2s_const *c, rc_p2s_regs *r) {
+static RC_AI_ void rc_p2s_init(const rc_lane_group *restrict g, rc_p2s_const *c, rc_p2s_regs *r) {
   const rc_vd zero = {0.0}, one = zero + 1.0;
   c->I_u = rc_vphys_sync_ramp(rc_ld(g->I_sync0), rc_ld(g->dI_sync), one, rc_ld(g->I_max));
   const rc_vd p = rc_ld(g->p), p_last = rc_ld(g->p_last);
@@ -239,7 +239,7 @@ RC_AI_ void rc_p2s_init(const rc_lane_group *restrict g, rc_p2s_const *c, rc_p2s
 
 /* one steady step of every lane of g from r into n; the lanes that cannot
  * take it (rc_p2_step's tests that can still fire) */
-RC_AI_ rc_vm rc_p2s_step(const rc_lane_group *restrict g, const rc_p2s_const *c,
+static RC_AI_ rc_vm rc_p2s_step(const rc_lane_group *restrict g, const rc_p2s_const *c,
                          const rc_p2s_regs *r, rc_p2s_regs *n) {
   const rc_vd zero = {0.0};
   const rc_vd w_tg = r->w_tg, dt = rc_ld(g->dt), i_tg = rc_ld(g->i_tg);
@@ -260,7 +260,7 @@ RC_AI_ rc_vm rc_p2s_step(const rc_lane_group *restrict g, const rc_p2s_const *c,
 }
 
 /* group g after k steady steps, r its state then */
-RC_AI_ void rc_p2s_store(rc_lane_group *restrict g, const rc_p2s_const *c, const rc_p2s_regs *r,
+static RC_AI_ void rc_p2s_store(rc_lane_group *restrict g, const rc_p2s_const *c, const rc_p2s_regs *r,
                          rc_vm act, long k) {
   if (k == 0) return;
   const rc_vd zero = {0.0}, one = zero + 1.0, kv = one * (double)k;
@@ -288,7 +288,7 @@ static long rc_p2s_bound(rc_lane_group *const *gs, const unsigned *active, int n
 /* run ng (1 to RC_KERNEL_CHAINS) groups of steady lanes together until a lane
  * cannot take the next step or the n_max timer needs the scalar step; out[i]
  * gets group i's lanes that leave */
-RC_AI_ void rc_p2s_loop(rc_lane_group *const *gs, const unsigned *active, unsigned *out,
+static RC_AI_ void rc_p2s_loop(rc_lane_group *const *gs, const unsigned *active, unsigned *out,
                         const int ng) {
   rc_p2s_const c[RC_KERNEL_CHAINS];
   rc_p2s_regs r[RC_KERNEL_CHAINS], n[RC_KERNEL_CHAINS];

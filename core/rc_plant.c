@@ -426,6 +426,29 @@ static void rc_stage_forces(const rc_model *m, rc_plant *s, const rc_plant_input
 
 /* ---- stage 3: transitions, located inside the step ---- */
 
+/* P2: the ring gives way, or the gear synchronizes inside the step */
+static rc_outcome rc_p2_transitions(const rc_model *m, rc_plant *s, const rc_plant_input *in,
+                                    double w_sl, rc_plant_events *ev, const rc_step_state *st) {
+  const double t = in->t, dt = m->dt;
+  if (st->unblocked) {
+    s->t_event = t;
+    return RC_OUTCOME_EARLY_UNBLOCK;
+  }
+  double dw0 = st->dw0, dw1 = st->dw1;
+  bool crossed = (dw0 > 0.0 && dw1 < 0.0) || (dw0 < 0.0 && dw1 > 0.0);
+  if (crossed || fabs(dw1) <= m->delta_sync) {
+    /* sync: time interpolated linearly in |w_sl - w_tg|; the friction
+     * segment ends there */
+    double f = crossed ? fabs(dw0) / (fabs(dw0) + fabs(dw1))
+                       : rc_frac(fabs(dw0), fabs(dw1), m->delta_sync);
+    double dwf = crossed ? 0.0 : m->delta_sync;
+    if (fabs(dw0) <= m->delta_sync) dwf = fabs(dw0);
+    rc_fric(ev, ev->fric_T, fabs(dw0), dwf, f * dt);
+    rc_enter_p3(m, s, ev, t + f * dt, w_sl);
+  }
+  return RC_OUTCOME_NONE;
+}
+
 static rc_outcome rc_stage_transitions(const rc_model *m, rc_plant *s, const rc_plant_input *in,
                                        double w_sl, rc_plant_events *ev,
                                        const rc_step_state *st) {
@@ -445,25 +468,8 @@ static rc_outcome rc_stage_transitions(const rc_model *m, rc_plant *s, const rc_
       }
       return RC_OUTCOME_NONE;
 
-    case RC_PHASE_P2: {
-      if (st->unblocked) {
-        s->t_event = t;
-        return RC_OUTCOME_EARLY_UNBLOCK;
-      }
-      double dw0 = st->dw0, dw1 = st->dw1;
-      bool crossed = (dw0 > 0.0 && dw1 < 0.0) || (dw0 < 0.0 && dw1 > 0.0);
-      if (crossed || fabs(dw1) <= m->delta_sync) {
-        /* sync: time interpolated linearly in |w_sl - w_tg|; the friction
-         * segment ends there */
-        double f = crossed ? fabs(dw0) / (fabs(dw0) + fabs(dw1))
-                           : rc_frac(fabs(dw0), fabs(dw1), m->delta_sync);
-        double dwf = crossed ? 0.0 : m->delta_sync;
-        if (fabs(dw0) <= m->delta_sync) dwf = fabs(dw0);
-        rc_fric(ev, ev->fric_T, fabs(dw0), dwf, f * dt);
-        rc_enter_p3(m, s, ev, t + f * dt, w_sl);
-      }
-      return RC_OUTCOME_NONE;
-    }
+    case RC_PHASE_P2:
+      return rc_p2_transitions(m, s, in, w_sl, ev, st);
 
     case RC_PHASE_P3:
       if (s->q >= s->s_req) {

@@ -39,35 +39,35 @@ static const long long rc_true = -1;
 typedef double rc_vd __attribute__((vector_size(RC_VW * sizeof(double))));
 typedef long long rc_vm __attribute__((vector_size(RC_VW * sizeof(double))));
 
-#define RC_AI_ static inline __attribute__((always_inline))
+#define RC_AI_ inline __attribute__((always_inline)) /* after static */
 
 /* ---- loads, stores, selects ---- */
 
-RC_AI_ rc_vd rc_ld(const double *p) {
+static RC_AI_ rc_vd rc_ld(const double *p) {
   rc_vd v;
   memcpy(&v, p, sizeof v);
   return v;
 }
-RC_AI_ rc_vm rc_ldm(const long long *p) {
+static RC_AI_ rc_vm rc_ldm(const long long *p) {
   rc_vm v;
   memcpy(&v, p, sizeof v);
   return v;
 }
 /* m ? a : b, lane by lane */
-RC_AI_ rc_vd rc_sel(rc_vm m, rc_vd a, rc_vd b) {
+static RC_AI_ rc_vd rc_sel(rc_vm m, rc_vd a, rc_vd b) {
   return (rc_vd)((m & (rc_vm)a) | (~m & (rc_vm)b));
 }
 /* store the active lanes of v; the others belong to another kernel */
-RC_AI_ void rc_st_(double *p, rc_vd v, rc_vm act) {
+static RC_AI_ void rc_st_(double *p, rc_vd v, rc_vm act) {
   v = rc_sel(act, v, rc_ld(p));
   memcpy(p, &v, sizeof v);
 }
 #define rc_st(p, v) rc_st_((p), (v), act) /* act: the active lanes in scope */
 
 /* fabs: the sign bit cleared */
-RC_AI_ rc_vd rc_vabs(rc_vd a) { return (rc_vd)((rc_vm)a & 0x7fffffffffffffffLL); }
+static RC_AI_ rc_vd rc_vabs(rc_vd a) { return (rc_vd)((rc_vm)a & 0x7fffffffffffffffLL); }
 /* copysign(a, b) */
-RC_AI_ rc_vd rc_vcopysign(rc_vd a, rc_vd b) {
+static RC_AI_ rc_vd rc_vcopysign(rc_vd a, rc_vd b) {
   const long long sign = (long long)0x8000000000000000ULL;
   return (rc_vd)(((rc_vm)a & ~sign) | ((rc_vm)b & sign));
 }
@@ -77,17 +77,17 @@ RC_AI_ rc_vd rc_vcopysign(rc_vd a, rc_vd b) {
 /* the lane helpers below are written out for the 4 lanes, without a loop or a
  * branch: they inline at dozens of sites, and a loop there is a branch per site */
 _Static_assert(RC_VW == 4, "the lane helpers are written out for 4 lanes");
-RC_AI_ bool rc_any(rc_vm m) { return ((m[0] | m[1]) | (m[2] | m[3])) != 0; }
+static RC_AI_ bool rc_any(rc_vm m) { return ((m[0] | m[1]) | (m[2] | m[3])) != 0; }
 
 /* bit j of active -> all ones (rc_true) or 0 in lane j */
-RC_AI_ rc_vm rc_active(unsigned active) {
+static RC_AI_ rc_vm rc_active(unsigned active) {
   rc_vm act = {-(long long)(active & 1u), -(long long)((active >> 1) & 1u),
                -(long long)((active >> 2) & 1u), -(long long)((active >> 3) & 1u)};
   return act;
 }
 
 /* a lane's mask is all ones or 0: its lowest bit says which */
-RC_AI_ unsigned rc_bits(rc_vm fail) {
+static RC_AI_ unsigned rc_bits(rc_vm fail) {
   return ((unsigned)(fail[0] & 1) | (unsigned)(fail[1] & 1) << 1) |
          ((unsigned)(fail[2] & 1) << 2 | (unsigned)(fail[3] & 1) << 3);
 }
