@@ -18,15 +18,5 @@
 #define RC_ABS(a) fabs(a)
 #define RC_COPYSIGN(a, b) copysign((a), (b))
 #include "core/rc_phys_expr.h"
-#undef RC_T
-#undef RC_M
-#undef RC_F
-#undef RC_K
-#undef RC_SEL
-#undef RC_AND
-#undef RC_OR
-#undef RC_NOT
-#undef RC_ABS
-#undef RC_COPYSIGN
 
 #endif

@@ -11,10 +11,11 @@
  *                 arm it takes: divisions in the other arm cost nothing)
  *   RC_AND, RC_OR, RC_NOT  mask logic (the scalar ones short-circuit)
  *   RC_ABS, RC_COPYSIGN    fabs and copysign
- * Comparisons (<, ==, ...) are C's own on both types. Every expression keeps
- * the scalar model's operation order, so a lane computes the scalar step's
- * bits (-ffp-contract=off: no fused multiply-add either way). A model change
- * is made here once and reaches the scalar core and the lane kernels alike. */
+ * and this file undefines them at its end. Comparisons (<, ==, ...) are C's
+ * own on both types. Every expression keeps the scalar model's operation
+ * order, so a lane computes the scalar step's bits (-ffp-contract=off: no
+ * fused multiply-add either way). A model change is made here once and
+ * reaches the scalar core and the lane kernels alike. */
 
 #define RC_PHYS_ static inline __attribute__((always_inline))
 
@@ -208,3 +209,15 @@ RC_PHYS_ RC_T RC_F(friction_work)(RC_T E_f, RC_T P0, RC_T P1, RC_T h) {
 }
 
 #undef RC_PHYS_
+
+/* the parameters of this instance, ready for the next */
+#undef RC_T
+#undef RC_M
+#undef RC_F
+#undef RC_K
+#undef RC_SEL
+#undef RC_AND
+#undef RC_OR
+#undef RC_NOT
+#undef RC_ABS
+#undef RC_COPYSIGN

@@ -105,16 +105,6 @@ static RC_AI_ unsigned rc_bits(rc_vm fail) {
 #define RC_ABS(a) rc_vabs(a)
 #define RC_COPYSIGN(a, b) rc_vcopysign((a), (b))
 #include "core/rc_phys_expr.h"
-#undef RC_T
-#undef RC_M
-#undef RC_F
-#undef RC_K
-#undef RC_SEL
-#undef RC_AND
-#undef RC_OR
-#undef RC_NOT
-#undef RC_ABS
-#undef RC_COPYSIGN
 
 #endif /* RC_LANES_VECTOR */
 #endif
