@@ -56,6 +56,10 @@ add_library(rc_params STATIC
   params/rc_units.c
   params/rc_params.c
   params/rc_yaml.c
+  params/rc_yaml_values.c
+  params/rc_yaml_keys.c
+  params/rc_yaml_file.c
+  params/rc_yaml_section.c
   params/rc_spread.c
   params/rc_tune_spec.c
   params/rc_cycle.c)

@@ -185,4 +185,23 @@ static inline const char *rc_where(rc_tmp *t, const char *name, int line, const 
   return buf;
 }
 
+/* load a file and expect status, with the file, line and key in the message */
+static inline void load_fails(rc_tmp *t, const char *text, rc_status want, int line, const char *key,
+                              const char *needle) {
+  char where[PATH_MAX + 300];
+  rc_status st = rc_tmp_load(t, "bad.yaml", text, NULL, 0);
+  if (st != want) print_error("status %d (%s), wanted %d\n", st, t->diag.msg, want);
+  assert_int_equal(st, want);
+  assert_starts(t->diag.msg, rc_where(t, "bad.yaml", line, key, where, sizeof where));
+  assert_has(t->diag.msg, needle);
+}
+
+/* as load_fails, for a file based on thesis.yaml (the base line is line 1) */
+static inline void thesis_fails(rc_tmp *t, const char *more, rc_status want, int line, const char *key,
+                                const char *needle) {
+  char text[8192];
+  snprintf(text, sizeof text, "base: %s\n%s", t->thesis, more);
+  load_fails(t, text, want, line, key, needle);
+}
+
 #endif
