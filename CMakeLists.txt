@@ -62,6 +62,10 @@ add_library(rc_params STATIC
   params/rc_yaml_section.c
   params/rc_spread.c
   params/rc_tune_spec.c
+  params/rc_tune_options.c
+  params/rc_tune_tunables.c
+  params/rc_tune_points.c
+  params/rc_tune_constraints.c
   params/rc_cycle.c)
 target_include_directories(rc_params PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_params PUBLIC rc_core PkgConfig::YAML PkgConfig::GSL ${MATH_LIB})
