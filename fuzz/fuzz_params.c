@@ -26,11 +26,9 @@ static rc_tune_spec *rc_spec;
 int LLVMFuzzerInitialize(int *argc, char ***argv) {
   (void)argc;
   (void)argv;
-  rc_fuzz_sandbox_init();
-  rc_set = malloc(sizeof *rc_set);
-  rc_spreads = malloc(sizeof *rc_spreads);
+  rc_fuzz_harness_init(&rc_set, &rc_spreads);
   rc_spec = malloc(sizeof *rc_spec);
-  if (!rc_set || !rc_spreads || !rc_spec) abort();
+  if (!rc_spec) abort();
   return 0;
 }
 

@@ -25,10 +25,7 @@ static rc_spread_set *rc_spreads;
 int LLVMFuzzerInitialize(int *argc, char ***argv) {
   (void)argc;
   (void)argv;
-  rc_fuzz_sandbox_init();
-  rc_set = malloc(sizeof *rc_set);
-  rc_spreads = malloc(sizeof *rc_spreads);
-  if (!rc_set || !rc_spreads) abort();
+  rc_fuzz_harness_init(&rc_set, &rc_spreads);
   return 0;
 }
 

@@ -13,6 +13,7 @@
 #include <sys/stat.h>
 
 #include "params/rc_params.h"
+#include "params/rc_spread.h"
 
 /* rc_model_build moves from core/rc_model.h to params/rc_compile.h */
 #include "core/rc_model.h"
@@ -161,6 +162,13 @@ static char *rc_dump_text(const rc_params *p, size_t *len) {
   rc_params_dump(p, f);
   if (fclose(f)) rc_die("cannot write", "a memory stream");
   return text;
+}
+
+void rc_fuzz_harness_init(rc_param_set **set, rc_spread_set **spreads) {
+  rc_fuzz_sandbox_init();
+  *set = malloc(sizeof **set);
+  *spreads = malloc(sizeof **spreads);
+  if (!*set || !*spreads) rc_die("out of memory", "allocating the sets");
 }
 
 void rc_fuzz_check_set(const rc_param_set *set) {

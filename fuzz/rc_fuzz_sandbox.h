@@ -25,6 +25,12 @@
 /* make the sandbox (once); aborts with a message when it cannot */
 void rc_fuzz_sandbox_init(void);
 
+/* the sandbox made and the two sets every harness loads into allocated (they
+ * are large: signal tables; one of each, reused); aborts when it cannot */
+struct rc_param_set;
+struct rc_spread_set;
+void rc_fuzz_harness_init(struct rc_param_set **set, struct rc_spread_set **spreads);
+
 /* absolute path of a file in the sandbox ("thesis.yaml", "scenarios/input.yaml") */
 const char *rc_fuzz_path(const char *name);
 

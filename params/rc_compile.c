@@ -73,15 +73,8 @@ static void rc_pwl_from_signal(const rc_signal *s, rc_pwl *out) {
   }
 }
 
-rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
-  memset(m, 0, sizeof *m);
-
-  /* the plain parameters, in SI, from the table */
-#define RC_COPY_(type, sec, key, field, unit, def, lo, hi, flags, help, model) \
-  RC_COPY_##model(type, field, unit)
-  RC_PARAM_TABLE(RC_COPY_)
-#undef RC_COPY_
-
+/* the solver's control period and the actuator: valve table, lag, dead time */
+static rc_status rc_build_actuator(const rc_params *p, rc_model *m, rc_diag *diag) {
   /* solver */
   m->n_ctrl = (int)lround(p->ctrl_dt / p->dt);
   if (m->n_ctrl < 1) m->n_ctrl = 1;
@@ -102,7 +95,26 @@ rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
              "internal: the parameter set did not pass rc_params_validate (actuator.t_dead)");
     return RC_ERR_INTERNAL;
   }
+  return RC_OK;
+}
 
+/* the clutch drag coefficient: Liu's simplified (4.33) or full (4.32) model */
+static double rc_drag_k(const rc_params *p, double mu_cd) {
+  switch (p->drag_model) {
+    case RC_DRAG_LIU_SIMPLIFIED:
+      return p->N_plates * RC_PI * mu_cd * (p->r2 * p->r2 - p->r1 * p->r1) * p->r_m * p->r_m /
+             p->h_cd;
+    case RC_DRAG_FULL: {
+      double re2 = p->r_e * p->r_e, r12 = p->r1 * p->r1;
+      return p->N_plates * RC_PI * mu_cd * (re2 * re2 - r12 * r12) / (2.0 * p->h_cd);
+    }
+    default:
+      return 0.0;
+  }
+}
+
+/* the mechanics: sleeve, fork and detent, cone, chamfers, target gear, drag */
+static void rc_build_mechanics(const rc_params *p, rc_model *m) {
   /* sleeve, fork and detent */
   m->M = p->m_fork + p->m_sleeve;
   double tan_theta = tan(rc_si(RC_P_theta, p->theta));
@@ -137,22 +149,12 @@ rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
                                                           : 1.0 / (m->i_tg * m->i_tg);
   m->J_eq = p->J_gear[p->target_gear] + J_red * r;
 
-  /* clutch drag: Liu's simplified (4.33) or full (4.32) model */
-  switch (p->drag_model) {
-    case RC_DRAG_LIU_SIMPLIFIED:
-      m->k_cd = p->N_plates * RC_PI * mu_cd * (p->r2 * p->r2 - p->r1 * p->r1) * p->r_m *
-                p->r_m / p->h_cd;
-      break;
-    case RC_DRAG_FULL: {
-      double re2 = p->r_e * p->r_e, r12 = p->r1 * p->r1;
-      m->k_cd = p->N_plates * RC_PI * mu_cd * (re2 * re2 - r12 * r12) / (2.0 * p->h_cd);
-      break;
-    }
-    default:
-      m->k_cd = 0.0;
-      break;
-  }
+  /* clutch drag */
+  m->k_cd = rc_drag_k(p, mu_cd);
+}
 
+/* the scenario's speeds and z, the controller's filters and the timers */
+static void rc_build_scenario(const rc_params *p, rc_model *m) {
   /* scenario */
   rc_pwl_from_signal(&p->w_cc, &m->w_cc);
   rc_pwl_from_signal(&p->w_oc, &m->w_oc);
@@ -171,6 +173,20 @@ rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
   m->n_wait_end = rc_steps(p->t_cmd + p->t_wait_max, m->ctrl_dt, true);
   m->n_ramp = rc_steps(p->t_ramp, m->ctrl_dt, true);
   m->n_trig = rc_steps(p->t_trig, m->ctrl_dt, true);
+}
 
+rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
+  memset(m, 0, sizeof *m);
+
+  /* the plain parameters, in SI, from the table */
+#define RC_COPY_(type, sec, key, field, unit, def, lo, hi, flags, help, model) \
+  RC_COPY_##model(type, field, unit)
+  RC_PARAM_TABLE(RC_COPY_)
+#undef RC_COPY_
+
+  rc_status st = rc_build_actuator(p, m, diag);
+  if (st != RC_OK) return st;
+  rc_build_mechanics(p, m);
+  rc_build_scenario(p, m);
   return RC_OK;
 }

@@ -492,13 +492,26 @@ static rc_status rc_check_order(const rc_param_set *s, rc_diag *d, rc_status sta
                        rc_name_near(who, other), rc_param_get(&s->p, other, 0), u, where, rule);
 }
 
-static rc_status rc_check_travel(const rc_param_set *s, rc_diag *d) {
-  static const char rule[] = "x_ring < x_ring_free < x_gear < x_in";
-  rc_status st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_x_ring, RC_P_x_ring_free, true, rule);
-  if (st == RC_OK)
-    st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_x_ring_free, RC_P_x_gear, true, rule);
-  if (st == RC_OK) st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_x_gear, RC_P_x_in, true, rule);
+/* one pair of a chain of orders: a < b (strict) or a <= b */
+typedef struct rc_order {
+  rc_param_id a, b;
+  bool strict;
+} rc_order;
+
+/* the orders of a chain in turn, the first broken one reported with the rule */
+static rc_status rc_check_chain(const rc_param_set *s, rc_diag *d, const rc_order *o, int n,
+                                const char *rule) {
+  rc_status st = RC_OK;
+  for (int i = 0; st == RC_OK && i < n; i++)
+    st = rc_check_order(s, d, RC_ERR_GEOMETRY, o[i].a, o[i].b, o[i].strict, rule);
   return st;
+}
+
+static rc_status rc_check_travel(const rc_param_set *s, rc_diag *d) {
+  static const rc_order o[] = {{RC_P_x_ring, RC_P_x_ring_free, true},
+                               {RC_P_x_ring_free, RC_P_x_gear, true},
+                               {RC_P_x_gear, RC_P_x_in, true}};
+  return rc_check_chain(s, d, o, 3, "x_ring < x_ring_free < x_gear < x_in");
 }
 
 static rc_status rc_check_cone(const rc_param_set *s, rc_diag *d) {
@@ -511,12 +524,11 @@ static rc_status rc_check_cone(const rc_param_set *s, rc_diag *d) {
 }
 
 static rc_status rc_check_radii(const rc_param_set *s, rc_diag *d) {
-  static const char rule[] = "r1 < r2, r1 <= r_m <= r2 and r_e > r1";
-  rc_status st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_r1, RC_P_r2, true, rule);
-  if (st == RC_OK) st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_r1, RC_P_r_m, false, rule);
-  if (st == RC_OK) st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_r_m, RC_P_r2, false, rule);
-  if (st == RC_OK) st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_r1, RC_P_r_e, true, rule);
-  return st;
+  static const rc_order o[] = {{RC_P_r1, RC_P_r2, true},
+                               {RC_P_r1, RC_P_r_m, false},
+                               {RC_P_r_m, RC_P_r2, false},
+                               {RC_P_r1, RC_P_r_e, true}};
+  return rc_check_chain(s, d, o, 4, "r1 < r2, r1 <= r_m <= r2 and r_e > r1");
 }
 
 static rc_status rc_check_spring(const rc_param_set *s, rc_diag *d) {

@@ -34,7 +34,7 @@ const char *rc_unit_text(const char *unit);
 
 /* ---- the type interface ---- */
 
-struct rc_loader;        /* rc_yaml.c: the state of one load */
+struct rc_loader;        /* rc_yaml_loader.h: the state of one load */
 struct yaml_document_s;  /* libyaml */
 struct yaml_node_s;
 
@@ -78,32 +78,14 @@ extern const rc_param_type_ops rc_param_types[RC_PT_COUNT];
 #define RC_FIELD(p, id) ((char *)(p) + rc_param_infos[id].offset)
 #define RC_CFIELD(p, id) ((const char *)(p) + rc_param_infos[id].offset)
 
-/* the parsers of rc_yaml.c, one per shape of value */
-rc_status rc_yaml_parse_real(struct rc_loader *L, struct yaml_document_s *doc,
-                             const struct yaml_node_s *node, const rc_param_info *info,
-                             const char *label, void *f, unsigned *mask);
-rc_status rc_yaml_parse_int(struct rc_loader *L, struct yaml_document_s *doc,
-                            const struct yaml_node_s *node, const rc_param_info *info,
-                            const char *label, void *f, unsigned *mask);
-rc_status rc_yaml_parse_bool(struct rc_loader *L, struct yaml_document_s *doc,
-                             const struct yaml_node_s *node, const rc_param_info *info,
-                             const char *label, void *f, unsigned *mask);
-rc_status rc_yaml_parse_enum(struct rc_loader *L, struct yaml_document_s *doc,
-                             const struct yaml_node_s *node, const rc_param_info *info,
-                             const char *label, void *f, unsigned *mask);
-rc_status rc_yaml_parse_map(struct rc_loader *L, struct yaml_document_s *doc,
-                            const struct yaml_node_s *node, const rc_param_info *info,
-                            const char *label, void *f, unsigned *mask);
-rc_status rc_yaml_parse_list(struct rc_loader *L, struct yaml_document_s *doc,
-                             const struct yaml_node_s *node, const rc_param_info *info,
-                             const char *label, void *f, unsigned *mask);
-rc_status rc_yaml_parse_signal(struct rc_loader *L, struct yaml_document_s *doc,
-                               const struct yaml_node_s *node, const rc_param_info *info,
-                               const char *label, void *f, unsigned *mask);
+/* the function type of a parser (rc_param_parse_fn points to one) */
+typedef rc_status rc_param_parse(struct rc_loader *L, struct yaml_document_s *doc,
+                                 const struct yaml_node_s *node, const rc_param_info *info,
+                                 const char *label, void *f, unsigned *mask);
 
-rc_status rc_yaml_parse_optreal(struct rc_loader *L, struct yaml_document_s *doc,
-                                const struct yaml_node_s *node, const rc_param_info *info,
-                                const char *label, void *f, unsigned *mask);
+/* the parsers of rc_yaml_values.c, one per shape of value */
+rc_param_parse rc_yaml_parse_real, rc_yaml_parse_int, rc_yaml_parse_bool, rc_yaml_parse_enum,
+    rc_yaml_parse_map, rc_yaml_parse_list, rc_yaml_parse_signal, rc_yaml_parse_optreal;
 
 /* the spread checks of rc_spread.c */
 rc_status rc_spread_ok(const rc_param_info *info, const void *f, char *err, size_t size);
