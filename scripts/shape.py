@@ -3,6 +3,7 @@
 
   scripts/shape.py            print every breach and the counts; exit 1 on a breach
   scripts/shape.py --list     also list the 20 longest functions and the export candidates
+  scripts/shape.py --root DIR check the tree at DIR (tests/scripts/shape_fixture.sh)
 
 Rules (docs/architecture.md):
   - no source file (core params results batch optimize report app) exceeds 1000 lines
@@ -11,6 +12,12 @@ Rules (docs/architecture.md):
       core < params < results < batch < optimize < report < app
   - no header includes a file that (directly or not) includes it back
   - a function defined without `static` is used outside its own .c/.h pair (tests count)
+
+Functions are found by brace matching on the code with comments, strings and
+preprocessor lines blanked: a `{` at file scope after `name(...)` opens one. A
+macro whose body says `static` (#define RC_AI_ static inline ...) makes the
+functions it heads static; a use in another file counts only outside comments
+and strings; an include without a folder ("rc_x.h") means the includer's folder.
 """
 import os
 import re
@@ -20,6 +27,8 @@ FLOORS = ["core", "params", "results", "batch", "optimize", "report", "app"]
 MAX_FILE = 1000
 MAX_FUNC = 100
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+# macros whose body says static (filled by main before functions() runs)
+STATIC_MACROS = set()
 
 
 def sources(folders):
@@ -61,6 +70,30 @@ def strip_code(text):
     return "".join(out)
 
 
+def function_name(head):
+    """the match of the name before the parameter list that ends head, or None:
+    the last balanced (...) of head, skipping __attribute__((...)) after it, so
+    that a macro call before the function (X(LIST) static int f(void)) is not
+    taken for its name"""
+    end = len(head.rstrip())
+    while end > 0 and head[end - 1] == ")":
+        depth, k = 0, end - 1
+        while k >= 0:
+            depth += {")": 1, "(": -1}.get(head[k], 0)
+            if depth == 0:
+                break
+            k -= 1
+        if k < 0:
+            return None
+        m = re.search(r"([A-Za-z_]\w*)\s*$", head[:k])
+        if not m:
+            return None
+        if m.group(1) != "__attribute__":
+            return m
+        end = len(head[:m.start()].rstrip())
+    return None
+
+
 def functions(path):
     """(name, first line, last line, is_static) of every function defined in path"""
     code = strip_code(open(os.path.join(ROOT, path), encoding="utf-8").read())
@@ -81,13 +114,14 @@ def functions(path):
             if depth == 0:
                 head = code[chunk_start:pos]
                 open_line = None
-                m = re.search(r"([A-Za-z_]\w*)\s*\([^;{}]*\)\s*$", head, re.S)
+                m = function_name(head)
                 if m and "=" not in head[:m.start()] and not re.match(
                         r"\s*(typedef|struct|enum|union)\b", head):
                     name_pos = chunk_start + m.start(1)
                     open_line = code.count("\n", 0, name_pos) + 1
+                    words = set(re.findall(r"\w+", head[:m.start()]))
                     found.append([m.group(1), open_line, None,
-                                  bool(re.search(r"\bstatic\b", head))])
+                                  "static" in words or bool(words & STATIC_MACROS)])
             depth += 1
         elif c == "}":
             depth -= 1
@@ -100,9 +134,31 @@ def functions(path):
     return [tuple(f) for f in found if f[2] is not None]
 
 
+def static_macros(files):
+    """names of the object-like macros whose body says static"""
+    out = set()
+    for f in files:
+        for ln in open(os.path.join(ROOT, f), encoding="utf-8"):
+            m = re.match(r"\s*#\s*define\s+(\w+)\s+(.*)", ln)
+            if m and re.search(r"\bstatic\b", m.group(2)):
+                out.add(m.group(1))
+    return out
+
+
 def main():
+    global ROOT
     listing = "--list" in sys.argv
+    if "--root" in sys.argv:
+        k = sys.argv.index("--root")
+        if k + 1 >= len(sys.argv):
+            print("shape.py: --root takes a directory", file=sys.stderr)
+            return 2
+        ROOT = os.path.abspath(sys.argv[k + 1])
     files = sources(FLOORS)
+    if not files:
+        print(f"shape.py: no sources under {ROOT}", file=sys.stderr)
+        return 2
+    STATIC_MACROS.update(static_macros(files))
     breaches = []
     # file lengths
     for f in files:
@@ -126,6 +182,10 @@ def main():
         for k, ln in enumerate(open(os.path.join(ROOT, f), encoding="utf-8"), 1):
             m = re.match(r'\s*#\s*include\s+"(\w+)/([^"]+)"', ln)
             if not m:
+                # a header beside the includer
+                m2 = re.match(r'\s*#\s*include\s+"([^"/]+)"', ln)
+                if m2:
+                    inc[f].append(f.split("/")[0] + "/" + m2.group(1))
                 continue
             target = m.group(1) + "/" + m.group(2)
             inc[f].append(target)
@@ -149,7 +209,7 @@ def main():
     # exported functions used only in their own pair
     texts = {}
     for f in sources(FLOORS + ["tests", "fuzz"]):
-        texts[f] = open(os.path.join(ROOT, f), encoding="utf-8").read()
+        texts[f] = strip_code(open(os.path.join(ROOT, f), encoding="utf-8").read())
     candidates = []
     for n, name, f, a, st in allfuncs:
         if st or not f.endswith(".c") or name == "main":

@@ -65,3 +65,14 @@ endif()
 add_test(NAME scripts/mutants
   COMMAND bash ${CMAKE_SOURCE_DIR}/scripts/mutate.sh --check
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# scripts/shape.py: its rules on small fixture trees with known breaches
+# (tests/scripts/shape_fixture.sh), and on the repository itself
+add_test(NAME scripts/shape_fixture
+  COMMAND bash ${CMAKE_SOURCE_DIR}/tests/scripts/shape_fixture.sh
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+add_test(NAME scripts/shape
+  COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/shape.py
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# the lead enables it once the other engineers' splits have landed
+set_tests_properties(scripts/shape PROPERTIES DISABLED TRUE)
