@@ -66,7 +66,7 @@ typedef struct rc_param_type_ops {
   void (*comment)(FILE *out, const rc_param_info *info, const void *f);
   /* the reference's range column */
   void (*doc_range)(FILE *out, const rc_param_info *info);
-  rc_param_parse_fn parse;          /* rc_yaml.c */
+  rc_param_parse_fn parse;          /* rc_yaml_values.c */
   /* RC_OK when a spread may sample the key, else why not in err (rc_spread.c) */
   rc_status (*spreadable)(const rc_param_info *info, const void *f, char *err, size_t size);
 } rc_param_type_ops;

@@ -80,7 +80,7 @@
     "calibrations on the front, 2 to 32, as `--front-size`")
 
 /* the structured entries of the section, read by their own code in
- * params/rc_tune_spec.c; rows of the reference after the options:
+ * params/rc_tune_options.c; rows of the reference after the options:
  *   X(key, unit, doc_default, help) */
 #define RC_TUNE_GROUP_TABLE(X)                                                             \
   X("tunables.KEY", "the key's", "(required)",                                            \

@@ -1,5 +1,6 @@
-/* rc_yaml_internal.h - what rc_yaml.c shares with the other readers of the
- * params layer (rc_spread.c, rc_tune_spec.c); not part of the public API.
+/* rc_yaml_internal.h - what the YAML reader (rc_yaml*.c) shares with the other
+ * readers of the params layer (rc_spread.c, rc_tune_spec.c, rc_cycle.c); not
+ * part of the public API.
  *
  * The spread: and tune: sections are not read by rc_params_load (it skips them):
  * their entries are collected here as text, with the file and line of each, for
