@@ -3,6 +3,9 @@
 # dependency). Above optimize/: it reads what batch and tune wrote.
 add_library(rc_report STATIC
   report/rc_report.c
+  report/rc_report_data.c
+  report/rc_report_plots.c
+  report/rc_report_html.c
   report/rc_report_page.c
   report/rc_report_tune.c
   report/rc_report_sobol.c

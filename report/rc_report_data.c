@@ -1,0 +1,783 @@
+/* rc_report_data.c - the numbers of a sweep's report, from its results database:
+ * the run, the summary table, one aggregate query and one streaming pass over
+ * the samples, the fallbacks when the summary table does not match, "where in z"
+ * and which input moves the failure rate.
+ *
+ * Memory stays bounded whatever the sweep's size: the aggregate query lets
+ * SQLite sum per outcome, the streaming pass only fills fixed-size bins and
+ * writes the (thinned) scatter points straight into their data file. */
+#include "report/rc_report_data.h"
+
+#include <gsl/gsl_cdf.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "batch/rc_stats.h"
+#include "batch/rc_summary.h"
+#include "core/rc_limits.h"
+#include "core/rc_sim.h"
+
+/* the phase columns of the breakdown, their names and colours */
+const char *const rc_rep_phase_col[RC_REP_PHASES] = {"t_p1", "t_p2",    "t_p3",      "t_fly",
+                                                            "t_p4", "t_stall", "t_override"};
+const char *const rc_rep_phase_name[RC_REP_PHASES] = {"P1 pre-sync",
+                                                             "P2 speed sync",
+                                                             "P3 ring unblock",
+                                                             "free fly",
+                                                             "P4 indexing",
+                                                             "stalled on a chamfer (within P4)",
+                                                             "in OVERRIDE (within P4)"};
+const char *const rc_rep_phase_color[RC_REP_PHASES] = {
+    "#9ecae1", "#4292c6", "#fdae6b", "#bcbddc", "#74c476", "#d62728", "#7b4173"};
+
+/* the metrics, from the one list */
+#define RC_REP_METRIC_(name, unit, help) {#name, unit, help},
+const rc_rep_metric_info rc_rep_metric[RC_REP_N_METRICS] = {RC_RESULT_METRICS(RC_REP_METRIC_)};
+#undef RC_REP_METRIC_
+
+/* a quoted SQL identifier */
+static void rc_rep_quote(char *buf, size_t size, const char *name) {
+  size_t o = 0;
+  if (size < 3) return;
+  buf[o++] = '"';
+  for (const char *c = name; *c && o + 3 < size; c++) {
+    if (*c == '"') buf[o++] = '"';
+    buf[o++] = *c;
+  }
+  buf[o++] = '"';
+  buf[o] = '\0';
+}
+
+static int rc_rep_clamp(long v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : (int)v; }
+
+/* the bin of x, clamped into the range */
+static int rc_rep_bin_of(const rc_rep_bins *b, double x) {
+  if (!(b->w > 0.0)) return 0;
+  double f = (x - b->lo) / b->w;
+  if (!(f > 0.0)) return 0;
+  if (f >= (double)b->nb) return b->nb - 1;
+  return (int)f;
+}
+
+static void rc_rep_bins_init(rc_rep_bins *b, double lo, double hi, int nb) {
+  memset(b, 0, sizeof *b);
+  if (!isfinite(lo) || !isfinite(hi)) lo = hi = 0.0;
+  if (!(hi > lo)) nb = 1;
+  b->nb = nb;
+  b->lo = lo;
+  b->hi = hi;
+  b->w = hi > lo ? (hi - lo) / nb : 0.0;
+}
+
+/* ---- the summary table ---- */
+
+static int rc_rep_metric_index(const char *name) {
+  for (int k = 0; k < RC_REP_N_METRICS; k++)
+    if (strcmp(rc_rep_metric[k].name, name) == 0) return k;
+  return -1;
+}
+
+static int rc_rep_input_index(const rc_rep_sweep *w, const char *key) {
+  for (int j = 0; j < w->n_in; j++)
+    if (strcmp(w->in[j].key, key) == 0) return j;
+  return -1;
+}
+
+static int rc_rep_on_summary(void *user, const rc_summary_row *r) {
+  rc_rep_sweep *w = user;
+  w->sum_present = true;
+  if (strcmp(r->section, "samples") == 0 && strcmp(r->stat, "count") == 0) {
+    w->sum_n = isfinite(r->value) ? (long)r->value : -1;
+  } else if (strcmp(r->section, "outcome") == 0 && strcmp(r->stat, "count") == 0) {
+    int o = rc_enum_lookup(rc_outcome_names, r->name);
+    if (o > 0 && isfinite(r->value)) w->sum_count[o] = (long)r->value;
+  } else if (strcmp(r->section, "metric") == 0) {
+    int k = rc_rep_metric_index(r->name);
+    if (k < 0) return 0;
+    rc_rep_stat *m = &w->sum_metric[k];
+    w->sum_metric_has[k] = true;
+    double v = r->value;
+    if (strcmp(r->stat, "n") == 0)
+      m->n = isfinite(v) ? (long)v : 0;
+    else if (strcmp(r->stat, "mean") == 0)
+      m->mean = v;
+    else if (strcmp(r->stat, "sd") == 0)
+      m->sd = v;
+    else if (strcmp(r->stat, "p50") == 0)
+      m->p50 = v;
+    else if (strcmp(r->stat, "p90") == 0)
+      m->p90 = v;
+    else if (strcmp(r->stat, "p95") == 0)
+      m->p95 = v;
+    else if (strcmp(r->stat, "p99") == 0)
+      m->p99 = v;
+    else if (strcmp(r->stat, "max") == 0)
+      m->max = v;
+  } else if (strcmp(r->section, "input_bin") == 0) {
+    /* "key[b]": the range of the summary's bins (distribution bounds or data range) */
+    const char *br = strrchr(r->name, '[');
+    if (!br) return 0;
+    char key[160];
+    snprintf(key, sizeof key, "%.*s", (int)(br - r->name), r->name);
+    int j = rc_rep_input_index(w, key);
+    if (j < 0 || !isfinite(r->value)) return 0;
+    int b = atoi(br + 1);
+    rc_rep_input *in = &w->in[j];
+    if (strcmp(r->stat, "lo") == 0 && b == 0) {
+      in->s_lo = r->value;
+      in->s_range = true;
+    } else if (strcmp(r->stat, "hi") == 0) {
+      if (!in->s_range || r->value > in->s_hi) in->s_hi = r->value;
+    }
+  } else if (strcmp(r->section, "spearman") == 0 && strcmp(r->stat, "rho") == 0) {
+    int j = rc_rep_input_index(w, r->name);
+    if (j >= 0) {
+      w->in[j].rho = r->value;
+      w->in[j].has_rho = true;
+    }
+  } else if (strcmp(r->section, "worst") == 0) {
+    int rank = atoi(r->name);
+    if (rank < 1 || rank > RC_REP_WORST) return 0;
+    rc_rep_worst *ws = &w->worst[rank - 1];
+    if (rank > w->sum_worst) {
+      for (int q = w->sum_worst; q < rank; q++) {
+        w->worst[q].t_engage = NAN;
+        for (int j = 0; j < RC_SPREAD_MAX; j++) w->worst[q].input[j] = NAN;
+      }
+      w->sum_worst = rank;
+    }
+    if (strcmp(r->stat, "index") == 0) {
+      ws->idx = isfinite(r->value) ? (long long)r->value : -1;
+      snprintf(ws->outcome, sizeof ws->outcome, "%s", r->text ? r->text : "?");
+    } else if (strcmp(r->stat, "t_engage") == 0) {
+      ws->t_engage = r->value;
+    } else if (strcmp(r->stat, "command") == 0) {
+      free(ws->command);
+      ws->command = r->text ? strdup(r->text) : NULL;
+    } else {
+      int j = rc_rep_input_index(w, r->stat);
+      if (j >= 0) ws->input[j] = r->value;
+    }
+  }
+  return 0;
+}
+
+/* ---- the aggregate query: per outcome counts, phase means, metric sums, ranges ---- */
+
+typedef struct rc_rep_agg {
+  rc_rep_sweep *w;
+} rc_rep_agg;
+
+static int rc_rep_on_agg(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_sweep *w = ((rc_rep_agg *)user)->w;
+  (void)names;
+  int o = v[0].text ? rc_enum_lookup(rc_outcome_names, v[0].text) : -1;
+  if (o <= 0) {
+    snprintf(w->bad_outcome, sizeof w->bad_outcome, "%s", v[0].text ? v[0].text : "(null)");
+    return 1;
+  }
+  int c = 1;
+  rc_rep_outcome *oc = &w->oc[o];
+  oc->count = (long)v[c++].num;
+  oc->n_t = (long)v[c++].num;
+  oc->t_min = v[c++].num;
+  oc->t_max = v[c++].num;
+  for (int k = 0; k < RC_REP_PHASES; k++) {
+    double x = v[c++].num;
+    oc->phase[k] = isfinite(x) ? x : 0.0;
+  }
+  for (int k = 0; k < RC_REP_N_METRICS; k++) {
+    rc_rep_stat *m = &w->metric[k];
+    long cnt = (long)v[c].num;
+    double sum = v[c + 1].num, sq = v[c + 2].num, mn = v[c + 3].num, mx = v[c + 4].num;
+    c += 5;
+    if (cnt <= 0) continue;
+    if (m->n == 0 || mn < m->min) m->min = mn;
+    if (m->n == 0 || mx > m->max) m->max = mx;
+    m->n += cnt;
+    m->sum += sum;
+    m->sq += sq;
+  }
+  for (int j = 0; j < w->n_in; j++) {
+    rc_rep_input *in = &w->in[j];
+    double mn = v[c].num, mx = v[c + 1].num;
+    if (isfinite(mn) && (!isfinite(in->min) || mn < in->min)) in->min = mn;
+    if (isfinite(mx) && (!isfinite(in->max) || mx > in->max)) in->max = mx;
+    long np = (long)v[c + 7].num;
+    if (np > 0) {
+      in->sx += v[c + 2].num;
+      in->sxx += v[c + 3].num;
+      in->sxt += v[c + 4].num;
+      in->st += v[c + 5].num;
+      in->stt += v[c + 6].num;
+      in->np += np;
+    }
+    c += 8;
+  }
+  (void)n;
+  return 0;
+}
+
+static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
+  char *sql = NULL;
+  size_t len = 0;
+  FILE *q = open_memstream(&sql, &len);
+  if (!q) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+  fputs("SELECT outcome, count(*), count(t_engage), min(t_engage), max(t_engage)", q);
+  for (int k = 0; k < RC_REP_PHASES; k++)
+    fprintf(q, ", avg(coalesce(\"%s\", 0))", rc_rep_phase_col[k]);
+  for (int k = 0; k < RC_REP_N_METRICS; k++) {
+    const char *m = rc_rep_metric[k].name;
+    fprintf(q, ", count(\"%s\"), sum(\"%s\"), sum(\"%s\" * \"%s\"), min(\"%s\"), max(\"%s\")", m, m,
+            m, m, m, m);
+  }
+  for (int j = 0; j < w->n_in; j++) {
+    const char *x = w->in[j].col;
+    fprintf(q,
+            ", min(%s), max(%s), sum(CASE WHEN t_engage IS NOT NULL THEN %s END)"
+            ", sum(CASE WHEN t_engage IS NOT NULL THEN %s * %s END), sum(%s * t_engage)"
+            ", sum(CASE WHEN %s IS NOT NULL THEN t_engage END)"
+            ", sum(CASE WHEN %s IS NOT NULL THEN t_engage * t_engage END), count(%s * t_engage)",
+            x, x, x, x, x, x, x, x, x);
+  }
+  fputs(" FROM samples GROUP BY outcome", q);
+  if (fclose(q) != 0 || !sql) {
+    free(sql);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+  }
+  rc_rep_agg a = {w};
+  rc_status st = rc_store_query(s, sql, NULL, 0, rc_rep_on_agg, &a, diag);
+  free(sql);
+  if (st == RC_OK && w->bad_outcome[0])
+    st = rc_diag_fail(diag, RC_ERR_VALUE, "%s has samples with an unknown outcome \"%s\"", w->db,
+                     w->bad_outcome);
+  return st;
+}
+
+/* ---- the streaming pass: bins, histogram, scatter points ---- */
+
+static int rc_rep_on_sample(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_sweep *w = user;
+  (void)names;
+  (void)n;
+  const char *oc = v[0].text ? v[0].text : "";
+  bool engaged = strcmp(oc, "ENGAGED") == 0;
+  int oi = rc_enum_lookup(rc_outcome_names, oc);
+  bool bo = oi > 0 && rc_outcome_is_failure((rc_outcome)oi);
+  double t = v[1].null ? NAN : v[1].num;
+  bool has_t = isfinite(t);
+  if (engaged && has_t && w->h_nb > 0) {
+    int b = w->h_w > 0 ? (int)((t - w->h_lo) / w->h_w) : 0;
+    if (b < 0) b = 0;
+    if (b >= w->h_nb) b = w->h_nb - 1;
+    w->h_n[b]++;
+  }
+  for (int j = 0; j < w->n_in; j++) {
+    if (v[2 + j].null) continue;
+    double x = v[2 + j].num;
+    if (j == w->z && oi > 0 && rc_outcome_is_simulated((rc_outcome)oi)) {
+      /* the tally's rule, so that rows and tally give the same bins */
+      int k = w->zt.nb == RC_TALLY_BINS ? rc_tally_ibin(x, w->zt.lo, w->zt.hi) : 0;
+      w->zt.n[k]++;
+      w->zt.bo[k] += bo;
+      w->zt.oc[oi][k]++;
+    }
+    rc_rep_bins *b = &w->in[j].bins;
+    int k = rc_rep_bin_of(b, x);
+    b->n[k]++;
+    b->bo[k] += bo;
+    if (oi > 0) b->oc[oi][k]++;
+    if (has_t) {
+      b->tsum[k] += t;
+      b->tn[k]++;
+    }
+    if (j == w->top && w->scatter_open && has_t) {
+      if (w->seen++ % w->stride == 0) {
+        fprintf(w->scatter.dat, "%.7g %.7g\n", x * w->in[j].scale, t * 1e3);
+        w->shown++;
+      }
+    }
+  }
+  return 0;
+}
+
+rc_status rc_rep_stream(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
+  char *sql = NULL;
+  size_t len = 0;
+  FILE *q = open_memstream(&sql, &len);
+  if (!q) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+  fputs("SELECT outcome, t_engage", q);
+  for (int j = 0; j < w->n_in; j++) fprintf(q, ", %s", w->in[j].col);
+  fputs(" FROM samples ORDER BY idx", q);
+  if (fclose(q) != 0 || !sql) {
+    free(sql);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+  }
+  rc_status st = rc_store_query(s, sql, NULL, 0, rc_rep_on_sample, w, diag);
+  free(sql);
+  return st;
+}
+
+/* ---- fallbacks when the summary table does not match the samples ---- */
+
+typedef struct rc_rep_pick {
+  double v[2];
+  int n;
+} rc_rep_pick;
+
+static int rc_rep_on_pick(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_pick *p = user;
+  (void)names;
+  if (n >= 1 && p->n < 2) p->v[p->n++] = v[0].num;
+  return 0;
+}
+
+/* exact quantiles of t_engage (Hyndman-Fan type 7, as the summary), one sort each */
+static rc_status rc_rep_t_quantiles(rc_store *s, rc_rep_stat *m, rc_diag *diag) {
+  const double ps[4] = {0.50, 0.90, 0.95, 0.99};
+  double *out[4] = {&m->p50, &m->p90, &m->p95, &m->p99};
+  for (int i = 0; i < 4; i++) {
+    *out[i] = NAN;
+    if (m->n <= 0) continue;
+    double h = (double)(m->n - 1) * ps[i];
+    double lo = floor(h);
+    rc_rep_pick p = {{NAN, NAN}, 0};
+    double args[1] = {lo};
+    rc_status st = rc_store_query(s,
+                                  "SELECT t_engage FROM samples WHERE t_engage IS NOT NULL "
+                                  "ORDER BY t_engage LIMIT 2 OFFSET ?1",
+                                  args, 1, rc_rep_on_pick, &p, diag);
+    if (st != RC_OK) return st;
+    if (p.n == 0) continue;
+    *out[i] = p.n == 1 ? p.v[0] : p.v[0] + (h - lo) * (p.v[1] - p.v[0]);
+  }
+  return RC_OK;
+}
+
+/* a shell word, quoted as the summary quotes it */
+static void rc_rep_shell_word(FILE *f, const char *w) {
+  char b[8192] = "";
+  rc_shell_word(b, sizeof b, w);
+  fputs(b, f);
+}
+
+/* the sensor noise is on (controller.sigma_x > 0 as stored in the run row; when
+ * the file does not say, the command names the seed and sample anyway) */
+static bool rc_rep_noise(const rc_run_info *run) { return !(run->sigma_x == 0.0); }
+
+typedef struct rc_rep_wfill {
+  rc_rep_sweep *w;
+  const char *exe;
+} rc_rep_wfill;
+
+static int rc_rep_on_worst(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_wfill *f = user;
+  rc_rep_sweep *w = f->w;
+  (void)names;
+  (void)n;
+  if (w->n_worst >= RC_REP_WORST) return 1;
+  rc_rep_worst *ws = &w->worst[w->n_worst++];
+  ws->idx = (long long)v[0].num;
+  snprintf(ws->outcome, sizeof ws->outcome, "%s", v[1].text ? v[1].text : "?");
+  ws->t_engage = v[2].null ? NAN : v[2].num;
+  char *cmd = NULL;
+  size_t len = 0;
+  FILE *c = open_memstream(&cmd, &len);
+  if (!c) return 1;
+  rc_rep_shell_word(c, f->exe);
+  fputs(" sim ", c);
+  rc_rep_shell_word(c, w->run.param_file ? w->run.param_file : "?");
+  /* the sweep's own overrides except its spreads, then the sample's inputs */
+  const char *o = w->run.overrides ? w->run.overrides : "";
+  while (*o) {
+    size_t l = strcspn(o, "\n");
+    if (l > 0 && strncmp(o, "spread.", 7) != 0) {
+      char set[1024];
+      snprintf(set, sizeof set, "%.*s", (int)l, o);
+      fputs(" --set ", c);
+      rc_rep_shell_word(c, set);
+    }
+    o += l + (o[l] == '\n');
+  }
+  for (int j = 0; j < w->n_in; j++) {
+    ws->input[j] = v[3 + j].null ? NAN : v[3 + j].num;
+    /* in the documented unit, written out (as the summary writes it) */
+    char set[256];
+    const char *u = w->in[j].unit;
+    bool bare = !u[0] || strcmp(u, "-") == 0 || strcmp(u, "steps") == 0;
+    snprintf(set, sizeof set, "%s=%.17g%s%s", w->in[j].key, ws->input[j], bare ? "" : " ",
+             bare ? "" : u);
+    fputs(" --set ", c);
+    rc_rep_shell_word(c, set);
+  }
+  if (rc_rep_noise(&w->run))
+    fprintf(c, " --seed %s --sample %lld", w->run.seed ? w->run.seed : "0", ws->idx);
+  fclose(c);
+  ws->command = cmd;
+  return 0;
+}
+
+/* the worst samples as the summary orders them: failures first, the k-th of each
+ * failure outcome before the (k+1)-th of any (then by outcome, index), then the
+ * other samples that did not engage, then the longest t_engage */
+static rc_status rc_rep_worst_sql(rc_store *s, rc_rep_sweep *w, const char *exe, rc_diag *diag) {
+  char *sql = NULL;
+  size_t len = 0;
+  FILE *q = open_memstream(&sql, &len);
+  if (!q) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+  fputs("SELECT idx, outcome, t_engage", q);
+  for (int j = 0; j < w->n_in; j++) fprintf(q, ", %s", w->in[j].col);
+  fputs(" FROM (SELECT *, CASE outcome", q);
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+    if (rc_outcome_is_failure((rc_outcome)o)) fprintf(q, " WHEN '%s' THEN 1", rc_outcome_names[o]);
+  fputs(" ELSE 0 END AS rc_fail, ROW_NUMBER() OVER (PARTITION BY outcome ORDER BY idx) AS rc_nth "
+        "FROM samples) ORDER BY rc_fail DESC, CASE WHEN rc_fail THEN rc_nth ELSE 0 END, "
+        "outcome = 'ENGAGED', CASE outcome", q);
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+    fprintf(q, " WHEN '%s' THEN %d", rc_outcome_names[o], o);
+  fprintf(q, " ELSE %d END, CASE WHEN outcome = 'ENGAGED' THEN -t_engage ELSE 0 END, idx LIMIT %d",
+          RC_OUTCOME_COUNT_, RC_REP_WORST);
+  if (fclose(q) != 0 || !sql) {
+    free(sql);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
+  }
+  for (int i = 0; i < RC_REP_WORST; i++) {
+    free(w->worst[i].command);
+    memset(&w->worst[i], 0, sizeof w->worst[i]);
+  }
+  w->n_worst = 0;
+  rc_rep_wfill f = {w, exe};
+  rc_status st = rc_store_query(s, sql, NULL, 0, rc_rep_on_worst, &f, diag);
+  free(sql);
+  return st;
+}
+
+/* ---- a --keep failures sweep: what the stored failures do not say ---- */
+
+/* counts and metric sums of every sample from the tally; the engaged samples'
+ * t_engage range and phase means are the tally's minus the stored rows' */
+static void rc_rep_from_tally(rc_rep_sweep *w) {
+  const rc_tally *t = w->tally;
+  rc_rep_outcome *e = &w->oc[RC_OUTCOME_ENGAGED];
+  long stored_t = 0;
+  double stored_phase[RC_REP_PHASES] = {0};
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+    if (o == RC_OUTCOME_ENGAGED) continue;
+    stored_t += w->oc[o].n_t;
+    for (int k = 0; k < RC_REP_PHASES; k++)
+      stored_phase[k] += w->oc[o].phase[k] * (double)w->oc[o].count;
+  }
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) w->oc[o].count = (long)t->outcome[o];
+  e->n_t = (long)t->metric[0].n - stored_t;
+  e->t_min = t->metric[0].min;
+  e->t_max = t->metric[0].max;
+  for (int k = 0; k < RC_REP_PHASES; k++) {
+    int m = rc_rep_metric_index(rc_rep_phase_col[k]);
+    double total = m >= 0 ? rc_xsum_value(&t->metric[m].sum) : NAN;
+    e->phase[k] = e->count > 0 ? (total - stored_phase[k]) / (double)e->count : 0.0;
+  }
+  for (int k = 0; k < RC_REP_N_METRICS; k++) {
+    rc_rep_stat *m = &w->metric[k];
+    m->n = (long)t->metric[k].n;
+    m->sum = rc_xsum_value(&t->metric[k].sum);
+    m->sq = rc_xsum_value(&t->metric[k].sum2);
+    m->min = t->metric[k].min;
+    m->max = t->metric[k].max;
+  }
+}
+
+/* after the streaming pass: the input bins' counts and the t_engage histogram
+ * from the tally (the histogram from its 0.39 % bins: approximate) */
+void rc_rep_tally_bins(rc_rep_sweep *w) {
+  const rc_tally *t = w->tally;
+  for (int j = 0; j < w->n_in; j++) {
+    rc_rep_bins *b = &w->in[j].bins;
+    for (int k = 0; k < b->nb && k < RC_TALLY_BINS; k++) {
+      b->n[k] = b->bo[k] = 0;
+      for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+        b->oc[o][k] = (long)t->bin[j][k][o];
+        b->n[k] += b->oc[o][k];
+        if (rc_outcome_is_failure((rc_outcome)o)) b->bo[k] += b->oc[o][k];
+      }
+    }
+  }
+  if (w->z >= 0) w->zt = w->in[w->z].bins;
+  if (w->h_nb <= 0) return;
+  memset(w->h_n, 0, sizeof w->h_n);
+  for (int hb = 0; hb < RC_TALLY_HBINS; hb++) {
+    long c = (long)t->hist[0][hb];
+    if (!c) continue;
+    double lo, hi;
+    rc_tally_hbin_edges(hb, &lo, &hi);
+    double x = 0.5 * (lo + hi);
+    int b = w->h_w > 0 ? (int)((x - w->h_lo) / w->h_w) : 0;
+    if (b < 0) b = 0;
+    if (b >= w->h_nb) b = w->h_nb - 1;
+    w->h_n[b] += c;
+  }
+  /* the failures' t_engage (rare) are no engaged samples */
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+    if (o != RC_OUTCOME_ENGAGED && w->oc[o].n_t > 0) {
+      long rest = w->oc[o].n_t;
+      for (int b = w->h_nb - 1; b >= 0 && rest > 0; b--) {
+        long d = w->h_n[b] < rest ? w->h_n[b] : rest;
+        w->h_n[b] -= d;
+        rest -= d;
+      }
+    }
+}
+
+/* ---- loading a sweep ---- */
+
+rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *o, rc_diag *diag) {
+  rc_status st = rc_store_read_run(s, &w->run, diag);
+  if (st != RC_OK) return st;
+  w->z = -1;
+  w->top = -1;
+  w->which = -1;
+  w->n_in = w->run.n_inputs;
+  for (int j = 0; j < w->n_in; j++) {
+    rc_rep_input *in = &w->in[j];
+    in->key = w->run.input_key[j] ? w->run.input_key[j] : "?";
+    in->dist = w->run.input_dist[j] ? w->run.input_dist[j] : "";
+    in->unit = w->run.input_unit[j] ? w->run.input_unit[j] : "";
+    /* inputs in their key's documented unit, as the terminal summary, the CSV
+     * export and the reproduction commands write them */
+    in->shown = in->unit;
+    in->scale = 1.0;
+    in->min = in->max = NAN;
+    in->rho = in->pearson = NAN;
+    rc_rep_quote(in->col, sizeof in->col, in->key);
+    if (strcmp(in->key, "scenario.z") == 0) w->z = j;
+  }
+
+  /* the summary table, when it matches the committed samples */
+  w->sum_n = -1;
+  st = rc_store_read_summary(s, rc_rep_on_summary, w, diag);
+  if (st != RC_OK) return st;
+
+  /* counts, phase means, metric sums and input ranges in one aggregate query */
+  st = rc_rep_aggregate(s, w, diag);
+  if (st != RC_OK) return st;
+  if (rc_store_keep(s) == RC_KEEP_FAILURES) {
+    st = rc_store_tally(s, &w->tally, diag);
+    if (st != RC_OK) return st;
+    rc_rep_from_tally(w);
+  }
+  for (int k = 1; k < RC_OUTCOME_COUNT_; k++) w->n += w->oc[k].count;
+  w->engaged = w->oc[RC_OUTCOME_ENGAGED].count;
+  w->blockouts = w->oc[RC_OUTCOME_BLOCKOUT].count;
+  /* rates are over the simulated samples (INVALID sets are not simulated) */
+  for (int k = 1; k < RC_OUTCOME_COUNT_; k++) {
+    if (rc_outcome_is_simulated((rc_outcome)k)) w->simulated += w->oc[k].count;
+    if (rc_outcome_is_failure((rc_outcome)k)) w->failures += w->oc[k].count;
+  }
+  w->rate = w->simulated ? (double)w->blockouts / (double)w->simulated : NAN;
+  rc_wilson(w->blockouts, w->simulated, RC_Z95, &w->lo, &w->hi);
+  w->frate = w->simulated ? (double)w->failures / (double)w->simulated : NAN;
+  rc_wilson(w->failures, w->simulated, RC_Z95, &w->flo, &w->fhi);
+  w->sum_ok = w->sum_present && w->sum_n == w->n;
+  for (int k = 1; k < RC_OUTCOME_COUNT_ && w->sum_ok; k++)
+    if (w->sum_count[k] != w->oc[k].count) w->sum_ok = false;
+
+  /* metric statistics: the summary's exact ones, or the aggregate's */
+  for (int k = 0; k < RC_REP_N_METRICS; k++) {
+    rc_rep_stat *m = &w->metric[k];
+    if (w->sum_ok && w->sum_metric_has[k]) {
+      double mn = m->min;
+      *m = w->sum_metric[k];
+      m->min = mn;
+      continue;
+    }
+    double nn = (double)m->n;
+    m->mean = m->n ? m->sum / nn : NAN;
+    m->sd = m->n > 1 ? sqrt(fmax(0.0, (m->sq - m->sum * m->sum / nn) / (nn - 1.0))) : NAN;
+    if (!m->n) m->max = NAN;
+    m->p50 = m->p90 = m->p95 = m->p99 = NAN;
+  }
+  if (!w->sum_ok && w->tally) {
+    for (int k = 0; k < RC_REP_N_METRICS; k++) {
+      rc_rep_stat *m = &w->metric[k];
+      m->p50 = rc_tally_quantile(w->tally, k, 0.50);
+      m->p90 = rc_tally_quantile(w->tally, k, 0.90);
+      m->p95 = rc_tally_quantile(w->tally, k, 0.95);
+      m->p99 = rc_tally_quantile(w->tally, k, 0.99);
+    }
+  } else if (!w->sum_ok) {
+    st = rc_rep_t_quantiles(s, &w->metric[0], diag);
+    if (st != RC_OK) return st;
+  }
+
+  /* worst samples: the summary's (with its exact commands), or by SQL */
+  if (w->sum_ok && w->sum_worst > 0) {
+    w->n_worst = w->sum_worst;
+  } else {
+    st = rc_rep_worst_sql(s, w, o->exe ? o->exe : "railcal", diag);
+    if (st != RC_OK) return st;
+  }
+
+  /* correlations: Spearman from the summary, else Pearson from the sums */
+  double best = -1.0;
+  for (int j = 0; j < w->n_in; j++) {
+    rc_rep_input *in = &w->in[j];
+    double np = (double)in->np;
+    double den = (np * in->sxx - in->sx * in->sx) * (np * in->stt - in->st * in->st);
+    in->pearson = in->np >= 3 && den > 0 ? (np * in->sxt - in->sx * in->st) / sqrt(den) : NAN;
+    if (!w->sum_ok) in->has_rho = false;
+  }
+  w->top_spearman = false;
+  for (int j = 0; j < w->n_in; j++) {
+    rc_rep_input *in = &w->in[j];
+    if (w->sum_ok && in->has_rho && isfinite(in->rho) && fabs(in->rho) > best) {
+      best = fabs(in->rho);
+      w->top = j;
+      w->top_spearman = true;
+    }
+  }
+  if (w->top < 0)
+    for (int j = 0; j < w->n_in; j++)
+      if (isfinite(w->in[j].pearson) && fabs(w->in[j].pearson) > best) {
+        best = fabs(w->in[j].pearson);
+        w->top = j;
+      }
+
+  /* the bins of every input and of the t_engage histogram */
+  int zb = o->z_bins > 0 ? o->z_bins : rc_rep_clamp(w->n / 50, 5, 48);
+  int ib = o->input_bins > 0 ? o->input_bins : rc_rep_clamp(w->n / 100, 4, 16);
+  if (zb > RC_REP_MAX_BINS) zb = RC_REP_MAX_BINS;
+  if (ib > RC_REP_MAX_BINS) ib = RC_REP_MAX_BINS;
+  for (int j = 0; j < w->n_in; j++) {
+    rc_rep_input *in = &w->in[j];
+    double lo = in->s_range ? in->s_lo : in->min, hi = in->s_range ? in->s_hi : in->max;
+    /* a range that misses samples (a stale summary) falls back to the data's */
+    if (!(lo <= in->min) || !(hi >= in->max)) {
+      lo = in->min;
+      hi = in->max;
+    }
+    if (w->tally) { /* the tally's bins, filled after the streaming pass */
+      lo = w->tally->lo[j];
+      hi = w->tally->hi[j];
+    }
+    rc_rep_bins_init(&in->bins, lo, hi, w->tally ? RC_TALLY_BINS : j == w->z ? zb : ib);
+    if (j == w->z) rc_rep_bins_init(&w->zt, lo, hi, RC_TALLY_BINS);
+  }
+  const rc_rep_outcome *e = &w->oc[RC_OUTCOME_ENGAGED];
+  if (e->n_t > 0) {
+    w->h_nb = rc_rep_clamp((long)ceil(2.0 * cbrt((double)e->n_t)), 8, RC_REP_HIST_MAX);
+    w->h_lo = e->t_min;
+    w->h_w = (e->t_max - e->t_min) / w->h_nb;
+    if (!(w->h_w > 0.0)) {
+      w->h_nb = 1;
+      w->h_w = 1e-4;
+      w->h_lo = e->t_min - 0.5e-4;
+    }
+  }
+  return RC_OK;
+}
+
+/* the p-value of the chi-square test that every bin has the same failure rate
+ * (homogeneity of a 2 x bins table); 1 when the rate is 0 or 1 everywhere */
+double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt) {
+  long n = 0, k = 0;
+  int used = 0;
+  for (int i = 0; i < b->nb; i++) {
+    n += b->n[i];
+    k += cnt[i];
+    used += b->n[i] > 0;
+  }
+  if (n == 0 || k == 0 || k == n || used < 2) return 1.0;
+  double p = (double)k / (double)n, chi2 = 0.0;
+  for (int i = 0; i < b->nb; i++) {
+    if (!b->n[i]) continue;
+    double e1 = (double)b->n[i] * p, e0 = (double)b->n[i] * (1.0 - p);
+    double d1 = (double)cnt[i] - e1, d0 = (double)(b->n[i] - cnt[i]) - e0;
+    chi2 += d1 * d1 / e1 + d0 * d0 / e0;
+  }
+  return gsl_cdf_chisq_Q(chi2, (double)(used - 1));
+}
+
+/* all failures together */
+static double rc_rep_chi2_p(const rc_rep_bins *b) { return rc_rep_chi2_counts(b, b->bo); }
+
+/* "Where in z", from the z bins of the summary's rule (w->zt, the same from the
+ * rows and from the tally): the chi-square test that every bin fails equally
+ * often; only when it rejects (p < RC_REP_ALPHA) the contiguous region around
+ * the worst bin (of those with at least RC_REP_MIN_BIN samples) where the rate
+ * is at least half of it, and how many other such regions there are */
+static void rc_rep_z_where(rc_rep_sweep *w) {
+  const rc_rep_bins *b = &w->zt;
+  w->z_p = rc_rep_chi2_p(b);
+  w->z_window = false;
+  int top = -1;
+  double top_rate = 0.0;
+  for (int k = 0; k < b->nb; k++) {
+    if (b->n[k] < RC_REP_MIN_BIN) continue;
+    double r = (double)b->bo[k] / (double)b->n[k];
+    if (r > top_rate) {
+      top_rate = r;
+      top = k;
+    }
+  }
+  if (top < 0 || !(w->z_p < RC_REP_ALPHA)) return;
+  double thr = 0.5 * top_rate;
+#define RC_REP_HIGH_(k) (b->n[k] > 0 && (double)b->bo[k] / (double)b->n[k] >= thr)
+  w->zr_lo = w->zr_hi = top;
+  while (w->zr_lo > 0 && RC_REP_HIGH_(w->zr_lo - 1)) w->zr_lo--;
+  while (w->zr_hi + 1 < b->nb && RC_REP_HIGH_(w->zr_hi + 1)) w->zr_hi++;
+  w->zr_more = 0;
+  for (int k = 0; k < b->nb; k++)
+    if (RC_REP_HIGH_(k) && (k == 0 || !RC_REP_HIGH_(k - 1)) && (k < w->zr_lo || k > w->zr_hi))
+      w->zr_more++;
+#undef RC_REP_HIGH_
+  w->z_window = true;
+}
+
+/* after the streaming pass: where the failure rate is highest, and which input
+ * moves it most (the smallest chi-square p-value below RC_REP_ALPHA) */
+void rc_rep_where(rc_rep_sweep *w) {
+  w->z_p = NAN;
+  if (w->z >= 0) rc_rep_z_where(w);
+  double best = RC_REP_ALPHA;
+  for (int j = 0; j < w->n_in; j++) {
+    rc_rep_input *in = &w->in[j];
+    in->bo_min = INFINITY;
+    in->bo_max = -INFINITY;
+    in->bo_min_bin = in->bo_max_bin = -1;
+    /* z's row of the inputs table is the card's test, over the card's bins */
+    const rc_rep_bins *bins = j == w->z ? &w->zt : &in->bins;
+    for (int b = 0; b < bins->nb; b++) {
+      if (bins->n[b] < RC_REP_MIN_BIN) continue;
+      double r = (double)bins->bo[b] / (double)bins->n[b];
+      if (r < in->bo_min) {
+        in->bo_min = r;
+        in->bo_min_bin = b;
+      }
+      if (r > in->bo_max) {
+        in->bo_max = r;
+        in->bo_max_bin = b;
+      }
+    }
+    in->chi2_p = j == w->z ? w->z_p : rc_rep_chi2_p(&in->bins);
+    if (j != w->z && in->bo_max_bin >= 0 && in->chi2_p < best) {
+      best = in->chi2_p;
+      w->which = j;
+    }
+  }
+}
+
+void rc_rep_sweep_free(rc_rep_sweep *w) {
+  if (!w) return;
+  for (int i = 0; i < RC_REP_WORST; i++) free(w->worst[i].command);
+  rc_plot_abort(&w->scatter);
+  rc_run_info_free(&w->run);
+  free(w);
+}
+
+/* the failure outcomes that occur, in enum order */
+int rc_rep_failing(const rc_rep_sweep *w, int *list) {
+  int m = 0;
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+    if (rc_outcome_is_failure((rc_outcome)o) && w->oc[o].count) list[m++] = o;
+  return m;
+}

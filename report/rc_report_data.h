@@ -1,0 +1,194 @@
+/* rc_report_data.h - the numbers of a sweep's report page: loading them from the
+ * results database (report/rc_report_data.c), drawing them (report/rc_report_plots.c)
+ * and writing them as HTML (report/rc_report_html.c); report/rc_report.c puts the
+ * three together. Not a public interface. */
+#ifndef RC_REPORT_DATA_H
+#define RC_REPORT_DATA_H
+
+#include <stdbool.h>
+#include <stdio.h>
+
+#include "report/rc_plot.h"
+#include "report/rc_report.h"
+#include "report/rc_report_page.h"
+#include "report/rc_report_tune.h"
+#include "results/rc_store.h"
+
+#define RC_REP_MAX_BINS 64
+#define RC_REP_HIST_MAX 80
+#define RC_REP_WORST 10
+#define RC_REP_PHASES 7
+#define RC_REP_MAX_POINTS 20000L
+/* a bin takes part in "where" only with at least this many samples */
+#define RC_REP_MIN_BIN 5
+/* an input "moves" the failure rate when its bins differ at this significance */
+#define RC_REP_ALPHA 0.01
+
+/* the phase columns of the breakdown, their names and colours */
+extern const char *const rc_rep_phase_col[RC_REP_PHASES];
+extern const char *const rc_rep_phase_name[RC_REP_PHASES];
+extern const char *const rc_rep_phase_color[RC_REP_PHASES];
+
+/* the metrics, from the one list */
+typedef struct rc_rep_metric_info {
+  const char *name, *unit, *help;
+} rc_rep_metric_info;
+#define RC_REP_METRIC_COUNT_(name, unit, help) +1
+enum { RC_REP_N_METRICS = 0 RC_RESULT_METRICS(RC_REP_METRIC_COUNT_) };
+#undef RC_REP_METRIC_COUNT_
+extern const rc_rep_metric_info rc_rep_metric[RC_REP_N_METRICS];
+
+/* ---- the data of a sweep ---- */
+
+typedef struct rc_rep_stat {
+  long n;
+  double mean, sd, p50, p90, p95, p99, max;
+  double sum, sq, min; /* SQL aggregation */
+} rc_rep_stat;
+
+typedef struct rc_rep_bins {
+  int nb;
+  double lo, hi, w; /* documented unit */
+  long n[RC_REP_MAX_BINS], tn[RC_REP_MAX_BINS];
+  long bo[RC_REP_MAX_BINS];                   /* failures (rc_outcome_is_failure) */
+  long oc[RC_OUTCOME_COUNT_][RC_REP_MAX_BINS]; /* per outcome */
+  double tsum[RC_REP_MAX_BINS]; /* t_engage of the engaged samples in the bin [s] */
+} rc_rep_bins;
+
+typedef struct rc_rep_input {
+  const char *key, *dist, *unit; /* into the run info */
+  const char *shown;             /* display unit */
+  double scale;                  /* documented unit -> display unit */
+  char col[192];                 /* the quoted column name */
+  double min, max;               /* over the samples */
+  bool s_range;                  /* the summary's bins give the range */
+  double s_lo, s_hi;
+  bool has_rho; /* Spearman with t_engage from the summary */
+  double rho;
+  double sx, sxx, sxt, st, stt; /* Pearson sums over the engaged samples */
+  long np;
+  double pearson;
+  rc_rep_bins bins;
+  double bo_min, bo_max; /* lowest and highest bin failure rate */
+  int bo_min_bin, bo_max_bin;
+  double chi2_p; /* chi-square test that all bins share one rate: p-value */
+} rc_rep_input;
+
+typedef struct rc_rep_outcome {
+  long count, n_t;
+  double t_min, t_max;
+  double phase[RC_REP_PHASES]; /* mean per sample, NULL counted as 0 [s] */
+} rc_rep_outcome;
+
+typedef struct rc_rep_worst {
+  long long idx;
+  char outcome[24];
+  double t_engage;
+  double input[RC_SPREAD_MAX];
+  char *command;
+} rc_rep_worst;
+
+typedef struct rc_rep_sweep {
+  rc_run_info run;
+  const char *db;
+  long n, engaged, blockouts;
+  double rate, lo, hi;      /* block-out rate */
+  long simulated;           /* samples simulated (all but INVALID) */
+  long failures;            /* every simulated sample that did not engage */
+  double frate, flo, fhi;   /* failure rate and its 95 % Wilson interval */
+  rc_rep_outcome oc[RC_OUTCOME_COUNT_];
+  rc_rep_stat metric[RC_REP_N_METRICS];
+  /* the summary table */
+  bool sum_present, sum_ok;
+  long sum_n, sum_count[RC_OUTCOME_COUNT_];
+  rc_rep_stat sum_metric[RC_REP_N_METRICS];
+  bool sum_metric_has[RC_REP_N_METRICS];
+  int sum_worst;
+  rc_rep_worst worst[RC_REP_WORST];
+  int n_worst;
+  /* inputs */
+  int n_in, z, top; /* z: index of scenario.z or -1; top: most correlated with t_engage */
+  bool top_spearman;
+  rc_rep_input in[RC_SPREAD_MAX];
+  int which;        /* the non-z input whose bins vary the failure rate most, or -1 */
+  /* "Where in z": the failures over z in the summary's RC_TALLY_BINS bins,
+   * counted from the rows or taken from the tally (one computation for both) */
+  rc_rep_bins zt;
+  double z_p;       /* chi-square p that every z bin has the same failure rate */
+  bool z_window;    /* z matters (z_p < RC_REP_ALPHA): zr_lo .. zr_hi is highlighted */
+  int zr_lo, zr_hi; /* the z bins around the highest rate with at least half of it */
+  int zr_more;      /* further such regions of z */
+  /* t_engage histogram of the engaged samples */
+  int h_nb;
+  double h_lo, h_w; /* [s] */
+  long h_n[RC_REP_HIST_MAX];
+  /* the scatter plot, filled during the streaming pass */
+  rc_plot scatter;
+  bool scatter_open;
+  long stride, seen, shown;
+  char bad_outcome[64];
+  /* --keep failures: the tally of every committed sample (owned by the store) */
+  const rc_tally *tally;
+} rc_rep_sweep;
+
+/* ---- loading (report/rc_report_data.c) ---- */
+
+/* the run, the summary table (used when it matches the committed samples), the
+ * aggregate query and what the summary does not say; the bins are set up for
+ * the streaming pass */
+rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *o,
+                            rc_diag *diag);
+
+/* the streaming pass over the samples: bins, histogram, scatter points */
+rc_status rc_rep_stream(rc_store *s, rc_rep_sweep *w, rc_diag *diag);
+
+/* --keep failures, after the streaming pass: bins and histogram from the tally */
+void rc_rep_tally_bins(rc_rep_sweep *w);
+
+/* after the streaming pass: where in z the failures sit, which input moves them */
+void rc_rep_where(rc_rep_sweep *w);
+
+void rc_rep_sweep_free(rc_rep_sweep *w);
+
+/* the failure outcomes that occur, in enum order, into list; their count */
+int rc_rep_failing(const rc_rep_sweep *w, int *list);
+
+/* the chi-square p that every bin of b has the same rate of cnt (per bin) */
+double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt);
+
+/* ---- plots (report/rc_report_plots.c) ---- */
+
+/* open the scatter plot before the streaming pass writes its points */
+rc_status rc_rep_scatter_open(rc_rep_ctx *c, rc_rep_sweep *w, const rc_report_opts *o);
+
+/* finish it after the pass */
+rc_status rc_rep_scatter_finish(rc_rep_ctx *c, rc_rep_sweep *w);
+
+/* the failure rate over z, the t_engage histogram, the phase times and the
+ * failure rate over every other input */
+rc_status rc_rep_sweep_plots(rc_rep_ctx *c, const rc_rep_sweep *w);
+
+/* ---- the page (report/rc_report_html.c) ---- */
+
+/* the default title: the parameter file's name (w, t may be NULL) */
+void rc_rep_title(char *buf, size_t size, const rc_report_opts *o, const rc_rep_sweep *w,
+                  const rc_rep_tune *t, const char *db);
+
+/* the headline cards of a sweep */
+void rc_rep_cards(FILE *f, const rc_rep_sweep *w);
+
+/* plots, outcomes, statistics, inputs and worst samples of a sweep */
+void rc_rep_html_sweep(FILE *f, const rc_rep_ctx *c, const rc_rep_sweep *w);
+
+/* the title, the line under it with the section links, the note of a sweep
+ * that is not done (w NULL: no sweep on the page) */
+void rc_rep_page_head(FILE *f, const char *title, const char *db, const rc_rep_sweep *w,
+                      bool sobol, bool tune, const char *exe);
+
+/* the footer and the end of the page */
+void rc_rep_page_foot(FILE *f);
+
+/* the run's provenance table and parameter files */
+void rc_rep_html_run(FILE *f, const rc_rep_sweep *w);
+
+#endif

@@ -1,0 +1,518 @@
+/* rc_report_html.c - a sweep's part of the report page: the headline cards, the
+ * figures, the outcome, statistics, inputs and worst-samples tables and the
+ * run's provenance. */
+#include "report/rc_report_data.h"
+
+#include <inttypes.h>
+#include <math.h>
+#include <string.h>
+#include <time.h>
+
+#include "batch/rc_stats.h"
+#include "core/rc_limits.h"
+#include "report/rc_html.h"
+
+/* a percentage for text, like the rate */
+static const char *rc_rep_pct(double rate, char *buf, size_t size) {
+  rc_report_format_rate(rate, buf, size);
+  return buf;
+}
+
+/* a p-value: two significant digits, "< 0.0001" below (with_op: "= 0.03", "< 0.0001") */
+static const char *rc_rep_pvalue(double p, bool with_op, char *buf, size_t size) {
+  if (!isfinite(p))
+    snprintf(buf, size, "\xe2\x80\x93");
+  else if (p < 1e-4)
+    snprintf(buf, size, "< 0.0001");
+  else
+    snprintf(buf, size, "%s%.2g", with_op ? "= " : "", p);
+  return buf;
+}
+
+/* v in its display unit */
+static const char *rc_rep_num(double v, double scale, char *buf, size_t size) {
+  rc_fmt_num(buf, size, isfinite(v) ? v * scale : NAN);
+  return buf;
+}
+
+/* "[a, b) unit" of a bin in display units */
+static void rc_rep_bin_range(const rc_rep_input *in, int b, char *buf, size_t size) {
+  char lo[32], hi[32];
+  const rc_rep_bins *bn = &in->bins;
+  rc_rep_num(bn->lo + b * bn->w, in->scale, lo, sizeof lo);
+  rc_rep_num(b + 1 == bn->nb ? bn->hi : bn->lo + (b + 1) * bn->w, in->scale, hi, sizeof hi);
+  snprintf(buf, size, "[%s, %s%s %s", lo, hi, b + 1 == bn->nb ? "]" : ")", in->shown);
+}
+
+/* ---- the page ---- */
+
+static void rc_rep_card(FILE *f, const char *cls, const char *k, const char *v, const char *d) {
+  fprintf(f, "<div class=\"card%s%s\"><div class=\"k\">", cls ? " " : "", cls ? cls : "");
+  rc_html_text(f, k);
+  fputs("</div><div class=\"v\">", f);
+  rc_html_text(f, v);
+  fputs("</div><div class=\"d\">", f);
+  rc_html_text(f, d);
+  fputs("</div></div>\n", f);
+}
+
+void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
+  char r[48], lo[48], hi[48], d[600], v[160];
+  /* how often: every sample that did not engage, by outcome */
+  rc_report_format_rate(w->frate, r, sizeof r);
+  fprintf(f,
+          "<div class=\"card main%s\"><div class=\"k\">How often: failure rate</div>"
+          "<div class=\"v\" id=\"failure-rate\" data-value=\"%.17g\">",
+          w->failures ? "" : " good", w->frate);
+  rc_html_text(f, r);
+  fprintf(f, "</div><div class=\"d\">");
+  rc_html_printf(f, "%ld of %ld samples did not engage; 95 %% Wilson interval %s – %s",
+                 w->failures, w->n, rc_rep_pct(w->flo, lo, sizeof lo),
+                 rc_rep_pct(w->fhi, hi, sizeof hi));
+  int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
+  for (int q = 0; q < nf; q++) {
+    char rr[48];
+    rc_report_format_rate(w->n ? (double)w->oc[fl[q]].count / (double)w->n : NAN, rr, sizeof rr);
+    rc_html_printf(f, "%s%s %ld (%s)", q ? ", " : ": ", rc_outcome_names[fl[q]],
+                   w->oc[fl[q]].count, rr);
+  }
+  fputs("</div></div>\n", f);
+
+  rc_report_format_rate(w->rate, r, sizeof r);
+  fprintf(f,
+          "<div class=\"card main%s\"><div class=\"k\">Of them: block-out rate</div>"
+          "<div class=\"v\" id=\"blockout-rate\" data-value=\"%.17g\">",
+          w->blockouts ? "" : " good", w->rate);
+  rc_html_text(f, r);
+  fprintf(f, "</div><div class=\"d\">");
+  rc_html_printf(f, "%ld of %ld simulated samples block out; 95 %% Wilson interval %s – %s",
+                 w->blockouts, w->simulated, rc_rep_pct(w->lo, lo, sizeof lo),
+                 rc_rep_pct(w->hi, hi, sizeof hi));
+  fputs("</div></div>\n", f);
+
+  /* outcomes */
+  size_t used = 0;
+  d[0] = '\0';
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+    if (!w->oc[o].count) continue;
+    used += (size_t)snprintf(d + used, used < sizeof d ? sizeof d - used : 0, "%s%s %ld",
+                             used ? ", " : "", rc_outcome_names[o], w->oc[o].count);
+    if (used >= sizeof d) break;
+  }
+  snprintf(v, sizeof v, "%ld", w->n);
+  rc_rep_card(f, NULL, "Samples (N)", v, d);
+
+  /* how long */
+  char mean[32], p95[32];
+  rc_fmt_num(mean, sizeof mean, w->metric[0].mean * 1e3);
+  rc_fmt_num(p95, sizeof p95, w->metric[0].p95 * 1e3);
+  if (w->metric[0].n > 0) {
+    snprintf(v, sizeof v, "%s ms", mean);
+    snprintf(d, sizeof d, "mean t_engage over %ld engaged samples; p95 %s ms", w->metric[0].n, p95);
+    rc_rep_card(f, NULL, "How long: t_engage", v, d);
+  } else {
+    rc_rep_card(f, NULL, "How long: t_engage", "never engaged",
+                "no sample engaged, so there is no t_engage");
+  }
+
+  /* where in z: a window only when the test says z matters, its p beside it */
+  if (w->z >= 0) {
+    const rc_rep_input *z = &w->in[w->z];
+    const rc_rep_bins *b = &w->zt;
+    char pv[32], test[200];
+    snprintf(test, sizeof test, "chi-square test of one failure rate over %d z bins: p %s", b->nb,
+             rc_rep_pvalue(w->z_p, true, pv, sizeof pv));
+    if (w->failures == 0) {
+      rc_rep_card(f, "good", "Where in z", "nowhere", "no failure at any z");
+    } else if (w->z_window) {
+      char zlo[32], zhi[32], top[48];
+      long n = 0, k = 0;
+      for (int q = w->zr_lo; q <= w->zr_hi; q++) {
+        n += b->n[q];
+        k += b->bo[q];
+      }
+      rc_rep_num(b->lo + w->zr_lo * b->w, z->scale, zlo, sizeof zlo);
+      rc_rep_num(w->zr_hi + 1 == b->nb ? b->hi : b->lo + (w->zr_hi + 1) * b->w, z->scale, zhi,
+                 sizeof zhi);
+      snprintf(v, sizeof v, "%s … %s %s", zlo, zhi, z->shown);
+      rc_report_format_rate(n ? (double)k / (double)n : NAN, top, sizeof top);
+      snprintf(d, sizeof d,
+               "%ld of the %ld samples in this z range fail (%s): the bins around the worst one "
+               "with at least half its rate%s; z matters: %s, below 0.01",
+               k, n, top, w->zr_more ? "; more failures at other z, see the plot" : "", test);
+      rc_rep_card(f, NULL, "Where in z", v, d);
+    } else {
+      snprintf(d, sizeof d,
+               "the failures are spread over z: no z window stands out beyond chance (%s, not "
+               "below 0.01)",
+               test);
+      rc_rep_card(f, NULL, "Where in z", "not in z", d);
+    }
+  }
+  /* which spread */
+  if (w->which >= 0 && w->failures > 0) {
+    const rc_rep_input *in = &w->in[w->which];
+    char a[48], b[48], ra[96], rb[96];
+    rc_rep_bin_range(in, in->bo_min_bin, ra, sizeof ra);
+    rc_rep_bin_range(in, in->bo_max_bin, rb, sizeof rb);
+    char pv[32];
+    snprintf(d, sizeof d, "failure rate from %s in %s to %s in %s (chi-square test p %s)",
+             rc_rep_pct(in->bo_min, a, sizeof a), ra, rc_rep_pct(in->bo_max, b, sizeof b), rb,
+             rc_rep_pvalue(in->chi2_p, true, pv, sizeof pv));
+    rc_rep_card(f, "key", "Which spread moves it most", in->key, d);
+  } else if (w->failures > 0 && w->failures < w->n && w->n_in > (w->z >= 0)) {
+    rc_rep_card(f, "key", "Which spread moves it most", "none beyond chance",
+                "no spread input other than z changes the failure rate significantly "
+                "(chi-square test over its bins: every p >= 0.01)");
+  }
+  if (w->top >= 0) {
+    const rc_rep_input *in = &w->in[w->top];
+    snprintf(d, sizeof d, "%s %+.3f with t_engage (the strongest of %d inputs)",
+             w->top_spearman ? "Spearman rho" : "Pearson r",
+             w->top_spearman ? in->rho : in->pearson, w->n_in);
+    rc_rep_card(f, "key", "What drives t_engage", in->key, d);
+  }
+  if (w->n_worst > 0) {
+    const rc_rep_worst *ws = &w->worst[0];
+    char t[32];
+    rc_fmt_num(t, sizeof t, ws->t_engage * 1e3);
+    snprintf(v, sizeof v, "sample %lld", ws->idx);
+    if (isfinite(ws->t_engage))
+      snprintf(d, sizeof d,
+               "%s, t_engage %s ms: reproduce it with the command in the "
+               "worst-samples table",
+               ws->outcome, t);
+    else
+      snprintf(d, sizeof d, "%s: reproduce it with the command in the worst-samples table",
+               ws->outcome);
+    fputs("<a href=\"#worst\" style=\"text-decoration:none;color:inherit;flex:1;display:flex\">",
+          f);
+    rc_rep_card(f, NULL, "Worst case", v, d);
+    fputs("</a>\n", f);
+  }
+}
+
+static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {
+  fputs(
+      "<h2 id=\"outcomes\">Outcomes</h2>\n<table><tr><th>outcome</th><th>samples</th>"
+      "<th>share</th><th>95 % Wilson interval</th><th>mean time to the end [ms]</th></tr>\n",
+      f);
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+    const rc_rep_outcome *oc = &w->oc[o];
+    if (!oc->count) continue;
+    double lo, hi, sum = 0.0;
+    char a[48], b[48], c[48];
+    rc_wilson(oc->count, w->n, RC_Z95, &lo, &hi);
+    for (int k = 0; k < 5; k++) sum += oc->phase[k];
+    fprintf(f,
+            "<tr%s><td>%s</td><td class=\"n\">%ld</td><td class=\"n\">%s</td>"
+            "<td class=\"n\">%s – %s</td>",
+            o == RC_OUTCOME_ENGAGED ? "" : " class=\"bad\"", rc_outcome_names[o], oc->count,
+            rc_rep_pct((double)oc->count / (double)w->n, a, sizeof a), rc_rep_pct(lo, b, sizeof b),
+            rc_rep_pct(hi, c, sizeof c));
+    rc_rep_cell(f, sum * 1e3);
+    fputs("</tr>\n", f);
+  }
+  fprintf(
+      f,
+      "<tr><th>all</th><td class=\"n\"><b>%ld</b></td><td></td><td></td><td></td></tr>\n</table>\n",
+      w->n);
+}
+
+static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
+  fputs("<h2 id=\"statistics\">Statistics of every metric</h2>\n", f);
+  if (w->tally) {
+    fputs("<p class=\"note\">", f);
+    rc_html_printf(f,
+                   "This sweep was run with --keep failures: only the samples "
+                   "that did not succeed are stored. Counts, rates, means, sd and max are exact "
+                   "(from the stored tally); the quantiles p50 .. p99 and the t_engage histogram "
+                   "are approximate, within %.2f %% of the value; the scatter plot and the mean "
+                   "t_engage per bin need every sample's row and stay empty.",
+                   100.0 * RC_TALLY_REL_ERR);
+    fputs("</p>\n", f);
+  }
+  if (!w->sum_ok)
+    fputs(
+        "<p class=\"note\">The summary table does not match the committed samples (an "
+        "unfinished, interrupted or killed sweep): means and spreads are computed from the "
+        "samples, "
+        "quantiles only for t_engage.</p>\n",
+        f);
+  fputs(
+      "<table><tr><th>metric</th><th>unit</th><th>samples</th><th>mean</th><th>sd</th>"
+      "<th>p50</th><th>p90</th><th>p95</th><th>p99</th><th>max</th><th>what</th></tr>\n",
+      f);
+  for (int k = 0; k < RC_REP_N_METRICS; k++) {
+    const rc_rep_stat *m = &w->metric[k];
+    double sc;
+    const char *u = rc_unit_shown(rc_rep_metric[k].unit, 0, &sc);
+    fprintf(f, "<tr><td><code class=\"k\">%s</code></td><td>", rc_rep_metric[k].name);
+    rc_html_text(f, u);
+    fprintf(f, "</td><td class=\"n\">%ld</td>", m->n);
+    double vals[7] = {m->mean, m->sd, m->p50, m->p90, m->p95, m->p99, m->max};
+    for (int q = 0; q < 7; q++) rc_rep_cell(f, m->n ? vals[q] * sc : NAN);
+    fputs("<td>", f);
+    rc_html_text(f, rc_rep_metric[k].help);
+    fputs("</td></tr>\n", f);
+  }
+  fputs("</table>\n", f);
+}
+
+static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
+  if (w->n_in == 0) return;
+  fputs(
+      "<h2 id=\"inputs\">Spread inputs</h2>\n<p>The failure rate (every sample that did "
+      "not engage) per bin of each input (the lowest and highest of the bins with at least 5 "
+      "samples), the p-value of a chi-square test that all its bins share one failure rate, "
+      "and the same test for each failure outcome alone (below 0.01, in red: the input "
+      "matters for it), and the correlation of each input with t_engage over the engaged "
+      "samples.</p>\n",
+      f);
+  int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
+  fprintf(f,
+          "<table><tr><th>input</th><th>distribution</th><th>unit</th><th>sampled range</th>"
+          "<th>bins</th><th>lowest bin rate</th><th>highest bin rate</th><th>bins differ: "
+          "chi-square p</th>");
+  for (int q = 0; nf > 1 && q < nf; q++) {
+    fputs("<th>", f);
+    rc_html_printf(f, "%s alone: p", rc_outcome_names[fl[q]]);
+    fputs("</th>", f);
+  }
+  fprintf(f, "<th>%s with t_engage</th></tr>\n", w->sum_ok ? "Spearman rho" : "Pearson r");
+  for (int j = 0; j < w->n_in; j++) {
+    const rc_rep_input *in = &w->in[j];
+    char a[40], b[40], lo[48], hi[48];
+    fprintf(f, "<tr><td><code class=\"k\">");
+    rc_html_text(f, in->key);
+    fputs("</code></td><td>", f);
+    rc_html_text(f, in->dist);
+    fputs("</td><td>", f);
+    rc_html_text(f, in->shown);
+    fputs("</td><td class=\"n\">", f);
+    rc_html_printf(f, "%s – %s", rc_rep_num(in->min, in->scale, a, sizeof a),
+                   rc_rep_num(in->max, in->scale, b, sizeof b));
+    const rc_rep_bins *bins = j == w->z ? &w->zt : &in->bins;
+    fprintf(f, "</td><td class=\"n\">%d</td>", bins->nb);
+    if (in->bo_max_bin >= 0)
+      fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s</td>",
+              rc_rep_pct(in->bo_min, lo, sizeof lo), rc_rep_pct(in->bo_max, hi, sizeof hi));
+    else
+      fputs("<td class=\"n\">–</td><td class=\"n\">–</td>", f);
+    char pv[32];
+    fprintf(f, "<td class=\"n\"%s>",
+            in->chi2_p < RC_REP_ALPHA ? " style=\"font-weight:bold;color:#b31b1b\"" : "");
+    rc_html_text(f, rc_rep_pvalue(in->chi2_p, false, pv, sizeof pv));
+    fputs("</td>", f);
+    for (int q = 0; nf > 1 && q < nf; q++) {
+      double pq = rc_rep_chi2_counts(bins, bins->oc[fl[q]]);
+      fprintf(f, "<td class=\"n\"%s>",
+              pq < RC_REP_ALPHA ? " style=\"font-weight:bold;color:#b31b1b\"" : "");
+      rc_html_text(f, rc_rep_pvalue(pq, false, pv, sizeof pv));
+      fputs("</td>", f);
+    }
+    double r = w->sum_ok && in->has_rho ? in->rho : in->pearson;
+    if (isfinite(r))
+      fprintf(f, "<td class=\"n\">%+.3f <span class=\"bar%s\" style=\"width:%dpx\"></span></td>", r,
+              r < 0 ? " neg" : "", (int)(fabs(r) * 80.0 + 0.5));
+    else
+      fputs("<td class=\"n\">–</td>", f);
+    fputs("</tr>\n", f);
+  }
+  fputs("</table>\n", f);
+}
+
+static void rc_rep_html_worst(FILE *f, const rc_rep_sweep *w) {
+  fputs(
+      "<h2 id=\"worst\">Worst samples</h2>\n<p>Failures first, the first of every failure "
+      "outcome before the second of any, then the longest t_engage. Each command reproduces its sample alone with <code "
+      "style=\"display:inline\">railcal sim</code> (run it where the sweep was run: the "
+      "parameter file is named as it was given; add <code class=\"k\">--trace "
+      "t.csv</code> or <code class=\"k\">--plot DIR</code> to see it).</p>\n",
+      f);
+  if (w->n_worst == 0) fputs("<p>No samples.</p>\n", f);
+}
+
+static void rc_rep_html_worst_table(FILE *f, const rc_rep_sweep *w) {
+  if (w->n_worst == 0) return;
+  bool z = w->z >= 0, top = w->top >= 0 && w->top != w->z;
+  int cols = 4 + z + top;
+  fputs("<table><tr><th>#</th><th>sample</th><th>outcome</th><th>t_engage [ms]</th>", f);
+  if (z) fprintf(f, "<th>z [%s]</th>", w->in[w->z].shown);
+  if (top) {
+    fputs("<th>", f);
+    rc_html_printf(f, "%s [%s]", w->in[w->top].key, w->in[w->top].shown);
+    fputs("</th>", f);
+  }
+  fputs("</tr>\n", f);
+  for (int i = 0; i < w->n_worst; i++) {
+    const rc_rep_worst *ws = &w->worst[i];
+    fprintf(f, "<tr%s><td class=\"n\">%d</td><td class=\"n\">%lld</td><td>",
+            strcmp(ws->outcome, "ENGAGED") ? " class=\"bad\"" : "", i + 1, ws->idx);
+    rc_html_text(f, ws->outcome);
+    fputs("</td>", f);
+    rc_rep_cell(f, ws->t_engage * 1e3);
+    if (z) rc_rep_cell(f, ws->input[w->z] * w->in[w->z].scale);
+    if (top) rc_rep_cell(f, ws->input[w->top] * w->in[w->top].scale);
+    fprintf(f, "</tr>\n<tr><td></td><td colspan=\"%d\"><code>", cols - 1);
+    rc_html_text(f, ws->command ? ws->command : "(no command stored)");
+    fputs("</code></td></tr>\n", f);
+  }
+  fputs("</table>\n", f);
+}
+
+static void rc_rep_prov_row(FILE *f, const char *k, const char *v) {
+  fputs("<tr><th>", f);
+  rc_html_text(f, k);
+  fputs("</th><td style=\"white-space:pre-line\">", f);
+  rc_html_text(f, v && v[0] ? v : "–");
+  fputs("</td></tr>\n", f);
+}
+
+void rc_rep_html_run(FILE *f, const rc_rep_sweep *w) {
+  const rc_run_info *r = &w->run;
+  char b[256];
+  fputs("<h2 id=\"provenance\">Run provenance</h2>\n<table>\n", f);
+  rc_rep_prov_row(f, "results database", w->db);
+  rc_rep_prov_row(f, "parameter file", r->param_file);
+  rc_rep_prov_row(f, "overrides (--set)", r->overrides);
+  rc_rep_prov_row(f, "seed", r->seed);
+  rc_rep_prov_row(f, "sampling plan", r->plan);
+  snprintf(b, sizeof b, "%" PRId64, r->n_samples);
+  rc_rep_prov_row(f, "N of the sweep", b);
+  snprintf(b, sizeof b, "%d of %d: samples [%" PRId64 ", %" PRId64 "), %ld committed", r->shard_k,
+           r->shard_n, r->first, r->end, w->n);
+  rc_rep_prov_row(f, "shard", b);
+  rc_rep_prov_row(f, "status", r->status);
+  rc_rep_prov_row(f, "started (UTC)", r->start_time);
+  rc_rep_prov_row(f, "finished (UTC)", r->end_time);
+  rc_rep_prov_row(f, "railcal version", r->version);
+  rc_rep_prov_row(f, "build flags", r->build_flags);
+  fputs("</table>\n", f);
+  if (r->param_text && r->param_text[0]) {
+    fputs("<details><summary>the parameter file as it was</summary><pre>", f);
+    rc_html_text(f, r->param_text);
+    fputs("</pre></details>\n", f);
+  }
+  if (r->params_dump && r->params_dump[0]) {
+    fputs(
+        "<details><summary>the effective parameters (railcal params dump: a parameter "
+        "file that reproduces the nominal run)</summary><pre>",
+        f);
+    rc_html_text(f, r->params_dump);
+    fputs("</pre></details>\n", f);
+  }
+}
+
+void rc_rep_html_sweep(FILE *f, const rc_rep_ctx *c, const rc_rep_sweep *w) {
+  char cap[600], r[48];
+  rc_report_format_rate(w->frate, r, sizeof r);
+  fputs("<h2 id=\"plots\">Plots</h2>\n<div class=\"figs\">\n", f);
+  snprintf(cap, sizeof cap,
+           "Failure rate (every sample that did not engage) over the spline alignment z "
+           "(points per bin, band: 95 %% Wilson interval, dashed: the overall %s; one line "
+           "per failure outcome when there are several).",
+           r);
+  rc_rep_figure(f, c, "blockout_vs_z", cap, false);
+  rc_rep_figure(f, c, "t_engage_hist",
+                w->engaged == w->n ? "How long the engagement takes: t_engage of every sample "
+                                     "(all engaged), with its mean and p95."
+                : w->engaged ? "How long the engagement takes: t_engage of the engaged samples "
+                               "with its mean and p95; the samples that did not engage as one "
+                               "stacked bar at the right."
+                             : "No sample engaged: the bar counts the outcomes instead.",
+                false);
+  rc_rep_figure(f, c, "phase_times",
+                "Where the time goes: mean time per phase for each outcome (phases that a "
+                "sample never reached count as zero).",
+                false);
+  if (w->top >= 0) {
+    snprintf(cap, sizeof cap,
+             "t_engage against %s, the input with the strongest rank correlation, with the "
+             "mean per bin.",
+             w->in[w->top].key);
+    rc_rep_figure(f, c, "t_engage_vs_input", cap, false);
+  }
+  rc_rep_figure(f, c, "blockout_by_input",
+                "Failure rate against each spread input (one line per failure outcome when "
+                "there are several): a trend says the spread matters, a flat line inside the "
+                "band says it does not.",
+                true);
+  fputs("</div>\n", f);
+  rc_rep_html_outcomes(f, w);
+  rc_rep_html_stats(f, w);
+  rc_rep_html_inputs(f, w);
+  rc_rep_html_worst(f, w);
+  rc_rep_html_worst_table(f, w);
+}
+
+/* the default title: the parameter file's name */
+void rc_rep_title(char *buf, size_t size, const rc_report_opts *o, const rc_rep_sweep *w,
+                         const rc_rep_tune *t, const char *db) {
+  if (o->title && o->title[0]) {
+    snprintf(buf, size, "%s", o->title);
+    return;
+  }
+  const char *pf = w && w->run.param_file ? w->run.param_file : NULL;
+  const char *tf = t ? rc_rep_tune_param_file(t) : NULL;
+  if (pf) {
+    const char *slash = strrchr(pf, '/');
+    snprintf(buf, size, "Block-out report: %s", slash ? slash + 1 : pf);
+  } else if (tf && tf[0]) {
+    const char *slash = strrchr(tf, '/');
+    snprintf(buf, size, "Tuning report: %s", slash ? slash + 1 : tf);
+  } else {
+    const char *slash = strrchr(db, '/');
+    snprintf(buf, size, "railcal report: %s", slash ? slash + 1 : db);
+  }
+}
+
+/* the title, the line under it with the links to the sections, and the note of
+ * a sweep that is not done (w: the sweep, NULL without one) */
+void rc_rep_page_head(FILE *f, const char *title, const char *db, const rc_rep_sweep *w,
+                      bool sobol, bool tune, const char *exe) {
+  char now[32];
+  time_t t = time(NULL);
+  struct tm tm;
+  gmtime_r(&t, &tm);
+  strftime(now, sizeof now, "%Y-%m-%d %H:%M UTC", &tm);
+  rc_html_begin(f, title);
+  fputs("<h1>", f);
+  rc_html_text(f, title);
+  fputs("</h1>\n<p class=\"sub\">", f);
+  rc_html_printf(f, "%s · report made %s by railcal", db, now);
+  if (w && w->run.version) rc_html_printf(f, " · sweep by railcal %s", w->run.version);
+  if (w && w->n > 0)
+    fputs(
+        " · <a href=\"#plots\">plots</a> · <a href=\"#outcomes\">outcomes</a> · <a "
+        "href=\"#statistics\">statistics</a> · <a href=\"#inputs\">inputs</a> · <a "
+        "href=\"#worst\">worst samples</a>",
+        f);
+  if (w && w->n > 0 && sobol) fputs(" · <a href=\"#sobol\">Sobol indices</a>", f);
+  if (tune) fputs(" · <a href=\"#tuning\">tuning</a>", f);
+  if (w) fputs(" · <a href=\"#provenance\">provenance</a>", f);
+  fputs("</p>\n", f);
+  if (w && w->run.status && strcmp(w->run.status, "done") != 0) {
+    fputs("<p class=\"note\">", f);
+    bool running = strcmp(w->run.status, "running") == 0;
+    rc_html_printf(
+        f, "The sweep is %s: %ld of its %" PRId64 " samples are committed and reported here%s%s",
+        running ? "still running (or was killed)" : w->run.status, w->n, w->run.end - w->run.first,
+        running ? "; report again when it is done, or continue a killed one with `"
+                : " (continue it with `",
+        exe);
+    rc_html_printf(f, "%s", running ? " batch ... --resume`." : " batch ... --resume`).");
+    fputs("</p>\n", f);
+  }
+}
+
+/* the footer and the end of the page */
+void rc_rep_page_foot(FILE *f) {
+  fputs(
+      "<footer><p>Every plot is NAME.png and NAME.svg with its data NAME.dat and its gnuplot "
+      "script NAME.gp beside this page: edit the script and run <code "
+      "style=\"display:inline\">gnuplot NAME.gp</code> in this directory to restyle it. "
+      "Block-out intervals are 95 % Wilson score intervals.</p></footer>\n",
+      f);
+  rc_html_end(f);
+}
