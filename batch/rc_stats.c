@@ -6,6 +6,8 @@
  * copy of the array, which a 10^7-sample sweep should not pay for. */
 #include "batch/rc_stats.h"
 
+#include "core/rc_limits.h"
+
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -186,6 +188,11 @@ void rc_wilson(long k, long n, double z, double *lo, double *hi) {
   *hi = k == n ? 1.0 : fmin(1.0, centre + half);
 }
 
+void rc_rate_ci(long k, long n, double *rate, double *lo, double *hi) {
+  *rate = n ? (double)k / (double)n : NAN;
+  rc_wilson(k, n, RC_Z95, lo, hi);
+}
+
 /* ---- quantiles and summaries ---- */
 
 double rc_quantile_sorted(const double *sorted, size_t n, double p) {
@@ -199,6 +206,28 @@ double rc_quantile_sorted(const double *sorted, size_t n, double p) {
   return sorted[lo] + frac * (sorted[lo + 1] - sorted[lo]);
 }
 
+void rc_describe_quantiles(rc_describe *d, double (*quantile)(const void *ctx, double p),
+                           const void *ctx) {
+  d->p0_1 = quantile(ctx, 0.001);
+  d->p1 = quantile(ctx, 0.01);
+  d->p5 = quantile(ctx, 0.05);
+  d->p50 = quantile(ctx, 0.50);
+  d->p90 = quantile(ctx, 0.90);
+  d->p95 = quantile(ctx, 0.95);
+  d->p99 = quantile(ctx, 0.99);
+}
+
+/* sorted values as rc_describe_quantiles asks for them */
+typedef struct rc_sorted_values {
+  const double *v;
+  size_t n;
+} rc_sorted_values;
+
+static double rc_sorted_quantile(const void *ctx, double p) {
+  const rc_sorted_values *s = ctx;
+  return rc_quantile_sorted(s->v, s->n, p);
+}
+
 void rc_describe_values(double *v, size_t n, rc_describe *out) {
   /* keep the finite values, in order, at the front */
   size_t m = 0;
@@ -207,13 +236,8 @@ void rc_describe_values(double *v, size_t n, rc_describe *out) {
   rc_sort(v, NULL, m);
 
   out->n = (long)m;
-  out->p0_1 = rc_quantile_sorted(v, m, 0.001);
-  out->p1 = rc_quantile_sorted(v, m, 0.01);
-  out->p5 = rc_quantile_sorted(v, m, 0.05);
-  out->p50 = rc_quantile_sorted(v, m, 0.50);
-  out->p90 = rc_quantile_sorted(v, m, 0.90);
-  out->p95 = rc_quantile_sorted(v, m, 0.95);
-  out->p99 = rc_quantile_sorted(v, m, 0.99);
+  rc_sorted_values sv = {v, m};
+  rc_describe_quantiles(out, rc_sorted_quantile, &sv);
   out->min = m ? v[0] : NAN;
   out->max = m ? v[m - 1] : NAN;
 

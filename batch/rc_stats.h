@@ -24,8 +24,12 @@ void rc_failure_set_format(unsigned set, char *buf, size_t size);
 bool rc_outcome_is_simulated(rc_outcome o);
 
 /* Wilson score interval of k successes in n trials at normal quantile z
- * (1.959963984540054 for 95 %); n = 0 gives [0, 1] */
+ * (RC_Z95 of core/rc_limits.h for 95 %); n = 0 gives [0, 1] */
 void rc_wilson(long k, long n, double z, double *lo, double *hi);
+
+/* a rate k / n (NaN for n = 0) with its 95 % Wilson interval (z = RC_Z95): the
+ * one way every rate of a sweep is figured (summary, bins, report) */
+void rc_rate_ci(long k, long n, double *rate, double *lo, double *hi);
 
 /* summary of a metric over the samples where it is defined */
 typedef struct rc_describe {
@@ -39,6 +43,10 @@ typedef struct rc_describe {
 /* quantile p of n sorted values: linear interpolation between order statistics,
  * h = (n - 1) p (Hyndman-Fan type 7, numpy's default); NaN for n = 0 */
 double rc_quantile_sorted(const double *sorted, size_t n, double p);
+
+/* the quantiles p0.1 .. p99 of d from quantile(ctx, p): the one list of them */
+void rc_describe_quantiles(rc_describe *d, double (*quantile)(const void *ctx, double p),
+                           const void *ctx);
 
 /* describe the finite values of v (v is reordered: its first out->n entries are
  * the finite values sorted, NaNs and infinities dropped). n = 0 gives NaN

@@ -9,8 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const double rc_z95 = 1.959963984540054;
-
 _Static_assert(RC_TALLY_BINS == RC_SUMMARY_BINS, "the tally's input bins are the summary's");
 
 #define RC_METRIC_NAME_(name, unit, help) #name,
@@ -99,9 +97,8 @@ static void rc_bins(const double *x, const rc_outcome *o, size_t n, double lo, d
     bins[b].blockouts += o[i] == RC_OUTCOME_BLOCKOUT;
   }
   for (int b = 0; b < RC_SUMMARY_BINS; b++) {
-    bins[b].rate = bins[b].n ? (double)bins[b].failures / (double)bins[b].n : NAN;
+    rc_rate_ci(bins[b].failures, bins[b].n, &bins[b].rate, &bins[b].ci_lo, &bins[b].ci_hi);
     bins[b].blockout_rate = bins[b].n ? (double)bins[b].blockouts / (double)bins[b].n : NAN;
-    rc_wilson(bins[b].failures, bins[b].n, rc_z95, &bins[b].ci_lo, &bins[b].ci_hi);
   }
 }
 
@@ -118,9 +115,8 @@ static void rc_tally_bins(const rc_tally *t, int j, rc_bin *bins) {
       if (rc_outcome_is_failure((rc_outcome)o)) bn->failures += c;
       if (o == RC_OUTCOME_BLOCKOUT) bn->blockouts += c;
     }
-    bn->rate = bn->n ? (double)bn->failures / (double)bn->n : NAN;
+    rc_rate_ci(bn->failures, bn->n, &bn->rate, &bn->ci_lo, &bn->ci_hi);
     bn->blockout_rate = bn->n ? (double)bn->blockouts / (double)bn->n : NAN;
-    rc_wilson(bn->failures, bn->n, rc_z95, &bn->ci_lo, &bn->ci_hi);
   }
 }
 
@@ -193,31 +189,19 @@ static bool rc_worse(const rc_rank_key *a, const rc_rank_key *b) {
   return a->i < b->i;
 }
 
-rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const rc_repro *repro,
-                           rc_summary *out, rc_diag *diag) {
-  rc_status st;
-  rc_outcome *oc = NULL;
-  double *v = NULL, *t_engage = NULL, *idx = NULL, *rank = NULL;
-  bool *in_class = NULL;
-  void *scratch = NULL;
-  size_t n = 0, nv = 0;
-  memset(out, 0, sizeof *out);
-  out->z_input = -1;
-
-  /* outcomes and the block-out rate */
-  st = rc_store_read_outcomes(store, &oc, &n, diag);
-  if (st != RC_OK) goto cleanup;
+/* counts per outcome (from the tally with --keep failures: the stored rows are
+ * the failures) and the rates over the simulated samples */
+static rc_status rc_summary_counts(rc_store *store, const rc_outcome *oc, size_t n,
+                                   const rc_tally **tally, rc_summary *out, rc_diag *diag) {
   out->n = (long)n;
-  const rc_tally *tally = NULL;
   out->keep = rc_store_keep(store);
   if (out->keep == RC_KEEP_FAILURES) {
-    /* the stored rows are the failures: counts come from the tally */
-    st = rc_store_tally(store, &tally, diag);
-    if (st != RC_OK) goto cleanup;
+    rc_status st = rc_store_tally(store, tally, diag);
+    if (st != RC_OK) return st;
     out->quantile_rel_err = RC_TALLY_REL_ERR;
     out->n = 0;
     for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
-      out->count[o] = (long)tally->outcome[o];
+      out->count[o] = (long)(*tally)->outcome[o];
       out->n += out->count[o];
     }
   } else {
@@ -227,23 +211,20 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
     if (rc_outcome_is_simulated((rc_outcome)o)) out->simulated += out->count[o];
     if (rc_outcome_is_failure((rc_outcome)o)) out->failures += out->count[o];
   }
-  long ns_ = out->simulated;
-  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
-    out->rate[o] = ns_ ? (double)out->count[o] / (double)ns_ : NAN;
-    rc_wilson(out->count[o], ns_, rc_z95, &out->rate_lo[o], &out->rate_hi[o]);
-  }
-  out->failure_rate = ns_ ? (double)out->failures / (double)ns_ : NAN;
-  rc_wilson(out->failures, ns_, rc_z95, &out->failure_lo, &out->failure_hi);
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+    rc_rate_ci(out->count[o], out->simulated, &out->rate[o], &out->rate_lo[o], &out->rate_hi[o]);
+  rc_rate_ci(out->failures, out->simulated, &out->failure_rate, &out->failure_lo,
+             &out->failure_hi);
   out->blockout_rate = out->rate[RC_OUTCOME_BLOCKOUT];
   out->blockout_lo = out->rate_lo[RC_OUTCOME_BLOCKOUT];
   out->blockout_hi = out->rate_hi[RC_OUTCOME_BLOCKOUT];
+  return RC_OK;
+}
 
-  /* the worst samples: by outcome and t_engage, then their indices (one column
-   * at a time keeps memory at a few columns of the sweep) */
-  st = rc_store_read_column(store, "t_engage", &t_engage, &nv, diag);
-  if (st != RC_OK) goto cleanup;
+/* the rows of the worst samples (rc_worse order) into pick; their count */
+static int rc_summary_pick_worst(const rc_outcome *oc, const double *t_engage, size_t n,
+                                 size_t *pick) {
   int nw = 0;
-  size_t pick[RC_SUMMARY_WORST];
   rc_rank_key key[RC_SUMMARY_WORST];
   long seen[RC_OUTCOME_COUNT_] = {0};
   for (size_t i = 0; i < n; i++) {
@@ -261,114 +242,156 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
     key[pos] = k;
     if (nw < RC_SUMMARY_WORST) nw++;
   }
-  out->n_worst = nw;
-  st = rc_store_read_column(store, "idx", &idx, &nv, diag);
-  if (st != RC_OK) goto cleanup;
-  for (int w = 0; w < nw; w++) {
+  return nw;
+}
+
+/* a tally's quantile as rc_describe_quantiles asks for it */
+typedef struct rc_tally_column {
+  const rc_tally *tally;
+  int k;
+} rc_tally_column;
+
+static double rc_tally_metric_quantile(const void *ctx, double p) {
+  const rc_tally_column *m = ctx;
+  return rc_tally_quantile(m->tally, m->k, p);
+}
+
+/* every metric over the samples where it is defined: exact from the columns,
+ * from the tally with --keep failures */
+static rc_status rc_summary_metrics(rc_store *store, const rc_tally *tally, rc_summary *out,
+                                    rc_diag *diag) {
+  for (int k = 0; k < RC_METRIC_COUNT && tally; k++) {
+    rc_describe *d = &out->metric[k];
+    d->n = (long)tally->metric[k].n;
+    rc_tally_moments(tally, k, &d->mean, &d->sd);
+    rc_tally_column m = {tally, k};
+    rc_describe_quantiles(d, rc_tally_metric_quantile, &m);
+    d->min = tally->metric[k].n ? tally->metric[k].min : NAN;
+    d->max = tally->metric[k].n ? tally->metric[k].max : NAN;
+  }
+  for (int k = 0; k < RC_METRIC_COUNT && !tally; k++) {
+    double *v = NULL;
+    size_t nv = 0;
+    rc_status st = rc_store_read_column(store, rc_metric_names[k], &v, &nv, diag);
+    if (st != RC_OK) return st;
+    rc_describe_values(v, nv, &out->metric[k]);
+    free(v);
+  }
+  return RC_OK;
+}
+
+/* scratch of the per-input statistics (NULL when not needed) */
+typedef struct rc_input_work {
+  const rc_outcome *oc;
+  const double *t_engage;
+  size_t ns;        /* samples of Spearman and the ranks */
+  void *scratch;    /* rc_spearman_scratch(ns) */
+  double *rank;     /* ns, when a failure occurs */
+  bool *in_class;   /* ns, when a failure occurs */
+} rc_input_work;
+
+/* input j: its bins, Spearman with t_engage, where each failure class sits in
+ * it and the worst samples' values */
+static rc_status rc_summary_input(rc_store *store, const rc_spread *sp, const rc_tally *tally,
+                                  const rc_input_work *iw, const size_t *pick, int j,
+                                  rc_summary *out, rc_diag *diag) {
+  rc_input_bins *ib = &out->input[j];
+  double *v = NULL;
+  size_t nv = 0;
+  ib->key = sp->path;
+  ib->unit = rc_param_infos[sp->id].unit;
+  if (strcmp(sp->path, "scenario.z") == 0) out->z_input = j;
+  rc_status st = rc_store_read_column(store, sp->path, &v, &nv, diag);
+  if (st != RC_OK) return st;
+  double lo = INFINITY, hi = -INFINITY;
+  for (size_t i = 0; i < nv; i++) {
+    if (v[i] < lo) lo = v[i];
+    if (v[i] > hi) hi = v[i];
+  }
+  /* z over its whole pitch, other inputs over their distribution's bounds */
+  if (sp->kind == RC_DIST_UNIFORM || sp->kind == RC_DIST_TRUNCNORMAL) {
+    lo = sp->lo;
+    hi = sp->hi;
+  }
+  if (nv == 0) lo = hi = 0.0;
+  size_t nr = iw->ns < nv ? iw->ns : nv;
+  if (tally) {
+    rc_tally_bins(tally, j, ib->bin);
+    ib->rho = NAN;
+  } else {
+    rc_bins(v, iw->oc, nv, lo, hi, ib->bin);
+    ib->rho = rc_spearman(v, iw->t_engage, nr, iw->scratch);
+  }
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) ib->pos[o] = (rc_class_pos){NAN, NAN};
+  if (iw->rank && nr > 0 && !tally) {
+    rc_ranks(v, nr, iw->rank, iw->scratch);
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+      if (!rc_outcome_is_failure((rc_outcome)o) || !out->count[o]) continue;
+      for (size_t i = 0; i < nr; i++) iw->in_class[i] = iw->oc[i] == (rc_outcome)o;
+      long k;
+      rc_class_percentile(iw->rank, iw->in_class, nr, &ib->pos[o].pct, &ib->pos[o].z, &k);
+    }
+  }
+  for (int w = 0; w < out->n_worst; w++) out->worst[w].input[j] = v[pick[w]];
+  free(v);
+  return RC_OK;
+}
+
+rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const rc_repro *repro,
+                           rc_summary *out, rc_diag *diag) {
+  rc_outcome *oc = NULL;
+  double *t_engage = NULL, *idx = NULL;
+  size_t n = 0, nv = 0, pick[RC_SUMMARY_WORST];
+  const rc_tally *tally = NULL;
+  rc_input_work iw = {0};
+  memset(out, 0, sizeof *out);
+  out->z_input = -1;
+
+  /* outcomes, counts and rates */
+  rc_status st = rc_store_read_outcomes(store, &oc, &n, diag);
+  if (st == RC_OK) st = rc_summary_counts(store, oc, n, &tally, out, diag);
+
+  /* the worst samples: by outcome and t_engage, then their indices (one column
+   * at a time keeps memory at a few columns of the sweep) */
+  if (st == RC_OK) st = rc_store_read_column(store, "t_engage", &t_engage, &nv, diag);
+  if (st == RC_OK) {
+    out->n_worst = rc_summary_pick_worst(oc, t_engage, n, pick);
+    st = rc_store_read_column(store, "idx", &idx, &nv, diag);
+  }
+  for (int w = 0; st == RC_OK && w < out->n_worst; w++) {
     out->worst[w].index = (uint64_t)idx[pick[w]];
     out->worst[w].outcome = oc[pick[w]];
     out->worst[w].t_engage = t_engage[pick[w]];
   }
   free(idx);
-  idx = NULL;
-
-  /* every metric over the samples where it is defined */
-  for (int k = 0; k < RC_METRIC_COUNT && tally; k++) {
-    rc_describe *d = &out->metric[k];
-    d->n = (long)tally->metric[k].n;
-    rc_tally_moments(tally, k, &d->mean, &d->sd);
-    d->p0_1 = rc_tally_quantile(tally, k, 0.001);
-    d->p1 = rc_tally_quantile(tally, k, 0.01);
-    d->p5 = rc_tally_quantile(tally, k, 0.05);
-    d->p50 = rc_tally_quantile(tally, k, 0.50);
-    d->p90 = rc_tally_quantile(tally, k, 0.90);
-    d->p95 = rc_tally_quantile(tally, k, 0.95);
-    d->p99 = rc_tally_quantile(tally, k, 0.99);
-    d->min = tally->metric[k].n ? tally->metric[k].min : NAN;
-    d->max = tally->metric[k].n ? tally->metric[k].max : NAN;
-  }
-  for (int k = 0; k < RC_METRIC_COUNT && !tally; k++) {
-    st = rc_store_read_column(store, rc_metric_names[k], &v, &nv, diag);
-    if (st != RC_OK) goto cleanup;
-    rc_describe_values(v, nv, &out->metric[k]);
-    free(v);
-    v = NULL;
-  }
+  if (st == RC_OK) st = rc_summary_metrics(store, tally, out, diag);
 
   /* per input: failure bins, where each failure class sits, Spearman with
    * t_engage, the worst samples' values */
-  out->n_inputs = spread->n;
-  size_t ns = n < RC_SPEARMAN_MAX ? n : RC_SPEARMAN_MAX;
-  scratch = malloc(rc_spearman_scratch(ns) + 1);
-  if (!scratch) goto nomem;
-  bool any_fail = out->failures > 0;
-  if (any_fail) {
-    rank = malloc(ns * sizeof *rank + 1);
-    in_class = malloc(ns * sizeof *in_class + 1);
-    if (!rank || !in_class) goto nomem;
+  if (st == RC_OK) {
+    out->n_inputs = spread->n;
+    iw = (rc_input_work){.oc = oc, .t_engage = t_engage};
+    iw.ns = n < RC_SPEARMAN_MAX ? n : RC_SPEARMAN_MAX;
+    iw.scratch = malloc(rc_spearman_scratch(iw.ns) + 1);
+    if (out->failures > 0) {
+      iw.rank = malloc(iw.ns * sizeof *iw.rank + 1);
+      iw.in_class = malloc(iw.ns * sizeof *iw.in_class + 1);
+    }
+    if (!iw.scratch || (out->failures > 0 && (!iw.rank || !iw.in_class)))
+      st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %zu samples", n);
   }
-  for (int j = 0; j < spread->n; j++) {
-    const rc_spread *sp = &spread->s[j];
-    rc_input_bins *ib = &out->input[j];
-    ib->key = sp->path;
-    ib->unit = rc_param_infos[sp->id].unit;
-    if (strcmp(sp->path, "scenario.z") == 0) out->z_input = j;
-    st = rc_store_read_column(store, sp->path, &v, &nv, diag);
-    if (st != RC_OK) goto cleanup;
-    double lo = INFINITY, hi = -INFINITY;
-    for (size_t i = 0; i < nv; i++) {
-      if (v[i] < lo) lo = v[i];
-      if (v[i] > hi) hi = v[i];
-    }
-    /* z over its whole pitch, other inputs over their distribution's bounds */
-    if (sp->kind == RC_DIST_UNIFORM || sp->kind == RC_DIST_TRUNCNORMAL) {
-      lo = sp->lo;
-      hi = sp->hi;
-    }
-    if (nv == 0) lo = hi = 0.0;
-    if (tally) {
-      rc_tally_bins(tally, j, ib->bin);
-      ib->rho = NAN;
-    } else {
-      rc_bins(v, oc, nv, lo, hi, ib->bin);
-      ib->rho = rc_spearman(v, t_engage, ns < nv ? ns : nv, scratch);
-    }
-    size_t nr = ns < nv ? ns : nv;
-    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) ib->pos[o] = (rc_class_pos){NAN, NAN};
-    if (any_fail && nr > 0 && !tally) {
-      rc_ranks(v, nr, rank, scratch);
-      for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
-        if (!rc_outcome_is_failure((rc_outcome)o) || !out->count[o]) continue;
-        for (size_t i = 0; i < nr; i++) in_class[i] = oc[i] == (rc_outcome)o;
-        long k;
-        rc_class_percentile(rank, in_class, nr, &ib->pos[o].pct, &ib->pos[o].z, &k);
-      }
-    }
-    for (int w = 0; w < nw; w++) out->worst[w].input[j] = v[pick[w]];
-    free(v);
-    v = NULL;
-  }
-  if (tally && any_fail) {
+  for (int j = 0; st == RC_OK && j < spread->n; j++)
+    st = rc_summary_input(store, &spread->s[j], tally, &iw, pick, j, out, diag);
+  if (st == RC_OK && tally && out->failures > 0)
     st = rc_tally_positions(store, spread, oc, n, out, diag);
-    if (st != RC_OK) goto cleanup;
-  }
-  for (int w = 0; w < nw; w++)
+  for (int w = 0; st == RC_OK && w < out->n_worst; w++)
     rc_repro_command(repro, spread, &out->worst[w], out->worst[w].command,
                      sizeof out->worst[w].command);
-  st = RC_OK;
-  goto cleanup;
-
-nomem:
-  st = RC_ERR_NOMEM;
-  snprintf(diag->msg, sizeof diag->msg, "out of memory for the summary of %zu samples", n);
-cleanup:
   free(oc);
-  free(v);
   free(t_engage);
-  free(idx);
-  free(rank);
-  free(in_class);
-  free(scratch);
+  free(iw.rank);
+  free(iw.in_class);
+  free(iw.scratch);
   return st;
 }
 
@@ -419,26 +442,8 @@ static void rc_print_bins(FILE *out, const rc_summary *s, const rc_input_bins *i
   }
 }
 
-void rc_summary_print(const rc_summary *s, FILE *out) {
-  rc_outcome fl[RC_OUTCOME_COUNT_];
-  int nf = rc_failing(s, fl);
-  fprintf(out, "failure rate    %.4f %%  (%ld of %ld simulated samples did not engage; 95 %% "
-               "Wilson interval %.4f %% .. %.4f %%)\n",
-          100 * s->failure_rate, s->failures, s->simulated, 100 * s->failure_lo,
-          100 * s->failure_hi);
-  for (int f = 0; f < nf; f++)
-    fprintf(out, "  %-14s %10ld  %.4f %%  (%.4f %% .. %.4f %%)\n", rc_outcome_name(fl[f]),
-            s->count[fl[f]], 100 * s->rate[fl[f]], 100 * s->rate_lo[fl[f]],
-            100 * s->rate_hi[fl[f]]);
-  fprintf(out, "block-out rate  %.4f %%  (95 %% Wilson interval %.4f %% .. %.4f %%)\n",
-          100 * s->blockout_rate, 100 * s->blockout_lo, 100 * s->blockout_hi);
-  if (s->stratified) rc_strata_print(&s->strata, out);
-  fprintf(out, "\noutcomes of %ld samples\n", s->n);
-  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
-    if (!s->count[o]) continue;
-    fprintf(out, "  %-14s %10ld  %7.3f %%\n", rc_outcome_name(o), s->count[o],
-            s->n ? 100.0 * (double)s->count[o] / (double)s->n : 0.0);
-  }
+/* the metric table: n, mean, sd, min, the quantiles and max of every metric */
+static void rc_print_metrics(const rc_summary *s, FILE *out) {
   if (s->keep == RC_KEEP_FAILURES)
     fprintf(out,
             "\n%-18s %-6s %9s %10s %10s %10s %12s %12s %12s %12s %12s %12s %12s %10s\n",
@@ -467,58 +472,53 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
     fprintf(out, "(--keep failures: \u2248 quantiles from the histograms, within %.2f %% of the "
                  "value; n, mean, sd, max and all counts exact)\n",
             100 * s->quantile_rel_err);
+}
+
+/* which spread matters: where each failure class sits in each input, and the
+ * inputs each class points at (|z| > 3, strongest first) */
+static void rc_print_positions(const rc_summary *s, const rc_outcome *fl, int nf, FILE *out) {
+  if (s->keep == RC_KEEP_FAILURES)
+    fprintf(out, "\n(--keep failures: \u2248 percentiles from each sample's point of the plan, "
+                 "its distribution's CDF, instead of its rank among all samples)");
+  fprintf(out, "\nwhich spread matters: mean percentile of each failure class in each input\n"
+               "(50 anywhere; |z| > 3 the input matters; Mann-Whitney)\n");
+  fprintf(out, "  %-32s", "input");
+  for (int f = 0; f < nf; f++) fprintf(out, " %20s", rc_outcome_name(fl[f]));
+  fputc('\n', out);
   for (int j = 0; j < s->n_inputs; j++) {
-    fprintf(out, "\nfailure rate by %s\n", s->input[j].key);
-    rc_print_bins(out, s, &s->input[j]);
-  }
-  if (s->n_inputs && nf) {
-    if (s->keep == RC_KEEP_FAILURES)
-      fprintf(out, "\n(--keep failures: \u2248 percentiles from each sample's point of the plan, "
-                   "its distribution's CDF, instead of its rank among all samples)");
-    fprintf(out, "\nwhich spread matters: mean percentile of each failure class in each input\n"
-                 "(50 anywhere; |z| > 3 the input matters; Mann-Whitney)\n");
-    fprintf(out, "  %-32s", "input");
-    for (int f = 0; f < nf; f++) fprintf(out, " %20s", rc_outcome_name(fl[f]));
-    fputc('\n', out);
-    for (int j = 0; j < s->n_inputs; j++) {
-      fprintf(out, "  %-32s", s->input[j].key);
-      for (int f = 0; f < nf; f++) {
-        char cell[40];
-        snprintf(cell, sizeof cell, "%.0f (z %+.1f)", 100 * s->input[j].pos[fl[f]].pct,
-                 s->input[j].pos[fl[f]].z);
-        fprintf(out, " %20s", cell);
-      }
-      fputc('\n', out);
-    }
+    fprintf(out, "  %-32s", s->input[j].key);
     for (int f = 0; f < nf; f++) {
-      /* the inputs with |z| > 3, strongest first */
-      bool used[RC_SPREAD_MAX] = {false};
-      int shown = 0;
-      fprintf(out, "  %s points at", rc_outcome_name(fl[f]));
-      for (;;) {
-        int best = -1;
-        for (int j = 0; j < s->n_inputs; j++) {
-          double z = fabs(s->input[j].pos[fl[f]].z);
-          if (!used[j] && isfinite(z) && z > 3 &&
-              (best < 0 || z > fabs(s->input[best].pos[fl[f]].z)))
-            best = j;
-        }
-        if (best < 0) break;
-        used[best] = true;
-        fprintf(out, "%s %s (percentile %.0f)", shown++ ? "," : "", s->input[best].key,
-                100 * s->input[best].pos[fl[f]].pct);
-      }
-      fputs(shown ? "\n" : " no single input\n", out);
+      char cell[40];
+      snprintf(cell, sizeof cell, "%.0f (z %+.1f)", 100 * s->input[j].pos[fl[f]].pct,
+               s->input[j].pos[fl[f]].z);
+      fprintf(out, " %20s", cell);
     }
+    fputc('\n', out);
   }
-  if (s->n_inputs && s->keep == RC_KEEP_FAILURES)
-    fprintf(out, "\nrank correlation with t_engage: not available with --keep failures (the "
-                 "engaged samples are not stored)\n");
-  if (s->n_inputs && s->keep != RC_KEEP_FAILURES) {
-    fprintf(out, "\nrank correlation with t_engage (Spearman, engaged samples)\n");
-    for (int j = 0; j < s->n_inputs; j++)
-      fprintf(out, "  %-32s %+.3f\n", s->input[j].key, s->input[j].rho);
+  for (int f = 0; f < nf; f++) {
+    /* the inputs with |z| > 3, strongest first */
+    bool used[RC_SPREAD_MAX] = {false};
+    int shown = 0;
+    fprintf(out, "  %s points at", rc_outcome_name(fl[f]));
+    for (;;) {
+      int best = -1;
+      for (int j = 0; j < s->n_inputs; j++) {
+        double z = fabs(s->input[j].pos[fl[f]].z);
+        if (!used[j] && isfinite(z) && z > 3 &&
+            (best < 0 || z > fabs(s->input[best].pos[fl[f]].z)))
+          best = j;
+      }
+      if (best < 0) break;
+      used[best] = true;
+      fprintf(out, "%s %s (percentile %.0f)", shown++ ? "," : "", s->input[best].key,
+              100 * s->input[best].pos[fl[f]].pct);
+    }
+    fputs(shown ? "\n" : " no single input\n", out);
   }
+}
+
+/* the worst samples, each with the command that reproduces it */
+static void rc_print_worst(const rc_summary *s, FILE *out) {
   fprintf(out, "\nworst samples, every failure class first (reproduce one alone with the "
                "command below it)\n");
   for (int w = 0; w < s->n_worst; w++) {
@@ -533,6 +533,43 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
     }
     fprintf(out, "\n    %s\n", ws->command);
   }
+}
+
+void rc_summary_print(const rc_summary *s, FILE *out) {
+  rc_outcome fl[RC_OUTCOME_COUNT_];
+  int nf = rc_failing(s, fl);
+  fprintf(out, "failure rate    %.4f %%  (%ld of %ld simulated samples did not engage; 95 %% "
+               "Wilson interval %.4f %% .. %.4f %%)\n",
+          100 * s->failure_rate, s->failures, s->simulated, 100 * s->failure_lo,
+          100 * s->failure_hi);
+  for (int f = 0; f < nf; f++)
+    fprintf(out, "  %-14s %10ld  %.4f %%  (%.4f %% .. %.4f %%)\n", rc_outcome_name(fl[f]),
+            s->count[fl[f]], 100 * s->rate[fl[f]], 100 * s->rate_lo[fl[f]],
+            100 * s->rate_hi[fl[f]]);
+  fprintf(out, "block-out rate  %.4f %%  (95 %% Wilson interval %.4f %% .. %.4f %%)\n",
+          100 * s->blockout_rate, 100 * s->blockout_lo, 100 * s->blockout_hi);
+  if (s->stratified) rc_strata_print(&s->strata, out);
+  fprintf(out, "\noutcomes of %ld samples\n", s->n);
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+    if (!s->count[o]) continue;
+    fprintf(out, "  %-14s %10ld  %7.3f %%\n", rc_outcome_name(o), s->count[o],
+            s->n ? 100.0 * (double)s->count[o] / (double)s->n : 0.0);
+  }
+  rc_print_metrics(s, out);
+  for (int j = 0; j < s->n_inputs; j++) {
+    fprintf(out, "\nfailure rate by %s\n", s->input[j].key);
+    rc_print_bins(out, s, &s->input[j]);
+  }
+  if (s->n_inputs && nf) rc_print_positions(s, fl, nf, out);
+  if (s->n_inputs && s->keep == RC_KEEP_FAILURES)
+    fprintf(out, "\nrank correlation with t_engage: not available with --keep failures (the "
+                 "engaged samples are not stored)\n");
+  if (s->n_inputs && s->keep != RC_KEEP_FAILURES) {
+    fprintf(out, "\nrank correlation with t_engage (Spearman, engaged samples)\n");
+    for (int j = 0; j < s->n_inputs; j++)
+      fprintf(out, "  %-32s %+.3f\n", s->input[j].key, s->input[j].rho);
+  }
+  rc_print_worst(s, out);
   if (s->sobol) rc_sobol_study_print(s->sobol, out);
 }
 
@@ -562,6 +599,69 @@ static void rc_jbins(FILE *out, const rc_summary *s, const rc_bin *bins) {
     fputs("}}", out);
   }
   fputc(']', out);
+}
+
+/* "metrics": n, mean, sd, quantiles, max and min of every metric */
+static void rc_json_metrics(const rc_summary *s, FILE *out) {
+  for (int k = 0; k < RC_METRIC_COUNT; k++) {
+    const rc_describe *d = &s->metric[k];
+    fprintf(out, "%s\"%s\": {\"n\": %ld, \"mean\": ", k ? ", " : "", rc_metric_names[k], d->n);
+    double vals[] = {d->sd, d->p50, d->p90, d->p95, d->p99, d->max,
+                     d->min, d->p0_1, d->p1, d->p5};
+    const char *names[] = {"sd", "p50", "p90", "p95", "p99", "max", "min", "p0.1", "p1", "p5"};
+    rc_json_number(out, d->n ? d->mean : NAN);
+    for (int q = 0; q < 10; q++) {
+      fprintf(out, ", \"%s\": ", names[q]);
+      rc_json_number(out, d->n ? vals[q] : NAN);
+    }
+    if (s->keep == RC_KEEP_FAILURES) {
+      fputs(", \"approximate\": true, \"approximate_stats\": [\"p50\", \"p90\", \"p95\", "
+            "\"p99\", \"p0.1\", \"p1\", \"p5\"], \"quantile_rel_err\": ", out);
+      rc_json_number(out, s->quantile_rel_err);
+    }
+    fputc('}', out);
+  }
+}
+
+/* "failure_position": where each failure class sits in each input */
+static void rc_json_positions(const rc_summary *s, FILE *out) {
+  fputs("}, \"failure_position\": {", out);
+  for (int j = 0; j < s->n_inputs; j++) {
+    fprintf(out, "%s", j ? ", " : "");
+    rc_json_string(out, s->input[j].key);
+    fputs(": {", out);
+    bool first = true;
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+      if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
+      fprintf(out, "%s\"%s\": {\"percentile\": ", first ? "" : ", ", rc_outcome_name(o));
+      rc_json_number(out, s->input[j].pos[o].pct);
+      fputs(", \"z\": ", out);
+      rc_json_number(out, s->input[j].pos[o].z);
+      fputc('}', out);
+      first = false;
+    }
+    fputc('}', out);
+  }
+}
+
+/* the elements of "worst" */
+static void rc_json_worst(const rc_summary *s, FILE *out) {
+  for (int w = 0; w < s->n_worst; w++) {
+    const rc_worst *ws = &s->worst[w];
+    fprintf(out, "%s{\"index\": %llu, \"outcome\": \"%s\", \"t_engage\": ", w ? ", " : "",
+            (unsigned long long)ws->index, rc_outcome_name(ws->outcome));
+    rc_json_number(out, ws->t_engage);
+    fputs(", \"inputs\": {", out);
+    for (int j = 0; j < s->n_inputs; j++) {
+      fprintf(out, "%s", j ? ", " : "");
+      rc_json_string(out, s->input[j].key);
+      fputs(": ", out);
+      rc_json_number(out, ws->input[j]);
+    }
+    fputs("}, \"command\": ", out);
+    rc_json_string(out, ws->command);
+    fputc('}', out);
+  }
 }
 
 void rc_summary_json(const rc_summary *s, FILE *out) {
@@ -603,24 +703,7 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     first = false;
   }
   fputs("}, \"metrics\": {", out);
-  for (int k = 0; k < RC_METRIC_COUNT; k++) {
-    const rc_describe *d = &s->metric[k];
-    fprintf(out, "%s\"%s\": {\"n\": %ld, \"mean\": ", k ? ", " : "", rc_metric_names[k], d->n);
-    double vals[] = {d->sd, d->p50, d->p90, d->p95, d->p99, d->max,
-                     d->min, d->p0_1, d->p1, d->p5};
-    const char *names[] = {"sd", "p50", "p90", "p95", "p99", "max", "min", "p0.1", "p1", "p5"};
-    rc_json_number(out, d->n ? d->mean : NAN);
-    for (int q = 0; q < 10; q++) {
-      fprintf(out, ", \"%s\": ", names[q]);
-      rc_json_number(out, d->n ? vals[q] : NAN);
-    }
-    if (s->keep == RC_KEEP_FAILURES) {
-      fputs(", \"approximate\": true, \"approximate_stats\": [\"p50\", \"p90\", \"p95\", "
-            "\"p99\", \"p0.1\", \"p1\", \"p5\"], \"quantile_rel_err\": ", out);
-      rc_json_number(out, s->quantile_rel_err);
-    }
-    fputc('}', out);
-  }
+  rc_json_metrics(s, out);
   fputs("}, \"z_bins\": ", out);
   if (s->z_input >= 0)
     rc_jbins(out, s, s->input[s->z_input].bin);
@@ -640,41 +723,10 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     fputs(": ", out);
     rc_json_number(out, s->input[j].rho);
   }
-  fputs("}, \"failure_position\": {", out);
-  for (int j = 0; j < s->n_inputs; j++) {
-    fprintf(out, "%s", j ? ", " : "");
-    rc_json_string(out, s->input[j].key);
-    fputs(": {", out);
-    first = true;
-    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
-      if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
-      fprintf(out, "%s\"%s\": {\"percentile\": ", first ? "" : ", ", rc_outcome_name(o));
-      rc_json_number(out, s->input[j].pos[o].pct);
-      fputs(", \"z\": ", out);
-      rc_json_number(out, s->input[j].pos[o].z);
-      fputc('}', out);
-      first = false;
-    }
-    fputc('}', out);
-  }
+  rc_json_positions(s, out);
   if (s->keep == RC_KEEP_FAILURES) fputs("}, \"failure_position_approximate\": true, \"worst\": [", out);
   else fputs("}, \"worst\": [", out);
-  for (int w = 0; w < s->n_worst; w++) {
-    const rc_worst *ws = &s->worst[w];
-    fprintf(out, "%s{\"index\": %llu, \"outcome\": \"%s\", \"t_engage\": ", w ? ", " : "",
-            (unsigned long long)ws->index, rc_outcome_name(ws->outcome));
-    rc_json_number(out, ws->t_engage);
-    fputs(", \"inputs\": {", out);
-    for (int j = 0; j < s->n_inputs; j++) {
-      fprintf(out, "%s", j ? ", " : "");
-      rc_json_string(out, s->input[j].key);
-      fputs(": ", out);
-      rc_json_number(out, ws->input[j]);
-    }
-    fputs("}, \"command\": ", out);
-    rc_json_string(out, ws->command);
-    fputc('}', out);
-  }
+  rc_json_worst(s, out);
   fputc(']', out);
   if (s->sobol && s->sobol->saltelli) {
     fputs(", \"sobol\": ", out);
@@ -685,22 +737,20 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
 
 /* ---- the summary table ---- */
 
-rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) {
-  size_t cap = 64 + 16 + 4 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 14 +
-               (size_t)s->n_inputs * (RC_SUMMARY_BINS * (7 + RC_OUTCOME_COUNT_) + 1 +
-                                      2 * RC_OUTCOME_COUNT_) +
-               RC_SUMMARY_WORST * (3 + RC_SPREAD_MAX);
-  rc_summary_row *rows = calloc(cap, sizeof *rows);
-  char(*labels)[96] = calloc(cap, sizeof *labels);
-  if (!rows || !labels) {
-    free(rows);
-    free(labels);
-    snprintf(diag->msg, sizeof diag->msg, "out of memory for the summary table");
-    return RC_ERR_NOMEM;
-  }
-  size_t n = 0;
-#define RC_ROW(sec, nm, st, val, txt) \
-  rows[n++] = (rc_summary_row){.section = (sec), .name = (nm), .stat = (st), .value = (val), .text = (txt)}
+/* the rows of the summary table as they are filled: labels hold the names made
+ * up for a row (an input bin "key[b]", a worst sample's rank) */
+typedef struct rc_rows {
+  rc_summary_row *rows;
+  char (*labels)[96];
+  size_t n;
+} rc_rows;
+
+#define RC_ROW(sec, nm, st, val, txt)                                                     \
+  rw->rows[rw->n++] =                                                                       \
+      (rc_summary_row){.section = (sec), .name = (nm), .stat = (st), .value = (val), .text = (txt)}
+
+/* failure, per-outcome and block-out rates, counts, the stratified estimates */
+static void rc_rows_rates(rc_rows *rw, const rc_summary *s) {
   RC_ROW("failure_rate", "", "rate", s->failure_rate, NULL);
   RC_ROW("failure_rate", "", "lo95", s->failure_lo, NULL);
   RC_ROW("failure_rate", "", "hi95", s->failure_hi, NULL);
@@ -732,6 +782,10 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) 
     }
     RC_ROW("stratified", "", "strata", (double)s->strata.K, NULL);
   }
+}
+
+/* every metric's n, mean, sd, quantiles, max and min */
+static void rc_rows_metrics(rc_rows *rw, const rc_summary *s) {
   for (int k = 0; k < RC_METRIC_COUNT; k++) {
     const rc_describe *d = &s->metric[k];
     const char *nm = rc_metric_names[k];
@@ -751,12 +805,16 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) 
       RC_ROW("metric", nm, "quantile_rel_err", s->quantile_rel_err,
              "approximate: p50 p90 p95 p99 p0.1 p1 p5");
   }
+}
+
+/* per input: its bins, Spearman, where each failure class sits */
+static void rc_rows_inputs(rc_rows *rw, const rc_summary *s) {
   for (int j = 0; j < s->n_inputs; j++) {
     const rc_input_bins *ib = &s->input[j];
     for (int b = 0; b < RC_SUMMARY_BINS; b++) {
       const rc_bin *bn = &ib->bin[b];
-      snprintf(labels[n], sizeof labels[n], "%s[%d]", ib->key, b);
-      const char *lb = labels[n];
+      snprintf(rw->labels[rw->n], sizeof rw->labels[rw->n], "%s[%d]", ib->key, b);
+      const char *lb = rw->labels[rw->n];
       RC_ROW("input_bin", lb, "lo", bn->lo, ib->unit);
       RC_ROW("input_bin", lb, "hi", bn->hi, ib->unit);
       RC_ROW("input_bin", lb, "n", (double)bn->n, NULL);
@@ -775,18 +833,40 @@ rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) 
       RC_ROW("failure_position", ib->key, rc_outcome_name(o), ib->pos[o].z, "z");
     }
   }
+}
+
+/* the worst samples, their inputs and commands */
+static void rc_rows_worst(rc_rows *rw, const rc_summary *s) {
   for (int w = 0; w < s->n_worst; w++) {
     const rc_worst *ws = &s->worst[w];
-    snprintf(labels[n], sizeof labels[n], "%d", w + 1);
-    const char *lb = labels[n];
+    snprintf(rw->labels[rw->n], sizeof rw->labels[rw->n], "%d", w + 1);
+    const char *lb = rw->labels[rw->n];
     RC_ROW("worst", lb, "index", (double)ws->index, rc_outcome_name(ws->outcome));
     RC_ROW("worst", lb, "t_engage", ws->t_engage, NULL);
     RC_ROW("worst", lb, "command", NAN, ws->command);
     for (int j = 0; j < s->n_inputs; j++) RC_ROW("worst", lb, s->input[j].key, ws->input[j], NULL);
   }
+}
 #undef RC_ROW
-  rc_status st = rc_store_put_summary(store, rows, n, diag);
-  free(rows);
-  free(labels);
+
+rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) {
+  size_t cap = 64 + 16 + 4 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 14 +
+               (size_t)s->n_inputs * (RC_SUMMARY_BINS * (7 + RC_OUTCOME_COUNT_) + 1 +
+                                      2 * RC_OUTCOME_COUNT_) +
+               RC_SUMMARY_WORST * (3 + RC_SPREAD_MAX);
+  rc_rows r = {calloc(cap, sizeof *r.rows), calloc(cap, sizeof *r.labels), 0};
+  if (!r.rows || !r.labels) {
+    free(r.rows);
+    free(r.labels);
+    snprintf(diag->msg, sizeof diag->msg, "out of memory for the summary table");
+    return RC_ERR_NOMEM;
+  }
+  rc_rows_rates(&r, s);
+  rc_rows_metrics(&r, s);
+  rc_rows_inputs(&r, s);
+  rc_rows_worst(&r, s);
+  rc_status st = rc_store_put_summary(store, r.rows, r.n, diag);
+  free(r.rows);
+  free(r.labels);
   return st;
 }

@@ -530,9 +530,9 @@ void rc_rep_tally_bins(rc_rep_sweep *w) {
 
 /* ---- loading a sweep ---- */
 
-rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *o, rc_diag *diag) {
-  rc_status st = rc_store_read_run(s, &w->run, diag);
-  if (st != RC_OK) return st;
+/* the inputs of the run, in their key's documented unit (as the terminal
+ * summary, the CSV export and the reproduction commands write them) */
+static void rc_rep_inputs_init(rc_rep_sweep *w) {
   w->z = -1;
   w->top = -1;
   w->which = -1;
@@ -542,8 +542,6 @@ rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *
     in->key = w->run.input_key[j] ? w->run.input_key[j] : "?";
     in->dist = w->run.input_dist[j] ? w->run.input_dist[j] : "";
     in->unit = w->run.input_unit[j] ? w->run.input_unit[j] : "";
-    /* inputs in their key's documented unit, as the terminal summary, the CSV
-     * export and the reproduction commands write them */
     in->shown = in->unit;
     in->scale = 1.0;
     in->min = in->max = NAN;
@@ -551,37 +549,28 @@ rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *
     rc_rep_quote(in->col, sizeof in->col, in->key);
     if (strcmp(in->key, "scenario.z") == 0) w->z = j;
   }
+}
 
-  /* the summary table, when it matches the committed samples */
-  w->sum_n = -1;
-  st = rc_store_read_summary(s, rc_rep_on_summary, w, diag);
-  if (st != RC_OK) return st;
-
-  /* counts, phase means, metric sums and input ranges in one aggregate query */
-  st = rc_rep_aggregate(s, w, diag);
-  if (st != RC_OK) return st;
-  if (rc_store_keep(s) == RC_KEEP_FAILURES) {
-    st = rc_store_tally(s, &w->tally, diag);
-    if (st != RC_OK) return st;
-    rc_rep_from_tally(w);
-  }
+/* counts and rates over the simulated samples (INVALID sets are not simulated),
+ * and whether the summary table matches them */
+static void rc_rep_rates(rc_rep_sweep *w) {
   for (int k = 1; k < RC_OUTCOME_COUNT_; k++) w->n += w->oc[k].count;
   w->engaged = w->oc[RC_OUTCOME_ENGAGED].count;
   w->blockouts = w->oc[RC_OUTCOME_BLOCKOUT].count;
-  /* rates are over the simulated samples (INVALID sets are not simulated) */
   for (int k = 1; k < RC_OUTCOME_COUNT_; k++) {
     if (rc_outcome_is_simulated((rc_outcome)k)) w->simulated += w->oc[k].count;
     if (rc_outcome_is_failure((rc_outcome)k)) w->failures += w->oc[k].count;
   }
-  w->rate = w->simulated ? (double)w->blockouts / (double)w->simulated : NAN;
-  rc_wilson(w->blockouts, w->simulated, RC_Z95, &w->lo, &w->hi);
-  w->frate = w->simulated ? (double)w->failures / (double)w->simulated : NAN;
-  rc_wilson(w->failures, w->simulated, RC_Z95, &w->flo, &w->fhi);
+  rc_rate_ci(w->blockouts, w->simulated, &w->rate, &w->lo, &w->hi);
+  rc_rate_ci(w->failures, w->simulated, &w->frate, &w->flo, &w->fhi);
   w->sum_ok = w->sum_present && w->sum_n == w->n;
   for (int k = 1; k < RC_OUTCOME_COUNT_ && w->sum_ok; k++)
     if (w->sum_count[k] != w->oc[k].count) w->sum_ok = false;
+}
 
-  /* metric statistics: the summary's exact ones, or the aggregate's */
+/* metric statistics: the summary's exact ones, or the aggregate's with the
+ * quantiles from the tally (--keep failures) or of t_engage alone */
+static rc_status rc_rep_metric_stats(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
   for (int k = 0; k < RC_REP_N_METRICS; k++) {
     rc_rep_stat *m = &w->metric[k];
     if (w->sum_ok && w->sum_metric_has[k]) {
@@ -596,28 +585,21 @@ rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *
     if (!m->n) m->max = NAN;
     m->p50 = m->p90 = m->p95 = m->p99 = NAN;
   }
-  if (!w->sum_ok && w->tally) {
-    for (int k = 0; k < RC_REP_N_METRICS; k++) {
-      rc_rep_stat *m = &w->metric[k];
-      m->p50 = rc_tally_quantile(w->tally, k, 0.50);
-      m->p90 = rc_tally_quantile(w->tally, k, 0.90);
-      m->p95 = rc_tally_quantile(w->tally, k, 0.95);
-      m->p99 = rc_tally_quantile(w->tally, k, 0.99);
-    }
-  } else if (!w->sum_ok) {
-    st = rc_rep_t_quantiles(s, &w->metric[0], diag);
-    if (st != RC_OK) return st;
+  if (w->sum_ok) return RC_OK;
+  if (!w->tally) return rc_rep_t_quantiles(s, &w->metric[0], diag);
+  for (int k = 0; k < RC_REP_N_METRICS; k++) {
+    rc_rep_stat *m = &w->metric[k];
+    m->p50 = rc_tally_quantile(w->tally, k, 0.50);
+    m->p90 = rc_tally_quantile(w->tally, k, 0.90);
+    m->p95 = rc_tally_quantile(w->tally, k, 0.95);
+    m->p99 = rc_tally_quantile(w->tally, k, 0.99);
   }
+  return RC_OK;
+}
 
-  /* worst samples: the summary's (with its exact commands), or by SQL */
-  if (w->sum_ok && w->sum_worst > 0) {
-    w->n_worst = w->sum_worst;
-  } else {
-    st = rc_rep_worst_sql(s, w, o->exe ? o->exe : "railcal", diag);
-    if (st != RC_OK) return st;
-  }
-
-  /* correlations: Spearman from the summary, else Pearson from the sums */
+/* correlations: Spearman from the summary, else Pearson from the sums; the
+ * input most correlated with t_engage is the scatter plot's */
+static void rc_rep_correlations(rc_rep_sweep *w) {
   double best = -1.0;
   for (int j = 0; j < w->n_in; j++) {
     rc_rep_input *in = &w->in[j];
@@ -641,8 +623,10 @@ rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *
         best = fabs(w->in[j].pearson);
         w->top = j;
       }
+}
 
-  /* the bins of every input and of the t_engage histogram */
+/* the bins of every input and of the t_engage histogram */
+static void rc_rep_bins_setup(rc_rep_sweep *w, const rc_report_opts *o) {
   int zb = o->z_bins > 0 ? o->z_bins : rc_rep_clamp(w->n / 50, 5, 48);
   int ib = o->input_bins > 0 ? o->input_bins : rc_rep_clamp(w->n / 100, 4, 16);
   if (zb > RC_REP_MAX_BINS) zb = RC_REP_MAX_BINS;
@@ -673,6 +657,40 @@ rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *
       w->h_lo = e->t_min - 0.5e-4;
     }
   }
+}
+
+rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *o,
+                            rc_diag *diag) {
+  rc_status st = rc_store_read_run(s, &w->run, diag);
+  if (st != RC_OK) return st;
+  rc_rep_inputs_init(w);
+
+  /* the summary table, when it matches the committed samples */
+  w->sum_n = -1;
+  st = rc_store_read_summary(s, rc_rep_on_summary, w, diag);
+  if (st != RC_OK) return st;
+
+  /* counts, phase means, metric sums and input ranges in one aggregate query */
+  st = rc_rep_aggregate(s, w, diag);
+  if (st != RC_OK) return st;
+  if (rc_store_keep(s) == RC_KEEP_FAILURES) {
+    st = rc_store_tally(s, &w->tally, diag);
+    if (st != RC_OK) return st;
+    rc_rep_from_tally(w);
+  }
+  rc_rep_rates(w);
+  st = rc_rep_metric_stats(s, w, diag);
+  if (st != RC_OK) return st;
+
+  /* worst samples: the summary's (with its exact commands), or by SQL */
+  if (w->sum_ok && w->sum_worst > 0) {
+    w->n_worst = w->sum_worst;
+  } else {
+    st = rc_rep_worst_sql(s, w, o->exe ? o->exe : "railcal", diag);
+    if (st != RC_OK) return st;
+  }
+  rc_rep_correlations(w);
+  rc_rep_bins_setup(w, o);
   return RC_OK;
 }
 

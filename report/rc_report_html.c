@@ -56,8 +56,9 @@ static void rc_rep_card(FILE *f, const char *cls, const char *k, const char *v, 
   fputs("</div></div>\n", f);
 }
 
-void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
-  char r[48], lo[48], hi[48], d[600], v[160];
+/* how often: every sample that did not engage, by outcome; of them the block-outs */
+static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
+  char r[48], lo[48], hi[48];
   /* how often: every sample that did not engage, by outcome */
   rc_report_format_rate(w->frate, r, sizeof r);
   fprintf(f,
@@ -90,6 +91,11 @@ void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
                  rc_rep_pct(w->hi, hi, sizeof hi));
   fputs("</div></div>\n", f);
 
+}
+
+/* the samples by outcome and how long the engagement takes */
+static void rc_rep_cards_counts(FILE *f, const rc_rep_sweep *w) {
+  char d[600], v[160];
   /* outcomes */
   size_t used = 0;
   d[0] = '\0';
@@ -115,7 +121,11 @@ void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
                 "no sample engaged, so there is no t_engage");
   }
 
-  /* where in z: a window only when the test says z matters, its p beside it */
+}
+
+/* where in z: a window only when the test says z matters, its p beside it */
+static void rc_rep_card_z(FILE *f, const rc_rep_sweep *w) {
+  char d[600], v[160];
   if (w->z >= 0) {
     const rc_rep_input *z = &w->in[w->z];
     const rc_rep_bins *b = &w->zt;
@@ -149,7 +159,11 @@ void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
       rc_rep_card(f, NULL, "Where in z", "not in z", d);
     }
   }
-  /* which spread */
+}
+
+/* which spread moves the failure rate, what drives t_engage, the worst case */
+static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
+  char d[600], v[160];
   if (w->which >= 0 && w->failures > 0) {
     const rc_rep_input *in = &w->in[w->which];
     char a[48], b[48], ra[96], rb[96];
@@ -190,6 +204,13 @@ void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
     rc_rep_card(f, NULL, "Worst case", v, d);
     fputs("</a>\n", f);
   }
+}
+
+void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
+  rc_rep_cards_rates(f, w);
+  rc_rep_cards_counts(f, w);
+  rc_rep_card_z(f, w);
+  rc_rep_cards_inputs(f, w);
 }
 
 static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {

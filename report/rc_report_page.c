@@ -34,7 +34,9 @@ bool rc_rep_has_plot(const rc_rep_ctx *c, const char *name) {
   return false;
 }
 
-bool rc_html_base64_file(FILE *f, const char *path) {
+/* the bytes of a file as base64 (RFC 4648, with padding) on f; false when it
+ * cannot be read */
+static bool rc_html_base64_file(FILE *f, const char *path) {
   static const char tab[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   FILE *in = fopen(path, "rb");
   if (!in) return false;

@@ -27,10 +27,6 @@ void rc_rep_add_plot(rc_rep_ctx *c, const char *name);
 /* the plot was made by this report */
 bool rc_rep_has_plot(const rc_rep_ctx *c, const char *name);
 
-/* the bytes of a file as base64 (RFC 4648, with padding) on f; false when it
- * cannot be read */
-bool rc_html_base64_file(FILE *f, const char *path);
-
 /* a <figure> with the plot's PNG, a caption (escaped) and links to its SVG,
  * data and script; nothing when the plot was not made. The PNG is embedded as
  * a data URI (data-file names the file beside the page) when c->dir holds it,

@@ -69,6 +69,43 @@ static double rc_rep_ymax(double ymax) {
   return y > 100.0 ? 104.0 : y;
 }
 
+/* the histogram's count labels over the not-engaged blocks and its plot command */
+static void rc_rep_hist_plot(FILE *g, const rc_rep_sweep *w, bool has_e, int blocks, double xpen) {
+  /* the count of each not-engaged outcome written above its block: a few
+   * failures among many engagements are a block too thin to see */
+  if (has_e && blocks) {
+    int li = 0;
+    for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+      if (o == RC_OUTCOME_ENGAGED || w->oc[o].count == 0) continue;
+      char lab[64];
+      snprintf(lab, sizeof lab, "%s %ld", rc_outcome_names[o], w->oc[o].count);
+      fprintf(g, "  set label %d ", 10 + li);
+      rc_gp_str(g, lab);
+      fprintf(g, " at %.7g, graph %.3f center front tc rgb \"%s\" font \",9\"\n", xpen,
+              0.05 + 0.05 * li, rc_plot_outcome_color(rc_outcome_names[o]));
+      li++;
+    }
+  }
+  fputs("  set style fill solid 0.85 border lc rgb \"#ffffff\"\n", g);
+  fputs("  plot ", g);
+  if (has_e)
+    fprintf(g,
+            "\"t_engage_hist.dat\" index 0 using 1:2:3 with boxes lc rgb \"%s\" title "
+            "\"ENGAGED (%ld)\"",
+            rc_plot_outcome_color("ENGAGED"), w->oc[RC_OUTCOME_ENGAGED].count);
+  int bi = 1;
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+    if (o == RC_OUTCOME_ENGAGED || w->oc[o].count == 0) continue;
+    fprintf(g,
+            "%s\"t_engage_hist.dat\" index %d using 1:2:3:4:5:6 with boxxyerror lc rgb \"%s\" "
+            "title \"%s (%ld)\"",
+            has_e || bi > 1 ? ", \\\n       " : "", bi, rc_plot_outcome_color(rc_outcome_names[o]),
+            rc_outcome_names[o], w->oc[o].count);
+    bi++;
+  }
+  fputs("\n", g);
+}
+
 static rc_status rc_rep_plot_hist(rc_rep_ctx *c, const rc_rep_sweep *w) {
   rc_plot p;
   rc_diag *diag = c->diag;
@@ -151,39 +188,7 @@ static rc_status rc_rep_plot_hist(rc_rep_ctx *c, const rc_rep_sweep *w) {
     fputs("  set xlabel \"no sample engaged: no t_engage\"\n", g);
     fputs("  set xrange [-1.5:1.5]\n  set xtics (\"not engaged\" 0)\n", g);
   }
-  /* the count of each not-engaged outcome written above its block: a few
-   * failures among many engagements are a block too thin to see */
-  if (has_e && blocks) {
-    int li = 0;
-    for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
-      if (o == RC_OUTCOME_ENGAGED || w->oc[o].count == 0) continue;
-      char lab[64];
-      snprintf(lab, sizeof lab, "%s %ld", rc_outcome_names[o], w->oc[o].count);
-      fprintf(g, "  set label %d ", 10 + li);
-      rc_gp_str(g, lab);
-      fprintf(g, " at %.7g, graph %.3f center front tc rgb \"%s\" font \",9\"\n", xpen,
-              0.05 + 0.05 * li, rc_plot_outcome_color(rc_outcome_names[o]));
-      li++;
-    }
-  }
-  fputs("  set style fill solid 0.85 border lc rgb \"#ffffff\"\n", g);
-  fputs("  plot ", g);
-  if (has_e)
-    fprintf(g,
-            "\"t_engage_hist.dat\" index 0 using 1:2:3 with boxes lc rgb \"%s\" title "
-            "\"ENGAGED (%ld)\"",
-            rc_plot_outcome_color("ENGAGED"), e->count);
-  int bi = 1;
-  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
-    if (o == RC_OUTCOME_ENGAGED || w->oc[o].count == 0) continue;
-    fprintf(g,
-            "%s\"t_engage_hist.dat\" index %d using 1:2:3:4:5:6 with boxxyerror lc rgb \"%s\" "
-            "title \"%s (%ld)\"",
-            has_e || bi > 1 ? ", \\\n       " : "", bi, rc_plot_outcome_color(rc_outcome_names[o]),
-            rc_outcome_names[o], w->oc[o].count);
-    bi++;
-  }
-  fputs("\n", g);
+  rc_rep_hist_plot(g, w, has_e, blocks, xpen);
   st = rc_plot_finish(&p, c->gnuplot, diag);
   if (st == RC_OK) rc_rep_add_plot(c, "t_engage_hist");
   return st;
