@@ -212,23 +212,33 @@ static int rc_tune_on_val(void *user, int n, const char *const *names, const rc_
   return 0;
 }
 
+/* text columns of a row into the fixed-size fields of a struct */
+typedef struct rc_tune_text {
+  const char *col;   /* the column */
+  size_t off, size;  /* its field in the struct */
+} rc_tune_text;
+
+/* each text column into its field (missing when the column or value is absent) */
+static void rc_tune_texts(int n, const char *const *names, const rc_store_value *v, void *row,
+                          const rc_tune_text *texts, size_t nt, const char *missing) {
+  for (size_t k = 0; k < nt; k++) {
+    int c = rc_tune_col(n, names, texts[k].col);
+    snprintf((char *)row + texts[k].off, texts[k].size, "%s",
+             c >= 0 && v[c].text ? v[c].text : missing);
+  }
+}
+
 static int rc_tune_on_con(void *user, int n, const char *const *names, const rc_store_value *v) {
   rc_rep_tune *t = user;
   if (t->n_con_rows >= RC_TUNE_MAX_CON) return 1;
   rc_tune_con *r = &t->con[t->n_con_rows++];
-  static const struct {
-    const char *col;
-    size_t off, size;
-  } texts[] = {{"metric", offsetof(rc_tune_con, metric), sizeof r->metric},
+  static const rc_tune_text texts[] = {{"metric", offsetof(rc_tune_con, metric), sizeof r->metric},
                {"stat", offsetof(rc_tune_con, stat), sizeof r->stat},
                {"unit", offsetof(rc_tune_con, unit), sizeof r->unit},
                {"bound_text", offsetof(rc_tune_con, bound_text), sizeof r->bound_text},
                {"sample_set", offsetof(rc_tune_con, set), sizeof r->set},
                {"gains", offsetof(rc_tune_con, gains), sizeof r->gains}};
-  for (size_t k = 0; k < sizeof texts / sizeof texts[0]; k++) {
-    int c = rc_tune_col(n, names, texts[k].col);
-    snprintf((char *)r + texts[k].off, texts[k].size, "%s", c >= 0 && v[c].text ? v[c].text : "?");
-  }
+  rc_tune_texts(n, names, v, r, texts, sizeof texts / sizeof texts[0], "?");
   double idx = rc_tune_num(v, rc_tune_col(n, names, "idx"));
   double ok = rc_tune_num(v, rc_tune_col(n, names, "ok"));
   r->idx = isfinite(idx) ? (int)idx : -1;
@@ -286,17 +296,11 @@ static int rc_tune_on_sy(void *user, int n, const char *const *names, const rc_s
   rc_rep_tune *t = user;
   if (t->n_sy >= RC_TUNE_MAX_VAL) return 1;
   rc_tune_sy *r = &t->sy[t->n_sy++];
-  static const struct {
-    const char *col;
-    size_t off, size;
-  } texts[] = {{"point", offsetof(rc_tune_sy, point), sizeof r->point},
+  static const rc_tune_text texts[] = {{"point", offsetof(rc_tune_sy, point), sizeof r->point},
                {"file", offsetof(rc_tune_sy, file), sizeof r->file},
                {"current_from", offsetof(rc_tune_sy, from), sizeof r->from},
                {"reason", offsetof(rc_tune_sy, reason), sizeof r->reason}};
-  for (size_t k = 0; k < sizeof texts / sizeof texts[0]; k++) {
-    int c = rc_tune_col(n, names, texts[k].col);
-    snprintf((char *)r + texts[k].off, texts[k].size, "%s", c >= 0 && v[c].text ? v[c].text : "");
-  }
+  rc_tune_texts(n, names, v, r, texts, sizeof texts / sizeof texts[0], "");
   double fe = rc_tune_num(v, rc_tune_col(n, names, "feasible"));
   r->feasible = isfinite(fe) ? (int)fe : 1;
   r->drag = rc_tune_num(v, rc_tune_col(n, names, "drag"));
@@ -737,6 +741,221 @@ static void rc_tune_td_key(FILE *f, const char *key) {
   fputs("</code></td>", f);
 }
 
+/* the start and tuned gains on the tuning and validation sets */
+static void rc_tune_html_validation(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
+  if (t->n_val <= 0) return;
+  (void)c;
+  static const char *const cols[] = {"sample set", "gains", "n", "objective [ms]",
+                                     "mean t_engage [ms]", "p95 t_engage [ms]",
+                                     "block-out rate", "95 % Wilson interval", NULL};
+  rc_tune_table(f, "Before and after", NULL, cols);
+  for (int i = 0; i < t->n_val; i++) {
+    const rc_tune_val *v = &t->val[i];
+    char r[48], lo[48], hi[48];
+    fputs(strcmp(v->gains, "after") == 0 ? "<tr style=\"font-weight:bold\">" : "<tr>", f);
+    rc_tune_td(f, v->set);
+    rc_tune_td(f, v->gains);
+    fprintf(f, "<td class=\"n\">%ld</td>", v->n);
+    rc_rep_cell(f, v->objective * 1e3);
+    rc_rep_cell(f, v->mean * 1e3);
+    rc_rep_cell(f, v->p95 * 1e3);
+    rc_tune_pct(r, sizeof r, v->bo);
+    rc_tune_pct(lo, sizeof lo, v->lo);
+    rc_tune_pct(hi, sizeof hi, v->hi);
+    fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s – %s</td></tr>\n", r, lo, hi);
+  }
+  fputs("</table>\n", f);
+}
+
+/* the calibrations of the trade-off front */
+static void rc_tune_html_front(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
+  if (t->n_fr <= 0) return;
+  (void)c;
+  static const char *const cols[] = {"point", "bound", "value", "objective [ms]",
+                                     "validation value", "validation objective [ms]",
+                                     "feasible", NULL};
+  rc_tune_table(f, "Trade-off front", NULL, cols);
+  for (int i = 0; i < t->n_fr; i++) {
+    const rc_tune_fr *r = &t->fr[i];
+    if (r->i == 0)
+      fputs("<tr><td>start</td>", f);
+    else
+      fprintf(f, "<tr><td>%d</td>", r->i);
+    rc_rep_cell(f, r->bound);
+    rc_rep_cell(f, r->value);
+    rc_rep_cell(f, r->objective * 1e3);
+    rc_rep_cell(f, r->val_value);
+    rc_rep_cell(f, r->val_objective * 1e3);
+    fprintf(f, "<td>%s</td></tr>\n", r->feasible ? "yes" : "<b>no</b>");
+  }
+  fprintf(f, "</table>\n<p>The front's metric: <code>%s %s</code> [%s].</p>\n",
+          t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
+}
+
+/* can each operating point synchronize with the tuned gains */
+static void rc_tune_html_sync(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
+  if (t->n_sy <= 0) return;
+  (void)c;
+  static const char *const cols[] = {"point", "drag at sync [N m]", "most cone torque [N m]",
+                                     "current [A]", "limited by", "force [N]", "", NULL};
+  rc_tune_table(f, "Can each point synchronize?",
+                "The most cone torque the actuator can give within the bounds (the most "
+                "current while synchronizing, the valve's pressure, the piston force, mu_c at "
+                "sync) against the drag on the gear at the sync speed. A point where the drag "
+                "is the larger cannot engage with any gains: it is not tuned.",
+                cols);
+  for (int i = 0; i < t->n_sy; i++) {
+    const rc_tune_sy *y = &t->sy[i];
+    fputs("<tr>", f);
+    rc_tune_td(f, y->point[0] ? y->point : y->file);
+    rc_rep_cell(f, y->drag);
+    rc_rep_cell(f, y->cone);
+    rc_rep_cell(f, y->current);
+    rc_tune_td_key(f, y->from);
+    rc_rep_cell(f, y->force);
+    if (y->feasible) {
+      fputs("<td>feasible</td></tr>\n", f);
+    } else {
+      fputs("<td class=\"bad\"><b>infeasible</b>: ", f);
+      rc_html_text(f, y->reason);
+      fputs("</td></tr>\n", f);
+    }
+  }
+  fputs("</table>\n", f);
+}
+
+/* the operating points of the tuning set and their results */
+static void rc_tune_html_points(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
+  if (t->n_pt_rows <= 0) return;
+  (void)c;
+  static const char *const cols[] = {"point", "weight", "sample set", "gains", "n",
+                                     "objective [ms]", "mean t_engage [ms]",
+                                     "p95 t_engage [ms]", "block-out rate",
+                                     "Wilson upper 95 %", "constraints", NULL};
+  rc_tune_table(f, "Operating points",
+                "One calibration over every point; the objective is the weighted sum of the "
+                "points' objectives.",
+                cols);
+  for (int i = 0; i < t->n_pt_rows; i++) {
+    const rc_tune_pt *p = &t->pt[i];
+    char r[48], hi[48];
+    fputs("<tr>", f);
+    rc_tune_td(f, p->point);
+    rc_rep_cell(f, p->weight);
+    rc_tune_td(f, p->set);
+    rc_tune_td(f, p->gains);
+    fprintf(f, "<td class=\"n\">%ld</td>", p->n);
+    rc_rep_cell(f, p->objective * 1e3);
+    rc_rep_cell(f, p->mean * 1e3);
+    rc_rep_cell(f, p->p95 * 1e3);
+    rc_tune_pct(r, sizeof r, p->bo);
+    rc_tune_pct(hi, sizeof hi, p->hi);
+    fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td></tr>\n", r, hi,
+            t->n_con_rows > 0 ? (p->ok ? "hold" : "<b>broken</b>") : "–");
+  }
+  fputs("</table>\n", f);
+}
+
+/* the constraints and how far each evaluation is from them */
+static void rc_tune_html_constraints(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
+  if (t->n_con_rows <= 0) return;
+  (void)c;
+  static const char *const cols[4][2] = {
+      {"in_sample", "before"}, {"in_sample", "after"}, {"validation", "before"},
+      {"validation", "after"}};
+  static const char *const head[] = {"constraint", "unit", "in-sample before",
+                                     "in-sample after", "validation before",
+                                     "validation after", NULL};
+  rc_tune_table(f, "Constraints",
+                "The statistic of each metric over the set (SI) and its margin, bound − value "
+                "(negative: broken, marked ✗).",
+                head);
+  int not_validated = 0;
+  for (int i = 0; i < t->n_con_rows; i++) {
+    const rc_tune_con *k = &t->con[i];
+    if (rc_tune_con_of(t, k->idx, "in_sample", "before") != k) continue;
+    fputs("<tr><td><code class=\"k\">", f);
+    rc_html_printf(f, "%s %s %s %s", k->metric, k->stat,
+                   rc_tune_cstat_lower(rc_enum_lookup(rc_tune_cstat_names, k->stat)) ? "≥" : "≤",
+                   k->bound_text);
+    fputs("</code></td>", f);
+    rc_tune_td(f, k->unit);
+    for (int j = 0; j < 4; j++) {
+      const rc_tune_con *r = rc_tune_con_of(t, k->idx, cols[j][0], cols[j][1]);
+      char v[48], m[48];
+      rc_fmt_num(v, sizeof v, r ? r->value : NAN);
+      rc_fmt_num(m, sizeof m, r ? r->margin : NAN);
+      fputs("<td class=\"n\">", f);
+      rc_html_printf(f, "%s (%s%s)%s", v, r && r->margin >= 0 ? "+" : "", m,
+                     r && !r->ok ? " ✗" : "");
+      fputs("</td>", f);
+    }
+    fputs("</tr>\n", f);
+    const rc_tune_con *ia = rc_tune_con_of(t, k->idx, "in_sample", "after");
+    const rc_tune_con *va = rc_tune_con_of(t, k->idx, "validation", "after");
+    if (ia && va && ia->ok && !va->ok) not_validated++;
+  }
+  fputs("</table>\n", f);
+  if (not_validated > 0)
+    fprintf(f,
+            "<p class=\"bad\"><b>Not validated:</b> the tuned gains meet %d "
+            "constraint%s on the tuning set that the validation set breaks.</p>\n",
+            not_validated, not_validated > 1 ? "s" : "");
+}
+
+/* the gains, their bounds and the tuned gains as --set options */
+static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
+  if (t->n_gains <= 0) return;
+  static const char *const cols[] = {"key", "unit", "lower", "upper", "start", "tuned",
+                                     "change", "state", "samples in state", "bounds", NULL};
+  rc_tune_table(f, "Gains",
+                "Samples in state: how many samples of the tuning set ran the controller state "
+                "that uses the gain, with the tuned gains; a gain of a state no sample ran is "
+                "not identified by the set.",
+                cols);
+  for (int k = 0; k < t->n_gains; k++) {
+    const rc_tune_gain *g = &t->gain[k];
+    fputs("<tr>", f);
+    rc_tune_td_key(f, g->key);
+    rc_tune_td(f, g->unit);
+    rc_rep_cell(f, g->lower);
+    rc_rep_cell(f, g->upper);
+    rc_rep_cell(f, g->start);
+    rc_rep_cell(f, g->tuned);
+    if (isfinite(g->start) && isfinite(g->tuned) && g->start != 0.0)
+      fprintf(f, "<td class=\"n\">%+.1f %%</td>", 100.0 * (g->tuned - g->start) / fabs(g->start));
+    else
+      fputs("<td class=\"n\">–</td>", f);
+    rc_tune_td(f, g->state[0] ? g->state : "–");
+    if (!isfinite(g->samples))
+      fputs("<td class=\"n\">–</td>", f);
+    else if (g->samples == 0)
+      fputs("<td class=\"n bad\"><b>0: not identified</b></td>", f);
+    else
+      fprintf(f, "<td class=\"n\">%.0f</td>", g->samples);
+    double tol = 1e-6 * (g->upper - g->lower);
+    if (isfinite(g->tuned) && g->tuned <= g->lower + tol)
+      fputs("<td><b>at lower bound</b>: widen it if the limit it stands for allows</td>", f);
+    else if (isfinite(g->tuned) && g->tuned >= g->upper - tol)
+      fputs("<td><b>at upper bound</b>: widen it if the limit it stands for allows</td>", f);
+    else
+      fputs("<td></td>", f);
+    fputs("</tr>\n", f);
+  }
+  fputs("</table>\n", f);
+  /* the tuned gains as --set options, to try them */
+  const char *pf = rc_tune_run(t, "param_file");
+  fputs("<p>Try the tuned gains in a sweep:</p>\n<table><tr><td><code>", f);
+  rc_html_printf(f, "%s batch %s", c->exe ? c->exe : "railcal", pf && pf[0] ? pf : "FILE");
+  for (int k = 0; k < t->n_gains; k++)
+    if (isfinite(t->gain[k].tuned)) {
+      char v[40];
+      rc_rep_exact(v, sizeof v, t->gain[k].tuned);
+      rc_html_printf(f, " --set %s=%s", t->gain[k].key, v);
+    }
+  fputs("</code></td></tr></table>\n", f);
+}
+
 void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   fputs("<h2 id=\"tuning\">Tuning run</h2>\n<table>\n", f);
   static const char *const keys[] = {"param_file",     "algorithm", "seed",     "samples",
@@ -751,204 +970,12 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   }
   fputs("</table>\n", f);
 
-  if (t->n_val > 0) {
-    static const char *const cols[] = {"sample set", "gains", "n", "objective [ms]",
-                                       "mean t_engage [ms]", "p95 t_engage [ms]",
-                                       "block-out rate", "95 % Wilson interval", NULL};
-    rc_tune_table(f, "Before and after", NULL, cols);
-    for (int i = 0; i < t->n_val; i++) {
-      const rc_tune_val *v = &t->val[i];
-      char r[48], lo[48], hi[48];
-      fputs(strcmp(v->gains, "after") == 0 ? "<tr style=\"font-weight:bold\">" : "<tr>", f);
-      rc_tune_td(f, v->set);
-      rc_tune_td(f, v->gains);
-      fprintf(f, "<td class=\"n\">%ld</td>", v->n);
-      rc_rep_cell(f, v->objective * 1e3);
-      rc_rep_cell(f, v->mean * 1e3);
-      rc_rep_cell(f, v->p95 * 1e3);
-      rc_tune_pct(r, sizeof r, v->bo);
-      rc_tune_pct(lo, sizeof lo, v->lo);
-      rc_tune_pct(hi, sizeof hi, v->hi);
-      fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s – %s</td></tr>\n", r, lo, hi);
-    }
-    fputs("</table>\n", f);
-  }
-
-  if (t->n_fr > 0) {
-    static const char *const cols[] = {"point", "bound", "value", "objective [ms]",
-                                       "validation value", "validation objective [ms]",
-                                       "feasible", NULL};
-    rc_tune_table(f, "Trade-off front", NULL, cols);
-    for (int i = 0; i < t->n_fr; i++) {
-      const rc_tune_fr *r = &t->fr[i];
-      if (r->i == 0)
-        fputs("<tr><td>start</td>", f);
-      else
-        fprintf(f, "<tr><td>%d</td>", r->i);
-      rc_rep_cell(f, r->bound);
-      rc_rep_cell(f, r->value);
-      rc_rep_cell(f, r->objective * 1e3);
-      rc_rep_cell(f, r->val_value);
-      rc_rep_cell(f, r->val_objective * 1e3);
-      fprintf(f, "<td>%s</td></tr>\n", r->feasible ? "yes" : "<b>no</b>");
-    }
-    fprintf(f, "</table>\n<p>The front's metric: <code>%s %s</code> [%s].</p>\n",
-            t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
-  }
-
-  if (t->n_sy > 0) {
-    static const char *const cols[] = {"point", "drag at sync [N m]", "most cone torque [N m]",
-                                       "current [A]", "limited by", "force [N]", "", NULL};
-    rc_tune_table(f, "Can each point synchronize?",
-                  "The most cone torque the actuator can give within the bounds (the most "
-                  "current while synchronizing, the valve's pressure, the piston force, mu_c at "
-                  "sync) against the drag on the gear at the sync speed. A point where the drag "
-                  "is the larger cannot engage with any gains: it is not tuned.",
-                  cols);
-    for (int i = 0; i < t->n_sy; i++) {
-      const rc_tune_sy *y = &t->sy[i];
-      fputs("<tr>", f);
-      rc_tune_td(f, y->point[0] ? y->point : y->file);
-      rc_rep_cell(f, y->drag);
-      rc_rep_cell(f, y->cone);
-      rc_rep_cell(f, y->current);
-      rc_tune_td_key(f, y->from);
-      rc_rep_cell(f, y->force);
-      if (y->feasible) {
-        fputs("<td>feasible</td></tr>\n", f);
-      } else {
-        fputs("<td class=\"bad\"><b>infeasible</b>: ", f);
-        rc_html_text(f, y->reason);
-        fputs("</td></tr>\n", f);
-      }
-    }
-    fputs("</table>\n", f);
-  }
-
-  if (t->n_pt_rows > 0) {
-    static const char *const cols[] = {"point", "weight", "sample set", "gains", "n",
-                                       "objective [ms]", "mean t_engage [ms]",
-                                       "p95 t_engage [ms]", "block-out rate",
-                                       "Wilson upper 95 %", "constraints", NULL};
-    rc_tune_table(f, "Operating points",
-                  "One calibration over every point; the objective is the weighted sum of the "
-                  "points' objectives.",
-                  cols);
-    for (int i = 0; i < t->n_pt_rows; i++) {
-      const rc_tune_pt *p = &t->pt[i];
-      char r[48], hi[48];
-      fputs("<tr>", f);
-      rc_tune_td(f, p->point);
-      rc_rep_cell(f, p->weight);
-      rc_tune_td(f, p->set);
-      rc_tune_td(f, p->gains);
-      fprintf(f, "<td class=\"n\">%ld</td>", p->n);
-      rc_rep_cell(f, p->objective * 1e3);
-      rc_rep_cell(f, p->mean * 1e3);
-      rc_rep_cell(f, p->p95 * 1e3);
-      rc_tune_pct(r, sizeof r, p->bo);
-      rc_tune_pct(hi, sizeof hi, p->hi);
-      fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td></tr>\n", r, hi,
-              t->n_con_rows > 0 ? (p->ok ? "hold" : "<b>broken</b>") : "–");
-    }
-    fputs("</table>\n", f);
-  }
-
-  if (t->n_con_rows > 0) {
-    static const char *const cols[4][2] = {
-        {"in_sample", "before"}, {"in_sample", "after"}, {"validation", "before"},
-        {"validation", "after"}};
-    static const char *const head[] = {"constraint", "unit", "in-sample before",
-                                       "in-sample after", "validation before",
-                                       "validation after", NULL};
-    rc_tune_table(f, "Constraints",
-                  "The statistic of each metric over the set (SI) and its margin, bound − value "
-                  "(negative: broken, marked ✗).",
-                  head);
-    int not_validated = 0;
-    for (int i = 0; i < t->n_con_rows; i++) {
-      const rc_tune_con *k = &t->con[i];
-      if (rc_tune_con_of(t, k->idx, "in_sample", "before") != k) continue;
-      fputs("<tr><td><code class=\"k\">", f);
-      rc_html_printf(f, "%s %s %s %s", k->metric, k->stat,
-                     rc_tune_cstat_lower(rc_enum_lookup(rc_tune_cstat_names, k->stat)) ? "≥" : "≤",
-                     k->bound_text);
-      fputs("</code></td>", f);
-      rc_tune_td(f, k->unit);
-      for (int j = 0; j < 4; j++) {
-        const rc_tune_con *r = rc_tune_con_of(t, k->idx, cols[j][0], cols[j][1]);
-        char v[48], m[48];
-        rc_fmt_num(v, sizeof v, r ? r->value : NAN);
-        rc_fmt_num(m, sizeof m, r ? r->margin : NAN);
-        fputs("<td class=\"n\">", f);
-        rc_html_printf(f, "%s (%s%s)%s", v, r && r->margin >= 0 ? "+" : "", m,
-                       r && !r->ok ? " ✗" : "");
-        fputs("</td>", f);
-      }
-      fputs("</tr>\n", f);
-      const rc_tune_con *ia = rc_tune_con_of(t, k->idx, "in_sample", "after");
-      const rc_tune_con *va = rc_tune_con_of(t, k->idx, "validation", "after");
-      if (ia && va && ia->ok && !va->ok) not_validated++;
-    }
-    fputs("</table>\n", f);
-    if (not_validated > 0)
-      fprintf(f,
-              "<p class=\"bad\"><b>Not validated:</b> the tuned gains meet %d "
-              "constraint%s on the tuning set that the validation set breaks.</p>\n",
-              not_validated, not_validated > 1 ? "s" : "");
-  }
-
-  if (t->n_gains > 0) {
-    static const char *const cols[] = {"key", "unit", "lower", "upper", "start", "tuned",
-                                       "change", "state", "samples in state", "bounds", NULL};
-    rc_tune_table(f, "Gains",
-                  "Samples in state: how many samples of the tuning set ran the controller state "
-                  "that uses the gain, with the tuned gains; a gain of a state no sample ran is "
-                  "not identified by the set.",
-                  cols);
-    for (int k = 0; k < t->n_gains; k++) {
-      const rc_tune_gain *g = &t->gain[k];
-      fputs("<tr>", f);
-      rc_tune_td_key(f, g->key);
-      rc_tune_td(f, g->unit);
-      rc_rep_cell(f, g->lower);
-      rc_rep_cell(f, g->upper);
-      rc_rep_cell(f, g->start);
-      rc_rep_cell(f, g->tuned);
-      if (isfinite(g->start) && isfinite(g->tuned) && g->start != 0.0)
-        fprintf(f, "<td class=\"n\">%+.1f %%</td>", 100.0 * (g->tuned - g->start) / fabs(g->start));
-      else
-        fputs("<td class=\"n\">–</td>", f);
-      rc_tune_td(f, g->state[0] ? g->state : "–");
-      if (!isfinite(g->samples))
-        fputs("<td class=\"n\">–</td>", f);
-      else if (g->samples == 0)
-        fputs("<td class=\"n bad\"><b>0: not identified</b></td>", f);
-      else
-        fprintf(f, "<td class=\"n\">%.0f</td>", g->samples);
-      double tol = 1e-6 * (g->upper - g->lower);
-      if (isfinite(g->tuned) && g->tuned <= g->lower + tol)
-        fputs("<td><b>at lower bound</b>: widen it if the limit it stands for allows</td>", f);
-      else if (isfinite(g->tuned) && g->tuned >= g->upper - tol)
-        fputs("<td><b>at upper bound</b>: widen it if the limit it stands for allows</td>", f);
-      else
-        fputs("<td></td>", f);
-      fputs("</tr>\n", f);
-    }
-    fputs("</table>\n", f);
-    /* the tuned gains as --set options, to try them */
-    const char *pf = rc_tune_run(t, "param_file");
-    fputs("<p>Try the tuned gains in a sweep:</p>\n<table><tr><td><code>", f);
-    rc_html_printf(f, "%s batch %s", c->exe ? c->exe : "railcal", pf && pf[0] ? pf : "FILE");
-    for (int k = 0; k < t->n_gains; k++)
-      if (isfinite(t->gain[k].tuned)) {
-        char v[40];
-        rc_rep_exact(v, sizeof v, t->gain[k].tuned);
-        rc_html_printf(f, " --set %s=%s", t->gain[k].key, v);
-      }
-    fputs("</code></td></tr></table>\n", f);
-  }
-
+  rc_tune_html_validation(f, c, t);
+  rc_tune_html_front(f, c, t);
+  rc_tune_html_sync(f, c, t);
+  rc_tune_html_points(f, c, t);
+  rc_tune_html_constraints(f, c, t);
+  rc_tune_html_gains(f, c, t);
   fputs("<div class=\"figs\">\n", f);
   rc_rep_figure(f, c, "tune_convergence",
                 "Convergence: the objective of every evaluation (points; grey crosses: "
