@@ -15,7 +15,6 @@
 
 #include "batch/rc_stats.h"
 #include "batch/rc_summary.h"
-#include "core/rc_limits.h"
 #include "core/rc_sim.h"
 
 /* the phase columns of the breakdown, their names and colours */

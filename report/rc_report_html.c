@@ -9,7 +9,6 @@
 #include <time.h>
 
 #include "batch/rc_stats.h"
-#include "core/rc_limits.h"
 #include "report/rc_html.h"
 
 /* a percentage for text, like the rate */
@@ -221,15 +220,15 @@ static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {
   for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
     const rc_rep_outcome *oc = &w->oc[o];
     if (!oc->count) continue;
-    double lo, hi, sum = 0.0;
+    double share, lo, hi, sum = 0.0;
     char a[48], b[48], c[48];
-    rc_wilson(oc->count, w->n, RC_Z95, &lo, &hi);
+    rc_rate_ci(oc->count, w->n, &share, &lo, &hi);
     for (int k = 0; k < 5; k++) sum += oc->phase[k];
     fprintf(f,
             "<tr%s><td>%s</td><td class=\"n\">%ld</td><td class=\"n\">%s</td>"
             "<td class=\"n\">%s – %s</td>",
             o == RC_OUTCOME_ENGAGED ? "" : " class=\"bad\"", rc_outcome_names[o], oc->count,
-            rc_rep_pct((double)oc->count / (double)w->n, a, sizeof a), rc_rep_pct(lo, b, sizeof b),
+            rc_rep_pct(share, a, sizeof a), rc_rep_pct(lo, b, sizeof b),
             rc_rep_pct(hi, c, sizeof c));
     rc_rep_cell(f, sum * 1e3);
     fputs("</tr>\n", f);

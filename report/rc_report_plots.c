@@ -7,7 +7,6 @@
 #include <string.h>
 
 #include "batch/rc_stats.h"
-#include "core/rc_limits.h"
 #include "report/rc_html.h"
 #include "report/rc_plot.h"
 
@@ -47,8 +46,8 @@ static double rc_rep_write_bins(FILE *dat, const rc_rep_sweep *w, const rc_rep_i
   for (int k = 0; k < b->nb; k++) {
     if (b->n[k] == 0) continue;
     double lo, hi, x0 = b->lo + k * b->w, x1 = k + 1 == b->nb ? b->hi : x0 + b->w;
-    rc_wilson(b->bo[k], b->n[k], RC_Z95, &lo, &hi);
-    double r = (double)b->bo[k] / (double)b->n[k];
+    double r;
+    rc_rate_ci(b->bo[k], b->n[k], &r, &lo, &hi);
     fprintf(dat, "%.7g %ld %.7g %.7g %.7g %ld %.7g %.7g", 0.5 * (x0 + x1) * in->scale, b->n[k],
             100 * r, 100 * lo, 100 * hi, b->bo[k], x0 * in->scale, x1 * in->scale);
     for (int f = 0; f < nf; f++)

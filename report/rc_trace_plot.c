@@ -292,6 +292,16 @@ static void rc_tr_gp_override(FILE *g, const rc_tr *tr) {
   }
 }
 
+/* the overview's plot command of one column of every trace, a line each */
+static void rc_tr_gp_overview_lines(FILE *g, const rc_tr *tr, int n, int col) {
+  fputs("  plot ", g);
+  for (int k = 0; k < n; k++) {
+    fprintf(g, "%s\"trace_overview.dat\" index %d using 1:%d with lines lw 2 lc rgb \"%s\" title ",
+            k ? ", \\\n       " : "", k, col, rc_plot_colors[k % 8]);
+    rc_gp_str(g, tr[k].label);
+  }
+}
+
 static bool rc_tr_has_override(const rc_tr *tr) {
   for (long i = 0; i < tr->n; i++)
     if (tr->ctrl[i] == RC_CTRL_OVERRIDE) return true;
@@ -377,12 +387,7 @@ static rc_status rc_tr_plot_overview(const rc_tr *tr, int n, const char *title, 
   fputs("  set title \"shift force\"\n  set ylabel \"F [N]\"\n  set format x \"\"\n", g);
   if (n == 1 && rc_tr_has_override(tr)) rc_tr_gp_override(g, tr);
   rc_tr_gp_phases(g, tr, n, false);
-  fputs("  plot ", g);
-  for (int k = 0; k < n; k++) {
-    fprintf(g, "%s\"trace_overview.dat\" index %d using 1:2 with lines lw 2 lc rgb \"%s\" title ",
-            k ? ", \\\n       " : "", k, rc_plot_colors[k % 8]);
-    rc_gp_str(g, tr[k].label);
-  }
+  rc_tr_gp_overview_lines(g, tr, n, 2);
   /* position with the phases */
   fputs(
       "\n  unset object\n  unset arrow\n  unset label\n"
@@ -390,12 +395,7 @@ static rc_status rc_tr_plot_overview(const rc_tr *tr, int n, const char *title, 
       "  set offsets 0, 0, graph 0.25, 0\n  set key bottom right\n",
       g);
   rc_tr_gp_phases(g, tr, n, true);
-  fputs("  plot ", g);
-  for (int k = 0; k < n; k++) {
-    fprintf(g, "%s\"trace_overview.dat\" index %d using 1:3 with lines lw 2 lc rgb \"%s\" title ",
-            k ? ", \\\n       " : "", k, rc_plot_colors[k % 8]);
-    rc_gp_str(g, tr[k].label);
-  }
+  rc_tr_gp_overview_lines(g, tr, n, 3);
   /* speeds */
   fputs(
       "\n  unset arrow\n  unset label\n  set offsets 0, 0, 0, 0\n"

@@ -1,4 +1,5 @@
 /* test_stats.c - Wilson interval, quantiles, summaries, Spearman (batch/rc_stats.c). */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -271,9 +272,46 @@ static void test_failure_set_parse(void **state) {
   assert_int_equal(set, 1u << RC_OUTCOME_TIMEOUT);
 }
 
+/* a rate and its interval: k / n with the 95 % Wilson interval (the hand
+ * figures of test_wilson_hand), NaN without samples */
+static void test_rate_ci(void **state) {
+  (void)state;
+  double r, lo, hi;
+  rc_rate_ci(12, 1000, &r, &lo, &hi);
+  assert_true(r == 0.012);
+  assert_close(lo, 0.0068776478064035, 1e-15);
+  assert_close(hi, 0.0208572684754983, 1e-15);
+  rc_rate_ci(0, 0, &r, &lo, &hi);
+  assert_true(isnan(r));
+  assert_true(lo == 0.0 && hi == 1.0);
+}
+
+/* the quantile list: p0.1 .. p99 asked of the given quantile function, each once */
+static double quantile_echo(const void *ctx, double p) {
+  (*(int *)ctx)++;
+  return 100.0 * p;
+}
+
+static void test_describe_quantiles(void **state) {
+  (void)state;
+  rc_describe d = {0};
+  int calls = 0;
+  rc_describe_quantiles(&d, quantile_echo, &calls);
+  assert_int_equal(calls, 7);
+  assert_close(d.p0_1, 0.1, 1e-12);
+  assert_close(d.p1, 1.0, 1e-12);
+  assert_close(d.p5, 5.0, 1e-12);
+  assert_close(d.p50, 50.0, 1e-12);
+  assert_close(d.p90, 90.0, 1e-12);
+  assert_close(d.p95, 95.0, 1e-12);
+  assert_close(d.p99, 99.0, 1e-12);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_wilson_hand),
+      cmocka_unit_test(test_rate_ci),
+      cmocka_unit_test(test_describe_quantiles),
       cmocka_unit_test(test_outcome_classes),
       cmocka_unit_test(test_quantile_type7),
       cmocka_unit_test(test_describe_known),
