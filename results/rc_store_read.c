@@ -1,0 +1,142 @@
+/* rc_store_read.c - reading a run's samples: a numeric column, the outcomes,
+ * the count of committed samples and the tally of a --keep failures run. */
+#include "results/rc_store.h"
+#include "results/rc_store_impl.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sqlite3.h>
+
+/* the column is one of the samples table's numeric columns */
+static bool rc_known_column(const rc_store *s, const char *column) {
+  if (strcmp(column, "idx") == 0) return true;
+  for (int j = 0; j < s->n_inputs; j++)
+    if (strcmp(column, s->input_key[j]) == 0) return true;
+  for (int k = 0; k < RC_N_METRICS; k++)
+    if (strcmp(column, rc_store_metric_names[k]) == 0) return true;
+  return false;
+}
+
+/* double the capacity of the array *v of elements of size bytes; false when out
+ * of memory (*v is kept) */
+static bool rc_grow(void **v, size_t *cap, size_t size) {
+  void *grown = realloc(*v, 2 * *cap * size);
+  if (!grown) return false;
+  *v = grown;
+  *cap *= 2;
+  return true;
+}
+
+/* one result row into slot: RC_OK, or a refusal with diag set */
+typedef rc_status (*rc_row_read_fn)(const rc_store *s, sqlite3_stmt *q, void *slot,
+                                    rc_diag *diag);
+
+/* every row of sql, each read by fn into the next element (size bytes) of a
+ * malloc'ed array: *out, *n on success */
+static rc_status rc_read_rows(rc_store *s, const char *sql, size_t size, rc_row_read_fn fn,
+                              void **out, size_t *n, rc_diag *diag) {
+  rc_status st = RC_OK;
+  sqlite3_stmt *q = NULL;
+  size_t count = 0, cap = (size_t)s->n_done + 1;
+  unsigned char *v = NULL;
+  int rc = sqlite3_prepare_v2(s->db, sql, -1, &q, NULL);
+  if (rc == SQLITE_OK && !(v = malloc(cap * size))) rc = SQLITE_NOMEM;
+  while (rc == SQLITE_OK && st == RC_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    rc = SQLITE_OK;
+    if (count == cap && !rc_grow((void **)&v, &cap, size)) {
+      rc = SQLITE_NOMEM;
+      break;
+    }
+    st = fn(s, q, v + count * size, diag);
+    count++;
+  }
+  if (rc == SQLITE_DONE) rc = SQLITE_OK;
+  if (rc != SQLITE_OK) st = rc_sql_fail(diag, s->db, rc, "reading", s->path);
+  if (st == RC_OK) {
+    *out = v;
+    *n = count;
+    v = NULL;
+  }
+  free(v);
+  sqlite3_finalize(q);
+  return st;
+}
+
+/* a number, NaN for NULL */
+static rc_status rc_read_real(const rc_store *s, sqlite3_stmt *q, void *slot, rc_diag *diag) {
+  (void)s;
+  (void)diag;
+  *(double *)slot = rc_column_real(q, 0);
+  return RC_OK;
+}
+
+/* an outcome by name; an unknown one is refused */
+static rc_status rc_read_outcome(const rc_store *s, sqlite3_stmt *q, void *slot,
+                                 rc_diag *diag) {
+  const char *name = (const char *)sqlite3_column_text(q, 1);
+  int o = name ? rc_enum_lookup(rc_outcome_names, name) : -1;
+  if (o < 0)
+    return rc_diag_fail(diag, RC_ERR_VALUE, "sample %lld of %s has an unknown outcome \"%s\"",
+                        (long long)sqlite3_column_int64(q, 0), s->path, name ? name : "(null)");
+  *(rc_outcome *)slot = (rc_outcome)o;
+  return RC_OK;
+}
+
+rc_status rc_store_read_column(rc_store *s, const char *column, double **values, size_t *n,
+                               rc_diag *diag) {
+  *values = NULL;
+  *n = 0;
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
+  /* only known names reach the SQL, and quoted */
+  if (!column || !rc_known_column(s, column))
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "no numeric column \"%s\" in the samples of %s (expected idx, an input "
+                        "key or a metric)",
+                        column ? column : "(null)", s->path);
+  char *sql = sqlite3_mprintf("SELECT \"%w\" FROM samples ORDER BY idx", column);
+  if (!sql) return rc_sql_fail(diag, s->db, SQLITE_NOMEM, "reading", s->path);
+  void *v = NULL;
+  rc_status st = rc_read_rows(s, sql, sizeof **values, rc_read_real, &v, n, diag);
+  sqlite3_free(sql);
+  *values = v;
+  return st;
+}
+
+rc_status rc_store_read_outcomes(rc_store *s, rc_outcome **outcomes, size_t *n, rc_diag *diag) {
+  *outcomes = NULL;
+  *n = 0;
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
+  void *v = NULL;
+  rc_status st = rc_read_rows(s, "SELECT idx, outcome FROM samples ORDER BY idx",
+                              sizeof **outcomes, rc_read_outcome, &v, n, diag);
+  *outcomes = v;
+  return st;
+}
+
+rc_status rc_store_count(rc_store *s, uint64_t *n, rc_diag *diag) {
+  sqlite3_int64 count = 0;
+  *n = 0;
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "count of a closed store");
+  int rc = rc_query_int(s->db,
+                        s->keep == RC_KEEP_FAILURES
+                            ? "SELECT coalesce(sum(\"end\" - \"first\"), 0) FROM done"
+                            : "SELECT count(*) FROM samples",
+                        &count, NULL);
+  if (rc != SQLITE_OK) return rc_sql_fail(diag, s->db, rc, "reading", s->path);
+  *n = (uint64_t)count;
+  return RC_OK;
+}
+
+rc_status rc_store_tally(rc_store *s, const rc_tally **t, rc_diag *diag) {
+  *t = NULL;
+  if (!s || s->keep != RC_KEEP_FAILURES)
+    return rc_diag_fail(diag, RC_ERR_VALUE, "%s keeps every sample: it has no tally",
+                        s ? s->path : "(closed store)");
+  if (!s->tally) {
+    rc_status st = rc_store_load_tally(s->db, s->path, &s->tally, diag);
+    if (st != RC_OK) return st;
+  }
+  *t = s->tally;
+  return RC_OK;
+}
