@@ -1,6 +1,7 @@
 rc_add_test(batch sampler rc_batch)
 rc_add_test(batch stats rc_batch)
 rc_add_test(batch batch rc_batch)
+rc_add_test(batch sweep rc_batch)
 rc_add_test(batch summary rc_batch)
 rc_add_test(batch sobol rc_batch)
 rc_add_test(batch sobol_study rc_batch)
@@ -42,3 +43,5 @@ if(RC_PYTHON3)
             ${CMAKE_SOURCE_DIR}/params/scenarios/downshift_3_2_sweep.yaml
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
+rc_add_test(batch subset rc_batch)
+rc_add_test(batch rare_study rc_batch)
