@@ -228,7 +228,7 @@ bool rc_png_valid(const char *path, int *w, int *h) {
 }
 
 /* a file is an SVG document: non-empty, an <svg element and its end tag */
-static bool rc_svg_valid(const char *path) {
+bool rc_svg_valid(const char *path) {
   FILE *f = fopen(path, "rb");
   if (!f) return false;
   /* the opening element is near the start, the end tag near the end */

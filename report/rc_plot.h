@@ -78,6 +78,9 @@ void rc_gp_str(FILE *f, const char *s);
  * (*w, *h may be NULL) */
 bool rc_png_valid(const char *path, int *w, int *h);
 
+/* a file is an SVG document: non-empty, an <svg element and its end tag */
+bool rc_svg_valid(const char *path);
+
 /* create a directory and its missing parents (mkdir -p); RC_ERR_IO naming the path */
 rc_status rc_mkdir_p(const char *dir, rc_diag *diag);
 
