@@ -56,8 +56,16 @@ add_library(rc_params STATIC
   params/rc_units.c
   params/rc_params.c
   params/rc_yaml.c
+  params/rc_yaml_values.c
+  params/rc_yaml_keys.c
+  params/rc_yaml_file.c
+  params/rc_yaml_section.c
   params/rc_spread.c
   params/rc_tune_spec.c
+  params/rc_tune_options.c
+  params/rc_tune_tunables.c
+  params/rc_tune_points.c
+  params/rc_tune_constraints.c
   params/rc_cycle.c)
 target_include_directories(rc_params PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_params PUBLIC rc_core PkgConfig::YAML PkgConfig::GSL ${MATH_LIB})
@@ -74,6 +82,9 @@ add_library(rc_core STATIC
   core/rc_metrics.c
   core/rc_sim.c
   core/rc_lanes.c
+  core/rc_lanes_group.c
+  core/rc_lanes_p2.c
+  core/rc_lanes_contact.c
   core/rc_bench_floor.c)
 target_include_directories(rc_core PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
 target_link_libraries(rc_core PUBLIC ${MATH_LIB})
