@@ -227,6 +227,7 @@ bool rc_png_valid(const char *path, int *w, int *h) {
   return true;
 }
 
+/* a file is an SVG document: non-empty, an <svg element and its end tag */
 bool rc_svg_valid(const char *path) {
   FILE *f = fopen(path, "rb");
   if (!f) return false;
