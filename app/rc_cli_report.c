@@ -187,6 +187,7 @@ int rc_cmd_report(int argc, char **argv) {
             "samples\n");
     }
     if (res->has_tune) printf("  with the tuning run\n");
+    if (res->has_rare) printf("  with the subset simulation\n");
   }
   free(res);
   return code;

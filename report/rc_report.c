@@ -1,7 +1,8 @@
 /* rc_report.c - rc_report_write: the report of a results database put together
  * from its parts: the sweep's numbers (report/rc_report_data.c), its plots
  * (report/rc_report_plots.c) and page (report/rc_report_html.c), the tuning
- * run (report/rc_report_tune.c) and the Sobol indices (report/rc_report_sobol.c). */
+ * run (report/rc_report_tune.c), the Sobol indices (report/rc_report_sobol.c) and
+ * a subset simulation (report/rc_report_rare.c). */
 #include "report/rc_report.h"
 
 #include <errno.h>
@@ -13,6 +14,7 @@
 #include "report/rc_plot.h"
 #include "report/rc_report_data.h"
 #include "report/rc_report_page.h"
+#include "report/rc_report_rare.h"
 #include "report/rc_report_sobol.h"
 #include "report/rc_report_tune.h"
 #include "results/rc_store.h"
@@ -24,6 +26,7 @@ typedef struct rc_rep_parts {
   rc_rep_sweep *w;    /* the sweep (NULL without one) */
   rc_rep_tune *tune;  /* the tuning run (NULL without one) */
   rc_rep_sobol *sobol;
+  bool rare;          /* a subset simulation's database (railcal rare) */
 } rc_rep_parts;
 
 /* open the database and load what it holds: a sweep, a tuning run or both */
@@ -35,10 +38,12 @@ static rc_status rc_rep_open(const char *db, const rc_report_opts *o, rc_rep_par
   st = rc_rep_tune_load(p->store, &p->tune, diag);
   if (st == RC_OK) st = rc_rep_sobol_load(p->store, &p->sobol, diag);
   if (st != RC_OK) return st;
-  if (!p->sweep && !p->tune)
+  p->rare = rc_store_has_table(p->store, "rare_levels");
+  if (!p->sweep && !p->tune && !p->rare)
     return rc_diag_fail(diag, RC_ERR_VALUE,
-                        "%s holds neither a sweep (tables run and samples) nor a tuning run "
-                        "(table tune_run): is it a railcal results database?",
+                        "%s holds neither a sweep (tables run and samples), a tuning run "
+                        "(table tune_run) nor a subset simulation (table rare_levels): is it a "
+                        "railcal results database?",
                         db);
   if (!p->sweep) return RC_OK;
   p->w = calloc(1, sizeof *p->w);
@@ -68,9 +73,10 @@ static rc_status rc_rep_plots(rc_rep_ctx *c, const rc_rep_parts *p, const rc_rep
   return st;
 }
 
-/* the page's sections in order */
-static void rc_rep_page(FILE *f, const rc_rep_ctx *c, const rc_rep_parts *p, const char *db,
-                        const rc_report_opts *o) {
+/* the page's sections in order; a failed plot of the rare section is returned */
+static rc_status rc_rep_page(FILE *f, const rc_rep_ctx *c, const rc_rep_parts *p, const char *db,
+                             const rc_report_opts *o) {
+  rc_status st = RC_OK;
   const rc_rep_sweep *w = p->sweep ? p->w : NULL;
   char title[512];
   rc_rep_title(title, sizeof title, o, w, p->tune, db);
@@ -92,8 +98,10 @@ static void rc_rep_page(FILE *f, const rc_rep_ctx *c, const rc_rep_parts *p, con
     fputs("<p class=\"note\">The sweep has no committed samples yet.</p>\n", f);
   }
   if (p->tune) rc_rep_tune_html(f, c, p->tune);
+  if (p->rare) st = rc_report_rare(f, c->dir, c->gnuplot, db, c->plots, c->diag);
   if (w) rc_rep_html_run(f, w);
   rc_rep_page_foot(f);
+  return st;
 }
 
 /* the page, written beside and renamed into place: a write that fails (a full
@@ -105,13 +113,18 @@ static rc_status rc_rep_write_page(const rc_rep_ctx *c, const rc_rep_parts *p, c
   snprintf(tmp, sizeof tmp, "%s/.report.html.tmp", c->dir);
   FILE *f = fopen(tmp, "w");
   if (!f) return rc_diag_fail(c->diag, RC_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
-  rc_rep_page(f, c, p, db, o);
+  rc_status st = rc_rep_page(f, c, p, db, o);
+  if (st != RC_OK) {
+    fclose(f);
+    unlink(tmp);
+    return st;
+  }
   errno = 0;
   bool bad = fflush(f) != 0 || ferror(f) != 0;
   bad |= fclose(f) != 0;
   if (bad || rename(tmp, res->html) != 0) {
-    rc_status st = rc_diag_fail(c->diag, RC_ERR_WRITE, "cannot write %s: %s", res->html,
-                                errno ? strerror(errno) : "write error");
+    st = rc_diag_fail(c->diag, RC_ERR_WRITE, "cannot write %s: %s", res->html,
+                      errno ? strerror(errno) : "write error");
     unlink(tmp);
     return st;
   }
@@ -123,6 +136,7 @@ static void rc_rep_result(const rc_rep_parts *p, rc_report_result *res) {
   const rc_rep_sweep *w = p->w;
   res->has_sweep = p->sweep && w->n > 0;
   res->has_tune = p->tune != NULL;
+  res->has_rare = p->rare;
   if (!w) return;
   res->summary_used = w->sum_ok;
   res->n = w->n;

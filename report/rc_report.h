@@ -37,6 +37,7 @@ typedef struct rc_report_result {
   rc_plot_list plots;
   bool has_sweep;                  /* the database holds a sweep with samples */
   bool has_tune;                   /* ... and/or a tuning run */
+  bool has_rare;                   /* a subset simulation (railcal rare) */
   bool summary_used;               /* the summary table matched the samples */
   long n;                          /* committed samples */
   long failures;                   /* samples that did not engage (rc_outcome_is_failure) */

@@ -74,5 +74,3 @@ add_test(NAME scripts/shape_fixture
 add_test(NAME scripts/shape
   COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/shape.py
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-# the lead enables it once the other engineers' splits have landed
-set_tests_properties(scripts/shape PROPERTIES DISABLED TRUE)
