@@ -86,7 +86,7 @@ rc_status rc_tune_db_finish(rc_tune_db *t, const double *tuned, const rc_tune_fi
 }
 
 rc_status rc_tune_db_points(rc_tune_db *t, const rc_tune_spec *spec,
-                            rc_tune_figures f[4][RC_TUNE_PTS_MAX], rc_diag *diag) {
+                            rc_tune_figures (*f)[RC_TUNE_PTS_MAX], rc_diag *diag) {
   if (!t) return RC_OK;
   rc_tune_store_figs g[4][RC_TUNE_PTS_MAX];
   for (int i = 0; i < 4; i++)

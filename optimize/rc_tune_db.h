@@ -33,9 +33,10 @@ rc_status rc_tune_db_finish(rc_tune_db *db, const double *tuned,
  * REAL, sample_set TEXT, gains TEXT, n INTEGER, objective REAL, mean_t_engage
  * REAL, p95_t_engage REAL, blockout_rate REAL, blockout_lo REAL, blockout_hi
  * REAL, constraints_ok INTEGER), four rows per point; f[set][point] as
- * rc_tune_outcome.pt */
+ * rc_tune_outcome.pt (four rows of sets; a pointer, not f[4][..]: gcc 12 under
+ * ASan misjudged the array parameter's size) */
 rc_status rc_tune_db_points(rc_tune_db *db, const rc_tune_spec *spec,
-                            rc_tune_figures f[4][RC_TUNE_PTS_MAX], rc_diag *diag);
+                            rc_tune_figures (*f)[RC_TUNE_PTS_MAX], rc_diag *diag);
 
 /* a trade-off front: tune_front(i INTEGER, metric TEXT, stat TEXT, unit TEXT,
  * bound REAL, objective REAL, value REAL, val_objective REAL, val_value REAL,
