@@ -8,40 +8,8 @@
 #include "batch/rc_batch.h"
 #include "util/rc_fixture.h"
 
-#define RC_SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
-
-typedef struct fixture {
-  char dir[256];
-  rc_param_set *set;
-  rc_spread_set *spread;
-} fixture;
-
-static int setup(void **state) {
-  fixture *f = calloc(1, sizeof *f);
-  snprintf(f->dir, sizeof f->dir, "/tmp/rc_test_batch_XXXXXX");
-  if (!mkdtemp(f->dir)) return -1;
-  f->set = calloc(1, sizeof *f->set);
-  f->spread = calloc(1, sizeof *f->spread);
-  rc_diag diag = {{0}};
-  if (rc_params_load(RC_SWEEP, NULL, 0, f->set, &diag) != RC_OK ||
-      rc_spread_load(RC_SWEEP, NULL, 0, f->set, f->spread, &diag) != RC_OK) {
-    fprintf(stderr, "%s\n", diag.msg);
-    return -1;
-  }
-  *state = f;
-  return 0;
-}
-
-static int teardown(void **state) {
-  fixture *f = *state;
-  char cmd[512];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", f->dir);
-  if (system(cmd) != 0) return -1;
-  free(f->set);
-  free(f->spread);
-  free(f);
-  return 0;
-}
+#define RC_SWEEP_FIXTURE_DIR "/tmp/rc_test_batch_XXXXXX"
+#include "util/rc_sweep_fixture.h"
 
 /* run a sweep (or shard, or part of one) into dir/name */
 static rc_batch_report sweep(fixture *f, const char *name, rc_plan plan, uint64_t n, int threads,
