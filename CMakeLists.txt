@@ -99,6 +99,7 @@ add_library(rc_batch STATIC
   batch/rc_mpi.c
   batch/rc_summary.c
   batch/rc_cycle_study.c
+  batch/rc_cycle_study_summary.c
   batch/rc_sobol.c
   batch/rc_sobol_study.c
   batch/rc_subset.c
@@ -138,6 +139,8 @@ include(${CMAKE_SOURCE_DIR}/optimize/optimize.cmake)
 include(${CMAKE_SOURCE_DIR}/report/report.cmake)
 # the rare-event report section (railcal rare)
 target_sources(rc_report PRIVATE report/rc_report_rare.c)
+# the drive-cycle report section (railcal cycle)
+target_sources(rc_report PRIVATE report/rc_report_cycle.c)
 
 add_executable(railcal
   app/railcal.c

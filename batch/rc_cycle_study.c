@@ -407,7 +407,7 @@ static size_t rc_rate_rows(rc_summary_row *r, const char *section, const char *n
 
 rc_status rc_cycle_answers_store(rc_store *s, const rc_cycle_answers *a,
                                  const rc_summary_row *extra, size_t n_extra, rc_diag *diag) {
-  enum { MAX = 5 * 64 + 5 * RC_CYCLE_OIL_BINS + 10 * 8 + 64 };
+  enum { MAX = 5 * 64 + 5 * RC_CYCLE_OIL_BINS + 10 * 8 + 64 + RC_OUTCOME_COUNT_ };
   rc_summary_row *rows = malloc((MAX + n_extra) * sizeof *rows);
   char (*names)[32] = malloc(80 * sizeof *names);
   if (!rows || !names) {
@@ -445,6 +445,15 @@ rc_status rc_cycle_answers_store(rc_store *s, const rc_cycle_answers *a,
     for (int k = 0; k < 9; k++)
       rows[n++] = (rc_summary_row){"cycle_gear", rc_gear_names[g], stats[k], v[k], NULL};
   }
+  /* what a report needs to show the text output's tables again */
+  rows[n++] = (rc_summary_row){"cycle", "", "simulated", (double)a->simulated, NULL};
+  rows[n++] = (rc_summary_row){"cycle", "", "invalid", (double)a->invalid, NULL};
+  rows[n++] = (rc_summary_row){"cycle", "", "cycle_km", a->cycle_km, NULL};
+  rows[n++] = (rc_summary_row){"cycle", "", "life_km", a->life_km, NULL};
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+    if (a->outcome[o])
+      rows[n++] = (rc_summary_row){"cycle_outcome", rc_outcome_name((rc_outcome)o), "count",
+                                   (double)a->outcome[o], NULL};
   for (size_t i = 0; i < n_extra; i++) rows[n++] = extra[i];
   rc_status st = rc_store_put_summary(s, rows, n, diag);
   free(rows), free(names);

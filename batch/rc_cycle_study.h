@@ -113,6 +113,22 @@ void rc_cycle_answers_json(FILE *out, const rc_cycle_answers *a);
 rc_status rc_cycle_answers_store(rc_store *s, const rc_cycle_answers *a,
                                  const rc_summary_row *extra, size_t n_extra, rc_diag *diag);
 
+/* the reproduction commands of the first failed events (summary section
+ * cycle_failure): "vehicle:event" and the `railcal sim` command of each */
+#define RC_CYCLE_FAILED_SHOWN 10
+typedef struct rc_cycle_failed_list {
+  int n;
+  char id[RC_CYCLE_FAILED_SHOWN][48];
+  char command[RC_CYCLE_FAILED_SHOWN][4096];
+} rc_cycle_failed_list;
+
+/* the answers (and, failed not NULL, the failed events' commands) that
+ * rc_cycle_answers_store wrote, read back from the store's summary table;
+ * *found false when it holds no cycle answers (a sweep, an unfinished study) */
+rc_status rc_cycle_answers_from_summary(rc_store *s, rc_cycle_answers *a,
+                                        rc_cycle_failed_list *failed, bool *found,
+                                        rc_diag *diag);
+
 /* read the rows of a finished study from its store and compute the answers */
 rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc_cycle_events *ev,
                                 uint64_t vehicles, rc_cycle_answers *a, rc_diag *diag);

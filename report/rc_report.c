@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "report/rc_plot.h"
+#include "report/rc_report_cycle.h"
 #include "report/rc_report_data.h"
 #include "report/rc_report_page.h"
 #include "report/rc_report_rare.h"
@@ -99,6 +100,7 @@ static rc_status rc_rep_page(FILE *f, const rc_rep_ctx *c, const rc_rep_parts *p
   }
   if (p->tune) rc_rep_tune_html(f, c, p->tune);
   if (p->rare) st = rc_report_rare(f, c->dir, c->gnuplot, db, c->plots, c->diag);
+  if (w && rc_report_is_cycle(p->store)) st = rc_report_cycle(f, c->dir, c->gnuplot, p->store, c->plots, c->diag);
   if (w) rc_rep_html_run(f, w);
   rc_rep_page_foot(f);
   return st;

@@ -1,0 +1,349 @@
+/* rc_report_cycle.c - the drive-cycle section of the report: figures, plots, tables. */
+#include "report/rc_report_cycle.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "batch/rc_cycle_study.h"
+#include "batch/rc_stats.h"
+#include "params/rc_check.h"
+#include "report/rc_html.h"
+
+/* what the section shows, read once */
+typedef struct rc_rc {
+  rc_cycle_answers a;
+  rc_cycle_failed_list failed;
+  rc_run_info run;
+  rc_file_check *fc;     /* the cycle file again (NULL when it cannot be read) */
+  rc_cycle_trace tr;
+  rc_cycle_events ev;
+  bool have_cycle;       /* the trace and the events are there and match the study */
+  char why[600];         /* else why not */
+  long *fail_at;         /* failures of event e over the fleet */
+  long n_fail_at;
+} rc_rc;
+
+bool rc_report_is_cycle(rc_store *s) {
+  rc_run_info r;
+  rc_diag d = {{0}};
+  if (rc_store_read_run(s, &r, &d) != RC_OK) return false;
+  bool yes = r.n_inputs > 0 && r.input_key[0] && !strcmp(r.input_key[0], "cycle.vehicle");
+  rc_run_info_free(&r);
+  return yes;
+}
+
+static void rc_rc_free(rc_rc *c) {
+  rc_cycle_events_free(&c->ev);
+  rc_cycle_trace_free(&c->tr);
+  free(c->fc);
+  free(c->fail_at);
+  rc_run_info_free(&c->run);
+}
+
+/* the cycle file the run recorded, with its overrides: the trace and the events */
+static void rc_rc_cycle_file(rc_rc *c) {
+  enum { SETS = 256 };
+  const char *sets[SETS];
+  int n = 0;
+  char *ov = c->run.overrides ? c->run.overrides : (char *)"";
+  for (char *p = ov; *p && n < SETS;) {
+    char *nl = strchr(p, '\n');
+    if (nl) *nl = 0;
+    if (*p) sets[n++] = p;
+    if (!nl) break;
+    p = nl + 1;
+  }
+  rc_diag d = {{0}};
+  c->fc = malloc(sizeof *c->fc);
+  rc_status st = c->fc && c->run.param_file
+                     ? rc_params_check_file(c->run.param_file, sets, n, c->fc, &d)
+                     : RC_ERR_NOMEM;
+  if (st == RC_OK && !c->fc->has_cycle) st = rc_diag_fail(&d, RC_ERR_VALUE, "no cycle: section");
+  if (st == RC_OK) st = rc_cycle_trace_read(c->fc->cycle.speed, &c->tr, &d);
+  if (st == RC_OK) st = rc_cycle_events_make(&c->fc->cycle, &c->fc->set.p, &c->tr, &c->ev, &d);
+  if (st == RC_OK && c->ev.n != c->a.events)
+    st = rc_diag_fail(&d, RC_ERR_VALUE, "it gives %d events now, the study has %ld", c->ev.n,
+                      c->a.events);
+  c->have_cycle = st == RC_OK;
+  if (!c->have_cycle)
+    snprintf(c->why, sizeof c->why, "the cycle file %s cannot be read again (%s)",
+             c->run.param_file ? c->run.param_file : "?", d.msg[0] ? d.msg : rc_status_name(st));
+}
+
+/* one stored row: event index, outcome */
+static int rc_rc_on_row(void *user, int n, const char *const *names, const rc_store_value *v) {
+  (void)names;
+  rc_rc *c = user;
+  if (n < 2 || v[0].null || !v[1].text) return 0;
+  int o = rc_enum_lookup(rc_outcome_names, v[1].text);
+  long e = (long)v[0].num;
+  if (o >= 0 && rc_outcome_is_failure((rc_outcome)o) && e >= 0 && e < c->n_fail_at)
+    c->fail_at[e]++;
+  return 0;
+}
+
+static rc_status rc_rc_load(rc_rc *c, rc_store *s, rc_diag *diag) {
+  bool found = false;
+  rc_status st = rc_store_read_run(s, &c->run, diag);
+  if (st == RC_OK) st = rc_cycle_answers_from_summary(s, &c->a, &c->failed, &found, diag);
+  if (st == RC_OK && !found)
+    st = rc_diag_fail(diag, RC_ERR_VALUE, "the drive-cycle study holds no answers yet (it was "
+                      "interrupted, or is a shard: `railcal merge` the shards first)");
+  if (st != RC_OK) return st;
+  c->n_fail_at = c->a.events > 0 ? c->a.events : 1;
+  c->fail_at = calloc((size_t)c->n_fail_at, sizeof *c->fail_at);
+  if (!c->fail_at) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  st = rc_store_query(s, "SELECT \"cycle.event\", outcome FROM samples", NULL, 0, rc_rc_on_row,
+                      c, diag);
+  if (st == RC_OK) rc_rc_cycle_file(c);
+  return st;
+}
+
+/* speed, gear, events (failed ones red with their counts), oil temperature */
+static rc_status rc_rc_trace(const rc_rc *c, const char *dir, const char *gnuplot,
+                             rc_diag *diag) {
+  rc_plot p;
+  rc_status st = rc_plot_begin(&p, dir, "cycle_trace", 1100, 460,
+                               "drive cycle: speed, gear, preselections (failed red), oil "
+                               "temperature", diag);
+  if (st != RC_OK) return st;
+  const rc_cycle_spec *sp = &c->fc->cycle;
+  int reps = sp->repeat;
+  fputs("# block 0: the trace: t [s], v [km/h], T_oil [degC] (empty: oil none)\n", p.dat);
+  for (int r = 0; r < reps; r++)
+    for (int k = 0; k < c->tr.n; k++) {
+      double t = c->tr.t[k] + r * c->ev.period;
+      fprintf(p.dat, "%.9g %.9g ", t, c->tr.v[k] * 3.6);
+      if (sp->has_oil)
+        fprintf(p.dat, "%.9g\n", sp->T_end - (sp->T_end - sp->T_start) * exp(-t / sp->tau));
+      else
+        fputs("NaN\n", p.dat);
+    }
+  fputs("\n\n# block 1: every event: t [s], v [km/h], current gear, target gear, failures "
+        "over the fleet\n", p.dat);
+  for (int e = 0; e < c->ev.n; e++) {
+    const rc_cycle_event *x = &c->ev.e[e];
+    fprintf(p.dat, "%.9g %.9g %d %d %ld\n", x->t, x->v * 3.6, (int)x->gear, (int)x->target,
+            c->fail_at[e]);
+  }
+  fputs("\n\n# block 2: the failed events: t [s], v [km/h], failures, label\n", p.dat);
+  int n_failed = 0;
+  for (int e = 0; e < c->ev.n; e++)
+    if (c->fail_at[e] > 0) {
+      const rc_cycle_event *x = &c->ev.e[e];
+      fprintf(p.dat, "%.9g %.9g %ld \"%s->%s %ld/%llu\"\n", x->t, x->v * 3.6, c->fail_at[e],
+              rc_gear_names[x->gear], rc_gear_names[x->target], c->fail_at[e],
+              (unsigned long long)c->a.vehicles);
+      n_failed++;
+    }
+  if (!n_failed) fputs("NaN NaN 0 \"\"\n", p.dat);
+  fputs("  set multiplot layout 2,1 margins 0.07,0.93,0.1,0.95 spacing 0,0.02\n"
+        "  set grid\n  set format x \"\"\n  set ylabel \"v [km/h]\"\n", p.gp);
+  if (sp->has_oil) fputs("  set y2label \"T_oil [degC]\"\n  set y2tics\n  set ytics nomirror\n", p.gp);
+  fputs("  set key top left font \",9\"\n"
+        "  plot \"cycle_trace.dat\" index 0 using 1:2 with lines lc rgb \"#4477aa\" "
+        "title \"speed\", \\\n"
+        "       \"\" index 1 using 1:2 with points pt 7 ps 0.5 lc rgb \"#222222\" "
+        "title \"preselection\", \\\n"
+        "       \"\" index 2 using 1:2 with points pt 7 ps 1.2 lc rgb \"#cc3311\" "
+        "title \"failed (count over the fleet)\", \\\n"
+        "       \"\" index 2 using 1:2:4 with labels offset 0,0.9 font \",7\" tc rgb "
+        "\"#cc3311\" notitle", p.gp);
+  if (sp->has_oil)
+    fputs(", \\\n       \"\" index 0 using 1:3 axes x1y2 with lines dt 2 lc rgb \"#ee7733\" "
+          "title \"oil temperature\"", p.gp);
+  fputs("\n  unset y2tics\n  unset y2label\n  set ytics mirror\n  set format x \"%g\"\n"
+        "  set xlabel \"t [s]\"\n  set ylabel \"gear\"\n  set yrange [0.5:7.5]\n  set ytics 1\n"
+        "  plot \"cycle_trace.dat\" index 1 using 1:3 with steps lc rgb \"#4477aa\" "
+        "title \"current gear (at the events)\", \\\n"
+        "       \"\" index 1 using 1:4 with points pt 1 ps 0.6 lc rgb \"#222222\" "
+        "title \"preselected gear\", \\\n"
+        "       \"\" index 1 using 1:($5 > 0 ? $4 : NaN) with points pt 7 ps 0.9 lc rgb "
+        "\"#cc3311\" title \"failed preselection\"\n"
+        "  unset multiplot\n", p.gp);
+  return rc_plot_finish(&p, gnuplot, diag);
+}
+
+/* failure rate per gear pair with the Wilson interval */
+static rc_status rc_rc_pairs(const rc_rc *c, const char *dir, const char *gnuplot,
+                             rc_diag *diag) {
+  rc_plot p;
+  rc_status st = rc_plot_begin(&p, dir, "cycle_pairs", 800, 380,
+                               "drive cycle: failure rate per gear pair (95 % Wilson)", diag);
+  if (st != RC_OK) return st;
+  fputs("# pair, rate [%], lo95 [%], hi95 [%], failed, events\n", p.dat);
+  int n = 0;
+  for (int g = 1; g < RC_GEAR_COUNT_; g++)
+    for (int t = 1; t < RC_GEAR_COUNT_; t++) {
+      const rc_cycle_rate *r = &c->a.pair[g][t];
+      if (!r->n) continue;
+      fprintf(p.dat, "%d \"%s->%s\" %.9g %.9g %.9g %ld %ld\n", n++, rc_gear_names[g],
+              rc_gear_names[t], 100 * r->rate, 100 * r->lo, 100 * r->hi, r->k, r->n);
+    }
+  fputs("  set grid ytics\n  set style fill solid 0.6 border -1\n  set boxwidth 0.6\n"
+        "  set ylabel \"failed preselections [%]\"\n  set xlabel \"gear pair (current -> "
+        "target)\"\n  set yrange [0:*]\n  set offsets 0.5,0.5,0,0\n"
+        "  plot \"cycle_pairs.dat\" using 1:3:xtic(2) with boxes lc rgb \"#cc3311\" "
+        "title \"failure rate\", \\\n"
+        "       \"\" using 1:3:4:5 with yerrorbars lc rgb \"#222222\" pt 0 "
+        "title \"95 % Wilson interval\"\n", p.gp);
+  return rc_plot_finish(&p, gnuplot, diag);
+}
+
+/* friction work per cycle per target gear: mean (95 %) and p99 over vehicles */
+static rc_status rc_rc_work(const rc_rc *c, const char *dir, const char *gnuplot,
+                            rc_diag *diag) {
+  rc_plot p;
+  rc_status st = rc_plot_begin(&p, dir, "cycle_work", 800, 380,
+                               "drive cycle: friction work per cycle per target gear", diag);
+  if (st != RC_OK) return st;
+  fputs("# target gear, E_f per cycle mean, lo95, hi95, p99 [J] (NaN: not known)\n", p.dat);
+  for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) {
+    const rc_cycle_gear *x = &c->a.gear[g];
+    if (!x->events) continue;
+    fprintf(p.dat, "%d %.9g %.9g %.9g %.9g\n", g, x->E_cycle_mean, x->E_cycle_lo, x->E_cycle_hi,
+            x->E_cycle_p99);
+  }
+  fputs("  set grid ytics\n  set style fill solid 0.6 border -1\n  set boxwidth 0.35\n"
+        "  set ylabel \"cone friction work per cycle [J]\"\n  set xlabel \"target gear\"\n"
+        "  set xtics 1\n  set xrange [0.4:7.6]\n  set yrange [0:*]\n  set key top left\n"
+        "  plot \"cycle_work.dat\" using ($1-0.18):2 with boxes lc rgb \"#4477aa\" "
+        "title \"mean over the vehicles\", \\\n"
+        "       \"\" using ($1-0.18):2:3:4 with yerrorbars lc rgb \"#222222\" pt 0 "
+        "title \"95 % interval of the mean\", \\\n"
+        "       \"\" using ($1+0.18):5 with boxes lc rgb \"#ee7733\" title \"p99 over the "
+        "vehicles\"\n", p.gp);
+  return rc_plot_finish(&p, gnuplot, diag);
+}
+
+static void rc_rc_figure(FILE *f, const char *name, const char *caption) {
+  fprintf(f, "<figure><img src=\"%s.png\" alt=\"", name);
+  rc_html_text(f, caption);
+  fprintf(f, "\"><figcaption>");
+  rc_html_text(f, caption);
+  fprintf(f, " (<a href=\"%s.svg\">svg</a>, <a href=\"%s.dat\">data</a>, <a href=\"%s.gp\">"
+             "script</a>)</figcaption></figure>\n", name, name, name);
+}
+
+/* a table row of a rate: label, failed, events, rate and interval in % */
+static void rc_rc_rate_row(FILE *f, const char *label, const rc_cycle_rate *r) {
+  fputs("<tr><td>", f);
+  rc_html_text(f, label);
+  fprintf(f, "</td><td>%ld</td><td>%ld</td><td>%.4f %%</td><td>[%.4f, %.4f] %%</td></tr>\n",
+          r->k, r->n, 100 * r->rate, 100 * r->lo, 100 * r->hi);
+}
+
+#define RC_RC_RATE_HEAD "<tr><th>%s</th><th>failed</th><th>events</th><th>rate</th>" \
+                        "<th>95 %% Wilson</th></tr>\n"
+
+/* the tables of the text output */
+static void rc_rc_tables(FILE *f, const rc_rc *c) {
+  const rc_cycle_answers *a = &c->a;
+  char label[64], b[6][32];
+  fputs("<h3>Failures</h3>\n<table>\n", f);
+  fprintf(f, RC_RC_RATE_HEAD, "figure");
+  rc_rc_rate_row(f, "per event", &a->per_event);
+  rc_rc_rate_row(f, "cycles failed", &a->cycle_fail);
+  fprintf(f, "<tr><td>failures per 1000 km</td><td colspan=\"3\">%.4g</td><td>[%.4g, %.4g]"
+             "</td></tr>\n</table>\n", a->per_1000km, a->per_1000km_lo, a->per_1000km_hi);
+  fputs("<h3>Outcomes</h3>\n<table><tr><th>outcome</th><th>events</th></tr>\n", f);
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+    if (a->outcome[o])
+      fprintf(f, "<tr><td>%s</td><td>%ld</td></tr>\n", rc_outcome_name((rc_outcome)o),
+              a->outcome[o]);
+  fputs("</table>\n<h3>Per gear pair (current &rarr; target)</h3>\n<table>\n", f);
+  fprintf(f, RC_RC_RATE_HEAD, "gear pair");
+  for (int g = 1; g < RC_GEAR_COUNT_; g++)
+    for (int t = 1; t < RC_GEAR_COUNT_; t++)
+      if (a->pair[g][t].n) {
+        snprintf(label, sizeof label, "%s -> %s", rc_gear_names[g], rc_gear_names[t]);
+        rc_rc_rate_row(f, label, &a->pair[g][t]);
+      }
+  fputs("</table>\n", f);
+  if (a->n_oil) {
+    fputs("<h3>Per oil temperature</h3>\n<table>\n", f);
+    fprintf(f, RC_RC_RATE_HEAD, "T_oil");
+    for (int k = 0; k < a->n_oil; k++)
+      if (a->oil[k].n) {
+        snprintf(label, sizeof label, "%g..%g degC", a->oil_lo[k], a->oil_lo[k] + RC_CYCLE_OIL_BIN);
+        rc_rc_rate_row(f, label, &a->oil[k]);
+      }
+    fputs("</table>\n", f);
+  }
+  fputs("<h3>Per target gear</h3>\n<table><tr><th>gear</th><th>events</th><th>E_f per cycle "
+        "mean [J] (95 %)</th><th>p99 [J]</th><th>life mean [kJ]</th><th>life p99 [kJ]</th>"
+        "<th>P_f_peak [kW]</th><th>t_engage mean [ms]</th></tr>\n", f);
+  for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) {
+    const rc_cycle_gear *x = &a->gear[g];
+    if (!x->events) continue;
+    const double v[6] = {x->E_cycle_mean, x->E_cycle_p99, x->E_life_mean / 1e3,
+                         x->E_life_p99 / 1e3, x->P_f_peak / 1e3, x->t_engage_mean * 1e3};
+    for (int k = 0; k < 6; k++) rc_fmt_num(b[k], sizeof b[k], v[k]);
+    fprintf(f, "<tr><td>%s</td><td>%ld</td><td>%s [%.4g, %.4g]</td><td>%s</td><td>%s</td>"
+               "<td>%s</td><td>%s</td><td>%s</td></tr>\n", rc_gear_names[g], x->events, b[0],
+            x->E_cycle_lo, x->E_cycle_hi, b[1], b[2], b[3], b[4], b[5]);
+  }
+  fprintf(f, "</table>\n<p class=\"note\">life: &times; %.6g km / %.5g km per cycle; "
+             "&ndash; where a figure is not known (p99 needs --keep all).</p>\n",
+          a->life_km, a->cycle_km);
+}
+
+/* headline, figures, tables, the failed events' commands */
+static void rc_rc_html(FILE *f, const rc_rc *c) {
+  const rc_cycle_answers *a = &c->a;
+  fputs("<section id=\"cycle\">\n<h2>Drive cycle</h2>\n<p>", f);
+  rc_html_printf(f, "%llu vehicles x %ld events (%.3f km each, %ld simulated, %ld invalid): "
+                    "%.4f %% of the preselections failed [%.4f, %.4f] %%, %ld of %ld cycles "
+                    "had a failed event, %.4g failures per 1000 km.",
+                 (unsigned long long)a->vehicles, a->events, a->km, a->simulated, a->invalid,
+                 100 * a->per_event.rate, 100 * a->per_event.lo, 100 * a->per_event.hi,
+                 a->cycle_fail.k, a->cycle_fail.n, a->per_1000km);
+  fputs("</p>\n", f);
+  if (c->have_cycle)
+    rc_rc_figure(f, "cycle_trace", "The cycle: speed and oil temperature over time (top), the "
+                 "gear (bottom); every preselection a dot, the failed ones red with their count "
+                 "over the fleet");
+  else {
+    fputs("<p class=\"note\">No plot of the cycle: ", f);
+    rc_html_text(f, c->why);
+    fputs(".</p>\n", f);
+  }
+  rc_rc_figure(f, "cycle_pairs", "Failure rate per gear pair with its 95 % Wilson interval");
+  rc_rc_figure(f, "cycle_work", "Cone friction work per cycle per target gear: the mean over "
+               "the vehicles (95 % interval) and the p99");
+  rc_rc_tables(f, c);
+  if (c->failed.n) {
+    fputs("<h3>First failed events (each reproduced by its command)</h3>\n<table><tr><th>"
+          "vehicle:event</th><th>command</th></tr>\n", f);
+    for (int k = 0; k < c->failed.n; k++) {
+      fputs("<tr><td>", f);
+      rc_html_text(f, c->failed.id[k]);
+      fputs("</td><td><code>", f);
+      rc_html_text(f, c->failed.command[k]);
+      fputs("</code></td></tr>\n", f);
+    }
+    fputs("</table>\n", f);
+  }
+  fputs("</section>\n", f);
+}
+
+rc_status rc_report_cycle(FILE *html, const char *dir, const char *gnuplot, rc_store *s,
+                          rc_plot_list *plots, rc_diag *diag) {
+  rc_rc *c = calloc(1, sizeof *c);
+  if (!c) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  rc_status st = rc_rc_load(c, s, diag);
+  if (st == RC_OK && c->have_cycle) st = rc_rc_trace(c, dir, gnuplot, diag);
+  if (st == RC_OK) st = rc_rc_pairs(c, dir, gnuplot, diag);
+  if (st == RC_OK) st = rc_rc_work(c, dir, gnuplot, diag);
+  if (st == RC_OK) {
+    const char *names[3] = {"cycle_trace", "cycle_pairs", "cycle_work"};
+    for (int k = c->have_cycle ? 0 : 1; plots && k < 3 && plots->n < RC_PLOT_LIST_MAX; k++)
+      snprintf(plots->name[plots->n++], sizeof plots->name[0], "%s", names[k]);
+    rc_rc_html(html, c);
+    if (ferror(html)) st = rc_diag_fail(diag, RC_ERR_IO, "cannot write the drive-cycle section");
+  }
+  rc_rc_free(c);
+  free(c);
+  return st;
+}

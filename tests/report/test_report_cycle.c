@@ -1,0 +1,176 @@
+/* test_report_cycle.c - the drive-cycle section (report/rc_report_cycle.c): for a
+ * small fleet run by `railcal cycle`, the HTML holds the numbers of its JSON
+ * output (counts, rates and intervals per event, per cycle, per gear pair and
+ * per oil bin, per-gear friction work), the three plots are valid PNG/SVG, the
+ * trace plot's failures per event add up to the fleet's failures; without its
+ * cycle file the section says why and leaves out the trace plot; a sweep is no
+ * cycle study. */
+#include <sqlite3.h>
+
+#include "report/rc_report_cycle.h"
+#include "util/rc_cli_fixture.h"
+#include "util/rc_tmpdir.h"
+
+/* launch to 50 km/h, then down to 10 km/h, cold oil: up- and downshifts that fail */
+static const char kTrace[] = "t_s,v_kmh\n0,0\n1,50\n2,50\n3,50\n4,40\n5,30\n6,20\n7,10\n8,10\n";
+
+static const char *cycle_file(rc_fx *fx) {
+  fx_write(fx, "r.csv", kTrace);
+  return fx_write_thesis(fx, "r.yaml",
+                         "cycle:\n  speed: r.csv\n  oil: {T_start: 20 degC, T_end: 60 degC, "
+                         "tau: 4 s}\ncontroller: {mode: supervisor}\nspread:\n"
+                         "  scenario.z: uniform(-pitch/2, pitch/2)\n"
+                         "  clutch_drag.mu_cd: uniform(0.02, 0.05)\n");
+}
+
+/* the section of db into a string, plots into dir */
+static char *section(const char *db, const char *dir, rc_plot_list *plots, rc_status want) {
+  char gp[PATH_MAX];
+  assert_true(rc_gnuplot_find(gp, sizeof gp));
+  rc_store *s = NULL;
+  rc_diag d = {{0}};
+  assert_int_equal(rc_store_open_read(db, false, &s, &d), RC_OK);
+  assert_true(rc_report_is_cycle(s));
+  char *html = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&html, &len);
+  rc_status st = rc_report_cycle(f, dir, gp, s, plots, &d);
+  fclose(f);
+  if (st != want) fail_msg("rc_report_cycle: %s (%s)", rc_status_name(st), d.msg);
+  rc_store_close(s);
+  return html;
+}
+
+/* the table row of a rate as the section prints it */
+static void want_rate_row(const char *html, const char *label, const rc_jvalue *r) {
+  char row[256];
+  snprintf(row, sizeof row, "<tr><td>%s</td><td>%.0f</td><td>%.0f</td><td>%.4f %%</td>"
+           "<td>[%.4f, %.4f] %%</td></tr>", label, jnum(r, "failed"), jnum(r, "events"),
+           100 * jnum(r, "rate"), 100 * jnum(r, "lo95"), 100 * jnum(r, "hi95"));
+  want_has_at("html", html, row, __FILE__, __LINE__);
+}
+
+static void test_section_numbers(void **state) {
+  rc_fx *fx = *state;
+  const char *file = cycle_file(fx), *db = fx_path(fx, "r.db");
+  rc_cmd *c = RUN(fx, "cycle", file, "--vehicles", "4", "--seed", "3", "--out", db, "--quiet",
+                  "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  char dir[64] = "/tmp/rc_report_cycle_XXXXXX";
+  assert_non_null(mkdtemp(dir));
+  rc_plot_list plots = {0};
+  char *html = section(db, dir, &plots, RC_OK);
+  want_rate_row(html, "per event", rc_json_member(j, "per_event"));
+  want_rate_row(html, "cycles failed", rc_json_member(j, "cycle_failed"));
+  /* some failure, so that the red marks are tested */
+  assert_true(jnum(rc_json_member(j, "per_event"), "failed") > 0);
+  const rc_jvalue *pairs = rc_json_member(j, "pairs");
+  assert_true(pairs->n >= 2);
+  for (int k = 0; k < (int)pairs->n; k++) {
+    char label[32];
+    snprintf(label, sizeof label, "%s -&gt; %s", jstr(&pairs->values[k], "current"),
+             jstr(&pairs->values[k], "target"));
+    want_rate_row(html, label, rc_json_member(&pairs->values[k], "rate"));
+  }
+  const rc_jvalue *oil = rc_json_member(j, "oil");
+  for (int k = 0; k < (int)oil->n; k++) {
+    char label[64];
+    snprintf(label, sizeof label, "%g..%g degC", jnum(&oil->values[k], "T_lo"),
+             jnum(&oil->values[k], "T_hi"));
+    if (jnum(rc_json_member(&oil->values[k], "rate"), "events") > 0)
+      want_rate_row(html, label, rc_json_member(&oil->values[k], "rate"));
+  }
+  const rc_jvalue *gears = rc_json_member(j, "gears");
+  for (int k = 0; k < (int)gears->n; k++) {
+    char row[128];
+    snprintf(row, sizeof row, "<tr><td>%s</td><td>%.0f</td><td>", jstr(&gears->values[k], "gear"),
+             jnum(&gears->values[k], "events"));
+    want_has_at("html", html, row, __FILE__, __LINE__);
+    snprintf(row, sizeof row, " [%.4g, %.4g]</td>", jnum(&gears->values[k], "E_cycle_lo95"),
+             jnum(&gears->values[k], "E_cycle_hi95"));
+    want_has_at("html", html, row, __FILE__, __LINE__);
+  }
+  /* the images exist and are valid; three plots named */
+  assert_int_equal(plots.n, 3);
+  for (int k = 0; k < 3; k++) {
+    char png[PATH_MAX], svg[PATH_MAX];
+    snprintf(png, sizeof png, "%s/%s.png", dir, plots.name[k]);
+    snprintf(svg, sizeof svg, "%s/%s.svg", dir, plots.name[k]);
+    assert_true(rc_png_valid(png, NULL, NULL));
+    assert_true(rc_svg_valid(svg));
+    char img[128];
+    snprintf(img, sizeof img, "<img src=\"%s.png\"", plots.name[k]);
+    want_has_at("html", html, img, __FILE__, __LINE__);
+  }
+  /* the trace plot's failures per event (block 1, column 5) sum to the fleet's */
+  char dat[PATH_MAX];
+  snprintf(dat, sizeof dat, "%s/cycle_trace.dat", dir);
+  char *text = read_text(dat);
+  assert_non_null(text);
+  const char *b1 = strstr(text, "# block 1");
+  const char *b2 = strstr(text, "# block 2");
+  assert_non_null(b1);
+  assert_non_null(b2);
+  double sum = 0;
+  int events = 0;
+  for (const char *p = strchr(b1, '\n') + 1; p < b2 && *p != '\n'; p = strchr(p, '\n') + 1) {
+    double t, v;
+    int g, tg;
+    long n;
+    assert_int_equal(sscanf(p, "%lf %lf %d %d %ld", &t, &v, &g, &tg, &n), 5);
+    sum += (double)n;
+    events++;
+  }
+  assert_int_equal(events, (int)jnum(j, "events_per_vehicle"));
+  assert_close(sum, jnum(rc_json_member(j, "per_event"), "failed"), 0);
+  free(text);
+  free(html);
+  /* without the cycle file: no trace plot, and the section says why */
+  rc_rm_tree(dir);
+  assert_non_null(mkdtemp(strcpy(dir, "/tmp/rc_report_cycle_XXXXXX")));
+  assert_int_equal(rename(file, fx_path(fx, "moved.yaml")), 0);
+  plots.n = 0;
+  html = section(db, dir, &plots, RC_OK);
+  want_has_at("html", html, "No plot of the cycle", __FILE__, __LINE__);
+  assert_int_equal(plots.n, 2);
+  assert_null(strstr(html, "cycle_trace.png"));
+  want_rate_row(html, "per event", rc_json_member(j, "per_event"));
+  free(html);
+  rc_rm_tree(dir);
+}
+
+/* `railcal report` of a cycle database shows the section; a sweep's does not */
+static void test_report_command(void **state) {
+  rc_fx *fx = *state;
+  const char *file = cycle_file(fx), *db = fx_path(fx, "c.db");
+  rc_cmd *c = RUN(fx, "cycle", file, "--vehicles", "2", "--out", db, "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  char dir[64] = "/tmp/rc_report_cycle_XXXXXX";
+  assert_non_null(mkdtemp(dir));
+  c = RUN(fx, "report", db, "--out", dir);
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  char page[PATH_MAX];
+  snprintf(page, sizeof page, "%s/report.html", dir);
+  char *html = read_text(page);
+  assert_non_null(html);
+  want_has_at("html", html, "<section id=\"cycle\">", __FILE__, __LINE__);
+  free(html);
+  rc_rm_tree(dir);
+  /* a plain sweep is no cycle study */
+  const char *sweep = fx_path(fx, "s.db");
+  c = RUN(fx, "batch", file, "--samples", "4", "--out", sweep, "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  rc_store *s = NULL;
+  rc_diag d = {{0}};
+  assert_int_equal(rc_store_open_read(sweep, false, &s, &d), RC_OK);
+  assert_false(rc_report_is_cycle(s));
+  rc_store_close(s);
+}
+
+#define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
+
+int main(void) {
+  const struct CMUnitTest tests[] = {T(test_section_numbers), T(test_report_command)};
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
