@@ -100,6 +100,7 @@ add_library(rc_batch STATIC
   batch/rc_summary.c
   batch/rc_cycle_study.c
   batch/rc_cycle_study_summary.c
+  batch/rc_cycle_study_tally.c
   batch/rc_sobol.c
   batch/rc_sobol_study.c
   batch/rc_subset.c

@@ -16,6 +16,7 @@ static const char rc_cycle_usage[] =
     "usage: railcal cycle FILE --events [--csv] [--json] [--set key.path=value]...\n"
     "       railcal cycle FILE --vehicles N [--seed S] [--threads T] [--out DB] [--resume]\n"
     "                          [--engine lanes|scalar] [--batch-size B] [--json] [--quiet]\n"
+    "                          [--keep all|failures]\n"
     "                          [--set key.path=value]...\n"
     "       railcal cycle FILE --vehicles N [--seed S] --command V:E\n"
     "\n"
@@ -45,6 +46,10 @@ static const char rc_cycle_usage[] =
     "  --resume        continue an interrupted study in DB (the same command)\n"
     "  --batch-size B  events per transaction (default " RC_BATCH_SIZE_DEFAULT_TEXT ")\n"
     "  --engine E      lanes (default) or scalar (the reference; same bits)\n"
+    "  --keep K        all (default: a row per event) or failures (rows of the\n"
+    "                  events that did not engage; every answer from running\n"
+    "                  tallies, memory independent of the fleet; the p99 of the\n"
+    "                  friction work needs all)\n"
     "  --command V:E   print the `railcal sim` command that reproduces event E of\n"
     "                  vehicle V bit for bit (nothing is simulated)\n"
     "  --json          the events or the answers as one JSON object\n"
@@ -59,7 +64,8 @@ typedef struct rc_cycle_cli {
   rc_cli_common c;
   bool events, json, csv, quiet, resume, have_seed;
   unsigned long long vehicles, seed, cmd_v, cmd_e, batch_size;
-  bool command;
+  bool command, have_keep;
+  rc_keep_mode keep;
   int threads;
   rc_engine engine;
   const char *out;
@@ -126,6 +132,12 @@ static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
       int e = next ? rc_engine_parse(next) : -1;
       if (e < 0) return rc_cli_usage_error("cycle", "--engine needs lanes or scalar");
       o->engine = (rc_engine)e;
+      i++;
+    } else if (!strcmp(a, "--keep")) {
+      int k = next ? rc_keep_lookup(next) : -1;
+      if (k < 0) return rc_cli_usage_error("cycle", "--keep needs all or failures");
+      o->keep = (rc_keep_mode)k;
+      o->have_keep = true;
       i++;
     } else if (!strcmp(a, "--command")) {
       char *end;
@@ -213,18 +225,41 @@ static void rc_events_print(const rc_cycle_cli *o, const rc_cycle_events *ev) {
 
 /* the answers and the commands of the first failed events into the summary, the
  * commands on stdout (show) */
+/* the first failed events of a store: their job index and outcome */
+#define RC_CYCLE_SHOWN 10
+typedef struct rc_cycle_first {
+  int n;
+  uint64_t k[RC_CYCLE_SHOWN];
+  rc_outcome o[RC_CYCLE_SHOWN];
+} rc_cycle_first;
+
+/* one stored row (idx, outcome), in index order; stops after the tenth failure */
+static int rc_cycle_on_row(void *user, int n, const char *const *names, const rc_store_value *v) {
+  (void)names;
+  rc_cycle_first *f = user;
+  int o = n >= 2 && v[1].text ? rc_enum_lookup(rc_outcome_names, v[1].text) : -1;
+  if (o >= 0 && rc_outcome_is_failure((rc_outcome)o)) {
+    f->k[f->n] = (uint64_t)v[0].num;
+    f->o[f->n++] = (rc_outcome)o;
+  }
+  return f->n >= RC_CYCLE_SHOWN;
+}
+
 static rc_status rc_cycle_failures(const rc_cycle_cli *o, const rc_cycle_jobs *jobs, rc_store *st,
-                                   const rc_cycle_answers *a, bool show, rc_diag *diag) {
-  enum { SHOWN = 10 };
-  rc_outcome *out = NULL;
-  size_t n = 0;
-  rc_status s = rc_store_read_outcomes(st, &out, &n, diag);
+                                   const rc_cycle_answers *a, const rc_cycle_tally *tally,
+                                   bool show, rc_diag *diag) {
+  enum { SHOWN = RC_CYCLE_SHOWN };
+  /* streamed: memory does not grow with the stored rows */
+  rc_cycle_first first = {0};
+  rc_status s = rc_store_query(st, "SELECT idx, outcome FROM samples ORDER BY idx", NULL, 0,
+                               rc_cycle_on_row, &first, diag);
   if (s != RC_OK) return s;
-  rc_summary_row rows[SHOWN];
+  rc_summary_row *rows = malloc((SHOWN + RC_CYCLE_TALLY_ROWS) * sizeof *rows);
+  char(*tnames)[8] = malloc(RC_CYCLE_TALLY_ROWS * sizeof *tnames);
   char *texts[SHOWN] = {NULL}, names[SHOWN][48];
   int m = 0;
-  for (size_t k = 0; k < n && m < SHOWN; k++) {
-    if (!rc_outcome_is_failure(out[k])) continue;
+  for (int j = 0; rows && tnames && j < first.n; j++) {
+    const uint64_t k = first.k[j];
     size_t len = 0;
     FILE *f = open_memstream(&texts[m], &len);
     if (!f) break;
@@ -239,14 +274,18 @@ static rc_status rc_cycle_failures(const rc_cycle_cli *o, const rc_cycle_jobs *j
       printf("%s  vehicle:event %s  t = %.0f s  %s -> %s  T_oil %.1f degC  %s\n  %s\n",
              m ? "" : "\nfirst failed events (each reproduced by its command)\n", names[m], e->t,
              rc_gear_names[e->gear], rc_gear_names[e->target], e->T_oil,
-             rc_outcome_name(out[k]), texts[m]);
+             rc_outcome_name(first.o[j]), texts[m]);
     }
     rows[m] = (rc_summary_row){"cycle_failure", names[m], "command", NAN, texts[m]};
     m++;
   }
-  free(out);
-  s = rc_cycle_answers_store(st, a, rows, (size_t)m, diag);
+  size_t extra = (size_t)m;
+  if (rows && tnames && tally) extra += rc_cycle_tally_put(tally, rows + m, tnames);
+  s = rows && tnames ? rc_cycle_answers_store(st, a, rows, extra, diag)
+                     : rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
   for (int i = 0; i < m; i++) free(texts[i]);
+  free(rows);
+  free(tnames);
   return s;
 }
 
@@ -254,10 +293,13 @@ static rc_status rc_cycle_failures(const rc_cycle_cli *o, const rc_cycle_jobs *j
  * and into its summary table with the first failed events */
 static rc_status rc_cycle_answer(const rc_cycle_cli *o, const rc_cycle_jobs *jobs,
                                  const rc_batch_config *cfg, const rc_batch_report *rep,
-                                 rc_store *store, rc_diag *diag) {
+                                 rc_store *store, const rc_cycle_tally *tally, rc_diag *diag) {
   rc_cycle_answers *a = malloc(sizeof *a);
-  rc_status st = a ? rc_cycle_answers_read(store, jobs->spec, jobs->ev, o->vehicles, a, diag)
-                   : RC_ERR_NOMEM;
+  rc_status st = a ? RC_OK : RC_ERR_NOMEM;
+  if (a && tally)
+    rc_cycle_tally_answers(tally, a);
+  else if (a)
+    st = rc_cycle_answers_read(store, jobs->spec, jobs->ev, o->vehicles, a, diag);
   if (st == RC_OK && o->json) {
     rc_cycle_answers_json(stdout, a);
   } else if (st == RC_OK) {
@@ -268,7 +310,7 @@ static rc_status rc_cycle_answer(const rc_cycle_cli *o, const rc_cycle_jobs *job
            cfg->out_path);
     rc_cycle_answers_text(stdout, a);
   }
-  if (st == RC_OK) st = rc_cycle_failures(o, jobs, store, a, !o->json, diag);
+  if (st == RC_OK) st = rc_cycle_failures(o, jobs, store, a, tally, !o->json, diag);
   free(a);
   return st;
 }
@@ -284,6 +326,69 @@ static int rc_cycle_command(const rc_cycle_cli *o, const rc_cycle_jobs *jobs) {
   return 0;
 }
 
+/* the keep mode of the study (a resumed one's from its database) and, with
+ * --keep failures, its running tallies (a resumed one's as saved); RC_OK or the
+ * refusal */
+static rc_status rc_cycle_keep(const rc_cycle_cli *o, const char *out, rc_keep_mode *keep,
+                               rc_cycle_tally *t, rc_diag *diag) {
+  *keep = o->keep;
+  if (!o->resume) return RC_OK;
+  rc_store *db = NULL;
+  rc_status st = rc_store_resume_exists(out, diag);
+  if (st == RC_OK) st = rc_store_open_read(out, false, &db, diag);
+  if (st != RC_OK) return st;
+  if (!o->have_keep) *keep = rc_store_keep(db);
+  uint64_t done = 0;
+  bool found = false;
+  if (*keep == RC_KEEP_FAILURES) st = rc_store_count(db, &done, diag);
+  if (st == RC_OK && *keep == RC_KEEP_FAILURES && rc_store_keep(db) == RC_KEEP_FAILURES)
+    st = rc_cycle_tally_get(db, t, &found, diag);
+  rc_store_close(db);
+  if (st == RC_OK && *keep == RC_KEEP_FAILURES && done > 0 && (!found || t->next != done))
+    st = rc_diag_fail(diag, RC_ERR_VALUE,
+                      "cannot resume %s: its running tallies (--keep failures) cover %llu of "
+                      "its %llu committed events (the run ended without saving them: killed, "
+                      "or a failed write); start the study again",
+                      out, (unsigned long long)(found ? t->next : 0), (unsigned long long)done);
+  return st;
+}
+
+/* the sweep of the study's events, its answers; an exit code */
+static int rc_cycle_sweep(const rc_cycle_cli *o, rc_batch_config *cfg, const rc_cycle_jobs *jobs,
+                          rc_cycle_tally *tally, rc_diag *diag) {
+  rc_store *store = NULL;
+  rc_batch_report rep;
+  int code = 1;
+  cfg->stop = rc_cli_stop_catch();
+  rc_status st = rc_batch_run(cfg, &store, &rep, diag);
+  rc_cli_stop_release();
+  if (st != RC_OK) {
+    code = store ? 1 : rc_status_exit_code(st);
+  } else if (rep.interrupted) {
+    /* the tallies of what is committed, for --resume */
+    rc_summary_row *rows = tally ? malloc(RC_CYCLE_TALLY_ROWS * sizeof *rows) : NULL;
+    char(*names)[8] = tally ? malloc(RC_CYCLE_TALLY_ROWS * sizeof *names) : NULL;
+    if (tally && rows && names)
+      st = rc_store_put_summary(store, rows, rc_cycle_tally_put(tally, rows, names), diag);
+    else if (tally)
+      st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+    free(rows);
+    free(names);
+    fprintf(stderr,
+            "railcal cycle: interrupted: %llu of %llu events committed in %s; continue with "
+            "the same command and --resume\n",
+            (unsigned long long)rep.done, (unsigned long long)cfg->n, cfg->out_path);
+    code = st == RC_OK ? rc_cli_stop_code() : 1;
+  } else {
+    st = rc_cycle_answer(o, jobs, cfg, &rep, store, tally, diag);
+    code = st == RC_OK ? 0 : 1;
+  }
+  if (st != RC_OK)
+    fprintf(stderr, "railcal cycle: %s\n", diag->msg[0] ? diag->msg : rc_status_name(st));
+  rc_store_close(store);
+  return code;
+}
+
 static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_set *spread,
                           rc_cycle_spec *spec, rc_cycle_events *ev) {
   rc_diag diag = {{0}};
@@ -295,48 +400,43 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
     return rc_status_exit_code(st);
   }
   if (o->command) return rc_cycle_command(o, &jobs);
+  const char *out = o->out ? o->out : "cycle.db";
+  rc_keep_mode keep;
+  rc_cycle_tally *tally = malloc(sizeof *tally);
+  if (!tally) return 1;
+  rc_cycle_tally_init(tally, &jobs);
+  st = rc_cycle_keep(o, out, &keep, tally, &diag);
+  if (st != RC_OK) {
+    fprintf(stderr, "railcal cycle: %s\n", diag.msg);
+    free(tally);
+    return rc_status_exit_code(st);
+  }
   /* the events of every vehicle: a sweep of jobs (batch/rc_sweep.h) */
   rc_batch_prov prov = {0};
-  rc_store *store = NULL;
   rc_batch_config cfg = {
       .set = set, .spread = spread, .plan = RC_PLAN_MC, .seed = seed,
       .n = o->vehicles * (uint64_t)ev->n, .shard_k = 1, .shard_n = 1,
       .threads = o->threads > 0 ? o->threads : omp_get_num_procs(), .engine = o->engine,
-      .out_path = o->out ? o->out : "cycle.db", .resume = o->resume, .keep = RC_KEEP_ALL,
+      .out_path = out, .resume = o->resume, .keep = keep,
       .batch_size = (size_t)o->batch_size, .job = rc_cycle_job, .job_user = &jobs,
       .progress = o->quiet ? NULL : stderr, .progress_tty = isatty(STDERR_FILENO),
       .progress_what = "events"};
+  if (keep == RC_KEEP_FAILURES) {
+    cfg.rows_seen = rc_cycle_tally_rows;
+    cfg.rows_user = tally;
+  }
   int code = 1;
   st = rc_batch_provenance(&cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, o->c.file, o->c.sets,
                            o->c.n_sets, &prov, &diag);
-  if (st != RC_OK) goto fail;
-  rc_cycle_meta(&jobs, &cfg.meta);
-  cfg.stop = rc_cli_stop_catch();
-  rc_batch_report rep;
-  st = rc_batch_run(&cfg, &store, &rep, &diag);
-  rc_cli_stop_release();
-  if (st != RC_OK) {
-    code = store ? 1 : rc_status_exit_code(st);
-    goto fail;
+  if (st == RC_OK) {
+    rc_cycle_meta(&jobs, &cfg.meta);
+    rc_cycle_meta_keep(&jobs, keep, &cfg.meta);
+    code = rc_cycle_sweep(o, &cfg, &jobs, keep == RC_KEEP_FAILURES ? tally : NULL, &diag);
+  } else {
+    fprintf(stderr, "railcal cycle: %s\n", diag.msg);
   }
-  if (rep.interrupted) {
-    fprintf(stderr,
-            "railcal cycle: interrupted: %llu of %llu events committed in %s; continue with "
-            "the same command and --resume\n",
-            (unsigned long long)rep.done, (unsigned long long)cfg.n, cfg.out_path);
-    code = rc_cli_stop_code();
-    goto done;
-  }
-  st = rc_cycle_answer(o, &jobs, &cfg, &rep, store, &diag);
-  if (st != RC_OK) goto fail;
-  code = 0;
-  goto done;
-fail:
-  fprintf(stderr, "railcal cycle: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
-  if (code == 0) code = 1;
-done:
-  rc_store_close(store);
   rc_batch_prov_free(&prov);
+  free(tally);
   return code;
 }
 

@@ -103,6 +103,18 @@ void rc_cycle_meta(const rc_cycle_jobs *jobs, rc_run_meta *meta) {
   meta->keep = RC_KEEP_ALL;
 }
 
+void rc_cycle_meta_keep(const rc_cycle_jobs *jobs, rc_keep_mode keep, rc_run_meta *meta) {
+  meta->keep = keep;
+  /* the store's own tally bins: one bin for the cycle's inputs, a spread input's
+   * bounds (the answers come from the study's own tallies) */
+  for (int j = 0; j < meta->n_inputs && j < RC_SPREAD_MAX; j++) {
+    const rc_spread *s = j >= RC_CYCLE_INPUTS ? &jobs->spread->s[j - RC_CYCLE_INPUTS] : NULL;
+    bool ok = s && isfinite(s->lo) && isfinite(s->hi) && s->hi > s->lo;
+    meta->bin_lo[j] = ok ? s->lo : 0.0;
+    meta->bin_hi[j] = ok ? s->hi : 0.0;
+  }
+}
+
 void rc_cycle_print_command(FILE *out, const char *exe, const char *file,
                             const char *const *sets, int n_sets, const rc_cycle_jobs *jobs,
                             uint64_t k) {
@@ -314,6 +326,11 @@ void rc_cycle_answers_text(FILE *out, const rc_cycle_answers *a) {
             x->t_engage_mean * 1e3);
   }
   fprintf(out, "(life: x %.6g km / %.5g km per cycle)\n", a->life_km, a->cycle_km);
+  bool p99 = true;
+  for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) p99 &= !a->gear[g].events || !isnan(a->gear[g].E_cycle_p99);
+  if (!p99)
+    fprintf(out, "(p99 nan: a --keep failures study keeps no vehicle's work; the p99 over the "
+                 "vehicles needs --keep all)\n");
 }
 
 /* a number or null */

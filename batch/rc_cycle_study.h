@@ -62,6 +62,8 @@ bool rc_cycle_job(void *user, uint64_t k, rc_params *p, uint64_t *sample, rc_sam
 
 /* the study's inputs into meta (keys, units; the distributions of the spread) */
 void rc_cycle_meta(const rc_cycle_jobs *jobs, rc_run_meta *meta);
+/* the keep mode into meta (after rc_cycle_meta), with the store's tally bins */
+void rc_cycle_meta_keep(const rc_cycle_jobs *jobs, rc_keep_mode keep, rc_run_meta *meta);
 
 /* print the `railcal sim` command that reproduces job k bit for bit: exe, the
  * cycle file, the command line's --set overrides, the vehicle's parts, the
@@ -128,6 +130,59 @@ typedef struct rc_cycle_failed_list {
 rc_status rc_cycle_answers_from_summary(rc_store *s, rc_cycle_answers *a,
                                         rc_cycle_failed_list *failed, bool *found,
                                         rc_diag *diag);
+
+/* ---- --keep failures: the running tallies (batch/rc_cycle_study_tally.c) ----
+ * Every answer but the p99 over vehicles from counts and sums kept while the rows
+ * go by in index order (cfg->rows_seen), so that memory does not grow with the
+ * fleet: per outcome, gear pair and oil bin the counts, per target gear the sum
+ * and the running (Welford) moments of the vehicles' friction work per cycle, the
+ * largest P_f_peak, the sum of t_engage; the vehicle in progress. The sums run in
+ * the order the --keep all answers take, so counts, rates, means, P_f_peak and
+ * t_engage are the same bits; the interval of the mean differs in its last
+ * digits (one pass instead of two) and the p99 is not known (NaN: it needs every
+ * vehicle's work, --keep all). */
+#define RC_CYCLE_REPEAT_MAX 1000
+typedef struct rc_cycle_tally_gear {
+  long events;            /* simulated events of the gear */
+  double W_sum;           /* sum over the closed vehicles of their work per cycle [J] */
+  double W_mean, W_m2;    /* Welford: their mean [J] and sum of squared deviations [J^2] */
+  double P_max;           /* largest P_f_peak [W] (NaN: none) */
+  double t_sum;           /* sum of t_engage of the engaged events [s] */
+  long t_n;
+  double W_cur;           /* the vehicle in progress [J] */
+} rc_cycle_tally_gear;
+
+typedef struct rc_cycle_tally {
+  const rc_cycle_spec *spec;
+  const rc_cycle_events *ev;
+  uint64_t vehicles;
+  uint64_t next;          /* rows seen: jobs [0, next) */
+  uint64_t closed;        /* vehicles whose events are all seen */
+  long outcome[RC_OUTCOME_COUNT_];
+  long simulated, invalid;
+  rc_cycle_rate per_event, cycle_fail;
+  rc_cycle_rate pair[RC_GEAR_COUNT_][RC_GEAR_COUNT_];
+  int n_oil;
+  double oil_lo[RC_CYCLE_OIL_BINS];
+  rc_cycle_rate oil[RC_CYCLE_OIL_BINS];
+  rc_cycle_tally_gear gear[RC_GEAR_COUNT_];
+  bool cur_fail[RC_CYCLE_REPEAT_MAX]; /* cycles of the vehicle in progress that failed */
+} rc_cycle_tally;
+
+/* an empty tally of the study (oil bins from the events' temperatures, or with
+ * oil: none from scenario.T_oil or its spread's bounds) */
+void rc_cycle_tally_init(rc_cycle_tally *t, const rc_cycle_jobs *jobs);
+/* count rows (cfg->rows_seen; user: the tally); they continue jobs [0, next) */
+void rc_cycle_tally_rows(void *user, const rc_sample_row *rows, size_t n);
+/* the answers of a tally that has seen every row */
+void rc_cycle_tally_answers(const rc_cycle_tally *t, rc_cycle_answers *a);
+/* the tally as summary rows (section cycle_tally) into rows[0 ..), at most
+ * RC_CYCLE_TALLY_ROWS; and read back from a store's summary (*found false when
+ * it holds none; the tally t was initialized for the same study) */
+#define RC_CYCLE_TALLY_ROWS (16 + RC_OUTCOME_COUNT_ + 2 * RC_GEAR_COUNT_ * RC_GEAR_COUNT_ + \
+                             2 * RC_CYCLE_OIL_BINS + 8 * RC_GEAR_COUNT_ + RC_CYCLE_REPEAT_MAX)
+size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows, char (*names)[8]);
+rc_status rc_cycle_tally_get(rc_store *s, rc_cycle_tally *t, bool *found, rc_diag *diag);
 
 /* read the rows of a finished study from its store and compute the answers */
 rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc_cycle_events *ev,

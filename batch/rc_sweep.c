@@ -403,6 +403,7 @@ static rc_status rc_sweep_flush(rc_sweep *sw, rc_diag *diag) {
 
 rc_status rc_sweep_add(rc_sweep *sw, size_t n, rc_diag *diag) {
   const rc_sample_row *rows = sw->buf[sw->k] + sw->fill;
+  if (sw->cfg->rows_seen) sw->cfg->rows_seen(sw->cfg->rows_user, rows, n);
   for (size_t j = 0; j < n; j++) {
     sw->rep->blockouts += rows[j].res.outcome == RC_OUTCOME_BLOCKOUT;
     sw->rep->failures += rc_outcome_is_failure(rows[j].res.outcome);

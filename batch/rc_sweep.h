@@ -67,6 +67,10 @@ typedef struct rc_batch_config {
   rc_sweep_job_fn job;          /* the list: NULL, the plan's samples; else its jobs,
                                  * with meta's inputs and keep mode as the caller set them */
   void *job_user;
+  /* rows_seen(rows_user, rows, n): each row of this call, in index order, as it is
+   * handed to the writer (NULL: none); a drive-cycle study's running tallies */
+  void (*rows_seen)(void *user, const rc_sample_row *rows, size_t n);
+  void *rows_user;
   rc_run_meta meta;             /* provenance; plan/seed/n/shard/inputs are filled in */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop after the batch in flight */
   FILE *progress;               /* progress line (NULL: none) */

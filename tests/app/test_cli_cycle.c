@@ -228,6 +228,104 @@ static void test_kill_resume(void **state) {
   want_has_at("stderr", x->err, "cycle.event", __FILE__, __LINE__);
 }
 
+/* the committed range of a --keep failures study has reached 32 events */
+static bool has_done(void *arg) {
+  sqlite3 *db = NULL;
+  sqlite3_stmt *q = NULL;
+  long n = 0;
+  if (sqlite3_open_v2(arg, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
+      sqlite3_prepare_v2(db, "SELECT max(\"end\") FROM done", -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW)
+    n = sqlite3_column_int64(q, 0);
+  sqlite3_finalize(q);
+  sqlite3_close(db);
+  return n >= 32;
+}
+
+/* a number of the answers, by path: "per_event.failed", "pairs.1.rate.k" */
+static const rc_jvalue *jpath(const rc_jvalue *j, const char *a, int i, const char *b) {
+  const rc_jvalue *x = rc_json_member(j, a);
+  assert_non_null(x);
+  if (i >= 0) x = &x->values[i];
+  return b ? rc_json_member(x, b) : x;
+}
+
+/* --keep failures: only the failed events stored, and every count, rate, mean,
+ * peak and t_engage the --keep all study gives (the p99 is not known); a study
+ * stopped by SIGTERM resumes to the same answers, one killed outright is refused */
+static void test_keep_failures(void **state) {
+  rc_fx *fx = *state;
+  const char *N = fleet("40", "16");
+  const char *file = cold_cycle(fx, "f.yaml", kTrace, "uniform(-pitch/2, pitch/2)",
+                                "uniform(0.02, 0.05)");
+  const char *all = fx_path(fx, "all.db"), *kf = fx_path(fx, "kf.db");
+  rc_cmd *a = RUN(fx, "cycle", file, "--vehicles", N, "--out", all, "--quiet", "--json");
+  rc_cmd *f = RUN(fx, "cycle", file, "--vehicles", N, "--out", kf, "--quiet", "--json", "--keep",
+                  "failures");
+  want_exit_at(a, 0, __FILE__, __LINE__);
+  want_exit_at(f, 0, __FILE__, __LINE__);
+  const rc_jvalue *ja = fx_json_at(fx, a->out, __FILE__, __LINE__);
+  const rc_jvalue *jf = fx_json_at(fx, f->out, __FILE__, __LINE__);
+  const char *rates[] = {"per_event", "cycle_failed"};
+  for (int r = 0; r < 2; r++)
+    for (int k = 0; k < 5; k++) {
+      const char *st[] = {"failed", "events", "rate", "lo95", "hi95"};
+      assert_close(jnum(jpath(ja, rates[r], -1, NULL), st[k]),
+                   jnum(jpath(jf, rates[r], -1, NULL), st[k]), 0);
+    }
+  assert_true(jnum(jpath(ja, "per_event", -1, NULL), "failed") > 0);
+  assert_close(jnum(jpath(ja, "failures_per_1000km", -1, NULL), "value"),
+               jnum(jpath(jf, "failures_per_1000km", -1, NULL), "value"), 0);
+  const char *lists[] = {"pairs", "oil"};
+  for (int l = 0; l < 2; l++) {
+    assert_int_equal(jpath(ja, lists[l], -1, NULL)->n, jpath(jf, lists[l], -1, NULL)->n);
+    for (int i = 0; i < (int)jpath(ja, lists[l], -1, NULL)->n; i++)
+      for (int k = 0; k < 3; k++) {
+        const char *st[] = {"failed", "events", "rate"};
+        assert_close(jnum(jpath(ja, lists[l], i, "rate"), st[k]),
+                     jnum(jpath(jf, lists[l], i, "rate"), st[k]), 0);
+      }
+  }
+  const rc_jvalue *ga = jpath(ja, "gears", -1, NULL), *gf = jpath(jf, "gears", -1, NULL);
+  assert_int_equal(ga->n, gf->n);
+  for (int i = 0; i < (int)ga->n; i++) {
+    const char *same[] = {"events", "E_cycle_mean", "E_life_mean", "P_f_peak", "t_engage_mean"};
+    for (int k = 0; k < 5; k++)
+      assert_close(jnum(&ga->values[i], same[k]), jnum(&gf->values[i], same[k]), 0);
+    double lo = jnum(&ga->values[i], "E_cycle_lo95");
+    assert_close(jnum(&gf->values[i], "E_cycle_lo95"), lo, 1e-9 * fabs(lo) + 1e-9);
+    assert_int_equal(rc_json_member(&gf->values[i], "E_cycle_p99")->type, RC_J_NULL);
+  }
+  /* only the failed (and invalid) events are rows */
+  rc_cmd *e = RUN(fx, "export", kf, "--csv");
+  int rows = -1;
+  for (const char *p = e->out; (p = strchr(p, '\n')); p++) rows++;
+  assert_int_equal(rows, (int)(jnum(jpath(jf, "per_event", -1, NULL), "failed") +
+                               jnum(jf, "invalid")));
+  /* stopped by SIGTERM, resumed: the same answers */
+  const char *part = fx_path(fx, "kp.db");
+  fx_path(fx, "kp.db-wal");
+  fx_path(fx, "kp.db-shm");
+  const char *args[] = {"cycle", file, "--vehicles", N, "--batch-size", "8", "--threads", "1",
+                        "--out", part, "--quiet", "--json", "--keep", "failures", NULL};
+  rc_cmd *k = fx_run_signal(fx, args, has_done, (void *)part, SIGTERM);
+  want_exit_at(k, 143, __FILE__, __LINE__);
+  rc_cmd *r = RUN(fx, "cycle", file, "--vehicles", N, "--batch-size", "8", "--out", part,
+                  "--quiet", "--json", "--resume");
+  want_exit_at(r, 0, __FILE__, __LINE__);
+  want_same_at(f->out, r->out, "resumed answers", __FILE__, __LINE__);
+  /* killed outright: its tallies were not saved, so it is refused */
+  const char *dead = fx_path(fx, "kd.db");
+  fx_path(fx, "kd.db-wal");
+  fx_path(fx, "kd.db-shm");
+  args[9] = dead;
+  k = fx_run_signal(fx, args, has_done, (void *)dead, SIGKILL);
+  want_exit_at(k, 128 + 9, __FILE__, __LINE__);
+  r = RUN(fx, "cycle", file, "--vehicles", N, "--out", dead, "--quiet", "--resume");
+  want_exit_at(r, 2, __FILE__, __LINE__);
+  want_has_at("stderr", r->err, "running tallies", __FILE__, __LINE__);
+}
+
 /* bad input: exit 2 with the file and key */
 static void test_bad_input(void **state) {
   rc_fx *fx = *state;
@@ -263,7 +361,7 @@ static void test_bad_input(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {T(test_events), T(test_study_identical), T(test_reproduce),
-                                     T(test_equals_batch), T(test_kill_resume),
+                                     T(test_equals_batch), T(test_kill_resume), T(test_keep_failures),
                                      T(test_bad_input)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

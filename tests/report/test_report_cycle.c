@@ -67,14 +67,14 @@ static void test_section_numbers(void **state) {
   assert_true(jnum(rc_json_member(j, "per_event"), "failed") > 0);
   const rc_jvalue *pairs = rc_json_member(j, "pairs");
   assert_true(pairs->n >= 2);
-  for (int k = 0; k < (int)pairs->n; k++) {
+  for (int k = 0; k < pairs->n; k++) {
     char label[32];
     snprintf(label, sizeof label, "%s -&gt; %s", jstr(&pairs->values[k], "current"),
              jstr(&pairs->values[k], "target"));
     want_rate_row(html, label, rc_json_member(&pairs->values[k], "rate"));
   }
   const rc_jvalue *oil = rc_json_member(j, "oil");
-  for (int k = 0; k < (int)oil->n; k++) {
+  for (int k = 0; k < oil->n; k++) {
     char label[64];
     snprintf(label, sizeof label, "%g..%g degC", jnum(&oil->values[k], "T_lo"),
              jnum(&oil->values[k], "T_hi"));
@@ -82,7 +82,7 @@ static void test_section_numbers(void **state) {
       want_rate_row(html, label, rc_json_member(&oil->values[k], "rate"));
   }
   const rc_jvalue *gears = rc_json_member(j, "gears");
-  for (int k = 0; k < (int)gears->n; k++) {
+  for (int k = 0; k < gears->n; k++) {
     char row[128];
     snprintf(row, sizeof row, "<tr><td>%s</td><td>%.0f</td><td>", jstr(&gears->values[k], "gear"),
              jnum(&gears->values[k], "events"));
