@@ -68,7 +68,8 @@ static void rc_trace_csv(void *user, const rc_trace_row *rc_trace_r_) {
   fprintf((FILE *)user, RC_TRACE_CSV_FORMAT "\n", RC_TRACE_CSV_ARGS);
 }
 
-/* one line of the summary: a metric of rc_result, scaled into its unit */
+/* one line of the summary below the outcome: a metric of rc_result scaled into
+ * its unit, or (field RC_SIM_HEADING) a heading */
 typedef struct rc_sim_line {
   const char *name;
   size_t field;      /* offset of the double in rc_result */
@@ -76,9 +77,15 @@ typedef struct rc_sim_line {
   const char *unit, *note;
 } rc_sim_line;
 
+#define RC_SIM_HEADING ((size_t)-1)
 #define RC_SIM_LINE(f, scale, unit, note) {#f, offsetof(rc_result, f), (scale), (unit), (note)}
+#define RC_SIM_HEAD(text) {(text), RC_SIM_HEADING, 0, NULL, NULL}
 
-static const rc_sim_line rc_sim_phases[] = {
+/* the summary in print order; t_wait only for a start at a speed crossing */
+static const rc_sim_line rc_sim_lines[] = {
+    RC_SIM_LINE(t_engage, 1e3, "ms", "command -> engaged"),
+    RC_SIM_LINE(t_wait, 1e3, "ms", "request -> command (speed crossing)"),
+    RC_SIM_HEAD("phases"),
     RC_SIM_LINE(t_p1, 1e3, "ms", "pre-synchronization"),
     RC_SIM_LINE(t_p2, 1e3, "ms", "speed synchronization"),
     RC_SIM_LINE(t_p3, 1e3, "ms", "ring unblocking"),
@@ -86,9 +93,7 @@ static const rc_sim_line rc_sim_phases[] = {
     RC_SIM_LINE(t_p4, 1e3, "ms", "indexing and engagement"),
     RC_SIM_LINE(t_stall, 1e3, "ms", "stalled on a chamfer"),
     RC_SIM_LINE(t_override, 1e3, "ms", "in OVERRIDE"),
-};
-
-static const rc_sim_line rc_sim_metrics[] = {
+    RC_SIM_HEAD("metrics"),
     RC_SIM_LINE(F_peak, 1, "N", "peak shift force"),
     RC_SIM_LINE(v_ring, 1e3, "mm/s", "ring impact speed"),
     RC_SIM_LINE(v_gear, 1e3, "mm/s", "speed at the gear splines"),
@@ -102,34 +107,25 @@ static const rc_sim_line rc_sim_metrics[] = {
     RC_SIM_LINE(margin, 1, "-", "failure margin (> 0 success, <= 0 failure)"),
 };
 
-/* a value with its unit, or "-" when undefined */
-static void rc_line(const char *name, double v, double scale, const char *unit, const char *note) {
-  if (isfinite(v))
-    printf("  %-18s %10.4g %-6s %s\n", name, v * scale, unit, note);
-  else
-    printf("  %-18s %10s %-6s %s\n", name, "-", unit, note);
-}
-
-/* the lines of a table, under its heading */
-static void rc_lines(const char *heading, const rc_sim_line *l, size_t n, const rc_result *r) {
-  printf("%s\n", heading);
-  for (size_t k = 0; k < n; k++) {
-    double v;
-    memcpy(&v, (const char *)r + l[k].field, sizeof v);
-    rc_line(l[k].name, v, l[k].scale, l[k].unit, l[k].note);
-  }
-}
-
 static void rc_summary(const rc_model *m, const rc_result *r, const char *file) {
   printf("railcal sim %s\n", file);
   printf("  gears %s -> %s, z = %.4g mm\n", rc_gear_names[m->current_gear],
          rc_gear_names[m->target_gear], r->z * 1e3);
   printf("  %-18s %10s\n", "outcome", rc_outcome_name(r->outcome));
-  rc_line("t_engage", r->t_engage, 1e3, "ms", "command -> engaged");
-  if (m->start == RC_START_SPEED_CROSSING)
-    rc_line("t_wait", r->t_wait, 1e3, "ms", "request -> command (speed crossing)");
-  rc_lines("phases", rc_sim_phases, sizeof rc_sim_phases / sizeof rc_sim_phases[0], r);
-  rc_lines("metrics", rc_sim_metrics, sizeof rc_sim_metrics / sizeof rc_sim_metrics[0], r);
+  for (size_t k = 0; k < sizeof rc_sim_lines / sizeof rc_sim_lines[0]; k++) {
+    const rc_sim_line *l = &rc_sim_lines[k];
+    if (l->field == RC_SIM_HEADING) {
+      printf("%s\n", l->name);
+      continue;
+    }
+    if (l->field == offsetof(rc_result, t_wait) && m->start != RC_START_SPEED_CROSSING) continue;
+    double v;
+    memcpy(&v, (const char *)r + l->field, sizeof v);
+    if (isfinite(v))
+      printf("  %-18s %10.4g %-6s %s\n", l->name, v * l->scale, l->unit, l->note);
+    else
+      printf("  %-18s %10s %-6s %s\n", l->name, "-", l->unit, l->note);
+  }
 }
 
 /* rc_run, stepped in chunks so that a long run shows its progress on out (after

@@ -8,21 +8,14 @@
 
 void rc_metrics_reset(rc_metrics *mx, rc_result *r, double z) {
   *mx = (rc_metrics){0};
-  *r = (rc_result){
-      .outcome = RC_OUTCOME_NONE,
-      .t_engage = NAN,
-      .v_ring = NAN,
-      .v_gear = NAN,
-      .w_lockin = NAN,
-      .blocking_safety = NAN,
-      .index_margin = NAN,
-      .index_margin_min = NAN,
-      .t_wait = NAN,
-      .margin = NAN,
-      .t_command = NAN,
-      .t_end = NAN,
-      .z = z,
-  };
+  *r = (rc_result){.outcome = RC_OUTCOME_NONE, .t_command = NAN, .t_end = NAN, .z = z};
+  /* a metric is undefined (NaN) until its event writes it ... */
+#define RC_METRIC_UNDEFINED_(field, unit, text) r->field = NAN;
+  RC_RESULT_METRICS(RC_METRIC_UNDEFINED_)
+#undef RC_METRIC_UNDEFINED_
+  /* ... but the phase times, the peaks and the work are sums and maxima from 0 */
+  r->t_p1 = r->t_p2 = r->t_p3 = r->t_fly = r->t_p4 = r->t_stall = r->t_override = 0.0;
+  r->F_peak = r->dw_peak_p4 = r->E_f = r->P_f_peak = 0.0;
 }
 
 /* phase times: a switch at t closes the phase left */

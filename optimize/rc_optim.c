@@ -244,40 +244,41 @@ rc_status rc_optim_set_constraint(rc_optim *o, bool on) {
   return rc_parse_algorithm(o, o->text, NULL);
 }
 
-rc_status rc_optim_set_maxeval(rc_optim *o, int maxeval) {
-  if (maxeval < 0) return RC_ERR_VALUE;
-  o->maxeval = maxeval;
+/* a setting: taken when ok, else refused (RC_ERR_VALUE) and left as it was */
+static rc_status rc_take_real(double *to, double v, bool ok) {
+  if (!ok) return RC_ERR_VALUE;
+  *to = v;
   return RC_OK;
+}
+
+static rc_status rc_take_int(int *to, int v, bool ok) {
+  if (!ok) return RC_ERR_VALUE;
+  *to = v;
+  return RC_OK;
+}
+
+rc_status rc_optim_set_maxeval(rc_optim *o, int maxeval) {
+  return rc_take_int(&o->maxeval, maxeval, maxeval >= 0);
 }
 
 rc_status rc_optim_set_maxtime(rc_optim *o, double maxtime) {
-  if (!(maxtime >= 0) || !isfinite(maxtime)) return RC_ERR_VALUE;
-  o->maxtime = maxtime;
-  return RC_OK;
+  return rc_take_real(&o->maxtime, maxtime, maxtime >= 0 && isfinite(maxtime));
 }
 
 rc_status rc_optim_set_xtol(rc_optim *o, double xtol) {
-  if (!(xtol >= 0 && xtol < 1)) return RC_ERR_VALUE;
-  o->xtol = xtol;
-  return RC_OK;
+  return rc_take_real(&o->xtol, xtol, xtol >= 0 && xtol < 1);
 }
 
 rc_status rc_optim_set_ftol_abs(rc_optim *o, double ftol) {
-  if (!(ftol >= 0) || !isfinite(ftol)) return RC_ERR_VALUE;
-  o->ftol = ftol;
-  return RC_OK;
+  return rc_take_real(&o->ftol, ftol, ftol >= 0 && isfinite(ftol));
 }
 
 rc_status rc_optim_set_global_share(rc_optim *o, double share) {
-  if (!(share > 0 && share < 1)) return RC_ERR_VALUE;
-  o->share = share;
-  return RC_OK;
+  return rc_take_real(&o->share, share, share > 0 && share < 1);
 }
 
 rc_status rc_optim_set_population(rc_optim *o, int population) {
-  if (population < 0) return RC_ERR_VALUE;
-  o->population = population;
-  return RC_OK;
+  return rc_take_int(&o->population, population, population >= 0);
 }
 
 rc_status rc_optim_set_seed(rc_optim *o, uint64_t seed) {

@@ -492,52 +492,43 @@ static rc_status rc_check_order(const rc_param_set *s, rc_diag *d, rc_status sta
                        rc_name_near(who, other), rc_param_get(&s->p, other, 0), u, where, rule);
 }
 
-/* one pair of a chain of orders: a < b (strict) or a <= b */
+/* one order between two parameters: a < b (strict) or a <= b, the status and
+ * the rule (a whole chain's, when the order is a link of one) of its breach */
 typedef struct rc_order {
   rc_param_id a, b;
   bool strict;
+  rc_status status;
+  const char *rule;
 } rc_order;
 
-/* the orders of a chain in turn, the first broken one reported with the rule */
-static rc_status rc_check_chain(const rc_param_set *s, rc_diag *d, const rc_order *o, int n,
-                                const char *rule) {
-  rc_status st = RC_OK;
-  for (int i = 0; st == RC_OK && i < n; i++)
-    st = rc_check_order(s, d, RC_ERR_GEOMETRY, o[i].a, o[i].b, o[i].strict, rule);
-  return st;
-}
+static const char rc_rule_travel[] = "x_ring < x_ring_free < x_gear < x_in";
+static const char rc_rule_radii[] = "r1 < r2, r1 <= r_m <= r2 and r_e > r1";
 
-static rc_status rc_check_travel(const rc_param_set *s, rc_diag *d) {
-  static const rc_order o[] = {{RC_P_x_ring, RC_P_x_ring_free, true},
-                               {RC_P_x_ring_free, RC_P_x_gear, true},
-                               {RC_P_x_gear, RC_P_x_in, true}};
-  return rc_check_chain(s, d, o, 3, "x_ring < x_ring_free < x_gear < x_in");
-}
+/* the orders of the geometry in turn: travel, cone, radii, spring */
+static const rc_order rc_orders[] = {
+    {RC_P_x_ring, RC_P_x_ring_free, true, RC_ERR_GEOMETRY, rc_rule_travel},
+    {RC_P_x_ring_free, RC_P_x_gear, true, RC_ERR_GEOMETRY, rc_rule_travel},
+    {RC_P_x_gear, RC_P_x_in, true, RC_ERR_GEOMETRY, rc_rule_travel},
+    {RC_P_h_min, RC_P_h0, false, RC_ERR_GEOMETRY, "h_min <= h0 (the film thins over P1)"},
+    {RC_P_S1, RC_P_S2, true, RC_ERR_RANGE, "S1 < S2 (mixed lubrication between them)"},
+    {RC_P_r1, RC_P_r2, true, RC_ERR_GEOMETRY, rc_rule_radii},
+    {RC_P_r1, RC_P_r_m, false, RC_ERR_GEOMETRY, rc_rule_radii},
+    {RC_P_r_m, RC_P_r2, false, RC_ERR_GEOMETRY, rc_rule_radii},
+    {RC_P_r1, RC_P_r_e, true, RC_ERR_GEOMETRY, rc_rule_radii},
+    {RC_P_y_max, RC_P_L_spring, true, RC_ERR_GEOMETRY,
+     "y_max < L_spring (the spring cannot be compressed to zero)"},
+    {RC_P_L_spring, RC_P_L_spring0, false, RC_ERR_GEOMETRY,
+     "L_spring <= L_spring0 (the detent spring pushes, never pulls)"},
+};
 
-static rc_status rc_check_cone(const rc_param_set *s, rc_diag *d) {
-  rc_status st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_h_min, RC_P_h0, false,
-                                "h_min <= h0 (the film thins over P1)");
-  if (st == RC_OK)
-    st = rc_check_order(s, d, RC_ERR_RANGE, RC_P_S1, RC_P_S2, true,
-                        "S1 < S2 (mixed lubrication between them)");
-  return st;
-}
-
-static rc_status rc_check_radii(const rc_param_set *s, rc_diag *d) {
-  static const rc_order o[] = {{RC_P_r1, RC_P_r2, true},
-                               {RC_P_r1, RC_P_r_m, false},
-                               {RC_P_r_m, RC_P_r2, false},
-                               {RC_P_r1, RC_P_r_e, true}};
-  return rc_check_chain(s, d, o, 4, "r1 < r2, r1 <= r_m <= r2 and r_e > r1");
-}
-
-static rc_status rc_check_spring(const rc_param_set *s, rc_diag *d) {
-  rc_status st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_y_max, RC_P_L_spring, true,
-                                "y_max < L_spring (the spring cannot be compressed to zero)");
-  if (st == RC_OK)
-    st = rc_check_order(s, d, RC_ERR_GEOMETRY, RC_P_L_spring, RC_P_L_spring0, false,
-                        "L_spring <= L_spring0 (the detent spring pushes, never pulls)");
-  return st;
+/* the first broken order reported */
+static rc_status rc_check_orders(const rc_param_set *s, rc_diag *d) {
+  for (size_t i = 0; i < sizeof rc_orders / sizeof rc_orders[0]; i++) {
+    const rc_order *o = &rc_orders[i];
+    rc_status st = rc_check_order(s, d, o->status, o->a, o->b, o->strict, o->rule);
+    if (st != RC_OK) return st;
+  }
+  return RC_OK;
 }
 
 /* the oil grooves leave a cone: b_i = b - n_grooves*a/2 > 0 in (4.9), (4.10) */
@@ -765,9 +756,9 @@ static rc_status rc_check_oil(const rc_param_set *s, rc_diag *d) {
 typedef rc_status (*rc_check_fn)(const rc_param_set *s, rc_diag *d);
 
 static const rc_check_fn rc_checks[] = {
-    rc_check_ranges, rc_check_travel,  rc_check_cone,     rc_check_radii,
-    rc_check_spring, rc_check_grooves, rc_check_valve,   rc_check_currents, rc_check_splines,
-    rc_check_steps,  rc_check_work,    rc_check_signals, rc_check_gears,    rc_check_oil,
+    rc_check_ranges,  rc_check_orders, rc_check_grooves, rc_check_valve, rc_check_currents,
+    rc_check_splines, rc_check_steps,  rc_check_work,    rc_check_signals, rc_check_gears,
+    rc_check_oil,
 };
 
 rc_status rc_params_validate(const rc_param_set *set, rc_diag *diag) {

@@ -154,6 +154,27 @@ out "Contents: [Downshift](#1-downshift-3--2-supervisor) · [Upshift](#2-upshift
 SUMMARY=()
 summ() { SUMMARY+=("| $1 | $2 | $3 |"); }
 
+# shift_rows JSON TRACE F_NOTE V_RING_NOTE [OVERRIDE_NOTE]: the rows of a supervisor
+# shift (sections 1 and 2): t_engage and t_p2 against §4.5, the other phase times,
+# force and speeds with the thesis' notes, the trace's first speeds and last
+# position; the t_override row only when OVERRIDE_NOTE is given
+shift_rows() {
+  local j=$1 csv=$2
+  row "\`t_engage\` command → engaged" "$(fmt "$(jv "$j" t_engage)" 1e3 2) ms" "0.01 ms" "< 200 ms (§4.5)"
+  row "\`t_p1\` pre-synchronization" "$(fmt "$(jv "$j" t_p1)" 1e3 2) ms" "0.01 ms" "figure only"
+  row "\`t_p2\` speed synchronization" "$(fmt "$(jv "$j" t_p2)" 1e3 2) ms" "0.01 ms" "≈ 100 ms (§4.5)"
+  row "\`t_p3\` ring unblocking" "$(fmt "$(jv "$j" t_p3)" 1e3 3) ms" "0.001 ms" "figure only"
+  row "\`t_fly\` free fly" "$(fmt "$(jv "$j" t_fly)" 1e3 3) ms" "0.001 ms" "figure only"
+  row "\`t_p4\` indexing and engagement" "$(fmt "$(jv "$j" t_p4)" 1e3 3) ms" "0.001 ms" "figure only"
+  [ -z "${5:-}" ] || row "\`t_override\` in OVERRIDE" "$(fmt "$(jv "$j" t_override)" 1e3 2) ms" "0.01 ms" "$5"
+  row "\`F_peak\` peak shift force" "$(fmt "$(jv "$j" F_peak)" 1 1) N" "0.1 N" "$3"
+  row "\`v_ring\` ring impact speed" "$(fmt "$(jv "$j" v_ring)" 1e3 2) mm/s" "0.01 mm/s" "$4"
+  row "\`v_gear\` speed at the gear splines" "$(fmt "$(jv "$j" v_gear)" 1e3 1) mm/s" "0.1 mm/s" "figure only"
+  row "sleeve speed w_sl (trace)" "$(rpm "$(col "$csv" 1 w_sl)") rpm" "0.1 rpm" "figure only"
+  row "gear speed w_tg at the command (trace)" "$(rpm "$(col "$csv" 1 w_tg)") rpm" "0.1 rpm" "figure only"
+  row "rail position at the end (trace)" "$(fmt "$(col "$csv" last x)" 1e3 3) mm" "0.001 mm" "8 mm (x_sleeve_in)"
+}
+
 # =============================================================================
 # 1 downshift with the supervisor
 say "downshift"
@@ -172,19 +193,7 @@ sim $S/downshift_3_2_supervisor.yaml --set scenario.z=-3 --trace "$W/down_zm3.cs
 sim $S/downshift_3_2_supervisor.yaml --set scenario.z=4.5 --trace "$W/down_z45.csv" >/dev/null
 DN_TE=$(jv "$J" t_engage); DN_TP2=$(jv "$J" t_p2)
 head_rows
-row "\`t_engage\` command → engaged" "$(fmt "$DN_TE" 1e3 2) ms" "0.01 ms" "< 200 ms (§4.5)"
-row "\`t_p1\` pre-synchronization" "$(fmt "$(jv "$J" t_p1)" 1e3 2) ms" "0.01 ms" "figure only"
-row "\`t_p2\` speed synchronization" "$(fmt "$DN_TP2" 1e3 2) ms" "0.01 ms" "≈ 100 ms (§4.5)"
-row "\`t_p3\` ring unblocking" "$(fmt "$(jv "$J" t_p3)" 1e3 3) ms" "0.001 ms" "figure only"
-row "\`t_fly\` free fly" "$(fmt "$(jv "$J" t_fly)" 1e3 3) ms" "0.001 ms" "figure only"
-row "\`t_p4\` indexing and engagement" "$(fmt "$(jv "$J" t_p4)" 1e3 3) ms" "0.001 ms" "figure only"
-row "\`t_override\` in OVERRIDE" "$(fmt "$(jv "$J" t_override)" 1e3 2) ms" "0.01 ms" "override active (Fig. 56)"
-row "\`F_peak\` peak shift force" "$(fmt "$(jv "$J" F_peak)" 1 1) N" "0.1 N" "maximum force in sync"
-row "\`v_ring\` ring impact speed" "$(fmt "$(jv "$J" v_ring)" 1e3 2) mm/s" "0.01 mm/s" "smooth, no bump"
-row "\`v_gear\` speed at the gear splines" "$(fmt "$(jv "$J" v_gear)" 1e3 1) mm/s" "0.1 mm/s" "figure only"
-row "sleeve speed w_sl (trace)" "$(rpm "$(col "$W/down.csv" 1 w_sl)") rpm" "0.1 rpm" "figure only"
-row "gear speed w_tg at the command (trace)" "$(rpm "$(col "$W/down.csv" 1 w_tg)") rpm" "0.1 rpm" "figure only"
-row "rail position at the end (trace)" "$(fmt "$(col "$W/down.csv" last x)" 1e3 3) mm" "0.001 mm" "8 mm (x_sleeve_in)"
+shift_rows "$J" "$W/down.csv" "maximum force in sync" "smooth, no bump" "override active (Fig. 56)"
 TP_MARK="200 thesis: preselection < 200 ms" tplot downshift "Downshift 3-2, supervisor (thesis Figures 56-58)" \
   "$W/down_zm3.csv" "z = -3 mm" "$W/down.csv" "z = 2 mm (shipped)" "$W/down_z45.csv" "z = 4.5 mm"
 img downshift "Downshift 3-2 with the supervisor: force, rail position with phases, gear and sleeve speed"
@@ -221,18 +230,7 @@ sh_block "build/railcal sim params/scenarios/upshift_2_3_supervisor.yaml --json"
 J=$(sim $S/upshift_2_3_supervisor.yaml --trace "$W/up.csv")
 UP_TE=$(jv "$J" t_engage); UP_TP2=$(jv "$J" t_p2)
 head_rows
-row "\`t_engage\` command → engaged" "$(fmt "$UP_TE" 1e3 2) ms" "0.01 ms" "< 200 ms (§4.5)"
-row "\`t_p1\` pre-synchronization" "$(fmt "$(jv "$J" t_p1)" 1e3 2) ms" "0.01 ms" "figure only"
-row "\`t_p2\` speed synchronization" "$(fmt "$UP_TP2" 1e3 2) ms" "0.01 ms" "≈ 100 ms (§4.5)"
-row "\`t_p3\` ring unblocking" "$(fmt "$(jv "$J" t_p3)" 1e3 3) ms" "0.001 ms" "figure only"
-row "\`t_fly\` free fly" "$(fmt "$(jv "$J" t_fly)" 1e3 3) ms" "0.001 ms" "figure only"
-row "\`t_p4\` indexing and engagement" "$(fmt "$(jv "$J" t_p4)" 1e3 3) ms" "0.001 ms" "figure only"
-row "\`F_peak\` peak shift force" "$(fmt "$(jv "$J" F_peak)" 1 1) N" "0.1 N" "figure only"
-row "\`v_ring\` ring impact speed" "$(fmt "$(jv "$J" v_ring)" 1e3 2) mm/s" "0.01 mm/s" "figure only"
-row "\`v_gear\` speed at the gear splines" "$(fmt "$(jv "$J" v_gear)" 1e3 1) mm/s" "0.1 mm/s" "figure only"
-row "sleeve speed w_sl (trace)" "$(rpm "$(col "$W/up.csv" 1 w_sl)") rpm" "0.1 rpm" "figure only"
-row "gear speed w_tg at the command (trace)" "$(rpm "$(col "$W/up.csv" 1 w_tg)") rpm" "0.1 rpm" "figure only"
-row "rail position at the end (trace)" "$(fmt "$(col "$W/up.csv" last x)" 1e3 3) mm" "0.001 mm" "8 mm (x_sleeve_in)"
+shift_rows "$J" "$W/up.csv" "figure only" "figure only"
 RAMP_OK=1; prev=0
 for tr in 0 0.02 0.06 0.1; do
   J=$(sim $S/upshift_2_3_supervisor.yaml --set controller.sync.t_ramp=$tr --trace "$W/up_ramp$tr.csv")

@@ -23,6 +23,37 @@ static rc_outcome feed(const rc_model *m, rc_metrics *mx, rc_result *r, double t
   return rc_metrics_step(m, mx, r, &in);
 }
 
+/* a reset run: the sums and peaks at 0, every other metric undefined (NaN),
+ * named one by one (SPEC 6: NaN where undefined) */
+static void test_reset(void **state) {
+  (void)state;
+  rc_metrics mx;
+  rc_result r;
+  memset(&r, 0x55, sizeof r);
+  rc_metrics_reset(&mx, &r, -0.002);
+  static const char *const zero[] = {"t_p1",    "t_p2",   "t_p3",       "t_fly",
+                                     "t_p4",    "t_stall", "t_override", "F_peak",
+                                     "dw_peak_p4", "E_f", "P_f_peak"};
+  int n_zero = 0;
+#define CHECK_(field, unit, text)                                               \
+  do {                                                                          \
+    bool is_zero = false;                                                       \
+    for (size_t k = 0; k < sizeof zero / sizeof zero[0]; k++)                   \
+      if (strcmp(zero[k], #field) == 0) is_zero = true;                         \
+    if (is_zero) assert_true(r.field == 0.0);                                   \
+    else assert_true(isnan(r.field));                                           \
+    n_zero += is_zero;                                                          \
+  } while (0);
+  RC_RESULT_METRICS(CHECK_)
+#undef CHECK_
+  assert_int_equal(n_zero, 11);
+  assert_int_equal(r.outcome, RC_OUTCOME_NONE);
+  assert_true(isnan(r.t_command) && isnan(r.t_end));
+  assert_true(r.z == -0.002);
+  assert_int_equal(r.steps, 0);
+  assert_int_equal(r.n_stall_max, 0);
+}
+
 /* phase times count from the command; each switch closes the phase left */
 static void test_phase_times(void **state) {
   (void)state;
@@ -197,6 +228,7 @@ static void test_margin_branches(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_reset),
       cmocka_unit_test(test_phase_times),
       cmocka_unit_test(test_records),
       cmocka_unit_test(test_margin_stalled_onset),

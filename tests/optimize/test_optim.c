@@ -515,6 +515,13 @@ static void test_bad_config(void **state) {
   assert_int_equal(rc_optim_set_xtol(o, 1), RC_ERR_VALUE);
   assert_int_equal(rc_optim_set_ftol_abs(o, NAN), RC_ERR_VALUE);
   assert_int_equal(rc_optim_set_global_share(o, 1), RC_ERR_VALUE);
+  assert_int_equal(rc_optim_set_global_share(o, 0), RC_ERR_VALUE);
+  assert_int_equal(rc_optim_set_maxtime(o, INFINITY), RC_ERR_VALUE);
+  assert_int_equal(rc_optim_set_ftol_abs(o, -1e-9), RC_ERR_VALUE);
+  assert_int_equal(rc_optim_set_xtol(o, -1e-9), RC_ERR_VALUE);
+  assert_int_equal(rc_optim_set_population(o, -1), RC_ERR_VALUE);
+  /* a refused value leaves the setting as it was: still no population, a limit */
+  assert_int_equal(rc_optim_check(o, &d), RC_OK);
   rc_optim_free(o);
   /* NEWUOA needs two dimensions */
   double l1 = 0, h1 = 1;
