@@ -93,7 +93,7 @@ static int rc_main(int argc, char **argv) {
     return 2;
   }
   const char *cmd = argv[1];
-  if (strcmp(cmd, "-h") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "help") == 0) {
+  if (rc_cli_is_help(cmd) || strcmp(cmd, "help") == 0) {
     rc_usage(stdout);
     return 0;
   }

@@ -126,9 +126,18 @@ static const rc_cli_opt *rc_cli_find(const rc_cli_spec *s, const char *a, bool *
   return NULL;
 }
 
+bool rc_cli_is_help(const char *a) { return strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0; }
+
+bool rc_cli_help(const rc_cli_spec *s, const char *text, const char *a) {
+  if (!rc_cli_is_help(a)) return false;
+  rc_cli_synopsis(s, "usage: ", stdout);
+  fputs(text, stdout);
+  return true;
+}
+
 int rc_cli_check(const rc_cli_spec *s, int argc, char **argv, int first) {
   for (int i = first; i < argc; i++)
-    if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) return 0;
+    if (rc_cli_is_help(argv[i])) return 0;
   int seen[64] = {0};
   if (s->n_opts > 64) return rc_cli_usage_error(s->cmd, "more than 64 options in its table");
   for (int i = first; i < argc; i++) {

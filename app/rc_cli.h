@@ -67,6 +67,13 @@ typedef struct rc_cli_spec {
  * or 2 (the error printed) */
 int rc_cli_check(const rc_cli_spec *s, int argc, char **argv, int first);
 
+/* whether a is -h or --help */
+bool rc_cli_is_help(const char *a);
+
+/* a command's help, when a is -h or --help: the synopsis of s, then text, on
+ * stdout. Returns whether a asked for it (the command then exits 0) */
+bool rc_cli_help(const rc_cli_spec *s, const char *text, const char *a);
+
 /* the synopsis "usage: railcal CMD OPERANDS [--opt ARG]..." wrapped at
  * 92 columns; lead is "usage: " or the indent of a further synopsis */
 void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out);

@@ -298,11 +298,7 @@ static int rc_batch_args(int argc, char **argv, rc_batch_cli *o) {
     int taken = rc_cli_take_set("batch", &o->c, argc, argv, &i);
     if (taken < 0) return 2;
     if (taken) continue;
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      rc_cli_synopsis(&rc_batch_cli_spec, "usage: ", stdout);
-      fputs(rc_batch_usage, stdout);
-      return -1;
-    }
+    if (rc_cli_help(&rc_batch_cli_spec, rc_batch_usage, a)) return -1;
     if ((taken = rc_batch_number_option(o, argc, argv, &i)) == 0)
       taken = rc_batch_name_option(o, argc, argv, &i);
     if (taken == 2) return 2;
@@ -599,9 +595,7 @@ int rc_cmd_export(int argc, char **argv) {
   if (rc_cli_check(&rc_export_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      rc_cli_synopsis(&rc_export_cli_spec, "usage: ", stdout);
-      fputs(rc_export_usage, stdout);
+    if (rc_cli_help(&rc_export_cli_spec, rc_export_usage, a)) {
       return 0;
     } else if (strcmp(a, "--csv") == 0) {
       csv = true;

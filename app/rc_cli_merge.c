@@ -61,9 +61,7 @@ static int rc_merge_parse(int argc, char **argv, rc_merge_args *a) {
   for (int i = 1; i < argc; i++) {
     const char *arg = argv[i];
     bool has_arg = i + 1 < argc;
-    if (strcmp(arg, "-h") == 0 || strcmp(arg, "--help") == 0) {
-      rc_cli_synopsis(&rc_merge_cli_spec, "usage: ", stdout);
-      fputs(rc_merge_usage, stdout);
+    if (rc_cli_help(&rc_merge_cli_spec, rc_merge_usage, arg)) {
       return 0;
     } else if (strcmp(arg, "--out") == 0) {
       if (!has_arg) return rc_cli_usage_error("merge", "--out needs a file name");

@@ -62,13 +62,9 @@ static int rc_params_help(void) {
 int rc_cmd_params(int argc, char **argv) {
   if (argc < 2) return rc_cli_usage_error("params", "expected check, dump or keys");
   const char *sub = argv[1];
-  if (strcmp(sub, "-h") == 0 || strcmp(sub, "--help") == 0) {
-    return rc_params_help();
-  }
+  if (rc_cli_is_help(sub)) return rc_params_help();
   if (strcmp(sub, "keys") == 0) {
-    if (argc > 2 && (strcmp(argv[2], "-h") == 0 || strcmp(argv[2], "--help") == 0)) {
-      return rc_params_help();
-    }
+    if (argc > 2 && rc_cli_is_help(argv[2])) return rc_params_help();
     if (argc == 3 && strcmp(argv[2], "tune") == 0) {
       rc_tune_spec_write_reference(stdout);
       return 0;
@@ -90,9 +86,7 @@ int rc_cmd_params(int argc, char **argv) {
     int taken = rc_cli_take_set("params", &c, argc, argv, &i);
     if (taken < 0) return 2;
     if (taken) continue;
-    if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
-      return rc_params_help();
-    }
+    if (rc_cli_is_help(argv[i])) return rc_params_help();
     if (argv[i][0] == '-') return rc_cli_usage_error("params", "unknown option '%s'", argv[i]);
     if (c.file) return rc_cli_usage_error("params", "one parameter file only");
     c.file = argv[i];

@@ -120,9 +120,7 @@ int rc_cmd_report(int argc, char **argv) {
     const char *a = argv[i];
     bool has_arg = i + 1 < argc;
     long v;
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      rc_cli_synopsis(&rc_report_cli_spec, "usage: ", stdout);
-      fputs(rc_report_usage, stdout);
+    if (rc_cli_help(&rc_report_cli_spec, rc_report_usage, a)) {
       return 0;
     } else if (strcmp(a, "--out") == 0) {
       if (!has_arg) return rc_cli_usage_error("report", "--out needs a directory");
@@ -201,9 +199,7 @@ int rc_cmd_plot(int argc, char **argv) {
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     bool has_arg = i + 1 < argc;
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      rc_cli_synopsis(&rc_plot_cli_spec, "usage: ", stdout);
-      fputs(rc_plot_usage, stdout);
+    if (rc_cli_help(&rc_plot_cli_spec, rc_plot_usage, a)) {
       return 0;
     } else if (strcmp(a, "--out") == 0) {
       if (!has_arg) return rc_cli_usage_error("plot", "--out needs a directory");

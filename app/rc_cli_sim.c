@@ -177,9 +177,7 @@ static int rc_sim_parse(int argc, char **argv, rc_sim_opts *o) {
     int taken = rc_cli_take_set("sim", &o->c, argc, argv, &i);
     if (taken < 0) return 2;
     if (taken) continue;
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      rc_cli_synopsis(&rc_sim_cli_spec, "usage: ", stdout);
-      fputs(rc_sim_usage, stdout);
+    if (rc_cli_help(&rc_sim_cli_spec, rc_sim_usage, a)) {
       return 0;
     } else if (strcmp(a, "--json") == 0) {
       o->json = true;

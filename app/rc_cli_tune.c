@@ -202,9 +202,7 @@ static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
     int taken = 0;
-    if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
-      rc_cli_synopsis(&rc_tune_cli_spec, "usage: ", stdout);
-      fputs(rc_tune_usage, stdout);
+    if (rc_cli_help(&rc_tune_cli_spec, rc_tune_usage, a)) {
       return 0;
     } else if ((taken = rc_tune_take_value(argc, argv, &i, o)) != 0) {
       if (taken == 2) return 2;

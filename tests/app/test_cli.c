@@ -44,6 +44,54 @@ static void test_usage_error(void **state) {
   free(err);
 }
 
+/* help: only -h and --help ask for it; it prints the synopsis, then the text */
+typedef struct help_args {
+  const char *a;
+  bool asked;
+} help_args;
+
+static const rc_cli_opt help_opts[] = {RC_CLI_VALUE("--seed", "S"), RC_CLI_FLAG("--json")};
+static const rc_cli_spec help_spec = RC_CLI_SPEC("sim", "FILE", help_opts);
+
+static int help(void *user) {
+  help_args *h = user;
+  h->asked = rc_cli_help(&help_spec, "\nthe text\n", h->a);
+  return 0;
+}
+
+static void test_help(void **state) {
+  (void)state;
+  const char *asks[] = {"-h", "--help"}, *not[] = {"-help", "--he", "help", "-hh", "--json"};
+  for (int k = 0; k < 2; k++) {
+    help_args h = {asks[k], false};
+    char path[] = "/tmp/rc_test_cli_XXXXXX";
+    int fd = mkstemp(path), ret = 0;
+    assert_true(fd >= 0);
+    fflush(stdout);
+    int saved = dup(STDOUT_FILENO);
+    dup2(fd, STDOUT_FILENO);
+    ret = help(&h);
+    fflush(stdout);
+    dup2(saved, STDOUT_FILENO);
+    close(saved);
+    char buf[256] = {0};
+    assert_true(pread(fd, buf, sizeof buf - 1, 0) > 0);
+    close(fd);
+    unlink(path);
+    assert_int_equal(ret, 0);
+    assert_true(h.asked && rc_cli_is_help(asks[k]));
+    assert_string_equal(buf, "usage: railcal sim FILE [--seed S] [--json]\n\nthe text\n");
+  }
+  for (size_t k = 0; k < sizeof not / sizeof not[0]; k++) {
+    help_args h = {not[k], true};
+    int ret = 0;
+    char *err = err_of(help, &h, &ret); /* nothing on stderr either */
+    assert_false(h.asked || rc_cli_is_help(not[k]));
+    assert_string_equal(err, "");
+    free(err);
+  }
+}
+
 typedef struct take_args {
   rc_cli_common c;
   int argc;
@@ -174,6 +222,7 @@ static void test_stop_signal(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_usage_error),
+      cmocka_unit_test(test_help),
       cmocka_unit_test(test_take_set),
       cmocka_unit_test(test_load),
       cmocka_unit_test(test_parse_numbers),
