@@ -83,7 +83,7 @@ static int rc_finish_stdout(int code) {
 static int rc_main(int argc, char **argv);
 
 int main(int argc, char **argv) {
-  rc_cli_exe = argc > 0 && argv[0] && argv[0][0] ? argv[0] : "railcal";
+  rc_cli_set_exe(argc > 0 ? argv[0] : NULL);
   return rc_finish_stdout(rc_main(argc, argv));
 }
 

@@ -12,7 +12,12 @@
 #include <string.h>
 #include <sys/stat.h>
 
-const char *rc_cli_exe = "railcal";
+/* argv[0], written by main alone (rc_cli_set_exe) before any thread exists */
+static const char *rc_cli_argv0 = "railcal";
+
+const char *rc_cli_exe_name(void) { return rc_cli_argv0; }
+
+void rc_cli_set_exe(const char *argv0) { rc_cli_argv0 = argv0 && argv0[0] ? argv0 : "railcal"; }
 
 bool rc_cli_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out) {
   if (!s || !*s || s[0] == '-' || s[0] == '+' || s[0] == ' ') return false;
@@ -34,8 +39,8 @@ bool rc_cli_parse_double(const char *s, double lo, double hi, double *out) {
   return true;
 }
 
-/* the signal that stopped a long command (0: none); the one mutable global of
- * app/, as a signal handler can reach nothing else */
+/* the signal that stopped a long command (0: none); the one global of app/ written
+ * while a command runs, as a signal handler can reach nothing else */
 static volatile sig_atomic_t rc_cli_stop_signal = 0;
 
 static void rc_cli_on_stop(int sig) {

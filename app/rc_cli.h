@@ -13,9 +13,15 @@
 #include "params/rc_params.h"
 #include "results/rc_json.h"
 
-/* the program as the user invoked it (argv[0]): the reproduction commands
- * print it, so that they run as they are (from a clone: build/railcal) */
-extern const char *rc_cli_exe;
+/* the program as the user invoked it (argv[0]; "railcal" when it is empty or
+ * until main sets it): the reproduction commands and the usage hints print it,
+ * so that they run as they are (from a clone: build/railcal). rc_cli_exe reads
+ * like a constant and cannot be assigned (as errno, it expands to a call);
+ * main sets it once with rc_cli_set_exe, before any command runs and so before
+ * any thread starts: from then on it is only read */
+#define rc_cli_exe (rc_cli_exe_name())
+const char *rc_cli_exe_name(void);
+void rc_cli_set_exe(const char *argv0);
 
 /* the most --set overrides on one command line */
 #define RC_CLI_MAX_SETS 256
