@@ -71,7 +71,7 @@ int rc_cli_usage_error(const char *cmd, const char *fmt, ...) {
   va_start(ap, fmt);
   vfprintf(stderr, fmt, ap);
   va_end(ap);
-  fprintf(stderr, "; see `%s %s --help`\n", rc_cli_exe, cmd);
+  fprintf(stderr, "; see `%s %s --help`\n", rc_cli_exe_name(), cmd);
   return 2;
 }
 

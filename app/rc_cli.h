@@ -15,13 +15,13 @@
 
 /* the program as the user invoked it (argv[0]; "railcal" when it is empty or
  * until main sets it): the reproduction commands and the usage hints print it,
- * so that they run as they are (from a clone: build/railcal). rc_cli_exe reads
- * like a constant and cannot be assigned (as errno, it expands to a call);
- * main sets it once with rc_cli_set_exe, before any command runs and so before
- * any thread starts: from then on it is only read */
-#define rc_cli_exe (rc_cli_exe_name())
+ * so that they run as they are (from a clone: build/railcal). main sets it once
+ * with rc_cli_set_exe, before any command runs and so before any thread starts:
+ * from then on it is only read. rc_cli_exe, the older spelling, reads it too and
+ * cannot be assigned (as errno, it expands to a call) */
 const char *rc_cli_exe_name(void);
 void rc_cli_set_exe(const char *argv0);
+#define rc_cli_exe (rc_cli_exe_name())
 
 /* the most --set overrides on one command line */
 #define RC_CLI_MAX_SETS 256

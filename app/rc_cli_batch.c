@@ -456,7 +456,7 @@ static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
                                     const rc_param_set *set, const rc_spread_set *spread,
                                     const rc_batch_config *cfg, rc_summary *sum,
                                     rc_sobol_study *study, rc_diag *diag) {
-  rc_repro repro = {.exe = rc_cli_exe, .param_file = o->c.file, .sets = NULL, .n_sets = 0,
+  rc_repro repro = {.exe = rc_cli_exe_name(), .param_file = o->c.file, .sets = NULL, .n_sets = 0,
                     .noise = set->p.sigma_x > 0.0, .seed = o->seed, .failures = o->failures};
   const char *plain_sets[RC_CLI_MAX_SETS];
   int n_plain = 0;

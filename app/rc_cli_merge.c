@@ -100,7 +100,7 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
   for (int i = 0; i < study->n_sets; i++)
     if (strncmp(study->sets[i], "spread.", 7) != 0) plain[n_plain++] = study->sets[i];
   uint64_t seed = strtoull(info.seed, NULL, 10);
-  rc_repro repro = {.exe = rc_cli_exe,
+  rc_repro repro = {.exe = rc_cli_exe_name(),
                     .param_file = info.param_file ? info.param_file : study->file,
                     .sets = plain, .n_sets = n_plain, .noise = study->set.p.sigma_x > 0.0,
                     .seed = seed};

@@ -114,7 +114,7 @@ static void rc_default_dir(char *buf, size_t size, const char *name, const char 
 
 int rc_cmd_report(int argc, char **argv) {
   const char *db = NULL, *out = NULL;
-  rc_report_opts o = {.exe = rc_cli_exe};
+  rc_report_opts o = {.exe = rc_cli_exe_name()};
   if (rc_cli_check(&rc_report_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];

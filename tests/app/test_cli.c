@@ -44,14 +44,15 @@ static void test_usage_error(void **state) {
   free(err);
   /* the hint names the program as invoked; an empty or missing argv[0] is "railcal" */
   rc_cli_set_exe("build/railcal");
-  assert_string_equal(rc_cli_exe, "build/railcal");
+  assert_string_equal(rc_cli_exe_name(), "build/railcal");
+  assert_string_equal(rc_cli_exe, rc_cli_exe_name()); /* the older spelling */
   err = err_of(usage, NULL, &ret);
   assert_string_equal(err, "railcal sim: --dt needs 2 numbers; see `build/railcal sim --help`\n");
   free(err);
   rc_cli_set_exe("");
-  assert_string_equal(rc_cli_exe, "railcal");
+  assert_string_equal(rc_cli_exe_name(), "railcal");
   rc_cli_set_exe(NULL);
-  assert_string_equal(rc_cli_exe, "railcal");
+  assert_string_equal(rc_cli_exe_name(), "railcal");
 }
 
 /* help: only -h and --help ask for it; it prints the synopsis, then the text */
