@@ -12,7 +12,12 @@
 #include <string.h>
 #include <sys/stat.h>
 
-const char *rc_cli_exe = "railcal";
+/* argv[0], written by main alone (rc_cli_set_exe) before any thread exists */
+static const char *rc_cli_argv0 = "railcal";
+
+const char *rc_cli_exe_name(void) { return rc_cli_argv0; }
+
+void rc_cli_set_exe(const char *argv0) { rc_cli_argv0 = argv0 && argv0[0] ? argv0 : "railcal"; }
 
 bool rc_cli_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out) {
   if (!s || !*s || s[0] == '-' || s[0] == '+' || s[0] == ' ') return false;
@@ -34,8 +39,8 @@ bool rc_cli_parse_double(const char *s, double lo, double hi, double *out) {
   return true;
 }
 
-/* the signal that stopped a long command (0: none); the one mutable global of
- * app/, as a signal handler can reach nothing else */
+/* the signal that stopped a long command (0: none); the one global of app/ written
+ * while a command runs, as a signal handler can reach nothing else */
 static volatile sig_atomic_t rc_cli_stop_signal = 0;
 
 static void rc_cli_on_stop(int sig) {
@@ -66,7 +71,7 @@ int rc_cli_usage_error(const char *cmd, const char *fmt, ...) {
   va_start(ap, fmt);
   vfprintf(stderr, fmt, ap);
   va_end(ap);
-  fprintf(stderr, "; see `%s %s --help`\n", rc_cli_exe, cmd);
+  fprintf(stderr, "; see `%s %s --help`\n", rc_cli_exe_name(), cmd);
   return 2;
 }
 
@@ -126,9 +131,18 @@ static const rc_cli_opt *rc_cli_find(const rc_cli_spec *s, const char *a, bool *
   return NULL;
 }
 
+bool rc_cli_is_help(const char *a) { return strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0; }
+
+bool rc_cli_help(const rc_cli_spec *s, const char *text, const char *a) {
+  if (!rc_cli_is_help(a)) return false;
+  rc_cli_synopsis(s, "usage: ", stdout);
+  fputs(text, stdout);
+  return true;
+}
+
 int rc_cli_check(const rc_cli_spec *s, int argc, char **argv, int first) {
   for (int i = first; i < argc; i++)
-    if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) return 0;
+    if (rc_cli_is_help(argv[i])) return 0;
   int seen[64] = {0};
   if (s->n_opts > 64) return rc_cli_usage_error(s->cmd, "more than 64 options in its table");
   for (int i = first; i < argc; i++) {

@@ -13,9 +13,15 @@
 #include "params/rc_params.h"
 #include "results/rc_json.h"
 
-/* the program as the user invoked it (argv[0]): the reproduction commands
- * print it, so that they run as they are (from a clone: build/railcal) */
-extern const char *rc_cli_exe;
+/* the program as the user invoked it (argv[0]; "railcal" when it is empty or
+ * until main sets it): the reproduction commands and the usage hints print it,
+ * so that they run as they are (from a clone: build/railcal). main sets it once
+ * with rc_cli_set_exe, before any command runs and so before any thread starts:
+ * from then on it is only read. rc_cli_exe, the older spelling, reads it too and
+ * cannot be assigned (as errno, it expands to a call) */
+const char *rc_cli_exe_name(void);
+void rc_cli_set_exe(const char *argv0);
+#define rc_cli_exe (rc_cli_exe_name())
 
 /* the most --set overrides on one command line */
 #define RC_CLI_MAX_SETS 256
@@ -66,6 +72,13 @@ typedef struct rc_cli_spec {
  * command. With -h/--help anywhere nothing is checked (help wins). Returns 0
  * or 2 (the error printed) */
 int rc_cli_check(const rc_cli_spec *s, int argc, char **argv, int first);
+
+/* whether a is -h or --help */
+bool rc_cli_is_help(const char *a);
+
+/* a command's help, when a is -h or --help: the synopsis of s, then text, on
+ * stdout. Returns whether a asked for it (the command then exits 0) */
+bool rc_cli_help(const rc_cli_spec *s, const char *text, const char *a);
 
 /* the synopsis "usage: railcal CMD OPERANDS [--opt ARG]..." wrapped at
  * 92 columns; lead is "usage: " or the indent of a further synopsis */
