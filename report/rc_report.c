@@ -138,7 +138,8 @@ static void rc_rep_result(const rc_rep_parts *p, rc_report_result *res) {
   res->has_tune = p->tune != NULL;
   res->has_rare = p->rare;
   if (!w) return;
-  res->summary_used = w->sum_ok;
+  res->summary_used = w->sum_ok && !w->sum_fresh;
+  res->summary_fresh = w->sum_fresh;
   res->n = w->n;
   res->failures = w->failures;
   res->failure_rate = w->frate;

@@ -4,10 +4,11 @@
  *
  * Everything is computed from the results database with bounded memory: SQL
  * aggregation plus one streaming pass over the samples, so a 10^7-sample sweep
- * reports like a small one. The statistics of the summary table (exact
- * quantiles, Spearman correlations, the worst samples and their reproduction
- * commands) are used when the table matches the committed samples; otherwise
- * the report says so and computes what it can from the samples.
+ * reports like a small one. Every statistic (exact quantiles, Spearman
+ * correlations, the worst samples and their reproduction commands) comes from
+ * the one statistics engine, batch/rc_summary: the stored summary table when it
+ * matches the committed samples, otherwise a summary built afresh over them with
+ * rc_summary_build (the page says so).
  *
  * Plots are drawn with gnuplot (report/rc_plot.h): every plot is NAME.png,
  * NAME.svg, NAME.dat and NAME.gp in the output directory. */
@@ -38,7 +39,8 @@ typedef struct rc_report_result {
   bool has_sweep;                  /* the database holds a sweep with samples */
   bool has_tune;                   /* ... and/or a tuning run */
   bool has_rare;                   /* a subset simulation (railcal rare) */
-  bool summary_used;               /* the summary table matched the samples */
+  bool summary_used;               /* the stored summary table matched the samples */
+  bool summary_fresh;              /* ... it did not: a summary was built afresh */
   long n;                          /* committed samples */
   long failures;                   /* samples that did not engage (rc_outcome_is_failure) */
   double failure_rate;             /* failures / simulated samples (NaN without samples) */

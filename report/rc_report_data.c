@@ -1,10 +1,10 @@
 /* rc_report_data.c - the numbers of a sweep's report, from its results database:
- * the run, the summary table, one aggregate query and one streaming pass over
- * the samples, the fallbacks when the summary table does not match, "where in z"
- * and which input moves the failure rate.
+ * the run, one aggregate query and one streaming pass over the samples, "where
+ * in z" and which input moves the failure rate. Every statistic (quantiles,
+ * Spearman, worst samples) comes from the summary (report/rc_report_summary.c).
  *
  * Memory stays bounded whatever the sweep's size: the aggregate query lets
- * SQLite sum per outcome, the streaming pass only fills fixed-size bins and
+ * SQLite count per outcome, the streaming pass only fills fixed-size bins and
  * writes the (thinned) scatter points straight into their data file. */
 #include "report/rc_report_data.h"
 
@@ -48,6 +48,12 @@ static void rc_rep_quote(char *buf, size_t size, const char *name) {
   buf[o] = '\0';
 }
 
+int rc_rep_metric_index(const char *name) {
+  for (int k = 0; k < RC_REP_N_METRICS; k++)
+    if (strcmp(rc_rep_metric[k].name, name) == 0) return k;
+  return -1;
+}
+
 static int rc_rep_clamp(long v, int lo, int hi) { return v < lo ? lo : v > hi ? hi : (int)v; }
 
 /* the bin of x, clamped into the range */
@@ -69,108 +75,12 @@ static void rc_rep_bins_init(rc_rep_bins *b, double lo, double hi, int nb) {
   b->w = hi > lo ? (hi - lo) / nb : 0.0;
 }
 
-/* ---- the summary table ---- */
-
-static int rc_rep_metric_index(const char *name) {
-  for (int k = 0; k < RC_REP_N_METRICS; k++)
-    if (strcmp(rc_rep_metric[k].name, name) == 0) return k;
-  return -1;
-}
-
-static int rc_rep_input_index(const rc_rep_sweep *w, const char *key) {
-  for (int j = 0; j < w->n_in; j++)
-    if (strcmp(w->in[j].key, key) == 0) return j;
-  return -1;
-}
-
-static int rc_rep_on_summary(void *user, const rc_summary_row *r) {
-  rc_rep_sweep *w = user;
-  w->sum_present = true;
-  if (strcmp(r->section, "samples") == 0 && strcmp(r->stat, "count") == 0) {
-    w->sum_n = isfinite(r->value) ? (long)r->value : -1;
-  } else if (strcmp(r->section, "outcome") == 0 && strcmp(r->stat, "count") == 0) {
-    int o = rc_enum_lookup(rc_outcome_names, r->name);
-    if (o > 0 && isfinite(r->value)) w->sum_count[o] = (long)r->value;
-  } else if (strcmp(r->section, "metric") == 0) {
-    int k = rc_rep_metric_index(r->name);
-    if (k < 0) return 0;
-    rc_rep_stat *m = &w->sum_metric[k];
-    w->sum_metric_has[k] = true;
-    double v = r->value;
-    if (strcmp(r->stat, "n") == 0)
-      m->n = isfinite(v) ? (long)v : 0;
-    else if (strcmp(r->stat, "mean") == 0)
-      m->mean = v;
-    else if (strcmp(r->stat, "sd") == 0)
-      m->sd = v;
-    else if (strcmp(r->stat, "p50") == 0)
-      m->p50 = v;
-    else if (strcmp(r->stat, "p90") == 0)
-      m->p90 = v;
-    else if (strcmp(r->stat, "p95") == 0)
-      m->p95 = v;
-    else if (strcmp(r->stat, "p99") == 0)
-      m->p99 = v;
-    else if (strcmp(r->stat, "max") == 0)
-      m->max = v;
-  } else if (strcmp(r->section, "input_bin") == 0) {
-    /* "key[b]": the range of the summary's bins (distribution bounds or data range) */
-    const char *br = strrchr(r->name, '[');
-    if (!br) return 0;
-    char key[160];
-    snprintf(key, sizeof key, "%.*s", (int)(br - r->name), r->name);
-    int j = rc_rep_input_index(w, key);
-    if (j < 0 || !isfinite(r->value)) return 0;
-    int b = atoi(br + 1);
-    rc_rep_input *in = &w->in[j];
-    if (strcmp(r->stat, "lo") == 0 && b == 0) {
-      in->s_lo = r->value;
-      in->s_range = true;
-    } else if (strcmp(r->stat, "hi") == 0) {
-      if (!in->s_range || r->value > in->s_hi) in->s_hi = r->value;
-    }
-  } else if (strcmp(r->section, "spearman") == 0 && strcmp(r->stat, "rho") == 0) {
-    int j = rc_rep_input_index(w, r->name);
-    if (j >= 0) {
-      w->in[j].rho = r->value;
-      w->in[j].has_rho = true;
-    }
-  } else if (strcmp(r->section, "worst") == 0) {
-    int rank = atoi(r->name);
-    if (rank < 1 || rank > RC_REP_WORST) return 0;
-    rc_rep_worst *ws = &w->worst[rank - 1];
-    if (rank > w->sum_worst) {
-      for (int q = w->sum_worst; q < rank; q++) {
-        w->worst[q].t_engage = NAN;
-        for (int j = 0; j < RC_SPREAD_MAX; j++) w->worst[q].input[j] = NAN;
-      }
-      w->sum_worst = rank;
-    }
-    if (strcmp(r->stat, "index") == 0) {
-      ws->idx = isfinite(r->value) ? (long long)r->value : -1;
-      snprintf(ws->outcome, sizeof ws->outcome, "%s", r->text ? r->text : "?");
-    } else if (strcmp(r->stat, "t_engage") == 0) {
-      ws->t_engage = r->value;
-    } else if (strcmp(r->stat, "command") == 0) {
-      free(ws->command);
-      ws->command = r->text ? strdup(r->text) : NULL;
-    } else {
-      int j = rc_rep_input_index(w, r->stat);
-      if (j >= 0) ws->input[j] = r->value;
-    }
-  }
-  return 0;
-}
-
-/* ---- the aggregate query: per outcome counts, phase means, metric sums, ranges ---- */
-
-typedef struct rc_rep_agg {
-  rc_rep_sweep *w;
-} rc_rep_agg;
+/* ---- the aggregate query: per outcome counts, phase means, input ranges ---- */
 
 static int rc_rep_on_agg(void *user, int n, const char *const *names, const rc_store_value *v) {
-  rc_rep_sweep *w = ((rc_rep_agg *)user)->w;
+  rc_rep_sweep *w = user;
   (void)names;
+  (void)n;
   int o = v[0].text ? rc_enum_lookup(rc_outcome_names, v[0].text) : -1;
   if (o <= 0) {
     snprintf(w->bad_outcome, sizeof w->bad_outcome, "%s", v[0].text ? v[0].text : "(null)");
@@ -186,68 +96,53 @@ static int rc_rep_on_agg(void *user, int n, const char *const *names, const rc_s
     double x = v[c++].num;
     oc->phase[k] = isfinite(x) ? x : 0.0;
   }
-  for (int k = 0; k < RC_REP_N_METRICS; k++) {
-    rc_rep_stat *m = &w->metric[k];
-    long cnt = (long)v[c].num;
-    double sum = v[c + 1].num, sq = v[c + 2].num, mn = v[c + 3].num, mx = v[c + 4].num;
-    c += 5;
-    if (cnt <= 0) continue;
-    if (m->n == 0 || mn < m->min) m->min = mn;
-    if (m->n == 0 || mx > m->max) m->max = mx;
-    m->n += cnt;
-    m->sum += sum;
-    m->sq += sq;
-  }
-  for (int j = 0; j < w->n_in; j++) {
+  for (int j = 0; j < w->n_in; j++, c += 3) {
     rc_rep_input *in = &w->in[j];
     double mn = v[c].num, mx = v[c + 1].num;
     if (isfinite(mn) && (!isfinite(in->min) || mn < in->min)) in->min = mn;
     if (isfinite(mx) && (!isfinite(in->max) || mx > in->max)) in->max = mx;
-    long np = (long)v[c + 7].num;
-    if (np > 0) {
-      in->sx += v[c + 2].num;
-      in->sxx += v[c + 3].num;
-      in->sxt += v[c + 4].num;
-      in->st += v[c + 5].num;
-      in->stt += v[c + 6].num;
-      in->np += np;
-    }
-    c += 8;
+    long np = (long)v[c + 2].num;
+    if (np > 0) in->np += np;
   }
-  (void)n;
   return 0;
 }
 
-static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
+/* the columns a query takes of each input */
+typedef void rc_rep_cols_fn(FILE *q, const char *col);
+
+/* "SELECT head, <cols of each input> FROM samples tail", each row to fn */
+static rc_status rc_rep_samples_query(rc_store *s, const rc_rep_sweep *w, const char *head,
+                                      rc_rep_cols_fn *cols, const char *tail,
+                                      rc_store_row_fn fn, void *user, rc_diag *diag) {
   char *sql = NULL;
   size_t len = 0;
   FILE *q = open_memstream(&sql, &len);
   if (!q) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
-  fputs("SELECT outcome, count(*), count(t_engage), min(t_engage), max(t_engage)", q);
-  for (int k = 0; k < RC_REP_PHASES; k++)
-    fprintf(q, ", avg(coalesce(\"%s\", 0))", rc_rep_phase_col[k]);
-  for (int k = 0; k < RC_REP_N_METRICS; k++) {
-    const char *m = rc_rep_metric[k].name;
-    fprintf(q, ", count(\"%s\"), sum(\"%s\"), sum(\"%s\" * \"%s\"), min(\"%s\"), max(\"%s\")", m, m,
-            m, m, m, m);
-  }
-  for (int j = 0; j < w->n_in; j++) {
-    const char *x = w->in[j].col;
-    fprintf(q,
-            ", min(%s), max(%s), sum(CASE WHEN t_engage IS NOT NULL THEN %s END)"
-            ", sum(CASE WHEN t_engage IS NOT NULL THEN %s * %s END), sum(%s * t_engage)"
-            ", sum(CASE WHEN %s IS NOT NULL THEN t_engage END)"
-            ", sum(CASE WHEN %s IS NOT NULL THEN t_engage * t_engage END), count(%s * t_engage)",
-            x, x, x, x, x, x, x, x, x);
-  }
-  fputs(" FROM samples GROUP BY outcome", q);
+  fprintf(q, "SELECT %s", head);
+  for (int j = 0; j < w->n_in; j++) cols(q, w->in[j].col);
+  fprintf(q, " FROM samples %s", tail);
   if (fclose(q) != 0 || !sql) {
     free(sql);
     return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
   }
-  rc_rep_agg a = {w};
-  rc_status st = rc_store_query(s, sql, NULL, 0, rc_rep_on_agg, &a, diag);
+  rc_status st = rc_store_query(s, sql, NULL, 0, fn, user, diag);
   free(sql);
+  return st;
+}
+
+static void rc_rep_cols_agg(FILE *q, const char *x) {
+  fprintf(q, ", min(%s), max(%s), count(%s * t_engage)", x, x, x);
+}
+
+static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
+  char head[1024];
+  size_t o = (size_t)snprintf(head, sizeof head,
+                              "outcome, count(*), count(t_engage), min(t_engage), max(t_engage)");
+  for (int k = 0; k < RC_REP_PHASES && o < sizeof head; k++)
+    o += (size_t)snprintf(head + o, sizeof head - o, ", avg(coalesce(\"%s\", 0))",
+                          rc_rep_phase_col[k]);
+  rc_status st = rc_rep_samples_query(s, w, head, rc_rep_cols_agg, "GROUP BY outcome",
+                                      rc_rep_on_agg, w, diag);
   if (st == RC_OK && w->bad_outcome[0])
     st = rc_diag_fail(diag, RC_ERR_VALUE, "%s has samples with an unknown outcome \"%s\"", w->db,
                      w->bad_outcome);
@@ -301,160 +196,16 @@ static int rc_rep_on_sample(void *user, int n, const char *const *names, const r
   return 0;
 }
 
+static void rc_rep_cols_plain(FILE *q, const char *x) { fprintf(q, ", %s", x); }
+
 rc_status rc_rep_stream(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
-  char *sql = NULL;
-  size_t len = 0;
-  FILE *q = open_memstream(&sql, &len);
-  if (!q) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
-  fputs("SELECT outcome, t_engage", q);
-  for (int j = 0; j < w->n_in; j++) fprintf(q, ", %s", w->in[j].col);
-  fputs(" FROM samples ORDER BY idx", q);
-  if (fclose(q) != 0 || !sql) {
-    free(sql);
-    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
-  }
-  rc_status st = rc_store_query(s, sql, NULL, 0, rc_rep_on_sample, w, diag);
-  free(sql);
-  return st;
-}
-
-/* ---- fallbacks when the summary table does not match the samples ---- */
-
-typedef struct rc_rep_pick {
-  double v[2];
-  int n;
-} rc_rep_pick;
-
-static int rc_rep_on_pick(void *user, int n, const char *const *names, const rc_store_value *v) {
-  rc_rep_pick *p = user;
-  (void)names;
-  if (n >= 1 && p->n < 2) p->v[p->n++] = v[0].num;
-  return 0;
-}
-
-/* exact quantiles of t_engage (Hyndman-Fan type 7, as the summary), one sort each */
-static rc_status rc_rep_t_quantiles(rc_store *s, rc_rep_stat *m, rc_diag *diag) {
-  const double ps[4] = {0.50, 0.90, 0.95, 0.99};
-  double *out[4] = {&m->p50, &m->p90, &m->p95, &m->p99};
-  for (int i = 0; i < 4; i++) {
-    *out[i] = NAN;
-    if (m->n <= 0) continue;
-    double h = (double)(m->n - 1) * ps[i];
-    double lo = floor(h);
-    rc_rep_pick p = {{NAN, NAN}, 0};
-    double args[1] = {lo};
-    rc_status st = rc_store_query(s,
-                                  "SELECT t_engage FROM samples WHERE t_engage IS NOT NULL "
-                                  "ORDER BY t_engage LIMIT 2 OFFSET ?1",
-                                  args, 1, rc_rep_on_pick, &p, diag);
-    if (st != RC_OK) return st;
-    if (p.n == 0) continue;
-    *out[i] = p.n == 1 ? p.v[0] : p.v[0] + (h - lo) * (p.v[1] - p.v[0]);
-  }
-  return RC_OK;
-}
-
-/* a shell word, quoted as the summary quotes it */
-static void rc_rep_shell_word(FILE *f, const char *w) {
-  char b[8192] = "";
-  rc_shell_word(b, sizeof b, w);
-  fputs(b, f);
-}
-
-/* the sensor noise is on (controller.sigma_x > 0 as stored in the run row; when
- * the file does not say, the command names the seed and sample anyway) */
-static bool rc_rep_noise(const rc_run_info *run) { return !(run->sigma_x == 0.0); }
-
-typedef struct rc_rep_wfill {
-  rc_rep_sweep *w;
-  const char *exe;
-} rc_rep_wfill;
-
-static int rc_rep_on_worst(void *user, int n, const char *const *names, const rc_store_value *v) {
-  rc_rep_wfill *f = user;
-  rc_rep_sweep *w = f->w;
-  (void)names;
-  (void)n;
-  if (w->n_worst >= RC_REP_WORST) return 1;
-  rc_rep_worst *ws = &w->worst[w->n_worst++];
-  ws->idx = (long long)v[0].num;
-  snprintf(ws->outcome, sizeof ws->outcome, "%s", v[1].text ? v[1].text : "?");
-  ws->t_engage = v[2].null ? NAN : v[2].num;
-  char *cmd = NULL;
-  size_t len = 0;
-  FILE *c = open_memstream(&cmd, &len);
-  if (!c) return 1;
-  rc_rep_shell_word(c, f->exe);
-  fputs(" sim ", c);
-  rc_rep_shell_word(c, w->run.param_file ? w->run.param_file : "?");
-  /* the sweep's own overrides except its spreads, then the sample's inputs */
-  const char *o = w->run.overrides ? w->run.overrides : "";
-  while (*o) {
-    size_t l = strcspn(o, "\n");
-    if (l > 0 && strncmp(o, "spread.", 7) != 0) {
-      char set[1024];
-      snprintf(set, sizeof set, "%.*s", (int)l, o);
-      fputs(" --set ", c);
-      rc_rep_shell_word(c, set);
-    }
-    o += l + (o[l] == '\n');
-  }
-  for (int j = 0; j < w->n_in; j++) {
-    ws->input[j] = v[3 + j].null ? NAN : v[3 + j].num;
-    /* in the documented unit, written out (as the summary writes it) */
-    char set[256];
-    const char *u = w->in[j].unit;
-    bool bare = !u[0] || strcmp(u, "-") == 0 || strcmp(u, "steps") == 0;
-    snprintf(set, sizeof set, "%s=%.17g%s%s", w->in[j].key, ws->input[j], bare ? "" : " ",
-             bare ? "" : u);
-    fputs(" --set ", c);
-    rc_rep_shell_word(c, set);
-  }
-  if (rc_rep_noise(&w->run))
-    fprintf(c, " --seed %s --sample %lld", w->run.seed ? w->run.seed : "0", ws->idx);
-  fclose(c);
-  ws->command = cmd;
-  return 0;
-}
-
-/* the worst samples as the summary orders them: failures first, the k-th of each
- * failure outcome before the (k+1)-th of any (then by outcome, index), then the
- * other samples that did not engage, then the longest t_engage */
-static rc_status rc_rep_worst_sql(rc_store *s, rc_rep_sweep *w, const char *exe, rc_diag *diag) {
-  char *sql = NULL;
-  size_t len = 0;
-  FILE *q = open_memstream(&sql, &len);
-  if (!q) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
-  fputs("SELECT idx, outcome, t_engage", q);
-  for (int j = 0; j < w->n_in; j++) fprintf(q, ", %s", w->in[j].col);
-  fputs(" FROM (SELECT *, CASE outcome", q);
-  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
-    if (rc_outcome_is_failure((rc_outcome)o)) fprintf(q, " WHEN '%s' THEN 1", rc_outcome_names[o]);
-  fputs(" ELSE 0 END AS rc_fail, ROW_NUMBER() OVER (PARTITION BY outcome ORDER BY idx) AS rc_nth "
-        "FROM samples) ORDER BY rc_fail DESC, CASE WHEN rc_fail THEN rc_nth ELSE 0 END, "
-        "outcome = 'ENGAGED', CASE outcome", q);
-  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
-    fprintf(q, " WHEN '%s' THEN %d", rc_outcome_names[o], o);
-  fprintf(q, " ELSE %d END, CASE WHEN outcome = 'ENGAGED' THEN -t_engage ELSE 0 END, idx LIMIT %d",
-          RC_OUTCOME_COUNT_, RC_REP_WORST);
-  if (fclose(q) != 0 || !sql) {
-    free(sql);
-    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report's query");
-  }
-  for (int i = 0; i < RC_REP_WORST; i++) {
-    free(w->worst[i].command);
-    memset(&w->worst[i], 0, sizeof w->worst[i]);
-  }
-  w->n_worst = 0;
-  rc_rep_wfill f = {w, exe};
-  rc_status st = rc_store_query(s, sql, NULL, 0, rc_rep_on_worst, &f, diag);
-  free(sql);
-  return st;
+  return rc_rep_samples_query(s, w, "outcome, t_engage", rc_rep_cols_plain, "ORDER BY idx",
+                              rc_rep_on_sample, w, diag);
 }
 
 /* ---- a --keep failures sweep: what the stored failures do not say ---- */
 
-/* counts and metric sums of every sample from the tally; the engaged samples'
+/* the counts of every sample from the tally; the engaged samples'
  * t_engage range and phase means are the tally's minus the stored rows' */
 static void rc_rep_from_tally(rc_rep_sweep *w) {
   const rc_tally *t = w->tally;
@@ -475,14 +226,6 @@ static void rc_rep_from_tally(rc_rep_sweep *w) {
     int m = rc_rep_metric_index(rc_rep_phase_col[k]);
     double total = m >= 0 ? rc_xsum_value(&t->metric[m].sum) : NAN;
     e->phase[k] = e->count > 0 ? (total - stored_phase[k]) / (double)e->count : 0.0;
-  }
-  for (int k = 0; k < RC_REP_N_METRICS; k++) {
-    rc_rep_stat *m = &w->metric[k];
-    m->n = (long)t->metric[k].n;
-    m->sum = rc_xsum_value(&t->metric[k].sum);
-    m->sq = rc_xsum_value(&t->metric[k].sum2);
-    m->min = t->metric[k].min;
-    m->max = t->metric[k].max;
   }
 }
 
@@ -544,7 +287,7 @@ static void rc_rep_inputs_init(rc_rep_sweep *w) {
     in->shown = in->unit;
     in->scale = 1.0;
     in->min = in->max = NAN;
-    in->rho = in->pearson = NAN;
+    in->rho = NAN;
     rc_rep_quote(in->col, sizeof in->col, in->key);
     if (strcmp(in->key, "scenario.z") == 0) w->z = j;
   }
@@ -567,61 +310,16 @@ static void rc_rep_rates(rc_rep_sweep *w) {
     if (w->sum_count[k] != w->oc[k].count) w->sum_ok = false;
 }
 
-/* metric statistics: the summary's exact ones, or the aggregate's with the
- * quantiles from the tally (--keep failures) or of t_engage alone */
-static rc_status rc_rep_metric_stats(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
-  for (int k = 0; k < RC_REP_N_METRICS; k++) {
-    rc_rep_stat *m = &w->metric[k];
-    if (w->sum_ok && w->sum_metric_has[k]) {
-      double mn = m->min;
-      *m = w->sum_metric[k];
-      m->min = mn;
-      continue;
-    }
-    double nn = (double)m->n;
-    m->mean = m->n ? m->sum / nn : NAN;
-    m->sd = m->n > 1 ? sqrt(fmax(0.0, (m->sq - m->sum * m->sum / nn) / (nn - 1.0))) : NAN;
-    if (!m->n) m->max = NAN;
-    m->p50 = m->p90 = m->p95 = m->p99 = NAN;
-  }
-  if (w->sum_ok) return RC_OK;
-  if (!w->tally) return rc_rep_t_quantiles(s, &w->metric[0], diag);
-  for (int k = 0; k < RC_REP_N_METRICS; k++) {
-    rc_rep_stat *m = &w->metric[k];
-    m->p50 = rc_tally_quantile(w->tally, k, 0.50);
-    m->p90 = rc_tally_quantile(w->tally, k, 0.90);
-    m->p95 = rc_tally_quantile(w->tally, k, 0.95);
-    m->p99 = rc_tally_quantile(w->tally, k, 0.99);
-  }
-  return RC_OK;
-}
-
-/* correlations: Spearman from the summary, else Pearson from the sums; the
- * input most correlated with t_engage is the scatter plot's */
+/* the input with the largest |Spearman rho| with t_engage: the scatter plot's */
 static void rc_rep_correlations(rc_rep_sweep *w) {
   double best = -1.0;
   for (int j = 0; j < w->n_in; j++) {
-    rc_rep_input *in = &w->in[j];
-    double np = (double)in->np;
-    double den = (np * in->sxx - in->sx * in->sx) * (np * in->stt - in->st * in->st);
-    in->pearson = in->np >= 3 && den > 0 ? (np * in->sxt - in->sx * in->st) / sqrt(den) : NAN;
-    if (!w->sum_ok) in->has_rho = false;
-  }
-  w->top_spearman = false;
-  for (int j = 0; j < w->n_in; j++) {
-    rc_rep_input *in = &w->in[j];
-    if (w->sum_ok && in->has_rho && isfinite(in->rho) && fabs(in->rho) > best) {
+    const rc_rep_input *in = &w->in[j];
+    if (in->has_rho && isfinite(in->rho) && fabs(in->rho) > best) {
       best = fabs(in->rho);
       w->top = j;
-      w->top_spearman = true;
     }
   }
-  if (w->top < 0)
-    for (int j = 0; j < w->n_in; j++)
-      if (isfinite(w->in[j].pearson) && fabs(w->in[j].pearson) > best) {
-        best = fabs(w->in[j].pearson);
-        w->top = j;
-      }
 }
 
 /* the bins of every input and of the t_engage histogram */
@@ -664,12 +362,11 @@ rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *
   if (st != RC_OK) return st;
   rc_rep_inputs_init(w);
 
-  /* the summary table, when it matches the committed samples */
-  w->sum_n = -1;
-  st = rc_store_read_summary(s, rc_rep_on_summary, w, diag);
+  /* the summary table, used when it matches the committed samples */
+  st = rc_rep_summary_read(s, w, diag);
   if (st != RC_OK) return st;
 
-  /* counts, phase means, metric sums and input ranges in one aggregate query */
+  /* counts, phase means and input ranges in one aggregate query */
   st = rc_rep_aggregate(s, w, diag);
   if (st != RC_OK) return st;
   if (rc_store_keep(s) == RC_KEEP_FAILURES) {
@@ -678,16 +375,10 @@ rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *
     rc_rep_from_tally(w);
   }
   rc_rep_rates(w);
-  st = rc_rep_metric_stats(s, w, diag);
-  if (st != RC_OK) return st;
 
-  /* worst samples: the summary's (with its exact commands), or by SQL */
-  if (w->sum_ok && w->sum_worst > 0) {
-    w->n_worst = w->sum_worst;
-  } else {
-    st = rc_rep_worst_sql(s, w, o->exe ? o->exe : "railcal", diag);
-    if (st != RC_OK) return st;
-  }
+  /* every statistic from the summary: the stored one, or one built afresh */
+  st = rc_rep_summary_use(s, w, o->exe ? o->exe : "railcal", diag);
+  if (st != RC_OK) return st;
   rc_rep_correlations(w);
   rc_rep_bins_setup(w, o);
   return RC_OK;

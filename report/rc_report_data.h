@@ -38,12 +38,15 @@ enum { RC_REP_N_METRICS = 0 RC_RESULT_METRICS(RC_REP_METRIC_COUNT_) };
 #undef RC_REP_METRIC_COUNT_
 extern const rc_rep_metric_info rc_rep_metric[RC_REP_N_METRICS];
 
+/* the index of a metric by name, or -1 */
+int rc_rep_metric_index(const char *name);
+
 /* ---- the data of a sweep ---- */
 
+/* one metric's statistics, from the summary (batch/rc_summary) */
 typedef struct rc_rep_stat {
   long n;
   double mean, sd, p50, p90, p95, p99, max;
-  double sum, sq, min; /* SQL aggregation */
 } rc_rep_stat;
 
 typedef struct rc_rep_bins {
@@ -65,9 +68,7 @@ typedef struct rc_rep_input {
   double s_lo, s_hi;
   bool has_rho; /* Spearman with t_engage from the summary */
   double rho;
-  double sx, sxx, sxt, st, stt; /* Pearson sums over the engaged samples */
-  long np;
-  double pearson;
+  long np;      /* samples with this input and t_engage (the scatter plot's points) */
   rc_rep_bins bins;
   double bo_min, bo_max; /* lowest and highest bin failure rate */
   int bo_min_bin, bo_max_bin;
@@ -98,8 +99,11 @@ typedef struct rc_rep_sweep {
   double frate, flo, fhi;   /* failure rate and its 95 % Wilson interval */
   rc_rep_outcome oc[RC_OUTCOME_COUNT_];
   rc_rep_stat metric[RC_REP_N_METRICS];
-  /* the summary table */
-  bool sum_present, sum_ok;
+  /* the summary table; sum_ok: it matches the committed samples, else sum_fresh:
+   * the statistics are of a summary built afresh (report/rc_report_summary.c),
+   * else sum_why says why there are none */
+  bool sum_present, sum_ok, sum_fresh;
+  char sum_why[512];
   long sum_n, sum_count[RC_OUTCOME_COUNT_];
   rc_rep_stat sum_metric[RC_REP_N_METRICS];
   bool sum_metric_has[RC_REP_N_METRICS];
@@ -107,8 +111,7 @@ typedef struct rc_rep_sweep {
   rc_rep_worst worst[RC_REP_WORST];
   int n_worst;
   /* inputs */
-  int n_in, z, top; /* z: index of scenario.z or -1; top: most correlated with t_engage */
-  bool top_spearman;
+  int n_in, z, top; /* z: index of scenario.z or -1; top: largest |Spearman| with t_engage */
   rc_rep_input in[RC_SPREAD_MAX];
   int which;        /* the non-z input whose bins vary the failure rate most, or -1 */
   /* "Where in z": the failures over z in the summary's RC_TALLY_BINS bins,
@@ -131,11 +134,22 @@ typedef struct rc_rep_sweep {
   const rc_tally *tally;
 } rc_rep_sweep;
 
+/* ---- the statistics (report/rc_report_summary.c) ---- */
+
+/* the stored summary table's rows into w (before the counts are known) */
+rc_status rc_rep_summary_read(rc_store *s, rc_rep_sweep *w, rc_diag *diag);
+
+/* after the counts: the stored summary when it matches them (w->sum_ok) and has
+ * every metric, else one built afresh over the committed samples with
+ * rc_summary_build for the study of the run row (w->sum_fresh); exe names the
+ * program in the worst samples' commands. A study that cannot be rebuilt
+ * leaves the statistics empty with the reason in w->sum_why */
+rc_status rc_rep_summary_use(rc_store *s, rc_rep_sweep *w, const char *exe, rc_diag *diag);
+
 /* ---- loading (report/rc_report_data.c) ---- */
 
-/* the run, the summary table (used when it matches the committed samples), the
- * aggregate query and what the summary does not say; the bins are set up for
- * the streaming pass */
+/* the run, the aggregate query, the statistics (rc_rep_summary_use); the bins
+ * are set up for the streaming pass */
 rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *o,
                             rc_diag *diag);
 

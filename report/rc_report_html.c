@@ -180,9 +180,8 @@ static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
   }
   if (w->top >= 0) {
     const rc_rep_input *in = &w->in[w->top];
-    snprintf(d, sizeof d, "%s %+.3f with t_engage (the strongest of %d inputs)",
-             w->top_spearman ? "Spearman rho" : "Pearson r",
-             w->top_spearman ? in->rho : in->pearson, w->n_in);
+    snprintf(d, sizeof d, "Spearman rho %+.3f with t_engage (the strongest of %d inputs)",
+             in->rho, w->n_in);
     rc_rep_card(f, "key", "What drives t_engage", in->key, d);
   }
   if (w->n_worst > 0) {
@@ -252,13 +251,19 @@ static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
                    100.0 * RC_TALLY_REL_ERR);
     fputs("</p>\n", f);
   }
-  if (!w->sum_ok)
-    fputs(
-        "<p class=\"note\">The summary table does not match the committed samples (an "
-        "unfinished, interrupted or killed sweep): means and spreads are computed from the "
-        "samples, "
-        "quantiles only for t_engage.</p>\n",
-        f);
+  if (w->sum_fresh)
+    fputs("<p class=\"note\">The summary table does not match the committed samples (an "
+          "unfinished, interrupted or killed sweep): every statistic on this page is of a "
+          "summary built afresh over the committed samples, the one <code>railcal batch</code> "
+          "would print for them.</p>\n",
+          f);
+  else if (!w->sum_ok) {
+    fputs("<p class=\"note\">The summary table does not match the committed samples, and "
+          "the sweep's study cannot be rebuilt from its run row to compute one: ",
+          f);
+    rc_html_text(f, w->sum_why);
+    fputs(". Counts and rates are shown; the statistics are not.</p>\n", f);
+  }
   fputs(
       "<table><tr><th>metric</th><th>unit</th><th>samples</th><th>mean</th><th>sd</th>"
       "<th>p50</th><th>p90</th><th>p95</th><th>p99</th><th>max</th><th>what</th></tr>\n",
@@ -299,7 +304,7 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
     rc_html_printf(f, "%s alone: p", rc_outcome_names[fl[q]]);
     fputs("</th>", f);
   }
-  fprintf(f, "<th>%s with t_engage</th></tr>\n", w->sum_ok ? "Spearman rho" : "Pearson r");
+  fputs("<th>Spearman rho with t_engage</th></tr>\n", f);
   for (int j = 0; j < w->n_in; j++) {
     const rc_rep_input *in = &w->in[j];
     char a[40], b[40], lo[48], hi[48];
@@ -331,7 +336,7 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
       rc_html_text(f, rc_rep_pvalue(pq, false, pv, sizeof pv));
       fputs("</td>", f);
     }
-    double r = w->sum_ok && in->has_rho ? in->rho : in->pearson;
+    double r = in->has_rho ? in->rho : NAN;
     if (isfinite(r))
       fprintf(f, "<td class=\"n\">%+.3f <span class=\"bar%s\" style=\"width:%dpx\"></span></td>", r,
               r < 0 ? " neg" : "", (int)(fabs(r) * 80.0 + 0.5));

@@ -452,18 +452,17 @@ rc_status rc_rep_scatter_finish(rc_rep_ctx *c, rc_rep_sweep *w) {
   if (!any) fputs("NaN NaN 0\n", p->dat);
   FILE *g = p->gp;
   char title[400], rho[32];
-  double r = w->top_spearman ? in->rho : in->pearson;
-  snprintf(rho, sizeof rho, "%+.3f", r);
+  snprintf(rho, sizeof rho, "%+.3f", in->rho);
   if (w->stride > 1)
     snprintf(title, sizeof title,
-             "t_engage vs %s: %s = %s, the strongest of %d inputs\n%ld engaged samples, one "
-             "in %ld shown (%ld points)",
-             in->key, w->top_spearman ? "Spearman rho" : "Pearson r", rho, w->n_in, w->seen,
+             "t_engage vs %s: Spearman rho = %s, the strongest of %d inputs\n%ld engaged "
+             "samples, one in %ld shown (%ld points)",
+             in->key, rho, w->n_in, w->seen,
              w->stride, w->shown);
   else
     snprintf(title, sizeof title,
-             "t_engage vs %s: %s = %s, the strongest of %d inputs\n%ld engaged samples", in->key,
-             w->top_spearman ? "Spearman rho" : "Pearson r", rho, w->n_in, w->seen);
+             "t_engage vs %s: Spearman rho = %s, the strongest of %d inputs\n%ld engaged samples",
+             in->key, rho, w->n_in, w->seen);
   fputs("  set title ", g);
   rc_gp_str(g, title);
   char xl[256];

@@ -10,7 +10,7 @@
 #include <string.h>
 
 #include "report/rc_report_tune.h"
-
+#include "batch/rc_summary.h"
 #include "results/rc_tune_store.h"
 #include "report/rc_html.h"
 
@@ -946,7 +946,11 @@ static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *
   /* the tuned gains as --set options, to try them */
   const char *pf = rc_tune_run(t, "param_file");
   fputs("<p>Try the tuned gains in a sweep:</p>\n<table><tr><td><code>", f);
-  rc_html_printf(f, "%s batch %s", c->exe ? c->exe : "railcal", pf && pf[0] ? pf : "FILE");
+  char cmd[8192] = ""; /* shell words (a path with a space stays one), as the summary's */
+  rc_shell_word(cmd, sizeof cmd, c->exe ? c->exe : "railcal");
+  snprintf(cmd + strlen(cmd), sizeof cmd - strlen(cmd), " batch ");
+  rc_shell_word(cmd, sizeof cmd, pf && pf[0] ? pf : "FILE");
+  rc_html_text(f, cmd);
   for (int k = 0; k < t->n_gains; k++)
     if (isfinite(t->gain[k].tuned)) {
       char v[40];

@@ -4,6 +4,7 @@
 add_library(rc_report STATIC
   report/rc_report.c
   report/rc_report_data.c
+  report/rc_report_summary.c
   report/rc_report_plots.c
   report/rc_report_html.c
   report/rc_report_page.c

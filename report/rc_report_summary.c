@@ -1,0 +1,304 @@
+/* rc_report_summary.c - the statistics of a sweep's report, from the one engine
+ * (batch/rc_summary): the stored summary table when it matches the committed
+ * samples, else a summary built afresh over them with rc_summary_build, for the
+ * study rebuilt from the run row (its effective parameters and its inputs). */
+#include "report/rc_report_data.h"
+
+#include <errno.h>
+#include <math.h>
+#include <stddef.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "batch/rc_stats.h"
+#include "batch/rc_summary.h"
+#include "params/rc_spread.h"
+
+/* ---- the stored summary table ---- */
+
+static int rc_rep_input_index(const rc_rep_sweep *w, const char *key) {
+  for (int j = 0; j < w->n_in; j++)
+    if (strcmp(w->in[j].key, key) == 0) return j;
+  return -1;
+}
+
+/* the statistics of a metric row, by name */
+static const struct {
+  const char *stat;
+  size_t offset;
+} rc_rep_stats[] = {
+    {"mean", offsetof(rc_rep_stat, mean)}, {"sd", offsetof(rc_rep_stat, sd)},
+    {"p50", offsetof(rc_rep_stat, p50)},   {"p90", offsetof(rc_rep_stat, p90)},
+    {"p95", offsetof(rc_rep_stat, p95)},   {"p99", offsetof(rc_rep_stat, p99)},
+    {"max", offsetof(rc_rep_stat, max)},
+};
+
+/* a metric row of the table */
+static void rc_rep_on_metric(rc_rep_sweep *w, const rc_summary_row *r) {
+  int k = rc_rep_metric_index(r->name);
+  if (k < 0) return;
+  rc_rep_stat *m = &w->sum_metric[k];
+  w->sum_metric_has[k] = true;
+  if (strcmp(r->stat, "n") == 0) m->n = isfinite(r->value) ? (long)r->value : 0;
+  for (size_t q = 0; q < sizeof rc_rep_stats / sizeof rc_rep_stats[0]; q++)
+    if (strcmp(r->stat, rc_rep_stats[q].stat) == 0)
+      *(double *)((char *)m + rc_rep_stats[q].offset) = r->value;
+}
+
+/* "key[b]": the range of the summary's bins (distribution bounds or data range) */
+static void rc_rep_on_input_bin(rc_rep_sweep *w, const rc_summary_row *r) {
+  const char *br = strrchr(r->name, '[');
+  if (!br) return;
+  char key[160];
+  snprintf(key, sizeof key, "%.*s", (int)(br - r->name), r->name);
+  int j = rc_rep_input_index(w, key);
+  if (j < 0 || !isfinite(r->value)) return;
+  int b = atoi(br + 1);
+  rc_rep_input *in = &w->in[j];
+  if (strcmp(r->stat, "lo") == 0 && b == 0) {
+    in->s_lo = r->value;
+    in->s_range = true;
+  } else if (strcmp(r->stat, "hi") == 0) {
+    if (!in->s_range || r->value > in->s_hi) in->s_hi = r->value;
+  }
+}
+
+/* a row of one of the worst samples */
+static void rc_rep_on_worst_row(rc_rep_sweep *w, const rc_summary_row *r) {
+  int rank = atoi(r->name);
+  if (rank < 1 || rank > RC_REP_WORST) return;
+  rc_rep_worst *ws = &w->worst[rank - 1];
+  if (rank > w->sum_worst) {
+    for (int q = w->sum_worst; q < rank; q++) {
+      w->worst[q].t_engage = NAN;
+      for (int j = 0; j < RC_SPREAD_MAX; j++) w->worst[q].input[j] = NAN;
+    }
+    w->sum_worst = rank;
+  }
+  if (strcmp(r->stat, "index") == 0) {
+    ws->idx = isfinite(r->value) ? (long long)r->value : -1;
+    snprintf(ws->outcome, sizeof ws->outcome, "%s", r->text ? r->text : "?");
+  } else if (strcmp(r->stat, "t_engage") == 0) {
+    ws->t_engage = r->value;
+  } else if (strcmp(r->stat, "command") == 0) {
+    free(ws->command);
+    ws->command = r->text ? strdup(r->text) : NULL;
+  } else {
+    int j = rc_rep_input_index(w, r->stat);
+    if (j >= 0) ws->input[j] = r->value;
+  }
+}
+
+static int rc_rep_on_summary(void *user, const rc_summary_row *r) {
+  rc_rep_sweep *w = user;
+  w->sum_present = true;
+  if (strcmp(r->section, "samples") == 0 && strcmp(r->stat, "count") == 0) {
+    w->sum_n = isfinite(r->value) ? (long)r->value : -1;
+  } else if (strcmp(r->section, "outcome") == 0 && strcmp(r->stat, "count") == 0) {
+    int o = rc_enum_lookup(rc_outcome_names, r->name);
+    if (o > 0 && isfinite(r->value)) w->sum_count[o] = (long)r->value;
+  } else if (strcmp(r->section, "metric") == 0) {
+    rc_rep_on_metric(w, r);
+  } else if (strcmp(r->section, "input_bin") == 0) {
+    rc_rep_on_input_bin(w, r);
+  } else if (strcmp(r->section, "spearman") == 0 && strcmp(r->stat, "rho") == 0) {
+    int j = rc_rep_input_index(w, r->name);
+    if (j >= 0) {
+      w->in[j].rho = r->value;
+      w->in[j].has_rho = true;
+    }
+  } else if (strcmp(r->section, "worst") == 0) {
+    rc_rep_on_worst_row(w, r);
+  }
+  return 0;
+}
+
+rc_status rc_rep_summary_read(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
+  w->sum_n = -1;
+  return rc_store_read_summary(s, rc_rep_on_summary, w, diag);
+}
+
+/* ---- the study of the run row ---- */
+
+/* a line of the dump that is no parameter: the study's failure set or strata */
+static bool rc_rep_study_line(const char *line, size_t len, const char *key) {
+  size_t k = strlen(key);
+  return len > k && strncmp(line, key, k) == 0;
+}
+
+/* the run's effective parameters (its params dump without the failures: and
+ * strata: lines) into a temporary file; the failure list into failures */
+static rc_status rc_rep_dump_file(const rc_run_info *run, char *path, size_t size,
+                                  char *failures, size_t fsize, rc_diag *diag) {
+  const char *tmp = getenv("TMPDIR");
+  snprintf(path, size, "%s/railcal-report-XXXXXX", tmp && tmp[0] ? tmp : "/tmp");
+  int fd = mkstemp(path);
+  if (fd < 0)
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot write a temporary file %s: %s", path,
+                        strerror(errno));
+  FILE *f = fdopen(fd, "w");
+  if (!f) {
+    close(fd);
+    unlink(path);
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", path, strerror(errno));
+  }
+  failures[0] = '\0';
+  for (const char *l = run->params_dump; *l;) {
+    size_t n = strcspn(l, "\n");
+    if (rc_rep_study_line(l, n, "failures: "))
+      snprintf(failures, fsize, "%.*s", (int)(n - strlen("failures: ")), l + strlen("failures: "));
+    else if (!rc_rep_study_line(l, n, "strata: "))
+      fprintf(f, "%.*s\n", (int)n, l);
+    l += n + (l[n] == '\n');
+  }
+  bool bad = ferror(f) != 0;
+  bad |= fclose(f) != 0;
+  if (bad) {
+    unlink(path);
+    return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s", path);
+  }
+  return RC_OK;
+}
+
+/* the sweep's parameter set and spreads, from its run row alone: the dump gives
+ * every effective value (bit for bit), the inputs table each spread as written,
+ * resolved against those values as `railcal batch` resolved it */
+static rc_status rc_rep_study(const rc_rep_sweep *w, rc_param_set *set, rc_spread_set *spread,
+                              char *failures, size_t fsize, rc_diag *diag) {
+  const rc_run_info *run = &w->run;
+  if (!run->params_dump || !run->params_dump[0])
+    return rc_diag_fail(diag, RC_ERR_VALUE, "the run row holds no effective parameters");
+  char path[4096];
+  rc_status st = rc_rep_dump_file(run, path, sizeof path, failures, fsize, diag);
+  if (st != RC_OK) return st;
+  char sets[RC_SPREAD_MAX + 1][256];
+  const char *sp[RC_SPREAD_MAX + 1];
+  int n = 0;
+  for (int j = 0; j < w->n_in; j++, n++) {
+    snprintf(sets[n], sizeof sets[n], "spread.%s=%s", w->in[j].key, w->in[j].dist);
+    sp[n] = sets[n];
+  }
+  /* the z default is added unless the sweep had none */
+  if (w->z < 0) sp[n++] = "spread.scenario.z=none";
+  st = rc_params_load(path, NULL, 0, set, diag);
+  if (st == RC_OK) st = rc_spread_load(path, sp, n, set, spread, diag);
+  unlink(path);
+  if (st != RC_OK) return st;
+  bool same = spread->n == w->n_in;
+  for (int j = 0; same && j < w->n_in; j++) same = strcmp(spread->s[j].path, w->in[j].key) == 0;
+  if (!same)
+    return rc_diag_fail(diag, RC_ERR_VALUE, "the inputs table does not give the sweep's spreads");
+  return RC_OK;
+}
+
+/* ---- a summary into the report ---- */
+
+static void rc_rep_stat_of(rc_rep_stat *m, const rc_describe *d) {
+  *m = (rc_rep_stat){.n = d->n};
+  m->mean = d->n ? d->mean : NAN;
+  m->sd = d->n ? d->sd : NAN;
+  m->p50 = d->n ? d->p50 : NAN;
+  m->p90 = d->n ? d->p90 : NAN;
+  m->p95 = d->n ? d->p95 : NAN;
+  m->p99 = d->n ? d->p99 : NAN;
+  m->max = d->n ? d->max : NAN;
+}
+
+/* every statistic of the report from s: metrics, bin ranges, Spearman, worst samples */
+static rc_status rc_rep_take(rc_rep_sweep *w, const rc_summary *s, rc_diag *diag) {
+  for (int k = 0; k < RC_REP_N_METRICS; k++) rc_rep_stat_of(&w->metric[k], &s->metric[k]);
+  for (int j = 0; j < w->n_in; j++) {
+    rc_rep_input *in = &w->in[j];
+    const rc_input_bins *ib = &s->input[j];
+    in->s_range = isfinite(ib->bin[0].lo) && isfinite(ib->bin[RC_SUMMARY_BINS - 1].hi);
+    in->s_lo = ib->bin[0].lo;
+    in->s_hi = ib->bin[RC_SUMMARY_BINS - 1].hi;
+    in->rho = ib->rho;
+    in->has_rho = true;
+  }
+  for (int i = 0; i < RC_REP_WORST; i++) {
+    free(w->worst[i].command);
+    memset(&w->worst[i], 0, sizeof w->worst[i]);
+  }
+  w->n_worst = s->n_worst < RC_REP_WORST ? s->n_worst : RC_REP_WORST;
+  for (int i = 0; i < w->n_worst; i++) {
+    rc_rep_worst *ws = &w->worst[i];
+    ws->idx = (long long)s->worst[i].index;
+    snprintf(ws->outcome, sizeof ws->outcome, "%s", rc_outcome_name(s->worst[i].outcome));
+    ws->t_engage = s->worst[i].t_engage;
+    for (int j = 0; j < RC_SPREAD_MAX; j++) ws->input[j] = j < w->n_in ? s->worst[i].input[j] : NAN;
+    ws->command = strdup(s->worst[i].command);
+    if (!ws->command) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report");
+  }
+  return RC_OK;
+}
+
+/* the sweep's own --set overrides except its spreads, as batch passes them on */
+static int rc_rep_plain_sets(char *overrides, const char **sets, int max) {
+  int n = 0;
+  for (char *o = overrides; o && *o && n < max;) {
+    size_t l = strcspn(o, "\n");
+    bool end = o[l] == '\0';
+    o[l] = '\0';
+    if (l > 0 && strncmp(o, "spread.", 7) != 0) sets[n++] = o;
+    o += l + !end;
+  }
+  return n;
+}
+
+/* the summary of the committed samples, as `railcal batch` would build it now */
+static rc_status rc_rep_fresh(rc_store *s, rc_rep_sweep *w, const char *exe, rc_diag *diag) {
+  rc_param_set *set = malloc(sizeof *set);
+  rc_spread_set *spread = malloc(sizeof *spread);
+  rc_summary *sum = malloc(sizeof *sum);
+  char *overrides = strdup(w->run.overrides ? w->run.overrides : "");
+  char failures[256];
+  rc_status st = RC_OK;
+  if (!set || !spread || !sum || !overrides)
+    st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %s", w->db);
+  if (st == RC_OK) st = rc_rep_study(w, set, spread, failures, sizeof failures, diag);
+  if (st == RC_OK) {
+    const char *sets[256];
+    rc_repro repro = {.exe = exe,
+                      .param_file = w->run.param_file ? w->run.param_file : "?",
+                      .sets = sets,
+                      .n_sets = rc_rep_plain_sets(overrides, sets, 256),
+                      .noise = set->p.sigma_x > 0.0,
+                      .seed = w->run.seed ? strtoull(w->run.seed, NULL, 10) : 0,
+                      .failures = failures[0] ? failures : NULL};
+    st = rc_summary_build(s, spread, &repro, sum, diag);
+  }
+  if (st == RC_OK) st = rc_rep_take(w, sum, diag);
+  free(set);
+  free(spread);
+  free(sum);
+  free(overrides);
+  return st;
+}
+
+rc_status rc_rep_summary_use(rc_store *s, rc_rep_sweep *w, const char *exe, rc_diag *diag) {
+  bool all = w->sum_ok;
+  for (int k = 0; k < RC_REP_N_METRICS && all; k++) all = w->sum_metric_has[k];
+  if (all) {
+    for (int k = 0; k < RC_REP_N_METRICS; k++) w->metric[k] = w->sum_metric[k];
+    w->n_worst = w->sum_worst;
+    return RC_OK;
+  }
+  rc_diag why = {{0}};
+  rc_status st = rc_rep_fresh(s, w, exe, &why);
+  if (st == RC_ERR_NOMEM) return rc_diag_fail(diag, st, "%s", why.msg);
+  w->sum_fresh = st == RC_OK;
+  if (st != RC_OK) {
+    /* the page says why it shows no statistics (an old or damaged run row) */
+    snprintf(w->sum_why, sizeof w->sum_why, "%s", why.msg);
+    for (int k = 0; k < RC_REP_N_METRICS; k++)
+      w->metric[k] = (rc_rep_stat){0, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+    for (int j = 0; j < w->n_in; j++) {
+      w->in[j].has_rho = w->in[j].s_range = false;
+      w->in[j].rho = NAN;
+    }
+    w->n_worst = 0;
+  }
+  return RC_OK;
+}
