@@ -9,26 +9,16 @@
 void rc_html_text(FILE *f, const char *s) {
   for (; s && *s; s++) {
     unsigned char c = (unsigned char)*s;
-    switch (c) {
-      case '&':
-        fputs("&amp;", f);
-        break;
-      case '<':
-        fputs("&lt;", f);
-        break;
-      case '>':
-        fputs("&gt;", f);
-        break;
-      case '"':
-        fputs("&quot;", f);
-        break;
-      case '\'':
-        fputs("&#39;", f);
-        break;
-      default:
-        if (c >= 0x20 || c == '\n' || c == '\t') fputc(c, f);
-        break;
-    }
+    const char *e = c == '&'    ? "&amp;"
+                    : c == '<'  ? "&lt;"
+                    : c == '>'  ? "&gt;"
+                    : c == '"'  ? "&quot;"
+                    : c == '\'' ? "&#39;"
+                                : NULL;
+    if (e)
+      fputs(e, f);
+    else if (c >= 0x20 || c == '\n' || c == '\t')
+      fputc(c, f);
   }
 }
 

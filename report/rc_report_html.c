@@ -55,17 +55,24 @@ static void rc_rep_card(FILE *f, const char *cls, const char *k, const char *v, 
   fputs("</div></div>\n", f);
 }
 
-/* how often: every sample that did not engage, by outcome; of them the block-outs */
-static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
-  char r[48], lo[48], hi[48];
-  /* how often: every sample that did not engage, by outcome */
-  rc_report_format_rate(w->frate, r, sizeof r);
+/* the head of a rate card up to its description: the rate as the page formats
+ * it, its exact value in data-value */
+static void rc_rep_rate_card(FILE *f, bool good, const char *k, const char *id, double rate) {
+  char r[48];
+  rc_report_format_rate(rate, r, sizeof r);
   fprintf(f,
-          "<div class=\"card main%s\"><div class=\"k\">How often: failure rate</div>"
-          "<div class=\"v\" id=\"failure-rate\" data-value=\"%.17g\">",
-          w->failures ? "" : " good", w->frate);
+          "<div class=\"card main%s\"><div class=\"k\">%s</div>"
+          "<div class=\"v\" id=\"%s\" data-value=\"%.17g\">",
+          good ? " good" : "", k, id, rate);
   rc_html_text(f, r);
   fprintf(f, "</div><div class=\"d\">");
+}
+
+/* how often: every sample that did not engage, by outcome; of them the block-outs */
+static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
+  char lo[48], hi[48];
+  /* how often: every sample that did not engage, by outcome */
+  rc_rep_rate_card(f, !w->failures, "How often: failure rate", "failure-rate", w->frate);
   rc_html_printf(f, "%ld of %ld samples did not engage; 95 %% Wilson interval %s – %s",
                  w->failures, w->n, rc_rep_pct(w->flo, lo, sizeof lo),
                  rc_rep_pct(w->fhi, hi, sizeof hi));
@@ -78,18 +85,11 @@ static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
   }
   fputs("</div></div>\n", f);
 
-  rc_report_format_rate(w->rate, r, sizeof r);
-  fprintf(f,
-          "<div class=\"card main%s\"><div class=\"k\">Of them: block-out rate</div>"
-          "<div class=\"v\" id=\"blockout-rate\" data-value=\"%.17g\">",
-          w->blockouts ? "" : " good", w->rate);
-  rc_html_text(f, r);
-  fprintf(f, "</div><div class=\"d\">");
+  rc_rep_rate_card(f, !w->blockouts, "Of them: block-out rate", "blockout-rate", w->rate);
   rc_html_printf(f, "%ld of %ld simulated samples block out; 95 %% Wilson interval %s – %s",
                  w->blockouts, w->simulated, rc_rep_pct(w->lo, lo, sizeof lo),
                  rc_rep_pct(w->hi, hi, sizeof hi));
   fputs("</div></div>\n", f);
-
 }
 
 /* the samples by outcome and how long the engagement takes */
@@ -238,8 +238,9 @@ static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {
       w->n);
 }
 
-static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
-  fputs("<h2 id=\"statistics\">Statistics of every metric</h2>\n", f);
+/* where the statistics come from (when not from the summary table of a complete
+ * --keep all sweep), then the header of their table */
+static void rc_rep_stats_head(FILE *f, const rc_rep_sweep *w) {
   if (w->tally) {
     fputs("<p class=\"note\">", f);
     rc_html_printf(f,
@@ -268,6 +269,11 @@ static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
       "<table><tr><th>metric</th><th>unit</th><th>samples</th><th>mean</th><th>sd</th>"
       "<th>p50</th><th>p90</th><th>p95</th><th>p99</th><th>max</th><th>what</th></tr>\n",
       f);
+}
+
+static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
+  fputs("<h2 id=\"statistics\">Statistics of every metric</h2>\n", f);
+  rc_rep_stats_head(f, w);
   for (int k = 0; k < RC_REP_N_METRICS; k++) {
     const rc_rep_stat *m = &w->metric[k];
     double sc;

@@ -28,6 +28,12 @@ void rc_rep_add_plot(rc_rep_ctx *c, const char *name) {
   snprintf(c->plots->name[c->plots->n++], sizeof c->plots->name[0], "%s", name);
 }
 
+rc_status rc_rep_plot_end(rc_rep_ctx *c, rc_plot *p, const char *name) {
+  rc_status st = rc_plot_finish(p, c->gnuplot, c->diag);
+  if (st == RC_OK) rc_rep_add_plot(c, name);
+  return st;
+}
+
 bool rc_rep_has_plot(const rc_rep_ctx *c, const char *name) {
   for (int i = 0; i < c->plots->n; i++)
     if (strcmp(c->plots->name[i], name) == 0) return true;

@@ -24,6 +24,9 @@ typedef struct rc_rep_ctx {
 /* record a finished plot's name */
 void rc_rep_add_plot(rc_rep_ctx *c, const char *name);
 
+/* finish plot p (gnuplot run, files checked) and list it as name on success */
+rc_status rc_rep_plot_end(rc_rep_ctx *c, rc_plot *p, const char *name);
+
 /* the plot was made by this report */
 bool rc_rep_has_plot(const rc_rep_ctx *c, const char *name);
 

@@ -188,9 +188,7 @@ static rc_status rc_rep_plot_hist(rc_rep_ctx *c, const rc_rep_sweep *w) {
     fputs("  set xrange [-1.5:1.5]\n  set xtics (\"not engaged\" 0)\n", g);
   }
   rc_rep_hist_plot(g, w, has_e, blocks, xpen);
-  st = rc_plot_finish(&p, c->gnuplot, diag);
-  if (st == RC_OK) rc_rep_add_plot(c, "t_engage_hist");
-  return st;
+  return rc_rep_plot_end(c, &p, "t_engage_hist");
 }
 
 /* the band, the points and the overall rate of one input's bins (inside a plot) */
@@ -266,9 +264,7 @@ static rc_status rc_rep_plot_z(rc_rep_ctx *c, const rc_rep_sweep *w) {
   fprintf(g, "  set xrange [%.7g:%.7g]\n", in->bins.lo * in->scale, in->bins.hi * in->scale);
   fputs("  set key below horizontal maxrows 1 noopaque nobox\n", g);
   rc_rep_gp_rate(g, w, "blockout_vs_z.dat", 0, w->frate, true, bins);
-  st = rc_plot_finish(&p, c->gnuplot, c->diag);
-  if (st == RC_OK) rc_rep_add_plot(c, "blockout_vs_z");
-  return st;
+  return rc_rep_plot_end(c, &p, "blockout_vs_z");
 }
 
 static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
@@ -321,9 +317,7 @@ static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
     if (key) fputs("  unset key\n", g);
   }
   fputs("  unset multiplot\n", g);
-  st = rc_plot_finish(&p, c->gnuplot, c->diag);
-  if (st == RC_OK) rc_rep_add_plot(c, "blockout_by_input");
-  return st;
+  return rc_rep_plot_end(c, &p, "blockout_by_input");
 }
 
 static rc_status rc_rep_plot_phases(rc_rep_ctx *c, const rc_rep_sweep *w) {
@@ -412,9 +406,7 @@ static rc_status rc_rep_plot_phases(rc_rep_ctx *c, const rc_rep_sweep *w) {
       ", \\\n       \"\" index 7 using 1:2:3 with labels font \",9\" notitle"
       ", \\\n       \"\" index 8 using 1:2:3 with labels left offset 0.6,0 notitle\n",
       g);
-  st = rc_plot_finish(&p, c->gnuplot, c->diag);
-  if (st == RC_OK) rc_rep_add_plot(c, "phase_times");
-  return st;
+  return rc_rep_plot_end(c, &p, "phase_times");
 }
 
 /* open the scatter plot before the streaming pass writes its points */
@@ -477,9 +469,7 @@ rc_status rc_rep_scatter_finish(rc_rep_ctx *c, rc_rep_sweep *w) {
           "       \"\" index 1 using 1:2 with linespoints lw 2.5 pt 5 ps 0.8 lc rgb \"#d62728\" "
           "title \"mean per bin\"\n");
   w->scatter_open = false;
-  rc_status st = rc_plot_finish(p, c->gnuplot, c->diag);
-  if (st == RC_OK) rc_rep_add_plot(c, "t_engage_vs_input");
-  return st;
+  return rc_rep_plot_end(c, p, "t_engage_vs_input");
 }
 
 rc_status rc_rep_sweep_plots(rc_rep_ctx *c, const rc_rep_sweep *w) {

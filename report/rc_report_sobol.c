@@ -35,6 +35,13 @@ static void rc_rs_copy(char *dst, size_t size, const rc_store_value *v) {
 
 static double rc_rs_num(const rc_store_value *v) { return v->null ? NAN : v->num; }
 
+/* an estimate and its interval from three columns from c on */
+static void rc_rs_ci(const rc_store_value *const *col, int c, double *v, double *lo, double *hi) {
+  *v = rc_rs_num(col[c]);
+  *lo = rc_rs_num(col[c + 1]);
+  *hi = rc_rs_num(col[c + 2]);
+}
+
 /* a row of sobol_indices: columns by name */
 static int rc_rs_on_row(void *user, int n, const char *const *names, const rc_store_value *v) {
   rc_rep_sobol *t = user;
@@ -63,9 +70,7 @@ static int rc_rs_on_row(void *user, int n, const char *const *names, const rc_st
     m->used = (long)rc_rs_num(col[6]);
     m->mean = rc_rs_num(col[7]);
     m->var = rc_rs_num(col[8]);
-    m->sum = rc_rs_num(col[9]);
-    m->sum_lo = rc_rs_num(col[10]);
-    m->sum_hi = rc_rs_num(col[11]);
+    rc_rs_ci(col, 9, &m->sum, &m->sum_lo, &m->sum_hi);
     return 0;
   }
   if (m->d >= RC_RS_INPUTS) return 0;
@@ -73,12 +78,8 @@ static int rc_rs_on_row(void *user, int n, const char *const *names, const rc_st
   rc_rs_copy(x->input, sizeof x->input, col[3]);
   rc_rs_copy(x->spread, sizeof x->spread, col[4]);
   rc_rs_copy(x->warning, sizeof x->warning, col[15]);
-  x->S = rc_rs_num(col[9]);
-  x->S_lo = rc_rs_num(col[10]);
-  x->S_hi = rc_rs_num(col[11]);
-  x->ST = rc_rs_num(col[12]);
-  x->ST_lo = rc_rs_num(col[13]);
-  x->ST_hi = rc_rs_num(col[14]);
+  rc_rs_ci(col, 9, &x->S, &x->S_lo, &x->S_hi);
+  rc_rs_ci(col, 12, &x->ST, &x->ST_lo, &x->ST_hi);
   return 0;
 }
 
@@ -167,9 +168,7 @@ rc_status rc_rep_sobol_plots(rc_rep_ctx *c, const rc_rep_sobol *t) {
     block++;
   }
   fputs("  unset multiplot\n", g);
-  st = rc_plot_finish(&p, c->gnuplot, c->diag);
-  if (st == RC_OK) rc_rep_add_plot(c, "sobol_indices");
-  return st;
+  return rc_rep_plot_end(c, &p, "sobol_indices");
 }
 
 static void rc_rs_cell(FILE *f, double v, double lo, double hi) {

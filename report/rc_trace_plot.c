@@ -368,6 +368,15 @@ static rc_status rc_tr_plot_one(const rc_tr *tr, int n, const char *title, int w
   return st;
 }
 
+/* one panel of the overview: its settings, the phases (labelled or not) and,
+ * for data column col > 0, the traces' lines */
+static void rc_tr_gp_panel(FILE *g, const rc_tr *tr, int n, const char *settings, bool labels,
+                           int col) {
+  fputs(settings, g);
+  rc_tr_gp_phases(g, tr, n, labels);
+  if (col > 0) rc_tr_gp_overview_lines(g, tr, n, col);
+}
+
 static rc_status rc_tr_plot_overview(const rc_tr *tr, int n, const char *title, const char *dir,
                                      const char *gnuplot, rc_plot_list *made, rc_diag *diag) {
   rc_plot p;
@@ -389,20 +398,17 @@ static rc_status rc_tr_plot_overview(const rc_tr *tr, int n, const char *title, 
   rc_tr_gp_phases(g, tr, n, false);
   rc_tr_gp_overview_lines(g, tr, n, 2);
   /* position with the phases */
-  fputs(
-      "\n  unset object\n  unset arrow\n  unset label\n"
-      "  set title \"rail position and phases\"\n  set ylabel \"x [mm]\"\n"
-      "  set offsets 0, 0, graph 0.25, 0\n  set key bottom right\n",
-      g);
-  rc_tr_gp_phases(g, tr, n, true);
-  rc_tr_gp_overview_lines(g, tr, n, 3);
+  rc_tr_gp_panel(g, tr, n,
+                 "\n  unset object\n  unset arrow\n  unset label\n"
+                 "  set title \"rail position and phases\"\n  set ylabel \"x [mm]\"\n"
+                 "  set offsets 0, 0, graph 0.25, 0\n  set key bottom right\n",
+                 true, 3);
   /* speeds */
-  fputs(
-      "\n  unset arrow\n  unset label\n  set offsets 0, 0, 0, 0\n"
-      "  set title \"sleeve speed w_sl (solid) and gear speed w_tg (dashed)\"\n"
-      "  set ylabel \"speed [rpm]\"\n  set format x \"%g\"\n  set xlabel \"t [ms]\"\n",
-      g);
-  rc_tr_gp_phases(g, tr, n, false);
+  rc_tr_gp_panel(g, tr, n,
+                 "\n  unset arrow\n  unset label\n  set offsets 0, 0, 0, 0\n"
+                 "  set title \"sleeve speed w_sl (solid) and gear speed w_tg (dashed)\"\n"
+                 "  set ylabel \"speed [rpm]\"\n  set format x \"%g\"\n  set xlabel \"t [ms]\"\n",
+                 false, 0);
   fputs("  plot ", g);
   for (int k = 0; k < n; k++) {
     char t[300];

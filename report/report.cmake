@@ -9,6 +9,8 @@ add_library(rc_report STATIC
   report/rc_report_html.c
   report/rc_report_page.c
   report/rc_report_tune.c
+  report/rc_report_tune_plots.c
+  report/rc_report_tune_html.c
   report/rc_report_sobol.c
   report/rc_trace_plot.c
   report/rc_plot.c

@@ -1,171 +1,77 @@
-/* test_report_tune.c - the tuning-run section of the report
- * (report/rc_report_tune.c) on a database whose tune_* tables are written
- * here by optimize's writer (rc_tune_db) with hand-picked numbers: the run is
- * read back (file, gains, history, validation), the cards show the objective
- * in ms and the block-out rates as the page formats them, the section lists
- * the tuned gains exactly as --set options, and the plots are made when
- * gnuplot is there. A database without tune tables has no tuning run. */
-#include <stdlib.h>
-#include <string.h>
+/* test_report_tune.c - the data of the tuning-run section of the report
+ * (report/rc_report_tune.c): a database whose tune_* tables are written by
+ * optimize's writer with hand-picked numbers is read back (file, gains,
+ * history, validation, constraints) by column name; the best feasible
+ * evaluation is the lowest objective among those without violation. A database
+ * without tune tables has no tuning run. */
+#include <math.h>
 
-#include "optimize/rc_tune_db.h"
-#include "optimize/rc_tune_run.h"
-#include "report/rc_report_tune.h"
-#include "util/rc_report_fixture.h"
+#include "report/rc_report_tune_data.h"
+#include "report_tune_db.h"
 
-#define RC_TUNE_FILE RC_SOURCE_DIR "/params/scenarios/upshift_2_3_tune.yaml"
-
-/* the tuned gains: values no short decimal reproduces */
-static double rc_tuned_of(int i) { return 40.0 + (i + 1) / 3.0; }
-
-/* a tuning database of the shipped upshift tune file: two evaluations, the
- * four validation rows */
-static void write_tune_db(const char *path, int *n_gains, bool with_con) {
-  rc_tune_job *job = NULL;
+static rc_rep_tune *load(const char *path, rc_store **s) {
   rc_diag diag = {{0}};
-  rc_status st = rc_tune_job_load(&job, RC_TUNE_FILE, &diag);
-  if (st == RC_OK) st = rc_tune_job_prepare(job, &diag);
+  assert_int_equal(rc_store_open_read(path, true, s, &diag), RC_OK);
+  rc_rep_tune *t = NULL;
+  rc_status st = rc_rep_tune_load(*s, &t, &diag);
   if (st != RC_OK) print_error("%s\n", diag.msg);
   assert_int_equal(st, RC_OK);
-  rc_tune_spec *spec = job->spec;
-  if (with_con) {
-    /* v_ring p99 <= 0.5 m/s: met on the tuning set, broken on the validation set */
-    spec->n_con = 1;
-    spec->con[0] = (rc_tune_constraint){.metric = RC_TUNE_M_v_ring, .stat = RC_TUNE_CS_P99,
-                                        .bound = 0.5, .text = "0.5 m/s"};
-  }
-  rc_tune_db *db = NULL;
-  st = rc_tune_db_create(path, RC_TUNE_FILE, "CRS2_LM+BOBYQA", spec, &db, &diag);
-  if (st != RC_OK) print_error("%s\n", diag.msg);
-  assert_int_equal(st, RC_OK);
-  double x[RC_TUNE_MAX], tuned[RC_TUNE_MAX];
-  for (int i = 0; i < spec->n; i++) {
-    x[i] = spec->t[i].start;
-    tuned[i] = rc_tuned_of(i);
-  }
-  rc_optim_point p = {.eval = 1, .stage = 0, .x = x};
-  p.f.objective = 0.2;
-  p.f.aux[RC_TUNE_AUX_MEAN] = 0.19;
-  p.f.aux[RC_TUNE_AUX_P95] = 0.24;
-  p.f.aux[RC_TUNE_AUX_BLOCKOUT] = 0.25;
-  assert_int_equal(rc_tune_db_history(db, &p, "start", &diag), RC_OK);
-  p.eval = 2;
-  p.x = tuned;
-  p.f.objective = 0.15;
-  assert_int_equal(rc_tune_db_history(db, &p, "CRS2_LM", &diag), RC_OK);
-  rc_tune_figures f[4];
-  for (int i = 0; i < 4; i++) {
-    memset(&f[i], 0, sizeof f[i]);
-    f[i].n = i < 2 ? 8 : 16;
-    f[i].objective = (i % 2 ? 0.15 : 0.2) + (i >= 2 ? 0.01 : 0);
-    f[i].mean_t_engage = 0.19;
-    f[i].p95_t_engage = 0.24;
-    f[i].blockout_rate = i % 2 ? 0.125 : 0.25;
-    f[i].blockout_lo = 0.0;
-    f[i].blockout_hi = 0.5;
-    if (with_con) {
-      static const double v[4] = {0.25, 0.375, 0.25, 0.625};
-      f[i].n_con = 1;
-      f[i].con_value[0] = v[i];
-      f[i].con_margin[0] = 0.5 - v[i];
-      f[i].con_ok[0] = v[i] <= 0.5;
-    }
-  }
-  assert_int_equal(rc_tune_db_finish(db, tuned, &f[0], &f[1], &f[2], &f[3], "done", &diag), RC_OK);
-  rc_tune_db_close(db);
-  *n_gains = spec->n;
-  rc_tune_job_free(job);
+  assert_non_null(t);
+  return t;
 }
 
-static char *section(const rc_rep_tune *t, const rc_rep_ctx *c, bool cards) {
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *f = open_memstream(&buf, &len);
-  assert_non_null(f);
-  if (cards)
-    rc_rep_tune_cards(f, t);
-  else
-    rc_rep_tune_html(f, c, t);
-  fclose(f);
-  return buf;
-}
-
-static void test_tune_section(void **state) {
+static void test_tune_rows(void **state) {
   fixture *fx = *state;
   char path[RC_P];
   int n_gains = 0;
   write_tune_db(fpath(fx, "tune.db", path), &n_gains, false);
   rc_store *s = NULL;
-  rc_diag diag = {{0}};
-  assert_int_equal(rc_store_open_read(path, true, &s, &diag), RC_OK);
-  rc_rep_tune *t = NULL;
-  rc_status st = rc_rep_tune_load(s, &t, &diag);
-  if (st != RC_OK) print_error("%s\n", diag.msg);
-  assert_int_equal(st, RC_OK);
-  assert_non_null(t);
+  rc_rep_tune *t = load(path, &s);
   assert_string_equal(rc_rep_tune_param_file(t), RC_TUNE_FILE);
-
-  /* the cards: the validation set's objective 210 -> 160 ms, 25 % -> 12.5 % */
-  char *cards = section(t, NULL, true);
-  assert_has(cards, "210 → 160 ms");
-  assert_has(cards, "validation sample set (n = 16)");
-  assert_has(cards, "25.00 % → 12.50 %");
-  free(cards);
-
-  /* the section: the tuned gains exactly, as --set options */
-  rc_plot_list l = {0};
-  rc_rep_ctx c = {.store = s, .dir = fx->dir, .plots = &l, .diag = &diag};
-  char *html = section(t, &c, false);
-  assert_has(html, "<h2 id=\"tuning\">Tuning run</h2>");
-  assert_has(html, "railcal batch " RC_TUNE_FILE);
-  assert_has(html, "--set controller.presync.Kp=40.333333333333336");
-  int sets = 0;
-  for (const char *at = html; (at = strstr(at, " --set ")); at++) sets++;
-  assert_int_equal(sets, n_gains);
-  /* no plot made: no figure */
-  assert_null(strstr(html, "<figure"));
-  free(html);
-
-  /* the plots, with gnuplot */
-  char gnuplot[RC_P];
-  if (rc_gnuplot_find(gnuplot, sizeof gnuplot)) {
-    c.gnuplot = gnuplot;
-    st = rc_rep_tune_plots(&c, t);
-    if (st != RC_OK) print_error("%s\n", diag.msg);
-    assert_int_equal(st, RC_OK);
-    assert_true(made(&l, "tune_convergence"));
-    assert_true(made(&l, "tune_before_after"));
-    assert_true(made(&l, "tune_gains"));
-    want_plot(fx->dir, "tune_convergence");
-    html = section(t, &c, false);
-    assert_has(html, "data-file=\"tune_convergence.png\""); /* embedded, the file beside */
-    free(html);
+  assert_string_equal(rc_tune_run(t, "algorithm"), "CRS2_LM+BOBYQA");
+  assert_null(rc_tune_run(t, "no such column"));
+  /* the gains: each tuned value as written, its column in the history found */
+  assert_int_equal(t->n_gains, n_gains);
+  for (int k = 0; k < t->n_gains; k++) {
+    assert_true(t->gain[k].tuned == rc_tuned_of(k));
+    assert_true(t->gain[k].hist_col >= 0);
+    assert_true(t->g[1 * t->n_gains + k] == rc_tuned_of(k));
   }
+  assert_string_equal(t->gain[0].key, "controller.presync.Kp");
+  /* the history: two evaluations in two stages, both feasible (no constraint) */
+  assert_int_equal(t->n_hist, 2);
+  assert_true(t->obj[0] == 0.2 && t->obj[1] == 0.15);
+  assert_int_equal(t->n_stages, 2);
+  assert_true(rc_tune_feasible(t, 0) && rc_tune_feasible(t, 1));
+  assert_int_equal(rc_tune_best_feasible(t), 1);
+  /* the validation rows by sample set and gains */
+  const rc_tune_val *a = rc_tune_val_of(t, "validation", "after");
+  assert_non_null(a);
+  assert_int_equal(a->n, 16);
+  assert_close(a->objective, 0.16, 1e-15);
+  assert_true(a->bo == 0.125 && a->hi == 0.5);
+  assert_non_null(rc_tune_val_of(t, "in_sample", "before"));
+  assert_null(rc_tune_val_of(t, "validation", "sideways"));
   rc_rep_tune_free(t);
   rc_store_close(s);
 }
 
-/* the constraints' table: value and margin of each set, and the plain warning
- * when the validation set breaks what the tuning set met */
-static void test_tune_constraints(void **state) {
+/* the constraint rows: value and margin of each sample set and gains */
+static void test_tune_constraint_rows(void **state) {
   fixture *fx = *state;
   char path[RC_P];
   int n_gains = 0;
   write_tune_db(fpath(fx, "tunec.db", path), &n_gains, true);
   rc_store *s = NULL;
-  rc_diag diag = {{0}};
-  assert_int_equal(rc_store_open_read(path, true, &s, &diag), RC_OK);
-  rc_rep_tune *t = NULL;
-  assert_int_equal(rc_rep_tune_load(s, &t, &diag), RC_OK);
-  rc_plot_list l = {0};
-  rc_rep_ctx c = {.store = s, .dir = fx->dir, .plots = &l, .diag = &diag};
-  char *html = section(t, &c, false);
-  assert_has(html, "<h3>Constraints</h3>");
-  assert_has(html, "v_ring p99 ≤ 0.5 m/s");
-  assert_has(html, "<td class=\"n\">0.25 (+0.25)</td><td class=\"n\">0.375 (+0.125)</td>"
-                   "<td class=\"n\">0.25 (+0.25)</td><td class=\"n\">0.625 (-0.125) ✗</td>");
-  assert_has(html, "<b>Not validated:</b> the tuned gains meet 1 constraint on the tuning set");
-  free(html);
+  rc_rep_tune *t = load(path, &s);
+  const rc_tune_con *c = rc_tune_con_of(t, 0, "validation", "after");
+  assert_non_null(c);
+  assert_string_equal(c->metric, "v_ring");
+  assert_true(c->value == 0.625 && c->margin == -0.125 && c->ok == 0);
+  c = rc_tune_con_of(t, 0, "in_sample", "after");
+  assert_non_null(c);
+  assert_true(c->value == 0.375 && c->ok == 1);
+  assert_null(rc_tune_con_of(t, 1, "in_sample", "after"));
   rc_rep_tune_free(t);
   rc_store_close(s);
 }
@@ -189,9 +95,9 @@ static void test_no_tune_tables(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test_setup_teardown(test_tune_section, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_tune_rows, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_tune_constraint_rows, setup, teardown),
       cmocka_unit_test_setup_teardown(test_no_tune_tables, setup, teardown),
-      cmocka_unit_test_setup_teardown(test_tune_constraints, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -1,0 +1,333 @@
+/* rc_report_tune_html.c - a tuning run's part of the page: its headline cards,
+ * the validation, front, synchronization, points, constraints and gains tables,
+ * and the tuned gains as --set options. Times and the objective in seconds are
+ * shown in ms, rates in %. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "report/rc_report_tune_data.h"
+
+#include "batch/rc_summary.h"
+#include "report/rc_html.h"
+#include "report/rc_report.h"
+#include "results/rc_tune_store.h"
+
+static void rc_tune_pct(char *buf, size_t size, double v) { rc_report_format_rate(v, buf, size); }
+
+void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
+  const char *set = rc_tune_val_of(t, "validation", "after") ? "validation" : "in_sample";
+  const rc_tune_val *b = rc_tune_val_of(t, set, "before"), *a = rc_tune_val_of(t, set, "after");
+  char x[48], y[48], v[160], d[300];
+  if (a) {
+    rc_fmt_num(x, sizeof x, b ? b->objective * 1e3 : NAN);
+    rc_fmt_num(y, sizeof y, a->objective * 1e3);
+    snprintf(v, sizeof v, "%s → %s ms", x, y);
+    snprintf(d, sizeof d, "objective before → after tuning, on the %s sample set (n = %ld)", set,
+             a->n);
+    fputs("<div class=\"card good\"><div class=\"k\">Tuning: objective</div><div class=\"v\">", f);
+    rc_html_text(f, v);
+    fputs("</div><div class=\"d\">", f);
+    rc_html_text(f, d);
+    fputs("</div></div>\n", f);
+    rc_tune_pct(x, sizeof x, b ? b->bo : NAN);
+    rc_tune_pct(y, sizeof y, a->bo);
+    snprintf(v, sizeof v, "%s → %s", x, y);
+    char lo[48], hi[48];
+    rc_tune_pct(lo, sizeof lo, a->lo);
+    rc_tune_pct(hi, sizeof hi, a->hi);
+    snprintf(d, sizeof d,
+             "block-out rate before → after on the %s set; after: 95 %% interval %s – %s", set, lo,
+             hi);
+    fputs("<div class=\"card\"><div class=\"k\">Tuning: block-out rate</div><div class=\"v\">", f);
+    rc_html_text(f, v);
+    fputs("</div><div class=\"d\">", f);
+    rc_html_text(f, d);
+    fputs("</div></div>\n", f);
+  } else {
+    const char *status = rc_tune_run(t, "status");
+    fputs("<div class=\"card\"><div class=\"k\">Tuning run</div><div class=\"v\">", f);
+    rc_html_text(f, status ? status : "?");
+    fputs("</div><div class=\"d\">", f);
+    rc_html_printf(f, "%ld evaluations, no before/after validation yet", t->n_hist);
+    fputs("</div></div>\n", f);
+  }
+}
+
+/* the head of one of the section's tables: its heading, an optional
+ * paragraph and the header row (title, intro and column titles are HTML; the
+ * columns NULL-terminated) */
+static void rc_tune_table(FILE *f, const char *title, const char *intro,
+                          const char *const *cols) {
+  fprintf(f, "<h3>%s</h3>\n", title);
+  if (intro) fprintf(f, "<p>%s</p>\n", intro);
+  fputs("<table><tr>", f);
+  for (int i = 0; cols[i]; i++) fprintf(f, "<th>%s</th>", cols[i]);
+  fputs("</tr>\n", f);
+}
+
+/* a text cell (escaped), and one with a key in code */
+static void rc_tune_td(FILE *f, const char *text) {
+  fputs("<td>", f);
+  rc_html_text(f, text);
+  fputs("</td>", f);
+}
+
+static void rc_tune_td_key(FILE *f, const char *key) {
+  fputs("<td><code class=\"k\">", f);
+  rc_html_text(f, key);
+  fputs("</code></td>", f);
+}
+
+/* the start and tuned gains on the tuning and validation sets */
+static void rc_tune_html_validation(FILE *f, const rc_rep_tune *t) {
+  if (t->n_val <= 0) return;
+  static const char *const cols[] = {"sample set", "gains", "n", "objective [ms]",
+                                     "mean t_engage [ms]", "p95 t_engage [ms]",
+                                     "block-out rate", "95 % Wilson interval", NULL};
+  rc_tune_table(f, "Before and after", NULL, cols);
+  for (int i = 0; i < t->n_val; i++) {
+    const rc_tune_val *v = &t->val[i];
+    char r[48], lo[48], hi[48];
+    fputs(strcmp(v->gains, "after") == 0 ? "<tr style=\"font-weight:bold\">" : "<tr>", f);
+    rc_tune_td(f, v->set);
+    rc_tune_td(f, v->gains);
+    fprintf(f, "<td class=\"n\">%ld</td>", v->n);
+    rc_rep_cell(f, v->objective * 1e3);
+    rc_rep_cell(f, v->mean * 1e3);
+    rc_rep_cell(f, v->p95 * 1e3);
+    rc_tune_pct(r, sizeof r, v->bo);
+    rc_tune_pct(lo, sizeof lo, v->lo);
+    rc_tune_pct(hi, sizeof hi, v->hi);
+    fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s – %s</td></tr>\n", r, lo, hi);
+  }
+  fputs("</table>\n", f);
+}
+
+/* the calibrations of the trade-off front */
+static void rc_tune_html_front(FILE *f, const rc_rep_tune *t) {
+  if (t->n_fr <= 0) return;
+  static const char *const cols[] = {"point", "bound", "value", "objective [ms]",
+                                     "validation value", "validation objective [ms]",
+                                     "feasible", NULL};
+  rc_tune_table(f, "Trade-off front", NULL, cols);
+  for (int i = 0; i < t->n_fr; i++) {
+    const rc_tune_fr *r = &t->fr[i];
+    if (r->i == 0)
+      fputs("<tr><td>start</td>", f);
+    else
+      fprintf(f, "<tr><td>%d</td>", r->i);
+    rc_rep_cell(f, r->bound);
+    rc_rep_cell(f, r->value);
+    rc_rep_cell(f, r->objective * 1e3);
+    rc_rep_cell(f, r->val_value);
+    rc_rep_cell(f, r->val_objective * 1e3);
+    fprintf(f, "<td>%s</td></tr>\n", r->feasible ? "yes" : "<b>no</b>");
+  }
+  fprintf(f, "</table>\n<p>The front's metric: <code>%s %s</code> [%s].</p>\n",
+          t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
+}
+
+/* can each operating point synchronize with the tuned gains */
+static void rc_tune_html_sync(FILE *f, const rc_rep_tune *t) {
+  if (t->n_sy <= 0) return;
+  static const char *const cols[] = {"point", "drag at sync [N m]", "most cone torque [N m]",
+                                     "current [A]", "limited by", "force [N]", "", NULL};
+  rc_tune_table(f, "Can each point synchronize?",
+                "The most cone torque the actuator can give within the bounds (the most "
+                "current while synchronizing, the valve's pressure, the piston force, mu_c at "
+                "sync) against the drag on the gear at the sync speed. A point where the drag "
+                "is the larger cannot engage with any gains: it is not tuned.",
+                cols);
+  for (int i = 0; i < t->n_sy; i++) {
+    const rc_tune_sy *y = &t->sy[i];
+    fputs("<tr>", f);
+    rc_tune_td(f, y->point[0] ? y->point : y->file);
+    rc_rep_cell(f, y->drag);
+    rc_rep_cell(f, y->cone);
+    rc_rep_cell(f, y->current);
+    rc_tune_td_key(f, y->from);
+    rc_rep_cell(f, y->force);
+    if (y->feasible) {
+      fputs("<td>feasible</td></tr>\n", f);
+    } else {
+      fputs("<td class=\"bad\"><b>infeasible</b>: ", f);
+      rc_html_text(f, y->reason);
+      fputs("</td></tr>\n", f);
+    }
+  }
+  fputs("</table>\n", f);
+}
+
+/* the operating points of the tuning set and their results */
+static void rc_tune_html_points(FILE *f, const rc_rep_tune *t) {
+  if (t->n_pt_rows <= 0) return;
+  static const char *const cols[] = {"point", "weight", "sample set", "gains", "n",
+                                     "objective [ms]", "mean t_engage [ms]",
+                                     "p95 t_engage [ms]", "block-out rate",
+                                     "Wilson upper 95 %", "constraints", NULL};
+  rc_tune_table(f, "Operating points",
+                "One calibration over every point; the objective is the weighted sum of the "
+                "points' objectives.",
+                cols);
+  for (int i = 0; i < t->n_pt_rows; i++) {
+    const rc_tune_pt *p = &t->pt[i];
+    char r[48], hi[48];
+    fputs("<tr>", f);
+    rc_tune_td(f, p->point);
+    rc_rep_cell(f, p->weight);
+    rc_tune_td(f, p->set);
+    rc_tune_td(f, p->gains);
+    fprintf(f, "<td class=\"n\">%ld</td>", p->n);
+    rc_rep_cell(f, p->objective * 1e3);
+    rc_rep_cell(f, p->mean * 1e3);
+    rc_rep_cell(f, p->p95 * 1e3);
+    rc_tune_pct(r, sizeof r, p->bo);
+    rc_tune_pct(hi, sizeof hi, p->hi);
+    fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td></tr>\n", r, hi,
+            t->n_con_rows > 0 ? (p->ok ? "hold" : "<b>broken</b>") : "–");
+  }
+  fputs("</table>\n", f);
+}
+
+/* the constraints and how far each evaluation is from them */
+static void rc_tune_html_constraints(FILE *f, const rc_rep_tune *t) {
+  if (t->n_con_rows <= 0) return;
+  static const char *const cols[4][2] = {
+      {"in_sample", "before"}, {"in_sample", "after"}, {"validation", "before"},
+      {"validation", "after"}};
+  static const char *const head[] = {"constraint", "unit", "in-sample before",
+                                     "in-sample after", "validation before",
+                                     "validation after", NULL};
+  rc_tune_table(f, "Constraints",
+                "The statistic of each metric over the set (SI) and its margin, bound − value "
+                "(negative: broken, marked ✗).",
+                head);
+  int not_validated = 0;
+  for (int i = 0; i < t->n_con_rows; i++) {
+    const rc_tune_con *k = &t->con[i];
+    if (rc_tune_con_of(t, k->idx, "in_sample", "before") != k) continue;
+    fputs("<tr><td><code class=\"k\">", f);
+    rc_html_printf(f, "%s %s %s %s", k->metric, k->stat,
+                   rc_tune_cstat_lower(rc_enum_lookup(rc_tune_cstat_names, k->stat)) ? "≥" : "≤",
+                   k->bound_text);
+    fputs("</code></td>", f);
+    rc_tune_td(f, k->unit);
+    for (int j = 0; j < 4; j++) {
+      const rc_tune_con *r = rc_tune_con_of(t, k->idx, cols[j][0], cols[j][1]);
+      char v[48], m[48];
+      rc_fmt_num(v, sizeof v, r ? r->value : NAN);
+      rc_fmt_num(m, sizeof m, r ? r->margin : NAN);
+      fputs("<td class=\"n\">", f);
+      rc_html_printf(f, "%s (%s%s)%s", v, r && r->margin >= 0 ? "+" : "", m,
+                     r && !r->ok ? " ✗" : "");
+      fputs("</td>", f);
+    }
+    fputs("</tr>\n", f);
+    const rc_tune_con *ia = rc_tune_con_of(t, k->idx, "in_sample", "after");
+    const rc_tune_con *va = rc_tune_con_of(t, k->idx, "validation", "after");
+    if (ia && va && ia->ok && !va->ok) not_validated++;
+  }
+  fputs("</table>\n", f);
+  if (not_validated > 0)
+    fprintf(f,
+            "<p class=\"bad\"><b>Not validated:</b> the tuned gains meet %d "
+            "constraint%s on the tuning set that the validation set breaks.</p>\n",
+            not_validated, not_validated > 1 ? "s" : "");
+}
+
+/* the gains, their bounds and the tuned gains as --set options */
+static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
+  if (t->n_gains <= 0) return;
+  static const char *const cols[] = {"key", "unit", "lower", "upper", "start", "tuned",
+                                     "change", "state", "samples in state", "bounds", NULL};
+  rc_tune_table(f, "Gains",
+                "Samples in state: how many samples of the tuning set ran the controller state "
+                "that uses the gain, with the tuned gains; a gain of a state no sample ran is "
+                "not identified by the set.",
+                cols);
+  for (int k = 0; k < t->n_gains; k++) {
+    const rc_tune_gain *g = &t->gain[k];
+    fputs("<tr>", f);
+    rc_tune_td_key(f, g->key);
+    rc_tune_td(f, g->unit);
+    rc_rep_cell(f, g->lower);
+    rc_rep_cell(f, g->upper);
+    rc_rep_cell(f, g->start);
+    rc_rep_cell(f, g->tuned);
+    if (isfinite(g->start) && isfinite(g->tuned) && g->start != 0.0)
+      fprintf(f, "<td class=\"n\">%+.1f %%</td>", 100.0 * (g->tuned - g->start) / fabs(g->start));
+    else
+      fputs("<td class=\"n\">–</td>", f);
+    rc_tune_td(f, g->state[0] ? g->state : "–");
+    if (!isfinite(g->samples))
+      fputs("<td class=\"n\">–</td>", f);
+    else if (g->samples == 0)
+      fputs("<td class=\"n bad\"><b>0: not identified</b></td>", f);
+    else
+      fprintf(f, "<td class=\"n\">%.0f</td>", g->samples);
+    double tol = 1e-6 * (g->upper - g->lower);
+    if (isfinite(g->tuned) && g->tuned <= g->lower + tol)
+      fputs("<td><b>at lower bound</b>: widen it if the limit it stands for allows</td>", f);
+    else if (isfinite(g->tuned) && g->tuned >= g->upper - tol)
+      fputs("<td><b>at upper bound</b>: widen it if the limit it stands for allows</td>", f);
+    else
+      fputs("<td></td>", f);
+    fputs("</tr>\n", f);
+  }
+  fputs("</table>\n", f);
+  /* the tuned gains as --set options, to try them */
+  const char *pf = rc_tune_run(t, "param_file");
+  fputs("<p>Try the tuned gains in a sweep:</p>\n<table><tr><td><code>", f);
+  char cmd[8192] = ""; /* shell words (a path with a space stays one), as the summary's */
+  rc_shell_word(cmd, sizeof cmd, c->exe ? c->exe : "railcal");
+  snprintf(cmd + strlen(cmd), sizeof cmd - strlen(cmd), " batch ");
+  rc_shell_word(cmd, sizeof cmd, pf && pf[0] ? pf : "FILE");
+  rc_html_text(f, cmd);
+  for (int k = 0; k < t->n_gains; k++)
+    if (isfinite(t->gain[k].tuned)) {
+      char v[40];
+      rc_rep_exact(v, sizeof v, t->gain[k].tuned);
+      rc_html_printf(f, " --set %s=%s", t->gain[k].key, v);
+    }
+  fputs("</code></td></tr></table>\n", f);
+}
+
+void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
+  fputs("<h2 id=\"tuning\">Tuning run</h2>\n<table>\n", f);
+  static const char *const keys[] = {"param_file",     "algorithm", "seed",     "samples",
+                                     "objective_kind", "started",   "finished", "status"};
+  for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
+    const char *v = rc_tune_run(t, keys[i]);
+    fputs("<tr><th>", f);
+    rc_html_text(f, keys[i]);
+    fputs("</th><td>", f);
+    rc_html_text(f, v && v[0] ? v : "–");
+    fputs("</td></tr>\n", f);
+  }
+  fputs("</table>\n", f);
+
+  rc_tune_html_validation(f, t);
+  rc_tune_html_front(f, t);
+  rc_tune_html_sync(f, t);
+  rc_tune_html_points(f, t);
+  rc_tune_html_constraints(f, t);
+  rc_tune_html_gains(f, c, t);
+  fputs("<div class=\"figs\">\n", f);
+  rc_rep_figure(f, c, "tune_convergence",
+                "Convergence: the objective of every evaluation (points; grey crosses: "
+                "infeasible, a constraint broken), the best feasible so far (black steps) and "
+                "the block-out rate of each evaluation (red, right axis).",
+                false);
+  rc_rep_figure(f, c, "tune_before_after",
+                "Before and after: t_engage and block-out rate with the start and the tuned "
+                "gains, on the tuning sample set and on a fresh validation set.",
+                false);
+  rc_rep_figure(f, c, "tune_front",
+                "The trade-off front: the objective of each calibration against the front's "
+                "constraint, on the tuning and the validation set, with the start calibration.",
+                false);
+  rc_rep_figure(f, c, "tune_gains",
+                "The path of every tunable gain through its bounds over the evaluations.", false);
+  fputs("</div>\n", f);
+}

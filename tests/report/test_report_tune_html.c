@@ -1,0 +1,99 @@
+/* test_report_tune_html.c - a tuning run's part of the page
+ * (report/rc_report_tune_html.c) on a database written with hand-picked
+ * numbers: the cards show the objective in ms and the block-out rates as the
+ * page formats them, the section lists the tuned gains exactly as --set
+ * options, and the constraints' table gives value and margin per set with the
+ * plain warning when the validation set breaks what the tuning set met. */
+#include "report_tune_db.h"
+
+static char *section(const rc_rep_tune *t, const rc_rep_ctx *c, bool cards) {
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&buf, &len);
+  assert_non_null(f);
+  if (cards)
+    rc_rep_tune_cards(f, t);
+  else
+    rc_rep_tune_html(f, c, t);
+  fclose(f);
+  return buf;
+}
+
+static rc_rep_tune *load(const char *path, rc_store **s) {
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_store_open_read(path, true, s, &diag), RC_OK);
+  rc_rep_tune *t = NULL;
+  assert_int_equal(rc_rep_tune_load(*s, &t, &diag), RC_OK);
+  assert_non_null(t);
+  return t;
+}
+
+static void test_tune_section(void **state) {
+  fixture *fx = *state;
+  char path[RC_P];
+  int n_gains = 0;
+  write_tune_db(fpath(fx, "tune.db", path), &n_gains, false);
+  rc_store *s = NULL;
+  rc_rep_tune *t = load(path, &s);
+
+  /* the cards: the validation set's objective 210 -> 160 ms, 25 % -> 12.5 % */
+  char *cards = section(t, NULL, true);
+  assert_has(cards, "210 → 160 ms");
+  assert_has(cards, "validation sample set (n = 16)");
+  assert_has(cards, "25.00 % → 12.50 %");
+  free(cards);
+
+  /* the section: the tuned gains exactly, as --set options */
+  rc_diag diag = {{0}};
+  rc_plot_list l = {0};
+  rc_rep_ctx c = {.store = s, .dir = fx->dir, .plots = &l, .diag = &diag};
+  char *html = section(t, &c, false);
+  assert_has(html, "<h2 id=\"tuning\">Tuning run</h2>");
+  assert_has(html, "railcal batch " RC_TUNE_FILE);
+  assert_has(html, "--set controller.presync.Kp=40.333333333333336");
+  int sets = 0;
+  for (const char *at = html; (at = strstr(at, " --set ")); at++) sets++;
+  assert_int_equal(sets, n_gains);
+  /* no plot made: no figure */
+  assert_null(strstr(html, "<figure"));
+  free(html);
+
+  /* a program path with a space stays one shell word in the command */
+  c.exe = "/opt/rail cal/railcal";
+  html = section(t, &c, false);
+  assert_has(html, "<code>&#39;/opt/rail cal/railcal&#39; batch " RC_TUNE_FILE);
+  free(html);
+  rc_rep_tune_free(t);
+  rc_store_close(s);
+}
+
+/* the constraints' table: value and margin of each set, and the plain warning
+ * when the validation set breaks what the tuning set met */
+static void test_tune_constraints(void **state) {
+  fixture *fx = *state;
+  char path[RC_P];
+  int n_gains = 0;
+  write_tune_db(fpath(fx, "tunec.db", path), &n_gains, true);
+  rc_store *s = NULL;
+  rc_rep_tune *t = load(path, &s);
+  rc_diag diag = {{0}};
+  rc_plot_list l = {0};
+  rc_rep_ctx c = {.store = s, .dir = fx->dir, .plots = &l, .diag = &diag};
+  char *html = section(t, &c, false);
+  assert_has(html, "<h3>Constraints</h3>");
+  assert_has(html, "v_ring p99 ≤ 0.5 m/s");
+  assert_has(html, "<td class=\"n\">0.25 (+0.25)</td><td class=\"n\">0.375 (+0.125)</td>"
+                   "<td class=\"n\">0.25 (+0.25)</td><td class=\"n\">0.625 (-0.125) ✗</td>");
+  assert_has(html, "<b>Not validated:</b> the tuned gains meet 1 constraint on the tuning set");
+  free(html);
+  rc_rep_tune_free(t);
+  rc_store_close(s);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_tune_section, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_tune_constraints, setup, teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}

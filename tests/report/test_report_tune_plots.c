@@ -1,0 +1,47 @@
+/* test_report_tune_plots.c - the plots of a tuning run
+ * (report/rc_report_tune_plots.c): with gnuplot, convergence, before/after and
+ * the gains' path are made as valid PNG and SVG with data and script beside
+ * them, and the page then embeds them; a run without history draws no
+ * convergence plot. Skipped without gnuplot. */
+#include "report_tune_db.h"
+
+static void test_tune_plots(void **state) {
+  fixture *fx = *state;
+  char path[RC_P], gnuplot[RC_P];
+  if (!rc_gnuplot_find(gnuplot, sizeof gnuplot)) skip();
+  int n_gains = 0;
+  write_tune_db(fpath(fx, "tune.db", path), &n_gains, false);
+  rc_store *s = NULL;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_store_open_read(path, true, &s, &diag), RC_OK);
+  rc_rep_tune *t = NULL;
+  assert_int_equal(rc_rep_tune_load(s, &t, &diag), RC_OK);
+  rc_plot_list l = {0};
+  rc_rep_ctx c = {.store = s, .dir = fx->dir, .gnuplot = gnuplot, .plots = &l, .diag = &diag};
+  rc_status st = rc_rep_tune_plots(&c, t);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_true(made(&l, "tune_convergence"));
+  assert_true(made(&l, "tune_before_after"));
+  assert_true(made(&l, "tune_gains"));
+  assert_false(made(&l, "tune_front")); /* no tune_front table */
+  want_plot(fx->dir, "tune_convergence");
+  want_plot(fx->dir, "tune_gains");
+  char *html = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&html, &len);
+  assert_non_null(f);
+  rc_rep_tune_html(f, &c, t);
+  fclose(f);
+  assert_has(html, "data-file=\"tune_convergence.png\""); /* embedded, the file beside */
+  free(html);
+  rc_rep_tune_free(t);
+  rc_store_close(s);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test_setup_teardown(test_tune_plots, setup, teardown),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
