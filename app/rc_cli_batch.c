@@ -298,11 +298,7 @@ static int rc_batch_args(int argc, char **argv, rc_batch_cli *o) {
     int taken = rc_cli_take_set("batch", &o->c, argc, argv, &i);
     if (taken < 0) return 2;
     if (taken) continue;
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      rc_cli_synopsis(&rc_batch_cli_spec, "usage: ", stdout);
-      fputs(rc_batch_usage, stdout);
-      return -1;
-    }
+    if (rc_cli_help(&rc_batch_cli_spec, rc_batch_usage, a)) return -1;
     if ((taken = rc_batch_number_option(o, argc, argv, &i)) == 0)
       taken = rc_batch_name_option(o, argc, argv, &i);
     if (taken == 2) return 2;
@@ -460,7 +456,7 @@ static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
                                     const rc_param_set *set, const rc_spread_set *spread,
                                     const rc_batch_config *cfg, rc_summary *sum,
                                     rc_sobol_study *study, rc_diag *diag) {
-  rc_repro repro = {.exe = rc_cli_exe, .param_file = o->c.file, .sets = NULL, .n_sets = 0,
+  rc_repro repro = {.exe = rc_cli_exe_name(), .param_file = o->c.file, .sets = NULL, .n_sets = 0,
                     .noise = set->p.sigma_x > 0.0, .seed = o->seed, .failures = o->failures};
   const char *plain_sets[RC_CLI_MAX_SETS];
   int n_plain = 0;
@@ -599,9 +595,7 @@ int rc_cmd_export(int argc, char **argv) {
   if (rc_cli_check(&rc_export_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
-    if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
-      rc_cli_synopsis(&rc_export_cli_spec, "usage: ", stdout);
-      fputs(rc_export_usage, stdout);
+    if (rc_cli_help(&rc_export_cli_spec, rc_export_usage, a)) {
       return 0;
     } else if (strcmp(a, "--csv") == 0) {
       csv = true;
