@@ -5,6 +5,9 @@
 #include <limits.h>
 #include <time.h>
 #include <unistd.h>
+#if defined(__x86_64__)
+#include <x86intrin.h>
+#endif
 
 #include "app/rc_cli.h"
 #include "core/rc_bench_floor.h"
@@ -34,7 +37,10 @@ static const char rc_bench_usage[] =
     "time of the thread (the time it waits for a core on a busy machine is not\n"
     "counted). Last, the share of the steps the lane engine ran in its vector\n"
     "kernels (the rest are scalar steps), and how many lanes each kernel's vector\n"
-    "steps carried on average (of 4).\n"
+    "steps carried on average (of 4), and what a lane-step costs in each kernel\n"
+    "(ns, best of the R rounds of one more lane run that reads the time-stamp\n"
+    "counter around every kernel run, its ticks scaled to the run's CPU time;\n"
+    "the scalar steps' figure holds the scheduling too). Sweeps read no clock.\n"
     "\n"
     "options:\n"
     "  --runs N              number of simulations (default 200)\n"
@@ -49,6 +55,41 @@ static double rc_now(void) {
   struct timespec ts;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* the per-kernel clock of the lane engine's clocked round: the time-stamp
+ * counter where there is one (a few ns a read), else the monotonic clock in ns */
+static uint64_t rc_bench_ticks(void) {
+#if defined(__x86_64__)
+  return __rdtsc();
+#else
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (uint64_t)ts.tv_sec * 1000000000u + (uint64_t)ts.tv_nsec;
+#endif
+}
+
+/* the lane engine's cost per lane-step in each kernel (P2 ramp, P1, P3, P4,
+ * P2 steady) and per scalar step (the steps outside the kernels, with the
+ * scheduling) from one clocked run, in ns: the best of the rounds in best[] */
+typedef struct rc_bench_kernel_ns {
+  double ns[6];
+  double overhead; /* the clocked run's CPU time over the unclocked best */
+} rc_bench_kernel_ns;
+
+static void rc_bench_kernel_cost(const rc_lanes_stats *st, double ns_per_tick, double *best) {
+  const long lane_steps[5] = {st->p2_steps - st->p2_steady_steps, st->p1_steps, st->p3_steps,
+                              st->p4_steps, st->p2_steady_steps};
+  long in_kernels = 0;
+  uint64_t ticks_in = 0;
+  for (int k = 0; k < 5; k++) {
+    in_kernels += lane_steps[k], ticks_in += st->kernel_ticks[k];
+    const double ns = (double)st->kernel_ticks[k] * ns_per_tick / (double)lane_steps[k];
+    if (lane_steps[k] > 0 && ns < best[k]) best[k] = ns;
+  }
+  const long scalar_steps = st->steps - in_kernels;
+  const double ns = (double)(st->ticks - ticks_in) * ns_per_tick / (double)scalar_steps;
+  if (scalar_steps > 0 && ns < best[5]) best[5] = ns;
 }
 
 /* the bench's samples: z evenly over one pitch, so the mix of alignments is a
@@ -78,6 +119,21 @@ static void rc_bench_done(void *user, int lane, uint64_t tag, const rc_data *d) 
   rc_bench_src *s = user;
   (void)lane, (void)tag;
   s->engaged += d->res.outcome == RC_OUTCOME_ENGAGED;
+}
+
+/* one clocked lane run of the bench's samples: the cost per kernel into kn
+ * (the best so far), its CPU time into *best (the best so far) */
+static void rc_bench_clocked(const rc_model *m, long runs, long w, rc_data *const *lane_d,
+                             rc_bench_kernel_ns *kn, double *best) {
+  rc_bench_src src = {.m = m, .runs = runs};
+  rc_lanes_stats st;
+  const double c0 = rc_now();
+  rc_lanes_run_clocked((int)w, lane_d, rc_bench_next, rc_bench_done, &src, &st, rc_bench_ticks);
+  const double c1 = rc_now();
+  if (c1 - c0 < *best) *best = c1 - c0;
+  /* ticks to ns by the run's CPU time: the ticks a busy machine's other
+   * threads take are spread over the kernels as their time is */
+  if (st.ticks > 0) rc_bench_kernel_cost(&st, 1e9 * (c1 - c0) / (double)st.ticks, kn->ns);
 }
 
 #ifndef RAILCAL_BIN_TO_PARAMS
@@ -111,7 +167,7 @@ static bool rc_bench_default(char *buf, size_t size, const char *rel) {
 /* the table: each engine's rates beside the floor, the kernels' shares */
 static void rc_bench_print(const char *file, long runs, long rounds, long w, long engaged,
                            long steps, long floor_steps, const double best[4],
-                           const rc_lanes_stats *st) {
+                           const rc_lanes_stats *st, const rc_bench_kernel_ns *kn) {
   double floor1 = (double)floor_steps / best[2];
   double floor4 = (double)(floor_steps / RC_LANES_W * RC_LANES_W) / best[3];
   printf("bench %s: %ld runs, %ld engaged, %ld steps, best of %ld rounds, one thread\n", file,
@@ -151,6 +207,13 @@ static void rc_bench_print(const char *file, long runs, long rounds, long w, lon
     printf("lanes: %.1f %% of the P2 steps at the actuator's fixed point (steady kernel)\n",
            st->p2_steps > 0 ? 100.0 * (double)st->p2_steady_steps / (double)st->p2_steps
                               : 0.0);
+    char f[6][16];
+    for (int k = 0; k < 6; k++)
+      snprintf(f[k], sizeof f[k], isfinite(kn->ns[k]) ? "%.2f" : "-", kn->ns[k]);
+    printf("lanes ns per lane-step: P1 %s, P2 %s, steady %s, P3 %s, P4 %s; scalar steps and "
+           "scheduling %s "
+           "(a clocked run, %+.1f %% CPU time over the unclocked)\n",
+           f[1], f[0], f[4], f[2], f[3], f[5], 100.0 * kn->overhead);
   }
 }
 
@@ -204,6 +267,8 @@ int rc_cmd_bench(int argc, char **argv) {
   double best[4] = {INFINITY, INFINITY, INFINITY, INFINITY}, sink = 0.0;
   long steps = 0, engaged = 0, floor_steps = 0;
   rc_lanes_stats stats = {0};
+  rc_bench_kernel_ns kn = {{INFINITY, INFINITY, INFINITY, INFINITY, INFINITY, INFINITY}, 0.0};
+  double best_clocked = INFINITY;
   for (long r = 0; r < rounds; r++) {
     /* scalar */
     double t0 = rc_now();
@@ -225,6 +290,8 @@ int rc_cmd_bench(int argc, char **argv) {
       code = 1;
       goto cleanup;
     }
+    /* lanes again, each kernel run clocked: the cost per kernel */
+    if (rc_lanes_vectorized()) rc_bench_clocked(m, runs, w, lane_d, &kn, &best_clocked);
     /* the floor, on one chain and on RC_LANES_W chains */
     floor_steps = steps;
     sink += rc_bench_floor(m, F_ax, w_sl, floor_steps, 1);
@@ -235,7 +302,8 @@ int rc_cmd_bench(int argc, char **argv) {
     for (int e = 0; e < 4; e++)
       if (t[e] < best[e]) best[e] = t[e];
   }
-  rc_bench_print(c.file, runs, rounds, w, engaged, steps, floor_steps, best, &stats);
+  kn.overhead = best_clocked / best[1] - 1.0;
+  rc_bench_print(c.file, runs, rounds, w, engaged, steps, floor_steps, best, &stats, &kn);
   if (sink == 12345.678) printf(" "); /* keep the floor's result alive */
   code = 0;
 cleanup:

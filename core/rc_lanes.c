@@ -87,6 +87,9 @@ typedef struct rc_flight {
   signed char lane_at[RC_LANES_GROUPS][RC_VW];
   long kernel_steps[RC_KERNELS];           /* lane-steps each kernel took */
   long vector_steps[RC_KERNELS];           /* its vector steps */
+  long kernel_runs[RC_KERNELS];            /* its runs */
+  uint64_t kernel_ticks[RC_KERNELS];       /* its clock ticks (with a clock) */
+  rc_lanes_clock_fn clock;                 /* NULL: no clock read */
   rc_lane_group g[RC_LANES_GROUPS];
 } rc_flight;
 
@@ -206,7 +209,14 @@ static void rc_flight_run(rc_flight *f, int G) {
   const int ng = rc_flight_more(f, k, G, gi, rc_kernels[k].chains);
   for (int i = 0; i < ng; i++) gs[i] = &f->g[gi[i]], act[i] = f->act[gi[i]];
   const double kd0 = gs[0]->kd[__builtin_ctz(act[0])];
-  rc_kernels[k].run(gs, act, out, ng);
+  f->kernel_runs[k]++;
+  if (f->clock) {
+    const uint64_t t0 = f->clock();
+    rc_kernels[k].run(gs, act, out, ng);
+    f->kernel_ticks[k] += f->clock() - t0;
+  } else {
+    rc_kernels[k].run(gs, act, out, ng);
+  }
   f->vector_steps[k] += ng * (long)(gs[0]->kd[__builtin_ctz(act[0])] - kd0);
   for (int i = 0; i < ng; i++)
     for (int j = 0; j < RC_VW; j++)
@@ -215,6 +225,12 @@ static void rc_flight_run(rc_flight *f, int G) {
 
 long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                         void *user, rc_lanes_stats *stats) {
+  return rc_lanes_run_clocked(w, d, next, done, user, stats, NULL);
+}
+
+long rc_lanes_run_clocked(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
+                          void *user, rc_lanes_stats *stats, rc_lanes_clock_fn clock) {
+  const uint64_t t_start = clock ? clock() : 0;
   if (w > RC_LANES_MAX) w = RC_LANES_MAX;
   if (w < 1) w = 1;
   rc_flight f_, *f = &f_;
@@ -224,7 +240,9 @@ long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lane
   if (f->n_groups > RC_LANES_GROUPS) f->n_groups = RC_LANES_GROUPS;
   memset(f->g, 0, (size_t)f->n_groups * sizeof f->g[0]); /* idle slots compute on zeros */
   for (int G = 0; G < f->n_groups; G++) f->kind[G] = -1, f->act[G] = 0;
-  for (int k = 0; k < RC_KERNELS; k++) f->kernel_steps[k] = 0, f->vector_steps[k] = 0;
+  for (int k = 0; k < RC_KERNELS; k++)
+    f->kernel_steps[k] = 0, f->vector_steps[k] = 0, f->kernel_runs[k] = 0, f->kernel_ticks[k] = 0;
+  f->clock = clock;
   uint64_t tag[RC_LANES_MAX];
   bool live[RC_LANES_MAX] = {false};
   int n_live = 0;
@@ -276,7 +294,13 @@ long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lane
                               ks[RC_K_P4],
                               ks[RC_K_STEADY],
                               {vs[RC_K_P2] + vs[RC_K_STEADY], vs[RC_K_P1], vs[RC_K_P3],
-                               vs[RC_K_P4]}};
+                               vs[RC_K_P4]},
+                              {0},
+                              {0},
+                              clock ? clock() - t_start : 0};
+    _Static_assert(RC_KERNELS == 5, "rc_lanes_stats holds the kernels in rc_kernel's order");
+    for (int k = 0; k < RC_KERNELS; k++)
+      stats->kernel_runs[k] = f->kernel_runs[k], stats->kernel_ticks[k] = f->kernel_ticks[k];
   }
   return steps;
 }

@@ -79,7 +79,16 @@ typedef struct rc_lanes_stats {
                          * (the current ramp done, the pressure settled) */
   long vector_steps[4]; /* vector steps of each kernel (P2, P1, P3, P4): its
                          * steps over these are its lanes per vector step */
+  /* per kernel in the order P2 during the ramp, P1, P3, P4, P2 steady: */
+  long kernel_runs[5];  /* its runs (a run: vector steps until a lane leaves) */
+  uint64_t kernel_ticks[5]; /* with a clock (rc_lanes_run_clocked), the ticks
+                             * spent in its runs; 0 without one */
+  uint64_t ticks;       /* with a clock, the ticks of the whole run */
 } rc_lanes_stats;
+
+/* a clock for rc_lanes_run_clocked: ticks of any unit that grow with time
+ * (the caller converts them) */
+typedef uint64_t (*rc_lanes_clock_fn)(void);
 
 /* true when the vector kernels are compiled in (GCC or Clang vector
  * extensions); without them every step is the scalar step */
@@ -88,5 +97,11 @@ bool rc_lanes_vectorized(void);
 /* rc_lanes_run, reporting into *stats (may be NULL) */
 long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                         void *user, rc_lanes_stats *stats);
+
+/* rc_lanes_run_stats, reading clock() before and after each kernel run and
+ * around the whole run (bench only: NULL reads no clock, as the sweeps do);
+ * the results are the same bits either way */
+long rc_lanes_run_clocked(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
+                          void *user, rc_lanes_stats *stats, rc_lanes_clock_fn clock);
 
 #endif

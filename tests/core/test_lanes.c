@@ -271,11 +271,12 @@ static void run_lanes(pool *p, int w) {
 /* the samples of q on w lanes with the engine's figures in *st: every sample
  * once, each with the scalar core's bits, the steps those of the scalar runs;
  * returns the steps */
-static long run_pool_stats(pool *q, int w, rc_lanes_stats *st) {
+static long run_pool_clocked(pool *q, int w, rc_lanes_stats *st, rc_lanes_clock_fn clock) {
   rc_data *d[RC_LANES_MAX] = {NULL};
   for (int l = 0; l < w; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
   q->w = w;
-  long steps = rc_lanes_run_stats(w, d, next, done, q, st);
+  long steps = clock ? rc_lanes_run_clocked(w, d, next, done, q, st, clock)
+                     : rc_lanes_run_stats(w, d, next, done, q, st);
   assert_int_equal(q->mismatches, 0);
   assert_int_equal(st->steps, steps);
   long ref = 0;
@@ -286,6 +287,10 @@ static long run_pool_stats(pool *q, int w, rc_lanes_stats *st) {
   assert_int_equal(steps, ref);
   for (int l = 0; l < w; l++) free(d[l]);
   return steps;
+}
+
+static long run_pool_stats(pool *q, int w, rc_lanes_stats *st) {
+  return run_pool_clocked(q, w, st, NULL);
 }
 
 static void test_lanes_equal_scalar(void **state) {
@@ -325,6 +330,47 @@ static void test_kernels_take_the_hot_phases(void **state) {
    * the pressure hold, and the steady kernel takes the P2 steps */
   assert_true(st.p2_steady_steps > 0.8 * (double)st.p2_steps);
   assert_true(st.p2_steady_steps < 0.95 * (double)st.p2_steps);
+  free(q);
+}
+
+/* a clock that ticks once a read: the engine reads it twice around each
+ * kernel run and once at each end of the whole run */
+static uint64_t clock_reads;
+static uint64_t counting_clock(void) { return clock_reads++; }
+
+/* the clocked run (bench only) gives every sample the scalar core's bits, as
+ * the unclocked one does, brackets each kernel run by exactly two reads, and
+ * no clock is read without one */
+static void test_clocked_run(void **state) {
+  pool *p = *state;
+  if (!rc_lanes_vectorized()) skip();
+  pool *q = calloc(1, sizeof *q);
+  assert_non_null(q);
+  for (int c = 0; c < N_CASES; c++) q->m[c] = p->m[c];
+  for (int i = 0; i < p->n && q->n < 96; i += 2, q->n++)
+    q->model[q->n] = p->model[i], q->in[q->n] = p->in[i], q->ref[q->n] = p->ref[i];
+  rc_lanes_stats st;
+  clock_reads = 0;
+  run_pool_clocked(q, 16, &st, counting_clock);
+  long runs = 0;
+  for (int k = 0; k < 5; k++) {
+    assert_true(st.kernel_runs[k] > 0);
+    assert_int_equal(st.kernel_ticks[k], st.kernel_runs[k]); /* t1 - t0 = 1 a run */
+    runs += st.kernel_runs[k];
+  }
+  assert_int_equal(clock_reads, 2 * runs + 2);
+  assert_int_equal(st.ticks, 2 * runs + 1);
+  /* the same samples unclocked: the same runs, no read */
+  memset(q->seen, 0, sizeof q->seen);
+  q->next = 0;
+  rc_lanes_stats st0;
+  run_pool_stats(q, 16, &st0);
+  assert_int_equal(clock_reads, 2 * runs + 2);
+  assert_int_equal(st0.ticks, 0);
+  for (int k = 0; k < 5; k++) {
+    assert_int_equal(st0.kernel_ticks[k], 0);
+    assert_int_equal(st0.kernel_runs[k], st.kernel_runs[k]);
+  }
   free(q);
 }
 
@@ -578,6 +624,7 @@ int main(void) {
       cmocka_unit_test(test_lanes_equal_scalar),
       cmocka_unit_test(test_kernels_take_the_hot_phases),
       cmocka_unit_test(test_short_phases_share_vector_steps),
+      cmocka_unit_test(test_clocked_run),
       cmocka_unit_test(test_steady_kernel_admission),
       cmocka_unit_test(test_timeout_in_steady_kernel),
       cmocka_unit_test(test_lane_count_clamped),
