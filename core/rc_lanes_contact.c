@@ -74,13 +74,17 @@ typedef struct rc_vsample {
   rc_vd I;                             /* the current of the step [A] */
 } rc_vsample;
 
-static RC_AI_ rc_vsample rc_pi_sample(const rc_lane_group *restrict g, const rc_cstate *s, rc_vd w_sl,
-                               rc_vm *fail) {
+static RC_AI_ rc_vsample rc_pi_sample(const rc_lane_group *restrict g, rc_vm act,
+                                      const rc_cstate *s, rc_vd w_sl, rc_vm *fail) {
   rc_vsample c;
   const rc_vd i_tg = rc_ld(g->i_tg), ctrl_dt = rc_ld(g->ctrl_dt);
   c.due = s->ctrl_due == 0.0;
   *fail |= c.due & ~rc_ldm(g->ctrl_ok);
   c.ctrl_due = rc_sel(c.due, rc_ld(g->n_ctrl), s->ctrl_due) - 1.0;
+  if (!rc_any(c.due & act)) { /* no sample in this step: nothing to compute */
+    c.v_est = s->v_est, c.dw_m = s->dw_m, c.Iacc = s->Iacc, c.I = s->I;
+    return c;
+  }
   c.v_est = rc_vphys_speed_filter(s->v_est, s->x, s->x_m_prev, ctrl_dt, rc_ld(g->v_alpha));
   c.dw_m = w_sl - s->w_tg * i_tg / i_tg;
   const rc_vd u = rc_vphys_pi_step(s->Iacc, rc_ld(g->e0) - s->x, rc_ld(g->Kp), rc_ld(g->Ki),
@@ -126,7 +130,7 @@ static RC_AI_ rc_vstep rc_step_begin(const rc_lane_group *restrict g, rc_vm act,
   st.dt = rc_ld(g->dt);
   st.t = s->kd * st.dt;
   st.fail = rc_step_fail0(g, st.t, s->budget);
-  st.c = rc_pi_sample(g, s, w_sl, &st.fail);
+  st.c = rc_pi_sample(g, act, s, w_sl, &st.fail);
   st.a = rc_actuate(g, act, st.c.I, s->I_last, s->p_last, s->p, &st.fail);
   st.T_cd = rc_vclutch(g, w_cc, s->w_tg);
   st.fail |= st.a.F < 0.0; /* a negative force returns the sleeve: scalar */
@@ -182,10 +186,10 @@ static RC_AI_ rc_vm rc_p1_step(const rc_lane_group *restrict g, rc_vm act, bool 
   const rc_vd F_btl =
       rc_vphys_btl(x, x_ring, rc_ld(g->btl_k), rc_ld(g->btl_dL0), rc_ld(g->y_max));
   const rc_vd F_drive = F1 - F_btl - rc_ld(g->c_visc) * v;
-  const rc_vd v1 = rc_vphys_coulomb_v(v, F_drive, rc_ld(g->F_c1), rc_ld(g->M), dt);
+  const rc_vd v1 = rc_vcoulomb(act, v, F_drive, rc_ld(g->F_c1), rc_ld(g->M), dt);
   const rc_vd x1 = x + v1 * dt;
   const rc_vd dw0 = w_sl - w_tg;
-  const rc_vd cap = rc_vmu(g, rc_vabs(dw0), F_btl) * F_btl * rc_ld(g->cone_arm);
+  const rc_vd cap = rc_vmu(g, act, rc_vabs(dw0), F_btl) * F_btl * rc_ld(g->cone_arm);
   const rc_vd T_hyd = rc_vphys_oil_film(dw0, x, x_ring, rc_ld(g->h0), rc_ld(g->h_d),
                                         rc_ld(g->hyd_k), cap);
   const rc_vd w_tg1 =
@@ -208,10 +212,10 @@ static RC_AI_ rc_vm rc_p1_step(const rc_lane_group *restrict g, rc_vm act, bool 
 
 /* one P3 step: rc_chamfer_step's closed branch with the ring turning the
  * gear (rc_p3_forces); the lanes that cannot take it */
-static RC_AI_ rc_vm rc_p3_step(const rc_lane_group *restrict g, rc_vm act, rc_cstate *s) {
-  /* a constant w_cc: its slope, rc_pwl_slope's 0, over i_cg */
+static RC_AI_ rc_vm rc_p3_step(const rc_lane_group *restrict g, rc_vm act, rc_vd dw_sl,
+                               rc_cstate *s) {
+  /* a constant w_cc (its slope, rc_pwl_slope's 0, over i_cg: dw_sl) */
   const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
-  const rc_vd dw_sl = (rc_vd){0} / rc_ld(g->i_cg);
   rc_vstep st = rc_step_begin(g, act, s, w_cc, w_sl);
   const rc_vd dt = st.dt, F1 = st.a.F;
   st.fail |= st.c.due & (s->x >= rc_ld(g->x_gear)); /* UNBLOCK -> INDEX */
@@ -252,9 +256,10 @@ static RC_AI_ void rc_p4_records(const rc_lane_group *restrict g, rc_cstate *s, 
 
 /* one P4 step (rc_p4_forces without the residual cone); the lanes that
  * cannot take it */
-static RC_AI_ rc_vm rc_p4_step(const rc_lane_group *restrict g, rc_vm act, rc_cstate *s) {
+static RC_AI_ rc_vm rc_p4_step(const rc_lane_group *restrict g, rc_vm act, rc_vd dw_sl,
+                               rc_cstate *s) {
   const rc_vd zero = {0.0}, one = zero + 1.0;
-  const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c), dw_sl = zero / rc_ld(g->i_cg);
+  const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
   const rc_vm aligned = rc_ldm(g->aligned);
   const rc_vd x = s->x, v = s->v, x_in = rc_ld(g->x_in);
   rc_vstep st = rc_step_begin(g, act, s, w_cc, w_sl);
@@ -262,15 +267,24 @@ static RC_AI_ rc_vm rc_p4_step(const rc_lane_group *restrict g, rc_vm act, rc_cs
   /* INDEX -> ENGAGED, or the OVERRIDE trigger's clock (scalar) */
   st.fail |= st.c.due & ((x >= x_in) | (st.c.v_est <= rc_ld(g->v_trig)));
 
-  /* aligned: the sleeve slides into the gaps, the gear locked to it */
-  const rc_vd v_al =
-      rc_vphys_coulomb_v(v, F1 - rc_ld(g->c_visc) * v, rc_ld(g->F_fric_c), rc_ld(g->M), dt);
-  const rc_vd x_al = x + v_al * dt;
-  /* indexing: drags (and the residual cone's + 0.0), the margin, the contact */
-  const rc_vd T_ext = st.T_cd + rc_vdrag(g, s->w_tg) + zero;
-  const rc_vd T_I = F1 * rc_ld(g->index_k);
-  const rc_vd margin = rc_sel(T_ext != zero, T_I / rc_vabs(T_ext), zero + INFINITY);
-  const rc_vchamfer ch = rc_chamfer_closed(g, s, F1, T_ext, w_sl, dw_sl, dt);
+  /* aligned: the sleeve slides into the gaps, the gear locked to it (only
+   * when an active lane is aligned) */
+  rc_vd v_al = zero, x_al = zero;
+  if (rc_any(act & aligned)) {
+    v_al = rc_vcoulomb(act & aligned, v, F1 - rc_ld(g->c_visc) * v, rc_ld(g->F_fric_c),
+                       rc_ld(g->M), dt);
+    x_al = x + v_al * dt;
+  }
+  /* indexing: drags (and the residual cone's + 0.0), the margin, the contact
+   * (only when an active lane is indexing) */
+  rc_vd margin = zero;
+  rc_vchamfer ch = {zero, (rc_vm){0}, zero, zero, zero, zero};
+  if (rc_any(act & ~aligned)) {
+    const rc_vd T_ext = st.T_cd + rc_vdrag(g, s->w_tg) + zero;
+    const rc_vd T_I = F1 * rc_ld(g->index_k);
+    margin = rc_sel(T_ext != zero, T_I / rc_vabs(T_ext), zero + INFINITY);
+    ch = rc_chamfer_closed(g, s, F1, T_ext, w_sl, dw_sl, dt);
+  }
   st.fail |= ~aligned & ~(ch.N > zero); /* the contact opens: scalar */
   const rc_vm stall = ~aligned & ch.stall;
   const rc_vd v1 = rc_sel(aligned, v_al, ch.v), x1 = rc_sel(aligned, x_al, ch.x);
@@ -302,12 +316,14 @@ static RC_AI_ rc_vm rc_p4_step(const rc_lane_group *restrict g, rc_vm act, rc_cs
 static RC_AI_ unsigned rc_contact_loop(rc_lane_group *restrict g, unsigned active, const rc_ckind k) {
   const rc_vm act = rc_active(active);
   const bool const_w = !rc_any(act & ~rc_ldm(g->seg_const));
+  /* a constant w_cc's slope (rc_pwl_slope's 0) over i_cg, once a run */
+  const rc_vd dw_sl = (rc_vd){0} / rc_ld(g->i_cg);
   rc_cstate s;
   rc_cstate_load(g, &s, k);
   for (;;) {
     const rc_vm fail = k == RC_CK_P1   ? rc_p1_step(g, act, const_w, &s)
-                       : k == RC_CK_P3 ? rc_p3_step(g, act, &s)
-                                       : rc_p4_step(g, act, &s);
+                       : k == RC_CK_P3 ? rc_p3_step(g, act, dw_sl, &s)
+                                       : rc_p4_step(g, act, dw_sl, &s);
     if (rc_any(fail)) {
       rc_cstate_store(g, &s, act, k);
       return rc_bits(fail);

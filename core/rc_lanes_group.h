@@ -98,10 +98,18 @@ static RC_AI_ rc_vd rc_valve(const rc_lane_group *restrict g, rc_vm act, rc_vm c
   return rc_sel(change, rc_vphys_valve_signed(I1, p_abs), p_last);
 }
 
-/* rc_mu_cone */
-static RC_AI_ rc_vd rc_vmu(const rc_lane_group *restrict g, rc_vd dw_abs, rc_vd F_ax) {
-  return rc_vphys_mu_cone(dw_abs, F_ax, rc_ld(g->stribeck_k), rc_ld(g->S1), rc_ld(g->S2),
-                          rc_ld(g->S21), rc_ld(g->mu_solid), rc_ld(g->mu_v), rc_ld(g->mu_d));
+/* rc_mu_cone on the active lanes act: rc_vphys_mu_cone's selects, the
+ * falling branch's division only when an active lane takes it (NaN S
+ * included, as in the scalar select) */
+static RC_AI_ rc_vd rc_vmu(const rc_lane_group *restrict g, rc_vm act, rc_vd dw_abs, rc_vd F_ax) {
+  const rc_vd S1 = rc_ld(g->S1), S2 = rc_ld(g->S2), mu_solid = rc_ld(g->mu_solid);
+  const rc_vd mu_v = rc_ld(g->mu_v);
+  const rc_vd S = rc_ld(g->stribeck_k) * dw_abs / F_ax;
+  const rc_vm lo = S <= S1, hi = S >= S2, none = F_ax <= 0.0;
+  rc_vd mid = mu_solid;
+  if (rc_any(act & ~none & ~lo & ~hi))
+    mid = rc_vphys_mu_stribeck_mid(S, S1, rc_ld(g->S21), mu_solid, rc_ld(g->mu_d));
+  return rc_sel(none, mu_v, rc_sel(lo, mu_solid, rc_sel(hi, mu_v, mid)));
 }
 
 /* rc_other_drag */

@@ -39,6 +39,23 @@ static RC_AI_ rc_vact rc_actuate(const rc_lane_group *restrict g, rc_vm act, rc_
   return a;
 }
 
+/* rc_vphys_coulomb_v on the active lanes act: its selects, each branch
+ * computed only when an active lane takes it (from rest, moving, crossing
+ * zero) */
+static RC_AI_ rc_vd rc_vcoulomb(rc_vm act, rc_vd v, rc_vd F_drive, rc_vd Fc, rc_vd M, rc_vd dt) {
+  const rc_vd zero = {0.0};
+  const rc_vm rest = v == 0.0;
+  rc_vd v_rest = zero, v_move = zero;
+  if (rc_any(act & rest)) v_rest = rc_vphys_coulomb_from_rest(F_drive, Fc, M, dt);
+  if (rc_any(act & ~rest)) {
+    v_move = rc_vphys_coulomb_v_new(v, F_drive, Fc, M, dt);
+    const rc_vm crossed = rc_vphys_coulomb_crossed(v, v_move, Fc) & act & ~rest;
+    if (rc_any(crossed))
+      v_move = rc_sel(rc_vphys_coulomb_stops(crossed, v, F_drive, Fc, M, dt), zero, v_move);
+  }
+  return rc_sel(rest, v_rest, v_move);
+}
+
 /* the friction metrics of a step under cone torque T with slip dw0 -> dw1:
  * the work (trapezoid) and the peak power */
 static RC_AI_ void rc_friction(rc_vd T, rc_vd dw0, rc_vd dw1, rc_vd dt, rc_vd E_f, rc_vd P_f_peak,

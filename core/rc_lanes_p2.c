@@ -33,12 +33,12 @@ typedef struct rc_p2_gear {
 
 /* ... from w_tg under axial force F_ax; a step that synchronizes fails (the
  * transition is the scalar step's) */
-static RC_AI_ rc_p2_gear rc_p2_gear_step(const rc_lane_group *restrict g, rc_vd w_cc, rc_vd w_sl,
-                                  rc_vd w_tg, rc_vd F_ax, rc_vm *fail) {
+static RC_AI_ rc_p2_gear rc_p2_gear_step(const rc_lane_group *restrict g, rc_vm act, rc_vd w_cc,
+                                         rc_vd w_sl, rc_vd w_tg, rc_vd F_ax, rc_vm *fail) {
   rc_p2_gear r;
   r.T_cd = rc_vclutch(g, w_cc, w_tg);
   r.dw0 = w_sl - w_tg;
-  r.T_c = rc_vmu(g, rc_vabs(r.dw0), F_ax) * F_ax * rc_ld(g->cone_arm);
+  r.T_c = rc_vmu(g, act, rc_vabs(r.dw0), F_ax) * F_ax * rc_ld(g->cone_arm);
   r.T_cone = rc_vphys_sgn(r.dw0) * r.T_c;
   r.w_tg = rc_vphys_spin(w_tg, r.T_cone + r.T_cd + rc_vdrag(g, w_tg), rc_ld(g->J_eq), rc_ld(g->dt));
   r.dw1 = w_sl - r.w_tg;
@@ -130,7 +130,7 @@ static RC_AI_ rc_vm rc_p2_step(const rc_lane_group *restrict g, rc_vm act, bool 
    * gear (rc_p2_gear) */
   fail |= F1 < zero;
   const rc_vd F_ax = rc_vphys_cone_axial(F1, rc_ld(g->F_fric_c));
-  const rc_p2_gear gr = rc_p2_gear_step(g, w_cc, w_sl, w_tg, F_ax, &fail);
+  const rc_p2_gear gr = rc_p2_gear_step(g, act, w_cc, w_sl, w_tg, F_ax, &fail);
   const rc_vd T_I = F1 * rc_ld(g->index_k);
   const rc_vm pushing = F1 > zero;
   fail |= (pushing & ~rc_ldm(g->blocking_known)) |
@@ -239,8 +239,8 @@ static RC_AI_ void rc_p2s_init(const rc_lane_group *restrict g, rc_p2s_const *c,
 
 /* one steady step of every lane of g from r into n; the lanes that cannot
  * take it (rc_p2_step's tests that can still fire) */
-static RC_AI_ rc_vm rc_p2s_step(const rc_lane_group *restrict g, const rc_p2s_const *c,
-                         const rc_p2s_regs *r, rc_p2s_regs *n) {
+static RC_AI_ rc_vm rc_p2s_step(const rc_lane_group *restrict g, rc_vm act, const rc_p2s_const *c,
+                                const rc_p2s_regs *r, rc_p2s_regs *n) {
   const rc_vd zero = {0.0};
   const rc_vd w_tg = r->w_tg, dt = rc_ld(g->dt), i_tg = rc_ld(g->i_tg);
   const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
@@ -250,7 +250,7 @@ static RC_AI_ rc_vm rc_p2s_step(const rc_lane_group *restrict g, const rc_p2s_co
   rc_vm fail = rc_vabs(dw_m1) <= rc_ld(g->delta_sync);
   n->dw_m = dw_m1;
   /* plant: the cone torque and the gear */
-  const rc_p2_gear gr = rc_p2_gear_step(g, w_cc, w_sl, w_tg, c->F_ax, &fail);
+  const rc_p2_gear gr = rc_p2_gear_step(g, act, w_cc, w_sl, w_tg, c->F_ax, &fail);
   fail |= c->chk & (c->T_I > gr.T_c);
   fail |= ~((c->ff + (gr.w_tg - gr.w_tg)) == zero);
   /* metrics: friction work and power */
@@ -302,7 +302,7 @@ static RC_AI_ void rc_p2s_loop(rc_lane_group *const *gs, const unsigned *active,
   for (;;) {
     rc_vm fail[RC_KERNEL_CHAINS], any = {0};
     for (int i = 0; i < ng; i++) {
-      fail[i] = rc_p2s_step(gs[i], &c[i], &r[i], &n[i]) & act[i];
+      fail[i] = rc_p2s_step(gs[i], act[i], &c[i], &r[i], &n[i]) & act[i];
       any |= fail[i];
     }
     if (k >= bound || rc_any(any)) {

@@ -64,10 +64,16 @@ RC_PHYS_ RC_T RC_F(btl)(RC_T x, RC_T x_ring, RC_T btl_k, RC_T btl_dL0, RC_T y_ma
   return btl_k * (btl_dL0 + y_max * xr / x_ring);
 }
 
+/* the Stribeck coefficient between S1 and S2 (the falling branch) */
+RC_PHYS_ RC_T RC_F(mu_stribeck_mid)(RC_T S, RC_T S1, RC_T S21, RC_T mu_solid, RC_T mu_d) {
+  return mu_solid + mu_d * (S1 - S) / S21;
+}
+
 /* Stribeck coefficient over the Stribeck number S */
 RC_PHYS_ RC_T RC_F(mu_stribeck)(RC_T S, RC_T S1, RC_T S2, RC_T S21, RC_T mu_solid, RC_T mu_v,
                                 RC_T mu_d) {
-  return RC_SEL(S <= S1, mu_solid, RC_SEL(S >= S2, mu_v, mu_solid + mu_d * (S1 - S) / S21));
+  return RC_SEL(S <= S1, mu_solid,
+                RC_SEL(S >= S2, mu_v, RC_F(mu_stribeck_mid)(S, S1, S21, mu_solid, mu_d)));
 }
 
 /* cone friction coefficient for slip dw_abs [rad/s] and axial force F_ax [N]
@@ -105,13 +111,27 @@ RC_PHYS_ RC_M RC_F(coulomb_reversed)(RC_T v, RC_T v_free) {
   return RC_OR(RC_AND(v > 0.0, v_free >= 0.0), RC_AND(v < 0.0, v_free <= 0.0));
 }
 
+/* in motion: the velocity under the drive and the Coulomb forces opposing v */
+RC_PHYS_ RC_T RC_F(coulomb_v_new)(RC_T v, RC_T F_drive, RC_T Fc, RC_T M, RC_T dt) {
+  return v + (F_drive - RC_COPYSIGN(Fc, v)) / M * dt;
+}
+
+/* ... did it cross zero (where the Coulomb forces may stop the sleeve)? */
+RC_PHYS_ RC_M RC_F(coulomb_crossed)(RC_T v, RC_T v_new, RC_T Fc) {
+  return RC_AND(Fc > 0.0, RC_OR(RC_AND(v > 0.0, v_new < 0.0), RC_AND(v < 0.0, v_new > 0.0)));
+}
+
+/* ... where it crossed: does it stop (the drive alone would not carry it on)? */
+RC_PHYS_ RC_M RC_F(coulomb_stops)(RC_M crossed, RC_T v, RC_T F_drive, RC_T Fc, RC_T M, RC_T dt) {
+  return RC_AND(crossed,
+                RC_OR(RC_F(coulomb_reversed)(v, v + F_drive / M * dt), RC_ABS(F_drive) <= Fc));
+}
+
 /* in motion: the Coulomb forces can stop the sleeve, never reverse it */
 RC_PHYS_ RC_T RC_F(coulomb_moving)(RC_T v, RC_T F_drive, RC_T Fc, RC_T M, RC_T dt) {
-  const RC_T v_new = v + (F_drive - RC_COPYSIGN(Fc, v)) / M * dt;
-  const RC_M crossed =
-      RC_AND(Fc > 0.0, RC_OR(RC_AND(v > 0.0, v_new < 0.0), RC_AND(v < 0.0, v_new > 0.0)));
-  const RC_M stops = RC_AND(
-      crossed, RC_OR(RC_F(coulomb_reversed)(v, v + F_drive / M * dt), RC_ABS(F_drive) <= Fc));
+  const RC_T v_new = RC_F(coulomb_v_new)(v, F_drive, Fc, M, dt);
+  const RC_M crossed = RC_F(coulomb_crossed)(v, v_new, Fc);
+  const RC_M stops = RC_F(coulomb_stops)(crossed, v, F_drive, Fc, M, dt);
   return RC_SEL(stops, RC_K(0.0), v_new);
 }
 
