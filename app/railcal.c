@@ -83,7 +83,7 @@ static int rc_finish_stdout(int code) {
 static int rc_main(int argc, char **argv);
 
 int main(int argc, char **argv) {
-  rc_cli_exe = argc > 0 && argv[0] && argv[0][0] ? argv[0] : "railcal";
+  rc_cli_set_exe(argc > 0 ? argv[0] : NULL);
   return rc_finish_stdout(rc_main(argc, argv));
 }
 
@@ -93,7 +93,7 @@ static int rc_main(int argc, char **argv) {
     return 2;
   }
   const char *cmd = argv[1];
-  if (strcmp(cmd, "-h") == 0 || strcmp(cmd, "--help") == 0 || strcmp(cmd, "help") == 0) {
+  if (rc_cli_is_help(cmd) || strcmp(cmd, "help") == 0) {
     rc_usage(stdout);
     return 0;
   }
