@@ -179,7 +179,9 @@ int rc_cmd_report(int argc, char **argv) {
       rc_report_format_rate(res->blockout_hi, hi, sizeof hi);
       printf("  block-out rate %s (%ld of %ld samples; 95 %% interval %s .. %s)\n", r,
              res->blockouts, res->n, lo, hi);
-      if (!res->summary_used)
+      if (res->has_cycle)
+        printf("  with the drive-cycle study\n");
+      else if (!res->summary_used)
         printf(
             "  the summary table does not match the samples: statistics computed from the "
             "samples\n");

@@ -142,6 +142,7 @@ static void rc_rep_result(const rc_rep_parts *p, rc_report_result *res) {
   if (!w) return;
   res->summary_used = w->sum_ok && !w->sum_fresh;
   res->summary_fresh = w->sum_fresh;
+  res->has_cycle = w->sum_cycle;
   res->n = w->n;
   res->failures = w->failures;
   res->failure_rate = w->frate;

@@ -41,6 +41,7 @@ typedef struct rc_report_result {
   bool has_rare;                   /* a subset simulation (railcal rare) */
   bool summary_used;               /* the stored summary table matched the samples */
   bool summary_fresh;              /* ... it did not: a summary was built afresh */
+  bool has_cycle;                  /* a drive-cycle study (railcal cycle) */
   long n;                          /* committed samples */
   long failures;                   /* samples that did not engage (rc_outcome_is_failure) */
   double failure_rate;             /* failures / simulated samples (NaN without samples) */

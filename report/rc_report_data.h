@@ -103,6 +103,7 @@ typedef struct rc_rep_sweep {
    * the statistics are of a summary built afresh (report/rc_report_summary.c),
    * else sum_why says why there are none */
   bool sum_present, sum_ok, sum_fresh;
+  bool sum_cycle; /* a drive-cycle study: its summary table holds the cycle's answers */
   char sum_why[512];
   long sum_n, sum_count[RC_OUTCOME_COUNT_];
   rc_rep_stat sum_metric[RC_REP_N_METRICS];

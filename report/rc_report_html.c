@@ -258,6 +258,12 @@ static void rc_rep_stats_head(FILE *f, const rc_rep_sweep *w) {
           "summary built afresh over the committed samples, the one <code>railcal batch</code> "
           "would print for them.</p>\n",
           f);
+  else if (w->sum_cycle)
+    fputs("<p class=\"note\">A drive-cycle study: its summary table holds the cycle's answers "
+          "(the drive-cycle section below: rates per event, per gear pair and per oil "
+          "temperature, friction work per gear). Counts and rates over all events are shown "
+          "here; the statistics of the metrics over the events are not.</p>\n",
+          f);
   else if (!w->sum_ok) {
     fputs("<p class=\"note\">The summary table does not match the committed samples, and "
           "the sweep's study cannot be rebuilt from its run row to compute one: ",

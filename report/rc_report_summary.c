@@ -2,6 +2,7 @@
  * (batch/rc_summary): the stored summary table when it matches the committed
  * samples, else a summary built afresh over them with rc_summary_build, for the
  * study rebuilt from the run row (its effective parameters and its inputs). */
+#include "report/rc_report_cycle.h"
 #include "report/rc_report_data.h"
 
 #include <errno.h>
@@ -285,8 +286,15 @@ rc_status rc_rep_summary_use(rc_store *s, rc_rep_sweep *w, const char *exe, rc_d
     w->n_worst = w->sum_worst;
     return RC_OK;
   }
+  /* a drive-cycle study's summary holds the cycle's answers (the cycle section),
+   * and its inputs (vehicle, event) are no spreads to rebuild a sweep from */
+  if (rc_report_is_cycle(s)) {
+    w->sum_cycle = true;
+    w->sum_ok = false;
+  }
   rc_diag why = {{0}};
-  rc_status st = rc_rep_fresh(s, w, exe, &why);
+  rc_status st = w->sum_cycle ? rc_diag_fail(&why, RC_ERR_VALUE, "a drive-cycle study")
+                              : rc_rep_fresh(s, w, exe, &why);
   if (st == RC_ERR_NOMEM) return rc_diag_fail(diag, st, "%s", why.msg);
   w->sum_fresh = st == RC_OK;
   if (st != RC_OK) {

@@ -155,6 +155,12 @@ static void test_report_command(void **state) {
   char *html = read_text(page);
   assert_non_null(html);
   want_has_at("html", html, "<section id=\"cycle\">", __FILE__, __LINE__);
+  /* the sweep part says what the summary of a cycle study is, and tries no rebuild */
+  want_has_at("html", html, "A drive-cycle study: its summary table holds the cycle", __FILE__,
+              __LINE__);
+  assert_null(strstr(html, "cannot be rebuilt"));
+  want_has_at("stdout", c->out, "with the drive-cycle study", __FILE__, __LINE__);
+  assert_null(strstr(c->out, "does not match"));
   free(html);
   rc_rm_tree(dir);
   /* a plain sweep is no cycle study */
