@@ -468,7 +468,7 @@ static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
     if (strncmp(o->c.sets[i], "spread.", 7) != 0) plain_sets[n_plain++] = o->c.sets[i];
   repro.sets = plain_sets;
   repro.n_sets = n_plain;
-  rc_status st = rc_summary_build(store, spread, &repro, sum, diag);
+  rc_status st = rc_summary_build_on(store, spread, &repro, o->threads, sum, diag);
   if (st == RC_OK && cfg->plan == RC_PLAN_STRATIFIED) {
     rc_sampler sp;
     st = rc_sampler_init(&sp, cfg->plan, o->seed, o->samples, spread->n, diag);

@@ -1,9 +1,15 @@
 /* rc_stats.c - statistics of a sweep (SPEC 8): interval, quantiles, ranks.
  *
- * Sorting is an in-place introsort (quicksort with Hoare partitions, heapsort
- * below a depth limit, insertion sort for short ranges): O(n log n) in the worst
- * case, no allocation, and stack depth O(log n). glibc's qsort may allocate a
- * copy of the array, which a 10^7-sample sweep should not pay for. */
+ * Sorting: a stable least-significant-digit radix sort on the doubles' ordered
+ * bit patterns (8 passes of one byte, a pass skipped when every key shares its
+ * byte: O(n), a buffer of 2n keys and n indices) from RC_RADIX_MIN to
+ * RC_RADIX_MAX values; below, and above (where the buffer would cost more memory
+ * than a sweep's summary may take) or when there is no memory, an in-place
+ * introsort (quicksort with Hoare partitions, heapsort below a depth limit,
+ * insertion sort for short ranges): O(n log n) in the worst case, stack depth
+ * O(log n), no allocation. Both give the same sorted keys (equal keys may sit in
+ * another order, which no statistic here can see: -0 and +0 aside, equal doubles
+ * are the same bits). */
 #include "batch/rc_stats.h"
 
 #include "core/rc_limits.h"
@@ -11,6 +17,7 @@
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* ranges at most this long are finished by insertion sort */
@@ -101,8 +108,78 @@ static void rc_intro_sort(double *key, size_t *pay, size_t lo, size_t hi, int de
   rc_insertion_sort(key, pay, lo, hi);
 }
 
+/* ---- radix sort ---- */
+
+/* the radix sort from this many values (below, the introsort is as fast) up to
+ * this many (its buffer: 24 bytes a value, 48 MB at the most) */
+#define RC_RADIX_MIN 64
+#define RC_RADIX_MAX ((size_t)1 << 21)
+
+/* a double as an unsigned key of the same order (-0 just below +0) */
+static uint64_t rc_order_key(double x) {
+  uint64_t u;
+  memcpy(&u, &x, sizeof u);
+  return u >> 63 ? ~u : u | (UINT64_C(1) << 63);
+}
+
+static double rc_order_value(uint64_t k) {
+  uint64_t u = k >> 63 ? k & ~(UINT64_C(1) << 63) : ~k;
+  double x;
+  memcpy(&x, &u, sizeof x);
+  return x;
+}
+
+/* key[0 .. n) ascending (no NaN) by bytes, pay[] (may be NULL) moved along;
+ * false when there is no memory for the buffers (nothing moved) */
+static bool rc_radix_sort(double *key, size_t *pay, size_t n) {
+  uint64_t *a = malloc(2 * n * sizeof *a);
+  size_t *pa = pay ? malloc(n * sizeof *pa) : NULL;
+  if (!a || (pay && !pa)) {
+    free(a);
+    free(pa);
+    return false;
+  }
+  uint64_t *b = a + n;
+  size_t *pb = pay;
+  size_t count[8][256] = {{0}};
+  for (size_t i = 0; i < n; i++) {
+    uint64_t k = rc_order_key(key[i]);
+    a[i] = k;
+    for (int d = 0; d < 8; d++) count[d][(k >> (8 * d)) & 255]++;
+  }
+  if (pay) memcpy(pa, pay, n * sizeof *pa);
+  for (int d = 0; d < 8; d++) {
+    size_t *c = count[d];
+    if (c[(a[0] >> (8 * d)) & 255] == n) continue; /* every key has this byte */
+    size_t off = 0;
+    for (int v = 0; v < 256; v++) {
+      size_t m = c[v];
+      c[v] = off;
+      off += m;
+    }
+    for (size_t i = 0; i < n; i++) {
+      size_t to = c[(a[i] >> (8 * d)) & 255]++;
+      b[to] = a[i];
+      if (pay) pb[to] = pa[i];
+    }
+    uint64_t *t = a;
+    a = b;
+    b = t;
+    size_t *tp = pa;
+    pa = pb;
+    pb = tp;
+  }
+  for (size_t i = 0; i < n; i++) key[i] = rc_order_value(a[i]);
+  if (pay && pa != pay) memcpy(pay, pa, n * sizeof *pay);
+  /* the blocks allocated are the lower of a/b and whichever of pa/pb is not pay */
+  free(a < b ? a : b);
+  free(pa != pay ? pa : pb);
+  return true;
+}
+
 /* sort key[0 .. n) ascending (no NaN), moving pay[] (may be NULL) along */
 static void rc_sort(double *key, size_t *pay, size_t n) {
+  if (n >= RC_RADIX_MIN && n <= RC_RADIX_MAX && rc_radix_sort(key, pay, n)) return;
   int depth = 0;
   for (size_t m = n; m > 1; m >>= 1) depth += 2;
   if (n > 1) rc_intro_sort(key, pay, 0, n, depth);
@@ -206,26 +283,37 @@ double rc_quantile_sorted(const double *sorted, size_t n, double p) {
   return sorted[lo] + frac * (sorted[lo + 1] - sorted[lo]);
 }
 
-void rc_describe_quantiles(rc_describe *d, double (*quantile)(const void *ctx, double p),
-                           const void *ctx) {
-  d->p0_1 = quantile(ctx, 0.001);
-  d->p1 = quantile(ctx, 0.01);
-  d->p5 = quantile(ctx, 0.05);
-  d->p50 = quantile(ctx, 0.50);
-  d->p90 = quantile(ctx, 0.90);
-  d->p95 = quantile(ctx, 0.95);
-  d->p99 = quantile(ctx, 0.99);
+/* the quantiles of rc_describe: p and the field each fills */
+static const double rc_describe_p[7] = {0.001, 0.01, 0.05, 0.50, 0.90, 0.95, 0.99};
+
+static double *rc_describe_field(rc_describe *d, int q) {
+  double *const field[7] = {&d->p0_1, &d->p1, &d->p5, &d->p50, &d->p90, &d->p95, &d->p99};
+  return field[q];
 }
 
-/* sorted values as rc_describe_quantiles asks for them */
-typedef struct rc_sorted_values {
-  const double *v;
-  size_t n;
-} rc_sorted_values;
+void rc_describe_quantiles(rc_describe *d, double (*quantile)(const void *ctx, double p),
+                           const void *ctx) {
+  for (int q = 0; q < 7; q++) *rc_describe_field(d, q) = quantile(ctx, rc_describe_p[q]);
+}
 
-static double rc_sorted_quantile(const void *ctx, double p) {
-  const rc_sorted_values *s = ctx;
-  return rc_quantile_sorted(s->v, s->n, p);
+/* a tally's quantile as rc_describe_quantiles asks for it */
+typedef struct rc_tally_column {
+  const rc_tally *tally;
+  int k;
+} rc_tally_column;
+
+static double rc_tally_metric_quantile(const void *ctx, double p) {
+  const rc_tally_column *m = ctx;
+  return rc_tally_quantile(m->tally, m->k, p);
+}
+
+void rc_describe_tally(const rc_tally *t, int k, rc_describe *d) {
+  d->n = (long)t->metric[k].n;
+  rc_tally_moments(t, k, &d->mean, &d->sd);
+  rc_tally_column m = {t, k};
+  rc_describe_quantiles(d, rc_tally_metric_quantile, &m);
+  d->min = t->metric[k].n ? t->metric[k].min : NAN;
+  d->max = t->metric[k].n ? t->metric[k].max : NAN;
 }
 
 void rc_describe_values(double *v, size_t n, rc_describe *out) {
@@ -236,8 +324,7 @@ void rc_describe_values(double *v, size_t n, rc_describe *out) {
   rc_sort(v, NULL, m);
 
   out->n = (long)m;
-  rc_sorted_values sv = {v, m};
-  rc_describe_quantiles(out, rc_sorted_quantile, &sv);
+  for (int q = 0; q < 7; q++) *rc_describe_field(out, q) = rc_quantile_sorted(v, m, rc_describe_p[q]);
   out->min = m ? v[0] : NAN;
   out->max = m ? v[m - 1] : NAN;
 
@@ -275,6 +362,23 @@ static void rc_average_ranks(const double *val, size_t m, double *rank, double *
   }
 }
 
+/* the Pearson correlation of two rank lists of m (both of mean (m + 1) / 2) */
+static double rc_rank_pearson(const double *xs, const double *ys, size_t m) {
+  const double mean = 0.5 * ((double)m + 1.0);
+  double sxy = 0.0, sxx = 0.0, syy = 0.0;
+  for (size_t i = 0; i < m; i++) {
+    double dx = xs[i] - mean, dy = ys[i] - mean;
+    sxy += dx * dy;
+    sxx += dx * dx;
+    syy += dy * dy;
+  }
+  if (sxx == 0.0 || syy == 0.0) return NAN;
+  double rho = sxy / sqrt(sxx * syy);
+  if (rho > 1.0) rho = 1.0;
+  if (rho < -1.0) rho = -1.0;
+  return rho;
+}
+
 double rc_spearman(const double *x, const double *y, size_t n, void *scratch) {
   if (n < 3 || !scratch) return NAN;
   double *xs = scratch;
@@ -295,21 +399,36 @@ double rc_spearman(const double *x, const double *y, size_t n, void *scratch) {
   /* ranks replace the values (each value array is copied to work before) */
   rc_average_ranks(xs, m, xs, work, idx);
   rc_average_ranks(ys, m, ys, work, idx);
+  return rc_rank_pearson(xs, ys, m);
+}
 
-  /* Pearson correlation of the ranks; both have mean (m + 1) / 2 */
-  const double mean = 0.5 * ((double)m + 1.0);
-  double sxy = 0.0, sxx = 0.0, syy = 0.0;
-  for (size_t i = 0; i < m; i++) {
-    double dx = xs[i] - mean, dy = ys[i] - mean;
-    sxy += dx * dy;
-    sxx += dx * dx;
-    syy += dy * dy;
+size_t rc_spearman_y_ranks(const double *y, size_t n, double *yrank, void *scratch) {
+  double *ys = scratch;
+  double *work = ys + n;
+  size_t *idx = (size_t *)(work + 2 * n);
+  size_t m = 0;
+  for (size_t i = 0; i < n; i++)
+    if (!isnan(y[i])) ys[m++] = y[i];
+  rc_average_ranks(ys, m, yrank, work, idx);
+  return m;
+}
+
+double rc_spearman_ranked(const double *x, const double *y, size_t n, const double *yrank,
+                          size_t m, void *scratch) {
+  if (n < 3 || !scratch) return NAN;
+  double *xs = scratch;
+  double *work = xs + n;
+  size_t *idx = (size_t *)(work + 2 * n);
+  /* x over the pairs where y is a number; a NaN there changes the pairs */
+  size_t k = 0;
+  for (size_t i = 0; i < n; i++) {
+    if (isnan(y[i])) continue;
+    if (isnan(x[i])) return rc_spearman(x, y, n, scratch);
+    xs[k++] = x[i];
   }
-  if (sxx == 0.0 || syy == 0.0) return NAN;
-  double rho = sxy / sqrt(sxx * syy);
-  if (rho > 1.0) rho = 1.0;
-  if (rho < -1.0) rho = -1.0;
-  return rho;
+  if (k != m || m < 3) return NAN;
+  rc_average_ranks(xs, m, xs, work, idx);
+  return rc_rank_pearson(xs, yrank, m);
 }
 
 void rc_ranks(const double *x, size_t n, double *rank, void *scratch) {

@@ -6,6 +6,7 @@
 #include <stddef.h>
 
 #include "core/rc_enums.h"
+#include "results/rc_tally.h"
 
 /* the one definition of a failure: a simulated sample that did not engage
  * (BLOCKOUT, SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC). Outcomes
@@ -48,9 +49,14 @@ double rc_quantile_sorted(const double *sorted, size_t n, double p);
 void rc_describe_quantiles(rc_describe *d, double (*quantile)(const void *ctx, double p),
                            const void *ctx);
 
+/* metric k of a tally (--keep failures): n, mean, sd, min and max exact, the
+ * quantiles from its histogram (rc_tally_quantile) */
+void rc_describe_tally(const rc_tally *t, int k, rc_describe *d);
+
 /* describe the finite values of v (v is reordered: its first out->n entries are
  * the finite values sorted, NaNs and infinities dropped). n = 0 gives NaN
- * statistics; sd is NaN below 2 values. Sorts in place: O(n log n), no allocation */
+ * statistics; sd is NaN below 2 values. Sorts by radix up to 2^21 values (a
+ * buffer of 24 bytes a value), above in place (O(n log n), no allocation) */
 void rc_describe_values(double *v, size_t n, rc_describe *out);
 
 /* Spearman rank correlation of pairs (x[i], y[i]) with average ranks for ties;
@@ -58,6 +64,15 @@ void rc_describe_values(double *v, size_t n, rc_describe *out);
  * variable is constant. scratch holds 3*n doubles + n size_t (rc_spearman_scratch) */
 size_t rc_spearman_scratch(size_t n);
 double rc_spearman(const double *x, const double *y, size_t n, void *scratch);
+
+/* Spearman of many x against one y, y's ranks figured once: rc_spearman_y_ranks
+ * puts into yrank[0 .. m) the average ranks of the m values of y[0 .. n) that
+ * are numbers (in sample order) and returns m; rc_spearman_ranked(x, y, n,
+ * yrank, m, scratch) is then bit for bit rc_spearman(x, y, n, scratch) (a NaN
+ * of x among those pairs falls back to it). scratch: rc_spearman_scratch(n) */
+size_t rc_spearman_y_ranks(const double *y, size_t n, double *yrank, void *scratch);
+double rc_spearman_ranked(const double *x, const double *y, size_t n, const double *yrank,
+                          size_t m, void *scratch);
 
 /* average ranks (1-based, ties share their mean rank) of the n values x (no NaN)
  * into rank[]; scratch as for rc_spearman (rc_spearman_scratch(n)) */

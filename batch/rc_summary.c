@@ -6,6 +6,7 @@
 #include "results/rc_json.h"
 
 #include <math.h>
+#include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -125,12 +126,10 @@ static void rc_tally_bins(const rc_tally *t, int j, rc_bin *bins) {
  * point u in the unit cube (the input is the inverse CDF at u, so u = F(x), the
  * population percentile) instead of its rank among the samples; z as usual */
 static rc_status rc_tally_positions(rc_store *store, const rc_spread_set *spread,
-                                    const rc_outcome *oc, size_t n, rc_summary *out,
-                                    rc_diag *diag) {
+                                    const rc_outcome *oc, const double *idx, size_t n,
+                                    rc_summary *out, rc_diag *diag) {
   rc_run_info run = {0};
   rc_sampler smp;
-  double *idx = NULL;
-  size_t ni = 0;
   rc_status st = rc_store_read_run(store, &run, diag);
   int plan = st == RC_OK && run.plan ? rc_enum_lookup(rc_plan_names, run.plan) : -1;
   uint64_t seed = run.seed ? strtoull(run.seed, NULL, 10) : 0;
@@ -138,22 +137,17 @@ static rc_status rc_tally_positions(rc_store *store, const rc_spread_set *spread
   if (st == RC_OK)
     st = rc_sampler_init(&smp, (rc_plan)plan, seed, (uint64_t)run.n_samples,
                          spread->n > 0 ? spread->n : 1, diag);
-  if (st == RC_OK) st = rc_store_read_column(store, "idx", &idx, &ni, diag);
   rc_run_info_free(&run);
-  if (st != RC_OK) {
-    free(idx);
-    return st;
-  }
+  if (st != RC_OK) return st;
   double sum[RC_OUTCOME_COUNT_][RC_SPREAD_MAX] = {{0}};
   long k[RC_OUTCOME_COUNT_] = {0};
   double u[RC_PLAN_MAX_DIMS];
-  for (size_t i = 0; i < n && i < ni; i++) {
+  for (size_t i = 0; i < n; i++) {
     if (!rc_outcome_is_failure(oc[i])) continue;
     rc_sampler_point(&smp, (uint64_t)idx[i], u);
     k[oc[i]]++;
     for (int j = 0; j < spread->n; j++) sum[oc[i]][j] += u[j];
   }
-  free(idx);
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
     if (!k[o]) continue;
     for (int j = 0; j < spread->n; j++) {
@@ -245,64 +239,43 @@ static int rc_summary_pick_worst(const rc_outcome *oc, const double *t_engage, s
   return nw;
 }
 
-/* a tally's quantile as rc_describe_quantiles asks for it */
-typedef struct rc_tally_column {
-  const rc_tally *tally;
-  int k;
-} rc_tally_column;
-
-static double rc_tally_metric_quantile(const void *ctx, double p) {
-  const rc_tally_column *m = ctx;
-  return rc_tally_quantile(m->tally, m->k, p);
+/* every metric from the tally (--keep failures) */
+static void rc_summary_tally_metrics(const rc_tally *tally, rc_summary *out) {
+  for (int k = 0; k < RC_METRIC_COUNT; k++) rc_describe_tally(tally, k, &out->metric[k]);
 }
 
-/* every metric over the samples where it is defined: exact from the columns,
- * from the tally with --keep failures */
-static rc_status rc_summary_metrics(rc_store *store, const rc_tally *tally, rc_summary *out,
-                                    rc_diag *diag) {
-  for (int k = 0; k < RC_METRIC_COUNT && tally; k++) {
-    rc_describe *d = &out->metric[k];
-    d->n = (long)tally->metric[k].n;
-    rc_tally_moments(tally, k, &d->mean, &d->sd);
-    rc_tally_column m = {tally, k};
-    rc_describe_quantiles(d, rc_tally_metric_quantile, &m);
-    d->min = tally->metric[k].n ? tally->metric[k].min : NAN;
-    d->max = tally->metric[k].n ? tally->metric[k].max : NAN;
-  }
-  for (int k = 0; k < RC_METRIC_COUNT && !tally; k++) {
-    double *v = NULL;
-    size_t nv = 0;
-    rc_status st = rc_store_read_column(store, rc_metric_names[k], &v, &nv, diag);
-    if (st != RC_OK) return st;
-    rc_describe_values(v, nv, &out->metric[k]);
-    free(v);
-  }
-  return RC_OK;
-}
-
-/* scratch of the per-input statistics (NULL when not needed) */
+/* what every column's statistics share: the first scan's columns, the
+ * worst samples, t_engage's ranks for Spearman, a scratch per thread */
 typedef struct rc_input_work {
+  const rc_spread_set *spread;
+  const rc_tally *tally;    /* --keep failures */
   const rc_outcome *oc;
   const double *t_engage;
-  size_t ns;        /* samples of Spearman and the ranks */
-  void *scratch;    /* rc_spearman_scratch(ns) */
-  double *rank;     /* ns, when a failure occurs */
-  bool *in_class;   /* ns, when a failure occurs */
+  size_t n;                 /* rows */
+  size_t ns;                /* samples of Spearman and the ranks */
+  const double *yrank;      /* t_engage's ranks over its numbers among the ns */
+  size_t ny;
+  const size_t *pick;       /* the worst samples' rows */
+  int threads;
+  void **scratch;           /* per thread: rc_spearman_scratch(ns) */
+  double **rank;            /* per thread: ns, when a failure occurs */
+  bool **in_class;          /* per thread: ns, when a failure occurs */
 } rc_input_work;
 
-/* input j: its bins, Spearman with t_engage, where each failure class sits in
- * it and the worst samples' values */
-static rc_status rc_summary_input(rc_store *store, const rc_spread *sp, const rc_tally *tally,
-                                  const rc_input_work *iw, const size_t *pick, int j,
-                                  rc_summary *out, rc_diag *diag) {
+/* the worst samples' values of input j (true) */
+static bool rc_summary_worst_inputs(const rc_input_work *iw, int j, const double *v,
+                                    rc_summary *out) {
+  for (int w = 0; w < out->n_worst; w++) out->worst[w].input[j] = v[iw->pick[w]];
+  return true;
+}
+
+/* input j from its column v: its bins, Spearman with t_engage, where each
+ * failure class sits in it, the worst samples' values (thread t's scratch) */
+static bool rc_summary_input(const rc_input_work *iw, int t, int j, const double *v,
+                             rc_summary *out) {
+  const rc_spread *sp = &iw->spread->s[j];
   rc_input_bins *ib = &out->input[j];
-  double *v = NULL;
-  size_t nv = 0;
-  ib->key = sp->path;
-  ib->unit = rc_param_infos[sp->id].unit;
-  if (strcmp(sp->path, "scenario.z") == 0) out->z_input = j;
-  rc_status st = rc_store_read_column(store, sp->path, &v, &nv, diag);
-  if (st != RC_OK) return st;
+  size_t nv = iw->n;
   double lo = INFINITY, hi = -INFINITY;
   for (size_t i = 0; i < nv; i++) {
     if (v[i] < lo) lo = v[i];
@@ -315,84 +288,234 @@ static rc_status rc_summary_input(rc_store *store, const rc_spread *sp, const rc
   }
   if (nv == 0) lo = hi = 0.0;
   size_t nr = iw->ns < nv ? iw->ns : nv;
-  if (tally) {
-    rc_tally_bins(tally, j, ib->bin);
+  if (iw->tally) {
+    rc_tally_bins(iw->tally, j, ib->bin);
     ib->rho = NAN;
   } else {
     rc_bins(v, iw->oc, nv, lo, hi, ib->bin);
-    ib->rho = rc_spearman(v, iw->t_engage, nr, iw->scratch);
+    ib->rho = rc_spearman_ranked(v, iw->t_engage, nr, iw->yrank, iw->ny, iw->scratch[t]);
   }
-  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) ib->pos[o] = (rc_class_pos){NAN, NAN};
-  if (iw->rank && nr > 0 && !tally) {
-    rc_ranks(v, nr, iw->rank, iw->scratch);
+  if (iw->tally) return rc_summary_worst_inputs(iw, j, v, out); /* positions: the tally's */
+  if (iw->rank && nr > 0) {
+    double *rank = iw->rank[t];
+    bool *in_class = iw->in_class[t];
+    rc_ranks(v, nr, rank, iw->scratch[t]);
     for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
       if (!rc_outcome_is_failure((rc_outcome)o) || !out->count[o]) continue;
-      for (size_t i = 0; i < nr; i++) iw->in_class[i] = iw->oc[i] == (rc_outcome)o;
+      for (size_t i = 0; i < nr; i++) in_class[i] = iw->oc[i] == (rc_outcome)o;
       long k;
-      rc_class_percentile(iw->rank, iw->in_class, nr, &ib->pos[o].pct, &ib->pos[o].z, &k);
+      rc_class_percentile(rank, in_class, nr, &ib->pos[o].pct, &ib->pos[o].z, &k);
     }
   }
-  for (int w = 0; w < out->n_worst; w++) out->worst[w].input[j] = v[pick[w]];
-  free(v);
-  return RC_OK;
+  return rc_summary_worst_inputs(iw, j, v, out);
+}
+
+/* the column data a scan may hold (idx counted in the first): N samples are
+ * read max(1, this / 8N) columns a scan besides outcomes and t_engage */
+#define RC_SUMMARY_SCAN_BYTES ((size_t)64 << 20)
+
+/* the columns of the statistics in the order read: every metric (none with a
+ * tally; metric 0, t_engage, a copy of the first scan's), then every input */
+typedef struct rc_column_plan {
+  const char *name[RC_METRIC_COUNT + RC_SPREAD_MAX];
+  int n, n_metric;
+  int per_scan, first;      /* columns a scan; in the first one (beside idx) */
+} rc_column_plan;
+
+static void rc_column_plan_init(rc_column_plan *cp, const rc_spread_set *spread, bool tally,
+                                size_t rows) {
+  cp->n = 0;
+  for (int k = 0; k < RC_METRIC_COUNT && !tally; k++) cp->name[cp->n++] = rc_metric_names[k];
+  cp->n_metric = cp->n;
+  for (int j = 0; j < spread->n; j++) cp->name[cp->n++] = spread->s[j].path;
+  size_t per = RC_SUMMARY_SCAN_BYTES / (8 * (rows ? rows : 1));
+  cp->per_scan = per < 1 ? 1 : per > (size_t)cp->n ? cp->n : (int)per;
+  cp->first = per < 1 ? 0 : per - 1 > (size_t)cp->n ? cp->n : (int)(per - 1);
+}
+
+/* the names of columns [c0, c0 + k) that a scan reads (t_engage's metric is
+ * copied); their count */
+static int rc_plan_sql_names(const rc_column_plan *cp, int c0, int k, const char **names) {
+  int m = 0;
+  for (int c = c0; c < c0 + k; c++)
+    if (c != 0 || cp->n_metric == 0) names[m++] = cp->name[c];
+  return m;
+}
+
+/* the values of columns [c0, c0 + k) into v[0 .. k): read[] in order, t_engage's
+ * metric a copy of te; false when out of memory for it */
+static bool rc_plan_place(const rc_column_plan *cp, int c0, int k, double *const *read,
+                          const double *te, size_t n, double **v) {
+  int m = 0;
+  bool ok = true;
+  for (int c = c0; c < c0 + k; c++) {
+    if (c != 0 || cp->n_metric == 0) {
+      v[c - c0] = read[m++];
+      continue;
+    }
+    v[c - c0] = malloc(n * sizeof *te + 1);
+    if (v[c - c0]) memcpy(v[c - c0], te, n * sizeof *te);
+    ok = ok && v[c - c0];
+  }
+  return ok;
+}
+
+/* the statistics of columns [c0, c0 + k) of the plan (v[c] the values of column
+ * c0 + c; a metric's are sorted in place), in parallel on the work's threads */
+static void rc_summary_columns(const rc_column_plan *cp, const rc_input_work *iw, int c0, int k,
+                               double *const *v, rc_summary *out) {
+#pragma omp parallel for schedule(dynamic, 1) num_threads(iw->threads)
+  for (int c = 0; c < k; c++) {
+    if (c0 + c < cp->n_metric)
+      rc_describe_values(v[c], iw->n, &out->metric[c0 + c]);
+    else
+      rc_summary_input(iw, omp_get_thread_num(), c0 + c - cp->n_metric, v[c], out);
+  }
+}
+
+/* the per-thread scratch of the inputs' statistics; false when out of memory */
+static bool rc_work_alloc(rc_input_work *iw, bool failures) {
+  int T = iw->threads;
+  iw->scratch = calloc((size_t)T, sizeof *iw->scratch);
+  iw->rank = failures ? calloc((size_t)T, sizeof *iw->rank) : NULL;
+  iw->in_class = failures ? calloc((size_t)T, sizeof *iw->in_class) : NULL;
+  bool ok = iw->scratch && (!failures || (iw->rank && iw->in_class));
+  for (int t = 0; ok && t < T; t++) {
+    ok = (iw->scratch[t] = malloc(rc_spearman_scratch(iw->ns) + 1)) != NULL;
+    if (ok && failures)
+      ok = (iw->rank[t] = malloc(iw->ns * sizeof **iw->rank + 1)) &&
+           (iw->in_class[t] = malloc(iw->ns * sizeof **iw->in_class + 1));
+  }
+  return ok;
+}
+
+static void rc_work_free(rc_input_work *iw) {
+  for (int t = 0; t < iw->threads; t++) {
+    free(iw->scratch ? iw->scratch[t] : NULL);
+    free(iw->rank ? iw->rank[t] : NULL);
+    free(iw->in_class ? iw->in_class[t] : NULL);
+  }
+  free(iw->scratch);
+  free(iw->rank);
+  free(iw->in_class);
+  free((void *)iw->yrank);
+}
+
+/* the first scan: outcomes, idx, t_engage and the plan's first columns (into
+ * v); the counts, the worst samples, the failure positions of a tally */
+static rc_status rc_summary_first(rc_store *store, const rc_spread_set *spread,
+                                  rc_column_plan *cp, rc_input_work *iw, size_t *pick,
+                                  rc_outcome **oc, double **te, double **v, rc_summary *out,
+                                  rc_diag *diag) {
+  uint64_t rows = 0;
+  rc_status st = rc_store_count(store, &rows, diag);
+  if (st != RC_OK) return st;
+  rc_column_plan_init(cp, spread, rc_store_keep(store) == RC_KEEP_FAILURES, (size_t)rows);
+  const char *names[2 + RC_METRIC_COUNT + RC_SPREAD_MAX] = {"idx", "t_engage"};
+  double *col[2 + RC_METRIC_COUNT + RC_SPREAD_MAX];
+  int m = rc_plan_sql_names(cp, 0, cp->first, names + 2);
+  size_t n = 0;
+  st = rc_store_read_columns(store, names, 2 + m, col, oc, &n, diag);
+  if (st != RC_OK) return st;
+  double *idx = col[0];
+  *te = col[1];
+  iw->n = n;
+  st = rc_summary_counts(store, *oc, n, &iw->tally, out, diag);
+  if (st == RC_OK) {
+    out->n_worst = rc_summary_pick_worst(*oc, *te, n, pick);
+    for (int w = 0; w < out->n_worst; w++) {
+      out->worst[w].index = (uint64_t)idx[pick[w]];
+      out->worst[w].outcome = (*oc)[pick[w]];
+      out->worst[w].t_engage = (*te)[pick[w]];
+    }
+  }
+  if (st == RC_OK && iw->tally && out->failures > 0)
+    st = rc_tally_positions(store, spread, *oc, idx, n, out, diag);
+  free(idx);
+  if (!rc_plan_place(cp, 0, cp->first, col + 2, *te, n, v) && st == RC_OK)
+    st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %zu samples", n);
+  return st;
+}
+
+/* the statistics of every column of the plan, the first scan's (in v) first,
+ * then as many a scan as fit */
+static rc_status rc_summary_scans(rc_store *store, const rc_column_plan *cp,
+                                  const rc_input_work *iw, double **v, rc_summary *out,
+                                  rc_diag *diag) {
+  rc_status st = RC_OK;
+  for (int c0 = 0, k = cp->first; st == RC_OK && c0 < cp->n; c0 += k) {
+    if (c0 > 0 || k == 0) {
+      k = cp->n - c0 < cp->per_scan ? cp->n - c0 : cp->per_scan;
+      const char *names[RC_METRIC_COUNT + RC_SPREAD_MAX];
+      double *read[RC_METRIC_COUNT + RC_SPREAD_MAX];
+      int m = rc_plan_sql_names(cp, c0, k, names);
+      size_t nv = iw->n;
+      if (m > 0) st = rc_store_read_columns(store, names, m, read, NULL, &nv, diag);
+      if (st != RC_OK) break;
+      bool placed = rc_plan_place(cp, c0, k, read, iw->t_engage, iw->n, v);
+      if (nv != iw->n)
+        st = rc_diag_fail(diag, RC_ERR_IO, "the samples changed while their summary was read");
+      else if (!placed)
+        st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %zu samples",
+                          iw->n);
+    }
+    if (st == RC_OK) rc_summary_columns(cp, iw, c0, k, v, out);
+    for (int c = 0; c < k; c++) {
+      free(v[c]);
+      v[c] = NULL;
+    }
+  }
+  return st;
+}
+
+rc_status rc_summary_build_on(rc_store *store, const rc_spread_set *spread,
+                              const rc_repro *repro, int threads, rc_summary *out,
+                              rc_diag *diag) {
+  rc_outcome *oc = NULL;
+  double *te = NULL, *v[RC_METRIC_COUNT + RC_SPREAD_MAX] = {NULL};
+  size_t pick[RC_SUMMARY_WORST];
+  rc_column_plan cp = {.n = 0};
+  rc_input_work iw = {.spread = spread, .threads = threads > 0 ? threads : omp_get_max_threads(),
+                      .pick = pick};
+  memset(out, 0, sizeof *out);
+  out->z_input = -1;
+  out->n_inputs = spread->n;
+  for (int j = 0; j < spread->n; j++) {
+    out->input[j].key = spread->s[j].path;
+    out->input[j].unit = rc_param_infos[spread->s[j].id].unit;
+    if (strcmp(spread->s[j].path, "scenario.z") == 0) out->z_input = j;
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) out->input[j].pos[o] = (rc_class_pos){NAN, NAN};
+  }
+  rc_status st = rc_summary_first(store, spread, &cp, &iw, pick, &oc, &te, v, out, diag);
+  if (st == RC_OK && iw.tally) rc_summary_tally_metrics(iw.tally, out);
+  /* Spearman and the ranks: t_engage's ranks once, a scratch per thread */
+  if (st == RC_OK) {
+    iw.oc = oc;
+    iw.t_engage = te;
+    iw.ns = iw.n < RC_SPEARMAN_MAX ? iw.n : RC_SPEARMAN_MAX;
+    if (!rc_work_alloc(&iw, out->failures > 0))
+      st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %zu samples", iw.n);
+  }
+  if (st == RC_OK && !iw.tally && spread->n > 0) {
+    double *yr = malloc(iw.ns * sizeof *yr + 1);
+    if (yr) iw.ny = rc_spearman_y_ranks(te, iw.ns, yr, iw.scratch[0]);
+    iw.yrank = yr;
+    if (!yr) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the ranks of %zu samples", iw.ns);
+  }
+  if (st == RC_OK) st = rc_summary_scans(store, &cp, &iw, v, out, diag);
+  for (int w = 0; st == RC_OK && w < out->n_worst; w++)
+    rc_repro_command(repro, spread, &out->worst[w], out->worst[w].command,
+                     sizeof out->worst[w].command);
+  for (int c = 0; c < cp.first; c++) free(v[c]);
+  free(oc);
+  free(te);
+  rc_work_free(&iw);
+  return st;
 }
 
 rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const rc_repro *repro,
                            rc_summary *out, rc_diag *diag) {
-  rc_outcome *oc = NULL;
-  double *t_engage = NULL, *idx = NULL;
-  size_t n = 0, nv = 0, pick[RC_SUMMARY_WORST];
-  const rc_tally *tally = NULL;
-  rc_input_work iw = {0};
-  memset(out, 0, sizeof *out);
-  out->z_input = -1;
-
-  /* outcomes, counts and rates */
-  rc_status st = rc_store_read_outcomes(store, &oc, &n, diag);
-  if (st == RC_OK) st = rc_summary_counts(store, oc, n, &tally, out, diag);
-
-  /* the worst samples: by outcome and t_engage, then their indices (one column
-   * at a time keeps memory at a few columns of the sweep) */
-  if (st == RC_OK) st = rc_store_read_column(store, "t_engage", &t_engage, &nv, diag);
-  if (st == RC_OK) {
-    out->n_worst = rc_summary_pick_worst(oc, t_engage, n, pick);
-    st = rc_store_read_column(store, "idx", &idx, &nv, diag);
-  }
-  for (int w = 0; st == RC_OK && w < out->n_worst; w++) {
-    out->worst[w].index = (uint64_t)idx[pick[w]];
-    out->worst[w].outcome = oc[pick[w]];
-    out->worst[w].t_engage = t_engage[pick[w]];
-  }
-  free(idx);
-  if (st == RC_OK) st = rc_summary_metrics(store, tally, out, diag);
-
-  /* per input: failure bins, where each failure class sits, Spearman with
-   * t_engage, the worst samples' values */
-  if (st == RC_OK) {
-    out->n_inputs = spread->n;
-    iw = (rc_input_work){.oc = oc, .t_engage = t_engage};
-    iw.ns = n < RC_SPEARMAN_MAX ? n : RC_SPEARMAN_MAX;
-    iw.scratch = malloc(rc_spearman_scratch(iw.ns) + 1);
-    if (out->failures > 0) {
-      iw.rank = malloc(iw.ns * sizeof *iw.rank + 1);
-      iw.in_class = malloc(iw.ns * sizeof *iw.in_class + 1);
-    }
-    if (!iw.scratch || (out->failures > 0 && (!iw.rank || !iw.in_class)))
-      st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %zu samples", n);
-  }
-  for (int j = 0; st == RC_OK && j < spread->n; j++)
-    st = rc_summary_input(store, &spread->s[j], tally, &iw, pick, j, out, diag);
-  if (st == RC_OK && tally && out->failures > 0)
-    st = rc_tally_positions(store, spread, oc, n, out, diag);
-  for (int w = 0; st == RC_OK && w < out->n_worst; w++)
-    rc_repro_command(repro, spread, &out->worst[w], out->worst[w].command,
-                     sizeof out->worst[w].command);
-  free(oc);
-  free(t_engage);
-  free(iw.rank);
-  free(iw.in_class);
-  free(iw.scratch);
-  return st;
+  return rc_summary_build_on(store, spread, repro, 0, out, diag);
 }
 
 /* ---- output ---- */

@@ -110,6 +110,13 @@ typedef struct rc_repro {
 rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const rc_repro *repro,
                            rc_summary *out, rc_diag *diag);
 
+/* rc_summary_build on `threads` OpenMP threads (0: OpenMP's default): the
+ * columns are read as many a scan as 64 MB hold, and their statistics computed
+ * in parallel; the summary is the same whatever the thread count */
+rc_status rc_summary_build_on(rc_store *store, const rc_spread_set *spread,
+                              const rc_repro *repro, int threads, rc_summary *out,
+                              rc_diag *diag);
+
 /* a readable report on out */
 void rc_summary_print(const rc_summary *s, FILE *out);
 

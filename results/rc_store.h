@@ -132,6 +132,12 @@ rc_status rc_store_put_summary(rc_store *s, const rc_summary_row *rows, size_t n
 rc_status rc_store_read_column(rc_store *s, const char *column, double **values, size_t *n,
                                rc_diag *diag);
 
+/* columns[0 .. k) (as rc_store_read_column) and, when outcomes is not NULL, the
+ * outcomes, all in one scan of the samples: values[c] malloc'ed, *n rows each
+ * (on failure every array is NULL) */
+rc_status rc_store_read_columns(rc_store *s, const char *const *columns, int k, double **values,
+                                rc_outcome **outcomes, size_t *n, rc_diag *diag);
+
 /* every committed sample's outcome, in index order (malloc'ed) */
 rc_status rc_store_read_outcomes(rc_store *s, rc_outcome **outcomes, size_t *n, rc_diag *diag);
 

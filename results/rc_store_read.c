@@ -1,5 +1,6 @@
-/* rc_store_read.c - reading a run's samples: a numeric column, the outcomes,
- * the count of committed samples and the tally of a --keep failures run. */
+/* rc_store_read.c - reading a run's samples: a numeric column, several in one
+ * scan, the outcomes, the count of committed samples and the tally of a --keep
+ * failures run. */
 #include "results/rc_store.h"
 #include "results/rc_store_impl.h"
 
@@ -28,6 +29,13 @@ static bool rc_grow(void **v, size_t *cap, size_t size) {
   return true;
 }
 
+/* the rows a read expects: every committed sample is a row with --keep all;
+ * with --keep failures only the failures are (grown from a small start, so that
+ * no array of the committed count is taken) */
+static size_t rc_read_cap(const rc_store *s) {
+  return s->keep == RC_KEEP_FAILURES ? 1024 : (size_t)s->n_done + 1;
+}
+
 /* one result row into slot: RC_OK, or a refusal with diag set */
 typedef rc_status (*rc_row_read_fn)(const rc_store *s, sqlite3_stmt *q, void *slot,
                                     rc_diag *diag);
@@ -38,7 +46,7 @@ static rc_status rc_read_rows(rc_store *s, const char *sql, size_t size, rc_row_
                               void **out, size_t *n, rc_diag *diag) {
   rc_status st = RC_OK;
   sqlite3_stmt *q = NULL;
-  size_t count = 0, cap = (size_t)s->n_done + 1;
+  size_t count = 0, cap = rc_read_cap(s);
   unsigned char *v = NULL;
   int rc = sqlite3_prepare_v2(s->db, sql, -1, &q, NULL);
   if (rc == SQLITE_OK && !(v = malloc(cap * size))) rc = SQLITE_NOMEM;
@@ -100,6 +108,105 @@ rc_status rc_store_read_column(rc_store *s, const char *column, double **values,
   rc_status st = rc_read_rows(s, sql, sizeof **values, rc_read_real, &v, n, diag);
   sqlite3_free(sql);
   *values = v;
+  return st;
+}
+
+/* the arrays of rc_store_read_columns as they grow */
+typedef struct rc_columns_buf {
+  int k;
+  double **v;          /* k columns */
+  rc_outcome *o;       /* NULL when not asked for */
+  size_t cap;
+} rc_columns_buf;
+
+static bool rc_columns_grow(rc_columns_buf *b) {
+  size_t cap = b->cap;
+  for (int c = 0; c < b->k; c++) {
+    cap = b->cap;
+    void *v = b->v[c];
+    if (!rc_grow(&v, &cap, sizeof *b->v[c])) return false;
+    b->v[c] = v;
+  }
+  if (b->o) {
+    cap = b->cap;
+    void *v = b->o;
+    if (!rc_grow(&v, &cap, sizeof *b->o)) return false;
+    b->o = v;
+  }
+  b->cap *= 2;
+  return true;
+}
+
+/* SELECT idx, outcome, "c0", ... FROM samples ORDER BY idx (NULL when out of memory) */
+static char *rc_columns_sql(const char *const *columns, int k) {
+  char *sql = sqlite3_mprintf("SELECT idx, outcome");
+  for (int c = 0; sql && c < k; c++) {
+    char *more = sqlite3_mprintf("%s, \"%w\"", sql, columns[c]);
+    sqlite3_free(sql);
+    sql = more;
+  }
+  char *all = sql ? sqlite3_mprintf("%s FROM samples ORDER BY idx", sql) : NULL;
+  sqlite3_free(sql);
+  return all;
+}
+
+/* the rows of q into b; *n rows */
+static rc_status rc_columns_scan(rc_store *s, sqlite3_stmt *q, rc_columns_buf *b, size_t *n,
+                                 rc_diag *diag) {
+  size_t count = 0;
+  rc_status st = RC_OK;
+  int rc;
+  while (st == RC_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    if (count == b->cap && !rc_columns_grow(b))
+      return rc_sql_fail(diag, s->db, SQLITE_NOMEM, "reading", s->path);
+    if (b->o) st = rc_read_outcome(s, q, b->o + count, diag);
+    for (int c = 0; c < b->k; c++) b->v[c][count] = rc_column_real(q, 2 + c);
+    count++;
+  }
+  if (st == RC_OK && rc != SQLITE_DONE) st = rc_sql_fail(diag, s->db, rc, "reading", s->path);
+  *n = count;
+  return st;
+}
+
+rc_status rc_store_read_columns(rc_store *s, const char *const *columns, int k, double **values,
+                                rc_outcome **outcomes, size_t *n, rc_diag *diag) {
+  for (int c = 0; c < k; c++) values[c] = NULL;
+  if (outcomes) *outcomes = NULL;
+  *n = 0;
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "read from a closed store");
+  for (int c = 0; c < k; c++)
+    if (!columns[c] || !rc_known_column(s, columns[c]))
+      return rc_diag_fail(diag, RC_ERR_VALUE,
+                          "no numeric column \"%s\" in the samples of %s (expected idx, an "
+                          "input key or a metric)",
+                          columns[c] ? columns[c] : "(null)", s->path);
+  rc_columns_buf b = {.k = k, .v = values, .cap = rc_read_cap(s)};
+  bool ok = true;
+  for (int c = 0; c < k; c++) ok = ok && (values[c] = malloc(b.cap * sizeof **values));
+  if (outcomes) ok = ok && (b.o = malloc(b.cap * sizeof *b.o));
+  char *sql = ok ? rc_columns_sql(columns, k) : NULL;
+  sqlite3_stmt *q = NULL;
+  int rc = sql ? sqlite3_prepare_v2(s->db, sql, -1, &q, NULL) : SQLITE_NOMEM;
+  sqlite3_free(sql);
+  /* the connection's mutex held over the scan: the two calls a value takes
+   * then re-enter it instead of locking it (a third of the scan's time) */
+  sqlite3_mutex *mx = sqlite3_db_mutex(s->db);
+  if (mx) sqlite3_mutex_enter(mx);
+  rc_status st = rc == SQLITE_OK ? rc_columns_scan(s, q, &b, n, diag)
+                                 : rc_sql_fail(diag, s->db, rc, "reading", s->path);
+  if (mx) sqlite3_mutex_leave(mx);
+  sqlite3_finalize(q);
+  if (outcomes) *outcomes = b.o;
+  if (st == RC_OK) return RC_OK;
+  for (int c = 0; c < k; c++) {
+    free(values[c]);
+    values[c] = NULL;
+  }
+  if (outcomes) {
+    free(*outcomes);
+    *outcomes = NULL;
+  }
+  *n = 0;
   return st;
 }
 

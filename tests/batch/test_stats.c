@@ -307,11 +307,83 @@ static void test_describe_quantiles(void **state) {
   assert_close(d.p99, 99.0, 1e-12);
 }
 
+/* the radix path (64 .. 2^21 values): 0 .. 999 three times each in scrambled
+ * order (7919 is prime to 1000), one zero as -0, with a NaN and both infinities
+ * (dropped): sorted k -> floor(k / 3), type-7 quantiles, mean and sd by hand */
+static void test_describe_radix_ties(void **state) {
+  (void)state;
+  enum { N = 3000 };
+  static double v[N + 3];
+  for (int i = 0; i < N; i++) v[i] = (double)((i * 7919) % 1000);
+  v[0] = -0.0;
+  v[N] = NAN;
+  v[N + 1] = INFINITY;
+  v[N + 2] = -INFINITY;
+  rc_describe d;
+  rc_describe_values(v, N + 3, &d);
+  assert_int_equal(d.n, N);
+  for (int k = 0; k < N; k++) assert_true(v[k] == (double)(k / 3));
+  assert_true(d.min == 0.0 && d.max == 999.0);
+  assert_true(d.p50 == 499.5);                  /* h = 1499.5: (499 + 500) / 2 */
+  assert_close(d.p90, 899.1, 1e-9);             /* h = 2699.1 */
+  assert_close(d.p0_1, 0.999, 1e-9);            /* h = 2.999: 0 + 0.999 (1 - 0) */
+  assert_true(d.mean == 499.5);                 /* 3 * 499500 / 3000, exact */
+  /* sum (x - 499.5)^2 = 3 * 1000 (1000^2 - 1) / 12 */
+  assert_close(d.sd, sqrt(249999750.0 / 2999.0), 1e-9);
+}
+
+/* average ranks on the radix path: x = i mod 10 over 200 values, each value 20
+ * times: value v has ranks 20 v + 1 .. 20 v + 20, their mean 20 v + 10.5 */
+static void test_ranks_radix_ties(void **state) {
+  (void)state;
+  enum { N = 200 };
+  double x[N], rank[N];
+  void *scratch = malloc(rc_spearman_scratch(N));
+  for (int i = 0; i < N; i++) x[i] = (double)((i * 7) % 10);
+  rc_ranks(x, N, rank, scratch);
+  for (int i = 0; i < N; i++) assert_true(rank[i] == 20.0 * x[i] + 10.5);
+  free(scratch);
+}
+
+/* Spearman with y's ranks figured once is bit for bit rc_spearman: ties, NaN
+ * in y (pairs skipped), NaN in x (falls back), n = 1 and 2 (NaN) */
+static void test_spearman_ranked_same(void **state) {
+  (void)state;
+  enum { N = 500 };
+  static double x[N], x2[N], y[N], yrank[N];
+  void *scratch = malloc(rc_spearman_scratch(N));
+  for (int i = 0; i < N; i++) {
+    x[i] = (double)((i * 31) % 97);
+    x2[i] = i % 50 == 3 ? NAN : (double)(i % 13);
+    y[i] = i % 7 == 0 ? NAN : (double)((i * 17) % 89) + 0.25 * (double)(i % 3);
+  }
+  size_t m = rc_spearman_y_ranks(y, N, yrank, scratch);
+  assert_int_equal(m, N - (N + 6) / 7);
+  double a = rc_spearman(x, y, N, scratch), b = rc_spearman_ranked(x, y, N, yrank, m, scratch);
+  assert_memory_equal(&a, &b, sizeof a);
+  a = rc_spearman(x2, y, N, scratch);
+  b = rc_spearman_ranked(x2, y, N, yrank, m, scratch);
+  assert_memory_equal(&a, &b, sizeof a);
+  /* y = x: rho 1 exactly (identical rank lists) */
+  m = rc_spearman_y_ranks(x, N, yrank, scratch);
+  assert_true(rc_spearman_ranked(x, x, N, yrank, m, scratch) == 1.0);
+  /* fewer than 3 pairs */
+  m = rc_spearman_y_ranks(y + 1, 2, yrank, scratch);
+  assert_true(isnan(rc_spearman_ranked(x, y + 1, 2, yrank, m, scratch)));
+  m = rc_spearman_y_ranks(y + 1, 1, yrank, scratch);
+  assert_int_equal(m, 1);
+  assert_true(yrank[0] == 1.0);
+  free(scratch);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_wilson_hand),
       cmocka_unit_test(test_rate_ci),
       cmocka_unit_test(test_describe_quantiles),
+      cmocka_unit_test(test_describe_radix_ties),
+      cmocka_unit_test(test_ranks_radix_ties),
+      cmocka_unit_test(test_spearman_ranked_same),
       cmocka_unit_test(test_outcome_classes),
       cmocka_unit_test(test_quantile_type7),
       cmocka_unit_test(test_describe_known),
