@@ -1,10 +1,12 @@
 /* rc_cli_rare.c - `railcal rare`: the failure probability by subset simulation. */
+#include <math.h>
 #include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
 #include "app/rc_cli.h"
+#include "batch/rc_mpi.h"
 #include "batch/rc_rare_study.h"
 #include "batch/rc_stats.h"
 #include "params/rc_check.h"
@@ -37,7 +39,8 @@ static const char rc_rare_usage[] =
     "p-hat, its CoV and 95 % interval, the model runs, and per level the threshold,\n"
     "acceptance rate and counts, and the `railcal sim` command of each failure found;\n"
     "every state of every level goes into the database --out (docs/rare.md). The\n"
-    "estimate is the same for any thread count.\n"
+    "estimate is the same for any thread count, and under `mpirun -n R` (each level's\n"
+    "model runs split over the ranks, rank 0 writes) the same for any rank count.\n"
     "\n"
     "options:\n"
     "  --n-level N           states per level (default 1000, 10 .. 16777216)\n"
@@ -150,7 +153,33 @@ static int rc_rare_parse(int argc, char **argv, rc_rare_args *a) {
   return 0;
 }
 
+/* under MPI: every rank loaded the same study (else rank 0 names the ranks);
+ * 0 or the exit code */
+static int rc_rare_agree(rc_status st, const rc_diag *diag, const rc_rare_config *cfg) {
+  if (rc_mpi_size() <= 1) return 0;
+  char fp[17] = "";
+  if (st == RC_OK) rc_rare_study_fingerprint(cfg, fp);
+  rc_diag all = {{0}};
+  st = rc_mpi_agree(st, diag, fp, &all);
+  if (st == RC_OK) return 0;
+  if (rc_mpi_rank() == 0) fprintf(stderr, "railcal rare: %s\n", all.msg);
+  return rc_status_exit_code(st);
+}
+
+static int rc_cmd_rare_ranks(int argc, char **argv);
+
 int rc_cmd_rare(int argc, char **argv) {
+  /* under mpirun / srun: one estimate over all ranks */
+  rc_mpi_init(NULL, NULL);
+  int code = rc_cmd_rare_ranks(argc, argv);
+  /* rank 0's exit code on every rank */
+  double v = rc_mpi_rank() == 0 ? (double)code : -INFINITY;
+  rc_mpi_max(&v, 1);
+  rc_mpi_finalize();
+  return (int)v;
+}
+
+static int rc_cmd_rare_ranks(int argc, char **argv) {
   rc_rare_args a = {.o = rc_subset_default_opts(), .threads = omp_get_num_procs(),
                     .engine = RC_ENGINE_LANES, .out = "rare.db"};
   int code = rc_rare_parse(argc, argv, &a);
@@ -164,26 +193,30 @@ int rc_cmd_rare(int argc, char **argv) {
   rc_status st = rc_file_load_run(a.c.file, a.c.sets, a.c.n_sets, set, spread, &diag);
   if (st == RC_OK && spread->n < 1)
     st = rc_diag_fail(&diag, RC_ERR_VALUE, "%s: no spread inputs: nothing to estimate", a.c.file);
+  bool talk = rc_mpi_rank() == 0;
+  if (st == RC_OK && !a.have_seed) a.o.seed = (uint64_t)set->p.seed;
+  rc_rare_config cfg = {.set = set, .spread = spread, .opts = a.o, .failure_set = a.failure_set,
+                        .threads = a.threads, .engine = a.engine, .out_path = a.out,
+                        .resume = a.resume, .param_file = a.c.file, .sets = a.c.sets,
+                        .n_sets = a.c.n_sets, .exe = rc_cli_exe, .version = RAILCAL_VERSION,
+                        .progress = a.quiet || !talk ? NULL : stderr};
+  if (rc_mpi_size() > 1 && (code = rc_rare_agree(st, &diag, &cfg))) goto cleanup;
+  code = 1;
   if (st != RC_OK) {
     fprintf(stderr, "railcal rare: %s\n", diag.msg);
     code = rc_status_exit_code(st);
     goto cleanup;
   }
-  if (!a.have_seed) a.o.seed = (uint64_t)set->p.seed;
-  rc_rare_config cfg = {.set = set, .spread = spread, .opts = a.o, .failure_set = a.failure_set,
-                        .threads = a.threads, .engine = a.engine, .out_path = a.out,
-                        .resume = a.resume, .param_file = a.c.file, .sets = a.c.sets,
-                        .n_sets = a.c.n_sets, .exe = rc_cli_exe, .version = RAILCAL_VERSION,
-                        .stop = rc_cli_stop_catch(), .progress = a.quiet ? NULL : stderr};
+  cfg.stop = rc_cli_stop_catch();
   st = rc_rare_run(&cfg, study, &diag);
   rc_cli_stop_release();
   if (st != RC_OK) {
-    fprintf(stderr, "railcal rare: %s\n", diag.msg);
+    if (talk) fprintf(stderr, "railcal rare: %s\n", diag.msg);
     code = rc_status_exit_code(st);
     if (!study->ss || study->ss->n_levels == 0) goto cleanup;
   }
-  if (a.json) rc_rare_json(study, &cfg, stdout);
-  else rc_rare_print(study, &cfg, stdout);
+  if (talk && a.json) rc_rare_json(study, &cfg, stdout);
+  else if (talk) rc_rare_print(study, &cfg, stdout);
   if (st == RC_OK) code = study->complete ? 0 : rc_cli_stop_code();
 cleanup:
   if (!set || !spread || !study) fprintf(stderr, "railcal rare: out of memory\n");

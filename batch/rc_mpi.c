@@ -46,6 +46,16 @@ void rc_mpi_max(double *v, int n) {
   (void)n;
 }
 
+void rc_mpi_eval(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads, uint64_t count,
+                 rc_batch_job_fn job, void *job_user, rc_batch_fn fn, void *user) {
+  rc_batch_eval(ctx, workers, threads, 0, count, job, job_user, fn, user);
+}
+
+void rc_mpi_bcast(void *buf, size_t size) {
+  (void)buf;
+  (void)size;
+}
+
 #else
 
 /* started by mpirun / srun (an MPI launcher's environment variables are set) */
@@ -653,12 +663,10 @@ static uint64_t rc_block_start(uint64_t count, int r, int P) {
   return q * (uint64_t)r + m * (uint64_t)r / (uint64_t)P;
 }
 
-void rc_mpi_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads, uint64_t first,
-                uint64_t count, rc_batch_fn fn, void *user) {
-  if (!rc_mpi_on || rc_size == 1) {
-    rc_batch_map(ctx, workers, threads, first, count, fn, user);
-    return;
-  }
+/* rc_mpi_map (job NULL: the plan's samples) and rc_mpi_eval (a job list) */
+static void rc_mpi_blocks(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
+                          uint64_t first, uint64_t count, rc_batch_job_fn job, void *job_user,
+                          rc_batch_fn fn, void *user) {
   int P = rc_size;
   rc_sample_row *rows = count > 0 ? malloc(count * sizeof *rows) : NULL;
   int *counts = malloc((size_t)P * sizeof *counts), *displs = malloc((size_t)P * sizeof *displs);
@@ -676,8 +684,12 @@ void rc_mpi_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
     counts[r] = (int)(b - a);
   }
   uint64_t mine = (uint64_t)displs[rc_rank];
-  rc_batch_map(ctx, workers, threads, first + mine, (uint64_t)counts[rc_rank], rc_keep,
-               rows + mine);
+  if (job)
+    rc_batch_eval(ctx, workers, threads, first + mine, (uint64_t)counts[rc_rank], job, job_user,
+                  rc_keep, rows + mine);
+  else
+    rc_batch_map(ctx, workers, threads, first + mine, (uint64_t)counts[rc_rank], rc_keep,
+                 rows + mine);
   /* one row as an MPI type: the counts stay in rows */
   MPI_Datatype row_type;
   MPI_Type_contiguous((int)sizeof(rc_sample_row), MPI_BYTE, &row_type);
@@ -691,6 +703,30 @@ void rc_mpi_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
   free(rows);
   free(counts);
   free(displs);
+}
+
+void rc_mpi_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads, uint64_t first,
+                uint64_t count, rc_batch_fn fn, void *user) {
+  if (!rc_mpi_on || rc_size == 1) rc_batch_map(ctx, workers, threads, first, count, fn, user);
+  else rc_mpi_blocks(ctx, workers, threads, first, count, NULL, NULL, fn, user);
+}
+
+void rc_mpi_eval(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads, uint64_t count,
+                 rc_batch_job_fn job, void *job_user, rc_batch_fn fn, void *user) {
+  if (!rc_mpi_on || rc_size == 1) rc_batch_eval(ctx, workers, threads, 0, count, job, job_user, fn, user);
+  else rc_mpi_blocks(ctx, workers, threads, 0, count, job, job_user, fn, user);
+}
+
+void rc_mpi_bcast(void *buf, size_t size) {
+  if (!rc_mpi_on || rc_size == 1) return;
+  /* in pieces below INT_MAX bytes */
+  for (size_t at = 0; at < size;) {
+    size_t n = size - at < (size_t)1 << 30 ? size - at : (size_t)1 << 30;
+    MPI_Request req;
+    MPI_Ibcast((char *)buf + at, (int)n, MPI_BYTE, 0, MPI_COMM_WORLD, &req);
+    rc_mpi_wait(&req);
+    at += n;
+  }
 }
 
 void rc_mpi_max(double *v, int n) {

@@ -67,4 +67,18 @@ void rc_mpi_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
  * raises, or rank 0's value when the others give -inf */
 void rc_mpi_max(double *v, int n);
 
+/* ---- an estimator's job lists on every rank (`mpirun -n P railcal rare`) ----
+ * Collective like rc_mpi_map: every rank runs the same estimator, and holds the
+ * same rows after each call. */
+
+/* the jobs [0, count) of a list (rc_batch_eval) over all ranks: rank r
+ * evaluates the block [count r / P, count (r + 1) / P) on its threads, every
+ * block goes to every rank, fn(user, j, row) is called for every job in index
+ * order on every rank */
+void rc_mpi_eval(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads, uint64_t count,
+                 rc_batch_job_fn job, void *job_user, rc_batch_fn fn, void *user);
+
+/* bytes [buf, buf + size) of rank 0 to every rank */
+void rc_mpi_bcast(void *buf, size_t size);
+
 #endif

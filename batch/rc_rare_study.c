@@ -6,9 +6,12 @@
 #include <string.h>
 
 #include "batch/rc_batch.h"
+#include "batch/rc_mpi.h"
 #include "batch/rc_stats.h"
 #include "core/rc_metrics.h"
+#include "params/rc_params.h"
 #include "results/rc_json.h"
+#include "results/rc_store.h"
 
 /* the evaluation context: the model, the workers, the states of one call */
 typedef struct rc_rare_eval {
@@ -62,7 +65,7 @@ static void rc_rare_g(void *user, const double *x, const uint64_t *id, uint64_t 
   e->id = id;
   e->g = g;
   e->aux = aux;
-  rc_batch_eval(&e->ctx, e->workers, e->threads, 0, n, rc_rare_job, e, rc_rare_done, e);
+  rc_mpi_eval(&e->ctx, e->workers, e->threads, n, rc_rare_job, e, rc_rare_done, e);
 }
 
 /* the options' fingerprint of an estimate, compared on resume */
@@ -76,6 +79,23 @@ static void rc_rare_fingerprint(const rc_rare_config *cfg, char *buf, size_t siz
                    o->target_cov, (unsigned long long)o->seed, fs);
   for (int i = 0; i < cfg->n_sets && n > 0 && (size_t)n < size; i++)
     n += snprintf(buf + n, size - (size_t)n, " --set %s", cfg->sets[i]);
+}
+
+void rc_rare_study_fingerprint(const rc_rare_config *cfg, char out[17]) {
+  char opts[2048], *dump = NULL, seed[32];
+  size_t len = 0;
+  rc_rare_fingerprint(cfg, opts, sizeof opts);
+  FILE *f = open_memstream(&dump, &len);
+  if (f) {
+    rc_params_dump(&cfg->set->p, f);
+    fclose(f);
+  }
+  const char *key[RC_SUBSET_MAX_DIMS], *dist[RC_SUBSET_MAX_DIMS];
+  int d = cfg->spread->n < RC_SUBSET_MAX_DIMS ? cfg->spread->n : RC_SUBSET_MAX_DIMS;
+  for (int j = 0; j < d; j++) key[j] = cfg->spread->s[j].path, dist[j] = cfg->spread->s[j].text;
+  snprintf(seed, sizeof seed, "%llu", (unsigned long long)cfg->opts.seed);
+  rc_fingerprint(dump ? dump : "", seed, opts, cfg->opts.n_level, d, key, dist, out);
+  free(dump);
 }
 
 /* ---- the database ---- */
@@ -93,7 +113,8 @@ static void rc_rare_level_to_row(const rc_subset_level *L, rc_rare_level_row *r)
   *r = (rc_rare_level_row){L->run,   L->level, L->threshold, L->p_cond,      (int64_t)L->n,
                            (int64_t)L->chains, (int64_t)L->runs, (int64_t)L->proposed,
                            (int64_t)L->moved, (int64_t)L->failures, L->accept, L->gamma,
-                           L->delta, L->g_min, L->g_max, rc_subset_end_names[L->end]};
+                           L->delta, L->g_min, L->g_max, rc_subset_end_names[L->end],
+                           L->cov_lineage, L->dof, (int64_t)L->lineages};
 }
 
 static void rc_rare_row_to_level(const rc_rare_level_row *r, rc_subset_level *L) {
@@ -103,14 +124,16 @@ static void rc_rare_row_to_level(const rc_rare_level_row *r, rc_subset_level *L)
                          .moved = (uint64_t)r->moved, .accept = r->accept,
                          .failures = (uint64_t)r->failures, .gamma = r->gamma,
                          .delta = isnan(r->delta) ? INFINITY : r->delta, .g_min = r->g_min,
-                         .g_max = r->g_max, .end = 0};
+                         .g_max = r->g_max, .end = 0,
+                         .cov_lineage = isnan(r->cov_lineage) ? INFINITY : r->cov_lineage,
+                         .dof = r->dof, .lineages = (uint64_t)r->lineages};
   for (int k = 0; k < 4; k++)
     if (strcmp(r->end, rc_subset_end_names[k]) == 0) L->end = k;
 }
 
-/* after each level: its states and row in one transaction, a progress line */
-static bool rc_rare_commit_level(void *user, const rc_subset *s) {
-  rc_rare_commit *c = user;
+/* a level's states and row into the database (rank 0), a progress line; false:
+ * stop (a write failed, or a stop was asked) */
+static bool rc_rare_write_level(rc_rare_commit *c, const rc_subset *s) {
   const rc_subset_level *L = &s->lv[s->n_levels - 1];
   const int d = s->o.d;
   rc_rare_states *st = &c->st;
@@ -123,6 +146,7 @@ static bool rc_rare_commit_level(void *user, const rc_subset *s) {
   memcpy(st->eval_id, s->id, (size_t)s->o.n_level * sizeof *st->eval_id);
   memcpy(st->chain, s->chain, (size_t)s->o.n_level * sizeof *st->chain);
   memcpy(st->step, s->step, (size_t)s->o.n_level * sizeof *st->step);
+  memcpy(st->lineage, s->lineage, (size_t)s->o.n_level * sizeof *st->lineage);
   memcpy(st->fresh, s->fresh, (size_t)s->o.n_level);
   rc_rare_level_row row;
   rc_rare_level_to_row(L, &row);
@@ -140,6 +164,16 @@ static bool rc_rare_commit_level(void *user, const rc_subset *s) {
   return !(c->cfg->stop && *c->cfg->stop);
 }
 
+/* after each level on rank 0: its states and row in one transaction, a
+ * progress line; whether to go on (rank 0's word on every rank) */
+static bool rc_rare_commit_level(void *user, const rc_subset *s) {
+  rc_rare_commit *c = user;
+  int32_t go = 0;
+  if (rc_mpi_rank() == 0) go = rc_rare_write_level(c, s);
+  rc_mpi_bcast(&go, sizeof go);
+  return go;
+}
+
 /* resume: the levels and the last level's states back into the estimator */
 static rc_status rc_rare_restore(rc_rare_store *store, rc_subset *ss, int *levels, rc_diag *diag) {
   rc_rare_level_row *rows = NULL;
@@ -152,9 +186,17 @@ static rc_status rc_rare_restore(rc_rare_store *store, rc_subset *ss, int *level
   }
   if (n > RC_SUBSET_MAX_RUNS * RC_SUBSET_MAX_LEVELS) n = RC_SUBSET_MAX_RUNS * RC_SUBSET_MAX_LEVELS;
   for (int k = 0; k < n; k++) rc_rare_row_to_level(&rows[k], &ss->lv[k]);
-  rc_rare_states S;
-  st = rc_rare_store_states(store, rows[n - 1].run, rows[n - 1].level, false, &S, diag);
   free(rows);
+  /* the last run's levels in order: its lineage sums; the last one's states stay */
+  int first = n - 1;
+  while (first > 0 && ss->lv[first].level > 0) first--;
+  rc_rare_states S = {0};
+  for (int k = first; k < n && st == RC_OK; k++) {
+    rc_rare_states_free(&S);
+    st = rc_rare_store_states(store, ss->lv[k].run, ss->lv[k].level, false, &S, diag);
+    if (st == RC_OK && S.n != ss->o.n_level) break;
+    if (st == RC_OK) rc_subset_replay_lineage(ss, &ss->lv[k], S.g, S.lineage);
+  }
   if (st != RC_OK) return st;
   if (S.n != ss->o.n_level || S.d != ss->o.d) {
     rc_rare_states_free(&S);
@@ -167,6 +209,7 @@ static rc_status rc_rare_restore(rc_rare_store *store, rc_subset *ss, int *level
   memcpy(ss->id, S.eval_id, N * sizeof *ss->id);
   memcpy(ss->chain, S.chain, N * sizeof *ss->chain);
   memcpy(ss->step, S.step, N * sizeof *ss->step);
+  memcpy(ss->lineage, S.lineage, N * sizeof *ss->lineage);
   memcpy(ss->fresh, S.fresh, N);
   memcpy(ss->aux, S.outcome, N * sizeof *ss->aux);
   rc_rare_states_free(&S);
@@ -281,7 +324,8 @@ static rc_status rc_rare_store_estimate(rc_rare_store *store, const rc_rare_stud
     const char *key;
     double value;
   } kv[] = {{"p", s->r.p},   {"cov", s->r.cov},   {"cov_max", s->r.cov_max},
-            {"lo95", s->r.lo}, {"hi95", s->r.hi}, {"model_runs", (double)s->r.model_runs}};
+            {"lo95", s->r.lo}, {"hi95", s->r.hi}, {"model_runs", (double)s->r.model_runs},
+            {"cov_lineage", s->r.cov_lineage}, {"dof", s->r.dof}};
   rc_status st = RC_OK;
   for (size_t k = 0; k < sizeof kv / sizeof kv[0] && st == RC_OK; k++) {
     snprintf(v, sizeof v, "%.17g", kv[k].value);
@@ -289,6 +333,35 @@ static rc_status rc_rare_store_estimate(rc_rare_store *store, const rc_rare_stud
   }
   if (st == RC_OK) st = rc_rare_store_set(store, "end", rc_subset_end_names[s->r.end], diag);
   return st;
+}
+
+/* under MPI: rank 0's status after opening (and resuming) on every rank, and
+ * the resumed levels and states: every rank then runs the same estimator */
+static rc_status rc_rare_share(rc_rare_study *out, rc_status st, rc_diag *diag) {
+  if (rc_mpi_size() <= 1) return st;
+  int32_t w[2] = {(int32_t)st, out->levels_resumed};
+  rc_mpi_bcast(w, sizeof w);
+  if (w[0] != RC_OK) {
+    if (rc_mpi_rank() != 0)
+      return rc_diag_fail(diag, (rc_status)w[0], "stopped: rank 0 failed (it names the cause)");
+    return st;
+  }
+  rc_subset *s = out->ss;
+  out->levels_resumed = w[1];
+  if (w[1] == 0) return RC_OK;
+  const size_t N = (size_t)s->o.n_level, d = (size_t)s->o.d;
+  rc_mpi_bcast(s->lv, sizeof s->lv);
+  rc_mpi_bcast(s->x, N * d * sizeof *s->x);
+  rc_mpi_bcast(s->g, N * sizeof *s->g);
+  rc_mpi_bcast(s->id, N * sizeof *s->id);
+  rc_mpi_bcast(s->aux, N * sizeof *s->aux);
+  rc_mpi_bcast(s->chain, N * sizeof *s->chain);
+  rc_mpi_bcast(s->step, N * sizeof *s->step);
+  rc_mpi_bcast(s->fresh, N);
+  rc_mpi_bcast(s->lineage, N * sizeof *s->lineage);
+  rc_mpi_bcast(s->lin_sum, N * sizeof *s->lin_sum);
+  rc_subset_restore(s, w[1]);
+  return RC_OK;
 }
 
 rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *diag) {
@@ -319,16 +392,22 @@ rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *di
     if (!(e->workers[t] = rc_worker_new(&e->ctx))) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
   char fp[2048];
   rc_rare_fingerprint(cfg, fp, sizeof fp);
-  if (st == RC_OK) st = rc_rare_open(cfg, fp, &c.store, diag);
-  if (st == RC_OK && cfg->resume) st = rc_rare_restore(c.store, out->ss, &out->levels_resumed, diag);
+  /* rank 0 alone holds the database */
+  bool writer = rc_mpi_rank() == 0;
+  if (st == RC_OK && writer) st = rc_rare_open(cfg, fp, &c.store, diag);
+  if (st == RC_OK && writer && cfg->resume)
+    st = rc_rare_restore(c.store, out->ss, &out->levels_resumed, diag);
+  st = rc_rare_share(out, st, diag);
   if (st == RC_OK) {
-    rc_rare_store_set(c.store, "status", "running", diag);
+    if (c.store) rc_rare_store_set(c.store, "status", "running", diag);
     out->complete = rc_subset_run(out->ss, rc_rare_g, e, rc_rare_commit_level, &c);
     st = c.status;
   }
-  if (c.store) {
+  if (st == RC_OK || c.store) {
     rc_subset_estimate(out->ss, &out->r);
     rc_rare_failures(cfg, out);
+  }
+  if (c.store) {
     if (st == RC_OK && out->complete) st = rc_rare_store_estimate(c.store, out, diag);
     rc_status s2 = rc_rare_store_set(c.store, "status", out->complete && st == RC_OK ? "done"
                                                         : "interrupted", diag);
@@ -379,13 +458,14 @@ void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out)
                 ? "the margin is flat at the threshold (docs/rare.md: when to trust it)"
                 : "raise --max-levels or --n-level");
   fprintf(out, "failure probability p = %.4g  (95 %% interval %.4g .. %.4g)\n", r->p, r->lo, r->hi);
-  fprintf(out, "  CoV %.3f (Au & Beck delta, levels uncorrelated); %.3f (levels fully correlated, "
-               "the interval's)\n", r->cov, r->cov_max);
+  fprintf(out, "  CoV %.3f from the level-0 lineages (the interval's: log-normal, t with %.1f dof); "
+               "Au & Beck delta %.3f (levels uncorrelated), %.3f (fully correlated)\n",
+          r->cov_lineage, r->dof, r->cov, r->cov_max);
   fprintf(out, "  %llu model runs in %d run%s of %d levels, %.1f s", (unsigned long long)r->model_runs,
           r->runs, r->runs == 1 ? "" : "s", r->levels, s->wall);
-  if (r->p > 0 && r->cov > 0 && isfinite(r->cov))
+  if (r->p > 0 && r->cov_lineage > 0 && isfinite(r->cov_lineage))
     fprintf(out, "; plain Monte-Carlo needs ~%.3g runs for the same CoV",
-            (1 - r->p) / (r->p * r->cov * r->cov));
+            (1 - r->p) / (r->p * r->cov_lineage * r->cov_lineage));
   fputc('\n', out);
   if (s->n_fail) fprintf(out, "\nfailures of the last level (lowest margin first):\n");
   for (int i = 0; i < s->n_fail; i++)
@@ -414,6 +494,8 @@ void rc_rare_json(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out) 
   rc_jnum(out, "p", r->p, true);
   rc_jnum(out, "cov", r->cov, true);
   rc_jnum(out, "cov_max", r->cov_max, true);
+  rc_jnum(out, "cov_lineage", r->cov_lineage, true);
+  rc_jnum(out, "dof", r->dof, true);
   fputs(", \"ci\": [", out);
   rc_json_number(out, r->lo);
   fputs(", ", out);
@@ -431,6 +513,8 @@ void rc_rare_json(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out) 
             (unsigned long long)L->failures);
     rc_jnum(out, "gamma", L->gamma, true);
     rc_jnum(out, "delta", L->delta, true);
+    rc_jnum(out, "cov_lineage", L->cov_lineage, true);
+    fprintf(out, ", \"lineages\": %llu", (unsigned long long)L->lineages);
     fprintf(out, ", \"end\": \"%s\"}", rc_subset_end_names[L->end]);
   }
   fputs("], \"failure_samples\": [", out);

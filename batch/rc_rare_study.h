@@ -69,7 +69,15 @@ typedef struct rc_rare_study {
   char failures[128];          /* the failure set's names ("" for all) */
 } rc_rare_study;
 
-/* run (or resume) the estimate; out is filled (free with rc_rare_study_free)
+/* the study's fingerprint (16 hex digits: the effective parameters, the inputs,
+ * the options and overrides): every rank of `mpirun -n P railcal rare` compares
+ * it (batch/rc_mpi.h rc_mpi_agree) */
+void rc_rare_study_fingerprint(const rc_rare_config *cfg, char out[17]);
+
+/* run (or resume) the estimate; under MPI every rank calls it with the same
+ * study: each level's model runs are split over the ranks (rc_mpi_eval), every
+ * rank holds the same levels, rank 0 alone opens and writes the database, so
+ * the estimate and the database are those of one process; out is filled (free with rc_rare_study_free)
  * also when it was interrupted (out->complete false) */
 rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *diag);
 void rc_rare_study_free(rc_rare_study *s);

@@ -67,9 +67,12 @@ rc_subset *rc_subset_new(const rc_subset_opts *o) {
   s->auxc = malloc(n * sizeof *s->auxc);
   s->fresh = malloc(n);
   s->frn = malloc(n);
+  s->lineage = malloc(n * sizeof *s->lineage);
+  s->linn = malloc(n * sizeof *s->linn);
+  s->lin_sum = calloc(n, sizeof *s->lin_sum);
   if (!s->x || !s->xn || !s->xc || !s->g || !s->gn || !s->gc || !s->id || !s->idn || !s->idc ||
       !s->who || !s->seed_pos || !s->chain || !s->chn || !s->step || !s->stn || !s->fresh || !s->aux || !s->auxn || !s->auxc ||
-      !s->frn) {
+      !s->frn || !s->lineage || !s->linn || !s->lin_sum) {
     rc_subset_free(s);
     return NULL;
   }
@@ -80,7 +83,7 @@ void rc_subset_free(rc_subset *s) {
   if (!s) return;
   void *p[] = {s->x,  s->xn,       s->xc,    s->g,   s->gn,   s->gc,  s->id,    s->idn, s->idc,
                s->who, s->seed_pos, s->chain, s->chn, s->step, s->stn, s->fresh, s->frn,
-               s->aux, s->auxn, s->auxc};
+               s->aux, s->auxn, s->auxc, s->lineage, s->linn, s->lin_sum};
   for (size_t k = 0; k < sizeof p / sizeof p[0]; k++) free(p[k]);
   free(s);
 }
@@ -135,6 +138,38 @@ static double rc_chain_gamma(const rc_subset *s, uint64_t chains, double b, doub
   return gamma;
 }
 
+/* the level's terms of the lineage sums T_a (reset at level 0), the run's CoV
+ * of p_r so far from them and its degrees of freedom, the lineages present;
+ * scratch: n_level doubles */
+static void rc_lineage_level(const rc_subset_opts *o, double *lin_sum, rc_subset_level *L,
+                             const double *g, const uint32_t *lineage, double *scratch) {
+  const uint64_t N = o->n_level;
+  const double cut = L->end == RC_SUBSET_GOING ? L->threshold : 0.0, P = L->p_cond;
+  if (L->level == 0) memset(lin_sum, 0, (size_t)N * sizeof *lin_sum);
+  memset(scratch, 0, (size_t)N * sizeof *scratch);
+  L->lineages = 0;
+  for (uint64_t k = 0; k < N; k++) {
+    if (P > 0) lin_sum[lineage[k]] += ((double)(g[k] <= cut) - P) / ((double)N * P);
+    L->lineages += scratch[lineage[k]] == 0;
+    scratch[lineage[k]] = 1;
+  }
+  double s2 = 0, s4 = 0;
+  for (uint64_t a = 0; a < N; a++) {
+    double t2 = lin_sum[a] * lin_sum[a];
+    s2 += t2;
+    s4 += t2 * t2;
+  }
+  L->cov_lineage = P > 0 ? sqrt(s2) : INFINITY;
+  double nu = s4 > 0 ? 3 * s2 * s2 / s4 : 1, cap = L->lineages > 2 ? (double)L->lineages - 1 : 1;
+  L->dof = nu < 1 ? 1 : nu > cap ? cap : nu;
+}
+
+void rc_subset_replay_lineage(rc_subset *s, const rc_subset_level *L, const double *g,
+                              const uint32_t *lineage) {
+  rc_subset_level copy = *L;
+  rc_lineage_level(&s->o, s->lin_sum, &copy, g, lineage, s->gc);
+}
+
 static int rc_cmp_double(const void *a, const void *b) {
   double x = *(const double *)a, y = *(const double *)b;
   return (x > y) - (x < y);
@@ -172,6 +207,7 @@ static void rc_finish_level(rc_subset *s, rc_subset_level *L) {
   L->delta = L->p_cond > 0 ? sqrt((1 - L->p_cond) / ((double)N * L->p_cond) * (1 + L->gamma))
                            : INFINITY;
   L->accept = L->proposed ? (double)L->moved / (double)L->proposed : NAN;
+  rc_lineage_level(&s->o, s->lin_sum, L, s->g, s->lineage, s->gc);
 }
 
 /* level 0 of run r: N independent states */
@@ -183,6 +219,7 @@ static void rc_level0(rc_subset *s, int run, rc_subset_g_fn g, void *user) {
       s->x[k * (uint64_t)d + (uint64_t)j] = rc_phi_inv(rc_u01(rc_draw(o, run, 0, k, 0, j).v[0]));
     s->id[k] = rc_subset_eval_id(o, run, 0, k);
     s->chain[k] = (uint32_t)k;
+    s->lineage[k] = (uint32_t)k;
     s->step[k] = 0;
     s->fresh[k] = 1;
   }
@@ -271,6 +308,7 @@ static void rc_level_chains(rc_subset *s, int level, double b, rc_subset_level *
     s->auxn[start] = s->aux[from];
     s->idn[start] = s->id[from];
     for (uint64_t t = 0; t < len; t++) {
+      s->linn[start + t] = s->lineage[from];
       s->chn[start + t] = (uint32_t)c;
       s->stn[start + t] = (uint32_t)t;
     }
@@ -316,7 +354,8 @@ static void rc_level_chains(rc_subset *s, int level, double b, rc_subset_level *
   double *tx = s->x, *tg = s->g;
   int32_t *ta = s->aux;
   uint64_t *ti = s->id;
-  uint32_t *tc = s->chain, *ts = s->step;
+  uint32_t *tc = s->chain, *ts = s->step, *tl = s->lineage;
+  s->lineage = s->linn, s->linn = tl;
   s->x = s->xn, s->xn = tx;
   s->g = s->gn, s->gn = tg;
   s->aux = s->auxn, s->auxn = ta;
@@ -334,7 +373,7 @@ static bool rc_subset_complete(const rc_subset *s) {
   if (last->run + 1 >= RC_SUBSET_MAX_RUNS) return true;
   rc_subset_result r;
   rc_subset_estimate(s, &r);
-  return r.cov <= s->o.target_cov;
+  return r.cov_lineage <= s->o.target_cov;
 }
 
 bool rc_subset_step(rc_subset *s, rc_subset_g_fn g, void *user) {
@@ -375,7 +414,7 @@ void rc_subset_estimate(const rc_subset *s, rc_subset_result *r) {
   r->reached = true;
   /* per run: the product of the levels' P_l, sum delta_l^2 and sum delta_l */
   double sum_p = 0, sum_var = 0, sum_var_max = 0, prod = 1, var_rel = 0, sum_delta = 0;
-  double last_prefix = 1;
+  double last_prefix = 1, sum_var_lin = 0, sum_var_dof = 0;
   for (int k = 0; k < s->n_levels; k++) {
     const rc_subset_level *L = &s->lv[k];
     if (L->level == 0) prod = 1, var_rel = 0, sum_delta = 0;
@@ -393,12 +432,18 @@ void rc_subset_estimate(const rc_subset *s, rc_subset_result *r) {
     sum_p += prod;
     sum_var += prod * prod * var_rel;
     sum_var_max += prod * prod * sum_delta * sum_delta;
+    r->cov_lineage_run[r->runs] = prod > 0 ? L->cov_lineage : INFINITY;
+    if (prod > 0) {
+      double v = prod * prod * L->cov_lineage * L->cov_lineage;
+      sum_var_lin += v;
+      sum_var_dof += v * v / L->dof;
+    }
     r->reached &= L->end == RC_SUBSET_REACHED;
     r->end = L->end;
     r->runs++;
   }
   if (r->runs == 0) {
-    r->p = r->cov = r->cov_max = r->lo = r->hi = NAN;
+    r->p = r->cov = r->cov_max = r->cov_lineage = r->dof = r->lo = r->hi = NAN;
     r->reached = false;
     return;
   }
@@ -406,10 +451,15 @@ void rc_subset_estimate(const rc_subset *s, rc_subset_result *r) {
   r->p = sum_p / r->runs;
   r->cov = r->p > 0 ? sqrt(sum_var) / r->runs / r->p : INFINITY;
   r->cov_max = r->p > 0 ? sqrt(sum_var_max) / r->runs / r->p : INFINITY;
+  r->cov_lineage = r->p > 0 ? sqrt(sum_var_lin) / r->runs / r->p : INFINITY;
+  /* Satterthwaite over the runs: (sum v_r)^2 / sum v_r^2/nu_r */
+  r->dof = sum_var_dof > 0 ? sum_var_lin * sum_var_lin / sum_var_dof : 1;
   if (r->p > 0) {
-    double sl = sqrt(log1p(r->cov_max * r->cov_max));
-    r->lo = r->p * exp(-1.959963984540054 * sl);
-    r->hi = r->p * exp(1.959963984540054 * sl);
+    /* log-normal with mean p: ln p in ln p-hat + s^2/2 -+ t s */
+    double sl = sqrt(log1p(r->cov_lineage * r->cov_lineage));
+    double t = gsl_cdf_tdist_Pinv(0.975, r->dof), mid = r->p * exp(0.5 * sl * sl);
+    r->lo = mid * exp(-t * sl);
+    r->hi = mid * exp(t * sl);
   } else {
     r->lo = 0;
     r->hi = last_prefix * 3.0 / (double)s->o.n_level;

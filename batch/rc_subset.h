@@ -19,7 +19,21 @@
  *   p_r = prod_l P_l,  P_l = #{g <= b(l)}/N,  P_last = #{g <= 0}/N
  * with the coefficient of variation delta_r^2 = sum_l (1 - P_l)/(N P_l) (1 + gamma_l),
  * gamma_l from the chains' correlation of the indicator (Au & Beck eq. 29; 0 at
- * level 0). Several independent runs (target_cov) are averaged.
+ * level 0): SPEC 8.2's CoV. It takes the levels as uncorrelated and the chains of
+ * a level as independent; both are not (a level's seeds are states of the
+ * previous level's chains, repeated states seed several chains), so the
+ * interval uses the lineage estimate instead (Chan & Lai 2013, Lee & Whiteley
+ * 2018, for particle methods of which subset simulation is one): every state
+ * carries its level-0 ancestor a, and
+ *   ln p_r - ln p ~ sum_l sum_k (I_lk - P_l)/(N P_l) = sum_a T_a,
+ *   Var(ln p_r) ~ c^2 = sum_a T_a^2
+ * (T_a summed over the states of every level that descend from a): the
+ * correlation within chains, between chains of shared ancestry and between the
+ * levels in one sum. Its degrees of freedom (Satterthwaite, T_a ~ normal)
+ * nu = 3 (sum T_a^2)^2 / sum T_a^4, at most the last level's lineages - 1; the
+ * 95 % interval: ln p in ln p_r + s^2/2 -+ t_nu s, s^2 = ln(1 + c^2) (p_r
+ * log-normal with mean p: the median lies s^2/2 below it). Several
+ * independent runs (target_cov) are averaged.
  *
  * Every random number is Philox4x64-10 under key (seed, "SUBSET") at counter
  * (run << 32 | level, chain, step, component): the estimate is a pure function
@@ -72,6 +86,9 @@ typedef struct rc_subset_level {
   uint64_t failures;  /* states with g <= 0 */
   double gamma;       /* chain correlation factor of P_l */
   double delta;       /* CoV of P_l */
+  double cov_lineage; /* the run's CoV of p_r up to this level, from the lineages */
+  double dof;         /* its degrees of freedom */
+  uint64_t lineages;  /* level-0 ancestors among this level's states */
   double g_min, g_max;
   int end;            /* rc_subset_end after this level */
 } rc_subset_level;
@@ -82,16 +99,17 @@ typedef struct rc_subset_result {
   double cov;         /* its coefficient of variation: Au & Beck's delta, the levels
                          taken as uncorrelated, sqrt(sum delta_l^2) (SPEC 8.2) */
   double cov_max;     /* Au & Beck's bound for fully correlated levels, sum delta_l */
-  double lo, hi;      /* 95 % interval p exp(-+1.96 s), s^2 = ln(1 + cov_max^2): the
-                         levels are correlated through their seeds, and delta alone
-                         covers p in only ~65-90 % of the runs (docs/rare.md); with
-                         no failure [0, the rule-of-three bound 3/N of the last level] */
+  double cov_lineage; /* the CoV from the lineages (the interval's) */
+  double dof;         /* its degrees of freedom (Satterthwaite over the runs) */
+  double lo, hi;      /* 95 % interval p exp(s^2/2 -+ t_dof s), s^2 = ln(1 + cov_lineage^2);
+                         with no failure [0, the rule-of-three bound 3/N of the last level] */
   uint64_t model_runs;
   int runs;           /* independent runs averaged */
   int levels;         /* levels of all runs */
   bool reached;       /* every run reached g <= 0 */
   int end;            /* the last run's rc_subset_end */
   double p_run[RC_SUBSET_MAX_RUNS], cov_run[RC_SUBSET_MAX_RUNS], cov_max_run[RC_SUBSET_MAX_RUNS];
+  double cov_lineage_run[RC_SUBSET_MAX_RUNS];
 } rc_subset_result;
 
 /* g of states x[k*d .. k*d + d) for k < n into g[k], and a code the estimator
@@ -111,13 +129,15 @@ typedef struct rc_subset {
   uint64_t *id;        /* the evaluation each state came from */
   uint32_t *chain, *step; /* chain (level 0: the sample) and step in it */
   uint8_t *fresh;      /* 1: the state is this level's new model run */
+  uint32_t *lineage;   /* the level-0 state (its k) each state descends from */
+  double *lin_sum;     /* T_a of the current run, a < N (see the top) */
   int n_levels;
   rc_subset_level lv[RC_SUBSET_MAX_RUNS * RC_SUBSET_MAX_LEVELS];
   /* the next level while it grows, and the scratch of a chain step */
   double *xn, *gn;
   int32_t *auxn, *auxc;
   uint64_t *idn;
-  uint32_t *chn, *stn;
+  uint32_t *chn, *stn, *linn;
   uint8_t *frn;
   double *xc, *gc;
   uint64_t *idc, *who, *seed_pos;
@@ -148,7 +168,11 @@ bool rc_subset_step(rc_subset *s, rc_subset_g_fn g, void *user);
 void rc_subset_estimate(const rc_subset *s, rc_subset_result *r);
 
 /* resume: after the caller put levels lv[0 .. n) (every run, in order) into s->lv
- * and the last one's states into the arrays, set the position */
+ * and the last one's states into the arrays, set the position; before it, the
+ * caller replays every level of the last run in order with its states' g and
+ * lineage (the lineage sums of the run, bit for bit as computed) */
+void rc_subset_replay_lineage(rc_subset *s, const rc_subset_level *L, const double *g,
+                              const uint32_t *lineage);
 void rc_subset_restore(rc_subset *s, int n_levels);
 
 /* the whole estimate: steps until complete, after each level commit(user, s)

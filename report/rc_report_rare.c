@@ -152,6 +152,7 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
   char *p = rc_rare_store_get(r->store, "p"), *lo = rc_rare_store_get(r->store, "lo95"),
        *hi = rc_rare_store_get(r->store, "hi95"), *cov = rc_rare_store_get(r->store, "cov"),
        *cmax = rc_rare_store_get(r->store, "cov_max"),
+       *clin = rc_rare_store_get(r->store, "cov_lineage"),
        *runs = rc_rare_store_get(r->store, "model_runs"),
        *status = rc_rare_store_get(r->store, "status"), *end = rc_rare_store_get(r->store, "end");
   fputs("<section id=\"rare\">\n<h2>Rare failures: subset simulation</h2>\n", f);
@@ -163,9 +164,11 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
     fputs("<p>Failure probability <b>", f);
     rc_html_printf(f, "p = %s", b1);
     fputs("</b> ", f);
-    rc_html_printf(f, "(95 %% interval %s .. %s), CoV %.3f (Au & Beck), %.3f (levels fully "
-                      "correlated), %s model runs; the estimate %s.", b2, b3,
-                   cov ? atof(cov) : NAN, cmax ? atof(cmax) : NAN, runs ? runs : "?",
+    rc_html_printf(f, "(95 %% interval %s .. %s), CoV %.3f (from the level-0 lineages, the "
+                      "interval's), Au & Beck delta %.3f (levels uncorrelated), %.3f (levels "
+                      "fully correlated), %s model runs; the estimate %s.", b2, b3,
+                   clin ? atof(clin) : NAN, cov ? atof(cov) : NAN, cmax ? atof(cmax) : NAN,
+                   runs ? runs : "?",
                    end && strcmp(end, "reached") == 0 ? "reached g <= 0"
                                                       : "did not reach g <= 0: do not trust it");
     fputs("</p>\n", f);
@@ -186,7 +189,7 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
             b2, (long long)L->chains, (long long)L->runs, (long long)L->failures, L->delta);
   }
   fputs("</table>\n", f);
-  free(p), free(lo), free(hi), free(cov), free(cmax), free(runs), free(status), free(end);
+  free(p), free(lo), free(hi), free(cov), free(cmax), free(clin), free(runs), free(status), free(end);
 }
 
 rc_status rc_report_rare(FILE *html, const char *dir, const char *gnuplot, const char *rare_db,

@@ -83,7 +83,7 @@ static rc_status rc_create_tables(rc_rare_store *s, const rc_rare_meta *m, rc_di
       "CREATE TABLE rare_levels(run INTEGER, level INTEGER, threshold REAL, p_cond REAL,"
       " n INTEGER, chains INTEGER, runs INTEGER, proposed INTEGER, moved INTEGER, accept REAL,"
       " failures INTEGER, gamma REAL, delta REAL, g_min REAL, g_max REAL, end_ TEXT,"
-      " PRIMARY KEY(run, level));",
+      " cov_lineage REAL, dof REAL, lineages INTEGER, PRIMARY KEY(run, level));",
       diag);
   char sql[16384], id[256];
   int o = snprintf(sql, sizeof sql,
@@ -93,7 +93,7 @@ static rc_status rc_create_tables(rc_rare_store *s, const rc_rare_meta *m, rc_di
     rc_ident(id, sizeof id, m->key[j]);
     o += snprintf(sql + o, sizeof sql - (size_t)o, ", %s REAL", id);
   }
-  snprintf(sql + o, sizeof sql - (size_t)o, ", PRIMARY KEY(run, level, k))");
+  snprintf(sql + o, sizeof sql - (size_t)o, ", lineage INTEGER, PRIMARY KEY(run, level, k))");
   if (st == RC_OK) st = rc_exec(s, sql, diag);
   const char *kv[][2] = {{"version", m->version},       {"param_file", m->param_file},
                          {"param_text", m->param_text}, {"fingerprint", m->fingerprint},
@@ -213,21 +213,22 @@ char *rc_rare_store_get(rc_rare_store *s, const char *key) {
 static rc_status rc_put_level_row(rc_rare_store *s, const rc_rare_level_row *r, rc_diag *diag) {
   sqlite3_stmt *q = NULL;
   if (sqlite3_prepare_v2(s->db, "INSERT INTO rare_levels VALUES "
-                         "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", -1, &q, NULL) !=
+                         "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", -1, &q, NULL) !=
       SQLITE_OK)
     return rc_sql_fail(s, diag, "levels");
   const double reals[] = {r->threshold, r->p_cond, r->accept, r->gamma, r->delta, r->g_min,
-                          r->g_max};
-  const int real_at[] = {3, 4, 10, 12, 13, 14, 15};
-  const int64_t ints[] = {r->n, r->chains, r->runs, r->proposed, r->moved, r->failures};
-  const int int_at[] = {5, 6, 7, 8, 9, 11};
+                          r->g_max, r->cov_lineage, r->dof};
+  const int real_at[] = {3, 4, 10, 12, 13, 14, 15, 17, 18};
+  const int64_t ints[] = {r->n, r->chains, r->runs, r->proposed, r->moved, r->failures,
+                          r->lineages};
+  const int int_at[] = {5, 6, 7, 8, 9, 11, 19};
   sqlite3_bind_int(q, 1, r->run);
   sqlite3_bind_int(q, 2, r->level);
-  for (int k = 0; k < 7; k++) {
+  for (int k = 0; k < 9; k++) {
     if (reals[k] == reals[k] && reals[k] - reals[k] == 0) sqlite3_bind_double(q, real_at[k], reals[k]);
     else sqlite3_bind_null(q, real_at[k]); /* NaN, inf: NULL */
   }
-  for (int k = 0; k < 6; k++) sqlite3_bind_int64(q, int_at[k], ints[k]);
+  for (int k = 0; k < 7; k++) sqlite3_bind_int64(q, int_at[k], ints[k]);
   sqlite3_bind_text(q, 16, r->end, -1, SQLITE_STATIC);
   int rc = sqlite3_step(q);
   sqlite3_finalize(q);
@@ -239,9 +240,9 @@ static rc_status rc_put_states(rc_rare_store *s, const rc_rare_level_row *r,
                                const rc_rare_states *st, rc_diag *diag) {
   char sql[16384];
   int o = snprintf(sql, sizeof sql, "INSERT INTO rare_samples VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?");
-  for (int j = 0; j < st->d && o < (int)sizeof sql - 8; j++)
+  for (int j = 0; j < st->d && o < (int)sizeof sql - 12; j++)
     o += snprintf(sql + o, sizeof sql - (size_t)o, ", ?");
-  snprintf(sql + o, sizeof sql - (size_t)o, ")");
+  snprintf(sql + o, sizeof sql - (size_t)o, ", ?)");
   sqlite3_stmt *q = NULL;
   if (sqlite3_prepare_v2(s->db, sql, -1, &q, NULL) != SQLITE_OK)
     return rc_sql_fail(s, diag, "samples");
@@ -261,6 +262,7 @@ static rc_status rc_put_states(rc_rare_store *s, const rc_rare_level_row *r,
     sqlite3_bind_blob(q, 10, st->x + k * (uint64_t)st->d, (int)(st->d * (int)sizeof(double)),
                       SQLITE_STATIC);
     for (int j = 0; j < st->d; j++) sqlite3_bind_double(q, 11 + j, st->input[k * (uint64_t)st->d + (uint64_t)j]);
+    sqlite3_bind_int64(q, 11 + st->d, st->lineage[k]);
     if (sqlite3_step(q) != SQLITE_DONE) res = rc_sql_fail(s, diag, "samples");
   }
   sqlite3_finalize(q);
@@ -321,6 +323,9 @@ rc_status rc_rare_store_levels(rc_rare_store *s, rc_rare_level_row **rows, int *
     r->end = rc_rare_end_names[0];
     for (int k = 0; k < 4; k++)
       if (e && strcmp(e, rc_rare_end_names[k]) == 0) r->end = rc_rare_end_names[k];
+    r->cov_lineage = rc_col_real(q, 16);
+    r->dof = rc_col_real(q, 17);
+    r->lineages = sqlite3_column_int64(q, 18);
   }
   sqlite3_finalize(q);
   return st;
@@ -338,9 +343,10 @@ bool rc_rare_states_alloc(rc_rare_states *st, uint64_t n, int d) {
   st->eval_id = malloc((n + 1) * sizeof *st->eval_id);
   st->chain = malloc((n + 1) * sizeof *st->chain);
   st->step = malloc((n + 1) * sizeof *st->step);
+  st->lineage = malloc((n + 1) * sizeof *st->lineage);
   st->fresh = malloc(n + 1);
   if (st->x && st->input && st->g && st->outcome && st->eval_id && st->chain && st->step &&
-      st->fresh)
+      st->lineage && st->fresh)
     return true;
   rc_rare_states_free(st);
   return false;
@@ -354,6 +360,7 @@ void rc_rare_states_free(rc_rare_states *st) {
   free(st->eval_id);
   free(st->chain);
   free(st->step);
+  free(st->lineage);
   free(st->fresh);
   memset(st, 0, sizeof *st);
 }
@@ -398,6 +405,7 @@ rc_status rc_rare_store_states(rc_rare_store *s, int run, int level, bool with_i
     memcpy(st->x + k * d, sqlite3_column_blob(q, 9), d * sizeof(double));
     for (size_t j = 0; j < d; j++)
       st->input[k * d + j] = with_inputs ? rc_col_real(q, 10 + (int)j) : 0.0 / 0.0;
+    st->lineage[k] = (uint32_t)sqlite3_column_int64(q, 10 + (int)d);
     k++;
   }
   sqlite3_finalize(q);

@@ -7,14 +7,16 @@
  *   rare_inputs   j, key, unit, dist: the spread inputs in their order
  *   rare_levels   one row per level of every run: run, level, threshold, p_cond,
  *                 n, chains, runs, proposed, moved, accept, failures, gamma,
- *                 delta, g_min, g_max, end
+ *                 delta, g_min, g_max, end, cov_lineage (the run's CoV so far from
+ *                 the level-0 lineages), dof, lineages
  *   rare_samples  every state of every level: run, level, k (its place in the
  *                 level), chain, step, fresh (1: this level's new model run, 0: a
  *                 seed or a repeated state), eval_id (the model run it came from:
  *                 the `railcal sim --sample` of its sensor noise), g (the
  *                 margin), outcome, x (its d standard normal coordinates, a blob
- *                 of little-endian doubles, for resume) and one REAL column per
- *                 input named by its key (documented unit)
+ *                 of little-endian doubles, for resume), one REAL column per
+ *                 input named by its key (documented unit) and lineage (the
+ *                 level-0 state k it descends from)
  * A level's samples and its row are written in one transaction: a kill loses at
  * most the level being computed, and resume continues after the last level. */
 #ifndef RC_RARE_STORE_H
@@ -49,6 +51,8 @@ typedef struct rc_rare_level_row {
   double accept, gamma, delta, g_min, g_max;
   const char *end;  /* "going" | "reached" | "max_levels" | "stalled" (read: owned by the
                        store until the next read) */
+  double cov_lineage, dof;
+  int64_t lineages;
 } rc_rare_level_row;
 
 /* a level's states, column-wise (n of them, d inputs) */
@@ -60,7 +64,7 @@ typedef struct rc_rare_states {
   double *g;
   int32_t *outcome;   /* rc_outcome */
   uint64_t *eval_id;
-  uint32_t *chain, *step;
+  uint32_t *chain, *step, *lineage;
   uint8_t *fresh;
 } rc_rare_states;
 

@@ -5,7 +5,7 @@
 # and the analytic coverage checks (200 seeds per limit state).
 #   scripts/bench_rare.sh [build/railcal] [SEEDS]
 # A benchmark, not a test: it takes minutes. One line per run:
-#   case seed p lo95 hi95 cov cov_max model_runs wall_s overlaps_reference
+#   case seed p lo95 hi95 cov_lineage dof cov cov_max model_runs wall_s overlaps_reference
 set -eu
 exe=${1:-build/railcal}
 seeds=${2:-3}
@@ -15,7 +15,7 @@ trap 'rm -rf "$tmp"' EXIT
 echo "# $(date -u +%FT%TZ) $(uname -n) $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); load $(cut -d' ' -f1-3 /proc/loadavg)"
 ref=$(sed -n 's/^reference //p' tests/app/rare_reference.txt)
 echo "# reference (plain MC): p lo95 hi95 samples = $ref"
-echo "# case seed p lo95 hi95 cov cov_max model_runs wall_s overlaps_reference"
+echo "# case seed p lo95 hi95 cov_lineage dof cov cov_max model_runs wall_s overlaps_reference"
 one() { # case file seed extra...
   name=$1 file=$2 seed=$3
   shift 3
@@ -30,7 +30,7 @@ r = json.load(open(sys.argv[1]))
 lo, hi = r["ci"]
 rp, rlo, rhi = float(sys.argv[5]), float(sys.argv[6]), float(sys.argv[7])
 ov = "yes" if lo <= rhi and rlo <= hi else "no"
-print(sys.argv[2], sys.argv[3], "%.4g %.4g %.4g %.3f %.3f %d %s" % (r["p"], lo, hi, r["cov"], r["cov_max"], r["model_runs"], sys.argv[4]), ov if sys.argv[2] == "1e-3" else "-")
+print(sys.argv[2], sys.argv[3], "%.4g %.4g %.4g %.3f %.1f %.3f %.3f %d %s" % (r["p"], lo, hi, r["cov_lineage"], r["dof"], r["cov"], r["cov_max"], r["model_runs"], sys.argv[4]), ov if sys.argv[2] == "1e-3" else "-")
 PY
 }
 for s in $(seq 1 "$seeds"); do one ppm "$dir/downshift_3_2_ppm.yaml" "$s" --target-cov 0.2; done

@@ -88,12 +88,14 @@ static void rc_estimate(rc_ls *ls, const rc_subset_opts *o, rc_subset_result *r)
   rc_subset_free(s);
 }
 
-/* coverage and bias over 200 seeds */
-static void rc_coverage(rc_ls ls, uint64_t n, const char *what) {
+/* coverage and bias over 200 seeds; the interval covers p in lo_cover .. 196
+ * of them (90-98 %: 180; the window's lower bound is docs/rare.md's) */
+static void rc_coverage(rc_ls ls, uint64_t n, const char *what, int lo_cover) {
   const int seeds = 200;
   const double p = rc_ls_p(&ls);
   int covered = 0, reached = 0;
-  double sum = 0, sum2 = 0, cov_sum = 0, cov_max_sum = 0, runs = 0;
+  double sum = 0, sum2 = 0, cov_sum = 0, cov_max_sum = 0, runs = 0, s_sum = 0, dof_sum = 0;
+  double ln_sum = 0, ln_sum2 = 0;
   for (int k = 0; k < seeds; k++) {
     rc_subset_opts o = rc_opts(&ls, n, 1000 + (uint64_t)k);
     rc_subset_result r;
@@ -104,21 +106,25 @@ static void rc_coverage(rc_ls ls, uint64_t n, const char *what) {
     sum2 += r.p * r.p;
     cov_sum += r.cov;
     cov_max_sum += r.cov_max;
+    s_sum += sqrt(log1p(r.cov_lineage * r.cov_lineage));
+    dof_sum += r.dof;
+    ln_sum += log(r.p / p);
+    ln_sum2 += log(r.p / p) * log(r.p / p);
     runs += (double)r.model_runs;
   }
   double mean = sum / seeds, sd = sqrt(fmax(0, sum2 / seeds - mean * mean));
   double se = sd / sqrt((double)seeds);
+  double ln_mean = ln_sum / seeds, ln_sd = sqrt(fmax(0, ln_sum2 / seeds - ln_mean * ln_mean));
   printf("%-24s p %.3g: covered %d/200, mean p-hat %.4g (%+.2f se), sd/p %.3f, mean delta %.3f, "
-         "bound %.3f, %.0f runs\n",
+         "bound %.3f; ln p-hat: mean %+.3f sd %.3f, lineage s %.3f dof %.1f; %.0f runs\n",
          what, p, covered, mean, (mean - p) / se, sd / p, cov_sum / seeds, cov_max_sum / seeds,
-         runs / seeds);
+         ln_mean, ln_sd, s_sum / seeds, dof_sum / seeds, runs / seeds);
   assert_int_equal(reached, seeds);
-  /* the interval (from the correlated-levels bound) covers at least 90 %; it is
-   * conservative, but no more than 2.5 times as wide as the spread of p-hat needs,
-   * and delta (uncorrelated levels) is no more than the spread */
-  assert_true(covered >= 180);
-  assert_true(cov_max_sum / seeds <= 2.5 * sd / p);
+  assert_true(covered >= lo_cover && covered <= 196);
+  /* delta (uncorrelated levels, independent chains) is no more than the spread;
+   * the lineage s follows the spread of ln p-hat */
   assert_true(cov_sum / seeds <= 1.1 * sd / p);
+  assert_true(s_sum / seeds >= 0.6 * ln_sd && s_sum / seeds <= 1.25 * ln_sd);
   assert_true(fabs(mean - p) <= 3 * se);
 }
 
@@ -128,32 +134,32 @@ static rc_ls rc_linear(int d, double p) {
 
 static void test_linear_d2(void **state) {
   (void)state;
-  rc_coverage(rc_linear(2, 1e-3), 1000, "linear d=2");
-  rc_coverage(rc_linear(2, 1e-4), 1000, "linear d=2");
-  rc_coverage(rc_linear(2, 1e-6), 1000, "linear d=2");
+  rc_coverage(rc_linear(2, 1e-3), 1000, "linear d=2", 180);
+  rc_coverage(rc_linear(2, 1e-4), 1000, "linear d=2", 180);
+  rc_coverage(rc_linear(2, 1e-6), 1000, "linear d=2", 180);
 }
 
 static void test_linear_d10(void **state) {
   (void)state;
-  rc_coverage(rc_linear(10, 1e-3), 1000, "linear d=10");
-  rc_coverage(rc_linear(10, 1e-4), 1000, "linear d=10");
-  rc_coverage(rc_linear(10, 1e-6), 1000, "linear d=10");
+  rc_coverage(rc_linear(10, 1e-3), 1000, "linear d=10", 180);
+  rc_coverage(rc_linear(10, 1e-4), 1000, "linear d=10", 180);
+  rc_coverage(rc_linear(10, 1e-6), 1000, "linear d=10", 180);
 }
 
 /* z periodic: the window in the middle of z and across its wrap give the same p */
 static void test_window(void **state) {
   (void)state;
   rc_ls mid = {.kind = LS_WINDOW, .d = 2, .w = 0.05, .c = 3.0};
-  rc_coverage(mid, 1000, "window |z-1/2| < w/2");
+  rc_coverage(mid, 1000, "window |z-1/2| < w/2", 160);
   rc_ls wrap = mid;
   wrap.kind = LS_WINDOW_WRAP;
-  rc_coverage(wrap, 1000, "window across the wrap");
+  rc_coverage(wrap, 1000, "window across the wrap", 160);
 }
 
 static void test_series(void **state) {
   (void)state;
   rc_ls ls = {.kind = LS_SERIES, .d = 2, .beta = gsl_cdf_ugaussian_Qinv(5e-5)};
-  rc_coverage(ls, 1000, "series min(g1, g2)");
+  rc_coverage(ls, 1000, "series min(g1, g2)", 180);
 }
 
 /* the estimate is a pure function of the options: evaluating a batch back to
@@ -194,6 +200,10 @@ static void test_level_by_hand(void **state) {
   assert_true(L0->threshold == sorted[9]);
   assert_close(L0->p_cond, 0.1, 1e-15);
   assert_close(L0->delta, 0.3, 1e-12);
+  assert_close(L0->cov_lineage, 0.3, 1e-12); /* level 0: each state its own lineage */
+  assert_int_equal(L0->lineages, 100);
+  double g0[100];
+  memcpy(g0, s->g, sizeof g0);
   assert_int_equal(L0->runs, 100);
   assert_int_equal(L0->end, RC_SUBSET_GOING);
   double seeds[100];
@@ -217,6 +227,22 @@ static void test_level_by_hand(void **state) {
     assert_true(s->fresh[k] == (s->id[k] == rc_subset_eval_id(&o, 0, 1, (uint64_t)k)));
   }
   assert_true(L1->threshold < L0->threshold);
+  /* the lineage CoV by hand: T_a over both levels, a the level-0 state */
+  double T[100] = {0}, s2 = 0, s4 = 0;
+  int seen[100] = {0}, lineages = 0;
+  for (int k = 0; k < 100; k++) T[k] += ((g0[k] <= L0->threshold) - 0.1) / (100 * 0.1);
+  for (int k = 0; k < 100; k++) {
+    int a = (int)s->lineage[k];
+    assert_true(s->lineage[k] == s->lineage[(k / 10) * 10]); /* a chain keeps its seed's */
+    assert_true(g0[a] <= L0->threshold);                      /* which was a seed */
+    T[a] += ((s->g[k] <= L1->threshold) - L1->p_cond) / (100 * L1->p_cond);
+    lineages += !seen[a];
+    seen[a] = 1;
+  }
+  for (int a = 0; a < 100; a++) s2 += T[a] * T[a], s4 += T[a] * T[a] * T[a] * T[a];
+  assert_close(L1->cov_lineage, sqrt(s2), 1e-12);
+  assert_int_equal(L1->lineages, lineages);
+  assert_close(L1->dof, fmin(3 * s2 * s2 / s4, lineages - 1), 1e-9);
   rc_subset_free(s);
 }
 
@@ -228,9 +254,19 @@ static void test_resume(void **state) {
   rc_subset_result full, again;
   rc_estimate(&ls, &o, &full);
   rc_subset *s = rc_subset_new(&o), *t = rc_subset_new(&o);
-  assert_true(rc_subset_step(s, rc_ls_eval, &ls) && rc_subset_step(s, rc_ls_eval, &ls));
-  /* the new estimator gets the levels and the last level's states */
+  double g0[200];
+  uint32_t lin0[200];
+  assert_true(rc_subset_step(s, rc_ls_eval, &ls));
+  memcpy(g0, s->g, sizeof g0);
+  memcpy(lin0, s->lineage, sizeof lin0);
+  for (int k = 0; k < 200; k++) assert_int_equal(lin0[k], k); /* level 0: its own lineage */
+  assert_true(rc_subset_step(s, rc_ls_eval, &ls));
+  /* the new estimator gets the levels, replays the run's lineages, and gets the
+   * last level's states */
   memcpy(t->lv, s->lv, sizeof t->lv);
+  rc_subset_replay_lineage(t, &t->lv[0], g0, lin0);
+  rc_subset_replay_lineage(t, &t->lv[1], s->g, s->lineage);
+  memcpy(t->lineage, s->lineage, 200 * sizeof *t->lineage);
   memcpy(t->x, s->x, 200 * 2 * sizeof *t->x);
   memcpy(t->g, s->g, 200 * sizeof *t->g);
   memcpy(t->id, s->id, 200 * sizeof *t->id);
@@ -241,6 +277,7 @@ static void test_resume(void **state) {
   rc_subset_estimate(t, &again);
   rc_subset_free(t);
   assert_true(again.p == full.p && again.cov == full.cov && again.model_runs == full.model_runs);
+  assert_true(again.cov_lineage == full.cov_lineage && again.lo == full.lo && again.hi == full.hi);
 }
 
 /* a margin that is flat at 0.5 for 16 % of the states: the threshold stops there */
@@ -262,9 +299,9 @@ static void test_target_cov(void **state) {
   rc_subset_opts o = rc_opts(&ls, 200, 5);
   rc_subset_result one, many;
   rc_estimate(&ls, &o, &one);
-  o.target_cov = one.cov / 2;
+  o.target_cov = one.cov_lineage / 2;
   rc_estimate(&ls, &o, &many);
-  assert_true(many.runs >= 3 && many.cov <= o.target_cov);
+  assert_true(many.runs >= 3 && many.cov_lineage <= o.target_cov);
   assert_true(many.p_run[0] == one.p); /* run 0 is the single run */
   double sum = 0;
   for (int r = 0; r < many.runs; r++) sum += many.p_run[r];
