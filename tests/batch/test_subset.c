@@ -2,8 +2,9 @@
  * the linear g = beta - sum(x)/sqrt(d) (d = 2, 10; p = 1e-3, 1e-4, 1e-6), the
  * periodic window (z ~ U(0, 1) fails when |z - 1/2| < w/2 and u > c, p = w Phi(-c),
  * in the middle and across the wrap of z) and a series system (min of two
- * linear ones); over 200 seeds the 95 % interval covers p in 90-98 % of the runs
- * and the mean of p-hat lies within 3 standard errors of p. Besides: the
+ * linear ones); over 200 seeds the 95 % interval (from the level-0 lineages)
+ * covers p in 90-98 % of the runs (the window: 80-98 %, below the band, as
+ * docs/rare.md says) and the mean of p-hat lies within 3 standard errors of p. Besides: the
  * options refused, bit-identity for any evaluation order, a level by hand,
  * resume from a level, a flat margin stalls, the runs for target_cov. */
 #include <gsl/gsl_cdf.h>
