@@ -75,6 +75,10 @@ static void rc_same(const rc_rare_study *a, const rc_rare_study *b) {
   }
   assert_memory_equal(a->ss->g, b->ss->g, a->ss->o.n_level * sizeof(double));
   assert_true(a->r.p == b->r.p || (isnan(a->r.p) && isnan(b->r.p)));
+  /* the lineages and the interval from them (a resume replays the run's sums) */
+  assert_memory_equal(a->ss->lineage, b->ss->lineage, a->ss->o.n_level * sizeof(uint32_t));
+  assert_true(a->r.cov_lineage == b->r.cov_lineage || (isnan(a->r.cov_lineage) && isnan(b->r.cov_lineage)));
+  assert_true(a->r.lo == b->r.lo && a->r.hi == b->r.hi);
 }
 
 /* threads and engines change nothing */
