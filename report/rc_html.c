@@ -121,3 +121,13 @@ void rc_html_begin(FILE *f, const char *title) {
 }
 
 void rc_html_end(FILE *f) { fputs("</main>\n</body>\n</html>\n", f); }
+
+/* a plot of a report section: the PNG, its caption and links to the SVG, data and script */
+void rc_html_figure(FILE *f, const char *name, const char *caption) {
+  fprintf(f, "<figure><img src=\"%s.png\" alt=\"", name);
+  rc_html_text(f, caption);
+  fprintf(f, "\"><figcaption>");
+  rc_html_text(f, caption);
+  fprintf(f, " (<a href=\"%s.svg\">svg</a>, <a href=\"%s.dat\">data</a>, <a href=\"%s.gp\">"
+             "script</a>)</figcaption></figure>\n", name, name, name);
+}

@@ -21,6 +21,9 @@ const char *rc_unit_shown(const char *unit, int for_inputs, double *scale);
 /* v * scale with four significant digits, "–" for NaN or infinities */
 void rc_fmt_num(char *buf, size_t size, double v);
 
+/* a section's plot NAME.png with its caption (escaped) and links to NAME.svg, .dat, .gp */
+void rc_html_figure(FILE *f, const char *name, const char *caption);
+
 /* the start of the page up to <body> (title escaped), and its end */
 void rc_html_begin(FILE *f, const char *title);
 void rc_html_end(FILE *f);

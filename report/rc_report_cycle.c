@@ -217,15 +217,6 @@ static rc_status rc_rc_work(const rc_rc *c, const char *dir, const char *gnuplot
   return rc_plot_finish(&p, gnuplot, diag);
 }
 
-static void rc_rc_figure(FILE *f, const char *name, const char *caption) {
-  fprintf(f, "<figure><img src=\"%s.png\" alt=\"", name);
-  rc_html_text(f, caption);
-  fprintf(f, "\"><figcaption>");
-  rc_html_text(f, caption);
-  fprintf(f, " (<a href=\"%s.svg\">svg</a>, <a href=\"%s.dat\">data</a>, <a href=\"%s.gp\">"
-             "script</a>)</figcaption></figure>\n", name, name, name);
-}
-
 /* a table row of a rate: label, failed, events, rate and interval in % */
 static void rc_rc_rate_row(FILE *f, const char *label, const rc_cycle_rate *r) {
   fputs("<tr><td>", f);
@@ -301,7 +292,7 @@ static void rc_rc_html(FILE *f, const rc_rc *c) {
                  a->cycle_fail.k, a->cycle_fail.n, a->per_1000km);
   fputs("</p>\n", f);
   if (c->have_cycle)
-    rc_rc_figure(f, "cycle_trace", "The cycle: speed and oil temperature over time (top), the "
+    rc_html_figure(f, "cycle_trace", "The cycle: speed and oil temperature over time (top), the "
                  "gear (bottom); every preselection a dot, the failed ones red with their count "
                  "over the fleet");
   else {
@@ -309,8 +300,8 @@ static void rc_rc_html(FILE *f, const rc_rc *c) {
     rc_html_text(f, c->why);
     fputs(".</p>\n", f);
   }
-  rc_rc_figure(f, "cycle_pairs", "Failure rate per gear pair with its 95 % Wilson interval");
-  rc_rc_figure(f, "cycle_work", "Cone friction work per cycle per target gear: the mean over "
+  rc_html_figure(f, "cycle_pairs", "Failure rate per gear pair with its 95 % Wilson interval");
+  rc_html_figure(f, "cycle_work", "Cone friction work per cycle per target gear: the mean over "
                "the vehicles (95 % interval) and the p99");
   rc_rc_tables(f, c);
   if (c->failed.n) {

@@ -138,15 +138,6 @@ static rc_status rc_rr_failures(const rc_rr *r, const char *dir, const char *gnu
   return rc_plot_finish(&p, gnuplot, diag);
 }
 
-static void rc_rr_figure(FILE *f, const char *name, const char *caption) {
-  fprintf(f, "<figure><img src=\"%s.png\" alt=\"", name);
-  rc_html_text(f, caption);
-  fprintf(f, "\"><figcaption>");
-  rc_html_text(f, caption);
-  fprintf(f, " (<a href=\"%s.svg\">svg</a>, <a href=\"%s.dat\">data</a>, <a href=\"%s.gp\">"
-             "script</a>)</figcaption></figure>\n", name, name, name);
-}
-
 /* the estimate and the table of levels */
 static void rc_rr_html(FILE *f, rc_rr *r) {
   char *p = rc_rare_store_get(r->store, "p"), *lo = rc_rare_store_get(r->store, "lo95"),
@@ -204,11 +195,11 @@ rc_status rc_report_rare(FILE *html, const char *dir, const char *gnuplot, const
     for (int k = 0; plots && k < 3 && plots->n < RC_PLOT_LIST_MAX; k++)
       snprintf(plots->name[plots->n++], sizeof plots->name[0], "%s", names[k]);
     rc_rr_html(html, &r);
-    rc_rr_figure(html, "rare_threshold", "The threshold of each level: the levels step down to "
+    rc_html_figure(html, "rare_threshold", "The threshold of each level: the levels step down to "
                  "g = 0; a threshold that stops above 0 is a flat margin");
-    rc_rr_figure(html, "rare_g_hist", "The margin g of each level's states (run 0): each level "
+    rc_html_figure(html, "rare_g_hist", "The margin g of each level's states (run 0): each level "
                  "holds the lowest p0 share of the one before");
-    rc_rr_figure(html, "rare_failures", "Every state against g per input, the failures red: "
+    rc_html_figure(html, "rare_failures", "Every state against g per input, the failures red: "
                  "where in the inputs the failure region lies");
     fputs("</section>\n", html);
     if (ferror(html)) st = rc_diag_fail(diag, RC_ERR_IO, "cannot write the rare section");

@@ -1,5 +1,6 @@
 /* test_html.c - the report page's small helpers (report/rc_html.c): escaped
- * text, display units and their scales, four-digit numbers, the page frame. */
+ * text, display units and their scales, four-digit numbers, a section's figure,
+ * the page frame. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -33,6 +34,20 @@ static void test_printf(void **state) {
   (void)state;
   char *t = written(printf_of, "x&y");
   assert_string_equal(t, "x&amp;y = 42 &lt;mm&gt;");
+  free(t);
+}
+
+static void figure_of(FILE *f, const char *arg) { rc_html_figure(f, "cycle_pairs", arg); }
+
+/* a section's plot: the PNG with the caption escaped as alt text and caption, and
+ * the links to its SVG, data and script under the same name */
+static void test_figure(void **state) {
+  (void)state;
+  char *t = written(figure_of, "rate & <interval>");
+  assert_string_equal(t, "<figure><img src=\"cycle_pairs.png\" alt=\"rate &amp; &lt;interval&gt;\">"
+                         "<figcaption>rate &amp; &lt;interval&gt; (<a href=\"cycle_pairs.svg\">svg</a>, "
+                         "<a href=\"cycle_pairs.dat\">data</a>, <a href=\"cycle_pairs.gp\">script</a>)"
+                         "</figcaption></figure>\n");
   free(t);
 }
 
@@ -96,7 +111,7 @@ static void test_frame(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test(test_text),   cmocka_unit_test(test_printf), cmocka_unit_test(test_units),
+      cmocka_unit_test(test_text),   cmocka_unit_test(test_printf), cmocka_unit_test(test_figure), cmocka_unit_test(test_units),
       cmocka_unit_test(test_numbers), cmocka_unit_test(test_frame),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
