@@ -32,7 +32,8 @@ static const char rc_bench_usage[] =
     "samples per second and sample-steps per second (plant steps, controller and\n"
     "metrics included), and beside them the rate of the minimal loop: the bare\n"
     "arithmetic of one speed-synchronization step on one dependent chain (the\n"
-    "latency floor of a step) and on 4 chains. The engines and the loop take\n"
+    "latency floor of a step) and on 32 independent chains (as many as the lanes\n"
+    "hold: the throughput bound). The engines and the loop take\n"
     "turns R times (default 3); each figure is the best of its R rounds, in CPU\n"
     "time of the thread (the time it waits for a core on a busy machine is not\n"
     "counted). Last, the share of the steps the lane engine ran in its vector\n"
@@ -184,7 +185,9 @@ static void rc_bench_print(const char *file, long runs, long rounds, long w, lon
   }
   printf("%-16s %12s %16.2f %10.2f %13.3fx\n", "floor, 1 chain", "-", floor1 / 1e6, 1e9 / floor1,
          1.0);
-  printf("%-16s %12s %16.2f %10.2f %13.3fx\n", "floor, 4 chains", "-", floor4 / 1e6,
+  char floor_w[32];
+  snprintf(floor_w, sizeof floor_w, "floor, %d chains", RC_LANES_W);
+  printf("%-16s %12s %16.2f %10.2f %13.3fx\n", floor_w, "-", floor4 / 1e6,
          1e9 / floor4, floor4 / floor1);
   printf("lanes/scalar %.2fx\n", best[0] / best[1]);
   if (steps > 0)
@@ -292,13 +295,15 @@ int rc_cmd_bench(int argc, char **argv) {
     }
     /* lanes again, each kernel run clocked: the cost per kernel */
     if (rc_lanes_vectorized()) rc_bench_clocked(m, runs, w, lane_d, &kn, &best_clocked);
-    /* the floor, on one chain and on RC_LANES_W chains */
+    /* the floor, on one chain and on RC_LANES_W chains (timed from here: the
+     * clocked run above is not the floor's) */
     floor_steps = steps;
+    double t2f = rc_now();
     sink += rc_bench_floor(m, F_ax, w_sl, floor_steps, 1);
     double t3 = rc_now();
     sink += rc_bench_floor(m, F_ax, w_sl, floor_steps / RC_LANES_W, RC_LANES_W);
     double t4 = rc_now();
-    double t[4] = {t1 - t0, t2 - t1, t3 - t2, t4 - t3};
+    double t[4] = {t1 - t0, t2 - t1, t3 - t2f, t4 - t3};
     for (int e = 0; e < 4; e++)
       if (t[e] < best[e]) best[e] = t[e];
   }

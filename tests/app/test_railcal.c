@@ -1015,7 +1015,7 @@ static void test_bench(void **state) {
   assert_non_null(st);
   double steps = strtod(st + 9, NULL);
   assert_true(steps > 5 * 1000);
-  const char *rows[] = {"scalar", "lanes (W=32)", "floor, 1 chain", "floor, 4 chains"};
+  const char *rows[] = {"scalar", "lanes (W=32)", "floor, 1 chain", "floor, 32 chains"};
   for (int r = 0; r < 4; r++) {
     double v[4];
     bench_row(c->out, rows[r], v);
