@@ -9,7 +9,9 @@
 
 #include "app/rc_cli.h"
 #include "batch/rc_cycle_study.h"
+#include "batch/rc_mpi.h"
 #include "batch/rc_stats.h"
+#include "batch/rc_sweep.h"
 #include "params/rc_check.h"
 
 static const char rc_cycle_usage[] =
@@ -303,9 +305,11 @@ static rc_status rc_cycle_answer(const rc_cycle_cli *o, const rc_cycle_jobs *job
   if (st == RC_OK && o->json) {
     rc_cycle_answers_json(stdout, a);
   } else if (st == RC_OK) {
-    printf("railcal cycle %s: %llu vehicles, seed %llu, %d threads, %.1f s, %.0f events/s\n"
+    char ranks[32] = "";
+    if (rc_mpi_size() > 1) snprintf(ranks, sizeof ranks, "%d ranks x ", rc_mpi_size());
+    printf("railcal cycle %s: %llu vehicles, seed %llu, %s%d threads, %.1f s, %.0f events/s\n"
            "results in %s\n\n",
-           o->c.file, o->vehicles, (unsigned long long)cfg->seed, cfg->threads, rep->wall,
+           o->c.file, o->vehicles, (unsigned long long)cfg->seed, ranks, cfg->threads, rep->wall,
            rep->wall > 0 ? (double)(rep->done - rep->done_before) / rep->wall : 0.0,
            cfg->out_path);
     rc_cycle_answers_text(stdout, a);
@@ -360,8 +364,12 @@ static int rc_cycle_sweep(const rc_cycle_cli *o, rc_batch_config *cfg, const rc_
   rc_batch_report rep;
   int code = 1;
   cfg->stop = rc_cli_stop_catch();
-  rc_status st = rc_batch_run(cfg, &store, &rep, diag);
+  rc_status st = rc_mpi_batch_run(cfg, &store, &rep, diag);
   rc_cli_stop_release();
+  if (rc_mpi_rank() != 0) {
+    /* a worker: rank 0 writes, answers and names any failure */
+    return st == RC_OK ? 0 : 1;
+  }
   if (st != RC_OK) {
     code = store ? 1 : rc_status_exit_code(st);
   } else if (rep.interrupted) {
@@ -389,25 +397,50 @@ static int rc_cycle_sweep(const rc_cycle_cli *o, rc_batch_config *cfg, const rc_
   return code;
 }
 
+/* under MPI: rank 0's keep mode to every rank, then every rank loaded the same
+ * study (else rank 0 names the ranks that differ or failed, rank 0's own
+ * failure among them); 0 or the exit code */
+static int rc_cycle_agree(rc_status st, const rc_diag *diag, rc_keep_mode *keep,
+                          const rc_batch_config *cfg) {
+  if (rc_mpi_size() <= 1) return 0;
+  int32_t k = (int32_t)*keep;
+  rc_mpi_bcast(&k, sizeof k);
+  *keep = (rc_keep_mode)k;
+  char fp[RC_FINGERPRINT_SIZE] = "";
+  if (st == RC_OK) {
+    rc_run_meta m;
+    rc_sweep_meta(cfg, 0, 0, &m);
+    m.keep = *keep;
+    rc_run_fingerprint(&m, fp);
+  }
+  rc_diag all = {{0}};
+  st = rc_mpi_agree(st, diag, fp, &all);
+  if (st == RC_OK) return 0;
+  if (rc_mpi_rank() == 0) fprintf(stderr, "railcal cycle: %s\n", all.msg);
+  return rc_status_exit_code(st);
+}
+
+/* a fleet's study (every rank under MPI; rank 0 alone reads a resumed
+ * database, writes and answers); st: this rank's loading so far */
 static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_set *spread,
-                          rc_cycle_spec *spec, rc_cycle_events *ev) {
-  rc_diag diag = {{0}};
+                          rc_cycle_spec *spec, rc_cycle_events *ev, rc_status st,
+                          rc_diag *diag) {
   rc_cycle_jobs jobs;
   uint64_t seed = o->have_seed ? o->seed : (uint64_t)set->p.seed;
-  rc_status st = rc_cycle_jobs_init(&jobs, set, spread, spec, ev, seed, o->vehicles, &diag);
-  if (st != RC_OK) {
-    fprintf(stderr, "railcal cycle: %s\n", diag.msg);
+  if (st == RC_OK) st = rc_cycle_jobs_init(&jobs, set, spread, spec, ev, seed, o->vehicles, diag);
+  if (st == RC_OK && o->command) return rc_mpi_rank() == 0 ? rc_cycle_command(o, &jobs) : 0;
+  if (st != RC_OK && (o->command || rc_mpi_size() <= 1)) {
+    fprintf(stderr, "railcal cycle: %s\n", diag->msg[0] ? diag->msg : rc_status_name(st));
     return rc_status_exit_code(st);
   }
-  if (o->command) return rc_cycle_command(o, &jobs);
   const char *out = o->out ? o->out : "cycle.db";
-  rc_keep_mode keep;
+  rc_keep_mode keep = o->keep;
   rc_cycle_tally *tally = malloc(sizeof *tally);
-  if (!tally) return 1;
-  rc_cycle_tally_init(tally, &jobs);
-  st = rc_cycle_keep(o, out, &keep, tally, &diag);
-  if (st != RC_OK) {
-    fprintf(stderr, "railcal cycle: %s\n", diag.msg);
+  if (!tally && st == RC_OK) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  if (st == RC_OK) rc_cycle_tally_init(tally, &jobs);
+  if (st == RC_OK && rc_mpi_rank() == 0) st = rc_cycle_keep(o, out, &keep, tally, diag);
+  if (st != RC_OK && rc_mpi_size() <= 1) {
+    fprintf(stderr, "railcal cycle: %s\n", diag->msg);
     free(tally);
     return rc_status_exit_code(st);
   }
@@ -419,28 +452,47 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
       .threads = o->threads > 0 ? o->threads : omp_get_num_procs(), .engine = o->engine,
       .out_path = out, .resume = o->resume, .keep = keep,
       .batch_size = (size_t)o->batch_size, .job = rc_cycle_job, .job_user = &jobs,
-      .progress = o->quiet ? NULL : stderr, .progress_tty = isatty(STDERR_FILENO),
-      .progress_what = "events"};
+      .progress = o->quiet || rc_mpi_rank() != 0 ? NULL : stderr,
+      .progress_tty = isatty(STDERR_FILENO), .progress_what = "events"};
+  int code = 1;
+  if (st == RC_OK)
+    st = rc_batch_provenance(&cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, o->c.file, o->c.sets,
+                             o->c.n_sets, &prov, diag);
+  if (st == RC_OK) rc_cycle_meta(&jobs, &cfg.meta);
+  if ((code = rc_cycle_agree(st, diag, &keep, &cfg)) != 0) goto done;
+  code = 1;
+  cfg.keep = keep;
   if (keep == RC_KEEP_FAILURES) {
+    /* fed on rank 0, which alone puts the rows in order */
     cfg.rows_seen = rc_cycle_tally_rows;
     cfg.rows_user = tally;
   }
-  int code = 1;
-  st = rc_batch_provenance(&cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, o->c.file, o->c.sets,
-                           o->c.n_sets, &prov, &diag);
   if (st == RC_OK) {
-    rc_cycle_meta(&jobs, &cfg.meta);
     rc_cycle_meta_keep(&jobs, keep, &cfg.meta);
-    code = rc_cycle_sweep(o, &cfg, &jobs, keep == RC_KEEP_FAILURES ? tally : NULL, &diag);
+    code = rc_cycle_sweep(o, &cfg, &jobs, keep == RC_KEEP_FAILURES ? tally : NULL, diag);
   } else {
-    fprintf(stderr, "railcal cycle: %s\n", diag.msg);
+    fprintf(stderr, "railcal cycle: %s\n", diag->msg);
   }
+done:
   rc_batch_prov_free(&prov);
   free(tally);
   return code;
 }
 
+static int rc_cmd_cycle_ranks(int argc, char **argv);
+
 int rc_cmd_cycle(int argc, char **argv) {
+  /* under mpirun / srun: one fleet over all ranks */
+  rc_mpi_init(NULL, NULL);
+  int code = rc_cmd_cycle_ranks(argc, argv);
+  /* rank 0's exit code on every rank */
+  double v = rc_mpi_rank() == 0 ? (double)code : -INFINITY;
+  rc_mpi_max(&v, 1);
+  rc_mpi_finalize();
+  return (int)v;
+}
+
+static int rc_cmd_cycle_ranks(int argc, char **argv) {
   rc_cycle_cli o = {.engine = RC_ENGINE_LANES};
   int code = rc_cycle_args(argc, argv, &o);
   if (code) return code < 0 ? 0 : code;
@@ -456,13 +508,14 @@ int rc_cmd_cycle(int argc, char **argv) {
                       o.c.file);
   if (st == RC_OK) st = rc_cycle_trace_read(fc->cycle.speed, &tr, &diag);
   if (st == RC_OK) st = rc_cycle_events_make(&fc->cycle, &fc->set.p, &tr, &ev, &diag);
-  if (st != RC_OK) {
+  if (st != RC_OK && (o.events || !fc || rc_mpi_size() <= 1)) {
     fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
     code = rc_status_exit_code(st);
-  } else if (o.events) {
+  } else if (o.vehicles) {
+    /* under MPI every rank into the study, so that rank 0 names a rank that failed */
+    code = rc_cycle_study(&o, &fc->set, &fc->spread, &fc->cycle, &ev, st, &diag);
+  } else if (rc_mpi_rank() == 0) {
     rc_events_print(&o, &ev);
-  } else {
-    code = rc_cycle_study(&o, &fc->set, &fc->spread, &fc->cycle, &ev);
   }
   rc_cycle_events_free(&ev);
   rc_cycle_trace_free(&tr);

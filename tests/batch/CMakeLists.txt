@@ -16,6 +16,10 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
   add_test(NAME batch/mpi_rare
     COMMAND sh ${RC_TESTS_DIR}/batch/test_mpi_rare.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR})
   set_tests_properties(batch/mpi_rare PROPERTIES TIMEOUT 300)
+  # railcal cycle over ranks: mpirun -n 3 against one process, byte for byte
+  add_test(NAME batch/mpi_cycle
+    COMMAND sh ${RC_TESTS_DIR}/batch/test_mpi_cycle.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:railcal> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(batch/mpi_cycle PROPERTIES TIMEOUT 300)
   # faults: a worker rank killed mid-run and resumed; rank 0's disk full (a tmpfs:
   # skipped without mount permission)
   foreach(fault kill diskfull)
