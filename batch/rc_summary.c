@@ -488,6 +488,9 @@ rc_status rc_summary_build_on(rc_store *store, const rc_spread_set *spread,
   }
   rc_status st = rc_summary_first(store, spread, &cp, &iw, pick, &oc, &te, v, out, diag);
   if (st == RC_OK && iw.tally) rc_summary_tally_metrics(iw.tally, out);
+  /* one column a scan (a large sweep): nothing to share among threads, and a
+   * scratch per thread would only add memory (the numbers do not depend on it) */
+  if (cp.per_scan <= 1) iw.threads = 1;
   /* Spearman and the ranks: t_engage's ranks once, a scratch per thread */
   if (st == RC_OK) {
     iw.oc = oc;
