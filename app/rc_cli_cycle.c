@@ -18,7 +18,7 @@ static const char rc_cycle_usage[] =
     "usage: railcal cycle FILE --events [--csv] [--json] [--set key.path=value]...\n"
     "       railcal cycle FILE --vehicles N [--seed S] [--threads T] [--out DB] [--resume]\n"
     "                          [--engine lanes|scalar] [--batch-size B] [--json] [--quiet]\n"
-    "                          [--keep all|failures]\n"
+    "                          [--keep all|failures] [--shard k/K]\n"
     "                          [--set key.path=value]...\n"
     "       railcal cycle FILE --vehicles N [--seed S] --command V:E\n"
     "\n"
@@ -52,6 +52,12 @@ static const char rc_cycle_usage[] =
     "                  events that did not engage; every answer from running\n"
     "                  tallies, memory independent of the fleet; the p99 of the\n"
     "                  friction work needs all)\n"
+    "  --shard k/K     run shard k of K (1-based) of the N vehicles: vehicles\n"
+    "                  [floor((k-1) N / K), floor(k N / K)), each event the same bits\n"
+    "                  as in the whole study; its database holds its vehicles' events\n"
+    "                  (and tallies), its answers are theirs. `railcal merge --out DB\n"
+    "                  part_1.db ... part_K.db` joins the K shards into the database\n"
+    "                  and answers of the whole study\n"
     "  --command V:E   print the `railcal sim` command that reproduces event E of\n"
     "                  vehicle V bit for bit (nothing is simulated)\n"
     "  --json          the events or the answers as one JSON object\n"
@@ -66,9 +72,9 @@ typedef struct rc_cycle_cli {
   rc_cli_common c;
   bool events, json, csv, quiet, resume, have_seed;
   unsigned long long vehicles, seed, cmd_v, cmd_e, batch_size;
-  bool command, have_keep;
+  bool command, have_keep, have_shard;
   rc_keep_mode keep;
-  int threads;
+  int threads, shard_k, shard_n;
   rc_engine engine;
   const char *out;
 } rc_cycle_cli;
@@ -141,6 +147,13 @@ static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
       o->keep = (rc_keep_mode)k;
       o->have_keep = true;
       i++;
+    } else if (!strcmp(a, "--shard")) {
+      char tail;
+      if (!next || sscanf(next, "%d/%d%c", &o->shard_k, &o->shard_n, &tail) != 2 ||
+          o->shard_n < 1 || o->shard_k < 1 || o->shard_k > o->shard_n)
+        return rc_cli_usage_error("cycle", "--shard needs k/K with 1 <= k <= K (e.g. 2/3)");
+      o->have_shard = true;
+      i++;
     } else if (!strcmp(a, "--command")) {
       char *end;
       if (!next) return rc_cli_usage_error("cycle", "--command needs V:E (vehicle:event)");
@@ -163,6 +176,11 @@ static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
     return rc_cli_usage_error("cycle", "--events and --vehicles are two uses; give one");
   if (o->csv && o->json) return rc_cli_usage_error("cycle", "--csv or --json, not both");
   if (o->csv && !o->events) return rc_cli_usage_error("cycle", "--csv lists --events only");
+  if (o->have_shard && !o->vehicles)
+    return rc_cli_usage_error("cycle", "--shard k/K splits a --vehicles N study");
+  if (o->have_shard && (unsigned long long)o->shard_n > o->vehicles)
+    return rc_cli_usage_error("cycle", "--shard %d/%d: K is more than the %llu vehicles",
+                              o->shard_k, o->shard_n, o->vehicles);
   return 0;
 }
 
@@ -225,96 +243,35 @@ static void rc_events_print(const rc_cycle_cli *o, const rc_cycle_events *ev) {
 
 /* ---- --vehicles ---- */
 
-/* the answers and the commands of the first failed events into the summary, the
- * commands on stdout (show) */
-/* the first failed events of a store: their job index and outcome */
-#define RC_CYCLE_SHOWN 10
-typedef struct rc_cycle_first {
-  int n;
-  uint64_t k[RC_CYCLE_SHOWN];
-  rc_outcome o[RC_CYCLE_SHOWN];
-} rc_cycle_first;
-
-/* one stored row (idx, outcome), in index order; stops after the tenth failure */
-static int rc_cycle_on_row(void *user, int n, const char *const *names, const rc_store_value *v) {
-  (void)names;
-  rc_cycle_first *f = user;
-  int o = n >= 2 && v[1].text ? rc_enum_lookup(rc_outcome_names, v[1].text) : -1;
-  if (o >= 0 && rc_outcome_is_failure((rc_outcome)o)) {
-    f->k[f->n] = (uint64_t)v[0].num;
-    f->o[f->n++] = (rc_outcome)o;
-  }
-  return f->n >= RC_CYCLE_SHOWN;
-}
-
-static rc_status rc_cycle_failures(const rc_cycle_cli *o, const rc_cycle_jobs *jobs, rc_store *st,
-                                   const rc_cycle_answers *a, const rc_cycle_tally *tally,
-                                   bool show, rc_diag *diag) {
-  enum { SHOWN = RC_CYCLE_SHOWN };
-  /* streamed: memory does not grow with the stored rows */
-  rc_cycle_first first = {0};
-  rc_status s = rc_store_query(st, "SELECT idx, outcome FROM samples ORDER BY idx", NULL, 0,
-                               rc_cycle_on_row, &first, diag);
-  if (s != RC_OK) return s;
-  rc_summary_row *rows = malloc((SHOWN + RC_CYCLE_TALLY_ROWS) * sizeof *rows);
-  char(*tnames)[8] = malloc(RC_CYCLE_TALLY_ROWS * sizeof *tnames);
-  char *texts[SHOWN] = {NULL}, names[SHOWN][48];
-  int m = 0;
-  for (int j = 0; rows && tnames && j < first.n; j++) {
-    const uint64_t k = first.k[j];
-    size_t len = 0;
-    FILE *f = open_memstream(&texts[m], &len);
-    if (!f) break;
-    rc_cycle_print_command(f, rc_cli_exe, o->c.file, o->c.sets, o->c.n_sets, jobs, k);
-    fclose(f);
-    if (texts[m][0] && texts[m][strlen(texts[m]) - 1] == '\n') texts[m][strlen(texts[m]) - 1] = 0;
-    const uint64_t E = (uint64_t)jobs->ev->n;
-    snprintf(names[m], sizeof names[m], "%llu:%llu", (unsigned long long)(k / E),
-             (unsigned long long)(k % E));
-    if (show) {
-      const rc_cycle_event *e = &jobs->ev->e[k % E];
-      printf("%s  vehicle:event %s  t = %.0f s  %s -> %s  T_oil %.1f degC  %s\n  %s\n",
-             m ? "" : "\nfirst failed events (each reproduced by its command)\n", names[m], e->t,
-             rc_gear_names[e->gear], rc_gear_names[e->target], e->T_oil,
-             rc_outcome_name(first.o[j]), texts[m]);
-    }
-    rows[m] = (rc_summary_row){"cycle_failure", names[m], "command", NAN, texts[m]};
-    m++;
-  }
-  size_t extra = (size_t)m;
-  if (rows && tnames && tally) extra += rc_cycle_tally_put(tally, rows + m, tnames);
-  s = rows && tnames ? rc_cycle_answers_store(st, a, rows, extra, diag)
-                     : rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
-  for (int i = 0; i < m; i++) free(texts[i]);
-  free(rows);
-  free(tnames);
-  return s;
-}
-
 /* the fleet's answers from a finished study's store: on stdout (text or JSON)
  * and into its summary table with the first failed events */
 static rc_status rc_cycle_answer(const rc_cycle_cli *o, const rc_cycle_jobs *jobs,
                                  const rc_batch_config *cfg, const rc_batch_report *rep,
                                  rc_store *store, const rc_cycle_tally *tally, rc_diag *diag) {
   rc_cycle_answers *a = malloc(sizeof *a);
-  rc_status st = a ? RC_OK : RC_ERR_NOMEM;
+  rc_status st = a ? RC_OK : rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  const uint64_t E = (uint64_t)jobs->ev->n, v0 = rep->first / E, v1 = rep->end / E;
   if (a && tally)
     rc_cycle_tally_answers(tally, a);
   else if (a)
-    st = rc_cycle_answers_read(store, jobs->spec, jobs->ev, o->vehicles, a, diag);
+    st = rc_cycle_answers_read(store, jobs->spec, jobs->ev, v1 - v0, a, diag);
   if (st == RC_OK && o->json) {
     rc_cycle_answers_json(stdout, a);
   } else if (st == RC_OK) {
-    char ranks[32] = "";
+    char ranks[32] = "", shard[96] = "";
     if (rc_mpi_size() > 1) snprintf(ranks, sizeof ranks, "%d ranks x ", rc_mpi_size());
-    printf("railcal cycle %s: %llu vehicles, seed %llu, %s%d threads, %.1f s, %.0f events/s\n"
+    if (o->shard_n > 1)
+      snprintf(shard, sizeof shard, "shard %d/%d: vehicles [%llu, %llu) of ", o->shard_k,
+               o->shard_n, (unsigned long long)v0, (unsigned long long)v1);
+    printf("railcal cycle %s: %s%llu vehicles, seed %llu, %s%d threads, %.1f s, %.0f events/s\n"
            "results in %s\n\n",
-           o->c.file, o->vehicles, (unsigned long long)cfg->seed, ranks, cfg->threads, rep->wall,
-           rep->wall > 0 ? (double)(rep->done - rep->done_before) / rep->wall : 0.0,
+           o->c.file, shard, o->vehicles, (unsigned long long)cfg->seed, ranks, cfg->threads,
+           rep->wall, rep->wall > 0 ? (double)(rep->done - rep->done_before) / rep->wall : 0.0,
            cfg->out_path);
     rc_cycle_answers_text(stdout, a);
   }
-  if (st == RC_OK) st = rc_cycle_failures(o, jobs, store, a, tally, !o->json, diag);
+  const rc_cycle_repro r = {rc_cli_exe, o->c.file, o->c.sets, o->c.n_sets};
+  if (st == RC_OK) st = rc_cycle_summary_write(store, jobs, &r, a, tally, o->json ? NULL : stdout, diag);
   free(a);
   return st;
 }
@@ -334,7 +291,7 @@ static int rc_cycle_command(const rc_cycle_cli *o, const rc_cycle_jobs *jobs) {
  * --keep failures, its running tallies (a resumed one's as saved); RC_OK or the
  * refusal */
 static rc_status rc_cycle_keep(const rc_cycle_cli *o, const char *out, rc_keep_mode *keep,
-                               rc_cycle_tally *t, rc_diag *diag) {
+                               rc_cycle_tally *t, uint64_t first, rc_diag *diag) {
   *keep = o->keep;
   if (!o->resume) return RC_OK;
   rc_store *db = NULL;
@@ -348,12 +305,13 @@ static rc_status rc_cycle_keep(const rc_cycle_cli *o, const char *out, rc_keep_m
   if (st == RC_OK && *keep == RC_KEEP_FAILURES && rc_store_keep(db) == RC_KEEP_FAILURES)
     st = rc_cycle_tally_get(db, t, &found, diag);
   rc_store_close(db);
-  if (st == RC_OK && *keep == RC_KEEP_FAILURES && done > 0 && (!found || t->next != done))
+  if (st == RC_OK && *keep == RC_KEEP_FAILURES && done > 0 && (!found || t->next != first + done))
     st = rc_diag_fail(diag, RC_ERR_VALUE,
                       "cannot resume %s: its running tallies (--keep failures) cover %llu of "
                       "its %llu committed events (the run ended without saving them: killed, "
                       "or a failed write); start the study again",
-                      out, (unsigned long long)(found ? t->next : 0), (unsigned long long)done);
+                      out, (unsigned long long)(found ? t->next - first : 0),
+                      (unsigned long long)done);
   return st;
 }
 
@@ -437,8 +395,16 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
   rc_keep_mode keep = o->keep;
   rc_cycle_tally *tally = malloc(sizeof *tally);
   if (!tally && st == RC_OK) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
-  if (st == RC_OK) rc_cycle_tally_init(tally, &jobs);
-  if (st == RC_OK && rc_mpi_rank() == 0) st = rc_cycle_keep(o, out, &keep, tally, diag);
+  /* this shard's vehicles [v0, v1): their tallies */
+  uint64_t v0 = 0, v1 = 0;
+  rc_shard_range(o->vehicles, o->shard_k, o->shard_n, &v0, &v1);
+  if (st == RC_OK) {
+    rc_cycle_tally_init(tally, &jobs);
+    tally->vehicles = v1 - v0;
+    tally->next = v0 * (uint64_t)ev->n;
+  }
+  if (st == RC_OK && rc_mpi_rank() == 0)
+    st = rc_cycle_keep(o, out, &keep, tally, v0 * (uint64_t)ev->n, diag);
   if (st != RC_OK && rc_mpi_size() <= 1) {
     fprintf(stderr, "railcal cycle: %s\n", diag->msg);
     free(tally);
@@ -448,7 +414,8 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
   rc_batch_prov prov = {0};
   rc_batch_config cfg = {
       .set = set, .spread = spread, .plan = RC_PLAN_MC, .seed = seed,
-      .n = o->vehicles * (uint64_t)ev->n, .shard_k = 1, .shard_n = 1,
+      .n = o->vehicles * (uint64_t)ev->n, .shard_k = o->shard_k, .shard_n = o->shard_n,
+      .shard_unit = (uint64_t)ev->n,
       .threads = o->threads > 0 ? o->threads : omp_get_num_procs(), .engine = o->engine,
       .out_path = out, .resume = o->resume, .keep = keep,
       .batch_size = (size_t)o->batch_size, .job = rc_cycle_job, .job_user = &jobs,
@@ -493,7 +460,7 @@ int rc_cmd_cycle(int argc, char **argv) {
 }
 
 static int rc_cmd_cycle_ranks(int argc, char **argv) {
-  rc_cycle_cli o = {.engine = RC_ENGINE_LANES};
+  rc_cycle_cli o = {.engine = RC_ENGINE_LANES, .shard_k = 1, .shard_n = 1};
   int code = rc_cycle_args(argc, argv, &o);
   if (code) return code < 0 ? 0 : code;
   rc_file_check *fc = malloc(sizeof *fc);

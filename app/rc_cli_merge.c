@@ -1,11 +1,14 @@
-/* rc_cli_merge.c - `railcal merge`: the shard databases of one sweep into one. */
+/* rc_cli_merge.c - `railcal merge`: the shard databases of one sweep, or of one
+ * drive-cycle study (`railcal cycle --shard k/K`), into one. */
 #include <omp.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "app/rc_cli.h"
+#include "batch/rc_cycle_study.h"
 #include "batch/rc_summary.h"
 #include "batch/rc_sobol_study.h"
+#include "params/rc_check.h"
 #include "params/rc_spread.h"
 #include "results/rc_merge.h"
 #include "results/rc_store.h"
@@ -22,18 +25,23 @@ static const char rc_merge_usage[] =
     "\n"
     "Merges the databases of the shards of one sweep (`railcal batch --shard k/K`, a\n"
     "Slurm job array, say) into one database that export, report and --resume cannot\n"
-    "tell from a sweep run in one process, and prints its summary.\n"
+    "tell from a sweep run in one process, and prints its summary. The shards of a\n"
+    "drive-cycle study (`railcal cycle FILE --vehicles N --shard k/K`, --keep all or\n"
+    "failures) merge the same way: the merged database holds every event (or every\n"
+    "failed one, and the tallies added) and the answers, which are printed as\n"
+    "`railcal cycle` prints them, the same bits as the study run in one process.\n"
     "\n"
     "Checked before anything is written: every input is an intact railcal results\n"
     "database; all are of the same study (effective parameters, spreads, plan, seed\n"
     "and N: the fingerprint of the run table); no shard is given twice and no sample\n"
     "is in two inputs; together they hold every sample of [0, N), else the missing\n"
-    "ranges are listed.\n"
+    "ranges are listed. A drive-cycle study's shards and a sweep's do not mix, and\n"
+    "a drive-cycle study merges whole (no --partial).\n"
     "\n"
     "options:\n"
     "  --out FILE     the merged database (never overwritten)\n"
     "  --partial      merge what is there when ranges are missing; the merged run is\n"
-    "                 marked interrupted\n"
+    "                 marked interrupted (sweeps only)\n"
     "  --params FILE  the sweep's parameter file, when it is no longer at the path\n"
     "                 the shards recorded (for the summary; it must give the same\n"
     "                 effective parameters and spreads)\n"
@@ -139,6 +147,166 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
   return 0;
 }
 
+/* ---- the shards of a drive-cycle study ---- */
+
+/* what a drive-cycle merge loads: the cycle file again, the study's jobs */
+typedef struct rc_merge_cycle {
+  rc_file_check fc;
+  rc_cycle_trace tr;
+  rc_cycle_events ev;
+  rc_cycle_jobs jobs;
+  rc_cycle_tally tally;   /* --keep failures: the shards' tallies added */
+} rc_merge_cycle;
+
+/* the inputs are of a drive-cycle study */
+static bool rc_merge_is_cycle(const rc_merge *m) {
+  rc_merge_info info;
+  rc_merge_get_info(m, &info);
+  return info.n_inputs > 0 && info.input_key[0] && !strcmp(info.input_key[0], RC_MERGE_CYCLE_KEY);
+}
+
+/* the study's cycle file (with its recorded overrides) gives its events, spreads
+ * and effective parameters again: the jobs; RC_ERR_VALUE saying what differs */
+static rc_status rc_merge_cycle_load(const rc_merge *m, const rc_merge_study *study,
+                                     rc_merge_cycle *c, rc_diag *diag) {
+  rc_merge_info info;
+  rc_merge_get_info(m, &info);
+  rc_status st = rc_params_check_file(study->file, study->sets, study->n_sets, &c->fc, diag);
+  if (st == RC_OK && !c->fc.has_cycle)
+    st = rc_diag_fail(diag, RC_ERR_VALUE, "%s has no cycle: section", study->file);
+  if (st == RC_OK) st = rc_cycle_trace_read(c->fc.cycle.speed, &c->tr, diag);
+  if (st == RC_OK) st = rc_cycle_events_make(&c->fc.cycle, &c->fc.set.p, &c->tr, &c->ev, diag);
+  const uint64_t E = st == RC_OK ? (uint64_t)c->ev.n : 1;
+  if (st == RC_OK)
+    st = rc_cycle_jobs_init(&c->jobs, &c->fc.set, &c->fc.spread, &c->fc.cycle, &c->ev,
+                            strtoull(info.seed, NULL, 10), info.n_samples / E, diag);
+  if (st != RC_OK) {
+    char why[sizeof diag->msg];
+    snprintf(why, sizeof why, "%s", diag->msg);
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "the study's cycle file is needed for its answers (give it with "
+                        "--params if it moved): %s; nothing was written",
+                        why);
+  }
+  char *dump = NULL;
+  size_t len = 0;
+  FILE *ds = open_memstream(&dump, &len);
+  if (!ds) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  rc_params_dump(&c->fc.set.p, ds);
+  fclose(ds);
+  bool same = strcmp(dump, info.params_dump) == 0 && info.n_samples % E == 0 &&
+              info.n_inputs == RC_CYCLE_INPUTS + c->fc.spread.n && info.input_dist[1] &&
+              !strcmp(info.input_dist[1], c->jobs.fingerprint);
+  free(dump);
+  for (int j = 0; same && j < c->fc.spread.n; j++)
+    same = !strcmp(c->fc.spread.s[j].path, info.input_key[RC_CYCLE_INPUTS + j]) &&
+           !strcmp(c->fc.spread.s[j].text, info.input_dist[RC_CYCLE_INPUTS + j]
+                                               ? info.input_dist[RC_CYCLE_INPUTS + j] : "");
+  if (same) return RC_OK;
+  return rc_diag_fail(diag, RC_ERR_VALUE,
+                      "%s (with the study's overrides) no longer gives the events, effective "
+                      "parameters and spreads of the shards, so their answers cannot be "
+                      "computed; give the study's cycle file with --params; nothing was written",
+                      study->file);
+}
+
+/* --keep failures: every shard's saved tallies, each over all its vehicles, added */
+static rc_status rc_merge_cycle_tallies(const rc_merge_args *a, rc_merge_cycle *c,
+                                        rc_diag *diag) {
+  rc_cycle_tally *t = malloc(sizeof *t);
+  if (!t) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  rc_cycle_tally_init(&c->tally, &c->jobs);
+  rc_status st = RC_OK;
+  const uint64_t E = (uint64_t)c->ev.n;
+  for (int i = 0; i < a->n_files && st == RC_OK; i++) {
+    rc_store *db = NULL;
+    rc_run_info run = {0};
+    bool found = false;
+    rc_cycle_tally_init(t, &c->jobs);
+    st = rc_store_open_read(a->files[i], false, &db, diag);
+    if (st == RC_OK) st = rc_store_read_run(db, &run, diag);
+    if (st == RC_OK) st = rc_cycle_tally_get(db, t, &found, diag);
+    if (st == RC_OK && (!found || t->next != (uint64_t)run.end ||
+                        t->closed != (uint64_t)(run.end - run.first) / E))
+      st = rc_diag_fail(diag, RC_ERR_VALUE,
+                        "%s (shard %d/%d) holds no running tallies of all its vehicles (it "
+                        "did not finish: resume it with its command and --resume); nothing "
+                        "was written",
+                        a->files[i], run.shard_k, run.shard_n);
+    if (st == RC_OK) rc_cycle_tally_add(&c->tally, t);
+    rc_run_info_free(&run);
+    rc_store_close(db);
+  }
+  c->tally.vehicles = c->jobs.vehicles;
+  free(t);
+  return st;
+}
+
+/* the answers of the merged study, printed and stored as `railcal cycle` does;
+ * an exit code */
+static int rc_merge_cycle_answer(const rc_merge *m, const rc_merge_study *study,
+                                 const rc_merge_args *a, rc_merge_cycle *c) {
+  rc_merge_info info;
+  rc_merge_get_info(m, &info);
+  rc_diag diag = {{0}};
+  rc_store *store = NULL;
+  rc_cycle_answers *ans = malloc(sizeof *ans);
+  const bool failures = info.keep == RC_KEEP_FAILURES;
+  rc_status st = ans ? rc_store_open_write(a->out_path, &store, &diag)
+                     : rc_diag_fail(&diag, RC_ERR_NOMEM, "out of memory");
+  if (st == RC_OK && failures)
+    rc_cycle_tally_answers(&c->tally, ans);
+  else if (st == RC_OK)
+    st = rc_cycle_answers_read(store, &c->fc.cycle, &c->ev, c->jobs.vehicles, ans, &diag);
+  if (st == RC_OK && a->json) {
+    rc_cycle_answers_json(stdout, ans);
+  } else if (st == RC_OK) {
+    printf("railcal merge: %d shards of the drive-cycle study %s (%llu vehicles, seed %s), "
+           "study %s\nresults in %s\n\n",
+           a->n_files, study->file, (unsigned long long)c->jobs.vehicles, info.seed,
+           info.fingerprint, a->out_path);
+    rc_cycle_answers_text(stdout, ans);
+  }
+  const rc_cycle_repro r = {rc_cli_exe, study->file, study->sets, study->n_sets};
+  if (st == RC_OK)
+    st = rc_cycle_summary_write(store, &c->jobs, &r, ans, failures ? &c->tally : NULL,
+                                a->json ? NULL : stdout, &diag);
+  if (st != RC_OK) fprintf(stderr, "railcal merge: answers of %s: %s\n", a->out_path, diag.msg);
+  rc_store_close(store);
+  free(ans);
+  return st == RC_OK ? 0 : 1;
+}
+
+/* check, load the cycle file, write, answer; an exit code */
+static int rc_merge_cycle_run(const rc_merge_args *a, rc_merge *m, rc_merge_study *study) {
+  rc_diag diag = {{0}};
+  rc_merge_info info;
+  rc_merge_get_info(m, &info);
+  rc_merge_cycle *c = calloc(1, sizeof *c);
+  rc_status st = c ? RC_OK : rc_diag_fail(&diag, RC_ERR_NOMEM, "out of memory");
+  if (st == RC_OK && info.n_missing)
+    st = rc_diag_fail(&diag, RC_ERR_VALUE,
+                      "--partial: a drive-cycle study merges whole (its answers are over "
+                      "every vehicle); run or resume the missing shards; nothing was written");
+  if (st == RC_OK) st = rc_merge_study_sets(m, a->params, study, &diag);
+  if (st == RC_OK) st = rc_merge_cycle_load(m, study, c, &diag);
+  if (st == RC_OK && info.keep == RC_KEEP_FAILURES) st = rc_merge_cycle_tallies(a, c, &diag);
+  if (st == RC_OK) st = rc_merge_write(m, a->out_path, &diag);
+  int code = rc_status_exit_code(st);
+  if (st != RC_OK) {
+    fprintf(stderr, "railcal merge: %s\n", diag.msg);
+  } else {
+    code = rc_merge_cycle_answer(m, study, a, c);
+    if (code != 0) rc_merge_remove(a->out_path);
+  }
+  if (c) {
+    rc_cycle_events_free(&c->ev);
+    rc_cycle_trace_free(&c->tr);
+  }
+  free(c);
+  return code;
+}
+
 /* check, load the study, write, summarize; an exit code */
 static int rc_merge_run(const rc_merge_args *a, rc_merge_study *study, rc_summary *sum,
                         rc_sobol_study *sobol) {
@@ -146,6 +314,11 @@ static int rc_merge_run(const rc_merge_args *a, rc_merge_study *study, rc_summar
   rc_merge *m = NULL;
   /* every check before anything is written */
   rc_status st = rc_merge_open(a->files, a->n_files, a->partial, &m, &diag);
+  if (st == RC_OK && rc_merge_is_cycle(m)) {
+    int code = rc_merge_cycle_run(a, m, study);
+    rc_merge_free(m);
+    return code;
+  }
   if (st == RC_OK) st = rc_merge_load_study(m, a->params, study, &diag);
   if (st == RC_OK) st = rc_merge_write(m, a->out_path, &diag);
   int code = rc_status_exit_code(st);

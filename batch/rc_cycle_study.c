@@ -169,19 +169,30 @@ static void rc_oil_bins(const double *T, size_t n, rc_cycle_answers *a) {
   for (int b = 0; b < a->n_oil; b++) a->oil_lo[b] = b0 + b * RC_CYCLE_OIL_BIN;
 }
 
-/* per gear: friction work per cycle over the vehicles (W[i] for vehicle i) */
-static void rc_gear_work(double *W, uint64_t N, const rc_cycle_answers *a, rc_cycle_gear *g) {
-  double sum = 0, sum2 = 0;
-  for (uint64_t i = 0; i < N; i++) sum += W[i];
-  double mean = sum / (double)N;
-  for (uint64_t i = 0; i < N; i++) sum2 += (W[i] - mean) * (W[i] - mean);
-  double sd = N > 1 ? sqrt(sum2 / (double)(N - 1)) : 0.0;
-  qsort(W, N, sizeof *W, rc_cmp_double);
+void rc_cycle_gear_moments(rc_cycle_gear *g, uint64_t N, const rc_xsum *W, const rc_xsum *W2,
+                           const rc_xsum *t_engage, long t_n, double life_km, double cycle_km) {
+  double mean, sd;
+  rc_xsum_moments((int64_t)N, W, W2, &mean, &sd);
+  if (N < 2) sd = 0.0;
   g->E_cycle_mean = mean;
   g->E_cycle_lo = mean - RC_Z95 * sd / sqrt((double)N);
   g->E_cycle_hi = mean + RC_Z95 * sd / sqrt((double)N);
+  g->E_life_mean = mean * life_km / cycle_km;
+  g->t_engage_mean = t_n ? rc_xsum_value(t_engage) / (double)t_n : NAN;
+}
+
+/* per gear: friction work per cycle over the vehicles (W[i] for vehicle i) */
+static void rc_gear_work(double *W, uint64_t N, const rc_xsum *t_sum, long t_n,
+                         const rc_cycle_answers *a, rc_cycle_gear *g) {
+  rc_xsum s[2];
+  memset(s, 0, sizeof s);
+  for (uint64_t i = 0; i < N; i++) {
+    rc_xsum_add(&s[0], W[i]);
+    rc_xsum_add_square(&s[1], W[i]);
+  }
+  rc_cycle_gear_moments(g, N, &s[0], &s[1], t_sum, t_n, a->life_km, a->cycle_km);
+  qsort(W, N, sizeof *W, rc_cmp_double);
   g->E_cycle_p99 = rc_quantile_sorted(W, N, 0.99);
-  g->E_life_mean = mean * a->life_km / a->cycle_km;
   g->E_life_p99 = g->E_cycle_p99 * a->life_km / a->cycle_km;
 }
 
@@ -202,10 +213,10 @@ static rc_status rc_cycle_answers_compute(const rc_cycle_spec *spec, const rc_cy
   a->life_km = spec->life_km;
   double *W = calloc((size_t)N * RC_GEAR_COUNT_, sizeof *W);
   long *t_n = calloc(RC_GEAR_COUNT_, sizeof *t_n);
-  double t_sum[RC_GEAR_COUNT_] = {0};
+  rc_xsum *t_sum = calloc(RC_GEAR_COUNT_, sizeof *t_sum);
   bool *cyc = calloc((size_t)spec->repeat, sizeof *cyc);
-  if (!W || !t_n || !cyc) {
-    free(W), free(t_n), free(cyc);
+  if (!W || !t_n || !t_sum || !cyc) {
+    free(W), free(t_n), free(t_sum), free(cyc);
     return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the answers of %llu vehicles",
                         (unsigned long long)N);
   }
@@ -237,7 +248,7 @@ static rc_status rc_cycle_answers_compute(const rc_cycle_spec *spec, const rc_cy
       if (isfinite(E_f[k])) W[i * RC_GEAR_COUNT_ + x->target] += E_f[k] / spec->repeat;
       if (isfinite(P_f[k]) && !(P_f[k] <= g->P_f_peak)) g->P_f_peak = P_f[k];
       if (o == RC_OUTCOME_ENGAGED && isfinite(t_eng[k])) {
-        t_sum[x->target] += t_eng[k];
+        rc_xsum_add(&t_sum[x->target], t_eng[k]);
         t_n[x->target]++;
       }
     }
@@ -256,11 +267,10 @@ static rc_status rc_cycle_answers_compute(const rc_cycle_spec *spec, const rc_cy
   double *col = malloc((size_t)N * sizeof *col);
   for (int g = RC_GEAR_1; col && g <= RC_GEAR_7; g++) {
     for (uint64_t i = 0; i < N; i++) col[i] = W[i * RC_GEAR_COUNT_ + g];
-    rc_gear_work(col, N, a, &a->gear[g]);
-    a->gear[g].t_engage_mean = t_n[g] ? t_sum[g] / (double)t_n[g] : NAN;
+    rc_gear_work(col, N, &t_sum[g], t_n[g], a, &a->gear[g]);
   }
   rc_status st = col ? RC_OK : rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
-  free(col), free(W), free(t_n), free(cyc);
+  free(col), free(W), free(t_n), free(t_sum), free(cyc);
   return st;
 }
 

@@ -26,6 +26,7 @@
 #include "batch/rc_batch.h"
 #include "batch/rc_sampler.h"
 #include "params/rc_cycle.h"
+#include "results/rc_tally.h"
 
 /* inputs a row records before the spread's */
 #define RC_CYCLE_INPUTS 8
@@ -131,23 +132,33 @@ rc_status rc_cycle_answers_from_summary(rc_store *s, rc_cycle_answers *a,
                                         rc_cycle_failed_list *failed, bool *found,
                                         rc_diag *diag);
 
+/* per target gear from the exact sums over the N vehicles of their work per cycle W
+ * [J] and W^2 [J^2] and over the t_n engaged events of t_engage [s]: the mean work
+ * with its 95 % interval and over life_km, the mean t_engage (the p99 and P_f_peak
+ * are the caller's). The same bits for any order or split of the vehicles, so
+ * --keep all, --keep failures and a merge of shards agree (shared by the study's
+ * files) */
+void rc_cycle_gear_moments(rc_cycle_gear *g, uint64_t N, const rc_xsum *W, const rc_xsum *W2,
+                           const rc_xsum *t_engage, long t_n, double life_km, double cycle_km);
+
 /* ---- --keep failures: the running tallies (batch/rc_cycle_study_tally.c) ----
  * Every answer but the p99 over vehicles from counts and sums kept while the rows
  * go by in index order (cfg->rows_seen), so that memory does not grow with the
- * fleet: per outcome, gear pair and oil bin the counts, per target gear the sum
- * and the running (Welford) moments of the vehicles' friction work per cycle, the
- * largest P_f_peak, the sum of t_engage; the vehicle in progress. The sums run in
- * the order the --keep all answers take, so counts, rates, means, P_f_peak and
- * t_engage are the same bits; the interval of the mean differs in its last
- * digits (one pass instead of two) and the p99 is not known (NaN: it needs every
- * vehicle's work, --keep all). */
+ * fleet: per outcome, gear pair and oil bin the counts, per target gear the exact
+ * sums (results/rc_tally.h: rc_xsum) of the vehicles' friction work per cycle and
+ * its square, the largest P_f_peak, the exact sum of t_engage; the vehicle in
+ * progress. The --keep all answers use the same exact sums, so every answer but
+ * the p99 is the same bits; the p99 is not known (NaN: it needs every vehicle's
+ * work, --keep all). Tallies of disjoint sets of whole vehicles add
+ * (rc_cycle_tally_add) to the tally of their union, bit for bit: the merge of
+ * the shards of a study. */
 #define RC_CYCLE_REPEAT_MAX 1000
 typedef struct rc_cycle_tally_gear {
   long events;            /* simulated events of the gear */
-  double W_sum;           /* sum over the closed vehicles of their work per cycle [J] */
-  double W_mean, W_m2;    /* Welford: their mean [J] and sum of squared deviations [J^2] */
+  rc_xsum W_sum, W_sum2;  /* exact sums over the closed vehicles of their work per
+                           * cycle [J] and of its square [J^2] */
   double P_max;           /* largest P_f_peak [W] (NaN: none) */
-  double t_sum;           /* sum of t_engage of the engaged events [s] */
+  rc_xsum t_sum;          /* exact sum of t_engage of the engaged events [s] */
   long t_n;
   double W_cur;           /* the vehicle in progress [J] */
 } rc_cycle_tally_gear;
@@ -176,13 +187,33 @@ void rc_cycle_tally_init(rc_cycle_tally *t, const rc_cycle_jobs *jobs);
 void rc_cycle_tally_rows(void *user, const rc_sample_row *rows, size_t n);
 /* the answers of a tally that has seen every row */
 void rc_cycle_tally_answers(const rc_cycle_tally *t, rc_cycle_answers *a);
+/* t += u: u a tally of the same study over other whole vehicles (a shard) */
+void rc_cycle_tally_add(rc_cycle_tally *t, const rc_cycle_tally *u);
 /* the tally as summary rows (section cycle_tally) into rows[0 ..), at most
- * RC_CYCLE_TALLY_ROWS; and read back from a store's summary (*found false when
- * it holds none; the tally t was initialized for the same study) */
+ * RC_CYCLE_TALLY_ROWS (an exact sum a row per nonzero limb); and read back from a
+ * store's summary (*found false when it holds none, or one of an older layout;
+ * the tally t was initialized for the same study) */
 #define RC_CYCLE_TALLY_ROWS (16 + RC_OUTCOME_COUNT_ + 2 * RC_GEAR_COUNT_ * RC_GEAR_COUNT_ + \
-                             2 * RC_CYCLE_OIL_BINS + 8 * RC_GEAR_COUNT_ + RC_CYCLE_REPEAT_MAX)
+                             2 * RC_CYCLE_OIL_BINS + RC_GEAR_COUNT_ * (4 + 3 * RC_XSUM_LIMBS) + \
+                             RC_CYCLE_REPEAT_MAX)
 size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows, char (*names)[8]);
 rc_status rc_cycle_tally_get(rc_store *s, rc_cycle_tally *t, bool *found, rc_diag *diag);
+
+/* what the reproduction commands of a study name: the railcal executable, the
+ * cycle file and the command line's --set overrides */
+typedef struct rc_cycle_repro {
+  const char *exe, *file;
+  const char *const *sets;
+  int n_sets;
+} rc_cycle_repro;
+
+/* the summary table of a finished study (or shard, or merge of shards): the
+ * answers a, the `railcal sim` commands of the first RC_CYCLE_FAILED_SHOWN failed
+ * events of the store (also printed on show, when not NULL) and, with --keep
+ * failures, the tally */
+rc_status rc_cycle_summary_write(rc_store *st, const rc_cycle_jobs *jobs, const rc_cycle_repro *r,
+                                 const rc_cycle_answers *a, const rc_cycle_tally *tally,
+                                 FILE *show, rc_diag *diag);
 
 /* read the rows of a finished study from its store and compute the answers */
 rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc_cycle_events *ev,

@@ -1,10 +1,12 @@
-/* rc_cycle_study_summary.c - a drive-cycle study's answers read back from the
- * summary table that rc_cycle_answers_store wrote (railcal report, merge). */
+/* rc_cycle_study_summary.c - a drive-cycle study's summary table: the answers with
+ * the commands of the first failed events written (railcal cycle, merge), and read
+ * back (railcal report). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "batch/rc_cycle_study.h"
+#include "batch/rc_stats.h"
 
 /* the reader's state: the answers and where the oil bins stand */
 typedef struct rc_cs_read {
@@ -110,4 +112,80 @@ rc_status rc_cycle_answers_from_summary(rc_store *s, rc_cycle_answers *a,
   rc_status st = rc_store_read_summary(s, rc_cs_on_row, &c, diag);
   *found = st == RC_OK && c.found;
   return st;
+}
+
+/* ---- the finished study's summary ---- */
+
+/* the first failed events of a store: their job index and outcome */
+typedef struct rc_cs_first {
+  int n;
+  uint64_t k[RC_CYCLE_FAILED_SHOWN];
+  rc_outcome o[RC_CYCLE_FAILED_SHOWN];
+} rc_cs_first;
+
+/* one stored row (idx, outcome), in index order; stops after the tenth failure */
+static int rc_cs_on_failed(void *user, int n, const char *const *names,
+                           const rc_store_value *v) {
+  (void)names;
+  rc_cs_first *f = user;
+  int o = n >= 2 && v[1].text ? rc_enum_lookup(rc_outcome_names, v[1].text) : -1;
+  if (o >= 0 && rc_outcome_is_failure((rc_outcome)o)) {
+    f->k[f->n] = (uint64_t)v[0].num;
+    f->o[f->n++] = (rc_outcome)o;
+  }
+  return f->n >= RC_CYCLE_FAILED_SHOWN;
+}
+
+/* the command of job k into a malloc'ed text without its newline (NULL: no memory) */
+static char *rc_cs_command(const rc_cycle_repro *r, const rc_cycle_jobs *jobs, uint64_t k) {
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
+  if (!f) return NULL;
+  rc_cycle_print_command(f, r->exe, r->file, r->sets, r->n_sets, jobs, k);
+  if (fclose(f) != 0) {
+    free(text);
+    return NULL;
+  }
+  if (len && text[len - 1] == '\n') text[len - 1] = 0;
+  return text;
+}
+
+rc_status rc_cycle_summary_write(rc_store *st, const rc_cycle_jobs *jobs, const rc_cycle_repro *r,
+                                 const rc_cycle_answers *a, const rc_cycle_tally *tally,
+                                 FILE *show, rc_diag *diag) {
+  enum { SHOWN = RC_CYCLE_FAILED_SHOWN };
+  /* streamed: memory does not grow with the stored rows */
+  rc_cs_first first = {0};
+  rc_status s = rc_store_query(st, "SELECT idx, outcome FROM samples ORDER BY idx", NULL, 0,
+                               rc_cs_on_failed, &first, diag);
+  if (s != RC_OK) return s;
+  rc_summary_row *rows = malloc((SHOWN + RC_CYCLE_TALLY_ROWS) * sizeof *rows);
+  char(*tnames)[8] = malloc(RC_CYCLE_TALLY_ROWS * sizeof *tnames);
+  char *texts[SHOWN] = {NULL}, names[SHOWN][48];
+  int m = 0;
+  const uint64_t E = (uint64_t)jobs->ev->n;
+  for (int j = 0; rows && tnames && j < first.n; j++) {
+    const uint64_t k = first.k[j];
+    if (!(texts[m] = rc_cs_command(r, jobs, k))) break;
+    snprintf(names[m], sizeof names[m], "%llu:%llu", (unsigned long long)(k / E),
+             (unsigned long long)(k % E));
+    if (show) {
+      const rc_cycle_event *e = &jobs->ev->e[k % E];
+      fprintf(show, "%s  vehicle:event %s  t = %.0f s  %s -> %s  T_oil %.1f degC  %s\n  %s\n",
+              m ? "" : "\nfirst failed events (each reproduced by its command)\n", names[m],
+              e->t, rc_gear_names[e->gear], rc_gear_names[e->target], e->T_oil,
+              rc_outcome_name(first.o[j]), texts[m]);
+    }
+    rows[m] = (rc_summary_row){"cycle_failure", names[m], "command", NAN, texts[m]};
+    m++;
+  }
+  size_t extra = (size_t)m;
+  if (rows && tnames && tally) extra += rc_cycle_tally_put(tally, rows + m, tnames);
+  s = rows && tnames && m == first.n ? rc_cycle_answers_store(st, a, rows, extra, diag)
+                                     : rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  for (int i = 0; i < m; i++) free(texts[i]);
+  free(rows);
+  free(tnames);
+  return s;
 }

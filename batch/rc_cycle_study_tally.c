@@ -44,16 +44,13 @@ void rc_cycle_tally_init(rc_cycle_tally *t, const rc_cycle_jobs *jobs) {
   rc_ct_oil_bins(t, lo, hi);
 }
 
-/* the vehicle in progress is complete: its work into the moments */
+/* the vehicle in progress is complete: its work into the exact sums */
 static void rc_ct_close_vehicle(rc_cycle_tally *t) {
   t->closed++;
-  const double n = (double)t->closed;
   for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) {
     rc_cycle_tally_gear *x = &t->gear[g];
-    const double W = x->W_cur, d = W - x->W_mean;
-    x->W_sum += W;
-    x->W_mean += d / n;
-    x->W_m2 += d * (W - x->W_mean);
+    rc_xsum_add(&x->W_sum, x->W_cur);
+    rc_xsum_add_square(&x->W_sum2, x->W_cur);
     x->W_cur = 0;
   }
   for (int r = 0; r < t->spec->repeat; r++) {
@@ -87,7 +84,7 @@ static void rc_ct_row(rc_cycle_tally *t, const rc_sample_row *row) {
     if (isfinite(res->E_f)) g->W_cur += res->E_f / t->spec->repeat;
     if (isfinite(res->P_f_peak) && !(res->P_f_peak <= g->P_max)) g->P_max = res->P_f_peak;
     if (o == RC_OUTCOME_ENGAGED && isfinite(res->t_engage)) {
-      g->t_sum += res->t_engage;
+      rc_xsum_add(&g->t_sum, res->t_engage);
       g->t_n++;
     }
   } else {
@@ -140,27 +137,53 @@ void rc_cycle_tally_answers(const rc_cycle_tally *t, rc_cycle_answers *a) {
     y->events = x->events;
     y->P_f_peak = x->P_max;
     if (g < RC_GEAR_1 || g > RC_GEAR_7) continue;
-    const double mean = x->W_sum / (double)N;
-    const double sd = N > 1 ? sqrt(x->W_m2 / (double)(N - 1)) : 0.0;
-    y->E_cycle_mean = mean;
-    y->E_cycle_lo = mean - RC_Z95 * sd / sqrt((double)N);
-    y->E_cycle_hi = mean + RC_Z95 * sd / sqrt((double)N);
+    rc_cycle_gear_moments(y, N, &x->W_sum, &x->W_sum2, &x->t_sum, x->t_n, a->life_km,
+                          a->cycle_km);
     y->E_cycle_p99 = NAN; /* needs every vehicle's work: --keep all */
-    y->E_life_mean = mean * a->life_km / a->cycle_km;
     y->E_life_p99 = NAN;
-    y->t_engage_mean = x->t_n ? x->t_sum / (double)x->t_n : NAN;
   }
+}
+
+void rc_cycle_tally_add(rc_cycle_tally *t, const rc_cycle_tally *u) {
+  t->next = u->next > t->next ? u->next : t->next;
+  t->closed += u->closed;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) t->outcome[o] += u->outcome[o];
+  t->simulated += u->simulated;
+  t->invalid += u->invalid;
+  t->per_event.n += u->per_event.n, t->per_event.k += u->per_event.k;
+  t->cycle_fail.n += u->cycle_fail.n, t->cycle_fail.k += u->cycle_fail.k;
+  for (int c = 0; c < RC_GEAR_COUNT_; c++)
+    for (int g = 0; g < RC_GEAR_COUNT_; g++)
+      t->pair[c][g].n += u->pair[c][g].n, t->pair[c][g].k += u->pair[c][g].k;
+  for (int b = 0; b < t->n_oil && b < u->n_oil; b++)
+    t->oil[b].n += u->oil[b].n, t->oil[b].k += u->oil[b].k;
+  for (int g = 0; g < RC_GEAR_COUNT_; g++) {
+    rc_cycle_tally_gear *x = &t->gear[g];
+    const rc_cycle_tally_gear *y = &u->gear[g];
+    x->events += y->events;
+    rc_xsum_add_xsum(&x->W_sum, &y->W_sum);
+    rc_xsum_add_xsum(&x->W_sum2, &y->W_sum2);
+    rc_xsum_add_xsum(&x->t_sum, &y->t_sum);
+    x->t_n += y->t_n;
+    if (!isnan(y->P_max) && !(y->P_max <= x->P_max)) x->P_max = y->P_max;
+    x->W_cur += y->W_cur;
+  }
+  for (int r = 0; r < t->spec->repeat && r < RC_CYCLE_REPEAT_MAX; r++)
+    t->cur_fail[r] = t->cur_fail[r] || u->cur_fail[r];
 }
 
 /* ---- the tally in the summary table (section cycle_tally) ---- */
 
 #define RC_CT_SECTION "cycle_tally"
+/* the layout of the rows (2: exact sums as limbs); another one is not read */
+#define RC_CT_LAYOUT 2
 
 size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows, char (*names)[8]) {
   size_t n = 0;
   int nn = 0;
 #define RC_CT_ROW(name_, stat_, v_) \
   (rows[n++] = (rc_summary_row){RC_CT_SECTION, (name_), (stat_), (double)(v_), NULL})
+  RC_CT_ROW("", "layout", RC_CT_LAYOUT);
   RC_CT_ROW("", "next", t->next);
   RC_CT_ROW("", "closed", t->closed);
   RC_CT_ROW("", "simulated", t->simulated);
@@ -185,17 +208,25 @@ size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows, char (*
     }
   for (int g = 0; g < RC_GEAR_COUNT_; g++) {
     const rc_cycle_tally_gear *x = &t->gear[g];
-    if (!x->events && x->W_sum == 0) continue;
+    if (!x->events && x->W_cur == 0 && t->closed == 0) continue;
     snprintf(names[nn], 8, "%d", g);
     const char *nm = names[nn++];
     RC_CT_ROW(nm, "events", x->events);
-    RC_CT_ROW(nm, "W_sum", x->W_sum);
-    RC_CT_ROW(nm, "W_mean", x->W_mean);
-    RC_CT_ROW(nm, "W_m2", x->W_m2);
     RC_CT_ROW(nm, "P_max", x->P_max);
-    RC_CT_ROW(nm, "t_sum", x->t_sum);
     RC_CT_ROW(nm, "t_n", x->t_n);
     RC_CT_ROW(nm, "W_cur", x->W_cur);
+    /* the exact sums: a row per nonzero limb of the canonical form, named gear.limb */
+    const rc_xsum *sums[] = {&x->W_sum, &x->W_sum2, &x->t_sum};
+    const char *stats[] = {"W_sum", "W_sum2", "t_sum"};
+    for (int q = 0; q < 3; q++) {
+      rc_xsum u = *sums[q];
+      rc_xsum_normalize(&u);
+      for (int l = 0; l < RC_XSUM_LIMBS; l++)
+        if (u.limb[l]) {
+          snprintf(names[nn], 8, "%d.%d", g, l);
+          RC_CT_ROW(names[nn++], stats[q], u.limb[l]);
+        }
+    }
   }
   for (int r = 0; r < t->spec->repeat; r++)
     if (t->cur_fail[r]) {
@@ -232,14 +263,17 @@ static int rc_ct_on_row(void *user, const rc_summary_row *r) {
     *(s[4] == 'n' ? &t->oil[i].n : &t->oil[i].k) = (long)v;
   } else if (!strcmp(s, "cur_fail") && i >= 0 && i < RC_CYCLE_REPEAT_MAX) {
     t->cur_fail[i] = true;
+  } else if (!strcmp(s, "layout")) {
+    *(bool *)u[2] = v == RC_CT_LAYOUT;
   } else if (i >= 0 && i < RC_GEAR_COUNT_) {
     rc_cycle_tally_gear *x = &t->gear[i];
-    if (!strcmp(s, "events")) x->events = (long)v;
-    else if (!strcmp(s, "W_sum")) x->W_sum = v;
-    else if (!strcmp(s, "W_mean")) x->W_mean = v;
-    else if (!strcmp(s, "W_m2")) x->W_m2 = v;
+    const char *dot = strchr(r->name, '.');
+    const int l = dot ? atoi(dot + 1) : -1;
+    rc_xsum *sum = !strcmp(s, "W_sum") ? &x->W_sum : !strcmp(s, "W_sum2") ? &x->W_sum2
+                   : !strcmp(s, "t_sum") ? &x->t_sum : NULL;
+    if (sum && l >= 0 && l < RC_XSUM_LIMBS) sum->limb[l] = (int64_t)v;
+    else if (!strcmp(s, "events")) x->events = (long)v;
     else if (!strcmp(s, "P_max")) x->P_max = v;
-    else if (!strcmp(s, "t_sum")) x->t_sum = v;
     else if (!strcmp(s, "t_n")) x->t_n = (long)v;
     else if (!strcmp(s, "W_cur")) x->W_cur = v;
   }
@@ -247,7 +281,10 @@ static int rc_ct_on_row(void *user, const rc_summary_row *r) {
 }
 
 rc_status rc_cycle_tally_get(rc_store *s, rc_cycle_tally *t, bool *found, rc_diag *diag) {
+  bool layout = false;
   *found = false;
-  void *u[2] = {t, found};
-  return rc_store_read_summary(s, rc_ct_on_row, u, diag);
+  void *u[3] = {t, found, &layout};
+  rc_status st = rc_store_read_summary(s, rc_ct_on_row, u, diag);
+  *found = *found && layout;
+  return st;
 }

@@ -418,7 +418,7 @@ static void rc_master_init(rc_master *m, const rc_batch_config *cfg, rc_batch_re
   m->waiting = calloc((size_t)P, sizeof *m->waiting);
   m->thr = calloc((size_t)P, sizeof *m->thr);
   memset(rep, 0, sizeof *rep);
-  rc_shard_range(cfg->n, cfg->shard_k, cfg->shard_n, &rep->first, &rep->end);
+  rc_sweep_range(cfg, &rep->first, &rep->end);
   if (!m->slots || !m->pend || !m->thr || !m->waiting)
     m->st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for %d ranks", P);
   else

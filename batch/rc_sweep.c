@@ -20,6 +20,13 @@ void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end) {
   *end = (uint64_t)k * q + (uint64_t)k * r / (uint64_t)K;
 }
 
+void rc_sweep_range(const rc_batch_config *cfg, uint64_t *first, uint64_t *end) {
+  const uint64_t u = cfg->shard_unit > 1 ? cfg->shard_unit : 1;
+  rc_shard_range(cfg->n / u, cfg->shard_k, cfg->shard_n, first, end);
+  *first *= u;
+  *end = cfg->shard_k == cfg->shard_n ? cfg->n : *end * u;
+}
+
 /* ---- provenance ---- */
 
 /* the whole text of a file (malloc'ed), or NULL */
@@ -344,7 +351,7 @@ rc_status rc_sweep_open(const rc_batch_config *cfg, int ranks, rc_sweep **out,
                         rc_batch_report *rep, rc_diag *diag) {
   memset(rep, 0, sizeof *rep);
   *out = NULL;
-  rc_shard_range(cfg->n, cfg->shard_k, cfg->shard_n, &rep->first, &rep->end);
+  rc_sweep_range(cfg, &rep->first, &rep->end);
   rc_sweep *sw = rc_sweep_new(cfg, ranks, rep);
   if (!sw)
     return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for batches of %zu",

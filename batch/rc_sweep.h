@@ -53,6 +53,8 @@ typedef struct rc_batch_config {
   uint64_t seed;
   uint64_t n;                   /* jobs of the whole sweep */
   int shard_k, shard_n;         /* this process runs shard k of K (1-based) */
+  uint64_t shard_unit;          /* the shards split whole units of this many jobs (0, 1:
+                                 * single jobs; a drive cycle: the events of a vehicle) */
   int threads;                  /* OpenMP threads (>= 1) */
   rc_engine engine;             /* lanes (default, 0) or scalar */
   size_t batch_size;            /* rows per transaction (0: RC_BATCH_SIZE_DEFAULT) */
@@ -110,6 +112,8 @@ void rc_duration(double s, char *buf, size_t size);
 /* this shard's jobs of a sweep of n: [floor((k-1) n / K), floor(k n / K)),
  * exact for any n */
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end);
+/* cfg's shard of its jobs: rc_shard_range over the units of cfg->shard_unit jobs */
+void rc_sweep_range(const rc_batch_config *cfg, uint64_t *first, uint64_t *end);
 
 /* ---- the run's metadata ---- */
 

@@ -307,10 +307,23 @@ static int rc_diff_line(const char *a, const char *b, char *la, char *lb, size_t
   }
 }
 
+/* the input is a drive-cycle study's (`railcal cycle`: its first input is the vehicle) */
+static bool rc_in_is_cycle(const rc_merge_in *in) {
+  return in->n_inputs > 0 && !strcmp(in->key[0], RC_MERGE_CYCLE_KEY);
+}
+
 /* input b is of the study of a, or the message says what differs */
 static rc_status rc_same_study(const rc_merge_in *a, const rc_merge_in *b, rc_diag *diag) {
   char why[700];
   why[0] = '\0';
+  if (rc_in_is_cycle(a) != rc_in_is_cycle(b)) {
+    const rc_merge_in *c = rc_in_is_cycle(a) ? a : b, *w = c == a ? b : a;
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "%s is a drive-cycle study's database (railcal cycle) and %s a sweep's "
+                        "(railcal batch): merge only the shards of one study; nothing was "
+                        "written",
+                        c->path, w->path);
+  }
   if (strcmp(a->params_dump, b->params_dump) != 0) {
     char la[RC_MERGE_CLIP + 8], lb[RC_MERGE_CLIP + 8];
     int line = rc_diff_line(a->params_dump, b->params_dump, la, lb, sizeof la);
@@ -451,10 +464,10 @@ rc_status rc_merge_open(const char *const *paths, int n, bool partial, rc_merge 
   if (covered < N) rc_note_missing(m, covered, N);
   if (m->n_missing && !partial)
     st = rc_diag_fail(diag, RC_ERR_VALUE,
-                  "the shards are incomplete: %" PRIu64 " of %" PRId64 " samples; missing %s; run "
-                  "or resume the missing shards, or merge what is there with --partial; nothing "
-                  "was written",
-                  m->n_present, N, m->missing);
+                  "the shards are incomplete: %" PRIu64 " of %" PRId64 " %s; missing %s; run "
+                  "or resume the missing shards%s; nothing was written",
+                  m->n_present, N, rc_in_is_cycle(&m->in[0]) ? "events" : "samples", m->missing,
+                  rc_in_is_cycle(&m->in[0]) ? "" : ", or merge what is there with --partial");
 done:
   if (st != RC_OK) {
     rc_merge_free(m);
@@ -482,6 +495,7 @@ void rc_merge_get_info(const rc_merge *m, rc_merge_info *info) {
     info->input_dist[j] = a->dist[j];
   }
   memcpy(info->fingerprint, a->fp, sizeof info->fingerprint);
+  info->keep = a->keep;
 }
 
 void rc_merge_missing_text(const rc_merge *m, char *buf, size_t size) {
@@ -702,7 +716,7 @@ static rc_status rc_check_params(const rc_merge_study *s, const rc_merge_info *i
                       s->file);
 }
 
-rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_study *s,
+rc_status rc_merge_study_sets(const rc_merge *m, const char *params, rc_merge_study *s,
                               rc_diag *diag) {
   rc_merge_info info;
   rc_merge_get_info(m, &info);
@@ -713,7 +727,16 @@ rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_st
     return rc_diag_fail(diag, RC_ERR_VALUE, "%s records no parameter file: give it with --params",
                         m->in[0].path);
   s->n_sets = rc_split_lines(s->overrides, s->sets, RC_MERGE_MAX_SETS);
-  rc_status st = rc_params_load(s->file, s->sets, s->n_sets, &s->set, diag);
+  return RC_OK;
+}
+
+rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_study *s,
+                              rc_diag *diag) {
+  rc_merge_info info;
+  rc_merge_get_info(m, &info);
+  rc_status st = rc_merge_study_sets(m, params, s, diag);
+  if (st != RC_OK) return st;
+  st = rc_params_load(s->file, s->sets, s->n_sets, &s->set, diag);
   if (st == RC_OK) st = rc_spread_load(s->file, s->sets, s->n_sets, &s->set, &s->spread, diag);
   if (st != RC_OK) {
     char why[sizeof diag->msg];

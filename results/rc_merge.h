@@ -41,7 +41,12 @@ typedef struct rc_merge_info {
   const char *input_key[RC_SPREAD_MAX];
   const char *input_dist[RC_SPREAD_MAX];
   char fingerprint[RC_FINGERPRINT_SIZE];
+  rc_keep_mode keep;        /* the inputs' keep mode */
 } rc_merge_info;
+
+/* the first input key of a drive-cycle study's database (batch/rc_cycle_study.h):
+ * its shards and a sweep's are refused together */
+#define RC_MERGE_CYCLE_KEY "cycle.vehicle"
 
 /* open and check paths[0 .. n); nothing is written. Refusals are RC_ERR_VALUE
  * (different studies, a shard twice, overlapping samples, missing ranges when not
@@ -74,6 +79,12 @@ typedef struct rc_merge_study {
   rc_param_set set;                      /* the file with the overrides */
   rc_spread_set spread;                  /* its spreads */
 } rc_merge_study;
+
+/* the study's parameter file (params, or the one the first input recorded) and
+ * its recorded overrides into s, nothing loaded (a drive-cycle study's merge
+ * loads its cycle file itself) */
+rc_status rc_merge_study_sets(const rc_merge *m, const char *params, rc_merge_study *s,
+                              rc_diag *diag);
 
 /* load the study's parameter file (params, or the one the first input recorded)
  * with its recorded overrides; it must still give the study's effective

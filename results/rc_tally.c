@@ -151,9 +151,7 @@ static void rc_metric_add(rc_tally *t, int k, double x) {
   if (m->n == 0 || x > m->max) m->max = x;
   m->n++;
   rc_xsum_add(&m->sum, x);
-  double p = x * x;
-  rc_xsum_add(&m->sum2, p);
-  rc_xsum_add(&m->sum2, fma(x, x, -p)); /* x^2 = p + this, exactly */
+  rc_xsum_add_square(&m->sum2, x);
   t->hist[k][rc_tally_hbin(x)]++;
 }
 
@@ -229,22 +227,28 @@ double rc_tally_quantile(const rc_tally *t, int k, double p) {
   return a + frac * (b - a);
 }
 
-void rc_tally_moments(const rc_tally *t, int k, double *mean, double *sd) {
-  const rc_tally_metric *m = &t->metric[k];
-  if (m->n == 0) {
+void rc_xsum_add_square(rc_xsum *s, double x) {
+  const double p = x * x;
+  rc_xsum_add(s, p);
+  rc_xsum_add(s, fma(x, x, -p)); /* x^2 = p + this, exactly */
+}
+
+void rc_xsum_moments(int64_t count, const rc_xsum *sum, const rc_xsum *sum2, double *mean,
+                     double *sd) {
+  if (count == 0) {
     *mean = *sd = NAN;
     return;
   }
-  double n = (double)m->n, s1 = rc_xsum_value(&m->sum), s2 = rc_xsum_value(&m->sum2);
+  double n = (double)count, s1 = rc_xsum_value(sum);
   *mean = s1 / n;
-  if (m->n < 2) {
+  if (count < 2) {
     *sd = NAN;
     return;
   }
   /* sum (x - c)^2 = S2 - 2 c S1 + n c^2 about c = the mean, in the exact sum:
    * products as exact pairs (fma), so that nothing cancels in double */
   double c = *mean, c2 = -2.0 * c;
-  rc_xsum acc = m->sum2, r1 = m->sum;
+  rc_xsum acc = *sum2, r1 = *sum;
   rc_xsum_add(&r1, -s1);
   double res1 = rc_xsum_value(&r1); /* S1 = s1 + res1 */
   double p = c2 * s1;
@@ -256,7 +260,11 @@ void rc_tally_moments(const rc_tally *t, int k, double *mean, double *sd) {
   rc_xsum_add(&acc, fma(n, q, -nq));
   rc_xsum_add(&acc, n * qe);
   double ss = rc_xsum_value(&acc);
-  (void)s2;
   if (ss < 0) ss = 0;
   *sd = sqrt(ss / (n - 1));
+}
+
+void rc_tally_moments(const rc_tally *t, int k, double *mean, double *sd) {
+  const rc_tally_metric *m = &t->metric[k];
+  rc_xsum_moments(m->n, &m->sum, &m->sum2, mean, sd);
 }

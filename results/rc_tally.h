@@ -62,6 +62,15 @@ void rc_xsum_normalize(rc_xsum *s);
 /* the sum as a double (within a few ulp; the same limbs give the same double) */
 double rc_xsum_value(const rc_xsum *s);
 
+/* x^2 into s exactly (the pair x*x + fma(x, x, -x*x)); x finite */
+void rc_xsum_add_square(rc_xsum *s, double x);
+/* mean and sample standard deviation of n values from their exact sums of x and
+ * x^2 (the sum of squared deviations about the mean in the exact sum, rounded
+ * once): the same bits for any order or split of the values; sd NaN when n < 2,
+ * both NaN when n = 0 */
+void rc_xsum_moments(int64_t n, const rc_xsum *sum, const rc_xsum *sum2, double *mean,
+                     double *sd);
+
 /* one metric's moments */
 typedef struct rc_tally_metric {
   int64_t n;                  /* finite values */
