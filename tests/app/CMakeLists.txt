@@ -30,3 +30,6 @@ if(RAILCAL_SANITIZE)
 endif()
 rc_add_test(app cli_rare rc_results)
 add_dependencies(test_app_cli_rare railcal)
+# railcal cycle --shard k/K and the merge of the shards
+rc_add_test(app cli_cycle_shard rc_results)
+add_dependencies(test_app_cli_cycle_shard railcal)
