@@ -250,8 +250,9 @@ static const rc_jvalue *jpath(const rc_jvalue *j, const char *a, int i, const ch
   return b ? rc_json_member(x, b) : x;
 }
 
-/* --keep failures: only the failed events stored, and every count, rate, mean,
- * peak and t_engage the --keep all study gives (the p99 is not known); a study
+/* --keep failures: only the failed events stored, and every count, rate, mean (and
+ * its interval), peak and t_engage the --keep all study gives, bit for bit (the
+ * p99 is not known); a study
  * stopped by SIGTERM resumes to the same answers, one killed outright is refused */
 static void test_keep_failures(void **state) {
   rc_fx *fx = *state;
@@ -289,11 +290,10 @@ static void test_keep_failures(void **state) {
   const rc_jvalue *ga = jpath(ja, "gears", -1, NULL), *gf = jpath(jf, "gears", -1, NULL);
   assert_int_equal(ga->n, gf->n);
   for (int i = 0; i < (int)ga->n; i++) {
-    const char *same[] = {"events", "E_cycle_mean", "E_life_mean", "P_f_peak", "t_engage_mean"};
-    for (int k = 0; k < 5; k++)
+    const char *same[] = {"events",      "E_cycle_mean", "E_cycle_lo95",  "E_cycle_hi95",
+                          "E_life_mean", "P_f_peak",     "t_engage_mean"};
+    for (int k = 0; k < 7; k++)
       assert_close(jnum(&ga->values[i], same[k]), jnum(&gf->values[i], same[k]), 0);
-    double lo = jnum(&ga->values[i], "E_cycle_lo95");
-    assert_close(jnum(&gf->values[i], "E_cycle_lo95"), lo, 1e-9 * fabs(lo) + 1e-9);
     assert_int_equal(rc_json_member(&gf->values[i], "E_cycle_p99")->type, RC_J_NULL);
   }
   /* only the failed (and invalid) events are rows */
