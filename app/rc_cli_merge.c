@@ -180,28 +180,14 @@ static rc_status rc_merge_cycle_load(const rc_merge *m, const rc_merge_study *st
   if (st == RC_OK)
     st = rc_cycle_jobs_init(&c->jobs, &c->fc.set, &c->fc.spread, &c->fc.cycle, &c->ev,
                             strtoull(info.seed, NULL, 10), info.n_samples / E, diag);
-  if (st != RC_OK) {
-    char why[sizeof diag->msg];
-    snprintf(why, sizeof why, "%s", diag->msg);
-    return rc_diag_fail(diag, RC_ERR_VALUE,
-                        "the study's cycle file is needed for its answers (give it with "
-                        "--params if it moved): %s; nothing was written",
-                        why);
-  }
-  char *dump = NULL;
-  size_t len = 0;
-  FILE *ds = open_memstream(&dump, &len);
-  if (!ds) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
-  rc_params_dump(&c->fc.set.p, ds);
-  fclose(ds);
-  bool same = strcmp(dump, info.params_dump) == 0 && info.n_samples % E == 0 &&
-              info.n_inputs == RC_CYCLE_INPUTS + c->fc.spread.n && info.input_dist[1] &&
-              !strcmp(info.input_dist[1], c->jobs.fingerprint);
-  free(dump);
-  for (int j = 0; same && j < c->fc.spread.n; j++)
-    same = !strcmp(c->fc.spread.s[j].path, info.input_key[RC_CYCLE_INPUTS + j]) &&
-           !strcmp(c->fc.spread.s[j].text, info.input_dist[RC_CYCLE_INPUTS + j]
-                                               ? info.input_dist[RC_CYCLE_INPUTS + j] : "");
+  char why[sizeof diag->msg];
+  memcpy(why, diag->msg, sizeof why);
+  if (st != RC_OK)
+    return rc_diag_fail(diag, RC_ERR_VALUE, "%s; the study's cycle file is needed for its "
+                        "answers (give it with --params if it moved); nothing was written", why);
+  const bool same = info.n_samples % E == 0 && info.input_dist[1] &&
+                    !strcmp(info.input_dist[1], c->jobs.fingerprint) &&
+                    rc_merge_same_set(&info, &c->fc.set.p, &c->fc.spread, RC_CYCLE_INPUTS);
   if (same) return RC_OK;
   return rc_diag_fail(diag, RC_ERR_VALUE,
                       "%s (with the study's overrides) no longer gives the events, effective "

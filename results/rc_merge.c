@@ -694,21 +694,26 @@ static int rc_split_lines(char *text, const char **sets, int max) {
   return n;
 }
 
-/* the parameter file still gives the study's effective parameters and spreads */
-static rc_status rc_check_params(const rc_merge_study *s, const rc_merge_info *info,
-                                 rc_diag *diag) {
+bool rc_merge_same_set(const rc_merge_info *info, const rc_params *p, const rc_spread_set *sp,
+                       int first) {
   char *dump = NULL;
   size_t len = 0;
   FILE *ds = open_memstream(&dump, &len);
-  if (!ds) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
-  rc_params_dump(&s->set.p, ds);
+  if (!ds) return false;
+  rc_params_dump(p, ds);
   fclose(ds);
-  bool same = strcmp(dump, info->params_dump) == 0 && s->spread.n == info->n_inputs;
+  bool same = strcmp(dump, info->params_dump) == 0 && first + sp->n == info->n_inputs;
   free(dump);
-  for (int j = 0; same && j < s->spread.n; j++)
-    same = strcmp(s->spread.s[j].path, info->input_key[j]) == 0 &&
-           strcmp(s->spread.s[j].text, info->input_dist[j] ? info->input_dist[j] : "") == 0;
-  if (same) return RC_OK;
+  for (int j = 0; same && j < sp->n; j++)
+    same = strcmp(sp->s[j].path, info->input_key[first + j]) == 0 &&
+           strcmp(sp->s[j].text, info->input_dist[first + j] ? info->input_dist[first + j] : "") == 0;
+  return same;
+}
+
+/* the parameter file still gives the study's effective parameters and spreads */
+static rc_status rc_check_params(const rc_merge_study *s, const rc_merge_info *info,
+                                 rc_diag *diag) {
+  if (rc_merge_same_set(info, &s->set.p, &s->spread, 0)) return RC_OK;
   return rc_diag_fail(diag, RC_ERR_VALUE,
                       "%s (with the sweep's overrides) no longer gives the effective parameters "
                       "and spreads of the shards, so the summary cannot be rebuilt; give the "

@@ -80,6 +80,12 @@ typedef struct rc_merge_study {
   rc_spread_set spread;                  /* its spreads */
 } rc_merge_study;
 
+/* p (its params dump) and the spread sp are the study's effective parameters and
+ * its sampled inputs first, first + 1, ... (a drive-cycle study's come after its
+ * RC_CYCLE_INPUTS own) */
+bool rc_merge_same_set(const rc_merge_info *info, const rc_params *p, const rc_spread_set *sp,
+                       int first);
+
 /* the study's parameter file (params, or the one the first input recorded) and
  * its recorded overrides into s, nothing loaded (a drive-cycle study's merge
  * loads its cycle file itself) */
