@@ -249,34 +249,35 @@ static bool rc_propose(const rc_subset *s, int level, uint64_t c, uint64_t t, co
   return moved;
 }
 
-/* the proposal's step of each component for a level: --proposal times the
- * component's standard deviation among the seeds (in the circle's units for a
- * periodic one: the deviations from the circular mean), at most --proposal:
- * the step follows the conditional spread as the levels close in */
+/* the proposal's step of each component for a level. A standard normal
+ * component keeps Au & Beck's spread, --proposal itself: its component-wise
+ * acceptance min(1, phi(cand)/phi(x)) already shapes the moves to the prior
+ * near the state, in the tail too. The circle's uniform has no such acceptance
+ * (every step is accepted), so z's step is --proposal times the seeds'
+ * circular standard deviation (their deviations from the circular mean), at
+ * most the uniform's own 1/sqrt(12): it follows a thin band of z as the levels
+ * close in on it. (The seeds' spread for every component shrank the normal
+ * steps to a tail's 0.3: the chains hardly moved, see docs/rare.md.) */
 static void rc_step_sd(const rc_subset *s, uint64_t nc, double *step_sd) {
   const int d = s->o.d;
+  const double top = 0.28867513459481287; /* 1/sqrt(12) */
   for (int j = 0; j < d; j++) {
-    bool periodic = s->o.periodic >> j & 1;
-    double m = 0, sc = 0, ss = 0, v = 0;
+    step_sd[j] = s->o.proposal;
+    if (!(s->o.periodic >> j & 1)) continue;
+    double sc = 0, ss = 0, v = 0;
     for (uint64_t c = 0; c < nc; c++) {
-      double x = s->x[s->seed_pos[c] * (uint64_t)d + (uint64_t)j];
-      if (periodic) {
-        double a = 6.283185307179586 * rc_subset_u(x);
-        sc += cos(a), ss += sin(a);
-      } else {
-        m += x;
-      }
+      double a = 6.283185307179586 * rc_subset_u(s->x[s->seed_pos[c] * (uint64_t)d + (uint64_t)j]);
+      sc += cos(a), ss += sin(a);
     }
-    m = periodic ? atan2(ss, sc) / 6.283185307179586 : m / (double)nc;
+    double m = atan2(ss, sc) / 6.283185307179586;
     for (uint64_t c = 0; c < nc; c++) {
-      double x = s->x[s->seed_pos[c] * (uint64_t)d + (uint64_t)j];
-      double dev = periodic ? rc_subset_u(x) - m : x - m;
-      if (periodic) dev -= floor(dev + 0.5);
+      double dev = rc_subset_u(s->x[s->seed_pos[c] * (uint64_t)d + (uint64_t)j]) - m;
+      dev -= floor(dev + 0.5);
       v += dev * dev;
     }
-    double sd = nc > 1 ? sqrt(v / (double)(nc - 1)) : 1.0, top = periodic ? 0.28867513459481287 : 1;
+    double sd = nc > 1 ? sqrt(v / (double)(nc - 1)) : top;
     if (!(sd > 1e-3 * top)) sd = 1e-3 * top;
-    step_sd[j] = s->o.proposal * (sd < top ? sd : top);
+    step_sd[j] *= sd < top ? sd : top;
   }
 }
 

@@ -11,8 +11,9 @@
  * modified (component-wise) Metropolis: component j of the candidate is
  * x_j + proposal * e (e standard normal) accepted with min(1, phi(cand)/phi(x_j)),
  * else x_j; a periodic component (z, a uniform on a circle) moves as
- * u = Phi(x_j) + proposal/sqrt(12) * e wrapped into (0, 1), always accepted (the
- * uniform is invariant under a symmetric step on the circle, so z's two ends are
+ * u = Phi(x_j) + proposal * sd_z * e wrapped into (0, 1), sd_z the seeds' circular
+ * standard deviation of u (at most 1/sqrt(12)), always accepted (the uniform is
+ * invariant under a symmetric step on the circle, so z's two ends are
  * neighbours, not the far tails); the candidate is the chain's next state when
  * g(candidate) <= b(l-1), else the chain repeats its state. A run stops at the
  * first level where at least p0 N states have g <= 0:
@@ -53,7 +54,8 @@
 typedef struct rc_subset_opts {
   uint64_t n_level;  /* N: states per level (>= 10) */
   double p0;         /* conditional probability of a level, (0, 0.5] (default 0.1) */
-  double proposal;   /* sd of a component's proposal step, standard normal units (1) */
+  double proposal;   /* sd of a normal component's proposal step, standard normal units;
+                        z's: proposal x the seeds' circular sd (1) */
   int max_levels;    /* levels of a run at most, 1 .. RC_SUBSET_MAX_LEVELS (20) */
   double target_cov; /* 0: one run; else further independent runs until the
                         estimate's CoV <= target_cov (at most RC_SUBSET_MAX_RUNS) */

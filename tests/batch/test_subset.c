@@ -3,8 +3,9 @@
  * periodic window (z ~ U(0, 1) fails when |z - 1/2| < w/2 and u > c, p = w Phi(-c),
  * in the middle and across the wrap of z) and a series system (min of two
  * linear ones); over 200 seeds the 95 % interval (from the level-0 lineages)
- * covers p in 90-98 % of the runs (the window: 80-98 %, below the band, as
- * docs/rare.md says) and the mean of p-hat lies within 3 standard errors of p. Besides: the
+ * covers p in 90-98 % of the runs, the window's too (it covered 84-86 % when
+ * the normal components' step shrank to the seeds' spread: docs/rare.md), and
+ * the mean of p-hat lies within 3 standard errors of p. Besides: the
  * options refused, bit-identity for any evaluation order, a level by hand,
  * resume from a level, a flat margin stalls, the runs for target_cov. */
 #include <gsl/gsl_cdf.h>
@@ -89,9 +90,10 @@ static void rc_estimate(rc_ls *ls, const rc_subset_opts *o, rc_subset_result *r)
   rc_subset_free(s);
 }
 
-/* coverage and bias over 200 seeds; the interval covers p in lo_cover .. 196
- * of them (90-98 %: 180; the window's lower bound is docs/rare.md's) */
-static void rc_coverage(rc_ls ls, uint64_t n, const char *what, int lo_cover) {
+/* coverage and bias over 200 seeds; the interval covers p in 180 .. 196 of
+ * them (90-98 %) */
+static void rc_coverage(rc_ls ls, uint64_t n, const char *what) {
+  const int lo_cover = 180;
   const int seeds = 200;
   const double p = rc_ls_p(&ls);
   int covered = 0, reached = 0;
@@ -135,32 +137,32 @@ static rc_ls rc_linear(int d, double p) {
 
 static void test_linear_d2(void **state) {
   (void)state;
-  rc_coverage(rc_linear(2, 1e-3), 1000, "linear d=2", 180);
-  rc_coverage(rc_linear(2, 1e-4), 1000, "linear d=2", 180);
-  rc_coverage(rc_linear(2, 1e-6), 1000, "linear d=2", 180);
+  rc_coverage(rc_linear(2, 1e-3), 1000, "linear d=2");
+  rc_coverage(rc_linear(2, 1e-4), 1000, "linear d=2");
+  rc_coverage(rc_linear(2, 1e-6), 1000, "linear d=2");
 }
 
 static void test_linear_d10(void **state) {
   (void)state;
-  rc_coverage(rc_linear(10, 1e-3), 1000, "linear d=10", 180);
-  rc_coverage(rc_linear(10, 1e-4), 1000, "linear d=10", 180);
-  rc_coverage(rc_linear(10, 1e-6), 1000, "linear d=10", 180);
+  rc_coverage(rc_linear(10, 1e-3), 1000, "linear d=10");
+  rc_coverage(rc_linear(10, 1e-4), 1000, "linear d=10");
+  rc_coverage(rc_linear(10, 1e-6), 1000, "linear d=10");
 }
 
 /* z periodic: the window in the middle of z and across its wrap give the same p */
 static void test_window(void **state) {
   (void)state;
   rc_ls mid = {.kind = LS_WINDOW, .d = 2, .w = 0.05, .c = 3.0};
-  rc_coverage(mid, 1000, "window |z-1/2| < w/2", 160);
+  rc_coverage(mid, 1000, "window |z-1/2| < w/2");
   rc_ls wrap = mid;
   wrap.kind = LS_WINDOW_WRAP;
-  rc_coverage(wrap, 1000, "window across the wrap", 160);
+  rc_coverage(wrap, 1000, "window across the wrap");
 }
 
 static void test_series(void **state) {
   (void)state;
   rc_ls ls = {.kind = LS_SERIES, .d = 2, .beta = gsl_cdf_ugaussian_Qinv(5e-5)};
-  rc_coverage(ls, 1000, "series min(g1, g2)", 180);
+  rc_coverage(ls, 1000, "series min(g1, g2)");
 }
 
 /* the estimate is a pure function of the options: evaluating a batch back to
