@@ -103,9 +103,15 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
   rc_repro repro = {.exe = rc_cli_exe_name(),
                     .param_file = info.param_file ? info.param_file : study->file,
                     .sets = plain, .n_sets = n_plain, .noise = study->set.p.sigma_x > 0.0,
-                    .seed = seed};
+                    .seed = seed, .failures = study->failures[0] ? study->failures : NULL};
   rc_status st = rc_store_open_write(a->out_path, &store, &diag);
   if (st == RC_OK) st = rc_summary_build(store, &study->spread, &repro, sum, &diag);
+  /* a stratified study: its estimate from the strata line, as `railcal batch` */
+  if (st == RC_OK && study->strata[0]) {
+    st = rc_strata_from_line(store, study->strata, seed, info.n_samples, study->spread.n,
+                             &sum->strata, &diag);
+    sum->stratified = st == RC_OK;
+  }
   if (st == RC_OK) st = rc_summary_store(store, sum, &diag);
   if (st == RC_OK)
     st = rc_sobol_study_build(store, &study->spread, omp_get_num_procs(), sobol, &diag);

@@ -1,6 +1,7 @@
 /* rc_strata.c - stratified Monte-Carlo on z: estimate and Neyman allocation. */
 #include "batch/rc_strata.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -117,6 +118,37 @@ rc_status rc_strata_from_store(rc_store *store, const rc_sampler *p, rc_strata_e
   if (st == RC_OK) rc_strata_estimate(p, idx, o, ni, e);
   free(idx);
   free(o);
+  return st;
+}
+
+rc_status rc_strata_from_line(rc_store *store, const char *line, uint64_t seed, uint64_t n,
+                              int dims, rc_strata_est *e, rc_diag *diag) {
+  uint64_t n_k[RC_STRATA_MAX];
+  char *end = NULL;
+  errno = 0;
+  long K = strtol(line, &end, 10);
+  bool ok = errno == 0 && end != line && K >= 1 && K <= RC_STRATA_MAX;
+  bool neyman = ok && strncmp(end, " neyman ", 8) == 0;
+  if (ok && neyman) {
+    const char *q = end + 8;
+    for (long k = 0; ok && k < K; k++) {
+      n_k[k] = strtoull(q, &end, 10);
+      ok = end != q && *end == (k + 1 < K ? ',' : '\0');
+      q = end + 1;
+    }
+  } else if (ok) {
+    ok = *end == '\0';
+  }
+  if (!ok)
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "the stored study line \"strata: %s\": expected K (1 .. %d) or "
+                        "\"K neyman n_1,...,n_K\"",
+                        line, RC_STRATA_MAX);
+  rc_sampler sp;
+  rc_status st = rc_sampler_init(&sp, RC_PLAN_STRATIFIED, seed, n, dims, diag);
+  if (st == RC_OK) st = rc_sampler_stratify(&sp, (int)K, neyman ? n_k : NULL, diag);
+  if (st == RC_OK) st = rc_strata_from_store(store, &sp, e, diag);
+  e->neyman = neyman;
   return st;
 }
 

@@ -65,6 +65,13 @@ struct rc_store;
 rc_status rc_strata_from_store(struct rc_store *store, const rc_sampler *p, rc_strata_est *e,
                                rc_diag *diag);
 
+/* the estimate of a finished stratified sweep of n samples (seed, dims sampled
+ * inputs) from its stored study line, "K" or "K neyman n_1,...,n_K" (what
+ * `railcal batch` writes after "strata: " in the params dump): what `railcal
+ * merge` rebuilds the summary with. RC_ERR_VALUE when the line is malformed */
+rc_status rc_strata_from_line(struct rc_store *store, const char *line, uint64_t seed, uint64_t n,
+                              int dims, rc_strata_est *e, rc_diag *diag);
+
 /* the estimates as lines of the text summary, and as JSON members
  * ("stratified": {...}, with a trailing comma and space) */
 void rc_strata_print(const rc_strata_est *e, FILE *out);

@@ -307,11 +307,45 @@ static int rc_diff_line(const char *a, const char *b, char *la, char *lb, size_t
   }
 }
 
+/* the text of the params dump's line "key..." (a study line: the failure set,
+ * the strata), "" when the dump has none */
+static void rc_study_line(const char *dump, const char *key, char *out, size_t size) {
+  size_t k = strlen(key);
+  out[0] = '\0';
+  for (const char *l = dump; l && *l;) {
+    size_t n = strcspn(l, "\n");
+    if (n > k && strncmp(l, key, k) == 0) {
+      snprintf(out, size, "%.*s", (int)(n - k), l + k);
+      return;
+    }
+    l += n + (l[n] == '\n');
+  }
+}
+
+/* the failure sets or strata of a and b differ: why says how */
+static bool rc_study_lines_differ(const rc_merge_in *a, const rc_merge_in *b, char *why,
+                                  size_t size) {
+  static const char *const keys[2] = {"failures: ", "strata: "};
+  static const char *const what[2] = {"failure set (--failures) differs",
+                                      "strata (--strata, --neyman) differ"};
+  for (int i = 0; i < 2; i++) {
+    char la[RC_MERGE_CLIP + 8], lb[RC_MERGE_CLIP + 8];
+    rc_study_line(a->params_dump, keys[i], la, sizeof la);
+    rc_study_line(b->params_dump, keys[i], lb, sizeof lb);
+    if (strcmp(la, lb) == 0) continue;
+    snprintf(why, size, "the %s (%s: %s, %s: %s)", what[i], a->path,
+             la[0] ? la : "the default", b->path, lb[0] ? lb : "the default");
+    return true;
+  }
+  return false;
+}
+
 /* input b is of the study of a, or the message says what differs */
 static rc_status rc_same_study(const rc_merge_in *a, const rc_merge_in *b, rc_diag *diag) {
   char why[700];
   why[0] = '\0';
-  if (strcmp(a->params_dump, b->params_dump) != 0) {
+  if (rc_study_lines_differ(a, b, why, sizeof why)) {
+  } else if (strcmp(a->params_dump, b->params_dump) != 0) {
     char la[RC_MERGE_CLIP + 8], lb[RC_MERGE_CLIP + 8];
     int line = rc_diff_line(a->params_dump, b->params_dump, la, lb, sizeof la);
     snprintf(why, sizeof why, "the effective parameters differ (params dump line %d: \"%s\" in %s, \"%s\" in %s)",
@@ -681,13 +715,18 @@ static int rc_split_lines(char *text, const char **sets, int max) {
 }
 
 /* the parameter file still gives the study's effective parameters and spreads */
-static rc_status rc_check_params(const rc_merge_study *s, const rc_merge_info *info,
+static rc_status rc_check_params(rc_merge_study *s, const rc_merge_info *info,
                                  rc_diag *diag) {
   char *dump = NULL;
   size_t len = 0;
   FILE *ds = open_memstream(&dump, &len);
   if (!ds) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
   rc_params_dump(&s->set.p, ds);
+  /* the study's lines follow the parameters (batch/rc_sweep.c): its failure set, strata */
+  rc_study_line(info->params_dump, "failures: ", s->failures, sizeof s->failures);
+  if (s->failures[0]) fprintf(ds, "failures: %s\n", s->failures);
+  rc_study_line(info->params_dump, "strata: ", s->strata, sizeof s->strata);
+  if (s->strata[0]) fprintf(ds, "strata: %s\n", s->strata);
   fclose(ds);
   bool same = strcmp(dump, info->params_dump) == 0 && s->spread.n == info->n_inputs;
   free(dump);

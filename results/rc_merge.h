@@ -73,6 +73,8 @@ typedef struct rc_merge_study {
   int n_sets;
   rc_param_set set;                      /* the file with the overrides */
   rc_spread_set spread;                  /* its spreads */
+  char failures[256];                    /* the study's failure set (--failures), "" the default */
+  char strata[8192];                     /* its strata line ("K" or "K neyman n_1,...,n_K"), "" none */
 } rc_merge_study;
 
 /* load the study's parameter file (params, or the one the first input recorded)

@@ -2,7 +2,9 @@
  * one run (samples, summary, the printed statistics, the run row, --resume), a
  * partial set (refused with the missing ranges, or --partial and then --resume),
  * and every refusal: other studies, a shard twice, overlapping samples, files
- * that are not railcal databases or are damaged, an existing --out. */
+ * that are not railcal databases or are damaged, an existing --out; studies with
+ * a failure set and stratified ones (proportional, Neyman) merged equal one run,
+ * other failure sets or strata refused. */
 #include <sqlite3.h>
 
 #include "util/rc_cli_fixture.h"
@@ -368,6 +370,92 @@ static void test_merge_options_and_params(void **state) {
   assert_false(exists(out));
 }
 
+/* a study with a failure set (--failures) and stratified studies (proportional
+ * and Neyman) merged from their shards equal their one-process sweeps byte for
+ * byte: the samples with their margins, the summary table, the printed summary
+ * (stratified estimate, interval, reproduce commands with --failures) and the
+ * JSON; shards of other failure sets or strata are refused */
+#define COLD_STUDY RC_SOURCE_DIR "/params/scenarios/downshift_3_2_blockout_cold.yaml"
+
+/* batch COLD --samples 240 [extra...] into db; the printed summary (or JSON) */
+static rc_cmd *cold(rc_fx *fx, const char *db, const char *shard, const char *a, const char *b,
+                    const char *c, const char *d, const char *json) {
+  rc_cmd *r = RUN(fx, "batch", COLD_STUDY, "--samples", "240", "--shard", shard, "--out", db, "--threads",
+                  shard[0] == '2' ? "2" : "1", a, b, c, d, json);
+  want_exit_at(r, 0, __FILE__, __LINE__);
+  return r;
+}
+
+/* shards "1/K" .. "K/K" of one study merged (last first) equal the one-process run */
+static void want_merge_equal(rc_fx *fx, const char *tag, int K, const char *a, const char *b,
+                             const char *c, const char *d) {
+  char name[64], shard[8];
+  const char *part[3], *merged[2];
+  for (int k = 0; k < K; k++) {
+    snprintf(name, sizeof name, "%s_s%d.db", tag, k + 1);
+    snprintf(shard, sizeof shard, "%d/%d", k + 1, K);
+    part[k] = fx_path(fx, name);
+    cold(fx, part[k], shard, a, b, c, d, "--quiet");
+  }
+  snprintf(name, sizeof name, "%s_one.db", tag);
+  const char *one = fx_path(fx, name);
+  rc_cmd *r1 = cold(fx, one, "1/1", a, b, c, d, "--quiet");
+  snprintf(name, sizeof name, "%s_one_j.db", tag);
+  rc_cmd *j1 = cold(fx, fx_path(fx, name), "1/1", a, b, c, d, "--json");
+  for (int m = 0; m < 2; m++) {
+    snprintf(name, sizeof name, "%s_m%d.db", tag, m);
+    merged[m] = fx_path(fx, name);
+  }
+  rc_cmd *mt = K == 3 ? RUN(fx, "merge", part[2], part[0], part[1], "--out", merged[0])
+                      : RUN(fx, "merge", part[1], part[0], "--out", merged[0]);
+  want_exit(mt, 0);
+  want_empty(mt->err);
+  rc_cmd *mj = K == 3 ? RUN(fx, "merge", part[2], part[0], part[1], "--out", merged[1], "--json")
+                      : RUN(fx, "merge", part[1], part[0], "--out", merged[1], "--json");
+  want_exit(mj, 0);
+  want_same(export_table(fx, one, "samples"), export_table(fx, merged[0], "samples"), "samples");
+  want_same(export_table(fx, one, "summary"), export_table(fx, merged[0], "summary"), "summary");
+  want_same(after_header(r1->out), after_header(mt->out), "printed summary");
+  want_same(j1->out, mj->out, "--json");
+}
+
+static void test_merge_failures_and_strata(void **state) {
+  rc_fx *fx = *state;
+  /* the failure set: the margins of BLOCKOUT alone, reproduce commands with it */
+  want_merge_equal(fx, "f", 3, "--failures", "BLOCKOUT", "--keep", "all");
+  want_has(RUN(fx, "export", fx_path(fx, "f_m0.db"), "--csv", "--table", "run")->out,
+           "failures: BLOCKOUT");
+  rc_cmd *sf = RUN(fx, "batch", COLD_STUDY, "--samples", "240", "--out", fx_path(fx, "f_m0.db"),
+                   "--resume", "--failures", "BLOCKOUT", "--quiet");
+  want_exit(sf, 0);
+  want_has(sf->out, "--failures BLOCKOUT");
+  /* stratified on z, proportional: the estimate and its interval */
+  want_merge_equal(fx, "s", 3, "--plan", "stratified", "--strata", "6");
+  rc_cmd *ss = RUN(fx, "batch", COLD_STUDY, "--samples", "240", "--plan", "stratified", "--strata", "6",
+                   "--out", fx_path(fx, "s_m0.db"), "--resume", "--quiet");
+  want_exit(ss, 0);
+  want_has(ss->out, "stratified on z (6 strata of equal probability, 240 simulated samples)");
+  /* Neyman: the allocation from a pilot is part of the study */
+  const char *pilot = fx_path(fx, "pilot.db");
+  want_exit(RUN(fx, "batch", COLD_STUDY, "--samples", "80", "--seed", "2", "--out", pilot, "--quiet"), 0);
+  want_merge_equal(fx, "n", 2, "--plan", "stratified", "--neyman", pilot);
+  /* other failure sets, other strata: refused, nothing written */
+  const char *out = fx_path(fx, "mix.db");
+  const char *d2 = fx_path(fx, "d2.db"), *k2 = fx_path(fx, "k2.db");
+  cold(fx, d2, "2/3", "--keep", "all", "--seed", "1", "--quiet");
+  rc_cmd *c = RUN(fx, "merge", fx_path(fx, "f_s1.db"), d2, fx_path(fx, "f_s3.db"), "--out", out);
+  want_refusal(c, out, "the failure set (--failures) differs", d2);
+  want_has(c->err, "BLOCKOUT, ");
+  want_has(c->err, "the default");
+  cold(fx, k2, "2/3", "--plan", "stratified", "--strata", "4", "--quiet");
+  c = RUN(fx, "merge", fx_path(fx, "s_s1.db"), k2, fx_path(fx, "s_s3.db"), "--out", out);
+  want_refusal(c, out, "the strata (--strata, --neyman) differ", k2);
+  want_has(c->err, ": 6, ");
+  want_has(c->err, ": 4)");
+  c = RUN(fx, "merge", fx_path(fx, "n_s1.db"), fx_path(fx, "s_s2.db"), "--out", out);
+  want_refusal(c, out, "the strata (--strata, --neyman) differ", "neyman");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_merge_equals_one_run, fx_setup, fx_teardown),
@@ -375,6 +463,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_merge_refusals, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_merge_keep_failures, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_merge_options_and_params, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_merge_failures_and_strata, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
