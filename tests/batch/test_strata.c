@@ -162,11 +162,25 @@ static void test_coverage(void **state) {
   }
 }
 
+/* a malformed stored strata line is refused before the store is read, naming it */
+static void test_line_refused(void **state) {
+  (void)state;
+  const char *bad[] = {"", "x", "0", "257", "3 ", "3 neyman 1,2", "3 neyman 1,2,3,4",
+                       "3 neyman 1,,2", "3 proportional"};
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    rc_diag d = {{0}};
+    rc_strata_est e;
+    assert_int_equal(rc_strata_from_line(NULL, bad[i], 1, 100, 2, &e, &d), RC_ERR_VALUE);
+    assert_non_null(strstr(d.msg, "strata: "));
+    assert_non_null(strstr(d.msg, "K neyman n_1,...,n_K"));
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_plan_proportional), cmocka_unit_test(test_plan_allocation),
       cmocka_unit_test(test_estimate_by_hand),  cmocka_unit_test(test_neyman_by_hand),
-      cmocka_unit_test(test_coverage),
+      cmocka_unit_test(test_coverage),          cmocka_unit_test(test_line_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

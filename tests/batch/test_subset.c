@@ -94,13 +94,18 @@ static void rc_estimate(rc_ls *ls, const rc_subset_opts *o, rc_subset_result *r)
  * them (90-98 %) */
 static void rc_coverage(rc_ls ls, uint64_t n, const char *what) {
   const int lo_cover = 180;
-  const int seeds = 200;
+  /* the benchmark (scripts/bench_subset_coverage.sh): RC_SUBSET_SEEDS other
+   * seeds from 5000, printed, not asserted */
+  const char *bench = getenv("RC_SUBSET_SEEDS");
+  const int seeds = bench ? atoi(bench) : 200;
+  const uint64_t first = bench ? 5000 : 1000;
+  if (bench && seeds < 2) fail_msg("RC_SUBSET_SEEDS=%s: expected a count >= 2", bench);
   const double p = rc_ls_p(&ls);
   int covered = 0, reached = 0;
   double sum = 0, sum2 = 0, cov_sum = 0, cov_max_sum = 0, runs = 0, s_sum = 0, dof_sum = 0;
   double ln_sum = 0, ln_sum2 = 0;
   for (int k = 0; k < seeds; k++) {
-    rc_subset_opts o = rc_opts(&ls, n, 1000 + (uint64_t)k);
+    rc_subset_opts o = rc_opts(&ls, n, first + (uint64_t)k);
     rc_subset_result r;
     rc_estimate(&ls, &o, &r);
     covered += r.lo <= p && p <= r.hi;
@@ -118,10 +123,12 @@ static void rc_coverage(rc_ls ls, uint64_t n, const char *what) {
   double mean = sum / seeds, sd = sqrt(fmax(0, sum2 / seeds - mean * mean));
   double se = sd / sqrt((double)seeds);
   double ln_mean = ln_sum / seeds, ln_sd = sqrt(fmax(0, ln_sum2 / seeds - ln_mean * ln_mean));
-  printf("%-24s p %.3g: covered %d/200, mean p-hat %.4g (%+.2f se), sd/p %.3f, mean delta %.3f, "
-         "bound %.3f; ln p-hat: mean %+.3f sd %.3f, lineage s %.3f dof %.1f; %.0f runs\n",
-         what, p, covered, mean, (mean - p) / se, sd / p, cov_sum / seeds, cov_max_sum / seeds,
-         ln_mean, ln_sd, s_sum / seeds, dof_sum / seeds, runs / seeds);
+  printf("%-24s p %.3g: covered %d/%d, mean p-hat %.4g (%+.2f se, %+.1f %%), sd/p %.3f, mean "
+         "delta %.3f, bound %.3f; ln p-hat: mean %+.3f sd %.3f, lineage s %.3f dof %.1f; %.0f runs\n",
+         what, p, covered, seeds, mean, (mean - p) / se, 100 * (mean - p) / p, sd / p,
+         cov_sum / seeds, cov_max_sum / seeds, ln_mean, ln_sd, s_sum / seeds, dof_sum / seeds,
+         runs / seeds);
+  if (bench) return;
   assert_int_equal(reached, seeds);
   assert_true(covered >= lo_cover && covered <= 196);
   /* delta (uncorrelated levels, independent chains) is no more than the spread;
