@@ -181,10 +181,14 @@ int rc_cmd_report(int argc, char **argv) {
              res->blockouts, res->n, lo, hi);
       if (res->has_cycle)
         printf("  with the drive-cycle study\n");
+      else if (res->summary_fresh)
+        printf(
+            "  the summary table does not match the committed samples (an unfinished or "
+            "interrupted sweep): the statistics are of a summary built afresh over them\n");
       else if (!res->summary_used)
         printf(
-            "  the summary table does not match the samples: statistics computed from the "
-            "samples\n");
+            "  the summary table does not match the committed samples and the study cannot "
+            "be rebuilt from its run row: counts and rates only, no statistics\n");
     }
     if (res->has_tune) printf("  with the tuning run\n");
     if (res->has_rare) printf("  with the subset simulation\n");

@@ -1,7 +1,9 @@
 /* test_cli_report.c - `railcal report`, `railcal plot` and `railcal sim --plot`
- * run as a user would: a sweep and its report, the exit codes of bad input and
- * of a missing gnuplot, two overlaid traces of different z, and the help texts. */
+ * run as a user would: a sweep and its report (and of its summary gone stale),
+ * the exit codes of bad input and of a missing gnuplot, two overlaid traces of
+ * different z, and the help texts. */
 #include <dirent.h>
+#include <sqlite3.h>
 
 #include "util/rc_cli_fixture.h"
 #include "util/rc_tmpdir.h"
@@ -82,6 +84,20 @@ static void test_report_of_sweep(void **state) {
   in_dir(fx, "s_report", def);
   want_file(def, "report.html");
   want_file(def, "t_engage_hist.svg");
+
+  /* a summary that does not match the samples (as after a kill): the report
+   * says it built one afresh, and the rate is still the samples' */
+  sqlite3 *h = NULL;
+  assert_int_equal(sqlite3_open(db, &h), SQLITE_OK);
+  assert_int_equal(sqlite3_exec(h, "DELETE FROM summary", NULL, NULL, NULL), SQLITE_OK);
+  sqlite3_close(h);
+  c = RUN(fx, "report", db, "--out", in_dir(fx, "stale", dir));
+  want_exit(c, 0);
+  want_has(c->out, "does not match the committed samples (an unfinished or interrupted sweep): "
+                   "the statistics are of a summary built afresh");
+  at = strstr(c->out, "block-out rate ");
+  assert_non_null(at);
+  assert_close(strtod(at + strlen("block-out rate "), NULL), batch_pct, 0.0051);
 }
 
 /* bad input exits 2, a missing gnuplot 1 with the message naming the package */
