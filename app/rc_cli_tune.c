@@ -467,6 +467,8 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
   job->progress_tty = isatty(STDERR_FILENO);
   job->on_start = !o.quiet && !o.json && talk ? rc_tune_print_banner : NULL;
   job->user = stderr;
+  job->exe = rc_cli_exe;
+  job->version = RAILCAL_VERSION;
 
   rc_tune_outcome r;
   if ((code = rc_tune_run(job, &o, talk, &r))) goto cleanup;

@@ -312,8 +312,9 @@ static rc_status rc_rare_open(const rc_rare_config *cfg, const char *fp, rc_rare
     meta.unit[j] = rc_param_infos[cfg->spread->s[j].id].unit;
     meta.dist[j] = cfg->spread->s[j].text;
   }
-  return cfg->resume ? rc_rare_store_open(cfg->out_path, &meta, store, diag)
-                     : rc_rare_store_create(cfg->out_path, &meta, store, diag);
+  if (cfg->resume) return rc_rare_store_open(cfg->out_path, &meta, store, diag);
+  return cfg->add_tables ? rc_rare_store_add(cfg->out_path, &meta, store, diag)
+                         : rc_rare_store_create(cfg->out_path, &meta, store, diag);
 }
 
 /* the estimate's figures into the database's meta table */

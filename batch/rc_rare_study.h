@@ -40,6 +40,8 @@ typedef struct rc_rare_config {
   rc_engine engine;
   const char *out_path;        /* the database (required) */
   bool resume;
+  bool add_tables;             /* not resume: out_path may exist (a tune's database): the
+                                  rare tables are added to it (rc_rare_store_add) */
   const char *param_file;      /* as given: the reproduce commands name it */
   const char *const *sets;     /* the --set overrides */
   int n_sets;

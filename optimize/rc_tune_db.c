@@ -144,3 +144,7 @@ void rc_tune_db_close(rc_tune_db *t) {
   rc_tune_store_close(t->store);
   free(t);
 }
+
+rc_status rc_tune_db_rare(rc_tune_db *t, const rc_tune_store_rare_row *row, rc_diag *diag) {
+  return t ? rc_tune_store_rare(t->store, row, diag) : RC_OK;
+}

@@ -56,6 +56,9 @@ rc_status rc_tune_db_front(rc_tune_db *db, const rc_tune_spec *spec, int con,
 rc_status rc_tune_db_sync(rc_tune_db *db, const rc_tune_spec *spec, const char *file, int n,
                          const rc_tune_sync *sync, rc_diag *diag);
 
+/* the rare-event estimate after the tune: its row of tune_rare */
+rc_status rc_tune_db_rare(rc_tune_db *db, const rc_tune_store_rare_row *row, rc_diag *diag);
+
 /* set only the status and end time (a failed run) */
 rc_status rc_tune_db_set_status(rc_tune_db *db, const char *status, rc_diag *diag);
 

@@ -1,5 +1,6 @@
 /* rc_tune_print.c - a tune's banner, text report and JSON object. */
 #include "optimize/rc_tune_print.h"
+#include "optimize/rc_tune_rare.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -193,12 +194,41 @@ static void rc_text_front(FILE *out, const rc_tune_spec *spec, const rc_tune_sum
   }
 }
 
+/* validation.rare: the subset simulation of the tuned gains, next to the
+ * validation sweep */
+static void rc_text_rare(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r) {
+  const rc_tune_rare *t = r->rare;
+  if (!t) {
+    fprintf(out, "\n  rare-event validation (validation.rare): not run, the tune was stopped\n");
+    return;
+  }
+  const rc_subset_result *e = &t->study.r;
+  const rc_subset_opts *o = &t->cfg.opts;
+  fprintf(out, "\n  rare-event validation (validation.rare): subset simulation of %s, failures: %s\n",
+          t->cfg.param_file, t->study.failures[0] ? t->study.failures : "every failure outcome");
+  if (!t->study.complete)
+    fprintf(out, "    INTERRUPTED after %d levels: railcal tune %s --resume%s%s continues it\n",
+            t->study.ss->n_levels, job->file, job->db ? " --db " : "", job->db ? job->db : "");
+  if (t->study.complete && !e->reached)
+    fprintf(out, "    ! ended without reaching g <= 0 (%s): the interval is the rule of three\n",
+            rc_subset_end_names[e->end]);
+  if (e->runs > 0)
+    fprintf(out, "    failure probability p = %.4g  (95 %% interval %.4g .. %.4g), CoV %.3f (%.1f dof; "
+                 "Au & Beck delta %.3f), %llu model runs, %d levels, %.1f s\n",
+            e->p, e->lo, e->hi, e->cov_lineage, e->dof, e->cov, (unsigned long long)e->model_runs,
+            e->levels, t->study.wall);
+  fprintf(out, "    N = %llu per level, p0 %g, proposal %g, seed %llu; every level in %s\n",
+          (unsigned long long)o->n_level, o->p0, o->proposal, (unsigned long long)o->seed, t->db);
+  fprintf(out, "    reproduce: %s\n", t->command);
+}
+
 void rc_tune_print_text(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r,
                         const rc_tune_front *f) {
   const rc_tune_spec *spec = job->spec;
   rc_text_head(out, job, r);
   rc_text_tunables(out, spec, r);
   rc_text_sets(out, job, r);
+  if (spec->rare) rc_text_rare(out, job, r);
   if (spec->n_con > 0) rc_text_constraints(out, spec, &r->sum);
   if (f) rc_text_front(out, spec, &r->sum, f);
   fprintf(out, "\nwrote %s (railcal sim %s), %s, %s%s%s\n", job->out, job->out, job->dcm,
@@ -487,6 +517,52 @@ static void rc_json_tail(FILE *out, const rc_tune_job *job) {
   fputs("}}\n", out);
 }
 
+/* ", "validation_rare": {...}" (null when a stop ended the tune before it) */
+static void rc_json_rare(FILE *out, const rc_tune_outcome *r) {
+  const rc_tune_rare *t = r->rare;
+  fputs(", \"validation_rare\": ", out);
+  if (!t) {
+    fputs("null", out);
+    return;
+  }
+  const rc_subset_result *e = &t->study.r;
+  const rc_subset_opts *o = &t->cfg.opts;
+  fputs("{\"file\": ", out);
+  rc_json_string(out, t->cfg.param_file);
+  fputs(", \"failures\": ", out);
+  rc_json_string(out, t->study.failures[0] ? t->study.failures : "all");
+  fprintf(out, ", \"n_level\": %llu, \"p0\": ", (unsigned long long)o->n_level);
+  rc_json_number(out, o->p0);
+  fputs(", \"proposal\": ", out);
+  rc_json_number(out, o->proposal);
+  fprintf(out, ", \"max_levels\": %d, \"target_cov\": ", o->max_levels);
+  rc_json_number(out, o->target_cov);
+  fprintf(out, ", \"seed\": %llu, \"complete\": %s, \"reached\": %s, \"end\": \"%s\"",
+          (unsigned long long)o->seed, t->study.complete ? "true" : "false",
+          e->reached ? "true" : "false", rc_subset_end_names[e->end]);
+  const struct {
+    const char *key;
+    double v;
+  } num[] = {{"p", e->p}, {"cov", e->cov}, {"cov_max", e->cov_max},
+             {"cov_lineage", e->cov_lineage}, {"dof", e->dof}};
+  for (size_t k = 0; k < sizeof num / sizeof num[0]; k++) {
+    fprintf(out, ", \"%s\": ", num[k].key);
+    rc_json_number(out, num[k].v);
+  }
+  fputs(", \"ci\": [", out);
+  rc_json_number(out, e->lo);
+  fputs(", ", out);
+  rc_json_number(out, e->hi);
+  fprintf(out, "], \"model_runs\": %llu, \"runs\": %d, \"levels\": %d, \"wall_time\": ",
+          (unsigned long long)e->model_runs, e->runs, e->levels);
+  rc_json_number(out, t->study.wall);
+  fputs(", \"db\": ", out);
+  rc_json_string(out, t->db);
+  fputs(", \"command\": ", out);
+  rc_json_string(out, t->command);
+  fputs("}", out);
+}
+
 void rc_tune_print_json(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r,
                         const rc_tune_front *f) {
   rc_json_head(out, job, r);
@@ -496,6 +572,7 @@ void rc_tune_print_json(FILE *out, const rc_tune_job *job, const rc_tune_outcome
   rc_json_sets(out, job->spec, &r->sum.in_before, &r->sum.in_after, &r->sum.val_before,
                &r->sum.val_after);
   rc_json_points(out, job, r);
+  if (job->spec->rare) rc_json_rare(out, r);
   if (f) rc_json_front(out, job->spec, &r->sum, f);
   rc_json_tail(out, job);
 }

@@ -5,10 +5,12 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "batch/rc_batch.h"
 #include "batch/rc_mpi.h"
 #include "optimize/rc_tune_db.h"
+#include "optimize/rc_tune_rare.h"
 #include "params/rc_check.h"
 #include "params/rc_tune_table.h"
 #include "results/rc_store.h"
@@ -19,6 +21,7 @@ struct rc_tune_job_own {
   rc_tune_db *tdb;
   rc_tune_csv *csv;
   double *start, *tuned;
+  rc_tune_rare *rare;           /* validation.rare's estimate (NULL: none) */
   /* under MPI: the stop every rank agrees on (set by rc_rank_clock) */
   volatile sig_atomic_t agreed_stop;
 };
@@ -138,6 +141,10 @@ rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
     }
     st = rc_tune_point_load(j->spec, k, j->set, j->pt_set[k], j->pt_spread[k], diag);
   }
+  if (st == RC_OK && j->spec->rare && j->spread->n < 1)
+    st = rc_diag_fail(diag, RC_ERR_VALUE, "%s: tune.validation.rare: %s has no spread inputs: "
+                      "nothing to estimate; expected a spread: section", j->spec->rare_where,
+                      j->file);
   if (st == RC_OK) st = rc_tune_job_check_sync(j, diag);
   if (st == RC_OK) st = rc_tune_optimizer_new(j->spec, &j->opt, diag);
   return st;
@@ -172,6 +179,7 @@ void rc_tune_job_fingerprint(const rc_tune_job *j, char *out, size_t size) {
 #define RC_FP_PLAN(f, has) fprintf(m, "%d\n", (int)s->f);
 #define RC_FP_VALPLAN(f, has) fprintf(m, "%d\n", (int)s->f);
 #define RC_FP_FRONT(f, has) fprintf(m, "%s\n", s->f);
+#define RC_FP_FAILS(f, has) fprintf(m, "%s\n", s->f);
 #define RC_FP_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
   RC_FP_##type(field, has)
     RC_TUNE_TABLE(RC_FP_)
@@ -202,6 +210,8 @@ void rc_tune_job_free(rc_tune_job *j) {
   rc_tune_csv_close(o->csv, &diag);
   rc_tune_eval_free(o->train);
   rc_tune_eval_free(o->val);
+  rc_tune_rare_free(o->rare);
+  free(o->rare);
   rc_optim_free(j->opt);
   for (int k = 0; k < j->n_pts; k++) {
     free(j->pt_set[k]);
@@ -329,6 +339,15 @@ static rc_status rc_run_setup(rc_tune_job *j, const int *act, int n_act, rc_diag
   if (st == RC_OK && o->tdb)
     st = rc_tune_db_sync(o->tdb, spec, j->file, j->n_sync, j->sync, diag);
   if (st == RC_OK && rc_writer()) st = rc_tune_csv_open(j->history, spec, j->force, &o->csv, diag);
+  /* validation.rare without --db: its own database, a new file */
+  char rdb[4096];
+  struct stat sb;
+  if (st == RC_OK && spec->rare && !j->db && rc_writer()) {
+    rc_tune_rare_db_path(NULL, j->out, rdb, sizeof rdb);
+    if (stat(rdb, &sb) == 0)
+      st = rc_diag_fail(diag, RC_ERR_IO, "%s (the database of validation.rare, %s) exists; "
+                        "expected a new file: remove it, or give --db", rdb, spec->rare_where);
+  }
   if (rc_mpi_size() > 1) {
     /* every rank ready, or rank 0 names the ones that are not */
     rc_diag all = {{0}};
@@ -447,6 +466,29 @@ static rc_status rc_run_write(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag)
   return st;
 }
 
+/* validation.rare: the subset simulation of the tuned gains after the outputs
+ * are written, its row of tune_rare; a stop ends it after the level in flight */
+static rc_status rc_run_rare(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
+  struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
+  o->rare = calloc(1, sizeof *o->rare);
+  if (!o->rare) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  rc_tune_rare_in in = {.set = j->set, .spread = j->spread, .tuned = o->tuned,
+                        .overlay = j->out, .db = j->db, .resume = j->resume,
+                        .threads = j->threads, .exe = j->exe, .version = j->version,
+                        .stop = j->stop, .progress = j->progress};
+  rc_status st = rc_tune_rare_run(j->spec, &in, o->rare, diag);
+  if (o->rare->study.ss) r->rare = o->rare;
+  if (st == RC_OK && !o->rare->study.complete) r->stopped = true;
+  rc_tune_store_rare_row row;
+  if (st == RC_OK && rc_writer() && o->tdb) {
+    rc_tune_rare_row(o->rare, &row);
+    st = rc_tune_db_rare(o->tdb, &row, diag);
+  }
+  st = rc_all_ok(st, "the rare-event estimate", diag);
+  if (st != RC_OK) r->status = "failed";
+  return st;
+}
+
 rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
   const rc_tune_spec *spec = j->spec;
@@ -472,6 +514,7 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   st = rc_run_optimizer(j, r, diag);
   if (st == RC_OK) st = rc_run_validate(j, act, n_act, r, diag);
   if (st == RC_OK) st = rc_run_write(j, r, diag);
+  if (st == RC_OK && spec->rare && !r->stopped) st = rc_run_rare(j, r, diag);
   /* a run that did not finish: its status in the database */
   if (st != RC_OK && o->tdb) {
     rc_diag d2;

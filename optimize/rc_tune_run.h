@@ -59,12 +59,16 @@ struct rc_tune_job {
   const char *history;          /* the convergence history CSV */
   const char *db;               /* the database for the tune tables (NULL: none) */
   bool force;                   /* replace existing out, dcm and history files */
+  bool resume;                  /* --resume: the optimization of db is done; continue
+                                   only its validation.rare estimate */
   int threads;                  /* OpenMP threads (>= 1) */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop the optimizer (NULL: none) */
   FILE *progress;               /* progress line (NULL: none) */
   bool progress_tty;            /* redraw one line (terminal) or a line every few seconds */
   rc_tune_start_fn on_start;    /* NULL: none */
   void *user;
+  const char *exe, *version;    /* the program name of reproduce commands, railcal's
+                                   version (NULL: "railcal", "") */
 };
 
 /* where a run failed: the front end tells bad input from a failure while running */
@@ -87,6 +91,9 @@ typedef struct rc_tune_outcome {
    * val_before, val_after][point] */
   rc_tune_figures pt[4][RC_TUNE_PTS_MAX];
   double t_val;                 /* s, the validation */
+  /* validation.rare: the subset simulation of the tuned gains (owned by the job;
+   * NULL: not asked for, or not run because a stop ended the optimization) */
+  const struct rc_tune_rare *rare;
 } rc_tune_outcome;
 
 /* a new job (zeroed) that reads file: parameters, spreads, tune: section; every

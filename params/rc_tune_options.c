@@ -7,6 +7,7 @@
 #include <stdint.h>
 #include <string.h>
 
+#include "core/rc_enums.h"
 #include "params/rc_params_internal.h"
 #include "params/rc_tune_spec.h"
 #include "params/rc_tune_spec_internal.h"
@@ -23,6 +24,7 @@ typedef enum rc_tune_type {
   RC_TT_PLAN,
   RC_TT_VALPLAN,
   RC_TT_FRONT,
+  RC_TT_FAILS,
   RC_TT_COUNT
 } rc_tune_type;
 
@@ -46,6 +48,7 @@ typedef struct rc_tune_option {
 #define RC_TUNE_HAS_PLAN(has) 0
 #define RC_TUNE_HAS_VALPLAN(has) 0
 #define RC_TUNE_HAS_FRONT(has) 0
+#define RC_TUNE_HAS_FAILS(has) 0
 
 /* clang-format off */
 static const rc_tune_option rc_tune_options[RC_TK_COUNT] = {
@@ -122,6 +125,7 @@ int rc_tune_option_find(const char *key) {
 #define RC_TUNE_SET_PLAN(f, def) f = def
 #define RC_TUNE_SET_VALPLAN(f, def) f = def
 #define RC_TUNE_SET_FRONT(f, def) snprintf(f, sizeof f, "%s", def)
+#define RC_TUNE_SET_FAILS(f, def) snprintf(f, sizeof f, "%s", def)
 
 void rc_tune_spec_defaults(rc_tune_spec *s) {
   memset(s, 0, sizeof *s);
@@ -226,6 +230,43 @@ static rc_status rc_read_front(const rc_tune_option *o, rc_tune_spec *s, void *f
   return RC_OK;
 }
 
+/* a failure set: comma-separated failure outcomes (the names of `--failures`),
+ * stored as given in the outcomes' order; "" is never written (the default) */
+static rc_status rc_read_fails(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
+                               const char *text, const char *where, rc_diag *d) {
+  unsigned set = 0;
+  (void)o, (void)s;
+  for (const char *p = text; *p;) {
+    size_t len = strcspn(p, ",");
+    int found = -1;
+    /* the failure outcomes: BLOCKOUT .. NUMERIC (SPEC 8) */
+    for (int k = RC_OUTCOME_BLOCKOUT; k <= RC_OUTCOME_NUMERIC; k++) {
+      const char *nm = rc_outcome_name((rc_outcome)k);
+      if (strlen(nm) == len && !strncmp(nm, p, len))
+        found = k;
+    }
+    if (found < 0)
+      return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                          "\"%.*s\" is no failure outcome; expected a comma-separated list of "
+                          "BLOCKOUT, SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC",
+                          (int)(len > 64 ? 64 : len), p);
+    set |= 1u << (unsigned)found;
+    p += len;
+    if (*p == ',') p++;
+  }
+  if (!set)
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
+                        "an empty failure set; expected e.g. BLOCKOUT,SYNC_FAIL");
+  char *out = f;
+  size_t n = 0;
+  out[0] = '\0';
+  for (int k = 0; k < RC_OUTCOME_COUNT_; k++)
+    if (set & (1u << (unsigned)k))
+      n += (size_t)snprintf(out + n, RC_TUNE_TEXT_MAX - n, "%s%s", n ? "," : "",
+                            rc_outcome_name((rc_outcome)k));
+  return RC_OK;
+}
+
 /* a plan of an independent set: not sobol */
 static rc_status rc_read_valplan(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
                                  const char *text, const char *where, rc_diag *d) {
@@ -255,6 +296,7 @@ static const rc_tune_read_fn rc_tune_readers[RC_TT_COUNT] = {
     [RC_TT_INT] = rc_read_count,        [RC_TT_I64] = rc_read_count,
     [RC_TT_PLAN] = rc_read_plan,        [RC_TT_VALPLAN] = rc_read_valplan,
     [RC_TT_FRONT] = rc_read_front,
+    [RC_TT_FAILS] = rc_read_fails,
 };
 
 /* the value text of option k, given at where */

@@ -61,7 +61,8 @@ const char *const rc_tune_key_names[RC_TK_COUNT] = {
 /* the keys that hold a list of entries below them: constraints, constraints.METRIC,
  * points, points.NAME, tunables (tunables.KEY merges attribute by attribute) */
 static bool rc_list_key(const char *key) {
-  if (!strcmp(key, "constraints") || !strcmp(key, "points") || !strcmp(key, "tunables"))
+  if (!strcmp(key, "constraints") || !strcmp(key, "points") || !strcmp(key, "tunables") ||
+      !strcmp(key, "validation.rare"))
     return true;
   const char *rest = !strncmp(key, "constraints.", 12) ? key + 12
                      : !strncmp(key, "points.", 7)      ? key + 7
@@ -108,6 +109,12 @@ static void rc_option_list(char *buf, size_t size) {
   if (n < size) snprintf(buf + n, size - n, "validation, constraints, points or tunables");
 }
 
+/* validation.rare given at where: the estimate after the tune is on */
+static void rc_tune_take_rare(rc_tune_spec *s, const char *where) {
+  if (!s->rare) snprintf(s->rare_where, sizeof s->rare_where, "%s", where);
+  s->rare = true;
+}
+
 /* the scratch of one read: the section, the tunables' entries of the effective
  * entries and of the ones an outer file replaced (those read into scratch, to
  * be checked only), and the entries a `none` removed */
@@ -130,7 +137,18 @@ static rc_status rc_take_entry(rc_tune_read *r, const rc_section_entry *e, bool 
   if (shadow_pass && *dn == RC_TUNE_MAX) *dn = 0;
   rc_tune_entry_where(&r->sec, e, where, sizeof where);
   int k = rc_tune_option_find(e->key);
+  if (k >= 0 && !strncmp(e->key, "validation.rare.", 16)) rc_tune_take_rare(dst, where);
   if (k >= 0) return rc_tune_read_option(dst, k, e->text, where, diag);
+  if (!strcmp(e->key, "validation.rare")) {
+    if (rc_tune_is_none(e->text)) return RC_OK; /* the base files' keys below it: removed */
+    if (strcmp(e->text, "{}") != 0)
+      return rc_tune_fail(diag, where, e->key, RC_ERR_VALUE,
+                          "\"%s\" is not a mapping; expected validation: {rare: {n_level: N, "
+                          "p0: P, seed: S, failures: LIST}} ({} for the defaults) or none",
+                          e->text);
+    rc_tune_take_rare(dst, where);
+    return RC_OK;
+  }
   if (!strncmp(e->key, "tunables.", 9)) return rc_tune_take_tunable(&r->sec, e, dlist, dn, diag);
   if (!strcmp(e->key, "points") || !strncmp(e->key, "points.", 7))
     return rc_tune_take_point(&r->sec, e, dst, shadow_pass, diag);
@@ -146,8 +164,9 @@ static rc_status rc_take_entry(rc_tune_read *r, const rc_section_entry *e, bool 
   }
   if (!strncmp(e->key, "validation.", 11))
     return rc_tune_fail(diag, where, e->key, RC_ERR_KEY,
-                        "unknown key; expected validation.samples, validation.seed or "
-                        "validation.plan");
+                        "unknown key; expected validation.samples, validation.seed, "
+                        "validation.plan or validation.rare.{n_level, p0, proposal, "
+                        "max_levels, target_cov, seed, failures}");
   char all[400];
   rc_option_list(all, sizeof all);
   return rc_tune_fail(diag, where, e->key, RC_ERR_KEY, "unknown key; expected one of %s", all);
@@ -230,6 +249,7 @@ static rc_status rc_resolve_defaults(rc_tune_spec *s, const rc_param_set *set, r
   if (s->val_samples == 0)
     s->val_samples = s->samples > RC_TUNE_VAL_DEFAULT ? s->samples : RC_TUNE_VAL_DEFAULT;
   if (s->val_seed < 0) s->val_seed = s->seed + 1;
+  if (s->rare_seed < 0) s->rare_seed = s->val_seed;
   if (s->val_samples < s->samples)
     return rc_tune_fail(
         diag, rc_option_where(s, RC_TK_VAL_SAMPLES), "validation.samples", RC_ERR_VALUE,

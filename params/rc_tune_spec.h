@@ -184,6 +184,7 @@ typedef struct rc_tunable {
 #define RC_TUNE_DECL_PLAN(f, has) rc_plan f;
 #define RC_TUNE_DECL_VALPLAN(f, has) rc_plan f;
 #define RC_TUNE_DECL_FRONT(f, has) char f[RC_TUNE_TEXT_MAX];
+#define RC_TUNE_DECL_FAILS(f, has) char f[RC_TUNE_TEXT_MAX];
 
 /* the complete tuning specification: one field per option of the tune table
  * (see rc_tune_table.h for each one's key, unit, default and meaning; t_penalty
@@ -203,6 +204,11 @@ typedef struct rc_tune_spec {
   /* where each option was given: "file:line", "--samples", or "" (default) */
   char where[RC_TK_COUNT][600];
   char section_where[600];    /* "file:line" of the first tune: key, or the file */
+  /* validation.rare given (`{}` or a key below it, not removed by `none`): a
+   * subset-simulation estimate of the tuned gains' failure probability after
+   * the tune (optimize/rc_tune_rare.h); rare_where: "file:line" where */
+  bool rare;
+  char rare_where[600];
 } rc_tune_spec;
 
 /* read and check the tune: section of the file at path and its base chain (see

@@ -9,7 +9,8 @@
  *              OPTREAL (a real, or none for no value: has says which), TEXT (a
  *              non-empty name), INT and I64 (whole numbers into int and int64_t),
  *              PLAN (mc | lhs | sobol), VALPLAN (mc | lhs: an independent set),
- *              FRONT (METRIC:STAT of a constraint, or none: "")
+ *              FRONT (METRIC:STAT of a constraint, or none: ""), FAILS (a
+ *              comma-separated list of failure outcomes: "" for every one)
  * has          OPTREAL: the bool member that is true when a value was given;
  *              empty for the other types
  * unit         the unit of a bare number ("-" dimensionless)
@@ -77,7 +78,25 @@
     "`METRIC:STAT` of a constraint (`v_ring:p99`): also tune the trade-off front against " \
     "it, as `--front` (which overrides it); `none` removes a base file's")                 \
   X(FRONT_SIZE, "front_size", front_size, INT, , "-", 5, 2, 32, 0, "5",                    \
-    "calibrations on the front, 2 to 32, as `--front-size`")
+    "calibrations on the front, 2 to 32, as `--front-size`")                               \
+  X(RARE_N_LEVEL, "validation.rare.n_level", rare_n_level, I64, , "-", 1000, 10, 16777216, \
+    0, "1000", "states per level of the subset simulation after the tune, as `railcal "     \
+    "rare --n-level`")                                                                     \
+  X(RARE_P0, "validation.rare.p0", rare_p0, REAL, , "-", 0.1, 0, 0.5, RC_LO_OPEN, "0.1",  \
+    "conditional probability of a level, in (0, 0.5], as `--p0`")                         \
+  X(RARE_PROPOSAL, "validation.rare.proposal", rare_proposal, REAL, , "-", 1.0, 0, 10,     \
+    RC_LO_OPEN, "1", "the chains' step in standard normal units, in (0, 10], as "          \
+    "`--proposal`")                                                                        \
+  X(RARE_MAX_LEVELS, "validation.rare.max_levels", rare_max_levels, INT, , "-", 20, 1, 40, \
+    0, "20", "levels of one run at most, 1 to 40, as `--max-levels`")                      \
+  X(RARE_TARGET_COV, "validation.rare.target_cov", rare_target_cov, REAL, , "-", 0.0, 0,   \
+    9.99, 0, "0", "independent runs until the CoV is at most this (0: one run), as "       \
+    "`--target-cov`")                                                                      \
+  X(RARE_SEED, "validation.rare.seed", rare_seed, I64, , "-", -1, 0, RC_TUNE_SEED_MAX, 0,  \
+    "`validation.seed`", "seed of the chains and the sensor noise, as `--seed`")           \
+  X(RARE_FAILURES, "validation.rare.failures", rare_failures, FAILS, , "-", "", 0, 0, 0,   \
+    "every failure outcome", "the failure set of the margin, a comma-separated list of "   \
+    "BLOCKOUT, SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC, as `--failures`")
 
 /* the structured entries of the section, read by their own code in
  * params/rc_tune_options.c; rows of the reference after the options:
@@ -106,6 +125,10 @@
     "an operating point: a parameter file (resolved against this file's directory) with " \
     "its spreads, the same `controller.mode` and tunables; tuned together, constraints at " \
     "every point")                                                                         \
-  X("points.NAME.weight", "-", "1", "the point's weight in the objective, > 0")
+  X("points.NAME.weight", "-", "1", "the point's weight in the objective, > 0")          \
+  X("validation.rare", "-", "none",                                                        \
+    "`{}` or any `validation.rare.*` key: after the tune, a subset-simulation estimate "  \
+    "(`railcal rare`) of the tuned file's failure probability with the tuned gains; "     \
+    "`none` removes a base file's")
 
 #endif

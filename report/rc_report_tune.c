@@ -254,6 +254,33 @@ static int rc_tune_on_sy(void *user, int n, const char *const *names, const rc_s
   return 0;
 }
 
+static int rc_tune_on_ra(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_tune *t = user;
+  rc_tune_ra *r = &t->ra;
+  t->n_ra = 1;
+  static const rc_tune_text texts[] = {{"file", offsetof(rc_tune_ra, file), sizeof r->file},
+               {"failures", offsetof(rc_tune_ra, failures), sizeof r->failures},
+               {"end_", offsetof(rc_tune_ra, end), sizeof r->end},
+               {"command", offsetof(rc_tune_ra, command), sizeof r->command}};
+  static const rc_tune_real reals[] = {{"p0", offsetof(rc_tune_ra, p0)},
+                                       {"p", offsetof(rc_tune_ra, p)},
+                                       {"lo", offsetof(rc_tune_ra, lo)},
+                                       {"hi", offsetof(rc_tune_ra, hi)},
+                                       {"cov", offsetof(rc_tune_ra, cov)},
+                                       {"cov_lineage", offsetof(rc_tune_ra, cov_lineage)},
+                                       {"dof", offsetof(rc_tune_ra, dof)},
+                                       {"wall", offsetof(rc_tune_ra, wall)}};
+  RC_TUNE_TEXTS(r, texts, "");
+  RC_TUNE_REALS(r, reals);
+  r->n_level = rc_tune_int(n, names, v, "n_level", 0);
+  r->seed = rc_tune_int(n, names, v, "seed", 0);
+  r->model_runs = rc_tune_int(n, names, v, "model_runs", 0);
+  r->levels = rc_tune_int(n, names, v, "levels", 0);
+  r->complete = rc_tune_int(n, names, v, "complete", 0);
+  r->reached = rc_tune_int(n, names, v, "reached", 0);
+  return 0;
+}
+
 /* the constraint row of idx, set and gains, or NULL */
 const rc_tune_con *rc_tune_con_of(const rc_rep_tune *t, int idx, const char *set,
                                          const char *gains) {
@@ -317,6 +344,9 @@ rc_status rc_rep_tune_load(rc_store *s, rc_rep_tune **out, rc_diag *diag) {
   if (st == RC_OK && rc_store_has_table(s, RC_TUNE_POINTS_TABLE))
     st = rc_store_query(s, "SELECT * FROM " RC_TUNE_POINTS_TABLE " ORDER BY rowid", NULL, 0,
                         rc_tune_on_pt, t, diag);
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_RARE_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_RARE_TABLE " LIMIT 1", NULL, 0,
+                        rc_tune_on_ra, t, diag);
   if (st == RC_OK && t->oom) {
     snprintf(diag->msg, sizeof diag->msg, "out of memory for the tuning report");
     st = RC_ERR_NOMEM;

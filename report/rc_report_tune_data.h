@@ -60,6 +60,13 @@ typedef struct rc_tune_fr {
   double bound, objective, value, val_objective, val_value;
 } rc_tune_fr;
 
+/* the row of tune_rare: validation.rare's estimate of the tuned gains */
+typedef struct rc_tune_ra {
+  char file[512], failures[128], end[32], command[4096];
+  long n_level, seed, model_runs, levels, complete, reached;
+  double p0, p, lo, hi, cov, cov_lineage, dof, wall;
+} rc_tune_ra;
+
 struct rc_rep_tune {
   /* tune_run's columns by name: text */
   int n_run;
@@ -82,6 +89,8 @@ struct rc_rep_tune {
   rc_tune_fr fr[RC_TUNE_MAX_FRONT];
   int n_sy;
   rc_tune_sy sy[RC_TUNE_MAX_VAL];
+  int n_ra;                         /* 1 with validation.rare */
+  rc_tune_ra ra;
   bool oom;
 };
 

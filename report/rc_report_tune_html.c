@@ -104,6 +104,42 @@ static void rc_tune_html_validation(FILE *f, const rc_rep_tune *t) {
   fputs("</table>\n", f);
 }
 
+/* validation.rare: the subset simulation of the tuned gains, its interval, and
+ * the command that reproduces it; the levels are the section #rare below */
+static void rc_tune_html_rare(FILE *f, const rc_rep_tune *t) {
+  if (!t->n_ra) return;
+  const rc_tune_ra *r = &t->ra;
+  static const char *const cols[] = {"failures", "p", "95 % interval", "CoV (lineage)", "dof",
+                                     "Au &amp; Beck δ", "model runs", "levels", "end", NULL};
+  rc_tune_table(f, "Rare-event validation of the tuned gains",
+                "Subset simulation (<code>railcal rare</code>, SPEC 8.2) of the failure "
+                "probability P(margin ≤ 0) of the tuned file with the tuned gains, over its "
+                "spreads: the rates the validation sweep above is too small to see. Its levels, "
+                "thresholds and failure samples are in the section "
+                "<a href=\"#rare\">Rare failures: subset simulation</a> below.",
+                cols);
+  fputs("<tr style=\"font-weight:bold\">", f);
+  rc_tune_td(f, r->failures[0] ? r->failures : "every failure outcome");
+  fprintf(f, "<td class=\"n\">%.4g</td><td class=\"n\">%.4g – %.4g</td>", r->p, r->lo, r->hi);
+  fprintf(f, "<td class=\"n\">%.3f</td><td class=\"n\">%.1f</td><td class=\"n\">%.3f</td>",
+          r->cov_lineage, r->dof, r->cov);
+  fprintf(f, "<td class=\"n\">%ld</td><td class=\"n\">%ld</td>", r->model_runs, r->levels);
+  rc_tune_td(f, r->end);
+  fputs("</tr>\n</table>\n", f);
+  if (!r->complete)
+    fputs("<p><b>INTERRUPTED</b>: the estimate did not finish; <code>railcal tune FILE "
+          "--resume --db DB</code> continues it.</p>\n", f);
+  else if (!r->reached)
+    fputs("<p><b>The estimate did not reach g ≤ 0</b>: p is the rule-of-three bound of the "
+          "last level (docs/rare.md, when to trust it).</p>\n", f);
+  fprintf(f, "<p>N = %ld states per level, p0 %g, seed %ld, on <code>", r->n_level, r->p0,
+          r->seed);
+  rc_html_text(f, r->file);
+  fputs("</code>. The same estimate, bit for bit, into a new database:</p>\n<pre>", f);
+  rc_html_text(f, r->command);
+  fputs("</pre>\n", f);
+}
+
 /* the calibrations of the trade-off front */
 static void rc_tune_html_front(FILE *f, const rc_rep_tune *t) {
   if (t->n_fr <= 0) return;
@@ -308,6 +344,7 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   fputs("</table>\n", f);
 
   rc_tune_html_validation(f, t);
+  rc_tune_html_rare(f, t);
   rc_tune_html_front(f, t);
   rc_tune_html_sync(f, t);
   rc_tune_html_points(f, t);

@@ -154,6 +154,38 @@ rc_status rc_rare_store_create(const char *path, const rc_rare_meta *meta, rc_ra
   return RC_OK;
 }
 
+rc_status rc_rare_store_add(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
+                            rc_diag *diag) {
+  struct stat sb;
+  if (stat(path, &sb) != 0) return rc_rare_store_create(path, meta, out, diag);
+  if (meta->d < 1 || meta->d > RC_RARE_MAX_INPUTS)
+    return rc_diag_fail(diag, RC_ERR_RANGE, "%d inputs: expected 1 .. %d", meta->d,
+                        RC_RARE_MAX_INPUTS);
+  rc_rare_store *s = NULL;
+  rc_status st = rc_open_db(path, SQLITE_OPEN_READWRITE, &s, diag);
+  if (st != RC_OK) return st;
+  sqlite3_stmt *q = NULL;
+  bool has = false;
+  if (sqlite3_prepare_v2(s->db, "SELECT 1 FROM sqlite_master WHERE name = 'rare_meta'", -1, &q,
+                         NULL) == SQLITE_OK)
+    has = sqlite3_step(q) == SQLITE_ROW;
+  sqlite3_finalize(q);
+  if (has) st = rc_diag_fail(diag, RC_ERR_IO, "%s already holds a rare-event estimate: resume "
+                             "it, or another file", path);
+  /* the tables in one transaction: a failure leaves the file as it was */
+  if (st == RC_OK) st = rc_exec(s, "BEGIN", diag);
+  if (st == RC_OK) st = rc_create_tables(s, meta, diag);
+  if (st == RC_OK) st = rc_exec(s, "COMMIT", diag);
+  else if (!has) sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
+  if (st == RC_OK) st = rc_read_inputs(s, diag);
+  if (st != RC_OK) {
+    rc_rare_store_close(s);
+    return st;
+  }
+  *out = s;
+  return RC_OK;
+}
+
 rc_status rc_rare_store_open(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
                              rc_diag *diag) {
   struct stat sb;

@@ -72,6 +72,12 @@ typedef struct rc_rare_states {
 rc_status rc_rare_store_create(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
                                rc_diag *diag);
 
+/* the tables added to an existing SQLite file (a tune's --db: validation.rare),
+ * which may hold no rare tables yet; a missing file is created as by
+ * rc_rare_store_create */
+rc_status rc_rare_store_add(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
+                            rc_diag *diag);
+
 /* an existing database; writable for resume (its fingerprint must equal
  * meta->fingerprint and its inputs meta's), read-only when meta is NULL */
 rc_status rc_rare_store_open(const char *path, const rc_rare_meta *meta, rc_rare_store **out,

@@ -27,7 +27,8 @@ struct rc_tune_store {
 static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TABLE,
                                              RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
                                              RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE,
-                                             RC_TUNE_FRONT_TABLE, RC_TUNE_SYNC_TABLE, NULL};
+                                             RC_TUNE_FRONT_TABLE, RC_TUNE_SYNC_TABLE,
+                                             RC_TUNE_RARE_TABLE, NULL};
 
 /* the four validation rows: sample set and gains */
 static const char *const rc_tune_sets[4][2] = {
@@ -459,6 +460,44 @@ rc_status rc_tune_store_sync(rc_tune_store *t, const rc_tune_spec *spec, const c
   }
   return rc_tune_end(t, q, rc == SQLITE_OK ? SQLITE_DONE : rc,
                      "writing the synchronization check to", diag);
+}
+
+rc_status rc_tune_store_rare(rc_tune_store *t, const rc_tune_store_rare_row *r, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int rc = rc_tune_begin(t,
+                         "BEGIN IMMEDIATE; CREATE TABLE IF NOT EXISTS " RC_TUNE_RARE_TABLE
+                         "(file TEXT, failures TEXT, n_level INTEGER, p0 REAL, proposal REAL, "
+                         "max_levels INTEGER, target_cov REAL, seed INTEGER, complete INTEGER, "
+                         "reached INTEGER, end_ TEXT, p REAL, lo REAL, hi REAL, cov REAL, cov_max "
+                         "REAL, cov_lineage REAL, dof REAL, model_runs INTEGER, runs INTEGER, "
+                         "levels INTEGER, wall REAL, command TEXT); DELETE FROM " RC_TUNE_RARE_TABLE,
+                         "INSERT INTO " RC_TUNE_RARE_TABLE " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+                         "?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20, ?21, ?22, "
+                         "?23)",
+                         &q);
+  if (rc == SQLITE_OK) {
+    sqlite3_bind_text(q, 1, r->file, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 2, r->failures, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 3, r->n_level);
+    rc_bind_finite(q, 4, r->p0);
+    rc_bind_finite(q, 5, r->proposal);
+    sqlite3_bind_int(q, 6, r->max_levels);
+    rc_bind_finite(q, 7, r->target_cov);
+    sqlite3_bind_int64(q, 8, r->seed);
+    sqlite3_bind_int(q, 9, r->complete);
+    sqlite3_bind_int(q, 10, r->reached);
+    sqlite3_bind_text(q, 11, r->end, -1, SQLITE_STATIC);
+    const double v[7] = {r->p, r->lo, r->hi, r->cov, r->cov_max, r->cov_lineage, r->dof};
+    for (int i = 0; i < 7; i++) rc_bind_finite(q, 12 + i, v[i]);
+    sqlite3_bind_int64(q, 19, r->model_runs);
+    sqlite3_bind_int(q, 20, r->runs);
+    sqlite3_bind_int(q, 21, r->levels);
+    rc_bind_finite(q, 22, r->wall);
+    sqlite3_bind_text(q, 23, r->command, -1, SQLITE_STATIC);
+    rc = sqlite3_step(q);
+  }
+  return rc_tune_end(t, q, rc == SQLITE_OK ? SQLITE_DONE : rc,
+                     "writing the rare-event estimate to", diag);
 }
 
 rc_status rc_tune_store_front(rc_tune_store *t, const rc_tune_spec *spec, int con,

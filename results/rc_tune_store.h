@@ -58,6 +58,7 @@
 #define RC_TUNE_POINTS_TABLE "tune_points"
 #define RC_TUNE_FRONT_TABLE "tune_front"
 #define RC_TUNE_SYNC_TABLE "tune_sync"
+#define RC_TUNE_RARE_TABLE "tune_rare"
 
 typedef struct rc_tune_store rc_tune_store;
 
@@ -137,6 +138,29 @@ typedef struct rc_tune_store_sync_row {
  * (n of them; without points one, point NULL, file the tuned file) */
 rc_status rc_tune_store_sync(rc_tune_store *t, const rc_tune_spec *spec, const char *file,
                              int n, const rc_tune_store_sync_row *rows, rc_diag *diag);
+
+/* the rare-event estimate after the tune (validation.rare, optimize/rc_tune_rare.h):
+ * tune_rare(file TEXT, failures TEXT, n_level INTEGER, p0 REAL, proposal REAL,
+ * max_levels INTEGER, target_cov REAL, seed INTEGER, complete INTEGER, reached
+ * INTEGER, end_ TEXT, p REAL, lo REAL, hi REAL, cov REAL, cov_max REAL, cov_lineage
+ * REAL, dof REAL, model_runs INTEGER, runs INTEGER, levels INTEGER, wall REAL,
+ * command TEXT), one row: the tuned overlay it ran on, the options, the estimate
+ * with its 95 % interval and the `railcal rare` command that reproduces it; its
+ * levels and states are the rare_ tables of the same file (results/rc_rare_store.h) */
+typedef struct rc_tune_store_rare_row {
+  const char *file, *failures;      /* the overlay; "" every failure outcome */
+  int64_t n_level, seed;
+  double p0, proposal, target_cov;
+  int max_levels;
+  bool complete, reached;
+  const char *end;                  /* reached | max_levels | stalled | going */
+  double p, lo, hi, cov, cov_max, cov_lineage, dof;
+  int64_t model_runs;
+  int runs, levels;
+  double wall;                      /* s */
+  const char *command;
+} rc_tune_store_rare_row;
+rc_status rc_tune_store_rare(rc_tune_store *t, const rc_tune_store_rare_row *r, rc_diag *diag);
 
 /* set only the status and end time (a failed run) */
 rc_status rc_tune_store_set_status(rc_tune_store *t, const char *status, rc_diag *diag);
