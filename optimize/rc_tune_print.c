@@ -196,7 +196,7 @@ static void rc_text_front(FILE *out, const rc_tune_spec *spec, const rc_tune_sum
 
 /* validation.rare: the subset simulation of the tuned gains, next to the
  * validation sweep */
-static void rc_text_rare(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r) {
+static void rc_text_rare(FILE *out, const rc_tune_outcome *r) {
   const rc_tune_rare *t = r->rare;
   if (!t) {
     fprintf(out, "\n  rare-event validation (validation.rare): not run, the tune was stopped\n");
@@ -207,8 +207,9 @@ static void rc_text_rare(FILE *out, const rc_tune_job *job, const rc_tune_outcom
   fprintf(out, "\n  rare-event validation (validation.rare): subset simulation of %s, failures: %s\n",
           t->cfg.param_file, t->study.failures[0] ? t->study.failures : "every failure outcome");
   if (!t->study.complete)
-    fprintf(out, "    INTERRUPTED after %d levels: railcal tune %s --resume%s%s continues it\n",
-            t->study.ss->n_levels, job->file, job->db ? " --db " : "", job->db ? job->db : "");
+    fprintf(out, "    INTERRUPTED after %d committed levels; continue it (the tuned gains are "
+                 "written, no optimization again):\n      %s\n",
+            t->study.ss->n_levels, t->resume_command);
   if (t->study.complete && !e->reached)
     fprintf(out, "    ! ended without reaching g <= 0 (%s): the interval is the rule of three\n",
             rc_subset_end_names[e->end]);
@@ -228,7 +229,7 @@ void rc_tune_print_text(FILE *out, const rc_tune_job *job, const rc_tune_outcome
   rc_text_head(out, job, r);
   rc_text_tunables(out, spec, r);
   rc_text_sets(out, job, r);
-  if (spec->rare) rc_text_rare(out, job, r);
+  if (spec->rare) rc_text_rare(out, r);
   if (spec->n_con > 0) rc_text_constraints(out, spec, &r->sum);
   if (f) rc_text_front(out, spec, &r->sum, f);
   fprintf(out, "\nwrote %s (railcal sim %s), %s, %s%s%s\n", job->out, job->out, job->dcm,
@@ -560,6 +561,8 @@ static void rc_json_rare(FILE *out, const rc_tune_outcome *r) {
   rc_json_string(out, t->db);
   fputs(", \"command\": ", out);
   rc_json_string(out, t->command);
+  fputs(", \"resume_command\": ", out);
+  rc_json_string(out, t->resume_command);
   fputs("}", out);
 }
 

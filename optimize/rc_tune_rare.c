@@ -46,6 +46,8 @@ static void rc_tune_rare_command(rc_tune_rare *r, const char *exe, const char *o
   if (w > 0 && (size_t)w < sizeof r->command && r->study.failures[0])
     w += snprintf(r->command + w, sizeof r->command - (size_t)w, " --failures %s",
                   r->study.failures);
+  snprintf(r->resume_command, sizeof r->resume_command, "%s --resume --out %s", r->command,
+           r->db);
   if (w > 0 && (size_t)w < sizeof r->command)
     snprintf(r->command + w, sizeof r->command - (size_t)w, " --out %s_check.db", out);
 }

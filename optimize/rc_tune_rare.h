@@ -9,8 +9,8 @@
  * CoV, the seed and the failure set are the section's validation.rare keys. The
  * levels and states go into the rare_ tables of the tune's database (--db; without
  * one, into OVERLAY-stem_rare.db), its figures into tune_rare; a stop ends it after
- * the level in flight, and `railcal tune --resume` continues it from the
- * database without optimizing again. */
+ * the level in flight, and `railcal rare OVERLAY <the same options> --resume --out
+ * DB` (resume_command) continues it in that database without optimizing again. */
 #ifndef RC_TUNE_RARE_H
 #define RC_TUNE_RARE_H
 
@@ -43,6 +43,7 @@ typedef struct rc_tune_rare {
   rc_rare_study study;           /* the levels and the estimate (study.ss NULL: none) */
   char db[4096];                 /* where its levels are */
   char command[8192];            /* `railcal rare OVERLAY ...` that reproduces it */
+  char resume_command[8192];     /* the same with --resume --out DB: continues it in db */
 } rc_tune_rare;
 
 /* the database of the estimate: db when given, else the overlay's stem + "_rare.db" */

@@ -473,7 +473,7 @@ static rc_status rc_run_rare(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) 
   o->rare = calloc(1, sizeof *o->rare);
   if (!o->rare) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
   rc_tune_rare_in in = {.set = j->set, .spread = j->spread, .tuned = o->tuned,
-                        .overlay = j->out, .db = j->db, .resume = j->resume,
+                        .overlay = j->out, .db = j->db, .resume = false,
                         .threads = j->threads, .exe = j->exe, .version = j->version,
                         .stop = j->stop, .progress = j->progress};
   rc_status st = rc_tune_rare_run(j->spec, &in, o->rare, diag);

@@ -59,8 +59,6 @@ struct rc_tune_job {
   const char *history;          /* the convergence history CSV */
   const char *db;               /* the database for the tune tables (NULL: none) */
   bool force;                   /* replace existing out, dcm and history files */
-  bool resume;                  /* --resume: the optimization of db is done; continue
-                                   only its validation.rare estimate */
   int threads;                  /* OpenMP threads (>= 1) */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop the optimizer (NULL: none) */
   FILE *progress;               /* progress line (NULL: none) */

@@ -127,8 +127,9 @@ static void rc_tune_html_rare(FILE *f, const rc_rep_tune *t) {
   rc_tune_td(f, r->end);
   fputs("</tr>\n</table>\n", f);
   if (!r->complete)
-    fputs("<p><b>INTERRUPTED</b>: the estimate did not finish; <code>railcal tune FILE "
-          "--resume --db DB</code> continues it.</p>\n", f);
+    fputs("<p><b>INTERRUPTED</b>: the estimate did not finish; the command below with "
+          "<code>--resume --out</code> this database instead of its <code>--out</code> "
+          "continues it (the tuned gains are written: no optimization again).</p>\n", f);
   else if (!r->reached)
     fputs("<p><b>The estimate did not reach g ≤ 0</b>: p is the rule-of-three bound of the "
           "last level (docs/rare.md, when to trust it).</p>\n", f);

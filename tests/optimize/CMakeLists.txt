@@ -10,6 +10,8 @@ rc_add_test(optimize tune_db rc_optimize)
 rc_add_test(optimize tune_sync rc_optimize)
 rc_add_test(optimize tune_front rc_optimize)
 rc_add_test(optimize tune_print rc_optimize)
+rc_add_test(optimize tune_rare rc_optimize)
+add_dependencies(test_optimize_tune_rare railcal)
 add_dependencies(test_optimize_tune_db railcal)
 # tuning on MPI ranks (when built with MPI): mpirun -n 3 and -n 2 against one
 # process, byte for byte
