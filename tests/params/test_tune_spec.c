@@ -34,7 +34,7 @@ static void test_errors(void **state) {
   tune_fails(f, "  validation: {plan: sobol}\n", RC_ERR_VALUE, 3, "validation.plan",
              "not an independent validation set");
   tune_fails(f, "  validation: {n: 10}\n", RC_ERR_KEY, 3, "validation.n",
-             "expected validation.samples, validation.seed or validation.plan");
+             "expected validation.samples, validation.seed, validation.plan or validation.rare");
   tune_fails(f, "  validation: 100\n", RC_ERR_VALUE, 3, "validation", "not a mapping");
   tune_fails(f, "  samples: [1, 2]\n", RC_ERR_VALUE, 3, "samples", "a list");
   tune_fails(f, "  seed: 1\n  seed: 2\n", RC_ERR_KEY, 4, "seed", "duplicate key");
