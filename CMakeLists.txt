@@ -85,6 +85,7 @@ add_library(rc_core STATIC
   core/rc_lanes_group.c
   core/rc_lanes_p2.c
   core/rc_lanes_contact.c
+  core/rc_lanes8.c
   core/rc_bench_floor.c)
 target_include_directories(rc_core PUBLIC ${CMAKE_SOURCE_DIR} ${RANDOM123_INCLUDE})
 target_link_libraries(rc_core PUBLIC ${MATH_LIB})

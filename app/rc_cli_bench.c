@@ -28,7 +28,8 @@ static const char rc_bench_usage[] =
     "BIN/../share/railcal/params/scenarios/...) on one thread, trace off,\n"
     "with z spread evenly over one pitch, with each engine: scalar (one run at a\n"
     "time, the reference) and lanes (W runs in flight, stepped 4 at a time by\n"
-    "vector kernels for the hot phases). Prints, per engine,\n"
+    "vector kernels for the hot phases, 8 at a time where the CPU has AVX-512).\n"
+    "Prints, per engine,\n"
     "samples per second and sample-steps per second (plant steps, controller and\n"
     "metrics included), and beside them the rate of the minimal loop: the bare\n"
     "arithmetic of one speed-synchronization step on one dependent chain (the\n"
@@ -207,6 +208,12 @@ static void rc_bench_print(const char *file, long runs, long rounds, long w, lon
       per[k] = st->vector_steps[k] > 0 ? (double)k_steps[k] / (double)st->vector_steps[k] : 0.0;
     printf("lanes per vector step (of 4): P1 %.2f, P2 %.2f, P3 %.2f, P4 %.2f\n", per[1], per[0],
            per[2], per[3]);
+    long k_runs = 0, wide = 0;
+    for (int k = 0; k < 5; k++) k_runs += st->kernel_runs[k], wide += st->wide_runs[k];
+    printf("lanes: kernels %d lanes a vector%s; %.1f %% of the kernel runs on two groups or more "
+           "at once\n",
+           st->width, st->width == 8 ? " (AVX-512: two groups of 4 side by side)" : "",
+           k_runs > 0 ? 100.0 * (double)wide / (double)k_runs : 0.0);
     printf("lanes: %.1f %% of the P2 steps at the actuator's fixed point (steady kernel)\n",
            st->p2_steps > 0 ? 100.0 * (double)st->p2_steady_steps / (double)st->p2_steps
                               : 0.0);

@@ -44,16 +44,19 @@ typedef enum rc_kernel { RC_K_P2, RC_K_P1, RC_K_P3, RC_K_P4, RC_K_STEADY, RC_KER
  * groups one run takes (independent chains the CPU overlaps) */
 typedef struct rc_kernel_entry {
   bool (*enter)(const rc_model *m, const rc_data *d, rc_lane_group *g, int j);
-  rc_kernel_run_fn *run;
+  rc_kernel_run_fn *run;  /* 4 lanes a vector */
   int chains;
+  rc_kernel_run_fn *run8; /* 8 lanes a vector: groups in pairs (core/rc_lanes8.c) */
+  int chains8;
 } rc_kernel_entry;
 
 static const rc_kernel_entry rc_kernels[RC_KERNELS] = {
-    [RC_K_P2] = {rc_group_enter_p2, rc_kernel_p2_run, 2},
-    [RC_K_P1] = {rc_group_enter_p1, rc_kernel_p1_run, 1},
-    [RC_K_P3] = {rc_group_enter_p3, rc_kernel_p3_run, 1},
-    [RC_K_P4] = {rc_group_enter_p4, rc_kernel_p4_run, 1},
-    [RC_K_STEADY] = {rc_group_enter_p2, rc_kernel_p2_steady_run, RC_KERNEL_CHAINS},
+    [RC_K_P2] = {rc_group_enter_p2, rc_kernel_p2_run, 2, rc_kernel8_p2_run, 4},
+    [RC_K_P1] = {rc_group_enter_p1, rc_kernel_p1_run, 1, rc_kernel8_p1_run, 2},
+    [RC_K_P3] = {rc_group_enter_p3, rc_kernel_p3_run, 1, rc_kernel8_p3_run, 2},
+    [RC_K_P4] = {rc_group_enter_p4, rc_kernel_p4_run, 1, rc_kernel8_p4_run, 2},
+    [RC_K_STEADY] = {rc_group_enter_p2, rc_kernel_p2_steady_run, RC_KERNEL_CHAINS,
+                     rc_kernel8_p2_steady_run, RC_KERNEL_CHAINS},
 };
 
 /* the kernel of a lane's phase (-1: none covers it) */
@@ -90,6 +93,8 @@ typedef struct rc_flight {
   long kernel_runs[RC_KERNELS];            /* its runs */
   uint64_t kernel_ticks[RC_KERNELS];       /* its clock ticks (with a clock) */
   rc_lanes_clock_fn clock;                 /* NULL: no clock read */
+  bool wide;                               /* the 8-wide kernels */
+  long wide_runs[RC_KERNELS];              /* runs of two groups or more in them */
   rc_lane_group g[RC_LANES_GROUPS];
 } rc_flight;
 
@@ -206,16 +211,19 @@ static void rc_flight_run(rc_flight *f, int G) {
   int gi[RC_KERNEL_CHAINS];
   unsigned out[RC_KERNEL_CHAINS], act[RC_KERNEL_CHAINS];
   rc_lane_group *gs[RC_KERNEL_CHAINS];
-  const int ng = rc_flight_more(f, k, G, gi, rc_kernels[k].chains);
+  const rc_kernel_entry *ke = &rc_kernels[k];
+  const int ng = rc_flight_more(f, k, G, gi, f->wide ? ke->chains8 : ke->chains);
+  rc_kernel_run_fn *run = f->wide ? ke->run8 : ke->run;
   for (int i = 0; i < ng; i++) gs[i] = &f->g[gi[i]], act[i] = f->act[gi[i]];
   const double kd0 = gs[0]->kd[__builtin_ctz(act[0])];
   f->kernel_runs[k]++;
+  f->wide_runs[k] += f->wide && ng > 1;
   if (f->clock) {
     const uint64_t t0 = f->clock();
-    rc_kernels[k].run(gs, act, out, ng);
+    run(gs, act, out, ng);
     f->kernel_ticks[k] += f->clock() - t0;
   } else {
-    rc_kernels[k].run(gs, act, out, ng);
+    run(gs, act, out, ng);
   }
   f->vector_steps[k] += ng * (long)(gs[0]->kd[__builtin_ctz(act[0])] - kd0);
   for (int i = 0; i < ng; i++)
@@ -225,11 +233,21 @@ static void rc_flight_run(rc_flight *f, int G) {
 
 long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                         void *user, rc_lanes_stats *stats) {
-  return rc_lanes_run_clocked(w, d, next, done, user, stats, NULL);
+  return rc_lanes_run_opts(w, d, next, done, user, stats, NULL);
 }
 
 long rc_lanes_run_clocked(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                           void *user, rc_lanes_stats *stats, rc_lanes_clock_fn clock) {
+  const rc_lanes_opts o = {.clock = clock};
+  return rc_lanes_run_opts(w, d, next, done, user, stats, &o);
+}
+
+int rc_lanes_width(void) { return RC_LANES_VECTOR && rc_lanes8_cpu() ? 8 : 4; }
+
+long rc_lanes_run_opts(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
+                       void *user, rc_lanes_stats *stats, const rc_lanes_opts *opts) {
+  const rc_lanes_clock_fn clock = opts ? opts->clock : NULL;
+  const int width = opts && opts->width == 4 ? 4 : rc_lanes_width();
   const uint64_t t_start = clock ? clock() : 0;
   if (w > RC_LANES_MAX) w = RC_LANES_MAX;
   if (w < 1) w = 1;
@@ -243,6 +261,8 @@ long rc_lanes_run_clocked(int w, rc_data *const *d, rc_lanes_next_fn next, rc_la
   for (int k = 0; k < RC_KERNELS; k++)
     f->kernel_steps[k] = 0, f->vector_steps[k] = 0, f->kernel_runs[k] = 0, f->kernel_ticks[k] = 0;
   f->clock = clock;
+  f->wide = width == 8;
+  for (int k = 0; k < RC_KERNELS; k++) f->wide_runs[k] = 0;
   uint64_t tag[RC_LANES_MAX];
   bool live[RC_LANES_MAX] = {false};
   int n_live = 0;
@@ -297,10 +317,13 @@ long rc_lanes_run_clocked(int w, rc_data *const *d, rc_lanes_next_fn next, rc_la
                                vs[RC_K_P4]},
                               {0},
                               {0},
-                              clock ? clock() - t_start : 0};
+                              clock ? clock() - t_start : 0,
+                              width,
+                              {0}};
     _Static_assert(RC_KERNELS == 5, "rc_lanes_stats holds the kernels in rc_kernel's order");
     for (int k = 0; k < RC_KERNELS; k++)
-      stats->kernel_runs[k] = f->kernel_runs[k], stats->kernel_ticks[k] = f->kernel_ticks[k];
+      stats->kernel_runs[k] = f->kernel_runs[k], stats->kernel_ticks[k] = f->kernel_ticks[k],
+      stats->wide_runs[k] = f->wide_runs[k];
   }
   return steps;
 }

@@ -84,6 +84,9 @@ typedef struct rc_lanes_stats {
   uint64_t kernel_ticks[5]; /* with a clock (rc_lanes_run_clocked), the ticks
                              * spent in its runs; 0 without one */
   uint64_t ticks;       /* with a clock, the ticks of the whole run */
+  int width;            /* lanes a vector of the kernels that ran: 4 or 8 */
+  long wide_runs[5];    /* of kernel_runs, those of the 8-wide kernels on two
+                         * groups or more */
 } rc_lanes_stats;
 
 /* a clock for rc_lanes_run_clocked: ticks of any unit that grow with time
@@ -97,6 +100,22 @@ bool rc_lanes_vectorized(void);
 /* rc_lanes_run, reporting into *stats (may be NULL) */
 long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
                         void *user, rc_lanes_stats *stats);
+
+/* how rc_lanes_run_opts runs: a clock as rc_lanes_run_clocked's (NULL: none),
+ * the vector width (0: rc_lanes_width(); 4: the 4-wide kernels on any CPU) */
+typedef struct rc_lanes_opts {
+  rc_lanes_clock_fn clock;
+  int width;
+} rc_lanes_opts;
+
+/* the kernels' lanes a vector on this CPU: 8 where it has AVX-512 (F, DQ, VL,
+ * BW) and the build the 8-wide copy (GCC, optimized, x86-64), else 4 */
+int rc_lanes_width(void);
+
+/* rc_lanes_run_stats with the options o (NULL: the defaults); every width
+ * gives the same bits */
+long rc_lanes_run_opts(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
+                       void *user, rc_lanes_stats *stats, const rc_lanes_opts *o);
 
 /* rc_lanes_run_stats, reading clock() before and after each kernel run and
  * around the whole run (bench only: NULL reads no clock, as the sweeps do);

@@ -24,7 +24,7 @@ typedef struct rc_cstate {
   rc_vd im_min, dw_peak, st_open, n_stall, t_st0, n_stall_max; /* P4 */
 } rc_cstate;
 
-static RC_AI_ void rc_cstate_load(const rc_lane_group *restrict g, rc_cstate *s, rc_ckind k) {
+static RC_AI_ void rc_cstate_load(const RC_GROUP *restrict g, rc_cstate *s, rc_ckind k) {
   s->kd = rc_ld(g->kd), s->budget = rc_ld(g->budget), s->w_tg = rc_ld(g->w_tg);
   s->p = rc_ld(g->p), s->x = rc_ld(g->x), s->v = rc_ld(g->v), s->F = rc_ld(g->F);
   s->T_cd = rc_ld(g->T_cd), s->I = rc_ld(g->I), s->I_last = rc_ld(g->I_last);
@@ -45,7 +45,7 @@ static RC_AI_ void rc_cstate_load(const rc_lane_group *restrict g, rc_cstate *s,
 }
 
 /* the active lanes' state back into the group */
-static RC_AI_ void rc_cstate_store(rc_lane_group *restrict g, const rc_cstate *s, rc_vm act,
+static RC_AI_ void rc_cstate_store(RC_GROUP *restrict g, const rc_cstate *s, rc_vm act,
                             rc_ckind k) {
   rc_st(g->kd, s->kd), rc_st(g->budget, s->budget), rc_st(g->w_tg, s->w_tg);
   rc_st(g->p, s->p), rc_st(g->x, s->x), rc_st(g->v, s->v), rc_st(g->F, s->F);
@@ -74,7 +74,7 @@ typedef struct rc_vsample {
   rc_vd I;                             /* the current of the step [A] */
 } rc_vsample;
 
-static RC_AI_ rc_vsample rc_pi_sample(const rc_lane_group *restrict g, rc_vm act,
+static RC_AI_ rc_vsample rc_pi_sample(const RC_GROUP *restrict g, rc_vm act,
                                       const rc_cstate *s, rc_vd w_sl, rc_vm *fail) {
   rc_vsample c;
   const rc_vd i_tg = rc_ld(g->i_tg), ctrl_dt = rc_ld(g->ctrl_dt);
@@ -95,7 +95,7 @@ static RC_AI_ rc_vsample rc_pi_sample(const rc_lane_group *restrict g, rc_vm act
 
 /* a step taken: the controller, the actuator, the force metrics (before the
  * plant state moves: the sample measured the rail where the step began) */
-static RC_AI_ void rc_commit_control(const rc_lane_group *restrict g, rc_cstate *s,
+static RC_AI_ void rc_commit_control(const RC_GROUP *restrict g, rc_cstate *s,
                               const rc_vsample *c, const rc_vact *a, rc_vd dt) {
   const rc_vd aF = rc_vabs(a->F);
   s->F_peak = rc_sel(aF > s->F_peak, aF, s->F_peak);
@@ -124,7 +124,7 @@ typedef struct rc_vstep {
   rc_vm fail;       /* lanes that cannot take the step so far */
 } rc_vstep;
 
-static RC_AI_ rc_vstep rc_step_begin(const rc_lane_group *restrict g, rc_vm act, const rc_cstate *s,
+static RC_AI_ rc_vstep rc_step_begin(const RC_GROUP *restrict g, rc_vm act, const rc_cstate *s,
                               rc_vd w_cc, rc_vd w_sl) {
   rc_vstep st;
   st.dt = rc_ld(g->dt);
@@ -145,7 +145,7 @@ typedef struct rc_vchamfer {
   rc_vd v, w, x, q; /* sleeve speed, body speed, sleeve position, contact arc */
 } rc_vchamfer;
 
-static RC_AI_ rc_vchamfer rc_chamfer_closed(const rc_lane_group *restrict g, const rc_cstate *s,
+static RC_AI_ rc_vchamfer rc_chamfer_closed(const RC_GROUP *restrict g, const rc_cstate *s,
                                      rc_vd F, rc_vd T_ext, rc_vd w_sl, rc_vd dw_sl, rc_vd dt) {
   rc_vchamfer r;
   const rc_vd J = rc_ld(g->J_b), M = rc_ld(g->M), tan_beta = rc_ld(g->tan_beta);
@@ -170,7 +170,7 @@ static RC_AI_ rc_vchamfer rc_chamfer_closed(const rc_lane_group *restrict g, con
 
 /* one P1 step of every lane from s into n: the detent and self-locking
  * (rc_p1_forces), the oil-film cone torque; the lanes that cannot take it */
-static RC_AI_ rc_vm rc_p1_step(const rc_lane_group *restrict g, rc_vm act, bool const_w,
+static RC_AI_ rc_vm rc_p1_step(const RC_GROUP *restrict g, rc_vm act, bool const_w,
                         rc_cstate *s) {
   const rc_vd x = s->x, v = s->v, w_tg = s->w_tg, x_ring = rc_ld(g->x_ring);
   rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
@@ -212,7 +212,7 @@ static RC_AI_ rc_vm rc_p1_step(const rc_lane_group *restrict g, rc_vm act, bool 
 
 /* one P3 step: rc_chamfer_step's closed branch with the ring turning the
  * gear (rc_p3_forces); the lanes that cannot take it */
-static RC_AI_ rc_vm rc_p3_step(const rc_lane_group *restrict g, rc_vm act, rc_vd dw_sl,
+static RC_AI_ rc_vm rc_p3_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_sl,
                                rc_cstate *s) {
   /* a constant w_cc (its slope, rc_pwl_slope's 0, over i_cg: dw_sl) */
   const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
@@ -242,7 +242,7 @@ static RC_AI_ rc_vm rc_p3_step(const rc_lane_group *restrict g, rc_vm act, rc_vd
 /* ---- P4: indexing in closed chamfer contact, or sliding in once aligned ---- */
 
 /* the records of an indexing step: margin minimum, slip peak, stall clock */
-static RC_AI_ void rc_p4_records(const rc_lane_group *restrict g, rc_cstate *s, rc_vm stall,
+static RC_AI_ void rc_p4_records(const RC_GROUP *restrict g, rc_cstate *s, rc_vm stall,
                           rc_vd margin, rc_vd dw_p4, rc_vd n_stall1, rc_vd t) {
   const rc_vm indexing = ~rc_ldm(g->aligned), open = s->st_open != 0.0;
   s->t_st = rc_sel(stall, s->t_st + rc_ld(g->dt), s->t_st);
@@ -256,7 +256,7 @@ static RC_AI_ void rc_p4_records(const rc_lane_group *restrict g, rc_cstate *s, 
 
 /* one P4 step (rc_p4_forces without the residual cone); the lanes that
  * cannot take it */
-static RC_AI_ rc_vm rc_p4_step(const rc_lane_group *restrict g, rc_vm act, rc_vd dw_sl,
+static RC_AI_ rc_vm rc_p4_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_sl,
                                rc_cstate *s) {
   const rc_vd zero = {0.0}, one = zero + 1.0;
   const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
@@ -313,7 +313,7 @@ static RC_AI_ rc_vm rc_p4_step(const rc_lane_group *restrict g, rc_vm act, rc_vd
 /* kernel k's steps on the lanes of `active` (bit j: slot j) until one of them
  * cannot take the next step; returns those lanes (the step is not taken: a
  * step function changes s only when every lane takes it) */
-static RC_AI_ unsigned rc_contact_loop(rc_lane_group *restrict g, unsigned active, const rc_ckind k) {
+static RC_AI_ unsigned rc_contact_loop(RC_GROUP *restrict g, unsigned active, const rc_ckind k) {
   const rc_vm act = rc_active(active);
   const bool const_w = !rc_any(act & ~rc_ldm(g->seg_const));
   /* a constant w_cc's slope (rc_pwl_slope's 0) over i_cg, once a run */
@@ -332,19 +332,19 @@ static RC_AI_ unsigned rc_contact_loop(rc_lane_group *restrict g, unsigned activ
 }
 
 RC_KERNEL_CLONES
-void rc_kernel_p1_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out, int ng) {
+RC_KENTRY(rc_kernel_p1_run)(RC_GROUP *const *gs, const unsigned *active, unsigned *out, int ng) {
   (void)ng;
   out[0] = rc_contact_loop(gs[0], active[0], RC_CK_P1);
 }
 
 RC_KERNEL_CLONES
-void rc_kernel_p3_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out, int ng) {
+RC_KENTRY(rc_kernel_p3_run)(RC_GROUP *const *gs, const unsigned *active, unsigned *out, int ng) {
   (void)ng;
   out[0] = rc_contact_loop(gs[0], active[0], RC_CK_P3);
 }
 
 RC_KERNEL_CLONES
-void rc_kernel_p4_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out, int ng) {
+RC_KENTRY(rc_kernel_p4_run)(RC_GROUP *const *gs, const unsigned *active, unsigned *out, int ng) {
   (void)ng;
   out[0] = rc_contact_loop(gs[0], active[0], RC_CK_P4);
 }

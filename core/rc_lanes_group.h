@@ -11,61 +11,79 @@
 #include "core/rc_sim.h"
 #include "core/rc_vec.h"
 
-/* one group's lanes, structure of arrays: what the kernel reads and writes */
+/* the rows of a group, structure of arrays (W lanes, aligned to A bytes): what
+ * the kernels read and write; every row is one vector */
+#define RC_LANE_ROWS(W, A) \
+  /* state: plant, actuator, controller, metrics */                                      \
+  _Alignas(A) double kd[W];     /* plant step, as a double (exact) */                    \
+  _Alignas(A) double budget[W]; /* steps before the n_max timer needs the scalar step */ \
+  _Alignas(A) double w_tg[W], p[W], F[W], T_cone[W], T_cd[W];                            \
+  _Alignas(A) double I[W], I_last[W], p_last[W];                                         \
+  _Alignas(A) double ctrl_due[W], n_samples[W], v_est[W], x_m_prev[W];                   \
+  _Alignas(A) double dw_m[W], x[W], v[W], Iacc[W];                                       \
+  _Alignas(A) double q[W], N[W], t_stall[W];                                             \
+  /* P4: the margin and slip records, the stall clock (open: 1.0) */                     \
+  _Alignas(A) double im_min[W], dw_peak[W];                                              \
+  _Alignas(A) double st_open[W], n_stall[W], t_st0[W];                                   \
+  _Alignas(A) double n_stall_max[W]; /* the longest stall [steps] (the margin) */        \
+  _Alignas(A) double F_peak[W], E_f[W], P_f_peak[W], t_override[W];                      \
+  /* the lane's model: the constants of the step */                                      \
+  _Alignas(A) double dt[W], i_cg[W], i_tg[W], k_cd[W];                                   \
+  _Alignas(A) double F_fric_c[W], stribeck_k[W], S1[W], S2[W];                           \
+  _Alignas(A) double S21[W], mu_solid[W], mu_v[W], mu_d[W];                              \
+  _Alignas(A) double cone_arm[W], index_k[W], T_d0[W], c_d[W];                           \
+  _Alignas(A) double J_eq[W], delta_sync[W], A_piston[W], lag[W];                        \
+  _Alignas(A) double p_max[W];                                                           \
+  /* controller in SYNC: sensing and the current ramp */                                 \
+  _Alignas(A) double n_ctrl[W], ctrl_dt[W], v_alpha[W], x_m[W];                          \
+  _Alignas(A) double t_state[W], t_ramp[W], j_ramp_end[W];                               \
+  _Alignas(A) double I_sync0[W], dI_sync[W], I_max[W];                                   \
+  /* P1: detent, sliding friction, oil film; the controller in PRESYNC */                \
+  _Alignas(A) double btl_k[W], btl_dL0[W], y_max[W], x_ring[W];                          \
+  _Alignas(A) double c_visc[W], M[W], F_c1[W], h0[W], h_d[W];                            \
+  _Alignas(A) double hyd_k[W], e0[W], Kp[W], Ki[W];                                      \
+  /* P3: the chamfer contact turning ring and gear; the controller in UNBLOCK            \
+   * (e0, Kp, Ki above) */                                                               \
+  _Alignas(A) double tan_beta[W], c1[W], c2[W], R_sl[W], J_b[W];                         \
+  _Alignas(A) double AB[W], d_c[W], x_start[W], s_req[W], x_gear[W];                     \
+  _Alignas(A) double x_in[W], v_trig[W], n_block[W];                                     \
+  _Alignas(A) long long aligned[W];                                                      \
+  /* w_cc on the segment of its table holding the lane's time, valid for t in            \
+   * [seg_a, seg_b): v0 + (t - t0)/den*dv, or the constant vc */                         \
+  _Alignas(A) double seg_a[W], seg_b[W], seg_t0[W], seg_den[W];                          \
+  _Alignas(A) double seg_v0[W], seg_dv[W], seg_vc[W];                                    \
+  _Alignas(A) double w_sl_c[W]; /* vc / i_cg on a constant segment */                    \
+  /* the valve table on the segment holding |I|, valid for lo < |I| < hi:                \
+   * p0 + (|I| - I0)*dp/dI, or the constant pc */                                        \
+  _Alignas(A) double val_lo[W], val_hi[W], val_I0[W], val_p0[W];                         \
+  _Alignas(A) double val_dp[W], val_dI[W], val_pc[W];                                    \
+  /* masks, all bits set for true */                                                     \
+  _Alignas(A) long long seg_const[W], val_const[W], lag_on[W];                           \
+  _Alignas(A) long long no_enforce[W], blocking_known[W], override_on[W];                \
+  _Alignas(A) long long ctrl_ok[W], dead[W];                                             \
+  _Alignas(A) long long may_steady[W]; /* P2: the steady kernel can take the lane */
+
+/* one group's lanes: its rows and the scalar side's bookkeeping */
 typedef struct rc_lane_group {
-  /* state: plant, actuator, controller, metrics */
-  _Alignas(32) double kd[RC_VW];     /* plant step, as a double (exact) */
-  _Alignas(32) double budget[RC_VW]; /* steps before the n_max timer needs the scalar step */
-  _Alignas(32) double w_tg[RC_VW], p[RC_VW], F[RC_VW], T_cone[RC_VW], T_cd[RC_VW];
-  _Alignas(32) double I[RC_VW], I_last[RC_VW], p_last[RC_VW];
-  _Alignas(32) double ctrl_due[RC_VW], n_samples[RC_VW], v_est[RC_VW], x_m_prev[RC_VW];
-  _Alignas(32) double dw_m[RC_VW], x[RC_VW], v[RC_VW], Iacc[RC_VW];
-  _Alignas(32) double q[RC_VW], N[RC_VW], t_stall[RC_VW];
-  /* P4: the margin and slip records, the stall clock (open: 1.0) */
-  _Alignas(32) double im_min[RC_VW], dw_peak[RC_VW];
-  _Alignas(32) double st_open[RC_VW], n_stall[RC_VW], t_st0[RC_VW];
-  _Alignas(32) double n_stall_max[RC_VW]; /* the longest stall [steps] (the margin) */
-  _Alignas(32) double F_peak[RC_VW], E_f[RC_VW], P_f_peak[RC_VW], t_override[RC_VW];
-  /* the lane's model: the constants of the step */
-  _Alignas(32) double dt[RC_VW], i_cg[RC_VW], i_tg[RC_VW], k_cd[RC_VW];
-  _Alignas(32) double F_fric_c[RC_VW], stribeck_k[RC_VW], S1[RC_VW], S2[RC_VW];
-  _Alignas(32) double S21[RC_VW], mu_solid[RC_VW], mu_v[RC_VW], mu_d[RC_VW];
-  _Alignas(32) double cone_arm[RC_VW], index_k[RC_VW], T_d0[RC_VW], c_d[RC_VW];
-  _Alignas(32) double J_eq[RC_VW], delta_sync[RC_VW], A_piston[RC_VW], lag[RC_VW];
-  _Alignas(32) double p_max[RC_VW];
-  /* controller in SYNC: sensing and the current ramp */
-  _Alignas(32) double n_ctrl[RC_VW], ctrl_dt[RC_VW], v_alpha[RC_VW], x_m[RC_VW];
-  _Alignas(32) double t_state[RC_VW], t_ramp[RC_VW], j_ramp_end[RC_VW];
-  _Alignas(32) double I_sync0[RC_VW], dI_sync[RC_VW], I_max[RC_VW];
-  /* P1: detent, sliding friction, oil film; the controller in PRESYNC */
-  _Alignas(32) double btl_k[RC_VW], btl_dL0[RC_VW], y_max[RC_VW], x_ring[RC_VW];
-  _Alignas(32) double c_visc[RC_VW], M[RC_VW], F_c1[RC_VW], h0[RC_VW], h_d[RC_VW];
-  _Alignas(32) double hyd_k[RC_VW], e0[RC_VW], Kp[RC_VW], Ki[RC_VW];
-  /* P3: the chamfer contact turning ring and gear; the controller in UNBLOCK
-   * (e0, Kp, Ki above) */
-  _Alignas(32) double tan_beta[RC_VW], c1[RC_VW], c2[RC_VW], R_sl[RC_VW], J_b[RC_VW];
-  _Alignas(32) double AB[RC_VW], d_c[RC_VW], x_start[RC_VW], s_req[RC_VW], x_gear[RC_VW];
-  _Alignas(32) double x_in[RC_VW], v_trig[RC_VW], n_block[RC_VW];
-  _Alignas(32) long long aligned[RC_VW];
-  /* w_cc on the segment of its table holding the lane's time, valid for t in
-   * [seg_a, seg_b): v0 + (t - t0)/den*dv, or the constant vc */
-  _Alignas(32) double seg_a[RC_VW], seg_b[RC_VW], seg_t0[RC_VW], seg_den[RC_VW];
-  _Alignas(32) double seg_v0[RC_VW], seg_dv[RC_VW], seg_vc[RC_VW];
-  _Alignas(32) double w_sl_c[RC_VW]; /* vc / i_cg on a constant segment */
-  /* the valve table on the segment holding |I|, valid for lo < |I| < hi:
-   * p0 + (|I| - I0)*dp/dI, or the constant pc */
-  _Alignas(32) double val_lo[RC_VW], val_hi[RC_VW], val_I0[RC_VW], val_p0[RC_VW];
-  _Alignas(32) double val_dp[RC_VW], val_dI[RC_VW], val_pc[RC_VW];
-  /* masks, all bits set for true */
-  _Alignas(32) long long seg_const[RC_VW], val_const[RC_VW], lag_on[RC_VW];
-  _Alignas(32) long long no_enforce[RC_VW], blocking_known[RC_VW], override_on[RC_VW];
-  _Alignas(32) long long ctrl_ok[RC_VW], dead[RC_VW];
-  _Alignas(32) long long may_steady[RC_VW]; /* P2: the steady kernel can take the lane */
+  RC_LANE_ROWS(4, 32)
   /* bookkeeping of the scalar side, per lane */
-  long step0[RC_VW];      /* d->step when the lane entered */
-  long n_samples0[RC_VW]; /* its controller samples then */
-  bool p4[RC_VW];         /* in the P4 kernel */
+  long step0[4];      /* d->step when the lane entered */
+  long n_samples0[4]; /* its controller samples then */
+  bool p4[4];         /* in the P4 kernel */
 } rc_lane_group;
+
+/* two groups' rows side by side, lanes 0-3 of the first and 4-7 of the
+ * second: what the 8-wide kernels run on (core/rc_lanes8.c) */
+typedef struct rc_lane_group8 {
+  RC_LANE_ROWS(8, 64)
+} rc_lane_group8;
+
+/* the group type of this file's vectors */
+#if RC_VW == 8
+#define RC_GROUP rc_lane_group8
+#else
+#define RC_GROUP rc_lane_group
+#endif
 
 /* can lane d take steps of the P2, P1, P3 or P4 kernel from here? If so, load
  * it into slot j of g */
@@ -86,7 +104,7 @@ void rc_group_leave(const rc_model *m, rc_data *d, const rc_lane_group *g, int j
 
 /* rc_actuator_step's table lookup on the lanes whose current changed: the
  * signed valve pressure (p_last); a magnitude off the lane's segment fails */
-static RC_AI_ rc_vd rc_valve(const rc_lane_group *restrict g, rc_vm act, rc_vm change, rc_vd I1,
+static RC_AI_ rc_vd rc_valve(const RC_GROUP *restrict g, rc_vm act, rc_vm change, rc_vd I1,
                       rc_vd p_last, rc_vm *fail) {
   if (!rc_any(change & act)) return p_last;
   const rc_vd I_abs = rc_sel(I1 < 0.0, -I1, I1);
@@ -101,7 +119,7 @@ static RC_AI_ rc_vd rc_valve(const rc_lane_group *restrict g, rc_vm act, rc_vm c
 /* rc_mu_cone on the active lanes act: rc_vphys_mu_cone's selects, the
  * falling branch's division only when an active lane takes it (NaN S
  * included, as in the scalar select) */
-static RC_AI_ rc_vd rc_vmu(const rc_lane_group *restrict g, rc_vm act, rc_vd dw_abs, rc_vd F_ax) {
+static RC_AI_ rc_vd rc_vmu(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_abs, rc_vd F_ax) {
   const rc_vd S1 = rc_ld(g->S1), S2 = rc_ld(g->S2), mu_solid = rc_ld(g->mu_solid);
   const rc_vd mu_v = rc_ld(g->mu_v);
   const rc_vd S = rc_ld(g->stribeck_k) * dw_abs / F_ax;
@@ -113,17 +131,17 @@ static RC_AI_ rc_vd rc_vmu(const rc_lane_group *restrict g, rc_vm act, rc_vd dw_
 }
 
 /* rc_other_drag */
-static RC_AI_ rc_vd rc_vdrag(const rc_lane_group *restrict g, rc_vd w_tg) {
+static RC_AI_ rc_vd rc_vdrag(const RC_GROUP *restrict g, rc_vd w_tg) {
   return rc_vphys_other_drag(w_tg, rc_ld(g->T_d0), rc_ld(g->c_d));
 }
 
 /* rc_clutch_drag */
-static RC_AI_ rc_vd rc_vclutch(const rc_lane_group *restrict g, rc_vd w_cc, rc_vd w_tg) {
+static RC_AI_ rc_vd rc_vclutch(const RC_GROUP *restrict g, rc_vd w_cc, rc_vd w_tg) {
   return rc_vphys_clutch_drag(w_cc, w_tg, rc_ld(g->k_cd), rc_ld(g->i_tg));
 }
 
 /* the signal w_cc on the lane's segment (rc_pwl_value) */
-static RC_AI_ rc_vd rc_vw_cc(const rc_lane_group *restrict g, rc_vd t) {
+static RC_AI_ rc_vd rc_vw_cc(const RC_GROUP *restrict g, rc_vd t) {
   const rc_vd w_cc = rc_vphys_pwl_lerp(t, rc_ld(g->seg_t0), rc_ld(g->seg_den), rc_ld(g->seg_v0),
                                        rc_ld(g->seg_dv));
   return rc_sel(rc_ldm(g->seg_const), rc_ld(g->seg_vc), w_cc);
@@ -131,7 +149,7 @@ static RC_AI_ rc_vd rc_vw_cc(const rc_lane_group *restrict g, rc_vd t) {
 
 /* the lane's time and the fail mask it starts a step with: the n_max timer,
  * w_cc off the lane's segment */
-static RC_AI_ rc_vm rc_step_fail0(const rc_lane_group *restrict g, rc_vd t, rc_vd budget) {
+static RC_AI_ rc_vm rc_step_fail0(const RC_GROUP *restrict g, rc_vd t, rc_vd budget) {
   return (budget <= 0.0) | ~((t >= rc_ld(g->seg_a)) & (t < rc_ld(g->seg_b)));
 }
 #endif /* RC_LANES_VECTOR */

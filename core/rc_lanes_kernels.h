@@ -11,6 +11,14 @@
 /* most groups one kernel run takes */
 #define RC_KERNEL_CHAINS 4
 
+/* a kernel's entry: the exported one of the 4-wide kernels, a static one of
+ * the 8-wide copy (core/rc_lanes8.c, on rc_lane_group8) */
+#if RC_VW == 8
+#define RC_KENTRY(name) static void name##_8
+#else
+#define RC_KENTRY(name) void name
+#endif
+
 /* the kernels: ng groups gs[0 .. ng) with the occupied slots active[i] */
 typedef void rc_kernel_run_fn(rc_lane_group *const *gs, const unsigned *active, unsigned *out,
                               int ng);
@@ -19,6 +27,16 @@ rc_kernel_run_fn rc_kernel_p2_steady_run; /* P2 at the actuator's fixed point */
 rc_kernel_run_fn rc_kernel_p1_run;        /* P1, PRESYNC (core/rc_lanes_contact.c), ng 1 */
 rc_kernel_run_fn rc_kernel_p3_run;        /* P3 closed contact, UNBLOCK, ng 1 */
 rc_kernel_run_fn rc_kernel_p4_run;        /* P4 indexing or sliding in, INDEX, ng 1 */
+
+/* the same 8 lanes a vector (core/rc_lanes8.c): groups 2i and 2i+1 side by
+ * side in one vector, ng up to 2 (P1, P2, P3, P4) or RC_KERNEL_CHAINS
+ * (steady); one group runs the 4-wide kernel. Only where rc_lanes8_cpu(). */
+rc_kernel_run_fn rc_kernel8_p2_run, rc_kernel8_p2_steady_run, rc_kernel8_p1_run;
+rc_kernel_run_fn rc_kernel8_p3_run, rc_kernel8_p4_run;
+
+/* true when the 8-wide kernels are compiled in and the CPU runs them
+ * (AVX-512 F, DQ, VL, BW) */
+bool rc_lanes8_cpu(void);
 
 #if RC_LANES_VECTOR
 /* the actuator of one step (rc_actuator_step without dead time): the valve
@@ -29,7 +47,7 @@ typedef struct rc_vact {
   rc_vd p, F;    /* piston pressure [Pa] and shift force [N] after the step */
 } rc_vact;
 
-static RC_AI_ rc_vact rc_actuate(const rc_lane_group *restrict g, rc_vm act, rc_vd I1, rc_vd I_last,
+static RC_AI_ rc_vact rc_actuate(const RC_GROUP *restrict g, rc_vm act, rc_vd I1, rc_vd I_last,
                           rc_vd p_last, rc_vd p, rc_vm *fail) {
   rc_vact a;
   a.change = I1 != I_last;

@@ -33,7 +33,7 @@ typedef struct rc_p2_gear {
 
 /* ... from w_tg under axial force F_ax; a step that synchronizes fails (the
  * transition is the scalar step's) */
-static RC_AI_ rc_p2_gear rc_p2_gear_step(const rc_lane_group *restrict g, rc_vm act, rc_vd w_cc,
+static RC_AI_ rc_p2_gear rc_p2_gear_step(const RC_GROUP *restrict g, rc_vm act, rc_vd w_cc,
                                          rc_vd w_sl, rc_vd w_tg, rc_vd F_ax, rc_vm *fail) {
   rc_p2_gear r;
   r.T_cd = rc_vclutch(g, w_cc, w_tg);
@@ -53,7 +53,7 @@ typedef struct rc_p2_regs {
   rc_vd ctrl_due, n_samples, v_est, x_m_prev, dw_m, F_peak, E_f, P_f_peak, t_ov;
 } rc_p2_regs;
 
-static RC_AI_ void rc_p2_load(const rc_lane_group *restrict g, rc_p2_regs *r) {
+static RC_AI_ void rc_p2_load(const RC_GROUP *restrict g, rc_p2_regs *r) {
   r->kd = rc_ld(g->kd), r->budget = rc_ld(g->budget), r->w_tg = rc_ld(g->w_tg);
   r->p = rc_ld(g->p), r->F = rc_ld(g->F), r->T_cone = rc_ld(g->T_cone);
   r->T_cd = rc_ld(g->T_cd), r->I = rc_ld(g->I), r->I_last = rc_ld(g->I_last);
@@ -63,7 +63,7 @@ static RC_AI_ void rc_p2_load(const rc_lane_group *restrict g, rc_p2_regs *r) {
   r->E_f = rc_ld(g->E_f), r->P_f_peak = rc_ld(g->P_f_peak), r->t_ov = rc_ld(g->t_override);
 }
 
-static RC_AI_ void rc_p2_store(rc_lane_group *restrict g, const rc_p2_regs *r, rc_vm act) {
+static RC_AI_ void rc_p2_store(RC_GROUP *restrict g, const rc_p2_regs *r, rc_vm act) {
   rc_st(g->kd, r->kd), rc_st(g->budget, r->budget), rc_st(g->w_tg, r->w_tg);
   rc_st(g->p, r->p), rc_st(g->F, r->F), rc_st(g->T_cone, r->T_cone);
   rc_st(g->T_cd, r->T_cd), rc_st(g->I, r->I), rc_st(g->I_last, r->I_last);
@@ -75,7 +75,7 @@ static RC_AI_ void rc_p2_store(rc_lane_group *restrict g, const rc_p2_regs *r, r
 
 /* one P2 step of every lane from r into n; returns the active lanes that
  * cannot take it (their n is not to be used) */
-static RC_AI_ rc_vm rc_p2_step(const rc_lane_group *restrict g, rc_vm act, bool const_w,
+static RC_AI_ rc_vm rc_p2_step(const RC_GROUP *restrict g, rc_vm act, bool const_w,
                         const rc_p2_regs *r, rc_p2_regs *n) {
   const rc_vd zero = {0.0}, one = zero + 1.0;
   const rc_vd w_tg = r->w_tg, p = r->p;
@@ -160,7 +160,7 @@ static RC_AI_ rc_vm rc_p2_step(const rc_lane_group *restrict g, rc_vm act, bool 
 /* run P2 kernel steps on the lanes of `active` (bit j: lane j) until one of
  * them cannot take the next step; returns those lanes (the step is not taken) */
 RC_KERNEL_CLONES
-static unsigned rc_p2_run1(rc_lane_group *restrict g, unsigned active) {
+static unsigned rc_p2_run1(RC_GROUP *restrict g, unsigned active) {
   const rc_vm act = rc_active(active);
   const bool const_w = !rc_any(act & ~rc_ldm(g->seg_const));
   rc_p2_regs r, n;
@@ -178,7 +178,7 @@ static unsigned rc_p2_run1(rc_lane_group *restrict g, unsigned active) {
 /* the same on two groups at once: two independent chains in one loop, which
  * the CPU overlaps; out[0], out[1] get each group's failed lanes */
 RC_KERNEL_CLONES
-static void rc_p2_run2(rc_lane_group *restrict g0, rc_lane_group *restrict g1, unsigned active0,
+static void rc_p2_run2(RC_GROUP *restrict g0, RC_GROUP *restrict g1, unsigned active0,
                        unsigned active1, unsigned *out) {
   const rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
   const bool const_w0 = !rc_any(act0 & ~rc_ldm(g0->seg_const));
@@ -220,7 +220,7 @@ typedef struct rc_p2s_regs {
   rc_vd w_tg, v_est, dw_m, T_cone, T_cd, E_f, P_f_peak;
 } rc_p2s_regs;
 
-static RC_AI_ void rc_p2s_init(const rc_lane_group *restrict g, rc_p2s_const *c, rc_p2s_regs *r) {
+static RC_AI_ void rc_p2s_init(const RC_GROUP *restrict g, rc_p2s_const *c, rc_p2s_regs *r) {
   const rc_vd zero = {0.0}, one = zero + 1.0;
   c->I_u = rc_vphys_sync_ramp(rc_ld(g->I_sync0), rc_ld(g->dI_sync), one, rc_ld(g->I_max));
   const rc_vd p = rc_ld(g->p), p_last = rc_ld(g->p_last);
@@ -239,7 +239,7 @@ static RC_AI_ void rc_p2s_init(const rc_lane_group *restrict g, rc_p2s_const *c,
 
 /* one steady step of every lane of g from r into n; the lanes that cannot
  * take it (rc_p2_step's tests that can still fire) */
-static RC_AI_ rc_vm rc_p2s_step(const rc_lane_group *restrict g, rc_vm act, const rc_p2s_const *c,
+static RC_AI_ rc_vm rc_p2s_step(const RC_GROUP *restrict g, rc_vm act, const rc_p2s_const *c,
                                 const rc_p2s_regs *r, rc_p2s_regs *n) {
   const rc_vd zero = {0.0};
   const rc_vd w_tg = r->w_tg, dt = rc_ld(g->dt), i_tg = rc_ld(g->i_tg);
@@ -260,7 +260,7 @@ static RC_AI_ rc_vm rc_p2s_step(const rc_lane_group *restrict g, rc_vm act, cons
 }
 
 /* group g after k steady steps, r its state then */
-static RC_AI_ void rc_p2s_store(rc_lane_group *restrict g, const rc_p2s_const *c, const rc_p2s_regs *r,
+static RC_AI_ void rc_p2s_store(RC_GROUP *restrict g, const rc_p2s_const *c, const rc_p2s_regs *r,
                          rc_vm act, long k) {
   if (k == 0) return;
   const rc_vd zero = {0.0}, one = zero + 1.0, kv = one * (double)k;
@@ -277,7 +277,7 @@ static RC_AI_ void rc_p2s_store(rc_lane_group *restrict g, const rc_p2s_const *c
 }
 
 /* the steps the budgets of ng groups leave: the n_max timer */
-static long rc_p2s_bound(rc_lane_group *const *gs, const unsigned *active, int ng) {
+static long rc_p2s_bound(RC_GROUP *const *gs, const unsigned *active, int ng) {
   double b = INFINITY;
   for (int i = 0; i < ng; i++)
     for (int j = 0; j < RC_VW; j++)
@@ -288,7 +288,7 @@ static long rc_p2s_bound(rc_lane_group *const *gs, const unsigned *active, int n
 /* run ng (1 to RC_KERNEL_CHAINS) groups of steady lanes together until a lane
  * cannot take the next step or the n_max timer needs the scalar step; out[i]
  * gets group i's lanes that leave */
-static RC_AI_ void rc_p2s_loop(rc_lane_group *const *gs, const unsigned *active, unsigned *out,
+static RC_AI_ void rc_p2s_loop(RC_GROUP *const *gs, const unsigned *active, unsigned *out,
                         const int ng) {
   rc_p2s_const c[RC_KERNEL_CHAINS];
   rc_p2s_regs r[RC_KERNEL_CHAINS], n[RC_KERNEL_CHAINS];
@@ -318,7 +318,7 @@ static RC_AI_ void rc_p2s_loop(rc_lane_group *const *gs, const unsigned *active,
 }
 
 RC_KERNEL_CLONES
-void rc_kernel_p2_steady_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out,
+RC_KENTRY(rc_kernel_p2_steady_run)(RC_GROUP *const *gs, const unsigned *active, unsigned *out,
                              int ng) {
   switch (ng) {
     case 1: rc_p2s_loop(gs, active, out, 1); break;
@@ -330,7 +330,7 @@ void rc_kernel_p2_steady_run(rc_lane_group *const *gs, const unsigned *active, u
 
 
 /* the P2 kernel on one group, or two at once */
-void rc_kernel_p2_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out, int ng) {
+RC_KENTRY(rc_kernel_p2_run)(RC_GROUP *const *gs, const unsigned *active, unsigned *out, int ng) {
   if (ng == 2)
     rc_p2_run2(gs[0], gs[1], active[0], active[1], out);
   else

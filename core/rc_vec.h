@@ -17,14 +17,20 @@
 #define RC_LANES_VECTOR 0
 #endif
 
-/* lanes per kernel group (one vector of doubles) */
+/* lanes of one vector of doubles: 4 (a kernel group), or 8 in the file that
+ * defines RC_VW 8 before it includes this one (core/rc_lanes8.c: two groups
+ * side by side, AVX-512) */
+#ifndef RC_VW
 #define RC_VW 4
+#endif
+_Static_assert(RC_VW == 4 || RC_VW == 8, "the lane helpers are written out for 4 or 8 lanes");
 
-/* the kernels in copies for AVX-512, AVX2 and SSE2, one chosen at run time
- * (GCC on x86-64 ELF, optimized builds: an unoptimized build, for coverage or
- * the sanitizers, has the one generic copy) */
+/* the 4-wide kernels in copies for AVX-512, AVX2 and SSE2, one chosen at run
+ * time (GCC on x86-64 ELF, optimized builds: an unoptimized build, for
+ * coverage or the sanitizers, has the one generic copy); the 8-wide file is
+ * compiled for x86-64-v4 as a whole */
 #if defined(__x86_64__) && defined(__ELF__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__) && defined(__OPTIMIZE__)
+    !defined(__SANITIZE_ADDRESS__) && defined(__OPTIMIZE__) && RC_VW == 4
 #define RC_KERNEL_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
 #else
 #define RC_KERNEL_CLONES
@@ -74,9 +80,33 @@ static RC_AI_ rc_vd rc_vcopysign(rc_vd a, rc_vd b) {
 
 /* ---- masks and lane bits ---- */
 
-/* the lane helpers below are written out for the 4 lanes, without a loop or a
- * branch: they inline at dozens of sites, and a loop there is a branch per site */
-_Static_assert(RC_VW == 4, "the lane helpers are written out for 4 lanes");
+/* the lane helpers below are written out for the lanes, without a loop or a
+ * branch: they inline at dozens of sites, and a loop there is a branch per site.
+ * With AVX-512 (the 8-wide file) a mask is one instruction from and to a mask
+ * register. */
+#if RC_VW == 8 && defined(__AVX512DQ__)
+#include <immintrin.h>
+static RC_AI_ bool rc_any(rc_vm m) { return _mm512_movepi64_mask((__m512i)m) != 0; }
+static RC_AI_ rc_vm rc_active(unsigned active) { return (rc_vm)_mm512_movm_epi64((__mmask8)active); }
+static RC_AI_ unsigned rc_bits(rc_vm fail) { return _mm512_movepi64_mask((__m512i)fail); }
+#elif RC_VW == 8
+static RC_AI_ bool rc_any(rc_vm m) {
+  return (((m[0] | m[1]) | (m[2] | m[3])) | ((m[4] | m[5]) | (m[6] | m[7]))) != 0;
+}
+static RC_AI_ rc_vm rc_active(unsigned a) {
+  rc_vm act = {-(long long)(a & 1u),        -(long long)((a >> 1) & 1u),
+               -(long long)((a >> 2) & 1u), -(long long)((a >> 3) & 1u),
+               -(long long)((a >> 4) & 1u), -(long long)((a >> 5) & 1u),
+               -(long long)((a >> 6) & 1u), -(long long)((a >> 7) & 1u)};
+  return act;
+}
+static RC_AI_ unsigned rc_bits(rc_vm f) {
+  return (((unsigned)(f[0] & 1) | (unsigned)(f[1] & 1) << 1) |
+          ((unsigned)(f[2] & 1) << 2 | (unsigned)(f[3] & 1) << 3)) |
+         (((unsigned)(f[4] & 1) << 4 | (unsigned)(f[5] & 1) << 5) |
+          ((unsigned)(f[6] & 1) << 6 | (unsigned)(f[7] & 1) << 7));
+}
+#else
 static RC_AI_ bool rc_any(rc_vm m) { return ((m[0] | m[1]) | (m[2] | m[3])) != 0; }
 
 /* bit j of active -> all ones (rc_true) or 0 in lane j */
@@ -91,6 +121,7 @@ static RC_AI_ unsigned rc_bits(rc_vm fail) {
   return ((unsigned)(fail[0] & 1) | (unsigned)(fail[1] & 1) << 1) |
          ((unsigned)(fail[2] & 1) << 2 | (unsigned)(fail[3] & 1) << 3);
 }
+#endif
 
 /* ---- the physics on vectors ---- */
 

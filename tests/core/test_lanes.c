@@ -250,14 +250,16 @@ static void test_cases_cover(void **state) {
   assert_true(sync_free);
 }
 
-static void run_lanes(pool *p, int w) {
+/* the vector width of the lane pass (4, or 8 where the CPU runs it) */
+static void run_lanes_width(pool *p, int w, int width, rc_lanes_stats *st) {
   rc_data *d[RC_LANES_MAX] = {NULL};
   for (int l = 0; l < w; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
   p->next = 0;
   p->w = w;
   p->mismatches = 0;
   memset(p->seen, 0, sizeof p->seen);
-  long steps = rc_lanes_run(w, d, next, done, p);
+  const rc_lanes_opts o = {.width = width};
+  long steps = rc_lanes_run_opts(w, d, next, done, p, st, &o);
   long ref_steps = 0;
   for (int i = 0; i < p->n; i++) {
     assert_int_equal(p->seen[i], 1); /* every sample once, none lost in a refill */
@@ -293,12 +295,42 @@ static long run_pool_stats(pool *q, int w, rc_lanes_stats *st) {
   return run_pool_clocked(q, w, st, NULL);
 }
 
+static void run_lanes(pool *p, int w) {
+  rc_lanes_stats st;
+  run_lanes_width(p, w, 0, &st);
+}
+
 static void test_lanes_equal_scalar(void **state) {
   /* fewer lanes than a vector, one vector, several with part-filled groups
    * (9: 8 groups for 9 lanes of five kernels, packed to free one), enough for
    * every kernel to fill one (13), the default, the most */
   static const int ws[] = {1, 2, 3, 4, 5, 7, 8, 9, 13, 16, RC_LANES_W, RC_LANES_MAX};
   for (size_t k = 0; k < sizeof ws / sizeof ws[0]; k++) run_lanes(*state, ws[k]);
+}
+
+/* the 4-wide kernels and, where the CPU has AVX-512, the 8-wide ones (two
+ * groups a vector, core/rc_lanes8.c) on the same samples, every result field
+ * against the scalar core's bits (run_lanes_width); the 8-wide pass runs every
+ * kernel on pairs of groups */
+static void test_widths_equal_scalar(void **state) {
+  static const int ws[] = {3, 8, 13, RC_LANES_W, RC_LANES_MAX};
+  for (size_t k = 0; k < sizeof ws / sizeof ws[0]; k++) {
+    rc_lanes_stats st;
+    run_lanes_width(*state, ws[k], 4, &st);
+    assert_int_equal(st.width, 4);
+    for (int q = 0; q < 5; q++) assert_int_equal(st.wide_runs[q], 0);
+    run_lanes_width(*state, ws[k], 8, &st);
+    assert_int_equal(st.width, rc_lanes_width());
+    if (st.width == 8 && ws[k] >= RC_LANES_W)
+      for (int q = 0; q < 5; q++) {
+        if (st.wide_runs[q] == 0) print_error("W=%d: kernel %d ran no pair\n", ws[k], q);
+        assert_true(st.wide_runs[q] > 0);
+      }
+  }
+  if (rc_lanes_width() != 8) {
+    print_message("this CPU runs no 8-wide kernels: the 4-wide pass only\n");
+    skip();
+  }
 }
 
 /* the vector kernels take most steps of the default downshift (each phase they
@@ -622,6 +654,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_cases_cover),
       cmocka_unit_test(test_lanes_equal_scalar),
+      cmocka_unit_test(test_widths_equal_scalar),
       cmocka_unit_test(test_kernels_take_the_hot_phases),
       cmocka_unit_test(test_short_phases_share_vector_steps),
       cmocka_unit_test(test_clocked_run),
