@@ -30,9 +30,11 @@
 #include "core/rc_sim.h"
 
 /* most lanes in flight of one engine, and the default (enough that every
- * kernel fills its groups while some lanes wait in part-filled ones) */
+ * kernel fills its groups while some lanes wait in part-filled ones, and that
+ * the 8-wide kernels find two full groups of a kernel: 32 lanes ran them at
+ * 0.74 of 64's rate, docs/performance.md) */
 #define RC_LANES_MAX 64
-#define RC_LANES_W 32
+#define RC_LANES_W 64
 
 /* the engines of a sweep: lanes (the default, 0) or the scalar reference (one
  * run at a time) */

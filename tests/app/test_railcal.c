@@ -1015,7 +1015,7 @@ static void test_bench(void **state) {
   assert_non_null(st);
   double steps = strtod(st + 9, NULL);
   assert_true(steps > 5 * 1000);
-  const char *rows[] = {"scalar", "lanes (W=32)", "floor, 1 chain", "floor, 32 chains"};
+  const char *rows[] = {"scalar", "lanes (W=64)", "floor, 1 chain", "floor, 64 chains"};
   for (int r = 0; r < 4; r++) {
     double v[4];
     bench_row(c->out, rows[r], v);
@@ -1031,7 +1031,7 @@ static void test_bench(void **state) {
   assert_non_null(share);
   assert_true(strtod(share + 7, NULL) > 90.0);
   want_has(c->out, "% of the steps in the vector kernels");
-  /* 5 runs on 32 lanes: each kernel's vector steps carry 1 to 4 lanes */
+  /* 5 runs on 64 lanes: each kernel's vector steps carry 1 to 4 lanes */
   const char *per = strstr(c->out, "lanes per vector step (of 4): P1 ");
   assert_non_null(per);
   per += strlen("lanes per vector step (of 4): P1 ");
@@ -1052,9 +1052,9 @@ static void test_bench(void **state) {
   want_exit(c, 0);
   want_has(c->out, "2 runs, 1 engaged");
   /* W lanes: the row names W, the engines still agree (bench checks it) */
-  c = RUN(fx, "bench", "--runs", "6", "--rounds", "1", "--lanes", "64");
+  c = RUN(fx, "bench", "--runs", "6", "--rounds", "1", "--lanes", "16");
   want_exit(c, 0);
-  want_has(c->out, "lanes (W=64)");
+  want_has(c->out, "lanes (W=16)");
 }
 
 int main(void) {
