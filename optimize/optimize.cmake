@@ -13,7 +13,8 @@ add_library(rc_optimize STATIC
   optimize/rc_tune_run.c
   optimize/rc_tune_front.c
   optimize/rc_tune_print.c
-  optimize/rc_tune_sync.c)
+  optimize/rc_tune_sync.c
+  optimize/rc_tune_cycle.c)
 target_include_directories(rc_optimize PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_optimize PUBLIC rc_batch rc_results rc_core rc_params
                       PkgConfig::NLOPT PkgConfig::SQLITE OpenMP::OpenMP_C ${MATH_LIB})

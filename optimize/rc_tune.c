@@ -32,6 +32,10 @@ struct rc_tune_eval {
   double weight[RC_TUNE_PTS_MAX];
   rc_tune_figures pt_fig[RC_TUNE_PTS_MAX];
   double *all_scratch;
+  /* a job list (rc_tune_eval_set_jobs; NULL: the plan's samples) */
+  rc_sweep_job_fn job;
+  void *job_user;
+  rc_tune_reduce_fn reduce;
 };
 
 rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spread,
@@ -112,6 +116,15 @@ nomem:
 
 int rc_tune_eval_points(const rc_tune_eval *e) { return e->n_pts; }
 
+void rc_tune_eval_set_jobs(rc_tune_eval *e, rc_sweep_job_fn job, void *job_user,
+                           rc_tune_reduce_fn reduce) {
+  e->job = job;
+  e->job_user = job_user;
+  e->reduce = reduce;
+}
+
+const rc_param_set *rc_tune_eval_candidate(const rc_tune_eval *e) { return e->cand; }
+
 void rc_tune_eval_set_spec(rc_tune_eval *e, const rc_tune_spec *spec) {
   e->spec = *spec;
   for (int k = 0; k < e->n_pts; k++) rc_tune_eval_set_spec(e->pt[k], spec);
@@ -151,6 +164,8 @@ static void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_f
     }
     out->con_all_ok &= p->con_all_ok;
     for (int s = 0; s < RC_TS_COUNT; s++) out->visits[s] += p->visits[s];
+    out->simulated += p->simulated;
+    out->failures += p->failures;
     for (int c = 0; c < spec->n_con; c++) {
       double v = p->con_value[c];
       if (isnan(v) || isnan(out->con_value[c]))
@@ -172,6 +187,8 @@ static void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_f
   if (!(spec->has_max_blockout || spec->n_con > 0)) out->constraint = 0;
   out->blockout_rate = out->n > 0 ? (double)out->blockouts / (double)out->n : NAN;
   rc_wilson((long)out->blockouts, (long)out->n, RC_Z95, &out->blockout_lo, &out->blockout_hi);
+  out->failure_rate = out->simulated > 0 ? (double)out->failures / (double)out->simulated : NAN;
+  rc_wilson((long)out->failures, (long)out->simulated, RC_Z95, &out->failure_lo, &out->failure_hi);
   out->mean_t_engage = out->engaged > 0 ? sum_t / (double)m : NAN;
   out->p95_t_engage = m > 0 ? rc_tune_statistic(RC_TUNE_P95, scratch, (size_t)m) : NAN;
   if (out->infeasible) {
@@ -223,12 +240,16 @@ void rc_tune_reduce(const rc_tune_spec *spec, const double *t_engage, const rc_o
     bool engaged = outcome[i] == RC_OUTCOME_ENGAGED && isfinite(t_engage[i]);
     out->engaged += engaged;
     out->blockouts += outcome[i] == RC_OUTCOME_BLOCKOUT;
+    out->simulated += rc_outcome_is_simulated(outcome[i]);
+    out->failures += rc_outcome_is_simulated(outcome[i]) && rc_outcome_is_failure(outcome[i]);
     if (engaged) sum += t_engage[i];
     scratch[i] = engaged ? t_engage[i] : spec->t_penalty;
   }
   out->statistic = rc_tune_statistic(spec->objective, scratch, (size_t)n);
   out->blockout_rate = n > 0 ? (double)out->blockouts / (double)n : NAN;
   rc_wilson((long)out->blockouts, (long)n, RC_Z95, &out->blockout_lo, &out->blockout_hi);
+  out->failure_rate = out->simulated > 0 ? (double)out->failures / (double)out->simulated : NAN;
+  rc_wilson((long)out->failures, (long)out->simulated, RC_Z95, &out->failure_lo, &out->failure_hi);
   out->objective = out->statistic + spec->w_blockout * out->blockout_rate;
   out->constraint = spec->has_max_blockout ? out->blockout_rate - spec->max_blockout_rate : 0.0;
   out->mean_t_engage = out->engaged > 0 ? sum / (double)out->engaged : NAN;
@@ -293,6 +314,10 @@ void rc_tune_reduce_constraints(const rc_tune_spec *spec, const double *const *c
     double v = NAN;
     if (out->infeasible)
       v = NAN;
+    else if (c->metric == RC_TUNE_M_FAILURE_RATE)
+      v = c->stat == RC_TUNE_CS_RATE ? out->failure_rate : out->failure_hi;
+    else if (c->metric == RC_TUNE_M_CYCLE_FAILURE_RATE)
+      v = !out->cycle ? NAN : c->stat == RC_TUNE_CS_RATE ? out->cycle_failure_rate : out->cycle_hi;
     else if (c->stat == RC_TUNE_CS_RATE)
       v = out->blockout_rate;
     else if (c->stat == RC_TUNE_CS_UPPER95)
@@ -386,13 +411,20 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
       e->t_engage[i] = NAN;
       e->outcome[i] = RC_OUTCOME_INVALID;
     }
+    out->failure_rate = out->failure_lo = out->failure_hi = NAN;
+    if (e->reduce) e->reduce(e->job_user, e->outcome, e->n, out);
     rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
     if (e->spec.n_con > 0) out->constraint = 1.0;
     return;
   }
   for (int k = 0; k < e->threads; k++) e->workers[k]->set = *e->cand;
-  rc_mpi_map(&e->ctx, e->workers, e->threads, 0, (uint64_t)e->n, rc_keep_sample, e);
+  if (e->job)
+    rc_mpi_eval(&e->ctx, e->workers, e->threads, (uint64_t)e->n, e->job, e->job_user,
+                rc_keep_sample, e);
+  else
+    rc_mpi_map(&e->ctx, e->workers, e->threads, 0, (uint64_t)e->n, rc_keep_sample, e);
   rc_tune_reduce(&e->spec, e->t_engage, e->outcome, e->n, e->scratch, out);
+  if (e->reduce) e->reduce(e->job_user, e->outcome, e->n, out);
   rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
   for (int64_t i = 0; i < e->n; i++)
     for (int s = 0; s < RC_TS_COUNT; s++) out->visits[s] += (e->visit[i] >> s) & 1u;

@@ -32,6 +32,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "batch/rc_sweep.h"
 #include "core/rc_enums.h"
 #include "optimize/rc_optim.h"
 #include "params/rc_params.h"
@@ -88,6 +89,11 @@ typedef struct rc_tune_figures {
   bool con_ok[RC_TUNE_CON_MAX];        /* value <= bound */
   bool con_all_ok;                     /* every constraint (and max_blockout_rate) holds */
   int64_t visits[RC_TS_COUNT];         /* samples that ran each state (rc_tune_state) */
+  int64_t simulated, failures;         /* simulated samples; those that did not engage */
+  double failure_rate, failure_lo, failure_hi; /* failures / simulated, 95 % Wilson */
+  bool cycle;                          /* a cycle tune (optimize/rc_tune_cycle.h): */
+  int64_t cycles, cycles_failed;       /* cycles (vehicles x repeat), those with a failure */
+  double cycle_failure_rate, cycle_lo, cycle_hi; /* cycles_failed / cycles, 95 % Wilson */
   char why[1024];          /* the check that failed */
 } rc_tune_figures;
 
@@ -125,6 +131,18 @@ void rc_tune_eval_set_spec(rc_tune_eval *e, const rc_tune_spec *spec);
 
 /* the figures of gains x (spec->n values, documented units) */
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out);
+
+/* a job list instead of the plan's samples (the events of a drive cycle,
+ * optimize/rc_tune_cycle.h): sample k of [0, n) is job(job_user, k, ...) over
+ * the candidate set (rc_tune_eval_candidate), run with rc_mpi_eval; after the
+ * figures are reduced, reduce(job_user, outcomes, n, figures) adds its own
+ * (before the constraints are). Not for a multi-point evaluator. */
+typedef void (*rc_tune_reduce_fn)(void *user, const rc_outcome *outcome, int64_t n,
+                                  rc_tune_figures *out);
+void rc_tune_eval_set_jobs(rc_tune_eval *e, rc_sweep_job_fn job, void *job_user,
+                           rc_tune_reduce_fn reduce);
+/* the nominal set with the candidate gains of the run in progress */
+const rc_param_set *rc_tune_eval_candidate(const rc_tune_eval *e);
 
 /* sample i's t_engage (NaN when not engaged) and outcome in the last run */
 double rc_tune_eval_t_engage(const rc_tune_eval *e, int64_t i);

@@ -31,6 +31,16 @@ static bool rc_validated(const rc_tune_summary *s) {
 void rc_tune_print_banner(void *out, const rc_tune_job *job) {
   const rc_tune_spec *spec = job->spec;
   char ranks[32];
+  if (job->cycle) {
+    /* a drive-cycle tune: its sample set is the events of the vehicles */
+    fprintf((FILE *)out,
+            "railcal tune %s: %d tunables, %s, %s of t_engage over %lld events of %lld vehicles "
+            "(drive cycle, seed %lld), %s%d threads\n",
+            job->file, spec->n, rc_tune_job_algorithm(job), rc_tune_stat_names[spec->objective],
+            (long long)spec->samples, (long long)spec->vehicles, (long long)spec->seed,
+            rc_ranks_text(ranks, sizeof ranks), job->threads);
+    return;
+  }
   fprintf((FILE *)out,
           "railcal tune %s: %d tunables, %s, %s of t_engage over %lld samples (%s, seed %lld), "
           "%s%d threads\n",
@@ -114,6 +124,27 @@ static void rc_text_tunables(FILE *out, const rc_tune_spec *spec, const rc_tune_
   }
 }
 
+/* a drive-cycle tune: the vehicles of both sets, the failure rate per event and
+ * the share of cycles with a failed event, before and after */
+static void rc_text_cycle(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r) {
+  const rc_tune_spec *spec = job->spec;
+  const rc_tune_figures *f[4] = {&r->sum.in_before, &r->sum.in_after, &r->sum.val_before,
+                                 &r->sum.val_after};
+  static const char *const names[4] = {"in-sample before", "in-sample after",
+                                       "validation before", "validation after"};
+  fprintf(out,
+          "  drive cycle: %lld events a vehicle; in-sample %lld vehicles (seed %lld), "
+          "validation %lld vehicles (seed %lld)\n",
+          (long long)(spec->samples / spec->vehicles), (long long)spec->vehicles,
+          (long long)spec->seed, (long long)spec->val_vehicles, (long long)spec->val_seed);
+  fprintf(out, "  %-18s %22s %26s\n", "", "failure rate per event", "cycles with a failed event");
+  for (int i = 0; i < 4; i++)
+    fprintf(out, "  %-18s %6lld / %-7lld %6.3f %%  %6lld / %-6lld %7.3f %% (%.3f .. %.3f %%)\n",
+            names[i], (long long)f[i]->failures, (long long)f[i]->simulated,
+            100 * f[i]->failure_rate, (long long)f[i]->cycles_failed, (long long)f[i]->cycles,
+            100 * f[i]->cycle_failure_rate, 100 * f[i]->cycle_lo, 100 * f[i]->cycle_hi);
+}
+
 /* the figures table: both gains on both sets, then per operating point */
 static void rc_text_sets(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r) {
   const rc_tune_spec *spec = job->spec;
@@ -138,6 +169,7 @@ static void rc_text_sets(FILE *out, const rc_tune_job *job, const rc_tune_outcom
           (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
           (long long)spec->val_samples, rc_plan_names[spec->val_plan], (long long)spec->val_seed,
           r->t_val);
+  if (job->cycle) rc_text_cycle(out, job, r);
 }
 
 /* the constraints table (value and margin before and after on both sets) and
@@ -225,6 +257,24 @@ static void rc_json_figures(FILE *out, const rc_tune_figures *f, const char *pla
   fputs(", ", out);
   rc_json_number(out, f->blockout_hi);
   fputs("]", out);
+  if (f->cycle) {
+    /* a drive-cycle tune: per event and per cycle */
+    fprintf(out, ", \"simulated\": %lld, \"failures\": %lld, \"failure_rate\": ",
+            (long long)f->simulated, (long long)f->failures);
+    rc_json_number(out, f->failure_rate);
+    fputs(", \"failure_ci\": [", out);
+    rc_json_number(out, f->failure_lo);
+    fputs(", ", out);
+    rc_json_number(out, f->failure_hi);
+    fprintf(out, "], \"cycles\": %lld, \"cycles_failed\": %lld, \"cycle_failure_rate\": ",
+            (long long)f->cycles, (long long)f->cycles_failed);
+    rc_json_number(out, f->cycle_failure_rate);
+    fputs(", \"cycle_failure_ci\": [", out);
+    rc_json_number(out, f->cycle_lo);
+    fputs(", ", out);
+    rc_json_number(out, f->cycle_hi);
+    fputs("]", out);
+  }
   if (f->n_con > 0) {
     fputs(", \"constraints\": [", out);
     for (int k = 0; k < f->n_con; k++) {
@@ -299,6 +349,11 @@ static void rc_json_head(FILE *out, const rc_tune_job *job, const rc_tune_outcom
   fputs(", \"validation_time\": ", out);
   rc_json_number(out, r->t_val);
   fprintf(out, ", \"threads\": %d, \"best_eval\": %d", job->threads, r->best_eval);
+  if (job->cycle)
+    fprintf(out, ", \"cycle\": {\"vehicles\": %lld, \"validation_vehicles\": %lld, "
+                 "\"events_per_vehicle\": %lld}",
+            (long long)spec->vehicles, (long long)spec->val_vehicles,
+            (long long)(spec->samples / spec->vehicles));
   if (rc_mpi_size() > 1) fprintf(out, ", \"ranks\": %d", rc_mpi_size());
 }
 

@@ -8,6 +8,7 @@
 
 #include "batch/rc_batch.h"
 #include "batch/rc_mpi.h"
+#include "optimize/rc_tune_cycle.h"
 #include "optimize/rc_tune_db.h"
 #include "params/rc_check.h"
 #include "params/rc_tune_table.h"
@@ -126,7 +127,10 @@ static rc_status rc_tune_job_check_sync(rc_tune_job *j, rc_diag *diag) {
 }
 
 rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
-  rc_status st = rc_tune_spec_resolve(j->spec, j->set, j->spread, diag);
+  /* a drive cycle's events as the sample sets (tune.vehicles): their sizes first */
+  rc_tune_cycle_free(j->cycle);
+  rc_status st = rc_tune_cycle_prepare(j->file, j->spec, j->set, j->spread, &j->cycle, diag);
+  if (st == RC_OK) st = rc_tune_spec_resolve(j->spec, j->set, j->spread, diag);
   /* the operating points: parameters and spreads of each, the same mode and tunables */
   for (int k = 0; st == RC_OK && k < j->spec->n_pts; k++) {
     j->pt_set[k] = malloc(sizeof *j->pt_set[k]);
@@ -203,6 +207,7 @@ void rc_tune_job_free(rc_tune_job *j) {
   rc_tune_eval_free(o->train);
   rc_tune_eval_free(o->val);
   rc_optim_free(j->opt);
+  rc_tune_cycle_free(j->cycle);
   for (int k = 0; k < j->n_pts; k++) {
     free(j->pt_set[k]);
     free(j->pt_spread[k]);
@@ -308,6 +313,12 @@ static rc_status rc_open_sets(rc_tune_job *j, const int *act, int n_act, rc_diag
       st = rc_tune_eval_new_points(n_act, ps, ss, w, spec, spec->val_plan,
                                    (uint64_t)spec->val_seed, spec->val_samples, j->threads,
                                    &o->val, diag);
+  } else if (j->cycle) {
+    st = rc_tune_cycle_eval_new(j->cycle, false, j->set, j->spread, spec, j->threads, &o->train,
+                                diag);
+    if (st == RC_OK)
+      st = rc_tune_cycle_eval_new(j->cycle, true, j->set, j->spread, spec, j->threads, &o->val,
+                                  diag);
   } else {
     st = rc_tune_eval_new(j->set, j->spread, spec, spec->plan, (uint64_t)spec->seed,
                           spec->samples, j->threads, &o->train, diag);

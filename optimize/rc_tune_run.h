@@ -53,6 +53,9 @@ struct rc_tune_job {
   int n_sync;
   rc_tune_sync sync[RC_TUNE_PTS_MAX];
   int n_infeasible;
+  /* set by rc_tune_job_prepare with tune.vehicles: the drive cycle whose events
+   * are the sample sets (optimize/rc_tune_cycle.h; NULL: none) */
+  struct rc_tune_cycle *cycle;
   /* set by the caller before rc_tune_job_run */
   const char *out;              /* the tuned overlay */
   const char *dcm;              /* the DCM file */

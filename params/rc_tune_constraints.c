@@ -108,7 +108,8 @@ rc_status rc_tune_take_constraint(const rc_section *sec, const rc_section_entry 
     return rc_tune_fail(d, where, e->key, RC_ERR_KEY,
                         "unknown metric \"%s\"; expected one of %s", metric, list);
   }
-  bool bo = m == RC_TUNE_M_BLOCKOUT_RATE;
+  /* blockout_rate, failure_rate, cycle_failure_rate: rates of the set */
+  bool bo = m >= RC_TUNE_M_BLOCKOUT_RATE;
   const char *expect_stats =
       bo ? "rate or upper95"
          : "mean, p50, p90, p95, p99, max or cvar95 (at most), min, p0.1, p1 or p5 (at least)";

@@ -34,13 +34,13 @@ const char *const rc_tune_metric_names[RC_TUNE_M_COUNT + 1] = {
 #define RC_TUNE_METRIC_NAME_(field, unit, text) #field,
     RC_RESULT_METRICS(RC_TUNE_METRIC_NAME_)
 #undef RC_TUNE_METRIC_NAME_
-    "blockout_rate", NULL};
+    "blockout_rate", "failure_rate", "cycle_failure_rate", NULL};
 
 const char *const rc_tune_metric_units[RC_TUNE_M_COUNT] = {
 #define RC_TUNE_METRIC_UNIT_(field, unit, text) unit,
     RC_RESULT_METRICS(RC_TUNE_METRIC_UNIT_)
 #undef RC_TUNE_METRIC_UNIT_
-    "-"};
+    "-", "-", "-"};
 
 const char *const rc_tune_cstat_names[RC_TUNE_CS_COUNT + 1] = {
 #define RC_TUNE_CSTAT_NAME_(id, name) name,
@@ -146,8 +146,8 @@ static rc_status rc_take_entry(rc_tune_read *r, const rc_section_entry *e, bool 
   }
   if (!strncmp(e->key, "validation.", 11))
     return rc_tune_fail(diag, where, e->key, RC_ERR_KEY,
-                        "unknown key; expected validation.samples, validation.seed or "
-                        "validation.plan");
+                        "unknown key; expected validation.samples, validation.seed, "
+                        "validation.plan or validation.vehicles");
   char all[400];
   rc_option_list(all, sizeof all);
   return rc_tune_fail(diag, where, e->key, RC_ERR_KEY, "unknown key; expected one of %s", all);
@@ -249,17 +249,21 @@ static rc_status rc_resolve_upper95(const rc_tune_spec *s, rc_diag *diag) {
   char where[600];
   for (int k = 0; k < s->n_con; k++) {
     const rc_tune_constraint *c = &s->con[k];
-    if (c->stat != RC_TUNE_CS_UPPER95) continue;
+    /* a per-cycle rate counts cycles, not samples: optimize/rc_tune_cycle.c */
+    if (c->stat != RC_TUNE_CS_UPPER95 || c->metric == RC_TUNE_M_CYCLE_FAILURE_RATE) continue;
     const double z2 = RC_Z95 * RC_Z95;
     double hi0 = z2 / ((double)s->samples + z2);
     if (hi0 <= c->bound) continue;
     double need = ceil(z2 / c->bound - z2);
     snprintf(where, sizeof where, "%s:%d", c->file, c->line);
-    return rc_tune_fail(diag, where, "constraints.blockout_rate.upper95", RC_ERR_VALUE,
-                        "%.6g cannot hold with %lld samples (%s): even no block-out has a 95 %% "
+    char key[96];
+    snprintf(key, sizeof key, "constraints.%s.upper95", rc_tune_metric_names[c->metric]);
+    return rc_tune_fail(diag, where, key, RC_ERR_VALUE,
+                        "%.6g cannot hold with %lld samples (%s): even no %s has a 95 %% "
                         "Wilson upper bound of %.6g; expected at least %.0f samples or a bound of "
                         "at least %.6g",
-                        c->bound, (long long)s->samples, rc_option_where(s, RC_TK_SAMPLES), hi0,
+                        c->bound, (long long)s->samples, rc_option_where(s, RC_TK_SAMPLES),
+                        c->metric == RC_TUNE_M_BLOCKOUT_RATE ? "block-out" : "failure", hi0,
                         need, hi0);
   }
   return RC_OK;

@@ -87,10 +87,13 @@ typedef enum rc_tune_metric {
   RC_RESULT_METRICS(RC_TUNE_METRIC_ID_)
 #undef RC_TUNE_METRIC_ID_
   RC_TUNE_M_BLOCKOUT_RATE,
+  RC_TUNE_M_FAILURE_RATE,        /* failures (not engaged) / simulated samples */
+  RC_TUNE_M_CYCLE_FAILURE_RATE,  /* a cycle tune: cycles with a failed event / cycles */
   RC_TUNE_M_COUNT
 } rc_tune_metric;
 
-/* "t_engage", ..., "blockout_rate" and their SI units */
+/* "t_engage", ..., "blockout_rate", "failure_rate", "cycle_failure_rate" and their
+ * SI units; the last three are rates of the set (rate, upper95) */
 extern const char *const rc_tune_metric_names[RC_TUNE_M_COUNT + 1];
 extern const char *const rc_tune_metric_units[RC_TUNE_M_COUNT];
 

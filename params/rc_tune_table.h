@@ -77,7 +77,13 @@
     "`METRIC:STAT` of a constraint (`v_ring:p99`): also tune the trade-off front against " \
     "it, as `--front` (which overrides it); `none` removes a base file's")                 \
   X(FRONT_SIZE, "front_size", front_size, INT, , "-", 5, 2, 32, 0, "5",                    \
-    "calibrations on the front, 2 to 32, as `--front-size`")
+    "calibrations on the front, 2 to 32, as `--front-size`")                               \
+  X(VEHICLES, "vehicles", vehicles, I64, , "-", 0, 1, 2147483647.0, 0, "none",             \
+    "tune over the file's drive cycle (its `cycle:` section): the fixed sample set is the " \
+    "events of this many vehicles (seed `seed`), drawn as `railcal cycle --vehicles N`; "   \
+    "not with `points`, `samples` or `plan`")                                              \
+  X(VAL_VEHICLES, "validation.vehicles", val_vehicles, I64, , "-", 0, 1, 2147483647.0, 0,  \
+    "`vehicles`", "of a cycle tune: the vehicles of the validation set, at least `vehicles`")
 
 /* the structured entries of the section, read by their own code in
  * params/rc_tune_options.c; rows of the reference after the options:
@@ -106,6 +112,12 @@
     "an operating point: a parameter file (resolved against this file's directory) with " \
     "its spreads, the same `controller.mode` and tunables; tuned together, constraints at " \
     "every point")                                                                         \
-  X("points.NAME.weight", "-", "1", "the point's weight in the objective, > 0")
+  X("points.NAME.weight", "-", "1", "the point's weight in the objective, > 0")             \
+  X("constraints.failure_rate.rate", "-", "none",                                         \
+    "the constraint failure_rate ≤ this: samples (events) that did not engage / simulated " \
+    "ones; or `upper95`, its 95 % Wilson upper end")                                       \
+  X("constraints.cycle_failure_rate.rate", "-", "none",                                   \
+    "of a cycle tune: the share of cycles (vehicles x repeat) with a failed event ≤ this; " \
+    "or `upper95`")
 
 #endif

@@ -22,3 +22,7 @@ if(MPI_C_FOUND AND MPIEXEC_EXECUTABLE)
     set_tests_properties(optimize/tune_mpi PROPERTIES ENVIRONMENT RC_TEST_LIGHT=1)
   endif()
 endif()
+# tuning over a drive cycle: the sample set the cycle's events, a `railcal cycle`
+# study of the tuned overlay the same figures to the bit, the per-cycle constraint
+rc_add_test(optimize tune_cycle rc_optimize)
+add_dependencies(test_optimize_tune_cycle railcal)
