@@ -209,9 +209,6 @@ rc_status rc_tune_cycle_eval_new(rc_tune_cycle *c, bool val, const rc_param_set 
   return RC_OK;
 }
 
-const rc_cycle_events *rc_tune_cycle_events(const rc_tune_cycle *c) { return &c->ev; }
-const rc_cycle_spec *rc_tune_cycle_spec(const rc_tune_cycle *c) { return &c->spec; }
-
 void rc_tune_cycle_free(rc_tune_cycle *c) {
   if (!c) return;
   rc_cycle_events_free(&c->ev);

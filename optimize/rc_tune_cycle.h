@@ -50,10 +50,6 @@ rc_status rc_tune_cycle_eval_new(rc_tune_cycle *c, bool val, const rc_param_set 
                                  const rc_spread_set *spread, const rc_tune_spec *spec,
                                  int threads, rc_tune_eval **out, rc_diag *diag);
 
-/* the events of one vehicle (all repeats), the cycle file's section */
-const rc_cycle_events *rc_tune_cycle_events(const rc_tune_cycle *c);
-const rc_cycle_spec *rc_tune_cycle_spec(const rc_tune_cycle *c);
-
 void rc_tune_cycle_free(rc_tune_cycle *c);
 
 #endif
