@@ -146,8 +146,8 @@ static rc_status rc_take_entry(rc_tune_read *r, const rc_section_entry *e, bool 
   }
   if (!strncmp(e->key, "validation.", 11))
     return rc_tune_fail(diag, where, e->key, RC_ERR_KEY,
-                        "unknown key; expected validation.samples, validation.seed, "
-                        "validation.plan or validation.vehicles");
+                        "unknown key; expected validation.samples, validation.seed or "
+                        "validation.plan");
   char all[400];
   rc_option_list(all, sizeof all);
   return rc_tune_fail(diag, where, e->key, RC_ERR_KEY, "unknown key; expected one of %s", all);
