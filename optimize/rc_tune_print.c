@@ -239,6 +239,18 @@ void rc_tune_print_text(FILE *out, const rc_tune_job *job, const rc_tune_outcome
 
 /* ---- the JSON object ---- */
 
+/* ", \"NAME\": rate, \"CI\": [lo, hi]" of a rate with its interval */
+static void rc_json_rate(FILE *out, const char *name, const char *ci, double rate, double lo,
+                         double hi) {
+  fprintf(out, ", \"%s\": ", name);
+  rc_json_number(out, rate);
+  fprintf(out, ", \"%s\": [", ci);
+  rc_json_number(out, lo);
+  fputs(", ", out);
+  rc_json_number(out, hi);
+  fputs("]", out);
+}
+
 /* a figures object {n, seed, plan, engaged, ...} */
 static void rc_json_figures(FILE *out, const rc_tune_figures *f, const char *plan, int64_t seed) {
   fprintf(out, "{\"n\": %lld, \"seed\": %lld, \"plan\": ", (long long)f->n, (long long)seed);
@@ -259,21 +271,13 @@ static void rc_json_figures(FILE *out, const rc_tune_figures *f, const char *pla
   fputs("]", out);
   if (f->cycle) {
     /* a drive-cycle tune: per event and per cycle */
-    fprintf(out, ", \"simulated\": %lld, \"failures\": %lld, \"failure_rate\": ",
-            (long long)f->simulated, (long long)f->failures);
-    rc_json_number(out, f->failure_rate);
-    fputs(", \"failure_ci\": [", out);
-    rc_json_number(out, f->failure_lo);
-    fputs(", ", out);
-    rc_json_number(out, f->failure_hi);
-    fprintf(out, "], \"cycles\": %lld, \"cycles_failed\": %lld, \"cycle_failure_rate\": ",
-            (long long)f->cycles, (long long)f->cycles_failed);
-    rc_json_number(out, f->cycle_failure_rate);
-    fputs(", \"cycle_failure_ci\": [", out);
-    rc_json_number(out, f->cycle_lo);
-    fputs(", ", out);
-    rc_json_number(out, f->cycle_hi);
-    fputs("]", out);
+    fprintf(out, ", \"simulated\": %lld, \"failures\": %lld", (long long)f->simulated,
+            (long long)f->failures);
+    rc_json_rate(out, "failure_rate", "failure_ci", f->failure_rate, f->failure_lo, f->failure_hi);
+    fprintf(out, ", \"cycles\": %lld, \"cycles_failed\": %lld", (long long)f->cycles,
+            (long long)f->cycles_failed);
+    rc_json_rate(out, "cycle_failure_rate", "cycle_failure_ci", f->cycle_failure_rate, f->cycle_lo,
+                 f->cycle_hi);
   }
   if (f->n_con > 0) {
     fputs(", \"constraints\": [", out);
