@@ -3,8 +3,9 @@
  * periodic window (z ~ U(0, 1) fails when |z - 1/2| < w/2 and u > c, p = w Phi(-c),
  * in the middle and across the wrap of z) and a series system (min of two
  * linear ones); over 200 seeds the 95 % interval (from the level-0 lineages)
- * covers p in 90-98 % of the runs (the window: 80-98 %, below the band, as
- * docs/rare.md says) and the mean of p-hat lies within 3 standard errors of p. Besides: the
+ * covers p in 90-98 % of the runs, the window's too (it covered 84-86 % when
+ * the normal components' step shrank to the seeds' spread: docs/rare.md), and
+ * the mean of p-hat lies within 3 standard errors of p. Besides: the
  * options refused, bit-identity for any evaluation order, a level by hand,
  * resume from a level, a flat margin stalls, the runs for target_cov. */
 #include <gsl/gsl_cdf.h>
@@ -89,16 +90,22 @@ static void rc_estimate(rc_ls *ls, const rc_subset_opts *o, rc_subset_result *r)
   rc_subset_free(s);
 }
 
-/* coverage and bias over 200 seeds; the interval covers p in lo_cover .. 196
- * of them (90-98 %: 180; the window's lower bound is docs/rare.md's) */
-static void rc_coverage(rc_ls ls, uint64_t n, const char *what, int lo_cover) {
-  const int seeds = 200;
+/* coverage and bias over 200 seeds; the interval covers p in 180 .. 196 of
+ * them (90-98 %) */
+static void rc_coverage(rc_ls ls, uint64_t n, const char *what) {
+  const int lo_cover = 180;
+  /* the benchmark (scripts/bench_subset_coverage.sh): RC_SUBSET_SEEDS other
+   * seeds from 5000, printed, not asserted */
+  const char *bench = getenv("RC_SUBSET_SEEDS");
+  const int seeds = bench ? atoi(bench) : 200;
+  const uint64_t first = bench ? 5000 : 1000;
+  if (bench && seeds < 2) fail_msg("RC_SUBSET_SEEDS=%s: expected a count >= 2", bench);
   const double p = rc_ls_p(&ls);
   int covered = 0, reached = 0;
   double sum = 0, sum2 = 0, cov_sum = 0, cov_max_sum = 0, runs = 0, s_sum = 0, dof_sum = 0;
   double ln_sum = 0, ln_sum2 = 0;
   for (int k = 0; k < seeds; k++) {
-    rc_subset_opts o = rc_opts(&ls, n, 1000 + (uint64_t)k);
+    rc_subset_opts o = rc_opts(&ls, n, first + (uint64_t)k);
     rc_subset_result r;
     rc_estimate(&ls, &o, &r);
     covered += r.lo <= p && p <= r.hi;
@@ -116,10 +123,12 @@ static void rc_coverage(rc_ls ls, uint64_t n, const char *what, int lo_cover) {
   double mean = sum / seeds, sd = sqrt(fmax(0, sum2 / seeds - mean * mean));
   double se = sd / sqrt((double)seeds);
   double ln_mean = ln_sum / seeds, ln_sd = sqrt(fmax(0, ln_sum2 / seeds - ln_mean * ln_mean));
-  printf("%-24s p %.3g: covered %d/200, mean p-hat %.4g (%+.2f se), sd/p %.3f, mean delta %.3f, "
-         "bound %.3f; ln p-hat: mean %+.3f sd %.3f, lineage s %.3f dof %.1f; %.0f runs\n",
-         what, p, covered, mean, (mean - p) / se, sd / p, cov_sum / seeds, cov_max_sum / seeds,
-         ln_mean, ln_sd, s_sum / seeds, dof_sum / seeds, runs / seeds);
+  printf("%-24s p %.3g: covered %d/%d, mean p-hat %.4g (%+.2f se, %+.1f %%), sd/p %.3f, mean "
+         "delta %.3f, bound %.3f; ln p-hat: mean %+.3f sd %.3f, lineage s %.3f dof %.1f; %.0f runs\n",
+         what, p, covered, seeds, mean, (mean - p) / se, 100 * (mean - p) / p, sd / p,
+         cov_sum / seeds, cov_max_sum / seeds, ln_mean, ln_sd, s_sum / seeds, dof_sum / seeds,
+         runs / seeds);
+  if (bench) return;
   assert_int_equal(reached, seeds);
   assert_true(covered >= lo_cover && covered <= 196);
   /* delta (uncorrelated levels, independent chains) is no more than the spread;
@@ -135,32 +144,32 @@ static rc_ls rc_linear(int d, double p) {
 
 static void test_linear_d2(void **state) {
   (void)state;
-  rc_coverage(rc_linear(2, 1e-3), 1000, "linear d=2", 180);
-  rc_coverage(rc_linear(2, 1e-4), 1000, "linear d=2", 180);
-  rc_coverage(rc_linear(2, 1e-6), 1000, "linear d=2", 180);
+  rc_coverage(rc_linear(2, 1e-3), 1000, "linear d=2");
+  rc_coverage(rc_linear(2, 1e-4), 1000, "linear d=2");
+  rc_coverage(rc_linear(2, 1e-6), 1000, "linear d=2");
 }
 
 static void test_linear_d10(void **state) {
   (void)state;
-  rc_coverage(rc_linear(10, 1e-3), 1000, "linear d=10", 180);
-  rc_coverage(rc_linear(10, 1e-4), 1000, "linear d=10", 180);
-  rc_coverage(rc_linear(10, 1e-6), 1000, "linear d=10", 180);
+  rc_coverage(rc_linear(10, 1e-3), 1000, "linear d=10");
+  rc_coverage(rc_linear(10, 1e-4), 1000, "linear d=10");
+  rc_coverage(rc_linear(10, 1e-6), 1000, "linear d=10");
 }
 
 /* z periodic: the window in the middle of z and across its wrap give the same p */
 static void test_window(void **state) {
   (void)state;
   rc_ls mid = {.kind = LS_WINDOW, .d = 2, .w = 0.05, .c = 3.0};
-  rc_coverage(mid, 1000, "window |z-1/2| < w/2", 160);
+  rc_coverage(mid, 1000, "window |z-1/2| < w/2");
   rc_ls wrap = mid;
   wrap.kind = LS_WINDOW_WRAP;
-  rc_coverage(wrap, 1000, "window across the wrap", 160);
+  rc_coverage(wrap, 1000, "window across the wrap");
 }
 
 static void test_series(void **state) {
   (void)state;
   rc_ls ls = {.kind = LS_SERIES, .d = 2, .beta = gsl_cdf_ugaussian_Qinv(5e-5)};
-  rc_coverage(ls, 1000, "series min(g1, g2)", 180);
+  rc_coverage(ls, 1000, "series min(g1, g2)");
 }
 
 /* the estimate is a pure function of the options: evaluating a batch back to
