@@ -96,7 +96,13 @@
     "`validation.seed`", "seed of the chains and the sensor noise, as `--seed`")           \
   X(RARE_FAILURES, "validation.rare.failures", rare_failures, FAILS, , "-", "", 0, 0, 0,   \
     "every failure outcome", "the failure set of the margin, a comma-separated list of "   \
-    "BLOCKOUT, SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC, as `--failures`")
+    "BLOCKOUT, SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC, as `--failures`")  \
+  X(VEHICLES, "vehicles", vehicles, I64, , "-", 0, 1, 2147483647.0, 0, "none",             \
+    "tune over the file's drive cycle (its `cycle:` section): the fixed sample set is the " \
+    "events of this many vehicles (seed `seed`), drawn as `railcal cycle --vehicles N`; "   \
+    "not with `points`, `samples` or `plan`")                                              \
+  X(VAL_VEHICLES, "validation.vehicles", val_vehicles, I64, , "-", 0, 1, 2147483647.0, 0,  \
+    "`vehicles`", "of a cycle tune: the vehicles of the validation set, at least `vehicles`")
 
 /* the structured entries of the section, read by their own code in
  * params/rc_tune_options.c; rows of the reference after the options:
@@ -129,6 +135,12 @@
   X("validation.rare", "-", "none",                                                        \
     "`{}` or any `validation.rare.*` key: after the tune, a subset-simulation estimate "  \
     "(`railcal rare`) of the tuned file's failure probability with the tuned gains; "     \
-    "`none` removes a base file's")
+    "`none` removes a base file's")                                                         \
+  X("constraints.failure_rate.rate", "-", "none",                                         \
+    "the constraint failure_rate ≤ this: samples (events) that did not engage / simulated " \
+    "ones; or `upper95`, its 95 % Wilson upper end")                                       \
+  X("constraints.cycle_failure_rate.rate", "-", "none",                                   \
+    "of a cycle tune: the share of cycles (vehicles x repeat) with a failed event ≤ this; " \
+    "or `upper95`")
 
 #endif
