@@ -86,6 +86,9 @@ typedef struct rc_range {
   _Atomic uint64_t *shared; /* the next index of all threads (NULL: next) */
   rc_batch_job_fn job;      /* rc_batch_eval: the job's parameters (NULL: the sampler) */
   void *job_user;
+  rc_sweep *sw;             /* a sweep's rows: each job claimed first (NULL: none) */
+  bool held;                /* job `pending` was taken but must wait for its place */
+  uint64_t pending;
 } rc_range;
 
 /* job j of rc_batch_eval into the worker's set and *m; false when its set is
@@ -111,8 +114,19 @@ static bool rc_range_next(void *user, int lane, const rc_model **m, rc_inputs *i
   rc_range *r = user;
   rc_sample_row *row = &r->w->row[lane];
   for (;;) {
-    uint64_t i = r->shared ? atomic_fetch_add(r->shared, 1) : r->next++, sample = i;
+    uint64_t i = r->held ? r->pending : r->shared ? atomic_fetch_add(r->shared, 1) : r->next++;
+    uint64_t sample = i;
+    r->held = false;
     if (i >= r->end) break;
+    if (r->sw) {
+      /* a sweep's job: stop, or wait (with the lanes drained) for its place */
+      rc_sweep_claim_result c = rc_sweep_claim(r->sw, i);
+      if (c == RC_SWEEP_STOP) break;
+      if (c == RC_SWEEP_WAIT) {
+        r->held = true, r->pending = i;
+        break;
+      }
+    }
     bool ok = r->job ? rc_batch_prepare_job(r, i, &r->w->m[lane], row, &sample)
                      : rc_batch_prepare(r->ctx, r->w, i, &r->w->m[lane], row);
     if (!ok) {
@@ -153,8 +167,8 @@ void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int thread
     _Atomic uint64_t next = first;
 #pragma omp parallel num_threads(threads)
     {
-      rc_range r = {ctx,  workers[omp_get_thread_num()], 0, first + count, first, fn, user, &next,
-                    NULL, NULL};
+      rc_range r = {.ctx = ctx, .w = workers[omp_get_thread_num()], .end = first + count,
+                    .base = first, .fn = fn, .user = user, .shared = &next};
       rc_range_run(&r);
     }
     return;
@@ -171,29 +185,38 @@ void rc_batch_map(const rc_batch_ctx *ctx, rc_worker *const *workers, int thread
   }
 }
 
+/* job i of r on the scalar reference engine into row */
+static void rc_range_scalar(rc_range *r, uint64_t i, rc_sample_row *row) {
+  if (!r->job) {
+    rc_batch_sample(r->ctx, r->w, i, row);
+    return;
+  }
+  uint64_t sample = i;
+  if (rc_batch_prepare_job(r, i, &r->w->m[0], row, &sample)) {
+    rc_inputs in = {.z = r->w->m[0].z, .seed = r->ctx->sampler.seed, .sample = sample};
+    rc_run(&r->w->m[0], &in, &r->w->d[0], NULL);
+    row->res = r->w->d[0].res;
+  }
+}
+
 void rc_batch_eval(const rc_batch_ctx *ctx, rc_worker *const *workers, int threads,
                    uint64_t first, uint64_t count, rc_batch_job_fn job, void *job_user,
                    rc_batch_fn fn, void *user) {
   _Atomic uint64_t next = first;
 #pragma omp parallel num_threads(threads)
   {
-    rc_range r = {ctx, workers[omp_get_thread_num()], 0, first + count, first, fn, user, &next,
-                  job, job_user};
+    rc_range r = {.ctx = ctx, .w = workers[omp_get_thread_num()], .end = first + count,
+                  .base = first, .fn = fn, .user = user, .shared = &next, .job = job,
+                  .job_user = job_user};
     if (ctx->engine == RC_ENGINE_LANES) {
       rc_range_run(&r);
     } else {
       /* the scalar reference: one job at a time, in the same hand-out order */
-      rc_data *d = &r.w->d[0];
       for (;;) {
-        uint64_t i = atomic_fetch_add(&next, 1), sample = i;
+        uint64_t i = atomic_fetch_add(&next, 1);
         if (i >= r.end) break;
-        rc_sample_row *row = &r.w->row[0];
-        if (rc_batch_prepare_job(&r, i, &r.w->m[0], row, &sample)) {
-          rc_inputs in = {.z = r.w->m[0].z, .seed = ctx->sampler.seed, .sample = sample};
-          rc_run(&r.w->m[0], &in, d, NULL);
-          row->res = d->res;
-        }
-        fn(user, i - first, row);
+        rc_range_scalar(&r, i, &r.w->row[0]);
+        fn(user, i - first, &r.w->row[0]);
       }
     }
   }
@@ -244,6 +267,44 @@ void rc_batch_pool_rows(const rc_batch_pool *pool, uint64_t first, uint64_t coun
     rc_batch_map(&pool->ctx, pool->workers, pool->threads, first, count, rc_keep_row, rows);
 }
 
+/* a sweep's row into its place (the range's base is 0: j is the job) */
+static void rc_sweep_row(void *user, uint64_t j, const rc_sample_row *row) {
+  rc_sweep *sw = user;
+  *rc_sweep_slot(sw, j) = *row;
+  rc_sweep_put(sw, j);
+}
+
+/* one thread's share of a sweep: jobs from the shared counter until the end or
+ * a stop, its lanes kept full across the batches (they drain only when a job
+ * must wait for its place in the ring, or at the end) */
+static void rc_sweep_thread(const rc_batch_pool *pool, rc_sweep *sw, _Atomic uint64_t *next,
+                            uint64_t end) {
+  rc_range r = {.ctx = &pool->ctx, .w = pool->workers[omp_get_thread_num()], .end = end,
+                .fn = rc_sweep_row, .user = sw, .shared = next, .job = pool->job,
+                .job_user = pool->job_user, .sw = sw};
+  if (pool->ctx.engine == RC_ENGINE_LANES) {
+    for (;;) {
+      rc_range_run(&r);
+      if (!r.held || !rc_sweep_wait(sw, r.pending)) return;
+    }
+  }
+  /* the scalar reference: one job at a time */
+  for (;;) {
+    uint64_t i = r.held ? r.pending : atomic_fetch_add(next, 1);
+    r.held = false;
+    if (i >= end) return;
+    rc_sweep_claim_result c = rc_sweep_claim(sw, i);
+    if (c == RC_SWEEP_STOP) return;
+    if (c == RC_SWEEP_WAIT) {
+      if (!rc_sweep_wait(sw, i)) return;
+      r.held = true, r.pending = i;
+      continue;
+    }
+    rc_range_scalar(&r, i, &r.w->row[0]);
+    rc_sweep_row(sw, i, &r.w->row[0]);
+  }
+}
+
 rc_status rc_batch_run_part(const rc_batch_config *cfg, uint64_t stop_after, rc_store **store,
                             rc_batch_report *rep, rc_diag *diag) {
   rc_batch_pool pool;
@@ -256,17 +317,13 @@ rc_status rc_batch_run_part(const rc_batch_config *cfg, uint64_t stop_after, rc_
     rc_batch_pool_free(&pool);
     return st;
   }
-  /* compute one batch on all threads while the writer commits the last */
-  uint64_t computed = 0;
-  for (uint64_t next; (next = rc_sweep_next(sw)) < rep->end && st == RC_OK;) {
-    if (rc_sweep_stopping(sw) || (stop_after && computed >= stop_after)) break;
-    size_t room;
-    rc_sample_row *rows = rc_sweep_rows(sw, &room);
-    size_t cnt = rep->end - next < room ? (size_t)(rep->end - next) : room;
-    rc_batch_pool_rows(&pool, next, cnt, rows);
-    computed += cnt;
-    st = rc_sweep_add(sw, cnt, diag);
-  }
+  /* every thread takes the next job from one counter over the whole range; the
+   * writer commits each batch once its rows are all in */
+  const uint64_t first = rc_sweep_next(sw);
+  if (stop_after) rc_sweep_limit(sw, first + stop_after);
+  _Atomic uint64_t next = first;
+#pragma omp parallel num_threads(pool.threads)
+  rc_sweep_thread(&pool, sw, &next, rep->end);
   rc_batch_pool_free(&pool);
   return rc_sweep_close(sw, st, 0.0, store, diag);
 }

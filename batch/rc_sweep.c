@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -154,93 +155,6 @@ void rc_sweep_meta(const rc_batch_config *cfg, uint64_t first, uint64_t end, rc_
   if (!cfg->job) rc_sweep_keep_meta(cfg, meta); /* a job list: the caller's meta says */
 }
 
-/* ---- the single writer ---- */
-
-typedef struct rc_writer {
-  pthread_t thread;
-  pthread_mutex_t lock;
-  pthread_cond_t cond;
-  rc_store *store;
-  const rc_sample_row *rows;  /* batch handed over, NULL when idle */
-  size_t n_rows;
-  bool quit;
-  rc_status status;           /* first failure */
-  rc_diag diag;
-  double cpu;                 /* its CPU time in the store's appends [s] */
-} rc_writer;
-
-/* this thread's CPU time [s] */
-static double rc_thread_cpu(void) {
-  struct timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void *rc_writer_main(void *arg) {
-  rc_writer *w = arg;
-  pthread_mutex_lock(&w->lock);
-  for (;;) {
-    while (!w->rows && !w->quit) pthread_cond_wait(&w->cond, &w->lock);
-    if (!w->rows && w->quit) break;
-    const rc_sample_row *rows = w->rows;
-    size_t n = w->n_rows;
-    pthread_mutex_unlock(&w->lock);
-    rc_diag diag = {{0}};
-    double c0 = rc_thread_cpu();
-    rc_status st = w->status == RC_OK ? rc_store_append(w->store, rows, n, &diag) : w->status;
-    double c1 = rc_thread_cpu();
-    pthread_mutex_lock(&w->lock);
-    w->cpu += c1 - c0;
-    if (st != RC_OK && w->status == RC_OK) {
-      w->status = st;
-      w->diag = diag;
-    }
-    w->rows = NULL;
-    pthread_cond_broadcast(&w->cond);
-  }
-  pthread_mutex_unlock(&w->lock);
-  return NULL;
-}
-
-/* start the writer of store; false when no thread can be started */
-static bool rc_writer_start(rc_writer *w, rc_store *store) {
-  *w = (rc_writer){.store = store, .status = RC_OK};
-  pthread_mutex_init(&w->lock, NULL);
-  pthread_cond_init(&w->cond, NULL);
-  if (pthread_create(&w->thread, NULL, rc_writer_main, w) == 0) return true;
-  pthread_mutex_destroy(&w->lock);
-  pthread_cond_destroy(&w->cond);
-  return false;
-}
-
-/* wait until the writer is idle; returns its status */
-static rc_status rc_writer_wait(rc_writer *w) {
-  pthread_mutex_lock(&w->lock);
-  while (w->rows) pthread_cond_wait(&w->cond, &w->lock);
-  rc_status st = w->status;
-  pthread_mutex_unlock(&w->lock);
-  return st;
-}
-
-static void rc_writer_submit(rc_writer *w, const rc_sample_row *rows, size_t n) {
-  pthread_mutex_lock(&w->lock);
-  w->rows = rows;
-  w->n_rows = n;
-  pthread_cond_broadcast(&w->cond);
-  pthread_mutex_unlock(&w->lock);
-}
-
-/* let the writer finish what it holds and end */
-static void rc_writer_stop(rc_writer *w) {
-  pthread_mutex_lock(&w->lock);
-  w->quit = true;
-  pthread_cond_broadcast(&w->cond);
-  pthread_mutex_unlock(&w->lock);
-  pthread_join(w->thread, NULL);
-  pthread_mutex_destroy(&w->lock);
-  pthread_cond_destroy(&w->cond);
-}
-
 /* ---- progress ---- */
 
 double rc_clock(void) {
@@ -297,22 +211,131 @@ static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t failures, 
           pg->tty && !final ? "" : "\n");
   fflush(pg->out);
 }
+/* ---- the driver: a ring of batches and the single writer ---- */
 
-/* ---- the driver ---- */
+/* The jobs [base, end) of this call fall into batches k = 0, 1, ... of B rows
+ * (batch k starts at base + k B; the last may be shorter). A ring of R
+ * buffers holds the batches being filled and the ones the writer has not yet
+ * committed: slot s holds batch s, then s + R once the writer committed s, and
+ * so on, so a row's place is known without a lock. Rows are written by any
+ * thread in any order; a batch whose rows are all written is complete, and the
+ * complete batches go to the writer in index order, one transaction each. */
+typedef struct rc_sweep_ring {
+  _Atomic uint64_t batch;        /* the batch the buffer holds now */
+  _Atomic size_t rows;           /* its rows written */
+  size_t n;                      /* rows the writer commits of it (under lock) */
+  bool ready;                    /* complete, not yet handed over (under lock) */
+} rc_sweep_ring;
 
 struct rc_sweep {
   const rc_batch_config *cfg;
   rc_batch_report *rep;
   int ranks;
   rc_store *store;
-  size_t B;                  /* rows per batch */
-  rc_sample_row *buf[2];     /* the batch being filled and the one the writer holds */
-  int k;                     /* buf[k] is being filled */
-  size_t fill;               /* rows in buf[k] */
-  uint64_t added;            /* rows added in this call */
-  rc_writer wr;
+  size_t B;                      /* rows per batch */
+  int R;                         /* buffers in the ring */
+  uint64_t base;                 /* the first job of batch 0 (the next at open) */
+  uint64_t n_batches;            /* batches of [base, rep->end) */
+  rc_sample_row *rows;           /* the ring: R buffers of B rows */
+  rc_sweep_ring *slot;           /* the state of each */
+  _Atomic uint64_t closed;       /* jobs from here are not started (a batch start) */
+  uint64_t stop_at;              /* batches starting here or later are not started */
+  _Atomic bool failed;           /* a commit failed */
+  uint64_t seq;                  /* rows added in order (rc_sweep_rows / rc_sweep_add) */
+  /* under lock: */
+  pthread_mutex_t lock;
+  pthread_cond_t cond;           /* a batch handed over, committed, or quit */
+  uint64_t handed;               /* batches handed to the writer, in order */
+  uint64_t committed;            /* of them, those the writer finished */
+  uint64_t added;                /* rows handed over in this call */
+  bool quit;
+  rc_status wst;                 /* the writer's first failure */
+  rc_diag wdiag;
+  double wcpu;                   /* its CPU time in the store's appends [s] */
+  pthread_t writer;
   rc_progress pg;
 };
+
+/* this thread's CPU time [s] */
+static double rc_thread_cpu(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* rows of batch k */
+static size_t rc_sweep_len(const rc_sweep *sw, uint64_t k) {
+  uint64_t start = sw->base + k * sw->B, end = sw->rep->end;
+  return start >= end ? 0 : (end - start < sw->B ? (size_t)(end - start) : sw->B);
+}
+
+/* the writer: commit the handed batches in order; a failure is kept and the
+ * later batches are passed over (their slots still move on) */
+static void *rc_writer_main(void *arg) {
+  rc_sweep *sw = arg;
+  pthread_mutex_lock(&sw->lock);
+  for (;;) {
+    while (sw->committed == sw->handed && !sw->quit) pthread_cond_wait(&sw->cond, &sw->lock);
+    if (sw->committed == sw->handed) break;
+    const uint64_t k = sw->committed;
+    const int s = (int)(k % (uint64_t)sw->R);
+    const size_t n = sw->slot[s].n;
+    rc_status st = sw->wst;
+    pthread_mutex_unlock(&sw->lock);
+    rc_diag diag = {{0}};
+    double c0 = rc_thread_cpu();
+    if (st == RC_OK) st = rc_store_append(sw->store, sw->rows + (size_t)s * sw->B, n, &diag);
+    double c1 = rc_thread_cpu();
+    pthread_mutex_lock(&sw->lock);
+    sw->wcpu += c1 - c0;
+    if (st != RC_OK && sw->wst == RC_OK) {
+      sw->wst = st;
+      sw->wdiag = diag;
+      atomic_store(&sw->failed, true);
+    }
+    /* the slot takes the batch R on */
+    sw->slot[s].ready = false;
+    atomic_store(&sw->slot[s].rows, 0);
+    atomic_store(&sw->slot[s].batch, k + (uint64_t)sw->R);
+    sw->committed++;
+    pthread_cond_broadcast(&sw->cond);
+  }
+  pthread_mutex_unlock(&sw->lock);
+  return NULL;
+}
+
+/* batch `handed` to the writer (its first n rows), counted (under lock) */
+static void rc_sweep_hand(rc_sweep *sw, size_t n) {
+  const int s = (int)(sw->handed % (uint64_t)sw->R);
+  const rc_sample_row *rows = sw->rows + (size_t)s * sw->B;
+  if (sw->cfg->rows_seen) sw->cfg->rows_seen(sw->cfg->rows_user, rows, n);
+  for (size_t j = 0; j < n; j++) {
+    sw->rep->blockouts += rows[j].res.outcome == RC_OUTCOME_BLOCKOUT;
+    sw->rep->failures += rc_outcome_is_failure(rows[j].res.outcome);
+  }
+  sw->slot[s].n = n;
+  sw->slot[s].ready = false;
+  sw->handed++;
+  sw->added += n;
+  sw->rep->done += n; /* committed once the writer is idle again */
+  if (sw->ranks <= 1)
+    rc_progress_show(&sw->pg, sw->rep->done - n, sw->rep->failures, sw->added, false);
+  pthread_cond_broadcast(&sw->cond);
+}
+
+/* batch k is complete: it and the complete ones after it go to the writer in
+ * order */
+static void rc_sweep_ready(rc_sweep *sw, uint64_t k) {
+  pthread_mutex_lock(&sw->lock);
+  sw->slot[k % (uint64_t)sw->R].ready = true;
+  for (;;) {
+    const uint64_t h = sw->handed;
+    const int s = (int)(h % (uint64_t)sw->R);
+    if (h >= sw->n_batches || !sw->slot[s].ready || atomic_load(&sw->slot[s].batch) != h) break;
+    rc_sweep_hand(sw, rc_sweep_len(sw, h));
+  }
+  pthread_mutex_unlock(&sw->lock);
+}
 
 /* the store of cfg: a new one, or the run to continue */
 static rc_status rc_sweep_store(const rc_batch_config *cfg, rc_batch_report *rep,
@@ -323,7 +346,17 @@ static rc_status rc_sweep_store(const rc_batch_config *cfg, rc_batch_report *rep
   return rc_store_create(cfg->out_path, &meta, store, diag);
 }
 
-/* the sweep's state before its store opens; NULL when there is no memory */
+static void rc_sweep_free(rc_sweep *sw) {
+  free(sw->rows);
+  free(sw->slot);
+  free(sw);
+}
+
+/* the sweep's state before its store opens; NULL when there is no memory. The
+ * ring holds the rows in flight of every thread's lanes twice over (a row may
+ * finish long after the rows handed out after it) and three batches more: the
+ * one the writer commits, and room to go on. Not more: the jobs computed
+ * ahead of the commits are what a stop still waits for */
 static rc_sweep *rc_sweep_new(const rc_batch_config *cfg, int ranks, rc_batch_report *rep) {
   rc_sweep *sw = calloc(1, sizeof *sw);
   if (!sw) return NULL;
@@ -331,12 +364,24 @@ static rc_sweep *rc_sweep_new(const rc_batch_config *cfg, int ranks, rc_batch_re
   sw->rep = rep;
   sw->ranks = ranks;
   sw->B = cfg->batch_size > 0 ? cfg->batch_size : RC_BATCH_SIZE_DEFAULT;
-  sw->buf[0] = malloc(sw->B * sizeof *sw->buf[0]);
-  sw->buf[1] = malloc(sw->B * sizeof *sw->buf[1]);
-  if (sw->buf[0] && sw->buf[1]) return sw;
-  free(sw->buf[0]);
-  free(sw->buf[1]);
-  free(sw);
+  const size_t threads = cfg->threads > 0 ? (size_t)cfg->threads : 1;
+  const size_t window = 2 * threads * RC_LANES_W;
+  sw->R = cfg->ring >= 2 ? cfg->ring : 3 + (int)((window + sw->B - 1) / sw->B);
+  const size_t R = (size_t)sw->R;
+  sw->rows = R <= SIZE_MAX / sizeof *sw->rows / sw->B ? malloc(R * sw->B * sizeof *sw->rows)
+                                                        : NULL;
+  sw->slot = calloc(R, sizeof *sw->slot);
+  if (sw->rows && sw->slot) {
+    for (size_t s = 0; s < R; s++) {
+      atomic_init(&sw->slot[s].batch, (uint64_t)s);
+      atomic_init(&sw->slot[s].rows, 0);
+    }
+    atomic_init(&sw->closed, UINT64_MAX);
+    atomic_init(&sw->failed, false);
+    sw->stop_at = UINT64_MAX;
+    return sw;
+  }
+  rc_sweep_free(sw);
   return NULL;
 }
 
@@ -350,17 +395,24 @@ rc_status rc_sweep_open(const rc_batch_config *cfg, int ranks, rc_sweep **out,
     return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for batches of %zu",
                         cfg->batch_size > 0 ? cfg->batch_size : (size_t)RC_BATCH_SIZE_DEFAULT);
   rc_status st = rc_sweep_store(cfg, rep, &sw->store, diag);
-  if (st == RC_OK && !rc_writer_start(&sw->wr, sw->store)) {
-    st = rc_diag_fail(diag, RC_ERR_INTERNAL, "cannot start the writer thread");
-    rc_store_close(sw->store);
+  if (st == RC_OK) {
+    sw->wst = RC_OK;
+    pthread_mutex_init(&sw->lock, NULL);
+    pthread_cond_init(&sw->cond, NULL);
+    if (pthread_create(&sw->writer, NULL, rc_writer_main, sw) != 0) {
+      st = rc_diag_fail(diag, RC_ERR_INTERNAL, "cannot start the writer thread");
+      pthread_mutex_destroy(&sw->lock);
+      pthread_cond_destroy(&sw->cond);
+      rc_store_close(sw->store);
+    }
   }
   if (st != RC_OK) {
-    free(sw->buf[0]);
-    free(sw->buf[1]);
-    free(sw);
+    rc_sweep_free(sw);
     return st;
   }
   rep->done = rep->done_before;
+  sw->base = rep->first + rep->done_before;
+  sw->n_batches = sw->base < rep->end ? (rep->end - sw->base + sw->B - 1) / sw->B : 0;
   sw->pg = (rc_progress){.out = cfg->progress, .tty = cfg->progress_tty, .t0 = rc_clock(),
                          .what = cfg->progress_what ? cfg->progress_what : "samples",
                          .cmd = cfg->progress_what ? "cycle" : "batch",
@@ -371,54 +423,108 @@ rc_status rc_sweep_open(const rc_batch_config *cfg, int ranks, rc_sweep **out,
 }
 
 uint64_t rc_sweep_next(const rc_sweep *sw) {
-  return sw->rep->first + sw->rep->done_before + sw->added;
+  return sw->base + (sw->seq > sw->added ? sw->seq : sw->added);
 }
 
 size_t rc_sweep_batch(const rc_sweep *sw) { return sw->B; }
 
 bool rc_sweep_stopping(const rc_sweep *sw) { return sw->cfg->stop && *sw->cfg->stop; }
 
+/* ---- the feeder in order ---- */
+
 rc_sample_row *rc_sweep_rows(rc_sweep *sw, size_t *room) {
-  *room = sw->B - sw->fill;
-  return sw->buf[sw->k] + sw->fill;
+  const uint64_t k = sw->seq / sw->B;
+  const int s = (int)(k % (uint64_t)sw->R);
+  if (k < sw->n_batches) {
+    /* the writer frees the slot (it still moves on after a failure) */
+    pthread_mutex_lock(&sw->lock);
+    while (atomic_load(&sw->slot[s].batch) != k) pthread_cond_wait(&sw->cond, &sw->lock);
+    pthread_mutex_unlock(&sw->lock);
+  }
+  const size_t fill = (size_t)(sw->seq % sw->B);
+  *room = sw->B - fill;
+  return sw->rows + (size_t)s * sw->B + fill;
 }
 
-/* hand the batch being filled to the writer once its previous commit is done */
-static rc_status rc_sweep_flush(rc_sweep *sw, rc_diag *diag) {
-  size_t n = sw->fill;
-  if (n == 0) return RC_OK;
-  rc_status st = rc_writer_wait(&sw->wr);
-  if (st != RC_OK) {
-    *diag = sw->wr.diag;
-    return st;
-  }
-  rc_writer_submit(&sw->wr, sw->buf[sw->k], n);
-  sw->rep->done += n; /* committed once the writer is idle again */
-  sw->k ^= 1;
-  sw->fill = 0;
-  if (sw->ranks <= 1)
-    rc_progress_show(&sw->pg, sw->rep->done - n, sw->rep->failures, sw->added, false);
-  return RC_OK;
+/* the writer's failure into diag (RC_OK: none) */
+static rc_status rc_sweep_failure(rc_sweep *sw, rc_diag *diag) {
+  if (!atomic_load(&sw->failed)) return RC_OK;
+  pthread_mutex_lock(&sw->lock);
+  rc_status st = sw->wst;
+  *diag = sw->wdiag;
+  pthread_mutex_unlock(&sw->lock);
+  return st;
 }
 
 rc_status rc_sweep_add(rc_sweep *sw, size_t n, rc_diag *diag) {
-  const rc_sample_row *rows = sw->buf[sw->k] + sw->fill;
-  if (sw->cfg->rows_seen) sw->cfg->rows_seen(sw->cfg->rows_user, rows, n);
-  for (size_t j = 0; j < n; j++) {
-    sw->rep->blockouts += rows[j].res.outcome == RC_OUTCOME_BLOCKOUT;
-    sw->rep->failures += rc_outcome_is_failure(rows[j].res.outcome);
-  }
-  sw->fill += n;
-  sw->added += n;
-  return sw->fill == sw->B ? rc_sweep_flush(sw, diag) : RC_OK;
+  if (n == 0) return rc_sweep_failure(sw, diag);
+  const uint64_t k = sw->seq / sw->B;
+  sw->seq += n;
+  const size_t have = atomic_fetch_add(&sw->slot[k % (uint64_t)sw->R].rows, n) + n;
+  if (have == rc_sweep_len(sw, k)) rc_sweep_ready(sw, k);
+  return rc_sweep_failure(sw, diag);
 }
+
+/* ---- the feeders out of order ---- */
+
+void rc_sweep_limit(rc_sweep *sw, uint64_t end) { sw->stop_at = end; }
+
+/* jobs from batch start i on are not started (the smallest such i wins) */
+static void rc_sweep_close_from(rc_sweep *sw, uint64_t i) {
+  uint64_t c = atomic_load(&sw->closed);
+  while (i < c && !atomic_compare_exchange_weak(&sw->closed, &c, i)) {
+  }
+  /* a thread waiting with a job past it gives the job up */
+  pthread_mutex_lock(&sw->lock);
+  pthread_cond_broadcast(&sw->cond);
+  pthread_mutex_unlock(&sw->lock);
+}
+
+rc_sweep_claim_result rc_sweep_claim(rc_sweep *sw, uint64_t i) {
+  if (i >= atomic_load_explicit(&sw->closed, memory_order_relaxed)) return RC_SWEEP_STOP;
+  const uint64_t off = i - sw->base, k = off / sw->B;
+  if (off % sw->B == 0 &&
+      (rc_sweep_stopping(sw) || i >= sw->stop_at || atomic_load(&sw->failed))) {
+    /* a stop starts no new batch: the ones begun finish */
+    rc_sweep_close_from(sw, i);
+    return RC_SWEEP_STOP;
+  }
+  const _Atomic uint64_t *slot = &sw->slot[k % (uint64_t)sw->R].batch;
+  return atomic_load_explicit(slot, memory_order_acquire) == k ? RC_SWEEP_GO : RC_SWEEP_WAIT;
+}
+
+bool rc_sweep_wait(rc_sweep *sw, uint64_t i) {
+  const uint64_t k = (i - sw->base) / sw->B;
+  const int s = (int)(k % (uint64_t)sw->R);
+  /* a job at or past a stop's boundary is given up: its batch is never
+   * complete, and the one its place holds may be one that never completes */
+  pthread_mutex_lock(&sw->lock);
+  while (atomic_load(&sw->slot[s].batch) != k && !atomic_load(&sw->failed) &&
+         i < atomic_load(&sw->closed))
+    pthread_cond_wait(&sw->cond, &sw->lock);
+  pthread_mutex_unlock(&sw->lock);
+  return !atomic_load(&sw->failed) && i < atomic_load(&sw->closed);
+}
+
+rc_sample_row *rc_sweep_slot(rc_sweep *sw, uint64_t i) {
+  const uint64_t off = i - sw->base, k = off / sw->B;
+  return sw->rows + (size_t)(k % (uint64_t)sw->R) * sw->B + (size_t)(off - k * sw->B);
+}
+
+void rc_sweep_put(rc_sweep *sw, uint64_t i) {
+  const uint64_t k = (i - sw->base) / sw->B;
+  const size_t have = atomic_fetch_add(&sw->slot[k % (uint64_t)sw->R].rows, 1) + 1;
+  if (have == rc_sweep_len(sw, k)) rc_sweep_ready(sw, k);
+}
+
+/* ---- progress over ranks, the end ---- */
 
 void rc_sweep_show_ranks(rc_sweep *sw, uint64_t computed) {
   rc_progress *pg = &sw->pg;
   double now = rc_clock();
   if (!pg->out || !rc_progress_due(pg, now)) return;
   const rc_batch_report *rep = sw->rep;
-  uint64_t have = rep->done_before + sw->added;
+  uint64_t have = rep->done_before + (sw->seq > sw->added ? sw->seq : sw->added);
   fprintf(pg->out, "%sbatch: %llu/%llu samples (%.1f%%) on %d ranks  %.0f samples/s%s",
           pg->tty ? "\r\033[K" : "", (unsigned long long)have, (unsigned long long)pg->total,
           pg->total ? 100.0 * (double)have / (double)pg->total : 100.0, sw->ranks,
@@ -438,7 +544,7 @@ static void rc_sweep_final_line(rc_sweep *sw, double busy) {
   if (!out) return;
   if (sw->pg.tty) fputs("\r\033[K", out);
   uint64_t rows = rep->done - rep->done_before;
-  busy += sw->wr.cpu; /* the SQLite inserts run on the writer thread */
+  busy += sw->wcpu; /* the SQLite inserts run on the writer thread */
   fprintf(out,
           "batch: %llu/%llu samples on %d ranks, %.1f s; rank 0 busy %.3f s CPU, %.2f us a row "
           "(saturates near %.0f rows/s)\n",
@@ -447,23 +553,34 @@ static void rc_sweep_final_line(rc_sweep *sw, double busy) {
           busy > 0 ? (double)rows / busy : 0.0);
 }
 
+/* the writer done with every handed batch, then ended; its status */
+static rc_status rc_sweep_writer_end(rc_sweep *sw, rc_diag *diag) {
+  pthread_mutex_lock(&sw->lock);
+  /* an in-order feeder's last, partial batch (its rows are a prefix whatever
+   * else failed); a batch the out-of-order feeders left incomplete is dropped */
+  const size_t fill = (size_t)(sw->seq % sw->B);
+  if (fill > 0 && sw->handed == sw->seq / sw->B) rc_sweep_hand(sw, fill);
+  while (sw->committed < sw->handed) pthread_cond_wait(&sw->cond, &sw->lock);
+  sw->quit = true;
+  pthread_cond_broadcast(&sw->cond);
+  rc_status st = sw->wst;
+  if (st != RC_OK) *diag = sw->wdiag;
+  pthread_mutex_unlock(&sw->lock);
+  pthread_join(sw->writer, NULL); /* joined: its cpu is final */
+  pthread_mutex_destroy(&sw->lock);
+  pthread_cond_destroy(&sw->cond);
+  return st;
+}
+
 rc_status rc_sweep_close(rc_sweep *sw, rc_status st, double busy, rc_store **store_out,
                          rc_diag *diag) {
   rc_batch_report *rep = sw->rep;
-  /* the rows of a last, partial batch (they are in order whatever else failed),
-   * then the writer's verdict */
-  rc_diag fd;
-  rc_status fst = rc_sweep_flush(sw, &fd);
-  if (st == RC_OK && fst != RC_OK) {
-    st = fst;
-    *diag = fd;
-  }
-  rc_status wst = rc_writer_wait(&sw->wr);
+  rc_diag wd;
+  rc_status wst = rc_sweep_writer_end(sw, &wd);
   if (st == RC_OK && wst != RC_OK) {
     st = wst;
-    *diag = sw->wr.diag;
+    *diag = wd;
   }
-  rc_writer_stop(&sw->wr); /* joined: its cpu is final */
   if (st != RC_OK) {
     /* a failed batch was rolled back: count what is really committed */
     uint64_t n_db = 0;
@@ -486,8 +603,6 @@ rc_status rc_sweep_close(rc_sweep *sw, rc_status st, double busy, rc_store **sto
   } else {
     rc_store_close(sw->store);
   }
-  free(sw->buf[0]);
-  free(sw->buf[1]);
-  free(sw);
+  rc_sweep_free(sw);
   return st;
 }

@@ -5,8 +5,9 @@
  * pair: the overlay changes the nominal parameters, the sample id picks the
  * sensor-noise stream (seed, id). The driver does not compute: a feeder hands it
  * the rows of the list in index order and it commits them. Two feeders exist:
- *   - batch/rc_batch.c (rc_batch_run): one process, OpenMP threads fill a batch
- *     while the writer commits the previous one;
+ *   - batch/rc_batch.c (rc_batch_run): one process, OpenMP threads keep their
+ *     lanes full over the whole range and put each row in its place (the
+ *     writer commits each batch once complete, in order);
  *   - batch/rc_mpi.c (rc_mpi_batch_run): rank 0 hands chunks to the ranks, puts
  *     the rows that come back in index order and gives them to the driver.
  * Which list a sweep runs is cfg->job:
@@ -21,7 +22,12 @@
  *
  * Use: rc_sweep_open, then while rc_sweep_next(sw) < rep->end and not
  * rc_sweep_stopping(sw): write the next rows at rc_sweep_rows(sw, &room) and
- * rc_sweep_add them; finally rc_sweep_close (always, whatever failed). */
+ * rc_sweep_add them; finally rc_sweep_close (always, whatever failed).
+ * Or, from any number of threads at once, rows in any order: take job i
+ * (from rc_sweep_next(sw) on, each once) if rc_sweep_claim says so, write its
+ * row at rc_sweep_slot and rc_sweep_put it. The rows are committed in index
+ * order, a batch of them a transaction, as soon as a batch is complete, so the
+ * threads never wait for a batch's last row or for a commit. */
 #ifndef RC_SWEEP_H
 #define RC_SWEEP_H
 
@@ -56,6 +62,9 @@ typedef struct rc_batch_config {
   int threads;                  /* OpenMP threads (>= 1) */
   rc_engine engine;             /* lanes (default, 0) or scalar */
   size_t batch_size;            /* rows per transaction (0: RC_BATCH_SIZE_DEFAULT) */
+  int ring;                     /* batches held at once, being filled or waiting for
+                                   the writer (0: every thread's lanes twice over
+                                   and 3 batches; else >= 2) */
   const char *out_path;         /* results database */
   bool resume;                  /* continue the database's run */
   rc_keep_mode keep;            /* every row (default) or the failures and the tally */
@@ -158,9 +167,38 @@ bool rc_sweep_stopping(const rc_sweep *sw);
 rc_sample_row *rc_sweep_rows(rc_sweep *sw, size_t *room);
 
 /* the n rows written at rc_sweep_rows are the next jobs of the list: counted,
- * and a full batch handed to the writer (waiting for its previous commit). A
- * failed commit is returned (with its diag) and stops the sweep */
+ * and a full batch handed to the writer (rc_sweep_rows waits while the ring of
+ * batches is full of uncommitted ones). A failed commit is returned (with its
+ * diag) and stops the sweep */
 rc_status rc_sweep_add(rc_sweep *sw, size_t n, rc_diag *diag);
+
+/* ---- rows from many threads, in any order ---- */
+
+/* what a thread may do with job i */
+typedef enum rc_sweep_claim_result {
+  RC_SWEEP_GO,    /* compute it: its row's place is free */
+  RC_SWEEP_WAIT,  /* its place still holds a batch the writer has not committed:
+                     rc_sweep_wait (with no rows of its own in flight), then claim again */
+  RC_SWEEP_STOP   /* start no more jobs: a stop (cfg->stop, the limit, a failed
+                     commit) came at a batch boundary; the batches begun finish */
+} rc_sweep_claim_result;
+
+/* job i (i >= rc_sweep_next at open, below rep->end; handed out once each, in
+ * increasing order across threads, as an atomic counter does). A stop is
+ * applied at the first job of a batch, so everything committed is whole batches
+ * and the jobs after the stop's batch boundary are not computed */
+rc_sweep_claim_result rc_sweep_claim(rc_sweep *sw, uint64_t i);
+
+/* wait until job i's place is free; false when a commit failed (stop) */
+bool rc_sweep_wait(rc_sweep *sw, uint64_t i);
+
+/* where job i's row goes (after RC_SWEEP_GO), and: its row is written there */
+rc_sample_row *rc_sweep_slot(rc_sweep *sw, uint64_t i);
+void rc_sweep_put(rc_sweep *sw, uint64_t i);
+
+/* no batch that starts at job `end` or later is started (rc_batch_run_part's
+ * test seam) */
+void rc_sweep_limit(rc_sweep *sw, uint64_t end);
 
 /* the progress line of a sweep over ranks (ranks > 1), at most every few seconds:
  * the rows in order so far and the rate of the `computed` rows received */

@@ -11,6 +11,11 @@
 #define RC_SWEEP_FIXTURE_DIR "/tmp/rc_test_batch_XXXXXX"
 #include "util/rc_sweep_fixture.h"
 
+/* the batches and the ring of sweep() (37 rows, the default ring) */
+static size_t g_batch = 37;
+static int g_ring = 0;
+static rc_engine g_engine = RC_ENGINE_LANES;
+
 /* run a sweep (or shard, or part of one) into dir/name */
 static rc_batch_report sweep(fixture *f, const char *name, rc_plan plan, uint64_t n, int threads,
                              int k, int K, bool resume, uint64_t stop_after) {
@@ -18,8 +23,8 @@ static rc_batch_report sweep(fixture *f, const char *name, rc_plan plan, uint64_
   snprintf(path, sizeof path, "%s/%s", f->dir, name);
   rc_batch_config cfg = {
       .set = f->set, .spread = f->spread, .plan = plan, .seed = 11, .n = n,
-      .shard_k = k, .shard_n = K, .threads = threads, .batch_size = 37,
-      .out_path = path, .resume = resume,
+      .shard_k = k, .shard_n = K, .threads = threads, .batch_size = g_batch,
+      .ring = g_ring, .engine = g_engine, .out_path = path, .resume = resume,
   };
   cfg.meta = (rc_run_meta){.version = "test", .build_flags = "", .param_file = RC_SWEEP,
                            .param_text = "", .params_dump = "dump", .overrides = "",
@@ -120,6 +125,36 @@ static void test_resume(void **state) {
   assert_string_equal(full, part);
   free(full);
   free(part);
+}
+
+/* a ring of two batches of 3 rows under 3 threads of 32 lanes: the threads'
+ * lanes drain and wait for the writer again and again (their jobs run far
+ * ahead of the oldest uncommitted batch), on both engines; the rows equal the
+ * one-thread sweep's, and a sweep stopped part way commits whole batches and
+ * resumes to the same rows */
+static void test_small_ring(void **state) {
+  fixture *f = *state;
+  sweep(f, "one.db", RC_PLAN_MC, 130, 1, 1, 1, false, 0);
+  g_batch = 3, g_ring = 2;
+  sweep(f, "ring.db", RC_PLAN_MC, 130, 3, 1, 1, false, 0);
+  rc_batch_report a = sweep(f, "cut.db", RC_PLAN_MC, 130, 3, 1, 1, false, 50);
+  assert_true(a.interrupted);
+  assert_int_equal(a.done, 51); /* the batch that starts at 51 is not begun */
+  rc_batch_report b = sweep(f, "cut.db", RC_PLAN_MC, 130, 2, 1, 1, true, 0);
+  assert_int_equal(b.done, 130);
+  g_engine = RC_ENGINE_SCALAR;
+  sweep(f, "scalar.db", RC_PLAN_MC, 130, 3, 1, 1, false, 0);
+  g_batch = 37, g_ring = 0, g_engine = RC_ENGINE_LANES;
+  char *sc = export_text(f, "scalar.db", true);
+  char *one = export_text(f, "one.db", true), *ring = export_text(f, "ring.db", true),
+       *cut = export_text(f, "cut.db", true);
+  assert_string_equal(one, ring);
+  assert_string_equal(one, cut);
+  assert_string_equal(one, sc);
+  free(sc);
+  free(one);
+  free(ring);
+  free(cut);
 }
 
 /* sample i is a pure function of (seed, plan, N, i): any order, any worker */
@@ -492,6 +527,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_thread_count_invariance, setup, teardown),
       cmocka_unit_test_setup_teardown(test_shards, setup, teardown),
       cmocka_unit_test_setup_teardown(test_resume, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_small_ring, setup, teardown),
       cmocka_unit_test_setup_teardown(test_sample_is_pure, setup, teardown),
       cmocka_unit_test_setup_teardown(test_noise_samples_differ, setup, teardown),
       cmocka_unit_test_setup_teardown(test_invalid_samples, setup, teardown),

@@ -109,6 +109,98 @@ static void test_driver_chunks_resume(void **state) {
   free(b);
 }
 
+/* rows put out of order (each batch's rows backwards, a later batch before an
+ * earlier one) commit the same database as rows in order; a stop asked for
+ * part way starts no new batch, the batches begun finish, a batch left
+ * incomplete is not committed, and the resume continues to the same rows */
+static void test_driver_out_of_order(void **state) {
+  fixture *f = *state;
+  char path[512], path2[512];
+  rc_diag diag = {{0}};
+  rc_batch_config ref = config(f, "ref.db", 50, 8, false, path, sizeof path);
+  rc_store *store = NULL;
+  rc_batch_report rep;
+  assert_int_equal(rc_batch_run(&ref, &store, &rep, &diag), RC_OK);
+  rc_store_close(store);
+
+  rc_batch_ctx ctx;
+  assert_int_equal(rc_batch_ctx_init(&ctx, f->set, f->spread, RC_PLAN_MC, 11, 50, &diag), RC_OK);
+  rc_worker *w = rc_worker_new(&ctx);
+  assert_non_null(w);
+  volatile sig_atomic_t stop = 0;
+  rc_batch_config cfg = config(f, "ooo.db", 50, 8, false, path2, sizeof path2);
+  cfg.ring = 3;
+  cfg.stop = &stop;
+  rc_sweep *sw = NULL;
+  assert_int_equal(rc_sweep_open(&cfg, 1, &sw, &rep, &diag), RC_OK);
+  /* batch 1 (jobs 8-15) backwards, then batch 0 backwards, then batch 2 */
+  const uint64_t order[] = {15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0,
+                            16, 17, 18, 19, 20, 21, 22, 23};
+  for (size_t q = 0; q < sizeof order / sizeof order[0]; q++) {
+    uint64_t i = order[q];
+    assert_int_equal(rc_sweep_claim(sw, i), RC_SWEEP_GO);
+    rc_batch_sample(&ctx, w, i, rc_sweep_slot(sw, i));
+    rc_sweep_put(sw, i);
+  }
+  /* the ring holds batches 0-2: job 24 (batch 3) waits for batch 0's commit */
+  assert_true(rc_sweep_wait(sw, 24));
+  assert_int_equal(rc_sweep_claim(sw, 24), RC_SWEEP_GO);
+  rc_batch_sample(&ctx, w, 24, rc_sweep_slot(sw, 24));
+  rc_sweep_put(sw, 24);
+  /* a stop: batch 3 is begun and its other rows still go, batch 4 is not started */
+  stop = 1;
+  for (uint64_t i = 25; i < 29; i++) {
+    assert_int_equal(rc_sweep_claim(sw, i), RC_SWEEP_GO);
+    rc_batch_sample(&ctx, w, i, rc_sweep_slot(sw, i));
+    rc_sweep_put(sw, i);
+  }
+  assert_int_equal(rc_sweep_claim(sw, 32), RC_SWEEP_STOP);
+  assert_int_equal(rc_sweep_claim(sw, 33), RC_SWEEP_STOP);
+  assert_false(rc_sweep_wait(sw, 40));
+  /* batch 3 has 5 of its 8 rows: dropped */
+  store = NULL;
+  assert_int_equal(rc_sweep_close(sw, RC_OK, 0.0, &store, &diag), RC_OK);
+  assert_int_equal(rep.done, 24);
+  assert_true(rep.interrupted);
+  uint64_t n_db = 0;
+  assert_int_equal(rc_store_count(store, &n_db, &diag), RC_OK);
+  assert_int_equal(n_db, 24);
+  rc_store_close(store);
+
+  /* the resume: its batches start at 24 */
+  stop = 0;
+  cfg.resume = true;
+  assert_int_equal(rc_sweep_open(&cfg, 1, &sw, &rep, &diag), RC_OK);
+  assert_int_equal(rc_sweep_next(sw), 24);
+  /* batches 0-2 of the resume (jobs 24-47) backwards, then 48 and 49, whose
+   * place is free once batch 0 (jobs 24-31) is committed */
+  for (uint64_t i = 47; i >= 24; i--) {
+    assert_int_equal(rc_sweep_claim(sw, i), RC_SWEEP_GO);
+    rc_batch_sample(&ctx, w, i, rc_sweep_slot(sw, i));
+    rc_sweep_put(sw, i);
+  }
+  for (uint64_t i = 48; i < 50; i++) {
+    rc_sweep_claim_result c = rc_sweep_claim(sw, i);
+    if (c == RC_SWEEP_WAIT) {
+      assert_true(rc_sweep_wait(sw, i));
+      c = rc_sweep_claim(sw, i);
+    }
+    assert_int_equal(c, RC_SWEEP_GO);
+    rc_batch_sample(&ctx, w, i, rc_sweep_slot(sw, i));
+    rc_sweep_put(sw, i);
+  }
+  store = NULL;
+  assert_int_equal(rc_sweep_close(sw, RC_OK, 0.0, &store, &diag), RC_OK);
+  assert_int_equal(rep.done, 50);
+  assert_false(rep.interrupted);
+  rc_store_close(store);
+  rc_worker_free(w);
+  char *a = export_text(f, "ref.db"), *b = export_text(f, "ooo.db");
+  assert_string_equal(a, b);
+  free(a);
+  free(b);
+}
+
 /* an existing database is never overwritten: the driver refuses to open and
  * leaves nothing open */
 static void test_driver_refuses(void **state) {
@@ -228,6 +320,7 @@ static void test_keep_edges(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_driver_chunks_resume, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_driver_out_of_order, setup, teardown),
       cmocka_unit_test_setup_teardown(test_driver_refuses, setup, teardown),
       cmocka_unit_test_setup_teardown(test_provenance, setup, teardown),
       cmocka_unit_test(test_clock_duration),
