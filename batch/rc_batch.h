@@ -8,11 +8,13 @@
  * noise stream (seed, i). So the rows are bit-identical whatever the thread
  * count, shard or resume point.
  *
- * rc_batch_run computes the jobs of its shard in batches: the OpenMP threads fill
- * one batch (dynamic schedule, one worker state per thread, nothing shared but
- * the read-only context) while the driver's writer thread commits the previous
- * one to the results database in one transaction. A stop request (Ctrl-C,
- * SIGTERM) lets the batch in flight finish, commits it and returns.
+ * rc_batch_run computes the jobs of its shard in one OpenMP region: each thread
+ * (one worker state, nothing shared but the read-only context) keeps its lanes
+ * full with the next job of one counter and puts each row in its place in the
+ * driver's ring of batches; the driver's writer thread commits each batch, once
+ * complete, in index order, one transaction each. A stop request (Ctrl-C,
+ * SIGTERM) starts no new batch: the batches begun finish, are committed, and it
+ * returns.
  *
  * Lists of (sample id, model overlay) jobs: rc_batch_job_fn (the driver's
  * rc_sweep_job_fn) is one job; rc_batch_eval evaluates a range of them without a
