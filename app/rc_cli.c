@@ -65,6 +65,28 @@ void rc_cli_stop_release(void) {
 
 int rc_cli_stop_code(void) { return rc_cli_stop_signal == SIGTERM ? 143 : 130; }
 
+int rc_cli_test_signal(const char *cmd, int *sig, uint64_t *job) {
+  *sig = 0;
+  *job = 0;
+  const char *v = getenv("RAILCAL_TEST_SIGNAL");
+  if (!v || !*v) return 0;
+  const char *at = strchr(v, '@');
+  char num[16];
+  uint64_t s = 0;
+  if (at && (size_t)(at - v) < sizeof num) {
+    memcpy(num, v, (size_t)(at - v));
+    num[at - v] = '\0';
+  }
+  if (!at || (size_t)(at - v) >= sizeof num || !rc_cli_parse_u64(num, 1, 64, &s) ||
+      !rc_cli_parse_u64(at + 1, 0, UINT64_MAX, job)) {
+    fprintf(stderr, "railcal %s: RAILCAL_TEST_SIGNAL=%s: expected SIG@JOB (e.g. 15@128), a "
+                    "signal number and a job index\n", cmd, v);
+    return 2;
+  }
+  *sig = (int)s;
+  return 0;
+}
+
 int rc_cli_usage_error(const char *cmd, const char *fmt, ...) {
   va_list ap;
   fprintf(stderr, "railcal %s: ", cmd);

@@ -106,6 +106,13 @@ volatile sig_atomic_t *rc_cli_stop_catch(void);
 void rc_cli_stop_release(void);
 int rc_cli_stop_code(void);
 
+/* the test seam RAILCAL_TEST_SIGNAL=SIG@J (docs/testing.md): a sweep raises signal
+ * SIG on itself once, as it claims job J (the first of a batch; SIGKILL: once the
+ * jobs before J are committed), so a test stops or kills a run at a known point,
+ * not at a time. Unset: 0. Returns 0, or 2
+ * (printed, naming the variable) when it is not SIG@J */
+int rc_cli_test_signal(const char *cmd, int *sig, uint64_t *job);
+
 /* a command's operand a ("FILE"): an option it does not know, or a second operand
  * ("one `what` only"), is a usage error. Returns 0 (*file set) or 2 (printed) */
 int rc_cli_take_operand(const char *cmd, const char *what, const char **file, const char *a);

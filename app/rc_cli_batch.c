@@ -551,6 +551,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   rc_batch_config cfg;
   if (!set || !spread || !sum || !study || !s) goto cleanup;
   if ((code = rc_batch_prepare(&o, set, spread, s, &cfg, &prov)) != 0) goto cleanup;
+  if ((code = rc_cli_test_signal("batch", &cfg.raise_signal, &cfg.raise_at)) != 0) goto cleanup;
 
   cfg.stop = rc_cli_stop_catch();
   rc_batch_report rep;

@@ -421,7 +421,9 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
       .batch_size = (size_t)o->batch_size, .job = rc_cycle_job, .job_user = &jobs,
       .progress = o->quiet || rc_mpi_rank() != 0 ? NULL : stderr,
       .progress_tty = isatty(STDERR_FILENO), .progress_what = "events"};
-  int code = 1;
+  int code = rc_cli_test_signal("cycle", &cfg.raise_signal, &cfg.raise_at);
+  if (code != 0) goto done;
+  code = 1;
   if (st == RC_OK)
     st = rc_batch_provenance(&cfg, RAILCAL_VERSION, RAILCAL_BUILD_FLAGS, o->c.file, o->c.sets,
                              o->c.n_sets, &prov, diag);

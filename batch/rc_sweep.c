@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <string.h>
@@ -248,6 +249,7 @@ struct rc_sweep {
   _Atomic uint64_t closed;       /* jobs from here are not started (a batch start) */
   uint64_t stop_at;              /* batches starting here or later are not started */
   _Atomic bool failed;           /* a commit failed */
+  _Atomic bool raised;           /* the test seam's signal was raised (rc_batch_config) */
   uint64_t seq;                  /* rows added in order (rc_sweep_rows / rc_sweep_add) */
   /* under lock: */
   pthread_mutex_t lock;
@@ -305,6 +307,11 @@ static void *rc_writer_main(void *arg) {
     atomic_store(&sw->slot[s].rows, 0);
     atomic_store(&sw->slot[s].batch, k + (uint64_t)sw->R);
     sw->committed++;
+    /* the test seam's SIGKILL: once the rows before raise_at are committed */
+    if (sw->cfg->raise_signal == SIGKILL && st == RC_OK &&
+        sw->base + sw->committed * sw->B >= sw->cfg->raise_at &&
+        !atomic_exchange(&sw->raised, true))
+      raise(SIGKILL);
     pthread_cond_broadcast(&sw->cond);
   }
   pthread_mutex_unlock(&sw->lock);
@@ -490,6 +497,9 @@ static void rc_sweep_close_from(rc_sweep *sw, uint64_t i) {
 rc_sweep_claim_result rc_sweep_claim(rc_sweep *sw, uint64_t i) {
   if (i >= atomic_load_explicit(&sw->closed, memory_order_relaxed)) return RC_SWEEP_STOP;
   const uint64_t off = i - sw->base, k = off / sw->B;
+  if (off % sw->B == 0 && sw->cfg->raise_signal && sw->cfg->raise_signal != SIGKILL &&
+      i == sw->cfg->raise_at && !atomic_exchange(&sw->raised, true))
+    raise(sw->cfg->raise_signal); /* a SIGTERM's handler has set the stop on return */
   if (off % sw->B == 0 &&
       (rc_sweep_stopping(sw) || i >= sw->stop_at || atomic_load(&sw->failed))) {
     /* a stop starts no new batch: the ones begun finish */

@@ -84,6 +84,11 @@ typedef struct rc_batch_config {
   void *rows_user;
   rc_run_meta meta;             /* provenance; plan/seed/n/shard/inputs are filled in */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop after the batch in flight */
+  int raise_signal;             /* a test seam (RAILCAL_TEST_SIGNAL, docs/testing.md): this
+                                 * signal raised once on the process as job raise_at, the
+                                 * first of a batch, is claimed; SIGKILL once the jobs
+                                 * before raise_at are committed (0: none) */
+  uint64_t raise_at;
   FILE *progress;               /* progress line (NULL: none) */
   const char *progress_what;    /* "events" (a drive cycle); NULL: "batch: ... samples" */
   bool progress_tty;            /* redraw one line (terminal) or a line every few seconds */

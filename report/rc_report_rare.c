@@ -32,8 +32,7 @@ static rc_status rc_rr_load(rc_rr *r, const char *db, rc_diag *diag) {
   memset(r, 0, sizeof *r);
   rc_status st = rc_rare_store_open(db, NULL, &r->store, diag);
   if (st == RC_OK) st = rc_rare_store_levels(r->store, &r->lv, &r->n, diag);
-  if (st == RC_OK && r->n == 0) st = rc_diag_fail(diag, RC_ERR_VALUE, "%s holds no level yet", db);
-  if (st != RC_OK) return st;
+  if (st != RC_OK || r->n == 0) return st;
   r->d = rc_rare_store_inputs(r->store, &r->key);
   r->st = calloc((size_t)r->n, sizeof *r->st);
   if (!r->st) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
@@ -187,6 +186,18 @@ rc_status rc_report_rare(FILE *html, const char *dir, const char *gnuplot, const
                          rc_plot_list *plots, rc_diag *diag) {
   rc_rr r;
   rc_status st = rc_rr_load(&r, rare_db, diag);
+  if (st == RC_OK && r.n == 0) {
+    /* stopped before its first level was committed (a kill, or a tune's estimate
+     * cut short): the rest of the page stands, this section says so */
+    fputs("<section id=\"rare\">\n<h2>Rare failures: subset simulation</h2>\n<p class=\"note\">"
+          "The subset simulation has no committed level yet (it was stopped before its "
+          "first level was complete): run its command again with <code>--resume</code>.</p>\n"
+          "</section>\n",
+          html);
+    if (ferror(html)) st = rc_diag_fail(diag, RC_ERR_IO, "cannot write the rare section");
+    rc_rr_free(&r);
+    return st;
+  }
   if (st == RC_OK) st = rc_rr_threshold(&r, dir, gnuplot, diag);
   if (st == RC_OK) st = rc_rr_hist(&r, dir, gnuplot, diag);
   if (st == RC_OK) st = rc_rr_failures(&r, dir, gnuplot, diag);

@@ -179,20 +179,6 @@ static void test_equals_batch(void **state) {
   assert_true(jnum(pe, "failed") > 0 && jnum(pe, "failed") < atoi(N)); /* the test can tell */
 }
 
-/* the study in the database has committed its first batches */
-static bool has_rows(void *arg) {
-  sqlite3 *db = NULL;
-  sqlite3_stmt *q = NULL;
-  long n = 0;
-  if (sqlite3_open_v2(arg, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
-      sqlite3_prepare_v2(db, "SELECT count(*) FROM samples", -1, &q, NULL) == SQLITE_OK &&
-      sqlite3_step(q) == SQLITE_ROW)
-    n = sqlite3_column_int64(q, 0);
-  sqlite3_finalize(q);
-  sqlite3_close(db);
-  return n >= 32;
-}
-
 /* killed (-9) part way, then resumed: the rows and answers of the uninterrupted study */
 static void test_kill_resume(void **state) {
   rc_fx *fx = *state;
@@ -207,7 +193,7 @@ static void test_kill_resume(void **state) {
   want_exit_at(a, 0, __FILE__, __LINE__);
   const char *args[] = {"cycle", file, "--vehicles", N, "--batch-size", "8", "--threads", "1",
                         "--out", part, "--quiet", "--json", NULL};
-  rc_cmd *k = fx_run_signal(fx, args, has_rows, (void *)part, SIGKILL);
+  rc_cmd *k = fx_run_raise(fx, args, SIGKILL, 96); /* killed at event 96 */
   want_exit_at(k, 128 + 9, __FILE__, __LINE__);
   rc_cmd *r = RUN(fx, "cycle", file, "--vehicles", N, "--batch-size", "8", "--out", part,
                   "--quiet", "--json", "--resume");
@@ -226,20 +212,6 @@ static void test_kill_resume(void **state) {
   x = RUN(fx, "cycle", warm, "--vehicles", N, "--out", part, "--quiet", "--resume");
   want_exit_at(x, 2, __FILE__, __LINE__);
   want_has_at("stderr", x->err, "cycle.event", __FILE__, __LINE__);
-}
-
-/* the committed range of a --keep failures study has reached 32 events */
-static bool has_done(void *arg) {
-  sqlite3 *db = NULL;
-  sqlite3_stmt *q = NULL;
-  long n = 0;
-  if (sqlite3_open_v2(arg, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
-      sqlite3_prepare_v2(db, "SELECT max(\"end\") FROM done", -1, &q, NULL) == SQLITE_OK &&
-      sqlite3_step(q) == SQLITE_ROW)
-    n = sqlite3_column_int64(q, 0);
-  sqlite3_finalize(q);
-  sqlite3_close(db);
-  return n >= 32;
 }
 
 /* a number of the answers, by path: "per_event.failed", "pairs.1.rate.k" */
@@ -308,7 +280,7 @@ static void test_keep_failures(void **state) {
   fx_path(fx, "kp.db-shm");
   const char *args[] = {"cycle", file, "--vehicles", N, "--batch-size", "8", "--threads", "1",
                         "--out", part, "--quiet", "--json", "--keep", "failures", NULL};
-  rc_cmd *k = fx_run_signal(fx, args, has_done, (void *)part, SIGTERM);
+  rc_cmd *k = fx_run_raise(fx, args, SIGTERM, 32); /* stopped at event 32 */
   want_exit_at(k, 143, __FILE__, __LINE__);
   rc_cmd *r = RUN(fx, "cycle", file, "--vehicles", N, "--batch-size", "8", "--out", part,
                   "--quiet", "--json", "--resume");
@@ -319,7 +291,7 @@ static void test_keep_failures(void **state) {
   fx_path(fx, "kd.db-wal");
   fx_path(fx, "kd.db-shm");
   args[9] = dead;
-  k = fx_run_signal(fx, args, has_done, (void *)dead, SIGKILL);
+  k = fx_run_raise(fx, args, SIGKILL, 64);
   want_exit_at(k, 128 + 9, __FILE__, __LINE__);
   r = RUN(fx, "cycle", file, "--vehicles", N, "--out", dead, "--quiet", "--resume");
   want_exit_at(r, 2, __FILE__, __LINE__);

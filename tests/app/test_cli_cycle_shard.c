@@ -141,26 +141,6 @@ static void test_shards_merge(void **state) {
   }
 }
 
-/* the committed events of a database have passed *arg's: the done table's end
- * (--keep failures) or the stored rows */
-typedef struct fx_done_at {
-  const char *db, *sql;
-  long at;
-} fx_done_at;
-
-static bool done_past(void *arg) {
-  const fx_done_at *d = arg;
-  sqlite3 *db = NULL;
-  sqlite3_stmt *q = NULL;
-  long n = 0;
-  if (sqlite3_open_v2(d->db, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
-      sqlite3_prepare_v2(db, d->sql, -1, &q, NULL) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW)
-    n = sqlite3_column_int64(q, 0);
-  sqlite3_finalize(q);
-  sqlite3_close(db);
-  return n >= d->at;
-}
-
 /* a shard killed outright (--keep all) or stopped by SIGTERM (--keep failures:
  * its tallies saved) part way and resumed merges to the one-process study */
 static void test_shard_resume(void **state) {
@@ -181,18 +161,17 @@ static void test_shard_resume(void **state) {
                      "1/3", "--out", p[0], "--quiet"), 0, __FILE__, __LINE__);
     want_exit_at(RUN(fx, "cycle", file, "--vehicles", N, "--seed", "7", "--keep", keep, "--shard",
                      "3/3", "--out", p[2], "--quiet"), 0, __FILE__, __LINE__);
-    /* shard 2/3 (vehicles 20-39, events [120, 240)) stopped after 8 events */
+    /* shard 2/3 (vehicles 20-39, events [120, 240)) killed at event 220 or
+     * stopped at event 128 (the events before it committed) */
     const char *args[] = {"cycle", file, "--vehicles", N, "--seed", "7", "--keep", keep,
                           "--shard", "2/3", "--batch-size", "4", "--threads", "1", "--out", p[1],
                           "--quiet", NULL};
-    fx_done_at d = {p[1], q ? "SELECT max(\"end\") FROM done" : "SELECT 120 + count(*) FROM samples",
-                    128};
     char wal[40], shm[40];
     snprintf(wal, sizeof wal, "%s-wal", name[2]);
     snprintf(shm, sizeof shm, "%s-shm", name[2]);
     fx_path(fx, wal);
     fx_path(fx, shm);
-    rc_cmd *k = fx_run_signal(fx, args, done_past, &d, sigs[q]);
+    rc_cmd *k = fx_run_raise(fx, args, sigs[q], q ? 128 : 220);
     want_exit_at(k, 128 + sigs[q], __FILE__, __LINE__);
     /* merging it now is refused: events are missing */
     rc_cmd *c = RUN(fx, "merge", p[0], p[1], p[2], "--out", out);

@@ -124,16 +124,25 @@ static void test_section(void **state) {
   free(fail);
 }
 
+/* a database stopped before its first level: the section says so, no plot */
 static void test_no_levels(void **state) {
   (void)state;
-  char db[128];
+  char db[128], page[160];
   snprintf(db, sizeof db, "%s/e.db", dir);
+  snprintf(page, sizeof page, "%s/e.html", dir);
   rc_write_db(db, 0);
-  rc_diag d;
-  FILE *f = fopen("/dev/null", "w");
-  assert_int_equal(rc_report_rare(f, dir, "gnuplot", db, NULL, &d), RC_ERR_VALUE);
+  rc_diag d = {{0}};
+  rc_plot_list plots = {0};
+  FILE *f = fopen(page, "w");
+  assert_non_null(f);
+  assert_int_equal(rc_report_rare(f, dir, "gnuplot", db, &plots, &d), RC_OK);
   fclose(f);
-  assert_non_null(strstr(d.msg, "no level"));
+  assert_int_equal(plots.n, 0);
+  char *html = rc_slurp(dir, "e.html");
+  assert_non_null(strstr(html, "no committed level yet"));
+  assert_non_null(strstr(html, "--resume"));
+  assert_null(strstr(html, "<img"));
+  free(html);
 }
 
 int main(void) {

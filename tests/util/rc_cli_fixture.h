@@ -209,6 +209,17 @@ static inline rc_cmd *fx_run(rc_fx *fx, const char *const *args) {
   return fx_run_signal(fx, args, NULL, NULL, 0);
 }
 
+/* the command run with RAILCAL_TEST_SIGNAL=sig@job: its sweep raises sig on itself
+ * as it claims job (the first of a batch), a stop or kill at a known point */
+static inline rc_cmd *fx_run_raise(rc_fx *fx, const char *const *args, int sig, long job) {
+  char v[48];
+  snprintf(v, sizeof v, "%d@%ld", sig, job);
+  assert_int_equal(setenv("RAILCAL_TEST_SIGNAL", v, 1), 0);
+  rc_cmd *c = fx_run(fx, args);
+  unsetenv("RAILCAL_TEST_SIGNAL");
+  return c;
+}
+
 /* RUN(fx, "sim", file, "--json") */
 #define RUN(fx, ...) fx_run((fx), (const char *const[]){__VA_ARGS__, NULL})
 
