@@ -97,6 +97,14 @@ static by_hand rows_by_hand(const char *csv) {
 }
 
 /* the figures object of a set ("in_sample" / "validation", "before" / "after") */
+/* the text of file path into buf (the read copy freed) */
+static void text_into(char *buf, size_t size, const char *path) {
+  char *t = read_text(path);
+  assert_non_null(t);
+  snprintf(buf, size, "%s", t);
+  free(t);
+}
+
 static const rc_jvalue *figures(const rc_jvalue *j, const char *set, const char *gains) {
   const rc_jvalue *s = rc_json_member(j, set);
   assert_non_null(s);
@@ -248,20 +256,20 @@ static void test_bad_input(void **state) {
   want_refused(fx, f, 19, "tune.samples", "events of its vehicles");
   /* vehicles < 1 */
   char body[4096];
-  snprintf(body, sizeof body, "%s", read_text(cycle_tune(fx, "z.yaml", "")));
+  text_into(body, sizeof body, cycle_tune(fx, "z.yaml", ""));
   char *v = strstr(body, "vehicles: 6");
   v[10] = '0';
   f = fx_write(fx, "z0.yaml", body);
   want_refused(fx, f, 10, "tune.vehicles", "0");
   /* an unknown per-cycle statistic */
-  snprintf(body, sizeof body, "%s", read_text(cycle_tune(fx, "u.yaml", "")));
+  text_into(body, sizeof body, cycle_tune(fx, "u.yaml", ""));
   char *r = strstr(body, "{rate: 0.5}");
   memcpy(r, "{p99: 0.50}", 11);
   f = fx_write(fx, "u2.yaml", body);
   want_refused(fx, f, 15, "tune.constraints.cycle_failure_rate.p99",
                "unknown statistic \"p99\" of cycle_failure_rate; expected rate or upper95");
   /* a per-cycle constraint without a cycle tune */
-  snprintf(body, sizeof body, "%s", read_text(cycle_tune(fx, "n.yaml", "")));
+  text_into(body, sizeof body, cycle_tune(fx, "n.yaml", ""));
   v = strstr(body, "  vehicles: 6\n");
   memcpy(v, "# vehicles: 6\n", 14);
   f = fx_write(fx, "n2.yaml", body);
