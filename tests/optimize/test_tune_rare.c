@@ -135,16 +135,13 @@ static void test_estimate(void **state) {
   want_exit(c, 0);
   char html[PATH_MAX];
   snprintf(html, sizeof html, "%s/report.html", rep);
-  FILE *h = fopen(html, "r");
-  assert_non_null(h);
-  static char page[1 << 22];
-  size_t n = fread(page, 1, sizeof page - 1, h);
-  fclose(h);
-  page[n] = '\0';
+  char *page = read_text(html);
+  assert_non_null(page);
   want_has(page, "Rare-event validation of the tuned gains");
   want_has(page, "<section id=\"rare\"");
   want_has(page, "--n-level 100 --p0 0.1");
   assert_true(strstr(page, "Before and after") < strstr(page, "Rare-event validation"));
+  free(page);
 }
 
 /* without validation.rare: no estimate, no member, no section */
@@ -160,14 +157,11 @@ static void test_off(void **state) {
   want_exit(RUN(fx, "report", db, "--out", rep), 0);
   char html[PATH_MAX];
   snprintf(html, sizeof html, "%s/report.html", rep);
-  FILE *h = fopen(html, "r");
-  assert_non_null(h);
-  static char page[1 << 22];
-  size_t n = fread(page, 1, sizeof page - 1, h);
-  fclose(h);
-  page[n] = '\0';
+  char *page = read_text(html);
+  assert_non_null(page);
   assert_null(strstr(page, "Rare-event validation"));
   assert_null(strstr(page, "<section id=\"rare\""));
+  free(page);
 }
 
 int main(void) {
