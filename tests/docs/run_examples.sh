@@ -2,7 +2,8 @@
 # run_examples.sh SRC RAILCAL [DOC...] - the docs that run (ctest docs/examples):
 # every ```sh fenced block of SRC/README.md and SRC/docs/*.md (or of the DOCs
 # given, paths relative to SRC) is run with bash -e from a scratch copy of SRC
-# (without build*/ and .git), with RAILCAL copied to build/railcal. The blocks
+# (its tracked and new, not git-ignored files: no outputs left by trying the
+# docs, no build*/, no .git), with RAILCAL copied to build/railcal. The blocks
 # of one doc run in order in one copy (a later block may use an earlier one's
 # files); each doc gets its own copy. A block whose previous non-blank line is
 # `<!-- not run: REASON -->` is skipped and listed with its reason. A command
@@ -30,7 +31,15 @@ for doc in "${docs[@]}"; do
   [ -f "$src/$doc" ] || { echo "docs/examples: $doc: no such file" >&2; failed=1; continue; }
   copy="$work/$(echo "$doc" | tr / _)"
   mkdir -p "$copy/build"
-  tar -C "$src" --exclude='./build*' --exclude='./.git' -cf - . | tar -C "$copy" -xf -
+  # the tracked and the new (not ignored) files: outputs a user made by trying
+  # the docs in the work tree (git-ignored) must not be in the copy
+  if git -C "$src" rev-parse --is-inside-work-tree >/dev/null 2>&1; then
+    (cd "$src" && git ls-files -z --cached --others --exclude-standard |
+      while IFS= read -r -d '' f; do [ -f "$f" ] && printf '%s\0' "$f"; done |
+      tar --null -T - -cf -) | tar -C "$copy" -xf -
+  else
+    tar -C "$src" --exclude='./build*' --exclude='./.git' -cf - . | tar -C "$copy" -xf -
+  fi
   cp "$exe" "$copy/build/railcal"
   # the blocks: "START_LINE<TAB>SKIP_REASON" headers, then the block's lines
   n=0
