@@ -21,10 +21,12 @@ done
 
 # build tools and libraries: libyaml, NLopt, cmocka, SQLite, Random123, OpenMP
 # (gcc's libgomp), GSL (Sobol sequences), gnuplot for plots, Open MPI for sweeps
-# over many nodes (docs/cluster.md; a build without it works as before)
+# over many nodes (docs/cluster.md; a build without it works as before); the
+# tests also run python3 (scripts/shape.py, the MPI test's checks), bc (the
+# docs test's timings) and time (/usr/bin/time -v in the docs' measurements)
 packages=(build-essential cmake pkg-config libyaml-dev libnlopt-dev libcmocka-dev
           libsqlite3-dev librandom123-dev libgsl-dev gnuplot-nox libopenmpi-dev openmpi-bin
-          sqlite3)
+          sqlite3 python3 bc time)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
