@@ -73,7 +73,11 @@ int rc_cmd_params(int argc, char **argv) {
       rc_cycle_write_reference(stdout);
       return 0;
     }
-    if (argc > 2) return rc_cli_usage_error("params", "keys takes no arguments ('%s')", argv[2]);
+    if (argc > 2)
+      return rc_cli_usage_error("params",
+                                "keys takes tune, cycle or nothing ('%s'%s); expected `params keys`, "
+                                "`params keys tune` or `params keys cycle`",
+                                argv[2], argc > 3 ? " ..." : "");
     rc_params_write_reference(stdout);
     return 0;
   }

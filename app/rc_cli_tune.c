@@ -32,7 +32,7 @@ static const rc_cli_opt rc_tune_cli_opts[] = {
     RC_CLI_FLAG("--force"),
     RC_CLI_VALUE("--threads", "T"),
     RC_CLI_VALUE("--front", "METRIC:STAT"),
-    {"--front-size", "K", false, "--front", false},
+    RC_CLI_VALUE("--front-size", "K"), /* with --front or the section's front: */
     RC_CLI_FLAG("--json"),
     RC_CLI_FLAG("--quiet"),
 };

@@ -133,7 +133,8 @@ void rc_cycle_print_command(FILE *out, const char *exe, const char *file,
   for (int i = 0; i < n_sets; i++)
     if (strncmp(sets[i], "spread.", 7)) fprintf(out, " --set '%s'", sets[i]);
   for (int j = 0; j < jobs->spread->n; j++)
-    fprintf(out, " --set %s=%.17g", jobs->spread->s[j].path, row->input[RC_CYCLE_INPUTS + j]);
+    rc_cycle_print_set(out, jobs->spread->s[j].path, jobs->spread->s[j].id,
+                       row->input[RC_CYCLE_INPUTS + j]);
   rc_cycle_print_sets(out, jobs->spec, &jobs->ev->e[k % (uint64_t)jobs->ev->n]);
   fprintf(out, " --seed %llu --sample %llu\n", (unsigned long long)jobs->sampler.seed,
           (unsigned long long)sample);

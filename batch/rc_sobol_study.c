@@ -156,10 +156,11 @@ void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
     const rc_sobol_result *r = &s->r[k];
     const char *unit;
     double f = rc_study_scale(s->unit[k], &unit);
-    bool bare = strcmp(s->unit[k], "-") == 0;
-    fprintf(out, "\n%s [%s]: mean %.4g, sd %.4g, variance %.4g%s%s%s over %llu of %llu tuples",
-            s->metric[k], unit, r->mean * f, sqrt(r->var) * f, r->var, bare ? "" : " ",
-            bare ? "" : s->unit[k], bare ? "" : "^2",
+    /* the variance in the square of the printed unit: ms^2, (mm/s)^2 */
+    const bool bare = strcmp(unit, "-") == 0, compound = strpbrk(unit, "/ ^") != NULL;
+    fprintf(out, "\n%s [%s]: mean %.4g, sd %.4g, variance %.4g%s%s%s%s%s over %llu of %llu tuples",
+            s->metric[k], unit, r->mean * f, sqrt(r->var) * f, r->var * f * f, bare ? "" : " ",
+            compound ? "(" : "", bare ? "" : unit, compound ? ")" : "", bare ? "" : "^2",
             (unsigned long long)r->used, (unsigned long long)r->n);
     if (r->constant) {
       fprintf(out, "\n  no indices: the metric does not vary\n");

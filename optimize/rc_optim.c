@@ -313,6 +313,15 @@ const char *rc_optim_stage_name(const rc_optim *o, int stage) {
   return o->stage[stage - 1].name;
 }
 
+bool rc_optim_unlimited(const rc_optim *o) {
+  if (o->maxeval > 0 || o->maxtime > 0) return false;
+  rc_optim copy = *o;
+  if (rc_parse_algorithm(&copy, o->text, NULL) != RC_OK) return false;
+  for (int k = 0; k < copy.n_stages; k++)
+    if (rc_stage_global(&copy.stage[k])) return true;
+  return false;
+}
+
 rc_status rc_optim_check(const rc_optim *o, rc_diag *diag) {
   rc_optim copy = *o;
   rc_status st = rc_parse_algorithm(&copy, o->text, diag);

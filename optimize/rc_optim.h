@@ -136,6 +136,10 @@ void rc_optim_set_clock(rc_optim *o, rc_optim_clock fn, void *user);
  * a global stage without maxeval or maxtime) */
 rc_status rc_optim_check(const rc_optim *o, rc_diag *diag);
 
+/* true when a stage is a global search and neither maxeval nor maxtime stops it
+ * (the one check of rc_optim_check that is about the limits, not the algorithm) */
+bool rc_optim_unlimited(const rc_optim *o);
+
 /* minimize fn; the history and result stay in o until the next run or free.
  * Fails only on a bad configuration or when NLopt refuses it (no evaluation
  * then, or the start only); an NLopt stage that ends with an error after some

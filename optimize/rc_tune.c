@@ -488,8 +488,15 @@ rc_status rc_tune_optimizer_new(const rc_tune_spec *spec, rc_optim **out, rc_dia
   if (st != RC_OK) {
     char msg[sizeof diag->msg];
     snprintf(msg, sizeof msg, "%s", diag->msg[0] ? diag->msg : rc_status_name(st));
-    snprintf(diag->msg, sizeof diag->msg, "%.500s: tune.algorithm: %.480s",
-             rc_where(spec, RC_TK_ALGORITHM), msg);
+    /* a global search without a limit is the limits' fault, not the algorithm's */
+    const bool limits = rc_optim_unlimited(o);
+    const rc_tune_key key = !limits                               ? RC_TK_ALGORITHM
+                            : spec->where[RC_TK_MAXEVAL][0] || !spec->where[RC_TK_MAXTIME][0]
+                                ? RC_TK_MAXEVAL
+                                : RC_TK_MAXTIME;
+    snprintf(diag->msg, sizeof diag->msg, "%.500s: tune.%s: %.480s", rc_where(spec, key),
+             key == RC_TK_ALGORITHM ? "algorithm" : key == RC_TK_MAXEVAL ? "maxeval" : "maxtime",
+             msg);
     rc_optim_free(o);
     return st;
   }

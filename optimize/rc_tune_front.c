@@ -52,6 +52,11 @@ rc_status rc_tune_front_resolve(const rc_tune_spec *spec, const char *file, cons
     snprintf(f->src, sizeof f->src, "%s: tune.front", spec->where[RC_TK_FRONT]);
   }
   f->k = opt_k > 0 ? opt_k : spec->front_size;
+  if (!f->name && opt_k > 0)
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "--front-size is given without a front; expected --front METRIC:STAT "
+                        "or tune.front in %s",
+                        file);
   if (!f->name) return RC_OK;
   return rc_front_constraint(spec, file, f->name, f->src, &f->con, diag);
 }

@@ -92,6 +92,14 @@ static rc_status rc_cycle_read_key(rc_cycle_spec *s, int k, const char *text, co
       return rc_cycle_fail(d, where, o->key, RC_ERR_VALUE,
                            "no file name; expected the speed trace CSV (t_s, v_kmh)");
     rc_relative_to(file, text, f, sizeof s->speed);
+    /* a trace that cannot be opened is named here, where the key is */
+    FILE *tf = fopen(f, "r");
+    if (!tf)
+      return rc_cycle_fail(d, where, o->key, RC_ERR_VALUE,
+                           "cannot read the speed trace %s: %s; expected a CSV file (t_s, v_kmh), "
+                           "its path relative to the cycle file",
+                           f, strerror(errno));
+    fclose(tf);
     return RC_OK;
   }
   double v = 0;
@@ -537,16 +545,24 @@ void rc_cycle_apply(const rc_cycle_spec *spec, const rc_cycle_event *ev, rc_para
   p->command = RC_CMD_ENGAGE;
 }
 
+void rc_cycle_print_set(FILE *out, const char *path, rc_param_id id, double value) {
+  const char *u = rc_param_infos[id].unit;
+  if (strcmp(u, "-") == 0 || strcmp(u, "steps") == 0)
+    fprintf(out, " --set %s=%.17g", path, value);
+  else
+    fprintf(out, " --set '%s=%.17g %s'", path, value, u);
+}
+
 void rc_cycle_print_sets(FILE *out, const rc_cycle_spec *spec, const rc_cycle_event *ev) {
   for (int k = 0; k < spec->n_per_gear; k++) {
     const rc_cycle_override *o = &spec->per_gear[k];
-    if (o->gear == ev->target) fprintf(out, " --set %s=%.17g", o->path, o->value);
+    if (o->gear == ev->target) rc_cycle_print_set(out, o->path, o->id, o->value);
   }
-  fprintf(out,
-          " --set scenario.current_gear=%s --set scenario.target_gear=%s"
-          " --set scenario.w_cc=%.17g --set scenario.w_oc=%.17g",
-          rc_gear_names[ev->gear], rc_gear_names[ev->target], ev->w_cc, ev->w_oc);
-  if (spec->has_oil) fprintf(out, " --set scenario.T_oil=%.17g", ev->T_oil);
+  fprintf(out, " --set scenario.current_gear=%s --set scenario.target_gear=%s",
+          rc_gear_names[ev->gear], rc_gear_names[ev->target]);
+  rc_cycle_print_set(out, "scenario.w_cc", RC_P_w_cc, ev->w_cc);
+  rc_cycle_print_set(out, "scenario.w_oc", RC_P_w_oc, ev->w_oc);
+  if (spec->has_oil) rc_cycle_print_set(out, "scenario.T_oil", RC_P_T_oil, ev->T_oil);
   fprintf(out, " --set scenario.t_cmd=0 --set scenario.command=engage");
 }
 

@@ -36,7 +36,7 @@ static void rc_rep_gp_xtics(FILE *g, double lo, double hi, int ticks) {
 static double rc_rep_write_bins(FILE *dat, const rc_rep_sweep *w, const rc_rep_input *in) {
   const rc_rep_bins *b = &in->bins;
   int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
-  double ymax = 0.0;
+  double ymax = 0.0, ymax_thin = 0.0;
   fprintf(dat,
           "# %s: bin centre [%s], samples, failure rate [%%], 95 %% Wilson lo [%%], "
           "hi [%%], failures, bin from, bin to [%s]",
@@ -53,12 +53,14 @@ static double rc_rep_write_bins(FILE *dat, const rc_rep_sweep *w, const rc_rep_i
     for (int f = 0; f < nf; f++)
       fprintf(dat, " %.7g", 100.0 * (double)b->oc[fl[f]][k] / (double)b->n[k]);
     fputc('\n', dat);
-    /* the y range follows the bins with enough samples: the wide band of a thin
-     * tail bin would flatten every trend (it is clipped at the top instead) */
-    double top = b->n[k] >= RC_REP_YRANGE_MIN ? 100 * hi : 100 * r;
-    if (top > ymax) ymax = top;
+    /* the y range follows the bins with enough samples: the wide band, or the
+     * rate of one failure among few samples, of a thin tail bin would flatten
+     * every trend (it is clipped at the top instead); only when every bin is
+     * thin do their rates set it */
+    if (b->n[k] >= RC_REP_YRANGE_MIN && 100 * hi > ymax) ymax = 100 * hi;
+    if (b->n[k] < RC_REP_YRANGE_MIN && 100 * r > ymax_thin) ymax_thin = 100 * r;
   }
-  return ymax;
+  return ymax > 0.0 ? ymax : ymax_thin;
 }
 
 /* a y range that shows the band: [0, a bit above the highest interval end] */

@@ -284,30 +284,6 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
 static void test_batch_ctrl_c_resume(void **state) { check_interrupt(*state, SIGINT, 130); }
 static void test_batch_kill9_resume(void **state) { check_interrupt(*state, SIGKILL, 128 + 9); }
 
-/* split a printed command (words, '...' quoting) into argv after "railcal" */
-static int split_command(char *cmd, const char **argv, int max) {
-  int n = 0;
-  char *p = cmd, *w = cmd;
-  while (*p) {
-    while (*p == ' ') p++;
-    if (!*p) break;
-    char *start = w;
-    while (*p && *p != ' ') {
-      if (*p == '\'') {
-        p++;
-        while (*p && *p != '\'') *w++ = *p++;
-        if (*p) p++;
-      } else {
-        *w++ = *p++;
-      }
-    }
-    if (*p) p++;
-    *w++ = '\0';
-    if (n < max) argv[n++] = start;
-  }
-  return n;
-}
-
 /* each worst sample's printed command reproduces its row exactly */
 static void test_worst_reproduce(void **state) {
   rc_fx *fx = *state;
@@ -327,7 +303,7 @@ static void test_worst_reproduce(void **state) {
     char cmd[4096];
     snprintf(cmd, sizeof cmd, "%s", jstr(one, "command"));
     const char *argv[FX_MAX_ARGS + 1];
-    int argc = split_command(cmd, argv, FX_MAX_ARGS - 1);
+    int argc = fx_split_command(cmd, argv, FX_MAX_ARGS - 1);
     /* the program as invoked: the test runs it by its build path */
     assert_string_equal(argv[0], RC_RAILCAL_EXE);
     argv[argc++] = "--json";
@@ -381,7 +357,7 @@ static void test_worst_reproduce_noise(void **state) {
     size_t lc = strlen(cmd), lt = strlen(tail);
     assert_true(lc > lt && strcmp(cmd + lc - lt, tail) == 0);
     const char *argv[FX_MAX_ARGS + 1];
-    int argc = split_command(cmd, argv, FX_MAX_ARGS - 1);
+    int argc = fx_split_command(cmd, argv, FX_MAX_ARGS - 1);
     argv[argc++] = "--json";
     argv[argc] = NULL;
     rc_cmd *sim = fx_run(fx, argv + 1);
@@ -666,7 +642,7 @@ static void test_failure_set(void **state) {
   snprintf(cmd, sizeof cmd, "%s", jstr(one, "command"));
   assert_non_null(strstr(cmd, " --failures SYNC_FAIL"));
   const char *argv[FX_MAX_ARGS + 1];
-  int argc = split_command(cmd, argv, FX_MAX_ARGS - 1);
+  int argc = fx_split_command(cmd, argv, FX_MAX_ARGS - 1);
   argv[argc++] = "--json";
   argv[argc] = NULL;
   rc_cmd *sim = fx_run(fx, argv + 1);

@@ -116,16 +116,16 @@ static void test_reproduce(void **state) {
   row++;
   rc_cmd *c = RUN(fx, "cycle", file, "--vehicles", "3", "--seed", "7", "--command", "1:2");
   want_exit_at(c, 0, __FILE__, __LINE__);
-  /* split the command into arguments (no quotes: no --set on the command line) */
+  /* split the command into arguments ('...' quoting: values with units) */
   static char buf[8192];
   snprintf(buf, sizeof buf, "%s", c->out);
   const char *args[FX_MAX_ARGS + 1] = {0};
-  int n = 0;
-  for (char *tok = strtok(buf, " \n"); tok; tok = strtok(NULL, " \n")) {
-    assert_true(n < FX_MAX_ARGS);
-    args[n++] = tok;
-  }
-  assert_true(n > 3 && !strcmp(args[1], "sim"));
+  int n = fx_split_command(buf, args, FX_MAX_ARGS);
+  assert_true(n > 3 && n < FX_MAX_ARGS && !strcmp(args[1], "sim"));
+  /* every value with a unit carries it: w_cc, w_oc in rad/s, T_oil in degC */
+  assert_non_null(strstr(c->out, "'scenario.w_cc="));
+  assert_non_null(strstr(c->out, " rad/s' --set 'scenario.w_oc="));
+  assert_non_null(strstr(c->out, " degC'"));
   args[n++] = "--json";
   args[n] = NULL;
   rc_cmd *sim = fx_run(fx, args + 1);

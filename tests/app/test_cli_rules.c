@@ -106,7 +106,7 @@ static int synopsis_options(const char *syn, syn_opt *opts) {
 }
 
 /* every option of every command's synopsis, given twice, is refused naming
- * it (but for those that repeat); --front-size without --front too */
+ * it (but for those that repeat) */
 static void test_option_twice(void **state) {
   rc_fx *fx = *state;
   char names[16][32], syn[MAX_SYN][1024];
@@ -147,11 +147,7 @@ static void test_option_twice(void **state) {
     }
   }
   assert_true(checked >= 40);
-  /* an option that only works with another */
-  rc_cmd *r = RUN(fx, "tune", "x.yaml", "--front-size", "3");
-  want_exit(r, 2);
-  want_has(r->err, "--front-size is given without --front");
-  r = RUN(fx, "tune", "x.yaml", "--front", "E_f:mean", "--front", "v_ring:p99");
+  rc_cmd *r = RUN(fx, "tune", "x.yaml", "--front", "E_f:mean", "--front", "v_ring:p99");
   want_exit(r, 2);
   want_has(r->err, "--front is given twice");
   /* --help wins over the rule */

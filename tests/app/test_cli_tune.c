@@ -119,6 +119,15 @@ static void test_bad_input(void **state) {
   c = RUN(fx, "tune", ok, "--algorithm", "SIMPLEX", "--out", fx_path(fx, "y.yaml"));
   want_exit(c, 2);
   want_has(c->err, "--algorithm: tune.algorithm: unknown algorithm \"SIMPLEX\"");
+  /* a global search with no limit: the limit is named, where it was given */
+  c = RUN(fx, "tune", ok, "--maxeval", "0", "--out", fx_path(fx, "y.yaml"));
+  want_exit(c, 2);
+  want_has(c->err, "--maxeval: tune.maxeval: CRS2_LM is a global search and stops only on "
+                   "maxeval or maxtime");
+  const char *nolimit = tune_file(fx, "nolimit.yaml", "  maxtime: 0\n");
+  c = RUN(fx, "tune", nolimit, "--maxeval", "0", "--out", fx_path(fx, "y.yaml"));
+  want_exit(c, 2);
+  want_has(c->err, "--maxeval: tune.maxeval: ");
   c = RUN(fx, "tune", ok, "--samples", "50", "--out", fx_path(fx, "y.yaml"));
   want_exit(c, 2);
   want_has(c->err, "10 validation samples are fewer than the 50 of the sample set (--samples)");
@@ -627,11 +636,20 @@ static void test_front_binds(void **state) {
   front = rc_json_member(fx_json(fx, c->out), "front");
   assert_int_equal(rc_json_member(front, "binds")->type, RC_J_FALSE);
   want_has(jstr(front, "warning"), "the front is flat until the bound passes the value");
-  c = RUN(fx, "tune", loose, "--out", lo, "--force", "--quiet", "--front", "E_f:mean",
-          "--front-size", "2");
+  /* the section's front: with --front-size alone (the option overrides front_size) */
+  const char *loose_front = tune_file(
+      fx, "loose_front.yaml",
+      "  population: 5\n  front: E_f:mean\n  front_size: 7\n  constraints:\n    E_f: {mean: 200 J}\n");
+  c = RUN(fx, "tune", loose_front, "--out", lo, "--force", "--quiet", "--front-size", "2");
   want_exit(c, 0);
-  want_has(c->out, "  WARNING: --front E_f:mean: the constraint does not bind: the tuned gains "
-                   "give ");
+  want_has(c->out, "tune.front E_f:mean: the constraint does not bind: the tuned gains give ");
+  want_has(c->out, "lo_front2.yaml");
+  assert_null(strstr(c->out, "lo_front3.yaml"));
+  /* --front-size with no front anywhere */
+  c = RUN(fx, "tune", loose, "--out", lo, "--force", "--quiet", "--front-size", "2");
+  want_exit(c, 2);
+  want_has(c->err, "--front-size is given without a front; expected --front METRIC:STAT or "
+                   "tune.front in ");
 }
 
 static void test_ctrl_c(void **state) {

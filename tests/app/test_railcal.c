@@ -819,6 +819,13 @@ static void test_params_keys_rejects_unknown_option(void **state) {
   rc_cmd *c = RUN(fx, "params", "keys", "--bogus");
   want_exit(c, 2);
   want_has(c->err, "--bogus");
+  /* what it takes is named: tune, cycle or nothing */
+  c = RUN(fx, "params", "keys", "cycl");
+  want_exit(c, 2);
+  want_has(c->err, "keys takes tune, cycle or nothing ('cycl')");
+  c = RUN(fx, "params", "keys", "tune", "extra");
+  want_exit(c, 2);
+  want_has(c->err, "('tune' ...)");
 }
 
 /* ---- 8. the trace ---- */

@@ -63,6 +63,11 @@ static void test_threads_and_shards(void **state) {
   char *t1 = slurp("t1.txt"), *t2 = slurp("t2.json"), *s1 = slurp("s1.txt"), *m = slurp("m.txt");
   assert_non_null(strstr(t1, "Sobol indices (saltelli design: N = 16 row tuples x 11 blocks"));
   assert_non_null(strstr(m, "Sobol indices (saltelli design"));
+  /* the variance in the square of the printed unit */
+  assert_non_null(strstr(t1, "t_engage [ms]: mean "));
+  assert_non_null(strstr(t1, " ms^2 over 16 of 16 tuples"));
+  assert_non_null(strstr(t1, " (mm/s)^2 over "));
+  assert_null(strstr(t1, " m/s^2 over "));
   assert_non_null(strstr(t2, "\"sobol\": {\"design\": \"saltelli\", \"N\": 16, \"d\": 9"));
   assert_non_null(strstr(s1, "none: 88 of the design's 176 runs are committed"));
   free(t1);

@@ -500,9 +500,12 @@ static void test_bad_config(void **state) {
   assert_int_equal(rc_optim_set_constraint(o, false), RC_OK);
   assert_string_equal(rc_optim_algorithm(o), "CRS2_LM+BOBYQA");
   /* a global search without a limit never stops */
+  assert_false(rc_optim_unlimited(o)); /* maxeval still set */
   assert_int_equal(rc_optim_set_maxeval(o, 0), RC_OK);
   want_bad(rc_optim_check(o, &d), &d, "stops only on maxeval or maxtime");
+  assert_true(rc_optim_unlimited(o)); /* the limits' fault, for the caller to name */
   assert_int_equal(rc_optim_set_maxtime(o, 1), RC_OK);
+  assert_false(rc_optim_unlimited(o));
   assert_int_equal(rc_optim_check(o, &d), RC_OK);
   assert_int_equal(rc_optim_set_population(o, 2), RC_OK);
   want_bad(rc_optim_check(o, &d), &d, "population 2 is below n + 1");

@@ -249,6 +249,12 @@ static void test_bad_keys(void **state) {
   snprintf(text, sizeof text, "base: %s\ncycle:\n  repeat: 2\n", f->t->thesis);
   want_error(f, events_of(f, rc_tmp_write(f->t, "k10.yaml", text)), "cycle.speed",
              "missing required key");
+  /* a trace that is not there: the key's line, the path as resolved against the
+   * cycle file's directory, the system's reason */
+  snprintf(text, sizeof text, "base: %s\ncycle:\n  speed: nothere.csv\n", f->t->thesis);
+  const char *k11 = rc_tmp_write(f->t, "k11.yaml", text);
+  want_error(f, events_of(f, k11), "k11.yaml:3: cycle.speed: cannot read the speed trace ",
+             "/nothere.csv: No such file or directory");
 }
 
 /* spreads on keys the cycle sets: one error naming them all */

@@ -304,6 +304,38 @@ static void test_report_only_blockouts(void **state) {
   free(html);
 }
 
+/* the y range of the by-input plot, recomputed from its data file: the highest
+ * 95 % upper end over the bins of at least 30 samples (a thin tail bin's one
+ * failure must not flatten the others), or the highest rate when every bin is
+ * thin, times 1.08 */
+static void want_input_yrange(const char *dir) {
+  char path[RC_P + 40], line[1024];
+  snprintf(path, sizeof path, "%s/blockout_by_input.dat", dir);
+  FILE *d = fopen(path, "r");
+  assert_non_null(d);
+  double thick = 0, thin = 0;
+  int n_thin = 0;
+  while (fgets(line, sizeof line, d)) {
+    double x, n, r, lo, hi;
+    if (line[0] == '#' || sscanf(line, "%lf %lf %lf %lf %lf", &x, &n, &r, &lo, &hi) != 5) continue;
+    if (n >= 30 && hi > thick) thick = hi;
+    if (n < 30) n_thin++;
+    if (n < 30 && r > thin) thin = r;
+  }
+  fclose(d);
+  assert_true(n_thin > 0); /* the normal spreads' tails: the case the rule is for */
+  double want = 1.08 * (thick > 0 ? thick : thin), got = -1;
+  snprintf(path, sizeof path, "%s/blockout_by_input.gp", dir);
+  FILE *g = fopen(path, "r");
+  assert_non_null(g);
+  while (fgets(line, sizeof line, g))
+    if (sscanf(line, " set yrange [0:%lf]", &got) == 1) break;
+  fclose(g);
+  if (!(fabs(got - want) <= 1e-4 * want))
+    fail_msg("by-input y range %.6g, expected %.6g (thick bins' max %.6g, thin %.6g)", got, want,
+             thick, thin);
+}
+
 /* a stale summary: the report computes from the samples and says so */
 /* a --keep failures sweep: the report's counts, rates and intervals are those of
  * the --keep all sweep of the same study, its plots are made, and it says what is
@@ -339,6 +371,7 @@ static void test_report_keep_failures(void **state) {
   for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) assert_true(made(&rf.plots, want[i]));
   assert_non_null(strstr(hf, "--keep failures"));
   assert_null(strstr(ha, "--keep failures"));
+  want_input_yrange(dir_a);
   /* the z plot's data: the tally's 10 bins, their samples add up to all 240 */
   char datp[RC_P + 32];
   snprintf(datp, sizeof datp, "%s/blockout_vs_z.dat", dir_f);

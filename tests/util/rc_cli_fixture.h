@@ -387,4 +387,29 @@ static inline double summary_value(const char *out, const char *name, char *unit
 }
 
 
+/* split a printed command (words, '...' quoting) in place into argv; the
+ * number of words (at most max kept) */
+static inline int fx_split_command(char *cmd, const char **argv, int max) {
+  int n = 0;
+  char *p = cmd, *w = cmd;
+  while (*p) {
+    while (*p == ' ' || *p == '\n') p++;
+    if (!*p) break;
+    char *start = w;
+    while (*p && *p != ' ' && *p != '\n') {
+      if (*p == '\'') {
+        p++;
+        while (*p && *p != '\'') *w++ = *p++;
+        if (*p) p++;
+      } else {
+        *w++ = *p++;
+      }
+    }
+    if (*p) p++;
+    *w++ = '\0';
+    if (n < max) argv[n++] = start;
+  }
+  return n;
+}
+
 #endif
