@@ -620,7 +620,11 @@ def validate(args):
     print(f"{len(pick)} samples of {args.file} ({', '.join(f'{v} {k}' for k, v in sorted(counts.items()))}), "
           f"numpy lock-step {wall:.1f} s: {len(pick) - bad} agree in outcome and t_engage "
           f"({exact} bit-identical, largest difference {worst:.3g} steps), {bad} disagree")
-    return 1 if bad else 0
+    missing = [o for o in args.require.split(",") if o and o not in counts]
+    if missing:
+        print(f"the compared samples hold no {', '.join(missing)} (--require): nothing shows "
+              f"that the numpy model gets those right")
+    return 1 if bad or missing else 0
 
 
 def bench(args):
@@ -629,11 +633,12 @@ def bench(args):
     pick = list(range(len(cols["idx"])))
     m = build_model(p, inputs_of(header, cols, pick))
     for r in range(args.runs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         simulate(m, len(pick))
-        wall = time.perf_counter() - t0
-        print(f"numpy lock-step, {len(pick)} samples, run {r + 1}: {wall:.2f} s, "
-              f"{len(pick) / wall:.0f} samples/s", flush=True)
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+        print(f"numpy lock-step, {len(pick)} samples, run {r + 1}: wall {wall:.2f} s "
+              f"({len(pick) / wall:.0f} samples/s), CPU {cpu:.2f} s ({len(pick) / cpu:.0f} samples/s)",
+              flush=True)
     return 0
 
 
@@ -653,6 +658,8 @@ def main(argv):
         "--first", type=int, help="compare the first FIRST samples and every failure (default: all)")
     sub.choices["validate"].add_argument(
         "--steps", type=float, default=0.0, help="t_engage tolerance in steps (default 0: bit-identical)")
+    sub.choices["validate"].add_argument(
+        "--require", default="", help="outcomes the compared samples must hold, e.g. SYNC_FAIL,BLOCKOUT")
     sub.choices["bench"].add_argument("--runs", type=int, default=3)
     args = ap.parse_args(argv)
     if np is None:

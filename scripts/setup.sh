@@ -1,20 +1,24 @@
 #!/usr/bin/env bash
 # setup.sh - install the Debian packages railcal needs (only those missing) and
-# build it into build/ (Release). Usage: scripts/setup.sh [--sanitize] [--slurm] [BUILD_DIR]
+# build it into build/ (Release). Usage: scripts/setup.sh [--sanitize] [--slurm] [--bench] [BUILD_DIR]
 # --slurm also installs Debian's slurm-wlm and munge, for the test of the Slurm
 # scripts under a real single-node Slurm (scripts/slurm-local.sh, docs/cluster.md);
 # without it that test is skipped. CI (.ci/run) passes it.
+# --bench also installs the benchmark tools of docs/performance.md: hyperfine, and
+# python3-numpy for scripts/bench_numpy_lockstep.py (not railcal dependencies)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 sanitize=OFF
 slurm=0
+bench=0
 build=build
 for a in "$@"; do
   case "$a" in
     --sanitize) sanitize=ON; build=build-asan ;;
     --slurm) slurm=1 ;;
-    -h|--help) sed -n '2,6p' "$0"; exit 0 ;;
+    --bench) bench=1 ;;
+    -h|--help) sed -n '2,8p' "$0"; exit 0 ;;
     *) build="$a" ;;
   esac
 done
@@ -29,6 +33,12 @@ missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
+# opt-in: the benchmark tools
+if [ "$bench" = 1 ]; then
+  for p in hyperfine python3-numpy; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+fi
 # opt-in: a laptop needs no Slurm. Without recommends: slurm-wlm's recommended
 # plugins (HDF5, InfluxDB, IPMI, ...) are ~30 packages the single-node test
 # does not use

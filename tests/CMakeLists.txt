@@ -74,3 +74,11 @@ add_test(NAME scripts/shape_fixture
 add_test(NAME scripts/shape
   COMMAND python3 ${CMAKE_SOURCE_DIR}/scripts/shape.py
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
+# scripts/bench_numpy_lockstep.py (the numpy yardstick of docs/performance.md): its
+# model equals railcal bit for bit on a small sweep holding every outcome it covers;
+# SKIP where /usr/bin/python3 has no numpy (~10 s of CPU)
+add_test(NAME scripts/numpy_lockstep
+  COMMAND bash ${RC_TESTS_DIR}/scripts/numpy_lockstep.sh $<TARGET_FILE:railcal>
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(scripts/numpy_lockstep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
