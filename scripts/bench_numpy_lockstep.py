@@ -353,7 +353,13 @@ def chamfer(S, m, mc, F, J, T_ext, dt):
 
 def plant(S, m, k, t, F):
     """one plant step of every running sample: mode, forces by phase, transitions
-    inside the step; returns (ENGAGED mask, its time, P4-stalled mask)"""
+    inside the step; returns (ENGAGED mask, its time, P4-contact mask, its stalled)"""
+    pf, x0, was_closed, al0, sync2, stalled = forces(S, m, F)
+    return transitions(S, m, t, pf, x0, was_closed, al0, sync2, stalled)
+
+
+def forces(S, m, F):
+    """mode and integration by phase: the phase integrated, what the transitions need"""
     dt, w_sl = m["dt"], S["w_sl"]
     ph = S["phase"]
     T_cd = m["k_cd"] * (S["w_cc"] - S["w_tg"] * m["i_tg"]) * m["i_tg"]
@@ -363,7 +369,7 @@ def plant(S, m, k, t, F):
     go = (ph == P_NEUTRAL) & (F > hold)
     pf = np.where(go, P_P1, ph)  # the phase integrated
     S["contact"] &= ~go
-    x0, v0, q0 = S["x"], S["v"], S["q"]
+    x0, v0 = S["x"], S["v"]
     was_closed, al0 = S["contact"], S["aligned"]
     w0 = S["w_tg"]
     x1, v1, w1 = x0, v0, w0
@@ -390,6 +396,7 @@ def plant(S, m, k, t, F):
         w1 = np.where(m1, w0 + (T_hyd + T_cd) / m["J_eq"] * dt, w1)
     # P2: the ring blocks; cone friction synchronizes the gear
     m2 = pf == P_P2
+    sync2 = np.zeros_like(m2)
     if m2.any():
         dw0 = w_sl - w0
         F_ax = np.where(F > 0.0, F, 0.0)
@@ -418,7 +425,14 @@ def plant(S, m, k, t, F):
         T_ext = np.where(m3, T_cd, T_cd + 0.0)
         stalled = chamfer(S, m, mc, F, J, T_ext, dt)
 
-    # transitions located inside the step, by the phase integrated
+    return pf, x0, was_closed, al0, sync2, stalled
+
+
+def transitions(S, m, t, pf, x0, was_closed, al0, sync2, stalled):
+    """phase ends located inside the step, by the phase integrated"""
+    dt, w_sl = m["dt"], S["w_sl"]
+    m1, m2, m3 = pf == P_P1, pf == P_P2, pf == P_P3
+    m4 = (pf == P_P4) & ~al0
     ph = pf.copy()
     if m1.any():
         hit = m1 & (S["x"] >= m["x_ring"])
