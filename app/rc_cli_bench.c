@@ -214,6 +214,23 @@ static void rc_bench_print(const char *file, long runs, long rounds, long w, lon
            "at once\n",
            st->width, st->width == 8 ? " (AVX-512: two groups of 4 side by side)" : "",
            k_runs > 0 ? 100.0 * (double)wide / (double)k_runs : 0.0);
+    /* per kernel: its runs, the share of them on two groups or more (8-wide),
+     * and its vector steps a run (a run ends where a lane leaves) */
+    static const char *const k_names[5] = {"P2 ramp", "P1", "P3", "P4", "steady"};
+    const long k_vsteps[5] = {st->vector_steps[0], st->vector_steps[1], st->vector_steps[2],
+                              st->vector_steps[3], 0};
+    printf("lanes runs:");
+    for (int k = 0; k < 5; k++) {
+      const long r = st->kernel_runs[k];
+      const long gs = st->group_steps[k];
+      printf("%s %s %ld (%.0f %% wide, %.0f %% of its group-steps; %.0f %% in chains", k ? "," : "",
+             k_names[k], r, r > 0 ? 100.0 * (double)st->wide_runs[k] / (double)r : 0.0,
+             gs > 0 ? 100.0 * (double)st->wide_steps[k] / (double)gs : 0.0,
+             r > 0 ? 100.0 * (double)st->chain_runs[k] / (double)r : 0.0);
+      if (k > 0 && k < 4 && r > 0) printf(", %.1f vector steps a run", (double)k_vsteps[k] / (double)r);
+      printf(")");
+    }
+    printf("\n");
     printf("lanes: %.1f %% of the P2 steps at the actuator's fixed point (steady kernel)\n",
            st->p2_steps > 0 ? 100.0 * (double)st->p2_steady_steps / (double)st->p2_steps
                               : 0.0);

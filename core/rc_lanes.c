@@ -52,9 +52,9 @@ typedef struct rc_kernel_entry {
 
 static const rc_kernel_entry rc_kernels[RC_KERNELS] = {
     [RC_K_P2] = {rc_group_enter_p2, rc_kernel_p2_run, 2, rc_kernel8_p2_run, 4},
-    [RC_K_P1] = {rc_group_enter_p1, rc_kernel_p1_run, 1, rc_kernel8_p1_run, 2},
-    [RC_K_P3] = {rc_group_enter_p3, rc_kernel_p3_run, 1, rc_kernel8_p3_run, 2},
-    [RC_K_P4] = {rc_group_enter_p4, rc_kernel_p4_run, 1, rc_kernel8_p4_run, 2},
+    [RC_K_P1] = {rc_group_enter_p1, rc_kernel_p1_run, 2, rc_kernel8_p1_run, 4},
+    [RC_K_P3] = {rc_group_enter_p3, rc_kernel_p3_run, 2, rc_kernel8_p3_run, 4},
+    [RC_K_P4] = {rc_group_enter_p4, rc_kernel_p4_run, 2, rc_kernel8_p4_run, 4},
     [RC_K_STEADY] = {rc_group_enter_p2, rc_kernel_p2_steady_run, RC_KERNEL_CHAINS,
                      rc_kernel8_p2_steady_run, RC_KERNEL_CHAINS},
 };
@@ -95,6 +95,9 @@ typedef struct rc_flight {
   rc_lanes_clock_fn clock;                 /* NULL: no clock read */
   bool wide;                               /* the 8-wide kernels */
   long wide_runs[RC_KERNELS];              /* runs of two groups or more in them */
+  long group_steps[RC_KERNELS];            /* group-steps in its runs */
+  long wide_steps[RC_KERNELS];             /* of those, in runs of wide_runs */
+  long chain_runs[RC_KERNELS];             /* runs of more groups than a vector holds */
   rc_lane_group g[RC_LANES_GROUPS];
 } rc_flight;
 
@@ -218,6 +221,7 @@ static void rc_flight_run(rc_flight *f, int G) {
   const double kd0 = gs[0]->kd[__builtin_ctz(act[0])];
   f->kernel_runs[k]++;
   f->wide_runs[k] += f->wide && ng > 1;
+  f->chain_runs[k] += ng > (f->wide ? 2 : 1);
   if (f->clock) {
     const uint64_t t0 = f->clock();
     run(gs, act, out, ng);
@@ -225,7 +229,10 @@ static void rc_flight_run(rc_flight *f, int G) {
   } else {
     run(gs, act, out, ng);
   }
-  f->vector_steps[k] += ng * (long)(gs[0]->kd[__builtin_ctz(act[0])] - kd0);
+  const long gsteps = ng * (long)(gs[0]->kd[__builtin_ctz(act[0])] - kd0);
+  f->vector_steps[k] += gsteps;
+  f->group_steps[k] += gsteps;
+  if (f->wide && ng > 1) f->wide_steps[k] += gsteps;
   for (int i = 0; i < ng; i++)
     for (int j = 0; j < RC_VW; j++)
       if (out[i] >> j & 1u) rc_flight_leave(f, f->lane_at[gi[i]][j]);
@@ -262,7 +269,8 @@ long rc_lanes_run_opts(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes
     f->kernel_steps[k] = 0, f->vector_steps[k] = 0, f->kernel_runs[k] = 0, f->kernel_ticks[k] = 0;
   f->clock = clock;
   f->wide = width == 8;
-  for (int k = 0; k < RC_KERNELS; k++) f->wide_runs[k] = 0;
+  for (int k = 0; k < RC_KERNELS; k++) f->wide_runs[k] = 0, f->group_steps[k] = 0, f->wide_steps[k] = 0,
+                                    f->chain_runs[k] = 0;
   uint64_t tag[RC_LANES_MAX];
   bool live[RC_LANES_MAX] = {false};
   int n_live = 0;
@@ -319,11 +327,15 @@ long rc_lanes_run_opts(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes
                               {0},
                               clock ? clock() - t_start : 0,
                               width,
+                              {0},
+                              {0},
+                              {0},
                               {0}};
     _Static_assert(RC_KERNELS == 5, "rc_lanes_stats holds the kernels in rc_kernel's order");
     for (int k = 0; k < RC_KERNELS; k++)
       stats->kernel_runs[k] = f->kernel_runs[k], stats->kernel_ticks[k] = f->kernel_ticks[k],
-      stats->wide_runs[k] = f->wide_runs[k];
+      stats->wide_runs[k] = f->wide_runs[k], stats->group_steps[k] = f->group_steps[k],
+      stats->wide_steps[k] = f->wide_steps[k], stats->chain_runs[k] = f->chain_runs[k];
   }
   return steps;
 }

@@ -89,6 +89,10 @@ typedef struct rc_lanes_stats {
   int width;            /* lanes a vector of the kernels that ran: 4 or 8 */
   long wide_runs[5];    /* of kernel_runs, those of the 8-wide kernels on two
                          * groups or more */
+  long group_steps[5];  /* its group-steps (a vector step of one group of 4) */
+  long wide_steps[5];   /* of group_steps, those in the runs of wide_runs */
+  long chain_runs[5];   /* of kernel_runs, those on more groups than one vector
+                         * holds (independent chains in one loop) */
 } rc_lanes_stats;
 
 /* a clock for rc_lanes_run_clocked: ticks of any unit that grow with time

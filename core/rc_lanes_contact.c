@@ -310,6 +310,14 @@ static RC_AI_ rc_vm rc_p4_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_s
 
 /* ---- the runs ---- */
 
+/* one step of kernel k on a group's state s */
+static RC_AI_ rc_vm rc_contact_step(const RC_GROUP *restrict g, rc_vm act, bool const_w,
+                                    rc_vd dw_sl, rc_cstate *s, const rc_ckind k) {
+  return k == RC_CK_P1   ? rc_p1_step(g, act, const_w, s)
+         : k == RC_CK_P3 ? rc_p3_step(g, act, dw_sl, s)
+                         : rc_p4_step(g, act, dw_sl, s);
+}
+
 /* kernel k's steps on the lanes of `active` (bit j: slot j) until one of them
  * cannot take the next step; returns those lanes (the step is not taken: a
  * step function changes s only when every lane takes it) */
@@ -321,9 +329,7 @@ static RC_AI_ unsigned rc_contact_loop(RC_GROUP *restrict g, unsigned active, co
   rc_cstate s;
   rc_cstate_load(g, &s, k);
   for (;;) {
-    const rc_vm fail = k == RC_CK_P1   ? rc_p1_step(g, act, const_w, &s)
-                       : k == RC_CK_P3 ? rc_p3_step(g, act, dw_sl, &s)
-                                       : rc_p4_step(g, act, dw_sl, &s);
+    const rc_vm fail = rc_contact_step(g, act, const_w, dw_sl, &s, k);
     if (rc_any(fail)) {
       rc_cstate_store(g, &s, act, k);
       return rc_bits(fail);
@@ -331,22 +337,55 @@ static RC_AI_ unsigned rc_contact_loop(RC_GROUP *restrict g, unsigned active, co
   }
 }
 
+/* rc_contact_loop on two groups at once, two independent chains the CPU
+ * overlaps: both step until a lane of either cannot take its next step. A
+ * step function moves a group's state only when all its lanes take the step,
+ * so where one group stops the other may be a step further: each lane's state
+ * is that of its own step count (kd), as in one group's loop. */
+static RC_AI_ void rc_contact_loop2(RC_GROUP *restrict g0, RC_GROUP *restrict g1,
+                                    unsigned active0, unsigned active1, unsigned *out,
+                                    const rc_ckind k) {
+  const rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
+  const bool const_w0 = !rc_any(act0 & ~rc_ldm(g0->seg_const));
+  const bool const_w1 = !rc_any(act1 & ~rc_ldm(g1->seg_const));
+  const rc_vd dw_sl0 = (rc_vd){0} / rc_ld(g0->i_cg), dw_sl1 = (rc_vd){0} / rc_ld(g1->i_cg);
+  rc_cstate s0, s1;
+  rc_cstate_load(g0, &s0, k);
+  rc_cstate_load(g1, &s1, k);
+  for (;;) {
+    const rc_vm fail0 = rc_contact_step(g0, act0, const_w0, dw_sl0, &s0, k);
+    const rc_vm fail1 = rc_contact_step(g1, act1, const_w1, dw_sl1, &s1, k);
+    if (rc_any(fail0 | fail1)) {
+      rc_cstate_store(g0, &s0, act0, k);
+      rc_cstate_store(g1, &s1, act1, k);
+      out[0] = rc_bits(fail0), out[1] = rc_bits(fail1);
+      return;
+    }
+  }
+}
+
+/* kernel k on one group, or two at once */
+static RC_AI_ void rc_contact_run(RC_GROUP *const *gs, const unsigned *active, unsigned *out,
+                                  int ng, const rc_ckind k) {
+  if (ng >= 2)
+    rc_contact_loop2(gs[0], gs[1], active[0], active[1], out, k);
+  else
+    out[0] = rc_contact_loop(gs[0], active[0], k);
+}
+
 RC_KERNEL_CLONES
 RC_KENTRY(rc_kernel_p1_run)(RC_GROUP *const *gs, const unsigned *active, unsigned *out, int ng) {
-  (void)ng;
-  out[0] = rc_contact_loop(gs[0], active[0], RC_CK_P1);
+  rc_contact_run(gs, active, out, ng, RC_CK_P1);
 }
 
 RC_KERNEL_CLONES
 RC_KENTRY(rc_kernel_p3_run)(RC_GROUP *const *gs, const unsigned *active, unsigned *out, int ng) {
-  (void)ng;
-  out[0] = rc_contact_loop(gs[0], active[0], RC_CK_P3);
+  rc_contact_run(gs, active, out, ng, RC_CK_P3);
 }
 
 RC_KERNEL_CLONES
 RC_KENTRY(rc_kernel_p4_run)(RC_GROUP *const *gs, const unsigned *active, unsigned *out, int ng) {
-  (void)ng;
-  out[0] = rc_contact_loop(gs[0], active[0], RC_CK_P4);
+  rc_contact_run(gs, active, out, ng, RC_CK_P4);
 }
 
 #else

@@ -319,12 +319,19 @@ static void test_widths_equal_scalar(void **state) {
     run_lanes_width(*state, ws[k], 4, &st);
     assert_int_equal(st.width, 4);
     for (int q = 0; q < 5; q++) assert_int_equal(st.wide_runs[q], 0);
+    /* the contact kernels (P1, P3, P4) ran two groups as two chains */
+    if (rc_lanes_vectorized() && ws[k] >= RC_LANES_W)
+      for (int q = 1; q < 4; q++) assert_true(st.chain_runs[q] > 0);
     run_lanes_width(*state, ws[k], 8, &st);
     assert_int_equal(st.width, rc_lanes_width());
     if (st.width == 8 && ws[k] >= RC_LANES_W)
       for (int q = 0; q < 5; q++) {
         if (st.wide_runs[q] == 0) print_error("W=%d: kernel %d ran no pair\n", ws[k], q);
         assert_true(st.wide_runs[q] > 0);
+        /* and two pairs as two chains (the contact kernels) */
+        if (q >= 1 && q <= 3 && st.chain_runs[q] == 0)
+          print_error("W=%d: kernel %d ran no two pairs\n", ws[k], q);
+        assert_true(q < 1 || q > 3 || st.chain_runs[q] > 0);
       }
   }
   if (rc_lanes_width() != 8) {
