@@ -3,6 +3,7 @@
 #include "optimize/rc_tune_cycle.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -214,4 +215,19 @@ void rc_tune_cycle_free(rc_tune_cycle *c) {
   rc_cycle_events_free(&c->ev);
   rc_cycle_trace_free(&c->trace);
   free(c);
+}
+
+const char *rc_tune_set_unit(const rc_tune_spec *spec) {
+  return spec->vehicles > 0 ? "event" : "sample";
+}
+
+void rc_tune_set_words(const rc_tune_spec *spec, bool val, char *buf, size_t size) {
+  const long long n = (long long)(val ? spec->val_samples : spec->samples);
+  const long long seed = (long long)(val ? spec->val_seed : spec->seed);
+  if (spec->vehicles > 0)
+    snprintf(buf, size, "%lld events of %lld vehicles (drive cycle, seed %lld)", n,
+             (long long)(val ? spec->val_vehicles : spec->vehicles), seed);
+  else
+    snprintf(buf, size, "%lld samples (%s, seed %lld)", n,
+             rc_plan_names[val ? spec->val_plan : spec->plan], seed);
 }

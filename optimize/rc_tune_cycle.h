@@ -52,4 +52,13 @@ rc_status rc_tune_cycle_eval_new(rc_tune_cycle *c, bool val, const rc_param_set 
 
 void rc_tune_cycle_free(rc_tune_cycle *c);
 
+/* the unit of one member of spec's sample sets: "event" of a drive-cycle tune
+ * (spec->vehicles > 0), "sample" of any other */
+const char *rc_tune_set_unit(const rc_tune_spec *spec);
+
+/* the words of a sample set (val: the validation set) into buf: "394 events of 2
+ * vehicles (drive cycle, seed 1)" of a drive-cycle tune, "200 samples (lhs, seed
+ * 1)" of any other */
+void rc_tune_set_words(const rc_tune_spec *spec, bool val, char *buf, size_t size);
+
 #endif

@@ -4,6 +4,7 @@
 #define _XOPEN_SOURCE 700
 #endif
 #include "optimize/rc_tune_out.h"
+#include "optimize/rc_tune_cycle.h"
 
 #include "results/rc_json.h"
 
@@ -168,15 +169,20 @@ rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
           spec->has_max_blockout ? "" : "\n");
   if (spec->has_max_blockout)
     fprintf(f, ", subject to blockout_rate <= %.6g\n", spec->max_blockout_rate);
-  fprintf(f,
-          "# sample set: %lld samples (%s, seed %lld); validation: %lld samples (%s, seed "
-          "%lld)\n",
-          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
-          (long long)spec->val_samples, rc_plan_names[spec->val_plan],
-          (long long)spec->val_seed);
+  char in[160], val[160];
+  rc_tune_set_words(spec, false, in, sizeof in);
+  rc_tune_set_words(spec, true, val, sizeof val);
+  fprintf(f, "# sample set: %s; validation: %s\n", in, val);
   rc_figures_comment(f, "#", sum);
-  fprintf(f, "# run it with `railcal sim %s`; `railcal batch` and `railcal tune` take it too\n",
-          path);
+  if (spec->vehicles > 0)
+    /* a drive-cycle tune's overlay is a cycle file: its in-sample events again */
+    fprintf(f,
+            "# run its in-sample events again with `railcal cycle %s --vehicles %lld --seed "
+            "%lld`; `railcal sim`, `railcal batch` and `railcal tune` take it too\n",
+            path, (long long)spec->vehicles, (long long)spec->seed);
+  else
+    fprintf(f, "# run it with `railcal sim %s`; `railcal batch` and `railcal tune` take it too\n",
+            path);
   fprintf(f, "base: %s\n", base);
   /* the values grouped by section: each top-level section once, each
    * subsection once below it, in the order the tunables first name them */

@@ -1,7 +1,9 @@
 /* rc_tune_print.c - a tune's banner, text report and JSON object. */
 #include "optimize/rc_tune_print.h"
+#include "optimize/rc_tune_cycle.h"
 #include "optimize/rc_tune_rare.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 
@@ -31,22 +33,11 @@ static bool rc_validated(const rc_tune_summary *s) {
 
 void rc_tune_print_banner(void *out, const rc_tune_job *job) {
   const rc_tune_spec *spec = job->spec;
-  char ranks[32];
-  if (job->cycle) {
-    /* a drive-cycle tune: its sample set is the events of the vehicles */
-    fprintf((FILE *)out,
-            "railcal tune %s: %d tunables, %s, %s of t_engage over %lld events of %lld vehicles "
-            "(drive cycle, seed %lld), %s%d threads\n",
-            job->file, spec->n, rc_tune_job_algorithm(job), rc_tune_stat_names[spec->objective],
-            (long long)spec->samples, (long long)spec->vehicles, (long long)spec->seed,
-            rc_ranks_text(ranks, sizeof ranks), job->threads);
-    return;
-  }
-  fprintf((FILE *)out,
-          "railcal tune %s: %d tunables, %s, %s of t_engage over %lld samples (%s, seed %lld), "
-          "%s%d threads\n",
-          job->file, spec->n, rc_tune_job_algorithm(job), rc_tune_stat_names[spec->objective],
-          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
+  char ranks[32], set[160];
+  /* a drive-cycle tune's sample set is the events of its vehicles */
+  rc_tune_set_words(spec, false, set, sizeof set);
+  fprintf((FILE *)out, "railcal tune %s: %d tunables, %s, %s of t_engage over %s, %s%d threads\n",
+          job->file, spec->n, rc_tune_job_algorithm(job), rc_tune_stat_names[spec->objective], set,
           rc_ranks_text(ranks, sizeof ranks), job->threads);
 }
 
@@ -107,19 +98,21 @@ static void rc_text_tunables(FILE *out, const rc_tune_spec *spec, const rc_tune_
     int ab = rc_tune_at_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
     rc_tune_state ts = rc_tune_state_of(spec->t[i].id);
     int64_t ran = r->sum.in_after.visits[ts];
+    const char *unit = rc_tune_set_unit(spec); /* "sample", or "event" of a drive cycle */
     if (ran == 0) {
       fprintf(out,
-              "%s  NOT IDENTIFIED: %s: no sample of the tuning set ran %s (0 of %lld); its "
+              "%s  NOT IDENTIFIED: %s: no %s of the tuning set ran %s (0 of %lld); its "
               "tuned value is arbitrary, leave it out or spread what makes %s happen\n",
-              any ? "" : "\n", info->path, rc_tune_state_names[ts], (long long)r->sum.in_after.n,
-              rc_tune_state_names[ts]);
+              any ? "" : "\n", info->path, unit, rc_tune_state_names[ts],
+              (long long)r->sum.in_after.n, rc_tune_state_names[ts]);
       any = true;
     } else if (ab != 0) {
       fprintf(out,
-              "%s  at %s bound: %s = %.6g %s (%lld of %lld samples ran %s); widen the bound if "
+              "%s  at %s bound: %s = %.6g %s (%lld of %lld %ss ran %s); widen the bound if "
               "the limit it stands for allows\n",
               any ? "" : "\n", ab < 0 ? "its lower" : "its upper", info->path, r->tuned[i],
-              info->unit, (long long)ran, (long long)r->sum.in_after.n, rc_tune_state_names[ts]);
+              info->unit, (long long)ran, (long long)r->sum.in_after.n, unit,
+              rc_tune_state_names[ts]);
       any = true;
     }
   }
@@ -164,12 +157,10 @@ static void rc_text_sets(FILE *out, const rc_tune_job *job, const rc_tune_outcom
             spec->pts[k].path, job->sync[k].feasible ? "" : ", INFEASIBLE, not tuned");
     for (int i = 0; i < 4; i++) rc_text_figures(out, sets[i][0], sets[i][1], &r->pt[i][k]);
   }
-  fprintf(out,
-          "  in-sample: %lld samples (%s, seed %lld); validation: %lld samples (%s, seed %lld), "
-          "%.1f s\n",
-          (long long)spec->samples, rc_plan_names[spec->plan], (long long)spec->seed,
-          (long long)spec->val_samples, rc_plan_names[spec->val_plan], (long long)spec->val_seed,
-          r->t_val);
+  char in[160], val[160];
+  rc_tune_set_words(spec, false, in, sizeof in);
+  rc_tune_set_words(spec, true, val, sizeof val);
+  fprintf(out, "  in-sample: %s; validation: %s, %.1f s\n", in, val, r->t_val);
   if (job->cycle) rc_text_cycle(out, job, r);
 }
 
@@ -264,8 +255,15 @@ void rc_tune_print_text(FILE *out, const rc_tune_job *job, const rc_tune_outcome
   if (spec->rare) rc_text_rare(out, r);
   if (spec->n_con > 0) rc_text_constraints(out, spec, &r->sum);
   if (f) rc_text_front(out, spec, &r->sum, f);
-  fprintf(out, "\nwrote %s (railcal sim %s), %s, %s%s%s\n", job->out, job->out, job->dcm,
-          job->history, job->db ? ", " : "", job->db ? job->db : "");
+  /* what runs the overlay again: a drive-cycle tune's in-sample events, or one sim */
+  char again[PATH_MAX + 64];
+  if (job->cycle)
+    snprintf(again, sizeof again, "railcal cycle %s --vehicles %lld --seed %lld", job->out,
+             (long long)spec->vehicles, (long long)spec->seed);
+  else
+    snprintf(again, sizeof again, "railcal sim %s", job->out);
+  fprintf(out, "\nwrote %s (%s), %s, %s%s%s\n", job->out, again, job->dcm, job->history,
+          job->db ? ", " : "", job->db ? job->db : "");
 }
 
 /* ---- the JSON object ---- */

@@ -24,6 +24,12 @@ const char *rc_tune_run(const rc_rep_tune *t, const char *name) {
 
 const char *rc_rep_tune_param_file(const rc_rep_tune *t) { return rc_tune_run(t, "param_file"); }
 
+long rc_tune_vehicles(const rc_rep_tune *t) {
+  const char *v = rc_tune_run(t, "vehicles");
+  long n = v && v[0] ? strtol(v, NULL, 10) : 0;
+  return n > 0 ? n : 0;
+}
+
 static int rc_tune_col(int n, const char *const *names, const char *name) {
   for (int c = 0; c < n; c++)
     if (names[c] && strcmp(names[c], name) == 0) return c;

@@ -97,6 +97,11 @@ struct rc_rep_tune {
 /* a text column of tune_run ("param_file", "status"), NULL when absent */
 const char *rc_tune_run(const rc_rep_tune *t, const char *name);
 
+/* the vehicles of a drive-cycle tune's tuning set (tune_run.vehicles): its
+ * sample sets are the events of vehicles; 0 for any other tune (or an older
+ * database without the column) */
+long rc_tune_vehicles(const rc_rep_tune *t);
+
 /* the validation row of a sample set and gains, or NULL */
 const rc_tune_val *rc_tune_val_of(const rc_rep_tune *t, const char *set, const char *gains);
 

@@ -23,8 +23,12 @@ void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
     rc_fmt_num(x, sizeof x, b ? b->objective * 1e3 : NAN);
     rc_fmt_num(y, sizeof y, a->objective * 1e3);
     snprintf(v, sizeof v, "%s → %s ms", x, y);
-    snprintf(d, sizeof d, "objective before → after tuning, on the %s sample set (n = %ld)", set,
-             a->n);
+    if (rc_tune_vehicles(t) > 0) /* a drive-cycle tune: the set is a fleet's events */
+      snprintf(d, sizeof d, "objective before → after tuning, on the %s set (%ld events)", set,
+               a->n);
+    else
+      snprintf(d, sizeof d, "objective before → after tuning, on the %s sample set (n = %ld)",
+               set, a->n);
     fputs("<div class=\"card good\"><div class=\"k\">Tuning: objective</div><div class=\"v\">", f);
     rc_html_text(f, v);
     fputs("</div><div class=\"d\">", f);
@@ -276,12 +280,19 @@ static void rc_tune_html_constraints(FILE *f, const rc_rep_tune *t) {
 /* the gains, their bounds and the tuned gains as --set options */
 static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   if (t->n_gains <= 0) return;
-  static const char *const cols[] = {"key", "unit", "lower", "upper", "start", "tuned",
-                                     "change", "state", "samples in state", "bounds", NULL};
+  /* a drive-cycle tune's set is events, any other's samples */
+  const bool ev = rc_tune_vehicles(t) > 0;
+  const char *const cols[] = {"key",    "unit",  "lower",
+                              "upper",  "start", "tuned",
+                              "change", "state", ev ? "events in state" : "samples in state",
+                              "bounds", NULL};
   rc_tune_table(f, "Gains",
-                "Samples in state: how many samples of the tuning set ran the controller state "
-                "that uses the gain, with the tuned gains; a gain of a state no sample ran is "
-                "not identified by the set.",
+                ev ? "Events in state: how many events of the tuning fleet ran the controller "
+                     "state that uses the gain, with the tuned gains; a gain of a state no event "
+                     "ran is not identified by the set."
+                   : "Samples in state: how many samples of the tuning set ran the controller "
+                     "state that uses the gain, with the tuned gains; a gain of a state no sample "
+                     "ran is not identified by the set.",
                 cols);
   for (int k = 0; k < t->n_gains; k++) {
     const rc_tune_gain *g = &t->gain[k];
@@ -334,12 +345,16 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   fputs("<h2 id=\"tuning\">Tuning run</h2>\n<table>\n", f);
   static const char *const keys[] = {"param_file",     "algorithm", "seed",     "samples",
                                      "objective_kind", "started",   "finished", "status"};
+  const long vehicles = rc_tune_vehicles(t);
   for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
     const char *v = rc_tune_run(t, keys[i]);
+    /* a drive-cycle tune's sample set: the events of its vehicles */
+    const bool events = vehicles > 0 && strcmp(keys[i], "samples") == 0;
     fputs("<tr><th>", f);
-    rc_html_text(f, keys[i]);
+    rc_html_text(f, events ? "events" : keys[i]);
     fputs("</th><td>", f);
     rc_html_text(f, v && v[0] ? v : "–");
+    if (events) rc_html_printf(f, " (of %ld vehicles, drive cycle)", vehicles);
     fputs("</td></tr>\n", f);
   }
   fputs("</table>\n", f);
@@ -358,8 +373,12 @@ void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
                 "the block-out rate of each evaluation (red, right axis).",
                 false);
   rc_rep_figure(f, c, "tune_before_after",
-                "Before and after: t_engage and block-out rate with the start and the tuned "
-                "gains, on the tuning sample set and on a fresh validation set.",
+                vehicles > 0 ? "Before and after: t_engage and block-out rate with the start "
+                               "and the tuned gains, on the events of the tuning fleet and of "
+                               "a fresh validation fleet."
+                             : "Before and after: t_engage and block-out rate with the start "
+                               "and the tuned gains, on the tuning sample set and on a fresh "
+                               "validation set.",
                 false);
   rc_rep_figure(f, c, "tune_front",
                 "The trade-off front: the objective of each calibration against the front's "

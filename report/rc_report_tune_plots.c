@@ -141,10 +141,12 @@ static rc_status rc_tune_plot_before_after(rc_rep_ctx *c, const rc_rep_tune *t) 
     }
   }
   FILE *g = p.gp;
-  fputs(
-      "  set multiplot layout 1,2 title \"Before and after tuning: the tuning sample set "
-      "(in_sample) and a fresh, independent one (validation)\"\n",
-      g);
+  fputs(rc_tune_vehicles(t) > 0
+            ? "  set multiplot layout 1,2 title \"Before and after tuning: the events of the "
+              "tuning fleet (in_sample) and of a fresh, independent one (validation)\"\n"
+            : "  set multiplot layout 1,2 title \"Before and after tuning: the tuning sample set "
+              "(in_sample) and a fresh, independent one (validation)\"\n",
+        g);
   fputs(
       "  set style fill solid 0.9 noborder\n  set boxwidth 0.36\n"
       "  set key outside top center horizontal noopaque nobox\n  set bmargin 4\n",

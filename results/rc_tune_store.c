@@ -114,7 +114,7 @@ static char *rc_tune_schema_sql(sqlite3 *db, const rc_tune_spec *spec) {
                         "BEGIN IMMEDIATE;\n"
                         "CREATE TABLE tune_run(id INTEGER PRIMARY KEY, param_file TEXT, "
                         "algorithm TEXT, seed INTEGER, samples INTEGER, objective_kind TEXT, "
-                        "started TEXT, finished TEXT, status TEXT);\n"
+                        "started TEXT, finished TEXT, status TEXT, vehicles INTEGER);\n"
                         "CREATE TABLE tune_gains(key TEXT, unit TEXT, lower REAL, upper REAL, "
                         "start REAL, tuned REAL, state TEXT, samples_in_state INTEGER, "
                         "at_bound TEXT);\n"
@@ -136,8 +136,8 @@ static int rc_tune_insert_run(rc_tune_store *t, const char *param_file, const ch
   sqlite3_stmt *q = NULL;
   int rc = sqlite3_prepare_v2(t->db,
                               "INSERT INTO tune_run(id, param_file, algorithm, seed, samples, "
-                              "objective_kind, started, finished, status) VALUES (1, ?1, ?2, ?3, "
-                              "?4, ?5, " RC_STORE_NOW ", NULL, 'running')",
+                              "objective_kind, started, finished, status, vehicles) VALUES (1, "
+                              "?1, ?2, ?3, ?4, ?5, " RC_STORE_NOW ", NULL, 'running', ?6)",
                               -1, &q, NULL);
   if (rc != SQLITE_OK) goto cleanup;
   sqlite3_bind_text(q, 1, param_file, -1, SQLITE_STATIC);
@@ -145,6 +145,7 @@ static int rc_tune_insert_run(rc_tune_store *t, const char *param_file, const ch
   sqlite3_bind_int64(q, 3, spec->seed);
   sqlite3_bind_int64(q, 4, spec->samples);
   sqlite3_bind_text(q, 5, rc_tune_stat_names[spec->objective], -1, SQLITE_STATIC);
+  if (spec->vehicles > 0) sqlite3_bind_int64(q, 6, spec->vehicles); /* a drive-cycle tune */
   rc = sqlite3_step(q);
   if (rc != SQLITE_DONE) goto cleanup;
   sqlite3_finalize(q);

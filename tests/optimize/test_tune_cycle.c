@@ -231,6 +231,79 @@ static void test_cycle_constraint_by_hand(void **state) {
   }
 }
 
+/* the occurrences of "sample" in text that are not "in-sample" or "sample set":
+ * a drive-cycle tune's unit is the event */
+static int stray_samples(const char *text) {
+  int n = 0;
+  for (const char *p = strstr(text, "sample"); p; p = strstr(p + 1, "sample")) {
+    bool in = p - text >= 3 && !strncmp(p - 3, "in-", 3);
+    bool set = !strncmp(p, "sample set", 10);
+    if (!in && !set) {
+      print_error("\"sample\" at: %.80s\n", p);
+      n++;
+    }
+  }
+  return n;
+}
+
+/* a drive-cycle tune names its unit: the events of its vehicles (6 vehicles x
+ * the trace's 4 events = 24), in the banner, the text, the overlay's header and
+ * command (which runs those events again), and the report */
+static void test_cycle_wording(void **state) {
+  rc_fx *fx = *state;
+  const char *file = cycle_tune(fx, "w.yaml", "");
+  const char *tuned = fx_path(fx, "w_tuned.yaml"), *db = fx_path(fx, "w.db");
+  fx_path(fx, "w_tuned.dcm");
+  fx_path(fx, "w_tuned_history.csv");
+  rc_cmd *c = RUN(fx, "tune", file, "--out", tuned, "--db", db, "--maxeval", "2");
+  want_exit(c, 0);
+  want_has(c->err, " of t_engage over 24 events of 6 vehicles (drive cycle, seed 3), ");
+  want_has(c->out, "  in-sample: 24 events of 6 vehicles (drive cycle, seed 3); validation: 24 "
+                   "events of 6 vehicles (drive cycle, seed 4), ");
+  char again[PATH_MAX + 64];
+  snprintf(again, sizeof again, "wrote %s (railcal cycle %s --vehicles 6 --seed 3), ", tuned,
+           tuned);
+  want_has(c->out, again);
+  assert_int_equal(stray_samples(c->out), 0);
+  char *ov = read_text(tuned);
+  assert_non_null(ov);
+  want_has(ov, "# sample set: 24 events of 6 vehicles (drive cycle, seed 3); validation: 24 "
+               "events of 6 vehicles (drive cycle, seed 4)\n");
+  snprintf(again, sizeof again, "# run its in-sample events again with `railcal cycle %s "
+           "--vehicles 6 --seed 3`;", tuned);
+  want_has(ov, again);
+  assert_int_equal(stray_samples(ov), 0);
+  free(ov);
+  /* the overlay's command runs the 24 events */
+  rc_cmd *cy = RUN(fx, "cycle", tuned, "--vehicles", "6", "--seed", "3", "--out",
+                   fx_path(fx, "w_again.db"), "--quiet", "--json");
+  want_exit(cy, 0);
+  assert_close(jnum(rc_json_member(fx_json(fx, cy->out), "per_event"), "events"), 24, 0);
+  /* the report: events, not samples */
+  const char *rep = fx_path(fx, "w_rep");
+  want_exit(RUN(fx, "report", db, "--out", rep), 0);
+  char path[PATH_MAX];
+  snprintf(path, sizeof path, "%s/report.html", rep);
+  char *html = read_text(path);
+  assert_non_null(html);
+  want_has(html, "<th>events</th><td>24 (of 6 vehicles, drive cycle)</td>");
+  want_has(html, "<th>events in state</th>");
+  want_has(html, "on the validation set (24 events)");
+  want_has(html, "on the events of the tuning fleet and of a fresh validation fleet");
+  assert_null(strstr(html, "samples in state"));
+  assert_null(strstr(html, "<th>samples</th>"));
+  free(html);
+  snprintf(path, sizeof path, "%s/tune_before_after.gp", rep);
+  char *gp = read_text(path);
+  assert_non_null(gp);
+  want_has(gp, "Before and after tuning: the events of the tuning fleet (in_sample) and of a "
+               "fresh, independent one (validation)");
+  free(gp);
+  char cmd[PATH_MAX + 16];
+  snprintf(cmd, sizeof cmd, "rm -rf %s", rep);
+  assert_int_equal(system(cmd), 0);
+}
+
 /* a bad tune file: exit 2 naming the file, the line and the key */
 static void want_refused(rc_fx *fx, const char *file, int line, const char *key,
                          const char *what) {
@@ -285,6 +358,7 @@ static void test_bad_input(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {T(test_tune_equals_cycle_study),
-                                     T(test_cycle_constraint_by_hand), T(test_bad_input)};
+                                     T(test_cycle_constraint_by_hand), T(test_cycle_wording),
+                                     T(test_bad_input)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -91,7 +91,8 @@ static void test_db_new(void **state) {
   /* the contract's tables, exactly */
   assert_string_equal(rc_sql_columns(s, "tune_run", buf, sizeof buf),
                       "id INTEGER PK, param_file TEXT, algorithm TEXT, seed INTEGER, samples "
-                      "INTEGER, objective_kind TEXT, started TEXT, finished TEXT, status TEXT");
+                      "INTEGER, objective_kind TEXT, started TEXT, finished TEXT, status TEXT, "
+                      "vehicles INTEGER");
   assert_string_equal(rc_sql_columns(s, "tune_gains", buf, sizeof buf),
                       "key TEXT, unit TEXT, lower REAL, upper REAL, start REAL, tuned REAL, "
                       "state TEXT, samples_in_state INTEGER, at_bound TEXT");
