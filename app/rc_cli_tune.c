@@ -469,6 +469,7 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
   job->user = stderr;
   job->exe = rc_cli_exe;
   job->version = RAILCAL_VERSION;
+  if ((code = rc_cli_test_signal("tune", &job->raise_signal, &job->raise_at))) goto cleanup;
 
   rc_tune_outcome r;
   if ((code = rc_tune_run(job, &o, talk, &r))) goto cleanup;

@@ -239,6 +239,8 @@ typedef struct rc_watch {
   bool tty;
   double t0, t_last;
   int maxeval;
+  int *raise_signal;   /* the test seam's signal (the job's, cleared once raised) */
+  uint64_t raise_at;   /* after this evaluation is written */
   rc_status failed;
   rc_diag diag;
 } rc_watch;
@@ -270,6 +272,12 @@ static bool rc_observe(void *user, const rc_optim *o, const rc_optim_point *p, i
     return false;
   }
   rc_progress_line(w, o, p->eval, best, false);
+  /* the test seam: a stop or kill once this evaluation is in the history */
+  if (*w->raise_signal && (uint64_t)p->eval == w->raise_at) {
+    int sig = *w->raise_signal;
+    *w->raise_signal = 0;
+    raise(sig); /* a SIGINT's handler has set the stop on return */
+  }
   return true;
 }
 
@@ -378,7 +386,9 @@ static rc_status rc_run_optimizer(rc_tune_job *j, rc_tune_outcome *r, rc_diag *d
                     .progress = j->progress,
                     .tty = j->progress_tty,
                     .t0 = rc_clock(),
-                    .maxeval = j->spec->maxeval};
+                    .maxeval = j->spec->maxeval,
+                    .raise_signal = &j->raise_signal,
+                    .raise_at = j->raise_at};
   rc_optim_set_observer(j->opt, rc_observe, &watch);
   rc_arm(o, j->opt);
 

@@ -20,6 +20,7 @@
 
 #include <signal.h>
 #include <stdbool.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "optimize/rc_optim.h"
@@ -64,6 +65,10 @@ struct rc_tune_job {
   bool force;                   /* replace existing out, dcm and history files */
   int threads;                  /* OpenMP threads (>= 1) */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop the optimizer (NULL: none) */
+  int raise_signal;             /* a test seam (RAILCAL_TEST_SIGNAL, docs/testing.md): this
+                                 * signal raised once on the process as soon as evaluation
+                                 * raise_at (1-based) is in the history (0: none) */
+  uint64_t raise_at;
   FILE *progress;               /* progress line (NULL: none) */
   bool progress_tty;            /* redraw one line (terminal) or a line every few seconds */
   rc_tune_start_fn on_start;    /* NULL: none */

@@ -237,20 +237,6 @@ static void test_batch_disk_full(void **state) {
   assert_int_equal(access(csv, F_OK), -1);
 }
 
-/* the sweep in the database has committed its first batches */
-static bool has_rows(void *arg) {
-  sqlite3 *db = NULL;
-  sqlite3_stmt *q = NULL;
-  long n = 0;
-  if (sqlite3_open_v2(arg, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
-      sqlite3_prepare_v2(db, "SELECT count(*) FROM samples", -1, &q, NULL) == SQLITE_OK &&
-      sqlite3_step(q) == SQLITE_ROW)
-    n = sqlite3_column_int64(q, 0);
-  sqlite3_finalize(q);
-  sqlite3_close(db);
-  return n >= 256;
-}
-
 /* interrupted by a signal, then resumed: the rows of the uninterrupted sweep */
 static void check_interrupt(rc_fx *fx, int sig, int want_status) {
   const char *full = fx_path(fx, sig == SIGINT ? "full_int.db" : "full_kill.db");
@@ -268,14 +254,17 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
   a_res[n + 1] = "--resume";
   a_res[n + 2] = NULL;
   want_exit_at(fx_run(fx, a_full), 0, __FILE__, __LINE__);
-  rc_cmd *c = fx_run_signal(fx, a_part, has_rows, (void *)part, sig);
+  /* stopped (killed) at job 1024, the first of batch 8: the jobs before it are
+   * committed and kept, none after (RAILCAL_TEST_SIGNAL, not a race with a timer) */
+  rc_cmd *c = fx_run_raise(fx, a_part, sig, 1024);
   want_exit_at(c, want_status, __FILE__, __LINE__);
   if (sig == SIGINT) want_has_at("stderr", c->err, "--resume", __FILE__, __LINE__);
-  /* part of the work is committed and kept */
-  char *partial = export_samples(fx, part);
+  char *partial = export_samples(fx, part), *whole = export_samples(fx, full);
   long lines = 0;
   for (const char *p = partial; *p; p++) lines += *p == '\n';
-  assert_true(lines > 1 && lines < 3001);
+  assert_int_equal(lines, 1 + 1024); /* the header and the rows before job 1024 */
+  /* the committed rows are the uninterrupted sweep's first 1024, byte for byte */
+  assert_int_equal(strncmp(partial, whole, strlen(partial)), 0);
   want_exit_at(fx_run(fx, a_res), 0, __FILE__, __LINE__);
   want_same_at(export_samples(fx, full), export_samples(fx, part), "resumed export", __FILE__,
                __LINE__);
@@ -583,20 +572,6 @@ static void test_keep_failures_exact(void **state) {
   if (rep->status != 0) fail_msg("report of a --keep failures database: %s", rep->err);
 }
 
-/* the done range of a --keep failures database reached 80 samples */
-static bool has_done(void *arg) {
-  sqlite3 *db = NULL;
-  sqlite3_stmt *q = NULL;
-  long n = 0;
-  if (sqlite3_open_v2(arg, &db, SQLITE_OPEN_READONLY, NULL) == SQLITE_OK &&
-      sqlite3_prepare_v2(db, "SELECT max(\"end\") FROM done", -1, &q, NULL) == SQLITE_OK &&
-      sqlite3_step(q) == SQLITE_ROW)
-    n = sqlite3_column_int64(q, 0);
-  sqlite3_finalize(q);
-  sqlite3_close(db);
-  return n >= 80;
-}
-
 /* kill -9, then --resume: the same rows and tally, bit for bit, as one run */
 static void test_keep_failures_kill9(void **state) {
   rc_fx *fx = *state;
@@ -608,10 +583,10 @@ static void test_keep_failures_kill9(void **state) {
             0);
   const char *args[] = {"batch", COLD, "--samples", "600", "--keep", "failures", "--threads", "1",
                         "--batch-size", "40", "--out", part, "--quiet", NULL};
-  rc_cmd *c = fx_run_signal(fx, args, has_done, (void *)part, SIGKILL);
+  rc_cmd *c = fx_run_raise(fx, args, SIGKILL, 80); /* killed once job 80's batch is due */
   want_exit(c, 128 + 9);
   char *done = keep_sql(part, "SELECT \"end\" FROM done");
-  assert_true(atol(done) >= 80 && atol(done) < 600);
+  assert_int_equal(atol(done), 80); /* the batches before job 80 are committed, no more */
   free(done);
   rc_cmd *r = RUN(fx, "batch", COLD, "--out", part, "--resume", "--threads", "2", "--quiet");
   want_exit(r, 0);

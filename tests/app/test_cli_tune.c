@@ -558,15 +558,6 @@ static void test_front(void **state) {
 }
 
 /* the history has grown past its first rows */
-static bool has_history(void *arg) {
-  char *h = read_text(arg);
-  int lines = 0;
-  for (const char *p = h ? h : ""; *p; p++) lines += *p == '\n';
-  free(h);
-  return lines >= 4;
-}
-
-/* Ctrl-C: the optimizer stops, the best so far is validated and written, 130 */
 /* the shipped front example (issue 18 item 3): its constraint binds at the
  * first calibration, the points differ and trade time for impact speed; a front
  * against a constraint that does not bind is reported (a warning line in the
@@ -634,25 +625,93 @@ static void test_front_binds(void **state) {
                    "give ");
 }
 
+/* the first n lines of text (a copy) */
+static char *first_lines(const char *text, int n) {
+  const char *p = text;
+  for (int i = 0; i < n && p; i++) p = strchr(p, '\n'), p = p ? p + 1 : NULL;
+  size_t len = p ? (size_t)(p - text) : strlen(text);
+  char *c = malloc(len + 1);
+  assert_non_null(c);
+  memcpy(c, text, len);
+  c[len] = '\0';
+  return c;
+}
+
+/* the smallest objective (column 3) of the history rows after the header */
+static double best_objective(const char *csv) {
+  double best = INFINITY;
+  for (const char *row = strchr(csv, '\n'); row && row[1]; row = strchr(row + 1, '\n')) {
+    const char *f = strchr(strchr(row + 1, ',') + 1, ',') + 1;
+    double v = strtod(f, NULL);
+    if (v < best) best = v;
+  }
+  return best;
+}
+
+/* Ctrl-C (SIGINT) and kill -9 after evaluation 5 (RAILCAL_TEST_SIGNAL, at a known
+ * evaluation, not a race with a timer): the 5 evaluations are in the history, the
+ * same rows as the uninterrupted run's first 5; Ctrl-C validates and writes the
+ * best of them (exit 130), kill -9 leaves the history and no overlay */
 static void test_ctrl_c(void **state) {
   rc_fx *fx = *state;
   const char *file = tune_file(fx, "i.yaml", "");
+  const char *full = fx_path(fx, "f_tuned.yaml");
+  fx_path(fx, "f_tuned.dcm");
+  const char *full_hist = fx_path(fx, "f_tuned_history.csv");
+  want_exit(RUN(fx, "tune", file, "--out", full, "--maxeval", "12", "--quiet"), 0);
+  char *whole = read_text(full_hist);
+  assert_non_null(whole);
+  char *whole5 = first_lines(whole, 1 + 5);
+
   const char *out = fx_path(fx, "i_tuned.yaml"), *dcm = fx_path(fx, "i_tuned.dcm");
-  const char *hist = fx_path(fx, "i_tuned_history.csv");
-  rc_cmd *c = fx_run_signal(fx,
-                            (const char *const[]){"tune", file, "--out", out, "--maxeval",
-                                                  "100000", "--json", "--quiet", NULL},
-                            has_history, (void *)hist, SIGINT);
+  const char *hist = fx_path(fx, "i_tuned_history.csv"), *db = fx_path(fx, "i.db");
+  rc_cmd *c = fx_run_raise(fx,
+                           (const char *const[]){"tune", file, "--out", out, "--maxeval", "12",
+                                                 "--db", db, "--json", "--quiet", NULL},
+                           SIGINT, 5);
   want_exit(c, 130);
   want_has(c->err, "interrupted");
   const rc_jvalue *j = fx_json(fx, c->out);
   assert_string_equal(jstr(j, "status"), "interrupted");
-  double evals = jnum(j, "evaluations");
-  assert_true(evals >= 3 && evals < 100000);
+  assert_true(jnum(j, "evaluations") == 5);
+  char *h = read_text(hist);
+  assert_non_null(h);
+  want_same(h, whole5, "the history of the interrupted run");
+  /* the tuned gains are the best of the 5, validated and written */
+  assert_true(jnum(rc_json_member(rc_json_member(j, "in_sample"), "after"), "objective") ==
+              best_objective(h));
   want_figures(rc_json_member(rc_json_member(j, "validation"), "after"), 10);
   assert_int_equal(access(out, R_OK), 0);
   assert_int_equal(access(dcm, R_OK), 0);
   want_exit(RUN(fx, "sim", out), 0);
+  rc_cmd *x = RUN(fx, "export", db, "--csv", "--table", "tune_history");
+  want_exit(x, 0);
+  int rows = -1;
+  for (const char *p = x->out; (p = strchr(p, '\n')); p++) rows++;
+  assert_int_equal(rows, 5);
+  free(h);
+
+  /* kill -9 after evaluation 5: the history holds the 5, no overlay is written */
+  const char *kout = fx_path(fx, "k_tuned.yaml"), *khist = fx_path(fx, "k_tuned_history.csv");
+  fx_path(fx, "k_tuned.dcm");
+  c = fx_run_raise(fx,
+                   (const char *const[]){"tune", file, "--out", kout, "--maxeval", "12",
+                                         "--quiet", NULL},
+                   SIGKILL, 5);
+  want_exit(c, 128 + 9);
+  h = read_text(khist);
+  assert_non_null(h);
+  want_same(h, whole5, "the history of the killed run");
+  assert_int_not_equal(access(kout, F_OK), 0);
+  free(h);
+  free(whole5);
+  free(whole);
+  /* the seam itself refuses what is not SIG@J */
+  assert_int_equal(setenv("RAILCAL_TEST_SIGNAL", "9", 1), 0);
+  c = RUN(fx, "tune", file, "--out", fx_path(fx, "n_tuned.yaml"), "--quiet");
+  unsetenv("RAILCAL_TEST_SIGNAL");
+  want_exit(c, 2);
+  want_has(c->err, "RAILCAL_TEST_SIGNAL=9: expected SIG@JOB");
 }
 
 /* the command-line options override the tune: section: seeds, validation size,
@@ -703,7 +762,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_points, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_front, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_front_binds, fx_setup, fx_teardown),
-      cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_options_override_file, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
