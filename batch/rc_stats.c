@@ -188,44 +188,11 @@ static void rc_sort(double *key, size_t *pay, size_t n) {
 /* ---- outcomes ---- */
 
 bool rc_failure_set_parse(const char *list, unsigned *set, char *err, size_t err_size) {
-  *set = 0;
-  const char *p = list;
-  while (*p) {
-    const char *end = strchr(p, ',');
-    size_t len = end ? (size_t)(end - p) : strlen(p);
-    int found = -1;
-    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
-      const char *nm = rc_outcome_name((rc_outcome)o);
-      if (rc_outcome_is_failure((rc_outcome)o) && strlen(nm) == len && !strncmp(nm, p, len))
-        found = o;
-    }
-    if (found < 0) {
-      snprintf(err, err_size,
-               "'%.*s' is no failure outcome; expected a comma-separated list of BLOCKOUT, "
-               "SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC",
-               (int)(len > 64 ? 64 : len), p);
-      return false;
-    }
-    *set |= 1u << (unsigned)found;
-    p += len;
-    if (*p == ',') p++;
-  }
-  if (!*set) {
-    snprintf(err, err_size, "an empty failure set; expected e.g. BLOCKOUT,SYNC_FAIL");
-    return false;
-  }
-  return true;
+  return rc_outcome_set_parse(list, set, err, err_size); /* the one parse, in core */
 }
 
 void rc_failure_set_format(unsigned set, char *buf, size_t size) {
-  size_t n = 0;
-  buf[0] = '\0';
-  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
-    if (!(set & (1u << (unsigned)o))) continue;
-    int k = snprintf(buf + n, n < size ? size - n : 0, "%s%s", n ? "," : "",
-                     rc_outcome_name((rc_outcome)o));
-    if (k > 0) n += (size_t)k;
-  }
+  rc_outcome_set_format(set, buf, size);
 }
 
 bool rc_outcome_is_failure(rc_outcome o) {

@@ -6,6 +6,9 @@
 #ifndef RC_ENUMS_H
 #define RC_ENUMS_H
 
+#include <stdbool.h>
+#include <stddef.h>
+
 /* plant phases (SPEC section 2) */
 #define RC_PHASE_LIST(X) \
   X(NEUTRAL, "NEUTRAL")  \
@@ -153,6 +156,25 @@ const char *rc_outcome_name(rc_outcome v);
 
 /* index of a name in a NULL-terminated list, or -1 */
 int rc_enum_lookup(const char *const *names, const char *name);
+
+/* the failure outcomes (SPEC 8.1: a simulated run that did not engage) as bits
+ * 1 << outcome: BLOCKOUT, SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT,
+ * NUMERIC (batch/rc_stats.h's rc_outcome_is_failure is this set) */
+#define RC_OUTCOME_FAILURE_BITS                                                   \
+  ((1u << RC_OUTCOME_BLOCKOUT) | (1u << RC_OUTCOME_SYNC_FAIL) |                   \
+   (1u << RC_OUTCOME_EARLY_UNBLOCK) | (1u << RC_OUTCOME_DESYNC_ABORT) |           \
+   (1u << RC_OUTCOME_TIMEOUT) | (1u << RC_OUTCOME_NUMERIC))
+
+/* the one parse of a failure set (`--failures`, validation.rare.failures): a
+ * comma-separated list of failure outcome names ("BLOCKOUT,SYNC_FAIL"; blanks
+ * around a name are allowed) into bits 1 << outcome. false, with what is wrong
+ * and what was expected in err, for a name that is no failure outcome, an
+ * empty item (",,", a leading or trailing comma), a name given twice, or an
+ * empty list */
+bool rc_outcome_set_parse(const char *list, unsigned *set, char *err, size_t err_size);
+
+/* the names of a set of outcomes, comma-separated, in outcome order ("" when empty) */
+void rc_outcome_set_format(unsigned set, char *buf, size_t size);
 
 /* shaft that carries a gear (odd gears on K1, even and R on K2) */
 rc_shaft rc_gear_shaft(rc_gear g);

@@ -230,40 +230,17 @@ static rc_status rc_read_front(const rc_tune_option *o, rc_tune_spec *s, void *f
   return RC_OK;
 }
 
-/* a failure set: comma-separated failure outcomes (the names of `--failures`),
- * stored as given in the outcomes' order; "" is never written (the default) */
+/* a failure set: comma-separated failure outcomes (the names of `--failures`,
+ * core's one parse), stored in the outcomes' order; "" is never written (the
+ * default) */
 static rc_status rc_read_fails(const rc_tune_option *o, rc_tune_spec *s, void *f, const char *key,
                                const char *text, const char *where, rc_diag *d) {
   unsigned set = 0;
+  char err[256];
   (void)o, (void)s;
-  for (const char *p = text; *p;) {
-    size_t len = strcspn(p, ",");
-    int found = -1;
-    /* the failure outcomes: BLOCKOUT .. NUMERIC (SPEC 8) */
-    for (int k = RC_OUTCOME_BLOCKOUT; k <= RC_OUTCOME_NUMERIC; k++) {
-      const char *nm = rc_outcome_name((rc_outcome)k);
-      if (strlen(nm) == len && !strncmp(nm, p, len))
-        found = k;
-    }
-    if (found < 0)
-      return rc_tune_fail(d, where, key, RC_ERR_VALUE,
-                          "\"%.*s\" is no failure outcome; expected a comma-separated list of "
-                          "BLOCKOUT, SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC",
-                          (int)(len > 64 ? 64 : len), p);
-    set |= 1u << (unsigned)found;
-    p += len;
-    if (*p == ',') p++;
-  }
-  if (!set)
-    return rc_tune_fail(d, where, key, RC_ERR_VALUE,
-                        "an empty failure set; expected e.g. BLOCKOUT,SYNC_FAIL");
-  char *out = f;
-  size_t n = 0;
-  out[0] = '\0';
-  for (int k = 0; k < RC_OUTCOME_COUNT_; k++)
-    if (set & (1u << (unsigned)k))
-      n += (size_t)snprintf(out + n, RC_TUNE_TEXT_MAX - n, "%s%s", n ? "," : "",
-                            rc_outcome_name((rc_outcome)k));
+  if (!rc_outcome_set_parse(text, &set, err, sizeof err))
+    return rc_tune_fail(d, where, key, RC_ERR_VALUE, "%s", err);
+  rc_outcome_set_format(set, f, RC_TUNE_TEXT_MAX);
   return RC_OK;
 }
 

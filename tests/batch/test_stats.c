@@ -270,6 +270,9 @@ static void test_failure_set_parse(void **state) {
   assert_false(rc_failure_set_parse("", &set, err, sizeof err));
   assert_true(rc_failure_set_parse("TIMEOUT", &set, err, sizeof err));
   assert_int_equal(set, 1u << RC_OUTCOME_TIMEOUT);
+  /* core's failure outcomes (its parse accepts these) are the one definition here */
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+    assert_int_equal(rc_outcome_is_failure((rc_outcome)o), (RC_OUTCOME_FAILURE_BITS >> o) & 1u);
 }
 
 /* a rate and its interval: k / n with the 95 % Wilson interval (the hand

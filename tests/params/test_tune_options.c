@@ -2,6 +2,7 @@
  * (params/rc_tune_options.c): every option with its default and with units, and
  * the reference table. */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "rc_tune_fixture.h"
@@ -144,11 +145,37 @@ static void test_reference(void **state) {
   free(text);
 }
 
+/* validation.rare.failures: core's one parse of a failure set, stored in
+ * outcome order; a bad list is refused at its line with the key and what was
+ * expected */
+static void test_rare_failures(void **state) {
+  fx *f = *state;
+  static const char tun[] = "  tunables:\n    controller.presync.Kp: {lower: 10, upper: 200}\n";
+  char more[512];
+  snprintf(more, sizeof more, "  validation:\n    rare: {failures: ' SYNC_FAIL, BLOCKOUT'}\n%s",
+           tun);
+  assert_int_equal(read_tune(f, "a.yaml", more), RC_OK);
+  assert_string_equal(f->spec.rare_failures, "BLOCKOUT,SYNC_FAIL");
+  static const struct {
+    const char *list, *needle;
+  } bad[] = {{"'BLOCKOUT,,TIMEOUT'", "an empty item in the failure set 'BLOCKOUT,,TIMEOUT'"},
+             {"'BLOCKOUT,'", "an empty item in the failure set"},
+             {"'TIMEOUT, TIMEOUT'", "'TIMEOUT' is named twice; expected a comma-separated list"},
+             {"ENGAGED", "'ENGAGED' is no failure outcome; expected a comma-separated list of "
+                         "BLOCKOUT, SYNC_FAIL, EARLY_UNBLOCK, DESYNC_ABORT, TIMEOUT, NUMERIC"},
+             {"' '", "an empty failure set; expected e.g. BLOCKOUT,SYNC_FAIL"}};
+  for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+    snprintf(more, sizeof more, "  validation:\n    rare: {failures: %s}\n%s", bad[k].list, tun);
+    tune_fails(f, more, RC_ERR_VALUE, 4, "validation.rare.failures", bad[k].needle);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_defaults, setup, teardown),
       cmocka_unit_test_setup_teardown(test_every_option, setup, teardown),
       cmocka_unit_test(test_reference),
+      cmocka_unit_test_setup_teardown(test_rare_failures, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
