@@ -455,8 +455,8 @@ static int rc_batch_agree(const rc_batch_config *cfg) {
  * stratified rates, the Sobol indices */
 static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
                                     const rc_param_set *set, const rc_spread_set *spread,
-                                    const rc_batch_config *cfg, rc_summary *sum,
-                                    rc_sobol_study *study, rc_diag *diag) {
+                                    const rc_batch_config *cfg, rc_batch_report *rep,
+                                    rc_summary *sum, rc_sobol_study *study, rc_diag *diag) {
   rc_repro repro = {.exe = rc_cli_exe_name(), .param_file = o->c.file, .sets = NULL, .n_sets = 0,
                     .noise = set->p.sigma_x > 0.0, .seed = o->seed, .failures = o->failures};
   const char *plain_sets[RC_CLI_MAX_SETS];
@@ -465,7 +465,10 @@ static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
     if (strncmp(o->c.sets[i], "spread.", 7) != 0) plain_sets[n_plain++] = o->c.sets[i];
   repro.sets = plain_sets;
   repro.n_sets = n_plain;
-  rc_status st = rc_summary_build_on(store, spread, &repro, o->threads, sum, diag);
+  /* from the sweep's own columns when it kept them: no scan of the database */
+  rc_status st = rc_summary_build_from(store, rep->columns, spread, &repro, o->threads, sum, diag);
+  rc_sweep_columns_free(rep->columns);
+  rep->columns = NULL;
   if (st == RC_OK && cfg->plan == RC_PLAN_STRATIFIED) {
     rc_sampler sp;
     st = rc_sampler_init(&sp, cfg->plan, o->seed, o->samples, spread->n, diag);
@@ -549,12 +552,13 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   rc_store *store = NULL;
   rc_diag diag = {{0}};
   rc_batch_config cfg;
+  rc_batch_report rep = {0};
   if (!set || !spread || !sum || !study || !s) goto cleanup;
   if ((code = rc_batch_prepare(&o, set, spread, s, &cfg, &prov)) != 0) goto cleanup;
   if ((code = rc_cli_test_signal("batch", &cfg.raise_signal, &cfg.raise_at)) != 0) goto cleanup;
 
   cfg.stop = rc_cli_stop_catch();
-  rc_batch_report rep;
+  cfg.keep_columns = true; /* the summary reads them instead of the database */
   rc_status st = rc_mpi_batch_run(&cfg, &store, &rep, &diag);
   rc_cli_stop_release();
   if (rc_mpi_rank() != 0) {
@@ -572,7 +576,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     goto cleanup;
   }
   /* the summary of what is committed */
-  st = rc_batch_summarize(store, &o, set, spread, &cfg, sum, study, &diag);
+  st = rc_batch_summarize(store, &o, set, spread, &cfg, &rep, sum, study, &diag);
   if (st != RC_OK) {
     fprintf(stderr, "railcal batch: summary: %s\n", diag.msg);
     code = 1;
@@ -581,6 +585,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   code = rc_batch_print(&o, &cfg, &rep, sum);
 
 cleanup:
+  rc_sweep_columns_free(rep.columns);
   rc_store_close(store);
   rc_batch_prov_free(&prov);
   free(s);

@@ -3,6 +3,7 @@
 
 #include "batch/rc_sampler.h"
 #include "batch/rc_sobol_study.h"
+#include "batch/rc_sweep.h"
 #include "results/rc_json.h"
 
 #include <math.h>
@@ -239,11 +240,6 @@ static int rc_summary_pick_worst(const rc_outcome *oc, const double *t_engage, s
   return nw;
 }
 
-/* every metric from the tally (--keep failures) */
-static void rc_summary_tally_metrics(const rc_tally *tally, rc_summary *out) {
-  for (int k = 0; k < RC_METRIC_COUNT; k++) rc_describe_tally(tally, k, &out->metric[k]);
-}
-
 /* what every column's statistics share: the first scan's columns, the
  * worst samples, t_engage's ranks for Spearman, a scratch per thread */
 typedef struct rc_input_work {
@@ -401,21 +397,23 @@ static void rc_work_free(rc_input_work *iw) {
   free((void *)iw->yrank);
 }
 
-/* the first scan: outcomes, idx, t_engage and the plan's first columns (into
- * v); the counts, the worst samples, the failure positions of a tally */
-static rc_status rc_summary_first(rc_store *store, const rc_spread_set *spread,
-                                  rc_column_plan *cp, rc_input_work *iw, size_t *pick,
-                                  rc_outcome **oc, double **te, double **v, rc_summary *out,
-                                  rc_diag *diag) {
+/* the first scan (the sweep's kept columns when they are the store's rows): outcomes,
+ * idx, t_engage, the plan's first columns (into v); counts, worst, a tally's positions */
+static rc_status rc_summary_first(rc_store *store, rc_sweep_columns **kept,
+                                  const rc_spread_set *spread, rc_column_plan *cp,
+                                  rc_input_work *iw, size_t *pick, rc_outcome **oc, double **te,
+                                  double **v, rc_summary *out, rc_diag *diag) {
   uint64_t rows = 0;
   rc_status st = rc_store_count(store, &rows, diag);
   if (st != RC_OK) return st;
+  if (*kept && ((*kept)->n != rows || rc_store_keep(store) != RC_KEEP_ALL)) *kept = NULL;
   rc_column_plan_init(cp, spread, rc_store_keep(store) == RC_KEEP_FAILURES, (size_t)rows);
   const char *names[2 + RC_METRIC_COUNT + RC_SPREAD_MAX] = {"idx", "t_engage"};
   double *col[2 + RC_METRIC_COUNT + RC_SPREAD_MAX];
   int m = rc_plan_sql_names(cp, 0, cp->first, names + 2);
   size_t n = 0;
-  st = rc_store_read_columns(store, names, 2 + m, col, oc, &n, diag);
+  if (!rc_sweep_columns_take(*kept, names, 2 + m, col, oc, &n))
+    st = rc_store_read_columns(store, names, 2 + m, col, oc, &n, diag);
   if (st != RC_OK) return st;
   double *idx = col[0];
   *te = col[1];
@@ -437,11 +435,11 @@ static rc_status rc_summary_first(rc_store *store, const rc_spread_set *spread,
   return st;
 }
 
-/* the statistics of every column of the plan, the first scan's (in v) first,
- * then as many a scan as fit */
-static rc_status rc_summary_scans(rc_store *store, const rc_column_plan *cp,
-                                  const rc_input_work *iw, double **v, rc_summary *out,
-                                  rc_diag *diag) {
+/* the statistics of every column of the plan, the first scan's (in v) first, then
+ * as many a scan as fit (moved out of the kept columns, or read) */
+static rc_status rc_summary_scans(rc_store *store, rc_sweep_columns *kept,
+                                  const rc_column_plan *cp, const rc_input_work *iw, double **v,
+                                  rc_summary *out, rc_diag *diag) {
   rc_status st = RC_OK;
   for (int c0 = 0, k = cp->first; st == RC_OK && c0 < cp->n; c0 += k) {
     if (c0 > 0 || k == 0) {
@@ -450,7 +448,8 @@ static rc_status rc_summary_scans(rc_store *store, const rc_column_plan *cp,
       double *read[RC_METRIC_COUNT + RC_SPREAD_MAX];
       int m = rc_plan_sql_names(cp, c0, k, names);
       size_t nv = iw->n;
-      if (m > 0) st = rc_store_read_columns(store, names, m, read, NULL, &nv, diag);
+      if (m > 0 && !rc_sweep_columns_take(kept, names, m, read, NULL, &nv))
+        st = rc_store_read_columns(store, names, m, read, NULL, &nv, diag);
       if (st != RC_OK) break;
       bool placed = rc_plan_place(cp, c0, k, read, iw->t_engage, iw->n, v);
       if (nv != iw->n)
@@ -468,9 +467,9 @@ static rc_status rc_summary_scans(rc_store *store, const rc_column_plan *cp,
   return st;
 }
 
-rc_status rc_summary_build_on(rc_store *store, const rc_spread_set *spread,
-                              const rc_repro *repro, int threads, rc_summary *out,
-                              rc_diag *diag) {
+rc_status rc_summary_build_from(rc_store *store, rc_sweep_columns *kept,
+                                const rc_spread_set *spread, const rc_repro *repro, int threads,
+                                rc_summary *out, rc_diag *diag) {
   rc_outcome *oc = NULL;
   double *te = NULL, *v[RC_METRIC_COUNT + RC_SPREAD_MAX] = {NULL};
   size_t pick[RC_SUMMARY_WORST];
@@ -486,8 +485,10 @@ rc_status rc_summary_build_on(rc_store *store, const rc_spread_set *spread,
     if (strcmp(spread->s[j].path, "scenario.z") == 0) out->z_input = j;
     for (int o = 0; o < RC_OUTCOME_COUNT_; o++) out->input[j].pos[o] = (rc_class_pos){NAN, NAN};
   }
-  rc_status st = rc_summary_first(store, spread, &cp, &iw, pick, &oc, &te, v, out, diag);
-  if (st == RC_OK && iw.tally) rc_summary_tally_metrics(iw.tally, out);
+  rc_status st = rc_summary_first(store, &kept, spread, &cp, &iw, pick, &oc, &te, v, out, diag);
+  /* every metric from the tally (--keep failures) */
+  for (int k = 0; st == RC_OK && iw.tally && k < RC_METRIC_COUNT; k++)
+    rc_describe_tally(iw.tally, k, &out->metric[k]);
   /* one column a scan (a large sweep): nothing to share among threads, and a
    * scratch per thread would only add memory (the numbers do not depend on it) */
   if (cp.per_scan <= 1) iw.threads = 1;
@@ -505,7 +506,7 @@ rc_status rc_summary_build_on(rc_store *store, const rc_spread_set *spread,
     iw.yrank = yr;
     if (!yr) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the ranks of %zu samples", iw.ns);
   }
-  if (st == RC_OK) st = rc_summary_scans(store, &cp, &iw, v, out, diag);
+  if (st == RC_OK) st = rc_summary_scans(store, kept, &cp, &iw, v, out, diag);
   for (int w = 0; st == RC_OK && w < out->n_worst; w++)
     rc_repro_command(repro, spread, &out->worst[w], out->worst[w].command,
                      sizeof out->worst[w].command);
@@ -518,7 +519,7 @@ rc_status rc_summary_build_on(rc_store *store, const rc_spread_set *spread,
 
 rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const rc_repro *repro,
                            rc_summary *out, rc_diag *diag) {
-  return rc_summary_build_on(store, spread, repro, 0, out, diag);
+  return rc_summary_build_from(store, NULL, spread, repro, 0, out, diag);
 }
 
 /* ---- output ---- */

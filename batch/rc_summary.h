@@ -110,12 +110,24 @@ typedef struct rc_repro {
 rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const rc_repro *repro,
                            rc_summary *out, rc_diag *diag);
 
-/* rc_summary_build on `threads` OpenMP threads (0: OpenMP's default): the
- * columns are read as many a scan as 64 MB hold, and their statistics computed
- * in parallel; the summary is the same whatever the thread count */
-rc_status rc_summary_build_on(rc_store *store, const rc_spread_set *spread,
-                              const rc_repro *repro, int threads, rc_summary *out,
-                              rc_diag *diag);
+/* rc_summary_build on `threads` OpenMP threads (0: OpenMP's default), from
+ * the sweep's own columns of its rows when kept is not NULL (cfg->keep_columns,
+ * batch/rc_sweep.h): the columns they hold are moved out (freed by the
+ * summary) instead of read from the store, when they are all of the store's
+ * rows; otherwise the columns are read as many a scan as 64 MB hold. Their
+ * statistics are computed in parallel; the summary is the same, bit for bit,
+ * whatever the thread count and wherever the columns came from */
+struct rc_sweep_columns;
+rc_status rc_summary_build_from(rc_store *store, struct rc_sweep_columns *kept,
+                                const rc_spread_set *spread, const rc_repro *repro, int threads,
+                                rc_summary *out, rc_diag *diag);
+
+/* rc_summary_build_from reading the store */
+static inline rc_status rc_summary_build_on(rc_store *store, const rc_spread_set *spread,
+                                            const rc_repro *repro, int threads, rc_summary *out,
+                                            rc_diag *diag) {
+  return rc_summary_build_from(store, NULL, spread, repro, threads, out, diag);
+}
 
 /* a readable report on out */
 void rc_summary_print(const rc_summary *s, FILE *out);

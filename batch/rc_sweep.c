@@ -246,6 +246,7 @@ struct rc_sweep {
   uint64_t n_batches;            /* batches of [base, rep->end) */
   rc_sample_row *rows;           /* the ring: R buffers of B rows */
   rc_sweep_ring *slot;           /* the state of each */
+  rc_sweep_columns *cols;        /* cfg->keep_columns: the committed rows (the writer's) */
   _Atomic uint64_t closed;       /* jobs from here are not started (a batch start) */
   uint64_t stop_at;              /* batches starting here or later are not started */
   _Atomic bool failed;           /* a commit failed */
@@ -264,6 +265,99 @@ struct rc_sweep {
   pthread_t writer;
   rc_progress pg;
 };
+
+/* ---- the committed rows as columns ---- */
+
+void rc_sweep_columns_free(rc_sweep_columns *c) {
+  if (!c) return;
+  free(c->idx);
+  free(c->outcome);
+  for (int j = 0; j < c->n_inputs; j++) free(c->input[j]);
+  for (int k = 0; k < RC_SWEEP_METRICS; k++) free(c->metric[k]);
+  free(c);
+}
+
+/* where column `name` is kept (NULL: not one of them) */
+static double **rc_kept_column(rc_sweep_columns *c, const char *name) {
+#define RC_SWEEP_NAME_(name, unit, help) #name,
+  static const char *const metric[RC_SWEEP_METRICS] = {RC_RESULT_METRICS(RC_SWEEP_NAME_)};
+#undef RC_SWEEP_NAME_
+  if (strcmp(name, "idx") == 0) return &c->idx;
+  for (int k = 0; k < RC_SWEEP_METRICS; k++)
+    if (strcmp(name, metric[k]) == 0) return &c->metric[k];
+  for (int j = 0; j < c->n_inputs; j++)
+    if (strcmp(name, c->input_key[j]) == 0) return &c->input[j];
+  return NULL;
+}
+
+bool rc_sweep_columns_take(rc_sweep_columns *c, const char *const *names, int k, double **values,
+                           rc_outcome **outcomes, size_t *n) {
+  bool have = c && (!outcomes || c->outcome);
+  for (int q = 0; have && q < k; q++) {
+    double **col = rc_kept_column(c, names[q]);
+    have = col && *col;
+  }
+  if (!have) return false;
+  for (int q = 0; q < k; q++) {
+    double **col = rc_kept_column(c, names[q]);
+    values[q] = *col;
+    *col = NULL;
+  }
+  if (outcomes) {
+    *outcomes = c->outcome;
+    c->outcome = NULL;
+  }
+  *n = c->n;
+  return true;
+}
+
+/* columns for the rows [first, end) of a new database of the plan's samples,
+ * within RC_SWEEP_COLUMNS_BYTES; NULL when not asked for, too large or out of
+ * memory (the summary then reads the database) */
+static rc_sweep_columns *rc_sweep_columns_new(const rc_batch_config *cfg, uint64_t rows) {
+  const int ni = cfg->spread ? cfg->spread->n : 0;
+  const size_t per_row = (size_t)(2 + ni + RC_SWEEP_METRICS) * sizeof(double);
+  if (!cfg->keep_columns || cfg->job || cfg->keep != RC_KEEP_ALL || rows == 0 ||
+      rows > RC_SWEEP_COLUMNS_BYTES / per_row)
+    return NULL;
+  rc_sweep_columns *c = calloc(1, sizeof *c);
+  if (!c) return NULL;
+  c->cap = (size_t)rows;
+  c->n_inputs = ni;
+  bool ok = (c->idx = malloc(c->cap * sizeof *c->idx)) &&
+            (c->outcome = malloc(c->cap * sizeof *c->outcome));
+  for (int j = 0; ok && j < ni; j++) {
+    c->input_key[j] = cfg->spread->s[j].path;
+    ok = (c->input[j] = malloc(c->cap * sizeof **c->input)) != NULL;
+  }
+  for (int k = 0; ok && k < RC_SWEEP_METRICS; k++)
+    ok = (c->metric[k] = malloc(c->cap * sizeof **c->metric)) != NULL;
+  if (ok) return c;
+  rc_sweep_columns_free(c);
+  return NULL;
+}
+
+/* a value as the store gives it back: NULL (NaN) read as NAN, -0 as +0 */
+static double rc_stored_real(double v) { return isnan(v) ? NAN : v == 0.0 ? 0.0 : v; }
+
+/* n committed rows appended to the columns (the writer's, after their commit) */
+static void rc_sweep_columns_add(rc_sweep_columns *c, const rc_sample_row *rows, size_t n) {
+  if (n > c->cap - c->n) n = c->cap - c->n;
+  const size_t at = c->n;
+  for (size_t r = 0; r < n; r++) {
+    c->idx[at + r] = (double)rows[r].index;
+    c->outcome[at + r] = rows[r].res.outcome;
+  }
+  for (int j = 0; j < c->n_inputs; j++)
+    for (size_t r = 0; r < n; r++) c->input[j][at + r] = rc_stored_real(rows[r].input[j]);
+  int k = 0;
+#define RC_SWEEP_COLUMN_(name, unit, help)                                          \
+  for (size_t r = 0; r < n; r++) c->metric[k][at + r] = rc_stored_real(rows[r].res.name); \
+  k++;
+  RC_RESULT_METRICS(RC_SWEEP_COLUMN_)
+#undef RC_SWEEP_COLUMN_
+  c->n += n;
+}
 
 /* this thread's CPU time [s] */
 static double rc_thread_cpu(void) {
@@ -294,6 +388,7 @@ static void *rc_writer_main(void *arg) {
     rc_diag diag = {{0}};
     double c0 = rc_thread_cpu();
     if (st == RC_OK) st = rc_store_append(sw->store, sw->rows + (size_t)s * sw->B, n, &diag);
+    if (st == RC_OK && sw->cols) rc_sweep_columns_add(sw->cols, sw->rows + (size_t)s * sw->B, n);
     double c1 = rc_thread_cpu();
     pthread_mutex_lock(&sw->lock);
     sw->wcpu += c1 - c0;
@@ -361,6 +456,7 @@ static rc_status rc_sweep_store(const rc_batch_config *cfg, rc_batch_report *rep
 }
 
 static void rc_sweep_free(rc_sweep *sw) {
+  rc_sweep_columns_free(sw->cols);
   free(sw->rows);
   free(sw->slot);
   free(sw);
@@ -410,6 +506,8 @@ rc_status rc_sweep_open(const rc_batch_config *cfg, int ranks, rc_sweep **out,
                         cfg->batch_size > 0 ? cfg->batch_size : (size_t)RC_BATCH_SIZE_DEFAULT);
   rc_status st = rc_sweep_store(cfg, rep, &sw->store, diag);
   if (st == RC_OK) {
+    /* a new database: its rows kept as columns too, for the summary */
+    if (rep->done_before == 0) sw->cols = rc_sweep_columns_new(cfg, rep->end - rep->first);
     sw->wst = RC_OK;
     pthread_mutex_init(&sw->lock, NULL);
     pthread_cond_init(&sw->cond, NULL);
@@ -617,6 +715,8 @@ rc_status rc_sweep_close(rc_sweep *sw, rc_status st, double busy, rc_store **sto
   }
   if (st == RC_OK || st == RC_ERR_IO) {
     *store_out = sw->store; /* the committed rows stay readable for a summary */
+    rep->columns = sw->cols;
+    sw->cols = NULL;
   } else {
     rc_store_close(sw->store);
   }

@@ -51,6 +51,40 @@
 typedef bool (*rc_sweep_job_fn)(void *user, uint64_t j, rc_params *p, uint64_t *sample,
                                 rc_sample_row *row);
 
+/* the metric columns of a row (RC_RESULT_METRICS) */
+#define RC_SWEEP_METRIC_(name, unit, help) +1
+enum { RC_SWEEP_METRICS = 0 RC_RESULT_METRICS(RC_SWEEP_METRIC_) };
+#undef RC_SWEEP_METRIC_
+
+/* a sweep's committed rows as columns, in index order, each value as the store
+ * reads it back (NaN for NULL; +0 for -0, which SQLite keeps as the integer 0):
+ * what the summary would read from the database, without the scan
+ * (rc_summary_build_from). Kept by the writer thread after each commit */
+typedef struct rc_sweep_columns {
+  size_t n;                                 /* rows committed (from the shard's first) */
+  size_t cap;                               /* rows the columns hold */
+  int n_inputs;
+  const char *input_key[RC_SPREAD_MAX];     /* the spread's paths */
+  double *idx;                              /* sample index */
+  rc_outcome *outcome;
+  double *input[RC_SPREAD_MAX];             /* documented units, as stored */
+  double *metric[RC_SWEEP_METRICS];         /* SI, RC_RESULT_METRICS order */
+} rc_sweep_columns;
+
+/* the columns are kept only up to this many bytes (the summary reads as much
+ * in one scan) */
+#define RC_SWEEP_COLUMNS_BYTES ((size_t)64 << 20)
+
+/* free the columns (NULL: nothing); the ones moved out are NULL already */
+void rc_sweep_columns_free(rc_sweep_columns *c);
+
+/* columns names[0 .. k) ("idx", a metric or an input key) and the outcomes
+ * (when outcomes is not NULL) as rc_store_read_columns gives them, moved out
+ * of c (the caller frees them) with *n its rows; false, nothing moved, when c
+ * is NULL or does not hold them all */
+bool rc_sweep_columns_take(rc_sweep_columns *c, const char *const *names, int k, double **values,
+                           rc_outcome **outcomes, size_t *n);
+
 /* a sweep (`railcal batch`, `railcal cycle`, and every caller of rc_batch_run) */
 typedef struct rc_batch_config {
   const rc_param_set *set;      /* nominal parameters */
@@ -92,6 +126,9 @@ typedef struct rc_batch_config {
   FILE *progress;               /* progress line (NULL: none) */
   const char *progress_what;    /* "events" (a drive cycle); NULL: "batch: ... samples" */
   bool progress_tty;            /* redraw one line (terminal) or a line every few seconds */
+  bool keep_columns;            /* keep the committed rows as columns (rep->columns) for
+                                   the summary: the plan's samples, --keep all, a new
+                                   database, within RC_SWEEP_COLUMNS_BYTES; else none */
 } rc_batch_config;
 
 typedef struct rc_batch_report {
@@ -102,6 +139,8 @@ typedef struct rc_batch_report {
   uint64_t failures;            /* rows that did not engage (rc_outcome_is_failure) */
   double wall;                  /* seconds spent in this call */
   bool interrupted;             /* stopped before the end */
+  rc_sweep_columns *columns;    /* cfg->keep_columns: the committed rows (NULL: not
+                                   kept); the caller frees them (rc_sweep_columns_free) */
 } rc_batch_report;
 
 /* samples per database transaction when --batch-size is not given (and as text,

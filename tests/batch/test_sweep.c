@@ -5,7 +5,10 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <math.h>
+
 #include "batch/rc_batch.h"
+#include "batch/rc_summary.h"
 #include "batch/rc_sweep.h"
 #include "util/rc_fixture.h"
 
@@ -201,6 +204,170 @@ static void test_driver_out_of_order(void **state) {
   free(b);
 }
 
+
+/* the kept columns equal, bit for bit, what the store reads back of each column */
+static void assert_columns_are_the_store(rc_store *store, const rc_sweep_columns *c,
+                                         const rc_spread_set *spread) {
+  rc_diag diag = {{0}};
+  const char *names[2 + RC_SPREAD_MAX + RC_SWEEP_METRICS] = {"idx"};
+  const double *kept[2 + RC_SPREAD_MAX + RC_SWEEP_METRICS] = {c->idx};
+  int k = 1;
+  for (int j = 0; j < spread->n; j++) {
+    assert_string_equal(c->input_key[j], spread->s[j].path);
+    names[k] = spread->s[j].path;
+    kept[k++] = c->input[j];
+  }
+  for (int m = 0; m < RC_SWEEP_METRICS; m++) {
+    names[k] = rc_metric_names[m];
+    kept[k++] = c->metric[m];
+  }
+  double *read[2 + RC_SPREAD_MAX + RC_SWEEP_METRICS];
+  rc_outcome *oc = NULL;
+  size_t n = 0;
+  assert_int_equal(rc_store_read_columns(store, names, k, read, &oc, &n, &diag), RC_OK);
+  assert_int_equal(n, c->n);
+  assert_memory_equal(oc, c->outcome, n * sizeof *oc);
+  for (int q = 0; q < k; q++) {
+    assert_memory_equal(read[q], kept[q], n * sizeof(double));
+    free(read[q]);
+  }
+  free(oc);
+}
+
+/* the summary of store (from kept when not NULL) on `threads`, printed and as
+ * JSON (malloc'ed text) */
+static char *summary_text(rc_store *store, rc_sweep_columns *kept, const rc_spread_set *spread,
+                          const rc_repro *repro, int threads) {
+  rc_diag diag = {{0}};
+  rc_summary *s = calloc(1, sizeof *s);
+  assert_int_equal(rc_summary_build_from(store, kept, spread, repro, threads, s, &diag), RC_OK);
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  rc_summary_print(s, out);
+  rc_summary_json(s, out);
+  fclose(out);
+  free(s);
+  return buf;
+}
+
+/* a sweep keeps its committed rows as columns: the values the store reads back
+ * (also for rows fed by hand with -0, a negative NaN, infinities), so that the
+ * summary from them is the summary from the store, byte for byte, on 1 and 2
+ * threads */
+static void test_columns_kept(void **state) {
+  fixture *f = *state;
+  char path[512];
+  rc_diag diag = {{0}};
+  rc_batch_config cfg = config(f, "cols.db", 90, 16, false, path, sizeof path);
+  cfg.keep_columns = true;
+  rc_store *store = NULL;
+  rc_batch_report rep;
+  assert_int_equal(rc_batch_run(&cfg, &store, &rep, &diag), RC_OK);
+  assert_non_null(rep.columns);
+  assert_int_equal(rep.columns->n, 90);
+  assert_columns_are_the_store(store, rep.columns, f->spread);
+
+  /* the summary from the kept columns is the one from the store, on 1 and 2
+   * threads */
+  rc_repro repro = {.exe = "railcal", .param_file = RC_SWEEP};
+  char *ref = summary_text(store, NULL, f->spread, &repro, 1);
+  char *two = summary_text(store, NULL, f->spread, &repro, 2);
+  char *kept = summary_text(store, rep.columns, f->spread, &repro, 2);
+  assert_true(strlen(ref) > 1000);
+  assert_string_equal(ref, two);
+  assert_string_equal(ref, kept);
+  assert_null(rep.columns->metric[0]); /* moved into the summary */
+  free(ref);
+  free(two);
+  free(kept);
+  rc_sweep_columns_free(rep.columns);
+  rc_store_close(store);
+
+  /* rows by hand: the special values as SQLite gives them back */
+  rc_batch_ctx ctx;
+  assert_int_equal(rc_batch_ctx_init(&ctx, f->set, f->spread, RC_PLAN_MC, 11, 40, &diag), RC_OK);
+  rc_worker *w = rc_worker_new(&ctx);
+  char path2[512];
+  rc_batch_config hand = config(f, "hand.db", 40, 16, false, path2, sizeof path2);
+  hand.keep_columns = true;
+  rc_sweep *sw = NULL;
+  assert_int_equal(rc_sweep_open(&hand, 1, &sw, &rep, &diag), RC_OK);
+  const double odd[] = {-0.0, -NAN, NAN, INFINITY, -INFINITY, 3.0, -2.0, 1e300};
+  while (rc_sweep_next(sw) < 40) {
+    size_t room;
+    rc_sample_row *rows = rc_sweep_rows(sw, &room);
+    uint64_t i = rc_sweep_next(sw);
+    rc_batch_sample(&ctx, w, i, &rows[0]);
+    rows[0].input[1] = odd[i % 8];
+    rows[0].res.t_p3 = odd[(i + 3) % 8];
+    rows[0].res.margin = odd[(i + 5) % 8];
+    assert_int_equal(rc_sweep_add(sw, 1, &diag), RC_OK);
+  }
+  store = NULL;
+  assert_int_equal(rc_sweep_close(sw, RC_OK, 0.0, &store, &diag), RC_OK);
+  assert_non_null(rep.columns);
+  assert_false(signbit(rep.columns->input[1][0])); /* -0 is read back as +0 */
+  assert_false(signbit(rep.columns->input[1][1])); /* a NaN as NAN */
+  assert_true(isnan(rep.columns->input[1][1]));
+  assert_columns_are_the_store(store, rep.columns, f->spread);
+  rc_sweep_columns_free(rep.columns);
+  rc_store_close(store);
+  rc_worker_free(w);
+}
+
+/* no columns kept when not asked for, on a resume (the rows before are not in
+ * memory), with --keep failures; a sweep stopped part way keeps the committed
+ * rows only, and a summary from columns that are not the store's rows reads
+ * the store */
+static void test_columns_not_kept(void **state) {
+  fixture *f = *state;
+  char path[512];
+  rc_diag diag = {{0}};
+  rc_batch_config cfg = config(f, "part.db", 60, 16, false, path, sizeof path);
+  cfg.keep_columns = true;
+  rc_store *store = NULL;
+  rc_batch_report rep;
+  assert_int_equal(rc_batch_run_part(&cfg, 20, &store, &rep, &diag), RC_OK);
+  assert_true(rep.interrupted);
+  assert_int_equal(rep.done, 32); /* two batches begun before the limit */
+  assert_non_null(rep.columns);
+  assert_int_equal(rep.columns->n, 32);
+  assert_columns_are_the_store(store, rep.columns, f->spread);
+  rc_sweep_columns *stale = rep.columns;
+  rc_store_close(store);
+
+  cfg.resume = true;
+  assert_int_equal(rc_batch_run(&cfg, &store, &rep, &diag), RC_OK);
+  assert_int_equal(rep.done, 60);
+  assert_null(rep.columns);
+  /* the 32 rows kept before are not the 60 of the store: the store is read */
+  rc_repro repro = {.exe = "railcal", .param_file = RC_SWEEP};
+  rc_summary *s = calloc(1, sizeof *s);
+  assert_int_equal(rc_summary_build_from(store, stale, f->spread, &repro, 2, s, &diag), RC_OK);
+  assert_int_equal(s->n, 60);
+  long counted = 0;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) counted += s->count[o];
+  assert_int_equal(counted, 60);
+  assert_non_null(stale->idx); /* nothing moved out of them */
+  rc_sweep_columns_free(stale);
+  free(s);
+  rc_store_close(store);
+
+  char path2[512];
+  rc_batch_config fl = config(f, "fail.db", 20, 8, false, path2, sizeof path2);
+  fl.keep_columns = true;
+  fl.keep = RC_KEEP_FAILURES;
+  assert_int_equal(rc_batch_run(&fl, &store, &rep, &diag), RC_OK);
+  assert_null(rep.columns);
+  rc_store_close(store);
+  char path3[512];
+  rc_batch_config off = config(f, "off.db", 20, 8, false, path3, sizeof path3);
+  assert_int_equal(rc_batch_run(&off, &store, &rep, &diag), RC_OK);
+  assert_null(rep.columns);
+  rc_store_close(store);
+}
+
 /* an existing database is never overwritten: the driver refuses to open and
  * leaves nothing open */
 static void test_driver_refuses(void **state) {
@@ -322,6 +489,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_driver_chunks_resume, setup, teardown),
       cmocka_unit_test_setup_teardown(test_driver_out_of_order, setup, teardown),
       cmocka_unit_test_setup_teardown(test_driver_refuses, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_columns_kept, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_columns_not_kept, setup, teardown),
       cmocka_unit_test_setup_teardown(test_provenance, setup, teardown),
       cmocka_unit_test(test_clock_duration),
       cmocka_unit_test(test_shard_range),
