@@ -21,6 +21,10 @@ static const rc_cli_opt rc_bench_cli_opts[] = {
 };
 static const rc_cli_spec rc_bench_cli_spec = RC_CLI_SPEC("bench", "[FILE]", rc_bench_cli_opts);
 
+/* a number macro as a string literal, for the help text */
+#define RC_BENCH_STR_(x) #x
+#define RC_BENCH_STR(x) RC_BENCH_STR_(x)
+
 static const char rc_bench_usage[] =
     "\n"
     "Runs N simulations (default 200) of FILE (default\n"
@@ -33,7 +37,7 @@ static const char rc_bench_usage[] =
     "samples per second and sample-steps per second (plant steps, controller and\n"
     "metrics included), and beside them the rate of the minimal loop: the bare\n"
     "arithmetic of one speed-synchronization step on one dependent chain (the\n"
-    "latency floor of a step) and on 32 independent chains (as many as the lanes\n"
+    "latency floor of a step) and on W independent chains (as many as the lanes\n"
     "hold: the throughput bound). The engines and the loop take\n"
     "turns R times (default 3); each figure is the best of its R rounds, in CPU\n"
     "time of the thread (the time it waits for a core on a busy machine is not\n"
@@ -47,7 +51,8 @@ static const char rc_bench_usage[] =
     "options:\n"
     "  --runs N              number of simulations (default 200)\n"
     "  --rounds R            rounds of the comparison (default 3)\n"
-    "  --lanes W             lanes in flight of the lane engine, 1 to 64 (default 32)\n"
+    "  --lanes W             lanes in flight of the lane engine, 1 to " RC_BENCH_STR(RC_LANES_MAX)
+    " (default " RC_BENCH_STR(RC_LANES_W) ")\n"
     "  --set key.path=value  override one parameter (repeatable)\n"
     "  -h, --help            this text\n";
 
