@@ -177,30 +177,14 @@ int rc_cli_check(const rc_cli_spec *s, int argc, char **argv, int first) {
     seen[k]++;
     if (o->arg && !inline_value) i++; /* its value, whatever it looks like */
   }
-  for (int k = 0; k < s->n_opts; k++) {
-    if (!seen[k] || !s->opts[k].needs) continue;
-    bool have = false;
-    for (int j = 0; j < s->n_opts; j++)
-      have |= seen[j] && strcmp(s->opts[j].name, s->opts[k].needs) == 0;
-    if (!have)
-      return rc_cli_usage_error(s->cmd, "%s is given without %s, which it only works with",
-                                s->opts[k].name, s->opts[k].needs);
-  }
   return 0;
 }
 
-/* "[--opt ARG]" of option k with the options that need it nested inside */
+/* "[--opt ARG]" of option k ("--opt ARG" when required, "..." when it repeats) */
 static void rc_cli_opt_text(const rc_cli_spec *s, int k, char *buf, size_t size) {
   const rc_cli_opt *o = &s->opts[k];
-  size_t n = (size_t)snprintf(buf, size, "%s%s%s%s", o->required ? "" : "[", o->name,
-                              o->arg ? " " : "", o->arg ? o->arg : "");
-  for (int j = 0; j < s->n_opts && n < size; j++)
-    if (s->opts[j].needs && strcmp(s->opts[j].needs, o->name) == 0) {
-      char inner[256];
-      rc_cli_opt_text(s, j, inner, sizeof inner);
-      n += (size_t)snprintf(buf + n, size - n, " %s", inner);
-    }
-  if (n < size) snprintf(buf + n, size - n, "%s%s", o->required ? "" : "]", o->many ? "..." : "");
+  snprintf(buf, size, "%s%s%s%s%s%s", o->required ? "" : "[", o->name, o->arg ? " " : "",
+           o->arg ? o->arg : "", o->required ? "" : "]", o->many ? "..." : "");
 }
 
 void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out) {
@@ -212,7 +196,6 @@ void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out) {
   indent = (int)strlen(lead) + (int)strlen("railcal ") + (int)strlen(s->cmd) + 1;
   for (int k = 0; k < s->n_opts; k++) {
     char word[512];
-    if (s->opts[k].needs) continue; /* inside the one it needs */
     rc_cli_opt_text(s, k, word, sizeof word);
     int len = (int)strlen(word);
     if (col + 1 + len > 92) {

@@ -47,13 +47,12 @@ typedef struct rc_cli_opt {
   const char *name;  /* "--samples" */
   const char *arg;   /* placeholder of its value ("N", "mc|lhs|sobol"); NULL: a flag */
   bool many;         /* may be given more than once (--set, --label) */
-  const char *needs; /* only together with this option (--front-size: --front), or NULL */
   bool required;     /* the command needs it (merge --out): shown without brackets */
 } rc_cli_opt;
 
-#define RC_CLI_FLAG(name) {(name), NULL, false, NULL, false}
-#define RC_CLI_VALUE(name, arg) {(name), (arg), false, NULL, false}
-#define RC_CLI_MANY(name, arg) {(name), (arg), true, NULL, false}
+#define RC_CLI_FLAG(name) {(name), NULL, false, false}
+#define RC_CLI_VALUE(name, arg) {(name), (arg), false, false}
+#define RC_CLI_MANY(name, arg) {(name), (arg), true, false}
 
 /* a command's command line: "railcal CMD OPERANDS [options]" */
 typedef struct rc_cli_spec {
@@ -67,8 +66,7 @@ typedef struct rc_cli_spec {
   {(cmd), (operands), (opts), (int)(sizeof(opts) / sizeof(opts)[0])}
 
 /* the one rule of every command line: an option given twice (unless it may
- * repeat) and an option without the one it needs are usage errors naming the
- * option; values of the options are skipped, unknown options are left to the
+ * repeat) is a usage error naming the option; values of the options are skipped, unknown options are left to the
  * command. With -h/--help anywhere nothing is checked (help wins). Returns 0
  * or 2 (the error printed) */
 int rc_cli_check(const rc_cli_spec *s, int argc, char **argv, int first);

@@ -97,7 +97,7 @@ static const char rc_batch_usage[] =
     "disk, say: the database keeps every committed sample).\n";
 
 static const rc_cli_opt rc_export_cli_opts[] = {
-    {"--csv", NULL, false, NULL, true},
+    {"--csv", NULL, false, true},
     RC_CLI_VALUE("--table", "samples|summary|tune_...|tally_..."),
     RC_CLI_FLAG("--no-header"),
     RC_CLI_VALUE("--out", "FILE"),

@@ -14,7 +14,7 @@
 #include "results/rc_store.h"
 
 static const rc_cli_opt rc_merge_cli_opts[] = {
-    {"--out", "MERGED.db", false, NULL, true},
+    {"--out", "MERGED.db", false, true},
     RC_CLI_FLAG("--partial"),
     RC_CLI_VALUE("--params", "FILE"),
     RC_CLI_FLAG("--json"),
