@@ -25,8 +25,49 @@ rc_status rc_batch_ctx_init(rc_batch_ctx *ctx, const rc_param_set *nominal,
 
 rc_worker *rc_worker_new(const rc_batch_ctx *ctx) {
   rc_worker *w = malloc(sizeof *w);
-  if (w) w->set = *ctx->nominal;
+  if (!w) return NULL;
+  w->set = *ctx->nominal;
+  rc_diag diag;
+  w->base_ok = rc_model_base_init(&w->base, &ctx->nominal->p, &diag) == RC_OK;
+  memset(w->built, 0, sizeof w->built);
   return w;
+}
+
+/* the test seam's switch and counts */
+static atomic_bool rc_check_on;
+static _Atomic uint64_t rc_check_compared, rc_check_differ;
+
+void rc_batch_check_models(bool on) {
+  atomic_store(&rc_check_compared, 0);
+  atomic_store(&rc_check_differ, 0);
+  atomic_store(&rc_check_on, on);
+}
+
+void rc_batch_model_counts(uint64_t *compared, uint64_t *differ) {
+  *compared = atomic_load(&rc_check_compared);
+  *differ = atomic_load(&rc_check_differ);
+}
+
+/* the model of the worker's set into lane's model: rebuilt over the lane's last
+ * one (a full build the first time); with the seam on, checked against a full
+ * build */
+static rc_status rc_worker_build(rc_worker *w, int lane, rc_diag *diag) {
+  rc_model *m = &w->m[lane];
+  rc_status st = w->built[lane] && w->base_ok ? rc_model_rebuild(&w->base, &w->set.p, m, diag)
+                                              : rc_model_build(&w->set.p, m, diag);
+  w->built[lane] = true;
+  if (atomic_load_explicit(&rc_check_on, memory_order_relaxed)) {
+    rc_model *full = malloc(sizeof *full);
+    rc_diag d2;
+    if (full && rc_model_build(&w->set.p, full, &d2) == st) {
+      atomic_fetch_add(&rc_check_compared, 1);
+      if (st == RC_OK && memcmp(full, m, sizeof *m) != 0) atomic_fetch_add(&rc_check_differ, 1);
+    } else {
+      atomic_fetch_add(&rc_check_differ, 1);
+    }
+    free(full);
+  }
+  return st;
 }
 
 void rc_worker_free(rc_worker *w) { free(w); }
@@ -42,7 +83,7 @@ static rc_status rc_batch_ctx_config(rc_batch_ctx *ctx, const rc_batch_config *c
 
 /* draw sample i's inputs into row and build its model into *m; false when the
  * sampled set is invalid (row->res is then the NUMERIC record) */
-static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_model *m,
+static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, int lane,
                              rc_sample_row *row) {
   const rc_spread_set *sp = ctx->spread;
   double u[RC_PLAN_MAX_DIMS];
@@ -58,19 +99,19 @@ static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, 
    * cross a consistency check: such a sample is kept as INVALID, not simulated */
   rc_diag diag;
   if ((sp->n > 1 && rc_params_validate(&w->set, &diag) != RC_OK) ||
-      rc_model_build(&w->set.p, m, &diag) != RC_OK) {
+      rc_worker_build(w, lane, &diag) != RC_OK) {
     memset(&row->res, 0, sizeof row->res);
     row->res.outcome = RC_OUTCOME_INVALID;
     row->res.t_engage = NAN;
     row->res.margin = NAN; /* not simulated: no margin */
     return false;
   }
-  m->failure_set = ctx->failure_set;
+  w->m[lane].failure_set = ctx->failure_set;
   return true;
 }
 
 void rc_batch_sample(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, rc_sample_row *row) {
-  if (!rc_batch_prepare(ctx, w, i, &w->m[0], row)) return;
+  if (!rc_batch_prepare(ctx, w, i, 0, row)) return;
   rc_inputs in = {.z = w->m[0].z, .seed = ctx->sampler.seed, .sample = i};
   rc_run(&w->m[0], &in, &w->d[0], NULL);
   row->res = w->d[0].res;
@@ -93,14 +134,14 @@ typedef struct rc_range {
 
 /* job j of rc_batch_eval into the worker's set and *m; false when its set is
  * invalid (row->res is then the INVALID record) */
-static bool rc_batch_prepare_job(const rc_range *r, uint64_t j, rc_model *m, rc_sample_row *row,
+static bool rc_batch_prepare_job(const rc_range *r, uint64_t j, int lane, rc_sample_row *row,
                                  uint64_t *sample) {
   row->index = j;
   *sample = j;
   rc_diag diag;
   if (!r->job(r->job_user, j, &r->w->set.p, sample, row) ||
       rc_params_validate(&r->w->set, &diag) != RC_OK ||
-      rc_model_build(&r->w->set.p, m, &diag) != RC_OK) {
+      rc_worker_build(r->w, lane, &diag) != RC_OK) {
     memset(&row->res, 0, sizeof row->res);
     row->res.outcome = RC_OUTCOME_INVALID;
     row->res.t_engage = NAN;
@@ -127,8 +168,8 @@ static bool rc_range_next(void *user, int lane, const rc_model **m, rc_inputs *i
         break;
       }
     }
-    bool ok = r->job ? rc_batch_prepare_job(r, i, &r->w->m[lane], row, &sample)
-                     : rc_batch_prepare(r->ctx, r->w, i, &r->w->m[lane], row);
+    bool ok = r->job ? rc_batch_prepare_job(r, i, lane, row, &sample)
+                     : rc_batch_prepare(r->ctx, r->w, i, lane, row);
     if (!ok) {
       r->fn(r->user, i - r->base, row); /* not simulated */
       continue;
@@ -192,7 +233,7 @@ static void rc_range_scalar(rc_range *r, uint64_t i, rc_sample_row *row) {
     return;
   }
   uint64_t sample = i;
-  if (rc_batch_prepare_job(r, i, &r->w->m[0], row, &sample)) {
+  if (rc_batch_prepare_job(r, i, 0, row, &sample)) {
     rc_inputs in = {.z = r->w->m[0].z, .seed = r->ctx->sampler.seed, .sample = sample};
     rc_run(&r->w->m[0], &in, &r->w->d[0], NULL);
     row->res = r->w->d[0].res;

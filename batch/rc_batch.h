@@ -32,6 +32,7 @@
 #include "batch/rc_sweep.h"
 #include "core/rc_lanes.h"
 #include "core/rc_sim.h"
+#include "params/rc_compile.h"
 #include "params/rc_spread.h"
 #include "results/rc_store.h"
 
@@ -53,6 +54,11 @@ typedef struct rc_worker {
   rc_model m[RC_LANES_MAX];
   rc_data d[RC_LANES_MAX];
   rc_sample_row row[RC_LANES_MAX];  /* the inputs of each lane's sample */
+  /* each sample's model is rebuilt over its lane's last one from the compiled
+   * nominal (params/rc_compile.h), not cleared and compiled afresh */
+  rc_model_base base;             /* the nominal at rc_worker_new and its model */
+  bool base_ok;                   /* the base built (else every build is a full one) */
+  bool built[RC_LANES_MAX];       /* m[lane] holds a model written by a build */
 } rc_worker;
 
 /* set up the context (sampler over the spread's dimensions) */
@@ -63,6 +69,12 @@ rc_status rc_batch_ctx_init(rc_batch_ctx *ctx, const rc_param_set *nominal,
 /* a worker ready for rc_batch_sample */
 rc_worker *rc_worker_new(const rc_batch_ctx *ctx);
 void rc_worker_free(rc_worker *w);
+
+/* test seam: with on, every model a worker builds for a sample is compared
+ * byte for byte with rc_model_build of the same set (counted in *compared, the
+ * differing ones in *differ: both since the last call with on) */
+void rc_batch_check_models(bool on);
+void rc_batch_model_counts(uint64_t *compared, uint64_t *differ);
 
 /* evaluate sample i into row: sampled inputs (documented units) and the run's
  * outcome and metrics. A sampled set that fails the parameter checks (two spread

@@ -1,5 +1,6 @@
 /* rc_compile.c - the model from a parameter set: table copies in SI, then the
- * derived constants (SPEC 3, 4, 5). */
+ * derived constants (SPEC 3, 4, 5); and the same model rebuilt over an earlier
+ * one without clearing it (a sweep's per-sample build). */
 #include "params/rc_compile.h"
 
 #include <math.h>
@@ -65,12 +66,18 @@ double rc_oil_factor(const rc_params *p, double T) {
   return rc_oil_nu_r(p, T) / rc_oil_nu_r(p, p->T_ref);
 }
 
+/* a signal into a model's pwl that holds zeros past its n (as a cleared model
+ * does): nothing written when it already holds this signal, else its points and
+ * zeros over what a longer earlier signal left */
 static void rc_pwl_from_signal(const rc_signal *s, rc_pwl *out) {
-  out->n = s->n;
+  size_t bytes = (size_t)(s->n > 0 ? s->n : 0) * sizeof s->t[0];
+  if (out->n == s->n && !memcmp(out->t, s->t, bytes) && !memcmp(out->v, s->v, bytes)) return;
   for (int i = 0; i < s->n; i++) {
     out->t[i] = s->t[i];
     out->v[i] = s->v[i];
   }
+  for (int i = s->n > 0 ? s->n : 0; i < out->n; i++) out->t[i] = out->v[i] = 0.0;
+  out->n = s->n;
 }
 
 /* the solver's control period and the actuator: valve table, lag, dead time */
@@ -81,11 +88,14 @@ static rc_status rc_build_actuator(const rc_params *p, rc_model *m, rc_diag *dia
   m->ctrl_dt = m->n_ctrl * m->dt;
 
   /* actuator */
-  m->n_table = p->table_I.n;
-  for (int i = 0; i < m->n_table; i++) {
+  /* the valve table, and zeros over what a longer earlier table left */
+  for (int i = 0; i < p->table_I.n; i++) {
     m->table_I[i] = p->table_I.v[i];
     m->table_p[i] = p->table_p.v[i];
   }
+  for (int i = p->table_I.n > 0 ? p->table_I.n : 0; i < m->n_table; i++)
+    m->table_I[i] = m->table_p[i] = 0.0;
+  m->n_table = p->table_I.n;
   m->lag = p->tau_p > 0.0 ? 1.0 - exp(-p->dt / p->tau_p) : 1.0;
   /* rc_params_validate (rc_check_steps) refuses more than RC_DEAD_MAX steps with
    * the key's file and line; here only the guard of the delay line's size */
@@ -173,6 +183,19 @@ static void rc_build_scenario(const rc_params *p, rc_model *m) {
   m->n_wait_end = rc_steps(p->t_cmd + p->t_wait_max, m->ctrl_dt, true);
   m->n_ramp = rc_steps(p->t_ramp, m->ctrl_dt, true);
   m->n_trig = rc_steps(p->t_trig, m->ctrl_dt, true);
+
+  /* outcome: every failure outcome, as built (a study sets its own) */
+  m->failure_set = 0u;
+}
+
+/* the derived constants of p into m, whose SI rows are p's already; every
+ * derived field is written (the lists and signals only where they differ) */
+static rc_status rc_build_derived(const rc_params *p, rc_model *m, rc_diag *diag) {
+  rc_status st = rc_build_actuator(p, m, diag);
+  if (st != RC_OK) return st;
+  rc_build_mechanics(p, m);
+  rc_build_scenario(p, m);
+  return RC_OK;
 }
 
 rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
@@ -184,9 +207,36 @@ rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag) {
   RC_PARAM_TABLE(RC_COPY_)
 #undef RC_COPY_
 
-  rc_status st = rc_build_actuator(p, m, diag);
-  if (st != RC_OK) return st;
-  rc_build_mechanics(p, m);
-  rc_build_scenario(p, m);
-  return RC_OK;
+  return rc_build_derived(p, m, diag);
+}
+
+/* ---- the per-sample build from a compiled base ---- */
+
+rc_status rc_model_base_init(rc_model_base *b, const rc_params *p, rc_diag *diag) {
+  b->p = *p;
+  return rc_model_build(&b->p, &b->m, diag);
+}
+
+/* a row marked SI: the base's SI value when p holds the base's value bit for
+ * bit (the conversion of the same bits is the same bits), else converted; the
+ * rows come from the table, so a new SI row is covered without a list here */
+#define RC_REUSE_SI(type, field, unit) RC_REUSE_SI_##type(field, unit)
+#define RC_REUSE_NO(type, field, unit)
+#define RC_REUSE_SI_REAL(field, unit)                                             \
+  m->field = memcmp(&p->field, &b->p.field, sizeof p->field) == 0 ? b->m.field \
+                                                                  : rc_units_to_si(p->field, unit);
+#define RC_REUSE_SI_INT(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_REUSE_SI_BOOL(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_REUSE_SI_GEAR(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_REUSE_SI_ENUM_COMMAND(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_REUSE_SI_ENUM_MODE(field, unit) RC_COPY_SI_PLAIN_(field)
+#define RC_REUSE_SI_ENUM_START(field, unit) RC_COPY_SI_PLAIN_(field)
+
+rc_status rc_model_rebuild(const rc_model_base *b, const rc_params *p, rc_model *m,
+                           rc_diag *diag) {
+#define RC_REUSE_(type, sec, key, field, unit, def, lo, hi, flags, help, model) \
+  RC_REUSE_##model(type, field, unit)
+  RC_PARAM_TABLE(RC_REUSE_)
+#undef RC_REUSE_
+  return rc_build_derived(p, m, diag);
 }

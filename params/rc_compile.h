@@ -28,4 +28,25 @@ double rc_oil_factor(const rc_params *p, double T);
  * may fail with RC_ERR_INTERNAL */
 rc_status rc_model_build(const rc_params *p, rc_model *m, rc_diag *diag);
 
+/* a compiled base for per-sample builds: a parameter set and its model */
+typedef struct rc_model_base {
+  rc_params p;  /* the base set (documented units) */
+  rc_model m;   /* rc_model_build of p */
+} rc_model_base;
+
+/* copy p into the base and build its model (rc_model_build's status) */
+rc_status rc_model_base_init(rc_model_base *b, const rc_params *p, rc_diag *diag);
+
+/* the model of p into m, byte for byte what rc_model_build(p) writes, without
+ * clearing the 66.8 kB model: m must hold a model that rc_model_build or
+ * rc_model_rebuild wrote before (of any parameter set, even a failed one), or a
+ * copy of b->m. Each row marked SI is converted only where p differs from the
+ * base (bit for bit; the rows come from the table), every derived constant is
+ * computed again, and the valve table and the signals are copied only where
+ * they differ from what m holds, with zeros over the rest (what a cleared model
+ * holds). The base may be any valid set: a base far from p costs conversions,
+ * never bits. Same failures as rc_model_build. */
+rc_status rc_model_rebuild(const rc_model_base *b, const rc_params *p, rc_model *m,
+                           rc_diag *diag);
+
 #endif

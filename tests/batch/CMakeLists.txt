@@ -1,6 +1,7 @@
 rc_add_test(batch sampler rc_batch)
 rc_add_test(batch stats rc_batch)
 rc_add_test(batch batch rc_batch)
+rc_add_test(batch batch_models rc_batch)
 rc_add_test(batch sweep rc_batch)
 rc_add_test(batch summary rc_batch)
 rc_add_test(batch sobol rc_batch)

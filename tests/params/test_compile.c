@@ -5,6 +5,7 @@
 
 #include "core/rc_sim.h"
 #include "params/rc_compile.h"
+#include "params/rc_spread.h"
 #include "util/rc_fixture.h"
 
 static const double pi = 3.14159265358979323846;
@@ -350,6 +351,149 @@ static void test_oil_validation(void **state) {
   free(set);
 }
 
+/* ---- the per-sample build over an earlier model (rc_model_rebuild) ---- */
+
+/* every shipped parameter file that is a whole set */
+static const char *const shipped[] = {
+    "thesis.yaml",
+    "scenarios/downshift_3_2_blockout_cold.yaml",
+    "scenarios/downshift_3_2_blockout_tune.yaml",
+    "scenarios/downshift_3_2_cold_sweep.yaml",
+    "scenarios/downshift_3_2_front.yaml",
+    "scenarios/downshift_3_2_single_pi.yaml",
+    "scenarios/downshift_3_2_supervisor.yaml",
+    "scenarios/downshift_3_2_sweep.yaml",
+    "scenarios/downshift_3_2_tune.yaml",
+    "scenarios/upshift_2_3_single_pi.yaml",
+    "scenarios/upshift_2_3_supervisor.yaml",
+    "scenarios/upshift_2_3_sweep.yaml",
+    "scenarios/upshift_2_3_sync_free.yaml",
+    "scenarios/upshift_2_3_tune.yaml",
+    "scenarios/wltc_cold_start_cycle.yaml",
+    "scenarios/rare/downshift_3_2_ppm.yaml",
+    "scenarios/rare/downshift_3_2_rare.yaml",
+    "scenarios/rare/downshift_3_2_rare_tune.yaml",
+};
+
+/* one spread of each kind on keys of every sort: SI rows in mm, deg and rpm,
+ * rows only derived constants read, a map element, a signal, an optional real */
+static const struct {
+  const char *key, *dist;
+} spreads[] = {
+    {"scenario.z", "uniform(-4, 4)"},
+    {"synchronizer.beta", "truncnormal(45, 3, 40, 50)"},
+    {"synchronizer.alpha_c", "normal(8, 0.2)"},
+    {"synchronizer.theta", "\xc2\xb1" "10%"},
+    {"synchronizer.k_spring", "lognormal(80, 1.05)"},
+    {"synchronizer.mu_solid", "truncnormal(0.09, 0.005, 0.08, 0.1)"},
+    {"synchronizer.x_ring", "uniform(2.4 mm, 2.6 mm)"},
+    {"clutch_drag.mu_cd", "\xc2\xb1" "20%"},
+    {"clutch_drag.h_cd", "\xc2\xb1" "10%"},
+    {"gearbox.J_red", "normal(0.105, 0.003)"},
+    {"gearbox.J_gear", "normal(0.0009, 0.00003)"},
+    {"scenario.w_cc", "uniform(1900 rpm, 2100 rpm)"},
+    {"scenario.w_oc", "uniform(1350 rpm, 1450 rpm)"},
+    {"scenario.T_oil", "uniform(-10, 90)"},
+    {"actuator.tau_p", "uniform(0, 0.01)"},
+    {"controller.presync.Kp", "\xc2\xb1" "30%"},
+    {"scenario.t_cmd", "uniform(0, 0.02)"},
+};
+#define N_SPREADS ((int)(sizeof spreads / sizeof spreads[0]))
+
+/* a sample k of the sequence: every spread at a point of its own, and every
+ * few samples a change of shape the spreads cannot make (a w_oc trace of k
+ * points, a shorter valve table, no oil temperature, another drag law or
+ * reflection, a dead time the compile refuses) */
+static void sample_set(const rc_params *nominal, const rc_spread *sp, int k, rc_params *p) {
+  *p = *nominal;
+  for (int j = 0; j < N_SPREADS; j++) {
+    if ((k + j) % 3 == 0) continue; /* some keys stay nominal */
+    double u = fmod(0.5 + 0.618033988749895 * (k + 1) * (j + 1), 1.0);
+    rc_spread_apply(&sp[j], p, rc_spread_quantile(&sp[j], u));
+  }
+  if (k % 4 == 1) {
+    p->w_oc.n = 2 + k % 5;
+    for (int i = 0; i < p->w_oc.n; i++) {
+      p->w_oc.t[i] = 0.01 * i;
+      p->w_oc.v[i] = 140.0 + i + 0.1 * k;
+    }
+  }
+  if (k % 5 == 2) p->table_I.n = p->table_p.n = 5;
+  if (k % 6 == 3) p->T_oil.has = false;
+  if (k % 7 == 4) p->drag_model = (rc_drag_model)((p->drag_model + 1 + k % 2) % RC_DRAG_COUNT_);
+  if (k % 8 == 5)
+    p->inertia_reflection = p->inertia_reflection == RC_REFLECT_KINEMATIC
+                                ? RC_REFLECT_THESIS
+                                : RC_REFLECT_KINEMATIC;
+  if (k == 17) p->t_dead = 1e3 * p->dt * RC_DEAD_MAX; /* refused: RC_ERR_INTERNAL */
+}
+
+/* a model rebuilt sample after sample over the last one is, byte for byte,
+ * what a full compile of the same set writes: every shipped file, one spread of
+ * each kind, shapes that grow and shrink, a refused set in the middle; from
+ * the file's own base and from another file's */
+static void test_rebuild_is_full_build(void **state) {
+  (void)state;
+  rc_param_set *set = malloc(sizeof *set), *other = malloc(sizeof *other);
+  rc_params *p = malloc(sizeof *p);
+  rc_model_base *base = malloc(sizeof *base), *far = malloc(sizeof *far);
+  rc_model *m = malloc(sizeof *m), *m2 = malloc(sizeof *m2), *full = malloc(sizeof *full);
+  assert_true(set && other && p && base && far && m && m2 && full);
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_params_load(RC_THESIS, NULL, 0, other, &diag), RC_OK);
+  assert_int_equal(rc_model_base_init(far, &other->p, &diag), RC_OK);
+  int compared = 0, refused = 0;
+  for (size_t f = 0; f < sizeof shipped / sizeof shipped[0]; f++) {
+    char path[512];
+    snprintf(path, sizeof path, "%s/params/%s", RC_SOURCE_DIR, shipped[f]);
+    rc_status st = rc_params_load(path, NULL, 0, set, &diag);
+    if (st != RC_OK) print_error("%s: %s\n", path, diag.msg);
+    assert_int_equal(st, RC_OK);
+    rc_spread sp[N_SPREADS];
+    for (int j = 0; j < N_SPREADS; j++) {
+      int id = rc_param_find(spreads[j].key);
+      if (id < 0) print_error("no key %s\n", spreads[j].key);
+      assert_true(id >= 0);
+      char err[256];
+      const rc_param_info *info = &rc_param_infos[id];
+      memset(&sp[j], 0, sizeof sp[j]);
+      sp[j].id = (rc_param_id)id;
+      sp[j].element = !strcmp(spreads[j].key, "gearbox.J_gear") ? RC_GEAR_2
+                      : !strcmp(spreads[j].key, "gearbox.J_red") ? RC_SHAFT_EVEN
+                                                                  : 0;
+      double nominal = rc_param_get(&set->p, sp[j].id, sp[j].element);
+      if (!isfinite(nominal)) nominal = 40.0; /* T_oil none */
+      rc_status ps = rc_spread_parse(spreads[j].dist, info, nominal, &sp[j], err, sizeof err);
+      if (ps != RC_OK) print_error("%s %s: %s\n", shipped[f], spreads[j].key, err);
+      assert_int_equal(ps, RC_OK);
+    }
+    assert_int_equal(rc_model_base_init(base, &set->p, &diag), RC_OK);
+    /* the lanes' models start as full builds of another set */
+    assert_int_equal(rc_model_build(&other->p, m, &diag), RC_OK);
+    memcpy(m2, &far->m, sizeof *m2);
+    double z_first = NAN;
+    for (int k = 0; k < 24; k++) {
+      sample_set(&set->p, sp, k, p);
+      rc_diag d1, d2, d3;
+      rc_status s_full = rc_model_build(p, full, &d1);
+      assert_int_equal(rc_model_rebuild(base, p, m, &d2), s_full);
+      assert_int_equal(rc_model_rebuild(far, p, m2, &d3), s_full);
+      if (s_full != RC_OK) {
+        refused++;
+        continue;
+      }
+      assert_memory_equal(m, full, sizeof *m);
+      assert_memory_equal(m2, full, sizeof *m2);
+      compared++;
+      if (k == 0) z_first = m->z;
+      if (k == 1) assert_true(m->z != z_first); /* the samples do differ */
+    }
+  }
+  assert_int_equal(refused, (int)(sizeof shipped / sizeof shipped[0]));
+  assert_int_equal(compared, 23 * (int)(sizeof shipped / sizeof shipped[0]));
+  free(set), free(other), free(p), free(base), free(far), free(m), free(m2), free(full);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_si_copies),
@@ -364,6 +508,7 @@ int main(void) {
       cmocka_unit_test(test_oil_at_t_ref_is_identity),
       cmocka_unit_test(test_oil_scales_viscosities),
       cmocka_unit_test(test_oil_validation),
+      cmocka_unit_test(test_rebuild_is_full_build),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
