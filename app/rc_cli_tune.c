@@ -32,7 +32,7 @@ static const rc_cli_opt rc_tune_cli_opts[] = {
     RC_CLI_FLAG("--force"),
     RC_CLI_VALUE("--threads", "T"),
     RC_CLI_VALUE("--front", "METRIC:STAT"),
-    {"--front-size", "K", false, "--front", false},
+    RC_CLI_VALUE("--front-size", "K"), /* with --front or the section's front: */
     RC_CLI_FLAG("--json"),
     RC_CLI_FLAG("--quiet"),
 };
@@ -469,6 +469,7 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
   job->user = stderr;
   job->exe = rc_cli_exe;
   job->version = RAILCAL_VERSION;
+  if ((code = rc_cli_test_signal("tune", &job->raise_signal, &job->raise_at))) goto cleanup;
 
   rc_tune_outcome r;
   if ((code = rc_tune_run(job, &o, talk, &r))) goto cleanup;
