@@ -235,7 +235,12 @@ static void rc_flight_run(rc_flight *f, int G) {
   if (f->wide && ng > 1) f->wide_steps[k] += gsteps;
   for (int i = 0; i < ng; i++)
     for (int j = 0; j < RC_VW; j++)
-      if (out[i] >> j & 1u) rc_flight_leave(f, f->lane_at[gi[i]][j]);
+      if (out[i] >> j & 1u) {
+        /* a contact kernel's lane off its valve segment runs on with the next */
+        const int l = f->lane_at[gi[i]][j];
+        if (k == RC_K_STEADY || k == RC_K_P2 || !rc_group_revalve(f->m[l], gs[i], j))
+          rc_flight_leave(f, l);
+      }
 }
 
 long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,

@@ -22,6 +22,7 @@ typedef struct rc_cstate {
   rc_vd T_cone, E_f, P_f_peak;                           /* P1 */
   rc_vd q, N, t_st;                                      /* P3, P4 */
   rc_vd im_min, dw_peak, st_open, n_stall, t_st0, n_stall_max; /* P4 */
+  rc_vd miss_I; /* the |I| of a failed step off its valve segment (0: none) */
 } rc_cstate;
 
 static RC_AI_ void rc_cstate_load(const RC_GROUP *restrict g, rc_cstate *s, rc_ckind k) {
@@ -32,6 +33,7 @@ static RC_AI_ void rc_cstate_load(const RC_GROUP *restrict g, rc_cstate *s, rc_c
   s->n_samples = rc_ld(g->n_samples), s->v_est = rc_ld(g->v_est), s->x_m = rc_ld(g->x_m);
   s->x_m_prev = rc_ld(g->x_m_prev), s->dw_m = rc_ld(g->dw_m), s->Iacc = rc_ld(g->Iacc);
   s->F_peak = rc_ld(g->F_peak), s->t_ov = rc_ld(g->t_override);
+  s->miss_I = (rc_vd){0};
   if (k == RC_CK_P1) {
     s->T_cone = rc_ld(g->T_cone), s->E_f = rc_ld(g->E_f), s->P_f_peak = rc_ld(g->P_f_peak);
   } else {
@@ -54,6 +56,7 @@ static RC_AI_ void rc_cstate_store(RC_GROUP *restrict g, const rc_cstate *s, rc_
   rc_st(g->n_samples, s->n_samples), rc_st(g->v_est, s->v_est), rc_st(g->x_m, s->x_m);
   rc_st(g->x_m_prev, s->x_m_prev), rc_st(g->dw_m, s->dw_m), rc_st(g->Iacc, s->Iacc);
   rc_st(g->F_peak, s->F_peak), rc_st(g->t_override, s->t_ov);
+  rc_st(g->val_miss, s->miss_I);
   if (k == RC_CK_P1) {
     rc_st(g->T_cone, s->T_cone), rc_st(g->E_f, s->E_f), rc_st(g->P_f_peak, s->P_f_peak);
   } else {
@@ -137,6 +140,17 @@ static RC_AI_ rc_vstep rc_step_begin(const RC_GROUP *restrict g, rc_vm act, cons
   return st;
 }
 
+/* a step not taken: the lanes whose new current missed its valve segment
+ * (rc_valve's test) keep that |I| for the scheduler, which loads the segment
+ * and runs the lane on (rc_group_revalve) */
+static RC_AI_ rc_vm rc_step_failed(const RC_GROUP *restrict g, rc_cstate *s,
+                                   const rc_vstep *st) {
+  const rc_vd I1 = st->c.I, I_abs = rc_sel(I1 < 0.0, -I1, I1);
+  const rc_vm in = (I_abs > rc_ld(g->val_lo)) & (I_abs < rc_ld(g->val_hi));
+  s->miss_I = rc_sel(st->a.change & ~in, I_abs, (rc_vd){0});
+  return st->fail;
+}
+
 /* rc_chamfer_step's closed branch: the normal force, the stall, the Euler
  * step of sleeve and body (the body at w_sl when the sleeve stops) */
 typedef struct rc_vchamfer {
@@ -199,7 +213,7 @@ static RC_AI_ rc_vm rc_p1_step(const RC_GROUP *restrict g, rc_vm act, bool const
   st.fail |= ~(((x1 - x1) + (v1 - v1)) + ((w_tg1 - w_tg1) + (F1 - F1)) == 0.0);
 
   st.fail &= act;
-  if (rc_any(st.fail)) return st.fail;
+  if (rc_any(st.fail)) return rc_step_failed(g, s, &st);
 
   /* the step taken: metrics, controller, plant */
   rc_friction(T_hyd, dw0, w_sl - w_tg1, dt, s->E_f, s->P_f_peak, &s->E_f, &s->P_f_peak);
@@ -230,7 +244,7 @@ static RC_AI_ rc_vm rc_p3_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_s
       ~(((ch.x - ch.x) + (ch.v - ch.v)) + ((ch.w - ch.w) + (ch.q - ch.q)) + (F1 - F1) == 0.0);
 
   st.fail &= act;
-  if (rc_any(st.fail)) return st.fail;
+  if (rc_any(st.fail)) return rc_step_failed(g, s, &st);
 
   /* the step taken: metrics (the stalled time), controller, plant */
   s->t_st = rc_sel(ch.stall, s->t_st + dt, s->t_st);
@@ -298,7 +312,7 @@ static RC_AI_ rc_vm rc_p4_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_s
   st.fail |= stall & (n_stall1 > rc_ld(g->n_block));
 
   st.fail &= act;
-  if (rc_any(st.fail)) return st.fail;
+  if (rc_any(st.fail)) return rc_step_failed(g, s, &st);
 
   /* the step taken: metrics, controller, plant */
   rc_p4_records(g, s, stall, margin, rc_vabs(w_sl - w_tg1), n_stall1, st.t);

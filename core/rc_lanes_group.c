@@ -103,6 +103,7 @@ static bool rc_group_load(const rc_model *m, const rc_data *d, rc_lane_group *g,
   g->p4[j] = false;
   g->T_cone[j] = s->T_cone, g->T_cd[j] = s->T_cd;
   g->I[j] = d->I, g->I_last[j] = a->I_last, g->p_last[j] = a->p_last;
+  g->val_miss[j] = 0.0;
   g->ctrl_due[j] = d->ctrl_due, g->n_samples[j] = (double)c->n_samples;
   g->v_est[j] = c->v_est, g->x_m[j] = c->x_m, g->x_m_prev[j] = c->x_m_prev;
   g->dw_m[j] = c->dw_m, g->Iacc[j] = c->pi.Iacc;
@@ -213,6 +214,14 @@ bool rc_group_enter_p3(const rc_model *m, const rc_data *d, rc_lane_group *g, in
   g->T_cone[j] = 0.0; /* no cone torque in P3 */
   rc_group_valve(m, d->I < 0.0 ? -d->I : d->I, g, j);
   return true;
+}
+
+bool rc_group_revalve(const rc_model *m, rc_lane_group *g, int j) {
+  const double I_abs = g->val_miss[j];
+  g->val_miss[j] = 0.0;
+  if (!(I_abs > 0.0)) return false;
+  rc_group_valve(m, I_abs, g, j);
+  return g->val_lo[j] < I_abs && I_abs < g->val_hi[j];
 }
 
 /* can lane d take P4 kernel steps from here (indexing in closed contact, or

@@ -57,6 +57,8 @@
    * p0 + (|I| - I0)*dp/dI, or the constant pc */                                        \
   _Alignas(A) double val_lo[W], val_hi[W], val_I0[W], val_p0[W];                         \
   _Alignas(A) double val_dp[W], val_dI[W], val_pc[W];                                    \
+  /* the |I| of a contact kernel's step that missed the segment (0: none) */              \
+  _Alignas(A) double val_miss[W];                                                         \
   /* masks, all bits set for true */                                                     \
   _Alignas(A) long long seg_const[W], val_const[W], lag_on[W];                           \
   _Alignas(A) long long no_enforce[W], blocking_known[W], override_on[W];                \
@@ -95,6 +97,11 @@ bool rc_group_enter_p4(const rc_model *m, const rc_data *d, rc_lane_group *g, in
 /* is lane d, in P2, at the fixed point of its actuator (the steady kernel's
  * admission, see core/rc_lanes_p2.c)? */
 bool rc_group_p2_steady(const rc_model *m, const rc_data *d);
+
+/* lane d, out of a contact kernel's run at the step whose current |I| missed
+ * its valve-table segment: that segment loaded into slot j; false when there
+ * was no such miss (the lane leaves) */
+bool rc_group_revalve(const rc_model *m, rc_lane_group *g, int j);
 
 /* lane d leaves slot j of g: its state back into its rc_data */
 void rc_group_leave(const rc_model *m, rc_data *d, const rc_lane_group *g, int j);
