@@ -104,10 +104,11 @@ volatile sig_atomic_t *rc_cli_stop_catch(void);
 void rc_cli_stop_release(void);
 int rc_cli_stop_code(void);
 
-/* the test seam RAILCAL_TEST_SIGNAL=SIG@J (docs/testing.md): a sweep raises signal
- * SIG on itself once, as it claims job J (the first of a batch; SIGKILL: once the
- * jobs before J are committed), so a test stops or kills a run at a known point,
- * not at a time. Unset: 0. Returns 0, or 2
+/* the test seam RAILCAL_TEST_SIGNAL=SIG@J (docs/testing.md): a sweep (batch,
+ * cycle) raises signal SIG on itself once, as it claims job J (the first of a
+ * batch; SIGKILL: once the jobs before J are committed), a tune once evaluation
+ * J is in its history, so a test stops or kills a run at a known point, not at
+ * a time. Unset: 0. Returns 0, or 2
  * (printed, naming the variable) when it is not SIG@J */
 int rc_cli_test_signal(const char *cmd, int *sig, uint64_t *job);
 

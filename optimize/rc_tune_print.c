@@ -6,6 +6,7 @@
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "batch/rc_mpi.h"
 #include "results/rc_json.h"
@@ -17,10 +18,14 @@ static const char *rc_ranks_text(char *buf, size_t size) {
   return buf;
 }
 
-/* "v_ring p99 <= 0.5 m/s" */
+/* "v_ring p99 <= 0.5 m/s"; a rate metric's one statistic is not said twice
+ * ("blockout_rate <= 0", not "blockout_rate rate <= 0") */
 static void rc_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
-  snprintf(buf, size, "%s %s %s %s", rc_tune_metric_names[c->metric],
-           rc_tune_cstat_names[c->stat], rc_tune_cstat_lower(c->stat) ? ">=" : "<=", c->text);
+  const char *metric = rc_tune_metric_names[c->metric], *stat = rc_tune_cstat_names[c->stat];
+  const size_t lm = strlen(metric), ls = strlen(stat);
+  const bool said = lm > ls && metric[lm - ls - 1] == '_' && strcmp(metric + lm - ls, stat) == 0;
+  snprintf(buf, size, "%s%s%s %s %s", metric, said ? "" : " ", said ? "" : stat,
+           rc_tune_cstat_lower(c->stat) ? ">=" : "<=", c->text);
 }
 
 /* the constraints the tuned gains meet on the sample set and break on the

@@ -127,18 +127,20 @@ static rc_status rc_rc_trace(const rc_rc *c, const char *dir, const char *gnuplo
     fprintf(p.dat, "%.9g %.9g %d %d %ld\n", x->t, x->v * 3.6, (int)x->gear, (int)x->target,
             c->fail_at[e]);
   }
-  fputs("\n\n# block 2: the failed events: t [s], v [km/h], failures, label\n", p.dat);
+  fputs("\n\n# block 2: the failed events: t [s], v [km/h], failures, label, the label's "
+        "height above the point [km/h] (three heights in turn: neighbours do not overlap)\n",
+        p.dat);
   int n_failed = 0;
   for (int e = 0; e < c->ev.n; e++)
     if (c->fail_at[e] > 0) {
       const rc_cycle_event *x = &c->ev.e[e];
-      fprintf(p.dat, "%.9g %.9g %ld \"%s->%s %ld/%llu\"\n", x->t, x->v * 3.6, c->fail_at[e],
+      fprintf(p.dat, "%.9g %.9g %ld \"%s->%s %ld/%llu\" %d\n", x->t, x->v * 3.6, c->fail_at[e],
               rc_gear_names[x->gear], rc_gear_names[x->target], c->fail_at[e],
-              (unsigned long long)c->a.vehicles);
+              (unsigned long long)c->a.vehicles, 6 + 9 * (n_failed % 3));
       n_failed++;
     }
-  if (!n_failed) fputs("NaN NaN 0 \"\"\n", p.dat);
-  fputs("  set multiplot layout 2,1 margins 0.07,0.93,0.1,0.95 spacing 0,0.02\n"
+  if (!n_failed) fputs("NaN NaN 0 \"\" 0\n", p.dat);
+  fputs("  set multiplot layout 2,1 margins 0.07,0.93,0.13,0.95 spacing 0,0.02\n"
         "  set grid\n  set format x \"\"\n  set ylabel \"v [km/h]\"\n", p.gp);
   if (sp->has_oil) fputs("  set y2label \"T_oil [degC]\"\n  set y2tics\n  set ytics nomirror\n", p.gp);
   fputs("  set key top left font \",9\"\n"
@@ -148,7 +150,7 @@ static rc_status rc_rc_trace(const rc_rc *c, const char *dir, const char *gnuplo
         "title \"preselection\", \\\n"
         "       \"\" index 2 using 1:2 with points pt 7 ps 1.2 lc rgb \"#cc3311\" "
         "title \"failed (count over the fleet)\", \\\n"
-        "       \"\" index 2 using 1:2:4 with labels offset 0,0.9 font \",7\" tc rgb "
+        "       \"\" index 2 using 1:($2 + $5):4 with labels font \",7\" tc rgb "
         "\"#cc3311\" notitle", p.gp);
   if (sp->has_oil)
     fputs(", \\\n       \"\" index 0 using 1:3 axes x1y2 with lines dt 2 lc rgb \"#ee7733\" "

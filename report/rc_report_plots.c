@@ -72,9 +72,13 @@ static double rc_rep_ymax(double ymax) {
 
 /* the histogram's count labels over the not-engaged blocks and its plot command */
 static void rc_rep_hist_plot(FILE *g, const rc_rep_sweep *w, bool has_e, int blocks, double xpen) {
-  /* the count of each not-engaged outcome written above its block: a few
-   * failures among many engagements are a block too thin to see */
+  /* the count of each not-engaged outcome written above the stacked bar (a few
+   * failures among many engagements are a block too thin to see), the first
+   * outcome lowest, as the blocks stack */
   if (has_e && blocks) {
+    long top = 0;
+    for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
+      if (o != RC_OUTCOME_ENGAGED) top += w->oc[o].count;
     int li = 0;
     for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
       if (o == RC_OUTCOME_ENGAGED || w->oc[o].count == 0) continue;
@@ -82,8 +86,10 @@ static void rc_rep_hist_plot(FILE *g, const rc_rep_sweep *w, bool has_e, int blo
       snprintf(lab, sizeof lab, "%s %ld", rc_outcome_names[o], w->oc[o].count);
       fprintf(g, "  set label %d ", 10 + li);
       rc_gp_str(g, lab);
-      fprintf(g, " at %.7g, graph %.3f center front tc rgb \"%s\" font \",9\"\n", xpen,
-              0.05 + 0.05 * li, rc_plot_outcome_color(rc_outcome_names[o]));
+      fprintf(g,
+              " at %.7g, first %ld center offset 0, char %.2f front tc rgb \"%s\" "
+              "font \",9\"\n",
+              xpen, top, 0.9 + 1.1 * li, rc_plot_outcome_color(rc_outcome_names[o]));
       li++;
     }
   }
@@ -277,7 +283,8 @@ static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
   int cols = n >= 3 ? 3 : n, rows = (n + cols - 1) / cols;
   rc_plot p;
   rc_status st =
-      rc_plot_begin(&p, c->dir, "blockout_by_input", 420 * cols, 320 * rows + 50,
+      rc_plot_begin(&p, c->dir, "blockout_by_input", 420 * cols < 840 ? 840 : 420 * cols,
+                    320 * rows + 50, /* wide enough for the title over one or two panels */
                     "failure rate vs each spread input with its 95 % interval, one line per "
                     "failure outcome", c->diag);
   if (st != RC_OK) return st;

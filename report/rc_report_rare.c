@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "params/rc_params.h"
 #include "report/rc_html.h"
 #include "results/rc_rare_store.h"
 
@@ -99,6 +100,18 @@ static rc_status rc_rr_hist(const rc_rr *r, const char *dir, const char *gnuplot
   return rc_plot_finish(&p, gnuplot, diag);
 }
 
+/* the documented unit of a spread input's key ("gearbox.J_red.even": its map's) */
+static const char *rc_rr_unit(const char *key) {
+  int id = rc_param_find(key);
+  const char *dot = strrchr(key, '.');
+  if (id < 0 && dot) {
+    char map[160];
+    snprintf(map, sizeof map, "%.*s", (int)(dot - key), key);
+    id = rc_param_find(map);
+  }
+  return id >= 0 ? rc_param_infos[id].unit : "-";
+}
+
 /* per input: every state against g, the failures in red */
 static rc_status rc_rr_failures(const rc_rr *r, const char *dir, const char *gnuplot,
                                 rc_diag *diag) {
@@ -122,12 +135,22 @@ static rc_status rc_rr_failures(const rc_rr *r, const char *dir, const char *gnu
         fputc('\n', p.dat);
       }
   }
-  fprintf(p.gp, "  set multiplot layout %d,%d\n  set grid\n  set ylabel \"g [-]\"\n"
-                "  set format x \"%%.3g\"\n  set xtics rotate by 30 right font \",8\"\n",
-          rows, cols);
+  long n_fail = 0;
+  for (int k = 0; k < r->n; k++)
+    for (uint64_t i = 0; i < r->st[k].n; i++) n_fail += r->st[k].g[i] <= 0;
+  char title[200];
+  snprintf(title, sizeof title,
+           "every state of every level by input (grey), the %ld failures g <= 0 (red)", n_fail);
+  fprintf(p.gp, "  set multiplot layout %d,%d title ", rows, cols);
+  rc_gp_str(p.gp, title);
+  fputs("\n  unset key\n  set grid\n  set ylabel \"margin g [-]\"\n"
+        "  set format x \"%.3g\"\n  set xtics rotate by 30 right font \",8\"\n",
+        p.gp);
   for (int j = 0; j < panels; j++) {
+    char xl[200];
+    snprintf(xl, sizeof xl, "%s [%s]", r->key[j], rc_rr_unit(r->key[j]));
     fputs("  set xlabel ", p.gp);
-    rc_gp_str(p.gp, r->key[j]);
+    rc_gp_str(p.gp, xl);
     fprintf(p.gp, "\n  plot \"rare_failures.dat\" index 0 using %d:1 with dots lc rgb \"#999999\" "
                   "notitle, \"\" index 1 using %d:1 with points pt 7 ps 0.5 lc rgb \"#cc3311\" "
                   "notitle\n",

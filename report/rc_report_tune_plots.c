@@ -10,6 +10,30 @@
 #include "report/rc_html.h"
 #include "report/rc_plot.h"
 
+static int rc_cmp_double(const void *a, const void *b) {
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* the top of the convergence plot's y range [ms]: 1.1 x the larger of the first
+ * evaluation's objective and the 90th percentile of the finite ones (NAN: none) */
+static double rc_tune_plot_ytop(const rc_rep_tune *t) {
+  double *v = malloc((size_t)(t->n_hist > 0 ? t->n_hist : 1) * sizeof *v);
+  if (!v) return NAN;
+  long n = 0;
+  for (long i = 0; i < t->n_hist; i++)
+    if (isfinite(t->obj[i])) v[n++] = t->obj[i] * 1e3;
+  double top = NAN;
+  if (n > 0) {
+    qsort(v, (size_t)n, sizeof *v, rc_cmp_double);
+    top = v[(long)(0.9 * (double)(n - 1))];
+    if (isfinite(t->obj[0]) && t->obj[0] * 1e3 > top) top = t->obj[0] * 1e3;
+    top *= 1.1;
+  }
+  free(v);
+  return top;
+}
+
 static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
   if (t->n_hist == 0) return RC_OK;
   rc_plot p;
@@ -70,6 +94,16 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
   else
     snprintf(title, sizeof title, "Tuning convergence: %s, objective %s\n%s", alg ? alg : "?",
              kind ? kind : "?", head);
+  /* the y range: up to the start's objective or the 90th percentile, whichever
+   * is higher (and a margin): a few far evaluations would flatten the
+   * convergence to a line; the title says how many lie above */
+  double ytop = rc_tune_plot_ytop(t);
+  long above = 0;
+  for (long i = 0; i < t->n_hist; i++) above += isfinite(ytop) && t->obj[i] * 1e3 > ytop;
+  if (above) {
+    size_t l = strlen(title);
+    snprintf(title + l, sizeof title - l, "; %ld above the plotted range", above);
+  }
   fputs("  set title ", g);
   rc_gp_str(g, title);
   fputs(
@@ -77,6 +111,7 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
       "  set y2label \"block-out rate [%]\"\n  set y2tics\n  set ytics nomirror\n"
       "  set y2range [0:*]\n  set key top right\n",
       g);
+  if (above) fprintf(g, "  set yrange [*:%.7g]\n", ytop);
   fputs("  plot ", g);
   bool first = true;
   for (int s = 0; s < t->n_stages; s++) {
@@ -86,7 +121,7 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
     fprintf(g,
             "%s\"tune_convergence.dat\" index %d using 1:2 with points pt 7 ps 0.6 lc rgb \"%s\" "
             "title ",
-            first ? "" : ", \\\n       ", idx[s], rc_plot_colors[(s == 1 ? 2 : s) % 8]);
+            first ? "" : ", \\\n       ", idx[s], rc_plot_colors[(s == 0 ? 0 : s + 1) % 8]);
     rc_gp_str(g, ttl);
     first = false;
   }

@@ -262,7 +262,8 @@ static void rc_tr_gp_phases(FILE *g, const rc_tr *tr, int n, bool labels) {
       double span = (tr[k].t[tr[k].n - 1] - tr[k].t[0]) * 1e3;
       bool idle = seg == 0 && tr[k].phase[seg_start] == RC_PHASE_NEUTRAL && b - a < 0.01 * span;
       if (labels && k < RC_TR_LABELLED && b > a && !idle) {
-        double y = 0.965 - 0.09 * k - 0.045 * (seg % 2);
+        /* three heights in turn: short phases side by side (P3, FLY, P4) do not overlap */
+        double y = 0.965 - 0.135 * k - 0.045 * (seg % 3);
         fprintf(g, "  set label \"%s\" at %.9g, graph %.3f center tc rgb \"%s\" font \",9\"\n",
                 rc_phase_name((rc_phase)tr[k].phase[seg_start]), 0.5 * (a + b), y,
                 n == 1 ? "#333333" : color);
@@ -357,7 +358,9 @@ static rc_status rc_tr_plot_one(const rc_tr *tr, int n, const char *title, int w
   fputs("\n  set xlabel \"t [ms]\"\n  set autoscale xfix\n  set ylabel ", g);
   rc_gp_str(g, rc_tr_ylabel[which]);
   fputs("\n  set key bottom right\n", g);
-  if (which == 0) fputs("  set key top right\n", g);
+  /* the force panel's legend below it: inside, it would sit over the contact
+   * phases at the right, where the traces differ */
+  if (which == 0) fputs("  set key below horizontal maxrows 2\n", g);
   if (which == 1) fputs("  set offsets 0, 0, graph 0.22, 0\n", g);
   if (n == 1 && rc_tr_has_override(tr)) rc_tr_gp_override(g, tr);
   rc_tr_gp_phases(g, tr, n, which == 1);

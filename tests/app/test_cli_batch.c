@@ -160,6 +160,9 @@ static void test_batch_resume_defaults(void **state) {
   want_exit_at(c, 0, __FILE__, __LINE__);
   want_has_at("stdout", c->out, "shard 2/3, samples [10, 20) of 30 (lhs, seed 7)", __FILE__,
               __LINE__);
+  want_has_at("stdout", c->out,
+              "(resumed: all 10 samples were already committed, nothing to run)\n", __FILE__,
+              __LINE__);
   /* a given value that differs is still refused */
   c = RUN(fx, "batch", SWEEP, "--out", db, "--resume", "--samples", "31", "--quiet");
   want_exit_at(c, 2, __FILE__, __LINE__);
@@ -265,7 +268,9 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
   assert_int_equal(lines, 1 + 1024); /* the header and the rows before job 1024 */
   /* the committed rows are the uninterrupted sweep's first 1024, byte for byte */
   assert_int_equal(strncmp(partial, whole, strlen(partial)), 0);
-  want_exit_at(fx_run(fx, a_res), 0, __FILE__, __LINE__);
+  rc_cmd *res = fx_run(fx, a_res);
+  want_exit_at(res, 0, __FILE__, __LINE__);
+  want_has_at("stdout", res->out, " samples were committed before, ", __FILE__, __LINE__);
   want_same_at(export_samples(fx, full), export_samples(fx, part), "resumed export", __FILE__,
                __LINE__);
 }

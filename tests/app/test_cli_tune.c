@@ -426,6 +426,15 @@ static void test_constraints(void **state) {
   assert_string_equal(cut[0], cut[1]);
   free(json[0]);
   free(json[1]);
+  /* the text names each constraint once: the rate metric's statistic is not repeated */
+  const char *o_text = fx_path(fx, "k_text.yaml");
+  fx_path(fx, "k_text.dcm");
+  fx_path(fx, "k_text_history.csv");
+  rc_cmd *t = RUN(fx, "tune", file, "--out", o_text, "--quiet");
+  want_exit(t, 0);
+  want_has(t->out, "v_ring p99 <= 0.5 m/s");
+  want_has(t->out, "blockout_rate <= 0");
+  assert_null(strstr(t->out, "rate rate"));
   /* bad input: exit 2 with file:line: tune.KEY */
   const char *bad = tune_file(fx, "kb.yaml", "  constraints:\n    v_ring: {p99: 0.5}\n");
   rc_cmd *c = RUN(fx, "tune", bad, "--out", fx_path(fx, "kb_t.yaml"));

@@ -41,6 +41,29 @@ static char *section(const char *db, const char *dir, rc_plot_list *plots, rc_st
   return html;
 }
 
+/* the failed events' labels of a trace plot's data (block 2): neighbours at
+ * different heights, so that labels of events close in time do not print over
+ * each other; the number of labels */
+static int want_label_heights(const char *text) {
+  const char *b2 = strstr(text, "# block 2");
+  assert_non_null(b2);
+  int prev = -1, labelled = 0;
+  for (const char *p = strchr(b2, '\n') + 1; p && *p && *p != '\n';
+       p = strchr(p, '\n') ? strchr(p, '\n') + 1 : NULL) {
+    if (!strncmp(p, "NaN", 3)) continue; /* no failed event */
+    const char *nl = strchr(p, '\n'), *q = NULL;
+    for (const char *r = p; *r && r != nl; r++)
+      if (*r == '"') q = r; /* the label's closing quote: the height follows */
+    assert_non_null(q);
+    int h = atoi(q + 1);
+    assert_true(h > 0);
+    assert_true(h != prev);
+    prev = h;
+    labelled++;
+  }
+  return labelled;
+}
+
 /* the table row of a rate as the section prints it */
 static void want_rate_row(const char *html, const char *label, const rc_jvalue *r) {
   char row[256];
@@ -113,17 +136,19 @@ static void test_section_numbers(void **state) {
   assert_non_null(b1);
   assert_non_null(b2);
   double sum = 0;
-  int events = 0;
+  int events = 0, failed_events = 0;
   for (const char *p = strchr(b1, '\n') + 1; p < b2 && *p != '\n'; p = strchr(p, '\n') + 1) {
     double t, v;
     int g, tg;
     long n;
     assert_int_equal(sscanf(p, "%lf %lf %d %d %ld", &t, &v, &g, &tg, &n), 5);
     sum += (double)n;
+    failed_events += n > 0;
     events++;
   }
   assert_int_equal(events, (int)jnum(j, "events_per_vehicle"));
   assert_close(sum, jnum(rc_json_member(j, "per_event"), "failed"), 0);
+  assert_int_equal(want_label_heights(text), failed_events);
   free(text);
   free(html);
   /* without the cycle file: no trace plot, and the section says why */
@@ -137,6 +162,26 @@ static void test_section_numbers(void **state) {
   assert_null(strstr(html, "cycle_trace.png"));
   want_rate_row(html, "per event", rc_json_member(j, "per_event"));
   free(html);
+  rc_rm_tree(dir);
+}
+
+/* the WLTC cold start: many failed events close together, their labels staggered */
+static void test_trace_labels(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "w.db");
+  rc_cmd *c = RUN(fx, "cycle", RC_SOURCE_DIR "/params/scenarios/wltc_cold_start_cycle.yaml",
+                  "--vehicles", "2", "--out", db, "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  char dir[64] = "/tmp/rc_report_cycle_XXXXXX";
+  assert_non_null(mkdtemp(dir));
+  rc_plot_list plots = {0};
+  free(section(db, dir, &plots, RC_OK));
+  char dat[PATH_MAX];
+  snprintf(dat, sizeof dat, "%s/cycle_trace.dat", dir);
+  char *text = read_text(dat);
+  assert_non_null(text);
+  assert_true(want_label_heights(text) >= 3);
+  free(text);
   rc_rm_tree(dir);
 }
 
@@ -177,6 +222,7 @@ static void test_report_command(void **state) {
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
 
 int main(void) {
-  const struct CMUnitTest tests[] = {T(test_section_numbers), T(test_report_command)};
+  const struct CMUnitTest tests[] = {T(test_section_numbers), T(test_trace_labels),
+                                     T(test_report_command)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

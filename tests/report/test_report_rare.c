@@ -122,6 +122,14 @@ static void test_section(void **state) {
     rows += *p != '\n' && *p != '#';
   assert_int_equal(rows, 3);
   free(fail);
+  /* the panels: a title with the failures' count, each input with its unit, no
+   * empty legend */
+  char *gpt = rc_slurp(dir, "rare_failures.gp");
+  assert_non_null(strstr(gpt, "the 3 failures g <= 0 (red)"));
+  assert_non_null(strstr(gpt, "set xlabel \"scenario.z [mm]\""));
+  assert_non_null(strstr(gpt, "set xlabel \"clutch_drag.mu_cd [Pa s]\""));
+  assert_non_null(strstr(gpt, "unset key"));
+  free(gpt);
 }
 
 /* a database stopped before its first level: the section says so, no plot */

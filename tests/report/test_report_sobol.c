@@ -47,6 +47,29 @@ static void test_saltelli_report(void **state) {
   /* the data file: one block per metric with indices, sorted by ST (column 5) */
   char *dat = slurp("rep/sobol_indices.dat");
   assert_non_null(strstr(dat, "# t_engage: input position, S, S_lo, S_hi, ST"));
+  /* the margins hold the rotated tick labels (20 degrees, font 8): the first
+   * reaches ~0.75 of its length in characters left of its tick, the longest
+   * ~0.27 of it down */
+  size_t first_len = 0, longest = 0;
+  for (char *line = dat; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL) {
+    if (*line == '#' || *line == '\n') continue;
+    char *q0 = strchr(line, '"'), *end = strchr(line, '\n');
+    if (!q0 || (end && q0 > end)) continue;
+    char *q1 = strchr(q0 + 1, '"');
+    assert_non_null(q1);
+    size_t len = (size_t)(q1 - q0 - 1);
+    if (atoi(line) == 0 && len > first_len) first_len = len;
+    if (len > longest) longest = len;
+  }
+  assert_true(first_len > 20);
+  char *script = slurp("rep/sobol_indices.gp");
+  assert_non_null(script);
+  const char *lm = strstr(script, "set lmargin "), *bm = strstr(script, "set bmargin ");
+  assert_non_null(lm);
+  assert_non_null(bm);
+  assert_true(4 * atoi(lm + 12) >= 3 * (int)first_len);
+  assert_true(100 * atoi(bm + 12) >= 27 * (int)longest);
+  free(script);
   free(dat);
   free(html);
   /* an mc sweep: no section */

@@ -4,6 +4,8 @@
  * them, and the page then embeds them; a run without history draws no
  * convergence plot. Skipped without gnuplot. */
 #include "report_tune_db.h"
+#include "report/rc_report_tune_data.h"
+#include "util/rc_shell.h"
 
 static void test_tune_plots(void **state) {
   fixture *fx = *state;
@@ -35,6 +37,25 @@ static void test_tune_plots(void **state) {
   fclose(f);
   assert_has(html, "data-file=\"tune_convergence.png\""); /* embedded, the file beside */
   free(html);
+  /* each stage its own colour; no y range of its own while nothing lies far */
+  char *gp = rc_slurp(fx->dir, "tune_convergence.gp");
+  assert_non_null(gp);
+  assert_has(gp, "lc rgb \"#1f77b4\" title \"objective (start)\"");
+  assert_has(gp, "lc rgb \"#2ca02c\" title \"objective (CRS2_LM)\"");
+  assert_null(strstr(gp, "set yrange"));
+  free(gp);
+  /* a far evaluation (900 ms against 200 and 150) stays off the y range: its top is
+   * 1.1 x the larger of the first objective (200 ms) and the 90th percentile (the
+   * smaller of two: 200 ms), and the title counts it */
+  assert_int_equal(t->n_hist, 2);
+  t->obj[1] = 0.9;
+  rc_plot_list l2 = {0};
+  c.plots = &l2;
+  assert_int_equal(rc_rep_tune_plots(&c, t), RC_OK);
+  gp = rc_slurp(fx->dir, "tune_convergence.gp");
+  assert_has(gp, "set yrange [*:220]");
+  assert_has(gp, "; 1 above the plotted range");
+  free(gp);
   rc_rep_tune_free(t);
   rc_store_close(s);
 }
