@@ -34,6 +34,37 @@ static double rc_tune_plot_ytop(const rc_rep_tune *t) {
   return top;
 }
 
+/* the convergence plot's title: algorithm, objective, the best (feasible)
+ * evaluation, the infeasible ones and those above ytop; their number */
+static long rc_tune_conv_title(const rc_rep_tune *t, long n_bad, double ytop, char *title,
+                               size_t size) {
+  const char *alg = rc_tune_run(t, "algorithm"), *kind = rc_tune_run(t, "objective_kind");
+  char b[32], head[200];
+  long bi = rc_tune_best_feasible(t);
+  rc_fmt_num(b, sizeof b, bi >= 0 ? t->obj[bi] * 1e3 : NAN);
+  if (bi >= 0)
+    snprintf(head, sizeof head, "best %s%s ms at evaluation %.0f of %ld", n_bad ? "feasible " : "",
+             b, t->eval[bi], t->n_hist);
+  else
+    snprintf(head, sizeof head, "no feasible evaluation among %ld", t->n_hist);
+  if (n_bad)
+    snprintf(title, size, "Tuning convergence: %s, objective %s\n%s; %ld infeasible",
+             alg ? alg : "?", kind ? kind : "?", head, n_bad);
+  else
+    snprintf(title, size, "Tuning convergence: %s, objective %s\n%s", alg ? alg : "?",
+             kind ? kind : "?", head);
+  /* the y range: up to the start's objective or the 90th percentile, whichever
+   * is higher (and a margin): a few far evaluations would flatten the
+   * convergence to a line; the title says how many lie above */
+  long above = 0;
+  for (long i = 0; i < t->n_hist; i++) above += isfinite(ytop) && t->obj[i] * 1e3 > ytop;
+  if (above) {
+    size_t l = strlen(title);
+    snprintf(title + l, size - l, "; %ld above the plotted range", above);
+  }
+  return above;
+}
+
 static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
   if (t->n_hist == 0) return RC_OK;
   rc_plot p;
@@ -79,31 +110,9 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
         fprintf(p.dat, "%.17g %.7g %.7g\n", t->eval[i], t->obj[i] * 1e3, t->viol[i]);
   }
   FILE *g = p.gp;
-  const char *alg = rc_tune_run(t, "algorithm"), *kind = rc_tune_run(t, "objective_kind");
-  char title[400], b[32], head[200];
-  long bi = rc_tune_best_feasible(t);
-  rc_fmt_num(b, sizeof b, bi >= 0 ? t->obj[bi] * 1e3 : NAN);
-  if (bi >= 0)
-    snprintf(head, sizeof head, "best %s%s ms at evaluation %.0f of %ld", n_bad ? "feasible " : "",
-             b, t->eval[bi], t->n_hist);
-  else
-    snprintf(head, sizeof head, "no feasible evaluation among %ld", t->n_hist);
-  if (n_bad)
-    snprintf(title + 0, sizeof title, "Tuning convergence: %s, objective %s\n%s; %ld infeasible",
-             alg ? alg : "?", kind ? kind : "?", head, n_bad);
-  else
-    snprintf(title, sizeof title, "Tuning convergence: %s, objective %s\n%s", alg ? alg : "?",
-             kind ? kind : "?", head);
-  /* the y range: up to the start's objective or the 90th percentile, whichever
-   * is higher (and a margin): a few far evaluations would flatten the
-   * convergence to a line; the title says how many lie above */
-  double ytop = rc_tune_plot_ytop(t);
-  long above = 0;
-  for (long i = 0; i < t->n_hist; i++) above += isfinite(ytop) && t->obj[i] * 1e3 > ytop;
-  if (above) {
-    size_t l = strlen(title);
-    snprintf(title + l, sizeof title - l, "; %ld above the plotted range", above);
-  }
+  char title[400];
+  const double ytop = rc_tune_plot_ytop(t);
+  const long above = rc_tune_conv_title(t, n_bad, ytop, title, sizeof title);
   fputs("  set title ", g);
   rc_gp_str(g, title);
   fputs(
