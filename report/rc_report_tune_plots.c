@@ -10,6 +10,61 @@
 #include "report/rc_html.h"
 #include "report/rc_plot.h"
 
+static int rc_cmp_double(const void *a, const void *b) {
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* the top of the convergence plot's y range [ms]: 1.1 x the larger of the first
+ * evaluation's objective and the 90th percentile of the finite ones (NAN: none) */
+static double rc_tune_plot_ytop(const rc_rep_tune *t) {
+  double *v = malloc((size_t)(t->n_hist > 0 ? t->n_hist : 1) * sizeof *v);
+  if (!v) return NAN;
+  long n = 0;
+  for (long i = 0; i < t->n_hist; i++)
+    if (isfinite(t->obj[i])) v[n++] = t->obj[i] * 1e3;
+  double top = NAN;
+  if (n > 0) {
+    qsort(v, (size_t)n, sizeof *v, rc_cmp_double);
+    top = v[(long)(0.9 * (double)(n - 1))];
+    if (isfinite(t->obj[0]) && t->obj[0] * 1e3 > top) top = t->obj[0] * 1e3;
+    top *= 1.1;
+  }
+  free(v);
+  return top;
+}
+
+/* the convergence plot's title: algorithm, objective, the best (feasible)
+ * evaluation, the infeasible ones and those above ytop; their number */
+static long rc_tune_conv_title(const rc_rep_tune *t, long n_bad, double ytop, char *title,
+                               size_t size) {
+  const char *alg = rc_tune_run(t, "algorithm"), *kind = rc_tune_run(t, "objective_kind");
+  char b[32], head[200];
+  long bi = rc_tune_best_feasible(t);
+  rc_fmt_num(b, sizeof b, bi >= 0 ? t->obj[bi] * 1e3 : NAN);
+  if (bi >= 0)
+    snprintf(head, sizeof head, "best %s%s ms at evaluation %.0f of %ld", n_bad ? "feasible " : "",
+             b, t->eval[bi], t->n_hist);
+  else
+    snprintf(head, sizeof head, "no feasible evaluation among %ld", t->n_hist);
+  if (n_bad)
+    snprintf(title, size, "Tuning convergence: %s, objective %s\n%s; %ld infeasible",
+             alg ? alg : "?", kind ? kind : "?", head, n_bad);
+  else
+    snprintf(title, size, "Tuning convergence: %s, objective %s\n%s", alg ? alg : "?",
+             kind ? kind : "?", head);
+  /* the y range: up to the start's objective or the 90th percentile, whichever
+   * is higher (and a margin): a few far evaluations would flatten the
+   * convergence to a line; the title says how many lie above */
+  long above = 0;
+  for (long i = 0; i < t->n_hist; i++) above += isfinite(ytop) && t->obj[i] * 1e3 > ytop;
+  if (above) {
+    size_t l = strlen(title);
+    snprintf(title + l, size - l, "; %ld above the plotted range", above);
+  }
+  return above;
+}
+
 static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
   if (t->n_hist == 0) return RC_OK;
   rc_plot p;
@@ -55,21 +110,9 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
         fprintf(p.dat, "%.17g %.7g %.7g\n", t->eval[i], t->obj[i] * 1e3, t->viol[i]);
   }
   FILE *g = p.gp;
-  const char *alg = rc_tune_run(t, "algorithm"), *kind = rc_tune_run(t, "objective_kind");
-  char title[400], b[32], head[200];
-  long bi = rc_tune_best_feasible(t);
-  rc_fmt_num(b, sizeof b, bi >= 0 ? t->obj[bi] * 1e3 : NAN);
-  if (bi >= 0)
-    snprintf(head, sizeof head, "best %s%s ms at evaluation %.0f of %ld", n_bad ? "feasible " : "",
-             b, t->eval[bi], t->n_hist);
-  else
-    snprintf(head, sizeof head, "no feasible evaluation among %ld", t->n_hist);
-  if (n_bad)
-    snprintf(title + 0, sizeof title, "Tuning convergence: %s, objective %s\n%s; %ld infeasible",
-             alg ? alg : "?", kind ? kind : "?", head, n_bad);
-  else
-    snprintf(title, sizeof title, "Tuning convergence: %s, objective %s\n%s", alg ? alg : "?",
-             kind ? kind : "?", head);
+  char title[400];
+  const double ytop = rc_tune_plot_ytop(t);
+  const long above = rc_tune_conv_title(t, n_bad, ytop, title, sizeof title);
   fputs("  set title ", g);
   rc_gp_str(g, title);
   fputs(
@@ -77,6 +120,7 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
       "  set y2label \"block-out rate [%]\"\n  set y2tics\n  set ytics nomirror\n"
       "  set y2range [0:*]\n  set key top right\n",
       g);
+  if (above) fprintf(g, "  set yrange [*:%.7g]\n", ytop);
   fputs("  plot ", g);
   bool first = true;
   for (int s = 0; s < t->n_stages; s++) {
@@ -86,7 +130,7 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
     fprintf(g,
             "%s\"tune_convergence.dat\" index %d using 1:2 with points pt 7 ps 0.6 lc rgb \"%s\" "
             "title ",
-            first ? "" : ", \\\n       ", idx[s], rc_plot_colors[(s == 1 ? 2 : s) % 8]);
+            first ? "" : ", \\\n       ", idx[s], rc_plot_colors[(s == 0 ? 0 : s + 1) % 8]);
     rc_gp_str(g, ttl);
     first = false;
   }
