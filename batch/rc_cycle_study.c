@@ -149,11 +149,6 @@ static void rc_rate_set(rc_cycle_rate *r) {
   rc_wilson(r->k, r->n, RC_Z95, &r->lo, &r->hi);
 }
 
-static int rc_cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
 /* the oil bins over the events' temperatures */
 static void rc_oil_bins(const double *T, size_t n, rc_cycle_answers *a) {
   double lo = INFINITY, hi = -INFINITY;

@@ -1,6 +1,8 @@
 /* rc_sobol.c - Saltelli 2010 / Jansen Sobol indices with bootstrap intervals. */
 #include "batch/rc_sobol.h"
 
+#include "batch/rc_stats.h"
+
 #include "core/rc_rng.h"
 
 #include <math.h>
@@ -103,11 +105,6 @@ static void rc_design_fill(rc_design *g, const double *const *y) {
   }
 }
 
-static int rc_cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
 /* the type-7 quantile p of the finite values of v[0 .. n) (sorted in place) */
 static double rc_quantile(double *v, int n, double p) {
   int k = 0;
@@ -115,10 +112,7 @@ static double rc_quantile(double *v, int n, double p) {
     if (isfinite(v[i])) v[k++] = v[i];
   if (k == 0) return NAN;
   qsort(v, (size_t)k, sizeof *v, rc_cmp_double);
-  double h = (k - 1) * p;
-  int lo = (int)floor(h);
-  int hi = lo + 1 < k ? lo + 1 : lo;
-  return v[lo] + (h - lo) * (v[hi] - v[lo]);
+  return rc_quantile_sorted(v, (size_t)k, p);
 }
 
 /* the bootstrap: bs[(q B + b)(2d + 1) + j] = S_j, ST_j, sum S of resample b

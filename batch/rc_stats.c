@@ -239,6 +239,12 @@ void rc_rate_ci(long k, long n, double *rate, double *lo, double *hi) {
 
 /* ---- quantiles and summaries ---- */
 
+int rc_cmp_double(const void *a, const void *b) {
+  const double x = *(const double *)a, y = *(const double *)b;
+  if (isnan(x) || isnan(y)) return isnan(x) - isnan(y);
+  return (x > y) - (x < y);
+}
+
 double rc_quantile_sorted(const double *sorted, size_t n, double p) {
   if (n == 0 || isnan(p)) return NAN;
   if (p <= 0.0) return sorted[0];

@@ -41,6 +41,10 @@ typedef struct rc_describe {
   double max, min;
 } rc_describe;
 
+/* the one qsort comparator of doubles: ascending, -inf first, a NaN after every
+ * number (NaNs equal), so the order is total even when a NaN slips in */
+int rc_cmp_double(const void *a, const void *b);
+
 /* quantile p of n sorted values: linear interpolation between order statistics,
  * h = (n - 1) p (Hyndman-Fan type 7, numpy's default); NaN for n = 0 */
 double rc_quantile_sorted(const double *sorted, size_t n, double p);

@@ -8,6 +8,7 @@
 
 #include <Random123/philox.h>
 
+#include "batch/rc_stats.h"
 #include "core/rc_rng.h"
 
 const char *const rc_subset_end_names[4] = {"going", "reached", "max_levels", "stalled"};
@@ -168,11 +169,6 @@ void rc_subset_replay_lineage(rc_subset *s, const rc_subset_level *L, const doub
                               const uint32_t *lineage) {
   rc_subset_level copy = *L;
   rc_lineage_level(&s->o, s->lin_sum, &copy, g, lineage, s->gc);
-}
-
-static int rc_cmp_double(const void *a, const void *b) {
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
 }
 
 /* the level's statistics, threshold and end, from the arrays */

@@ -7,13 +7,9 @@
 
 #include "report/rc_report_tune_data.h"
 
+#include "batch/rc_stats.h"
 #include "report/rc_html.h"
 #include "report/rc_plot.h"
-
-static int rc_cmp_double(const void *a, const void *b) {
-  const double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
 
 /* the top of the convergence plot's y range [ms]: 1.1 x the larger of the first
  * evaluation's objective and the 90th percentile of the finite ones (NAN: none) */

@@ -66,6 +66,25 @@ static void test_quantile_type7(void **state) {
   assert_true(isnan(rc_quantile_sorted(y, 0, 0.5)));
 }
 
+/* the one comparator of doubles: ascending with -inf first and +inf last, NaNs
+ * after every number; antisymmetric, so qsort sees a total order */
+static void test_cmp_double_order(void **state) {
+  (void)state;
+  double v[] = {3.0, NAN, -INFINITY, 0.5, INFINITY, -2.0, NAN, 0.5, 1e-300};
+  const double want[] = {-INFINITY, -2.0, 1e-300, 0.5, 0.5, 3.0, INFINITY};
+  const size_t n = sizeof v / sizeof v[0];
+  qsort(v, n, sizeof v[0], rc_cmp_double);
+  for (size_t i = 0; i < 7; i++) assert_true(v[i] == want[i]);
+  assert_true(isnan(v[7]) && isnan(v[8]));
+  const double one = 1.0, two = 2.0, nan = NAN, inf = INFINITY;
+  assert_int_equal(rc_cmp_double(&one, &two), -1);
+  assert_int_equal(rc_cmp_double(&two, &one), 1);
+  assert_int_equal(rc_cmp_double(&one, &one), 0);
+  assert_int_equal(rc_cmp_double(&inf, &nan), -1);
+  assert_int_equal(rc_cmp_double(&nan, &inf), 1);
+  assert_int_equal(rc_cmp_double(&nan, &nan), 0);
+}
+
 static void test_describe_known(void **state) {
   (void)state;
   /* {1..10} shuffled, with NaNs and infinities mixed in */
@@ -389,6 +408,7 @@ int main(void) {
       cmocka_unit_test(test_spearman_ranked_same),
       cmocka_unit_test(test_outcome_classes),
       cmocka_unit_test(test_quantile_type7),
+      cmocka_unit_test(test_cmp_double_order),
       cmocka_unit_test(test_describe_known),
       cmocka_unit_test(test_describe_edges),
       cmocka_unit_test(test_describe_sorts_large),
