@@ -483,8 +483,9 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
   code = 0;
   if (r.stopped) {
     if (talk)
-      fprintf(stderr, "railcal tune: interrupted after %d evaluations: wrote the best gains so far "
-              "(evaluation %d)\n", r.res.evaluations, r.best_eval);
+      fprintf(stderr, "railcal tune: interrupted after %d evaluation%s: wrote the best gains so "
+              "far (evaluation %d)\n", r.res.evaluations, r.res.evaluations == 1 ? "" : "s",
+              r.best_eval);
     code = rc_cli_stop_code();
   }
 

@@ -89,6 +89,8 @@ struct rc_optim {
   double cache_u[RC_OPTIM_MAX_DIM];
   rc_optim_eval cache_f;
   bool cache_ok;
+  int repeats;             /* NLopt's calls at the point just evaluated: answered from
+                              the cache, no evaluation (NLopt's maxeval counts them) */
   /* the history */
   int count, cap;
   double *hx;              /* count * n values */
@@ -479,6 +481,8 @@ static double rc_nl_value(rc_optim *o, unsigned n, const double *u, bool constra
   if (!(o->cache_ok && !memcmp(o->cache_u, u, sizeof(double) * n))) {
     rc_evaluate(o, u, &f);
     e = &f;
+  } else if (!constraint) {
+    o->repeats++; /* the constraint at the point just evaluated is no repeat */
   }
   double v = constraint ? e->constraint : e->objective;
   return isnan(v) ? HUGE_VAL : v;
@@ -598,6 +602,21 @@ cleanup:
   return st;
 }
 
+/* append to res->reason how stage `name` ended: its new evaluations (the
+ * history rows it added) and, when NLopt asked again for the point just
+ * evaluated, those repeats (free, but within NLopt's maxeval of the stage) */
+static void rc_stage_reason(rc_optim_result *res, size_t *used, const char *name,
+                            const char *code, int fresh, int repeats) {
+  char rep[80] = "";
+  if (repeats > 0)
+    snprintf(rep, sizeof rep, "; NLopt also counted %d repeat%s of the point just evaluated",
+             repeats, repeats == 1 ? "" : "s");
+  int w = snprintf(res->reason + *used, sizeof res->reason - *used,
+                   "%s%s: %s (%d new evaluation%s%s)", *used ? "; " : "", name, code, fresh,
+                   fresh == 1 ? "" : "s", rep);
+  if (w > 0 && (size_t)w < sizeof res->reason - *used) *used += (size_t)w;
+}
+
 rc_status rc_optim_run(rc_optim *o, rc_optim_fn fn, void *user, rc_optim_result *res,
                        rc_diag *diag) {
   double u[RC_OPTIM_MAX_DIM];
@@ -615,6 +634,7 @@ rc_status rc_optim_run(rc_optim *o, rc_optim_fn fn, void *user, rc_optim_result 
   o->stage_end = 0;
   o->stage_tend = 0;
   o->cache_ok = false;
+  o->repeats = 0;
   o->cur = NULL;
   o->t0 = rc_time(o);
   /* stage 0: the start */
@@ -648,13 +668,11 @@ rc_status rc_optim_run(rc_optim *o, rc_optim_fn fn, void *user, rc_optim_result 
     else if (o->best >= 0)
       rc_scale(o, &o->hx[(size_t)o->best * (size_t)o->n], u);
     nlopt_result code = NLOPT_SUCCESS;
-    int before = o->count;
+    int before = o->count, repeats = o->repeats;
     st = rc_run_stage(o, k, u, budget, limit, &code, diag);
     res->last_code = code;
-    int w = snprintf(res->reason + used, sizeof res->reason - used, "%s%s: %s (%d evaluations)",
-                     used ? "; " : "", o->stage[k - 1].name, rc_code_text(o, code),
-                     o->count - before);
-    if (w > 0 && (size_t)w < sizeof res->reason - used) used += (size_t)w;
+    rc_stage_reason(res, &used, o->stage[k - 1].name, rc_code_text(o, code), o->count - before,
+                    o->repeats - repeats);
   }
   if (!used)
     snprintf(res->reason, sizeof res->reason, "%s",

@@ -88,7 +88,9 @@ typedef struct rc_optim_result {
   int best;                  /* index of the best point in the history */
   bool stopped;              /* by the stop flag or the observer */
   int last_code;             /* nlopt_result of the last stage that ran */
-  char reason[160];          /* "maxeval reached", "xtol reached", "stopped", ... */
+  char reason[256];          /* per stage how it ended and its new evaluations:
+                                "COBYLA: xtol reached (12 new evaluations)"; or
+                                "maxeval reached", "stopped", ... */
   double wall;               /* s */
 } rc_optim_result;
 

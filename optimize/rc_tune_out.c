@@ -162,8 +162,9 @@ rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
   FILE *f = rc_open_tmp(path, tmp, sizeof tmp, diag);
   if (!f) return RC_ERR_IO;
   fprintf(f, "# railcal tune: the tuned controller of %s\n", sum->param_file);
-  fprintf(f, "# algorithm %s, %d evaluations in %.1f s (%s: %s)\n", sum->algorithm,
-          sum->evaluations, sum->wall, sum->status, sum->reason);
+  fprintf(f, "# algorithm %s, %d evaluation%s in %.1f s, the start included (%s: %s)\n",
+          sum->algorithm, sum->evaluations, sum->evaluations == 1 ? "" : "s", sum->wall,
+          sum->status, sum->reason);
   fprintf(f, "# objective: %s of t_engage (t_penalty %.6g s) + %.6g s * blockout_rate%s",
           rc_tune_stat_names[spec->objective], spec->t_penalty, spec->w_blockout,
           spec->has_max_blockout ? "" : "\n");
@@ -227,8 +228,8 @@ rc_status rc_tune_write_dcm(const char *path, const rc_tune_spec *spec,
   if (!f) return RC_ERR_IO;
   fprintf(f, "KONSERVIERUNG_FORMAT 2.0\n\n");
   fprintf(f, "* railcal tune: the tuned controller of %s\n", sum->param_file);
-  fprintf(f, "* algorithm %s, %d evaluations (%s)\n", sum->algorithm, sum->evaluations,
-          sum->status);
+  fprintf(f, "* algorithm %s, %d evaluation%s, the start included (%s)\n", sum->algorithm,
+          sum->evaluations, sum->evaluations == 1 ? "" : "s", sum->status);
   rc_figures_comment(f, "*", sum);
   for (int i = 0; i < spec->n; i++) {
     const rc_param_info *info = &rc_param_infos[spec->t[i].id];

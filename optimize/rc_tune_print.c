@@ -41,9 +41,9 @@ void rc_tune_print_banner(void *out, const rc_tune_job *job) {
   char ranks[32], set[160];
   /* a drive-cycle tune's sample set is the events of its vehicles */
   rc_tune_set_words(spec, false, set, sizeof set);
-  fprintf((FILE *)out, "railcal tune %s: %d tunables, %s, %s of t_engage over %s, %s%d threads\n",
+  fprintf((FILE *)out, "railcal tune %s: %d tunables, %s, %s of t_engage over %s, %s%d thread%s\n",
           job->file, spec->n, rc_tune_job_algorithm(job), rc_tune_stat_names[spec->objective], set,
-          rc_ranks_text(ranks, sizeof ranks), job->threads);
+          rc_ranks_text(ranks, sizeof ranks), job->threads, job->threads == 1 ? "" : "s");
 }
 
 /* ---- the text report ---- */
@@ -66,9 +66,12 @@ static void rc_text_figures(FILE *out, const char *set, const char *gains,
 static void rc_text_head(FILE *out, const rc_tune_job *job, const rc_tune_outcome *r) {
   const rc_tune_spec *spec = job->spec;
   char ranks[32];
-  fprintf(out, "railcal tune %s: %s, %d evaluations in %.1f s (%s%d threads), %s\n", job->file,
-          rc_tune_job_algorithm(job), r->res.evaluations, r->res.wall,
-          rc_ranks_text(ranks, sizeof ranks), job->threads, r->status);
+  fprintf(out,
+          "railcal tune %s: %s, %d evaluation%s in %.1f s (the start included; %s%d thread%s), "
+          "%s\n",
+          job->file, rc_tune_job_algorithm(job), r->res.evaluations,
+          r->res.evaluations == 1 ? "" : "s", r->res.wall, rc_ranks_text(ranks, sizeof ranks),
+          job->threads, job->threads == 1 ? "" : "s", r->status);
   fprintf(out, "  %s\n", r->res.reason);
   fprintf(out, "objective: %s of t_engage (t_penalty %.6g s) + %.6g s * blockout_rate",
           rc_tune_stat_names[spec->objective], spec->t_penalty, spec->w_blockout);

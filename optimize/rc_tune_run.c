@@ -254,8 +254,8 @@ static void rc_progress_line(rc_watch *w, const rc_optim *o, int count, int best
   rc_duration(now - w->t0, el, sizeof el);
   if (w->maxeval > 0) snprintf(total, sizeof total, "/%d", w->maxeval);
   rc_optim_point b = rc_optim_history(o, best);
-  fprintf(w->progress, "%stune: %d%s evaluations  best %.6g s  block-outs %.2f %%  elapsed %s%s",
-          w->tty ? "\r" : "", count, total, b.f.objective, 100 * b.f.aux[RC_TUNE_AUX_BLOCKOUT], el,
+  fprintf(w->progress, "%stune: %d%s evaluation%s  best %.6g s  block-outs %.2f %%  elapsed %s%s",
+          w->tty ? "\r" : "", count, total, count == 1 && !total[0] ? "" : "s", b.f.objective, 100 * b.f.aux[RC_TUNE_AUX_BLOCKOUT], el,
           w->tty ? "\033[K" : "\n");
   if (final && w->tty) fputc('\n', w->progress);
   fflush(w->progress);

@@ -53,7 +53,8 @@ void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
     fputs("<div class=\"card\"><div class=\"k\">Tuning run</div><div class=\"v\">", f);
     rc_html_text(f, status ? status : "?");
     fputs("</div><div class=\"d\">", f);
-    rc_html_printf(f, "%ld evaluations, no before/after validation yet", t->n_hist);
+    rc_html_printf(f, "%ld evaluation%s, no before/after validation yet", t->n_hist,
+                   t->n_hist == 1 ? "" : "s");
     fputs("</div></div>\n", f);
   }
 }

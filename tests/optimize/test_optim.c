@@ -274,6 +274,32 @@ static void test_stages_and_budget(void **state) {
   rc_optim_free(o);
 }
 
+/* the counts of the reason: a stage's new evaluations (history rows it added)
+ * and NLopt's repeats of the point just evaluated, which cost nothing but use
+ * NLopt's budget. maxeval 2 with one local stage: the start (1 evaluation),
+ * then BOBYQA's budget of 1 is its call at the start again: 0 new, 1 repeat */
+static void test_reason_counts(void **state) {
+  (void)state;
+  const rc_problem *pb = &rc_problems[1];
+  rc_optim *o = rc_make(pb, "LN_BOBYQA", 2, false);
+  rc_optim_result res;
+  rc_diag d = {{0}};
+  assert_int_equal(rc_optim_run(o, pb->fn, NULL, &res, &d), RC_OK);
+  assert_int_equal(res.evaluations, 1);
+  assert_int_equal(rc_optim_history_count(o), 1);
+  assert_string_equal(res.reason, "BOBYQA: maxeval reached (0 new evaluations; NLopt also "
+                                  "counted 1 repeat of the point just evaluated)");
+  rc_optim_free(o);
+  /* with room, the new evaluations of the stage and the start add up to the total */
+  o = rc_make(pb, "LN_BOBYQA", 12, false);
+  assert_int_equal(rc_optim_run(o, pb->fn, NULL, &res, &d), RC_OK);
+  char want[128];
+  snprintf(want, sizeof want, "(%d new evaluation%s", res.evaluations - 1,
+           res.evaluations == 2 ? "" : "s");
+  assert_non_null(strstr(res.reason, want));
+  rc_optim_free(o);
+}
+
 /* the same seed gives the same evaluation trace, another seed another one */
 static void test_reproducible(void **state) {
   (void)state;
@@ -565,6 +591,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_known_minima),     cmocka_unit_test(test_scaling_and_aux),
       cmocka_unit_test(test_stages_and_budget), cmocka_unit_test(test_reproducible),
+      cmocka_unit_test(test_reason_counts),
       cmocka_unit_test(test_stop_flag),        cmocka_unit_test(test_observer),
       cmocka_unit_test(test_maxtime),          cmocka_unit_test(test_bad_config),
       cmocka_unit_test(test_nan_never_best),   cmocka_unit_test(test_clock),

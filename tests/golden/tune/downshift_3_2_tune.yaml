@@ -1,5 +1,5 @@
 # railcal tune: the tuned controller of params/scenarios/downshift_3_2_tune.yaml
-# algorithm ISRES+COBYLA, 30 evaluations in T s (done: ISRES: maxeval reached (16 evaluations); COBYLA: maxeval reached (13 evaluations))
+# algorithm ISRES+COBYLA, 30 evaluations in T s, the start included (done: ISRES: maxeval reached (16 new evaluations; NLopt also counted 1 repeat of the point just evaluated); COBYLA: maxeval reached (13 new evaluations))
 # objective: mean of t_engage (t_penalty 1 s) + 10 s * blockout_rate
 # sample set: 200 samples (lhs, seed 1); validation: 400 samples (mc, seed 2)
 # sample set  gains          n  objective s  mean t_eng ms  p95 t_eng ms  block-out rate (95 % interval)
