@@ -5,6 +5,7 @@
 #include "params/rc_compile.h"
 
 #include <errno.h>
+#include <omp.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -95,6 +96,31 @@ int rc_cli_usage_error(const char *cmd, const char *fmt, ...) {
   va_end(ap);
   fprintf(stderr, "; see `%s %s --help`\n", rc_cli_exe_name(), cmd);
   return 2;
+}
+
+int rc_cli_threads_bound(void) {
+  int cpus = omp_get_num_procs();
+  if (cpus < 1) cpus = 1;
+  return cpus > RC_CLI_THREADS_MAX / 4 ? RC_CLI_THREADS_MAX : 4 * cpus;
+}
+
+int rc_cli_parse_threads(const char *cmd, const char *text, int *threads) {
+  const int bound = rc_cli_threads_bound();
+  uint64_t t;
+  if (text && rc_cli_parse_u64(text, 1, (uint64_t)bound, &t)) {
+    *threads = (int)t;
+    return 0;
+  }
+  if (text && rc_cli_parse_u64(text, 1, UINT64_MAX, &t))
+    return rc_cli_usage_error(cmd,
+                              "--threads %s is more than %d, 4x the %d CPUs railcal may use "
+                              "here: more threads only take turns on the same cores (each with "
+                              "its own runs in flight and memory); give at most %d",
+                              text, bound, omp_get_num_procs(), bound);
+  return rc_cli_usage_error(cmd, "--threads needs a whole number from 1 to %d (4x the %d CPUs "
+                            "railcal may use here)%s%s%s",
+                            bound, omp_get_num_procs(), text ? ", not '" : "", text ? text : "",
+                            text ? "'" : "");
 }
 
 int rc_cli_take_operand(const char *cmd, const char *what, const char **file, const char *a) {

@@ -116,6 +116,17 @@ int rc_cli_test_signal(const char *cmd, int *sig, uint64_t *job);
  * ("one `what` only"), is a usage error. Returns 0 (*file set) or 2 (printed) */
 int rc_cli_take_operand(const char *cmd, const char *what, const char **file, const char *a);
 
+/* the most worker threads a command takes: 4x the CPUs railcal may use here
+ * (omp_get_num_procs: the cores, or what the affinity mask or a Slurm
+ * allocation leaves), and never more than RC_CLI_THREADS_MAX */
+#define RC_CLI_THREADS_MAX 1024
+int rc_cli_threads_bound(void);
+
+/* --threads T of command cmd (text: the value, NULL when missing): a whole
+ * number from 1 to rc_cli_threads_bound(). Returns 0 (*threads set) or 2 (a
+ * usage error printed naming --threads, the bound and why) */
+int rc_cli_parse_threads(const char *cmd, const char *text, int *threads);
+
 /* print a usage error ("railcal CMD: what; see railcal CMD --help"), return 2 */
 int rc_cli_usage_error(const char *cmd, const char *fmt, ...);
 

@@ -214,7 +214,6 @@ int rc_cmd_batch(int argc, char **argv) {
  * a usage error printed) */
 static int rc_batch_number_option(rc_batch_cli *o, int argc, char **argv, int *i) {
   const char *a = argv[*i], *v = *i + 1 < argc ? argv[*i + 1] : NULL;
-  uint64_t t;
   if (strcmp(a, "--samples") == 0) {
     if (!rc_cli_parse_u64(v, 1, UINT64_MAX, &o->samples))
       return rc_cli_usage_error("batch", "--samples needs a positive whole number");
@@ -229,9 +228,7 @@ static int rc_batch_number_option(rc_batch_cli *o, int argc, char **argv, int *i
       return rc_cli_usage_error("batch", "--seed needs a whole number >= 0");
     o->have_seed = true;
   } else if (strcmp(a, "--threads") == 0) {
-    if (!rc_cli_parse_u64(v, 1, 1024, &t))
-      return rc_cli_usage_error("batch", "--threads needs a number from 1 to 1024");
-    o->threads = (int)t;
+    if (rc_cli_parse_threads("batch", v, &o->threads)) return 2;
   } else if (strcmp(a, "--batch-size") == 0) {
     if (!rc_cli_parse_u64(v, 1, 1000000, &o->batch_size))
       return rc_cli_usage_error("batch", "--batch-size needs a number from 1 to 1000000");

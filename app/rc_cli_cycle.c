@@ -93,7 +93,6 @@ static int rc_cycle_number(const char *opt, const char *text, unsigned long long
 }
 
 static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
-  unsigned long long t = 0;
   /* every option but --set once, before any value is read */
   for (int i = 1; i < argc; i++) {
     if (strncmp(argv[i], "--", 2) || !strncmp(argv[i], "--set", 5)) continue;
@@ -130,8 +129,7 @@ static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
       if (rc_cycle_number(a, next, 1, 1000000, &o->batch_size)) return 2;
       i++;
     } else if (!strcmp(a, "--threads")) {
-      if (rc_cycle_number(a, next, 1, 1024, &t)) return 2;
-      o->threads = (int)t;
+      if (rc_cli_parse_threads("cycle", next, &o->threads)) return 2;
       i++;
     } else if (!strcmp(a, "--out")) {
       if (!next) return rc_cli_usage_error("cycle", "--out needs a file name");

@@ -106,8 +106,7 @@ static int rc_rare_take(rc_rare_args *a, int argc, char **argv, int *i) {
     a->o.seed = n;
     a->have_seed = true;
   } else if (strcmp(k, "--threads") == 0) {
-    RC_NEED(rc_cli_parse_u64(v, 1, 1024, &n), "--threads needs a number from 1 to 1024");
-    a->threads = (int)n;
+    if (rc_cli_parse_threads("rare", v, &a->threads)) return 2;
   } else if (strcmp(k, "--engine") == 0) {
     RC_NEED(strcmp(v, "lanes") == 0 || strcmp(v, "scalar") == 0, "--engine needs lanes or scalar");
     a->engine = strcmp(v, "lanes") == 0 ? RC_ENGINE_LANES : RC_ENGINE_SCALAR;

@@ -167,7 +167,12 @@ static int rc_tune_take_value(int argc, char **argv, int *i, rc_tune_opts *o) {
   const char *a = argv[*i];
   bool has_arg = *i + 1 < argc;
   int k = rc_tune_num_find(a);
-  if (k >= 0) {
+  if (k == RC_TN_THREADS) {
+    int t = 0;
+    if (rc_cli_parse_threads("tune", has_arg ? argv[++*i] : NULL, &t)) return 2;
+    o->num[k] = t;
+    o->have[k] = true;
+  } else if (k >= 0) {
     if (!has_arg || !rc_tune_num_parse(k, argv[++*i], &o->num[k]))
       return rc_cli_usage_error("tune", "%s", rc_tune_num_opts[k].error);
     o->have[k] = true;

@@ -10,6 +10,7 @@ add_dependencies(test_app_cli_tune railcal)
 # the shared helpers of the commands, compiled into the test
 rc_add_test(app cli rc_results rc_core)
 target_sources(test_app_cli PRIVATE ${CMAKE_SOURCE_DIR}/app/rc_cli.c)
+target_link_libraries(test_app_cli PRIVATE OpenMP::OpenMP_C)
 rc_add_test(app cli_merge rc_results)
 add_dependencies(test_app_cli_merge railcal)
 rc_add_test(app cli_params rc_core)

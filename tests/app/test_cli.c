@@ -3,6 +3,7 @@
  * loading a file with overrides into a model (exit code of a bad value). */
 #include <stdlib.h>
 #include <string.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include "app/rc_cli.h"
@@ -186,6 +187,63 @@ static void test_load(void **state) {
   free(a);
 }
 
+/* --threads of one command: its text and what came back */
+typedef struct {
+  const char *text;
+  int threads;
+} threads_case;
+
+static int parse_threads(void *user) {
+  threads_case *c = user;
+  return rc_cli_parse_threads("rare", c->text, &c->threads);
+}
+
+/* --threads: 1 .. 4x the CPUs (at most 1024) taken; above, exit 2 naming
+ * --threads, the bound and why; 0, text and a missing value refused too */
+static void test_parse_threads(void **state) {
+  (void)state;
+  const int cpus = omp_get_num_procs();
+  const int bound = 4 * cpus < RC_CLI_THREADS_MAX ? 4 * cpus : RC_CLI_THREADS_MAX;
+  assert_int_equal(rc_cli_threads_bound(), bound);
+  char text[32], want[160];
+  int ret;
+  snprintf(text, sizeof text, "%d", bound);
+  threads_case c = {text, -1};
+  char *err = err_of(parse_threads, &c, &ret);
+  assert_int_equal(ret, 0);
+  assert_int_equal(c.threads, bound);
+  assert_string_equal(err, "");
+  free(err);
+  c = (threads_case){"1", -1};
+  free(err_of(parse_threads, &c, &ret));
+  assert_int_equal(ret, 0);
+  assert_int_equal(c.threads, 1);
+  /* one above the bound, and 1000 on a machine of fewer than 250 CPUs */
+  const char *over[] = {text, "1000", "1025", "99999999999"};
+  snprintf(text, sizeof text, "%d", bound + 1);
+  for (size_t k = 0; k < sizeof over / sizeof *over; k++) {
+    if (k == 1 && bound >= 1000) continue;
+    c = (threads_case){over[k], -1};
+    err = err_of(parse_threads, &c, &ret);
+    assert_int_equal(ret, 2);
+    assert_int_equal(c.threads, -1);
+    snprintf(want, sizeof want, "railcal rare: --threads %s is more than %d, 4x the %d CPUs",
+             over[k], bound, cpus);
+    assert_non_null(strstr(err, want));
+    free(err);
+  }
+  const char *bad[] = {"0", "-3", "two", "", NULL};
+  for (size_t k = 0; k < sizeof bad / sizeof *bad; k++) {
+    c = (threads_case){bad[k], -1};
+    err = err_of(parse_threads, &c, &ret);
+    assert_int_equal(ret, 2);
+    assert_int_equal(c.threads, -1);
+    snprintf(want, sizeof want, "--threads needs a whole number from 1 to %d", bound);
+    assert_non_null(strstr(err, want));
+    free(err);
+  }
+}
+
 /* the shared number parsers: bounds inclusive, signs, trailing text, overflow and
  * non-finite values refused with *out untouched */
 static void test_parse_numbers(void **state) {
@@ -237,6 +295,7 @@ int main(void) {
       cmocka_unit_test(test_take_set),
       cmocka_unit_test(test_load),
       cmocka_unit_test(test_parse_numbers),
+      cmocka_unit_test(test_parse_threads),
       cmocka_unit_test(test_stop_signal),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

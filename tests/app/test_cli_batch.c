@@ -142,7 +142,7 @@ static void test_batch_refusals(void **state) {
   want_has_at("stderr", c->err, "--samples needs a positive whole number", __FILE__, __LINE__);
   c = RUN(fx, "batch", SWEEP, "--threads", "1025");
   want_exit_at(c, 2, __FILE__, __LINE__);
-  want_has_at("stderr", c->err, "--threads needs a number from 1 to 1024", __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--threads 1025 is more than ", __FILE__, __LINE__);
   c = RUN(fx, "batch", SWEEP, "--seed", "99999999999999999999");
   want_exit_at(c, 2, __FILE__, __LINE__);
   want_has_at("stderr", c->err, "--seed needs a whole number", __FILE__, __LINE__);

@@ -327,6 +327,9 @@ static void test_bad_input(void **state) {
   c = RUN(fx, "cycle", WLTC, "--vehicles", "-2");
   want_exit_at(c, 2, __FILE__, __LINE__);
   want_has_at("stderr", c->err, "--vehicles needs a whole number from 1 to", __FILE__, __LINE__);
+  c = RUN(fx, "cycle", WLTC, "--vehicles", "2", "--threads", "1025");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--threads 1025 is more than ", __FILE__, __LINE__);
 }
 
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)

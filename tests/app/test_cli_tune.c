@@ -116,6 +116,10 @@ static void test_bad_input(void **state) {
   want_has(c->err, "tune.tunables.synchronizer.mu_solid: not a tunable");
   /* the algorithm from the command line is named as such */
   const char *ok = tune_file(fx, "ok.yaml", "");
+  /* more threads than 4x the CPUs (and the fixed 1024) refused, naming the option */
+  c = RUN(fx, "tune", ok, "--threads", "1025", "--out", fx_path(fx, "y.yaml"));
+  want_exit(c, 2);
+  want_has(c->err, "railcal tune: --threads 1025 is more than ");
   c = RUN(fx, "tune", ok, "--algorithm", "SIMPLEX", "--out", fx_path(fx, "y.yaml"));
   want_exit(c, 2);
   want_has(c->err, "--algorithm: tune.algorithm: unknown algorithm \"SIMPLEX\"");
