@@ -2,11 +2,12 @@
  * a parameter file into a model. */
 #include "app/rc_cli.h"
 
+#include "params/rc_check.h"
 #include "params/rc_compile.h"
 
 #include <errno.h>
-#include <omp.h>
 #include <math.h>
+#include <omp.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -121,6 +122,19 @@ int rc_cli_parse_threads(const char *cmd, const char *text, int *threads) {
                             "railcal may use here)%s%s%s",
                             bound, omp_get_num_procs(), text ? ", not '" : "", text ? text : "",
                             text ? "'" : "");
+}
+
+int rc_cli_sobol_samples_check(const char *cmd, rc_plan plan, uint64_t n, const char *file) {
+  if ((plan != RC_PLAN_SOBOL && plan != RC_PLAN_SALTELLI) || n < RC_SOBOL_SAMPLES_MAX) return 0;
+  char from[600];
+  if (file) snprintf(from, sizeof from, "sampling.samples %llu of %s", (unsigned long long)n, file);
+  else snprintf(from, sizeof from, "--samples %llu", (unsigned long long)n);
+  const bool sobol = plan == RC_PLAN_SOBOL;
+  return rc_cli_usage_error(cmd,
+                            "%s with plan %s%s: at most %u (2^30 - 1: GSL's Sobol sequence "
+                            "has 30 bits), or plan %s",
+                            from, rc_plan_names[plan], sobol ? "" : " (N rows over Sobol points)",
+                            RC_SOBOL_SAMPLES_MAX - 1, sobol ? "mc or lhs" : "saltelli_mc");
 }
 
 int rc_cli_take_operand(const char *cmd, const char *what, const char **file, const char *a) {

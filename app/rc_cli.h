@@ -8,6 +8,7 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "core/rc_enums.h"
 #include "core/rc_model.h"
 #include "core/rc_sim.h"
 #include "params/rc_params.h"
@@ -126,6 +127,13 @@ int rc_cli_threads_bound(void);
  * number from 1 to rc_cli_threads_bound(). Returns 0 (*threads set) or 2 (a
  * usage error printed naming --threads, the bound and why) */
 int rc_cli_parse_threads(const char *cmd, const char *text, int *threads);
+
+/* a plan over Sobol points and its N (plan sobol: the samples; saltelli: the base
+ * rows N of the N (d + 2) runs): fewer than 2^30 (GSL's Sobol sequence has 30
+ * bits). N came from --samples (file NULL) or from the key sampling.samples of
+ * file. Returns 0 (any other plan too), or 2 (printed, naming the option or
+ * the key and the largest value allowed) */
+int rc_cli_sobol_samples_check(const char *cmd, rc_plan plan, uint64_t n, const char *file);
 
 /* print a usage error ("railcal CMD: what; see railcal CMD --help"), return 2 */
 int rc_cli_usage_error(const char *cmd, const char *fmt, ...);

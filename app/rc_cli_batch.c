@@ -375,6 +375,9 @@ static int rc_batch_resolve(rc_batch_cli *o, const rc_param_set *set, const rc_s
     int code = rc_batch_resume_defaults(o, &s->plan, &samples_are_runs);
     if (code) return code;
   }
+  if (!samples_are_runs && rc_cli_sobol_samples_check("batch", s->plan, o->samples,
+                                                      o->have_samples ? NULL : o->c.file))
+    return 2;
   /* a Saltelli design: N row tuples, N (d + 2) runs */
   s->runs = o->samples;
   rc_diag diag = {{0}};

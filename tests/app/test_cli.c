@@ -244,6 +244,47 @@ static void test_parse_threads(void **state) {
   }
 }
 
+/* a Sobol plan's N, from --samples or the file's key */
+typedef struct {
+  rc_plan plan;
+  uint64_t n;
+  const char *file;
+} sobol_case;
+
+static int sobol_check(void *user) {
+  const sobol_case *c = user;
+  return rc_cli_sobol_samples_check("batch", c->plan, c->n, c->file);
+}
+
+/* 2^30 - 1 is the largest N over Sobol points; 2^30 is refused naming --samples
+ * or sampling.samples of the file, and the largest value; other plans pass */
+static void test_sobol_samples(void **state) {
+  (void)state;
+  const uint64_t max = (UINT64_C(1) << 30) - 1;
+  int ret;
+  sobol_case ok[] = {{RC_PLAN_SOBOL, max, NULL},       {RC_PLAN_SALTELLI, max, "f.yaml"},
+                     {RC_PLAN_MC, max + 1, NULL},      {RC_PLAN_LHS, UINT64_MAX, NULL},
+                     {RC_PLAN_SALTELLI_MC, max + 1, NULL}};
+  for (size_t k = 0; k < sizeof ok / sizeof *ok; k++) {
+    char *err = err_of(sobol_check, &ok[k], &ret);
+    assert_int_equal(ret, 0);
+    assert_string_equal(err, "");
+    free(err);
+  }
+  sobol_case c = {RC_PLAN_SOBOL, max + 1, NULL};
+  char *err = err_of(sobol_check, &c, &ret);
+  assert_int_equal(ret, 2);
+  assert_non_null(strstr(err, "railcal batch: --samples 1073741824 with plan sobol: at most "
+                              "1073741823 (2^30 - 1"));
+  free(err);
+  c = (sobol_case){RC_PLAN_SALTELLI, UINT64_C(5000000000), "sweep.yaml"};
+  err = err_of(sobol_check, &c, &ret);
+  assert_int_equal(ret, 2);
+  assert_non_null(strstr(err, "sampling.samples 5000000000 of sweep.yaml with plan saltelli"));
+  assert_non_null(strstr(err, "at most 1073741823"));
+  free(err);
+}
+
 /* the shared number parsers: bounds inclusive, signs, trailing text, overflow and
  * non-finite values refused with *out untouched */
 static void test_parse_numbers(void **state) {
@@ -296,6 +337,7 @@ int main(void) {
       cmocka_unit_test(test_load),
       cmocka_unit_test(test_parse_numbers),
       cmocka_unit_test(test_parse_threads),
+      cmocka_unit_test(test_sobol_samples),
       cmocka_unit_test(test_stop_signal),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
