@@ -117,42 +117,44 @@ rc_status rc_rep_sobol_plots(rc_rep_ctx *c, const rc_rep_sobol *t) {
   for (int q = 0; q < t->m; q++) shown += rc_rs_has(&t->metric[q]);
   if (shown == 0) return RC_OK;
   rc_plot p;
-  rc_status st = rc_plot_begin(&p, c->dir, "sobol_indices", 1000, 380 * shown + 40,
+  rc_status st = rc_plot_begin(&p, c->dir, "sobol_indices", 1000, 330 * shown + 40,
                                "Sobol indices S_i and ST_i with 95 % intervals, per metric",
                                c->diag);
   if (st != RC_OK) return st;
-  /* one block per metric: position, S, S_lo, S_hi, ST, ST_lo, ST_hi, label; the
-   * margins fit the rotated labels: the first one reaches left of its tick, the
-   * longest one down */
+  /* one block per metric: position, S, S_lo, S_hi, ST, ST_lo, ST_hi, input, spread;
+   * the ticks name the input only (its spread is in the table beside the figure), so
+   * the rotated labels stay short; the margins fit them: the first one reaches left of
+   * its tick, the longest one down */
   int block = 0;
   size_t first_len = 0, longest = 0;
   for (int q = 0; q < t->m; q++) {
     const rc_rs_metric *m = &t->metric[q];
     if (!rc_rs_has(m)) continue;
-    fprintf(p.dat, "%s# %s: input position, S, S_lo, S_hi, ST, ST_lo, ST_hi, input (spread)\n",
+    fprintf(p.dat, "%s# %s: input position, S, S_lo, S_hi, ST, ST_lo, ST_hi, input, spread\n",
             block++ ? "\n\n" : "", m->name);
     for (int i = 0; i < m->d; i++) {
       const rc_rs_index *x = &m->in[i];
-      char label[200];
-      snprintf(label, sizeof label, "%s (%s)", x->input, x->spread);
-      const size_t len = strlen(label);
+      const size_t len = strlen(x->input);
       if (i == 0 && len > first_len) first_len = len;
       if (len > longest) longest = len;
       fprintf(p.dat, "%d %.6g %.6g %.6g %.6g %.6g %.6g ", i, x->S, x->S_lo, x->S_hi, x->ST,
               x->ST_lo, x->ST_hi);
-      rc_gp_str(p.dat, label);
+      rc_gp_str(p.dat, x->input);
+      fputc(' ', p.dat);
+      rc_gp_str(p.dat, x->spread);
       fputc('\n', p.dat);
     }
   }
   FILE *g = p.gp;
   fprintf(g, "  set multiplot layout %d,1\n", shown);
   fputs("  set style fill solid 0.8 noborder\n  set boxwidth 0.36\n  set grid ytics\n", g);
-  fputs("  set ylabel \"index [-]\"\n  set yrange [-0.1:1.15]\n  set key top right\n", g);
-  fputs("  set xtics rotate by 20 right font \",8\" nomirror\n", g);
-  /* at 20 degrees a label of n small (font 8) characters reaches about 0.75 n
-   * default characters to the left and 0.27 n down */
-  fprintf(g, "  set bmargin %d\n  set lmargin %d\n", 2 + (int)(0.27 * (double)longest + 0.999),
-          first_len * 3 / 4 + 2 > 12 ? (int)(first_len * 3 / 4 + 2) : 12);
+  /* the key beside the panel, where no bar or interval can be */
+  fputs("  set ylabel \"index [-]\"\n  set yrange [-0.1:1.15]\n  set key outside right top\n", g);
+  fputs("  set xtics rotate by 20 right font \",10\" nomirror\n", g);
+  /* at 20 degrees a label of n characters of font 10 reaches about 0.5 n default
+   * character widths to the left and 0.18 n default line heights down */
+  fprintf(g, "  set bmargin %d\n  set lmargin %d\n", 2 + (int)(0.18 * (double)longest + 0.999),
+          first_len / 2 + 4 > 12 ? (int)(first_len / 2 + 4) : 12);
   block = 0;
   for (int q = 0; q < t->m; q++) {
     const rc_rs_metric *m = &t->metric[q];

@@ -47,9 +47,11 @@ static void test_saltelli_report(void **state) {
   /* the data file: one block per metric with indices, sorted by ST (column 5) */
   char *dat = slurp("rep/sobol_indices.dat");
   assert_non_null(strstr(dat, "# t_engage: input position, S, S_lo, S_hi, ST"));
-  /* the margins hold the rotated tick labels (20 degrees, font 8): the first
-   * reaches ~0.75 of its length in characters left of its tick, the longest
-   * ~0.27 of it down */
+  /* the ticks name the input only (the spread is the second string: the table
+   * beside the figure shows it), so the margins hold the rotated labels (20 degrees,
+   * font 10: the first reaches ~0.5 of its length in characters left of its tick,
+   * the longest ~0.18 of it in lines down) and every panel keeps a plot area */
+  assert_non_null(strstr(dat, "\"synchronizer.k_spring\" \"±15%\"\n"));
   size_t first_len = 0, longest = 0;
   for (char *line = dat; line && *line; line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL) {
     if (*line == '#' || *line == '\n') continue;
@@ -61,14 +63,24 @@ static void test_saltelli_report(void **state) {
     if (atoi(line) == 0 && len > first_len) first_len = len;
     if (len > longest) longest = len;
   }
-  assert_true(first_len > 20);
+  assert_true(first_len >= 13 && longest <= 24); /* scenario.w_cc .. synchronizer.mu_solid */
   char *script = slurp("rep/sobol_indices.gp");
   assert_non_null(script);
   const char *lm = strstr(script, "set lmargin "), *bm = strstr(script, "set bmargin ");
+  const char *sz = strstr(script, "pngcairo size "), *lay = strstr(script, "layout ");
   assert_non_null(lm);
   assert_non_null(bm);
-  assert_true(4 * atoi(lm + 12) >= 3 * (int)first_len);
-  assert_true(100 * atoi(bm + 12) >= 27 * (int)longest);
+  assert_non_null(sz);
+  assert_non_null(lay);
+  assert_true(2 * atoi(lm + 12) >= (int)first_len);
+  assert_true(100 * atoi(bm + 12) >= 18 * (int)longest);
+  /* a panel's height less its bottom margin and title/top (3 lines of ~20 px at
+   * font 12) leaves at least 180 px of plot */
+  const int height = atoi(strchr(sz, ',') + 1), panels = atoi(lay + 7);
+  assert_true(panels >= 4);
+  assert_true(height / panels - 20 * (atoi(bm + 12) + 3) >= 180);
+  /* the key stands outside the plot, where it covers no bar */
+  assert_non_null(strstr(script, "set key outside right top"));
   free(script);
   free(dat);
   free(html);
