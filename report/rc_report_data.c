@@ -289,6 +289,7 @@ static void rc_rep_inputs_init(rc_rep_sweep *w) {
     in->min = in->max = NAN;
     in->rho = NAN;
     rc_rep_quote(in->col, sizeof in->col, in->key);
+    in->cycle = strncmp(in->key, "cycle.", 6) == 0 || strcmp(in->dist, "cycle") == 0;
     if (strcmp(in->key, "scenario.z") == 0) w->z = j;
   }
 }
@@ -441,8 +442,9 @@ static void rc_rep_z_where(rc_rep_sweep *w) {
   w->z_window = true;
 }
 
-/* after the streaming pass: where the failure rate is highest, and which input
- * moves it most (the smallest chi-square p-value below RC_REP_ALPHA) */
+/* after the streaming pass: where the failure rate is highest, and which spread
+ * input moves it most (the smallest chi-square p-value below RC_REP_ALPHA; a drive
+ * cycle's conditions are not spreads: its own section rates them) */
 void rc_rep_where(rc_rep_sweep *w) {
   w->z_p = NAN;
   if (w->z >= 0) rc_rep_z_where(w);
@@ -467,7 +469,7 @@ void rc_rep_where(rc_rep_sweep *w) {
       }
     }
     in->chi2_p = j == w->z ? w->z_p : rc_rep_chi2_p(&in->bins);
-    if (j != w->z && in->bo_max_bin >= 0 && in->chi2_p < best) {
+    if (j != w->z && !in->cycle && in->bo_max_bin >= 0 && in->chi2_p < best) {
       best = in->chi2_p;
       w->which = j;
     }

@@ -60,6 +60,7 @@ typedef struct rc_rep_bins {
 
 typedef struct rc_rep_input {
   const char *key, *dist, *unit; /* into the run info */
+  bool cycle; /* set by a drive cycle (vehicle, event, time, gears, speeds, oil), not a spread */
   const char *shown;             /* display unit */
   double scale;                  /* documented unit -> display unit */
   char col[192];                 /* the quoted column name */

@@ -115,6 +115,12 @@ static void rc_rep_cards_counts(FILE *f, const rc_rep_sweep *w) {
     snprintf(v, sizeof v, "%s ms", mean);
     snprintf(d, sizeof d, "mean t_engage over %ld engaged samples; p95 %s ms", w->metric[0].n, p95);
     rc_rep_card(f, NULL, "How long: t_engage", v, d);
+  } else if (w->sum_cycle && w->engaged > 0) {
+    /* a drive cycle's events differ by gear and speed: its section gives t_engage
+     * per target gear, one distribution over all of them would mix them */
+    rc_rep_card(f, NULL, "How long: t_engage", "per target gear",
+                "a drive-cycle study: the mean t_engage of each target gear is in the "
+                "drive-cycle section below");
   } else {
     rc_rep_card(f, NULL, "How long: t_engage", "never engaged",
                 "no sample engaged, so there is no t_engage");
@@ -160,6 +166,13 @@ static void rc_rep_card_z(FILE *f, const rc_rep_sweep *w) {
   }
 }
 
+/* the inputs that are spreads (a drive cycle's conditions are not) */
+static int rc_rep_spreads(const rc_rep_sweep *w) {
+  int n = 0;
+  for (int j = 0; j < w->n_in; j++) n += !w->in[j].cycle;
+  return n;
+}
+
 /* which spread moves the failure rate, what drives t_engage, the worst case */
 static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
   char d[600], v[160];
@@ -173,7 +186,7 @@ static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
              rc_rep_pct(in->bo_min, a, sizeof a), ra, rc_rep_pct(in->bo_max, b, sizeof b), rb,
              rc_rep_pvalue(in->chi2_p, true, pv, sizeof pv));
     rc_rep_card(f, "key", "Which spread moves it most", in->key, d);
-  } else if (w->failures > 0 && w->failures < w->n && w->n_in > (w->z >= 0)) {
+  } else if (w->failures > 0 && w->failures < w->n && rc_rep_spreads(w) > (w->z >= 0)) {
     rc_rep_card(f, "key", "Which spread moves it most", "none beyond chance",
                 "no spread input other than z changes the failure rate significantly "
                 "(chi-square test over its bins: every p >= 0.01)");
@@ -297,7 +310,7 @@ static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
 }
 
 static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
-  if (w->n_in == 0) return;
+  if (rc_rep_spreads(w) == 0) return;
   fputs(
       "<h2 id=\"inputs\">Spread inputs</h2>\n<p>The failure rate (every sample that did "
       "not engage) per bin of each input (the lowest and highest of the bins with at least 5 "
@@ -306,6 +319,12 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
       "matters for it), and the correlation of each input with t_engage over the engaged "
       "samples.</p>\n",
       f);
+  if (rc_rep_spreads(w) < w->n_in)
+    fputs("<p>A drive-cycle study: the conditions its cycle sets (gear pair, speeds, oil "
+          "temperature, time, vehicle, event) are not spreads and are not listed here; the "
+          "drive-cycle section below gives the failure rate per gear pair and per oil "
+          "temperature.</p>\n",
+          f);
   int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
   fprintf(f,
           "<table><tr><th>input</th><th>distribution</th><th>unit</th><th>sampled range</th>"
@@ -319,6 +338,7 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
   fputs("<th>Spearman rho with t_engage</th></tr>\n", f);
   for (int j = 0; j < w->n_in; j++) {
     const rc_rep_input *in = &w->in[j];
+    if (in->cycle) continue;
     char a[40], b[40], lo[48], hi[48];
     fprintf(f, "<tr><td><code class=\"k\">");
     rc_html_text(f, in->key);
@@ -367,7 +387,12 @@ static void rc_rep_html_worst(FILE *f, const rc_rep_sweep *w) {
       "parameter file is named as it was given; add <code class=\"k\">--trace "
       "t.csv</code> or <code class=\"k\">--plot DIR</code> to see it).</p>\n",
       f);
-  if (w->n_worst == 0) fputs("<p>No samples.</p>\n", f);
+  if (w->n_worst == 0 && w->sum_cycle && w->failures > 0)
+    fputs("<p>A drive-cycle study: its first failed events, each with the command that "
+          "reproduces it, are listed in the drive-cycle section below.</p>\n",
+          f);
+  else if (w->n_worst == 0)
+    fputs("<p>No samples.</p>\n", f);
 }
 
 static void rc_rep_html_worst_table(FILE *f, const rc_rep_sweep *w) {

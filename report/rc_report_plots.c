@@ -278,7 +278,7 @@ static rc_status rc_rep_plot_z(rc_rep_ctx *c, const rc_rep_sweep *w) {
 static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
   int list[RC_SPREAD_MAX], n = 0;
   for (int j = 0; j < w->n_in; j++)
-    if (j != w->z) list[n++] = j;
+    if (j != w->z && !w->in[j].cycle) list[n++] = j;
   if (n == 0) return RC_OK;
   int cols = n >= 3 ? 3 : n, rows = (n + cols - 1) / cols;
   rc_plot p;

@@ -219,10 +219,66 @@ static void test_report_command(void **state) {
   rc_store_close(s);
 }
 
+/* the sweep part of a cycle database's report: the cycle's conditions (gears,
+ * speeds, oil, vehicle, event, time) are not spreads, so no card or inputs row
+ * treats them as one; t_engage and the failed events point to the cycle's
+ * section, where they are (the WLTC cold start: its 7 -> 6 events always fail) */
+static void test_report_sweep_part(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "w.db");
+  rc_cmd *c = RUN(fx, "cycle", RC_SOURCE_DIR "/params/scenarios/wltc_cold_start_cycle.yaml",
+                  "--vehicles", "2", "--out", db, "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  char dir[64] = "/tmp/rc_report_cycle_XXXXXX";
+  assert_non_null(mkdtemp(dir));
+  c = RUN(fx, "report", db, "--out", dir);
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  char page[PATH_MAX];
+  snprintf(page, sizeof page, "%s/report.html", dir);
+  char *html = read_text(page);
+  assert_non_null(html);
+  assert_null(strstr(html, "never engaged"));
+  want_has_at("html", html, "<div class=\"v\">per target gear</div>", __FILE__, __LINE__);
+  /* the card names a spread input or none, never a condition of the cycle */
+  const char *card = strstr(html, "Which spread moves it most</div><div class=\"v\">");
+  assert_non_null(card);
+  card += strlen("Which spread moves it most</div><div class=\"v\">");
+  assert_true(strncmp(card, "scenario.", 9) != 0 || strncmp(card, "scenario.z<", 11) == 0);
+  assert_true(strncmp(card, "cycle.", 6) != 0);
+  /* the inputs table lists the spreads, not the cycle's conditions */
+  const char *inputs = strstr(html, "<h2 id=\"inputs\">");
+  assert_non_null(inputs);
+  const char *end = strstr(inputs, "<h2 id=\"worst\">");
+  assert_non_null(end);
+  const char *z = strstr(inputs, "<code class=\"k\">scenario.z</code>");
+  assert_true(z && z < end);
+  static const char *const conditions[] = {"cycle.vehicle", "cycle.event", "cycle.t",
+                                           "scenario.current_gear", "scenario.target_gear",
+                                           "scenario.w_cc", "scenario.w_oc", "scenario.T_oil"};
+  for (size_t k = 0; k < sizeof conditions / sizeof conditions[0]; k++) {
+    char cell[96];
+    snprintf(cell, sizeof cell, "<code class=\"k\">%s</code>", conditions[k]);
+    const char *at = strstr(inputs, cell);
+    if (at && at < end) fail_msg("the inputs table lists the cycle's %s", conditions[k]);
+  }
+  want_has_at("html", end, "its first failed events, each with the command", __FILE__, __LINE__);
+  assert_null(strstr(end, "<p>No samples.</p>"));
+  /* nor does the failure-rate plot by input have a panel for them */
+  char gp[PATH_MAX];
+  snprintf(gp, sizeof gp, "%s/blockout_by_input.dat", dir);
+  char *text = read_text(gp);
+  assert_non_null(text);
+  assert_null(strstr(text, "scenario.T_oil"));
+  assert_null(strstr(text, "cycle.event"));
+  free(text);
+  free(html);
+  rc_rm_tree(dir);
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
 
 int main(void) {
   const struct CMUnitTest tests[] = {T(test_section_numbers), T(test_trace_labels),
-                                     T(test_report_command)};
+                                     T(test_report_command), T(test_report_sweep_part)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
