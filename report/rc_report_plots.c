@@ -12,6 +12,7 @@
 
 /* bins with fewer samples do not set the y range of the rate plots */
 #define RC_REP_YRANGE_MIN 30
+#define RC_REP_YRANGE_SHARE 0.02 /* of the samples: a bin whose band sets the y range */
 
 /* a round tick step that gives about `ticks` ticks over range */
 static double rc_rep_nice_step(double range, int ticks) {
@@ -37,6 +38,8 @@ static double rc_rep_write_bins(FILE *dat, const rc_rep_sweep *w, const rc_rep_i
   const rc_rep_bins *b = &in->bins;
   int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
   double ymax = 0.0, ymax_thin = 0.0;
+  long total = 0;
+  for (int k = 0; k < b->nb; k++) total += b->n[k];
   fprintf(dat,
           "# %s: bin centre [%s], samples, failure rate [%%], 95 %% Wilson lo [%%], "
           "hi [%%], failures, bin from, bin to [%s]",
@@ -53,11 +56,16 @@ static double rc_rep_write_bins(FILE *dat, const rc_rep_sweep *w, const rc_rep_i
     for (int f = 0; f < nf; f++)
       fprintf(dat, " %.7g", 100.0 * (double)b->oc[fl[f]][k] / (double)b->n[k]);
     fputc('\n', dat);
-    /* the y range follows the bins with enough samples: the wide band, or the
-     * rate of one failure among few samples, of a thin tail bin would flatten
-     * every trend (it is clipped at the top instead); only when every bin is
-     * thin do their rates set it */
-    if (b->n[k] >= RC_REP_YRANGE_MIN && 100 * hi > ymax) ymax = 100 * hi;
+    /* the y range follows the rates of the bins with enough samples (a quarter
+     * above the highest) and the bands of the bins that hold a share of the
+     * samples: the wide band of a normal spread's tail bin (0.5 % of the samples,
+     * no failure: an upper end of 8 %) or the rate of one failure among few
+     * samples would flatten every trend (they are clipped at the top instead);
+     * only when every bin is thin do their rates set it */
+    if (b->n[k] >= RC_REP_YRANGE_MIN && 125 * r > ymax) ymax = 125 * r;
+    if (b->n[k] >= RC_REP_YRANGE_MIN && (double)b->n[k] >= RC_REP_YRANGE_SHARE * (double)total &&
+        100 * hi > ymax)
+      ymax = 100 * hi;
     if (b->n[k] < RC_REP_YRANGE_MIN && 100 * r > ymax_thin) ymax_thin = 100 * r;
   }
   return ymax > 0.0 ? ymax : ymax_thin;

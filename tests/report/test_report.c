@@ -304,25 +304,42 @@ static void test_report_only_blockouts(void **state) {
   free(html);
 }
 
-/* the y range of the by-input plot, recomputed from its data file: the highest
- * 95 % upper end over the bins of at least 30 samples (a thin tail bin's one
- * failure must not flatten the others), or the highest rate when every bin is
- * thin, times 1.08 */
-static void want_input_yrange(const char *dir) {
+/* the y range of the by-input plot, recomputed from its data file: 1.25 x the
+ * highest rate over the bins of at least 30 samples and the highest 95 % upper end
+ * over those that also hold 2 % of their input's samples (a thin tail bin's one
+ * failure or wide band must not flatten the others), or the highest rate when
+ * every bin is thin, times 1.08; every rate of a bin of 30 samples is inside it */
+static int want_input_yrange(const char *dir) {
   char path[RC_P + 40], line[1024];
   snprintf(path, sizeof path, "%s/blockout_by_input.dat", dir);
   FILE *d = fopen(path, "r");
   assert_non_null(d);
-  double thick = 0, thin = 0;
-  int n_thin = 0;
+  enum { MAXB = 4096 };
+  static double bn[MAXB], br[MAXB], bh[MAXB];
+  static int bblock[MAXB];
+  double total[64] = {0}, thick = 0, thin = 0, rate_max = 0;
+  int nb = 0, block = 0, n_thin = 0, blank = 0;
   while (fgets(line, sizeof line, d)) {
     double x, n, r, lo, hi;
+    if (line[0] == '\n') {
+      if (++blank == 2) block++;
+      continue;
+    }
+    blank = 0;
     if (line[0] == '#' || sscanf(line, "%lf %lf %lf %lf %lf", &x, &n, &r, &lo, &hi) != 5) continue;
-    if (n >= 30 && hi > thick) thick = hi;
-    if (n < 30) n_thin++;
-    if (n < 30 && r > thin) thin = r;
+    assert_true(nb < MAXB && block < 64);
+    bn[nb] = n, br[nb] = r, bh[nb] = hi, bblock[nb++] = block;
+    total[block] += n;
   }
   fclose(d);
+  assert_true(block >= 2);
+  for (int k = 0; k < nb; k++) {
+    if (bn[k] >= 30 && 1.25 * br[k] > thick) thick = 1.25 * br[k];
+    if (bn[k] >= 30 && bn[k] >= 0.02 * total[bblock[k]] && bh[k] > thick) thick = bh[k];
+    if (bn[k] >= 30 && br[k] > rate_max) rate_max = br[k];
+    if (bn[k] < 30) n_thin++;
+    if (bn[k] < 30 && br[k] > thin) thin = br[k];
+  }
   assert_true(n_thin > 0); /* the normal spreads' tails: the case the rule is for */
   double want = 1.08 * (thick > 0 ? thick : thin), got = -1;
   snprintf(path, sizeof path, "%s/blockout_by_input.gp", dir);
@@ -334,6 +351,25 @@ static void want_input_yrange(const char *dir) {
   if (!(fabs(got - want) <= 1e-4 * want))
     fail_msg("by-input y range %.6g, expected %.6g (thick bins' max %.6g, thin %.6g)", got, want,
              thick, thin);
+  assert_true(rate_max < got);
+  /* the bands the rule clips: bins of 30 samples or more but under 2 % */
+  int clipped = 0;
+  for (int k = 0; k < nb; k++)
+    clipped += bn[k] >= 30 && bn[k] < 0.02 * total[bblock[k]] && bh[k] > got;
+  return clipped;
+}
+
+/* 3000 samples of the shipped sweep: the normal spreads' tail bins hold 30 samples or more, but under
+ * 2 % of them; their wide bands are clipped, the rates of the others set the range */
+static void test_report_input_yrange(void **state) {
+  fixture *f = *state;
+  char db[RC_P], dir[RC_P];
+  sweep(f, "yr.db", NULL, 0, 3000); /* the shipped sweep: few failures */
+  fpath(f, "yr.db", db);
+  fpath(f, "yr_report", dir);
+  rc_report_result res;
+  free(report_checked(db, dir, &res));
+  assert_true(want_input_yrange(dir) > 0);
 }
 
 /* a stale summary: the report computes from the samples and says so */
@@ -371,7 +407,7 @@ static void test_report_keep_failures(void **state) {
   for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) assert_true(made(&rf.plots, want[i]));
   assert_non_null(strstr(hf, "--keep failures"));
   assert_null(strstr(ha, "--keep failures"));
-  want_input_yrange(dir_a);
+  (void)want_input_yrange(dir_a);
   /* the z plot's data: the tally's 10 bins, their samples add up to all 240 */
   char datp[RC_P + 32];
   snprintf(datp, sizeof datp, "%s/blockout_vs_z.dat", dir_f);
@@ -712,6 +748,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_no_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_only_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_keep_failures, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_input_yrange, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_where_in_z, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_without_summary, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_tune_only, setup, teardown),
