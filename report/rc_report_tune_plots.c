@@ -236,7 +236,7 @@ static rc_status rc_tune_plot_gains(rc_rep_ctx *c, const rc_rep_tune *t) {
     if (t->gain[k].hist_col >= 0) cols[n++] = k;
   if (t->n_hist == 0 || n == 0) return RC_OK;
   rc_plot p;
-  rc_status st = rc_plot_begin(&p, c->dir, "tune_gains", 900, 500,
+  rc_status st = rc_plot_begin(&p, c->dir, "tune_gains", 1150, 500,
                                "the tunable gains per evaluation, within their bounds", c->diag);
   if (st != RC_OK) return st;
   for (int i = 0; i < n; i++) {
@@ -252,10 +252,11 @@ static rc_status rc_tune_plot_gains(rc_rep_ctx *c, const rc_rep_tune *t) {
     }
   }
   FILE *g = p.gp;
+  /* the key beside the plot: the gains converge at any height, a key inside hides some */
   fputs(
       "  set title \"The tunable gains per evaluation, as a position within their bounds\"\n"
       "  set xlabel \"evaluation\"\n  set ylabel \"(value - lower) / (upper - lower)\"\n"
-      "  set yrange [-0.05:1.05]\n  set key bottom right\n",
+      "  set yrange [-0.05:1.05]\n  set key outside right top\n",
       g);
   fputs("  plot ", g);
   for (int i = 0; i < n; i++) {

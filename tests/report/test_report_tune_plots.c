@@ -44,6 +44,13 @@ static void test_tune_plots(void **state) {
   assert_has(gp, "lc rgb \"#2ca02c\" title \"objective (CRS2_LM)\"");
   assert_null(strstr(gp, "set yrange"));
   free(gp);
+  /* the gains' key stands beside the plot: gains converge at any height, a key
+   * inside (it was at the bottom right) hid those near 0 */
+  gp = rc_slurp(fx->dir, "tune_gains.gp");
+  assert_non_null(gp);
+  assert_has(gp, "set key outside right top");
+  assert_null(strstr(gp, "set key bottom"));
+  free(gp);
   /* a far evaluation (900 ms against 200 and 150) stays off the y range: its top is
    * 1.1 x the larger of the first objective (200 ms) and the 90th percentile (the
    * smaller of two: 200 ms), and the title counts it */
