@@ -339,6 +339,13 @@ static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *
       rc_html_printf(f, " --set %s=%s", t->gain[k].key, v);
     }
   fputs("</code></td></tr></table>\n", f);
+  /* the tune's constraints hold over the spreads it sampled, not over others */
+  fputs("<p>This sweeps the tuning file's own spread. The constraints were checked only over "
+        "the inputs that spread varies: put the same <code class=\"k\">--set</code> options "
+        "on the production sweep's file (its full spread of parts and conditions) before "
+        "releasing the gains; a metric driven by an input the tune did not spread can break its "
+        "bound there (docs/tune.md, \"Check the tuned gains on the production sweep\").</p>\n",
+        f);
 }
 
 void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {

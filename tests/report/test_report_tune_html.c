@@ -51,6 +51,8 @@ static void test_tune_section(void **state) {
   assert_has(html, "<h2 id=\"tuning\">Tuning run</h2>");
   assert_has(html, "railcal batch " RC_TUNE_FILE);
   assert_has(html, "--set controller.presync.Kp=40.333333333333336");
+  /* and says where to check them: the production sweep, not only the tuning spread */
+  assert_has(html, "put the same <code class=\"k\">--set</code> options on the production sweep");
   int sets = 0;
   for (const char *at = html; (at = strstr(at, " --set ")); at++) sets++;
   assert_int_equal(sets, n_gains);
