@@ -4,6 +4,7 @@
 
 #include "app/rc_cli.h"
 #include "params/rc_check.h"
+#include "params/rc_spread.h"
 #include "params/rc_tune_spec.h"
 #include "optimize/rc_tune_front.h"
 #include "optimize/rc_tune_run.h"
@@ -24,8 +25,10 @@ static const char rc_params_usage[] =
     "       read them (a cycle's speed trace and events too); prints\n"
     "       'ok' or the first error as FILE:LINE: KEY: what is wrong; expected what\n"
     "dump   print the complete effective parameter set in the SPEC Appendix A\n"
-    "       layout, each value in its key's documented unit with full precision:\n"
-    "       the output is a parameter file that reproduces the run bit for bit\n"
+    "       layout, each value in its key's documented unit with full precision,\n"
+    "       and the spread: section (sampling: is a parameter section): the output\n"
+    "       is a parameter file that reproduces a sim or batch run bit for bit;\n"
+    "       a tune: or cycle: section is not part of it\n"
     "keys   print the reference of every key (unit, default, range, meaning) as\n"
     "       Markdown; docs/parameters.md is this output (tune: the table of the\n"
     "       tune: section's options in docs/tune.md; cycle: the cycle: section's\n"
@@ -51,6 +54,48 @@ static rc_status rc_check_tune(const char *file, rc_diag *diag) {
   free(f);
   rc_tune_job_free(job);
   return st;
+}
+
+/* a YAML double-quoted scalar */
+static void rc_dump_quoted(FILE *out, const char *text) {
+  fputc('"', out);
+  for (; *text; text++) {
+    if (*text == '"' || *text == '\\') fputc('\\', out);
+    fputc(*text, out);
+  }
+  fputc('"', out);
+}
+
+/* the spread: section of the run as it was written (through the base: chain and
+ * the --set spread.* overrides), so that a dump of a sweep sweeps the same inputs;
+ * a file that spreads nothing but the default z gets none, one that holds z
+ * (scenario.z: none) says so */
+static int rc_dump_spread(const rc_cli_common *c, const rc_param_set *set) {
+  rc_spread_set *sp = malloc(sizeof *sp);
+  if (!sp) return 1;
+  rc_diag diag = {{0}};
+  rc_status st = rc_spread_load(c->file, c->sets, c->n_sets, set, sp, &diag);
+  if (st != RC_OK) {
+    fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
+    free(sp);
+    return rc_status_exit_code(st);
+  }
+  bool z = false, written = false;
+  for (int i = 0; i < sp->n; i++) z |= strcmp(sp->s[i].path, "scenario.z") == 0;
+  for (int i = 0; i < sp->n; i++) written |= strcmp(sp->s[i].file, "(default)") != 0;
+  if (written || !z) {
+    fputs("spread:   # the sampled inputs, as written (relative forms resolve against the "
+          "values above)\n",
+          stdout);
+    if (!z) fputs("  scenario.z: none\n", stdout);
+    for (int i = 0; i < sp->n; i++) {
+      printf("  %s: ", sp->s[i].path);
+      rc_dump_quoted(stdout, sp->s[i].text);
+      fputc('\n', stdout);
+    }
+  }
+  free(sp);
+  return 0;
 }
 
 static int rc_params_help(void) {
@@ -120,6 +165,7 @@ int rc_cmd_params(int argc, char **argv) {
   code = rc_cli_load(&c, set, m);
   if (code) goto cleanup;
   rc_params_dump(&set->p, stdout);
+  code = rc_dump_spread(&c, set);
 cleanup:
   free(m);
   free(set);

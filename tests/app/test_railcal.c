@@ -553,6 +553,44 @@ static void test_dump_round_trip(void **state) {
   }
 }
 
+/* a dump of a sweep file holds its spread: section (through the base: chain and
+ * a --set spread.* override), so a batch of the dump samples the same inputs and
+ * gives the same rows; a held z (scenario.z: none) stays held; a file that
+ * spreads nothing gets no section */
+static void test_dump_sweep(void **state) {
+  rc_fx *fx = *state;
+  const char *sweep = RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml";
+  static const char wider[] = "spread.clutch_drag.mu_cd=±30%";
+  rc_cmd *dump = RUN(fx, "params", "dump", sweep, "--set", wider);
+  want_exit(dump, 0);
+  want_has(dump->out, "\nspread:");
+  want_has(dump->out, "  clutch_drag.mu_cd: \"±30%\"\n");
+  want_has(dump->out, "  synchronizer.k_spring: \"±15%\"\n");
+  const char *dump_path = fx_write(fx, "sweep_dump.yaml", dump->out);
+  const char *a = fx_path(fx, "a.db"), *b = fx_path(fx, "b.db");
+  want_exit(RUN(fx, "batch", dump_path, "--samples", "64", "--out", a, "--quiet"), 0);
+  want_exit(RUN(fx, "batch", sweep, "--set", wider, "--samples", "64", "--out", b, "--quiet"), 0);
+  rc_cmd *ea = RUN(fx, "export", a, "--csv"), *eb = RUN(fx, "export", b, "--csv");
+  want_exit(ea, 0);
+  want_exit(eb, 0);
+  want_has(ea->out, "synchronizer.k_spring"); /* nine inputs, not z alone */
+  want_same(ea->out, eb->out, "batch of the dump vs of the file");
+  want_same(RUN(fx, "params", "dump", dump_path)->out, dump->out, "dump of the dump");
+  /* z held */
+  char held[1024];
+  snprintf(held, sizeof held, "base: %s\nspread:\n  scenario.z: none\n  clutch_drag.h_cd: ±10%%\n",
+           sweep);
+  rc_cmd *hd = RUN(fx, "params", "dump", fx_write(fx, "held.yaml", held));
+  want_exit(hd, 0);
+  want_has(hd->out, "spread:   #");
+  want_has(hd->out, "\n  scenario.z: none\n");
+  assert_null(strstr(hd->out, "scenario.z: \"uniform"));
+  /* nothing spread: no section */
+  rc_cmd *plain = RUN(fx, "params", "dump", DOWNSHIFT);
+  want_exit(plain, 0);
+  assert_null(strstr(plain->out, "\nspread:"));
+}
+
 /* values that need all 17 digits (a sum that is not a short decimal, a unit
  * conversion) survive the dump exactly */
 static void test_dump_full_precision(void **state) {
@@ -1093,6 +1131,7 @@ int main(void) {
       T(test_err_missing_required),
       T(test_err_missing_file),
       T(test_dump_round_trip),
+      T(test_dump_sweep),
       T(test_dump_full_precision),
       T(test_help_main),
       T(test_help_sim),
