@@ -12,16 +12,18 @@
 #include "results/rc_json.h"
 #include "results/rc_store.h"
 
-/* 95 % normal quantile */
-
-/* the estimate of one rate from the per-stratum counts k[] of n[] */
+/* the estimate of one rate from the per-stratum counts k[] of n[]; when the
+ * plug-in variance is 0 (every stratum has 0 or all failures) the normal
+ * interval would be a point: the Wilson interval of the k of N instead */
 static void rc_strata_rate_of(int K, const long *n, const long *k, long total,
                               rc_strata_rate *r) {
   double w = 1.0 / (double)K, p = 0.0, var = 0.0;
+  long k_all = 0;
   for (int s = 0; s < K; s++) {
     double ps = (double)k[s] / (double)n[s];
     p += w * ps;
     var += w * w * ps * (1.0 - ps) / (double)n[s];
+    k_all += k[s];
   }
   double h = RC_Z95 * sqrt(var);
   r->p = p;
@@ -29,6 +31,9 @@ static void rc_strata_rate_of(int K, const long *n, const long *k, long total,
   r->lo = p - h < 0.0 ? 0.0 : p - h;
   r->hi = p + h > 1.0 ? 1.0 : p + h;
   r->var_plain = p * (1.0 - p) / (double)total;
+  r->k = k_all;
+  r->wilson = !(var > 0.0);
+  if (r->wilson) rc_wilson(k_all, total, RC_Z95, &r->lo, &r->hi);
 }
 
 void rc_strata_estimate(const rc_sampler *p, const double *idx, const rc_outcome *o, size_t n,
@@ -46,7 +51,7 @@ void rc_strata_estimate(const rc_sampler *p, const double *idx, const rc_outcome
   e->complete = e->K > 0;
   for (int s = 0; s < e->K; s++) e->complete = e->complete && e->n[s] > 0;
   if (!e->complete) {
-    rc_strata_rate none = {NAN, NAN, NAN, NAN, NAN};
+    rc_strata_rate none = {NAN, NAN, NAN, NAN, NAN, 0, false};
     e->failure = e->blockout = none;
     return;
   }
@@ -152,24 +157,38 @@ rc_status rc_strata_from_line(rc_store *store, const char *line, uint64_t seed, 
   return st;
 }
 
+/* the share of the plain variance the strata removed: NaN when it is not
+ * defined (no variance estimate from the strata, or p 0 or 1) */
+static double rc_strata_removed(const rc_strata_rate *r) {
+  return !r->wilson && r->var_plain > 0.0 ? 1.0 - r->var / r->var_plain : NAN;
+}
+
 /* one rate's line: estimate, interval, and the variance the strata removed */
-static void rc_strata_line(const char *name, const rc_strata_rate *r, FILE *out) {
-  double removed = r->var_plain > 0.0 ? 1.0 - r->var / r->var_plain : NAN;
+static void rc_strata_line(const char *name, const char *event, const rc_strata_rate *r,
+                           long total, FILE *out) {
+  if (r->wilson) {
+    fprintf(out, "  %-14s %.4f %%  (95 %% Wilson interval of %ld of %ld: %.4f %% .. %.4f %%; "
+                 "every stratum has %s %s%s, so the strata give no variance estimate and no "
+                 "share of the variance removed)\n",
+            name, 100 * r->p, r->k, total, 100 * r->lo, 100 * r->hi,
+            r->k == 0 ? "no" : "0 or all", event, r->k == 0 ? "" : "s");
+    return;
+  }
   fprintf(out, "  %-14s %.4f %%  (95 %% interval %.4f %% .. %.4f %%; sd %.3g %%, plain MC "
                "sd %.3g %%: the strata removed %.1f %% of the variance)\n",
           name, 100 * r->p, 100 * r->lo, 100 * r->hi, 100 * sqrt(r->var),
-          100 * sqrt(r->var_plain), 100 * removed);
+          100 * sqrt(r->var_plain), 100 * rc_strata_removed(r));
 }
 
 void rc_strata_print(const rc_strata_est *e, FILE *out) {
-  fprintf(out, "stratified on z (%d strata of equal probability, %ld simulated samples):\n", e->K,
-          e->total);
+  fprintf(out, "stratified on z (%d %s of equal probability, %ld simulated samples):\n", e->K,
+          e->K == 1 ? "stratum" : "strata", e->total);
   if (!e->complete) {
     fputs("  (a stratum has no simulated sample yet: no stratified estimate)\n", out);
     return;
   }
-  rc_strata_line("failure rate", &e->failure, out);
-  rc_strata_line("block-out rate", &e->blockout, out);
+  rc_strata_line("failure rate", "failure", &e->failure, e->total, out);
+  rc_strata_line("block-out rate", "block-out", &e->blockout, e->total, out);
   if (e->neyman)
     fputs("  (Neyman allocation: the plain rates above weight the strata by their sample "
           "counts and are no estimate; use these)\n", out);
@@ -188,10 +207,10 @@ void rc_strata_json(const rc_strata_est *e, FILE *out) {
     rc_json_number(out, r[k]->lo);
     fputs(", ", out);
     rc_json_number(out, r[k]->hi);
-    fputs("], \"var_plain\": ", out);
+    fprintf(out, "], \"interval\": \"%s\", \"var_plain\": ", r[k]->wilson ? "wilson" : "normal");
     rc_json_number(out, r[k]->var_plain);
     fputs(", \"variance_removed\": ", out);
-    rc_json_number(out, r[k]->var_plain > 0.0 ? 1.0 - r[k]->var / r[k]->var_plain : NAN);
+    rc_json_number(out, rc_strata_removed(r[k]));
     fputc('}', out);
   }
   fputs(", \"n\": [", out);

@@ -6,7 +6,10 @@
  *   p = sum w_k p_k,  p_k = f_k/n_k,  Var = sum w_k^2 p_k (1 - p_k)/n_k,
  * the 95 % interval p +- 1.96 sqrt(Var) (clipped to [0, 1]). Beside it the
  * variance plain Monte-Carlo would have with the same samples, p (1 - p)/n: the
- * share of it the strata removed is 1 - Var/Var_plain. */
+ * share of it the strata removed is 1 - Var/Var_plain. When Var = 0 (every
+ * stratum has 0 or all failures, e.g. no failure at all) the plug-in variance
+ * is no estimate: the interval is then the Wilson interval of the k of n
+ * (upper end ~3.8/n for k = 0) and no share removed is given. */
 #ifndef RC_STRATA_H
 #define RC_STRATA_H
 
@@ -23,8 +26,13 @@
 typedef struct rc_strata_rate {
   double p;            /* sum w_k p_k */
   double var;          /* sum w_k^2 p_k (1 - p_k)/n_k */
-  double lo, hi;       /* 95 % normal interval, clipped to [0, 1] */
+  double lo, hi;       /* 95 % normal interval, clipped to [0, 1]; the Wilson
+                          interval of k of n when wilson */
   double var_plain;    /* p (1 - p)/n: plain Monte-Carlo with the same n */
+  long k;              /* the events (failures or block-outs) over all strata */
+  bool wilson;         /* var = 0 (every stratum has 0 or all events): no normal
+                          interval, lo/hi are rc_wilson(k, n) and no share of the
+                          variance removed is defined */
 } rc_strata_rate;
 
 typedef struct rc_strata_est {

@@ -1,9 +1,11 @@
 /* test_strata.c - stratified Monte-Carlo on z: the stratified plan's points,
  * the estimate and its variance by hand, the Neyman allocation by hand, and the
  * interval's coverage over 200 seeds on strata of known failure rates. */
+#include <stdio.h>
 #include <string.h>
 
 #include "batch/rc_sampler.h"
+#include "batch/rc_stats.h"
 #include "batch/rc_strata.h"
 #include "core/rc_rng.h"
 #include "util/rc_test.h"
@@ -176,11 +178,90 @@ static void test_line_refused(void **state) {
   }
 }
 
+/* the text and JSON of an estimate into buf */
+static void strata_text(const rc_strata_est *e, char *buf, size_t size, bool json) {
+  FILE *f = fmemopen(buf, size, "w");
+  assert_non_null(f);
+  if (json)
+    rc_strata_json(e, f);
+  else
+    rc_strata_print(e, f);
+  fclose(f);
+}
+
+/* 0 failures in 400 samples of 8 strata: the plug-in variance is 0, so the
+ * interval is the Wilson interval of 0 of 400, [0, z^2/(400 + z^2)] (0.9512 %),
+ * not [0, 0]; no share of the variance removed (no "nan" printed, JSON null).
+ * Stratum 0 all failures, stratum 1 none (10 each): Var = 0 too, Wilson of
+ * 10 of 20. One stratum: "1 stratum". */
+static void test_no_variance_wilson(void **state) {
+  (void)state;
+  rc_sampler st;
+  assert_int_equal(rc_sampler_init(&st, RC_PLAN_STRATIFIED, 1, 400, 1, NULL), RC_OK);
+  assert_int_equal(rc_sampler_stratify(&st, 8, NULL, NULL), RC_OK);
+  static double idx[400];
+  static rc_outcome o[400];
+  for (int i = 0; i < 400; i++) {
+    idx[i] = i;
+    o[i] = RC_OUTCOME_ENGAGED;
+  }
+  rc_strata_est e;
+  rc_strata_estimate(&st, idx, o, 400, &e);
+  const double z2 = 1.959963984540054 * 1.959963984540054;
+  assert_true(e.failure.wilson);
+  assert_int_equal(e.failure.k, 0);
+  assert_close(e.failure.p, 0.0, 0.0);
+  assert_close(e.failure.lo, 0.0, 0.0);
+  assert_close(e.failure.hi, z2 / (400 + z2), 1e-15);
+  char buf[4096];
+  strata_text(&e, buf, sizeof buf, false);
+  assert_non_null(strstr(buf, "8 strata of equal"));
+  assert_non_null(strstr(buf, "95 % Wilson interval of 0 of 400: 0.0000 % .. 0.9512 %"));
+  assert_non_null(strstr(buf, "every stratum has no failure"));
+  assert_null(strstr(buf, "nan"));
+  assert_null(strstr(buf, "removed 100"));
+  strata_text(&e, buf, sizeof buf, true);
+  assert_non_null(strstr(buf, "\"interval\": \"wilson\""));
+  assert_non_null(strstr(buf, "\"variance_removed\": null"));
+  assert_null(strstr(buf, "\"interval\": \"normal\""));
+
+  rc_sampler two;
+  assert_int_equal(rc_sampler_init(&two, RC_PLAN_STRATIFIED, 1, 20, 1, NULL), RC_OK);
+  assert_int_equal(rc_sampler_stratify(&two, 2, NULL, NULL), RC_OK);
+  for (int i = 0; i < 10; i++) o[i] = RC_OUTCOME_SYNC_FAIL;
+  rc_strata_estimate(&two, idx, o, 20, &e);
+  assert_true(e.failure.wilson);
+  assert_close(e.failure.p, 0.5, 1e-15);
+  double lo, hi;
+  rc_wilson(10, 20, 1.959963984540054, &lo, &hi);
+  assert_close(e.failure.lo, lo, 0.0);
+  assert_close(e.failure.hi, hi, 0.0);
+  assert_true(e.failure.lo > 0.25 && e.failure.hi < 0.75);
+  strata_text(&e, buf, sizeof buf, false);
+  assert_non_null(strstr(buf, "Wilson interval of 10 of 20"));
+  assert_non_null(strstr(buf, "every stratum has 0 or all failures"));
+
+  rc_sampler one;
+  assert_int_equal(rc_sampler_init(&one, RC_PLAN_STRATIFIED, 1, 20, 1, NULL), RC_OK);
+  assert_int_equal(rc_sampler_stratify(&one, 1, NULL, NULL), RC_OK);
+  o[0] = RC_OUTCOME_BLOCKOUT; /* 10 of 20 fail: a normal interval */
+  rc_strata_estimate(&one, idx, o, 20, &e);
+  assert_false(e.failure.wilson);
+  assert_close(e.failure.hi, 0.5 + 1.959963984540054 * sqrt(0.25 / 20), 1e-15);
+  strata_text(&e, buf, sizeof buf, false);
+  assert_non_null(strstr(buf, "(1 stratum of equal"));
+  assert_non_null(strstr(buf, "(95 % interval"));
+  strata_text(&e, buf, sizeof buf, true);
+  assert_non_null(strstr(buf, "\"interval\": \"normal\""));
+  assert_non_null(strstr(buf, "\"variance_removed\": 0}"));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_plan_proportional), cmocka_unit_test(test_plan_allocation),
       cmocka_unit_test(test_estimate_by_hand),  cmocka_unit_test(test_neyman_by_hand),
       cmocka_unit_test(test_coverage),          cmocka_unit_test(test_line_refused),
+      cmocka_unit_test(test_no_variance_wilson),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
