@@ -667,8 +667,13 @@ static void test_stratified(void **state) {
   const rc_jvalue *p = fx_json_at(fx, c->out, __FILE__, __LINE__);
   const rc_jvalue *wi = rc_json_member(p, "failure_ci");
   assert_true(lo <= wi->values[1].number && wi->values[0].number <= hi);
-  /* the strata remove variance here: z decides the block-outs */
-  assert_true(jnum_at(fr, "variance_removed", __FILE__, __LINE__) > 0.5);
+  /* z decides the block-outs here so sharply that every stratum of 25 has 0 or
+   * 25: the plug-in variance is 0, so no point interval (it was 37.5 .. 37.5 %)
+   * but the Wilson interval of the 75 of 200, and no share of variance removed */
+  assert_string_equal(rc_json_member(fr, "interval")->string, "wilson");
+  assert_close(jnum_at(fr, "rate", __FILE__, __LINE__), 0.375, 1e-15);
+  assert_true(lo < 0.33 && hi > 0.43);
+  assert_int_equal(rc_json_member(fr, "variance_removed")->type, RC_J_NULL);
   c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8", "--neyman", pl,
           "--samples", "200", "--out", fx_path(fx, "ny.db"), "--quiet", "--json");
   want_exit_at(c, 0, __FILE__, __LINE__);
