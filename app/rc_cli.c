@@ -171,7 +171,12 @@ int rc_cli_take_set(const char *cmd, rc_cli_common *c, int argc, char **argv, in
 
 int rc_cli_load(const rc_cli_common *c, rc_param_set *set, rc_model *m) {
   rc_diag diag = {{0}};
-  rc_status st = rc_params_load(c->file, c->sets, c->n_sets, set, &diag);
+  /* the spread: section is checked too (sim runs the nominal point, but a file
+   * that batch and params check refuse is refused here with their message) */
+  rc_spread_set *spread = malloc(sizeof *spread);
+  rc_status st = spread ? rc_file_load_run(c->file, c->sets, c->n_sets, set, spread, &diag)
+                        : RC_ERR_NOMEM;
+  free(spread);
   if (st == RC_OK) st = rc_model_build(&set->p, m, &diag);
   if (st != RC_OK) {
     fprintf(stderr, "railcal: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));

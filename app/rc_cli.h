@@ -38,7 +38,8 @@ typedef struct rc_cli_common {
  * (the error, naming what was given, is printed for command cmd) */
 int rc_cli_take_set(const char *cmd, rc_cli_common *c, int argc, char **argv, int *i);
 
-/* load, validate and build: prints the diagnostic and returns the exit code (0 ok) */
+/* load, validate (the parameters and the spread: section, as batch) and build:
+ * prints the diagnostic and returns the exit code (0 ok) */
 int rc_cli_load(const rc_cli_common *c, rc_param_set *set, rc_model *m);
 
 /* one option of a command: the one table that its usage synopsis is printed

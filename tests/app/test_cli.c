@@ -184,6 +184,31 @@ static void test_load(void **state) {
   assert_true(strncmp(err, "railcal: ", 9) == 0);
   assert_non_null(strstr(err, "dt"));
   free(err);
+  /* a malformed spread: section is refused (as batch and params check do), with
+   * file:line:key; a valid --set spread.* is taken */
+  char path[] = "/tmp/rc_test_cli_spread_XXXXXX";
+  int fd = mkstemp(path);
+  assert_true(fd >= 0);
+  const char text[] = "base: " RC_THESIS "\nspread:\n  clutch_drag.mu_cd: banana\n";
+  assert_int_equal(write(fd, text, sizeof text - 1), (ssize_t)(sizeof text - 1));
+  close(fd);
+  a->c.file = path;
+  a->c.n_sets = 0;
+  err = err_of(load, a, &ret);
+  assert_int_equal(ret, 2);
+  assert_non_null(strstr(err, ":3: spread.clutch_drag.mu_cd: \"banana\" is not a distribution"));
+  free(err);
+  unlink(path);
+  a->c.file = RC_THESIS;
+  a->c.sets[a->c.n_sets++] = "spread.clutch_drag.mu_cd=±10%";
+  err = err_of(load, a, &ret);
+  assert_int_equal(ret, 0);
+  free(err);
+  a->c.sets[0] = "spread.clutch_drag.mu_cd=banana";
+  err = err_of(load, a, &ret);
+  assert_int_equal(ret, 2);
+  assert_non_null(strstr(err, "spread.clutch_drag.mu_cd"));
+  free(err);
   free(a);
 }
 
