@@ -117,6 +117,13 @@ static rc_status rc_check_required(rc_loader *L) {
     more++;
   }
   if (first < 0) return RC_OK;
+  if (L->empty_file) {
+    L->file = L->set->files[0];
+    L->assign = NULL;
+    return rc_err(L, 1, NULL, RC_ERR_MISSING,
+                  "the file is empty; expected a parameter file (sections like actuator:, "
+                  "synchronizer:, or base: other.yaml)");
+  }
   const rc_param_info *info = &rc_param_infos[first];
   char label[256], tail[400] = "", expected[300], elems[64];
   const char *elem = rc_missing_element(info, L->given[first]);

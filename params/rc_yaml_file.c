@@ -300,6 +300,10 @@ rc_status rc_yaml_read_chain(rc_loader *L, const char *path, rc_chain_files file
     *n_docs = k + 1;
     st = rc_check_root(L, &docs[k]);
     if (st != RC_OK) return st;
+    /* the file named on the command line holds nothing (empty, or only comments):
+     * what a missing required key is then blamed on */
+    const yaml_node_t *root = yaml_document_get_root_node(&docs[k]);
+    if (k == 0) L->empty_file = !root || rc_is_null(root);
     const yaml_node_t *key = NULL, *base = rc_find_base(&docs[k], &key);
     if (!base) return RC_OK;
     base_line = rc_line(key);

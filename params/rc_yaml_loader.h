@@ -24,6 +24,7 @@ typedef struct rc_loader {
   unsigned given[RC_PARAM_COUNT];       /* elements given by a file or --set, one bit each */
   const char *sec_file[RC_PARAM_COUNT]; /* file and line of each key's section, for */
   int sec_line[RC_PARAM_COUNT];         /* messages about missing keys */
+  bool empty_file;                      /* the first file of the chain holds nothing */
 } rc_loader;
 
 /* diag = "<where>: <key>: <what>" (rc_fail at the loader's place); returns status */

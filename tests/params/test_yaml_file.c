@@ -25,6 +25,16 @@ static void test_syntax_error(void **state) {
   assert_int_equal(rc_tmp_load(t, "list.yaml", "- 1\n- 2\n", NULL, 0), RC_ERR_VALUE);
   snprintf(where, sizeof where, "%s/list.yaml:1: the file is not a mapping", t->dir);
   assert_starts(t->diag.msg, where);
+  /* an empty file (or one of comments only, or a bare null) is said to be empty,
+   * not blamed for its first missing required key */
+  const char *empty[] = {"", "# nothing\n\n", "~\n"};
+  for (int k = 0; k < 3; k++) {
+    assert_int_equal(rc_tmp_load(t, "empty.yaml", empty[k], NULL, 0), RC_ERR_MISSING);
+    snprintf(where, sizeof where, "%s/empty.yaml:1: the file is empty; expected a parameter file",
+             t->dir);
+    assert_starts(t->diag.msg, where);
+    assert_null(strstr(t->diag.msg, "missing required"));
+  }
 }
 
 static void test_base_chain_order(void **state) {
