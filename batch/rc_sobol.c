@@ -167,8 +167,11 @@ static void rc_sobol_intervals(rc_sobol_result *r, const double *bs, int B, doub
   }
   for (int i = 0; i < d; i++) {
     rc_sobol_index *x = &r->in[i];
-    if (x->S_hi - x->S_lo > fabs(x->S)) x->warn |= RC_SOBOL_WIDE_S;
-    if (x->ST_hi - x->ST_lo > fabs(x->ST)) x->warn |= RC_SOBOL_WIDE_ST;
+    /* unresolved: an interval wider than the index that does not rule out an
+     * index that matters (one wholly below RC_SOBOL_NEGLIGIBLE says "negligible") */
+    if (x->S_hi - x->S_lo > fabs(x->S) && !(x->S_hi < RC_SOBOL_NEGLIGIBLE)) x->warn |= RC_SOBOL_WIDE_S;
+    if (x->ST_hi - x->ST_lo > fabs(x->ST) && !(x->ST_hi < RC_SOBOL_NEGLIGIBLE))
+      x->warn |= RC_SOBOL_WIDE_ST;
     if (x->ST_hi < x->S_lo) x->warn |= RC_SOBOL_ST_BELOW;
     r->warn |= x->warn;
   }

@@ -37,10 +37,14 @@
 /* the bootstrap's counter stream (second counter word) */
 #define RC_SOBOL_BOOT_STREAM ((UINT64_C(1) << 63) | (UINT64_C(6) << 56))
 
+/* an index whose 95 % interval ends below this is negligible, resolved as such:
+ * its interval may be wider than the index without a warning */
+#define RC_SOBOL_NEGLIGIBLE 0.05
+
 /* warnings of one index (bits) */
 enum {
-  RC_SOBOL_WIDE_S = 1,    /* S_i's interval is wider than |S_i| */
-  RC_SOBOL_WIDE_ST = 2,   /* ST_i's interval is wider than |ST_i| */
+  RC_SOBOL_WIDE_S = 1,    /* S_i's interval is wider than |S_i| and reaches RC_SOBOL_NEGLIGIBLE */
+  RC_SOBOL_WIDE_ST = 2,   /* the same of ST_i */
   RC_SOBOL_ST_BELOW = 4   /* ST_i < S_i beyond the intervals: too few samples */
 };
 

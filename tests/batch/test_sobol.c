@@ -130,9 +130,16 @@ static void test_ishigami(void **state) {
   assert_rel(r.var, V, 0.03);
   assert_close(r.sum_S, S[0] + S[1], 0.03);
   assert_true(r.sum_lo <= S[0] + S[1] && S[0] + S[1] <= r.sum_hi);
-  /* S_3 = 0: its interval is wider than the estimate, and says so */
-  assert_true(r.in[2].warn & RC_SOBOL_WIDE_S);
+  /* S_3 = 0: its interval is wider than the estimate but wholly below 0.05:
+   * negligible, resolved, no warning */
+  assert_true(r.in[2].S_hi - r.in[2].S_lo > fabs(r.in[2].S));
+  assert_true(r.in[2].S_hi < RC_SOBOL_NEGLIGIBLE);
+  assert_false(r.in[2].warn & RC_SOBOL_WIDE_S);
   assert_false(r.in[0].warn);
+  /* at N = 64 the same zero index is not resolved: its interval reaches 0.05 */
+  estimate(RC_PLAN_SALTELLI, 1, 64, 3, ishigami, ish_par, 500, 2, &r);
+  assert_true(r.in[2].S_hi >= RC_SOBOL_NEGLIGIBLE);
+  assert_true(r.in[2].warn & RC_SOBOL_WIDE_S);
 }
 
 /* the G-function at N = 2^13 (scrambled Sobol and Monte-Carlo points) */

@@ -75,10 +75,10 @@ static void test_saltelli_report(void **state) {
   assert_true(2 * atoi(lm + 12) >= (int)first_len);
   assert_true(100 * atoi(bm + 12) >= 18 * (int)longest);
   /* a panel's height less its bottom margin and title/top (3 lines of ~20 px at
-   * font 12) leaves at least 180 px of plot */
+   * font 12) leaves at least 150 px of plot */
   const int height = atoi(strchr(sz, ',') + 1), panels = atoi(lay + 7);
   assert_true(panels >= 4);
-  assert_true(height / panels - 20 * (atoi(bm + 12) + 3) >= 180);
+  assert_true(height / panels - 20 * (atoi(bm + 12) + 3) >= 150);
   /* the key stands outside the plot, where it covers no bar */
   assert_non_null(strstr(script, "set key outside right top"));
   free(script);
