@@ -40,7 +40,10 @@ static void rc_rep_bin_range(const rc_rep_input *in, int b, char *buf, size_t si
   const rc_rep_bins *bn = &in->bins;
   rc_rep_num(bn->lo + b * bn->w, in->scale, lo, sizeof lo);
   rc_rep_num(b + 1 == bn->nb ? bn->hi : bn->lo + (b + 1) * bn->w, in->scale, hi, sizeof hi);
-  snprintf(buf, size, "[%s, %s%s %s", lo, hi, b + 1 == bn->nb ? "]" : ")", in->shown);
+  /* a dimensionless input ("-") gets no unit: a lone dash reads as punctuation */
+  const bool unit = in->shown[0] && strcmp(in->shown, "-") != 0;
+  snprintf(buf, size, "[%s, %s%s%s%s", lo, hi, b + 1 == bn->nb ? "]" : ")", unit ? " " : "",
+           unit ? in->shown : "");
 }
 
 /* ---- the page ---- */

@@ -210,18 +210,20 @@ static rc_status rc_rep_plot_hist(rc_rep_ctx *c, const rc_rep_sweep *w) {
 /* the band, the points and the overall rate of one input's bins (inside a plot) */
 static void rc_rep_gp_rate(FILE *g, const rc_rep_sweep *w, const char *dat, int index,
                            double rate, bool legend, const char *bin_text) {
+  /* the rate of all failures in red; when the failure outcomes get lines of their
+   * own (BLOCKOUT is red too) it is drawn dark, its band grey */
+  int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
   fprintf(g,
-          "  plot \"%s\" index %d using 1:4:5 with filledcurves fc rgb \"#f3a5a5\" fs transparent "
+          "  plot \"%s\" index %d using 1:4:5 with filledcurves fc rgb \"%s\" fs transparent "
           "solid 0.45 %s, \\\n"
-          "       \"\" index %d using 1:3 with linespoints lw 2 pt 7 ps 0.8 lc rgb \"#d62728\" %s",
-          dat, index, legend ? "title \"95 % interval\"" : "notitle", index,
-          legend ? "" : "notitle");
+          "       \"\" index %d using 1:3 with linespoints lw 2 pt 7 ps 0.8 lc rgb \"%s\" %s",
+          dat, index, nf > 1 ? "#c8c8c8" : "#f3a5a5", legend ? "title \"95 % interval\"" : "notitle",
+          index, nf > 1 ? "#222222" : "#d62728", legend ? "" : "notitle");
   if (legend) {
     fputs("title ", g);
     rc_gp_str(g, bin_text);
   }
   /* one series per failure outcome, when more than one occurs */
-  int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
   for (int f = 0; nf > 1 && f < nf; f++) {
     fprintf(g, ", \\\n       \"\" index %d using 1:%d with linespoints lw 1.5 pt 5 ps 0.6 lc rgb \"%s\" ",
             index, 9 + f, rc_plot_outcome_color(rc_outcome_names[fl[f]]));

@@ -54,6 +54,9 @@ static rc_status rc_rr_threshold(const rc_rr *r, const char *dir, const char *gn
     if (r->lv[k].level == 0) fprintf(p.dat, "%s# run %d: level, threshold, g_min\n", runs++ ? "\n\n" : "", r->lv[k].run);
     fprintf(p.dat, "%d %.9g %.9g\n", r->lv[k].level, r->lv[k].threshold, r->lv[k].g_min);
   }
+  fputs("  set title \"Subset simulation: the threshold of the margin g per level (each run; "
+        "failure at g <= 0)\"\n",
+        p.gp);
   fputs("  set xlabel \"level\"\n  set ylabel \"margin g [-]\"\n  set grid\n  set key bottom left\n"
         "  set xtics 1\n", p.gp);
   fprintf(p.gp, "  plot for [i=0:%d] \"rare_threshold.dat\" index i using 1:2 with linespoints lw 2 "
@@ -91,6 +94,9 @@ static rc_status rc_rr_hist(const rc_rr *r, const char *dir, const char *gnuplot
     fprintf(p.dat, "%s# level %d: bin centre of g, states\n", k ? "\n\n" : "", k);
     for (int b = 0; b < RC_RR_BINS; b++) fprintf(p.dat, "%.9g %ld\n", lo + (b + 0.5) * w, count[b]);
   }
+  fputs("  set title \"Subset simulation: the margin g of each level's states (run 0; "
+        "failure at g <= 0, dashed)\"\n",
+        p.gp);
   fputs("  set xlabel \"margin g [-]\"\n  set ylabel \"states\"\n  set grid\n  set key top left\n",
         p.gp);
   fprintf(p.gp, "  set arrow from 0, graph 0 to 0, graph 1 nohead lc rgb \"#cc3311\" dt 2\n"

@@ -368,8 +368,14 @@ static void test_report_input_yrange(void **state) {
   fpath(f, "yr.db", db);
   fpath(f, "yr_report", dir);
   rc_report_result res;
-  free(report_checked(db, dir, &res));
+  char *html = report_checked(db, dir, &res);
   assert_true(want_input_yrange(dir) > 0);
+  /* a dimensionless input's bin range carries no lone "-" as its unit */
+  assert_null(strstr(html, ") - to "));
+  assert_null(strstr(html, ") - (chi"));
+  assert_null(strstr(html, "] - to "));
+  assert_null(strstr(html, "] - (chi"));
+  free(html);
 }
 
 /* a stale summary: the report computes from the samples and says so */

@@ -90,6 +90,15 @@ static void test_section(void **state) {
     assert_string_equal(plots.name[k], names[k]);
     assert_true(rc_png_valid(png, NULL, NULL));
     assert_true(rc_svg_valid(svg));
+    /* every plot has a title, as every other plot of the report */
+    char gpn[64];
+    snprintf(gpn, sizeof gpn, "%s.gp", names[k]);
+    char *script = rc_slurp(dir, gpn);
+    assert_non_null(script);
+    const char *ml = strstr(script, "set multiplot layout ");
+    if (!strstr(script, "set title ") && !(ml && strstr(ml, " title \"")))
+      fail_msg("%s has no title", gpn);
+    free(script);
   }
   char *html = rc_slurp(dir, "section.html");
   assert_non_null(strstr(html, "<section id=\"rare\">"));
