@@ -1,6 +1,7 @@
 /* rc_lanes_p2.c - the lane kernels of speed synchronization (P2): the P2
  * kernel (between controller samples, the SYNC ramp) and the steady kernel
  * (past the ramp, at the actuator's fixed point). */
+#include <float.h>
 #include <limits.h>
 #include <math.h>
 
@@ -24,6 +25,44 @@
  * steps and by identical arithmetic for the vector ones. */
 
 #if RC_LANES_VECTOR
+/* the cone under axial force F_ax over one step: rc_cone_torque without the
+ * Stribeck number's division where its side is sure. With a = stribeck_k *
+ * |dw|, S = a/F_ax is at most S1 where a <= lo and at least S2 (above S1)
+ * where a >= hi: lo = S1*(1 - 2^-40)*F_ax and hi = S2*(1 + 2^-40)*F_ax, both
+ * normal and finite, F_ax > 0 (else NaN: never sure). The margin 2^-40 is far
+ * above the rounding of the two products and of the division (2^-53 each), so
+ * a lane that is sure takes the branch the scalar select takes. */
+typedef struct rc_p2_cone {
+  rc_vd F_ax, lo, hi; /* axial force [N]; the sure bounds of a */
+  rc_vd T_solid, T_v; /* the cone torque with mu_solid and with mu_v [N m] */
+  rc_vm some;         /* F_ax > 0 or NaN: rc_vmu's Stribeck branches */
+} rc_p2_cone;
+
+static RC_AI_ rc_p2_cone rc_p2_cone_of(const RC_GROUP *restrict g, rc_vd F_ax) {
+  const rc_vd zero = {0.0}, nan = zero + NAN, arm = rc_ld(g->cone_arm);
+  const rc_vd S1 = rc_ld(g->S1), S2 = rc_ld(g->S2);
+  const rc_vm pos = F_ax > 0.0;
+  const rc_vd lo = S1 * (1.0 - 0x1p-40) * F_ax, hi = S2 * (1.0 + 0x1p-40) * F_ax;
+  const rc_vm ok_lo = pos & (S1 >= 0x1p-1000) & (lo >= 0x1p-1000) & (lo <= DBL_MAX);
+  const rc_vm ok_hi = pos & (S1 < S2) & (S2 >= 0x1p-1000) & (hi >= 0x1p-1000) & (hi <= DBL_MAX);
+  rc_p2_cone c = {.F_ax = F_ax, .lo = rc_sel(ok_lo, lo, nan), .hi = rc_sel(ok_hi, hi, nan)};
+  c.T_solid = rc_ld(g->mu_solid) * F_ax * arm;
+  c.T_v = rc_ld(g->mu_v) * F_ax * arm;
+  c.some = ~(F_ax <= 0.0);
+  return c;
+}
+
+/* the cone torque for slip |dw0| = dw_abs: the sure side's, or, when an
+ * active lane is not sure, rc_vmu's for all lanes (rc_cone_torque's bits) */
+static RC_AI_ rc_vd rc_p2_cone_torque(const RC_GROUP *restrict g, rc_vm act, const rc_p2_cone *c,
+                                      rc_vd dw_abs) {
+  const rc_vd a = rc_ld(g->stribeck_k) * dw_abs;
+  const rc_vm lo = a <= c->lo;
+  if (rc_any(act & c->some & ~lo & ~(a >= c->hi)))
+    return rc_vmu(g, act, dw_abs, c->F_ax) * c->F_ax * rc_ld(g->cone_arm);
+  return rc_sel(lo, c->T_solid, c->T_v);
+}
+
 /* the gear in P2 over one step (rc_p2_forces): clutch drag, cone torque from
  * the Stribeck friction, other drag, the Euler step */
 typedef struct rc_p2_gear {
@@ -31,20 +70,42 @@ typedef struct rc_p2_gear {
   rc_vd dw0, dw1;                /* slip at the start and the end of the step */
 } rc_p2_gear;
 
-/* ... from w_tg under axial force F_ax; a step that synchronizes fails (the
+/* ... from w_tg under the cone c; a step that synchronizes fails (the
  * transition is the scalar step's) */
 static RC_AI_ rc_p2_gear rc_p2_gear_step(const RC_GROUP *restrict g, rc_vm act, rc_vd w_cc,
-                                         rc_vd w_sl, rc_vd w_tg, rc_vd F_ax, rc_vm *fail) {
+                                         rc_vd w_sl, rc_vd w_tg, const rc_p2_cone *c,
+                                         rc_vm *fail) {
   rc_p2_gear r;
   r.T_cd = rc_vclutch(g, w_cc, w_tg);
   r.dw0 = w_sl - w_tg;
-  r.T_c = rc_vmu(g, act, rc_vabs(r.dw0), F_ax) * F_ax * rc_ld(g->cone_arm);
+  r.T_c = rc_p2_cone_torque(g, act, c, rc_vabs(r.dw0));
   r.T_cone = rc_vphys_sgn(r.dw0) * r.T_c;
   r.w_tg = rc_vphys_spin(w_tg, r.T_cone + r.T_cd + rc_vdrag(g, w_tg), rc_ld(g->J_eq), rc_ld(g->dt));
   r.dw1 = w_sl - r.w_tg;
   *fail |= ((r.dw0 > 0.0) & (r.dw1 < 0.0)) | ((r.dw0 < 0.0) & (r.dw1 > 0.0));
   *fail |= rc_vabs(r.dw1) <= rc_ld(g->delta_sync);
   return r;
+}
+
+/* the controller's SYNC -> UNBLOCK test on the measured slip w_sl - w_tg*i_tg/i_tg
+ * (rc_controller_sample: w_oc/i_tg), without its division where it cannot
+ * fire: the quotient is w_tg within 3 ulps, so a slip dw0 = w_sl - w_tg above
+ * near = d + (d + |w_sl|)*2^-40 + 2^-900 + |w_tg|*2^-40 (d = delta_sync) keeps
+ * the measured one above d; rc_p2_near0 is the part without w_tg. Infinite or
+ * NaN speeds are never far: there the exact test runs. */
+static RC_AI_ rc_vd rc_p2_near0(const RC_GROUP *restrict g, rc_vd w_sl) {
+  const rc_vd d = rc_ld(g->delta_sync);
+  return d + (d + rc_vabs(w_sl)) * 0x1p-40 + 0x1p-900;
+}
+
+/* the lanes of `due` whose measured slip is within delta_sync (SYNC ->
+ * UNBLOCK), exact; near0 from rc_p2_near0 */
+static RC_AI_ rc_vm rc_p2_synced(const RC_GROUP *restrict g, rc_vm due, rc_vd w_sl, rc_vd w_tg,
+                                 rc_vd dw0, rc_vd near0) {
+  const rc_vm far = rc_vabs(dw0) > near0 + rc_vabs(w_tg) * 0x1p-40;
+  if (!rc_any(due & ~far)) return (rc_vm){0}; /* none */
+  const rc_vd i_tg = rc_ld(g->i_tg);
+  return due & (rc_vabs(w_sl - w_tg * i_tg / i_tg) <= rc_ld(g->delta_sync));
 }
 
 /* the P2 kernel's state in registers */
@@ -130,7 +191,8 @@ static RC_AI_ rc_vm rc_p2_step(const RC_GROUP *restrict g, rc_vm act, bool const
    * gear (rc_p2_gear) */
   fail |= F1 < zero;
   const rc_vd F_ax = rc_vphys_cone_axial(F1, rc_ld(g->F_fric_c));
-  const rc_p2_gear gr = rc_p2_gear_step(g, act, w_cc, w_sl, w_tg, F_ax, &fail);
+  const rc_p2_cone cone = rc_p2_cone_of(g, F_ax);
+  const rc_p2_gear gr = rc_p2_gear_step(g, act, w_cc, w_sl, w_tg, &cone, &fail);
   const rc_vd T_I = F1 * rc_ld(g->index_k);
   const rc_vm pushing = F1 > zero;
   fail |= (pushing & ~rc_ldm(g->blocking_known)) |
@@ -211,13 +273,16 @@ static void rc_p2_run2(RC_GROUP *restrict g0, RC_GROUP *restrict g1, unsigned ac
 
 /* what is the same every step, per group */
 typedef struct rc_p2s_const {
-  rc_vd q, F_ax, T_I, ff, I_u, p1, F1, aF;
+  rc_vd q, T_I, ff, I_u, p1, F1, aF;
+  rc_vd near0;    /* rc_p2_near0 of the constant w_sl */
+  rc_p2_cone cone; /* the cone under the constant axial force */
   rc_vm chk; /* pushing without the blocking enforced: T_I > T_c leaves */
 } rc_p2s_const;
 
-/* what moves, per group */
+/* what moves, per group; w_prev: the gear speed a step before (the measured
+ * slip of the last sample, rc_p2s_store) */
 typedef struct rc_p2s_regs {
-  rc_vd w_tg, v_est, dw_m, T_cone, T_cd, E_f, P_f_peak;
+  rc_vd w_tg, w_prev, v_est, T_cone, T_cd, E_f, P_f_peak;
 } rc_p2s_regs;
 
 static RC_AI_ void rc_p2s_init(const RC_GROUP *restrict g, rc_p2s_const *c, rc_p2s_regs *r) {
@@ -226,13 +291,14 @@ static RC_AI_ void rc_p2s_init(const RC_GROUP *restrict g, rc_p2s_const *c, rc_p
   const rc_vd p = rc_ld(g->p), p_last = rc_ld(g->p_last);
   c->p1 = rc_vphys_pressure_lag(rc_ldm(g->lag_on), p, p_last, rc_ld(g->lag));
   c->F1 = c->p1 * rc_ld(g->A_piston);
-  c->F_ax = rc_vphys_cone_axial(c->F1, rc_ld(g->F_fric_c));
+  c->cone = rc_p2_cone_of(g, rc_vphys_cone_axial(c->F1, rc_ld(g->F_fric_c)));
   c->T_I = c->F1 * rc_ld(g->index_k);
   c->chk = rc_ldm(g->no_enforce) & (c->F1 > zero);
   c->ff = c->F1 - c->F1;
   c->q = (rc_ld(g->x_m) - rc_ld(g->x_m_prev)) / rc_ld(g->ctrl_dt);
   c->aF = rc_vabs(c->F1);
-  r->w_tg = rc_ld(g->w_tg), r->v_est = rc_ld(g->v_est), r->dw_m = rc_ld(g->dw_m);
+  c->near0 = rc_p2_near0(g, rc_ld(g->w_sl_c));
+  r->w_tg = rc_ld(g->w_tg), r->w_prev = r->w_tg, r->v_est = rc_ld(g->v_est);
   r->T_cone = rc_ld(g->T_cone), r->T_cd = rc_ld(g->T_cd), r->E_f = rc_ld(g->E_f);
   r->P_f_peak = rc_ld(g->P_f_peak);
 }
@@ -242,15 +308,15 @@ static RC_AI_ void rc_p2s_init(const RC_GROUP *restrict g, rc_p2s_const *c, rc_p
 static RC_AI_ rc_vm rc_p2s_step(const RC_GROUP *restrict g, rc_vm act, const rc_p2s_const *c,
                                 const rc_p2s_regs *r, rc_p2s_regs *n) {
   const rc_vd zero = {0.0};
-  const rc_vd w_tg = r->w_tg, dt = rc_ld(g->dt), i_tg = rc_ld(g->i_tg);
+  const rc_vd w_tg = r->w_tg, dt = rc_ld(g->dt);
   const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
   /* sense + control (SYNC, every step): the rail's speed quotient is c->q */
   n->v_est = r->v_est + rc_ld(g->v_alpha) * (c->q - r->v_est);
-  const rc_vd dw_m1 = w_sl - w_tg * i_tg / i_tg;
-  rc_vm fail = rc_vabs(dw_m1) <= rc_ld(g->delta_sync);
-  n->dw_m = dw_m1;
+  n->w_prev = w_tg;
   /* plant: the cone torque and the gear */
-  const rc_p2_gear gr = rc_p2_gear_step(g, act, w_cc, w_sl, w_tg, c->F_ax, &fail);
+  rc_vm fail = {0};
+  const rc_p2_gear gr = rc_p2_gear_step(g, act, w_cc, w_sl, w_tg, &c->cone, &fail);
+  fail |= rc_p2_synced(g, act, w_sl, w_tg, gr.dw0, c->near0); /* SYNC -> UNBLOCK */
   fail |= c->chk & (c->T_I > gr.T_c);
   fail |= ~((c->ff + (gr.w_tg - gr.w_tg)) == zero);
   /* metrics: friction work and power */
@@ -264,7 +330,9 @@ static RC_AI_ void rc_p2s_store(RC_GROUP *restrict g, const rc_p2s_const *c, con
                          rc_vm act, long k) {
   if (k == 0) return;
   const rc_vd zero = {0.0}, one = zero + 1.0, kv = one * (double)k;
-  rc_st(g->w_tg, r->w_tg), rc_st(g->v_est, r->v_est), rc_st(g->dw_m, r->dw_m);
+  const rc_vd i_tg = rc_ld(g->i_tg); /* the last sample's measured slip */
+  rc_st(g->w_tg, r->w_tg), rc_st(g->v_est, r->v_est);
+  rc_st(g->dw_m, rc_ld(g->w_sl_c) - r->w_prev * i_tg / i_tg);
   rc_st(g->T_cone, r->T_cone), rc_st(g->T_cd, r->T_cd), rc_st(g->E_f, r->E_f);
   rc_st(g->P_f_peak, r->P_f_peak);
   rc_st(g->p, c->p1), rc_st(g->F, c->F1), rc_st(g->I, c->I_u), rc_st(g->x_m_prev, rc_ld(g->x_m));
