@@ -1,7 +1,6 @@
 /* rc_lanes_p2.c - the lane kernels of speed synchronization (P2): the P2
  * kernel (between controller samples, the SYNC ramp) and the steady kernel
  * (past the ramp, at the actuator's fixed point). */
-#include <float.h>
 #include <limits.h>
 #include <math.h>
 
@@ -26,12 +25,9 @@
 
 #if RC_LANES_VECTOR
 /* the cone under axial force F_ax over one step: rc_cone_torque without the
- * Stribeck number's division where its side is sure. With a = stribeck_k *
- * |dw|, S = a/F_ax is at most S1 where a <= lo and at least S2 (above S1)
- * where a >= hi: lo = S1*(1 - 2^-40)*F_ax and hi = S2*(1 + 2^-40)*F_ax, both
- * normal and finite, F_ax > 0 (else NaN: never sure). The margin 2^-40 is far
- * above the rounding of the two products and of the division (2^-53 each), so
- * a lane that is sure takes the branch the scalar select takes. */
+ * Stribeck number's division where its side is sure (rc_vstribeck_bounds on
+ * a = stribeck_k*|dw|: a lane that is sure takes the branch the scalar select
+ * takes) */
 typedef struct rc_p2_cone {
   rc_vd F_ax, lo, hi; /* axial force [N]; the sure bounds of a */
   rc_vd T_solid, T_v; /* the cone torque with mu_solid and with mu_v [N m] */
@@ -39,13 +35,9 @@ typedef struct rc_p2_cone {
 } rc_p2_cone;
 
 static RC_AI_ rc_p2_cone rc_p2_cone_of(const RC_GROUP *restrict g, rc_vd F_ax) {
-  const rc_vd zero = {0.0}, nan = zero + NAN, arm = rc_ld(g->cone_arm);
-  const rc_vd S1 = rc_ld(g->S1), S2 = rc_ld(g->S2);
-  const rc_vm pos = F_ax > 0.0;
-  const rc_vd lo = S1 * (1.0 - 0x1p-40) * F_ax, hi = S2 * (1.0 + 0x1p-40) * F_ax;
-  const rc_vm ok_lo = pos & (S1 >= 0x1p-1000) & (lo >= 0x1p-1000) & (lo <= DBL_MAX);
-  const rc_vm ok_hi = pos & (S1 < S2) & (S2 >= 0x1p-1000) & (hi >= 0x1p-1000) & (hi <= DBL_MAX);
-  rc_p2_cone c = {.F_ax = F_ax, .lo = rc_sel(ok_lo, lo, nan), .hi = rc_sel(ok_hi, hi, nan)};
+  const rc_vd arm = rc_ld(g->cone_arm);
+  rc_p2_cone c = {.F_ax = F_ax};
+  rc_vstribeck_bounds(rc_ld(g->S1), rc_ld(g->S2), F_ax, &c.lo, &c.hi);
   c.T_solid = rc_ld(g->mu_solid) * F_ax * arm;
   c.T_v = rc_ld(g->mu_v) * F_ax * arm;
   c.some = ~(F_ax <= 0.0);
@@ -87,23 +79,13 @@ static RC_AI_ rc_p2_gear rc_p2_gear_step(const RC_GROUP *restrict g, rc_vm act, 
   return r;
 }
 
-/* the controller's SYNC -> UNBLOCK test on the measured slip w_sl - w_tg*i_tg/i_tg
- * (rc_controller_sample: w_oc/i_tg), without its division where it cannot
- * fire: the quotient is w_tg within 3 ulps, so a slip dw0 = w_sl - w_tg above
- * near = d + (d + |w_sl|)*2^-40 + 2^-900 + |w_tg|*2^-40 (d = delta_sync) keeps
- * the measured one above d; rc_p2_near0 is the part without w_tg. Infinite or
- * NaN speeds are never far: there the exact test runs. */
-static RC_AI_ rc_vd rc_p2_near0(const RC_GROUP *restrict g, rc_vd w_sl) {
-  const rc_vd d = rc_ld(g->delta_sync);
-  return d + (d + rc_vabs(w_sl)) * 0x1p-40 + 0x1p-900;
-}
-
-/* the lanes of `due` whose measured slip is within delta_sync (SYNC ->
- * UNBLOCK), exact; near0 from rc_p2_near0 */
+/* the lanes of `due` whose measured slip w_sl - w_tg*i_tg/i_tg (the
+ * controller's w_oc/i_tg) is within delta_sync (SYNC -> UNBLOCK), exact; the
+ * division only when a lane is not far for sure (rc_vslip_far; near0 =
+ * rc_vslip_near0(delta_sync, w_sl)) */
 static RC_AI_ rc_vm rc_p2_synced(const RC_GROUP *restrict g, rc_vm due, rc_vd w_sl, rc_vd w_tg,
                                  rc_vd dw0, rc_vd near0) {
-  const rc_vm far = rc_vabs(dw0) > near0 + rc_vabs(w_tg) * 0x1p-40;
-  if (!rc_any(due & ~far)) return (rc_vm){0}; /* none */
+  if (!rc_any(due & ~rc_vslip_far(dw0, w_tg, near0))) return (rc_vm){0}; /* none */
   const rc_vd i_tg = rc_ld(g->i_tg);
   return due & (rc_vabs(w_sl - w_tg * i_tg / i_tg) <= rc_ld(g->delta_sync));
 }
@@ -274,7 +256,7 @@ static void rc_p2_run2(RC_GROUP *restrict g0, RC_GROUP *restrict g1, unsigned ac
 /* what is the same every step, per group */
 typedef struct rc_p2s_const {
   rc_vd q, T_I, ff, I_u, p1, F1, aF;
-  rc_vd near0;    /* rc_p2_near0 of the constant w_sl */
+  rc_vd near0;     /* rc_vslip_near0 of the constant w_sl */
   rc_p2_cone cone; /* the cone under the constant axial force */
   rc_vm chk; /* pushing without the blocking enforced: T_I > T_c leaves */
 } rc_p2s_const;
@@ -297,7 +279,7 @@ static RC_AI_ void rc_p2s_init(const RC_GROUP *restrict g, rc_p2s_const *c, rc_p
   c->ff = c->F1 - c->F1;
   c->q = (rc_ld(g->x_m) - rc_ld(g->x_m_prev)) / rc_ld(g->ctrl_dt);
   c->aF = rc_vabs(c->F1);
-  c->near0 = rc_p2_near0(g, rc_ld(g->w_sl_c));
+  c->near0 = rc_vslip_near0(rc_ld(g->delta_sync), rc_ld(g->w_sl_c));
   r->w_tg = rc_ld(g->w_tg), r->w_prev = r->w_tg, r->v_est = rc_ld(g->v_est);
   r->T_cone = rc_ld(g->T_cone), r->T_cd = rc_ld(g->T_cd), r->E_f = rc_ld(g->E_f);
   r->P_f_peak = rc_ld(g->P_f_peak);

@@ -8,6 +8,7 @@
 #ifndef RC_VEC_H
 #define RC_VEC_H
 
+#include <float.h>
 #include <stdbool.h>
 #include <string.h>
 
@@ -136,6 +137,39 @@ static RC_AI_ unsigned rc_bits(rc_vm fail) {
 #define RC_ABS(a) rc_vabs(a)
 #define RC_COPYSIGN(a, b) rc_vcopysign((a), (b))
 #include "core/rc_phys_expr.h"
+
+/* ---- sure sides: a comparison of a quotient decided without its division ----
+ *
+ * A lane where the helper says "sure" takes the branch the exact quotient
+ * would; elsewhere (and for infinite or NaN values, never sure) the caller
+ * divides. The margins (2^-40 relative, 2^-900 absolute) are far above the
+ * rounding of the few operations involved (2^-53 relative each) and below any
+ * physical resolution. */
+
+/* the measured slip w_sl - (w_tg*i)/i (the controller's w_oc/i_tg) is above d
+ * for sure where dw0 = w_sl - w_tg is: the quotient is w_tg within 3 ulps, so
+ * |dw0| > d + (d + |w_sl| + |w_tg|)*2^-40 + 2^-900 is enough; near0 is the
+ * part without w_tg (rc_vslip_near0) */
+static RC_AI_ rc_vd rc_vslip_near0(rc_vd d, rc_vd w_sl) {
+  return d + (d + rc_vabs(w_sl)) * 0x1p-40 + 0x1p-900;
+}
+static RC_AI_ rc_vm rc_vslip_far(rc_vd dw0, rc_vd w_tg, rc_vd near0) {
+  return rc_vabs(dw0) > near0 + rc_vabs(w_tg) * 0x1p-40;
+}
+
+/* the Stribeck number S = a/F (F > 0) is at most S1 for sure where a <= *lo
+ * and at least S2 (and above S1) where a >= *hi: lo = S1*(1 - 2^-40)*F and hi
+ * = S2*(1 + 2^-40)*F where they, S1 and S2 are normal and finite, S1 < S2;
+ * else NaN (no a is sure) */
+static RC_AI_ void rc_vstribeck_bounds(rc_vd S1, rc_vd S2, rc_vd F, rc_vd *lo, rc_vd *hi) {
+  const rc_vd nan = (rc_vd){0} + __builtin_nan("");
+  const rc_vm pos = F > 0.0;
+  const rc_vd l = S1 * (1.0 - 0x1p-40) * F, h = S2 * (1.0 + 0x1p-40) * F;
+  const rc_vm ok_l = pos & (S1 >= 0x1p-1000) & (l >= 0x1p-1000) & (l <= DBL_MAX);
+  const rc_vm ok_h = pos & (S1 < S2) & (S2 >= 0x1p-1000) & (h >= 0x1p-1000) & (h <= DBL_MAX);
+  *lo = rc_sel(ok_l, l, nan);
+  *hi = rc_sel(ok_h, h, nan);
+}
 
 #endif /* RC_LANES_VECTOR */
 #endif
