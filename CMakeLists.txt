@@ -99,6 +99,7 @@ add_library(rc_batch STATIC
   batch/rc_batch.c
   batch/rc_mpi.c
   batch/rc_summary.c
+  batch/rc_summary_store.c
   batch/rc_cycle_study.c
   batch/rc_cycle_study_summary.c
   batch/rc_cycle_study_tally.c

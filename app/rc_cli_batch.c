@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "app/rc_cli.h"
@@ -469,6 +470,7 @@ static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
   rc_status st = rc_summary_build_from(store, rep->columns, spread, &repro, o->threads, sum, diag);
   rc_sweep_columns_free(rep->columns);
   rep->columns = NULL;
+  rc_timing_mark("summary: built");
   if (st == RC_OK && cfg->plan == RC_PLAN_STRATIFIED) {
     rc_sampler sp;
     st = rc_sampler_init(&sp, cfg->plan, o->seed, o->samples, spread->n, diag);
@@ -478,9 +480,11 @@ static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
     sum->strata.neyman = o->neyman != NULL;
   }
   if (st == RC_OK) st = rc_summary_store(store, sum, diag);
+  rc_timing_mark("summary: stored");
   if (st == RC_OK) st = rc_sobol_study_build(store, spread, o->threads, study, diag);
   if (st == RC_OK) st = rc_sobol_study_store(store, study, diag);
   if (st == RC_OK) sum->sobol = study;
+  rc_timing_mark("summary: Sobol study");
   return st;
 }
 
@@ -549,6 +553,12 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   rc_batch_cli o = {.out_path = "results.db", .batch_size = RC_BATCH_SIZE_DEFAULT,
                     .keep = RC_KEEP_ALL, .threads = omp_get_num_procs(), .shard_k = 1,
                     .shard_n = 1, .engine = RC_ENGINE_LANES};
+  if (rc_timing_on()) {
+    struct timespec cpu;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu);
+    rc_timing_mark("batch: in main, %.1f ms CPU since the process began",
+                   1e3 * ((double)cpu.tv_sec + 1e-9 * (double)cpu.tv_nsec));
+  }
   int code = rc_batch_args(argc, argv, &o);
   if (code) return code < 0 ? 0 : code;
   code = 1;
@@ -564,12 +574,14 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
   rc_batch_report rep = {0};
   if (!set || !spread || !sum || !study || !s) goto cleanup;
   if ((code = rc_batch_prepare(&o, set, spread, s, &cfg, &prov)) != 0) goto cleanup;
+  rc_timing_mark("batch: loaded, resolved, provenance");
   if ((code = rc_cli_test_signal("batch", &cfg.raise_signal, &cfg.raise_at)) != 0) goto cleanup;
 
   cfg.stop = rc_cli_stop_catch();
   cfg.keep_columns = true; /* the summary reads them instead of the database */
   rc_status st = rc_mpi_batch_run(&cfg, &store, &rep, &diag);
   rc_cli_stop_release();
+  rc_timing_mark("batch: sweep returned");
   if (rc_mpi_rank() != 0) {
     /* a worker: rank 0 writes, summarizes and names any failure */
     code = st == RC_OK ? 0 : 1;
@@ -592,6 +604,8 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     goto cleanup;
   }
   code = rc_batch_print(&o, &cfg, &rep, sum);
+  if (rc_timing_on()) fflush(stdout); /* the mark after the output */
+  rc_timing_mark("batch: summary printed");
 
 cleanup:
   rc_sweep_columns_free(rep.columns);

@@ -249,8 +249,9 @@ typedef struct rc_input_work {
   const double *t_engage;
   size_t n;                 /* rows */
   size_t ns;                /* samples of Spearman and the ranks */
-  const double *yrank;      /* t_engage's ranks over its numbers among the ns */
+  double *yrank;            /* t_engage's ranks over its numbers among the ns */
   size_t ny;
+  bool ranks_due;           /* yrank still to compute (in the first columns' region) */
   const size_t *pick;       /* the worst samples' rows */
   int threads;
   void **scratch;           /* per thread: rc_spearman_scratch(ns) */
@@ -357,14 +358,26 @@ static bool rc_plan_place(const rc_column_plan *cp, int c0, int k, double *const
 }
 
 /* the statistics of columns [c0, c0 + k) of the plan (v[c] the values of column
- * c0 + c; a metric's are sorted in place), in parallel on the work's threads */
-static void rc_summary_columns(const rc_column_plan *cp, const rc_input_work *iw, int c0, int k,
+ * c0 + c; a metric's are sorted in place), in parallel on the work's threads:
+ * t_engage's ranks (when due) on one thread while the others start on the
+ * metrics, then the inputs, which need the ranks */
+static void rc_summary_columns(const rc_column_plan *cp, rc_input_work *iw, int c0, int k,
                                double *const *v, rc_summary *out) {
-#pragma omp parallel for schedule(dynamic, 1) num_threads(iw->threads)
-  for (int c = 0; c < k; c++) {
-    if (c0 + c < cp->n_metric)
-      rc_describe_values(v[c], iw->n, &out->metric[c0 + c]);
-    else
+  const int metrics = c0 >= cp->n_metric ? 0 : cp->n_metric - c0 < k ? cp->n_metric - c0 : k;
+  const bool ranks = iw->ranks_due;
+  iw->ranks_due = false;
+#pragma omp parallel num_threads(iw->threads)
+  {
+    if (ranks) {
+#pragma omp single nowait
+      iw->ny = rc_spearman_y_ranks(iw->t_engage, iw->ns, iw->yrank,
+                                   iw->scratch[omp_get_thread_num()]);
+    }
+#pragma omp for schedule(dynamic, 1) nowait
+    for (int c = 0; c < metrics; c++) rc_describe_values(v[c], iw->n, &out->metric[c0 + c]);
+#pragma omp barrier
+#pragma omp for schedule(dynamic, 1)
+    for (int c = metrics; c < k; c++)
       rc_summary_input(iw, omp_get_thread_num(), c0 + c - cp->n_metric, v[c], out);
   }
 }
@@ -438,7 +451,7 @@ static rc_status rc_summary_first(rc_store *store, rc_sweep_columns **kept,
 /* the statistics of every column of the plan, the first scan's (in v) first, then
  * as many a scan as fit (moved out of the kept columns, or read) */
 static rc_status rc_summary_scans(rc_store *store, rc_sweep_columns *kept,
-                                  const rc_column_plan *cp, const rc_input_work *iw, double **v,
+                                  const rc_column_plan *cp, rc_input_work *iw, double **v,
                                   rc_summary *out, rc_diag *diag) {
   rc_status st = RC_OK;
   for (int c0 = 0, k = cp->first; st == RC_OK && c0 < cp->n; c0 += k) {
@@ -486,13 +499,15 @@ rc_status rc_summary_build_from(rc_store *store, rc_sweep_columns *kept,
     for (int o = 0; o < RC_OUTCOME_COUNT_; o++) out->input[j].pos[o] = (rc_class_pos){NAN, NAN};
   }
   rc_status st = rc_summary_first(store, &kept, spread, &cp, &iw, pick, &oc, &te, v, out, diag);
+  rc_timing_mark("summary: columns, counts, worst");
   /* every metric from the tally (--keep failures) */
   for (int k = 0; st == RC_OK && iw.tally && k < RC_METRIC_COUNT; k++)
     rc_describe_tally(iw.tally, k, &out->metric[k]);
   /* one column a scan (a large sweep): nothing to share among threads, and a
    * scratch per thread would only add memory (the numbers do not depend on it) */
   if (cp.per_scan <= 1) iw.threads = 1;
-  /* Spearman and the ranks: t_engage's ranks once, a scratch per thread */
+  /* Spearman and the ranks: t_engage's ranks once (beside the first columns'
+   * statistics), a scratch per thread */
   if (st == RC_OK) {
     iw.oc = oc;
     iw.t_engage = te;
@@ -502,11 +517,13 @@ rc_status rc_summary_build_from(rc_store *store, rc_sweep_columns *kept,
   }
   if (st == RC_OK && !iw.tally && spread->n > 0) {
     double *yr = malloc(iw.ns * sizeof *yr + 1);
-    if (yr) iw.ny = rc_spearman_y_ranks(te, iw.ns, yr, iw.scratch[0]);
     iw.yrank = yr;
+    iw.ranks_due = yr != NULL;
     if (!yr) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the ranks of %zu samples", iw.ns);
   }
+  rc_timing_mark("summary: scratch");
   if (st == RC_OK) st = rc_summary_scans(store, kept, &cp, &iw, v, out, diag);
+  rc_timing_mark("summary: the columns' statistics");
   for (int w = 0; st == RC_OK && w < out->n_worst; w++)
     rc_repro_command(repro, spread, &out->worst[w], out->worst[w].command,
                      sizeof out->worst[w].command);
@@ -860,140 +877,4 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     rc_sobol_study_json(s->sobol, out);
   }
   fputs("}\n", out);
-}
-
-/* ---- the summary table ---- */
-
-/* the rows of the summary table as they are filled: labels hold the names made
- * up for a row (an input bin "key[b]", a worst sample's rank) */
-typedef struct rc_rows {
-  rc_summary_row *rows;
-  char (*labels)[96];
-  size_t n;
-} rc_rows;
-
-#define RC_ROW(sec, nm, st, val, txt)                                                     \
-  rw->rows[rw->n++] =                                                                       \
-      (rc_summary_row){.section = (sec), .name = (nm), .stat = (st), .value = (val), .text = (txt)}
-
-/* failure, per-outcome and block-out rates, counts, the stratified estimates */
-static void rc_rows_rates(rc_rows *rw, const rc_summary *s) {
-  RC_ROW("failure_rate", "", "rate", s->failure_rate, NULL);
-  RC_ROW("failure_rate", "", "lo95", s->failure_lo, NULL);
-  RC_ROW("failure_rate", "", "hi95", s->failure_hi, NULL);
-  RC_ROW("failure_rate", "", "failures", (double)s->failures, NULL);
-  RC_ROW("failure_rate", "", "simulated", (double)s->simulated, NULL);
-  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
-    if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
-    RC_ROW("failure_rate", rc_outcome_name(o), "rate", s->rate[o], NULL);
-    RC_ROW("failure_rate", rc_outcome_name(o), "lo95", s->rate_lo[o], NULL);
-    RC_ROW("failure_rate", rc_outcome_name(o), "hi95", s->rate_hi[o], NULL);
-  }
-  RC_ROW("samples", "", "count", (double)s->n, NULL);
-  if (s->keep == RC_KEEP_FAILURES) RC_ROW("samples", "", "keep", NAN, "failures");
-  for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
-    RC_ROW("outcome", rc_outcome_name(o), "count", (double)s->count[o], NULL);
-  RC_ROW("blockout_rate", "", "rate", s->blockout_rate, NULL);
-  RC_ROW("blockout_rate", "", "lo95", s->blockout_lo, NULL);
-  RC_ROW("blockout_rate", "", "hi95", s->blockout_hi, NULL);
-  if (s->stratified) {
-    /* stratified on z (SPEC 8.2): estimate, variance, interval, plain variance */
-    const rc_strata_rate *sr[2] = {&s->strata.failure, &s->strata.blockout};
-    const char *nm[2] = {"failure_rate", "blockout_rate"};
-    for (int r = 0; r < 2; r++) {
-      RC_ROW("stratified", nm[r], "rate", sr[r]->p, NULL);
-      RC_ROW("stratified", nm[r], "var", sr[r]->var, NULL);
-      RC_ROW("stratified", nm[r], "lo95", sr[r]->lo, NULL);
-      RC_ROW("stratified", nm[r], "hi95", sr[r]->hi, NULL);
-      RC_ROW("stratified", nm[r], "var_plain", sr[r]->var_plain, NULL);
-    }
-    RC_ROW("stratified", "", "strata", (double)s->strata.K, NULL);
-  }
-}
-
-/* every metric's n, mean, sd, quantiles, max and min */
-static void rc_rows_metrics(rc_rows *rw, const rc_summary *s) {
-  for (int k = 0; k < RC_METRIC_COUNT; k++) {
-    const rc_describe *d = &s->metric[k];
-    const char *nm = rc_metric_names[k];
-    RC_ROW("metric", nm, "n", (double)d->n, rc_metric_units[k]);
-    RC_ROW("metric", nm, "mean", d->n ? d->mean : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "sd", d->n ? d->sd : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "p50", d->n ? d->p50 : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "p90", d->n ? d->p90 : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "p95", d->n ? d->p95 : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "p99", d->n ? d->p99 : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "max", d->n ? d->max : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "min", d->n ? d->min : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "p0.1", d->n ? d->p0_1 : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "p1", d->n ? d->p1 : NAN, rc_metric_units[k]);
-    RC_ROW("metric", nm, "p5", d->n ? d->p5 : NAN, rc_metric_units[k]);
-    if (s->keep == RC_KEEP_FAILURES)
-      RC_ROW("metric", nm, "quantile_rel_err", s->quantile_rel_err,
-             "approximate: p50 p90 p95 p99 p0.1 p1 p5");
-  }
-}
-
-/* per input: its bins, Spearman, where each failure class sits */
-static void rc_rows_inputs(rc_rows *rw, const rc_summary *s) {
-  for (int j = 0; j < s->n_inputs; j++) {
-    const rc_input_bins *ib = &s->input[j];
-    for (int b = 0; b < RC_SUMMARY_BINS; b++) {
-      const rc_bin *bn = &ib->bin[b];
-      snprintf(rw->labels[rw->n], sizeof rw->labels[rw->n], "%s[%d]", ib->key, b);
-      const char *lb = rw->labels[rw->n];
-      RC_ROW("input_bin", lb, "lo", bn->lo, ib->unit);
-      RC_ROW("input_bin", lb, "hi", bn->hi, ib->unit);
-      RC_ROW("input_bin", lb, "n", (double)bn->n, NULL);
-      RC_ROW("input_bin", lb, "failures", (double)bn->failures, NULL);
-      RC_ROW("input_bin", lb, "rate", bn->rate, NULL);
-      RC_ROW("input_bin", lb, "lo95", bn->ci_lo, NULL);
-      RC_ROW("input_bin", lb, "hi95", bn->ci_hi, NULL);
-      RC_ROW("input_bin", lb, "blockouts", (double)bn->blockouts, NULL);
-      for (int o = 1; o < RC_OUTCOME_COUNT_; o++)
-        if (s->count[o]) RC_ROW("input_bin", lb, rc_outcome_name(o), (double)bn->count[o], NULL);
-    }
-    RC_ROW("spearman", ib->key, "rho", ib->rho, "t_engage");
-    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
-      if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
-      RC_ROW("failure_position", ib->key, rc_outcome_name(o), ib->pos[o].pct, "percentile");
-      RC_ROW("failure_position", ib->key, rc_outcome_name(o), ib->pos[o].z, "z");
-    }
-  }
-}
-
-/* the worst samples, their inputs and commands */
-static void rc_rows_worst(rc_rows *rw, const rc_summary *s) {
-  for (int w = 0; w < s->n_worst; w++) {
-    const rc_worst *ws = &s->worst[w];
-    snprintf(rw->labels[rw->n], sizeof rw->labels[rw->n], "%d", w + 1);
-    const char *lb = rw->labels[rw->n];
-    RC_ROW("worst", lb, "index", (double)ws->index, rc_outcome_name(ws->outcome));
-    RC_ROW("worst", lb, "t_engage", ws->t_engage, NULL);
-    RC_ROW("worst", lb, "command", NAN, ws->command);
-    for (int j = 0; j < s->n_inputs; j++) RC_ROW("worst", lb, s->input[j].key, ws->input[j], NULL);
-  }
-}
-#undef RC_ROW
-
-rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) {
-  size_t cap = 64 + 16 + 4 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 14 +
-               (size_t)s->n_inputs * (RC_SUMMARY_BINS * (7 + RC_OUTCOME_COUNT_) + 1 +
-                                      2 * RC_OUTCOME_COUNT_) +
-               RC_SUMMARY_WORST * (3 + RC_SPREAD_MAX);
-  rc_rows r = {calloc(cap, sizeof *r.rows), calloc(cap, sizeof *r.labels), 0};
-  if (!r.rows || !r.labels) {
-    free(r.rows);
-    free(r.labels);
-    snprintf(diag->msg, sizeof diag->msg, "out of memory for the summary table");
-    return RC_ERR_NOMEM;
-  }
-  rc_rows_rates(&r, s);
-  rc_rows_metrics(&r, s);
-  rc_rows_inputs(&r, s);
-  rc_rows_worst(&r, s);
-  rc_status st = rc_store_put_summary(store, r.rows, r.n, diag);
-  free(r.rows);
-  free(r.labels);
-  return st;
 }

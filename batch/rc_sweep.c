@@ -4,6 +4,7 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <stdarg.h>
 #include <signal.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -183,6 +184,52 @@ void rc_duration(double s, char *buf, size_t size) {
   }
 }
 
+/* ---- RAILCAL_TIMING ---- */
+
+bool rc_timing_on(void) {
+  static int on = -1; /* read once: the first call is on the main thread */
+  if (on < 0) {
+    const char *v = getenv("RAILCAL_TIMING");
+    on = v && *v && strcmp(v, "0") != 0;
+  }
+  return on > 0;
+}
+
+/* the first mark's time [s] */
+static double rc_timing_t0 = -1.0;
+
+/* a line at time t [s, rc_clock] */
+static void rc_timing_vat(double t, const char *fmt, va_list ap) {
+  if (rc_timing_t0 < 0) rc_timing_t0 = t;
+  fprintf(stderr, "timing: %9.3f ms  ", 1e3 * (t - rc_timing_t0));
+  vfprintf(stderr, fmt, ap);
+  fputc('\n', stderr);
+}
+
+static void rc_timing_at(double t, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void rc_timing_at(double t, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  rc_timing_vat(t, fmt, ap);
+  va_end(ap);
+}
+
+void rc_timing_mark(const char *fmt, ...) {
+  if (!rc_timing_on()) return;
+  va_list ap;
+  va_start(ap, fmt);
+  rc_timing_vat(rc_clock(), fmt, ap);
+  va_end(ap);
+}
+
+/* a worker thread's figures (RAILCAL_TIMING) */
+#define RC_SWEEP_TIMED 16
+typedef struct rc_sweep_thread_time {
+  double first, last;            /* its first claim, its last row put [s, rc_clock] */
+  double cpu0, cpu1;             /* its CPU time at those [s] */
+  uint64_t rows;
+} rc_sweep_thread_time;
+
 typedef struct rc_progress {
   FILE *out;
   const char *what;  /* "samples" or the config's word */
@@ -264,7 +311,74 @@ struct rc_sweep {
   double wcpu;                   /* its CPU time in the store's appends [s] */
   pthread_t writer;
   rc_progress pg;
+  /* RAILCAL_TIMING: the worker threads' figures, the last job's claim */
+  bool timing;
+  _Atomic int timed;
+  rc_sweep_thread_time th[RC_SWEEP_TIMED];
+  double t_last_claim;
+  uint64_t serial;               /* tells the threads' places of two sweeps apart */
 };
+
+/* ---- RAILCAL_TIMING: the worker threads ---- */
+
+static _Atomic uint64_t rc_sweep_serial;
+static _Thread_local uint64_t rc_timed_serial; /* the sweep this thread has a place in */
+static _Thread_local int rc_timed_id;
+
+static double rc_thread_cpu(void);
+
+/* this thread's figures in sw (its first call gives it a place); NULL: none */
+static rc_sweep_thread_time *rc_sweep_timed(rc_sweep *sw) {
+  if (rc_timed_serial != sw->serial) {
+    rc_timed_serial = sw->serial;
+    int id = atomic_fetch_add(&sw->timed, 1);
+    rc_timed_id = id < RC_SWEEP_TIMED ? id : -1;
+    if (rc_timed_id >= 0) {
+      rc_sweep_thread_time *t = &sw->th[rc_timed_id];
+      t->first = t->last = rc_clock();
+      t->cpu0 = t->cpu1 = rc_thread_cpu();
+    }
+  }
+  return rc_timed_id >= 0 ? &sw->th[rc_timed_id] : NULL;
+}
+
+/* a timed sweep's end: each thread's span, busy and idle time, the drain after
+ * the last job's claim (t_joined: the workers' region ended) */
+static void rc_sweep_time_report(const rc_sweep *sw, double t_joined) {
+  int n = atomic_load(&sw->timed);
+  if (n > RC_SWEEP_TIMED) n = RC_SWEEP_TIMED;
+  double first = INFINITY, last = -INFINITY, busy = 0.0;
+  for (int k = 0; k < n; k++) {
+    const rc_sweep_thread_time *t = &sw->th[k];
+    rc_timing_at(t->last, "sweep: worker %d: claims from %.3f ms, last row here; %llu rows, "
+                 "busy %.1f ms CPU of %.1f ms", k, 1e3 * (t->first - rc_timing_t0),
+                 (unsigned long long)t->rows, 1e3 * (t->cpu1 - t->cpu0),
+                 1e3 * (t->last - t->first));
+    if (t->first < first) first = t->first;
+    if (t->last > last) last = t->last;
+    busy += t->cpu1 - t->cpu0;
+  }
+  if (n == 0) return;
+  if (sw->t_last_claim > 0) rc_timing_at(sw->t_last_claim, "sweep: the last job claimed");
+  rc_timing_at(t_joined, "sweep: workers joined; %d workers busy %.1f ms CPU of %d x %.1f ms "
+               "(idle %.1f ms of core time)", n, 1e3 * busy, n, 1e3 * (last - first),
+               1e3 * ((double)n * (last - first) - busy));
+}
+
+/* a timed sweep: job i claimed on this thread */
+static void rc_sweep_time_claim(rc_sweep *sw, uint64_t i) {
+  rc_sweep_timed(sw);
+  if (i + 1 == sw->rep->end) sw->t_last_claim = rc_clock();
+}
+
+/* a timed sweep: a row put on this thread */
+static void rc_sweep_time_put(rc_sweep *sw) {
+  rc_sweep_thread_time *t = rc_sweep_timed(sw);
+  if (!t) return;
+  t->last = rc_clock();
+  t->cpu1 = rc_thread_cpu();
+  t->rows++;
+}
 
 /* ---- the committed rows as columns ---- */
 
@@ -489,6 +603,9 @@ static rc_sweep *rc_sweep_new(const rc_batch_config *cfg, int ranks, rc_batch_re
     atomic_init(&sw->closed, UINT64_MAX);
     atomic_init(&sw->failed, false);
     sw->stop_at = UINT64_MAX;
+    sw->timing = rc_timing_on();
+    atomic_init(&sw->timed, 0);
+    sw->serial = atomic_fetch_add(&rc_sweep_serial, 1) + 1;
     return sw;
   }
   rc_sweep_free(sw);
@@ -497,6 +614,7 @@ static rc_sweep *rc_sweep_new(const rc_batch_config *cfg, int ranks, rc_batch_re
 
 rc_status rc_sweep_open(const rc_batch_config *cfg, int ranks, rc_sweep **out,
                         rc_batch_report *rep, rc_diag *diag) {
+  rc_timing_mark("sweep: open");
   memset(rep, 0, sizeof *rep);
   *out = NULL;
   rc_sweep_range(cfg, &rep->first, &rep->end);
@@ -505,6 +623,7 @@ rc_status rc_sweep_open(const rc_batch_config *cfg, int ranks, rc_sweep **out,
     return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for batches of %zu",
                         cfg->batch_size > 0 ? cfg->batch_size : (size_t)RC_BATCH_SIZE_DEFAULT);
   rc_status st = rc_sweep_store(cfg, rep, &sw->store, diag);
+  rc_timing_mark("sweep: store %s", cfg->resume ? "resumed" : "created");
   if (st == RC_OK) {
     /* a new database: its rows kept as columns too, for the summary */
     if (rep->done_before == 0) sw->cols = rc_sweep_columns_new(cfg, rep->end - rep->first);
@@ -593,6 +712,7 @@ static void rc_sweep_close_from(rc_sweep *sw, uint64_t i) {
 }
 
 rc_sweep_claim_result rc_sweep_claim(rc_sweep *sw, uint64_t i) {
+  if (sw->timing) rc_sweep_time_claim(sw, i);
   if (i >= atomic_load_explicit(&sw->closed, memory_order_relaxed)) return RC_SWEEP_STOP;
   const uint64_t off = i - sw->base, k = off / sw->B;
   if (off % sw->B == 0 && sw->cfg->raise_signal && sw->cfg->raise_signal != SIGKILL &&
@@ -627,6 +747,7 @@ rc_sample_row *rc_sweep_slot(rc_sweep *sw, uint64_t i) {
 }
 
 void rc_sweep_put(rc_sweep *sw, uint64_t i) {
+  if (sw->timing) rc_sweep_time_put(sw);
   const uint64_t k = (i - sw->base) / sw->B;
   const size_t have = atomic_fetch_add(&sw->slot[k % (uint64_t)sw->R].rows, 1) + 1;
   if (have == rc_sweep_len(sw, k)) rc_sweep_ready(sw, k);
@@ -691,7 +812,10 @@ rc_status rc_sweep_close(rc_sweep *sw, rc_status st, double busy, rc_store **sto
                          rc_diag *diag) {
   rc_batch_report *rep = sw->rep;
   rc_diag wd;
+  if (sw->timing) rc_sweep_time_report(sw, rc_clock());
   rc_status wst = rc_sweep_writer_end(sw, &wd);
+  rc_timing_mark("sweep: the writer done (its CPU in the store's appends %.1f ms)",
+                 1e3 * sw->wcpu);
   if (st == RC_OK && wst != RC_OK) {
     st = wst;
     *diag = wd;
@@ -709,6 +833,7 @@ rc_status rc_sweep_close(rc_sweep *sw, rc_status st, double busy, rc_store **sto
   rc_diag d2;
   const char *status = st != RC_OK ? "failed" : rep->interrupted ? "interrupted" : "done";
   rc_status s2 = rc_store_set_status(sw->store, status, &d2);
+  rc_timing_mark("sweep: status \"%s\" stored", status);
   if (st == RC_OK && s2 != RC_OK) {
     st = s2;
     *diag = d2;

@@ -168,6 +168,15 @@ void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end);
 /* cfg's shard of its jobs: rc_shard_range over the units of cfg->shard_unit jobs */
 void rc_sweep_range(const rc_batch_config *cfg, uint64_t *first, uint64_t *end);
 
+/* ---- where a command's wall time goes (a debug seam) ---- */
+
+/* RAILCAL_TIMING=1 in the environment (docs/performance.md): each
+ * rc_timing_mark(what) prints "timing: <ms since the first mark> ms  <what>" on
+ * stderr, and a sweep prints each worker thread's busy and idle time at its end;
+ * otherwise nothing is printed or measured */
+bool rc_timing_on(void);
+void rc_timing_mark(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
 /* ---- the run's metadata ---- */
 
 /* the provenance strings a sweep's run row holds (owned, malloc'ed) */

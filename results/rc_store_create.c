@@ -373,13 +373,51 @@ static rc_status rc_check_leftover_log(const char *path, rc_diag *diag) {
   return RC_OK;
 }
 
+/* the whole file at path on the disk (fsync); false when that fails */
+static bool rc_sync_file(const char *path) {
+  int fd = open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  bool ok = fsync(fd) == 0;
+  return close(fd) == 0 && ok;
+}
+
+/* the journal mode a PRAGMA journal_mode answers, into user (char[8]) */
+static int rc_mode_row(void *user, int n, char **value, char **name) {
+  (void)name;
+  snprintf(user, 8, "%s", n > 0 && value[0] ? value[0] : "");
+  return 0;
+}
+
+/* the new, empty, private file tmp opened for its build: no syncs, then WAL
+ * (the journal mode stays in the file); errors name path */
+static rc_status rc_open_tmp(const char *tmp, const char *path, sqlite3 **db, rc_diag *diag) {
+  char mode[8] = "";
+  int rc = sqlite3_open_v2(tmp, db, SQLITE_OPEN_READWRITE, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_exec(*db, "PRAGMA synchronous=OFF", NULL, NULL, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_exec(*db, "PRAGMA journal_mode=WAL", rc_mode_row, mode, NULL);
+  rc_status st = RC_OK;
+  if (rc != SQLITE_OK)
+    st = rc_sql_fail(diag, *db, rc, "creating", path);
+  else if (sqlite3_stricmp(mode, "wal") != 0)
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot put %s into WAL mode (journal mode is %s)", path,
+                      mode);
+  if (st != RC_OK) {
+    sqlite3_close(*db);
+    *db = NULL;
+  }
+  return st;
+}
+
 /* the tables, the run and its inputs in the new file tmp, all or nothing, with
- * the WAL folded into the file (the file alone is the database); errors name path */
+ * the WAL folded into the file (the file alone is the database), synced once
+ * as a whole; errors name path. The file is private until it is linked into
+ * place, so its build syncs nothing (synchronous=OFF: the switch to WAL, the
+ * commit and the checkpoint would sync it 8 times, about 20 ms on a busy disk) */
 static rc_status rc_build_tmp(const char *tmp, const char *path, const rc_run_meta *meta,
                               rc_diag *diag) {
   sqlite3 *db = NULL;
   int rc = SQLITE_OK;
-  rc_status st = rc_store_open_db(tmp, true, true, false, &db, diag);
+  rc_status st = rc_open_tmp(tmp, path, &db, diag);
   if (st != RC_OK) return st;
   char *sql = rc_schema_sql(db, meta);
   if (!sql) {
@@ -399,6 +437,11 @@ static rc_status rc_build_tmp(const char *tmp, const char *path, const rc_run_me
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_close(db);
   db = NULL;
+  if (rc == SQLITE_OK && !rc_sync_file(tmp)) {
+    sqlite3_free(sql);
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
+                        strerror(errno));
+  }
 cleanup:
   if (rc != SQLITE_OK) st = rc_sql_fail(diag, db, rc, "creating", path);
   if (db) {

@@ -357,6 +357,41 @@ static void test_keep_failures(void **state) {
   free(all);
 }
 
+/* the summary's text whatever the thread count (t_engage's ranks are computed
+ * beside the metrics' statistics, the inputs' after them): the same bytes on
+ * 1 to 4 threads, and Spearman as by hand */
+static void test_threads(void **state) {
+  fixture *f = *state;
+  rc_store *st = NULL;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_store_open_read(f->db, false, &st, &diag), RC_OK);
+  rc_repro repro = {.exe = "railcal", .param_file = "p.yaml"};
+  rc_summary *s = calloc(1, sizeof *s);
+  char *text[4] = {NULL};
+  size_t len[4] = {0};
+  for (int t = 1; t <= 4; t++) {
+    assert_int_equal(rc_summary_build_on(st, &f->spread, &repro, t, s, &diag), RC_OK);
+    FILE *out = open_memstream(&text[t - 1], &len[t - 1]);
+    assert_non_null(out);
+    rc_summary_print(s, out);
+    rc_summary_json(s, out);
+    fclose(out);
+    /* z and t_engage rise together; mu_cd's ranks (ties averaged: 5.5 for the
+     * 10 even engaged samples, 13.5 for the 6 odd ones, whose t_engage ranks
+     * are 2, 5, 9, 11, 14, 16) against t_engage's 1 .. 16: cov 48, var 240 and
+     * 340 */
+    assert_close(s->input[0].rho, 1.0, 1e-12);
+    assert_close(s->input[1].rho, 48.0 / sqrt(240.0 * 340.0), 1e-12);
+    if (t > 1) {
+      assert_int_equal(len[t - 1], len[0]);
+      assert_memory_equal(text[t - 1], text[0], len[0]);
+    }
+  }
+  rc_store_close(st);
+  for (int t = 0; t < 4; t++) free(text[t]);
+  free(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_counts_and_rate, setup, teardown),
@@ -364,6 +399,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_failure_first, setup, teardown),
       cmocka_unit_test_setup_teardown(test_keep_failures, setup, teardown),
       cmocka_unit_test(test_failure_set),
+      cmocka_unit_test_setup_teardown(test_threads, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

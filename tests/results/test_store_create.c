@@ -135,12 +135,44 @@ static void test_killed_start(void **state) {
   assert_int_equal(seen_none + seen_db, 40);
 }
 
+/* a new database is one whole file in WAL mode (its header says so: bytes 18
+ * and 19 are 2), its temporary name gone, and it resumes with no samples */
+static void test_created_whole(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  uint64_t done = 99;
+  assert_int_equal(rc_store_create(rc_tpath(t, "w.db", path), &m, &s, &t->diag), RC_OK);
+  rc_store_close(s);
+  unsigned char head[100];
+  FILE *f = fopen(path, "rb");
+  assert_non_null(f);
+  assert_int_equal(fread(head, 1, sizeof head, f), sizeof head);
+  fclose(f);
+  assert_memory_equal(head, "SQLite format 3", 16);
+  assert_int_equal(head[18], 2);
+  assert_int_equal(head[19], 2);
+  DIR *d = opendir(t->dir);
+  assert_non_null(d);
+  for (struct dirent *e; (e = readdir(d));) assert_null(strstr(e->d_name, ".tmp-"));
+  closedir(d);
+  assert_int_equal(rc_store_resume(path, &m, &s, &done, &t->diag), RC_OK);
+  assert_int_equal(done, 0);
+  rc_t_put(s, 0, 3, &t->diag);
+  rc_store_close(s);
+  assert_int_equal(rc_store_resume(path, &m, &s, &done, &t->diag), RC_OK);
+  assert_int_equal(done, 3);
+  rc_store_close(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_create_existing, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_create_leftover_wal, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_out_not_a_file, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_killed_start, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_created_whole, rc_tdb_setup, rc_tdb_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
