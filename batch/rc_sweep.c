@@ -201,7 +201,10 @@ static double rc_timing_t0 = -1.0;
 /* a line at time t [s, rc_clock] */
 static void rc_timing_vat(double t, const char *fmt, va_list ap) {
   if (rc_timing_t0 < 0) rc_timing_t0 = t;
-  fprintf(stderr, "timing: %9.3f ms  ", 1e3 * (t - rc_timing_t0));
+  struct timespec cpu;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu);
+  fprintf(stderr, "timing: %9.3f ms (process CPU %9.3f ms)  ", 1e3 * (t - rc_timing_t0),
+          1e3 * (double)cpu.tv_sec + 1e-6 * (double)cpu.tv_nsec);
   vfprintf(stderr, fmt, ap);
   fputc('\n', stderr);
 }
