@@ -53,7 +53,8 @@ void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
     fputs("<div class=\"card\"><div class=\"k\">Tuning run</div><div class=\"v\">", f);
     rc_html_text(f, status ? status : "?");
     fputs("</div><div class=\"d\">", f);
-    rc_html_printf(f, "%ld evaluations, no before/after validation yet", t->n_hist);
+    rc_html_printf(f, "%ld evaluation%s, no before/after validation yet", t->n_hist,
+                   t->n_hist == 1 ? "" : "s");
     fputs("</div></div>\n", f);
   }
 }
@@ -339,6 +340,13 @@ static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *
       rc_html_printf(f, " --set %s=%s", t->gain[k].key, v);
     }
   fputs("</code></td></tr></table>\n", f);
+  /* the tune's constraints hold over the spreads it sampled, not over others */
+  fputs("<p>This sweeps the tuning file's own spread. The constraints were checked only over "
+        "the inputs that spread varies: put the same <code class=\"k\">--set</code> options "
+        "on the production sweep's file (its full spread of parts and conditions) before "
+        "releasing the gains; a metric driven by an input the tune did not spread can break its "
+        "bound there (docs/tune.md, \"Check the tuned gains on the production sweep\").</p>\n",
+        f);
 }
 
 void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
