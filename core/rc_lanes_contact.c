@@ -22,6 +22,7 @@ typedef struct rc_cstate {
   rc_vd T_cone, E_f, P_f_peak;                           /* P1 */
   rc_vd q, N, t_st;                                      /* P3, P4 */
   rc_vd im_min, dw_peak, st_open, n_stall, t_st0, n_stall_max; /* P4 */
+  rc_vm aligned; rc_vd w_lockin;                                 /* P4 */
   rc_vd miss_I; /* the |I| of a failed step off its valve segment (0: none) */
 } rc_cstate;
 
@@ -43,6 +44,7 @@ static RC_AI_ void rc_cstate_load(const RC_GROUP *restrict g, rc_cstate *s, rc_c
     s->im_min = rc_ld(g->im_min), s->dw_peak = rc_ld(g->dw_peak);
     s->st_open = rc_ld(g->st_open), s->n_stall = rc_ld(g->n_stall);
     s->t_st0 = rc_ld(g->t_st0), s->n_stall_max = rc_ld(g->n_stall_max);
+    s->aligned = rc_ldm(g->aligned), s->w_lockin = rc_ld(g->w_lockin);
   }
 }
 
@@ -66,6 +68,7 @@ static RC_AI_ void rc_cstate_store(RC_GROUP *restrict g, const rc_cstate *s, rc_
     rc_st(g->im_min, s->im_min), rc_st(g->dw_peak, s->dw_peak);
     rc_st(g->st_open, s->st_open), rc_st(g->n_stall, s->n_stall);
     rc_st(g->t_st0, s->t_st0), rc_st(g->n_stall_max, s->n_stall_max);
+    rc_st((double *)g->aligned, (rc_vd)s->aligned), rc_st(g->w_lockin, s->w_lockin);
   }
 }
 
@@ -256,9 +259,10 @@ static RC_AI_ rc_vm rc_p3_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_s
 /* ---- P4: indexing in closed chamfer contact, or sliding in once aligned ---- */
 
 /* the records of an indexing step: margin minimum, slip peak, stall clock */
-static RC_AI_ void rc_p4_records(const RC_GROUP *restrict g, rc_cstate *s, rc_vm stall,
-                          rc_vd margin, rc_vd dw_p4, rc_vd n_stall1, rc_vd t) {
-  const rc_vm indexing = ~rc_ldm(g->aligned), open = s->st_open != 0.0;
+static RC_AI_ void rc_p4_records(const RC_GROUP *restrict g, rc_cstate *s, rc_vm indexing,
+                                 rc_vm stall, rc_vd margin, rc_vd dw_p4, rc_vd n_stall1,
+                                 rc_vd t) {
+  const rc_vm open = s->st_open != 0.0;
   s->t_st = rc_sel(stall, s->t_st + rc_ld(g->dt), s->t_st);
   s->im_min = rc_sel(indexing & ~stall & (margin < s->im_min), margin, s->im_min);
   s->dw_peak = rc_sel(indexing & (dw_p4 > s->dw_peak), dw_p4, s->dw_peak);
@@ -274,7 +278,7 @@ static RC_AI_ rc_vm rc_p4_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_s
                                rc_cstate *s) {
   const rc_vd zero = {0.0}, one = zero + 1.0;
   const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
-  const rc_vm aligned = rc_ldm(g->aligned);
+  const rc_vm aligned = s->aligned;
   const rc_vd x = s->x, v = s->v, x_in = rc_ld(g->x_in);
   rc_vstep st = rc_step_begin(g, act, s, w_cc, w_sl);
   const rc_vd dt = st.dt, F1 = st.a.F;
@@ -301,10 +305,15 @@ static RC_AI_ rc_vm rc_p4_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_s
   }
   st.fail |= ~aligned & ~(ch.N > zero); /* the contact opens: scalar */
   const rc_vm stall = ~aligned & ch.stall;
-  const rc_vd v1 = rc_sel(aligned, v_al, ch.v), x1 = rc_sel(aligned, x_al, ch.x);
-  const rc_vd w_tg1 = rc_sel(aligned, w_sl, ch.w), q1 = rc_sel(aligned, s->q, ch.q);
-  /* transitions: lock-in, engaged (scalar) */
-  st.fail |= (aligned & (x1 >= x_in)) | (~aligned & (q1 >= rc_ld(g->s_req)));
+  /* the splines align in this step (rc_stage_transitions): the sleeve at
+   * x_gear + s_req/tan_beta, the gear locked to it, the lock-in recorded */
+  const rc_vm lock = ~aligned & (ch.q >= rc_ld(g->s_req));
+  const rc_vd w_ch = rc_sel(aligned, w_sl, ch.w); /* the gear before the lock */
+  const rc_vd v1 = rc_sel(aligned, v_al, ch.v);
+  const rc_vd x1 = rc_sel(aligned, x_al, rc_sel(lock, rc_ld(g->x_lock), ch.x));
+  const rc_vd w_tg1 = rc_sel(lock, w_sl, w_ch), q1 = rc_sel(aligned, s->q, ch.q);
+  /* transitions: engaged (scalar) */
+  st.fail |= aligned & (x1 >= x_in);
   st.fail |= ~(((x1 - x1) + (v1 - v1)) + ((w_tg1 - w_tg1) + (q1 - q1)) + (F1 - F1) == zero);
   /* the stall clock: BLOCKOUT is the scalar step's */
   const rc_vm open = s->st_open != zero;
@@ -315,10 +324,12 @@ static RC_AI_ rc_vm rc_p4_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_s
   if (rc_any(st.fail)) return rc_step_failed(g, s, &st);
 
   /* the step taken: metrics, controller, plant */
-  rc_p4_records(g, s, stall, margin, rc_vabs(w_sl - w_tg1), n_stall1, st.t);
+  rc_p4_records(g, s, ~aligned, stall, margin, rc_vabs(w_sl - w_ch), n_stall1, st.t);
   rc_commit_control(g, s, &st.c, &st.a, dt);
   s->x = x1, s->v = v1, s->q = q1, s->N = rc_sel(aligned, zero, ch.N);
   s->w_tg = w_tg1, s->T_cd = st.T_cd;
+  s->w_lockin = rc_sel(lock, ch.w - w_sl, s->w_lockin);
+  s->aligned = aligned | lock;
   return st.fail;
 }
 

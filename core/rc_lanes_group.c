@@ -244,6 +244,8 @@ bool rc_group_enter_p4(const rc_model *m, const rc_data *d, rc_lane_group *g, in
   g->Kp[j] = m->index_Kp, g->Ki[j] = m->index_Ki;
   rc_group_chamfer(m, s, m->J_eq, g, j);
   g->aligned[j] = s->aligned ? rc_true : 0;
+  g->x_lock[j] = m->x_gear + s->s_req / m->tan_beta; /* rc_stage_transitions' lock-in */
+  g->w_lockin[j] = d->res.w_lockin;
   g->T_cone[j] = 0.0; /* no cone torque in P4 */
   rc_group_valve(m, d->I < 0.0 ? -d->I : d->I, g, j);
   return true;
@@ -331,5 +333,11 @@ void rc_group_leave(const rc_model *m, rc_data *d, const rc_lane_group *g, int j
   d->metrics.n_stall = (long)g->n_stall[j];
   d->metrics.t_stall_start = g->t_st0[j];
   d->metrics.n_stall_max = (long)g->n_stall_max[j];
+  if (g->p4[j] && g->aligned[j]) {
+    /* aligned in the kernel or before: the gear locked to the sleeve */
+    s->aligned = true;
+    s->contact = false;
+    d->res.w_lockin = g->w_lockin[j];
+  }
 }
 

@@ -48,6 +48,9 @@
   _Alignas(A) double AB[W], d_c[W], x_start[W], s_req[W], x_gear[W];                     \
   _Alignas(A) double x_in[W], v_trig[W], n_block[W];                                     \
   _Alignas(A) long long aligned[W];                                                      \
+  /* P4: the sleeve where the splines align (x_gear + s_req/tan_beta), and the           \
+   * gear minus sleeve speed then (rc_result's w_lockin) */                              \
+  _Alignas(A) double x_lock[W], w_lockin[W];                                             \
   /* w_cc on the segment of its table holding the lane's time, valid for t in            \
    * [seg_a, seg_b): v0 + (t - t0)/den*dv, or the constant vc */                         \
   _Alignas(A) double seg_a[W], seg_b[W], seg_t0[W], seg_den[W];                          \
