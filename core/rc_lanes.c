@@ -217,11 +217,8 @@ static void rc_flight_run(rc_flight *f, int G) {
   const rc_kernel_entry *ke = &rc_kernels[k];
   const int ng = rc_flight_more(f, k, G, gi, f->wide ? ke->chains8 : ke->chains);
   rc_kernel_run_fn *run = f->wide ? ke->run8 : ke->run;
-  double kd0[RC_KERNEL_CHAINS][RC_VW];
-  for (int i = 0; i < ng; i++) {
-    gs[i] = &f->g[gi[i]], act[i] = f->act[gi[i]];
-    memcpy(kd0[i], gs[i]->kd, sizeof kd0[i]);
-  }
+  for (int i = 0; i < ng; i++) gs[i] = &f->g[gi[i]], act[i] = f->act[gi[i]];
+  const double kd0 = gs[0]->kd[__builtin_ctz(act[0])];
   f->kernel_runs[k]++;
   f->wide_runs[k] += f->wide && ng > 1;
   f->chain_runs[k] += ng > (f->wide ? 2 : 1);
@@ -232,13 +229,7 @@ static void rc_flight_run(rc_flight *f, int G) {
   } else {
     run(gs, act, out, ng);
   }
-  /* its vector steps: the most steps a lane of the run took (a contact
-   * kernel's lane may leave the run before the others) */
-  double most = 0.0;
-  for (int i = 0; i < ng; i++)
-    for (int j = 0; j < RC_VW; j++)
-      if (act[i] >> j & 1u && gs[i]->kd[j] - kd0[i][j] > most) most = gs[i]->kd[j] - kd0[i][j];
-  const long gsteps = ng * (long)most;
+  const long gsteps = ng * (long)(gs[0]->kd[__builtin_ctz(act[0])] - kd0);
   f->vector_steps[k] += gsteps;
   f->group_steps[k] += gsteps;
   if (f->wide && ng > 1) f->wide_steps[k] += gsteps;

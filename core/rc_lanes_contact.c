@@ -343,77 +343,48 @@ static RC_AI_ rc_vm rc_contact_step(const RC_GROUP *restrict g, rc_vm act, bool 
                          : rc_p4_step(g, act, dw_sl, s);
 }
 
-/* a run goes on while this many of a vector's lanes are still in it: a lane
- * that cannot take a step leaves the run (its state as before that step, back
- * in the group) and the others take the step and run on */
-#define RC_CONTACT_KEEP (RC_VW - 1)
-
-/* the lanes of fail (active in *act) leave the run: their state into the
- * group, their bits into *out; true when too few lanes are left to go on */
-static RC_AI_ bool rc_contact_drop(RC_GROUP *restrict g, const rc_cstate *s, rc_vm *act,
-                                   unsigned *out, rc_vm fail, const rc_ckind k) {
-  rc_cstate_store(g, s, fail, k);
-  *out |= rc_bits(fail);
-  *act &= ~fail;
-  return __builtin_popcount(rc_bits(*act)) < RC_CONTACT_KEEP;
-}
-
-/* kernel k's steps on the lanes of `active` (bit j: slot j) until too few of
- * them are left; returns the lanes that left (each at the step it could not
- * take: a step function changes s only when every lane takes it, and a step
- * of the others does not depend on the lanes that left) */
+/* kernel k's steps on the lanes of `active` (bit j: slot j) until one of them
+ * cannot take the next step; returns those lanes (the step is not taken: a
+ * step function changes s only when every lane takes it) */
 static RC_AI_ unsigned rc_contact_loop(RC_GROUP *restrict g, unsigned active, const rc_ckind k) {
-  rc_vm act = rc_active(active);
+  const rc_vm act = rc_active(active);
   const bool const_w = !rc_any(act & ~rc_ldm(g->seg_const));
   /* a constant w_cc's slope (rc_pwl_slope's 0) over i_cg, once a run */
   const rc_vd dw_sl = (rc_vd){0} / rc_ld(g->i_cg);
-  unsigned out = 0;
   rc_cstate s;
   rc_cstate_load(g, &s, k);
   for (;;) {
-    rc_vm fail = rc_contact_step(g, act, const_w, dw_sl, &s, k);
-    while (rc_any(fail)) {
-      if (rc_contact_drop(g, &s, &act, &out, fail, k)) {
-        rc_cstate_store(g, &s, act, k);
-        return out;
-      }
-      fail = rc_contact_step(g, act, const_w, dw_sl, &s, k); /* the others' step */
+    const rc_vm fail = rc_contact_step(g, act, const_w, dw_sl, &s, k);
+    if (rc_any(fail)) {
+      rc_cstate_store(g, &s, act, k);
+      return rc_bits(fail);
     }
   }
 }
 
 /* rc_contact_loop on two groups at once, two independent chains the CPU
- * overlaps: both step until too few lanes are left in either. Where one
- * chain's lane leaves, the other chain's step is taken already: each lane's
- * state is that of its own step count (kd), as in one group's loop. */
+ * overlaps: both step until a lane of either cannot take its next step. A
+ * step function moves a group's state only when all its lanes take the step,
+ * so where one group stops the other may be a step further: each lane's state
+ * is that of its own step count (kd), as in one group's loop. */
 static RC_AI_ void rc_contact_loop2(RC_GROUP *restrict g0, RC_GROUP *restrict g1,
                                     unsigned active0, unsigned active1, unsigned *out,
                                     const rc_ckind k) {
-  rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
+  const rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
   const bool const_w0 = !rc_any(act0 & ~rc_ldm(g0->seg_const));
   const bool const_w1 = !rc_any(act1 & ~rc_ldm(g1->seg_const));
   const rc_vd dw_sl0 = (rc_vd){0} / rc_ld(g0->i_cg), dw_sl1 = (rc_vd){0} / rc_ld(g1->i_cg);
-  out[0] = 0, out[1] = 0;
   rc_cstate s0, s1;
   rc_cstate_load(g0, &s0, k);
   rc_cstate_load(g1, &s1, k);
-  const rc_vm none = {0};
   for (;;) {
-    rc_vm fail0 = rc_contact_step(g0, act0, const_w0, dw_sl0, &s0, k);
-    rc_vm fail1 = rc_contact_step(g1, act1, const_w1, dw_sl1, &s1, k);
-    while (rc_any(fail0 | fail1)) {
-      bool stop = false;
-      if (rc_any(fail0)) stop |= rc_contact_drop(g0, &s0, &act0, &out[0], fail0, k);
-      if (rc_any(fail1)) stop |= rc_contact_drop(g1, &s1, &act1, &out[1], fail1, k);
-      if (stop) {
-        rc_cstate_store(g0, &s0, act0, k);
-        rc_cstate_store(g1, &s1, act1, k);
-        return;
-      }
-      /* the step of the others in the chain that lost lanes (the other chain
-       * took its step) */
-      fail0 = rc_any(fail0) ? rc_contact_step(g0, act0, const_w0, dw_sl0, &s0, k) : none;
-      fail1 = rc_any(fail1) ? rc_contact_step(g1, act1, const_w1, dw_sl1, &s1, k) : none;
+    const rc_vm fail0 = rc_contact_step(g0, act0, const_w0, dw_sl0, &s0, k);
+    const rc_vm fail1 = rc_contact_step(g1, act1, const_w1, dw_sl1, &s1, k);
+    if (rc_any(fail0 | fail1)) {
+      rc_cstate_store(g0, &s0, act0, k);
+      rc_cstate_store(g1, &s1, act1, k);
+      out[0] = rc_bits(fail0), out[1] = rc_bits(fail1);
+      return;
     }
   }
 }
