@@ -3,6 +3,7 @@
  * loading a file with overrides into a model (exit code of a bad value). */
 #include <stdlib.h>
 #include <string.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include "app/rc_cli.h"
@@ -186,6 +187,104 @@ static void test_load(void **state) {
   free(a);
 }
 
+/* --threads of one command: its text and what came back */
+typedef struct {
+  const char *text;
+  int threads;
+} threads_case;
+
+static int parse_threads(void *user) {
+  threads_case *c = user;
+  return rc_cli_parse_threads("rare", c->text, &c->threads);
+}
+
+/* --threads: 1 .. 4x the CPUs (at most 1024) taken; above, exit 2 naming
+ * --threads, the bound and why; 0, text and a missing value refused too */
+static void test_parse_threads(void **state) {
+  (void)state;
+  const int cpus = omp_get_num_procs();
+  const int bound = 4 * cpus < RC_CLI_THREADS_MAX ? 4 * cpus : RC_CLI_THREADS_MAX;
+  assert_int_equal(rc_cli_threads_bound(), bound);
+  char text[32], want[160];
+  int ret;
+  snprintf(text, sizeof text, "%d", bound);
+  threads_case c = {text, -1};
+  char *err = err_of(parse_threads, &c, &ret);
+  assert_int_equal(ret, 0);
+  assert_int_equal(c.threads, bound);
+  assert_string_equal(err, "");
+  free(err);
+  c = (threads_case){"1", -1};
+  free(err_of(parse_threads, &c, &ret));
+  assert_int_equal(ret, 0);
+  assert_int_equal(c.threads, 1);
+  /* one above the bound, and 1000 on a machine of fewer than 250 CPUs */
+  const char *over[] = {text, "1000", "1025", "99999999999"};
+  snprintf(text, sizeof text, "%d", bound + 1);
+  for (size_t k = 0; k < sizeof over / sizeof *over; k++) {
+    if (k == 1 && bound >= 1000) continue;
+    c = (threads_case){over[k], -1};
+    err = err_of(parse_threads, &c, &ret);
+    assert_int_equal(ret, 2);
+    assert_int_equal(c.threads, -1);
+    snprintf(want, sizeof want, "railcal rare: --threads %s is more than %d, 4x the %d CPUs",
+             over[k], bound, cpus);
+    assert_non_null(strstr(err, want));
+    free(err);
+  }
+  const char *bad[] = {"0", "-3", "two", "", NULL};
+  for (size_t k = 0; k < sizeof bad / sizeof *bad; k++) {
+    c = (threads_case){bad[k], -1};
+    err = err_of(parse_threads, &c, &ret);
+    assert_int_equal(ret, 2);
+    assert_int_equal(c.threads, -1);
+    snprintf(want, sizeof want, "--threads needs a whole number from 1 to %d", bound);
+    assert_non_null(strstr(err, want));
+    free(err);
+  }
+}
+
+/* a Sobol plan's N, from --samples or the file's key */
+typedef struct {
+  rc_plan plan;
+  uint64_t n;
+  const char *file;
+} sobol_case;
+
+static int sobol_check(void *user) {
+  const sobol_case *c = user;
+  return rc_cli_sobol_samples_check("batch", c->plan, c->n, c->file);
+}
+
+/* 2^30 - 1 is the largest N over Sobol points; 2^30 is refused naming --samples
+ * or sampling.samples of the file, and the largest value; other plans pass */
+static void test_sobol_samples(void **state) {
+  (void)state;
+  const uint64_t max = (UINT64_C(1) << 30) - 1;
+  int ret;
+  sobol_case ok[] = {{RC_PLAN_SOBOL, max, NULL},       {RC_PLAN_SALTELLI, max, "f.yaml"},
+                     {RC_PLAN_MC, max + 1, NULL},      {RC_PLAN_LHS, UINT64_MAX, NULL},
+                     {RC_PLAN_SALTELLI_MC, max + 1, NULL}};
+  for (size_t k = 0; k < sizeof ok / sizeof *ok; k++) {
+    char *err = err_of(sobol_check, &ok[k], &ret);
+    assert_int_equal(ret, 0);
+    assert_string_equal(err, "");
+    free(err);
+  }
+  sobol_case c = {RC_PLAN_SOBOL, max + 1, NULL};
+  char *err = err_of(sobol_check, &c, &ret);
+  assert_int_equal(ret, 2);
+  assert_non_null(strstr(err, "railcal batch: --samples 1073741824 with plan sobol: at most "
+                              "1073741823 (2^30 - 1"));
+  free(err);
+  c = (sobol_case){RC_PLAN_SALTELLI, UINT64_C(5000000000), "sweep.yaml"};
+  err = err_of(sobol_check, &c, &ret);
+  assert_int_equal(ret, 2);
+  assert_non_null(strstr(err, "sampling.samples 5000000000 of sweep.yaml with plan saltelli"));
+  assert_non_null(strstr(err, "at most 1073741823"));
+  free(err);
+}
+
 /* the shared number parsers: bounds inclusive, signs, trailing text, overflow and
  * non-finite values refused with *out untouched */
 static void test_parse_numbers(void **state) {
@@ -237,6 +336,8 @@ int main(void) {
       cmocka_unit_test(test_take_set),
       cmocka_unit_test(test_load),
       cmocka_unit_test(test_parse_numbers),
+      cmocka_unit_test(test_parse_threads),
+      cmocka_unit_test(test_sobol_samples),
       cmocka_unit_test(test_stop_signal),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
