@@ -231,8 +231,9 @@ bool rc_group_enter_p4(const rc_model *m, const rc_data *d, rc_lane_group *g, in
   const rc_plant *s = &d->plant;
   const rc_controller *c = &d->ctrl;
   if (s->phase != RC_PHASE_P4 || !(s->aligned || s->contact) || m->F_res > 0.0 ||
-      m->w_cc.n != 1 || m->n_dead > 0 || (!s->aligned && !d->metrics.index_known))
-    return false;
+      m->w_cc.n != 1 || m->n_dead > 0 ||
+      (!s->aligned && !(d->metrics.index_known && d->metrics.index_min_known)))
+    return false; /* the kernel keeps a minimum margin, it cannot take the first one */
   /* the controller: INDEX once commanded, the rail measured exactly */
   bool ctrl_ok = c->state == RC_CTRL_INDEX && c->commanded && !(m->sigma_x > 0.0) &&
                  !(m->q_x > 0.0);
