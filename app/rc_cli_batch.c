@@ -497,10 +497,10 @@ static int rc_batch_print(const rc_batch_cli *o, const rc_batch_config *cfg,
     char ranks[32] = "";
     if (rc_mpi_size() > 1) snprintf(ranks, sizeof ranks, "%d ranks x ", rc_mpi_size());
     printf("railcal batch %s: shard %d/%d, samples [%llu, %llu) of %llu (%s, seed %llu), %s%d "
-           "threads, %.1f s, %.0f samples/s",
+           "thread%s, %.1f s, %.0f samples/s",
            o->c.file, o->shard_k, o->shard_n, (unsigned long long)rep->first,
            (unsigned long long)rep->end, (unsigned long long)cfg->n, rc_plan_names[cfg->plan],
-           (unsigned long long)o->seed, ranks, o->threads, rep->wall,
+           (unsigned long long)o->seed, ranks, o->threads, o->threads == 1 ? "" : "s", rep->wall,
            rep->wall > 0 ? (double)(rep->done - rep->done_before) / rep->wall : 0.0);
     /* a resume says what it found: the rate above is of the samples run now */
     if (rep->done_before > 0 && rep->done == rep->done_before)

@@ -261,10 +261,10 @@ static rc_status rc_cycle_answer(const rc_cycle_cli *o, const rc_cycle_jobs *job
     if (o->shard_n > 1)
       snprintf(shard, sizeof shard, "shard %d/%d: vehicles [%llu, %llu) of ", o->shard_k,
                o->shard_n, (unsigned long long)v0, (unsigned long long)v1);
-    printf("railcal cycle %s: %s%llu vehicles, seed %llu, %s%d threads, %.1f s, %.0f events/s\n"
+    printf("railcal cycle %s: %s%llu vehicles, seed %llu, %s%d thread%s, %.1f s, %.0f events/s\n"
            "results in %s\n\n",
            o->c.file, shard, o->vehicles, (unsigned long long)cfg->seed, ranks, cfg->threads,
-           rep->wall, rep->wall > 0 ? (double)(rep->done - rep->done_before) / rep->wall : 0.0,
+           cfg->threads == 1 ? "" : "s", rep->wall, rep->wall > 0 ? (double)(rep->done - rep->done_before) / rep->wall : 0.0,
            cfg->out_path);
     rc_cycle_answers_text(stdout, a);
   }

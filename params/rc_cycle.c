@@ -79,7 +79,7 @@ static void rc_relative_to(const char *file, const char *name, char *out, size_t
   if (name[0] == '/' || !slash)
     snprintf(out, size, "%s", name);
   else
-    snprintf(out, size, "%.*s/%s", (int)(slash - file + 1), file, name);
+    snprintf(out, size, "%.*s/%s", (int)(slash - file), file, name);
 }
 
 /* the value of one table key */

@@ -34,7 +34,7 @@ same "$T/one.csv" "$T/p3.csv" "samples of 3 ranks differ from one process"
 same "$T/one.sum.csv" "$T/p3.sum.csv" "summary of 3 ranks differs from one process"
 tail -n +3 "$T/one.txt" > "$T/a.txt"; tail -n +3 "$T/p3.txt" > "$T/b.txt"
 same "$T/a.txt" "$T/b.txt" "printed summary of 3 ranks differs"
-grep -q "3 ranks x 1 threads" "$T/p3.txt" || fail "the header does not name the ranks"
+grep -q "3 ranks x 1 thread," "$T/p3.txt" || fail "the header does not name the ranks"
 
 # 2 ranks of 2 threads
 $MPI -n 2 "$RC" batch "$SWEEP" --samples $N --threads 2 --out "$T/p2.db" --quiet > /dev/null || fail "mpirun -n 2 exited $?"

@@ -48,7 +48,8 @@ for keep in all failures; do
     same "$T/one$keep.json" "$T/$name.json" "JSON of $1 ranks x $2 threads (--keep $keep) differs"
     tail -n +3 "$T/$name.txt" > "$T/b.txt"
     same "$T/a.txt" "$T/b.txt" "printed answers of $1 ranks x $2 threads (--keep $keep) differ"
-    grep -q "$1 ranks x $2 threads" "$T/$name.txt" || fail "the header does not name the ranks"
+    if [ "$2" = 1 ]; then threads="1 thread,"; else threads="$2 threads,"; fi
+    grep -q "$1 ranks x $threads" "$T/$name.txt" || fail "the header does not name the ranks ($1 ranks x $threads)"
   done
 done
 # the events of --keep all that failed are the rows of --keep failures

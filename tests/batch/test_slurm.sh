@@ -66,7 +66,7 @@ N=120
 NP=$(nproc); [ "$NP" -ge 2 ] || NP=2
 OUT=mpi.db wait_job --nodes=1 --ntasks-per-node="$NP" -o mpi.out \
   "$SRC/scripts/cluster/slurm_mpi.sh" "$SWEEP" $N
-grep -q "$NP ranks x 1 threads" mpi.out || fail "slurm_mpi.sh did not run as one MPI job of $NP ranks: $(head -n 3 mpi.out)"
+grep -q "$NP ranks x 1 thread," mpi.out || fail "slurm_mpi.sh did not run as one MPI job of $NP ranks: $(head -n 3 mpi.out)"
 cmp -s one.csv mpi.csv || fail "slurm_mpi.sh under Slurm differs from one process"
 
 # cancelled (scancel: SIGTERM to every rank, as at a time limit) a second after

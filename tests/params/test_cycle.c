@@ -255,6 +255,8 @@ static void test_bad_keys(void **state) {
   const char *k11 = rc_tmp_write(f->t, "k11.yaml", text);
   want_error(f, events_of(f, k11), "k11.yaml:3: cycle.speed: cannot read the speed trace ",
              "/nothere.csv: No such file or directory");
+  /* the directory joined to the name with one slash */
+  assert_null(strstr(f->t->diag.msg, "//nothere.csv"));
 }
 
 /* spreads on keys the cycle sets: one error naming them all */
