@@ -185,20 +185,32 @@ static void test_trace_labels(void **state) {
   rc_rm_tree(dir);
 }
 
-/* `railcal report` of a cycle database shows the section; a sweep's does not */
-static void test_report_command(void **state) {
-  rc_fx *fx = *state;
-  const char *file = cycle_file(fx), *db = fx_path(fx, "c.db");
+/* `railcal cycle FILE --vehicles 2 --out db`, then `railcal report db` into a new
+ * directory dir (64 bytes): its page (malloc'ed); *report, when given, the report
+ * command's run */
+static char *cycle_report(rc_fx *fx, const char *file, const char *db, char *dir,
+                          rc_cmd **report) {
   rc_cmd *c = RUN(fx, "cycle", file, "--vehicles", "2", "--out", db, "--quiet");
   want_exit_at(c, 0, __FILE__, __LINE__);
-  char dir[64] = "/tmp/rc_report_cycle_XXXXXX";
+  snprintf(dir, 64, "/tmp/rc_report_cycle_XXXXXX");
   assert_non_null(mkdtemp(dir));
   c = RUN(fx, "report", db, "--out", dir);
   want_exit_at(c, 0, __FILE__, __LINE__);
+  if (report) *report = c;
   char page[PATH_MAX];
   snprintf(page, sizeof page, "%s/report.html", dir);
   char *html = read_text(page);
   assert_non_null(html);
+  return html;
+}
+
+/* `railcal report` of a cycle database shows the section; a sweep's does not */
+static void test_report_command(void **state) {
+  rc_fx *fx = *state;
+  const char *file = cycle_file(fx), *db = fx_path(fx, "c.db");
+  char dir[64];
+  rc_cmd *c = NULL;
+  char *html = cycle_report(fx, file, db, dir, &c);
   want_has_at("html", html, "<section id=\"cycle\">", __FILE__, __LINE__);
   /* the sweep part says what the summary of a cycle study is, and tries no rebuild */
   want_has_at("html", html, "A drive-cycle study: its summary table holds the cycle", __FILE__,
@@ -226,17 +238,9 @@ static void test_report_command(void **state) {
 static void test_report_sweep_part(void **state) {
   rc_fx *fx = *state;
   const char *db = fx_path(fx, "w.db");
-  rc_cmd *c = RUN(fx, "cycle", RC_SOURCE_DIR "/params/scenarios/wltc_cold_start_cycle.yaml",
-                  "--vehicles", "2", "--out", db, "--quiet");
-  want_exit_at(c, 0, __FILE__, __LINE__);
-  char dir[64] = "/tmp/rc_report_cycle_XXXXXX";
-  assert_non_null(mkdtemp(dir));
-  c = RUN(fx, "report", db, "--out", dir);
-  want_exit_at(c, 0, __FILE__, __LINE__);
-  char page[PATH_MAX];
-  snprintf(page, sizeof page, "%s/report.html", dir);
-  char *html = read_text(page);
-  assert_non_null(html);
+  char dir[64];
+  char *html = cycle_report(fx, RC_SOURCE_DIR "/params/scenarios/wltc_cold_start_cycle.yaml", db,
+                            dir, NULL);
   assert_null(strstr(html, "never engaged"));
   want_has_at("html", html, "<div class=\"v\">per target gear</div>", __FILE__, __LINE__);
   /* the card names a spread input or none, never a condition of the cycle */
