@@ -331,7 +331,7 @@ static int rc_cycle_sweep(const rc_cycle_cli *o, rc_batch_config *cfg, const rc_
   } else if (rep.interrupted) {
     /* the tallies of what is committed, for --resume */
     rc_summary_row *rows = tally ? malloc(RC_CYCLE_TALLY_ROWS * sizeof *rows) : NULL;
-    char(*names)[8] = tally ? malloc(RC_CYCLE_TALLY_ROWS * sizeof *names) : NULL;
+    char(*names)[RC_CYCLE_TALLY_NAME] = tally ? malloc(RC_CYCLE_TALLY_ROWS * sizeof *names) : NULL;
     if (tally && rows && names)
       st = rc_store_put_summary(store, rows, rc_cycle_tally_put(tally, rows, names), diag);
     else if (tally)

@@ -196,7 +196,10 @@ void rc_cycle_tally_add(rc_cycle_tally *t, const rc_cycle_tally *u);
 #define RC_CYCLE_TALLY_ROWS (16 + RC_OUTCOME_COUNT_ + 2 * RC_GEAR_COUNT_ * RC_GEAR_COUNT_ + \
                              2 * RC_CYCLE_OIL_BINS + RC_GEAR_COUNT_ * (4 + 3 * RC_XSUM_LIMBS) + \
                              RC_CYCLE_REPEAT_MAX)
-size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows, char (*names)[8]);
+/* a row's name: "gear.limb" or a number (room for two ints) */
+#define RC_CYCLE_TALLY_NAME 24
+size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows,
+                          char (*names)[RC_CYCLE_TALLY_NAME]);
 rc_status rc_cycle_tally_get(rc_store *s, rc_cycle_tally *t, bool *found, rc_diag *diag);
 
 /* what the reproduction commands of a study name: the railcal executable, the

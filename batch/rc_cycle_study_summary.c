@@ -161,7 +161,7 @@ rc_status rc_cycle_summary_write(rc_store *st, const rc_cycle_jobs *jobs, const 
                                rc_cs_on_failed, &first, diag);
   if (s != RC_OK) return s;
   rc_summary_row *rows = malloc((SHOWN + RC_CYCLE_TALLY_ROWS) * sizeof *rows);
-  char(*tnames)[8] = malloc(RC_CYCLE_TALLY_ROWS * sizeof *tnames);
+  char(*tnames)[RC_CYCLE_TALLY_NAME] = malloc(RC_CYCLE_TALLY_ROWS * sizeof *tnames);
   char *texts[SHOWN] = {NULL}, names[SHOWN][48];
   int m = 0;
   const uint64_t E = (uint64_t)jobs->ev->n;

@@ -178,7 +178,8 @@ void rc_cycle_tally_add(rc_cycle_tally *t, const rc_cycle_tally *u) {
 /* the layout of the rows (2: exact sums as limbs); another one is not read */
 #define RC_CT_LAYOUT 2
 
-size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows, char (*names)[8]) {
+size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows,
+                          char (*names)[RC_CYCLE_TALLY_NAME]) {
   size_t n = 0;
   int nn = 0;
 #define RC_CT_ROW(name_, stat_, v_) \
@@ -196,20 +197,20 @@ size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows, char (*
   for (int c = 0; c < RC_GEAR_COUNT_; c++)
     for (int g = 0; g < RC_GEAR_COUNT_; g++)
       if (t->pair[c][g].n) {
-        snprintf(names[nn], 8, "%d", c * RC_GEAR_COUNT_ + g);
+        snprintf(names[nn], sizeof names[nn], "%d", c * RC_GEAR_COUNT_ + g);
         RC_CT_ROW(names[nn], "pair_n", t->pair[c][g].n);
         RC_CT_ROW(names[nn++], "pair_k", t->pair[c][g].k);
       }
   for (int b = 0; b < t->n_oil; b++)
     if (t->oil[b].n) {
-      snprintf(names[nn], 8, "%d", b);
+      snprintf(names[nn], sizeof names[nn], "%d", b);
       RC_CT_ROW(names[nn], "oil_n", t->oil[b].n);
       RC_CT_ROW(names[nn++], "oil_k", t->oil[b].k);
     }
   for (int g = 0; g < RC_GEAR_COUNT_; g++) {
     const rc_cycle_tally_gear *x = &t->gear[g];
     if (!x->events && x->W_cur == 0 && t->closed == 0) continue;
-    snprintf(names[nn], 8, "%d", g);
+    snprintf(names[nn], sizeof names[nn], "%d", g);
     const char *nm = names[nn++];
     RC_CT_ROW(nm, "events", x->events);
     RC_CT_ROW(nm, "P_max", x->P_max);
@@ -223,14 +224,14 @@ size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows, char (*
       rc_xsum_normalize(&u);
       for (int l = 0; l < RC_XSUM_LIMBS; l++)
         if (u.limb[l]) {
-          snprintf(names[nn], 8, "%d.%d", g, l);
+          snprintf(names[nn], sizeof names[nn], "%d.%d", g, l);
           RC_CT_ROW(names[nn++], stats[q], u.limb[l]);
         }
     }
   }
   for (int r = 0; r < t->spec->repeat; r++)
     if (t->cur_fail[r]) {
-      snprintf(names[nn], 8, "%d", r);
+      snprintf(names[nn], sizeof names[nn], "%d", r);
       RC_CT_ROW(names[nn++], "cur_fail", 1);
     }
 #undef RC_CT_ROW

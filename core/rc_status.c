@@ -70,6 +70,8 @@ rc_status rc_diag_fail(rc_diag *diag, rc_status st, const char *fmt, ...) {
   size_t len = n < 0 ? 0 : (size_t)n < sizeof text ? (size_t)n : sizeof text - 1;
   if (n < 0) text[0] = '\0';
   if (len >= sizeof diag->msg) len = rc_diag_shorten(text, len, sizeof diag->msg);
-  snprintf(diag->msg, sizeof diag->msg, "%s", text);
+  if (len >= sizeof diag->msg) len = sizeof diag->msg - 1; /* no word long enough to cut */
+  memcpy(diag->msg, text, len);
+  diag->msg[len] = '\0';
   return st;
 }

@@ -22,13 +22,13 @@ static rc_status rc_front_constraint(const rc_tune_spec *spec, const char *file,
     snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", k ? ", " : "", name);
   }
   if (*con < 0) {
-    snprintf(diag->msg, sizeof diag->msg,
-             "%s %s: not a constraint of %s's tune: section (%s); expected %s%s", src, front, file,
-             spec->section_where,
-             list[0] ? "one of " : "a constraints: entry for it first, e.g. constraints: "
-                                   "{E_f: {mean: 90 J}}",
-             list);
-    return RC_ERR_VALUE;
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "%s %s: not a constraint of %s's tune: section (%s); expected %s%s", src,
+                        front, file, spec->section_where,
+                        list[0] ? "one of "
+                                : "a constraints: entry for it first, e.g. constraints: "
+                                  "{E_f: {mean: 90 J}}",
+                        list);
   }
   if (spec->con[*con].bound == 0) {
     snprintf(diag->msg, sizeof diag->msg,

@@ -38,7 +38,7 @@ typedef struct rc_tune_front {
   char src[700];                /* where it was given: "--front" or "FILE:LINE: tune.front" */
   int con;                      /* its constraint, an index into spec->con */
   int k;                        /* calibrations on the front (2 .. RC_TUNE_FRONT_MAX) */
-  char warning[640];            /* "" or why the front is flat (the constraint does not bind) */
+  char warning[1100];           /* "" or why the front is flat (the constraint does not bind) */
   rc_tune_front_point pts[RC_TUNE_FRONT_MAX];
 } rc_tune_front;
 

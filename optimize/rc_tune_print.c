@@ -240,7 +240,10 @@ static void rc_text_rare(FILE *out, const rc_tune_outcome *r) {
   if (!t->study.complete)
     fprintf(out, "    INTERRUPTED after %d committed levels; continue it (the tuned gains are "
                  "written, no optimization again):\n      %s\n",
-            t->study.ss->n_levels, t->resume_command);
+            t->study.ss->n_levels,
+            t->resume_command[0] ? t->resume_command
+                                 : "(the command is longer than 8 KB: run railcal rare on the "
+                                   "tuned overlay with the same options and --resume --out DB)");
   if (t->study.complete && !e->reached)
     fprintf(out, "    ! ended without reaching g <= 0 (%s): the interval is the rule of three\n",
             rc_subset_end_names[e->end]);

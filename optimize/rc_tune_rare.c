@@ -46,8 +46,10 @@ static void rc_tune_rare_command(rc_tune_rare *r, const char *exe, const char *o
   if (w > 0 && (size_t)w < sizeof r->command && r->study.failures[0])
     w += snprintf(r->command + w, sizeof r->command - (size_t)w, " --failures %s",
                   r->study.failures);
-  snprintf(r->resume_command, sizeof r->resume_command, "%s --resume --out %s", r->command,
-           r->db);
+  /* a command that does not fit is not printed cut: none instead */
+  int wr = snprintf(r->resume_command, sizeof r->resume_command, "%s --resume --out %s",
+                    r->command, r->db);
+  if (wr < 0 || (size_t)wr >= sizeof r->resume_command) r->resume_command[0] = '\0';
   if (w > 0 && (size_t)w < sizeof r->command)
     snprintf(r->command + w, sizeof r->command - (size_t)w, " --out %s_check.db", out);
 }

@@ -94,7 +94,7 @@ rc_status rc_tune_spec_check_point(const rc_tune_spec *spec, int k, const rc_par
         snprintf(okey, sizeof okey, "tunables");
       }
       const rc_tunable *u = i < spec->n ? &spec->t[i] : NULL;
-      char want[300] = "no more tunables";
+      char want[700] = "no more tunables";
       if (u)
         snprintf(want, sizeof want, "%s in [%.15g, %.15g] as %s:%d", rc_param_infos[u->id].path,
                  u->lower, u->upper, u->file, u->line);

@@ -19,7 +19,7 @@ typedef struct rc_rc {
   rc_cycle_trace tr;
   rc_cycle_events ev;
   bool have_cycle;       /* the trace and the events are there and match the study */
-  char why[600];         /* else why not */
+  char why[1700];        /* else why not */
   long *fail_at;         /* failures of event e over the fleet */
   long n_fail_at;
 } rc_rc;

@@ -105,7 +105,7 @@ typedef struct rc_rep_sweep {
    * else sum_why says why there are none */
   bool sum_present, sum_ok, sum_fresh;
   bool sum_cycle; /* a drive-cycle study: its summary table holds the cycle's answers */
-  char sum_why[512];
+  char sum_why[1024];
   long sum_n, sum_count[RC_OUTCOME_COUNT_];
   rc_rep_stat sum_metric[RC_REP_N_METRICS];
   bool sum_metric_has[RC_REP_N_METRICS];

@@ -389,7 +389,7 @@ static rc_cmd *cold(rc_fx *fx, const char *db, const char *shard, const char *a,
 /* shards "1/K" .. "K/K" of one study merged (last first) equal the one-process run */
 static void want_merge_equal(rc_fx *fx, const char *tag, int K, const char *a, const char *b,
                              const char *c, const char *d) {
-  char name[64], shard[8];
+  char name[64], shard[24];
   const char *part[3], *merged[2];
   for (int k = 0; k < K; k++) {
     snprintf(name, sizeof name, "%s_s%d.db", tag, k + 1);

@@ -67,7 +67,7 @@ static void test_outcome_set_parse(void **state) {
   const char *not_failures[] = {"ENGAGED", "NEUTRAL", "NONE", "INVALID", "blockout", "BLOCK",
                                 "BLOCKOUT_", "BLOCKOUT SYNC_FAIL"};
   for (size_t k = 0; k < sizeof not_failures / sizeof not_failures[0]; k++) {
-    char list[64], want[80];
+    char list[64], want[160];
     snprintf(list, sizeof list, "TIMEOUT,%s", not_failures[k]);
     assert_false(rc_outcome_set_parse(list, &set, err, sizeof err));
     snprintf(want, sizeof want, "'%s' is no failure outcome; expected a comma-separated list of "

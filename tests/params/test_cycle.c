@@ -245,7 +245,7 @@ static void test_bad_keys(void **state) {
   want_error(f, events_of(f, cycle_file(f, "k9.yaml", csv, "  vehicle: {r_dyn: 0}\n", "")),
              "cycle.vehicle.r_dyn", "> 0");
   /* no speed: the section's line */
-  char text[2048];
+  char text[4200];
   snprintf(text, sizeof text, "base: %s\ncycle:\n  repeat: 2\n", f->t->thesis);
   want_error(f, events_of(f, rc_tmp_write(f->t, "k10.yaml", text)), "cycle.speed",
              "missing required key");
