@@ -20,8 +20,9 @@ if(RAILCAL_WERROR)
   add_compile_options(-Werror)
 endif()
 if(RAILCAL_SANITIZE)
-  # gcc 12's -Wformat-truncation and -Wrestrict misjudge buffer sizes in the
-  # instrumented code (false positives only there): warn, do not fail
+  # gcc 12's -Wformat-truncation and -Wrestrict judge buffer sizes in the
+  # unoptimized instrumented code that the Release build does not see: warn, do
+  # not fail (the tree builds without one; a new one is a real cut: fix it)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=all -Wno-error=format-truncation
                       -Wno-error=restrict)
