@@ -199,9 +199,13 @@ static void rc_text_constraints(FILE *out, const rc_tune_spec *spec, const rc_tu
             "the validation set (%.5g)\n",
             label, s->in_after.con_value[k], s->val_after.con_value[k]);
   }
+  /* the best point is a feasible one when any was: none of the evaluated gains was */
   if (!s->in_after.con_all_ok)
-    fprintf(out, "  the tuned gains break a constraint on the sample set: no gains within the "
-                 "bounds met them all (marked !)\n");
+    fprintf(out,
+            "  the tuned gains break a constraint on the sample set (marked !): none of the %d "
+            "evaluated gains met them all (the optimizer: %s); more evaluations (--maxeval, "
+            "--maxtime) or other bounds may find gains that do\n",
+            s->evaluations, s->reason ? s->reason : "?");
 }
 
 /* the front table: the start, then each calibration with its overlay */

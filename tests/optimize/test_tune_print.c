@@ -146,6 +146,22 @@ static void test_text(void **state) {
   snprintf(want, sizeof want, "\nwrote %s (railcal sim %s), %s, %s\n", job->out, job->out,
            job->dcm, job->history);
   assert_non_null(strstr(text, want));
+  /* constraints met: no line about gains that break them */
+  assert_true(r.sum.in_after.con_all_ok);
+  assert_null(strstr(text, "break a constraint on the sample set"));
+  free(text);
+  /* gains that break one: it says how many were evaluated and how the optimizer
+   * stopped (3 evaluations of maxeval 3 prove nothing about the bounds) */
+  r.sum.in_after.con_all_ok = false;
+  text = printed(rc_tune_print_text, job, &r, NULL);
+  snprintf(want, sizeof want,
+           "  the tuned gains break a constraint on the sample set (marked !): none of the %d "
+           "evaluated gains met them all (the optimizer: %s); more evaluations",
+           r.sum.evaluations, r.sum.reason);
+  assert_non_null(strstr(text, want));
+  assert_non_null(strstr(r.sum.reason, "maxeval"));
+  assert_null(strstr(text, "no gains within the bounds"));
+  r.sum.in_after.con_all_ok = true;
   free(text);
   /* with a front: its table, a row per point with its overlay */
   rc_tune_front *f = malloc(sizeof *f);
