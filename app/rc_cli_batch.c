@@ -490,7 +490,9 @@ static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
 
 /* the summary on stdout, then the interruption's note; the exit code */
 static int rc_batch_print(const rc_batch_cli *o, const rc_batch_config *cfg,
-                          const rc_batch_report *rep, const rc_summary *sum) {
+                          const rc_batch_report *rep, rc_summary *sum) {
+  sum->run_status = rep->interrupted ? "interrupted" : "done";
+  sum->run_planned = (long)(rep->end - rep->first);
   if (o->json) {
     rc_summary_json(sum, stdout);
   } else {
@@ -511,6 +513,11 @@ static int rc_batch_print(const rc_batch_cli *o, const rc_batch_config *cfg,
              (unsigned long long)rep->done_before,
              (unsigned long long)(rep->done - rep->done_before));
     putchar('\n');
+    /* stdout alone (a file, a pipe) must not look like the whole run */
+    if (rep->interrupted)
+      printf("INTERRUPTED: %llu of %llu samples committed; the summary below is of those; "
+             "continue with the same command and --resume\n",
+             (unsigned long long)rep->done, (unsigned long long)(rep->end - rep->first));
     printf("results in %s\n\n", o->out_path);
     rc_summary_print(sum, stdout);
   }

@@ -809,7 +809,12 @@ static void rc_json_worst(const rc_summary *s, FILE *out) {
 }
 
 void rc_summary_json(const rc_summary *s, FILE *out) {
-  fputs("{\"failure_rate\": ", out);
+  fputc('{', out);
+  /* an interrupted run says so first: its figures are of the committed samples */
+  if (s->run_status)
+    fprintf(out, "\"status\": \"%s\", \"committed\": %ld, \"planned\": %ld, ", s->run_status,
+            s->n, s->run_planned);
+  fputs("\"failure_rate\": ", out);
   rc_json_number(out, s->failure_rate);
   fputs(", \"failure_ci\": [", out);
   rc_json_number(out, s->failure_lo);

@@ -91,6 +91,11 @@ typedef struct rc_summary {
    * rc_summary_build, from rc_strata_from_store) */
   bool stratified;
   rc_strata_est strata;
+  /* the run it summarizes (set by the caller; run_status NULL: not a run's, no
+   * "status" in JSON): "done" or "interrupted", and the samples it was to run
+   * (its shard's), of which n are committed */
+  const char *run_status;
+  long run_planned;
 } rc_summary;
 
 /* how to write the reproduction commands */

@@ -68,6 +68,8 @@ static void test_batch_summary(void **state) {
   want_exit_at(c, 0, __FILE__, __LINE__);
   const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
   assert_close(jnum_at(j, "n", __FILE__, __LINE__), 240, 0);
+  /* a whole run says so: all 240 planned samples committed */
+  want_has(c->out, "{\"status\": \"done\", \"committed\": 240, \"planned\": 240, ");
   const rc_jvalue *oc = rc_json_member(j, "outcomes");
   assert_non_null(oc);
   double total = 0;
@@ -261,7 +263,27 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
    * committed and kept, none after (RAILCAL_TEST_SIGNAL, not a race with a timer) */
   rc_cmd *c = fx_run_raise(fx, a_part, sig, 1024);
   want_exit_at(c, want_status, __FILE__, __LINE__);
-  if (sig == SIGINT) want_has_at("stderr", c->err, "--resume", __FILE__, __LINE__);
+  if (sig == SIGINT) {
+    want_has_at("stderr", c->err, "--resume", __FILE__, __LINE__);
+    /* stdout alone (redirected to a file) says the run is not whole */
+    want_has_at("stdout", c->out,
+                "\nINTERRUPTED: 1024 of 3000 samples committed; the summary below is of those; "
+                "continue with the same command and --resume\n",
+                __FILE__, __LINE__);
+    /* and so does the JSON, first */
+    const char *json_db = fx_path(fx, "part_json.db");
+    fx_path(fx, "part_json.db-wal");
+    fx_path(fx, "part_json.db-shm");
+    const char *a_json[14];
+    for (int k = 0; k < 10; k++) a_json[k] = common[k];
+    a_json[10] = json_db;
+    a_json[11] = "--json";
+    a_json[12] = NULL;
+    rc_cmd *j = fx_run_raise(fx, a_json, sig, 1024);
+    want_exit_at(j, want_status, __FILE__, __LINE__);
+    want_has_at("stdout", j->out, "{\"status\": \"interrupted\", \"committed\": 1024, "
+                "\"planned\": 3000, \"failure_rate\": ", __FILE__, __LINE__);
+  }
   char *partial = export_samples(fx, part), *whole = export_samples(fx, full);
   long lines = 0;
   for (const char *p = partial; *p; p++) lines += *p == '\n';
@@ -271,6 +293,7 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
   rc_cmd *res = fx_run(fx, a_res);
   want_exit_at(res, 0, __FILE__, __LINE__);
   want_has_at("stdout", res->out, " samples were committed before, ", __FILE__, __LINE__);
+  assert_null(strstr(res->out, "INTERRUPTED"));
   want_same_at(export_samples(fx, full), export_samples(fx, part), "resumed export", __FILE__,
                __LINE__);
 }
