@@ -13,6 +13,7 @@
 #include "batch/rc_stats.h"
 #include "batch/rc_sweep.h"
 #include "params/rc_check.h"
+#include "results/rc_json.h"
 
 static const char rc_cycle_usage[] =
     "usage: railcal cycle FILE --events [--csv] [--json] [--set key.path=value]...\n"
@@ -338,6 +339,19 @@ static int rc_cycle_sweep(const rc_cycle_cli *o, rc_batch_config *cfg, const rc_
       st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
     free(rows);
     free(names);
+    /* no answers of a part of the fleet; stdout (a file, a pipe) says why it has none */
+    if (o->json) {
+      printf("{\"status\": \"interrupted\", \"committed\": %llu, \"planned\": %llu, "
+             "\"out\": ",
+             (unsigned long long)rep.done, (unsigned long long)cfg->n);
+      rc_json_string(stdout, cfg->out_path);
+      fputs("}\n", stdout);
+    } else {
+      printf("railcal cycle %s: INTERRUPTED: %llu of %llu events committed in %s; no answers "
+             "before the whole fleet is: continue with the same command and --resume\n",
+             o->c.file, (unsigned long long)rep.done, (unsigned long long)cfg->n,
+             cfg->out_path);
+    }
     fprintf(stderr,
             "railcal cycle: interrupted: %llu of %llu events committed in %s; continue with "
             "the same command and --resume\n",

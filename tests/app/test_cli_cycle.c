@@ -282,6 +282,23 @@ static void test_keep_failures(void **state) {
                         "--out", part, "--quiet", "--json", "--keep", "failures", NULL};
   rc_cmd *k = fx_run_raise(fx, args, SIGTERM, 32); /* stopped at event 32 */
   want_exit_at(k, 143, __FILE__, __LINE__);
+  /* its stdout says it holds no answers, and why */
+  want_has_at("stdout", k->out, "{\"status\": \"interrupted\", \"committed\": 32, \"planned\": ",
+              __FILE__, __LINE__);
+  assert_true(jnum_at(fx_json_at(fx, k->out, __FILE__, __LINE__), "planned", __FILE__, __LINE__) >
+              32);
+  {
+    const char *text_db = fx_path(fx, "kt.db");
+    fx_path(fx, "kt.db-wal");
+    fx_path(fx, "kt.db-shm");
+    const char *targs[] = {"cycle", file, "--vehicles", N, "--batch-size", "8", "--threads", "1",
+                           "--out", text_db, "--quiet", NULL};
+    rc_cmd *t = fx_run_raise(fx, targs, SIGINT, 32);
+    want_exit_at(t, 130, __FILE__, __LINE__);
+    want_has_at("stdout", t->out, ": INTERRUPTED: 32 of ", __FILE__, __LINE__);
+    want_has_at("stdout", t->out, "continue with the same command and --resume\n", __FILE__,
+                __LINE__);
+  }
   rc_cmd *r = RUN(fx, "cycle", file, "--vehicles", N, "--batch-size", "8", "--out", part,
                   "--quiet", "--json", "--resume");
   want_exit_at(r, 0, __FILE__, __LINE__);
