@@ -388,12 +388,16 @@ static int rc_mode_row(void *user, int n, char **value, char **name) {
   return 0;
 }
 
-/* the new, empty, private file tmp opened for its build: no syncs, then WAL
- * (the journal mode stays in the file); errors name path */
+/* the new, empty, private file tmp opened for its build: no syncs, its page
+ * size (RC_STORE_PAGE_SIZE), then WAL (the journal mode stays in the file);
+ * errors name path */
 static rc_status rc_open_tmp(const char *tmp, const char *path, sqlite3 **db, rc_diag *diag) {
-  char mode[8] = "";
+  char mode[8] = "", page[32];
   int rc = sqlite3_open_v2(tmp, db, SQLITE_OPEN_READWRITE, NULL);
   if (rc == SQLITE_OK) rc = sqlite3_exec(*db, "PRAGMA synchronous=OFF", NULL, NULL, NULL);
+  /* the page size first: it is fixed once the file is in WAL mode */
+  snprintf(page, sizeof page, "PRAGMA page_size=%d", RC_STORE_PAGE_SIZE);
+  if (rc == SQLITE_OK) rc = sqlite3_exec(*db, page, NULL, NULL, NULL);
   if (rc == SQLITE_OK) rc = sqlite3_exec(*db, "PRAGMA journal_mode=WAL", rc_mode_row, mode, NULL);
   rc_status st = RC_OK;
   if (rc != SQLITE_OK)

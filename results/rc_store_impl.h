@@ -20,6 +20,15 @@
 #define RC_STORE_APP_ID 0x7263616c
 /* layout of the tables (user_version); change it whenever a table changes */
 #define RC_STORE_SCHEMA 1
+/* the page size of a new sweep database [bytes]: a 2048-row batch of the
+ * shipped sweep is 32 pages of 16 KiB instead of 128 of 4 KiB, and the WAL
+ * writes and the checkpoints' copies are a system call per page (half the
+ * writer's CPU at 4 KiB). The file format does not change: SQLite reads any
+ * page size, and a database made before keeps its 4 KiB */
+#define RC_STORE_PAGE_SIZE 16384
+/* the WAL is folded into the database once it holds this many bytes (SQLite's
+ * default, 1000 pages of 4 KiB, whatever the page size) */
+#define RC_STORE_WAL_BYTES 4096000
 /* the current time as ISO 8601 UTC, in SQL */
 #define RC_STORE_NOW "strftime('%Y-%m-%dT%H:%M:%SZ', 'now')"
 

@@ -260,6 +260,11 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
     q = NULL;
     rc = sqlite3_exec(db, "PRAGMA synchronous=NORMAL", NULL, NULL, NULL);
     if (rc != SQLITE_OK) goto cleanup;
+    /* checkpoints every RC_STORE_WAL_BYTES of log, whatever the page size */
+    sqlite3_int64 page = 0;
+    rc = rc_query_int(db, "PRAGMA page_size", &page, NULL);
+    if (rc != SQLITE_OK) goto cleanup;
+    if (page > 0) sqlite3_wal_autocheckpoint(db, (int)(RC_STORE_WAL_BYTES / page));
   }
   rc = SQLITE_OK;
 cleanup:

@@ -98,12 +98,12 @@ kill)
   ;;
 diskfull)
   mkdir "$MNT"
-  if ! mount -t tmpfs -o size=200k tmpfs "$MNT" 2>/dev/null; then
+  if ! mount -t tmpfs -o size=300k tmpfs "$MNT" 2>/dev/null; then
     echo "SKIP: cannot mount a tmpfs here (needs root with CAP_SYS_ADMIN)"
     exit 77
   fi
-  # 160 kB left: a new database takes ~130 kB (with its WAL and shared-memory
-  # file), the rest fills after a hundred rows or so
+  # 260 kB left: a new database (16 KiB pages) takes ~200 kB (with its WAL and
+  # shared-memory file), the rest fills after a hundred rows or so
   head -c 40k /dev/zero > "$MNT/fill"
   N=1000
   [ "${RC_TEST_LIGHT:-0}" = 1 ] && N=400
