@@ -457,22 +457,21 @@ static rc_sweep_columns *rc_sweep_columns_new(const rc_batch_config *cfg, uint64
 /* a value as the store gives it back: NULL (NaN) read as NAN, -0 as +0 */
 static double rc_stored_real(double v) { return isnan(v) ? NAN : v == 0.0 ? 0.0 : v; }
 
-/* n committed rows appended to the columns (the writer's, after their commit) */
+/* n committed rows appended to the columns (the writer's, after their commit):
+ * row by row, so that each row (about 500 bytes) is read once, not once a
+ * column (a batch is larger than the L2 cache) */
 static void rc_sweep_columns_add(rc_sweep_columns *c, const rc_sample_row *rows, size_t n) {
   if (n > c->cap - c->n) n = c->cap - c->n;
-  const size_t at = c->n;
-  for (size_t r = 0; r < n; r++) {
-    c->idx[at + r] = (double)rows[r].index;
-    c->outcome[at + r] = rows[r].res.outcome;
-  }
-  for (int j = 0; j < c->n_inputs; j++)
-    for (size_t r = 0; r < n; r++) c->input[j][at + r] = rc_stored_real(rows[r].input[j]);
-  int k = 0;
-#define RC_SWEEP_COLUMN_(name, unit, help)                                          \
-  for (size_t r = 0; r < n; r++) c->metric[k][at + r] = rc_stored_real(rows[r].res.name); \
-  k++;
-  RC_RESULT_METRICS(RC_SWEEP_COLUMN_)
+  for (size_t r = 0, at = c->n; r < n; r++, at++) {
+    const rc_sample_row *row = &rows[r];
+    c->idx[at] = (double)row->index;
+    c->outcome[at] = row->res.outcome;
+    for (int j = 0; j < c->n_inputs; j++) c->input[j][at] = rc_stored_real(row->input[j]);
+    int k = 0;
+#define RC_SWEEP_COLUMN_(name, unit, help) c->metric[k++][at] = rc_stored_real(row->res.name);
+    RC_RESULT_METRICS(RC_SWEEP_COLUMN_)
 #undef RC_SWEEP_COLUMN_
+  }
   c->n += n;
 }
 
