@@ -9,6 +9,7 @@
 
 #include "core/rc_lanes.h"
 #include "core/rc_vec.h"
+#include "lanes_check.h"
 #include "util/rc_fixture.h"
 
 #if RC_LANES_VECTOR
@@ -188,20 +189,10 @@ static bool next(void *user, int lane, const rc_model **m, rc_inputs *in, uint64
   return true;
 }
 
-static bool same_bits(const rc_result *a, const rc_result *b) {
-  bool same = a->outcome == b->outcome && a->steps == b->steps &&
-              a->n_stall_max == b->n_stall_max;
-#define RC_SAME_(field, unit, text) same = same && !memcmp(&a->field, &b->field, sizeof(double));
-  RC_RESULT_METRICS(RC_SAME_)
-#undef RC_SAME_
-  same = same && !memcmp(&a->t_command, &b->t_command, sizeof(double));
-  return same && !memcmp(&a->t_end, &b->t_end, sizeof(double));
-}
-
 static void done(void *user, int lane, uint64_t tag, const rc_data *d) {
   src *s = user;
   (void)lane;
-  if (!same_bits(&d->res, &s->ref[tag])) s->mismatches++;
+  if (!rc_lanes_same_bits(&d->res, &s->ref[tag])) s->mismatches++;
 }
 
 /* the P2 steps of one scalar run in each Stribeck branch (S <= S1, between,
