@@ -32,11 +32,12 @@ typedef struct rc_p2_cone {
   rc_vd F_ax, lo, hi; /* axial force [N]; the sure bounds of a */
   rc_vd T_solid, T_v; /* the cone torque with mu_solid and with mu_v [N m] */
   rc_vm some;         /* F_ax > 0 or NaN: rc_vmu's Stribeck branches */
+  bool divide;        /* no sure side: rc_vmu every step (F_ax alone is set) */
 } rc_p2_cone;
 
 static RC_AI_ rc_p2_cone rc_p2_cone_of(const RC_GROUP *restrict g, rc_vd F_ax) {
   const rc_vd arm = rc_ld(g->cone_arm);
-  rc_p2_cone c = {.F_ax = F_ax};
+  rc_p2_cone c = {.F_ax = F_ax, .divide = false};
   rc_vstribeck_bounds(rc_ld(g->S1), rc_ld(g->S2), F_ax, &c.lo, &c.hi);
   c.T_solid = rc_ld(g->mu_solid) * F_ax * arm;
   c.T_v = rc_ld(g->mu_v) * F_ax * arm;
@@ -48,6 +49,7 @@ static RC_AI_ rc_p2_cone rc_p2_cone_of(const RC_GROUP *restrict g, rc_vd F_ax) {
  * active lane is not sure, rc_vmu's for all lanes (rc_cone_torque's bits) */
 static RC_AI_ rc_vd rc_p2_cone_torque(const RC_GROUP *restrict g, rc_vm act, const rc_p2_cone *c,
                                       rc_vd dw_abs) {
+  if (c->divide) return rc_vmu(g, act, dw_abs, c->F_ax) * c->F_ax * rc_ld(g->cone_arm);
   const rc_vd a = rc_ld(g->stribeck_k) * dw_abs;
   const rc_vm lo = a <= c->lo;
   if (rc_any(act & c->some & ~lo & ~(a >= c->hi)))
@@ -88,6 +90,20 @@ static RC_AI_ rc_vm rc_p2_synced(const RC_GROUP *restrict g, rc_vm due, rc_vd w_
   if (!rc_any(due & ~rc_vslip_far(dw0, w_tg, near0))) return (rc_vm){0}; /* none */
   const rc_vd i_tg = rc_ld(g->i_tg);
   return due & (rc_vabs(w_sl - w_tg * i_tg / i_tg) <= rc_ld(g->delta_sync));
+}
+
+/* the SYNC current at time t (rc_output's ramp; its fraction only while some
+ * active lane is on the ramp) */
+static RC_AI_ rc_vd rc_p2_ramp_current(const RC_GROUP *restrict g, rc_vm act, rc_vd t,
+                                       rc_vm ramp_done) {
+  const rc_vd one = (rc_vd){0} + 1.0;
+  rc_vd f = one;
+  if (rc_any(~ramp_done & act)) {
+    f = (t - rc_ld(g->t_state)) / rc_ld(g->t_ramp);
+    f = rc_sel(ramp_done, one, f);
+    f = rc_sel(f > one, one, f);
+  }
+  return rc_vphys_sync_ramp(rc_ld(g->I_sync0), rc_ld(g->dI_sync), f, rc_ld(g->I_max));
 }
 
 /* the P2 kernel's state in registers */
@@ -147,13 +163,7 @@ static RC_AI_ rc_vm rc_p2_step(const RC_GROUP *restrict g, rc_vm act, bool const
   fail |= due & (rc_vabs(dw_m1) <= rc_ld(g->delta_sync)); /* SYNC -> UNBLOCK */
   /* the ramp, while some lane is on it */
   const rc_vm ramp_done = r->n_samples >= rc_ld(g->j_ramp_end);
-  rc_vd f = one;
-  if (rc_any(~ramp_done & act)) {
-    f = (t - rc_ld(g->t_state)) / rc_ld(g->t_ramp);
-    f = rc_sel(ramp_done, one, f);
-    f = rc_sel(f > one, one, f);
-  }
-  const rc_vd I_u = rc_vphys_sync_ramp(rc_ld(g->I_sync0), rc_ld(g->dI_sync), f, rc_ld(g->I_max));
+  const rc_vd I_u = rc_p2_ramp_current(g, act, t, ramp_done);
   const rc_vd I1 = rc_sel(due, I_u, r->I);
 
   /* actuate: the valve table when the current changed, then the lag */
@@ -201,11 +211,162 @@ static RC_AI_ rc_vm rc_p2_step(const RC_GROUP *restrict g, rc_vm act, bool const
   return fail & act;
 }
 
+/* ---- the P2 kernel where every lane samples every step ----
+ *
+ * The lanes that may go on to the steady kernel (may_steady: SYNC, ctrl_dt =
+ * dt, a constant w_cc) and are not in OVERRIDE take a sample at every step:
+ * rc_p2_step with `due` all true. Their step carries less: the sample's
+ * counters follow from the plant step (n_samples - n_samples0 = kd - kd0, so
+ * the ramp ends at a step kd_ramp and the n_max timer at kd_end, both exact
+ * integers), the rail measurement is the entry's (its speed quotient q is the
+ * entry's at the first sample, (x_m - x_m)/ctrl_dt after it), the measured
+ * slip is decided without its division where its side is sure
+ * (rc_p2_synced), and what the step does not read (the force, the cone and
+ * clutch torques, the last sample's slip, the rail's last measurement) is
+ * computed once when the lanes leave, by the same expressions, from the gear
+ * speed a step before (w_prev). */
+
+/* what is the same every step of one run, per group */
+typedef struct rc_p2e_run {
+  rc_vd kd_end, kd_ramp, q1, near0; /* timer, end of the ramp, later quotient */
+  bool no_enforce, dead;             /* some active lane has them */
+} rc_p2e_run;
+
+/* what moves */
+typedef struct rc_p2e_regs {
+  rc_vd kd, w_tg, w_prev, p, I, I_last, p_last, v_est, q, F_peak, E_f, P_f_peak;
+  rc_vm x_same; /* the rail measurement equals the last sample's */
+} rc_p2e_regs;
+
+/* can the active lanes of g take the every-step kernel? If so, its run
+ * constants and registers */
+static RC_AI_ bool rc_p2e_init(const RC_GROUP *restrict g, rc_vm act, rc_p2e_run *u,
+                               rc_p2e_regs *r) {
+  const rc_vd zero = {0.0}, big = zero + 0x1p52;
+  const rc_vd kd = rc_ld(g->kd), budget = rc_ld(g->budget), n0 = rc_ld(g->n_samples);
+  const rc_vd j_end = rc_ld(g->j_ramp_end);
+  rc_vm ok = rc_ldm(g->may_steady) & ~rc_ldm(g->override_on) & (rc_ld(g->ctrl_due) == zero);
+  /* integers below 2^52: their sums are exact */
+  ok &= (rc_vabs(kd) < big) & (rc_vabs(n0) < big) & (rc_vabs(j_end) < big);
+  ok &= (budget == __builtin_inf()) | ((budget >= zero) & (budget < big));
+  if (rc_any(act & ~ok)) return false;
+  u->kd_end = kd + budget;
+  u->kd_ramp = kd + (j_end - n0);
+  const rc_vd x_m = rc_ld(g->x_m), ctrl_dt = rc_ld(g->ctrl_dt);
+  u->q1 = (x_m - x_m) / ctrl_dt;
+  u->near0 = rc_vslip_near0(rc_ld(g->delta_sync), rc_ld(g->w_sl_c));
+  u->no_enforce = rc_any(act & rc_ldm(g->no_enforce));
+  u->dead = rc_any(act & rc_ldm(g->dead));
+  r->kd = kd, r->w_tg = rc_ld(g->w_tg), r->w_prev = r->w_tg, r->p = rc_ld(g->p);
+  r->I = rc_ld(g->I), r->I_last = rc_ld(g->I_last), r->p_last = rc_ld(g->p_last);
+  r->v_est = rc_ld(g->v_est);
+  r->q = (x_m - rc_ld(g->x_m_prev)) / ctrl_dt;
+  r->x_same = (rc_vm)x_m == (rc_vm)rc_ld(g->x_m_prev);
+  r->F_peak = rc_ld(g->F_peak), r->E_f = rc_ld(g->E_f), r->P_f_peak = rc_ld(g->P_f_peak);
+  return true;
+}
+
+/* one every-step P2 step (rc_p2_step with due all true) from r into n;
+ * returns the active lanes that cannot take it */
+static RC_AI_ rc_vm rc_p2e_step(const RC_GROUP *restrict g, rc_vm act, const rc_p2e_run *u,
+                                const rc_p2e_regs *r, rc_p2e_regs *n) {
+  const rc_vd zero = {0.0}, one = zero + 1.0;
+  const rc_vd w_tg = r->w_tg, p = r->p, dt = rc_ld(g->dt);
+  const rc_vd t = r->kd * dt;
+  /* w_cc is constant (one segment: t is always on it) */
+  const rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
+  rc_vm fail = r->kd >= u->kd_end; /* the n_max timer: budget <= 0 */
+  /* sense + control (SYNC): the speed filter, the ramp */
+  n->v_est = r->v_est + rc_ld(g->v_alpha) * (r->q - r->v_est);
+  const rc_vm ramp_done = r->kd >= u->kd_ramp;
+  const rc_vd I1 = rc_p2_ramp_current(g, act, t, ramp_done);
+  /* actuate; at the fixed point the lane leaves for the steady kernel */
+  const rc_vact ac = rc_actuate(g, act, I1, r->I_last, r->p_last, p, &fail);
+  if (u->dead) fail |= rc_ldm(g->dead) & ac.change;
+  const rc_vm p_held = ~rc_ldm(g->lag_on) | ((rc_vm)ac.p == (rc_vm)p);
+  fail |= ramp_done & ~ac.change & p_held & r->x_same;
+  /* plant */
+  fail |= ac.F < zero;
+  const rc_p2_cone cone = {.F_ax = rc_vphys_cone_axial(ac.F, rc_ld(g->F_fric_c)), .divide = true};
+  const rc_p2_gear gr = rc_p2_gear_step(g, act, w_cc, w_sl, w_tg, &cone, &fail);
+  fail |= rc_p2_synced(g, act, w_sl, w_tg, gr.dw0, u->near0); /* SYNC -> UNBLOCK */
+  const rc_vm pushing = ac.F > zero;
+  fail |= pushing & ~rc_ldm(g->blocking_known);
+  if (u->no_enforce)
+    fail |= rc_ldm(g->no_enforce) & pushing & (ac.F * rc_ld(g->index_k) > gr.T_c);
+  fail |= ~(((ac.F - ac.F) + (gr.w_tg - gr.w_tg)) == zero);
+  /* metrics: friction work and power, force peak */
+  rc_friction(gr.T_c, gr.dw0, gr.dw1, dt, r->E_f, r->P_f_peak, &n->E_f, &n->P_f_peak);
+  const rc_vd aF = rc_vabs(ac.F);
+  n->F_peak = rc_sel(aF > r->F_peak, aF, r->F_peak);
+  /* the next state */
+  n->q = u->q1, n->x_same = (rc_vm){0} - 1;
+  n->I = I1, n->I_last = rc_sel(ac.change, I1, r->I_last), n->p_last = ac.p_last;
+  n->p = ac.p, n->w_prev = w_tg, n->w_tg = gr.w_tg;
+  n->kd = r->kd + one;
+  return fail & act;
+}
+
+/* group g after its every-step run, r its state then */
+static RC_AI_ void rc_p2e_store(RC_GROUP *restrict g, rc_vm act, const rc_p2e_regs *r) {
+  const rc_vd kv = r->kd - rc_ld(g->kd); /* steps taken */
+  if (kv[0] == 0.0) return;
+  const rc_vd one = (rc_vd){0} + 1.0;
+  rc_st(g->budget, rc_ld(g->budget) - kv), rc_st(g->n_samples, rc_ld(g->n_samples) + kv);
+  rc_st(g->kd, r->kd), rc_st(g->w_tg, r->w_tg), rc_st(g->p, r->p);
+  rc_st(g->I, r->I), rc_st(g->I_last, r->I_last), rc_st(g->p_last, r->p_last);
+  rc_st(g->v_est, r->v_est), rc_st(g->x_m_prev, rc_ld(g->x_m));
+  rc_st(g->ctrl_due, rc_ld(g->n_ctrl) - one);
+  rc_st(g->F_peak, r->F_peak), rc_st(g->E_f, r->E_f), rc_st(g->P_f_peak, r->P_f_peak);
+  /* the last step's force, torques and sample's slip, from the gear speed before it */
+  const rc_vd F = r->p * rc_ld(g->A_piston), w_sl = rc_ld(g->w_sl_c), i_tg = rc_ld(g->i_tg);
+  const rc_p2_cone cone = {.F_ax = rc_vphys_cone_axial(F, rc_ld(g->F_fric_c)), .divide = true};
+  rc_vm none = {0};
+  const rc_p2_gear gr = rc_p2_gear_step(g, act, rc_ld(g->seg_vc), w_sl, r->w_prev, &cone, &none);
+  rc_st(g->F, F), rc_st(g->T_cone, gr.T_cone), rc_st(g->T_cd, gr.T_cd);
+  rc_st(g->dw_m, w_sl - r->w_prev * i_tg / i_tg);
+}
+
+/* the every-step kernel on one group, or two at once (as rc_p2_run1, rc_p2_run2) */
+static RC_AI_ unsigned rc_p2e_run1(RC_GROUP *restrict g, rc_vm act, const rc_p2e_run *u,
+                                   rc_p2e_regs r) {
+  rc_p2e_regs n;
+  for (;;) {
+    rc_vm fail = rc_p2e_step(g, act, u, &r, &n);
+    if (rc_any(fail)) {
+      rc_p2e_store(g, act, &r);
+      return rc_bits(fail);
+    }
+    r = n;
+  }
+}
+
+static RC_AI_ void rc_p2e_run2(RC_GROUP *restrict g0, RC_GROUP *restrict g1, rc_vm act0,
+                               rc_vm act1, const rc_p2e_run *u, rc_p2e_regs r0, rc_p2e_regs r1,
+                               unsigned *out) {
+  rc_p2e_regs n0, n1;
+  for (;;) {
+    rc_vm fail0 = rc_p2e_step(g0, act0, &u[0], &r0, &n0);
+    rc_vm fail1 = rc_p2e_step(g1, act1, &u[1], &r1, &n1);
+    if (rc_any(fail0 | fail1)) {
+      rc_p2e_store(g0, act0, &r0);
+      rc_p2e_store(g1, act1, &r1);
+      out[0] = rc_bits(fail0), out[1] = rc_bits(fail1);
+      return;
+    }
+    r0 = n0, r1 = n1;
+  }
+}
+
+
 /* run P2 kernel steps on the lanes of `active` (bit j: lane j) until one of
  * them cannot take the next step; returns those lanes (the step is not taken) */
 RC_KERNEL_CLONES
 static unsigned rc_p2_run1(RC_GROUP *restrict g, unsigned active) {
   const rc_vm act = rc_active(active);
+  rc_p2e_run u;
+  rc_p2e_regs e;
+  if (rc_p2e_init(g, act, &u, &e)) return rc_p2e_run1(g, act, &u, e);
   const bool const_w = !rc_any(act & ~rc_ldm(g->seg_const));
   rc_p2_regs r, n;
   rc_p2_load(g, &r);
@@ -225,6 +386,12 @@ RC_KERNEL_CLONES
 static void rc_p2_run2(RC_GROUP *restrict g0, RC_GROUP *restrict g1, unsigned active0,
                        unsigned active1, unsigned *out) {
   const rc_vm act0 = rc_active(active0), act1 = rc_active(active1);
+  rc_p2e_run u[2];
+  rc_p2e_regs e[2];
+  if (rc_p2e_init(g0, act0, &u[0], &e[0]) && rc_p2e_init(g1, act1, &u[1], &e[1])) {
+    rc_p2e_run2(g0, g1, act0, act1, u, e[0], e[1], out);
+    return;
+  }
   const bool const_w0 = !rc_any(act0 & ~rc_ldm(g0->seg_const));
   const bool const_w1 = !rc_any(act1 & ~rc_ldm(g1->seg_const));
   rc_p2_regs r0, n0, r1, n1;
