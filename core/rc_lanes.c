@@ -41,7 +41,10 @@ typedef enum rc_kernel { RC_K_P2, RC_K_P1, RC_K_P3, RC_K_P4, RC_K_STEADY, RC_KER
 
 /* what the engine knows of a kernel: how a lane enters its group (the
  * admission test and load, core/rc_lanes_group.c), its run, and how many full
- * groups one run takes (independent chains the CPU overlaps) */
+ * groups one run takes (independent chains the CPU overlaps). 8 lanes a
+ * vector, the contact kernels (P1, P3, P4) take one pair a run: two pairs as
+ * two chains ran 6 % slower in all (our reading: twice the state vectors, more
+ * than the 32 registers, through the stack; docs/performance.md, sixth session) */
 typedef struct rc_kernel_entry {
   bool (*enter)(const rc_model *m, const rc_data *d, rc_lane_group *g, int j);
   rc_kernel_run_fn *run;  /* 4 lanes a vector */
@@ -52,9 +55,9 @@ typedef struct rc_kernel_entry {
 
 static const rc_kernel_entry rc_kernels[RC_KERNELS] = {
     [RC_K_P2] = {rc_group_enter_p2, rc_kernel_p2_run, 2, rc_kernel8_p2_run, 4},
-    [RC_K_P1] = {rc_group_enter_p1, rc_kernel_p1_run, 2, rc_kernel8_p1_run, 4},
-    [RC_K_P3] = {rc_group_enter_p3, rc_kernel_p3_run, 2, rc_kernel8_p3_run, 4},
-    [RC_K_P4] = {rc_group_enter_p4, rc_kernel_p4_run, 2, rc_kernel8_p4_run, 4},
+    [RC_K_P1] = {rc_group_enter_p1, rc_kernel_p1_run, 2, rc_kernel8_p1_run, 2},
+    [RC_K_P3] = {rc_group_enter_p3, rc_kernel_p3_run, 2, rc_kernel8_p3_run, 2},
+    [RC_K_P4] = {rc_group_enter_p4, rc_kernel_p4_run, 2, rc_kernel8_p4_run, 2},
     [RC_K_STEADY] = {rc_group_enter_p2, rc_kernel_p2_steady_run, RC_KERNEL_CHAINS,
                      rc_kernel8_p2_steady_run, RC_KERNEL_CHAINS},
 };

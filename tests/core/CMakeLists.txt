@@ -8,6 +8,7 @@ rc_add_test(core metrics rc_core)
 rc_add_test(core sim rc_core)
 rc_add_test(core lanes rc_core)
 rc_add_test(core lanes_p2 rc_core)
+rc_add_test(core lanes_contact rc_core)
 rc_add_test(core bench_floor rc_core)
 # layering: core links alone (every object of rc_core, no rc_params), and core/
 # includes nothing of a layer above it

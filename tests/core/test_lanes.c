@@ -311,7 +311,7 @@ static void test_lanes_equal_scalar(void **state) {
 /* the 4-wide kernels and, where the CPU has AVX-512, the 8-wide ones (two
  * groups a vector, core/rc_lanes8.c) on the same samples, every result field
  * against the scalar core's bits (run_lanes_width); the 8-wide pass runs every
- * kernel on pairs of groups */
+ * kernel on pairs of groups, the contact kernels one pair a run */
 static void test_widths_equal_scalar(void **state) {
   static const int ws[] = {3, 8, 13, RC_LANES_W, RC_LANES_MAX};
   for (size_t k = 0; k < sizeof ws / sizeof ws[0]; k++) {
@@ -328,10 +328,11 @@ static void test_widths_equal_scalar(void **state) {
       for (int q = 0; q < 5; q++) {
         if (st.wide_runs[q] == 0) print_error("W=%d: kernel %d ran no pair\n", ws[k], q);
         assert_true(st.wide_runs[q] > 0);
-        /* and two pairs as two chains (the contact kernels) */
-        if (q >= 1 && q <= 3 && st.chain_runs[q] == 0)
-          print_error("W=%d: kernel %d ran no two pairs\n", ws[k], q);
-        assert_true(q < 1 || q > 3 || st.chain_runs[q] > 0);
+        /* the contact kernels (P1, P3, P4) one pair a run (two pairs as two
+         * chains spill their state: slower) */
+        if (q >= 1 && q <= 3 && st.chain_runs[q] != 0)
+          print_error("W=%d: kernel %d ran two pairs\n", ws[k], q);
+        assert_true(q < 1 || q > 3 || st.chain_runs[q] == 0);
       }
   }
   if (rc_lanes_width() != 8) {
