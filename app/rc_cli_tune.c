@@ -13,6 +13,7 @@
 
 #include "app/rc_cli.h"
 #include "batch/rc_mpi.h"
+#include "batch/rc_summary.h"
 #include "optimize/rc_tune_front.h"
 #include "optimize/rc_tune_print.h"
 #include "optimize/rc_tune_run.h"
@@ -30,6 +31,7 @@ static const rc_cli_opt rc_tune_cli_opts[] = {
     RC_CLI_VALUE("--history", "FILE"),
     RC_CLI_VALUE("--db", "results.db"),
     RC_CLI_FLAG("--force"),
+    RC_CLI_FLAG("--resume"), /* with --db */
     RC_CLI_VALUE("--threads", "T"),
     RC_CLI_VALUE("--front", "METRIC:STAT"),
     RC_CLI_VALUE("--front-size", "K"), /* with --front or the section's front: */
@@ -81,6 +83,8 @@ static const char rc_tune_usage[] =
     "                          SQLite file (new, or a results database without tune tables)\n"
     "  --force                 replace existing --out, --dcm and --history files (never\n"
     "                          the --db file)\n"
+    "  --resume                continue the stopped or killed tune in --db (same file,\n"
+    "                          options): the uninterrupted run's result\n"
     "  --threads T             worker threads (default: all cores)\n"
     "  --json                  print the result as one JSON object\n"
     "  --front METRIC:STAT     also tune a trade-off front: the objective against that\n"
@@ -94,6 +98,7 @@ static const char rc_tune_usage[] =
     "Progress (stderr): evaluations, best objective, its block-out rate, elapsed time.\n"
     "Ctrl-C (or SIGTERM) stops the optimizer (nlopt_force_stop), validates and writes\n"
     "the best gains so far, and exits with 130 (143); a second Ctrl-C ends at once.\n"
+
     "exit codes: 0 done, 2 bad input (the message names file, line and key, or the\n"
     "option), 1 a failure while running, 130/143 interrupted.\n";
 
@@ -141,7 +146,7 @@ typedef struct rc_tune_opts {
   const char *file, *out, *dcm, *db, *history, *algorithm;
   double num[RC_TN_COUNT];      /* the numeric options (rc_tune_num_opts) */
   bool have[RC_TN_COUNT];       /* ... given */
-  bool force, json, quiet;
+  bool force, json, quiet, resume;
   const char *front;            /* METRIC:STAT of a constraint, or NULL */
 } rc_tune_opts;
 
@@ -217,6 +222,8 @@ static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
       o->json = true;
     } else if (!strcmp(a, "--quiet")) {
       o->quiet = true;
+    } else if (!strcmp(a, "--resume")) {
+      o->resume = true;
     } else if (!strcmp(a, "--set") || !strncmp(a, "--set=", 6)) {
       return rc_cli_usage_error("tune",
                                 "--set is not taken by tune (the tuned overlay must reproduce "
@@ -232,6 +239,9 @@ static int rc_parse_args(int argc, char **argv, rc_tune_opts *o) {
     }
   }
   if (!o->file) return rc_cli_usage_error("tune", "no parameter file given");
+  if (o->resume && !o->db)
+    return rc_cli_usage_error("tune", "--resume needs --db FILE: the database of the tune to "
+                              "continue");
   return -1;
 }
 
@@ -417,6 +427,31 @@ static int rc_tune_run_front(rc_tune_job *job, const rc_tune_outcome *r, bool ta
   return 1;
 }
 
+/* the headline of a stopped tune: what was written and how to resume */
+static void rc_tune_stopped(const rc_tune_opts *o, const rc_tune_outcome *r, int argc,
+                            char **argv) {
+  fprintf(stderr, "railcal tune: interrupted after %d evaluation%s: wrote the best gains so far "
+          "(evaluation %d)\n", r->res.evaluations, r->res.evaluations == 1 ? "" : "s",
+          r->best_eval);
+  if (!o->db) {
+    fputs("railcal tune: without --db nothing was kept to resume from (give --db FILE to make "
+          "a tune resumable)\n", stderr);
+    return;
+  }
+  /* the same command line with --resume */
+  char cmd[8192] = "";
+  rc_shell_word(cmd, sizeof cmd, rc_cli_exe);
+  for (int i = 0; i < argc; i++) {
+    size_t n = strlen(cmd);
+    snprintf(cmd + n, sizeof cmd - n, " ");
+    rc_shell_word(cmd, sizeof cmd, argv[i]);
+  }
+  size_t n = strlen(cmd);
+  if (!o->resume) snprintf(cmd + n, sizeof cmd - n, " --resume");
+  fprintf(stderr, "railcal tune: its %d evaluation%s are committed in %s; resume: %s\n",
+          r->res.evaluations, r->res.evaluations == 1 ? "" : "s", o->db, cmd);
+}
+
 static int rc_cmd_tune_ranks(int argc, char **argv);
 
 int rc_cmd_tune(int argc, char **argv) {
@@ -459,6 +494,8 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
     snprintf(history_path, sizeof history_path, "%s", o.history);
   else
     rc_derived(o.out, "_history.csv", history_path, sizeof history_path);
+  /* a resume writes this tune's outputs again from the start */
+  if (o.resume) o.force = true;
   code = rc_rank0_code(talk ? rc_check_outputs(&o, front, dcm_path, history_path) : 0);
   if (code) goto cleanup;
 
@@ -467,6 +504,7 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
   job->history = history_path;
   job->db = o.db;
   job->force = o.force;
+  job->resume = o.resume;
   job->threads = o.have[RC_TN_THREADS] ? (int)o.num[RC_TN_THREADS] : omp_get_num_procs();
   job->progress = o.quiet || !talk ? NULL : stderr;
   job->progress_tty = isatty(STDERR_FILENO);
@@ -487,10 +525,7 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
   fflush(stdout);
   code = 0;
   if (r.stopped) {
-    if (talk)
-      fprintf(stderr, "railcal tune: interrupted after %d evaluation%s: wrote the best gains so "
-              "far (evaluation %d)\n", r.res.evaluations, r.res.evaluations == 1 ? "" : "s",
-              r.best_eval);
+    if (talk) rc_tune_stopped(&o, &r, argc, argv);
     code = rc_cli_stop_code();
   }
 

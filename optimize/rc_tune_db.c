@@ -34,8 +34,9 @@ static rc_tune_store_figs rc_figs_row(const rc_tune_figures *f) {
   return r;
 }
 
-rc_status rc_tune_db_create(const char *path, const char *param_file, const char *algorithm,
-                            const rc_tune_spec *spec, rc_tune_db **out, rc_diag *diag) {
+rc_status rc_tune_db_open(const char *path, const char *param_file, const char *algorithm,
+                          const rc_tune_spec *spec, const char *inputs, bool resume,
+                          rc_tune_db **out, rc_tune_store_replay *rep, rc_diag *diag) {
   const char *state[RC_TUNE_MAX];
   *out = NULL;
   rc_tune_db *t = calloc(1, sizeof *t);
@@ -51,8 +52,10 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
     t->state[i] = rc_tune_state_of(spec->t[i].id);
     state[i] = rc_tune_state_names[t->state[i]];
   }
-  rc_status st =
-      rc_tune_store_create(path, param_file, algorithm, spec, state, &t->store, diag);
+  rc_status st = resume ? rc_tune_store_reopen(path, spec, algorithm, inputs ? inputs : "",
+                                               RC_TUNE_DB_REPLAY_F, &t->store, rep, diag)
+                        : rc_tune_store_create(path, param_file, algorithm, spec, state, inputs,
+                                               &t->store, diag);
   if (st != RC_OK) {
     free(t);
     return st;
@@ -61,12 +64,19 @@ rc_status rc_tune_db_create(const char *path, const char *param_file, const char
   return RC_OK;
 }
 
+rc_status rc_tune_db_create(const char *path, const char *param_file, const char *algorithm,
+                            const rc_tune_spec *spec, rc_tune_db **out, rc_diag *diag) {
+  return rc_tune_db_open(path, param_file, algorithm, spec, NULL, false, out, NULL, diag);
+}
+
 rc_status rc_tune_db_history(rc_tune_db *t, const rc_optim_point *p, const char *stage,
                              rc_diag *diag) {
   if (!t) return RC_OK;
   double violation = t->has_con ? p->f.constraint : NAN;
+  double f[RC_TUNE_DB_REPLAY_F] = {p->f.objective, p->f.constraint};
+  memcpy(f + 2, p->f.aux, sizeof p->f.aux);
   return rc_tune_store_history(t->store, p->eval, stage, p->f.objective, p->f.aux, violation,
-                               p->x, diag);
+                               p->x, f, RC_TUNE_DB_REPLAY_F, diag);
 }
 
 rc_status rc_tune_db_finish(rc_tune_db *t, const double *tuned, const rc_tune_figures *in_before,

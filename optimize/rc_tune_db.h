@@ -18,7 +18,19 @@ typedef struct rc_tune_db rc_tune_db;
 rc_status rc_tune_db_create(const char *path, const char *param_file, const char *algorithm,
                             const rc_tune_spec *spec, rc_tune_db **out, rc_diag *diag);
 
-/* one history row */
+/* the figures of an evaluation kept for a resume: objective, constraint, aux */
+#define RC_TUNE_DB_REPLAY_F (2 + RC_OPTIM_AUX)
+
+/* create the tables as rc_tune_db_create, with the job's inputs text (what a
+ * resume compares); or with resume, reopen the database of an interrupted tune
+ * (results/rc_tune_store.h: rc_tune_store_reopen) and its stored evaluations
+ * into *rep (NULL-safe to free with rc_tune_store_replay_free) */
+rc_status rc_tune_db_open(const char *path, const char *param_file, const char *algorithm,
+                          const rc_tune_spec *spec, const char *inputs, bool resume,
+                          rc_tune_db **out, rc_tune_store_replay *rep, rc_diag *diag);
+
+/* one history row, and its tune_replay row (the point's rc_optim_eval) in the
+ * same transaction */
 rc_status rc_tune_db_history(rc_tune_db *db, const rc_optim_point *p, const char *stage,
                              rc_diag *diag);
 

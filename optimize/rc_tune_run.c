@@ -23,6 +23,14 @@ struct rc_tune_job_own {
   rc_tune_csv *csv;
   double *start, *tuned;
   rc_tune_rare *rare;           /* validation.rare's estimate (NULL: none) */
+  struct rc_replay {            /* a resume: the stored evaluations answered again */
+    rc_tune_eval *train;
+    rc_tune_store_replay rows;  /* every rank has them (rank 0 read them) */
+    int calls;                  /* evaluations asked for so far */
+    int replayed;               /* ... answered from rows */
+    int bad;                    /* the first one asked at other gains than stored (0: none) */
+    double bad_x[RC_TUNE_MAX];  /* its gains */
+  } replay;
   /* under MPI: the stop every rank agrees on (set by rc_rank_clock) */
   volatile sig_atomic_t agreed_stop;
 };
@@ -164,16 +172,16 @@ static void rc_fp_set(FILE *m, const rc_param_set *set, const rc_spread_set *spr
   }
 }
 
-void rc_tune_job_fingerprint(const rc_tune_job *j, char *out, size_t size) {
-  char fp[RC_FINGERPRINT_SIZE] = "";
+char *rc_tune_job_inputs(const rc_tune_job *j) {
   char *text = NULL;
   size_t len = 0;
   FILE *m = open_memstream(&text, &len);
-  if (m) {
-    const rc_tune_spec *s = j->spec;
-    rc_fp_set(m, j->set, j->spread);
-    for (int k = 0; k < j->n_pts; k++) rc_fp_set(m, j->pt_set[k], j->pt_spread[k]);
-    /* every option of the tune table, then the lists */
+  if (!m) return NULL;
+  const rc_tune_spec *s = j->spec;
+  fprintf(m, "railcal tune inputs %s\n", RC_TUNE_STORE_FORMAT);
+  rc_fp_set(m, j->set, j->spread);
+  for (int k = 0; k < j->n_pts; k++) rc_fp_set(m, j->pt_set[k], j->pt_spread[k]);
+  /* every option of the tune table by its key, then the lists */
 #define RC_FP_STAT(f, has) fprintf(m, "%d\n", (int)s->f);
 #define RC_FP_REAL(f, has) fprintf(m, "%.17g\n", s->f);
 #define RC_FP_OPTREAL(f, has) fprintf(m, "%d %.17g\n", (int)s->has, s->f);
@@ -185,18 +193,29 @@ void rc_tune_job_fingerprint(const rc_tune_job *j, char *out, size_t size) {
 #define RC_FP_FRONT(f, has) fprintf(m, "%s\n", s->f);
 #define RC_FP_FAILS(f, has) fprintf(m, "%s\n", s->f);
 #define RC_FP_(id, key, field, type, has, unit, def, lo, hi, flags, doc_default, help) \
+  fprintf(m, "tune.%s ", key);                                                          \
   RC_FP_##type(field, has)
-    RC_TUNE_TABLE(RC_FP_)
+  RC_TUNE_TABLE(RC_FP_)
 #undef RC_FP_
-    for (int i = 0; i < s->n; i++)
-      fprintf(m, "t %d %.17g %.17g %.17g\n", (int)s->t[i].id, s->t[i].lower, s->t[i].upper,
-              s->t[i].start);
-    for (int k = 0; k < s->n_con; k++)
-      fprintf(m, "con %d %d %.17g\n", (int)s->con[k].metric, (int)s->con[k].stat,
-              s->con[k].bound);
-    for (int k = 0; k < s->n_pts; k++) fprintf(m, "pt %.17g\n", s->pts[k].weight);
-    if (fclose(m) == 0 && text) rc_fingerprint(text, "tune", "", 0, 0, NULL, NULL, fp);
+  for (int i = 0; i < s->n; i++)
+    fprintf(m, "tunable %s %.17g %.17g %.17g\n", rc_param_infos[s->t[i].id].path, s->t[i].lower,
+            s->t[i].upper, s->t[i].start);
+  for (int k = 0; k < s->n_con; k++)
+    fprintf(m, "constraint %d %d %.17g\n", (int)s->con[k].metric, (int)s->con[k].stat,
+            s->con[k].bound);
+  for (int k = 0; k < s->n_pts; k++) fprintf(m, "point %s weight %.17g\n", s->pts[k].name,
+                                             s->pts[k].weight);
+  if (fclose(m) != 0) {
+    free(text);
+    return NULL;
   }
+  return text;
+}
+
+void rc_tune_job_fingerprint(const rc_tune_job *j, char *out, size_t size) {
+  char fp[RC_FINGERPRINT_SIZE] = "";
+  char *text = rc_tune_job_inputs(j);
+  if (text) rc_fingerprint(text, "tune", "", 0, 0, NULL, NULL, fp);
   free(text);
   /* no memory for the text: "" (then every rank that ran out agrees with no one) */
   snprintf(out, size, "%s", fp);
@@ -216,6 +235,7 @@ void rc_tune_job_free(rc_tune_job *j) {
   rc_tune_eval_free(o->val);
   rc_tune_rare_free(o->rare);
   free(o->rare);
+  rc_tune_store_replay_free(&o->replay.rows);
   rc_optim_free(j->opt);
   rc_tune_cycle_free(j->cycle);
   for (int k = 0; k < j->n_pts; k++) {
@@ -241,6 +261,7 @@ typedef struct rc_watch {
   int maxeval;
   int *raise_signal;   /* the test seam's signal (the job's, cleared once raised) */
   uint64_t raise_at;   /* after this evaluation is written */
+  struct rc_replay *replay;  /* the stored evaluations of a resume (rows.n 0: none) */
   rc_status failed;
   rc_diag diag;
 } rc_watch;
@@ -250,21 +271,71 @@ static void rc_progress_line(rc_watch *w, const rc_optim *o, int count, int best
   double now = rc_clock();
   if (!final && now - w->t_last < (w->tty ? 0.25 : 5.0)) return;
   w->t_last = now;
-  char el[32], total[32] = "";
+  char el[32], total[32] = "", again[64] = "";
   rc_duration(now - w->t0, el, sizeof el);
   if (w->maxeval > 0) snprintf(total, sizeof total, "/%d", w->maxeval);
+  if (w->replay->rows.n > 0)
+    snprintf(again, sizeof again, " (replayed %d of %d stored)", w->replay->replayed,
+             w->replay->rows.n);
   rc_optim_point b = rc_optim_history(o, best);
-  fprintf(w->progress, "%stune: %d%s evaluation%s  best %.6g s  block-outs %.2f %%  elapsed %s%s",
-          w->tty ? "\r" : "", count, total, count == 1 && !total[0] ? "" : "s", b.f.objective, 100 * b.f.aux[RC_TUNE_AUX_BLOCKOUT], el,
-          w->tty ? "\033[K" : "\n");
+  fprintf(w->progress, "%stune: %d%s evaluation%s%s  best %.6g s  block-outs %.2f %%  elapsed %s%s",
+          w->tty ? "\r" : "", count, total, count == 1 && !total[0] ? "" : "s", again,
+          b.f.objective, 100 * b.f.aux[RC_TUNE_AUX_BLOCKOUT], el, w->tty ? "\033[K" : "\n");
   if (final && w->tty) fputc('\n', w->progress);
   fflush(w->progress);
+}
+
+/* the objective of a resume: evaluation k answered from the database when k is
+ * stored at the same gains (bit for bit), else simulated; a point other than the
+ * stored one is not evaluated (rc_observe stops the run) */
+static void rc_replay_objective(void *user, const double *x, rc_optim_eval *out) {
+  struct rc_replay *r = user;
+  const rc_tune_store_replay *rows = &r->rows;
+  int k = r->calls++;
+  size_t nx = (size_t)rows->n_x;
+  if (!r->bad && k < rows->n && memcmp(rows->x + (size_t)k * nx, x, nx * sizeof *x) == 0) {
+    const double *f = rows->f + (size_t)k * (size_t)rows->n_f;
+    out->objective = f[0];
+    out->constraint = f[1];
+    memcpy(out->aux, f + 2, sizeof out->aux);
+    r->replayed++;
+    return;
+  }
+  if (!r->bad && k < rows->n) {
+    r->bad = k + 1;
+    memcpy(r->bad_x, x, nx * sizeof *x);
+  }
+  if (r->bad) {
+    out->objective = out->constraint = HUGE_VAL;
+    return;
+  }
+  rc_tune_objective(r->train, x, out);
+}
+
+/* the message of a stored point the optimizer did not ask for again */
+static rc_status rc_replay_refuse(const struct rc_replay *r, const rc_tune_spec *spec,
+                                  rc_diag *diag) {
+  const double *sx = r->rows.x + (size_t)(r->bad - 1) * (size_t)r->rows.n_x;
+  int i = 0;
+  while (i + 1 < spec->n && memcmp(&sx[i], &r->bad_x[i], sizeof *sx) == 0) i++;
+  return rc_diag_fail(diag, RC_ERR_VALUE,
+                      "cannot resume: evaluation %d of the database was at %s = %.17g, this run "
+                      "asks for %.17g: the optimizer does not repeat the stored run (another "
+                      "railcal or NLopt build?); expected the railcal that ran it (nothing was "
+                      "mixed: the database is as it was)",
+                      r->bad, rc_param_infos[spec->t[i].id].path, sx[i], r->bad_x[i]);
 }
 
 static bool rc_observe(void *user, const rc_optim *o, const rc_optim_point *p, int best) {
   rc_watch *w = user;
   const char *stage = rc_optim_stage_name(o, p->stage);
-  rc_status st = w->db ? rc_tune_db_history(w->db, p, stage, &w->diag) : RC_OK;
+  if (w->replay->bad) {
+    w->failed = RC_ERR_VALUE;
+    return false;
+  }
+  /* a replayed evaluation is in the database already; the CSV is written anew */
+  bool stored = p->eval <= w->replay->rows.n;
+  rc_status st = w->db && !stored ? rc_tune_db_history(w->db, p, stage, &w->diag) : RC_OK;
   if (st == RC_OK) st = rc_tune_csv_row(w->csv, p, stage, &w->diag);
   st = rc_all_ok(st, "to write the history", &w->diag);
   if (st != RC_OK) {
@@ -347,14 +418,41 @@ static rc_status rc_open_sets(rc_tune_job *j, const int *act, int n_act, rc_diag
   return st;
 }
 
+/* a resume under MPI: rank 0's stored evaluations on every rank */
+static rc_status rc_share_replay(rc_tune_store_replay *rows, rc_diag *diag) {
+  int head[3] = {rows->n, rows->n_x, rows->n_f};
+  rc_mpi_bcast(head, sizeof head);
+  if (head[0] == 0) return RC_OK;
+  size_t nx = (size_t)head[0] * (size_t)head[1], nf = (size_t)head[0] * (size_t)head[2];
+  rc_status st = RC_OK;
+  if (!rc_writer()) {
+    rows->n = head[0];
+    rows->n_x = head[1];
+    rows->n_f = head[2];
+    rows->x = malloc(sizeof *rows->x * nx);
+    rows->f = malloc(sizeof *rows->f * nf);
+    if (!rows->x || !rows->f) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  }
+  st = rc_all_ok(st, "to read the stored evaluations", diag);
+  if (st != RC_OK) return st;
+  rc_mpi_bcast(rows->x, sizeof *rows->x * nx);
+  rc_mpi_bcast(rows->f, sizeof *rows->f * nf);
+  return RC_OK;
+}
+
 /* the sample sets and the outputs (rank 0's: the database, the history), on
  * every rank or, naming the ranks that are not ready, on none */
 static rc_status rc_run_setup(rc_tune_job *j, const int *act, int n_act, rc_diag *diag) {
   struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
   const rc_tune_spec *spec = j->spec;
   rc_status st = rc_open_sets(j, act, n_act, diag);
+  char *inputs = st == RC_OK && j->db && rc_writer() ? rc_tune_job_inputs(j) : NULL;
+  if (st == RC_OK && j->db && rc_writer() && !inputs)
+    st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
   if (st == RC_OK && j->db && rc_writer())
-    st = rc_tune_db_create(j->db, j->file, rc_optim_algorithm(j->opt), spec, &o->tdb, diag);
+    st = rc_tune_db_open(j->db, j->file, rc_optim_algorithm(j->opt), spec, inputs, j->resume,
+                         &o->tdb, &o->replay.rows, diag);
+  free(inputs);
   if (st == RC_OK && o->tdb)
     st = rc_tune_db_sync(o->tdb, spec, j->file, j->n_sync, j->sync, diag);
   if (st == RC_OK && rc_writer()) st = rc_tune_csv_open(j->history, spec, j->force, &o->csv, diag);
@@ -373,6 +471,7 @@ static rc_status rc_run_setup(rc_tune_job *j, const int *act, int n_act, rc_diag
     st = rc_mpi_agree(st, diag, NULL, &all);
     if (st != RC_OK) *diag = all;
   }
+  if (st == RC_OK && rc_mpi_size() > 1) st = rc_share_replay(&o->replay.rows, diag);
   return st;
 }
 
@@ -388,13 +487,22 @@ static rc_status rc_run_optimizer(rc_tune_job *j, rc_tune_outcome *r, rc_diag *d
                     .t0 = rc_clock(),
                     .maxeval = j->spec->maxeval,
                     .raise_signal = &j->raise_signal,
-                    .raise_at = j->raise_at};
+                    .raise_at = j->raise_at,
+                    .replay = &o->replay};
   rc_optim_set_observer(j->opt, rc_observe, &watch);
   rc_arm(o, j->opt);
 
   r->failed_at = RC_TUNE_AT_OPTIMIZER;
-  rc_status st = rc_optim_run(j->opt, rc_tune_objective, o->train, &r->res, diag);
+  o->replay.train = o->train;
+  rc_status st = rc_optim_run(j->opt, rc_replay_objective, &o->replay, &r->res, diag);
   bool signalled = rc_stop_asked(o);
+  r->replayed = o->replay.replayed;
+  if (o->replay.bad) {
+    /* refused as bad input: the database keeps its status */
+    r->failed_at = RC_TUNE_AT_SETUP;
+    r->status = "interrupted";
+    return rc_replay_refuse(&o->replay, j->spec, diag);
+  }
   if (r->res.evaluations > 0) rc_progress_line(&watch, j->opt, r->res.evaluations, r->res.best, true);
   if (watch.failed != RC_OK) {
     r->failed_at = RC_TUNE_AT_RUN;

@@ -14,7 +14,16 @@
  *
  * The job prints nothing but its progress line (to job->progress). A stop
  * request (*job->stop set, from a signal handler say) ends the optimization
- * with the best gains so far, which are then validated and written. */
+ * with the best gains so far, which are then validated and written.
+ *
+ * Every evaluation is committed to the database (tune_history and its exact
+ * tune_replay row) before the next one starts. With job->resume the database
+ * of an interrupted or killed tune is reopened (refused unless it is the same
+ * job: rc_tune_job_inputs): the same optimizer runs from the start with the same
+ * seed, each evaluation whose number and gains (bit for bit) are stored is
+ * answered from the database, the first one not stored is simulated and
+ * appended: the result is the uninterrupted run's. A requested point that is
+ * not the stored one (another railcal binary) stops the run, exit 2. */
 #ifndef RC_TUNE_RUN_H
 #define RC_TUNE_RUN_H
 
@@ -63,6 +72,8 @@ struct rc_tune_job {
   const char *history;          /* the convergence history CSV */
   const char *db;               /* the database for the tune tables (NULL: none) */
   bool force;                   /* replace existing out, dcm and history files */
+  bool resume;                  /* continue the interrupted tune in db (rewrites out, dcm,
+                                 * history from the start) */
   int threads;                  /* OpenMP threads (>= 1) */
   volatile sig_atomic_t *stop;  /* set asynchronously to stop the optimizer (NULL: none) */
   int raise_signal;             /* a test seam (RAILCAL_TEST_SIGNAL, docs/testing.md): this
@@ -91,6 +102,7 @@ typedef struct rc_tune_outcome {
   bool stopped;                 /* ended by the stop request */
   rc_optim_result res;          /* evaluations, wall time, reason, best */
   int best_eval;                /* the best evaluation (1-based) */
+  int replayed;                 /* evaluations answered from the database (--resume) */
   double *start, *tuned;        /* spec->n gains each (owned by the job) */
   rc_tune_summary sum;          /* before and after on both sample sets */
   /* with operating points: each one's figures, [in_before, in_after,
@@ -127,6 +139,13 @@ rc_status rc_tune_job_front(rc_tune_job *job, const rc_tune_outcome *first, rc_t
  * every option of the tune: section, the tunables, constraints and weights. The
  * ranks of an MPI job compare it before the run (a different file on a node). */
 void rc_tune_job_fingerprint(const rc_tune_job *job, char *out, size_t size);
+
+/* the inputs of a prepared job as text, one "name value" a line (malloc'ed; NULL
+ * when out of memory): the format line, the effective parameters and spreads of
+ * the file and of every point, every option of the tune: section by its key,
+ * the tunables, constraints and weights; what rc_tune_job_fingerprint hashes and
+ * a resume compares line by line */
+char *rc_tune_job_inputs(const rc_tune_job *job);
 
 /* the optimizer's algorithm, normalized ("CRS2_LM+BOBYQA"), after prepare */
 const char *rc_tune_job_algorithm(const rc_tune_job *job);

@@ -20,6 +20,7 @@ struct rc_tune_store {
   int n;                     /* tunables */
   const char *key[RC_TUNE_MAX];
   sqlite3_stmt *ins_history; /* one history row, prepared once */
+  sqlite3_stmt *ins_replay;  /* its tune_replay row */
   int n_con;                 /* constraints */
   rc_tune_constraint con[RC_TUNE_CON_MAX];
 };
@@ -28,7 +29,8 @@ static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TA
                                              RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
                                              RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE,
                                              RC_TUNE_FRONT_TABLE, RC_TUNE_SYNC_TABLE,
-                                             RC_TUNE_RARE_TABLE, NULL};
+                                             RC_TUNE_RARE_TABLE, RC_TUNE_RESUME_TABLE,
+                                             RC_TUNE_REPLAY_TABLE, NULL};
 
 /* the four validation rows: sample set and gains */
 static const char *const rc_tune_sets[4][2] = {
@@ -126,8 +128,26 @@ static char *rc_tune_schema_sql(sqlite3 *db, const rc_tune_spec *spec) {
                         "REAL, violation REAL");
   for (int i = 0; i < spec->n; i++)
     sqlite3_str_appendf(b, ", \"%w\" REAL", rc_param_infos[spec->t[i].id].path);
-  sqlite3_str_appendall(b, ");\n");
+  sqlite3_str_appendall(b, ");\n"
+                           "CREATE TABLE " RC_TUNE_RESUME_TABLE "(key TEXT PRIMARY KEY, value TEXT);\n"
+                           "CREATE TABLE " RC_TUNE_REPLAY_TABLE "(eval INTEGER PRIMARY KEY, x BLOB, "
+                           "f BLOB);\n");
   return sqlite3_str_finish(b);
+}
+
+/* what a resume compares: the format and the inputs (an SQLite code) */
+static int rc_tune_insert_resume(rc_tune_store *t, const char *inputs) {
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(t->db, "INSERT INTO " RC_TUNE_RESUME_TABLE " VALUES ('format', ?1), "
+                              "('inputs', ?2)", -1, &q, NULL);
+  if (rc == SQLITE_OK) {
+    sqlite3_bind_text(q, 1, RC_TUNE_STORE_FORMAT, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 2, inputs ? inputs : "", -1, SQLITE_STATIC);
+    rc = sqlite3_step(q);
+    rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+  }
+  sqlite3_finalize(q);
+  return rc;
 }
 
 /* the run row and the gains rows (an SQLite code) */
@@ -173,22 +193,25 @@ cleanup:
   return rc;
 }
 
-/* the history insert, reused per evaluation (an SQLite code) */
+/* the history and replay inserts, reused per evaluation (an SQLite code) */
 static int rc_tune_prepare_history(rc_tune_store *t) {
+  int rc = sqlite3_prepare_v2(t->db, "INSERT INTO " RC_TUNE_REPLAY_TABLE " VALUES (?1, ?2, ?3)", -1,
+                              &t->ins_replay, NULL);
+  if (rc != SQLITE_OK) return rc;
   sqlite3_str *b = sqlite3_str_new(t->db);
   sqlite3_str_appendall(b, "INSERT INTO tune_history VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7");
   for (int i = 0; i < t->n; i++) sqlite3_str_appendf(b, ", ?%d", 8 + i);
   sqlite3_str_appendall(b, ")");
   char *sql = sqlite3_str_finish(b);
   if (!sql) return SQLITE_NOMEM;
-  int rc = sqlite3_prepare_v2(t->db, sql, -1, &t->ins_history, NULL);
+  rc = sqlite3_prepare_v2(t->db, sql, -1, &t->ins_history, NULL);
   sqlite3_free(sql);
   return rc;
 }
 
 rc_status rc_tune_store_create(const char *path, const char *param_file, const char *algorithm,
                                const rc_tune_spec *spec, const char *const *state,
-                               rc_tune_store **out, rc_diag *diag) {
+                               const char *inputs, rc_tune_store **out, rc_diag *diag) {
   struct stat sb;
   bool fresh = stat(path, &sb) != 0;
   const char *table = NULL;
@@ -215,7 +238,8 @@ rc_status rc_tune_store_create(const char *path, const char *param_file, const c
   if (table) {
     snprintf(diag->msg, sizeof diag->msg,
              "%.600s already holds a tuning run (table %s); expected a new --db file or a "
-             "results database without tune_ tables (it is never overwritten)",
+             "results database without tune_ tables (it is never overwritten), or --resume to "
+             "continue an interrupted tune",
              path, table);
     st = RC_ERR_IO;
     goto cleanup;
@@ -225,6 +249,7 @@ rc_status rc_tune_store_create(const char *path, const char *param_file, const c
   rc = sql ? sqlite3_exec(t->db, sql, NULL, NULL, NULL) : SQLITE_NOMEM;
   sqlite3_free(sql);
   if (rc == SQLITE_OK) rc = rc_tune_insert_run(t, param_file, algorithm, spec, state);
+  if (rc == SQLITE_OK) rc = rc_tune_insert_resume(t, inputs);
   if (rc == SQLITE_OK) rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
   if (rc == SQLITE_OK) rc = rc_tune_prepare_history(t);
   if (rc != SQLITE_OK) goto sql_fail;
@@ -236,6 +261,7 @@ sql_fail:
 cleanup:
   if (t->db && !sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
   sqlite3_finalize(t->ins_history);
+  sqlite3_finalize(t->ins_replay);
   sqlite3_close(t->db);
   if (fresh) rc_unlink_db(path);
   free(t);
@@ -244,10 +270,47 @@ cleanup:
 
 /* ---- rows ---- */
 
+/* n doubles as their IEEE 754 bits, 8 bytes each, little-endian, and back */
+static void rc_tune_pack(const double *v, int n, unsigned char *b) {
+  for (int i = 0; i < n; i++) {
+    uint64_t u;
+    memcpy(&u, &v[i], sizeof u);
+    for (int k = 0; k < 8; k++) b[8 * i + k] = (unsigned char)(u >> (8 * k));
+  }
+}
+
+static void rc_tune_unpack(const unsigned char *b, int n, double *v) {
+  for (int i = 0; i < n; i++) {
+    uint64_t u = 0;
+    for (int k = 0; k < 8; k++) u |= (uint64_t)b[8 * i + k] << (8 * k);
+    memcpy(&v[i], &u, sizeof u);
+  }
+}
+
+/* the replay row of an evaluation (an SQLite code) */
+static int rc_tune_put_replay(rc_tune_store *t, int eval, const double *x, const double *f,
+                              int n_f) {
+  unsigned char bx[8 * RC_TUNE_MAX], bf[8 * 16];
+  if (n_f > 16) return SQLITE_MISUSE;
+  rc_tune_pack(x, t->n, bx);
+  rc_tune_pack(f, n_f, bf);
+  sqlite3_stmt *q = t->ins_replay;
+  sqlite3_reset(q);
+  sqlite3_bind_int64(q, 1, eval);
+  sqlite3_bind_blob(q, 2, bx, 8 * t->n, SQLITE_TRANSIENT);
+  sqlite3_bind_blob(q, 3, bf, 8 * n_f, SQLITE_TRANSIENT);
+  int rc = sqlite3_step(q);
+  sqlite3_reset(q);
+  return rc == SQLITE_DONE ? SQLITE_OK : rc;
+}
+
 rc_status rc_tune_store_history(rc_tune_store *t, int eval, const char *stage, double objective,
                                 const double aux[3], double violation, const double *x,
-                                rc_diag *diag) {
+                                const double *f, int n_f, rc_diag *diag) {
   sqlite3_stmt *q = t->ins_history;
+  /* with the replay row: both in one transaction */
+  int rc = f ? sqlite3_exec(t->db, "BEGIN IMMEDIATE", NULL, NULL, NULL) : SQLITE_OK;
+  if (rc != SQLITE_OK) return rc_tune_sql_fail(diag, t->db, rc, "writing the history to", t->path);
   sqlite3_reset(q);
   sqlite3_bind_int64(q, 1, eval);
   sqlite3_bind_text(q, 2, stage, -1, SQLITE_TRANSIENT);
@@ -255,10 +318,15 @@ rc_status rc_tune_store_history(rc_tune_store *t, int eval, const char *stage, d
   for (int k = 0; k < 3; k++) rc_bind_finite(q, 4 + k, aux[k]);
   rc_bind_finite(q, 7, violation);
   for (int i = 0; i < t->n; i++) rc_bind_finite(q, 8 + i, x[i]);
-  int rc = sqlite3_step(q);
+  rc = sqlite3_step(q);
   sqlite3_reset(q);
-  if (rc != SQLITE_DONE) return rc_tune_sql_fail(diag, t->db, rc, "writing the history to", t->path);
-  return RC_OK;
+  rc = rc == SQLITE_DONE ? SQLITE_OK : rc;
+  if (rc == SQLITE_OK && f) rc = rc_tune_put_replay(t, eval, x, f, n_f);
+  if (rc == SQLITE_OK && f) rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
+  if (rc == SQLITE_OK) return RC_OK;
+  rc_status st = rc_tune_sql_fail(diag, t->db, rc, "writing the history to", t->path);
+  if (!sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
+  return st;
 }
 
 /* the end of one write transaction: finalize q, then commit (rc == SQLITE_DONE)
@@ -542,6 +610,195 @@ rc_status rc_tune_store_set_status(rc_tune_store *t, const char *status, rc_diag
 void rc_tune_store_close(rc_tune_store *t) {
   if (!t) return;
   sqlite3_finalize(t->ins_history);
+  sqlite3_finalize(t->ins_replay);
   sqlite3_close(t->db);
   free(t);
+}
+
+/* ---- resume ---- */
+
+/* a resume refusal: "cannot resume PATH: <why>; ..." (exit 2) */
+static rc_status rc_tune_refuse(rc_diag *diag, const char *path, const char *why) {
+  return rc_diag_fail(diag, RC_ERR_VALUE,
+                      "cannot resume %.600s: %.1500s; resume with the tune's own file and "
+                      "options, or start a new tune with another --db",
+                      path, why);
+}
+
+/* where two texts of lines first differ: the line number, both lines clipped */
+static int rc_tune_first_diff(const char *a, const char *b, char *la, char *lb, size_t size) {
+  int line = 1;
+  size_t i = 0, start = 0;
+  for (; a[i] && a[i] == b[i]; i++)
+    if (a[i] == '\n') {
+      line++;
+      start = i + 1;
+    }
+  snprintf(la, size, "%.*s", (int)strcspn(a + start, "\n"), a + start);
+  snprintf(lb, size, "%.*s", (int)strcspn(b + start, "\n"), b + start);
+  return line;
+}
+
+/* the value of key in tune_resume (NULL when none: no table, an older railcal) */
+static char *rc_tune_resume_get(sqlite3 *db, const char *key) {
+  sqlite3_stmt *q = NULL;
+  char *v = NULL;
+  if (sqlite3_prepare_v2(db, "SELECT value FROM " RC_TUNE_RESUME_TABLE " WHERE key = ?1", -1, &q,
+                         NULL) == SQLITE_OK) {
+    sqlite3_bind_text(q, 1, key, -1, SQLITE_STATIC);
+    if (sqlite3_step(q) == SQLITE_ROW && sqlite3_column_text(q, 0))
+      v = strdup((const char *)sqlite3_column_text(q, 0));
+  }
+  sqlite3_finalize(q);
+  return v;
+}
+
+/* the run row against this run: status, sample set, algorithm, objective */
+static rc_status rc_tune_compare_run(rc_tune_store *t, const rc_tune_spec *spec,
+                                     const char *algorithm, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  char why[1024] = "";
+  rc_status st = RC_OK;
+  if (sqlite3_prepare_v2(t->db, "SELECT status, seed, samples, algorithm, objective_kind FROM "
+                         RC_TUNE_RUN_TABLE " WHERE id = 1", -1, &q, NULL) != SQLITE_OK ||
+      sqlite3_step(q) != SQLITE_ROW) {
+    sqlite3_finalize(q);
+    return rc_tune_refuse(diag, t->path, "it holds no tuning run (no table tune_run or no run "
+                          "row): expected the --db of an interrupted railcal tune");
+  }
+  const char *status = rc_or_empty((const char *)sqlite3_column_text(q, 0));
+  int64_t seed = sqlite3_column_int64(q, 1), samples = sqlite3_column_int64(q, 2);
+  const char *alg = rc_or_empty((const char *)sqlite3_column_text(q, 3));
+  const char *kind = rc_or_empty((const char *)sqlite3_column_text(q, 4));
+  if (!strcmp(status, "done"))
+    snprintf(why, sizeof why, "its tune finished (status done): nothing to resume (its tuned "
+             "gains are in tune_gains)");
+  else if (samples != spec->samples)
+    snprintf(why, sizeof why, "the sample count differs (the database has %lld, this run %lld: "
+             "--samples or tune.samples)", (long long)samples, (long long)spec->samples);
+  else if (seed != spec->seed)
+    snprintf(why, sizeof why, "the seed differs (the database has %lld, this run %lld: --seed "
+             "or tune.seed)", (long long)seed, (long long)spec->seed);
+  else if (strcmp(alg, algorithm) != 0)
+    snprintf(why, sizeof why, "the algorithm differs (the database has %s, this run %s: "
+             "--algorithm or tune.algorithm)", alg, algorithm);
+  else if (strcmp(kind, rc_tune_stat_names[spec->objective]) != 0)
+    snprintf(why, sizeof why, "the objective differs (the database has %s, this run %s: "
+             "tune.objective)", kind, rc_tune_stat_names[spec->objective]);
+  sqlite3_finalize(q);
+  if (why[0]) st = rc_tune_refuse(diag, t->path, why);
+  return st;
+}
+
+/* the format and the inputs text against this run's */
+static rc_status rc_tune_compare_inputs(rc_tune_store *t, const char *inputs, rc_diag *diag) {
+  char *format = rc_tune_resume_get(t->db, "format");
+  char *have = rc_tune_resume_get(t->db, "inputs");
+  char why[1024] = "", la[200], lb[200];
+  if (!format || !have)
+    snprintf(why, sizeof why, "it was written by a railcal without tune --resume (no table "
+             RC_TUNE_RESUME_TABLE ")");
+  else if (strcmp(format, RC_TUNE_STORE_FORMAT) != 0)
+    snprintf(why, sizeof why, "it is in railcal's tune format %s, this railcal writes format %s",
+             format, RC_TUNE_STORE_FORMAT);
+  else if (strcmp(have, inputs) != 0) {
+    int line = rc_tune_first_diff(have, inputs, la, lb, sizeof la);
+    snprintf(why, sizeof why, "the inputs differ (the file's parameters, spreads or tune: "
+             "section, or an option: line %d of the inputs is \"%s\" in the database, \"%s\" in "
+             "this run)", line, la, lb);
+  }
+  free(format);
+  free(have);
+  return why[0] ? rc_tune_refuse(diag, t->path, why) : RC_OK;
+}
+
+void rc_tune_store_replay_free(rc_tune_store_replay *r) {
+  if (!r) return;
+  free(r->x);
+  free(r->f);
+  memset(r, 0, sizeof *r);
+}
+
+/* the stored evaluations 1 .. n into rep (n_x gains, n_f figures each) */
+static rc_status rc_tune_read_replay(rc_tune_store *t, int n_f, rc_tune_store_replay *rep,
+                                     rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int64_t n_hist = -1;
+  if (sqlite3_prepare_v2(t->db, "SELECT (SELECT count(*) FROM " RC_TUNE_HISTORY_TABLE
+                         "), count(*) FROM " RC_TUNE_REPLAY_TABLE, -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW) {
+    n_hist = sqlite3_column_int64(q, 0);
+    rep->n = sqlite3_column_int(q, 1);
+  }
+  sqlite3_finalize(q);
+  if (n_hist < 0 || n_hist != rep->n)
+    return rc_tune_refuse(diag, t->path, "it is damaged: tune_history and tune_replay do not "
+                          "hold the same evaluations");
+  rep->n_x = t->n;
+  rep->n_f = n_f;
+  rep->x = malloc(sizeof *rep->x * (size_t)(rep->n * t->n + 1));
+  rep->f = malloc(sizeof *rep->f * (size_t)(rep->n * n_f + 1));
+  if (!rep->x || !rep->f) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  int i = 0;
+  bool ok = sqlite3_prepare_v2(t->db, "SELECT eval, x, f FROM " RC_TUNE_REPLAY_TABLE
+                               " ORDER BY eval", -1, &q, NULL) == SQLITE_OK;
+  while (ok && sqlite3_step(q) == SQLITE_ROW && i < rep->n) {
+    ok = sqlite3_column_int64(q, 0) == i + 1 && sqlite3_column_bytes(q, 1) == 8 * t->n &&
+         sqlite3_column_bytes(q, 2) == 8 * n_f;
+    if (ok) rc_tune_unpack(sqlite3_column_blob(q, 1), t->n, rep->x + (size_t)i * (size_t)t->n);
+    if (ok) rc_tune_unpack(sqlite3_column_blob(q, 2), n_f, rep->f + (size_t)i * (size_t)n_f);
+    i++;
+  }
+  sqlite3_finalize(q);
+  if (!ok || i != rep->n)
+    return rc_tune_refuse(diag, t->path, "it is damaged: its tune_replay rows are not the "
+                          "evaluations 1 .. n of this tune's tunables");
+  return RC_OK;
+}
+
+/* the rows of the end removed, the status running again (an SQLite code) */
+static int rc_tune_rewind(rc_tune_store *t, int n) {
+  char sql[1024];
+  snprintf(sql, sizeof sql,
+           "BEGIN IMMEDIATE; DELETE FROM " RC_TUNE_VALIDATION_TABLE "; "
+           "DROP TABLE IF EXISTS " RC_TUNE_CONSTRAINTS_TABLE "; DROP TABLE IF EXISTS "
+           RC_TUNE_POINTS_TABLE "; DROP TABLE IF EXISTS " RC_TUNE_FRONT_TABLE "; DROP TABLE IF "
+           "EXISTS " RC_TUNE_SYNC_TABLE "; DROP TABLE IF EXISTS " RC_TUNE_RARE_TABLE "; "
+           "DELETE FROM " RC_TUNE_HISTORY_TABLE " WHERE eval > %d; "
+           "UPDATE " RC_TUNE_GAINS_TABLE " SET tuned = NULL, samples_in_state = NULL, at_bound = "
+           "NULL; UPDATE " RC_TUNE_RUN_TABLE " SET status = 'running', finished = NULL WHERE id = "
+           "1; COMMIT",
+           n);
+  int rc = sqlite3_exec(t->db, sql, NULL, NULL, NULL);
+  if (rc != SQLITE_OK && !sqlite3_get_autocommit(t->db))
+    sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
+  return rc;
+}
+
+rc_status rc_tune_store_reopen(const char *path, const rc_tune_spec *spec, const char *algorithm,
+                               const char *inputs, int n_f, rc_tune_store **out,
+                               rc_tune_store_replay *rep, rc_diag *diag) {
+  struct stat sb;
+  rc_tune_store *t = NULL;
+  *out = NULL;
+  memset(rep, 0, sizeof *rep);
+  if (stat(path, &sb) != 0)
+    return rc_tune_refuse(diag, path, "no such file: expected the --db of an interrupted tune");
+  rc_status st = rc_tune_store_new(path, spec, &sb, false, &t, diag);
+  if (st != RC_OK) return st;
+  st = rc_store_open_db(path, false, true, true, &t->db, diag);
+  if (st == RC_OK) st = rc_tune_compare_run(t, spec, algorithm, diag);
+  if (st == RC_OK) st = rc_tune_compare_inputs(t, inputs, diag);
+  if (st == RC_OK) st = rc_tune_read_replay(t, n_f, rep, diag);
+  int rc = SQLITE_OK;
+  if (st == RC_OK) rc = rc_tune_rewind(t, rep->n);
+  if (st == RC_OK && rc == SQLITE_OK) rc = rc_tune_prepare_history(t);
+  if (st == RC_OK && rc != SQLITE_OK) st = rc_tune_sql_fail(diag, t->db, rc, "resuming", path);
+  if (st != RC_OK) {
+    rc_tune_store_replay_free(rep);
+    rc_tune_store_close(t);
+    return st;
+  }
+  *out = t;
+  return RC_OK;
 }

@@ -34,6 +34,13 @@
  *       (idx its place in the spec), value the statistic (SI, NULL when no
  *       sample defines it), margin bound - value, ok 1 when it holds
  *   tune_points, tune_front, tune_sync: see their writers below
+ *   tune_resume(key TEXT PRIMARY KEY, value TEXT)
+ *       written with the run row: format (RC_TUNE_STORE_FORMAT) and inputs (the
+ *       job's inputs as text, optimize/rc_tune_run.h): what `tune --resume` compares
+ *   tune_replay(eval INTEGER PRIMARY KEY, x BLOB, f BLOB)
+ *       one row per evaluation, committed with its history row: the gains and
+ *       what the evaluation returned, each double as its 8 bytes (little-endian
+ *       IEEE 754 bits: -0.0 and NaN kept), so a resumed tune answers it bit for bit
  *
  * The file is opened like every railcal database (busy timeout, WAL mode); each
  * write is one transaction. An existing file is refused when it already has any
@@ -59,6 +66,11 @@
 #define RC_TUNE_FRONT_TABLE "tune_front"
 #define RC_TUNE_SYNC_TABLE "tune_sync"
 #define RC_TUNE_RARE_TABLE "tune_rare"
+#define RC_TUNE_RESUME_TABLE "tune_resume"
+#define RC_TUNE_REPLAY_TABLE "tune_replay"
+
+/* the layout of tune_resume and tune_replay (a resume compares it) */
+#define RC_TUNE_STORE_FORMAT "1"
 
 typedef struct rc_tune_store rc_tune_store;
 
@@ -76,17 +88,41 @@ typedef struct rc_tune_store_figs {
 } rc_tune_store_figs;
 
 /* create the tables in path (a new file, or one without tune tables), the run
- * row (status running) and the gains rows (tuned NULL); state[i] names the
- * controller state that uses tunable i */
+ * row (status running), the gains rows (tuned NULL) and tune_resume (inputs:
+ * the job's inputs as text, NULL: ""); state[i] names the controller state that
+ * uses tunable i */
 rc_status rc_tune_store_create(const char *path, const char *param_file, const char *algorithm,
                                const rc_tune_spec *spec, const char *const *state,
-                               rc_tune_store **out, rc_diag *diag);
+                               const char *inputs, rc_tune_store **out, rc_diag *diag);
+
+/* the evaluations of an interrupted tune: n of them, 1 .. n */
+typedef struct rc_tune_store_replay {
+  int n;
+  int n_x, n_f;      /* gains and figures per evaluation */
+  double *x;         /* n * n_x gains, documented units */
+  double *f;         /* n * n_f figures as the evaluation returned them */
+} rc_tune_store_replay;
+void rc_tune_store_replay_free(rc_tune_store_replay *r);
+
+/* reopen the database of an interrupted tune (`tune --resume`): refused (the
+ * message says what differs: "cannot resume PATH: ...") unless it holds a tune
+ * that did not finish (status running, interrupted or failed) of the same
+ * format, sample set (spec->samples, spec->seed), algorithm, objective and
+ * inputs text. Its stored evaluations into *rep (n_f figures each); the rows
+ * of the end (validation, constraints, points, front, sync, rare, the tuned
+ * gains) removed and the status running again, in one transaction: the run
+ * goes on as if it had never stopped */
+rc_status rc_tune_store_reopen(const char *path, const rc_tune_spec *spec, const char *algorithm,
+                               const char *inputs, int n_f, rc_tune_store **out,
+                               rc_tune_store_replay *rep, rc_diag *diag);
 
 /* one history row: eval, stage, objective, aux = mean and p95 t_engage [s] and
- * the block-out rate, the violation (NaN: none), the n gains x */
+ * the block-out rate, the violation (NaN: none), the n gains x; with f (n_f
+ * figures as the evaluation returned them) its tune_replay row in the same
+ * transaction */
 rc_status rc_tune_store_history(rc_tune_store *t, int eval, const char *stage, double objective,
                                 const double aux[3], double violation, const double *x,
-                                rc_diag *diag);
+                                const double *f, int n_f, rc_diag *diag);
 
 /* the end, in one transaction: per tunable the tuned value, the samples that ran
  * its state and at_bound (< 0 lower, > 0 upper, 0 none); the four validation rows

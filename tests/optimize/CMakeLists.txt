@@ -28,3 +28,6 @@ endif()
 # study of the tuned overlay the same figures to the bit, the per-cycle constraint
 rc_add_test(optimize tune_cycle rc_optimize)
 add_dependencies(test_optimize_tune_cycle railcal)
+# tune --resume: killed or stopped, resumed to the uninterrupted run's outputs and rows
+rc_add_test(optimize tune_resume rc_optimize)
+add_dependencies(test_optimize_tune_resume railcal)

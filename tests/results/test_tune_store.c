@@ -2,7 +2,8 @@
  * driven with hand-made rows: the run and gains rows of a new file, a history
  * row with an undefined figure stored as NULL, the end (tuned values bit for bit,
  * at_bound, samples_in_state, four validation rows, status), the status of a
- * failed run, and a second tuning run in the same file refused. */
+ * failed run, a second tuning run in the same file refused, and the replay rows
+ * of a resume bit for bit (-0.0, NaN) with the reopen's refusals. */
 #include <math.h>
 #include <sqlite3.h>
 
@@ -38,7 +39,7 @@ static void test_tune_store_rows(void **state) {
   const char *path = fx_path(fx, "tune.db");
   rc_tune_store *t = NULL;
   char buf[2048];
-  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "BOBYQA", &pb->spec, rc_t_states, &t,
+  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "BOBYQA", &pb->spec, rc_t_states, NULL, &t,
                                         &pb->diag),
                    RC_OK);
   assert_string_equal(rc_t_rows(path, "SELECT id, param_file, algorithm, seed, samples, "
@@ -51,7 +52,7 @@ static void test_tune_store_rows(void **state) {
                       "controller.sync.t_ramp|sync|NULL;controller.presync.dx1|presync|NULL;");
   /* an evaluation without engaged samples: mean and p95 NULL, no violation */
   const double aux[3] = {NAN, INFINITY, 0.25}, x[4] = {50, 1000, 0.01, 1e-3};
-  assert_int_equal(rc_tune_store_history(t, 1, "start", 0.5, aux, NAN, x, &pb->diag), RC_OK);
+  assert_int_equal(rc_tune_store_history(t, 1, "start", 0.5, aux, NAN, x, NULL, 0, &pb->diag), RC_OK);
   assert_string_equal(rc_t_rows(path, "SELECT * FROM tune_history", buf, sizeof buf),
                       "1|start|0.5|NULL|NULL|0.25|NULL|50.0|1000.0|0.01|0.001;");
   /* the end: at the upper bound, at the lower one, inside */
@@ -87,12 +88,12 @@ static void test_tune_store_second_run(void **state) {
   const char *path = fx_path(fx, "tune.db");
   rc_tune_store *t = NULL;
   char buf[256];
-  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "SBPLX", &pb->spec, rc_t_states, &t,
+  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "SBPLX", &pb->spec, rc_t_states, NULL, &t,
                                         &pb->diag),
                    RC_OK);
   rc_tune_store_close(t);
   t = NULL;
-  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "SBPLX", &pb->spec, rc_t_states, &t,
+  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "SBPLX", &pb->spec, rc_t_states, NULL, &t,
                                         &pb->diag),
                    RC_ERR_IO);
   assert_null(t);
@@ -102,10 +103,50 @@ static void test_tune_store_second_run(void **state) {
   rc_problem_free(pb);
 }
 
+/* the replay rows keep every double bit for bit (-0.0, NaN, inf: REAL would not),
+ * a reopen reads them back and compares the inputs text */
+static void test_tune_store_replay(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  const char *path = fx_path(fx, "tune.db");
+  rc_tune_store *t = NULL;
+  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "BOBYQA", &pb->spec, rc_t_states,
+                                        "inputs a\nb 1\n", &t, &pb->diag),
+                   RC_OK);
+  const double aux[3] = {0.2, 0.3, 0}, x[4] = {-0.0, 1000, 0.01, 1e-3};
+  const double f[6] = {-0.0, NAN, INFINITY, -INFINITY, 5e-324, 0.1};
+  assert_int_equal(rc_tune_store_history(t, 1, "start", 0.5, aux, NAN, x, f, 6, &pb->diag), RC_OK);
+  rc_tune_store_close(t);
+  /* another inputs text: refused with the line that differs */
+  rc_tune_store_replay rep;
+  t = NULL;
+  assert_int_equal(rc_tune_store_reopen(path, &pb->spec, "BOBYQA", "inputs a\nb 2\n", 6, &t, &rep,
+                                        &pb->diag),
+                   RC_ERR_VALUE);
+  assert_null(t);
+  assert_non_null(strstr(pb->diag.msg, "line 2 of the inputs is \"b 1\" in the database, \"b 2\""));
+  assert_int_equal(rc_tune_store_reopen(path, &pb->spec, "SBPLX", "inputs a\nb 1\n", 6, &t, &rep,
+                                        &pb->diag),
+                   RC_ERR_VALUE);
+  assert_non_null(strstr(pb->diag.msg, "the algorithm differs (the database has BOBYQA, this run SBPLX"));
+  assert_int_equal(rc_tune_store_reopen(path, &pb->spec, "BOBYQA", "inputs a\nb 1\n", 6, &t, &rep,
+                                        &pb->diag),
+                   RC_OK);
+  assert_int_equal(rep.n, 1);
+  assert_int_equal(rep.n_x, 4);
+  assert_memory_equal(rep.x, x, sizeof x);
+  assert_memory_equal(rep.f, f, sizeof f);
+  assert_true(signbit(rep.f[0]) && isnan(rep.f[1]));
+  rc_tune_store_replay_free(&rep);
+  rc_tune_store_close(t);
+  rc_problem_free(pb);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_tune_store_rows, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_tune_store_second_run, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_tune_store_replay, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
