@@ -172,7 +172,12 @@ static void rc_fp_set(FILE *m, const rc_param_set *set, const rc_spread_set *spr
   }
 }
 
-char *rc_tune_job_inputs(const rc_tune_job *j) {
+/* the inputs of a prepared job as text, one "name value" a line (malloc'ed; NULL
+ * when out of memory): the format line, the effective parameters and spreads of
+ * the file and of every point, every option of the tune: section by its key,
+ * the tunables, constraints and weights; what rc_tune_job_fingerprint hashes and
+ * a resume compares line by line (tune_resume.inputs) */
+static char *rc_tune_job_inputs(const rc_tune_job *j) {
   char *text = NULL;
   size_t len = 0;
   FILE *m = open_memstream(&text, &len);

@@ -19,7 +19,7 @@
  * Every evaluation is committed to the database (tune_history and its exact
  * tune_replay row) before the next one starts. With job->resume the database
  * of an interrupted or killed tune is reopened (refused unless it is the same
- * job: rc_tune_job_inputs): the same optimizer runs from the start with the same
+ * job: the text that rc_tune_job_fingerprint hashes): the same optimizer runs from the start with the same
  * seed, each evaluation whose number and gains (bit for bit) are stored is
  * answered from the database, the first one not stored is simulated and
  * appended: the result is the uninterrupted run's. A requested point that is
@@ -139,13 +139,6 @@ rc_status rc_tune_job_front(rc_tune_job *job, const rc_tune_outcome *first, rc_t
  * every option of the tune: section, the tunables, constraints and weights. The
  * ranks of an MPI job compare it before the run (a different file on a node). */
 void rc_tune_job_fingerprint(const rc_tune_job *job, char *out, size_t size);
-
-/* the inputs of a prepared job as text, one "name value" a line (malloc'ed; NULL
- * when out of memory): the format line, the effective parameters and spreads of
- * the file and of every point, every option of the tune: section by its key,
- * the tunables, constraints and weights; what rc_tune_job_fingerprint hashes and
- * a resume compares line by line */
-char *rc_tune_job_inputs(const rc_tune_job *job);
 
 /* the optimizer's algorithm, normalized ("CRS2_LM+BOBYQA"), after prepare */
 const char *rc_tune_job_algorithm(const rc_tune_job *job);
