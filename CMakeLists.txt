@@ -167,7 +167,10 @@ target_compile_definitions(railcal PRIVATE
 # default /usr/local: bin/railcal) with its shipped parameter files and docs
 include(GNUInstallDirs)
 install(TARGETS railcal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY params/scenarios DESTINATION ${CMAKE_INSTALL_DATADIR}/railcal/params)
+# every directory a shipped file refers to (a scenario's ../cycles/*.csv, a
+# validation file's ../scenarios/*.yaml), so installed files run as in a clone
+install(DIRECTORY params/scenarios params/cycles params/validation
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/railcal/params)
 install(FILES params/thesis.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/railcal/params)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
 # an installed railcal finds the shipped parameter files beside itself (any prefix)

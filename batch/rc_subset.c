@@ -465,7 +465,9 @@ void rc_subset_estimate(const rc_subset *s, rc_subset_result *r) {
 
 bool rc_subset_run(rc_subset *s, rc_subset_g_fn g, void *g_user,
                    bool (*commit)(void *user, const rc_subset *s), void *commit_user) {
+  /* a commit that says stop after the level that completed the estimate:
+   * complete all the same (nothing is left for a resume to do) */
   while (rc_subset_step(s, g, g_user))
-    if (commit && !commit(commit_user, s)) return false;
+    if (commit && !commit(commit_user, s)) return rc_subset_complete(s);
   return true;
 }

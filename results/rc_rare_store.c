@@ -1,11 +1,14 @@
 /* rc_rare_store.c - the SQLite tables of a subset simulation. */
 #include "results/rc_rare_store.h"
 
+#include <errno.h>
+#include <fcntl.h>
 #include <sqlite3.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "core/rc_enums.h"
 
@@ -138,9 +141,19 @@ rc_status rc_rare_store_create(const char *path, const rc_rare_meta *meta, rc_ra
   if (meta->d < 1 || meta->d > RC_RARE_MAX_INPUTS)
     return rc_diag_fail(diag, RC_ERR_RANGE, "%d inputs: expected 1 .. %d", meta->d,
                         RC_RARE_MAX_INPUTS);
+  /* the file made first, as batch does: the system's word (Permission denied,
+   * No such file or directory) rather than SQLite's "unable to open" */
+  int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0)
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot create the rare database %s: %s", path,
+                        strerror(errno));
+  close(fd);
   rc_rare_store *s = NULL;
   rc_status st = rc_open_db(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, &s, diag);
-  if (st != RC_OK) return st;
+  if (st != RC_OK) {
+    remove(path);
+    return st;
+  }
   st = rc_exec(s, "BEGIN", diag);
   if (st == RC_OK) st = rc_create_tables(s, meta, diag);
   if (st == RC_OK) st = rc_exec(s, "COMMIT", diag);

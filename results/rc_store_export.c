@@ -73,8 +73,9 @@ static int rc_pk_order_sql(sqlite3 *db, const char *table, char **sql) {
   return rc;
 }
 
-/* open a sweep's database, or a tuning's (no application id, tune_ tables: see
- * results/rc_tune_store.h), read-only; else the sweep opener's refusal */
+/* open a sweep's database, or a tuning's or a rare-event estimate's (no
+ * application id; tune_ tables, see results/rc_tune_store.h, or rare_ tables,
+ * see results/rc_rare_store.h), read-only; else the sweep opener's refusal */
 static rc_status rc_export_open(const char *path, sqlite3 **db, rc_diag *diag) {
   rc_status st = rc_store_open_db(path, false, false, false, db, diag);
   if (st != RC_ERR_IO || *db != NULL) return st;
@@ -82,8 +83,8 @@ static rc_status rc_export_open(const char *path, sqlite3 **db, rc_diag *diag) {
   st = rc_store_open_db(path, false, false, true, db, diag);
   sqlite3_int64 tune = 0;
   if (st == RC_OK &&
-      (rc_query_int(*db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name "
-                         "LIKE 'tune\\_%' ESCAPE '\\'",
+      (rc_query_int(*db, "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND (name "
+                         "LIKE 'tune\\_%' ESCAPE '\\' OR name LIKE 'rare\\_%' ESCAPE '\\')",
                     &tune, NULL) != SQLITE_OK ||
        tune == 0)) {
     *diag = first;

@@ -41,6 +41,40 @@ static void test_help_and_refusals(void **state) {
   free(text);
 }
 
+static int rc_lines(const char *t) {
+  int n = 0;
+  for (; *t; t++) n += *t == '\n';
+  return n;
+}
+
+/* a rare database (no application id, rare_ tables) exports its tables: one
+ * rare_samples row per state, n_level states a level; batch --resume refuses
+ * it as no results database; an --out that cannot be made names the system's
+ * reason */
+static void test_export_and_out(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "r.db");
+  rc_cmd *c = RUN(fx, "rare", RARE, "--n-level", "100", "--failures", "SYNC_FAIL", "--out", db,
+                  "--quiet");
+  want_exit(c, 0);
+  c = RUN(fx, "export", db, "--csv", "--table", "rare_levels");
+  want_exit(c, 0);
+  want_has(c->out, "run,level,threshold,");
+  want_has(c->out, ",reached,");
+  int levels = rc_lines(c->out) - 1;
+  assert_true(levels >= 2);
+  c = RUN(fx, "export", db, "--csv", "--table", "rare_samples");
+  want_exit(c, 0);
+  assert_int_equal(rc_lines(c->out) - 1, 100 * levels);
+  c = RUN(fx, "batch", RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml", "--resume",
+          "--out", db);
+  want_exit(c, 2);
+  want_has(c->err, "not a railcal results database");
+  c = RUN(fx, "rare", RARE, "--out", fx_path(fx, "no/such/dir/r.db"), "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "no/such/dir/r.db: No such file or directory");
+}
+
 /* the reference: p, lo, hi and the samples of the plain sweep */
 static void rc_reference(double *p, double *lo, double *hi, double *n) {
   char *t = read_text(RC_SOURCE_DIR "/tests/app/rare_reference.txt");
@@ -105,6 +139,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_help_and_refusals, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_against_plain_mc, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_export_and_out, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -354,40 +354,58 @@ static void test_export_every_table(void **state) {
   want_has(c->out, "ENGAGED");
 }
 
-/* an installed railcal (cmake --install --prefix TMP) benches its installed
- * default scenario from any directory; a missing one names both places */
-static void test_installed_bench(void **state) {
-  rc_fx *fx = *state;
-  char cmd[4 * PATH_MAX], line[PATH_MAX + 256];
-  snprintf(cmd, sizeof cmd, "cmake --install '%s' --prefix '%s/inst' >/dev/null 2>&1", RC_BINARY_DIR,
-           fx->dir);
-  assert_int_equal(system(cmd), 0);
-  snprintf(cmd, sizeof cmd, "cd '%s' && '%s/inst/bin/railcal' bench --runs 4 --rounds 1 2>&1; echo rc=$?",
-           fx->dir, fx->dir);
+/* the output (stdout and stderr) of a shell command line, into out */
+static void shell_output(const char *cmd, char *out, size_t size) {
+  char line[PATH_MAX + 256];
   FILE *p = popen(cmd, "r");
   assert_non_null(p);
-  char *out = calloc(1, 65536);
-  assert_non_null(out);
   size_t n = 0;
-  while (fgets(line, sizeof line, p) && n + strlen(line) < 65535) {
-    memcpy(out + n, line, strlen(line));
-    n += strlen(line);
-  }
-  pclose(p);
-  want_has(out, "/inst/bin/../share/railcal/params/scenarios/downshift_3_2_supervisor.yaml: 4 runs");
-  want_has(out, "rc=0");
-  /* without the installed files: both places named, exit 2 */
-  snprintf(cmd, sizeof cmd, "rm -rf '%s/inst/share' && cd '%s' && '%s/inst/bin/railcal' bench 2>&1; "
-           "echo rc=$?", fx->dir, fx->dir, fx->dir);
-  p = popen(cmd, "r");
-  assert_non_null(p);
-  n = 0;
-  while (fgets(line, sizeof line, p) && n + strlen(line) < 65535) {
+  while (fgets(line, sizeof line, p) && n + strlen(line) < size) {
     memcpy(out + n, line, strlen(line));
     n += strlen(line);
   }
   out[n] = '\0';
   pclose(p);
+}
+
+/* an installed railcal (cmake --install --prefix TMP) benches its installed
+ * default scenario from any directory, runs the installed WLTC scenario (its
+ * ../cycles/ csv is installed too) and a validation file (its ../scenarios/
+ * base); a missing scenario names both places */
+static void test_installed_bench(void **state) {
+  rc_fx *fx = *state;
+  char cmd[4 * PATH_MAX];
+  snprintf(cmd, sizeof cmd, "cmake --install '%s' --prefix '%s/inst' >/dev/null 2>&1", RC_BINARY_DIR,
+           fx->dir);
+  assert_int_equal(system(cmd), 0);
+  char *out = calloc(1, 65536);
+  assert_non_null(out);
+  snprintf(cmd, sizeof cmd, "cd '%s' && '%s/inst/bin/railcal' bench --runs 4 --rounds 1 2>&1; echo rc=$?",
+           fx->dir, fx->dir);
+  shell_output(cmd, out, 65536);
+  want_has(out, "/inst/bin/../share/railcal/params/scenarios/downshift_3_2_supervisor.yaml: 4 runs");
+  want_has(out, "rc=0");
+  /* the shipped drive cycle: WLTC class 3b is 23.266 km long (UN GTR 15) */
+  snprintf(cmd, sizeof cmd,
+           "cd '%s' && '%s/inst/bin/railcal' cycle inst/share/railcal/params/scenarios/wltc_cold_start_cycle.yaml"
+           " --events 2>&1; echo rc=$?",
+           fx->dir, fx->dir);
+  shell_output(cmd, out, 65536);
+  want_has(out, "events in 23.26");
+  want_has(out, "per gear pair:");
+  want_has(out, "rc=0");
+  /* a validation file whose base is ../scenarios/downshift_3_2_single_pi.yaml */
+  snprintf(cmd, sizeof cmd,
+           "cd '%s' && '%s/inst/bin/railcal' sim inst/share/railcal/params/validation/jred_quarter.yaml 2>&1;"
+           " echo rc=$?",
+           fx->dir, fx->dir);
+  shell_output(cmd, out, 65536);
+  want_has(out, "margin ");
+  want_has(out, "rc=0");
+  /* without the installed files: both places named, exit 2 */
+  snprintf(cmd, sizeof cmd, "rm -rf '%s/inst/share' && cd '%s' && '%s/inst/bin/railcal' bench 2>&1; "
+           "echo rc=$?", fx->dir, fx->dir, fx->dir);
+  shell_output(cmd, out, 65536);
   want_has(out, "neither params/scenarios/downshift_3_2_supervisor.yaml (from a clone) nor ");
   want_has(out, "rc=2");
   free(out);

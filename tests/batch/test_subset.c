@@ -257,6 +257,43 @@ static void test_level_by_hand(void **state) {
 }
 
 /* killed after level 1, resumed from what a store would hold: the same estimate */
+/* a commit that asks to stop after every level (Ctrl-C in each): the run is
+ * not complete after a level that leaves work, and complete after the level
+ * that reached g <= 0 although the stop came there too */
+static bool rc_stop_always(void *user, const rc_subset *s) {
+  (void)s;
+  (*(int *)user)++;
+  return false;
+}
+
+static void test_stop_after_last_level(void **state) {
+  (void)state;
+  rc_ls ls = rc_linear(2, 1e-5);
+  rc_subset_opts o = rc_opts(&ls, 200, 11);
+  rc_subset_result full, stopped;
+  rc_estimate(&ls, &o, &full);
+  rc_subset *s = rc_subset_new(&o);
+  assert_non_null(s);
+  int commits = 0, runs = 0;
+  bool complete = false;
+  while (!complete && runs < 100) {
+    complete = rc_subset_run(s, rc_ls_eval, &ls, rc_stop_always, &commits);
+    runs++;
+  }
+  /* one level a call; the last call's level is the last level, which ended */
+  assert_true(complete);
+  assert_int_equal(commits, s->n_levels);
+  assert_int_equal(runs, s->n_levels);
+  assert_true(s->n_levels >= 3); /* p = 1e-5 with p0 = 0.1: 5 levels or so */
+  assert_int_equal(s->lv[s->n_levels - 1].end, RC_SUBSET_REACHED);
+  /* nothing left to do: another call steps no level */
+  assert_true(rc_subset_run(s, rc_ls_eval, &ls, rc_stop_always, &commits));
+  assert_int_equal(commits, s->n_levels);
+  rc_subset_estimate(s, &stopped);
+  rc_subset_free(s);
+  assert_true(stopped.p == full.p && stopped.model_runs == full.model_runs);
+}
+
 static void test_resume(void **state) {
   (void)state;
   rc_ls ls = rc_linear(2, 1e-5);
@@ -348,6 +385,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_options_refused), cmocka_unit_test(test_level_by_hand),
       cmocka_unit_test(test_order_independent), cmocka_unit_test(test_resume),
+      cmocka_unit_test(test_stop_after_last_level),
       cmocka_unit_test(test_flat_stalls),     cmocka_unit_test(test_target_cov),
       cmocka_unit_test(test_linear_d2),       cmocka_unit_test(test_linear_d10),
       cmocka_unit_test(test_window),          cmocka_unit_test(test_series),
