@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "lanes_check.h"
 #include "core/rc_lanes.h"
 #include "util/rc_fixture.h"
 
@@ -188,18 +189,6 @@ static pool *make_pool(void) {
   return p;
 }
 
-/* bitwise equality of two results, field by field (no padding compared) */
-static bool same_bits(const rc_result *a, const rc_result *b) {
-  bool same = a->outcome == b->outcome && a->steps == b->steps &&
-              a->n_stall_max == b->n_stall_max;
-#define RC_SAME_(field, unit, text) same = same && !memcmp(&a->field, &b->field, sizeof(double));
-  RC_RESULT_METRICS(RC_SAME_)
-#undef RC_SAME_
-  same = same && !memcmp(&a->t_command, &b->t_command, sizeof(double));
-  same = same && !memcmp(&a->t_end, &b->t_end, sizeof(double));
-  return same && !memcmp(&a->z, &b->z, sizeof(double));
-}
-
 static bool next(void *user, int lane, const rc_model **m, rc_inputs *in, uint64_t *tag) {
   pool *p = user;
   assert_true(lane >= 0 && lane < p->w);
@@ -216,7 +205,7 @@ static void done(void *user, int lane, uint64_t tag, const rc_data *d) {
   assert_true(lane >= 0 && lane < p->w);
   assert_true(tag < (uint64_t)p->n);
   p->seen[tag]++;
-  if (!same_bits(&d->res, &p->ref[tag])) {
+  if (!rc_lanes_same_bits(&d->res, &p->ref[tag])) {
     if (p->mismatches++ < 5)
       print_error("W=%d sample %d (%s): outcome %s vs %s\n", p->w, (int)tag,
                   cases[p->model[tag]].file, rc_outcome_name(d->res.outcome),
