@@ -151,6 +151,38 @@ static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
 
 /* ---- the streaming pass: bins, histogram, scatter points ---- */
 
+/* one scatter point of bin k: one in stride is drawn, and every failed sample;
+ * the bin's extremes of t_engage are remembered to be drawn at the end */
+static void rc_rep_scatter_point(rc_rep_sweep *w, int k, double x, double t, bool failed) {
+  long i = w->seen++;
+  double xs = x * w->in[w->top].scale, tm = t * 1e3;
+  bool drawn = failed || i % w->stride == 0;
+  if (drawn) {
+    fprintf(w->scatter.dat, "%.7g %.7g\n", xs, tm);
+    w->shown++;
+  }
+  for (int e = 0; e < 2; e++) {
+    long c = w->ext_i[e][k];
+    if (c >= 0 && (e == 0 ? !(tm < w->ext_t[e][k]) : !(tm > w->ext_t[e][k]))) continue;
+    w->ext_i[e][k] = i;
+    w->ext_x[e][k] = xs;
+    w->ext_t[e][k] = tm;
+    w->ext_drawn[e][k] = drawn;
+  }
+}
+
+/* the bins' extremes the thinning left out, into the scatter's data */
+void rc_rep_scatter_extremes(rc_rep_sweep *w) {
+  for (int k = 0; k < RC_REP_MAX_BINS; k++)
+    for (int e = 0; e < 2; e++) {
+      if (w->ext_i[e][k] < 0 || w->ext_drawn[e][k]) continue;
+      if (e == 1 && w->ext_i[1][k] == w->ext_i[0][k]) continue; /* one sample, written once */
+      fprintf(w->scatter.dat, "%.7g %.7g\n", w->ext_x[e][k], w->ext_t[e][k]);
+      w->shown++;
+      w->extra++;
+    }
+}
+
 static int rc_rep_on_sample(void *user, int n, const char *const *names, const rc_store_value *v) {
   rc_rep_sweep *w = user;
   (void)names;
@@ -186,12 +218,7 @@ static int rc_rep_on_sample(void *user, int n, const char *const *names, const r
       b->tsum[k] += t;
       b->tn[k]++;
     }
-    if (j == w->top && w->scatter_open && has_t) {
-      if (w->seen++ % w->stride == 0) {
-        fprintf(w->scatter.dat, "%.7g %.7g\n", x * w->in[j].scale, t * 1e3);
-        w->shown++;
-      }
-    }
+    if (j == w->top && w->scatter_open && has_t) rc_rep_scatter_point(w, k, x, t, bo);
   }
   return 0;
 }

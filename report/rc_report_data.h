@@ -130,7 +130,12 @@ typedef struct rc_rep_sweep {
   /* the scatter plot, filled during the streaming pass */
   rc_plot scatter;
   bool scatter_open;
-  long stride, seen, shown;
+  long stride, seen, shown, extra; /* extra: extremes drawn beyond the one in stride */
+  /* each bin's (of the top input's bins) lowest [0] and highest [1] t_engage:
+   * drawn whatever the thinning (ext_i: the sample's place in the pass, -1 none) */
+  long ext_i[2][RC_REP_MAX_BINS];
+  double ext_x[2][RC_REP_MAX_BINS], ext_t[2][RC_REP_MAX_BINS]; /* display unit, [ms] */
+  bool ext_drawn[2][RC_REP_MAX_BINS];
   char bad_outcome[64];
   /* --keep failures: the tally of every committed sample (owned by the store) */
   const rc_tally *tally;
@@ -176,6 +181,10 @@ double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt);
 
 /* open the scatter plot before the streaming pass writes its points */
 rc_status rc_rep_scatter_open(rc_rep_ctx *c, rc_rep_sweep *w, const rc_report_opts *o);
+
+/* after the pass: each bin's lowest and highest t_engage the thinning left out,
+ * into the scatter's data (report/rc_report_data.c) */
+void rc_rep_scatter_extremes(rc_rep_sweep *w);
 
 /* finish it after the pass */
 rc_status rc_rep_scatter_finish(rc_rep_ctx *c, rc_rep_sweep *w);

@@ -439,7 +439,9 @@ rc_status rc_rep_scatter_open(rc_rep_ctx *c, rc_rep_sweep *w, const rc_report_op
                                "t_engage vs the input most correlated with it", c->diag);
   if (st != RC_OK) return st;
   w->scatter_open = true;
-  fprintf(w->scatter.dat, "# engaged samples (one in %ld): %s [%s], t_engage [ms]\n", w->stride,
+  for (int k = 0; k < RC_REP_MAX_BINS; k++) w->ext_i[0][k] = w->ext_i[1][k] = -1;
+  fprintf(w->scatter.dat, "# engaged samples (one in %ld, every failed one, then each bin's lowest and "
+          "highest t_engage not already drawn): %s [%s], t_engage [ms]\n", w->stride,
           w->in[w->top].key, w->in[w->top].shown);
   return RC_OK;
 }
@@ -448,6 +450,7 @@ rc_status rc_rep_scatter_finish(rc_rep_ctx *c, rc_rep_sweep *w) {
   if (!w->scatter_open) return RC_OK;
   const rc_rep_input *in = &w->in[w->top];
   rc_plot *p = &w->scatter;
+  rc_rep_scatter_extremes(w);
   if (w->shown == 0) fputs("NaN NaN\n", p->dat);
   fprintf(p->dat, "\n\n# mean t_engage per bin: %s bin centre [%s], t_engage [ms], samples\n",
           in->key, in->shown);
@@ -467,7 +470,7 @@ rc_status rc_rep_scatter_finish(rc_rep_ctx *c, rc_rep_sweep *w) {
   if (w->stride > 1)
     snprintf(title, sizeof title,
              "t_engage vs %s: Spearman rho = %s, the strongest of %d inputs\n%ld engaged "
-             "samples, one in %ld shown (%ld points)",
+             "samples, one in %ld shown and each bin's min and max (%ld points)",
              in->key, rho, w->n_in, w->seen,
              w->stride, w->shown);
   else

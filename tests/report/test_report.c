@@ -304,6 +304,83 @@ static void test_report_only_blockouts(void **state) {
   free(html);
 }
 
+/* one number of a query on db */
+static double sql_double(const char *db, const char *sql) {
+  sqlite3 *h = NULL;
+  sqlite3_stmt *q = NULL;
+  assert_int_equal(sqlite3_open_v2(db, &h, SQLITE_OPEN_READONLY, NULL), SQLITE_OK);
+  assert_int_equal(sqlite3_prepare_v2(h, sql, -1, &q, NULL), SQLITE_OK);
+  assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+  double v = sqlite3_column_double(q, 0);
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  return v;
+}
+
+/* whether the scatter's samples (index 0 of its data) hold the point t [ms]
+ * (written %.7g); their count into *n */
+static bool scatter_has(const char *dir, double t_ms, long *n) {
+  char p[RC_P + 64], want[64], line[256];
+  snprintf(p, sizeof p, "%s/t_engage_vs_input.dat", dir);
+  snprintf(want, sizeof want, "%.7g", t_ms);
+  FILE *d = fopen(p, "r");
+  assert_non_null(d);
+  bool has = false;
+  *n = 0;
+  while (fgets(line, sizeof line, d)) {
+    if (line[0] == '\n') break; /* the end of index 0 */
+    double x;
+    char ts[64];
+    if (line[0] == '#' || sscanf(line, "%lf %63s", &x, ts) != 2) continue;
+    (*n)++;
+    if (strcmp(ts, want) == 0) has = true;
+  }
+  fclose(d);
+  return has;
+}
+
+/* a thinned scatter plot keeps the lowest and the highest t_engage even when
+ * neither is on the one-in-k grid (the quick start's 789.8 ms was left out) */
+static void test_report_scatter_extremes(void **state) {
+  fixture *f = *state;
+  char db[RC_P], dir[RC_P];
+  sweep(f, "thin.db", NULL, 0, 300);
+  fpath(f, "thin.db", db);
+  fpath(f, "thin_report", dir);
+  long e = sql_long(db, "SELECT count(t_engage) FROM samples");
+  assert_true(e > 200);
+  double t_max = sql_double(db, "SELECT max(t_engage) FROM samples");
+  double t_min = sql_double(db, "SELECT min(t_engage) FROM samples");
+  /* their places in the streaming pass (by idx, among the samples with t_engage) */
+  long r_max = sql_long(db, "SELECT count(*) FROM samples WHERE t_engage IS NOT NULL AND idx < "
+                            "(SELECT idx FROM samples ORDER BY t_engage DESC LIMIT 1)");
+  long r_min = sql_long(db, "SELECT count(*) FROM samples WHERE t_engage IS NOT NULL AND idx < "
+                            "(SELECT idx FROM samples WHERE t_engage IS NOT NULL "
+                            "ORDER BY t_engage LIMIT 1)");
+  /* a stride k (one in k drawn: k = ceil(e / max_points)) that draws neither */
+  long k = 0;
+  for (long s = 3; s < 12 && !k; s++)
+    if (r_max % s != 0 && r_min % s != 0) k = s;
+  assert_true(k > 0);
+  rc_report_opts o = {.exe = "railcal", .max_points = e / k};
+  while ((e + o.max_points - 1) / o.max_points != k) o.max_points++;
+  rc_report_result res;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_report_write(db, dir, &o, &res, &diag), RC_OK);
+  long n = 0;
+  assert_true(scatter_has(dir, t_max * 1e3, &n));
+  assert_true(scatter_has(dir, t_min * 1e3, &n));
+  /* one in k, plus at most each bin's two extremes */
+  assert_true(n >= (e + k - 1) / k && n <= (e + k - 1) / k + 2 * 64); /* RC_REP_MAX_BINS */
+  char p[RC_P + 64];
+  snprintf(p, sizeof p, "%s/t_engage_vs_input.gp", dir);
+  char *gp = read_all(p);
+  char one[64];
+  snprintf(one, sizeof one, "one in %ld shown and each bin's min and max", k);
+  assert_has(gp, one);
+  free(gp);
+}
+
 /* the y range of the by-input plot, recomputed from its data file: 1.25 x the
  * highest rate over the bins of at least 30 samples and the highest 95 % upper end
  * over those that also hold 2 % of their input's samples (a thin tail bin's one
@@ -753,6 +830,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_sweep, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_no_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_only_blockouts, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_scatter_extremes, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_keep_failures, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_input_yrange, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_where_in_z, setup, teardown),
