@@ -141,6 +141,30 @@ static void rc_study_order(const rc_sobol_result *r, int *order) {
     }
 }
 
+/* the characters of a UTF-8 string (its bytes but continuation bytes) */
+static int rc_study_chars(const char *t) {
+  int n = 0;
+  for (; *t; t++) n += ((unsigned char)*t & 0xC0) != 0x80;
+  return n;
+}
+
+/* t and spaces up to width characters (a text column of the table) */
+static void rc_study_cell(FILE *out, const char *t, int width) {
+  fputs(t, out);
+  for (int n = rc_study_chars(t); n < width; n++) fputc(' ', out);
+}
+
+/* the widths of the input and spread columns: their longest entry */
+static void rc_study_widths(const rc_sobol_study *s, int *wk, int *wd) {
+  *wk = rc_study_chars("input");
+  *wd = rc_study_chars("spread");
+  for (int j = 0; j < s->d; j++) {
+    int a = rc_study_chars(s->key[j]), b = rc_study_chars(s->dist[j]);
+    if (a > *wk) *wk = a;
+    if (b > *wd) *wd = b;
+  }
+}
+
 void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
   if (!s->saltelli) return;
   fprintf(out, "\nSobol indices (%s design: N = %llu row tuples x %d blocks = %llu runs)\n",
@@ -168,8 +192,12 @@ void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
     }
     fprintf(out, "\n  sum S_i %.3f (%.3f .. %.3f): %.0f %% of the variance is in interactions\n",
             r->sum_S, r->sum_lo, r->sum_hi, 100 * fmin(1.0, fmax(0.0, 1 - r->sum_S)));
-    fprintf(out, "  %-28s %-34s %7s %-17s %7s %-17s\n", "input", "spread", "S_i", "95 % interval",
-            "ST_i", "95 % interval");
+    int wk, wd;
+    rc_study_widths(s, &wk, &wd);
+    fputs("  ", out);
+    rc_study_cell(out, "input", wk + 1);
+    rc_study_cell(out, "spread", wd + 1);
+    fprintf(out, "%7s %-17s %7s %-17s\n", "S_i", "95 % interval", "ST_i", "95 % interval");
     int order[RC_SOBOL_MAX_INPUTS];
     rc_study_order(r, order);
     for (int q = 0; q < r->d; q++) {
@@ -178,8 +206,10 @@ void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
       snprintf(a, sizeof a, "%.3f .. %.3f", x->S_lo, x->S_hi);
       snprintf(b, sizeof b, "%.3f .. %.3f", x->ST_lo, x->ST_hi);
       rc_sobol_warn_text(x->warn, w, sizeof w);
-      fprintf(out, "  %-28s %-34s %7.3f %-17s %7.3f %-17s%s%s\n", s->key[order[q]],
-              s->dist[order[q]], x->S, a, x->ST, b, w[0] ? "  ! " : "", w);
+      fputs("  ", out);
+      rc_study_cell(out, s->key[order[q]], wk + 1);
+      rc_study_cell(out, s->dist[order[q]], wd + 1);
+      fprintf(out, "%7.3f %-17s %7.3f %-17s%s%s\n", x->S, a, x->ST, b, w[0] ? "  ! " : "", w);
     }
     if (r->warn & RC_SOBOL_ST_BELOW)
       fprintf(out, "  ! ST_i < S_i beyond the intervals: too few samples for this metric\n");

@@ -41,6 +41,47 @@ static void assert_same_file(const char *a, const char *b) {
 /* N = 16 row tuples of the 9 inputs: 176 runs */
 #define RUN RC_RAILCAL_EXE " batch " SWEEP " --plan saltelli --samples 16 --seed 3 --quiet"
 
+/* the characters (UTF-8) of the first n bytes of t */
+static int chars_of(const char *t, size_t n) {
+  int c = 0;
+  for (size_t i = 0; i < n && t[i]; i++) c += ((unsigned char)t[i] & 0xC0) != 0x80;
+  return c;
+}
+
+/* in every table of the text, each row's S_i and ST_i end in the character
+ * column where the header's do, whatever the UTF-8 ("±20%") or the length of
+ * the spread entries; the number of rows checked */
+static int want_aligned_table(const char *text) {
+  int rows = 0;
+  for (const char *h = strstr(text, "\n  input "); h; h = strstr(h + 1, "\n  input ")) {
+    h++;
+    const char *eol = strchr(h, '\n');
+    assert_non_null(eol);
+    const char *si = strstr(h, " S_i "), *st = strstr(h, " ST_i ");
+    assert_true(si && st && si < eol && st < eol);
+    int end[2] = {chars_of(h, (size_t)(si - h)) + 4, chars_of(h, (size_t)(st - h)) + 5};
+    for (const char *r = eol + 1; *r == ' ' && r[2] != ' ' && r[2] != '!' && r[2] != '('; ) {
+      const char *re = strchr(r, '\n');
+      assert_non_null(re);
+      for (int k = 0; k < 2; k++) {
+        /* the byte at character column end[k] - 1: a digit, then a space */
+        size_t b = 0;
+        for (int c = 0; r + b < re; b++) {
+          if (((unsigned char)r[b] & 0xC0) == 0x80) continue;
+          if (c++ == end[k] - 1) break;
+        }
+        if (!(r[b] >= '0' && r[b] <= '9' && r[b + 1] == ' ')) {
+          print_error("not aligned with the header (column %d): %.*s\n", end[k], (int)(re - r), r);
+          fail();
+        }
+      }
+      rows++;
+      r = re + 1;
+    }
+  }
+  return rows;
+}
+
 static void test_threads_and_shards(void **state) {
   (void)state;
   assert_int_equal(sh(RUN " --threads 1 --out t1.db > t1.txt"), 0);
@@ -65,6 +106,10 @@ static void test_threads_and_shards(void **state) {
   assert_non_null(strstr(m, "Sobol indices (saltelli design"));
   /* the variance in the square of the printed unit */
   assert_non_null(strstr(t1, "t_engage [ms]: mean "));
+  /* the shipped sweep's spreads hold "±20%" and entries of 36 characters */
+  assert_non_null(strstr(t1, "clutch_drag.mu_cd"));
+  assert_non_null(strstr(t1, "±20%"));
+  assert_true(want_aligned_table(t1) >= 9);
   assert_non_null(strstr(t1, " ms^2 over 16 of 16 tuples"));
   assert_non_null(strstr(t1, " (mm/s)^2 over "));
   assert_null(strstr(t1, " m/s^2 over "));
