@@ -53,6 +53,13 @@ static char *db_rows(const char *db, const char *sql) {
   return buf;
 }
 
+/* the rows of sql in db equal want (the text freed) */
+static void want_rows(const char *db, const char *sql, const char *want) {
+  char *got = db_rows(db, sql);
+  assert_string_equal(got, want);
+  free(got);
+}
+
 static void db_exec(const char *db, const char *sql) {
   sqlite3 *h = NULL;
   assert_int_equal(sqlite3_open(db, &h), SQLITE_OK);
@@ -208,7 +215,7 @@ static void test_resume_ctrl_c(void **state) {
       SIGINT, 3);
   want_exit(c, 130);
   want_has(c->err, "interrupted after 3 evaluations");
-  assert_string_equal(db_rows(pdb, "SELECT status FROM tune_run"), "interrupted;\n");
+  want_rows(pdb, "SELECT status FROM tune_run", "interrupted;\n");
   /* the printed command, run as given (its program name is the tested railcal) */
   const char *r = strstr(c->err, "resume: ");
   assert_non_null(r);
@@ -263,8 +270,8 @@ static void test_resume_refusals(void **state) {
   c = RUN(fx, "tune", file, "--out", pout, "--db", pdb, "--resume", "--quiet");
   want_exit(c, 2);
   want_has(c->err, "evaluation 2 of the database was at controller.presync.Kp = 0, this run");
-  assert_string_equal(db_rows(pdb, "SELECT count(*) FROM tune_history"), "3;\n");
-  assert_string_equal(db_rows(pdb, "SELECT count(*) FROM tune_replay"), "3;\n");
+  want_rows(pdb, "SELECT count(*) FROM tune_history", "3;\n");
+  want_rows(pdb, "SELECT count(*) FROM tune_replay", "3;\n");
   free(before);
   /* a finished tune */
   want_exit(RUN(fx, "tune", file, "--out", fx_path(fx, "d_tuned.yaml"), "--db",

@@ -30,7 +30,13 @@ static void test_create_existing(void **state) {
   fputs("keep me\n", f);
   fclose(f);
   assert_int_equal(rc_store_create(notes, &m, &s, &t->diag), RC_ERR_IO);
-  assert_has(t->diag.msg, "already exists");
+  assert_has(t->diag.msg, "already exists: ");
+  /* why it is none, said once: "X already exists: X is not a railcal results
+   * database (not an SQLite file); remove it ..." */
+  assert_has(t->diag.msg, "; remove it or write to another --out");
+  const char *first = strstr(t->diag.msg, "results database");
+  assert_non_null(first);
+  assert_null(strstr(first + 1, "results database"));
   char buf[32] = "";
   f = fopen(notes, "r");
   assert_non_null(f);
