@@ -54,7 +54,9 @@ kill)
   # long enough (2 workers of 1 thread) that the kill lands mid-run, also on a loaded
   # machine (8000 samples could end before the poll below saw 128 committed rows)
   N=30000
-  [ "${RC_TEST_LIGHT:-0}" = 1 ] && N=600
+  # instrumented builds: 600 samples could all be committed before the kill landed
+  # (the job had ended: 600 of 600 rows, a sanitizer run of this round)
+  [ "${RC_TEST_LIGHT:-0}" = 1 ] && N=4000
   "$RC" batch "$SWEEP" --samples $N --threads 1 --out "$T/one.db" --quiet > /dev/null
   "$RC" export "$T/one.db" --csv > "$T/one.csv"
   RC_FAULT_TAG=$T $MPI -x RC_FAULT_TAG -n 3 "$RC" batch "$SWEEP" --samples $N --threads 1 \
