@@ -71,6 +71,12 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag);
 /* close the files of a plot that is not finished (after an error); NULL-safe */
 void rc_plot_abort(rc_plot *p);
 
+/* the key below the plot, under the x axis label with room between them: gnuplot
+ * grows the bottom margin by the key's rows itself, the extra height (1.5 lines)
+ * keeps its first row off the x label (`set key below` alone puts them 0.6 px
+ * apart, so that they print into each other) */
+#define RC_GP_KEY_BELOW "  set key below center horizontal noopaque nobox height 1.5\n"
+
 /* write s as a gnuplot double-quoted string (backslash, quote and line breaks escaped) */
 void rc_gp_str(FILE *f, const char *s);
 

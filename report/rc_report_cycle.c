@@ -185,7 +185,7 @@ static rc_status rc_rc_pairs(const rc_rc *c, const char *dir, const char *gnuplo
     }
   fputs("  set grid ytics\n  set style fill solid 0.6 border -1\n  set boxwidth 0.6\n"
         "  set ylabel \"failed preselections [%]\"\n  set xlabel \"gear pair (current -> "
-        "target)\"\n  set yrange [0:*]\n  set offsets 0.5,0.5,0,0\n"
+        "target)\"\n  set yrange [0:*]\n  set offsets 0.5,0.5,0,0\n" RC_GP_KEY_BELOW
         "  plot \"cycle_pairs.dat\" using 1:3:xtic(2) with boxes lc rgb \"#cc3311\" "
         "title \"failure rate\", \\\n"
         "       \"\" using 1:3:4:5 with yerrorbars lc rgb \"#222222\" pt 0 "
@@ -209,7 +209,7 @@ static rc_status rc_rc_work(const rc_rc *c, const char *dir, const char *gnuplot
   }
   fputs("  set grid ytics\n  set style fill solid 0.6 border -1\n  set boxwidth 0.35\n"
         "  set ylabel \"cone friction work per cycle [J]\"\n  set xlabel \"target gear\"\n"
-        "  set xtics 1\n  set xrange [0.4:7.6]\n  set yrange [0:*]\n  set key top left\n"
+        "  set xtics 1\n  set xrange [0.4:7.6]\n  set yrange [0:*]\n" RC_GP_KEY_BELOW
         "  plot \"cycle_work.dat\" using ($1-0.18):2 with boxes lc rgb \"#4477aa\" "
         "title \"mean over the vehicles\", \\\n"
         "       \"\" using ($1-0.18):2:3:4 with yerrorbars lc rgb \"#222222\" pt 0 "

@@ -280,7 +280,7 @@ static rc_status rc_rep_plot_z(rc_rep_ctx *c, const rc_rep_sweep *w) {
   fputs("  set ylabel \"failure rate [%]\"\n", g);
   fprintf(g, "  set yrange [0:%.5g]\n", rc_rep_ymax(ymax));
   fprintf(g, "  set xrange [%.7g:%.7g]\n", in->bins.lo * in->scale, in->bins.hi * in->scale);
-  fputs("  set key below horizontal maxrows 1 noopaque nobox\n", g);
+  fputs(RC_GP_KEY_BELOW, g);
   rc_rep_gp_rate(g, w, "blockout_vs_z.dat", 0, w->frate, true, bins);
   return rc_rep_plot_end(c, &p, "blockout_vs_z");
 }
@@ -290,7 +290,12 @@ static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
   for (int j = 0; j < w->n_in; j++)
     if (j != w->z && !w->in[j].cycle) list[n++] = j;
   if (n == 0) return RC_OK;
-  int cols = n >= 3 ? 3 : n, rows = (n + cols - 1) / cols;
+  /* the legend of the outcome lines (more than one failure outcome) in a panel of
+   * its own, the cell after the last input (a row more when they fill the grid):
+   * inside an input's panel it covered that input's band and lines */
+  int fl[RC_OUTCOME_COUNT_];
+  bool key = rc_rep_failing(w, fl) > 1;
+  int cols = n >= 3 ? 3 : n + key, rows = (n + key + cols - 1) / cols;
   rc_plot p;
   rc_status st =
       rc_plot_begin(&p, c->dir, "blockout_by_input", 420 * cols < 840 ? 840 : 420 * cols,
@@ -328,12 +333,14 @@ static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
     if (!(xb > xa)) xb = xa + (xa != 0.0 ? 1e-6 * fabs(xa) : 1e-9);
     fprintf(g, "\n  set xrange [%.10g:%.10g]\n", xa, xb);
     rc_rep_gp_xtics(g, xa, xb, 4);
-    /* the first panel carries the legend of the outcome lines */
-    int fl[RC_OUTCOME_COUNT_];
-    bool key = i == 0 && rc_rep_failing(w, fl) > 1;
-    if (key) fputs("  set key top left font \",8\" noopaque nobox\n", g);
-    rc_rep_gp_rate(g, w, "blockout_by_input.dat", i, w->frate, key, "all failures");
-    if (key) fputs("  unset key\n", g);
+    rc_rep_gp_rate(g, w, "blockout_by_input.dat", i, w->frate, false, "all failures");
+  }
+  if (key) {
+    /* the same plot command with every point out of range: only the key is drawn */
+    fputs("  unset title\n  unset xlabel\n  unset ylabel\n  unset border\n  unset tics\n"
+          "  unset grid\n  set xrange [0:1]\n  set yrange [-2:-1]\n"
+          "  set key center center vertical font \",11\" noopaque nobox\n", g);
+    rc_rep_gp_rate(g, w, "blockout_by_input.dat", 0, w->frate, true, "all failures");
   }
   fputs("  unset multiplot\n", g);
   return rc_rep_plot_end(c, &p, "blockout_by_input");
@@ -412,7 +419,9 @@ static rc_status rc_rep_plot_phases(rc_rep_ctx *c, const rc_rep_sweep *w) {
     rc_gp_str(g, t);
     fprintf(g, " %d", r);
   }
-  fputs(")\n  set grid noytics\n  set key below horizontal noopaque nobox maxrows 3\n", g);
+  /* the key's columns narrower than gnuplot's estimate: centred under the plot
+   * (right of the outcome names), the second one would reach past the canvas */
+  fputs(")\n  set grid noytics\n" RC_GP_KEY_BELOW "  set key width -3\n", g);
   fputs("  set style fill solid 1.0 noborder\n", g);
   fputs("  plot ", g);
   for (int k = 0; k < RC_REP_PHASES; k++) {
@@ -483,8 +492,7 @@ rc_status rc_rep_scatter_finish(rc_rep_ctx *c, rc_rep_sweep *w) {
   snprintf(xl, sizeof xl, "%s [%s] (%s)", in->key, in->shown, in->dist);
   fputs("\n  set xlabel ", g);
   rc_gp_str(g, xl);
-  fputs("\n  set ylabel \"t_engage [ms]\"\n  set key below horizontal maxrows 1 noopaque nobox\n",
-        g);
+  fputs("\n  set ylabel \"t_engage [ms]\"\n" RC_GP_KEY_BELOW, g);
   fprintf(g,
           "  plot \"t_engage_vs_input.dat\" index 0 using 1:2 with points pt 7 ps 0.45 lc rgb "
           "\"#601f77b4\" title \"engaged sample\", \\\n"

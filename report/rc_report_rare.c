@@ -57,7 +57,7 @@ static rc_status rc_rr_threshold(const rc_rr *r, const char *dir, const char *gn
   fputs("  set title \"Subset simulation: the threshold of the margin g per level (each run; "
         "failure at g <= 0)\"\n",
         p.gp);
-  fputs("  set xlabel \"level\"\n  set ylabel \"margin g [-]\"\n  set grid\n  set key bottom left\n"
+  fputs("  set xlabel \"level\"\n  set ylabel \"margin g [-]\"\n  set grid\n" RC_GP_KEY_BELOW
         "  set xtics 1\n", p.gp);
   fprintf(p.gp, "  plot for [i=0:%d] \"rare_threshold.dat\" index i using 1:2 with linespoints lw 2 "
                 "title sprintf(\"threshold, run %%d\", i), \\\n"
@@ -97,7 +97,7 @@ static rc_status rc_rr_hist(const rc_rr *r, const char *dir, const char *gnuplot
   fputs("  set title \"Subset simulation: the margin g of each level's states (run 0; "
         "failure at g <= 0, dashed)\"\n",
         p.gp);
-  fputs("  set xlabel \"margin g [-]\"\n  set ylabel \"states\"\n  set grid\n  set key top left\n",
+  fputs("  set xlabel \"margin g [-]\"\n  set ylabel \"states\"\n  set grid\n" RC_GP_KEY_BELOW,
         p.gp);
   fprintf(p.gp, "  set arrow from 0, graph 0 to 0, graph 1 nohead lc rgb \"#cc3311\" dt 2\n"
                 "  plot for [i=0:%d] \"rare_g_hist.dat\" index i using 1:2 with steps lw 2 "

@@ -114,7 +114,7 @@ static rc_status rc_tune_plot_convergence(rc_rep_ctx *c, const rc_rep_tune *t) {
   fputs(
       "\n  set xlabel \"evaluation\"\n  set ylabel \"objective [ms]\"\n"
       "  set y2label \"block-out rate [%]\"\n  set y2tics\n  set ytics nomirror\n"
-      "  set y2range [0:*]\n  set key top right\n",
+      "  set y2range [0:*]\n" RC_GP_KEY_BELOW,
       g);
   if (above) fprintf(g, "  set yrange [*:%.7g]\n", ytop);
   fputs("  plot ", g);
@@ -291,7 +291,7 @@ static rc_status rc_tune_plot_front(rc_rep_ctx *c, const rc_rep_tune *t) {
   rc_gp_str(g, title);
   fputs("\n  set xlabel ", g);
   rc_gp_str(g, xl);
-  fputs("\n  set ylabel \"objective [ms]\"\n  set key top right\n"
+  fputs("\n  set ylabel \"objective [ms]\"\n" RC_GP_KEY_BELOW
         "  plot \"tune_front.dat\" index 0 using 1:2 with linespoints pt 7 lw 2 lc rgb "
         "\"#1f77b4\" title \"front (tuning set)\", \\\n"
         "       \"\" index 0 using 3:4 with linespoints pt 6 lw 1 dt 2 lc rgb \"#ff7f0e\" "

@@ -357,10 +357,9 @@ static rc_status rc_tr_plot_one(const rc_tr *tr, int n, const char *title, int w
   rc_gp_str(g, t);
   fputs("\n  set xlabel \"t [ms]\"\n  set autoscale xfix\n  set ylabel ", g);
   rc_gp_str(g, rc_tr_ylabel[which]);
-  fputs("\n  set key bottom right\n", g);
-  /* the force panel's legend below it: inside, it would sit over the contact
-   * phases at the right, where the traces differ */
-  if (which == 0) fputs("  set key below horizontal maxrows 2\n", g);
+  /* the legend below the plot: inside, it sat over the contact phases at the right
+   * (where the traces differ and the speeds meet) */
+  fputs("\n" RC_GP_KEY_BELOW, g);
   if (which == 1) fputs("  set offsets 0, 0, graph 0.22, 0\n", g);
   if (n == 1 && rc_tr_has_override(tr)) rc_tr_gp_override(g, tr);
   rc_tr_gp_phases(g, tr, n, which == 1);
@@ -382,8 +381,16 @@ static void rc_tr_gp_panel(FILE *g, const rc_tr *tr, int n, const char *settings
 
 static rc_status rc_tr_plot_overview(const rc_tr *tr, int n, const char *title, const char *dir,
                                      const char *gnuplot, rc_plot_list *made, rc_diag *diag) {
+  /* the keys beside the panels, where no line can be (inside, the force panel's
+   * sat over P4, where the traces differ): one right margin for all three, as wide
+   * as the longest entry ("LABEL: w_tg") at font 9 needs, the canvas wider by it */
+  size_t longest = 4;
+  for (int k = 0; k < n; k++)
+    if (strlen(tr[k].label) + (n > 1 ? 6 : 0) > longest) longest = strlen(tr[k].label) + (n > 1 ? 6 : 0);
+  if (longest > 40) longest = 40;
+  int rmargin = 7 + (int)(0.85 * (double)longest + 0.999);
   rc_plot p;
-  rc_status st = rc_plot_begin(&p, dir, "trace_overview", 900, 1000,
+  rc_status st = rc_plot_begin(&p, dir, "trace_overview", 900 + 8 * (rmargin - 3), 1000,
                                "shift force, rail position and speeds over time", diag);
   if (st != RC_OK) return st;
   for (int k = 0; k < n; k++)
@@ -391,10 +398,10 @@ static rc_status rc_tr_plot_overview(const rc_tr *tr, int n, const char *title, 
   FILE *g = p.gp;
   fputs("  set multiplot layout 3,1 title ", g);
   rc_gp_str(g, title);
-  fputs(
-      "\n  set lmargin 11\n  set rmargin 3\n  set autoscale xfix\n"
-      "  set key top right font \",9\"\n",
-      g);
+  fprintf(g,
+          "\n  set lmargin 11\n  set rmargin %d\n  set autoscale xfix\n"
+          "  set key outside right top font \",9\" noopaque nobox\n",
+          rmargin);
   /* force */
   fputs("  set title \"shift force\"\n  set ylabel \"F [N]\"\n  set format x \"\"\n", g);
   if (n == 1 && rc_tr_has_override(tr)) rc_tr_gp_override(g, tr);
@@ -404,7 +411,7 @@ static rc_status rc_tr_plot_overview(const rc_tr *tr, int n, const char *title, 
   rc_tr_gp_panel(g, tr, n,
                  "\n  unset object\n  unset arrow\n  unset label\n"
                  "  set title \"rail position and phases\"\n  set ylabel \"x [mm]\"\n"
-                 "  set offsets 0, 0, graph 0.25, 0\n  set key bottom right\n",
+                 "  set offsets 0, 0, graph 0.25, 0\n",
                  true, 3);
   /* speeds */
   rc_tr_gp_panel(g, tr, n,

@@ -28,6 +28,7 @@
 #include "util/rc_report_fixture.h"
 
 #include "report_sweep.h"
+#include "svg_layout.h"
 
 /* the first worst command of the summary table (malloc'ed) */
 static char *sql_worst_command(const char *db) {
@@ -253,6 +254,22 @@ static void test_report_sweep(void **state) {
   assert_int_equal(waitpid(pid, &ws, 0), pid);
   assert_true(WIFEXITED(ws) && WEXITSTATUS(ws) == 0);
   want_png(p);
+
+  /* the keys below the plots with room under the x label (they printed into it),
+   * no text over another in any plot */
+  static const char *const z_key[] = {"95 % interval", "BLOCKOUT"};
+  static const char *const scatter_key[] = {"engaged sample", "mean per bin"};
+  static const char *const phase_key[] = {"P1 pre-sync", "P4 indexing"};
+  snprintf(p, sizeof p, "%s/blockout_vs_z.svg", dir);
+  want_key_outside(p, z_key, 1);
+  snprintf(p, sizeof p, "%s/t_engage_vs_input.svg", dir);
+  want_key_outside(p, scatter_key, 2);
+  snprintf(p, sizeof p, "%s/phase_times.svg", dir);
+  want_key_outside(p, phase_key, 2);
+  for (int i = 0; i < res.plots.n; i++) {
+    snprintf(p, sizeof p, "%s/%s.svg", dir, res.plots.name[i]);
+    want_no_text_overlap(p);
+  }
 
   /* a second report into the same directory replaces the first */
   free(html);

@@ -7,6 +7,8 @@
 #include "report/rc_report_tune_data.h"
 #include "util/rc_shell.h"
 
+#include "svg_layout.h"
+
 static void test_tune_plots(void **state) {
   fixture *fx = *state;
   char path[RC_P], gnuplot[RC_P];
@@ -44,6 +46,16 @@ static void test_tune_plots(void **state) {
   assert_has(gp, "lc rgb \"#2ca02c\" title \"objective (CRS2_LM)\"");
   assert_null(strstr(gp, "set yrange"));
   free(gp);
+  /* the convergence key below the plot (inside, at the top right, it covered the
+   * evaluations that lie high), clear of the x label; no text over another */
+  static const char *const conv_key[] = {"objective (start)", "best feasible so far",
+                                         "block-out rate (right axis)"};
+  char svg[RC_P];
+  want_key_outside(fpath(fx, "tune_convergence.svg", svg), conv_key, 3);
+  for (int i = 0; i < l.n; i++) {
+    snprintf(svg, sizeof svg, "%s/%s.svg", fx->dir, l.name[i]);
+    want_no_text_overlap(svg);
+  }
   /* the gains' key stands beside the plot: gains converge at any height, a key
    * inside (it was at the bottom right) hid those near 0 */
   gp = rc_slurp(fx->dir, "tune_gains.gp");

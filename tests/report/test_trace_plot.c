@@ -11,6 +11,8 @@
 #include "util/rc_fixture.h"
 #include "util/rc_report_fixture.h"
 
+#include "svg_layout.h"
+
 /* ---- traces ---- */
 
 static void trace_csv(void *user, const rc_trace_row *r) {
@@ -75,6 +77,23 @@ static void test_trace_plot_overlaid(void **state) {
   gp = read_all(p);
   assert_has(gp, "w_tg gear");
   free(gp);
+  /* the keys stand outside the plot areas (the force key sat over P4, where the
+   * traces differ, and below the plot over the x label), no text over another */
+  static const char *const key[] = {"z = -3 mm", "z2"};
+  static const char *const speed_key[] = {"z = -3 mm: w_sl sleeve", "z2: w_tg gear"};
+  static const char *const overview_key[] = {"z = -3 mm", "z2", "z = -3 mm: w_sl", "z2: w_tg"};
+  snprintf(p, sizeof p, "%s/trace_force.svg", dir);
+  want_key_outside(p, key, 2);
+  snprintf(p, sizeof p, "%s/trace_position.svg", dir);
+  want_key_outside(p, key, 2);
+  snprintf(p, sizeof p, "%s/trace_speed.svg", dir);
+  want_key_outside(p, speed_key, 2);
+  snprintf(p, sizeof p, "%s/trace_overview.svg", dir);
+  want_key_outside(p, overview_key, 4);
+  for (int i = 0; i < 4; i++) {
+    snprintf(p, sizeof p, "%s/%s.svg", dir, want[i]);
+    want_no_text_overlap(p);
+  }
 }
 
 static void test_trace_plot_errors(void **state) {
