@@ -100,21 +100,116 @@ static rc_status rc_rc_load(rc_rc *c, rc_store *s, rc_diag *diag) {
   return st;
 }
 
+/* the canvas of cycle_trace [px], its two panels (fractions of it) and the labels' font */
+#define RC_RC_W 1100
+#define RC_RC_H 520
+#define RC_RC_L 0.07
+#define RC_RC_R 0.93
+#define RC_RC_B 0.11
+#define RC_RC_T 0.85
+#define RC_RC_GAP 0.02
+#define RC_RC_LABEL_FONT 8
+
+int rc_cycle_label_place(const double *t, const double *v, const char *const *text, int n,
+                         const rc_cycle_label_frame *fr, double *h) {
+  double *box = malloc((size_t)(n > 0 ? n : 1) * 4 * sizeof *box); /* x0, x1, y0, y1 [px] */
+  if (!box) return -1;
+  const double sx = fr->w_px / (fr->t1 - fr->t0), sy = fr->h_px / fr->v_top;
+  const double hh = RC_CYCLE_LABEL_LINE * fr->font_px, lift = 0.4 * fr->font_px;
+  int placed = 0;
+  for (int i = 0; i < n; i++) {
+    double w = (double)strlen(text[i]) * RC_CYCLE_LABEL_EM * fr->font_px;
+    double x0 = (t[i] - fr->t0) * sx - 0.5 * w, x1 = x0 + w;
+    /* inside the panel: a label at the edge moves in */
+    if (x0 < 0) x1 -= x0, x0 = 0;
+    if (x1 > fr->w_px) x0 -= x1 - fr->w_px, x1 = fr->w_px;
+    h[i] = NAN;
+    /* the lowest free row above the point's marker, under the top of the panel */
+    for (int k = 0;; k++) {
+      double y0 = v[i] * sy + lift + k * hh, y1 = y0 + hh;
+      if (y1 > fr->h_px) break;
+      bool free_row = true;
+      for (int q = 0; q < placed && free_row; q++) {
+        const double *b = box + 4 * q;
+        free_row = !(x0 < b[1] && b[0] < x1 && y0 < b[3] && b[2] < y1);
+      }
+      if (!free_row) continue;
+      double *b = box + 4 * placed++;
+      b[0] = x0, b[1] = x1, b[2] = y0, b[3] = y1;
+      h[i] = 0.5 * (y0 + y1) / sy; /* the label's centre [km/h] */
+      break;
+    }
+  }
+  free(box);
+  return placed;
+}
+
+/* block 2 of cycle_trace.dat: the failed events with their labels placed where they
+ * do not overlap (rc_cycle_label_place); how many labels are left out, -1 when out
+ * of memory */
+static int rc_rc_trace_labels(const rc_rc *c, FILE *dat, const rc_cycle_label_frame *fr) {
+  int n = 0;
+  for (int e = 0; e < c->ev.n; e++) n += c->fail_at[e] > 0;
+  double *t = malloc((size_t)(n + 1) * 4 * sizeof *t);
+  char (*lab)[48] = malloc((size_t)(n + 1) * sizeof *lab);
+  const char **text = malloc((size_t)(n + 1) * sizeof *text);
+  long *fails = malloc((size_t)(n + 1) * sizeof *fails);
+  int left_out = -1;
+  if (t && lab && text && fails) {
+    double *v = t + n + 1, *h = v + n + 1, *vp = h + n + 1;
+    for (int e = 0, k = 0; e < c->ev.n; e++) {
+      if (c->fail_at[e] <= 0) continue;
+      const rc_cycle_event *x = &c->ev.e[e];
+      t[k] = x->t;
+      snprintf(lab[k], sizeof lab[k], "%s->%s %ld/%llu", rc_gear_names[x->gear],
+               rc_gear_names[x->target], c->fail_at[e], (unsigned long long)c->a.vehicles);
+      text[k] = lab[k];
+      /* the label stands above the speed line: the highest speed under its span */
+      double half = 0.5 * (double)strlen(lab[k]) * RC_CYCLE_LABEL_EM * fr->font_px /
+                    fr->w_px * (fr->t1 - fr->t0);
+      v[k] = vp[k] = x->v * 3.6;
+      for (int r = 0; r < c->fc->cycle.repeat; r++)
+        for (int q = 0; q < c->tr.n; q++) {
+          double tq = c->tr.t[q] + r * c->ev.period;
+          if (fabs(tq - x->t) <= half) v[k] = fmax(v[k], c->tr.v[q] * 3.6);
+        }
+      fails[k++] = c->fail_at[e];
+    }
+    int placed = rc_cycle_label_place(t, v, text, n, fr, h);
+    if (placed >= 0) {
+      left_out = n - placed;
+      for (int k = 0; k < n; k++)
+        if (isnan(h[k]))
+          fprintf(dat, "%.9g %.9g %ld \"\" NaN\n", t[k], vp[k], fails[k]);
+        else
+          fprintf(dat, "%.9g %.9g %ld \"%s\" %.6g\n", t[k], vp[k], fails[k], text[k], h[k]);
+      if (!n) fputs("NaN NaN 0 \"\" NaN\n", dat);
+    }
+  }
+  free(t);
+  free(lab);
+  free(text);
+  free(fails);
+  return left_out;
+}
+
 /* speed, gear, events (failed ones red with their counts), oil temperature */
 static rc_status rc_rc_trace(const rc_rc *c, const char *dir, const char *gnuplot,
                              rc_diag *diag) {
   rc_plot p;
-  rc_status st = rc_plot_begin(&p, dir, "cycle_trace", 1100, 460,
+  rc_status st = rc_plot_begin(&p, dir, "cycle_trace", RC_RC_W, RC_RC_H,
                                "drive cycle: speed, gear, preselections (failed red), oil "
                                "temperature", diag);
   if (st != RC_OK) return st;
   const rc_cycle_spec *sp = &c->fc->cycle;
   int reps = sp->repeat;
+  double t_end = 0.0, v_max = 0.0;
   fputs("# block 0: the trace: t [s], v [km/h], T_oil [degC] (empty: oil none)\n", p.dat);
   for (int r = 0; r < reps; r++)
     for (int k = 0; k < c->tr.n; k++) {
       double t = c->tr.t[k] + r * c->ev.period;
       fprintf(p.dat, "%.9g %.9g ", t, c->tr.v[k] * 3.6);
+      t_end = fmax(t_end, t), v_max = fmax(v_max, c->tr.v[k] * 3.6);
       if (sp->has_oil)
         fprintf(p.dat, "%.9g\n", sp->T_end - (sp->T_end - sp->T_start) * exp(-t / sp->tau));
       else
@@ -127,36 +222,53 @@ static rc_status rc_rc_trace(const rc_rc *c, const char *dir, const char *gnuplo
     fprintf(p.dat, "%.9g %.9g %d %d %ld\n", x->t, x->v * 3.6, (int)x->gear, (int)x->target,
             c->fail_at[e]);
   }
+  /* the speed axis a third above the fastest point: room for the labels' rows */
+  double t0 = c->tr.n ? fmin(0.0, c->tr.t[0]) : 0.0;
+  if (!(t_end > t0)) t_end = t0 + 1.0;
+  double v_top = 10.0 * ceil(fmax(v_max, 10.0) * 1.3 / 10.0);
+  const rc_cycle_label_frame fr = {t0, t_end, v_top, (RC_RC_R - RC_RC_L) * RC_RC_W,
+                                   0.5 * (RC_RC_T - RC_RC_B - RC_RC_GAP) * RC_RC_H,
+                                   RC_RC_LABEL_FONT};
   fputs("\n\n# block 2: the failed events: t [s], v [km/h], failures, label, the label's "
-        "height above the point [km/h] (three heights in turn: neighbours do not overlap)\n",
-        p.dat);
-  int n_failed = 0;
-  for (int e = 0; e < c->ev.n; e++)
-    if (c->fail_at[e] > 0) {
-      const rc_cycle_event *x = &c->ev.e[e];
-      fprintf(p.dat, "%.9g %.9g %ld \"%s->%s %ld/%llu\" %d\n", x->t, x->v * 3.6, c->fail_at[e],
-              rc_gear_names[x->gear], rc_gear_names[x->target], c->fail_at[e],
-              (unsigned long long)c->a.vehicles, 6 + 9 * (n_failed % 3));
-      n_failed++;
-    }
-  if (!n_failed) fputs("NaN NaN 0 \"\" 0\n", p.dat);
-  fputs("  set multiplot layout 2,1 margins 0.07,0.93,0.13,0.95 spacing 0,0.02\n"
-        "  set grid\n  set format x \"\"\n  set ylabel \"v [km/h]\"\n", p.gp);
+        "centre [km/h] (each label at the lowest height above the speed line where it "
+        "overlaps no other; NaN and no label: no room left)\n", p.dat);
+  int left_out = rc_rc_trace_labels(c, p.dat, &fr);
+  if (left_out < 0) {
+    rc_plot_abort(&p);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  }
+  char failed[160] = "failed (count over the fleet)";
+  if (left_out > 0)
+    snprintf(failed, sizeof failed, "failed (count over the fleet; %d unlabelled: no room)",
+             left_out);
+  /* the keys above the panels, one row each: inside, they covered the cold start's
+   * events at the left */
+  fprintf(p.gp,
+          "  set multiplot layout 2,1 margins %.2f,%.2f,%.2f,%.2f spacing 0,%.2f\n"
+          "  set grid\n  set format x \"\"\n  set xrange [%.9g:%.9g]\n  set yrange [0:%.9g]\n"
+          "  set ylabel \"v [km/h]\"\n"
+          "  set key at screen %.2f, screen 0.99 left top vertical maxrows 4 font \",9\" "
+          "noopaque nobox\n",
+          RC_RC_L, RC_RC_R, RC_RC_B, RC_RC_T, RC_RC_GAP, t0, t_end, v_top, RC_RC_L);
   if (sp->has_oil) fputs("  set y2label \"T_oil [degC]\"\n  set y2tics\n  set ytics nomirror\n", p.gp);
-  fputs("  set key top left font \",9\"\n"
-        "  plot \"cycle_trace.dat\" index 0 using 1:2 with lines lc rgb \"#4477aa\" "
+  fputs("  plot \"cycle_trace.dat\" index 0 using 1:2 with lines lc rgb \"#4477aa\" "
         "title \"speed\", \\\n"
         "       \"\" index 1 using 1:2 with points pt 7 ps 0.5 lc rgb \"#222222\" "
         "title \"preselection\", \\\n"
         "       \"\" index 2 using 1:2 with points pt 7 ps 1.2 lc rgb \"#cc3311\" "
-        "title \"failed (count over the fleet)\", \\\n"
-        "       \"\" index 2 using 1:($2 + $5):4 with labels font \",7\" tc rgb "
-        "\"#cc3311\" notitle", p.gp);
+        "title ", p.gp);
+  rc_gp_str(p.gp, failed);
+  fprintf(p.gp, ", \\\n"
+          "       \"\" index 2 using 1:5:4 with labels font \",%d\" tc rgb "
+          "\"#cc3311\" notitle", RC_RC_LABEL_FONT);
   if (sp->has_oil)
     fputs(", \\\n       \"\" index 0 using 1:3 axes x1y2 with lines dt 2 lc rgb \"#ee7733\" "
           "title \"oil temperature\"", p.gp);
-  fputs("\n  unset y2tics\n  unset y2label\n  set ytics mirror\n  set format x \"%g\"\n"
-        "  set xlabel \"t [s]\"\n  set ylabel \"gear\"\n  set yrange [0.5:7.5]\n  set ytics 1\n"
+  fprintf(p.gp,
+          "\n  unset y2tics\n  unset y2label\n  set ytics mirror\n  set format x \"%%g\"\n"
+          "  set key at screen 0.5, screen 0.99 left top vertical maxrows 4 font \",9\" "
+          "noopaque nobox\n");
+  fputs("  set xlabel \"t [s]\"\n  set ylabel \"gear\"\n  set yrange [0.5:7.5]\n  set ytics 1\n"
         "  plot \"cycle_trace.dat\" index 1 using 1:3 with steps lc rgb \"#4477aa\" "
         "title \"current gear (at the events)\", \\\n"
         "       \"\" index 1 using 1:4 with points pt 1 ps 0.6 lc rgb \"#222222\" "

@@ -5,11 +5,14 @@
  * trace plot's failures per event add up to the fleet's failures; without its
  * cycle file the section says why and leaves out the trace plot; a sweep is no
  * cycle study. */
+#include <math.h>
 #include <sqlite3.h>
 
 #include "report/rc_report_cycle.h"
 #include "util/rc_cli_fixture.h"
 #include "util/rc_tmpdir.h"
+
+#include "svg_layout.h"
 
 /* launch to 50 km/h, then down to 10 km/h, cold oil: up- and downshifts that fail */
 static const char kTrace[] = "t_s,v_kmh\n0,0\n1,50\n2,50\n3,50\n4,40\n5,30\n6,20\n7,10\n8,10\n";
@@ -41,27 +44,64 @@ static char *section(const char *db, const char *dir, rc_plot_list *plots, rc_st
   return html;
 }
 
-/* the failed events' labels of a trace plot's data (block 2): neighbours at
- * different heights, so that labels of events close in time do not print over
- * each other; the number of labels */
+/* the failed events of a trace plot's data (block 2): each label (when it has one)
+ * centred above its point; the number of failed events */
 static int want_label_heights(const char *text) {
   const char *b2 = strstr(text, "# block 2");
   assert_non_null(b2);
-  int prev = -1, labelled = 0;
+  int failed = 0;
   for (const char *p = strchr(b2, '\n') + 1; p && *p && *p != '\n';
        p = strchr(p, '\n') ? strchr(p, '\n') + 1 : NULL) {
     if (!strncmp(p, "NaN", 3)) continue; /* no failed event */
+    double t, v;
+    long n;
+    assert_int_equal(sscanf(p, "%lf %lf %ld", &t, &v, &n), 3);
+    assert_true(n > 0);
     const char *nl = strchr(p, '\n'), *q = NULL;
     for (const char *r = p; *r && r != nl; r++)
-      if (*r == '"') q = r; /* the label's closing quote: the height follows */
+      if (*r == '"') q = r; /* the label's closing quote: its centre follows */
     assert_non_null(q);
-    int h = atoi(q + 1);
-    assert_true(h > 0);
-    assert_true(h != prev);
-    prev = h;
-    labelled++;
+    if (q[-1] != '"') assert_true(atof(q + 1) > v);
+    failed++;
   }
-  return labelled;
+  return failed;
+}
+
+/* labels of failed events close in time (the WLTC cold start: a shift every few
+ * seconds at 20-45 km/h) are placed so that no two boxes meet, each above its
+ * speed, inside the plot area; a lone far label sits on the lowest row */
+static void test_label_place(void **state) {
+  (void)state;
+  enum { N = 9 };
+  const double t[N] = {41, 44, 47, 55, 62, 70, 78, 91, 1500};
+  const double v[N] = {22, 33, 38, 40, 25, 30, 45, 20, 80};
+  const char *const text[N] = {"3->2 3/3", "2->1 2/3", "3->2 1/3", "2->1 3/3", "3->2 3/3",
+                               "2->1 2/3", "3->2 3/3", "2->1 3/3", "7->6 3/3"};
+  /* 1800 s over 946 px: 0.53 px a second, a label of 8 characters 45 px = 85 s wide */
+  const rc_cycle_label_frame fr = {0, 1800, 180, 946, 190, 8};
+  double h[N];
+  assert_int_equal(rc_cycle_label_place(t, v, text, N, &fr, h), N);
+  const double sx = 946.0 / 1800.0, sy = 190.0 / 180.0, hh = RC_CYCLE_LABEL_LINE * 8;
+  double box[N][4];
+  for (int i = 0; i < N; i++) {
+    assert_false(isnan(h[i]));
+    double w = (double)strlen(text[i]) * RC_CYCLE_LABEL_EM * 8, x0 = t[i] * sx - w / 2;
+    if (x0 < 0) x0 = 0;
+    box[i][0] = x0, box[i][1] = x0 + w;
+    box[i][2] = h[i] * sy - hh / 2, box[i][3] = h[i] * sy + hh / 2;
+    assert_true(box[i][2] >= v[i] * sy);    /* above the speed under it */
+    assert_true(box[i][3] <= 190.0 + 1e-9); /* under the top */
+    for (int q = 0; q < i; q++)
+      if (box[i][0] < box[q][1] && box[q][0] < box[i][1])
+        assert_true(box[i][2] >= box[q][3] - 1e-9 || box[q][2] >= box[i][3] - 1e-9);
+  }
+  /* the lone one: its lowest row, just above its point (0.4 font of lift) */
+  assert_true(fabs(h[N - 1] * sy - (80 * sy + 0.4 * 8 + hh / 2)) < 1e-9);
+  /* a panel too low for a second row: the crowded ones beyond the first are left out */
+  const rc_cycle_label_frame flat = {0, 1800, 50, 946, 30, 8};
+  assert_int_equal(rc_cycle_label_place(t, v, text, 3, &flat, h), 1);
+  assert_false(isnan(h[0]));
+  assert_true(isnan(h[1]) && isnan(h[2]));
 }
 
 /* the table row of a rate as the section prints it */
@@ -182,7 +222,24 @@ static void test_trace_labels(void **state) {
   assert_non_null(text);
   assert_true(want_label_heights(text) >= 3);
   free(text);
+  /* in the picture: no label over another (they did at t = 41-91 s), the keys above
+   * the panels, clear of the cold start's events */
+  char svg[PATH_MAX];
+  snprintf(svg, sizeof svg, "%s/cycle_trace.svg", dir);
+  want_no_text_overlap(svg);
+  static const char *const key[] = {"speed", "preselection", "current gear (at the events)",
+                                    "failed preselection"};
+  want_key_outside(svg, key, 4);
+  static const char *const pairs_key[] = {"failure rate", "95 % Wilson interval"};
+  snprintf(svg, sizeof svg, "%s/cycle_pairs.svg", dir);
+  want_key_outside(svg, pairs_key, 2);
+  want_no_text_overlap(svg);
+  static const char *const work_key[] = {"mean over the vehicles", "p99 over the vehicles"};
+  snprintf(svg, sizeof svg, "%s/cycle_work.svg", dir);
+  want_key_outside(svg, work_key, 2);
+  want_no_text_overlap(svg);
   rc_rm_tree(dir);
+
 }
 
 /* `railcal cycle FILE --vehicles 2 --out db`, then `railcal report db` into a new
@@ -282,7 +339,8 @@ static void test_report_sweep_part(void **state) {
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
 
 int main(void) {
-  const struct CMUnitTest tests[] = {T(test_section_numbers), T(test_trace_labels),
+  const struct CMUnitTest tests[] = {T(test_section_numbers), cmocka_unit_test(test_label_place),
+                                     T(test_trace_labels),
                                      T(test_report_command), T(test_report_sweep_part)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -13,6 +13,8 @@
 #include "util/rc_test.h"
 #include "util/rc_tmpdir.h"
 
+#include "svg_layout.h"
+
 static char dir[64];
 
 static int rc_setup(void **state) {
@@ -139,6 +141,17 @@ static void test_section(void **state) {
   assert_non_null(strstr(gpt, "set xlabel \"clutch_drag.mu_cd [Pa s]\""));
   assert_non_null(strstr(gpt, "unset key"));
   free(gpt);
+  /* the keys below the plots (inside, the threshold's covered the level-0 point), no
+   * text over another */
+  static const char *const thr_key[] = {"threshold, run 0", "g = 0: failure"};
+  static const char *const hist_key[] = {"level 0", "level 1"};
+  char svg[256];
+  snprintf(svg, sizeof svg, "%s/rare_threshold.svg", dir);
+  want_key_outside(svg, thr_key, 2);
+  want_no_text_overlap(svg);
+  snprintf(svg, sizeof svg, "%s/rare_g_hist.svg", dir);
+  want_key_outside(svg, hist_key, 2);
+  want_no_text_overlap(svg);
 }
 
 /* a database stopped before its first level: the section says so, no plot */
