@@ -59,6 +59,10 @@ static rc_status rc_rr_threshold(const rc_rr *r, const char *dir, const char *gn
         p.gp);
   fputs("  set xlabel \"level\"\n  set ylabel \"margin g [-]\"\n  set grid\n" RC_GP_KEY_BELOW
         "  set xtics 1\n", p.gp);
+  /* the first and the last level's points clear of the border */
+  int top = 0;
+  for (int k = 0; k < r->n; k++) top = r->lv[k].level > top ? r->lv[k].level : top;
+  fprintf(p.gp, "  set xrange [-0.15:%.2f]\n", top + 0.15);
   fprintf(p.gp, "  plot for [i=0:%d] \"rare_threshold.dat\" index i using 1:2 with linespoints lw 2 "
                 "title sprintf(\"threshold, run %%d\", i), \\\n"
                 "       \"rare_threshold.dat\" index 0 using 1:3 with points pt 6 lc rgb \"#888888\" "
