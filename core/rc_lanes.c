@@ -102,6 +102,8 @@ typedef struct rc_flight {
   long wide_steps[RC_KERNELS];             /* of those, in runs of wide_runs */
   long chain_runs[RC_KERNELS];             /* runs of more groups than a vector holds */
   rc_lane_group g[RC_LANES_GROUPS];
+  unsigned long ran[RC_LANES_GROUPS];      /* the run count when group G last ran */
+  unsigned long runs;                      /* group runs so far */
 } rc_flight;
 
 static int rc_count(unsigned a) { return __builtin_popcount(a); }
@@ -175,14 +177,37 @@ static bool rc_flight_join(rc_flight *f, int l) {
   return rc_flight_put(f, l, k, G);
 }
 
+/* the full group of kernel k that ran longest ago, other than the n in
+ * skip (-1: none): groups of a kernel take turns, so that no lane waits in a
+ * full group while the others of its kernel run (it would hold its batch of a
+ * sweep back from the writer until the range drains) */
+static int rc_flight_oldest(const rc_flight *f, int k, const int *skip, int n) {
+  int best = -1;
+  for (int G = 0; G < f->n_groups; G++) {
+    if (f->kind[G] != k || rc_count(f->act[G]) != RC_VW) continue;
+    bool taken = false;
+    for (int i = 0; i < n && !taken; i++) taken = skip[i] == G;
+    if (!taken && (best < 0 || f->ran[G] < f->ran[best])) best = G;
+  }
+  return best;
+}
+
+/* the full groups of kernel k */
+static int rc_flight_fulls(const rc_flight *f, int k) {
+  int n = 0;
+  for (int G = 0; G < f->n_groups; G++) n += f->kind[G] == k && rc_count(f->act[G]) == RC_VW;
+  return n;
+}
+
 /* the group to run next: a full one (the short phases first), else, with lanes
  * still to come, the kernel with a vector's worth of lanes packed, else the
  * fullest group; -1 when no lane is in a group */
 static int rc_flight_pick(rc_flight *f, bool draining) {
   static const int order[RC_KERNELS] = {RC_K_P4, RC_K_P3, RC_K_P1, RC_K_P2, RC_K_STEADY};
-  for (int o = 0; o < RC_KERNELS; o++)
-    for (int G = 0; G < f->n_groups; G++)
-      if (f->kind[G] == order[o] && rc_count(f->act[G]) == RC_VW) return G;
+  /* a whole vector first: two full groups where a vector holds two */
+  for (int need = f->wide ? 2 : 1; need >= 1; need--)
+    for (int o = 0; o < RC_KERNELS; o++)
+      if (rc_flight_fulls(f, order[o]) >= need) return rc_flight_oldest(f, order[o], NULL, 0);
   int lanes[RC_KERNELS] = {0};
   for (int G = 0; G < f->n_groups; G++)
     if (f->kind[G] >= 0) lanes[f->kind[G]] += rc_count(f->act[G]);
@@ -190,8 +215,8 @@ static int rc_flight_pick(rc_flight *f, bool draining) {
     for (int o = 0; o < RC_KERNELS; o++)
       if (lanes[order[o]] >= RC_VW) {
         rc_flight_pack(f, order[o]);
-        for (int G = 0; G < f->n_groups; G++)
-          if (f->kind[G] == order[o] && rc_count(f->act[G]) == RC_VW) return G;
+        const int G = rc_flight_oldest(f, order[o], NULL, 0);
+        if (G >= 0) return G;
       }
   int best = -1;
   for (int G = 0; G < f->n_groups; G++)
@@ -199,14 +224,17 @@ static int rc_flight_pick(rc_flight *f, bool draining) {
   return best;
 }
 
-/* full groups of kernel k other than G, into gs[1 ..] (at most n - 1); their
- * number plus one */
+/* full groups of kernel k other than G, the ones that ran longest ago, into
+ * gs[1 ..] (at most n - 1); their number plus one */
 static int rc_flight_more(const rc_flight *f, int k, int G, int *gs, int n) {
   int ng = 1;
   gs[0] = G;
   if (rc_count(f->act[G]) < RC_VW) return ng;
-  for (int H = 0; H < f->n_groups && ng < n; H++)
-    if (H != G && f->kind[H] == k && rc_count(f->act[H]) == RC_VW) gs[ng++] = H;
+  while (ng < n) {
+    const int H = rc_flight_oldest(f, k, gs, ng);
+    if (H < 0) break;
+    gs[ng++] = H;
+  }
   return ng;
 }
 
@@ -222,6 +250,8 @@ static void rc_flight_run(rc_flight *f, int G) {
   rc_kernel_run_fn *run = f->wide ? ke->run8 : ke->run;
   for (int i = 0; i < ng; i++) gs[i] = &f->g[gi[i]], act[i] = f->act[gi[i]];
   const double kd0 = gs[0]->kd[__builtin_ctz(act[0])];
+  f->runs++;
+  for (int i = 0; i < ng; i++) f->ran[gi[i]] = f->runs;
   f->kernel_runs[k]++;
   f->wide_runs[k] += f->wide && ng > 1;
   f->chain_runs[k] += ng > (f->wide ? 2 : 1);
@@ -236,14 +266,20 @@ static void rc_flight_run(rc_flight *f, int G) {
   f->vector_steps[k] += gsteps;
   f->group_steps[k] += gsteps;
   if (f->wide && ng > 1) f->wide_steps[k] += gsteps;
+  bool left = false;
   for (int i = 0; i < ng; i++)
     for (int j = 0; j < RC_VW; j++)
       if (out[i] >> j & 1u) {
         /* a contact kernel's lane off its valve segment runs on with the next */
         const int l = f->lane_at[gi[i]][j];
-        if (k == RC_K_STEADY || k == RC_K_P2 || !rc_group_revalve(f->m[l], gs[i], j))
+        if (k == RC_K_STEADY || k == RC_K_P2 || !rc_group_revalve(f->m[l], gs[i], j)) {
           rc_flight_leave(f, l);
+          left = true;
+        }
       }
+  /* every group of k full but one: lanes join the fullest group, so a second
+   * part-filled one would wait until the range drains */
+  if (left) rc_flight_pack(f, k);
 }
 
 long rc_lanes_run_stats(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done_fn done,
@@ -272,6 +308,8 @@ long rc_lanes_run_opts(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes
   f->n_groups = (w + RC_VW - 1) / RC_VW + RC_KERNELS;
   if (f->n_groups > RC_LANES_GROUPS) f->n_groups = RC_LANES_GROUPS;
   memset(f->g, 0, (size_t)f->n_groups * sizeof f->g[0]); /* idle slots compute on zeros */
+  memset(f->ran, 0, sizeof f->ran);
+  f->runs = 0;
   for (int G = 0; G < f->n_groups; G++) f->kind[G] = -1, f->act[G] = 0;
   for (int k = 0; k < RC_KERNELS; k++)
     f->kernel_steps[k] = 0, f->vector_steps[k] = 0, f->kernel_runs[k] = 0, f->kernel_ticks[k] = 0;

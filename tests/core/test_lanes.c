@@ -622,6 +622,65 @@ static void test_empty(void **state) {
   assert_int_equal(rc_lanes_run(1, d, none, never, NULL), 0);
 }
 
+/* samples handed out in order, and how many were handed out after each one
+ * before it came back (its wait, in samples) */
+typedef struct fair_run {
+  const rc_model *m;
+  uint64_t handed, n;
+  uint64_t max_wait, sum_wait, back;
+} fair_run;
+
+static bool fair_next(void *user, int lane, const rc_model **m, rc_inputs *in, uint64_t *tag) {
+  fair_run *f = user;
+  (void)lane;
+  if (f->handed >= f->n) return false;
+  const uint64_t i = f->handed++;
+  *m = f->m;
+  /* alignments spread over one pitch, as a sweep draws them */
+  *in = (rc_inputs){.z = f->m->pitch * ((double)((i * 0x9E3779B97F4A7C15ull) >> 11) * 0x1p-53 - 0.5),
+                    .seed = 11,
+                    .sample = i};
+  *tag = i;
+  return true;
+}
+
+static void fair_done(void *user, int lane, uint64_t tag, const rc_data *d) {
+  fair_run *f = user;
+  (void)lane, (void)d;
+  const uint64_t wait = f->handed - 1 - tag;
+  if (wait > f->max_wait) f->max_wait = wait;
+  f->sum_wait += wait;
+  f->back++;
+}
+
+/* no lane waits for the end of the range: groups of a kernel take turns and a
+ * kernel keeps at most one part-filled group, so a sample comes back within a
+ * few times the lanes' worth of later samples (a lane left in a full group
+ * that never ran came back only when next() ran out: a sweep's batch waited
+ * for it, and the ring of batches filled) */
+static void test_no_lane_waits_for_the_end(void **state) {
+  (void)state;
+  const int widths[] = {4, 8};
+  rc_model *m = rc_fixture_model(SCN "downshift_3_2_sweep.yaml", NULL, 0);
+  rc_data *d[RC_LANES_MAX] = {NULL};
+  for (int l = 0; l < RC_LANES_MAX; l++) assert_non_null(d[l] = calloc(1, sizeof *d[l]));
+  for (int k = 0; k < 2; k++) {
+    if (widths[k] == 8 && rc_lanes_width() != 8) continue;
+    fair_run f = {.m = m, .n = 3000};
+    const rc_lanes_opts o = {.width = widths[k]};
+    rc_lanes_run_opts(RC_LANES_MAX, d, fair_next, fair_done, &f, NULL, &o);
+    assert_int_equal(f.back, f.n);
+    const double mean = (double)f.sum_wait / (double)f.n;
+    print_message("width %d: a sample waits %.1f later samples on average, %llu at most\n",
+                  widths[k], mean, (unsigned long long)f.max_wait);
+    /* 64 lanes: each sample waits about the 63 others' turn */
+    assert_true(mean < 2.0 * RC_LANES_MAX);
+    assert_true(f.max_wait < 8 * RC_LANES_MAX);
+  }
+  for (int l = 0; l < RC_LANES_MAX; l++) free(d[l]);
+  free(m);
+}
+
 static void test_engine_names(void **state) {
   (void)state;
   assert_int_equal(rc_engine_parse("lanes"), RC_ENGINE_LANES);
@@ -660,6 +719,7 @@ int main(void) {
       cmocka_unit_test(test_lane_count_clamped),
       cmocka_unit_test(test_refill_reuses_state),
       cmocka_unit_test(test_empty),
+      cmocka_unit_test(test_no_lane_waits_for_the_end),
       cmocka_unit_test(test_engine_names),
   };
   return cmocka_run_group_tests(tests, setup, teardown);
