@@ -42,6 +42,8 @@
 #include "params/rc_spread.h"
 #include "results/rc_tally.h"
 
+/* a store is used by one thread at a time (its connection has no mutex of
+ * its own): a sweep hands it to its writer thread and back after the join */
 typedef struct rc_store rc_store;
 
 /* what a sweep stores of its samples */

@@ -232,7 +232,13 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
   /* a reader opens read-write when it may (query_only), so that it cleans up
    * the WAL files when it closes last; a read-only file is opened read-only */
   bool rw = writable || access(path, W_OK) == 0;
-  rc = sqlite3_open_v2(path, &db, rw ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY, NULL);
+  /* no mutex of its own: a store is used by one thread at a time (a sweep's
+   * writer while the workers run, the caller after it joined), and each of
+   * the ~30 binds of a row would otherwise lock and unlock one (a fifth of
+   * the writer's instructions) */
+  rc = sqlite3_open_v2(path, &db,
+                       (rw ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY) | SQLITE_OPEN_NOMUTEX,
+                       NULL);
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_busy_timeout(db, RC_STORE_BUSY_MS);
   if (rc != SQLITE_OK) goto cleanup;
