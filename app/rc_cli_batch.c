@@ -617,6 +617,7 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
 cleanup:
   rc_sweep_columns_free(rep.columns);
   rc_store_close(store);
+  rc_timing_mark("batch: store closed");
   rc_batch_prov_free(&prov);
   free(s);
   free(study);

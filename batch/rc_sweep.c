@@ -261,11 +261,15 @@ static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t failures, 
   rc_duration((double)(pg->total - done) / rate, eta, sizeof eta);
   rc_duration(now - pg->t0, el, sizeof el);
   double bo = computed ? 100.0 * (double)failures / (double)computed : 0.0;
-  fprintf(pg->out, "%s%s: %llu/%llu %s (%.1f%%)  %.0f %s/s  failures %llu (%.2f%%)  %s %s%s",
+  /* the failures are this call's: after a resume, of the rows run since */
+  char now_run[48] = "";
+  if (pg->done0 > 0)
+    snprintf(now_run, sizeof now_run, " of the %llu run now", (unsigned long long)computed);
+  fprintf(pg->out, "%s%s: %llu/%llu %s (%.1f%%)  %.0f %s/s  failures %llu%s (%.2f%%)  %s %s%s",
           pg->tty ? "\r\033[K" : "", pg->cmd, (unsigned long long)done,
           (unsigned long long)pg->total, pg->what,
           pg->total ? 100.0 * (double)done / (double)pg->total : 100.0, rate, pg->what,
-          (unsigned long long)failures, bo, final ? "elapsed" : "ETA", final ? el : eta,
+          (unsigned long long)failures, now_run, bo, final ? "elapsed" : "ETA", final ? el : eta,
           pg->tty && !final ? "" : "\n");
   fflush(pg->out);
 }

@@ -254,10 +254,15 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
   int n = 0;
   for (; n < 10; n++) a_full[n] = a_part[n] = a_res[n] = common[n];
   a_full[n] = full;
-  a_part[n] = a_res[n] = part;
+  a_part[n] = part;
   a_full[n + 1] = a_part[n + 1] = NULL;
-  a_res[n + 1] = "--resume";
-  a_res[n + 2] = NULL;
+  /* the resume shows its progress line (its failures are of the rows it runs) */
+  int r = 0;
+  for (int k = 0; k < n; k++)
+    if (strcmp(common[k], "--quiet") != 0) a_res[r++] = common[k];
+  a_res[r++] = part;
+  a_res[r++] = "--resume";
+  a_res[r] = NULL;
   want_exit_at(fx_run(fx, a_full), 0, __FILE__, __LINE__);
   /* stopped (killed) at job 1024, the first of batch 8: the jobs before it are
    * committed and kept, none after (RAILCAL_TEST_SIGNAL, not a race with a timer) */
@@ -293,6 +298,8 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
   rc_cmd *res = fx_run(fx, a_res);
   want_exit_at(res, 0, __FILE__, __LINE__);
   want_has_at("stdout", res->out, " samples were committed before, ", __FILE__, __LINE__);
+  want_has_at("stderr", res->err, "batch: 3000/3000 samples (100.0%)", __FILE__, __LINE__);
+  want_has_at("stderr", res->err, " of the 1976 run now (", __FILE__, __LINE__);
   assert_null(strstr(res->out, "INTERRUPTED"));
   want_same_at(export_samples(fx, full), export_samples(fx, part), "resumed export", __FILE__,
                __LINE__);
