@@ -20,4 +20,27 @@ static inline bool rc_lanes_same_bits(const rc_result *a, const rc_result *b) {
   return same && !memcmp(&a->z, &b->z, sizeof(double));
 }
 
+/* the same double, bit for bit */
+static inline bool rc_lanes_same_double(double a, double b) { return !memcmp(&a, &b, sizeof a); }
+
+/* the run state the lane kernels carry, bit for bit (the plant's, actuator's
+ * and controller's fields a kernel step reads or writes, the step count, the
+ * held current and force); NULL or the name of the first field that differs */
+static inline const char *rc_lanes_state_diff(const rc_data *a, const rc_data *b) {
+  const rc_plant *p = &a->plant, *q = &b->plant;
+  if (a->step != b->step) return "step";
+  if (p->phase != q->phase) return "plant.phase";
+  if (a->ctrl.state != b->ctrl.state) return "ctrl.state";
+  if (a->ctrl.n_samples != b->ctrl.n_samples) return "ctrl.n_samples";
+  if (a->ctrl_due != b->ctrl_due) return "ctrl_due";
+#define RC_SAME_D_(x) \
+  if (!rc_lanes_same_double(a->x, b->x)) return #x;
+  RC_SAME_D_(plant.x) RC_SAME_D_(plant.v) RC_SAME_D_(plant.w_tg) RC_SAME_D_(plant.T_cone)
+  RC_SAME_D_(plant.T_cd) RC_SAME_D_(act.p) RC_SAME_D_(act.I_last) RC_SAME_D_(act.p_last)
+  RC_SAME_D_(I) RC_SAME_D_(F) RC_SAME_D_(ctrl.x_m) RC_SAME_D_(ctrl.x_m_prev)
+  RC_SAME_D_(ctrl.v_est) RC_SAME_D_(ctrl.dw_m)
+#undef RC_SAME_D_
+  return NULL;
+}
+
 #endif

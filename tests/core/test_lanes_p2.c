@@ -5,6 +5,8 @@
 #include <float.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "core/rc_lanes.h"
@@ -254,12 +256,215 @@ static void test_kernels_on_every_stribeck_branch(void **state) {
   free(s);
 }
 
+/* ---- the ramp's end inside the every-step ramp kernel ----
+ *
+ * In the shipped scenarios the SYNC ramp ends at I_sync = 1 A, the valve
+ * table's last point: the kernel's valve segment (0.8, 1) A is open at 1 A, so
+ * the ramp's end sample is always a scalar step, and a ramp end the kernel
+ * takes early is a table lookup off the segment (a scalar step again). Here
+ * I_sync = 0.9 A lies inside the segment of the ramp's last samples, so the
+ * kernel takes the end sample itself, and each plant step around it is
+ * compared with the scalar core. Two ramp timings:
+ *   t_ramp = 0.02 s + 1e-12 s: n_ramp = 2000 samples (rc_steps rounds within
+ *     1e-9), and the ramp's fraction (t - t_state)/t_ramp at the 2000th sample
+ *     is 1 - 5e-11: a ramp end taken late gives a current 1.5e-11 A low there;
+ *   t_ramp = 0.02 s (the default): the fraction there is 1 within an ulp, a
+ *     late end changes no current, only which kernel takes the steps after it;
+ * and the command after 0 .. 21 steps, so that the lanes of one vector reach
+ * the end at different steps. */
+
+#define N_LAG 8  /* command delays */
+#define N_CUT 13 /* runs cut after the steps s_e - 6 .. s_e + 6 */
+#define N_RAMP_RUNS (2 * N_LAG * (N_CUT + 1))
+
+typedef struct ramp_src {
+  int next, n;
+  int mismatches[2];      /* runs unlike the scalar core's, of each timing */
+  rc_model *m[N_RAMP_RUNS];
+  rc_inputs in[N_RAMP_RUNS];
+  rc_data *ref;           /* the scalar core's end state of each run */
+  int timing[N_RAMP_RUNS]; /* 0: t_ramp 0.02 s + 1e-12 s, 1: 0.02 s */
+  long s_e[N_RAMP_RUNS];  /* the step of the ramp's end sample */
+  int delta[N_RAMP_RUNS]; /* the run cut after step s_e + delta (N_CUT: not cut) */
+} ramp_src;
+
+static bool ramp_next(void *user, int lane, const rc_model **m, rc_inputs *in, uint64_t *tag) {
+  ramp_src *s = user;
+  (void)lane;
+  if (s->next >= s->n) return false;
+  *m = s->m[s->next];
+  *in = s->in[s->next];
+  *tag = (uint64_t)s->next++;
+  return true;
+}
+
+/* the end state against the scalar core's: the result and the run state */
+static void ramp_done(void *user, int lane, uint64_t tag, const rc_data *d) {
+  ramp_src *s = user;
+  (void)lane;
+  const rc_data *r = &s->ref[tag];
+  const char *diff = rc_lanes_state_diff(d, r);
+  if (!rc_lanes_same_bits(&d->res, &r->res)) diff = diff ? diff : "res";
+  if (!diff) return;
+  if (s->mismatches[0] + s->mismatches[1] < 4)
+    print_message("run %d (t_ramp %s, ramp end at step %ld, cut after s_e%+d): %s differs\n",
+                  (int)tag, s->timing[tag] ? "0.02" : "0.02+1e-12", s->s_e[tag], s->delta[tag],
+                  diff);
+  s->mismatches[s->timing[tag]]++;
+}
+
+/* the scalar run of m: the step s_e of the ramp's end sample (SYNC, sample
+ * j_state + n_ramp), the ramp fraction's formula there, and the first step
+ * s_x after which the lane is not in P2 with SYNC; checks what makes the ramp
+ * end the kernel's: the current jumps to I_sync at s_e from inside the valve
+ * segment (0.8, 1) A that holds I_sync too, and P2 lasts long past it */
+static void ramp_end_of(const rc_model *m, long *s_e, long *s_x, double *f_end) {
+  rc_data *d = calloc(1, sizeof *d);
+  assert_non_null(d);
+  rc_inputs in = {.z = 0.0};
+  rc_sim_reset(m, &in, d);
+  *s_e = -1, *s_x = -1;
+  double I_before = NAN;
+  for (;;) {
+    const long k = d->step;
+    const bool end = d->ctrl.state == RC_CTRL_SYNC && d->ctrl_due == 0 &&
+                     d->ctrl.n_samples - d->ctrl.j_state == m->n_ramp;
+    if (end) {
+      *s_e = k;
+      *f_end = ((double)k * m->dt - d->ctrl.t_state) / m->t_ramp;
+      I_before = d->I;
+    }
+    assert_int_equal(rc_sim_step(m, d, NULL), RC_OUTCOME_NONE);
+    if (end) {
+      assert_true(d->I == m->I_sync && I_before < m->I_sync);
+      assert_true(I_before > m->table_I[5] && m->I_sync < m->table_I[6]);
+    }
+    if (*s_e >= 0 && !(d->plant.phase == RC_PHASE_P2 && d->ctrl.state == RC_CTRL_SYNC)) {
+      *s_x = k;
+      break;
+    }
+  }
+  free(d);
+  assert_true(*s_e > 0 && *s_x - *s_e > 1000);
+}
+
+/* the runs: every (timing, delay) cut after each step of s_e - 6 .. s_e + 6
+ * and not cut; s->ref the scalar core's end states; the steps from the second
+ * past the ramp's end to the one that leaves P2, of the uncut runs, in *steady */
+static void ramp_runs(ramp_src *s, long *steady) {
+  static const char *const t_ramps[] = {"controller.sync.t_ramp=0.020000000001",
+                                        "controller.sync.t_ramp=0.02"};
+  static const int lags[N_LAG] = {0, 1, 2, 3, 5, 8, 13, 21};
+  s->n = 0;
+  *steady = 0;
+  rc_data *d = calloc(1, sizeof *d);
+  assert_non_null(d);
+  for (int a = 0; a < 2; a++)
+    for (int l = 0; l < N_LAG; l++) {
+      char t_cmd[64];
+      snprintf(t_cmd, sizeof t_cmd, "scenario.t_cmd=%.17g", lags[l] * 1e-5);
+      const char *sets[] = {"controller.sync.I_sync=0.9", t_ramps[a], t_cmd};
+      rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets, RC_NSETS(sets));
+      assert_int_equal(m->n_ramp, 2000);
+      long s_e, s_x;
+      double f_end;
+      ramp_end_of(m, &s_e, &s_x, &f_end);
+      if (a == 0) assert_true(f_end < 1.0 - 4e-11 && f_end > 1.0 - 6e-11);
+      if (a == 1) assert_true(fabs(f_end - 1.0) <= 4 * DBL_EPSILON);
+      *steady += s_x - (s_e + 2);
+      for (int c = 0; c <= N_CUT; c++) {
+        const int i = s->n++;
+        s->m[i] = malloc(sizeof *m);
+        assert_non_null(s->m[i]);
+        *s->m[i] = *m;
+        s->timing[i] = a, s->s_e[i] = s_e, s->delta[i] = N_CUT;
+        if (c < N_CUT) {
+          /* the n_max timer ends the run after step s_e + delta (the
+           * command at step n_request) */
+          s->delta[i] = c - N_CUT / 2;
+          s->m[i]->n_max = s_e + s->delta[i] + 1 - m->n_request;
+        }
+        s->in[i] = (rc_inputs){.z = 0.5e-3 * i, .seed = 5, .sample = (uint64_t)i};
+        rc_run(s->m[i], &s->in[i], d, NULL);
+        if (c < N_CUT) assert_int_equal(d->step, s_e + s->delta[i] + 1);
+        s->ref[i] = *d;
+      }
+      free(m);
+    }
+  free(d);
+}
+
+/* the uncut runs of s into u (the models shared) */
+static void ramp_whole(const ramp_src *s, ramp_src *u) {
+  u->n = 0;
+  for (int i = 0; i < s->n; i++)
+    if (s->delta[i] == N_CUT) {
+      const int k = u->n++;
+      u->m[k] = s->m[i], u->in[k] = s->in[i], u->ref[k] = s->ref[i];
+      u->timing[k] = s->timing[i], u->s_e[k] = s->s_e[i], u->delta[k] = N_CUT;
+    }
+}
+
+/* the ramp's end sample, and the steps around it, inside the every-step ramp
+ * kernel: each run cut after each step from 6 before the end to 6 after it
+ * (its end state: the plant, actuator and controller state after that step)
+ * and each whole run equal the scalar core bit for bit, 4 and 8 lanes a
+ * vector, 8 and 64 lanes in flight; and the steady kernel takes over at the
+ * second step past the ramp's end at the latest (the first is the ramp
+ * kernel's exit, a scalar step), not before the first, and keeps every P2
+ * step up to the one that synchronizes */
+static void test_ramp_end_inside_kernel(void **state) {
+  (void)state;
+  ramp_src *s = calloc(1, sizeof *s), *u = calloc(1, sizeof *u);
+  assert_true(s && u);
+  s->ref = calloc(N_RAMP_RUNS, sizeof *s->ref);
+  u->ref = calloc(2 * N_LAG, sizeof *u->ref);
+  assert_true(s->ref && u->ref);
+  long steady = 0;
+  ramp_runs(s, &steady);
+  assert_int_equal(s->n, N_RAMP_RUNS);
+  ramp_whole(s, u);
+  assert_int_equal(u->n, 2 * N_LAG);
+  rc_data *ld[RC_LANES_MAX] = {NULL};
+  for (int l = 0; l < RC_LANES_MAX; l++) assert_non_null(ld[l] = calloc(1, sizeof *ld[l]));
+  const int widths[] = {4, 0}, lanes[] = {8, 64};
+  int bad[2] = {0, 0};
+  long steady_run[2] = {0, 0};
+  for (int wi = 0; wi < 2; wi++) {
+    const rc_lanes_opts o = {.width = widths[wi]};
+    rc_lanes_stats st;
+    for (int li = 0; li < 2; li++) {
+      s->next = 0, s->mismatches[0] = s->mismatches[1] = 0;
+      rc_lanes_run_opts(lanes[li], ld, ramp_next, ramp_done, s, &st, &o);
+      bad[0] += s->mismatches[0], bad[1] += s->mismatches[1];
+    }
+    /* the whole runs alone: the steady kernel's steps */
+    u->next = 0;
+    rc_lanes_run_opts(8, ld, ramp_next, ramp_done, u, &st, &o);
+    steady_run[wi] = st.p2_steady_steps;
+    print_message("steady kernel, %d lanes a vector: %ld steps; from the second step past the "
+                  "ramp's end: %ld\n", st.width, st.p2_steady_steps, steady);
+  }
+  print_message("runs unlike the scalar core's: t_ramp 0.02 s + 1e-12 s %d, 0.02 s %d (of %d "
+                "each); whole runs alone %d, %d\n", bad[0], bad[1], 2 * N_RAMP_RUNS,
+                u->mismatches[0], u->mismatches[1]);
+  assert_int_equal(bad[0] + bad[1] + u->mismatches[0] + u->mismatches[1], 0);
+  if (RC_LANES_VECTOR)
+    for (int wi = 0; wi < 2; wi++) {
+      assert_true(steady_run[wi] >= steady);
+      assert_true(steady_run[wi] <= steady + u->n);
+    }
+  for (int l = 0; l < RC_LANES_MAX; l++) free(ld[l]);
+  for (int i = 0; i < s->n; i++) free(s->m[i]);
+  free(u->ref), free(u), free(s->ref), free(s);
+}
 
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_slip_far_is_sure),
       cmocka_unit_test(test_stribeck_bounds_are_sure),
       cmocka_unit_test(test_kernels_on_every_stribeck_branch),
+      cmocka_unit_test(test_ramp_end_inside_kernel),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
