@@ -269,9 +269,13 @@ static void test_kernels_on_every_stribeck_branch(void **state) {
  *     1e-9), and the ramp's fraction (t - t_state)/t_ramp at the 2000th sample
  *     is 1 - 5e-11: a ramp end taken late gives a current 1.5e-11 A low there;
  *   t_ramp = 0.02 s (the default): the fraction there is 1 within an ulp, a
- *     late end changes no current, only which kernel takes the steps after it;
+ *     late end changes no current, only which kernel takes the steps after it
+ *     (the ramp kernel hands a lane on at the first step past its end that
+ *     keeps the current: one sample late that is the same step, 2 or more
+ *     late it is later);
  * and the command after 0 .. 21 steps, so that the lanes of one vector reach
- * the end at different steps. */
+ * the end at different steps. An end taken early is a current jump to
+ * I_sync inside the segment, in both timings. */
 
 #define N_LAG 8  /* command delays */
 #define N_CUT 13 /* runs cut after the steps s_e - 6 .. s_e + 6 */
