@@ -395,6 +395,10 @@ static int rc_batch_resolve(rc_batch_cli *o, const rc_param_set *set, const rc_s
                                               rc_plan_names[s->plan], why),
                                  &diag);
     if (!samples_are_runs) s->runs = o->samples * (uint64_t)(d + 2);
+    char warn[320];
+    if (rc_sobol_design_warning(s->plan, s->runs / (uint64_t)(d + 2), warn, sizeof warn) &&
+        rc_mpi_rank() == 0)
+      fprintf(stderr, "railcal batch: warning: %s\n", warn);
   }
   /* stratified on z: the strata and their allocation */
   if (s->plan != RC_PLAN_STRATIFIED && (o->strata || o->neyman))
@@ -479,12 +483,14 @@ static rc_status rc_batch_summarize(rc_store *store, const rc_batch_cli *o,
     sum->stratified = st == RC_OK;
     sum->strata.neyman = o->neyman != NULL;
   }
+  /* a saltelli sweep's rates are of its base rows: the study first */
+  if (st == RC_OK) st = rc_sobol_study_build(store, spread, o->threads, study, diag);
+  if (st == RC_OK) rc_sobol_study_rates(study, sum);
+  rc_timing_mark("summary: Sobol study");
   if (st == RC_OK) st = rc_summary_store(store, sum, diag);
   rc_timing_mark("summary: stored");
-  if (st == RC_OK) st = rc_sobol_study_build(store, spread, o->threads, study, diag);
   if (st == RC_OK) st = rc_sobol_study_store(store, study, diag);
   if (st == RC_OK) sum->sobol = study;
-  rc_timing_mark("summary: Sobol study");
   return st;
 }
 
@@ -498,11 +504,13 @@ static int rc_batch_print(const rc_batch_cli *o, const rc_batch_config *cfg,
   } else {
     char ranks[32] = "";
     if (rc_mpi_size() > 1) snprintf(ranks, sizeof ranks, "%d ranks x ", rc_mpi_size());
-    printf("railcal batch %s: shard %d/%d, samples [%llu, %llu) of %llu (%s, seed %llu), %s%d "
+    char plan[96];
+    rc_plan_seed_text(cfg->plan, o->seed, cfg->set->p.sigma_x > 0.0, plan, sizeof plan);
+    printf("railcal batch %s: shard %d/%d, samples [%llu, %llu) of %llu (%s), %s%d "
            "thread%s, %.1f s, %.0f samples/s",
            o->c.file, o->shard_k, o->shard_n, (unsigned long long)rep->first,
-           (unsigned long long)rep->end, (unsigned long long)cfg->n, rc_plan_names[cfg->plan],
-           (unsigned long long)o->seed, ranks, o->threads, o->threads == 1 ? "" : "s", rep->wall,
+           (unsigned long long)rep->end, (unsigned long long)cfg->n, plan,
+           ranks, o->threads, o->threads == 1 ? "" : "s", rep->wall,
            rep->wall > 0 ? (double)(rep->done - rep->done_before) / rep->wall : 0.0);
     /* a resume says what it found: the rate above is of the samples run now */
     if (rep->done_before > 0 && rep->done == rep->done_before)

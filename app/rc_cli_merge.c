@@ -120,9 +120,10 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
                              &sum->strata, &diag);
     sum->stratified = st == RC_OK;
   }
-  if (st == RC_OK) st = rc_summary_store(store, sum, &diag);
   if (st == RC_OK)
     st = rc_sobol_study_build(store, &study->spread, omp_get_num_procs(), sobol, &diag);
+  if (st == RC_OK) rc_sobol_study_rates(sobol, sum);
+  if (st == RC_OK) st = rc_summary_store(store, sum, &diag);
   if (st == RC_OK) st = rc_sobol_study_store(store, sobol, &diag);
   if (st != RC_OK) {
     fprintf(stderr, "railcal merge: summary of %s: %s\n", a->out_path, diag.msg);
@@ -136,8 +137,12 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
   if (a->json) {
     rc_summary_json(sum, stdout);
   } else {
-    printf("railcal merge: %d databases of %s (%s, seed %s), %llu of %llu samples, study %s\n",
-           a->n_files, info.param_file ? info.param_file : study->file, info.plan, info.seed,
+    char plan[96];
+    int pk = info.plan ? rc_enum_lookup(rc_plan_names, info.plan) : -1;
+    if (pk >= 0) rc_plan_seed_text((rc_plan)pk, seed, study->set.p.sigma_x > 0.0, plan, sizeof plan);
+    else snprintf(plan, sizeof plan, "%s, seed %s", info.plan, info.seed);
+    printf("railcal merge: %d databases of %s (%s), %llu of %llu samples, study %s\n",
+           a->n_files, info.param_file ? info.param_file : study->file, plan,
            (unsigned long long)info.n_present, (unsigned long long)info.n_samples,
            info.fingerprint);
     printf("results in %s\n\n", a->out_path);

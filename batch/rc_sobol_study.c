@@ -24,6 +24,68 @@ static void rc_sobol_warn_text(int warn, char *buf, size_t size) {
   }
 }
 
+bool rc_sobol_design_warning(rc_plan plan, uint64_t n, char *buf, size_t size) {
+  buf[0] = '\0';
+  if (plan != RC_PLAN_SALTELLI || n == 0) return false;
+  const bool small = n < RC_SOBOL_MIN_N, pow2 = (n & (n - 1)) == 0;
+  if (!small && pow2) return false;
+  /* the advice: the next power of two, at least RC_SOBOL_MIN_N */
+  uint64_t want = RC_SOBOL_MIN_N;
+  while (want < n && want < (UINT64_C(1) << 62)) want *= 2;
+  snprintf(buf, size,
+           "N = %llu row tuples %s%s%s: the indices of a Sobol design need N >= %d (the first "
+           "points of two coordinates of a Sobol sequence can be far from independent) and a "
+           "power of two (then the N points are a scrambled net); use --samples %llu",
+           (unsigned long long)n, small ? "is below " : "", small ? "256" : "",
+           small && !pow2 ? " and not a power of two" : small ? "" : "is not a power of two",
+           RC_SOBOL_MIN_N, (unsigned long long)want);
+  return true;
+}
+
+uint64_t rc_sobol_base_counts(const rc_outcome *oc, const double *idx, size_t rows, uint64_t n,
+                              long *count) {
+  memset(count, 0, RC_OUTCOME_COUNT_ * sizeof *count);
+  const double end = (double)n * RC_SOBOL_BASE_BLOCKS;
+  uint64_t base = 0;
+  for (size_t i = 0; i < rows; i++) {
+    if (!(idx[i] < end) || (unsigned)oc[i] >= RC_OUTCOME_COUNT_) continue;
+    count[oc[i]]++;
+    base++;
+  }
+  return base;
+}
+
+void rc_sobol_study_rates(const rc_sobol_study *s, rc_summary *sum) {
+  if (!s->saltelli || sum->keep == RC_KEEP_FAILURES) return;
+  sum->rate_of = s->rate_of;
+  sum->rate_note = s->rate_note;
+  sum->simulated = sum->failures = 0;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+    sum->rate_count[o] = s->base_count[o];
+    if (rc_outcome_is_simulated((rc_outcome)o)) sum->simulated += s->base_count[o];
+    if (rc_outcome_is_failure((rc_outcome)o)) sum->failures += s->base_count[o];
+  }
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+    rc_rate_ci(s->base_count[o], sum->simulated, &sum->rate[o], &sum->rate_lo[o],
+               &sum->rate_hi[o]);
+  rc_rate_ci(sum->failures, sum->simulated, &sum->failure_rate, &sum->failure_lo,
+             &sum->failure_hi);
+  sum->blockout_rate = sum->rate[RC_OUTCOME_BLOCKOUT];
+  sum->blockout_lo = sum->rate_lo[RC_OUTCOME_BLOCKOUT];
+  sum->blockout_hi = sum->rate_hi[RC_OUTCOME_BLOCKOUT];
+}
+
+void rc_plan_seed_text(rc_plan plan, uint64_t seed, bool noise, char *buf, size_t size) {
+  const char *name = (unsigned)plan < RC_PLAN_COUNT_ ? rc_plan_names[plan] : "?";
+  /* GSL's Sobol sequence is not scrambled: the seed keys the sensor noise alone */
+  if (plan == RC_PLAN_SOBOL && !noise)
+    snprintf(buf, size, "%s, seed unused", name);
+  else if (plan == RC_PLAN_SOBOL)
+    snprintf(buf, size, "%s, seed %llu: sensor noise only", name, (unsigned long long)seed);
+  else
+    snprintf(buf, size, "%s, seed %llu", name, (unsigned long long)seed);
+}
+
 /* the metrics of the study: the defaults the X-list holds, and the indicator */
 static void rc_study_metrics(rc_sobol_study *s) {
   static const char *const names[] = RC_SOBOL_METRICS;
@@ -59,6 +121,7 @@ static rc_status rc_study_check(rc_store *store, const rc_spread_set *spread, rc
   }
   rc_run_info_free(&run);
   if (!s->saltelli) return RC_OK;
+  rc_sobol_design_warning((rc_plan)plan, s->n, s->warning, sizeof s->warning);
   st = rc_store_count(store, &s->committed, diag);
   if (st != RC_OK) return st;
   s->complete = true;
@@ -75,6 +138,21 @@ static rc_status rc_study_check(rc_store *store, const rc_spread_set *spread, rc
   return RC_OK;
 }
 
+/* the design's independent base rows (A and B) and what the rows of E_i held:
+ * the rates of a saltelli sweep are of those alone */
+static void rc_study_base(rc_sobol_study *s, const rc_outcome *oc, const double *idx, size_t nv) {
+  s->base_rows = rc_sobol_base_counts(oc, idx, nv, s->n, s->base_count);
+  long all = 0, base = 0;
+  for (size_t i = 0; i < nv; i++) all += rc_outcome_is_failure(oc[i]);
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+    if (rc_outcome_is_failure((rc_outcome)o)) base += s->base_count[o];
+  snprintf(s->rate_of, sizeof s->rate_of, "base samples (rows of A and B)");
+  snprintf(s->rate_note, sizeof s->rate_note,
+           "of all %zu runs %ld did not engage; the %zu rows of E_1 .. E_%d (%ld failures) repeat "
+           "A's inputs but one: no independent samples, not in the rates",
+           nv, all, nv - (size_t)s->base_rows, s->d, all - base);
+}
+
 rc_status rc_sobol_study_build(rc_store *store, const rc_spread_set *spread, int threads,
                                rc_sobol_study *out, rc_diag *diag) {
   memset(out, 0, sizeof *out);
@@ -82,33 +160,39 @@ rc_status rc_sobol_study_build(rc_store *store, const rc_spread_set *spread, int
   out->opts = rc_sobol_default_opts();
   out->opts.threads = threads > 0 ? threads : 1;
   rc_status st = rc_study_check(store, spread, out, diag);
-  if (st != RC_OK || !out->saltelli || !out->complete) return st;
+  if (st != RC_OK || !out->saltelli || rc_store_keep(store) == RC_KEEP_FAILURES) return st;
+  /* the outcomes and their rows, once: the base rates and the failure indicator */
+  static const char *const idx_col[1] = {"idx"};
+  double *idx = NULL;
+  rc_outcome *oc = NULL;
+  size_t nv = 0;
+  st = rc_store_read_columns(store, idx_col, 1, &idx, &oc, &nv, diag);
+  if (st == RC_OK) rc_study_base(out, oc, idx, nv);
+  free(idx);
+  if (st != RC_OK || !out->complete) {
+    free(oc);
+    return st;
+  }
   for (int j = 0; j < out->d; j++) {
     out->key[j] = spread->s[j].path;
     out->dist[j] = spread->s[j].text;
   }
   rc_study_metrics(out);
   double *y[RC_SOBOL_MAX_METRICS] = {NULL};
-  rc_outcome *oc = NULL;
-  size_t nv = 0;
   for (int k = 0; k < out->m && st == RC_OK; k++) {
+    size_t ny = nv;
     if (strcmp(out->metric[k], "failure") != 0) {
-      st = rc_store_read_column(store, out->metric[k], &y[k], &nv, diag);
-      if (st == RC_OK && nv != out->runs)
-        st = rc_diag_fail(diag, RC_ERR_IO, "the samples table holds %zu rows, not the %llu runs of "
-                          "the design", nv, (unsigned long long)out->runs);
-      continue;
+      st = rc_store_read_column(store, out->metric[k], &y[k], &ny, diag);
+    } else if ((y[k] = malloc((nv + 1) * sizeof *y[k])) == NULL) {
+      st = rc_diag_fail(diag, RC_ERR_NOMEM, "cannot read the outcomes of the %llu runs",
+                        (unsigned long long)out->runs);
+    } else {
+      for (size_t i = 0; i < nv; i++)
+        y[k][i] = !rc_outcome_is_simulated(oc[i]) ? NAN : rc_outcome_is_failure(oc[i]) ? 1.0 : 0.0;
     }
-    st = rc_store_read_outcomes(store, &oc, &nv, diag);
-    if (st != RC_OK) break;
-    y[k] = malloc((nv + 1) * sizeof *y[k]);
-    if (!y[k] || nv != out->runs) {
-      st = rc_diag_fail(diag, y[k] ? RC_ERR_IO : RC_ERR_NOMEM,
-                        "cannot read the outcomes of the %llu runs", (unsigned long long)out->runs);
-      break;
-    }
-    for (size_t i = 0; i < nv; i++)
-      y[k][i] = !rc_outcome_is_simulated(oc[i]) ? NAN : rc_outcome_is_failure(oc[i]) ? 1.0 : 0.0;
+    if (st == RC_OK && ny != out->runs)
+      st = rc_diag_fail(diag, RC_ERR_IO, "the samples table holds %zu rows, not the %llu runs of "
+                        "the design", ny, (unsigned long long)out->runs);
   }
   if (st == RC_OK)
     st = rc_sobol_estimate((const double *const *)y, out->m, out->n, out->d, &out->opts, out->r,
@@ -169,6 +253,7 @@ void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
   if (!s->saltelli) return;
   fprintf(out, "\nSobol indices (%s design: N = %llu row tuples x %d blocks = %llu runs)\n",
           s->plan, (unsigned long long)s->n, s->d + 2, (unsigned long long)s->runs);
+  if (s->warning[0]) fprintf(out, "  ! warning: %s\n", s->warning);
   if (!s->complete) {
     fprintf(out, "  none: %s\n", s->why);
     return;
@@ -263,6 +348,11 @@ void rc_sobol_study_json(const rc_sobol_study *s, FILE *out) {
   fprintf(out, "{\"design\": \"%s\", \"N\": %llu, \"d\": %d, \"runs\": %llu, \"complete\": %s",
           s->plan ? s->plan : "", (unsigned long long)s->n, s->d, (unsigned long long)s->runs,
           s->complete ? "true" : "false");
+  fputs(", \"warnings\": [", out);
+  if (s->warning[0]) rc_json_string(out, s->warning);
+  fputs("], \"rates_of\": ", out);
+  rc_json_string(out, s->rate_of);
+  fprintf(out, ", \"base_rows\": %llu", (unsigned long long)s->base_rows);
   if (!s->complete) {
     fputs(", \"why\": ", out);
     rc_json_string(out, s->why);

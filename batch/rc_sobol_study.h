@@ -17,6 +17,11 @@
 #include "params/rc_spread.h"
 #include "results/rc_store.h"
 
+/* the base rows of a design: A and B, rows [0, 2N) */
+#define RC_SOBOL_BASE_BLOCKS 2
+/* the smallest N of a design over Sobol points that the docs trust */
+#define RC_SOBOL_MIN_N 256
+
 /* the default metrics, by name ("failure" is the indicator) */
 #define RC_SOBOL_METRICS {"t_engage", "E_f", "v_ring", "margin", "failure"}
 #define RC_SOBOL_MAX_METRICS 8
@@ -37,7 +42,35 @@ typedef struct rc_sobol_study {
   const char *unit[RC_SOBOL_MAX_METRICS]; /* SI ("-" for the indicator) */
   rc_sobol_result r[RC_SOBOL_MAX_METRICS];
   double seconds;           /* the estimate's wall time (reading the columns included) */
+  /* the rates' basis: the committed rows of A and B (the rows of E_i repeat A's
+   * coordinates but one, so they are no independent samples of the spread) */
+  uint64_t base_rows;       /* committed rows of A and B */
+  long base_count[RC_OUTCOME_COUNT_];  /* their outcomes */
+  char rate_of[96];         /* "base samples (rows of A and B)" */
+  char rate_note[256];      /* what the rows of E_i held */
+  char warning[320];        /* the design's warning (rc_sobol_design_warning), "" none */
 } rc_sobol_study;
+
+/* the warning of a design whose N the docs advise against, into buf ("" for
+ * none; true when there is one): over Sobol points (plan saltelli) N below
+ * RC_SOBOL_MIN_N or not a power of two */
+bool rc_sobol_design_warning(rc_plan plan, uint64_t n, char *buf, size_t size);
+
+/* the outcomes of the base rows (idx < RC_SOBOL_BASE_BLOCKS n) among rows
+ * [0, rows) of a design of n row tuples: count[] (zeroed first); their number */
+uint64_t rc_sobol_base_counts(const rc_outcome *oc, const double *idx, size_t rows, uint64_t n,
+                              long *count);
+
+/* a saltelli sweep's rates into sum: failures, block-outs and each outcome with
+ * their 95 % Wilson intervals of the base rows alone, sum->rate_of and
+ * rate_note saying so (nothing for another plan) */
+struct rc_summary;
+void rc_sobol_study_rates(const rc_sobol_study *s, struct rc_summary *sum);
+
+/* the plan and seed of a sweep's headline ("mc, seed 1"; "sobol, seed unused"
+ * when nothing uses it: a Sobol sequence without sensor noise; "sobol, seed 1:
+ * sensor noise only") into buf */
+void rc_plan_seed_text(rc_plan plan, uint64_t seed, bool noise, char *buf, size_t size);
 
 /* the indices of the sweep in store (spread: its inputs); out->saltelli false
  * for another plan (nothing else is filled in). threads: of the bootstrap */

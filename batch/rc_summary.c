@@ -682,14 +682,16 @@ static void rc_print_worst(const rc_summary *s, FILE *out) {
 void rc_summary_print(const rc_summary *s, FILE *out) {
   rc_outcome fl[RC_OUTCOME_COUNT_];
   int nf = rc_failing(s, fl);
-  fprintf(out, "failure rate    %.4f %%  (%ld of %ld simulated samples did not engage; 95 %% "
+  fprintf(out, "failure rate    %.4f %%  (%ld of %s%ld %s did not engage; 95 %% "
                "Wilson interval %.4f %% .. %.4f %%)\n",
-          100 * s->failure_rate, s->failures, s->simulated, 100 * s->failure_lo,
+          100 * s->failure_rate, s->failures, s->rate_of ? "the " : "", s->simulated,
+          s->rate_of ? s->rate_of : "simulated samples", 100 * s->failure_lo,
           100 * s->failure_hi);
+  if (s->rate_note) fprintf(out, "  (%s)\n", s->rate_note);
   for (int f = 0; f < nf; f++)
     fprintf(out, "  %-14s %10ld  %.4f %%  (%.4f %% .. %.4f %%)\n", rc_outcome_name(fl[f]),
-            s->count[fl[f]], 100 * s->rate[fl[f]], 100 * s->rate_lo[fl[f]],
-            100 * s->rate_hi[fl[f]]);
+            s->rate_of ? s->rate_count[fl[f]] : s->count[fl[f]], 100 * s->rate[fl[f]],
+            100 * s->rate_lo[fl[f]], 100 * s->rate_hi[fl[f]]);
   fprintf(out, "block-out rate  %.4f %%  (95 %% Wilson interval %.4f %% .. %.4f %%)\n",
           100 * s->blockout_rate, 100 * s->blockout_lo, 100 * s->blockout_hi);
   if (s->stratified) rc_strata_print(&s->strata, out);
@@ -820,13 +822,18 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   rc_json_number(out, s->failure_lo);
   fputs(", ", out);
   rc_json_number(out, s->failure_hi);
-  fprintf(out, "], \"failures\": %ld, \"simulated\": %ld, \"failure_by_outcome\": {",
-          s->failures, s->simulated);
+  fprintf(out, "], \"failures\": %ld, \"simulated\": %ld, ", s->failures, s->simulated);
+  if (s->rate_of) {
+    fputs("\"rate_of\": ", out);
+    rc_json_string(out, s->rate_of);
+    fputs(", ", out);
+  }
+  fputs("\"failure_by_outcome\": {", out);
   bool first = true;
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
     if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
     fprintf(out, "%s\"%s\": {\"count\": %ld, \"rate\": ", first ? "" : ", ",
-            rc_outcome_name(o), s->count[o]);
+            rc_outcome_name(o), s->rate_of ? s->rate_count[o] : s->count[o]);
     rc_json_number(out, s->rate[o]);
     fputs(", \"ci\": [", out);
     rc_json_number(out, s->rate_lo[o]);

@@ -87,6 +87,12 @@ typedef struct rc_summary {
   /* a saltelli sweep's Sobol indices (batch/rc_sobol_study.h), set by the
    * caller after rc_summary_build: printed after the summary, "sobol" in JSON */
   const struct rc_sobol_study *sobol;
+  /* a saltelli sweep (rc_sobol_study_rates): the rates above and simulated,
+   * failures are of its independent base rows, rate_count[] their outcomes;
+   * rate_of names them, rate_note what the other rows held (NULL: every
+   * simulated sample) */
+  const char *rate_of, *rate_note;
+  long rate_count[RC_OUTCOME_COUNT_];
   /* plan stratified: the stratified estimates on z (set by the caller after
    * rc_summary_build, from rc_strata_from_store) */
   bool stratified;

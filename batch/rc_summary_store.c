@@ -27,6 +27,7 @@ static void rc_rows_rates(rc_rows *rw, const rc_summary *s) {
   RC_ROW("failure_rate", "", "hi95", s->failure_hi, NULL);
   RC_ROW("failure_rate", "", "failures", (double)s->failures, NULL);
   RC_ROW("failure_rate", "", "simulated", (double)s->simulated, NULL);
+  if (s->rate_of) RC_ROW("failure_rate", "", "of", NAN, s->rate_of);
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
     if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
     RC_ROW("failure_rate", rc_outcome_name(o), "rate", s->rate[o], NULL);
