@@ -172,13 +172,14 @@ int rc_cmd_report(int argc, char **argv) {
       rc_report_format_rate(res->failure_rate, r, sizeof r);
       rc_report_format_rate(res->failure_lo, lo, sizeof lo);
       rc_report_format_rate(res->failure_hi, hi, sizeof hi);
-      printf("  failure rate %s (%ld of %ld samples did not engage; 95 %% interval %s .. %s)\n",
-             r, res->failures, res->n, lo, hi);
+      const char *of = res->rate_of ? res->rate_of : "samples";
+      printf("  failure rate %s (%ld of %s%ld %s did not engage; 95 %% interval %s .. %s)\n",
+             r, res->failures, res->rate_of ? "the " : "", res->n, of, lo, hi);
       rc_report_format_rate(res->blockout_rate, r, sizeof r);
       rc_report_format_rate(res->blockout_lo, lo, sizeof lo);
       rc_report_format_rate(res->blockout_hi, hi, sizeof hi);
-      printf("  block-out rate %s (%ld of %ld samples; 95 %% interval %s .. %s)\n", r,
-             res->blockouts, res->n, lo, hi);
+      printf("  block-out rate %s (%ld of %s%ld %s; 95 %% interval %s .. %s)\n", r,
+             res->blockouts, res->rate_of ? "the " : "", res->n, of, lo, hi);
       if (res->has_cycle)
         printf("  with the drive-cycle study\n");
       else if (res->summary_fresh)

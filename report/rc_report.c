@@ -51,6 +51,7 @@ static rc_status rc_rep_open(const char *db, const rc_report_opts *o, rc_rep_par
   if (!p->w) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the report of %s", db);
   p->w->db = db;
   st = rc_rep_sweep_load(p->store, p->w, o, diag);
+  if (st == RC_OK && p->sobol) st = rc_rep_sobol_rates(p->store, p->sobol, p->w, diag);
   if (st == RC_OK && p->w->n == 0 && p->tune) p->sweep = false;
   return st;
 }
@@ -143,15 +144,18 @@ static void rc_rep_result(const rc_rep_parts *p, rc_report_result *res) {
   res->summary_used = w->sum_ok && !w->sum_fresh;
   res->summary_fresh = w->sum_fresh;
   res->has_cycle = w->sum_cycle;
-  res->n = w->n;
-  res->failures = w->failures;
-  res->failure_rate = w->frate;
-  res->failure_lo = w->flo;
-  res->failure_hi = w->fhi;
-  res->blockouts = w->blockouts;
-  res->blockout_rate = w->rate;
-  res->blockout_lo = w->lo;
-  res->blockout_hi = w->hi;
+  /* the rates: of a saltelli design's base rows (w->rates) */
+  const rc_rep_sweep *r = w->rates ? w->rates : w;
+  res->rate_of = r->rate_of;
+  res->n = r->n;
+  res->failures = r->failures;
+  res->failure_rate = r->frate;
+  res->failure_lo = r->flo;
+  res->failure_hi = r->fhi;
+  res->blockouts = r->blockouts;
+  res->blockout_rate = r->rate;
+  res->blockout_lo = r->lo;
+  res->blockout_hi = r->hi;
   if (w->z >= 0 && w->failures > 0) res->z_p = w->z_p;
   if (w->z >= 0 && w->failures > 0 && w->z_window) {
     const rc_rep_bins *b = &w->zt;

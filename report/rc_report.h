@@ -43,6 +43,8 @@ typedef struct rc_report_result {
   bool summary_fresh;              /* ... it did not: a summary was built afresh */
   bool has_cycle;                  /* a drive-cycle study (railcal cycle) */
   long n;                          /* committed samples */
+  const char *rate_of;             /* NULL, or the rows the rates are of (a saltelli
+                                      design: "base samples (rows of A and B)", n of them) */
   long failures;                   /* samples that did not engage (rc_outcome_is_failure) */
   double failure_rate;             /* failures / simulated samples (NaN without samples) */
   double failure_lo, failure_hi;   /* its 95 % Wilson interval */

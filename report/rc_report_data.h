@@ -139,6 +139,11 @@ typedef struct rc_rep_sweep {
   char bad_outcome[64];
   /* --keep failures: the tally of every committed sample (owned by the store) */
   const rc_tally *tally;
+  /* a saltelli design (rc_rep_sobol_rates): the rate cards show the figures of
+   * `rates` (its base rows: n, simulated, failures, blockouts, oc[].count and
+   * the rates), which rate_of names; NULL: every sample's, this one's */
+  const struct rc_rep_sweep *rates;
+  const char *rate_of;
 } rc_rep_sweep;
 
 /* ---- the statistics (report/rc_report_summary.c) ---- */

@@ -76,8 +76,9 @@ static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
   char lo[48], hi[48];
   /* how often: every sample that did not engage, by outcome */
   rc_rep_rate_card(f, !w->failures, "How often: failure rate", "failure-rate", w->frate);
-  rc_html_printf(f, "%ld of %ld samples did not engage; 95 %% Wilson interval %s – %s",
-                 w->failures, w->n, rc_rep_pct(w->flo, lo, sizeof lo),
+  rc_html_printf(f, "%ld of %s%ld %s did not engage; 95 %% Wilson interval %s – %s",
+                 w->failures, w->rate_of ? "the " : "", w->n, w->rate_of ? w->rate_of : "samples",
+                 rc_rep_pct(w->flo, lo, sizeof lo),
                  rc_rep_pct(w->fhi, hi, sizeof hi));
   int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
   for (int q = 0; q < nf; q++) {
@@ -89,8 +90,9 @@ static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
   fputs("</div></div>\n", f);
 
   rc_rep_rate_card(f, !w->blockouts, "Of them: block-out rate", "blockout-rate", w->rate);
-  rc_html_printf(f, "%ld of %ld simulated samples block out; 95 %% Wilson interval %s – %s",
-                 w->blockouts, w->simulated, rc_rep_pct(w->lo, lo, sizeof lo),
+  rc_html_printf(f, "%ld of %s%ld simulated %s block out; 95 %% Wilson interval %s – %s",
+                 w->blockouts, w->rate_of ? "the " : "", w->simulated,
+                 w->rate_of ? w->rate_of : "samples", rc_rep_pct(w->lo, lo, sizeof lo),
                  rc_rep_pct(w->hi, hi, sizeof hi));
   fputs("</div></div>\n", f);
 }
@@ -221,7 +223,7 @@ static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
 }
 
 void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
-  rc_rep_cards_rates(f, w);
+  rc_rep_cards_rates(f, w->rates ? w->rates : w);
   rc_rep_cards_counts(f, w);
   rc_rep_card_z(f, w);
   rc_rep_cards_inputs(f, w);

@@ -5,6 +5,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "batch/rc_sampler.h"
+#include "batch/rc_sobol_study.h"
+#include "batch/rc_stats.h"
 #include "report/rc_html.h"
 #include "report/rc_plot.h"
 
@@ -27,6 +30,11 @@ typedef struct rc_rs_metric {
 struct rc_rep_sobol {
   int m;
   rc_rs_metric metric[RC_RS_METRICS];
+  rc_plan plan;             /* RC_PLAN_SALTELLI or _MC; RC_PLAN_COUNT_ unknown */
+  uint64_t n;               /* row tuples N */
+  char warning[320];        /* the design's (rc_sobol_design_warning), "" none */
+  rc_rep_sweep *rates;      /* the rate figures of the base rows (NULL: none) */
+  char rate_of[96];
 };
 
 static void rc_rs_copy(char *dst, size_t size, const rc_store_value *v) {
@@ -103,11 +111,62 @@ rc_status rc_rep_sobol_load(rc_store *s, rc_rep_sobol **out, rc_diag *diag) {
   }
   for (int q = 0; q < t->m; q++)
     qsort(t->metric[q].in, (size_t)t->metric[q].d, sizeof t->metric[q].in[0], rc_rs_cmp);
+  /* the design: its plan and N, and its warning */
+  rc_run_info run = {0};
+  t->plan = RC_PLAN_COUNT_;
+  if (rc_store_read_run(s, &run, diag) == RC_OK && run.plan) {
+    int k = rc_enum_lookup(rc_plan_names, run.plan);
+    if (k >= 0 && rc_plan_is_saltelli((rc_plan)k) && run.n_inputs > 0) {
+      t->plan = (rc_plan)k;
+      t->n = (uint64_t)run.n_samples / (uint64_t)(run.n_inputs + 2);
+      rc_sobol_design_warning(t->plan, t->n, t->warning, sizeof t->warning);
+    }
+  }
+  rc_run_info_free(&run);
+  diag->msg[0] = '\0';
   *out = t;
   return RC_OK;
 }
 
-void rc_rep_sobol_free(rc_rep_sobol *t) { free(t); }
+void rc_rep_sobol_free(rc_rep_sobol *t) {
+  if (t) free(t->rates);
+  free(t);
+}
+
+rc_status rc_rep_sobol_rates(rc_store *s, rc_rep_sobol *t, rc_rep_sweep *w, rc_diag *diag) {
+  if (t->plan == RC_PLAN_COUNT_ || t->n == 0 || w->tally) return RC_OK;
+  static const char *const idx_col[1] = {"idx"};
+  double *idx = NULL;
+  rc_outcome *oc = NULL;
+  size_t nv = 0;
+  rc_status st = rc_store_read_columns(s, idx_col, 1, &idx, &oc, &nv, diag);
+  long count[RC_OUTCOME_COUNT_];
+  uint64_t base = st == RC_OK ? rc_sobol_base_counts(oc, idx, nv, t->n, count) : 0;
+  free(idx);
+  free(oc);
+  if (st != RC_OK) return st;
+  rc_rep_sweep *r = malloc(sizeof *r);
+  if (!r) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the Sobol design's rates");
+  /* a copy for the rate cards alone: the base rows' counts and rates */
+  *r = *w;
+  r->n = (long)base;
+  r->simulated = r->failures = 0;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+    r->oc[o].count = count[o];
+    if (rc_outcome_is_simulated((rc_outcome)o)) r->simulated += count[o];
+    if (rc_outcome_is_failure((rc_outcome)o)) r->failures += count[o];
+  }
+  r->blockouts = count[RC_OUTCOME_BLOCKOUT];
+  rc_rate_ci(r->blockouts, r->simulated, &r->rate, &r->lo, &r->hi);
+  rc_rate_ci(r->failures, r->simulated, &r->frate, &r->flo, &r->fhi);
+  snprintf(t->rate_of, sizeof t->rate_of, "base samples (rows of A and B)");
+  r->rate_of = t->rate_of;
+  r->rates = NULL;
+  free(t->rates);
+  t->rates = r;
+  w->rates = r;
+  return RC_OK;
+}
 
 /* the metrics that have indices */
 static bool rc_rs_has(const rc_rs_metric *m) { return m->d > 0 && isfinite(m->in[0].ST); }
@@ -198,6 +257,26 @@ void rc_rep_sobol_html(FILE *f, const rc_rep_ctx *c, const rc_rep_sobol *t) {
         "1 &minus; &Sigma;S<sub>i</sub> is the share of interactions. See "
         "docs/sensitivity.md.</p>\n",
         f);
+  if (t->warning[0]) {
+    fputs("<p class=\"note\">Warning: ", f);
+    rc_html_text(f, t->warning);
+    fputs(".</p>\n", f);
+  }
+  if (t->rates) {
+    const rc_rep_sweep *r = t->rates;
+    fputs("<p>", f);
+    rc_html_printf(f,
+                   "Failure rate of the design: %ld of the %ld base samples (the rows of A and "
+                   "B, %s) did not engage: %.4f %%, 95 %% Wilson interval %.4f %% .. %.4f %% "
+                   "(the rate cards above show these). The N d rows of ",
+                   r->failures, r->simulated,
+                   t->plan == RC_PLAN_SALTELLI_MC ? "independent Monte-Carlo draws"
+                                                  : "a randomized Sobol net",
+                   100 * r->frate, 100 * r->flo, 100 * r->fhi);
+    fputs("E<sub>i</sub> repeat A&#39;s inputs but one, so they are no independent samples "
+          "and are left out of the rate; see docs/sensitivity.md.</p>\n",
+          f);
+  }
   rc_rep_figure(f, c, "sobol_indices",
                 "S_i (blue) and ST_i (red) of each spread input with their 95 % intervals, per "
                 "metric, sorted by ST_i.",

@@ -1,6 +1,8 @@
 /* test_report_sobol.c - the Sobol section of `railcal report`
  * (report/rc_report_sobol.c): a saltelli sweep's report has the bar chart and
- * one table per metric, inputs sorted by ST_i; another sweep's has neither. */
+ * one table per metric, inputs sorted by ST_i; another sweep's has neither. The
+ * rate cards of a saltelli sweep are of its 2N base rows (A and B) and a design
+ * of N below 256 carries its warning. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -91,13 +93,58 @@ static void test_saltelli_report(void **state) {
                    0);
   html = slurp("mrep/report.html");
   assert_null(strstr(html, "id=\"sobol\""));
+  assert_non_null(strstr(html, " of 20 samples did not engage; 95 % Wilson interval"));
+  free(html);
+}
+
+/* the rates of a design with failures (solver.t_max = 0.2 s) are k of its
+ * 2N = 32 base rows, k counted in the exported design's blocks A and B */
+static void test_saltelli_rates(void **state) {
+  (void)state;
+  char gp[4096];
+  if (!rc_gnuplot_find(gp, sizeof gp)) skip();
+  assert_int_equal(sh(RC_RAILCAL_EXE " batch " SWEEP " --plan saltelli --samples 16 --quiet "
+                                     "--set solver.t_max=0.2 --out f.db > /dev/null 2>&1"),
+                   0);
+  assert_int_equal(sh(RC_RAILCAL_EXE " export f.db --csv --table sobol_design | awk -F, "
+                      "'NR > 1 && ($2 == \"A\" || $2 == \"B\") && $14 != \"ENGAGED\" && "
+                      "$14 != \"NEUTRAL\" && $14 != \"INVALID\" {k++} $14 == \"BLOCKOUT\" "
+                      "&& ($2 == \"A\" || $2 == \"B\") {b++} NR > 1 && $14 != \"ENGAGED\" "
+                      "{all++} END {print k + 0, b + 0, all + 0}' > k.txt"),
+                   0);
+  char *kt = slurp("k.txt");
+  long k = -1, b = -1, all = -1;
+  assert_int_equal(sscanf(kt, "%ld %ld %ld", &k, &b, &all), 3);
+  free(kt);
+  assert_true(k > 0 && k < 32 && all > k);
+  char db[128], out[128];
+  snprintf(db, sizeof db, "%s/f.db", dir);
+  snprintf(out, sizeof out, "%s/frep", dir);
+  rc_report_result res;
+  rc_diag diag = {""};
+  assert_int_equal(rc_report_write(db, out, NULL, &res, &diag), RC_OK);
+  assert_non_null(res.rate_of);
+  assert_string_equal(res.rate_of, "base samples (rows of A and B)");
+  assert_int_equal(res.n, 32);
+  assert_int_equal(res.failures, k);
+  assert_int_equal(res.blockouts, b);
+  assert_close(res.failure_rate, (double)k / 32, 1e-15);
+  char *html = slurp("frep/report.html");
+  char want[160];
+  snprintf(want, sizeof want, "%ld of the 32 base samples (rows of A and B) did not engage; 95 %% "
+           "Wilson interval", k);
+  assert_non_null(strstr(html, want));
+  snprintf(want, sizeof want, "Failure rate of the design: %ld of the 32 base samples", k);
+  assert_non_null(strstr(html, want));
+  assert_non_null(strstr(html, "<p class=\"note\">Warning: N = 16 row tuples is below 256"));
   free(html);
 }
 
 int main(void) {
   snprintf(dir, sizeof dir, "/tmp/rc_report_sobol_XXXXXX");
   if (!mkdtemp(dir)) return 1;
-  const struct CMUnitTest tests[] = {cmocka_unit_test(test_saltelli_report)};
+  const struct CMUnitTest tests[] = {cmocka_unit_test(test_saltelli_report),
+                                     cmocka_unit_test(test_saltelli_rates)};
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   rc_rm_tree(dir);
   return rc;
