@@ -34,8 +34,10 @@ struct rc_rep_sobol {
   uint64_t n;               /* row tuples N */
   char warning[320];        /* the design's (rc_sobol_design_warning), "" none */
   rc_rep_sweep *rates;      /* the rate figures of the base rows (NULL: none) */
-  char rate_of[96];
 };
+
+/* what the rates are of (static: rc_report_result outlives the report) */
+static const char rc_rs_rate_of[] = "base samples (rows of A and B)";
 
 static void rc_rs_copy(char *dst, size_t size, const rc_store_value *v) {
   snprintf(dst, size, "%s", !v->null && v->text ? v->text : "");
@@ -159,8 +161,7 @@ rc_status rc_rep_sobol_rates(rc_store *s, rc_rep_sobol *t, rc_rep_sweep *w, rc_d
   r->blockouts = count[RC_OUTCOME_BLOCKOUT];
   rc_rate_ci(r->blockouts, r->simulated, &r->rate, &r->lo, &r->hi);
   rc_rate_ci(r->failures, r->simulated, &r->frate, &r->flo, &r->fhi);
-  snprintf(t->rate_of, sizeof t->rate_of, "base samples (rows of A and B)");
-  r->rate_of = t->rate_of;
+  r->rate_of = rc_rs_rate_of;
   r->rates = NULL;
   free(t->rates);
   t->rates = r;
