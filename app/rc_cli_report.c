@@ -170,13 +170,12 @@ int rc_cmd_report(int argc, char **argv) {
     if (res->has_sweep) {
       char r[48], lo[48], hi[48];
       rc_report_format_rate(res->failure_rate, r, sizeof r);
-      rc_report_format_rate(res->failure_lo, lo, sizeof lo);
-      rc_report_format_rate(res->failure_hi, hi, sizeof hi);
+      rc_report_format_ci(res->failure_rate, res->failure_lo, res->failure_hi, lo, hi, sizeof lo);
       printf("  failure rate %s (%ld of %ld samples did not engage; 95 %% interval %s .. %s)\n",
              r, res->failures, res->n, lo, hi);
       rc_report_format_rate(res->blockout_rate, r, sizeof r);
-      rc_report_format_rate(res->blockout_lo, lo, sizeof lo);
-      rc_report_format_rate(res->blockout_hi, hi, sizeof hi);
+      rc_report_format_ci(res->blockout_rate, res->blockout_lo, res->blockout_hi, lo, hi,
+                          sizeof lo);
       printf("  block-out rate %s (%ld of %ld samples; 95 %% interval %s .. %s)\n", r,
              res->blockouts, res->n, lo, hi);
       if (res->has_cycle)

@@ -7,6 +7,7 @@
 
 #include "batch/rc_stats.h"
 #include "core/rc_limits.h"
+#include "results/rc_percent.h"
 
 /* the normal quantile of a 95 % interval */
 
@@ -291,8 +292,8 @@ rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc
 /* ---- output ---- */
 
 static void rc_rate_text(FILE *out, const char *label, const rc_cycle_rate *r) {
-  fprintf(out, "  %-22s %7ld / %-8ld %9.4f %%  [%.4f, %.4f] %%\n", label, r->k, r->n,
-          100.0 * r->rate, 100.0 * r->lo, 100.0 * r->hi);
+  rc_pct_text t = rc_pct_interval(r->rate, r->lo, r->hi);
+  fprintf(out, "  %-22s %7ld / %-8ld %9s %%  [%s, %s] %%\n", label, r->k, r->n, t.est, t.lo, t.hi);
 }
 
 void rc_cycle_answers_text(FILE *out, const rc_cycle_answers *a) {

@@ -11,6 +11,7 @@
 #include "core/rc_metrics.h"
 #include "params/rc_params.h"
 #include "results/rc_json.h"
+#include "results/rc_percent.h"
 #include "results/rc_store.h"
 
 /* the evaluation context: the model, the workers, the states of one call */
@@ -458,7 +459,9 @@ void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out)
             r->end == RC_SUBSET_STALLED
                 ? "the margin is flat at the threshold (docs/rare.md: when to trust it)"
                 : "raise --max-levels or --n-level");
-  fprintf(out, "failure probability p = %.4g  (95 %% interval %.4g .. %.4g)\n", r->p, r->lo, r->hi);
+  rc_pct_text t = rc_pct_interval(r->p, r->lo, r->hi);
+  fprintf(out, "failure probability p = %s %%  (95 %% interval %s %% .. %s %%)\n", t.est, t.lo,
+          t.hi);
   fprintf(out, "  CoV %.3f from the level-0 lineages (the interval's: log-normal, t with %.1f dof); "
                "Au & Beck delta %.3f (levels uncorrelated), %.3f (fully correlated)\n",
           r->cov_lineage, r->dof, r->cov, r->cov_max);

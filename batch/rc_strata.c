@@ -10,6 +10,7 @@
 #include "batch/rc_stats.h"
 #include "core/rc_limits.h"
 #include "results/rc_json.h"
+#include "results/rc_percent.h"
 #include "results/rc_store.h"
 
 /* the estimate of one rate from the per-stratum counts k[] of n[]; when the
@@ -166,18 +167,21 @@ static double rc_strata_removed(const rc_strata_rate *r) {
 /* one rate's line: estimate, interval, and the variance the strata removed */
 static void rc_strata_line(const char *name, const char *event, const rc_strata_rate *r,
                            long total, FILE *out) {
+  rc_pct_text t = rc_pct_interval(r->p, r->lo, r->hi);
   if (r->wilson) {
-    fprintf(out, "  %-14s %.4f %%  (95 %% Wilson interval of %ld of %ld: %.4f %% .. %.4f %%; "
+    fprintf(out, "  %-14s %s %%  (95 %% Wilson interval of %ld of %ld: %s %% .. %s %%; "
                  "every stratum has %s %s%s, so the strata give no variance estimate and no "
                  "share of the variance removed)\n",
-            name, 100 * r->p, r->k, total, 100 * r->lo, 100 * r->hi,
-            r->k == 0 ? "no" : "0 or all", event, r->k == 0 ? "" : "s");
+            name, t.est, r->k, total, t.lo, t.hi, r->k == 0 ? "no" : "0 or all", event,
+            r->k == 0 ? "" : "s");
     return;
   }
-  fprintf(out, "  %-14s %.4f %%  (95 %% interval %.4f %% .. %.4f %%; sd %.3g %%, plain MC "
-               "sd %.3g %%: the strata removed %.1f %% of the variance)\n",
-          name, 100 * r->p, 100 * r->lo, 100 * r->hi, 100 * sqrt(r->var),
-          100 * sqrt(r->var_plain), 100 * rc_strata_removed(r));
+  char sd[RC_PCT_LEN], sd_plain[RC_PCT_LEN];
+  rc_pct_number(sqrt(r->var), sd, sizeof sd);
+  rc_pct_number(sqrt(r->var_plain), sd_plain, sizeof sd_plain);
+  fprintf(out, "  %-14s %s %%  (95 %% interval %s %% .. %s %%; sd %s %%, plain MC "
+               "sd %s %%: the strata removed %.1f %% of the variance)\n",
+          name, t.est, t.lo, t.hi, sd, sd_plain, 100 * rc_strata_removed(r));
 }
 
 void rc_strata_print(const rc_strata_est *e, FILE *out) {

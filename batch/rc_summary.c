@@ -5,6 +5,7 @@
 #include "batch/rc_sobol_study.h"
 #include "batch/rc_sweep.h"
 #include "results/rc_json.h"
+#include "results/rc_percent.h"
 
 #include <math.h>
 #include <omp.h>
@@ -566,20 +567,20 @@ static int rc_failing(const rc_summary *s, rc_outcome *list) {
 static void rc_print_bins(FILE *out, const rc_summary *s, const rc_input_bins *ib) {
   rc_outcome fl[RC_OUTCOME_COUNT_];
   int nf = rc_failing(s, fl);
-  fprintf(out, "  %-24s %8s %9s %9s  %-19s", ib->unit, "samples", "failures", "rate",
+  fprintf(out, "  %-24s %8s %9s %9s  %-23s", ib->unit, "samples", "failures", "rate",
           "95 % interval");
   for (int f = 0; f < nf; f++) fprintf(out, " %13s", rc_outcome_name(fl[f]));
   fputc('\n', out);
   for (int b = 0; b < RC_SUMMARY_BINS; b++) {
     const rc_bin *bn = &ib->bin[b];
-    char range[64], ci[40];
+    char range[64], ci[2 * RC_PCT_LEN + 12];
     snprintf(range, sizeof range, "[%.4g, %.4g%s", bn->lo, bn->hi, b + 1 == RC_SUMMARY_BINS ? "]" : ")");
     if (bn->n) {
-      snprintf(ci, sizeof ci, "%.2f%% .. %.2f%%", 100 * bn->ci_lo, 100 * bn->ci_hi);
-      fprintf(out, "  %-24s %8ld %9ld %8.2f%%  %-19s", range, bn->n, bn->failures, 100 * bn->rate,
-              ci);
+      rc_pct_text t = rc_pct_interval(bn->rate, bn->ci_lo, bn->ci_hi);
+      snprintf(ci, sizeof ci, "%s %% .. %s %%", t.lo, t.hi);
+      fprintf(out, "  %-24s %8ld %9ld %7s %%  %-23s", range, bn->n, bn->failures, t.est, ci);
     } else {
-      fprintf(out, "  %-24s %8ld %9ld %9s  %-19s", range, bn->n, bn->failures, "-", "");
+      fprintf(out, "  %-24s %8ld %9ld %9s  %-23s", range, bn->n, bn->failures, "-", "");
     }
     for (int f = 0; f < nf; f++) fprintf(out, " %13ld", bn->count[fl[f]]);
     fputc('\n', out);
@@ -682,22 +683,25 @@ static void rc_print_worst(const rc_summary *s, FILE *out) {
 void rc_summary_print(const rc_summary *s, FILE *out) {
   rc_outcome fl[RC_OUTCOME_COUNT_];
   int nf = rc_failing(s, fl);
-  fprintf(out, "failure rate    %.4f %%  (%ld of %ld simulated samples did not engage; 95 %% "
-               "Wilson interval %.4f %% .. %.4f %%)\n",
-          100 * s->failure_rate, s->failures, s->simulated, 100 * s->failure_lo,
-          100 * s->failure_hi);
-  for (int f = 0; f < nf; f++)
-    fprintf(out, "  %-14s %10ld  %.4f %%  (%.4f %% .. %.4f %%)\n", rc_outcome_name(fl[f]),
-            s->count[fl[f]], 100 * s->rate[fl[f]], 100 * s->rate_lo[fl[f]],
-            100 * s->rate_hi[fl[f]]);
-  fprintf(out, "block-out rate  %.4f %%  (95 %% Wilson interval %.4f %% .. %.4f %%)\n",
-          100 * s->blockout_rate, 100 * s->blockout_lo, 100 * s->blockout_hi);
+  rc_pct_text t = rc_pct_interval(s->failure_rate, s->failure_lo, s->failure_hi);
+  fprintf(out, "failure rate    %s %%  (%ld of %ld simulated samples did not engage; 95 %% "
+               "Wilson interval %s %% .. %s %%)\n",
+          t.est, s->failures, s->simulated, t.lo, t.hi);
+  for (int f = 0; f < nf; f++) {
+    t = rc_pct_interval(s->rate[fl[f]], s->rate_lo[fl[f]], s->rate_hi[fl[f]]);
+    fprintf(out, "  %-14s %10ld  %s %%  (%s %% .. %s %%)\n", rc_outcome_name(fl[f]),
+            s->count[fl[f]], t.est, t.lo, t.hi);
+  }
+  t = rc_pct_interval(s->blockout_rate, s->blockout_lo, s->blockout_hi);
+  fprintf(out, "block-out rate  %s %%  (95 %% Wilson interval %s %% .. %s %%)\n", t.est, t.lo,
+          t.hi);
   if (s->stratified) rc_strata_print(&s->strata, out);
   fprintf(out, "\noutcomes of %ld samples\n", s->n);
   for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
     if (!s->count[o]) continue;
-    fprintf(out, "  %-14s %10ld  %7.3f %%\n", rc_outcome_name(o), s->count[o],
-            s->n ? 100.0 * (double)s->count[o] / (double)s->n : 0.0);
+    char share[RC_PCT_LEN];
+    rc_pct_number(s->n ? (double)s->count[o] / (double)s->n : 0.0, share, sizeof share);
+    fprintf(out, "  %-14s %10ld  %7s %%\n", rc_outcome_name(o), s->count[o], share);
   }
   rc_print_metrics(s, out);
   for (int j = 0; j < s->n_inputs; j++) {

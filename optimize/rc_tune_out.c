@@ -7,6 +7,7 @@
 #include "optimize/rc_tune_cycle.h"
 
 #include "results/rc_json.h"
+#include "results/rc_percent.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -127,15 +128,13 @@ static void rc_figures_comment(FILE *f, const char *prefix, const rc_tune_summar
           "objective s", "mean t_eng ms", "p95 t_eng ms", "block-out rate (95 % interval)");
   for (int i = 0; i < 4; i++) {
     const rc_tune_figures *g = rows[i].fig;
-    char obj[32], mean[32], p95[32], rate[32], lo[32], hi[32];
+    char obj[32], mean[32], p95[32];
     rc_num(obj, sizeof obj, g->objective, 1);
     rc_num(mean, sizeof mean, g->mean_t_engage, 1e3);
     rc_num(p95, sizeof p95, g->p95_t_engage, 1e3);
-    rc_num(rate, sizeof rate, g->blockout_rate, 100);
-    rc_num(lo, sizeof lo, g->blockout_lo, 100);
-    rc_num(hi, sizeof hi, g->blockout_hi, 100);
+    rc_pct_text t = rc_pct_interval(g->blockout_rate, g->blockout_lo, g->blockout_hi);
     fprintf(f, "%s %-11s %-7s %8lld %12s %14s %13s  %s %% (%s .. %s %%)\n", prefix, rows[i].set,
-            rows[i].gains, (long long)g->n, obj, mean, p95, rate, lo, hi);
+            rows[i].gains, (long long)g->n, obj, mean, p95, t.est, t.lo, t.hi);
   }
 }
 

@@ -10,6 +10,7 @@
 
 #include "batch/rc_mpi.h"
 #include "results/rc_json.h"
+#include "results/rc_percent.h"
 
 /* "3 ranks x " under MPI, else "" */
 static const char *rc_ranks_text(char *buf, size_t size) {
@@ -55,9 +56,10 @@ static void rc_text_figures(FILE *out, const char *set, const char *gains,
   if (isfinite(f->objective)) snprintf(obj, sizeof obj, "%.6g s", f->objective);
   if (isfinite(f->mean_t_engage)) snprintf(mean, sizeof mean, "%.5g ms", 1e3 * f->mean_t_engage);
   if (isfinite(f->p95_t_engage)) snprintf(p95, sizeof p95, "%.5g ms", 1e3 * f->p95_t_engage);
-  if (isfinite(f->blockout_rate))
-    snprintf(rate, sizeof rate, "%.3f %% (%.3f .. %.3f %%)", 100 * f->blockout_rate,
-             100 * f->blockout_lo, 100 * f->blockout_hi);
+  if (isfinite(f->blockout_rate)) {
+    rc_pct_text t = rc_pct_interval(f->blockout_rate, f->blockout_lo, f->blockout_hi);
+    snprintf(rate, sizeof rate, "%s %% (%s .. %s %%)", t.est, t.lo, t.hi);
+  }
   fprintf(out, "  %-11s %-7s %7lld %7lld %13s %13s %13s   %s%s\n", set, gains, (long long)f->n,
           (long long)f->engaged, obj, mean, p95, rate, f->infeasible ? "  (infeasible)" : "");
 }
@@ -140,11 +142,14 @@ static void rc_text_cycle(FILE *out, const rc_tune_job *job, const rc_tune_outco
           (long long)(spec->samples / spec->vehicles), (long long)spec->vehicles,
           (long long)spec->seed, (long long)spec->val_vehicles, (long long)spec->val_seed);
   fprintf(out, "  %-18s %22s %26s\n", "", "failure rate per event", "cycles with a failed event");
-  for (int i = 0; i < 4; i++)
-    fprintf(out, "  %-18s %6lld / %-7lld %6.3f %%  %6lld / %-6lld %7.3f %% (%.3f .. %.3f %%)\n",
-            names[i], (long long)f[i]->failures, (long long)f[i]->simulated,
-            100 * f[i]->failure_rate, (long long)f[i]->cycles_failed, (long long)f[i]->cycles,
-            100 * f[i]->cycle_failure_rate, 100 * f[i]->cycle_lo, 100 * f[i]->cycle_hi);
+  for (int i = 0; i < 4; i++) {
+    char ev[RC_PCT_LEN];
+    rc_pct_number(f[i]->failure_rate, ev, sizeof ev);
+    rc_pct_text t = rc_pct_interval(f[i]->cycle_failure_rate, f[i]->cycle_lo, f[i]->cycle_hi);
+    fprintf(out, "  %-18s %6lld / %-7lld %6s %%  %6lld / %-6lld %7s %% (%s .. %s %%)\n", names[i],
+            (long long)f[i]->failures, (long long)f[i]->simulated, ev,
+            (long long)f[i]->cycles_failed, (long long)f[i]->cycles, t.est, t.lo, t.hi);
+  }
 }
 
 /* the figures table: both gains on both sets, then per operating point */
@@ -251,11 +256,13 @@ static void rc_text_rare(FILE *out, const rc_tune_outcome *r) {
   if (t->study.complete && !e->reached)
     fprintf(out, "    ! ended without reaching g <= 0 (%s): the interval is the rule of three\n",
             rc_subset_end_names[e->end]);
-  if (e->runs > 0)
-    fprintf(out, "    failure probability p = %.4g  (95 %% interval %.4g .. %.4g), CoV %.3f (%.1f dof; "
-                 "Au & Beck delta %.3f), %llu model runs, %d levels, %.1f s\n",
-            e->p, e->lo, e->hi, e->cov_lineage, e->dof, e->cov, (unsigned long long)e->model_runs,
+  if (e->runs > 0) {
+    rc_pct_text p = rc_pct_interval(e->p, e->lo, e->hi);
+    fprintf(out, "    failure probability p = %s %%  (95 %% interval %s %% .. %s %%), CoV %.3f "
+                 "(%.1f dof; Au & Beck delta %.3f), %llu model runs, %d levels, %.1f s\n",
+            p.est, p.lo, p.hi, e->cov_lineage, e->dof, e->cov, (unsigned long long)e->model_runs,
             e->levels, t->study.wall);
+  }
   fprintf(out, "    N = %llu per level, p0 %g, proposal %g, seed %llu; every level in %s\n",
           (unsigned long long)o->n_level, o->p0, o->proposal, (unsigned long long)o->seed, t->db);
   fprintf(out, "    reproduce: %s\n", t->command);

@@ -15,6 +15,7 @@
 #include "params/rc_check.h"
 #include "params/rc_tune_table.h"
 #include "results/rc_store.h"
+#include "results/rc_percent.h"
 
 struct rc_tune_job_own {
   rc_tune_job job;              /* first: the public part */
@@ -283,9 +284,11 @@ static void rc_progress_line(rc_watch *w, const rc_optim *o, int count, int best
     snprintf(again, sizeof again, " (replayed %d of %d stored)", w->replay->replayed,
              w->replay->rows.n);
   rc_optim_point b = rc_optim_history(o, best);
-  fprintf(w->progress, "%stune: %d%s evaluation%s%s  best %.6g s  block-outs %.2f %%  elapsed %s%s",
+  char bo[RC_PCT_LEN + 4];
+  rc_pct_format(b.f.aux[RC_TUNE_AUX_BLOCKOUT], bo, sizeof bo);
+  fprintf(w->progress, "%stune: %d%s evaluation%s%s  best %.6g s  block-outs %s  elapsed %s%s",
           w->tty ? "\r" : "", count, total, count == 1 && !total[0] ? "" : "s", again,
-          b.f.objective, 100 * b.f.aux[RC_TUNE_AUX_BLOCKOUT], el, w->tty ? "\033[K" : "\n");
+          b.f.objective, bo, el, w->tty ? "\033[K" : "\n");
   if (final && w->tty) fputc('\n', w->progress);
   fflush(w->progress);
 }

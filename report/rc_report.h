@@ -63,8 +63,13 @@ typedef struct rc_report_result {
 rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts *opts,
                           rc_report_result *res, rc_diag *diag);
 
-/* a block-out rate (0..1) as the report prints it: a percentage with at least two
- * decimals and three significant digits ("38.75 %", "0.0123 %", "0.00 %") */
+/* a rate (0..1) as every command prints it (results/rc_percent.h, docs/batch.md
+ * "How rates are printed"): "38.8 %", "0.0123 %", "0 %", "3.00e-7 %" */
 void rc_report_format_rate(double rate, char *buf, size_t size);
+
+/* the bounds of a rate's interval the same way, at the rate's decimal place, each
+ * with its " %" ("0.0484 %", "0.1012 %"): lo_buf and hi_buf of size bytes */
+void rc_report_format_ci(double rate, double lo, double hi, char *lo_buf, char *hi_buf,
+                         size_t size);
 
 #endif

@@ -9,6 +9,7 @@
 #include "batch/rc_stats.h"
 #include "params/rc_check.h"
 #include "report/rc_html.h"
+#include "results/rc_percent.h"
 
 /* what the section shows, read once */
 typedef struct rc_rc {
@@ -223,8 +224,9 @@ static rc_status rc_rc_work(const rc_rc *c, const char *dir, const char *gnuplot
 static void rc_rc_rate_row(FILE *f, const char *label, const rc_cycle_rate *r) {
   fputs("<tr><td>", f);
   rc_html_text(f, label);
-  fprintf(f, "</td><td>%ld</td><td>%ld</td><td>%.4f %%</td><td>[%.4f, %.4f] %%</td></tr>\n",
-          r->k, r->n, 100 * r->rate, 100 * r->lo, 100 * r->hi);
+  rc_pct_text t = rc_pct_interval(r->rate, r->lo, r->hi);
+  fprintf(f, "</td><td>%ld</td><td>%ld</td><td>%s %%</td><td>[%s, %s] %%</td></tr>\n", r->k,
+          r->n, t.est, t.lo, t.hi);
 }
 
 #define RC_RC_RATE_HEAD "<tr><th>%s</th><th>failed</th><th>events</th><th>rate</th>" \
@@ -286,12 +288,12 @@ static void rc_rc_tables(FILE *f, const rc_rc *c) {
 static void rc_rc_html(FILE *f, const rc_rc *c) {
   const rc_cycle_answers *a = &c->a;
   fputs("<section id=\"cycle\">\n<h2>Drive cycle</h2>\n<p>", f);
+  rc_pct_text t = rc_pct_interval(a->per_event.rate, a->per_event.lo, a->per_event.hi);
   rc_html_printf(f, "%llu vehicles x %ld events (%.3f km each, %ld simulated, %ld invalid): "
-                    "%.4f %% of the preselections failed [%.4f, %.4f] %%, %ld of %ld cycles "
+                    "%s %% of the preselections failed [%s, %s] %%, %ld of %ld cycles "
                     "had a failed event, %.4g failures per 1000 km.",
                  (unsigned long long)a->vehicles, a->events, a->km, a->simulated, a->invalid,
-                 100 * a->per_event.rate, 100 * a->per_event.lo, 100 * a->per_event.hi,
-                 a->cycle_fail.k, a->cycle_fail.n, a->per_1000km);
+                 t.est, t.lo, t.hi, a->cycle_fail.k, a->cycle_fail.n, a->per_1000km);
   fputs("</p>\n", f);
   if (c->have_cycle)
     rc_html_figure(f, "cycle_trace", "The cycle: speed and oil temperature over time (top), the "

@@ -76,9 +76,9 @@ static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
   char lo[48], hi[48];
   /* how often: every sample that did not engage, by outcome */
   rc_rep_rate_card(f, !w->failures, "How often: failure rate", "failure-rate", w->frate);
+  rc_report_format_ci(w->frate, w->flo, w->fhi, lo, hi, sizeof lo);
   rc_html_printf(f, "%ld of %ld samples did not engage; 95 %% Wilson interval %s – %s",
-                 w->failures, w->n, rc_rep_pct(w->flo, lo, sizeof lo),
-                 rc_rep_pct(w->fhi, hi, sizeof hi));
+                 w->failures, w->n, lo, hi);
   int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
   for (int q = 0; q < nf; q++) {
     char rr[48];
@@ -89,9 +89,9 @@ static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
   fputs("</div></div>\n", f);
 
   rc_rep_rate_card(f, !w->blockouts, "Of them: block-out rate", "blockout-rate", w->rate);
+  rc_report_format_ci(w->rate, w->lo, w->hi, lo, hi, sizeof lo);
   rc_html_printf(f, "%ld of %ld simulated samples block out; 95 %% Wilson interval %s – %s",
-                 w->blockouts, w->simulated, rc_rep_pct(w->lo, lo, sizeof lo),
-                 rc_rep_pct(w->hi, hi, sizeof hi));
+                 w->blockouts, w->simulated, lo, hi);
   fputs("</div></div>\n", f);
 }
 
@@ -238,13 +238,13 @@ static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {
     double share, lo, hi, sum = 0.0;
     char a[48], b[48], c[48];
     rc_rate_ci(oc->count, w->n, &share, &lo, &hi);
+    rc_report_format_ci(share, lo, hi, b, c, sizeof b);
     for (int k = 0; k < 5; k++) sum += oc->phase[k];
     fprintf(f,
             "<tr%s><td>%s</td><td class=\"n\">%ld</td><td class=\"n\">%s</td>"
             "<td class=\"n\">%s – %s</td>",
             o == RC_OUTCOME_ENGAGED ? "" : " class=\"bad\"", rc_outcome_names[o], oc->count,
-            rc_rep_pct(share, a, sizeof a), rc_rep_pct(lo, b, sizeof b),
-            rc_rep_pct(hi, c, sizeof c));
+            rc_rep_pct(share, a, sizeof a), b, c);
     rc_rep_cell(f, sum * 1e3);
     fputs("</tr>\n", f);
   }

@@ -7,20 +7,21 @@
 #include <string.h>
 
 #include "report/rc_html.h"
+#include "results/rc_percent.h"
 
-void rc_report_format_rate(double rate, char *buf, size_t size) {
-  if (!isfinite(rate)) {
-    snprintf(buf, size, "\xe2\x80\x93");
-    return;
-  }
-  double pct = 100.0 * rate;
-  int dec = 2;
-  if (pct > 0.0 && pct < 1.0) {
-    dec = (int)ceil(-log10(pct)) + 2;
-    if (dec < 2) dec = 2;
-    if (dec > 8) dec = 8;
-  }
-  snprintf(buf, size, "%.*f %%", dec, pct);
+/* the page prints rates as every command does (results/rc_percent.h) */
+void rc_report_format_rate(double rate, char *buf, size_t size) { rc_pct_format(rate, buf, size); }
+
+/* one bound: its number and " %", a lone dash when not finite */
+static void rc_report_bound(const char *num, double v, char *buf, size_t size) {
+  snprintf(buf, size, isfinite(v) ? "%s %%" : "%s", num);
+}
+
+void rc_report_format_ci(double rate, double lo, double hi, char *lo_buf, char *hi_buf,
+                         size_t size) {
+  rc_pct_text t = rc_pct_interval(rate, lo, hi);
+  rc_report_bound(t.lo, lo, lo_buf, size);
+  rc_report_bound(t.hi, hi, hi_buf, size);
 }
 
 void rc_rep_add_plot(rc_rep_ctx *c, const char *name) {

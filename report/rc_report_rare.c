@@ -7,6 +7,7 @@
 
 #include "params/rc_params.h"
 #include "report/rc_html.h"
+#include "results/rc_percent.h"
 #include "results/rc_rare_store.h"
 
 #define RC_RR_BINS 40
@@ -175,17 +176,14 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
        *runs = rc_rare_store_get(r->store, "model_runs"),
        *status = rc_rare_store_get(r->store, "status"), *end = rc_rare_store_get(r->store, "end");
   fputs("<section id=\"rare\">\n<h2>Rare failures: subset simulation</h2>\n", f);
-  char b1[32], b2[32], b3[32];
   if (p && lo && hi) {
-    rc_fmt_num(b1, sizeof b1, atof(p));
-    rc_fmt_num(b2, sizeof b2, atof(lo));
-    rc_fmt_num(b3, sizeof b3, atof(hi));
+    rc_pct_text t = rc_pct_interval(atof(p), atof(lo), atof(hi));
     fputs("<p>Failure probability <b>", f);
-    rc_html_printf(f, "p = %s", b1);
+    rc_html_printf(f, "p = %s %%", t.est);
     fputs("</b> ", f);
-    rc_html_printf(f, "(95 %% interval %s .. %s), CoV %.3f (from the level-0 lineages, the "
+    rc_html_printf(f, "(95 %% interval %s %% .. %s %%), CoV %.3f (from the level-0 lineages, the "
                       "interval's), Au & Beck delta %.3f (levels uncorrelated), %.3f (levels "
-                      "fully correlated), %s model runs; the estimate %s.", b2, b3,
+                      "fully correlated), %s model runs; the estimate %s.", t.lo, t.hi,
                    clin ? atof(clin) : NAN, cov ? atof(cov) : NAN, cmax ? atof(cmax) : NAN,
                    runs ? runs : "?",
                    end && strcmp(end, "reached") == 0 ? "reached g <= 0"
@@ -201,6 +199,7 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
         "<th>chains</th><th>runs</th><th>g &lt;= 0</th><th>delta</th></tr>\n", f);
   for (int k = 0; k < r->n; k++) {
     const rc_rare_level_row *L = &r->lv[k];
+    char b1[32], b2[32];
     rc_fmt_num(b1, sizeof b1, L->threshold);
     rc_fmt_num(b2, sizeof b2, L->accept);
     fprintf(f, "<tr><td>%d</td><td>%d</td><td>%s</td><td>%.4f</td><td>%s</td><td>%lld</td>"

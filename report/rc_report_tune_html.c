@@ -38,8 +38,7 @@ void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
     rc_tune_pct(y, sizeof y, a->bo);
     snprintf(v, sizeof v, "%s → %s", x, y);
     char lo[48], hi[48];
-    rc_tune_pct(lo, sizeof lo, a->lo);
-    rc_tune_pct(hi, sizeof hi, a->hi);
+    rc_report_format_ci(a->bo, a->lo, a->hi, lo, hi, sizeof lo);
     snprintf(d, sizeof d,
              "block-out rate before → after on the %s set; after: 95 %% interval %s – %s", set, lo,
              hi);
@@ -102,8 +101,7 @@ static void rc_tune_html_validation(FILE *f, const rc_rep_tune *t) {
     rc_rep_cell(f, v->mean * 1e3);
     rc_rep_cell(f, v->p95 * 1e3);
     rc_tune_pct(r, sizeof r, v->bo);
-    rc_tune_pct(lo, sizeof lo, v->lo);
-    rc_tune_pct(hi, sizeof hi, v->hi);
+    rc_report_format_ci(v->bo, v->lo, v->hi, lo, hi, sizeof lo);
     fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s – %s</td></tr>\n", r, lo, hi);
   }
   fputs("</table>\n", f);
@@ -214,7 +212,7 @@ static void rc_tune_html_points(FILE *f, const rc_rep_tune *t) {
                 cols);
   for (int i = 0; i < t->n_pt_rows; i++) {
     const rc_tune_pt *p = &t->pt[i];
-    char r[48], hi[48];
+    char r[48], lo[48], hi[48];
     fputs("<tr>", f);
     rc_tune_td(f, p->point);
     rc_rep_cell(f, p->weight);
@@ -225,7 +223,7 @@ static void rc_tune_html_points(FILE *f, const rc_rep_tune *t) {
     rc_rep_cell(f, p->mean * 1e3);
     rc_rep_cell(f, p->p95 * 1e3);
     rc_tune_pct(r, sizeof r, p->bo);
-    rc_tune_pct(hi, sizeof hi, p->hi);
+    rc_report_format_ci(p->bo, NAN, p->hi, lo, hi, sizeof hi); /* the upper bound alone */
     fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s</td><td>%s</td></tr>\n", r, hi,
             t->n_con_rows > 0 ? (p->ok ? "hold" : "<b>broken</b>") : "–");
   }

@@ -5,6 +5,7 @@
  * rare_reference.txt) with <= 2 % of its runs, text and JSON agree, and the
  * printed command of a failure reproduces its outcome and margin bit for bit. */
 #include "util/rc_cli_fixture.h"
+#include "results/rc_percent.h"
 
 #define RARE RC_SOURCE_DIR "/params/scenarios/rare/downshift_3_2_rare.yaml"
 
@@ -108,7 +109,9 @@ static void test_against_plain_mc(void **state) {
   c = RUN(fx, "rare", RARE, "--n-level", "1000", "--failures", "SYNC_FAIL", "--out", db2, "--quiet");
   want_exit(c, 0);
   char want[128];
-  snprintf(want, sizeof want, "failure probability p = %.4g", est);
+  char est_pct[RC_PCT_LEN];
+  rc_pct_number(est, est_pct, sizeof est_pct); /* as a percentage, docs/batch.md */
+  snprintf(want, sizeof want, "failure probability p = %s %%", est_pct);
   want_has(c->out, want);
   want_has(c->out, "reached");
   /* the first failure's command, run by the shell */

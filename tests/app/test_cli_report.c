@@ -53,7 +53,9 @@ static void test_report_of_sweep(void **state) {
   want_exit(c, 0);
   const char *line = line_starting(c->out, "block-out rate  ");
   assert_non_null(line);
-  double batch_pct = strtod(line + strlen("block-out rate  "), NULL);
+  /* batch and report print the rate the same way, character for character */
+  char batch_pct[32] = "", pct[32] = "";
+  assert_int_equal(sscanf(line + strlen("block-out rate  "), "%31s", batch_pct), 1);
 
   c = RUN(fx, "report", db, "--out", in_dir(fx, "rep", dir), "--title", "3-2 <downshift> & co");
   want_exit(c, 0);
@@ -61,8 +63,8 @@ static void test_report_of_sweep(void **state) {
   want_has(c->out, "report.html");
   want_has(c->out, "block-out rate ");
   const char *at = strstr(c->out, "block-out rate ");
-  double pct = strtod(at + strlen("block-out rate "), NULL);
-  assert_close(pct, batch_pct, 0.0051); /* printed with two decimals */
+  assert_int_equal(sscanf(at + strlen("block-out rate "), "%31s", pct), 1);
+  assert_string_equal(pct, batch_pct);
   static const char *const files[] = {
       "report.html",       "blockout_vs_z.png",     "blockout_vs_z.svg",
       "blockout_vs_z.dat", "blockout_vs_z.gp",      "t_engage_hist.png",
@@ -97,7 +99,8 @@ static void test_report_of_sweep(void **state) {
                    "the statistics are of a summary built afresh");
   at = strstr(c->out, "block-out rate ");
   assert_non_null(at);
-  assert_close(strtod(at + strlen("block-out rate "), NULL), batch_pct, 0.0051);
+  assert_int_equal(sscanf(at + strlen("block-out rate "), "%31s", pct), 1);
+  assert_string_equal(pct, batch_pct);
 }
 
 /* bad input exits 2, a missing gnuplot 1 with the message naming the package */

@@ -208,8 +208,9 @@ static void test_failure_first(void **state) {
   FILE *m = open_memstream(&buf, &len);
   rc_summary_print(s, m);
   fclose(m);
-  assert_true(strncmp(buf, "failure rate    20.0000 %", 25) == 0);
-  assert_non_null(strstr(buf, "SYNC_FAIL               1  5.0000 %"));
+  /* 20 % and 5 %: 3 significant digits (docs/batch.md "How rates are printed") */
+  assert_true(strncmp(buf, "failure rate    20.0 %", 22) == 0);
+  assert_non_null(strstr(buf, "SYNC_FAIL               1  5.00 %"));
   free(buf);
   m = open_memstream(&buf, &len);
   rc_summary_json(s, m);

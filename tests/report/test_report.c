@@ -274,7 +274,7 @@ static void test_report_no_blockouts(void **state) {
   assert_true(made(&res.plots, "blockout_vs_z"));
   assert_true(made(&res.plots, "t_engage_hist"));
   assert_true(made(&res.plots, "t_engage_vs_input"));
-  assert_has(html, ">0.00 %<");
+  assert_has(html, ">0 %<");
   assert_true(res.blockout_hi > 0.0 && res.blockout_hi < 0.05);
   snprintf(p, sizeof p, "%s/t_engage_hist.dat", dir);
   char *dat = read_all(p);
@@ -296,7 +296,7 @@ static void test_report_only_blockouts(void **state) {
   rc_report_result res;
   char *html = report_checked(db, dir, &res);
   want_db_rate(db, html, &res);
-  assert_has(html, ">100.00 %<");
+  assert_has(html, ">100 %<");
   assert_true(made(&res.plots, "blockout_vs_z"));
   assert_true(made(&res.plots, "t_engage_hist"));
   assert_true(made(&res.plots, "phase_times"));

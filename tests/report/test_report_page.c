@@ -10,19 +10,30 @@
 
 static void test_format_rate(void **state) {
   (void)state;
-  char b[64];
+  char b[64], lo[64], hi[64];
+  /* the page prints rates as every command does: 3 significant digits */
   rc_report_format_rate(0.3875, b, sizeof b);
-  assert_string_equal(b, "38.75 %");
+  assert_string_equal(b, "38.8 %");
   rc_report_format_rate(0.0, b, sizeof b);
-  assert_string_equal(b, "0.00 %");
+  assert_string_equal(b, "0 %");
   rc_report_format_rate(1.0, b, sizeof b);
-  assert_string_equal(b, "100.00 %");
+  assert_string_equal(b, "100 %");
   rc_report_format_rate(0.000123, b, sizeof b);
   assert_string_equal(b, "0.0123 %");
   rc_report_format_rate(0.005, b, sizeof b);
   assert_string_equal(b, "0.500 %");
   rc_report_format_rate(NAN, b, sizeof b);
   assert_string_equal(b, "\xe2\x80\x93");
+  /* the bounds at the rate's decimal place, each with its unit; a dash alone */
+  rc_report_format_ci(0.0007, 0.0004843731, 0.0010115197, lo, hi, sizeof lo);
+  assert_string_equal(lo, "0.0484 %");
+  assert_string_equal(hi, "0.1012 %");
+  rc_report_format_ci(0.0, 0.0, 0.0000960272, lo, hi, sizeof lo);
+  assert_string_equal(lo, "0 %");
+  assert_string_equal(hi, "0.00960 %");
+  rc_report_format_ci(0.1, NAN, 0.2, lo, hi, sizeof lo);
+  assert_string_equal(lo, "\xe2\x80\x93");
+  assert_string_equal(hi, "20.0 %");
 }
 
 /* the shortest of %.15g .. %.17g that reads back exactly */

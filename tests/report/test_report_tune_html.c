@@ -40,7 +40,7 @@ static void test_tune_section(void **state) {
   char *cards = section(t, NULL, true);
   assert_has(cards, "210 → 160 ms");
   assert_has(cards, "validation sample set (n = 16)");
-  assert_has(cards, "25.00 % → 12.50 %");
+  assert_has(cards, "25.0 % → 12.5 %");
   free(cards);
 
   /* the section: the tuned gains exactly, as --set options */
