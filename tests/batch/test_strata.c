@@ -216,7 +216,8 @@ static void test_no_variance_wilson(void **state) {
   char buf[4096];
   strata_text(&e, buf, sizeof buf, false);
   assert_non_null(strstr(buf, "8 strata of equal"));
-  assert_non_null(strstr(buf, "95 % Wilson interval of 0 of 400: 0.0000 % .. 0.9512 %"));
+  /* 0 prints 0, the bound by itself to 3 significant digits (docs/batch.md) */
+  assert_non_null(strstr(buf, "95 % Wilson interval of 0 of 400: 0 % .. 0.951 %"));
   assert_non_null(strstr(buf, "every stratum has no failure"));
   assert_null(strstr(buf, "nan"));
   assert_null(strstr(buf, "removed 100"));

@@ -8,6 +8,7 @@
 #include <sqlite3.h>
 
 #include "report/rc_report_cycle.h"
+#include "results/rc_percent.h"
 #include "util/rc_cli_fixture.h"
 #include "util/rc_tmpdir.h"
 
@@ -67,9 +68,11 @@ static int want_label_heights(const char *text) {
 /* the table row of a rate as the section prints it */
 static void want_rate_row(const char *html, const char *label, const rc_jvalue *r) {
   char row[256];
-  snprintf(row, sizeof row, "<tr><td>%s</td><td>%.0f</td><td>%.0f</td><td>%.4f %%</td>"
-           "<td>[%.4f, %.4f] %%</td></tr>", label, jnum(r, "failed"), jnum(r, "events"),
-           100 * jnum(r, "rate"), 100 * jnum(r, "lo95"), 100 * jnum(r, "hi95"));
+  /* the JSON's numbers as every command prints a rate (results/rc_percent.h) */
+  rc_pct_text t = rc_pct_interval(jnum(r, "rate"), jnum(r, "lo95"), jnum(r, "hi95"));
+  snprintf(row, sizeof row, "<tr><td>%s</td><td>%.0f</td><td>%.0f</td><td>%s %%</td>"
+           "<td>[%s, %s] %%</td></tr>", label, jnum(r, "failed"), jnum(r, "events"), t.est, t.lo,
+           t.hi);
   want_has_at("html", html, row, __FILE__, __LINE__);
 }
 

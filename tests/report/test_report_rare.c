@@ -102,7 +102,8 @@ static void test_section(void **state) {
   }
   char *html = rc_slurp(dir, "section.html");
   assert_non_null(strstr(html, "<section id=\"rare\">"));
-  assert_non_null(strstr(html, "p = 0.04</b> (95 % interval 0.01 .. 0.16)"));
+  /* p as a percentage, the bounds at its decimal place (docs/batch.md) */
+  assert_non_null(strstr(html, "p = 4.00 %</b> (95 % interval 1.00 % .. 16.00 %)"));
   assert_non_null(strstr(html, "reached g &lt;= 0"));
   assert_non_null(strstr(html, "<tr><td>0</td><td>1</td><td>0</td><td>0.2000</td><td>0.5</td>"));
   assert_non_null(strstr(html, "rare_failures.png"));
