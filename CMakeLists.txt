@@ -67,7 +67,8 @@ add_library(rc_params STATIC
   params/rc_tune_tunables.c
   params/rc_tune_points.c
   params/rc_tune_constraints.c
-  params/rc_cycle.c)
+  params/rc_cycle.c
+  params/rc_path.c)
 target_include_directories(rc_params PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_params PUBLIC rc_core PkgConfig::YAML PkgConfig::GSL ${MATH_LIB})
 

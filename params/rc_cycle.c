@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "params/rc_params_internal.h"
+#include "params/rc_path.h"
 #include "params/rc_units.h"
 #include "params/rc_yaml_internal.h"
 
@@ -73,15 +74,6 @@ static bool rc_cycle_sets(const rc_cycle_spec *spec, rc_param_id id) {
 
 /* ---- reading the section ---- */
 
-/* "dir/name" with dir the directory of file (name itself when absolute) */
-static void rc_relative_to(const char *file, const char *name, char *out, size_t size) {
-  const char *slash = strrchr(file, '/');
-  if (name[0] == '/' || !slash)
-    snprintf(out, size, "%s", name);
-  else
-    snprintf(out, size, "%.*s/%s", (int)(slash - file), file, name);
-}
-
 /* the value of one table key */
 static rc_status rc_cycle_read_key(rc_cycle_spec *s, int k, const char *text, const char *file,
                                    const char *where, rc_diag *d) {
@@ -91,7 +83,10 @@ static rc_status rc_cycle_read_key(rc_cycle_spec *s, int k, const char *text, co
     if (!text[0] || !strcmp(text, "{}"))
       return rc_cycle_fail(d, where, o->key, RC_ERR_VALUE,
                            "no file name; expected the speed trace CSV (t_s, v_kmh)");
-    rc_relative_to(file, text, f, sizeof s->speed);
+    if (!rc_path_relative(file, text, f, sizeof s->speed))
+      return rc_cycle_fail(d, where, o->key, RC_ERR_VALUE,
+                           "the path of the speed trace is too long; expected at most %zu bytes",
+                           sizeof s->speed - 1);
     /* a trace that cannot be opened is named here, where the key is */
     FILE *tf = fopen(f, "r");
     if (!tf)

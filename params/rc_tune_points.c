@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 
 #include "params/rc_params_internal.h"
+#include "params/rc_path.h"
 #include "params/rc_tune_spec.h"
 #include "params/rc_tune_spec_internal.h"
 #include "params/rc_units.h"
@@ -55,12 +56,9 @@ rc_status rc_tune_take_point(const rc_section *sec, const rc_section_entry *e, r
   } else {
     if (!e->text[0] || !strcmp(e->text, "{}"))
       return rc_tune_fail(d, where, e->key, RC_ERR_VALUE, "empty; expected a parameter file");
-    const char *from = sec->files[e->file];
-    const char *slash = strrchr(from, '/');
-    if (e->text[0] == '/' || !slash)
-      snprintf(path, sizeof path, "%s", e->text);
-    else
-      snprintf(path, sizeof path, "%.*s/%s", (int)(slash - from), from, e->text);
+    if (!rc_path_relative(sec->files[e->file], e->text, path, sizeof path))
+      return rc_tune_fail(d, where, e->key, RC_ERR_VALUE,
+                          "the path is too long; expected at most %zu bytes", sizeof path - 1);
     struct stat sb;
     if (stat(path, &sb) == 0 && !S_ISREG(sb.st_mode))
       return rc_tune_fail(d, where, e->key, RC_ERR_IO, "%s is %s; expected a parameter file",

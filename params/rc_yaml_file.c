@@ -9,6 +9,7 @@
 
 #include "params/rc_params.h"
 #include "params/rc_params_internal.h"
+#include "params/rc_path.h"
 #include "params/rc_yaml_loader.h"
 
 /* the text of errno errnum for messages */
@@ -211,13 +212,10 @@ static const yaml_node_t *rc_find_base(yaml_document_t *doc, const yaml_node_t *
 static rc_status rc_base_path(rc_loader *L, const char *from, const yaml_node_t *value, char *out,
                               size_t size) {
   const char *base = rc_scalar(value);
-  const char *slash = strrchr(from, '/');
   if (!base || !*base || rc_is_null(value))
     return rc_err(L, rc_line(value), "base", RC_ERR_VALUE,
                   "not a file name; expected base: other.yaml (relative to this file)");
-  int dir = base[0] == '/' || !slash ? 0 : (int)(slash - from) + 1;
-  int n = snprintf(out, size, "%.*s%s", dir, from, base);
-  if (n < 0 || (size_t)n >= size)
+  if (!rc_path_relative(from, base, out, size))
     return rc_err(L, rc_line(value), "base", RC_ERR_IO, "path too long; expected at most %zu bytes",
                   size - 1);
   return RC_OK;

@@ -15,6 +15,7 @@ rc_add_test(params tune_constraints rc_params)
 rc_add_test(params compile rc_params)
 rc_add_test(params check rc_params)
 rc_add_test(params cycle rc_params)
+rc_add_test(params path rc_params)
 # layering: params/ includes only core/ and itself
 add_test(NAME params/layering_includes
   COMMAND sh -c "! grep -rnE '#include \"(batch|results|optimize|report|app)/' params/"

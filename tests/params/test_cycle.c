@@ -79,6 +79,8 @@ static int count_pair(const rc_cycle_events *ev, int g, int p) {
 static void test_wltc_check_values(void **state) {
   fx *f = *state;
   assert_int_equal(events_of(f, WLTC), RC_OK);
+  /* "../cycles/wltc_class3b.csv" of params/scenarios/: normalized (lexically) */
+  assert_string_equal(f->fc.cycle.speed, RC_SOURCE_DIR "/params/cycles/wltc_class3b.csv");
   assert_int_equal(f->ev.n, 197);
   assert_int_equal(f->fc.cycle_events, 197);
   assert_close(f->ev.km, 23.266, 5e-4);
@@ -257,6 +259,13 @@ static void test_bad_keys(void **state) {
              "/nothere.csv: No such file or directory");
   /* the directory joined to the name with one slash */
   assert_null(strstr(f->t->diag.msg, "//nothere.csv"));
+  /* "dir/.." and "./" of the name collapse (lexically): the message names
+   * DIR/nothere.csv */
+  snprintf(text, sizeof text, "base: %s\ncycle:\n  speed: ./sub/../nothere.csv\n", f->t->thesis);
+  const char *k12 = rc_tmp_write(f->t, "k12.yaml", text);
+  char want[256];
+  snprintf(want, sizeof want, "cannot read the speed trace %s/nothere.csv: ", f->t->dir);
+  want_error(f, events_of(f, k12), "k12.yaml:3: cycle.speed: ", want);
 }
 
 /* spreads on keys the cycle sets: one error naming them all */

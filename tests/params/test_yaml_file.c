@@ -57,7 +57,8 @@ static void test_base_chain_order(void **state) {
   assert_int_equal(s->n_files, 4);
   assert_string_equal(s->files[0], child);
   assert_has(s->files[1], "sub/parent.yaml");
-  assert_has(s->files[2], "sub/../grand.yaml");
+  /* "sub/" + "../grand.yaml", normalized (lexically) */
+  assert_string_equal(s->files[2], grand);
   assert_string_equal(s->files[3], t->thesis);
   assert_true(s->p.m_fork == 0.4 && s->p.m_sleeve == 0.26 && s->p.J_ring == 7e-5);
   assert_true(s->p.k_spring == 95 && s->p.x_ring == 2.5e-3);
@@ -84,6 +85,10 @@ static void test_base_errors(void **state) {
   assert_has(t->diag.msg, "a cycle");
   /* a missing base */
   load_fails(t, "solver: {}\nbase: nowhere.yaml\n", RC_ERR_IO, 2, "base", "nowhere.yaml");
+  /* the base's path as joined and normalized (lexically): DIR/nowhere.yaml, no "sub/.." */
+  char want[PATH_MAX + 32];
+  snprintf(want, sizeof want, "cannot open \"%s/nowhere.yaml\"", t->dir);
+  load_fails(t, "base: ./sub/../nowhere.yaml\n", RC_ERR_IO, 1, "base", want);
   /* a chain longer than 8 files */
   for (int i = 0; i < 9; i++) {
     char name[32], text[64];
