@@ -684,13 +684,15 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
   rc_outcome fl[RC_OUTCOME_COUNT_];
   int nf = rc_failing(s, fl);
   rc_pct_text t = rc_pct_interval(s->failure_rate, s->failure_lo, s->failure_hi);
-  fprintf(out, "failure rate    %s %%  (%ld of %ld simulated samples did not engage; 95 %% "
+  fprintf(out, "failure rate    %s %%  (%ld of %s%ld %s did not engage; 95 %% "
                "Wilson interval %s %% .. %s %%)\n",
-          t.est, s->failures, s->simulated, t.lo, t.hi);
+          t.est, s->failures, s->rate_of ? "the " : "", s->simulated,
+          s->rate_of ? s->rate_of : "simulated samples", t.lo, t.hi);
+  if (s->rate_note) fprintf(out, "  (%s)\n", s->rate_note);
   for (int f = 0; f < nf; f++) {
     t = rc_pct_interval(s->rate[fl[f]], s->rate_lo[fl[f]], s->rate_hi[fl[f]]);
     fprintf(out, "  %-14s %10ld  %s %%  (%s %% .. %s %%)\n", rc_outcome_name(fl[f]),
-            s->count[fl[f]], t.est, t.lo, t.hi);
+            s->rate_of ? s->rate_count[fl[f]] : s->count[fl[f]], t.est, t.lo, t.hi);
   }
   t = rc_pct_interval(s->blockout_rate, s->blockout_lo, s->blockout_hi);
   fprintf(out, "block-out rate  %s %%  (95 %% Wilson interval %s %% .. %s %%)\n", t.est, t.lo,
@@ -824,13 +826,18 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   rc_json_number(out, s->failure_lo);
   fputs(", ", out);
   rc_json_number(out, s->failure_hi);
-  fprintf(out, "], \"failures\": %ld, \"simulated\": %ld, \"failure_by_outcome\": {",
-          s->failures, s->simulated);
+  fprintf(out, "], \"failures\": %ld, \"simulated\": %ld, ", s->failures, s->simulated);
+  if (s->rate_of) {
+    fputs("\"rate_of\": ", out);
+    rc_json_string(out, s->rate_of);
+    fputs(", ", out);
+  }
+  fputs("\"failure_by_outcome\": {", out);
   bool first = true;
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
     if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
     fprintf(out, "%s\"%s\": {\"count\": %ld, \"rate\": ", first ? "" : ", ",
-            rc_outcome_name(o), s->count[o]);
+            rc_outcome_name(o), s->rate_of ? s->rate_count[o] : s->count[o]);
     rc_json_number(out, s->rate[o]);
     fputs(", \"ci\": [", out);
     rc_json_number(out, s->rate_lo[o]);
