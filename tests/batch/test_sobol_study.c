@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "results/rc_percent.h"
 #include "batch/rc_sampler.h"
 #include "batch/rc_sobol_study.h"
 #include "batch/rc_summary.h"
@@ -327,10 +328,12 @@ static void test_base_rate_command(void **state) {
   const double mid = (ph + z * z / (2 * n)) / den;
   const double half = z * sqrt(ph * (1 - ph) / n + z * z / (4 * n * n)) / den;
   char want[200];
+  /* the hand-computed rate and interval as every command prints a rate */
+  rc_pct_text pt = rc_pct_interval(ph, mid - half, mid + half);
   snprintf(want, sizeof want,
-           "failure rate    %.4f %%  (%ld of the 32 base samples (rows of A and B) did not "
-           "engage; 95 %% Wilson interval %.4f %% .. %.4f %%)",
-           100 * ph, k, 100 * (mid - half), 100 * (mid + half));
+           "failure rate    %s %%  (%ld of the 32 base samples (rows of A and B) did not "
+           "engage; 95 %% Wilson interval %s %% .. %s %%)",
+           pt.est, k, pt.lo, pt.hi);
   char *t = slurp("f.txt"), *j = slurp("f.json");
   if (!strstr(t, want)) print_error("want: %s\n", want);
   assert_non_null(strstr(t, want));
