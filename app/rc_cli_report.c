@@ -170,14 +170,13 @@ int rc_cmd_report(int argc, char **argv) {
     if (res->has_sweep) {
       char r[48], lo[48], hi[48];
       rc_report_format_rate(res->failure_rate, r, sizeof r);
-      rc_report_format_rate(res->failure_lo, lo, sizeof lo);
-      rc_report_format_rate(res->failure_hi, hi, sizeof hi);
+      rc_report_format_ci(res->failure_rate, res->failure_lo, res->failure_hi, lo, hi, sizeof lo);
       const char *of = res->rate_of ? res->rate_of : "samples";
       printf("  failure rate %s (%ld of %s%ld %s did not engage; 95 %% interval %s .. %s)\n",
              r, res->failures, res->rate_of ? "the " : "", res->n, of, lo, hi);
       rc_report_format_rate(res->blockout_rate, r, sizeof r);
-      rc_report_format_rate(res->blockout_lo, lo, sizeof lo);
-      rc_report_format_rate(res->blockout_hi, hi, sizeof hi);
+      rc_report_format_ci(res->blockout_rate, res->blockout_lo, res->blockout_hi, lo, hi,
+                          sizeof lo);
       printf("  block-out rate %s (%ld of %s%ld %s; 95 %% interval %s .. %s)\n", r,
              res->blockouts, res->rate_of ? "the " : "", res->n, of, lo, hi);
       if (res->has_cycle)
