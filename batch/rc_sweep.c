@@ -14,6 +14,7 @@
 
 #include "batch/rc_stats.h"
 #include "params/rc_compile.h"
+#include "results/rc_percent.h"
 
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end) {
   /* floor(k n / K) without overflow for any n: n = q K + r, so k n / K =
@@ -260,12 +261,13 @@ static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t failures, 
   char eta[32], el[32];
   rc_duration((double)(pg->total - done) / rate, eta, sizeof eta);
   rc_duration(now - pg->t0, el, sizeof el);
-  double bo = computed ? 100.0 * (double)failures / (double)computed : 0.0;
+  char bo[RC_PCT_LEN + 2];
+  rc_pct_format(computed ? (double)failures / (double)computed : 0.0, bo, sizeof bo);
   /* the failures are this call's: after a resume, of the rows run since */
   char now_run[48] = "";
   if (pg->done0 > 0)
     snprintf(now_run, sizeof now_run, " of the %llu run now", (unsigned long long)computed);
-  fprintf(pg->out, "%s%s: %llu/%llu %s (%.1f%%)  %.0f %s/s  failures %llu%s (%.2f%%)  %s %s%s",
+  fprintf(pg->out, "%s%s: %llu/%llu %s (%.1f%%)  %.0f %s/s  failures %llu%s (%s)  %s %s%s",
           pg->tty ? "\r\033[K" : "", pg->cmd, (unsigned long long)done,
           (unsigned long long)pg->total, pg->what,
           pg->total ? 100.0 * (double)done / (double)pg->total : 100.0, rate, pg->what,
