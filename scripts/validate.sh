@@ -72,15 +72,11 @@ tplot() {
   local args=()
   while [ $# -ge 2 ]; do args+=("$1" --label "$2"); shift 2; done
   "$R" plot "${args[@]}" --title "$title" --out "$W/plot_$name" >/dev/null
-  # restyled as railcal plot invites (its .gp beside the data): the speed panel's key
-  # moved off the curves (TP_KEY), a thesis claim marked on the position panel
-  # (TP_MARK="t_ms label")
-  # the force panel's key in the middle, where the synchronization's flat 8 bar leaves room
+  # restyled as railcal plot invites (its .gp beside the data): a thesis claim marked
+  # on the position panel (TP_MARK="t_ms label"); the keys stay where railcal puts
+  # them, beside the panels, off the curves
   if true; then
-    awk -v key="${TP_KEY:-}" -v mark="${TP_MARK:-}" '
-      /^  set title "shift force"/ { print "  set key center center font \",9\"" }
-      /^  set title "rail position/ { print "  set key bottom right font \",9\"" }
-      /^  set title "sleeve speed/ && key != "" { print "  set key " key " font \",9\"" }
+    awk -v mark="${TP_MARK:-}" '
       /^  plot .*using 1:3 / && mark != "" && !done {
         t = mark; sub(/ .*/, "", t); l = mark; sub(/^[^ ]* /, "", l)
         print "  set arrow from " t ", graph 0 to " t ", graph 1 nohead lw 2 dt 4 lc rgb \"#2ca02c\""
@@ -239,7 +235,7 @@ for tr in 0 0.02 0.06 0.1; do
   prev=$tp2
   row "\`t_p2\` with the SYNC ramp \`t_ramp\` = $(fmt $tr 1e3 0) ms" "$(fmt "$tp2" 1e3 2) ms" "0.01 ms" "longer with a slower rise"
 done
-TP_MARK="200 thesis: preselection < 200 ms" TP_KEY="top right" tplot upshift "Upshift 2-3, supervisor (thesis Figures 61-63): SYNC current ramp" \
+TP_MARK="200 thesis: preselection < 200 ms" tplot upshift "Upshift 2-3, supervisor (thesis Figures 61-63): SYNC current ramp" \
   "$W/up_ramp0.csv" "t_ramp = 0" "$W/up.csv" "t_ramp = 20 ms (shipped)" "$W/up_ramp0.1.csv" "t_ramp = 100 ms"
 img upshift "Upshift 2-3 with the supervisor, three SYNC current ramps"
 if le "$UP_TE" 0.2; then V1="reproduces the 200 ms bound"; else V1="differs on the 200 ms bound"; fi
@@ -460,7 +456,7 @@ for z in -4.9 -4.5 -4 -3.5 -3 -2.5 -2 -1.5; do
 done
 read -r OVMAX < <(awk '$2 > m { m = $2 } END { print m }' "$W/ov_half.dat")
 row "half force: longest \`t_p4\` over z = −4.9 … −1.5 mm" "$(fmt "$OVMAX" 1e3 2) ms" "0.01 ms" "almost 200 ms"
-TP_KEY="top right" tplot override_levels "Upshift 2-3, z = -4 mm: override at half and full force (thesis Figures 64-66)" \
+tplot override_levels "Upshift 2-3, z = -4 mm: override at half and full force (thesis Figures 64-66)" \
   "$W/ovh.csv" "override 0.525 A (half force)" "$W/ovf.csv" "override 1 A (full force)"
 img override_levels "Upshift 2-3 at a bad alignment: half and full override force"
 gplot override_z 900 450 <<EOF
@@ -507,7 +503,7 @@ row "\`F_peak\`" "$(fmt "$(jv "$JX" F_peak)" 1 1) N" "0.1 N" "about the same for
 row "\`E_f\` cone friction work" "$(fmt "$(jv "$JX" E_f)" 1 2) J" "0.01 J" "less wear"
 row "command start (section 2): \`E_f\`" "$(fmt "$(jv "$JU" E_f)" 1 2) J" "0.01 J" "–"
 row "command start: \`F_peak\`" "$(fmt "$(jv "$JU" F_peak)" 1 1) N" "0.1 N" "–"
-TP_KEY="top right" tplot sync_free "Upshift 2-3, sync-free start at the speed crossing (thesis Figures 68-69)" \
+tplot sync_free "Upshift 2-3, sync-free start at the speed crossing (thesis Figures 68-69)" \
   "$W/sf.csv" "sync-free (speed_crossing)" "$W/up.csv" "command at t = 0"
 img sync_free "Sync-free upshift against the commanded one"
 if le "$(jv "$JX" t_p2)" 0.02 && in_range "$(jv "$JX" t_engage)" 0.03 0.05; then V1="reproduces"; else V1="differs"; fi
