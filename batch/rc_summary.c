@@ -12,6 +12,11 @@
 #include <string.h>
 
 _Static_assert(RC_TALLY_BINS == RC_SUMMARY_BINS, "the tally's input bins are the summary's");
+_Static_assert(RC_OUTCOME_COUNT_ <= 256, "an outcome is held in one byte (rc_outcome_byte)");
+
+/* an outcome as the statistics hold it after the first scan: one byte a
+ * sample instead of the enum's four (30 MB less for 10^7 samples) */
+typedef unsigned char rc_outcome_byte;
 
 #define RC_METRIC_NAME_(name, unit, help) #name,
 #define RC_METRIC_UNIT_(name, unit, help) unit,
@@ -82,7 +87,7 @@ static void rc_repro_command(const rc_repro *r, const rc_spread_set *sp, const r
 }
 
 /* outcome counts in equal bins over [lo, hi] */
-static void rc_bins(const double *x, const rc_outcome *o, size_t n, double lo, double hi,
+static void rc_bins(const double *x, const rc_outcome_byte *o, size_t n, double lo, double hi,
                     rc_bin *bins) {
   double w = (hi - lo) / RC_SUMMARY_BINS;
   for (int b = 0; b < RC_SUMMARY_BINS; b++) {
@@ -245,8 +250,9 @@ static int rc_summary_pick_worst(const rc_outcome *oc, const double *t_engage, s
 typedef struct rc_input_work {
   const rc_spread_set *spread;
   const rc_tally *tally;    /* --keep failures */
-  const rc_outcome *oc;
-  const double *t_engage;
+  const rc_outcome_byte *oc;
+  const double *t_engage;   /* t_engage of the first ns rows (Spearman's, the ranks') */
+  double *te_metric;        /* the whole t_engage column until its metric's scan takes it */
   size_t n;                 /* rows */
   size_t ns;                /* samples of Spearman and the ranks */
   double *yrank;            /* t_engage's ranks over its numbers among the ns */
@@ -340,9 +346,10 @@ static int rc_plan_sql_names(const rc_column_plan *cp, int c0, int k, const char
 }
 
 /* the values of columns [c0, c0 + k) into v[0 .. k): read[] in order, t_engage's
- * metric a copy of te; false when out of memory for it */
+ * metric the first scan's column, moved out of *te (no copy: Spearman keeps
+ * its own first rows); false when it is gone */
 static bool rc_plan_place(const rc_column_plan *cp, int c0, int k, double *const *read,
-                          const double *te, size_t n, double **v) {
+                          double **te, double **v) {
   int m = 0;
   bool ok = true;
   for (int c = c0; c < c0 + k; c++) {
@@ -350,8 +357,8 @@ static bool rc_plan_place(const rc_column_plan *cp, int c0, int k, double *const
       v[c - c0] = read[m++];
       continue;
     }
-    v[c - c0] = malloc(n * sizeof *te + 1);
-    if (v[c - c0]) memcpy(v[c - c0], te, n * sizeof *te);
+    v[c - c0] = *te;
+    *te = NULL;
     ok = ok && v[c - c0];
   }
   return ok;
@@ -410,12 +417,36 @@ static void rc_work_free(rc_input_work *iw) {
   free((void *)iw->yrank);
 }
 
+/* what the first scan's outcomes and t_engage become for the rest: the outcomes
+ * a byte each (packed in place, the block shrunk), t_engage whole only for its
+ * metric (sorted in place there, freed at once with a tally) and its first ns
+ * rows apart for Spearman and the ranks (RC_SPEARMAN_MAX caps ns): 11 bytes a
+ * sample less than the enums and a copy of the column; false when out of memory */
+static bool rc_summary_shrink(const rc_column_plan *cp, rc_input_work *iw, rc_outcome *oc4,
+                              rc_outcome_byte **oc, double **te) {
+  const size_t n = iw->n;
+  rc_outcome_byte *ob = (rc_outcome_byte *)oc4;
+  for (size_t i = 0; i < n; i++) ob[i] = (rc_outcome_byte)oc4[i]; /* byte i <= 4 i: in place */
+  rc_outcome_byte *shrunk = realloc(ob, n + 1);
+  *oc = shrunk ? shrunk : ob;
+  iw->ns = n < RC_SPEARMAN_MAX ? n : RC_SPEARMAN_MAX;
+  double *head = malloc(iw->ns * sizeof *head + 1);
+  if (head) memcpy(head, *te, iw->ns * sizeof *head);
+  iw->te_metric = *te;
+  *te = head;
+  if (cp->n_metric == 0) {
+    free(iw->te_metric);
+    iw->te_metric = NULL;
+  }
+  return head != NULL;
+}
+
 /* the first scan (the sweep's kept columns when they are the store's rows): outcomes,
  * idx, t_engage, the plan's first columns (into v); counts, worst, a tally's positions */
 static rc_status rc_summary_first(rc_store *store, rc_sweep_columns **kept,
                                   const rc_spread_set *spread, rc_column_plan *cp,
-                                  rc_input_work *iw, size_t *pick, rc_outcome **oc, double **te,
-                                  double **v, rc_summary *out, rc_diag *diag) {
+                                  rc_input_work *iw, size_t *pick, rc_outcome_byte **oc,
+                                  double **te, double **v, rc_summary *out, rc_diag *diag) {
   uint64_t rows = 0;
   rc_status st = rc_store_count(store, &rows, diag);
   if (st != RC_OK) return st;
@@ -425,25 +456,28 @@ static rc_status rc_summary_first(rc_store *store, rc_sweep_columns **kept,
   double *col[2 + RC_METRIC_COUNT + RC_SPREAD_MAX];
   int m = rc_plan_sql_names(cp, 0, cp->first, names + 2);
   size_t n = 0;
-  if (!rc_sweep_columns_take(*kept, names, 2 + m, col, oc, &n))
-    st = rc_store_read_columns(store, names, 2 + m, col, oc, &n, diag);
+  rc_outcome *o4 = NULL;
+  if (!rc_sweep_columns_take(*kept, names, 2 + m, col, &o4, &n))
+    st = rc_store_read_columns(store, names, 2 + m, col, &o4, &n, diag);
   if (st != RC_OK) return st;
   double *idx = col[0];
   *te = col[1];
   iw->n = n;
-  st = rc_summary_counts(store, *oc, n, &iw->tally, out, diag);
+  st = rc_summary_counts(store, o4, n, &iw->tally, out, diag);
   if (st == RC_OK) {
-    out->n_worst = rc_summary_pick_worst(*oc, *te, n, pick);
+    out->n_worst = rc_summary_pick_worst(o4, *te, n, pick);
     for (int w = 0; w < out->n_worst; w++) {
       out->worst[w].index = (uint64_t)idx[pick[w]];
-      out->worst[w].outcome = (*oc)[pick[w]];
+      out->worst[w].outcome = o4[pick[w]];
       out->worst[w].t_engage = (*te)[pick[w]];
     }
   }
   if (st == RC_OK && iw->tally && out->failures > 0)
-    st = rc_tally_positions(store, spread, *oc, idx, n, out, diag);
+    st = rc_tally_positions(store, spread, o4, idx, n, out, diag);
   free(idx);
-  if (!rc_plan_place(cp, 0, cp->first, col + 2, *te, n, v) && st == RC_OK)
+  if (!rc_summary_shrink(cp, iw, o4, oc, te) && st == RC_OK)
+    st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %zu samples", n);
+  if (!rc_plan_place(cp, 0, cp->first, col + 2, &iw->te_metric, v) && st == RC_OK)
     st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %zu samples", n);
   return st;
 }
@@ -464,7 +498,7 @@ static rc_status rc_summary_scans(rc_store *store, rc_sweep_columns *kept,
       if (m > 0 && !rc_sweep_columns_take(kept, names, m, read, NULL, &nv))
         st = rc_store_read_columns(store, names, m, read, NULL, &nv, diag);
       if (st != RC_OK) break;
-      bool placed = rc_plan_place(cp, c0, k, read, iw->t_engage, iw->n, v);
+      bool placed = rc_plan_place(cp, c0, k, read, &iw->te_metric, v);
       if (nv != iw->n)
         st = rc_diag_fail(diag, RC_ERR_IO, "the samples changed while their summary was read");
       else if (!placed)
@@ -483,7 +517,7 @@ static rc_status rc_summary_scans(rc_store *store, rc_sweep_columns *kept,
 rc_status rc_summary_build_from(rc_store *store, rc_sweep_columns *kept,
                                 const rc_spread_set *spread, const rc_repro *repro, int threads,
                                 rc_summary *out, rc_diag *diag) {
-  rc_outcome *oc = NULL;
+  rc_outcome_byte *oc = NULL;
   double *te = NULL, *v[RC_METRIC_COUNT + RC_SPREAD_MAX] = {NULL};
   size_t pick[RC_SUMMARY_WORST];
   rc_column_plan cp = {.n = 0};
@@ -511,7 +545,6 @@ rc_status rc_summary_build_from(rc_store *store, rc_sweep_columns *kept,
   if (st == RC_OK) {
     iw.oc = oc;
     iw.t_engage = te;
-    iw.ns = iw.n < RC_SPEARMAN_MAX ? iw.n : RC_SPEARMAN_MAX;
     if (!rc_work_alloc(&iw, out->failures > 0))
       st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %zu samples", iw.n);
   }
@@ -530,6 +563,7 @@ rc_status rc_summary_build_from(rc_store *store, rc_sweep_columns *kept,
   for (int c = 0; c < cp.first; c++) free(v[c]);
   free(oc);
   free(te);
+  free(iw.te_metric);
   rc_work_free(&iw);
   return st;
 }

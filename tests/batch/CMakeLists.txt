@@ -54,3 +54,8 @@ if(RC_PYTHON3)
 endif()
 rc_add_test(batch subset rc_batch)
 rc_add_test(batch rare_study rc_batch)
+# the summary's peak heap against its stated bound: railcal's own allocations
+# counted by wrapping malloc (SQLite and OpenMP are shared libraries, not counted)
+rc_add_test(batch summary_memory rc_batch)
+target_link_options(test_batch_summary_memory PRIVATE
+  -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=free)
