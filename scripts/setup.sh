@@ -27,10 +27,11 @@ done
 # (gcc's libgomp), GSL (Sobol sequences), gnuplot for plots, Open MPI for sweeps
 # over many nodes (docs/cluster.md; a build without it works as before); the
 # tests also run python3 (scripts/shape.py, the MPI test's checks), bc (the
-# docs test's timings) and time (/usr/bin/time -v in the docs' measurements)
+# docs test's timings), time (/usr/bin/time -v in the docs' measurements) and
+# procps (pgrep in tests/batch/test_mpi_cycle.sh, pkill in docs/cluster.md)
 packages=(build-essential cmake pkg-config libyaml-dev libnlopt-dev libcmocka-dev
           libsqlite3-dev librandom123-dev libgsl-dev gnuplot-nox libopenmpi-dev openmpi-bin
-          sqlite3 python3 bc time)
+          sqlite3 python3 bc time procps)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
