@@ -293,9 +293,35 @@ static void rc_derived(const char *path, const char *suffix, char *buf, size_t s
   snprintf(buf, size, "%.*s%s", (int)n, path, suffix);
 }
 
+/* the directory an output is written into (under a temporary name, renamed
+ * into place): it must exist and be writable, else refused before any work */
+static int rc_check_output_dir(const char *path, const char *option) {
+  char dir[PATH_MAX];
+  struct stat sb;
+  const char *slash = strrchr(path, '/');
+  if (!slash)
+    snprintf(dir, sizeof dir, ".");
+  else if (slash == path)
+    snprintf(dir, sizeof dir, "/");
+  else
+    snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+  const char *why = NULL;
+  if (stat(dir, &sb) != 0)
+    why = "no such directory";
+  else if (!S_ISDIR(sb.st_mode))
+    why = "not a directory";
+  else if (access(dir, W_OK | X_OK) != 0)
+    why = "the directory is not writable";
+  if (!why) return 0;
+  fprintf(stderr, "railcal tune: %s %s: %s: %s; expected a file in an existing, writable "
+          "directory\n", option, path, dir, why);
+  return 2;
+}
+
 /* an output that may not be replaced: refuse it before any work is done */
 static int rc_check_output(const char *path, const char *option, bool force, const char *input) {
   struct stat a, b;
+  if (rc_check_output_dir(path, option)) return 2;
   if (stat(path, &a) != 0) return 0;
   if (stat(input, &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino) {
     fprintf(stderr, "railcal tune: %s %s is the tuned parameter file itself; expected another "

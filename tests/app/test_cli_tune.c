@@ -782,6 +782,48 @@ static void test_options_override_file(void **state) {
   assert_int_not_equal(access(fx_path(fx, "x.yaml"), F_OK), 0);
 }
 
+/* an output in a directory that does not exist (or a file that is no
+ * directory, or one that is not writable) is refused before the first
+ * evaluation: exit 2 naming the option, the path as given and the reason,
+ * and no other output written */
+static void test_output_directory(void **state) {
+  rc_fx *fx = *state;
+  const char *file = tune_file(fx, "d.yaml", "");
+  const char *out = fx_path(fx, "d_tuned.yaml"), *dcm = fx_path(fx, "d_tuned.dcm");
+  const char *hist = fx_path(fx, "d_tuned_history.csv");
+  const char *missing = fx_path(fx, "nodir/x"), *under_file = fx_path(fx, "d.yaml/x");
+  static const char *const options[] = {"--out", "--dcm", "--history", "--db"};
+  for (int k = 0; k < 2; k++) {
+    const char *dir = k ? under_file : missing;
+    for (int i = 0; i < 4; i++) {
+      char path[4200], want[4400];
+      snprintf(path, sizeof path, "%s.out", dir);
+      const char *o = i == 0 ? path : out;
+      rc_cmd *c = i == 0 ? RUN(fx, "tune", file, "--out", o, "--maxeval", "3")
+                         : RUN(fx, "tune", file, "--out", o, options[i], path, "--maxeval", "3");
+      want_exit(c, 2);
+      snprintf(want, sizeof want, "railcal tune: %s %s: %.*s: %s; expected a file in an existing, "
+               "writable directory\n", options[i], path, (int)strlen(dir) - 2, dir,
+               k ? "not a directory" : "no such directory");
+      assert_string_equal(c->err, want);
+      want_empty(c->out);
+      /* nothing ran: no overlay, DCM or history beside it */
+      assert_int_not_equal(access(out, F_OK), 0);
+      assert_int_not_equal(access(dcm, F_OK), 0);
+      assert_int_not_equal(access(hist, F_OK), 0);
+    }
+  }
+  /* a directory without write permission (root writes anywhere: not tested as root) */
+  if (geteuid() != 0) {
+    const char *ro = fx_path(fx, "ro");
+    assert_int_equal(mkdir(ro, 0500), 0);
+    rc_cmd *c = RUN(fx, "tune", file, "--out", out, "--dcm", fx_path(fx, "ro/x.dcm"));
+    want_exit(c, 2);
+    want_has(c->err, "ro: the directory is not writable; expected a file in an existing");
+    rmdir(ro);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_help, fx_setup, fx_teardown),
@@ -795,6 +837,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_front_binds, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_options_override_file, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_output_directory, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
