@@ -119,7 +119,8 @@ static const char rc_export_usage[] =
     "options:\n"
     "  --csv                 CSV output (the only format)\n"
     "  --table T             samples (default), summary, or any other table of the\n"
-    "                        file (tune_history, ...)\n"
+    "                        file (tune_history, ...); a tuning or rare-event database\n"
+    "                        has no samples: name one of its tables (the error lists them)\n"
     "  --no-header           leave out the header line\n"
     "  --out FILE            write to FILE instead of stdout\n"
     "  -h, --help            this text\n";
@@ -627,7 +628,7 @@ cleanup:
 }
 
 int rc_cmd_export(int argc, char **argv) {
-  const char *db = NULL, *table = "samples", *out_path = NULL;
+  const char *db = NULL, *table = NULL, *out_path = NULL; /* NULL: samples */
   bool csv = false, header = true;
   if (rc_cli_check(&rc_export_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {

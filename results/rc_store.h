@@ -162,7 +162,8 @@ void rc_store_close(rc_store *s);
  * table of the file (the tune_ tables of a tuning database, which has no
  * application id) as stored, in row order; a table the file does not hold is
  * RC_ERR_VALUE naming the tables it has; blobs (the tally's exact sums) as hex.
- * NULL table: "samples". A --keep failures database exports its stored rows. */
+ * NULL table: "samples", and a file without one is RC_ERR_VALUE asking for a
+ * table by name (naming its tables). A --keep failures database exports its stored rows. */
 rc_status rc_store_export_csv(const char *path, const char *table, bool header, FILE *out,
                               rc_diag *diag);
 

@@ -96,9 +96,9 @@ static rc_status rc_export_open(const char *path, sqlite3 **db, rc_diag *diag) {
 }
 
 /* the table is in the file (*view: it is a view); else RC_ERR_VALUE naming the
- * tables it has */
-static rc_status rc_export_find(sqlite3 *db, const char *path, const char *table, bool *view,
-                                rc_diag *diag) {
+ * tables it has (defaulted: no table was asked for, samples was assumed) */
+static rc_status rc_export_find(sqlite3 *db, const char *path, const char *table, bool defaulted,
+                                bool *view, rc_diag *diag) {
   sqlite3_stmt *q = NULL;
   char names[1024] = "";
   bool found = false;
@@ -119,6 +119,10 @@ static rc_status rc_export_find(sqlite3 *db, const char *path, const char *table
   sqlite3_finalize(q);
   if (rc != SQLITE_DONE) return rc_sql_fail(diag, db, rc, "exporting", path);
   if (found) return RC_OK;
+  if (defaulted)
+    return rc_diag_fail(diag, RC_ERR_VALUE, "%s has no samples table (the default: it holds no "
+                        "sweep); name the table to export with --table, one of: %s", path,
+                        names[0] ? names : "none");
   return rc_diag_fail(diag, RC_ERR_VALUE, "%s has no table \"%s\" to export; its tables: %s", path,
                       table, names[0] ? names : "none");
 }
@@ -184,8 +188,9 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
   sqlite3_stmt *q = NULL;
   bool view = false;
   rc_status st = rc_export_open(path, &db, diag);
+  bool defaulted = !table;
   if (!table) table = "samples";
-  if (st == RC_OK) st = rc_export_find(db, path, table, &view, diag);
+  if (st == RC_OK) st = rc_export_find(db, path, table, defaulted, &view, diag);
   if (st == RC_OK) {
     int rc = rc_export_prepare(db, table, view, &q);
     if (rc != SQLITE_OK) st = rc_sql_fail(diag, db, rc, "exporting", path);

@@ -177,9 +177,16 @@ static void test_small_run(void **state) {
   rc_cmd *e = RUN(fx, "export", db, "--csv", "--table", "tune_gains");
   want_exit(e, 0);
   want_has(e->out, "key,unit,lower,upper,start,tuned,state,samples_in_state,at_bound\n");
+  /* no --table: a tuning database has no samples; the error asks for a table
+   * by name and lists them (an explicit --table samples: the plain refusal) */
   e = RUN(fx, "export", db, "--csv");
   want_exit(e, 2);
-  want_has(e->err, "tune_history");
+  want_empty(e->out);
+  want_has(e->err, " has no samples table (the default: it holds no sweep); name the table "
+                   "to export with --table, one of: tune_gains, tune_history, tune_replay, ");
+  e = RUN(fx, "export", db, "--csv", "--table", "samples");
+  want_exit(e, 2);
+  want_has(e->err, "has no table \"samples\" to export; its tables: tune_gains, tune_history, ");
   /* the progress went to stderr */
   want_has(c->err, "tune: ");
   want_has(c->err, "evaluations  best ");
