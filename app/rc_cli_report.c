@@ -112,6 +112,46 @@ static void rc_default_dir(char *buf, size_t size, const char *name, const char 
   snprintf(buf, size, "%.*s%s", (int)n, name, suffix);
 }
 
+/* what the report holds, on stdout: the page, the sweep's rates and state,
+ * the sections beside it */
+static void rc_report_print(const rc_report_result *res) {
+  printf("railcal report: wrote %s with %d plots\n", res->html, res->plots.n);
+  if (res->has_sweep) {
+    char r[48], lo[48], hi[48];
+    rc_report_format_rate(res->failure_rate, r, sizeof r);
+    rc_report_format_rate(res->failure_lo, lo, sizeof lo);
+    rc_report_format_rate(res->failure_hi, hi, sizeof hi);
+    printf("  failure rate %s (%ld of %ld samples did not engage; 95 %% interval %s .. %s)\n",
+           r, res->failures, res->n, lo, hi);
+    rc_report_format_rate(res->blockout_rate, r, sizeof r);
+    rc_report_format_rate(res->blockout_lo, lo, sizeof lo);
+    rc_report_format_rate(res->blockout_hi, hi, sizeof hi);
+    printf("  block-out rate %s (%ld of %ld samples; 95 %% interval %s .. %s)\n", r,
+           res->blockouts, res->n, lo, hi);
+    /* a sweep that did not finish says so, as the page does */
+    if (!strcmp(res->status, "running"))
+      printf("  the sweep is still running (or was killed): %ld of its %ld samples are "
+             "committed and reported; report again when it is done, or continue a killed one "
+             "with `%s batch ... --resume`\n", res->n, res->planned, rc_cli_exe_name());
+    else if (res->status[0] && strcmp(res->status, "done") != 0)
+      printf("  the sweep is %s: %ld of its %ld samples are committed and reported (continue "
+             "it with `%s batch ... --resume`)\n", res->status, res->n, res->planned,
+             rc_cli_exe_name());
+    if (res->has_cycle)
+      printf("  the report covers the drive-cycle study\n");
+    else if (res->summary_fresh)
+      printf(
+          "  the summary table does not match the committed samples (an unfinished or "
+          "interrupted sweep): the statistics are of a summary built afresh over them\n");
+    else if (!res->summary_used)
+      printf(
+          "  the summary table does not match the committed samples and the study cannot "
+          "be rebuilt from its run row: counts and rates only, no statistics\n");
+  }
+  if (res->has_tune) printf("  the report covers the tuning run\n");
+  if (res->has_rare) printf("  the report covers the subset simulation (railcal rare)\n");
+}
+
 int rc_cmd_report(int argc, char **argv) {
   const char *db = NULL, *out = NULL;
   rc_report_opts o = {.exe = rc_cli_exe_name()};
@@ -166,32 +206,7 @@ int rc_cmd_report(int argc, char **argv) {
   if (st != RC_OK) {
     fprintf(stderr, "railcal report: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
   } else {
-    printf("railcal report: wrote %s with %d plots\n", res->html, res->plots.n);
-    if (res->has_sweep) {
-      char r[48], lo[48], hi[48];
-      rc_report_format_rate(res->failure_rate, r, sizeof r);
-      rc_report_format_rate(res->failure_lo, lo, sizeof lo);
-      rc_report_format_rate(res->failure_hi, hi, sizeof hi);
-      printf("  failure rate %s (%ld of %ld samples did not engage; 95 %% interval %s .. %s)\n",
-             r, res->failures, res->n, lo, hi);
-      rc_report_format_rate(res->blockout_rate, r, sizeof r);
-      rc_report_format_rate(res->blockout_lo, lo, sizeof lo);
-      rc_report_format_rate(res->blockout_hi, hi, sizeof hi);
-      printf("  block-out rate %s (%ld of %ld samples; 95 %% interval %s .. %s)\n", r,
-             res->blockouts, res->n, lo, hi);
-      if (res->has_cycle)
-        printf("  with the drive-cycle study\n");
-      else if (res->summary_fresh)
-        printf(
-            "  the summary table does not match the committed samples (an unfinished or "
-            "interrupted sweep): the statistics are of a summary built afresh over them\n");
-      else if (!res->summary_used)
-        printf(
-            "  the summary table does not match the committed samples and the study cannot "
-            "be rebuilt from its run row: counts and rates only, no statistics\n");
-    }
-    if (res->has_tune) printf("  with the tuning run\n");
-    if (res->has_rare) printf("  with the subset simulation\n");
+    rc_report_print(res);
   }
   free(res);
   return code;

@@ -143,6 +143,8 @@ static void rc_rep_result(const rc_rep_parts *p, rc_report_result *res) {
   res->summary_used = w->sum_ok && !w->sum_fresh;
   res->summary_fresh = w->sum_fresh;
   res->has_cycle = w->sum_cycle;
+  snprintf(res->status, sizeof res->status, "%s", w->run.status ? w->run.status : "");
+  res->planned = (long)(w->run.end - w->run.first);
   res->n = w->n;
   res->failures = w->failures;
   res->failure_rate = w->frate;

@@ -42,6 +42,8 @@ typedef struct rc_report_result {
   bool summary_used;               /* the stored summary table matched the samples */
   bool summary_fresh;              /* ... it did not: a summary was built afresh */
   bool has_cycle;                  /* a drive-cycle study (railcal cycle) */
+  char status[16];                 /* the sweep's run status: done, interrupted, running, failed */
+  long planned;                    /* the samples the sweep was to run */
   long n;                          /* committed samples */
   long failures;                   /* samples that did not engage (rc_outcome_is_failure) */
   double failure_rate;             /* failures / simulated samples (NaN without samples) */

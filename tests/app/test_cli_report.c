@@ -203,6 +203,35 @@ static void test_sim_plot(void **state) {
   fx_json(fx, c->out);
 }
 
+/* an interrupted sweep: the terminal lines say so, with the counts, as the
+ * page does; a finished one says nothing of the kind */
+static void test_report_interrupted(void **state) {
+  rc_fx *fx = *state;
+  char db[PATH_MAX], dir[PATH_MAX];
+  in_dir(fx, "i.db", db);
+  /* SIGINT as job 80 is claimed: the batches [0, 40) and [40, 80) commit */
+  assert_int_equal(setenv("RAILCAL_TEST_SIGNAL", "2@80", 1), 0);
+  rc_cmd *c = RUN(fx, "batch", SWEEP, "--samples", "160", "--batch-size", "40", "--out", db,
+                  "--quiet");
+  unsetenv("RAILCAL_TEST_SIGNAL");
+  want_exit(c, 130);
+  c = RUN(fx, "report", db, "--out", in_dir(fx, "irep", dir));
+  want_exit(c, 0);
+  want_has(c->out, "  failure rate ");
+  want_has(c->out, " of 80 samples did not engage;");
+  want_has(c->out, "\n  the sweep is interrupted: 80 of its 160 samples are committed and "
+                   "reported (continue it with `");
+  want_has(c->out, " batch ... --resume`)\n");
+  /* the same sweep finished: no such line */
+  c = RUN(fx, "batch", SWEEP, "--samples", "160", "--batch-size", "40", "--out", db, "--quiet",
+          "--resume");
+  want_exit(c, 0);
+  c = RUN(fx, "report", db, "--out", dir);
+  want_exit(c, 0);
+  want_has(c->out, " of 160 samples did not engage;");
+  assert_null(strstr(c->out, "the sweep is"));
+}
+
 /* every option is in the help texts */
 static void test_help(void **state) {
   rc_fx *fx = *state;
@@ -230,6 +259,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_plot_overlaid, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_sim_plot, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_help, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_interrupted, fx_setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

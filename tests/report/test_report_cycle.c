@@ -216,7 +216,7 @@ static void test_report_command(void **state) {
   want_has_at("html", html, "A drive-cycle study: its summary table holds the cycle", __FILE__,
               __LINE__);
   assert_null(strstr(html, "cannot be rebuilt"));
-  want_has_at("stdout", c->out, "with the drive-cycle study", __FILE__, __LINE__);
+  want_has_at("stdout", c->out, "the report covers the drive-cycle study\n", __FILE__, __LINE__);
   assert_null(strstr(c->out, "does not match"));
   free(html);
   rc_rm_tree(dir);
