@@ -68,20 +68,29 @@ bool rc_gnuplot_find(char *path, size_t size) {
 
 /* ---- directories ---- */
 
+/* only the last component is created: a typo in a parent (/nonexist/p) is
+ * refused naming the parent, not created at the root */
 rc_status rc_mkdir_p(const char *dir, rc_diag *diag) {
   char buf[PATH_MAX];
   struct stat sb;
   if (!dir || !dir[0]) return rc_diag_fail(diag, RC_ERR_IO, "no output directory given");
   if (snprintf(buf, sizeof buf, "%s", dir) >= (int)sizeof buf)
     return rc_diag_fail(diag, RC_ERR_IO, "output directory name too long: %.200s", dir);
-  for (char *p = buf + 1;; p++) {
-    if (*p != '/' && *p != '\0') continue;
-    char c = *p;
-    *p = '\0';
-    if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-      return rc_diag_fail(diag, RC_ERR_IO, "cannot create directory %s: %s", buf, strerror(errno));
-    *p = c;
-    if (!c) break;
+  if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+    int err = errno;
+    /* the parent: dir without its trailing slashes and last component */
+    size_t n = strlen(buf);
+    while (n > 1 && buf[n - 1] == '/') buf[--n] = '\0';
+    char *slash = strrchr(buf, '/');
+    if (!slash)
+      snprintf(buf, sizeof buf, ".");
+    else
+      slash[slash == buf ? 1 : 0] = '\0';
+    if (err == ENOENT)
+      return rc_diag_fail(diag, RC_ERR_IO, "cannot create directory %s: its parent %s does not "
+                          "exist; expected a directory in an existing one (create the parent "
+                          "first)", dir, buf);
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot create directory %s: %s", dir, strerror(err));
   }
   if (stat(dir, &sb) != 0 || !S_ISDIR(sb.st_mode))
     return rc_diag_fail(diag, RC_ERR_IO, "cannot write into %s: it is not a directory", dir);

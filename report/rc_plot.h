@@ -81,7 +81,9 @@ bool rc_png_valid(const char *path, int *w, int *h);
 /* a file is an SVG document: non-empty, an <svg element and its end tag */
 bool rc_svg_valid(const char *path);
 
-/* create a directory and its missing parents (mkdir -p); RC_ERR_IO naming the path */
+/* create the output directory dir (its last component only: its parent must
+ * exist; an existing directory is used); RC_ERR_IO naming the path, or the
+ * missing parent */
 rc_status rc_mkdir_p(const char *dir, rc_diag *diag);
 
 #endif

@@ -163,6 +163,13 @@ static void test_plot_overlaid(void **state) {
   want_has(dat, "# trace 1: z = -3 mm");
   want_has(dat, "# trace 2: z = 2 mm");
   free(dat);
+  /* --out under a missing directory: refused (exit 2) naming the parent */
+  char nodir[PATH_MAX];
+  c = RUN(fx, "plot", a, "--out", in_dir(fx, "nodir/cmp", nodir));
+  want_exit(c, 2);
+  want_has(c->err, "/nodir/cmp: its parent ");
+  want_has(c->err, "/nodir does not exist");
+  assert_int_not_equal(access(in_dir(fx, "nodir", nodir), F_OK), 0);
 
   /* the default directory, and bad input */
   c = RUN(fx, "plot", a);
@@ -185,7 +192,19 @@ static void test_plot_overlaid(void **state) {
 static void test_sim_plot(void **state) {
   rc_fx *fx = *state;
   char dir[PATH_MAX];
+  char parent[PATH_MAX], want[2 * PATH_MAX + 160];
+  /* a missing parent is refused, naming it, and not created (only the last
+   * component of the directory is) */
+  in_dir(fx, "one", parent);
   rc_cmd *c = RUN(fx, "sim", DOWNSHIFT, "--plot", in_dir(fx, "one/plots", dir));
+  want_exit(c, 2);
+  snprintf(want, sizeof want, "railcal sim: cannot create directory %s: its parent %s does not "
+           "exist; expected a directory in an existing one (create the parent first)\n", dir,
+           parent);
+  assert_string_equal(c->err, want);
+  assert_int_not_equal(access(parent, F_OK), 0);
+  assert_int_equal(mkdir(parent, 0700), 0);
+  c = RUN(fx, "sim", DOWNSHIFT, "--plot", dir);
   want_exit(c, 0);
   want_has(c->out, "outcome               ENGAGED");
   want_has(c->out, "trace_overview.png");
@@ -222,6 +241,15 @@ static void test_report_interrupted(void **state) {
   want_has(c->out, "\n  the sweep is interrupted: 80 of its 160 samples are committed and "
                    "reported (continue it with `");
   want_has(c->out, " batch ... --resume`)\n");
+  /* --out under a missing directory: refused, naming the parent, nothing made */
+  char parent[PATH_MAX], deep[PATH_MAX];
+  in_dir(fx, "no/such", parent);
+  c = RUN(fx, "report", db, "--out", in_dir(fx, "no/such/rep", deep));
+  want_exit(c, 2);
+  want_has(c->err, "railcal report: cannot create directory ");
+  want_has(c->err, "/no/such/rep: its parent ");
+  want_has(c->err, "/no/such does not exist; expected a directory in an existing one");
+  assert_int_not_equal(access(in_dir(fx, "no", parent), F_OK), 0);
   /* the same sweep finished: no such line */
   c = RUN(fx, "batch", SWEEP, "--samples", "160", "--batch-size", "40", "--out", db, "--quiet",
           "--resume");
