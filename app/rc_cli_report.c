@@ -120,23 +120,23 @@ static void rc_report_print(const rc_report_result *res) {
   if (res->has_sweep) {
     char r[48], lo[48], hi[48];
     rc_report_format_rate(res->failure_rate, r, sizeof r);
-    rc_report_format_rate(res->failure_lo, lo, sizeof lo);
-    rc_report_format_rate(res->failure_hi, hi, sizeof hi);
-    printf("  failure rate %s (%ld of %ld samples did not engage; 95 %% interval %s .. %s)\n",
-           r, res->failures, res->n, lo, hi);
+    rc_report_format_ci(res->failure_rate, res->failure_lo, res->failure_hi, lo, hi, sizeof lo);
+    const char *of = res->rate_of ? res->rate_of : "samples";
+    printf("  failure rate %s (%ld of %s%ld %s did not engage; 95 %% interval %s .. %s)\n",
+           r, res->failures, res->rate_of ? "the " : "", res->n, of, lo, hi);
     rc_report_format_rate(res->blockout_rate, r, sizeof r);
-    rc_report_format_rate(res->blockout_lo, lo, sizeof lo);
-    rc_report_format_rate(res->blockout_hi, hi, sizeof hi);
-    printf("  block-out rate %s (%ld of %ld samples; 95 %% interval %s .. %s)\n", r,
-           res->blockouts, res->n, lo, hi);
+    rc_report_format_ci(res->blockout_rate, res->blockout_lo, res->blockout_hi, lo, hi,
+                        sizeof lo);
+    printf("  block-out rate %s (%ld of %s%ld %s; 95 %% interval %s .. %s)\n", r,
+           res->blockouts, res->rate_of ? "the " : "", res->n, of, lo, hi);
     /* a sweep that did not finish says so, as the page does */
     if (!strcmp(res->status, "running"))
       printf("  the sweep is still running (or was killed): %ld of its %ld samples are "
              "committed and reported; report again when it is done, or continue a killed one "
-             "with `%s batch ... --resume`\n", res->n, res->planned, rc_cli_exe_name());
+             "with `%s batch ... --resume`\n", res->committed, res->planned, rc_cli_exe_name());
     else if (res->status[0] && strcmp(res->status, "done") != 0)
       printf("  the sweep is %s: %ld of its %ld samples are committed and reported (continue "
-             "it with `%s batch ... --resume`)\n", res->status, res->n, res->planned,
+             "it with `%s batch ... --resume`)\n", res->status, res->committed, res->planned,
              rc_cli_exe_name());
     if (res->has_cycle)
       printf("  the report covers the drive-cycle study\n");

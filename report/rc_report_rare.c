@@ -7,6 +7,7 @@
 
 #include "params/rc_params.h"
 #include "report/rc_html.h"
+#include "results/rc_percent.h"
 #include "results/rc_rare_store.h"
 
 #define RC_RR_BINS 40
@@ -57,8 +58,12 @@ static rc_status rc_rr_threshold(const rc_rr *r, const char *dir, const char *gn
   fputs("  set title \"Subset simulation: the threshold of the margin g per level (each run; "
         "failure at g <= 0)\"\n",
         p.gp);
-  fputs("  set xlabel \"level\"\n  set ylabel \"margin g [-]\"\n  set grid\n  set key bottom left\n"
+  fputs("  set xlabel \"level\"\n  set ylabel \"margin g [-]\"\n  set grid\n" RC_GP_KEY_BELOW
         "  set xtics 1\n", p.gp);
+  /* the first and the last level's points clear of the border */
+  int top = 0;
+  for (int k = 0; k < r->n; k++) top = r->lv[k].level > top ? r->lv[k].level : top;
+  fprintf(p.gp, "  set xrange [-0.15:%.2f]\n", top + 0.15);
   fprintf(p.gp, "  plot for [i=0:%d] \"rare_threshold.dat\" index i using 1:2 with linespoints lw 2 "
                 "title sprintf(\"threshold, run %%d\", i), \\\n"
                 "       \"rare_threshold.dat\" index 0 using 1:3 with points pt 6 lc rgb \"#888888\" "
@@ -97,7 +102,7 @@ static rc_status rc_rr_hist(const rc_rr *r, const char *dir, const char *gnuplot
   fputs("  set title \"Subset simulation: the margin g of each level's states (run 0; "
         "failure at g <= 0, dashed)\"\n",
         p.gp);
-  fputs("  set xlabel \"margin g [-]\"\n  set ylabel \"states\"\n  set grid\n  set key top left\n",
+  fputs("  set xlabel \"margin g [-]\"\n  set ylabel \"states\"\n  set grid\n" RC_GP_KEY_BELOW,
         p.gp);
   fprintf(p.gp, "  set arrow from 0, graph 0 to 0, graph 1 nohead lc rgb \"#cc3311\" dt 2\n"
                 "  plot for [i=0:%d] \"rare_g_hist.dat\" index i using 1:2 with steps lw 2 "
@@ -175,17 +180,14 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
        *runs = rc_rare_store_get(r->store, "model_runs"),
        *status = rc_rare_store_get(r->store, "status"), *end = rc_rare_store_get(r->store, "end");
   fputs("<section id=\"rare\">\n<h2>Rare failures: subset simulation</h2>\n", f);
-  char b1[32], b2[32], b3[32];
   if (p && lo && hi) {
-    rc_fmt_num(b1, sizeof b1, atof(p));
-    rc_fmt_num(b2, sizeof b2, atof(lo));
-    rc_fmt_num(b3, sizeof b3, atof(hi));
+    rc_pct_text t = rc_pct_interval(atof(p), atof(lo), atof(hi));
     fputs("<p>Failure probability <b>", f);
-    rc_html_printf(f, "p = %s", b1);
+    rc_html_printf(f, "p = %s %%", t.est);
     fputs("</b> ", f);
-    rc_html_printf(f, "(95 %% interval %s .. %s), CoV %.3f (from the level-0 lineages, the "
+    rc_html_printf(f, "(95 %% interval %s %% .. %s %%), CoV %.3f (from the level-0 lineages, the "
                       "interval's), Au & Beck delta %.3f (levels uncorrelated), %.3f (levels "
-                      "fully correlated), %s model runs; the estimate %s.", b2, b3,
+                      "fully correlated), %s model runs; the estimate %s.", t.lo, t.hi,
                    clin ? atof(clin) : NAN, cov ? atof(cov) : NAN, cmax ? atof(cmax) : NAN,
                    runs ? runs : "?",
                    end && strcmp(end, "reached") == 0 ? "reached g <= 0"
@@ -201,6 +203,7 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
         "<th>chains</th><th>runs</th><th>g &lt;= 0</th><th>delta</th></tr>\n", f);
   for (int k = 0; k < r->n; k++) {
     const rc_rare_level_row *L = &r->lv[k];
+    char b1[32], b2[32];
     rc_fmt_num(b1, sizeof b1, L->threshold);
     rc_fmt_num(b2, sizeof b2, L->accept);
     fprintf(f, "<tr><td>%d</td><td>%d</td><td>%s</td><td>%.4f</td><td>%s</td><td>%lld</td>"
