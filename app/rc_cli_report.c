@@ -41,9 +41,9 @@ static const char rc_report_usage[] =
     "NAME.gp: `gnuplot NAME.gp` in DIR remakes both images after restyling.\n"
     "\n"
     "options:\n"
-    "  --out DIR          output directory, created when missing, its report files\n"
-    "                     replaced (default: the database's name without .db plus\n"
-    "                     _report, e.g. results_report/ for results.db)\n"
+    "  --out DIR          output directory, created when missing (its parent must\n"
+    "                     exist), its report files replaced (default: the database's\n"
+    "                     name without .db plus _report, e.g. results_report/)\n"
     "  --title TEXT       the page's title (default: from the parameter file)\n"
     "  --z-bins N         bins over z (default: N/50 samples, from 5 to 48; at most 64)\n"
     "  --input-bins N     bins over every other spread input (default: N/100, from 4\n"
@@ -81,8 +81,9 @@ static const char rc_plot_usage[] =
     "NAME.gp: `gnuplot NAME.gp` in DIR remakes both images after restyling.\n"
     "\n"
     "options:\n"
-    "  --out DIR          output directory, created when missing (default: the first\n"
-    "                     file's name without .csv plus _plots, e.g. zm3_plots/)\n"
+    "  --out DIR          output directory, created when missing (its parent must\n"
+    "                     exist; default: the first file's name without .csv plus\n"
+    "                     _plots, e.g. zm3_plots/)\n"
     "  --label TEXT       legend name of the next file in order (repeatable; default\n"
     "                     the file name without .csv)\n"
     "  --title TEXT       the plots' title (default: the labels)\n"
@@ -110,6 +111,46 @@ static void rc_default_dir(char *buf, size_t size, const char *name, const char 
   size_t n = strlen(name), e = strlen(ext);
   if (n > e && strcmp(name + n - e, ext) == 0) n -= e;
   snprintf(buf, size, "%.*s%s", (int)n, name, suffix);
+}
+
+/* what the report holds, on stdout: the page, the sweep's rates and state,
+ * the sections beside it */
+static void rc_report_print(const rc_report_result *res) {
+  printf("railcal report: wrote %s with %d plots\n", res->html, res->plots.n);
+  if (res->has_sweep) {
+    char r[48], lo[48], hi[48];
+    rc_report_format_rate(res->failure_rate, r, sizeof r);
+    rc_report_format_ci(res->failure_rate, res->failure_lo, res->failure_hi, lo, hi, sizeof lo);
+    const char *of = res->rate_of ? res->rate_of : "samples";
+    printf("  failure rate %s (%ld of %s%ld %s did not engage; 95 %% interval %s .. %s)\n",
+           r, res->failures, res->rate_of ? "the " : "", res->n, of, lo, hi);
+    rc_report_format_rate(res->blockout_rate, r, sizeof r);
+    rc_report_format_ci(res->blockout_rate, res->blockout_lo, res->blockout_hi, lo, hi,
+                        sizeof lo);
+    printf("  block-out rate %s (%ld of %s%ld %s; 95 %% interval %s .. %s)\n", r,
+           res->blockouts, res->rate_of ? "the " : "", res->n, of, lo, hi);
+    /* a sweep that did not finish says so, as the page does */
+    if (!strcmp(res->status, "running"))
+      printf("  the sweep is still running (or was killed): %ld of its %ld samples are "
+             "committed and reported; report again when it is done, or continue a killed one "
+             "with `%s batch ... --resume`\n", res->committed, res->planned, rc_cli_exe_name());
+    else if (res->status[0] && strcmp(res->status, "done") != 0)
+      printf("  the sweep is %s: %ld of its %ld samples are committed and reported (continue "
+             "it with `%s batch ... --resume`)\n", res->status, res->committed, res->planned,
+             rc_cli_exe_name());
+    if (res->has_cycle)
+      printf("  the report covers the drive-cycle study\n");
+    else if (res->summary_fresh)
+      printf(
+          "  the summary table does not match the committed samples (an unfinished or "
+          "interrupted sweep): the statistics are of a summary built afresh over them\n");
+    else if (!res->summary_used)
+      printf(
+          "  the summary table does not match the committed samples and the study cannot "
+          "be rebuilt from its run row: counts and rates only, no statistics\n");
+  }
+  if (res->has_tune) printf("  the report covers the tuning run\n");
+  if (res->has_rare) printf("  the report covers the subset simulation (railcal rare)\n");
 }
 
 int rc_cmd_report(int argc, char **argv) {
@@ -166,32 +207,7 @@ int rc_cmd_report(int argc, char **argv) {
   if (st != RC_OK) {
     fprintf(stderr, "railcal report: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
   } else {
-    printf("railcal report: wrote %s with %d plots\n", res->html, res->plots.n);
-    if (res->has_sweep) {
-      char r[48], lo[48], hi[48];
-      rc_report_format_rate(res->failure_rate, r, sizeof r);
-      rc_report_format_ci(res->failure_rate, res->failure_lo, res->failure_hi, lo, hi, sizeof lo);
-      const char *of = res->rate_of ? res->rate_of : "samples";
-      printf("  failure rate %s (%ld of %s%ld %s did not engage; 95 %% interval %s .. %s)\n",
-             r, res->failures, res->rate_of ? "the " : "", res->n, of, lo, hi);
-      rc_report_format_rate(res->blockout_rate, r, sizeof r);
-      rc_report_format_ci(res->blockout_rate, res->blockout_lo, res->blockout_hi, lo, hi,
-                          sizeof lo);
-      printf("  block-out rate %s (%ld of %s%ld %s; 95 %% interval %s .. %s)\n", r,
-             res->blockouts, res->rate_of ? "the " : "", res->n, of, lo, hi);
-      if (res->has_cycle)
-        printf("  with the drive-cycle study\n");
-      else if (res->summary_fresh)
-        printf(
-            "  the summary table does not match the committed samples (an unfinished or "
-            "interrupted sweep): the statistics are of a summary built afresh over them\n");
-      else if (!res->summary_used)
-        printf(
-            "  the summary table does not match the committed samples and the study cannot "
-            "be rebuilt from its run row: counts and rates only, no statistics\n");
-    }
-    if (res->has_tune) printf("  with the tuning run\n");
-    if (res->has_rare) printf("  with the subset simulation\n");
+    rc_report_print(res);
   }
   free(res);
   return code;

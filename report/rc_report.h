@@ -42,6 +42,9 @@ typedef struct rc_report_result {
   bool summary_used;               /* the stored summary table matched the samples */
   bool summary_fresh;              /* ... it did not: a summary was built afresh */
   bool has_cycle;                  /* a drive-cycle study (railcal cycle) */
+  char status[16];                 /* the sweep's run status: done, interrupted, running, failed */
+  long planned;                    /* the samples (runs) the sweep was to run */
+  long committed;                  /* ... and has committed */
   long n;                          /* committed samples */
   const char *rate_of;             /* NULL, or the rows the rates are of (a saltelli
                                       design: "base samples (rows of A and B)", n of them) */
