@@ -15,6 +15,7 @@
 #include "batch/rc_mpi.h"
 #include "batch/rc_summary.h"
 #include "optimize/rc_tune_front.h"
+#include "optimize/rc_tune_out.h"
 #include "optimize/rc_tune_print.h"
 #include "optimize/rc_tune_run.h"
 
@@ -298,13 +299,7 @@ static void rc_derived(const char *path, const char *suffix, char *buf, size_t s
 static int rc_check_output_dir(const char *path, const char *option) {
   char dir[PATH_MAX];
   struct stat sb;
-  const char *slash = strrchr(path, '/');
-  if (!slash)
-    snprintf(dir, sizeof dir, ".");
-  else if (slash == path)
-    snprintf(dir, sizeof dir, "/");
-  else
-    snprintf(dir, sizeof dir, "%.*s", (int)(slash - path), path);
+  rc_tune_dirname(path, dir, sizeof dir);
   const char *why = NULL;
   if (stat(dir, &sb) != 0)
     why = "no such directory";

@@ -27,8 +27,7 @@ void rc_tune_dcm_name(const char *path, char *buf, size_t size) {
   buf[n] = '\0';
 }
 
-/* the directory part of path ("." when there is none) */
-static void rc_dirname(const char *path, char *buf, size_t size) {
+void rc_tune_dirname(const char *path, char *buf, size_t size) {
   const char *slash = strrchr(path, '/');
   if (!slash)
     snprintf(buf, size, ".");
@@ -152,7 +151,7 @@ static void rc_split_section(const char *sec, char *top, size_t tsize, const cha
 rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
                                 const rc_tune_summary *sum, bool overwrite, rc_diag *diag) {
   char dir[PATH_MAX], base[PATH_MAX], tmp[PATH_MAX + 32];
-  rc_dirname(path, dir, sizeof dir);
+  rc_tune_dirname(path, dir, sizeof dir);
   if (!rc_tune_relative_path(dir, sum->param_file, base, sizeof base)) {
     snprintf(diag->msg, sizeof diag->msg, "%.900s: cannot resolve the path: %s", sum->param_file,
              strerror(errno));

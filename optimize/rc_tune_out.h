@@ -45,6 +45,8 @@ typedef struct rc_tune_summary {
 
 /* the DCM name of a key: "controller.presync.Kp" -> "controller_presync_Kp" */
 void rc_tune_dcm_name(const char *path, char *buf, size_t size);
+/* the directory part of path ("." when there is none, "/" for the root) */
+void rc_tune_dirname(const char *path, char *buf, size_t size);
 
 /* the path of target relative to the directory dir ("../scenarios/x.yaml"),
  * both resolved with realpath; the absolute path of target when dir does not

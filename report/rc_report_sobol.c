@@ -10,6 +10,7 @@
 #include "batch/rc_stats.h"
 #include "report/rc_html.h"
 #include "report/rc_plot.h"
+#include "report/rc_report.h"
 
 #define RC_RS_METRICS 8
 #define RC_RS_INPUTS 20
@@ -265,15 +266,18 @@ void rc_rep_sobol_html(FILE *f, const rc_rep_ctx *c, const rc_rep_sobol *t) {
   }
   if (t->rates) {
     const rc_rep_sweep *r = t->rates;
+    char est[40], lo[40], hi[40];
+    rc_report_format_rate(r->frate, est, sizeof est);
+    rc_report_format_ci(r->frate, r->flo, r->fhi, lo, hi, sizeof lo);
     fputs("<p>", f);
     rc_html_printf(f,
                    "Failure rate of the design: %ld of the %ld base samples (the rows of A and "
-                   "B, %s) did not engage: %.4f %%, 95 %% Wilson interval %.4f %% .. %.4f %% "
+                   "B, %s) did not engage: %s, 95 %% Wilson interval %s .. %s "
                    "(the rate cards above show these). The N d rows of ",
                    r->failures, r->simulated,
                    t->plan == RC_PLAN_SALTELLI_MC ? "independent Monte-Carlo draws"
                                                   : "a randomized Sobol net",
-                   100 * r->frate, 100 * r->flo, 100 * r->fhi);
+                   est, lo, hi);
     fputs("E<sub>i</sub> repeat A&#39;s inputs but one, so they are no independent samples "
           "and are left out of the rate; see docs/sensitivity.md.</p>\n",
           f);
