@@ -131,6 +131,7 @@ endif()
 # results: the SQLite store and CSV export (below batch)
 add_library(rc_results STATIC results/rc_store_open.c results/rc_store_create.c
                               results/rc_store_resume.c results/rc_store_append.c
+                              results/rc_store_batch.c
                               results/rc_store_read.c results/rc_store_export.c
                               results/rc_store_report.c results/rc_tune_store.c
                               results/rc_merge.c results/rc_json.c

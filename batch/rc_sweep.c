@@ -463,22 +463,25 @@ static rc_sweep_columns *rc_sweep_columns_new(const rc_batch_config *cfg, uint64
 /* a value as the store gives it back: NULL (NaN) read as NAN, -0 as +0 */
 static double rc_stored_real(double v) { return isnan(v) ? NAN : v == 0.0 ? 0.0 : v; }
 
-/* n committed rows appended to the columns (the writer's, after their commit):
- * row by row, so that each row (about 500 bytes) is read once, not once a
- * column (a batch is larger than the L2 cache) */
-static void rc_sweep_columns_add(rc_sweep_columns *c, const rc_sample_row *rows, size_t n) {
-  if (n > c->cap - c->n) n = c->cap - c->n;
-  for (size_t r = 0, at = c->n; r < n; r++, at++) {
-    const rc_sample_row *row = &rows[r];
-    c->idx[at] = (double)row->index;
-    c->outcome[at] = row->res.outcome;
-    for (int j = 0; j < c->n_inputs; j++) c->input[j][at] = rc_stored_real(row->input[j]);
-    int k = 0;
+/* row i of the batch the writer is appending, into the columns after the
+ * committed ones (rc_store_append_each calls it while the row is in the cache;
+ * the rows count once their batch is committed: rc_sweep_columns_commit) */
+static void rc_sweep_column_put(void *user, const rc_sample_row *row, size_t i) {
+  rc_sweep_columns *c = user;
+  if (i >= c->cap - c->n) return;
+  const size_t at = c->n + i;
+  c->idx[at] = (double)row->index;
+  c->outcome[at] = row->res.outcome;
+  for (int j = 0; j < c->n_inputs; j++) c->input[j][at] = rc_stored_real(row->input[j]);
+  int k = 0;
 #define RC_SWEEP_COLUMN_(name, unit, help) c->metric[k++][at] = rc_stored_real(row->res.name);
-    RC_RESULT_METRICS(RC_SWEEP_COLUMN_)
+  RC_RESULT_METRICS(RC_SWEEP_COLUMN_)
 #undef RC_SWEEP_COLUMN_
-  }
-  c->n += n;
+}
+
+/* the n rows put since the last commit count */
+static void rc_sweep_columns_commit(rc_sweep_columns *c, size_t n) {
+  c->n += n > c->cap - c->n ? c->cap - c->n : n;
 }
 
 /* this thread's CPU time [s] */
@@ -509,8 +512,10 @@ static void *rc_writer_main(void *arg) {
     pthread_mutex_unlock(&sw->lock);
     rc_diag diag = {{0}};
     double c0 = rc_thread_cpu();
-    if (st == RC_OK) st = rc_store_append(sw->store, sw->rows + (size_t)s * sw->B, n, &diag);
-    if (st == RC_OK && sw->cols) rc_sweep_columns_add(sw->cols, sw->rows + (size_t)s * sw->B, n);
+    if (st == RC_OK)
+      st = rc_store_append_each(sw->store, sw->rows + (size_t)s * sw->B, n,
+                                sw->cols ? rc_sweep_column_put : NULL, sw->cols, &diag);
+    if (st == RC_OK && sw->cols) rc_sweep_columns_commit(sw->cols, n);
     double c1 = rc_thread_cpu();
     pthread_mutex_lock(&sw->lock);
     sw->wcpu += c1 - c0;

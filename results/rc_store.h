@@ -122,6 +122,16 @@ rc_status rc_store_resume(const char *path, const rc_run_meta *meta, rc_store **
  * PATH: ...") */
 rc_status rc_store_append(rc_store *s, const rc_sample_row *rows, size_t n, rc_diag *diag);
 
+/* what rc_store_append_each calls for row i of a batch while it writes it */
+typedef void (*rc_store_put_fn)(void *user, const rc_sample_row *row, size_t i);
+/* rc_store_append, calling each(user, &rows[i], i) for every row of the batch
+ * while the row is being written (so that a caller copying the rows reads each
+ * once, while it is in the cache). each is called before the commit: of a
+ * batch that fails to be written (a full disk) the rows before the failure
+ * have been passed to it; a batch refused as out of order is not */
+rc_status rc_store_append_each(rc_store *s, const rc_sample_row *rows, size_t n,
+                               rc_store_put_fn each, void *user, rc_diag *diag);
+
 /* set the run's status ("running", "interrupted", "done", "failed") and end time */
 rc_status rc_store_set_status(rc_store *s, const char *status, rc_diag *diag);
 

@@ -291,12 +291,15 @@ rc_status rc_store_load_tally(sqlite3 *db, const char *path, rc_tally **out, rc_
 
 /* --keep failures: the batch's tally and its stored rows in one transaction */
 static rc_status rc_append_failures(rc_store *s, const rc_sample_row *rows, size_t n,
-                                    rc_diag *diag) {
+                                    rc_store_put_fn each, void *user, rc_diag *diag) {
   rc_status st = RC_OK;
   sqlite3_stmt *q = NULL;
   uint64_t next = s->first + s->n_done;
   rc_tally_copy(s->next, s->tally);
-  for (size_t i = 0; i < n; i++) rc_tally_add_row(s->next, rows[i].input, &rows[i].res);
+  for (size_t i = 0; i < n; i++) {
+    rc_tally_add_row(s->next, rows[i].input, &rows[i].res);
+    if (each) each(user, &rows[i], i);
+  }
   rc_tally_normalize(s->next);
 
   int rc = sqlite3_exec(s->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
@@ -353,6 +356,11 @@ cleanup:
 }
 
 rc_status rc_store_append(rc_store *s, const rc_sample_row *rows, size_t n, rc_diag *diag) {
+  return rc_store_append_each(s, rows, n, NULL, NULL, diag);
+}
+
+rc_status rc_store_append_each(rc_store *s, const rc_sample_row *rows, size_t n,
+                               rc_store_put_fn each, void *user, rc_diag *diag) {
   rc_status st = RC_OK;
   int rc = SQLITE_OK;
   if (!s || !s->insert) return rc_diag_fail(diag, RC_ERR_INTERNAL, "append to a closed store");
@@ -375,7 +383,7 @@ rc_status rc_store_append(rc_store *s, const rc_sample_row *rows, size_t n, rc_d
                      rows[i].index, (int)rows[i].res.outcome);
   }
   if (n == 0) return RC_OK;
-  if (s->keep == RC_KEEP_FAILURES) return rc_append_failures(s, rows, n, diag);
+  if (s->keep == RC_KEEP_FAILURES) return rc_append_failures(s, rows, n, each, user, diag);
 
   /* one transaction for the whole batch */
   rc = sqlite3_exec(s->db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
@@ -396,14 +404,17 @@ rc_status rc_store_append(rc_store *s, const rc_sample_row *rows, size_t n, rc_d
     goto cleanup;
   }
 
-  for (size_t i = 0; i < n; i++) {
-    rc = rc_bind_row(s, &rows[i]);
-    if (rc != SQLITE_OK) goto cleanup;
-    rc = sqlite3_step(s->insert);
-    if (rc != SQLITE_DONE) goto cleanup;
-    sqlite3_reset(s->insert);
-    rc = SQLITE_OK;
-  }
+  /* the whole batch in one statement (rc_store_batch.c) */
+  s->pending = rows;
+  s->n_pending = n;
+  s->each = each;
+  s->each_user = user;
+  rc = sqlite3_step(s->insert_batch);
+  s->pending = NULL;
+  s->n_pending = 0;
+  s->each = NULL;
+  if (rc != SQLITE_DONE) goto cleanup;
+  sqlite3_reset(s->insert_batch);
   rc = sqlite3_exec(s->db, "COMMIT", NULL, NULL, NULL);
   if (rc != SQLITE_OK) goto cleanup;
   s->n_done += n;
@@ -413,6 +424,7 @@ cleanup:
     st = rc_sql_fail(diag, s->db, rc, "writing results to", s->path);
   if (st == RC_ERR_NOMEM) st = RC_ERR_IO;
   sqlite3_reset(s->insert);
+  sqlite3_reset(s->insert_batch);
   sqlite3_reset(s->last);
   if (st != RC_OK) rc_rollback(s->db);
   return st;

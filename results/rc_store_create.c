@@ -122,6 +122,21 @@ rc_status rc_prepare(rc_store *s, rc_diag *diag) {
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_prepare_v3(s->db, "SELECT max(idx) FROM samples", -1, SQLITE_PREPARE_PERSISTENT,
                           &s->last, NULL);
+  if (rc != SQLITE_OK) goto cleanup;
+  /* the same columns from the pending batch, a whole batch a statement */
+  rc = rc_store_batch_register(s);
+  if (rc != SQLITE_OK) goto cleanup;
+  sqlite3_free(sql);
+  b = sqlite3_str_new(s->db);
+  sqlite3_str_appendall(b, "INSERT INTO samples (\"idx\"");
+  for (int j = 0; j < s->n_inputs; j++) sqlite3_str_appendf(b, ", \"%w\"", s->input_key[j]);
+  sqlite3_str_appendall(b, ", \"outcome\"");
+  for (int k = 0; k < RC_N_METRICS; k++) sqlite3_str_appendf(b, ", \"%w\"", rc_store_metric_names[k]);
+  sqlite3_str_appendall(b, ") SELECT * FROM " RC_BATCH_TABLE);
+  rc = sqlite3_str_errcode(b);
+  sql = sqlite3_str_finish(b);
+  if (rc != SQLITE_OK) goto cleanup;
+  rc = sqlite3_prepare_v3(s->db, sql, -1, SQLITE_PREPARE_PERSISTENT, &s->insert_batch, NULL);
 cleanup:
   if (rc != SQLITE_OK) st = rc_sql_fail(diag, s->db, rc, "preparing", s->path);
   sqlite3_free(sql);

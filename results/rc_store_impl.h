@@ -41,6 +41,11 @@ struct rc_store {
   sqlite3 *db;
   char *path;
   sqlite3_stmt *insert;  /* one sample row, prepared once */
+  sqlite3_stmt *insert_batch; /* the pending batch from RC_BATCH_TABLE, prepared once */
+  const rc_sample_row *pending; /* the rows insert_batch writes (rc_store_batch.c) */
+  size_t n_pending;
+  rc_store_put_fn each;  /* called for each pending row as it is read, or NULL */
+  void *each_user;
   sqlite3_stmt *last;    /* the highest committed index, prepared once */
   uint64_t first, end;   /* the run's samples [first, end) */
   uint64_t n_done;       /* committed samples: [first, first + n_done) */
@@ -109,6 +114,16 @@ bool rc_db_has_table(sqlite3 *db, const char *table);
 rc_status rc_meta_check(const rc_run_meta *m, rc_diag *diag);
 /* the statements an appending store reuses */
 rc_status rc_prepare(rc_store *s, rc_diag *diag);
+
+/* ---- the pending batch as a table (rc_store_batch.c) ---- */
+
+/* the virtual table of s->pending[0, n_pending): idx, the inputs, outcome and
+ * the metrics in the samples table's order, values as rc_bind_row binds them */
+#define RC_BATCH_TABLE "railcal_pending_rows"
+/* the rows a batch has, for SQLite's plan */
+#define RC_BATCH_ROWS_HINT 2048
+/* register it on s's connection (an SQLite code) */
+int rc_store_batch_register(rc_store *s);
 
 /* ---- the tally tables (rc_store_append.c) ---- */
 

@@ -412,6 +412,7 @@ rc_status rc_store_set_max_pages(rc_store *s, int max_pages) {
 void rc_store_close(rc_store *s) {
   if (!s) return;
   sqlite3_finalize(s->insert);
+  sqlite3_finalize(s->insert_batch);
   sqlite3_finalize(s->last);
   if (s->db && s->reader) {
     /* a reader leaves the WAL to the writer (it may still be running) */
