@@ -6,6 +6,7 @@
 #include "params/rc_compile.h"
 
 #include <errno.h>
+#include <limits.h>
 #include <math.h>
 #include <omp.h>
 #include <stdarg.h>
@@ -257,4 +258,60 @@ void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out) {
 bool rc_cli_write_in_place(const char *path) {
   struct stat st;
   return stat(path, &st) == 0 && !S_ISREG(st.st_mode);
+}
+
+bool rc_cli_same_file(const char *a, const char *b) {
+  struct stat sa, sb;
+  return a && b && stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
+         sa.st_ino == sb.st_ino;
+}
+
+bool rc_cli_is_sqlite(const char *path) {
+  static const char magic[16] = "SQLite format 3";
+  char head[16];
+  FILE *f = fopen(path, "rb");
+  if (!f) return false;
+  size_t n = fread(head, 1, sizeof head, f);
+  fclose(f);
+  return n == sizeof head && memcmp(head, magic, sizeof head) == 0;
+}
+
+bool rc_cli_output_refused(const char *option, const char *path, const rc_cli_input *inputs,
+                           int n, bool refuse_db, char *why, size_t size) {
+  struct stat sb;
+  if (stat(path, &sb) != 0) return false;
+  /* an input: the same file under any name */
+  for (int k = 0; k < n; k++) {
+    if (!rc_cli_same_file(path, inputs[k].path)) continue;
+    bool named = strcmp(path, inputs[k].path) == 0;
+    snprintf(why, size, "%s %s is %s%s%s%s, an input of this command; expected another file "
+             "name (an output never replaces an input)", option, path, inputs[k].what,
+             named ? "" : " ", named ? "" : inputs[k].path, named ? "" : " (the same file)");
+    return true;
+  }
+  /* a database: a sweep's night of work */
+  if (refuse_db && S_ISREG(sb.st_mode) && rc_cli_is_sqlite(path)) {
+    snprintf(why, size, "%s %s is an existing SQLite database, which is never overwritten; "
+             "expected a new file name", option, path);
+    return true;
+  }
+  return false;
+}
+
+int rc_cli_output_check(const char *cmd, const char *option, const char *path,
+                        const rc_cli_input *inputs, int n, bool refuse_db) {
+  char why[2 * PATH_MAX + 256];
+  if (!rc_cli_output_refused(option, path, inputs, n, refuse_db, why, sizeof why)) return 0;
+  fprintf(stderr, "railcal %s: %s\n", cmd, why);
+  return 2;
+}
+
+void rc_cli_failure_note(const char *cmd, const char *out, uint64_t done, uint64_t planned,
+                         const char *what) {
+  if (!out || !rc_cli_is_sqlite(out)) return;
+  fprintf(stderr,
+          "railcal %s: %llu of %llu %s are committed in %s and safe (the batch that failed "
+          "was rolled back); once there is room (or the error is mended), continue with the "
+          "same command and --resume\n",
+          cmd, (unsigned long long)done, (unsigned long long)planned, what, out);
 }

@@ -91,6 +91,40 @@ void rc_cli_synopsis(const rc_cli_spec *s, const char *lead, FILE *out);
  * even in /dev). */
 bool rc_cli_write_in_place(const char *path);
 
+/* an input file of a command (for rc_cli_output_refused): its path as given and
+ * what it is ("the parameter file", "the database exported") */
+typedef struct rc_cli_input {
+  const char *path;
+  const char *what;
+} rc_cli_input;
+
+/* whether paths a and b name one file (the same device and inode, whatever the
+ * names, links or "./" say); false when either does not exist */
+bool rc_cli_same_file(const char *a, const char *b);
+
+/* whether path begins with the 16 bytes of an SQLite database ("SQLite format 3\0") */
+bool rc_cli_is_sqlite(const char *path);
+
+/* the one check of every file output (option, path) before a command writes it:
+ * refused when it is one of the command's n inputs (the same file) or, with
+ * refuse_db, an existing SQLite database (a results database is never
+ * overwritten). Another existing file is replaced. Returns whether it is refused,
+ * the reason (naming the option, the path and why; no command prefix) in why */
+bool rc_cli_output_refused(const char *option, const char *path, const rc_cli_input *inputs,
+                           int n, bool refuse_db, char *why, size_t size);
+
+/* rc_cli_output_refused for command cmd: 0, or 2 with the reason printed */
+int rc_cli_output_check(const char *cmd, const char *option, const char *path,
+                        const rc_cli_input *inputs, int n, bool refuse_db);
+
+/* after a sweep (batch, cycle) failed while running (exit 1: a full disk, a write
+ * error), what is safe, on stderr, as the interruption says it: "railcal CMD:
+ * DONE of PLANNED WHAT are committed in OUT and safe (the batch that failed was
+ * rolled back); once there is room, continue with the same command and
+ * --resume". Nothing when OUT is no database (it failed before one was made) */
+void rc_cli_failure_note(const char *cmd, const char *out, uint64_t done, uint64_t planned,
+                         const char *what);
+
 /* a whole decimal number from lo to hi: "", a sign, trailing text and overflow are
  * refused (false, *out untouched) */
 bool rc_cli_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);

@@ -122,7 +122,10 @@ static const char rc_export_usage[] =
     "                        file (tune_history, ...); a tuning or rare-event database\n"
     "                        has no samples: name one of its tables (the error lists them)\n"
     "  --no-header           leave out the header line\n"
-    "  --out FILE            write to FILE instead of stdout\n"
+    "  --out FILE            write to FILE instead of stdout (written whole under a\n"
+    "                        temporary name, then renamed): an existing file is\n"
+    "                        replaced, but never DB itself nor any SQLite database\n"
+    "                        (refused, exit 2)\n"
     "  -h, --help            this text\n";
 
 /* what the command line asks */
@@ -607,9 +610,9 @@ static int rc_cmd_batch_ranks(int argc, char **argv) {
     fprintf(stderr, "railcal batch: %s\n", diag.msg);
     /* refusing to start (existing file, resume mismatch) is bad input */
     code = store ? 1 : rc_status_exit_code(st);
-    if (store)
-      fprintf(stderr, "railcal batch: %s keeps the %llu samples committed before the error\n",
-              o.out_path, (unsigned long long)rep.done);
+    /* a failure while running (a full disk): what is committed is safe, and resumes */
+    if (code == 1)
+      rc_cli_failure_note("batch", o.out_path, rep.done, rep.end - rep.first, "samples");
     goto cleanup;
   }
   /* the summary of what is committed */
@@ -665,6 +668,9 @@ int rc_cmd_export(int argc, char **argv) {
   }
   if (!db) return rc_cli_usage_error("export", "no results database given");
   if (!csv) return rc_cli_usage_error("export", "say --csv (the only output format)");
+  /* never onto the database read, nor onto another database */
+  const rc_cli_input in[] = {{db, "the database exported"}};
+  if (out_path && rc_cli_output_check("export", "--out", out_path, in, 1, true)) return 2;
   /* --out is written under a temporary name and renamed once complete: a
    * failed export leaves no partial file (a device or FIFO is written in place) */
   char tmp[4096] = "";

@@ -314,11 +314,27 @@ static rc_status rc_cycle_keep(const rc_cycle_cli *o, const char *out, rc_keep_m
   return st;
 }
 
+/* the database is never one of the study's inputs: the cycle file, its base:
+ * chain, its speed trace (an existing database is the store's to refuse or
+ * resume); RC_OK or the refusal */
+static rc_status rc_cycle_out_check(const char *out, const rc_param_set *set,
+                                    const rc_cycle_spec *spec, rc_diag *diag) {
+  rc_cli_input in[sizeof set->files / sizeof set->files[0] + 1];
+  int n = 0;
+  for (; n < set->n_files && n < (int)(sizeof in / sizeof in[0]) - 1; n++)
+    in[n] = (rc_cli_input){set->files[n], n ? "a base: file of the cycle file"
+                                            : "the cycle file"};
+  in[n++] = (rc_cli_input){spec->speed, "the cycle's speed trace (cycle.speed)"};
+  char why[8448]; /* two paths of up to 4 kB and the words */
+  if (!rc_cli_output_refused("--out", out, in, n, false, why, sizeof why)) return RC_OK;
+  return rc_diag_fail(diag, RC_ERR_VALUE, "%s", why);
+}
+
 /* the sweep of the study's events, its answers; an exit code */
 static int rc_cycle_sweep(const rc_cycle_cli *o, rc_batch_config *cfg, const rc_cycle_jobs *jobs,
                           rc_cycle_tally *tally, rc_diag *diag) {
   rc_store *store = NULL;
-  rc_batch_report rep;
+  rc_batch_report rep = {0};
   int code = 1;
   cfg->stop = rc_cli_stop_catch();
   rc_status st = rc_mpi_batch_run(cfg, &store, &rep, diag);
@@ -363,6 +379,14 @@ static int rc_cycle_sweep(const rc_cycle_cli *o, rc_batch_config *cfg, const rc_
   }
   if (st != RC_OK)
     fprintf(stderr, "railcal cycle: %s\n", diag->msg[0] ? diag->msg : rc_status_name(st));
+  /* a failure while running (a full disk): what is committed, and whether it resumes */
+  if (code == 1 && tally && rc_cli_is_sqlite(cfg->out_path))
+    fprintf(stderr, "railcal cycle: %s keeps %llu of %llu events, but a --keep failures "
+            "study resumes only from the running tallies a stop saves: once there is room, "
+            "remove it and run the study again\n", cfg->out_path,
+            (unsigned long long)rep.done, (unsigned long long)cfg->n);
+  else if (code == 1)
+    rc_cli_failure_note("cycle", cfg->out_path, rep.done, rep.end - rep.first, "events");
   rc_store_close(store);
   return code;
 }
@@ -415,6 +439,7 @@ static int rc_cycle_study(const rc_cycle_cli *o, rc_param_set *set, rc_spread_se
     tally->vehicles = v1 - v0;
     tally->next = v0 * (uint64_t)ev->n;
   }
+  if (st == RC_OK && rc_mpi_rank() == 0) st = rc_cycle_out_check(out, set, spec, diag);
   if (st == RC_OK && rc_mpi_rank() == 0)
     st = rc_cycle_keep(o, out, &keep, tally, v0 * (uint64_t)ev->n, diag);
   if (st != RC_OK && rc_mpi_size() <= 1) {

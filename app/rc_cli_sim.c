@@ -37,7 +37,10 @@ static const char rc_sim_usage[] =
     "                        --set scenario.z=-3.5  --set \"scenario.w_cc=2500 rpm\"\n"
     "                        --set gearbox.ratio.2=2.3\n"
     "  --trace out.csv       write the trace (every solver.trace_every steps):\n"
-    "                        " RC_TRACE_CSV_NAMES " (SI)\n"
+    "                        " RC_TRACE_CSV_NAMES " (SI);\n"
+    "                        an existing file is replaced (a re-run's trace), but\n"
+    "                        never FILE or its base: files nor an SQLite database\n"
+    "                        (refused, exit 2)\n"
     "  --plot DIR            write the trace to DIR/trace.csv (or to --trace's file)\n"
     "                        and plot it into DIR (created when missing; its parent\n"
     "                        must exist) with gnuplot, as `railcal plot`\n"
@@ -225,11 +228,25 @@ static int rc_sim_plot_prepare(rc_sim_opts *o) {
     fprintf(stderr, "railcal sim: %s\n", pd.msg);
     return rc_status_exit_code(pst);
   }
-  if (!o->trace_path) {
+  return 0;
+}
+
+/* the trace file (--trace, or --plot's DIR/trace.csv) is never one of the
+ * files the parameters came from (the file, its base: chain) nor a database;
+ * 0 or 2 (printed) */
+static int rc_sim_output_check(rc_sim_opts *o, const rc_param_set *set) {
+  if (o->plot_dir && !o->trace_path) {
     snprintf(o->plot_trace, sizeof o->plot_trace, "%s/trace.csv", o->plot_dir);
     o->trace_path = o->plot_trace;
   }
-  return 0;
+  if (!o->trace_path) return 0;
+  rc_cli_input in[sizeof set->files / sizeof set->files[0]];
+  int n = 0;
+  for (; n < set->n_files && n < (int)(sizeof in / sizeof in[0]); n++)
+    in[n] = (rc_cli_input){set->files[n], n ? "a base: file of the parameter file"
+                                            : "the parameter file"};
+  return rc_cli_output_check("sim", o->plot_trace[0] ? "--plot's trace" : "--trace",
+                             o->trace_path, in, n, true);
 }
 
 /* the trace file with its header, written under a temporary name (into tmp,
@@ -299,6 +316,7 @@ int rc_cmd_sim(int argc, char **argv) {
   code = rc_cli_load(&o.c, set, m);
   if (code) goto cleanup;
   m->failure_set = o.failure_set;
+  if ((code = rc_sim_output_check(&o, set))) goto cleanup;
   if (o.plot_dir && (code = rc_sim_plot_prepare(&o))) goto cleanup;
   rc_trace trace = {0};
   if (o.trace_path) {

@@ -315,10 +315,10 @@ static int rc_check_output_dir(const char *path, const char *option) {
 
 /* an output that may not be replaced: refuse it before any work is done */
 static int rc_check_output(const char *path, const char *option, bool force, const char *input) {
-  struct stat a, b;
+  struct stat a;
   if (rc_check_output_dir(path, option)) return 2;
   if (stat(path, &a) != 0) return 0;
-  if (stat(input, &b) == 0 && a.st_dev == b.st_dev && a.st_ino == b.st_ino) {
+  if (rc_cli_same_file(path, input)) {
     fprintf(stderr, "railcal tune: %s %s is the tuned parameter file itself; expected another "
             "file name\n", option, path);
     return 2;

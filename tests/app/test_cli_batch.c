@@ -230,6 +230,20 @@ static void test_batch_disk_full(void **state) {
     print_error("batch with a 300 KB file limit: exit %d, stderr: %s\n", code, err);
     fail();
   }
+  /* it says what is safe, as an interruption does: the samples committed (as
+   * many as the database holds) and the --resume that continues */
+  const char *note = strstr(err, "railcal batch: ");
+  note = note ? strstr(note + 1, "railcal batch: ") : NULL;
+  unsigned long long said = 0, planned = 0;
+  if (!note || sscanf(note, "railcal batch: %llu of %llu samples are committed in", &said,
+                      &planned) != 2 || !strstr(note, "continue with the same command and --resume"))
+    fail_msg("no note of the committed samples after the full disk: %s", err);
+  assert_int_equal(planned, 3000);
+  assert_true(said > 0 && said < 3000 && said % 128 == 0);
+  const char *rows = export_samples(fx, part);
+  unsigned long long lines = 0;
+  for (const char *p = rows; *p; p++) lines += *p == '\n';
+  assert_int_equal(lines, said + 1); /* the header and one line a committed sample */
   want_exit_at(RUN(fx, "batch", SWEEP, "--out", part, "--resume", "--quiet"), 0, __FILE__,
                __LINE__);
   want_same_at(export_samples(fx, full), export_samples(fx, part), "export after a full disk",

@@ -2,7 +2,8 @@
  * merge and tune --db into a full file system (a 64 kB tmpfs at a unique mount
  * point, unmounted in the teardown; skipped where mount is not permitted) and
  * onto /dev/full: exit 1 (not 2), the message names the file and the system's
- * error, and no partial file is left as if complete. */
+ * error, and no partial file is left as if complete; an output never replaces
+ * one of the command's inputs nor a database. */
 #include <dirent.h>
 #include <sys/stat.h>
 #include <sys/mount.h>
@@ -167,11 +168,128 @@ static void test_fifo_in_place(void **state) {
   fifo_keeps(fx, "sim --trace", fifo, args, "t,");
 }
 
+/* the file's whole text, "" when it cannot be read (free()d by the caller) */
+static char *text_of(const char *path) {
+  char *t = read_text(path);
+  return t ? t : calloc(1, 1);
+}
+
+/* a byte-for-byte copy of path beside it ("<path>.was"), for same_as_copy */
+static const char *keep_copy(rc_fx *fx, const char *path) {
+  char name[PATH_MAX], cmd[3 * PATH_MAX];
+  snprintf(name, sizeof name, "%s.was", strrchr(path, '/') + 1);
+  const char *copy = fx_path(fx, name);
+  snprintf(cmd, sizeof cmd, "cp '%s' '%s'", path, copy);
+  assert_int_equal(system(cmd), 0);
+  return copy;
+}
+
+/* whether path still holds the bytes of its copy */
+static bool same_as_copy(const char *path, const char *copy) {
+  char cmd[3 * PATH_MAX];
+  snprintf(cmd, sizeof cmd, "cmp -s '%s' '%s'", path, copy);
+  return system(cmd) == 0;
+}
+
+/* an output never replaces one of the command's inputs (the same file under
+ * another name too) nor an existing SQLite database: exit 2, the path and why
+ * named, the file untouched; an ordinary file is replaced */
+static void test_outputs_spare_inputs(void **state) {
+  wfx *w = *state;
+  rc_fx *fx = w->fx;
+  char base_body[PATH_MAX + 16], other_name[PATH_MAX];
+  snprintf(base_body, sizeof base_body, "base: %s\n", SUPERVISOR);
+  const char *b = fx_write(fx, "b.yaml", base_body);
+  const char *a = fx_write(fx, "a.yaml", "base: b.yaml\n");
+  const char *db = fx_path(fx, "s.db"), *db2 = fx_path(fx, "s2.db"), *csv = fx_path(fx, "s.csv");
+  fx_path(fx, "s.db-wal"), fx_path(fx, "s.db-shm"), fx_path(fx, "s2.db-wal");
+  fx_path(fx, "s2.db-shm");
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", "30", "--out", db, "--quiet"), 0);
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", "20", "--out", db2, "--quiet"), 0);
+  const char *inputs[4] = {db, db2, a, b};
+  const char *copies[4] = {keep_copy(fx, db), keep_copy(fx, db2), keep_copy(fx, a),
+                           keep_copy(fx, b)};
+
+  /* export onto the database exported, by its name and by another one */
+  rc_cmd *c = RUN(fx, "export", db, "--csv", "--out", db);
+  want_exit(c, 2);
+  want_has(c->err, db);
+  want_has(c->err, "is the database exported");
+  snprintf(other_name, sizeof other_name, "%s/./s.db", fx->dir);
+  c = RUN(fx, "export", db, "--csv", "--out", other_name);
+  want_exit(c, 2);
+  want_has(c->err, "(the same file)");
+  /* onto another database */
+  c = RUN(fx, "export", db, "--csv", "--out", db2);
+  want_exit(c, 2);
+  want_has(c->err, "is an existing SQLite database");
+  /* an existing CSV is replaced by the export */
+  FILE *f = fopen(csv, "w");
+  assert_non_null(f);
+  fputs("old,csv\n", f);
+  fclose(f);
+  want_exit(RUN(fx, "export", db, "--csv", "--out", csv), 0);
+  char *csv_text = text_of(csv);
+  assert_non_null(strstr(csv_text, "idx,"));
+  free(csv_text);
+
+  /* sim --trace and --plot's trace onto the parameter file, a base: file, a database */
+  c = RUN(fx, "sim", a, "--trace", a, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is the parameter file");
+  snprintf(other_name, sizeof other_name, "%s/../%s/b.yaml", fx->dir, strrchr(fx->dir, '/') + 1);
+  c = RUN(fx, "sim", a, "--trace", other_name, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is a base: file of the parameter file");
+  c = RUN(fx, "sim", a, "--trace", SUPERVISOR, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is a base: file");
+  c = RUN(fx, "sim", a, "--trace", db, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is an existing SQLite database");
+  /* a trace of an earlier run is replaced */
+  const char *t = fx_write(fx, "t.csv", "old\n");
+  want_exit(RUN(fx, "sim", a, "--trace", t, "--quiet"), 0);
+  char *t_text = text_of(t);
+  assert_int_equal(strncmp(t_text, "t,", 2), 0);
+  free(t_text);
+
+  /* every input and database as it was */
+  for (int k = 0; k < 4; k++)
+    if (!same_as_copy(inputs[k], copies[k])) fail_msg("%s was changed", inputs[k]);
+}
+
+/* cycle --out onto the cycle file, its base: file or its speed trace: exit 2,
+ * named as an input (not "already exists: remove it") */
+static void test_cycle_out_spares_inputs(void **state) {
+  wfx *w = *state;
+  rc_fx *fx = w->fx;
+  const char *cycle = RC_SOURCE_DIR "/params/scenarios/wltc_cold_start_cycle.yaml";
+  char body[PATH_MAX + 16];
+  snprintf(body, sizeof body, "base: %s\n", cycle);
+  const char *mine = fx_write(fx, "cyc.yaml", body);
+  rc_cmd *c = RUN(fx, "cycle", mine, "--vehicles", "2", "--out", mine, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is the cycle file");
+  c = RUN(fx, "cycle", mine, "--vehicles", "2", "--out", cycle, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is a base: file of the cycle file");
+  c = RUN(fx, "cycle", mine, "--vehicles", "2", "--out",
+          RC_SOURCE_DIR "/params/cycles/wltc_class3b.csv", "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "speed trace");
+  c = RUN(fx, "cycle", mine, "--vehicles", "2", "--out", mine, "--resume", "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is the cycle file");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_full_disk, w_setup, w_teardown),
       cmocka_unit_test_setup_teardown(test_dev_full, w_setup, w_teardown),
       cmocka_unit_test_setup_teardown(test_fifo_in_place, w_setup, w_teardown),
+      cmocka_unit_test_setup_teardown(test_outputs_spare_inputs, w_setup, w_teardown),
+      cmocka_unit_test_setup_teardown(test_cycle_out_spares_inputs, w_setup, w_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
