@@ -65,8 +65,12 @@ static const char rc_cycle_usage[] =
     "  --quiet         no progress line\n"
     "  -h, --help      this text\n"
     "\n"
+    "An option outside the usage lines above is refused (exit 2, naming what it\n"
+    "works with): --out with --events, say, or --threads with --command.\n"
     "Ctrl-C or SIGTERM commits the events done so far and stops (exit 130 / 143);\n"
-    "--resume continues. Exit codes: 0 done, 2 bad input, 1 internal failure.\n";
+    "--resume continues. A full disk: exit 1, the committed events kept (continue\n"
+    "with --resume once there is room; a --keep failures fleet runs again).\n"
+    "Exit codes: 0 done, 2 bad input, 1 internal failure.\n";
 
 /* what the command line asks */
 typedef struct rc_cycle_cli {
@@ -90,6 +94,41 @@ static int rc_cycle_number(const char *opt, const char *text, unsigned long long
     return rc_cli_usage_error("cycle", "%s needs a whole number from %llu to %llu, not '%s'",
                               opt, lo, hi, text);
   *out = v;
+  return 0;
+}
+
+/* whether option name is on the command line (the values of options skipped) */
+static bool rc_cycle_given(int argc, char **argv, const char *name) {
+  static const char *const valued[] = {"--set", "--vehicles", "--seed", "--batch-size",
+                                       "--threads", "--out", "--engine", "--keep", "--shard",
+                                       "--command"};
+  for (int i = 1; i < argc; i++) {
+    if (!strcmp(argv[i], name)) return true;
+    for (size_t k = 0; k < sizeof valued / sizeof valued[0]; k++)
+      if (!strcmp(argv[i], valued[k])) i++;
+  }
+  return false;
+}
+
+/* an option without the use it works with is refused, naming what it needs:
+ * the fleet's options with --events, the run's options with --command; 0 or 2 */
+static int rc_cycle_needs(int argc, char **argv, const rc_cycle_cli *o) {
+  static const char *const fleet[] = {"--seed", "--threads", "--out", "--resume",
+                                      "--batch-size", "--engine", "--keep", "--shard",
+                                      "--quiet", "--command"};
+  for (size_t k = 0; o->events && k < sizeof fleet / sizeof fleet[0]; k++)
+    if (rc_cycle_given(argc, argv, fleet[k]))
+      return rc_cli_usage_error("cycle", "%s works with --vehicles N (a fleet), not with "
+                                "--events (which lists the events only)", fleet[k]);
+  /* --command prints a command: nothing is simulated, written or shown in JSON */
+  for (size_t k = 1; o->command && k < sizeof fleet / sizeof fleet[0] - 1; k++)
+    if (rc_cycle_given(argc, argv, fleet[k]))
+      return rc_cli_usage_error("cycle", "%s works with a fleet's run (--vehicles N without "
+                                "--command), not with --command V:E (which simulates nothing)",
+                                fleet[k]);
+  if (o->command && o->json)
+    return rc_cli_usage_error("cycle", "--json works with --events or a fleet's run, not with "
+                              "--command V:E (which prints a command)");
   return 0;
 }
 
@@ -175,6 +214,7 @@ static int rc_cycle_args(int argc, char **argv, rc_cycle_cli *o) {
     return rc_cli_usage_error("cycle", "--events and --vehicles are two uses; give one");
   if (o->csv && o->json) return rc_cli_usage_error("cycle", "--csv or --json, not both");
   if (o->csv && !o->events) return rc_cli_usage_error("cycle", "--csv lists --events only");
+  if (rc_cycle_needs(argc, argv, o)) return 2;
   if (o->have_shard && !o->vehicles)
     return rc_cli_usage_error("cycle", "--shard k/K splits a --vehicles N study");
   if (o->have_shard && (unsigned long long)o->shard_n > o->vehicles)

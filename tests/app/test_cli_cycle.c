@@ -349,11 +349,48 @@ static void test_bad_input(void **state) {
   want_has_at("stderr", c->err, "--threads 1025 is more than ", __FILE__, __LINE__);
 }
 
+/* an option without the use it works with is refused, naming it and what it
+ * needs (README: the rule of every command), and nothing is written: --out and
+ * the fleet's options with --events, the run's options with --command */
+static void test_option_needs(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "never.db");
+  static const char *const fleet[][2] = {{"--out", NULL}, {"--seed", "3"}, {"--threads", "1"},
+                                         {"--resume", NULL}, {"--batch-size", "64"},
+                                         {"--engine", "scalar"}, {"--keep", "failures"},
+                                         {"--shard", "1/2"}, {"--quiet", NULL},
+                                         {"--command", "0:0"}};
+  for (size_t k = 0; k < sizeof fleet / sizeof fleet[0]; k++) {
+    const char *v = strcmp(fleet[k][0], "--out") == 0 ? db : fleet[k][1];
+    rc_cmd *c = v ? RUN(fx, "cycle", WLTC, "--events", fleet[k][0], v)
+                  : RUN(fx, "cycle", WLTC, "--events", fleet[k][0]);
+    want_exit_at(c, 2, __FILE__, __LINE__);
+    char want[96];
+    snprintf(want, sizeof want, "%s works with --vehicles N", fleet[k][0]);
+    want_has_at("stderr", c->err, want, __FILE__, __LINE__);
+    want_empty(c->out);
+    /* with --command (but --seed, which picks the event, and --command itself) */
+    if (k == 1 || k + 1 == sizeof fleet / sizeof fleet[0]) continue;
+    c = v ? RUN(fx, "cycle", WLTC, "--vehicles", "2", "--command", "1:0", fleet[k][0], v)
+          : RUN(fx, "cycle", WLTC, "--vehicles", "2", "--command", "1:0", fleet[k][0]);
+    want_exit_at(c, 2, __FILE__, __LINE__);
+    snprintf(want, sizeof want, "%s works with a fleet's run", fleet[k][0]);
+    want_has_at("stderr", c->err, want, __FILE__, __LINE__);
+  }
+  rc_cmd *c = RUN(fx, "cycle", WLTC, "--vehicles", "2", "--command", "1:0", "--json");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "--json works with", __FILE__, __LINE__);
+  assert_int_equal(access(db, F_OK), -1);
+  /* a value that looks like an option is a value: --set's here */
+  c = RUN(fx, "cycle", WLTC, "--events", "--csv", "--set", "scenario.z=0.001");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
 
 int main(void) {
   const struct CMUnitTest tests[] = {T(test_events), T(test_study_identical), T(test_reproduce),
                                      T(test_equals_batch), T(test_kill_resume), T(test_keep_failures),
-                                     T(test_bad_input)};
+                                     T(test_bad_input), T(test_option_needs)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
