@@ -55,7 +55,9 @@ static const char rc_sim_usage[] =
     "                        units; null where a metric is undefined)\n"
     "  --seed S, --sample I  sensor-noise stream of the run (controller.sigma_x > 0):\n"
     "                        sample I of a sweep with seed S (default 0, 0); the\n"
-    "                        worst-case commands of `railcal batch` use them\n"
+    "                        worst-case commands of `railcal batch` use them;\n"
+    "                        with sigma_x = 0 they change nothing (a note on\n"
+    "                        stderr says so)\n"
     "  --failures LIST       the failure outcomes the margin counts (default all:\n"
     "                        BLOCKOUT,SYNC_FAIL,EARLY_UNBLOCK,DESYNC_ABORT,TIMEOUT,\n"
     "                        NUMERIC); another failure has margin 1 (SPEC 8.1)\n"
@@ -168,6 +170,7 @@ typedef struct rc_sim_opts {
   rc_cli_common c;
   const char *trace_path, *plot_dir;
   bool quiet, json;
+  const char *noise_opt, *noise_val; /* the last of --seed, --sample given (NULL: none) */
   uint64_t seed, sample;       /* the sensor-noise stream */
   unsigned failure_set;        /* the failures the margin counts (0: all) */
   char plot_trace[PATH_MAX + 16];  /* --plot without --trace: DIR/trace.csv */
@@ -191,6 +194,8 @@ static int rc_sim_parse(int argc, char **argv, rc_sim_opts *o) {
       uint64_t *v = strcmp(a, "--seed") == 0 ? &o->seed : &o->sample;
       if (i + 1 >= argc || !rc_cli_parse_u64(argv[++i], 0, UINT64_MAX, v))
         return rc_cli_usage_error("sim", "%s needs a whole number >= 0", a);
+      o->noise_opt = a;
+      o->noise_val = argv[i];
     } else if (strcmp(a, "--failures") == 0) {
       char err[256];
       if (i + 1 >= argc) return rc_cli_usage_error("sim", "--failures needs a list of outcomes");
@@ -316,6 +321,12 @@ int rc_cmd_sim(int argc, char **argv) {
   code = rc_cli_load(&o.c, set, m);
   if (code) goto cleanup;
   m->failure_set = o.failure_set;
+  /* --seed / --sample pick the sensor noise only: without noise they change nothing */
+  if (o.noise_opt && !(set->p.sigma_x > 0.0))
+    fprintf(stderr, "railcal sim: note: %s %s has no effect here: it picks only the sensor-noise "
+            "stream, and controller.sigma_x = 0 (no noise); the run is the file's nominal "
+            "point (a sweep's sample is its --set values, as the commands `railcal batch` "
+            "prints)\n", o.noise_opt, o.noise_val);
   if ((code = rc_sim_output_check(&o, set))) goto cleanup;
   if (o.plot_dir && (code = rc_sim_plot_prepare(&o))) goto cleanup;
   rc_trace trace = {0};

@@ -180,6 +180,30 @@ static void test_sim_json(void **state) {
   assert_true(jnum(z0, "t_p4") < jnum(j, "t_p4"));
 }
 
+/* --sample / --seed pick only the sensor noise: without noise (sigma_x = 0) a
+ * note on stderr says they change nothing, and the result is the nominal run's;
+ * with noise they are used, and no note */
+static void test_sim_sample_without_noise(void **state) {
+  rc_fx *fx = *state;
+  rc_cmd *nominal = RUN(fx, "sim", DOWNSHIFT, "--json");
+  want_exit(nominal, 0);
+  want_empty(nominal->err);
+  rc_cmd *c = RUN(fx, "sim", DOWNSHIFT, "--sample", "5", "--json");
+  want_exit(c, 0);
+  want_has(c->err, "note: --sample 5 has no effect here");
+  want_has(c->err, "controller.sigma_x = 0");
+  want_same(c->out, nominal->out, "sim --sample 5 without noise");
+  c = RUN(fx, "sim", DOWNSHIFT, "--seed", "7", "--json");
+  want_has(c->err, "note: --seed 7 has no effect here");
+  /* noise: the option is used (the stream of sample 5 is not sample 0's) */
+  rc_cmd *n0 = RUN(fx, "sim", DOWNSHIFT, "--set", "controller.sigma_x=2e-5", "--json");
+  rc_cmd *n5 = RUN(fx, "sim", DOWNSHIFT, "--set", "controller.sigma_x=2e-5", "--sample", "5",
+                   "--json");
+  want_exit(n5, 0);
+  want_empty(n5->err);
+  if (strcmp(n0->out, n5->out) == 0) fail_msg("--sample 5 with noise ran sample 0's noise");
+}
+
 /* ---- 3. a block-out is a result ---- */
 
 /* no indexing force and a weak override: the sleeve stalls on the chamfer; the
@@ -1110,6 +1134,7 @@ int main(void) {
       T(test_sim_progress),
       T(test_sim_summary),
       T(test_sim_json),
+      T(test_sim_sample_without_noise),
       T(test_sim_blockout),
       T(test_set_units),
       T(test_set_map_element),
