@@ -1,6 +1,7 @@
 /* test_cli.c - the helpers every command shares (app/rc_cli.c): --set in both
  * spellings and its errors, the usage error's text and exit code 2, and
- * loading a file with overrides into a model (exit code of a bad value). */
+ * loading a file with overrides into a model (exit code of a bad value), the
+ * output check (an input or a database is never written over). */
 #include <stdlib.h>
 #include <string.h>
 #include <omp.h>
@@ -354,6 +355,53 @@ static void test_stop_signal(void **state) {
   rc_cli_stop_release();
 }
 
+/* a file of n bytes of text in a new temporary file; its path into path */
+static void write_bytes(char *path, const char *text, size_t n) {
+  int fd = mkstemp(path);
+  assert_true(fd >= 0);
+  assert_int_equal(write(fd, text, n), (ssize_t)n);
+  close(fd);
+}
+
+/* the one output check: the same file under another name or a hard link is an
+ * input; a database is its 16 header bytes, not its name; another file passes */
+static void test_output_refused(void **state) {
+  (void)state;
+  char db[] = "/tmp/rc_test_out_XXXXXX", near[] = "/tmp/rc_test_out_XXXXXX",
+       txt[] = "/tmp/rc_test_out_XXXXXX", link_path[64], other[64], why[8192];
+  write_bytes(db, "SQLite format 3\0\x10\x00", 18);
+  write_bytes(near, "SQLite format 3", 15); /* no NUL: 15 bytes, not a database */
+  write_bytes(txt, "a,b\n", 4);
+  snprintf(link_path, sizeof link_path, "%s.link", txt);
+  assert_int_equal(link(txt, link_path), 0);
+  snprintf(other, sizeof other, "/tmp/./%s", txt + 5);
+  assert_true(rc_cli_is_sqlite(db));
+  assert_false(rc_cli_is_sqlite(near));
+  assert_false(rc_cli_is_sqlite(txt));
+  assert_false(rc_cli_is_sqlite("/nonexistent/x.db"));
+  assert_true(rc_cli_same_file(txt, link_path));
+  assert_true(rc_cli_same_file(txt, other));
+  assert_false(rc_cli_same_file(txt, near));
+  assert_false(rc_cli_same_file(txt, "/nonexistent/x"));
+  const rc_cli_input in[] = {{"/nonexistent/y", "a missing input"}, {txt, "the input"}};
+  /* an input, by a hard link: named, with the input's own name */
+  assert_true(rc_cli_output_refused("--out", link_path, in, 2, false, why, sizeof why));
+  assert_non_null(strstr(why, "--out "));
+  assert_non_null(strstr(why, link_path));
+  assert_non_null(strstr(why, "is the input"));
+  assert_non_null(strstr(why, "(the same file)"));
+  /* a database only with refuse_db; another file or a new one passes */
+  assert_true(rc_cli_output_refused("--trace", db, in, 2, true, why, sizeof why));
+  assert_non_null(strstr(why, "is an existing SQLite database"));
+  assert_false(rc_cli_output_refused("--out", db, in, 2, false, why, sizeof why));
+  assert_false(rc_cli_output_refused("--out", near, in, 2, true, why, sizeof why));
+  assert_false(rc_cli_output_refused("--out", "/nonexistent/z", in, 2, true, why, sizeof why));
+  unlink(link_path);
+  unlink(txt);
+  unlink(near);
+  unlink(db);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_usage_error),
@@ -364,6 +412,7 @@ int main(void) {
       cmocka_unit_test(test_parse_threads),
       cmocka_unit_test(test_sobol_samples),
       cmocka_unit_test(test_stop_signal),
+      cmocka_unit_test(test_output_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
