@@ -34,6 +34,9 @@ include(CheckIPOSupported)
 check_ipo_supported(RESULT RAILCAL_IPO OUTPUT ipo_msg)
 if(RAILCAL_IPO AND RAILCAL_LTO AND NOT RAILCAL_SANITIZE)
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+  # the objects carry machine code too: the test programs link it without LTO
+  # (tests/CMakeLists.txt; an LTO link of each of ~100 tests was most of the build)
+  add_compile_options(-ffat-lto-objects)
 endif()
 
 find_package(PkgConfig REQUIRED)

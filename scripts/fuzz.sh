@@ -2,8 +2,9 @@
 # fuzz.sh - build the libFuzzer harnesses (fuzz/) with clang into build-fuzz/
 # and run each for its share of the time; exit 1 on any finding (crash,
 # sanitizer report, leak, timeout, out of memory) or on a failing regression.
-# Usage: scripts/fuzz.sh [--time S] [--only NAME] [--no-regressions]
+# Usage: scripts/fuzz.sh [--time S] [--only NAME] [--no-regressions] [--jobs N]
 #   --time S          total fuzzing time, split evenly over the harnesses (60)
+#   --jobs N          harnesses run at the same time (default: nproc; 1: one by one)
 #   --only NAME       run one harness (params or set)
 #   --no-regressions  skip replaying fuzz/regressions/ first
 # The corpus grows in build-fuzz/corpus/NAME (kept between runs); findings go to
@@ -15,17 +16,20 @@ root=$PWD
 total=60
 only=""
 regressions=1
+jobs=$(nproc)
 while [ $# -gt 0 ]; do
   case "$1" in
     --time) total="$2"; shift ;;
     --only) only="$2"; shift ;;
     --no-regressions) regressions=0 ;;
-    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    --jobs) jobs="$2"; shift ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "fuzz.sh: unknown argument $1 (see --help)" >&2; exit 2 ;;
   esac
   shift
 done
 case "$total" in ''|*[!0-9]*) echo "fuzz.sh: --time takes whole seconds" >&2; exit 2 ;; esac
+case "$jobs" in ''|0|*[!0-9]*) echo "fuzz.sh: --jobs takes a count >= 1" >&2; exit 2 ;; esac
 start=$(date +%s)
 
 # clang with its sanitizer and libFuzzer runtimes, llvm (llvm-symbolizer for
@@ -83,11 +87,14 @@ show() {
   head -c 8192 "$1" | base64
 }
 
-failed=()
-for h in "${harnesses[@]}"; do
-  exe="$build/fuzz_$h"
-  [ -x "$exe" ] || { echo "fuzz.sh: no harness $h" >&2; exit 2; }
-  art="$build/artifacts/$h/"
+# one harness: replay its regressions, then fuzz it for $share s; its output goes
+# to $build/out-NAME.txt and each failure to a line of $build/failed-NAME.txt
+fuzz_one() {
+  local h=$1 exe="$build/fuzz_$1" art="$build/artifacts/$1/" f t0
+  : >"$build/failed-$h.txt"
+  # a sandbox of its own: the harnesses write their input files into it
+  export RAILCAL_FUZZ_DIR="$sandbox/$h"
+  mkdir -p "$RAILCAL_FUZZ_DIR"
   mkdir -p "$art" "$build/corpus/$h"
 
   # replay the regressions: each must load (or fail) within the limits
@@ -98,10 +105,10 @@ for h in "${harnesses[@]}"; do
       echo "== fuzz $h: regression $f"
       t0=$(date +%s)
       if ! "$exe" "${common[@]}" -artifact_prefix="$build/artifacts/regression-" "$f" \
-           >"$build/regression.log" 2>&1; then
-        tail -n 30 "$build/regression.log"
+           >"$build/regression-$h.log" 2>&1; then
+        tail -n 30 "$build/regression-$h.log"
         echo "fuzz.sh: regression $f FAILS ($(( $(date +%s) - t0 )) s)"
-        failed+=("$h: regression $f")
+        echo "$h: regression $f" >>"$build/failed-$h.txt"
       fi
     done
   fi
@@ -113,11 +120,32 @@ for h in "${harnesses[@]}"; do
        "$build/corpus/$h" "$(seeds "$h")" >"$build/fuzz-$h.log" 2>&1; then
     tail -n 60 "$build/fuzz-$h.log"
     find "$art" -type f -newer "$build/artifacts/.start-$h" | while read -r a; do show "$a"; done
-    failed+=("$h: finding (log $build/fuzz-$h.log)")
+    echo "$h: finding (log $build/fuzz-$h.log)" >>"$build/failed-$h.txt"
   else
     grep -E "^Done|stat::number_of_executed_units|stat::peak_rss" "$build/fuzz-$h.log" || true
     echo "fuzz $h: no finding; corpus $(ls "$build/corpus/$h" | wc -l) inputs"
   fi
+}
+
+for h in "${harnesses[@]}"; do
+  [ -x "$build/fuzz_$h" ] || { echo "fuzz.sh: no harness $h" >&2; exit 2; }
+done
+# the harnesses side by side, --jobs at a time (each is one process on one core: as
+# many executions in its $share s as alone, in less wall time); outputs in order
+failed=()
+for ((k = 0; k < ${#harnesses[@]}; k += jobs)); do
+  group=("${harnesses[@]:k:jobs}")
+  pids=()
+  for h in "${group[@]}"; do
+    fuzz_one "$h" >"$build/out-$h.txt" 2>&1 &
+    pids+=($!)
+  done
+  for j in "${!group[@]}"; do
+    h=${group[$j]}
+    wait "${pids[$j]}" || failed+=("$h: fuzz.sh's run of it stopped (see above)")
+    cat "$build/out-$h.txt"
+    while IFS= read -r line; do failed+=("$line"); done <"$build/failed-$h.txt"
+  done
 done
 
 echo "fuzz.sh: $(( $(date +%s) - start )) s including the build"

@@ -185,9 +185,37 @@ echo "mutate: scratch copy in $dir/, building (Release, LTO off)" >&2
 t0=$(now)
 cmake -S "$src" -B "$bld" -DCMAKE_BUILD_TYPE=Release -DRAILCAL_LTO=OFF -DRAILCAL_WERROR=OFF \
       -DRAILCAL_SANITIZE=OFF >"$logs/configure.log" 2>&1 || { cat "$logs/configure.log" >&2; die "configure failed"; }
-cmake --build "$bld" -j "$jobs" >"$logs/build.log" 2>&1 || { tail -30 "$logs/build.log" >&2; die "the unmutated tree does not build"; }
+
+# the programs the tests of folder $1 run: the test programs (test_<folder>_<name>
+# for the test <folder>/<name>) and railcal (the CLI tests and the scripts run it);
+# a mutant is built for these first and for everything only when it survives them
+all_targets=$(cmake --build "$bld" --target help | sed -nE 's/^(\.\.\. )?([A-Za-z0-9_]+)(:.*)?$/\2/p')
+targets_of() {
+  local names=(railcal) t
+  while read -r t; do
+    t=test_${t//\//_}
+    ! grep -qxF "$t" <<<"$all_targets" || names+=("$t")
+  done < <(ctest --test-dir "$bld" -N -R "^$1/" | sed -nE 's/^ *Test +#[0-9]+: (.*)$/\1/p')
+  echo "${names[*]}"
+}
+declare -A folder_targets=()
+for i in "${sel[@]}"; do
+  folder=${files[$i]%%/*}
+  [ -n "${folder_targets[$folder]:-}" ] || folder_targets[$folder]=$(targets_of "$folder")
+done
+
+# with a baseline: everything; without: only what the selected mutants' folders run
+first=()
+if [ "$baseline" -eq 0 ]; then
+  for folder in "${!folder_targets[@]}"; do
+    read -r -a t <<<"${folder_targets[$folder]}"
+    first+=("${t[@]}")
+  done
+fi
+[ ${#first[@]} -eq 0 ] || first=(--target "${first[@]}")
+cmake --build "$bld" -j "$jobs" "${first[@]}" >"$logs/build.log" 2>&1 || { tail -30 "$logs/build.log" >&2; die "the unmutated tree does not build"; }
 t_build0=$(secs "$t0" "$(now)")
-echo "mutate: built in ${t_build0} s" >&2
+echo "mutate: built in ${t_build0} s${first[*]:+ (what the tests of the mutated folders run)}" >&2
 
 if [ "$baseline" -eq 1 ]; then
   t0=$(now)
@@ -207,6 +235,11 @@ run_tests() {
   local log=$1
   shift
   ctest --test-dir "$bld" -j "$jobs" --timeout "$timeout" --stop-on-failure "$@" >>"$log" 2>&1 || true
+  # a test that did not run (its program not built) is an error of this script
+  if grep -qE '\*\*\*Not Run' "$log"; then
+    echo "NOT-RUN $(grep -E '\*\*\*Not Run' "$log" | sed -E 's/.*Test +#[0-9]+: ([^ ]+) .*/\1/' | head -n1)"
+    return
+  fi
   # a skipped test (batch/slurm without Slurm) kills nothing
   grep -E 'Test +#[0-9]+: ' "$log" | grep -vE ' Passed +[0-9.]+ sec|\*\*\*Skipped ' |
     sed -E 's/.*Test +#[0-9]+: ([^ ]+) .*\*\*\*([A-Za-z]+).*/\1 (\2)/; s/.*Test +#[0-9]+: ([^ ]+) .*/\1/' |
@@ -240,19 +273,30 @@ for i in "${sel[@]}"; do
     diff -u "$logs/orig" "$src/$f" || true
   } >>"$log"
   t0=$(now)
-  if ! cmake --build "$bld" -j "$jobs" >>"$log" 2>&1; then
+  folder=${f%%/*}
+  read -r -a targets <<<"${folder_targets[$folder]}"
+  if ! cmake --build "$bld" -j "$jobs" --target "${targets[@]}" >>"$log" 2>&1; then
     res_status[$i]=KILLED-BUILD res_by[$i]=compiler
     res_build[$i]=$(secs "$t0" "$(now)") res_test[$i]=-
   else
     echo "$f" >"$dirty" # everything else is rebuilt pristine
     t1=$(now)
     res_build[$i]=$(secs "$t0" "$t1")
-    # the tests of the mutated folder first, then the rest
-    folder=${f%%/*}
+    # the tests of the mutated folder first, then (everything built) the rest
     failed=$(run_tests "$log" -R "^$folder/")
-    [ -n "$failed" ] || failed=$(run_tests "$log" -E "^$folder/")
-    res_test[$i]=$(secs "$t1" "$(now)")
-    if [ -n "$failed" ]; then
+    t_rest=0
+    if [ -z "$failed" ]; then
+      t2=$(now)
+      cmake --build "$bld" -j "$jobs" >>"$log" 2>&1 || failed=compiler
+      t_rest=$(secs "$t2" "$(now)")
+      [ -n "$failed" ] || failed=$(run_tests "$log" -E "^$folder/")
+      res_build[$i]=$(awk -v a="${res_build[$i]}" -v t="$t_rest" 'BEGIN { printf "%.1f", a + t }')
+    fi
+    res_test[$i]=$(awk -v a="$(secs "$t1" "$(now)")" -v t="$t_rest" 'BEGIN { printf "%.1f", a - t }')
+    case "$failed" in NOT-RUN*) die "mutant $id: test ${failed#NOT-RUN } did not run (see $log)" ;; esac
+    if [ "$failed" = compiler ]; then
+      res_status[$i]=KILLED-BUILD res_by[$i]=compiler
+    elif [ -n "$failed" ]; then
       res_status[$i]=KILLED res_by[$i]=$failed
     else
       res_status[$i]=SURVIVED res_by[$i]=-

@@ -1,6 +1,21 @@
 # one cmocka executable per source file: tests/<folder>/test_<file>.c
 find_library(CMOCKA_LIB cmocka REQUIRED)
 set(RC_TESTS_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+# the longest tests start first (COST: seconds measured in .ci/run, docs/testing.md),
+# so that ctest -j2 does not end with one core idle behind a long test
+include(${RC_TESTS_DIR}/cost.cmake)
+rc_defer_costs()
+
+# test programs link the libraries' machine code without LTO: railcal is the LTO
+# program (golden/outputs, docs/examples and the CLI tests run it); an LTO link of
+# every test re-optimized the libraries ~100 times (3/4 of the Release build's time);
+# -ffp-contract=off and no -ffast-math: the same numbers with or without it
+function(rc_test_no_lto target)
+  if(CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+    set_target_properties(${target} PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
+    target_link_options(${target} PRIVATE -fno-lto)
+  endif()
+endfunction()
 
 # rc_add_test(<folder> <name> <libs...>) builds tests/<folder>/test_<name>.c; every
 # test links rc_params too, for the fixture that loads a model from a parameter
@@ -14,6 +29,8 @@ function(rc_add_test folder name)
     RC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     RC_BINARY_DIR="${CMAKE_BINARY_DIR}"
     RC_RAILCAL_EXE="$<TARGET_FILE:railcal>")
+  rc_test_no_lto(${target})
+  rc_defer_costs()
   add_test(NAME ${folder}/${name} COMMAND ${target})
   set_tests_properties(${folder}/${name} PROPERTIES
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
@@ -60,6 +77,11 @@ if(NOT RAILCAL_SANITIZE AND CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo|M
   set_tests_properties(docs/examples PROPERTIES TIMEOUT 1200)
 endif()
 
+# the checks of scripts alone (text of the sources, the python numpy model) run no
+# railcal code that the sanitizer build could check: Release builds only. (The numpy
+# test's railcal run is a 40-sample batch, which app/cli_batch and batch/ run under
+# the sanitizers.)
+if(NOT RAILCAL_SANITIZE)
 # every mutant of scripts/mutants.tsv still finds its text exactly once (a change
 # that moves a mutated expression updates the list; CI's mutants would call it STALE)
 add_test(NAME scripts/mutants
@@ -82,3 +104,5 @@ add_test(NAME scripts/numpy_lockstep
   COMMAND bash ${RC_TESTS_DIR}/scripts/numpy_lockstep.sh $<TARGET_FILE:railcal>
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(scripts/numpy_lockstep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+endif()
+

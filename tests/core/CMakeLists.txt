@@ -18,6 +18,7 @@ target_include_directories(test_core_layering PRIVATE ${CMAKE_SOURCE_DIR} ${RC_T
 add_dependencies(test_core_layering rc_core)
 target_link_libraries(test_core_layering PRIVATE
   -Wl,--whole-archive $<TARGET_FILE:rc_core> -Wl,--no-whole-archive ${MATH_LIB} ${CMOCKA_LIB})
+rc_test_no_lto(test_core_layering)
 add_test(NAME core/layering COMMAND test_core_layering)
 add_test(NAME core/layering_includes
   COMMAND sh -c "! grep -rnE '#include \"(params|batch|results|optimize|report|app)/' core/"
