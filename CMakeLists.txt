@@ -35,8 +35,13 @@ check_ipo_supported(RESULT RAILCAL_IPO OUTPUT ipo_msg)
 if(RAILCAL_IPO AND RAILCAL_LTO AND NOT RAILCAL_SANITIZE)
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
   # the objects carry machine code too: the test programs link it without LTO
-  # (tests/CMakeLists.txt; an LTO link of each of ~100 tests was most of the build)
-  add_compile_options(-ffat-lto-objects)
+  # (tests/CMakeLists.txt; an LTO link of each of ~100 tests was most of the build).
+  # gcc 12 judges that machine code (which slim LTO objects never showed it) with a
+  # few false maybe-uninitialized and format-truncation warnings: warn, do not fail
+  if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-ffat-lto-objects -Wno-error=maybe-uninitialized
+                        -Wno-error=format-truncation)
+  endif()
 endif()
 
 find_package(PkgConfig REQUIRED)

@@ -11,7 +11,7 @@ rc_defer_costs()
 # every test re-optimized the libraries ~100 times (3/4 of the Release build's time);
 # -ffp-contract=off and no -ffast-math: the same numbers with or without it
 function(rc_test_no_lto target)
-  if(CMAKE_INTERPROCEDURAL_OPTIMIZATION)
+  if(CMAKE_INTERPROCEDURAL_OPTIMIZATION AND CMAKE_C_COMPILER_ID STREQUAL "GNU")
     set_target_properties(${target} PROPERTIES INTERPROCEDURAL_OPTIMIZATION OFF)
     target_link_options(${target} PRIVATE -fno-lto)
   endif()
