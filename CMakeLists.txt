@@ -98,6 +98,7 @@ add_library(rc_batch STATIC
   batch/rc_stats.c
   batch/rc_strata.c
   batch/rc_sweep.c
+  batch/rc_pages.c
   batch/rc_batch.c
   batch/rc_mpi.c
   batch/rc_summary.c

@@ -12,6 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "batch/rc_pages.h"
 #include "batch/rc_stats.h"
 #include "params/rc_compile.h"
 #include "results/rc_percent.h"
@@ -263,16 +264,16 @@ static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t failures, 
   rc_duration(now - pg->t0, el, sizeof el);
   char bo[RC_PCT_LEN + 2];
   rc_pct_format(computed ? (double)failures / (double)computed : 0.0, bo, sizeof bo);
-  /* the failures are this call's: after a resume, of the rows run since */
-  char now_run[48] = "";
-  if (pg->done0 > 0)
-    snprintf(now_run, sizeof now_run, " of the %llu run now", (unsigned long long)computed);
-  fprintf(pg->out, "%s%s: %llu/%llu %s (%.1f%%)  %.0f %s/s  failures %llu%s (%s)  %s %s%s",
+  /* the failures are of the rows computed by this call (a few batches ahead
+   * of the committed count; after a resume, of the rows run since): said so */
+  fprintf(pg->out,
+          "%s%s: %llu/%llu %s (%.1f%%)  %.0f %s/s  failures %llu of %llu computed%s (%s)  %s %s%s",
           pg->tty ? "\r\033[K" : "", pg->cmd, (unsigned long long)done,
           (unsigned long long)pg->total, pg->what,
           pg->total ? 100.0 * (double)done / (double)pg->total : 100.0, rate, pg->what,
-          (unsigned long long)failures, now_run, bo, final ? "elapsed" : "ETA", final ? el : eta,
-          pg->tty && !final ? "" : "\n");
+          (unsigned long long)failures, (unsigned long long)computed,
+          pg->done0 > 0 ? " since the resume" : "", bo, final ? "elapsed" : "ETA",
+          final ? el : eta, pg->tty && !final ? "" : "\n");
   fflush(pg->out);
 }
 /* ---- the driver: a ring of batches and the single writer ---- */
@@ -463,24 +464,43 @@ static rc_sweep_columns *rc_sweep_columns_new(const rc_batch_config *cfg, uint64
 /* a value as the store gives it back: NULL (NaN) read as NAN, -0 as +0 */
 static double rc_stored_real(double v) { return isnan(v) ? NAN : v == 0.0 ? 0.0 : v; }
 
-/* row i of the batch the writer is appending, into the columns after the
- * committed ones (rc_store_append_each calls it while the row is in the cache;
- * the rows count once their batch is committed: rc_sweep_columns_commit) */
-static void rc_sweep_column_put(void *user, const rc_sample_row *row, size_t i) {
-  rc_sweep_columns *c = user;
-  if (i >= c->cap - c->n) return;
-  const size_t at = c->n + i;
-  c->idx[at] = (double)row->index;
-  c->outcome[at] = row->res.outcome;
-  for (int j = 0; j < c->n_inputs; j++) c->input[j][at] = rc_stored_real(row->input[j]);
+/* rows [0, m) of a batch into the columns at [at, at + m), column by column:
+ * the columns start at the same offset in their pages, so writing a row across
+ * them (31 lines in one L1 set) missed a line at every value */
+static void rc_sweep_columns_write(rc_sweep_columns *c, const rc_sample_row *rows, size_t at,
+                                   size_t m) {
+  if (at >= c->cap) return;
+  if (m > c->cap - at) m = c->cap - at;
+  for (size_t r = 0; r < m; r++) c->idx[at + r] = (double)rows[r].index;
+  for (size_t r = 0; r < m; r++) c->outcome[at + r] = rows[r].res.outcome;
+  for (int j = 0; j < c->n_inputs; j++)
+    for (size_t r = 0; r < m; r++) c->input[j][at + r] = rc_stored_real(rows[r].input[j]);
   int k = 0;
-#define RC_SWEEP_COLUMN_(name, unit, help) c->metric[k++][at] = rc_stored_real(row->res.name);
+#define RC_SWEEP_COLUMN_(name, unit, help)                                            \
+  for (size_t r = 0; r < m; r++) c->metric[k][at + r] = rc_stored_real(rows[r].res.name); \
+  k++;
   RC_RESULT_METRICS(RC_SWEEP_COLUMN_)
 #undef RC_SWEEP_COLUMN_
 }
 
-/* the n rows put since the last commit count */
-static void rc_sweep_columns_commit(rc_sweep_columns *c, size_t n) {
+/* the rows a group of the writer's copy (a line of each column) */
+#define RC_SWEEP_GROUP 8
+
+/* row i of the batch the writer is appending (rc_store_append_each calls it
+ * while the row is in the cache, rows in order): every RC_SWEEP_GROUP rows,
+ * the group into the columns after the committed ones; the rows count once
+ * their batch is committed (rc_sweep_columns_commit writes the last ones) */
+static void rc_sweep_column_put(void *user, const rc_sample_row *row, size_t i) {
+  rc_sweep_columns *c = user;
+  if (i % RC_SWEEP_GROUP == RC_SWEEP_GROUP - 1)
+    rc_sweep_columns_write(c, row - (RC_SWEEP_GROUP - 1), c->n + i - (RC_SWEEP_GROUP - 1),
+                           RC_SWEEP_GROUP);
+}
+
+/* the batch of n rows is committed: the rows not yet in a group, then they count */
+static void rc_sweep_columns_commit(rc_sweep_columns *c, const rc_sample_row *rows, size_t n) {
+  const size_t tail = n % RC_SWEEP_GROUP;
+  rc_sweep_columns_write(c, rows + (n - tail), c->n + (n - tail), tail);
   c->n += n > c->cap - c->n ? c->cap - c->n : n;
 }
 
@@ -501,6 +521,16 @@ static size_t rc_sweep_len(const rc_sweep *sw, uint64_t k) {
  * later batches are passed over (their slots still move on) */
 static void *rc_writer_main(void *arg) {
   rc_sweep *sw = arg;
+  /* while the first batch is computed: the ring and the columns faulted in
+   * (the workers may be writing the ring's first rows: no byte changes) */
+  rc_pages_populate(sw->rows, (size_t)sw->R * sw->B * sizeof *sw->rows);
+  rc_sweep_columns *c = sw->cols;
+  for (int j = 0; c && j < 2 + c->n_inputs + RC_SWEEP_METRICS; j++) {
+    void *col = j == 0 ? (void *)c->idx : j == 1 ? (void *)c->outcome
+              : j < 2 + c->n_inputs ? (void *)c->input[j - 2]
+                                    : (void *)c->metric[j - 2 - c->n_inputs];
+    rc_pages_populate(col, c->cap * (j == 1 ? sizeof *c->outcome : sizeof *c->idx));
+  }
   pthread_mutex_lock(&sw->lock);
   for (;;) {
     while (sw->committed == sw->handed && !sw->quit) pthread_cond_wait(&sw->cond, &sw->lock);
@@ -515,7 +545,7 @@ static void *rc_writer_main(void *arg) {
     if (st == RC_OK)
       st = rc_store_append_each(sw->store, sw->rows + (size_t)s * sw->B, n,
                                 sw->cols ? rc_sweep_column_put : NULL, sw->cols, &diag);
-    if (st == RC_OK && sw->cols) rc_sweep_columns_commit(sw->cols, n);
+    if (st == RC_OK && sw->cols) rc_sweep_columns_commit(sw->cols, sw->rows + (size_t)s * sw->B, n);
     double c1 = rc_thread_cpu();
     pthread_mutex_lock(&sw->lock);
     sw->wcpu += c1 - c0;

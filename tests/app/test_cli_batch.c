@@ -299,7 +299,7 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
   want_exit_at(res, 0, __FILE__, __LINE__);
   want_has_at("stdout", res->out, " samples were committed before, ", __FILE__, __LINE__);
   want_has_at("stderr", res->err, "batch: 3000/3000 samples (100.0%)", __FILE__, __LINE__);
-  want_has_at("stderr", res->err, " of the 1976 run now (", __FILE__, __LINE__);
+  want_has_at("stderr", res->err, " of 1976 computed since the resume (", __FILE__, __LINE__);
   assert_null(strstr(res->out, "INTERRUPTED"));
   want_same_at(export_samples(fx, full), export_samples(fx, part), "resumed export", __FILE__,
                __LINE__);
