@@ -15,6 +15,10 @@ option(RAILCAL_LTO "link-time optimization (off: faster rebuilds while developin
 # reproducible numbers: no contraction into fma, never -ffast-math
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -pedantic
                     -Wmissing-prototypes -Wshadow -Wstrict-prototypes)
+# gcc's "the ABI for passing parameters with 32-byte alignment has changed in
+# GCC 4.6" is a note about calls between code built with and without AVX; the
+# lane kernels pass their vectors only among functions of one target: no warning
+add_compile_options(-Wno-psabi)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 if(RAILCAL_WERROR)
   add_compile_options(-Werror)
