@@ -28,6 +28,7 @@ rc_worker *rc_worker_new(const rc_batch_ctx *ctx) {
   if (!w) return NULL;
   w->set = *ctx->nominal;
   rc_diag diag;
+  w->nominal_ok = rc_params_validate(ctx->nominal, &diag) == RC_OK;
   w->base_ok = rc_model_base_init(&w->base, &ctx->nominal->p, &diag) == RC_OK;
   memset(w->built, 0, sizeof w->built);
   return w;
@@ -87,18 +88,23 @@ static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, 
                              rc_sample_row *row) {
   const rc_spread_set *sp = ctx->spread;
   double u[RC_PLAN_MAX_DIMS];
+  rc_param_id changed[RC_SPREAD_MAX];
   rc_sampler_point(&ctx->sampler, i, u);
   /* every spread key is overwritten each sample: the rest stays nominal */
   for (int j = 0; j < sp->n; j++) {
     double value = rc_spread_quantile(&sp->s[j], u[j]);
     rc_spread_apply(&sp->s[j], &w->set.p, value);
     row->input[j] = value;
+    changed[j] = sp->s[j].id;
   }
   row->index = i;
   /* spreads are checked one key at a time at load; two of them together may still
-   * cross a consistency check: such a sample is kept as INVALID, not simulated */
+   * cross a consistency check: such a sample is kept as INVALID, not simulated.
+   * Only the spread keys differ from the nominal: with a valid nominal their
+   * range checks and the cross-field checks decide as the full check would */
   rc_diag diag;
-  if ((sp->n > 1 && rc_params_validate(&w->set, &diag) != RC_OK) ||
+  if ((sp->n > 1 && (w->nominal_ok ? rc_params_validate_changed(&w->set, changed, sp->n, &diag)
+                                   : rc_params_validate(&w->set, &diag)) != RC_OK) ||
       rc_worker_build(w, lane, &diag) != RC_OK) {
     memset(&row->res, 0, sizeof row->res);
     row->res.outcome = RC_OUTCOME_INVALID;

@@ -58,6 +58,8 @@ typedef struct rc_worker {
    * nominal (params/rc_compile.h), not cleared and compiled afresh */
   rc_model_base base;             /* the nominal at rc_worker_new and its model */
   bool base_ok;                   /* the base built (else every build is a full one) */
+  bool nominal_ok;                /* the nominal passed rc_params_validate (then a sample
+                                   * checks its spread keys' ranges and the cross checks) */
   bool built[RC_LANES_MAX];       /* m[lane] holds a model written by a build */
 } rc_worker;
 

@@ -755,19 +755,49 @@ static rc_status rc_check_oil(const rc_param_set *s, rc_diag *d) {
 
 typedef rc_status (*rc_check_fn)(const rc_param_set *s, rc_diag *d);
 
-static const rc_check_fn rc_checks[] = {
-    rc_check_ranges,  rc_check_orders, rc_check_grooves, rc_check_valve, rc_check_currents,
-    rc_check_splines, rc_check_steps,  rc_check_work,    rc_check_signals, rc_check_gears,
-    rc_check_oil,
+/* the cross-field checks, in the order they report, after the range checks */
+static const rc_check_fn rc_cross_checks[] = {
+    rc_check_orders, rc_check_grooves, rc_check_valve,   rc_check_currents, rc_check_splines,
+    rc_check_steps,  rc_check_work,    rc_check_signals, rc_check_gears,    rc_check_oil,
 };
 
+/* every cross-field check after a range check that gave st */
+static rc_status rc_check_cross(const rc_param_set *set, rc_status st, rc_diag *diag) {
+  for (size_t i = 0; st == RC_OK && i < sizeof rc_cross_checks / sizeof rc_cross_checks[0]; i++)
+    st = rc_cross_checks[i](set, diag);
+  if (st == RC_OK) diag->msg[0] = '\0';
+  return st;
+}
+
 rc_status rc_params_validate(const rc_param_set *set, rc_diag *diag) {
-  for (size_t i = 0; i < sizeof rc_checks / sizeof rc_checks[0]; i++) {
-    rc_status st = rc_checks[i](set, diag);
+  return rc_check_cross(set, rc_check_ranges(set, diag), diag);
+}
+
+/* the range checks of the parameters ids[0 .. n) in table order, each once:
+ * the breach rc_check_ranges reports first when only they can be out of range */
+static rc_status rc_check_ranges_of(const rc_param_set *s, const rc_param_id *ids, int n,
+                                    rc_diag *d) {
+  rc_param_id order[RC_CHANGED_MAX];
+  int m = 0;
+  if (n > RC_CHANGED_MAX) return rc_check_ranges(s, d);
+  for (int i = 0; i < n; i++) {
+    if ((int)ids[i] < 0 || ids[i] >= RC_PARAM_COUNT) continue;
+    int k = m++;
+    for (; k > 0 && order[k - 1] > ids[i]; k--) order[k] = order[k - 1];
+    order[k] = ids[i];
+  }
+  for (int i = 0; i < m; i++) {
+    if (i > 0 && order[i] == order[i - 1]) continue;
+    const rc_param_type_ops *t = RC_TYPE_OF(order[i]);
+    rc_status st = t->check ? t->check(s, order[i], d) : RC_OK;
     if (st != RC_OK) return st;
   }
-  diag->msg[0] = '\0';
   return RC_OK;
+}
+
+rc_status rc_params_validate_changed(const rc_param_set *set, const rc_param_id *changed, int n,
+                                     rc_diag *diag) {
+  return rc_check_cross(set, rc_check_ranges_of(set, changed, n, diag), diag);
 }
 
 /* ---- dump ---- */

@@ -148,6 +148,17 @@ rc_status rc_params_override(rc_param_set *set, const char *assignment, rc_diag 
 /* range and consistency checks of a complete set (rc_params_load calls it) */
 rc_status rc_params_validate(const rc_param_set *set, rc_diag *diag);
 
+/* most changed parameters rc_params_validate_changed checks one by one (more:
+ * every range check) */
+#define RC_CHANGED_MAX 64
+
+/* rc_params_validate of a set that differs from one that passed it only in the
+ * parameters changed[0 .. n) (any order, repeats allowed), such as a sweep's
+ * sample: the range checks of those and every cross-field check, the same
+ * status and message as rc_params_validate gives the set */
+rc_status rc_params_validate_changed(const rc_param_set *set, const rc_param_id *changed, int n,
+                                     rc_diag *diag);
+
 /* print the complete effective set in the SPEC Appendix A layout, every value in
  * its documented unit with %.17g: the output is a valid parameter file that
  * reproduces the set bit for bit */

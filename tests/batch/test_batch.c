@@ -297,6 +297,39 @@ static void test_invalid_samples(void **state) {
   free(spread);
 }
 
+/* a nominal that did not pass the full check (a key outside the spreads out of
+ * range, as a caller that fills a set by hand may hand over): each sample of
+ * two spreads is checked in full, so every one is INVALID, not simulated */
+static void test_invalid_nominal(void **state) {
+  fixture *f = *state;
+  rc_param_set *set = calloc(1, sizeof *set);
+  rc_spread_set *spread = calloc(1, sizeof *spread);
+  assert_non_null(set);
+  assert_non_null(spread);
+  load_spread(f, "nominal.yaml",
+              "base: " RC_SOURCE_DIR "/params/scenarios/downshift_3_2_supervisor.yaml\n"
+              "spread:\n  clutch_drag.mu_cd: ±20%\n  clutch_drag.h_cd: ±10%\n",
+              set, spread);
+  assert_int_equal(spread->n, 3); /* z, mu_cd, h_cd */
+  set->p.mu_solid = -0.5;         /* below its range [0, ...] */
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_params_validate(set, &diag), RC_ERR_RANGE);
+  rc_batch_ctx ctx;
+  assert_int_equal(rc_batch_ctx_init(&ctx, set, spread, RC_PLAN_MC, 3, 8, &diag), RC_OK);
+  rc_worker *w = rc_worker_new(&ctx);
+  assert_non_null(w);
+  for (uint64_t i = 0; i < 8; i++) {
+    rc_sample_row row;
+    memset(&row, 0, sizeof row);
+    rc_batch_sample(&ctx, w, i, &row);
+    assert_int_equal(row.res.outcome, RC_OUTCOME_INVALID);
+    assert_int_equal(row.res.steps, 0);
+  }
+  rc_worker_free(w);
+  free(set);
+  free(spread);
+}
+
 /* the one map: every sample's row equals rc_batch_sample's alone, at its index,
  * with 1 and 3 threads, from a first sample other than 0 */
 typedef struct rc_rows {
@@ -531,6 +564,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_sample_is_pure, setup, teardown),
       cmocka_unit_test_setup_teardown(test_noise_samples_differ, setup, teardown),
       cmocka_unit_test_setup_teardown(test_invalid_samples, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_invalid_nominal, setup, teardown),
       cmocka_unit_test(test_engines_equal),
       cmocka_unit_test_setup_teardown(test_map, setup, teardown),
       cmocka_unit_test_setup_teardown(test_eval, setup, teardown),

@@ -6,6 +6,7 @@
 
 #include "params/rc_params.h"
 #include "params/rc_params_internal.h"
+#include "params/rc_spread.h"
 #include "params/rc_units.h"
 #include "rc_test_files.h"
 
@@ -459,6 +460,163 @@ static void test_reference(void **state) {
   free(text);
 }
 
+/* ---- the reduced check of a sweep's sample ---- */
+
+/* the full and the reduced check of w (changed: the ids that differ from the
+ * valid base) agree on status and text; returns the status */
+static rc_status check_same(const rc_param_set *w, const rc_param_id *changed, int n,
+                            rc_diag *out) {
+  rc_diag full, part;
+  memset(&full, 'x', sizeof full);
+  memset(&part, 'y', sizeof part);
+  rc_status a = rc_params_validate(w, &full), b = rc_params_validate_changed(w, changed, n, &part);
+  if (a != b || strcmp(full.msg, part.msg) != 0)
+    print_error("full %d '%s'\nreduced %d '%s'\n", a, full.msg, b, part.msg);
+  assert_int_equal(a, b);
+  assert_string_equal(full.msg, part.msg);
+  if (out) *out = full;
+  return a;
+}
+
+/* a shipped sweep's base and spreads, loaded into set and sp */
+static void load_sweep(const char *file, const char *set_arg, rc_param_set *set,
+                       rc_spread_set *sp) {
+  char path[PATH_MAX];
+  rc_diag d;
+  snprintf(path, sizeof path, "%s/params/scenarios/%s", RC_SOURCE_DIR, file);
+  const char *sets[1] = {set_arg};
+  rc_status st = rc_params_load(path, sets, set_arg ? 1 : 0, set, &d);
+  if (st == RC_OK) st = rc_spread_load(path, sets, set_arg ? 1 : 0, set, sp, &d);
+  if (st != RC_OK) print_error("%s\n", d.msg);
+  assert_int_equal(st, RC_OK);
+  assert_true(sp->n >= 2);
+}
+
+/* the values one spread key takes in the scan: its range's ends and beyond, NaN,
+ * its spread's ends, and the value of every real parameter of the base (equal
+ * values break the strict orders a key is in); their number */
+static int scan_values(const rc_param_set *base, const rc_spread *s, double *v) {
+  const rc_param_info *info = &rc_param_infos[s->id];
+  int n = 0;
+  double lo = info->lo, hi = info->hi;
+  if (isfinite(lo)) v[n++] = lo, v[n++] = lo - fmax(1.0, fabs(lo)), v[n++] = nextafter(lo, -INFINITY);
+  if (isfinite(hi)) v[n++] = hi, v[n++] = hi + fmax(1.0, fabs(hi)), v[n++] = nextafter(hi, INFINITY);
+  v[n++] = NAN, v[n++] = -INFINITY, v[n++] = INFINITY, v[n++] = s->lo, v[n++] = s->hi;
+  v[n++] = 1e6 * fmax(1.0, fabs(s->hi)), v[n++] = -1e6 * fmax(1.0, fabs(s->lo));
+  for (int i = 0; i < RC_PARAM_COUNT; i++)
+    if (rc_param_infos[i].type == RC_PT_REAL) v[n++] = rc_param_get(&base->p, (rc_param_id)i, 0);
+  return n;
+}
+
+/* every spread key of every shipped sweep, alone at each scan value, then each
+ * pair out of range together: the reduced check gives the full check's answer.
+ * The cold sweep once more with a thin oil (nu100 3 mm^2/s: nu < 2 mm^2/s
+ * before T_oil's upper end, 150 degC): hot T_oil values break the oil law */
+static void test_validate_changed_spreads(void **state) {
+  (void)state;
+  static const char *const files[] = {"downshift_3_2_sweep.yaml", "downshift_3_2_cold_sweep.yaml",
+                                      "upshift_2_3_sweep.yaml", "downshift_3_2_cold_sweep.yaml"};
+  static const char *const sets[] = {NULL, NULL, NULL, "oil.nu100=3"};
+  rc_param_set *base = malloc(sizeof *base), *w = malloc(sizeof *w);
+  rc_spread_set *sp = malloc(sizeof *sp);
+  double *v = malloc((RC_PARAM_COUNT + 16) * sizeof *v);
+  assert_non_null(base && w && sp && v);
+  int rejected = 0, cross = 0, total = 0;
+  for (size_t f = 0; f < sizeof files / sizeof files[0]; f++) {
+    load_sweep(files[f], sets[f], base, sp);
+    rc_param_id ids[RC_SPREAD_MAX], rev[RC_SPREAD_MAX];
+    for (int j = 0; j < sp->n; j++) ids[j] = sp->s[j].id, rev[sp->n - 1 - j] = sp->s[j].id;
+    assert_int_equal(check_same(base, ids, sp->n, NULL), RC_OK);
+    for (int j = 0; j < sp->n; j++) {
+      const int nv = scan_values(base, &sp->s[j], v);
+      for (int k = 0; k < nv; k++) {
+        *w = *base;
+        rc_spread_apply(&sp->s[j], &w->p, v[k]);
+        rc_diag d;
+        rc_status st = check_same(w, k % 2 ? ids : rev, sp->n, &d);
+        total++;
+        rejected += st != RC_OK;
+        cross += st != RC_OK && !strstr(d.msg, "is out of range");
+      }
+    }
+    /* two keys out of range together: the one first in the table is reported,
+     * whatever the order of the list */
+    for (int a = 0; a < sp->n; a++)
+      for (int b = 0; b < sp->n; b++) {
+        if (sp->s[a].id == sp->s[b].id) continue;
+        *w = *base;
+        rc_spread_apply(&sp->s[a], &w->p, NAN);
+        rc_spread_apply(&sp->s[b], &w->p, NAN);
+        assert_int_equal(check_same(w, ids, sp->n, NULL), RC_ERR_RANGE);
+        assert_int_equal(check_same(w, rev, sp->n, NULL), RC_ERR_RANGE);
+        rc_diag d;
+        rc_params_validate(w, &d);
+        rc_param_id first = sp->s[a].id < sp->s[b].id ? sp->s[a].id : sp->s[b].id;
+        assert_has(d.msg, rc_param_infos[first].path);
+      }
+  }
+  /* the scan reaches both kinds of breach: ranges, and the oil law of T_oil's
+   * hot end (thin oil) */
+  print_message("scan: %d sets, %d rejected, %d by a cross check\n", total, rejected, cross);
+  assert_true(total > 1000);
+  assert_true(rejected > 100);
+  assert_true(cross > 0);
+  free(base), free(w), free(sp), free(v);
+}
+
+/* an order or derived check broken by a changed key outside the shipped
+ * spreads, with and without a spread key out of range at the same time; a key
+ * that is not in the list is trusted (its range is not checked again) */
+static void test_validate_changed_orders(void **state) {
+  (void)state;
+  rc_param_set *base = malloc(sizeof *base), *w = malloc(sizeof *w);
+  rc_spread_set *sp = malloc(sizeof *sp);
+  assert_non_null(base && w && sp);
+  load_sweep("downshift_3_2_sweep.yaml", NULL, base, sp);
+  rc_param_id ids[RC_SPREAD_MAX + 1];
+  for (int j = 0; j < sp->n; j++) ids[j] = sp->s[j].id;
+  const int n = sp->n + 1;
+  /* each breach: the key, its new value (from another key of the base), the status */
+  const struct {
+    rc_param_id id;
+    double value;
+    rc_status want;
+  } cases[] = {
+      {RC_P_x_ring, base->p.x_ring_free, RC_ERR_GEOMETRY},     /* travel order */
+      {RC_P_x_in, base->p.x_gear, RC_ERR_GEOMETRY},            /* travel order */
+      {RC_P_r1, base->p.r2, RC_ERR_GEOMETRY},                  /* clutch radii */
+      {RC_P_S1, base->p.S2, RC_ERR_RANGE},                     /* Stribeck order */
+      {RC_P_clearance, base->p.pitch / 2, RC_ERR_GEOMETRY},    /* splines */
+      {RC_P_a, 2 * base->p.b / base->p.n_grooves, RC_ERR_GEOMETRY}, /* grooves */
+      {RC_P_I_sync, 2 * base->p.I_max, RC_ERR_RANGE},          /* currents */
+      {RC_P_t_max, 1e9 * base->p.dt, RC_ERR_RANGE},            /* the work bound */
+  };
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    ids[n - 1] = cases[c].id;
+    *w = *base;
+    rc_param_set_value(&w->p, cases[c].id, 0, cases[c].value);
+    rc_status st = check_same(w, ids, n, NULL);
+    if (st != cases[c].want) print_error("case %zu: %d\n", c, st);
+    assert_int_equal(st, cases[c].want);
+    /* with mu_cd out of range too: the range breach comes first */
+    rc_param_set_value(&w->p, RC_P_mu_cd, 0, -1.0);
+    assert_int_equal(check_same(w, ids, n, NULL), RC_ERR_RANGE);
+  }
+  /* x_ring out of range but not in the list: trusted by the reduced check */
+  *w = *base;
+  rc_param_set_value(&w->p, RC_P_x_ring, 0, -1.0);
+  rc_diag d;
+  assert_int_equal(rc_params_validate(w, &d), RC_ERR_RANGE);
+  assert_int_equal(rc_params_validate_changed(w, ids, sp->n, &d), RC_OK);
+  assert_string_equal(d.msg, "");
+  /* a list longer than RC_CHANGED_MAX: every range checked */
+  rc_param_id many[RC_CHANGED_MAX + 1];
+  for (int i = 0; i <= RC_CHANGED_MAX; i++) many[i] = RC_P_mu_cd;
+  assert_int_equal(rc_params_validate_changed(w, many, RC_CHANGED_MAX + 1, &d), RC_ERR_RANGE);
+  assert_has(d.msg, "synchronizer.x_ring: -1 m is out of range");
+  free(base), free(w), free(sp);
+}
+
 static int setup(void **state) { return rc_tmp_setup(state); }
 static int teardown(void **state) { return rc_tmp_teardown(state); }
 
@@ -485,6 +643,8 @@ int main(void) {
       T(test_dump_round_trip_long_trace),
       T(test_dump_layout),
       cmocka_unit_test(test_reference),
+      cmocka_unit_test(test_validate_changed_spreads),
+      cmocka_unit_test(test_validate_changed_orders),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
