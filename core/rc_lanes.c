@@ -106,7 +106,10 @@ typedef struct rc_flight {
   unsigned long runs;                      /* group runs so far */
 } rc_flight;
 
-static int rc_count(unsigned a) { return __builtin_popcount(a); }
+/* the lanes in a group's mask: 4 bits, each count a nibble of one constant
+ * (__builtin_popcount without -mpopcnt is a call into libgcc; 0.5 % of a sweep) */
+_Static_assert(RC_VW <= 4, "rc_count counts masks of up to 4 bits");
+static int rc_count(unsigned a) { return (int)(0x4332322132212110ull >> (4 * (a & 15u)) & 15u); }
 
 /* lane l leaves its group: its state back into its rc_data */
 static void rc_flight_leave(rc_flight *f, int l) {
