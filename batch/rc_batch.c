@@ -82,6 +82,17 @@ static rc_status rc_batch_ctx_config(rc_batch_ctx *ctx, const rc_batch_config *c
   return RC_OK;
 }
 
+/* a sampled set that was not simulated: INVALID, and no metric (every one
+ * NaN, NULL in the store: a 0 would count in the statistics as a measured
+ * value, an F_peak of 0 N) */
+static void rc_row_invalid(rc_sample_row *row) {
+  memset(&row->res, 0, sizeof row->res);
+  row->res.outcome = RC_OUTCOME_INVALID;
+#define RC_BATCH_NAN_(field, unit, text) row->res.field = NAN;
+  RC_RESULT_METRICS(RC_BATCH_NAN_)
+#undef RC_BATCH_NAN_
+}
+
 /* draw sample i's inputs into row and build its model into *m; false when the
  * sampled set is invalid (row->res is then the NUMERIC record) */
 static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, int lane,
@@ -106,10 +117,7 @@ static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, 
   if ((sp->n > 1 && (w->nominal_ok ? rc_params_validate_changed(&w->set, changed, sp->n, &diag)
                                    : rc_params_validate(&w->set, &diag)) != RC_OK) ||
       rc_worker_build(w, lane, &diag) != RC_OK) {
-    memset(&row->res, 0, sizeof row->res);
-    row->res.outcome = RC_OUTCOME_INVALID;
-    row->res.t_engage = NAN;
-    row->res.margin = NAN; /* not simulated: no margin */
+    rc_row_invalid(row);
     return false;
   }
   w->m[lane].failure_set = ctx->failure_set;
@@ -148,9 +156,7 @@ static bool rc_batch_prepare_job(const rc_range *r, uint64_t j, int lane, rc_sam
   if (!r->job(r->job_user, j, &r->w->set.p, sample, row) ||
       rc_params_validate(&r->w->set, &diag) != RC_OK ||
       rc_worker_build(r->w, lane, &diag) != RC_OK) {
-    memset(&row->res, 0, sizeof row->res);
-    row->res.outcome = RC_OUTCOME_INVALID;
-    row->res.t_engage = NAN;
+    rc_row_invalid(row);
     return false;
   }
   return true;

@@ -283,7 +283,10 @@ static void test_invalid_samples(void **state) {
       assert_string_equal(name, "INVALID");
       assert_int_equal(row.res.outcome, RC_OUTCOME_INVALID);
       assert_int_equal(row.res.steps, 0);
-      assert_true(isnan(row.res.t_engage));
+      /* no metric at all: a 0 (F_peak 0 N) would count in the statistics */
+#define T_NAN_(field, unit, text) assert_true(isnan(row.res.field));
+      RC_RESULT_METRICS(T_NAN_)
+#undef T_NAN_
     } else {
       n_ok++;
       assert_true(row.res.steps > 0);
