@@ -9,6 +9,8 @@
 #include <x86intrin.h>
 #endif
 
+#include "app/rc_cli_bench.h"
+
 #include "app/rc_cli.h"
 #include "core/rc_bench_floor.h"
 #include "core/rc_lanes.h"
@@ -44,9 +46,15 @@ static const char rc_bench_usage[] =
     "counted). Last, the share of the steps the lane engine ran in its vector\n"
     "kernels (the rest are scalar steps), and how many lanes each kernel's vector\n"
     "steps carried on average (of 4), and what a lane-step costs in each kernel\n"
-    "(ns, best of the R rounds of one more lane run that reads the time-stamp\n"
-    "counter around every kernel run, its ticks scaled to the run's CPU time;\n"
-    "the scalar steps' figure holds the scheduling too). Sweeps read no clock.\n"
+    "(ns: each round runs the lanes once more, reading the time-stamp counter\n"
+    "around every kernel run; all the figures come from the round whose clocked\n"
+    "run took the least wall time; the scalar steps' figure holds the scheduling\n"
+    "too), each kernel's share of that run's time (they add up to 100 %), and\n"
+    "the check: the costs x their lane-steps summed beside the run's CPU time\n"
+    "and wall time and the lanes row. When the clocked run had a core for less\n"
+    "than 97 % of its wall time (a busy machine) or the sum is more than 3 % off\n"
+    "its CPU time, a warning line says the per-kernel figures are not reliable.\n"
+    "Sweeps read no clock.\n"
     "\n"
     "options:\n"
     "  --runs N              number of simulations (default 200)\n"
@@ -64,6 +72,13 @@ static double rc_now(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* the wall time, the waits for a core included */
+static double rc_wall(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 /* the per-kernel clock of the lane engine's clocked round: the time-stamp
  * counter where there is one (a few ns a read), else the monotonic clock in ns */
 static uint64_t rc_bench_ticks(void) {
@@ -76,27 +91,101 @@ static uint64_t rc_bench_ticks(void) {
 #endif
 }
 
-/* the lane engine's cost per lane-step in each kernel (P2 ramp, P1, P3, P4,
- * P2 steady) and per scalar step (the steps outside the kernels, with the
- * scheduling) from one clocked run, in ns: the best of the rounds in best[] */
-typedef struct rc_bench_kernel_ns {
-  double ns[6];
-  double overhead; /* the clocked run's CPU time over the unclocked best */
-} rc_bench_kernel_ns;
-
-static void rc_bench_kernel_cost(const rc_lanes_stats *st, double ns_per_tick, double *best) {
-  const long lane_steps[5] = {st->p2_steps - st->p2_steady_steps, st->p1_steps, st->p3_steps,
-                              st->p4_steps, st->p2_steady_steps};
+rc_bench_kernels rc_bench_kernel_costs(const rc_lanes_stats *st, double ns_per_tick, double cpu_s,
+                                       double wall_s) {
+  rc_bench_kernels k = {.lane_steps = {st->p2_steps - st->p2_steady_steps, st->p1_steps,
+                                       st->p3_steps, st->p4_steps, st->p2_steady_steps},
+                        .steps = st->steps, .cpu_s = cpu_s, .wall_s = wall_s};
   long in_kernels = 0;
   uint64_t ticks_in = 0;
-  for (int k = 0; k < 5; k++) {
-    in_kernels += lane_steps[k], ticks_in += st->kernel_ticks[k];
-    const double ns = (double)st->kernel_ticks[k] * ns_per_tick / (double)lane_steps[k];
-    if (lane_steps[k] > 0 && ns < best[k]) best[k] = ns;
+  double ticks[RC_BENCH_PARTS];
+  for (int p = 0; p < RC_BENCH_PARTS - 1; p++) {
+    in_kernels += k.lane_steps[p], ticks_in += st->kernel_ticks[p];
+    ticks[p] = (double)st->kernel_ticks[p];
   }
-  const long scalar_steps = st->steps - in_kernels;
-  const double ns = (double)(st->ticks - ticks_in) * ns_per_tick / (double)scalar_steps;
-  if (scalar_steps > 0 && ns < best[5]) best[5] = ns;
+  k.lane_steps[RC_BENCH_PARTS - 1] = st->steps - in_kernels;
+  ticks[RC_BENCH_PARTS - 1] = st->ticks >= ticks_in ? (double)(st->ticks - ticks_in) : 0.0;
+  for (int p = 0; p < RC_BENCH_PARTS; p++) {
+    k.ns[p] = k.lane_steps[p] > 0 ? ticks[p] * ns_per_tick / (double)k.lane_steps[p] : NAN;
+    k.sum_s += 1e-9 * ticks[p] * ns_per_tick;
+  }
+  return k;
+}
+
+/* each part's share of the sum in tenths of a per cent, rounded so that they
+ * add up to 1000 (largest remainders get the tenths the rounding down left) */
+static void rc_bench_shares(const rc_bench_kernels *k, int tenths[RC_BENCH_PARTS]) {
+  double part[RC_BENCH_PARTS], sum = 0.0, rest[RC_BENCH_PARTS];
+  for (int p = 0; p < RC_BENCH_PARTS; p++) {
+    part[p] = isfinite(k->ns[p]) ? k->ns[p] * (double)k->lane_steps[p] : 0.0;
+    sum += part[p];
+  }
+  /* each floor loses less than a tenth: at most 5 tenths to hand out */
+  int total = 0;
+  for (int p = 0; p < RC_BENCH_PARTS; p++) {
+    const double exact = sum > 0.0 ? 1000.0 * part[p] / sum : 0.0;
+    tenths[p] = (int)floor(exact);
+    rest[p] = exact - tenths[p];
+    total += tenths[p];
+  }
+  while (total > 0 && total < 1000) {
+    int top = 0;
+    for (int p = 1; p < RC_BENCH_PARTS; p++)
+      if (rest[p] > rest[top]) top = p;
+    tenths[top]++, rest[top] = -1.0, total++;
+  }
+}
+
+/* the warning line when the priced run is not to be trusted: the machine was
+ * busy (the thread had a core for less than RC_BENCH_BUSY_CPU_SHARE of the
+ * run's wall time), or the sum of the costs is off the run's CPU time */
+static void rc_bench_warn(FILE *out, const rc_bench_kernels *k) {
+  const double share = k->wall_s > 0.0 ? k->cpu_s / k->wall_s : 1.0;
+  const double off = k->cpu_s > 0.0 ? k->sum_s / k->cpu_s - 1.0 : 0.0;
+  if (share < RC_BENCH_BUSY_CPU_SHARE)
+    fprintf(out,
+            "lanes warning: the machine was busy: the clocked run had a core for %.1f %% of its "
+            "wall time (CPU %.3f ms of %.3f ms; trusted from %.0f %%): the ns per lane-step "
+            "above hold time the thread waited for a core and are not reliable; rerun on a "
+            "quiet machine or with more --rounds\n",
+            100.0 * share, 1e3 * k->cpu_s, 1e3 * k->wall_s, 100.0 * RC_BENCH_BUSY_CPU_SHARE);
+  else if (fabs(off) > 1.0 - RC_BENCH_BUSY_CPU_SHARE)
+    fprintf(out,
+            "lanes warning: the costs x lane-steps add up to %.3f ms, %+.1f %% off the clocked "
+            "run's CPU time %.3f ms (more than %.0f %%): the tick clock did not keep pace with "
+            "the run; the ns per lane-step above are not reliable\n",
+            1e3 * k->sum_s, 100.0 * off, 1e3 * k->cpu_s, 100.0 * (1.0 - RC_BENCH_BUSY_CPU_SHARE));
+}
+
+void rc_bench_print_kernels(FILE *out, const rc_bench_kernels *k, double unclocked_s, long round,
+                            long rounds, long busy_rounds) {
+  /* print order: P1, P2 (ramp), steady, P3, P4, scalar steps */
+  static const int order[RC_BENCH_PARTS] = {1, 0, 4, 2, 3, 5};
+  static const char *const names[RC_BENCH_PARTS] = {"P2", "P1", "P3", "P4", "steady",
+                                                    "scalar steps and scheduling"};
+  char f[RC_BENCH_PARTS][32];
+  for (int p = 0; p < RC_BENCH_PARTS; p++)
+    snprintf(f[p], sizeof f[p], isfinite(k->ns[p]) ? "%.2f" : "-", k->ns[p]);
+  fprintf(out,
+          "lanes ns per lane-step: P1 %s, P2 %s, steady %s, P3 %s, P4 %s; scalar steps and "
+          "scheduling %s (the clocked run of round %ld of %ld, the least wall time)\n",
+          f[1], f[0], f[4], f[2], f[3], f[5], round, rounds);
+  int tenths[RC_BENCH_PARTS];
+  rc_bench_shares(k, tenths);
+  fputs("lanes time per kernel:", out);
+  for (int i = 0; i < RC_BENCH_PARTS; i++)
+    fprintf(out, "%s %s %d.%d %%", i ? "," : "", names[order[i]], tenths[order[i]] / 10,
+            tenths[order[i]] % 10);
+  fputs(" (of the sum below)\n", out);
+  const double steps = k->steps > 0 ? (double)k->steps : 1.0;
+  fprintf(out,
+          "lanes sum: ns x lane-steps %.3f ms = %.2f ns a sample-step; the clocked run's CPU "
+          "time %.3f ms (wall %.3f ms, a core %.1f %% of it; %ld of %ld rounds busy); the lanes "
+          "row %.2f ns (the clocked run %+.1f %% CPU time over it)\n",
+          1e3 * k->sum_s, 1e9 * k->sum_s / steps, 1e3 * k->cpu_s, 1e3 * k->wall_s,
+          k->wall_s > 0.0 ? 100.0 * k->cpu_s / k->wall_s : 100.0, busy_rounds, rounds,
+          1e9 * unclocked_s / steps, unclocked_s > 0.0 ? 100.0 * (k->cpu_s / unclocked_s - 1.0) : 0.0);
+  rc_bench_warn(out, k);
 }
 
 /* the bench's samples: z evenly over one pitch, so the mix of alignments is a
@@ -128,19 +217,30 @@ static void rc_bench_done(void *user, int lane, uint64_t tag, const rc_data *d) 
   s->engaged += d->res.outcome == RC_OUTCOME_ENGAGED;
 }
 
-/* one clocked lane run of the bench's samples: the cost per kernel into kn
- * (the best so far), its CPU time into *best (the best so far) */
-static void rc_bench_clocked(const rc_model *m, long runs, long w, rc_data *const *lane_d,
-                             rc_bench_kernel_ns *kn, double *best) {
+/* the clocked lane runs of the rounds: the one of the least wall time (the
+ * least disturbed; its kernels priced from its own ticks, never mixed with
+ * another round's), how many were busy, and the tick clock against the
+ * monotonic clock from the first round's start to the last clocked run's end */
+typedef struct rc_bench_clocked_best {
+  rc_lanes_stats st;
+  double cpu_s, wall_s;     /* the best run's CPU and wall time, s */
+  long round, busy_rounds;  /* the best run's round (1-based); rounds busy */
+  double wall0, wall1;      /* s, the monotonic clock at the calibration's ends */
+  uint64_t tick0, tick1;    /* the tick clock there */
+} rc_bench_clocked_best;
+
+/* one clocked lane run of the bench's samples in round r (0-based) into b */
+static void rc_bench_clocked(const rc_model *m, long runs, long w, rc_data *const *lane_d, long r,
+                             rc_bench_clocked_best *b) {
   rc_bench_src src = {.m = m, .runs = runs};
   rc_lanes_stats st;
-  const double c0 = rc_now();
+  const double w0 = rc_wall(), c0 = rc_now();
   rc_lanes_run_clocked((int)w, lane_d, rc_bench_next, rc_bench_done, &src, &st, rc_bench_ticks);
-  const double c1 = rc_now();
-  if (c1 - c0 < *best) *best = c1 - c0;
-  /* ticks to ns by the run's CPU time: the ticks a busy machine's other
-   * threads take are spread over the kernels as their time is */
-  if (st.ticks > 0) rc_bench_kernel_cost(&st, 1e9 * (c1 - c0) / (double)st.ticks, kn->ns);
+  const double c1 = rc_now(), w1 = rc_wall();
+  b->tick1 = rc_bench_ticks(), b->wall1 = rc_wall();
+  if (c1 - c0 < RC_BENCH_BUSY_CPU_SHARE * (w1 - w0)) b->busy_rounds++;
+  if (b->round == 0 || w1 - w0 < b->wall_s)
+    b->st = st, b->cpu_s = c1 - c0, b->wall_s = w1 - w0, b->round = r + 1;
 }
 
 #ifndef RAILCAL_BIN_TO_PARAMS
@@ -173,10 +273,12 @@ static bool rc_bench_default(char *buf, size_t size, const char *rel) {
 
 /* the table: each engine's rates beside the floor, the kernels' shares */
 static void rc_bench_print(const char *file, long runs, long rounds, long w, long engaged,
-                           long steps, long floor_steps, const double best[4],
-                           const rc_lanes_stats *st, const rc_bench_kernel_ns *kn) {
-  double floor1 = (double)floor_steps / best[2];
-  double floor4 = (double)(floor_steps / RC_LANES_W * RC_LANES_W) / best[3];
+                           long steps, const double best[4],
+                           const rc_lanes_stats *st, const rc_bench_clocked_best *cb) {
+  /* the floor ran as many steps as the engines (on RC_LANES_W chains, rounded
+   * down to a multiple) */
+  double floor1 = (double)steps / best[2];
+  double floor4 = (double)(steps / RC_LANES_W * RC_LANES_W) / best[3];
   printf("bench %s: %ld runs, %ld engaged, %ld steps, best of %ld rounds, one thread\n", file,
          runs, engaged, steps, rounds);
   printf("%-16s %12s %16s %10s %14s\n", "engine", "samples/s", "M sample-steps/s", "ns/step",
@@ -239,14 +341,61 @@ static void rc_bench_print(const char *file, long runs, long rounds, long w, lon
     printf("lanes: %.1f %% of the P2 steps at the actuator's fixed point (steady kernel)\n",
            st->p2_steps > 0 ? 100.0 * (double)st->p2_steady_steps / (double)st->p2_steps
                               : 0.0);
-    char f[6][16];
-    for (int k = 0; k < 6; k++)
-      snprintf(f[k], sizeof f[k], isfinite(kn->ns[k]) ? "%.2f" : "-", kn->ns[k]);
-    printf("lanes ns per lane-step: P1 %s, P2 %s, steady %s, P3 %s, P4 %s; scalar steps and "
-           "scheduling %s "
-           "(a clocked run, %+.1f %% CPU time over the unclocked)\n",
-           f[1], f[0], f[4], f[2], f[3], f[5], 100.0 * kn->overhead);
+    /* the tick clock's ns a tick, over the whole bench (the time-stamp
+     * counter keeps a constant rate; the fallback clock counts ns) */
+    const double ns_per_tick = cb->tick1 > cb->tick0
+                                   ? 1e9 * (cb->wall1 - cb->wall0) / (double)(cb->tick1 - cb->tick0)
+                                   : 1.0;
+    const rc_bench_kernels k = rc_bench_kernel_costs(&cb->st, ns_per_tick, cb->cpu_s, cb->wall_s);
+    rc_bench_print_kernels(stdout, &k, best[1], cb->round, rounds, cb->busy_rounds);
   }
+}
+
+/* the rounds: scalar, lanes, the clocked lanes (into *cb) and the floor take
+ * turns; the best CPU time of each of scalar, lanes, floor on 1 chain and on
+ * RC_LANES_W chains into best[]; false with the error printed when the engines
+ * disagree */
+static bool rc_bench_rounds(const rc_model *m, long runs, long rounds, long w,
+                            rc_data *const *lane_d, double best[4], long *steps, long *engaged,
+                            rc_lanes_stats *stats, rc_bench_clocked_best *cb) {
+  /* the floor: a P2 step at the nominal sync force, as long as a run's steps */
+  const double F_ax = 400.0, w_sl = rc_pwl_value(&m->w_cc, 0.0) / m->i_cg;
+  double sink = 0.0;
+  cb->wall0 = rc_wall(), cb->tick0 = rc_bench_ticks();
+  for (long r = 0; r < rounds; r++) {
+    /* scalar */
+    double t0 = rc_now();
+    *steps = 0, *engaged = 0;
+    for (long k = 0; k < runs; k++) {
+      rc_inputs in = rc_bench_input(m, k, runs);
+      if (rc_run(m, &in, lane_d[0], NULL) == RC_OUTCOME_ENGAGED) ++*engaged;
+      *steps += lane_d[0]->res.steps;
+    }
+    double t1 = rc_now();
+    /* lanes */
+    rc_bench_src src = {.m = m, .runs = runs};
+    long lane_steps = rc_lanes_run_stats((int)w, lane_d, rc_bench_next, rc_bench_done, &src, stats);
+    double t2 = rc_now();
+    if (lane_steps != *steps || src.engaged != *engaged) {
+      fprintf(stderr, "railcal bench: the engines disagree (%ld vs %ld steps)\n", lane_steps,
+              *steps);
+      return false;
+    }
+    /* lanes again, each kernel run clocked: the cost per kernel */
+    if (rc_lanes_vectorized()) rc_bench_clocked(m, runs, w, lane_d, r, cb);
+    /* the floor, on one chain and on RC_LANES_W chains (timed from here: the
+     * clocked run above is not the floor's) */
+    double t2f = rc_now();
+    sink += rc_bench_floor(m, F_ax, w_sl, *steps, 1);
+    double t3 = rc_now();
+    sink += rc_bench_floor(m, F_ax, w_sl, *steps / RC_LANES_W, RC_LANES_W);
+    double t4 = rc_now();
+    double t[4] = {t1 - t0, t2 - t1, t3 - t2f, t4 - t3};
+    for (int e = 0; e < 4; e++)
+      if (t[e] < best[e]) best[e] = t[e];
+  }
+  if (sink == 12345.678) printf(" "); /* keep the floor's result alive */
+  return true;
 }
 
 int rc_cmd_bench(int argc, char **argv) {
@@ -294,51 +443,15 @@ int rc_cmd_bench(int argc, char **argv) {
 
   rc_data *lane_d[RC_LANES_MAX];
   for (int l = 0; l < RC_LANES_MAX; l++) lane_d[l] = &d[l];
-  /* the floor: a P2 step at the nominal sync force, as long as a run's steps */
-  const double F_ax = 400.0, w_sl = rc_pwl_value(&m->w_cc, 0.0) / m->i_cg;
-  double best[4] = {INFINITY, INFINITY, INFINITY, INFINITY}, sink = 0.0;
-  long steps = 0, engaged = 0, floor_steps = 0;
+  double best[4] = {INFINITY, INFINITY, INFINITY, INFINITY};
+  long steps = 0, engaged = 0;
   rc_lanes_stats stats = {0};
-  rc_bench_kernel_ns kn = {{INFINITY, INFINITY, INFINITY, INFINITY, INFINITY, INFINITY}, 0.0};
-  double best_clocked = INFINITY;
-  for (long r = 0; r < rounds; r++) {
-    /* scalar */
-    double t0 = rc_now();
-    steps = 0, engaged = 0;
-    for (long k = 0; k < runs; k++) {
-      rc_inputs in = rc_bench_input(m, k, runs);
-      if (rc_run(m, &in, d, NULL) == RC_OUTCOME_ENGAGED) engaged++;
-      steps += d->res.steps;
-    }
-    double t1 = rc_now();
-    /* lanes */
-    rc_bench_src src = {.m = m, .runs = runs};
-    long lane_steps =
-        rc_lanes_run_stats((int)w, lane_d, rc_bench_next, rc_bench_done, &src, &stats);
-    double t2 = rc_now();
-    if (lane_steps != steps || src.engaged != engaged) {
-      fprintf(stderr, "railcal bench: the engines disagree (%ld vs %ld steps)\n", lane_steps,
-              steps);
-      code = 1;
-      goto cleanup;
-    }
-    /* lanes again, each kernel run clocked: the cost per kernel */
-    if (rc_lanes_vectorized()) rc_bench_clocked(m, runs, w, lane_d, &kn, &best_clocked);
-    /* the floor, on one chain and on RC_LANES_W chains (timed from here: the
-     * clocked run above is not the floor's) */
-    floor_steps = steps;
-    double t2f = rc_now();
-    sink += rc_bench_floor(m, F_ax, w_sl, floor_steps, 1);
-    double t3 = rc_now();
-    sink += rc_bench_floor(m, F_ax, w_sl, floor_steps / RC_LANES_W, RC_LANES_W);
-    double t4 = rc_now();
-    double t[4] = {t1 - t0, t2 - t1, t3 - t2f, t4 - t3};
-    for (int e = 0; e < 4; e++)
-      if (t[e] < best[e]) best[e] = t[e];
+  rc_bench_clocked_best cb = {.tick0 = 0};
+  if (!rc_bench_rounds(m, runs, rounds, w, lane_d, best, &steps, &engaged, &stats, &cb)) {
+    code = 1;
+    goto cleanup;
   }
-  kn.overhead = best_clocked / best[1] - 1.0;
-  rc_bench_print(c.file, runs, rounds, w, engaged, steps, floor_steps, best, &stats, &kn);
-  if (sink == 12345.678) printf(" "); /* keep the floor's result alive */
+  rc_bench_print(c.file, runs, rounds, w, engaged, steps, best, &stats, &cb);
   code = 0;
 cleanup:
   free(d);

@@ -34,3 +34,10 @@ add_dependencies(test_app_cli_rare railcal)
 # railcal cycle --shard k/K and the merge of the shards
 rc_add_test(app cli_cycle_shard rc_results)
 add_dependencies(test_app_cli_cycle_shard railcal)
+# railcal bench's per-kernel figures: the pricing and its print compiled in,
+# and the command run
+rc_add_test(app cli_bench rc_results rc_core)
+target_sources(test_app_cli_bench PRIVATE ${CMAKE_SOURCE_DIR}/app/rc_cli_bench.c
+                                          ${CMAKE_SOURCE_DIR}/app/rc_cli.c)
+target_link_libraries(test_app_cli_bench PRIVATE OpenMP::OpenMP_C)
+add_dependencies(test_app_cli_bench railcal)
