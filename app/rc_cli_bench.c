@@ -234,9 +234,12 @@ static void rc_bench_clocked(const rc_model *m, long runs, long w, rc_data *cons
                              rc_bench_clocked_best *b) {
   rc_bench_src src = {.m = m, .runs = runs};
   rc_lanes_stats st;
-  const double w0 = rc_wall(), c0 = rc_now();
+  /* the wall clock inside the CPU clock: the CPU clock's reads are system
+   * calls, where a busy machine's scheduler likes to take the core; a wait
+   * there is not the run's */
+  const double c0 = rc_now(), w0 = rc_wall();
   rc_lanes_run_clocked((int)w, lane_d, rc_bench_next, rc_bench_done, &src, &st, rc_bench_ticks);
-  const double c1 = rc_now(), w1 = rc_wall();
+  const double w1 = rc_wall(), c1 = rc_now();
   b->tick1 = rc_bench_ticks(), b->wall1 = rc_wall();
   if (c1 - c0 < RC_BENCH_BUSY_CPU_SHARE * (w1 - w0)) b->busy_rounds++;
   if (b->round == 0 || w1 - w0 < b->wall_s)
