@@ -75,9 +75,9 @@ rc_status rc_tune_spec_check_point(const rc_tune_spec *spec, int k, const rc_par
   if (st == RC_ERR_MISSING && other->section_where[0] == '\0') {
     st = RC_OK; /* no tune: section: nothing to compare */
   } else if (st != RC_OK) {
-    int w = snprintf(diag->msg, sizeof diag->msg, "%s (operating point %s, named at %s)", od.msg,
-                     p->name, where);
-    (void)w;
+    /* the one diagnostic writer: a message too long for diag keeps its end,
+     * its longest words (paths) shortened in the middle */
+    rc_diag_fail(diag, st, "%s (operating point %s, named at %s)", od.msg, p->name, where);
   } else {
     int i = 0;
     while (i < spec->n && i < other->n && other->t[i].id == spec->t[i].id &&
@@ -133,15 +133,16 @@ static bool rc_has_location(const char *msg) {
  * error) gets the including file's location in front */
 static void rc_point_blame(const rc_tune_point *p, rc_diag *diag) {
   char msg[sizeof diag->msg];
-  snprintf(msg, sizeof msg, "%s", diag->msg);
-  int w;
+  memcpy(msg, diag->msg, sizeof msg);
+  msg[sizeof msg - 1] = '\0';
+  /* rc_diag_fail: what does not fit is shortened in its longest words (paths),
+   * never cut off at the end */
   if (rc_has_location(msg))
-    w = snprintf(diag->msg, sizeof diag->msg, "%.900s (operating point %s, named at %s:%d: "
-                 "tune.points.%s.file)", msg, p->name, p->file, p->line, p->name);
+    rc_diag_fail(diag, RC_OK, "%s (operating point %s, named at %s:%d: tune.points.%s.file)", msg,
+                 p->name, p->file, p->line, p->name);
   else
-    w = snprintf(diag->msg, sizeof diag->msg, "%s:%d: tune.points.%s.file: %s: %.700s", p->file,
-                 p->line, p->name, p->path, msg);
-  (void)w;
+    rc_diag_fail(diag, RC_OK, "%s:%d: tune.points.%s.file: %s: %s", p->file, p->line, p->name,
+                 p->path, msg);
 }
 
 rc_status rc_tune_point_load(const rc_tune_spec *spec, int k, const rc_param_set *set,

@@ -13,6 +13,7 @@ void rc_json_number(FILE *out, double v) {
 }
 
 void rc_fmt_shortest(char *buf, size_t size, double v) {
+  if (!buf || size == 0) return; /* no room: nothing to write (snprintf(NULL, n > 0) is undefined) */
   if (!isfinite(v)) {
     snprintf(buf, size, "%s", isnan(v) ? "nan" : v > 0 ? "inf" : "-inf");
     return;

@@ -37,18 +37,21 @@ static int rc_pct_places(double pct) {
   return ex >= 2 ? 0 : 2 - ex;
 }
 
-/* 3.00e-07 -> 3.00e-7: no plus sign, no leading zeros in the exponent */
+/* 3.00e-07 -> 3.00e-7: no plus sign, no leading zeros in the exponent. "%.2e"
+ * of a double prints at most 10 characters ("-1.80e+308"), so e holds it and
+ * the result ("-1.80e308") fits in 11 bytes, a third of RC_PCT_LEN */
 static void rc_pct_exponent(double pct, char *buf, size_t size) {
-  char e[32];
+  char e[16];
   snprintf(e, sizeof e, "%.2e", pct);
   char *x = strchr(e, 'e');
-  if (!x) {
+  const long ex = x ? strtol(x + 1, NULL, 10) : 0;
+  /* a double's decimal exponent is within +-324: anything else is not %.2e's */
+  if (!x || ex < -999 || ex > 999) {
     snprintf(buf, size, "%s", e);
     return;
   }
   *x = '\0';
-  int ex = atoi(x + 1);
-  snprintf(buf, size, "%se%d", e, ex);
+  snprintf(buf, size, "%se%d", e, (int)ex);
 }
 
 void rc_pct_number(double rate, char *buf, size_t size) {
