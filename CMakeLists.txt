@@ -15,6 +15,10 @@ option(RAILCAL_LTO "link-time optimization (off: faster rebuilds while developin
 # reproducible numbers: no contraction into fma, never -ffast-math
 add_compile_options(-ffp-contract=off -fno-fast-math -Wall -Wextra -pedantic
                     -Wmissing-prototypes -Wshadow -Wstrict-prototypes)
+# gcc's "the ABI for passing parameters with 32-byte alignment has changed in
+# GCC 4.6" is a note about calls between code built with and without AVX; the
+# lane kernels pass their vectors only among functions of one target: no warning
+add_compile_options(-Wno-psabi)
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 if(RAILCAL_WERROR)
   add_compile_options(-Werror)
@@ -34,6 +38,14 @@ include(CheckIPOSupported)
 check_ipo_supported(RESULT RAILCAL_IPO OUTPUT ipo_msg)
 if(RAILCAL_IPO AND RAILCAL_LTO AND NOT RAILCAL_SANITIZE)
   set(CMAKE_INTERPROCEDURAL_OPTIMIZATION ON)
+  # the objects carry machine code too: the test programs link it without LTO
+  # (tests/CMakeLists.txt; an LTO link of each of ~100 tests was most of the build).
+  # gcc 12 judges that machine code (which slim LTO objects never showed it) with a
+  # few false maybe-uninitialized and format-truncation warnings: warn, do not fail
+  if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-ffat-lto-objects -Wno-error=maybe-uninitialized
+                        -Wno-error=format-truncation)
+  endif()
 endif()
 
 find_package(PkgConfig REQUIRED)
@@ -98,6 +110,7 @@ add_library(rc_batch STATIC
   batch/rc_stats.c
   batch/rc_strata.c
   batch/rc_sweep.c
+  batch/rc_pages.c
   batch/rc_batch.c
   batch/rc_mpi.c
   batch/rc_summary.c

@@ -28,6 +28,7 @@ rc_worker *rc_worker_new(const rc_batch_ctx *ctx) {
   if (!w) return NULL;
   w->set = *ctx->nominal;
   rc_diag diag;
+  w->nominal_ok = rc_params_validate(ctx->nominal, &diag) == RC_OK;
   w->base_ok = rc_model_base_init(&w->base, &ctx->nominal->p, &diag) == RC_OK;
   memset(w->built, 0, sizeof w->built);
   return w;
@@ -81,29 +82,42 @@ static rc_status rc_batch_ctx_config(rc_batch_ctx *ctx, const rc_batch_config *c
   return RC_OK;
 }
 
+/* a sampled set that was not simulated: INVALID, and no metric (every one
+ * NaN, NULL in the store: a 0 would count in the statistics as a measured
+ * value, an F_peak of 0 N) */
+static void rc_row_invalid(rc_sample_row *row) {
+  memset(&row->res, 0, sizeof row->res);
+  row->res.outcome = RC_OUTCOME_INVALID;
+#define RC_BATCH_NAN_(field, unit, text) row->res.field = NAN;
+  RC_RESULT_METRICS(RC_BATCH_NAN_)
+#undef RC_BATCH_NAN_
+}
+
 /* draw sample i's inputs into row and build its model into *m; false when the
  * sampled set is invalid (row->res is then the NUMERIC record) */
 static bool rc_batch_prepare(const rc_batch_ctx *ctx, rc_worker *w, uint64_t i, int lane,
                              rc_sample_row *row) {
   const rc_spread_set *sp = ctx->spread;
   double u[RC_PLAN_MAX_DIMS];
+  rc_param_id changed[RC_SPREAD_MAX];
   rc_sampler_point(&ctx->sampler, i, u);
   /* every spread key is overwritten each sample: the rest stays nominal */
   for (int j = 0; j < sp->n; j++) {
     double value = rc_spread_quantile(&sp->s[j], u[j]);
     rc_spread_apply(&sp->s[j], &w->set.p, value);
     row->input[j] = value;
+    changed[j] = sp->s[j].id;
   }
   row->index = i;
   /* spreads are checked one key at a time at load; two of them together may still
-   * cross a consistency check: such a sample is kept as INVALID, not simulated */
+   * cross a consistency check: such a sample is kept as INVALID, not simulated.
+   * Only the spread keys differ from the nominal: with a valid nominal their
+   * range checks and the cross-field checks decide as the full check would */
   rc_diag diag;
-  if ((sp->n > 1 && rc_params_validate(&w->set, &diag) != RC_OK) ||
+  if ((sp->n > 1 && (w->nominal_ok ? rc_params_validate_changed(&w->set, changed, sp->n, &diag)
+                                   : rc_params_validate(&w->set, &diag)) != RC_OK) ||
       rc_worker_build(w, lane, &diag) != RC_OK) {
-    memset(&row->res, 0, sizeof row->res);
-    row->res.outcome = RC_OUTCOME_INVALID;
-    row->res.t_engage = NAN;
-    row->res.margin = NAN; /* not simulated: no margin */
+    rc_row_invalid(row);
     return false;
   }
   w->m[lane].failure_set = ctx->failure_set;
@@ -142,9 +156,7 @@ static bool rc_batch_prepare_job(const rc_range *r, uint64_t j, int lane, rc_sam
   if (!r->job(r->job_user, j, &r->w->set.p, sample, row) ||
       rc_params_validate(&r->w->set, &diag) != RC_OK ||
       rc_worker_build(r->w, lane, &diag) != RC_OK) {
-    memset(&row->res, 0, sizeof row->res);
-    row->res.outcome = RC_OUTCOME_INVALID;
-    row->res.t_engage = NAN;
+    rc_row_invalid(row);
     return false;
   }
   return true;
