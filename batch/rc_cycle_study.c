@@ -323,13 +323,13 @@ void rc_cycle_answers_text(FILE *out, const rc_cycle_answers *a) {
       rc_rate_text(out, label, &a->oil[b]);
     }
   fprintf(out, "\nper target gear   events  E_f/cycle mean [J] (95 %%)   p99 [J]   "
-               "life mean [kJ]  life p99 [kJ]  P_f_peak [kW]  t_engage [ms]\n");
+               "life mean [kJ]  life p99 [kJ]   P_f_peak [W]  t_engage [ms]\n");
   for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) {
     const rc_cycle_gear *x = &a->gear[g];
     if (!x->events) continue;
     fprintf(out, "  %-14s %7ld  %9.4g [%.4g, %.4g]  %9.4g  %14.4g  %13.4g  %13.4g  %13.4g\n",
             rc_gear_names[g], x->events, x->E_cycle_mean, x->E_cycle_lo, x->E_cycle_hi,
-            x->E_cycle_p99, x->E_life_mean / 1e3, x->E_life_p99 / 1e3, x->P_f_peak / 1e3,
+            x->E_cycle_p99, x->E_life_mean / 1e3, x->E_life_p99 / 1e3, x->P_f_peak,
             x->t_engage_mean * 1e3);
   }
   fprintf(out, "(life: x %.6g km / %.5g km per cycle)\n", a->life_km, a->cycle_km);

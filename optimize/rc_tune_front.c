@@ -2,6 +2,8 @@
  * constraint binds (the points themselves: rc_tune_job_front). */
 #include "optimize/rc_tune_front.h"
 
+#include "params/rc_units.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -87,13 +89,14 @@ bool rc_tune_front_judge(const rc_tune_spec *spec, const rc_tune_summary *first,
                                             : !isfinite(v) || v >= next;
   f->warning[0] = '\0';
   if (binds) return true;
-  const char *unit = rc_tune_metric_units[c->metric];
+  double k;
+  const char *unit = rc_units_display(rc_tune_metric_units[c->metric], &k);
   snprintf(f->warning, sizeof f->warning,
            "%s %s: the constraint does not bind: the tuned gains give %.6g %s, below its "
            "bound %.6g %s and below the next bound of the front %.6g %s, so the front is "
            "flat until the bound passes the value; expected a constraint that binds (its "
            "margin near 0 in the constraint table)",
-           f->src, f->name, v, unit, c->bound, unit, next, unit);
+           f->src, f->name, k * v, unit, k * c->bound, unit, k * next, unit);
   return false;
 }
 

@@ -6,6 +6,7 @@
 #include "optimize/rc_tune_out.h"
 #include "optimize/rc_tune_cycle.h"
 
+#include "params/rc_units.h"
 #include "results/rc_json.h"
 #include "results/rc_percent.h"
 
@@ -123,14 +124,21 @@ static void rc_figures_comment(FILE *f, const char *prefix, const rc_tune_summar
                {"in-sample", "after", &s->in_after},
                {"validation", "before", &s->val_before},
                {"validation", "after", &s->val_after}};
-  fprintf(f, "%s %-11s %-7s %8s %12s %14s %13s  %s\n", prefix, "sample set", "gains", "n",
-          "objective s", "mean t_eng ms", "p95 t_eng ms", "block-out rate (95 % interval)");
+  /* the objective is a time, as t_engage: both in its display unit */
+  double k;
+  const char *ms = rc_units_display("s", &k);
+  char h_obj[32], h_mean[32], h_p95[32];
+  snprintf(h_obj, sizeof h_obj, "objective %s", ms);
+  snprintf(h_mean, sizeof h_mean, "mean t_eng %s", ms);
+  snprintf(h_p95, sizeof h_p95, "p95 t_eng %s", ms);
+  fprintf(f, "%s %-11s %-7s %8s %12s %14s %13s  %s\n", prefix, "sample set", "gains", "n", h_obj,
+          h_mean, h_p95, "block-out rate (95 % interval)");
   for (int i = 0; i < 4; i++) {
     const rc_tune_figures *g = rows[i].fig;
     char obj[32], mean[32], p95[32];
-    rc_num(obj, sizeof obj, g->objective, 1);
-    rc_num(mean, sizeof mean, g->mean_t_engage, 1e3);
-    rc_num(p95, sizeof p95, g->p95_t_engage, 1e3);
+    rc_num(obj, sizeof obj, g->objective, k);
+    rc_num(mean, sizeof mean, g->mean_t_engage, k);
+    rc_num(p95, sizeof p95, g->p95_t_engage, k);
     rc_pct_text t = rc_pct_interval(g->blockout_rate, g->blockout_lo, g->blockout_hi);
     fprintf(f, "%s %-11s %-7s %8lld %12s %14s %13s  %s %% (%s .. %s %%)\n", prefix, rows[i].set,
             rows[i].gains, (long long)g->n, obj, mean, p95, t.est, t.lo, t.hi);

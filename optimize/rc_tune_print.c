@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "batch/rc_mpi.h"
+#include "params/rc_units.h"
 #include "results/rc_json.h"
 #include "results/rc_percent.h"
 
@@ -19,14 +20,24 @@ static const char *rc_ranks_text(char *buf, size_t size) {
   return buf;
 }
 
-/* "v_ring p99 <= 0.5 m/s"; a rate metric's one statistic is not said twice
+/* the display unit of a constraint's metric (as `railcal sim` prints it: ms,
+ * mm/s) and the factor from SI to it */
+static const char *rc_con_unit(const rc_tune_constraint *c, double *scale) {
+  return rc_units_display(rc_tune_metric_units[c->metric], scale);
+}
+
+/* "v_ring p99 <= 500 mm/s": the bound in the metric's display unit, whatever
+ * unit the file gave it in; a rate metric's one statistic is not said twice
  * ("blockout_rate <= 0", not "blockout_rate rate <= 0") */
 static void rc_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
   const char *metric = rc_tune_metric_names[c->metric], *stat = rc_tune_cstat_names[c->stat];
   const size_t lm = strlen(metric), ls = strlen(stat);
   const bool said = lm > ls && metric[lm - ls - 1] == '_' && strcmp(metric + lm - ls, stat) == 0;
-  snprintf(buf, size, "%s%s%s %s %s", metric, said ? "" : " ", said ? "" : stat,
-           rc_tune_cstat_lower(c->stat) ? ">=" : "<=", c->text);
+  double k;
+  const char *unit = rc_con_unit(c, &k);
+  snprintf(buf, size, "%s%s%s %s %.6g%s%s", metric, said ? "" : " ", said ? "" : stat,
+           rc_tune_cstat_lower(c->stat) ? ">=" : "<=", c->bound * k, strcmp(unit, "-") ? " " : "",
+           strcmp(unit, "-") ? unit : "");
 }
 
 /* the constraints the tuned gains meet on the sample set and break on the
@@ -53,9 +64,11 @@ void rc_tune_print_banner(void *out, const rc_tune_job *job) {
 static void rc_text_figures(FILE *out, const char *set, const char *gains,
                             const rc_tune_figures *f) {
   char obj[32] = "-", mean[32] = "-", p95[32] = "-", rate[96] = "-";
-  if (isfinite(f->objective)) snprintf(obj, sizeof obj, "%.6g s", f->objective);
-  if (isfinite(f->mean_t_engage)) snprintf(mean, sizeof mean, "%.5g ms", 1e3 * f->mean_t_engage);
-  if (isfinite(f->p95_t_engage)) snprintf(p95, sizeof p95, "%.5g ms", 1e3 * f->p95_t_engage);
+  double k;
+  const char *ms = rc_units_display("s", &k); /* the objective is a time, as t_engage */
+  if (isfinite(f->objective)) snprintf(obj, sizeof obj, "%.6g %s", k * f->objective, ms);
+  if (isfinite(f->mean_t_engage)) snprintf(mean, sizeof mean, "%.5g %s", k * f->mean_t_engage, ms);
+  if (isfinite(f->p95_t_engage)) snprintf(p95, sizeof p95, "%.5g %s", k * f->p95_t_engage, ms);
   if (isfinite(f->blockout_rate)) {
     rc_pct_text t = rc_pct_interval(f->blockout_rate, f->blockout_lo, f->blockout_hi);
     snprintf(rate, sizeof rate, "%s %% (%s .. %s %%)", t.est, t.lo, t.hi);
@@ -186,11 +199,12 @@ static void rc_text_constraints(FILE *out, const rc_tune_spec *spec, const rc_tu
   for (int k = 0; k < spec->n_con; k++) {
     char label[160];
     rc_con_label(&spec->con[k], label, sizeof label);
-    fprintf(out, "  %-34s %-5s", label, rc_tune_metric_units[spec->con[k].metric]);
+    double sc;
+    fprintf(out, "  %-34s %-5s", label, rc_con_unit(&spec->con[k], &sc));
     for (int j = 0; j < 4; j++) {
       char cell[64];
-      snprintf(cell, sizeof cell, "%.5g (%+.3g)%s", f[j]->con_value[k], f[j]->con_margin[k],
-               f[j]->con_ok[k] ? "" : " !");
+      snprintf(cell, sizeof cell, "%.5g (%+.3g)%s", sc * f[j]->con_value[k],
+               sc * f[j]->con_margin[k], f[j]->con_ok[k] ? "" : " !");
       fprintf(out, " %23s", cell);
     }
     fprintf(out, "\n");
@@ -199,10 +213,12 @@ static void rc_text_constraints(FILE *out, const rc_tune_spec *spec, const rc_tu
     if (!(s->in_after.con_ok[k] && !s->val_after.con_ok[k])) continue;
     char label[160];
     rc_con_label(&spec->con[k], label, sizeof label);
+    double sc;
+    const char *u = rc_con_unit(&spec->con[k], &sc);
     fprintf(out,
-            "  NOT VALIDATED: the tuned gains meet %s on the sample set (%.5g) but break it on "
-            "the validation set (%.5g)\n",
-            label, s->in_after.con_value[k], s->val_after.con_value[k]);
+            "  NOT VALIDATED: the tuned gains meet %s on the sample set (%.5g %s) but break it on "
+            "the validation set (%.5g %s)\n",
+            label, sc * s->in_after.con_value[k], u, sc * s->val_after.con_value[k], u);
   }
   /* the best point is a feasible one when any was: none of the evaluated gains was */
   if (!s->in_after.con_all_ok)
@@ -217,20 +233,21 @@ static void rc_text_constraints(FILE *out, const rc_tune_spec *spec, const rc_tu
 static void rc_text_front(FILE *out, const rc_tune_spec *spec, const rc_tune_summary *s,
                           const rc_tune_front *f) {
   const rc_tune_constraint *c = &spec->con[f->con];
-  fprintf(out, "\n  trade-off front: objective against %s %s [%s]\n",
-          rc_tune_metric_names[c->metric], rc_tune_cstat_names[c->stat],
-          rc_tune_metric_units[c->metric]);
+  double sc, st;
+  const char *u = rc_con_unit(c, &sc), *ms = rc_units_display("s", &st);
+  fprintf(out, "\n  trade-off front: objective [%s] against %s %s [%s]\n", ms,
+          rc_tune_metric_names[c->metric], rc_tune_cstat_names[c->stat], u);
   if (f->warning[0]) fprintf(out, "  WARNING: %s\n", f->warning);
   fprintf(out, "  %-6s %12s %14s %12s %14s %12s  %s\n", "point", "bound", "objective", "value",
           "val objective", "val value", "overlay");
   fprintf(out, "  %-6s %12s %14.6g %12.6g %14.6g %12.6g  %s\n", "start", "-",
-          s->in_before.objective, s->in_before.con_value[f->con], s->val_before.objective,
-          s->val_before.con_value[f->con], "-");
+          st * s->in_before.objective, sc * s->in_before.con_value[f->con],
+          st * s->val_before.objective, sc * s->val_before.con_value[f->con], "-");
   for (int i = 0; i < f->k; i++) {
     const rc_tune_front_point *p = &f->pts[i];
-    fprintf(out, "  %-6d %12.6g %14.6g %12.6g %14.6g %12.6g  %s%s\n", i + 1, p->bound,
-            p->in.objective, p->in.con_value[f->con], p->val.objective,
-            p->val.con_value[f->con], p->overlay, p->in.con_all_ok ? "" : "  (infeasible)");
+    fprintf(out, "  %-6d %12.6g %14.6g %12.6g %14.6g %12.6g  %s%s\n", i + 1, sc * p->bound,
+            st * p->in.objective, sc * p->in.con_value[f->con], st * p->val.objective,
+            sc * p->val.con_value[f->con], p->overlay, p->in.con_all_ok ? "" : "  (infeasible)");
   }
 }
 

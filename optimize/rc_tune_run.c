@@ -14,6 +14,7 @@
 #include "optimize/rc_tune_rare.h"
 #include "params/rc_check.h"
 #include "params/rc_tune_table.h"
+#include "params/rc_units.h"
 #include "results/rc_store.h"
 #include "results/rc_percent.h"
 
@@ -286,9 +287,11 @@ static void rc_progress_line(rc_watch *w, const rc_optim *o, int count, int best
   rc_optim_point b = rc_optim_history(o, best);
   char bo[RC_PCT_LEN + 4];
   rc_pct_format(b.f.aux[RC_TUNE_AUX_BLOCKOUT], bo, sizeof bo);
-  fprintf(w->progress, "%stune: %d%s evaluation%s%s  best %.6g s  block-outs %s  elapsed %s%s",
+  double k;
+  const char *ms = rc_units_display("s", &k); /* the objective is a time, as t_engage */
+  fprintf(w->progress, "%stune: %d%s evaluation%s%s  best %.6g %s  block-outs %s  elapsed %s%s",
           w->tty ? "\r" : "", count, total, count == 1 && !total[0] ? "" : "s", again,
-          b.f.objective, bo, el, w->tty ? "\033[K" : "\n");
+          k * b.f.objective, ms, bo, el, w->tty ? "\033[K" : "\n");
   if (final && w->tty) fputc('\n', w->progress);
   fflush(w->progress);
 }

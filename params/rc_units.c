@@ -432,3 +432,18 @@ double rc_units_to_si(double value, const char *doc_unit) {
   /* no "+ 0": it would turn -0 into +0 */
   return u->offset != 0 ? si + u->offset : si;
 }
+
+const char *rc_units_display(const char *si_unit, double *scale) {
+  /* the SI units shown in a smaller one: a preselection takes ~0.2 s, a sleeve
+   * moves at ~0.2 m/s */
+  static const char *const shown[][2] = {{"s", "ms"}, {"m/s", "mm/s"}};
+  *scale = 1.0;
+  if (!si_unit) return "";
+  for (size_t k = 0; k < sizeof shown / sizeof shown[0]; k++) {
+    if (strcmp(si_unit, shown[k][0]) != 0) continue;
+    const rc_unit *from = rc_unit_find(shown[k][0]), *to = rc_unit_find(shown[k][1]);
+    *scale = from->num * to->den / (from->den * to->num);
+    return to->name;
+  }
+  return si_unit;
+}

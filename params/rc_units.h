@@ -66,4 +66,10 @@ void rc_units_expected(const char *doc_unit, char *buf, size_t size);
  * ("m, mm, um, µm, μm, cm"); empty for dimensionless keys */
 void rc_units_accepted(const char *doc_unit, char *buf, size_t size);
 
+/* the unit a value in the SI unit si_unit is shown in, the one convention of
+ * every printed metric (`railcal sim`, the batch summary, tune, the reports):
+ * times in ms, speeds in mm/s, every other unit as it is; *scale gets the
+ * factor from si_unit to it (1000, or 1), from the unit table. NULL gives "" */
+const char *rc_units_display(const char *si_unit, double *scale);
+
 #endif

@@ -1,6 +1,8 @@
 /* rc_html.c - escaped text, display units and the page frame of the report. */
 #include "report/rc_html.h"
 
+#include "params/rc_units.h"
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdlib.h>
@@ -32,16 +34,8 @@ void rc_html_printf(FILE *f, const char *fmt, ...) {
 }
 
 const char *rc_unit_shown(const char *unit, int for_inputs, double *scale) {
-  *scale = 1.0;
-  if (!unit) return "";
-  if (strcmp(unit, "s") == 0) {
-    *scale = 1e3;
-    return "ms";
-  }
-  if (strcmp(unit, "m/s") == 0) {
-    *scale = 1e3;
-    return "mm/s";
-  }
+  const char *shown = rc_units_display(unit, scale);
+  if (!unit || shown != unit) return shown;
   if (for_inputs) {
     if (strcmp(unit, "m") == 0) {
       *scale = 1e3;

@@ -13,7 +13,7 @@ void rc_html_text(FILE *f, const char *s);
 /* printf, then escaped */
 void rc_html_printf(FILE *f, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
-/* the display unit and scale of an SI unit: s -> ms, m/s -> mm/s (as `railcal
+/* the display unit and scale of an SI unit (rc_units_display: s -> ms, m/s -> mm/s, as `railcal
  * sim` prints metrics); with inputs also m -> mm, rad/s -> rpm, Pa -> bar, and
  * the superscripts of kg m^2 */
 const char *rc_unit_shown(const char *unit, int for_inputs, double *scale);

@@ -8,6 +8,7 @@
 #include "batch/rc_cycle_study.h"
 #include "batch/rc_stats.h"
 #include "params/rc_check.h"
+#include "params/rc_tune_spec.h"
 #include "report/rc_html.h"
 #include "results/rc_percent.h"
 
@@ -378,14 +379,18 @@ static void rc_rc_tables(FILE *f, const rc_rc *c) {
       }
     fputs("</table>\n", f);
   }
-  fputs("<h3>Per target gear</h3>\n<table><tr><th>gear</th><th>events</th><th>E_f per cycle "
-        "mean [J] (95 %)</th><th>p99 [J]</th><th>life mean [kJ]</th><th>life p99 [kJ]</th>"
-        "<th>P_f_peak [kW]</th><th>t_engage mean [ms]</th></tr>\n", f);
+  /* the metrics' units as `railcal sim` and the batch summary print them */
+  double kp, kt;
+  const char *up = rc_unit_shown(rc_tune_metric_units[RC_TUNE_M_P_f_peak], 0, &kp);
+  const char *ut = rc_unit_shown(rc_tune_metric_units[RC_TUNE_M_t_engage], 0, &kt);
+  fprintf(f, "<h3>Per target gear</h3>\n<table><tr><th>gear</th><th>events</th><th>E_f per cycle "
+             "mean [J] (95 %%)</th><th>p99 [J]</th><th>life mean [kJ]</th><th>life p99 [kJ]</th>"
+             "<th>P_f_peak [%s]</th><th>t_engage mean [%s]</th></tr>\n", up, ut);
   for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) {
     const rc_cycle_gear *x = &a->gear[g];
     if (!x->events) continue;
     const double v[6] = {x->E_cycle_mean, x->E_cycle_p99, x->E_life_mean / 1e3,
-                         x->E_life_p99 / 1e3, x->P_f_peak / 1e3, x->t_engage_mean * 1e3};
+                         x->E_life_p99 / 1e3, x->P_f_peak * kp, x->t_engage_mean * kt};
     for (int k = 0; k < 6; k++) rc_fmt_num(b[k], sizeof b[k], v[k]);
     fprintf(f, "<tr><td>%s</td><td>%ld</td><td>%s [%.4g, %.4g]</td><td>%s</td><td>%s</td>"
                "<td>%s</td><td>%s</td><td>%s</td></tr>\n", rc_gear_names[g], x->events, b[0],

@@ -151,21 +151,23 @@ static void rc_tune_html_front(FILE *f, const rc_rep_tune *t) {
                                      "validation value", "validation objective [ms]",
                                      "feasible", NULL};
   rc_tune_table(f, "Trade-off front", NULL, cols);
+  double sc;
+  const char *unit = rc_unit_shown(t->fr[0].unit, 0, &sc);
   for (int i = 0; i < t->n_fr; i++) {
     const rc_tune_fr *r = &t->fr[i];
     if (r->i == 0)
       fputs("<tr><td>start</td>", f);
     else
       fprintf(f, "<tr><td>%d</td>", r->i);
-    rc_rep_cell(f, r->bound);
-    rc_rep_cell(f, r->value);
+    rc_rep_cell(f, sc * r->bound);
+    rc_rep_cell(f, sc * r->value);
     rc_rep_cell(f, r->objective * 1e3);
-    rc_rep_cell(f, r->val_value);
+    rc_rep_cell(f, sc * r->val_value);
     rc_rep_cell(f, r->val_objective * 1e3);
     fprintf(f, "<td>%s</td></tr>\n", r->feasible ? "yes" : "<b>no</b>");
   }
   fprintf(f, "</table>\n<p>The front's metric: <code>%s %s</code> [%s].</p>\n",
-          t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
+          t->fr[0].metric, t->fr[0].stat, unit);
 }
 
 /* can each operating point synchronize with the tuned gains */
@@ -240,24 +242,29 @@ static void rc_tune_html_constraints(FILE *f, const rc_rep_tune *t) {
                                      "in-sample after", "validation before",
                                      "validation after", NULL};
   rc_tune_table(f, "Constraints",
-                "The statistic of each metric over the set (SI) and its margin, bound − value "
-                "(negative: broken, marked ✗).",
+                "The statistic of each metric over the set and its margin, bound − value "
+                "(negative: broken, marked ✗), in the metric's unit as <code>railcal sim</code> "
+                "prints it.",
                 head);
   int not_validated = 0;
   for (int i = 0; i < t->n_con_rows; i++) {
     const rc_tune_con *k = &t->con[i];
     if (rc_tune_con_of(t, k->idx, "in_sample", "before") != k) continue;
+    double sc;
+    const char *unit = rc_unit_shown(k->unit, 0, &sc);
+    char b[48];
+    rc_fmt_num(b, sizeof b, sc * k->bound);
     fputs("<tr><td><code class=\"k\">", f);
-    rc_html_printf(f, "%s %s %s %s", k->metric, k->stat,
+    rc_html_printf(f, "%s %s %s %s%s%s", k->metric, k->stat,
                    rc_tune_cstat_lower(rc_enum_lookup(rc_tune_cstat_names, k->stat)) ? "≥" : "≤",
-                   k->bound_text);
+                   b, strcmp(unit, "-") ? " " : "", strcmp(unit, "-") ? unit : "");
     fputs("</code></td>", f);
-    rc_tune_td(f, k->unit);
+    rc_tune_td(f, unit);
     for (int j = 0; j < 4; j++) {
       const rc_tune_con *r = rc_tune_con_of(t, k->idx, cols[j][0], cols[j][1]);
       char v[48], m[48];
-      rc_fmt_num(v, sizeof v, r ? r->value : NAN);
-      rc_fmt_num(m, sizeof m, r ? r->margin : NAN);
+      rc_fmt_num(v, sizeof v, r ? sc * r->value : NAN);
+      rc_fmt_num(m, sizeof m, r ? sc * r->margin : NAN);
       fputs("<td class=\"n\">", f);
       rc_html_printf(f, "%s (%s%s)%s", v, r && r->margin >= 0 ? "+" : "", m,
                      r && !r->ok ? " ✗" : "");

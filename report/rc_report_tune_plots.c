@@ -272,21 +272,24 @@ static rc_status rc_tune_plot_front(rc_rep_ctx *c, const rc_rep_tune *t) {
   rc_status st = rc_plot_begin(&p, c->dir, "tune_front", 900, 500,
                                "tuning trade-off front: objective against a constraint", c->diag);
   if (st != RC_OK) return st;
-  fputs("# front: value, objective [ms], validation value, validation objective [ms]\n", p.dat);
+  double sc;
+  const char *unit = rc_unit_shown(t->fr[0].unit, 0, &sc);
+  fprintf(p.dat, "# front: value [%s], objective [ms], validation value [%s], validation "
+          "objective [ms]\n", unit, unit);
   for (int i = 0; i < t->n_fr; i++)
     if (t->fr[i].i > 0)
-      fprintf(p.dat, "%.9g %.9g %.9g %.9g\n", t->fr[i].value, t->fr[i].objective * 1e3,
-              t->fr[i].val_value, t->fr[i].val_objective * 1e3);
+      fprintf(p.dat, "%.9g %.9g %.9g %.9g\n", sc * t->fr[i].value, t->fr[i].objective * 1e3,
+              sc * t->fr[i].val_value, t->fr[i].val_objective * 1e3);
   fputs("\n\n# start gains\n", p.dat);
   for (int i = 0; i < t->n_fr; i++)
     if (t->fr[i].i == 0)
-      fprintf(p.dat, "%.9g %.9g %.9g %.9g\n", t->fr[i].value, t->fr[i].objective * 1e3,
-              t->fr[i].val_value, t->fr[i].val_objective * 1e3);
+      fprintf(p.dat, "%.9g %.9g %.9g %.9g\n", sc * t->fr[i].value, t->fr[i].objective * 1e3,
+              sc * t->fr[i].val_value, t->fr[i].val_objective * 1e3);
   FILE *g = p.gp;
   char title[200], xl[120];
   snprintf(title, sizeof title, "Trade-off front: objective against %s %s", t->fr[0].metric,
            t->fr[0].stat);
-  snprintf(xl, sizeof xl, "%s %s [%s]", t->fr[0].metric, t->fr[0].stat, t->fr[0].unit);
+  snprintf(xl, sizeof xl, "%s %s [%s]", t->fr[0].metric, t->fr[0].stat, unit);
   fputs("  set title ", g);
   rc_gp_str(g, title);
   fputs("\n  set xlabel ", g);

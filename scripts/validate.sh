@@ -348,7 +348,7 @@ verdict "reproduces the instant pre-sync and hard ring impact of the single PI a
   "pushes with the full 560 N in P2 either way, so the synchronization cannot get" \
   "shorter; the thesis' shorter synchronization with the stiffer spring must come from" \
   "its controller's response, which is not in its text."
-summ "Single PI vs supervisor (Figs 52-55)" "t_p1 $(fmt "$(jv "$JP" t_p1)" 1e3 1) vs $(fmt "$(jv "$JS" t_p1)" 1e3 1) ms; v_ring $(fmt "$(jv "$JP" v_ring)" 1 2) vs $(fmt "$(jv "$JS" v_ring)" 1 2) m/s" "reproduces the pre-sync and ring impact, and different peaks; differs on where the indexing delay is largest; $V1; $V2"
+summ "Single PI vs supervisor (Figs 52-55)" "t_p1 $(fmt "$(jv "$JP" t_p1)" 1e3 1) vs $(fmt "$(jv "$JS" t_p1)" 1e3 1) ms; v_ring $(fmt "$(jv "$JP" v_ring)" 1e3 0) vs $(fmt "$(jv "$JS" v_ring)" 1e3 0) mm/s" "reproduces the pre-sync and ring impact, and different peaks; differs on where the indexing delay is largest; $V1; $V2"
 
 # =============================================================================
 # 4 J_red / 4

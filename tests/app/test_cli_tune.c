@@ -443,7 +443,8 @@ static void test_constraints(void **state) {
   fx_path(fx, "k_text_history.csv");
   rc_cmd *t = RUN(fx, "tune", file, "--out", o_text, "--quiet");
   want_exit(t, 0);
-  want_has(t->out, "v_ring p99 <= 0.5 m/s");
+  /* the bound (0.5 m/s in the file) in mm/s, as railcal sim prints v_ring */
+  want_has(t->out, "v_ring p99 <= 500 mm/s");
   want_has(t->out, "blockout_rate <= 0");
   assert_null(strstr(t->out, "rate rate"));
   /* bad input: exit 2 with file:line: tune.KEY */

@@ -119,8 +119,8 @@ static void test_judge(void **state) {
   first.in_after.con_value[0] = 0.8;
   assert_false(rc_tune_front_judge(s, &first, f));
   assert_non_null(strstr(f->warning, "--front v_ring:max: the constraint does not bind: the tuned "
-                                     "gains give 0.8 m/s, below its bound 1.2 m/s and below the "
-                                     "next bound of the front 1.05 m/s"));
+                                     "gains give 800 mm/s, below its bound 1200 mm/s and below the "
+                                     "next bound of the front 1050 mm/s"));
   free(f);
   free(s);
 }

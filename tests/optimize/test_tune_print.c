@@ -98,7 +98,11 @@ static void test_json(void **state) {
   assert_true(jnum(rc_json_member(rc_json_member(j, "validation"), "before"), "n") == 8);
   const rc_jvalue *c = rc_json_member(j, "constraints");
   assert_non_null(c);
-  assert_string_equal(jstr(&c->values[0], "label"), "v_ring max <= 1.2 m/s");
+  /* the label in the unit railcal sim prints v_ring in (the file said 1.2 m/s);
+   * the numbers stay SI */
+  assert_string_equal(jstr(&c->values[0], "label"), "v_ring max <= 1200 mm/s");
+  assert_string_equal(jstr(&c->values[0], "unit"), "m/s");
+  assert_close(jnum(&c->values[0], "bound"), 1.2, 1e-15);
   assert_string_equal(jstr(rc_json_member(j, "outputs"), "overlay"), job->out);
   /* no front given: no "front" member */
   assert_null(rc_json_member(j, "front"));
@@ -139,9 +143,21 @@ static void test_text(void **state) {
            r.res.evaluations);
   assert_non_null(strstr(text, want));
   assert_non_null(line_starting(text, "  controller.presync.Kp"));
-  assert_non_null(line_starting(text, "  in-sample   after "));
+  /* the objective, a time, in ms as t_engage: 1000 x the SI value */
+  const char *in_after = line_starting(text, "  in-sample   after ");
+  assert_non_null(in_after);
+  snprintf(want, sizeof want, " %.6g ms ", 1e3 * r.sum.in_after.objective);
+  assert_non_null(strstr(in_after, want));
   assert_non_null(line_starting(text, "  validation  before"));
-  assert_non_null(line_starting(text, "  v_ring max <= 1.2 m/s"));
+  /* the constraint in mm/s, as railcal sim and the batch summary print v_ring:
+   * its bound (1.2 m/s in the file), unit and the values 1000 x SI */
+  const char *con = line_starting(text, "  v_ring max <= 1200 mm/s");
+  assert_non_null(con);
+  snprintf(want, sizeof want, " mm/s  ");
+  assert_non_null(strstr(con, want));
+  snprintf(want, sizeof want, " %.5g (", 1e3 * r.sum.in_after.con_value[0]);
+  assert_non_null(strstr(con, want));
+  assert_null(strstr(text, " m/s"));
   assert_null(strstr(text, "trade-off front"));
   snprintf(want, sizeof want, "\nwrote %s (railcal sim %s), %s, %s\n", job->out, job->out,
            job->dcm, job->history);
@@ -168,11 +184,16 @@ static void test_text(void **state) {
   assert_non_null(f);
   fake_front(&r, f);
   text = printed(rc_tune_print_text, job, &r, f);
-  assert_non_null(strstr(text, "\n  trade-off front: objective against v_ring max [m/s]\n"));
+  assert_non_null(
+      strstr(text, "\n  trade-off front: objective [ms] against v_ring max [mm/s]\n"));
   assert_non_null(line_starting(text, "  start "));
   const char *row = line_starting(text, "  2 ");
   assert_non_null(row);
   assert_non_null(strstr(row, "t_front2.yaml"));
+  /* its bound 0.95 m/s as 950 mm/s, its objective in ms */
+  assert_non_null(strstr(row, " 950 "));
+  snprintf(want, sizeof want, " %.6g ", 1e3 * f->pts[1].in.objective);
+  assert_non_null(strstr(row, want));
   free(text);
   free(f);
   /* the banner: the file, the tunables, the algorithm and the sample set */

@@ -1,5 +1,6 @@
 /* test_units.c - unit parsing and conversion (params/rc_units.c). */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "params/rc_units.h"
@@ -240,8 +241,35 @@ static void test_known_and_accepted(void **state) {
   assert_string_equal(list, "m^2/s, mm^2/s, mm2/s, cSt");
 }
 
+/* the display convention of printed metrics: times in ms and speeds in mm/s,
+ * exactly 1000 x SI; every other unit of the metric list shown as it is */
+static void test_display(void **state) {
+  (void)state;
+  double k = 0;
+  assert_string_equal(rc_units_display("s", &k), "ms");
+  assert_true(k == 1000.0);
+  assert_string_equal(rc_units_display("m/s", &k), "mm/s");
+  assert_true(k == 1000.0);
+  /* 0.1643 m/s is 164.3 mm/s as railcal sim prints it (%.4g) */
+  char buf[32];
+  snprintf(buf, sizeof buf, "%.4g", 0.1643 * k);
+  assert_string_equal(buf, "164.3");
+  static const char *const same[] = {"N", "rad/s", "J", "W", "-"};
+  for (size_t i = 0; i < sizeof same / sizeof same[0]; i++) {
+    k = 0;
+    assert_string_equal(rc_units_display(same[i], &k), same[i]);
+    assert_true(k == 1.0);
+  }
+  assert_string_equal(rc_units_display(NULL, &k), "");
+  assert_true(k == 1.0);
+  /* a shown unit is one the files accept: a bound can be written in it */
+  assert_true(rc_units_known(rc_units_display("s", &k)));
+  assert_true(rc_units_known(rc_units_display("m/s", &k)));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_display),
       cmocka_unit_test(test_exact_same_unit),    cmocka_unit_test(test_exact_decimal_factors),
       cmocka_unit_test(test_angular_factors),    cmocka_unit_test(test_to_si),
       cmocka_unit_test(test_unknown_unit),       cmocka_unit_test(test_wrong_dimension),

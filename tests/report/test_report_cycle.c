@@ -156,7 +156,14 @@ static void test_section_numbers(void **state) {
     snprintf(row, sizeof row, " [%.4g, %.4g]</td>", jnum(&gears->values[k], "E_cycle_lo95"),
              jnum(&gears->values[k], "E_cycle_hi95"));
     want_has_at("html", html, row, __FILE__, __LINE__);
+    /* P_f_peak in W as railcal sim and the batch summary print it (JSON: SI), then
+     * the mean t_engage in ms */
+    snprintf(row, sizeof row, "<td>%.4g</td><td>%.4g</td></tr>",
+             jnum(&gears->values[k], "P_f_peak"), 1e3 * jnum(&gears->values[k], "t_engage_mean"));
+    want_has_at("html", html, row, __FILE__, __LINE__);
   }
+  want_has_at("html", html, "<th>P_f_peak [W]</th><th>t_engage mean [ms]</th>", __FILE__,
+              __LINE__);
   /* the images exist and are valid; three plots named */
   assert_int_equal(plots.n, 3);
   for (int k = 0; k < 3; k++) {

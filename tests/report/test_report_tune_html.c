@@ -83,9 +83,13 @@ static void test_tune_constraints(void **state) {
   rc_rep_ctx c = {.store = s, .dir = fx->dir, .plots = &l, .diag = &diag};
   char *html = section(t, &c, false);
   assert_has(html, "<h3>Constraints</h3>");
-  assert_has(html, "v_ring p99 ≤ 0.5 m/s");
-  assert_has(html, "<td class=\"n\">0.25 (+0.25)</td><td class=\"n\">0.375 (+0.125)</td>"
-                   "<td class=\"n\">0.25 (+0.25)</td><td class=\"n\">0.625 (-0.125) ✗</td>");
+  /* in mm/s as railcal sim prints v_ring (the database holds SI: 0.5 m/s, 0.25 m/s) */
+  assert_has(html, "v_ring p99 ≤ 500 mm/s");
+  assert_has(html, "<td>mm/s</td>");
+  assert_has(html, "<td class=\"n\">250 (+250)</td><td class=\"n\">375 (+125)</td>"
+                   "<td class=\"n\">250 (+250)</td><td class=\"n\">625 (-125) ✗</td>");
+  assert_null(strstr(html, ">m/s<"));
+  assert_null(strstr(html, " m/s"));
   assert_has(html, "<b>Not validated:</b> the tuned gains meet 1 constraint on the tuning set");
   free(html);
   rc_rep_tune_free(t);

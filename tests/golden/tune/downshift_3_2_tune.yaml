@@ -2,11 +2,11 @@
 # algorithm ISRES+COBYLA, 30 evaluations in T s, the start included (done: ISRES: maxeval reached (16 new evaluations; NLopt also counted 1 repeat of the point just evaluated); COBYLA: maxeval reached (13 new evaluations))
 # objective: mean of t_engage (t_penalty 1 s) + 10 s * blockout_rate
 # sample set: 200 samples (lhs, seed 1); validation: 400 samples (mc, seed 2)
-# sample set  gains          n  objective s  mean t_eng ms  p95 t_eng ms  block-out rate (95 % interval)
-# in-sample   before       200     0.208089        208.089       256.823  0 % (0 .. 1.88 %)
-# in-sample   after        200      0.20148         201.48       250.538  0 % (0 .. 1.88 %)
-# validation  before       400     0.206315        206.315       254.035  0 % (0 .. 0.951 %)
-# validation  after        400     0.199725        199.725       247.609  0 % (0 .. 0.951 %)
+# sample set  gains          n objective ms  mean t_eng ms  p95 t_eng ms  block-out rate (95 % interval)
+# in-sample   before       200      208.089        208.089       256.823  0 % (0 .. 1.88 %)
+# in-sample   after        200       201.48         201.48       250.538  0 % (0 .. 1.88 %)
+# validation  before       400      206.315        206.315       254.035  0 % (0 .. 0.951 %)
+# validation  after        400      199.725        199.725       247.609  0 % (0 .. 0.951 %)
 # run it with `railcal sim OUT/tuned.yaml`; `railcal batch` and `railcal tune` take it too
 base: ROOT/params/scenarios/downshift_3_2_tune.yaml
 controller:
