@@ -25,7 +25,7 @@
 
 /* choices of a report; zero values take the defaults */
 typedef struct rc_report_opts {
-  const char *title; /* page title (default: "Block-out report: <parameter file>") */
+  const char *title; /* page title (default: "Preselection report: <parameter file>") */
   int z_bins;        /* bins over z (default: N/50, from 5 to 48) */
   int input_bins;    /* bins over each other input (default: N/100, from 4 to 16) */
   long max_points;   /* points of the scatter plot at most (default 20000) */

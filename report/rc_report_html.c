@@ -524,7 +524,7 @@ void rc_rep_title(char *buf, size_t size, const rc_report_opts *o, const rc_rep_
   const char *tf = t ? rc_rep_tune_param_file(t) : NULL;
   if (pf) {
     const char *slash = strrchr(pf, '/');
-    snprintf(buf, size, "Block-out report: %s", slash ? slash + 1 : pf);
+    snprintf(buf, size, "Preselection report: %s", slash ? slash + 1 : pf);
   } else if (tf && tf[0]) {
     const char *slash = strrchr(tf, '/');
     snprintf(buf, size, "Tuning report: %s", slash ? slash + 1 : tf);

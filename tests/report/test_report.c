@@ -1,4 +1,5 @@
-/* test_report.c - the block-out report and the trace plots.
+/* test_report.c - the preselection report (failure rate, block-outs among the
+ * failure kinds) and the trace plots.
  *
  * Small sweeps are run through the batch library into temporary databases (from
  * mkdtemp; seeds fixed, no unseeded randomness): one with some block-outs, one
@@ -206,6 +207,10 @@ static void test_report_sweep(void **state) {
   snprintf(code, sizeof code, "<code>%s</code>", esc);
   assert_has(html, code);
   free(cmd);
+  /* titled for what it leads with, the failure rate of every kind: not a
+   * block-out report */
+  assert_has(html, "<title>Preselection report: downshift_3_2_sweep.yaml</title>");
+  assert_null(strstr(html, "Block-out report"));
   /* provenance, outcomes and units */
   assert_has(html, "downshift_3_2_sweep.yaml");
   assert_has(html, "controller.index.Kp=0");
