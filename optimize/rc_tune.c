@@ -376,6 +376,10 @@ rc_tune_state rc_tune_state_of(rc_param_id id) {
   return RC_TS_SINGLE;
 }
 
+bool rc_tune_identified(const rc_tune_figures *in, rc_param_id id) {
+  return in->visits[rc_tune_state_of(id)] > 0;
+}
+
 int rc_tune_at_bound(double value, double lower, double upper) {
   double tol = 1e-6 * (upper - lower);
   if (value <= lower + tol) return -1;

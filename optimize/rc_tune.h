@@ -65,6 +65,14 @@ extern const char *const rc_tune_state_names[RC_TS_COUNT];
 /* the state that uses tunable id */
 rc_tune_state rc_tune_state_of(rc_param_id id);
 
+/* forward: the figures of one gain set */
+struct rc_tune_figures;
+
+/* true when a sample of the set whose figures are in ran the state that uses
+ * tunable id: else the set does not identify it (any value gives the same
+ * figures), and tune leaves it out of the overlay and the DCM */
+bool rc_tune_identified(const struct rc_tune_figures *in, rc_param_id id);
+
 /* a tuned value at (within 1e-6 of the range from) a bound: -1 lower, 1 upper,
  * 0 inside */
 int rc_tune_at_bound(double value, double lower, double upper);

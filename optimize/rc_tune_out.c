@@ -145,6 +145,21 @@ static void rc_figures_comment(FILE *f, const char *prefix, const rc_tune_summar
   }
 }
 
+/* a comment line (after prefix) for each tunable the sample set does not
+ * identify, which the outputs leave out; marks them done */
+static void rc_left_out(FILE *f, const char *prefix, const rc_tune_spec *spec,
+                        const rc_tune_summary *sum, bool *done) {
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    if (rc_tune_identified(&sum->in_after, spec->t[i].id)) continue;
+    const char *state = rc_tune_state_names[rc_tune_state_of(spec->t[i].id)];
+    fprintf(f, "%s left out: %s, NOT IDENTIFIED: no sample of the tuning set ran %s, so any "
+               "value gives the same figures; the base's value stays\n",
+            prefix, info->path, state);
+    if (done) done[i] = true;
+  }
+}
+
 /* ---- the overlay ---- */
 
 /* the first component of a section ("controller" of "controller.presync") and
@@ -190,10 +205,12 @@ rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
   else
     fprintf(f, "# run it with `railcal sim %s`; `railcal batch` and `railcal tune` take it too\n",
             path);
+  /* an unidentified gain is not written: the base's value stays */
+  bool done[RC_TUNE_MAX] = {false};
+  rc_left_out(f, "#", spec, sum, done);
   fprintf(f, "base: %s\n", base);
   /* the values grouped by section: each top-level section once, each
    * subsection once below it, in the order the tunables first name them */
-  bool done[RC_TUNE_MAX] = {false};
   for (int i = 0; i < spec->n; i++) {
     if (done[i]) continue;
     char top[64], top_j[64];
@@ -237,8 +254,10 @@ rc_status rc_tune_write_dcm(const char *path, const rc_tune_spec *spec,
   fprintf(f, "* algorithm %s, %d evaluation%s, the start included (%s)\n", sum->algorithm,
           sum->evaluations, sum->evaluations == 1 ? "" : "s", sum->status);
   rc_figures_comment(f, "*", sum);
+  rc_left_out(f, "*", spec, sum, NULL);
   for (int i = 0; i < spec->n; i++) {
     const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    if (!rc_tune_identified(&sum->in_after, spec->t[i].id)) continue;
     rc_tune_dcm_name(info->path, name, sizeof name);
     fprintf(f, "\nFESTWERT %s\n", name);
     fprintf(f, "   LANGNAME \"%s\"\n", info->path);

@@ -124,10 +124,12 @@ static void rc_text_tunables(FILE *out, const rc_tune_spec *spec, const rc_tune_
     const char *unit = rc_tune_set_unit(spec); /* "sample", or "event" of a drive cycle */
     if (ran == 0) {
       fprintf(out,
-              "%s  NOT IDENTIFIED: %s: no %s of the tuning set ran %s (0 of %lld); its "
-              "tuned value is arbitrary, leave it out or spread what makes %s happen\n",
+              "%s  NOT IDENTIFIED: %s: no %s of the tuning set ran %s (0 of %lld), so any "
+              "value gives the same figures: left out of the overlay and the DCM, the file's "
+              "%.6g %s stays (the figures after are with it); spread what makes %s happen to "
+              "tune it\n",
               any ? "" : "\n", info->path, unit, rc_tune_state_names[ts],
-              (long long)r->sum.in_after.n, rc_tune_state_names[ts]);
+              (long long)r->sum.in_after.n, r->tuned[i], info->unit, rc_tune_state_names[ts]);
       any = true;
     } else if (ab != 0) {
       fprintf(out,

@@ -544,8 +544,24 @@ static void rc_eval_points(rc_tune_eval *e, const double *x, rc_tune_figures *al
   for (int a = 0; a < n_act; a++) pt[act[a]] = *rc_tune_eval_point(e, a);
 }
 
+/* a gain the sample set does not identify (rc_tune_identified by the figures
+ * in) back at the tuned file's value, which the overlay and the DCM then leave
+ * in place; true when one moved */
+static bool rc_keep_unidentified(const rc_tune_job *j, const rc_tune_figures *in, double *x) {
+  bool moved = false;
+  for (int i = 0; i < j->spec->n; i++) {
+    rc_param_id id = j->spec->t[i].id;
+    if (rc_tune_identified(in, id)) continue;
+    double v = rc_param_get(&j->set->p, id, 0);
+    moved = moved || memcmp(&v, &x[i], sizeof v) != 0;
+    x[i] = v;
+  }
+  return moved;
+}
+
 /* before and after on the sample set (deterministic: the numbers of the
- * history again) and on the validation set */
+ * history again) and on the validation set; the gains the sample set does not
+ * identify at the file's values before the validation, as the overlay has them */
 static rc_status rc_run_validate(rc_tune_job *j, const int *act, int n_act, rc_tune_outcome *r,
                                  rc_diag *diag) {
   struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
@@ -562,6 +578,9 @@ static rc_status rc_run_validate(rc_tune_job *j, const int *act, int n_act, rc_t
   double t_val = rc_clock();
   rc_eval_points(o->train, o->start, &sum->in_before, r->pt[0], act, n_act);
   rc_eval_points(o->train, o->tuned, &sum->in_after, r->pt[1], act, n_act);
+  /* no sample ran their state: the same figures with the file's values */
+  if (rc_keep_unidentified(j, &sum->in_after, o->tuned))
+    rc_eval_points(o->train, o->tuned, &sum->in_after, r->pt[1], act, n_act);
   rc_optim_point first = rc_optim_history(j->opt, 0);
   if (!(memcmp(&sum->in_after.objective, &best.f.objective, sizeof(double)) == 0 &&
         memcmp(&sum->in_before.objective, &first.f.objective, sizeof(double)) == 0)) {
@@ -693,6 +712,7 @@ static rc_status rc_front_write(struct rc_tune_job_own *o, const rc_tune_spec *s
   rc_tune_eval_set_spec(o->train, spec);
   rc_tune_eval_set_spec(o->val, spec);
   rc_tune_eval_run(o->train, p->x, &p->in);
+  if (rc_keep_unidentified(j, &p->in, p->x)) rc_tune_eval_run(o->train, p->x, &p->in);
   rc_tune_eval_run(o->val, p->x, &p->val);
   rc_tune_front_path(j->out, i, p->overlay, sizeof p->overlay);
   rc_tune_front_path(j->dcm, i, p->dcm, sizeof p->dcm);

@@ -25,6 +25,8 @@ static rc_tune_summary rc_summary(const rc_problem *pb, const double *start) {
   rc_tune_figures f = {.n = 6, .engaged = 6, .objective = 0.2, .mean_t_engage = 0.2,
                        .p95_t_engage = 0.25, .blockout_rate = 0, .blockout_lo = 0,
                        .blockout_hi = 0.39};
+  /* every sample ran every state: each tunable identified */
+  for (int k = 0; k < RC_TS_COUNT; k++) f.visits[k] = 6;
   s.in_before = s.in_after = s.val_before = s.val_after = f;
   return s;
 }
@@ -171,6 +173,49 @@ static void test_overlay_loads_back(void **state) {
   rc_problem_free(pb);
 }
 
+/* a gain no sample of the tuning set exercised (its state never ran): the
+ * overlay and the DCM leave it out with a comment, so the base's value stays
+ * when the overlay is loaded, as tune's NOT IDENTIFIED line says */
+static void test_unidentified_left_out(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  double start[4];
+  for (int i = 0; i < 4; i++) start[i] = pb->spec.t[i].start;
+  rc_tune_summary sum = rc_summary(pb, start);
+  /* controller.index.Ki (the second tunable): no sample ran INDEX */
+  assert_int_equal(rc_tune_state_of(pb->spec.t[1].id), RC_TS_INDEX);
+  sum.in_after.visits[RC_TS_INDEX] = 0;
+  const char *yaml = fx_path(fx, "unid.yaml"), *dcm = fx_path(fx, "unid.dcm");
+  assert_int_equal(rc_tune_write_overlay(yaml, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  assert_int_equal(rc_tune_write_dcm(dcm, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  char *text = read_text(yaml);
+  want_has(text, "# left out: controller.index.Ki, NOT IDENTIFIED: no sample of the tuning set "
+                 "ran INDEX");
+  assert_null(strstr(text, "Ki:"));
+  assert_null(strstr(text, "index:"));
+  want_has(text, "    Kp: 106.66666666666667   # A/m");
+  free(text);
+  rc_param_set *got = malloc(sizeof *got);
+  assert_non_null(got);
+  assert_int_equal(rc_params_load(yaml, NULL, 0, got, &pb->diag), RC_OK);
+  /* the base's value, not the tuned one; the identified ones tuned */
+  double ki = rc_param_get(&got->p, pb->spec.t[1].id, 0);
+  double base = rc_param_get(&pb->set->p, pb->spec.t[1].id, 0);
+  assert_memory_equal(&ki, &base, sizeof ki);
+  assert_true(ki != rc_tuned[1]);
+  double kp = rc_param_get(&got->p, pb->spec.t[0].id, 0);
+  assert_memory_equal(&kp, &rc_tuned[0], sizeof kp);
+  free(got);
+  /* the DCM: three values, the comment names the fourth */
+  rc_dcm_value v[8];
+  assert_int_equal(rc_dcm_read(dcm, v, 8), 3);
+  for (int i = 0; i < 3; i++) assert_string_not_equal(v[i].name, "controller_index_Ki");
+  text = read_text(dcm);
+  want_has(text, "\n* left out: controller.index.Ki, NOT IDENTIFIED");
+  free(text);
+  rc_problem_free(pb);
+}
+
 /* `railcal sim tuned.yaml` with sample i's inputs gives the objective's t_engage */
 static void test_overlay_sim_reproduces(void **state) {
   rc_fx *fx = *state;
@@ -308,6 +353,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_dcm, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_overlay_loads_back, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_overlay_sim_reproduces, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_unidentified_left_out, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_relative_path, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_csv, fx_setup, fx_teardown),
   };

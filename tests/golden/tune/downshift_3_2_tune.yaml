@@ -8,6 +8,7 @@
 # validation  before       400      206.315        206.315       254.035  0 % (0 .. 0.951 %)
 # validation  after        400      199.725        199.725       247.609  0 % (0 .. 0.951 %)
 # run it with `railcal sim OUT/tuned.yaml`; `railcal batch` and `railcal tune` take it too
+# left out: controller.override.I_override, NOT IDENTIFIED: no sample of the tuning set ran OVERRIDE, so any value gives the same figures; the base's value stays
 base: ROOT/params/scenarios/downshift_3_2_tune.yaml
 controller:
   presync:
@@ -21,5 +22,3 @@ controller:
   index:
     Kp: 262.93286598412715   # A/m, bounds [50, 600], start 150
     Ki: 34768.502598633328   # A/(m s), bounds [0, 50000], start 20000
-  override:
-    I_override: 0.79570646679794366   # A, bounds [0.6, 1], start 1
