@@ -63,7 +63,7 @@ void rc_tune_print_banner(void *out, const rc_tune_job *job) {
 /* one row of the figures table */
 static void rc_text_figures(FILE *out, const char *set, const char *gains,
                             const rc_tune_figures *f) {
-  char obj[32] = "-", mean[32] = "-", p95[32] = "-", rate[96] = "-";
+  char obj[32] = "-", mean[32] = "-", p95[32] = "-", rate[3 * RC_PCT_LEN + 16] = "-";
   double k;
   const char *ms = rc_units_display("s", &k); /* the objective is a time, as t_engage */
   if (isfinite(f->objective)) snprintf(obj, sizeof obj, "%.6g %s", k * f->objective, ms);
