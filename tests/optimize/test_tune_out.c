@@ -216,6 +216,52 @@ static void test_unidentified_left_out(void **state) {
   rc_problem_free(pb);
 }
 
+/* tune run in one directory (w1, the tuned file and the overlay named relative
+ * to it) writing the overlay into another (out/deep): its base: is relative to
+ * the overlay's own directory (../../tune.yaml, not w1's ../tune.yaml), so the
+ * overlay loads from a third working directory (w3), as params/ reads base:
+ * relative to the including file */
+static void test_overlay_from_elsewhere(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  double start[4];
+  for (int i = 0; i < 4; i++) start[i] = pb->spec.t[i].start;
+  rc_tune_summary sum = rc_summary(pb, start);
+  sum.param_file = "../tune.yaml"; /* as given in w1 */
+  static const char *const dirs[] = {"w1", "w3", "out", "out/deep"};
+  char d[4][PATH_MAX], home[PATH_MAX];
+  for (int k = 0; k < 4; k++) {
+    snprintf(d[k], sizeof d[k], "%s/%s", fx->dir, dirs[k]);
+    assert_int_equal(mkdir(d[k], 0700), 0);
+  }
+  assert_non_null(getcwd(home, sizeof home));
+  assert_int_equal(chdir(d[0]), 0);
+  rc_status st = rc_tune_write_overlay("../out/deep/t.yaml", &pb->spec, &sum, false, &pb->diag);
+  assert_int_equal(chdir(d[1]), 0);
+  rc_param_set *got = malloc(sizeof *got);
+  assert_non_null(got);
+  rc_status ld = st == RC_OK ? rc_params_load("../out/deep/t.yaml", NULL, 0, got, &pb->diag) : st;
+  assert_int_equal(chdir(home), 0);
+  if (ld != RC_OK) print_error("%s\n", pb->diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_int_equal(ld, RC_OK);
+  char p[PATH_MAX];
+  snprintf(p, sizeof p, "%s/t.yaml", d[3]);
+  char *text = read_text(p);
+  want_has(text, "\nbase: ../../tune.yaml\n");
+  free(text);
+  /* the tuned value, and the base's everywhere else */
+  double kp = rc_param_get(&got->p, pb->spec.t[0].id, 0);
+  assert_memory_equal(&kp, &rc_tuned[0], sizeof kp);
+  double m = rc_param_get(&got->p, RC_P_m_sleeve, 0);
+  double mb = rc_param_get(&pb->set->p, RC_P_m_sleeve, 0);
+  assert_memory_equal(&m, &mb, sizeof m);
+  free(got);
+  unlink(p);
+  for (int k = 3; k >= 0; k--) rmdir(d[k]);
+  rc_problem_free(pb);
+}
+
 /* `railcal sim tuned.yaml` with sample i's inputs gives the objective's t_engage */
 static void test_overlay_sim_reproduces(void **state) {
   rc_fx *fx = *state;
@@ -354,6 +400,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_overlay_loads_back, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_overlay_sim_reproduces, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_unidentified_left_out, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_overlay_from_elsewhere, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_relative_path, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_csv, fx_setup, fx_teardown),
   };
