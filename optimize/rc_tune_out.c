@@ -6,6 +6,7 @@
 #include "optimize/rc_tune_out.h"
 #include "optimize/rc_tune_cycle.h"
 
+#include "params/rc_units.h"
 #include "results/rc_json.h"
 #include "results/rc_percent.h"
 
@@ -123,17 +124,39 @@ static void rc_figures_comment(FILE *f, const char *prefix, const rc_tune_summar
                {"in-sample", "after", &s->in_after},
                {"validation", "before", &s->val_before},
                {"validation", "after", &s->val_after}};
-  fprintf(f, "%s %-11s %-7s %8s %12s %14s %13s  %s\n", prefix, "sample set", "gains", "n",
-          "objective s", "mean t_eng ms", "p95 t_eng ms", "block-out rate (95 % interval)");
+  /* the objective is a time, as t_engage: both in its display unit */
+  double k;
+  const char *ms = rc_units_display("s", &k);
+  char h_obj[32], h_mean[32], h_p95[32];
+  snprintf(h_obj, sizeof h_obj, "objective %s", ms);
+  snprintf(h_mean, sizeof h_mean, "mean t_eng %s", ms);
+  snprintf(h_p95, sizeof h_p95, "p95 t_eng %s", ms);
+  fprintf(f, "%s %-11s %-7s %8s %12s %14s %13s  %s\n", prefix, "sample set", "gains", "n", h_obj,
+          h_mean, h_p95, "block-out rate (95 % interval)");
   for (int i = 0; i < 4; i++) {
     const rc_tune_figures *g = rows[i].fig;
     char obj[32], mean[32], p95[32];
-    rc_num(obj, sizeof obj, g->objective, 1);
-    rc_num(mean, sizeof mean, g->mean_t_engage, 1e3);
-    rc_num(p95, sizeof p95, g->p95_t_engage, 1e3);
+    rc_num(obj, sizeof obj, g->objective, k);
+    rc_num(mean, sizeof mean, g->mean_t_engage, k);
+    rc_num(p95, sizeof p95, g->p95_t_engage, k);
     rc_pct_text t = rc_pct_interval(g->blockout_rate, g->blockout_lo, g->blockout_hi);
     fprintf(f, "%s %-11s %-7s %8lld %12s %14s %13s  %s %% (%s .. %s %%)\n", prefix, rows[i].set,
             rows[i].gains, (long long)g->n, obj, mean, p95, t.est, t.lo, t.hi);
+  }
+}
+
+/* a comment line (after prefix) for each tunable the sample set does not
+ * identify, which the outputs leave out; marks them done */
+static void rc_left_out(FILE *f, const char *prefix, const rc_tune_spec *spec,
+                        const rc_tune_summary *sum, bool *done) {
+  for (int i = 0; i < spec->n; i++) {
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    if (rc_tune_identified(&sum->in_after, spec->t[i].id)) continue;
+    const char *state = rc_tune_state_names[rc_tune_state_of(spec->t[i].id)];
+    fprintf(f, "%s left out: %s, NOT IDENTIFIED: no sample of the tuning set ran %s, so any "
+               "value gives the same figures; the base's value stays\n",
+            prefix, info->path, state);
+    if (done) done[i] = true;
   }
 }
 
@@ -182,10 +205,12 @@ rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
   else
     fprintf(f, "# run it with `railcal sim %s`; `railcal batch` and `railcal tune` take it too\n",
             path);
+  /* an unidentified gain is not written: the base's value stays */
+  bool done[RC_TUNE_MAX] = {false};
+  rc_left_out(f, "#", spec, sum, done);
   fprintf(f, "base: %s\n", base);
   /* the values grouped by section: each top-level section once, each
    * subsection once below it, in the order the tunables first name them */
-  bool done[RC_TUNE_MAX] = {false};
   for (int i = 0; i < spec->n; i++) {
     if (done[i]) continue;
     char top[64], top_j[64];
@@ -229,8 +254,10 @@ rc_status rc_tune_write_dcm(const char *path, const rc_tune_spec *spec,
   fprintf(f, "* algorithm %s, %d evaluation%s, the start included (%s)\n", sum->algorithm,
           sum->evaluations, sum->evaluations == 1 ? "" : "s", sum->status);
   rc_figures_comment(f, "*", sum);
+  rc_left_out(f, "*", spec, sum, NULL);
   for (int i = 0; i < spec->n; i++) {
     const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    if (!rc_tune_identified(&sum->in_after, spec->t[i].id)) continue;
     rc_tune_dcm_name(info->path, name, sizeof name);
     fprintf(f, "\nFESTWERT %s\n", name);
     fprintf(f, "   LANGNAME \"%s\"\n", info->path);
