@@ -4,6 +4,7 @@
 #define _XOPEN_SOURCE 700
 #endif
 #include "optimize/rc_tune_out.h"
+#include "optimize/rc_tune.h"
 #include "optimize/rc_tune_cycle.h"
 
 #include "params/rc_units.h"
@@ -145,6 +146,63 @@ static void rc_figures_comment(FILE *f, const char *prefix, const rc_tune_summar
   }
 }
 
+/* ---- constraints and the verdict, as the terminal prints them ---- */
+
+const char *rc_tune_con_unit(const rc_tune_constraint *c, double *scale) {
+  return rc_units_display(rc_tune_metric_units[c->metric], scale);
+}
+
+void rc_tune_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
+  const char *metric = rc_tune_metric_names[c->metric], *stat = rc_tune_cstat_names[c->stat];
+  const size_t lm = strlen(metric), ls = strlen(stat);
+  const bool said = lm > ls && metric[lm - ls - 1] == '_' && strcmp(metric + lm - ls, stat) == 0;
+  double k;
+  const char *unit = rc_tune_con_unit(c, &k);
+  snprintf(buf, size, "%s%s%s %s %.6g%s%s", metric, said ? "" : " ", said ? "" : stat,
+           rc_tune_cstat_lower(c->stat) ? ">=" : "<=", c->bound * k, strcmp(unit, "-") ? " " : "",
+           strcmp(unit, "-") ? unit : "");
+}
+
+/* the verdict as comment lines (after prefix), so that a file that failed does
+ * not look like one that passed: NOT VALIDATED for each constraint the tuned
+ * gains meet on the sample set and break on the validation set, the sample
+ * set's own breach, each written gain at a bound; "validated" when none */
+static void rc_verdict_comment(FILE *f, const char *prefix, const rc_tune_spec *spec,
+                               const rc_tune_summary *s) {
+  bool any = false;
+  for (int k = 0; k < spec->n_con; k++) {
+    if (!(s->in_after.con_ok[k] && !s->val_after.con_ok[k])) continue;
+    char label[160];
+    rc_tune_con_label(&spec->con[k], label, sizeof label);
+    double sc;
+    const char *u = rc_tune_con_unit(&spec->con[k], &sc);
+    fprintf(f, "%s NOT VALIDATED: the tuned gains meet %s on the sample set (%.5g %s) but break "
+               "it on the validation set (%.5g %s)\n",
+            prefix, label, sc * s->in_after.con_value[k], u, sc * s->val_after.con_value[k], u);
+    any = true;
+  }
+  if ((spec->n_con > 0 || spec->has_max_blockout) && !s->in_after.con_all_ok) {
+    fprintf(f, "%s NOT FEASIBLE: the tuned gains break a constraint on the sample set: none of "
+               "the %d evaluated gains met them all\n",
+            prefix, s->evaluations);
+    any = true;
+  }
+  for (int i = 0; i < spec->n; i++) {
+    if (!rc_tune_identified(&s->in_after, spec->t[i].id)) continue;
+    const int ab = rc_tune_at_bound(s->tuned[i], spec->t[i].lower, spec->t[i].upper);
+    if (ab == 0) continue;
+    const rc_param_info *info = &rc_param_infos[spec->t[i].id];
+    fprintf(f, "%s at %s bound: %s = %.6g %s; widen the bound if the limit it stands for "
+               "allows\n",
+            prefix, ab < 0 ? "its lower" : "its upper", info->path, s->tuned[i], info->unit);
+    any = true;
+  }
+  if (!any)
+    fprintf(f, "%s validated: every constraint met on the sample set and the validation set, no "
+               "gain at a bound\n",
+            prefix);
+}
+
 /* a comment line (after prefix) for each tunable the sample set does not
  * identify, which the outputs leave out; marks them done */
 static void rc_left_out(FILE *f, const char *prefix, const rc_tune_spec *spec,
@@ -195,6 +253,7 @@ rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
   rc_tune_set_words(spec, false, in, sizeof in);
   rc_tune_set_words(spec, true, val, sizeof val);
   fprintf(f, "# sample set: %s; validation: %s\n", in, val);
+  rc_verdict_comment(f, "#", spec, sum);
   rc_figures_comment(f, "#", sum);
   if (spec->vehicles > 0)
     /* a drive-cycle tune's overlay is a cycle file: its in-sample events again */
@@ -253,6 +312,7 @@ rc_status rc_tune_write_dcm(const char *path, const rc_tune_spec *spec,
   fprintf(f, "* railcal tune: the tuned controller of %s\n", sum->param_file);
   fprintf(f, "* algorithm %s, %d evaluation%s, the start included (%s)\n", sum->algorithm,
           sum->evaluations, sum->evaluations == 1 ? "" : "s", sum->status);
+  rc_verdict_comment(f, "*", spec, sum);
   rc_figures_comment(f, "*", sum);
   rc_left_out(f, "*", spec, sum, NULL);
   for (int i = 0; i < spec->n; i++) {

@@ -43,6 +43,14 @@ typedef struct rc_tune_summary {
   rc_tune_figures val_before, val_after;  /* on the validation set */
 } rc_tune_summary;
 
+/* the display unit of a constraint's metric (as `railcal sim` prints it: ms,
+ * mm/s) and the factor from SI to it */
+const char *rc_tune_con_unit(const rc_tune_constraint *c, double *scale);
+/* "v_ring p99 <= 500 mm/s": the bound in the metric's display unit, whatever
+ * unit the file gave it in; a rate metric's one statistic is not said twice
+ * ("blockout_rate <= 0", not "blockout_rate rate <= 0") */
+void rc_tune_con_label(const rc_tune_constraint *c, char *buf, size_t size);
+
 /* the DCM name of a key: "controller.presync.Kp" -> "controller_presync_Kp" */
 void rc_tune_dcm_name(const char *path, char *buf, size_t size);
 /* the directory part of path ("." when there is none, "/" for the root) */

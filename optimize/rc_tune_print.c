@@ -20,26 +20,6 @@ static const char *rc_ranks_text(char *buf, size_t size) {
   return buf;
 }
 
-/* the display unit of a constraint's metric (as `railcal sim` prints it: ms,
- * mm/s) and the factor from SI to it */
-static const char *rc_con_unit(const rc_tune_constraint *c, double *scale) {
-  return rc_units_display(rc_tune_metric_units[c->metric], scale);
-}
-
-/* "v_ring p99 <= 500 mm/s": the bound in the metric's display unit, whatever
- * unit the file gave it in; a rate metric's one statistic is not said twice
- * ("blockout_rate <= 0", not "blockout_rate rate <= 0") */
-static void rc_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
-  const char *metric = rc_tune_metric_names[c->metric], *stat = rc_tune_cstat_names[c->stat];
-  const size_t lm = strlen(metric), ls = strlen(stat);
-  const bool said = lm > ls && metric[lm - ls - 1] == '_' && strcmp(metric + lm - ls, stat) == 0;
-  double k;
-  const char *unit = rc_con_unit(c, &k);
-  snprintf(buf, size, "%s%s%s %s %.6g%s%s", metric, said ? "" : " ", said ? "" : stat,
-           rc_tune_cstat_lower(c->stat) ? ">=" : "<=", c->bound * k, strcmp(unit, "-") ? " " : "",
-           strcmp(unit, "-") ? unit : "");
-}
-
 /* the constraints the tuned gains meet on the sample set and break on the
  * validation set: true when there is none */
 static bool rc_validated(const rc_tune_summary *s) {
@@ -94,7 +74,7 @@ static void rc_text_head(FILE *out, const rc_tune_job *job, const rc_tune_outcom
     fprintf(out, ", subject to blockout_rate <= %.6g", spec->max_blockout_rate);
   for (int k = 0; k < spec->n_con; k++) {
     char label[160];
-    rc_con_label(&spec->con[k], label, sizeof label);
+    rc_tune_con_label(&spec->con[k], label, sizeof label);
     fprintf(out, "%s%s", k || spec->has_max_blockout ? ", " : ", subject to ", label);
   }
   /* can each point synchronize at all (the most cone torque within the bounds) */
@@ -200,9 +180,9 @@ static void rc_text_constraints(FILE *out, const rc_tune_spec *spec, const rc_tu
           "in-sample before", "in-sample after", "validation before", "validation after");
   for (int k = 0; k < spec->n_con; k++) {
     char label[160];
-    rc_con_label(&spec->con[k], label, sizeof label);
+    rc_tune_con_label(&spec->con[k], label, sizeof label);
     double sc;
-    fprintf(out, "  %-34s %-5s", label, rc_con_unit(&spec->con[k], &sc));
+    fprintf(out, "  %-34s %-5s", label, rc_tune_con_unit(&spec->con[k], &sc));
     for (int j = 0; j < 4; j++) {
       char cell[64];
       snprintf(cell, sizeof cell, "%.5g (%+.3g)%s", sc * f[j]->con_value[k],
@@ -214,9 +194,9 @@ static void rc_text_constraints(FILE *out, const rc_tune_spec *spec, const rc_tu
   for (int k = 0; k < spec->n_con; k++) {
     if (!(s->in_after.con_ok[k] && !s->val_after.con_ok[k])) continue;
     char label[160];
-    rc_con_label(&spec->con[k], label, sizeof label);
+    rc_tune_con_label(&spec->con[k], label, sizeof label);
     double sc;
-    const char *u = rc_con_unit(&spec->con[k], &sc);
+    const char *u = rc_tune_con_unit(&spec->con[k], &sc);
     fprintf(out,
             "  NOT VALIDATED: the tuned gains meet %s on the sample set (%.5g %s) but break it on "
             "the validation set (%.5g %s)\n",
@@ -236,7 +216,7 @@ static void rc_text_front(FILE *out, const rc_tune_spec *spec, const rc_tune_sum
                           const rc_tune_front *f) {
   const rc_tune_constraint *c = &spec->con[f->con];
   double sc, st;
-  const char *u = rc_con_unit(c, &sc), *ms = rc_units_display("s", &st);
+  const char *u = rc_tune_con_unit(c, &sc), *ms = rc_units_display("s", &st);
   fprintf(out, "\n  trade-off front: objective [%s] against %s %s [%s]\n", ms,
           rc_tune_metric_names[c->metric], rc_tune_cstat_names[c->stat], u);
   if (f->warning[0]) fprintf(out, "  WARNING: %s\n", f->warning);
@@ -481,7 +461,7 @@ static void rc_json_constraints(FILE *out, const rc_tune_spec *spec, const rc_tu
   for (int k = 0; k < spec->n_con; k++) {
     const rc_tune_constraint *c = &spec->con[k];
     char label[160];
-    rc_con_label(c, label, sizeof label);
+    rc_tune_con_label(c, label, sizeof label);
     fputs(k ? ", {" : "{", out);
     rc_json_metric(out, c);
     fputs(", \"bound\": ", out);

@@ -216,6 +216,61 @@ static void test_unidentified_left_out(void **state) {
   rc_problem_free(pb);
 }
 
+/* the verdict is in the files: a calibration that failed its validation, or a
+ * gain at its bound, does not look like one that passed */
+static void test_verdict_in_files(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  double start[4], tuned[4];
+  for (int i = 0; i < 4; i++) start[i] = pb->spec.t[i].start, tuned[i] = rc_tuned[i];
+  rc_tune_summary sum = rc_summary(pb, start);
+  const char *yaml = fx_path(fx, "ok.yaml"), *dcm = fx_path(fx, "ok.dcm");
+  assert_int_equal(rc_tune_write_overlay(yaml, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  assert_int_equal(rc_tune_write_dcm(dcm, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  char *y = read_text(yaml), *d = read_text(dcm);
+  want_has(y, "\n# validated: every constraint met");
+  want_has(d, "\n* validated: every constraint met");
+  assert_null(strstr(y, "NOT VALIDATED"));
+  free(y), free(d);
+
+  /* v_ring p99 <= 0.3 m/s met on the sample set (0.25), broken on validation
+   * (0.31); Kp at its upper bound 300 A/m */
+  pb->spec.n_con = 1;
+  pb->spec.con[0] = (rc_tune_constraint){.metric = RC_TUNE_M_v_ring, .stat = RC_TUNE_CS_P99,
+                                         .bound = 0.3};
+  sum.in_after.n_con = sum.val_after.n_con = 1;
+  sum.in_after.con_value[0] = 0.25, sum.in_after.con_ok[0] = true;
+  sum.val_after.con_value[0] = 0.31, sum.val_after.con_ok[0] = false;
+  sum.in_after.con_all_ok = true;
+  tuned[0] = 300;
+  sum.tuned = tuned;
+  yaml = fx_path(fx, "bad.yaml"), dcm = fx_path(fx, "bad.dcm");
+  assert_int_equal(rc_tune_write_overlay(yaml, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  assert_int_equal(rc_tune_write_dcm(dcm, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  y = read_text(yaml), d = read_text(dcm);
+  const char *nv = " NOT VALIDATED: the tuned gains meet v_ring p99 <= 300 mm/s on the sample "
+                   "set (250 mm/s) but break it on the validation set (310 mm/s)\n";
+  char want[256];
+  snprintf(want, sizeof want, "\n#%s", nv);
+  want_has(y, want);
+  snprintf(want, sizeof want, "\n*%s", nv);
+  want_has(d, want);
+  want_has(y, "\n# at its upper bound: controller.presync.Kp = 300 A/m;");
+  want_has(d, "\n* at its upper bound: controller.presync.Kp = 300 A/m;");
+  assert_null(strstr(y, "validated: every"));
+  free(y), free(d);
+
+  /* none of the gains met the sample set's constraints */
+  sum.in_after.con_all_ok = false;
+  yaml = fx_path(fx, "infeasible.yaml");
+  assert_int_equal(rc_tune_write_overlay(yaml, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  y = read_text(yaml);
+  want_has(y, "\n# NOT FEASIBLE: the tuned gains break a constraint on the sample set: none of "
+              "the 11 evaluated gains met them all\n");
+  free(y);
+  rc_problem_free(pb);
+}
+
 /* tune run in one directory (w1, the tuned file and the overlay named relative
  * to it) writing the overlay into another (out/deep): its base: is relative to
  * the overlay's own directory (../../tune.yaml, not w1's ../tune.yaml), so the
@@ -399,6 +454,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_dcm, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_overlay_loads_back, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_overlay_sim_reproduces, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_verdict_in_files, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_unidentified_left_out, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_overlay_from_elsewhere, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_relative_path, fx_setup, fx_teardown),

@@ -2,6 +2,7 @@
 # algorithm ISRES+COBYLA, 30 evaluations in T s, the start included (done: ISRES: maxeval reached (16 new evaluations; NLopt also counted 1 repeat of the point just evaluated); COBYLA: maxeval reached (13 new evaluations))
 # objective: mean of t_engage (t_penalty 1 s) + 10 s * blockout_rate
 # sample set: 200 samples (lhs, seed 1); validation: 400 samples (mc, seed 2)
+# validated: every constraint met on the sample set and the validation set, no gain at a bound
 # sample set  gains          n objective ms  mean t_eng ms  p95 t_eng ms  block-out rate (95 % interval)
 # in-sample   before       200      208.089        208.089       256.823  0 % (0 .. 1.88 %)
 # in-sample   after        200       201.48         201.48       250.538  0 % (0 .. 1.88 %)
