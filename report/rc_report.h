@@ -27,7 +27,7 @@
 typedef struct rc_report_opts {
   const char *title; /* page title (default: "Block-out report: <parameter file>") */
   int z_bins;        /* bins over z (default: N/50, from 5 to 48) */
-  int input_bins;    /* bins over each other input (default: N/100, from 4 to 16) */
+  int input_bins;    /* bins over each other input (default: the summary's 10) */
   long max_points;   /* points of the scatter plot at most (default 20000) */
   const char *exe;   /* the executable in reproduction commands ("railcal") */
 } rc_report_opts;

@@ -8,7 +8,9 @@
  * writes the (thinned) scatter points straight into their data file. */
 #include "report/rc_report_data.h"
 
+#include <Random123/philox.h>
 #include <gsl/gsl_cdf.h>
+#include <stdint.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -353,7 +355,7 @@ static void rc_rep_correlations(rc_rep_sweep *w) {
 /* the bins of every input and of the t_engage histogram */
 static void rc_rep_bins_setup(rc_rep_sweep *w, const rc_report_opts *o) {
   int zb = o->z_bins > 0 ? o->z_bins : rc_rep_clamp(w->n / 50, 5, 48);
-  int ib = o->input_bins > 0 ? o->input_bins : rc_rep_clamp(w->n / 100, 4, 16);
+  int ib = o->input_bins > 0 ? o->input_bins : RC_SUMMARY_BINS; /* the terminal's */
   if (zb > RC_REP_MAX_BINS) zb = RC_REP_MAX_BINS;
   if (ib > RC_REP_MAX_BINS) ib = RC_REP_MAX_BINS;
   for (int j = 0; j < w->n_in; j++) {
@@ -412,25 +414,79 @@ rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *
   return RC_OK;
 }
 
-/* the p-value of the chi-square test that every bin has the same failure rate
- * (homogeneity of a 2 x bins table); 1 when the rate is 0 or 1 everywhere */
+/* Pearson's chi-square of a 2 x bins table (the bins with samples), rate p */
+static double rc_rep_chi2_stat(const long *n, const long *cnt, int nb, double p) {
+  double chi2 = 0.0;
+  for (int i = 0; i < nb; i++) {
+    if (!n[i]) continue;
+    double e1 = (double)n[i] * p, e0 = (double)n[i] * (1.0 - p);
+    double d1 = (double)cnt[i] - e1, d0 = (double)(n[i] - cnt[i]) - e0;
+    chi2 += d1 * d1 / e1 + d0 * d0 / e0;
+  }
+  return chi2;
+}
+
+/* the Monte-Carlo permutation p-value of chi2_obs: each draw deals the m samples
+ * of the rarer class (failures or successes) to the bins without replacement,
+ * every remaining sample equally likely (the table's margins fixed, as Fisher's
+ * exact test), from Philox counters of a fixed key: reproducible, no state.
+ * p = (1 + draws with chi2 >= chi2_obs) / (1 + draws) */
+static double rc_rep_perm_p(const long *n, int nb, long total, long k, double chi2_obs) {
+  long m = k <= total - k ? k : total - k;
+  bool rare_fail = k <= total - k;
+  /* the draws: RC_REP_PERM_DRAWS unless a draw is dear (m x bins steps) */
+  double cost = (double)m * (double)nb;
+  long draws = RC_REP_PERM_DRAWS;
+  if (cost * (double)draws > RC_REP_PERM_BUDGET) draws = (long)(RC_REP_PERM_BUDGET / cost);
+  if (draws < RC_REP_PERM_MIN_DRAWS) draws = RC_REP_PERM_MIN_DRAWS;
+  double p = (double)k / (double)total, tol = 1e-9 * (chi2_obs > 1.0 ? chi2_obs : 1.0);
+  long ge = 0;
+  for (long d = 0; d < draws; d++) {
+    long rem[RC_REP_MAX_BINS], got[RC_REP_MAX_BINS] = {0}, left = total;
+    for (int i = 0; i < nb; i++) rem[i] = n[i];
+    philox4x32_ctr_t c = {{0u, (uint32_t)d, (uint32_t)((uint64_t)d >> 32), 0u}};
+    philox4x32_key_t key = {{RC_REP_PERM_KEY, 0u}};
+    philox4x32_ctr_t r = {{0u}};
+    for (long j = 0; j < m; j++) {
+      if ((j & 3) == 0) {
+        c.v[0] = (uint32_t)(j >> 2);
+        r = philox4x32(c, key);
+      }
+      /* a uniform slot of the left ones (Lemire's multiply: bias < left / 2^32) */
+      long s = (long)(((uint64_t)r.v[j & 3] * (uint64_t)left) >> 32), b = 0;
+      while (s >= rem[b]) s -= rem[b++];
+      rem[b]--;
+      got[b]++;
+      left--;
+    }
+    if (!rare_fail)
+      for (int i = 0; i < nb; i++) got[i] = n[i] - got[i];
+    ge += rc_rep_chi2_stat(n, got, nb, p) >= chi2_obs - tol;
+  }
+  return (double)(1 + ge) / (double)(1 + draws);
+}
+
+/* the p-value of the test that every bin has the same failure rate (homogeneity
+ * of a 2 x bins table, Pearson's chi-square statistic): the asymptotic
+ * chi-square p when every expected count (failures and successes of every bin
+ * with samples) is at least RC_REP_MIN_EXPECTED, else the Monte-Carlo
+ * permutation p-value (rc_rep_perm_p), valid for any counts; 1 when the rate is
+ * 0 or 1 everywhere or only one bin has samples */
 double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt) {
-  long n = 0, k = 0;
+  long n = 0, k = 0, n_min = 0;
   int used = 0;
   for (int i = 0; i < b->nb; i++) {
     n += b->n[i];
     k += cnt[i];
     used += b->n[i] > 0;
+    if (b->n[i] > 0 && (n_min == 0 || b->n[i] < n_min)) n_min = b->n[i];
   }
   if (n == 0 || k == 0 || k == n || used < 2) return 1.0;
-  double p = (double)k / (double)n, chi2 = 0.0;
-  for (int i = 0; i < b->nb; i++) {
-    if (!b->n[i]) continue;
-    double e1 = (double)b->n[i] * p, e0 = (double)b->n[i] * (1.0 - p);
-    double d1 = (double)cnt[i] - e1, d0 = (double)(b->n[i] - cnt[i]) - e0;
-    chi2 += d1 * d1 / e1 + d0 * d0 / e0;
-  }
-  return gsl_cdf_chisq_Q(chi2, (double)(used - 1));
+  double p = (double)k / (double)n;
+  double chi2 = rc_rep_chi2_stat(b->n, cnt, b->nb, p);
+  double e_min = (double)n_min * (p < 0.5 ? p : 1.0 - p);
+  if (e_min >= RC_REP_MIN_EXPECTED) return gsl_cdf_chisq_Q(chi2, (double)(used - 1));
+  return rc_rep_perm_p(b->n, b->nb, n, k, chi2);
 }
 
 /* all failures together */

@@ -23,6 +23,15 @@
 #define RC_REP_MIN_BIN 5
 /* an input "moves" the failure rate when its bins differ at this significance */
 #define RC_REP_ALPHA 0.01
+/* "bins differ" (rc_rep_chi2_counts): the chi-square distribution only when every
+ * expected count is at least this, else a Monte-Carlo permutation p-value of
+ * RC_REP_PERM_DRAWS draws (fewer, at least RC_REP_PERM_MIN_DRAWS, when a draw
+ * costs so much that they would take more than RC_REP_PERM_BUDGET steps) */
+#define RC_REP_MIN_EXPECTED 5.0
+#define RC_REP_PERM_DRAWS 9999L
+#define RC_REP_PERM_MIN_DRAWS 999L
+#define RC_REP_PERM_BUDGET 4e8
+#define RC_REP_PERM_KEY 0x72637065u /* "rcpe": the draws' fixed Philox key */
 
 /* the phase columns of the breakdown, their names and colours */
 extern const char *const rc_rep_phase_col[RC_REP_PHASES];
@@ -179,7 +188,10 @@ void rc_rep_sweep_free(rc_rep_sweep *w);
 /* the failure outcomes that occur, in enum order, into list; their count */
 int rc_rep_failing(const rc_rep_sweep *w, int *list);
 
-/* the chi-square p that every bin of b has the same rate of cnt (per bin) */
+/* the p-value that every bin of b has the same rate of cnt (per bin): the
+ * chi-square distribution when every expected count is >= RC_REP_MIN_EXPECTED,
+ * else a seeded Monte-Carlo permutation test (reproducible: the same table gives
+ * the same p) */
 double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt);
 
 /* ---- plots (report/rc_report_plots.c) ---- */

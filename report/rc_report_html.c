@@ -319,10 +319,13 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
   fputs(
       "<h2 id=\"inputs\">Spread inputs</h2>\n<p>The failure rate (every sample that did "
       "not engage) per bin of each input (the lowest and highest of the bins with at least 5 "
-      "samples), the p-value of a chi-square test that all its bins share one failure rate, "
-      "and the same test for each failure outcome alone (below 0.01, in red: the input "
-      "matters for it), and the correlation of each input with t_engage over the engaged "
-      "samples.</p>\n",
+      "samples; the bins are the terminal summary's 10 equal bins unless <code "
+      "class=\"k\">--input-bins</code> chose others), the p-value of the test that all its "
+      "bins share one failure rate, and the same test for each failure outcome alone (below "
+      "0.01, in red: the input matters for it), and the correlation of each input with "
+      "t_engage over the engaged samples. The p-value is the chi-square distribution's when "
+      "every bin expects at least 5 failures and 5 successes, else a Monte-Carlo permutation "
+      "p-value of 9999 draws (standard error about 0.001 near 0.01); see docs/report.md.</p>\n",
       f);
   if (rc_rep_spreads(w) < w->n_in)
     fputs("<p>A drive-cycle study: the conditions its cycle sets (gear pair, speeds, oil "
@@ -334,7 +337,7 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
   fprintf(f,
           "<table><tr><th>input</th><th>distribution</th><th>unit</th><th>sampled range</th>"
           "<th>bins</th><th>lowest bin rate</th><th>highest bin rate</th><th>bins differ: "
-          "chi-square p</th>");
+          "p</th>");
   for (int q = 0; nf > 1 && q < nf; q++) {
     fputs("<th>", f);
     rc_html_printf(f, "%s alone: p", rc_outcome_names[fl[q]]);

@@ -1,8 +1,12 @@
 /* test_report_data.c - the numbers of a sweep's report page that are figured in
- * report/rc_report_data.c rather than read from the summary: the chi-square test
- * of one failure rate over bins, and the failure outcomes that occur. The page
+ * report/rc_report_data.c rather than read from the summary: the test that one
+ * failure rate holds over all bins (asymptotic chi-square with large expected
+ * counts, a seeded Monte-Carlo permutation test with small ones: against exact
+ * enumeration, its level over many seeded null cases, its power on a strong
+ * dependence), and the failure outcomes that occur. The page
  * as a whole is tested through rc_report_write in test_report.c. */
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -41,6 +45,122 @@ static void test_chi2_degenerate(void **state) {
   assert_true(rc_rep_chi2_counts(&b, some) == 1.0);
 }
 
+/* Pearson's chi-square of a 2 x nb table (the test's own, for enumeration) */
+static double t_chi2(const long *n, const long *x, int nb) {
+  long N = 0, k = 0;
+  for (int i = 0; i < nb; i++) N += n[i], k += x[i];
+  double p = (double)k / (double)N, c = 0.0;
+  for (int i = 0; i < nb; i++) {
+    double e = (double)n[i] * p;
+    c += ((double)x[i] - e) * ((double)x[i] - e) / (e * (1.0 - p));
+  }
+  return c;
+}
+
+static double t_lchoose(long a, long b) { return lgamma(a + 1.0) - lgamma(b + 1.0) - lgamma(a - b + 1.0); }
+
+/* the exact conditional p: the sum over every table with the same margins of its
+ * multivariate hypergeometric probability where chi2 >= the observed one */
+static double t_exact(const long *n, int nb, long *x, int i, long left, double obs, double lnorm) {
+  if (i == nb - 1) {
+    if (left > n[i]) return 0.0;
+    x[i] = left;
+    if (t_chi2(n, x, nb) < obs - 1e-9) return 0.0;
+    double l = -lnorm;
+    for (int j = 0; j < nb; j++) l += t_lchoose(n[j], x[j]);
+    return exp(l);
+  }
+  double s = 0.0;
+  for (long v = 0; v <= left && v <= n[i]; v++) {
+    x[i] = v;
+    s += t_exact(n, nb, x, i + 1, left - v, obs, lnorm);
+  }
+  return s;
+}
+
+/* one failure in a bin of 2 samples out of 400 with 4 failures: expected 0.02
+ * there, so chi2 ~ 50 and the chi-square distribution says p ~ 1e-9 (red);
+ * the exact probability of a table at least as far out is ~ 0.02 (the chance
+ * that one of 4 failures lands among those 2 samples): not significant. The
+ * Monte-Carlo p agrees with exact enumeration within 4 standard errors */
+static void test_small_counts_exact(void **state) {
+  (void)state;
+  rc_rep_bins b;
+  memset(&b, 0, sizeof b);
+  b.nb = 5;
+  long n[5] = {2, 100, 100, 100, 98}, cnt[RC_REP_MAX_BINS] = {1, 1, 1, 1, 0}, x[5];
+  memcpy(b.n, n, sizeof n);
+  double exact = t_exact(n, 5, x, 0, 4, t_chi2(n, cnt, 5), t_lchoose(400, 4));
+  assert_true(exact > 0.015 && exact < 0.03);
+  double p = rc_rep_chi2_counts(&b, cnt);
+  double se = sqrt(exact * (1.0 - exact) / (double)RC_REP_PERM_DRAWS);
+  assert_true(fabs(p - exact) < 4.0 * se + 1.0 / RC_REP_PERM_DRAWS);
+  assert_false(p < RC_REP_ALPHA);
+  /* reproducible: the same table, the same p */
+  assert_true(rc_rep_chi2_counts(&b, cnt) == p);
+  /* a 3-bin table with every failure in one bin: enumeration again */
+  memset(&b, 0, sizeof b);
+  b.nb = 3;
+  long n3[3] = {10, 10, 10}, c3[RC_REP_MAX_BINS] = {4, 1, 0};
+  memcpy(b.n, n3, sizeof n3);
+  exact = t_exact(n3, 3, x, 0, 5, t_chi2(n3, c3, 3), t_lchoose(30, 5));
+  p = rc_rep_chi2_counts(&b, c3);
+  se = sqrt(exact * (1.0 - exact) / (double)RC_REP_PERM_DRAWS);
+  assert_true(fabs(p - exact) < 4.0 * se + 1.0 / RC_REP_PERM_DRAWS);
+}
+
+static uint64_t t_splitmix(uint64_t *s) {
+  uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+/* no dependence: 200 seeded sweeps of 342 samples in 10 bins shaped as a
+ * normal input's (4 samples at the edges), each failing with probability 0.05
+ * (~17 failures, expected counts 0.2 .. 3.5). A valid test rejects at most at
+ * its nominal rate: p < 0.05 in ~10 of 200 (binomial sd 3.1), p < 0.01 in ~2;
+ * p-values spread over (0, 1]: about half below 0.5 */
+static void test_uniform_level(void **state) {
+  (void)state;
+  static const long n[10] = {4, 12, 30, 55, 70, 70, 55, 30, 12, 4};
+  uint64_t seed = 20261224;
+  int below05 = 0, below01 = 0, below50 = 0, cases = 200;
+  for (int c = 0; c < cases; c++) {
+    rc_rep_bins b;
+    memset(&b, 0, sizeof b);
+    b.nb = 10;
+    long cnt[RC_REP_MAX_BINS] = {0};
+    for (int i = 0; i < 10; i++) {
+      b.n[i] = n[i];
+      for (long s = 0; s < n[i]; s++) cnt[i] += (t_splitmix(&seed) >> 11) * 0x1.0p-53 < 0.05;
+    }
+    double p = rc_rep_chi2_counts(&b, cnt);
+    assert_true(p > 0.0 && p <= 1.0);
+    below05 += p < 0.05;
+    below01 += p < 0.01;
+    below50 += p < 0.5;
+  }
+  assert_in_range(below05, 2, 18);
+  assert_in_range(below01, 0, 6);
+  assert_in_range(below50, 70, 130);
+}
+
+/* a strong dependence with small counts: 16 failures, all in the first 2 of 10
+ * bins of 40 samples (rate 0.2 there, 0 elsewhere): the test fires */
+static void test_strong_dependence(void **state) {
+  (void)state;
+  rc_rep_bins b;
+  memset(&b, 0, sizeof b);
+  b.nb = 10;
+  for (int i = 0; i < 10; i++) b.n[i] = 40;
+  long cnt[RC_REP_MAX_BINS] = {8, 8};
+  double p = rc_rep_chi2_counts(&b, cnt);
+  assert_true(p < RC_REP_ALPHA);
+  /* no draw of the 9999 is as far out: p is the smallest a Monte-Carlo p can be */
+  assert_close(p, 1.0 / (1.0 + RC_REP_PERM_DRAWS), 1e-15);
+}
+
 /* the failure outcomes that occur, in enum order; ENGAGED and INVALID are none */
 static void test_failing(void **state) {
   (void)state;
@@ -64,6 +184,9 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_chi2_two_bins),
       cmocka_unit_test(test_chi2_degenerate),
+      cmocka_unit_test(test_small_counts_exact),
+      cmocka_unit_test(test_uniform_level),
+      cmocka_unit_test(test_strong_dependence),
       cmocka_unit_test(test_failing),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
