@@ -500,6 +500,7 @@ static int rc_batch_print(const rc_batch_cli *o, const rc_batch_config *cfg,
                           const rc_batch_report *rep, rc_summary *sum) {
   sum->run_status = rep->interrupted ? "interrupted" : "done";
   sum->run_planned = (long)(rep->end - rep->first);
+  sum->enforce_blocking = cfg->set->p.enforce_blocking;
   if (o->json) {
     rc_summary_json(sum, stdout);
   } else {

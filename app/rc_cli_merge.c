@@ -134,6 +134,7 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
   /* as batch's: a merge of a part of the sweep (--partial) is marked interrupted */
   sum->run_status = info.n_present < info.n_samples ? "interrupted" : "done";
   sum->run_planned = (long)info.n_samples;
+  sum->enforce_blocking = study->set.p.enforce_blocking;
   if (a->json) {
     rc_summary_json(sum, stdout);
   } else {

@@ -1,6 +1,7 @@
 /* rc_summary.c - sweep statistics from the results database. */
 #include "batch/rc_summary.h"
 
+#include "batch/rc_blocking.h"
 #include "batch/rc_sampler.h"
 #include "batch/rc_sobol_study.h"
 #include "batch/rc_sweep.h"
@@ -714,6 +715,17 @@ static void rc_print_worst(const rc_summary *s, FILE *out) {
   }
 }
 
+/* the ring assumed to block where blocking_safety says it could not: one line */
+static void rc_print_blocking(const rc_summary *s, FILE *out) {
+  for (int k = 0; k < RC_METRIC_COUNT; k++) {
+    const rc_describe *d = &s->metric[k];
+    char warn[400];
+    if (strcmp(rc_metric_names[k], "blocking_safety") == 0 &&
+        rc_blocking_warning(s->enforce_blocking, d->n, d->min, d->max, warn, sizeof warn))
+      fprintf(out, "%s\n", warn);
+  }
+}
+
 void rc_summary_print(const rc_summary *s, FILE *out) {
   rc_outcome fl[RC_OUTCOME_COUNT_];
   int nf = rc_failing(s, fl);
@@ -731,6 +743,7 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
   t = rc_pct_interval(s->blockout_rate, s->blockout_lo, s->blockout_hi);
   fprintf(out, "block-out rate  %s %%  (95 %% Wilson interval %s %% .. %s %%)\n", t.est, t.lo,
           t.hi);
+  rc_print_blocking(s, out);
   if (s->stratified) rc_strata_print(&s->strata, out);
   fprintf(out, "\noutcomes of %ld samples\n", s->n);
   for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {

@@ -102,6 +102,10 @@ typedef struct rc_summary {
    * (its shard's), of which n are committed */
   const char *run_status;
   long run_planned;
+  /* synchronizer.enforce_blocking of the study (set by the caller): the text
+   * summary warns when blocking_safety < 1 says the ring could not block
+   * (batch/rc_blocking.h) */
+  bool enforce_blocking;
 } rc_summary;
 
 /* how to write the reproduction commands */

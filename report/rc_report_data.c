@@ -386,10 +386,24 @@ static void rc_rep_bins_setup(rc_rep_sweep *w, const rc_report_opts *o) {
   }
 }
 
+/* a boolean key of a parameter dump (its lines "  key: true"): false when the
+ * dump does not hold it (a run row of an older railcal, or none) */
+static bool rc_rep_dump_true(const char *dump, const char *key) {
+  size_t kn = strlen(key);
+  for (const char *l = dump; l && *l;) {
+    size_t n = strcspn(l, "\n"), i = strspn(l, " ");
+    if (i < n && n - i > kn && strncmp(l + i, key, kn) == 0 && l[i + kn] == ':')
+      return strncmp(l + i + kn + 1, " true", 5) == 0;
+    l += n + (l[n] == '\n');
+  }
+  return false;
+}
+
 rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *o,
                             rc_diag *diag) {
   rc_status st = rc_store_read_run(s, &w->run, diag);
   if (st != RC_OK) return st;
+  w->enforce_blocking = rc_rep_dump_true(w->run.params_dump, "enforce_blocking");
   rc_rep_inputs_init(w);
 
   /* the summary table, used when it matches the committed samples */

@@ -56,6 +56,7 @@ int rc_rep_metric_index(const char *name);
 typedef struct rc_rep_stat {
   long n;
   double mean, sd, p50, p90, p95, p99, max;
+  double min; /* NaN when the summary does not hold it */
 } rc_rep_stat;
 
 typedef struct rc_rep_bins {
@@ -116,6 +117,9 @@ typedef struct rc_rep_sweep {
   bool sum_cycle; /* a drive-cycle study: its summary table holds the cycle's answers */
   char sum_why[1024];
   long sum_n, sum_count[RC_OUTCOME_COUNT_];
+  /* synchronizer.enforce_blocking: true in the run's effective parameters (the
+   * page warns when blocking_safety < 1, batch/rc_blocking.h) */
+  bool enforce_blocking;
   rc_rep_stat sum_metric[RC_REP_N_METRICS];
   bool sum_metric_has[RC_REP_N_METRICS];
   int sum_worst;

@@ -8,6 +8,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "batch/rc_blocking.h"
 #include "batch/rc_stats.h"
 #include "report/rc_html.h"
 
@@ -219,6 +220,20 @@ static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
           f);
     rc_rep_card(f, NULL, "Worst case", v, d);
     fputs("</a>\n", f);
+  }
+}
+
+/* the ring assumed to block where blocking_safety says it could not: one line */
+static void rc_rep_blocking_note(FILE *f, const rc_rep_sweep *w) {
+  for (int k = 0; k < RC_REP_N_METRICS; k++) {
+    const rc_rep_stat *m = &w->metric[k];
+    char warn[400];
+    if (strcmp(rc_rep_metric[k].name, "blocking_safety") == 0 &&
+        rc_blocking_warning(w->enforce_blocking, m->n, m->min, m->max, warn, sizeof warn)) {
+      fputs("<p class=\"note\">", f);
+      rc_html_text(f, warn);
+      fputs("</p>\n", f);
+    }
   }
 }
 
@@ -477,6 +492,7 @@ void rc_rep_html_run(FILE *f, const rc_rep_sweep *w) {
 void rc_rep_html_sweep(FILE *f, const rc_rep_ctx *c, const rc_rep_sweep *w) {
   char cap[600], r[48];
   rc_report_format_rate(w->frate, r, sizeof r);
+  rc_rep_blocking_note(f, w);
   fputs("<h2 id=\"plots\">Plots</h2>\n<div class=\"figs\">\n", f);
   snprintf(cap, sizeof cap,
            "Failure rate (every sample that did not engage) over the spline alignment z "

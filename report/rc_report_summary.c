@@ -32,7 +32,7 @@ static const struct {
     {"mean", offsetof(rc_rep_stat, mean)}, {"sd", offsetof(rc_rep_stat, sd)},
     {"p50", offsetof(rc_rep_stat, p50)},   {"p90", offsetof(rc_rep_stat, p90)},
     {"p95", offsetof(rc_rep_stat, p95)},   {"p99", offsetof(rc_rep_stat, p99)},
-    {"max", offsetof(rc_rep_stat, max)},
+    {"max", offsetof(rc_rep_stat, max)},   {"min", offsetof(rc_rep_stat, min)},
 };
 
 /* a metric row of the table */
@@ -40,6 +40,7 @@ static void rc_rep_on_metric(rc_rep_sweep *w, const rc_summary_row *r) {
   int k = rc_rep_metric_index(r->name);
   if (k < 0) return;
   rc_rep_stat *m = &w->sum_metric[k];
+  if (!w->sum_metric_has[k]) m->min = NAN; /* a summary of an older railcal has no min */
   w->sum_metric_has[k] = true;
   if (strcmp(r->stat, "n") == 0) m->n = isfinite(r->value) ? (long)r->value : 0;
   for (size_t q = 0; q < sizeof rc_rep_stats / sizeof rc_rep_stats[0]; q++)
@@ -204,6 +205,7 @@ static void rc_rep_stat_of(rc_rep_stat *m, const rc_describe *d) {
   m->p95 = d->n ? d->p95 : NAN;
   m->p99 = d->n ? d->p99 : NAN;
   m->max = d->n ? d->max : NAN;
+  m->min = d->n ? d->min : NAN;
 }
 
 /* every statistic of the report from s: metrics, bin ranges, Spearman, worst samples */
@@ -301,7 +303,7 @@ rc_status rc_rep_summary_use(rc_store *s, rc_rep_sweep *w, const char *exe, rc_d
     /* the page says why it shows no statistics (an old or damaged run row) */
     snprintf(w->sum_why, sizeof w->sum_why, "%s", why.msg);
     for (int k = 0; k < RC_REP_N_METRICS; k++)
-      w->metric[k] = (rc_rep_stat){0, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
+      w->metric[k] = (rc_rep_stat){0, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
     for (int j = 0; j < w->n_in; j++) {
       w->in[j].has_rho = w->in[j].s_range = false;
       w->in[j].rho = NAN;

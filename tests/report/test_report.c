@@ -293,10 +293,30 @@ static void test_report_no_blockouts(void **state) {
   assert_true(made(&res.plots, "t_engage_vs_input"));
   assert_has(html, ">0 %<");
   assert_true(res.blockout_hi > 0.0 && res.blockout_hi < 0.05);
+  /* the shipped ring cannot block (T_c/T_I ~ 0.62 in every sample), blocking is
+   * assumed (enforce_blocking: true by default): the page says so, once */
+  assert_has(html, "<p class=\"note\">warning: blocking_safety T_c/T_I &lt; 1 in all 150 samples");
+  assert_null(strstr(strstr(html, "warning: blocking_safety") + 1, "warning: blocking_safety"));
   snprintf(p, sizeof p, "%s/t_engage_hist.dat", dir);
   char *dat = read_all(p);
   assert_null(strstr(dat, "not engaged"));
   free(dat);
+  free(html);
+}
+
+/* blocking not assumed (enforce_blocking: false): the samples whose ring cannot
+ * block end EARLY_UNBLOCK, and the page has no blocking warning */
+static void test_report_blocking_not_assumed(void **state) {
+  fixture *f = *state;
+  char db[RC_P], dir[RC_P];
+  static const char *const sets[] = {"synchronizer.enforce_blocking=false"};
+  sweep(f, "free.db", sets, 1, 30);
+  fpath(f, "free.db", db);
+  fpath(f, "free_report", dir);
+  assert_int_equal(sql_long(db, "SELECT count(*) FROM samples WHERE outcome = 'EARLY_UNBLOCK'"), 30);
+  rc_report_result res;
+  char *html = report_checked(db, dir, &res);
+  assert_null(strstr(html, "warning: blocking_safety"));
   free(html);
 }
 
@@ -845,6 +865,7 @@ static void test_store_read(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_report_sweep, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_blocking_not_assumed, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_no_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_only_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_scatter_extremes, setup, teardown),

@@ -1,0 +1,26 @@
+/* rc_blocking.c - the blocking-assumption warning of a sweep's results */
+#include "batch/rc_blocking.h"
+
+#include <stdio.h>
+
+rc_blocking_case rc_blocking_classify(long n, double min, double max) {
+  if (n <= 0 || !(min < 1.0)) return RC_BLOCKING_OK;
+  return max < 1.0 ? RC_BLOCKING_ALL : RC_BLOCKING_SOME;
+}
+
+const char *rc_blocking_warning(bool enforce_blocking, long n, double min, double max,
+                                char *buf, size_t size) {
+  rc_blocking_case c = rc_blocking_classify(n, min, max);
+  if (!enforce_blocking || c == RC_BLOCKING_OK || size == 0) return NULL;
+  char who[64];
+  if (c == RC_BLOCKING_ALL)
+    snprintf(who, sizeof who, "all %ld samples", n);
+  else
+    snprintf(who, sizeof who, "some of %ld samples", n);
+  snprintf(buf, size,
+           "warning: blocking_safety T_c/T_I < 1 in %s (%.4g .. %.4g): there the ring "
+           "cannot block, only synchronizer.enforce_blocking: true assumes it does (false: "
+           "EARLY_UNBLOCK, a clash); see docs/model.md \"The blocking assumption\"",
+           who, min, max);
+  return buf;
+}

@@ -1,0 +1,23 @@
+/* rc_blocking.h - the warning a sweep's results carry when the ring is assumed to
+ * block (synchronizer.enforce_blocking: true) where blocking_safety says it could
+ * not: one line for the terminal summary and the report (docs/model.md, "The
+ * blocking assumption"). */
+#ifndef RC_BLOCKING_H
+#define RC_BLOCKING_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+/* how many of a sweep's samples have blocking_safety = T_c/T_I < 1 */
+typedef enum { RC_BLOCKING_OK, RC_BLOCKING_SOME, RC_BLOCKING_ALL } rc_blocking_case;
+
+/* from blocking_safety's statistics over the n samples that define it (min, max):
+ * ALL when max < 1, SOME when min < 1 <= max, else (or n = 0) OK */
+rc_blocking_case rc_blocking_classify(long n, double min, double max);
+
+/* the warning (no line break) into buf when enforce_blocking is true and some or
+ * all samples have blocking_safety < 1; NULL (buf untouched) when there is none */
+const char *rc_blocking_warning(bool enforce_blocking, long n, double min, double max,
+                                char *buf, size_t size);
+
+#endif

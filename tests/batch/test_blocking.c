@@ -1,0 +1,91 @@
+/* test_blocking.c - the blocking-assumption warning (batch/rc_blocking.c) and its
+ * line in the text summary (rc_summary_print) */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "batch/rc_blocking.h"
+#include "batch/rc_summary.h"
+#include "util/rc_test.h"
+
+/* Table 2's ring: T_c = mu_c F R_c / sin(alpha_c) against T_I: the factor is < 1
+ * for every sample (max < 1), for a part (min < 1 <= max), or for none */
+static void test_classify(void **state) {
+  (void)state;
+  assert_int_equal(rc_blocking_classify(4000, 0.5534, 0.6916), RC_BLOCKING_ALL);
+  assert_int_equal(rc_blocking_classify(10, 0.8, 1.2), RC_BLOCKING_SOME);
+  assert_int_equal(rc_blocking_classify(10, 1.0, 1.2), RC_BLOCKING_OK);
+  assert_int_equal(rc_blocking_classify(10, 0.99, 1.0), RC_BLOCKING_SOME);
+  /* undefined everywhere (no P2 step with F > 0): nothing to say */
+  assert_int_equal(rc_blocking_classify(0, NAN, NAN), RC_BLOCKING_OK);
+  assert_int_equal(rc_blocking_classify(5, NAN, NAN), RC_BLOCKING_OK);
+}
+
+/* the warning only when blocking is assumed (enforce_blocking: true) */
+static void test_warning(void **state) {
+  (void)state;
+  char buf[400];
+  /* T_c = 0.09 * 560 N * 0.041 m / sin 8 deg = 14.85 N m against T_I = 23.85 N m */
+  double bs = 0.09 * 560.0 * 0.041 / sin(8.0 * acos(-1.0) / 180.0) / 23.85;
+  assert_close(bs, 0.6225, 5e-4);
+  const char *w = rc_blocking_warning(true, 1, bs, bs, buf, sizeof buf);
+  assert_non_null(w);
+  assert_non_null(strstr(w, "in all 1 samples (0.6225 .. 0.6225)"));
+  assert_non_null(strstr(w, "enforce_blocking: true"));
+  assert_non_null(strstr(w, "EARLY_UNBLOCK"));
+  assert_non_null(strstr(w, "docs/model.md"));
+  assert_null(strchr(w, '\n'));
+  w = rc_blocking_warning(true, 20, 0.8, 1.3, buf, sizeof buf);
+  assert_non_null(w);
+  assert_non_null(strstr(w, "in some of 20 samples (0.8 .. 1.3)"));
+  /* not assumed: a sample that could not block ends EARLY_UNBLOCK, no warning */
+  assert_null(rc_blocking_warning(false, 20, 0.8, 1.3, buf, sizeof buf));
+  /* the ring blocks everywhere */
+  assert_null(rc_blocking_warning(true, 20, 1.1, 1.3, buf, sizeof buf));
+}
+
+/* the summary prints the warning right under the block-out rate, once */
+static void test_summary_line(void **state) {
+  (void)state;
+  rc_summary *s = calloc(1, sizeof *s);
+  assert_non_null(s);
+  s->n = s->simulated = 4;
+  s->count[RC_OUTCOME_ENGAGED] = 4;
+  int k = -1;
+  for (int i = 0; i < RC_METRIC_COUNT; i++)
+    if (strcmp(rc_metric_names[i], "blocking_safety") == 0) k = i;
+  assert_true(k >= 0);
+  s->metric[k].n = 4;
+  s->metric[k].min = 0.61;
+  s->metric[k].max = 0.63;
+  for (int pass = 0; pass < 2; pass++) {
+    s->enforce_blocking = pass == 0;
+    char *text = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&text, &len);
+    assert_non_null(m);
+    rc_summary_print(s, m);
+    assert_int_equal(fclose(m), 0);
+    const char *line = strstr(text, "warning: blocking_safety");
+    if (pass == 0) {
+      assert_non_null(line);
+      assert_null(strstr(line + 1, "warning: blocking_safety"));
+      const char *bo = strstr(text, "block-out rate");
+      assert_non_null(bo);
+      assert_true(strchr(bo, '\n') + 1 == line);
+    } else {
+      assert_null(line);
+    }
+    free(text);
+  }
+  free(s);
+}
+
+int main(void) {
+  const struct CMUnitTest tests[] = {
+      cmocka_unit_test(test_classify),
+      cmocka_unit_test(test_warning),
+      cmocka_unit_test(test_summary_line),
+  };
+  return cmocka_run_group_tests(tests, NULL, NULL);
+}
