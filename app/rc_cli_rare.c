@@ -199,6 +199,7 @@ static int rc_cmd_rare_ranks(int argc, char **argv) {
                         .threads = a.threads, .engine = a.engine, .out_path = a.out,
                         .resume = a.resume, .param_file = a.c.file, .sets = a.c.sets,
                         .n_sets = a.c.n_sets, .exe = rc_cli_exe, .version = RAILCAL_VERSION,
+                        .build_flags = RAILCAL_BUILD_FLAGS,
                         .progress = a.quiet || !talk ? NULL : stderr};
   if (rc_mpi_size() > 1 && (code = rc_rare_agree(st, &diag, &cfg))) goto cleanup;
   code = 1;

@@ -304,18 +304,53 @@ static void rc_rare_failures(const rc_rare_config *cfg, rc_rare_study *out) {
 
 /* ---- the estimate ---- */
 
+/* the parameter file's text (malloc'ed; "" when it cannot be read again), as a
+ * sweep's run table stores it */
+static char *rc_rare_param_text(const char *path) {
+  FILE *f = path ? fopen(path, "rb") : NULL;
+  long len = -1;
+  if (f && fseek(f, 0, SEEK_END) == 0) len = ftell(f);
+  char *text = malloc(len > 0 ? (size_t)len + 1 : 1);
+  size_t got = 0;
+  if (text && f && len > 0 && fseek(f, 0, SEEK_SET) == 0) got = fread(text, 1, (size_t)len, f);
+  if (text) text[got] = '\0';
+  if (f) fclose(f);
+  return text;
+}
+
 static rc_status rc_rare_open(const rc_rare_config *cfg, const char *fp, rc_rare_store **store,
                               rc_diag *diag) {
+  char options[2048], seed[32], n_level[32], fs[128] = "all", *sets = NULL;
+  size_t sets_len = 0;
+  rc_rare_fingerprint(cfg, options, sizeof options);
+  snprintf(seed, sizeof seed, "%llu", (unsigned long long)cfg->opts.seed);
+  snprintf(n_level, sizeof n_level, "%llu", (unsigned long long)cfg->opts.n_level);
+  if (cfg->failure_set) rc_failure_set_format(cfg->failure_set, fs, sizeof fs);
+  FILE *ov = open_memstream(&sets, &sets_len);
+  for (int i = 0; ov && i < cfg->n_sets; i++) fprintf(ov, "%s\n", cfg->sets[i]);
+  if (ov) fclose(ov);
+  char *text = rc_rare_param_text(cfg->param_file);
+  if (!text || !sets) {
+    free(text);
+    free(sets);
+    return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the estimate's provenance");
+  }
   rc_rare_meta meta = {.version = cfg->version, .param_file = cfg->param_file,
-                       .param_text = "", .fingerprint = fp, .d = cfg->spread->n};
+                       .param_text = text, .fingerprint = fp, .d = cfg->spread->n,
+                       .build_flags = cfg->build_flags, .options = options, .seed = seed,
+                       .n_level = n_level, .failures = fs, .overrides = sets};
   for (int j = 0; j < cfg->spread->n; j++) {
     meta.key[j] = cfg->spread->s[j].path;
     meta.unit[j] = rc_param_infos[cfg->spread->s[j].id].unit;
     meta.dist[j] = cfg->spread->s[j].text;
   }
-  if (cfg->resume) return rc_rare_store_open(cfg->out_path, &meta, store, diag);
-  return cfg->add_tables ? rc_rare_store_add(cfg->out_path, &meta, store, diag)
-                         : rc_rare_store_create(cfg->out_path, &meta, store, diag);
+  rc_status st;
+  if (cfg->resume) st = rc_rare_store_open(cfg->out_path, &meta, store, diag);
+  else if (cfg->add_tables) st = rc_rare_store_add(cfg->out_path, &meta, store, diag);
+  else st = rc_rare_store_create(cfg->out_path, &meta, store, diag);
+  free(text);
+  free(sets);
+  return st;
 }
 
 /* the estimate's figures into the database's meta table */

@@ -47,6 +47,7 @@ typedef struct rc_rare_config {
   int n_sets;
   const char *exe;             /* the program name the commands start with */
   const char *version;
+  const char *build_flags;     /* the build's compiler flags (provenance; NULL: none) */
   volatile sig_atomic_t *stop; /* set: stop after the level in flight */
   FILE *progress;              /* a line per level (NULL: none) */
 } rc_rare_config;

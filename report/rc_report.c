@@ -103,7 +103,7 @@ static rc_status rc_rep_page(FILE *f, const rc_rep_ctx *c, const rc_rep_parts *p
   if (p->rare) st = rc_report_rare(f, c->dir, c->gnuplot, db, c->plots, c->diag);
   if (w && rc_report_is_cycle(p->store)) st = rc_report_cycle(f, c->dir, c->gnuplot, p->store, c->plots, c->diag);
   if (w) rc_rep_html_run(f, w);
-  rc_rep_page_foot(f);
+  rc_rep_page_foot(f, w != NULL || p->tune != NULL);
   return st;
 }
 

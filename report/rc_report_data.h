@@ -232,7 +232,7 @@ void rc_rep_page_head(FILE *f, const char *title, const char *db, const rc_rep_s
                       bool sobol, bool tune, const char *exe);
 
 /* the footer and the end of the page */
-void rc_rep_page_foot(FILE *f);
+void rc_rep_page_foot(FILE *f, bool rates);
 
 /* the run's provenance table and parameter files */
 void rc_rep_html_run(FILE *f, const rc_rep_sweep *w);

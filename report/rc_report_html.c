@@ -593,12 +593,15 @@ void rc_rep_page_head(FILE *f, const char *title, const char *db, const rc_rep_s
 }
 
 /* the footer and the end of the page */
-void rc_rep_page_foot(FILE *f) {
+void rc_rep_page_foot(FILE *f, bool rates) {
   fputs(
       "<footer><p>Every plot is NAME.png and NAME.svg with its data NAME.dat and its gnuplot "
       "script NAME.gp beside this page: edit the script and run <code "
-      "style=\"display:inline\">gnuplot NAME.gp</code> in this directory to restyle it. "
-      "Block-out intervals are 95 % Wilson score intervals.</p></footer>\n",
+      "style=\"display:inline\">gnuplot NAME.gp</code> in this directory to restyle it. ",
       f);
+  fputs(rates ? "Rate intervals are 95 % Wilson score intervals.</p></footer>\n"
+              : "The estimate's 95 % interval is the subset simulation's own (its section "
+                "says how it is made).</p></footer>\n",
+        f);
   rc_html_end(f);
 }

@@ -171,6 +171,39 @@ static rc_status rc_rr_failures(const rc_rr *r, const char *dir, const char *gnu
   return rc_plot_finish(&p, gnuplot, diag);
 }
 
+/* the estimate's provenance, as a sweep's: what was estimated, how, by which
+ * railcal; the parameter file's text folded below */
+static void rc_rr_provenance(FILE *f, rc_rr *r, const char *db) {
+  static const char *const label[][2] = {
+      {"parameter file", "param_file"},   {"overrides (--set)", "overrides"},
+      {"failure set (--failures)", "failures"}, {"seed", "seed"},
+      {"N per level (--n-level)", "n_level"},   {"options", "options"},
+      {"status", "status"},               {"railcal version", "version"},
+      {"build flags", "build_flags"}};
+  fputs("<h3 id=\"rare-provenance\">Estimate provenance</h3>\n<table>\n<tr><th>rare "
+        "database</th><td>",
+        f);
+  rc_html_text(f, db);
+  fputs("</td></tr>\n", f);
+  for (size_t k = 0; k < sizeof label / sizeof label[0]; k++) {
+    char *v = rc_rare_store_get(r->store, label[k][1]);
+    fputs("<tr><th>", f);
+    rc_html_text(f, label[k][0]);
+    fputs("</th><td style=\"white-space:pre-line\">", f);
+    rc_html_text(f, v && v[0] ? v : "– (not stored: an estimate of an older railcal)");
+    fputs("</td></tr>\n", f);
+    free(v);
+  }
+  fputs("</table>\n", f);
+  char *text = rc_rare_store_get(r->store, "param_text");
+  if (text && text[0]) {
+    fputs("<details><summary>the parameter file as it was</summary><pre>", f);
+    rc_html_text(f, text);
+    fputs("</pre></details>\n", f);
+  }
+  free(text);
+}
+
 /* the estimate and the table of levels */
 static void rc_rr_html(FILE *f, rc_rr *r) {
   char *p = rc_rare_store_get(r->store, "p"), *lo = rc_rare_store_get(r->store, "lo95"),
@@ -244,6 +277,7 @@ rc_status rc_report_rare(FILE *html, const char *dir, const char *gnuplot, const
                  "holds the lowest p0 share of the one before");
     rc_html_figure(html, "rare_failures", "Every state against g per input, the failures red: "
                  "where in the inputs the failure region lies");
+    rc_rr_provenance(html, &r, rare_db);
     fputs("</section>\n", html);
     if (ferror(html)) st = rc_diag_fail(diag, RC_ERR_IO, "cannot write the rare section");
   }

@@ -100,6 +100,9 @@ static rc_status rc_create_tables(rc_rare_store *s, const rc_rare_meta *m, rc_di
   if (st == RC_OK) st = rc_exec(s, sql, diag);
   const char *kv[][2] = {{"version", m->version},       {"param_file", m->param_file},
                          {"param_text", m->param_text}, {"fingerprint", m->fingerprint},
+                         {"build_flags", m->build_flags}, {"options", m->options},
+                         {"seed", m->seed},             {"n_level", m->n_level},
+                         {"failures", m->failures},     {"overrides", m->overrides},
                          {"status", "running"}};
   for (size_t k = 0; k < sizeof kv / sizeof kv[0] && st == RC_OK; k++)
     st = rc_put_meta(s, kv[k][0], kv[k][1], diag);

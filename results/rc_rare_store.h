@@ -1,9 +1,11 @@
 /* rc_rare_store.h - the database of a subset simulation (railcal rare, SPEC 8.2).
  *
  * One SQLite file (WAL) per estimate, with the tables
- *   rare_meta     key, value: railcal version, parameter file and its text, the
- *                 options' fingerprint (compared on resume), seed, inputs, status
- *                 (running | interrupted | done), the estimate when done
+ *   rare_meta     key, value: version, build_flags, param_file and param_text
+ *                 (the file's text, as a sweep's run table), fingerprint (the
+ *                 options', compared on resume), options (them as one line), seed,
+ *                 n_level, failures (the failure set: "all" or names), overrides,
+ *                 status (running | interrupted | done), the estimate when done
  *   rare_inputs   j, key, unit, dist: the spread inputs in their order
  *   rare_levels   one row per level of every run: run, level, threshold, p_cond,
  *                 n, chains, runs, proposed, moved, accept, failures, gamma,
@@ -37,6 +39,11 @@ typedef struct rc_rare_meta {
   const char *param_file;  /* the parameter file as given */
   const char *param_text;  /* its text */
   const char *fingerprint; /* the options and overrides that fix the estimate, one line */
+  /* provenance for the report (NULL: stored empty): the build flags, the options
+   * as one line (n_level, p0, proposal, max_levels, target_cov, seed, failures,
+   * --set overrides), the seed, N per level, the failure set and the overrides
+   * (one a line) */
+  const char *build_flags, *options, *seed, *n_level, *failures, *overrides;
   int d;
   const char *key[RC_RARE_MAX_INPUTS];  /* input keys */
   const char *unit[RC_RARE_MAX_INPUTS]; /* their documented units */

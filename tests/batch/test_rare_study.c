@@ -2,7 +2,8 @@
  * for 1 and 2 threads and the scalar engine; stopped after a level and resumed,
  * the same estimate; each stored state's margin is the scalar core's run of its
  * inputs and noise stream (what the reproduce command runs), its inputs the
- * spreads' quantiles at Phi(x); a failure outside the study's set has g = 1. */
+ * spreads' quantiles at Phi(x); a failure outside the study's set has g = 1;
+ * the database holds the estimate's provenance. */
 #include <gsl/gsl_cdf.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,6 +15,7 @@
 #include "params/rc_compile.h"
 #include "core/rc_sim.h"
 #include "params/rc_check.h"
+#include "results/rc_rare_store.h"
 #include "util/rc_test.h"
 #include "util/rc_tmpdir.h"
 
@@ -206,12 +208,61 @@ static void test_failure_set(void **state) {
   rc_rare_study_free(&s);
 }
 
+/* the estimate's provenance in rare_meta: the parameter file's text as it is on
+ * disk (byte for byte, as a sweep's run table), the seed, N, failure set,
+ * overrides and build flags the run was given */
+static void test_provenance(void **state) {
+  rc_fx *fx = *state;
+  char path[128];
+  rc_rare_config c = rc_cfg(fx, "prov.db", path, sizeof path);
+  c.opts.max_levels = 1;
+  c.opts.seed = 977;
+  const char *sets[] = {"clutch_drag.mu_cd=0.03"};
+  c.sets = sets;
+  c.n_sets = 1;
+  c.build_flags = "Release -O2";
+  rc_rare_study s;
+  rc_run_ok(&c, &s);
+  rc_rare_study_free(&s);
+  FILE *f = fopen(RC_RARE_FILE, "rb");
+  assert_non_null(f);
+  static char want[1 << 16];
+  size_t n = fread(want, 1, sizeof want - 1, f);
+  fclose(f);
+  want[n] = '\0';
+  assert_true(n > 100);
+  rc_rare_store *st;
+  rc_diag d;
+  assert_int_equal(rc_rare_store_open(path, NULL, &st, &d), RC_OK);
+  static const char *const kv[][2] = {{"param_file", RC_RARE_FILE}, {"seed", "977"},
+                                      {"n_level", "100"},           {"failures", "SYNC_FAIL"},
+                                      {"overrides", "clutch_drag.mu_cd=0.03\n"},
+                                      {"build_flags", "Release -O2"}, {"version", "test"}};
+  for (size_t k = 0; k < sizeof kv / sizeof kv[0]; k++) {
+    char *v = rc_rare_store_get(st, kv[k][0]);
+    assert_non_null(v);
+    assert_string_equal(v, kv[k][1]);
+    free(v);
+  }
+  char *text = rc_rare_store_get(st, "param_text");
+  assert_non_null(text);
+  assert_string_equal(text, want);
+  free(text);
+  char *opts = rc_rare_store_get(st, "options");
+  assert_non_null(opts);
+  assert_non_null(strstr(opts, "n_level 100 "));
+  assert_non_null(strstr(opts, "seed 977 failures SYNC_FAIL --set clutch_drag.mu_cd=0.03"));
+  free(opts);
+  rc_rare_store_close(st);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_threads, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_resume, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_states_reproduce, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_failure_set, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_provenance, rc_setup, rc_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

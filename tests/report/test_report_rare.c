@@ -2,11 +2,14 @@
  * database written by hand (two levels, a known estimate) the three plots are
  * valid PNG/SVG, their data holds the thresholds, the per-level histograms (each
  * level's counts add up to its states) and the failures; the HTML names the
- * estimate and every level; a database without levels is refused. */
+ * estimate, every level and the estimate's provenance (parameter file and its
+ * text, overrides, failure set, seed, N, version); a database without levels
+ * is refused; the whole page's footer speaks of the estimate's interval. */
 #include <stdlib.h>
 #include <string.h>
 
 #include "core/rc_enums.h"
+#include "report/rc_report.h"
 #include "report/rc_report_rare.h"
 #include "results/rc_rare_store.h"
 #include "util/rc_shell.h"
@@ -31,8 +34,10 @@ static int rc_teardown(void **state) {
 
 /* level l of 10 states: g = (l ? 0.3 : 1) * (k - 2) / 10, so level 1 has two failures */
 static void rc_write_db(const char *path, int levels) {
-  rc_rare_meta m = {.version = "t", .param_file = "f.yaml", .param_text = "",
-                    .fingerprint = "fp", .d = 2};
+  rc_rare_meta m = {.version = "t", .param_file = "f.yaml", .param_text = "base: x.yaml\n",
+                    .fingerprint = "fp", .d = 2, .build_flags = "Release -O2",
+                    .options = "n_level 10 seed 42 failures SYNC_FAIL", .seed = "42",
+                    .n_level = "10", .failures = "SYNC_FAIL", .overrides = "gearbox.i=3\n"};
   m.key[0] = "scenario.z";
   m.key[1] = "clutch_drag.mu_cd";
   rc_rare_store *s;
@@ -109,6 +114,16 @@ static void test_section(void **state) {
   assert_non_null(strstr(html, "reached g &lt;= 0"));
   assert_non_null(strstr(html, "<tr><td>0</td><td>1</td><td>0</td><td>0.2000</td><td>0.5</td>"));
   assert_non_null(strstr(html, "rare_failures.png"));
+  /* the provenance: what was estimated, how, by which railcal */
+  assert_non_null(strstr(html, "Estimate provenance"));
+  assert_non_null(strstr(html, "<th>parameter file</th><td style=\"white-space:pre-line\">f.yaml"));
+  assert_non_null(strstr(html, "<th>seed</th><td style=\"white-space:pre-line\">42</td>"));
+  assert_non_null(strstr(html, "<th>N per level (--n-level)</th><td style=\"white-space:pre-line\">10</td>"));
+  assert_non_null(strstr(html, "<th>failure set (--failures)</th><td style=\"white-space:pre-line\">SYNC_FAIL"));
+  assert_non_null(strstr(html, "gearbox.i=3"));
+  assert_non_null(strstr(html, "<th>railcal version</th><td style=\"white-space:pre-line\">t</td>"));
+  assert_non_null(strstr(html, "Release -O2"));
+  assert_non_null(strstr(html, "<pre>base: x.yaml"));
   free(html);
   /* the thresholds, and level 1's histogram adds up to its 10 states */
   char *thr = rc_slurp(dir, "rare_threshold.dat"), *hist = rc_slurp(dir, "rare_g_hist.dat");
@@ -176,10 +191,35 @@ static void test_no_levels(void **state) {
   free(html);
 }
 
+/* the whole page of a rare database: its footer speaks of no block-out interval
+ * (the page shows none), only of the estimate's */
+static void test_page_footer(void **state) {
+  (void)state;
+  char db[128], out[160];
+  snprintf(db, sizeof db, "%s/page.db", dir);
+  snprintf(out, sizeof out, "%s/page", dir);
+  rc_write_db(db, 2);
+  rc_report_result res;
+  rc_diag d = {{0}};
+  rc_status st = rc_report_write(db, out, NULL, &res, &d);
+  if (st != RC_OK) print_error("%s\n", d.msg);
+  assert_int_equal(st, RC_OK);
+  assert_true(res.has_rare);
+  char *html = rc_slurp(out, "report.html");
+  assert_non_null(html);
+  const char *foot = strstr(html, "<footer>");
+  assert_non_null(foot);
+  assert_null(strstr(foot, "Block-out"));
+  assert_non_null(strstr(foot, "The estimate's 95 % interval"));
+  assert_non_null(strstr(html, "Estimate provenance"));
+  free(html);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_section, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_no_levels, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_page_footer, rc_setup, rc_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
