@@ -190,7 +190,7 @@ static void rc_rr_provenance(FILE *f, rc_rr *r, const char *db) {
     fputs("<tr><th>", f);
     rc_html_text(f, label[k][0]);
     fputs("</th><td style=\"white-space:pre-line\">", f);
-    rc_html_text(f, v && v[0] ? v : "– (not stored: an estimate of an older railcal)");
+    rc_html_text(f, !v ? "– (not stored: an estimate of an older railcal)" : v[0] ? v : "–");
     fputs("</td></tr>\n", f);
     free(v);
   }
