@@ -299,7 +299,8 @@ static void test_design_warning(void **state) {
   assert_int_equal(sh(RC_RAILCAL_EXE " batch " SWEEP " --plan saltelli_mc --samples 64 --quiet "
                       "--out wm.db > wm.txt 2> wm.err"),
                    0);
-  assert_int_equal(sh("test ! -s wm.err && ! grep -q warning: wm.txt"), 0);
+  /* no design warning (the blocking-assumption line of the summary is another's) */
+  assert_int_equal(sh("test ! -s wm.err && ! grep -v blocking_safety wm.txt | grep -q warning:"), 0);
   assert_int_equal(sh(RC_RAILCAL_EXE " batch " SWEEP " --plan saltelli_mc --samples 64 --quiet "
                       "--json --out wmj.db | grep -q '\"warnings\": \\[\\], '"),
                    0);
