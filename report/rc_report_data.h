@@ -23,6 +23,15 @@
 #define RC_REP_MIN_BIN 5
 /* an input "moves" the failure rate when its bins differ at this significance */
 #define RC_REP_ALPHA 0.01
+/* "bins differ" (rc_rep_chi2_counts): the chi-square distribution only when every
+ * expected count is at least this, else a Monte-Carlo permutation p-value of
+ * RC_REP_PERM_DRAWS draws (fewer, at least RC_REP_PERM_MIN_DRAWS, when a draw
+ * costs so much that they would take more than RC_REP_PERM_BUDGET steps) */
+#define RC_REP_MIN_EXPECTED 5.0
+#define RC_REP_PERM_DRAWS 9999L
+#define RC_REP_PERM_MIN_DRAWS 999L
+#define RC_REP_PERM_BUDGET 4e8
+#define RC_REP_PERM_KEY 0x72637065u /* "rcpe": the draws' fixed Philox key */
 
 /* the phase columns of the breakdown, their names and colours */
 extern const char *const rc_rep_phase_col[RC_REP_PHASES];
@@ -47,6 +56,7 @@ int rc_rep_metric_index(const char *name);
 typedef struct rc_rep_stat {
   long n;
   double mean, sd, p50, p90, p95, p99, max;
+  double min; /* NaN when the summary does not hold it */
 } rc_rep_stat;
 
 typedef struct rc_rep_bins {
@@ -107,6 +117,9 @@ typedef struct rc_rep_sweep {
   bool sum_cycle; /* a drive-cycle study: its summary table holds the cycle's answers */
   char sum_why[1024];
   long sum_n, sum_count[RC_OUTCOME_COUNT_];
+  /* synchronizer.enforce_blocking: true in the run's effective parameters (the
+   * page warns when blocking_safety < 1, batch/rc_blocking.h) */
+  bool enforce_blocking;
   rc_rep_stat sum_metric[RC_REP_N_METRICS];
   bool sum_metric_has[RC_REP_N_METRICS];
   int sum_worst;
@@ -179,7 +192,10 @@ void rc_rep_sweep_free(rc_rep_sweep *w);
 /* the failure outcomes that occur, in enum order, into list; their count */
 int rc_rep_failing(const rc_rep_sweep *w, int *list);
 
-/* the chi-square p that every bin of b has the same rate of cnt (per bin) */
+/* the p-value that every bin of b has the same rate of cnt (per bin): the
+ * chi-square distribution when every expected count is >= RC_REP_MIN_EXPECTED,
+ * else a seeded Monte-Carlo permutation test (reproducible: the same table gives
+ * the same p) */
 double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt);
 
 /* ---- plots (report/rc_report_plots.c) ---- */
@@ -216,7 +232,7 @@ void rc_rep_page_head(FILE *f, const char *title, const char *db, const rc_rep_s
                       bool sobol, bool tune, const char *exe);
 
 /* the footer and the end of the page */
-void rc_rep_page_foot(FILE *f);
+void rc_rep_page_foot(FILE *f, bool rates);
 
 /* the run's provenance table and parameter files */
 void rc_rep_html_run(FILE *f, const rc_rep_sweep *w);

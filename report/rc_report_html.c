@@ -8,6 +8,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "batch/rc_blocking.h"
 #include "batch/rc_stats.h"
 #include "report/rc_html.h"
 
@@ -222,6 +223,20 @@ static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
   }
 }
 
+/* the ring assumed to block where blocking_safety says it could not: one line */
+static void rc_rep_blocking_note(FILE *f, const rc_rep_sweep *w) {
+  for (int k = 0; k < RC_REP_N_METRICS; k++) {
+    const rc_rep_stat *m = &w->metric[k];
+    char warn[400];
+    if (strcmp(rc_rep_metric[k].name, "blocking_safety") == 0 &&
+        rc_blocking_warning(w->enforce_blocking, m->n, m->min, m->max, warn, sizeof warn)) {
+      fputs("<p class=\"note\">", f);
+      rc_html_text(f, warn);
+      fputs("</p>\n", f);
+    }
+  }
+}
+
 void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
   rc_rep_cards_rates(f, w->rates ? w->rates : w);
   rc_rep_cards_counts(f, w);
@@ -319,10 +334,13 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
   fputs(
       "<h2 id=\"inputs\">Spread inputs</h2>\n<p>The failure rate (every sample that did "
       "not engage) per bin of each input (the lowest and highest of the bins with at least 5 "
-      "samples), the p-value of a chi-square test that all its bins share one failure rate, "
-      "and the same test for each failure outcome alone (below 0.01, in red: the input "
-      "matters for it), and the correlation of each input with t_engage over the engaged "
-      "samples.</p>\n",
+      "samples; the bins are the terminal summary's 10 equal bins unless <code "
+      "class=\"k\">--input-bins</code> chose others), the p-value of the test that all its "
+      "bins share one failure rate, and the same test for each failure outcome alone (below "
+      "0.01, in red: the input matters for it), and the correlation of each input with "
+      "t_engage over the engaged samples. The p-value is the chi-square distribution's when "
+      "every bin expects at least 5 failures and 5 successes, else a Monte-Carlo permutation "
+      "p-value of 9999 draws (standard error about 0.001 near 0.01); see docs/report.md.</p>\n",
       f);
   if (rc_rep_spreads(w) < w->n_in)
     fputs("<p>A drive-cycle study: the conditions its cycle sets (gear pair, speeds, oil "
@@ -334,7 +352,7 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
   fprintf(f,
           "<table><tr><th>input</th><th>distribution</th><th>unit</th><th>sampled range</th>"
           "<th>bins</th><th>lowest bin rate</th><th>highest bin rate</th><th>bins differ: "
-          "chi-square p</th>");
+          "p</th>");
   for (int q = 0; nf > 1 && q < nf; q++) {
     fputs("<th>", f);
     rc_html_printf(f, "%s alone: p", rc_outcome_names[fl[q]]);
@@ -474,6 +492,7 @@ void rc_rep_html_run(FILE *f, const rc_rep_sweep *w) {
 void rc_rep_html_sweep(FILE *f, const rc_rep_ctx *c, const rc_rep_sweep *w) {
   char cap[600], r[48];
   rc_report_format_rate(w->frate, r, sizeof r);
+  rc_rep_blocking_note(f, w);
   fputs("<h2 id=\"plots\">Plots</h2>\n<div class=\"figs\">\n", f);
   snprintf(cap, sizeof cap,
            "Failure rate (every sample that did not engage) over the spline alignment z "
@@ -574,12 +593,15 @@ void rc_rep_page_head(FILE *f, const char *title, const char *db, const rc_rep_s
 }
 
 /* the footer and the end of the page */
-void rc_rep_page_foot(FILE *f) {
+void rc_rep_page_foot(FILE *f, bool rates) {
   fputs(
       "<footer><p>Every plot is NAME.png and NAME.svg with its data NAME.dat and its gnuplot "
       "script NAME.gp beside this page: edit the script and run <code "
-      "style=\"display:inline\">gnuplot NAME.gp</code> in this directory to restyle it. "
-      "Block-out intervals are 95 % Wilson score intervals.</p></footer>\n",
+      "style=\"display:inline\">gnuplot NAME.gp</code> in this directory to restyle it. ",
       f);
+  fputs(rates ? "Rate intervals are 95 % Wilson score intervals.</p></footer>\n"
+              : "The estimate's 95 % interval is the subset simulation's own (its section "
+                "says how it is made).</p></footer>\n",
+        f);
   rc_html_end(f);
 }
