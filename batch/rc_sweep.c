@@ -464,9 +464,9 @@ static rc_sweep_columns *rc_sweep_columns_new(const rc_batch_config *cfg, uint64
 /* a value as the store gives it back: NULL (NaN) read as NAN, -0 as +0 */
 static double rc_stored_real(double v) { return isnan(v) ? NAN : v == 0.0 ? 0.0 : v; }
 
-/* rows [0, m) of a batch into the columns at [at, at + m), column by column:
- * the columns start at the same offset in their pages, so writing a row across
- * them (31 lines in one L1 set) missed a line at every value */
+/* rows [0, m) of a batch into the columns at [at, at + m), column by column
+ * (the columns start at the same offset in their pages: a row written across
+ * them puts its 31 lines into one set of the 8-way L1 cache) */
 static void rc_sweep_columns_write(rc_sweep_columns *c, const rc_sample_row *rows, size_t at,
                                    size_t m) {
   if (at >= c->cap) return;
