@@ -167,9 +167,9 @@ void rc_tune_con_label(const rc_tune_constraint *c, char *buf, size_t size) {
  * not look like one that passed: NOT VALIDATED for each constraint the tuned
  * gains meet on the sample set and break on the validation set, the sample
  * set's own breach, each written gain at a bound; "validated" when none */
-static void rc_verdict_comment(FILE *f, const char *prefix, const rc_tune_spec *spec,
-                               const rc_tune_summary *s) {
-  bool any = false;
+int rc_tune_print_not_validated(FILE *f, const char *prefix, const rc_tune_spec *spec,
+                                const rc_tune_summary *s) {
+  int lines = 0;
   for (int k = 0; k < spec->n_con; k++) {
     if (!(s->in_after.con_ok[k] && !s->val_after.con_ok[k])) continue;
     char label[160];
@@ -179,8 +179,14 @@ static void rc_verdict_comment(FILE *f, const char *prefix, const rc_tune_spec *
     fprintf(f, "%s NOT VALIDATED: the tuned gains meet %s on the sample set (%.5g %s) but break "
                "it on the validation set (%.5g %s)\n",
             prefix, label, sc * s->in_after.con_value[k], u, sc * s->val_after.con_value[k], u);
-    any = true;
+    lines++;
   }
+  return lines;
+}
+
+static void rc_verdict_comment(FILE *f, const char *prefix, const rc_tune_spec *spec,
+                               const rc_tune_summary *s) {
+  bool any = rc_tune_print_not_validated(f, prefix, spec, s) > 0;
   if ((spec->n_con > 0 || spec->has_max_blockout) && !s->in_after.con_all_ok) {
     fprintf(f, "%s NOT FEASIBLE: the tuned gains break a constraint on the sample set: none of "
                "the %d evaluated gains met them all\n",

@@ -50,6 +50,10 @@ const char *rc_tune_con_unit(const rc_tune_constraint *c, double *scale);
  * unit the file gave it in; a rate metric's one statistic is not said twice
  * ("blockout_rate <= 0", not "blockout_rate rate <= 0") */
 void rc_tune_con_label(const rc_tune_constraint *c, char *buf, size_t size);
+/* a "NOT VALIDATED: ..." line (after prefix and a space) for each constraint the
+ * tuned gains meet on the sample set and break on the validation set; how many */
+int rc_tune_print_not_validated(FILE *f, const char *prefix, const rc_tune_spec *spec,
+                                const rc_tune_summary *s);
 
 /* the DCM name of a key: "controller.presync.Kp" -> "controller_presync_Kp" */
 void rc_tune_dcm_name(const char *path, char *buf, size_t size);

@@ -191,17 +191,7 @@ static void rc_text_constraints(FILE *out, const rc_tune_spec *spec, const rc_tu
     }
     fprintf(out, "\n");
   }
-  for (int k = 0; k < spec->n_con; k++) {
-    if (!(s->in_after.con_ok[k] && !s->val_after.con_ok[k])) continue;
-    char label[160];
-    rc_tune_con_label(&spec->con[k], label, sizeof label);
-    double sc;
-    const char *u = rc_tune_con_unit(&spec->con[k], &sc);
-    fprintf(out,
-            "  NOT VALIDATED: the tuned gains meet %s on the sample set (%.5g %s) but break it on "
-            "the validation set (%.5g %s)\n",
-            label, sc * s->in_after.con_value[k], u, sc * s->val_after.con_value[k], u);
-  }
+  rc_tune_print_not_validated(out, " ", spec, s);
   /* the best point is a feasible one when any was: none of the evaluated gains was */
   if (!s->in_after.con_all_ok)
     fprintf(out,
