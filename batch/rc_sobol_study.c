@@ -1,5 +1,6 @@
 /* rc_sobol_study.c - Sobol indices of a saltelli sweep from its database. */
 #include "batch/rc_sobol_study.h"
+#include "params/rc_units.h"
 
 #include "batch/rc_batch.h"
 #include "batch/rc_sampler.h"
@@ -203,13 +204,6 @@ rc_status rc_sobol_study_build(rc_store *store, const rc_spread_set *spread, int
   return st;
 }
 
-/* display scale: times in ms, speeds in mm/s */
-static double rc_study_scale(const char *unit, const char **shown) {
-  *shown = unit;
-  if (strcmp(unit, "s") == 0) *shown = "ms";
-  if (strcmp(unit, "m/s") == 0) *shown = "mm/s";
-  return strcmp(unit, "s") == 0 || strcmp(unit, "m/s") == 0 ? 1e3 : 1.0;
-}
 
 /* input order by ST_i, largest first (NaN last), then by index */
 static void rc_study_order(const rc_sobol_result *r, int *order) {
@@ -263,8 +257,8 @@ void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
           s->opts.resamples, s->seconds);
   for (int k = 0; k < s->m; k++) {
     const rc_sobol_result *r = &s->r[k];
-    const char *unit;
-    double f = rc_study_scale(s->unit[k], &unit);
+    double f;
+    const char *unit = rc_units_display(s->unit[k], &f);
     /* the variance in the square of the printed unit: ms^2, (mm/s)^2 */
     const bool bare = strcmp(unit, "-") == 0, compound = strpbrk(unit, "/ ^") != NULL;
     fprintf(out, "\n%s [%s]: mean %.4g, sd %.4g, variance %.4g%s%s%s%s%s over %llu of %llu tuples",

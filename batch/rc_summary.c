@@ -1,5 +1,6 @@
 /* rc_summary.c - sweep statistics from the results database. */
 #include "batch/rc_summary.h"
+#include "params/rc_units.h"
 
 #include "batch/rc_blocking.h"
 #include "batch/rc_sampler.h"
@@ -577,20 +578,6 @@ rc_status rc_summary_build(rc_store *store, const rc_spread_set *spread, const r
 
 /* ---- output ---- */
 
-/* display scale of an SI unit: times in ms, speeds in mm/s */
-static double rc_scale(const char *unit, const char **shown) {
-  if (strcmp(unit, "s") == 0) {
-    *shown = "ms";
-    return 1e3;
-  }
-  if (strcmp(unit, "m/s") == 0) {
-    *shown = "mm/s";
-    return 1e3;
-  }
-  *shown = unit;
-  return 1.0;
-}
-
 /* the outcomes that occur among the failures, in enum order */
 static int rc_failing(const rc_summary *s, rc_outcome *list) {
   int m = 0;
@@ -636,8 +623,8 @@ static void rc_print_metrics(const rc_summary *s, FILE *out) {
             "p99", "max");
   for (int k = 0; k < RC_METRIC_COUNT; k++) {
     const rc_describe *d = &s->metric[k];
-    const char *unit;
-    double f = rc_scale(rc_metric_units[k], &unit);
+    double f;
+    const char *unit = rc_units_display(rc_metric_units[k], &f);
     if (d->n == 0) {
       fprintf(out, "%-18s %-6s %9ld\n", rc_metric_names[k], unit, d->n);
       continue;

@@ -525,11 +525,12 @@ static void *rc_writer_main(void *arg) {
    * (the workers may be writing the ring's first rows: no byte changes) */
   rc_pages_populate(sw->rows, (size_t)sw->R * sw->B * sizeof *sw->rows);
   rc_sweep_columns *c = sw->cols;
-  for (int j = 0; c && j < 2 + c->n_inputs + RC_SWEEP_METRICS; j++) {
-    void *col = j == 0 ? (void *)c->idx : j == 1 ? (void *)c->outcome
-              : j < 2 + c->n_inputs ? (void *)c->input[j - 2]
-                                    : (void *)c->metric[j - 2 - c->n_inputs];
-    rc_pages_populate(col, c->cap * (j == 1 ? sizeof *c->outcome : sizeof *c->idx));
+  if (c) {
+    rc_pages_populate(c->idx, c->cap * sizeof *c->idx);
+    rc_pages_populate(c->outcome, c->cap * sizeof *c->outcome);
+    for (int j = 0; j < c->n_inputs; j++) rc_pages_populate(c->input[j], c->cap * sizeof **c->input);
+    for (int k = 0; k < RC_SWEEP_METRICS; k++)
+      rc_pages_populate(c->metric[k], c->cap * sizeof **c->metric);
   }
   pthread_mutex_lock(&sw->lock);
   for (;;) {
