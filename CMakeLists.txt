@@ -4,6 +4,12 @@ project(railcal VERSION 0.1.0 LANGUAGES C)
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
+# no RPATH in the build tree either: the libraries are the system's (Debian's
+# packages, found by the loader's cache). CMake's build RPATH ended in an empty
+# entry (its padding for the rewrite at install), and an empty entry is the
+# working directory: a file there named like a library was loaded in place of
+# the system's (tests/app/test_runpath.sh)
+set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "build type" FORCE)
 endif()

@@ -41,3 +41,6 @@ target_sources(test_app_cli_bench PRIVATE ${CMAKE_SOURCE_DIR}/app/rc_cli_bench.c
                                           ${CMAKE_SOURCE_DIR}/app/rc_cli.c)
 target_link_libraries(test_app_cli_bench PRIVATE OpenMP::OpenMP_C)
 add_dependencies(test_app_cli_bench railcal)
+# the libraries come from the system, not from the working directory (RUNPATH)
+add_test(NAME app/runpath
+  COMMAND sh ${CMAKE_SOURCE_DIR}/tests/app/test_runpath.sh $<TARGET_FILE:railcal>)
