@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "app/rc_cli.h"
+#include "batch/rc_pages.h"
 #include "params/rc_compile.h"
 
 /* the commands: name, the lines of the usage text, the function */
@@ -83,6 +84,8 @@ static int rc_finish_stdout(int code) {
 static int rc_main(int argc, char **argv);
 
 int main(int argc, char **argv) {
+  /* malloc set up for the sweeps before any thread starts (batch/rc_pages.h) */
+  rc_pages_heap_prepare();
   rc_cli_set_exe(argc > 0 ? argv[0] : NULL);
   return rc_finish_stdout(rc_main(argc, argv));
 }

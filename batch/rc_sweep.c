@@ -662,6 +662,9 @@ rc_status rc_sweep_open(const rc_batch_config *cfg, int ranks, rc_sweep **out,
   memset(rep, 0, sizeof *rep);
   *out = NULL;
   rc_sweep_range(cfg, &rep->first, &rep->end);
+  /* the blocks from here on (ring, columns, the workers' lanes, the summary)
+   * on 2 MB pages where the heap was set up for it */
+  rc_pages_heap_huge();
   rc_sweep *sw = rc_sweep_new(cfg, ranks, rep);
   if (!sw)
     return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for batches of %zu",

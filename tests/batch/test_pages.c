@@ -1,8 +1,10 @@
 /* test_pages.c - faulting memory in ahead (batch/rc_pages.c): the bytes stay
  * as they were, the whole pages inside the range become resident, the pages
- * it only partly covers are left alone. */
+ * it only partly covers are left alone; after the heap's set-up a sweep-sized
+ * block lands on 2 MB pages where the system has transparent huge pages. */
 #define _DEFAULT_SOURCE /* mmap's MAP_ANONYMOUS, mincore */
 #include <setjmp.h>
+#include <stdio.h>
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -66,10 +68,85 @@ static void test_whole_pages_resident(void **state) {
   munmap(p, RC_T_PAGES * page);
 }
 
+/* the kB of 2 MB pages /proc/self/smaps counts in the mappings that overlap
+ * [p, p + n) (the advice splits the heap's mapping at 2 MB boundaries); -1
+ * when it cannot be read */
+static long huge_kb_in(const void *p, size_t n) {
+  FILE *f = fopen("/proc/self/smaps", "r");
+  if (!f) return -1;
+  char line[512];
+  bool in = false;
+  long sum = 0, kb;
+  const uintptr_t a = (uintptr_t)p, b = a + n;
+  while (fgets(line, sizeof line, f)) {
+    unsigned long lo, hi;
+    if (sscanf(line, "%lx-%lx ", &lo, &hi) == 2 && strchr(line, '-') < strchr(line, ' '))
+      in = a < hi && lo < b;
+    else if (in && sscanf(line, "AnonHugePages: %ld kB", &kb) == 1)
+      sum += kb;
+  }
+  fclose(f);
+  return sum;
+}
+
+/* whether the system gives 2 MB pages to memory that asks (THP not "never") */
+static bool thp_available(void) {
+  FILE *f = fopen("/sys/kernel/mm/transparent_hugepage/enabled", "r");
+  if (!f) return false;
+  char line[128] = "";
+  bool ok = fgets(line, sizeof line, f) && !strstr(line, "[never]");
+  fclose(f);
+  return ok;
+}
+
+/* after the set-up, a block of 8 MB allocated past rc_pages_heap_huge comes
+ * from the heap (not a mapping of its own) and, populated, is on 2 MB pages;
+ * its bytes are what was written */
+static void test_heap_huge(void **state) {
+  (void)state;
+  unsetenv("RAILCAL_PLAIN_HEAP");
+  if (!rc_pages_heap_prepare()) {
+    print_message("this C library has no such malloc settings: nothing to check\n");
+    skip();
+  }
+  void *probe = malloc(1 << 20); /* grows the heap by the reserve */
+  assert_non_null(probe);
+  bool advised = rc_pages_heap_huge();
+  const size_t n = (size_t)8 << 20;
+  unsigned char *p = malloc(n);
+  assert_non_null(p);
+  /* from the heap: below the break */
+  assert_true((uintptr_t)p + n <= (uintptr_t)sbrk(0));
+  rc_pages_populate(p, n);
+  for (size_t i = 0; i < n; i += 4093) p[i] = (unsigned char)i;
+  long kb = huge_kb_in(p, n);
+  if (thp_available()) {
+    assert_true(advised);
+    /* at least the 3 whole 2 MB pages an 8 MB block always holds */
+    if (kb < 3 * 2048) fail_msg("%ld kB on 2 MB pages, expected >= 6144", kb);
+  } else {
+    print_message("transparent huge pages are off here: %ld kB, not checked\n", kb);
+  }
+  for (size_t i = 0; i < n; i += 4093) assert_int_equal(p[i], (unsigned char)i);
+  free(p);
+  free(probe);
+}
+
+/* RAILCAL_PLAIN_HEAP=1: nothing set up, nothing asked */
+static void test_heap_plain(void **state) {
+  (void)state;
+  setenv("RAILCAL_PLAIN_HEAP", "1", 1);
+  assert_false(rc_pages_heap_prepare());
+  assert_false(rc_pages_heap_huge());
+  unsetenv("RAILCAL_PLAIN_HEAP");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_bytes_unchanged),
       cmocka_unit_test(test_whole_pages_resident),
+      cmocka_unit_test(test_heap_plain),
+      cmocka_unit_test(test_heap_huge),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
