@@ -36,8 +36,11 @@ long rc_lanes_run(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes_done
   return rc_lanes_run_stats(w, d, next, done, user, NULL);
 }
 
-/* the kernels, in rc_lanes_stats' order, and P2 at the actuator's fixed point */
-typedef enum rc_kernel { RC_K_P2, RC_K_P1, RC_K_P3, RC_K_P4, RC_K_STEADY, RC_KERNELS } rc_kernel;
+/* the kernels, in rc_lanes_stats' order: P2 at the actuator's fixed point
+ * after P4, FLY last */
+typedef enum rc_kernel {
+  RC_K_P2, RC_K_P1, RC_K_P3, RC_K_P4, RC_K_STEADY, RC_K_FLY, RC_KERNELS
+} rc_kernel;
 
 /* what the engine knows of a kernel: how a lane enters its group (the
  * admission test and load, core/rc_lanes_group.c), its run, and how many full
@@ -60,6 +63,7 @@ static const rc_kernel_entry rc_kernels[RC_KERNELS] = {
     [RC_K_P4] = {rc_group_enter_p4, rc_kernel_p4_run, 2, rc_kernel8_p4_run, 2},
     [RC_K_STEADY] = {rc_group_enter_p2, rc_kernel_p2_steady_run, RC_KERNEL_CHAINS,
                      rc_kernel8_p2_steady_run, RC_KERNEL_CHAINS},
+    [RC_K_FLY] = {rc_group_enter_fly, rc_kernel_fly_run, 2, rc_kernel8_fly_run, 2},
 };
 
 /* the kernel of a lane's phase (-1: none covers it) */
@@ -69,13 +73,14 @@ static int rc_kernel_of(const rc_model *m, const rc_data *d) {
     case RC_PHASE_P1: return RC_K_P1;
     case RC_PHASE_P3: return RC_K_P3;
     case RC_PHASE_P4: return RC_K_P4;
+    case RC_PHASE_FLY: return RC_K_FLY;
     default: return -1;
   }
 }
 
 /* kernel groups of one engine: a vector of lanes for every RC_VW lanes, and
  * one more for each kernel (part-filled) */
-#define RC_LANES_GROUPS ((RC_LANES_MAX + RC_VW - 1) / RC_VW + 5)
+#define RC_LANES_GROUPS ((RC_LANES_MAX + RC_VW - 1) / RC_VW + 6)
 
 /* the lanes in flight and the kernel groups they sit in. A group holds up to
  * RC_VW lanes of one kernel (slot j of its vectors: lane lane_at[j]); a lane
@@ -206,7 +211,7 @@ static int rc_flight_fulls(const rc_flight *f, int k) {
  * still to come, the kernel with a vector's worth of lanes packed, else the
  * fullest group; -1 when no lane is in a group */
 static int rc_flight_pick(rc_flight *f, bool draining) {
-  static const int order[RC_KERNELS] = {RC_K_P4, RC_K_P3, RC_K_P1, RC_K_P2, RC_K_STEADY};
+  static const int order[RC_KERNELS] = {RC_K_FLY, RC_K_P4, RC_K_P3, RC_K_P1, RC_K_P2, RC_K_STEADY};
   /* a whole vector first: two full groups where a vector holds two */
   for (int need = f->wide ? 2 : 1; need >= 1; need--)
     for (int o = 0; o < RC_KERNELS; o++)
@@ -371,7 +376,7 @@ long rc_lanes_run_opts(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes
                               ks[RC_K_P4],
                               ks[RC_K_STEADY],
                               {vs[RC_K_P2] + vs[RC_K_STEADY], vs[RC_K_P1], vs[RC_K_P3],
-                               vs[RC_K_P4]},
+                               vs[RC_K_P4], vs[RC_K_FLY]},
                               {0},
                               {0},
                               clock ? clock() - t_start : 0,
@@ -379,8 +384,9 @@ long rc_lanes_run_opts(int w, rc_data *const *d, rc_lanes_next_fn next, rc_lanes
                               {0},
                               {0},
                               {0},
-                              {0}};
-    _Static_assert(RC_KERNELS == 5, "rc_lanes_stats holds the kernels in rc_kernel's order");
+                              {0},
+                              ks[RC_K_FLY]};
+    _Static_assert(RC_KERNELS == 6, "rc_lanes_stats holds the kernels in rc_kernel's order");
     for (int k = 0; k < RC_KERNELS; k++)
       stats->kernel_runs[k] = f->kernel_runs[k], stats->kernel_ticks[k] = f->kernel_ticks[k],
       stats->wide_runs[k] = f->wide_runs[k], stats->group_steps[k] = f->group_steps[k],

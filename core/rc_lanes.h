@@ -5,7 +5,7 @@
  * data-dependent branches. rc_lanes_run() keeps W runs (lanes) in flight; a
  * lane whose run ended takes the next sample at once (refill). Lanes in the hot
  * phases (P1 with the PRESYNC controller, P2 with SYNC, P3 in closed chamfer
- * contact with UNBLOCK, P4 with INDEX) join a group of 4 lanes of their phase's
+ * contact with UNBLOCK, FLY with UNBLOCK, P4 with INDEX) join a group of 4 lanes of their phase's
  * kernel (core/rc_lanes.c: GCC/Clang vector extensions, 4 doubles, AVX-512 or
  * AVX2 chosen at run time), which repeats the scalar step's arithmetic operation
  * for operation; a group runs when it is full (while enough lanes are in
@@ -79,20 +79,21 @@ typedef struct rc_lanes_stats {
   long p4_steps;  /* steps of the indexing and engagement kernel */
   long p2_steady_steps; /* of p2_steps, those at the actuator's fixed point
                          * (the current ramp done, the pressure settled) */
-  long vector_steps[4]; /* vector steps of each kernel (P2, P1, P3, P4): its
-                         * steps over these are its lanes per vector step */
-  /* per kernel in the order P2 during the ramp, P1, P3, P4, P2 steady: */
-  long kernel_runs[5];  /* its runs (a run: vector steps until a lane leaves) */
-  uint64_t kernel_ticks[5]; /* with a clock (rc_lanes_run_clocked), the ticks
+  long vector_steps[5]; /* vector steps of each kernel (P2, P1, P3, P4, FLY):
+                         * its steps over these are its lanes per vector step */
+  /* per kernel in the order P2 during the ramp, P1, P3, P4, P2 steady, FLY: */
+  long kernel_runs[6];  /* its runs (a run: vector steps until a lane leaves) */
+  uint64_t kernel_ticks[6]; /* with a clock (rc_lanes_run_clocked), the ticks
                              * spent in its runs; 0 without one */
   uint64_t ticks;       /* with a clock, the ticks of the whole run */
   int width;            /* lanes a vector of the kernels that ran: 4 or 8 */
-  long wide_runs[5];    /* of kernel_runs, those of the 8-wide kernels on two
+  long wide_runs[6];    /* of kernel_runs, those of the 8-wide kernels on two
                          * groups or more */
-  long group_steps[5];  /* its group-steps (a vector step of one group of 4) */
-  long wide_steps[5];   /* of group_steps, those in the runs of wide_runs */
-  long chain_runs[5];   /* of kernel_runs, those on more groups than one vector
+  long group_steps[6];  /* its group-steps (a vector step of one group of 4) */
+  long wide_steps[6];   /* of group_steps, those in the runs of wide_runs */
+  long chain_runs[6];   /* of kernel_runs, those on more groups than one vector
                          * holds (independent chains in one loop) */
+  long fly_steps;       /* steps of the free-fly kernel (FLY, UNBLOCK) */
 } rc_lanes_stats;
 
 /* a clock for rc_lanes_run_clocked: ticks of any unit that grow with time

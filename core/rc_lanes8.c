@@ -97,6 +97,7 @@ RC_KERNEL8_(rc_kernel8_p2_steady_run, rc_kernel_p2_steady_run, rc_kernel_p2_stea
 RC_KERNEL8_(rc_kernel8_p1_run, rc_kernel_p1_run, rc_kernel_p1_run_8)
 RC_KERNEL8_(rc_kernel8_p3_run, rc_kernel_p3_run, rc_kernel_p3_run_8)
 RC_KERNEL8_(rc_kernel8_p4_run, rc_kernel_p4_run, rc_kernel_p4_run_8)
+RC_KERNEL8_(rc_kernel8_fly_run, rc_kernel_fly_run, rc_kernel_fly_run_8)
 #undef RC_KERNEL8_
 
 #else
@@ -116,5 +117,8 @@ void rc_kernel8_p3_run(rc_lane_group *const *gs, const unsigned *a, unsigned *o,
 }
 void rc_kernel8_p4_run(rc_lane_group *const *gs, const unsigned *a, unsigned *o, int ng) {
   rc_kernel_p4_run(gs, a, o, ng);
+}
+void rc_kernel8_fly_run(rc_lane_group *const *gs, const unsigned *a, unsigned *o, int ng) {
+  rc_kernel_fly_run(gs, a, o, ng);
 }
 #endif

@@ -1,6 +1,7 @@
 /* rc_lanes_contact.c - the lane kernels of the phases under a PI controller:
  * pre-synchronization (P1, PRESYNC), ring unblocking in closed chamfer contact
- * (P3, UNBLOCK) and indexing or sliding in (P4, INDEX). Each repeats the
+ * (P3, UNBLOCK), the free fly to the gear splines (FLY, UNBLOCK) and indexing
+ * or sliding in (P4, INDEX). Each repeats the
  * scalar step's arithmetic on a group (the expressions of core/rc_phys_expr.h)
  * and hands a lane back to the scalar step where that would branch otherwise:
  * a controller state change, a phase boundary, a new valve-table segment, a
@@ -12,10 +13,11 @@
 #if RC_LANES_VECTOR
 
 /* the kernels of this file, for what each loads and stores */
-typedef enum rc_ckind { RC_CK_P1, RC_CK_P3, RC_CK_P4 } rc_ckind;
+typedef enum rc_ckind { RC_CK_P1, RC_CK_P3, RC_CK_P4, RC_CK_FLY } rc_ckind;
 
 /* a group's moving state in registers (P1 uses no contact, P3 no friction
- * records, only P4 the margin and stall records) */
+ * records, only P4 the margin and stall records, FLY neither contact nor
+ * friction records) */
 typedef struct rc_cstate {
   rc_vd kd, budget, w_tg, p, x, v, F, T_cd, I, I_last, p_last;
   rc_vd ctrl_due, n_samples, v_est, x_m, x_m_prev, dw_m, Iacc, F_peak, t_ov;
@@ -37,7 +39,7 @@ static RC_AI_ void rc_cstate_load(const RC_GROUP *restrict g, rc_cstate *s, rc_c
   s->miss_I = (rc_vd){0};
   if (k == RC_CK_P1) {
     s->T_cone = rc_ld(g->T_cone), s->E_f = rc_ld(g->E_f), s->P_f_peak = rc_ld(g->P_f_peak);
-  } else {
+  } else if (k != RC_CK_FLY) {
     s->q = rc_ld(g->q), s->N = rc_ld(g->N), s->t_st = rc_ld(g->t_stall);
   }
   if (k == RC_CK_P4) {
@@ -61,7 +63,7 @@ static RC_AI_ void rc_cstate_store(RC_GROUP *restrict g, const rc_cstate *s, rc_
   rc_st(g->val_miss, s->miss_I);
   if (k == RC_CK_P1) {
     rc_st(g->T_cone, s->T_cone), rc_st(g->E_f, s->E_f), rc_st(g->P_f_peak, s->P_f_peak);
-  } else {
+  } else if (k != RC_CK_FLY) {
     rc_st(g->q, s->q), rc_st(g->N, s->N), rc_st(g->t_stall, s->t_st);
   }
   if (k == RC_CK_P4) {
@@ -256,6 +258,41 @@ static RC_AI_ rc_vm rc_p3_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_s
   return st.fail;
 }
 
+/* ---- FLY: the sleeve slides freely towards the gear splines ---- */
+
+/* one FLY step (rc_fly_forces without fly_desync: the gear at w_sl, the
+ * sleeve under its Coulomb and viscous friction); the lanes that cannot take
+ * it. Contact arc, ring speed, cone torque and normal force do not move (the
+ * cone torque and normal force are 0 from the first step: the group's rows) */
+static RC_AI_ rc_vm rc_fly_step(const RC_GROUP *restrict g, rc_vm act, bool const_w,
+                                rc_cstate *s) {
+  const rc_vd x = s->x, v = s->v, x_gear = rc_ld(g->x_gear);
+  rc_vd w_cc = rc_ld(g->seg_vc), w_sl = rc_ld(g->w_sl_c);
+  if (!const_w) {
+    w_cc = rc_vw_cc(g, s->kd * rc_ld(g->dt));
+    w_sl = w_cc / rc_ld(g->i_cg);
+  }
+  rc_vstep st = rc_step_begin(g, act, s, w_cc, w_sl);
+  const rc_vd dt = st.dt, F1 = st.a.F;
+  st.fail |= st.c.due & (x >= x_gear); /* UNBLOCK -> INDEX */
+
+  /* plant: the sleeve free, the gear locked to w_sl */
+  const rc_vd v1 =
+      rc_vcoulomb(act, v, F1 - rc_ld(g->c_visc) * v, rc_ld(g->F_fric_c), rc_ld(g->M), dt);
+  const rc_vd x1 = x + v1 * dt;
+  /* transitions: the gear splines reached (scalar) */
+  st.fail |= x1 >= x_gear;
+  st.fail |= ~(((x1 - x1) + (v1 - v1)) + ((w_sl - w_sl) + (F1 - F1)) == 0.0);
+
+  st.fail &= act;
+  if (rc_any(st.fail)) return rc_step_failed(g, s, &st);
+
+  /* the step taken: controller, plant */
+  rc_commit_control(g, s, &st.c, &st.a, dt);
+  s->x = x1, s->v = v1, s->w_tg = w_sl, s->T_cd = st.T_cd;
+  return st.fail;
+}
+
 /* ---- P4: indexing in closed chamfer contact, or sliding in once aligned ---- */
 
 /* the records of an indexing step: margin minimum, slip peak, stall clock */
@@ -338,9 +375,10 @@ static RC_AI_ rc_vm rc_p4_step(const RC_GROUP *restrict g, rc_vm act, rc_vd dw_s
 /* one step of kernel k on a group's state s */
 static RC_AI_ rc_vm rc_contact_step(const RC_GROUP *restrict g, rc_vm act, bool const_w,
                                     rc_vd dw_sl, rc_cstate *s, const rc_ckind k) {
-  return k == RC_CK_P1   ? rc_p1_step(g, act, const_w, s)
-         : k == RC_CK_P3 ? rc_p3_step(g, act, dw_sl, s)
-                         : rc_p4_step(g, act, dw_sl, s);
+  return k == RC_CK_P1    ? rc_p1_step(g, act, const_w, s)
+         : k == RC_CK_P3  ? rc_p3_step(g, act, dw_sl, s)
+         : k == RC_CK_FLY ? rc_fly_step(g, act, const_w, s)
+                          : rc_p4_step(g, act, dw_sl, s);
 }
 
 /* kernel k's steps on the lanes of `active` (bit j: slot j) until one of them
@@ -413,6 +451,11 @@ RC_KENTRY(rc_kernel_p4_run)(RC_GROUP *const *gs, const unsigned *active, unsigne
   rc_contact_run(gs, active, out, ng, RC_CK_P4);
 }
 
+RC_KERNEL_CLONES
+RC_KENTRY(rc_kernel_fly_run)(RC_GROUP *const *gs, const unsigned *active, unsigned *out, int ng) {
+  rc_contact_run(gs, active, out, ng, RC_CK_FLY);
+}
+
 #else
 /* no vector extensions: no lane enters a kernel (rc_lanes_run_stats checks
  * RC_LANES_VECTOR); these keep the engine's code one */
@@ -425,6 +468,10 @@ void rc_kernel_p3_run(rc_lane_group *const *gs, const unsigned *active, unsigned
   out[0] = active[0];
 }
 void rc_kernel_p4_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out, int ng) {
+  (void)gs, (void)ng;
+  out[0] = active[0];
+}
+void rc_kernel_fly_run(rc_lane_group *const *gs, const unsigned *active, unsigned *out, int ng) {
   (void)gs, (void)ng;
   out[0] = active[0];
 }

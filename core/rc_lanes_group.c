@@ -224,6 +224,26 @@ bool rc_group_revalve(const rc_model *m, rc_lane_group *g, int j) {
   return g->val_lo[j] < I_abs && I_abs < g->val_hi[j];
 }
 
+/* can lane d take FLY kernel steps from here (the sleeve sliding free to the
+ * gear splines, the gear at w_sl: no fly_desync)? If so, load it into slot j */
+bool rc_group_enter_fly(const rc_model *m, const rc_data *d, rc_lane_group *g, int j) {
+  const rc_plant *s = &d->plant;
+  const rc_controller *c = &d->ctrl;
+  if (s->phase != RC_PHASE_FLY || s->gear_follows_trace || m->fly_desync || m->n_dead > 0)
+    return false;
+  /* the controller: UNBLOCK once commanded (towards x_gear), the rail measured
+   * exactly */
+  bool ctrl_ok = c->state == RC_CTRL_UNBLOCK && c->commanded && !(m->sigma_x > 0.0) &&
+                 !(m->q_x > 0.0);
+  if (!rc_group_load(m, d, g, j, ctrl_ok)) return false;
+  g->c_visc[j] = m->c_visc, g->M[j] = m->M, g->x_gear[j] = m->x_gear;
+  g->e0[j] = m->x_gear + m->dx3;
+  g->Kp[j] = m->unblock_Kp, g->Ki[j] = m->unblock_Ki;
+  g->T_cone[j] = 0.0; /* no cone torque in FLY (nor a normal force: rc_group_load's N) */
+  rc_group_valve(m, d->I < 0.0 ? -d->I : d->I, g, j);
+  return true;
+}
+
 /* can lane d take P4 kernel steps from here (indexing in closed contact, or
  * sliding in once aligned; no residual cone torque, a constant w_cc)? If so,
  * load it into slot j */

@@ -90,12 +90,13 @@ typedef struct rc_lane_group8 {
 #define RC_GROUP rc_lane_group
 #endif
 
-/* can lane d take steps of the P2, P1, P3 or P4 kernel from here? If so, load
+/* can lane d take steps of the P2, P1, P3, P4 or FLY kernel from here? If so, load
  * it into slot j of g */
 bool rc_group_enter_p2(const rc_model *m, const rc_data *d, rc_lane_group *g, int j);
 bool rc_group_enter_p1(const rc_model *m, const rc_data *d, rc_lane_group *g, int j);
 bool rc_group_enter_p3(const rc_model *m, const rc_data *d, rc_lane_group *g, int j);
 bool rc_group_enter_p4(const rc_model *m, const rc_data *d, rc_lane_group *g, int j);
+bool rc_group_enter_fly(const rc_model *m, const rc_data *d, rc_lane_group *g, int j);
 
 /* is lane d, in P2, at the fixed point of its actuator (the steady kernel's
  * admission, see core/rc_lanes_p2.c)? */

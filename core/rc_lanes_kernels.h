@@ -27,13 +27,14 @@ rc_kernel_run_fn rc_kernel_p2_steady_run; /* P2 at the actuator's fixed point */
 rc_kernel_run_fn rc_kernel_p1_run;        /* P1, PRESYNC (core/rc_lanes_contact.c), ng <= 2 */
 rc_kernel_run_fn rc_kernel_p3_run;        /* P3 closed contact, UNBLOCK, ng <= 2 */
 rc_kernel_run_fn rc_kernel_p4_run;        /* P4 indexing or sliding in, INDEX, ng <= 2 */
+rc_kernel_run_fn rc_kernel_fly_run;       /* FLY, UNBLOCK (rc_lanes_contact.c), ng <= 2 */
 
 /* the same 8 lanes a vector (core/rc_lanes8.c): groups 2i and 2i+1 side by
  * side in one vector, ng up to RC_KERNEL_CHAINS (two pairs as two chains;
  * the engine gives the P2 kernels two pairs, the contact kernels one); one
  * group runs the 4-wide kernel. Only where rc_lanes8_cpu(). */
 rc_kernel_run_fn rc_kernel8_p2_run, rc_kernel8_p2_steady_run, rc_kernel8_p1_run;
-rc_kernel_run_fn rc_kernel8_p3_run, rc_kernel8_p4_run;
+rc_kernel_run_fn rc_kernel8_p3_run, rc_kernel8_p4_run, rc_kernel8_fly_run;
 
 /* true when the 8-wide kernels are compiled in and the CPU runs them
  * (AVX-512 F, DQ, VL, BW) */

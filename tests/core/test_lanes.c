@@ -307,21 +307,24 @@ static void test_widths_equal_scalar(void **state) {
     rc_lanes_stats st;
     run_lanes_width(*state, ws[k], 4, &st);
     assert_int_equal(st.width, 4);
-    for (int q = 0; q < 5; q++) assert_int_equal(st.wide_runs[q], 0);
-    /* the contact kernels (P1, P3, P4) ran two groups as two chains */
-    if (rc_lanes_vectorized() && ws[k] >= RC_LANES_W)
+    for (int q = 0; q < 6; q++) assert_int_equal(st.wide_runs[q], 0);
+    /* the contact kernels (P1, P3, P4, FLY) ran two groups as two chains */
+    if (rc_lanes_vectorized() && ws[k] >= RC_LANES_W) {
       for (int q = 1; q < 4; q++) assert_true(st.chain_runs[q] > 0);
+      assert_true(st.chain_runs[5] > 0);
+    }
     run_lanes_width(*state, ws[k], 8, &st);
     assert_int_equal(st.width, rc_lanes_width());
     if (st.width == 8 && ws[k] >= RC_LANES_W)
-      for (int q = 0; q < 5; q++) {
+      for (int q = 0; q < 6; q++) {
         if (st.wide_runs[q] == 0) print_error("W=%d: kernel %d ran no pair\n", ws[k], q);
         assert_true(st.wide_runs[q] > 0);
-        /* the contact kernels (P1, P3, P4) one pair a run (two pairs as two
-         * chains spill their state: slower) */
-        if (q >= 1 && q <= 3 && st.chain_runs[q] != 0)
+        /* the contact kernels (P1, P3, P4) and FLY one pair a run (two pairs
+         * as two chains spill their state: slower) */
+        const bool contact = (q >= 1 && q <= 3) || q == 5;
+        if (contact && st.chain_runs[q] != 0)
           print_error("W=%d: kernel %d ran two pairs\n", ws[k], q);
-        assert_true(q < 1 || q > 3 || st.chain_runs[q] == 0);
+        assert_true(!contact || st.chain_runs[q] == 0);
       }
   }
   if (rc_lanes_width() != 8) {
@@ -354,7 +357,12 @@ static void test_kernels_take_the_hot_phases(void **state) {
   assert_true(st.p1_steps > 0.05 * (double)steps);
   assert_true(st.p3_steps > 0.03 * (double)steps);
   assert_true(st.p4_steps > 0.02 * (double)steps);
-  assert_true(st.p1_steps + st.p2_steps + st.p3_steps + st.p4_steps < steps);
+  /* FLY is 0.4 % of a run (about 80 steps of the sleeve's free fly): the
+   * kernel takes all but the steps at its two ends and a sample's UNBLOCK ->
+   * INDEX (at least 60 a run) */
+  assert_true(st.fly_steps >= 60 * N_GRID);
+  assert_true(st.fly_steps < 0.01 * (double)steps);
+  assert_true(st.p1_steps + st.p2_steps + st.p3_steps + st.p4_steps + st.fly_steps < steps);
   /* the current ramp is 20 ms of P2's 170 ms or so: past it the current and
    * the pressure hold, and the steady kernel takes the P2 steps */
   assert_true(st.p2_steady_steps > 0.8 * (double)st.p2_steps);
@@ -382,7 +390,7 @@ static void test_clocked_run(void **state) {
   clock_reads = 0;
   run_pool_clocked(q, 16, &st, counting_clock);
   long runs = 0;
-  for (int k = 0; k < 5; k++) {
+  for (int k = 0; k < 6; k++) {
     assert_true(st.kernel_runs[k] > 0);
     assert_int_equal(st.kernel_ticks[k], st.kernel_runs[k]); /* t1 - t0 = 1 a run */
     runs += st.kernel_runs[k];
@@ -396,7 +404,7 @@ static void test_clocked_run(void **state) {
   run_pool_stats(q, 16, &st0);
   assert_int_equal(clock_reads, 2 * runs + 2);
   assert_int_equal(st0.ticks, 0);
-  for (int k = 0; k < 5; k++) {
+  for (int k = 0; k < 6; k++) {
     assert_int_equal(st0.kernel_ticks[k], 0);
     assert_int_equal(st0.kernel_runs[k], st.kernel_runs[k]);
   }
