@@ -94,7 +94,8 @@ static uint64_t rc_bench_ticks(void) {
 rc_bench_kernels rc_bench_kernel_costs(const rc_lanes_stats *st, double ns_per_tick, double cpu_s,
                                        double wall_s) {
   rc_bench_kernels k = {.lane_steps = {st->p2_steps - st->p2_steady_steps, st->p1_steps,
-                                       st->p3_steps, st->p4_steps, st->p2_steady_steps},
+                                       st->p3_steps, st->p4_steps, st->p2_steady_steps,
+                                       st->fly_steps},
                         .steps = st->steps, .cpu_s = cpu_s, .wall_s = wall_s};
   long in_kernels = 0;
   uint64_t ticks_in = 0;
@@ -159,17 +160,17 @@ static void rc_bench_warn(FILE *out, const rc_bench_kernels *k) {
 
 void rc_bench_print_kernels(FILE *out, const rc_bench_kernels *k, double unclocked_s, long round,
                             long rounds, long busy_rounds) {
-  /* print order: P1, P2 (ramp), steady, P3, P4, scalar steps */
-  static const int order[RC_BENCH_PARTS] = {1, 0, 4, 2, 3, 5};
-  static const char *const names[RC_BENCH_PARTS] = {"P2", "P1", "P3", "P4", "steady",
+  /* print order: P1, P2 (ramp), steady, P3, FLY, P4, scalar steps */
+  static const int order[RC_BENCH_PARTS] = {1, 0, 4, 2, 5, 3, 6};
+  static const char *const names[RC_BENCH_PARTS] = {"P2", "P1", "P3", "P4", "steady", "FLY",
                                                     "scalar steps and scheduling"};
   char f[RC_BENCH_PARTS][32];
   for (int p = 0; p < RC_BENCH_PARTS; p++)
     snprintf(f[p], sizeof f[p], isfinite(k->ns[p]) ? "%.2f" : "-", k->ns[p]);
   fprintf(out,
-          "lanes ns per lane-step: P1 %s, P2 %s, steady %s, P3 %s, P4 %s; scalar steps and "
-          "scheduling %s (the clocked run of round %ld of %ld, the least wall time)\n",
-          f[1], f[0], f[4], f[2], f[3], f[5], round, rounds);
+          "lanes ns per lane-step: P1 %s, P2 %s, steady %s, P3 %s, FLY %s, P4 %s; scalar steps "
+          "and scheduling %s (the clocked run of round %ld of %ld, the least wall time)\n",
+          f[1], f[0], f[4], f[2], f[5], f[3], f[6], round, rounds);
   int tenths[RC_BENCH_PARTS];
   rc_bench_shares(k, tenths);
   fputs("lanes time per kernel:", out);
@@ -303,41 +304,46 @@ static void rc_bench_print(const char *file, long runs, long rounds, long w, lon
   printf("lanes/scalar %.2fx\n", best[0] / best[1]);
   if (steps > 0)
     printf("lanes: %.1f %% of the steps in the vector kernels (P1 %.1f %%, P2 %.1f %%, P3 %.1f %%, "
-           "P4 %.1f %%)%s\n",
-           100.0 * (double)(st->p2_steps + st->p1_steps + st->p3_steps + st->p4_steps) /
+           "FLY %.1f %%, P4 %.1f %%)%s\n",
+           100.0 *
+               (double)(st->p2_steps + st->p1_steps + st->p3_steps + st->fly_steps +
+                        st->p4_steps) /
                (double)steps,
            100.0 * (double)st->p1_steps / (double)steps,
            100.0 * (double)st->p2_steps / (double)steps,
            100.0 * (double)st->p3_steps / (double)steps,
+           100.0 * (double)st->fly_steps / (double)steps,
            100.0 * (double)st->p4_steps / (double)steps,
            rc_lanes_vectorized() ? "" : ", built without vector extensions");
   if (rc_lanes_vectorized()) {
-    const long k_steps[4] = {st->p2_steps, st->p1_steps, st->p3_steps, st->p4_steps};
-    double per[4];
-    for (int k = 0; k < 4; k++)
+    const long k_steps[5] = {st->p2_steps, st->p1_steps, st->p3_steps, st->p4_steps,
+                             st->fly_steps};
+    double per[5];
+    for (int k = 0; k < 5; k++)
       per[k] = st->vector_steps[k] > 0 ? (double)k_steps[k] / (double)st->vector_steps[k] : 0.0;
-    printf("lanes per vector step (of 4): P1 %.2f, P2 %.2f, P3 %.2f, P4 %.2f\n", per[1], per[0],
-           per[2], per[3]);
+    printf("lanes per vector step (of 4): P1 %.2f, P2 %.2f, P3 %.2f, P4 %.2f, FLY %.2f\n",
+           per[1], per[0], per[2], per[3], per[4]);
     long k_runs = 0, wide = 0;
-    for (int k = 0; k < 5; k++) k_runs += st->kernel_runs[k], wide += st->wide_runs[k];
+    for (int k = 0; k < 6; k++) k_runs += st->kernel_runs[k], wide += st->wide_runs[k];
     printf("lanes: kernels %d lanes a vector%s; %.1f %% of the kernel runs on two groups or more "
            "at once\n",
            st->width, st->width == 8 ? " (AVX-512: two groups of 4 side by side)" : "",
            k_runs > 0 ? 100.0 * (double)wide / (double)k_runs : 0.0);
     /* per kernel: its runs, the share of them on two groups or more (8-wide),
      * and its vector steps a run (a run ends where a lane leaves) */
-    static const char *const k_names[5] = {"P2 ramp", "P1", "P3", "P4", "steady"};
-    const long k_vsteps[5] = {st->vector_steps[0], st->vector_steps[1], st->vector_steps[2],
-                              st->vector_steps[3], 0};
+    static const char *const k_names[6] = {"P2 ramp", "P1", "P3", "P4", "steady", "FLY"};
+    const long k_vsteps[6] = {st->vector_steps[0], st->vector_steps[1], st->vector_steps[2],
+                              st->vector_steps[3], 0, st->vector_steps[4]};
     printf("lanes runs:");
-    for (int k = 0; k < 5; k++) {
+    for (int k = 0; k < 6; k++) {
       const long r = st->kernel_runs[k];
       const long gs = st->group_steps[k];
       printf("%s %s %ld (%.0f %% wide, %.0f %% of its group-steps; %.0f %% in chains", k ? "," : "",
              k_names[k], r, r > 0 ? 100.0 * (double)st->wide_runs[k] / (double)r : 0.0,
              gs > 0 ? 100.0 * (double)st->wide_steps[k] / (double)gs : 0.0,
              r > 0 ? 100.0 * (double)st->chain_runs[k] / (double)r : 0.0);
-      if (k > 0 && k < 4 && r > 0) printf(", %.1f vector steps a run", (double)k_vsteps[k] / (double)r);
+      if (k != 0 && k != 4 && r > 0)
+        printf(", %.1f vector steps a run", (double)k_vsteps[k] / (double)r);
       printf(")");
     }
     printf("\n");

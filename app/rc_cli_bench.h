@@ -7,9 +7,9 @@
 #include "core/rc_lanes.h"
 
 /* the parts of a lane run bench prices: the kernels in rc_lanes_stats'
- * order (P2 during the ramp, P1, P3, P4, P2 steady), then the scalar steps
- * with the scheduling around the kernels */
-enum { RC_BENCH_PARTS = 6 };
+ * order (P2 during the ramp, P1, P3, P4, P2 steady, FLY), then the scalar
+ * steps with the scheduling around the kernels */
+enum { RC_BENCH_PARTS = 7 };
 
 /* below this share of its wall time on a core, a clocked run was not alone
  * on the machine: its per-kernel figures are not reliable (the tick clock

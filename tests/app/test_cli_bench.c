@@ -7,7 +7,7 @@
 #include "util/rc_cli_fixture.h"
 
 /* a clocked run counted by hand (in rc_lanes_stats' kernel order P2 ramp, P1,
- * P3, P4, steady): lane-steps 400k, 200k, 100k, 100k, 600k of 2 000k plant
+ * P3, P4, steady; FLY none): lane-steps 400k, 200k, 100k, 100k, 600k of 2 000k plant
  * steps (so 600k scalar steps), ticks 4.0M, 3.0M, 2.0M, 3.0M, 1.2M in the
  * kernels and 19.2M in all (6.0M outside them). At 0.5 ns a tick: 5, 7.5,
  * 10, 15, 1 ns a lane-step in the kernels, 5 ns a scalar step, 9.6 ms in all */
@@ -55,7 +55,7 @@ static const char *bench_line(const char *text, const char *prefix) {
 }
 
 /* the shares of the "lanes time per kernel:" line: their count and sum, each
- * into share[] in print order (P1, P2, steady, P3, P4, scalar) */
+ * into share[] in print order (P1, P2, steady, P3, FLY, P4, scalar) */
 static int shares_of(const char *text, double share[RC_BENCH_PARTS], double *sum) {
   const char *line = bench_line(text, "lanes time per kernel:");
   assert_non_null(line);
@@ -78,11 +78,14 @@ static void test_costs_by_hand(void **state) {
   (void)state;
   const rc_lanes_stats st = hand_run();
   const rc_bench_kernels k = rc_bench_kernel_costs(&st, 0.5, 9.6e-3, 9.6e-3);
-  const double want[RC_BENCH_PARTS] = {5.0, 7.5, 10.0, 15.0, 1.0, 5.0};
-  const long steps[RC_BENCH_PARTS] = {400000, 200000, 100000, 100000, 600000, 600000};
+  const double want[RC_BENCH_PARTS] = {5.0, 7.5, 10.0, 15.0, 1.0, NAN, 5.0};
+  const long steps[RC_BENCH_PARTS] = {400000, 200000, 100000, 100000, 600000, 0, 600000};
   for (int p = 0; p < RC_BENCH_PARTS; p++) {
     assert_int_equal(k.lane_steps[p], steps[p]);
-    assert_close(k.ns[p], want[p], 1e-12);
+    if (isnan(want[p]))
+      assert_true(isnan(k.ns[p]));
+    else
+      assert_close(k.ns[p], want[p], 1e-12);
   }
   assert_close(k.sum_s, 9.6e-3, 1e-15);
   assert_int_equal(k.steps, 2000000);
@@ -91,10 +94,24 @@ static void test_costs_by_hand(void **state) {
   none.p3_steps = 0, none.kernel_ticks[2] = 0, none.ticks -= 2000000;
   const rc_bench_kernels kn = rc_bench_kernel_costs(&none, 0.5, 8.6e-3, 8.6e-3);
   assert_true(isnan(kn.ns[2]));
-  assert_close(kn.ns[5], 3.0e6 / 700000, 1e-12); /* 6.0M ticks over 700k steps */
+  assert_close(kn.ns[6], 3.0e6 / 700000, 1e-12); /* 6.0M ticks over 700k steps */
   char *text = printed(&kn, 8.6e-3, 1, 1, 0);
   want_has(text, "P3 -,");
   want_has(text, "P3 0.0 %");
+  want_has(text, "FLY -,");
+  free(text);
+  /* FLY steps: 100k lane-steps in 1.6M ticks (0.8 ms: 8 ns each) taken from
+   * the scalar part, which keeps 500k steps in its 6.0M ticks (6 ns each) */
+  rc_lanes_stats fly = st;
+  fly.fly_steps = 100000, fly.kernel_ticks[5] = 1600000, fly.ticks += 1600000;
+  const rc_bench_kernels kf = rc_bench_kernel_costs(&fly, 0.5, 10.4e-3, 10.4e-3);
+  assert_int_equal(kf.lane_steps[5], 100000);
+  assert_close(kf.ns[5], 8.0, 1e-12);
+  assert_int_equal(kf.lane_steps[6], 500000);
+  assert_close(kf.ns[6], 6.0, 1e-12);
+  assert_close(kf.sum_s, 10.4e-3, 1e-15);
+  text = printed(&kf, 10.4e-3, 1, 1, 0);
+  want_has(text, "P3 10.00, FLY 8.00, P4 15.00; scalar steps and scheduling 6.00");
   free(text);
 }
 
@@ -106,10 +123,10 @@ static void test_printed_costs_add_up(void **state) {
   const rc_lanes_stats st = hand_run();
   const rc_bench_kernels k = rc_bench_kernel_costs(&st, 0.5, 9.6e-3, 9.65e-3);
   char *text = printed(&k, 9.5e-3, 2, 3, 1);
-  want_has(text, "lanes ns per lane-step: P1 7.50, P2 5.00, steady 1.00, P3 10.00, P4 15.00; "
-                 "scalar steps and scheduling 5.00 (the clocked run of round 2 of 3");
-  /* shares of 9.6 ms: P1 1.5, P2 2.0, steady 0.6, P3 1.0, P4 1.5, scalar 3.0 ms */
-  const double exact[RC_BENCH_PARTS] = {15.625, 20.8333, 6.25, 10.4167, 15.625, 31.25};
+  want_has(text, "lanes ns per lane-step: P1 7.50, P2 5.00, steady 1.00, P3 10.00, FLY -, "
+                 "P4 15.00; scalar steps and scheduling 5.00 (the clocked run of round 2 of 3");
+  /* shares of 9.6 ms: P1 1.5, P2 2.0, steady 0.6, P3 1.0, FLY 0, P4 1.5, scalar 3.0 ms */
+  const double exact[RC_BENCH_PARTS] = {15.625, 20.8333, 6.25, 10.4167, 0.0, 15.625, 31.25};
   double share[RC_BENCH_PARTS], sum;
   assert_int_equal(shares_of(text, share, &sum), RC_BENCH_PARTS);
   assert_close(sum, 100.0, 1e-9);
