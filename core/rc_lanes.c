@@ -45,9 +45,10 @@ typedef enum rc_kernel {
 /* what the engine knows of a kernel: how a lane enters its group (the
  * admission test and load, core/rc_lanes_group.c), its run, and how many full
  * groups one run takes (independent chains the CPU overlaps). 8 lanes a
- * vector, the contact kernels (P1, P3, P4) take one pair a run: two pairs as
- * two chains ran 6 % slower in all (our reading: twice the state vectors, more
- * than the 32 registers, through the stack; docs/performance.md, sixth session) */
+ * vector, the contact kernels (P1, P3, P4, FLY) take one pair a run: two
+ * pairs as two chains ran 6 % slower in all (our reading: twice the state
+ * vectors, more than the 32 registers, through the stack;
+ * docs/performance.md, sixth session) */
 typedef struct rc_kernel_entry {
   bool (*enter)(const rc_model *m, const rc_data *d, rc_lane_group *g, int j);
   rc_kernel_run_fn *run;  /* 4 lanes a vector */

@@ -1,4 +1,5 @@
-/* test_lanes_contact.c - the contact kernels (P1, P3, P4) leave a lane in the
+/* test_lanes_contact.c - the contact kernels (P1, P3, P4) and the free fly
+ * (FLY) leave a lane in the
  * scalar core's state, bit for bit, after every kernel run: controller (the
  * measured slip, the speed filter, the PI), actuator, plant and records, on
  * 4 and 8 lanes a vector. */
@@ -18,7 +19,8 @@ static bool same_state(const rc_data *a, const rc_data *b) {
          RC_SAME_(ctrl.pi.Iacc) && RC_SAME_(ctrl.I) && RC_SAME_(ctrl.n_samples) && RC_SAME_(I) &&
          RC_SAME_(F) && RC_SAME_(act.p) && RC_SAME_(act.p_last) && RC_SAME_(act.I_last) &&
          RC_SAME_(plant.x) && RC_SAME_(plant.v) && RC_SAME_(plant.w_tg) && RC_SAME_(plant.q) &&
-         RC_SAME_(plant.N) && RC_SAME_(res.F_peak) && RC_SAME_(res.E_f) &&
+         RC_SAME_(plant.N) && RC_SAME_(plant.T_cone) && RC_SAME_(plant.T_cd) &&
+         RC_SAME_(plant.t_event) && RC_SAME_(res.F_peak) && RC_SAME_(res.E_f) &&
          RC_SAME_(res.P_f_peak) && RC_SAME_(res.t_stall) && RC_SAME_(res.index_margin_min) &&
          RC_SAME_(res.dw_peak_p4);
 #undef RC_SAME_
@@ -77,21 +79,25 @@ static int check_runs(const rc_model *m, double z, rc_phase phase, rc_enter_fn *
   return runs;
 }
 
-/* every contact kernel on the default downshift, a controller slower than the
- * plant (10 steps a sample: runs without a sample) and a w_cc table (P1's
- * time-varying w_sl), 4 lanes a vector and 8 where the CPU has them */
+/* every contact kernel and FLY on the default downshift, a controller slower
+ * than the plant (10 steps a sample: runs without a sample) and a w_cc table
+ * (P1's and FLY's time-varying w_sl), 4 lanes a vector and 8 where the CPU
+ * has them */
 static void test_contact_state_equals_scalar(void **state) {
   (void)state;
   static const char *const sets[][1] = {{NULL}, {"controller.ctrl_dt=1e-4"},
       {"scenario.w_cc={t: [0, 0.05, 0.1, 0.3], v: [2000 rpm, 2050 rpm, 1980 rpm, 2010 rpm]}"}};
-  const rc_phase phases[3] = {RC_PHASE_P1, RC_PHASE_P3, RC_PHASE_P4};
-  rc_enter_fn *const enter[3] = {rc_group_enter_p1, rc_group_enter_p3, rc_group_enter_p4};
-  rc_kernel_run_fn *const run4[3] = {rc_kernel_p1_run, rc_kernel_p3_run, rc_kernel_p4_run};
-  rc_kernel_run_fn *const run8[3] = {rc_kernel8_p1_run, rc_kernel8_p3_run, rc_kernel8_p4_run};
+  const rc_phase phases[4] = {RC_PHASE_P1, RC_PHASE_P3, RC_PHASE_P4, RC_PHASE_FLY};
+  rc_enter_fn *const enter[4] = {rc_group_enter_p1, rc_group_enter_p3, rc_group_enter_p4,
+                                 rc_group_enter_fly};
+  rc_kernel_run_fn *const run4[4] = {rc_kernel_p1_run, rc_kernel_p3_run, rc_kernel_p4_run,
+                                     rc_kernel_fly_run};
+  rc_kernel_run_fn *const run8[4] = {rc_kernel8_p1_run, rc_kernel8_p3_run, rc_kernel8_p4_run,
+                                     rc_kernel8_fly_run};
   if (!rc_lanes_vectorized()) skip();
   for (int c = 0; c < 3; c++) {
     rc_model *m = rc_fixture_model(RC_DOWNSHIFT, sets[c], sets[c][0] ? 1 : 0);
-    for (int k = 0; k < 3; k++) {
+    for (int k = 0; k < 4; k++) {
       int runs = 0, sampled = 0;
       for (int iz = 0; iz < 4; iz++) {
         const double z = m->pitch * (-0.5 + (iz + 0.5) / 4.0);
@@ -100,7 +106,7 @@ static void test_contact_state_equals_scalar(void **state) {
       }
       /* each kernel ran, and took samples (the measured slip written back);
        * P3 and P4 take no w_cc table */
-      if (c == 2 && k > 0) {
+      if (c == 2 && (k == 1 || k == 2)) {
         assert_int_equal(runs, 0);
       } else if (runs < 4 || sampled < 4) {
         print_error("case %d kernel %d: %d runs, %d with a sample\n", c, k, runs, sampled);
