@@ -298,6 +298,14 @@ bool rc_cli_output_refused(const char *option, const char *path, const rc_cli_in
   return false;
 }
 
+int rc_cli_param_inputs(const rc_param_set *set, const char *what, const char *base_what,
+                        rc_cli_input *in, int cap) {
+  int n = 0;
+  for (; n < set->n_files && n < cap; n++)
+    in[n] = (rc_cli_input){set->files[n], n ? base_what : what};
+  return n;
+}
+
 int rc_cli_output_check(const char *cmd, const char *option, const char *path,
                         const rc_cli_input *inputs, int n, bool refuse_db) {
   char why[2 * PATH_MAX + 256];

@@ -113,6 +113,12 @@ bool rc_cli_is_sqlite(const char *path);
 bool rc_cli_output_refused(const char *option, const char *path, const rc_cli_input *inputs,
                            int n, bool refuse_db, char *why, size_t size);
 
+/* the files a parameter set came from as inputs of rc_cli_output_refused: the
+ * file (what: "the parameter file") and its base: chain (base_what: "a base: file
+ * of the parameter file") into in, at most cap; returns how many */
+int rc_cli_param_inputs(const rc_param_set *set, const char *what, const char *base_what,
+                        rc_cli_input *in, int cap);
+
 /* rc_cli_output_refused for command cmd: 0, or 2 with the reason printed */
 int rc_cli_output_check(const char *cmd, const char *option, const char *path,
                         const rc_cli_input *inputs, int n, bool refuse_db);

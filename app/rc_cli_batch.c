@@ -545,6 +545,21 @@ static int rc_batch_print(const rc_batch_cli *o, const rc_batch_config *cfg,
 
 /* ---- the command ---- */
 
+/* --out is never one of the sweep's inputs (the parameter file, its base: chain,
+ * the --neyman pilot), under any name: refused as such before the store is made
+ * (not as "already exists: remove it", which invites deleting the input);
+ * 0 or the exit code */
+static int rc_batch_out_check(const rc_batch_cli *o, const rc_param_set *set) {
+  rc_cli_input in[sizeof set->files / sizeof set->files[0] + 1];
+  int n = rc_cli_param_inputs(set, "the parameter file", "a base: file of the parameter file",
+                              in, (int)(sizeof in / sizeof in[0]) - 1);
+  if (o->neyman) in[n++] = (rc_cli_input){o->neyman, "the pilot database of --neyman"};
+  char why[8448]; /* two paths of up to 4 kB and the words */
+  if (!rc_cli_output_refused("--out", o->out_path, in, n, false, why, sizeof why)) return 0;
+  rc_diag diag = {{0}};
+  return rc_batch_early_fail(rc_diag_fail(&diag, RC_ERR_VALUE, "%s", why), &diag);
+}
+
 /* load, resolve and agree on the study, fill in its provenance; 0 or the exit code */
 static int rc_batch_prepare(rc_batch_cli *o, rc_param_set *set, rc_spread_set *spread,
                             rc_batch_study *s, rc_batch_config *cfg, rc_batch_prov *prov) {
@@ -556,7 +571,9 @@ static int rc_batch_prepare(rc_batch_cli *o, rc_param_set *set, rc_spread_set *s
     fprintf(stderr, "railcal: %s\n", diag.msg);
     return rc_status_exit_code(st);
   }
-  int code = rc_batch_resolve(o, set, spread, s);
+  int code = rc_batch_out_check(o, set);
+  if (code) return code;
+  code = rc_batch_resolve(o, set, spread, s);
   if (code) return code;
   *cfg = rc_batch_cfg(o, set, spread, s);
   /* provenance: the file, the effective parameters, the overrides */

@@ -360,10 +360,8 @@ static rc_status rc_cycle_keep(const rc_cycle_cli *o, const char *out, rc_keep_m
 static rc_status rc_cycle_out_check(const char *out, const rc_param_set *set,
                                     const rc_cycle_spec *spec, rc_diag *diag) {
   rc_cli_input in[sizeof set->files / sizeof set->files[0] + 1];
-  int n = 0;
-  for (; n < set->n_files && n < (int)(sizeof in / sizeof in[0]) - 1; n++)
-    in[n] = (rc_cli_input){set->files[n], n ? "a base: file of the cycle file"
-                                            : "the cycle file"};
+  int n = rc_cli_param_inputs(set, "the cycle file", "a base: file of the cycle file", in,
+                              (int)(sizeof in / sizeof in[0]) - 1);
   in[n++] = (rc_cli_input){spec->speed, "the cycle's speed trace (cycle.speed)"};
   char why[8448]; /* two paths of up to 4 kB and the words */
   if (!rc_cli_output_refused("--out", out, in, n, false, why, sizeof why)) return RC_OK;

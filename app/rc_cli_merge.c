@@ -335,11 +335,32 @@ static int rc_merge_run(const rc_merge_args *a, rc_merge_study *study, rc_summar
   return code;
 }
 
+/* --out is never one of the databases merged nor the --params file, under any
+ * name: refused as an input before anything is opened (not as "already exists:
+ * remove it", which invites deleting a shard); 0, 1 (out of memory) or 2 */
+static int rc_merge_out_check(const rc_merge_args *a) {
+  rc_cli_input *in = malloc(((size_t)a->n_files + 1) * sizeof *in);
+  if (!in) {
+    fputs("railcal merge: out of memory\n", stderr);
+    return 1;
+  }
+  int n = 0;
+  for (; n < a->n_files; n++) in[n] = (rc_cli_input){a->files[n], "a database being merged"};
+  if (a->params) in[n++] = (rc_cli_input){a->params, "the parameter file of --params"};
+  int code = rc_cli_output_check("merge", "--out", a->out_path, in, n, false);
+  free(in);
+  return code;
+}
+
 int rc_cmd_merge(int argc, char **argv) {
   rc_merge_args a = {.files = calloc(RC_MERGE_MAX_FILES, sizeof *a.files)};
   if (!a.files) return 1;
   int code = rc_merge_parse(argc, argv, &a);
   if (code >= 0) {
+    free(a.files);
+    return code;
+  }
+  if ((code = rc_merge_out_check(&a)) != 0) {
     free(a.files);
     return code;
   }

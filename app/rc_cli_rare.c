@@ -193,6 +193,15 @@ static int rc_cmd_rare_ranks(int argc, char **argv) {
   rc_status st = rc_file_load_run(a.c.file, a.c.sets, a.c.n_sets, set, spread, &diag);
   if (st == RC_OK && spread->n < 1)
     st = rc_diag_fail(&diag, RC_ERR_VALUE, "%s: no spread inputs: nothing to estimate", a.c.file);
+  /* --out is never the parameter file or a base: file of it, under any name */
+  char why[8448]; /* two paths of up to 4 kB and the words */
+  rc_cli_input in[sizeof set->files / sizeof set->files[0]];
+  int n_in = st == RC_OK ? rc_cli_param_inputs(set, "the parameter file",
+                                               "a base: file of the parameter file", in,
+                                               (int)(sizeof in / sizeof in[0]))
+                         : 0;
+  if (st == RC_OK && rc_cli_output_refused("--out", a.out, in, n_in, false, why, sizeof why))
+    st = rc_diag_fail(&diag, RC_ERR_VALUE, "%s", why);
   bool talk = rc_mpi_rank() == 0;
   if (st == RC_OK && !a.have_seed) a.o.seed = (uint64_t)set->p.seed;
   rc_rare_config cfg = {.set = set, .spread = spread, .opts = a.o, .failure_set = a.failure_set,
@@ -214,6 +223,13 @@ static int rc_cmd_rare_ranks(int argc, char **argv) {
   if (st != RC_OK) {
     if (talk) fprintf(stderr, "railcal rare: %s\n", diag.msg);
     code = rc_status_exit_code(st);
+    /* a failure while running (a full disk): what is committed is safe, and resumes */
+    if (talk && code == 1 && rc_cli_is_sqlite(a.out))
+      fprintf(stderr,
+              "railcal rare: %d level%s committed in %s and safe (the write that failed was "
+              "rolled back); once there is room (or the error is mended), continue with the "
+              "same command and --resume\n",
+              study->levels_committed, study->levels_committed == 1 ? " is" : "s are", a.out);
     if (!study->ss || study->ss->n_levels == 0) goto cleanup;
   }
   if (talk && a.json) rc_rare_json(study, &cfg, stdout);

@@ -246,10 +246,8 @@ static int rc_sim_output_check(rc_sim_opts *o, const rc_param_set *set) {
   }
   if (!o->trace_path) return 0;
   rc_cli_input in[sizeof set->files / sizeof set->files[0]];
-  int n = 0;
-  for (; n < set->n_files && n < (int)(sizeof in / sizeof in[0]); n++)
-    in[n] = (rc_cli_input){set->files[n], n ? "a base: file of the parameter file"
-                                            : "the parameter file"};
+  int n = rc_cli_param_inputs(set, "the parameter file", "a base: file of the parameter file",
+                              in, (int)(sizeof in / sizeof in[0]));
   return rc_cli_output_check("sim", o->plot_trace[0] ? "--plot's trace" : "--trace",
                              o->trace_path, in, n, true);
 }

@@ -82,8 +82,9 @@ static const char rc_tune_usage[] =
     "                          --out without .yaml, plus _history.csv)\n"
     "  --db FILE               also write the run, gains, history and validation into the\n"
     "                          SQLite file (new, or a results database without tune tables)\n"
-    "  --force                 replace existing --out, --dcm and --history files (never\n"
-    "                          the --db file)\n"
+    "  --force                 replace existing --out, --dcm and --history files: tune's\n"
+    "                          own outputs, never an SQLite database, the tuned file\n"
+    "                          or its base: files, nor the --db file\n"
     "  --resume                continue the stopped or killed tune in --db (same file,\n"
     "                          options): the uninterrupted run's result\n"
     "  --threads T             worker threads (default: all cores)\n"
@@ -313,16 +314,21 @@ static int rc_check_output_dir(const char *path, const char *option) {
   return 2;
 }
 
-/* an output that may not be replaced: refuse it before any work is done */
-static int rc_check_output(const char *path, const char *option, bool force, const char *input) {
+/* an output that may not be replaced: refuse it before any work is done. Never
+ * the tuned file or one of its base: files; never an existing SQLite database
+ * (tune's own outputs, overlay, DCM and history, are text: --force replaces
+ * those, never a sweep's or another tune's database given by a slip); --db,
+ * which tune adds its tables to (or resumes), only never an input */
+static int rc_check_output(const char *path, const char *option, bool force,
+                           const rc_param_set *set) {
   struct stat a;
   if (rc_check_output_dir(path, option)) return 2;
+  rc_cli_input in[sizeof set->files / sizeof set->files[0]];
+  int n = rc_cli_param_inputs(set, "the tuned parameter file",
+                              "a base: file of the tuned parameter file", in,
+                              (int)(sizeof in / sizeof in[0]));
+  if (rc_cli_output_check("tune", option, path, in, n, strcmp(option, "--db") != 0)) return 2;
   if (stat(path, &a) != 0) return 0;
-  if (rc_cli_same_file(path, input)) {
-    fprintf(stderr, "railcal tune: %s %s is the tuned parameter file itself; expected another "
-            "file name\n", option, path);
-    return 2;
-  }
   if (force) return 0;
   fprintf(stderr, "railcal tune: %s %s exists; expected a new file name (or --force to replace "
           "it)\n", option, path);
@@ -331,22 +337,22 @@ static int rc_check_output(const char *path, const char *option, bool force, con
 
 /* the outputs, the front's files included: refused before any work when they exist */
 static int rc_check_outputs(const rc_tune_opts *o, const rc_tune_front *f, const char *dcm_path,
-                            const char *history_path) {
+                            const char *history_path, const rc_param_set *set) {
   int code;
   if (!strcmp(o->out, dcm_path) || !strcmp(o->out, history_path) ||
       !strcmp(dcm_path, history_path))
     return rc_cli_usage_error("tune", "--out, --dcm and --history must be three different files");
-  if ((code = rc_check_output(o->out, "--out", o->force, o->file)) ||
-      (code = rc_check_output(dcm_path, "--dcm", o->force, o->file)) ||
-      (code = rc_check_output(history_path, "--history", o->force, o->file)))
+  if ((code = rc_check_output(o->out, "--out", o->force, set)) ||
+      (code = rc_check_output(dcm_path, "--dcm", o->force, set)) ||
+      (code = rc_check_output(history_path, "--history", o->force, set)))
     return code;
-  if (o->db && (code = rc_check_output(o->db, "--db", true, o->file))) return code;
+  if (o->db && (code = rc_check_output(o->db, "--db", true, set))) return code;
   for (int i = 1; f->name && i <= f->k; i++) {
     char fp[4200];
     rc_tune_front_path(o->out, i, fp, sizeof fp);
-    if ((code = rc_check_output(fp, "--out", o->force, o->file))) return code;
+    if ((code = rc_check_output(fp, "--out", o->force, set))) return code;
     rc_tune_front_path(dcm_path, i, fp, sizeof fp);
-    if ((code = rc_check_output(fp, "--dcm", o->force, o->file))) return code;
+    if ((code = rc_check_output(fp, "--dcm", o->force, set))) return code;
   }
   return 0;
 }
@@ -517,7 +523,7 @@ static int rc_cmd_tune_ranks(int argc, char **argv) {
     rc_derived(o.out, "_history.csv", history_path, sizeof history_path);
   /* a resume writes this tune's outputs again from the start */
   if (o.resume) o.force = true;
-  code = rc_rank0_code(talk ? rc_check_outputs(&o, front, dcm_path, history_path) : 0);
+  code = rc_rank0_code(talk ? rc_check_outputs(&o, front, dcm_path, history_path, job->set) : 0);
   if (code) goto cleanup;
 
   job->out = o.out;

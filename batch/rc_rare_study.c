@@ -1,9 +1,13 @@
 /* rc_rare_study.c - subset simulation on the lane engine, its levels in the database. */
 #include "batch/rc_rare_study.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
 
 #include "batch/rc_batch.h"
 #include "batch/rc_mpi.h"
@@ -107,6 +111,7 @@ typedef struct rc_rare_commit {
   rc_rare_states st;
   rc_diag *diag;
   rc_status status;
+  int committed;       /* levels in the database */
   double t0;
 } rc_rare_commit;
 
@@ -132,6 +137,28 @@ static void rc_rare_row_to_level(const rc_rare_level_row *r, rc_subset_level *L)
     if (strcmp(r->end, rc_subset_end_names[k]) == 0) L->end = k;
 }
 
+/* a write to the database that failed (a full disk, a write error, a lock): an
+ * output that failed, exit 1, not bad input. The message names the file, what
+ * was being written and the cause, with the system's word when the file
+ * system is full; what was committed before stays. Returns the status */
+static rc_status rc_rare_write_failed(const rc_rare_config *cfg, rc_status st, const char *what,
+                                      rc_diag *diag) {
+  const char *out = cfg->out_path;
+  char cause[sizeof diag->msg];
+  const char *msg = diag->msg;
+  if (strncmp(msg, "rare database: ", 15) == 0) msg += 15;
+  snprintf(cause, sizeof cause, "%s", msg);
+  /* the file system's free space: less than 64 kB says why */
+  char dir[4096];
+  const char *slash = strrchr(out, '/');
+  snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - out) + 1 : 1, slash ? out : ".");
+  struct statvfs fs;
+  bool full = statvfs(dir, &fs) == 0 && (unsigned long long)fs.f_bavail * fs.f_frsize < 65536;
+  return rc_diag_fail(diag, st == RC_ERR_NOMEM ? RC_ERR_NOMEM : RC_ERR_WRITE,
+                      "cannot write %s to %s: %s%s%s%s", what, out, cause, full ? " (" : "",
+                      full ? strerror(ENOSPC) : "", full ? ")" : "");
+}
+
 /* a level's states and row into the database (rank 0), a progress line; false:
  * stop (a write failed, or a stop was asked) */
 static bool rc_rare_write_level(rc_rare_commit *c, const rc_subset *s) {
@@ -152,7 +179,14 @@ static bool rc_rare_write_level(rc_rare_commit *c, const rc_subset *s) {
   rc_rare_level_row row;
   rc_rare_level_to_row(L, &row);
   c->status = rc_rare_store_put_level(c->store, &row, st, c->diag);
-  if (c->status != RC_OK) return false;
+  if (c->status != RC_OK) {
+    /* rolled back: the levels before it stay */
+    char what[64];
+    snprintf(what, sizeof what, "level %d of run %d", L->level, L->run);
+    c->status = rc_rare_write_failed(c->cfg, c->status, what, c->diag);
+    return false;
+  }
+  c->committed++;
   if (c->cfg->progress) {
     fprintf(c->cfg->progress,
             "rare: run %d level %d: threshold %.4g, P %.3f, accept %.2f, %llu runs, %.1f s%s\n",
@@ -318,6 +352,14 @@ static char *rc_rare_param_text(const char *path) {
   return text;
 }
 
+/* whether the directory of path exists and may be written */
+static bool rc_rare_dir_writable(const char *path) {
+  char dir[4096];
+  const char *slash = strrchr(path, '/');
+  snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - path) + 1 : 1, slash ? path : ".");
+  return access(dir, W_OK | X_OK) == 0;
+}
+
 static rc_status rc_rare_open(const rc_rare_config *cfg, const char *fp, rc_rare_store **store,
                               rc_diag *diag) {
   char options[2048], seed[32], n_level[32], fs[128] = "all", *sets = NULL;
@@ -345,9 +387,27 @@ static rc_status rc_rare_open(const rc_rare_config *cfg, const char *fp, rc_rare
     meta.dist[j] = cfg->spread->s[j].text;
   }
   rc_status st;
+  struct stat sb;
+  bool fresh = !cfg->resume && !cfg->add_tables && stat(cfg->out_path, &sb) != 0;
+  /* SQLite's side files that this call would make (not a leftover of before) */
+  static const char *const side[] = {"-wal", "-shm", "-journal"};
+  char side_path[3][4200];
+  bool side_new[3];
+  for (int k = 0; k < 3; k++) {
+    snprintf(side_path[k], sizeof side_path[k], "%s%s", cfg->out_path, side[k]);
+    side_new[k] = stat(side_path[k], &sb) != 0;
+  }
   if (cfg->resume) st = rc_rare_store_open(cfg->out_path, &meta, store, diag);
   else if (cfg->add_tables) st = rc_rare_store_add(cfg->out_path, &meta, store, diag);
   else st = rc_rare_store_create(cfg->out_path, &meta, store, diag);
+  /* a new database in a writable directory that could not be set up (it is
+   * removed again): a write that failed, a full disk say, not bad input */
+  if (st == RC_ERR_IO && fresh && rc_rare_dir_writable(cfg->out_path))
+    st = rc_rare_write_failed(cfg, st, "the tables of a new database", diag);
+  /* a new database that was removed again leaves no side file of its own either
+   * (a -wal without its database would be replayed into the next one) */
+  for (int k = 0; k < 3 && st != RC_OK && fresh && stat(cfg->out_path, &sb) != 0; k++)
+    if (side_new[k]) unlink(side_path[k]);
   free(text);
   free(sets);
   return st;
@@ -435,20 +495,29 @@ rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *di
   if (st == RC_OK && writer && cfg->resume)
     st = rc_rare_restore(c.store, out->ss, &out->levels_resumed, diag);
   st = rc_rare_share(out, st, diag);
+  c.committed = out->levels_resumed;
   if (st == RC_OK) {
     if (c.store) rc_rare_store_set(c.store, "status", "running", diag);
     out->complete = rc_subset_run(out->ss, rc_rare_g, e, rc_rare_commit_level, &c);
     st = c.status;
+    /* rank 0 counted its commits; every rank holds the levels run */
+    out->levels_committed = c.store ? c.committed : out->ss->n_levels;
   }
   if (st == RC_OK || c.store) {
     rc_subset_estimate(out->ss, &out->r);
     rc_rare_failures(cfg, out);
   }
   if (c.store) {
-    if (st == RC_OK && out->complete) st = rc_rare_store_estimate(c.store, out, diag);
+    if (st == RC_OK && out->complete) {
+      st = rc_rare_store_estimate(c.store, out, diag);
+      if (st != RC_OK) st = rc_rare_write_failed(cfg, st, "the estimate", diag);
+    }
+    /* after a failure its message stays (a full disk fails this write too) */
+    rc_diag after = {{0}};
     rc_status s2 = rc_rare_store_set(c.store, "status", out->complete && st == RC_OK ? "done"
-                                                        : "interrupted", diag);
-    if (st == RC_OK) st = s2;
+                                                        : "interrupted",
+                                     st == RC_OK ? diag : &after);
+    if (st == RC_OK && s2 != RC_OK) st = rc_rare_write_failed(cfg, s2, "the status", diag);
     rc_rare_store_close(c.store);
   }
   for (int t = 0; t < e->threads; t++) rc_worker_free(e->workers[t]);
@@ -486,7 +555,11 @@ void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out)
   }
   const rc_subset_result *r = &s->r;
   fputc('\n', out);
-  if (!s->complete) fprintf(out, "interrupted: the levels above are committed; --resume continues\n");
+  if (!s->complete && s->levels_committed < s->ss->n_levels)
+    fprintf(out, "interrupted: %d of the %d levels above are committed (the last could not be "
+            "written); --resume continues\n", s->levels_committed, s->ss->n_levels);
+  else if (!s->complete)
+    fprintf(out, "interrupted: the levels above are committed; --resume continues\n");
   if (r->runs == 0) return;
   if (!r->reached)
     fprintf(out, "! the last run ended without reaching g <= 0 (%s): %s\n",

@@ -66,6 +66,8 @@ typedef struct rc_rare_study {
   rc_subset_result r;
   bool complete;               /* the estimate is complete (else interrupted) */
   int levels_resumed;          /* levels read back from the database */
+  int levels_committed;        /* levels in the database at the end (resumed ones too);
+                                  fewer than ss->n_levels when a level's commit failed */
   int n_fail;
   rc_rare_failure fail[RC_RARE_SHOWN];
   double wall;                 /* seconds of this call */

@@ -85,8 +85,28 @@ static FILE *rc_open_tmp(const char *path, char *tmp, size_t size, rc_diag *diag
   return f;
 }
 
+/* whether path is an existing SQLite database ("SQLite format 3\0"): tune's own
+ * outputs are text, so such a file is a results database that --force never
+ * replaces (it may have appeared while the tune ran) */
+static bool rc_is_database(const char *path) {
+  static const char magic[16] = "SQLite format 3";
+  char head[16];
+  FILE *f = fopen(path, "rb");
+  if (!f) return false;
+  size_t n = fread(head, 1, sizeof head, f);
+  fclose(f);
+  return n == sizeof head && memcmp(head, magic, sizeof head) == 0;
+}
+
+static rc_status rc_database_refused(const char *path, rc_diag *diag) {
+  snprintf(diag->msg, sizeof diag->msg,
+           "%.900s is an SQLite database, which is never overwritten (--force replaces "
+           "tune's own outputs only); expected a new file name", path);
+  return RC_ERR_IO;
+}
+
 /* close the temporary file and move it to path (refusing an existing path
- * unless overwrite) */
+ * unless overwrite, and a database always) */
 static rc_status rc_commit_tmp(FILE *f, const char *tmp, const char *path, bool overwrite,
                                rc_diag *diag) {
   bool bad = ferror(f) != 0;
@@ -95,6 +115,10 @@ static rc_status rc_commit_tmp(FILE *f, const char *tmp, const char *path, bool 
     snprintf(diag->msg, sizeof diag->msg, "cannot write %.900s: %s", path, strerror(errno));
     unlink(tmp);
     return RC_ERR_IO;
+  }
+  if (overwrite && rc_is_database(path)) {
+    unlink(tmp);
+    return rc_database_refused(path, diag);
   }
   int rc = overwrite ? rename(tmp, path) : link(tmp, path);
   int err = errno;
@@ -358,6 +382,10 @@ rc_status rc_tune_csv_open(const char *path, const rc_tune_spec *spec, bool over
   if (!c) {
     snprintf(diag->msg, sizeof diag->msg, "out of memory");
     return RC_ERR_NOMEM;
+  }
+  if (overwrite && rc_is_database(path)) {
+    free(c);
+    return rc_database_refused(path, diag);
   }
   c->f = fopen(path, overwrite ? "w" : "wx");
   if (!c->f) {

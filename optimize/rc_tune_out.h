@@ -68,7 +68,8 @@ bool rc_tune_relative_path(const char *dir, const char *target, char *buf, size_
 
 /* write the overlay for spec's tunables at the summary's tuned values; base is
  * the tuned file (sum->param_file) as seen from the overlay's directory. With
- * overwrite false an existing path is refused (RC_ERR_IO) */
+ * overwrite false an existing path is refused (RC_ERR_IO); an existing SQLite
+ * database always (as by the DCM and history writers below) */
 rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
                                 const rc_tune_summary *sum, bool overwrite, rc_diag *diag);
 

@@ -342,8 +342,8 @@ static rc_status rc_exists_fail(const char *path, const struct stat *sb, rc_diag
   sqlite3_close(db);
   if (st != RC_OK)
     return rc_diag_fail(diag, RC_ERR_IO,
-                   "%s already exists: %s; remove it or write to another --out", path,
-                   probe.msg);
+                   "%s already exists: %s; it is never overwritten: write to another --out",
+                   path, probe.msg);
   return rc_diag_fail(diag, RC_ERR_IO,
                  "%s already exists: continue its run with --resume, or write to another --out",
                  path);

@@ -3,7 +3,13 @@
  * never overwritten; on the shipped ~1e-3 scenario the estimate's interval
  * overlaps the plain Monte-Carlo reference of 10^6 samples (tests/app/
  * rare_reference.txt) with <= 2 % of its runs, text and JSON agree, and the
- * printed command of a failure reproduces its outcome and margin bit for bit. */
+ * printed command of a failure reproduces its outcome and margin bit for bit; a
+ * full disk exits 1 (not 2) naming the file and what is committed, and --resume
+ * with room again ends at the uninterrupted estimate; --out is never the
+ * parameter file or a base: file of it. */
+#include <sys/mount.h>
+#include <sys/stat.h>
+
 #include "util/rc_cli_fixture.h"
 #include "results/rc_percent.h"
 
@@ -138,11 +144,148 @@ static void test_against_plain_mc(void **state) {
   free(out);
 }
 
+/* a small file system of its own (a tmpfs at a unique mount point, unmounted in
+ * the teardown; the tests skip where mount is not permitted) */
+typedef struct rare_fx {
+  rc_fx *fx;
+  char mnt[64];
+  bool mounted;
+} rare_fx;
+
+static int small_setup(void **state) {
+  void *fx = NULL;
+  if (fx_setup(&fx) != 0) return -1;
+  rare_fx *w = calloc(1, sizeof *w);
+  w->fx = fx;
+  snprintf(w->mnt, sizeof w->mnt, "/tmp/rc_rare_full_XXXXXX");
+  if (!mkdtemp(w->mnt)) return -1;
+  /* 200 kB: the database's tables and its first level fit, a second does not
+   * (200 states of 9 inputs a level, with the WAL and shared-memory files) */
+  w->mounted = mount("tmpfs", w->mnt, "tmpfs", 0, "size=200k") == 0;
+  *state = w;
+  return 0;
+}
+
+static int small_teardown(void **state) {
+  rare_fx *w = *state;
+  if (w->mounted) umount2(w->mnt, MNT_DETACH);
+  rmdir(w->mnt);
+  void *fx = w->fx;
+  fx_teardown(&fx);
+  free(w);
+  return 0;
+}
+
+/* the "p" of an estimate's JSON, as printed (the same estimate: the same text) */
+static void json_p(const char *json, char *p, size_t size) {
+  const char *at = strstr(json, "\"p\": ");
+  assert_non_null(at);
+  at += 5;
+  size_t n = strcspn(at, ",}");
+  snprintf(p, size, "%.*s", (int)n, at);
+}
+
+/* the disk fills during the estimate: exit 1 (output that could not be written,
+ * not bad input), the file and the system's error named, then what is committed
+ * and how to continue; with room again --resume ends at the estimate of the
+ * uninterrupted run, bit for bit. A disk too full for the new database's
+ * tables: exit 1 too, and no file (nor -wal, -shm) left */
+static void test_full_disk(void **state) {
+  rare_fx *w = *state;
+  rc_fx *fx = w->fx;
+  if (!w->mounted) skip();
+  const char *room = fx_path(fx, "room.db");
+  fx_path(fx, "room.db-wal"), fx_path(fx, "room.db-shm");
+  rc_cmd *c = RUN(fx, "rare", RARE, "--n-level", "200", "--out", room, "--json", "--quiet");
+  want_exit(c, 0);
+  char p_room[64], p_resumed[64];
+  json_p(c->out, p_room, sizeof p_room);
+
+  char db[PATH_MAX], note[PATH_MAX + 64];
+  snprintf(db, sizeof db, "%s/r.db", w->mnt);
+  c = RUN(fx, "rare", RARE, "--n-level", "200", "--out", db, "--quiet");
+  want_exit(c, 1);
+  want_has(c->err, "railcal rare: cannot write level ");
+  want_has(c->err, db);
+  want_has(c->err, "No space left on device");
+  assert_null(strstr(c->err, "rare database: disk I/O error"));
+  /* what is safe: the levels committed, and the command that continues */
+  unsigned levels = 99;
+  const char *at = strstr(c->err, "\nrailcal rare: ");
+  assert_non_null(at);
+  assert_int_equal(sscanf(at + 1, "railcal rare: %u level", &levels), 1);
+  snprintf(note, sizeof note, " committed in %s and safe", db);
+  want_has(at, note);
+  want_has(at, "continue with the same command and --resume");
+  /* the database holds those levels, the table says which are */
+  rc_cmd *e = RUN(fx, "export", db, "--csv", "--table", "rare_levels");
+  want_exit(e, 0);
+  unsigned rows = 0;
+  for (const char *q = e->out; *q; q++) rows += *q == '\n';
+  assert_int_equal(rows, levels + 1); /* the header, a line a level */
+  char said[128];
+  snprintf(said, sizeof said, "interrupted: %u of the %u levels above are committed", levels,
+           levels + 1);
+  want_has(c->out, said);
+  /* room again: the resumed estimate is the uninterrupted one */
+  assert_int_equal(mount("tmpfs", w->mnt, "tmpfs", MS_REMOUNT, "size=8m"), 0);
+  c = RUN(fx, "rare", RARE, "--n-level", "200", "--out", db, "--resume", "--json", "--quiet");
+  want_exit(c, 0);
+  json_p(c->out, p_resumed, sizeof p_resumed);
+  assert_string_equal(p_resumed, p_room);
+
+  /* no room for a new database's tables: exit 1, nothing left */
+  char db2[PATH_MAX], side[PATH_MAX + 8];
+  snprintf(db2, sizeof db2, "%s/r2.db", w->mnt);
+  struct stat sb;
+  for (int k = 0; k < 2; k++) {
+    unlink(db);
+    snprintf(side, sizeof side, "%s%s", db, k ? "-shm" : "-wal");
+    unlink(side);
+  }
+  assert_int_equal(mount("tmpfs", w->mnt, "tmpfs", MS_REMOUNT, "size=40k"), 0);
+  c = RUN(fx, "rare", RARE, "--n-level", "200", "--out", db2, "--quiet");
+  want_exit(c, 1);
+  want_has(c->err, db2);
+  want_has(c->err, "No space left on device");
+  assert_int_not_equal(stat(db2, &sb), 0);
+  snprintf(side, sizeof side, "%s-wal", db2);
+  assert_int_not_equal(stat(side, &sb), 0);
+  snprintf(side, sizeof side, "%s-shm", db2);
+  assert_int_not_equal(stat(side, &sb), 0);
+}
+
+/* --out that is the parameter file or a base: file of it, under any name:
+ * refused as an input (exit 2), not as "exists: give --resume", the file kept */
+static void test_out_spares_inputs(void **state) {
+  rc_fx *fx = *state;
+  char body[PATH_MAX + 16], other[PATH_MAX];
+  snprintf(body, sizeof body, "base: %s\n", RARE);
+  const char *mine = fx_write(fx, "mine.yaml", body);
+  rc_cmd *c = RUN(fx, "rare", mine, "--out", mine, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "--out ");
+  want_has(c->err, "is the parameter file, an input of this command");
+  assert_null(strstr(c->err, "--resume"));
+  snprintf(other, sizeof other, "%s/./mine.yaml", fx->dir);
+  c = RUN(fx, "rare", mine, "--out", other, "--resume", "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "(the same file)");
+  c = RUN(fx, "rare", mine, "--out", RARE, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is a base: file of the parameter file");
+  char *text = read_text(mine);
+  assert_string_equal(text, body);
+  free(text);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_help_and_refusals, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_against_plain_mc, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_export_and_out, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_full_disk, small_setup, small_teardown),
+      cmocka_unit_test_setup_teardown(test_out_spares_inputs, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

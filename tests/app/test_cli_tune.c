@@ -273,7 +273,7 @@ static void test_small_run(void **state) {
   want_exit(c, 0);
   c = RUN(fx, "tune", file, "--out", file, "--quiet", "--force");
   want_exit(c, 2);
-  want_has(c->err, "is the tuned parameter file itself");
+  want_has(c->err, "is the tuned parameter file, an input of this command");
 }
 
 /* the constraint: the default becomes ISRES+COBYLA; BOBYQA cannot take it */
@@ -832,6 +832,54 @@ static void test_output_directory(void **state) {
   }
 }
 
+/* --force replaces tune's own outputs, never a results database (a sweep's
+ * results.db given as --out, --dcm or --history by a slip) nor the tuned file's
+ * base: file: exit 2 before any work, the message names the option, the path
+ * and why, the file keeps every byte; an old overlay is still replaced */
+static void test_force_spares_databases(void **state) {
+  rc_fx *fx = *state;
+  const char *file = tune_file(fx, "f.yaml", "");
+  const char *db = fx_path(fx, "sweep.db"), *out = fx_path(fx, "f_tuned.yaml");
+  fx_path(fx, "sweep.db-wal"), fx_path(fx, "sweep.db-shm");
+  fx_path(fx, "f_tuned.dcm"), fx_path(fx, "f_tuned_history.csv");
+  want_exit(RUN(fx, "batch", RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml",
+                "--samples", "20", "--out", db, "--quiet"),
+            0);
+  char *before = read_text(db);
+  assert_non_null(before);
+  size_t len = strlen(before); /* the bytes up to the header's NUL: "SQLite format 3" */
+  assert_int_equal(len, 15);
+  static const char *const options[] = {"--out", "--dcm", "--history"};
+  for (int i = 0; i < 3; i++) {
+    rc_cmd *c = i == 0 ? RUN(fx, "tune", file, "--out", db, "--force", "--quiet")
+                       : RUN(fx, "tune", file, "--out", out, options[i], db, "--force", "--quiet");
+    want_exit(c, 2);
+    char want[PATH_MAX + 160];
+    snprintf(want, sizeof want, "railcal tune: %s %s is an existing SQLite database, which is "
+             "never overwritten; expected a new file name\n", options[i], db);
+    assert_string_equal(c->err, want);
+    /* also with --resume (which replaces its outputs) */
+    if (i == 0) continue;
+    c = RUN(fx, "tune", file, "--out", out, options[i], db, "--db", fx_path(fx, "t.db"),
+            "--resume", "--quiet");
+    want_exit(c, 2);
+    want_has(c->err, "is an existing SQLite database");
+  }
+  /* the database as it was: a sweep's export still reads it */
+  want_exit(RUN(fx, "export", db, "--csv"), 0);
+  /* the tuned file's base: file, under --force */
+  rc_cmd *c = RUN(fx, "tune", file, "--out", DOWNSHIFT, "--force", "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is a base: file of the tuned parameter file, an input of this command");
+  /* tune's own old overlay is replaced */
+  fx_write(fx, "f_tuned.yaml", "# an older tune\n");
+  want_exit(RUN(fx, "tune", file, "--out", out, "--force", "--quiet", "--maxeval", "1"), 0);
+  char *t = read_text(out);
+  assert_null(strstr(t, "an older tune"));
+  free(t);
+  free(before);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_help, fx_setup, fx_teardown),
@@ -846,6 +894,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_ctrl_c, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_options_override_file, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_output_directory, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_force_spares_databases, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

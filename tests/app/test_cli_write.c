@@ -3,7 +3,8 @@
  * point, unmounted in the teardown; skipped where mount is not permitted) and
  * onto /dev/full: exit 1 (not 2), the message names the file and the system's
  * error, and no partial file is left as if complete; an output never replaces
- * one of the command's inputs nor a database. */
+ * one of the command's inputs nor a database, and batch, merge (and cycle) name
+ * an --out that is one of their inputs as such. */
 #include <dirent.h>
 #include <sys/stat.h>
 #include <sys/mount.h>
@@ -283,6 +284,67 @@ static void test_cycle_out_spares_inputs(void **state) {
   want_has(c->err, "is the cycle file");
 }
 
+/* batch --out and merge --out onto one of their own inputs (the parameter file,
+ * a base: file of it, the --neyman pilot; a database merged, the --params file),
+ * by its name or another: exit 2, named as an input of the command (not as
+ * "already exists: remove it", which invites deleting the input), the file kept */
+static void test_sweep_outs_spare_inputs(void **state) {
+  wfx *w = *state;
+  rc_fx *fx = w->fx;
+  char body[PATH_MAX + 16], other[PATH_MAX];
+  snprintf(body, sizeof body, "base: %s\n", SWEEP);
+  const char *mine = fx_write(fx, "sw.yaml", body);
+  const char *a = fx_path(fx, "a.db"), *b = fx_path(fx, "b.db"), *pilot = fx_path(fx, "p.db");
+  fx_path(fx, "a.db-wal"), fx_path(fx, "a.db-shm"), fx_path(fx, "b.db-wal");
+  fx_path(fx, "b.db-shm"), fx_path(fx, "p.db-wal"), fx_path(fx, "p.db-shm");
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", "40", "--shard", "1/2", "--out", a, "--quiet"), 0);
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", "40", "--shard", "2/2", "--out", b, "--quiet"), 0);
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", "40", "--out", pilot, "--quiet"), 0);
+  const char *inputs[4] = {mine, a, b, pilot};
+  const char *copies[4] = {keep_copy(fx, mine), keep_copy(fx, a), keep_copy(fx, b),
+                           keep_copy(fx, pilot)};
+
+  /* batch: the parameter file, by its name and another, also with --resume */
+  rc_cmd *c = RUN(fx, "batch", mine, "--samples", "5", "--out", mine, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "railcal batch: --out ");
+  want_has(c->err, "is the parameter file, an input of this command");
+  assert_null(strstr(c->err, "remove"));
+  snprintf(other, sizeof other, "%s/./sw.yaml", fx->dir);
+  c = RUN(fx, "batch", mine, "--out", other, "--resume", "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is the parameter file /");
+  want_has(c->err, "(the same file)");
+  /* a base: file */
+  c = RUN(fx, "batch", mine, "--samples", "5", "--out", SWEEP, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is a base: file of the parameter file");
+  /* the Neyman pilot */
+  c = RUN(fx, "batch", SWEEP, "--samples", "40", "--plan", "stratified", "--neyman", pilot,
+          "--out", pilot, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "is the pilot database of --neyman");
+  assert_null(strstr(c->err, "--resume"));
+
+  /* merge: a database merged, by its name and another; the --params file */
+  c = RUN(fx, "merge", a, b, "--out", b);
+  want_exit(c, 2);
+  want_has(c->err, "railcal merge: --out ");
+  want_has(c->err, "is a database being merged, an input of this command");
+  assert_null(strstr(c->err, "remove"));
+  snprintf(other, sizeof other, "%s/../%s/a.db", fx->dir, strrchr(fx->dir, '/') + 1);
+  c = RUN(fx, "merge", a, b, "--out", other);
+  want_exit(c, 2);
+  want_has(c->err, "(the same file)");
+  c = RUN(fx, "merge", a, b, "--params", mine, "--out", mine);
+  want_exit(c, 2);
+  want_has(c->err, "is the parameter file of --params");
+
+  /* every input as it was */
+  for (int k = 0; k < 4; k++)
+    if (!same_as_copy(inputs[k], copies[k])) fail_msg("%s was changed", inputs[k]);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_full_disk, w_setup, w_teardown),
@@ -290,6 +352,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_fifo_in_place, w_setup, w_teardown),
       cmocka_unit_test_setup_teardown(test_outputs_spare_inputs, w_setup, w_teardown),
       cmocka_unit_test_setup_teardown(test_cycle_out_spares_inputs, w_setup, w_teardown),
+      cmocka_unit_test_setup_teardown(test_sweep_outs_spare_inputs, w_setup, w_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

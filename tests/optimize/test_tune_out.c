@@ -449,6 +449,46 @@ static void test_csv(void **state) {
   rc_problem_free(pb);
 }
 
+/* a database where an output goes (a sweep's results.db given as --out by a
+ * slip, or one made there while the tune ran): overwrite (--force) does not
+ * replace it, the message names it, the file keeps every byte */
+static void test_never_a_database(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  double start[4];
+  for (int i = 0; i < 4; i++) start[i] = pb->spec.t[i].start;
+  rc_tune_summary sum = rc_summary(pb, start);
+  /* the 16 bytes of the SQLite header and a body */
+  static const char db_bytes[] = "SQLite format 3\0the user's sweep";
+  const char *path = fx_path(fx, "results.db");
+  for (int k = 0; k < 3; k++) {
+    FILE *f = fopen(path, "wb");
+    assert_non_null(f);
+    assert_int_equal(fwrite(db_bytes, 1, sizeof db_bytes, f), sizeof db_bytes);
+    assert_int_equal(fclose(f), 0);
+    rc_tune_csv *c = NULL;
+    rc_status st = k == 0   ? rc_tune_write_overlay(path, &pb->spec, &sum, true, &pb->diag)
+                   : k == 1 ? rc_tune_write_dcm(path, &pb->spec, &sum, true, &pb->diag)
+                            : rc_tune_csv_open(path, &pb->spec, true, &c, &pb->diag);
+    assert_int_equal(st, RC_ERR_IO);
+    assert_null(c);
+    want_has(pb->diag.msg, path);
+    want_has(pb->diag.msg, "is an SQLite database, which is never overwritten");
+    f = fopen(path, "rb");
+    assert_non_null(f);
+    char got[sizeof db_bytes + 8];
+    size_t n = fread(got, 1, sizeof got, f);
+    fclose(f);
+    assert_int_equal(n, sizeof db_bytes);
+    assert_memory_equal(got, db_bytes, sizeof db_bytes);
+  }
+  /* no temporary file left beside it */
+  char tmp[PATH_MAX];
+  snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
+  assert_int_equal(access(tmp, F_OK), -1);
+  rc_problem_free(pb);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_dcm, fx_setup, fx_teardown),
@@ -459,6 +499,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_overlay_from_elsewhere, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_relative_path, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_csv, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_never_a_database, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -32,8 +32,10 @@ static void test_create_existing(void **state) {
   assert_int_equal(rc_store_create(notes, &m, &s, &t->diag), RC_ERR_IO);
   assert_has(t->diag.msg, "already exists: ");
   /* why it is none, said once: "X already exists: X is not a railcal results
-   * database (not an SQLite file); remove it ..." */
-  assert_has(t->diag.msg, "; remove it or write to another --out");
+   * database (not an SQLite file); it is never overwritten ..." (not "remove
+   * it": the file may be the user's input) */
+  assert_has(t->diag.msg, "; it is never overwritten: write to another --out");
+  assert_null(strstr(t->diag.msg, "remove"));
   const char *first = strstr(t->diag.msg, "results database");
   assert_non_null(first);
   assert_null(strstr(first + 1, "results database"));
