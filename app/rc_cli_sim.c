@@ -11,6 +11,7 @@
 #include "app/rc_cli.h"
 
 #include "batch/rc_batch.h"
+#include "batch/rc_blocking.h"
 #include "batch/rc_stats.h"
 #include "report/rc_report.h"
 #include "report/rc_trace_plot.h"
@@ -30,7 +31,10 @@ static const rc_cli_spec rc_sim_cli_spec = RC_CLI_SPEC("sim", "FILE", rc_sim_cli
 static const char rc_sim_usage[] =
     "\n"
     "Simulates one gear preselection with the parameter file FILE and prints its\n"
-    "outcome, the time spent in each phase and the metrics, with units.\n"
+    "outcome, the time spent in each phase and the metrics, with units; below them\n"
+    "the warning of the batch summary when blocking_safety < 1 and\n"
+    "synchronizer.enforce_blocking is true (the ring assumed to block where it could\n"
+    "not: docs/model.md, \"The blocking assumption\").\n"
     "\n"
     "options:\n"
     "  --set key.path=value  override one parameter (repeatable), e.g.\n"
@@ -132,6 +136,12 @@ static void rc_summary(const rc_model *m, const rc_result *r, const char *file) 
     else
       printf("  %-18s %10s %-6s %s\n", l->name, "-", l->unit, l->note);
   }
+  /* the ring assumed to block where it could not: the line of the batch summary
+   * and the report, for this one run */
+  char warn[400];
+  if (rc_blocking_warning(m->enforce_blocking, 1, r->blocking_safety, r->blocking_safety, warn,
+                          sizeof warn))
+    printf("%s\n", warn);
 }
 
 /* rc_run, stepped in chunks so that a long run shows its progress on out (after

@@ -180,6 +180,48 @@ static void test_sim_json(void **state) {
   assert_true(jnum(z0, "t_p4") < jnum(j, "t_p4"));
 }
 
+/* the blocking-assumption warning of the batch summary and the report, in sim's
+ * summary: the default downshift's T_c/T_I is 0.6225 < 1 (Table 2, above) with
+ * enforce_blocking true, so the line is there, once, after the metrics; not with
+ * enforce_blocking false, nor where the cone holds the ring (mu_solid 0.2:
+ * T_c/T_I = 0.6225 * 0.2 / 0.09 = 1.383 > 1); never in the JSON nor the trace */
+static void test_sim_blocking_warning(void **state) {
+  rc_fx *fx = *state;
+  double tb = tan(45.0 * RC_PI / 180.0);
+  double ratio = (0.09 * 0.041 / sin(8.0 * RC_PI / 180.0)) / (0.05 * (1.0 - 0.08 * tb) / (0.08 + tb));
+  char want[400];
+  snprintf(want, sizeof want,
+           "\nwarning: blocking_safety T_c/T_I < 1 in all 1 samples (%.4g .. %.4g): there the "
+           "ring cannot block, only synchronizer.enforce_blocking: true assumes it does "
+           "(false: EARLY_UNBLOCK, a clash); see docs/model.md \"The blocking assumption\"\n",
+           ratio, ratio);
+  assert_non_null(strstr(want, "(0.6225 .. 0.6225)"));
+  const char *trace = fx_path(fx, "w.csv");
+  rc_cmd *c = RUN(fx, "sim", DOWNSHIFT, "--trace", trace);
+  want_exit(c, 0);
+  want_has(c->out, want);
+  const char *at = strstr(c->out, want);
+  assert_null(strstr(at + strlen(want), "warning:"));
+  assert_true(at > strstr(c->out, "  blocking_safety "));
+  char *t = read_text(trace);
+  assert_non_null(t);
+  assert_null(strstr(t, "warning"));
+  free(t);
+  /* no assumption, or a ring that blocks by itself: no warning */
+  c = RUN(fx, "sim", DOWNSHIFT, "--set", "synchronizer.enforce_blocking=false");
+  want_exit(c, 0);
+  assert_null(strstr(c->out, "warning"));
+  c = RUN(fx, "sim", DOWNSHIFT, "--set", "synchronizer.mu_solid=0.2");
+  want_exit(c, 0);
+  assert_null(strstr(c->out, "warning"));
+  want_has(c->out, "1.383");
+  /* the JSON stays one object of the metrics */
+  c = RUN(fx, "sim", DOWNSHIFT, "--json");
+  want_exit(c, 0);
+  assert_null(strstr(c->out, "warning"));
+  assert_int_equal(fx_json(fx, c->out)->n, N_JSON_KEYS);
+}
+
 /* --sample / --seed pick only the sensor noise: without noise (sigma_x = 0) a
  * note on stderr says they change nothing, and the result is the nominal run's;
  * with noise they are used, and no note */
@@ -1134,6 +1176,7 @@ int main(void) {
       T(test_sim_progress),
       T(test_sim_summary),
       T(test_sim_json),
+      T(test_sim_blocking_warning),
       T(test_sim_sample_without_noise),
       T(test_sim_blockout),
       T(test_set_units),
