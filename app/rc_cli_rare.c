@@ -66,7 +66,8 @@ static const char rc_rare_usage[] =
     "\n"
     "Ctrl-C or SIGTERM stops after the level in flight (exit 130 / 143); --resume\n"
     "continues to the same estimate (when that level completed the estimate, it is\n"
-    "done: exit 0). exit codes: 0 done, 2 bad input, 1 a failure.\n";
+    "done: exit 0). exit codes: 0 done, 2 bad input, 1 a failure (a full disk, say:\n"
+    "the committed levels stay, and --resume continues once there is room).\n";
 
 /* the options of the command line */
 typedef struct rc_rare_args {
