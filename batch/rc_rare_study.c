@@ -137,6 +137,12 @@ static void rc_rare_row_to_level(const rc_rare_level_row *r, rc_subset_level *L)
     if (strcmp(r->end, rc_subset_end_names[k]) == 0) L->end = k;
 }
 
+/* the directory part of path, with its slash ("." when there is none) */
+static void rc_rare_dir(const char *path, char *dir, size_t size) {
+  const char *slash = strrchr(path, '/');
+  snprintf(dir, size, "%.*s", slash ? (int)(slash - path) + 1 : 1, slash ? path : ".");
+}
+
 /* a write to the database that failed (a full disk, a write error, a lock): an
  * output that failed, exit 1, not bad input. The message names the file, what
  * was being written and the cause, with the system's word when the file
@@ -150,8 +156,7 @@ static rc_status rc_rare_write_failed(const rc_rare_config *cfg, rc_status st, c
   snprintf(cause, sizeof cause, "%s", msg);
   /* the file system's free space: less than 64 kB says why */
   char dir[4096];
-  const char *slash = strrchr(out, '/');
-  snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - out) + 1 : 1, slash ? out : ".");
+  rc_rare_dir(out, dir, sizeof dir);
   struct statvfs fs;
   bool full = statvfs(dir, &fs) == 0 && (unsigned long long)fs.f_bavail * fs.f_frsize < 65536;
   return rc_diag_fail(diag, st == RC_ERR_NOMEM ? RC_ERR_NOMEM : RC_ERR_WRITE,
@@ -355,8 +360,7 @@ static char *rc_rare_param_text(const char *path) {
 /* whether the directory of path exists and may be written */
 static bool rc_rare_dir_writable(const char *path) {
   char dir[4096];
-  const char *slash = strrchr(path, '/');
-  snprintf(dir, sizeof dir, "%.*s", slash ? (int)(slash - path) + 1 : 1, slash ? path : ".");
+  rc_rare_dir(path, dir, sizeof dir);
   return access(dir, W_OK | X_OK) == 0;
 }
 
