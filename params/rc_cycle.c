@@ -542,10 +542,12 @@ void rc_cycle_apply(const rc_cycle_spec *spec, const rc_cycle_event *ev, rc_para
 
 void rc_cycle_print_set(FILE *out, const char *path, rc_param_id id, double value) {
   const char *u = rc_param_infos[id].unit;
+  char text[RC_EXACT_TEXT_MAX];
+  rc_units_exact(text, sizeof text, value);
   if (strcmp(u, "-") == 0 || strcmp(u, "steps") == 0)
-    fprintf(out, " --set %s=%.17g", path, value);
+    fprintf(out, " --set %s=%s", path, text);
   else
-    fprintf(out, " --set '%s=%.17g %s'", path, value, u);
+    fprintf(out, " --set '%s=%s %s'", path, text, u);
 }
 
 void rc_cycle_print_sets(FILE *out, const rc_cycle_spec *spec, const rc_cycle_event *ev) {

@@ -146,13 +146,14 @@ void rc_cycle_events_free(rc_cycle_events *ev);
  * t_cmd 0, engage) and the per_gear values of its target gear */
 void rc_cycle_apply(const rc_cycle_spec *spec, const rc_cycle_event *ev, rc_params *p);
 
-/* print one ` --set 'path=value unit'` option: the value (%.17g) in parameter
- * id's documented unit, the unit written out (none for "-" and "steps") */
+/* print one ` --set 'path=value unit'` option: the value (the shortest text that
+ * reads back to it, rc_units_exact) in parameter id's documented unit, the unit
+ * written out (none for "-" and "steps") */
 void rc_cycle_print_set(FILE *out, const char *path, rc_param_id id, double value);
 
 /* print the `--set key=value` options (with a leading space each) that make a
  * `railcal sim` of the cycle file run event ev: its per_gear values and scenario,
- * every number with %.17g and its unit */
+ * every number exact (rc_units_exact) with its unit */
 void rc_cycle_print_sets(FILE *out, const rc_cycle_spec *spec, const rc_cycle_event *ev);
 
 /* the Markdown table of the keys of the section (docs/cycle.md) */

@@ -270,25 +270,37 @@ static rc_status rc_check_name(const rc_param_set *s, rc_param_id id, rc_diag *d
                        v, list);
 }
 
-/* a flow sequence of reals */
-static void rc_dump_reals(FILE *out, const double *v, int n) {
+/* one value in unit, exact and readable back (rc_units_exact_value) */
+static void rc_dump_number(FILE *out, double v, const char *unit) {
+  char text[RC_EXACT_TEXT_MAX + 32];
+  rc_units_exact_value(text, sizeof text, v, unit);
+  fputs(text, out);
+}
+
+/* a flow sequence of reals in unit */
+static void rc_dump_reals(FILE *out, const double *v, int n, const char *unit) {
   fputc('[', out);
-  for (int i = 0; i < n; i++) fprintf(out, "%s%.17g", i ? ", " : "", v[i]);
+  for (int i = 0; i < n; i++) {
+    if (i) fputs(", ", out);
+    rc_dump_number(out, v[i], unit);
+  }
   fputc(']', out);
 }
 
-/* a flow mapping of names to reals; names[first..] label v[first..] */
-static void rc_dump_names(FILE *out, const double *v, const char *const *names, int first) {
+/* a flow mapping of names to reals in unit; names[first..] label v[first..] */
+static void rc_dump_names(FILE *out, const double *v, const char *const *names, int first,
+                          const char *unit) {
   fputc('{', out);
-  for (int i = first; names[i]; i++)
-    fprintf(out, "%s%s: %.17g", i > first ? ", " : "", names[i], v[i]);
+  for (int i = first; names[i]; i++) {
+    fprintf(out, "%s%s: ", i > first ? ", " : "", names[i]);
+    rc_dump_number(out, v[i], unit);
+  }
   fputc('}', out);
 }
 
 /* the values in YAML */
 static void rc_dump_real(FILE *out, const rc_param_info *info, const void *f) {
-  (void)info;
-  fprintf(out, "%.17g", *(const double *)f);
+  rc_dump_number(out, *(const double *)f, info->unit);
 }
 static void rc_dump_int(FILE *out, const rc_param_info *info, const void *f) {
   (void)info;
@@ -304,31 +316,28 @@ static void rc_dump_enum(FILE *out, const rc_param_info *info, const void *f) {
 }
 static void rc_dump_map(FILE *out, const rc_param_info *info, const void *f) {
   const rc_param_type_ops *t = &rc_param_types[info->type];
-  rc_dump_names(out, (const double *)f, t->elements, t->first);
+  rc_dump_names(out, (const double *)f, t->elements, t->first, info->unit);
 }
 static void rc_dump_list(FILE *out, const rc_param_info *info, const void *f) {
-  (void)info;
-  rc_dump_reals(out, ((const rc_list *)f)->v, ((const rc_list *)f)->n);
+  rc_dump_reals(out, ((const rc_list *)f)->v, ((const rc_list *)f)->n, info->unit);
 }
 static void rc_dump_signal(FILE *out, const rc_param_info *info, const void *f) {
   const rc_signal *sg = (const rc_signal *)f;
-  (void)info;
   if (sg->n == 1) {
-    fprintf(out, "%.17g", sg->v[0]);
+    rc_dump_number(out, sg->v[0], info->unit);
     return;
   }
   fputs("{t: ", out);
-  rc_dump_reals(out, sg->t, sg->n);
+  rc_dump_reals(out, sg->t, sg->n, "s");
   fputs(", v: ", out);
-  rc_dump_reals(out, sg->v, sg->n);
+  rc_dump_reals(out, sg->v, sg->n, info->unit);
   fputc('}', out);
 }
 
 static void rc_dump_opt(FILE *out, const rc_param_info *info, const void *f) {
   const rc_opt_real *o = (const rc_opt_real *)f;
-  (void)info;
   if (o->has)
-    fprintf(out, "%.17g", o->v);
+    rc_dump_number(out, o->v, info->unit);
   else
     fputs("none", out);
 }
@@ -910,6 +919,23 @@ static void rc_md_units(FILE *out) {
       "may stand for the space\nbetween factors (`N*m`, `kg*m^2`). A temperature "
       "converts with the zero of its scale\n(`\"313.15 K\"` is 40 degC); a spread's "
       "standard deviation is a difference (`10 K` is 10 degC).\n\n"
+      "The decimal separator is a point and a number has no thousands separator:\n"
+      "`0,5` is refused as a decimal comma (`0.5`).\n\n"
+      "A bare angular speed is in rad/s. One above 10 000 rpm (1047.2 rad/s), such as\n"
+      "`w_cc: 2000` (2000 rad/s = 19 099 rpm), is refused as a likely rpm value written\n"
+      "without its unit: the message names the key and its file:line, gives both readings\n"
+      "and asks for `\"2000 rpm\"`, or `\"2000 rad/s\"` when rad/s is meant (exit 2).\n"
+      "10 000 rpm is above the redline of any passenger-car engine (about 9 000 rpm),\n"
+      "so above any input shaft of a dual-clutch transmission. With its unit written,\n"
+      "any value in the key's range loads: the ranges of `scenario.w_cc` and\n"
+      "`scenario.w_oc` stay ±100 000 rad/s, because no physical limit separates a fast\n"
+      "shaft (a test rig, an e-machine) from a unit mistake, and a bare 1000 (9549 rpm)\n"
+      "is as legal a speed as 1000 rpm. The same holds in `spread:` arguments and in the\n"
+      "`cycle:` section.\n\n"
+      "`railcal params dump` prints every value as the shortest of 15, 16 or 17\n"
+      "significant digits that reads back to the same double (`1e-05`, not\n"
+      "`1.0000000000000001e-05`), and an angular speed above the bare limit with\n"
+      "`rad/s` written out, so that the dump loads back bit for bit.\n\n"
       "| unit | quantity | accepted unit strings |\n|---|---|---|\n",
       out);
   for (int i = 0; i < RC_PARAM_COUNT; i++) {

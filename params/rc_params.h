@@ -3,7 +3,8 @@
  * struct rc_params is generated from the table in rc_param_table.h. Values are
  * stored in each key's documented unit (SPEC section 7: angles in degrees, pitch,
  * clearance and z in mm, everything else SI), so that `params dump` prints them
- * with %.17g and a dump read back reproduces them bit for bit. The compile step
+ * as the shortest text that reads back to the same double (rc_units_exact) and a
+ * dump read back reproduces them bit for bit. The compile step
  * (params/rc_compile.h) converts to SI once when it builds the model.
  *
  * rc_params is plain data: it can be copied with = and holds no pointers. */
@@ -160,8 +161,11 @@ rc_status rc_params_validate_changed(const rc_param_set *set, const rc_param_id 
                                      rc_diag *diag);
 
 /* print the complete effective set in the SPEC Appendix A layout, every value in
- * its documented unit with %.17g: the output is a valid parameter file that
- * reproduces the set bit for bit */
+ * its documented unit as the shortest of %.15g, %.16g, %.17g that reads back to
+ * the same double (rc_units_exact_value: 1e-05, not 1.0000000000000001e-05; an
+ * angular speed above RC_BARE_ANGVEL_MAX_RPM with its unit written out, as a
+ * bare one is refused): the output is a valid parameter file that reproduces
+ * the set bit for bit */
 void rc_params_dump(const rc_params *p, FILE *out);
 
 /* real value of a numeric parameter, in its documented unit; element selects

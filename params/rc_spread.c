@@ -325,9 +325,15 @@ static rc_status rc_parse_call(const char *text, const rc_param_info *info, rc_s
     for (int j = 0; j < row->n_args; j++)
       snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", j ? ", " : "",
                row->arg[j]);
-    snprintf(err, size, "%s takes %d arguments (%s) but %s%d %s given; expected %s(%s)",
+    /* a comma between two digits may be a decimal comma ("uniform(0,03, 0.04)") */
+    bool comma = false;
+    for (const char *c = a + 1; c < end && !comma; c++)
+      comma = *c == ',' && isdigit((unsigned char)c[-1]) && isdigit((unsigned char)c[1]);
+    snprintf(err, size, "%s takes %d arguments (%s) but %s%d %s given; expected %s(%s)%s",
              row->name, row->n_args, list, count >= 5 ? "more than " : "", count >= 5 ? 4 : count,
-             count == 1 ? "is" : "are", row->name, list);
+             count == 1 ? "is" : "are", row->name, list,
+             comma ? " (a comma between digits: the decimal separator is a point, 0.5 not 0,5)"
+                   : "");
     return RC_ERR_VALUE;
   }
   for (int j = 0; j < count; j++) {

@@ -366,6 +366,56 @@ rc_status rc_units_convert(double value, const char *unit, const char *doc_unit,
   return rc_convert(value, unit, doc_unit, false, out, err, err_size);
 }
 
+/* value * from / to: a number in unit from into unit to (same dimension, no offset) */
+static double rc_rescale(double value, const rc_unit *from, const rc_unit *to) {
+  return rc_scale(value, from->num * to->den, from->den * to->num);
+}
+
+/* the largest plausible magnitude of a bare number of doc's dimension, in doc
+ * (infinity: no limit; none either for a key documented in rpm itself) */
+static double rc_bare_limit(const rc_unit *doc) {
+  const rc_unit *rpm = rc_unit_find("rpm");
+  if (!doc || doc->dim != RC_DIM_ANGVEL || (doc->num == rpm->num && doc->den == rpm->den))
+    return INFINITY;
+  return rc_rescale(RC_BARE_ANGVEL_MAX_RPM, rpm, doc);
+}
+
+bool rc_units_bare_plausible(double v, const char *doc_unit) {
+  /* NaN is no unit mistake */
+  return !(fabs(v) > rc_bare_limit(rc_unit_find(doc_unit)));
+}
+
+/* the message of a bare number (written as the len characters at number) that is
+ * implausible in doc: the value in both units, and how to write either */
+static rc_status rc_bare_implausible(const char *number, size_t len, double value,
+                                     const rc_unit *doc, char *err, size_t err_size) {
+  const rc_unit *rpm = rc_unit_find("rpm");
+  int n = (int)len;
+  snprintf(err, err_size,
+           "%.*s without a unit is %.*s %s = %.6g rpm, faster than the %.6g rpm (%.6g %s) a "
+           "transmission shaft plausibly turns; write the unit: \"%.*s rpm\" if rpm is meant, or "
+           "\"%.*s %s\" to keep %s",
+           n, number, n, number, doc->name, rc_rescale(value, doc, rpm), RC_BARE_ANGVEL_MAX_RPM,
+           rc_bare_limit(doc), doc->name, n, number, n, number, doc->name, doc->name);
+  return RC_ERR_UNIT;
+}
+
+/* the message of a number written with a decimal comma ("0,5": the number 0 read,
+ * then ",5"); text is the whole value, number where its number starts */
+static rc_status rc_decimal_comma(const char *text, const char *number, const char *comma,
+                                  char *err, size_t err_size) {
+  char point[RC_NUMBER_TEXT_MAX];
+  snprintf(point, sizeof point, "%s", number);
+  size_t n = strlen(point), at = (size_t)(comma - number);
+  while (n > 0 && (point[n - 1] == ' ' || point[n - 1] == '\t')) point[--n] = '\0';
+  if (at < n) point[at] = '.';
+  snprintf(err, err_size,
+           "\"%s\" has a decimal comma; expected a point as the decimal separator, like %s "
+           "(and no thousands separator)",
+           text, point);
+  return RC_ERR_VALUE;
+}
+
 /* "<number>[ <unit>]" into doc_unit, as a value or as a difference */
 static rc_status rc_parse(const char *text, const char *doc_unit, bool difference, double *out,
                           char *err, size_t err_size) {
@@ -385,12 +435,18 @@ static rc_status rc_parse(const char *text, const char *doc_unit, bool differenc
              expected);
     return RC_ERR_VALUE;
   }
+  const char *number = s;
   s += len;
+  /* "0,5": a decimal comma, not a unit ",5" */
+  if (s[0] == ',' && s[1] >= '0' && s[1] <= '9')
+    return rc_decimal_comma(text, number, s, err, err_size);
   while (*s == ' ' || *s == '\t') s++;
-  /* a bare number is in the documented unit */
+  /* a bare number is in the documented unit, when it is plausible there */
   size_t n = strlen(s);
   while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t')) n--;
   if (n == 0) {
+    if (!rc_units_bare_plausible(value, doc_unit))
+      return rc_bare_implausible(number, len, value, doc, err, err_size);
     *out = value;
     return RC_OK;
   }
@@ -431,6 +487,21 @@ double rc_units_to_si(double value, const char *doc_unit) {
   double si = rc_scale(value, u->num, u->den);
   /* no "+ 0": it would turn -0 into +0 */
   return u->offset != 0 ? si + u->offset : si;
+}
+
+void rc_units_exact(char *buf, size_t size, double v) {
+  if (!buf || size == 0) return;
+  for (int prec = 15; prec <= 17; prec++) {
+    snprintf(buf, size, "%.*g", prec, v);
+    if (strtod(buf, NULL) == v) return;
+  }
+}
+
+void rc_units_exact_value(char *buf, size_t size, double v, const char *doc_unit) {
+  rc_units_exact(buf, size, v);
+  if (rc_units_bare_plausible(v, doc_unit)) return;
+  size_t n = strlen(buf);
+  if (n < size) snprintf(buf + n, size - n, " %s", doc_unit);
 }
 
 const char *rc_units_display(const char *si_unit, double *scale) {

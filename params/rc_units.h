@@ -34,8 +34,10 @@ bool rc_units_number(const char *text, double *out);
 
 /* parse "<number>[ <unit>]" into a value in doc_unit. A bare number is taken to
  * be in doc_unit. On failure err gets "what is wrong; expected WHAT" and the
- * result is RC_ERR_VALUE (not a number) or RC_ERR_UNIT (unknown unit, or a unit
- * of another dimension, or a unit on a dimensionless key). */
+ * result is RC_ERR_VALUE (not a number, or a decimal comma: "0,5") or
+ * RC_ERR_UNIT (unknown unit, or a unit of another dimension, or a unit on a
+ * dimensionless key, or a bare number that is implausible in doc_unit, see
+ * rc_units_bare_plausible). */
 rc_status rc_units_parse(const char *text, const char *doc_unit, double *out, char *err,
                          size_t err_size);
 
@@ -65,6 +67,30 @@ void rc_units_expected(const char *doc_unit, char *buf, size_t size);
 /* the unit strings a key documented in doc_unit accepts, comma-separated
  * ("m, mm, um, µm, μm, cm"); empty for dimensionless keys */
 void rc_units_accepted(const char *doc_unit, char *buf, size_t size);
+
+/* the largest bare number (no unit string) of an angular speed in rad/s that is
+ * taken as written: 10 000 rpm, above the redline of any passenger-car engine
+ * (about 9 000 rpm) and so above any transmission input shaft. A bare number
+ * above it ("w_cc: 2000", 19 099 rpm) is far likelier meant in rpm: rc_units_parse
+ * refuses it and asks for the unit ("2000 rpm", or "2000 rad/s" if meant). */
+#define RC_BARE_ANGVEL_MAX_RPM 10000.0
+
+/* true when a bare number v is a plausible value of a key documented in
+ * doc_unit (only angular speeds have a limit, RC_BARE_ANGVEL_MAX_RPM) */
+bool rc_units_bare_plausible(double v, const char *doc_unit);
+
+/* size that holds every text of rc_units_exact (with its terminating zero) */
+#define RC_EXACT_TEXT_MAX 32
+
+/* v as the shortest of %.15g, %.16g and %.17g that strtod reads back to the
+ * same double ("1e-05" for 1e-5, not 1.0000000000000001e-05): how params prints
+ * every value a user or a parameter file reads back */
+void rc_units_exact(char *buf, size_t size, double v);
+
+/* v, a value in doc_unit, as a parameter file holds it: rc_units_exact's bare
+ * number, followed by " doc_unit" when the bare number would not be plausible
+ * (rc_units_bare_plausible): the text reads back as v bit for bit */
+void rc_units_exact_value(char *buf, size_t size, double v, const char *doc_unit);
 
 /* the unit a value in the SI unit si_unit is shown in, the one convention of
  * every printed metric (`railcal sim`, the batch summary, tune, the reports):

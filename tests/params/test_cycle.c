@@ -296,6 +296,34 @@ static void test_reference(void **state) {
   free(buf);
 }
 
+/* the text of one rc_cycle_print_set call */
+static void printed_set(const char *path, rc_param_id id, double value, char *buf, size_t size) {
+  FILE *f = tmpfile();
+  assert_non_null(f);
+  rc_cycle_print_set(f, path, id, value);
+  rewind(f);
+  size_t n = fread(buf, 1, size - 1, f);
+  buf[n] = '\0';
+  fclose(f);
+}
+
+/* an event's --set options carry the shortest text that reads back to the value,
+ * with the unit of the key */
+static void test_print_set(void **state) {
+  (void)state;
+  char text[256];
+  printed_set("synchronizer.mu_solid", RC_P_mu_solid, 0.09, text, sizeof text);
+  assert_string_equal(text, " --set synchronizer.mu_solid=0.09");
+  printed_set("solver.dt", RC_P_dt, 1e-5, text, sizeof text);
+  assert_string_equal(text, " --set 'solver.dt=1e-05 s'");
+  /* 2000 rpm in rad/s needs all 17 digits */
+  printed_set("scenario.w_cc", RC_P_w_cc, 2000 * 2 * 3.14159265358979323846 / 60, text,
+              sizeof text);
+  assert_string_equal(text, " --set 'scenario.w_cc=209.43951023931953 rad/s'");
+  printed_set("scenario.T_oil", RC_P_T_oil, -7.5, text, sizeof text);
+  assert_string_equal(text, " --set 'scenario.T_oil=-7.5 degC'");
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, setup, teardown)
 
 int main(void) {
@@ -304,6 +332,7 @@ int main(void) {
       T(test_constant_speed),    T(test_stays_in_seventh), T(test_oil_none),
       T(test_per_gear),          T(test_bad_traces),    T(test_bad_keys),
       T(test_spread_on_cycle_keys), T(test_reference),
+      cmocka_unit_test(test_print_set),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

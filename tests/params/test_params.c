@@ -2,6 +2,7 @@
  * access, the cross-field checks with their file:line: key messages, the dump
  * round trip and the Markdown reference. */
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 
 #include "params/rc_params.h"
@@ -386,14 +387,60 @@ static void test_dump_round_trip_long_trace(void **state) {
   free(text);
 }
 
+/* splitmix64: a seeded stream of 64-bit words */
+static uint64_t next_word(uint64_t *state) {
+  uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+/* seeded: every real of the thesis set moved by a few ulps (values that need
+ * 16 or 17 digits), a few free keys at random points of their range, and w_cc
+ * and w_oc above the bare limit (dumped with their unit): each dump loads back
+ * bit for bit */
+static void test_dump_round_trip_seeded(void **state) {
+  rc_tmp *t = *state;
+  uint64_t seed = 25122026;
+  for (int round = 0; round < 20; round++) {
+    assert_int_equal(rc_params_load(t->thesis, NULL, 0, t->set, &t->diag), RC_OK);
+    rc_params *p = &t->set->p;
+    /* one factor for every value of the round: equal values stay equal and the
+     * order of the others is kept, so the cross-field checks still hold */
+    double factor = 1 + (double)((int)(next_word(&seed) % 41) - 20) * 0x1p-52;
+    for (int i = 0; i < RC_PARAM_COUNT; i++) {
+      const rc_param_info *info = &rc_param_infos[i];
+      if (info->type != RC_PT_REAL && info->type != RC_PT_GEARMAP) continue;
+      for (int e = info->type == RC_PT_GEARMAP ? 1 : 0;
+           e < (info->type == RC_PT_GEARMAP ? RC_GEAR_COUNT_ : 1); e++) {
+        double v = rc_param_get(p, (rc_param_id)i, e) * factor;
+        if (v >= info->lo && v <= info->hi) rc_param_set_value(p, (rc_param_id)i, e, v);
+      }
+    }
+    /* uniform in [0, 1) of the range of keys no other check ties */
+    double u = (double)(next_word(&seed) >> 11) / 9007199254740992.0;
+    p->F_fric_c = u * 1e6;
+    p->c_visc = u * u * 1e9;
+    p->T_d0 = (1 - u) * 1e4;
+    p->k_spring = u * 1e3;
+    p->w_cc = (rc_signal){.n = 1, .v = {1047.1975511965977 + u * 5000}};
+    p->w_oc = (rc_signal){.n = 2, .t = {0, u}, .v = {-(1100 + u), u * 1047}};
+    rc_status st = rc_params_validate(t->set, &t->diag);
+    if (st != RC_OK) print_error("round %d: %s\n", round, t->diag.msg);
+    assert_int_equal(st, RC_OK);
+    check_round_trip(t);
+  }
+}
+
 /* the layout of SPEC Appendix A */
 static void test_dump_layout(void **state) {
   rc_tmp *t = *state;
   char path[PATH_MAX];
-  assert_int_equal(
-      rc_params_load(t->thesis, RC_OVERRIDES("scenario.w_oc={t: [0, 1], v: [100, 90]}"), t->set,
-                     &t->diag),
-      RC_OK);
+  assert_int_equal(rc_params_load(t->thesis,
+                                  RC_OVERRIDES("scenario.w_oc={t: [0, 1], v: [100, 90]}",
+                                               "controller.delta_abort=12000 rpm"),
+                                  t->set, &t->diag),
+                   RC_OK);
   snprintf(path, sizeof path, "%s/layout.yaml", t->dir);
   FILE *f = fopen(path, "w");
   assert_non_null(f);
@@ -403,14 +450,17 @@ static void test_dump_layout(void **state) {
   assert_int_equal(fclose(f), 0);
   char *text = rc_read_text(path);
   assert_non_null(text);
-  assert_has(text, "\nsolver:\n  dt: 1.0000000000000001e-05  # s\n");
+  /* the shortest text that reads back: 1e-05, not 1.0000000000000001e-05 */
+  assert_has(text, "\nsolver:\n  dt: 1e-05  # s\n");
   assert_has(text, "  trace_every: 10  # steps\n");
-  assert_has(text, "\nsynchronizer:\n  x_ring: 0.0025000000000000001  # m\n");
+  assert_has(text, "\nsynchronizer:\n  x_ring: 0.0025  # m\n");
   assert_has(text, "  pitch: 10  # mm\n");
   assert_has(text, "  n_struts: 3\n");
   assert_has(text, "  enforce_blocking: true\n");
   assert_has(text, "  model: liu_simplified  # liu_simplified | full | none\n");
-  assert_has(text, "  ratio: {1: 3.1400000000000001, 2: 2.23, 3: 1.4099999999999999, ");
+  assert_has(text, "  ratio: {1: 3.14, 2: 2.23, 3: 1.41, 4: 1, 5: 0.92, 6: 0.76, 7: 0.6, ");
+  assert_has(text, "  table_p: [0, 0, 75000, 275000, 475000, 675000, 800000]  # Pa\n");
+  assert_has(text, "  w_cc: 209.43951023931953  # rad/s\n"); /* 2000 rpm: 17 digits */
   assert_has(text, "R: 4.04}\n");
   assert_has(text, "  J_red: {odd: 0.105, even: 0.105}  # kg m^2\n");
   assert_has(text, "  current_gear: 3\n  target_gear: 2\n");
@@ -418,7 +468,8 @@ static void test_dump_layout(void **state) {
   assert_has(text, "\ncontroller:\n  mode: supervisor");
   assert_has(text, "\n  presync:\n    Kp: ");
   assert_has(text, "\n  hold:\n    I_hold: 0  # A\n  ret:\n");
-  assert_has(text, "\n  delta_abort: 1  # rad/s\noutcome:\n  t_block: ");
+  /* above the bare limit of 10000 rpm: the unit written out, as a file needs it */
+  assert_has(text, "\n  delta_abort: 1256.6370614359173 rad/s  # rad/s\noutcome:\n  t_block: ");
   /* each section once */
   const char *first = strstr(text, "\ncontroller:\n");
   assert_null(strstr(first + 1, "\ncontroller:\n"));
@@ -452,6 +503,9 @@ static void test_reference(void **state) {
   assert_has(text, "\\|z\\| below it passes"); /* '|' in a cell is escaped */
   assert_has(text, "| rad/s | an angular speed | rad/s, rpm, 1/min, rev/min, deg/s |");
   assert_has(text, "| - | a dimensionless number | no unit string |");
+  /* the two rules a number of a file follows beyond its unit */
+  assert_has(text, "The decimal separator is a point");
+  assert_has(text, "A bare angular speed is in rad/s. One above 10 000 rpm (1047.2 rad/s)");
   for (int i = 0; i < RC_PARAM_COUNT; i++) {
     char cell[300];
     snprintf(cell, sizeof cell, "| `%s` |", rc_param_infos[i].path);
@@ -641,6 +695,7 @@ int main(void) {
       T(test_dump_round_trip_thesis),
       T(test_dump_round_trip_changed),
       T(test_dump_round_trip_long_trace),
+      T(test_dump_round_trip_seeded),
       T(test_dump_layout),
       cmocka_unit_test(test_reference),
       cmocka_unit_test(test_validate_changed_spreads),

@@ -495,6 +495,19 @@ static void test_errors_distributions(void **state) {
                "clutch_drag.mu_cd", "mean - 6 sd");
   spread_fails(f, "  clutch_drag.mu_cd: uniform(1 kg, 2)\n", RC_ERR_UNIT, 3, "clutch_drag.mu_cd",
                "not a dynamic viscosity");
+  /* rpm-sized bare speeds and decimal commas in the arguments, as in values */
+  spread_fails(f, "  scenario.w_cc: uniform(1900, 2100)\n", RC_ERR_UNIT, 3, "scenario.w_cc",
+               "argument 1 (lo) of uniform: 1900 without a unit is 1900 rad/s = 18143.7 rpm, "
+               "faster than the 10000 rpm");
+  spread_fails(f, "  scenario.w_cc: normal(2000 rpm, 1500)\n", RC_ERR_UNIT, 3, "scenario.w_cc",
+               "argument 2 (sd) of normal: 1500 without a unit");
+  spread_fails(f, "  clutch_drag.mu_cd: uniform(0,03, 0.04)\n", RC_ERR_VALUE, 3,
+               "clutch_drag.mu_cd",
+               "uniform takes 2 arguments (lo, hi) but 3 are given; expected uniform(lo, hi) (a "
+               "comma between digits: the decimal separator is a point, 0.5 not 0,5)");
+  spread_fails(f, "  clutch_drag.mu_cd: uniform(0.03, 0.04, 1)\n", RC_ERR_VALUE, 3,
+               "clutch_drag.mu_cd", "but 3 are given; expected uniform(lo, hi)");
+  assert_null(strstr(f->t->diag.msg, "decimal"));
   /* a line further down: the entry's own line */
   spread_fails(f,
                "  clutch_drag.mu_cd: ±20%\n  clutch_drag.h_cd: ±10%\n"

@@ -1,6 +1,9 @@
 /* test_units.c - unit parsing and conversion (params/rc_units.c). */
 #include <math.h>
+#include <stdbool.h>
+#include <stdint.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "params/rc_units.h"
@@ -267,6 +270,180 @@ static void test_display(void **state) {
   assert_true(rc_units_known(rc_units_display("m/s", &k)));
 }
 
+/* ---- exact text of a value (rc_units_exact) ---- */
+
+/* splitmix64: a seeded stream of 64-bit words */
+static uint64_t next_word(uint64_t *state) {
+  uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+/* the same double, bit for bit (-0 is not 0) */
+static bool same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+
+/* text of v reads back to v bit for bit, and it is %.15g when that reads back,
+ * else %.16g when that does (fewest significant digits first) */
+static void check_exact(double v) {
+  char text[RC_EXACT_TEXT_MAX], fewer[64];
+  rc_units_exact(text, sizeof text, v);
+  double back = strtod(text, NULL);
+  if (!same_bits(back, v))
+    print_error("%.17g printed as \"%s\" reads back %.17g\n", v, text, back);
+  assert_true(same_bits(back, v));
+  for (int prec = 15; prec <= 16; prec++) {
+    snprintf(fewer, sizeof fewer, "%.*g", prec, v);
+    if (!same_bits(strtod(fewer, NULL), v)) continue;
+    if (strcmp(fewer, text) != 0)
+      print_error("%.17g: \"%s\", but %%.%dg reads back: \"%s\"\n", v, text, prec, fewer);
+    assert_string_equal(text, fewer);
+    break;
+  }
+}
+
+/* the forms users read: 1e-05, not 1.0000000000000001e-05 */
+static void test_exact_forms(void **state) {
+  (void)state;
+  static const struct {
+    double v;
+    const char *text;
+  } forms[] = {
+      {1e-5, "1e-05"},
+      {2.5e-3, "0.0025"},
+      {3.14, "3.14"},
+      {1.41, "1.41"},
+      {0.1, "0.1"},
+      {8e5, "800000"},
+      {100000000, "100000000"},
+      {-0.0, "-0"},
+      {0.1 + 0.2, "0.30000000000000004"},  /* 17 digits: the only exact one */
+      {1.0 / 3.0, "0.3333333333333333"},   /* 16 digits */
+      {209.43951023931956, "209.43951023931956"}, /* 2000 rpm */
+      {5e-324, "4.94065645841247e-324"}, /* the smallest subnormal */
+  };
+  char text[RC_EXACT_TEXT_MAX];
+  for (size_t i = 0; i < sizeof forms / sizeof forms[0]; i++) {
+    rc_units_exact(text, sizeof text, forms[i].v);
+    assert_string_equal(text, forms[i].text);
+    check_exact(forms[i].v);
+  }
+}
+
+/* seeded: random bit patterns (every exponent), decimals as a user writes them
+ * (d.ddd e+-k) and quotients that need 16 or 17 digits */
+static void test_exact_round_trip(void **state) {
+  (void)state;
+  uint64_t seed = 20261224;
+  int checked = 0;
+  for (int i = 0; i < 100000; i++) {
+    uint64_t w = next_word(&seed);
+    double v;
+    memcpy(&v, &w, sizeof v);
+    if (!isfinite(v)) continue;
+    check_exact(v);
+    checked++;
+  }
+  for (int i = 0; i < 50000; i++) {
+    char text[64];
+    uint64_t w = next_word(&seed);
+    int digits = 1 + (int)(w % 17), exponent = (int)((w >> 8) % 41) - 20;
+    snprintf(text, sizeof text, "%.*e", digits - 1,
+             (double)(w >> 12) / 4503599627370496.0 * 9 + 1); /* [1, 10) */
+    double v = strtod(text, NULL) * pow(10, exponent);
+    check_exact(v);
+    check_exact(strtod(text, NULL));
+    check_exact(-v);
+    checked += 3;
+  }
+  for (int k = 1; k < 20000; k++) {
+    check_exact(k / 7.0);
+    check_exact(k * 1.0e-4);
+    check_exact(150.0 + k / 7.0);
+    checked += 3;
+  }
+  assert_true(checked > 250000);
+}
+
+/* a value as a file holds it: the unit written out where a bare number would be
+ * refused, and the text parses back to the same double */
+static void test_exact_value(void **state) {
+  (void)state;
+  char text[RC_EXACT_TEXT_MAX];
+  rc_units_exact_value(text, sizeof text, 1e-5, "s");
+  assert_string_equal(text, "1e-05");
+  rc_units_exact_value(text, sizeof text, 209.43951023931956, "rad/s");
+  assert_string_equal(text, "209.43951023931956");
+  rc_units_exact_value(text, sizeof text, 2000.0, "rad/s");
+  assert_string_equal(text, "2000 rad/s");
+  rc_units_exact_value(text, sizeof text, -1500.0, "rad/s");
+  assert_string_equal(text, "-1500 rad/s");
+  uint64_t seed = 7;
+  for (int i = 0; i < 20000; i++) {
+    /* [-5000, 5000] rad/s, across the bare limit */
+    double v = ((double)(next_word(&seed) >> 11) / 9007199254740992.0 - 0.5) * 1e4;
+    rc_units_exact_value(text, sizeof text, v, "rad/s");
+    assert_true(same_bits(parse_ok(text, "rad/s"), v));
+  }
+}
+
+/* ---- unit mistakes ---- */
+
+/* a bare angular speed above 10 000 rpm is far likelier rpm than rad/s: refused
+ * with the value in both units and both ways to write it */
+static void test_bare_angular_speed(void **state) {
+  (void)state;
+  double limit = 10000 * 2 * RC_PI / 60; /* 1047.1975511965977 rad/s */
+  parse_fails("2000", "rad/s", RC_ERR_UNIT,
+              "2000 without a unit is 2000 rad/s = 19098.6 rpm, faster than the 10000 rpm "
+              "(1047.2 rad/s) a transmission shaft plausibly turns; write the unit: \"2000 rpm\" "
+              "if rpm is meant, or \"2000 rad/s\" to keep rad/s");
+  parse_fails(" -1.5e3 ", "rad/s", RC_ERR_UNIT,
+              "-1.5e3 without a unit is -1.5e3 rad/s = -14323.9 rpm");
+  parse_fails("1048", "rad/s", RC_ERR_UNIT, "\"1048 rpm\" if rpm is meant");
+  /* the limit itself and below, and any value with its unit, as written */
+  assert_true(rc_units_bare_plausible(limit, "rad/s"));
+  assert_false(rc_units_bare_plausible(nextafter(limit, 2 * limit), "rad/s"));
+  assert_true(rc_units_bare_plausible(-limit, "rad/s"));
+  assert_true(parse_ok("1047", "rad/s") == 1047.0);
+  assert_true(parse_ok("-1047", "rad/s") == -1047.0);
+  assert_true(parse_ok("2000 rad/s", "rad/s") == 2000.0);
+  assert_true(parse_ok("2000 rpm", "rad/s") == 2000 * (2 * RC_PI) / 60);
+  assert_true(parse_ok("12000 deg/s", "rad/s") == 12000 * RC_PI / 180);
+  /* a spread's sd is an angular speed too */
+  char err[1024];
+  double v = 0;
+  assert_int_equal(rc_units_parse_difference("2000", "rad/s", &v, err, sizeof err), RC_ERR_UNIT);
+  assert_non_null(strstr(err, "\"2000 rpm\""));
+  /* other dimensions have no such limit */
+  assert_true(parse_ok("2000", "Pa") == 2000.0);
+  assert_true(parse_ok("1e6", "N") == 1e6);
+  assert_true(rc_units_bare_plausible(1e300, "m"));
+  /* deg/s is an angular speed in another unit: 10 000 rpm is 60 000 deg/s */
+  assert_true(rc_units_bare_plausible(60000, "deg/s"));
+  assert_false(rc_units_bare_plausible(60001, "deg/s"));
+  /* a key documented in rpm takes a bare rpm value as written */
+  assert_true(rc_units_bare_plausible(20000, "rpm"));
+}
+
+/* "0,5": the decimal separator is a point, not a unit ",5" */
+static void test_decimal_comma(void **state) {
+  (void)state;
+  parse_fails("0,5", "-", RC_ERR_VALUE,
+              "\"0,5\" has a decimal comma; expected a point as the decimal separator, like 0.5 "
+              "(and no thousands separator)");
+  parse_fails("2,5 mm", "m", RC_ERR_VALUE, "like 2.5 mm");
+  parse_fails(" 1,0e-5 ", "s", RC_ERR_VALUE, "like 1.0e-5 (");
+  parse_fails("-0,08", "-", RC_ERR_VALUE, "like -0.08 (");
+  parse_fails("2000,5 rpm", "rad/s", RC_ERR_VALUE, "like 2000.5 rpm (");
+  char err[1024] = "";
+  double v = 0;
+  rc_units_parse("0,5", "-", &v, err, sizeof err);
+  assert_null(strstr(err, "unit"));
+  /* a comma that is not between digits stays a unit error */
+  parse_fails("5, mm", "m", RC_ERR_UNIT, "unknown unit");
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_display),
@@ -276,6 +453,9 @@ int main(void) {
       cmocka_unit_test(test_dimensionless),      cmocka_unit_test(test_not_a_number),
       cmocka_unit_test(test_convert_and_number), cmocka_unit_test(test_known_and_accepted),
       cmocka_unit_test(test_temperature),        cmocka_unit_test(test_oil_units),
+      cmocka_unit_test(test_exact_forms),        cmocka_unit_test(test_exact_round_trip),
+      cmocka_unit_test(test_exact_value),        cmocka_unit_test(test_bare_angular_speed),
+      cmocka_unit_test(test_decimal_comma),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -159,9 +159,9 @@ static void test_out_of_range(void **state) {
                "expected > 0");
   thesis_fails(t, "gearbox:\n  J_red: {even: -1}\n", RC_ERR_RANGE, 3, "gearbox.J_red.even",
                "expected >= 0 kg m^2");
-  thesis_fails(t, "scenario:\n  w_cc: {t: [0, 1], v: [0, 2e5]}\n", RC_ERR_RANGE, 3,
+  thesis_fails(t, "scenario:\n  w_cc: {t: [0, 1], v: [0, 2e5 rad/s]}\n", RC_ERR_RANGE, 3,
                "scenario.w_cc.v[1]", "expected <= 100000 rad/s");
-  thesis_fails(t, "scenario:\n  w_oc: -2e5\n", RC_ERR_RANGE, 3, "scenario.w_oc",
+  thesis_fails(t, "scenario:\n  w_oc: -2e5 rad/s\n", RC_ERR_RANGE, 3, "scenario.w_oc",
                "expected >= -100000 rad/s");
 }
 

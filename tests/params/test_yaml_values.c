@@ -93,6 +93,50 @@ static void test_bool_spellings(void **state) {
   assert_false(t->set->p.ring_turns_gear);
 }
 
+/* a bare angular speed above 10 000 rpm: the key, file:line, the value in rad/s
+ * and rpm and how to write the unit; rpm-sized values with a unit load */
+static void test_rpm_sized_bare_speed(void **state) {
+  rc_tmp *t = *state;
+  thesis_fails(t, "scenario:\n  w_cc: 2000\n", RC_ERR_UNIT, 3, "scenario.w_cc",
+               "2000 without a unit is 2000 rad/s = 19098.6 rpm, faster than the 10000 rpm "
+               "(1047.2 rad/s) a transmission shaft plausibly turns; write the unit: \"2000 "
+               "rpm\" if rpm is meant, or \"2000 rad/s\" to keep rad/s");
+  thesis_fails(t, "scenario:\n  w_oc:\n    t: [0, 1]\n    v: [146, 1400]\n", RC_ERR_UNIT, 5,
+               "scenario.w_oc.v[1]", "1400 without a unit is 1400 rad/s = 13369 rpm");
+  thesis_fails(t, "controller:\n  delta_abort: 1100\n", RC_ERR_UNIT, 3,
+               "controller.delta_abort", "\"1100 rpm\" if rpm is meant");
+  /* the same value from --set: the assignment and the key */
+  rc_status st = rc_params_load(t->thesis, RC_OVERRIDES("scenario.w_cc=2000"), t->set, &t->diag);
+  assert_int_equal(st, RC_ERR_UNIT);
+  assert_starts(t->diag.msg, "--set scenario.w_cc=2000: scenario.w_cc: 2000 without a unit");
+  /* with a unit, or bare below the limit, as written */
+  const char *good[] = {"scenario:\n  w_cc: 2000 rpm\n", "scenario:\n  w_cc: 2000 rad/s\n",
+                        "scenario:\n  w_cc: 1000\n", "scenario:\n  w_oc: -1047\n"};
+  const double want[] = {2000 * 2 * RC_PI / 60, 2000, 1000, -1047};
+  for (int i = 0; i < 4; i++) {
+    st = rc_tmp_load_thesis(t, "good.yaml", good[i], NULL, 0);
+    if (st != RC_OK) print_error("%s\n", t->diag.msg);
+    assert_int_equal(st, RC_OK);
+    assert_true((i == 3 ? t->set->p.w_oc.v[0] : t->set->p.w_cc.v[0]) == want[i]);
+  }
+}
+
+/* "0,5": the message says the decimal separator is a point, not "unit" */
+static void test_decimal_comma(void **state) {
+  rc_tmp *t = *state;
+  thesis_fails(t, "synchronizer:\n  mu_v: 0,5\n", RC_ERR_VALUE, 3, "synchronizer.mu_v",
+               "\"0,5\" has a decimal comma; expected a point as the decimal separator, like 0.5");
+  assert_null(strstr(t->diag.msg, "unit"));
+  thesis_fails(t, "solver:\n  dt: 1,0e-5 s\n", RC_ERR_VALUE, 3, "solver.dt", "like 1.0e-5 s");
+  thesis_fails(t, "gearbox:\n  J_red:\n    odd: 0,105\n", RC_ERR_VALUE, 4, "gearbox.J_red.odd",
+               "like 0.105");
+  rc_status st = rc_params_load(t->thesis, RC_OVERRIDES("clutch_drag.mu_cd=0,0315"), t->set,
+                                &t->diag);
+  assert_int_equal(st, RC_ERR_VALUE);
+  assert_starts(t->diag.msg, "--set clutch_drag.mu_cd=0,0315: clutch_drag.mu_cd: \"0,0315\" has a "
+                             "decimal comma");
+}
+
 static int setup(void **state) { return rc_tmp_setup(state); }
 static int teardown(void **state) { return rc_tmp_teardown(state); }
 
@@ -105,6 +149,8 @@ int main(void) {
       T(test_malformed_value),
       T(test_model_off),
       T(test_bool_spellings),
+      T(test_rpm_sized_bare_speed),
+      T(test_decimal_comma),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
