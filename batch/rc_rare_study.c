@@ -92,7 +92,7 @@ void rc_rare_study_fingerprint(const rc_rare_config *cfg, char out[17]) {
   rc_rare_fingerprint(cfg, opts, sizeof opts);
   FILE *f = open_memstream(&dump, &len);
   if (f) {
-    rc_params_dump(&cfg->set->p, f);
+    rc_params_dump_stored(&cfg->set->p, f);
     fclose(f);
   }
   const char *key[RC_SUBSET_MAX_DIMS], *dist[RC_SUBSET_MAX_DIMS];

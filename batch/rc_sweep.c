@@ -60,10 +60,11 @@ static char *rc_read_text(const char *path) {
   return buf;
 }
 
-/* the effective parameters as `params dump` prints them, and the lines that
+/* the effective parameters as a database stores them (rc_params_dump_stored: the
+ * form of every version, which resume compares), and the lines that
  * make the study another one: its failure set, its strata */
 static void rc_prov_dump(const rc_batch_config *cfg, FILE *ds) {
-  rc_params_dump(&cfg->set->p, ds);
+  rc_params_dump_stored(&cfg->set->p, ds);
   if (cfg->failure_set) {
     /* a study of a failure subset: its margins differ, so does its study */
     char list[256];

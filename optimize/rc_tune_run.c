@@ -166,7 +166,7 @@ rc_status rc_tune_job_prepare(rc_tune_job *j, rc_diag *diag) {
 
 /* one parameter set and its spreads, as text */
 static void rc_fp_set(FILE *m, const rc_param_set *set, const rc_spread_set *spread) {
-  rc_params_dump(&set->p, m);
+  rc_params_dump_stored(&set->p, m);
   for (int i = 0; i < spread->n; i++) {
     const rc_spread *x = &spread->s[i];
     fprintf(m, "spread %d %d %d %.17g %.17g %.17g %.17g\n", (int)x->id, x->element, (int)x->kind,

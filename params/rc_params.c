@@ -271,73 +271,88 @@ static rc_status rc_check_name(const rc_param_set *s, rc_param_id id, rc_diag *d
 }
 
 /* one value in unit, exact and readable back (rc_units_exact_value) */
-static void rc_dump_number(FILE *out, double v, const char *unit) {
+static void rc_dump_number(FILE *out, double v, const char *unit, rc_dump_form form) {
+  /* the stored form: as every earlier version stored it (17 digits, bare) */
+  if (form == RC_DUMP_STORED) {
+    fprintf(out, "%.17g", v);
+    return;
+  }
   char text[RC_EXACT_TEXT_MAX + 32];
   rc_units_exact_value(text, sizeof text, v, unit);
   fputs(text, out);
 }
 
 /* a flow sequence of reals in unit */
-static void rc_dump_reals(FILE *out, const double *v, int n, const char *unit) {
+static void rc_dump_reals(FILE *out, const double *v, int n, const char *unit,
+                          rc_dump_form form) {
   fputc('[', out);
   for (int i = 0; i < n; i++) {
     if (i) fputs(", ", out);
-    rc_dump_number(out, v[i], unit);
+    rc_dump_number(out, v[i], unit, form);
   }
   fputc(']', out);
 }
 
 /* a flow mapping of names to reals in unit; names[first..] label v[first..] */
 static void rc_dump_names(FILE *out, const double *v, const char *const *names, int first,
-                          const char *unit) {
+                          const char *unit, rc_dump_form form) {
   fputc('{', out);
   for (int i = first; names[i]; i++) {
     fprintf(out, "%s%s: ", i > first ? ", " : "", names[i]);
-    rc_dump_number(out, v[i], unit);
+    rc_dump_number(out, v[i], unit, form);
   }
   fputc('}', out);
 }
 
 /* the values in YAML */
-static void rc_dump_real(FILE *out, const rc_param_info *info, const void *f) {
-  rc_dump_number(out, *(const double *)f, info->unit);
+static void rc_dump_real(FILE *out, const rc_param_info *info, const void *f,
+                         rc_dump_form form) {
+  rc_dump_number(out, *(const double *)f, info->unit, form);
 }
-static void rc_dump_int(FILE *out, const rc_param_info *info, const void *f) {
-  (void)info;
+static void rc_dump_int(FILE *out, const rc_param_info *info, const void *f,
+                         rc_dump_form form) {
+  (void)info, (void)form;
   fprintf(out, "%d", *(const int *)f);
 }
-static void rc_dump_bool(FILE *out, const rc_param_info *info, const void *f) {
-  (void)info;
+static void rc_dump_bool(FILE *out, const rc_param_info *info, const void *f,
+                         rc_dump_form form) {
+  (void)info, (void)form;
   fputs(*(const bool *)f ? "true" : "false", out);
 }
-static void rc_dump_enum(FILE *out, const rc_param_info *info, const void *f) {
+static void rc_dump_enum(FILE *out, const rc_param_info *info, const void *f,
+                         rc_dump_form form) {
+  (void)form;
   int v = (int)rc_param_types[info->type].get(f, 0);
   fputs(v >= 0 && v < rc_names_count(info->names) ? info->names[v] : "?", out);
 }
-static void rc_dump_map(FILE *out, const rc_param_info *info, const void *f) {
+static void rc_dump_map(FILE *out, const rc_param_info *info, const void *f,
+                         rc_dump_form form) {
   const rc_param_type_ops *t = &rc_param_types[info->type];
-  rc_dump_names(out, (const double *)f, t->elements, t->first, info->unit);
+  rc_dump_names(out, (const double *)f, t->elements, t->first, info->unit, form);
 }
-static void rc_dump_list(FILE *out, const rc_param_info *info, const void *f) {
-  rc_dump_reals(out, ((const rc_list *)f)->v, ((const rc_list *)f)->n, info->unit);
+static void rc_dump_list(FILE *out, const rc_param_info *info, const void *f,
+                         rc_dump_form form) {
+  rc_dump_reals(out, ((const rc_list *)f)->v, ((const rc_list *)f)->n, info->unit, form);
 }
-static void rc_dump_signal(FILE *out, const rc_param_info *info, const void *f) {
+static void rc_dump_signal(FILE *out, const rc_param_info *info, const void *f,
+                         rc_dump_form form) {
   const rc_signal *sg = (const rc_signal *)f;
   if (sg->n == 1) {
-    rc_dump_number(out, sg->v[0], info->unit);
+    rc_dump_number(out, sg->v[0], info->unit, form);
     return;
   }
   fputs("{t: ", out);
-  rc_dump_reals(out, sg->t, sg->n, "s");
+  rc_dump_reals(out, sg->t, sg->n, "s", form);
   fputs(", v: ", out);
-  rc_dump_reals(out, sg->v, sg->n, info->unit);
+  rc_dump_reals(out, sg->v, sg->n, info->unit, form);
   fputc('}', out);
 }
 
-static void rc_dump_opt(FILE *out, const rc_param_info *info, const void *f) {
+static void rc_dump_opt(FILE *out, const rc_param_info *info, const void *f,
+                         rc_dump_form form) {
   const rc_opt_real *o = (const rc_opt_real *)f;
   if (o->has)
-    rc_dump_number(out, o->v, info->unit);
+    rc_dump_number(out, o->v, info->unit, form);
   else
     fputs("none", out);
 }
@@ -812,8 +827,8 @@ rc_status rc_params_validate_changed(const rc_param_set *set, const rc_param_id 
 /* ---- dump ---- */
 
 /* the value of one parameter, in YAML */
-static void rc_dump_value(FILE *out, const rc_params *p, rc_param_id id) {
-  RC_TYPE_OF(id)->dump(out, &rc_param_infos[id], RC_CFIELD(p, id));
+static void rc_dump_value(FILE *out, const rc_params *p, rc_param_id id, rc_dump_form form) {
+  RC_TYPE_OF(id)->dump(out, &rc_param_infos[id], RC_CFIELD(p, id), form);
 }
 
 /* the trailing comment of a dumped row: its unit, or the names of an enum */
@@ -837,7 +852,7 @@ static bool rc_below(const char *section, const char *path, size_t *child) {
 /* one mapping (a section or subsection) and everything below it, in table order,
  * each subsection where its first row appears */
 static void rc_dump_section(FILE *out, const rc_params *p, const char *path, int depth,
-                            bool *done) {
+                            bool *done, rc_dump_form form) {
   const char *name = strrchr(path, '.');
   fprintf(out, "%*s%s:\n", 2 * depth, "", name ? name + 1 : path);
   for (int i = 0; i < RC_PARAM_COUNT; i++) {
@@ -847,11 +862,11 @@ static void rc_dump_section(FILE *out, const rc_params *p, const char *path, int
     if (child > 0) {
       char sub[128];
       snprintf(sub, sizeof sub, "%.*s", (int)child, info->section);
-      rc_dump_section(out, p, sub, depth + 1, done);
+      rc_dump_section(out, p, sub, depth + 1, done, form);
       continue;
     }
     fprintf(out, "%*s%s: ", 2 * depth + 2, "", info->key);
-    rc_dump_value(out, p, (rc_param_id)i);
+    rc_dump_value(out, p, (rc_param_id)i, form);
     rc_dump_comment(out, p, (rc_param_id)i);
     done[i] = true;
   }
@@ -864,15 +879,21 @@ static void rc_top_section(const rc_param_info *info, char *buf, size_t size) {
   snprintf(buf, size, "%.*s", n, info->section);
 }
 
-void rc_params_dump(const rc_params *p, FILE *out) {
+static void rc_params_dump_as(const rc_params *p, FILE *out, rc_dump_form form) {
   bool done[RC_PARAM_COUNT] = {false};
   fputs("# railcal parameter set: every key, each value in its documented unit\n", out);
   for (int i = 0; i < RC_PARAM_COUNT; i++) {
     char top[64];
     if (done[i]) continue;
     rc_top_section(&rc_param_infos[i], top, sizeof top);
-    rc_dump_section(out, p, top, 0, done);
+    rc_dump_section(out, p, top, 0, done, form);
   }
+}
+
+void rc_params_dump(const rc_params *p, FILE *out) { rc_params_dump_as(p, out, RC_DUMP_SHORTEST); }
+
+void rc_params_dump_stored(const rc_params *p, FILE *out) {
+  rc_params_dump_as(p, out, RC_DUMP_STORED);
 }
 
 /* ---- reference ---- */

@@ -168,6 +168,16 @@ rc_status rc_params_validate_changed(const rc_param_set *set, const rc_param_id 
  * the set bit for bit */
 void rc_params_dump(const rc_params *p, FILE *out);
 
+/* how a dump writes its numbers: shortest exact (rc_params_dump), or as results
+ * databases store them (rc_params_dump_stored) */
+typedef enum rc_dump_form { RC_DUMP_SHORTEST, RC_DUMP_STORED } rc_dump_form;
+
+/* the same set as a results database stores it and fingerprints it (its
+ * run.params_dump): every number with %.17g, bare, as every version before
+ * the shortest form stored it, so a database made before resumes and merges
+ * with runs of this one (resume compares the texts) */
+void rc_params_dump_stored(const rc_params *p, FILE *out);
+
 /* real value of a numeric parameter, in its documented unit; element selects
  * the gear (GEARMAP), shaft (SHAFTMAP) or index (LIST), else 0. An OPTREAL that
  * is none reads as NAN; setting it gives it a value. */

@@ -62,7 +62,7 @@ typedef struct rc_param_type_ops {
   /* the range check of a value (enum names, numeric ranges); NULL: none */
   rc_status (*check)(const rc_param_set *s, rc_param_id id, rc_diag *d);
   /* the value in YAML, and the comment after it (with the newline) */
-  void (*dump)(FILE *out, const rc_param_info *info, const void *f);
+  void (*dump)(FILE *out, const rc_param_info *info, const void *f, rc_dump_form form);
   void (*comment)(FILE *out, const rc_param_info *info, const void *f);
   /* the reference's range column */
   void (*doc_range)(FILE *out, const rc_param_info *info);

@@ -734,7 +734,7 @@ bool rc_merge_same_set(const rc_merge_info *info, const rc_params *p, const rc_s
   size_t len = 0;
   FILE *ds = open_memstream(&dump, &len);
   if (!ds) return false;
-  rc_params_dump(p, ds);
+  rc_params_dump_stored(p, ds);
   /* the study's lines follow the parameters (batch/rc_sweep.c): its failure set, strata */
   rc_study_line(info->params_dump, "failures: ", line, sizeof line);
   if (line[0]) fprintf(ds, "failures: %s\n", line);

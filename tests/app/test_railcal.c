@@ -316,7 +316,7 @@ static void test_set_map_element(void **state) {
   want_exit(dump, 0);
   const char *ratio = line_starting(dump->out, "  ratio: ");
   assert_non_null(ratio);
-  want_has(ratio, "{1: 3.1400000000000001, 2: 2.2999999999999998, 3: 1.4099999999999999,");
+  want_has(ratio, "{1: 3.14, 2: 2.3, 3: 1.41,");
   want_has(ratio, "R: 4.04}");
 }
 

@@ -409,7 +409,7 @@ static void test_provenance(void **state) {
   char *dump = NULL;
   size_t len = 0;
   FILE *d = open_memstream(&dump, &len);
-  rc_params_dump(&f->set->p, d);
+  rc_params_dump_stored(&f->set->p, d);
   fclose(d);
   assert_string_equal(cfg.meta.params_dump, dump);
   free(dump);

@@ -478,6 +478,38 @@ static void test_dump_layout(void **state) {
   free(text);
 }
 
+/* the stored form (results databases' run.params_dump, which resume compares
+ * with the run's own): every number as earlier versions stored it, 17 digits
+ * and bare, so a database made by one of them resumes with this one */
+static void test_dump_stored(void **state) {
+  rc_tmp *t = *state;
+  assert_int_equal(rc_params_load(t->thesis, RC_OVERRIDES("controller.delta_abort=12000 rpm"),
+                                  t->set, &t->diag),
+                   RC_OK);
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
+  assert_non_null(f);
+  rc_params_dump_stored(&t->set->p, f);
+  assert_int_equal(fclose(f), 0);
+  assert_has(text, "\nsolver:\n  dt: 1.0000000000000001e-05  # s\n");
+  assert_has(text, "  ratio: {1: 3.1400000000000001, 2: 2.23, 3: 1.4099999999999999, ");
+  assert_has(text, "\n  delta_abort: 1256.6370614359173  # rad/s\n");
+  /* the same keys and comments as the shortest form, line for line */
+  char *shortest = NULL;
+  size_t len2 = 0;
+  f = open_memstream(&shortest, &len2);
+  assert_non_null(f);
+  rc_params_dump(&t->set->p, f);
+  assert_int_equal(fclose(f), 0);
+  int lines_a = 0, lines_b = 0;
+  for (const char *c = text; *c; c++) lines_a += *c == '\n';
+  for (const char *c = shortest; *c; c++) lines_b += *c == '\n';
+  assert_int_equal(lines_a, lines_b);
+  free(text);
+  free(shortest);
+}
+
 /* ---- reference ---- */
 
 static void test_reference(void **state) {
@@ -697,6 +729,7 @@ int main(void) {
       T(test_dump_round_trip_long_trace),
       T(test_dump_round_trip_seeded),
       T(test_dump_layout),
+      T(test_dump_stored),
       cmocka_unit_test(test_reference),
       cmocka_unit_test(test_validate_changed_spreads),
       cmocka_unit_test(test_validate_changed_orders),
