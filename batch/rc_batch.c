@@ -2,6 +2,7 @@
  * OpenMP map over samples and job lists, and the OpenMP feeder of rc_sweep. */
 #include "batch/rc_batch.h"
 
+#include "batch/rc_pages.h"
 #include "batch/rc_stats.h"
 
 #include <math.h>
@@ -375,6 +376,7 @@ rc_status rc_batch_run_part(const rc_batch_config *cfg, uint64_t stop_after, rc_
   const uint64_t first = rc_sweep_next(sw);
   if (stop_after) rc_sweep_limit(sw, first + stop_after);
   _Atomic uint64_t next = first;
+  rc_pages_heap_huge(); /* the workers' lane states, past the ring and columns */
 #pragma omp parallel num_threads(pool.threads)
   rc_sweep_thread(&pool, sw, &next, rep->end);
   rc_batch_pool_free(&pool);

@@ -3,6 +3,7 @@
 #include "params/rc_units.h"
 
 #include "batch/rc_blocking.h"
+#include "batch/rc_pages.h"
 #include "batch/rc_sampler.h"
 #include "batch/rc_sobol_study.h"
 #include "batch/rc_sweep.h"
@@ -527,6 +528,7 @@ rc_status rc_summary_build_from(rc_store *store, rc_sweep_columns *kept,
   rc_input_work iw = {.spread = spread, .threads = threads > 0 ? threads : omp_get_max_threads(),
                       .pick = pick};
   memset(out, 0, sizeof *out);
+  rc_pages_heap_huge(); /* the scans' columns and scratch on 2 MB pages */
   out->z_input = -1;
   out->n_inputs = spread->n;
   for (int j = 0; j < spread->n; j++) {
