@@ -67,8 +67,9 @@ typedef void rc_kernel8_fn(rc_lane_group8 *const *gs, const unsigned *active, un
 static void rc_pairs_run(rc_kernel8_fn *k8, rc_lane_group *const *gs, const unsigned *active,
                          unsigned *out, int ng) {
   rc_lane_group8 g8[(RC_KERNEL_CHAINS + 1) / 2];
-  rc_lane_group8 *p8[(RC_KERNEL_CHAINS + 1) / 2];
-  unsigned a8[(RC_KERNEL_CHAINS + 1) / 2], o8[(RC_KERNEL_CHAINS + 1) / 2];
+  /* (zeroed: gcc cannot see that ng >= 1 fills them) */
+  rc_lane_group8 *p8[(RC_KERNEL_CHAINS + 1) / 2] = {NULL};
+  unsigned a8[(RC_KERNEL_CHAINS + 1) / 2] = {0}, o8[(RC_KERNEL_CHAINS + 1) / 2];
   const int n8 = (ng + 1) / 2;
   for (int i = 0; i < n8; i++) {
     const bool two = 2 * i + 1 < ng;
