@@ -7,6 +7,8 @@
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -169,6 +171,11 @@ rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
   long pid = fcntl(fd, F_GETLK, &q) == 0 && q.l_type != F_UNLCK ? (long)q.l_pid : 0;
   close(fd);
   if (err == EACCES || err == EAGAIN) {
+    if (pid > 0 && q.l_type == F_RDLCK)
+      return rc_diag_fail(diag, RC_ERR_IO,
+                     "%s is being read by a railcal process without write access to it (pid %ld, "
+                     "an export, report or merge): wait for it to finish, then --resume",
+                     path, pid);
     if (pid > 0)
       return rc_diag_fail(diag, RC_ERR_IO,
                      "%s is being written by another railcal process (pid %ld): wait for it "
@@ -177,6 +184,129 @@ rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
     return rc_diag_fail(diag, RC_ERR_IO, "%s is being written by another railcal process", path);
   }
   return rc_diag_fail(diag, RC_ERR_IO, "cannot lock results database %s: %s", path, strerror(err));
+}
+
+/* ---- reading with read permission only ----
+ *
+ * SQLite reads a WAL database only with its -shm beside it, which it creates if
+ * it can (and a read-only connection then leaves -shm and -wal behind, owned by
+ * the reader). A reader that may not write the file or its directory therefore
+ * opens it as immutable (no -shm, no locks) when that is safe: the file is in
+ * WAL mode, no -wal or -shm is beside it (no connection is open, a finished
+ * sweep's checkpoint removed them) and no railcal writer holds its lock. For as
+ * long as it reads it holds a read lock on the writer's byte, so a sweep that
+ * resumes the file meanwhile is refused instead of changing pages under it.
+ * With a -wal beside it (a sweep running, or one that was killed) it opens the
+ * file read-only as before: SQLite then reads through the existing -shm. */
+
+/* dir is the directory of path */
+static void rc_dir_of(const char *path, char *dir, size_t n) {
+  const char *slash = strrchr(path, '/');
+  if (!slash) snprintf(dir, n, ".");
+  else if (slash == path) snprintf(dir, n, "/");
+  else snprintf(dir, n, "%.*s", (int)(slash - path), path);
+}
+
+/* path + suffix exists (as anything) */
+static bool rc_beside_exists(const char *path, const char *suffix) {
+  char name[4200];
+  struct stat sb;
+  snprintf(name, sizeof name, "%s%s", path, suffix);
+  return lstat(name, &sb) == 0;
+}
+
+/* the file's header says SQLite, WAL mode (read and write versions 2) */
+static bool rc_header_wal(int fd) {
+  unsigned char h[20];
+  if (pread(fd, h, sizeof h, 0) != (ssize_t)sizeof h) return false;
+  return memcmp(h, "SQLite format 3", 16) == 0 && h[18] == 2 && h[19] == 2;
+}
+
+/* the reader's lock lives as long as the connection: SQLite calls this when it
+ * closes the connection (after closing the database file) */
+static void rc_reader_lock_drop(void *fd) { close((int)(intptr_t)fd); }
+
+static void rc_reader_lock_fn(sqlite3_context *c, int n, sqlite3_value **v) {
+  (void)n;
+  (void)v;
+  sqlite3_result_null(c);
+}
+
+/* a read lock on the writer's byte when an immutable open is safe, else -1 */
+static int rc_reader_lock(const char *path) {
+  /* a -wal beside it: a connection is open (perhaps this process's writer,
+   * whose lock a read lock of ours would replace) */
+  if (rc_beside_exists(path, "-wal") || rc_beside_exists(path, "-shm")) return -1;
+  int fd = open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return -1;
+  struct flock fl = {.l_type = F_RDLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
+                     .l_len = 1};
+  /* the lock, then the files beside it again: a writer that opens after this
+   * check finds the lock taken */
+  if (rc_header_wal(fd) && fcntl(fd, F_SETLK, &fl) == 0 && !rc_beside_exists(path, "-wal") &&
+      !rc_beside_exists(path, "-shm"))
+    return fd;
+  close(fd);
+  return -1;
+}
+
+/* "file:" URI of path with immutable=1, or NULL without memory */
+static char *rc_immutable_uri(const char *path) {
+  static const char hex[] = "0123456789ABCDEF";
+  size_t n = strlen(path);
+  char *uri = malloc(3 * n + 32);
+  if (!uri) return NULL;
+  /* an absolute path gets an empty authority, so that "//x" stays a path */
+  char *o = uri + sprintf(uri, path[0] == '/' ? "file://" : "file:");
+  for (const unsigned char *c = (const unsigned char *)path; *c; c++) {
+    if ((*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') ||
+        strchr("/._-~", *c)) {
+      *o++ = (char)*c;
+    } else {
+      *o++ = '%';
+      *o++ = hex[*c >> 4];
+      *o++ = hex[*c & 15];
+    }
+  }
+  strcpy(o, "?immutable=1");
+  return uri;
+}
+
+/* open path for reading only: immutable when safe (above), else read-only */
+static int rc_open_reader(const char *path, sqlite3 **db) {
+  int fd = rc_reader_lock(path);
+  if (fd < 0)
+    return sqlite3_open_v2(path, db, SQLITE_OPEN_READONLY | SQLITE_OPEN_NOMUTEX, NULL);
+  char *uri = rc_immutable_uri(path);
+  int rc = uri ? sqlite3_open_v2(uri, db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI |
+                                              SQLITE_OPEN_NOMUTEX, NULL)
+               : SQLITE_NOMEM;
+  free(uri);
+  /* the lock's descriptor goes with the connection (or now, if none) */
+  if (rc == SQLITE_OK)
+    rc = sqlite3_create_function_v2(*db, "railcal_reader_lock", 0, SQLITE_UTF8,
+                                    (void *)(intptr_t)fd, rc_reader_lock_fn, NULL, NULL,
+                                    rc_reader_lock_drop);
+  else
+    close(fd);
+  return rc;
+}
+
+/* a read refused for want of write access: what SQLite needs, and what to do */
+static rc_status rc_read_refused(sqlite3 *db, int rc, const char *path, rc_diag *diag) {
+  char dir[4096];
+  rc_dir_of(path, dir, sizeof dir);
+  bool wal = rc_beside_exists(path, "-wal");
+  return rc_diag_fail(
+      diag, RC_ERR_IO,
+      "cannot read results database %s with read permission only: %s (%s); %s", path,
+      wal ? "a -wal file is beside it (a sweep is writing it, or one was stopped), and SQLite "
+            "must then create or use its -shm"
+          : "SQLite must create its -shm beside it",
+      db ? sqlite3_errmsg(db) : sqlite3_errstr(rc),
+      access(dir, W_OK) != 0 ? "its directory is not writable: let the sweep finish (or --resume "
+                               "it to the end), or copy the file to a writable directory"
+                             : "let the sweep finish, or copy the file to a writable directory");
 }
 
 /* an SQLite file is railcal's, of this layout; with foreign_ok also an SQLite
@@ -188,6 +318,10 @@ static rc_status rc_check_railcal(sqlite3 *db, const char *path, bool foreign_ok
   if (rc != SQLITE_OK) goto cleanup;
   rc = rc_query_int(db, "PRAGMA user_version", &schema, NULL);
 cleanup:
+  /* the first read is where a read-only open finds it cannot make the -shm */
+  if (rc != SQLITE_OK && sqlite3_db_readonly(db, "main") == 1 &&
+      ((rc & 0xff) == SQLITE_READONLY || (rc & 0xff) == SQLITE_CANTOPEN))
+    return rc_read_refused(db, rc, path, diag);
   if (rc != SQLITE_OK) return rc_sql_fail(diag, db, rc, "reading", path);
   if (foreign_ok && app_id == 0) return RC_OK;
   if (app_id != RC_STORE_APP_ID)
@@ -229,16 +363,20 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
                  path);
     goto cleanup;
   }
-  /* a reader opens read-write when it may (query_only), so that it cleans up
-   * the WAL files when it closes last; a read-only file is opened read-only */
-  bool rw = writable || access(path, W_OK) == 0;
+  /* a reader opens read-write when it may write the file and its directory
+   * (query_only), so that it cleans up the WAL files when it closes last;
+   * otherwise it reads with read permission only (rc_open_reader) */
+  char dir[4096];
+  rc_dir_of(path, dir, sizeof dir);
+  bool rw = writable || fresh || (access(path, W_OK) == 0 && access(dir, W_OK) == 0);
   /* no mutex of its own: a store is used by one thread at a time (a sweep's
    * writer while the workers run, the caller after it joined), and each of
    * the ~30 binds of a row would otherwise lock and unlock one (a fifth of
    * the writer's instructions) */
-  rc = sqlite3_open_v2(path, &db,
-                       (rw ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY) | SQLITE_OPEN_NOMUTEX,
-                       NULL);
+  if (rw)
+    rc = sqlite3_open_v2(path, &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, NULL);
+  else
+    rc = rc_open_reader(path, &db);
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_busy_timeout(db, RC_STORE_BUSY_MS);
   if (rc != SQLITE_OK) goto cleanup;
@@ -274,6 +412,9 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
   }
   rc = SQLITE_OK;
 cleanup:
+  if (rc != SQLITE_OK && st == RC_OK && !rw &&
+      ((rc & 0xff) == SQLITE_READONLY || (rc & 0xff) == SQLITE_CANTOPEN))
+    st = rc_read_refused(db, rc, path, diag);
   if (rc != SQLITE_OK && st == RC_OK) st = rc_sql_fail(diag, db, rc, "opening", path);
   sqlite3_finalize(q);
   if (st != RC_OK) {
@@ -374,11 +515,18 @@ cleanup:
 rc_status rc_store_open_write(const char *path, rc_store **out, rc_diag *diag) {
   rc_status st = rc_store_open_read(path, false, out, diag);
   if (st != RC_OK) return st;
-  if (access(path, W_OK) != 0 ||
+  /* writing needs the file and its directory (SQLite's -wal and -shm) */
+  char dir[4096];
+  rc_dir_of(path, dir, sizeof dir);
+  const char *why = NULL;
+  if (access(path, W_OK) != 0) why = strerror(errno);
+  else if (access(dir, W_OK) != 0) why = "its directory is not writable (SQLite keeps its -wal and -shm beside it)";
+  if (why || sqlite3_db_readonly((*out)->db, "main") != 0 ||
       sqlite3_exec((*out)->db, "PRAGMA query_only = 0", NULL, NULL, NULL) != SQLITE_OK) {
     rc_store_close(*out);
     *out = NULL;
-    return rc_diag_fail(diag, RC_ERR_IO, "cannot write to results database %s", path);
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot write to results database %s%s%s", path,
+                        why ? ": " : "", why ? why : "");
   }
   (*out)->reader = false;
   return RC_OK;

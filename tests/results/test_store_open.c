@@ -1,7 +1,11 @@
 /* test_store_open.c - the one opener of railcal database files
- * (results/rc_store_open.c): files that are no railcal results database, and the
- * writer's lock held by a live process and dropped by a killed one. */
+ * (results/rc_store_open.c): files that are no railcal results database, the
+ * writer's lock held by a live process and dropped by a killed one, and reading
+ * with read permission only (a read-only directory or file, a live writer). */
+#define _DEFAULT_SOURCE /* setgroups */
 #include "results/rc_store_fixture.h"
+
+#include <grp.h>
 
 /* files that are not railcal databases, missing files, unknown tables */
 static void test_not_railcal(void **state) {
@@ -134,10 +138,255 @@ static void test_killed_writer(void **state) {
   rc_t_sql_is(path, "PRAGMA integrity_check", "ok");
 }
 
+/* ---- reading with read permission only ----
+ *
+ * The reader runs in a child process. Under root, where permissions do not
+ * bite, the child drops to user nobody (65534), for whom the fixture's
+ * directory (root's) and files (root's, 0644) are read-only. The child reports
+ * what it saw through a pipe; the parent asserts, after it restored the
+ * directory's mode for the teardown. */
+#define RC_T_NOBODY 65534
+
+typedef struct rc_t_seen {
+  int dropped;          /* 1: the reader cannot write the directory, -1: cannot be arranged */
+  int file_writable;    /* the reader may write the database file */
+  rc_status st_read;    /* rc_store_open_read of db */
+  uint64_t n_done;      /* its samples */
+  rc_status st_export;  /* export of db's samples */
+  int csv_lines;        /* lines of that export */
+  rc_status st_write;   /* rc_store_open_write of db */
+  rc_status st_missing; /* export of a file that is not there */
+  rc_status st_notdb;   /* export of a text file */
+  int left_wal, left_shm; /* db-wal, db-shm beside db after the reader closed */
+  int lock_wait;        /* 1: hold the store open until the parent says go */
+  char msg_read[1024], msg_write[1024], msg_missing[1024], msg_notdb[1024];
+} rc_t_seen;
+
+/* the reader's side: every read-only use of db (and of missing, notdb) */
+static void rc_t_read_child(const char *dir, const char *db, const char *missing,
+                            const char *notdb, int out_fd, int go_fd, rc_t_seen *seen) {
+  rc_diag diag = {{0}};
+  rc_store *s = NULL;
+  char name[RC_PATH + 8];
+  if (geteuid() == 0 && (setgroups(0, NULL) != 0 || setgid(RC_T_NOBODY) != 0 ||
+                         setuid(RC_T_NOBODY) != 0 || geteuid() == 0))
+    seen->dropped = -1;
+  else
+    seen->dropped = 1;
+  seen->file_writable = access(db, W_OK) == 0;
+  if (seen->dropped == 1 && seen->lock_wait == 0 && access(dir, W_OK) == 0 &&
+      !seen->file_writable)
+    seen->dropped = 2; /* only the file is read-only */
+  if (seen->dropped == 1 && access(dir, W_OK) == 0) seen->dropped = 0;
+
+  seen->st_read = rc_store_open_read(db, false, &s, &diag);
+  snprintf(seen->msg_read, sizeof seen->msg_read, "%s", diag.msg);
+  if (s && rc_store_count(s, &seen->n_done, &diag) != RC_OK) seen->n_done = UINT64_MAX;
+  if (seen->lock_wait) {
+    /* the parent tries to resume db while this store is open */
+    char c;
+    if (write(out_fd, seen, sizeof *seen) != (ssize_t)sizeof *seen || read(go_fd, &c, 1) != 1)
+      _exit(5);
+  }
+  rc_store_close(s);
+  s = NULL;
+
+  char *csv = rc_t_export(db, "samples", true, &seen->st_export, &diag);
+  for (const char *c = csv; c && *c; c++) seen->csv_lines += *c == '\n';
+  free(csv);
+  seen->st_write = rc_store_open_write(db, &s, &diag);
+  snprintf(seen->msg_write, sizeof seen->msg_write, "%s", diag.msg);
+  rc_store_close(s);
+  free(rc_t_export(missing, "samples", true, &seen->st_missing, &diag));
+  snprintf(seen->msg_missing, sizeof seen->msg_missing, "%s", diag.msg);
+  free(rc_t_export(notdb, "samples", true, &seen->st_notdb, &diag));
+  snprintf(seen->msg_notdb, sizeof seen->msg_notdb, "%s", diag.msg);
+  snprintf(name, sizeof name, "%s-wal", db);
+  seen->left_wal = access(name, F_OK) == 0;
+  snprintf(name, sizeof name, "%s-shm", db);
+  seen->left_shm = access(name, F_OK) == 0;
+  if (write(out_fd, seen, sizeof *seen) != (ssize_t)sizeof *seen) _exit(5);
+  _exit(0);
+}
+
+/* a database of n samples (closed: WAL mode, no -wal beside it), a text file */
+static void rc_t_ro_files(rc_tdb *t, uint64_t n, char *db, char *missing, char *notdb) {
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  assert_int_equal(rc_store_create(rc_tpath(t, "ro.db", db), &m, &s, &t->diag), RC_OK);
+  rc_t_put(s, 0, n, &t->diag);
+  rc_store_close(s);
+  rc_t_sql_is(db, "PRAGMA journal_mode", "wal");
+  rc_tpath(t, "gone.db", missing);
+  FILE *f = fopen(rc_tpath(t, "notes.txt", notdb), "w");
+  assert_non_null(f);
+  for (int i = 0; i < 40; i++) fputs("# not a database, but long enough to look at\n", f);
+  assert_int_equal(fclose(f), 0);
+}
+
+/* run the reader on db with the directory in dir_mode and db in db_mode */
+static rc_t_seen rc_t_read_as_other(rc_tdb *t, const char *db, const char *missing,
+                                    const char *notdb, mode_t dir_mode, mode_t db_mode) {
+  rc_t_seen seen = {0};
+  int fds[2];
+  assert_int_equal(chmod(db, db_mode), 0);
+  assert_int_equal(chmod(t->dir, dir_mode), 0);
+  assert_int_equal(pipe(fds), 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    close(fds[0]);
+    rc_t_read_child(t->dir, db, missing, notdb, fds[1], -1, &seen);
+  }
+  close(fds[1]);
+  ssize_t got = read(fds[0], &seen, sizeof seen);
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  chmod(t->dir, 0700);
+  chmod(db, 0644);
+  assert_int_equal(got, sizeof seen);
+  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  if (seen.dropped < 0) skip(); /* root without CAP_SETUID: no other user to read as */
+  return seen;
+}
+
+/* what every read-only use of a finished sweep's database must give */
+static void rc_t_read_all(const rc_t_seen *seen, uint64_t n, const char *db,
+                          const char *missing) {
+  assert_int_equal(seen->st_read, RC_OK);
+  assert_int_equal(seen->n_done, n);
+  assert_int_equal(seen->st_export, RC_OK);
+  assert_int_equal(seen->csv_lines, (int)n + 1);
+  /* nothing left beside someone else's file */
+  assert_false(seen->left_wal);
+  assert_false(seen->left_shm);
+  /* writing is refused, saying why */
+  assert_int_equal(seen->st_write, RC_ERR_IO);
+  assert_has(seen->msg_write, "cannot write to results database");
+  assert_has(seen->msg_write, db);
+  /* the messages of a missing file and of a text file are the usual ones */
+  assert_int_equal(seen->st_missing, RC_ERR_IO);
+  assert_has(seen->msg_missing, missing);
+  assert_has(seen->msg_missing, "No such file");
+  assert_int_equal(seen->st_notdb, RC_ERR_IO);
+  assert_has(seen->msg_notdb, "is not a railcal results database");
+}
+
+/* a finished sweep's database in a directory the reader may not write */
+static void test_read_only_directory(void **state) {
+  rc_tdb *t = *state;
+  char db[RC_PATH], missing[RC_PATH], notdb[RC_PATH];
+  rc_t_ro_files(t, 7, db, missing, notdb);
+  rc_t_seen seen = rc_t_read_as_other(t, db, missing, notdb, 0555, 0644);
+  assert_int_equal(seen.dropped, 1); /* the reader really cannot write the directory */
+  rc_t_read_all(&seen, 7, db, missing);
+  assert_has(seen.msg_write, seen.file_writable ? "not writable" : "Permission denied");
+  /* the file is as it was: still WAL, the same rows */
+  rc_t_sql_is(db, "SELECT count(*) FROM samples", "7");
+}
+
+/* someone else's database in a directory the reader may write: read, and no
+ * -wal or -shm of the reader's left beside it */
+static void test_read_only_file(void **state) {
+  rc_tdb *t = *state;
+  char db[RC_PATH], missing[RC_PATH], notdb[RC_PATH];
+  rc_t_ro_files(t, 5, db, missing, notdb);
+  rc_t_seen seen = rc_t_read_as_other(t, db, missing, notdb, 0777, 0444);
+  assert_int_equal(seen.dropped, 2); /* the directory is writable, the file is not */
+  rc_t_read_all(&seen, 5, db, missing);
+  assert_has(seen.msg_write, "Permission denied");
+}
+
+/* a sweep still writing: the reader (read-only directory) sees its committed
+ * rows, which are still in the -wal only (an immutable open would miss them) */
+static void test_read_live_writer(void **state) {
+  rc_tdb *t = *state;
+  char db[RC_PATH], missing[RC_PATH], notdb[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  rc_t_ro_files(t, 0, db, missing, notdb);
+  uint64_t done = 0;
+  assert_int_equal(rc_store_resume(db, &m, &s, &done, &t->diag), RC_OK);
+  assert_int_equal(done, 0);
+  rc_t_put(s, 0, 4, &t->diag);
+  /* the rows are committed to the -wal, not yet to the file */
+  char wal[RC_PATH + 8];
+  snprintf(wal, sizeof wal, "%s-wal", db);
+  assert_int_equal(access(wal, F_OK), 0);
+  rc_t_seen seen = rc_t_read_as_other(t, db, missing, notdb, 0555, 0644);
+  rc_store_close(s);
+  assert_int_equal(seen.dropped, 1);
+  assert_int_equal(seen.st_read, RC_OK);
+  assert_int_equal(seen.n_done, 4);
+  assert_int_equal(seen.st_export, RC_OK);
+  assert_int_equal(seen.csv_lines, 5);
+}
+
+/* a sweep resumed while a reader without write access reads the file (no -wal,
+ * so the reader opened it as immutable) is refused, naming the reader */
+static void test_resume_while_read(void **state) {
+  rc_tdb *t = *state;
+  char db[RC_PATH], missing[RC_PATH], notdb[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  uint64_t done = 0;
+  rc_t_seen seen = {.lock_wait = 1};
+  int out[2], go[2];
+  rc_t_ro_files(t, 3, db, missing, notdb);
+  assert_int_equal(chmod(t->dir, 0555), 0);
+  assert_int_equal(pipe(out), 0);
+  assert_int_equal(pipe(go), 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    close(out[0]);
+    close(go[1]);
+    rc_t_read_child(t->dir, db, missing, notdb, out[1], go[0], &seen);
+  }
+  close(out[1]);
+  close(go[0]);
+  ssize_t got = read(out[0], &seen, sizeof seen);
+  /* the writer, in a directory it may write */
+  chmod(t->dir, 0700);
+  rc_status st = got == (ssize_t)sizeof seen && seen.dropped == 1
+                     ? rc_store_resume(db, &m, &s, &done, &t->diag)
+                     : RC_ERR_INTERNAL;
+  rc_store_close(s);
+  s = NULL;
+  ssize_t said = write(go[1], "x", 1);
+  close(go[1]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  close(out[0]);
+  assert_int_equal(got, sizeof seen);
+  assert_int_equal(said, 1);
+  assert_true(WIFEXITED(status));
+  if (seen.dropped < 0) skip();
+  assert_int_equal(seen.dropped, 1);
+  assert_int_equal(seen.st_read, RC_OK);
+  assert_int_equal(seen.n_done, 3);
+  assert_int_equal(st, RC_ERR_IO);
+  assert_has(t->diag.msg, "is being read by a railcal process");
+  char pid_text[32];
+  snprintf(pid_text, sizeof pid_text, "pid %ld", (long)pid);
+  assert_has(t->diag.msg, pid_text);
+  /* the reader gone, the sweep resumes */
+  assert_int_equal(rc_store_resume(db, &m, &s, &done, &t->diag), RC_OK);
+  assert_int_equal(done, 3);
+  rc_store_close(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_not_railcal, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_killed_writer, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_read_only_directory, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_read_only_file, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_read_live_writer, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_resume_while_read, rc_tdb_setup, rc_tdb_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
