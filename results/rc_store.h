@@ -213,7 +213,9 @@ rc_status rc_store_set_max_pages(rc_store *s, int max_pages);
  * without an application id (a tuning database, say: check its tables with
  * rc_store_has_table). The inputs come from its inputs table (none when it has
  * none); rc_store_read_column, _read_outcomes, _count and the functions below
- * work on it, rc_store_append and the other writers are refused. */
+ * work on it, rc_store_append and the other writers are refused. Read permission
+ * is enough: a file the caller may not write, or in a directory it may not write,
+ * is opened without making any file beside it (rc_store_open.c says how). */
 rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, rc_diag *diag);
 
 /* open an existing database like rc_store_open_read, but to write its summary

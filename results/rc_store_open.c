@@ -299,14 +299,16 @@ static rc_status rc_read_refused(sqlite3 *db, int rc, const char *path, rc_diag 
   bool wal = rc_beside_exists(path, "-wal");
   return rc_diag_fail(
       diag, RC_ERR_IO,
-      "cannot read results database %s with read permission only: %s (%s); %s", path,
+      "cannot read results database %s with read permission only: %s (%s): %s; %s", path,
       wal ? "a -wal file is beside it (a sweep is writing it, or one was stopped), and SQLite "
             "must then create or use its -shm"
           : "SQLite must create its -shm beside it",
       db ? sqlite3_errmsg(db) : sqlite3_errstr(rc),
-      access(dir, W_OK) != 0 ? "its directory is not writable: let the sweep finish (or --resume "
-                               "it to the end), or copy the file to a writable directory"
-                             : "let the sweep finish, or copy the file to a writable directory");
+      access(dir, W_OK) != 0 ? "its directory is not writable" : "the -shm is not readable",
+      wal ? "once the sweep has finished (its owner can --resume a stopped one to the end) "
+            "the file reads without them, or copy the file with its -wal to a writable "
+            "directory"
+          : "copy the file to a writable directory");
 }
 
 /* an SQLite file is railcal's, of this layout; with foreign_ok also an SQLite
@@ -520,7 +522,8 @@ rc_status rc_store_open_write(const char *path, rc_store **out, rc_diag *diag) {
   rc_dir_of(path, dir, sizeof dir);
   const char *why = NULL;
   if (access(path, W_OK) != 0) why = strerror(errno);
-  else if (access(dir, W_OK) != 0) why = "its directory is not writable (SQLite keeps its -wal and -shm beside it)";
+  else if (access(dir, W_OK) != 0)
+    why = "its directory is not writable (SQLite keeps its -wal and -shm beside it)";
   if (why || sqlite3_db_readonly((*out)->db, "main") != 0 ||
       sqlite3_exec((*out)->db, "PRAGMA query_only = 0", NULL, NULL, NULL) != SQLITE_OK) {
     rc_store_close(*out);

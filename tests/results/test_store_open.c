@@ -158,8 +158,9 @@ typedef struct rc_t_seen {
   rc_status st_missing; /* export of a file that is not there */
   rc_status st_notdb;   /* export of a text file */
   int left_wal, left_shm; /* db-wal, db-shm beside db after the reader closed */
+  rc_status st_hot;     /* export of hot.db, whose -wal is beside it and no -shm */
   int lock_wait;        /* 1: hold the store open until the parent says go */
-  char msg_read[1024], msg_write[1024], msg_missing[1024], msg_notdb[1024];
+  char msg_read[1024], msg_write[1024], msg_missing[1024], msg_notdb[1024], msg_hot[1024];
 } rc_t_seen;
 
 /* the reader's side: every read-only use of db (and of missing, notdb) */
@@ -201,6 +202,11 @@ static void rc_t_read_child(const char *dir, const char *db, const char *missing
   snprintf(seen->msg_missing, sizeof seen->msg_missing, "%s", diag.msg);
   free(rc_t_export(notdb, "samples", true, &seen->st_notdb, &diag));
   snprintf(seen->msg_notdb, sizeof seen->msg_notdb, "%s", diag.msg);
+  snprintf(name, sizeof name, "%s/hot.db", dir);
+  if (access(name, F_OK) == 0) {
+    free(rc_t_export(name, "samples", true, &seen->st_hot, &diag));
+    snprintf(seen->msg_hot, sizeof seen->msg_hot, "%s", diag.msg);
+  }
   snprintf(name, sizeof name, "%s-wal", db);
   seen->left_wal = access(name, F_OK) == 0;
   snprintf(name, sizeof name, "%s-shm", db);
@@ -278,11 +284,27 @@ static void rc_t_read_all(const rc_t_seen *seen, uint64_t n, const char *db,
 static void test_read_only_directory(void **state) {
   rc_tdb *t = *state;
   char db[RC_PATH], missing[RC_PATH], notdb[RC_PATH];
+  char hot[RC_PATH], hot_wal[RC_PATH + 8];
   rc_t_ro_files(t, 7, db, missing, notdb);
+  /* a copy with a -wal beside it and no -shm (a sweep killed, its -shm removed):
+   * SQLite needs the -shm, which cannot be made here */
+  char *sql = sqlite3_mprintf("VACUUM INTO %Q", rc_tpath(t, "hot.db", hot));
+  rc_t_exec(db, sql);
+  sqlite3_free(sql);
+  rc_t_exec(hot, "PRAGMA journal_mode = WAL");
+  snprintf(hot_wal, sizeof hot_wal, "%s-wal", hot);
+  FILE *f = fopen(hot_wal, "w");
+  assert_non_null(f);
+  assert_int_equal(fclose(f), 0);
   rc_t_seen seen = rc_t_read_as_other(t, db, missing, notdb, 0555, 0644);
   assert_int_equal(seen.dropped, 1); /* the reader really cannot write the directory */
   rc_t_read_all(&seen, 7, db, missing);
   assert_has(seen.msg_write, seen.file_writable ? "not writable" : "Permission denied");
+  assert_int_equal(seen.st_hot, RC_ERR_IO);
+  assert_has(seen.msg_hot, hot);
+  assert_has(seen.msg_hot, "with read permission only");
+  assert_has(seen.msg_hot, "a -wal file is beside it");
+  assert_has(seen.msg_hot, "its directory is not writable");
   /* the file is as it was: still WAL, the same rows */
   rc_t_sql_is(db, "SELECT count(*) FROM samples", "7");
 }
