@@ -13,28 +13,30 @@
 #include "results/rc_percent.h"
 #include "results/rc_store.h"
 
-/* the estimate of one rate from the per-stratum counts k[] of n[]; when the
- * plug-in variance is 0 (every stratum has 0 or all failures) the normal
- * interval would be a point: the Wilson interval of the k of N instead */
-static void rc_strata_rate_of(int K, const long *n, const long *k, long total,
-                              rc_strata_rate *r) {
+/* the Agresti-Coull counts of k events in n: p~ = (k + z^2/2)/(n + z^2), and
+ * the variance p~ (1 - p~)/(n + z^2) of that share; never 0, also at k = 0
+ * or n (Agresti & Coull 1998) */
+static double rc_strata_ac_var(long k, long n) {
+  double z2 = RC_Z95 * RC_Z95, nt = (double)n + z2, pt = ((double)k + 0.5 * z2) / nt;
+  return pt * (1.0 - pt) / nt;
+}
+
+void rc_strata_rate_from(int K, const long *n, const long *k, rc_strata_rate *r) {
   double w = 1.0 / (double)K, p = 0.0, var = 0.0;
-  long k_all = 0;
+  long k_all = 0, total = 0;
   for (int s = 0; s < K; s++) {
-    double ps = (double)k[s] / (double)n[s];
-    p += w * ps;
-    var += w * w * ps * (1.0 - ps) / (double)n[s];
+    p += w * (double)k[s] / (double)n[s];
+    var += w * w * rc_strata_ac_var(k[s], n[s]);
     k_all += k[s];
+    total += n[s];
   }
   double h = RC_Z95 * sqrt(var);
   r->p = p;
   r->var = var;
   r->lo = p - h < 0.0 ? 0.0 : p - h;
   r->hi = p + h > 1.0 ? 1.0 : p + h;
-  r->var_plain = p * (1.0 - p) / (double)total;
+  r->var_plain = rc_strata_ac_var(k_all, total);
   r->k = k_all;
-  r->wilson = !(var > 0.0);
-  if (r->wilson) rc_wilson(k_all, total, RC_Z95, &r->lo, &r->hi);
 }
 
 void rc_strata_estimate(const rc_sampler *p, const double *idx, const rc_outcome *o, size_t n,
@@ -52,12 +54,12 @@ void rc_strata_estimate(const rc_sampler *p, const double *idx, const rc_outcome
   e->complete = e->K > 0;
   for (int s = 0; s < e->K; s++) e->complete = e->complete && e->n[s] > 0;
   if (!e->complete) {
-    rc_strata_rate none = {NAN, NAN, NAN, NAN, NAN, 0, false};
+    rc_strata_rate none = {NAN, NAN, NAN, NAN, NAN, 0};
     e->failure = e->blockout = none;
     return;
   }
-  rc_strata_rate_of(e->K, e->n, e->fail, e->total, &e->failure);
-  rc_strata_rate_of(e->K, e->n, e->block, e->total, &e->blockout);
+  rc_strata_rate_from(e->K, e->n, e->fail, &e->failure);
+  rc_strata_rate_from(e->K, e->n, e->block, &e->blockout);
 }
 
 rc_status rc_strata_neyman(int K, const long *n_pilot, const long *f_pilot, uint64_t N,
@@ -158,30 +160,23 @@ rc_status rc_strata_from_line(rc_store *store, const char *line, uint64_t seed, 
   return st;
 }
 
-/* the share of the plain variance the strata removed: NaN when it is not
- * defined (no variance estimate from the strata, or p 0 or 1) */
+/* the share of the plain variance the strata removed (negative: added), both
+ * of Agresti-Coull counts */
 static double rc_strata_removed(const rc_strata_rate *r) {
-  return !r->wilson && r->var_plain > 0.0 ? 1.0 - r->var / r->var_plain : NAN;
+  return 1.0 - r->var / r->var_plain;
 }
 
 /* one rate's line: estimate, interval, and the variance the strata removed */
-static void rc_strata_line(const char *name, const char *event, const rc_strata_rate *r,
-                           long total, FILE *out) {
+static void rc_strata_line(const char *name, const rc_strata_rate *r, FILE *out) {
   rc_pct_text t = rc_pct_interval(r->p, r->lo, r->hi);
-  if (r->wilson) {
-    fprintf(out, "  %-14s %s %%  (95 %% Wilson interval of %ld of %ld: %s %% .. %s %%; "
-                 "every stratum has %s %s%s, so the strata give no variance estimate and no "
-                 "share of the variance removed)\n",
-            name, t.est, r->k, total, t.lo, t.hi, r->k == 0 ? "no" : "0 or all", event,
-            r->k == 0 ? "" : "s");
-    return;
-  }
   char sd[RC_PCT_LEN], sd_plain[RC_PCT_LEN];
   rc_pct_number(sqrt(r->var), sd, sizeof sd);
   rc_pct_number(sqrt(r->var_plain), sd_plain, sizeof sd_plain);
+  double removed = rc_strata_removed(r);
   fprintf(out, "  %-14s %s %%  (95 %% interval %s %% .. %s %%; sd %s %%, plain MC "
-               "sd %s %%: the strata removed %.1f %% of the variance)\n",
-          name, t.est, t.lo, t.hi, sd, sd_plain, 100 * rc_strata_removed(r));
+               "sd %s %%, both of Agresti-Coull counts: the strata %s %.1f %% %s the variance)\n",
+          name, t.est, t.lo, t.hi, sd, sd_plain, removed >= 0 ? "removed" : "added",
+          100 * fabs(removed), removed >= 0 ? "of" : "to");
 }
 
 void rc_strata_print(const rc_strata_est *e, FILE *out) {
@@ -191,8 +186,8 @@ void rc_strata_print(const rc_strata_est *e, FILE *out) {
     fputs("  (a stratum has no simulated sample yet: no stratified estimate)\n", out);
     return;
   }
-  rc_strata_line("failure rate", "failure", &e->failure, e->total, out);
-  rc_strata_line("block-out rate", "block-out", &e->blockout, e->total, out);
+  rc_strata_line("failure rate", &e->failure, out);
+  rc_strata_line("block-out rate", &e->blockout, out);
   if (e->neyman)
     fputs("  (Neyman allocation: the plain rates above weight the strata by their sample "
           "counts and are no estimate; use these)\n", out);
@@ -211,7 +206,7 @@ void rc_strata_json(const rc_strata_est *e, FILE *out) {
     rc_json_number(out, r[k]->lo);
     fputs(", ", out);
     rc_json_number(out, r[k]->hi);
-    fprintf(out, "], \"interval\": \"%s\", \"var_plain\": ", r[k]->wilson ? "wilson" : "normal");
+    fputs("], \"interval\": \"normal_ac\", \"var_plain\": ", out);
     rc_json_number(out, r[k]->var_plain);
     fputs(", \"variance_removed\": ", out);
     rc_json_number(out, rc_strata_removed(r[k]));

@@ -3,13 +3,18 @@
  * and the Neyman allocation of a sweep's samples from a pilot.
  *
  * With w_k = 1/K and n_k simulated samples of which f_k fail in stratum k:
- *   p = sum w_k p_k,  p_k = f_k/n_k,  Var = sum w_k^2 p_k (1 - p_k)/n_k,
- * the 95 % interval p +- 1.96 sqrt(Var) (clipped to [0, 1]). Beside it the
- * variance plain Monte-Carlo would have with the same samples, p (1 - p)/n: the
- * share of it the strata removed is 1 - Var/Var_plain. When Var = 0 (every
- * stratum has 0 or all failures, e.g. no failure at all) the plug-in variance
- * is no estimate: the interval is then the Wilson interval of the k of n
- * (upper end ~3.8/n for k = 0) and no share removed is given. */
+ *   p = sum w_k p_k,  p_k = f_k/n_k,
+ *   Var = sum w_k^2 p~_k (1 - p~_k)/(n_k + z^2),  p~_k = (f_k + z^2/2)/(n_k + z^2),
+ * the 95 % interval p +- z sqrt(Var), z = 1.96 (clipped to [0, 1]): the
+ * plug-in variance with each stratum's share taken from Agresti-Coull counts
+ * (Agresti & Coull 1998: z^2/2 events and z^2/2 non-events added), so a stratum
+ * of 0 or all failures still adds its uncertainty (the plug-in p_k (1 - p_k)/n_k
+ * would count it as known exactly). Beside it the variance plain Monte-Carlo
+ * would have with the same samples, of the same counts, p~ (1 - p~)/(n + z^2)
+ * over all strata: the share of it the strata removed is 1 - Var/Var_plain
+ * (negative when they added variance: few failures over many strata). The
+ * coverage is checked on known stratified problems (tests/batch/test_strata.c,
+ * docs/rare.md). */
 #ifndef RC_STRATA_H
 #define RC_STRATA_H
 
@@ -25,15 +30,16 @@
 /* one stratified estimate of a rate */
 typedef struct rc_strata_rate {
   double p;            /* sum w_k p_k */
-  double var;          /* sum w_k^2 p_k (1 - p_k)/n_k */
-  double lo, hi;       /* 95 % normal interval, clipped to [0, 1]; the Wilson
-                          interval of k of n when wilson */
-  double var_plain;    /* p (1 - p)/n: plain Monte-Carlo with the same n */
+  double var;          /* sum w_k^2 p~_k (1 - p~_k)/(n_k + z^2), Agresti-Coull p~_k */
+  double lo, hi;       /* 95 % normal interval p +- z sqrt(var), clipped to [0, 1] */
+  double var_plain;    /* p~ (1 - p~)/(n + z^2) of all strata's k of n: plain
+                          Monte-Carlo with the same samples and the same counts */
   long k;              /* the events (failures or block-outs) over all strata */
-  bool wilson;         /* var = 0 (every stratum has 0 or all events): no normal
-                          interval, lo/hi are rc_wilson(k, n) and no share of the
-                          variance removed is defined */
 } rc_strata_rate;
+
+/* the estimate of one rate from the counts k[s] of n[s] (every n[s] > 0) of K
+ * strata of equal probability */
+void rc_strata_rate_from(int K, const long *n, const long *k, rc_strata_rate *r);
 
 typedef struct rc_strata_est {
   int K;                           /* strata */

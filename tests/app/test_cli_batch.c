@@ -712,12 +712,13 @@ static void test_stratified(void **state) {
   const rc_jvalue *wi = rc_json_member(p, "failure_ci");
   assert_true(lo <= wi->values[1].number && wi->values[0].number <= hi);
   /* z decides the block-outs here so sharply that every stratum of 25 has 0 or
-   * 25: the plug-in variance is 0, so no point interval (it was 37.5 .. 37.5 %)
-   * but the Wilson interval of the 75 of 200, and no share of variance removed */
-  assert_string_equal(rc_json_member(fr, "interval")->string, "wilson");
+   * 25: the plug-in variance is 0, but no point interval (it was 37.5 .. 37.5 %):
+   * each stratum's Agresti-Coull counts, p~ = 1.92/28.84, Var = 8 x 0.0666 x
+   * 0.9334/28.84/64 = 2.695e-4, 37.5 % +- 3.22 % */
+  assert_string_equal(rc_json_member(fr, "interval")->string, "normal_ac");
   assert_close(jnum_at(fr, "rate", __FILE__, __LINE__), 0.375, 1e-15);
-  assert_true(lo < 0.33 && hi > 0.43);
-  assert_int_equal(rc_json_member(fr, "variance_removed")->type, RC_J_NULL);
+  assert_true(lo < 0.343 && lo > 0.342 && hi > 0.407 && hi < 0.408);
+  assert_int_equal(rc_json_member(fr, "variance_removed")->type, RC_J_NUMBER);
   c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8", "--neyman", pl,
           "--samples", "200", "--out", fx_path(fx, "ny.db"), "--quiet", "--json");
   want_exit_at(c, 0, __FILE__, __LINE__);

@@ -1,6 +1,7 @@
 /* test_strata.c - stratified Monte-Carlo on z: the stratified plan's points,
  * the estimate and its variance by hand, the Neyman allocation by hand, and the
- * interval's coverage over 200 seeds on strata of known failure rates. */
+ * interval's coverage over 200 and 2000 seeds on strata of known failure rates,
+ * with strata of 0 or all failures among them. */
 #include <stdio.h>
 #include <string.h>
 
@@ -82,11 +83,22 @@ static void test_estimate_by_hand(void **state) {
   assert_int_equal(e.n[1], 10);
   assert_int_equal(e.total, 20);
   assert_close(e.failure.p, 0.3, 1e-15);
-  assert_close(e.failure.var, 0.0085, 1e-15);
-  assert_close(e.failure.var_plain, 0.0105, 1e-15);
-  assert_close(e.failure.lo, 0.3 - 1.959963984540054 * sqrt(0.0085), 1e-15);
+  /* Agresti-Coull counts, z^2 = 3.8414588: p~ = (1 + 1.9207294)/13.8414588 =
+   * 0.2110136 and (5 + 1.9207294)/13.8414588 = 0.5; Var = (0.2110136 * 0.7889864
+   * + 0.25)/13.8414588/4 = 0.0075224 */
+  const double z2 = 1.959963984540054 * 1.959963984540054, nt = 10 + z2;
+  const double p0 = (1 + z2 / 2) / nt, var = (p0 * (1 - p0) / nt + 0.25 / nt) / 4;
+  assert_close(e.failure.var, var, 1e-15);
+  assert_close(e.failure.var, 0.0075224, 1e-7);
+  /* plain: 6 of 20, p~ = 7.9207294/23.8414588 = 0.3322251 */
+  const double pp = (6 + z2 / 2) / (20 + z2);
+  assert_close(e.failure.var_plain, pp * (1 - pp) / (20 + z2), 1e-15);
+  assert_close(e.failure.var_plain, 0.3322251 * 0.6677749 / 23.8414588, 1e-8);
+  assert_close(e.failure.lo, 0.3 - 1.959963984540054 * sqrt(var), 1e-15);
   assert_close(e.blockout.p, 0.25, 1e-15);
-  assert_close(e.blockout.var, 0.00625, 1e-15);
+  /* block-outs (0, 5): p~ = 1.9207294/13.8414588 = 0.1387664 and 0.5 */
+  const double b0 = (z2 / 2) / nt;
+  assert_close(e.blockout.var, (b0 * (1 - b0) / nt + 0.25 / nt) / 4, 1e-15);
   /* a stratum without samples: no estimate */
   rc_strata_estimate(&st, idx + 11, o + 11, 10, &e); /* indexes 0..9 only */
   assert_false(e.complete);
@@ -189,12 +201,15 @@ static void strata_text(const rc_strata_est *e, char *buf, size_t size, bool jso
   fclose(f);
 }
 
-/* 0 failures in 400 samples of 8 strata: the plug-in variance is 0, so the
- * interval is the Wilson interval of 0 of 400, [0, z^2/(400 + z^2)] (0.9512 %),
- * not [0, 0]; no share of the variance removed (no "nan" printed, JSON null).
- * Stratum 0 all failures, stratum 1 none (10 each): Var = 0 too, Wilson of
- * 10 of 20. One stratum: "1 stratum". */
-static void test_no_variance_wilson(void **state) {
+/* 0 failures in 400 samples of 8 strata: no stratum is known exactly, each of
+ * 0 of 50 adds p~ (1 - p~)/53.84 with p~ = 1.9207/53.8415 = 0.035674: Var = 8 x
+ * 6.3893e-4/64 = 7.9866e-5, upper end 1.96 sqrt(Var) = 1.7516 %, not [0, 0] (the
+ * plug-in variance); the plain Monte-Carlo counts: 1.9207/403.84 = 0.004756,
+ * var_plain 1.1721e-5, so the strata added 581.4 % variance (few failures, many
+ * strata), and the line says "added". Stratum 0 all failures, stratum 1 none
+ * (10 each): the same counts mirrored, so the interval is symmetric around 1/2.
+ * One stratum: "1 stratum", and Var = var_plain (nothing removed). */
+static void test_degenerate_strata(void **state) {
   (void)state;
   rc_sampler st;
   assert_int_equal(rc_sampler_init(&st, RC_PLAN_STRATIFIED, 1, 400, 1, NULL), RC_OK);
@@ -207,54 +222,114 @@ static void test_no_variance_wilson(void **state) {
   }
   rc_strata_est e;
   rc_strata_estimate(&st, idx, o, 400, &e);
-  const double z2 = 1.959963984540054 * 1.959963984540054;
-  assert_true(e.failure.wilson);
   assert_int_equal(e.failure.k, 0);
   assert_close(e.failure.p, 0.0, 0.0);
   assert_close(e.failure.lo, 0.0, 0.0);
-  assert_close(e.failure.hi, z2 / (400 + z2), 1e-15);
+  assert_close(e.failure.var, 7.9866e-5, 1e-9);
+  assert_close(e.failure.hi, 0.017516, 1e-6);
+  assert_close(e.failure.var_plain, 1.1721e-5, 1e-9);
   char buf[4096];
   strata_text(&e, buf, sizeof buf, false);
   assert_non_null(strstr(buf, "8 strata of equal"));
   /* 0 prints 0, the bound by itself to 3 significant digits (docs/batch.md) */
-  assert_non_null(strstr(buf, "95 % Wilson interval of 0 of 400: 0 % .. 0.951 %"));
-  assert_non_null(strstr(buf, "every stratum has no failure"));
+  assert_non_null(strstr(buf, "(95 % interval 0 % .. 1.75 %; sd 0.894 %"));
+  assert_non_null(strstr(buf, "the strata added 581.4 % to the variance"));
   assert_null(strstr(buf, "nan"));
-  assert_null(strstr(buf, "removed 100"));
   strata_text(&e, buf, sizeof buf, true);
-  assert_non_null(strstr(buf, "\"interval\": \"wilson\""));
-  assert_non_null(strstr(buf, "\"variance_removed\": null"));
-  assert_null(strstr(buf, "\"interval\": \"normal\""));
+  assert_non_null(strstr(buf, "\"interval\": \"normal_ac\""));
+  assert_null(strstr(buf, "null"));
 
   rc_sampler two;
   assert_int_equal(rc_sampler_init(&two, RC_PLAN_STRATIFIED, 1, 20, 1, NULL), RC_OK);
   assert_int_equal(rc_sampler_stratify(&two, 2, NULL, NULL), RC_OK);
   for (int i = 0; i < 10; i++) o[i] = RC_OUTCOME_SYNC_FAIL;
   rc_strata_estimate(&two, idx, o, 20, &e);
-  assert_true(e.failure.wilson);
   assert_close(e.failure.p, 0.5, 1e-15);
-  double lo, hi;
-  rc_wilson(10, 20, 1.959963984540054, &lo, &hi);
-  assert_close(e.failure.lo, lo, 0.0);
-  assert_close(e.failure.hi, hi, 0.0);
-  assert_true(e.failure.lo > 0.25 && e.failure.hi < 0.75);
-  strata_text(&e, buf, sizeof buf, false);
-  assert_non_null(strstr(buf, "Wilson interval of 10 of 20"));
-  assert_non_null(strstr(buf, "every stratum has 0 or all failures"));
+  assert_close(e.failure.p - e.failure.lo, e.failure.hi - e.failure.p, 1e-15);
+  assert_true(e.failure.lo > 0.25 && e.failure.lo < 0.5);
+  assert_true(e.failure.var_plain > e.failure.var); /* the strata did remove some */
 
   rc_sampler one;
   assert_int_equal(rc_sampler_init(&one, RC_PLAN_STRATIFIED, 1, 20, 1, NULL), RC_OK);
   assert_int_equal(rc_sampler_stratify(&one, 1, NULL, NULL), RC_OK);
-  o[0] = RC_OUTCOME_BLOCKOUT; /* 10 of 20 fail: a normal interval */
+  o[0] = RC_OUTCOME_BLOCKOUT; /* 10 of 20 fail */
   rc_strata_estimate(&one, idx, o, 20, &e);
-  assert_false(e.failure.wilson);
-  assert_close(e.failure.hi, 0.5 + 1.959963984540054 * sqrt(0.25 / 20), 1e-15);
+  assert_close(e.failure.hi, 0.5 + 1.959963984540054 * sqrt(0.25 / (20 + 3.841458820694124)),
+               1e-15);
+  assert_close(e.failure.var, e.failure.var_plain, 0.0);
   strata_text(&e, buf, sizeof buf, false);
   assert_non_null(strstr(buf, "(1 stratum of equal"));
-  assert_non_null(strstr(buf, "(95 % interval"));
+  assert_non_null(strstr(buf, "the strata removed 0.0 % of the variance"));
   strata_text(&e, buf, sizeof buf, true);
-  assert_non_null(strstr(buf, "\"interval\": \"normal\""));
   assert_non_null(strstr(buf, "\"variance_removed\": 0}"));
+}
+
+/* one known stratified Bernoulli problem: K strata of equal probability with
+ * true failure rates pk[], n_k samples each (NULL: proportional), over `seeds`
+ * seeded repetitions (Philox); the share of repetitions whose 95 % interval
+ * covers p = mean pk, and how many had a stratum of 0 or all failures */
+static double coverage_of(int K, const double *pk, const uint64_t *n_k, uint64_t N, int seeds,
+                          const char *name) {
+  static double idx[4096];
+  static rc_outcome o[4096];
+  assert_true(N <= 4096);
+  double p_true = 0;
+  for (int k = 0; k < K; k++) p_true += pk[k] / K;
+  int cover = 0, degenerate = 0;
+  double width = 0;
+  for (int seed = 1; seed <= seeds; seed++) {
+    rc_sampler st;
+    assert_int_equal(rc_sampler_init(&st, RC_PLAN_STRATIFIED, (uint64_t)seed, N, 1, NULL), RC_OK);
+    assert_int_equal(rc_sampler_stratify(&st, K, n_k, NULL), RC_OK);
+    for (uint64_t i = 0; i < N; i++) {
+      int k = rc_sampler_stratum(&st, i);
+      idx[i] = (double)i;
+      o[i] = rc_u01(rc_philox2((uint64_t)seed, i, 1010).v[0]) < pk[k] ? RC_OUTCOME_BLOCKOUT
+                                                                      : RC_OUTCOME_ENGAGED;
+    }
+    rc_strata_est e;
+    rc_strata_estimate(&st, idx, o, N, &e);
+    bool deg = false;
+    for (int k = 0; k < K; k++) deg = deg || e.fail[k] == 0 || e.fail[k] == e.n[k];
+    degenerate += deg;
+    cover += e.failure.lo <= p_true && p_true <= e.failure.hi;
+    width += (e.failure.hi - e.failure.lo) / seeds;
+  }
+  print_message("%-34s p %.5f: covered in %4d of %d (%5.1f %%), %4d with a stratum of 0 or "
+                "all failures, mean width %.4g\n",
+                name, p_true, cover, seeds, 100.0 * cover / seeds, degenerate, width);
+  return (double)cover / seeds;
+}
+
+/* the interval's coverage over 2000 seeds on stratified problems of known p,
+ * most with strata of 0 or all failures (the plug-in variance called those
+ * known exactly: 69-90 % coverage here). Where part of the strata are sharp
+ * (p_k near 0 or 1) the truth varies less than any interval that does not
+ * vanish at 0 or n_k can know from 50 samples, so the coverage is above 95 %;
+ * where no stratum is sharp it is 95 % within a few % */
+static void test_coverage_degenerate(void **state) {
+  (void)state;
+  enum { SEEDS = 2000 };
+  /* z decides it: the review's cold block-out scenario, strata of 50 */
+  const double sharp[8] = {0, 0, 0, 0.01, 0.04, 0.97, 0.99, 1};
+  assert_true(coverage_of(8, sharp, NULL, 400, SEEDS, "sharp edge, 8 x 50") >= 0.95);
+  /* rare: 0.5 % everywhere, most strata without a failure */
+  const double rare[8] = {0.005, 0.005, 0.005, 0.005, 0.005, 0.005, 0.005, 0.005};
+  assert_true(coverage_of(8, rare, NULL, 400, SEEDS, "rare 0.5 %, 8 x 50") >= 0.93);
+  /* a failure region in two strata of few samples each */
+  const double region[10] = {0, 0, 0, 0, 0, 0, 0, 0.03, 0.08, 0.02};
+  assert_true(coverage_of(10, region, NULL, 300, SEEDS, "rare region, 10 x 30") >= 0.93);
+  /* Neyman-like allocation: unequal n_k */
+  const double ramp[8] = {0, 0.005, 0.02, 0.05, 0.5, 0.95, 0.99, 1};
+  const uint64_t n_k[8] = {20, 20, 30, 40, 120, 90, 50, 30};
+  assert_true(coverage_of(8, ramp, n_k, 400, SEEDS, "ramp, unequal n_k") >= 0.93);
+  /* no stratum sharp: 95 % within a few % (the standard error of 2000 is 0.5 %) */
+  const double smooth[8] = {0.1, 0.15, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7};
+  double c = coverage_of(8, smooth, NULL, 400, SEEDS, "smooth, 8 x 50");
+  assert_true(c >= 0.93 && c <= 0.975);
+  const double smallp[4] = {0.02, 0.05, 0.1, 0.2};
+  c = coverage_of(4, smallp, NULL, 800, SEEDS, "small p, 4 x 200");
+  assert_true(c >= 0.93 && c <= 0.975);
 }
 
 int main(void) {
@@ -262,7 +337,7 @@ int main(void) {
       cmocka_unit_test(test_plan_proportional), cmocka_unit_test(test_plan_allocation),
       cmocka_unit_test(test_estimate_by_hand),  cmocka_unit_test(test_neyman_by_hand),
       cmocka_unit_test(test_coverage),          cmocka_unit_test(test_line_refused),
-      cmocka_unit_test(test_no_variance_wilson),
+      cmocka_unit_test(test_degenerate_strata), cmocka_unit_test(test_coverage_degenerate),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
