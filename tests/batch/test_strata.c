@@ -303,7 +303,8 @@ static double coverage_of(int K, const double *pk, const uint64_t *n_k, uint64_t
 
 /* the interval's coverage over 2000 seeds on stratified problems of known p,
  * most with strata of 0 or all failures (the plug-in variance called those
- * known exactly: 69-90 % coverage here). Where part of the strata are sharp
+ * known exactly: it covered 85.5 % with two strata at 3 %, 90.6 % in the rare
+ * region, measured on the code before this test). Where part of the strata are sharp
  * (p_k near 0 or 1) the truth varies less than any interval that does not
  * vanish at 0 or n_k can know from 50 samples, so the coverage is above 95 %;
  * where no stratum is sharp it is 95 % within a few % */
@@ -319,6 +320,16 @@ static void test_coverage_degenerate(void **state) {
   /* a failure region in two strata of few samples each */
   const double region[10] = {0, 0, 0, 0, 0, 0, 0, 0.03, 0.08, 0.02};
   assert_true(coverage_of(10, region, NULL, 300, SEEDS, "rare region, 10 x 30") >= 0.93);
+  /* two strata of a few failures each, the rest sharp: a 0 of 50 beside a 1 of
+   * 50 is the plug-in variance's worst case (85 % with it) */
+  const double two[8] = {0, 0, 0, 0.03, 0.03, 1, 1, 1};
+  assert_true(coverage_of(8, two, NULL, 400, SEEDS, "two strata at 3 %, 8 x 50") >= 0.93);
+  /* few strata, few failures: 1.6 expected in all (a smaller pseudo-count, the
+   * Jeffreys (f + 1/2)/(n + 1), covers 79 % in the first: its upper end at 0
+   * of N is 1.39/N) */
+  const double few1[1] = {0.004}, few2[2] = {0.002, 0.006};
+  assert_true(coverage_of(1, few1, NULL, 400, SEEDS, "one stratum, 1.6 expected") >= 0.93);
+  assert_true(coverage_of(2, few2, NULL, 400, SEEDS, "two strata, 1.6 expected") >= 0.93);
   /* Neyman-like allocation: unequal n_k */
   const double ramp[8] = {0, 0.005, 0.02, 0.05, 0.5, 0.95, 0.99, 1};
   const uint64_t n_k[8] = {20, 20, 30, 40, 120, 90, 50, 30};
