@@ -2,6 +2,9 @@
 #include "batch/rc_blocking.h"
 
 #include <stdio.h>
+#include <string.h>
+
+#include "results/rc_json.h"
 
 rc_blocking_case rc_blocking_classify(long n, double min, double max) {
   if (n <= 0 || !(min < 1.0)) return RC_BLOCKING_OK;
@@ -23,4 +26,23 @@ const char *rc_blocking_warning(bool enforce_blocking, long n, double min, doubl
            "EARLY_UNBLOCK, a clash); see docs/model.md \"The blocking assumption\"",
            who, min, max);
   return buf;
+}
+
+bool rc_blocking_json(bool enforce_blocking, long n, double min, double max, FILE *out) {
+  char text[400];
+  const char *w = rc_blocking_warning(enforce_blocking, n, min, max, text, sizeof text);
+  if (!w) return false;
+  bool all = rc_blocking_classify(n, min, max) == RC_BLOCKING_ALL;
+  fprintf(out, "{\"kind\": \"blocking_assumption\", \"samples\": \"%s\", \"n\": %ld",
+          all ? "all" : "some", n);
+  if (all) fprintf(out, ", \"samples_below_1\": %ld", n);
+  fputs(", \"min\": ", out);
+  rc_json_number(out, min);
+  fputs(", \"max\": ", out);
+  rc_json_number(out, max);
+  fputs(", \"message\": ", out);
+  /* the line without its "warning: " */
+  rc_json_string(out, strncmp(w, "warning: ", 9) == 0 ? w + 9 : w);
+  fputc('}', out);
+  return true;
 }

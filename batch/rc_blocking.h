@@ -1,12 +1,13 @@
 /* rc_blocking.h - the warning a sweep's results carry when the ring is assumed to
  * block (synchronizer.enforce_blocking: true) where blocking_safety says it could
- * not: one line for the terminal summary and the report (docs/model.md, "The
- * blocking assumption"). */
+ * not: one line for the terminal summary and the report, one object of the JSON
+ * summary's "warnings" (docs/model.md, "The blocking assumption"). */
 #ifndef RC_BLOCKING_H
 #define RC_BLOCKING_H
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdio.h>
 
 /* how many of a sweep's samples have blocking_safety = T_c/T_I < 1 */
 typedef enum { RC_BLOCKING_OK, RC_BLOCKING_SOME, RC_BLOCKING_ALL } rc_blocking_case;
@@ -19,5 +20,12 @@ rc_blocking_case rc_blocking_classify(long n, double min, double max);
  * all samples have blocking_safety < 1; NULL (buf untouched) when there is none */
 const char *rc_blocking_warning(bool enforce_blocking, long n, double min, double max,
                                 char *buf, size_t size);
+
+/* the same warning as one JSON object, {"kind": "blocking_assumption",
+ * "samples": "all" | "some", "n": n, "samples_below_1": n (only for "all": for
+ * "some" the count is not known from min and max), "min", "max", "message": the
+ * line without "warning: "}, written to out when rc_blocking_warning gives one;
+ * false (nothing written) otherwise */
+bool rc_blocking_json(bool enforce_blocking, long n, double min, double max, FILE *out);
 
 #endif

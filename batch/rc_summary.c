@@ -848,6 +848,18 @@ static void rc_json_worst(const rc_summary *s, FILE *out) {
   }
 }
 
+/* the warnings of the JSON summary, "warnings": [...] (empty when none): the
+ * ring assumed to block where blocking_safety says it could not */
+static void rc_json_warnings(const rc_summary *s, FILE *out) {
+  fputs("\"warnings\": [", out);
+  for (int k = 0; k < RC_METRIC_COUNT; k++) {
+    const rc_describe *d = &s->metric[k];
+    if (strcmp(rc_metric_names[k], "blocking_safety") == 0)
+      rc_blocking_json(s->enforce_blocking, d->n, d->min, d->max, out);
+  }
+  fputs("], ", out);
+}
+
 void rc_summary_json(const rc_summary *s, FILE *out) {
   fputc('{', out);
   /* an interrupted run says so first: its figures are of the committed samples */
@@ -887,6 +899,7 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   fputs(", ", out);
   rc_json_number(out, s->blockout_hi);
   fputs("], ", out);
+  rc_json_warnings(s, out);
   if (s->stratified) rc_strata_json(&s->strata, out);
   fprintf(out, "\"n\": %ld, ", s->n);
   if (s->keep == RC_KEEP_FAILURES) fputs("\"keep\": \"failures\", ", out);

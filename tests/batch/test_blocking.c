@@ -1,6 +1,8 @@
-/* test_blocking.c - the blocking-assumption warning (batch/rc_blocking.c) and its
- * line in the text summary (rc_summary_print) */
+/* test_blocking.c - the blocking-assumption warning (batch/rc_blocking.c), its
+ * line in the text summary (rc_summary_print) and its object in the JSON
+ * summary's "warnings" (rc_summary_json) */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -81,11 +83,64 @@ static void test_summary_line(void **state) {
   free(s);
 }
 
+/* the JSON summary carries the same warning as an object of "warnings"; none
+ * when blocking is not assumed or the ring blocks everywhere ([]) */
+static void test_summary_json(void **state) {
+  (void)state;
+  rc_summary *s = calloc(1, sizeof *s);
+  assert_non_null(s);
+  s->n = s->simulated = 4;
+  s->count[RC_OUTCOME_ENGAGED] = 4;
+  int k = -1;
+  for (int i = 0; i < RC_METRIC_COUNT; i++)
+    if (strcmp(rc_metric_names[i], "blocking_safety") == 0) k = i;
+  assert_true(k >= 0);
+  s->metric[k].n = 4;
+  const struct {
+    bool enforce;
+    double min, max;
+    const char *want;
+  } cases[] = {
+      {true, 0.625, 0.6875,
+       "\"warnings\": [{\"kind\": \"blocking_assumption\", \"samples\": \"all\", \"n\": 4, "
+       "\"samples_below_1\": 4, \"min\": 0.625, \"max\": 0.6875, \"message\": \"blocking_safety "
+       "T_c/T_I < 1 in all 4 samples (0.625 .. 0.6875): there the ring cannot block"},
+      {true, 0.75, 1.25,
+       "\"warnings\": [{\"kind\": \"blocking_assumption\", \"samples\": \"some\", \"n\": 4, "
+       "\"min\": 0.75, \"max\": 1.25, \"message\": \"blocking_safety T_c/T_I < 1 in some of 4"},
+      {false, 0.625, 0.6875, "\"warnings\": [], "},
+      {true, 1.1, 1.3, "\"warnings\": [], "},
+  };
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    s->enforce_blocking = cases[c].enforce;
+    s->metric[k].min = cases[c].min;
+    s->metric[k].max = cases[c].max;
+    char *text = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&text, &len);
+    assert_non_null(m);
+    rc_summary_json(s, m);
+    assert_int_equal(fclose(m), 0);
+    const char *w = strstr(text, "\"warnings\": [");
+    assert_non_null(w);
+    if (strncmp(w, cases[c].want, strlen(cases[c].want)) != 0)
+      fail_msg("case %zu: %.300s", c, w);
+    /* right after the block-out interval, and once */
+    assert_non_null(strstr(text, "\"blockout_ci\": ["));
+    assert_true(strstr(text, "\"blockout_ci\": [") < w);
+    assert_null(strstr(w + 1, "\"warnings\""));
+    assert_null(strstr(text, "warning: "));
+    free(text);
+  }
+  free(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_classify),
       cmocka_unit_test(test_warning),
       cmocka_unit_test(test_summary_line),
+      cmocka_unit_test(test_summary_json),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
