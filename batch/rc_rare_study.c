@@ -494,12 +494,25 @@ void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out)
             r->end == RC_SUBSET_STALLED
                 ? "the margin is flat at the threshold (docs/rare.md: when to trust it)"
                 : "raise --max-levels or --n-level");
-  rc_pct_text t = rc_pct_interval(r->p, r->lo, r->hi);
-  fprintf(out, "failure probability p = %s %%  (95 %% interval %s %% .. %s %%)\n", t.est, t.lo,
-          t.hi);
-  fprintf(out, "  CoV %.3f from the level-0 lineages (the interval's: log-normal, t with %.1f dof); "
-               "Au & Beck delta %.3f (levels uncorrelated), %.3f (fully correlated)\n",
-          r->cov_lineage, r->dof, r->cov, r->cov_max);
+  if (r->estimated) {
+    rc_pct_text t = rc_pct_interval(r->p, r->lo, r->hi);
+    fprintf(out, "failure probability p = %s %%  (95 %% interval %s %% .. %s %%)\n", t.est, t.lo,
+            t.hi);
+    fprintf(out, "  CoV %.3f from the level-0 lineages (the interval's: log-normal, t with %.1f "
+                 "dof); Au & Beck delta %.3f (levels uncorrelated), %.3f (fully correlated)\n",
+            r->cov_lineage, r->dof, r->cov, r->cov_max);
+  } else if (isfinite(r->bound_threshold)) {
+    /* no state reached g <= 0: no estimate, the bound the levels reached */
+    rc_pct_text b = rc_pct_interval(r->bound, r->bound_lo, r->bound_hi);
+    fprintf(out, "failure probability p not estimated (g <= 0 not reached)\n"
+                 "  p <= P(g <= %.4g) = %s %%, the product of the levels reached (95 %% "
+                 "interval %s %% .. %s %%, its own error: CoV %.3f from the lineages, t with "
+                 "%.1f dof): the run supports p <= %s %%, no interval of p\n",
+            r->bound_threshold, b.est, b.lo, b.hi, r->bound_cov, r->bound_dof, b.hi);
+  } else {
+    fprintf(out, "failure probability p not estimated (g <= 0 not reached, and no level below "
+                 "the first: no bound below 1)\n");
+  }
   fprintf(out, "  %llu model runs in %d run%s of %d levels, %.1f s", (unsigned long long)r->model_runs,
           r->runs, r->runs == 1 ? "" : "s", r->levels, s->wall);
   if (r->p > 0 && r->cov_lineage > 0 && isfinite(r->cov_lineage))
@@ -530,16 +543,36 @@ void rc_rare_json(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out) 
   fprintf(out, ", \"seed\": %llu, \"complete\": %s, \"reached\": %s, \"end\": \"%s\"",
           (unsigned long long)o->seed, s->complete ? "true" : "false",
           r->reached ? "true" : "false", rc_subset_end_names[r->end]);
-  rc_jnum(out, "p", r->p, true);
-  rc_jnum(out, "cov", r->cov, true);
-  rc_jnum(out, "cov_max", r->cov_max, true);
-  rc_jnum(out, "cov_lineage", r->cov_lineage, true);
-  rc_jnum(out, "dof", r->dof, true);
-  fputs(", \"ci\": [", out);
-  rc_json_number(out, r->lo);
-  fputs(", ", out);
-  rc_json_number(out, r->hi);
-  fprintf(out, "], \"model_runs\": %llu, \"runs\": %d, \"levels\": [", (unsigned long long)r->model_runs,
+  /* not estimated (g <= 0 not reached): p and its interval null, the bound beside */
+  bool est = r->estimated;
+  rc_jnum(out, "p", est ? r->p : NAN, true);
+  rc_jnum(out, "cov", est ? r->cov : NAN, true);
+  rc_jnum(out, "cov_max", est ? r->cov_max : NAN, true);
+  rc_jnum(out, "cov_lineage", est ? r->cov_lineage : NAN, true);
+  rc_jnum(out, "dof", est ? r->dof : NAN, true);
+  if (est) {
+    fputs(", \"ci\": [", out);
+    rc_json_number(out, r->lo);
+    fputs(", ", out);
+    rc_json_number(out, r->hi);
+    fputc(']', out);
+  } else {
+    fputs(", \"ci\": null", out);
+  }
+  if (!est && r->runs > 0) {
+    fputs(", \"upper_bound\": {", out);
+    rc_jnum(out, "threshold", r->bound_threshold, false);
+    rc_jnum(out, "p", r->bound, true);
+    fputs(", \"ci\": [", out);
+    rc_json_number(out, r->bound_lo);
+    fputs(", ", out);
+    rc_json_number(out, r->bound_hi);
+    fputc(']', out);
+    rc_jnum(out, "cov_lineage", r->bound_cov, true);
+    rc_jnum(out, "dof", r->bound_dof, true);
+    fputc('}', out);
+  }
+  fprintf(out, ", \"model_runs\": %llu, \"runs\": %d, \"levels\": [", (unsigned long long)r->model_runs,
           r->runs);
   for (int k = 0; k < s->ss->n_levels; k++) {
     const rc_subset_level *L = &s->ss->lv[k];

@@ -406,15 +406,26 @@ void rc_subset_restore(rc_subset *s, int n_levels) {
   }
 }
 
+/* the 95 % interval of a mean-p log-normal estimate with lineage CoV c and nu
+ * degrees of freedom: ln p in ln p-hat + s^2/2 -+ t_nu s, s^2 = ln(1 + c^2) */
+static void rc_lognormal_ci(double p, double c, double nu, double *lo, double *hi) {
+  double sl = sqrt(log1p(c * c));
+  double t = gsl_cdf_tdist_Pinv(0.975, nu), mid = p * exp(0.5 * sl * sl);
+  *lo = mid * exp(-t * sl);
+  *hi = mid * exp(t * sl);
+}
+
 void rc_subset_estimate(const rc_subset *s, rc_subset_result *r) {
   memset(r, 0, sizeof *r);
   r->reached = true;
   /* per run: the product of the levels' P_l, sum delta_l^2 and sum delta_l */
   double sum_p = 0, sum_var = 0, sum_var_max = 0, prod = 1, var_rel = 0, sum_delta = 0;
   double last_prefix = 1, sum_var_lin = 0, sum_var_dof = 0;
+  /* the last level a run went below (its threshold > 0), of the last run */
+  const rc_subset_level *below = NULL, *below_last = NULL;
   for (int k = 0; k < s->n_levels; k++) {
     const rc_subset_level *L = &s->lv[k];
-    if (L->level == 0) prod = 1, var_rel = 0, sum_delta = 0;
+    if (L->level == 0) prod = 1, var_rel = 0, sum_delta = 0, below = NULL;
     r->model_runs += L->runs;
     r->levels++;
     last_prefix = prod;
@@ -422,7 +433,11 @@ void rc_subset_estimate(const rc_subset *s, rc_subset_result *r) {
     double dl = L->p_cond > 0 ? L->delta : 0;
     var_rel += dl * dl;
     sum_delta += dl;
-    if (L->end == RC_SUBSET_GOING) continue;
+    if (L->end == RC_SUBSET_GOING) {
+      below = L;
+      continue;
+    }
+    below_last = below;
     r->p_run[r->runs] = prod;
     r->cov_run[r->runs] = prod > 0 ? sqrt(var_rel) : INFINITY;
     r->cov_max_run[r->runs] = prod > 0 ? sum_delta : INFINITY;
@@ -439,6 +454,7 @@ void rc_subset_estimate(const rc_subset *s, rc_subset_result *r) {
     r->end = L->end;
     r->runs++;
   }
+  r->bound = r->bound_threshold = r->bound_cov = r->bound_dof = r->bound_lo = r->bound_hi = NAN;
   if (r->runs == 0) {
     r->p = r->cov = r->cov_max = r->cov_lineage = r->dof = r->lo = r->hi = NAN;
     r->reached = false;
@@ -451,16 +467,33 @@ void rc_subset_estimate(const rc_subset *s, rc_subset_result *r) {
   r->cov_lineage = r->p > 0 ? sqrt(sum_var_lin) / r->runs / r->p : INFINITY;
   /* Satterthwaite over the runs: (sum v_r)^2 / sum v_r^2/nu_r */
   r->dof = sum_var_dof > 0 ? sum_var_lin * sum_var_lin / sum_var_dof : 1;
-  if (r->p > 0) {
-    /* log-normal with mean p: ln p in ln p-hat + s^2/2 -+ t s */
-    double sl = sqrt(log1p(r->cov_lineage * r->cov_lineage));
-    double t = gsl_cdf_tdist_Pinv(0.975, r->dof), mid = r->p * exp(0.5 * sl * sl);
-    r->lo = mid * exp(-t * sl);
-    r->hi = mid * exp(t * sl);
-  } else {
-    r->lo = 0;
-    r->hi = last_prefix * 3.0 / (double)s->o.n_level;
+  r->estimated = r->p > 0;
+  if (r->estimated) {
+    rc_lognormal_ci(r->p, r->cov_lineage, r->dof, &r->lo, &r->hi);
+    return;
   }
+  /* no state reached g <= 0 (then there is one run: a run that reaches it
+   * has p_r > 0 and only such a run is followed by another): no estimate
+   * from the chains, whose last states may be copies of a lineage or two.
+   * g <= 0 lies inside g <= b of the last level the run went below, so
+   * p <= P(g <= b) = the product of the levels before the last, itself an
+   * estimate with its lineage CoV; its upper end bounds p */
+  r->bound = last_prefix;
+  if (below_last) {
+    r->bound_threshold = below_last->threshold;
+    r->bound_cov = below_last->cov_lineage;
+    r->bound_dof = below_last->dof;
+    rc_lognormal_ci(r->bound, r->bound_cov, r->bound_dof, &r->bound_lo, &r->bound_hi);
+    if (r->bound_hi > 1) r->bound_hi = 1;
+  } else {
+    /* the first level already ended: nothing below g <= +inf */
+    r->bound_threshold = INFINITY;
+    r->bound_cov = 0;
+    r->bound_dof = NAN;
+    r->bound_lo = r->bound_hi = 1;
+  }
+  r->lo = 0;
+  r->hi = r->bound_hi;
 }
 
 bool rc_subset_run(rc_subset *s, rc_subset_g_fn g, void *g_user,

@@ -104,7 +104,16 @@ typedef struct rc_subset_result {
   double cov_lineage; /* the CoV from the lineages (the interval's) */
   double dof;         /* its degrees of freedom (Satterthwaite over the runs) */
   double lo, hi;      /* 95 % interval p exp(s^2/2 -+ t_dof s), s^2 = ln(1 + cov_lineage^2);
-                         with no failure [0, the rule-of-three bound 3/N of the last level] */
+                         not estimated: [0, bound_hi] */
+  bool estimated;     /* p > 0: some state of the last level reached g <= 0. Else p is
+                         not estimated (p = 0 is no estimate: the chains' last states
+                         may be copies of one lineage, no rule of three holds over
+                         them) and the run supports only the bound below */
+  double bound;       /* not estimated: P(g <= bound_threshold), the product of the
+                         levels' P_l before the last: p <= bound (NaN when estimated) */
+  double bound_threshold; /* b of the last level the run went below (+inf: none) */
+  double bound_cov, bound_dof; /* the bound's lineage CoV and degrees of freedom */
+  double bound_lo, bound_hi;   /* its 95 % interval (as lo, hi); bound_hi bounds p */
   uint64_t model_runs;
   int runs;           /* independent runs averaged */
   int levels;         /* levels of all runs */

@@ -208,6 +208,49 @@ static void test_failure_set(void **state) {
   rc_rare_study_free(&s);
 }
 
+/* block-outs, which this scenario's 2 levels of 100 never reach: the text and
+ * JSON say "not estimated" with the bound P(g <= b) of the levels reached, not
+ * "p = 0 %" with a rule of three over the last level's copies; p null in JSON */
+static void test_not_reached(void **state) {
+  rc_fx *fx = *state;
+  char path[128];
+  rc_rare_config c = rc_cfg(fx, "nr.db", path, sizeof path);
+  c.failure_set = RC_OUTCOME_BIT(RC_OUTCOME_BLOCKOUT);
+  c.opts.max_levels = 2;
+  rc_rare_study s;
+  rc_run_ok(&c, &s);
+  assert_false(s.r.estimated);
+  assert_true(s.r.p == 0 && s.r.hi == s.r.bound_hi);
+  /* one level below: P(g <= b of level 0) = its share, p0 (more with ties) */
+  assert_true(s.r.bound >= 0.1 && s.r.bound < 0.2);
+  assert_true(s.r.bound_threshold == s.ss->lv[0].threshold);
+  static char text[1 << 16];
+  FILE *m = fmemopen(text, sizeof text, "w");
+  assert_non_null(m);
+  rc_rare_print(&s, &c, m);
+  rc_rare_json(&s, &c, m);
+  assert_int_equal(fclose(m), 0);
+  assert_non_null(strstr(text, "failure probability p not estimated (g <= 0 not reached)\n"));
+  char want[128];
+  snprintf(want, sizeof want, "  p <= P(g <= %.4g) = ", s.r.bound_threshold);
+  assert_non_null(strstr(text, want));
+  assert_non_null(strstr(text, "the run supports p <= "));
+  assert_null(strstr(text, "p = 0"));
+  assert_null(strstr(text, "CoV inf"));
+  assert_non_null(strstr(text, "\"p\": null, \"cov\": null"));
+  assert_non_null(strstr(text, "\"ci\": null, \"upper_bound\": {\"threshold\": "));
+  rc_rare_study_free(&s);
+  /* the database keeps p = 0 and the interval 0 .. the bound's upper end */
+  rc_rare_store *st;
+  rc_diag d;
+  assert_int_equal(rc_rare_store_open(path, NULL, &st, &d), RC_OK);
+  char *p = rc_rare_store_get(st, "p"), *lo = rc_rare_store_get(st, "lo95");
+  assert_string_equal(p, "0");
+  assert_string_equal(lo, "0");
+  free(p), free(lo);
+  rc_rare_store_close(st);
+}
+
 /* the estimate's provenance in rare_meta: the parameter file's text as it is on
  * disk (byte for byte, as a sweep's run table), the seed, N, failure set,
  * overrides and build flags the run was given */
@@ -262,6 +305,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_resume, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_states_reproduce, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_failure_set, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_not_reached, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_provenance, rc_setup, rc_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -7,7 +7,8 @@
  * the normal components' step shrank to the seeds' spread: docs/rare.md), and
  * the mean of p-hat lies within 3 standard errors of p. Besides: the
  * options refused, bit-identity for any evaluation order, a level by hand,
- * resume from a level, a flat margin stalls, the runs for target_cov. */
+ * resume from a level, a flat margin stalls, a failure never reached gives no
+ * estimate but a bound, the runs for target_cov. */
 #include <gsl/gsl_cdf.h>
 #include <stdlib.h>
 #include <string.h>
@@ -336,7 +337,47 @@ static void test_flat_stalls(void **state) {
   rc_estimate(&ls, &o, &r);
   assert_int_equal(r.end, RC_SUBSET_STALLED);
   assert_false(r.reached);
-  assert_true(r.p == 0 && r.lo == 0 && r.hi > 0);
+  /* no failure: not estimated, only the bound P(g <= b) of the levels before */
+  assert_false(r.estimated);
+  assert_true(r.p == 0 && r.lo == 0 && r.hi == r.bound_hi && r.bound_hi > 0);
+}
+
+/* a failure the levels never reach (p = Q(6) = 9.9e-10, 3 levels of p0 = 0.1):
+ * no estimate and no interval from the chains (the last level's 300 states
+ * descend from a few lineages: a rule of three over them, 3/N x 0.01 = 1e-4,
+ * claimed what they cannot show), but the bound the run supports: p <= P(g <=
+ * b) with b the threshold of the last level it went below, P(g <= b) = Q(6 -
+ * b) known in closed form for the linear limit state, and that estimate's
+ * interval covers it in 90-99 % of 200 seeds; its upper end bounds p */
+static void test_not_reached_bound(void **state) {
+  (void)state;
+  rc_ls ls = rc_linear(2, 9.8658765e-10); /* beta 6 */
+  int cover = 0, seeds = 200;
+  for (int seed = 1; seed <= seeds; seed++) {
+    rc_subset_opts o = rc_opts(&ls, 300, (uint64_t)seed);
+    o.max_levels = 3;
+    rc_subset_result r;
+    rc_estimate(&ls, &o, &r);
+    assert_int_equal(r.end, RC_SUBSET_MAXED);
+    assert_false(r.reached);
+    assert_false(r.estimated);
+    assert_true(r.p == 0);
+    assert_int_equal(r.runs, 1);
+    /* two levels of p0 = 0.1 below (a level's share is at least p0, more
+     * with ties at the quantile): the product, at b of level 1 */
+    assert_true(r.bound >= 0.01 && r.bound < 0.02);
+    assert_true(r.bound_threshold > 0 && isfinite(r.bound_threshold));
+    assert_true(r.bound_lo < r.bound && r.bound < r.bound_hi && r.bound_hi <= 1);
+    assert_true(isfinite(r.bound_cov) && r.bound_cov > 0 && r.bound_dof >= 1);
+    assert_true(r.lo == 0 && r.hi == r.bound_hi);
+    assert_true(r.hi > 10 * 3.0 / 300 * r.bound); /* not the rule of three */
+    assert_true(rc_ls_p(&ls) <= r.hi);
+    double truth = gsl_cdf_ugaussian_Q(ls.beta - r.bound_threshold);
+    cover += r.bound_lo <= truth && truth <= r.bound_hi;
+  }
+  print_message("not reached: the bound's interval covers P(g <= b) in %d of %d seeds\n", cover,
+                seeds);
+  assert_true(cover >= 180 && cover <= 198);
 }
 
 /* target_cov: independent runs until the CoV is below it, averaged */
@@ -387,6 +428,7 @@ int main(void) {
       cmocka_unit_test(test_order_independent), cmocka_unit_test(test_resume),
       cmocka_unit_test(test_stop_after_last_level),
       cmocka_unit_test(test_flat_stalls),     cmocka_unit_test(test_target_cov),
+      cmocka_unit_test(test_not_reached_bound),
       cmocka_unit_test(test_linear_d2),       cmocka_unit_test(test_linear_d10),
       cmocka_unit_test(test_window),          cmocka_unit_test(test_series),
   };
