@@ -21,7 +21,9 @@ static double rc_strata_ac_var(long k, long n) {
   return pt * (1.0 - pt) / nt;
 }
 
-void rc_strata_rate_from(int K, const long *n, const long *k, rc_strata_rate *r) {
+/* the estimate of one rate from the counts k[s] of n[s] (every n[s] > 0) of K
+ * strata of equal probability */
+static void rc_strata_rate_from(int K, const long *n, const long *k, rc_strata_rate *r) {
   double w = 1.0 / (double)K, p = 0.0, var = 0.0;
   long k_all = 0, total = 0;
   for (int s = 0; s < K; s++) {

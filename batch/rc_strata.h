@@ -37,10 +37,6 @@ typedef struct rc_strata_rate {
   long k;              /* the events (failures or block-outs) over all strata */
 } rc_strata_rate;
 
-/* the estimate of one rate from the counts k[s] of n[s] (every n[s] > 0) of K
- * strata of equal probability */
-void rc_strata_rate_from(int K, const long *n, const long *k, rc_strata_rate *r);
-
 typedef struct rc_strata_est {
   int K;                           /* strata */
   long n[RC_STRATA_MAX];           /* simulated samples per stratum */
