@@ -15,16 +15,19 @@ const char *rc_blocking_warning(bool enforce_blocking, long n, double min, doubl
                                 char *buf, size_t size) {
   rc_blocking_case c = rc_blocking_classify(n, min, max);
   if (!enforce_blocking || c == RC_BLOCKING_OK || size == 0) return NULL;
-  char who[64];
-  if (c == RC_BLOCKING_ALL)
-    snprintf(who, sizeof who, "all %ld samples", n);
+  /* one run (sim): its value; a sweep: how many and the range */
+  char who[96];
+  if (n == 1)
+    snprintf(who, sizeof who, "= %.4g < 1 in this run", min);
+  else if (c == RC_BLOCKING_ALL)
+    snprintf(who, sizeof who, "< 1 in all %ld samples (%.4g .. %.4g)", n, min, max);
   else
-    snprintf(who, sizeof who, "some of %ld samples", n);
+    snprintf(who, sizeof who, "< 1 in some of %ld samples (%.4g .. %.4g)", n, min, max);
   snprintf(buf, size,
-           "warning: blocking_safety T_c/T_I < 1 in %s (%.4g .. %.4g): there the ring "
+           "warning: blocking_safety T_c/T_I %s: there the ring "
            "cannot block, only synchronizer.enforce_blocking: true assumes it does (false: "
            "EARLY_UNBLOCK, a clash); see docs/model.md \"The blocking assumption\"",
-           who, min, max);
+           who);
   return buf;
 }
 

@@ -191,11 +191,11 @@ static void test_sim_blocking_warning(void **state) {
   double ratio = (0.09 * 0.041 / sin(8.0 * RC_PI / 180.0)) / (0.05 * (1.0 - 0.08 * tb) / (0.08 + tb));
   char want[400];
   snprintf(want, sizeof want,
-           "\nwarning: blocking_safety T_c/T_I < 1 in all 1 samples (%.4g .. %.4g): there the "
+           "\nwarning: blocking_safety T_c/T_I = %.4g < 1 in this run: there the "
            "ring cannot block, only synchronizer.enforce_blocking: true assumes it does "
            "(false: EARLY_UNBLOCK, a clash); see docs/model.md \"The blocking assumption\"\n",
-           ratio, ratio);
-  assert_non_null(strstr(want, "(0.6225 .. 0.6225)"));
+           ratio);
+  assert_non_null(strstr(want, "= 0.6225 < 1 in this run"));
   const char *trace = fx_path(fx, "w.csv");
   rc_cmd *c = RUN(fx, "sim", DOWNSHIFT, "--trace", trace);
   want_exit(c, 0);

@@ -32,7 +32,7 @@ static void test_warning(void **state) {
   assert_close(bs, 0.6225, 5e-4);
   const char *w = rc_blocking_warning(true, 1, bs, bs, buf, sizeof buf);
   assert_non_null(w);
-  assert_non_null(strstr(w, "in all 1 samples (0.6225 .. 0.6225)"));
+  assert_non_null(strstr(w, "T_c/T_I = 0.6225 < 1 in this run:"));
   assert_non_null(strstr(w, "enforce_blocking: true"));
   assert_non_null(strstr(w, "EARLY_UNBLOCK"));
   assert_non_null(strstr(w, "docs/model.md"));
