@@ -538,6 +538,30 @@ void rc_rare_study_free(rc_rare_study *s) {
 
 /* ---- output ---- */
 
+/* the estimate's lines (p and its interval, or the bound when g <= 0 was not
+ * reached), each after indent: rare's text and the tune's rare validation */
+void rc_rare_print_p(const rc_subset_result *r, const char *indent, FILE *out) {
+  if (r->estimated) {
+    rc_pct_text t = rc_pct_interval(r->p, r->lo, r->hi);
+    fprintf(out, "%sfailure probability p = %s %%  (95 %% interval %s %% .. %s %%)\n", indent,
+            t.est, t.lo, t.hi);
+    fprintf(out, "%s  CoV %.3f from the level-0 lineages (the interval's: log-normal, t with %.1f "
+                 "dof); Au & Beck delta %.3f (levels uncorrelated), %.3f (fully correlated)\n",
+            indent, r->cov_lineage, r->dof, r->cov, r->cov_max);
+  } else if (isfinite(r->bound_threshold)) {
+    /* no state reached g <= 0: no estimate, the bound the levels reached */
+    rc_pct_text b = rc_pct_interval(r->bound, r->bound_lo, r->bound_hi);
+    fprintf(out, "%sfailure probability p not estimated (g <= 0 not reached)\n"
+                 "%s  p <= P(g <= %.4g) = %s %%, the product of the levels reached (95 %% "
+                 "interval %s %% .. %s %%, its own error: CoV %.3f from the lineages, t with "
+                 "%.1f dof): the run supports p <= %s %%, no interval of p\n",
+            indent, indent, r->bound_threshold, b.est, b.lo, b.hi, r->bound_cov, r->bound_dof, b.hi);
+  } else {
+    fprintf(out, "%sfailure probability p not estimated (g <= 0 not reached, and no level below "
+                 "the first: no bound below 1)\n", indent);
+  }
+}
+
 void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out) {
   const rc_subset_opts *o = &s->ss->o;
   fprintf(out, "subset simulation of %s (failures: %s)\n", cfg->param_file,
@@ -571,25 +595,7 @@ void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out)
             r->end == RC_SUBSET_STALLED
                 ? "the margin is flat at the threshold (docs/rare.md: when to trust it)"
                 : "raise --max-levels or --n-level");
-  if (r->estimated) {
-    rc_pct_text t = rc_pct_interval(r->p, r->lo, r->hi);
-    fprintf(out, "failure probability p = %s %%  (95 %% interval %s %% .. %s %%)\n", t.est, t.lo,
-            t.hi);
-    fprintf(out, "  CoV %.3f from the level-0 lineages (the interval's: log-normal, t with %.1f "
-                 "dof); Au & Beck delta %.3f (levels uncorrelated), %.3f (fully correlated)\n",
-            r->cov_lineage, r->dof, r->cov, r->cov_max);
-  } else if (isfinite(r->bound_threshold)) {
-    /* no state reached g <= 0: no estimate, the bound the levels reached */
-    rc_pct_text b = rc_pct_interval(r->bound, r->bound_lo, r->bound_hi);
-    fprintf(out, "failure probability p not estimated (g <= 0 not reached)\n"
-                 "  p <= P(g <= %.4g) = %s %%, the product of the levels reached (95 %% "
-                 "interval %s %% .. %s %%, its own error: CoV %.3f from the lineages, t with "
-                 "%.1f dof): the run supports p <= %s %%, no interval of p\n",
-            r->bound_threshold, b.est, b.lo, b.hi, r->bound_cov, r->bound_dof, b.hi);
-  } else {
-    fprintf(out, "failure probability p not estimated (g <= 0 not reached, and no level below "
-                 "the first: no bound below 1)\n");
-  }
+  rc_rare_print_p(r, "", out);
   fprintf(out, "  %llu model runs in %d run%s of %d levels, %.1f s", (unsigned long long)r->model_runs,
           r->runs, r->runs == 1 ? "" : "s", r->levels, s->wall);
   if (r->p > 0 && r->cov_lineage > 0 && isfinite(r->cov_lineage))

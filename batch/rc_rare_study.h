@@ -90,6 +90,10 @@ void rc_rare_study_free(rc_rare_study *s);
 /* the readable result: the levels, p-hat, CoV, interval, runs, the failures */
 void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out);
 
+/* the estimate's lines of rc_rare_print (p and its interval; when g <= 0 was not
+ * reached, "not estimated" and the bound the run supports), each after indent */
+void rc_rare_print_p(const rc_subset_result *r, const char *indent, FILE *out);
+
 /* one JSON object */
 void rc_rare_json(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out);
 

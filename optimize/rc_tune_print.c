@@ -243,13 +243,10 @@ static void rc_text_rare(FILE *out, const rc_tune_outcome *r) {
                                  : "(the command is longer than 8 KB: run railcal rare on the "
                                    "tuned overlay with the same options and --resume --out DB)");
   if (t->study.complete && !e->reached)
-    fprintf(out, "    ! ended without reaching g <= 0 (%s): the interval is the rule of three\n",
-            rc_subset_end_names[e->end]);
+    fprintf(out, "    ! ended without reaching g <= 0 (%s)\n", rc_subset_end_names[e->end]);
   if (e->runs > 0) {
-    rc_pct_text p = rc_pct_interval(e->p, e->lo, e->hi);
-    fprintf(out, "    failure probability p = %s %%  (95 %% interval %s %% .. %s %%), CoV %.3f "
-                 "(%.1f dof; Au & Beck delta %.3f), %llu model runs, %d levels, %.1f s\n",
-            p.est, p.lo, p.hi, e->cov_lineage, e->dof, e->cov, (unsigned long long)e->model_runs,
+    rc_rare_print_p(e, "    ", out);
+    fprintf(out, "      %llu model runs, %d levels, %.1f s\n", (unsigned long long)e->model_runs,
             e->levels, t->study.wall);
   }
   fprintf(out, "    N = %llu per level, p0 %g, proposal %g, seed %llu; every level in %s\n",
