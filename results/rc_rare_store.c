@@ -125,8 +125,19 @@ static rc_status rc_create_tables(rc_rare_store *s, const rc_rare_meta *m, rc_di
 static rc_status rc_read_inputs(rc_rare_store *s, rc_diag *diag) {
   sqlite3_stmt *q = NULL;
   if (sqlite3_prepare_v2(s->db, "SELECT key FROM rare_inputs ORDER BY j", -1, &q, NULL) !=
-      SQLITE_OK)
-    return rc_diag_fail(diag, RC_ERR_IO, "not a railcal rare database (no rare_inputs table)");
+      SQLITE_OK) {
+    /* a sweep's database (railcal batch) has samples */
+    const char *file = sqlite3_db_filename(s->db, "main");
+    bool sweep = sqlite3_prepare_v2(s->db, "SELECT 1 FROM samples LIMIT 0", -1, &q, NULL) ==
+                 SQLITE_OK;
+    sqlite3_finalize(q);
+    return rc_diag_fail(diag, RC_ERR_IO, "%s is not a railcal rare database (no rare_inputs "
+                        "table)%s",
+                        file && *file ? file : "the database",
+                        sweep ? ": it is a sweep's (railcal batch); continue that with "
+                                "railcal batch ... --resume"
+                              : "");
+  }
   while (sqlite3_step(q) == SQLITE_ROW && s->d < RC_RARE_MAX_INPUTS) {
     const char *k = (const char *)sqlite3_column_text(q, 0);
     s->key[s->d++] = strdup(k ? k : "");

@@ -326,6 +326,17 @@ cleanup:
     return rc_read_refused(db, rc, path, diag);
   if (rc != SQLITE_OK) return rc_sql_fail(diag, db, rc, "reading", path);
   if (foreign_ok && app_id == 0) return RC_OK;
+  /* railcal's own tune database (tune --db) has tune_run and no application id */
+  sqlite3_int64 tune = 0;
+  if (app_id != RC_STORE_APP_ID &&
+      rc_query_int(db, "SELECT count(*) FROM sqlite_master WHERE name = 'tune_run'", &tune,
+                   NULL) == SQLITE_OK &&
+      tune > 0)
+    return rc_diag_fail(diag, RC_ERR_IO,
+                        "%s is a railcal tune database (tune --db), not a sweep's results: "
+                        "continue it with railcal tune ... --db %s --resume, read it with "
+                        "railcal report",
+                        path, path);
   if (app_id != RC_STORE_APP_ID)
     return rc_diag_fail(diag, RC_ERR_IO,
                    "%s is not a railcal results database (an SQLite file without railcal's "

@@ -2,6 +2,7 @@
  * existing file, a level's row and states read back exactly (x, g, ids,
  * chain/step/fresh, outcome, the input columns by key), resume refuses another
  * fingerprint, the meta values, NaN thresholds stored as NULL. */
+#include <sqlite3.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -132,6 +133,18 @@ static void test_refusals(void **state) {
   assert_int_equal(rc_rare_store_open(path, &other, &s, &d), RC_ERR_USAGE);
   snprintf(path, sizeof path, "%s/none.db", rc_dir);
   assert_int_equal(rc_rare_store_open(path, NULL, &s, &d), RC_ERR_IO);
+  /* a sweep's database (samples, no rare_inputs): its name, and what it is */
+  snprintf(path, sizeof path, "%s/sweep.db", rc_dir);
+  sqlite3 *db = NULL;
+  assert_int_equal(sqlite3_open(path, &db), SQLITE_OK);
+  assert_int_equal(sqlite3_exec(db, "CREATE TABLE samples (idx INTEGER PRIMARY KEY)", NULL, NULL,
+                                NULL),
+                   SQLITE_OK);
+  sqlite3_close(db);
+  assert_int_equal(rc_rare_store_open(path, NULL, &s, &d), RC_ERR_IO);
+  assert_non_null(strstr(d.msg, path));
+  assert_non_null(strstr(d.msg, "is not a railcal rare database"));
+  assert_non_null(strstr(d.msg, "it is a sweep's (railcal batch)"));
 }
 
 int main(void) {

@@ -40,6 +40,16 @@ static void test_not_railcal(void **state) {
   assert_int_equal(st, RC_ERR_IO);
   assert_has(t->diag.msg, "is not a railcal results database");
 
+  /* railcal's own tune database (tune --db: tune_run, no application id): named
+   * as what it is, with the command that continues it */
+  char tune_db[RC_PATH];
+  rc_tpath(t, "tuning.db", tune_db);
+  rc_t_exec(tune_db, "CREATE TABLE tune_run(id INTEGER PRIMARY KEY, param_file TEXT)");
+  assert_int_equal(rc_store_resume(tune_db, &m, &s, &done, &t->diag), RC_ERR_IO);
+  assert_has(t->diag.msg, tune_db);
+  assert_has(t->diag.msg, "is a railcal tune database (tune --db), not a sweep's results");
+  assert_has(t->diag.msg, "railcal tune");
+
   /* nothing there */
   rc_tpath(t, "missing.db", missing);
   assert_int_equal(rc_store_resume(missing, &m, &s, &done, &t->diag), RC_ERR_IO);
