@@ -162,6 +162,19 @@ int rc_cli_take_set(const char *cmd, rc_cli_common *c, int argc, char **argv, in
     rc_cli_usage_error(cmd, "--set '%s' has no '='; expected key.path=value", value);
     return -1;
   }
+  /* the cycle: section's keys (railcal params keys cycle) are read from the
+   * file only: said here, not as an unknown parameter path */
+  const char *key = value;
+  while (*key == ' ' || *key == '\t') key++;
+  if (strncmp(key, "cycle.", 6) == 0) {
+    rc_cli_usage_error(cmd,
+                       "--set '%s': the keys of the cycle: section (railcal params keys "
+                       "cycle) are set in the file only, not with --set; write them under "
+                       "cycle: in a small file that names this one as its base: (its keys "
+                       "replace the base's one by one)",
+                       value);
+    return -1;
+  }
   if (c->n_sets >= RC_CLI_MAX_SETS) {
     rc_cli_usage_error(cmd, "more than %d --set overrides ('%s')", RC_CLI_MAX_SETS, value);
     return -1;

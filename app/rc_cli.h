@@ -24,6 +24,9 @@ const char *rc_cli_exe_name(void);
 void rc_cli_set_exe(const char *argv0);
 #define rc_cli_exe (rc_cli_exe_name())
 
+/* what a 64-bit seed (or sample index) takes, for its usage errors */
+#define RC_CLI_U64_RANGE "a whole number from 0 to 18446744073709551615 (2^64 - 1)"
+
 /* the most --set overrides on one command line */
 #define RC_CLI_MAX_SETS 256
 

@@ -230,7 +230,7 @@ static int rc_batch_number_option(rc_batch_cli *o, int argc, char **argv, int *i
     o->have_samples = true;
   } else if (strcmp(a, "--seed") == 0) {
     if (!rc_cli_parse_u64(v, 0, UINT64_MAX, &o->seed))
-      return rc_cli_usage_error("batch", "--seed needs a whole number >= 0");
+      return rc_cli_usage_error("batch", "--seed needs " RC_CLI_U64_RANGE);
     o->have_seed = true;
   } else if (strcmp(a, "--threads") == 0) {
     if (rc_cli_parse_threads("batch", v, &o->threads)) return 2;
@@ -657,6 +657,36 @@ cleanup:
   return code;
 }
 
+/* a sweep (or drive-cycle study) that did not finish: one line on stderr, as
+ * report's, saying the export is of its committed part (exit code unchanged) */
+static void rc_export_notice(const char *db) {
+  rc_diag diag = {{0}};
+  rc_store *s = NULL;
+  rc_run_info run = {0};
+  uint64_t n = 0;
+  if (rc_store_open_read(db, true, &s, &diag) == RC_OK && rc_store_has_table(s, "run") &&
+      rc_store_read_run(s, &run, &diag) == RC_OK && run.status &&
+      strcmp(run.status, "done") != 0 && rc_store_count(s, &n, &diag) == RC_OK) {
+    const bool cycle = run.n_inputs > 0 && run.input_key[0] &&
+                       !strcmp(run.input_key[0], RC_MERGE_CYCLE_KEY);
+    const char *cmd = cycle ? "cycle" : "batch";
+    const unsigned long long planned = (unsigned long long)(run.end - run.first);
+    if (!strcmp(run.status, "running"))
+      fprintf(stderr,
+              "railcal export: exported %llu of %llu planned samples: the sweep is still "
+              "running (or was killed); export again when it is done, or continue a killed "
+              "one with `%s %s ... --resume`\n",
+              (unsigned long long)n, planned, rc_cli_exe_name(), cmd);
+    else
+      fprintf(stderr,
+              "railcal export: exported %llu of %llu planned samples: the sweep is %s; "
+              "continue it with `%s %s ... --resume`\n",
+              (unsigned long long)n, planned, run.status, rc_cli_exe_name(), cmd);
+  }
+  rc_run_info_free(&run);
+  rc_store_close(s);
+}
+
 int rc_cmd_export(int argc, char **argv) {
   const char *db = NULL, *table = NULL, *out_path = NULL; /* NULL: samples */
   bool csv = false, header = true;
@@ -717,5 +747,6 @@ int rc_cmd_export(int argc, char **argv) {
     }
     if (code != 0 && tmp[0]) unlink(tmp);
   }
+  if (code == 0 && (!table || !strcmp(table, "samples"))) rc_export_notice(db);
   return code;
 }

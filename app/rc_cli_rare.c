@@ -104,7 +104,7 @@ static int rc_rare_take(rc_rare_args *a, int argc, char **argv, int *i) {
     RC_NEED(rc_cli_parse_double(v, 0, 9.99, &x), "--target-cov needs a number from 0 (off) to 9.99");
     a->o.target_cov = x;
   } else if (strcmp(k, "--seed") == 0) {
-    RC_NEED(rc_cli_parse_u64(v, 0, UINT64_MAX, &n), "--seed needs a whole number >= 0");
+    RC_NEED(rc_cli_parse_u64(v, 0, UINT64_MAX, &n), "--seed needs " RC_CLI_U64_RANGE);
     a->o.seed = n;
     a->have_seed = true;
   } else if (strcmp(k, "--threads") == 0) {

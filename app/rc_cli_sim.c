@@ -131,10 +131,14 @@ static void rc_summary(const rc_model *m, const rc_result *r, const char *file) 
     if (l->field == offsetof(rc_result, t_wait) && m->start != RC_START_SPEED_CROSSING) continue;
     double v;
     memcpy(&v, (const char *)r + l->field, sizeof v);
+    /* the label follows the command (docs/model.md 9.2): a neutral run ends at x = 0 */
+    const char *note = l->note;
+    if (l->field == offsetof(rc_result, t_engage) && m->command == RC_CMD_NEUTRAL)
+      note = "command -> neutral (x = 0)";
     if (isfinite(v))
-      printf("  %-18s %10.4g %-6s %s\n", l->name, v * l->scale, l->unit, l->note);
+      printf("  %-18s %10.4g %-6s %s\n", l->name, v * l->scale, l->unit, note);
     else
-      printf("  %-18s %10s %-6s %s\n", l->name, "-", l->unit, l->note);
+      printf("  %-18s %10s %-6s %s\n", l->name, "-", l->unit, note);
   }
   /* the ring assumed to block where it could not: the line of the batch summary
    * and the report, for this one run */
@@ -203,7 +207,7 @@ static int rc_sim_parse(int argc, char **argv, rc_sim_opts *o) {
     } else if (strcmp(a, "--seed") == 0 || strcmp(a, "--sample") == 0) {
       uint64_t *v = strcmp(a, "--seed") == 0 ? &o->seed : &o->sample;
       if (i + 1 >= argc || !rc_cli_parse_u64(argv[++i], 0, UINT64_MAX, v))
-        return rc_cli_usage_error("sim", "%s needs a whole number >= 0", a);
+        return rc_cli_usage_error("sim", "%s needs " RC_CLI_U64_RANGE, a);
       o->noise_opt = a;
       o->noise_val = argv[i];
     } else if (strcmp(a, "--failures") == 0) {

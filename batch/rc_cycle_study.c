@@ -137,8 +137,12 @@ void rc_cycle_print_command(FILE *out, const char *exe, const char *file,
     rc_cycle_print_set(out, jobs->spread->s[j].path, jobs->spread->s[j].id,
                        row->input[RC_CYCLE_INPUTS + j]);
   rc_cycle_print_sets(out, jobs->spec, &jobs->ev->e[k % (uint64_t)jobs->ev->n]);
-  fprintf(out, " --seed %llu --sample %llu\n", (unsigned long long)jobs->sampler.seed,
-          (unsigned long long)sample);
+  /* the noise stream only when there is noise (as batch's worst-sample commands):
+   * without it --seed/--sample change nothing and sim notes that they do not */
+  if (p->sigma_x > 0.0)
+    fprintf(out, " --seed %llu --sample %llu", (unsigned long long)jobs->sampler.seed,
+            (unsigned long long)sample);
+  fputc('\n', out);
   free(p);
   free(row);
 }

@@ -35,17 +35,20 @@ static rc_status rc_read_con_bound(rc_diag *d, const char *where, const char *ke
     snprintf(u, sizeof u, "%s", sp);
   }
   bool dimless = !strcmp(unit, "-");
-  if (!u[0] && !dimless) {
-    char acc[200] = "";
+  /* the units a bound may carry, for every message of a bound with a unit: a
+   * bound always says its unit (never the bare number the parameters take) */
+  char acc[200] = "";
+  if (!dimless) {
     rc_units_accepted(unit, acc, sizeof acc);
     for (size_t k = 0; k < sizeof rc_con_units / sizeof rc_con_units[0]; k++)
       if (!strcmp(rc_con_units[k].unit, unit))
         snprintf(acc + strlen(acc), sizeof acc - strlen(acc), "%s%s", acc[0] ? ", " : "",
                  rc_con_units[k].name);
+  }
+  if (!u[0] && !dimless)
     return rc_tune_fail(d, where, key, RC_ERR_UNIT,
                         "\"%s\" has no unit; expected a number with a unit of %s (%s)", text, unit,
                         acc);
-  }
   for (size_t k = 0; k < sizeof rc_con_units / sizeof rc_con_units[0]; k++) {
     if (strcmp(rc_con_units[k].unit, unit)) continue;
     double v = 0;
@@ -56,10 +59,17 @@ static rc_status rc_read_con_bound(rc_diag *d, const char *where, const char *ke
       if (!strcmp(rc_con_units[j].unit, unit) && !strcmp(rc_con_units[j].name, u))
         return *out = v * rc_con_units[j].factor, RC_OK;
     return rc_tune_fail(d, where, key, RC_ERR_UNIT,
-                        "\"%s\" is not a unit of %s; expected %s, k%s or m%s", u, unit, unit, unit,
-                        unit);
+                        "\"%s\" is not a unit of %s; expected a number with a unit of %s (%s)", u,
+                        unit, unit, acc);
   }
   rc_status st = rc_units_parse(text, unit, out, err, sizeof err);
+  /* the parser's "expected" is the parameters' (a bare number allowed): a
+   * bound's is the one above */
+  char *exp = dimless ? NULL : strstr(err, "; expected ");
+  if (st != RC_OK && exp) *exp = '\0';
+  if (st != RC_OK && exp)
+    return rc_tune_fail(d, where, key, st, "%s; expected a number with a unit of %s (%s)", err,
+                        unit, acc);
   if (st != RC_OK) return rc_tune_fail(d, where, key, st, "%s", err);
   if (!isfinite(*out))
     return rc_tune_fail(d, where, key, RC_ERR_VALUE, "\"%s\" is not finite; expected a number",

@@ -145,9 +145,12 @@ static void test_batch_refusals(void **state) {
   c = RUN(fx, "batch", SWEEP, "--threads", "1025");
   want_exit_at(c, 2, __FILE__, __LINE__);
   want_has_at("stderr", c->err, "--threads 1025 is more than ", __FILE__, __LINE__);
-  c = RUN(fx, "batch", SWEEP, "--seed", "99999999999999999999");
+  /* 2^64 is one more than a seed takes: the message names the limit */
+  c = RUN(fx, "batch", SWEEP, "--seed", "18446744073709551616");
   want_exit_at(c, 2, __FILE__, __LINE__);
-  want_has_at("stderr", c->err, "--seed needs a whole number", __FILE__, __LINE__);
+  want_has_at("stderr", c->err,
+              "--seed needs a whole number from 0 to 18446744073709551615 (2^64 - 1)", __FILE__,
+              __LINE__);
 }
 
 /* --resume takes N, seed, plan and shard from the database when not given; a
@@ -304,6 +307,21 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
                 "\"planned\": 3000, \"failure_rate\": ", __FILE__, __LINE__);
   }
   char *partial = export_samples(fx, part), *whole = export_samples(fx, full);
+  /* the export of the committed part says so on stderr (exit 0), the whole one
+   * says nothing: 1024 of 3000, interrupted (Ctrl-C) or still running (kill -9) */
+  rc_cmd *ep = RUN(fx, "export", part, "--csv");
+  want_exit_at(ep, 0, __FILE__, __LINE__);
+  want_has_at("stderr", ep->err,
+              sig == SIGINT ? "railcal export: exported 1024 of 3000 planned samples: the sweep "
+                              "is interrupted; continue it with `"
+                            : "railcal export: exported 1024 of 3000 planned samples: the sweep "
+                              "is still running (or was killed); export again when it is done, "
+                              "or continue a killed one with `",
+              __FILE__, __LINE__);
+  want_has_at("stderr", ep->err, " batch ... --resume`\n", __FILE__, __LINE__);
+  rc_cmd *ew = RUN(fx, "export", full, "--csv");
+  want_exit_at(ew, 0, __FILE__, __LINE__);
+  assert_string_equal(ew->err, "");
   long lines = 0;
   for (const char *p = partial; *p; p++) lines += *p == '\n';
   assert_int_equal(lines, 1 + 1024); /* the header and the rows before job 1024 */

@@ -130,6 +130,16 @@ static void test_reproduce(void **state) {
   args[n] = NULL;
   rc_cmd *sim = fx_run(fx, args + 1);
   want_exit_at(sim, 0, __FILE__, __LINE__);
+  /* without sensor noise the command carries no noise stream (--seed/--sample
+   * would change nothing), so sim draws no "has no effect" note */
+  assert_null(strstr(c->out, " --seed "));
+  assert_null(strstr(c->out, " --sample "));
+  assert_null(strstr(sim->err, "has no effect"));
+  /* with noise it does: the study's seed and the event's sample */
+  rc_cmd *cn = RUN(fx, "cycle", file, "--vehicles", "3", "--seed", "7", "--command", "1:2",
+                   "--set", "controller.sigma_x=0.00001 m");
+  want_exit_at(cn, 0, __FILE__, __LINE__);
+  want_has_at("stdout", cn->out, " --seed 7 --sample ", __FILE__, __LINE__);
   const rc_jvalue *j = fx_json_at(fx, sim->out, __FILE__, __LINE__);
   /* columns: idx, 8 cycle inputs, 3 spread inputs, outcome, t_engage, ... E_f at 14 + 13 */
   const char *outcome = jstr(j, "outcome");
@@ -344,6 +354,14 @@ static void test_bad_input(void **state) {
   c = RUN(fx, "cycle", WLTC, "--vehicles", "-2");
   want_exit_at(c, 2, __FILE__, __LINE__);
   want_has_at("stderr", c->err, "--vehicles needs a whole number from 1 to", __FILE__, __LINE__);
+  /* the cycle: keys are file-only: said so, not "unknown key" (params keys cycle lists them) */
+  c = RUN(fx, "cycle", WLTC, "--events", "--set", "cycle.shift.n_up=1800 rpm");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err,
+              "--set 'cycle.shift.n_up=1800 rpm': the keys of the cycle: section (railcal "
+              "params keys cycle) are set in the file only",
+              __FILE__, __LINE__);
+  assert_null(strstr(c->err, "unknown key"));
   c = RUN(fx, "cycle", WLTC, "--vehicles", "2", "--threads", "1025");
   want_exit_at(c, 2, __FILE__, __LINE__);
   want_has_at("stderr", c->err, "--threads 1025 is more than ", __FILE__, __LINE__);

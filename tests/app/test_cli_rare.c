@@ -26,7 +26,7 @@ static void test_help_and_refusals(void **state) {
   const char *bad[][3] = {{"--n-level", "5", "--n-level"},      {"--p0", "0.7", "--p0"},
                           {"--proposal", "0", "--proposal"},    {"--max-levels", "0", "--max-levels"},
                           {"--target-cov", "-1", "--target-cov"}, {"--failures", "ENGAGED", "--failures"},
-                          {"--threads", "0", "--threads"},      {"--seed", "x", "--seed"},
+                          {"--threads", "0", "--threads"},      {"--seed", "18446744073709551616", "--seed needs a whole number from 0 to 18446744073709551615 (2^64 - 1)"},
                           {"--threads", "1025", "--threads 1025 is more than"}};
   for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
     c = RUN(fx, "rare", RARE, bad[k][0], bad[k][1]);

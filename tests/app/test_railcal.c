@@ -91,6 +91,14 @@ static void test_sim_summary(void **state) {
   want_empty(c->err);
   want_has(c->out, "railcal sim " DOWNSHIFT "\n");
   want_has(c->out, "gears 3 -> 2, z = 2 mm");
+  want_has(c->out, " ms     command -> engaged\n");
+
+  /* a neutral run's time ends at x = 0, and its label says so (model.md 9.2) */
+  rc_cmd *nc = RUN(fx, "sim", DOWNSHIFT, "--set", "scenario.command=neutral");
+  want_exit(nc, 0);
+  want_has(nc->out, "NEUTRAL\n");
+  want_has(nc->out, " ms     command -> neutral (x = 0)\n");
+  assert_null(strstr(nc->out, "command -> engaged"));
 
   char unit[32], outcome[32] = "";
   const char *at = line_starting(c->out, "  outcome ");
@@ -893,10 +901,10 @@ static void test_usage_errors(void **state) {
       {"sim", DOWNSHIFT, DOWNSHIFT, NULL, "one parameter file"},
       {"sim", DOWNSHIFT, "--trace", NULL, "--trace"},
       /* the sensor-noise stream: a whole number from 0 to 2^64 - 1, nothing else */
-      {"sim", DOWNSHIFT, "--seed", "-3", "--seed needs a whole number >= 0"},
-      {"sim", DOWNSHIFT, "--sample", "", "--sample needs a whole number >= 0"},
-      {"sim", DOWNSHIFT, "--seed", "18446744073709551616", "--seed needs a whole number >= 0"},
-      {"sim", DOWNSHIFT, "--sample", "+5", "--sample needs a whole number >= 0"},
+      {"sim", DOWNSHIFT, "--seed", "-3", "--seed needs a whole number from 0 to 18446744073709551615 (2^64 - 1)"},
+      {"sim", DOWNSHIFT, "--sample", "", "--sample needs a whole number from 0 to 18446744073709551615 (2^64 - 1)"},
+      {"sim", DOWNSHIFT, "--seed", "18446744073709551616", "--seed needs a whole number from 0 to 18446744073709551615 (2^64 - 1)"},
+      {"sim", DOWNSHIFT, "--sample", "+5", "--sample needs a whole number from 0 to 18446744073709551615 (2^64 - 1)"},
       {"params", NULL, NULL, NULL, "check"},
       {"params", "bogus", NULL, NULL, "bogus"},
       {"params", "check", NULL, NULL, "no parameter file"},

@@ -76,12 +76,20 @@ static void test_constraints(void **state) {
              "constraints.blockout_rate.p99", "expected rate or upper95");
   tune_fails(f, "  constraints:\n    v_ring: {p99: 0.5}\n", RC_ERR_UNIT, 4,
              "constraints.v_ring.p99", "has no unit; expected a number with a unit of m/s");
+  /* every unit message of a bound says the same: a number with a unit (never
+   * the parameters' "a bare number in m/s", which the bound refuses) */
   tune_fails(f, "  constraints:\n    v_ring: {p99: 0.5 N}\n", RC_ERR_UNIT, 4,
-             "constraints.v_ring.p99", "N");
+             "constraints.v_ring.p99",
+             "\"N\" is a force, not a speed; expected a number with a unit of m/s (m/s, mm/s, "
+             "km/h)");
+  tune_fails(f, "  constraints:\n    v_ring: {p99: 300 ms}\n", RC_ERR_UNIT, 4,
+             "constraints.v_ring.p99",
+             "\"ms\" is a time, not a speed; expected a number with a unit of m/s (m/s, mm/s, "
+             "km/h)");
   tune_fails(f, "  constraints:\n    E_f: {mean: 90}\n", RC_ERR_UNIT, 4, "constraints.E_f.mean",
              "has no unit; expected a number with a unit of J (J, kJ, mJ)");
   tune_fails(f, "  constraints:\n    P_f_peak: {p99: 1.2 kN}\n", RC_ERR_UNIT, 4,
-             "constraints.P_f_peak.p99", "\"kN\" is not a unit of W; expected W, kW or mW");
+             "constraints.P_f_peak.p99", "\"kN\" is not a unit of W; expected a number with a unit of W (W, kW, mW)");
   tune_fails(f, "  constraints:\n    blockout_rate: {rate: 1.5}\n", RC_ERR_RANGE, 4,
              "constraints.blockout_rate.rate", "outside [0, 1]");
   tune_fails(f, "  constraints:\n    blockout_rate: {rate: 1 %}\n", RC_ERR_UNIT, 4,
