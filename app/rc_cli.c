@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 /* argv[0], written by main alone (rc_cli_set_exe) before any thread exists */
 static const char *rc_cli_argv0 = "railcal";
@@ -335,4 +336,30 @@ void rc_cli_failure_note(const char *cmd, const char *out, uint64_t done, uint64
           "was rolled back); once there is room (or the error is mended), continue with the "
           "same command and --resume\n",
           cmd, (unsigned long long)done, (unsigned long long)planned, what, out);
+}
+
+/* ---- the progress of a long read (export, merge) ---- */
+
+void rc_cli_read_progress_start(rc_cli_read_progress *p, const char *cmd, bool quiet) {
+  double after = 2.0, v;
+  const char *env = getenv("RAILCAL_PROGRESS_AFTER");
+  if (env && rc_cli_parse_double(env, 0.0, 1e9, &v)) after = v;
+  *p = (rc_cli_read_progress){
+      .pg = {.out = quiet ? NULL : stderr, .what = "rows", .cmd = cmd,
+             .tty = isatty(STDERR_FILENO), .t0 = rc_clock(), .t_last = -1e300},
+      .after = after};
+}
+
+void rc_cli_read_rows(void *user, uint64_t done, uint64_t total) {
+  rc_cli_read_progress *p = user;
+  p->done = done;
+  p->pg.total = total;
+  if (!p->pg.out || (!p->shown && rc_clock() - p->pg.t0 < p->after)) return;
+  p->shown = true;
+  /* the end of the read: its line is the last one (rc_cli_read_progress_end) */
+  if (done < total) rc_progress_rows(&p->pg, done, false);
+}
+
+void rc_cli_read_progress_end(rc_cli_read_progress *p) {
+  if (p->shown) rc_progress_rows(&p->pg, p->done, true);
 }

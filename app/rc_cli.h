@@ -11,6 +11,7 @@
 #include "core/rc_enums.h"
 #include "core/rc_model.h"
 #include "core/rc_sim.h"
+#include "batch/rc_sweep.h"
 #include "params/rc_params.h"
 #include "results/rc_json.h"
 
@@ -26,6 +27,22 @@ void rc_cli_set_exe(const char *argv0);
 
 /* what a 64-bit seed (or sample index) takes, for its usage errors */
 #define RC_CLI_U64_RANGE "a whole number from 0 to 18446744073709551615 (2^64 - 1)"
+
+/* the progress line of a long read (export, merge) on stderr, batch's line
+ * (redrawn on a terminal, else every 10 s) once the read has taken 2 s
+ * (RAILCAL_PROGRESS_AFTER=S in the environment: S s, for tests); off (quiet)
+ * with --quiet */
+typedef struct rc_cli_read_progress {
+  rc_progress pg;
+  double after;     /* no line before this much of the read [s] */
+  bool shown;       /* a line was drawn: the last one is drawn too */
+  uint64_t done;    /* the rows of the last call */
+} rc_cli_read_progress;
+void rc_cli_read_progress_start(rc_cli_read_progress *p, const char *cmd, bool quiet);
+/* an rc_rows_fn (results/rc_store.h) over an rc_cli_read_progress */
+void rc_cli_read_rows(void *user, uint64_t done, uint64_t total);
+/* the last line ("elapsed"), when a line was drawn */
+void rc_cli_read_progress_end(rc_cli_read_progress *p);
 
 /* the most --set overrides on one command line */
 #define RC_CLI_MAX_SETS 256

@@ -102,6 +102,7 @@ static const rc_cli_opt rc_export_cli_opts[] = {
     RC_CLI_VALUE("--table", "samples|summary|tune_...|tally_..."),
     RC_CLI_FLAG("--no-header"),
     RC_CLI_VALUE("--out", "FILE"),
+    RC_CLI_FLAG("--quiet"),
 };
 static const rc_cli_spec rc_export_cli_spec = RC_CLI_SPEC("export", "DB", rc_export_cli_opts);
 
@@ -126,7 +127,12 @@ static const char rc_export_usage[] =
     "                        temporary name, then renamed): an existing file is\n"
     "                        replaced, but never DB itself nor any SQLite database\n"
     "                        (refused, exit 2)\n"
-    "  -h, --help            this text\n";
+    "  --quiet               no progress line (shown on stderr once an export takes\n"
+    "                        2 s: a live line on a terminal, else a line every 10 s)\n"
+    "  -h, --help            this text\n"
+    "\n"
+    "The samples of a sweep that did not finish are its committed part: a line on\n"
+    "stderr says so (exit 0).\n";
 
 /* what the command line asks */
 typedef struct rc_batch_cli {
@@ -689,7 +695,7 @@ static void rc_export_notice(const char *db) {
 
 int rc_cmd_export(int argc, char **argv) {
   const char *db = NULL, *table = NULL, *out_path = NULL; /* NULL: samples */
-  bool csv = false, header = true;
+  bool csv = false, header = true, quiet = false;
   if (rc_cli_check(&rc_export_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -699,6 +705,8 @@ int rc_cmd_export(int argc, char **argv) {
       csv = true;
     } else if (strcmp(a, "--no-header") == 0) {
       header = false;
+    } else if (strcmp(a, "--quiet") == 0) {
+      quiet = true;
     } else if (strcmp(a, "--table") == 0) {
       if (i + 1 >= argc)
         return rc_cli_usage_error("export", "--table needs a table name (samples, summary, ...)");
@@ -730,7 +738,10 @@ int rc_cmd_export(int argc, char **argv) {
     return 2;
   }
   rc_diag diag = {{0}};
-  rc_status st = rc_store_export_csv(db, table, header, out, &diag);
+  rc_cli_read_progress pr;
+  rc_cli_read_progress_start(&pr, "export", quiet);
+  rc_status st = rc_store_export_csv_each(db, table, header, out, rc_cli_read_rows, &pr, &diag);
+  if (st == RC_OK) rc_cli_read_progress_end(&pr);
   int code = rc_status_exit_code(st);
   if (st != RC_OK) fprintf(stderr, "railcal export: %s\n", diag.msg);
   /* a write that failed is a failure while running (exit 1), not bad input */

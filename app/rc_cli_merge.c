@@ -18,6 +18,7 @@ static const rc_cli_opt rc_merge_cli_opts[] = {
     RC_CLI_FLAG("--partial"),
     RC_CLI_VALUE("--params", "FILE"),
     RC_CLI_FLAG("--json"),
+    RC_CLI_FLAG("--quiet"),
 };
 static const rc_cli_spec rc_merge_cli_spec = RC_CLI_SPEC("merge", "SHARD.db...", rc_merge_cli_opts);
 
@@ -46,6 +47,8 @@ static const char rc_merge_usage[] =
     "                 the shards recorded (for the summary; it must give the same\n"
     "                 effective parameters and spreads)\n"
     "  --json         print the summary as one JSON object\n"
+    "  --quiet        no progress line (shown on stderr once the copy of the samples\n"
+    "                 takes 2 s: a live line on a terminal, else a line every 10 s)\n"
     "  -h, --help     this text\n"
     "\n"
     "exit codes: 0 merged, 2 refused (different studies, a shard twice, overlapping or\n"
@@ -60,7 +63,7 @@ typedef struct rc_merge_args {
   const char *out_path, *params;
   const char **files;   /* RC_MERGE_MAX_FILES of them at most */
   int n_files;
-  bool partial, json;
+  bool partial, json, quiet;
 } rc_merge_args;
 
 /* the options and files; -1 to go on, else the exit code */
@@ -81,6 +84,8 @@ static int rc_merge_parse(int argc, char **argv, rc_merge_args *a) {
       a->partial = true;
     } else if (strcmp(arg, "--json") == 0) {
       a->json = true;
+    } else if (strcmp(arg, "--quiet") == 0) {
+      a->quiet = true;
     } else if (arg[0] == '-') {
       return rc_cli_usage_error("merge", "unknown option '%s'", arg);
     } else if (a->n_files < RC_MERGE_MAX_FILES) {
@@ -160,6 +165,17 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
   }
   rc_store_close(store);
   return 0;
+}
+
+/* rc_merge_write with the progress line of its copy (--quiet: none) */
+static rc_status rc_merge_write_shown(rc_merge *m, const rc_merge_args *a, rc_diag *diag) {
+  rc_cli_read_progress pr;
+  rc_cli_read_progress_start(&pr, "merge", a->quiet);
+  rc_merge_set_progress(m, rc_cli_read_rows, &pr);
+  rc_status st = rc_merge_write(m, a->out_path, diag);
+  rc_merge_set_progress(m, NULL, NULL);
+  if (st == RC_OK) rc_cli_read_progress_end(&pr);
+  return st;
 }
 
 /* ---- the shards of a drive-cycle study ---- */
@@ -292,7 +308,7 @@ static int rc_merge_cycle_run(const rc_merge_args *a, rc_merge *m, rc_merge_stud
   if (st == RC_OK) st = rc_merge_study_sets(m, a->params, study, &diag);
   if (st == RC_OK) st = rc_merge_cycle_load(m, study, c, &diag);
   if (st == RC_OK && info.keep == RC_KEEP_FAILURES) st = rc_merge_cycle_tallies(a, c, &diag);
-  if (st == RC_OK) st = rc_merge_write(m, a->out_path, &diag);
+  if (st == RC_OK) st = rc_merge_write_shown(m, a, &diag);
   int code = rc_status_exit_code(st);
   if (st != RC_OK) {
     fprintf(stderr, "railcal merge: %s\n", diag.msg);
@@ -321,7 +337,7 @@ static int rc_merge_run(const rc_merge_args *a, rc_merge_study *study, rc_summar
     return code;
   }
   if (st == RC_OK) st = rc_merge_load_study(m, a->params, study, &diag);
-  if (st == RC_OK) st = rc_merge_write(m, a->out_path, &diag);
+  if (st == RC_OK) st = rc_merge_write_shown(m, a, &diag);
   int code = rc_status_exit_code(st);
   if (st != RC_OK) {
     /* an existing --out is refused like bad input */

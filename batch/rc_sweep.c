@@ -236,15 +236,6 @@ typedef struct rc_sweep_thread_time {
   uint64_t rows;
 } rc_sweep_thread_time;
 
-typedef struct rc_progress {
-  FILE *out;
-  const char *what;  /* "samples" or the config's word */
-  const char *cmd;   /* "batch" or "cycle" */
-  bool tty;
-  double t0, t_last;
-  uint64_t total, done0;
-} rc_progress;
-
 /* a line may be drawn now (a terminal's every 0.25 s, a log's every 10 s) */
 static bool rc_progress_due(rc_progress *pg, double now) {
   if (now - pg->t_last < (pg->tty ? 0.25 : 10.0)) return false;
@@ -277,6 +268,22 @@ static void rc_progress_show(rc_progress *pg, uint64_t done, uint64_t failures, 
           final ? el : eta, pg->tty && !final ? "" : "\n");
   fflush(pg->out);
 }
+void rc_progress_rows(rc_progress *pg, uint64_t done, bool final) {
+  if (!pg->out) return;
+  double now = rc_clock();
+  if (!final && !rc_progress_due(pg, now)) return;
+  pg->t_last = now;
+  double rate = (double)(done - pg->done0) / (now - pg->t0 > 1e-9 ? now - pg->t0 : 1e-9);
+  char t[32];
+  rc_duration(final ? now - pg->t0 : (double)(pg->total - done) / rate, t, sizeof t);
+  fprintf(pg->out, "%s%s: %llu/%llu %s (%.1f%%)  %.0f %s/s  %s %s%s",
+          pg->tty ? "\r\033[K" : "", pg->cmd, (unsigned long long)done,
+          (unsigned long long)pg->total, pg->what,
+          pg->total ? 100.0 * (double)done / (double)pg->total : 100.0, rate, pg->what,
+          final ? "elapsed" : "ETA", t, pg->tty && !final ? "" : "\n");
+  fflush(pg->out);
+}
+
 /* ---- the driver: a ring of batches and the single writer ---- */
 
 /* The jobs [base, end) of this call fall into batches k = 0, 1, ... of B rows

@@ -162,6 +162,22 @@ double rc_clock(void);
  * negative or not finite) */
 void rc_duration(double s, char *buf, size_t size);
 
+/* the progress line of a sweep, and of a long read (railcal export, merge): on a
+ * terminal (tty) one line redrawn at most every 0.25 s, otherwise a line every
+ * 10 s; the last line (final) always */
+typedef struct rc_progress {
+  FILE *out;         /* NULL: no line */
+  const char *what;  /* "samples" or the config's word */
+  const char *cmd;   /* "batch", "cycle", "export", "merge" */
+  bool tty;
+  double t0, t_last; /* the start and the last line [s, rc_clock] */
+  uint64_t total, done0;
+} rc_progress;
+
+/* a read's line: "export: done/total what (pct)  rate what/s  ETA t" (final:
+ * "elapsed t" and a newline) */
+void rc_progress_rows(rc_progress *pg, uint64_t done, bool final);
+
 /* this shard's jobs of a sweep of n: [floor((k-1) n / K), floor(k n / K)),
  * exact for any n */
 void rc_shard_range(uint64_t n, int k, int K, uint64_t *first, uint64_t *end);

@@ -62,7 +62,26 @@ struct rc_merge {
   uint64_t n_present;
   int n_missing;
   char missing[768];        /* the missing ranges, as text */
+  rc_rows_fn progress;      /* rc_merge_set_progress (NULL: none) */
+  void *progress_user;
+  uint64_t rows_done, rows_total; /* of the copy, for progress */
 };
+
+void rc_merge_set_progress(rc_merge *m, rc_rows_fn fn, void *user) {
+  m->progress = fn;
+  m->progress_user = user;
+}
+
+/* an input's stored rows (for a progress line; 0 when they cannot be counted) */
+static uint64_t rc_merge_rows(const rc_merge_in *in) {
+  sqlite3_stmt *q = NULL;
+  uint64_t n = 0;
+  if (sqlite3_prepare_v2(in->db, "SELECT count(*) FROM samples", -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW)
+    n = (uint64_t)sqlite3_column_int64(q, 0);
+  sqlite3_finalize(q);
+  return n;
+}
 
 static char *rc_mdup(const unsigned char *t) {
   return t ? strdup((const char *)t) : NULL;
@@ -539,8 +558,8 @@ void rc_merge_missing_text(const rc_merge *m, char *buf, size_t size) {
 /* ---- writing ---- */
 
 /* copy every sample of one input into the merged file, in index order */
-static rc_status rc_copy_samples(sqlite3 *db, const char *out_path, const rc_merge_in *in,
-                                 rc_diag *diag) {
+static rc_status rc_copy_samples(sqlite3 *db, const char *out_path, rc_merge *m,
+                                 const rc_merge_in *in, rc_diag *diag) {
   rc_status st = RC_OK;
   sqlite3_stmt *sel = NULL, *ins = NULL;
   int rc = sqlite3_prepare_v2(in->db, "SELECT * FROM samples ORDER BY idx", -1, &sel, NULL);
@@ -574,6 +593,9 @@ static rc_status rc_copy_samples(sqlite3 *db, const char *out_path, const rc_mer
     rc = sqlite3_reset(ins);
     if (rc == SQLITE_OK && ++rows % RC_MERGE_TX_ROWS == 0)
       rc = sqlite3_exec(db, "COMMIT; BEGIN IMMEDIATE", NULL, NULL, NULL);
+    if (m->progress && ++m->rows_done % 4096 == 0)
+      m->progress(m->progress_user, m->rows_done,
+                  m->rows_total > m->rows_done ? m->rows_total : m->rows_done);
   }
   if (rc == SQLITE_OK) rc = sqlite3_exec(db, "COMMIT", NULL, NULL, NULL);
 write_fail:
@@ -684,8 +706,13 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
 
   sqlite3 *db = NULL;
   st = rc_store_open_db(out_path, false, true, false, &db, diag);
+  m->rows_done = m->rows_total = 0;
+  for (int k = 0; k < m->n && m->progress; k++) m->rows_total += rc_merge_rows(&m->in[k]);
   for (int k = 0; k < m->n && st == RC_OK; k++)
-    st = rc_copy_samples(db, out_path, &m->in[m->order[k]], diag);
+    st = rc_copy_samples(db, out_path, m, &m->in[m->order[k]], diag);
+  if (st == RC_OK && m->progress)
+    m->progress(m->progress_user, m->rows_done,
+                m->rows_total > m->rows_done ? m->rows_total : m->rows_done);
   if (st == RC_OK && a->keep == RC_KEEP_FAILURES) st = rc_merge_tally(m, db, out_path, diag);
   if (st == RC_OK) {
     /* the earliest start, finished now; incomplete when ranges are missing */

@@ -65,6 +65,10 @@ void rc_merge_missing_text(const rc_merge *m, char *buf, size_t size);
  * every sample in index order. On failure the new file is removed. */
 rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag);
 
+/* have rc_merge_write call fn (NULL: none) as it copies the inputs' samples: the
+ * rows copied of all the inputs' stored rows */
+void rc_merge_set_progress(rc_merge *m, rc_rows_fn fn, void *user);
+
 void rc_merge_free(rc_merge *m);
 
 /* the --set overrides a run row may record */

@@ -179,6 +179,15 @@ void rc_store_close(rc_store *s);
 rc_status rc_store_export_csv(const char *path, const char *table, bool header, FILE *out,
                               rc_diag *diag);
 
+/* the progress of a long read (export, merge): done of total rows, called every
+ * few thousand rows and once at the end (the caller draws the line) */
+typedef void (*rc_rows_fn)(void *user, uint64_t done, uint64_t total);
+
+/* rc_store_export_csv calling fn (NULL: none) as its rows are written; total is
+ * the table's row count when the export began */
+rc_status rc_store_export_csv_each(const char *path, const char *table, bool header, FILE *out,
+                                   rc_rows_fn fn, void *user, rc_diag *diag);
+
 /* ---- Sobol indices of a saltelli sweep (batch/rc_sobol_study.h) ---- */
 
 /* one row of the sobol_indices table: a metric's row (kind "metric": n, used,

@@ -156,8 +156,25 @@ static int rc_export_prepare(sqlite3 *db, const char *table, bool view, sqlite3_
 }
 
 /* the header and every row of q as CSV; a failed write is RC_ERR_IO */
+/* the rows between two calls of a progress callback */
+#define RC_EXPORT_TICK_ROWS 4096
+
+/* the table's row count for a progress line (0 when it cannot be counted) */
+static uint64_t rc_export_count(sqlite3 *db, const char *table) {
+  char *sql = sqlite3_mprintf("SELECT count(*) FROM \"%w\"", table);
+  sqlite3_stmt *q = NULL;
+  uint64_t n = 0;
+  if (sql && sqlite3_prepare_v2(db, sql, -1, &q, NULL) == SQLITE_OK &&
+      sqlite3_step(q) == SQLITE_ROW)
+    n = (uint64_t)sqlite3_column_int64(q, 0);
+  sqlite3_finalize(q);
+  sqlite3_free(sql);
+  return n;
+}
+
 static rc_status rc_export_rows(sqlite3 *db, sqlite3_stmt *q, const char *path, bool header,
-                                FILE *out, rc_diag *diag) {
+                                FILE *out, rc_rows_fn fn, void *user, uint64_t total,
+                                rc_diag *diag) {
   int n = sqlite3_column_count(q), rc;
   if (header) {
     for (int c = 0; c < n; c++) {
@@ -168,13 +185,16 @@ static rc_status rc_export_rows(sqlite3 *db, sqlite3_stmt *q, const char *path, 
   }
   /* stream the rows: a sweep's table does not fit in memory */
   errno = 0;
+  uint64_t rows = 0;
   while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
     for (int c = 0; c < n; c++) {
       if (c) fputc(',', out);
       rc_csv_value(out, q, c);
     }
     if (fputc('\n', out) == EOF || ferror(out)) break;
+    if (fn && ++rows % RC_EXPORT_TICK_ROWS == 0) fn(user, rows, total > rows ? total : rows);
   }
+  if (fn && rc == SQLITE_DONE && !ferror(out)) fn(user, rows, total > rows ? total : rows);
   if (ferror(out))
     return rc_diag_fail(diag, RC_ERR_IO, "cannot write the CSV export of %s: %s", path,
                         errno ? strerror(errno) : "write error");
@@ -184,6 +204,11 @@ static rc_status rc_export_rows(sqlite3 *db, sqlite3_stmt *q, const char *path, 
 
 rc_status rc_store_export_csv(const char *path, const char *table, bool header, FILE *out,
                               rc_diag *diag) {
+  return rc_store_export_csv_each(path, table, header, out, NULL, NULL, diag);
+}
+
+rc_status rc_store_export_csv_each(const char *path, const char *table, bool header, FILE *out,
+                                   rc_rows_fn fn, void *user, rc_diag *diag) {
   sqlite3 *db = NULL;
   sqlite3_stmt *q = NULL;
   bool view = false;
@@ -195,7 +220,8 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
     int rc = rc_export_prepare(db, table, view, &q);
     if (rc != SQLITE_OK) st = rc_sql_fail(diag, db, rc, "exporting", path);
   }
-  if (st == RC_OK) st = rc_export_rows(db, q, path, header, out, diag);
+  const uint64_t total = st == RC_OK && fn ? rc_export_count(db, table) : 0;
+  if (st == RC_OK) st = rc_export_rows(db, q, path, header, out, fn, user, total, diag);
   sqlite3_finalize(q);
   sqlite3_close(db);
   return st;

@@ -8,7 +8,7 @@ add_dependencies(test_app_cli_report railcal)
 rc_add_test(app cli_tune rc_core)
 add_dependencies(test_app_cli_tune railcal)
 # the shared helpers of the commands, compiled into the test
-rc_add_test(app cli rc_results rc_core)
+rc_add_test(app cli rc_batch rc_results rc_core)
 target_sources(test_app_cli PRIVATE ${CMAKE_SOURCE_DIR}/app/rc_cli.c)
 target_link_libraries(test_app_cli PRIVATE OpenMP::OpenMP_C)
 rc_add_test(app cli_merge rc_results)
@@ -36,7 +36,7 @@ rc_add_test(app cli_cycle_shard rc_results)
 add_dependencies(test_app_cli_cycle_shard railcal)
 # railcal bench's per-kernel figures: the pricing and its print compiled in,
 # and the command run
-rc_add_test(app cli_bench rc_results rc_core)
+rc_add_test(app cli_bench rc_batch rc_results rc_core)
 target_sources(test_app_cli_bench PRIVATE ${CMAKE_SOURCE_DIR}/app/rc_cli_bench.c
                                           ${CMAKE_SOURCE_DIR}/app/rc_cli.c)
 target_link_libraries(test_app_cli_bench PRIVATE OpenMP::OpenMP_C)

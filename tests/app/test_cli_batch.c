@@ -338,6 +338,32 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
 }
 
 static void test_batch_ctrl_c_resume(void **state) { check_interrupt(*state, SIGINT, 130); }
+
+/* a long export shows batch's progress line on stderr once it passes 2 s (here
+ * at once: RAILCAL_PROGRESS_AFTER=0), a line every 4096 rows read at most and the
+ * last with every row; --quiet none, a short export none; the CSV is the same */
+static void test_export_progress(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "p.db");
+  fx_path(fx, "p.db-wal");
+  fx_path(fx, "p.db-shm");
+  want_exit_at(RUN(fx, "batch", SWEEP, "--samples", "5000", "--out", db, "--quiet"), 0,
+               __FILE__, __LINE__);
+  rc_cmd *plain = RUN(fx, "export", db, "--csv");
+  want_exit_at(plain, 0, __FILE__, __LINE__);
+  assert_string_equal(plain->err, "");
+  assert_int_equal(setenv("RAILCAL_PROGRESS_AFTER", "0", 1), 0);
+  rc_cmd *shown = RUN(fx, "export", db, "--csv");
+  rc_cmd *quiet = RUN(fx, "export", db, "--csv", "--quiet");
+  unsetenv("RAILCAL_PROGRESS_AFTER");
+  want_exit_at(shown, 0, __FILE__, __LINE__);
+  want_has_at("stderr", shown->err, "export: 4096/5000 rows (81.9%)  ", __FILE__, __LINE__);
+  want_has_at("stderr", shown->err, "export: 5000/5000 rows (100.0%)  ", __FILE__, __LINE__);
+  want_has_at("stderr", shown->err, " rows/s  elapsed ", __FILE__, __LINE__);
+  want_same_at(plain->out, shown->out, "export with progress", __FILE__, __LINE__);
+  want_exit_at(quiet, 0, __FILE__, __LINE__);
+  assert_string_equal(quiet->err, "");
+}
 static void test_batch_kill9_resume(void **state) { check_interrupt(*state, SIGKILL, 128 + 9); }
 
 /* each worst sample's printed command reproduces its row exactly */
@@ -761,6 +787,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_refusals, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_ctrl_c_resume, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_export_progress, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_resume_defaults, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_disk_full, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_kill9_resume, fx_setup, fx_teardown),

@@ -88,7 +88,19 @@ static void test_merge_equals_one_run(void **state) {
   want_exit(r1, 0);
   rc_cmd *m = RUN(fx, "merge", s3, s1, s2, "--out", merged);
   want_exit(m, 0);
-  want_empty(m->err);
+  want_empty(m->err); /* a copy under 2 s draws no progress line */
+  /* a long copy shows batch's progress line on stderr (here from the start:
+   * RAILCAL_PROGRESS_AFTER=0), the last one with every row; --quiet none */
+  assert_int_equal(setenv("RAILCAL_PROGRESS_AFTER", "0", 1), 0);
+  rc_cmd *mp = RUN(fx, "merge", s3, s1, s2, "--out", fx_path(fx, "mp.db"));
+  rc_cmd *mq = RUN(fx, "merge", s3, s1, s2, "--out", fx_path(fx, "mq.db"), "--quiet");
+  unsetenv("RAILCAL_PROGRESS_AFTER");
+  want_exit(mp, 0);
+  want_has(mp->err, "merge: 300/300 rows (100.0%)  ");
+  want_has(mp->err, " rows/s  elapsed ");
+  want_exit(mq, 0);
+  want_empty(mq->err);
+  want_same(after_header(m->out), after_header(mp->out), "the summary beside a progress line");
   want_same(export_table(fx, one, "samples"), export_table(fx, merged, "samples"), "samples export");
   want_same(export_table(fx, one, "summary"), export_table(fx, merged, "summary"), "summary export");
   want_same(after_header(r1->out), after_header(m->out), "printed summary");
