@@ -360,6 +360,12 @@ void rc_cli_read_rows(void *user, uint64_t done, uint64_t total) {
   if (done < total) rc_progress_rows(&p->pg, done, false);
 }
 
-void rc_cli_read_progress_end(rc_cli_read_progress *p) {
-  if (p->shown) rc_progress_rows(&p->pg, p->done, true);
+void rc_cli_read_progress_end(rc_cli_read_progress *p, bool ok) {
+  if (!p->shown) return;
+  if (ok) {
+    rc_progress_rows(&p->pg, p->done, true);
+  } else if (p->pg.tty) {
+    /* a failed read: its message starts on a clean line */
+    fputs("\r\033[K", p->pg.out);
+  }
 }

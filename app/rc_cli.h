@@ -41,8 +41,9 @@ typedef struct rc_cli_read_progress {
 void rc_cli_read_progress_start(rc_cli_read_progress *p, const char *cmd, bool quiet);
 /* an rc_rows_fn (results/rc_store.h) over an rc_cli_read_progress */
 void rc_cli_read_rows(void *user, uint64_t done, uint64_t total);
-/* the last line ("elapsed"), when a line was drawn */
-void rc_cli_read_progress_end(rc_cli_read_progress *p);
+/* the last line ("elapsed") when a line was drawn and the read succeeded (ok);
+ * a failed one's live line is cleared */
+void rc_cli_read_progress_end(rc_cli_read_progress *p, bool ok);
 
 /* the most --set overrides on one command line */
 #define RC_CLI_MAX_SETS 256

@@ -741,7 +741,7 @@ int rc_cmd_export(int argc, char **argv) {
   rc_cli_read_progress pr;
   rc_cli_read_progress_start(&pr, "export", quiet);
   rc_status st = rc_store_export_csv_each(db, table, header, out, rc_cli_read_rows, &pr, &diag);
-  if (st == RC_OK) rc_cli_read_progress_end(&pr);
+  rc_cli_read_progress_end(&pr, st == RC_OK);
   int code = rc_status_exit_code(st);
   if (st != RC_OK) fprintf(stderr, "railcal export: %s\n", diag.msg);
   /* a write that failed is a failure while running (exit 1), not bad input */

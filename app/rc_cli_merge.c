@@ -174,7 +174,7 @@ static rc_status rc_merge_write_shown(rc_merge *m, const rc_merge_args *a, rc_di
   rc_merge_set_progress(m, rc_cli_read_rows, &pr);
   rc_status st = rc_merge_write(m, a->out_path, diag);
   rc_merge_set_progress(m, NULL, NULL);
-  if (st == RC_OK) rc_cli_read_progress_end(&pr);
+  rc_cli_read_progress_end(&pr, st == RC_OK);
   return st;
 }
 
