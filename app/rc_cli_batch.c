@@ -102,6 +102,7 @@ static const rc_cli_opt rc_export_cli_opts[] = {
     RC_CLI_VALUE("--table", "samples|summary|tune_...|tally_..."),
     RC_CLI_FLAG("--no-header"),
     RC_CLI_VALUE("--out", "FILE"),
+    RC_CLI_FLAG("--quiet"),
 };
 static const rc_cli_spec rc_export_cli_spec = RC_CLI_SPEC("export", "DB", rc_export_cli_opts);
 
@@ -126,7 +127,12 @@ static const char rc_export_usage[] =
     "                        temporary name, then renamed): an existing file is\n"
     "                        replaced, but never DB itself nor any SQLite database\n"
     "                        (refused, exit 2)\n"
-    "  -h, --help            this text\n";
+    "  --quiet               no progress line (shown on stderr once an export takes\n"
+    "                        2 s: a live line on a terminal, else a line every 10 s)\n"
+    "  -h, --help            this text\n"
+    "\n"
+    "The samples of a sweep that did not finish are its committed part: a line on\n"
+    "stderr says so (exit 0).\n";
 
 /* what the command line asks */
 typedef struct rc_batch_cli {
@@ -230,7 +236,7 @@ static int rc_batch_number_option(rc_batch_cli *o, int argc, char **argv, int *i
     o->have_samples = true;
   } else if (strcmp(a, "--seed") == 0) {
     if (!rc_cli_parse_u64(v, 0, UINT64_MAX, &o->seed))
-      return rc_cli_usage_error("batch", "--seed needs a whole number >= 0");
+      return rc_cli_usage_error("batch", "--seed needs " RC_CLI_U64_RANGE);
     o->have_seed = true;
   } else if (strcmp(a, "--threads") == 0) {
     if (rc_cli_parse_threads("batch", v, &o->threads)) return 2;
@@ -657,9 +663,39 @@ cleanup:
   return code;
 }
 
+/* a sweep (or drive-cycle study) that did not finish: one line on stderr, as
+ * report's, saying the export is of its committed part (exit code unchanged) */
+static void rc_export_notice(const char *db) {
+  rc_diag diag = {{0}};
+  rc_store *s = NULL;
+  rc_run_info run = {0};
+  uint64_t n = 0;
+  if (rc_store_open_read(db, true, &s, &diag) == RC_OK && rc_store_has_table(s, "run") &&
+      rc_store_read_run(s, &run, &diag) == RC_OK && run.status &&
+      strcmp(run.status, "done") != 0 && rc_store_count(s, &n, &diag) == RC_OK) {
+    const bool cycle = run.n_inputs > 0 && run.input_key[0] &&
+                       !strcmp(run.input_key[0], RC_MERGE_CYCLE_KEY);
+    const char *cmd = cycle ? "cycle" : "batch";
+    const unsigned long long planned = (unsigned long long)(run.end - run.first);
+    if (!strcmp(run.status, "running"))
+      fprintf(stderr,
+              "railcal export: exported %llu of %llu planned samples: the sweep is still "
+              "running (or was killed); export again when it is done, or continue a killed "
+              "one with `%s %s ... --resume`\n",
+              (unsigned long long)n, planned, rc_cli_exe_name(), cmd);
+    else
+      fprintf(stderr,
+              "railcal export: exported %llu of %llu planned samples: the sweep is %s; "
+              "continue it with `%s %s ... --resume`\n",
+              (unsigned long long)n, planned, run.status, rc_cli_exe_name(), cmd);
+  }
+  rc_run_info_free(&run);
+  rc_store_close(s);
+}
+
 int rc_cmd_export(int argc, char **argv) {
   const char *db = NULL, *table = NULL, *out_path = NULL; /* NULL: samples */
-  bool csv = false, header = true;
+  bool csv = false, header = true, quiet = false;
   if (rc_cli_check(&rc_export_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
     const char *a = argv[i];
@@ -669,6 +705,8 @@ int rc_cmd_export(int argc, char **argv) {
       csv = true;
     } else if (strcmp(a, "--no-header") == 0) {
       header = false;
+    } else if (strcmp(a, "--quiet") == 0) {
+      quiet = true;
     } else if (strcmp(a, "--table") == 0) {
       if (i + 1 >= argc)
         return rc_cli_usage_error("export", "--table needs a table name (samples, summary, ...)");
@@ -700,7 +738,10 @@ int rc_cmd_export(int argc, char **argv) {
     return 2;
   }
   rc_diag diag = {{0}};
-  rc_status st = rc_store_export_csv(db, table, header, out, &diag);
+  rc_cli_read_progress pr;
+  rc_cli_read_progress_start(&pr, "export", quiet);
+  rc_status st = rc_store_export_csv_each(db, table, header, out, rc_cli_read_rows, &pr, &diag);
+  rc_cli_read_progress_end(&pr, st == RC_OK);
   int code = rc_status_exit_code(st);
   if (st != RC_OK) fprintf(stderr, "railcal export: %s\n", diag.msg);
   /* a write that failed is a failure while running (exit 1), not bad input */
@@ -717,5 +758,6 @@ int rc_cmd_export(int argc, char **argv) {
     }
     if (code != 0 && tmp[0]) unlink(tmp);
   }
+  if (code == 0 && (!table || !strcmp(table, "samples"))) rc_export_notice(db);
   return code;
 }
