@@ -272,13 +272,11 @@ static rc_status rc_check_name(const rc_param_set *s, rc_param_id id, rc_diag *d
 
 /* one value in unit, exact and readable back (rc_units_exact_value) */
 static void rc_dump_number(FILE *out, double v, const char *unit, rc_dump_form form) {
-  /* the stored form: as every earlier version stored it (17 digits, bare) */
-  if (form == RC_DUMP_STORED) {
-    fprintf(out, "%.17g", v);
-    return;
-  }
   char text[RC_EXACT_TEXT_MAX + 32];
-  rc_units_exact_value(text, sizeof text, v, unit);
+  if (form == RC_DUMP_STORED) /* as every earlier version stored it: 17 digits, bare */
+    snprintf(text, sizeof text, "%.17g", v);
+  else
+    rc_units_exact_value(text, sizeof text, v, unit);
   fputs(text, out);
 }
 
@@ -305,37 +303,30 @@ static void rc_dump_names(FILE *out, const double *v, const char *const *names, 
 }
 
 /* the values in YAML */
-static void rc_dump_real(FILE *out, const rc_param_info *info, const void *f,
-                         rc_dump_form form) {
+static void rc_dump_real(FILE *out, const rc_param_info *info, const void *f, rc_dump_form form) {
   rc_dump_number(out, *(const double *)f, info->unit, form);
 }
-static void rc_dump_int(FILE *out, const rc_param_info *info, const void *f,
-                         rc_dump_form form) {
+static void rc_dump_int(FILE *out, const rc_param_info *info, const void *f, rc_dump_form form) {
   (void)info, (void)form;
   fprintf(out, "%d", *(const int *)f);
 }
-static void rc_dump_bool(FILE *out, const rc_param_info *info, const void *f,
-                         rc_dump_form form) {
+static void rc_dump_bool(FILE *out, const rc_param_info *info, const void *f, rc_dump_form form) {
   (void)info, (void)form;
   fputs(*(const bool *)f ? "true" : "false", out);
 }
-static void rc_dump_enum(FILE *out, const rc_param_info *info, const void *f,
-                         rc_dump_form form) {
+static void rc_dump_enum(FILE *out, const rc_param_info *info, const void *f, rc_dump_form form) {
   (void)form;
   int v = (int)rc_param_types[info->type].get(f, 0);
   fputs(v >= 0 && v < rc_names_count(info->names) ? info->names[v] : "?", out);
 }
-static void rc_dump_map(FILE *out, const rc_param_info *info, const void *f,
-                         rc_dump_form form) {
+static void rc_dump_map(FILE *out, const rc_param_info *info, const void *f, rc_dump_form form) {
   const rc_param_type_ops *t = &rc_param_types[info->type];
   rc_dump_names(out, (const double *)f, t->elements, t->first, info->unit, form);
 }
-static void rc_dump_list(FILE *out, const rc_param_info *info, const void *f,
-                         rc_dump_form form) {
+static void rc_dump_list(FILE *out, const rc_param_info *info, const void *f, rc_dump_form form) {
   rc_dump_reals(out, ((const rc_list *)f)->v, ((const rc_list *)f)->n, info->unit, form);
 }
-static void rc_dump_signal(FILE *out, const rc_param_info *info, const void *f,
-                         rc_dump_form form) {
+static void rc_dump_signal(FILE *out, const rc_param_info *info, const void *f, rc_dump_form form) {
   const rc_signal *sg = (const rc_signal *)f;
   if (sg->n == 1) {
     rc_dump_number(out, sg->v[0], info->unit, form);
@@ -348,8 +339,7 @@ static void rc_dump_signal(FILE *out, const rc_param_info *info, const void *f,
   fputc('}', out);
 }
 
-static void rc_dump_opt(FILE *out, const rc_param_info *info, const void *f,
-                         rc_dump_form form) {
+static void rc_dump_opt(FILE *out, const rc_param_info *info, const void *f, rc_dump_form form) {
   const rc_opt_real *o = (const rc_opt_real *)f;
   if (o->has)
     rc_dump_number(out, o->v, info->unit, form);
@@ -890,7 +880,9 @@ static void rc_params_dump_as(const rc_params *p, FILE *out, rc_dump_form form) 
   }
 }
 
-void rc_params_dump(const rc_params *p, FILE *out) { rc_params_dump_as(p, out, RC_DUMP_SHORTEST); }
+void rc_params_dump(const rc_params *p, FILE *out) {
+  rc_params_dump_as(p, out, RC_DUMP_SHORTEST);
+}
 
 void rc_params_dump_stored(const rc_params *p, FILE *out) {
   rc_params_dump_as(p, out, RC_DUMP_STORED);
