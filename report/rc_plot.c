@@ -4,6 +4,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -189,17 +190,48 @@ void rc_plot_abort(rc_plot *p) {
   if (open) rc_plot_remove(p);
 }
 
-/* an image gnuplot could not write whole: the disk's state names the cause
- * (ENOSPC when the file system has no room left) */
+/* why an image gnuplot left short or missing could not be written: railcal
+ * appends up to 64 kB to it itself (the files are removed after) and keeps
+ * the system's error, ENOSPC on a full disk, EFBIG past a file-size limit,
+ * EDQUOT over a quota; 0 when the file system takes the bytes (then the fault
+ * is gnuplot's). SIGXFSZ is ignored meanwhile: past the limit the write must
+ * fail, not kill railcal */
+static int rc_image_write_errno(const char *path) {
+  int fd = open(path, O_WRONLY | O_APPEND | O_CREAT, 0644);
+  if (fd < 0) return errno;
+  struct sigaction ign = {0}, old;
+  ign.sa_handler = SIG_IGN;
+  sigemptyset(&ign.sa_mask);
+  bool masked = sigaction(SIGXFSZ, &ign, &old) == 0;
+  static const char zeros[4096];
+  int err = 0;
+  for (size_t done = 0; done < 65536 && !err;) {
+    ssize_t got = write(fd, zeros, sizeof zeros);
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) err = got < 0 ? errno : EIO;
+    else done += (size_t)got;
+  }
+  if (!err && fsync(fd) != 0 && errno != EINVAL) err = errno;
+  if (close(fd) != 0 && !err && errno != EINTR) err = errno;
+  if (masked) sigaction(SIGXFSZ, &old, NULL);
+  return err;
+}
+
+/* an image gnuplot could not write whole: the file system names the cause
+ * (the failed write's error, or ENOSPC when it has no room left) */
 static rc_status rc_image_fail(const rc_plot *p, const char *ext, const char *err,
                                rc_diag *diag) {
+  char path[PATH_MAX + RC_PLOT_NAME_MAX + 8];
+  snprintf(path, sizeof path, "%s/%s.%s", p->dir, p->name, ext);
+  int why = rc_image_write_errno(path);
   struct statvfs fs;
-  bool full = statvfs(p->dir, &fs) == 0 && (unsigned long long)fs.f_bavail * fs.f_frsize < 65536;
+  if (!why && statvfs(p->dir, &fs) == 0 && (unsigned long long)fs.f_bavail * fs.f_frsize < 65536)
+    why = ENOSPC;
   rc_plot_remove(p);
-  if (full)
-    return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s/%s.%s: %s (gnuplot wrote it "
+  if (why)
+    return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s: %s (gnuplot wrote it "
                         "incomplete; the plot's files are removed)",
-                        p->dir, p->name, ext, strerror(ENOSPC));
+                        path, strerror(why));
   return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s.gp but wrote no valid %s.%s%s%s",
                       p->dir, p->name, p->name, ext, err[0] ? ": " : "", err);
 }

@@ -317,6 +317,7 @@ static void rc_rep_inputs_init(rc_rep_sweep *w) {
     in->scale = 1.0;
     in->min = in->max = NAN;
     in->rho = NAN;
+    in->mw_z = NAN;
     rc_rep_quote(in->col, sizeof in->col, in->key);
     in->cycle = strncmp(in->key, "cycle.", 6) == 0 || strcmp(in->dist, "cycle") == 0;
     if (strcmp(in->key, "scenario.z") == 0) w->z = j;
@@ -487,7 +488,13 @@ static double rc_rep_perm_p(const long *n, int nb, long total, long k, double ch
  * permutation p-value (rc_rep_perm_p), valid for any counts; 1 when the rate is
  * 0 or 1 everywhere or only one bin has samples */
 double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt) {
+  bool perm;
+  return rc_rep_chi2_test(b, cnt, &perm);
+}
+
+double rc_rep_chi2_test(const rc_rep_bins *b, const long *cnt, bool *perm) {
   long n = 0, k = 0, n_min = 0;
+  *perm = false;
   int used = 0;
   for (int i = 0; i < b->nb; i++) {
     n += b->n[i];
@@ -500,11 +507,24 @@ double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt) {
   double chi2 = rc_rep_chi2_stat(b->n, cnt, b->nb, p);
   double e_min = (double)n_min * (p < 0.5 ? p : 1.0 - p);
   if (e_min >= RC_REP_MIN_EXPECTED) return gsl_cdf_chisq_Q(chi2, (double)(used - 1));
+  *perm = true;
   return rc_rep_perm_p(b->n, b->nb, n, k, chi2);
 }
 
 /* all failures together */
 static double rc_rep_chi2_p(const rc_rep_bins *b) { return rc_rep_chi2_counts(b, b->bo); }
+
+/* a ranks before b for "which spread moves it most": the smaller p, and among
+ * p-values at or below RC_REP_P_TIE (one tie: beyond what the test resolves)
+ * the larger Mann-Whitney |z| (the terminal's "points at"), then the wider
+ * range of bin rates, then the key's order */
+static bool rc_rep_moves_more(const rc_rep_input *a, const rc_rep_input *b) {
+  bool ta = a->chi2_p <= RC_REP_P_TIE, tb = b->chi2_p <= RC_REP_P_TIE;
+  if (!(ta && tb)) return a->chi2_p < b->chi2_p;
+  double za = isfinite(a->mw_z) ? a->mw_z : -1.0, zb = isfinite(b->mw_z) ? b->mw_z : -1.0;
+  if (za != zb) return za > zb;
+  return a->bo_max - a->bo_min > b->bo_max - b->bo_min;
+}
 
 /* "Where in z", from the z bins of the summary's rule (w->zt, the same from the
  * rows and from the tally): the chi-square test that every bin fails equally
@@ -540,12 +560,13 @@ static void rc_rep_z_where(rc_rep_sweep *w) {
 }
 
 /* after the streaming pass: where the failure rate is highest, and which spread
- * input moves it most (the smallest chi-square p-value below RC_REP_ALPHA; a drive
+ * input moves it most (the smallest chi-square p-value below RC_REP_ALPHA, ties
+ * at the test's floor broken as rc_rep_moves_more says; a drive
  * cycle's conditions are not spreads: its own section rates them) */
 void rc_rep_where(rc_rep_sweep *w) {
   w->z_p = NAN;
   if (w->z >= 0) rc_rep_z_where(w);
-  double best = RC_REP_ALPHA;
+  w->which = -1;
   for (int j = 0; j < w->n_in; j++) {
     rc_rep_input *in = &w->in[j];
     in->bo_min = INFINITY;
@@ -565,11 +586,26 @@ void rc_rep_where(rc_rep_sweep *w) {
         in->bo_max_bin = b;
       }
     }
-    in->chi2_p = j == w->z ? w->z_p : rc_rep_chi2_p(&in->bins);
-    if (j != w->z && !in->cycle && in->bo_max_bin >= 0 && in->chi2_p < best) {
-      best = in->chi2_p;
+    in->chi2_p = j == w->z ? w->z_p : rc_rep_chi2_test(&in->bins, in->bins.bo, &in->perm);
+    if (j != w->z && !in->cycle && in->bo_max_bin >= 0 && in->chi2_p < RC_REP_ALPHA &&
+        (w->which < 0 || rc_rep_moves_more(in, &w->in[w->which])))
       w->which = j;
+  }
+  /* the spreads tied with it (p <= RC_REP_P_TIE too), strongest first: the card
+   * names them, so the key order of the file decides nothing */
+  w->n_tied = 0;
+  if (w->which < 0 || !(w->in[w->which].chi2_p <= RC_REP_P_TIE)) return;
+  for (int j = 0; j < w->n_in; j++) {
+    const rc_rep_input *in = &w->in[j];
+    if (j == w->which || j == w->z || in->cycle || in->bo_max_bin < 0 ||
+        !(in->chi2_p <= RC_REP_P_TIE))
+      continue;
+    int at = w->n_tied++;
+    while (at > 0 && rc_rep_moves_more(in, &w->in[w->tied[at - 1]])) {
+      w->tied[at] = w->tied[at - 1];
+      at--;
     }
+    w->tied[at] = j;
   }
 }
 

@@ -29,6 +29,10 @@
  * costs so much that they would take more than RC_REP_PERM_BUDGET steps) */
 #define RC_REP_MIN_EXPECTED 5.0
 #define RC_REP_PERM_DRAWS 9999L
+/* "which spread moves it most": p-values at or below this are one tie (the
+ * permutation test's floor, 1 / (1 + RC_REP_PERM_DRAWS), and what the page
+ * prints as "< 0.0001"); a tie is broken by the terminal's Mann-Whitney |z| */
+#define RC_REP_P_TIE 1e-4
 #define RC_REP_PERM_MIN_DRAWS 999L
 #define RC_REP_PERM_BUDGET 4e8
 #define RC_REP_PERM_KEY 0x72637065u /* "rcpe": the draws' fixed Philox key */
@@ -84,6 +88,10 @@ typedef struct rc_rep_input {
   double bo_min, bo_max; /* lowest and highest bin failure rate */
   int bo_min_bin, bo_max_bin;
   double chi2_p; /* chi-square test that all bins share one rate: p-value */
+  bool perm;     /* chi2_p is the permutation test's (too few failures per bin) */
+  /* the largest |Mann-Whitney z| of a failure outcome in this input, the
+   * terminal's "points at" measure (batch/rc_summary); NaN when unknown */
+  double mw_z;
 } rc_rep_input;
 
 typedef struct rc_rep_outcome {
@@ -129,6 +137,8 @@ typedef struct rc_rep_sweep {
   int n_in, z, top; /* z: index of scenario.z or -1; top: largest |Spearman| with t_engage */
   rc_rep_input in[RC_SPREAD_MAX];
   int which;        /* the non-z input whose bins vary the failure rate most, or -1 */
+  /* the other spreads tied with it at p <= RC_REP_P_TIE, strongest first */
+  int n_tied, tied[RC_SPREAD_MAX];
   /* "Where in z": the failures over z in the summary's RC_TALLY_BINS bins,
    * counted from the rows or taken from the tally (one computation for both) */
   rc_rep_bins zt;
@@ -197,6 +207,8 @@ int rc_rep_failing(const rc_rep_sweep *w, int *list);
  * else a seeded Monte-Carlo permutation test (reproducible: the same table gives
  * the same p) */
 double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt);
+/* the same, and whether the p is the permutation test's */
+double rc_rep_chi2_test(const rc_rep_bins *b, const long *cnt, bool *perm);
 
 /* ---- plots (report/rc_report_plots.c) ---- */
 

@@ -181,16 +181,33 @@ static int rc_rep_spreads(const rc_rep_sweep *w) {
 
 /* which spread moves the failure rate, what drives t_engage, the worst case */
 static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
-  char d[600], v[160];
+  char d[1600], v[160];
   if (w->which >= 0 && w->failures > 0) {
     const rc_rep_input *in = &w->in[w->which];
     char a[48], b[48], ra[96], rb[96];
     rc_rep_bin_range(in, in->bo_min_bin, ra, sizeof ra);
     rc_rep_bin_range(in, in->bo_max_bin, rb, sizeof rb);
-    char pv[32];
-    snprintf(d, sizeof d, "failure rate from %s in %s to %s in %s (chi-square test p %s)",
-             rc_rep_pct(in->bo_min, a, sizeof a), ra, rc_rep_pct(in->bo_max, b, sizeof b), rb,
-             rc_rep_pvalue(in->chi2_p, true, pv, sizeof pv));
+    /* the test named as the one run; the floor of the permutation test is a bound */
+    char pv[48];
+    const char *test = in->perm ? "permutation test" : "chi-square test";
+    if (in->chi2_p <= RC_REP_P_TIE)
+      snprintf(pv, sizeof pv, "p \xe2\x89\xa4 0.0001");
+    else
+      snprintf(pv, sizeof pv, "p = %.2g", in->chi2_p);
+    int at = snprintf(d, sizeof d, "failure rate from %s in %s to %s in %s (%s %s)",
+                      rc_rep_pct(in->bo_min, a, sizeof a), ra,
+                      rc_rep_pct(in->bo_max, b, sizeof b), rb, test, pv);
+    /* inputs tied at the test's floor: named, the first by the terminal's measure */
+    if (w->n_tied > 0 && at > 0 && (size_t)at < sizeof d) {
+      at += snprintf(d + at, sizeof d - (size_t)at, "; tied at p \xe2\x89\xa4 0.0001 with");
+      for (int t = 0; t < w->n_tied && at > 0 && (size_t)at < sizeof d; t++)
+        at += snprintf(d + at, sizeof d - (size_t)at, "%s %s", t ? "," : "",
+                       w->in[w->tied[t]].key);
+      if (at > 0 && (size_t)at < sizeof d && isfinite(in->mw_z))
+        snprintf(d + at, sizeof d - (size_t)at,
+                 ", first by its Mann-Whitney |z| %.1f (the terminal's \"points at\")",
+                 in->mw_z);
+    }
     rc_rep_card(f, "key", "Which spread moves it most", in->key, d);
   } else if (w->failures > 0 && w->failures < w->n && rc_rep_spreads(w) > (w->z >= 0)) {
     rc_rep_card(f, "key", "Which spread moves it most", "none beyond chance",

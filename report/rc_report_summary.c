@@ -110,6 +110,12 @@ static int rc_rep_on_summary(void *user, const rc_summary_row *r) {
       w->in[j].rho = r->value;
       w->in[j].has_rho = true;
     }
+  } else if (strcmp(r->section, "failure_position") == 0 && r->text &&
+             strcmp(r->text, "z") == 0) {
+    /* the terminal's "points at" measure: the largest |z| of a failure outcome */
+    int j = rc_rep_input_index(w, r->name);
+    if (j >= 0 && isfinite(r->value) && !(fabs(r->value) <= w->in[j].mw_z))
+      w->in[j].mw_z = fabs(r->value);
   } else if (strcmp(r->section, "worst") == 0) {
     rc_rep_on_worst_row(w, r);
   }
@@ -219,6 +225,11 @@ static rc_status rc_rep_take(rc_rep_sweep *w, const rc_summary *s, rc_diag *diag
     in->s_hi = ib->bin[RC_SUMMARY_BINS - 1].hi;
     in->rho = ib->rho;
     in->has_rho = true;
+    in->mw_z = NAN;
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
+      if (rc_outcome_is_failure((rc_outcome)o) && s->count[o] && isfinite(ib->pos[o].z) &&
+          !(fabs(ib->pos[o].z) <= in->mw_z))
+        in->mw_z = fabs(ib->pos[o].z);
   }
   for (int i = 0; i < RC_REP_WORST; i++) {
     free(w->worst[i].command);
@@ -306,7 +317,7 @@ rc_status rc_rep_summary_use(rc_store *s, rc_rep_sweep *w, const char *exe, rc_d
       w->metric[k] = (rc_rep_stat){0, NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN};
     for (int j = 0; j < w->n_in; j++) {
       w->in[j].has_rho = w->in[j].s_range = false;
-      w->in[j].rho = NAN;
+      w->in[j].rho = w->in[j].mw_z = NAN;
     }
     w->n_worst = 0;
   }

@@ -1,9 +1,12 @@
 /* test_plot.c - plots drawn by gnuplot (report/rc_plot.c): gnuplot strings
  * escaped, the outcome colours, the PNG check on hand-made files, one plot
- * begun and finished into its four valid files, and a missing gnuplot named. */
+ * begun and finished into its four valid files, a missing gnuplot named, and an
+ * image cut short by the file system blamed on the file system, not on gnuplot. */
 #include <stdlib.h>
 #include <string.h>
 
+#include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "report/rc_plot.h"
@@ -104,6 +107,40 @@ static void test_plot_finish(void **state) {
   free(dat);
 }
 
+/* gnuplot's image cut short by a file-size limit (`ulimit -f`, as a full disk
+ * would): the message names the file and the system's error, not gnuplot, the
+ * status is a write failure (exit 1) and none of the plot's files is left */
+static void test_plot_write_fails(void **state) {
+  fixture *f = *state;
+  char gnuplot[RC_P];
+  if (!rc_gnuplot_find(gnuplot, sizeof gnuplot)) skip();
+  rc_plot p;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_plot_begin(&p, f->dir, "line", 640, 480, "a line", &diag), RC_OK);
+  fputs("# x y\n0 0\n1 1\n2 4\n", p.dat);
+  fputs("plot \"line.dat\" using 1:2 with lines title \"y = x^2\"\n", p.gp);
+  /* 3 kB a file: the data and script fit, no 640 x 480 PNG does */
+  struct rlimit old, lim;
+  assert_int_equal(getrlimit(RLIMIT_FSIZE, &old), 0);
+  lim = old;
+  lim.rlim_cur = 3072;
+  void (*was)(int) = signal(SIGXFSZ, SIG_IGN);
+  assert_int_equal(setrlimit(RLIMIT_FSIZE, &lim), 0);
+  rc_status st = rc_plot_finish(&p, gnuplot, &diag);
+  assert_int_equal(setrlimit(RLIMIT_FSIZE, &old), 0);
+  signal(SIGXFSZ, was);
+  assert_int_equal(st, RC_ERR_WRITE);
+  char want[RC_P + 64];
+  snprintf(want, sizeof want, "cannot write %s/line.png: File too large", f->dir);
+  assert_has(diag.msg, want);
+  assert_null(strstr(diag.msg, "gnuplot ran"));
+  static const char *const ext[] = {"line.dat", "line.gp", "line.png", "line.svg"};
+  for (int k = 0; k < 4; k++) {
+    char path[RC_P];
+    assert_int_equal(access(fpath(f, ext[k], path), F_OK), -1);
+  }
+}
+
 /* a gnuplot that does not exist: the message says which package to install */
 static void test_gnuplot_missing(void **state) {
   fixture *f = *state;
@@ -126,6 +163,7 @@ int main(void) {
       cmocka_unit_test(test_colors),
       cmocka_unit_test_setup_teardown(test_png_valid, setup, teardown),
       cmocka_unit_test_setup_teardown(test_plot_finish, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_plot_write_fails, setup, teardown),
       cmocka_unit_test_setup_teardown(test_gnuplot_missing, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -3,7 +3,8 @@
  * failure rate holds over all bins (asymptotic chi-square with large expected
  * counts, a seeded Monte-Carlo permutation test with small ones: against exact
  * enumeration, its level over many seeded null cases, its power on a strong
- * dependence), and the failure outcomes that occur. The page
+ * dependence), "which spread moves it most" when several inputs tie at the
+ * test's floor, and the failure outcomes that occur. The page
  * as a whole is tested through rc_report_write in test_report.c. */
 #include <math.h>
 #include <stdint.h>
@@ -161,6 +162,47 @@ static void test_strong_dependence(void **state) {
   assert_close(p, 1.0 / (1.0 + RC_REP_PERM_DRAWS), 1e-15);
 }
 
+/* "which spread moves it most" with three inputs at the permutation test's floor
+ * (8 failures in one of 10 bins of 40: no draw is as far out) and one without
+ * effect: the card's input is the one of the largest Mann-Whitney |z| (the
+ * terminal's "points at"), the other two are named as tied, strongest first,
+ * and the key order of the file changes none of it */
+static void t_floor_input(rc_rep_input *in, const char *key, double mw_z, int hot) {
+  memset(in, 0, sizeof *in);
+  in->key = key;
+  in->mw_z = mw_z;
+  in->bins.nb = 10;
+  for (int i = 0; i < 10; i++) in->bins.n[i] = 40;
+  if (hot >= 0) in->bins.bo[hot] = 8;
+  else in->bins.bo[3] = in->bins.bo[7] = 1;
+}
+
+static void test_which_ties(void **state) {
+  (void)state;
+  static const char *const key[4] = {"a.flat", "b.weak", "c.strong", "d.middle"};
+  static const double z[4] = {0.4, 5.1, 7.8, 6.0};
+  static const int hot[4] = {-1, 0, 9, 4};
+  static const int order[2][4] = {{0, 1, 2, 3}, {3, 2, 1, 0}};
+  for (int o = 0; o < 2; o++) {
+    rc_rep_sweep *w = calloc(1, sizeof *w);
+    assert_non_null(w);
+    w->z = -1;
+    w->n_in = 4;
+    w->failures = 26;
+    w->n = 400;
+    for (int j = 0; j < 4; j++) t_floor_input(&w->in[j], key[order[o][j]], z[order[o][j]], hot[order[o][j]]);
+    rc_rep_where(w);
+    assert_true(w->which >= 0);
+    assert_string_equal(w->in[w->which].key, "c.strong");
+    assert_true(w->in[w->which].perm);
+    assert_close(w->in[w->which].chi2_p, 1.0 / (1.0 + RC_REP_PERM_DRAWS), 1e-15);
+    assert_int_equal(w->n_tied, 2);
+    assert_string_equal(w->in[w->tied[0]].key, "d.middle");
+    assert_string_equal(w->in[w->tied[1]].key, "b.weak");
+    free(w);
+  }
+}
+
 /* the failure outcomes that occur, in enum order; ENGAGED and INVALID are none */
 static void test_failing(void **state) {
   (void)state;
@@ -187,6 +229,7 @@ int main(void) {
       cmocka_unit_test(test_small_counts_exact),
       cmocka_unit_test(test_uniform_level),
       cmocka_unit_test(test_strong_dependence),
+      cmocka_unit_test(test_which_ties),
       cmocka_unit_test(test_failing),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
