@@ -76,6 +76,7 @@ static const char rc_css[] =
     "min-width:170px;flex:1;overflow-wrap:anywhere}\n"
     ".card.main{border-left:6px solid #d62728;flex:1.6}\n"
     ".card.good{border-left:6px solid #2ca02c}\n"
+    ".card.bad{border-left:6px solid #d62728}\n"
     ".card .k{color:#5b6475;font-size:12px;letter-spacing:.03em;font-weight:bold}\n"
     ".card .v{font-size:26px;font-weight:bold;margin:2px 0;overflow-wrap:anywhere}\n"
     ".card.key .v{font-size:18px;font-family:'DejaVu Sans Mono',monospace;padding:5px 0}\n"

@@ -11,14 +11,103 @@
 #include "batch/rc_summary.h"
 #include "report/rc_html.h"
 #include "report/rc_report.h"
+#include "optimize/rc_tune.h"
+#include "optimize/rc_tune_out.h"
 #include "results/rc_tune_store.h"
 
 static void rc_tune_pct(char *buf, size_t size, double v) { rc_report_format_rate(v, buf, size); }
+
+/* the verdict of the constraints from the tune_constraints rows: the terminal's
+ * own NOT VALIDATED lines (optimize/rc_tune_out.c's rc_tune_print_not_validated,
+ * fed with the rows as the spec's constraints and the tuned gains' figures, so
+ * the page cannot say otherwise than the terminal did) into text, one line
+ * each; how many, -1 when out of memory. *broken: constraints the tuned gains
+ * break on the tuning set itself (not feasible) */
+static int rc_tune_verdict(const rc_rep_tune *t, char **text, int *broken) {
+  *text = NULL;
+  *broken = 0;
+  if (t->n_con_rows <= 0) return 0;
+  rc_tune_spec *spec = calloc(1, sizeof *spec);
+  rc_tune_summary *sum = calloc(1, sizeof *sum);
+  rc_tune_figures *in = calloc(1, sizeof *in), *val = calloc(1, sizeof *val);
+  size_t len = 0;
+  FILE *ms = spec && sum && in && val ? open_memstream(text, &len) : NULL;
+  if (!ms) {
+    free(spec), free(sum), free(in), free(val);
+    return -1;
+  }
+  for (int k = 0; k < RC_TUNE_CON_MAX; k++) in->con_ok[k] = val->con_ok[k] = true;
+  for (int i = 0; i < t->n_con_rows; i++) {
+    const rc_tune_con *k = &t->con[i];
+    int metric = rc_enum_lookup(rc_tune_metric_names, k->metric),
+        stat = rc_enum_lookup(rc_tune_cstat_names, k->stat);
+    if (k->idx < 0 || k->idx >= RC_TUNE_CON_MAX || metric < 0 || stat < 0) continue;
+    if (rc_tune_con_of(t, k->idx, "in_sample", "after") != k) continue;
+    rc_tune_constraint *c = &spec->con[k->idx];
+    c->metric = (rc_tune_metric)metric;
+    c->stat = (rc_tune_cstat)stat;
+    c->bound = k->bound;
+    if (k->idx >= spec->n_con) spec->n_con = k->idx + 1;
+    in->con_ok[k->idx] = k->ok != 0;
+    in->con_value[k->idx] = k->value;
+    *broken += !k->ok;
+    const rc_tune_con *v = rc_tune_con_of(t, k->idx, "validation", "after");
+    if (v) {
+      val->con_ok[k->idx] = v->ok != 0;
+      val->con_value[k->idx] = v->value;
+    }
+  }
+  sum->in_after = *in;
+  sum->val_after = *val;
+  int lines = rc_tune_print_not_validated(ms, "", spec, sum);
+  bool bad = fclose(ms) != 0;
+  free(spec), free(sum), free(in), free(val);
+  return bad ? -1 : lines;
+}
+
+/* a card of class cls (NULL: plain) */
+static void rc_tune_card(FILE *f, const char *cls, const char *k, const char *v, const char *d) {
+  fprintf(f, "<div class=\"card%s%s\"><div class=\"k\">", cls ? " " : "", cls ? cls : "");
+  rc_html_text(f, k);
+  fputs("</div><div class=\"v\">", f);
+  rc_html_text(f, v);
+  fputs("</div><div class=\"d\">", f);
+  rc_html_text(f, d);
+  fputs("</div></div>\n", f);
+}
+
+/* the verdict as the first card, red, when the tuned gains are NOT VALIDATED
+ * or break a constraint on the tuning set: the headline a forwarded page is
+ * read by; true when it is such a failure */
+static bool rc_tune_verdict_card(FILE *f, const rc_rep_tune *t) {
+  char *text = NULL;
+  int broken = 0, lines = rc_tune_verdict(t, &text, &broken);
+  bool failed = lines > 0 || broken > 0;
+  if (lines > 0) {
+    /* the terminal's lines, one after the other (each begins " NOT VALIDATED: ") */
+    size_t n = strlen(text);
+    while (n > 0 && text[n - 1] == '\n') text[--n] = '\0';
+    for (char *c = text; *c; c++)
+      if (*c == '\n') *c = ';';
+    char *d = text;
+    while (*d == ' ') d++;
+    rc_tune_card(f, "main bad", "Validation", "NOT VALIDATED", d);
+  } else if (broken > 0) {
+    char d[200];
+    snprintf(d, sizeof d, "the tuned gains break %d constraint%s on the tuning set itself "
+             "(the Constraints table marks it ✗)", broken, broken > 1 ? "s" : "");
+    rc_tune_card(f, "main bad", "Validation", "NOT FEASIBLE", d);
+  }
+  free(text);
+  return failed;
+}
 
 void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
   const char *set = rc_tune_val_of(t, "validation", "after") ? "validation" : "in_sample";
   const rc_tune_val *b = rc_tune_val_of(t, set, "before"), *a = rc_tune_val_of(t, set, "after");
   char x[48], y[48], v[160], d[300];
+  /* green only when the constraints hold on both sets */
+  bool failed = rc_tune_verdict_card(f, t);
   if (a) {
     rc_fmt_num(x, sizeof x, b ? b->objective * 1e3 : NAN);
     rc_fmt_num(y, sizeof y, a->objective * 1e3);
@@ -29,11 +118,7 @@ void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
     else
       snprintf(d, sizeof d, "objective before → after tuning, on the %s sample set (n = %ld)",
                set, a->n);
-    fputs("<div class=\"card good\"><div class=\"k\">Tuning: objective</div><div class=\"v\">", f);
-    rc_html_text(f, v);
-    fputs("</div><div class=\"d\">", f);
-    rc_html_text(f, d);
-    fputs("</div></div>\n", f);
+    rc_tune_card(f, failed ? NULL : "good", "Tuning: objective", v, d);
     rc_tune_pct(x, sizeof x, b ? b->bo : NAN);
     rc_tune_pct(y, sizeof y, a->bo);
     snprintf(v, sizeof v, "%s → %s", x, y);
@@ -321,7 +406,12 @@ static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *
     else
       fprintf(f, "<td class=\"n\">%.0f</td>", g->samples);
     double tol = 1e-6 * (g->upper - g->lower);
-    if (isfinite(g->tuned) && g->tuned <= g->lower + tol)
+    if (g->samples == 0)
+      /* no sample ran its state: the tuned value is arbitrary, a bound tells
+       * nothing (the terminal gives no bound advice either, tune leaves it out of
+       * the overlay and the DCM) */
+      fputs("<td>no advice: not identified (left out of the overlay and the DCM)</td>", f);
+    else if (isfinite(g->tuned) && g->tuned <= g->lower + tol)
       fputs("<td><b>at lower bound</b>: widen it if the limit it stands for allows</td>", f);
     else if (isfinite(g->tuned) && g->tuned >= g->upper - tol)
       fputs("<td><b>at upper bound</b>: widen it if the limit it stands for allows</td>", f);

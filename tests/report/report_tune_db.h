@@ -63,6 +63,13 @@ static inline void write_tune_db(const char *path, int *n_gains, bool with_con) 
     f[i].blockout_rate = i % 2 ? 0.125 : 0.25;
     f[i].blockout_lo = 0.0;
     f[i].blockout_hi = 0.5;
+    /* the shipped file's own constraints: met on every set, at their bound */
+    f[i].n_con = spec->n_con;
+    for (int k = 0; k < spec->n_con; k++) {
+      f[i].con_value[k] = spec->con[k].bound;
+      f[i].con_ok[k] = true;
+    }
+    f[i].con_all_ok = true;
     if (with_con) {
       static const double v[4] = {0.25, 0.375, 0.25, 0.625};
       f[i].n_con = 1;

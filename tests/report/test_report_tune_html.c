@@ -3,7 +3,9 @@
  * numbers: the cards show the objective in ms and the block-out rates as the
  * page formats them, the section lists the tuned gains exactly as --set
  * options, and the constraints' table gives value and margin per set with the
- * plain warning when the validation set breaks what the tuning set met. */
+ * plain warning when the validation set breaks what the tuning set met; then
+ * the headline leads with a red NOT VALIDATED card in the terminal's words, and
+ * a gain the set does not identify gets no advice to widen its bound. */
 #include "report_tune_db.h"
 
 static char *section(const rc_rep_tune *t, const rc_rep_ctx *c, bool cards) {
@@ -41,6 +43,9 @@ static void test_tune_section(void **state) {
   assert_has(cards, "210 → 160 ms");
   assert_has(cards, "validation sample set (n = 16)");
   assert_has(cards, "25.0 % → 12.5 %");
+  /* no constraint broken: no verdict card, the objective's card is green */
+  assert_has(cards, "<div class=\"card good\"><div class=\"k\">Tuning: objective");
+  assert_null(strstr(cards, "NOT VALIDATED"));
   free(cards);
 
   /* the section: the tuned gains exactly, as --set options */
@@ -91,7 +96,23 @@ static void test_tune_constraints(void **state) {
   assert_null(strstr(html, ">m/s<"));
   assert_null(strstr(html, " m/s"));
   assert_has(html, "<b>Not validated:</b> the tuned gains meet 1 constraint on the tuning set");
+  /* a gain no sample of the set ran (samples in state 0) gets no bound advice:
+   * any value gives the same figures, as the terminal says */
+  assert_has(html, "<b>0: not identified</b>");
+  assert_null(strstr(html, "widen it"));
   free(html);
+
+  /* the headline: the verdict first, red, in the terminal's words (v_ring p99
+   * 0.375 m/s on the tuning set, 0.625 m/s on the validation set, bound 0.5 m/s),
+   * and no green card beside it */
+  char *cards = section(t, NULL, true);
+  assert_has(cards, "<div class=\"card main bad\"><div class=\"k\">Validation</div>"
+                    "<div class=\"v\">NOT VALIDATED</div><div class=\"d\">NOT VALIDATED: the "
+                    "tuned gains meet v_ring p99 &lt;= 500 mm/s on the sample set (375 mm/s) but "
+                    "break it on the validation set (625 mm/s)</div></div>");
+  assert_true(strstr(cards, "NOT VALIDATED") < strstr(cards, "Tuning: objective"));
+  assert_null(strstr(cards, "card good"));
+  free(cards);
   rc_rep_tune_free(t);
   rc_store_close(s);
 }
