@@ -2,6 +2,7 @@
  * (fork/exec, no shell), checked outputs. */
 #include "report/rc_plot.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <signal.h>
@@ -12,6 +13,7 @@
 #include <sys/statvfs.h>
 #include <sys/types.h>
 #include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 /* gnuplot's stderr kept for the error message [bytes] */
@@ -116,9 +118,113 @@ void rc_gp_str(FILE *f, const char *s) {
   fputc('"', f);
 }
 
+/* ---- scripts someone changed: the mark on railcal's own ---- */
+
+#define RC_PLOT_MARK "# railcal: fnv1a64 "
+#define RC_PLOT_SCRIPT_MAX (8L << 20) /* a longer .gp is nobody's plot of railcal */
+
+/* the run whose scripts a tidy keeps (rc_plot_run_begin) */
+static unsigned long long rc_plot_run_id;
+
+void rc_plot_run_begin(void) {
+  static unsigned long long count;
+  struct timespec ts = {0};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  rc_plot_run_id = ((unsigned long long)ts.tv_sec * 1000000000ull + (unsigned long long)ts.tv_nsec) ^
+                   ((unsigned long long)getpid() << 40) ^ (++count * 0x9e3779b97f4a7c15ull);
+}
+
+static unsigned long long rc_fnv1a64(const char *b, size_t n) {
+  unsigned long long h = 0xcbf29ce484222325ull;
+  for (size_t i = 0; i < n; i++) h = (h ^ (unsigned char)b[i]) * 0x100000001b3ull;
+  return h;
+}
+
+/* the whole file into a malloc'ed buffer (NUL-terminated), NULL on failure
+ * (errno set; EFBIG for a file too long to be a plot's script) */
+static char *rc_slurp(const char *path, size_t *len) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  char *buf = NULL;
+  long size = -1;
+  if (fseek(f, 0, SEEK_END) == 0) size = ftell(f);
+  if (size >= 0 && size <= RC_PLOT_SCRIPT_MAX && fseek(f, 0, SEEK_SET) == 0)
+    buf = malloc((size_t)size + 1);
+  if (!buf) {
+    fclose(f);
+    errno = size > RC_PLOT_SCRIPT_MAX ? EFBIG : EIO;
+    return NULL;
+  }
+  *len = fread(buf, 1, (size_t)size, f);
+  buf[*len] = '\0';
+  fclose(f);
+  return buf;
+}
+
+int rc_plot_script_ours(const char *path, unsigned long long *run) {
+  size_t n = 0;
+  char *b = rc_slurp(path, &n);
+  if (!b) return errno == ENOENT ? -1 : 0;
+  /* the mark is the last line, whole: "# railcal: fnv1a64 HASH run RUN\n" */
+  int ours = 0;
+  if (n > 0 && b[n - 1] == '\n') {
+    size_t at = n - 1;
+    while (at > 0 && b[at - 1] != '\n') at--;
+    unsigned long long h = 0, r = 0;
+    char tail = 0;
+    if (strncmp(b + at, RC_PLOT_MARK, strlen(RC_PLOT_MARK)) == 0 &&
+        sscanf(b + at + strlen(RC_PLOT_MARK), "%16llx run %llu%c", &h, &r, &tail) == 3 &&
+        tail == '\n' && h == rc_fnv1a64(b, at)) {
+      ours = 1;
+      if (run) *run = r;
+    }
+  }
+  free(b);
+  return ours;
+}
+
+/* the mark after the script's last byte: it is railcal's, unchanged */
+static int rc_plot_mark(const char *path) {
+  size_t n = 0;
+  char *b = rc_slurp(path, &n);
+  if (!b) return errno ? errno : EIO;
+  unsigned long long h = rc_fnv1a64(b, n);
+  free(b);
+  FILE *f = fopen(path, "a");
+  if (!f) return errno;
+  errno = 0;
+  int bad = fprintf(f, RC_PLOT_MARK "%016llx run %llu\n", h, rc_plot_run_id) < 0 || fflush(f) != 0;
+  int err = bad ? (errno ? errno : EIO) : 0;
+  if (fclose(f) != 0 && !err) err = errno ? errno : EIO;
+  return err;
+}
+
+/* the script's file: NAME.gp unless someone changed that one (then it stays,
+ * and the first of NAME.new.gp, NAME.new2.gp ... that is free or railcal's) */
+static rc_status rc_plot_pick_script(rc_plot *p, rc_diag *diag) {
+  char path[PATH_MAX + RC_PLOT_NAME_MAX + 24];
+  for (int k = 0; k < 10; k++) {
+    if (k == 0)
+      snprintf(p->script, sizeof p->script, "%s.gp", p->name);
+    else if (k == 1)
+      snprintf(p->script, sizeof p->script, "%s.new.gp", p->name);
+    else
+      snprintf(p->script, sizeof p->script, "%s.new%d.gp", p->name, k);
+    snprintf(path, sizeof path, "%s/%s", p->dir, p->script);
+    if (rc_plot_script_ours(path, NULL) != 0) return RC_OK;
+    p->kept = true;
+  }
+  return rc_diag_fail(diag, RC_ERR_IO, "cannot write a script for %s/%s: %s.gp and %s.new.gp to "
+                      "%s.new9.gp were all changed since railcal wrote them; move them away",
+                      p->dir, p->name, p->name, p->name, p->name);
+}
+
 static FILE *rc_plot_open(const rc_plot *p, const char *ext, rc_diag *diag) {
-  char path[PATH_MAX + RC_PLOT_NAME_MAX + 8];
-  snprintf(path, sizeof path, "%s/%s.%s", p->dir, p->name, ext);
+  char path[PATH_MAX + RC_PLOT_NAME_MAX + 24];
+  if (strcmp(ext, "gp") == 0)
+    snprintf(path, sizeof path, "%s/%s", p->dir, p->script);
+  else
+    snprintf(path, sizeof path, "%s/%s.%s", p->dir, p->name, ext);
   FILE *f = fopen(path, "w");
   if (!f) rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", path, strerror(errno));
   return f;
@@ -133,6 +239,8 @@ rc_status rc_plot_begin(rc_plot *p, const char *dir, const char *name, int width
   snprintf(p->name, sizeof p->name, "%s", name);
   p->width = width;
   p->height = height;
+  rc_status picked = rc_plot_pick_script(p, diag);
+  if (picked != RC_OK) return picked;
   p->dat = rc_plot_open(p, "dat", diag);
   if (!p->dat) return RC_ERR_IO;
   p->gp = rc_plot_open(p, "gp", diag);
@@ -147,9 +255,10 @@ rc_status rc_plot_begin(rc_plot *p, const char *dir, const char *name, int width
           name, what, name);
   FILE *g = p->gp;
   fprintf(g,
-          "# %s.gp - %s (railcal)\n"
-          "# remake %s.png and %s.svg from %s.dat: run `gnuplot %s.gp` in this directory;\n"
-          "# restyle freely (colours, ranges, titles): everything below is plain gnuplot 5.\n"
+          "# %s - %s (railcal)\n"
+          "# remake %s.png and %s.svg from %s.dat: run `gnuplot %s` in this directory;\n"
+          "# restyle freely (colours, ranges, titles): everything below is plain gnuplot 5;\n"
+          "# once changed, railcal keeps this script (a new report writes NAME.new.gp).\n"
           "set encoding utf8\n"
           "do for [rc_term = 1:2] {\n"
           "  if (rc_term == 1) {\n"
@@ -167,16 +276,21 @@ rc_status rc_plot_begin(rc_plot *p, const char *dir, const char *name, int width
           "  set grid lc rgb \"#dddddd\" lw 1 dt 1\n"
           "  set key opaque box lc rgb \"#cccccc\"\n"
           "  set style fill solid 0.85 noborder\n",
-          name, what, name, name, name, name, width, height, name, width, height, name);
+          p->script, what, name, name, name, p->script, width, height, name, width, height, name);
   return RC_OK;
 }
 
 /* remove the plot's files: nothing of a plot that failed is left as if complete */
 static void rc_plot_remove(const rc_plot *p) {
-  static const char *const ext[] = {"dat", "gp", "png", "svg"};
-  char path[PATH_MAX + RC_PLOT_NAME_MAX + 8];
-  for (int k = 0; k < 4; k++) {
+  static const char *const ext[] = {"dat", "png", "svg"};
+  char path[PATH_MAX + RC_PLOT_NAME_MAX + 24];
+  for (int k = 0; k < 3; k++) {
     snprintf(path, sizeof path, "%s/%s.%s", p->dir, p->name, ext[k]);
+    unlink(path);
+  }
+  /* the script railcal wrote (never a kept NAME.gp of someone) */
+  if (p->script[0]) {
+    snprintf(path, sizeof path, "%s/%s", p->dir, p->script);
     unlink(path);
   }
 }
@@ -232,8 +346,8 @@ static rc_status rc_image_fail(const rc_plot *p, const char *ext, const char *er
     return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s: %s (gnuplot wrote it "
                         "incomplete; the plot's files are removed)",
                         path, strerror(why));
-  return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s.gp but wrote no valid %s.%s%s%s",
-                      p->dir, p->name, p->name, ext, err[0] ? ": " : "", err);
+  return rc_diag_fail(diag, RC_ERR_INTERNAL, "gnuplot ran %s/%s but wrote no valid %s.%s%s%s",
+                      p->dir, p->script, p->name, ext, err[0] ? ": " : "", err);
 }
 
 /* ---- checking the images ---- */
@@ -354,7 +468,7 @@ static void rc_trim(char *s) {
 
 rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag) {
   char err[RC_PLOT_ERR_KEEP];
-  char script[RC_PLOT_NAME_MAX + 8], png[PATH_MAX + RC_PLOT_NAME_MAX + 8],
+  char script[RC_PLOT_NAME_MAX + 16], png[PATH_MAX + RC_PLOT_NAME_MAX + 8],
       svg[PATH_MAX + RC_PLOT_NAME_MAX + 8];
   int code = 0;
   bool bad = false;
@@ -373,13 +487,25 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag) {
   p->dat = p->gp = NULL;
   if (bad) {
     rc_plot_remove(p);
+    if (strcmp(which, "gp") == 0)
+      return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s/%s: %s (the plot's files are "
+                          "removed)", p->dir, p->script, err_no ? strerror(err_no) : "write error");
     return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s/%s.%s: %s (the plot's files are "
                         "removed)", p->dir, p->name, which,
                         err_no ? strerror(err_no) : "write error");
   }
+  /* the mark: the script is railcal's until someone changes it */
+  char gp_path[PATH_MAX + RC_PLOT_NAME_MAX + 24];
+  snprintf(gp_path, sizeof gp_path, "%s/%s", p->dir, p->script);
+  int mark_err = rc_plot_mark(gp_path);
+  if (mark_err) {
+    rc_plot_remove(p);
+    return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s: %s (the plot's files are removed)",
+                        gp_path, strerror(mark_err));
+  }
   if (!gnuplot || !gnuplot[0]) return rc_diag_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
 
-  snprintf(script, sizeof script, "%s.gp", p->name);
+  snprintf(script, sizeof script, "%s", p->script);
   snprintf(png, sizeof png, "%s/%s.png", p->dir, p->name);
   snprintf(svg, sizeof svg, "%s/%s.svg", p->dir, p->name);
   /* no stale image from an earlier run can pass the check */
@@ -404,4 +530,86 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag) {
   if (!rc_png_valid(png, NULL, NULL)) return rc_image_fail(p, "png", err, diag);
   if (!rc_svg_valid(svg)) return rc_image_fail(p, "svg", err, diag);
   return RC_OK;
+}
+
+/* ---- a directory shared by several runs ---- */
+
+/* dir/NAME.dat begins with railcal's header line ("# NAME.dat - ... (railcal)") */
+static bool rc_plot_dat_ours(const char *dir, const char *stem) {
+  char path[PATH_MAX + 2 * RC_PLOT_NAME_MAX], head[2 * RC_PLOT_NAME_MAX + 32],
+      want[2 * RC_PLOT_NAME_MAX + 32];
+  snprintf(path, sizeof path, "%s/%s.dat", dir, stem);
+  FILE *f = fopen(path, "r");
+  if (!f) return false;
+  bool ok = fgets(head, sizeof head, f) != NULL;
+  fclose(f);
+  snprintf(want, sizeof want, "# %s.dat - ", stem);
+  return ok && strncmp(head, want, strlen(want)) == 0;
+}
+
+/* the script of this run that stands in for a kept stem.gp, or NULL */
+static const char *rc_plot_stand_in(const char *dir, const char *stem, char *buf, size_t size) {
+  for (int k = 1; k < 10; k++) {
+    char path[PATH_MAX + 2 * RC_PLOT_NAME_MAX];
+    if (k == 1)
+      snprintf(buf, size, "%s.new.gp", stem);
+    else
+      snprintf(buf, size, "%s.new%d.gp", stem, k);
+    snprintf(path, sizeof path, "%s/%s", dir, buf);
+    unsigned long long run = 0;
+    if (rc_plot_script_ours(path, &run) == 1 && run == rc_plot_run_id) return buf;
+  }
+  return NULL;
+}
+
+int rc_plot_dir_tidy(const char *dir, const char *who, FILE *err) {
+  DIR *d = opendir(dir);
+  if (!d) return 0;
+  char gone[1024] = "";
+  int removed = 0;
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    size_t len = strlen(e->d_name);
+    if (e->d_name[0] == '.' || len < 4 || len - 3 > RC_PLOT_NAME_MAX + 8 ||
+        strcmp(e->d_name + len - 3, ".gp") != 0)
+      continue;
+    char stem[RC_PLOT_NAME_MAX + 16], path[PATH_MAX + 2 * RC_PLOT_NAME_MAX], other[RC_PLOT_NAME_MAX + 24];
+    snprintf(stem, sizeof stem, "%.*s", (int)(len - 3), e->d_name);
+    snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+    unsigned long long run = 0;
+    int ours = rc_plot_script_ours(path, &run);
+    if (ours == 1 && run != rc_plot_run_id) {
+      /* an earlier run's plot, unchanged, that this run did not draw */
+      static const char *const ext[] = {"dat", "png", "svg", "gp"};
+      for (int k = 0; k < 4; k++) {
+        snprintf(path, sizeof path, "%s/%s.%s", dir, stem, ext[k]);
+        unlink(path);
+      }
+      /* a stand-in script (NAME.new.gp) is no plot of its own */
+      const char *dot = strrchr(stem, '.');
+      if (dot && strncmp(dot, ".new", 4) == 0) continue;
+      size_t at = strlen(gone);
+      if (at + strlen(stem) + 8 < sizeof gone)
+        snprintf(gone + at, sizeof gone - at, "%s%s", removed ? ", " : "", stem);
+      removed++;
+    } else if (ours == 0 && rc_plot_stand_in(dir, stem, other, sizeof other)) {
+      if (err)
+        fprintf(err, "%s: kept %s/%s: it was changed since railcal wrote it (or is not "
+                     "railcal's); the page's %s is drawn from the new script %s/%s, and "
+                     "`gnuplot %s` in %s redraws it your way from the new %s.dat\n",
+                who, dir, e->d_name, stem, dir, other, e->d_name, dir, stem);
+    } else if (ours == 0 && rc_plot_dat_ours(dir, stem)) {
+      if (err)
+        fprintf(err, "%s: kept %s/%s and its plot (.dat, .png, .svg) of an earlier run: the "
+                     "script was changed since railcal wrote it (or is older than railcal's "
+                     "mark); this run does not draw %s\n",
+                who, dir, e->d_name, stem);
+    }
+  }
+  closedir(d);
+  if (removed && err)
+    fprintf(err, "%s: removed the files (.gp, .dat, .png, .svg) of %d plot%s an earlier run of "
+                 "railcal wrote into %s and this one does not draw: %s\n",
+            who, removed, removed > 1 ? "s" : "", dir, gone);
+  return removed;
 }

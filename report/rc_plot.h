@@ -52,6 +52,11 @@ bool rc_gnuplot_find(char *path, size_t size);
 typedef struct rc_plot {
   char dir[PATH_MAX];
   char name[RC_PLOT_NAME_MAX + 1];
+  /* the script's file: NAME.gp, or NAME.new.gp (NAME.new2.gp ...) when DIR
+   * holds a NAME.gp that someone changed since railcal wrote it (kept: the
+   * user's restyling is never overwritten) */
+  char script[RC_PLOT_NAME_MAX + 16];
+  bool kept;         /* DIR/NAME.gp is someone's and was left alone */
   FILE *dat;         /* NAME.dat: the caller writes the data */
   FILE *gp;          /* NAME.gp: the caller writes the plot commands */
   int width, height; /* pixels of the PNG (the SVG has the same size) */
@@ -70,6 +75,27 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag);
 
 /* close the files of a plot that is not finished (after an error); NULL-safe */
 void rc_plot_abort(rc_plot *p);
+
+/* ---- a directory shared by several runs ----
+ * Every script railcal writes ends with a line "# railcal: fnv1a64 HASH run
+ * RUN" (the hash of the bytes above it): a script whose line is missing or
+ * whose bytes no longer match was changed by someone (or is not railcal's)
+ * and is never overwritten or removed. */
+
+/* begin a run that writes plots (report, plot): a new run id for the scripts'
+ * last line */
+void rc_plot_run_begin(void);
+
+/* 1: path is a script railcal wrote and nobody changed since (its run id
+ * into run when run is not NULL); 0: someone's; -1: no such file */
+int rc_plot_script_ours(const char *path, unsigned long long *run);
+
+/* after a run's plots: remove the files (NAME.gp, .dat, .png, .svg) of every
+ * plot an earlier run of railcal wrote into dir that this run did not write,
+ * unless its script was changed (then they are kept and a note says so); a
+ * note on err for each script kept or plot removed, prefixed by who ("railcal
+ * report"); the count of plots removed */
+int rc_plot_dir_tidy(const char *dir, const char *who, FILE *err);
 
 /* the key below the plot, under the x axis label with room between them: gnuplot
  * grows the bottom margin by the key's rows itself, the extra height (1.5 lines)

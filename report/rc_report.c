@@ -187,8 +187,12 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   if (st == RC_OK) st = rc_mkdir_p(dir, diag);
   if (st == RC_OK) {
     rc_rep_ctx c = {p.store, dir, gnuplot, &res->plots, diag, o->exe ? o->exe : "railcal"};
+    rc_plot_run_begin();
     st = rc_rep_plots(&c, &p, o);
     if (st == RC_OK) st = rc_rep_write_page(&c, &p, db, o, res);
+    /* DIR holds this page's plots only: an earlier report's others go, a
+     * script someone changed stays (each named on stderr) */
+    if (st == RC_OK) rc_plot_dir_tidy(dir, "railcal report", stderr);
   }
   if (st == RC_OK) rc_rep_result(&p, res);
   rc_rep_sweep_free(p.w);

@@ -473,9 +473,12 @@ rc_status rc_trace_plot(const char *const *csv, int n, const char *const *labels
     for (int k = 0; k < n && used < sizeof ttl; k++)
       used += (size_t)snprintf(ttl + used, sizeof ttl - used, "%s%s", k ? " vs " : "", tr[k].label);
   }
+  rc_plot_run_begin();
   for (int which = 0; which < 3 && st == RC_OK; which++)
     st = rc_tr_plot_one(tr, n, ttl, which, dir, gnuplot, made, diag);
   if (st == RC_OK) st = rc_tr_plot_overview(tr, n, ttl, dir, gnuplot, made, diag);
+  /* DIR holds these plots only: an earlier run's others go, a changed script stays */
+  if (st == RC_OK) rc_plot_dir_tidy(dir, "railcal", stderr);
 cleanup:
   for (int k = 0; k < n; k++) rc_tr_free(&tr[k]);
   return st;

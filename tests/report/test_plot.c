@@ -1,7 +1,8 @@
 /* test_plot.c - plots drawn by gnuplot (report/rc_plot.c): gnuplot strings
  * escaped, the outcome colours, the PNG check on hand-made files, one plot
  * begun and finished into its four valid files, a missing gnuplot named, and an
- * image cut short by the file system blamed on the file system, not on gnuplot. */
+ * image cut short by the file system blamed on the file system, not on gnuplot,
+ * and a directory shared by runs: a changed script kept, stale plots removed. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -141,6 +142,110 @@ static void test_plot_write_fails(void **state) {
   }
 }
 
+/* a line plot NAME into f->dir, finished; its status */
+static rc_status t_line(fixture *f, const char *gnuplot, const char *name, rc_plot *p) {
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_plot_begin(p, f->dir, name, 320, 240, "a line", &diag), RC_OK);
+  fprintf(p->dat, "# x y\n0 0\n1 1\n");
+  fprintf(p->gp, "plot \"%s.dat\" using 1:2 with lines title \"y\"\n", name);
+  rc_status st = rc_plot_finish(p, gnuplot, &diag);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  return st;
+}
+
+/* a script someone changed is kept, byte for byte: the next run writes its
+ * script as NAME.new.gp (and draws the images from that), and says so */
+static void test_plot_keeps_edited(void **state) {
+  fixture *f = *state;
+  char gnuplot[RC_P], gp[RC_P], gp_new[RC_P];
+  if (!rc_gnuplot_find(gnuplot, sizeof gnuplot)) skip();
+  rc_plot p;
+  rc_plot_run_begin();
+  assert_int_equal(t_line(f, gnuplot, "line", &p), RC_OK);
+  assert_string_equal(p.script, "line.gp");
+  assert_false(p.kept);
+  fpath(f, "line.gp", gp);
+  assert_int_equal(rc_plot_script_ours(gp, NULL), 1);
+  /* railcal's, unchanged: the next run replaces it */
+  rc_plot_run_begin();
+  assert_int_equal(t_line(f, gnuplot, "line", &p), RC_OK);
+  assert_string_equal(p.script, "line.gp");
+  /* restyled by its user: no longer railcal's */
+  FILE *e = fopen(gp, "a");
+  assert_non_null(e);
+  fputs("# my colours\n", e);
+  fclose(e);
+  char *edited = read_all(gp);
+  assert_int_equal(rc_plot_script_ours(gp, NULL), 0);
+  rc_plot_run_begin();
+  assert_int_equal(t_line(f, gnuplot, "line", &p), RC_OK);
+  assert_true(p.kept);
+  assert_string_equal(p.script, "line.new.gp");
+  char *now = read_all(gp);
+  assert_string_equal(now, edited);
+  assert_int_equal(rc_plot_script_ours(fpath(f, "line.new.gp", gp_new), NULL), 1);
+  char png[RC_P];
+  assert_true(rc_png_valid(fpath(f, "line.png", png), NULL, NULL));
+  /* the tidy names the kept script and its stand-in, and removes neither */
+  char *note = NULL;
+  size_t len = 0;
+  FILE *err = open_memstream(&note, &len);
+  assert_int_equal(rc_plot_dir_tidy(f->dir, "railcal test", err), 0);
+  fclose(err);
+  assert_has(note, "railcal test: kept ");
+  assert_has(note, "/line.gp: it was changed since railcal wrote it");
+  assert_has(note, "/line.new.gp");
+  assert_int_equal(access(gp, F_OK), 0);
+  assert_int_equal(access(gp_new, F_OK), 0);
+  free(note);
+  free(now);
+  free(edited);
+}
+
+/* plots an earlier run wrote that this run does not draw are removed (all
+ * four files), unless their script was changed; a file that is not a plot of
+ * railcal (someone's own script) is left alone */
+static void test_plot_dir_tidy(void **state) {
+  fixture *f = *state;
+  char gnuplot[RC_P], path[RC_P];
+  if (!rc_gnuplot_find(gnuplot, sizeof gnuplot)) skip();
+  rc_plot p;
+  rc_plot_run_begin();
+  assert_int_equal(t_line(f, gnuplot, "old", &p), RC_OK);
+  assert_int_equal(t_line(f, gnuplot, "restyled", &p), RC_OK);
+  FILE *e = fopen(fpath(f, "restyled.gp", path), "a");
+  assert_non_null(e);
+  fputs("set title \"mine\"\n", e);
+  fclose(e);
+  e = fopen(fpath(f, "mine.gp", path), "w");
+  assert_non_null(e);
+  fputs("plot sin(x)\n", e);
+  fclose(e);
+  rc_plot_run_begin();
+  assert_int_equal(t_line(f, gnuplot, "new", &p), RC_OK);
+  char *note = NULL;
+  size_t len = 0;
+  FILE *err = open_memstream(&note, &len);
+  assert_int_equal(rc_plot_dir_tidy(f->dir, "railcal test", err), 1);
+  fclose(err);
+  static const char *const ext[] = {"dat", "gp", "png", "svg"};
+  for (int k = 0; k < 4; k++) {
+    char name[64];
+    snprintf(name, sizeof name, "old.%s", ext[k]);
+    assert_int_equal(access(fpath(f, name, path), F_OK), -1);
+    snprintf(name, sizeof name, "restyled.%s", ext[k]);
+    assert_int_equal(access(fpath(f, name, path), F_OK), 0);
+    snprintf(name, sizeof name, "new.%s", ext[k]);
+    assert_int_equal(access(fpath(f, name, path), F_OK), 0);
+  }
+  assert_int_equal(access(fpath(f, "mine.gp", path), F_OK), 0);
+  assert_has(note, "removed the files (.gp, .dat, .png, .svg) of 1 plot an earlier run");
+  assert_has(note, "does not draw: old\n");
+  assert_has(note, "/restyled.gp and its plot (.dat, .png, .svg) of an earlier run");
+  assert_null(strstr(note, "mine"));
+  free(note);
+}
+
 /* a gnuplot that does not exist: the message says which package to install */
 static void test_gnuplot_missing(void **state) {
   fixture *f = *state;
@@ -164,6 +269,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_png_valid, setup, teardown),
       cmocka_unit_test_setup_teardown(test_plot_finish, setup, teardown),
       cmocka_unit_test_setup_teardown(test_plot_write_fails, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_plot_keeps_edited, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_plot_dir_tidy, setup, teardown),
       cmocka_unit_test_setup_teardown(test_gnuplot_missing, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
