@@ -486,13 +486,9 @@ static double rc_rep_perm_p(const long *n, int nb, long total, long k, double ch
  * chi-square p when every expected count (failures and successes of every bin
  * with samples) is at least RC_REP_MIN_EXPECTED, else the Monte-Carlo
  * permutation p-value (rc_rep_perm_p), valid for any counts; 1 when the rate is
- * 0 or 1 everywhere or only one bin has samples */
-double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt) {
-  bool perm;
-  return rc_rep_chi2_test(b, cnt, &perm);
-}
-
-double rc_rep_chi2_test(const rc_rep_bins *b, const long *cnt, bool *perm) {
+ * 0 or 1 everywhere or only one bin has samples; *perm: the p is the permutation
+ * test's */
+static double rc_rep_chi2_test(const rc_rep_bins *b, const long *cnt, bool *perm) {
   long n = 0, k = 0, n_min = 0;
   *perm = false;
   int used = 0;
@@ -509,6 +505,11 @@ double rc_rep_chi2_test(const rc_rep_bins *b, const long *cnt, bool *perm) {
   if (e_min >= RC_REP_MIN_EXPECTED) return gsl_cdf_chisq_Q(chi2, (double)(used - 1));
   *perm = true;
   return rc_rep_perm_p(b->n, b->nb, n, k, chi2);
+}
+
+double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt) {
+  bool perm;
+  return rc_rep_chi2_test(b, cnt, &perm);
 }
 
 /* all failures together */

@@ -207,8 +207,6 @@ int rc_rep_failing(const rc_rep_sweep *w, int *list);
  * else a seeded Monte-Carlo permutation test (reproducible: the same table gives
  * the same p) */
 double rc_rep_chi2_counts(const rc_rep_bins *b, const long *cnt);
-/* the same, and whether the p is the permutation test's */
-double rc_rep_chi2_test(const rc_rep_bins *b, const long *cnt, bool *perm);
 
 /* ---- plots (report/rc_report_plots.c) ---- */
 
