@@ -13,7 +13,6 @@
 #include <sys/statvfs.h>
 #include <sys/types.h>
 #include <sys/wait.h>
-#include <time.h>
 #include <unistd.h>
 
 /* gnuplot's stderr kept for the error message [bytes] */
@@ -123,15 +122,29 @@ void rc_gp_str(FILE *f, const char *s) {
 #define RC_PLOT_MARK "# railcal: fnv1a64 "
 #define RC_PLOT_SCRIPT_MAX (8L << 20) /* a longer .gp is nobody's plot of railcal */
 
-/* the run whose scripts a tidy keeps (rc_plot_run_begin) */
-static unsigned long long rc_plot_run_id;
+/* the scripts this run wrote (rc_plot_run_begin): a tidy keeps them; more
+ * than fit make the tidy remove nothing */
+#define RC_PLOT_RUN_MAX 64
+static char rc_plot_run[RC_PLOT_RUN_MAX][RC_PLOT_NAME_MAX + 16];
+static int rc_plot_run_n;
+static bool rc_plot_run_full;
 
 void rc_plot_run_begin(void) {
-  static unsigned long long count;
-  struct timespec ts = {0};
-  clock_gettime(CLOCK_REALTIME, &ts);
-  rc_plot_run_id = ((unsigned long long)ts.tv_sec * 1000000000ull + (unsigned long long)ts.tv_nsec) ^
-                   ((unsigned long long)getpid() << 40) ^ (++count * 0x9e3779b97f4a7c15ull);
+  rc_plot_run_n = 0;
+  rc_plot_run_full = false;
+}
+
+static void rc_plot_run_add(const char *script) {
+  if (rc_plot_run_n < RC_PLOT_RUN_MAX)
+    snprintf(rc_plot_run[rc_plot_run_n++], sizeof rc_plot_run[0], "%s", script);
+  else
+    rc_plot_run_full = true;
+}
+
+static bool rc_plot_run_has(const char *script) {
+  for (int i = 0; i < rc_plot_run_n; i++)
+    if (strcmp(rc_plot_run[i], script) == 0) return true;
+  return false;
 }
 
 static unsigned long long rc_fnv1a64(const char *b, size_t n) {
@@ -161,23 +174,21 @@ static char *rc_slurp(const char *path, size_t *len) {
   return buf;
 }
 
-int rc_plot_script_ours(const char *path, unsigned long long *run) {
+int rc_plot_script_ours(const char *path) {
   size_t n = 0;
   char *b = rc_slurp(path, &n);
   if (!b) return errno == ENOENT ? -1 : 0;
-  /* the mark is the last line, whole: "# railcal: fnv1a64 HASH run RUN\n" */
+  /* the mark is the last line, whole: "# railcal: fnv1a64 HASH\n" */
   int ours = 0;
   if (n > 0 && b[n - 1] == '\n') {
     size_t at = n - 1;
     while (at > 0 && b[at - 1] != '\n') at--;
-    unsigned long long h = 0, r = 0;
+    unsigned long long h = 0;
     char tail = 0;
     if (strncmp(b + at, RC_PLOT_MARK, strlen(RC_PLOT_MARK)) == 0 &&
-        sscanf(b + at + strlen(RC_PLOT_MARK), "%16llx run %llu%c", &h, &r, &tail) == 3 &&
-        tail == '\n' && h == rc_fnv1a64(b, at)) {
+        sscanf(b + at + strlen(RC_PLOT_MARK), "%16llx%c", &h, &tail) == 2 && tail == '\n' &&
+        h == rc_fnv1a64(b, at))
       ours = 1;
-      if (run) *run = r;
-    }
   }
   free(b);
   return ours;
@@ -193,7 +204,7 @@ static int rc_plot_mark(const char *path) {
   FILE *f = fopen(path, "a");
   if (!f) return errno;
   errno = 0;
-  int bad = fprintf(f, RC_PLOT_MARK "%016llx run %llu\n", h, rc_plot_run_id) < 0 || fflush(f) != 0;
+  int bad = fprintf(f, RC_PLOT_MARK "%016llx\n", h) < 0 || fflush(f) != 0;
   int err = bad ? (errno ? errno : EIO) : 0;
   if (fclose(f) != 0 && !err) err = errno ? errno : EIO;
   return err;
@@ -211,7 +222,7 @@ static rc_status rc_plot_pick_script(rc_plot *p, rc_diag *diag) {
     else
       snprintf(p->script, sizeof p->script, "%s.new%d.gp", p->name, k);
     snprintf(path, sizeof path, "%s/%s", p->dir, p->script);
-    if (rc_plot_script_ours(path, NULL) != 0) return RC_OK;
+    if (rc_plot_script_ours(path) != 0) return RC_OK;
     p->kept = true;
   }
   return rc_diag_fail(diag, RC_ERR_IO, "cannot write a script for %s/%s: %s.gp and %s.new.gp to "
@@ -503,6 +514,7 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag) {
     return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s: %s (the plot's files are removed)",
                         gp_path, strerror(mark_err));
   }
+  rc_plot_run_add(p->script);
   if (!gnuplot || !gnuplot[0]) return rc_diag_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
 
   snprintf(script, sizeof script, "%s", p->script);
@@ -556,8 +568,7 @@ static const char *rc_plot_stand_in(const char *dir, const char *stem, char *buf
     else
       snprintf(buf, size, "%s.new%d.gp", stem, k);
     snprintf(path, sizeof path, "%s/%s", dir, buf);
-    unsigned long long run = 0;
-    if (rc_plot_script_ours(path, &run) == 1 && run == rc_plot_run_id) return buf;
+    if (rc_plot_run_has(buf) && rc_plot_script_ours(path) == 1) return buf;
   }
   return NULL;
 }
@@ -576,9 +587,8 @@ int rc_plot_dir_tidy(const char *dir, const char *who, FILE *err) {
     char stem[RC_PLOT_NAME_MAX + 16], path[PATH_MAX + 2 * RC_PLOT_NAME_MAX], other[RC_PLOT_NAME_MAX + 24];
     snprintf(stem, sizeof stem, "%.*s", (int)(len - 3), e->d_name);
     snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
-    unsigned long long run = 0;
-    int ours = rc_plot_script_ours(path, &run);
-    if (ours == 1 && run != rc_plot_run_id) {
+    int ours = rc_plot_script_ours(path);
+    if (ours == 1 && !rc_plot_run_full && !rc_plot_run_has(e->d_name)) {
       /* an earlier run's plot, unchanged, that this run did not draw */
       static const char *const ext[] = {"dat", "png", "svg", "gp"};
       for (int k = 0; k < 4; k++) {

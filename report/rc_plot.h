@@ -77,18 +77,19 @@ rc_status rc_plot_finish(rc_plot *p, const char *gnuplot, rc_diag *diag);
 void rc_plot_abort(rc_plot *p);
 
 /* ---- a directory shared by several runs ----
- * Every script railcal writes ends with a line "# railcal: fnv1a64 HASH run
- * RUN" (the hash of the bytes above it): a script whose line is missing or
- * whose bytes no longer match was changed by someone (or is not railcal's)
- * and is never overwritten or removed. */
+ * Every script railcal writes ends with a line "# railcal: fnv1a64 HASH" (the
+ * hash of the bytes above it: the same plot gives the same script, byte for
+ * byte): a script whose line is missing or whose bytes no longer match was
+ * changed by someone (or is not railcal's) and is never overwritten or
+ * removed. */
 
-/* begin a run that writes plots (report, plot): a new run id for the scripts'
- * last line */
+/* begin a run that writes plots (report, plot): the scripts it writes from now
+ * on are its own for rc_plot_dir_tidy */
 void rc_plot_run_begin(void);
 
-/* 1: path is a script railcal wrote and nobody changed since (its run id
- * into run when run is not NULL); 0: someone's; -1: no such file */
-int rc_plot_script_ours(const char *path, unsigned long long *run);
+/* 1: path is a script railcal wrote and nobody changed since; 0: someone's;
+ * -1: no such file */
+int rc_plot_script_ours(const char *path);
 
 /* after a run's plots: remove the files (NAME.gp, .dat, .png, .svg) of every
  * plot an earlier run of railcal wrote into dir that this run did not write,

@@ -165,7 +165,7 @@ static void test_plot_keeps_edited(void **state) {
   assert_string_equal(p.script, "line.gp");
   assert_false(p.kept);
   fpath(f, "line.gp", gp);
-  assert_int_equal(rc_plot_script_ours(gp, NULL), 1);
+  assert_int_equal(rc_plot_script_ours(gp), 1);
   /* railcal's, unchanged: the next run replaces it */
   rc_plot_run_begin();
   assert_int_equal(t_line(f, gnuplot, "line", &p), RC_OK);
@@ -176,14 +176,14 @@ static void test_plot_keeps_edited(void **state) {
   fputs("# my colours\n", e);
   fclose(e);
   char *edited = read_all(gp);
-  assert_int_equal(rc_plot_script_ours(gp, NULL), 0);
+  assert_int_equal(rc_plot_script_ours(gp), 0);
   rc_plot_run_begin();
   assert_int_equal(t_line(f, gnuplot, "line", &p), RC_OK);
   assert_true(p.kept);
   assert_string_equal(p.script, "line.new.gp");
   char *now = read_all(gp);
   assert_string_equal(now, edited);
-  assert_int_equal(rc_plot_script_ours(fpath(f, "line.new.gp", gp_new), NULL), 1);
+  assert_int_equal(rc_plot_script_ours(fpath(f, "line.new.gp", gp_new)), 1);
   char png[RC_P];
   assert_true(rc_png_valid(fpath(f, "line.png", png), NULL, NULL));
   /* the tidy names the kept script and its stand-in, and removes neither */
