@@ -208,7 +208,11 @@ static void rc_tune_html_rare(FILE *f, const rc_rep_tune *t) {
                 cols);
   fputs("<tr style=\"font-weight:bold\">", f);
   rc_tune_td(f, r->failures[0] ? r->failures : "every failure outcome");
-  fprintf(f, "<td class=\"n\">%.4g</td><td class=\"n\">%.4g – %.4g</td>", r->p, r->lo, r->hi);
+  /* g <= 0 not reached: no estimate, the bound the run supports (stored as hi) */
+  if (r->complete && !r->reached)
+    fprintf(f, "<td>not estimated</td><td class=\"n\">p ≤ %.4g</td>", r->hi);
+  else
+    fprintf(f, "<td class=\"n\">%.4g</td><td class=\"n\">%.4g – %.4g</td>", r->p, r->lo, r->hi);
   fprintf(f, "<td class=\"n\">%.3f</td><td class=\"n\">%.1f</td><td class=\"n\">%.3f</td>",
           r->cov_lineage, r->dof, r->cov);
   fprintf(f, "<td class=\"n\">%ld</td><td class=\"n\">%ld</td>", r->model_runs, r->levels);
@@ -219,8 +223,9 @@ static void rc_tune_html_rare(FILE *f, const rc_rep_tune *t) {
           "<code>--resume --out</code> this database instead of its <code>--out</code> "
           "continues it (the tuned gains are written: no optimization again).</p>\n", f);
   else if (!r->reached)
-    fputs("<p><b>The estimate did not reach g ≤ 0</b>: p is the rule-of-three bound of the "
-          "last level (docs/rare.md, when to trust it).</p>\n", f);
+    fputs("<p><b>The estimate did not reach g ≤ 0</b>: p is not estimated; the run supports "
+          "only the bound shown, the upper end of P(g ≤ b) for the last level it went below "
+          "(docs/rare.md, when g ≤ 0 is not reached).</p>\n", f);
   fprintf(f, "<p>N = %ld states per level, p0 %g, seed %ld, on <code>", r->n_level, r->p0,
           r->seed);
   rc_html_text(f, r->file);

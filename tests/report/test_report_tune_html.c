@@ -7,6 +7,7 @@
  * the headline leads with a red NOT VALIDATED card in the terminal's words, and
  * a gain the set does not identify gets no advice to widen its bound. */
 #include "report_tune_db.h"
+#include "report/rc_report_tune_data.h"
 
 static char *section(const rc_rep_tune *t, const rc_rep_ctx *c, bool cards) {
   char *buf = NULL;
@@ -64,6 +65,17 @@ static void test_tune_section(void **state) {
   /* no plot made: no figure */
   assert_null(strstr(html, "<figure"));
   free(html);
+
+  /* a rare validation that never reached g <= 0: no p, the bound it supports */
+  t->n_ra = 1;
+  t->ra = (rc_tune_ra){.complete = 1, .reached = 0, .p = 0.0, .lo = 0.0, .hi = 1.8954e-3,
+                       .n_level = 300, .levels = 6, .end = "max_levels"};
+  html = section(t, &c, false);
+  assert_has(html, "<td>not estimated</td><td class=\"n\">p ≤ 0.001895</td>");
+  assert_has(html, "p is not estimated; the run supports only the bound shown");
+  assert_null(strstr(html, "rule-of-three"));
+  free(html);
+  t->n_ra = 0;
 
   /* a program path with a space stays one shell word in the command */
   c.exe = "/opt/rail cal/railcal";
