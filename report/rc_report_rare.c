@@ -213,7 +213,17 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
        *runs = rc_rare_store_get(r->store, "model_runs"),
        *status = rc_rare_store_get(r->store, "status"), *end = rc_rare_store_get(r->store, "end");
   fputs("<section id=\"rare\">\n<h2>Rare failures: subset simulation</h2>\n", f);
-  if (p && lo && hi) {
+  const bool reached = end && strcmp(end, "reached") == 0;
+  if (p && hi && !reached && atof(p) == 0.0) {
+    /* no state reached g <= 0: no estimate; hi95 holds the bound the run supports */
+    rc_pct_text t = rc_pct_interval(0.0, 0.0, atof(hi));
+    fputs("<p>Failure probability <b>p not estimated</b> ", f);
+    rc_html_printf(f, "(g <= 0 not reached, %s model runs): the run supports p <= %s %%, the "
+                      "upper end of P(g <= b) for the last level it went below; no interval "
+                      "of p (docs/rare.md, when g <= 0 is not reached).",
+                   runs ? runs : "?", t.hi);
+    fputs("</p>\n", f);
+  } else if (p && lo && hi) {
     rc_pct_text t = rc_pct_interval(atof(p), atof(lo), atof(hi));
     fputs("<p>Failure probability <b>", f);
     rc_html_printf(f, "p = %s %%", t.est);
@@ -223,8 +233,7 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
                       "fully correlated), %s model runs; the estimate %s.", t.lo, t.hi,
                    clin ? atof(clin) : NAN, cov ? atof(cov) : NAN, cmax ? atof(cmax) : NAN,
                    runs ? runs : "?",
-                   end && strcmp(end, "reached") == 0 ? "reached g <= 0"
-                                                      : "did not reach g <= 0: do not trust it");
+                   reached ? "reached g <= 0" : "did not reach g <= 0: do not trust it");
     fputs("</p>\n", f);
   } else {
     fputs("<p>", f);

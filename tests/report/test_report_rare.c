@@ -33,7 +33,8 @@ static int rc_teardown(void **state) {
 }
 
 /* level l of 10 states: g = (l ? 0.3 : 1) * (k - 2) / 10, so level 1 has two failures */
-static void rc_write_db(const char *path, int levels) {
+static void rc_write_db_est(const char *path, int levels, const char *p, const char *hi,
+                            const char *end) {
   rc_rare_meta m = {.version = "t", .param_file = "f.yaml", .param_text = "base: x.yaml\n",
                     .fingerprint = "fp", .d = 2, .build_flags = "Release -O2",
                     .options = "n_level 10 seed 42 failures SYNC_FAIL", .seed = "42",
@@ -65,12 +66,17 @@ static void rc_write_db(const char *path, int levels) {
     rc_rare_states_free(&st);
   }
   if (levels == 2) {
-    rc_rare_store_set(s, "p", "0.04", &d);
-    rc_rare_store_set(s, "lo95", "0.01", &d);
-    rc_rare_store_set(s, "hi95", "0.16", &d);
-    rc_rare_store_set(s, "end", "reached", &d);
+    rc_rare_store_set(s, "p", p, &d);
+    rc_rare_store_set(s, "lo95", strcmp(p, "0") == 0 ? "0" : "0.01", &d);
+    rc_rare_store_set(s, "hi95", hi, &d);
+    rc_rare_store_set(s, "end", end, &d);
   }
   rc_rare_store_close(s);
+}
+
+/* the estimate p = 4 % (1 % .. 16 %), reached */
+static void rc_write_db(const char *path, int levels) {
+  rc_write_db_est(path, levels, "0.04", "0.16", "reached");
 }
 
 static void test_section(void **state) {
@@ -171,6 +177,29 @@ static void test_section(void **state) {
 }
 
 /* a database stopped before its first level: the section says so, no plot */
+/* an estimate that never reached g <= 0 (p stored 0, hi95 the levels' bound): the
+ * page says p is not estimated and gives the bound, not "p = 0 %" */
+static void test_not_reached(void **state) {
+  (void)state;
+  char gp[4096];
+  if (!rc_gnuplot_find(gp, sizeof gp)) skip();
+  char db[128], html_path[128];
+  snprintf(db, sizeof db, "%s/nr.db", dir);
+  snprintf(html_path, sizeof html_path, "%s/nr.html", dir);
+  rc_write_db_est(db, 2, "0", "0.0018954", "max_levels");
+  rc_diag d;
+  FILE *f = fopen(html_path, "w");
+  rc_plot_list plots = {0};
+  assert_int_equal(rc_report_rare(f, dir, gp, db, &plots, &d), RC_OK);
+  fclose(f);
+  char *html = rc_slurp(dir, "nr.html");
+  assert_non_null(html);
+  assert_non_null(strstr(html, "<b>p not estimated</b>"));
+  assert_non_null(strstr(html, "the run supports p &lt;= 0.190 %"));
+  assert_null(strstr(html, "p = 0 %"));
+  free(html);
+}
+
 static void test_no_levels(void **state) {
   (void)state;
   char db[128], page[160];
@@ -218,6 +247,7 @@ static void test_page_footer(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_section, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_not_reached, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_no_levels, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_page_footer, rc_setup, rc_teardown),
   };
