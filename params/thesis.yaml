@@ -73,8 +73,11 @@ scenario:
   target_gear: 2
   w_cc: 2000 rpm            # constant, or {t: [...], v: [...]} piecewise linear
   w_oc: 1400 rpm            # open-clutch speed at t = 0, or a measured trace (SPEC 3.6)
-  T_oil: none               # degC (SPEC 3.8); none: the viscosities as given (the
-                            #      thesis' gearbox at working temperature)
+  T_oil: none               # degC (SPEC 3.8); none: the viscosities as given, Table 2's,
+                            #      which hold at oil.T_ref = 40 degC (a run equals
+                            #      T_oil: 40 bit for bit): railcal's reading of the
+                            #      thesis' "working temperature". A gearbox at 80-90
+                            #      degC has 0.30-0.24 of this drag: set T_oil for it
 # oil temperature law (SPEC 3.8), used only when scenario.T_oil is set: mu_cd and
 # mu_oil scale with Walther's equation through (40 degC, nu40), (100 degC, nu100)
 # and the relative density 1 - alpha_rho*(T - 15 degC). Table 2 gives no oil data.

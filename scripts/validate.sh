@@ -651,9 +651,9 @@ COLDUP=$(awk '$2 == "ENGAGED" { print $1; exit }' "$W/cold_up.dat")
 head_rows
 row "downshift 3-2 at 30 °C: outcome" "$(co down 30 2)" "0" "–"
 row "downshift 3-2 at 31 °C: \`t_engage\`" "$(fmt "$(co down 31 3)" 1e3 2) ms" "0.01 ms" "–"
-row "downshift 3-2 at 40 °C: \`t_engage\`" "$(fmt "$(co down 40 3)" 1e3 2) ms" "0.01 ms" "working temperature"
+row "downshift 3-2 at 40 °C: \`t_engage\`" "$(fmt "$(co down 40 3)" 1e3 2) ms" "0.01 ms" "Table 2's viscosities (= \`T_oil: none\`)"
 row "downshift 3-2 at 80 °C: \`t_engage\`" "$(fmt "$(co down 80 3)" 1e3 2) ms" "0.01 ms" "–"
-row "downshift 3-2: coldest oil that engages (of 20, 22, … 110 °C)" "$COLDEST °C" "0 °C" "–"
+row "downshift 3-2: coldest oil that engages (of 20, 22, …, 30, 31, 32, 34, 36, 40, 45, 50, 60, …, 110 °C)" "$COLDEST °C" "0 °C" "–"
 row "upshift 2-3 at 20 °C: outcome" "$(co up 20 2)" "0" "–"
 row "upshift 2-3 at 22 °C: \`t_engage\`" "$(fmt "$(co up 22 3)" 1e3 2) ms" "0.01 ms" "–"
 row "upshift 2-3 at 40 °C: \`t_engage\`" "$(fmt "$(co up 40 3)" 1e3 2) ms" "0.01 ms" "–"
@@ -682,8 +682,10 @@ verdict "$V1 (the model's statement; the thesis names the effect, not the temper
   "Below 31 °C the clutch oil drags the open shaft harder than the cone can hold it" \
   "(the factor on both viscosities is 1.50 at 30 °C): the downshift never reaches sync and" \
   "ends SYNC_FAIL at t_max, the thesis' synchronization failure (4.19). Just above, it" \
-  "synchronizes slowly; at the working temperatures of the thesis it engages close to" \
-  "200 ms. The upshift, with its smaller speed difference, engages down to $COLDUP °C" \
+  "synchronizes slowly. At 40 °C, Table 2's viscosities as every shipped scenario" \
+  "without \`T_oil\` runs them (railcal's reading of the thesis' working temperature)," \
+  "it engages in $(fmt "$(co down 40 3)" 1e3 0) ms, and faster in a warm gearbox ($(fmt "$(co down 80 3)" 1e3 0) ms at 80 °C, where" \
+  "the clutch drag is 0.30 of it). The upshift, with its smaller speed difference, engages down to $COLDUP °C" \
   "(the coldest of the list that engages) and takes more than twice as long there."
 summ "Cold oil: no downshift sync below about 30 °C" "SYNC_FAIL at 30 °C, $(fmt "$(co down 31 3)" 1e3 0) ms at 31 °C" "$V1"
 

@@ -3,8 +3,9 @@
 #   railcal sim tuned_down.yaml
 #
 # The gains are tuned over three inputs of the everyday spread: the spline
-# alignment z (uniform over one pitch), the clutch-oil viscosity mu_cd (+-20 %,
-# about 72-90 degC for a typical DCT fluid) and the reduced inertia of the open
+# alignment z (uniform over one pitch), the clutch-oil viscosity mu_cd (+-20 %
+# about Table 2's value, which holds at oil.T_ref = 40 degC: the oil at about
+# 35-46 degC, model.md 5.1) and the reduced inertia of the open
 # shaft K2 with its clutch (J_red.even: 2nd is an even gear; +-20 %). The
 # objective is the mean engagement time over a fixed set of 400 samples (common
 # random numbers), a sample that does not engage counted at t_penalty

@@ -13,8 +13,10 @@ spread:
   # spline alignment at x_gear: uniform over one pitch (also the default when
   # scenario.z is not named; `scenario.z: none` keeps it at scenario.z)
   scenario.z: uniform(-pitch/2, pitch/2)
-  # clutch-oil viscosity with oil temperature: for a typical DCT fluid, with the
-  # nominal 0.0315 Pa s taken as its 80 degC value, +-20 % is about 72-90 degC
+  # clutch-oil viscosity: the nominal 0.0315 Pa s is Table 2's value, which the
+  # model holds at oil.T_ref = 40 degC (scenario.T_oil: none runs at it, model.md
+  # 5.1); for the assumed fluid +-20 % is the oil at about 35-46 degC, not a warm
+  # gearbox (80 degC is x0.30: set scenario.T_oil for that)
   clutch_drag.mu_cd: ±20%
   # oil gap between the open clutch's plates: tolerance stack and plate wear
   clutch_drag.h_cd: ±10%
