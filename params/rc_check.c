@@ -1,10 +1,12 @@
 /* rc_check.c - load and check everything a parameter file holds (rc_check.h). */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "params/rc_check.h"
 #include "params/rc_compile.h"
 #include "params/rc_params_internal.h"
+#include "params/rc_units.h"
 #include "params/rc_yaml_internal.h"
 
 /* the sampling: section as batch reads it without command-line options */
@@ -46,10 +48,177 @@ static rc_status rc_check_cycle(const char *path, rc_file_check *out, rc_diag *d
   return st;
 }
 
+/* ---- physics the ranges of single keys cannot say (model.md 4.5, 3.2) ---- */
+
+/* how far a spread reaches: its bounds, a normal's mean +- 6 sd and a
+ * lognormal's median times gsd^+-6, as rc_spread.c checks them against the
+ * key's range */
+#define RC_CHECK_SIGMAS 6.0
+
+/* the values a check reads, in the documented units, and where each came from:
+ * the nominal's origin, or the spread that reaches the value (NULL: nominal) */
+typedef struct rc_corner {
+  double v[RC_PARAM_COUNT];
+  const rc_spread *by[RC_PARAM_COUNT];
+} rc_corner;
+
+/* the lower or upper end a spread of key id reaches, else the nominal value */
+static double rc_reach(const rc_param_set *set, const rc_spread_set *sp, rc_param_id id, bool up,
+                       const rc_spread **by) {
+  double v = rc_param_get(&set->p, id, 0);
+  *by = NULL;
+  for (int j = 0; sp && j < sp->n; j++) {
+    const rc_spread *s = &sp->s[j];
+    if (s->id != id) continue;
+    double lo = s->lo, hi = s->hi;
+    if (s->kind == RC_DIST_NORMAL) {
+      lo = fmax(s->lo, s->mean - RC_CHECK_SIGMAS * s->sd);
+      hi = fmin(s->hi, s->mean + RC_CHECK_SIGMAS * s->sd);
+    } else if (s->kind == RC_DIST_LOGNORMAL) {
+      double g = pow(s->sd, RC_CHECK_SIGMAS);
+      lo = fmax(s->lo, s->mean / g);
+      hi = fmin(s->hi, s->mean * g);
+    }
+    if (up ? hi > v : lo < v) {
+      v = up ? hi : lo;
+      *by = s;
+    }
+  }
+  return v;
+}
+
+/* "file:line", "--set key=..." or "default": where value id of the corner came from */
+static const char *rc_corner_from(const rc_param_set *set, const rc_corner *c, rc_param_id id,
+                                  char *buf, size_t size) {
+  const rc_spread *s = c->by[id];
+  if (!s) return rc_param_where(set, id, buf, size);
+  if (s->line > 0)
+    snprintf(buf, size, "the spread at %s:%d", s->file, s->line);
+  else
+    snprintf(buf, size, "the spread %s", s->file);
+  return buf;
+}
+
+/* rank of an origin: a --set first, then the files outermost first, the default last */
+static int rc_origin_rank_of(const rc_param_set *set, rc_param_id id) {
+  const char *file = set->origin.file[id];
+  if (!file) return 1000;
+  if (!strcmp(file, "--set")) return 0;
+  for (int k = 0; k < set->n_files; k++)
+    if (file == set->files[k]) return 1 + k;
+  return 999;
+}
+
+/* the corner's key to blame: a spread that reaches the bad value before the
+ * nominal's, then the key given most directly (rc_params.c's rule), then a */
+static rc_param_id rc_corner_blame(const rc_param_set *set, const rc_corner *c, rc_param_id a,
+                                   rc_param_id b) {
+  if (!c->by[a] != !c->by[b]) return c->by[a] ? a : b;
+  if (c->by[a]) return a;
+  return rc_origin_rank_of(set, b) < rc_origin_rank_of(set, a) ? b : a;
+}
+
+/* the start of a message about key id of the corner: "file:line: key: " of the
+ * nominal, or "file:line: spread.key: at its reach (...)" of the spread */
+static rc_status rc_corner_fail(rc_diag *d, const rc_param_set *set, const rc_corner *c,
+                                rc_param_id id, rc_status status, const char *what) {
+  char where[604];
+  const rc_spread *s = c->by[id];
+  if (!s)
+    return rc_fail(d, status, rc_param_where(set, id, where, sizeof where), NULL,
+                   rc_param_infos[id].path, "%s", what);
+  if (s->line > 0)
+    snprintf(where, sizeof where, "%s:%d", s->file, s->line);
+  else
+    snprintf(where, sizeof where, "%s", s->file);
+  return rc_fail(d, status, where, "spread.", s->path, "%s reaches %.15g%s%s: %s", s->text,
+                 c->v[id], rc_unit_space(rc_param_infos[id].unit),
+                 rc_unit_text(rc_param_infos[id].unit), what);
+}
+
+/* the cone must release (model.md 4.5): the ring is pressed onto the cone with
+ * a normal force N; once the push ends, N's axial part N sin(alpha_c) must
+ * overcome static friction mu_solid N cos(alpha_c), i.e. tan(alpha_c) >
+ * mu_solid, or the ring stays wedged on the cone (self-locking) and can be
+ * neither turned back in P3 nor released, which the model does not represent */
+static rc_status rc_check_cone_release(const rc_param_set *set, const rc_spread_set *sp,
+                                       rc_diag *d) {
+  rc_corner c;
+  c.v[RC_P_alpha_c] = rc_reach(set, sp, RC_P_alpha_c, false, &c.by[RC_P_alpha_c]);
+  c.v[RC_P_mu_solid] = rc_reach(set, sp, RC_P_mu_solid, true, &c.by[RC_P_mu_solid]);
+  double alpha = c.v[RC_P_alpha_c], mu = c.v[RC_P_mu_solid];
+  double t = tan(rc_units_to_si(alpha, rc_param_infos[RC_P_alpha_c].unit));
+  if (t > mu) return RC_OK;
+  rc_param_id who = rc_corner_blame(set, &c, RC_P_alpha_c, RC_P_mu_solid);
+  rc_param_id other = who == RC_P_alpha_c ? RC_P_mu_solid : RC_P_alpha_c;
+  char from[700], what[1600], rad[200] = "";
+  rc_corner_from(set, &c, other, from, sizeof from);
+  /* a bare angle written in radians (0.14 for 8 deg) releases when read as rad */
+  if (alpha < RC_PI / 2 && tan(alpha) > mu)
+    snprintf(rad, sizeof rad, "; %.15g rad is %.4g deg: if you meant rad, write \"%.15g rad\"",
+             alpha, alpha * 180.0 / RC_PI, alpha);
+  if (who == RC_P_alpha_c)
+    snprintf(what, sizeof what,
+             "cone angle %.15g deg with mu_solid = %.15g (%s): tan(alpha_c) = %.4g is not above "
+             "mu_solid, so the cone self-locks (the ring stays wedged on the cone after sync and "
+             "can be neither turned back in P3 nor released, which the model does not "
+             "represent); expected tan(alpha_c) > mu_solid, alpha_c > %.4g deg (Table 2: 8 deg)%s",
+             alpha, mu, from, t, atan(mu) * 180.0 / RC_PI, rad);
+  else
+    snprintf(what, sizeof what,
+             "cone friction %.15g with alpha_c = %.15g deg (%s): mu_solid is not below "
+             "tan(alpha_c) = %.4g, so the cone self-locks (the ring stays wedged on the cone "
+             "after sync and can be neither turned back in P3 nor released, which the model "
+             "does not represent); expected mu_solid < tan(alpha_c) = %.4g (Table 2: 0.09 at "
+             "8 deg)%s",
+             mu, alpha, from, t, t, rad);
+  return rc_corner_fail(d, set, &c, who, RC_ERR_RANGE, what);
+}
+
+/* the clutch oil gap is a thin film (model.md 3.2): Liu's drag shears oil
+ * across a gap h_cd much thinner than the plates' friction ring is wide
+ * (Table 2: 0.41 mm against r2 - r1 = 9.5 mm); a gap as wide as the ring is
+ * no film, and a gap in mm written bare (0.41 read as m) is caught here */
+static rc_status rc_check_film(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
+  const rc_params *p = &set->p;
+  if (p->drag_model == RC_DRAG_NONE) return RC_OK;
+  rc_param_id outer = p->drag_model == RC_DRAG_FULL ? RC_P_r_e : RC_P_r2;
+  rc_corner c;
+  c.v[RC_P_h_cd] = rc_reach(set, sp, RC_P_h_cd, true, &c.by[RC_P_h_cd]);
+  c.v[outer] = rc_reach(set, sp, outer, false, &c.by[outer]);
+  c.v[RC_P_r1] = rc_reach(set, sp, RC_P_r1, true, &c.by[RC_P_r1]);
+  double h = c.v[RC_P_h_cd], width = c.v[outer] - c.v[RC_P_r1];
+  if (h < width) return RC_OK;
+  char f_out[700], f_r1[700], what[2000], mm[200] = "";
+  rc_corner_from(set, &c, outer, f_out, sizeof f_out);
+  rc_corner_from(set, &c, RC_P_r1, f_r1, sizeof f_r1);
+  /* a gap in mm written bare: h_cd/1000 is a thin film */
+  if (h / 1000.0 < width)
+    snprintf(mm, sizeof mm, "; if you meant %.15g mm, write \"%.15g mm\" (%.15g m)", h, h,
+             h / 1000.0);
+  snprintf(what, sizeof what,
+           "oil gap %.15g m is not thinner than the plates' friction ring is wide, %s - r1 = "
+           "%.6g m (%s %.15g m from %s, r1 %.15g m from %s); expected h_cd < %s - r1: Liu's "
+           "drag shears a thin oil film between the plates (Table 2: 0.41 mm against 9.5 mm)%s",
+           h, rc_param_infos[outer].key, width, rc_param_infos[outer].key, c.v[outer], f_out,
+           c.v[RC_P_r1], f_r1, rc_param_infos[outer].key, mm);
+  return rc_corner_fail(d, set, &c, RC_P_h_cd, RC_ERR_RANGE, what);
+}
+
+/* the checks on the nominal set (sp NULL), or at the worst reach of the
+ * spreads of sp together */
+static rc_status rc_check_physics(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
+  rc_status st = rc_check_cone_release(set, sp, d);
+  if (st == RC_OK) st = rc_check_film(set, sp, d);
+  return st;
+}
+
 rc_status rc_file_load_run(const char *path, const char *const *overrides, int n_overrides,
                            rc_param_set *set, rc_spread_set *spread, rc_diag *diag) {
   rc_status st = rc_params_load(path, overrides, n_overrides, set, diag);
+  if (st == RC_OK) st = rc_check_physics(set, NULL, diag);
   if (st == RC_OK) st = rc_spread_load(path, overrides, n_overrides, set, spread, diag);
+  if (st == RC_OK) st = rc_check_physics(set, spread, diag);
   return st;
 }
 

@@ -30,7 +30,11 @@ typedef struct rc_file_check {
 
 /* the parameters and the spreads of the file at path with the overrides, as
  * sim, batch and tune read them (rc_params_load, then rc_spread_load): the one
- * load that batch, tune and `params check` share; errors name file, line, key */
+ * load that batch, tune and `params check` share; errors name file, line, key.
+ * Both the nominal set and the worst reach of the spreads must pass the physics
+ * the ranges of single keys cannot say: a cone that releases, tan(alpha_c) >
+ * mu_solid (model.md 4.5), and a thin clutch oil film, h_cd < r2 - r1 (r_e - r1
+ * for the full drag model; model.md 3.2) */
 rc_status rc_file_load_run(const char *path, const char *const *overrides, int n_overrides,
                            rc_param_set *set, rc_spread_set *spread, rc_diag *diag);
 

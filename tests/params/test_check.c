@@ -1,6 +1,7 @@
 /* test_check.c - rc_params_check_file (params/rc_check.c): a file is valid only
  * when everything it holds is: parameters, spread:, sampling: and tune:. Each
  * error names file, line and key; rc_params_load alone accepts these files. */
+#include <dirent.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -64,6 +65,33 @@ static void test_shipped_files(void **state) {
   }
 }
 
+/* every shipped parameter file passes, the physics checks of model.md 3.2 and
+ * 4.5 included (params/scenarios, its rare/ and params/validation) */
+static void test_every_shipped_file(void **state) {
+  fx *f = *state;
+  static const char *const dirs[] = {"params/scenarios", "params/scenarios/rare",
+                                     "params/validation"};
+  int n = 0;
+  for (int k = 0; k < 3; k++) {
+    char dir[PATH_MAX];
+    snprintf(dir, sizeof dir, "%s/%s", RC_SOURCE_DIR, dirs[k]);
+    DIR *dp = opendir(dir);
+    assert_non_null(dp);
+    for (struct dirent *e; (e = readdir(dp));) {
+      size_t len = strlen(e->d_name);
+      if (len < 6 || strcmp(e->d_name + len - 5, ".yaml") != 0) continue;
+      char path[2 * PATH_MAX];
+      snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+      rc_status st = rc_params_check_file(path, NULL, 0, f->fc, &f->t->diag);
+      if (st != RC_OK) print_error("%s: %s\n", path, f->t->diag.msg);
+      assert_int_equal(st, RC_OK);
+      n++;
+    }
+    closedir(dp);
+  }
+  assert_true(n >= 20);
+}
+
 /* spread: an unknown distribution, a key that cannot be spread, geometry that
  * crosses at the worst corner of two spreads that pass alone */
 static void test_spread(void **state) {
@@ -109,14 +137,96 @@ static void test_tune(void **state) {
               "the start, the file's value 40 A/m (the default), is outside [100, 200] A/m");
 }
 
+/* "base: thesis" + more as good.yaml passes the check */
+static void check_passes(fx *f, const char *more) {
+  char text[8192];
+  snprintf(text, sizeof text, "base: %s\n%s", f->t->thesis, more);
+  const char *path = rc_tmp_write(f->t, "good.yaml", text);
+  rc_status st = rc_params_check_file(path, NULL, 0, f->fc, &f->t->diag);
+  if (st != RC_OK) print_error("%s\n", f->t->diag.msg);
+  assert_int_equal(st, RC_OK);
+}
+
+/* the cone releases only if tan(alpha_c) > mu_solid (model.md 4.5): by hand,
+ * atan(0.09) = 5.1428 deg, tan(5.14 deg) = 0.089951, tan(5.15 deg) = 0.090127,
+ * tan(8 deg) = 0.140541, tan(0.14 deg) = 0.0024435, 0.14 rad = 8.0214 deg */
+static void test_cone_release(void **state) {
+  fx *f = *state;
+  /* 8 deg written in radians, bare: read as 0.14 deg, the cone self-locks */
+  check_fails(f, "synchronizer:\n  alpha_c: 0.14\n", RC_ERR_RANGE, 3, "synchronizer.alpha_c",
+              "tan(alpha_c) = 0.002443 is not above mu_solid");
+  check_fails(f, "synchronizer:\n  alpha_c: 0.14\n", RC_ERR_RANGE, 3, "synchronizer.alpha_c",
+              "expected tan(alpha_c) > mu_solid, alpha_c > 5.143 deg");
+  check_fails(f, "synchronizer:\n  alpha_c: 0.14\n", RC_ERR_RANGE, 3, "synchronizer.alpha_c",
+              "0.14 rad is 8.021 deg: if you meant rad, write \"0.14 rad\"");
+  check_passes(f, "synchronizer:\n  alpha_c: 0.14 rad\n");
+  /* the bound, from both sides */
+  check_fails(f, "synchronizer:\n  alpha_c: 5.14\n", RC_ERR_RANGE, 3, "synchronizer.alpha_c",
+              "the cone self-locks");
+  check_passes(f, "synchronizer:\n  alpha_c: 5.15\n");
+  /* the friction given, the angle Table 2's: blamed on mu_solid (no radian
+   * hint: 8 is no angle below pi/2 in rad) */
+  check_fails(f, "synchronizer:\n  mu_solid: 0.15\n", RC_ERR_RANGE, 3, "synchronizer.mu_solid",
+              "mu_solid is not below tan(alpha_c) = 0.1405");
+  check_passes(f, "synchronizer:\n  mu_solid: 0.14\n");
+  /* a --set names itself */
+  assert_int_equal(rc_params_check_file(f->t->thesis, RC_OVERRIDES("synchronizer.alpha_c=0.14"),
+                                        f->fc, &f->t->diag),
+                   RC_ERR_RANGE);
+  assert_starts(f->t->diag.msg,
+                "--set synchronizer.alpha_c=...: synchronizer.alpha_c: cone angle 0.14 deg");
+  /* a spread that reaches a self-locking cone, and two spreads that do only at
+   * their worst corner together (6 deg with 0.11: tan 6 deg = 0.1051) */
+  check_fails(f, "spread:\n  synchronizer.mu_solid: uniform(0.09, 0.15)\n", RC_ERR_RANGE, 3,
+              "spread.synchronizer.mu_solid", "uniform(0.09, 0.15) reaches 0.15: cone friction");
+  check_passes(f, "spread:\n  synchronizer.alpha_c: uniform(6, 8)\n");
+  check_passes(f, "spread:\n  synchronizer.mu_solid: uniform(0.09, 0.11)\n");
+  check_fails(f,
+              "spread:\n  synchronizer.alpha_c: uniform(6, 8)\n"
+              "  synchronizer.mu_solid: uniform(0.09, 0.11)\n",
+              RC_ERR_RANGE, 3, "spread.synchronizer.alpha_c", "(the spread at ");
+  /* a normal reaches mean - 6 sd: 8 - 6*0.5 = 5 deg < 5.143 */
+  check_fails(f, "spread:\n  synchronizer.alpha_c: normal(8, 0.5)\n", RC_ERR_RANGE, 3,
+              "spread.synchronizer.alpha_c", "reaches 5 deg");
+  check_passes(f, "spread:\n  synchronizer.alpha_c: normal(8, 0.4)\n");
+}
+
+/* the clutch oil gap is a thin film, h_cd < r2 - r1 (model.md 3.2): Table 2's
+ * r2 - r1 = 0.106 - 0.0965 = 9.5 mm */
+static void test_oil_film(void **state) {
+  fx *f = *state;
+  /* the 0.41 mm gap written as mm into the metre key */
+  check_fails(f, "clutch_drag:\n  h_cd: 0.41\n", RC_ERR_RANGE, 3, "clutch_drag.h_cd",
+              "oil gap 0.41 m is not thinner than the plates' friction ring is wide, r2 - r1 = "
+              "0.0095 m");
+  check_fails(f, "clutch_drag:\n  h_cd: 0.41\n", RC_ERR_RANGE, 3, "clutch_drag.h_cd",
+              "if you meant 0.41 mm, write \"0.41 mm\" (0.00041 m)");
+  check_passes(f, "clutch_drag:\n  h_cd: 0.41 mm\n");
+  check_fails(f, "clutch_drag:\n  h_cd: 9.5 mm\n", RC_ERR_RANGE, 3, "clutch_drag.h_cd",
+              "expected h_cd < r2 - r1");
+  check_passes(f, "clutch_drag:\n  h_cd: 9.4 mm\n");
+  /* the gap is not used without drag */
+  check_passes(f, "clutch_drag:\n  model: none\n  h_cd: 0.41\n");
+  /* the full model's ring ends at r_e: 0.0975 - 0.0965 = 1 mm */
+  check_passes(f, "clutch_drag:\n  h_cd: 2 mm\n  r_e: 0.0975\n");
+  check_fails(f, "clutch_drag:\n  model: full\n  h_cd: 2 mm\n  r_e: 0.0975\n", RC_ERR_RANGE,
+              4, "clutch_drag.h_cd", "expected h_cd < r_e - r1");
+  /* a spread that reaches a gap wider than the ring */
+  check_fails(f, "spread:\n  clutch_drag.h_cd: uniform(0.3 mm, 10 mm)\n", RC_ERR_RANGE, 3,
+              "spread.clutch_drag.h_cd", "reaches 0.01 m: oil gap");
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, setup, teardown)
 
 int main(void) {
   const struct CMUnitTest tests[] = {
       T(test_shipped_files),
+      T(test_every_shipped_file),
       T(test_spread),
       T(test_sampling),
       T(test_tune),
+      T(test_cone_release),
+      T(test_oil_film),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
