@@ -87,15 +87,24 @@ static double rc_reach(const rc_param_set *set, const rc_spread_set *sp, rc_para
   return v;
 }
 
+/* where spread s was written: "file:line" or "--set spread.key=dist" */
+static const char *rc_spread_where(const rc_spread *s, char *buf, size_t size) {
+  if (!strcmp(s->file, "--set"))
+    snprintf(buf, size, "--set spread.%s=%s", s->path, s->text);
+  else if (s->line > 0)
+    snprintf(buf, size, "%s:%d", s->file, s->line);
+  else
+    snprintf(buf, size, "%s", s->file);
+  return buf;
+}
+
 /* "file:line", "--set key=..." or "default": where value id of the corner came from */
 static const char *rc_corner_from(const rc_param_set *set, const rc_corner *c, rc_param_id id,
                                   char *buf, size_t size) {
   const rc_spread *s = c->by[id];
+  char at[600];
   if (!s) return rc_param_where(set, id, buf, size);
-  if (s->line > 0)
-    snprintf(buf, size, "the spread at %s:%d", s->file, s->line);
-  else
-    snprintf(buf, size, "the spread %s", s->file);
+  snprintf(buf, size, "the spread at %s", rc_spread_where(s, at, sizeof at));
   return buf;
 }
 
@@ -127,10 +136,7 @@ static rc_status rc_corner_fail(rc_diag *d, const rc_param_set *set, const rc_co
   if (!s)
     return rc_fail(d, status, rc_param_where(set, id, where, sizeof where), NULL,
                    rc_param_infos[id].path, "%s", what);
-  if (s->line > 0)
-    snprintf(where, sizeof where, "%s:%d", s->file, s->line);
-  else
-    snprintf(where, sizeof where, "%s", s->file);
+  rc_spread_where(s, where, sizeof where);
   return rc_fail(d, status, where, "spread.", s->path, "%s reaches %.15g%s%s: %s", s->text,
                  c->v[id], rc_unit_space(rc_param_infos[id].unit),
                  rc_unit_text(rc_param_infos[id].unit), what);

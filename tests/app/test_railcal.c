@@ -211,10 +211,13 @@ static void test_sim_blocking_warning(void **state) {
   c = RUN(fx, "sim", DOWNSHIFT, "--set", "synchronizer.enforce_blocking=false");
   want_exit(c, 0);
   assert_null(strstr(c->out, "warning"));
-  c = RUN(fx, "sim", DOWNSHIFT, "--set", "synchronizer.mu_solid=0.2");
+  /* a steeper blocking chamfer (beta 60 deg): T_I = F 0.05 (1 - 0.08 tan 60)/(0.08 +
+   * tan 60) = F 0.02377 m against T_c = F 0.02651 m, factor 1.115 (a higher
+   * mu_solid cannot: above tan(alpha_c) = 0.1405 the cone self-locks and is refused) */
+  c = RUN(fx, "sim", DOWNSHIFT, "--set", "synchronizer.beta=60");
   want_exit(c, 0);
   assert_null(strstr(c->out, "warning"));
-  want_has(c->out, "1.383");
+  want_has(c->out, "1.115");
   /* the JSON stays one object of the metrics */
   c = RUN(fx, "sim", DOWNSHIFT, "--json");
   want_exit(c, 0);

@@ -179,6 +179,14 @@ static void test_cone_release(void **state) {
    * their worst corner together (6 deg with 0.11: tan 6 deg = 0.1051) */
   check_fails(f, "spread:\n  synchronizer.mu_solid: uniform(0.09, 0.15)\n", RC_ERR_RANGE, 3,
               "spread.synchronizer.mu_solid", "uniform(0.09, 0.15) reaches 0.15: cone friction");
+  assert_int_equal(
+      rc_params_check_file(f->t->thesis,
+                           RC_OVERRIDES("spread.synchronizer.mu_solid=uniform(0.09, 0.15)"),
+                           f->fc, &f->t->diag),
+      RC_ERR_RANGE);
+  assert_starts(f->t->diag.msg,
+                "--set spread.synchronizer.mu_solid=uniform(0.09, 0.15): "
+                "spread.synchronizer.mu_solid: uniform(0.09, 0.15) reaches 0.15: cone friction");
   check_passes(f, "spread:\n  synchronizer.alpha_c: uniform(6, 8)\n");
   check_passes(f, "spread:\n  synchronizer.mu_solid: uniform(0.09, 0.11)\n");
   check_fails(f,
