@@ -677,7 +677,15 @@ static void rc_export_notice(const char *db) {
                        !strcmp(run.input_key[0], RC_MERGE_CYCLE_KEY);
     const char *cmd = cycle ? "cycle" : "batch";
     const unsigned long long planned = (unsigned long long)(run.end - run.first);
-    if (!strcmp(run.status, "running"))
+    bool prefix = true;
+    rc_store_is_prefix(s, run.first, &prefix, &diag);
+    if (!prefix)
+      fprintf(stderr,
+              "railcal export: exported %llu of %llu planned samples: the sweep is %s and its "
+              "samples are not a prefix of its range (a --partial merge with shards missing); "
+              "run the missing shards and merge them with these again\n",
+              (unsigned long long)n, planned, run.status);
+    else if (!strcmp(run.status, "running"))
       fprintf(stderr,
               "railcal export: exported %llu of %llu planned samples: the sweep is still "
               "running (or was killed); export again when it is done, or continue a killed "

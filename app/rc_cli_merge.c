@@ -157,11 +157,18 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
   if (info.n_missing) {
     char missing[768];
     rc_merge_missing_text(m, missing, sizeof missing);
+    bool prefix = true;
+    rc_diag pd;
+    rc_store_is_prefix(store, 0, &prefix, &pd); /* a merge holds the study [0, N) */
     fprintf(stderr,
             "railcal merge: partial: %llu of %llu samples merged into %s, marked interrupted; "
-            "missing %s\n",
+            "missing %s; %s\n",
             (unsigned long long)info.n_present, (unsigned long long)info.n_samples, a->out_path,
-            missing);
+            missing,
+            prefix ? "the missing samples are at the end: --resume of the sweep on this "
+                     "database continues it"
+                   : "run the missing shards and merge them with these again (--resume "
+                     "cannot fill a gap)");
   }
   rc_store_close(store);
   return 0;

@@ -130,7 +130,11 @@ static void rc_report_print(const rc_report_result *res) {
     printf("  block-out rate %s (%ld of %s%ld %s; 95 %% interval %s .. %s)\n", r,
            res->blockouts, res->rate_of ? "the " : "", res->n, of, lo, hi);
     /* a sweep that did not finish says so, as the page does */
-    if (!strcmp(res->status, "running"))
+    if (res->status[0] && strcmp(res->status, "done") != 0 && !res->prefix)
+      printf("  the sweep is %s: %ld of its %ld samples are reported, not a prefix of its "
+             "range (a --partial merge with shards missing): run the missing shards and merge "
+             "them with these again\n", res->status, res->committed, res->planned);
+    else if (!strcmp(res->status, "running"))
       printf("  the sweep is still running (or was killed): %ld of its %ld samples are "
              "committed and reported; report again when it is done, or continue a killed one "
              "with `%s batch ... --resume`\n", res->committed, res->planned, rc_cli_exe_name());

@@ -147,6 +147,7 @@ static void rc_rep_result(const rc_rep_parts *p, rc_report_result *res) {
   snprintf(res->status, sizeof res->status, "%s", w->run.status ? w->run.status : "");
   res->planned = (long)(w->run.end - w->run.first);
   res->committed = w->n;
+  res->prefix = w->prefix;
   /* the rates: of a saltelli design's base rows (w->rates) */
   const rc_rep_sweep *r = w->rates ? w->rates : w;
   res->rate_of = r->rate_of;

@@ -45,6 +45,7 @@ typedef struct rc_report_result {
   char status[16];                 /* the sweep's run status: done, interrupted, running, failed */
   long planned;                    /* the samples (runs) the sweep was to run */
   long committed;                  /* ... and has committed */
+  bool prefix;                     /* ... as a prefix of its range (--resume continues it) */
   long n;                          /* committed samples */
   const char *rate_of;             /* NULL, or the rows the rates are of (a saltelli
                                       design: "base samples (rows of A and B)", n of them) */

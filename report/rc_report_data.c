@@ -403,6 +403,7 @@ static bool rc_rep_dump_true(const char *dump, const char *key) {
 rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *o,
                             rc_diag *diag) {
   rc_status st = rc_store_read_run(s, &w->run, diag);
+  if (st == RC_OK) st = rc_store_is_prefix(s, w->run.first, &w->prefix, diag);
   if (st != RC_OK) return st;
   w->enforce_blocking = rc_rep_dump_true(w->run.params_dump, "enforce_blocking");
   rc_rep_inputs_init(w);

@@ -110,6 +110,7 @@ typedef struct rc_rep_worst {
 
 typedef struct rc_rep_sweep {
   rc_run_info run;
+  bool prefix;              /* the committed samples are [first, first + n): --resume continues */
   const char *db;
   long n, engaged, blockouts;
   double rate, lo, hi;      /* block-out rate */

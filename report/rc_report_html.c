@@ -598,13 +598,23 @@ void rc_rep_page_head(FILE *f, const char *title, const char *db, const rc_rep_s
   if (w && w->run.status && strcmp(w->run.status, "done") != 0) {
     fputs("<p class=\"note\">", f);
     bool running = strcmp(w->run.status, "running") == 0;
-    rc_html_printf(
-        f, "The sweep is %s: %ld of its %" PRId64 " samples are committed and reported here%s%s",
-        running ? "still running (or was killed)" : w->run.status, w->n, w->run.end - w->run.first,
-        running ? "; report again when it is done, or continue a killed one with `"
-                : " (continue it with `",
-        exe);
-    rc_html_printf(f, "%s", running ? " batch ... --resume`." : " batch ... --resume`).");
+    if (!w->prefix)
+      /* a --partial merge with a hole: resume cannot fill it, the missing shards can */
+      rc_html_printf(f, "The sweep is %s: %ld of its %" PRId64 " samples are reported here, "
+                        "not a prefix of its range (a --partial merge with shards missing): "
+                        "run the missing shards and merge them with these again (`%s merge "
+                        "... --out NEW.db`).",
+                     w->run.status, w->n, w->run.end - w->run.first, exe);
+    else
+      rc_html_printf(
+          f, "The sweep is %s: %ld of its %" PRId64 " samples are committed and reported here%s%s",
+          running ? "still running (or was killed)" : w->run.status, w->n,
+          w->run.end - w->run.first,
+          running ? "; report again when it is done, or continue a killed one with `"
+                  : " (continue it with `",
+          exe);
+    if (w->prefix)
+      rc_html_printf(f, "%s", running ? " batch ... --resume`." : " batch ... --resume`).");
     fputs("</p>\n", f);
   }
 }

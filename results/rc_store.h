@@ -156,6 +156,11 @@ rc_status rc_store_read_outcomes(rc_store *s, rc_outcome **outcomes, size_t *n, 
 /* the number of committed samples (stored or not) */
 rc_status rc_store_count(rc_store *s, uint64_t *n, rc_diag *diag);
 
+/* whether the committed samples are [first, first + n) (none: true), so that
+ * --resume continues the run; false for a --partial merge with a range missing
+ * before its last sample (then only the missing shards and a merge complete it) */
+rc_status rc_store_is_prefix(rc_store *s, int64_t first, bool *prefix, rc_diag *diag);
+
 /* the store's keep mode */
 rc_keep_mode rc_store_keep(const rc_store *s);
 

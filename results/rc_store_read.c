@@ -235,6 +235,27 @@ rc_status rc_store_count(rc_store *s, uint64_t *n, rc_diag *diag) {
   return RC_OK;
 }
 
+rc_status rc_store_is_prefix(rc_store *s, int64_t first, bool *prefix, rc_diag *diag) {
+  *prefix = true;
+  if (!s || !s->db) return rc_diag_fail(diag, RC_ERR_INTERNAL, "span of a closed store");
+  /* the committed index ranges: the rows, or --keep failures' done ranges */
+  const char *sql = s->keep == RC_KEEP_FAILURES
+                        ? "SELECT coalesce(sum(\"end\" - \"first\"), 0), min(\"first\"), "
+                          "max(\"end\") FROM done"
+                        : "SELECT count(*), min(idx), max(idx) + 1 FROM samples";
+  sqlite3_stmt *q = NULL;
+  int rc = sqlite3_prepare_v2(s->db, sql, -1, &q, NULL);
+  if (rc == SQLITE_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    rc = SQLITE_OK;
+    sqlite3_int64 n = sqlite3_column_int64(q, 0), lo = sqlite3_column_int64(q, 1),
+                  hi = sqlite3_column_int64(q, 2);
+    *prefix = n == 0 || (lo == first && hi - lo == n);
+  }
+  sqlite3_finalize(q);
+  if (rc != SQLITE_OK) return rc_sql_fail(diag, s->db, rc, "reading", s->path);
+  return RC_OK;
+}
+
 rc_status rc_store_tally(rc_store *s, const rc_tally **t, rc_diag *diag) {
   *t = NULL;
   if (!s || s->keep != RC_KEEP_FAILURES)

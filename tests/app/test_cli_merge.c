@@ -153,6 +153,16 @@ static void test_merge_partial(void **state) {
   c = RUN(fx, "merge", s1, s2, s3, "--out", part, "--partial", "--json");
   want_exit(c, 0);
   want_has(c->err, "partial");
+  /* holes before the end: no --resume fills them, the missing shards do (merge,
+   * export and report say so alike) */
+  want_has(c->err, "run the missing shards and merge them with these again");
+  rc_cmd *ex = RUN(fx, "export", part, "--csv", "--out", fx_path(fx, "part.csv"));
+  want_exit(ex, 0);
+  want_has(ex->err, "not a prefix of its range");
+  want_has(ex->err, "run the missing shards");
+  rc_cmd *rep = RUN(fx, "report", part, "--out", fx_path(fx, "part_report"));
+  want_has(rep->out, "not a prefix of its range");
+  assert_null(strstr(rep->out, "--resume"));
   const rc_jvalue *j = fx_json(fx, c->out);
   assert_close(jnum(j, "n"), 200, 0);
   sql_text(part, "SELECT status FROM run", tmp, sizeof tmp);
@@ -163,7 +173,10 @@ static void test_merge_partial(void **state) {
   /* a merged prefix continues with --resume to the rows of the one-process sweep */
   copy_file(s1, fx_path(fx, "s1b.db"));
   const char *pre = fx_path(fx, "pre.db");
-  want_exit(RUN(fx, "merge", s1, run_shard(fx, "s2full.db", "2/3", "2"), "--out", pre, "--partial"), 0);
+  c = RUN(fx, "merge", s1, run_shard(fx, "s2full.db", "2/3", "2"), "--out", pre, "--partial");
+  want_exit(c, 0);
+  want_has(c->err, "the missing samples are at the end: --resume of the sweep on this database "
+                   "continues it");
   const char *one = fx_path(fx, "one.db");
   want_exit(RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--out", one, "--quiet"), 0);
   want_exit(RUN(fx, "batch", SWEEP, "--samples", N_TEXT, "--out", pre, "--resume", "--quiet"), 0);
@@ -317,11 +330,15 @@ static void test_merge_keep_failures(void **state) {
   want_refusal(RUN(fx, "merge", s[0], all2, s[2], "--out", out), out, "keep mode differs", all2);
   /* a merged prefix resumes to the one run; a merge with a hole does not */
   const char *part = fx_path(fx, "fpart.db"), *holes = fx_path(fx, "fholes.db");
-  want_exit(RUN(fx, "merge", s[0], s[1], "--partial", "--out", part), 0);
+  rc_cmd *pm = RUN(fx, "merge", s[0], s[1], "--partial", "--out", part);
+  want_exit(pm, 0);
+  want_has(pm->err, "--resume of the sweep on this database continues it");
   want_exit(RUN(fx, "batch", COLD, "--out", part, "--resume", "--quiet"), 0);
   keep_content(part, b, sizeof b);
   want_same(a, b, "merged prefix resumed");
-  want_exit(RUN(fx, "merge", s[0], s[2], "--partial", "--out", holes), 0);
+  pm = RUN(fx, "merge", s[0], s[2], "--partial", "--out", holes);
+  want_exit(pm, 0);
+  want_has(pm->err, "run the missing shards and merge them with these again");
   sql_text(holes, "SELECT group_concat(\"first\" || '-' || \"end\") FROM done", fa, sizeof fa);
   assert_string_equal(fa, "0-100,200-300");
   rc_cmd *h = RUN(fx, "batch", COLD, "--out", holes, "--resume", "--quiet");

@@ -1,5 +1,6 @@
 /* test_store_read.c - reading a run's samples (results/rc_store_read.c): NaN stored
- * as NULL and read back as NaN, unknown columns refused. */
+ * as NULL and read back as NaN, unknown columns refused; whether the committed
+ * samples are a prefix of the run (what --resume can continue). */
 #include "results/rc_store_fixture.h"
 
 /* NaN is stored as NULL and read back as NaN; column names are checked */
@@ -55,9 +56,34 @@ static void test_nan_null(void **state) {
   rc_store_close(s);
 }
 
+/* none, [0, 10) and [0, 10) without sample 5: a prefix from 0, not from 1; a hole
+ * is no prefix */
+static void test_is_prefix(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  bool prefix = false;
+  assert_int_equal(rc_store_create(rc_tpath(t, "prefix.db", path), &m, &s, &t->diag), RC_OK);
+  assert_int_equal(rc_store_is_prefix(s, 0, &prefix, &t->diag), RC_OK);
+  assert_true(prefix);
+  rc_t_put(s, 0, 10, &t->diag);
+  assert_int_equal(rc_store_is_prefix(s, 0, &prefix, &t->diag), RC_OK);
+  assert_true(prefix);
+  assert_int_equal(rc_store_is_prefix(s, 1, &prefix, &t->diag), RC_OK);
+  assert_false(prefix);
+  rc_store_close(s);
+  rc_t_exec(path, "DELETE FROM samples WHERE idx = 5");
+  assert_int_equal(rc_store_open_read(path, false, &s, &t->diag), RC_OK);
+  assert_int_equal(rc_store_is_prefix(s, 0, &prefix, &t->diag), RC_OK);
+  assert_false(prefix);
+  rc_store_close(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_nan_null, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_is_prefix, rc_tdb_setup, rc_tdb_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
