@@ -433,6 +433,19 @@ static rc_status rc_rare_store_estimate(rc_rare_store *store, const rc_rare_stud
     st = rc_rare_store_set(store, kv[k].key, v, diag);
   }
   if (st == RC_OK) st = rc_rare_store_set(store, "end", rc_subset_end_names[s->r.end], diag);
+  /* not estimated: the bound the run supports, P(g <= b) of the last level it went
+   * below (hi95 is its upper end; a database without these keys is an older
+   * railcal's, whose hi95 was the rule of three) */
+  if (st == RC_OK && !s->r.estimated && isfinite(s->r.bound_threshold)) {
+    const struct {
+      const char *key;
+      double value;
+    } bk[] = {{"bound", s->r.bound}, {"bound_threshold", s->r.bound_threshold}};
+    for (size_t k = 0; k < sizeof bk / sizeof bk[0] && st == RC_OK; k++) {
+      snprintf(v, sizeof v, "%.17g", bk[k].value);
+      st = rc_rare_store_set(store, bk[k].key, v, diag);
+    }
+  }
   return st;
 }
 

@@ -214,14 +214,24 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
        *status = rc_rare_store_get(r->store, "status"), *end = rc_rare_store_get(r->store, "end");
   fputs("<section id=\"rare\">\n<h2>Rare failures: subset simulation</h2>\n", f);
   const bool reached = end && strcmp(end, "reached") == 0;
+  char *bth = rc_rare_store_get(r->store, "bound_threshold");
   if (p && hi && !reached && atof(p) == 0.0) {
-    /* no state reached g <= 0: no estimate; hi95 holds the bound the run supports */
+    /* no state reached g <= 0: no estimate; hi95 holds the bound the run supports,
+     * or, without bound_threshold, an older railcal's rule of three */
     rc_pct_text t = rc_pct_interval(0.0, 0.0, atof(hi));
     fputs("<p>Failure probability <b>p not estimated</b> ", f);
-    rc_html_printf(f, "(g <= 0 not reached, %s model runs): the run supports p <= %s %%, the "
-                      "upper end of P(g <= b) for the last level it went below; no interval "
-                      "of p (docs/rare.md, when g <= 0 is not reached).",
-                   runs ? runs : "?", t.hi);
+    if (bth)
+      rc_html_printf(f, "(g <= 0 not reached, %s model runs): the run supports p <= %s %%, the "
+                        "upper end of P(g <= %.4g) for the last level it went below; no "
+                        "interval of p (docs/rare.md, when g <= 0 is not reached).",
+                     runs ? runs : "?", t.hi, atof(bth));
+    else
+      rc_html_printf(f, "(g <= 0 not reached, %s model runs; written by an older railcal): "
+                        "its stored upper end %s %% is the rule of three over the last "
+                        "level's states, which may be copies of one lineage, not a bound the "
+                        "run supports; run the estimate again with this railcal for that "
+                        "bound (docs/rare.md, when g <= 0 is not reached).",
+                     runs ? runs : "?", t.hi);
     fputs("</p>\n", f);
   } else if (p && lo && hi) {
     rc_pct_text t = rc_pct_interval(atof(p), atof(lo), atof(hi));
@@ -254,6 +264,7 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
   }
   fputs("</table>\n", f);
   free(p), free(lo), free(hi), free(cov), free(cmax), free(clin), free(runs), free(status), free(end);
+  free(bth);
 }
 
 rc_status rc_report_rare(FILE *html, const char *dir, const char *gnuplot, const char *rare_db,

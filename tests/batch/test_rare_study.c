@@ -239,6 +239,7 @@ static void test_not_reached(void **state) {
   assert_null(strstr(text, "CoV inf"));
   assert_non_null(strstr(text, "\"p\": null, \"cov\": null"));
   assert_non_null(strstr(text, "\"ci\": null, \"upper_bound\": {\"threshold\": "));
+  const double b_threshold = s.r.bound_threshold;
   rc_rare_study_free(&s);
   /* the database keeps p = 0 and the interval 0 .. the bound's upper end */
   rc_rare_store *st;
@@ -248,6 +249,11 @@ static void test_not_reached(void **state) {
   assert_string_equal(p, "0");
   assert_string_equal(lo, "0");
   free(p), free(lo);
+  /* and the threshold of the bound (what tells a reader hi95 is that bound) */
+  char *bt = rc_rare_store_get(st, "bound_threshold");
+  assert_non_null(bt);
+  assert_true(strtod(bt, NULL) == b_threshold);
+  free(bt);
   rc_rare_store_close(st);
 }
 

@@ -34,7 +34,7 @@ static int rc_teardown(void **state) {
 
 /* level l of 10 states: g = (l ? 0.3 : 1) * (k - 2) / 10, so level 1 has two failures */
 static void rc_write_db_est(const char *path, int levels, const char *p, const char *hi,
-                            const char *end) {
+                            const char *end, const char *bound_threshold) {
   rc_rare_meta m = {.version = "t", .param_file = "f.yaml", .param_text = "base: x.yaml\n",
                     .fingerprint = "fp", .d = 2, .build_flags = "Release -O2",
                     .options = "n_level 10 seed 42 failures SYNC_FAIL", .seed = "42",
@@ -70,13 +70,14 @@ static void rc_write_db_est(const char *path, int levels, const char *p, const c
     rc_rare_store_set(s, "lo95", strcmp(p, "0") == 0 ? "0" : "0.01", &d);
     rc_rare_store_set(s, "hi95", hi, &d);
     rc_rare_store_set(s, "end", end, &d);
+    if (bound_threshold) rc_rare_store_set(s, "bound_threshold", bound_threshold, &d);
   }
   rc_rare_store_close(s);
 }
 
 /* the estimate p = 4 % (1 % .. 16 %), reached */
 static void rc_write_db(const char *path, int levels) {
-  rc_write_db_est(path, levels, "0.04", "0.16", "reached");
+  rc_write_db_est(path, levels, "0.04", "0.16", "reached", NULL);
 }
 
 static void test_section(void **state) {
@@ -186,8 +187,9 @@ static void test_not_reached(void **state) {
   char db[128], html_path[128];
   snprintf(db, sizeof db, "%s/nr.db", dir);
   snprintf(html_path, sizeof html_path, "%s/nr.html", dir);
-  rc_write_db_est(db, 2, "0", "0.0018954", "max_levels");
+  rc_write_db_est(db, 2, "0", "0.0018954", "max_levels", NULL);
   rc_diag d;
+  /* an older railcal's database: no bound_threshold, its hi95 the rule of three */
   FILE *f = fopen(html_path, "w");
   rc_plot_list plots = {0};
   assert_int_equal(rc_report_rare(f, dir, gp, db, &plots, &d), RC_OK);
@@ -195,8 +197,21 @@ static void test_not_reached(void **state) {
   char *html = rc_slurp(dir, "nr.html");
   assert_non_null(html);
   assert_non_null(strstr(html, "<b>p not estimated</b>"));
-  assert_non_null(strstr(html, "the run supports p &lt;= 0.190 %"));
+  assert_non_null(strstr(html, "written by an older railcal"));
+  assert_non_null(strstr(html, "the rule of three"));
+  assert_null(strstr(html, "the run supports p"));
   assert_null(strstr(html, "p = 0 %"));
+  free(html);
+  /* this railcal's: the bound P(g <= b) of the last level gone below */
+  snprintf(db, sizeof db, "%s/nr2.db", dir);
+  rc_write_db_est(db, 2, "0", "0.0018954", "max_levels", "0.1046");
+  f = fopen(html_path, "w");
+  rc_plot_list plots2 = {0};
+  assert_int_equal(rc_report_rare(f, dir, gp, db, &plots2, &d), RC_OK);
+  fclose(f);
+  html = rc_slurp(dir, "nr.html");
+  assert_non_null(strstr(html, "the run supports p &lt;= 0.190 %, the upper end of P(g &lt;= "
+                               "0.1046)"));
   free(html);
 }
 
