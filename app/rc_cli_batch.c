@@ -683,7 +683,7 @@ static void rc_export_notice(const char *db) {
       fprintf(stderr,
               "railcal export: exported %llu of %llu planned samples: the sweep is %s and its "
               "samples are not a prefix of its range (a --partial merge with shards missing); "
-              "run the missing shards and merge them with these again\n",
+              "run the missing shards, then merge every shard's own database again (a --partial merge is no merge input)\n",
               (unsigned long long)n, planned, run.status);
     else if (!strcmp(run.status, "running"))
       fprintf(stderr,

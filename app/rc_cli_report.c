@@ -132,8 +132,8 @@ static void rc_report_print(const rc_report_result *res) {
     /* a sweep that did not finish says so, as the page does */
     if (res->status[0] && strcmp(res->status, "done") != 0 && !res->prefix)
       printf("  the sweep is %s: %ld of its %ld samples are reported, not a prefix of its "
-             "range (a --partial merge with shards missing): run the missing shards and merge "
-             "them with these again\n", res->status, res->committed, res->planned);
+             "range (a --partial merge with shards missing): run the missing shards, then merge "
+             "every shard's own database again\n", res->status, res->committed, res->planned);
     else if (!strcmp(res->status, "running"))
       printf("  the sweep is still running (or was killed): %ld of its %ld samples are "
              "committed and reported; report again when it is done, or continue a killed one "

@@ -255,7 +255,8 @@ static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
     return rc_diag_fail(diag, RC_ERR_IO,
                     "%s is damaged: it holds %" PRId64 " samples between %" PRId64 " and %" PRId64
                     ", not a prefix of its shard's samples [%" PRId64 ", %" PRId64
-                    "); nothing was written",
+                    ") (a --partial merge with a gap is no merge input: merge the shards' own "
+                    "databases); nothing was written",
                     in->path, count, lo, hi, in->first, in->end);
   in->count = count;
   if (in->keep != RC_KEEP_FAILURES) return RC_OK;
@@ -268,7 +269,9 @@ static rc_status rc_read_samples(rc_merge_in *in, rc_diag *diag) {
     return rc_diag_fail(diag, RC_ERR_IO,
                         "%s is damaged: its committed samples (%" PRId64 " ranges in [%" PRId64
                         ", %" PRId64 ")) are not a prefix of its shard's samples [%" PRId64
-                        ", %" PRId64 ") holding its %" PRId64 " stored rows; nothing was written",
+                        ", %" PRId64 ") holding its %" PRId64 " stored rows (a --partial merge "
+                        "with a gap is no merge input: merge the shards' own databases); "
+                        "nothing was written",
                         in->path, rows, dlo, dhi, in->first, in->end, count);
   in->count = dhi - dlo;
   return rc_store_load_tally(in->db, in->path, &in->tally, diag);

@@ -1,11 +1,13 @@
 /* rc_store_open.c - opening railcal's database files: the one opener (busy
  * timeout, WAL, the layout check), the writer's lock, the store object, SQLite
  * failures as messages, and the small SQLite helpers the store's files share. */
+#define _DEFAULT_SOURCE /* realpath */
 #include "results/rc_store.h"
 #include "results/rc_store_impl.h"
 
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -379,9 +381,13 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
   /* a reader opens read-write when it may write the file and its directory
    * (query_only), so that it cleans up the WAL files when it closes last;
    * otherwise it reads with read permission only (rc_open_reader) */
+  /* the real file behind any symlink: SQLite keeps its -wal and -shm beside it,
+   * so that is where a reader looks for them and whose directory counts */
+  char real[PATH_MAX];
+  const char *file = !fresh && realpath(path, real) ? real : path;
   char dir[4096];
-  rc_dir_of(path, dir, sizeof dir);
-  bool rw = writable || fresh || (access(path, W_OK) == 0 && access(dir, W_OK) == 0);
+  rc_dir_of(file, dir, sizeof dir);
+  bool rw = writable || fresh || (access(file, W_OK) == 0 && access(dir, W_OK) == 0);
   /* no mutex of its own: a store is used by one thread at a time (a sweep's
    * writer while the workers run, the caller after it joined), and each of
    * the ~30 binds of a row would otherwise lock and unlock one (a fifth of
@@ -389,7 +395,7 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
   if (rw)
     rc = sqlite3_open_v2(path, &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, NULL);
   else
-    rc = rc_open_reader(path, &db);
+    rc = rc_open_reader(file, &db);
   if (rc != SQLITE_OK) goto cleanup;
   rc = sqlite3_busy_timeout(db, RC_STORE_BUSY_MS);
   if (rc != SQLITE_OK) goto cleanup;

@@ -155,7 +155,7 @@ static void test_merge_partial(void **state) {
   want_has(c->err, "partial");
   /* holes before the end: no --resume fills them, the missing shards do (merge,
    * export and report say so alike) */
-  want_has(c->err, "run the missing shards and merge them with these again");
+  want_has(c->err, "run the missing shards, then merge every shard's own database again");
   rc_cmd *ex = RUN(fx, "export", part, "--csv", "--out", fx_path(fx, "part.csv"));
   want_exit(ex, 0);
   want_has(ex->err, "not a prefix of its range");
@@ -163,6 +163,11 @@ static void test_merge_partial(void **state) {
   rc_cmd *rep = RUN(fx, "report", part, "--out", fx_path(fx, "part_report"));
   want_has(rep->out, "not a prefix of its range");
   assert_null(strstr(rep->out, "--resume"));
+  /* the partial merge is no merge input: said so, not only "damaged" */
+  rc_cmd *again = RUN(fx, "merge", part, s2, "--out", fx_path(fx, "again.db"));
+  want_exit(again, 2);
+  want_has(again->err, "a --partial merge with a gap is no merge input: merge the shards' own "
+                       "databases");
   const rc_jvalue *j = fx_json(fx, c->out);
   assert_close(jnum(j, "n"), 200, 0);
   sql_text(part, "SELECT status FROM run", tmp, sizeof tmp);
@@ -338,7 +343,7 @@ static void test_merge_keep_failures(void **state) {
   want_same(a, b, "merged prefix resumed");
   pm = RUN(fx, "merge", s[0], s[2], "--partial", "--out", holes);
   want_exit(pm, 0);
-  want_has(pm->err, "run the missing shards and merge them with these again");
+  want_has(pm->err, "run the missing shards, then merge every shard's own database again");
   sql_text(holes, "SELECT group_concat(\"first\" || '-' || \"end\") FROM done", fa, sizeof fa);
   assert_string_equal(fa, "0-100,200-300");
   rc_cmd *h = RUN(fx, "batch", COLD, "--out", holes, "--resume", "--quiet");

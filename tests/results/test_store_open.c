@@ -356,6 +356,44 @@ static void test_read_live_writer(void **state) {
   assert_int_equal(seen.csv_lines, 5);
 }
 
+/* a killed sweep's database read through a symlink in another directory: its
+ * -wal (with the rows not yet checkpointed) is beside the real file, where
+ * SQLite keeps it, so the reader must look there: looking beside the link, it
+ * opened the file as immutable and silently skipped those rows */
+static void test_read_killed_through_symlink(void **state) {
+  rc_tdb *t = *state;
+  char db[RC_PATH], missing[RC_PATH], notdb[RC_PATH], links[RC_PATH], link[RC_PATH + 16];
+  rc_t_ro_files(t, 0, db, missing, notdb);
+  /* a writer that commits 4 rows and dies without closing (its -wal stays) */
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    rc_run_meta m = rc_t_meta();
+    rc_store *s = NULL;
+    uint64_t done = 0;
+    rc_diag d;
+    if (rc_store_resume(db, &m, &s, &done, &d) != RC_OK) _exit(3);
+    if (rc_t_append(s, 0, 4, &d) != RC_OK) _exit(4);
+    _exit(0);
+  }
+  int status = 0;
+  assert_int_equal(waitpid(pid, &status, 0), pid);
+  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  char wal[RC_PATH + 8];
+  snprintf(wal, sizeof wal, "%s-wal", db);
+  assert_int_equal(access(wal, F_OK), 0);
+  rc_tpath(t, "links", links);
+  assert_int_equal(mkdir(links, 0755), 0);
+  snprintf(link, sizeof link, "%s/l.db", links);
+  assert_int_equal(symlink(db, link), 0);
+  rc_t_seen seen = rc_t_read_as_other(t, link, missing, notdb, 0555, 0644);
+  if (seen.dropped < 0) skip(); /* root without CAP_SETUID: no other user to read as */
+  assert_int_equal(seen.st_read, RC_OK);
+  assert_int_equal(seen.n_done, 4);
+  assert_int_equal(seen.csv_lines, 5);
+}
+
 /* a sweep resumed while a reader without write access reads the file (no -wal,
  * so the reader opened it as immutable) is refused, naming the reader */
 static void test_resume_while_read(void **state) {
@@ -418,6 +456,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_read_only_directory, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_read_only_file, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_read_live_writer, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_read_killed_through_symlink, rc_tdb_setup,
+                                      rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_resume_while_read, rc_tdb_setup, rc_tdb_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
