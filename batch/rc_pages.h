@@ -29,8 +29,9 @@ bool rc_pages_heap_prepare(void);
  * free top, where the blocks allocated next come from: a 2 MB page is one
  * trap and one clear where 512 small ones are 512 traps (on this kind of
  * virtual machine 5-9 us each). Memory is counted resident 2 MB at a time.
- * false (nothing changed) when the heap was not prepared, the system has no
- * transparent huge pages, or there is no free top */
+ * false (nothing changed) when the system has no transparent huge pages, there
+ * is no free top, or RAILCAL_PLAIN_HEAP=1 is set; without rc_pages_heap_prepare
+ * (a test program) it advises the default heap's free top the same way */
 bool rc_pages_heap_huge(void);
 
 #endif
