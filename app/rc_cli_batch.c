@@ -679,22 +679,25 @@ static void rc_export_notice(const char *db) {
     const unsigned long long planned = (unsigned long long)(run.end - run.first);
     bool prefix = true;
     rc_store_is_prefix(s, run.first, &prefix, &diag);
+    /* the database's count when the export ended (a running sweep commits on;
+     * with --keep failures only the failures are rows) */
     if (!prefix)
       fprintf(stderr,
-              "railcal export: exported %llu of %llu planned samples: the sweep is %s and its "
-              "samples are not a prefix of its range (a --partial merge with shards missing); "
-              "run the missing shards, then merge every shard's own database again (a --partial merge is no merge input)\n",
+              "railcal export: %llu of the sweep's %llu planned samples are committed, not a "
+              "prefix of its range (a --partial merge with shards missing; it is %s): run the "
+              "missing shards, then merge every shard's own database again (a --partial "
+              "merge is no merge input)\n",
               (unsigned long long)n, planned, run.status);
     else if (!strcmp(run.status, "running"))
       fprintf(stderr,
-              "railcal export: exported %llu of %llu planned samples: the sweep is still "
-              "running (or was killed); export again when it is done, or continue a killed "
-              "one with `%s %s ... --resume`\n",
+              "railcal export: %llu of the sweep's %llu planned samples were committed when "
+              "the export ended: the sweep is still running (or was killed); export again "
+              "when it is done, or continue a killed one with `%s %s ... --resume`\n",
               (unsigned long long)n, planned, rc_cli_exe_name(), cmd);
     else
       fprintf(stderr,
-              "railcal export: exported %llu of %llu planned samples: the sweep is %s; "
-              "continue it with `%s %s ... --resume`\n",
+              "railcal export: %llu of the sweep's %llu planned samples are committed: the "
+              "sweep is %s; continue it with `%s %s ... --resume`\n",
               (unsigned long long)n, planned, run.status, rc_cli_exe_name(), cmd);
   }
   rc_run_info_free(&run);

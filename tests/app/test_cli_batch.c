@@ -312,11 +312,12 @@ static void check_interrupt(rc_fx *fx, int sig, int want_status) {
   rc_cmd *ep = RUN(fx, "export", part, "--csv");
   want_exit_at(ep, 0, __FILE__, __LINE__);
   want_has_at("stderr", ep->err,
-              sig == SIGINT ? "railcal export: exported 1024 of 3000 planned samples: the sweep "
-                              "is interrupted; continue it with `"
-                            : "railcal export: exported 1024 of 3000 planned samples: the sweep "
-                              "is still running (or was killed); export again when it is done, "
-                              "or continue a killed one with `",
+              sig == SIGINT ? "railcal export: 1024 of the sweep's 3000 planned samples are "
+                              "committed: the sweep is interrupted; continue it with `"
+                            : "railcal export: 1024 of the sweep's 3000 planned samples were "
+                              "committed when the export ended: the sweep is still running (or "
+                              "was killed); export again when it is done, or continue a killed "
+                              "one with `",
               __FILE__, __LINE__);
   want_has_at("stderr", ep->err, " batch ... --resume`\n", __FILE__, __LINE__);
   rc_cmd *ew = RUN(fx, "export", full, "--csv");
