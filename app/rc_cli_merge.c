@@ -167,8 +167,8 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
             missing,
             prefix ? "the missing samples are at the end: --resume of the sweep on this "
                      "database continues it"
-                   : "run the missing shards, then merge every shard's own database again (this one is no merge input; --resume "
-                     "cannot fill a gap)");
+                   : "run the missing shards, then merge every shard's own database again "
+                     "(this one is no merge input; --resume cannot fill a gap)");
   }
   rc_store_close(store);
   return 0;

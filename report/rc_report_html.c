@@ -602,8 +602,8 @@ void rc_rep_page_head(FILE *f, const char *title, const char *db, const rc_rep_s
       /* a --partial merge with a hole: resume cannot fill it, the missing shards can */
       rc_html_printf(f, "The sweep is %s: %ld of its %" PRId64 " samples are reported here, "
                         "not a prefix of its range (a --partial merge with shards missing): "
-                        "run the missing shards, then merge every shard's own database again (`%s merge "
-                        "... --out NEW.db`).",
+                        "run the missing shards, then merge every shard's own database "
+                        "again (`%s merge ... --out NEW.db`).",
                      w->run.status, w->n, w->run.end - w->run.first, exe);
     else
       rc_html_printf(
