@@ -126,3 +126,13 @@ void rc_html_figure(FILE *f, const char *name, const char *caption) {
   fprintf(f, " (<a href=\"%s.svg\">svg</a>, <a href=\"%s.dat\">data</a>, <a href=\"%s.gp\">"
              "script</a>)</figcaption></figure>\n", name, name, name);
 }
+
+void rc_html_card(FILE *f, const char *cls, const char *k, const char *v, const char *d) {
+  fprintf(f, "<div class=\"card%s%s\"><div class=\"k\">", cls ? " " : "", cls ? cls : "");
+  rc_html_text(f, k);
+  fputs("</div><div class=\"v\">", f);
+  rc_html_text(f, v);
+  fputs("</div><div class=\"d\">", f);
+  rc_html_text(f, d);
+  fputs("</div></div>\n", f);
+}

@@ -10,6 +10,10 @@
 /* text with &, <, >, " and ' escaped (control characters dropped, line breaks kept) */
 void rc_html_text(FILE *f, const char *s);
 
+/* a headline card: its key k, value v and description d (text), of class cls
+ * (good, bad, ...; NULL: plain) */
+void rc_html_card(FILE *f, const char *cls, const char *k, const char *v, const char *d);
+
 /* printf, then escaped */
 void rc_html_printf(FILE *f, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 

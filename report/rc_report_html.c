@@ -49,16 +49,6 @@ static void rc_rep_bin_range(const rc_rep_input *in, int b, char *buf, size_t si
 
 /* ---- the page ---- */
 
-static void rc_rep_card(FILE *f, const char *cls, const char *k, const char *v, const char *d) {
-  fprintf(f, "<div class=\"card%s%s\"><div class=\"k\">", cls ? " " : "", cls ? cls : "");
-  rc_html_text(f, k);
-  fputs("</div><div class=\"v\">", f);
-  rc_html_text(f, v);
-  fputs("</div><div class=\"d\">", f);
-  rc_html_text(f, d);
-  fputs("</div></div>\n", f);
-}
-
 /* the head of a rate card up to its description: the rate as the page formats
  * it, its exact value in data-value */
 static void rc_rep_rate_card(FILE *f, bool good, const char *k, const char *id, double rate) {
@@ -111,7 +101,7 @@ static void rc_rep_cards_counts(FILE *f, const rc_rep_sweep *w) {
     if (used >= sizeof d) break;
   }
   snprintf(v, sizeof v, "%ld", w->n);
-  rc_rep_card(f, NULL, "Samples (N)", v, d);
+  rc_html_card(f, NULL, "Samples (N)", v, d);
 
   /* how long */
   char mean[32], p95[32];
@@ -120,15 +110,15 @@ static void rc_rep_cards_counts(FILE *f, const rc_rep_sweep *w) {
   if (w->metric[0].n > 0) {
     snprintf(v, sizeof v, "%s ms", mean);
     snprintf(d, sizeof d, "mean t_engage over %ld engaged samples; p95 %s ms", w->metric[0].n, p95);
-    rc_rep_card(f, NULL, "How long: t_engage", v, d);
+    rc_html_card(f, NULL, "How long: t_engage", v, d);
   } else if (w->sum_cycle && w->engaged > 0) {
     /* a drive cycle's events differ by gear and speed: its section gives t_engage
      * per target gear, one distribution over all of them would mix them */
-    rc_rep_card(f, NULL, "How long: t_engage", "per target gear",
+    rc_html_card(f, NULL, "How long: t_engage", "per target gear",
                 "a drive-cycle study: the mean t_engage of each target gear is in the "
                 "drive-cycle section below");
   } else {
-    rc_rep_card(f, NULL, "How long: t_engage", "never engaged",
+    rc_html_card(f, NULL, "How long: t_engage", "never engaged",
                 "no sample engaged, so there is no t_engage");
   }
 
@@ -144,7 +134,7 @@ static void rc_rep_card_z(FILE *f, const rc_rep_sweep *w) {
     snprintf(test, sizeof test, "chi-square test of one failure rate over %d z bins: p %s", b->nb,
              rc_rep_pvalue(w->z_p, true, pv, sizeof pv));
     if (w->failures == 0) {
-      rc_rep_card(f, "good", "Where in z", "nowhere", "no failure at any z");
+      rc_html_card(f, "good", "Where in z", "nowhere", "no failure at any z");
     } else if (w->z_window) {
       char zlo[32], zhi[32], top[48];
       long n = 0, k = 0;
@@ -161,13 +151,13 @@ static void rc_rep_card_z(FILE *f, const rc_rep_sweep *w) {
                "%ld of the %ld samples in this z range fail (%s): the bins around the worst one "
                "with at least half its rate%s; z matters: %s, below 0.01",
                k, n, top, w->zr_more ? "; more failures at other z, see the plot" : "", test);
-      rc_rep_card(f, NULL, "Where in z", v, d);
+      rc_html_card(f, NULL, "Where in z", v, d);
     } else {
       snprintf(d, sizeof d,
                "the failures are spread over z: no z window stands out beyond chance (%s, not "
                "below 0.01)",
                test);
-      rc_rep_card(f, NULL, "Where in z", "not in z", d);
+      rc_html_card(f, NULL, "Where in z", "not in z", d);
     }
   }
 }
@@ -208,9 +198,9 @@ static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
                  ", first by its Mann-Whitney |z| %.1f (the terminal's \"points at\")",
                  in->mw_z);
     }
-    rc_rep_card(f, "key", "Which spread moves it most", in->key, d);
+    rc_html_card(f, "key", "Which spread moves it most", in->key, d);
   } else if (w->failures > 0 && w->failures < w->n && rc_rep_spreads(w) > (w->z >= 0)) {
-    rc_rep_card(f, "key", "Which spread moves it most", "none beyond chance",
+    rc_html_card(f, "key", "Which spread moves it most", "none beyond chance",
                 "no spread input other than z changes the failure rate significantly "
                 "(chi-square test over its bins: every p >= 0.01)");
   }
@@ -218,7 +208,7 @@ static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
     const rc_rep_input *in = &w->in[w->top];
     snprintf(d, sizeof d, "Spearman rho %+.3f with t_engage (the strongest of %d inputs)",
              in->rho, w->n_in);
-    rc_rep_card(f, "key", "What drives t_engage", in->key, d);
+    rc_html_card(f, "key", "What drives t_engage", in->key, d);
   }
   if (w->n_worst > 0) {
     const rc_rep_worst *ws = &w->worst[0];
@@ -235,7 +225,7 @@ static void rc_rep_cards_inputs(FILE *f, const rc_rep_sweep *w) {
                ws->outcome);
     fputs("<a href=\"#worst\" style=\"text-decoration:none;color:inherit;flex:1;display:flex\">",
           f);
-    rc_rep_card(f, NULL, "Worst case", v, d);
+    rc_html_card(f, NULL, "Worst case", v, d);
     fputs("</a>\n", f);
   }
 }

@@ -65,17 +65,6 @@ static int rc_tune_verdict(const rc_rep_tune *t, char **text, int *broken) {
   return bad ? -1 : lines;
 }
 
-/* a card of class cls (NULL: plain) */
-static void rc_tune_card(FILE *f, const char *cls, const char *k, const char *v, const char *d) {
-  fprintf(f, "<div class=\"card%s%s\"><div class=\"k\">", cls ? " " : "", cls ? cls : "");
-  rc_html_text(f, k);
-  fputs("</div><div class=\"v\">", f);
-  rc_html_text(f, v);
-  fputs("</div><div class=\"d\">", f);
-  rc_html_text(f, d);
-  fputs("</div></div>\n", f);
-}
-
 /* the verdict as the first card, red, when the tuned gains are NOT VALIDATED
  * or break a constraint on the tuning set: the headline a forwarded page is
  * read by; true when it is such a failure */
@@ -91,12 +80,12 @@ static bool rc_tune_verdict_card(FILE *f, const rc_rep_tune *t) {
       if (*c == '\n') *c = ';';
     char *d = text;
     while (*d == ' ') d++;
-    rc_tune_card(f, "main bad", "Validation", "NOT VALIDATED", d);
+    rc_html_card(f, "main bad", "Validation", "NOT VALIDATED", d);
   } else if (broken > 0) {
     char d[200];
     snprintf(d, sizeof d, "the tuned gains break %d constraint%s on the tuning set itself "
              "(the Constraints table marks it ✗)", broken, broken > 1 ? "s" : "");
-    rc_tune_card(f, "main bad", "Validation", "NOT FEASIBLE", d);
+    rc_html_card(f, "main bad", "Validation", "NOT FEASIBLE", d);
   }
   free(text);
   return failed;
@@ -118,7 +107,7 @@ void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
     else
       snprintf(d, sizeof d, "objective before → after tuning, on the %s sample set (n = %ld)",
                set, a->n);
-    rc_tune_card(f, failed ? NULL : "good", "Tuning: objective", v, d);
+    rc_html_card(f, failed ? NULL : "good", "Tuning: objective", v, d);
     rc_tune_pct(x, sizeof x, b ? b->bo : NAN);
     rc_tune_pct(y, sizeof y, a->bo);
     snprintf(v, sizeof v, "%s → %s", x, y);

@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 
 #include "util/rc_cli_fixture.h"
+#include "util/rc_small_fs.h"
 #include "results/rc_percent.h"
 
 #define RARE RC_SOURCE_DIR "/params/scenarios/rare/downshift_3_2_rare.yaml"
@@ -144,37 +145,10 @@ static void test_against_plain_mc(void **state) {
   free(out);
 }
 
-/* a small file system of its own (a tmpfs at a unique mount point, unmounted in
- * the teardown; the tests skip where mount is not permitted) */
-typedef struct rare_fx {
-  rc_fx *fx;
-  char mnt[64];
-  bool mounted;
-} rare_fx;
-
-static int small_setup(void **state) {
-  void *fx = NULL;
-  if (fx_setup(&fx) != 0) return -1;
-  rare_fx *w = calloc(1, sizeof *w);
-  w->fx = fx;
-  snprintf(w->mnt, sizeof w->mnt, "/tmp/rc_rare_full_XXXXXX");
-  if (!mkdtemp(w->mnt)) return -1;
-  /* 200 kB: the database's tables and its first level fit, a second does not
-   * (200 states of 9 inputs a level, with the WAL and shared-memory files) */
-  w->mounted = mount("tmpfs", w->mnt, "tmpfs", 0, "size=200k") == 0;
-  *state = w;
-  return 0;
-}
-
-static int small_teardown(void **state) {
-  rare_fx *w = *state;
-  if (w->mounted) umount2(w->mnt, MNT_DETACH);
-  rmdir(w->mnt);
-  void *fx = w->fx;
-  fx_teardown(&fx);
-  free(w);
-  return 0;
-}
+/* a small file system of its own: 200 kB, the database's tables and its first
+ * level fit, a second does not (200 states of 9 inputs a level, with the WAL and
+ * shared-memory files) */
+static int small_setup(void **state) { return rc_small_fs_setup(state, "200k"); }
 
 /* the "p" of an estimate's JSON, as printed (the same estimate: the same text) */
 static void json_p(const char *json, char *p, size_t size) {
@@ -191,7 +165,7 @@ static void json_p(const char *json, char *p, size_t size) {
  * uninterrupted run, bit for bit. A disk too full for the new database's
  * tables: exit 1 too, and no file (nor -wal, -shm) left */
 static void test_full_disk(void **state) {
-  rare_fx *w = *state;
+  rc_small_fs *w = *state;
   rc_fx *fx = w->fx;
   if (!w->mounted) skip();
   const char *room = fx_path(fx, "room.db");
@@ -284,7 +258,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_help_and_refusals, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_against_plain_mc, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_export_and_out, fx_setup, fx_teardown),
-      cmocka_unit_test_setup_teardown(test_full_disk, small_setup, small_teardown),
+      cmocka_unit_test_setup_teardown(test_full_disk, small_setup, rc_small_fs_teardown),
       cmocka_unit_test_setup_teardown(test_out_spares_inputs, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -10,38 +10,14 @@
 #include <sys/mount.h>
 
 #include "util/rc_cli_fixture.h"
+#include "util/rc_small_fs.h"
 
 #define SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
 #define TUNE RC_SOURCE_DIR "/params/scenarios/downshift_3_2_tune.yaml"
 #define SUPERVISOR RC_SOURCE_DIR "/params/scenarios/downshift_3_2_supervisor.yaml"
 
-typedef struct wfx {
-  rc_fx *fx;
-  char mnt[64];
-  bool mounted;
-} wfx;
-
-static int w_setup(void **state) {
-  void *fx = NULL;
-  if (fx_setup(&fx) != 0) return -1;
-  wfx *w = calloc(1, sizeof *w);
-  w->fx = fx;
-  snprintf(w->mnt, sizeof w->mnt, "/tmp/rc_full_XXXXXX");
-  if (!mkdtemp(w->mnt)) return -1;
-  w->mounted = mount("tmpfs", w->mnt, "tmpfs", 0, "size=64k") == 0;
-  *state = w;
-  return 0;
-}
-
-static int w_teardown(void **state) {
-  wfx *w = *state;
-  if (w->mounted) umount2(w->mnt, MNT_DETACH);
-  rmdir(w->mnt);
-  void *fx = w->fx;
-  fx_teardown(&fx);
-  free(w);
-  return 0;
-}
+/* a 64 kB file system of its own (util/rc_small_fs.h) */
+static int w_setup(void **state) { return rc_small_fs_setup(state, "64k"); }
 
 /* the files below dir (one level, or dir/sub), as "name name ..." */
 static void list_dir(const char *dir, char *out, size_t size) {
@@ -63,7 +39,7 @@ static void want_write_failure_at(rc_cmd *c, const char *file, const char *src, 
 #define want_write_failure(c, file) want_write_failure_at((c), (file), __FILE__, __LINE__)
 
 static void test_full_disk(void **state) {
-  wfx *w = *state;
+  rc_small_fs *w = *state;
   rc_fx *fx = w->fx;
   if (!w->mounted) skip();
   char path[PATH_MAX], files[4096];
@@ -112,7 +88,7 @@ static void test_full_disk(void **state) {
 
 /* standard output on /dev/full: exit 1, named */
 static void test_dev_full(void **state) {
-  wfx *w = *state;
+  rc_small_fs *w = *state;
   rc_fx *fx = w->fx;
   const char *a = fx_path(fx, "a.db"), *b = fx_path(fx, "b.db"), *m = fx_path(fx, "m.db");
   want_exit(RUN(fx, "batch", SWEEP, "--samples", "40", "--shard", "1/2", "--out", a, "--quiet"), 0);
@@ -157,7 +133,7 @@ static void fifo_keeps(rc_fx *fx, const char *what, const char *fifo, const char
 }
 
 static void test_fifo_in_place(void **state) {
-  wfx *w = *state;
+  rc_small_fs *w = *state;
   rc_fx *fx = w->fx;
   const char *db = fx_path(fx, "f.db"), *fifo = fx_path(fx, "pipe");
   fx_path(fx, "pipe.got"), fx_path(fx, "f.db-wal"), fx_path(fx, "f.db-shm");
@@ -196,7 +172,7 @@ static bool same_as_copy(const char *path, const char *copy) {
  * another name too) nor an existing SQLite database: exit 2, the path and why
  * named, the file untouched; an ordinary file is replaced */
 static void test_outputs_spare_inputs(void **state) {
-  wfx *w = *state;
+  rc_small_fs *w = *state;
   rc_fx *fx = w->fx;
   char base_body[PATH_MAX + 16], other_name[PATH_MAX];
   snprintf(base_body, sizeof base_body, "base: %s\n", SUPERVISOR);
@@ -263,7 +239,7 @@ static void test_outputs_spare_inputs(void **state) {
 /* cycle --out onto the cycle file, its base: file or its speed trace: exit 2,
  * named as an input (not "already exists: remove it") */
 static void test_cycle_out_spares_inputs(void **state) {
-  wfx *w = *state;
+  rc_small_fs *w = *state;
   rc_fx *fx = w->fx;
   const char *cycle = RC_SOURCE_DIR "/params/scenarios/wltc_cold_start_cycle.yaml";
   char body[PATH_MAX + 16];
@@ -289,7 +265,7 @@ static void test_cycle_out_spares_inputs(void **state) {
  * by its name or another: exit 2, named as an input of the command (not as
  * "already exists: remove it", which invites deleting the input), the file kept */
 static void test_sweep_outs_spare_inputs(void **state) {
-  wfx *w = *state;
+  rc_small_fs *w = *state;
   rc_fx *fx = w->fx;
   char body[PATH_MAX + 16], other[PATH_MAX];
   snprintf(body, sizeof body, "base: %s\n", SWEEP);
@@ -347,12 +323,12 @@ static void test_sweep_outs_spare_inputs(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {
-      cmocka_unit_test_setup_teardown(test_full_disk, w_setup, w_teardown),
-      cmocka_unit_test_setup_teardown(test_dev_full, w_setup, w_teardown),
-      cmocka_unit_test_setup_teardown(test_fifo_in_place, w_setup, w_teardown),
-      cmocka_unit_test_setup_teardown(test_outputs_spare_inputs, w_setup, w_teardown),
-      cmocka_unit_test_setup_teardown(test_cycle_out_spares_inputs, w_setup, w_teardown),
-      cmocka_unit_test_setup_teardown(test_sweep_outs_spare_inputs, w_setup, w_teardown),
+      cmocka_unit_test_setup_teardown(test_full_disk, w_setup, rc_small_fs_teardown),
+      cmocka_unit_test_setup_teardown(test_dev_full, w_setup, rc_small_fs_teardown),
+      cmocka_unit_test_setup_teardown(test_fifo_in_place, w_setup, rc_small_fs_teardown),
+      cmocka_unit_test_setup_teardown(test_outputs_spare_inputs, w_setup, rc_small_fs_teardown),
+      cmocka_unit_test_setup_teardown(test_cycle_out_spares_inputs, w_setup, rc_small_fs_teardown),
+      cmocka_unit_test_setup_teardown(test_sweep_outs_spare_inputs, w_setup, rc_small_fs_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -46,18 +46,26 @@ static void test_warning(void **state) {
   assert_null(rc_blocking_warning(true, 20, 1.1, 1.3, buf, sizeof buf));
 }
 
-/* the summary prints the warning right under the block-out rate, once */
-static void test_summary_line(void **state) {
-  (void)state;
+/* a summary of 4 engaged samples whose blocking_safety statistics are set
+ * by the test; *k is that metric's index */
+static rc_summary *four_engaged(int *k) {
   rc_summary *s = calloc(1, sizeof *s);
   assert_non_null(s);
   s->n = s->simulated = 4;
   s->count[RC_OUTCOME_ENGAGED] = 4;
-  int k = -1;
+  *k = -1;
   for (int i = 0; i < RC_METRIC_COUNT; i++)
-    if (strcmp(rc_metric_names[i], "blocking_safety") == 0) k = i;
-  assert_true(k >= 0);
-  s->metric[k].n = 4;
+    if (strcmp(rc_metric_names[i], "blocking_safety") == 0) *k = i;
+  assert_true(*k >= 0);
+  s->metric[*k].n = 4;
+  return s;
+}
+
+/* the summary prints the warning right under the block-out rate, once */
+static void test_summary_line(void **state) {
+  (void)state;
+  int k;
+  rc_summary *s = four_engaged(&k);
   s->metric[k].min = 0.61;
   s->metric[k].max = 0.63;
   for (int pass = 0; pass < 2; pass++) {
@@ -87,15 +95,8 @@ static void test_summary_line(void **state) {
  * when blocking is not assumed or the ring blocks everywhere ([]) */
 static void test_summary_json(void **state) {
   (void)state;
-  rc_summary *s = calloc(1, sizeof *s);
-  assert_non_null(s);
-  s->n = s->simulated = 4;
-  s->count[RC_OUTCOME_ENGAGED] = 4;
-  int k = -1;
-  for (int i = 0; i < RC_METRIC_COUNT; i++)
-    if (strcmp(rc_metric_names[i], "blocking_safety") == 0) k = i;
-  assert_true(k >= 0);
-  s->metric[k].n = 4;
+  int k;
+  rc_summary *s = four_engaged(&k);
   const struct {
     bool enforce;
     double min, max;
