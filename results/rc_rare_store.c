@@ -11,16 +11,19 @@
 #include <unistd.h>
 
 #include "core/rc_enums.h"
+#include "results/rc_store_impl.h"
 
 struct rc_rare_store {
   sqlite3 *db;
+  bool borrowed; /* db is a report's open store's connection: not closed here */
+  int lock_fd;   /* a writer's lock (rc_lock_take), -1 for a reader */
   int d;
   char *key[RC_RARE_MAX_INPUTS];
 };
 
 static const char *const rc_rare_end_names[] = {"going", "reached", "max_levels", "stalled"};
 
-static rc_status rc_sql_fail(rc_rare_store *s, rc_diag *diag, const char *what) {
+static rc_status rc_rare_sql_fail(rc_rare_store *s, rc_diag *diag, const char *what) {
   return rc_diag_fail(diag, RC_ERR_IO, "rare database: %s: %s", what,
                       s && s->db ? sqlite3_errmsg(s->db) : "cannot open");
 }
@@ -45,9 +48,19 @@ static void rc_ident(char *buf, size_t size, const char *name) {
   buf[o] = '\0';
 }
 
+/* a writer's connection, after the writer's lock: one writer at a time (a
+ * second, or a file a reader without write access holds, is refused naming
+ * the other's pid), the lock shared with a store of this process that holds it
+ * already (a tune's --db) */
 static rc_status rc_open_db(const char *path, int flags, rc_rare_store **out, rc_diag *diag) {
   rc_rare_store *s = calloc(1, sizeof *s);
   if (!s) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  s->lock_fd = -1;
+  rc_status lk = rc_lock_take(path, &s->lock_fd, diag);
+  if (lk != RC_OK) {
+    free(s);
+    return lk;
+  }
   if (sqlite3_open_v2(path, &s->db, flags, NULL) != SQLITE_OK) {
     rc_status st = rc_diag_fail(diag, RC_ERR_IO, "cannot open the rare database %s: %s", path,
                                 s->db ? sqlite3_errmsg(s->db) : "out of memory");
@@ -55,11 +68,28 @@ static rc_status rc_open_db(const char *path, int flags, rc_rare_store **out, rc
     return st;
   }
   sqlite3_busy_timeout(s->db, 5000);
-  if (!(flags & SQLITE_OPEN_READONLY) &&
-      (rc_exec(s, "PRAGMA journal_mode=WAL", diag) != RC_OK ||
+  if ((rc_exec(s, "PRAGMA journal_mode=WAL", diag) != RC_OK ||
        rc_exec(s, "PRAGMA synchronous=NORMAL", diag) != RC_OK)) {
     rc_rare_store_close(s);
     return RC_ERR_IO;
+  }
+  *out = s;
+  return RC_OK;
+}
+
+/* a reader's connection: the open store's of the same file in this process
+ * (a report's), else the one read-only open of railcal's files (no file made
+ * beside it, read permission is enough: results/rc_store_open.c) */
+static rc_status rc_open_reader(const char *path, rc_rare_store **out, rc_diag *diag) {
+  rc_rare_store *s = calloc(1, sizeof *s);
+  if (!s) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  s->lock_fd = -1;
+  s->db = rc_store_reader_db(path);
+  s->borrowed = s->db != NULL;
+  rc_status st = s->db ? RC_OK : rc_store_open_db(path, false, false, true, &s->db, diag);
+  if (st != RC_OK) {
+    free(s);
+    return st;
   }
   *out = s;
   return RC_OK;
@@ -69,12 +99,12 @@ static rc_status rc_put_meta(rc_rare_store *s, const char *key, const char *valu
   sqlite3_stmt *q = NULL;
   if (sqlite3_prepare_v2(s->db, "INSERT OR REPLACE INTO rare_meta(key, value) VALUES (?, ?)", -1,
                          &q, NULL) != SQLITE_OK)
-    return rc_sql_fail(s, diag, "meta");
+    return rc_rare_sql_fail(s, diag, "meta");
   sqlite3_bind_text(q, 1, key, -1, SQLITE_TRANSIENT);
   sqlite3_bind_text(q, 2, value ? value : "", -1, SQLITE_TRANSIENT);
   int rc = sqlite3_step(q);
   sqlite3_finalize(q);
-  return rc == SQLITE_DONE ? RC_OK : rc_sql_fail(s, diag, "meta");
+  return rc == SQLITE_DONE ? RC_OK : rc_rare_sql_fail(s, diag, "meta");
 }
 
 /* the tables: meta, inputs, levels, samples with a column per input */
@@ -110,40 +140,63 @@ static rc_status rc_create_tables(rc_rare_store *s, const rc_rare_meta *m, rc_di
     sqlite3_stmt *q = NULL;
     if (sqlite3_prepare_v2(s->db, "INSERT INTO rare_inputs VALUES (?, ?, ?, ?)", -1, &q, NULL) !=
         SQLITE_OK)
-      return rc_sql_fail(s, diag, "inputs");
+      return rc_rare_sql_fail(s, diag, "inputs");
     sqlite3_bind_int(q, 1, j);
     sqlite3_bind_text(q, 2, m->key[j], -1, SQLITE_STATIC);
     sqlite3_bind_text(q, 3, m->unit[j] ? m->unit[j] : "-", -1, SQLITE_STATIC);
     sqlite3_bind_text(q, 4, m->dist[j] ? m->dist[j] : "", -1, SQLITE_STATIC);
-    if (sqlite3_step(q) != SQLITE_DONE) st = rc_sql_fail(s, diag, "inputs");
+    if (sqlite3_step(q) != SQLITE_DONE) st = rc_rare_sql_fail(s, diag, "inputs");
     sqlite3_finalize(q);
   }
   return st;
 }
 
-/* the inputs' keys into s */
-static rc_status rc_read_inputs(rc_rare_store *s, rc_diag *diag) {
+/* "cannot read": what SQLite said (a locked, damaged or unreadable file is no
+ * wrong kind of database) */
+static rc_status rc_read_fail(rc_rare_store *s, const char *path, rc_diag *diag) {
+  return rc_diag_fail(diag, RC_ERR_IO, "cannot read the rare database %s: %s", path,
+                      sqlite3_errmsg(s->db));
+}
+
+/* the inputs' keys into s; a file without rare_inputs is not a rare database */
+static rc_status rc_read_inputs(rc_rare_store *s, const char *path, rc_diag *diag) {
   sqlite3_stmt *q = NULL;
-  if (sqlite3_prepare_v2(s->db, "SELECT key FROM rare_inputs ORDER BY j", -1, &q, NULL) !=
-      SQLITE_OK) {
+  int rc = sqlite3_prepare_v2(s->db,
+                              "SELECT count(*) FROM sqlite_master WHERE type = 'table' AND "
+                              "name = 'rare_inputs'",
+                              -1, &q, NULL);
+  sqlite3_int64 has = 0;
+  if (rc == SQLITE_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    has = sqlite3_column_int64(q, 0);
+    rc = SQLITE_OK;
+  }
+  sqlite3_finalize(q);
+  q = NULL;
+  if (rc != SQLITE_OK) return rc_read_fail(s, path, diag);
+  if (!has) {
     /* a sweep's database (railcal batch) has samples */
-    const char *file = sqlite3_db_filename(s->db, "main");
-    bool sweep = sqlite3_prepare_v2(s->db, "SELECT 1 FROM samples LIMIT 0", -1, &q, NULL) ==
-                 SQLITE_OK;
-    sqlite3_finalize(q);
+    bool sweep = rc_db_has_table(s->db, "samples");
     return rc_diag_fail(diag, RC_ERR_IO, "%s is not a railcal rare database (no rare_inputs "
                         "table)%s",
-                        file && *file ? file : "the database",
+                        path,
                         sweep ? ": it is a sweep's (railcal batch); continue that with "
                                 "railcal batch ... --resume"
                               : "");
   }
-  while (sqlite3_step(q) == SQLITE_ROW && s->d < RC_RARE_MAX_INPUTS) {
+  if (sqlite3_prepare_v2(s->db, "SELECT key FROM rare_inputs ORDER BY j", -1, &q, NULL) !=
+      SQLITE_OK)
+    return rc_read_fail(s, path, diag);
+  while ((rc = sqlite3_step(q)) == SQLITE_ROW && s->d < RC_RARE_MAX_INPUTS) {
     const char *k = (const char *)sqlite3_column_text(q, 0);
-    s->key[s->d++] = strdup(k ? k : "");
+    if (!(s->key[s->d] = strdup(k ? k : ""))) {
+      sqlite3_finalize(q);
+      return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory reading %s", path);
+    }
+    s->d++;
   }
+  rc_status st = rc == SQLITE_DONE || rc == SQLITE_ROW ? RC_OK : rc_read_fail(s, path, diag);
   sqlite3_finalize(q);
-  return RC_OK;
+  return st;
 }
 
 rc_status rc_rare_store_create(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
@@ -171,7 +224,7 @@ rc_status rc_rare_store_create(const char *path, const rc_rare_meta *meta, rc_ra
   st = rc_exec(s, "BEGIN", diag);
   if (st == RC_OK) st = rc_create_tables(s, meta, diag);
   if (st == RC_OK) st = rc_exec(s, "COMMIT", diag);
-  if (st == RC_OK) st = rc_read_inputs(s, diag);
+  if (st == RC_OK) st = rc_read_inputs(s, path, diag);
   if (st != RC_OK) {
     rc_rare_store_close(s);
     remove(path);
@@ -204,7 +257,7 @@ rc_status rc_rare_store_add(const char *path, const rc_rare_meta *meta, rc_rare_
   if (st == RC_OK) st = rc_create_tables(s, meta, diag);
   if (st == RC_OK) st = rc_exec(s, "COMMIT", diag);
   else if (!has) sqlite3_exec(s->db, "ROLLBACK", NULL, NULL, NULL);
-  if (st == RC_OK) st = rc_read_inputs(s, diag);
+  if (st == RC_OK) st = rc_read_inputs(s, path, diag);
   if (st != RC_OK) {
     rc_rare_store_close(s);
     return st;
@@ -219,8 +272,9 @@ rc_status rc_rare_store_open(const char *path, const rc_rare_meta *meta, rc_rare
   if (stat(path, &sb) != 0)
     return rc_diag_fail(diag, RC_ERR_IO, "%s: no such rare database", path);
   rc_rare_store *s = NULL;
-  rc_status st = rc_open_db(path, meta ? SQLITE_OPEN_READWRITE : SQLITE_OPEN_READONLY, &s, diag);
-  if (st == RC_OK) st = rc_read_inputs(s, diag);
+  rc_status st = meta ? rc_open_db(path, SQLITE_OPEN_READWRITE, &s, diag)
+                      : rc_open_reader(path, &s, diag);
+  if (st == RC_OK) st = rc_read_inputs(s, path, diag);
   if (st == RC_OK && meta) {
     char *fp = rc_rare_store_get(s, "fingerprint");
     bool same = fp && strcmp(fp, meta->fingerprint) == 0 && s->d == meta->d;
@@ -241,7 +295,9 @@ rc_status rc_rare_store_open(const char *path, const rc_rare_meta *meta, rc_rare
 
 void rc_rare_store_close(rc_rare_store *s) {
   if (!s) return;
-  if (s->db) sqlite3_close(s->db);
+  if (s->db && !s->borrowed) sqlite3_close(s->db);
+  /* the lock after the connection (closing its descriptor drops SQLite's locks) */
+  rc_lock_drop(s->lock_fd);
   for (int j = 0; j < s->d; j++) free(s->key[j]);
   free(s);
 }
@@ -274,7 +330,7 @@ static rc_status rc_put_level_row(rc_rare_store *s, const rc_rare_level_row *r, 
   if (sqlite3_prepare_v2(s->db, "INSERT INTO rare_levels VALUES "
                          "(?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)", -1, &q, NULL) !=
       SQLITE_OK)
-    return rc_sql_fail(s, diag, "levels");
+    return rc_rare_sql_fail(s, diag, "levels");
   const double reals[] = {r->threshold, r->p_cond, r->accept, r->gamma, r->delta, r->g_min,
                           r->g_max, r->cov_lineage, r->dof};
   const int real_at[] = {3, 4, 10, 12, 13, 14, 15, 17, 18};
@@ -291,7 +347,7 @@ static rc_status rc_put_level_row(rc_rare_store *s, const rc_rare_level_row *r, 
   sqlite3_bind_text(q, 16, r->end, -1, SQLITE_STATIC);
   int rc = sqlite3_step(q);
   sqlite3_finalize(q);
-  return rc == SQLITE_DONE ? RC_OK : rc_sql_fail(s, diag, "levels");
+  return rc == SQLITE_DONE ? RC_OK : rc_rare_sql_fail(s, diag, "levels");
 }
 
 /* the states of a level */
@@ -304,7 +360,7 @@ static rc_status rc_put_states(rc_rare_store *s, const rc_rare_level_row *r,
   snprintf(sql + o, sizeof sql - (size_t)o, ", ?)");
   sqlite3_stmt *q = NULL;
   if (sqlite3_prepare_v2(s->db, sql, -1, &q, NULL) != SQLITE_OK)
-    return rc_sql_fail(s, diag, "samples");
+    return rc_rare_sql_fail(s, diag, "samples");
   rc_status res = RC_OK;
   for (uint64_t k = 0; k < st->n && res == RC_OK; k++) {
     sqlite3_reset(q);
@@ -322,7 +378,7 @@ static rc_status rc_put_states(rc_rare_store *s, const rc_rare_level_row *r,
                       SQLITE_STATIC);
     for (int j = 0; j < st->d; j++) sqlite3_bind_double(q, 11 + j, st->input[k * (uint64_t)st->d + (uint64_t)j]);
     sqlite3_bind_int64(q, 11 + st->d, st->lineage[k]);
-    if (sqlite3_step(q) != SQLITE_DONE) res = rc_sql_fail(s, diag, "samples");
+    if (sqlite3_step(q) != SQLITE_DONE) res = rc_rare_sql_fail(s, diag, "samples");
   }
   sqlite3_finalize(q);
   return res;
@@ -349,7 +405,7 @@ rc_status rc_rare_store_levels(rc_rare_store *s, rc_rare_level_row **rows, int *
   sqlite3_stmt *q = NULL;
   if (sqlite3_prepare_v2(s->db, "SELECT * FROM rare_levels ORDER BY run, level", -1, &q, NULL) !=
       SQLITE_OK)
-    return rc_sql_fail(s, diag, "levels");
+    return rc_rare_sql_fail(s, diag, "levels");
   int cap = 0;
   rc_status st = RC_OK;
   while (sqlite3_step(q) == SQLITE_ROW) {
@@ -435,7 +491,7 @@ rc_status rc_rare_store_states(rc_rare_store *s, int run, int level, bool with_i
   uint64_t n = 0;
   if (sqlite3_prepare_v2(s->db, "SELECT count(*) FROM rare_samples WHERE run = ? AND level = ?",
                          -1, &q, NULL) != SQLITE_OK)
-    return rc_sql_fail(s, diag, "samples");
+    return rc_rare_sql_fail(s, diag, "samples");
   sqlite3_bind_int(q, 1, run);
   sqlite3_bind_int(q, 2, level);
   if (sqlite3_step(q) == SQLITE_ROW) n = (uint64_t)sqlite3_column_int64(q, 0);
@@ -443,7 +499,7 @@ rc_status rc_rare_store_states(rc_rare_store *s, int run, int level, bool with_i
   if (!rc_rare_states_alloc(st, n, s->d)) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
   if (sqlite3_prepare_v2(s->db, "SELECT * FROM rare_samples WHERE run = ? AND level = ? ORDER BY k",
                          -1, &q, NULL) != SQLITE_OK)
-    return rc_sql_fail(s, diag, "samples");
+    return rc_rare_sql_fail(s, diag, "samples");
   sqlite3_bind_int(q, 1, run);
   sqlite3_bind_int(q, 2, level);
   uint64_t k = 0;
@@ -468,7 +524,7 @@ rc_status rc_rare_store_states(rc_rare_store *s, int run, int level, bool with_i
     k++;
   }
   sqlite3_finalize(q);
-  if (res == RC_OK && k != n) res = rc_sql_fail(s, diag, "samples");
+  if (res == RC_OK && k != n) res = rc_rare_sql_fail(s, diag, "samples");
   if (res != RC_OK) rc_rare_states_free(st);
   return res;
 }

@@ -532,7 +532,7 @@ rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **
   if (st != RC_OK) goto cleanup;
   st = rc_prepare(s, diag);
 cleanup:
-  if (lock_fd >= 0) close(lock_fd);
+  rc_lock_drop(lock_fd);
   if (made_tmp) rc_unlink_db(tmp);
   if (st != RC_OK && s) {
     /* the complete database stays: --resume continues it */

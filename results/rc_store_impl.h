@@ -72,8 +72,20 @@ rc_status rc_store_open_db(const char *path, bool fresh, bool writable, bool for
 /* a store object holding path and the run's range and keys, no connection yet */
 rc_status rc_store_new(const char *path, const rc_run_meta *m, rc_store **out, rc_diag *diag);
 
-/* take the writer's lock on path (*fd_out holds it until closed) */
+/* take the writer's lock on path: *fd_out holds it until rc_lock_drop. A
+ * second take of a file this process holds already shares that lock (the same
+ * descriptor, counted); a file another process writes or reads as immutable is
+ * refused (RC_ERR_IO) naming its pid */
 rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag);
+
+/* give back a lock of rc_lock_take (-1: none); the last one closes it. Close
+ * the SQLite connections of the file first */
+void rc_lock_drop(int fd);
+
+/* the connection of a store open for reading in this process (rc_store_open_read)
+ * on the file path names, or NULL: a second reader of that file uses it rather
+ * than a second connection (whose close would drop the reader's lock) */
+sqlite3 *rc_store_reader_db(const char *path);
 
 /* remove a database file with its WAL, shared memory and journal */
 void rc_unlink_db(const char *path);

@@ -9,6 +9,7 @@
 #include <fcntl.h>
 #include <limits.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -152,18 +153,90 @@ cleanup:
  * process dies, so a killed sweep never blocks its --resume, and F_GETLK names
  * the holder's pid. POSIX locks belong to the process: the descriptor stays open
  * until after the SQLite connection is closed (closing any descriptor of the file
- * would drop it). */
+ * would drop it), and a process holds one descriptor per file, counted, so that
+ * a second store of the same file in the same process (a tune's --db and its
+ * rare-event tables) shares the first's lock instead of dropping it when it
+ * closes its own. */
 #define RC_STORE_LOCK_BYTE ((off_t)1 << 40)
+#define RC_LOCKS_MAX 64
+
+/* the locks this process holds: one descriptor per file */
+typedef struct rc_lock_held {
+  dev_t dev;
+  ino_t ino;
+  int fd;    /* holds the lock */
+  int refs;  /* rc_lock_take / rc_reader_lock calls not yet dropped */
+  bool write;
+} rc_lock_held;
+
+static rc_lock_held rc_locks[RC_LOCKS_MAX];
+static int rc_n_locks;
+static pthread_mutex_t rc_locks_mutex = PTHREAD_MUTEX_INITIALIZER;
+
+/* the entry of the file fd is open on (or of dev/ino), or NULL; under the mutex */
+static rc_lock_held *rc_lock_find(dev_t dev, ino_t ino) {
+  for (int k = 0; k < rc_n_locks; k++)
+    if (rc_locks[k].dev == dev && rc_locks[k].ino == ino) return &rc_locks[k];
+  return NULL;
+}
+
+/* a new entry for fd's lock (false: the table is full); under the mutex */
+static bool rc_lock_add(int fd, const struct stat *sb, bool write) {
+  if (rc_n_locks == RC_LOCKS_MAX) return false;
+  rc_locks[rc_n_locks++] = (rc_lock_held){sb->st_dev, sb->st_ino, fd, 1, write};
+  return true;
+}
+
+void rc_lock_drop(int fd) {
+  if (fd < 0) return;
+  pthread_mutex_lock(&rc_locks_mutex);
+  int k = 0;
+  while (k < rc_n_locks && rc_locks[k].fd != fd) k++;
+  bool last = k == rc_n_locks || --rc_locks[k].refs == 0;
+  if (k < rc_n_locks && last) rc_locks[k] = rc_locks[--rc_n_locks];
+  pthread_mutex_unlock(&rc_locks_mutex);
+  if (last) close(fd);
+}
 
 rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
   *fd_out = -1;
+  struct stat sb;
+  /* this process holds it already: the same lock, counted (no descriptor is
+   * opened: closing it would drop the lock) */
+  if (stat(path, &sb) == 0) {
+    pthread_mutex_lock(&rc_locks_mutex);
+    rc_lock_held *h = rc_lock_find(sb.st_dev, sb.st_ino);
+    if (h && h->write) {
+      h->refs++;
+      *fd_out = h->fd;
+    }
+    bool reading = h && !h->write;
+    pthread_mutex_unlock(&rc_locks_mutex);
+    if (reading)
+      return rc_diag_fail(diag, RC_ERR_IO,
+                          "%s is being read by this railcal process without write access to "
+                          "it, and cannot be written meanwhile",
+                          path);
+    if (*fd_out >= 0) return RC_OK;
+  }
   int fd = open(path, O_RDWR | O_CLOEXEC);
-  if (fd < 0)
+  if (fd < 0 || fstat(fd, &sb) != 0) {
+    int err = errno;
+    if (fd >= 0) close(fd);
     return rc_diag_fail(diag, RC_ERR_IO, "cannot open results database %s: %s", path,
-                   strerror(errno));
+                   strerror(err));
+  }
   struct flock fl = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
                      .l_len = 1};
   if (fcntl(fd, F_SETLK, &fl) == 0) {
+    pthread_mutex_lock(&rc_locks_mutex);
+    bool added = rc_lock_add(fd, &sb, true);
+    pthread_mutex_unlock(&rc_locks_mutex);
+    if (!added) {
+      close(fd);
+      return rc_diag_fail(diag, RC_ERR_IO, "cannot lock results database %s: this process "
+                          "holds %d locks already", path, RC_LOCKS_MAX);
+    }
     *fd_out = fd;
     return RC_OK;
   }
@@ -226,7 +299,7 @@ static bool rc_header_wal(int fd) {
 
 /* the reader's lock lives as long as the connection: SQLite calls this when it
  * closes the connection (after closing the database file) */
-static void rc_reader_lock_drop(void *fd) { close((int)(intptr_t)fd); }
+static void rc_reader_lock_drop(void *fd) { rc_lock_drop((int)(intptr_t)fd); }
 
 static void rc_reader_lock_fn(sqlite3_context *c, int n, sqlite3_value **v) {
   (void)n;
@@ -234,20 +307,37 @@ static void rc_reader_lock_fn(sqlite3_context *c, int n, sqlite3_value **v) {
   sqlite3_result_null(c);
 }
 
-/* a read lock on the writer's byte when an immutable open is safe, else -1 */
+/* a read lock on the writer's byte when an immutable open is safe, else -1;
+ * a second reader of the file in this process shares the first's (counted) */
 static int rc_reader_lock(const char *path) {
   /* a -wal beside it: a connection is open (perhaps this process's writer,
    * whose lock a read lock of ours would replace) */
   if (rc_beside_exists(path, "-wal") || rc_beside_exists(path, "-shm")) return -1;
+  struct stat sb;
+  int shared = -1;
+  if (stat(path, &sb) != 0) return -1;
+  pthread_mutex_lock(&rc_locks_mutex);
+  rc_lock_held *h = rc_lock_find(sb.st_dev, sb.st_ino);
+  if (h && !h->write) {
+    h->refs++;
+    shared = h->fd;
+  }
+  pthread_mutex_unlock(&rc_locks_mutex);
+  if (shared >= 0 || h) return shared;
   int fd = open(path, O_RDONLY | O_CLOEXEC);
   if (fd < 0) return -1;
   struct flock fl = {.l_type = F_RDLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
                      .l_len = 1};
   /* the lock, then the files beside it again: a writer that opens after this
    * check finds the lock taken */
-  if (rc_header_wal(fd) && fcntl(fd, F_SETLK, &fl) == 0 && !rc_beside_exists(path, "-wal") &&
-      !rc_beside_exists(path, "-shm"))
-    return fd;
+  bool added = false;
+  if (fstat(fd, &sb) == 0 && rc_header_wal(fd) && fcntl(fd, F_SETLK, &fl) == 0 &&
+      !rc_beside_exists(path, "-wal") && !rc_beside_exists(path, "-shm")) {
+    pthread_mutex_lock(&rc_locks_mutex);
+    added = rc_lock_add(fd, &sb, false);
+    pthread_mutex_unlock(&rc_locks_mutex);
+  }
+  if (added) return fd;
   close(fd);
   return -1;
 }
@@ -290,7 +380,7 @@ static int rc_open_reader(const char *path, sqlite3 **db) {
                                     (void *)(intptr_t)fd, rc_reader_lock_fn, NULL, NULL,
                                     rc_reader_lock_drop);
   else
-    close(fd);
+    rc_lock_drop(fd);
   return rc;
 }
 
@@ -471,6 +561,52 @@ rc_keep_mode rc_store_db_keep(sqlite3 *db) {
   return k;
 }
 
+/* ---- the readers open in this process ----
+ *
+ * A second connection to a file read as immutable would drop the first's
+ * reader lock when it closes (SQLite closes its descriptor at once, holding no
+ * lock of its own on an immutable file, and POSIX locks are per process). So a
+ * second reader of the same file in this process (the rare-event section of a
+ * report) borrows the open store's connection: rc_store_reader_db. */
+#define RC_READERS_MAX 16
+
+typedef struct rc_reader_open {
+  dev_t dev;
+  ino_t ino;
+  rc_store *store;
+} rc_reader_open;
+
+static rc_reader_open rc_readers[RC_READERS_MAX];
+static int rc_n_readers;
+
+static void rc_reader_forget(const rc_store *s) {
+  pthread_mutex_lock(&rc_locks_mutex);
+  for (int k = 0; k < rc_n_readers; k++)
+    if (rc_readers[k].store == s) rc_readers[k--] = rc_readers[--rc_n_readers];
+  pthread_mutex_unlock(&rc_locks_mutex);
+}
+
+static void rc_reader_remember(rc_store *s) {
+  struct stat sb;
+  if (stat(s->path, &sb) != 0) return;
+  pthread_mutex_lock(&rc_locks_mutex);
+  if (rc_n_readers < RC_READERS_MAX)
+    rc_readers[rc_n_readers++] = (rc_reader_open){sb.st_dev, sb.st_ino, s};
+  pthread_mutex_unlock(&rc_locks_mutex);
+}
+
+sqlite3 *rc_store_reader_db(const char *path) {
+  struct stat sb;
+  sqlite3 *db = NULL;
+  if (stat(path, &sb) != 0) return NULL;
+  pthread_mutex_lock(&rc_locks_mutex);
+  for (int k = 0; k < rc_n_readers && !db; k++)
+    if (rc_readers[k].dev == sb.st_dev && rc_readers[k].ino == sb.st_ino)
+      db = rc_readers[k].store->db;
+  pthread_mutex_unlock(&rc_locks_mutex);
+  return db;
+}
+
 rc_status rc_store_open_read(const char *path, bool foreign_ok, rc_store **out, rc_diag *diag) {
   rc_status st = RC_OK;
   sqlite3_stmt *q = NULL;
@@ -527,6 +663,7 @@ cleanup:
     rc_store_close(s);
     s = NULL;
   }
+  if (s) rc_reader_remember(s);
   *out = s;
   return st;
 }
@@ -548,8 +685,16 @@ rc_status rc_store_open_write(const char *path, rc_store **out, rc_diag *diag) {
     return rc_diag_fail(diag, RC_ERR_IO, "cannot write to results database %s%s%s", path,
                         why ? ": " : "", why ? why : "");
   }
+  /* a writer: no reader borrows its connection, and one writer at a time */
+  rc_reader_forget(*out);
   (*out)->reader = false;
-  return RC_OK;
+  st = rc_lock_take(path, &(*out)->lock_fd, diag);
+  if (st != RC_OK) {
+    (*out)->reader = true; /* nothing written: closed without a checkpoint */
+    rc_store_close(*out);
+    *out = NULL;
+  }
+  return st;
 }
 
 bool rc_db_has_table(sqlite3 *db, const char *table) {
@@ -579,6 +724,7 @@ rc_status rc_store_set_max_pages(rc_store *s, int max_pages) {
 
 void rc_store_close(rc_store *s) {
   if (!s) return;
+  rc_reader_forget(s);
   sqlite3_finalize(s->insert);
   sqlite3_finalize(s->insert_batch);
   sqlite3_finalize(s->last);
@@ -593,7 +739,7 @@ void rc_store_close(rc_store *s) {
   }
   /* the lock goes last: closing its descriptor drops every lock of this process
    * on the file, SQLite's too */
-  if (s->lock_fd >= 0) close(s->lock_fd);
+  rc_lock_drop(s->lock_fd);
   for (int j = 0; j < s->n_inputs; j++) free(s->input_key[j]);
   rc_tally_free(s->tally);
   rc_tally_free(s->next);

@@ -16,6 +16,7 @@
 
 struct rc_tune_store {
   sqlite3 *db;
+  int lock_fd;               /* the writer's lock (rc_lock_take), -1 before it is taken */
   char path[1024];
   int n;                     /* tunables */
   const char *key[RC_TUNE_MAX];
@@ -100,6 +101,7 @@ static rc_status rc_tune_store_new(const char *path, const rc_tune_spec *spec,
     return RC_ERR_NOMEM;
   }
   snprintf(t->path, sizeof t->path, "%s", path);
+  t->lock_fd = -1;
   t->n = spec->n;
   for (int i = 0; i < spec->n; i++) t->key[i] = rc_param_infos[spec->t[i].id].path;
   t->n_con = spec->n_con;
@@ -230,7 +232,9 @@ rc_status rc_tune_store_create(const char *path, const char *param_file, const c
     close(fd);
   }
   int rc = SQLITE_OK;
-  st = rc_store_open_db(path, fresh, true, true, &t->db, diag);
+  /* one writer at a time, as batch: refused naming the other's pid */
+  st = rc_lock_take(path, &t->lock_fd, diag);
+  if (st == RC_OK) st = rc_store_open_db(path, fresh, true, true, &t->db, diag);
   if (st != RC_OK) goto cleanup;
   /* an existing file: refuse a second tuning run */
   rc = rc_existing_table(t->db, &table);
@@ -263,6 +267,7 @@ cleanup:
   sqlite3_finalize(t->ins_history);
   sqlite3_finalize(t->ins_replay);
   sqlite3_close(t->db);
+  rc_lock_drop(t->lock_fd);
   if (fresh) rc_unlink_db(path);
   free(t);
   return st;
@@ -612,6 +617,8 @@ void rc_tune_store_close(rc_tune_store *t) {
   sqlite3_finalize(t->ins_history);
   sqlite3_finalize(t->ins_replay);
   sqlite3_close(t->db);
+  /* the lock after the connection (closing its descriptor drops SQLite's locks) */
+  rc_lock_drop(t->lock_fd);
   free(t);
 }
 
@@ -786,7 +793,9 @@ rc_status rc_tune_store_reopen(const char *path, const rc_tune_spec *spec, const
     return rc_tune_refuse(diag, path, "no such file: expected the --db of an interrupted tune");
   rc_status st = rc_tune_store_new(path, spec, &sb, false, &t, diag);
   if (st != RC_OK) return st;
-  st = rc_store_open_db(path, false, true, true, &t->db, diag);
+  /* one writer at a time: the rewind below changes the file */
+  st = rc_lock_take(path, &t->lock_fd, diag);
+  if (st == RC_OK) st = rc_store_open_db(path, false, true, true, &t->db, diag);
   if (st == RC_OK) st = rc_tune_compare_run(t, spec, algorithm, diag);
   if (st == RC_OK) st = rc_tune_compare_inputs(t, inputs, diag);
   if (st == RC_OK) st = rc_tune_read_replay(t, n_f, rep, diag);

@@ -1,13 +1,22 @@
 /* test_rare_store.c - the subset simulation's database: create refuses an
  * existing file, a level's row and states read back exactly (x, g, ids,
  * chain/step/fresh, outcome, the input columns by key), resume refuses another
- * fingerprint, the meta values, NaN thresholds stored as NULL. */
+ * fingerprint, the meta values, NaN thresholds stored as NULL; reading with
+ * read permission only (nothing left beside the file), SQLite's own word for a
+ * file it cannot read, and one writer at a time (the writer's lock of batch). */
+#define _DEFAULT_SOURCE /* setgroups */
+#include <grp.h>
+#include <signal.h>
 #include <sqlite3.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "core/rc_enums.h"
 #include "results/rc_rare_store.h"
+#include "results/rc_store.h"
 #include "util/rc_test.h"
 #include "util/rc_tmpdir.h"
 
@@ -147,10 +156,284 @@ static void test_refusals(void **state) {
   assert_non_null(strstr(d.msg, "it is a sweep's (railcal batch)"));
 }
 
+/* a finished estimate of one level (3 states) at dir/name; its path into path */
+static void rc_one_level(const char *name, char *path, size_t size) {
+  snprintf(path, size, "%s/%s", rc_dir, name);
+  rc_rare_meta m = rc_meta("n_level 3 seed 1");
+  rc_rare_store *s = NULL;
+  rc_diag d;
+  assert_int_equal(rc_rare_store_create(path, &m, &s, &d), RC_OK);
+  rc_rare_states st;
+  rc_fill(&st);
+  rc_rare_level_row row = {.run = 0, .level = 0, .threshold = 0.125, .p_cond = 1.0 / 3, .n = 3,
+                           .end = "reached"};
+  assert_int_equal(rc_rare_store_put_level(s, &row, &st, &d), RC_OK);
+  rc_rare_store_close(s);
+  rc_rare_states_free(&st);
+}
+
+/* ---- other processes ----
+ *
+ * A reader without write access runs in a child: under root, where permissions
+ * do not bite, it becomes user nobody (65534), for whom the directory and file
+ * (root's, 0644) are read-only; it tells the parent what it saw through a pipe. */
+#define RC_T_NOBODY 65534
+
+typedef struct rc_t_saw {
+  int dropped;        /* 1: arranged, -1: root that cannot become nobody */
+  rc_status st;       /* the read-only open */
+  int levels, d;      /* what it read */
+  int left_wal, left_shm; /* files beside the database after it closed */
+  char msg[1024];
+} rc_t_saw;
+
+/* in a child: become nobody when root (false: cannot) */
+static bool rc_t_drop(void) {
+  return geteuid() != 0 ||
+         (setgroups(0, NULL) == 0 && setgid(RC_T_NOBODY) == 0 && setuid(RC_T_NOBODY) == 0 &&
+          geteuid() != 0);
+}
+
+/* the child's read of path, as railcal report reads it: the report's open store
+ * first, then the rare store; with go_fd >= 0 it tells the parent after the rare
+ * store is closed and keeps the report's store open until the parent says go */
+static void rc_t_read_child(const char *path, int out_fd, int go_fd) {
+  rc_t_saw saw = {.dropped = rc_t_drop() ? 1 : -1};
+  rc_diag d = {{0}};
+  rc_store *report = NULL;
+  rc_rare_store *s = NULL;
+  char name[256];
+  if (saw.dropped == 1 && go_fd >= 0) saw.st = rc_store_open_read(path, true, &report, &d);
+  if (saw.dropped == 1 && saw.st == RC_OK) saw.st = rc_rare_store_open(path, NULL, &s, &d);
+  rc_rare_level_row *rows = NULL;
+  if (saw.st == RC_OK && s) {
+    const char *const *key;
+    saw.d = rc_rare_store_inputs(s, &key);
+    saw.st = rc_rare_store_levels(s, &rows, &saw.levels, &d);
+  }
+  free(rows);
+  rc_rare_store_close(s);
+  snprintf(saw.msg, sizeof saw.msg, "%s", d.msg);
+  if (go_fd >= 0) {
+    char c;
+    if (write(out_fd, &saw, sizeof saw) != (ssize_t)sizeof saw || read(go_fd, &c, 1) != 1)
+      _exit(5);
+    rc_store_close(report);
+    _exit(0);
+  }
+  snprintf(name, sizeof name, "%s-wal", path);
+  saw.left_wal = access(name, F_OK) == 0;
+  snprintf(name, sizeof name, "%s-shm", path);
+  saw.left_shm = access(name, F_OK) == 0;
+  if (write(out_fd, &saw, sizeof saw) != (ssize_t)sizeof saw) _exit(5);
+  _exit(0);
+}
+
+/* the child's read of path with the directory in dir_mode and the file in file_mode */
+static rc_t_saw rc_t_read_as_other(const char *path, mode_t dir_mode, mode_t file_mode) {
+  rc_t_saw saw = {0};
+  int fds[2];
+  assert_int_equal(chmod(path, file_mode), 0);
+  assert_int_equal(chmod(rc_dir, dir_mode), 0);
+  assert_int_equal(pipe(fds), 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    close(fds[0]);
+    rc_t_read_child(path, fds[1], -1);
+  }
+  close(fds[1]);
+  ssize_t got = read(fds[0], &saw, sizeof saw);
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  chmod(rc_dir, 0700);
+  chmod(path, 0644);
+  assert_int_equal(got, sizeof saw);
+  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  if (saw.dropped < 0) skip(); /* root without CAP_SETUID: no other user to read as */
+  return saw;
+}
+
+/* the report of a rare database needs read permission only (docs/batch.md): in
+ * a directory the reader may not write (SQLite cannot make the -shm there: the
+ * second, plain read-only open said "not a railcal rare database") and in one
+ * it may write, where nothing of the reader's is left beside the file */
+static void test_read_permission_only(void **state) {
+  (void)state;
+  char path[128];
+  rc_one_level("ro.db", path, sizeof path);
+  rc_t_saw saw = rc_t_read_as_other(path, 0555, 0644);
+  assert_int_equal(saw.st, RC_OK);
+  assert_int_equal(saw.levels, 1);
+  assert_int_equal(saw.d, 2);
+  assert_false(saw.left_wal);
+  assert_false(saw.left_shm);
+  saw = rc_t_read_as_other(path, 0777, 0444);
+  assert_int_equal(saw.st, RC_OK);
+  assert_int_equal(saw.levels, 1);
+  assert_false(saw.left_wal);
+  assert_false(saw.left_shm);
+}
+
+/* a file SQLite cannot read (its schema damaged) is not "not a rare database":
+ * what SQLite said, for reading and for resume */
+static void test_unreadable_says_why(void **state) {
+  (void)state;
+  char path[128];
+  rc_one_level("bad.db", path, sizeof path);
+  sqlite3 *db = NULL;
+  assert_int_equal(sqlite3_open(path, &db), SQLITE_OK);
+  assert_int_equal(sqlite3_exec(db, "PRAGMA writable_schema = ON; UPDATE sqlite_master SET sql = "
+                                    "'CREATE TABLE rare_inputs(' WHERE name = 'rare_inputs'",
+                                NULL, NULL, NULL),
+                   SQLITE_OK);
+  sqlite3_close(db);
+  rc_rare_store *s = NULL;
+  rc_diag d;
+  rc_rare_meta m = rc_meta("n_level 3 seed 1");
+  assert_int_equal(rc_rare_store_open(path, NULL, &s, &d), RC_ERR_IO);
+  assert_null(s);
+  assert_non_null(strstr(d.msg, path));
+  assert_non_null(strstr(d.msg, "malformed database schema"));
+  assert_null(strstr(d.msg, "not a railcal rare database"));
+  assert_int_equal(rc_rare_store_open(path, &m, &s, &d), RC_ERR_IO);
+  assert_non_null(strstr(d.msg, "malformed database schema"));
+  assert_null(strstr(d.msg, "not a railcal rare database"));
+}
+
+/* a child that holds path open for resume until the parent writes to down */
+static pid_t rc_t_holder(const char *path, int up[2], int down[2]) {
+  assert_int_equal(pipe(up), 0);
+  assert_int_equal(pipe(down), 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    rc_diag d;
+    rc_rare_store *w = NULL;
+    rc_rare_meta m = rc_meta("n_level 3 seed 1");
+    char c = 0;
+    if (rc_rare_store_open(path, &m, &w, &d) != RC_OK) _exit(2);
+    if (write(up[1], "x", 1) != 1 || read(down[0], &c, 1) < 0) _exit(3);
+    rc_rare_store_close(w);
+    _exit(0);
+  }
+  return pid;
+}
+
+static void rc_t_release(pid_t pid, int up[2], int down[2]) {
+  assert_int_equal(write(down[1], "x", 1), 1);
+  int status = 0;
+  assert_int_equal(waitpid(pid, &status, 0), pid);
+  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  close(up[0]);
+  close(up[1]);
+  close(down[0]);
+  close(down[1]);
+}
+
+/* two writers of one rare database: the second (resume, or tables added) is
+ * refused at once naming the first's pid, as batch refuses (it ran, and failed
+ * later with "UNIQUE constraint failed"); the first gone, resume works */
+static void test_second_writer_refused(void **state) {
+  (void)state;
+  char path[128], want[64];
+  rc_one_level("two.db", path, sizeof path);
+  int up[2], down[2];
+  char c;
+  pid_t pid = rc_t_holder(path, up, down);
+  assert_int_equal(read(up[0], &c, 1), 1);
+  rc_rare_meta m = rc_meta("n_level 3 seed 1");
+  rc_rare_store *s = NULL;
+  rc_diag d;
+  snprintf(want, sizeof want, "pid %ld", (long)pid);
+  rc_status resumed = rc_rare_store_open(path, &m, &s, &d);
+  rc_rare_store_close(s);
+  s = NULL;
+  char msg[sizeof d.msg];
+  snprintf(msg, sizeof msg, "%s", d.msg);
+  rc_status added = rc_rare_store_add(path, &m, &s, &d);
+  rc_rare_store_close(s);
+  s = NULL;
+  /* a reader still reads */
+  rc_status read = rc_rare_store_open(path, NULL, &s, &d);
+  rc_rare_store_close(s);
+  s = NULL;
+  rc_t_release(pid, up, down);
+  assert_int_equal(resumed, RC_ERR_IO);
+  assert_non_null(strstr(msg, "being written by another railcal process"));
+  assert_non_null(strstr(msg, want));
+  assert_int_equal(added, RC_ERR_IO);
+  assert_non_null(strstr(d.msg, want));
+  assert_int_equal(read, RC_OK);
+  assert_int_equal(rc_rare_store_open(path, &m, &s, &d), RC_OK);
+  rc_rare_store_close(s);
+}
+
+/* a report without write access reads the file as immutable under its reader
+ * lock: a resume meanwhile is refused naming the reader (it took no lock), and
+ * the rare store's close inside the report keeps the report's lock (a second
+ * connection's close dropped it: POSIX locks are per process) */
+static void test_resume_while_report_reads(void **state) {
+  (void)state;
+  char path[128];
+  rc_one_level("read.db", path, sizeof path);
+  int out[2], go[2];
+  assert_int_equal(chmod(rc_dir, 0555), 0);
+  assert_int_equal(pipe(out), 0);
+  assert_int_equal(pipe(go), 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    close(out[0]);
+    close(go[1]);
+    rc_t_read_child(path, out[1], go[0]);
+  }
+  close(out[1]);
+  close(go[0]);
+  rc_t_saw saw = {0};
+  ssize_t got = read(out[0], &saw, sizeof saw);
+  chmod(rc_dir, 0700); /* the writer may write the directory */
+  rc_rare_meta m = rc_meta("n_level 3 seed 1");
+  rc_rare_store *s = NULL;
+  rc_diag d = {{0}};
+  rc_status st = got == (ssize_t)sizeof saw && saw.dropped == 1 && saw.st == RC_OK
+                     ? rc_rare_store_open(path, &m, &s, &d)
+                     : RC_ERR_INTERNAL;
+  rc_rare_store_close(s);
+  s = NULL;
+  ssize_t said = write(go[1], "x", 1);
+  close(go[1]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  close(out[0]);
+  assert_int_equal(got, sizeof saw);
+  assert_int_equal(said, 1);
+  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  if (saw.dropped < 0) skip();
+  assert_int_equal(saw.st, RC_OK);
+  assert_int_equal(saw.levels, 1);
+  assert_int_equal(st, RC_ERR_IO);
+  assert_non_null(strstr(d.msg, "is being read by a railcal process"));
+  char want[32];
+  snprintf(want, sizeof want, "pid %ld", (long)pid);
+  assert_non_null(strstr(d.msg, want));
+  /* the reader gone, the estimate resumes */
+  assert_int_equal(rc_rare_store_open(path, &m, &s, &d), RC_OK);
+  rc_rare_store_close(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_roundtrip, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_refusals, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_read_permission_only, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_unreadable_says_why, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_second_writer_refused, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_resume_while_report_reads, rc_setup, rc_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
