@@ -68,8 +68,11 @@ static rc_status rc_open_db(const char *path, int flags, rc_rare_store **out, rc
     return st;
   }
   sqlite3_busy_timeout(s->db, 5000);
+  /* the lock again once the file is in WAL mode (a new file's connection
+   * unlocked the whole file on the way) */
   if ((rc_exec(s, "PRAGMA journal_mode=WAL", diag) != RC_OK ||
-       rc_exec(s, "PRAGMA synchronous=NORMAL", diag) != RC_OK)) {
+       rc_exec(s, "PRAGMA synchronous=NORMAL", diag) != RC_OK ||
+       rc_lock_renew(s->lock_fd, path, diag) != RC_OK)) {
     rc_rare_store_close(s);
     return RC_ERR_IO;
   }

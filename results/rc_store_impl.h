@@ -78,6 +78,11 @@ rc_status rc_store_new(const char *path, const rc_run_meta *m, rc_store **out, r
  * refused (RC_ERR_IO) naming its pid */
 rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag);
 
+/* take fd's lock again (a new file's SQLite connection unlocked the whole file
+ * before it was in WAL mode, which drops it): refused like rc_lock_take when
+ * another process took it meanwhile; fd -1: nothing */
+rc_status rc_lock_renew(int fd, const char *path, rc_diag *diag);
+
 /* give back a lock of rc_lock_take (-1: none); the last one closes it. Close
  * the SQLite connections of the file first */
 void rc_lock_drop(int fd);

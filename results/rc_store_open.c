@@ -156,12 +156,18 @@ cleanup:
  * would drop it), and a process holds one descriptor per file, counted, so that
  * a second store of the same file in the same process (a tune's --db and its
  * rare-event tables) shares the first's lock instead of dropping it when it
- * closes its own. */
+ * closes its own. SQLite drops it too whenever it unlocks the whole file,
+ * which a connection does between transactions until the file is in WAL mode
+ * (a WAL connection keeps a shared lock for as long as it is open): the
+ * opener of a new file renews the lock once it is in WAL mode
+ * (rc_lock_renew). */
 #define RC_STORE_LOCK_BYTE ((off_t)1 << 40)
 #define RC_LOCKS_MAX 64
 
-/* the locks this process holds: one descriptor per file */
+/* the locks this process holds: one descriptor per file. A child of fork()
+ * inherits the table but not the locks: an entry counts for its pid only */
 typedef struct rc_lock_held {
+  pid_t pid; /* the process that holds it */
   dev_t dev;
   ino_t ino;
   int fd;    /* holds the lock */
@@ -175,15 +181,17 @@ static pthread_mutex_t rc_locks_mutex = PTHREAD_MUTEX_INITIALIZER;
 
 /* the entry of the file fd is open on (or of dev/ino), or NULL; under the mutex */
 static rc_lock_held *rc_lock_find(dev_t dev, ino_t ino) {
+  pid_t me = getpid();
   for (int k = 0; k < rc_n_locks; k++)
-    if (rc_locks[k].dev == dev && rc_locks[k].ino == ino) return &rc_locks[k];
+    if (rc_locks[k].pid == me && rc_locks[k].dev == dev && rc_locks[k].ino == ino)
+      return &rc_locks[k];
   return NULL;
 }
 
 /* a new entry for fd's lock (false: the table is full); under the mutex */
 static bool rc_lock_add(int fd, const struct stat *sb, bool write) {
   if (rc_n_locks == RC_LOCKS_MAX) return false;
-  rc_locks[rc_n_locks++] = (rc_lock_held){sb->st_dev, sb->st_ino, fd, 1, write};
+  rc_locks[rc_n_locks++] = (rc_lock_held){getpid(), sb->st_dev, sb->st_ino, fd, 1, write};
   return true;
 }
 
@@ -191,11 +199,40 @@ void rc_lock_drop(int fd) {
   if (fd < 0) return;
   pthread_mutex_lock(&rc_locks_mutex);
   int k = 0;
-  while (k < rc_n_locks && rc_locks[k].fd != fd) k++;
+  pid_t me = getpid();
+  while (k < rc_n_locks && (rc_locks[k].fd != fd || rc_locks[k].pid != me)) k++;
   bool last = k == rc_n_locks || --rc_locks[k].refs == 0;
   if (k < rc_n_locks && last) rc_locks[k] = rc_locks[--rc_n_locks];
   pthread_mutex_unlock(&rc_locks_mutex);
   if (last) close(fd);
+}
+
+/* the write lock on fd's byte (0, else -1 with errno) */
+static int rc_lock_set(int fd) {
+  struct flock fl = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
+                     .l_len = 1};
+  return fcntl(fd, F_SETLK, &fl);
+}
+
+/* the lock on fd refused with errno err: who holds it */
+static rc_status rc_lock_refused(int fd, int err, const char *path, rc_diag *diag) {
+  struct flock q = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
+                    .l_len = 1};
+  long pid = fcntl(fd, F_GETLK, &q) == 0 && q.l_type != F_UNLCK ? (long)q.l_pid : 0;
+  if (err == EACCES || err == EAGAIN) {
+    if (pid > 0 && q.l_type == F_RDLCK)
+      return rc_diag_fail(diag, RC_ERR_IO,
+                     "%s is being read by a railcal process without write access to it (pid %ld, "
+                     "an export, report or merge): wait for it to finish, then --resume",
+                     path, pid);
+    if (pid > 0)
+      return rc_diag_fail(diag, RC_ERR_IO,
+                     "%s is being written by another railcal process (pid %ld): wait for it "
+                     "to finish or stop it, then --resume",
+                     path, pid);
+    return rc_diag_fail(diag, RC_ERR_IO, "%s is being written by another railcal process", path);
+  }
+  return rc_diag_fail(diag, RC_ERR_IO, "cannot lock results database %s: %s", path, strerror(err));
 }
 
 rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
@@ -226,9 +263,7 @@ rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
     return rc_diag_fail(diag, RC_ERR_IO, "cannot open results database %s: %s", path,
                    strerror(err));
   }
-  struct flock fl = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
-                     .l_len = 1};
-  if (fcntl(fd, F_SETLK, &fl) == 0) {
+  if (rc_lock_set(fd) == 0) {
     pthread_mutex_lock(&rc_locks_mutex);
     bool added = rc_lock_add(fd, &sb, true);
     pthread_mutex_unlock(&rc_locks_mutex);
@@ -240,25 +275,14 @@ rc_status rc_lock_take(const char *path, int *fd_out, rc_diag *diag) {
     *fd_out = fd;
     return RC_OK;
   }
-  int err = errno;
-  struct flock q = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
-                    .l_len = 1};
-  long pid = fcntl(fd, F_GETLK, &q) == 0 && q.l_type != F_UNLCK ? (long)q.l_pid : 0;
+  rc_status st = rc_lock_refused(fd, errno, path, diag);
   close(fd);
-  if (err == EACCES || err == EAGAIN) {
-    if (pid > 0 && q.l_type == F_RDLCK)
-      return rc_diag_fail(diag, RC_ERR_IO,
-                     "%s is being read by a railcal process without write access to it (pid %ld, "
-                     "an export, report or merge): wait for it to finish, then --resume",
-                     path, pid);
-    if (pid > 0)
-      return rc_diag_fail(diag, RC_ERR_IO,
-                     "%s is being written by another railcal process (pid %ld): wait for it "
-                     "to finish or stop it, then --resume",
-                     path, pid);
-    return rc_diag_fail(diag, RC_ERR_IO, "%s is being written by another railcal process", path);
-  }
-  return rc_diag_fail(diag, RC_ERR_IO, "cannot lock results database %s: %s", path, strerror(err));
+  return st;
+}
+
+rc_status rc_lock_renew(int fd, const char *path, rc_diag *diag) {
+  if (fd < 0 || rc_lock_set(fd) == 0) return RC_OK;
+  return rc_lock_refused(fd, errno, path, diag);
 }
 
 /* ---- reading with read permission only ----
@@ -571,6 +595,7 @@ rc_keep_mode rc_store_db_keep(sqlite3 *db) {
 #define RC_READERS_MAX 16
 
 typedef struct rc_reader_open {
+  pid_t pid; /* the process that opened it (a child of fork() must not share it) */
   dev_t dev;
   ino_t ino;
   rc_store *store;
@@ -591,7 +616,7 @@ static void rc_reader_remember(rc_store *s) {
   if (stat(s->path, &sb) != 0) return;
   pthread_mutex_lock(&rc_locks_mutex);
   if (rc_n_readers < RC_READERS_MAX)
-    rc_readers[rc_n_readers++] = (rc_reader_open){sb.st_dev, sb.st_ino, s};
+    rc_readers[rc_n_readers++] = (rc_reader_open){getpid(), sb.st_dev, sb.st_ino, s};
   pthread_mutex_unlock(&rc_locks_mutex);
 }
 
@@ -600,8 +625,9 @@ sqlite3 *rc_store_reader_db(const char *path) {
   sqlite3 *db = NULL;
   if (stat(path, &sb) != 0) return NULL;
   pthread_mutex_lock(&rc_locks_mutex);
+  pid_t me = getpid();
   for (int k = 0; k < rc_n_readers && !db; k++)
-    if (rc_readers[k].dev == sb.st_dev && rc_readers[k].ino == sb.st_ino)
+    if (rc_readers[k].pid == me && rc_readers[k].dev == sb.st_dev && rc_readers[k].ino == sb.st_ino)
       db = rc_readers[k].store->db;
   pthread_mutex_unlock(&rc_locks_mutex);
   return db;

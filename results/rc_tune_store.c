@@ -235,6 +235,8 @@ rc_status rc_tune_store_create(const char *path, const char *param_file, const c
   /* one writer at a time, as batch: refused naming the other's pid */
   st = rc_lock_take(path, &t->lock_fd, diag);
   if (st == RC_OK) st = rc_store_open_db(path, fresh, true, true, &t->db, diag);
+  /* again, now in WAL mode: a new file's connection unlocked it on the way */
+  if (st == RC_OK) st = rc_lock_renew(t->lock_fd, path, diag);
   if (st != RC_OK) goto cleanup;
   /* an existing file: refuse a second tuning run */
   rc = rc_existing_table(t->db, &table);

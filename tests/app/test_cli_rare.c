@@ -6,11 +6,17 @@
  * printed command of a failure reproduces its outcome and margin bit for bit; a
  * full disk exits 1 (not 2) naming the file and what is committed, and --resume
  * with room again ends at the uninterrupted estimate; --out is never the
- * parameter file or a base: file of it. */
+ * parameter file or a base: file of it; a second rare on a database being
+ * written is refused naming the writer; report of a rare database needs read
+ * permission only. */
+#define _DEFAULT_SOURCE /* setgroups */
+#include <grp.h>
 #include <sys/mount.h>
 #include <sys/stat.h>
 
 #include "util/rc_cli_fixture.h"
+#include "util/rc_lock_probe.h"
+#include "util/rc_tmpdir.h"
 #include "util/rc_small_fs.h"
 #include "results/rc_percent.h"
 
@@ -253,6 +259,119 @@ static void test_out_spares_inputs(void **state) {
   free(text);
 }
 
+/* `rare --resume` started while `rare` writes the same file: refused at once
+ * (exit 2) naming the writer's pid, as batch refuses; it ran, recomputed the
+ * levels and failed with "UNIQUE constraint failed" and full-disk advice */
+static void test_second_writer(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "w.db");
+  fx_path(fx, "w.db-wal"), fx_path(fx, "w.db-shm");
+  rc_probe_second second = {
+      .fx = fx, .db = db,
+      .args = (const char *const[]){"rare", RARE, "--n-level", "8000", "--failures", "SYNC_FAIL",
+                                    "--out", db, "--resume", "--quiet", NULL}};
+  rc_cmd *first = fx_run_signal(fx,
+                                (const char *const[]){"rare", RARE, "--n-level", "8000",
+                                                      "--failures", "SYNC_FAIL", "--out", db,
+                                                      "--quiet", NULL},
+                                rc_probe_then_second, &second, SIGKILL);
+  assert_non_null(second.cmd); /* the first held the lock */
+  want_exit(second.cmd, 2);
+  char want[96];
+  snprintf(want, sizeof want, "is being written by another railcal process (pid %ld)",
+           second.holder);
+  want_has(second.cmd->err, want);
+  want_has(second.cmd->err, db);
+  assert_null(strstr(second.cmd->err, "UNIQUE"));
+  assert_true(first->status == 128 + SIGKILL || first->status == 0);
+}
+
+/* teardown that also removes the report directory */
+static int fx_teardown_tree(void **state) {
+  rc_fx *fx = *state;
+  char dir[sizeof fx->dir];
+  snprintf(dir, sizeof dir, "%s", fx->dir);
+  int r = fx_teardown(state);
+  rc_rm_tree(dir);
+  return r;
+}
+
+/* railcal run as user nobody (65534) from root: its exit status, its stderr
+ * into *err; -1 when not root (no other user to run as) */
+static int rc_run_as_nobody(rc_fx *fx, const char *const *args, char **err) {
+  *err = NULL;
+  if (geteuid() != 0) return -1;
+  const char *argv[FX_MAX_ARGS + 2] = {RC_RAILCAL_EXE};
+  for (int k = 0; args[k] && k < FX_MAX_ARGS; k++) argv[k + 1] = args[k];
+  char err_path[PATH_MAX];
+  snprintf(err_path, sizeof err_path, "%s/nobody_err_XXXXXX", fx->dir);
+  int err_fd = mkstemp(err_path);
+  assert_true(err_fd >= 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    int null_fd = open("/dev/null", O_RDWR);
+    if (null_fd < 0 || dup2(null_fd, 0) < 0 || dup2(null_fd, 1) < 0 || dup2(err_fd, 2) < 0 ||
+        chdir(RC_SOURCE_DIR) != 0 || setgroups(0, NULL) != 0 || setgid(65534) != 0 ||
+        setuid(65534) != 0)
+      _exit(126);
+    execv(RC_RAILCAL_EXE, (char *const *)argv);
+    _exit(127);
+  }
+  close(err_fd);
+  int ws = 0;
+  while (waitpid(pid, &ws, 0) < 0) assert_int_equal(errno, EINTR);
+  *err = read_text(err_path);
+  unlink(err_path);
+  return WIFEXITED(ws) ? WEXITSTATUS(ws) : 128;
+}
+
+/* `railcal report rare.db` as someone without write access: in a directory
+ * they may not write (it said "not a railcal rare database (no rare_inputs
+ * table)", exit 2), and in one they may write with the file read-only (it left
+ * rare.db-shm and -wal of theirs beside it): the report, nothing beside */
+static void test_report_read_only(void **state) {
+  rc_fx *fx = *state;
+  char dir[PATH_MAX], db[PATH_MAX + 16], out[PATH_MAX], side[PATH_MAX + 32];
+  snprintf(dir, sizeof dir, "%s/ro", fx->dir);
+  snprintf(out, sizeof out, "%s/rep", fx->dir);
+  snprintf(db, sizeof db, "%s/r.db", dir);
+  assert_int_equal(mkdir(dir, 0755), 0);
+  assert_int_equal(mkdir(out, 0777), 0);
+  assert_int_equal(chmod(out, 0777), 0);
+  assert_int_equal(chmod(fx->dir, 0755), 0);
+  want_exit(RUN(fx, "rare", RARE, "--n-level", "100", "--failures", "SYNC_FAIL", "--out", db,
+                "--quiet"),
+            0);
+  const mode_t dir_mode[2] = {0755, 0777}, db_mode[2] = {0644, 0444};
+  for (int k = 0; k < 2; k++) {
+    assert_int_equal(chmod(dir, dir_mode[k]), 0);
+    assert_int_equal(chmod(db, db_mode[k]), 0);
+    char *err = NULL;
+    int code = rc_run_as_nobody(fx, (const char *const[]){"report", db, "--out", out, NULL},
+                                &err);
+    chmod(dir, 0755);
+    chmod(db, 0644);
+    chmod(fx->dir, 0700);
+    if (code < 0) skip();
+    if (code != 0) print_error("report as nobody exited %d:\n%s\n", code, err ? err : "");
+    assert_int_equal(code, 0);
+    free(err);
+    chmod(fx->dir, 0755);
+    for (int j = 0; j < 2; j++) {
+      snprintf(side, sizeof side, "%s%s", db, j ? "-shm" : "-wal");
+      assert_int_not_equal(access(side, F_OK), 0);
+    }
+    snprintf(side, sizeof side, "%s/report.html", out);
+    char *html = read_text(side);
+    assert_non_null(html);
+    want_has(html, "id=\"rare\"");
+    free(html);
+  }
+  chmod(fx->dir, 0700);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_help_and_refusals, fx_setup, fx_teardown),
@@ -260,6 +379,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_export_and_out, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_full_disk, small_setup, rc_small_fs_teardown),
       cmocka_unit_test_setup_teardown(test_out_spares_inputs, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_second_writer, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_report_read_only, fx_setup, fx_teardown_tree),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

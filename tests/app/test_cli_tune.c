@@ -3,10 +3,11 @@
  * JSON with validation before/after, the overlay that `sim` runs, the DCM file
  * that parses back to the JSON's numbers, the history CSV, the database), the
  * same trace again with the same seed, refusals of existing outputs, the
- * constraint, and Ctrl-C writing the best so far. Every run is small: a few
- * evaluations of a few samples. */
+ * constraint, Ctrl-C writing the best so far, and a second tune on a --db being
+ * written refused. Every run is small: a few evaluations of a few samples. */
 #include "params/rc_params.h"
 #include "util/rc_cli_fixture.h"
+#include "util/rc_lock_probe.h"
 #include "util/rc_tmpdir.h"
 
 #define DOWNSHIFT RC_SOURCE_DIR "/params/scenarios/downshift_3_2_supervisor.yaml"
@@ -880,6 +881,34 @@ static void test_force_spares_databases(void **state) {
   free(before);
 }
 
+/* `tune --db X --resume` started while `tune --db X` runs: refused at once
+ * (exit 2) naming the running tune's pid, as batch refuses; it replayed, ran
+ * and failed with "UNIQUE constraint failed: tune_history.eval" */
+static void test_second_writer(void **state) {
+  rc_fx *fx = *state;
+  const char *file = tune_file(fx, "w.yaml", "");
+  const char *db = fx_path(fx, "w.db");
+  fx_path(fx, "w.db-wal"), fx_path(fx, "w.db-shm");
+  const char *out = fx_path(fx, "w_tuned.yaml");
+  fx_path(fx, "w_tuned.dcm"), fx_path(fx, "w_tuned_history.csv");
+  rc_probe_second second = {
+      .fx = fx, .db = db,
+      .args = (const char *const[]){"tune", file, "--out", out, "--maxeval", "400", "--db", db,
+                                    "--resume", "--quiet", NULL}};
+  rc_cmd *first = fx_run_signal(fx,
+                                (const char *const[]){"tune", file, "--out", out, "--maxeval",
+                                                      "400", "--db", db, "--quiet", NULL},
+                                rc_probe_then_second, &second, SIGKILL);
+  assert_non_null(second.cmd); /* the first held the lock */
+  want_exit(second.cmd, 2);
+  char want[96];
+  snprintf(want, sizeof want, "is being written by another railcal process (pid %ld)",
+           second.holder);
+  want_has(second.cmd->err, want);
+  assert_null(strstr(second.cmd->err, "UNIQUE"));
+  assert_true(first->status == 128 + SIGKILL || first->status == 0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_help, fx_setup, fx_teardown),
@@ -895,6 +924,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_options_override_file, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_output_directory, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_force_spares_databases, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_second_writer, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -372,6 +372,43 @@ static void test_second_writer_refused(void **state) {
   rc_rare_store_close(s);
 }
 
+/* a new estimate holds its lock from the start: SQLite unlocks the whole file
+ * (which drops it) until the new file is in WAL mode, so it is taken again
+ * then; a resume from another process is refused naming this one */
+static void test_new_estimate_holds_lock(void **state) {
+  (void)state;
+  char path[128], want[64];
+  snprintf(path, sizeof path, "%s/new.db", rc_dir);
+  rc_rare_meta m = rc_meta("n_level 3 seed 1");
+  rc_rare_store *s = NULL;
+  rc_diag d;
+  assert_int_equal(rc_rare_store_create(path, &m, &s, &d), RC_OK);
+  int fds[2];
+  assert_int_equal(pipe(fds), 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    rc_rare_store *w = NULL;
+    rc_diag wd = {{0}};
+    rc_status st = rc_rare_store_open(path, &m, &w, &wd);
+    rc_rare_store_close(w);
+    if (st == RC_OK) snprintf(wd.msg, sizeof wd.msg, "resumed");
+    _exit(write(fds[1], wd.msg, sizeof wd.msg) == (ssize_t)sizeof wd.msg ? 0 : 5);
+  }
+  close(fds[1]);
+  char msg[sizeof d.msg] = "";
+  ssize_t got = read(fds[0], msg, sizeof msg);
+  close(fds[0]);
+  int status = 0;
+  assert_int_equal(waitpid(pid, &status, 0), pid);
+  rc_rare_store_close(s);
+  assert_int_equal(got, sizeof msg);
+  snprintf(want, sizeof want, "pid %ld", (long)getpid());
+  assert_non_null(strstr(msg, "being written by another railcal process"));
+  assert_non_null(strstr(msg, want));
+}
+
 /* a report without write access reads the file as immutable under its reader
  * lock: a resume meanwhile is refused naming the reader (it took no lock), and
  * the rare store's close inside the report keeps the report's lock (a second
@@ -433,6 +470,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_read_permission_only, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_unreadable_says_why, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_second_writer_refused, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_new_estimate_holds_lock, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_resume_while_report_reads, rc_setup, rc_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,7 +1,8 @@
 /* test_store_open.c - the one opener of railcal database files
  * (results/rc_store_open.c): files that are no railcal results database, the
  * writer's lock held by a live process and dropped by a killed one, and reading
- * with read permission only (a read-only directory or file, a live writer). */
+ * with read permission only (a read-only directory or file, a live writer),
+ * the summary pass's open for writing (merge) under the writer's lock. */
 #define _DEFAULT_SOURCE /* setgroups */
 #include "results/rc_store_fixture.h"
 
@@ -449,6 +450,77 @@ static void test_resume_while_read(void **state) {
   rc_store_close(s);
 }
 
+/* merge's summary pass opens the merged file with rc_store_open_write: it
+ * takes the writer's lock, so a sweep resumed meanwhile is refused naming it,
+ * and it is refused while a sweep writes the file (it took no lock) */
+static void test_write_takes_lock(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH], want[32];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL, *w = NULL;
+  uint64_t done = 0;
+  int up[2], down[2];
+  char c = 0;
+  assert_int_equal(rc_store_create(rc_tpath(t, "sum.db", path), &m, &s, &t->diag), RC_OK);
+  rc_t_put(s, 0, 3, &t->diag);
+  rc_store_close(s);
+  s = NULL;
+  /* this process writes the summary: another's resume is refused */
+  assert_int_equal(rc_store_open_write(path, &w, &t->diag), RC_OK);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    rc_diag d = {{0}};
+    rc_store *r = NULL;
+    uint64_t n = 0;
+    rc_status st = rc_store_resume(path, &m, &r, &n, &d);
+    rc_store_close(r);
+    bool named = strstr(d.msg, "being written by another railcal process") != NULL;
+    _exit(st == RC_ERR_IO && named ? 0 : 7);
+  }
+  int status = 0;
+  assert_int_equal(waitpid(pid, &status, 0), pid);
+  rc_store_close(w);
+  assert_true(WIFEXITED(status));
+  assert_int_equal(WEXITSTATUS(status), 0);
+  /* a sweep writes it: the summary pass is refused with its pid */
+  assert_int_equal(pipe(up), 0);
+  assert_int_equal(pipe(down), 0);
+  fflush(NULL);
+  pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    rc_diag d = {{0}};
+    rc_store *r = NULL;
+    uint64_t n = 0;
+    if (rc_store_resume(path, &m, &r, &n, &d) != RC_OK) _exit(2);
+    if (write(up[1], "x", 1) != 1 || read(down[0], &c, 1) < 0) _exit(3);
+    rc_store_close(r);
+    _exit(0);
+  }
+  assert_int_equal(read(up[0], &c, 1), 1);
+  rc_status st = rc_store_open_write(path, &w, &t->diag);
+  rc_store_close(w);
+  assert_int_equal(write(down[1], "x", 1), 1);
+  assert_int_equal(waitpid(pid, &status, 0), pid);
+  close(up[0]);
+  close(up[1]);
+  close(down[0]);
+  close(down[1]);
+  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  assert_int_equal(st, RC_ERR_IO);
+  snprintf(want, sizeof want, "pid %ld", (long)pid);
+  assert_has(t->diag.msg, want);
+  assert_has(t->diag.msg, "being written by another railcal process");
+  /* the sweep gone, the summary pass writes */
+  assert_int_equal(rc_store_open_write(path, &w, &t->diag), RC_OK);
+  rc_store_close(w);
+  assert_int_equal(rc_store_resume(path, &m, &s, &done, &t->diag), RC_OK);
+  assert_int_equal(done, 3);
+  rc_store_close(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_not_railcal, rc_tdb_setup, rc_tdb_teardown),
@@ -459,6 +531,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_read_killed_through_symlink, rc_tdb_setup,
                                       rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_resume_while_read, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_write_takes_lock, rc_tdb_setup, rc_tdb_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

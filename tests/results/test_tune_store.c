@@ -2,11 +2,16 @@
  * driven with hand-made rows: the run and gains rows of a new file, a history
  * row with an undefined figure stored as NULL, the end (tuned values bit for bit,
  * at_bound, samples_in_state, four validation rows, status), the status of a
- * failed run, a second tuning run in the same file refused, and the replay rows
- * of a resume bit for bit (-0.0, NaN) with the reopen's refusals. */
+ * failed run, a second tuning run in the same file refused, the replay rows
+ * of a resume bit for bit (-0.0, NaN) with the reopen's refusals, and one
+ * writer at a time (the writer's lock of batch, kept while the validation's
+ * rare-event tables come and go in the same file). */
 #include <math.h>
 #include <sqlite3.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include "results/rc_rare_store.h"
 #include "results/rc_tune_store.h"
 #include "util/rc_cli_fixture.h"
 #include "util/rc_tune_problem.h"
@@ -142,11 +147,88 @@ static void test_tune_store_replay(void **state) {
   rc_problem_free(pb);
 }
 
+/* what another process got: a second `tune --db path` (create) or
+ * `tune --db path --resume` (reopen) while this one writes path */
+typedef struct rc_t_other {
+  rc_status st;
+  char msg[1024];
+} rc_t_other;
+
+static rc_t_other rc_t_elsewhere(const char *path, rc_problem *pb, bool reopen) {
+  rc_t_other o = {0};
+  int fds[2];
+  assert_int_equal(pipe(fds), 0);
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    rc_tune_store_replay rep;
+    rc_tune_store *t = NULL;
+    rc_diag d = {{0}};
+    o.st = reopen ? rc_tune_store_reopen(path, &pb->spec, "BOBYQA", "inputs a\n", 6, &t, &rep, &d)
+                  : rc_tune_store_create(path, "tune.yaml", "BOBYQA", &pb->spec, rc_t_states,
+                                         "inputs a\n", &t, &d);
+    snprintf(o.msg, sizeof o.msg, "%s", d.msg);
+    if (o.st == RC_OK && reopen) rc_tune_store_replay_free(&rep);
+    rc_tune_store_close(t);
+    _exit(write(fds[1], &o, sizeof o) == (ssize_t)sizeof o ? 0 : 5);
+  }
+  close(fds[1]);
+  ssize_t got = read(fds[0], &o, sizeof o);
+  close(fds[0]);
+  int status = 0;
+  assert_int_equal(waitpid(pid, &status, 0), pid);
+  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  assert_int_equal(got, sizeof o);
+  return o;
+}
+
+/* while a tune writes its --db, a second tune on it (resume or new) is refused
+ * naming this process, as batch refuses (both ran, the loser failing with
+ * "UNIQUE constraint failed"); the validation's rare-event tables, added to the
+ * same file and closed, leave the tune's lock in place (one lock per process:
+ * closing a second descriptor of the file would drop it) */
+static void test_tune_store_one_writer(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  const char *path = fx_path(fx, "tune.db");
+  rc_tune_store *t = NULL;
+  char want[32];
+  snprintf(want, sizeof want, "pid %ld", (long)getpid());
+  assert_int_equal(rc_tune_store_create(path, "tune.yaml", "BOBYQA", &pb->spec, rc_t_states,
+                                        "inputs a\n", &t, &pb->diag),
+                   RC_OK);
+  rc_t_other o = rc_t_elsewhere(path, pb, true);
+  assert_int_equal(o.st, RC_ERR_IO);
+  assert_non_null(strstr(o.msg, "being written by another railcal process"));
+  assert_non_null(strstr(o.msg, want));
+  o = rc_t_elsewhere(path, pb, false);
+  assert_int_equal(o.st, RC_ERR_IO);
+  assert_non_null(strstr(o.msg, want));
+  /* validation.rare: its tables in the tune's file, then closed */
+  rc_rare_meta m = {.version = "test", .param_file = "t.yaml", .param_text = "x: 1",
+                    .fingerprint = "n_level 3", .d = 1};
+  m.key[0] = "scenario.z";
+  rc_rare_store *r = NULL;
+  assert_int_equal(rc_rare_store_add(path, &m, &r, &pb->diag), RC_OK);
+  rc_rare_store_close(r);
+  o = rc_t_elsewhere(path, pb, true);
+  assert_int_equal(o.st, RC_ERR_IO);
+  assert_non_null(strstr(o.msg, want));
+  /* the tune closed, its resume works */
+  rc_tune_store_close(t);
+  t = NULL;
+  o = rc_t_elsewhere(path, pb, true);
+  assert_int_equal(o.st, RC_OK);
+  rc_problem_free(pb);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_tune_store_rows, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_tune_store_second_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_tune_store_replay, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_tune_store_one_writer, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
