@@ -86,7 +86,16 @@ rc_status rc_rare_store_add(const char *path, const rc_rare_meta *meta, rc_rare_
                             rc_diag *diag);
 
 /* an existing database; writable for resume (its fingerprint must equal
- * meta->fingerprint and its inputs meta's), read-only when meta is NULL */
+ * meta->fingerprint and its inputs meta's), read-only when meta is NULL: read
+ * permission is enough and nothing is made beside the file (the opener of
+ * results/rc_store_open.c), and a file this process has open already through
+ * rc_store_open_read (a report) is read through that store's connection, which
+ * must stay open until this store is closed. Create, add and resume take the
+ * writer's lock of batch (shared with a store of this process that holds it: a
+ * tune's --db): a file another railcal process writes, or reads without write
+ * access, is refused (RC_ERR_IO, its pid named). A file SQLite cannot read is
+ * refused with SQLite's message; only one without rare_inputs is "not a railcal
+ * rare database" */
 rc_status rc_rare_store_open(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
                              rc_diag *diag);
 

@@ -90,7 +90,10 @@ typedef struct rc_tune_store_figs {
 /* create the tables in path (a new file, or one without tune tables), the run
  * row (status running), the gains rows (tuned NULL) and tune_resume (inputs:
  * the job's inputs as text, NULL: ""); state[i] names the controller state that
- * uses tunable i */
+ * uses tunable i. Create and reopen take the writer's lock of batch
+ * (results/rc_store_impl.h) until rc_tune_store_close: a file another railcal
+ * process writes, or reads without write access, is refused (RC_ERR_IO, its
+ * pid named) */
 rc_status rc_tune_store_create(const char *path, const char *param_file, const char *algorithm,
                                const rc_tune_spec *spec, const char *const *state,
                                const char *inputs, rc_tune_store **out, rc_diag *diag);
