@@ -104,5 +104,11 @@ add_test(NAME scripts/numpy_lockstep
   COMMAND bash ${RC_TESTS_DIR}/scripts/numpy_lockstep.sh $<TARGET_FILE:railcal>
   WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(scripts/numpy_lockstep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# scripts/bench_threads.sh (2 threads against 1, docs/performance.md): its ratios,
+# summary and argument errors on a 300-sample sweep
+add_test(NAME scripts/bench_threads
+  COMMAND bash ${RC_TESTS_DIR}/scripts/bench_threads.sh $<TARGET_FILE:railcal>
+  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 endif()
 
