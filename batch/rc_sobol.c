@@ -12,7 +12,8 @@
 #include <string.h>
 
 rc_sobol_opts rc_sobol_default_opts(void) {
-  return (rc_sobol_opts){.seed = 1, .resamples = RC_SOBOL_RESAMPLES, .threads = 1};
+  return (rc_sobol_opts){.seed = 1, .resamples = RC_SOBOL_RESAMPLES, .threads = 1,
+                         .min_varying = RC_SOBOL_MIN_VARYING};
 }
 
 uint64_t rc_sobol_draw(uint64_t seed, int b, uint64_t k, uint64_t n) {
@@ -30,6 +31,7 @@ typedef struct rc_design {
   double *t;
   unsigned char *ok;
   double *c;  /* each metric's centring constant */
+  uint64_t *varying; /* each metric's usable tuples whose values are not all equal */
 } rc_design;
 
 /* the sums of one metric over the tuples draw[0 .. n) (NULL: every tuple once) */
@@ -87,15 +89,20 @@ static void rc_design_fill(rc_design *g, const double *const *y) {
   const int w = g->d + 2;
   for (int q = 0; q < g->m; q++) {
     double sum = 0;
-    uint64_t cnt = 0;
+    uint64_t cnt = 0, varying = 0;
     for (uint64_t r = 0; r < n; r++) {
-      bool ok = true;
-      for (int b = 0; b < w; b++) ok = ok && isfinite(y[q][(uint64_t)b * n + r]);
+      bool ok = true, same = true;
+      for (int b = 0; b < w; b++) {
+        ok = ok && isfinite(y[q][(uint64_t)b * n + r]);
+        same = same && y[q][(uint64_t)b * n + r] == y[q][r];
+      }
       g->ok[r * (uint64_t)g->m + (uint64_t)q] = ok;
       if (!ok) continue;
+      varying += !same;
       for (int b = 0; b < w; b++) sum += y[q][(uint64_t)b * n + r];
       cnt += (uint64_t)w;
     }
+    g->varying[q] = varying;
     double c = cnt ? sum / (double)cnt : 0.0;
     g->c[q] = c;
     for (uint64_t r = 0; r < n; r++) {
@@ -173,6 +180,7 @@ static void rc_sobol_intervals(rc_sobol_result *r, const double *bs, int B, doub
     if (x->ST_hi - x->ST_lo > fabs(x->ST) && !(x->ST_hi < RC_SOBOL_NEGLIGIBLE))
       x->warn |= RC_SOBOL_WIDE_ST;
     if (x->ST_hi < x->S_lo) x->warn |= RC_SOBOL_ST_BELOW;
+    if (r->varying < RC_SOBOL_S_VARYING) x->warn |= RC_SOBOL_FEW_S;
     r->warn |= x->warn;
   }
 }
@@ -191,11 +199,12 @@ rc_status rc_sobol_estimate(const double *const *y, int m, uint64_t n, int d,
   g.t = malloc(n * (uint64_t)m * (uint64_t)(d + 2) * sizeof *g.t);
   g.ok = malloc(n * (uint64_t)m);
   g.c = malloc((size_t)m * sizeof *g.c);
+  g.varying = malloc((size_t)m * sizeof *g.varying);
   double *bs = malloc(((size_t)m * (size_t)B * (size_t)w + 1) * sizeof *bs);
   double *col = malloc(((size_t)B + 1) * sizeof *col);
   rc_sums *sums = malloc((size_t)m * sizeof *sums);
   rc_status st = RC_OK;
-  if (!g.t || !g.ok || !g.c || !bs || !col || !sums) {
+  if (!g.t || !g.ok || !g.c || !g.varying || !bs || !col || !sums) {
     st = rc_diag_fail(diag, RC_ERR_NOMEM, "sobol: out of memory for %llu row tuples",
                       (unsigned long long)n);
     goto cleanup;
@@ -213,11 +222,15 @@ rc_status rc_sobol_estimate(const double *const *y, int m, uint64_t n, int d,
     double S[RC_SOBOL_MAX_INPUTS], ST[RC_SOBOL_MAX_INPUTS];
     r->var = NAN;
     r->constant = !rc_sobol_ratios(&sums[q], d, &r->var, S, ST, &r->sum_S);
+    r->varying = g.varying[q];
+    /* too few tuples vary for the intervals to cover: no indices */
+    r->sparse = !r->constant && r->varying < o.min_varying;
+    const bool none = r->constant || r->sparse;
     r->mean = r->used ? g.c[q] + (sums[q].sA + sums[q].sB) / (2 * sums[q].cnt) : NAN;
     for (int i = 0; i < d; i++)
-      r->in[i] = (rc_sobol_index){.S = r->constant ? NAN : S[i], .ST = r->constant ? NAN : ST[i],
+      r->in[i] = (rc_sobol_index){.S = none ? NAN : S[i], .ST = none ? NAN : ST[i],
                                   .S_lo = NAN, .S_hi = NAN, .ST_lo = NAN, .ST_hi = NAN};
-    if (r->constant) r->sum_S = NAN;
+    if (none) r->sum_S = NAN;
     r->sum_lo = r->sum_hi = NAN;
   }
 
@@ -229,12 +242,13 @@ rc_status rc_sobol_estimate(const double *const *y, int m, uint64_t n, int d,
       goto cleanup;
     }
     for (int q = 0; q < m; q++)
-      if (!out[q].constant) rc_sobol_intervals(&out[q], &bs[(size_t)q * (size_t)B * (size_t)w], B, col);
+      if (!out[q].constant && !out[q].sparse) rc_sobol_intervals(&out[q], &bs[(size_t)q * (size_t)B * (size_t)w], B, col);
   }
 cleanup:
   free(g.t);
   free(g.ok);
   free(g.c);
+  free(g.varying);
   free(bs);
   free(col);
   free(sums);

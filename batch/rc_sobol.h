@@ -37,6 +37,18 @@
 /* the bootstrap's counter stream (second counter word) */
 #define RC_SOBOL_BOOT_STREAM ((UINT64_C(1) << 63) | (UINT64_C(6) << 56))
 
+/* a metric that varies (not every value of the tuple equal) in fewer tuples than
+ * this gets no indices: there the bootstrap intervals stop covering. Measured on
+ * the indicator 1{U1 < a} 1{U2 < a} (300 seeds a case, docs/sensitivity.md):
+ * ST_1's interval held the true value in 23-29 % of the seeds with fewer than 3
+ * varying tuples, 65-73 % with 3-5, 79-86 % with 6-9, 89-94 % with 10-19 and
+ * 95-97 % from 20 on */
+#define RC_SOBOL_MIN_VARYING 20
+/* below this many varying tuples S_i's intervals are not to be trusted (S_1
+ * held in 39-85 % of the seeds at 37-75 varying tuples, 91-96 % at 65-131): a
+ * warning on every index */
+#define RC_SOBOL_S_VARYING 100
+
 /* an index whose 95 % interval ends below this is negligible, resolved as such:
  * its interval may be wider than the index without a warning */
 #define RC_SOBOL_NEGLIGIBLE 0.05
@@ -45,7 +57,9 @@
 enum {
   RC_SOBOL_WIDE_S = 1,    /* S_i's interval is wider than |S_i| and reaches RC_SOBOL_NEGLIGIBLE */
   RC_SOBOL_WIDE_ST = 2,   /* the same of ST_i */
-  RC_SOBOL_ST_BELOW = 4   /* ST_i < S_i beyond the intervals: too few samples */
+  RC_SOBOL_ST_BELOW = 4,  /* ST_i < S_i beyond the intervals: too few samples */
+  RC_SOBOL_FEW_S = 8      /* the metric varies in fewer than RC_SOBOL_S_VARYING tuples:
+                           * S_i's interval is not to be trusted */
 };
 
 /* one input's indices */
@@ -64,8 +78,11 @@ typedef struct rc_sobol_result {
   double var;               /* V [metric unit^2] */
   double sum_S, sum_lo, sum_hi;  /* sum of the S_i and its 95 % interval [-] */
   rc_sobol_index in[RC_SOBOL_MAX_INPUTS];
+  uint64_t varying;         /* used tuples whose d + 2 values are not all equal */
   int warn;                 /* the union of the inputs' warnings */
   bool constant;            /* V = 0 (or fewer than 2 tuples): no indices (NaN) */
+  bool sparse;              /* varies, in fewer than RC_SOBOL_MIN_VARYING tuples: no
+                             * indices (NaN) */
 } rc_sobol_result;
 
 /* the choices of an estimate */
@@ -73,9 +90,11 @@ typedef struct rc_sobol_opts {
   uint64_t seed;            /* bootstrap key */
   int resamples;            /* bootstrap resamples (0: none, the intervals are NaN) */
   int threads;              /* OpenMP threads of the bootstrap (>= 1) */
+  uint64_t min_varying;     /* a metric varying in fewer tuples gets no indices (sparse;
+                             * 0: every metric that varies gets them) */
 } rc_sobol_opts;
 
-/* defaults: seed 1, RC_SOBOL_RESAMPLES, one thread */
+/* defaults: seed 1, RC_SOBOL_RESAMPLES, one thread, RC_SOBOL_MIN_VARYING */
 rc_sobol_opts rc_sobol_default_opts(void);
 
 /* the indices of m metrics over the same design: y[k] holds metric k's

@@ -12,13 +12,27 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* why a metric has no indices, as text ("" when it has them) */
+static void rc_sobol_none_text(const rc_sobol_result *r, char *buf, size_t size) {
+  buf[0] = '\0';
+  if (r->constant)
+    snprintf(buf, size, "the metric does not vary");
+  else if (r->sparse)
+    snprintf(buf, size,
+             "the metric varies in only %llu of its %llu tuples, fewer than %d (there the "
+             "bootstrap intervals do not cover): more samples, or a metric that varies in every "
+             "run (margin, E_f, t_engage)",
+             (unsigned long long)r->varying, (unsigned long long)r->used, RC_SOBOL_MIN_VARYING);
+}
+
 /* the warnings of an index as text ("" for none): "S interval wider than S",
  * "ST interval wider than ST", "ST < S beyond the intervals" */
 static void rc_sobol_warn_text(int warn, char *buf, size_t size) {
   buf[0] = '\0';
-  static const char *const text[3] = {"S interval wider than S", "ST interval wider than ST",
-                                      "ST < S beyond the intervals"};
-  for (int k = 0; k < 3; k++) {
+  static const char *const text[4] = {"S interval wider than S", "ST interval wider than ST",
+                                      "ST < S beyond the intervals",
+                                      "S interval unreliable: few tuples vary"};
+  for (int k = 0; k < 4; k++) {
     if (!(warn & (1 << k))) continue;
     size_t len = strlen(buf);
     snprintf(buf + len, size - len, "%s%s", len ? ", " : "", text[k]);
@@ -265,8 +279,10 @@ void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
             s->metric[k], unit, r->mean * f, sqrt(r->var) * f, r->var * f * f, bare ? "" : " ",
             compound ? "(" : "", bare ? "" : unit, compound ? ")" : "", bare ? "" : "^2",
             (unsigned long long)r->used, (unsigned long long)r->n);
-    if (r->constant) {
-      fprintf(out, "\n  no indices: the metric does not vary\n");
+    if (r->constant || r->sparse) {
+      char why[256];
+      rc_sobol_none_text(r, why, sizeof why);
+      fprintf(out, "\n  no indices: %s\n", why);
       continue;
     }
     fprintf(out, "\n  sum S_i %.3f (%.3f .. %.3f): %.0f %% of the variance is in interactions\n",
@@ -292,6 +308,12 @@ void rc_sobol_study_print(const rc_sobol_study *s, FILE *out) {
     }
     if (r->warn & RC_SOBOL_ST_BELOW)
       fprintf(out, "  ! ST_i < S_i beyond the intervals: too few samples for this metric\n");
+    if (r->warn & RC_SOBOL_FEW_S)
+      fprintf(out,
+              "  ! the metric varies in only %llu of %llu tuples: below %d the S_i intervals "
+              "cover less than about 90 %% (the ST_i ones hold from %d)\n",
+              (unsigned long long)r->varying, (unsigned long long)r->used, RC_SOBOL_S_VARYING,
+              RC_SOBOL_MIN_VARYING);
     if (r->used < r->n)
       fprintf(out, "  (%llu tuples left out: the metric is undefined in one of their runs)\n",
               (unsigned long long)(r->n - r->used));
@@ -308,8 +330,16 @@ static void rc_jpair(FILE *out, const char *name, double lo, double hi) {
 
 static void rc_study_json_metric(const rc_sobol_study *s, int k, FILE *out) {
   const rc_sobol_result *r = &s->r[k];
-  fprintf(out, "{\"unit\": \"%s\", \"tuples_used\": %llu, \"mean\": ", s->unit[k],
-          (unsigned long long)r->used);
+  char why[256];
+  rc_sobol_none_text(r, why, sizeof why);
+  fprintf(out, "{\"unit\": \"%s\", \"tuples_used\": %llu, \"tuples_varying\": %llu, ",
+          s->unit[k], (unsigned long long)r->used, (unsigned long long)r->varying);
+  fputs("\"no_indices\": ", out);
+  if (why[0])
+    rc_json_string(out, why);
+  else
+    fputs("null", out);
+  fputs(", \"mean\": ", out);
   rc_json_number(out, r->mean);
   fputs(", \"variance\": ", out);
   rc_json_number(out, r->var);
@@ -365,7 +395,7 @@ rc_status rc_sobol_study_store(rc_store *store, const rc_sobol_study *s, rc_diag
   if (!s->saltelli || !s->complete) return RC_OK;
   size_t cap = (size_t)s->m * (size_t)(s->d + 1);
   rc_sobol_row *rows = calloc(cap + 1, sizeof *rows);
-  char(*warn)[128] = calloc(cap + 1, sizeof *warn);
+  char(*warn)[256] = calloc(cap + 1, sizeof *warn);
   if (!rows || !warn) {
     free(rows);
     free(warn);
@@ -374,10 +404,14 @@ rc_status rc_sobol_study_store(rc_store *store, const rc_sobol_study *s, rc_diag
   size_t n = 0;
   for (int k = 0; k < s->m; k++) {
     const rc_sobol_result *r = &s->r[k];
-    rows[n++] = (rc_sobol_row){.metric = s->metric[k], .unit = s->unit[k], .kind = "metric",
-                               .n = (int64_t)r->n, .used = (int64_t)r->used, .mean = r->mean,
-                               .variance = r->var, .S = r->sum_S, .S_lo = r->sum_lo,
-                               .S_hi = r->sum_hi, .ST = NAN, .ST_lo = NAN, .ST_hi = NAN};
+    /* the metric's row: why it has no indices in its warning */
+    rc_sobol_none_text(r, warn[n], sizeof warn[n]);
+    rows[n] = (rc_sobol_row){.metric = s->metric[k], .unit = s->unit[k], .kind = "metric",
+                             .n = (int64_t)r->n, .used = (int64_t)r->used, .mean = r->mean,
+                             .variance = r->var, .S = r->sum_S, .S_lo = r->sum_lo,
+                             .S_hi = r->sum_hi, .ST = NAN, .ST_lo = NAN, .ST_hi = NAN,
+                             .warning = warn[n][0] ? warn[n] : NULL};
+    n++;
     for (int i = 0; i < r->d; i++) {
       const rc_sobol_index *x = &r->in[i];
       rc_sobol_warn_text(x->warn, warn[n], sizeof warn[n]);

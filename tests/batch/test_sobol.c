@@ -219,6 +219,94 @@ static void test_coverage(void **state) {
   }
 }
 
+/* a metric that varies in few tuples gets no indices: k tuples of 64 vary
+ * (block A's value 1, the rest 0); below RC_SOBOL_MIN_VARYING it is sparse,
+ * with NaN indices and no intervals, from there on it has them; one that does
+ * not vary at all is constant, not sparse */
+static void test_sparse(void **state) {
+  (void)state;
+  const uint64_t n = 64;
+  const int d = 2;
+  double y[64 * 4];
+  const uint64_t ks[4] = {0, 1, RC_SOBOL_MIN_VARYING - 1, RC_SOBOL_MIN_VARYING};
+  for (int c = 0; c < 4; c++) {
+    memset(y, 0, sizeof y);
+    for (uint64_t r = 0; r < ks[c]; r++) y[r] = 1.0;
+    const double *ys[1] = {y};
+    rc_sobol_opts o = rc_sobol_default_opts();
+    o.resamples = 50;
+    rc_sobol_result res;
+    assert_int_equal(rc_sobol_estimate(ys, 1, n, d, &o, &res, NULL), RC_OK);
+    assert_int_equal(res.varying, ks[c]);
+    assert_int_equal(res.constant, ks[c] == 0);
+    assert_int_equal(res.sparse, ks[c] > 0 && ks[c] < RC_SOBOL_MIN_VARYING);
+    const bool none = ks[c] < RC_SOBOL_MIN_VARYING;
+    for (int i = 0; i < d; i++) {
+      assert_int_equal(isnan(res.in[i].ST), none);
+      assert_int_equal(isnan(res.in[i].ST_lo), none);
+    }
+    assert_int_equal(isnan(res.sum_S), none);
+    /* with 20 varying tuples the indices come with the S warning (below 100) */
+    if (!none) assert_true(res.in[0].warn & RC_SOBOL_FEW_S);
+    /* the rule off: a varying metric always gets indices */
+    o.min_varying = 0;
+    assert_int_equal(rc_sobol_estimate(ys, 1, n, d, &o, &res, NULL), RC_OK);
+    assert_false(res.sparse);
+    assert_int_equal(isnan(res.in[0].ST), ks[c] == 0);
+  }
+}
+
+/* why RC_SOBOL_MIN_VARYING: the indicator 1{U1 < 0.1} 1{U2 < 0.1} (ST_1 =
+ * 0.9 / 0.99) over 100 seeds of independent designs. At N = 128 about 5 tuples
+ * vary: with the rule off the ST_1 intervals cover far less than 95 % of the
+ * seeds, and the rule leaves nearly every seed without indices. At N = 1024
+ * about 37 vary: the rule keeps nearly every seed and the intervals cover */
+static void test_sparse_coverage(void **state) {
+  (void)state;
+  const double p[2] = {0.1, 0.1}, ST1 = (1 - p[0]) / (1 - p[0] * p[1]);
+  const uint64_t ns[2] = {128, 1024};
+  for (int c = 0; c < 2; c++) {
+    long hit = 0, estimated = 0, sparse = 0;
+    for (int s = 0; s < 100; s++) {
+      const uint64_t n = ns[c], rows = n * 4;
+      rc_sampler sm;
+      rc_diag diag = {""};
+      assert_int_equal(rc_sampler_init(&sm, RC_PLAN_SALTELLI_MC, 500 + (uint64_t)s, rows, 2, &diag),
+                       RC_OK);
+      double *y = malloc(rows * sizeof *y), u[RC_PLAN_MAX_DIMS];
+      assert_non_null(y);
+      for (uint64_t i = 0; i < rows; i++) {
+        rc_sampler_point(&sm, i, u);
+        y[i] = indicator(u, p);
+      }
+      const double *ys[1] = {y};
+      rc_sobol_opts o = {.seed = 7 + (uint64_t)s, .resamples = 300, .threads = 2};
+      rc_sobol_result off, on;
+      assert_int_equal(rc_sobol_estimate(ys, 1, n, 2, &o, &off, &diag), RC_OK);
+      o.min_varying = RC_SOBOL_MIN_VARYING;
+      assert_int_equal(rc_sobol_estimate(ys, 1, n, 2, &o, &on, &diag), RC_OK);
+      free(y);
+      sparse += on.sparse || on.constant;
+      /* coverage: below the rule's count (rule off) at N = 128, with it at 1024 */
+      const rc_sobol_result *r = c == 0 ? &off : &on;
+      if (r->constant || r->sparse) continue;
+      estimated++;
+      hit += r->in[0].ST_lo <= ST1 && ST1 <= r->in[0].ST_hi;
+    }
+    const double cov = estimated ? (double)hit / (double)estimated : 0.0;
+    print_message("N = %llu: ST_1 covered in %ld of %ld estimated seeds (%.2f); %ld of 100 "
+                  "without indices under the rule\n",
+                  (unsigned long long)ns[c], hit, estimated, cov, sparse);
+    if (c == 0) {
+      assert_true(cov < 0.85);
+      assert_true(sparse >= 95);
+    } else {
+      assert_true(cov >= 0.88);
+      assert_true(sparse <= 5);
+    }
+  }
+}
+
 /* the same numbers, bit for bit, for 1, 2 and 3 threads */
 static void test_threads(void **state) {
   (void)state;
@@ -383,6 +471,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_closed_forms), cmocka_unit_test(test_ishigami),
       cmocka_unit_test(test_gfunction),    cmocka_unit_test(test_indicator),
+      cmocka_unit_test(test_sparse),       cmocka_unit_test(test_sparse_coverage),
       cmocka_unit_test(test_coverage),     cmocka_unit_test(test_threads),
       cmocka_unit_test(test_invariance),   cmocka_unit_test(test_by_hand),
       cmocka_unit_test(test_undefined),    cmocka_unit_test(test_draws),

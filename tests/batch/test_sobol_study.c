@@ -46,9 +46,10 @@ static void assert_same_file(const char *a, const char *b) {
   free(y);
 }
 
-/* N = 16 row tuples of the 9 inputs: 176 runs */
+/* N = 32 row tuples of the 9 inputs: 352 runs (a metric varying in fewer than 20
+ * tuples gets no indices) */
 #define RUN_N(n) RC_RAILCAL_EXE " batch " SWEEP " --plan saltelli --samples " #n " --seed 3 --quiet"
-#define RUN RUN_N(16)
+#define RUN RUN_N(32)
 
 /* the characters (UTF-8) of the first n bytes of t */
 static int chars_of(const char *t, size_t n) {
@@ -111,7 +112,7 @@ static void test_threads_and_shards(void **state) {
   assert_same_file("t1.samples.csv", "m.samples.csv");
   /* the indices in the text and in JSON; a shard alone has none */
   char *t1 = slurp("t1.txt"), *t2 = slurp("t2.json"), *s1 = slurp("s1.txt"), *m = slurp("m.txt");
-  assert_non_null(strstr(t1, "Sobol indices (saltelli design: N = 16 row tuples x 11 blocks"));
+  assert_non_null(strstr(t1, "Sobol indices (saltelli design: N = 32 row tuples x 11 blocks"));
   assert_non_null(strstr(m, "Sobol indices (saltelli design"));
   /* the variance in the square of the printed unit */
   assert_non_null(strstr(t1, "t_engage [ms]: mean "));
@@ -119,20 +120,20 @@ static void test_threads_and_shards(void **state) {
   assert_non_null(strstr(t1, "clutch_drag.mu_cd"));
   assert_non_null(strstr(t1, "±20%"));
   assert_true(want_aligned_table(t1) >= 9);
-  assert_non_null(strstr(t1, " ms^2 over 16 of 16 tuples"));
+  assert_non_null(strstr(t1, " ms^2 over 32 of 32 tuples"));
   assert_non_null(strstr(t1, " (mm/s)^2 over "));
   assert_null(strstr(t1, " m/s^2 over "));
-  assert_non_null(strstr(t2, "\"sobol\": {\"design\": \"saltelli\", \"N\": 16, \"d\": 9"));
-  assert_non_null(strstr(s1, "none: 88 of the design's 176 runs are committed"));
+  assert_non_null(strstr(t2, "\"sobol\": {\"design\": \"saltelli\", \"N\": 32, \"d\": 9"));
+  assert_non_null(strstr(s1, "none: 176 of the design's 352 runs are committed"));
   free(t1);
   free(t2);
   free(s1);
   free(m);
-  /* the design's rows by block and row: 176, A first, then B, E1 .. E9 */
+  /* the design's rows by block and row: 352, A first, then B, E1 .. E9 */
   assert_int_equal(sh(RC_RAILCAL_EXE " export t1.db --csv --table sobol_design > d.csv"), 0);
-  assert_int_equal(sh("test $(wc -l < d.csv) -eq 177"), 0);
+  assert_int_equal(sh("test $(wc -l < d.csv) -eq 353"), 0);
   assert_int_equal(sh("head -2 d.csv | tail -1 | cut -d, -f1-4 | grep -qx '0,A,0,0'"), 0);
-  assert_int_equal(sh("sed -n 177p d.csv | cut -d, -f1-4 | grep -qx '10,E9,15,175'"), 0);
+  assert_int_equal(sh("sed -n 353p d.csv | cut -d, -f1-4 | grep -qx '10,E9,31,351'"), 0);
   assert_int_equal(sh(RC_RAILCAL_EXE " export t1.db --csv --table sobol_salib > l.csv"), 0);
   assert_int_equal(sh("sed -n 2,12p l.csv | cut -d, -f2 | tr '\\n' ' ' | "
                       "grep -qx 'A E1 E2 E3 E4 E5 E6 E7 E8 E9 B '"),
@@ -155,8 +156,8 @@ static void test_unused_input(void **state) {
   assert_int_equal(sh("test $(grep -v synchronizer.k_spring v.csv | cut -d, -f13 | sort -u | "
                       "wc -l) -eq 1"),
                    0);
-  /* and the spring's ST_i is not (at N = 16 its value means little: the first
-   * 16 points of two coordinates of a Sobol sequence can be far from
+  /* and the spring's ST_i is not (at N = 32 its value means little: the first
+   * 32 points of two coordinates of a Sobol sequence can be far from
    * independent, see docs/sensitivity.md) */
   assert_int_equal(sh("grep synchronizer.k_spring v.csv | awk -F, '$13 > 0 {ok=1} END {exit !ok}'"),
                    0);
@@ -311,8 +312,8 @@ static void test_design_warning(void **state) {
  * blocks A and B; the printed interval is Wilson's of k of 2N (by hand below) */
 static void test_base_rate_command(void **state) {
   (void)state;
-  assert_int_equal(sh(RUN " --set solver.t_max=0.2 --out f.db > f.txt 2> /dev/null"), 0);
-  assert_int_equal(sh(RUN " --set solver.t_max=0.2 --out fj.db --json > f.json 2> /dev/null"), 0);
+  assert_int_equal(sh(RUN_N(16) " --set solver.t_max=0.2 --out f.db > f.txt 2> /dev/null"), 0);
+  assert_int_equal(sh(RUN_N(16) " --set solver.t_max=0.2 --out fj.db --json > f.json 2> /dev/null"), 0);
   assert_int_equal(sh(RC_RAILCAL_EXE " export f.db --csv --table sobol_design | awk -F, "
                       "'NR > 1 && ($2 == \"A\" || $2 == \"B\") && $14 != \"ENGAGED\" && "
                       "$14 != \"NEUTRAL\" && $14 != \"INVALID\" {k++} "
