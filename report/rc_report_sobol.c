@@ -24,6 +24,7 @@ typedef struct rc_rs_metric {
   char name[32], unit[16];
   long n, used;
   double mean, var, sum, sum_lo, sum_hi;
+  char why[256];            /* why it has no indices (the metric row's warning; "" none) */
   int d;
   rc_rs_index in[RC_RS_INPUTS];
 } rc_rs_metric;
@@ -82,6 +83,7 @@ static int rc_rs_on_row(void *user, int n, const char *const *names, const rc_st
     m->mean = rc_rs_num(col[7]);
     m->var = rc_rs_num(col[8]);
     rc_rs_ci(col, 9, &m->sum, &m->sum_lo, &m->sum_hi);
+    rc_rs_copy(m->why, sizeof m->why, col[15]);
     return 0;
   }
   if (m->d >= RC_RS_INPUTS) return 0;
@@ -248,7 +250,7 @@ static void rc_rs_cell(FILE *f, double v, double lo, double hi) {
     fputs("<td>\xe2\x80\x93</td><td></td>", f);
     return;
   }
-  rc_html_printf(f, "<td>%.3f</td><td>%.3f .. %.3f</td>", v, lo, hi);
+  fprintf(f, "<td>%.3f</td><td>%.3f .. %.3f</td>", v, lo, hi);
 }
 
 void rc_rep_sobol_html(FILE *f, const rc_rep_ctx *c, const rc_rep_sobol *t) {
@@ -292,13 +294,20 @@ void rc_rep_sobol_html(FILE *f, const rc_rep_ctx *c, const rc_rep_sobol *t) {
     rc_html_text(f, strcmp(m->name, "failure") == 0 ? "failure indicator" : m->name);
     fputs("</h3>\n", f);
     if (!rc_rs_has(m)) {
-      fputs("<p class=\"note\">No indices: the metric does not vary over the design.</p>\n", f);
+      /* why: stored with the indices (a database of an older railcal: "does not vary") */
+      fputs("<p class=\"note\">No indices: ", f);
+      rc_html_text(f, m->why[0] ? m->why : "the metric does not vary over the design");
+      fputs(".</p>\n", f);
       continue;
     }
-    rc_html_printf(f,
-                   "<p>mean %.6g %s, variance %.6g %s&sup2; over %ld of %ld row tuples; "
-                   "&Sigma;S<sub>i</sub> = %.3f (%.3f .. %.3f)</p>\n",
-                   m->mean, m->unit, m->var, m->unit, m->used, m->n, m->sum, m->sum_lo, m->sum_hi);
+    /* markup by fputs and fprintf, the unit's text escaped */
+    fprintf(f, "<p>mean %.6g ", m->mean);
+    rc_html_text(f, m->unit);
+    fprintf(f, ", variance %.6g ", m->var);
+    rc_html_text(f, m->unit);
+    fprintf(f,
+            "&sup2; over %ld of %ld row tuples; &Sigma;S<sub>i</sub> = %.3f (%.3f .. %.3f)</p>\n",
+            m->used, m->n, m->sum, m->sum_lo, m->sum_hi);
     fputs("<table><tr><th>input</th><th>spread</th><th>S<sub>i</sub></th><th>95 %</th>"
           "<th>ST<sub>i</sub></th><th>95 %</th><th>warning</th></tr>\n",
           f);

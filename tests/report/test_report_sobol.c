@@ -46,6 +46,18 @@ static void test_saltelli_report(void **state) {
   const char *first = strstr(v, "<tr><td>");
   assert_non_null(first);
   assert_true(strncmp(first, "<tr><td>synchronizer.k_spring</td><td>±15%</td>", 48) == 0);
+  /* its cells are markup, not text: S_i and its interval in cells of their own (the
+   * page once printed "&lt;td&gt;1.000&lt;/td&gt;..." inside the spread's row) */
+  assert_non_null(strstr(first, "</td><td>±15%</td><td>1.0"));
+  assert_null(strstr(html, "&lt;td"));
+  assert_null(strstr(html, "&lt;p"));
+  assert_null(strstr(html, "&amp;sup2;"));
+  assert_null(strstr(html, "&amp;Sigma;"));
+  assert_non_null(strstr(html, "&sup2; over 32 of 32 row tuples; &Sigma;S<sub>i</sub> = "));
+  /* no failure among the 352 runs: the indicator does not vary */
+  const char *fi = strstr(html, "<h3>failure indicator</h3>");
+  assert_non_null(fi);
+  assert_non_null(strstr(fi, "<p class=\"note\">No indices: the metric does not vary."));
   /* the data file: one block per metric with indices, sorted by ST (column 5) */
   char *dat = slurp("rep/sobol_indices.dat");
   assert_non_null(strstr(dat, "# t_engage: input position, S, S_lo, S_hi, ST"));
@@ -99,6 +111,26 @@ static void test_saltelli_report(void **state) {
 
 /* the rates of a design with failures (solver.t_max = 0.2 s) are k of its
  * 2N = 32 base rows, k counted in the exported design's blocks A and B */
+/* N = 1024 of the shipped sweep: 2 of the 11 264 runs fail, so the failure
+ * indicator varies in 2 tuples, too few for indices: the page says so (where
+ * the bootstrap once gave "0.000 (0.000 .. 0.000)" for the inputs that cause them) */
+static void test_sparse_indicator(void **state) {
+  (void)state;
+  assert_int_equal(sh(RC_RAILCAL_EXE " batch " SWEEP " --plan saltelli --samples 1024 --quiet "
+                                     "--out sp.db > /dev/null"),
+                   0);
+  assert_int_equal(sh(RC_RAILCAL_EXE " report sp.db --out sprep > /dev/null"), 0);
+  char *html = slurp("sprep/report.html");
+  assert_non_null(html);
+  const char *fi = strstr(html, "<h3>failure indicator</h3>");
+  assert_non_null(fi);
+  assert_true(strncmp(strchr(fi, '\n') + 1,
+                      "<p class=\"note\">No indices: the metric varies in only 2 of its 1024 "
+                      "tuples, fewer than 20 (there the bootstrap intervals do not cover)",
+                      134) == 0);
+  free(html);
+}
+
 static void test_saltelli_rates(void **state) {
   (void)state;
   char gp[4096];
@@ -144,6 +176,7 @@ int main(void) {
   snprintf(dir, sizeof dir, "/tmp/rc_report_sobol_XXXXXX");
   if (!mkdtemp(dir)) return 1;
   const struct CMUnitTest tests[] = {cmocka_unit_test(test_saltelli_report),
+                                     cmocka_unit_test(test_sparse_indicator),
                                      cmocka_unit_test(test_saltelli_rates)};
   int rc = cmocka_run_group_tests(tests, NULL, NULL);
   rc_rm_tree(dir);
