@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "params/rc_params.h"
+#include "params/rc_units.h"
 #include "report/rc_html.h"
 #include "results/rc_percent.h"
 #include "results/rc_rare_store.h"
@@ -171,6 +172,42 @@ static rc_status rc_rr_failures(const rc_rr *r, const char *dir, const char *gnu
   return rc_plot_finish(&p, gnuplot, diag);
 }
 
+/* the stored options with the numbers the user wrote (p0, proposal, target_cov,
+ * stored with %.17g) as the shortest text that reads back exactly, as `params
+ * dump` prints them: "p0 0.1", not "p0 0.10000000000000001" (never longer than
+ * the stored text); NULL without memory */
+static char *rc_rr_options(const char *opts) {
+  static const char *const num_key[] = {"p0", "proposal", "target_cov"};
+  char *out = malloc(strlen(opts) + 1);
+  if (!out) return NULL;
+  char *o = out;
+  bool num_next = false;
+  for (const char *t = opts; *t;) {
+    if (*t == ' ') {
+      *o++ = *t++;
+      continue;
+    }
+    size_t len = strcspn(t, " ");
+    char word[64], exact[RC_EXACT_TEXT_MAX] = "";
+    if (num_next && len < sizeof word) {
+      memcpy(word, t, len);
+      word[len] = '\0';
+      char *end;
+      double v = strtod(word, &end);
+      if (*end == '\0' && isfinite(v)) rc_units_exact(exact, sizeof exact, v);
+    }
+    size_t el = strlen(exact);
+    if (el > 0 && el <= len) memcpy(o, exact, el), o += el;
+    else memcpy(o, t, len), o += len;
+    num_next = false;
+    for (size_t k = 0; k < sizeof num_key / sizeof num_key[0]; k++)
+      num_next |= len == strlen(num_key[k]) && strncmp(t, num_key[k], len) == 0;
+    t += len;
+  }
+  *o = '\0';
+  return out;
+}
+
 /* the estimate's provenance, as a sweep's: what was estimated, how, by which
  * railcal; the parameter file's text folded below */
 static void rc_rr_provenance(FILE *f, rc_rr *r, const char *db) {
@@ -187,6 +224,8 @@ static void rc_rr_provenance(FILE *f, rc_rr *r, const char *db) {
   fputs("</td></tr>\n", f);
   for (size_t k = 0; k < sizeof label / sizeof label[0]; k++) {
     char *v = rc_rare_store_get(r->store, label[k][1]);
+    char *shown = v && strcmp(label[k][1], "options") == 0 ? rc_rr_options(v) : NULL;
+    if (shown) free(v), v = shown;
     fputs("<tr><th>", f);
     rc_html_text(f, label[k][0]);
     fputs("</th><td style=\"white-space:pre-line\">", f);
@@ -255,12 +294,14 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
         "<th>chains</th><th>runs</th><th>g &lt;= 0</th><th>delta</th></tr>\n", f);
   for (int k = 0; k < r->n; k++) {
     const rc_rare_level_row *L = &r->lv[k];
-    char b1[32], b2[32];
+    char b1[32], b2[32], b3[32] = "inf";
     rc_fmt_num(b1, sizeof b1, L->threshold);
     rc_fmt_num(b2, sizeof b2, L->accept);
+    /* the level that ended has no delta: stored NaN, "inf" as the terminal prints it */
+    if (isfinite(L->delta)) snprintf(b3, sizeof b3, "%.3f", L->delta);
     fprintf(f, "<tr><td>%d</td><td>%d</td><td>%s</td><td>%.4f</td><td>%s</td><td>%lld</td>"
-               "<td>%lld</td><td>%lld</td><td>%.3f</td></tr>\n", L->run, L->level, b1, L->p_cond,
-            b2, (long long)L->chains, (long long)L->runs, (long long)L->failures, L->delta);
+               "<td>%lld</td><td>%lld</td><td>%s</td></tr>\n", L->run, L->level, b1, L->p_cond,
+            b2, (long long)L->chains, (long long)L->runs, (long long)L->failures, b3);
   }
   fputs("</table>\n", f);
   free(p), free(lo), free(hi), free(cov), free(cmax), free(clin), free(runs), free(status), free(end);

@@ -37,7 +37,9 @@ static void rc_write_db_est(const char *path, int levels, const char *p, const c
                             const char *end, const char *bound_threshold) {
   rc_rare_meta m = {.version = "t", .param_file = "f.yaml", .param_text = "base: x.yaml\n",
                     .fingerprint = "fp", .d = 2, .build_flags = "Release -O2",
-                    .options = "n_level 10 seed 42 failures SYNC_FAIL", .seed = "42",
+                    .options = "n_level 10 p0 0.10000000000000001 proposal 1.5 max_levels 8 "
+                               "target_cov 0.050000000000000003 seed 18446744073709551615 "
+                               "failures SYNC_FAIL --set gearbox.i=3", .seed = "42",
                     .n_level = "10", .failures = "SYNC_FAIL", .overrides = "gearbox.i=3\n"};
   m.key[0] = "scenario.z";
   m.key[1] = "clutch_drag.mu_cd";
@@ -59,7 +61,8 @@ static void rc_write_db_est(const char *path, int levels, const char *p, const c
       st.fresh[k] = 1;
     }
     rc_rare_level_row row = {.run = 0, .level = l, .threshold = l ? 0 : 0.125, .p_cond = 0.2,
-                             .n = 10, .runs = 10, .accept = l ? 0.5 : NAN, .delta = 0.4,
+                             .n = 10, .runs = 10, .accept = l ? 0.5 : NAN,
+                             .delta = l ? NAN : 0.4, /* the level that ended: none */
                              .failures = l ? 2 : 0, .g_min = -0.06, .g_max = 1,
                              .end = l ? "reached" : "going"};
     assert_int_equal(rc_rare_store_put_level(s, &row, &st, &d), RC_OK);
@@ -120,6 +123,18 @@ static void test_section(void **state) {
   assert_non_null(strstr(html, "p = 4.00 %</b> (95 % interval 1.00 % .. 16.00 %)"));
   assert_non_null(strstr(html, "reached g &lt;= 0"));
   assert_non_null(strstr(html, "<tr><td>0</td><td>1</td><td>0</td><td>0.2000</td><td>0.5</td>"));
+  /* the level that ended has no delta: "inf", the word the terminal prints */
+  assert_non_null(strstr(html, "<td>2</td><td>inf</td></tr>"));
+  assert_non_null(strstr(html, "<td>0</td><td>0.400</td></tr>"));
+  const char *levels = strstr(html, "<th>run</th><th>level</th>");
+  assert_non_null(levels);
+  const char *levels_end = strstr(levels, "</table>");
+  const char *nan = strstr(levels, "nan");
+  assert_true(levels_end && (!nan || nan > levels_end));
+  /* the options as the user wrote them: shortest exact numbers, the seed's digits kept */
+  assert_non_null(strstr(html, "<th>options</th><td style=\"white-space:pre-line\">n_level 10 "
+                               "p0 0.1 proposal 1.5 max_levels 8 target_cov 0.05 seed "
+                               "18446744073709551615 failures SYNC_FAIL --set gearbox.i=3</td>"));
   assert_non_null(strstr(html, "rare_failures.png"));
   /* the provenance: what was estimated, how, by which railcal */
   assert_non_null(strstr(html, "Estimate provenance"));
