@@ -299,7 +299,7 @@ static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
   rc_plot p;
   rc_status st =
       rc_plot_begin(&p, c->dir, "blockout_by_input", 420 * cols < 840 ? 840 : 420 * cols,
-                    320 * rows + 50, /* wide enough for the title over one or two panels */
+                    320 * rows + 50, /* at least 840 px: the title wraps below three panels */
                     "failure rate vs each spread input with its 95 % interval, one line per "
                     "failure outcome", c->diag);
   if (st != RC_OK) return st;
@@ -312,10 +312,11 @@ static rc_status rc_rep_plot_inputs(rc_rep_ctx *c, const rc_rep_sweep *w) {
   FILE *g = p.gp;
   char r[48], title[300];
   rc_report_format_rate(w->frate, r, sizeof r);
+  /* one line over three panels; two over one or two, whose 840 px do not hold it */
   snprintf(title, sizeof title,
-           "Failure rate vs each spread input (overall %s, dashed; red band: 95 %% Wilson "
+           "Failure rate vs each spread input (overall %s, dashed;%sred band: 95 %% Wilson "
            "interval per bin; a line per failure outcome)",
-           r);
+           r, cols >= 3 ? " " : "\n");
   fprintf(g, "  set multiplot layout %d,%d title ", rows, cols);
   rc_gp_str(g, title);
   fputs("\n  set ylabel \"failure rate [%]\"\n", g);

@@ -20,6 +20,7 @@ typedef struct svg_text {
   char s[160];
   double x0, x1, y0, y1; /* the box [px], y down */
   bool rotated;
+  char anchor; /* 's'tart, 'm'iddle or 'e'nd: where x is */
 } svg_text;
 
 typedef struct svg_layout {
@@ -86,6 +87,7 @@ static inline void svg_read(const char *path, svg_layout *L) {
     if (anchor && anchor < end && !strncmp(anchor + 13, "middle", 6)) left = x - 0.5 * w;
     if (anchor && anchor < end && !strncmp(anchor + 13, "end", 3)) left = x - w;
     t->rotated = strstr(g, "rotate(") && strstr(g, "rotate(") < end;
+    t->anchor = left == x ? 's' : left == x - w ? 'e' : 'm';
     t->x0 = left, t->x1 = left + w;
     t->y0 = y - 0.76 * fs, t->y1 = y + 0.24 * fs;
   }
@@ -134,6 +136,29 @@ static inline void want_no_text_overlap(const char *path) {
         fail_msg("%s: \"%s\" [%.0f..%.0f x %.0f..%.0f] overlaps \"%s\" [%.0f..%.0f x %.0f..%.0f]",
                  path, p->s, p->x0, p->x1, p->y0, p->y1, q->s, q->x0, q->x1, q->y0, q->y1);
     }
+}
+
+/* the PNG's text is this much larger than the SVG's on the same canvas: pngcairo
+ * sets "DejaVu Sans,12" at 96 dpi (16 px), the SVG at 12 px (a 58-character title
+ * is 378 px in the SVG, 503 px in the PNG) */
+#define SVG_PNG_TEXT_SCALE (4.0 / 3.0)
+
+/* every horizontal text of the plot lies inside its canvas, in the SVG and at the
+ * PNG's larger text size about the same anchor (a title wider than the plot is
+ * cut at both edges of the PNG) */
+static inline void want_texts_inside(const char *path) {
+  static svg_layout L;
+  svg_read(path, &L);
+  assert_true(L.n > 0);
+  for (int k = 0; k < L.n; k++) {
+    const svg_text *t = &L.t[k];
+    if (t->rotated || !t->s[strspn(t->s, " ")]) continue;
+    double w = (t->x1 - t->x0) * SVG_PNG_TEXT_SCALE;
+    double x0 = t->anchor == 's' ? t->x0 : t->anchor == 'e' ? t->x1 - w : 0.5 * (t->x0 + t->x1 - w);
+    if (x0 < 0 || x0 + w > L.width || t->y0 < 0 || t->y1 > L.height)
+      fail_msg("%s: \"%s\" [%.0f..%.0f x %.0f..%.0f at the PNG's text size] leaves the "
+               "%.0fx%.0f canvas", path, t->s, x0, x0 + w, t->y0, t->y1, L.width, L.height);
+  }
 }
 
 /* each of the key's n entries is printed, inside the canvas, outside every plot area */

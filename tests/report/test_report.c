@@ -497,6 +497,31 @@ static void test_report_input_yrange(void **state) {
   free(html);
 }
 
+/* a sweep of one input besides z: the plots' titles fit their canvas (the one
+ * panel of blockout_by_input is 840 px wide, narrower than its one-line title) */
+static void test_report_one_input_titles(void **state) {
+  fixture *f = *state;
+  static const char *const one[] = {
+      "spread.clutch_drag.h_cd=none",      "spread.gearbox.J_red.even=none",
+      "spread.gearbox.J_gear.2=none",      "spread.synchronizer.k_spring=none",
+      "spread.synchronizer.mu_solid=none", "spread.scenario.w_cc=none",
+      "spread.scenario.w_oc=none",         "spread.clutch_drag.mu_cd=±60%"};
+  char db[RC_P], dir[RC_P];
+  sweep(f, "one.db", one, 8, 600);
+  fpath(f, "one.db", db);
+  fpath(f, "one_report", dir);
+  rc_report_result res;
+  free(report_checked(db, dir, &res));
+  static const char *const plots[] = {"blockout_vs_z", "t_engage_hist", "phase_times",
+                                      "t_engage_vs_input", "blockout_by_input"};
+  for (size_t k = 0; k < sizeof plots / sizeof plots[0]; k++) {
+    char svg[RC_P + 32];
+    snprintf(svg, sizeof svg, "%s/%s.svg", dir, plots[k]);
+    want_texts_inside(svg);
+    want_no_text_overlap(svg);
+  }
+}
+
 /* a stale summary: the report computes from the samples and says so */
 /* a --keep failures sweep: the report's counts, rates and intervals are those of
  * the --keep all sweep of the same study, its plots are made, and it says what is
@@ -875,6 +900,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_only_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_scatter_extremes, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_keep_failures, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_one_input_titles, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_input_yrange, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_where_in_z, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_without_summary, setup, teardown),
