@@ -422,8 +422,9 @@ static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *
   snprintf(cmd + strlen(cmd), sizeof cmd - strlen(cmd), " batch ");
   rc_shell_word(cmd, sizeof cmd, pf && pf[0] ? pf : "FILE");
   rc_html_text(f, cmd);
+  /* a gain no sample ran is left out, as tune leaves it out of the overlay and the DCM */
   for (int k = 0; k < t->n_gains; k++)
-    if (isfinite(t->gain[k].tuned)) {
+    if (isfinite(t->gain[k].tuned) && t->gain[k].samples != 0) {
       char v[40];
       rc_rep_exact(v, sizeof v, t->gain[k].tuned);
       rc_html_printf(f, " --set %s=%s", t->gain[k].key, v);

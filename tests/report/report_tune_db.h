@@ -1,7 +1,7 @@
 /* report_tune_db.h - what the tests of the tuning report share: a tuning
  * database of the shipped upshift tune file, written by optimize's writer
  * (rc_tune_db) with hand-picked numbers: two evaluations, the four validation
- * rows and, when asked, one constraint. */
+ * rows and, when asked, one constraint; no sample ran OVERRIDE. */
 #ifndef RC_TEST_REPORT_TUNE_DB_H
 #define RC_TEST_REPORT_TUNE_DB_H
 
@@ -63,6 +63,8 @@ static inline void write_tune_db(const char *path, int *n_gains, bool with_con) 
     f[i].blockout_rate = i % 2 ? 0.125 : 0.25;
     f[i].blockout_lo = 0.0;
     f[i].blockout_hi = 0.5;
+    /* every sample ran every state but OVERRIDE: I_override is not identified */
+    for (int k = 0; k < RC_TS_COUNT; k++) f[i].visits[k] = k == RC_TS_OVERRIDE ? 0 : f[i].n;
     /* the shipped file's own constraints: met on every set, at their bound */
     f[i].n_con = spec->n_con;
     for (int k = 0; k < spec->n_con; k++) {

@@ -31,6 +31,14 @@ static rc_rep_tune *load(const char *path, rc_store **s) {
   return t;
 }
 
+/* the line of text from the first s on, into out (not inlined: gcc 12 -Wdangling-pointer
+ * takes a pointer into the memstream buffer for one to a local) */
+__attribute__((noinline)) static void line_from(const char *text, const char *s, char *out, size_t size) {
+  const char *at = strstr(text, s);
+  if (!at) fail_msg("no \"%s\"", s);
+  snprintf(out, size, "%.*s", (int)strcspn(at, "\n"), at);
+}
+
 static void test_tune_section(void **state) {
   fixture *fx = *state;
   char path[RC_P];
@@ -59,9 +67,12 @@ static void test_tune_section(void **state) {
   assert_has(html, "--set controller.presync.Kp=40.333333333333336");
   /* and says where to check them: the production sweep, not only the tuning spread */
   assert_has(html, "put the same <code class=\"k\">--set</code> options on the production sweep");
+  /* every gain but I_override, which no sample ran: tune leaves it out of the
+   * overlay and the DCM, the command leaves it out too (the file's value stays) */
   int sets = 0;
   for (const char *at = html; (at = strstr(at, " --set ")); at++) sets++;
-  assert_int_equal(sets, n_gains);
+  assert_int_equal(sets, n_gains - 1);
+  assert_null(strstr(html, "--set controller.override.I_override="));
   /* no plot made: no figure */
   assert_null(strstr(html, "<figure"));
   free(html);
@@ -111,7 +122,10 @@ static void test_tune_constraints(void **state) {
   /* a gain no sample of the set ran (samples in state 0) gets no bound advice:
    * any value gives the same figures, as the terminal says */
   assert_has(html, "<b>0: not identified</b>");
-  assert_null(strstr(html, "widen it"));
+  char row[1024];
+  line_from(html, "controller.override.I_override</code>", row, sizeof row);
+  assert_has(row, "<td>no advice: not identified (left out of the overlay and the DCM)</td>");
+  assert_null(strstr(row, "widen it"));
   free(html);
 
   /* the headline: the verdict first, red, in the terminal's words (v_ring p99
