@@ -15,6 +15,7 @@ static const rc_cli_opt rc_report_cli_opts[] = {
     RC_CLI_VALUE("--z-bins", "N"),
     RC_CLI_VALUE("--input-bins", "N"),
     RC_CLI_VALUE("--max-points", "N"),
+    RC_CLI_FLAG("--quiet"),
 };
 static const rc_cli_spec rc_report_cli_spec = RC_CLI_SPEC("report", "results.db", rc_report_cli_opts);
 
@@ -50,6 +51,8 @@ static const char rc_report_usage[] =
     "                     of the terminal summary; at most 64)\n"
     "  --max-points N     points at most in the scatter plot (default 20000: a larger\n"
     "                     sweep is thinned to every k-th engaged sample)\n"
+    "  --quiet            no progress line (shown on stderr once the reading of the\n"
+    "                     samples has taken 2 s: redrawn on a terminal, else every 10 s)\n"
     "  -h, --help         this text\n"
     "\n"
     "Plots are drawn by gnuplot (Debian package gnuplot-nox); RAILCAL_GNUPLOT names\n"
@@ -157,8 +160,20 @@ static void rc_report_print(const rc_report_result *res) {
   if (res->has_rare) printf("  the report covers the subset simulation (railcal rare)\n");
 }
 
+/* the reads' progress; their last line as soon as both passes are done (the
+ * plots and the page follow, not counted in its rate) */
+static void rc_report_rows(void *user, uint64_t done, uint64_t total) {
+  rc_cli_read_progress *p = user;
+  rc_cli_read_rows(p, done, total);
+  if (total > 0 && done >= total) {
+    rc_cli_read_progress_end(p, true);
+    p->shown = false;
+  }
+}
+
 int rc_cmd_report(int argc, char **argv) {
   const char *db = NULL, *out = NULL;
+  bool quiet = false;
   rc_report_opts o = {.exe = rc_cli_exe_name()};
   if (rc_cli_check(&rc_report_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
@@ -185,6 +200,8 @@ int rc_cmd_report(int argc, char **argv) {
       if (!has_arg || !rc_take_int(argv[++i], 1, 10000000, &v))
         return rc_cli_usage_error("report", "--max-points needs a number from 1 to 10000000");
       o.max_points = v;
+    } else if (strcmp(a, "--quiet") == 0) {
+      quiet = true;
     } else if (a[0] == '-') {
       return rc_cli_usage_error("report", "unknown option '%s'", a);
     } else if (!db) {
@@ -205,8 +222,16 @@ int rc_cmd_report(int argc, char **argv) {
     fputs("railcal report: out of memory\n", stderr);
     return 1;
   }
+  /* the line of the reads of the samples (both passes: the aggregate and the
+   * streaming one), as export's and merge's */
+  rc_cli_read_progress pr;
+  rc_cli_read_progress_start(&pr, "report", quiet);
+  pr.pg.what = "row reads";
+  o.progress = rc_report_rows;
+  o.progress_user = &pr;
   rc_diag diag = {{0}};
   rc_status st = rc_report_write(db, dir, &o, res, &diag);
+  rc_cli_read_progress_end(&pr, st == RC_OK);
   int code = rc_status_exit_code(st);
   if (st != RC_OK) {
     fprintf(stderr, "railcal report: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));

@@ -18,6 +18,7 @@
 #include <limits.h>
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "core/rc_status.h"
 #include "params/rc_params.h"
@@ -30,6 +31,11 @@ typedef struct rc_report_opts {
   int input_bins;    /* bins over each other input (default: the summary's 10) */
   long max_points;   /* points of the scatter plot at most (default 20000) */
   const char *exe;   /* the executable in reproduction commands ("railcal") */
+  /* the progress of the reads of the samples (an rc_rows_fn of results/rc_store.h:
+   * rows read of total, both passes over them counted; NULL: none), called every
+   * few thousand rows and once at the end */
+  void (*progress)(void *user, uint64_t done, uint64_t total);
+  void *progress_user;
 } rc_report_opts;
 
 /* what a report found and wrote */

@@ -79,6 +79,9 @@ static void rc_rep_bins_init(rc_rep_bins *b, double lo, double hi, int nb) {
 
 /* ---- the aggregate query: per outcome counts, phase means, input ranges ---- */
 
+/* one chunk's rows per outcome, added to the sums of the chunks before: counts,
+ * t_engage range, phase sums (means at the end, rc_rep_aggregate), reached
+ * phases, input ranges */
 static int rc_rep_on_agg(void *user, int n, const char *const *names, const rc_store_value *v) {
   rc_rep_sweep *w = user;
   (void)names;
@@ -90,13 +93,18 @@ static int rc_rep_on_agg(void *user, int n, const char *const *names, const rc_s
   }
   int c = 1;
   rc_rep_outcome *oc = &w->oc[o];
-  oc->count = (long)v[c++].num;
-  oc->n_t = (long)v[c++].num;
-  oc->t_min = v[c++].num;
-  oc->t_max = v[c++].num;
+  const bool first = oc->count == 0;
+  long count = (long)v[c++].num;
+  oc->count += count;
+  w->rows_read += (uint64_t)count;
+  oc->n_t += (long)v[c++].num;
+  double t_min = v[c++].num, t_max = v[c++].num;
+  oc->t_min = first ? t_min : fmin(oc->t_min, t_min);
+  oc->t_max = first ? t_max : fmax(oc->t_max, t_max);
   for (int k = 0; k < RC_REP_PHASES; k++) {
     double x = v[c++].num;
-    oc->phase[k] = isfinite(x) ? x : 0.0;
+    oc->phase[k] += isfinite(x) ? x : 0.0;
+    oc->reached[k] += (long)v[c++].num;
   }
   for (int j = 0; j < w->n_in; j++, c += 3) {
     rc_rep_input *in = &w->in[j];
@@ -107,6 +115,12 @@ static int rc_rep_on_agg(void *user, int n, const char *const *names, const rc_s
     if (np > 0) in->np += np;
   }
   return 0;
+}
+
+/* the progress of the reads (every RC_REP_PROGRESS_ROWS rows of the streaming pass) */
+#define RC_REP_PROGRESS_ROWS 4096
+static void rc_rep_progress(const rc_rep_sweep *w) {
+  if (w->progress) w->progress(w->progress_user, w->rows_read, 2 * (uint64_t)w->rows);
 }
 
 /* the columns a query takes of each input */
@@ -136,18 +150,49 @@ static void rc_rep_cols_agg(FILE *q, const char *x) {
   fprintf(q, ", min(%s), max(%s), count(%s * t_engage)", x, x, x);
 }
 
+/* the rows of the samples table and its range of idx */
+static int rc_rep_on_range(void *user, int n, const char *const *names, const rc_store_value *v) {
+  (void)n;
+  (void)names;
+  double *r = user;
+  for (int k = 0; k < 3; k++) r[k] = v[k].null ? NAN : v[k].num;
+  return 0;
+}
+
+/* the aggregate query, in chunks of RC_REP_AGG_CHUNK idx values (so that a big
+ * database shows its progress): per outcome counts, t_engage range, phase means
+ * (a NULL phase time counted as 0), the rows with a time in each phase, input
+ * ranges */
+#define RC_REP_AGG_CHUNK 65536.0
 static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
-  char head[1024];
+  double range[3] = {0.0, NAN, NAN};
+  rc_status st = rc_store_query(s, "SELECT count(*), min(idx), max(idx) FROM samples", NULL, 0,
+                                rc_rep_on_range, range, diag);
+  if (st != RC_OK) return st;
+  w->rows = isfinite(range[0]) ? (long)range[0] : 0;
+  char head[2048];
   size_t o = (size_t)snprintf(head, sizeof head,
                               "outcome, count(*), count(t_engage), min(t_engage), max(t_engage)");
   for (int k = 0; k < RC_REP_PHASES && o < sizeof head; k++)
-    o += (size_t)snprintf(head + o, sizeof head - o, ", avg(coalesce(\"%s\", 0))",
-                          rc_rep_phase_col[k]);
-  rc_status st = rc_rep_samples_query(s, w, head, rc_rep_cols_agg, "GROUP BY outcome",
-                                      rc_rep_on_agg, w, diag);
-  if (st == RC_OK && w->bad_outcome[0])
-    st = rc_diag_fail(diag, RC_ERR_VALUE, "%s has samples with an unknown outcome \"%s\"", w->db,
-                     w->bad_outcome);
+    o += (size_t)snprintf(head + o, sizeof head - o,
+                          ", sum(coalesce(\"%s\", 0)), count(nullif(\"%s\" > 0, 0))",
+                          rc_rep_phase_col[k], rc_rep_phase_col[k]);
+  for (double a = range[1]; st == RC_OK && w->rows > 0 && a <= range[2]; a += RC_REP_AGG_CHUNK) {
+    char tail[160];
+    /* up to the last idx at the start: rows a live sweep commits meanwhile wait
+     * for the next report, as they did with one query */
+    double b = a + RC_REP_AGG_CHUNK - 1.0 < range[2] ? a + RC_REP_AGG_CHUNK - 1.0 : range[2];
+    snprintf(tail, sizeof tail, "WHERE idx >= %.0f AND idx <= %.0f GROUP BY outcome", a, b);
+    st = rc_rep_samples_query(s, w, head, rc_rep_cols_agg, tail, rc_rep_on_agg, w, diag);
+    if (st == RC_OK && w->bad_outcome[0])
+      st = rc_diag_fail(diag, RC_ERR_VALUE, "%s has samples with an unknown outcome \"%s\"",
+                        w->db, w->bad_outcome);
+    if (st == RC_OK) rc_rep_progress(w);
+  }
+  /* the phase sums into means per sample */
+  for (int oi = 0; oi < RC_OUTCOME_COUNT_; oi++)
+    for (int k = 0; k < RC_REP_PHASES; k++)
+      w->oc[oi].phase[k] = w->oc[oi].count ? w->oc[oi].phase[k] / (double)w->oc[oi].count : 0.0;
   return st;
 }
 
@@ -189,6 +234,7 @@ static int rc_rep_on_sample(void *user, int n, const char *const *names, const r
   rc_rep_sweep *w = user;
   (void)names;
   (void)n;
+  if (++w->rows_read % RC_REP_PROGRESS_ROWS == 0) rc_rep_progress(w);
   const char *oc = v[0].text ? v[0].text : "";
   bool engaged = strcmp(oc, "ENGAGED") == 0;
   int oi = rc_enum_lookup(rc_outcome_names, oc);
@@ -228,8 +274,10 @@ static int rc_rep_on_sample(void *user, int n, const char *const *names, const r
 static void rc_rep_cols_plain(FILE *q, const char *x) { fprintf(q, ", %s", x); }
 
 rc_status rc_rep_stream(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
-  return rc_rep_samples_query(s, w, "outcome, t_engage", rc_rep_cols_plain, "ORDER BY idx",
-                              rc_rep_on_sample, w, diag);
+  rc_status st = rc_rep_samples_query(s, w, "outcome, t_engage", rc_rep_cols_plain,
+                                      "ORDER BY idx", rc_rep_on_sample, w, diag);
+  if (st == RC_OK) rc_rep_progress(w);
+  return st;
 }
 
 /* ---- a --keep failures sweep: what the stored failures do not say ---- */
@@ -406,6 +454,8 @@ rc_status rc_rep_sweep_load(rc_store *s, rc_rep_sweep *w, const rc_report_opts *
   if (st == RC_OK) st = rc_store_is_prefix(s, w->run.first, &w->prefix, diag);
   if (st != RC_OK) return st;
   w->enforce_blocking = rc_rep_dump_true(w->run.params_dump, "enforce_blocking");
+  w->progress = o->progress;
+  w->progress_user = o->progress_user;
   rc_rep_inputs_init(w);
 
   /* the summary table, used when it matches the committed samples */

@@ -98,6 +98,7 @@ typedef struct rc_rep_outcome {
   long count, n_t;
   double t_min, t_max;
   double phase[RC_REP_PHASES]; /* mean per sample, NULL counted as 0 [s] */
+  long reached[RC_REP_PHASES]; /* stored rows with a time > 0 in the phase */
 } rc_rep_outcome;
 
 typedef struct rc_rep_worst {
@@ -161,6 +162,12 @@ typedef struct rc_rep_sweep {
   double ext_x[2][RC_REP_MAX_BINS], ext_t[2][RC_REP_MAX_BINS]; /* display unit, [ms] */
   bool ext_drawn[2][RC_REP_MAX_BINS];
   char bad_outcome[64];
+  /* the reads of the samples: the aggregate pass in chunks of idx, then the
+   * streaming pass; rows read of 2 x rows, to progress (rc_report_opts) */
+  long rows;
+  uint64_t rows_read;
+  void (*progress)(void *user, uint64_t done, uint64_t total);
+  void *progress_user;
   /* --keep failures: the tally of every committed sample (owned by the store) */
   const rc_tally *tally;
   /* a saltelli design (rc_rep_sobol_rates): the rate cards show the figures of

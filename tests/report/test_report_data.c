@@ -4,7 +4,8 @@
  * counts, a seeded Monte-Carlo permutation test with small ones: against exact
  * enumeration, its level over many seeded null cases, its power on a strong
  * dependence), "which spread moves it most" when several inputs tie at the
- * test's floor, and the failure outcomes that occur. The page
+ * test's floor, and the failure outcomes that occur; the aggregate pass read in
+ * chunks of idx against SQL over the whole table, and the progress of the reads. The page
  * as a whole is tested through rc_report_write in test_report.c. */
 #include <math.h>
 #include <stdint.h>
@@ -13,6 +14,8 @@
 
 #include "report/rc_report_data.h"
 #include "util/rc_test.h"
+
+#include "report_sweep.h"
 
 /* two bins of 100 samples, 10 and 30 failures: the pooled rate is 0.2, so the
  * expected counts are 20 / 80 in each bin and chi2 = 2 (10^2/20 + 10^2/80) =
@@ -222,6 +225,90 @@ static void test_failing(void **state) {
   free(w);
 }
 
+/* one real number of a query */
+static double sql_real(const char *db, const char *sql) {
+  sqlite3 *h = NULL;
+  sqlite3_stmt *q = NULL;
+  assert_int_equal(sqlite3_open_v2(db, &h, SQLITE_OPEN_READONLY, NULL), SQLITE_OK);
+  assert_int_equal(sqlite3_prepare_v2(h, sql, -1, &q, NULL), SQLITE_OK);
+  assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+  double v = sqlite3_column_double(q, 0);
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  return v;
+}
+
+/* the progress calls of one load and pass */
+typedef struct rc_calls {
+  int n;
+  uint64_t last, total;
+  bool monotone;
+} rc_calls;
+
+static void rc_on_rows(void *user, uint64_t done, uint64_t total) {
+  rc_calls *c = user;
+  c->monotone &= done >= c->last && (c->n == 0 || total == c->total);
+  c->n++;
+  c->last = done;
+  c->total = total;
+}
+
+/* a sweep whose idx spread over 0 .. 399 000 (every 1000th): the aggregate pass
+ * reads it in 7 chunks of 65 536 idx values, most of them sparse, and gives the
+ * counts, phase means and "reached" counts of one query over the whole table;
+ * the progress runs from the first chunk to 2 x 400 row reads */
+static void test_aggregate_chunks(void **state) {
+  fixture *f = *state;
+  static const char *const sets[] = {"spread.clutch_drag.mu_cd=±60%"};
+  char db[RC_P];
+  sweep(f, "chunks.db", sets, 1, 400);
+  fpath(f, "chunks.db", db);
+  sql_exec(db, "UPDATE samples SET idx = idx * 1000");
+  rc_store *s = NULL;
+  rc_diag d = {{0}};
+  assert_int_equal(rc_store_open_read(db, false, &s, &d), RC_OK);
+  rc_rep_sweep *w = calloc(1, sizeof *w);
+  assert_non_null(w);
+  w->db = db;
+  rc_calls calls = {.monotone = true};
+  rc_report_opts o = {.exe = "railcal", .progress = rc_on_rows, .progress_user = &calls};
+  rc_status st = rc_rep_sweep_load(s, w, &o, &d);
+  if (st != RC_OK) print_error("%s\n", d.msg);
+  assert_int_equal(st, RC_OK);
+  /* one call per chunk with rows: 7 chunks of idx, 0 .. 399 000 */
+  assert_int_equal(calls.n, 7);
+  assert_int_equal(calls.last, 400);
+  assert_int_equal(calls.total, 800);
+  long sync_fail = sql_long(db, "SELECT count(*) FROM samples WHERE outcome = 'SYNC_FAIL'");
+  assert_true(sync_fail > 0); /* a failure outcome that never reaches P3 */
+  for (int o_ = 1; o_ < RC_OUTCOME_COUNT_; o_++) {
+    char sql[512];
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM samples WHERE outcome = '%s'",
+             rc_outcome_names[o_]);
+    assert_int_equal(w->oc[o_].count, sql_long(db, sql));
+    if (w->oc[o_].count == 0) continue;
+    for (int k = 0; k < RC_REP_PHASES; k++) {
+      snprintf(sql, sizeof sql, "SELECT avg(coalesce(\"%s\", 0)) FROM samples WHERE outcome = '%s'",
+               rc_rep_phase_col[k], rc_outcome_names[o_]);
+      double mean = sql_real(db, sql);
+      assert_close(w->oc[o_].phase[k], mean, 1e-12 * fabs(mean) + 1e-18);
+      snprintf(sql, sizeof sql, "SELECT count(*) FROM samples WHERE outcome = '%s' AND \"%s\" > 0",
+               rc_outcome_names[o_], rc_rep_phase_col[k]);
+      assert_int_equal(w->oc[o_].reached[k], sql_long(db, sql));
+    }
+  }
+  int sf = rc_enum_lookup(rc_outcome_names, "SYNC_FAIL");
+  assert_int_equal(w->oc[sf].reached[0], sync_fail); /* every one ran P1 ... */
+  assert_int_equal(w->oc[sf].reached[2], 0);         /* ... none P3 */
+  /* the streaming pass: every 4096th row and once at its end, 800 of 800 */
+  assert_int_equal(rc_rep_stream(s, w, &d), RC_OK);
+  assert_int_equal(calls.n, 8);
+  assert_int_equal(calls.last, 800);
+  assert_true(calls.monotone);
+  rc_rep_sweep_free(w);
+  rc_store_close(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_chi2_two_bins),
@@ -231,6 +318,7 @@ int main(void) {
       cmocka_unit_test(test_strong_dependence),
       cmocka_unit_test(test_which_ties),
       cmocka_unit_test(test_failing),
+      cmocka_unit_test_setup_teardown(test_aggregate_chunks, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
