@@ -317,6 +317,43 @@ static void rc_rep_stats_head(FILE *f, const rc_rep_sweep *w) {
       f);
 }
 
+/* the phase of a phase-time metric (rc_rep_phase_col), or -1 */
+static int rc_rep_phase_of(const char *metric) {
+  for (int p = 0; p < RC_REP_PHASES; p++)
+    if (strcmp(rc_rep_phase_col[p], metric) == 0) return p;
+  return -1;
+}
+
+/* which samples a phase time's statistics are over: all of them, a sample with
+ * no time in the phase counting 0 (as railcal batch stores and sums them);
+ * with every row stored, how many had time in it and their mean */
+static void rc_rep_phase_note(FILE *f, const rc_rep_sweep *w, int p, const rc_rep_stat *m,
+                              double sc, const char *unit) {
+  if (m->n <= 0) return;
+  fputs(" <span class=\"note\">", f);
+  rc_html_printf(f, "Over all %ld samples, one with no time in this phase counting 0 %s.", m->n,
+                 unit);
+  long k = 0;
+  double sum = 0.0;
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+    k += w->oc[o].reached[p];
+    sum += w->oc[o].phase[p] * (double)w->oc[o].count;
+  }
+  /* the rows are every sample (not a --keep failures sweep): how many had time in it */
+  if (!w->tally && w->rows == m->n) {
+    char mean[32];
+    rc_fmt_num(mean, sizeof mean, k > 0 ? sum / (double)k * sc : NAN);
+    if (k == m->n)
+      rc_html_printf(f, " Every one had time in it.");
+    else if (k > 0)
+      rc_html_printf(f, " %ld of them had time in it, their mean %s %s; the mean and quantiles "
+                        "here mix in the other %ld zeros.", k, mean, unit, m->n - k);
+    else
+      rc_html_printf(f, " None had time in it.");
+  }
+  fputs("</span>", f);
+}
+
 static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
   fputs("<h2 id=\"statistics\">Statistics of every metric</h2>\n", f);
   rc_rep_stats_head(f, w);
@@ -331,6 +368,8 @@ static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
     for (int q = 0; q < 7; q++) rc_rep_cell(f, m->n ? vals[q] * sc : NAN);
     fputs("<td>", f);
     rc_html_text(f, rc_rep_metric[k].help);
+    int p = rc_rep_phase_of(rc_rep_metric[k].name);
+    if (p >= 0) rc_rep_phase_note(f, w, p, m, sc, u);
     fputs("</td></tr>\n", f);
   }
   fputs("</table>\n", f);

@@ -522,6 +522,37 @@ static void test_report_one_input_titles(void **state) {
   }
 }
 
+/* the phase times' statistics are over every sample, a phase not reached
+ * counting 0 ms: the table says so and, from the rows, how many had time in it
+ * and their mean (SYNC_FAIL samples never reach P3) */
+static void test_report_phase_note(void **state) {
+  fixture *f = *state;
+  static const char *const sets[] = {"spread.clutch_drag.mu_cd=±60%"};
+  char db[RC_P], dir[RC_P];
+  sweep(f, "ph.db", sets, 1, 600);
+  fpath(f, "ph.db", db);
+  fpath(f, "ph_report", dir);
+  long n = sql_long(db, "SELECT count(*) FROM samples");
+  long k = sql_long(db, "SELECT count(*) FROM samples WHERE t_p3 > 0");
+  assert_true(k > 0 && k < n);
+  double mean = sql_double(db, "SELECT avg(t_p3) FROM samples WHERE t_p3 > 0");
+  rc_report_result res;
+  char *html = report_checked(db, dir, &res);
+  char want[512], m[32];
+  snprintf(m, sizeof m, "%.4g", mean * 1e3);
+  snprintf(want, sizeof want,
+           "ring unblocking <span class=\"note\">Over all %ld samples, one with no time in this "
+           "phase counting 0 ms. %ld of them had time in it, their mean %s ms; the mean and "
+           "quantiles here mix in the other %ld zeros.</span>",
+           n, k, m, n - k);
+  assert_has(html, want);
+  /* every sample ran P1; none OVERRIDE */
+  assert_has(html, "x_ring <span class=\"note\">Over all ");
+  assert_has(html, "counting 0 ms. Every one had time in it.</span>");
+  assert_has(html, "counting 0 ms. None had time in it.</span>");
+  free(html);
+}
+
 /* a stale summary: the report computes from the samples and says so */
 /* a --keep failures sweep: the report's counts, rates and intervals are those of
  * the --keep all sweep of the same study, its plots are made, and it says what is
@@ -901,6 +932,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_scatter_extremes, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_keep_failures, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_one_input_titles, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_phase_note, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_input_yrange, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_where_in_z, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_without_summary, setup, teardown),
