@@ -64,6 +64,29 @@ void rc_fmt_num(char *buf, size_t size, double v) {
   snprintf(buf, size, "%.4g", v);
 }
 
+void rc_fmt_sig(char *buf, size_t size, double v, double zero) {
+  if (!isfinite(v)) {
+    snprintf(buf, size, "\xe2\x80\x93");
+    return;
+  }
+  double a = fabs(v);
+  if (a <= zero || a == 0.0) {
+    snprintf(buf, size, "0");
+    return;
+  }
+  if (a < 1e-3 || a >= 1e6) {
+    snprintf(buf, size, "%.3e", v);
+    return;
+  }
+  /* the decimals of four significant digits, from v as printed with them (9.9996
+   * rounds to 10.00, not 10.000) */
+  char e[32];
+  snprintf(e, sizeof e, "%.3e", a);
+  int exp10 = atoi(strchr(e, 'e') + 1);
+  int dec = exp10 >= 3 ? 0 : 3 - exp10;
+  snprintf(buf, size, "%.*f", dec, v);
+}
+
 static const char rc_css[] =
     "body{font-family:'DejaVu Sans',Arial,sans-serif;margin:0;background:#f4f5f7;color:#1d2330;"
     "font-size:14px;line-height:1.45}\n"

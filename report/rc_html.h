@@ -25,6 +25,13 @@ const char *rc_unit_shown(const char *unit, int for_inputs, double *scale);
 /* v * scale with four significant digits, "–" for NaN or infinities */
 void rc_fmt_num(char *buf, size_t size, double v);
 
+/* v with four significant digits, trailing zeros kept, in fixed notation from
+ * 0.001 to 10^6 ("8.000", "284.0", "0.7923", "13800"), else "1.234e-05"; "0"
+ * when |v| <= zero (rounding noise of a constant: the sd of 16.37 ms samples
+ * all alike, an exact 0, never "-0"), "–" for NaN or infinities: the number
+ * columns of the report's tables */
+void rc_fmt_sig(char *buf, size_t size, double v, double zero);
+
 /* a section's plot NAME.png with its caption (escaped) and links to NAME.svg, .dat, .gp */
 void rc_html_figure(FILE *f, const char *name, const char *caption);
 

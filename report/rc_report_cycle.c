@@ -348,13 +348,16 @@ static void rc_rc_rate_row(FILE *f, const char *label, const rc_cycle_rate *r) {
 /* the tables of the text output */
 static void rc_rc_tables(FILE *f, const rc_rc *c) {
   const rc_cycle_answers *a = &c->a;
-  char label[64], b[6][32];
+  char label[64], b[8][32];
   fputs("<h3>Failures</h3>\n<table>\n", f);
   fprintf(f, RC_RC_RATE_HEAD, "figure");
   rc_rc_rate_row(f, "per event", &a->per_event);
   rc_rc_rate_row(f, "cycles failed", &a->cycle_fail);
-  fprintf(f, "<tr><td>failures per 1000 km</td><td colspan=\"3\">%.4g</td><td>[%.4g, %.4g]"
-             "</td></tr>\n</table>\n", a->per_1000km, a->per_1000km_lo, a->per_1000km_hi);
+  rc_fmt_sig(b[0], sizeof b[0], a->per_1000km, 0.0);
+  rc_fmt_sig(b[1], sizeof b[1], a->per_1000km_lo, 0.0);
+  rc_fmt_sig(b[2], sizeof b[2], a->per_1000km_hi, 0.0);
+  fprintf(f, "<tr><td>failures per 1000 km</td><td colspan=\"3\">%s</td><td>[%s, %s]"
+             "</td></tr>\n</table>\n", b[0], b[1], b[2]);
   fputs("<h3>Outcomes</h3>\n<table><tr><th>outcome</th><th>events</th></tr>\n", f);
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
     if (a->outcome[o])
@@ -371,10 +374,10 @@ static void rc_rc_tables(FILE *f, const rc_rc *c) {
   fputs("</table>\n", f);
   if (a->n_oil) {
     fputs("<h3>Per oil temperature</h3>\n<table>\n", f);
-    fprintf(f, RC_RC_RATE_HEAD, "T_oil");
+    fprintf(f, RC_RC_RATE_HEAD, "T_oil [degC]");
     for (int k = 0; k < a->n_oil; k++)
       if (a->oil[k].n) {
-        snprintf(label, sizeof label, "%g..%g degC", a->oil_lo[k], a->oil_lo[k] + RC_CYCLE_OIL_BIN);
+        snprintf(label, sizeof label, "%g..%g", a->oil_lo[k], a->oil_lo[k] + RC_CYCLE_OIL_BIN);
         rc_rc_rate_row(f, label, &a->oil[k]);
       }
     fputs("</table>\n", f);
@@ -383,18 +386,22 @@ static void rc_rc_tables(FILE *f, const rc_rc *c) {
   double kp, kt;
   const char *up = rc_unit_shown(rc_tune_metric_units[RC_TUNE_M_P_f_peak], 0, &kp);
   const char *ut = rc_unit_shown(rc_tune_metric_units[RC_TUNE_M_t_engage], 0, &kt);
+  /* four significant digits in every number column, the life's work in MJ (in kJ
+   * it reached 10^4 and the printing switched to an exponent) */
   fprintf(f, "<h3>Per target gear</h3>\n<table><tr><th>gear</th><th>events</th><th>E_f per cycle "
-             "mean [J] (95 %%)</th><th>p99 [J]</th><th>life mean [kJ]</th><th>life p99 [kJ]</th>"
-             "<th>P_f_peak [%s]</th><th>t_engage mean [%s]</th></tr>\n", up, ut);
+             "mean [J] (95 %%)</th><th>E_f per cycle p99 [J]</th><th>life mean [MJ]</th>"
+             "<th>life p99 [MJ]</th><th>P_f_peak max [%s]</th><th>t_engage mean [%s]</th></tr>\n",
+          up, ut);
   for (int g = RC_GEAR_1; g <= RC_GEAR_7; g++) {
     const rc_cycle_gear *x = &a->gear[g];
     if (!x->events) continue;
-    const double v[6] = {x->E_cycle_mean, x->E_cycle_p99, x->E_life_mean / 1e3,
-                         x->E_life_p99 / 1e3, x->P_f_peak * kp, x->t_engage_mean * kt};
-    for (int k = 0; k < 6; k++) rc_fmt_num(b[k], sizeof b[k], v[k]);
-    fprintf(f, "<tr><td>%s</td><td>%ld</td><td>%s [%.4g, %.4g]</td><td>%s</td><td>%s</td>"
+    const double v[8] = {x->E_cycle_mean, x->E_cycle_p99, x->E_life_mean / 1e6,
+                         x->E_life_p99 / 1e6, x->P_f_peak * kp, x->t_engage_mean * kt,
+                         x->E_cycle_lo, x->E_cycle_hi};
+    for (int k = 0; k < 8; k++) rc_fmt_sig(b[k], sizeof b[k], v[k], 0.0);
+    fprintf(f, "<tr><td>%s</td><td>%ld</td><td>%s [%s, %s]</td><td>%s</td><td>%s</td>"
                "<td>%s</td><td>%s</td><td>%s</td></tr>\n", rc_gear_names[g], x->events, b[0],
-            x->E_cycle_lo, x->E_cycle_hi, b[1], b[2], b[3], b[4], b[5]);
+            b[6], b[7], b[1], b[2], b[3], b[4], b[5]);
   }
   fprintf(f, "</table>\n<p class=\"note\">life: &times; %.6g km / %.5g km per cycle; "
              "&ndash; where a figure is not known (p99 needs --keep all).</p>\n",

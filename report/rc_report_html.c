@@ -269,8 +269,9 @@ static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {
             "<td class=\"n\">%s – %s</td>",
             o == RC_OUTCOME_ENGAGED ? "" : " class=\"bad\"", rc_outcome_names[o], oc->count,
             rc_rep_pct(share, a, sizeof a), b, c);
-    rc_rep_cell(f, sum * 1e3);
-    fputs("</tr>\n", f);
+    char t[48];
+    rc_fmt_sig(t, sizeof t, sum * 1e3, 0.0);
+    fprintf(f, "<td class=\"n\">%s</td></tr>\n", t);
   }
   fprintf(
       f,
@@ -365,7 +366,16 @@ static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
     rc_html_text(f, u);
     fprintf(f, "</td><td class=\"n\">%ld</td>", m->n);
     double vals[7] = {m->mean, m->sd, m->p50, m->p90, m->p95, m->p99, m->max};
-    for (int q = 0; q < 7; q++) rc_rep_cell(f, m->n ? vals[q] * sc : NAN);
+    /* four significant digits each; what is below 1e-9 of the row's largest
+     * value is rounding noise (the sd of equal samples): 0 */
+    double top = 0.0;
+    for (int q = 0; q < 7; q++)
+      if (isfinite(vals[q]) && fabs(vals[q]) > top) top = fabs(vals[q]);
+    for (int q = 0; q < 7; q++) {
+      char b[48];
+      rc_fmt_sig(b, sizeof b, m->n ? vals[q] * sc : NAN, 1e-9 * top * sc);
+      fprintf(f, "<td class=\"n\">%s</td>", b);
+    }
     fputs("<td>", f);
     rc_html_text(f, rc_rep_metric[k].help);
     int p = rc_rep_phase_of(rc_rep_metric[k].name);

@@ -1,5 +1,6 @@
 /* test_html.c - the report page's small helpers (report/rc_html.c): escaped
- * text, display units and their scales, four-digit numbers, a section's figure,
+ * text, display units and their scales, four-digit numbers (and the tables' four
+ * significant digits), a section's figure,
  * the page frame. */
 #include <stdlib.h>
 #include <string.h>
@@ -88,6 +89,32 @@ static void test_numbers(void **state) {
   assert_string_equal(b, "\xe2\x80\x93");
 }
 
+/* the tables' numbers: four significant digits with their trailing zeros, fixed
+ * notation from 0.001 to 10^6, rounding noise below `zero` and -0 as "0" */
+static void test_sig(void **state) {
+  (void)state;
+  static const struct {
+    double v, zero;
+    const char *want;
+  } c[] = {
+      {8.0, 0, "8.000"},        {284.0, 0, "284.0"},     {0.792345, 0, "0.7923"},
+      {16.37, 0, "16.37"},      {13800.4, 0, "13800"},   {83580.0, 0, "83580"},
+      {9.99996, 0, "10.00"},    {999.96, 0, "1000"},     {-3.14159, 0, "-3.142"},
+      {0.001, 0, "0.001000"},   {1e-5, 0, "1.000e-05"},  {2.5e6, 0, "2.500e+06"},
+      {-0.0, 0, "0"},           {0.0, 0, "0"},           {6.594e-13, 1.637e-8, "0"},
+      {-6.594e-13, 1.637e-8, "0"}, {0.5, 1e-9, "0.5000"},
+  };
+  char b[48];
+  for (size_t k = 0; k < sizeof c / sizeof c[0]; k++) {
+    rc_fmt_sig(b, sizeof b, c[k].v, c[k].zero);
+    if (strcmp(b, c[k].want) != 0) fail_msg("%.17g: \"%s\", want \"%s\"", c[k].v, b, c[k].want);
+  }
+  rc_fmt_sig(b, sizeof b, NAN, 0);
+  assert_string_equal(b, "\xe2\x80\x93");
+  rc_fmt_sig(b, sizeof b, INFINITY, 0);
+  assert_string_equal(b, "\xe2\x80\x93");
+}
+
 static void frame_of(FILE *f, const char *title) {
   rc_html_begin(f, title);
   fputs("<p>body</p>\n", f);
@@ -112,7 +139,8 @@ static void test_frame(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_text),   cmocka_unit_test(test_printf), cmocka_unit_test(test_figure), cmocka_unit_test(test_units),
-      cmocka_unit_test(test_numbers), cmocka_unit_test(test_frame),
+      cmocka_unit_test(test_numbers),
+      cmocka_unit_test(test_sig), cmocka_unit_test(test_frame),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

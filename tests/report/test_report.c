@@ -511,7 +511,18 @@ static void test_report_one_input_titles(void **state) {
   fpath(f, "one.db", db);
   fpath(f, "one_report", dir);
   rc_report_result res;
-  free(report_checked(db, dir, &res));
+  char *html = report_checked(db, dir, &res);
+  /* t_p1 depends on no input of this sweep: its sd is 0 on the page, not the
+   * rounding noise of the summary's sum of squares; the mean with 4 digits */
+  double t1 = sql_double(db, "SELECT avg(t_p1) FROM samples") * 1e3;
+  assert_true(sql_double(db, "SELECT max(t_p1) - min(t_p1) FROM samples") < 1e-12);
+  char want[160], e[32];
+  snprintf(e, sizeof e, "%.3e", t1);
+  int x = atoi(strchr(e, 'e') + 1);
+  snprintf(want, sizeof want, "<code class=\"k\">t_p1</code></td><td>ms</td><td class=\"n\">600</td>"
+           "<td class=\"n\">%.*f</td><td class=\"n\">0</td>", x >= 3 ? 0 : 3 - x, t1);
+  assert_has(html, want);
+  free(html);
   static const char *const plots[] = {"blockout_vs_z", "t_engage_hist", "phase_times",
                                       "t_engage_vs_input", "blockout_by_input"};
   for (size_t k = 0; k < sizeof plots / sizeof plots[0]; k++) {

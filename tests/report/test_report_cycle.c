@@ -105,6 +105,15 @@ static void test_label_place(void **state) {
   assert_true(isnan(h[1]) && isnan(h[2]));
 }
 
+/* v with four significant digits and its trailing zeros, as the tables print it
+ * from 0.001 to 10^6: the decimals from the exponent of v rounded to 4 digits */
+static void sig4(char *buf, size_t size, double v) {
+  char e[32];
+  snprintf(e, sizeof e, "%.3e", fabs(v));
+  int x = atoi(strchr(e, 'e') + 1);
+  snprintf(buf, size, "%.*f", x >= 3 ? 0 : 3 - x, v);
+}
+
 /* the table row of a rate as the section prints it */
 static void want_rate_row(const char *html, const char *label, const rc_jvalue *r) {
   char row[256];
@@ -142,7 +151,7 @@ static void test_section_numbers(void **state) {
   const rc_jvalue *oil = rc_json_member(j, "oil");
   for (int k = 0; k < oil->n; k++) {
     char label[64];
-    snprintf(label, sizeof label, "%g..%g degC", jnum(&oil->values[k], "T_lo"),
+    snprintf(label, sizeof label, "%g..%g", jnum(&oil->values[k], "T_lo"),
              jnum(&oil->values[k], "T_hi"));
     if (jnum(rc_json_member(&oil->values[k], "rate"), "events") > 0)
       want_rate_row(html, label, rc_json_member(&oil->values[k], "rate"));
@@ -153,17 +162,28 @@ static void test_section_numbers(void **state) {
     snprintf(row, sizeof row, "<tr><td>%s</td><td>%.0f</td><td>", jstr(&gears->values[k], "gear"),
              jnum(&gears->values[k], "events"));
     want_has_at("html", html, row, __FILE__, __LINE__);
-    snprintf(row, sizeof row, " [%.4g, %.4g]</td>", jnum(&gears->values[k], "E_cycle_lo95"),
-             jnum(&gears->values[k], "E_cycle_hi95"));
+    /* every number with four significant digits, trailing zeros kept, no exponent */
+    char lo[32], hi[32], p[32], t[32];
+    sig4(lo, sizeof lo, jnum(&gears->values[k], "E_cycle_lo95"));
+    sig4(hi, sizeof hi, jnum(&gears->values[k], "E_cycle_hi95"));
+    snprintf(row, sizeof row, " [%s, %s]</td>", lo, hi);
     want_has_at("html", html, row, __FILE__, __LINE__);
     /* P_f_peak in W as railcal sim and the batch summary print it (JSON: SI), then
      * the mean t_engage in ms */
-    snprintf(row, sizeof row, "<td>%.4g</td><td>%.4g</td></tr>",
-             jnum(&gears->values[k], "P_f_peak"), 1e3 * jnum(&gears->values[k], "t_engage_mean"));
+    sig4(p, sizeof p, jnum(&gears->values[k], "P_f_peak"));
+    sig4(t, sizeof t, 1e3 * jnum(&gears->values[k], "t_engage_mean"));
+    snprintf(row, sizeof row, "<td>%s</td><td>%s</td></tr>", p, t);
     want_has_at("html", html, row, __FILE__, __LINE__);
   }
-  want_has_at("html", html, "<th>P_f_peak [W]</th><th>t_engage mean [ms]</th>", __FILE__,
+  want_has_at("html", html, "<th>P_f_peak max [W]</th><th>t_engage mean [ms]</th>", __FILE__,
               __LINE__);
+  want_has_at("html", html, "<th>life mean [MJ]</th><th>life p99 [MJ]</th>", __FILE__, __LINE__);
+  want_has_at("html", html, "<th>T_oil [degC]</th>", __FILE__, __LINE__);
+  /* the tables hold no exponent and no 17-digit number (the commands below them may) */
+  const char *tables = strstr(html, "<h3>Failures</h3>"), *end = strstr(html, "<p class=\"note\">life:");
+  assert_true(tables && end && tables < end);
+  for (const char *e = strstr(tables, "e+"); e && e < end; e = strstr(e + 1, "e+"))
+    fail_msg("an exponent in the cycle tables: %.40s", e - 10);
   /* the images exist and are valid; three plots named */
   assert_int_equal(plots.n, 3);
   for (int k = 0; k < 3; k++) {
