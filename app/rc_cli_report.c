@@ -15,7 +15,6 @@ static const rc_cli_opt rc_report_cli_opts[] = {
     RC_CLI_VALUE("--z-bins", "N"),
     RC_CLI_VALUE("--input-bins", "N"),
     RC_CLI_VALUE("--max-points", "N"),
-    RC_CLI_FLAG("--quiet"),
 };
 static const rc_cli_spec rc_report_cli_spec = RC_CLI_SPEC("report", "results.db", rc_report_cli_opts);
 
@@ -51,12 +50,12 @@ static const char rc_report_usage[] =
     "                     of the terminal summary; at most 64)\n"
     "  --max-points N     points at most in the scatter plot (default 20000: a larger\n"
     "                     sweep is thinned to every k-th engaged sample)\n"
-    "  --quiet            no progress line (shown on stderr once the reading of the\n"
-    "                     samples has taken 2 s: redrawn on a terminal, else every 10 s)\n"
     "  -h, --help         this text\n"
     "\n"
     "Plots are drawn by gnuplot (Debian package gnuplot-nox); RAILCAL_GNUPLOT names\n"
     "another executable. The database is only read, also while a sweep still writes it.\n"
+    "Once reading the samples has taken 2 s, a progress line with rate and ETA goes to\n"
+    "stderr (redrawn on a terminal, else a line every 10 s), as export and merge do.\n"
     "exit codes: 0 the report was written; 2 bad input (a missing or unreadable file,\n"
     "not a railcal database, an unknown option, an unwritable DIR); 1 an internal\n"
     "failure (gnuplot missing or failing: the message says which).\n";
@@ -173,7 +172,6 @@ static void rc_report_rows(void *user, uint64_t done, uint64_t total) {
 
 int rc_cmd_report(int argc, char **argv) {
   const char *db = NULL, *out = NULL;
-  bool quiet = false;
   rc_report_opts o = {.exe = rc_cli_exe_name()};
   if (rc_cli_check(&rc_report_cli_spec, argc, argv, 1)) return 2;
   for (int i = 1; i < argc; i++) {
@@ -200,8 +198,6 @@ int rc_cmd_report(int argc, char **argv) {
       if (!has_arg || !rc_take_int(argv[++i], 1, 10000000, &v))
         return rc_cli_usage_error("report", "--max-points needs a number from 1 to 10000000");
       o.max_points = v;
-    } else if (strcmp(a, "--quiet") == 0) {
-      quiet = true;
     } else if (a[0] == '-') {
       return rc_cli_usage_error("report", "unknown option '%s'", a);
     } else if (!db) {
@@ -225,7 +221,7 @@ int rc_cmd_report(int argc, char **argv) {
   /* the line of the reads of the samples (both passes: the aggregate and the
    * streaming one), as export's and merge's */
   rc_cli_read_progress pr;
-  rc_cli_read_progress_start(&pr, "report", quiet);
+  rc_cli_read_progress_start(&pr, "report", false);
   pr.pg.what = "row reads";
   o.progress = rc_report_rows;
   o.progress_user = &pr;
