@@ -164,8 +164,10 @@ static void rc_report_print(const rc_report_result *res) {
 static void rc_report_rows(void *user, uint64_t done, uint64_t total) {
   rc_cli_read_progress *p = user;
   rc_cli_read_rows(p, done, total);
-  if (total > 0 && done >= total) {
+  if (total > 0 && done >= total && p->pg.out) {
+    /* one last line (rows a live sweep commits meanwhile draw no second one) */
     rc_cli_read_progress_end(p, true);
+    p->pg.out = NULL;
     p->shown = false;
   }
 }
