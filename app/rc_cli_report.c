@@ -54,6 +54,8 @@ static const char rc_report_usage[] =
     "\n"
     "Plots are drawn by gnuplot (Debian package gnuplot-nox); RAILCAL_GNUPLOT names\n"
     "another executable. The database is only read, also while a sweep still writes it.\n"
+    "Once reading the samples has taken 2 s, a progress line with rate and ETA goes to\n"
+    "stderr (redrawn on a terminal, else a line every 10 s), as export and merge do.\n"
     "exit codes: 0 the report was written; 2 bad input (a missing or unreadable file,\n"
     "not a railcal database, an unknown option, an unwritable DIR); 1 an internal\n"
     "failure (gnuplot missing or failing: the message says which).\n";
@@ -157,6 +159,19 @@ static void rc_report_print(const rc_report_result *res) {
   if (res->has_rare) printf("  the report covers the subset simulation (railcal rare)\n");
 }
 
+/* the reads' progress; their last line as soon as both passes are done (the
+ * plots and the page follow, not counted in its rate) */
+static void rc_report_rows(void *user, uint64_t done, uint64_t total) {
+  rc_cli_read_progress *p = user;
+  rc_cli_read_rows(p, done, total);
+  if (total > 0 && done >= total && p->pg.out) {
+    /* one last line (rows a live sweep commits meanwhile draw no second one) */
+    rc_cli_read_progress_end(p, true);
+    p->pg.out = NULL;
+    p->shown = false;
+  }
+}
+
 int rc_cmd_report(int argc, char **argv) {
   const char *db = NULL, *out = NULL;
   rc_report_opts o = {.exe = rc_cli_exe_name()};
@@ -205,8 +220,16 @@ int rc_cmd_report(int argc, char **argv) {
     fputs("railcal report: out of memory\n", stderr);
     return 1;
   }
+  /* the line of the reads of the samples (both passes: the aggregate and the
+   * streaming one), as export's and merge's */
+  rc_cli_read_progress pr;
+  rc_cli_read_progress_start(&pr, "report", false);
+  pr.pg.what = "row reads";
+  o.progress = rc_report_rows;
+  o.progress_user = &pr;
   rc_diag diag = {{0}};
   rc_status st = rc_report_write(db, dir, &o, res, &diag);
+  rc_cli_read_progress_end(&pr, st == RC_OK);
   int code = rc_status_exit_code(st);
   if (st != RC_OK) {
     fprintf(stderr, "railcal report: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));

@@ -269,8 +269,9 @@ static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {
             "<td class=\"n\">%s – %s</td>",
             o == RC_OUTCOME_ENGAGED ? "" : " class=\"bad\"", rc_outcome_names[o], oc->count,
             rc_rep_pct(share, a, sizeof a), b, c);
-    rc_rep_cell(f, sum * 1e3);
-    fputs("</tr>\n", f);
+    char t[48];
+    rc_fmt_sig(t, sizeof t, sum * 1e3, 0.0);
+    fprintf(f, "<td class=\"n\">%s</td></tr>\n", t);
   }
   fprintf(
       f,
@@ -317,6 +318,43 @@ static void rc_rep_stats_head(FILE *f, const rc_rep_sweep *w) {
       f);
 }
 
+/* the phase of a phase-time metric (rc_rep_phase_col), or -1 */
+static int rc_rep_phase_of(const char *metric) {
+  for (int p = 0; p < RC_REP_PHASES; p++)
+    if (strcmp(rc_rep_phase_col[p], metric) == 0) return p;
+  return -1;
+}
+
+/* which samples a phase time's statistics are over: all of them, a sample with
+ * no time in the phase counting 0 (as railcal batch stores and sums them);
+ * with every row stored, how many had time in it and their mean */
+static void rc_rep_phase_note(FILE *f, const rc_rep_sweep *w, int p, const rc_rep_stat *m,
+                              double sc, const char *unit) {
+  if (m->n <= 0) return;
+  fputs(" <span class=\"note\">", f);
+  rc_html_printf(f, "Over all %ld samples, one with no time in this phase counting 0 %s.", m->n,
+                 unit);
+  long k = 0;
+  double sum = 0.0;
+  for (int o = 1; o < RC_OUTCOME_COUNT_; o++) {
+    k += w->oc[o].reached[p];
+    sum += w->oc[o].phase[p] * (double)w->oc[o].count;
+  }
+  /* the rows are every sample (not a --keep failures sweep): how many had time in it */
+  if (!w->tally && w->rows == m->n) {
+    char mean[32];
+    rc_fmt_num(mean, sizeof mean, k > 0 ? sum / (double)k * sc : NAN);
+    if (k == m->n)
+      rc_html_printf(f, " Every one had time in it.");
+    else if (k > 0)
+      rc_html_printf(f, " %ld of them had time in it, their mean %s %s; the mean and quantiles "
+                        "here mix in the other %ld zeros.", k, mean, unit, m->n - k);
+    else
+      rc_html_printf(f, " None had time in it.");
+  }
+  fputs("</span>", f);
+}
+
 static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
   fputs("<h2 id=\"statistics\">Statistics of every metric</h2>\n", f);
   rc_rep_stats_head(f, w);
@@ -328,9 +366,20 @@ static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
     rc_html_text(f, u);
     fprintf(f, "</td><td class=\"n\">%ld</td>", m->n);
     double vals[7] = {m->mean, m->sd, m->p50, m->p90, m->p95, m->p99, m->max};
-    for (int q = 0; q < 7; q++) rc_rep_cell(f, m->n ? vals[q] * sc : NAN);
+    /* four significant digits each; what is below 1e-9 of the row's largest
+     * value is rounding noise (the sd of equal samples): 0 */
+    double top = 0.0;
+    for (int q = 0; q < 7; q++)
+      if (isfinite(vals[q]) && fabs(vals[q]) > top) top = fabs(vals[q]);
+    for (int q = 0; q < 7; q++) {
+      char b[48];
+      rc_fmt_sig(b, sizeof b, m->n ? vals[q] * sc : NAN, 1e-9 * top * sc);
+      fprintf(f, "<td class=\"n\">%s</td>", b);
+    }
     fputs("<td>", f);
     rc_html_text(f, rc_rep_metric[k].help);
+    int p = rc_rep_phase_of(rc_rep_metric[k].name);
+    if (p >= 0) rc_rep_phase_note(f, w, p, m, sc, u);
     fputs("</td></tr>\n", f);
   }
   fputs("</table>\n", f);

@@ -497,6 +497,73 @@ static void test_report_input_yrange(void **state) {
   free(html);
 }
 
+/* a sweep of one input besides z: the plots' titles fit their canvas (the one
+ * panel of blockout_by_input is 840 px wide, narrower than its one-line title) */
+static void test_report_one_input_titles(void **state) {
+  fixture *f = *state;
+  static const char *const one[] = {
+      "spread.clutch_drag.h_cd=none",      "spread.gearbox.J_red.even=none",
+      "spread.gearbox.J_gear.2=none",      "spread.synchronizer.k_spring=none",
+      "spread.synchronizer.mu_solid=none", "spread.scenario.w_cc=none",
+      "spread.scenario.w_oc=none",         "spread.clutch_drag.mu_cd=±60%"};
+  char db[RC_P], dir[RC_P];
+  sweep(f, "one.db", one, 8, 600);
+  fpath(f, "one.db", db);
+  fpath(f, "one_report", dir);
+  rc_report_result res;
+  char *html = report_checked(db, dir, &res);
+  /* t_p1 depends on no input of this sweep: its sd is 0 on the page, not the
+   * rounding noise of the summary's sum of squares; the mean with 4 digits */
+  double t1 = sql_double(db, "SELECT avg(t_p1) FROM samples") * 1e3;
+  assert_true(sql_double(db, "SELECT max(t_p1) - min(t_p1) FROM samples") < 1e-12);
+  char want[160], e[32];
+  snprintf(e, sizeof e, "%.3e", t1);
+  int x = atoi(strchr(e, 'e') + 1);
+  snprintf(want, sizeof want, "<code class=\"k\">t_p1</code></td><td>ms</td><td class=\"n\">600</td>"
+           "<td class=\"n\">%.*f</td><td class=\"n\">0</td>", x >= 3 ? 0 : 3 - x, t1);
+  assert_has(html, want);
+  free(html);
+  static const char *const plots[] = {"blockout_vs_z", "t_engage_hist", "phase_times",
+                                      "t_engage_vs_input", "blockout_by_input"};
+  for (size_t k = 0; k < sizeof plots / sizeof plots[0]; k++) {
+    char svg[RC_P + 32];
+    snprintf(svg, sizeof svg, "%s/%s.svg", dir, plots[k]);
+    want_texts_inside(svg);
+    want_no_text_overlap(svg);
+  }
+}
+
+/* the phase times' statistics are over every sample, a phase not reached
+ * counting 0 ms: the table says so and, from the rows, how many had time in it
+ * and their mean (SYNC_FAIL samples never reach P3) */
+static void test_report_phase_note(void **state) {
+  fixture *f = *state;
+  static const char *const sets[] = {"spread.clutch_drag.mu_cd=±60%"};
+  char db[RC_P], dir[RC_P];
+  sweep(f, "ph.db", sets, 1, 600);
+  fpath(f, "ph.db", db);
+  fpath(f, "ph_report", dir);
+  long n = sql_long(db, "SELECT count(*) FROM samples");
+  long k = sql_long(db, "SELECT count(*) FROM samples WHERE t_p3 > 0");
+  assert_true(k > 0 && k < n);
+  double mean = sql_double(db, "SELECT avg(t_p3) FROM samples WHERE t_p3 > 0");
+  rc_report_result res;
+  char *html = report_checked(db, dir, &res);
+  char want[512], m[32];
+  snprintf(m, sizeof m, "%.4g", mean * 1e3);
+  snprintf(want, sizeof want,
+           "ring unblocking <span class=\"note\">Over all %ld samples, one with no time in this "
+           "phase counting 0 ms. %ld of them had time in it, their mean %s ms; the mean and "
+           "quantiles here mix in the other %ld zeros.</span>",
+           n, k, m, n - k);
+  assert_has(html, want);
+  /* every sample ran P1; none OVERRIDE */
+  assert_has(html, "x_ring <span class=\"note\">Over all ");
+  assert_has(html, "counting 0 ms. Every one had time in it.</span>");
+  assert_has(html, "counting 0 ms. None had time in it.</span>");
+  free(html);
+}
+
 /* a stale summary: the report computes from the samples and says so */
 /* a --keep failures sweep: the report's counts, rates and intervals are those of
  * the --keep all sweep of the same study, its plots are made, and it says what is
@@ -875,6 +942,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_only_blockouts, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_scatter_extremes, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_keep_failures, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_one_input_titles, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_phase_note, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_input_yrange, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_where_in_z, setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_without_summary, setup, teardown),
