@@ -164,9 +164,59 @@ static int rc_cmd_batch_ranks(int argc, char **argv);
 /* the strata of a stratified sweep: K over z (which must be sampled, every row
  * stored), proportional or Neyman from the pilot database's failures per z
  * stratum (z uniform: its stratum from its stored value) */
-static rc_status rc_batch_strata(const rc_spread_set *spread, rc_keep_mode keep, int K,
-                                 uint64_t samples, const char *pilot, uint64_t *n_k,
-                                 rc_diag *diag) {
+/* the pilot of --neyman: every sample kept (else RC_ERR_VALUE: a failures-only
+ * pilot cannot count a stratum's runs); of another study (other spreads or
+ * effective parameters, the text a database stores: the first line that
+ * differs is named) a warning: the estimate stays unbiased, the allocation is
+ * that study's */
+static rc_status rc_batch_pilot_check(rc_store *db, const char *pilot, const rc_param_set *set,
+                                      const rc_spread_set *spread, rc_diag *diag) {
+  if (rc_store_keep(db) != RC_KEEP_ALL)
+    return rc_diag_fail(diag, RC_ERR_VALUE,
+                        "--neyman %s: the pilot kept only its failures (--keep %s); a pilot "
+                        "needs every sample's row (--keep all) to count each stratum's runs",
+                        pilot, rc_keep_name(rc_store_keep(db)));
+  rc_run_info run = {0};
+  rc_status st = rc_store_read_run(db, &run, diag);
+  char *mine = NULL;
+  size_t len = 0;
+  FILE *ds = st == RC_OK ? open_memstream(&mine, &len) : NULL;
+  if (st == RC_OK && !ds) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  if (ds) {
+    rc_params_dump_stored(&set->p, ds);
+    fclose(ds);
+  }
+  char why[400] = "";
+  /* the spreads: the same keys in order */
+  for (int j = 0; st == RC_OK && !why[0] && j < spread->n; j++)
+    if (j >= run.n_inputs || strcmp(run.input_key[j], spread->s[j].path) != 0)
+      snprintf(why, sizeof why, "it spreads %s where this study spreads %s",
+               j < run.n_inputs ? run.input_key[j] : "nothing", spread->s[j].path);
+  if (st == RC_OK && !why[0] && run.n_inputs != spread->n)
+    snprintf(why, sizeof why, "it spreads %d inputs, this study %d", run.n_inputs, spread->n);
+  if (st == RC_OK && !why[0] && run.params_dump && mine && strcmp(run.params_dump, mine) != 0) {
+    /* the first line of the parameters that differs */
+    const char *a = run.params_dump, *b = mine;
+    while (*a && *a == *b) a++, b++;
+    while (a > run.params_dump && a[-1] != '\n') a--, b--;
+    int la = (int)strcspn(a, "\n"), lb = (int)strcspn(b, "\n");
+    snprintf(why, sizeof why, "its parameters differ: \"%.*s\" there, \"%.*s\" here",
+             la > 100 ? 100 : la, a, lb > 100 ? 100 : lb, b);
+  }
+  if (why[0] && rc_mpi_rank() == 0)
+    fprintf(stderr,
+            "railcal batch: warning: --neyman %s is the pilot of another study (%s): the "
+            "estimate stays unbiased, but the allocation follows that study's failures and may "
+            "be far from this one's best\n",
+            pilot, why);
+  free(mine);
+  rc_run_info_free(&run);
+  return st;
+}
+
+static rc_status rc_batch_strata(const rc_param_set *set, const rc_spread_set *spread,
+                                 rc_keep_mode keep, int K, uint64_t samples, const char *pilot,
+                                 uint64_t *n_k, rc_diag *diag) {
   if (spread->n == 0 || strcmp(spread->s[0].path, "scenario.z") != 0) {
     snprintf(diag->msg, sizeof diag->msg, "--plan stratified stratifies scenario.z, which this "
              "study does not sample");
@@ -192,6 +242,7 @@ static rc_status rc_batch_strata(const rc_spread_set *spread, rc_keep_mode keep,
   rc_outcome *o = NULL;
   size_t nz = 0, no = 0;
   rc_status st = rc_store_open_read(pilot, false, &db, diag);
+  if (st == RC_OK) st = rc_batch_pilot_check(db, pilot, set, spread, diag);
   if (st == RC_OK) st = rc_store_read_column(db, "scenario.z", &zv, &nz, diag);
   if (st == RC_OK) st = rc_store_read_outcomes(db, &o, &no, diag);
   if (st == RC_OK && nz != no) {
@@ -415,7 +466,7 @@ static int rc_batch_resolve(rc_batch_cli *o, const rc_param_set *set, const rc_s
     return rc_cli_usage_error("batch", "--strata and --neyman need --plan stratified");
   if (s->plan == RC_PLAN_STRATIFIED) {
     if (!o->strata) o->strata = o->samples < 10 ? o->samples : 10;
-    rc_status st = rc_batch_strata(spread, o->keep, (int)o->strata, o->samples, o->neyman,
+    rc_status st = rc_batch_strata(set, spread, o->keep, (int)o->strata, o->samples, o->neyman,
                                    s->strata_n, &diag);
     if (st != RC_OK) {
       fprintf(stderr, "railcal batch: %s\n", diag.msg);

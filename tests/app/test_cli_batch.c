@@ -784,6 +784,41 @@ static void test_stratified(void **state) {
   want_exit_at(c, 2, __FILE__, __LINE__);
 }
 
+/* --neyman's pilot: one of this study with every row is taken without a word;
+ * one that kept only its failures is refused (it cannot count a stratum's runs:
+ * every stratum looked all-failed); one of another study (other spreads, or
+ * other parameters) gives a warning naming the difference, and the run goes on */
+static void test_neyman_pilot(void **state) {
+  rc_fx *fx = *state;
+  const char *pl = fx_path(fx, "pl.db"), *kf = fx_path(fx, "kf.db");
+  rc_cmd *c = RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "100", "--seed", "2", "--out", pl,
+                  "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "100", "--seed", "2", "--keep", "failures",
+          "--out", kf, "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "4", "--neyman", pl,
+          "--samples", "60", "--out", fx_path(fx, "a.db"), "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  assert_null(strstr(c->err, "warning: --neyman"));
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "4", "--neyman", kf,
+          "--samples", "60", "--out", fx_path(fx, "b.db"), "--quiet");
+  want_exit_at(c, 2, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "the pilot kept only its failures (--keep failures)", __FILE__,
+              __LINE__);
+  assert_int_equal(access(fx_path(fx, "b.db"), F_OK), -1);
+  c = RUN(fx, "batch", SWEEP, "--plan", "stratified", "--strata", "4", "--neyman", pl,
+          "--samples", "60", "--out", fx_path(fx, "c.db"), "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "is the pilot of another study (it spreads ", __FILE__, __LINE__);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "4", "--neyman", pl,
+          "--samples", "60", "--set", "clutch_drag.mu_cd=0.05", "--out", fx_path(fx, "d.db"),
+          "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "its parameters differ: \"  mu_cd: 0.035", __FILE__, __LINE__);
+  want_has_at("stderr", c->err, "\"  mu_cd: 0.05", __FILE__, __LINE__);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
@@ -798,6 +833,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_worst_reproduce, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_failure_set, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_stratified, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_neyman_pilot, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce_noise, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
