@@ -50,11 +50,6 @@ static rc_status rc_check_cycle(const char *path, rc_file_check *out, rc_diag *d
 
 /* ---- physics the ranges of single keys cannot say (model.md 4.5, 3.2) ---- */
 
-/* how far a spread reaches: its bounds, a normal's mean +- 6 sd and a
- * lognormal's median times gsd^+-6, as rc_spread.c checks them against the
- * key's range */
-#define RC_CHECK_SIGMAS 6.0
-
 /* the values a check reads, in the documented units, and where each came from:
  * the nominal's origin, or the spread that reaches the value (NULL: nominal) */
 typedef struct rc_corner {
@@ -62,7 +57,8 @@ typedef struct rc_corner {
   const rc_spread *by[RC_PARAM_COUNT];
 } rc_corner;
 
-/* the lower or upper end a spread of key id reaches, else the nominal value */
+/* the lower or upper end a spread of key id reaches (rc_spread_reach: a normal's
+ * mean +- 6 sd), else the nominal value */
 static double rc_reach(const rc_param_set *set, const rc_spread_set *sp, rc_param_id id, bool up,
                        const rc_spread **by) {
   double v = rc_param_get(&set->p, id, 0);
@@ -70,15 +66,8 @@ static double rc_reach(const rc_param_set *set, const rc_spread_set *sp, rc_para
   for (int j = 0; sp && j < sp->n; j++) {
     const rc_spread *s = &sp->s[j];
     if (s->id != id) continue;
-    double lo = s->lo, hi = s->hi;
-    if (s->kind == RC_DIST_NORMAL) {
-      lo = fmax(s->lo, s->mean - RC_CHECK_SIGMAS * s->sd);
-      hi = fmin(s->hi, s->mean + RC_CHECK_SIGMAS * s->sd);
-    } else if (s->kind == RC_DIST_LOGNORMAL) {
-      double g = pow(s->sd, RC_CHECK_SIGMAS);
-      lo = fmax(s->lo, s->mean / g);
-      hi = fmin(s->hi, s->mean * g);
-    }
+    double lo, hi;
+    rc_spread_reach(s, &lo, &hi);
     if (up ? hi > v : lo < v) {
       v = up ? hi : lo;
       *by = s;
@@ -108,9 +97,11 @@ static const char *rc_corner_from(const rc_param_set *set, const rc_corner *c, r
   return buf;
 }
 
-/* rank of an origin: a --set first, then the files outermost first, the default last */
+/* rank of an origin: a cycle.per_gear value first, then a --set, then the files
+ * outermost first, the default last */
 static int rc_origin_rank_of(const rc_param_set *set, rc_param_id id) {
   const char *file = set->origin.file[id];
+  if (set->origin.first[id]) return -1;
   if (!file) return 1000;
   if (!strcmp(file, "--set")) return 0;
   for (int k = 0; k < set->n_files; k++)
@@ -128,18 +119,27 @@ static rc_param_id rc_corner_blame(const rc_param_set *set, const rc_corner *c, 
 }
 
 /* the start of a message about key id of the corner: "file:line: key: " of the
- * nominal, or "file:line: spread.key: at its reach (...)" of the spread */
+ * nominal, or "file:line: spread.key: at its reach (...)" of the spread; limit is
+ * the value the key must stay below (up) or above, for the advice on a normal or
+ * lognormal spread */
 static rc_status rc_corner_fail(rc_diag *d, const rc_param_set *set, const rc_corner *c,
-                                rc_param_id id, rc_status status, const char *what) {
-  char where[604];
+                                rc_param_id id, rc_status status, const char *what, double limit,
+                                bool up) {
+  char where[604], advice[1000];
   const rc_spread *s = c->by[id];
   if (!s)
     return rc_fail(d, status, rc_param_where(set, id, where, sizeof where), NULL,
                    rc_param_infos[id].path, "%s", what);
   rc_spread_where(s, where, sizeof where);
-  return rc_fail(d, status, where, "spread.", s->path, "%s reaches %.15g%s%s: %s", s->text,
-                 c->v[id], rc_unit_space(rc_param_infos[id].unit),
-                 rc_unit_text(rc_param_infos[id].unit), what);
+  const char *u = rc_unit_text(rc_param_infos[id].unit), *sp = rc_unit_space(rc_param_infos[id].unit);
+  rc_spread_reach_advice(s, limit, up, advice, sizeof advice);
+  if (!rc_spread_unbounded(s))
+    return rc_fail(d, status, where, "spread.", s->path, "%s reaches %.15g%s%s: %s", s->text,
+                   c->v[id], sp, u, what);
+  const char *end = s->kind == RC_DIST_NORMAL ? (up ? "mean + 6 sd" : "mean - 6 sd")
+                                              : (up ? "median*gsd^6" : "median/gsd^6");
+  return rc_fail(d, status, where, "spread.", s->path, "%s, taken at %s = %.6g%s%s: %s%s",
+                 s->text, end, c->v[id], sp, u, what, advice);
 }
 
 /* the cone must release (model.md 4.5): the ring is pressed onto the cone with
@@ -178,7 +178,9 @@ static rc_status rc_check_cone_release(const rc_param_set *set, const rc_spread_
              "does not represent); expected mu_solid < tan(alpha_c) = %.4g (Table 2: 0.09 at "
              "8 deg)%s",
              mu, alpha, from, t, t, rad);
-  return rc_corner_fail(d, set, &c, who, RC_ERR_RANGE, what);
+  if (who == RC_P_alpha_c)
+    return rc_corner_fail(d, set, &c, who, RC_ERR_RANGE, what, atan(mu) * 180.0 / RC_PI, false);
+  return rc_corner_fail(d, set, &c, who, RC_ERR_RANGE, what, t, true);
 }
 
 /* the clutch oil gap is a thin film (model.md 3.2): Liu's drag shears oil
@@ -208,12 +210,10 @@ static rc_status rc_check_film(const rc_param_set *set, const rc_spread_set *sp,
            "drag shears a thin oil film between the plates (Table 2: 0.41 mm against 9.5 mm)%s",
            h, rc_param_infos[outer].key, width, rc_param_infos[outer].key, c.v[outer], f_out,
            c.v[RC_P_r1], f_r1, rc_param_infos[outer].key, mm);
-  return rc_corner_fail(d, set, &c, RC_P_h_cd, RC_ERR_RANGE, what);
+  return rc_corner_fail(d, set, &c, RC_P_h_cd, RC_ERR_RANGE, what, width, true);
 }
 
-/* the checks on the nominal set (sp NULL), or at the worst reach of the
- * spreads of sp together */
-static rc_status rc_check_physics(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
+rc_status rc_check_physics(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
   rc_status st = rc_check_cone_release(set, sp, d);
   if (st == RC_OK) st = rc_check_film(set, sp, d);
   return st;

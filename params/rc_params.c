@@ -54,17 +54,21 @@ int rc_param_find(const char *path) {
 
 rc_status rc_fail(rc_diag *d, rc_status status, const char *where, const char *prefix,
                   const char *key, const char *fmt, ...) {
+  /* written whole first: one too long for diag keeps its end (what to do), its
+   * longest words (paths) shortened by rc_diag_fail */
+  char msg[4096];
   int n;
   if (key)
-    n = snprintf(d->msg, sizeof d->msg, "%s: %s%s: ", where, prefix ? prefix : "", key);
+    n = snprintf(msg, sizeof msg, "%s: %s%s: ", where, prefix ? prefix : "", key);
   else
-    n = snprintf(d->msg, sizeof d->msg, "%s: ", where);
-  if (n < 0 || (size_t)n >= sizeof d->msg) return status;
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(d->msg + n, sizeof d->msg - (size_t)n, fmt, ap);
-  va_end(ap);
-  return status;
+    n = snprintf(msg, sizeof msg, "%s: ", where);
+  if (n >= 0 && (size_t)n < sizeof msg) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg + n, sizeof msg - (size_t)n, fmt, ap);
+    va_end(ap);
+  }
+  return rc_diag_fail(d, status, "%s", msg);
 }
 
 static bool rc_unitless(const char *unit) { return !strcmp(unit, "-") || !strcmp(unit, "steps"); }
@@ -449,10 +453,12 @@ void rc_param_set_value(rc_params *p, rc_param_id id, int element, double value)
   RC_TYPE_OF(id)->set(RC_FIELD(p, id), element, value);
 }
 
-/* how directly the user gave a parameter: 0 for --set, 1 + k for files[k] (the
- * outermost file first), large for a default */
+/* how directly the user gave a parameter: -1 for a value a check put there (a
+ * cycle.per_gear entry's), 0 for --set, 1 + k for files[k] (the outermost file
+ * first), large for a default */
 static int rc_origin_rank(const rc_param_set *s, rc_param_id id) {
   const char *file = s->origin.file[id];
+  if (s->origin.first[id]) return -1;
   if (!file) return 1000;
   if (rc_from_set(file)) return 0;
   for (int k = 0; k < s->n_files; k++)

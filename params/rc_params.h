@@ -115,6 +115,8 @@ extern const rc_param_info rc_param_infos[RC_PARAM_COUNT];
 typedef struct rc_param_origin {
   const char *file[RC_PARAM_COUNT]; /* NULL: the default; "--set" for overrides */
   int line[RC_PARAM_COUNT];         /* 1-based line, 0 when not from a file */
+  bool first[RC_PARAM_COUNT];       /* blamed before any other origin: a value a check
+                                       put there (a cycle.per_gear entry's) */
 } rc_param_origin;
 
 /* a loaded parameter set: the values, their origins and the files they came from

@@ -40,8 +40,6 @@
 
 /* relative tolerance of the chamfer geometry check, as in rc_params.c */
 #define RC_GEOMETRY_RTOL 1e-9
-/* an unbounded distribution keeps this many sd (powers of gsd) inside its key's range */
-#define RC_SPREAD_SIGMAS 6.0
 
 /* the z default and where it comes from */
 static const char rc_z_default[] = "uniform(-pitch/2, pitch/2)";
@@ -170,6 +168,9 @@ static bool rc_below_hi(const rc_param_info *info, double v) {
   return info->flags & RC_HI_OPEN ? v < info->hi : v <= info->hi;
 }
 
+static void rc_reach_advice(const rc_spread *s, const rc_param_info *info, const char *text,
+                            double limit, bool up, char *buf, size_t size);
+
 /* a value of the distribution (what names it: "lo", "mean - 6 sd") in range */
 static rc_status rc_check_in_range(const rc_param_info *info, const char *what, double v,
                                    const char *hint, char *err, size_t size) {
@@ -183,11 +184,33 @@ static rc_status rc_check_in_range(const rc_param_info *info, const char *what, 
   return RC_ERR_RANGE;
 }
 
-/* the intrinsic checks of a parsed distribution and its fit in the key's range */
-static rc_status rc_check_dist(const rc_spread *s, const rc_param_info *info, char *err,
-                               size_t size) {
-  static const char reach[] = " (an unbounded distribution keeps 6 sd inside the key's range; "
-                              "use truncnormal or uniform near an end)";
+/* an unbounded distribution's reach at one end of the key's range: in range, or
+ * refused with the rule, the probability beyond that end before the truncation
+ * and what to write instead */
+static rc_status rc_check_reach_end(const rc_spread *s, const rc_param_info *info,
+                                    const char *text, bool up, char *err, size_t size) {
+  double lo, hi;
+  rc_spread_reach(s, &lo, &hi);
+  bool normal = s->kind == RC_DIST_NORMAL;
+  double g6 = pow(s->sd, RC_SPREAD_SIGMAS);
+  double v = normal ? s->mean + (up ? 1 : -1) * RC_SPREAD_SIGMAS * s->sd
+                    : (up ? s->mean * g6 : s->mean / g6);
+  const char *what = normal ? (up ? "mean + 6 sd" : "mean - 6 sd")
+                            : (up ? "median*gsd^6" : "median/gsd^6");
+  if (up ? rc_below_hi(info, v) : rc_above_lo(info, v)) return RC_OK;
+  /* the probability beyond the key's end before batch truncates to the range */
+  rc_spread u = *s;
+  u.lo = normal ? -INFINITY : 0;
+  u.hi = INFINITY;
+  char advice[900];
+  rc_reach_advice(&u, info, text, up ? info->hi : info->lo, up, advice, sizeof advice);
+  return rc_check_in_range(info, what, v, advice, err, size);
+}
+
+/* the intrinsic checks of a parsed distribution (written as text) and its fit in
+ * the key's range */
+static rc_status rc_check_dist(const rc_spread *s, const rc_param_info *info, const char *text,
+                               char *err, size_t size) {
   rc_status st = RC_OK;
   bool bounded = s->kind == RC_DIST_UNIFORM || s->kind == RC_DIST_TRUNCNORMAL;
   if (s->kind != RC_DIST_UNIFORM && s->kind != RC_DIST_LOGNORMAL && !(s->sd >= 0)) {
@@ -210,16 +233,9 @@ static rc_status rc_check_dist(const rc_spread *s, const rc_param_info *info, ch
   if (bounded) {
     st = rc_check_in_range(info, "lo", s->lo, "", err, size);
     if (st == RC_OK) st = rc_check_in_range(info, "hi", s->hi, "", err, size);
-  } else if (s->kind == RC_DIST_NORMAL) {
-    st = rc_check_in_range(info, "mean - 6 sd", s->mean - RC_SPREAD_SIGMAS * s->sd, reach, err,
-                           size);
-    if (st == RC_OK)
-      st = rc_check_in_range(info, "mean + 6 sd", s->mean + RC_SPREAD_SIGMAS * s->sd, reach, err,
-                             size);
   } else {
-    double g6 = pow(s->sd, RC_SPREAD_SIGMAS);
-    st = rc_check_in_range(info, "median/gsd^6", s->mean / g6, reach, err, size);
-    if (st == RC_OK) st = rc_check_in_range(info, "median*gsd^6", s->mean * g6, reach, err, size);
+    st = rc_check_reach_end(s, info, text, false, err, size);
+    if (st == RC_OK) st = rc_check_reach_end(s, info, text, true, err, size);
   }
   return st;
 }
@@ -396,7 +412,7 @@ rc_status rc_spread_parse(const char *text, const rc_param_info *info, double no
     st = rc_parse_relative(buf, buf + prefix, info, nominal, out, err, err_size);
   else
     st = rc_parse_call(buf, info, out, err, err_size);
-  if (st == RC_OK) st = rc_check_dist(out, info, err, err_size);
+  if (st == RC_OK) st = rc_check_dist(out, info, buf, err, err_size);
   return st;
 }
 
@@ -532,7 +548,7 @@ static rc_status rc_spread_resolve(const char *key, const char *text, const char
     s->kind = RC_DIST_UNIFORM;
     s->lo = -set->p.pitch / 2;
     s->hi = set->p.pitch / 2;
-    st = rc_check_dist(s, info, err, sizeof err);
+    st = rc_check_dist(s, info, s->text, err, sizeof err);
   } else {
     st = rc_spread_parse(text, info, rc_param_get(&set->p, s->id, s->element), s, err, sizeof err);
   }
@@ -651,9 +667,11 @@ static rc_status rc_collect(const rc_section *sec, const rc_param_set *set, rc_s
 
 /* ---- checks over the whole range ---- */
 
-/* the ends of what a spread samples: its bounds, or the 6-sd reach of an
- * unbounded distribution within the key's range */
-static void rc_spread_ends(const rc_spread *s, double *lo, double *hi) {
+bool rc_spread_unbounded(const rc_spread *s) {
+  return s->kind == RC_DIST_NORMAL || s->kind == RC_DIST_LOGNORMAL;
+}
+
+void rc_spread_reach(const rc_spread *s, double *lo, double *hi) {
   *lo = s->lo;
   *hi = s->hi;
   if (s->kind == RC_DIST_NORMAL) {
@@ -664,6 +682,102 @@ static void rc_spread_ends(const rc_spread *s, double *lo, double *hi) {
     *lo = fmax(s->lo, s->mean / g6);
     *hi = fmin(s->hi, s->mean * g6);
   }
+}
+
+double rc_spread_beyond(const rc_spread *s, double limit, bool up) {
+  if (!rc_spread_unbounded(s)) {
+    /* a bounded spread: the share of its interval beyond the limit (uniform), or
+     * the truncated normal's mass there */
+    if (s->kind == RC_DIST_UNIFORM) {
+      double w = s->hi - s->lo;
+      if (!(w > 0)) return up ? s->lo > limit : s->lo < limit;
+      double f = ((up ? s->hi - limit : limit - s->lo)) / w;
+      return fmin(1, fmax(0, f));
+    }
+  }
+  /* in standard units: the normal (of ln x for a lognormal) truncated to [a, b] */
+  double m = s->mean, sd = s->sd, a, b, z;
+  if (s->kind == RC_DIST_LOGNORMAL) {
+    m = log(s->mean);
+    sd = log(s->sd);
+    if (!(sd > 0)) return up ? s->mean > limit : s->mean < limit;
+    a = s->lo > 0 ? (log(s->lo) - m) / sd : -INFINITY;
+    b = (log(s->hi) - m) / sd;
+    z = limit > 0 ? (log(limit) - m) / sd : -INFINITY;
+  } else {
+    if (!(sd > 0)) return up ? m > limit : m < limit;
+    a = (s->lo - m) / sd;
+    b = (s->hi - m) / sd;
+    z = (limit - m) / sd;
+  }
+  z = fmin(b, fmax(a, z));
+  double mass = gsl_cdf_ugaussian_P(b) - gsl_cdf_ugaussian_P(a);
+  if (!(mass > 0)) return 0;
+  /* the upper tail with Q, the lower with P: neither loses digits */
+  double p = up ? gsl_cdf_ugaussian_Q(z) - gsl_cdf_ugaussian_Q(b)
+                : gsl_cdf_ugaussian_P(z) - gsl_cdf_ugaussian_P(a);
+  return fmin(1, fmax(0, p / mass));
+}
+
+/* a round number a user would write as a bound: between m and limit, below the
+ * limit (up) or above it, within 5 % of their distance from the limit */
+static double rc_round_inside(double limit, double m, bool up) {
+  double span = fabs(m - limit), mag = fabs(limit) > 0 ? fabs(limit) : span;
+  if (!(span > 0) || !(mag > 0)) return limit;
+  for (int digits = 1; digits <= 15; digits++) {
+    double step = pow(10, floor(log10(mag)) - digits + 1);
+    double c = up ? floor(limit / step) * step : ceil(limit / step) * step;
+    if (up ? c >= limit : c <= limit) c += up ? -step : step;
+    if ((up ? c > m : c < m) && fabs(limit - c) <= 0.05 * span) return c;
+  }
+  return limit;
+}
+
+/* rc_spread_reach_advice for a spread of key info written as text */
+static void rc_reach_advice(const rc_spread *s, const rc_param_info *info, const char *text,
+                            double limit, bool up, char *buf, size_t size) {
+  buf[0] = '\0';
+  if (!rc_spread_unbounded(s)) return;
+  bool normal = s->kind == RC_DIST_NORMAL;
+  const char *side = up ? "above" : "below", *inside = up ? "below" : "above";
+  double p = rc_spread_beyond(s, limit, up);
+  int n = snprintf(buf, size,
+                   "; the load checks a %s at its reach, %s (one sample in 1e9 lies beyond "
+                   "it): %s lies %s %.6g with probability %.2g",
+                   normal ? "normal" : "lognormal",
+                   normal ? "mean \xc2\xb1 6 sd" : "median/gsd^6 .. median*gsd^6", text, side,
+                   limit, p);
+  if (n < 0 || (size_t)n >= size) return;
+  /* its centre itself beyond the limit: no reshaping keeps it inside */
+  if (up ? !(s->mean < limit) : !(s->mean > limit)) {
+    snprintf(buf + n, size - (size_t)n, ". Its %s is itself %s it: expected a %s %s %.6g",
+             normal ? "mean" : "median", side, normal ? "mean" : "median", inside, limit);
+    return;
+  }
+  double c = rc_round_inside(limit, s->mean, up);
+  if (normal) {
+    /* the other end: its reach, or a round number inside the key's range */
+    double lo, hi;
+    rc_spread_reach(s, &lo, &hi);
+    double other = up ? s->mean - RC_SPREAD_SIGMAS * s->sd : s->mean + RC_SPREAD_SIGMAS * s->sd;
+    if (up ? !rc_above_lo(info, other) : !rc_below_hi(info, other))
+      other = rc_round_inside(up ? info->lo : info->hi, s->mean, !up);
+    snprintf(buf + n, size - (size_t)n,
+             ". To stay %s %.6g write truncnormal(%.15g, %.15g, %.15g, %.15g), a normal with "
+             "sd < %.6g, or uniform(lo, hi) with %s %s %.15g",
+             inside, limit, s->mean, s->sd, up ? other : c, up ? c : other,
+             fabs(limit - s->mean) / RC_SPREAD_SIGMAS, up ? "hi" : "lo", up ? "<=" : ">=", c);
+  } else {
+    double g = pow(fmax(limit / s->mean, s->mean / limit), 1.0 / RC_SPREAD_SIGMAS);
+    snprintf(buf + n, size - (size_t)n,
+             ". To stay %s %.6g write a lognormal with gsd < %.6g, or truncnormal(mean, sd, "
+             "lo, hi) or uniform(lo, hi) with %s %s %.15g",
+             inside, limit, g, up ? "hi" : "lo", up ? "<=" : ">=", c);
+  }
+}
+
+void rc_spread_reach_advice(const rc_spread *s, double limit, bool up, char *buf, size_t size) {
+  rc_reach_advice(s, &rc_param_infos[s->id], s->text, limit, up, buf, size);
 }
 
 /* SPEC 3.4 at the worst corner of all geometry spreads together: the chamfers
@@ -724,7 +838,7 @@ static rc_status rc_check_extremes(const rc_param_set *set, const rc_spread_set 
     const rc_spread *s = &sp->s[j];
     const rc_param_info *info = &rc_param_infos[s->id];
     double ends[2];
-    rc_spread_ends(s, &ends[0], &ends[1]);
+    rc_spread_reach(s, &ends[0], &ends[1]);
     for (int e = 0; e < 2; e++) {
       *work = *set;
       /* origins point into the set's own file names: into the copy's */

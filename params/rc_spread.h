@@ -24,6 +24,9 @@
 #ifndef RC_SPREAD_H
 #define RC_SPREAD_H
 
+#include <stdbool.h>
+#include <stddef.h>
+
 #include "params/rc_params.h"
 
 /* most spread inputs of one sweep */
@@ -74,5 +77,28 @@ double rc_spread_quantile(const rc_spread *s, double u);
 
 /* put value (documented unit) into the set's key of spread s */
 void rc_spread_apply(const rc_spread *s, rc_params *p, double value);
+
+/* how many sd (powers of gsd) of a normal (lognormal) the load checks: its reach */
+#define RC_SPREAD_SIGMAS 6.0
+
+/* the ends every check of the model takes spread s to reach (documented unit): a
+ * uniform's or truncnormal's bounds, a normal's mean -/+ 6 sd and a lognormal's
+ * median/gsd^6 and median*gsd^6, within the key's range. About one sample in
+ * 1e9 lies beyond one end of an unbounded spread's reach, which the load treats
+ * as never: a check that holds at the reach holds for the samples of a sweep */
+void rc_spread_reach(const rc_spread *s, double *lo, double *hi);
+
+/* true for a normal or lognormal: its reach is the 6-sd rule, not a bound it samples */
+bool rc_spread_unbounded(const rc_spread *s);
+
+/* the probability that spread s, sampled as batch samples it (truncated to its
+ * lo, hi), lies above limit (up) or below it */
+double rc_spread_beyond(const rc_spread *s, double limit, bool up);
+
+/* for a message about an unbounded spread s whose reach crosses limit (above it:
+ * up): the rule named, the probability that s actually crosses the limit, and what
+ * to write instead (a truncnormal with a bound inside the limit, a narrower
+ * spread, a uniform), as "; <text>"; empty for a bounded spread */
+void rc_spread_reach_advice(const rc_spread *s, double limit, bool up, char *buf, size_t size);
 
 #endif
