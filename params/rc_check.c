@@ -76,6 +76,12 @@ static double rc_reach(const rc_param_set *set, const rc_spread_set *sp, rc_para
   return v;
 }
 
+/* true when value id of the corner is an unbounded spread's 6-sd reach, not a
+ * value the user wrote (no unit hint for it) */
+static bool rc_at_reach(const rc_corner *c, rc_param_id id) {
+  return c->by[id] && rc_spread_unbounded(c->by[id]);
+}
+
 /* where spread s was written: "file:line" or "--set spread.key=dist" */
 static const char *rc_spread_where(const rc_spread *s, char *buf, size_t size) {
   if (!strcmp(s->file, "--set"))
@@ -160,7 +166,7 @@ static rc_status rc_check_cone_release(const rc_param_set *set, const rc_spread_
   char from[700], what[1600], rad[200] = "";
   rc_corner_from(set, &c, other, from, sizeof from);
   /* a bare angle written in radians (0.14 for 8 deg) releases when read as rad */
-  if (alpha < RC_PI / 2 && tan(alpha) > mu)
+  if (alpha < RC_PI / 2 && tan(alpha) > mu && !rc_at_reach(&c, RC_P_alpha_c))
     snprintf(rad, sizeof rad, "; %.15g rad is %.4g deg: if you meant rad, write \"%.15g rad\"",
              alpha, alpha * 180.0 / RC_PI, alpha);
   if (who == RC_P_alpha_c)
@@ -201,7 +207,7 @@ static rc_status rc_check_film(const rc_param_set *set, const rc_spread_set *sp,
   rc_corner_from(set, &c, outer, f_out, sizeof f_out);
   rc_corner_from(set, &c, RC_P_r1, f_r1, sizeof f_r1);
   /* a gap in mm written bare: h_cd/1000 is a thin film */
-  if (h / 1000.0 < width)
+  if (h / 1000.0 < width && !rc_at_reach(&c, RC_P_h_cd))
     snprintf(mm, sizeof mm, "; if you meant %.15g mm, write \"%.15g mm\" (%.15g m)", h, h,
              h / 1000.0);
   snprintf(what, sizeof what,

@@ -38,11 +38,6 @@ typedef struct rc_file_check {
 rc_status rc_file_load_run(const char *path, const char *const *overrides, int n_overrides,
                            rc_param_set *set, rc_spread_set *spread, rc_diag *diag);
 
-/* the physics the ranges of single keys cannot say (rc_file_load_run), on the
- * nominal set (sp NULL) or at the worst reach of the spreads of sp together (a
- * normal's mean +- 6 sd, rc_spread_reach): what cycle.per_gear's models pass too */
-rc_status rc_check_physics(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d);
-
 /* operating point k of a resolved spec (spec->pts[k]) of the tuned file's set:
  * its parameters and spreads (rc_file_load_run), the same controller.mode, its
  * own tune: section (if any) valid and with the same tunables and bounds, and

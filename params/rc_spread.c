@@ -828,6 +828,36 @@ static rc_status rc_check_corner(const rc_param_set *set, const rc_spread_set *s
       worst[RC_G_X_GEAR] * 1e3, depth * 1e3, stroke * 1e3);
 }
 
+/* "mean + 6 sd" or "median/gsd^6": the upper (up) or lower end of an unbounded
+ * spread's reach */
+static const char *rc_reach_end_name(const rc_spread *s, bool up) {
+  if (s->kind == RC_DIST_NORMAL) return up ? "mean + 6 sd" : "mean - 6 sd";
+  return up ? "median*gsd^6" : "median/gsd^6";
+}
+
+/* the last value between spread s's centre (valid) and its end (invalid) at
+ * which the set work (with s's value at the end) is still valid, by bisection to
+ * a relative 1e-12; false when the centre itself is invalid */
+static bool rc_validity_limit(const rc_spread *s, rc_param_set *work, double end,
+                              double *limit) {
+  rc_diag vd;
+  double ok = s->mean, bad = end;
+  rc_spread_apply(s, &work->p, ok);
+  bool valid = rc_params_validate(work, &vd) == RC_OK;
+  for (int i = 0; valid && i < 200 && fabs(bad - ok) > 1e-12 * fmax(fabs(ok), fabs(bad)); i++) {
+    double mid = ok + (bad - ok) / 2;
+    rc_spread_apply(s, &work->p, mid);
+    if (rc_params_validate(work, &vd) == RC_OK)
+      ok = mid;
+    else
+      bad = mid;
+  }
+  rc_spread_apply(s, &work->p, end);
+  /* the last valid value: a bound at it or inside it keeps the set valid */
+  *limit = ok;
+  return valid;
+}
+
 /* each spread alone at each of its ends (the others nominal) must pass
  * rc_params_validate; work is scratch for the modified set */
 static rc_status rc_check_extremes(const rc_param_set *set, const rc_spread_set *sp,
@@ -853,11 +883,21 @@ static rc_status rc_check_extremes(const rc_param_set *set, const rc_spread_set 
       }
       rc_spread_apply(s, &work->p, ends[e]);
       rc_status st = rc_params_validate(work, &vd);
-      if (st != RC_OK)
+      if (st == RC_OK) continue;
+      char advice[1000] = "";
+      double limit;
+      if (rc_spread_unbounded(s) && rc_validity_limit(s, work, ends[e], &limit))
+        rc_spread_reach_advice(s, limit, e == 1, advice, sizeof advice);
+      if (rc_spread_unbounded(s))
         return rc_spread_fail(diag, s, st,
-                              "at its %s end (%s = %.15g%s%s, the rest nominal) the parameter set "
-                              "is invalid: %s",
-                              end_name[e], s->path, ends[e], RC_SP_(info), vd.msg);
+                              "at its %s end, %s (%s = %.15g%s%s, the rest nominal), the "
+                              "parameter set is invalid: %s%s",
+                              end_name[e], rc_reach_end_name(s, e == 1), s->path, ends[e],
+                              RC_SP_(info), vd.msg, advice);
+      return rc_spread_fail(diag, s, st,
+                            "at its %s end (%s = %.15g%s%s, the rest nominal) the parameter set "
+                            "is invalid: %s",
+                            end_name[e], s->path, ends[e], RC_SP_(info), vd.msg);
     }
   }
   return RC_OK;
