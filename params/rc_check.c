@@ -137,15 +137,17 @@ static rc_status rc_corner_fail(rc_diag *d, const rc_param_set *set, const rc_co
     return rc_fail(d, status, rc_param_where(set, id, where, sizeof where), NULL,
                    rc_param_infos[id].path, "%s", what);
   rc_spread_where(s, where, sizeof where);
-  const char *u = rc_unit_text(rc_param_infos[id].unit), *sp = rc_unit_space(rc_param_infos[id].unit);
+  const char *u = rc_unit_text(rc_param_infos[id].unit);
+  const char *sp = rc_unit_space(rc_param_infos[id].unit);
   rc_spread_reach_advice(s, limit, up, advice, sizeof advice);
   if (!rc_spread_unbounded(s))
     return rc_fail(d, status, where, "spread.", s->path, "%s reaches %.15g%s%s: %s", s->text,
                    c->v[id], sp, u, what);
   const char *end = s->kind == RC_DIST_NORMAL ? (up ? "mean + 6 sd" : "mean - 6 sd")
                                               : (up ? "median*gsd^6" : "median/gsd^6");
-  return rc_fail(d, status, where, "spread.", s->path, "%s, taken at %s = %.6g%s%s: %s%s",
-                 s->text, end, c->v[id], sp, u, what, advice);
+  /* whole, then shortened in its paths (rc_diag_fail): the advice is its end */
+  return rc_diag_fail(d, status, "%s: spread.%s: %s, taken at %s = %.6g%s%s: %s%s", where,
+                      s->path, s->text, end, c->v[id], sp, u, what, advice);
 }
 
 /* the cone must release (model.md 4.5): the ring is pressed onto the cone with
@@ -207,9 +209,7 @@ static rc_status rc_check_film(const rc_param_set *set, const rc_spread_set *sp,
   rc_corner_from(set, &c, outer, f_out, sizeof f_out);
   rc_corner_from(set, &c, RC_P_r1, f_r1, sizeof f_r1);
   /* a gap in mm written bare: h_cd/1000 is a thin film */
-  if (h / 1000.0 < width && !rc_at_reach(&c, RC_P_h_cd))
-    snprintf(mm, sizeof mm, "; if you meant %.15g mm, write \"%.15g mm\" (%.15g m)", h, h,
-             h / 1000.0);
+  rc_units_mm_hint(mm, sizeof mm, h, h / 1000.0 < width && !rc_at_reach(&c, RC_P_h_cd));
   snprintf(what, sizeof what,
            "oil gap %.15g m is not thinner than the plates' friction ring is wide, %s - r1 = "
            "%.6g m (%s %.15g m from %s, r1 %.15g m from %s); expected h_cd < %s - r1: Liu's "
@@ -219,9 +219,86 @@ static rc_status rc_check_film(const rc_param_set *set, const rc_spread_set *sp,
   return rc_corner_fail(d, set, &c, RC_P_h_cd, RC_ERR_RANGE, what, width, true);
 }
 
+/* the cone's oil film is the gap the ring closes (model.md 3.2): over P1 the film
+ * thins from h0 at neutral to h_min at x_ring while the ring, pushed by the
+ * struts, moves at most x_ring towards the cone; an axial step d of a cone of
+ * angle alpha_c closes its normal gap by d sin(alpha_c), so h0 - h_min <= x_ring
+ * sin(alpha_c) (Table 2: 9 um against 0.35 mm). A film in mm written bare (0.01
+ * for 10 um read as 10 mm) is caught here */
+static rc_status rc_check_cone_gap(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
+  rc_corner c;
+  c.v[RC_P_h0] = rc_reach(set, sp, RC_P_h0, true, &c.by[RC_P_h0]);
+  c.v[RC_P_h_min] = rc_reach(set, sp, RC_P_h_min, false, &c.by[RC_P_h_min]);
+  c.v[RC_P_x_ring] = rc_reach(set, sp, RC_P_x_ring, false, &c.by[RC_P_x_ring]);
+  c.v[RC_P_alpha_c] = rc_reach(set, sp, RC_P_alpha_c, false, &c.by[RC_P_alpha_c]);
+  double h0 = c.v[RC_P_h0], hm = c.v[RC_P_h_min], x = c.v[RC_P_x_ring], alpha = c.v[RC_P_alpha_c];
+  double sa = sin(rc_units_to_si(alpha, rc_param_infos[RC_P_alpha_c].unit));
+  double closed = x * sa;
+  if (h0 - hm <= closed) return RC_OK;
+  rc_param_id who = rc_corner_blame(set, &c, RC_P_h0, RC_P_x_ring);
+  who = rc_corner_blame(set, &c, who, RC_P_alpha_c);
+  char f_h0[700], f_hm[700], f_x[700], f_a[700], what[4000], hint[300];
+  rc_corner_from(set, &c, RC_P_h0, f_h0, sizeof f_h0);
+  rc_corner_from(set, &c, RC_P_h_min, f_hm, sizeof f_hm);
+  rc_corner_from(set, &c, RC_P_x_ring, f_x, sizeof f_x);
+  rc_corner_from(set, &c, RC_P_alpha_c, f_a, sizeof f_a);
+  /* a film in mm written bare: h0/1000 is a gap the ring closes */
+  rc_units_mm_hint(hint, sizeof hint, h0,
+                   who == RC_P_h0 && !rc_at_reach(&c, RC_P_h0) && h0 / 1000.0 - hm <= closed &&
+                       h0 / 1000.0 >= hm);
+  snprintf(what, sizeof what,
+           "cone oil film h0 - h_min = %.6g m (h0 %.15g m from %s, h_min %.15g m from %s) is "
+           "more than the ring's approach over P1 closes, x_ring sin(alpha_c) = %.6g m (x_ring "
+           "%.15g m from %s, alpha_c %.15g deg from %s); expected h0 - h_min <= x_ring "
+           "sin(alpha_c): the film at neutral is the gap the ring closes on its way to the cone "
+           "(Table 2: 10 um - 1 um against 0.35 mm)%s",
+           h0 - hm, h0, f_h0, hm, f_hm, closed, x, f_x, alpha, f_a, hint);
+  /* the limit of the blamed key, the others as they are */
+  if (who == RC_P_h0)
+    return rc_corner_fail(d, set, &c, who, RC_ERR_GEOMETRY, what, hm + closed, true);
+  if (who == RC_P_x_ring)
+    return rc_corner_fail(d, set, &c, who, RC_ERR_GEOMETRY, what, sa > 0 ? (h0 - hm) / sa : x,
+                          false);
+  double ratio = x > 0 ? (h0 - hm) / x : 1;
+  return rc_corner_fail(d, set, &c, who, RC_ERR_GEOMETRY, what,
+                        ratio < 1 ? asin(ratio) * 180.0 / RC_PI : alpha, false);
+}
+
+/* the oil grooves (model.md 3.2) take part of the cone's film: K_CC = 1 + (1 -
+ * n_grooves)*a/b_i, b_i = b - n_grooves*a/2 > 0 (rc_params.c), must stay
+ * positive, or the grooves would cancel or reverse the film's torque in P1; a
+ * groove width in mm written bare (0.03 read as m) is caught here */
+static rc_status rc_check_grooves_film(const rc_param_set *set, const rc_spread_set *sp,
+                                       rc_diag *d) {
+  rc_corner c;
+  c.v[RC_P_a] = rc_reach(set, sp, RC_P_a, true, &c.by[RC_P_a]);
+  c.v[RC_P_b] = rc_reach(set, sp, RC_P_b, false, &c.by[RC_P_b]);
+  double a = c.v[RC_P_a], b = c.v[RC_P_b];
+  int n = set->p.n_grooves;
+  double b_i = b - n * a / 2, K_CC = 1.0 + (1.0 - n) * a / b_i;
+  if (!(b_i > 0) || K_CC > 0) return RC_OK;
+  /* (n_grooves >= 2 here) a below this keeps K_CC > 0 */
+  double a_max = b / (n / 2.0 + n - 1.0);
+  rc_param_id who = rc_corner_blame(set, &c, RC_P_a, RC_P_b);
+  char hint[300], what[2000], f_other[700];
+  rc_corner_from(set, &c, who == RC_P_a ? RC_P_b : RC_P_a, f_other, sizeof f_other);
+  rc_units_mm_hint(hint, sizeof hint, a,
+                   who == RC_P_a && !rc_at_reach(&c, RC_P_a) && a / 1000.0 < a_max);
+  snprintf(what, sizeof what,
+           "groove width a = %.15g m with cone width b = %.15g m and %d grooves (%s %s): K_CC "
+           "= 1 + (1 - n_grooves)*a/b_i = %.6g is not positive, so the grooves would cancel "
+           "the oil film's torque in P1; expected K_CC > 0, a < b/(1.5 n_grooves - 1) = %.6g m "
+           "(Table 2: a = 0.15 mm, b = 69.5 mm, K_CC = 0.9957)%s",
+           a, b, n, who == RC_P_a ? "b" : "a", f_other, K_CC, a_max, hint);
+  if (who == RC_P_a) return rc_corner_fail(d, set, &c, who, RC_ERR_GEOMETRY, what, a_max, true);
+  return rc_corner_fail(d, set, &c, who, RC_ERR_GEOMETRY, what, a * (1.5 * n - 1), false);
+}
+
 rc_status rc_check_physics(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
   rc_status st = rc_check_cone_release(set, sp, d);
   if (st == RC_OK) st = rc_check_film(set, sp, d);
+  if (st == RC_OK) st = rc_check_cone_gap(set, sp, d);
+  if (st == RC_OK) st = rc_check_grooves_film(set, sp, d);
   return st;
 }
 

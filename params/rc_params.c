@@ -54,26 +54,18 @@ int rc_param_find(const char *path) {
 
 rc_status rc_fail(rc_diag *d, rc_status status, const char *where, const char *prefix,
                   const char *key, const char *fmt, ...) {
-  /* written whole first: one too long for diag keeps its end (what to do), its
-   * longest words (paths) shortened by rc_diag_fail */
-  char msg[4096];
   int n;
   if (key)
-    n = snprintf(msg, sizeof msg, "%s: %s%s: ", where, prefix ? prefix : "", key);
+    n = snprintf(d->msg, sizeof d->msg, "%s: %s%s: ", where, prefix ? prefix : "", key);
   else
-    n = snprintf(msg, sizeof msg, "%s: ", where);
-  if (n >= 0 && (size_t)n < sizeof msg) {
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg + n, sizeof msg - (size_t)n, fmt, ap);
-    va_end(ap);
-  }
-  return rc_diag_fail(d, status, "%s", msg);
+    n = snprintf(d->msg, sizeof d->msg, "%s: ", where);
+  if (n < 0 || (size_t)n >= sizeof d->msg) return status;
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(d->msg + n, sizeof d->msg - (size_t)n, fmt, ap);
+  va_end(ap);
+  return status;
 }
-
-static bool rc_unitless(const char *unit) { return !strcmp(unit, "-") || !strcmp(unit, "steps"); }
-const char *rc_unit_space(const char *unit) { return rc_unitless(unit) ? "" : " "; }
-const char *rc_unit_text(const char *unit) { return rc_unitless(unit) ? "" : unit; }
 
 static bool rc_from_set(const char *file) { return file && strcmp(file, "--set") == 0; }
 
@@ -453,9 +445,8 @@ void rc_param_set_value(rc_params *p, rc_param_id id, int element, double value)
   RC_TYPE_OF(id)->set(RC_FIELD(p, id), element, value);
 }
 
-/* how directly the user gave a parameter: -1 for a value a check put there (a
- * cycle.per_gear entry's), 0 for --set, 1 + k for files[k] (the outermost file
- * first), large for a default */
+/* how directly the user gave a parameter: -1 for a cycle.per_gear value, 0 for
+ * --set, 1 + k for files[k] (the outermost file first), large for a default */
 static int rc_origin_rank(const rc_param_set *s, rc_param_id id) {
   const char *file = s->origin.file[id];
   if (s->origin.first[id]) return -1;
@@ -494,22 +485,26 @@ static rc_status rc_check_ranges(const rc_param_set *s, rc_diag *d) {
 
 /* ---- cross-field checks ---- */
 
-/* a < b (strict) or a <= b, both in the same unit; rule is the "expected" text */
+/* a < b (strict) or a <= b, both in the same unit; rule is the "expected" text;
+ * mm_a: a written bare in mm (a/1000 keeps the order) is blamed, with a hint */
 static rc_status rc_check_order(const rc_param_set *s, rc_diag *d, rc_status status, rc_param_id a,
-                                rc_param_id b, bool strict, const char *rule) {
+                                rc_param_id b, bool strict, const char *rule, bool mm_a) {
   double va = rc_param_get(&s->p, a, 0), vb = rc_param_get(&s->p, b, 0);
   if (strict ? va < vb : va <= vb) return RC_OK;
   rc_param_id pref[2] = {b, a};
-  rc_param_id who = rc_blame(s, pref, 2), other = who == a ? b : a;
-  char u[32], where[600];
+  char u[32], where[600], hint[300];
+  bool slip = mm_a && s->origin.file[a] && (strict ? va / 1000 < vb : va / 1000 <= vb);
+  rc_param_id who = rc_units_mm_hint(hint, sizeof hint, va, slip) ? a : rc_blame(s, pref, 2);
+  rc_param_id other = who == a ? b : a;
   rc_unit_sfx(&rc_param_infos[a], u, sizeof u);
   rc_origin_text(s, other, where, sizeof where);
   const char *rel = who == b ? (strict ? "greater than" : "greater than or equal to")
                              : (strict ? "less than" : "less than or equal to");
   return rc_param_fail(d, s, who, NULL, status,
-                       "%s = %.15g%s is not %s %s = %.15g%s (%s); expected %s",
+                       "%s = %.15g%s is not %s %s = %.15g%s (%s); expected %s%s",
                        rc_param_infos[who].key, rc_param_get(&s->p, who, 0), u, rel,
-                       rc_name_near(who, other), rc_param_get(&s->p, other, 0), u, where, rule);
+                       rc_name_near(who, other), rc_param_get(&s->p, other, 0), u, where, rule,
+                       hint);
 }
 
 /* one order between two parameters: a < b (strict) or a <= b, the status and
@@ -519,6 +514,7 @@ typedef struct rc_order {
   bool strict;
   rc_status status;
   const char *rule;
+  bool mm_a; /* a in m: a bare value in mm breaks the order (rc_check_order) */
 } rc_order;
 
 static const char rc_rule_travel[] = "x_ring < x_ring_free < x_gear < x_in";
@@ -526,42 +522,45 @@ static const char rc_rule_radii[] = "r1 < r2, r1 <= r_m <= r2 and r_e > r1";
 
 /* the orders of the geometry in turn: travel, cone, radii, spring */
 static const rc_order rc_orders[] = {
-    {RC_P_x_ring, RC_P_x_ring_free, true, RC_ERR_GEOMETRY, rc_rule_travel},
-    {RC_P_x_ring_free, RC_P_x_gear, true, RC_ERR_GEOMETRY, rc_rule_travel},
-    {RC_P_x_gear, RC_P_x_in, true, RC_ERR_GEOMETRY, rc_rule_travel},
-    {RC_P_h_min, RC_P_h0, false, RC_ERR_GEOMETRY, "h_min <= h0 (the film thins over P1)"},
-    {RC_P_S1, RC_P_S2, true, RC_ERR_RANGE, "S1 < S2 (mixed lubrication between them)"},
-    {RC_P_r1, RC_P_r2, true, RC_ERR_GEOMETRY, rc_rule_radii},
-    {RC_P_r1, RC_P_r_m, false, RC_ERR_GEOMETRY, rc_rule_radii},
-    {RC_P_r_m, RC_P_r2, false, RC_ERR_GEOMETRY, rc_rule_radii},
-    {RC_P_r1, RC_P_r_e, true, RC_ERR_GEOMETRY, rc_rule_radii},
+    {RC_P_x_ring, RC_P_x_ring_free, true, RC_ERR_GEOMETRY, rc_rule_travel, false},
+    {RC_P_x_ring_free, RC_P_x_gear, true, RC_ERR_GEOMETRY, rc_rule_travel, false},
+    {RC_P_x_gear, RC_P_x_in, true, RC_ERR_GEOMETRY, rc_rule_travel, false},
+    {RC_P_h_min, RC_P_h0, false, RC_ERR_GEOMETRY, "h_min <= h0 (the film thins over P1)", true},
+    {RC_P_S1, RC_P_S2, true, RC_ERR_RANGE, "S1 < S2 (mixed lubrication between them)", false},
+    {RC_P_r1, RC_P_r2, true, RC_ERR_GEOMETRY, rc_rule_radii, false},
+    {RC_P_r1, RC_P_r_m, false, RC_ERR_GEOMETRY, rc_rule_radii, false},
+    {RC_P_r_m, RC_P_r2, false, RC_ERR_GEOMETRY, rc_rule_radii, false},
+    {RC_P_r1, RC_P_r_e, true, RC_ERR_GEOMETRY, rc_rule_radii, false},
     {RC_P_y_max, RC_P_L_spring, true, RC_ERR_GEOMETRY,
-     "y_max < L_spring (the spring cannot be compressed to zero)"},
+     "y_max < L_spring (the spring cannot be compressed to zero)", true},
     {RC_P_L_spring, RC_P_L_spring0, false, RC_ERR_GEOMETRY,
-     "L_spring <= L_spring0 (the detent spring pushes, never pulls)"},
+     "L_spring <= L_spring0 (the detent spring pushes, never pulls)", false},
 };
 
 /* the first broken order reported */
 static rc_status rc_check_orders(const rc_param_set *s, rc_diag *d) {
   for (size_t i = 0; i < sizeof rc_orders / sizeof rc_orders[0]; i++) {
     const rc_order *o = &rc_orders[i];
-    rc_status st = rc_check_order(s, d, o->status, o->a, o->b, o->strict, o->rule);
+    rc_status st = rc_check_order(s, d, o->status, o->a, o->b, o->strict, o->rule, o->mm_a);
     if (st != RC_OK) return st;
   }
   return RC_OK;
 }
 
-/* the oil grooves leave a cone: b_i = b - n_grooves*a/2 > 0 in (4.9), (4.10) */
+/* the grooves leave a cone: b_i = b - n_grooves*a/2 > 0 in (4.9), (4.10), or a is mm */
 static rc_status rc_check_grooves(const rc_param_set *s, rc_diag *d) {
   const rc_params *p = &s->p;
   double b_i = p->b - p->n_grooves * p->a / 2;
   if (b_i > 0.0) return RC_OK;
   rc_param_id pref[3] = {RC_P_a, RC_P_n_grooves, RC_P_b};
+  char hint[300];
+  bool slip = rc_units_mm_hint(hint, sizeof hint, p->a,
+                               s->origin.file[RC_P_a] && p->b - p->n_grooves * p->a / 2000 > 0);
   return rc_param_fail(
-      d, s, rc_blame(s, pref, 3), NULL, RC_ERR_GEOMETRY,
+      d, s, slip ? RC_P_a : rc_blame(s, pref, 3), NULL, RC_ERR_GEOMETRY,
       "the grooves are wider than the cone: b - n_grooves*a/2 = %.15g m - %d*%.15g "
-      "m/2 = %.6g m; expected b > n_grooves*a/2",
-      p->b, p->n_grooves, p->a, b_i);
+      "m/2 = %.6g m; expected b > n_grooves*a/2%s",
+      p->b, p->n_grooves, p->a, b_i, hint);
 }
 
 /* the valve table: equal lengths, currents from >= 0 strictly increasing */
@@ -599,7 +598,7 @@ static rc_status rc_check_currents(const rc_param_set *s, rc_diag *d) {
   static const char rule[] = "controller currents within [-I_max, I_max]";
   static const rc_param_id ids[] = {RC_P_I_sync0, RC_P_I_sync, RC_P_I_override};
   for (size_t i = 0; i < sizeof ids / sizeof ids[0]; i++) {
-    rc_status st = rc_check_order(s, d, RC_ERR_RANGE, ids[i], RC_P_I_max, false, rule);
+    rc_status st = rc_check_order(s, d, RC_ERR_RANGE, ids[i], RC_P_I_max, false, rule, false);
     if (st != RC_OK) return st;
   }
   double hold = s->p.I_hold;
@@ -752,7 +751,8 @@ static rc_status rc_check_gears(const rc_param_set *s, rc_diag *d) {
 static rc_status rc_check_oil(const rc_param_set *s, rc_diag *d) {
   const rc_params *p = &s->p;
   rc_status st = rc_check_order(s, d, RC_ERR_RANGE, RC_P_nu100, RC_P_nu40, true,
-                                "oil.nu40 > oil.nu100 > 2 mm^2/s (the oil thins as it warms)");
+                                "oil.nu40 > oil.nu100 > 2 mm^2/s (the oil thins as it warms)",
+                                false);
   if (st != RC_OK || !p->T_oil.has) return st;
   for (int k = 0; k < 2; k++) {
     double T = k ? p->T_ref : p->T_oil.v, nu = rc_oil_nu(p, T);

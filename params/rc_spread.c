@@ -684,7 +684,9 @@ void rc_spread_reach(const rc_spread *s, double *lo, double *hi) {
   }
 }
 
-double rc_spread_beyond(const rc_spread *s, double limit, bool up) {
+/* the probability that spread s, sampled as batch samples it (truncated to its
+ * lo, hi), lies above limit (up) or below it */
+static double rc_spread_beyond(const rc_spread *s, double limit, bool up) {
   if (!rc_spread_unbounded(s)) {
     /* a bounded spread: the share of its interval beyond the limit (uniform), or
      * the truncated normal's mass there */
@@ -888,12 +890,15 @@ static rc_status rc_check_extremes(const rc_param_set *set, const rc_spread_set 
       double limit;
       if (rc_spread_unbounded(s) && rc_validity_limit(s, work, ends[e], &limit))
         rc_spread_reach_advice(s, limit, e == 1, advice, sizeof advice);
+      /* whole, then shortened in its paths (rc_diag_fail): the advice is its end */
+      char where[900];
       if (rc_spread_unbounded(s))
-        return rc_spread_fail(diag, s, st,
-                              "at its %s end, %s (%s = %.15g%s%s, the rest nominal), the "
-                              "parameter set is invalid: %s%s",
-                              end_name[e], rc_reach_end_name(s, e == 1), s->path, ends[e],
-                              RC_SP_(info), vd.msg, advice);
+        return rc_diag_fail(diag, st,
+                            "%s: spread.%s: at its %s end, %s (%s = %.15g%s%s, the rest nominal), "
+                            "the parameter set is invalid: %s%s",
+                            rc_where(s->file, s->line, s->path, s->text, where, sizeof where),
+                            s->path, end_name[e], rc_reach_end_name(s, e == 1), s->path, ends[e],
+                            RC_SP_(info), vd.msg, advice);
       return rc_spread_fail(diag, s, st,
                             "at its %s end (%s = %.15g%s%s, the rest nominal) the parameter set "
                             "is invalid: %s",

@@ -91,12 +91,9 @@ void rc_spread_reach(const rc_spread *s, double *lo, double *hi);
 /* true for a normal or lognormal: its reach is the 6-sd rule, not a bound it samples */
 bool rc_spread_unbounded(const rc_spread *s);
 
-/* the probability that spread s, sampled as batch samples it (truncated to its
- * lo, hi), lies above limit (up) or below it */
-double rc_spread_beyond(const rc_spread *s, double limit, bool up);
-
 /* for a message about an unbounded spread s whose reach crosses limit (above it:
- * up): the rule named, the probability that s actually crosses the limit, and what
+ * up): the rule named, the probability that s, sampled as batch samples it
+ * (truncated to its lo, hi), actually crosses the limit, and what
  * to write instead (a truncnormal with a bound inside the limit, a narrower
  * spread, a uniform), as "; <text>"; empty for a bounded spread */
 void rc_spread_reach_advice(const rc_spread *s, double limit, bool up, char *buf, size_t size);

@@ -6,6 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "params/rc_params_internal.h"
+
 /* physical dimensions of the documented units, with a phrase for messages */
 #define RC_DIM_LIST(X)                            \
   X(NONE, "a dimensionless number")               \
@@ -378,6 +380,18 @@ static double rc_bare_limit(const rc_unit *doc) {
   if (!doc || doc->dim != RC_DIM_ANGVEL || (doc->num == rpm->num && doc->den == rpm->den))
     return INFINITY;
   return rc_rescale(RC_BARE_ANGVEL_MAX_RPM, rpm, doc);
+}
+
+/* (rc_params_internal.h) messages print no unit for "-" and "steps" */
+static bool rc_unitless(const char *unit) { return !strcmp(unit, "-") || !strcmp(unit, "steps"); }
+const char *rc_unit_space(const char *unit) { return rc_unitless(unit) ? "" : " "; }
+const char *rc_unit_text(const char *unit) { return rc_unitless(unit) ? "" : unit; }
+
+bool rc_units_mm_hint(char *buf, size_t size, double v, bool fits) {
+  buf[0] = '\0';
+  if (fits)
+    snprintf(buf, size, "; if you meant %.15g mm, write \"%.15g mm\" (%.15g m)", v, v, v / 1000.0);
+  return fits;
 }
 
 bool rc_units_bare_plausible(double v, const char *doc_unit) {

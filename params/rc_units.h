@@ -79,6 +79,11 @@ void rc_units_accepted(const char *doc_unit, char *buf, size_t size);
  * doc_unit (only angular speeds have a limit, RC_BARE_ANGVEL_MAX_RPM) */
 bool rc_units_bare_plausible(double v, const char *doc_unit);
 
+/* the hint of a message that refuses a length v in m which a value in mm written
+ * bare explains, when fits (v/1000 would pass): "; if you meant V mm, write "V
+ * mm" (V/1000 m)", else ""; returns fits */
+bool rc_units_mm_hint(char *buf, size_t size, double v, bool fits);
+
 /* size that holds every text of rc_units_exact (with its terminating zero) */
 #define RC_EXACT_TEXT_MAX 32
 
