@@ -486,16 +486,16 @@ static rc_status rc_check_ranges(const rc_param_set *s, rc_diag *d) {
 /* ---- cross-field checks ---- */
 
 /* a < b (strict) or a <= b, both in the same unit; rule is the "expected" text;
- * mm_a: a written bare in mm (a/1000 keeps the order) is blamed, with a hint */
+ * mm_a: a blamed value of a that a/1000 (mm written bare) fixes gets a hint */
 static rc_status rc_check_order(const rc_param_set *s, rc_diag *d, rc_status status, rc_param_id a,
                                 rc_param_id b, bool strict, const char *rule, bool mm_a) {
   double va = rc_param_get(&s->p, a, 0), vb = rc_param_get(&s->p, b, 0);
   if (strict ? va < vb : va <= vb) return RC_OK;
   rc_param_id pref[2] = {b, a};
+  rc_param_id who = rc_blame(s, pref, 2), other = who == a ? b : a;
   char u[32], where[600], hint[300];
-  bool slip = mm_a && s->origin.file[a] && (strict ? va / 1000 < vb : va / 1000 <= vb);
-  rc_param_id who = rc_units_mm_hint(hint, sizeof hint, va, slip) ? a : rc_blame(s, pref, 2);
-  rc_param_id other = who == a ? b : a;
+  rc_units_mm_hint(hint, sizeof hint, va,
+                   mm_a && who == a && (strict ? va / 1000 < vb : va / 1000 <= vb));
   rc_unit_sfx(&rc_param_infos[a], u, sizeof u);
   rc_origin_text(s, other, where, sizeof where);
   const char *rel = who == b ? (strict ? "greater than" : "greater than or equal to")
@@ -553,11 +553,11 @@ static rc_status rc_check_grooves(const rc_param_set *s, rc_diag *d) {
   double b_i = p->b - p->n_grooves * p->a / 2;
   if (b_i > 0.0) return RC_OK;
   rc_param_id pref[3] = {RC_P_a, RC_P_n_grooves, RC_P_b};
+  rc_param_id who = rc_blame(s, pref, 3);
   char hint[300];
-  bool slip = rc_units_mm_hint(hint, sizeof hint, p->a,
-                               s->origin.file[RC_P_a] && p->b - p->n_grooves * p->a / 2000 > 0);
+  rc_units_mm_hint(hint, sizeof hint, p->a, who == RC_P_a && p->b - p->n_grooves * p->a / 2000 > 0);
   return rc_param_fail(
-      d, s, slip ? RC_P_a : rc_blame(s, pref, 3), NULL, RC_ERR_GEOMETRY,
+      d, s, who, NULL, RC_ERR_GEOMETRY,
       "the grooves are wider than the cone: b - n_grooves*a/2 = %.15g m - %d*%.15g "
       "m/2 = %.6g m; expected b > n_grooves*a/2%s",
       p->b, p->n_grooves, p->a, b_i, hint);

@@ -886,6 +886,9 @@ static rc_status rc_check_extremes(const rc_param_set *set, const rc_spread_set 
       rc_spread_apply(s, &work->p, ends[e]);
       rc_status st = rc_params_validate(work, &vd);
       if (st == RC_OK) continue;
+      /* a 6-sd reach is no value the user wrote: no unit hint for it */
+      char *hint = rc_spread_unbounded(s) ? strstr(vd.msg, RC_UNITS_MM_HINT_START) : NULL;
+      if (hint) *hint = '\0';
       char advice[1000] = "";
       double limit;
       if (rc_spread_unbounded(s) && rc_validity_limit(s, work, ends[e], &limit))

@@ -390,7 +390,8 @@ const char *rc_unit_text(const char *unit) { return rc_unitless(unit) ? "" : uni
 bool rc_units_mm_hint(char *buf, size_t size, double v, bool fits) {
   buf[0] = '\0';
   if (fits)
-    snprintf(buf, size, "; if you meant %.15g mm, write \"%.15g mm\" (%.15g m)", v, v, v / 1000.0);
+    snprintf(buf, size, RC_UNITS_MM_HINT_START "%.15g mm, write \"%.15g mm\" (%.15g m)", v, v,
+             v / 1000.0);
   return fits;
 }
 

@@ -83,6 +83,7 @@ bool rc_units_bare_plausible(double v, const char *doc_unit);
  * bare explains, when fits (v/1000 would pass): "; if you meant V mm, write "V
  * mm" (V/1000 m)", else ""; returns fits */
 bool rc_units_mm_hint(char *buf, size_t size, double v, bool fits);
+#define RC_UNITS_MM_HINT_START "; if you meant "
 
 /* size that holds every text of rc_units_exact (with its terminating zero) */
 #define RC_EXACT_TEXT_MAX 32

@@ -193,9 +193,9 @@ static void test_cone_release(void **state) {
               "spread:\n  synchronizer.alpha_c: uniform(6, 8)\n"
               "  synchronizer.mu_solid: uniform(0.09, 0.11)\n",
               RC_ERR_RANGE, 3, "spread.synchronizer.alpha_c", "(the spread at ");
-  /* a normal reaches mean - 6 sd: 8 - 6*0.5 = 5 deg < 5.143 */
+  /* a normal is taken at mean - 6 sd: 8 - 6*0.5 = 5 deg < 5.143 */
   check_fails(f, "spread:\n  synchronizer.alpha_c: normal(8, 0.5)\n", RC_ERR_RANGE, 3,
-              "spread.synchronizer.alpha_c", "reaches 5 deg");
+              "spread.synchronizer.alpha_c", "normal(8, 0.5), taken at mean - 6 sd = 5 deg");
   check_passes(f, "spread:\n  synchronizer.alpha_c: normal(8, 0.4)\n");
 }
 
@@ -224,6 +224,100 @@ static void test_oil_film(void **state) {
               "spread.clutch_drag.h_cd", "reaches 0.01 m: oil gap");
 }
 
+/* the message of rc_params_check_file(thesis, one --set) contains every needle */
+static void set_fails(fx *f, const char *set, rc_status want, const char *const *needles) {
+  rc_status st = rc_params_check_file(f->t->thesis, RC_OVERRIDES(set), f->fc, &f->t->diag);
+  if (st != want) print_error("status %d (%s), wanted %d\n", st, f->t->diag.msg, want);
+  assert_int_equal(st, want);
+  for (int i = 0; needles[i]; i++) assert_has(f->t->diag.msg, needles[i]);
+}
+
+/* review9b F-D: a normal spread whose mean + 6 sd crosses a model limit is refused
+ * with the rule named, the probability it really crosses, and what to write
+ * instead; each suggestion passes. By hand: tan 8 deg = 0.140541, P(normal(0.09,
+ * 0.0085) > 0.140541) = Q(5.946) = 1.37e-9, sd < (0.140541 - 0.09)/6 = 0.00842347;
+ * lognormal(0.41 mm, 3) above r2 - r1 = 9.5 mm: Q(ln(23.17)/ln 3) = 0.00211,
+ * gsd < 23.17^(1/6) = 1.68846 */
+static void test_normal_reach_advice(void **state) {
+  fx *f = *state;
+  set_fails(f, "spread.synchronizer.mu_solid=normal(0.09, 0.0085)", RC_ERR_RANGE,
+            (const char *const[]){
+                "--set spread.synchronizer.mu_solid=normal(0.09, 0.0085): "
+                "spread.synchronizer.mu_solid: normal(0.09, 0.0085), taken at mean + 6 sd = 0.141",
+                "the cone self-locks",
+                "the load checks a normal at its reach, mean \xc2\xb1 6 sd",
+                "lies above 0.140541 with probability 1.4e-09",
+                "write truncnormal(0.09, 0.0085, 0.039, 0.14), a normal with sd < 0.00842347, or "
+                "uniform(lo, hi) with hi <= 0.14",
+                NULL});
+  check_passes(f, "spread:\n  synchronizer.mu_solid: truncnormal(0.09, 0.0085, 0.039, 0.14)\n");
+  check_passes(f, "spread:\n  synchronizer.mu_solid: normal(0.09, 0.0084)\n");
+  check_passes(f, "spread:\n  synchronizer.mu_solid: uniform(0.06, 0.14)\n");
+  /* the angle side: P(normal(8, 0.5) < 5.143 deg) = Q(5.714) = 5.5e-9 */
+  check_fails(f, "spread:\n  synchronizer.alpha_c: normal(8, 0.5)\n", RC_ERR_RANGE, 3,
+              "spread.synchronizer.alpha_c", "lies below 5.14276 with probability 5.5e-09");
+  check_fails(f, "spread:\n  synchronizer.alpha_c: normal(8, 0.5)\n", RC_ERR_RANGE, 3,
+              "spread.synchronizer.alpha_c", "write truncnormal(8, 0.5, 5.2, 11)");
+  check_passes(f, "spread:\n  synchronizer.alpha_c: truncnormal(8, 0.5, 5.2, 11)\n");
+  /* a lognormal: its rule, no truncnormal of the same shape, and no mm hint for
+   * a value the user did not write */
+  check_fails(f, "spread:\n  clutch_drag.h_cd: lognormal(0.41 mm, 3)\n", RC_ERR_RANGE, 3,
+              "spread.clutch_drag.h_cd",
+              "at its reach, median/gsd^6 .. median*gsd^6 (one sample in 1e9 lies beyond it): "
+              "lognormal(0.41 mm, 3) lies above 0.0095 with probability 0.0021. To stay below "
+              "0.0095 write a lognormal with gsd < 1.68846");
+  assert_null(strstr(f->t->diag.msg, "if you meant"));
+  check_passes(f, "spread:\n  clutch_drag.h_cd: lognormal(0.41 mm, 1.68)\n");
+  /* a bounded spread reaches its bound: no 6-sd rule to name */
+  check_fails(f, "spread:\n  synchronizer.mu_solid: truncnormal(0.09, 0.01, 0.05, 0.15)\n",
+              RC_ERR_RANGE, 3, "spread.synchronizer.mu_solid",
+              "truncnormal(0.09, 0.01, 0.05, 0.15) reaches 0.15: cone friction");
+  assert_null(strstr(f->t->diag.msg, "6 sd"));
+}
+
+/* the cone's oil film is the gap the ring closes over P1: h0 - h_min <= x_ring
+ * sin(alpha_c) = 2.5 mm * sin 8 deg = 0.347933 mm (model.md 3.2); Table 2's
+ * film, 10 um at neutral, written in mm as a bare number is 10 mm */
+static void test_cone_gap(void **state) {
+  fx *f = *state;
+  check_fails(f, "synchronizer:\n  h0: 0.01\n", RC_ERR_GEOMETRY, 3, "synchronizer.h0",
+              "more than the ring's approach over P1 closes, x_ring sin(alpha_c) = 0.000347933 m");
+  check_fails(f, "synchronizer:\n  h0: 0.01\n", RC_ERR_GEOMETRY, 3, "synchronizer.h0",
+              "expected h0 - h_min <= x_ring sin(alpha_c)");
+  check_fails(f, "synchronizer:\n  h0: 0.01\n", RC_ERR_GEOMETRY, 3, "synchronizer.h0",
+              "if you meant 0.01 mm, write \"0.01 mm\" (1e-05 m)");
+  check_passes(f, "synchronizer:\n  h0: 0.01 mm\n");
+  /* the bound from both sides: 0.349 mm - 1 um > 0.3479 mm, 0.348 mm - 1 um below */
+  check_fails(f, "synchronizer:\n  h0: 0.35 mm\n", RC_ERR_GEOMETRY, 3, "synchronizer.h0",
+              "h0 - h_min = 0.000349 m");
+  check_passes(f, "synchronizer:\n  h0: 0.348 mm\n");
+  /* a steeper cone closes more: sin 10 deg * 2.5 mm = 0.434 mm */
+  check_passes(f, "synchronizer:\n  h0: 0.35 mm\n  alpha_c: 10\n");
+  /* a spread that reaches it, named with its rule (h0 normal(0.3 mm, 0.01 mm):
+   * 0.36 mm; the limit 0.348933 mm is 4.893 sd above the mean, P = 4.96e-7) */
+  check_fails(f, "spread:\n  synchronizer.h0: normal(0.3 mm, 0.01 mm)\n", RC_ERR_GEOMETRY, 3,
+              "spread.synchronizer.h0", "taken at mean + 6 sd = 0.00036 m: cone oil film");
+  assert_has(f->t->diag.msg, "with probability 5e-07");
+}
+
+/* the grooves must leave the film its torque: K_CC = 1 + (1 - n)*a/b_i > 0 with
+ * b_i = b - n*a/2, i.e. a < b/(1.5 n - 1) = 69.5 mm/3.5 = 19.857 mm for 3
+ * grooves; Table 2's 0.15 mm groove written bare in mm as 0.03 (30 um) is 30 mm */
+static void test_grooves_film(void **state) {
+  fx *f = *state;
+  check_fails(f, "synchronizer:\n  a: 0.03\n", RC_ERR_GEOMETRY, 3, "synchronizer.a",
+              "K_CC = 1 + (1 - n_grooves)*a/b_i = -1.44898 is not positive");
+  check_fails(f, "synchronizer:\n  a: 0.03\n", RC_ERR_GEOMETRY, 3, "synchronizer.a",
+              "expected K_CC > 0, a < b/(1.5 n_grooves - 1) = 0.0198571 m");
+  check_fails(f, "synchronizer:\n  a: 0.03\n", RC_ERR_GEOMETRY, 3, "synchronizer.a",
+              "if you meant 0.03 mm, write \"0.03 mm\"");
+  check_fails(f, "synchronizer:\n  a: 0.0199\n", RC_ERR_GEOMETRY, 3, "synchronizer.a",
+              "is not positive");
+  check_passes(f, "synchronizer:\n  a: 0.0198\n");
+  /* one or no groove takes nothing from the film */
+  check_passes(f, "synchronizer:\n  a: 0.03\n  n_grooves: 1\n");
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, setup, teardown)
 
 int main(void) {
@@ -235,6 +329,9 @@ int main(void) {
       T(test_tune),
       T(test_cone_release),
       T(test_oil_film),
+      T(test_normal_reach_advice),
+      T(test_cone_gap),
+      T(test_grooves_film),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -241,7 +241,8 @@ static void test_bad_keys(void **state) {
   want_error(f, events_of(f, cycle_file(f, "k6.yaml", csv, "  per_gear: {2: {scenario.w_cc: 100}}\n", "")),
              "cycle.per_gear.2.scenario.w_cc", "set by the cycle");
   want_error(f, events_of(f, cycle_file(f, "k7.yaml", csv, "  per_gear: {2: {synchronizer.x_ring: 0.009}}\n", "")),
-             "cycle.per_gear.2", "not valid");
+             "k7.yaml:4: cycle.per_gear.2.synchronizer.x_ring: x_ring = 0.009 m is not less than "
+             "x_ring_free", "(the model of target gear 2)");
   want_error(f, events_of(f, cycle_file(f, "k8.yaml", csv, "  oil: cold\n", "")),
              "k8.yaml:4: cycle.oil", "none");
   want_error(f, events_of(f, cycle_file(f, "k9.yaml", csv, "  vehicle: {r_dyn: 0}\n", "")),
@@ -266,6 +267,50 @@ static void test_bad_keys(void **state) {
   char want[256];
   snprintf(want, sizeof want, "cannot read the speed trace %s/nothere.csv: ", f->t->dir);
   want_error(f, events_of(f, k12), "k12.yaml:3: cycle.speed: ", want);
+}
+
+/* review9b F-H: each gear's model with its per_gear values passes every check
+ * the same keys get at top level, blamed on the per_gear entry's line and key:
+ * 0.14 deg (8 deg written in rad, tan 0.14 deg = 0.00244 < mu_solid 0.09) self-
+ * locks; a 0.41 mm clutch gap written bare is 0.41 m > r2 - r1 = 9.5 mm; 10 mm
+ * of cone film is more than x_ring sin 8 deg = 0.348 mm closes; each passes
+ * with its unit written */
+static void test_per_gear_model_checks(void **state) {
+  fx *f = *state;
+  const char *csv = "t_s,v_kmh\n0,0\n1,50\n";
+  want_error(f, events_of(f, cycle_file(f, "m1.yaml", csv,
+                                        "  per_gear: {2: {synchronizer.alpha_c: 0.14}}\n", "")),
+             "m1.yaml:4: cycle.per_gear.2.synchronizer.alpha_c: cone angle 0.14 deg",
+             "the cone self-locks");
+  assert_true(strstr(f->t->diag.msg, "if you meant rad, write \"0.14 rad\" (the model of target "
+                                     "gear 2)") != NULL);
+  assert_int_equal(rc_status_exit_code(events_of(f, cycle_file(f, "m1.yaml", csv,
+                                        "  per_gear: {2: {synchronizer.alpha_c: 0.14}}\n", ""))),
+                   2);
+  assert_int_equal(events_of(f, cycle_file(f, "m2.yaml", csv,
+                                           "  per_gear: {2: {synchronizer.alpha_c: 0.14 rad}}\n",
+                                           "")),
+                   RC_OK);
+  want_error(f, events_of(f, cycle_file(f, "m3.yaml", csv,
+                                        "  per_gear: {3: {clutch_drag.h_cd: 0.41}}\n", "")),
+             "m3.yaml:4: cycle.per_gear.3.clutch_drag.h_cd: oil gap 0.41 m",
+             "if you meant 0.41 mm, write \"0.41 mm\"");
+  want_error(f, events_of(f, cycle_file(f, "m4.yaml", csv,
+                                        "  per_gear: {4: {synchronizer.h0: 0.01}}\n", "")),
+             "m4.yaml:4: cycle.per_gear.4.synchronizer.h0: cone oil film",
+             "if you meant 0.01 mm");
+  /* with the spreads: a per_gear angle that self-locks only at a spread's reach,
+   * 0.09 + 6*0.0025 = 0.105 (tan 6.1 deg = 0.10687 releases, tan 5.9 deg =
+   * 0.10334 does not), blamed on the spread with its 6-sd rule */
+  assert_int_equal(events_of(f, cycle_file(f, "m5.yaml", csv,
+                                           "  per_gear: {2: {synchronizer.alpha_c: 6.1}}\n",
+                                           "spread:\n  synchronizer.mu_solid: normal(0.09, 0.0025)\n")),
+                   RC_OK);
+  want_error(f, events_of(f, cycle_file(f, "m6.yaml", csv,
+                                        "  per_gear: {2: {synchronizer.alpha_c: 5.9}}\n",
+                                        "spread:\n  synchronizer.mu_solid: normal(0.09, 0.0025)\n")),
+             "cycle.per_gear.2: the model of target gear 2 with its per_gear values is not valid",
+             "taken at mean + 6 sd = 0.105");
 }
 
 /* spreads on keys the cycle sets: one error naming them all */
@@ -331,7 +376,7 @@ int main(void) {
       T(test_wltc_check_values), T(test_oil_by_hand),   T(test_repeat_doubles),
       T(test_constant_speed),    T(test_stays_in_seventh), T(test_oil_none),
       T(test_per_gear),          T(test_bad_traces),    T(test_bad_keys),
-      T(test_spread_on_cycle_keys), T(test_reference),
+      T(test_spread_on_cycle_keys), T(test_reference), T(test_per_gear_model_checks),
       cmocka_unit_test(test_print_set),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

@@ -168,6 +168,35 @@ static void test_cone_checks(void **state) {
               "expected y_max < L_spring");
 }
 
+/* a length in m that breaks an order and is plausible only in mm asks for its
+ * unit: Table 2's 1 um film (0.001 mm) written bare is 1 mm > h0 = 10 um; a
+ * 0.5 mm detent travel is 0.5 m > L_spring = 40 mm; a 0.15 mm groove is 0.15 m,
+ * 3 grooves wider than b = 69.5 mm; each is right as mm */
+static void test_mm_hints(void **state) {
+  rc_tmp *t = *state;
+  check_fails(t, "synchronizer:\n  h_min: 0.001\n", RC_ERR_GEOMETRY, 3, "synchronizer.h_min",
+              "h_min = 0.001 m is not less than or equal to h0 = 1e-05 m");
+  assert_has(t->diag.msg, "expected h_min <= h0 (the film thins over P1); if you meant 0.001 "
+                          "mm, write \"0.001 mm\" (1e-06 m)");
+  check_passes(t, "synchronizer:\n  h_min: 0.001 mm\n");
+  /* not when mm would not fix it (2 cm as mm is 20 um > 10 um) */
+  check_fails(t, "synchronizer:\n  h_min: 0.02\n", RC_ERR_GEOMETRY, 3, "synchronizer.h_min",
+              "expected h_min <= h0");
+  assert_null(strstr(t->diag.msg, "if you meant"));
+  /* nor for a value too small (h0 below the default h_min: no slip explains it) */
+  check_fails(t, "synchronizer:\n  h0: 5e-7\n", RC_ERR_GEOMETRY, 3, "synchronizer.h0",
+              "expected h_min <= h0");
+  assert_null(strstr(t->diag.msg, "if you meant"));
+  check_fails(t, "synchronizer:\n  y_max: 0.5\n", RC_ERR_GEOMETRY, 3, "synchronizer.y_max",
+              "expected y_max < L_spring (the spring cannot be compressed to zero); if you "
+              "meant 0.5 mm, write \"0.5 mm\" (0.0005 m)");
+  check_passes(t, "synchronizer:\n  y_max: 0.5 mm\n");
+  check_fails(t, "synchronizer:\n  a: 0.15\n", RC_ERR_GEOMETRY, 3, "synchronizer.a",
+              "b - n_grooves*a/2 = 0.0695 m - 3*0.15 m/2 = -0.1555 m; expected b > "
+              "n_grooves*a/2; if you meant 0.15 mm, write \"0.15 mm\" (0.00015 m)");
+  check_passes(t, "synchronizer:\n  a: 0.15 mm\n");
+}
+
 static void test_clutch_radii(void **state) {
   rc_tmp *t = *state;
   const char *rule = "expected r1 < r2, r1 <= r_m <= r2 and r_e > r1";
@@ -716,6 +745,7 @@ int main(void) {
       T(test_get_set),
       T(test_travel_order),
       T(test_cone_checks),
+      T(test_mm_hints),
       T(test_clutch_radii),
       T(test_valve_table),
       T(test_current_limits),

@@ -650,7 +650,7 @@ static void test_single_key_extremes(void **state) {
   /* a normal's ends are mean -/+ 6 sd: 0.104 + 6*0.0005 = 0.107 m passes r2 = 0.106 m
    * (its lo end 0.101 m is fine) */
   spread_fails(f, "  clutch_drag.r_m: normal(0.104, 0.0005)\n", RC_ERR_GEOMETRY, 3,
-               "clutch_drag.r_m", "at its hi end (clutch_drag.r_m = 0.107 m");
+               "clutch_drag.r_m", "at its hi end, mean + 6 sd (clutch_drag.r_m = 0.107 m");
   assert_has(f->t->diag.msg, "the parameter set is invalid: ");
   assert_has(f->t->diag.msg, "expected r1 < r2, r1 <= r_m <= r2");
   /* 0.10125 -/+ 6*0.0005 = [0.09825, 0.10425] m lies within [r1, r2] */
@@ -676,6 +676,80 @@ static rc_spread make(const char *key, rc_dist_kind kind, double mean, double sd
   s.lo = lo;
   s.hi = hi;
   return s;
+}
+
+/* the reach every check takes (rc_spread_reach): bounds, mean -/+ 6 sd,
+ * median/gsd^6 .. median*gsd^6 (1.1^6 = 1.771561), within the key's range */
+static void test_reach(void **state) {
+  (void)state;
+  double lo, hi;
+  rc_spread s = make("synchronizer.mu_solid", RC_DIST_UNIFORM, 0, 0, 0.06, 0.1);
+  rc_spread_reach(&s, &lo, &hi);
+  assert_true(lo == 0.06 && hi == 0.1);
+  s = make("synchronizer.mu_solid", RC_DIST_TRUNCNORMAL, 0.09, 0.01, 0.06, 0.1);
+  rc_spread_reach(&s, &lo, &hi);
+  assert_true(lo == 0.06 && hi == 0.1);
+  assert_false(rc_spread_unbounded(&s));
+  s = make("synchronizer.mu_solid", RC_DIST_NORMAL, 0.09, 0.0085, 0, 2);
+  rc_spread_reach(&s, &lo, &hi);
+  assert_true(fabs(lo - 0.039) < TOL && fabs(hi - 0.141) < TOL);
+  assert_true(rc_spread_unbounded(&s));
+  /* clipped to the key's range [0, 2] */
+  s = make("synchronizer.mu_solid", RC_DIST_NORMAL, 0.09, 0.02, 0, 2);
+  rc_spread_reach(&s, &lo, &hi);
+  assert_true(lo == 0 && fabs(hi - 0.21) < TOL);
+  s = make("synchronizer.k_spring", RC_DIST_LOGNORMAL, 80, 1.1, 0, 1e9);
+  rc_spread_reach(&s, &lo, &hi);
+  assert_true(fabs(lo - 80 / 1.771561) < 1e-9 && fabs(hi - 80 * 1.771561) < 1e-9);
+  /* no advice for a bounded spread */
+  char buf[600] = "x";
+  s = make("synchronizer.mu_solid", RC_DIST_UNIFORM, 0, 0, 0.06, 0.15);
+  rc_spread_reach_advice(&s, 0.14, true, buf, sizeof buf);
+  assert_string_equal(buf, "");
+}
+
+/* an unbounded spread refused at its reach says the rule, the probability of
+ * really crossing and what to write; each suggestion loads. By hand: P(normal(
+ * 0.0315, 0.006) < 0) = Q(5.25) = 7.6e-8; P(normal(2.5, 0.2) mm > 3.5 mm) =
+ * Q(5) = 2.87e-7, sd < 1 mm/6; P(lognormal(2.5 mm, 1.1) > 3.5 mm) =
+ * Q(ln 1.4/ln 1.1) = 2.08e-4, gsd < 1.4^(1/6) = 1.05768 */
+static void test_reach_advice(void **state) {
+  fx *f = *state;
+  /* mean - 6 sd below the key's range */
+  spread_fails(f, "  clutch_drag.mu_cd: normal(0.0315, 0.006)\n", RC_ERR_RANGE, 3,
+               "clutch_drag.mu_cd", "mean - 6 sd = -0.0045 Pa s is outside the range");
+  assert_has(f->t->diag.msg, "the load checks a normal at its reach, mean \xc2\xb1 6 sd");
+  assert_has(f->t->diag.msg, "normal(0.0315, 0.006) lies below 0 with probability 7.6e-08");
+  assert_has(f->t->diag.msg, "write truncnormal(0.0315, 0.006, 0.001, 0.0675), a normal with sd "
+                             "< 0.00525, or uniform(lo, hi) with lo >= 0.001");
+  assert_int_equal(
+      load_spread(f, "a.yaml", "  clutch_drag.mu_cd: truncnormal(0.0315, 0.006, 0.001, 0.0675)\n",
+                  NULL, 0),
+      RC_OK);
+  /* mean + 6 sd past another key (x_ring < x_ring_free = 3.5 mm): the limit found */
+  spread_fails(f, "  synchronizer.x_ring: normal(2.5 mm, 0.2 mm)\n", RC_ERR_GEOMETRY, 3,
+               "synchronizer.x_ring", "at its hi end, mean + 6 sd (synchronizer.x_ring = 0.0037 m");
+  assert_has(f->t->diag.msg, "lies above 0.0035 with probability 2.9e-07");
+  assert_has(f->t->diag.msg, "write truncnormal(0.0025, 0.0002, 0.0013, 0.00349), a normal with "
+                             "sd < 0.000166667");
+  assert_int_equal(load_spread(f, "b.yaml",
+                               "  synchronizer.x_ring: truncnormal(0.0025, 0.0002, 0.0013, 0.00349)\n",
+                               NULL, 0),
+                   RC_OK);
+  assert_int_equal(load_spread(f, "c.yaml", "  synchronizer.x_ring: normal(2.5 mm, 0.166 mm)\n",
+                               NULL, 0),
+                   RC_OK);
+  spread_fails(f, "  synchronizer.x_ring: lognormal(2.5 mm, 1.1)\n", RC_ERR_GEOMETRY, 3,
+               "synchronizer.x_ring", "at its hi end, median*gsd^6");
+  assert_has(f->t->diag.msg, "lies above 0.0035 with probability 0.00021");
+  assert_has(f->t->diag.msg, "write a lognormal with gsd < 1.05768");
+  assert_int_equal(load_spread(f, "d.yaml", "  synchronizer.x_ring: lognormal(2.5 mm, 1.057)\n",
+                               NULL, 0),
+                   RC_OK);
+  /* a 6-sd reach is no value written in mm: no unit hint (h_min <= h0 = 10 um) */
+  spread_fails(f, "  synchronizer.h_min: normal(8e-6, 0.5e-6)\n", RC_ERR_GEOMETRY, 3,
+               "synchronizer.h_min", "h_min <= h0");
+  assert_null(strstr(f->t->diag.msg, "if you meant"));
 }
 
 /* u over (0, 1): i/1000 and the far ends */
@@ -951,6 +1025,8 @@ int main(void) {
       T(test_quantile_uniform),
       T(test_quantile_normal),
       T(test_quantile_truncnormal),
+      T(test_reach),
+      T(test_reach_advice),
       T(test_quantile_lognormal),
       T(test_quantile_open_end),
       T(test_apply),

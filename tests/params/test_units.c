@@ -444,6 +444,22 @@ static void test_decimal_comma(void **state) {
   parse_fails("5, mm", "m", RC_ERR_UNIT, "unknown unit");
 }
 
+/* the mm hint: the value as written, its unit, what it is in m; empty when the
+ * mm reading would not fix the check; and the text it reads back as is the
+ * value in m (0.41 mm = 0.00041 m) */
+static void test_mm_hint(void **state) {
+  (void)state;
+  char buf[300] = "x", err[300];
+  assert_false(rc_units_mm_hint(buf, sizeof buf, 0.41, false));
+  assert_string_equal(buf, "");
+  assert_true(rc_units_mm_hint(buf, sizeof buf, 0.41, true));
+  assert_string_equal(buf, "; if you meant 0.41 mm, write \"0.41 mm\" (0.00041 m)");
+  assert_int_equal(strncmp(buf, RC_UNITS_MM_HINT_START, strlen(RC_UNITS_MM_HINT_START)), 0);
+  double v = 0;
+  assert_int_equal(rc_units_parse("0.41 mm", "m", &v, err, sizeof err), RC_OK);
+  assert_true(fabs(v - 0.00041) < 1e-18);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_display),
@@ -455,7 +471,7 @@ int main(void) {
       cmocka_unit_test(test_temperature),        cmocka_unit_test(test_oil_units),
       cmocka_unit_test(test_exact_forms),        cmocka_unit_test(test_exact_round_trip),
       cmocka_unit_test(test_exact_value),        cmocka_unit_test(test_bare_angular_speed),
-      cmocka_unit_test(test_decimal_comma),
+      cmocka_unit_test(test_decimal_comma),      cmocka_unit_test(test_mm_hint),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
