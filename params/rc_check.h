@@ -33,8 +33,12 @@ typedef struct rc_file_check {
  * load that batch, tune and `params check` share; errors name file, line, key.
  * Both the nominal set and the worst reach of the spreads must pass the physics
  * the ranges of single keys cannot say: a cone that releases, tan(alpha_c) >
- * mu_solid (model.md 4.5), and a thin clutch oil film, h_cd < r2 - r1 (r_e - r1
- * for the full drag model; model.md 3.2) */
+ * mu_solid (model.md 4.5), a thin clutch oil film, h_cd < r2 - r1 (r_e - r1
+ * for the full drag model), a cone film the ring's approach closes, h0 - h_min <=
+ * x_ring sin(alpha_c), and grooves that leave the film its torque, K_CC > 0
+ * (model.md 3.2); the spreads at their reach (rc_spread_reach), a normal's or
+ * lognormal's refusal naming the 6-sd rule, its real probability and what to
+ * write instead (rc_spread_reach_advice) */
 rc_status rc_file_load_run(const char *path, const char *const *overrides, int n_overrides,
                            rc_param_set *set, rc_spread_set *spread, rc_diag *diag);
 

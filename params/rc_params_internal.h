@@ -94,8 +94,9 @@ rc_status rc_spread_int(const rc_param_info *info, const void *f, char *err, siz
 rc_status rc_spread_signal(const rc_param_info *info, const void *f, char *err, size_t size);
 
 /* (rc_check.c) the physics the ranges of single keys cannot say, which
- * rc_file_load_run checks: the cone releases, tan(alpha_c) > mu_solid, and the
- * clutch oil gap is a thin film, h_cd < r2 - r1; on the nominal set (sp NULL) or
+ * rc_file_load_run checks (rc_check.h): the cone releases, the clutch oil gap is
+ * a thin film, the cone film is a gap the ring closes, the grooves leave the film
+ * its torque; on the nominal set (sp NULL) or
  * at the worst reach of the spreads of sp together (rc_spread_reach: a normal's
  * mean +- 6 sd). rc_cycle_check runs it on each cycle.per_gear model too */
 struct rc_spread_set;
