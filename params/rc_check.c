@@ -275,8 +275,10 @@ static rc_status rc_check_grooves_film(const rc_param_set *set, const rc_spread_
   c.v[RC_P_b] = rc_reach(set, sp, RC_P_b, false, &c.by[RC_P_b]);
   double a = c.v[RC_P_a], b = c.v[RC_P_b];
   int n = set->p.n_grooves;
-  double b_i = b - n * a / 2, K_CC = 1.0 + (1.0 - n) * a / b_i;
-  if (!(b_i > 0) || K_CC > 0) return RC_OK;
+  double b_i = b - n * a / 2;
+  if (!(b_i > 0)) return RC_OK; /* rc_params_validate's, and each spread end's */
+  double K_CC = 1.0 + (1.0 - n) * a / b_i;
+  if (K_CC > 0) return RC_OK;
   /* (n_grooves >= 2 here) a below this keeps K_CC > 0 */
   double a_max = b / (n / 2.0 + n - 1.0);
   rc_param_id who = rc_corner_blame(set, &c, RC_P_a, RC_P_b);
