@@ -124,13 +124,35 @@ static void rc_report_print(const rc_report_result *res) {
     rc_report_format_rate(res->failure_rate, r, sizeof r);
     rc_report_format_ci(res->failure_rate, res->failure_lo, res->failure_hi, lo, hi, sizeof lo);
     const char *of = res->rate_of ? res->rate_of : "samples";
-    printf("  failure rate %s (%ld of %s%ld %s did not engage; 95 %% interval %s .. %s)\n",
-           r, res->failures, res->rate_of ? "the " : "", res->n, of, lo, hi);
-    rc_report_format_rate(res->blockout_rate, r, sizeof r);
-    rc_report_format_ci(res->blockout_rate, res->blockout_lo, res->blockout_hi, lo, hi,
-                        sizeof lo);
-    printf("  block-out rate %s (%ld of %s%ld %s; 95 %% interval %s .. %s)\n", r,
-           res->blockouts, res->rate_of ? "the " : "", res->n, of, lo, hi);
+    if (res->neyman) {
+      /* Neyman-allocated strata: the stratified estimates; the counts are no estimate */
+      const long count[2] = {res->failures, res->blockouts};
+      const char *what[2] = {"failure rate", "block-out rate"};
+      for (int k = 0; k < 2; k++) {
+        rc_report_format_rate(res->strat_rate[k], r, sizeof r);
+        rc_report_format_ci(res->strat_rate[k], res->strat_lo[k], res->strat_hi[k], lo, hi,
+                            sizeof lo);
+        printf("  %s %s (stratified estimate over %d strata of z, Neyman allocation; 95 %% "
+               "interval %s .. %s; the plain %ld of %ld weight the strata by their sample counts "
+               "and are no estimate)\n",
+               what[k], r, res->strata, lo, hi, count[k], res->n);
+      }
+    } else {
+      printf("  failure rate %s (%ld of %s%ld %s did not engage; 95 %% interval %s .. %s)\n",
+             r, res->failures, res->rate_of ? "the " : "", res->n, of, lo, hi);
+      rc_report_format_rate(res->blockout_rate, r, sizeof r);
+      rc_report_format_ci(res->blockout_rate, res->blockout_lo, res->blockout_hi, lo, hi,
+                          sizeof lo);
+      printf("  block-out rate %s (%ld of %s%ld %s; 95 %% interval %s .. %s)\n", r,
+             res->blockouts, res->rate_of ? "the " : "", res->n, of, lo, hi);
+      if (res->strata > 0) {
+        rc_report_format_rate(res->strat_rate[0], r, sizeof r);
+        rc_report_format_ci(res->strat_rate[0], res->strat_lo[0], res->strat_hi[0], lo, hi,
+                            sizeof lo);
+        printf("  stratified on z over %d strata: failure rate %s (95 %% interval %s .. %s)\n",
+               res->strata, r, lo, hi);
+      }
+    }
     /* a sweep that did not finish says so, as the page does */
     if (res->status[0] && strcmp(res->status, "done") != 0 && !res->prefix)
       printf("  the sweep is %s: %ld of its %ld samples are reported, not a prefix of its "

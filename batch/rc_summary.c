@@ -715,23 +715,45 @@ static void rc_print_blocking(const rc_summary *s, FILE *out) {
   }
 }
 
+/* a Neyman-allocated stratified sweep: its plain rates weight the strata by
+ * their sample counts and are no estimate; the headline is the stratified one */
+static bool rc_summary_neyman(const rc_summary *s) { return s->stratified && s->strata.neyman; }
+
 void rc_summary_print(const rc_summary *s, FILE *out) {
   rc_outcome fl[RC_OUTCOME_COUNT_];
   int nf = rc_failing(s, fl);
-  rc_pct_text t = rc_pct_interval(s->failure_rate, s->failure_lo, s->failure_hi);
-  fprintf(out, "failure rate    %s %%  (%ld of %s%ld %s did not engage; 95 %% "
-               "Wilson interval %s %% .. %s %%)\n",
-          t.est, s->failures, s->rate_of ? "the " : "", s->simulated,
-          s->rate_of ? s->rate_of : "simulated samples", t.lo, t.hi);
+  rc_pct_text t;
+  if (rc_summary_neyman(s)) {
+    const rc_strata_rate *sf = &s->strata.failure;
+    t = rc_pct_interval(sf->p, sf->lo, sf->hi);
+    fprintf(out, "failure rate    %s %%  (stratified estimate over %d strata of z, Neyman "
+                 "allocation; 95 %% interval %s %% .. %s %%; the plain %ld of %ld simulated "
+                 "samples that did not engage weight the strata by their sample counts and are no "
+                 "estimate)\n",
+            t.est, s->strata.K, t.lo, t.hi, s->failures, s->simulated);
+  } else {
+    t = rc_pct_interval(s->failure_rate, s->failure_lo, s->failure_hi);
+    fprintf(out, "failure rate    %s %%  (%ld of %s%ld %s did not engage; 95 %% "
+                 "Wilson interval %s %% .. %s %%)\n",
+            t.est, s->failures, s->rate_of ? "the " : "", s->simulated,
+            s->rate_of ? s->rate_of : "simulated samples", t.lo, t.hi);
+  }
   if (s->rate_note) fprintf(out, "  (%s)\n", s->rate_note);
   for (int f = 0; f < nf; f++) {
     t = rc_pct_interval(s->rate[fl[f]], s->rate_lo[fl[f]], s->rate_hi[fl[f]]);
     fprintf(out, "  %-14s %10ld  %s %%  (%s %% .. %s %%)\n", rc_outcome_name(fl[f]),
             s->rate_of ? s->rate_count[fl[f]] : s->count[fl[f]], t.est, t.lo, t.hi);
   }
-  t = rc_pct_interval(s->blockout_rate, s->blockout_lo, s->blockout_hi);
-  fprintf(out, "block-out rate  %s %%  (95 %% Wilson interval %s %% .. %s %%)\n", t.est, t.lo,
-          t.hi);
+  if (rc_summary_neyman(s)) {
+    const rc_strata_rate *sb = &s->strata.blockout;
+    t = rc_pct_interval(sb->p, sb->lo, sb->hi);
+    fprintf(out, "block-out rate  %s %%  (stratified estimate, 95 %% interval %s %% .. %s %%)\n",
+            t.est, t.lo, t.hi);
+  } else {
+    t = rc_pct_interval(s->blockout_rate, s->blockout_lo, s->blockout_hi);
+    fprintf(out, "block-out rate  %s %%  (95 %% Wilson interval %s %% .. %s %%)\n", t.est, t.lo,
+            t.hi);
+  }
   rc_print_blocking(s, out);
   if (s->stratified) rc_strata_print(&s->strata, out);
   fprintf(out, "\noutcomes of %ld samples\n", s->n);
@@ -868,13 +890,26 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   if (s->run_status)
     fprintf(out, "\"status\": \"%s\", \"committed\": %ld, \"planned\": %ld, ", s->run_status,
             s->n, s->run_planned);
+  /* the headline rates: a Neyman allocation's stratified estimates (the plain
+   * ones beside them, named as such) */
+  const bool ney = rc_summary_neyman(s);
+  const rc_strata_rate *sf = &s->strata.failure, *sb = &s->strata.blockout;
   fputs("\"failure_rate\": ", out);
-  rc_json_number(out, s->failure_rate);
+  rc_json_number(out, ney ? sf->p : s->failure_rate);
   fputs(", \"failure_ci\": [", out);
-  rc_json_number(out, s->failure_lo);
+  rc_json_number(out, ney ? sf->lo : s->failure_lo);
   fputs(", ", out);
-  rc_json_number(out, s->failure_hi);
+  rc_json_number(out, ney ? sf->hi : s->failure_hi);
   fprintf(out, "], \"failures\": %ld, \"simulated\": %ld, ", s->failures, s->simulated);
+  if (ney) {
+    fputs("\"rates_are\": \"stratified (Neyman allocation: failures / simulated weight the "
+          "strata by their sample counts and are no estimate)\", \"failure_rate_plain\": ",
+          out);
+    rc_json_number(out, s->failure_rate);
+    fputs(", \"blockout_rate_plain\": ", out);
+    rc_json_number(out, s->blockout_rate);
+    fputs(", ", out);
+  }
   if (s->rate_of) {
     fputs("\"rate_of\": ", out);
     rc_json_string(out, s->rate_of);
@@ -895,11 +930,11 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     first = false;
   }
   fputs("}, \"blockout_rate\": ", out);
-  rc_json_number(out, s->blockout_rate);
+  rc_json_number(out, ney ? sb->p : s->blockout_rate);
   fputs(", \"blockout_ci\": [", out);
-  rc_json_number(out, s->blockout_lo);
+  rc_json_number(out, ney ? sb->lo : s->blockout_lo);
   fputs(", ", out);
-  rc_json_number(out, s->blockout_hi);
+  rc_json_number(out, ney ? sb->hi : s->blockout_hi);
   fputs("], ", out);
   rc_json_warnings(s, out);
   if (s->stratified) rc_strata_json(&s->strata, out);

@@ -160,6 +160,13 @@ static void rc_rep_result(const rc_rep_parts *p, rc_report_result *res) {
   res->blockout_rate = r->rate;
   res->blockout_lo = r->lo;
   res->blockout_hi = r->hi;
+  res->strata = w->strat ? w->strata : 0;
+  res->neyman = w->strat && w->neyman;
+  for (int k = 0; k < 2; k++) {
+    res->strat_rate[k] = w->s_rate[k];
+    res->strat_lo[k] = w->s_lo[k];
+    res->strat_hi[k] = w->s_hi[k];
+  }
   if (w->z >= 0 && w->failures > 0) res->z_p = w->z_p;
   if (w->z >= 0 && w->failures > 0 && w->z_window) {
     const rc_rep_bins *b = &w->zt;

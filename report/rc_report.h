@@ -58,6 +58,11 @@ typedef struct rc_report_result {
   long failures;                   /* samples that did not engage (rc_outcome_is_failure) */
   double failure_rate;             /* failures / simulated samples (NaN without samples) */
   double failure_lo, failure_hi;   /* its 95 % Wilson interval */
+  /* a stratified sweep's estimates (strata > 0), [0] failure, [1] block-out; with
+   * a Neyman allocation (neyman) the rates above are no estimate */
+  int strata;
+  bool neyman;
+  double strat_rate[2], strat_lo[2], strat_hi[2];
   long blockouts;                  /* BLOCKOUT samples */
   double blockout_rate;            /* blockouts / n (NaN without samples) */
   double blockout_lo, blockout_hi; /* its 95 % Wilson interval */

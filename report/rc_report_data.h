@@ -118,6 +118,12 @@ typedef struct rc_rep_sweep {
   long simulated;           /* samples simulated (all but INVALID) */
   long failures;            /* every simulated sample that did not engage */
   double frate, flo, fhi;   /* failure rate and its 95 % Wilson interval */
+  /* a stratified sweep's estimates from its summary table (SPEC 8.2): [0] the
+   * failure rate, [1] the block-out rate; with a Neyman allocation the plain
+   * rates above weight the strata by their sample counts and are no estimate */
+  bool strat, neyman;
+  int strata;
+  double s_rate[2], s_lo[2], s_hi[2];
   rc_rep_outcome oc[RC_OUTCOME_COUNT_];
   rc_rep_stat metric[RC_REP_N_METRICS];
   /* the summary table; sum_ok: it matches the committed samples, else sum_fresh:

@@ -62,15 +62,41 @@ static void rc_rep_rate_card(FILE *f, bool good, const char *k, const char *id, 
   fprintf(f, "</div><div class=\"d\">");
 }
 
-/* how often: every sample that did not engage, by outcome; of them the block-outs */
+/* a stratified sweep's estimate k (0 failure, 1 block-out) after a card's counts:
+ * with a Neyman allocation it is the card's value and the counts are no estimate */
+static void rc_rep_strata_detail(FILE *f, const rc_rep_sweep *w, int k) {
+  if (!w->strat) return;
+  char r[48], lo[48], hi[48];
+  rc_report_format_rate(w->s_rate[k], r, sizeof r);
+  rc_report_format_ci(w->s_rate[k], w->s_lo[k], w->s_hi[k], lo, hi, sizeof lo);
+  if (w->neyman)
+    rc_html_printf(f,
+                   " (Neyman allocation over %d strata of z: these counts weight the strata by "
+                   "their sample counts and are no estimate); the stratified estimate %s, 95 %% "
+                   "interval %s – %s",
+                   w->strata, r, lo, hi);
+  else
+    rc_html_printf(f, "; stratified on z over %d strata: %s, 95 %% interval %s – %s", w->strata,
+                   r, lo, hi);
+}
+
+/* how often: every sample that did not engage, by outcome; of them the block-outs
+ * (a Neyman-allocated stratified sweep: its stratified estimates) */
 static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
   char lo[48], hi[48];
+  const bool ney = w->strat && w->neyman;
   /* how often: every sample that did not engage, by outcome */
-  rc_rep_rate_card(f, !w->failures, "How often: failure rate", "failure-rate", w->frate);
+  rc_rep_rate_card(f, !w->failures, "How often: failure rate", "failure-rate",
+                   ney ? w->s_rate[0] : w->frate);
   rc_report_format_ci(w->frate, w->flo, w->fhi, lo, hi, sizeof lo);
-  rc_html_printf(f, "%ld of %s%ld %s did not engage; 95 %% Wilson interval %s – %s",
-                 w->failures, w->rate_of ? "the " : "", w->n, w->rate_of ? w->rate_of : "samples",
-                 lo, hi);
+  if (ney)
+    rc_html_printf(f, "%ld of %s%ld %s did not engage", w->failures, w->rate_of ? "the " : "",
+                   w->n, w->rate_of ? w->rate_of : "samples");
+  else
+    rc_html_printf(f, "%ld of %s%ld %s did not engage; 95 %% Wilson interval %s – %s",
+                   w->failures, w->rate_of ? "the " : "", w->n,
+                   w->rate_of ? w->rate_of : "samples", lo, hi);
+  rc_rep_strata_detail(f, w, 0);
   int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
   for (int q = 0; q < nf; q++) {
     char rr[48];
@@ -80,11 +106,17 @@ static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
   }
   fputs("</div></div>\n", f);
 
-  rc_rep_rate_card(f, !w->blockouts, "Of them: block-out rate", "blockout-rate", w->rate);
+  rc_rep_rate_card(f, !w->blockouts, "Of them: block-out rate", "blockout-rate",
+                   ney ? w->s_rate[1] : w->rate);
   rc_report_format_ci(w->rate, w->lo, w->hi, lo, hi, sizeof lo);
-  rc_html_printf(f, "%ld of %s%ld simulated %s block out; 95 %% Wilson interval %s – %s",
-                 w->blockouts, w->rate_of ? "the " : "", w->simulated,
-                 w->rate_of ? w->rate_of : "samples", lo, hi);
+  if (ney)
+    rc_html_printf(f, "%ld of %s%ld simulated %s block out", w->blockouts,
+                   w->rate_of ? "the " : "", w->simulated, w->rate_of ? w->rate_of : "samples");
+  else
+    rc_html_printf(f, "%ld of %s%ld simulated %s block out; 95 %% Wilson interval %s – %s",
+                   w->blockouts, w->rate_of ? "the " : "", w->simulated,
+                   w->rate_of ? w->rate_of : "samples", lo, hi);
+  rc_rep_strata_detail(f, w, 1);
   fputs("</div></div>\n", f);
 }
 

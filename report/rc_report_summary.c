@@ -92,6 +92,20 @@ static void rc_rep_on_worst_row(rc_rep_sweep *w, const rc_summary_row *r) {
   }
 }
 
+/* a row of the stratified estimates: the rates, their intervals, the strata */
+static void rc_rep_on_strata_row(rc_rep_sweep *w, const rc_summary_row *r) {
+  const int k = strcmp(r->name, "failure_rate") == 0 ? 0
+                : strcmp(r->name, "blockout_rate") == 0 ? 1 : -1;
+  if (k < 0) {
+    if (strcmp(r->stat, "strata") == 0 && isfinite(r->value)) w->strata = (int)r->value;
+    return;
+  }
+  w->strat = true;
+  if (strcmp(r->stat, "rate") == 0) w->s_rate[k] = r->value;
+  else if (strcmp(r->stat, "lo95") == 0) w->s_lo[k] = r->value;
+  else if (strcmp(r->stat, "hi95") == 0) w->s_hi[k] = r->value;
+}
+
 static int rc_rep_on_summary(void *user, const rc_summary_row *r) {
   rc_rep_sweep *w = user;
   w->sum_present = true;
@@ -118,12 +132,19 @@ static int rc_rep_on_summary(void *user, const rc_summary_row *r) {
       w->in[j].mw_z = fabs(r->value);
   } else if (strcmp(r->section, "worst") == 0) {
     rc_rep_on_worst_row(w, r);
+  } else if (strcmp(r->section, "stratified") == 0) {
+    rc_rep_on_strata_row(w, r);
   }
   return 0;
 }
 
 rc_status rc_rep_summary_read(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
   w->sum_n = -1;
+  w->strat = false;
+  for (int k = 0; k < 2; k++) w->s_rate[k] = w->s_lo[k] = w->s_hi[k] = NAN;
+  /* the allocation: the dump's "strata: K neyman n_1,...,n_K" line */
+  const char *sl = w->run.params_dump ? strstr(w->run.params_dump, "\nstrata: ") : NULL;
+  w->neyman = sl && strncmp(sl + strcspn(sl + 9, " \n") + 9, " neyman ", 8) == 0;
   return rc_store_read_summary(s, rc_rep_on_summary, w, diag);
 }
 

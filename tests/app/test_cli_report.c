@@ -263,6 +263,72 @@ static void test_report_interrupted(void **state) {
   assert_null(strstr(c->out, "the sweep is"));
 }
 
+#define BLOCKOUT_COLD RC_SOURCE_DIR "/params/scenarios/downshift_3_2_blockout_cold.yaml"
+
+/* the value of data-value="..." after id="ID" on the page */
+static double card_value(const char *html, const char *id) {
+  char key[64];
+  snprintf(key, sizeof key, "id=\"%s\" data-value=\"", id);
+  const char *p = strstr(html, key);
+  assert_non_null(p);
+  return strtod(p + strlen(key), NULL);
+}
+
+/* a stratified sweep's report: with a Neyman allocation the headline (stdout and
+ * the page's cards) is the stratified estimate batch printed, not the plain
+ * count, which weights the strata by their sample counts (here 174 of 400 =
+ * 43.5 % against the estimate 37.3 %); with proportional strata the plain rate
+ * stays the headline and the stratified one is shown beside it */
+static void test_report_stratified(void **state) {
+  rc_fx *fx = *state;
+  char pl[PATH_MAX], ny[PATH_MAX], pr[PATH_MAX], dir[PATH_MAX];
+  rc_cmd *c = RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "200", "--seed", "2", "--out",
+                  in_dir(fx, "pl.db", pl), "--quiet");
+  want_exit(c, 0);
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8", "--neyman", pl,
+          "--samples", "400", "--out", in_dir(fx, "ny.db", ny), "--quiet", "--json");
+  want_exit(c, 0);
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const rc_jvalue *fr = rc_json_member(rc_json_member(j, "stratified"), "failure_rate");
+  const double est = jnum_at(fr, "rate", __FILE__, __LINE__);
+  const double plain = jnum_at(j, "failure_rate_plain", __FILE__, __LINE__);
+  assert_true(fabs(est - plain) > 0.02); /* the case tells the two apart */
+  /* batch's JSON headline is the estimate too, the plain rate named as such */
+  assert_true(jnum_at(j, "failure_rate", __FILE__, __LINE__) == est);
+  assert_true(plain == jnum_at(j, "failures", __FILE__, __LINE__) /
+                           jnum_at(j, "simulated", __FILE__, __LINE__));
+  assert_non_null(strstr(c->out, "\"rates_are\": \"stratified (Neyman allocation"));
+  c = RUN(fx, "report", ny, "--out", in_dir(fx, "nyrep", dir));
+  want_exit(c, 0);
+  want_has(c->out, "  failure rate ");
+  want_has(c->out, " (stratified estimate over 8 strata of z, Neyman allocation; 95 % interval ");
+  want_has(c->out, "; the plain ");
+  char page[PATH_MAX + 32];
+  snprintf(page, sizeof page, "%s/report.html", dir);
+  char *html = read_text(page);
+  assert_non_null(html);
+  assert_true(card_value(html, "failure-rate") == est);
+  assert_non_null(strstr(html, "are no estimate); the stratified estimate "));
+  free(html);
+  /* proportional strata */
+  c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8", "--samples",
+          "400", "--out", in_dir(fx, "pr.db", pr), "--quiet", "--json");
+  want_exit(c, 0);
+  j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const double pplain = jnum_at(j, "failure_rate", __FILE__, __LINE__);
+  assert_null(strstr(c->out, "failure_rate_plain"));
+  c = RUN(fx, "report", pr, "--out", in_dir(fx, "prrep", dir));
+  want_exit(c, 0);
+  want_has(c->out, " did not engage; 95 % interval ");
+  want_has(c->out, "\n  stratified on z over 8 strata: failure rate ");
+  snprintf(page, sizeof page, "%s/report.html", dir);
+  html = read_text(page);
+  assert_non_null(html);
+  assert_true(card_value(html, "failure-rate") == pplain);
+  assert_non_null(strstr(html, "; stratified on z over 8 strata: "));
+  free(html);
+}
+
 /* every option is in the help texts */
 static void test_help(void **state) {
   rc_fx *fx = *state;
@@ -291,6 +357,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_sim_plot, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_help, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_interrupted, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_stratified, fx_setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
