@@ -410,13 +410,35 @@ static int rc_tune_setup(const rc_tune_opts *o, bool talk, rc_tune_job **job) {
   return rc_status_exit_code(st);
 }
 
+/* a write that failed (a full disk): what is safe, and the way on. The history
+ * and the outputs are moved into place only once complete, so none is left to
+ * refuse the same command run again */
+static void rc_tune_write_note(const rc_tune_opts *o, const rc_tune_outcome *r) {
+  /* the tune's tables exist once its setup is done (a resume's: before) */
+  bool kept = o->db && rc_cli_is_sqlite(o->db) && (o->resume || r->failed_at != RC_TUNE_AT_SETUP);
+  if (kept)
+    fprintf(stderr,
+            "railcal tune: %d evaluation%s committed in %s and safe (the write that failed was "
+            "rolled back; no history or output file was left); once there is room (or the "
+            "error is mended), continue with the same command and --resume\n",
+            r->committed, r->committed == 1 ? " is" : "s are", o->db);
+  else
+    fprintf(stderr,
+            "railcal tune: %s (no history or output file was left); once there is room (or "
+            "the error is mended), run the same command again\n",
+            o->db ? "no evaluation was done yet"
+                  : "without --db nothing was kept to resume from (give --db FILE to make a "
+                    "tune resumable)");
+}
+
 /* the exit code of a failed run (the error printed by rank 0) */
 static int rc_tune_failed(rc_status st, const rc_tune_outcome *r, const rc_diag *diag,
-                          bool talk, volatile sig_atomic_t *stop) {
+                          const rc_tune_opts *o, bool talk, volatile sig_atomic_t *stop) {
   char who[96];
   if (talk)
     fprintf(stderr, "railcal tune: %s%s\n",
             r->failed_at == RC_TUNE_AT_SETUP ? "" : rc_rank0_text(who, sizeof who), diag->msg);
+  if (talk && st == RC_ERR_WRITE) rc_tune_write_note(o, r);
   if (r->failed_at == RC_TUNE_AT_SETUP) return rc_status_exit_code(st);
   if (r->failed_at == RC_TUNE_AT_OPTIMIZER)
     return !strcmp(r->status, "interrupted") ? (*stop ? rc_cli_stop_code() : 1)
@@ -437,7 +459,7 @@ static int rc_tune_run(rc_tune_job *job, const rc_tune_opts *o, bool talk, rc_tu
   rc_status st = rc_tune_job_run(job, r, &diag);
   if (st != RC_OK && db_new && r->failed_at != RC_TUNE_AT_RUN) rc_discard_db(o->db);
   rc_cli_stop_release();
-  return st == RC_OK ? 0 : rc_tune_failed(st, r, &diag, talk, stop);
+  return st == RC_OK ? 0 : rc_tune_failed(st, r, &diag, o, talk, stop);
 }
 
 /* the trade-off front after the first calibration: 0 or the exit code */

@@ -13,6 +13,7 @@
 
 #include <errno.h>
 #include <limits.h>
+#include <sys/stat.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -361,11 +362,18 @@ rc_status rc_tune_write_dcm(const char *path, const rc_tune_spec *spec,
   return rc_commit_tmp(f, tmp, path, overwrite, diag);
 }
 
-/* ---- the history CSV ---- */
+/* ---- the history CSV ----
+ *
+ * Written under a temporary name beside it (flushed row by row, so a look at
+ * it shows the run so far) and moved into place when the tune closes it: a
+ * tune that fails (a full disk) leaves no history as if complete, and no file
+ * that refuses the same command run again. */
 
 struct rc_tune_csv {
   FILE *f;
   char path[PATH_MAX];
+  char tmp[PATH_MAX + 32];
+  bool overwrite;
   int n;
   bool has_con;  /* constraints: the violation column is filled */
   bool failed;
@@ -375,35 +383,54 @@ static void rc_csv_num(FILE *f, double v) {
   if (!isnan(v)) fprintf(f, "%.17g", v);
 }
 
+/* a write of the history that failed with err: a full disk says so; RC_ERR_WRITE */
+static rc_status rc_csv_fail(rc_tune_csv *c, int err, rc_diag *diag) {
+  c->failed = true;
+  snprintf(diag->msg, sizeof diag->msg, "%s while writing the history %.900s: %s",
+           err == ENOSPC || err == EDQUOT ? "disk full" : "error", c->path,
+           strerror(err ? err : EIO));
+  return RC_ERR_WRITE;
+}
+
+/* the buffered rows out to the file; RC_OK or rc_csv_fail */
+static rc_status rc_csv_flush(rc_tune_csv *c, rc_diag *diag) {
+  errno = 0;
+  if (fflush(c->f) == 0 && !ferror(c->f)) return RC_OK;
+  return rc_csv_fail(c, errno, diag);
+}
+
 rc_status rc_tune_csv_open(const char *path, const rc_tune_spec *spec, bool overwrite,
                            rc_tune_csv **out, rc_diag *diag) {
   *out = NULL;
+  struct stat sb;
+  if (overwrite && rc_is_database(path)) return rc_database_refused(path, diag);
+  if (!overwrite && lstat(path, &sb) == 0) {
+    snprintf(diag->msg, sizeof diag->msg,
+             "%.900s exists; expected a new file name (or --force to replace it)", path);
+    return RC_ERR_IO;
+  }
   rc_tune_csv *c = calloc(1, sizeof *c);
   if (!c) {
     snprintf(diag->msg, sizeof diag->msg, "out of memory");
     return RC_ERR_NOMEM;
   }
-  if (overwrite && rc_is_database(path)) {
-    free(c);
-    return rc_database_refused(path, diag);
-  }
-  c->f = fopen(path, overwrite ? "w" : "wx");
+  snprintf(c->path, sizeof c->path, "%s", path);
+  c->f = rc_open_tmp(path, c->tmp, sizeof c->tmp, diag);
   if (!c->f) {
-    if (errno == EEXIST)
-      snprintf(diag->msg, sizeof diag->msg,
-               "%.900s exists; expected a new file name (or --force to replace it)", path);
-    else
-      snprintf(diag->msg, sizeof diag->msg, "cannot write %.900s: %s", path, strerror(errno));
     free(c);
     return RC_ERR_IO;
   }
-  snprintf(c->path, sizeof c->path, "%s", path);
+  c->overwrite = overwrite;
   c->n = spec->n;
   c->has_con = spec->has_max_blockout || spec->n_con > 0;
   fprintf(c->f, "eval,stage,objective,mean_t_engage,p95_t_engage,blockout_rate,violation");
   for (int i = 0; i < spec->n; i++) fprintf(c->f, ",%s", rc_param_infos[spec->t[i].id].path);
   fprintf(c->f, "\n");
-  fflush(c->f);
+  rc_status st = rc_csv_flush(c, diag);
+  if (st != RC_OK) {
+    rc_tune_csv_discard(c);
+    return st;
+  }
   *out = c;
   return RC_OK;
 }
@@ -424,19 +451,33 @@ rc_status rc_tune_csv_row(rc_tune_csv *c, const rc_optim_point *p, const char *s
     rc_csv_num(c->f, p->x[i]);
   }
   fputc('\n', c->f);
-  if (fflush(c->f) != 0 || ferror(c->f)) {
-    c->failed = true;
-    snprintf(diag->msg, sizeof diag->msg, "cannot write %.900s: %s", c->path, strerror(errno));
-    return RC_ERR_IO;
-  }
-  return RC_OK;
+  return rc_csv_flush(c, diag);
 }
 
 rc_status rc_tune_csv_close(rc_tune_csv *c, rc_diag *diag) {
   if (!c) return RC_OK;
-  bool bad = c->failed || ferror(c->f);
-  if (fclose(c->f) != 0) bad = true;
-  if (bad) snprintf(diag->msg, sizeof diag->msg, "cannot write %.900s", c->path);
+  rc_status st = c->failed ? rc_csv_fail(c, 0, diag) : rc_csv_flush(c, diag);
+  if (st != RC_OK) {
+    rc_tune_csv_discard(c);
+    return st;
+  }
+  /* on disk before its name says it is complete */
+  errno = 0;
+  if (fsync(fileno(c->f)) != 0 && errno != EINVAL) {
+    st = rc_csv_fail(c, errno, diag);
+    rc_tune_csv_discard(c);
+    return st;
+  }
+  FILE *f = c->f;
+  c->f = NULL;
+  st = rc_commit_tmp(f, c->tmp, c->path, c->overwrite, diag);
   free(c);
-  return bad ? RC_ERR_IO : RC_OK;
+  return st;
+}
+
+void rc_tune_csv_discard(rc_tune_csv *c) {
+  if (!c) return;
+  if (c->f) fclose(c->f);
+  unlink(c->tmp);
+  free(c);
 }

@@ -80,13 +80,18 @@ rc_status rc_tune_write_dcm(const char *path, const rc_tune_spec *spec,
 /* the convergence history as CSV: eval,stage,objective,mean_t_engage,
  * p95_t_engage,blockout_rate, then one column per tunable named by its key;
  * numbers %.17g, NaN as an empty field; one row per evaluation, flushed as it
- * comes */
+ * comes to a temporary file beside path (path.tmpPID), which rc_tune_csv_close
+ * moves to path. A write that fails (a full disk) is RC_ERR_WRITE naming path
+ * ("disk full while writing the history ...") */
 typedef struct rc_tune_csv rc_tune_csv;
 rc_status rc_tune_csv_open(const char *path, const rc_tune_spec *spec, bool overwrite,
                            rc_tune_csv **out, rc_diag *diag);
 rc_status rc_tune_csv_row(rc_tune_csv *c, const rc_optim_point *p, const char *stage,
                           rc_diag *diag);
-/* close; RC_ERR_IO when a write failed */
+/* close and move it to path (an existing path refused unless overwrite, a
+ * database always); RC_ERR_WRITE when a write failed, and then nothing is left */
 rc_status rc_tune_csv_close(rc_tune_csv *c, rc_diag *diag);
+/* close and remove the temporary file: a tune that did not finish its outputs */
+void rc_tune_csv_discard(rc_tune_csv *c);
 
 #endif

@@ -235,9 +235,9 @@ const char *rc_tune_job_algorithm(const rc_tune_job *j) {
 void rc_tune_job_free(rc_tune_job *j) {
   if (!j) return;
   struct rc_tune_job_own *o = (struct rc_tune_job_own *)j;
-  rc_diag diag;
   rc_tune_db_close(o->tdb);
-  rc_tune_csv_close(o->csv, &diag);
+  /* a history still open: the run did not write its outputs, so none is left */
+  rc_tune_csv_discard(o->csv);
   rc_tune_eval_free(o->train);
   rc_tune_eval_free(o->val);
   rc_tune_rare_free(o->rare);
@@ -269,6 +269,7 @@ typedef struct rc_watch {
   int *raise_signal;   /* the test seam's signal (the job's, cleared once raised) */
   uint64_t raise_at;   /* after this evaluation is written */
   struct rc_replay *replay;  /* the stored evaluations of a resume (rows.n 0: none) */
+  int committed;       /* evaluations in the database (--db), the stored ones included */
   rc_status failed;
   rc_diag diag;
 } rc_watch;
@@ -347,6 +348,7 @@ static bool rc_observe(void *user, const rc_optim *o, const rc_optim_point *p, i
   /* a replayed evaluation is in the database already; the CSV is written anew */
   bool stored = p->eval <= w->replay->rows.n;
   rc_status st = w->db && !stored ? rc_tune_db_history(w->db, p, stage, &w->diag) : RC_OK;
+  if (st == RC_OK && w->db) w->committed = p->eval;
   if (st == RC_OK) st = rc_tune_csv_row(w->csv, p, stage, &w->diag);
   st = rc_all_ok(st, "to write the history", &w->diag);
   if (st != RC_OK) {
@@ -499,7 +501,8 @@ static rc_status rc_run_optimizer(rc_tune_job *j, rc_tune_outcome *r, rc_diag *d
                     .maxeval = j->spec->maxeval,
                     .raise_signal = &j->raise_signal,
                     .raise_at = j->raise_at,
-                    .replay = &o->replay};
+                    .replay = &o->replay,
+                    .committed = o->replay.rows.n};
   rc_optim_set_observer(j->opt, rc_observe, &watch);
   rc_arm(o, j->opt);
 
@@ -508,6 +511,7 @@ static rc_status rc_run_optimizer(rc_tune_job *j, rc_tune_outcome *r, rc_diag *d
   rc_status st = rc_optim_run(j->opt, rc_replay_objective, &o->replay, &r->res, diag);
   bool signalled = rc_stop_asked(o);
   r->replayed = o->replay.replayed;
+  r->committed = watch.committed;
   if (o->replay.bad) {
     /* refused as bad input: the database keeps its status */
     r->failed_at = RC_TUNE_AT_SETUP;
@@ -669,6 +673,7 @@ rc_status rc_tune_job_run(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag) {
   int act[RC_TUNE_PTS_MAX];
   int n_act = rc_active_points(j, act);
   rc_status st = rc_run_setup(j, act, n_act, diag);
+  r->committed = o->tdb ? o->replay.rows.n : 0;
   if (st != RC_OK) return st;
   st = rc_run_optimizer(j, r, diag);
   if (st == RC_OK) st = rc_run_validate(j, act, n_act, r, diag);

@@ -103,6 +103,7 @@ typedef struct rc_tune_outcome {
   rc_optim_result res;          /* evaluations, wall time, reason, best */
   int best_eval;                /* the best evaluation (1-based) */
   int replayed;                 /* evaluations answered from the database (--resume) */
+  int committed;                /* evaluations committed in the database (--db; 0: none) */
   double *start, *tuned;        /* spec->n gains each (owned by the job) */
   rc_tune_summary sum;          /* before and after on both sample sets */
   /* with operating points: each one's figures, [in_before, in_after,

@@ -3,12 +3,15 @@
  * JSON with validation before/after, the overlay that `sim` runs, the DCM file
  * that parses back to the JSON's numbers, the history CSV, the database), the
  * same trace again with the same seed, refusals of existing outputs, the
- * constraint, Ctrl-C writing the best so far, and a second tune on a --db being
- * written refused. Every run is small: a few evaluations of a few samples. */
+ * constraint, Ctrl-C writing the best so far, a second tune on a --db being
+ * written refused, and a full disk (what is safe, no history left, --resume). Every run is small: a few evaluations of a few samples. */
 #include "params/rc_params.h"
 #include "util/rc_cli_fixture.h"
 #include "util/rc_lock_probe.h"
+#include "util/rc_small_fs.h"
 #include "util/rc_tmpdir.h"
+
+#include <dirent.h>
 
 #define DOWNSHIFT RC_SOURCE_DIR "/params/scenarios/downshift_3_2_supervisor.yaml"
 
@@ -688,10 +691,43 @@ static double best_objective(const char *csv) {
   return best;
 }
 
+/* the files of dir whose name starts with prefix (a history, or its temporary) */
+static int files_starting(const char *dir, const char *prefix) {
+  DIR *d = opendir(dir);
+  struct dirent *e;
+  int n = 0;
+  while (d && (e = readdir(d)))
+    n += strncmp(e->d_name, prefix, strlen(prefix)) == 0;
+  if (d) closedir(d);
+  return n;
+}
+
+/* the lines of a command's stdout */
+static unsigned count_lines(const char *text) {
+  unsigned n = 0;
+  for (const char *q = text; *q; q++) n += *q == '\n';
+  return n;
+}
+
+/* the path of the first file of dir whose name starts with prefix into buf */
+static bool file_starting(const char *dir, const char *prefix, char *buf, size_t size) {
+  DIR *d = opendir(dir);
+  struct dirent *e;
+  bool found = false;
+  while (d && !found && (e = readdir(d)))
+    if (strncmp(e->d_name, prefix, strlen(prefix)) == 0) {
+      snprintf(buf, size, "%s/%s", dir, e->d_name);
+      found = true;
+    }
+  if (d) closedir(d);
+  return found;
+}
+
 /* Ctrl-C (SIGINT) and kill -9 after evaluation 5 (RAILCAL_TEST_SIGNAL, at a known
  * evaluation, not a race with a timer): the 5 evaluations are in the history, the
  * same rows as the uninterrupted run's first 5; Ctrl-C validates and writes the
- * best of them (exit 130), kill -9 leaves the history and no overlay */
+ * best of them (exit 130), kill -9 leaves no overlay and no history, its rows in
+ * the history's temporary file */
 static void test_ctrl_c(void **state) {
   rc_fx *fx = *state;
   const char *file = tune_file(fx, "i.yaml", "");
@@ -739,7 +775,11 @@ static void test_ctrl_c(void **state) {
                                          "--quiet", NULL},
                    SIGKILL, 5);
   want_exit(c, 128 + 9);
-  h = read_text(khist);
+  /* the history under its temporary name (moved into place only when complete) */
+  assert_int_not_equal(access(khist, F_OK), 0);
+  char ktmp[PATH_MAX];
+  assert_true(file_starting(fx->dir, "k_tuned_history.csv.tmp", ktmp, sizeof ktmp));
+  h = read_text(ktmp);
   assert_non_null(h);
   want_same(h, whole5, "the history of the killed run");
   assert_int_not_equal(access(kout, F_OK), 0);
@@ -909,6 +949,94 @@ static void test_second_writer(void **state) {
   assert_true(first->status == 128 + SIGKILL || first->status == 0);
 }
 
+static int small_setup(void **state) { return rc_small_fs_setup(state, "128k"); }
+
+/* the disk fills during a tune with --db: exit 1 naming what was being written,
+ * then how many evaluations are committed and safe and to continue with the
+ * same command and --resume; no history CSV is left (it was written under a
+ * temporary name), so the plain command run again is refused for the database's
+ * tune (pointing at --resume), not for the history (pointing at --force), and
+ * --resume finishes with a history of every evaluation. Without --db, a history
+ * that fills the disk: exit 1, no history left, and the same command runs once
+ * there is room */
+static void test_full_disk(void **state) {
+  rc_small_fs *w = *state;
+  rc_fx *fx = w->fx;
+  if (!w->mounted) skip();
+  const char *file = tune_file(fx, "full.yaml", "");
+  char db[PATH_MAX], out[PATH_MAX], hist[PATH_MAX], note[PATH_MAX + 64];
+  snprintf(db, sizeof db, "%s/w.db", w->mnt);
+  snprintf(out, sizeof out, "%s/w_tuned.yaml", w->mnt);
+  snprintf(hist, sizeof hist, "%s/w_tuned_history.csv", w->mnt);
+  const char *const run[] = {"tune", file, "--out", out, "--maxeval", "40", "--db", db,
+                             "--quiet", NULL};
+  rc_cmd *c = fx_run(fx, run);
+  want_exit(c, 1);
+  want_has(c->err, "railcal tune: disk full while writing the history");
+  want_has(c->err, "No space left on device");
+  const char *at = strstr(c->err, "\nrailcal tune: ");
+  assert_non_null(at);
+  unsigned evals = 0;
+  assert_int_equal(sscanf(at + 1, "railcal tune: %u evaluation", &evals), 1);
+  assert_true(evals >= 1 && evals < 40);
+  snprintf(note, sizeof note, " committed in %s and safe", db);
+  want_has(at, note);
+  want_has(at, "continue with the same command and --resume");
+  /* no history (nor its temporary file), no overlay: nothing as if complete */
+  assert_int_equal(files_starting(w->mnt, "w_tuned"), 0);
+  /* the database holds those evaluations */
+  rc_cmd *e = RUN(fx, "export", db, "--csv", "--table", "tune_history");
+  want_exit(e, 0);
+  assert_int_equal(count_lines(e->out), evals + 1); /* the header, a line an evaluation */
+  /* room again: the plain command is refused for the tune in the database */
+  assert_int_equal(mount("tmpfs", w->mnt, "tmpfs", MS_REMOUNT, "size=8m"), 0);
+  c = fx_run(fx, run);
+  want_exit(c, 2);
+  want_has(c->err, "--resume to continue an interrupted tune");
+  assert_null(strstr(c->err, "--force"));
+  c = RUN(fx, "tune", file, "--out", out, "--maxeval", "40", "--db", db, "--quiet", "--resume");
+  want_exit(c, 0);
+  e = RUN(fx, "export", db, "--csv", "--table", "tune_history");
+  want_exit(e, 0);
+  char *csv = read_text(hist);
+  assert_non_null(csv);
+  assert_true(count_lines(e->out) > evals + 1);
+  assert_int_equal(count_lines(csv), count_lines(e->out));
+  free(csv);
+
+  /* without --db: the disk full once the history has some rows */
+  char filler[PATH_MAX], out2[PATH_MAX];
+  snprintf(filler, sizeof filler, "%s/filler", w->mnt);
+  snprintf(out2, sizeof out2, "%s/p_tuned.yaml", w->mnt);
+  assert_int_equal(mount("tmpfs", w->mnt, "tmpfs", MS_REMOUNT, "size=512k"), 0);
+  FILE *f = fopen(filler, "w");
+  assert_non_null(f);
+  static char block[4096];
+  long written = 0;
+  while (fwrite(block, 1, sizeof block, f) == sizeof block && fflush(f) == 0)
+    written += (long)sizeof block;
+  fclose(f);
+  assert_true(written > 8192);
+  assert_int_equal(truncate(filler, written - 8192), 0);
+  const char *const plain[] = {"tune", file, "--out", out2, "--maxeval", "300", "--quiet", NULL};
+  c = fx_run(fx, plain);
+  want_exit(c, 1);
+  want_has(c->err, "railcal tune: disk full while writing the history ");
+  want_has(c->err, "p_tuned_history.csv: No space left on device");
+  want_has(c->err, "without --db nothing was kept to resume from");
+  want_has(c->err, "run the same command again");
+  assert_int_equal(files_starting(w->mnt, "p_tuned"), 0);
+  /* room again: the same command runs */
+  assert_int_equal(unlink(filler), 0);
+  c = fx_run(fx, plain);
+  want_exit(c, 0);
+  snprintf(hist, sizeof hist, "%s/p_tuned_history.csv", w->mnt);
+  csv = read_text(hist);
+  assert_non_null(csv);
+  assert_true(count_lines(csv) > 1);
+  free(csv);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_help, fx_setup, fx_teardown),
@@ -925,6 +1053,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_output_directory, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_force_spares_databases, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_second_writer, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_full_disk, small_setup, rc_small_fs_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
