@@ -321,7 +321,7 @@ static int rc_merge_cycle_run(const rc_merge_args *a, rc_merge *m, rc_merge_stud
     fprintf(stderr, "railcal merge: %s\n", diag.msg);
   } else {
     code = rc_merge_cycle_answer(m, study, a, c);
-    if (code != 0) rc_merge_remove(a->out_path);
+    if (code != 0) rc_merge_remove(m, a->out_path);
   }
   if (c) {
     rc_cycle_events_free(&c->ev);
@@ -352,7 +352,7 @@ static int rc_merge_run(const rc_merge_args *a, rc_merge_study *study, rc_summar
   } else {
     code = rc_merge_summary(m, study, a, sum, sobol);
     /* a merged file without its summary is not one a single run makes */
-    if (code != 0) rc_merge_remove(a->out_path);
+    if (code != 0) rc_merge_remove(m, a->out_path);
   }
   rc_merge_free(m);
   return code;

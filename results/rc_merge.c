@@ -65,6 +65,11 @@ struct rc_merge {
   rc_rows_fn progress;      /* rc_merge_set_progress (NULL: none) */
   void *progress_user;
   uint64_t rows_done, rows_total; /* of the copy, for progress */
+  /* the merged file from its creation until rc_merge_free or rc_merge_remove:
+   * its connection holds the writer's lock for the whole merge (rows, then the
+   * summary pass, which shares it), so no other writer, nor a reader without
+   * write access, comes between */
+  rc_store *out;
 };
 
 void rc_merge_set_progress(rc_merge *m, rc_rows_fn fn, void *user) {
@@ -108,6 +113,7 @@ static void rc_merge_in_free(rc_merge_in *in) {
 
 void rc_merge_free(rc_merge *m) {
   if (!m) return;
+  rc_store_close(m->out);
   for (int i = 0; i < m->n; i++) rc_merge_in_free(&m->in[i]);
   free(m->in);
   free(m->order);
@@ -702,13 +708,11 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
                         "give another --out, or remove %s (and its -wal, -shm) first; nothing "
                         "was written",
                         out_path, out_path);
+  /* the new file, locked from its creation on: its connection copies the rows */
   rc_store *store = NULL;
   rc_status st = rc_store_create(out_path, &meta, &store, diag);
   if (st != RC_OK) return st;
-  rc_store_close(store);
-
-  sqlite3 *db = NULL;
-  st = rc_store_open_db(out_path, false, true, false, &db, diag);
+  sqlite3 *db = store->db;
   m->rows_done = m->rows_total = 0;
   for (int k = 0; k < m->n && m->progress; k++) m->rows_total += rc_merge_rows(&m->in[k]);
   for (int k = 0; k < m->n && st == RC_OK; k++)
@@ -736,12 +740,16 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
                     out_path, sqlite3_errmsg(db));
     sqlite3_finalize(q);
   }
-  if (db) {
-    sqlite3_wal_checkpoint_v2(db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
-    sqlite3_close(db);
+  sqlite3_wal_checkpoint_v2(db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+  if (st != RC_OK) {
+    rc_store_close(store);
+    rc_unlink_db(out_path);
+    return st;
   }
-  if (st != RC_OK) rc_unlink_db(out_path);
-  return st;
+  /* kept open (and locked) for the summary pass */
+  rc_store_close(m->out);
+  m->out = store;
+  return RC_OK;
 }
 
 /* ---- the study's parameters, for the summary ---- */
@@ -831,4 +839,8 @@ void rc_merge_study_free(rc_merge_study *s) {
   s->overrides = NULL;
 }
 
-void rc_merge_remove(const char *out_path) { rc_unlink_db(out_path); }
+void rc_merge_remove(rc_merge *m, const char *out_path) {
+  rc_store_close(m->out);
+  m->out = NULL;
+  rc_unlink_db(out_path);
+}

@@ -62,7 +62,10 @@ void rc_merge_missing_text(const rc_merge *m, char *buf, size_t size);
 
 /* write the merged database to out_path (never overwritten): the first input's run
  * row as shard 1/1 over [0, N), status done (interrupted when ranges are missing),
- * every sample in index order. On failure the new file is removed. */
+ * every sample in index order. On failure the new file is removed. The file
+ * stays open under the writer's lock (as batch's: a second writer, or a reader
+ * without write access, is refused) until rc_merge_free or rc_merge_remove: the
+ * summary pass's rc_store_open_write in this process shares the lock. */
 rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag);
 
 /* have rc_merge_write call fn (NULL: none) as it copies the inputs' samples: the
@@ -107,7 +110,7 @@ rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_st
 void rc_merge_study_free(rc_merge_study *s);
 
 /* remove a merged database (with its -wal, -shm) that must not stay: its summary
- * could not be written */
-void rc_merge_remove(const char *out_path);
+ * could not be written; the writer's lock rc_merge_write kept is given back */
+void rc_merge_remove(rc_merge *m, const char *out_path);
 
 #endif

@@ -214,7 +214,10 @@ static int rc_lock_set(int fd) {
   return fcntl(fd, F_SETLK, &fl);
 }
 
-/* the lock on fd refused with errno err: who holds it */
+/* the lock on fd refused with errno err: who holds it. The advice fits every
+ * command that takes the lock (batch, cycle, rare, tune --db, merge): run it
+ * again once the other is done, which then says what it finds (a resume
+ * continues, a new file is refused as existing) */
 static rc_status rc_lock_refused(int fd, int err, const char *path, rc_diag *diag) {
   struct flock q = {.l_type = F_WRLCK, .l_whence = SEEK_SET, .l_start = RC_STORE_LOCK_BYTE,
                     .l_len = 1};
@@ -223,14 +226,18 @@ static rc_status rc_lock_refused(int fd, int err, const char *path, rc_diag *dia
     if (pid > 0 && q.l_type == F_RDLCK)
       return rc_diag_fail(diag, RC_ERR_IO,
                      "%s is being read by a railcal process without write access to it (pid %ld, "
-                     "an export, report or merge): wait for it to finish, then --resume",
+                     "an export, report or merge): wait for it to finish, then run this "
+                     "command again",
                      path, pid);
     if (pid > 0)
       return rc_diag_fail(diag, RC_ERR_IO,
                      "%s is being written by another railcal process (pid %ld): wait for it "
-                     "to finish or stop it, then --resume",
+                     "to finish or stop it, then run this command again",
                      path, pid);
-    return rc_diag_fail(diag, RC_ERR_IO, "%s is being written by another railcal process", path);
+    return rc_diag_fail(diag, RC_ERR_IO,
+                        "%s is being written by another railcal process: wait for it to finish "
+                        "or stop it, then run this command again",
+                        path);
   }
   return rc_diag_fail(diag, RC_ERR_IO, "cannot lock results database %s: %s", path, strerror(err));
 }

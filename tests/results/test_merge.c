@@ -1,11 +1,15 @@
 /* test_merge.c - the study fingerprint: 16 hex digits, changed by every field of
  * the study and only by those (not by the shard, range, version or times), and
- * fields that cannot run into each other. The merge itself is tested end to end
- * in tests/app/test_cli_merge.c. */
+ * fields that cannot run into each other; the merged file under the writer's
+ * lock from its creation to the end of the summary pass. The merge itself is
+ * tested end to end in tests/app/test_cli_merge.c. */
 #include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "results/rc_merge.h"
 #include "util/rc_test.h"
+#include "rc_store_fixture.h"
 
 static rc_run_meta base_meta(void) {
   static const char *keys[] = {"scenario.z", "clutch_drag.mu_cd"};
@@ -78,10 +82,89 @@ static void test_fingerprint_boundaries(void **state) {
   assert_string_equal(b, e);
 }
 
+/* another process's writer on path: 0 refused naming this process's pid (as a
+ * second batch --resume is), 1 let in, 2 refused otherwise; the refusal's
+ * advice fits every command ("run this command again", no --resume) */
+static int other_writer(const char *path) {
+  fflush(NULL);
+  pid_t parent = getpid(), pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    rc_diag d = {{0}};
+    rc_store *w = NULL;
+    rc_status st = rc_store_open_write(path, &w, &d);
+    rc_store_close(w);
+    char want[128];
+    snprintf(want, sizeof want, "is being written by another railcal process (pid %ld): wait "
+             "for it to finish or stop it, then run this command again", (long)parent);
+    if (st == RC_OK) _exit(1);
+    _exit(strstr(d.msg, want) && !strstr(d.msg, "--resume") ? 0 : 2);
+  }
+  int status = 0;
+  assert_int_equal(waitpid(pid, &status, 0), pid);
+  assert_true(WIFEXITED(status));
+  return WEXITSTATUS(status);
+}
+
+typedef struct lock_seen {
+  const char *out;
+  int calls, refused; /* progress calls, and those in which another writer was refused */
+} lock_seen;
+
+static void seen_progress(void *user, uint64_t done, uint64_t total) {
+  (void)done, (void)total;
+  lock_seen *s = user;
+  s->calls++;
+  s->refused += other_writer(s->out) == 0;
+}
+
+/* the merged file is locked while its rows are copied, between the rows and
+ * the summary pass, and after the summary pass's store is closed; given back
+ * by rc_merge_free */
+static void test_write_under_lock(void **state) {
+  rc_tdb *t = *state;
+  char a[RC_PATH], b[RC_PATH], out[RC_PATH];
+  rc_run_meta m = rc_t_meta();
+  rc_store *s = NULL;
+  m.shard_n = 2;
+  m.end = 5;
+  assert_int_equal(rc_store_create(rc_tpath(t, "a.db", a), &m, &s, &t->diag), RC_OK);
+  rc_t_put(s, 0, 5, &t->diag);
+  rc_store_close(s);
+  m.shard_k = 2;
+  m.first = 5;
+  m.end = 10;
+  assert_int_equal(rc_store_create(rc_tpath(t, "b.db", b), &m, &s, &t->diag), RC_OK);
+  rc_t_put(s, 5, 10, &t->diag);
+  rc_store_close(s);
+
+  const char *in[] = {a, b};
+  rc_merge *mg = NULL;
+  assert_int_equal(rc_merge_open(in, 2, false, &mg, &t->diag), RC_OK);
+  lock_seen seen = {.out = rc_tpath(t, "all.db", out)};
+  rc_merge_set_progress(mg, seen_progress, &seen);
+  assert_int_equal(rc_merge_write(mg, out, &t->diag), RC_OK);
+  assert_true(seen.calls > 0);
+  assert_int_equal(seen.refused, seen.calls);
+  /* between the rows and the summary */
+  assert_int_equal(other_writer(out), 0);
+  /* the summary pass shares the lock, and closing its store keeps it */
+  rc_store *w = NULL;
+  assert_int_equal(rc_store_open_write(out, &w, &t->diag), RC_OK);
+  uint64_t n = 0;
+  assert_int_equal(rc_store_count(w, &n, &t->diag), RC_OK);
+  assert_int_equal(n, 10);
+  rc_store_close(w);
+  assert_int_equal(other_writer(out), 0);
+  rc_merge_free(mg);
+  assert_int_equal(other_writer(out), 1);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_fingerprint_fields),
       cmocka_unit_test(test_fingerprint_boundaries),
+      cmocka_unit_test_setup_teardown(test_write_under_lock, rc_tdb_setup, rc_tdb_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
