@@ -1052,7 +1052,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_options_override_file, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_output_directory, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_force_spares_databases, fx_setup, fx_teardown),
-      cmocka_unit_test_setup_teardown(test_second_writer, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_second_writer, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_full_disk, small_setup, rc_small_fs_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

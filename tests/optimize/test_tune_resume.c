@@ -6,6 +6,7 @@
  * GLOBAL+LOCAL tune; and the refusals: other file contents, other --samples, a
  * finished tune, a database without tune tables, a stored point the optimizer
  * does not ask for again. Every run is a few evaluations of 6 samples. */
+#include <dirent.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
 
@@ -132,6 +133,22 @@ static int history_rows(rc_fx *fx, const char *name) {
   return rows;
 }
 
+/* the name in fx's directory of the history's temporary file (name.tmpPID) that
+ * a killed tune left, registered with fx (removed at the teardown) */
+static const char *killed_history(rc_fx *fx, const char *name, char *buf, size_t size) {
+  char prefix[96];
+  snprintf(prefix, sizeof prefix, "%s.tmp", name);
+  DIR *d = opendir(fx->dir);
+  struct dirent *e;
+  buf[0] = '\0';
+  while (d && !buf[0] && (e = readdir(d)))
+    if (strncmp(e->d_name, prefix, strlen(prefix)) == 0) snprintf(buf, size, "%s", e->d_name);
+  if (d) closedir(d);
+  assert_true(buf[0]);
+  fx_path(fx, buf);
+  return buf;
+}
+
 /* file tuned uninterrupted as ref, killed after evaluation k as run and then
  * resumed: the same outputs and rows; the resume replayed the k stored */
 static void kill_and_resume(rc_fx *fx, const char *file, const char *ref, const char *run, int k,
@@ -153,10 +170,14 @@ static void kill_and_resume(rc_fx *fx, const char *file, const char *ref, const 
       fx, (const char *const[]){"tune", file, "--out", pout, "--db", pdb, "--quiet", NULL},
       SIGKILL, k);
   want_exit(c, 128 + 9);
-  assert_int_equal(history_rows(fx, hist), k);
+  /* no history as if complete: its k rows under the temporary name */
+  assert_int_not_equal(access(fx_path(fx, hist), F_OK), 0);
+  char tmp[320];
+  killed_history(fx, hist, tmp, sizeof tmp);
+  assert_int_equal(history_rows(fx, tmp), k);
   assert_int_not_equal(access(pout, F_OK), 0);
   /* evaluation k (the last line) is in the stage asked for */
-  char *h = read_text(fx_path(fx, hist));
+  char *h = read_text(fx_path(fx, tmp));
   const char *last = h + strlen(h) - 1;
   while (last > h && last[-1] != '\n') last--;
   want_has(last, stage_k);
@@ -242,6 +263,8 @@ static void test_resume_refusals(void **state) {
       fx, (const char *const[]){"tune", file, "--out", pout, "--db", pdb, "--quiet", NULL},
       SIGKILL, 3);
   want_exit(c, 128 + 9);
+  char tmp[320];
+  killed_history(fx, "r_tuned_history.csv", tmp, sizeof tmp);
   char *before = db_rows(pdb, "SELECT eval, hex(x), hex(f) FROM tune_replay ORDER BY eval");
   /* without --db; without --resume the database is refused with the hint */
   c = RUN(fx, "tune", file, "--out", pout, "--resume");
