@@ -418,9 +418,9 @@ static void rc_tune_write_note(const rc_tune_opts *o, const rc_tune_outcome *r) 
   bool kept = o->db && rc_cli_is_sqlite(o->db) && (o->resume || r->failed_at != RC_TUNE_AT_SETUP);
   if (kept)
     fprintf(stderr,
-            "railcal tune: %d evaluation%s committed in %s and safe (the write that failed was "
-            "rolled back; no history or output file was left); once there is room (or the "
-            "error is mended), continue with the same command and --resume\n",
+            "railcal tune: %d evaluation%s committed in %s and safe (no history or output "
+            "file was left); once there is room (or the error is mended), continue with the "
+            "same command and --resume\n",
             r->committed, r->committed == 1 ? " is" : "s are", o->db);
   else
     fprintf(stderr,
