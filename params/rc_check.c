@@ -296,8 +296,58 @@ static rc_status rc_check_grooves_film(const rc_param_set *set, const rc_spread_
   return rc_corner_fail(d, set, &c, who, RC_ERR_GEOMETRY, what, a * (1.5 * n - 1), false);
 }
 
+/* the actuator must be able to push the sleeve to the ring (model.md 3.1, 4.2):
+ * its largest force p_max A_piston must exceed the detent's break-through load,
+ * which grows over P1 to n_struts k_spring (L_spring0 - L_spring + y_max) (mu_sl
+ * + tan theta)/(1 + mu_sl tan theta) at x_ring, and the fork's self-locking
+ * resistance F_slr; below that the sleeve stops short of the ring in every run
+ * (TIMEOUT). A line pressure in bar written bare (8 read as Pa: 0.0056 N of
+ * force) is caught here */
+static rc_status rc_check_actuator_force(const rc_param_set *set, const rc_spread_set *sp,
+                                         rc_diag *d) {
+  const rc_params *p = &set->p;
+  rc_corner c;
+  static const struct {
+    rc_param_id id;
+    bool up;
+  } keys[] = {{RC_P_p_max, false},    {RC_P_A_piston, false}, {RC_P_k_spring, true},
+              {RC_P_L_spring0, true}, {RC_P_L_spring, false}, {RC_P_theta, true},
+              {RC_P_mu_sl, true},     {RC_P_F_slr, true},     {RC_P_y_max, true}};
+  for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++)
+    c.v[keys[k].id] = rc_reach(set, sp, keys[k].id, keys[k].up, &c.by[keys[k].id]);
+  const double t = tan(rc_units_to_si(c.v[RC_P_theta], rc_param_infos[RC_P_theta].unit));
+  const double mu = c.v[RC_P_mu_sl], dL0 = c.v[RC_P_L_spring0] - c.v[RC_P_L_spring];
+  const double F_btl = p->n_struts * c.v[RC_P_k_spring] * (mu + t) / (1.0 + mu * t) *
+                       (dL0 + c.v[RC_P_y_max]);
+  const double F_need = (F_btl > 0 ? F_btl : 0.0) + c.v[RC_P_F_slr];
+  const double F_max = c.v[RC_P_p_max] * c.v[RC_P_A_piston];
+  if (F_max > F_need) return RC_OK;
+  rc_param_id who = rc_corner_blame(set, &c, RC_P_p_max, RC_P_A_piston);
+  char f_a[700], what[2400], bar[200] = "";
+  rc_corner_from(set, &c, who == RC_P_p_max ? RC_P_A_piston : RC_P_p_max, f_a, sizeof f_a);
+  /* a pressure in bar written bare: p_max 1e5 times as large moves the sleeve */
+  const double pm = c.v[RC_P_p_max];
+  if (who == RC_P_p_max && !rc_at_reach(&c, RC_P_p_max) && pm * 1e5 * c.v[RC_P_A_piston] > F_need)
+    snprintf(bar, sizeof bar, "; %.15g Pa is %.6g bar: if you meant bar, write \"%.15g bar\"", pm,
+             pm / 1e5, pm);
+  snprintf(what, sizeof what,
+           "line pressure p_max %.15g Pa on A_piston %.15g m^2 (%s %s) gives at most %.6g N of "
+           "shift force, not above the detent's break-through load at the ring plus the fork's "
+           "self-locking resistance, %.6g N (n_struts k_spring (L_spring0 - L_spring + y_max) "
+           "(mu_sl + tan theta)/(1 + mu_sl tan theta) + F_slr): the sleeve cannot reach the "
+           "ring in any run; expected p_max A_piston > %.6g N, p_max > %.6g Pa (Table 2: 8 bar on 7 cm^2, "
+           "560 N)%s",
+           pm, c.v[RC_P_A_piston], who == RC_P_p_max ? "A_piston" : "p_max", f_a, F_max, F_need,
+           F_need, F_need / c.v[RC_P_A_piston], bar);
+  if (who == RC_P_p_max)
+    return rc_corner_fail(d, set, &c, who, RC_ERR_RANGE, what, F_need / c.v[RC_P_A_piston],
+                          false);
+  return rc_corner_fail(d, set, &c, who, RC_ERR_RANGE, what, F_need / pm, false);
+}
+
 rc_status rc_check_physics(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
-  rc_status st = rc_check_cone_release(set, sp, d);
+  rc_status st = rc_check_actuator_force(set, sp, d);
+  if (st == RC_OK) st = rc_check_cone_release(set, sp, d);
   if (st == RC_OK) st = rc_check_film(set, sp, d);
   if (st == RC_OK) st = rc_check_cone_gap(set, sp, d);
   if (st == RC_OK) st = rc_check_grooves_film(set, sp, d);

@@ -318,6 +318,34 @@ static void test_grooves_film(void **state) {
   check_passes(f, "synchronizer:\n  a: 0.03\n  n_grooves: 1\n");
 }
 
+/* the actuator must push the sleeve past the detent to the ring: with the
+ * thesis' detent, 3 struts x 80 N/m x (5 mm + 2.5 mm) x (0.08 + tan 45)/(1 +
+ * 0.08 tan 45) = 1.8 N, on A_piston 7 cm^2 p_max > 2571.43 Pa; 8 bar written
+ * bare (8 Pa, 0.0056 N) is refused with the bar hint, 0.5 bar (a weak actuator,
+ * SYNC_FAIL) is a valid set */
+static void test_actuator_force(void **state) {
+  fx *f = *state;
+  check_fails(f, "actuator:\n  p_max: 8\n", RC_ERR_RANGE, 3, "actuator.p_max",
+              "gives at most 0.0056 N of shift force");
+  check_fails(f, "actuator:\n  p_max: 8\n", RC_ERR_RANGE, 3, "actuator.p_max",
+              "self-locking resistance, 1.8 N (");
+  check_fails(f, "actuator:\n  p_max: 8\n", RC_ERR_RANGE, 3, "actuator.p_max",
+              "8 Pa is 8e-05 bar: if you meant bar, write \"8 bar\"");
+  check_passes(f, "actuator:\n  p_max: 8 bar\n");
+  check_passes(f, "actuator:\n  p_max: 0.5 bar\n");
+  /* the bound, from both sides */
+  check_fails(f, "actuator:\n  p_max: 2571\n", RC_ERR_RANGE, 3, "actuator.p_max",
+              "p_max > 2571.43 Pa");
+  check_passes(f, "actuator:\n  p_max: 2572\n");
+  /* the fork's self-locking resistance adds to the load: 1.8 + 100 N */
+  check_fails(f, "actuator:\n  p_max: 1e5\nsynchronizer:\n  F_slr: 100\n", RC_ERR_RANGE, 3,
+              "actuator.p_max", "self-locking resistance, 101.8 N (");
+  /* no bar hint where 1e5 times the value would not move the sleeve either */
+  check_fails(f, "actuator:\n  A_piston: 1.0e-9\n  p_max: 8\n", RC_ERR_RANGE, 4,
+              "actuator.p_max", "the sleeve cannot reach the ring");
+  assert_null(strstr(f->t->diag.msg, "if you meant bar"));
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, setup, teardown)
 
 int main(void) {
@@ -332,6 +360,7 @@ int main(void) {
       T(test_normal_reach_advice),
       T(test_cone_gap),
       T(test_grooves_film),
+      T(test_actuator_force),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
