@@ -323,8 +323,12 @@ rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
         const rc_tunable *t = &spec->t[k];
         const rc_param_info *info = &rc_param_infos[t->id];
         const char *u = rc_unit_text(info->unit);
-        fprintf(f, "%s%s: %.17g   # %s%sbounds [%.6g, %.6g], start %.10g\n", indent, info->key,
-                sum->tuned[k], u, u[0] ? ", " : "", t->lower, t->upper, sum->start[k]);
+        /* the shortest text that reads back as the tuned double (as params dump
+         * and the DCM write it; with its unit where a bare number would not be) */
+        char v[RC_EXACT_TEXT_MAX + 64];
+        rc_units_exact_value(v, sizeof v, sum->tuned[k], info->unit);
+        fprintf(f, "%s%s: %s   # %s%sbounds [%.6g, %.6g], start %.10g\n", indent, info->key, v,
+                u, u[0] ? ", " : "", t->lower, t->upper, sum->start[k]);
         done[k] = true;
       }
     }

@@ -13,13 +13,13 @@
 base: ROOT/params/scenarios/downshift_3_2_tune.yaml
 controller:
   presync:
-    Kp: 48.458678625928101   # A/m, bounds [40, 60], start 40
+    Kp: 48.4586786259281   # A/m, bounds [40, 60], start 40
   sync:
-    I_sync0: 0.72420862212799508   # A, bounds [0.4, 0.8], start 0.6
+    I_sync0: 0.7242086221279951   # A, bounds [0.4, 0.8], start 0.6
     t_ramp: 0.025956069949672436   # s, bounds [0.01, 0.04], start 0.02
   unblock:
-    Kp: 951.07213870745466   # A/m, bounds [100, 1000], start 400
-    Ki: 36226.829793867691   # A/(m s), bounds [0, 50000], start 20000
+    Kp: 951.0721387074547   # A/m, bounds [100, 1000], start 400
+    Ki: 36226.82979386769   # A/(m s), bounds [0, 50000], start 20000
   index:
     Kp: 262.93286598412715   # A/m, bounds [50, 600], start 150
-    Ki: 34768.502598633328   # A/(m s), bounds [0, 50000], start 20000
+    Ki: 34768.50259863333   # A/(m s), bounds [0, 50000], start 20000
