@@ -28,8 +28,8 @@ tune:
   seed: 1                    # ... its seed, and the optimizer's
   validation: {samples: 4000, seed: 2, plan: mc}
   # the limits the objective does not see, at every sample set (docs/tune.md):
-  # the hand-tuned defaults give v_ring 0.164 m/s, E_f mean 74.8 J, P_f_peak
-  # p99 1011 W on the tuning set
+  # the hand-tuned defaults give v_ring 0.164 m/s, E_f mean 75.9 J, P_f_peak
+  # p99 1010 W on the tuning set
   constraints:
     v_ring: {p99: 0.3 m/s}         # ring impact speed (0.44 m/s at presync.Kp 60 A/m)
     E_f: {mean: 80 J}              # cone friction work (wear)
