@@ -313,7 +313,10 @@ static void rc_rep_html_outcomes(FILE *f, const rc_rep_sweep *w) {
 
 /* where the statistics come from (when not from the summary table of a complete
  * --keep all sweep), then the header of their table */
-static void rc_rep_stats_head(FILE *f, const rc_rep_sweep *w) {
+/* the statistics' notes and the table's head; false when there are no statistics
+ * to show (a drive-cycle study's: its summary holds the cycle's answers): then no
+ * table, not a column of zero counts */
+static bool rc_rep_stats_head(FILE *f, const rc_rep_sweep *w) {
   if (w->tally) {
     fputs("<p class=\"note\">", f);
     rc_html_printf(f,
@@ -344,10 +347,12 @@ static void rc_rep_stats_head(FILE *f, const rc_rep_sweep *w) {
     rc_html_text(f, w->sum_why);
     fputs(". Counts and rates are shown; the statistics are not.</p>\n", f);
   }
+  if (!w->sum_fresh && w->sum_cycle) return false;
   fputs(
       "<table><tr><th>metric</th><th>unit</th><th>samples</th><th>mean</th><th>sd</th>"
       "<th>p50</th><th>p90</th><th>p95</th><th>p99</th><th>max</th><th>what</th></tr>\n",
       f);
+  return true;
 }
 
 /* the phase of a phase-time metric (rc_rep_phase_col), or -1 */
@@ -389,7 +394,7 @@ static void rc_rep_phase_note(FILE *f, const rc_rep_sweep *w, int p, const rc_re
 
 static void rc_rep_html_stats(FILE *f, const rc_rep_sweep *w) {
   fputs("<h2 id=\"statistics\">Statistics of every metric</h2>\n", f);
-  rc_rep_stats_head(f, w);
+  if (!rc_rep_stats_head(f, w)) return;
   for (int k = 0; k < RC_REP_N_METRICS; k++) {
     const rc_rep_stat *m = &w->metric[k];
     double sc;

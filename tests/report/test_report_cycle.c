@@ -303,6 +303,13 @@ static void test_report_command(void **state) {
   want_has_at("html", html, "A drive-cycle study: its summary table holds the cycle", __FILE__,
               __LINE__);
   assert_null(strstr(html, "cannot be rebuilt"));
+  /* and shows no statistics table (its rows read "0 samples" for metrics the
+   * database holds for every event) */
+  const char *st = strstr(html, "<h2 id=\"statistics\">");
+  assert_non_null(st);
+  const char *next = strstr(st + 1, "<h2");
+  const char *table = strstr(st, "<table>");
+  assert_true(!table || (next && table > next));
   want_has_at("stdout", c->out, "the report covers the drive-cycle study\n", __FILE__, __LINE__);
   assert_null(strstr(c->out, "does not match"));
   free(html);
