@@ -704,6 +704,28 @@ static void rc_export_notice(const char *db) {
   rc_store_close(s);
 }
 
+/* export's progress line and its RAILCAL_TEST_SIGNAL=SIG@ROWS seam: the signal
+ * raised once ROWS rows are written (seen every few thousand rows; 0: before the
+ * first row) */
+typedef struct rc_export_tick {
+  rc_cli_read_progress pr;
+  int raise_signal;  /* 0: none */
+  uint64_t raise_at; /* rows */
+} rc_export_tick;
+
+static void rc_export_raise(rc_export_tick *t) {
+  const int sig = t->raise_signal;
+  t->raise_signal = 0;
+  raise(sig);
+}
+
+/* an rc_rows_fn: the progress line, and the test signal when its row is reached */
+static void rc_export_rows_tick(void *user, uint64_t done, uint64_t total) {
+  rc_export_tick *t = user;
+  if (t->raise_signal && done >= t->raise_at) rc_export_raise(t);
+  rc_cli_read_rows(&t->pr, done, total);
+}
+
 int rc_cmd_export(int argc, char **argv) {
   const char *db = NULL, *table = NULL, *out_path = NULL; /* NULL: samples */
   bool csv = false, header = true, quiet = false;
@@ -739,7 +761,10 @@ int rc_cmd_export(int argc, char **argv) {
   const rc_cli_input in[] = {{db, "the database exported"}};
   if (out_path && rc_cli_output_check("export", "--out", out_path, in, 1, true)) return 2;
   /* --out is written under a temporary name and renamed once complete: a
-   * failed export leaves no partial file (a device or FIFO is written in place) */
+   * failed or interrupted export leaves no partial file (a device or FIFO is
+   * written in place) */
+  rc_export_tick tick = {0};
+  if (rc_cli_test_signal("export", &tick.raise_signal, &tick.raise_at)) return 2;
   char tmp[4096] = "";
   if (out_path && !rc_cli_write_in_place(out_path))
     snprintf(tmp, sizeof tmp, "%s.tmp-%ld", out_path, (long)getpid());
@@ -748,26 +773,40 @@ int rc_cmd_export(int argc, char **argv) {
     fprintf(stderr, "railcal export: cannot write '%s': %s\n", out_path, strerror(errno));
     return 2;
   }
+  /* Ctrl-C and kill of an export into --out: the export stops at its next row and
+   * the temporary is removed (onto stdout they end the process, as always) */
+  volatile sig_atomic_t *stop = out_path ? rc_cli_stop_catch() : NULL;
   rc_diag diag = {{0}};
-  rc_cli_read_progress pr;
-  rc_cli_read_progress_start(&pr, "export", quiet);
-  rc_status st = rc_store_export_csv_each(db, table, header, out, rc_cli_read_rows, &pr, &diag);
-  rc_cli_read_progress_end(&pr, st == RC_OK);
-  int code = rc_status_exit_code(st);
-  if (st != RC_OK) fprintf(stderr, "railcal export: %s\n", diag.msg);
+  rc_cli_read_progress_start(&tick.pr, "export", quiet);
+  if (tick.raise_signal && tick.raise_at == 0) rc_export_raise(&tick);
+  rc_status st = rc_store_export_csv_each(db, table, header, out, rc_export_rows_tick, &tick,
+                                          stop, &diag);
+  const bool stopped = stop && *stop;
+  rc_cli_read_progress_end(&tick.pr, st == RC_OK && !stopped);
+  int code = stopped ? rc_cli_stop_code() : rc_status_exit_code(st);
+  if (st != RC_OK && !stopped) fprintf(stderr, "railcal export: %s\n", diag.msg);
   /* a write that failed is a failure while running (exit 1), not bad input */
-  if (st != RC_OK && ferror(out)) code = 1;
+  if (st != RC_OK && !stopped && ferror(out)) code = 1;
   if (out_path) {
     errno = 0;
     bool bad = fflush(out) != 0 || ferror(out);
     bad |= fclose(out) != 0;
+    /* a signal up to here still stops the export: nothing is renamed */
+    if (*stop && code == 0) code = rc_cli_stop_code();
     if (!bad && code == 0 && tmp[0] && rename(tmp, out_path) != 0) bad = true;
-    if (bad && code == 0) {
+    if (*stop) {
+      if (tmp[0])
+        fprintf(stderr, "railcal export: interrupted: nothing written to %s\n", out_path);
+      else
+        fprintf(stderr, "railcal export: interrupted: %s (written in place) holds part of the "
+                "export only\n", out_path);
+    } else if (bad && code == 0) {
       fprintf(stderr, "railcal export: cannot write '%s': %s\n", out_path,
               errno ? strerror(errno) : "write error");
       code = 1;
     }
     if (code != 0 && tmp[0]) unlink(tmp);
+    rc_cli_stop_release();
   }
   if (code == 0 && (!table || !strcmp(table, "samples"))) rc_export_notice(db);
   return code;

@@ -6,6 +6,7 @@
 #include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "app/rc_cli.h"
@@ -152,8 +153,15 @@ static void rc_summary(const rc_model *m, const rc_result *r, const char *file) 
  * 2 s, then every second; RAILCAL_PROGRESS_AFTER=S in the environment says after
  * S seconds and then every min(S, 1) s, for tests); the steps and so the result
  * are those of rc_run */
+/* the stop of a traced run (Ctrl-C, kill) and its RAILCAL_TEST_SIGNAL=SIG@STEP seam */
+typedef struct rc_sim_stop {
+  volatile sig_atomic_t *flag; /* NULL: not caught */
+  int raise_signal;            /* raised once as step raise_at begins (0: none) */
+  uint64_t raise_at;           /* plant steps */
+} rc_sim_stop;
+
 static void rc_sim_progress(const rc_model *m, const rc_inputs *in, rc_data *d,
-                            const rc_trace *trace, FILE *out) {
+                            const rc_trace *trace, FILE *out, rc_sim_stop *stop) {
   const long chunk = 1L << 16;
   double after = 2.0, every = 1.0;
   const char *env = getenv("RAILCAL_PROGRESS_AFTER");
@@ -167,7 +175,17 @@ static void rc_sim_progress(const rc_model *m, const rc_inputs *in, rc_data *d,
   rc_sim_reset(m, in, d);
   rc_outcome o = RC_OUTCOME_NONE;
   while (o == RC_OUTCOME_NONE) {
-    for (long k = 0; k < chunk && o == RC_OUTCOME_NONE; k++) o = rc_sim_step(m, d, trace);
+    /* a stop ends the run between two steps (the caller removes the trace) */
+    if (stop->flag && *stop->flag) return;
+    for (long k = 0; k < chunk && o == RC_OUTCOME_NONE; k++) {
+      if (stop->raise_signal && (uint64_t)d->step == stop->raise_at) {
+        const int sig = stop->raise_signal;
+        stop->raise_signal = 0;
+        raise(sig);
+      }
+      if (stop->flag && *stop->flag) return;
+      o = rc_sim_step(m, d, trace);
+    }
     double el = rc_clock() - t0;
     if (out && o == RC_OUTCOME_NONE && el >= after && (shown < 0.0 || el - shown >= every)) {
       shown = el;
@@ -188,6 +206,7 @@ typedef struct rc_sim_opts {
   uint64_t seed, sample;       /* the sensor-noise stream */
   unsigned failure_set;        /* the failures the margin counts (0: all) */
   char plot_trace[PATH_MAX + 16];  /* --plot without --trace: DIR/trace.csv */
+  bool plot_made;              /* the --plot directory did not exist before sim */
 } rc_sim_opts;
 
 /* the command line into o: -1 to run, else the exit code (0 after --help) */
@@ -242,6 +261,8 @@ static int rc_sim_plot_prepare(rc_sim_opts *o) {
     fprintf(stderr, "railcal sim: %s\n", RC_GNUPLOT_MISSING);
     return 1;
   }
+  struct stat sb;
+  o->plot_made = stat(o->plot_dir, &sb) != 0;
   rc_status pst = rc_mkdir_p(o->plot_dir, &pd);
   if (pst != RC_OK) {
     fprintf(stderr, "railcal sim: %s\n", pd.msg);
@@ -279,10 +300,36 @@ static int rc_sim_trace_open(const char *path, char *tmp, size_t size, FILE **tf
   return 0;
 }
 
-/* the trace file completed and renamed into place: 0, or 1 (the temporary removed) */
-static int rc_sim_trace_close(FILE *tf, const char *path, const char *tmp) {
+/* the trace of a stopped run: its temporary removed (a device or FIFO keeps
+ * what it was given), the plot directory removed when sim made it and it is
+ * empty; one line on stderr, and the exit code of the stop (130 or 143) */
+static int rc_sim_interrupted(const rc_sim_opts *o, const rc_model *m, const rc_data *d,
+                              FILE *tf, const char *tmp) {
+  fclose(tf);
+  if (tmp[0]) unlink(tmp);
+  if (o->plot_made) rmdir(o->plot_dir);
+  fprintf(stderr, "railcal sim: interrupted at t = %.4g s of at most %.4g s: ",
+          (double)d->step * m->dt, m->t_max);
+  if (tmp[0])
+    fprintf(stderr, "nothing written to %s\n", o->trace_path);
+  else
+    fprintf(stderr, "%s (written in place) holds part of the trace only\n", o->trace_path);
+  return rc_cli_stop_code();
+}
+
+/* the trace file completed and renamed into place: 0, or 1 (the temporary removed);
+ * a stop (stop set: Ctrl-C, kill) until the rename is the stop's exit code, the
+ * temporary removed */
+static int rc_sim_trace_close(FILE *tf, const char *path, const char *tmp,
+                              volatile sig_atomic_t *stop) {
   bool bad = fflush(tf) != 0 || ferror(tf);
   bad |= fclose(tf) != 0;
+  if (stop && *stop) {
+    if (tmp[0]) unlink(tmp);
+    fprintf(stderr, "railcal sim: interrupted: %s %s\n",
+            tmp[0] ? "nothing written to" : "the whole trace written in place to", path);
+    return rc_cli_stop_code();
+  }
   if (!bad && !(tmp[0] && rename(tmp, path) != 0)) return 0;
   fprintf(stderr, "railcal sim: cannot write trace '%s': %s\n", path,
           errno ? strerror(errno) : "write error");
@@ -351,16 +398,29 @@ int rc_cmd_sim(int argc, char **argv) {
   rc_inputs in = rc_inputs_nominal(m);
   in.seed = o.seed;
   in.sample = o.sample;
-  rc_sim_progress(m, &in, d, o.trace_path ? &trace : NULL, o.quiet ? NULL : stderr);
+  /* Ctrl-C and kill of a traced run: the run stops, the trace's temporary is
+   * removed (an untraced run writes nothing: the signals end it, as always) */
+  rc_sim_stop stop = {0};
+  if (tf) {
+    if ((code = rc_cli_test_signal("sim", &stop.raise_signal, &stop.raise_at))) goto cleanup;
+    stop.flag = rc_cli_stop_catch();
+  }
+  rc_sim_progress(m, &in, d, o.trace_path ? &trace : NULL, o.quiet ? NULL : stderr, &stop);
+  if (stop.flag && *stop.flag) {
+    code = rc_sim_interrupted(&o, m, d, tf, trace_tmp);
+    tf = NULL;
+    goto cleanup;
+  }
   if (o.json)
     rc_json_result(stdout, &d->res);
   else
     rc_summary(m, &d->res, o.c.file);
   code = 0;
   if (tf) {
-    code = rc_sim_trace_close(tf, o.trace_path, trace_tmp);
+    code = rc_sim_trace_close(tf, o.trace_path, trace_tmp, stop.flag);
     tf = NULL;
   }
+  if (stop.flag) rc_cli_stop_release();
   if (o.plot_dir && code == 0) code = rc_sim_plot(&o, &d->res);
 cleanup:
   if (tf) {

@@ -32,6 +32,7 @@
 #ifndef RC_STORE_H
 #define RC_STORE_H
 
+#include <signal.h>
 #include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -189,9 +190,12 @@ rc_status rc_store_export_csv(const char *path, const char *table, bool header, 
 typedef void (*rc_rows_fn)(void *user, uint64_t done, uint64_t total);
 
 /* rc_store_export_csv calling fn (NULL: none) as its rows are written; total is
- * the table's row count when the export began */
+ * the table's row count when the export began. stop (NULL: none; a Ctrl-C flag)
+ * is read before each row: once it is set the export ends there, RC_OK with
+ * only the rows before it written (the caller, who owns the flag, knows) */
 rc_status rc_store_export_csv_each(const char *path, const char *table, bool header, FILE *out,
-                                   rc_rows_fn fn, void *user, rc_diag *diag);
+                                   rc_rows_fn fn, void *user,
+                                   const volatile sig_atomic_t *stop, rc_diag *diag);
 
 /* ---- Sobol indices of a saltelli sweep (batch/rc_sobol_study.h) ---- */
 

@@ -4,6 +4,7 @@
 #include "results/rc_store_impl.h"
 
 #include <errno.h>
+#include <signal.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -174,7 +175,7 @@ static uint64_t rc_export_count(sqlite3 *db, const char *table) {
 
 static rc_status rc_export_rows(sqlite3 *db, sqlite3_stmt *q, const char *path, bool header,
                                 FILE *out, rc_rows_fn fn, void *user, uint64_t total,
-                                rc_diag *diag) {
+                                const volatile sig_atomic_t *stop, rc_diag *diag) {
   int n = sqlite3_column_count(q), rc;
   if (header) {
     for (int c = 0; c < n; c++) {
@@ -187,6 +188,8 @@ static rc_status rc_export_rows(sqlite3 *db, sqlite3_stmt *q, const char *path, 
   errno = 0;
   uint64_t rows = 0;
   while ((rc = sqlite3_step(q)) == SQLITE_ROW) {
+    /* a stop asked for (Ctrl-C): the rows written so far, no more */
+    if (stop && *stop) return RC_OK;
     for (int c = 0; c < n; c++) {
       if (c) fputc(',', out);
       rc_csv_value(out, q, c);
@@ -204,11 +207,12 @@ static rc_status rc_export_rows(sqlite3 *db, sqlite3_stmt *q, const char *path, 
 
 rc_status rc_store_export_csv(const char *path, const char *table, bool header, FILE *out,
                               rc_diag *diag) {
-  return rc_store_export_csv_each(path, table, header, out, NULL, NULL, diag);
+  return rc_store_export_csv_each(path, table, header, out, NULL, NULL, NULL, diag);
 }
 
 rc_status rc_store_export_csv_each(const char *path, const char *table, bool header, FILE *out,
-                                   rc_rows_fn fn, void *user, rc_diag *diag) {
+                                   rc_rows_fn fn, void *user,
+                                   const volatile sig_atomic_t *stop, rc_diag *diag) {
   sqlite3 *db = NULL;
   sqlite3_stmt *q = NULL;
   bool view = false;
@@ -221,7 +225,7 @@ rc_status rc_store_export_csv_each(const char *path, const char *table, bool hea
     if (rc != SQLITE_OK) st = rc_sql_fail(diag, db, rc, "exporting", path);
   }
   const uint64_t total = st == RC_OK && fn ? rc_export_count(db, table) : 0;
-  if (st == RC_OK) st = rc_export_rows(db, q, path, header, out, fn, user, total, diag);
+  if (st == RC_OK) st = rc_export_rows(db, q, path, header, out, fn, user, total, stop, diag);
   sqlite3_finalize(q);
   sqlite3_close(db);
   return st;
