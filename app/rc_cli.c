@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 /* argv[0], written by main alone (rc_cli_set_exe) before any thread exists */
@@ -43,20 +44,40 @@ bool rc_cli_parse_double(const char *s, double lo, double hi, double *out) {
   return true;
 }
 
-/* the signal that stopped a long command (0: none); the one global of app/ written
- * while a command runs, as a signal handler can reach nothing else */
+/* the signal that stopped a long command (0: none) and when it came; the one
+ * global of app/ written while a command runs, as a signal handler can reach
+ * nothing else */
 static volatile sig_atomic_t rc_cli_stop_signal = 0;
+static struct timespec rc_cli_stop_time;
+
+/* a repeat within this of the first signal is the same stop: timeout(1) and a
+ * shell's kill of a process group signal the process twice at once [ns] */
+#define RC_CLI_STOP_REPEAT_NS 500000000L
 
 static void rc_cli_on_stop(int sig) {
-  rc_cli_stop_signal = sig;
-  /* a second signal ends the process at once */
+  struct timespec now = {0, 0};
+  clock_gettime(CLOCK_MONOTONIC, &now); /* async-signal-safe (POSIX) */
+  if (!rc_cli_stop_signal) {
+    rc_cli_stop_time = now;
+    rc_cli_stop_signal = sig;
+    return;
+  }
+  const long long since = (long long)(now.tv_sec - rc_cli_stop_time.tv_sec) * 1000000000LL +
+                          (now.tv_nsec - rc_cli_stop_time.tv_nsec);
+  if (since < RC_CLI_STOP_REPEAT_NS) return;
+  /* a second signal, later, ends the process at once (delivered as the handler returns) */
   signal(sig, SIG_DFL);
+  raise(sig);
 }
 
 volatile sig_atomic_t *rc_cli_stop_catch(void) {
+  rc_cli_stop_signal = 0;
   struct sigaction sa = {0};
   sa.sa_handler = rc_cli_on_stop;
   sigemptyset(&sa.sa_mask);
+  /* the handler of one signal runs with the other blocked: one writer at a time */
+  sigaddset(&sa.sa_mask, SIGINT);
+  sigaddset(&sa.sa_mask, SIGTERM);
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
   return &rc_cli_stop_signal;

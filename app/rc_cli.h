@@ -159,13 +159,23 @@ bool rc_cli_parse_u64(const char *s, uint64_t lo, uint64_t hi, uint64_t *out);
 /* a finite real number from lo to hi (false, *out untouched, otherwise) */
 bool rc_cli_parse_double(const char *s, double lo, double hi, double *out);
 
-/* the long commands' Ctrl-C and kill: rc_cli_stop_catch() makes SIGINT and SIGTERM
- * set the flag it returns (a second signal ends the process at once), so the sweep
- * or tune stops at its next commit; rc_cli_stop_release() restores the defaults.
+/* the long commands' Ctrl-C and kill: rc_cli_stop_catch() clears the flag it
+ * returns and makes SIGINT and SIGTERM set it, so the sweep or tune stops at its
+ * next commit, an export at its next row, a traced sim at its next step; a second
+ * signal half a second or more after the first ends the process at once (one
+ * sooner is the same stop: timeout(1) signals the process and then its group);
+ * rc_cli_stop_release() restores the defaults.
  * rc_cli_stop_code() is the exit code after a stop: 130 (SIGINT), 143 (SIGTERM) */
 volatile sig_atomic_t *rc_cli_stop_catch(void);
 void rc_cli_stop_release(void);
 int rc_cli_stop_code(void);
+
+/* the one line of a trace plot (plot, sim --plot) stopped by Ctrl-C or kill
+ * while rc_cli_stop_catch() held: the plots finished (made) are whole, the one
+ * being drawn is whole or, gnuplot stopped with it, removed as a failed plot is;
+ * returns rc_cli_stop_code() (app/rc_cli_report.c) */
+struct rc_plot_list;
+int rc_cli_plots_interrupted(const char *cmd, const char *dir, const struct rc_plot_list *made);
 
 /* the test seam RAILCAL_TEST_SIGNAL=SIG@J (docs/testing.md): a sweep (batch,
  * cycle) raises signal SIG on itself once, as it claims job J (the first of a

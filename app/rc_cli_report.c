@@ -217,6 +217,17 @@ int rc_cmd_report(int argc, char **argv) {
   return code;
 }
 
+int rc_cli_plots_interrupted(const char *cmd, const char *dir, const rc_plot_list *made) {
+  if (made->n == 0) {
+    fprintf(stderr, "railcal %s: interrupted: no plot written to %s\n", cmd, dir);
+    return rc_cli_stop_code();
+  }
+  fprintf(stderr, "railcal %s: interrupted: written whole to %s:", cmd, dir);
+  for (int i = 0; i < made->n; i++) fprintf(stderr, "%s %s", i ? "," : "", made->name[i]);
+  fprintf(stderr, " (.png .svg .dat .gp); no plot is partial\n");
+  return rc_cli_stop_code();
+}
+
 int rc_cmd_plot(int argc, char **argv) {
   const char *files[RC_TRACE_MAX_FILES], *labels[RC_TRACE_MAX_FILES] = {NULL};
   const char *out = NULL, *title = NULL;
@@ -255,9 +266,14 @@ int rc_cmd_plot(int argc, char **argv) {
   else
     rc_default_dir(dir, sizeof dir, files[0], ".csv", "_plots");
 
-  rc_plot_list made;
+  /* Ctrl-C and kill: the plot being drawn is finished (or, its gnuplot stopped
+   * too, removed by the failure path) rather than left half written */
+  rc_plot_list made = {0};
   rc_diag diag = {{0}};
+  volatile sig_atomic_t *stop = rc_cli_stop_catch();
   rc_status st = rc_trace_plot(files, n, labels, title, dir, &made, &diag);
+  rc_cli_stop_release();
+  if (*stop) return rc_cli_plots_interrupted("plot", dir, &made);
   if (st != RC_OK) {
     fprintf(stderr, "railcal plot: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
     return rc_status_exit_code(st);

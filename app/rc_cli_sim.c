@@ -348,9 +348,12 @@ static int rc_sim_plot(const rc_sim_opts *o, const rc_result *r) {
     snprintf(title, sizeof title, "railcal sim %s: %s, z = %.4g mm", o->c.file,
              rc_outcome_name(r->outcome), r->z * 1e3);
   const char *files[1] = {o->trace_path}, *labels[1] = {label};
-  rc_plot_list made;
+  rc_plot_list made = {0};
   rc_diag pd = {{0}};
+  volatile sig_atomic_t *stop = rc_cli_stop_catch();
   rc_status pst = rc_trace_plot(files, 1, labels, title, o->plot_dir, &made, &pd);
+  rc_cli_stop_release();
+  if (*stop) return rc_cli_plots_interrupted("sim", o->plot_dir, &made);
   if (pst != RC_OK) {
     fprintf(stderr, "railcal sim: %s\n", pd.msg);
     return rc_status_exit_code(pst);
