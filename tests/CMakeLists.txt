@@ -25,7 +25,9 @@ function(rc_add_test folder name)
   add_executable(${target} ${RC_TESTS_DIR}/${folder}/test_${name}.c)
   target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR} ${RC_TESTS_DIR})
   target_link_libraries(${target} PRIVATE ${ARGN} rc_params ${CMOCKA_LIB})
+  # _XOPEN_SOURCE: nftw, for the fixtures' removal of their directories (tests/util/rc_tmpdir.h)
   target_compile_definitions(${target} PRIVATE
+    _XOPEN_SOURCE=700
     RC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     RC_BINARY_DIR="${CMAKE_BINARY_DIR}"
     RC_RAILCAL_EXE="$<TARGET_FILE:railcal>")

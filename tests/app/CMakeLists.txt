@@ -5,6 +5,8 @@ rc_add_test(app cli_batch rc_results)
 add_dependencies(test_app_cli_batch railcal)
 rc_add_test(app cli_report rc_results)
 add_dependencies(test_app_cli_report railcal)
+rc_add_test(app cli_sim rc_core)
+add_dependencies(test_app_cli_sim railcal)
 rc_add_test(app cli_tune rc_core)
 add_dependencies(test_app_cli_tune railcal)
 # the shared helpers of the commands, compiled into the test

@@ -2,9 +2,13 @@
  * spellings and its errors, the usage error's text and exit code 2, and
  * loading a file with overrides into a model (exit code of a bad value), the
  * output check (an input or a database is never written over). */
+#include <errno.h>
+#include <signal.h>
 #include <stdlib.h>
 #include <string.h>
 #include <omp.h>
+#include <sys/wait.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "app/rc_cli.h"
@@ -340,7 +344,8 @@ static void test_parse_numbers(void **state) {
 }
 
 /* the stop flag: a caught SIGTERM sets it and gives exit code 143, SIGINT 130; a
- * second signal would end the process (the handler re-arms the default) */
+ * new catch clears it (a second signal 0.5 s later would end the process:
+ * test_stop_repeat) */
 static void test_stop_signal(void **state) {
   (void)state;
   volatile sig_atomic_t *stop = rc_cli_stop_catch();
@@ -353,6 +358,44 @@ static void test_stop_signal(void **state) {
   assert_int_equal(*stop, SIGINT);
   assert_int_equal(rc_cli_stop_code(), 130);
   rc_cli_stop_release();
+}
+
+/* a child process's end: its exit code, or 128 + the signal that ended it */
+static int child_end(pid_t pid) {
+  int ws = 0;
+  while (waitpid(pid, &ws, 0) < 0) assert_int_equal(errno, EINTR);
+  return WIFEXITED(ws) ? WEXITSTATUS(ws) : 128 + (WIFSIGNALED(ws) ? WTERMSIG(ws) : 0);
+}
+
+/* a repeat of the stop at once is the same stop (timeout(1) signals the process
+ * and then its process group: railcal gets SIGINT twice), with the first signal
+ * kept; a second one 0.6 s later ends the process by that signal. In children:
+ * the end would be the test's */
+static void test_stop_repeat(void **state) {
+  (void)state;
+  fflush(NULL);
+  pid_t pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    volatile sig_atomic_t *stop = rc_cli_stop_catch();
+    raise(SIGINT);
+    raise(SIGINT);
+    raise(SIGTERM);
+    _exit(*stop == SIGINT && rc_cli_stop_code() == 130 ? 7 : 8);
+  }
+  assert_int_equal(child_end(pid), 7);
+  pid = fork();
+  assert_true(pid >= 0);
+  if (pid == 0) {
+    rc_cli_stop_catch();
+    raise(SIGTERM);
+    struct timespec ts = {0, 600 * 1000000L};
+    while (nanosleep(&ts, &ts) != 0) {
+    }
+    raise(SIGTERM);
+    _exit(9);
+  }
+  assert_int_equal(child_end(pid), 128 + SIGTERM);
 }
 
 /* a file of n bytes of text in a new temporary file; its path into path */
@@ -412,6 +455,7 @@ int main(void) {
       cmocka_unit_test(test_parse_threads),
       cmocka_unit_test(test_sobol_samples),
       cmocka_unit_test(test_stop_signal),
+      cmocka_unit_test(test_stop_repeat),
       cmocka_unit_test(test_output_refused),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

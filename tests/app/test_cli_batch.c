@@ -367,6 +367,51 @@ static void test_export_progress(void **state) {
 }
 static void test_batch_kill9_resume(void **state) { check_interrupt(*state, SIGKILL, 128 + 9); }
 
+/* export --out stopped by Ctrl-C or kill (RAILCAL_TEST_SIGNAL=SIG@ROWS: once 4096
+ * of the 5000 rows are written, or before the first): exit 130 (143), one line,
+ * no temporary left, and an existing --out file as it was */
+static void test_export_interrupted(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "e.db");
+  want_exit_at(RUN(fx, "batch", SWEEP, "--samples", "5000", "--out", db, "--quiet"), 0,
+               __FILE__, __LINE__);
+  char *dir_before = fx_listing(fx->dir);
+  assert_non_null(dir_before);
+  const char *csv = fx_path(fx, "x.csv");
+  rc_cmd *c = fx_run_raise(fx, (const char *const[]){"export", db, "--csv", "--out", csv, NULL},
+                           SIGINT, 4096);
+  want_exit_at(c, 130, __FILE__, __LINE__);
+  char want[PATH_MAX + 64];
+  snprintf(want, sizeof want, "railcal export: interrupted: nothing written to %s\n", csv);
+  assert_string_equal(c->err, want);
+  char *left = fx_listing(fx->dir);
+  assert_string_equal(left, dir_before);
+  free(left);
+  /* SIGTERM before the first row: 143; the earlier export of x.csv stays whole */
+  want_exit_at(RUN(fx, "export", db, "--csv", "--out", csv), 0, __FILE__, __LINE__);
+  char *whole = read_text(csv);
+  assert_non_null(whole);
+  c = fx_run_raise(fx, (const char *const[]){"export", db, "--csv", "--out", csv, NULL}, SIGTERM,
+                   0);
+  want_exit_at(c, 143, __FILE__, __LINE__);
+  assert_string_equal(c->err, want);
+  char *kept = read_text(csv);
+  want_same_at(whole, kept, "x.csv after an interrupted export", __FILE__, __LINE__);
+  /* 5000 rows and the header: the seam past the end changes nothing */
+  int lines = 0;
+  for (const char *q = whole; *q; q++) lines += *q == '\n';
+  assert_int_equal(lines, 5001);
+  c = fx_run_raise(fx, (const char *const[]){"export", db, "--csv", "--out", csv, NULL}, SIGINT,
+                   6000);
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  free(kept);
+  kept = read_text(csv);
+  want_same_at(whole, kept, "x.csv exported again", __FILE__, __LINE__);
+  free(kept);
+  free(whole);
+  free(dir_before);
+}
+
 /* each worst sample's printed command reproduces its row exactly */
 static void test_worst_reproduce(void **state) {
   rc_fx *fx = *state;
@@ -790,6 +835,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_batch_refusals, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_ctrl_c_resume, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_export_progress, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_export_interrupted, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_resume_defaults, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_disk_full, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_batch_kill9_resume, fx_setup, fx_teardown),

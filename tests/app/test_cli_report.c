@@ -283,6 +283,56 @@ static void test_help(void **state) {
   want_has(c->out, "plot CSV");
 }
 
+/* the first plot's data file is there: plot is drawing */
+static bool plot_started(void *arg) {
+  char p[PATH_MAX + 32];
+  snprintf(p, sizeof p, "%s/trace_force.dat", (const char *)arg);
+  return access(p, F_OK) == 0;
+}
+
+/* railcal plot sent SIGINT while it draws (its gnuplot not signalled, as by
+ * `kill -INT PID`): the plot being drawn is finished, not left half written, the
+ * rest are drawn too, then exit 130 with one line naming them: each of the four
+ * plots whole (.png .svg .dat .gp), nothing else in the directory */
+static void test_plot_interrupted(void **state) {
+  rc_fx *fx = *state;
+  char a[PATH_MAX], dir[PATH_MAX];
+  want_exit(RUN(fx, "sim", DOWNSHIFT, "--trace", in_dir(fx, "t.csv", a)), 0);
+  in_dir(fx, "pl", dir);
+  rc_cmd *c = fx_run_signal(fx, (const char *const[]){"plot", a, "--out", dir, NULL},
+                            plot_started, dir, SIGINT);
+  want_exit(c, 130);
+  char want[PATH_MAX + 256];
+  snprintf(want, sizeof want,
+           "railcal plot: interrupted: written whole to %s: trace_force, trace_position, "
+           "trace_speed, trace_overview (.png .svg .dat .gp); no plot is partial\n",
+           dir);
+  assert_string_equal(c->err, want);
+  want_empty(c->out);
+  char *left = fx_listing(dir);
+  assert_string_equal(left,
+                      "trace_force.dat\ntrace_force.gp\ntrace_force.png\ntrace_force.svg\n"
+                      "trace_overview.dat\ntrace_overview.gp\ntrace_overview.png\n"
+                      "trace_overview.svg\ntrace_position.dat\ntrace_position.gp\n"
+                      "trace_position.png\ntrace_position.svg\ntrace_speed.dat\n"
+                      "trace_speed.gp\ntrace_speed.png\ntrace_speed.svg\n");
+  free(left);
+  /* each image whole: a PNG's last chunk is IEND */
+  static const char *const names[] = {"trace_force", "trace_position", "trace_speed",
+                                      "trace_overview"};
+  for (int i = 0; i < 4; i++) {
+    char p[PATH_MAX + 64];
+    snprintf(p, sizeof p, "%s/%s.png", dir, names[i]);
+    FILE *f = fopen(p, "rb");
+    assert_non_null(f);
+    unsigned char end[8];
+    assert_int_equal(fseek(f, -8, SEEK_END), 0);
+    assert_int_equal(fread(end, 1, 8, f), 8);
+    fclose(f);
+    assert_memory_equal(end, "IEND\xae\x42\x60\x82", 8);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_report_of_sweep, fx_setup, teardown),
@@ -291,6 +341,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_sim_plot, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_help, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_interrupted, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_plot_interrupted, fx_setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

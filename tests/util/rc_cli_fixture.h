@@ -4,6 +4,7 @@
 #ifndef RC_CLI_FIXTURE_H
 #define RC_CLI_FIXTURE_H
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -20,6 +21,7 @@
 
 #include "util/rc_json_reader.h"
 #include "util/rc_test.h"
+#include "util/rc_tmpdir.h"
 
 #ifndef RC_SOURCE_DIR
 #define RC_SOURCE_DIR "."
@@ -50,7 +52,7 @@ typedef struct rc_fx {
   int n_cmds;
   rc_jvalue json[FX_MAX_JSON];
   int n_json;
-  char files[FX_MAX_FILES][PATH_MAX]; /* paths inside dir, removed in teardown */
+  char files[FX_MAX_FILES][PATH_MAX]; /* paths inside dir (teardown removes all of dir) */
   int n_files;
 } rc_fx;
 
@@ -78,10 +80,12 @@ static inline int fx_teardown(void **state) {
     free(fx->cmds[i].err);
   }
   for (int i = 0; i < fx->n_json; i++) rc_json_free(&fx->json[i]);
-  for (int i = fx->n_files - 1; i >= 0; i--) unlink(fx->files[i]);
-  rmdir(fx->dir);
+  /* the whole directory: besides the registered files, what the commands named
+   * themselves (report directories, -wal/-shm, X_history.csv); a test whose
+   * directory cannot be removed fails */
+  int rc = rc_rm_tree(fx->dir);
   free(fx);
-  return 0;
+  return rc;
 }
 
 /* the whole contents of a file (malloc'd), NULL when it cannot be read */
@@ -107,7 +111,7 @@ static inline char *read_text(const char *path) {
   return buf;
 }
 
-/* a path name inside the fixture directory, removed again in teardown */
+/* a path name inside the fixture directory (removed with it in teardown) */
 static inline const char *fx_path(rc_fx *fx, const char *name) {
   assert_true(fx->n_files < FX_MAX_FILES);
   char *path = fx->files[fx->n_files++];
@@ -218,6 +222,32 @@ static inline rc_cmd *fx_run_raise(rc_fx *fx, const char *const *args, int sig, 
   rc_cmd *c = fx_run(fx, args);
   unsetenv("RAILCAL_TEST_SIGNAL");
   return c;
+}
+
+/* the names in a directory, sorted, one per line ("" when empty; NULL when it
+ * cannot be read): a check that a command left no file behind */
+static inline int fx_name_cmp(const void *a, const void *b) {
+  return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+static inline char *fx_listing(const char *dir) {
+  DIR *d = opendir(dir);
+  if (!d) return NULL;
+  char *names[256];
+  int n = 0;
+  for (struct dirent *e; (e = readdir(d)) && n < 256;)
+    if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..")) names[n++] = strdup(e->d_name);
+  closedir(d);
+  qsort(names, (size_t)n, sizeof names[0], fx_name_cmp);
+  size_t len = 1;
+  for (int i = 0; i < n; i++) len += strlen(names[i]) + 1;
+  char *text = malloc(len);
+  assert_non_null(text);
+  text[0] = '\0';
+  for (int i = 0; i < n; i++) {
+    strcat(strcat(text, names[i]), "\n");
+    free(names[i]);
+  }
+  return text;
 }
 
 /* RUN(fx, "sim", file, "--json") */

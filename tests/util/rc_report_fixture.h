@@ -41,9 +41,9 @@ static inline int setup(void **state) {
 
 static inline int teardown(void **state) {
   fixture *f = *state;
-  rc_rm_tree(f->dir);
+  int rc = rc_rm_tree(f->dir);
   free(f);
-  return 0;
+  return rc;
 }
 
 static inline const char *fpath(const fixture *f, const char *name, char *buf) {

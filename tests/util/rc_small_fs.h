@@ -35,12 +35,18 @@ static inline int rc_small_fs_setup(void **state, const char *size) {
 
 static inline int rc_small_fs_teardown(void **state) {
   rc_small_fs *w = *state;
-  if (w->mounted) umount2(w->mnt, MNT_DETACH);
-  rmdir(w->mnt);
+  int rc = 0;
+  if (w->mounted && umount2(w->mnt, MNT_DETACH) != 0) {
+    fprintf(stderr, "cannot unmount the test file system %s: %s\n", w->mnt, strerror(errno));
+    rc = -1;
+  } else if (rmdir(w->mnt) != 0) {
+    fprintf(stderr, "cannot remove the test mount point %s: %s\n", w->mnt, strerror(errno));
+    rc = -1;
+  }
   void *fx = w->fx;
-  fx_teardown(&fx);
+  if (fx_teardown(&fx) != 0) rc = -1;
   free(w);
-  return 0;
+  return rc;
 }
 
 #endif

@@ -10,6 +10,7 @@
 
 #include "params/rc_params.h"
 #include "params/rc_spread.h"
+#include "util/rc_tmpdir.h"
 
 #define RC_SWEEP RC_SOURCE_DIR "/params/scenarios/downshift_3_2_sweep.yaml"
 
@@ -37,9 +38,7 @@ static int setup(void **state) {
 
 static int teardown(void **state) {
   fixture *f = *state;
-  char cmd[512];
-  snprintf(cmd, sizeof cmd, "rm -rf '%s'", f->dir);
-  if (system(cmd) != 0) return -1;
+  if (rc_rm_tree(f->dir) != 0) return -1;
   free(f->set);
   free(f->spread);
   free(f);
