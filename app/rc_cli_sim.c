@@ -149,10 +149,6 @@ static void rc_summary(const rc_model *m, const rc_result *r, const char *file) 
     printf("%s\n", warn);
 }
 
-/* rc_run, stepped in chunks so that a long run shows its progress on out (after
- * 2 s, then every second; RAILCAL_PROGRESS_AFTER=S in the environment says after
- * S seconds and then every min(S, 1) s, for tests); the steps and so the result
- * are those of rc_run */
 /* the stop of a traced run (Ctrl-C, kill) and its RAILCAL_TEST_SIGNAL=SIG@STEP seam */
 typedef struct rc_sim_stop {
   volatile sig_atomic_t *flag; /* NULL: not caught */
@@ -160,6 +156,10 @@ typedef struct rc_sim_stop {
   uint64_t raise_at;           /* plant steps */
 } rc_sim_stop;
 
+/* rc_run, stepped in chunks so that a long run shows its progress on out (after
+ * 2 s, then every second; RAILCAL_PROGRESS_AFTER=S in the environment says after
+ * S seconds and then every min(S, 1) s, for tests); the steps and so the result
+ * are those of rc_run */
 static void rc_sim_progress(const rc_model *m, const rc_inputs *in, rc_data *d,
                             const rc_trace *trace, FILE *out, rc_sim_stop *stop) {
   const long chunk = 1L << 16;
@@ -175,15 +175,17 @@ static void rc_sim_progress(const rc_model *m, const rc_inputs *in, rc_data *d,
   rc_sim_reset(m, in, d);
   rc_outcome o = RC_OUTCOME_NONE;
   while (o == RC_OUTCOME_NONE) {
-    /* a stop ends the run between two steps (the caller removes the trace) */
-    if (stop->flag && *stop->flag) return;
     for (long k = 0; k < chunk && o == RC_OUTCOME_NONE; k++) {
       if (stop->raise_signal && (uint64_t)d->step == stop->raise_at) {
         const int sig = stop->raise_signal;
         stop->raise_signal = 0;
         raise(sig);
       }
-      if (stop->flag && *stop->flag) return;
+      /* a stop ends the run between two steps (the caller removes the trace) */
+      if (stop->flag && *stop->flag) {
+        if (out && shown >= 0.0 && tty) fputc('\n', out);
+        return;
+      }
       o = rc_sim_step(m, d, trace);
     }
     double el = rc_clock() - t0;

@@ -19,6 +19,7 @@
 
 #include "results/rc_store.h"
 #include "util/rc_test.h"
+#include "util/rc_tmpdir.h"
 
 #define RC_PATH 512
 
@@ -84,18 +85,10 @@ static inline int rc_tdb_setup(void **state) {
 
 static inline int rc_tdb_teardown(void **state) {
   rc_tdb *t = *state;
-  DIR *d = opendir(t->dir);
-  struct dirent *e;
-  char p[RC_PATH + 300];
-  while (d && (e = readdir(d))) {
-    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
-    snprintf(p, sizeof p, "%s/%s", t->dir, e->d_name);
-    unlink(p);
-  }
-  if (d) closedir(d);
-  rmdir(t->dir);
+  /* the whole tree (a test's own subdirectories too); a failure fails the test */
+  int rc = rc_rm_tree(t->dir);
   free(t);
-  return 0;
+  return rc;
 }
 
 static const char *rc_tpath(const rc_tdb *t, const char *name, char *buf) {
