@@ -344,6 +344,15 @@ static int rc_merge_run(const rc_merge_args *a, rc_merge_study *study, rc_summar
     return code;
   }
   if (st == RC_OK) st = rc_merge_load_study(m, a->params, study, &diag);
+  rc_merge_info mi;
+  if (m) rc_merge_get_info(m, &mi);
+  const char *info_file = m ? mi.param_file : NULL;
+  if (st == RC_OK && study->from_dump)
+    fprintf(stderr,
+            "railcal merge: %s%s: the summary is rebuilt from the effective parameters and "
+            "spreads the shards store\n",
+            info_file ? info_file : "the shards record no parameter file",
+            info_file ? " cannot be loaded (moved, or not copied with the shards)" : "");
   if (st == RC_OK) st = rc_merge_write_shown(m, a, &diag);
   int code = rc_status_exit_code(st);
   if (st != RC_OK) {

@@ -4,6 +4,7 @@
  * study rebuilt from the run row (its effective parameters and its inputs). */
 #include "report/rc_report_cycle.h"
 #include "report/rc_report_data.h"
+#include "results/rc_run_study.h"
 
 #include <errno.h>
 #include <math.h>
@@ -150,75 +151,18 @@ rc_status rc_rep_summary_read(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
 
 /* ---- the study of the run row ---- */
 
-/* a line of the dump that is no parameter: the study's failure set or strata */
-static bool rc_rep_study_line(const char *line, size_t len, const char *key) {
-  size_t k = strlen(key);
-  return len > k && strncmp(line, key, k) == 0;
-}
-
-/* the run's effective parameters (its params dump without the failures: and
- * strata: lines) into a temporary file; the failure list into failures */
-static rc_status rc_rep_dump_file(const rc_run_info *run, char *path, size_t size,
-                                  char *failures, size_t fsize, rc_diag *diag) {
-  const char *tmp = getenv("TMPDIR");
-  snprintf(path, size, "%s/railcal-report-XXXXXX", tmp && tmp[0] ? tmp : "/tmp");
-  int fd = mkstemp(path);
-  if (fd < 0)
-    return rc_diag_fail(diag, RC_ERR_IO, "cannot write a temporary file %s: %s", path,
-                        strerror(errno));
-  FILE *f = fdopen(fd, "w");
-  if (!f) {
-    close(fd);
-    unlink(path);
-    return rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", path, strerror(errno));
-  }
-  failures[0] = '\0';
-  for (const char *l = run->params_dump; *l;) {
-    size_t n = strcspn(l, "\n");
-    if (rc_rep_study_line(l, n, "failures: "))
-      snprintf(failures, fsize, "%.*s", (int)(n - strlen("failures: ")), l + strlen("failures: "));
-    else if (!rc_rep_study_line(l, n, "strata: "))
-      fprintf(f, "%.*s\n", (int)n, l);
-    l += n + (l[n] == '\n');
-  }
-  bool bad = ferror(f) != 0;
-  bad |= fclose(f) != 0;
-  if (bad) {
-    unlink(path);
-    return rc_diag_fail(diag, RC_ERR_WRITE, "cannot write %s", path);
-  }
-  return RC_OK;
-}
-
 /* the sweep's parameter set and spreads, from its run row alone: the dump gives
  * every effective value (bit for bit), the inputs table each spread as written,
  * resolved against those values as `railcal batch` resolved it */
 static rc_status rc_rep_study(const rc_rep_sweep *w, rc_param_set *set, rc_spread_set *spread,
                               char *failures, size_t fsize, rc_diag *diag) {
-  const rc_run_info *run = &w->run;
-  if (!run->params_dump || !run->params_dump[0])
-    return rc_diag_fail(diag, RC_ERR_VALUE, "the run row holds no effective parameters");
-  char path[4096];
-  rc_status st = rc_rep_dump_file(run, path, sizeof path, failures, fsize, diag);
-  if (st != RC_OK) return st;
-  char sets[RC_SPREAD_MAX + 1][256];
-  const char *sp[RC_SPREAD_MAX + 1];
-  int n = 0;
-  for (int j = 0; j < w->n_in; j++, n++) {
-    snprintf(sets[n], sizeof sets[n], "spread.%s=%s", w->in[j].key, w->in[j].dist);
-    sp[n] = sets[n];
+  const char *key[RC_SPREAD_MAX], *dist[RC_SPREAD_MAX];
+  for (int j = 0; j < w->n_in && j < RC_SPREAD_MAX; j++) {
+    key[j] = w->in[j].key;
+    dist[j] = w->in[j].dist;
   }
-  /* the z default is added unless the sweep had none */
-  if (w->z < 0) sp[n++] = "spread.scenario.z=none";
-  st = rc_params_load(path, NULL, 0, set, diag);
-  if (st == RC_OK) st = rc_spread_load(path, sp, n, set, spread, diag);
-  unlink(path);
-  if (st != RC_OK) return st;
-  bool same = spread->n == w->n_in;
-  for (int j = 0; same && j < w->n_in; j++) same = strcmp(spread->s[j].path, w->in[j].key) == 0;
-  if (!same)
-    return rc_diag_fail(diag, RC_ERR_VALUE, "the inputs table does not give the sweep's spreads");
-  return RC_OK;
+  return rc_run_study(w->run.params_dump, w->n_in, key, dist, set, spread, failures, fsize,
+                      diag);
 }
 
 /* ---- a summary into the report ---- */

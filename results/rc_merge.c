@@ -1,6 +1,7 @@
 /* rc_merge.c - the merge of shard databases: reading and checking the inputs,
  * writing the merged database, and the study's parameters for its summary. */
 #include "results/rc_merge.h"
+#include "results/rc_run_study.h"
 #include "results/rc_store_impl.h"
 
 #include <errno.h>
@@ -819,9 +820,22 @@ rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_st
   rc_merge_info info;
   rc_merge_get_info(m, &info);
   rc_status st = rc_merge_study_sets(m, params, s, diag);
-  if (st != RC_OK) return st;
-  st = rc_params_load(s->file, s->sets, s->n_sets, &s->set, diag);
+  if (st == RC_OK) st = rc_params_load(s->file, s->sets, s->n_sets, &s->set, diag);
   if (st == RC_OK) st = rc_spread_load(s->file, s->sets, s->n_sets, &s->set, &s->spread, diag);
+  /* the recorded file gone (shards copied without it) or none recorded, and no
+   * --params: the study the shards store, every effective value bit for bit */
+  s->from_dump = false;
+  if (st != RC_OK && !params) {
+    char failures[sizeof s->failures];
+    rc_diag d2 = {{0}};
+    if (rc_run_study(info.params_dump, info.n_inputs, info.input_key, info.input_dist, &s->set,
+                     &s->spread, failures, sizeof failures, &d2) == RC_OK) {
+      s->from_dump = true;
+      st = RC_OK;
+      /* the reproduce commands name a file: the recorded one, or a placeholder */
+      if (!s->file) s->file = "SWEEP.yaml";
+    }
+  }
   if (st != RC_OK) {
     char why[sizeof diag->msg];
     snprintf(why, sizeof why, "%s", diag->msg);

@@ -87,6 +87,9 @@ typedef struct rc_merge_study {
   rc_spread_set spread;                  /* its spreads */
   char failures[256];                    /* the study's failure set (--failures), "" the default */
   char strata[8192];                     /* its strata line ("K" or "K neyman n_1,...,n_K"), "" none */
+  bool from_dump;                        /* the recorded file could not be loaded (no --params):
+                                          * the study is the shards' stored effective
+                                          * parameters and inputs (results/rc_run_study.h) */
 } rc_merge_study;
 
 /* p (its params dump) and the spread sp are the study's effective parameters and

@@ -380,14 +380,35 @@ static void test_merge_options_and_params(void **state) {
   const char *gone = fx_path(fx, "gone.yaml");
   c = RUN(fx, "merge", a, b, "--out", out, "--params", gone);
   want_refusal(c, out, "the sweep's parameter file is needed for the summary", "gone.yaml");
-  /* a run row without its parameter file needs --params */
+  /* the recorded file gone (shards copied home without the YAML tree): the summary
+   * is the stored study's, the same as with the file */
+  const char *mv = fx_path(fx, "mv.db"), *mf = fx_path(fx, "mf.db");
+  sql_text(a, "UPDATE run SET param_file = '/nonexistent/sweep.yaml'", tmp, sizeof tmp);
+  sql_text(b, "UPDATE run SET param_file = '/nonexistent/sweep.yaml'", tmp, sizeof tmp);
+  c = RUN(fx, "merge", a, b, "--out", mv);
+  want_exit(c, 0);
+  want_has(c->err, "railcal merge: /nonexistent/sweep.yaml cannot be loaded (moved, or not "
+                   "copied with the shards): the summary is rebuilt from the effective "
+                   "parameters and spreads the shards store");
+  want_has(c->out, "20 of 20 samples");
+  c = RUN(fx, "merge", a, b, "--out", mf, "--params", SWEEP);
+  want_exit(c, 0);
+  assert_null(strstr(c->err, "is rebuilt from the effective"));
+  static char s1[1 << 17], s2[1 << 17];
+  sql_text(mv, "SELECT group_concat(section || name || stat || quote(value) || "
+               "coalesce(text, ''), '|') FROM summary",
+           s1, sizeof s1);
+  sql_text(mf, "SELECT group_concat(section || name || stat || quote(value) || "
+               "coalesce(text, ''), '|') FROM summary",
+           s2, sizeof s2);
+  assert_true(strlen(s1) > 100);
+  assert_string_equal(s1, s2);
+  /* a run row without its parameter file: the same */
   sql_text(a, "UPDATE run SET param_file = NULL", tmp, sizeof tmp);
   sql_text(b, "UPDATE run SET param_file = NULL", tmp, sizeof tmp);
-  c = RUN(fx, "merge", a, b, "--out", out);
-  want_exit(c, 2);
-  want_has(c->err, "records no parameter file: give it with --params");
-  want_has(c->err, a);
-  assert_false(exists(out));
+  c = RUN(fx, "merge", a, b, "--out", fx_path(fx, "np.db"));
+  want_exit(c, 0);
+  want_has(c->err, "railcal merge: the shards record no parameter file: the summary is rebuilt");
   /* options */
   c = RUN(fx, "merge", "--help");
   want_exit(c, 0);
