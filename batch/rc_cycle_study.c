@@ -278,8 +278,8 @@ static rc_status rc_cycle_answers_compute(const rc_cycle_spec *spec, const rc_cy
 rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc_cycle_events *ev,
                                 uint64_t N, rc_cycle_answers *a, rc_diag *diag) {
   rc_outcome *o = NULL;
-  double *T = NULL, *E = NULL, *P = NULL, *t = NULL;
-  size_t n = 0, n2 = 0;
+  double *T = NULL, *E = NULL, *P = NULL, *t = NULL, *B = NULL;
+  size_t n = 0, n2 = 0, nb = 0;
   rc_status st = rc_store_read_outcomes(s, &o, &n, diag);
   if (st == RC_OK) st = rc_store_read_column(s, "scenario.T_oil", &T, &n2, diag);
   if (st == RC_OK) st = rc_store_read_column(s, "E_f", &E, &n2, diag);
@@ -288,8 +288,19 @@ rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc
   if (st == RC_OK && n != (size_t)(N * (uint64_t)ev->n))
     st = rc_diag_fail(diag, RC_ERR_INTERNAL, "the database holds %zu events; expected %llu", n,
                       (unsigned long long)(N * (uint64_t)ev->n));
+  if (st == RC_OK) st = rc_store_read_column(s, "blocking_safety", &B, &nb, diag);
   if (st == RC_OK) st = rc_cycle_answers_compute(spec, ev, N, o, T, E, P, t, a, diag);
-  free(o), free(T), free(E), free(P), free(t);
+  /* blocking_safety of the simulated events, and whether the study assumed blocking */
+  if (st == RC_OK) {
+    a->blocking = rc_blocking_range_empty();
+    for (size_t k = 0; k < nb && k < n; k++)
+      if (rc_outcome_is_simulated(o[k])) rc_blocking_range_add(&a->blocking, B[k]);
+    rc_run_info info = {0};
+    st = rc_store_read_run(s, &info, diag);
+    if (st == RC_OK) a->enforce_blocking = rc_blocking_enforced(info.params_dump);
+    rc_run_info_free(&info);
+  }
+  free(o), free(T), free(E), free(P), free(t), free(B);
   return st;
 }
 
@@ -309,6 +320,10 @@ void rc_cycle_answers_text(FILE *out, const rc_cycle_answers *a) {
   rc_rate_text(out, "cycles failed", &a->cycle_fail);
   fprintf(out, "  %-22s %9.4g  [%.4g, %.4g]\n", "failures per 1000 km", a->per_1000km,
           a->per_1000km_lo, a->per_1000km_hi);
+  char warn[512];
+  if (rc_blocking_warning_of(RC_BLOCKING_CYCLE, a->enforce_blocking, a->blocking.n,
+                             a->blocking.min, a->blocking.max, warn, sizeof warn))
+    fprintf(out, "%s\n", warn);
   fprintf(out, "\noutcomes\n");
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
     if (a->outcome[o]) fprintf(out, "  %-22s %7ld\n", rc_outcome_name((rc_outcome)o), a->outcome[o]);
@@ -421,6 +436,9 @@ void rc_cycle_answers_json(FILE *out, const rc_cycle_answers *a) {
     fputs("}", out);
     first = false;
   }
+  fputs("], \"warnings\": [", out);
+  rc_blocking_json_of(RC_BLOCKING_CYCLE, a->enforce_blocking, a->blocking.n, a->blocking.min,
+                      a->blocking.max, out);
   fputs("]}\n", out);
 }
 
@@ -435,7 +453,7 @@ static size_t rc_rate_rows(rc_summary_row *r, const char *section, const char *n
 
 rc_status rc_cycle_answers_store(rc_store *s, const rc_cycle_answers *a,
                                  const rc_summary_row *extra, size_t n_extra, rc_diag *diag) {
-  enum { MAX = 5 * 64 + 5 * RC_CYCLE_OIL_BINS + 10 * 8 + 64 + RC_OUTCOME_COUNT_ };
+  enum { MAX = 5 * 64 + 5 * RC_CYCLE_OIL_BINS + 10 * 8 + 64 + 4 + RC_OUTCOME_COUNT_ };
   rc_summary_row *rows = malloc((MAX + n_extra) * sizeof *rows);
   char (*names)[32] = malloc(80 * sizeof *names);
   if (!rows || !names) {
@@ -478,6 +496,13 @@ rc_status rc_cycle_answers_store(rc_store *s, const rc_cycle_answers *a,
   rows[n++] = (rc_summary_row){"cycle", "", "invalid", (double)a->invalid, NULL};
   rows[n++] = (rc_summary_row){"cycle", "", "cycle_km", a->cycle_km, NULL};
   rows[n++] = (rc_summary_row){"cycle", "", "life_km", a->life_km, NULL};
+  /* the blocking warning's data (docs/model.md "The blocking assumption") */
+  rows[n++] = (rc_summary_row){"cycle", "", "enforce_blocking", a->enforce_blocking, NULL};
+  if (a->blocking.n) {
+    rows[n++] = (rc_summary_row){"cycle", "blocking_safety", "n", (double)a->blocking.n, NULL};
+    rows[n++] = (rc_summary_row){"cycle", "blocking_safety", "min", a->blocking.min, NULL};
+    rows[n++] = (rc_summary_row){"cycle", "blocking_safety", "max", a->blocking.max, NULL};
+  }
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
     if (a->outcome[o])
       rows[n++] = (rc_summary_row){"cycle_outcome", rc_outcome_name((rc_outcome)o), "count",

@@ -24,6 +24,7 @@
 #include <stdio.h>
 
 #include "batch/rc_batch.h"
+#include "batch/rc_blocking.h"
 #include "batch/rc_sampler.h"
 #include "params/rc_cycle.h"
 #include "results/rc_tally.h"
@@ -106,6 +107,9 @@ typedef struct rc_cycle_answers {
   double km;                    /* per vehicle (all repeats) */
   double cycle_km, life_km;
   rc_cycle_gear gear[RC_GEAR_COUNT_];
+  rc_blocking_range blocking;   /* blocking_safety over the simulated events */
+  bool enforce_blocking;        /* synchronizer.enforce_blocking of the study: with
+                                   blocking < 1 the text and JSON warn (rc_blocking.h) */
 } rc_cycle_answers;
 
 /* the answers as text, as JSON (one object), as summary rows into a store */
@@ -178,6 +182,8 @@ typedef struct rc_cycle_tally {
   rc_cycle_rate oil[RC_CYCLE_OIL_BINS];
   rc_cycle_tally_gear gear[RC_GEAR_COUNT_];
   bool cur_fail[RC_CYCLE_REPEAT_MAX]; /* cycles of the vehicle in progress that failed */
+  rc_blocking_range blocking;         /* blocking_safety of the simulated events */
+  bool enforce_blocking;              /* the nominal set's (from the jobs) */
 } rc_cycle_tally;
 
 /* an empty tally of the study (oil bins from the events' temperatures, or with
@@ -193,7 +199,7 @@ void rc_cycle_tally_add(rc_cycle_tally *t, const rc_cycle_tally *u);
  * RC_CYCLE_TALLY_ROWS (an exact sum a row per nonzero limb); and read back from a
  * store's summary (*found false when it holds none, or one of an older layout;
  * the tally t was initialized for the same study) */
-#define RC_CYCLE_TALLY_ROWS (16 + RC_OUTCOME_COUNT_ + 2 * RC_GEAR_COUNT_ * RC_GEAR_COUNT_ + \
+#define RC_CYCLE_TALLY_ROWS (19 + RC_OUTCOME_COUNT_ + 2 * RC_GEAR_COUNT_ * RC_GEAR_COUNT_ + \
                              2 * RC_CYCLE_OIL_BINS + RC_GEAR_COUNT_ * (4 + 3 * RC_XSUM_LIMBS) + \
                              RC_CYCLE_REPEAT_MAX)
 /* a row's name: "gear.limb" or a number (room for two ints) */
@@ -218,7 +224,8 @@ rc_status rc_cycle_summary_write(rc_store *st, const rc_cycle_jobs *jobs, const 
                                  const rc_cycle_answers *a, const rc_cycle_tally *tally,
                                  FILE *show, rc_diag *diag);
 
-/* read the rows of a finished study from its store and compute the answers */
+/* read the rows of a finished study from its store and compute the answers
+ * (enforce_blocking from the store's effective parameters) */
 rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc_cycle_events *ev,
                                 uint64_t vehicles, rc_cycle_answers *a, rc_diag *diag);
 

@@ -35,7 +35,11 @@ static void rc_cs_rate(rc_cycle_rate *r, const char *stat, double v) {
 static void rc_cs_cycle(rc_cycle_answers *a, const rc_summary_row *r) {
   const char *n = r->name, *s = r->stat;
   double v = r->value;
-  if (!strcmp(n, "per_event")) rc_cs_rate(&a->per_event, s, v);
+  if (!strcmp(n, "blocking_safety")) {
+    if (!strcmp(s, "n")) a->blocking.n = (long)v;
+    else if (!strcmp(s, "min")) a->blocking.min = v;
+    else if (!strcmp(s, "max")) a->blocking.max = v;
+  } else if (!strcmp(n, "per_event")) rc_cs_rate(&a->per_event, s, v);
   else if (!strcmp(n, "cycle_failed")) rc_cs_rate(&a->cycle_fail, s, v);
   else if (!strcmp(n, "failures_per_1000km"))
     *(strcmp(s, "value") == 0 ? &a->per_1000km
@@ -47,6 +51,7 @@ static void rc_cs_cycle(rc_cycle_answers *a, const rc_summary_row *r) {
   else if (!strcmp(s, "invalid")) a->invalid = (long)v;
   else if (!strcmp(s, "cycle_km")) a->cycle_km = v;
   else if (!strcmp(s, "life_km")) a->life_km = v;
+  else if (!strcmp(s, "enforce_blocking")) a->enforce_blocking = v != 0;
 }
 
 /* the rows of section cycle_gear */

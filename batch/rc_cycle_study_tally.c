@@ -24,6 +24,8 @@ void rc_cycle_tally_init(rc_cycle_tally *t, const rc_cycle_jobs *jobs) {
   t->ev = jobs->ev;
   t->vehicles = jobs->vehicles;
   for (int g = 0; g < RC_GEAR_COUNT_; g++) t->gear[g].P_max = NAN;
+  t->blocking = rc_blocking_range_empty();
+  t->enforce_blocking = jobs->nominal->p.enforce_blocking;
   double lo = INFINITY, hi = -INFINITY;
   if (jobs->spec->has_oil) {
     for (int k = 0; k < jobs->ev->n; k++) {
@@ -79,6 +81,7 @@ static void rc_ct_row(rc_cycle_tally *t, const rc_sample_row *row) {
       t->oil[b].n++, t->oil[b].k += fail;
     }
     if (fail) t->cur_fail[x->rep] = true;
+    rc_blocking_range_add(&t->blocking, res->blocking_safety);
     rc_cycle_tally_gear *g = &t->gear[x->target];
     g->events++;
     if (isfinite(res->E_f)) g->W_cur += res->E_f / t->spec->repeat;
@@ -122,6 +125,8 @@ void rc_cycle_tally_answers(const rc_cycle_tally *t, rc_cycle_answers *a) {
   a->n_oil = t->n_oil;
   memcpy(a->oil_lo, t->oil_lo, sizeof a->oil_lo);
   memcpy(a->oil, t->oil, sizeof a->oil);
+  a->blocking = t->blocking;
+  a->enforce_blocking = t->enforce_blocking;
   rc_ct_rate(&a->per_event);
   rc_ct_rate(&a->cycle_fail);
   for (int c = 0; c < RC_GEAR_COUNT_; c++)
@@ -170,6 +175,7 @@ void rc_cycle_tally_add(rc_cycle_tally *t, const rc_cycle_tally *u) {
   }
   for (int r = 0; r < t->spec->repeat && r < RC_CYCLE_REPEAT_MAX; r++)
     t->cur_fail[r] = t->cur_fail[r] || u->cur_fail[r];
+  rc_blocking_range_join(&t->blocking, &u->blocking);
 }
 
 /* ---- the tally in the summary table (section cycle_tally) ---- */
@@ -192,6 +198,11 @@ size_t rc_cycle_tally_put(const rc_cycle_tally *t, rc_summary_row *rows,
   RC_CT_ROW("", "failed", t->per_event.k);
   RC_CT_ROW("", "cycles", t->cycle_fail.n);
   RC_CT_ROW("", "cycles_failed", t->cycle_fail.k);
+  if (t->blocking.n) {
+    RC_CT_ROW("", "blocking_n", t->blocking.n);
+    RC_CT_ROW("", "blocking_min", t->blocking.min);
+    RC_CT_ROW("", "blocking_max", t->blocking.max);
+  }
   for (int o = 0; o < RC_OUTCOME_COUNT_; o++)
     if (t->outcome[o]) RC_CT_ROW(rc_outcome_name((rc_outcome)o), "outcome", t->outcome[o]);
   for (int c = 0; c < RC_GEAR_COUNT_; c++)
@@ -254,6 +265,9 @@ static int rc_ct_on_row(void *user, const rc_summary_row *r) {
   else if (!strcmp(s, "failed")) t->per_event.k = (long)v;
   else if (!strcmp(s, "cycles")) t->cycle_fail.n = (long)v;
   else if (!strcmp(s, "cycles_failed")) t->cycle_fail.k = (long)v;
+  else if (!strcmp(s, "blocking_n")) t->blocking.n = (long)v;
+  else if (!strcmp(s, "blocking_min")) t->blocking.min = v;
+  else if (!strcmp(s, "blocking_max")) t->blocking.max = v;
   else if (!strcmp(s, "outcome")) {
     int o = rc_enum_lookup(rc_outcome_names, r->name);
     if (o >= 0) t->outcome[o] = (long)v;

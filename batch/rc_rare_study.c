@@ -28,6 +28,9 @@ typedef struct rc_rare_eval {
   const uint64_t *id;
   double *g;
   int32_t *aux;
+  double *bs;            /* the call's blocking_safety per state (bs_cap of them) */
+  uint64_t bs_cap;
+  rc_blocking_range *blocking; /* the study's, every evaluated run joins it */
   double t0;             /* the estimate's start, for the progress lines */
 } rc_rare_eval;
 
@@ -60,6 +63,7 @@ static void rc_rare_done(void *user, uint64_t j, const rc_sample_row *row) {
   rc_rare_eval *e = user;
   e->g[j] = rc_rare_margin(e->cfg->failure_set, &row->res);
   e->aux[j] = (int32_t)row->res.outcome;
+  if (e->bs) e->bs[j] = row->res.blocking_safety;
 }
 
 /* the estimator's callback: n states on the lane engine, all threads */
@@ -70,7 +74,16 @@ static void rc_rare_g(void *user, const double *x, const uint64_t *id, uint64_t 
   e->id = id;
   e->g = g;
   e->aux = aux;
+  /* blocking_safety per state, joined in index order after the threads */
+  if (n > e->bs_cap) {
+    double *b = realloc(e->bs, (size_t)n * sizeof *b);
+    if (b) e->bs = b, e->bs_cap = n;
+  }
+  double *bs = n <= e->bs_cap ? e->bs : NULL, *keep = e->bs;
+  e->bs = bs;
   rc_mpi_eval(&e->ctx, e->workers, e->threads, n, rc_rare_job, e, rc_rare_done, e);
+  for (uint64_t j = 0; bs && j < n; j++) rc_blocking_range_add(e->blocking, bs[j]);
+  e->bs = keep;
 }
 
 /* the options' fingerprint of an estimate, compared on resume */
@@ -113,7 +126,39 @@ typedef struct rc_rare_commit {
   rc_status status;
   int committed;       /* levels in the database */
   double t0;
+  const rc_blocking_range *blocking; /* the study's (out->blocking) */
 } rc_rare_commit;
+
+/* the blocking_safety range into the meta table (blocking_n, blocking_min,
+ * blocking_max; NaN bounds while no run defines it) */
+static rc_status rc_rare_put_blocking(rc_rare_store *store, const rc_blocking_range *b,
+                                      rc_diag *diag) {
+  char v[64];
+  snprintf(v, sizeof v, "%ld", b->n);
+  rc_status st = rc_rare_store_set(store, "blocking_n", v, diag);
+  snprintf(v, sizeof v, "%.17g", b->min);
+  if (st == RC_OK) st = rc_rare_store_set(store, "blocking_min", v, diag);
+  snprintf(v, sizeof v, "%.17g", b->max);
+  if (st == RC_OK) st = rc_rare_store_set(store, "blocking_max", v, diag);
+  return st;
+}
+
+/* the range a resumed study's levels had (empty when the database has none: an
+ * older railcal's) */
+static rc_blocking_range rc_rare_get_blocking(rc_rare_store *store) {
+  rc_blocking_range b = rc_blocking_range_empty();
+  char *n = rc_rare_store_get(store, "blocking_n"), *lo = rc_rare_store_get(store, "blocking_min"),
+       *hi = rc_rare_store_get(store, "blocking_max");
+  if (n && lo && hi && atol(n) > 0) {
+    b.n = atol(n);
+    b.min = strtod(lo, NULL);
+    b.max = strtod(hi, NULL);
+  }
+  free(n);
+  free(lo);
+  free(hi);
+  return b;
+}
 
 static void rc_rare_level_to_row(const rc_subset_level *L, rc_rare_level_row *r) {
   *r = (rc_rare_level_row){L->run,   L->level, L->threshold, L->p_cond,      (int64_t)L->n,
@@ -192,6 +237,13 @@ static bool rc_rare_write_level(rc_rare_commit *c, const rc_subset *s) {
     return false;
   }
   c->committed++;
+  /* the blocking_safety range of the runs so far, beside the level it ends with
+   * (should this write fail, a resume misses this level's runs in it) */
+  c->status = rc_rare_put_blocking(c->store, c->blocking, c->diag);
+  if (c->status != RC_OK) {
+    c->status = rc_rare_write_failed(c->cfg, c->status, "the blocking_safety range", c->diag);
+    return false;
+  }
   if (c->cfg->progress) {
     fprintf(c->cfg->progress,
             "rare: run %d level %d: threshold %.4g, P %.3f, accept %.2f, %llu runs, %.1f s%s\n",
@@ -492,13 +544,17 @@ rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *di
   if (st != RC_OK) return st;
   rc_rare_eval *e = calloc(1, sizeof *e);
   out->ss = rc_subset_new(&o);
-  rc_rare_commit c = {.cfg = cfg, .diag = diag, .status = RC_OK, .t0 = t0};
+  out->blocking = rc_blocking_range_empty();
+  out->enforce_blocking = cfg->set->p.enforce_blocking;
+  rc_rare_commit c = {.cfg = cfg, .diag = diag, .status = RC_OK, .t0 = t0,
+                      .blocking = &out->blocking};
   if (!e || !out->ss || !rc_rare_states_alloc(&c.st, o.n_level, o.d)) {
     free(e);
     return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for %llu states per level",
                         (unsigned long long)o.n_level);
   }
   e->cfg = cfg;
+  e->blocking = &out->blocking;
   e->threads = cfg->threads < 1 ? 1 : cfg->threads > 1024 ? 1024 : cfg->threads;
   st = rc_batch_ctx_init(&e->ctx, cfg->set, cfg->spread, RC_PLAN_MC, o.seed, 1, diag);
   e->ctx.engine = cfg->engine;
@@ -511,6 +567,7 @@ rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *di
   if (st == RC_OK && writer) st = rc_rare_open(cfg, fp, &c.store, diag);
   if (st == RC_OK && writer && cfg->resume)
     st = rc_rare_restore(c.store, out->ss, &out->levels_resumed, diag);
+  if (st == RC_OK && writer && cfg->resume) out->blocking = rc_rare_get_blocking(c.store);
   st = rc_rare_share(out, st, diag);
   c.committed = out->levels_resumed;
   if (st == RC_OK) {
@@ -538,6 +595,7 @@ rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *di
     rc_rare_store_close(c.store);
   }
   for (int t = 0; t < e->threads; t++) rc_worker_free(e->workers[t]);
+  free(e->bs);
   free(e);
   rc_rare_states_free(&c.st);
   out->wall = rc_clock() - t0;
@@ -615,6 +673,10 @@ void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out)
     fprintf(out, "; plain Monte-Carlo needs ~%.3g runs for the same CoV",
             (1 - r->p) / (r->p * r->cov_lineage * r->cov_lineage));
   fputc('\n', out);
+  char warn[512];
+  if (rc_blocking_warning_of(RC_BLOCKING_RARE, s->enforce_blocking, s->blocking.n, s->blocking.min,
+                             s->blocking.max, warn, sizeof warn))
+    fprintf(out, "%s\n", warn);
   if (s->n_fail) fprintf(out, "\nfailures of the last level (lowest margin first):\n");
   for (int i = 0; i < s->n_fail; i++)
     fprintf(out, "  g %.4g %s\n    %s\n", s->fail[i].g, rc_outcome_name((rc_outcome)s->fail[i].outcome),
@@ -685,6 +747,9 @@ void rc_rare_json(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out) 
     fprintf(out, ", \"lineages\": %llu", (unsigned long long)L->lineages);
     fprintf(out, ", \"end\": \"%s\"}", rc_subset_end_names[L->end]);
   }
+  fputs("], \"warnings\": [", out);
+  rc_blocking_json_of(RC_BLOCKING_RARE, s->enforce_blocking, s->blocking.n, s->blocking.min,
+                      s->blocking.max, out);
   fputs("], \"failure_samples\": [", out);
   for (int i = 0; i < s->n_fail; i++) {
     fprintf(out, "%s{\"eval_id\": %llu", i ? ", " : "", (unsigned long long)s->fail[i].eval_id);

@@ -23,6 +23,7 @@
 #include <stdbool.h>
 #include <stdio.h>
 
+#include "batch/rc_blocking.h"
 #include "batch/rc_subset.h"
 #include "core/rc_lanes.h"
 #include "params/rc_spread.h"
@@ -72,6 +73,9 @@ typedef struct rc_rare_study {
   rc_rare_failure fail[RC_RARE_SHOWN];
   double wall;                 /* seconds of this call */
   char failures[128];          /* the failure set's names ("" for all) */
+  rc_blocking_range blocking;  /* blocking_safety over every run of the levels (resumed
+                                  ones from the database's meta blocking_n, _min, _max) */
+  bool enforce_blocking;       /* synchronizer.enforce_blocking of the nominal set */
 } rc_rare_study;
 
 /* the study's fingerprint (16 hex digits: the effective parameters, the inputs,
@@ -87,14 +91,15 @@ void rc_rare_study_fingerprint(const rc_rare_config *cfg, char out[17]);
 rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *diag);
 void rc_rare_study_free(rc_rare_study *s);
 
-/* the readable result: the levels, p-hat, CoV, interval, runs, the failures */
+/* the readable result: the levels, p-hat, CoV, interval, runs, the blocking
+ * warning (batch/rc_blocking.h) when it applies, the failures */
 void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out);
 
 /* the estimate's lines of rc_rare_print (p and its interval; when g <= 0 was not
  * reached, "not estimated" and the bound the run supports), each after indent */
 void rc_rare_print_p(const rc_subset_result *r, const char *indent, FILE *out);
 
-/* one JSON object */
+/* one JSON object ("warnings": [] or the blocking_assumption object) */
 void rc_rare_json(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out);
 
 #endif

@@ -13,31 +13,48 @@
 #include "results/rc_percent.h"
 #include "results/rc_store.h"
 
-/* the Agresti-Coull counts of k events in n: p~ = (k + z^2/2)/(n + z^2), and
- * the variance p~ (1 - p~)/(n + z^2) of that share; never 0, also at k = 0
- * or n (Agresti & Coull 1998) */
-static double rc_strata_ac_var(long k, long n) {
-  double z2 = RC_Z95 * RC_Z95, nt = (double)n + z2, pt = ((double)k + 0.5 * z2) / nt;
+/* the Agresti-Coull counts of k events in n, one of K strata sharing the
+ * pseudo-counts: c = z^2/K, p~ = (k + c/2)/(n + c), and the variance
+ * p~ (1 - p~)/(n + c) of that share; never 0, also at k = 0 or n (Agresti &
+ * Coull 1998; K = 1: their plain counts) */
+static double rc_strata_ac_var(long k, long n, int K) {
+  double z2 = RC_Z95 * RC_Z95 / K, nt = (double)n + z2, pt = ((double)k + 0.5 * z2) / nt;
   return pt * (1.0 - pt) / nt;
 }
 
+/* the Wilson score interval of a share p of n_eff samples (n_eff need not be
+ * whole): centre (p + z^2/2n) / (1 + z^2/n), half-width z sqrt(p(1-p)/n +
+ * z^2/4n^2) / (1 + z^2/n); its lower end is above 0 whenever p > 0 */
+static void rc_strata_score(double p, double n_eff, double *lo, double *hi) {
+  const double z = RC_Z95, z2 = z * z, denom = 1.0 + z2 / n_eff;
+  const double centre = (p + z2 / (2.0 * n_eff)) / denom;
+  const double half = z * sqrt(p * (1.0 - p) / n_eff + z2 / (4.0 * n_eff * n_eff)) / denom;
+  *lo = p <= 0.0 ? 0.0 : fmax(0.0, centre - half);
+  *hi = p >= 1.0 ? 1.0 : fmin(1.0, centre + half);
+}
+
 /* the estimate of one rate from the counts k[s] of n[s] (every n[s] > 0) of K
- * strata of equal probability */
+ * strata of equal probability: the score interval of p with the effective
+ * sample size n / deff, deff = var / var_plain (the strata's design effect,
+ * both variances of Agresti-Coull counts) */
 static void rc_strata_rate_from(int K, const long *n, const long *k, rc_strata_rate *r) {
   double w = 1.0 / (double)K, p = 0.0, var = 0.0;
   long k_all = 0, total = 0;
   for (int s = 0; s < K; s++) {
     p += w * (double)k[s] / (double)n[s];
-    var += w * w * rc_strata_ac_var(k[s], n[s]);
+    var += w * w * rc_strata_ac_var(k[s], n[s], K);
     k_all += k[s];
     total += n[s];
   }
-  double h = RC_Z95 * sqrt(var);
   r->p = p;
   r->var = var;
-  r->lo = p - h < 0.0 ? 0.0 : p - h;
-  r->hi = p + h > 1.0 ? 1.0 : p + h;
-  r->var_plain = rc_strata_ac_var(k_all, total);
+  r->var_plain = rc_strata_ac_var(k_all, total, 1);
+  /* plain sampling's variance at p of the same Agresti-Coull counts: n_eff = n
+   * var_ref/Var is the samples plain sampling would need (Kish's design effect) */
+  const double z2 = RC_Z95 * RC_Z95, nt = (double)total + z2, pt = (p * (double)total + 0.5 * z2) / nt;
+  r->n_eff = (double)total * (pt * (1.0 - pt) / nt) / var;
+  rc_strata_score(p, r->n_eff, &r->lo, &r->hi);
+  rc_wilson(k_all, total, RC_Z95, &r->plain_lo, &r->plain_hi);
   r->k = k_all;
 }
 
@@ -56,7 +73,7 @@ void rc_strata_estimate(const rc_sampler *p, const double *idx, const rc_outcome
   e->complete = e->K > 0;
   for (int s = 0; s < e->K; s++) e->complete = e->complete && e->n[s] > 0;
   if (!e->complete) {
-    rc_strata_rate none = {NAN, NAN, NAN, NAN, NAN, 0};
+    rc_strata_rate none = {NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, 0};
     e->failure = e->blockout = none;
     return;
   }
@@ -168,17 +185,28 @@ static double rc_strata_removed(const rc_strata_rate *r) {
   return 1.0 - r->var / r->var_plain;
 }
 
-/* one rate's line: estimate, interval, and the variance the strata removed */
-static void rc_strata_line(const char *name, const rc_strata_rate *r, FILE *out) {
+/* the stratified interval is wider than the plain Wilson one of the same counts */
+static bool rc_strata_wider(const rc_strata_rate *r) {
+  const double plain = r->plain_hi - r->plain_lo;
+  return r->hi - r->lo > plain * (1.0 + 1e-9) + 1e-15; /* beyond rounding */
+}
+
+/* one rate's line: estimate, interval, and the variance the strata removed; when
+ * proportional strata gave a wider interval than the plain one, which to read */
+static void rc_strata_line(const char *name, const rc_strata_rate *r, bool neyman, FILE *out) {
   rc_pct_text t = rc_pct_interval(r->p, r->lo, r->hi);
   char sd[RC_PCT_LEN], sd_plain[RC_PCT_LEN];
   rc_pct_number(sqrt(r->var), sd, sizeof sd);
   rc_pct_number(sqrt(r->var_plain), sd_plain, sizeof sd_plain);
   double removed = rc_strata_removed(r);
-  fprintf(out, "  %-14s %s %%  (95 %% interval %s %% .. %s %%; sd %s %%, plain MC "
-               "sd %s %%, both of Agresti-Coull counts: the strata %s %.1f %% %s the variance)\n",
-          name, t.est, t.lo, t.hi, sd, sd_plain, removed >= 0 ? "removed" : "added",
-          100 * fabs(removed), removed >= 0 ? "of" : "to");
+  fprintf(out, "  %-14s %s %%  (95 %% score interval %s %% .. %s %%; sd %s %%, plain MC "
+               "sd %s %%, both of Agresti-Coull counts: the strata %s %.1f %% %s the variance)%s\n",
+          name, t.est, t.lo, t.hi, sd, sd_plain, removed > -5e-4 ? "removed" : "added",
+          100 * fabs(removed), removed > -5e-4 ? "of" : "to",
+          !neyman && rc_strata_wider(r)
+              ? "\n                 (wider than the plain Wilson interval above: with "
+                "proportional strata read that one)"
+              : "");
 }
 
 void rc_strata_print(const rc_strata_est *e, FILE *out) {
@@ -188,8 +216,8 @@ void rc_strata_print(const rc_strata_est *e, FILE *out) {
     fputs("  (a stratum has no simulated sample yet: no stratified estimate)\n", out);
     return;
   }
-  rc_strata_line("failure rate", &e->failure, out);
-  rc_strata_line("block-out rate", &e->blockout, out);
+  rc_strata_line("failure rate", &e->failure, e->neyman, out);
+  rc_strata_line("block-out rate", &e->blockout, e->neyman, out);
   if (e->neyman)
     fputs("  (Neyman allocation: the plain rates above weight the strata by their sample "
           "counts and are no estimate; use these)\n", out);
@@ -208,7 +236,10 @@ void rc_strata_json(const rc_strata_est *e, FILE *out) {
     rc_json_number(out, r[k]->lo);
     fputs(", ", out);
     rc_json_number(out, r[k]->hi);
-    fputs("], \"interval\": \"normal_ac\", \"var_plain\": ", out);
+    fputs("], \"interval\": \"score_deff\", \"n_eff\": ", out);
+    rc_json_number(out, r[k]->n_eff);
+    fprintf(out, ", \"wider_than_plain\": %s", rc_strata_wider(r[k]) ? "true" : "false");
+    fputs(", \"var_plain\": ", out);
     rc_json_number(out, r[k]->var_plain);
     fputs(", \"variance_removed\": ", out);
     rc_json_number(out, rc_strata_removed(r[k]));

@@ -4,17 +4,23 @@
  *
  * With w_k = 1/K and n_k simulated samples of which f_k fail in stratum k:
  *   p = sum w_k p_k,  p_k = f_k/n_k,
- *   Var = sum w_k^2 p~_k (1 - p~_k)/(n_k + z^2),  p~_k = (f_k + z^2/2)/(n_k + z^2),
- * the 95 % interval p +- z sqrt(Var), z = 1.96 (clipped to [0, 1]): the
- * plug-in variance with each stratum's share taken from Agresti-Coull counts
- * (Agresti & Coull 1998: z^2/2 events and z^2/2 non-events added), so a stratum
- * of 0 or all failures still adds its uncertainty (the plug-in p_k (1 - p_k)/n_k
- * would count it as known exactly). Beside it the variance plain Monte-Carlo
- * would have with the same samples, of the same counts, p~ (1 - p~)/(n + z^2)
- * over all strata: the share of it the strata removed is 1 - Var/Var_plain
- * (negative when they added variance: few failures over many strata). The
- * coverage is checked on known stratified problems (tests/batch/test_strata.c,
- * docs/rare.md). */
+ *   Var = sum w_k^2 p~_k (1 - p~_k)/(n_k + c),  p~_k = (f_k + c/2)/(n_k + c),  c = z^2/K,
+ * the plug-in variance with each stratum's share taken from Agresti-Coull counts
+ * shared over the strata: z^2/2 events and z^2/2 non-events added in all, as
+ * plain Agresti-Coull adds them to one sample (Agresti & Coull 1998), so a
+ * stratum of 0 or all failures still adds its uncertainty (the plug-in
+ * p_k (1 - p_k)/n_k would count it as known exactly) and few failures over many
+ * strata do not add K times the pseudo-events. The 95 % interval is the Wilson
+ * score interval of p with the effective sample size (Kish) n_eff = p (1 - p)/Var
+ * (n Var_plain/Var when p is 0 or 1), z = 1.96: its lower end is above 0 whenever
+ * a failure was seen (the normal p +- z sqrt(Var) of the 9th session reached 0
+ * with 10 failures over 10 strata, review10 A10). Beside it the variance plain
+ * Monte-Carlo would have with the same samples, of the same counts,
+ * p~ (1 - p~)/(n + z^2) over all strata: the share of it the strata removed is
+ * 1 - Var/Var_plain (negative when they added variance), and the plain Wilson
+ * interval of those counts: the text says when the stratified interval is the
+ * wider one. The coverage is checked on known stratified problems
+ * (tests/batch/test_strata.c, docs/rare.md). */
 #ifndef RC_STRATA_H
 #define RC_STRATA_H
 
@@ -30,10 +36,13 @@
 /* one stratified estimate of a rate */
 typedef struct rc_strata_rate {
   double p;            /* sum w_k p_k */
-  double var;          /* sum w_k^2 p~_k (1 - p~_k)/(n_k + z^2), Agresti-Coull p~_k */
-  double lo, hi;       /* 95 % normal interval p +- z sqrt(var), clipped to [0, 1] */
+  double var;          /* sum w_k^2 p~_k (1 - p~_k)/(n_k + z^2/K), shared Agresti-Coull */
+  double lo, hi;       /* 95 % score interval: Wilson's of p with n_eff samples */
   double var_plain;    /* p~ (1 - p~)/(n + z^2) of all strata's k of n: plain
                           Monte-Carlo with the same samples and the same counts */
+  double n_eff;        /* p (1 - p)/var (n var_plain/var at p = 0 or 1): the samples
+                          plain Monte-Carlo would need for the same variance */
+  double plain_lo, plain_hi; /* the plain Wilson interval of k of n (the summary's) */
   long k;              /* the events (failures or block-outs) over all strata */
 } rc_strata_rate;
 

@@ -278,6 +278,10 @@ static void test_keep_failures(void **state) {
       assert_close(jnum(&ga->values[i], same[k]), jnum(&gf->values[i], same[k]), 0);
     assert_int_equal(rc_json_member(&gf->values[i], "E_cycle_p99")->type, RC_J_NULL);
   }
+  /* the blocking warning's range from the tallies: that of every row */
+  const rc_jvalue *wa = jpath(ja, "warnings", 0, NULL), *wf = jpath(jf, "warnings", 0, NULL);
+  const char *bk[] = {"n", "min", "max"};
+  for (int k = 0; k < 3; k++) assert_close(jnum(wa, bk[k]), jnum(wf, bk[k]), 0);
   /* only the failed (and invalid) events are rows */
   rc_cmd *e = RUN(fx, "export", kf, "--csv");
   int rows = -1;
@@ -323,6 +327,60 @@ static void test_keep_failures(void **state) {
   r = RUN(fx, "cycle", file, "--vehicles", N, "--out", dead, "--quiet", "--resume");
   want_exit_at(r, 2, __FILE__, __LINE__);
   want_has_at("stderr", r->err, "running tallies", __FILE__, __LINE__);
+}
+
+/* review10 A6: the WLTC fleet's ring cannot block (blocking_safety about 0.62
+ * with Table 2, docs/model.md "The blocking assumption"): under the failures per
+ * 1000 km the text says so for the events, the JSON's "warnings" holds the
+ * count, min and max of the events' stored blocking_safety; a merge of shards
+ * says the same; with enforce_blocking false nothing is said */
+static void test_blocking_warning(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "bw.db");
+  rc_cmd *c = RUN(fx, "cycle", WLTC, "--vehicles", "2", "--out", db, "--quiet", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  const rc_jvalue *w = jpath(j, "warnings", 0, NULL);
+  assert_string_equal(rc_json_member(w, "kind")->string, "blocking_assumption");
+  assert_string_equal(rc_json_member(w, "samples")->string, "all");
+  /* the database's events, counted by SQL */
+  sqlite3 *q;
+  assert_int_equal(sqlite3_open(db, &q), SQLITE_OK);
+  sqlite3_stmt *st;
+  assert_int_equal(sqlite3_prepare_v2(q, "select count(blocking_safety), min(blocking_safety), "
+                                         "max(blocking_safety) from samples",
+                                      -1, &st, NULL),
+                   SQLITE_OK);
+  assert_int_equal(sqlite3_step(st), SQLITE_ROW);
+  assert_close(jnum(w, "n"), sqlite3_column_int(st, 0), 0);
+  assert_close(jnum(w, "min"), sqlite3_column_double(st, 1), 0);
+  assert_close(jnum(w, "max"), sqlite3_column_double(st, 2), 0);
+  /* near Table 2's 0.62 (each vehicle's cone friction moves it), all below 1 */
+  assert_true(fabs(sqlite3_column_double(st, 1) - 0.62) < 0.08 &&
+              fabs(sqlite3_column_double(st, 2) - 0.62) < 0.08 && sqlite3_column_double(st, 2) < 1);
+  sqlite3_finalize(st);
+  sqlite3_close(q);
+  c = RUN(fx, "cycle", WLTC, "--vehicles", "2", "--out", fx_path(fx, "bw2.db"));
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  char want[128];
+  snprintf(want, sizeof want, "]\nwarning: blocking_safety T_c/T_I < 1 in all %.0f events (",
+           jnum(w, "n"));
+  want_has_at("text", c->out, want, __FILE__, __LINE__);
+  want_has_at("text", c->out, "the failures per event and per 1000 km above are those of a ring",
+              __FILE__, __LINE__);
+  /* the shards of the same fleet, merged */
+  const char *s1 = fx_path(fx, "bw_1.db"), *s2 = fx_path(fx, "bw_2.db");
+  c = RUN(fx, "cycle", WLTC, "--vehicles", "2", "--shard", "1/2", "--out", s1, "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  c = RUN(fx, "cycle", WLTC, "--vehicles", "2", "--shard", "2/2", "--out", s2, "--quiet");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  c = RUN(fx, "merge", "--out", fx_path(fx, "bw_m.db"), s1, s2);
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  want_has_at("merge", c->out, want + 2, __FILE__, __LINE__);
+  c = RUN(fx, "cycle", WLTC, "--vehicles", "1", "--out", fx_path(fx, "bw_off.db"), "--set",
+          "synchronizer.enforce_blocking=false", "--quiet", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  want_has_at("json", c->out, "\"warnings\": []}", __FILE__, __LINE__);
 }
 
 /* bad input: exit 2 with the file and key */
@@ -409,6 +467,7 @@ static void test_option_needs(void **state) {
 int main(void) {
   const struct CMUnitTest tests[] = {T(test_events), T(test_study_identical), T(test_reproduce),
                                      T(test_equals_batch), T(test_kill_resume), T(test_keep_failures),
-                                     T(test_bad_input), T(test_option_needs)};
+                                     T(test_blocking_warning), T(test_bad_input),
+                                     T(test_option_needs)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

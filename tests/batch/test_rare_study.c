@@ -5,6 +5,7 @@
  * spreads' quantiles at Phi(x); a failure outside the study's set has g = 1;
  * the database holds the estimate's provenance. */
 #include <gsl/gsl_cdf.h>
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -81,6 +82,9 @@ static void rc_same(const rc_rare_study *a, const rc_rare_study *b) {
   assert_memory_equal(a->ss->lineage, b->ss->lineage, a->ss->o.n_level * sizeof(uint32_t));
   assert_true(a->r.cov_lineage == b->r.cov_lineage || (isnan(a->r.cov_lineage) && isnan(b->r.cov_lineage)));
   assert_true(a->r.lo == b->r.lo && a->r.hi == b->r.hi);
+  /* the blocking_safety range of every run (a resume reads its levels' back) */
+  assert_int_equal(a->blocking.n, b->blocking.n);
+  assert_true(a->blocking.min == b->blocking.min && a->blocking.max == b->blocking.max);
 }
 
 /* threads and engines change nothing */
@@ -132,6 +136,69 @@ static void test_resume(void **state) {
   rc_same(&a, &c);
   rc_rare_study_free(&a);
   rc_rare_study_free(&c);
+}
+
+/* review10 A6: with Table 2's ring (blocking_safety about 0.62, docs/model.md
+ * "The blocking assumption": T_c/T_I = mu_c R_c/sin(alpha_c) over R_sl (cos beta -
+ * mu_ch sin beta)/(sin beta + mu_ch cos beta), F cancels) every run of the levels
+ * is below 1: the text and the JSON say so, worded for p; every run has a P2
+ * step with F > 0 here, so the range counts all model runs; with
+ * enforce_blocking: false nothing is said */
+static void test_blocking_warning(void **state) {
+  rc_fx *fx = *state;
+  char path[128];
+  rc_rare_config c = rc_cfg(fx, "bw.db", path, sizeof path);
+  rc_rare_study s;
+  rc_run_ok(&c, &s);
+  const double pi = 3.14159265358979323846, mu = 0.09, alpha = 8 * pi / 180, beta = pi / 4,
+               mu_ch = 0.08;
+  const double ratio = mu * 0.041 / sin(alpha) /
+                       (0.05 * (cos(beta) - mu_ch * sin(beta)) / (sin(beta) + mu_ch * cos(beta)));
+  assert_true(ratio > 0.61 && ratio < 0.63);
+  assert_true(s.blocking.n > 0 && (uint64_t)s.blocking.n == s.r.model_runs);
+  assert_true(s.blocking.min < ratio && ratio < s.blocking.max && s.blocking.max < 1.0);
+  static char text[1 << 16];
+  FILE *m = fmemopen(text, sizeof text, "w");
+  assert_non_null(m);
+  rc_rare_print(&s, &c, m);
+  rc_rare_json(&s, &c, m);
+  assert_int_equal(fclose(m), 0);
+  char want[160];
+  snprintf(want, sizeof want, "\nwarning: blocking_safety T_c/T_I < 1 in all %ld runs of the levels (",
+           s.blocking.n);
+  assert_non_null(strstr(text, want));
+  assert_non_null(strstr(text, "p above is the failure probability of a ring that holds"));
+  assert_non_null(strstr(text, "\"warnings\": [{\"kind\": \"blocking_assumption\", \"samples\": \"all\""));
+  rc_rare_study_free(&s);
+  /* the range is in the database beside the levels */
+  rc_rare_store *st;
+  rc_diag d;
+  assert_int_equal(rc_rare_store_open(path, NULL, &st, &d), RC_OK);
+  char *n = rc_rare_store_get(st, "blocking_n"), *hi = rc_rare_store_get(st, "blocking_max");
+  assert_non_null(n);
+  assert_non_null(hi);
+  assert_true(atol(n) > 0 && strtod(hi, NULL) < 1.0);
+  free(n), free(hi);
+  rc_rare_store_close(st);
+
+  /* the ring not assumed to block: no warning (EARLY_UNBLOCK ends those runs) */
+  rc_param_set *off = malloc(sizeof *off);
+  *off = *fx->set;
+  off->p.enforce_blocking = false;
+  char p2[128];
+  rc_rare_config c2 = rc_cfg(fx, "bw_off.db", p2, sizeof p2);
+  c2.set = off;
+  c2.opts.max_levels = 1;
+  rc_run_ok(&c2, &s);
+  m = fmemopen(text, sizeof text, "w");
+  assert_non_null(m);
+  rc_rare_print(&s, &c2, m);
+  rc_rare_json(&s, &c2, m);
+  assert_int_equal(fclose(m), 0);
+  assert_null(strstr(text, "warning: blocking_safety"));
+  assert_non_null(strstr(text, "\"warnings\": []"));
+  rc_rare_study_free(&s);
+  free(off);
 }
 
 /* the stored states against the scalar core: inputs, outcome, margin */
@@ -309,6 +376,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_threads, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_resume, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_blocking_warning, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_states_reproduce, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_failure_set, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_not_reached, rc_setup, rc_teardown),

@@ -57,7 +57,7 @@ static void test_plan_allocation(void **state) {
 }
 
 /* K = 2, n = (10, 10), failures (1, 5), block-outs (0, 5):
- * p = (0.1 + 0.5)/2 = 0.3, Var = (0.09/10 + 0.25/10)/4 = 0.0085,
+ * p = (0.1 + 0.5)/2 = 0.3, plug-in Var = (0.09/10 + 0.25/10)/4 = 0.0085,
  * plain 0.3 * 0.7/20 = 0.0105; block-outs p = 0.25, Var = 0.25/10/4 = 0.00625 */
 static void test_estimate_by_hand(void **state) {
   (void)state;
@@ -83,21 +83,33 @@ static void test_estimate_by_hand(void **state) {
   assert_int_equal(e.n[1], 10);
   assert_int_equal(e.total, 20);
   assert_close(e.failure.p, 0.3, 1e-15);
-  /* Agresti-Coull counts, z^2 = 3.8414588: p~ = (1 + 1.9207294)/13.8414588 =
-   * 0.2110136 and (5 + 1.9207294)/13.8414588 = 0.5; Var = (0.2110136 * 0.7889864
-   * + 0.25)/13.8414588/4 = 0.0075224 */
-  const double z2 = 1.959963984540054 * 1.959963984540054, nt = 10 + z2;
-  const double p0 = (1 + z2 / 2) / nt, var = (p0 * (1 - p0) / nt + 0.25 / nt) / 4;
+  /* Agresti-Coull counts shared over the 2 strata, c = z^2/2 = 1.9207294: p~ =
+   * (1 + 0.9603647)/11.9207294 = 0.1644501 and (5 + 0.9603647)/11.9207294 = 0.5;
+   * Var = (0.1644501 * 0.8355499 + 0.25)/11.9207294/4 = 0.0081246 */
+  const double z = 1.959963984540054, z2 = z * z, c = z2 / 2, nt = 10 + c;
+  const double p0 = (1 + c / 2) / nt, var = (p0 * (1 - p0) / nt + 0.25 / nt) / 4;
+  assert_close(p0, 0.1644501, 1e-7);
   assert_close(e.failure.var, var, 1e-15);
-  assert_close(e.failure.var, 0.0075224, 1e-7);
+  assert_close(e.failure.var, 0.0081246, 1e-7);
   /* plain: 6 of 20, p~ = 7.9207294/23.8414588 = 0.3322251 */
   const double pp = (6 + z2 / 2) / (20 + z2);
   assert_close(e.failure.var_plain, pp * (1 - pp) / (20 + z2), 1e-15);
   assert_close(e.failure.var_plain, 0.3322251 * 0.6677749 / 23.8414588, 1e-8);
-  assert_close(e.failure.lo, 0.3 - 1.959963984540054 * sqrt(var), 1e-15);
+  /* the score interval with n_eff = 20 var_plain/Var = 22.906 (p = 0.3 is the
+   * plain 6 of 20, so plain sampling's variance at p is var_plain): centre
+   * (0.3 + z^2/2n)/(1 + z^2/n), half z sqrt(0.21/n + z^2/4n^2)/(1 + z^2/n):
+   * 0.15270 .. 0.50475, inside the plain Wilson 0.14548 .. 0.51897 */
+  const double ne = 20 * e.failure.var_plain / var, d = 1 + z2 / ne;
+  assert_close(e.failure.n_eff, 22.906349, 1e-6);
+  assert_close(e.failure.lo, (0.3 + z2 / (2 * ne)) / d - z * sqrt(0.21 / ne + z2 / (4 * ne * ne)) / d,
+               1e-15);
+  assert_close(e.failure.lo, 0.15270, 1e-5);
+  assert_close(e.failure.hi, 0.50475, 1e-5);
+  assert_close(e.failure.plain_lo, 0.14548, 1e-5);
+  assert_close(e.failure.plain_hi, 0.51897, 1e-5);
   assert_close(e.blockout.p, 0.25, 1e-15);
-  /* block-outs (0, 5): p~ = 1.9207294/13.8414588 = 0.1387664 and 0.5 */
-  const double b0 = (z2 / 2) / nt;
+  /* block-outs (0, 5): p~ = 0.9603647/11.9207294 = 0.0805627 and 0.5 */
+  const double b0 = (c / 2) / nt;
   assert_close(e.blockout.var, (b0 * (1 - b0) / nt + 0.25 / nt) / 4, 1e-15);
   /* a stratum without samples: no estimate */
   rc_strata_estimate(&st, idx + 11, o + 11, 10, &e); /* indexes 0..9 only */
@@ -202,12 +214,13 @@ static void strata_text(const rc_strata_est *e, char *buf, size_t size, bool jso
 }
 
 /* 0 failures in 400 samples of 8 strata: no stratum is known exactly, each of
- * 0 of 50 adds p~ (1 - p~)/53.84 with p~ = 1.9207/53.8415 = 0.035674: Var = 8 x
- * 6.3893e-4/64 = 7.9866e-5, upper end 1.96 sqrt(Var) = 1.7516 %, not [0, 0] (the
- * plug-in variance); the plain Monte-Carlo counts: 1.9207/403.84 = 0.004756,
- * var_plain 1.1721e-5, so the strata added 581.4 % variance (few failures, many
- * strata), and the line says "added". Stratum 0 all failures, stratum 1 none
- * (10 each): the same counts mirrored, so the interval is symmetric around 1/2.
+ * 0 of 50 adds p~ (1 - p~)/50.48 with the shared pseudo-count c = z^2/8, p~ =
+ * (c/2)/(50 + c) = 0.0047561: Var = 8 x 9.3770e-5/64 = 1.1721e-5, not 0 (the
+ * plug-in variance), and exactly the plain Monte-Carlo counts' 1.9207/403.84 =
+ * 0.004756, var_plain 1.1721e-5: equal strata of 0 failures are plain sampling
+ * (the strata removed 0.0 %), n_eff = n = 400 and the upper end the plain
+ * Wilson z^2/(n + z^2) = 0.9512 %. Stratum 0 all failures, stratum 1 none (10
+ * each): the same counts mirrored, so the interval is symmetric around 1/2.
  * One stratum: "1 stratum", and Var = var_plain (nothing removed). */
 static void test_degenerate_strata(void **state) {
   (void)state;
@@ -225,18 +238,22 @@ static void test_degenerate_strata(void **state) {
   assert_int_equal(e.failure.k, 0);
   assert_close(e.failure.p, 0.0, 0.0);
   assert_close(e.failure.lo, 0.0, 0.0);
-  assert_close(e.failure.var, 7.9866e-5, 1e-9);
-  assert_close(e.failure.hi, 0.017516, 1e-6);
+  assert_close(e.failure.var, 1.1721e-5, 1e-9);
+  assert_close(e.failure.var, e.failure.var_plain, 1e-18);
+  assert_close(e.failure.n_eff, 400, 1e-9);
+  assert_close(e.failure.hi, 3.841458820694124 / (400 + 3.841458820694124), 1e-12);
   assert_close(e.failure.var_plain, 1.1721e-5, 1e-9);
   char buf[4096];
   strata_text(&e, buf, sizeof buf, false);
   assert_non_null(strstr(buf, "8 strata of equal"));
   /* 0 prints 0, the bound by itself to 3 significant digits (docs/batch.md) */
-  assert_non_null(strstr(buf, "(95 % interval 0 % .. 1.75 %; sd 0.894 %"));
-  assert_non_null(strstr(buf, "the strata added 581.4 % to the variance"));
+  assert_non_null(strstr(buf, "(95 % score interval 0 % .. 0.951 %; sd 0.342 %"));
+  assert_non_null(strstr(buf, "the strata removed 0.0 % of the variance"));
+  assert_null(strstr(buf, "wider than the plain"));
   assert_null(strstr(buf, "nan"));
   strata_text(&e, buf, sizeof buf, true);
-  assert_non_null(strstr(buf, "\"interval\": \"normal_ac\""));
+  assert_non_null(strstr(buf, "\"interval\": \"score_deff\""));
+  assert_non_null(strstr(buf, "\"wider_than_plain\": false"));
   assert_null(strstr(buf, "null"));
 
   rc_sampler two;
@@ -254,8 +271,11 @@ static void test_degenerate_strata(void **state) {
   assert_int_equal(rc_sampler_stratify(&one, 1, NULL, NULL), RC_OK);
   o[0] = RC_OUTCOME_BLOCKOUT; /* 10 of 20 fail */
   rc_strata_estimate(&one, idx, o, 20, &e);
-  assert_close(e.failure.hi, 0.5 + 1.959963984540054 * sqrt(0.25 / (20 + 3.841458820694124)),
-               1e-15);
+  /* one stratum: n_eff = n = 20, the plain Wilson interval of 10 of 20 */
+  const double z = 1.959963984540054, d = 1 + z * z / 20;
+  assert_close(e.failure.n_eff, 20, 1e-12);
+  assert_close(e.failure.hi, 0.5 + z * sqrt(0.25 / 20 + z * z / 1600) / d, 1e-15);
+  assert_close(e.failure.hi, e.failure.plain_hi, 1e-15);
   assert_close(e.failure.var, e.failure.var_plain, 0.0);
   strata_text(&e, buf, sizeof buf, false);
   assert_non_null(strstr(buf, "(1 stratum of equal"));
@@ -264,18 +284,88 @@ static void test_degenerate_strata(void **state) {
   assert_non_null(strstr(buf, "\"variance_removed\": 0}"));
 }
 
+/* review10 A10: 10 failures in 20 000 samples of 10 strata (5 each in the last
+ * two): the interval excludes 0 (the normal one of the 9th session read
+ * "0 % .. 0.1028 %"); equal strata of few failures remove no variance, so it is
+ * the plain Wilson interval of 10 of 20 000 (0.0272 % .. 0.0920 %). When it is
+ * wider than that one the line says to read the plain one, unless the
+ * allocation was Neyman's (then the plain rate is no estimate) */
+static void test_few_failures_many_strata(void **state) {
+  (void)state;
+  rc_sampler st;
+  assert_int_equal(rc_sampler_init(&st, RC_PLAN_STRATIFIED, 1, 20000, 1, NULL), RC_OK);
+  assert_int_equal(rc_sampler_stratify(&st, 10, NULL, NULL), RC_OK);
+  static double idx[20000];
+  static rc_outcome o[20000];
+  for (int i = 0; i < 20000; i++) {
+    idx[i] = i;
+    o[i] = RC_OUTCOME_ENGAGED;
+  }
+  int seen[10] = {0};
+  for (int i = 0; i < 20000; i++) {
+    int k = rc_sampler_stratum(&st, (uint64_t)i);
+    if (k >= 8 && seen[k] < 5) seen[k]++, o[i] = RC_OUTCOME_SYNC_FAIL;
+  }
+  rc_strata_est e;
+  rc_strata_estimate(&st, idx, o, 20000, &e);
+  assert_int_equal(e.failure.k, 10);
+  assert_close(e.failure.p, 5e-4, 1e-15);
+  assert_close(e.failure.plain_lo, 0.000272, 1e-6);
+  assert_close(e.failure.plain_hi, 0.000920, 1e-6);
+  /* at least the lower end of what 10 failures support by themselves: the
+   * Wilson lower end of 10 of n_eff, n_eff = p (1 - p)/Var */
+  assert_true(e.failure.lo > 0.0001);
+  assert_true(e.failure.hi > e.failure.p);
+  /* equal strata of few failures: plain sampling's interval (within 0.1 %), not a
+   * wider one */
+  assert_close(e.failure.lo, e.failure.plain_lo, 1e-6);
+  assert_close(e.failure.hi, e.failure.plain_hi, 1e-6);
+  char buf[4096];
+  strata_text(&e, buf, sizeof buf, false);
+  assert_non_null(strstr(buf, "(95 % score interval 0.0272 % .. 0.0920 %"));
+  assert_null(strstr(buf, "wider than the plain"));
+  strata_text(&e, buf, sizeof buf, true);
+  assert_non_null(strstr(buf, "\"wider_than_plain\": false"));
+
+  /* a stratum of 2 samples with its 1 failure weighs 1/2: p = 0.25 from 1 of
+   * 200, an interval far wider than the plain Wilson of 1 of 200; read as
+   * proportional the line says to read the plain one, as Neyman's it does not */
+  rc_sampler two;
+  const uint64_t n_k[2] = {2, 198};
+  assert_int_equal(rc_sampler_init(&two, RC_PLAN_STRATIFIED, 1, 200, 1, NULL), RC_OK);
+  assert_int_equal(rc_sampler_stratify(&two, 2, n_k, NULL), RC_OK);
+  for (int i = 0; i < 200; i++) o[i] = RC_OUTCOME_ENGAGED;
+  for (int i = 0; i < 200; i++)
+    if (rc_sampler_stratum(&two, (uint64_t)i) == 0) {
+      o[i] = RC_OUTCOME_SYNC_FAIL;
+      break;
+    }
+  rc_strata_estimate(&two, idx, o, 200, &e);
+  assert_close(e.failure.p, 0.25, 1e-15);
+  assert_true(e.failure.lo > 0);
+  assert_true(e.failure.hi - e.failure.lo > e.failure.plain_hi - e.failure.plain_lo);
+  strata_text(&e, buf, sizeof buf, false);
+  assert_non_null(strstr(buf, "(wider than the plain Wilson interval above: with proportional "
+                              "strata read that one)"));
+  strata_text(&e, buf, sizeof buf, true);
+  assert_non_null(strstr(buf, "\"wider_than_plain\": true"));
+  e.neyman = true;
+  strata_text(&e, buf, sizeof buf, false);
+  assert_null(strstr(buf, "wider than the plain"));
+}
+
 /* one known stratified Bernoulli problem: K strata of equal probability with
  * true failure rates pk[], n_k samples each (NULL: proportional), over `seeds`
  * seeded repetitions (Philox); the share of repetitions whose 95 % interval
  * covers p = mean pk, and how many had a stratum of 0 or all failures */
 static double coverage_of(int K, const double *pk, const uint64_t *n_k, uint64_t N, int seeds,
                           const char *name) {
-  static double idx[4096];
-  static rc_outcome o[4096];
-  assert_true(N <= 4096);
+  static double idx[20000];
+  static rc_outcome o[20000];
+  assert_true(N <= 20000);
   double p_true = 0;
   for (int k = 0; k < K; k++) p_true += pk[k] / K;
-  int cover = 0, degenerate = 0;
+  int cover = 0, degenerate = 0, at_zero = 0, wider = 0;
   double width = 0;
   for (int seed = 1; seed <= seeds; seed++) {
     rc_sampler st;
@@ -294,10 +384,14 @@ static double coverage_of(int K, const double *pk, const uint64_t *n_k, uint64_t
     degenerate += deg;
     cover += e.failure.lo <= p_true && p_true <= e.failure.hi;
     width += (e.failure.hi - e.failure.lo) / seeds;
+    /* failures seen: the interval must exclude p = 0 */
+    at_zero += e.failure.k > 0 && !(e.failure.lo > 0);
+    wider += e.failure.hi - e.failure.lo > e.failure.plain_hi - e.failure.plain_lo;
   }
   print_message("%-34s p %.5f: covered in %4d of %d (%5.1f %%), %4d with a stratum of 0 or "
-                "all failures, mean width %.4g\n",
-                name, p_true, cover, seeds, 100.0 * cover / seeds, degenerate, width);
+                "all failures, mean width %.4g, %d wider than plain Wilson\n",
+                name, p_true, cover, seeds, 100.0 * cover / seeds, degenerate, width, wider);
+  assert_int_equal(at_zero, 0);
   return (double)cover / seeds;
 }
 
@@ -341,6 +435,14 @@ static void test_coverage_degenerate(void **state) {
   const double smallp[4] = {0.02, 0.05, 0.1, 0.2};
   c = coverage_of(4, smallp, NULL, 800, SEEDS, "small p, 4 x 200");
   assert_true(c >= 0.93 && c <= 0.975);
+  /* the review's case (review10 A10): about 10 failures in 20 000 over 10 strata,
+   * the failures where z decides them (two strata) or anywhere (all strata) */
+  const double tail[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0.001, 0.004};
+  assert_true(coverage_of(10, tail, NULL, 20000, 500, "10 in 20000, two strata") >= 0.93);
+  const double flat[10] = {5e-4, 5e-4, 5e-4, 5e-4, 5e-4, 5e-4, 5e-4, 5e-4, 5e-4, 5e-4};
+  assert_true(coverage_of(10, flat, NULL, 20000, 500, "10 in 20000, every stratum") >= 0.93);
+  const double one10[10] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0.005};
+  assert_true(coverage_of(10, one10, NULL, 20000, 500, "10 in 20000, one stratum") >= 0.93);
 }
 
 int main(void) {
@@ -349,6 +451,7 @@ int main(void) {
       cmocka_unit_test(test_estimate_by_hand),  cmocka_unit_test(test_neyman_by_hand),
       cmocka_unit_test(test_coverage),          cmocka_unit_test(test_line_refused),
       cmocka_unit_test(test_degenerate_strata), cmocka_unit_test(test_coverage_degenerate),
+      cmocka_unit_test(test_few_failures_many_strata),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
