@@ -31,6 +31,9 @@ const char *rc_blocking_warning_of(rc_blocking_of of, bool enforce_blocking, lon
   char who[96];
   if (n == 1 && of == RC_BLOCKING_SWEEP)
     snprintf(who, sizeof who, "= %.4g < 1 in this run", min);
+  else if (n == 1)
+    snprintf(who, sizeof who, "= %.4g < 1 in the one %s", min,
+             of == RC_BLOCKING_RARE ? "run of the levels" : "event");
   else if (c == RC_BLOCKING_ALL)
     snprintf(who, sizeof who, "< 1 in all %ld %s (%.4g .. %.4g)", n, unit, min, max);
   else

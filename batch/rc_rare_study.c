@@ -31,6 +31,7 @@ typedef struct rc_rare_eval {
   double *bs;            /* the call's blocking_safety per state (bs_cap of them) */
   uint64_t bs_cap;
   rc_blocking_range *blocking; /* the study's, every evaluated run joins it */
+  rc_blocking_range level;     /* the runs since the last committed level */
   double t0;             /* the estimate's start, for the progress lines */
 } rc_rare_eval;
 
@@ -82,7 +83,10 @@ static void rc_rare_g(void *user, const double *x, const uint64_t *id, uint64_t 
   double *bs = n <= e->bs_cap ? e->bs : NULL, *keep = e->bs;
   e->bs = bs;
   rc_mpi_eval(&e->ctx, e->workers, e->threads, n, rc_rare_job, e, rc_rare_done, e);
-  for (uint64_t j = 0; bs && j < n; j++) rc_blocking_range_add(e->blocking, bs[j]);
+  for (uint64_t j = 0; bs && j < n; j++) {
+    rc_blocking_range_add(e->blocking, bs[j]);
+    rc_blocking_range_add(&e->level, bs[j]);
+  }
   e->bs = keep;
 }
 
@@ -127,15 +131,20 @@ typedef struct rc_rare_commit {
   int committed;       /* levels in the database */
   double t0;
   const rc_blocking_range *blocking; /* the study's (out->blocking) */
+  rc_blocking_range *level;          /* the runs of the level being committed */
 } rc_rare_commit;
 
-/* the blocking_safety range into the meta table (blocking_n, blocking_min,
- * blocking_max; NaN bounds while no run defines it) */
-static rc_status rc_rare_put_blocking(rc_rare_store *store, const rc_blocking_range *b,
-                                      rc_diag *diag) {
-  char v[64];
+/* the blocking_safety range of level k's own runs (meta blocking_level_k: "n min
+ * max"), then of all runs so far (blocking_n, blocking_min, blocking_max; NaN
+ * bounds while no run defines it) into the meta table */
+static rc_status rc_rare_put_blocking(rc_rare_store *store, int k, const rc_blocking_range *level,
+                                      const rc_blocking_range *b, rc_diag *diag) {
+  char key[48], v[96];
+  snprintf(key, sizeof key, "blocking_level_%d", k);
+  snprintf(v, sizeof v, "%ld %.17g %.17g", level->n, level->min, level->max);
+  rc_status st = rc_rare_store_set(store, key, v, diag);
   snprintf(v, sizeof v, "%ld", b->n);
-  rc_status st = rc_rare_store_set(store, "blocking_n", v, diag);
+  if (st == RC_OK) st = rc_rare_store_set(store, "blocking_n", v, diag);
   snprintf(v, sizeof v, "%.17g", b->min);
   if (st == RC_OK) st = rc_rare_store_set(store, "blocking_min", v, diag);
   snprintf(v, sizeof v, "%.17g", b->max);
@@ -143,20 +152,19 @@ static rc_status rc_rare_put_blocking(rc_rare_store *store, const rc_blocking_ra
   return st;
 }
 
-/* the range a resumed study's levels had (empty when the database has none: an
- * older railcal's) */
-static rc_blocking_range rc_rare_get_blocking(rc_rare_store *store) {
+/* the range of a resumed study's first `levels` levels, from their own ranges
+ * (a level without one, of an older railcal, adds nothing) */
+static rc_blocking_range rc_rare_get_blocking(rc_rare_store *store, int levels) {
   rc_blocking_range b = rc_blocking_range_empty();
-  char *n = rc_rare_store_get(store, "blocking_n"), *lo = rc_rare_store_get(store, "blocking_min"),
-       *hi = rc_rare_store_get(store, "blocking_max");
-  if (n && lo && hi && atol(n) > 0) {
-    b.n = atol(n);
-    b.min = strtod(lo, NULL);
-    b.max = strtod(hi, NULL);
+  for (int k = 0; k < levels; k++) {
+    char key[48];
+    snprintf(key, sizeof key, "blocking_level_%d", k);
+    char *v = rc_rare_store_get(store, key);
+    rc_blocking_range l = rc_blocking_range_empty();
+    if (v && sscanf(v, "%ld %lf %lf", &l.n, &l.min, &l.max) == 3 && l.n > 0)
+      rc_blocking_range_join(&b, &l);
+    free(v);
   }
-  free(n);
-  free(lo);
-  free(hi);
   return b;
 }
 
@@ -236,10 +244,11 @@ static bool rc_rare_write_level(rc_rare_commit *c, const rc_subset *s) {
     c->status = rc_rare_write_failed(c->cfg, c->status, what, c->diag);
     return false;
   }
+  /* the blocking_safety range of the level's runs and of all so far, beside the
+   * level (should this write fail, a resume misses this level's runs in it) */
+  c->status = rc_rare_put_blocking(c->store, c->committed, c->level, c->blocking, c->diag);
   c->committed++;
-  /* the blocking_safety range of the runs so far, beside the level it ends with
-   * (should this write fail, a resume misses this level's runs in it) */
-  c->status = rc_rare_put_blocking(c->store, c->blocking, c->diag);
+  *c->level = rc_blocking_range_empty();
   if (c->status != RC_OK) {
     c->status = rc_rare_write_failed(c->cfg, c->status, "the blocking_safety range", c->diag);
     return false;
@@ -555,6 +564,8 @@ rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *di
   }
   e->cfg = cfg;
   e->blocking = &out->blocking;
+  e->level = rc_blocking_range_empty();
+  c.level = &e->level;
   e->threads = cfg->threads < 1 ? 1 : cfg->threads > 1024 ? 1024 : cfg->threads;
   st = rc_batch_ctx_init(&e->ctx, cfg->set, cfg->spread, RC_PLAN_MC, o.seed, 1, diag);
   e->ctx.engine = cfg->engine;
@@ -567,7 +578,7 @@ rc_status rc_rare_run(const rc_rare_config *cfg, rc_rare_study *out, rc_diag *di
   if (st == RC_OK && writer) st = rc_rare_open(cfg, fp, &c.store, diag);
   if (st == RC_OK && writer && cfg->resume)
     st = rc_rare_restore(c.store, out->ss, &out->levels_resumed, diag);
-  if (st == RC_OK && writer && cfg->resume) out->blocking = rc_rare_get_blocking(c.store);
+  if (st == RC_OK && writer && cfg->resume) out->blocking = rc_rare_get_blocking(c.store, out->levels_resumed);
   st = rc_rare_share(out, st, diag);
   c.committed = out->levels_resumed;
   if (st == RC_OK) {

@@ -758,11 +758,15 @@ static void test_stratified(void **state) {
   assert_true(lo <= wi->values[1].number && wi->values[0].number <= hi);
   /* z decides the block-outs here so sharply that every stratum of 25 has 0 or
    * 25: the plug-in variance is 0, but no point interval (it was 37.5 .. 37.5 %):
-   * each stratum's Agresti-Coull counts, p~ = 1.92/28.84, Var = 8 x 0.0666 x
-   * 0.9334/28.84/64 = 2.695e-4, 37.5 % +- 3.22 % */
-  assert_string_equal(rc_json_member(fr, "interval")->string, "normal_ac");
+   * Agresti-Coull counts shared over the 8 strata, c = z^2/8, p~ = (c/2)/(25 + c)
+   * = 0.0094227, Var = 8 x 3.6632e-4/64 = 4.5790e-5; plain sampling's variance at
+   * p = 0.375 of the same counts, p~ = 76.92/203.84, 1.1527e-3, so n_eff = 5034.5
+   * and the Wilson score interval 36.17 % .. 38.85 % */
+  assert_string_equal(rc_json_member(fr, "interval")->string, "score_deff");
   assert_close(jnum_at(fr, "rate", __FILE__, __LINE__), 0.375, 1e-15);
-  assert_true(lo < 0.343 && lo > 0.342 && hi > 0.407 && hi < 0.408);
+  assert_close(jnum_at(fr, "var", __FILE__, __LINE__), 4.5790e-5, 1e-9);
+  assert_close(jnum_at(fr, "n_eff", __FILE__, __LINE__), 5034.53, 0.01);
+  assert_true(lo < 0.3618 && lo > 0.3617 && hi > 0.3884 && hi < 0.3885);
   assert_int_equal(rc_json_member(fr, "variance_removed")->type, RC_J_NUMBER);
   c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8", "--neyman", pl,
           "--samples", "200", "--out", fx_path(fx, "ny.db"), "--quiet", "--json");

@@ -46,6 +46,65 @@ static void test_warning(void **state) {
   assert_null(rc_blocking_warning(true, 20, 1.1, 1.3, buf, sizeof buf));
 }
 
+/* rare and cycle: the same builder, worded for what each reports; the sweep's
+ * text unchanged by it; a study of one run says "the one run of the levels",
+ * not sim's "in this run" */
+static void test_warning_of(void **state) {
+  (void)state;
+  char a[512], b[512];
+  assert_string_equal(rc_blocking_warning(true, 4000, 0.5534, 0.6916, a, sizeof a),
+                      rc_blocking_warning_of(RC_BLOCKING_SWEEP, true, 4000, 0.5534, 0.6916, b,
+                                             sizeof b));
+  assert_null(strstr(a, "ring that holds"));
+  const char *w = rc_blocking_warning_of(RC_BLOCKING_RARE, true, 2800, 0.5534, 0.6904, a, sizeof a);
+  assert_non_null(w);
+  assert_non_null(strstr(w, "warning: blocking_safety T_c/T_I < 1 in all 2800 runs of the levels "
+                            "(0.5534 .. 0.6904): there the ring cannot block"));
+  assert_non_null(strstr(w, "; p above is the failure probability of a ring that holds"));
+  assert_non_null(strstr(w, "docs/model.md"));
+  w = rc_blocking_warning_of(RC_BLOCKING_CYCLE, true, 38383, 0.5598, 1.2, a, sizeof a);
+  assert_non_null(strstr(w, "< 1 in some of 38383 events (0.5598 .. 1.2)"));
+  assert_non_null(strstr(w, "failures per event and per 1000 km above"));
+  w = rc_blocking_warning_of(RC_BLOCKING_RARE, true, 1, 0.6, 0.6, a, sizeof a);
+  assert_non_null(strstr(w, "T_c/T_I = 0.6 < 1 in the one run of the levels: "));
+  assert_null(rc_blocking_warning_of(RC_BLOCKING_CYCLE, false, 10, 0.6, 0.7, a, sizeof a));
+  assert_null(rc_blocking_warning_of(RC_BLOCKING_RARE, true, 0, NAN, NAN, a, sizeof a));
+  /* the JSON object: kind, all, n, and the message without "warning: " */
+  char json[1024];
+  FILE *f = fmemopen(json, sizeof json, "w");
+  assert_non_null(f);
+  assert_true(rc_blocking_json_of(RC_BLOCKING_CYCLE, true, 5, 0.5, 0.75, f));
+  fclose(f);
+  assert_non_null(strstr(json, "{\"kind\": \"blocking_assumption\", \"samples\": \"all\", "
+                               "\"n\": 5, \"samples_below_1\": 5, \"min\": 0.5, \"max\": 0.75, "));
+  assert_non_null(strstr(json, "\"message\": \"blocking_safety T_c/T_I < 1 in all 5 events"));
+}
+
+/* the range: NaN skipped, min and max, joins of disjoint parts equal the whole */
+static void test_range(void **state) {
+  (void)state;
+  const double v[6] = {0.62, NAN, 0.58, 0.69, 1.3, 0.6};
+  rc_blocking_range all = rc_blocking_range_empty(), p = rc_blocking_range_empty(),
+                    q = rc_blocking_range_empty(), none = rc_blocking_range_empty();
+  assert_int_equal(all.n, 0);
+  assert_true(isnan(all.min) && isnan(all.max));
+  for (int i = 0; i < 6; i++) rc_blocking_range_add(&all, v[i]);
+  for (int i = 0; i < 3; i++) rc_blocking_range_add(&p, v[i]);
+  for (int i = 3; i < 6; i++) rc_blocking_range_add(&q, v[i]);
+  assert_int_equal(all.n, 5);
+  assert_true(all.min == 0.58 && all.max == 1.3);
+  rc_blocking_range_join(&p, &none);
+  rc_blocking_range_join(&none, &p);
+  assert_true(none.n == p.n && none.min == p.min && none.max == p.max);
+  rc_blocking_range_join(&p, &q);
+  assert_true(p.n == all.n && p.min == all.min && p.max == all.max);
+  /* a stored dump's key, not a longer one that begins with it */
+  assert_true(rc_blocking_enforced("synchronizer:\n  enforce_blocking: true\n"));
+  assert_false(rc_blocking_enforced("synchronizer:\n  enforce_blocking: false\n"));
+  assert_false(rc_blocking_enforced("  enforce_blocking_x: true\n"));
+  assert_false(rc_blocking_enforced(NULL));
+}
+
 /* a summary of 4 engaged samples whose blocking_safety statistics are set
  * by the test; *k is that metric's index */
 static rc_summary *four_engaged(int *k) {
@@ -140,6 +199,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_classify),
       cmocka_unit_test(test_warning),
+      cmocka_unit_test(test_warning_of), cmocka_unit_test(test_range),
       cmocka_unit_test(test_summary_line),
       cmocka_unit_test(test_summary_json),
   };
