@@ -138,8 +138,13 @@ typedef struct rc_rare_commit {
  * max"), then of all runs so far (blocking_n, blocking_min, blocking_max; NaN
  * bounds while no run defines it) into the meta table */
 static rc_status rc_rare_put_blocking(rc_rare_store *store, int k, const rc_blocking_range *level,
-                                      const rc_blocking_range *b, rc_diag *diag) {
+                                      const rc_blocking_range *b, bool enforce_blocking,
+                                      rc_diag *diag) {
   char key[48], v[96];
+  /* the assumption the range qualifies (the report warns as the terminal does) */
+  rc_status st0 = rc_rare_store_set(store, "enforce_blocking", enforce_blocking ? "true" : "false",
+                                    diag);
+  if (st0 != RC_OK) return st0;
   snprintf(key, sizeof key, "blocking_level_%d", k);
   snprintf(v, sizeof v, "%ld %.17g %.17g", level->n, level->min, level->max);
   rc_status st = rc_rare_store_set(store, key, v, diag);
@@ -246,7 +251,8 @@ static bool rc_rare_write_level(rc_rare_commit *c, const rc_subset *s) {
   }
   /* the blocking_safety range of the level's runs and of all so far, beside the
    * level (should this write fail, a resume misses this level's runs in it) */
-  c->status = rc_rare_put_blocking(c->store, c->committed, c->level, c->blocking, c->diag);
+  c->status = rc_rare_put_blocking(c->store, c->committed, c->level, c->blocking,
+                                   c->cfg->set->p.enforce_blocking, c->diag);
   c->committed++;
   *c->level = rc_blocking_range_empty();
   if (c->status != RC_OK) {

@@ -1,10 +1,13 @@
 /* rc_report_cycle.c - the drive-cycle section of the report: figures, plots, tables. */
 #include "report/rc_report_cycle.h"
 
+#include "batch/rc_blocking.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "batch/rc_blocking.h"
 #include "batch/rc_cycle_study.h"
 #include "batch/rc_stats.h"
 #include "params/rc_check.h"
@@ -419,6 +422,14 @@ static void rc_rc_html(FILE *f, const rc_rc *c) {
                  (unsigned long long)a->vehicles, a->events, a->km, a->simulated, a->invalid,
                  t.est, t.lo, t.hi, a->cycle_fail.k, a->cycle_fail.n, a->per_1000km);
   fputs("</p>\n", f);
+  /* the ring assumed to block where it could not: as the terminal says it */
+  char warn[600];
+  if (rc_blocking_warning_of(RC_BLOCKING_CYCLE, a->enforce_blocking, a->blocking.n,
+                             a->blocking.min, a->blocking.max, warn, sizeof warn)) {
+    fputs("<p class=\"note\">", f);
+    rc_html_text(f, warn);
+    fputs("</p>\n", f);
+  }
   if (c->have_cycle)
     rc_html_figure(f, "cycle_trace", "The cycle: speed and oil temperature over time (top), the "
                  "gear (bottom); every preselection a dot, the failed ones red with their count "

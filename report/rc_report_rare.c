@@ -7,6 +7,7 @@
 
 #include "params/rc_params.h"
 #include "params/rc_units.h"
+#include "batch/rc_blocking.h"
 #include "report/rc_html.h"
 #include "results/rc_percent.h"
 #include "results/rc_rare_store.h"
@@ -290,6 +291,21 @@ static void rc_rr_html(FILE *f, rc_rr *r) {
                    status ? status : "?");
     fputs("</p>\n", f);
   }
+  /* the ring assumed to block where it could not, as the terminal says it (a
+   * database of an older railcal stores no range: no line) */
+  char *eb = rc_rare_store_get(r->store, "enforce_blocking"),
+       *bn = rc_rare_store_get(r->store, "blocking_n"),
+       *bmin = rc_rare_store_get(r->store, "blocking_min"),
+       *bmax = rc_rare_store_get(r->store, "blocking_max");
+  char warn[600];
+  if (eb && bn && bmin && bmax &&
+      rc_blocking_warning_of(RC_BLOCKING_RARE, strcmp(eb, "true") == 0, atol(bn), atof(bmin),
+                             atof(bmax), warn, sizeof warn)) {
+    fputs("<p class=\"note\">", f);
+    rc_html_text(f, warn);
+    fputs("</p>\n", f);
+  }
+  free(eb), free(bn), free(bmin), free(bmax);
   fputs("<table><tr><th>run</th><th>level</th><th>threshold</th><th>P(level)</th><th>accept</th>"
         "<th>chains</th><th>runs</th><th>g &lt;= 0</th><th>delta</th></tr>\n", f);
   for (int k = 0; k < r->n; k++) {

@@ -312,6 +312,12 @@ static void test_report_command(void **state) {
   assert_true(!table || (next && table > next));
   want_has_at("stdout", c->out, "the report covers the drive-cycle study\n", __FILE__, __LINE__);
   assert_null(strstr(c->out, "does not match"));
+  /* the blocking assumption (Table 2's geometry: below 1 in every event), as the
+   * terminal words it for a cycle */
+  want_has_at("html", html, "<p class=\"note\">warning: blocking_safety T_c/T_I &lt; 1 in all ",
+              __FILE__, __LINE__);
+  want_has_at("html", html, "the failures per event and per 1000 km above are those of a ring",
+              __FILE__, __LINE__);
   free(html);
   rc_rm_tree(dir);
   /* a plain sweep is no cycle study */

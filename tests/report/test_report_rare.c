@@ -74,6 +74,11 @@ static void rc_write_db_est(const char *path, int levels, const char *p, const c
     rc_rare_store_set(s, "hi95", hi, &d);
     rc_rare_store_set(s, "end", end, &d);
     if (bound_threshold) rc_rare_store_set(s, "bound_threshold", bound_threshold, &d);
+    /* the levels' blocking_safety range, below 1 everywhere (Table 2's 0.62) */
+    rc_rare_store_set(s, "enforce_blocking", "true", &d);
+    rc_rare_store_set(s, "blocking_n", "20", &d);
+    rc_rare_store_set(s, "blocking_min", "0.55", &d);
+    rc_rare_store_set(s, "blocking_max", "0.69", &d);
   }
   rc_rare_store_close(s);
 }
@@ -122,6 +127,11 @@ static void test_section(void **state) {
   /* p as a percentage, the bounds at its decimal place (docs/batch.md) */
   assert_non_null(strstr(html, "p = 4.00 %</b> (95 % interval 1.00 % .. 16.00 %)"));
   assert_non_null(strstr(html, "reached g &lt;= 0"));
+  /* the blocking assumption, as the terminal words it for a rare study */
+  assert_non_null(strstr(html, "<p class=\"note\">warning: blocking_safety T_c/T_I &lt; 1 in "
+                               "all 20 runs of the levels (0.55 .. 0.69): there the ring cannot "
+                               "block"));
+  assert_non_null(strstr(html, "; p above is the failure probability of a ring that holds"));
   assert_non_null(strstr(html, "<tr><td>0</td><td>1</td><td>0</td><td>0.2000</td><td>0.5</td>"));
   /* the level that ended has no delta: "inf", the word the terminal prints */
   assert_non_null(strstr(html, "<td>2</td><td>inf</td></tr>"));
