@@ -313,6 +313,9 @@ struct rc_sweep {
   rc_sweep_ring *slot;           /* the state of each */
   rc_sweep_columns *cols;        /* cfg->keep_columns: the committed rows (the writer's) */
   _Atomic uint64_t closed;       /* jobs from here are not started (a batch start) */
+  _Atomic uint64_t begun;        /* the last batch start that passed the stop check (+1; 0
+                                  * none): its claim again, after waiting for its place, is
+                                  * of a batch begun, which a stop lets finish */
   uint64_t stop_at;              /* batches starting here or later are not started */
   _Atomic bool failed;           /* a commit failed */
   _Atomic bool raised;           /* the test seam's signal was raised (rc_batch_config) */
@@ -653,6 +656,7 @@ static rc_sweep *rc_sweep_new(const rc_batch_config *cfg, int ranks, rc_batch_re
       atomic_init(&sw->slot[s].rows, 0);
     }
     atomic_init(&sw->closed, UINT64_MAX);
+    atomic_init(&sw->begun, 0);
     atomic_init(&sw->failed, false);
     sw->stop_at = UINT64_MAX;
     sw->timing = rc_timing_on();
@@ -773,12 +777,16 @@ rc_sweep_claim_result rc_sweep_claim(rc_sweep *sw, uint64_t i) {
   if (off % sw->B == 0 && sw->cfg->raise_signal && sw->cfg->raise_signal != SIGKILL &&
       i == sw->cfg->raise_at && !atomic_exchange(&sw->raised, true))
     raise(sw->cfg->raise_signal); /* a SIGTERM's handler has set the stop on return */
-  if (off % sw->B == 0 &&
-      (rc_sweep_stopping(sw) || i >= sw->stop_at || atomic_load(&sw->failed))) {
+  /* a batch start claimed again after it waited for its place (a full ring: the
+   * writer behind) is of a batch begun before the stop came */
+  const bool again = off % sw->B == 0 && i + 1 <= atomic_load(&sw->begun);
+  if (off % sw->B == 0 && (atomic_load(&sw->failed) ||
+                           (!again && (rc_sweep_stopping(sw) || i >= sw->stop_at)))) {
     /* a stop starts no new batch: the ones begun finish */
     rc_sweep_close_from(sw, i);
     return RC_SWEEP_STOP;
   }
+  if (off % sw->B == 0 && !again) atomic_store(&sw->begun, i + 1);
   const _Atomic uint64_t *slot = &sw->slot[k % (uint64_t)sw->R].batch;
   return atomic_load_explicit(slot, memory_order_acquire) == k ? RC_SWEEP_GO : RC_SWEEP_WAIT;
 }

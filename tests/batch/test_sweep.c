@@ -205,6 +205,59 @@ static void test_driver_out_of_order(void **state) {
 }
 
 
+/* a stop while a batch's first job waits for its place (the ring full: the
+ * writer behind, as under load) lets that batch finish: its start was claimed
+ * before the stop, so it is begun; the next batch is not started. (It was
+ * claimed again after the wait and then taken for a new batch: the stop came a
+ * batch early, 896 instead of 1024 committed in app/cli_batch's Ctrl-C test.) */
+static void test_stop_while_waiting(void **state) {
+  fixture *f = *state;
+  char path[512];
+  rc_diag diag = {{0}};
+  rc_batch_report rep;
+  rc_batch_ctx ctx;
+  assert_int_equal(rc_batch_ctx_init(&ctx, f->set, f->spread, RC_PLAN_MC, 11, 50, &diag), RC_OK);
+  rc_worker *w = rc_worker_new(&ctx);
+  assert_non_null(w);
+  volatile sig_atomic_t stop = 0;
+  rc_batch_config cfg = config(f, "wait.db", 50, 8, false, path, sizeof path);
+  cfg.ring = 3;
+  cfg.stop = &stop;
+  rc_sweep *sw = NULL;
+  assert_int_equal(rc_sweep_open(&cfg, 1, &sw, &rep, &diag), RC_OK);
+  /* batches 0-2 claimed; the rows of 1 and 2 put, batch 0's not yet */
+  for (uint64_t i = 0; i < 24; i++) assert_int_equal(rc_sweep_claim(sw, i), RC_SWEEP_GO);
+  for (uint64_t i = 8; i < 24; i++) {
+    rc_batch_sample(&ctx, w, i, rc_sweep_slot(sw, i));
+    rc_sweep_put(sw, i);
+  }
+  /* batch 3's first job: its place holds batch 0, uncommitted */
+  assert_int_equal(rc_sweep_claim(sw, 24), RC_SWEEP_WAIT);
+  stop = 1;
+  for (uint64_t i = 0; i < 8; i++) {
+    rc_batch_sample(&ctx, w, i, rc_sweep_slot(sw, i));
+    rc_sweep_put(sw, i);
+  }
+  /* batch 0 committed, the place free: job 24 goes, and the rest of batch 3 */
+  assert_true(rc_sweep_wait(sw, 24));
+  for (uint64_t i = 24; i < 32; i++) {
+    assert_int_equal(rc_sweep_claim(sw, i), RC_SWEEP_GO);
+    rc_batch_sample(&ctx, w, i, rc_sweep_slot(sw, i));
+    rc_sweep_put(sw, i);
+  }
+  /* batch 4 is not started */
+  assert_int_equal(rc_sweep_claim(sw, 32), RC_SWEEP_STOP);
+  rc_store *store = NULL;
+  assert_int_equal(rc_sweep_close(sw, RC_OK, 0.0, &store, &diag), RC_OK);
+  assert_int_equal(rep.done, 32);
+  assert_true(rep.interrupted);
+  uint64_t n_db = 0;
+  assert_int_equal(rc_store_count(store, &n_db, &diag), RC_OK);
+  assert_int_equal(n_db, 32);
+  rc_store_close(store);
+  rc_worker_free(w);
+}
+
 /* the kept columns equal, bit for bit, what the store reads back of each column */
 static void assert_columns_are_the_store(rc_store *store, const rc_sweep_columns *c,
                                          const rc_spread_set *spread) {
@@ -488,6 +541,7 @@ int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_driver_chunks_resume, setup, teardown),
       cmocka_unit_test_setup_teardown(test_driver_out_of_order, setup, teardown),
+      cmocka_unit_test_setup_teardown(test_stop_while_waiting, setup, teardown),
       cmocka_unit_test_setup_teardown(test_driver_refuses, setup, teardown),
       cmocka_unit_test_setup_teardown(test_columns_kept, setup, teardown),
       cmocka_unit_test_setup_teardown(test_columns_not_kept, setup, teardown),
