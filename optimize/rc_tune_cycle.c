@@ -2,6 +2,8 @@
  * vehicles as `railcal cycle` draws them, and the per-cycle figures. */
 #include "optimize/rc_tune_cycle.h"
 
+#include "params/rc_check.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -127,7 +129,7 @@ static rc_status rc_load_cycle(const char *file, const rc_tune_spec *s, const rc
                         "expected a cycle file (docs/cycle.md) or no tune.vehicles",
                         rc_given(s, RC_TK_VEHICLES), file);
   if (st == RC_OK) st = rc_cycle_read(file, &c->spec, diag);
-  if (st == RC_OK) st = rc_cycle_check(&c->spec, set, spread, diag);
+  if (st == RC_OK) st = rc_check_cycle_models(&c->spec, set, spread, diag);
   if (st == RC_OK) st = rc_cycle_trace_read(c->spec.speed, &c->trace, diag);
   if (st == RC_OK) st = rc_cycle_events_make(&c->spec, &set->p, &c->trace, &c->ev, diag);
   if (st == RC_OK && c->ev.n < 1)

@@ -28,6 +28,14 @@ typedef struct rc_file_check {
   int cycle_events;    /* the events of the cycle (all repeats) */
 } rc_file_check;
 
+/* a drive cycle's checks: rc_cycle_check (its keys and spreads), then each target
+ * gear's model with its per_gear values through every check the same keys get at
+ * top level (rc_params_validate, rc_check_physics nominal and at the spreads'
+ * reach), a per_gear value blamed first, on its entry's line: "FILE:LINE:
+ * cycle.per_gear.G.KEY: what (the model of target gear G)" */
+rc_status rc_check_cycle_models(const rc_cycle_spec *spec, const rc_param_set *set,
+                                const rc_spread_set *spread, rc_diag *diag);
+
 /* the parameters and the spreads of the file at path with the overrides, as
  * sim, batch and tune read them (rc_params_load, then rc_spread_load): the one
  * load that batch, tune and `params check` share; errors name file, line, key.

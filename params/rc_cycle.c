@@ -9,8 +9,8 @@
  * - a per_gear key must be numeric and neither a key the cycle sets nor spread
  *   (a spread around a per_gear value would be ambiguous);
  * - each target gear's model with its per_gear values passes every check the same
- *   keys get at top level (rc_params_validate, rc_check_physics nominal and at the
- *   spreads' reach), the per_gear value blamed first, on its entry's line. */
+ *   keys get at top level: rc_check_cycle_models (params/rc_check.h) runs them
+ *   after rc_cycle_check. */
 #include "params/rc_cycle.h"
 
 #include <errno.h>
@@ -290,63 +290,6 @@ rc_status rc_cycle_read(const char *path, rc_cycle_spec *out, rc_diag *diag) {
 
 /* ---- against the parameters ---- */
 
-/* scratch of one target gear's check: its set, and the files its per_gear
- * values' origins point to */
-typedef struct rc_gear_check {
-  rc_param_set set;
-  char file[RC_CYCLE_PER_GEAR_MAX][600];
-} rc_gear_check;
-
-/* the set of target gear `gear` with its per_gear values (none: nothing to check)
- * through every model check; a failure blamed on a per_gear value names its
- * entry: "FILE:LINE: cycle.per_gear.G.KEY: what (the model of target gear G)" */
-static rc_status rc_cycle_check_gear(const rc_cycle_spec *spec, const rc_param_set *set,
-                                     const rc_spread_set *spread, rc_gear gear, rc_gear_check *g,
-                                     rc_diag *diag) {
-  rc_param_set *gs = &g->set;
-  *gs = *set;
-  /* origins point into the set's own file names: into the copy's */
-  for (int i = 0; i < RC_PARAM_COUNT; i++)
-    for (int k = 0; k < set->n_files; k++)
-      if (set->origin.file[i] == set->files[k]) gs->origin.file[i] = gs->files[k];
-  const char *last = NULL;
-  for (int k = 0; k < spec->n_per_gear; k++) {
-    const rc_cycle_override *o = &spec->per_gear[k];
-    if (o->gear != gear) continue;
-    rc_param_set_value(&gs->p, o->id, o->element, o->value);
-    /* "file:line" of the entry: the value's origin, blamed before the others */
-    snprintf(g->file[k], sizeof g->file[k], "%s", o->where);
-    char *colon = strrchr(g->file[k], ':');
-    int line = colon ? atoi(colon + 1) : 0;
-    if (colon) *colon = '\0';
-    gs->origin.file[o->id] = g->file[k];
-    gs->origin.line[o->id] = line;
-    gs->origin.first[o->id] = true;
-    last = o->where;
-  }
-  if (!last) return RC_OK;
-  rc_diag d2 = {{0}};
-  rc_status st = rc_params_validate(gs, &d2);
-  if (st == RC_OK) st = rc_check_physics(gs, NULL, &d2);
-  if (st == RC_OK) st = rc_check_physics(gs, spread, &d2);
-  if (st == RC_OK) return RC_OK;
-  /* blamed on a per_gear value: its entry's line and key */
-  for (int k = 0; k < spec->n_per_gear; k++) {
-    const rc_cycle_override *o = &spec->per_gear[k];
-    if (o->gear != gear) continue;
-    size_t n = strlen(o->where);
-    const char *path = rc_param_infos[o->id].path;
-    if (strncmp(d2.msg, o->where, n) || strncmp(d2.msg + n, ": ", 2) ||
-        strncmp(d2.msg + n + 2, path, strlen(path)))
-      continue;
-    return rc_diag_fail(diag, st, "%s: cycle.per_gear.%s.%s (the model of target gear %s)",
-                        o->where, rc_gear_names[gear], d2.msg + n + 2, rc_gear_names[gear]);
-  }
-  return rc_fail(diag, st, last, "cycle.per_gear.", rc_gear_names[gear],
-                 "the model of target gear %s with its per_gear values is not valid: %s",
-                 rc_gear_names[gear], d2.msg);
-}
-
 rc_status rc_cycle_check(const rc_cycle_spec *spec, const rc_param_set *set,
                          const rc_spread_set *spread, rc_diag *diag) {
   char names[700] = "", where[600] = "";
@@ -375,14 +318,7 @@ rc_status rc_cycle_check(const rc_cycle_spec *spec, const rc_param_set *set,
                              "both",
                              spread->s[j].file, spread->s[j].line);
   }
-  /* each gear's model with its per_gear values, checked as at top level */
-  rc_gear_check *g = malloc(sizeof *g);
-  if (!g) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory checking per_gear");
-  rc_status st = RC_OK;
-  for (int gear = RC_GEAR_1; st == RC_OK && gear <= RC_GEAR_7; gear++)
-    st = rc_cycle_check_gear(spec, set, spread, (rc_gear)gear, g, diag);
-  free(g);
-  return st;
+  return RC_OK;
 }
 
 /* ---- the speed trace ---- */

@@ -125,11 +125,9 @@ rc_status rc_cycle_read(const char *path, rc_cycle_spec *out, rc_diag *diag);
 
 /* check the spec against the loaded parameter set and its spreads: no spread on a
  * key the cycle sets (the gears, w_cc, w_oc, t_cmd, and T_oil with a warm-up; the
- * error names them all), no spread on a per_gear key, and each target gear's set
- * with its per_gear values through every model check of the top level
- * (rc_params_validate, and the cone, film and groove physics nominal and at the
- * spreads' reach), an error blamed on a per_gear value naming its entry's
- * file:line and cycle.per_gear.G.KEY */
+ * error names them all), no spread on a per_gear key. Each target gear's model
+ * with its per_gear values is checked by rc_check_cycle_models (params/rc_check.h),
+ * which runs this first */
 rc_status rc_cycle_check(const rc_cycle_spec *spec, const rc_param_set *set,
                          const rc_spread_set *spread, rc_diag *diag);
 

@@ -152,7 +152,7 @@ static void test_cycle_study(void **state) {
   rc_cycle_events ev = {0};
   rc_diag d = {{0}};
   rc_status st = rc_cycle_read(path, spec, &d);
-  if (st == RC_OK) st = rc_cycle_check(spec, &l->set, &l->spread, &d);
+  if (st == RC_OK) st = rc_check_cycle_models(spec, &l->set, &l->spread, &d);
   if (st == RC_OK) st = rc_cycle_trace_read(spec->speed, &tr, &d);
   if (st == RC_OK) st = rc_cycle_events_make(spec, &l->set.p, &tr, &ev, &d);
   rc_cycle_jobs jobs;
