@@ -194,10 +194,19 @@ static rc_status rc_batch_pilot_check(rc_store *db, const char *pilot, const rc_
                j < run.n_inputs ? run.input_key[j] : "nothing", spread->s[j].path);
   if (st == RC_OK && !why[0] && run.n_inputs != spread->n)
     snprintf(why, sizeof why, "it spreads %d inputs, this study %d", run.n_inputs, spread->n);
-  if (st == RC_OK && !why[0] && run.params_dump && mine && strcmp(run.params_dump, mine) != 0) {
+  /* the parameters alone: the stored dump's study lines (failures:, strata:), which
+   * follow them, are the pilot's own plan, not its parameters */
+  size_t plen = run.params_dump ? strlen(run.params_dump) : 0;
+  static const char *const study_lines[2] = {"\nfailures: ", "\nstrata: "};
+  for (int k = 0; run.params_dump && k < 2; k++) {
+    const char *at = strstr(run.params_dump, study_lines[k]);
+    if (at && (size_t)(at - run.params_dump) + 1 < plen) plen = (size_t)(at - run.params_dump) + 1;
+  }
+  if (st == RC_OK && !why[0] && run.params_dump && mine &&
+      (strlen(mine) != plen || strncmp(run.params_dump, mine, plen) != 0)) {
     /* the first line of the parameters that differs */
     const char *a = run.params_dump, *b = mine;
-    while (*a && *a == *b) a++, b++;
+    while (*a && (size_t)(a - run.params_dump) < plen && *a == *b) a++, b++;
     while (a > run.params_dump && a[-1] != '\n') a--, b--;
     int la = (int)strcspn(a, "\n"), lb = (int)strcspn(b, "\n");
     snprintf(why, sizeof why, "its parameters differ: \"%.*s\" there, \"%.*s\" here",

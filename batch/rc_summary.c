@@ -717,7 +717,11 @@ static void rc_print_blocking(const rc_summary *s, FILE *out) {
 
 /* a Neyman-allocated stratified sweep: its plain rates weight the strata by
  * their sample counts and are no estimate; the headline is the stratified one */
-static bool rc_summary_neyman(const rc_summary *s) { return s->stratified && s->strata.neyman; }
+static bool rc_summary_neyman(const rc_summary *s) {
+  /* every stratum sampled (an interrupted sweep's later strata are empty: no
+   * estimate, and the plain counts stand, as before) */
+  return s->stratified && s->strata.neyman && isfinite(s->strata.failure.p);
+}
 
 void rc_summary_print(const rc_summary *s, FILE *out) {
   rc_outcome fl[RC_OUTCOME_COUNT_];
@@ -740,9 +744,16 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
   }
   if (s->rate_note) fprintf(out, "  (%s)\n", s->rate_note);
   for (int f = 0; f < nf; f++) {
+    const long count = s->rate_of ? s->rate_count[fl[f]] : s->count[fl[f]];
+    /* a Neyman allocation's plain rate per outcome is no estimate: its count */
+    if (rc_summary_neyman(s)) {
+      fprintf(out, "  %-14s %10ld  (a count: the strata as allocated, no estimate)\n",
+              rc_outcome_name(fl[f]), count);
+      continue;
+    }
     t = rc_pct_interval(s->rate[fl[f]], s->rate_lo[fl[f]], s->rate_hi[fl[f]]);
-    fprintf(out, "  %-14s %10ld  %s %%  (%s %% .. %s %%)\n", rc_outcome_name(fl[f]),
-            s->rate_of ? s->rate_count[fl[f]] : s->count[fl[f]], t.est, t.lo, t.hi);
+    fprintf(out, "  %-14s %10ld  %s %%  (%s %% .. %s %%)\n", rc_outcome_name(fl[f]), count,
+            t.est, t.lo, t.hi);
   }
   if (rc_summary_neyman(s)) {
     const rc_strata_rate *sb = &s->strata.blockout;

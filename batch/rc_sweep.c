@@ -786,7 +786,12 @@ rc_sweep_claim_result rc_sweep_claim(rc_sweep *sw, uint64_t i) {
     rc_sweep_close_from(sw, i);
     return RC_SWEEP_STOP;
   }
-  if (off % sw->B == 0 && !again) atomic_store(&sw->begun, i + 1);
+  if (off % sw->B == 0 && !again) {
+    /* a max: feeders out of order may pass batch starts in any order */
+    uint64_t b = atomic_load(&sw->begun);
+    while (b < i + 1 && !atomic_compare_exchange_weak(&sw->begun, &b, i + 1)) {
+    }
+  }
   const _Atomic uint64_t *slot = &sw->slot[k % (uint64_t)sw->R].batch;
   return atomic_load_explicit(slot, memory_order_acquire) == k ? RC_SWEEP_GO : RC_SWEEP_WAIT;
 }

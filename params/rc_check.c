@@ -327,7 +327,8 @@ static rc_status rc_check_actuator_force(const rc_param_set *set, const rc_sprea
   rc_corner_from(set, &c, who == RC_P_p_max ? RC_P_A_piston : RC_P_p_max, f_a, sizeof f_a);
   /* a pressure in bar written bare: p_max 1e5 times as large moves the sleeve */
   const double pm = c.v[RC_P_p_max];
-  if (who == RC_P_p_max && !rc_at_reach(&c, RC_P_p_max) && pm * 1e5 * c.v[RC_P_A_piston] > F_need)
+  if (who == RC_P_p_max && !rc_at_reach(&c, RC_P_p_max) && pm * 1e5 * c.v[RC_P_A_piston] > F_need &&
+      pm * 1e5 <= rc_param_infos[RC_P_p_max].hi)
     snprintf(bar, sizeof bar, "; %.15g Pa is %.6g bar: if you meant bar, write \"%.15g bar\"", pm,
              pm / 1e5, pm);
   snprintf(what, sizeof what,
@@ -335,10 +336,11 @@ static rc_status rc_check_actuator_force(const rc_param_set *set, const rc_sprea
            "shift force, not above the detent's break-through load at the ring plus the fork's "
            "self-locking resistance, %.6g N (n_struts k_spring (L_spring0 - L_spring + y_max) "
            "(mu_sl + tan theta)/(1 + mu_sl tan theta) + F_slr): the sleeve cannot reach the "
-           "ring in any run; expected p_max A_piston > %.6g N, p_max > %.6g Pa (Table 2: 8 bar on 7 cm^2, "
+           "ring %s; expected p_max A_piston > %.6g N, p_max > %.6g Pa (Table 2: 8 bar on 7 cm^2, "
            "560 N)%s",
            pm, c.v[RC_P_A_piston], who == RC_P_p_max ? "A_piston" : "p_max", f_a, F_max, F_need,
-           F_need, F_need / c.v[RC_P_A_piston], bar);
+           rc_at_reach(&c, who) ? "at that end of the spread" : "in any run", F_need,
+           F_need / c.v[RC_P_A_piston], bar);
   if (who == RC_P_p_max)
     return rc_corner_fail(d, set, &c, who, RC_ERR_RANGE, what, F_need / c.v[RC_P_A_piston],
                           false);

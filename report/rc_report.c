@@ -161,7 +161,7 @@ static void rc_rep_result(const rc_rep_parts *p, rc_report_result *res) {
   res->blockout_lo = r->lo;
   res->blockout_hi = r->hi;
   res->strata = w->strat ? w->strata : 0;
-  res->neyman = w->strat && w->neyman;
+  res->neyman = w->strat && w->neyman && isfinite(w->s_rate[0]);
   for (int k = 0; k < 2; k++) {
     res->strat_rate[k] = w->s_rate[k];
     res->strat_lo[k] = w->s_lo[k];

@@ -65,7 +65,7 @@ static void rc_rep_rate_card(FILE *f, bool good, const char *k, const char *id, 
 /* a stratified sweep's estimate k (0 failure, 1 block-out) after a card's counts:
  * with a Neyman allocation it is the card's value and the counts are no estimate */
 static void rc_rep_strata_detail(FILE *f, const rc_rep_sweep *w, int k) {
-  if (!w->strat) return;
+  if (!w->strat || !isfinite(w->s_rate[k])) return;
   char r[48], lo[48], hi[48];
   rc_report_format_rate(w->s_rate[k], r, sizeof r);
   rc_report_format_ci(w->s_rate[k], w->s_lo[k], w->s_hi[k], lo, hi, sizeof lo);
@@ -84,7 +84,7 @@ static void rc_rep_strata_detail(FILE *f, const rc_rep_sweep *w, int k) {
  * (a Neyman-allocated stratified sweep: its stratified estimates) */
 static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
   char lo[48], hi[48];
-  const bool ney = w->strat && w->neyman;
+  const bool ney = w->strat && w->neyman && isfinite(w->s_rate[0]);
   /* how often: every sample that did not engage, by outcome */
   rc_rep_rate_card(f, !w->failures, "How often: failure rate", "failure-rate",
                    ney ? w->s_rate[0] : w->frate);

@@ -850,6 +850,23 @@ static void test_neyman_pilot(void **state) {
           "--samples", "60", "--out", fx_path(fx, "a.db"), "--quiet");
   want_exit_at(c, 0, __FILE__, __LINE__);
   assert_null(strstr(c->err, "warning: --neyman"));
+  /* a stratified pilot (its dump adds a strata: line) or one with --failures (a
+   * failures: line) is of this study too: those lines are its plan, not its
+   * parameters */
+  const char *sp = fx_path(fx, "sp.db"), *fp = fx_path(fx, "fp.db");
+  want_exit_at(RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "4",
+                   "--samples", "100", "--out", sp, "--quiet"),
+               0, __FILE__, __LINE__);
+  want_exit_at(RUN(fx, "batch", BLOCKOUT_COLD, "--samples", "100", "--failures", "BLOCKOUT",
+                   "--out", fp, "--quiet"),
+               0, __FILE__, __LINE__);
+  const char *pilots[2] = {sp, fp}, *outs[2] = {fx_path(fx, "s2.db"), fx_path(fx, "f2.db")};
+  for (int k = 0; k < 2; k++) {
+    c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "4", "--neyman",
+            pilots[k], "--samples", "60", "--out", outs[k], "--quiet");
+    want_exit_at(c, 0, __FILE__, __LINE__);
+    assert_null(strstr(c->err, "warning: --neyman"));
+  }
   c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "4", "--neyman", kf,
           "--samples", "60", "--out", fx_path(fx, "b.db"), "--quiet");
   want_exit_at(c, 2, __FILE__, __LINE__);
