@@ -3,10 +3,11 @@
 # goal 2, docs/performance.md): PAIRS pairs of the same sweep, 2 threads then 1
 # one after the other (so a drift of the machine's speed hits both), each timed
 # to the millisecond around the whole process, then the ratio of each pair and
-# its minimum, median and maximum. With --timing, each 2-thread run also gives
-# the writer thread's CPU and the idle core time that keep the ratio below 2
-# (RAILCAL_TIMING=1's marks, written to a file: never piped into a program
-# that starts beside the command and takes a core from it).
+# its minimum, median and maximum. With --timing, a third 2-thread run of each
+# pair (not timed: RAILCAL_TIMING=1's clock reads slow it by 1-3 %) gives the
+# writer thread's CPU and the idle core time that keep the ratio below 2 (its
+# marks written to a file: never piped into a program that starts beside the
+# command and takes a core from it).
 #   scripts/bench_threads.sh [--timing] [build/railcal] [SAMPLES] [PAIRS] [-- batch options...]
 # A benchmark, not a test: run it on a quiet machine (load average < 1).
 # One line per pair:
@@ -28,23 +29,25 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 echo "# $(date -u +%FT%TZ) $(uname -n) $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'); load $(cut -d' ' -f1-3 /proc/loadavg)"
 echo "# $exe batch $file --samples $samples $*: $pairs pairs, 2 threads then 1"
-# one run: threads -> "wall_ms user_s" (and the timing file when asked)
+# one run: threads -> "wall_ms user_s"
 run() {
   t=$1
   shift
   rm -f "$tmp/s.db" "$tmp/s.db-wal" "$tmp/s.db-shm"
   t0=$(date +%s%N)
-  if [ "$timing" = 1 ] && [ "$t" = 2 ]; then
-    RAILCAL_TIMING=1 /usr/bin/time -f "%U" -o "$tmp/time" "$exe" batch "$file" --samples "$samples" \
-      --threads "$t" --out "$tmp/s.db" --quiet "$@" > /dev/null 2> "$tmp/marks"
-  else
-    /usr/bin/time -f "%U" -o "$tmp/time" "$exe" batch "$file" --samples "$samples" \
-      --threads "$t" --out "$tmp/s.db" --quiet "$@" > /dev/null
-  fi
+  /usr/bin/time -f "%U" -o "$tmp/time" "$exe" batch "$file" --samples "$samples" \
+    --threads "$t" --out "$tmp/s.db" --quiet "$@" > /dev/null
   t1=$(date +%s%N)
   echo "$(((t1 - t0) / 1000000)) $(tail -1 "$tmp/time")"
 }
-# the writer's CPU and the workers' idle core time of the last 2-thread run [ms]
+# with --timing: a third, untimed 2-thread run with RAILCAL_TIMING=1 for the marks
+# (its clock reads slow the run: it is not one of the pair)
+marked() {
+  rm -f "$tmp/s.db" "$tmp/s.db-wal" "$tmp/s.db-shm"
+  RAILCAL_TIMING=1 "$exe" batch "$file" --samples "$samples" --threads 2 --out "$tmp/s.db" \
+    --quiet "$@" > /dev/null 2> "$tmp/marks"
+}
+# the writer's CPU and the workers' idle core time of the marked run [ms]
 marks() {
   sed -n 's/.*writer done (its CPU in the store.s appends \([0-9.]*\) ms).*/\1/p' "$tmp/marks" | tr '\n' ' '
   sed -n 's/.*idle \([0-9.]*\) ms of core time.*/\1/p' "$tmp/marks"
@@ -54,9 +57,12 @@ echo "# pair wall_2T_ms wall_1T_ms ratio user_2T_s user_1T_s$([ "$timing" = 1 ] 
 i=1
 while [ "$i" -le "$pairs" ]; do
   r2=$(run 2 "$@")
-  extra=""
-  [ "$timing" = 1 ] && extra=" $(marks)"
   r1=$(run 1 "$@")
+  extra=""
+  if [ "$timing" = 1 ]; then
+    marked "$@"
+    extra=" $(marks)"
+  fi
   w2=${r2% *} w1=${r1% *}
   ratio=$(awk -v a="$w1" -v b="$w2" 'BEGIN { printf "%.3f", a / b }')
   echo "$ratio" >> "$tmp/ratios"
