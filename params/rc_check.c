@@ -415,7 +415,7 @@ static rc_status rc_cycle_check_gear(const rc_cycle_spec *spec, const rc_param_s
 
 rc_status rc_check_cycle_models(const rc_cycle_spec *spec, const rc_param_set *set,
                                 const rc_spread_set *spread, rc_diag *diag) {
-  rc_status st = rc_cycle_check(spec, set, spread, diag);
+  rc_status st = rc_cycle_check(spec, spread, diag);
   if (st != RC_OK) return st;
   /* each gear's model with its per_gear values, checked as at top level */
   rc_gear_check *g = malloc(sizeof *g);

@@ -290,8 +290,8 @@ rc_status rc_cycle_read(const char *path, rc_cycle_spec *out, rc_diag *diag) {
 
 /* ---- against the parameters ---- */
 
-rc_status rc_cycle_check(const rc_cycle_spec *spec, const rc_param_set *set,
-                         const rc_spread_set *spread, rc_diag *diag) {
+rc_status rc_cycle_check(const rc_cycle_spec *spec, const rc_spread_set *spread,
+                         rc_diag *diag) {
   char names[700] = "", where[600] = "";
   size_t n = 0;
   for (int j = 0; j < spread->n; j++) {

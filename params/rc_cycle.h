@@ -123,13 +123,13 @@ rc_status rc_cycle_has(const char *path, bool *has, rc_diag *diag);
  * their values in the key's range. A file without the section is an error. */
 rc_status rc_cycle_read(const char *path, rc_cycle_spec *out, rc_diag *diag);
 
-/* check the spec against the loaded parameter set and its spreads: no spread on a
+/* check the spec against the loaded parameter set's spreads: no spread on a
  * key the cycle sets (the gears, w_cc, w_oc, t_cmd, and T_oil with a warm-up; the
  * error names them all), no spread on a per_gear key. Each target gear's model
  * with its per_gear values is checked by rc_check_cycle_models (params/rc_check.h),
  * which runs this first */
-rc_status rc_cycle_check(const rc_cycle_spec *spec, const rc_param_set *set,
-                         const rc_spread_set *spread, rc_diag *diag);
+rc_status rc_cycle_check(const rc_cycle_spec *spec, const rc_spread_set *spread,
+                         rc_diag *diag);
 
 /* read a speed trace CSV: '#' lines are comments, the first other line the
  * header naming t_s and v_kmh (any order, other columns ignored); t strictly
