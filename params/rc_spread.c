@@ -218,8 +218,10 @@ static rc_status rc_check_dist(const rc_spread *s, const rc_param_info *info, co
     return RC_ERR_VALUE;
   }
   if (bounded && !(s->lo <= s->hi)) {
-    snprintf(err, size, "lo = %.15g%s%s is above hi = %.15g%s%s; expected lo <= hi", s->lo,
-             RC_SP_(info), s->hi, RC_SP_(info));
+    /* the distribution as written first (its numbers may be in another unit than
+     * the key's: uniform(2100 rpm, 1900 rpm)) */
+    snprintf(err, size, "%s: lo = %.6g%s%s is above hi = %.6g%s%s; expected lo <= hi",
+             text ? text : "the distribution", s->lo, RC_SP_(info), s->hi, RC_SP_(info));
     return RC_ERR_VALUE;
   }
   if (s->kind == RC_DIST_LOGNORMAL && !(s->mean > 0)) {

@@ -111,8 +111,8 @@ static void test_spread(void **state) {
                                             f->fc, &f->t->diag),
                        RC_OK);
   assert_starts(f->t->diag.msg,
-                "--set spread.clutch_drag.mu_cd=uniform(2, 1): spread.clutch_drag.mu_cd: lo = 2 "
-                "Pa s is above hi = 1 Pa s");
+                "--set spread.clutch_drag.mu_cd=uniform(2, 1): spread.clutch_drag.mu_cd: "
+                "uniform(2, 1): lo = 2 Pa s is above hi = 1 Pa s");
 }
 
 /* sampling: a sobol plan holds fewer than 2^30 samples, as batch requires */

@@ -214,7 +214,10 @@ static void test_parse_errors(void **state) {
   parse_fails(mu, "", 0.0315, RC_ERR_VALUE, "missing distribution");
   /* lo > hi, sd < 0, gsd < 1, median <= 0 */
   parse_fails(mu, "uniform(0.04, 0.03)", 0.0315, RC_ERR_VALUE,
-              "lo = 0.04 Pa s is above hi = 0.03 Pa s; expected lo <= hi");
+              "uniform(0.04, 0.03): lo = 0.04 Pa s is above hi = 0.03 Pa s; expected lo <= hi");
+  /* in the unit the user wrote: the distribution as written, the bounds to 6 digits */
+  parse_fails("scenario.w_cc", "uniform(2100 rpm, 1900 rpm)", 209.4, RC_ERR_VALUE,
+              "uniform(2100 rpm, 1900 rpm): lo = 219.911 rad/s is above hi = 198.968 rad/s");
   parse_fails(mu, "truncnormal(0.03, 0.01, 0.04, 0.03)", 0.0315, RC_ERR_VALUE, "lo <= hi");
   parse_fails(mu, "normal(0.0315, -0.001)", 0.0315, RC_ERR_VALUE, "expected sd >= 0");
   parse_fails(mu, "truncnormal(0.0315, -0.001, 0, 1)", 0.0315, RC_ERR_VALUE, "sd >= 0");
