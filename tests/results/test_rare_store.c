@@ -4,19 +4,17 @@
  * fingerprint, the meta values, NaN thresholds stored as NULL; reading with
  * read permission only (nothing left beside the file), SQLite's own word for a
  * file it cannot read, and one writer at a time (the writer's lock of batch). */
-#define _DEFAULT_SOURCE /* setgroups */
-#include <grp.h>
-#include <signal.h>
+#define _DEFAULT_SOURCE /* setgroups (util/rc_lock_child.h) */
 #include <sqlite3.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "core/rc_enums.h"
 #include "results/rc_rare_store.h"
 #include "results/rc_store.h"
+#include "util/rc_lock_child.h"
 #include "util/rc_test.h"
 #include "util/rc_tmpdir.h"
 
@@ -172,12 +170,11 @@ static void rc_one_level(const char *name, char *path, size_t size) {
   rc_rare_states_free(&st);
 }
 
-/* ---- other processes ----
+/* ---- other processes (util/rc_lock_child.h) ----
  *
  * A reader without write access runs in a child: under root, where permissions
- * do not bite, it becomes user nobody (65534), for whom the directory and file
- * (root's, 0644) are read-only; it tells the parent what it saw through a pipe. */
-#define RC_T_NOBODY 65534
+ * do not bite, it becomes user nobody, for whom the directory and file (root's,
+ * 0644) are read-only; it tells the parent what it saw. */
 
 typedef struct rc_t_saw {
   int dropped;        /* 1: arranged, -1: root that cannot become nobody */
@@ -187,24 +184,25 @@ typedef struct rc_t_saw {
   char msg[1024];
 } rc_t_saw;
 
-/* in a child: become nobody when root (false: cannot) */
-static bool rc_t_drop(void) {
-  return geteuid() != 0 ||
-         (setgroups(0, NULL) == 0 && setgid(RC_T_NOBODY) == 0 && setuid(RC_T_NOBODY) == 0 &&
-          geteuid() != 0);
-}
+/* the reader's file; hold: it keeps the report's store open until the parent
+ * says go */
+typedef struct rc_t_reader {
+  const char *path;
+  bool hold;
+} rc_t_reader;
 
-/* the child's read of path, as railcal report reads it: the report's open store
- * first, then the rare store; with go_fd >= 0 it tells the parent after the rare
- * store is closed and keeps the report's store open until the parent says go */
-static void rc_t_read_child(const char *path, int out_fd, int go_fd) {
-  rc_t_saw saw = {.dropped = rc_t_drop() ? 1 : -1};
+/* the child's read of the file, as railcal report reads it: the report's open
+ * store first (hold only), then the rare store; with hold it tells the parent
+ * after the rare store is closed, else once it looked beside the file */
+static int rc_t_read_child(rc_child *c, void *arg) {
+  const rc_t_reader *r = arg;
+  rc_t_saw saw = {.dropped = rc_child_drop_root() ? 1 : -1};
   rc_diag d = {{0}};
   rc_store *report = NULL;
   rc_rare_store *s = NULL;
   char name[256];
-  if (saw.dropped == 1 && go_fd >= 0) saw.st = rc_store_open_read(path, true, &report, &d);
-  if (saw.dropped == 1 && saw.st == RC_OK) saw.st = rc_rare_store_open(path, NULL, &s, &d);
+  if (saw.dropped == 1 && r->hold) saw.st = rc_store_open_read(r->path, true, &report, &d);
+  if (saw.dropped == 1 && saw.st == RC_OK) saw.st = rc_rare_store_open(r->path, NULL, &s, &d);
   rc_rare_level_row *rows = NULL;
   if (saw.st == RC_OK && s) {
     const char *const *key;
@@ -214,44 +212,33 @@ static void rc_t_read_child(const char *path, int out_fd, int go_fd) {
   free(rows);
   rc_rare_store_close(s);
   snprintf(saw.msg, sizeof saw.msg, "%s", d.msg);
-  if (go_fd >= 0) {
-    char c;
-    if (write(out_fd, &saw, sizeof saw) != (ssize_t)sizeof saw || read(go_fd, &c, 1) != 1)
-      _exit(5);
+  if (r->hold) {
+    if (!rc_child_tell(c, &saw, sizeof saw)) return 5;
+    rc_child_wait(c);
     rc_store_close(report);
-    _exit(0);
+    return 0;
   }
-  snprintf(name, sizeof name, "%s-wal", path);
+  snprintf(name, sizeof name, "%s-wal", r->path);
   saw.left_wal = access(name, F_OK) == 0;
-  snprintf(name, sizeof name, "%s-shm", path);
+  snprintf(name, sizeof name, "%s-shm", r->path);
   saw.left_shm = access(name, F_OK) == 0;
-  if (write(out_fd, &saw, sizeof saw) != (ssize_t)sizeof saw) _exit(5);
-  _exit(0);
+  return rc_child_tell(c, &saw, sizeof saw) ? 0 : 5;
 }
 
 /* the child's read of path with the directory in dir_mode and the file in file_mode */
 static rc_t_saw rc_t_read_as_other(const char *path, mode_t dir_mode, mode_t file_mode) {
   rc_t_saw saw = {0};
-  int fds[2];
+  rc_t_reader r = {path, false};
+  rc_child c;
   assert_int_equal(chmod(path, file_mode), 0);
   assert_int_equal(chmod(rc_dir, dir_mode), 0);
-  assert_int_equal(pipe(fds), 0);
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    close(fds[0]);
-    rc_t_read_child(path, fds[1], -1);
-  }
-  close(fds[1]);
-  ssize_t got = read(fds[0], &saw, sizeof saw);
-  close(fds[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  rc_child_start(&c, rc_t_read_child, &r);
+  bool heard = rc_child_hear(&c, &saw, sizeof saw);
+  int status = rc_child_end(&c);
   chmod(rc_dir, 0700);
   chmod(path, 0644);
-  assert_int_equal(got, sizeof saw);
-  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  assert_true(heard);
+  assert_int_equal(status, 0);
   if (saw.dropped < 0) skip(); /* root without CAP_SETUID: no other user to read as */
   return saw;
 }
@@ -303,35 +290,24 @@ static void test_unreadable_says_why(void **state) {
   assert_null(strstr(d.msg, "not a railcal rare database"));
 }
 
-/* a child that holds path open for resume until the parent writes to down */
-static pid_t rc_t_holder(const char *path, int up[2], int down[2]) {
-  assert_int_equal(pipe(up), 0);
-  assert_int_equal(pipe(down), 0);
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    rc_diag d;
-    rc_rare_store *w = NULL;
-    rc_rare_meta m = rc_meta("n_level 3 seed 1");
-    char c = 0;
-    if (rc_rare_store_open(path, &m, &w, &d) != RC_OK) _exit(2);
-    if (write(up[1], "x", 1) != 1 || read(down[0], &c, 1) < 0) _exit(3);
-    rc_rare_store_close(w);
-    _exit(0);
-  }
-  return pid;
+/* the resume of the estimate at path (a char *), closed again */
+static rc_status rc_t_resume(void *path, rc_diag *d) {
+  rc_rare_store *w = NULL;
+  rc_rare_meta m = rc_meta("n_level 3 seed 1");
+  rc_status st = rc_rare_store_open(path, &m, &w, d);
+  rc_rare_store_close(w);
+  return st;
 }
 
-static void rc_t_release(pid_t pid, int up[2], int down[2]) {
-  assert_int_equal(write(down[1], "x", 1), 1);
-  int status = 0;
-  assert_int_equal(waitpid(pid, &status, 0), pid);
-  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  close(up[0]);
-  close(up[1]);
-  close(down[0]);
-  close(down[1]);
+/* a child that holds the estimate at path open for resume until go */
+static int rc_t_hold_child(rc_child *c, void *path) {
+  rc_diag d;
+  rc_rare_store *w = NULL;
+  rc_rare_meta m = rc_meta("n_level 3 seed 1");
+  if (rc_rare_store_open(path, &m, &w, &d) != RC_OK) return 2;
+  bool held = rc_child_holding(c);
+  rc_rare_store_close(w);
+  return held ? 0 : 3;
 }
 
 /* two writers of one rare database: the second (resume, or tables added) is
@@ -339,37 +315,26 @@ static void rc_t_release(pid_t pid, int up[2], int down[2]) {
  * later with "UNIQUE constraint failed"); the first gone, resume works */
 static void test_second_writer_refused(void **state) {
   (void)state;
-  char path[128], want[64];
+  char path[128];
   rc_one_level("two.db", path, sizeof path);
-  int up[2], down[2];
-  char c;
-  pid_t pid = rc_t_holder(path, up, down);
-  assert_int_equal(read(up[0], &c, 1), 1);
+  rc_child c;
+  rc_child_hold(&c, rc_t_hold_child, path);
   rc_rare_meta m = rc_meta("n_level 3 seed 1");
   rc_rare_store *s = NULL;
-  rc_diag d;
-  snprintf(want, sizeof want, "pid %ld", (long)pid);
-  rc_status resumed = rc_rare_store_open(path, &m, &s, &d);
-  rc_rare_store_close(s);
-  s = NULL;
-  char msg[sizeof d.msg];
-  snprintf(msg, sizeof msg, "%s", d.msg);
-  rc_status added = rc_rare_store_add(path, &m, &s, &d);
+  rc_diag resumed, added, d;
+  rc_status st_resumed = rc_t_resume(path, &resumed);
+  rc_status st_added = rc_rare_store_add(path, &m, &s, &added);
   rc_rare_store_close(s);
   s = NULL;
   /* a reader still reads */
-  rc_status read = rc_rare_store_open(path, NULL, &s, &d);
+  rc_status st_read = rc_rare_store_open(path, NULL, &s, &d);
   rc_rare_store_close(s);
   s = NULL;
-  rc_t_release(pid, up, down);
-  assert_int_equal(resumed, RC_ERR_IO);
-  assert_non_null(strstr(msg, "being written by another railcal process"));
-  assert_non_null(strstr(msg, want));
-  assert_int_equal(added, RC_ERR_IO);
-  assert_non_null(strstr(d.msg, want));
-  assert_int_equal(read, RC_OK);
-  assert_int_equal(rc_rare_store_open(path, &m, &s, &d), RC_OK);
-  rc_rare_store_close(s);
+  assert_int_equal(rc_child_end(&c), 0);
+  rc_assert_refused(st_resumed, resumed.msg, RC_WRITTEN_BY, c.pid);
+  rc_assert_refused(st_added, added.msg, RC_WRITTEN_BY, c.pid);
+  assert_int_equal(st_read, RC_OK);
+  assert_int_equal(rc_t_resume(path, &d), RC_OK);
 }
 
 /* a new estimate holds its lock from the start: SQLite unlocks the whole file
@@ -377,36 +342,15 @@ static void test_second_writer_refused(void **state) {
  * then; a resume from another process is refused naming this one */
 static void test_new_estimate_holds_lock(void **state) {
   (void)state;
-  char path[128], want[64];
+  char path[128];
   snprintf(path, sizeof path, "%s/new.db", rc_dir);
   rc_rare_meta m = rc_meta("n_level 3 seed 1");
   rc_rare_store *s = NULL;
   rc_diag d;
   assert_int_equal(rc_rare_store_create(path, &m, &s, &d), RC_OK);
-  int fds[2];
-  assert_int_equal(pipe(fds), 0);
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    rc_rare_store *w = NULL;
-    rc_diag wd = {{0}};
-    rc_status st = rc_rare_store_open(path, &m, &w, &wd);
-    rc_rare_store_close(w);
-    if (st == RC_OK) snprintf(wd.msg, sizeof wd.msg, "resumed");
-    _exit(write(fds[1], wd.msg, sizeof wd.msg) == (ssize_t)sizeof wd.msg ? 0 : 5);
-  }
-  close(fds[1]);
-  char msg[sizeof d.msg] = "";
-  ssize_t got = read(fds[0], msg, sizeof msg);
-  close(fds[0]);
-  int status = 0;
-  assert_int_equal(waitpid(pid, &status, 0), pid);
+  rc_tried other = rc_child_try(rc_t_resume, path);
   rc_rare_store_close(s);
-  assert_int_equal(got, sizeof msg);
-  snprintf(want, sizeof want, "pid %ld", (long)getpid());
-  assert_non_null(strstr(msg, "being written by another railcal process"));
-  assert_non_null(strstr(msg, want));
+  rc_assert_refused(other.st, other.diag.msg, RC_WRITTEN_BY, getpid());
 }
 
 /* a report without write access reads the file as immutable under its reader
@@ -417,50 +361,25 @@ static void test_resume_while_report_reads(void **state) {
   (void)state;
   char path[128];
   rc_one_level("read.db", path, sizeof path);
-  int out[2], go[2];
-  assert_int_equal(chmod(rc_dir, 0555), 0);
-  assert_int_equal(pipe(out), 0);
-  assert_int_equal(pipe(go), 0);
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    close(out[0]);
-    close(go[1]);
-    rc_t_read_child(path, out[1], go[0]);
-  }
-  close(out[1]);
-  close(go[0]);
+  rc_t_reader r = {path, true};
   rc_t_saw saw = {0};
-  ssize_t got = read(out[0], &saw, sizeof saw);
+  rc_child c;
+  assert_int_equal(chmod(rc_dir, 0555), 0);
+  rc_child_start(&c, rc_t_read_child, &r);
+  bool heard = rc_child_hear(&c, &saw, sizeof saw);
   chmod(rc_dir, 0700); /* the writer may write the directory */
-  rc_rare_meta m = rc_meta("n_level 3 seed 1");
-  rc_rare_store *s = NULL;
   rc_diag d = {{0}};
-  rc_status st = got == (ssize_t)sizeof saw && saw.dropped == 1 && saw.st == RC_OK
-                     ? rc_rare_store_open(path, &m, &s, &d)
-                     : RC_ERR_INTERNAL;
-  rc_rare_store_close(s);
-  s = NULL;
-  ssize_t said = write(go[1], "x", 1);
-  close(go[1]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  close(out[0]);
-  assert_int_equal(got, sizeof saw);
-  assert_int_equal(said, 1);
-  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  rc_status st = heard && saw.dropped == 1 && saw.st == RC_OK ? rc_t_resume(path, &d)
+                                                              : RC_ERR_INTERNAL;
+  int status = rc_child_end(&c);
+  assert_true(heard);
+  assert_int_equal(status, 0);
   if (saw.dropped < 0) skip();
   assert_int_equal(saw.st, RC_OK);
   assert_int_equal(saw.levels, 1);
-  assert_int_equal(st, RC_ERR_IO);
-  assert_non_null(strstr(d.msg, "is being read by a railcal process"));
-  char want[32];
-  snprintf(want, sizeof want, "pid %ld", (long)pid);
-  assert_non_null(strstr(d.msg, want));
+  rc_assert_refused(st, d.msg, RC_READ_BY, c.pid);
   /* the reader gone, the estimate resumes */
-  assert_int_equal(rc_rare_store_open(path, &m, &s, &d), RC_OK);
-  rc_rare_store_close(s);
+  assert_int_equal(rc_t_resume(path, &d), RC_OK);
 }
 
 int main(void) {

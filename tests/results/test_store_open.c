@@ -3,10 +3,9 @@
  * writer's lock held by a live process and dropped by a killed one, and reading
  * with read permission only (a read-only directory or file, a live writer),
  * the summary pass's open for writing (merge) under the writer's lock. */
-#define _DEFAULT_SOURCE /* setgroups */
+#define _DEFAULT_SOURCE /* setgroups (util/rc_lock_child.h) */
 #include "results/rc_store_fixture.h"
-
-#include <grp.h>
+#include "util/rc_lock_child.h"
 
 /* files that are not railcal databases, missing files, unknown tables */
 static void test_not_railcal(void **state) {
@@ -80,26 +79,33 @@ static void test_not_railcal(void **state) {
   free(csv);
 }
 
+/* a sweep's database and its run, for a child */
+typedef struct rc_t_run {
+  const char *path;
+  const rc_run_meta *m;
+} rc_t_run;
+
 /* the child: resume and append batches of RC_T_KILL_BATCH forever, telling the
  * parent once the first one is committed */
 #define RC_T_KILL_BATCH 50
 
-static void rc_t_writer_child(const char *path, const rc_run_meta *m, int ready_fd) {
+static int rc_t_writer_child(rc_child *c, void *arg) {
+  const rc_t_run *run = arg;
   rc_diag diag = {{0}};
   rc_store *s = NULL;
   uint64_t done = 0;
   rc_sample_row *rows = calloc(RC_T_KILL_BATCH, sizeof *rows);
   struct timespec pause = {0, 1000000}, t0, now;
-  if (!rows || rc_store_resume(path, m, &s, &done, &diag) != RC_OK) _exit(2);
+  if (!rows || rc_store_resume(run->path, run->m, &s, &done, &diag) != RC_OK) return 2;
   clock_gettime(CLOCK_MONOTONIC, &t0);
   for (uint64_t next = done;; next += RC_T_KILL_BATCH) {
     for (int i = 0; i < RC_T_KILL_BATCH; i++) rc_t_row(next + (uint64_t)i, &rows[i]);
-    if (rc_store_append(s, rows, RC_T_KILL_BATCH, &diag) != RC_OK) _exit(2);
-    if (next == done && write(ready_fd, "x", 1) != 1) _exit(2);
+    if (rc_store_append(s, rows, RC_T_KILL_BATCH, &diag) != RC_OK) return 2;
+    if (next == done && !rc_child_tell(c, "x", 1)) return 2;
     nanosleep(&pause, NULL);
     /* never outlive a parent that forgot us */
     clock_gettime(CLOCK_MONOTONIC, &now);
-    if (now.tv_sec - t0.tv_sec > 30) _exit(3);
+    if (now.tv_sec - t0.tv_sec > 30) return 3;
   }
 }
 
@@ -110,32 +116,21 @@ static void test_killed_writer(void **state) {
   rc_run_meta m = rc_t_meta();
   rc_store *s = NULL;
   uint64_t done = 0;
-  int fds[2];
-  char c;
+  rc_child c;
+  char x;
   m.n_samples = m.end = 1000000000;
 
   assert_int_equal(rc_store_create(rc_tpath(t, "kill.db", path), &m, &s, &t->diag), RC_OK);
   rc_store_close(s);
-  assert_int_equal(pipe(fds), 0);
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    close(fds[0]);
-    rc_t_writer_child(path, &m, fds[1]);
-    _exit(4);
-  }
-  close(fds[1]);
+  rc_t_run run = {path, &m};
+  rc_child_start(&c, rc_t_writer_child, &run);
   /* the first batch is in; let it run ~200 ms more, then kill it */
-  ssize_t got = read(fds[0], &c, 1);
-  close(fds[0]);
+  bool heard = rc_child_hear(&c, &x, 1);
   struct timespec wait = {0, 200000000};
   nanosleep(&wait, NULL);
-  assert_int_equal(kill(pid, SIGKILL), 0);
-  int status = 0;
-  assert_int_equal(waitpid(pid, &status, 0), pid);
-  assert_int_equal(got, 1);
-  assert_true(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  assert_int_equal(kill(c.pid, SIGKILL), 0);
+  assert_int_equal(rc_child_end(&c), 128 + SIGKILL);
+  assert_true(heard);
 
   /* intact, still marked running, and a prefix of whole batches */
   rc_t_sql_is(path, "PRAGMA integrity_check", "ok");
@@ -151,12 +146,11 @@ static void test_killed_writer(void **state) {
 
 /* ---- reading with read permission only ----
  *
- * The reader runs in a child process. Under root, where permissions do not
- * bite, the child drops to user nobody (65534), for whom the fixture's
- * directory (root's) and files (root's, 0644) are read-only. The child reports
- * what it saw through a pipe; the parent asserts, after it restored the
+ * The reader runs in a child process (util/rc_lock_child.h). Under root, where
+ * permissions do not bite, the child drops to user nobody, for whom the
+ * fixture's directory (root's) and files (root's, 0644) are read-only. The
+ * child reports what it saw; the parent asserts, after it restored the
  * directory's mode for the teardown. */
-#define RC_T_NOBODY 65534
 
 typedef struct rc_t_seen {
   int dropped;          /* 1: the reader cannot write the directory, -1: cannot be arranged */
@@ -170,60 +164,63 @@ typedef struct rc_t_seen {
   rc_status st_notdb;   /* export of a text file */
   int left_wal, left_shm; /* db-wal, db-shm beside db after the reader closed */
   rc_status st_hot;     /* export of hot.db, whose -wal is beside it and no -shm */
-  int lock_wait;        /* 1: hold the store open until the parent says go */
   char msg_read[1024], msg_write[1024], msg_missing[1024], msg_notdb[1024], msg_hot[1024];
 } rc_t_seen;
 
+/* the reader's files: the database, a missing one, a text file; hold: it
+ * keeps the database open until the parent says go */
+typedef struct rc_t_reader {
+  const char *dir, *db, *missing, *notdb;
+  bool hold;
+} rc_t_reader;
+
 /* the reader's side: every read-only use of db (and of missing, notdb) */
-static void rc_t_read_child(const char *dir, const char *db, const char *missing,
-                            const char *notdb, int out_fd, int go_fd, rc_t_seen *seen) {
+static int rc_t_read_child(rc_child *c, void *arg) {
+  const rc_t_reader *r = arg;
+  const char *dir = r->dir, *db = r->db;
+  rc_t_seen seen = {0};
   rc_diag diag = {{0}};
   rc_store *s = NULL;
   char name[RC_PATH + 8];
-  if (geteuid() == 0 && (setgroups(0, NULL) != 0 || setgid(RC_T_NOBODY) != 0 ||
-                         setuid(RC_T_NOBODY) != 0 || geteuid() == 0))
-    seen->dropped = -1;
-  else
-    seen->dropped = 1;
-  seen->file_writable = access(db, W_OK) == 0;
-  if (seen->dropped == 1 && seen->lock_wait == 0 && access(dir, W_OK) == 0 &&
-      !seen->file_writable)
-    seen->dropped = 2; /* only the file is read-only */
-  if (seen->dropped == 1 && access(dir, W_OK) == 0) seen->dropped = 0;
+  seen.dropped = rc_child_drop_root() ? 1 : -1;
+  seen.file_writable = access(db, W_OK) == 0;
+  if (seen.dropped == 1 && !r->hold && access(dir, W_OK) == 0 && !seen.file_writable)
+    seen.dropped = 2; /* only the file is read-only */
+  if (seen.dropped == 1 && access(dir, W_OK) == 0) seen.dropped = 0;
 
-  seen->st_read = rc_store_open_read(db, false, &s, &diag);
-  snprintf(seen->msg_read, sizeof seen->msg_read, "%s", diag.msg);
-  if (s && rc_store_count(s, &seen->n_done, &diag) != RC_OK) seen->n_done = UINT64_MAX;
-  if (seen->lock_wait) {
+  seen.st_read = rc_store_open_read(db, false, &s, &diag);
+  snprintf(seen.msg_read, sizeof seen.msg_read, "%s", diag.msg);
+  if (s && rc_store_count(s, &seen.n_done, &diag) != RC_OK) seen.n_done = UINT64_MAX;
+  if (r->hold) {
     /* the parent tries to resume db while this store is open */
-    char c;
-    if (write(out_fd, seen, sizeof *seen) != (ssize_t)sizeof *seen || read(go_fd, &c, 1) != 1)
-      _exit(5);
+    if (!rc_child_tell(c, &seen, sizeof seen)) return 5;
+    rc_child_wait(c);
+    rc_store_close(s);
+    return 0;
   }
   rc_store_close(s);
   s = NULL;
 
-  char *csv = rc_t_export(db, "samples", true, &seen->st_export, &diag);
-  for (const char *c = csv; c && *c; c++) seen->csv_lines += *c == '\n';
+  char *csv = rc_t_export(db, "samples", true, &seen.st_export, &diag);
+  for (const char *p = csv; p && *p; p++) seen.csv_lines += *p == '\n';
   free(csv);
-  seen->st_write = rc_store_open_write(db, &s, &diag);
-  snprintf(seen->msg_write, sizeof seen->msg_write, "%s", diag.msg);
+  seen.st_write = rc_store_open_write(db, &s, &diag);
+  snprintf(seen.msg_write, sizeof seen.msg_write, "%s", diag.msg);
   rc_store_close(s);
-  free(rc_t_export(missing, "samples", true, &seen->st_missing, &diag));
-  snprintf(seen->msg_missing, sizeof seen->msg_missing, "%s", diag.msg);
-  free(rc_t_export(notdb, "samples", true, &seen->st_notdb, &diag));
-  snprintf(seen->msg_notdb, sizeof seen->msg_notdb, "%s", diag.msg);
+  free(rc_t_export(r->missing, "samples", true, &seen.st_missing, &diag));
+  snprintf(seen.msg_missing, sizeof seen.msg_missing, "%s", diag.msg);
+  free(rc_t_export(r->notdb, "samples", true, &seen.st_notdb, &diag));
+  snprintf(seen.msg_notdb, sizeof seen.msg_notdb, "%s", diag.msg);
   snprintf(name, sizeof name, "%s/hot.db", dir);
   if (access(name, F_OK) == 0) {
-    free(rc_t_export(name, "samples", true, &seen->st_hot, &diag));
-    snprintf(seen->msg_hot, sizeof seen->msg_hot, "%s", diag.msg);
+    free(rc_t_export(name, "samples", true, &seen.st_hot, &diag));
+    snprintf(seen.msg_hot, sizeof seen.msg_hot, "%s", diag.msg);
   }
   snprintf(name, sizeof name, "%s-wal", db);
-  seen->left_wal = access(name, F_OK) == 0;
+  seen.left_wal = access(name, F_OK) == 0;
   snprintf(name, sizeof name, "%s-shm", db);
-  seen->left_shm = access(name, F_OK) == 0;
-  if (write(out_fd, seen, sizeof *seen) != (ssize_t)sizeof *seen) _exit(5);
-  _exit(0);
+  seen.left_shm = access(name, F_OK) == 0;
+  return rc_child_tell(c, &seen, sizeof seen) ? 0 : 5;
 }
 
 /* a database of n samples (closed: WAL mode, no -wal beside it), a text file */
@@ -245,26 +242,17 @@ static void rc_t_ro_files(rc_tdb *t, uint64_t n, char *db, char *missing, char *
 static rc_t_seen rc_t_read_as_other(rc_tdb *t, const char *db, const char *missing,
                                     const char *notdb, mode_t dir_mode, mode_t db_mode) {
   rc_t_seen seen = {0};
-  int fds[2];
+  rc_t_reader r = {t->dir, db, missing, notdb, false};
+  rc_child c;
   assert_int_equal(chmod(db, db_mode), 0);
   assert_int_equal(chmod(t->dir, dir_mode), 0);
-  assert_int_equal(pipe(fds), 0);
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    close(fds[0]);
-    rc_t_read_child(t->dir, db, missing, notdb, fds[1], -1, &seen);
-  }
-  close(fds[1]);
-  ssize_t got = read(fds[0], &seen, sizeof seen);
-  close(fds[0]);
-  int status = 0;
-  waitpid(pid, &status, 0);
+  rc_child_start(&c, rc_t_read_child, &r);
+  bool heard = rc_child_hear(&c, &seen, sizeof seen);
+  int status = rc_child_end(&c);
   chmod(t->dir, 0700);
   chmod(db, 0644);
-  assert_int_equal(got, sizeof seen);
-  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  assert_true(heard);
+  assert_int_equal(status, 0);
   if (seen.dropped < 0) skip(); /* root without CAP_SETUID: no other user to read as */
   return seen;
 }
@@ -357,6 +345,17 @@ static void test_read_live_writer(void **state) {
   assert_int_equal(seen.csv_lines, 5);
 }
 
+/* a child that commits rows 0 .. 3 to run's database and ends without closing it */
+static int rc_t_dying_writer(rc_child *c, void *arg) {
+  (void)c;
+  const rc_t_run *run = arg;
+  rc_store *s = NULL;
+  uint64_t done = 0;
+  rc_diag d;
+  if (rc_store_resume(run->path, run->m, &s, &done, &d) != RC_OK) return 3;
+  return rc_t_append(s, 0, 4, &d) == RC_OK ? 0 : 4;
+}
+
 /* a killed sweep's database read through a symlink in another directory: its
  * -wal (with the rows not yet checkpointed) is beside the real file, where
  * SQLite keeps it, so the reader must look there: looking beside the link, it
@@ -366,21 +365,11 @@ static void test_read_killed_through_symlink(void **state) {
   char db[RC_PATH], missing[RC_PATH], notdb[RC_PATH], links[RC_PATH], link[RC_PATH + 16];
   rc_t_ro_files(t, 0, db, missing, notdb);
   /* a writer that commits 4 rows and dies without closing (its -wal stays) */
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    rc_run_meta m = rc_t_meta();
-    rc_store *s = NULL;
-    uint64_t done = 0;
-    rc_diag d;
-    if (rc_store_resume(db, &m, &s, &done, &d) != RC_OK) _exit(3);
-    if (rc_t_append(s, 0, 4, &d) != RC_OK) _exit(4);
-    _exit(0);
-  }
-  int status = 0;
-  assert_int_equal(waitpid(pid, &status, 0), pid);
-  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  rc_run_meta m = rc_t_meta();
+  rc_t_run run = {db, &m};
+  rc_child c;
+  rc_child_start(&c, rc_t_dying_writer, &run);
+  assert_int_equal(rc_child_end(&c), 0);
   char wal[RC_PATH + 8];
   snprintf(wal, sizeof wal, "%s-wal", db);
   assert_int_equal(access(wal, F_OK), 0);
@@ -403,51 +392,53 @@ static void test_resume_while_read(void **state) {
   rc_run_meta m = rc_t_meta();
   rc_store *s = NULL;
   uint64_t done = 0;
-  rc_t_seen seen = {.lock_wait = 1};
-  int out[2], go[2];
+  rc_t_seen seen = {0};
+  rc_t_reader r = {t->dir, db, missing, notdb, true};
+  rc_child c;
   rc_t_ro_files(t, 3, db, missing, notdb);
   assert_int_equal(chmod(t->dir, 0555), 0);
-  assert_int_equal(pipe(out), 0);
-  assert_int_equal(pipe(go), 0);
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    close(out[0]);
-    close(go[1]);
-    rc_t_read_child(t->dir, db, missing, notdb, out[1], go[0], &seen);
-  }
-  close(out[1]);
-  close(go[0]);
-  ssize_t got = read(out[0], &seen, sizeof seen);
+  rc_child_start(&c, rc_t_read_child, &r);
+  bool heard = rc_child_hear(&c, &seen, sizeof seen);
   /* the writer, in a directory it may write */
   chmod(t->dir, 0700);
-  rc_status st = got == (ssize_t)sizeof seen && seen.dropped == 1
-                     ? rc_store_resume(db, &m, &s, &done, &t->diag)
-                     : RC_ERR_INTERNAL;
+  rc_status st = heard && seen.dropped == 1 ? rc_store_resume(db, &m, &s, &done, &t->diag)
+                                            : RC_ERR_INTERNAL;
   rc_store_close(s);
   s = NULL;
-  ssize_t said = write(go[1], "x", 1);
-  close(go[1]);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  close(out[0]);
-  assert_int_equal(got, sizeof seen);
-  assert_int_equal(said, 1);
-  assert_true(WIFEXITED(status));
+  int status = rc_child_end(&c);
+  assert_true(heard);
+  assert_int_equal(status, 0);
   if (seen.dropped < 0) skip();
   assert_int_equal(seen.dropped, 1);
   assert_int_equal(seen.st_read, RC_OK);
   assert_int_equal(seen.n_done, 3);
-  assert_int_equal(st, RC_ERR_IO);
-  assert_has(t->diag.msg, "is being read by a railcal process");
-  char pid_text[32];
-  snprintf(pid_text, sizeof pid_text, "pid %ld", (long)pid);
-  assert_has(t->diag.msg, pid_text);
+  rc_assert_refused(st, t->diag.msg, RC_READ_BY, c.pid);
   /* the reader gone, the sweep resumes */
   assert_int_equal(rc_store_resume(db, &m, &s, &done, &t->diag), RC_OK);
   assert_int_equal(done, 3);
   rc_store_close(s);
+}
+
+/* a resume of run's database, closed again */
+static rc_status rc_t_try_resume(void *arg, rc_diag *d) {
+  const rc_t_run *run = arg;
+  rc_store *r = NULL;
+  uint64_t n = 0;
+  rc_status st = rc_store_resume(run->path, run->m, &r, &n, d);
+  rc_store_close(r);
+  return st;
+}
+
+/* a child that holds run's database open for resume until go */
+static int rc_t_hold_child(rc_child *c, void *arg) {
+  const rc_t_run *run = arg;
+  rc_diag d = {{0}};
+  rc_store *r = NULL;
+  uint64_t n = 0;
+  if (rc_store_resume(run->path, run->m, &r, &n, &d) != RC_OK) return 2;
+  bool held = rc_child_holding(c);
+  rc_store_close(r);
+  return held ? 0 : 3;
 }
 
 /* merge's summary pass opens the merged file with rc_store_open_write: it
@@ -455,64 +446,27 @@ static void test_resume_while_read(void **state) {
  * and it is refused while a sweep writes the file (it took no lock) */
 static void test_write_takes_lock(void **state) {
   rc_tdb *t = *state;
-  char path[RC_PATH], want[32];
+  char path[RC_PATH];
   rc_run_meta m = rc_t_meta();
   rc_store *s = NULL, *w = NULL;
   uint64_t done = 0;
-  int up[2], down[2];
-  char c = 0;
   assert_int_equal(rc_store_create(rc_tpath(t, "sum.db", path), &m, &s, &t->diag), RC_OK);
   rc_t_put(s, 0, 3, &t->diag);
   rc_store_close(s);
   s = NULL;
+  rc_t_run run = {path, &m};
   /* this process writes the summary: another's resume is refused */
   assert_int_equal(rc_store_open_write(path, &w, &t->diag), RC_OK);
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    rc_diag d = {{0}};
-    rc_store *r = NULL;
-    uint64_t n = 0;
-    rc_status st = rc_store_resume(path, &m, &r, &n, &d);
-    rc_store_close(r);
-    bool named = strstr(d.msg, "being written by another railcal process") != NULL;
-    _exit(st == RC_ERR_IO && named ? 0 : 7);
-  }
-  int status = 0;
-  assert_int_equal(waitpid(pid, &status, 0), pid);
+  rc_tried other = rc_child_try(rc_t_try_resume, &run);
   rc_store_close(w);
-  assert_true(WIFEXITED(status));
-  assert_int_equal(WEXITSTATUS(status), 0);
+  rc_assert_refused(other.st, other.diag.msg, RC_WRITTEN_BY, getpid());
   /* a sweep writes it: the summary pass is refused with its pid */
-  assert_int_equal(pipe(up), 0);
-  assert_int_equal(pipe(down), 0);
-  fflush(NULL);
-  pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    rc_diag d = {{0}};
-    rc_store *r = NULL;
-    uint64_t n = 0;
-    if (rc_store_resume(path, &m, &r, &n, &d) != RC_OK) _exit(2);
-    if (write(up[1], "x", 1) != 1 || read(down[0], &c, 1) < 0) _exit(3);
-    rc_store_close(r);
-    _exit(0);
-  }
-  assert_int_equal(read(up[0], &c, 1), 1);
+  rc_child c;
+  rc_child_hold(&c, rc_t_hold_child, &run);
   rc_status st = rc_store_open_write(path, &w, &t->diag);
   rc_store_close(w);
-  assert_int_equal(write(down[1], "x", 1), 1);
-  assert_int_equal(waitpid(pid, &status, 0), pid);
-  close(up[0]);
-  close(up[1]);
-  close(down[0]);
-  close(down[1]);
-  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  assert_int_equal(st, RC_ERR_IO);
-  snprintf(want, sizeof want, "pid %ld", (long)pid);
-  assert_has(t->diag.msg, want);
-  assert_has(t->diag.msg, "being written by another railcal process");
+  assert_int_equal(rc_child_end(&c), 0);
+  rc_assert_refused(st, t->diag.msg, RC_WRITTEN_BY, c.pid);
   /* the sweep gone, the summary pass writes */
   assert_int_equal(rc_store_open_write(path, &w, &t->diag), RC_OK);
   rc_store_close(w);

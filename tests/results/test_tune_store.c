@@ -6,14 +6,15 @@
  * of a resume bit for bit (-0.0, NaN) with the reopen's refusals, and one
  * writer at a time (the writer's lock of batch, kept while the validation's
  * rare-event tables come and go in the same file). */
+#define _DEFAULT_SOURCE /* setgroups (util/rc_lock_child.h) */
 #include <math.h>
 #include <sqlite3.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include "results/rc_rare_store.h"
 #include "results/rc_tune_store.h"
 #include "util/rc_cli_fixture.h"
+#include "util/rc_lock_child.h"
 #include "util/rc_tune_problem.h"
 
 /* the rows of sql as "a|b|..;" text ("NULL" for NULL), into buf */
@@ -147,40 +148,25 @@ static void test_tune_store_replay(void **state) {
   rc_problem_free(pb);
 }
 
-/* what another process got: a second `tune --db path` (create) or
- * `tune --db path --resume` (reopen) while this one writes path */
-typedef struct rc_t_other {
-  rc_status st;
-  char msg[1024];
-} rc_t_other;
+/* a second `tune --db path` (create) or `tune --db path --resume` (reopen),
+ * for another process while this one writes path */
+typedef struct rc_t_tune {
+  const char *path;
+  rc_problem *pb;
+  bool reopen;
+} rc_t_tune;
 
-static rc_t_other rc_t_elsewhere(const char *path, rc_problem *pb, bool reopen) {
-  rc_t_other o = {0};
-  int fds[2];
-  assert_int_equal(pipe(fds), 0);
-  fflush(NULL);
-  pid_t pid = fork();
-  assert_true(pid >= 0);
-  if (pid == 0) {
-    rc_tune_store_replay rep;
-    rc_tune_store *t = NULL;
-    rc_diag d = {{0}};
-    o.st = reopen ? rc_tune_store_reopen(path, &pb->spec, "BOBYQA", "inputs a\n", 6, &t, &rep, &d)
-                  : rc_tune_store_create(path, "tune.yaml", "BOBYQA", &pb->spec, rc_t_states,
-                                         "inputs a\n", &t, &d);
-    snprintf(o.msg, sizeof o.msg, "%s", d.msg);
-    if (o.st == RC_OK && reopen) rc_tune_store_replay_free(&rep);
-    rc_tune_store_close(t);
-    _exit(write(fds[1], &o, sizeof o) == (ssize_t)sizeof o ? 0 : 5);
-  }
-  close(fds[1]);
-  ssize_t got = read(fds[0], &o, sizeof o);
-  close(fds[0]);
-  int status = 0;
-  assert_int_equal(waitpid(pid, &status, 0), pid);
-  assert_true(WIFEXITED(status) && WEXITSTATUS(status) == 0);
-  assert_int_equal(got, sizeof o);
-  return o;
+static rc_status rc_t_open_tune(void *arg, rc_diag *d) {
+  const rc_t_tune *o = arg;
+  rc_tune_store_replay rep;
+  rc_tune_store *t = NULL;
+  rc_status st = o->reopen ? rc_tune_store_reopen(o->path, &o->pb->spec, "BOBYQA", "inputs a\n",
+                                                  6, &t, &rep, d)
+                           : rc_tune_store_create(o->path, "tune.yaml", "BOBYQA", &o->pb->spec,
+                                                  rc_t_states, "inputs a\n", &t, d);
+  if (st == RC_OK && o->reopen) rc_tune_store_replay_free(&rep);
+  rc_tune_store_close(t);
+  return st;
 }
 
 /* while a tune writes its --db, a second tune on it (resume or new) is refused
@@ -193,18 +179,14 @@ static void test_tune_store_one_writer(void **state) {
   rc_problem *pb = rc_problem_load(fx);
   const char *path = fx_path(fx, "tune.db");
   rc_tune_store *t = NULL;
-  char want[32];
-  snprintf(want, sizeof want, "pid %ld", (long)getpid());
+  rc_t_tune resume = {path, pb, true}, create = {path, pb, false};
   assert_int_equal(rc_tune_store_create(path, "tune.yaml", "BOBYQA", &pb->spec, rc_t_states,
                                         "inputs a\n", &t, &pb->diag),
                    RC_OK);
-  rc_t_other o = rc_t_elsewhere(path, pb, true);
-  assert_int_equal(o.st, RC_ERR_IO);
-  assert_non_null(strstr(o.msg, "being written by another railcal process"));
-  assert_non_null(strstr(o.msg, want));
-  o = rc_t_elsewhere(path, pb, false);
-  assert_int_equal(o.st, RC_ERR_IO);
-  assert_non_null(strstr(o.msg, want));
+  rc_tried o = rc_child_try(rc_t_open_tune, &resume);
+  rc_assert_refused(o.st, o.diag.msg, RC_WRITTEN_BY, getpid());
+  o = rc_child_try(rc_t_open_tune, &create);
+  rc_assert_refused(o.st, o.diag.msg, RC_WRITTEN_BY, getpid());
   /* validation.rare: its tables in the tune's file, then closed */
   rc_rare_meta m = {.version = "test", .param_file = "t.yaml", .param_text = "x: 1",
                     .fingerprint = "n_level 3", .d = 1};
@@ -212,13 +194,12 @@ static void test_tune_store_one_writer(void **state) {
   rc_rare_store *r = NULL;
   assert_int_equal(rc_rare_store_add(path, &m, &r, &pb->diag), RC_OK);
   rc_rare_store_close(r);
-  o = rc_t_elsewhere(path, pb, true);
-  assert_int_equal(o.st, RC_ERR_IO);
-  assert_non_null(strstr(o.msg, want));
+  o = rc_child_try(rc_t_open_tune, &resume);
+  rc_assert_refused(o.st, o.diag.msg, RC_WRITTEN_BY, getpid());
   /* the tune closed, its resume works */
   rc_tune_store_close(t);
   t = NULL;
-  o = rc_t_elsewhere(path, pb, true);
+  o = rc_child_try(rc_t_open_tune, &resume);
   assert_int_equal(o.st, RC_OK);
   rc_problem_free(pb);
 }
