@@ -211,66 +211,153 @@ static int rc_tune_prepare_history(rc_tune_store *t) {
   return rc;
 }
 
-rc_status rc_tune_store_create(const char *path, const char *param_file, const char *algorithm,
-                               const rc_tune_spec *spec, const char *const *state,
-                               const char *inputs, rc_tune_store **out, rc_diag *diag) {
-  struct stat sb;
-  bool fresh = stat(path, &sb) != 0;
+/* the tune_ tables, the run and gains rows and tune_resume into t->db, one
+ * transaction; refused when the file holds a tuning run already. Errors name
+ * t->path, also while the file is built under its private name */
+static rc_status rc_tune_fill(rc_tune_store *t, const char *param_file, const char *algorithm,
+                              const rc_tune_spec *spec, const char *const *state,
+                              const char *inputs, const char *doing, rc_diag *diag) {
   const char *table = NULL;
-  rc_tune_store *t = NULL;
-  rc_status st = rc_tune_store_new(path, spec, &sb, fresh, &t, diag);
-  *out = NULL;
-  if (st != RC_OK) return st;
-  /* a new file is claimed atomically, then opened like every railcal database */
-  if (fresh) {
-    int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0) {
-      snprintf(diag->msg, sizeof diag->msg, "cannot create %.600s: %.200s", path, strerror(errno));
-      free(t);
-      return RC_ERR_IO;
-    }
-    close(fd);
-  }
-  int rc = SQLITE_OK;
-  /* one writer at a time, as batch: refused naming the other's pid */
-  st = rc_lock_take(path, &t->lock_fd, diag);
-  if (st == RC_OK) st = rc_store_open_db(path, fresh, true, true, &t->db, diag);
-  /* again, now in WAL mode: a new file's connection unlocked it on the way */
-  if (st == RC_OK) st = rc_lock_renew(t->lock_fd, path, diag);
-  if (st != RC_OK) goto cleanup;
-  /* an existing file: refuse a second tuning run */
-  rc = rc_existing_table(t->db, &table);
-  if (rc != SQLITE_OK) goto sql_fail;
-  if (table) {
-    snprintf(diag->msg, sizeof diag->msg,
-             "%.600s already holds a tuning run (table %s); expected a new --db file or a "
-             "results database without tune_ tables (it is never overwritten), or --resume to "
-             "continue an interrupted tune",
-             path, table);
-    st = RC_ERR_IO;
-    goto cleanup;
-  }
-  /* the tables, the run row and the gains: one transaction */
-  char *sql = rc_tune_schema_sql(t->db, spec);
-  rc = sql ? sqlite3_exec(t->db, sql, NULL, NULL, NULL) : SQLITE_NOMEM;
+  int rc = rc_existing_table(t->db, &table);
+  if (rc == SQLITE_OK && table)
+    return rc_diag_fail(diag, RC_ERR_IO,
+                        "%s already holds a tuning run (table %s); expected a new --db file or "
+                        "a results database without tune_ tables (it is never overwritten), or "
+                        "--resume to continue an interrupted tune",
+                        t->path, table);
+  char *sql = rc == SQLITE_OK ? rc_tune_schema_sql(t->db, spec) : NULL;
+  if (rc == SQLITE_OK) rc = sql ? sqlite3_exec(t->db, sql, NULL, NULL, NULL) : SQLITE_NOMEM;
   sqlite3_free(sql);
   if (rc == SQLITE_OK) rc = rc_tune_insert_run(t, param_file, algorithm, spec, state);
   if (rc == SQLITE_OK) rc = rc_tune_insert_resume(t, inputs);
   if (rc == SQLITE_OK) rc = sqlite3_exec(t->db, "COMMIT", NULL, NULL, NULL);
-  if (rc == SQLITE_OK) rc = rc_tune_prepare_history(t);
-  if (rc != SQLITE_OK) goto sql_fail;
-  *out = t;
-  return RC_OK;
+  if (rc == SQLITE_OK) return RC_OK;
+  rc_status st = rc_tune_sql_fail(diag, t->db, rc, doing, t->path);
+  rc_rollback(t->db);
+  return st;
+}
 
-sql_fail:
-  st = rc_tune_sql_fail(diag, t->db, rc, fresh ? "creating" : "adding the tune tables to", path);
+void (*rc_tune_store_create_seam)(const char *point);
+
+/* the test seam's pause at point, when a test set it */
+static void rc_tune_seam(const char *point) {
+  if (rc_tune_store_create_seam) rc_tune_store_create_seam(point);
+}
+
+/* the private name a new file is built under, beside path: "<dir>/.<name>.tune-<pid>" */
+static void rc_tune_tmp_name(const char *path, char *tmp, size_t size) {
+  const char *slash = strrchr(path, '/');
+  int dir = slash ? (int)(slash - path) + 1 : 0;
+  snprintf(tmp, size, "%.*s.%s.tune-%ld", dir, path, path + dir, (long)getpid());
+}
+
+/* the whole new file built at tmp: opened in WAL mode, filled, the WAL folded
+ * into the file (which the checkpoint syncs) and closed; errors name t->path */
+static rc_status rc_tune_build(rc_tune_store *t, const char *tmp, const char *param_file,
+                               const char *algorithm, const rc_tune_spec *spec,
+                               const char *const *state, const char *inputs, rc_diag *diag) {
+  char mode[8] = "";
+  sqlite3_stmt *q = NULL;
+  rc_status st = RC_OK;
+  int rc = sqlite3_open_v2(tmp, &t->db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX, NULL);
+  if (rc == SQLITE_OK) rc = sqlite3_prepare_v2(t->db, "PRAGMA journal_mode=WAL", -1, &q, NULL);
+  if (rc == SQLITE_OK && (rc = sqlite3_step(q)) == SQLITE_ROW) {
+    snprintf(mode, sizeof mode, "%s", (const char *)sqlite3_column_text(q, 0));
+    rc = SQLITE_OK;
+  }
+  sqlite3_finalize(q);
+  if (rc == SQLITE_OK && sqlite3_stricmp(mode, "wal") != 0)
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot put %s into WAL mode (journal mode is %s)",
+                      t->path, mode);
+  if (rc == SQLITE_OK && st == RC_OK)
+    rc = sqlite3_exec(t->db, "PRAGMA synchronous=NORMAL", NULL, NULL, NULL);
+  if (rc == SQLITE_OK && st == RC_OK)
+    st = rc_tune_fill(t, param_file, algorithm, spec, state, inputs, "creating", diag);
+  if (rc == SQLITE_OK && st == RC_OK)
+    rc = sqlite3_wal_checkpoint_v2(t->db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL);
+  if (rc == SQLITE_OK && st == RC_OK) {
+    rc = sqlite3_close(t->db);
+    t->db = NULL;
+  }
+  if (rc != SQLITE_OK) st = rc_tune_sql_fail(diag, t->db, rc, "creating", t->path);
+  sqlite3_close(t->db);
+  t->db = NULL;
+  return st;
+}
+
+/* a new file at path, all or nothing: built under a private name beside it,
+ * locked, and linked into place only if nothing is at path (link never
+ * replaces), so that two tunes creating the same new file cannot both take it
+ * and the loser removes only its own private file. *lost: something appeared
+ * at path meanwhile (the caller treats it as an existing file); else the store
+ * holds the lock on the linked file, its connection not yet open */
+static rc_status rc_tune_create_new(rc_tune_store *t, const char *param_file,
+                                    const char *algorithm, const rc_tune_spec *spec,
+                                    const char *const *state, const char *inputs, bool *lost,
+                                    rc_diag *diag) {
+  char tmp[sizeof t->path + 48];
+  *lost = false;
+  rc_tune_tmp_name(t->path, tmp, sizeof tmp);
+  rc_unlink_db(tmp); /* a leftover of a killed process with our pid */
+  int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0)
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot create %s: %s", t->path, strerror(errno));
+  close(fd);
+  rc_status st = rc_tune_build(t, tmp, param_file, algorithm, spec, state, inputs, diag);
+  if (st == RC_OK) rc_tune_seam("built");
+  /* locked before it is at path: no other process ever finds it unlocked */
+  if (st == RC_OK) st = rc_lock_take(tmp, &t->lock_fd, diag);
+  if (st == RC_OK && link(tmp, t->path) != 0) {
+    if (errno == EEXIST)
+      *lost = true;
+    else
+      st = rc_diag_fail(diag, RC_ERR_IO, "cannot create %s: %s", t->path, strerror(errno));
+    rc_lock_drop(t->lock_fd);
+    t->lock_fd = -1;
+  }
+  rc_unlink_db(tmp);
+  if (st == RC_OK && !*lost) rc_tune_seam("linked");
+  return st;
+}
+
+rc_status rc_tune_store_create(const char *path, const char *param_file, const char *algorithm,
+                               const rc_tune_spec *spec, const char *const *state,
+                               const char *inputs, rc_tune_store **out, rc_diag *diag) {
+  struct stat sb;
+  bool fresh = stat(path, &sb) != 0, lost = false;
+  rc_tune_store *t = NULL;
+  rc_status st = rc_tune_store_new(path, spec, &sb, fresh, &t, diag);
+  *out = NULL;
+  if (st != RC_OK) return st;
+  if (fresh) st = rc_tune_create_new(t, param_file, algorithm, spec, state, inputs, &lost, diag);
+  if (st != RC_OK) goto cleanup;
+  /* another process made path meanwhile: what it made is an existing file */
+  fresh = fresh && !lost;
+  /* one writer at a time, as batch: refused naming the other's pid (a new
+   * file's lock is held already) */
+  if (!fresh) st = rc_lock_take(path, &t->lock_fd, diag);
+  if (st == RC_OK) st = rc_store_open_db(path, false, true, true, &t->db, diag);
+  /* again, now in WAL mode: an existing file's switch to WAL unlocked it */
+  if (st == RC_OK) st = rc_lock_renew(t->lock_fd, path, diag);
+  /* an existing file: refuse a second tuning run, else the tables are added */
+  if (st == RC_OK && !fresh)
+    st = rc_tune_fill(t, param_file, algorithm, spec, state, inputs,
+                      "adding the tune tables to", diag);
+  int rc = st == RC_OK ? rc_tune_prepare_history(t) : SQLITE_OK;
+  if (rc != SQLITE_OK) st = rc_tune_sql_fail(diag, t->db, rc, "creating", path);
+  if (st == RC_OK) {
+    *out = t;
+    return RC_OK;
+  }
 cleanup:
-  if (t->db && !sqlite3_get_autocommit(t->db)) sqlite3_exec(t->db, "ROLLBACK", NULL, NULL, NULL);
   sqlite3_finalize(t->ins_history);
   sqlite3_finalize(t->ins_replay);
   sqlite3_close(t->db);
+  /* a new file this process linked and still holds is removed (it holds no
+   * evaluation); a file another process took, or an existing one, never */
+  if (fresh && t->lock_fd >= 0 && rc_lock_renew(t->lock_fd, path, NULL) == RC_OK)
+    rc_unlink_db(path);
   rc_lock_drop(t->lock_fd);
-  if (fresh) rc_unlink_db(path);
   free(t);
   return st;
 }

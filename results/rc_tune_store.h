@@ -45,7 +45,13 @@
  * The file is opened like every railcal database (busy timeout, WAL mode); each
  * write is one transaction. An existing file is refused when it already has any
  * tune_ table (a second tuning run: never overwritten), otherwise the tables are
- * added (a tuning next to a sweep's tables). A new file gets no application id.
+ * added (a tuning next to a sweep's tables). A new file gets no application id;
+ * it is built whole (tables, run, gains and resume rows) under a private name
+ * beside path (".NAME.tune-PID"), locked, and linked into place only if nothing
+ * is there yet: of two tunes creating the same new file at once one gets it,
+ * the other finds it existing (refused naming the first's pid while that one
+ * runs, else as holding a tuning run) and removes only its private file; a
+ * kill leaves no file at path or a complete one that --resume continues.
  * Numbers that are not finite are stored as NULL. */
 #ifndef RC_TUNE_STORE_H
 #define RC_TUNE_STORE_H
@@ -97,6 +103,12 @@ typedef struct rc_tune_store_figs {
 rc_status rc_tune_store_create(const char *path, const char *param_file, const char *algorithm,
                                const rc_tune_spec *spec, const char *const *state,
                                const char *inputs, rc_tune_store **out, rc_diag *diag);
+
+/* test seam: NULL, or called while rc_tune_store_create makes a new file, at
+ * "built" (the private file complete and closed, nothing linked to path yet)
+ * and "linked" (the file at path, locked, its connection not yet open): a test
+ * pauses a process there while another creates or opens the same path */
+extern void (*rc_tune_store_create_seam)(const char *point);
 
 /* the evaluations of an interrupted tune: n of them, 1 .. n */
 typedef struct rc_tune_store_replay {

@@ -5,7 +5,9 @@
  * failed run, a second tuning run in the same file refused, the replay rows
  * of a resume bit for bit (-0.0, NaN) with the reopen's refusals, and one
  * writer at a time (the writer's lock of batch, kept while the validation's
- * rare-event tables come and go in the same file). */
+ * rare-event tables come and go in the same file); two tunes creating the same
+ * new file at once (one gets it whole, the other is refused and removes only
+ * its own private file) and one killed while it creates it (no file at path). */
 #define _DEFAULT_SOURCE /* setgroups (util/rc_lock_child.h) */
 #include <math.h>
 #include <sqlite3.h>
@@ -204,12 +206,154 @@ static void test_tune_store_one_writer(void **state) {
   rc_problem_free(pb);
 }
 
+/* ---- two tunes creating the same new --db at once ----
+ *
+ * A tune runs in a child that pauses inside rc_tune_store_create at a point of
+ * the test seam (rc_tune_store_create_seam) while this process, the other
+ * tune, creates the same path; then it goes on and tells what it got. */
+
+static const char *rc_t_pause_at; /* the racer's pause point */
+static rc_child *rc_t_racer;      /* the child that holds there */
+
+static void rc_t_pause(const char *point) {
+  if (strcmp(point, rc_t_pause_at) == 0) rc_child_holding(rc_t_racer);
+}
+
+/* the racer: a BOBYQA tune of a.yaml creating path, paused at pause_at */
+typedef struct rc_t_race {
+  const char *path;
+  rc_problem *pb;
+  const char *pause_at;
+} rc_t_race;
+
+static const double rc_t_aux[3] = {0.2, 0.3, 0}, rc_t_x[4] = {50, 1000, 0.01, 1e-3};
+
+/* in the child: the racer's create and, when it got the file, one history row
+ * (objective 0.5) */
+static int rc_t_race_child(rc_child *c, void *arg) {
+  const rc_t_race *r = arg;
+  rc_t_racer = c;
+  rc_t_pause_at = r->pause_at;
+  rc_tune_store_create_seam = rc_t_pause;
+  rc_tried t = {0};
+  rc_tune_store *s = NULL;
+  t.st = rc_tune_store_create(r->path, "a.yaml", "BOBYQA", &r->pb->spec, rc_t_states,
+                              "inputs a\n", &s, &t.diag);
+  if (t.st == RC_OK)
+    t.st = rc_tune_store_history(s, 1, "start", 0.5, rc_t_aux, NAN, rc_t_x, NULL, 0, &t.diag);
+  rc_tune_store_close(s);
+  return rc_child_tell(c, &t, sizeof t) ? 0 : 5;
+}
+
+/* the other tune, here: SBPLX of b.yaml */
+static rc_status rc_t_create_here(const char *path, rc_problem *pb, rc_tune_store **t) {
+  return rc_tune_store_create(path, "b.yaml", "SBPLX", &pb->spec, rc_t_states, "inputs b\n", t,
+                              &pb->diag);
+}
+
+/* the listing of the fixture directory is want */
+static void rc_t_listing_is(rc_fx *fx, const char *want) {
+  char *names = fx_listing(fx->dir);
+  assert_non_null(names);
+  assert_string_equal(names, want);
+  free(names);
+}
+
+/* two tunes that both found no file: those that come to the link second, their
+ * files complete under their private names, find path taken. While the winner
+ * runs they are refused naming it, once it closed as holding a tuning run; they
+ * leave nothing, and the winner's file is whole (the loser used to take the
+ * winner's file away: it had made path empty first, lost the lock to the
+ * winner, and its cleanup unlinked path) */
+static void test_tune_store_create_race_lost(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  const char *path = fx_path(fx, "tune.db");
+  rc_t_race race = {path, pb, "built"};
+  rc_child first, second;
+  char buf[256];
+  rc_child_hold(&first, rc_t_race_child, &race);
+  rc_child_hold(&second, rc_t_race_child, &race);
+  rc_tune_store *t = NULL;
+  assert_int_equal(rc_t_create_here(path, pb, &t), RC_OK);
+  rc_tried lost = rc_child_go_tried(&first);
+  rc_assert_refused(lost.st, lost.diag.msg, RC_WRITTEN_BY, getpid());
+  /* the winner's file is in place and takes its history */
+  assert_int_equal(rc_tune_store_history(t, 1, "start", 0.25, rc_t_aux, NAN, rc_t_x, NULL, 0,
+                                         &pb->diag),
+                   RC_OK);
+  rc_tune_store_close(t);
+  lost = rc_child_go_tried(&second);
+  assert_int_equal(lost.st, RC_ERR_IO);
+  assert_non_null(strstr(lost.diag.msg, "already holds a tuning run (table tune_run)"));
+  /* nothing beside it (before rc_t_rows, whose read-only open leaves -wal and -shm) */
+  rc_t_listing_is(fx, "tune.db\ntune.yaml\n");
+  assert_string_equal(rc_t_rows(path, "SELECT algorithm, param_file, status FROM tune_run", buf,
+                                sizeof buf),
+                      "SBPLX|b.yaml|running;");
+  assert_string_equal(rc_t_rows(path, "SELECT eval, objective FROM tune_history", buf, sizeof buf),
+                      "1|0.25;");
+  rc_problem_free(pb);
+}
+
+/* the tune that linked its file holds it locked from the moment it is at path:
+ * a second create meanwhile is refused naming it and removes nothing, and the
+ * first goes on */
+static void test_tune_store_create_race_won(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  const char *path = fx_path(fx, "tune.db");
+  rc_t_race race = {path, pb, "linked"};
+  rc_child c;
+  char buf[256];
+  rc_child_hold(&c, rc_t_race_child, &race);
+  rc_tune_store *t = NULL;
+  rc_status st = rc_t_create_here(path, pb, &t);
+  rc_tune_store_close(t);
+  bool there = access(path, F_OK) == 0;
+  rc_tried won = rc_child_go_tried(&c);
+  rc_assert_refused(st, pb->diag.msg, RC_WRITTEN_BY, c.pid);
+  assert_true(there);
+  assert_int_equal(won.st, RC_OK);
+  rc_t_listing_is(fx, "tune.db\ntune.yaml\n");
+  assert_string_equal(rc_t_rows(path, "SELECT algorithm, param_file, status FROM tune_run", buf,
+                                sizeof buf),
+                      "BOBYQA|a.yaml|running;");
+  assert_string_equal(rc_t_rows(path, "SELECT eval, objective FROM tune_history", buf, sizeof buf),
+                      "1|0.5;");
+  rc_problem_free(pb);
+}
+
+/* a tune killed while it makes its new --db leaves no file at path (its private
+ * file at most, hidden): the same command again creates it */
+static void test_tune_store_create_killed(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  const char *path = fx_path(fx, "tune.db");
+  rc_t_race race = {path, pb, "built"};
+  rc_child c;
+  char want[128];
+  rc_child_hold(&c, rc_t_race_child, &race);
+  assert_int_equal(kill(c.pid, SIGKILL), 0);
+  assert_int_equal(rc_child_end(&c), 128 + SIGKILL);
+  assert_int_equal(access(path, F_OK), -1);
+  snprintf(want, sizeof want, ".tune.db.tune-%ld\ntune.yaml\n", (long)c.pid);
+  rc_t_listing_is(fx, want);
+  rc_tune_store *t = NULL;
+  assert_int_equal(rc_t_create_here(path, pb, &t), RC_OK);
+  rc_tune_store_close(t);
+  rc_problem_free(pb);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_tune_store_rows, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_tune_store_second_run, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_tune_store_replay, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_tune_store_one_writer, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_tune_store_create_race_lost, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_tune_store_create_race_won, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_tune_store_create_killed, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

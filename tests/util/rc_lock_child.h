@@ -37,7 +37,7 @@
 typedef struct rc_child {
   pid_t pid;
   int up[2];   /* child -> parent: what it saw */
-  int down[2]; /* parent -> child: closed for go */
+  int down[2]; /* parent -> child: a byte for go (-1 once said) */
 } rc_child;
 
 /* what a child runs: its exit status (0: it did what it should) */
@@ -86,9 +86,11 @@ static inline void rc_child_start(rc_child *c, rc_child_fn fn, void *arg) {
     close(c->down[1]);
     _exit(fn(c, arg));
   }
-  /* the child's ends closed here: a child that ends says so (end of file) */
+  /* the child's end of up closed here: a child that ends says so (end of
+   * file). Go is a byte, not the end of down: a child forked later holds a
+   * copy of this one's down[1]; the parent keeps down[0] (a write to a child
+   * that ended raises no SIGPIPE) */
   close(c->up[1]);
-  close(c->down[0]);
 }
 
 /* size bytes of what the child told into what (false: it ended first) */
@@ -103,15 +105,26 @@ static inline bool rc_child_hear(rc_child *c, void *what, size_t size) {
   return true;
 }
 
+/* say go (the child's rc_child_wait returns) */
+static inline void rc_child_go(rc_child *c) {
+  if (c->down[1] < 0) return;
+  if (write(c->down[1], "x", 1) != 1) {
+    /* the child waits for no one then: it ended, or rc_child_end finds out */
+  }
+  close(c->down[1]);
+  c->down[1] = -1;
+}
+
 /* say go, wait for the child to end; its exit status, 128 + the signal that
  * killed it (as a shell says), or -1 */
 static inline int rc_child_end(rc_child *c) {
   int status = 0;
-  close(c->down[1]);
+  rc_child_go(c);
   pid_t w;
   while ((w = waitpid(c->pid, &status, 0)) < 0 && errno == EINTR) {
   }
   close(c->up[0]);
+  close(c->down[0]);
   if (w != c->pid) return -1;
   if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
@@ -120,11 +133,13 @@ static inline int rc_child_end(rc_child *c) {
 /* a child that runs fn(c, arg) and holds the lock (fn calls rc_child_holding
  * once it took it); back once it holds it, until rc_child_end */
 static inline void rc_child_hold(rc_child *c, rc_child_fn fn, void *arg) {
-  char x;
+  char x = 0;
   rc_child_start(c, fn, arg);
-  if (rc_child_hear(c, &x, 1)) return;
+  bool heard = rc_child_hear(c, &x, 1);
+  if (heard && x == 'x') return;
   int st = rc_child_end(c);
-  print_error("the child that should hold the lock ended first (exit status %d)\n", st);
+  print_error("the child that should hold the lock %s (exit status %d)\n",
+              heard ? "told something else: it never held it" : "ended first", st);
   fail();
 }
 
@@ -161,6 +176,17 @@ static inline rc_tried rc_child_try(rc_try_fn fn, void *arg) {
   return t;
 }
 
+/* say go to a child of rc_child_hold that tells an rc_tried once it went on
+ * (it held at a pause point of the open it tries): what it told */
+static inline rc_tried rc_child_go_tried(rc_child *c) {
+  rc_tried t = {.st = RC_ERR_INTERNAL};
+  rc_child_go(c);
+  bool heard = rc_child_hear(c, &t, sizeof t);
+  assert_int_equal(rc_child_end(c), 0);
+  assert_true(heard);
+  return t;
+}
+
 /* st and msg are the lock's refusal `why` (RC_WRITTEN_BY, RC_READ_BY) naming pid */
 #define rc_assert_refused(st, msg, why, pid) \
   rc_assert_refused_at((st), (msg), (why), (long)(pid), __FILE__, __LINE__)
@@ -173,10 +199,9 @@ static inline void rc_assert_refused_at(rc_status st, const char *msg, const cha
   /* "(pid 12)" or "(pid 12, ...": not the start of pid 123 */
   char next = at ? at[strlen(want)] : '\0';
   if (st == RC_ERR_IO && strstr(msg, why) && (next == ')' || next == ',')) return;
-  print_error("%s:%d: status %d, message \"%s\"\n  expected %d (RC_ERR_IO) with \"%s\" and "
-              "\"%s)\"\n",
-              file, line, (int)st, msg, (int)RC_ERR_IO, why, want);
-  fail();
+  print_error("status %d, message \"%s\"\n  expected %d (RC_ERR_IO) with \"%s\" and \"%s)\"\n",
+              (int)st, msg, (int)RC_ERR_IO, why, want);
+  _fail(file, line); /* cmocka's fail() at the caller's line */
 }
 
 #endif
