@@ -259,6 +259,19 @@ static void rc_t_listing_is(rc_fx *fx, const char *want) {
   free(names);
 }
 
+/* the one tune at path, closed, nothing beside it: its run row (algorithm,
+ * param_file, status) and history (eval, objective) are run and history. The
+ * listing first: the read-only open of rc_t_rows leaves a -wal and -shm */
+static void rc_t_one_tune(rc_fx *fx, const char *path, const char *run, const char *history) {
+  char buf[256];
+  rc_t_listing_is(fx, "tune.db\ntune.yaml\n");
+  assert_string_equal(rc_t_rows(path, "SELECT algorithm, param_file, status FROM tune_run", buf,
+                                sizeof buf),
+                      run);
+  assert_string_equal(rc_t_rows(path, "SELECT eval, objective FROM tune_history", buf, sizeof buf),
+                      history);
+}
+
 /* two tunes that both found no file: those that come to the link second, their
  * files complete under their private names, find path taken. While the winner
  * runs they are refused naming it, once it closed as holding a tuning run; they
@@ -271,7 +284,6 @@ static void test_tune_store_create_race_lost(void **state) {
   const char *path = fx_path(fx, "tune.db");
   rc_t_race race = {path, pb, "built"};
   rc_child first, second;
-  char buf[256];
   rc_child_hold(&first, rc_t_race_child, &race);
   rc_child_hold(&second, rc_t_race_child, &race);
   rc_tune_store *t = NULL;
@@ -286,13 +298,7 @@ static void test_tune_store_create_race_lost(void **state) {
   lost = rc_child_go_tried(&second);
   assert_int_equal(lost.st, RC_ERR_IO);
   assert_non_null(strstr(lost.diag.msg, "already holds a tuning run (table tune_run)"));
-  /* nothing beside it (before rc_t_rows, whose read-only open leaves -wal and -shm) */
-  rc_t_listing_is(fx, "tune.db\ntune.yaml\n");
-  assert_string_equal(rc_t_rows(path, "SELECT algorithm, param_file, status FROM tune_run", buf,
-                                sizeof buf),
-                      "SBPLX|b.yaml|running;");
-  assert_string_equal(rc_t_rows(path, "SELECT eval, objective FROM tune_history", buf, sizeof buf),
-                      "1|0.25;");
+  rc_t_one_tune(fx, path, "SBPLX|b.yaml|running;", "1|0.25;");
   rc_problem_free(pb);
 }
 
@@ -305,7 +311,6 @@ static void test_tune_store_create_race_won(void **state) {
   const char *path = fx_path(fx, "tune.db");
   rc_t_race race = {path, pb, "linked"};
   rc_child c;
-  char buf[256];
   rc_child_hold(&c, rc_t_race_child, &race);
   rc_tune_store *t = NULL;
   rc_status st = rc_t_create_here(path, pb, &t);
@@ -315,12 +320,7 @@ static void test_tune_store_create_race_won(void **state) {
   rc_assert_refused(st, pb->diag.msg, RC_WRITTEN_BY, c.pid);
   assert_true(there);
   assert_int_equal(won.st, RC_OK);
-  rc_t_listing_is(fx, "tune.db\ntune.yaml\n");
-  assert_string_equal(rc_t_rows(path, "SELECT algorithm, param_file, status FROM tune_run", buf,
-                                sizeof buf),
-                      "BOBYQA|a.yaml|running;");
-  assert_string_equal(rc_t_rows(path, "SELECT eval, objective FROM tune_history", buf, sizeof buf),
-                      "1|0.5;");
+  rc_t_one_tune(fx, path, "BOBYQA|a.yaml|running;", "1|0.5;");
   rc_problem_free(pb);
 }
 
