@@ -36,6 +36,26 @@ awk '!/^#/ && !/^ratio/ {
        exit bad
      }' "$tmp/out" || fail=1
 
+# --one-core: the 1-thread run pinned to one CPU, the 2-thread run not (a stand-in
+# railcal records the CPUs it may run on with its --threads)
+if [ "$(nproc)" -ge 2 ]; then
+  cat > "$tmp/fake" <<'FAKE'
+#!/bin/sh
+t=?
+while [ $# -gt 0 ]; do [ "$1" = --threads ] && t=$2; shift; done
+echo "$t $(sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' /proc/self/status)" >> "$FAKE_LOG"
+FAKE
+  chmod +x "$tmp/fake"
+  FAKE_LOG="$tmp/cpus" sh scripts/bench_threads.sh --one-core "$tmp/fake" 10 2 > "$tmp/out1" || bad "--one-core exit $?"
+  grep -q "2 threads then 1 on one core (taskset -c [0-9]*)" "$tmp/out1" || bad "--one-core is not named"
+  all=$(sed -n 's/^Cpus_allowed_list:[[:space:]]*//p' /proc/self/status)
+  awk -v all="$all" '
+    $1 == 1 { n1++; if ($2 !~ /^[0-9]+$/) { print "FAIL: 1 thread ran on CPUs " $2 ", not one"; bad = 1 } }
+    $1 == 2 { n2++; if ($2 != all) { print "FAIL: 2 threads ran on CPUs " $2 ", not " all; bad = 1 } }
+    END { if (n1 != 2 || n2 != 2) { print "FAIL: " n1 " 1-thread and " n2 " 2-thread runs, not 2 and 2"; bad = 1 }; exit bad }' \
+    "$tmp/cpus" || fail=1
+fi
+
 # bad arguments
 for args in "$exe 12x 2" "$exe 100 0" "/nonexistent/railcal 100 1"; do
   set +e
