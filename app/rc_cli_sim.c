@@ -136,7 +136,10 @@ static void rc_summary(const rc_model *m, const rc_result *r, const char *file) 
     const char *note = l->note;
     if (l->field == offsetof(rc_result, t_engage) && m->command == RC_CMD_NEUTRAL)
       note = "command -> neutral (x = 0)";
-    if (isfinite(v))
+    /* 4 significant digits; from 10 000 on the whole number (not 1e+05) */
+    if (isfinite(v) && fabs(v * l->scale) >= 1e4 && fabs(v * l->scale) < 1e15)
+      printf("  %-18s %10.0f %-6s %s\n", l->name, v * l->scale, l->unit, note);
+    else if (isfinite(v))
       printf("  %-18s %10.4g %-6s %s\n", l->name, v * l->scale, l->unit, note);
     else
       printf("  %-18s %10s %-6s %s\n", l->name, "-", l->unit, note);

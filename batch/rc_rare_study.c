@@ -672,8 +672,9 @@ void rc_rare_print(const rc_rare_study *s, const rc_rare_config *cfg, FILE *out)
   const rc_subset_result *r = &s->r;
   fputc('\n', out);
   if (!s->complete && s->levels_committed < s->ss->n_levels)
-    fprintf(out, "interrupted: %d of the %d levels above are committed (the last could not be "
-            "written); --resume continues\n", s->levels_committed, s->ss->n_levels);
+    fprintf(out, "interrupted: %d of the %d levels above %s committed (the last could not be "
+            "written); --resume continues\n", s->levels_committed, s->ss->n_levels,
+            s->levels_committed == 1 ? "is" : "are");
   else if (!s->complete)
     fprintf(out, "interrupted: the levels above are committed; --resume continues\n");
   if (r->runs == 0) return;

@@ -204,8 +204,8 @@ static void test_full_disk(void **state) {
   for (const char *q = e->out; *q; q++) rows += *q == '\n';
   assert_int_equal(rows, levels + 1); /* the header, a line a level */
   char said[128];
-  snprintf(said, sizeof said, "interrupted: %u of the %u levels above are committed", levels,
-           levels + 1);
+  snprintf(said, sizeof said, "interrupted: %u of the %u levels above %s committed", levels,
+           levels + 1, levels == 1 ? "is" : "are");
   want_has(c->out, said);
   /* room again: the resumed estimate is the uninterrupted one */
   assert_int_equal(mount("tmpfs", w->mnt, "tmpfs", MS_REMOUNT, "size=8m"), 0);

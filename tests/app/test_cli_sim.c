@@ -126,10 +126,22 @@ static void test_teardown_removes_all(void **state) {
   assert_int_equal(rc_rm_tree(outside), 0);
 }
 
+/* a phase of 20 s (no pre-synchronization force until t_max = 20 s) prints as
+ * 20000 ms, not 2e+04: the 4 significant digits of the other lines, whole from 10 000 */
+static void test_long_phase_whole_ms(void **state) {
+  rc_fx *fx = *state;
+  rc_cmd *c = RUN(fx, "sim", DOWNSHIFT, "--set", "solver.t_max=20", "--set",
+                  "controller.presync.Kp=0", "--set", "controller.presync.Ki=0");
+  want_exit(c, 0);
+  want_has(c->out, "t_p1                    20000 ms");
+  assert_null(strstr(c->out, "e+0"));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_trace_interrupted, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_plot_dir_interrupted, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_long_phase_whole_ms, fx_setup, fx_teardown),
       cmocka_unit_test(test_teardown_removes_all),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
