@@ -26,6 +26,7 @@ struct rc_tune_eval {
   double *scratch;
   double *col[RC_TUNE_CON_MAX];  /* per constraint: its metric per sample */
   unsigned char *visit;          /* per sample: bit s set when it ran state s */
+  double *bsafe;                 /* per sample: blocking_safety (NaN: none, not simulated) */
   /* a multi-point evaluator: the points' own evaluators (n_pts > 0) */
   int n_pts;
   rc_tune_eval *pt[RC_TUNE_PTS_MAX];
@@ -63,6 +64,7 @@ rc_status rc_tune_eval_new(const rc_param_set *nominal, const rc_spread_set *spr
   for (int k = 0; k < spec->n_con; k++)
     if (!(e->col[k] = malloc(sizeof *e->col[k] * (size_t)n))) goto nomem;
   if (!(e->visit = calloc((size_t)n, 1))) goto nomem;
+  if (!(e->bsafe = malloc(sizeof *e->bsafe * (size_t)n))) goto nomem;
   *e->cand = *nominal;
   rc_status st = rc_batch_ctx_init(&e->ctx, e->cand, spread, plan, seed, (uint64_t)n, diag);
   if (st != RC_OK) {
@@ -144,6 +146,7 @@ static void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_f
   double sum_t = 0;
   int64_t m = 0;
   out->constraint = -INFINITY;
+  out->blocking = rc_blocking_range_empty();
   out->n_con = spec->n_con;
   out->con_all_ok = true;
   for (int c = 0; c < spec->n_con; c++) {
@@ -166,6 +169,11 @@ static void rc_tune_combine(const rc_tune_spec *spec, int n_pts, const rc_tune_f
     for (int s = 0; s < RC_TS_COUNT; s++) out->visits[s] += p->visits[s];
     out->simulated += p->simulated;
     out->failures += p->failures;
+    /* the blocking range of the points that assume the ring blocks */
+    if (p->enforce_blocking) {
+      out->enforce_blocking = true;
+      rc_blocking_range_join(&out->blocking, &p->blocking);
+    }
     for (int c = 0; c < spec->n_con; c++) {
       double v = p->con_value[c];
       if (isnan(v) || isnan(out->con_value[c]))
@@ -209,6 +217,7 @@ void rc_tune_eval_free(rc_tune_eval *e) {
   free(e->scratch);
   for (int k = 0; k < RC_TUNE_CON_MAX; k++) free(e->col[k]);
   free(e->visit);
+  free(e->bsafe);
   free(e);
 }
 
@@ -345,6 +354,7 @@ static void rc_keep_sample(void *user, uint64_t i, const rc_sample_row *row) {
   rc_tune_eval *e = user;
   e->outcome[i] = row->res.outcome;
   e->t_engage[i] = row->res.outcome == RC_OUTCOME_ENGAGED ? row->res.t_engage : NAN;
+  e->bsafe[i] = rc_outcome_is_simulated(row->res.outcome) ? row->res.blocking_safety : NAN;
   for (int k = 0; k < e->spec.n_con; k++)
     e->col[k][i] = rc_tune_metric_value(&row->res, e->spec.con[k].metric);
   const rc_result *r = &row->res;
@@ -387,6 +397,14 @@ int rc_tune_at_bound(double value, double lower, double upper) {
   return 0;
 }
 
+int rc_tune_near_bound(double value, double lower, double upper) {
+  if (rc_tune_at_bound(value, lower, upper) != 0) return 0;
+  double near = 0.01 * (upper - lower);
+  if (value <= lower + near) return -1;
+  if (value >= upper - near) return 1;
+  return 0;
+}
+
 void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
   rc_diag vd;
   if (e->n_pts > 0) {
@@ -410,6 +428,8 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
     out->mean_t_engage = out->p95_t_engage = out->blockout_rate = NAN;
     out->blockout_lo = out->blockout_hi = NAN;
     snprintf(out->why, sizeof out->why, "%s", vd.msg);
+    out->blocking = rc_blocking_range_empty();
+    out->enforce_blocking = e->cand->p.enforce_blocking;
     /* not simulated, as batch's samples that fail the checks: INVALID */
     for (int64_t i = 0; i < e->n; i++) {
       e->t_engage[i] = NAN;
@@ -432,6 +452,10 @@ void rc_tune_eval_run(rc_tune_eval *e, const double *x, rc_tune_figures *out) {
   rc_tune_reduce_constraints(&e->spec, (const double *const *)e->col, e->n, e->scratch, out);
   for (int64_t i = 0; i < e->n; i++)
     for (int s = 0; s < RC_TS_COUNT; s++) out->visits[s] += (e->visit[i] >> s) & 1u;
+  /* blocking_safety's range in sample order (the same for any thread count) */
+  out->blocking = rc_blocking_range_empty();
+  for (int64_t i = 0; i < e->n; i++) rc_blocking_range_add(&out->blocking, e->bsafe[i]);
+  out->enforce_blocking = e->cand->p.enforce_blocking;
 }
 
 double rc_tune_eval_t_engage(const rc_tune_eval *e, int64_t i) {

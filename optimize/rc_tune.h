@@ -32,6 +32,7 @@
 #include <stdbool.h>
 #include <stdint.h>
 
+#include "batch/rc_blocking.h"
 #include "batch/rc_sweep.h"
 #include "core/rc_enums.h"
 #include "optimize/rc_optim.h"
@@ -77,6 +78,11 @@ bool rc_tune_identified(const struct rc_tune_figures *in, rc_param_id id);
  * 0 inside */
 int rc_tune_at_bound(double value, double lower, double upper);
 
+/* a tuned value near a bound: within 1 % of the range from it but not at it
+ * (rc_tune_at_bound 0): -1 lower, 1 upper, 0 neither. A note only: it changes
+ * neither at_bound nor the verdict */
+int rc_tune_near_bound(double value, double lower, double upper);
+
 /* one gain set over one sample set; times in s */
 typedef struct rc_tune_figures {
   int64_t n;               /* samples */
@@ -102,6 +108,12 @@ typedef struct rc_tune_figures {
   bool cycle;                          /* a cycle tune (optimize/rc_tune_cycle.h): */
   int64_t cycles, cycles_failed;       /* cycles (vehicles x repeat), those with a failure */
   double cycle_failure_rate, cycle_lo, cycle_hi; /* cycles_failed / cycles, 95 % Wilson */
+  /* blocking_safety T_c/T_I over the simulated samples that define it, and
+   * whether their parameters enforce the blocking (synchronizer.enforce_blocking;
+   * over points: the range of the points that do, any of them); what the warning
+   * of batch/rc_blocking.h is built from */
+  rc_blocking_range blocking;
+  bool enforce_blocking;
   char why[1024];          /* the check that failed */
 } rc_tune_figures;
 

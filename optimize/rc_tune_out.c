@@ -11,9 +11,12 @@
 #include "results/rc_json.h"
 #include "results/rc_percent.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <limits.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/types.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -77,8 +80,39 @@ bool rc_tune_relative_path(const char *dir, const char *target, char *buf, size_
 /* " unit" of a documented unit, empty for dimensionless */
 static const char *rc_unit_text(const char *unit) { return strcmp(unit, "-") ? unit : ""; }
 
-/* a temporary file next to path, for an all-or-nothing write */
+int rc_tune_remove_stale_tmp(const char *path) {
+  char dir[PATH_MAX];
+  rc_tune_dirname(path, dir, sizeof dir);
+  const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
+  const size_t bn = strlen(base);
+  DIR *d = bn ? opendir(dir) : NULL;
+  if (!d) return 0;
+  int removed = 0;
+  for (struct dirent *e = readdir(d); e; e = readdir(d)) {
+    /* NAME.tmp<digits> exactly: another file that starts so is not ours */
+    const char *n = e->d_name, *digits = n + bn + 4;
+    if (strncmp(n, base, bn) != 0 || strncmp(n + bn, ".tmp", 4) != 0) continue;
+    size_t nd = strlen(digits);
+    if (nd == 0 || nd > 9 || strspn(digits, "0123456789") != nd) continue;
+    long pid = strtol(digits, NULL, 10);
+    /* ours, or a process that lives (or that we may not signal): kept */
+    if (pid <= 0 || pid == (long)getpid()) continue;
+    errno = 0;
+    if (kill((pid_t)pid, 0) == 0 || errno != ESRCH) continue;
+    char full[PATH_MAX + 512];
+    struct stat sb;
+    snprintf(full, sizeof full, "%s/%s", dir, n);
+    if (lstat(full, &sb) != 0 || !S_ISREG(sb.st_mode)) continue;
+    removed += unlink(full) == 0;
+  }
+  closedir(d);
+  return removed;
+}
+
+/* a temporary file next to path, for an all-or-nothing write; the ones a killed
+ * tune left beside it go first */
 static FILE *rc_open_tmp(const char *path, char *tmp, size_t size, rc_diag *diag) {
+  rc_tune_remove_stale_tmp(path);
   snprintf(tmp, size, "%s.tmp%ld", path, (long)getpid());
   FILE *f = fopen(tmp, "w");
   if (!f)
@@ -209,6 +243,25 @@ int rc_tune_print_not_validated(FILE *f, const char *prefix, const rc_tune_spec 
   return lines;
 }
 
+const char *rc_tune_blocking_warning(const rc_tune_summary *s, char *buf, size_t size) {
+  const rc_tune_figures *v = &s->val_after;
+  return rc_blocking_warning(v->enforce_blocking, v->blocking.n, v->blocking.min, v->blocking.max,
+                             buf, size);
+}
+
+bool rc_tune_blocking_json(const rc_tune_summary *s, FILE *f) {
+  const rc_tune_figures *v = &s->val_after;
+  return rc_blocking_json(v->enforce_blocking, v->blocking.n, v->blocking.min, v->blocking.max, f);
+}
+
+/* the blocking-assumption warning of the validation as a comment line (after
+ * prefix); none when there is none. Beside the verdict, not part of it */
+static void rc_blocking_comment(FILE *f, const char *prefix, const rc_tune_summary *s) {
+  char warn[512];
+  if (rc_tune_blocking_warning(s, warn, sizeof warn))
+    fprintf(f, "%s validation of the tuned gains: %s\n", prefix, warn);
+}
+
 static void rc_verdict_comment(FILE *f, const char *prefix, const rc_tune_spec *spec,
                                const rc_tune_summary *s) {
   bool any = rc_tune_print_not_validated(f, prefix, spec, s) > 0;
@@ -285,6 +338,7 @@ rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
   rc_tune_set_words(spec, true, val, sizeof val);
   fprintf(f, "# sample set: %s; validation: %s\n", in, val);
   rc_verdict_comment(f, "#", spec, sum);
+  rc_blocking_comment(f, "#", sum);
   rc_figures_comment(f, "#", sum);
   if (spec->vehicles > 0)
     /* a drive-cycle tune's overlay is a cycle file: its in-sample events again */
@@ -348,6 +402,7 @@ rc_status rc_tune_write_dcm(const char *path, const rc_tune_spec *spec,
   fprintf(f, "* algorithm %s, %d evaluation%s, the start included (%s)\n", sum->algorithm,
           sum->evaluations, sum->evaluations == 1 ? "" : "s", sum->status);
   rc_verdict_comment(f, "*", spec, sum);
+  rc_blocking_comment(f, "*", sum);
   rc_figures_comment(f, "*", sum);
   rc_left_out(f, "*", spec, sum, NULL);
   for (int i = 0; i < spec->n; i++) {

@@ -55,6 +55,15 @@ void rc_tune_con_label(const rc_tune_constraint *c, char *buf, size_t size);
 int rc_tune_print_not_validated(FILE *f, const char *prefix, const rc_tune_spec *spec,
                                 const rc_tune_summary *s);
 
+/* the blocking-assumption warning of the tuned gains' validation (s->val_after:
+ * batch/rc_blocking.h's line, no line break) into buf, NULL when there is none
+ * (enforce_blocking false, or every validated sample has blocking_safety >= 1) */
+const char *rc_tune_blocking_warning(const rc_tune_summary *s, char *buf, size_t size);
+
+/* the same as the JSON object of batch's "warnings" ({"kind": "blocking_assumption",
+ * ...}) on f; false (nothing written) when there is none */
+bool rc_tune_blocking_json(const rc_tune_summary *s, FILE *f);
+
 /* the DCM name of a key: "controller.presync.Kp" -> "controller_presync_Kp" */
 void rc_tune_dcm_name(const char *path, char *buf, size_t size);
 /* the directory part of path ("." when there is none, "/" for the root) */
@@ -76,6 +85,13 @@ rc_status rc_tune_write_overlay(const char *path, const rc_tune_spec *spec,
 /* write the DCM file of the tuned values */
 rc_status rc_tune_write_dcm(const char *path, const rc_tune_spec *spec,
                             const rc_tune_summary *sum, bool overwrite, rc_diag *diag);
+
+/* the temporaries path.tmp<pid> a killed tune left beside path (the overlay,
+ * DCM and history writers call it before they open their own): each regular
+ * file so named whose pid is not a live process (kill(pid, 0) fails with ESRCH)
+ * is removed; a live one's, one we may not signal (EPERM), our own and any other
+ * name are kept. How many went */
+int rc_tune_remove_stale_tmp(const char *path);
 
 /* the convergence history as CSV: eval,stage,objective,mean_t_engage,
  * p95_t_engage,blockout_rate, then one column per tunable named by its key;

@@ -99,6 +99,7 @@ static void rc_text_tunables(FILE *out, const rc_tune_spec *spec, const rc_tune_
   for (int i = 0; i < spec->n; i++) {
     const rc_param_info *info = &rc_param_infos[spec->t[i].id];
     int ab = rc_tune_at_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
+    int near = rc_tune_near_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
     rc_tune_state ts = rc_tune_state_of(spec->t[i].id);
     int64_t ran = r->sum.in_after.visits[ts];
     const char *unit = rc_tune_set_unit(spec); /* "sample", or "event" of a drive cycle */
@@ -118,6 +119,18 @@ static void rc_text_tunables(FILE *out, const rc_tune_spec *spec, const rc_tune_
               any ? "" : "\n", ab < 0 ? "its lower" : "its upper", info->path, r->tuned[i],
               info->unit, (long long)ran, (long long)r->sum.in_after.n, unit,
               rc_tune_state_names[ts]);
+      any = true;
+    } else if (near != 0) {
+      /* a note, not a verdict: the optimum may lie just past the bound */
+      double range = spec->t[i].upper - spec->t[i].lower;
+      double off = near < 0 ? r->tuned[i] - spec->t[i].lower : spec->t[i].upper - r->tuned[i];
+      fprintf(out,
+              "%s  near its %s bound: %s = %.6g %s, %.2g %% of its range %s it (%lld of %lld "
+              "%ss ran %s); the optimum may lie past it: widen the bound if the limit it "
+              "stands for allows\n",
+              any ? "" : "\n", near < 0 ? "lower" : "upper", info->path, r->tuned[i], info->unit,
+              100.0 * off / range, near < 0 ? "above" : "below", (long long)ran,
+              (long long)r->sum.in_after.n, unit, rc_tune_state_names[ts]);
       any = true;
     }
   }
@@ -170,6 +183,9 @@ static void rc_text_sets(FILE *out, const rc_tune_job *job, const rc_tune_outcom
   rc_tune_set_words(spec, true, val, sizeof val);
   fprintf(out, "  in-sample: %s; validation: %s, %.1f s\n", in, val, r->t_val);
   if (job->cycle) rc_text_cycle(out, job, r);
+  /* the tuned gains' validation where the ring is assumed to block and could not */
+  char warn[512];
+  if (rc_tune_blocking_warning(&r->sum, warn, sizeof warn)) fprintf(out, "%s\n", warn);
 }
 
 /* the constraints table (value and margin before and after on both sets) and
@@ -249,6 +265,11 @@ static void rc_text_rare(FILE *out, const rc_tune_outcome *r) {
     fprintf(out, "      %llu model runs, %d levels, %.1f s\n", (unsigned long long)e->model_runs,
             e->levels, t->study.wall);
   }
+  char warn[512];
+  const rc_blocking_range *b = &t->study.blocking;
+  if (rc_blocking_warning_of(RC_BLOCKING_RARE, t->study.enforce_blocking, b->n, b->min, b->max,
+                             warn, sizeof warn))
+    fprintf(out, "%s\n", warn);
   fprintf(out, "    N = %llu per level, p0 %g, proposal %g, seed %llu; every level in %s\n",
           (unsigned long long)o->n_level, o->p0, o->proposal, (unsigned long long)o->seed, t->db);
   fprintf(out, "    reproduce: %s\n", t->command);
@@ -427,11 +448,13 @@ static void rc_json_tunables(FILE *out, const rc_tune_spec *spec, const rc_tune_
     fputs(", \"tuned\": ", out);
     rc_json_number(out, r->tuned[i]);
     int ab = rc_tune_at_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
+    int near = rc_tune_near_bound(r->tuned[i], spec->t[i].lower, spec->t[i].upper);
     rc_tune_state ts = rc_tune_state_of(spec->t[i].id);
     int64_t ran = r->sum.in_after.visits[ts];
-    fprintf(out, ", \"at_bound\": %s, \"state\": \"%s\", \"samples_in_state\": %lld, "
-            "\"identified\": %s}",
-            ab < 0 ? "\"lower\"" : ab > 0 ? "\"upper\"" : "null", rc_tune_state_names[ts],
+    fprintf(out, ", \"at_bound\": %s, \"near_bound\": %s, \"state\": \"%s\", "
+            "\"samples_in_state\": %lld, \"identified\": %s}",
+            ab < 0 ? "\"lower\"" : ab > 0 ? "\"upper\"" : "null",
+            near < 0 ? "\"lower\"" : near > 0 ? "\"upper\"" : "null", rc_tune_state_names[ts],
             (long long)ran, ran > 0 ? "true" : "false");
   }
   fputs("], \"start\": {", out);
@@ -624,6 +647,11 @@ static void rc_json_rare(FILE *out, const rc_tune_outcome *r) {
   rc_json_number(out, t->study.wall);
   fputs(", \"db\": ", out);
   rc_json_string(out, t->db);
+  /* as railcal rare's JSON: the blocking assumption over the runs of the levels */
+  const rc_blocking_range *b = &t->study.blocking;
+  fputs(", \"warnings\": [", out);
+  rc_blocking_json_of(RC_BLOCKING_RARE, t->study.enforce_blocking, b->n, b->min, b->max, out);
+  fputs("]", out);
   fputs(", \"command\": ", out);
   rc_json_string(out, t->command);
   fputs(", \"resume_command\": ", out);
@@ -640,6 +668,10 @@ void rc_tune_print_json(FILE *out, const rc_tune_job *job, const rc_tune_outcome
   rc_json_sets(out, job->spec, &r->sum.in_before, &r->sum.in_after, &r->sum.val_before,
                &r->sum.val_after);
   rc_json_points(out, job, r);
+  /* as batch's JSON summary: the tuned gains' validation */
+  fputs(", \"warnings\": [", out);
+  rc_tune_blocking_json(&r->sum, out);
+  fputs("]", out);
   if (job->spec->rare) rc_json_rare(out, r);
   if (f) rc_json_front(out, job->spec, &r->sum, f);
   rc_json_tail(out, job);

@@ -409,6 +409,12 @@ static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *
       fputs("<td><b>at lower bound</b>: widen it if the limit it stands for allows</td>", f);
     else if (isfinite(g->tuned) && g->tuned >= g->upper - tol)
       fputs("<td><b>at upper bound</b>: widen it if the limit it stands for allows</td>", f);
+    else if (isfinite(g->tuned) && rc_tune_near_bound(g->tuned, g->lower, g->upper) != 0)
+      /* a note, as the terminal's: within 1 % of the range, the optimum may lie past it */
+      fprintf(f, "<td>near its %s bound (%.2g %% of the range): the optimum may lie past it, "
+              "widen it if the limit it stands for allows</td>",
+              rc_tune_near_bound(g->tuned, g->lower, g->upper) < 0 ? "lower" : "upper",
+              100.0 * fmin(g->tuned - g->lower, g->upper - g->tuned) / (g->upper - g->lower));
     else
       fputs("<td></td>", f);
     fputs("</tr>\n", f);

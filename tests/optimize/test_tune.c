@@ -645,6 +645,28 @@ static void test_at_bound(void **state) {
   assert_int_equal(rc_tune_at_bound(60, 40, 60), 1);
 }
 
+/* near a bound: within 1 % of the range, not at it; a note that leaves
+ * at_bound as it was. t_ramp in [10, 40] ms (range 30 ms): 0.5 % of the range
+ * is 0.15 ms, 2 % is 0.6 ms */
+static void test_near_bound(void **state) {
+  (void)state;
+  const double lo = 10e-3, hi = 40e-3;
+  assert_int_equal(rc_tune_near_bound(10.15e-3, lo, hi), -1);
+  assert_int_equal(rc_tune_at_bound(10.15e-3, lo, hi), 0);
+  assert_int_equal(rc_tune_near_bound(10.6e-3, lo, hi), 0);
+  assert_int_equal(rc_tune_at_bound(10.6e-3, lo, hi), 0);
+  assert_int_equal(rc_tune_near_bound(39.85e-3, lo, hi), 1);
+  assert_int_equal(rc_tune_at_bound(39.85e-3, lo, hi), 0);
+  assert_int_equal(rc_tune_near_bound(39.4e-3, lo, hi), 0);
+  assert_int_equal(rc_tune_near_bound(25e-3, lo, hi), 0);
+  /* at the bound it is at_bound's, not near_bound's */
+  assert_int_equal(rc_tune_near_bound(lo, lo, hi), 0);
+  assert_int_equal(rc_tune_at_bound(lo, lo, hi), -1);
+  assert_int_equal(rc_tune_near_bound(hi, lo, hi), 0);
+  /* the shipped tune's t_ramp: 0.5 % above its 10 ms lower bound */
+  assert_int_equal(rc_tune_near_bound(10.15073e-3, lo, hi), -1);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_threads_and_samples, setup, teardown),
@@ -657,6 +679,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_points, setup, teardown),
       cmocka_unit_test_setup_teardown(test_visits, setup, teardown),
       cmocka_unit_test(test_at_bound),
+      cmocka_unit_test(test_near_bound),
       cmocka_unit_test_setup_teardown(test_optimizer_from_spec, setup, teardown),
       cmocka_unit_test_setup_teardown(test_short_run, setup, teardown),
   };

@@ -3,7 +3,10 @@
  * doubles and run by `railcal sim` to the objective's per-sample t_engage bit
  * for bit, the history CSV and the relative base path. The database tables:
  * test_tune_db.c. */
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "batch/rc_batch.h"
 #include "optimize/rc_tune.h"
@@ -489,6 +492,100 @@ static void test_never_a_database(void **state) {
   rc_problem_free(pb);
 }
 
+/* the validation's blocking warning as a comment line of both files, beside the
+ * verdict (which stays "validated"); none with enforce_blocking false or every
+ * sample at blocking_safety >= 1 */
+static void test_blocking_in_files(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  double start[4];
+  for (int i = 0; i < 4; i++) start[i] = pb->spec.t[i].start;
+  rc_tune_summary sum = rc_summary(pb, start);
+  /* 6 validation samples at 0.5534 .. 1.25: some below 1 */
+  sum.val_after.enforce_blocking = true;
+  sum.val_after.blocking = rc_blocking_range_empty();
+  const double bs[6] = {0.9, 0.5534, 1.25, NAN, 0.7, 1.0};
+  for (int i = 0; i < 6; i++) rc_blocking_range_add(&sum.val_after.blocking, bs[i]);
+  const char *yaml = fx_path(fx, "b.yaml"), *dcm = fx_path(fx, "b.dcm");
+  assert_int_equal(rc_tune_write_overlay(yaml, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  assert_int_equal(rc_tune_write_dcm(dcm, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  char *y = read_text(yaml), *d = read_text(dcm);
+  const char *w = " validation of the tuned gains: warning: blocking_safety T_c/T_I < 1 in "
+                  "some of 5 samples (0.5534 .. 1.25): there the ring cannot block";
+  char want[256];
+  snprintf(want, sizeof want, "\n#%s", w);
+  want_has(y, want);
+  snprintf(want, sizeof want, "\n*%s", w);
+  want_has(d, want);
+  want_has(y, "\n# validated: every constraint met");
+  free(y), free(d);
+  /* enforce_blocking false: no line */
+  sum.val_after.enforce_blocking = false;
+  yaml = fx_path(fx, "f.yaml"), dcm = fx_path(fx, "f.dcm");
+  assert_int_equal(rc_tune_write_overlay(yaml, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  assert_int_equal(rc_tune_write_dcm(dcm, &pb->spec, &sum, false, &pb->diag), RC_OK);
+  y = read_text(yaml), d = read_text(dcm);
+  assert_null(strstr(y, "blocking_safety"));
+  assert_null(strstr(d, "blocking_safety"));
+  free(y), free(d);
+  rc_problem_free(pb);
+}
+
+/* a file of a few bytes at path */
+static void touch(const char *path) {
+  FILE *f = fopen(path, "w");
+  assert_non_null(f);
+  fputs("eval,stage\n", f);
+  assert_int_equal(fclose(f), 0);
+}
+
+static bool exists(const char *path) {
+  struct stat sb;
+  return lstat(path, &sb) == 0;
+}
+
+/* the temporaries of a killed tune go, a live one's stay: a forked child
+ * stands for the tune, its pid in the name; while it lives its file is kept,
+ * once it is killed and reaped (kill(pid, 0): ESRCH) the next writer of the
+ * same name removes it. Our own, another name's and a non-number are kept */
+static void test_stale_temporaries(void **state) {
+  rc_fx *fx = *state;
+  const char *hist = fx_path(fx, "h.csv");
+  pid_t child = fork();
+  assert_true(child >= 0);
+  if (child == 0) {
+    pause();
+    _exit(0);
+  }
+  char theirs[PATH_MAX], mine[PATH_MAX], other[PATH_MAX], odd[PATH_MAX];
+  snprintf(theirs, sizeof theirs, "%s.tmp%ld", hist, (long)child);
+  snprintf(mine, sizeof mine, "%s.tmp%ld", hist, (long)getpid());
+  snprintf(other, sizeof other, "%s.tmp%ld", fx_path(fx, "g.csv"), (long)child);
+  snprintf(odd, sizeof odd, "%s.tmp%ldx", hist, (long)child);
+  const char *all[4] = {theirs, mine, other, odd};
+  for (int k = 0; k < 4; k++) touch(all[k]);
+  /* alive: kept */
+  assert_int_equal(rc_tune_remove_stale_tmp(hist), 0);
+  assert_true(exists(theirs));
+  /* killed and reaped: the history writer of h.csv removes it first */
+  assert_int_equal(kill(child, SIGKILL), 0);
+  int status = 0;
+  assert_int_equal(waitpid(child, &status, 0), child);
+  assert_true(WIFSIGNALED(status));
+  rc_problem *pb = rc_problem_load(fx);
+  rc_tune_csv *c = NULL;
+  assert_int_equal(rc_tune_csv_open(hist, &pb->spec, false, &c, &pb->diag), RC_OK);
+  assert_false(exists(theirs));
+  assert_true(exists(other));
+  assert_true(exists(odd));
+  rc_tune_csv_discard(c);
+  /* the discard removed our own temporary (the one the writer opened) */
+  assert_false(exists(mine));
+  /* and an explicit sweep finds nothing more */
+  assert_int_equal(rc_tune_remove_stale_tmp(hist), 0);
+  rc_problem_free(pb);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_dcm, fx_setup, fx_teardown),
@@ -500,6 +597,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_relative_path, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_csv, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_never_a_database, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_blocking_in_files, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_stale_temporaries, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
