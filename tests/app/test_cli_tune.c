@@ -784,6 +784,11 @@ static void test_ctrl_c(void **state) {
   want_same(h, whole5, "the history of the killed run");
   assert_int_not_equal(access(kout, F_OK), 0);
   free(h);
+  /* the same command again: the killed run's temporary is gone (its pid is not
+   * alive), the history in place */
+  want_exit(RUN(fx, "tune", file, "--out", kout, "--maxeval", "12", "--quiet"), 0);
+  assert_int_equal(access(khist, R_OK), 0);
+  assert_false(file_starting(fx->dir, "k_tuned_history.csv.tmp", ktmp, sizeof ktmp));
   free(whole5);
   free(whole);
   /* the seam itself refuses what is not SIG@J */
@@ -1037,11 +1042,181 @@ static void test_full_disk(void **state) {
   free(csv);
 }
 
+/* blocking_safety's min and max over the rows of an exported sweep (CSV with a
+ * header; empty fields skipped), and how many define it */
+static long csv_range(const char *csv, const char *column, double *min, double *max) {
+  const char *eol = strchr(csv, '\n');
+  assert_non_null(eol);
+  /* the column's place in the header */
+  int col = -1, k = 0;
+  size_t cn = strlen(column);
+  for (const char *p = csv; p < eol; k++) {
+    size_t n = strcspn(p, ",\n");
+    if (n == cn && strncmp(p, column, cn) == 0) col = k;
+    p += n + (p[n] == ',');
+  }
+  assert_true(col >= 0);
+  long n_def = 0;
+  *min = INFINITY, *max = -INFINITY;
+  for (const char *row = eol + 1; *row; row = strchr(row, '\n') + 1) {
+    const char *p = row;
+    for (int i = 0; i < col; i++) p += strcspn(p, ",\n") + 1;
+    if (*p != ',' && *p != '\n') {
+      double v = strtod(p, NULL);
+      n_def++;
+      if (v < *min) *min = v;
+      if (v > *max) *max = v;
+    }
+    if (!strchr(row, '\n')) break;
+  }
+  return n_def;
+}
+
+/* the blocking assumption in the validation of the tuned gains: the shipped tune
+ * file (small sizes) enforces the blocking with Table 2's cone and chamfer, where
+ * blocking_safety < 1 (docs/model.md). The warning names the range over the
+ * validation set with the tuned gains, taken here from the rows of a sweep of the
+ * tuned overlay over the same samples (validation: plan mc, seed 2, 24 samples);
+ * with enforce_blocking false there is none */
+static void test_blocking_warning(void **state) {
+  rc_fx *fx = *state;
+  const char *file = RC_SOURCE_DIR "/params/scenarios/downshift_3_2_tune.yaml";
+  const char *out = fx_path(fx, "tuned.yaml");
+  fx_path(fx, "tuned.dcm");
+  fx_path(fx, "tuned_history.csv");
+  rc_cmd *c = RUN(fx, "tune", file, "--maxeval", "3", "--samples", "12", "--validation-samples",
+                  "24", "--out", out, "--json", "--quiet", "--threads", "2");
+  want_exit(c, 0);
+  const rc_jvalue *j = fx_json(fx, c->out);
+  /* the validation rows, independently: the overlay swept over the validation set */
+  const char *db = fx_path(fx, "val.db");
+  want_exit(RUN(fx, "batch", out, "--samples", "24", "--seed", "2", "--plan", "mc", "--out", db,
+                "--quiet", "--threads", "1"), 0);
+  rc_cmd *e = RUN(fx, "export", db, "--csv");
+  want_exit(e, 0);
+  double lo, hi;
+  long n = csv_range(e->out, "blocking_safety", &lo, &hi);
+  assert_int_equal(n, 24);
+  assert_true(hi < 1.0); /* Table 2: 0.55 .. 0.69 (docs/model.md) */
+  assert_true(lo > 0.5);
+  /* the JSON: batch's object */
+  const rc_jvalue *w = rc_json_member(j, "warnings");
+  assert_non_null(w);
+  assert_int_equal(w->type, RC_J_ARRAY);
+  assert_int_equal(w->n, 1);
+  assert_string_equal(jstr(&w->values[0], "kind"), "blocking_assumption");
+  assert_string_equal(jstr(&w->values[0], "samples"), "all");
+  assert_true(jnum(&w->values[0], "n") == 24);
+  assert_true(jnum(&w->values[0], "samples_below_1") == 24);
+  assert_close(jnum(&w->values[0], "min"), lo, 1e-12);
+  assert_close(jnum(&w->values[0], "max"), hi, 1e-12);
+  /* the text: the same line as batch's, with the range */
+  const char *out2 = fx_path(fx, "t2.yaml");
+  fx_path(fx, "t2.dcm");
+  fx_path(fx, "t2_history.csv");
+  c = RUN(fx, "tune", file, "--maxeval", "3", "--samples", "12", "--validation-samples", "24",
+          "--out", out2, "--quiet", "--threads", "2");
+  want_exit(c, 0);
+  char want[256];
+  snprintf(want, sizeof want, "\nwarning: blocking_safety T_c/T_I < 1 in all 24 samples (%.4g .. %.4g): "
+           "there the ring cannot block", lo, hi);
+  want_has(c->out, want);
+  /* the overlay and the DCM: a comment line */
+  char *y = read_text(out2), *d = read_text(fx_path(fx, "t2.dcm"));
+  snprintf(want, sizeof want, "\n# validation of the tuned gains: warning: blocking_safety T_c/T_I "
+           "< 1 in all 24 samples (%.4g .. %.4g)", lo, hi);
+  want_has(y, want);
+  want_has(d, "\n* validation of the tuned gains: warning: blocking_safety T_c/T_I < 1 in all 24 ");
+  free(y), free(d);
+
+  /* enforce_blocking false: the same tune without the warning */
+  char text[512];
+  snprintf(text, sizeof text, "base: %s\nsynchronizer: {enforce_blocking: false}\n", file);
+  const char *off = fx_write(fx, "off.yaml", text);
+  const char *out3 = fx_path(fx, "t3.yaml");
+  fx_path(fx, "t3.dcm");
+  fx_path(fx, "t3_history.csv");
+  c = RUN(fx, "tune", off, "--maxeval", "3", "--samples", "12", "--validation-samples", "24",
+          "--out", out3, "--json", "--quiet", "--threads", "2");
+  want_exit(c, 0);
+  j = fx_json(fx, c->out);
+  w = rc_json_member(j, "warnings");
+  assert_non_null(w);
+  assert_int_equal(w->type, RC_J_ARRAY);
+  assert_int_equal(w->n, 0);
+  assert_null(strstr(c->out, "blocking_safety"));
+  y = read_text(out3);
+  assert_null(strstr(y, "blocking_safety"));
+  free(y);
+}
+
+/* a gain near its bound, end to end: one evaluation (the start) leaves each gain
+ * at its start, Kp 0.5 % of its range (200 A/m) above its lower bound, t_ramp 2 %
+ * (0.6 ms of 30 ms): a note for Kp in the text, near_bound "lower" in the JSON
+ * and a cell in the report, none for t_ramp; the verdict is untouched */
+static void test_near_bound(void **state) {
+  rc_fx *fx = *state;
+  char text[1024];
+  snprintf(text, sizeof text,
+           "base: %s\n"
+           "spread:\n"
+           "  scenario.z: uniform(-pitch/2, pitch/2)\n"
+           "tune:\n"
+           "  samples: 6\n"
+           "  maxeval: 1\n"
+           "  algorithm: COBYLA\n"
+           "  validation: {samples: 8}\n"
+           "  tunables:\n"
+           "    controller.presync.Kp: {lower: 40, upper: 240, start: 41}\n"
+           "    controller.sync.t_ramp: {lower: 10 ms, upper: 40 ms, start: 10.6 ms}\n",
+           DOWNSHIFT);
+  const char *file = fx_write(fx, "nb.yaml", text);
+  const char *out = fx_path(fx, "nb_t.yaml"), *db = fx_path(fx, "nb.db");
+  fx_path(fx, "nb_t.dcm");
+  fx_path(fx, "nb_t_history.csv");
+  rc_cmd *c = RUN(fx, "tune", file, "--out", out, "--db", db, "--json", "--quiet");
+  want_exit(c, 0);
+  const rc_jvalue *t = rc_json_member(fx_json(fx, c->out), "tunables");
+  assert_non_null(t);
+  assert_int_equal(t->n, 2);
+  assert_string_equal(jstr(&t->values[0], "near_bound"), "lower");
+  want_jnull(&t->values[0], "at_bound");
+  want_jnull(&t->values[1], "near_bound");
+  want_jnull(&t->values[1], "at_bound");
+  /* the overlay's verdict: no gain at a bound */
+  char *y = read_text(out);
+  want_has(y, "# validated: every constraint met on the sample set and the validation set, no "
+              "gain at a bound\n");
+  free(y);
+  /* the text */
+  const char *out2 = fx_path(fx, "nb2.yaml");
+  fx_path(fx, "nb2.dcm");
+  fx_path(fx, "nb2_history.csv");
+  c = RUN(fx, "tune", file, "--out", out2, "--quiet");
+  want_exit(c, 0);
+  want_has(c->out, "\n  near its lower bound: controller.presync.Kp = 41 A/m, 0.5 % of its range "
+                   "above it (6 of 6 samples ran PRESYNC); the optimum may lie past it");
+  assert_null(strstr(c->out, "bound: controller.sync.t_ramp"));
+  /* the report: one note, Kp's */
+  const char *dir = fx_path(fx, "nb_report");
+  want_exit(RUN(fx, "report", db, "--out", dir), 0);
+  char page[PATH_MAX + 32];
+  snprintf(page, sizeof page, "%s/report.html", dir);
+  char *html = read_text(page);
+  assert_non_null(html);
+  const char *note = strstr(html, "near its lower bound (0.5 % of the range)");
+  assert_non_null(note);
+  assert_null(strstr(note + 1, "near its"));
+  free(html);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_help, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_bad_input, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_small_run, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_blocking_warning, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_near_bound, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_constraint, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_constraints, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_history_feasibility, fx_setup, fx_teardown_tree),

@@ -210,10 +210,58 @@ static void test_text(void **state) {
   rc_tune_job_free(job);
 }
 
+/* a gain near its bound: a note in the text and "near_bound" in the JSON, not a
+ * verdict (at_bound stays null). Kp in [40, 200] A/m (range 160): 40.8 A/m is
+ * 0.5 % of the range above the lower bound, 43.2 A/m 2 %; 199.2 A/m 0.5 % below
+ * the upper */
+static void test_near_bound(void **state) {
+  rc_fx *fx = *state;
+  rc_tune_job *job = NULL;
+  rc_tune_outcome r;
+  rc_diag diag = {{0}};
+  assert_int_equal(run(fx, &job, &r, &diag), RC_OK);
+  assert_true(r.sum.in_after.visits[RC_TS_PRESYNC] > 0);
+  const struct {
+    double kp;
+    const char *near, *line;
+  } cases[] = {
+      {40.8, "lower", "\n  near its lower bound: controller.presync.Kp = 40.8 A/m, 0.5 % of its "
+                      "range above it (6 of 6 samples ran PRESYNC); the optimum may lie past it"},
+      {199.2, "upper", "\n  near its upper bound: controller.presync.Kp = 199.2 A/m, 0.5 % of its "
+                       "range below it (6 of 6 samples ran PRESYNC)"},
+      {43.2, NULL, NULL}};
+  for (int k = 0; k < 3; k++) {
+    r.tuned[0] = cases[k].kp;
+    char *text = printed(rc_tune_print_text, job, &r, NULL);
+    if (cases[k].line)
+      assert_non_null(strstr(text, cases[k].line));
+    else
+      assert_null(strstr(text, "near its"));
+    assert_null(strstr(text, "at its lower bound"));
+    assert_null(strstr(text, "at its upper bound"));
+    free(text);
+    text = printed(rc_tune_print_json, job, &r, NULL);
+    const rc_jvalue *t = rc_json_member(fx_json(fx, text), "tunables");
+    assert_non_null(t);
+    const rc_jvalue *nb = rc_json_member(&t->values[0], "near_bound");
+    assert_non_null(nb);
+    if (cases[k].near) {
+      assert_int_equal(nb->type, RC_J_STRING);
+      assert_string_equal(nb->string, cases[k].near);
+    } else {
+      assert_int_equal(nb->type, RC_J_NULL);
+    }
+    want_jnull(&t->values[0], "at_bound");
+    free(text);
+  }
+  rc_tune_job_free(job);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_json, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_text, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_near_bound, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

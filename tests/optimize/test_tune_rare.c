@@ -113,6 +113,17 @@ static void test_estimate(void **state) {
   const rc_jvalue *lv = rc_json_member(r, "levels");
   assert_non_null(lv);
   assert_int_equal((int)jnum_at(t, "levels", __FILE__, __LINE__), lv->n);
+  /* the blocking assumption over the runs of the levels, as railcal rare says it
+   * (Table 2's cone and chamfer: blocking_safety < 1, docs/model.md) */
+  const rc_jvalue *wt = rc_json_member(t, "warnings"), *wr = rc_json_member(r, "warnings");
+  assert_non_null(wt);
+  assert_non_null(wr);
+  assert_int_equal(wr->n, 1);
+  assert_int_equal(wt->n, 1);
+  assert_string_equal(jstr(&wt->values[0], "kind"), "blocking_assumption");
+  static const char *const bkeys[] = {"n", "min", "max"};
+  for (size_t k = 0; k < 3; k++) want_same_number(&wt->values[0], &wr->values[0], bkeys[k]);
+  assert_string_equal(jstr(&wt->values[0], "message"), jstr(&wr->values[0], "message"));
 
   /* the text: the estimate next to the validation sweep, with its command */
   const char *out2 = fx_path(fx, "tuned2.yaml");
@@ -122,6 +133,8 @@ static void test_estimate(void **state) {
   want_has(c->out, "failure probability p = ");
   want_has(c->out, "(95 % interval ");
   want_has(c->out, "reproduce: ");
+  want_has(c->out, "\nwarning: blocking_safety T_c/T_I < 1 in ");
+  want_has(c->out, " runs of the levels (");
   /* without --db: its own database beside the overlay, refused when it exists */
   want_has(c->out, "tuned2_rare.db");
   c = RUN(fx, "tune", f, "--out", out2, "--quiet", "--force");
