@@ -3,6 +3,7 @@
 # objective: mean of t_engage (t_penalty 1 s) + 10 s * blockout_rate
 # sample set: 200 samples (lhs, seed 1); validation: 400 samples (mc, seed 2)
 # validated: every constraint met on the sample set and the validation set, no gain at a bound
+# validation of the tuned gains: warning: blocking_safety T_c/T_I < 1 in all 400 samples (0.6225 .. 0.6225): there the ring cannot block, only synchronizer.enforce_blocking: true assumes it does (false: EARLY_UNBLOCK, a clash); see docs/model.md "The blocking assumption"
 # sample set  gains          n objective ms  mean t_eng ms  p95 t_eng ms  block-out rate (95 % interval)
 # in-sample   before       200      208.089        208.089       256.823  0 % (0 .. 1.88 %)
 # in-sample   after        200       201.48         201.48       250.538  0 % (0 .. 1.88 %)
