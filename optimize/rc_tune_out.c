@@ -243,15 +243,43 @@ int rc_tune_print_not_validated(FILE *f, const char *prefix, const rc_tune_spec 
   return lines;
 }
 
+/* a drive-cycle tune's sets are events: batch's wording of a sweep counts
+ * samples ("in all 24 samples ("), which becomes "in all 24 events (" (shorter:
+ * it fits in place) */
+static void rc_events_wording(const rc_tune_figures *v, char *text) {
+  static const char from[] = " samples (", to[] = " events (";
+  char *at = v->cycle ? strstr(text, from) : NULL;
+  if (!at) return;
+  memcpy(at, to, sizeof to - 1);
+  memmove(at + sizeof to - 1, at + sizeof from - 1, strlen(at + sizeof from - 1) + 1);
+}
+
 const char *rc_tune_blocking_warning(const rc_tune_summary *s, char *buf, size_t size) {
   const rc_tune_figures *v = &s->val_after;
-  return rc_blocking_warning(v->enforce_blocking, v->blocking.n, v->blocking.min, v->blocking.max,
-                             buf, size);
+  const char *w = rc_blocking_warning(v->enforce_blocking, v->blocking.n, v->blocking.min,
+                                      v->blocking.max, buf, size);
+  if (w) rc_events_wording(v, buf);
+  return w;
 }
 
 bool rc_tune_blocking_json(const rc_tune_summary *s, FILE *f) {
   const rc_tune_figures *v = &s->val_after;
-  return rc_blocking_json(v->enforce_blocking, v->blocking.n, v->blocking.min, v->blocking.max, f);
+  if (!v->cycle)
+    return rc_blocking_json(v->enforce_blocking, v->blocking.n, v->blocking.min, v->blocking.max,
+                            f);
+  /* through memory, for the events' wording of its message */
+  char *text = NULL;
+  size_t len = 0;
+  FILE *m = open_memstream(&text, &len);
+  bool any = m && rc_blocking_json(v->enforce_blocking, v->blocking.n, v->blocking.min,
+                                   v->blocking.max, m);
+  if (m && fclose(m) != 0) any = false;
+  if (any) {
+    rc_events_wording(v, text);
+    fputs(text, f);
+  }
+  free(text);
+  return any;
 }
 
 /* the blocking-assumption warning of the validation as a comment line (after

@@ -249,6 +249,37 @@ static int stray_samples(const char *text) {
 /* a drive-cycle tune names its unit: the events of its vehicles (6 vehicles x
  * the trace's 4 events = 24), in the banner, the text, the overlay's header and
  * command (which runs those events again), and the report */
+/* the blocking assumption in a drive-cycle tune's validation: the range over the
+ * validation fleet's events with the tuned gains is railcal cycle's of the tuned
+ * overlay over the same fleet (6 vehicles, seed 4), to the bit; the message in
+ * events */
+static void test_cycle_blocking(void **state) {
+  rc_fx *fx = *state;
+  const char *file = cycle_tune(fx, "b.yaml", "");
+  const char *tuned = fx_path(fx, "b_tuned.yaml");
+  fx_path(fx, "b_tuned.dcm");
+  fx_path(fx, "b_tuned_history.csv");
+  rc_cmd *c = RUN(fx, "tune", file, "--out", tuned, "--maxeval", "2", "--json", "--quiet");
+  want_exit(c, 0);
+  const rc_jvalue *w = rc_json_member(fx_json(fx, c->out), "warnings");
+  assert_non_null(w);
+  assert_int_equal(w->n, 1);
+  rc_cmd *cy = RUN(fx, "cycle", tuned, "--vehicles", "6", "--seed", "4", "--out",
+                   fx_path(fx, "b_val.db"), "--quiet", "--json");
+  want_exit(cy, 0);
+  const rc_jvalue *cw = rc_json_member(fx_json(fx, cy->out), "warnings");
+  assert_non_null(cw);
+  assert_int_equal(cw->n, 1);
+  static const char *const keys[] = {"n", "min", "max"};
+  for (int k = 0; k < 3; k++) {
+    double a = jnum(&w->values[0], keys[k]), b = jnum(&cw->values[0], keys[k]);
+    assert_memory_equal(&a, &b, sizeof a);
+  }
+  assert_true(jnum(&w->values[0], "max") < 1.0);
+  assert_string_equal(jstr(&w->values[0], "samples"), "all");
+  want_has(jstr(&w->values[0], "message"), "< 1 in all 24 events (");
+}
+
 static void test_cycle_wording(void **state) {
   rc_fx *fx = *state;
   const char *file = cycle_tune(fx, "w.yaml", "");
@@ -265,6 +296,8 @@ static void test_cycle_wording(void **state) {
            tuned);
   want_has(c->out, again);
   assert_int_equal(stray_samples(c->out), 0);
+  /* the validation's blocking warning counts events too */
+  want_has(c->out, "\nwarning: blocking_safety T_c/T_I < 1 in all 24 events (");
   char *ov = read_text(tuned);
   assert_non_null(ov);
   want_has(ov, "# sample set: 24 events of 6 vehicles (drive cycle, seed 3); validation: 24 "
@@ -358,7 +391,8 @@ static void test_bad_input(void **state) {
 
 int main(void) {
   const struct CMUnitTest tests[] = {T(test_tune_equals_cycle_study),
-                                     T(test_cycle_constraint_by_hand), T(test_cycle_wording),
+                                     T(test_cycle_constraint_by_hand), T(test_cycle_blocking),
+                                     T(test_cycle_wording),
                                      T(test_bad_input)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
