@@ -90,8 +90,9 @@ int rc_tune_remove_stale_tmp(const char *path) {
   int removed = 0;
   for (struct dirent *e = readdir(d); e; e = readdir(d)) {
     /* NAME.tmp<digits> exactly: another file that starts so is not ours */
-    const char *n = e->d_name, *digits = n + bn + 4;
+    const char *n = e->d_name;
     if (strncmp(n, base, bn) != 0 || strncmp(n + bn, ".tmp", 4) != 0) continue;
+    const char *digits = n + bn + 4;
     size_t nd = strlen(digits);
     if (nd == 0 || nd > 9 || strspn(digits, "0123456789") != nd) continue;
     long pid = strtol(digits, NULL, 10);
