@@ -158,3 +158,11 @@ void rc_tune_db_close(rc_tune_db *t) {
 rc_status rc_tune_db_rare(rc_tune_db *t, const rc_tune_store_rare_row *row, rc_diag *diag) {
   return t ? rc_tune_store_rare(t->store, row, diag) : RC_OK;
 }
+
+rc_status rc_tune_db_warning(rc_tune_db *t, const char *sample_set, const char *gains,
+                             const char *kind, const rc_blocking_range *r, const char *message,
+                             rc_diag *diag) {
+  return t ? rc_tune_store_warning(t->store, sample_set, gains, kind, r->n, r->min, r->max,
+                                   message, diag)
+           : RC_OK;
+}

@@ -71,6 +71,13 @@ rc_status rc_tune_db_sync(rc_tune_db *db, const rc_tune_spec *spec, const char *
 /* the rare-event estimate after the tune: its row of tune_rare */
 rc_status rc_tune_db_rare(rc_tune_db *db, const rc_tune_store_rare_row *row, rc_diag *diag);
 
+/* a warning on the figures of sample_set ("validation") and gains ("after"): its
+ * row of tune_warnings (kind "blocking_assumption", the range r, the message
+ * without "warning: ") */
+rc_status rc_tune_db_warning(rc_tune_db *db, const char *sample_set, const char *gains,
+                             const char *kind, const rc_blocking_range *r, const char *message,
+                             rc_diag *diag);
+
 /* set only the status and end time (a failed run) */
 rc_status rc_tune_db_set_status(rc_tune_db *db, const char *status, rc_diag *diag);
 

@@ -624,6 +624,12 @@ static rc_status rc_run_write(rc_tune_job *j, rc_tune_outcome *r, rc_diag *diag)
                            &sum->val_after, r->status, diag);
   if (st == RC_OK && o->tdb && j->n_pts > 0)
     st = rc_tune_db_points(o->tdb, spec, r->pt, diag);
+  /* the validation's blocking warning, for the report */
+  char warn[512];
+  if (st == RC_OK && o->tdb && rc_tune_blocking_warning(sum, warn, sizeof warn))
+    st = rc_tune_db_warning(o->tdb, "validation", "after", "blocking_assumption",
+                            &sum->val_after.blocking,
+                            strncmp(warn, "warning: ", 9) == 0 ? warn + 9 : warn, diag);
   st = rc_all_ok(st, "to write the outputs", diag);
   if (st != RC_OK) r->status = "failed";
   return st;

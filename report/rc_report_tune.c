@@ -317,6 +317,15 @@ void rc_rep_tune_free(rc_rep_tune *t) {
   free(t);
 }
 
+/* a row of tune_warnings: its message */
+static int rc_tune_on_warn(void *user, int n, const char *const *names, const rc_store_value *v) {
+  rc_rep_tune *t = user;
+  for (int i = 0; i < n && t->n_warn < RC_TUNE_MAX_VAL; i++)
+    if (strcmp(names[i], "message") == 0 && !v[i].null)
+      snprintf(t->warn[t->n_warn++], sizeof t->warn[0], "%s", v[i].text);
+  return 0;
+}
+
 rc_status rc_rep_tune_load(rc_store *s, rc_rep_tune **out, rc_diag *diag) {
   *out = NULL;
   if (!rc_store_has_table(s, RC_TUNE_RUN_TABLE)) return RC_OK;
@@ -353,6 +362,9 @@ rc_status rc_rep_tune_load(rc_store *s, rc_rep_tune **out, rc_diag *diag) {
   if (st == RC_OK && rc_store_has_table(s, RC_TUNE_RARE_TABLE))
     st = rc_store_query(s, "SELECT * FROM " RC_TUNE_RARE_TABLE " LIMIT 1", NULL, 0,
                         rc_tune_on_ra, t, diag);
+  if (st == RC_OK && rc_store_has_table(s, RC_TUNE_WARNINGS_TABLE))
+    st = rc_store_query(s, "SELECT * FROM " RC_TUNE_WARNINGS_TABLE " ORDER BY rowid", NULL, 0,
+                        rc_tune_on_warn, t, diag);
   if (st == RC_OK && t->oom) {
     snprintf(diag->msg, sizeof diag->msg, "out of memory for the tuning report");
     st = RC_ERR_NOMEM;

@@ -91,6 +91,9 @@ struct rc_rep_tune {
   rc_tune_sy sy[RC_TUNE_MAX_VAL];
   int n_ra;                         /* 1 with validation.rare */
   rc_tune_ra ra;
+  int n_warn;                       /* rows of tune_warnings (the messages, without
+                                     * "warning: "; an older database has none) */
+  char warn[RC_TUNE_MAX_VAL][512];
   bool oom;
 };
 

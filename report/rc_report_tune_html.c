@@ -179,6 +179,12 @@ static void rc_tune_html_validation(FILE *f, const rc_rep_tune *t) {
     fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s – %s</td></tr>\n", r, lo, hi);
   }
   fputs("</table>\n", f);
+  /* the stored warnings of the validation (the blocking assumption), as the terminal's */
+  for (int i = 0; i < t->n_warn; i++) {
+    fputs("<p class=\"note\">warning: ", f);
+    rc_html_text(f, t->warn[i]);
+    fputs("</p>\n", f);
+  }
 }
 
 /* validation.rare: the subset simulation of the tuned gains, its interval, and

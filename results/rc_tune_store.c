@@ -30,7 +30,8 @@ static const char *const rc_tune_tables[] = {RC_TUNE_RUN_TABLE, RC_TUNE_GAINS_TA
                                              RC_TUNE_HISTORY_TABLE, RC_TUNE_VALIDATION_TABLE,
                                              RC_TUNE_CONSTRAINTS_TABLE, RC_TUNE_POINTS_TABLE,
                                              RC_TUNE_FRONT_TABLE, RC_TUNE_SYNC_TABLE,
-                                             RC_TUNE_RARE_TABLE, RC_TUNE_RESUME_TABLE,
+                                             RC_TUNE_RARE_TABLE, RC_TUNE_WARNINGS_TABLE,
+                                             RC_TUNE_RESUME_TABLE,
                                              RC_TUNE_REPLAY_TABLE, NULL};
 
 /* the four validation rows: sample set and gains */
@@ -576,6 +577,29 @@ rc_status rc_tune_store_rare(rc_tune_store *t, const rc_tune_store_rare_row *r, 
                      "writing the rare-event estimate to", diag);
 }
 
+rc_status rc_tune_store_warning(rc_tune_store *t, const char *sample_set, const char *gains,
+                                const char *kind, int64_t n, double min, double max,
+                                const char *message, rc_diag *diag) {
+  sqlite3_stmt *q = NULL;
+  int rc = rc_tune_begin(t,
+                         "BEGIN IMMEDIATE; CREATE TABLE IF NOT EXISTS " RC_TUNE_WARNINGS_TABLE
+                         "(sample_set TEXT, gains TEXT, kind TEXT, n INTEGER, min REAL, max REAL, "
+                         "message TEXT)",
+                         "INSERT INTO " RC_TUNE_WARNINGS_TABLE " VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+                         &q);
+  if (rc == SQLITE_OK) {
+    sqlite3_bind_text(q, 1, sample_set, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 2, gains, -1, SQLITE_STATIC);
+    sqlite3_bind_text(q, 3, kind, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 4, n);
+    rc_bind_finite(q, 5, min);
+    rc_bind_finite(q, 6, max);
+    sqlite3_bind_text(q, 7, message, -1, SQLITE_STATIC);
+    rc = sqlite3_step(q);
+  }
+  return rc_tune_end(t, q, rc == SQLITE_OK ? SQLITE_DONE : rc, "writing a warning to", diag);
+}
+
 rc_status rc_tune_store_front(rc_tune_store *t, const rc_tune_spec *spec, int con,
                               const rc_tune_store_front_row *rows, int n, rc_diag *diag) {
   const rc_tune_constraint *c = &spec->con[con];
@@ -773,6 +797,7 @@ static int rc_tune_rewind(rc_tune_store *t, int n) {
            "DROP TABLE IF EXISTS " RC_TUNE_CONSTRAINTS_TABLE "; DROP TABLE IF EXISTS "
            RC_TUNE_POINTS_TABLE "; DROP TABLE IF EXISTS " RC_TUNE_FRONT_TABLE "; DROP TABLE IF "
            "EXISTS " RC_TUNE_SYNC_TABLE "; DROP TABLE IF EXISTS " RC_TUNE_RARE_TABLE "; "
+           "DROP TABLE IF EXISTS " RC_TUNE_WARNINGS_TABLE "; "
            "DELETE FROM " RC_TUNE_HISTORY_TABLE " WHERE eval > %d; "
            "UPDATE " RC_TUNE_GAINS_TABLE " SET tuned = NULL, samples_in_state = NULL, at_bound = "
            "NULL; UPDATE " RC_TUNE_RUN_TABLE " SET status = 'running', finished = NULL WHERE id = "

@@ -66,6 +66,7 @@
 #define RC_TUNE_FRONT_TABLE "tune_front"
 #define RC_TUNE_SYNC_TABLE "tune_sync"
 #define RC_TUNE_RARE_TABLE "tune_rare"
+#define RC_TUNE_WARNINGS_TABLE "tune_warnings"
 #define RC_TUNE_RESUME_TABLE "tune_resume"
 #define RC_TUNE_REPLAY_TABLE "tune_replay"
 
@@ -200,6 +201,16 @@ typedef struct rc_tune_store_rare_row {
   const char *command;
 } rc_tune_store_rare_row;
 rc_status rc_tune_store_rare(rc_tune_store *t, const rc_tune_store_rare_row *r, rc_diag *diag);
+
+/* a warning on one set of figures (written at the end, after finish):
+ * tune_warnings(sample_set TEXT, gains TEXT, kind TEXT, n INTEGER, min REAL, max
+ * REAL, message TEXT), one row per warning; kind "blocking_assumption" (the
+ * validation of the tuned gains assumes a ring that could not block:
+ * batch/rc_blocking.h), n the samples that define the figure, min and max its
+ * range, message the line as the terminal prints it (without "warning: ") */
+rc_status rc_tune_store_warning(rc_tune_store *t, const char *sample_set, const char *gains,
+                                const char *kind, int64_t n, double min, double max,
+                                const char *message, rc_diag *diag);
 
 /* set only the status and end time (a failed run) */
 rc_status rc_tune_store_set_status(rc_tune_store *t, const char *status, rc_diag *diag);

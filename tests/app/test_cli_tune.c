@@ -1084,8 +1084,9 @@ static void test_blocking_warning(void **state) {
   const char *out = fx_path(fx, "tuned.yaml");
   fx_path(fx, "tuned.dcm");
   fx_path(fx, "tuned_history.csv");
+  const char *tdb = fx_path(fx, "tune.db");
   rc_cmd *c = RUN(fx, "tune", file, "--maxeval", "3", "--samples", "12", "--validation-samples",
-                  "24", "--out", out, "--json", "--quiet", "--threads", "2");
+                  "24", "--out", out, "--db", tdb, "--json", "--quiet", "--threads", "2");
   want_exit(c, 0);
   const rc_jvalue *j = fx_json(fx, c->out);
   /* the validation rows, independently: the overlay swept over the validation set */
@@ -1128,6 +1129,21 @@ static void test_blocking_warning(void **state) {
   want_has(y, want);
   want_has(d, "\n* validation of the tuned gains: warning: blocking_safety T_c/T_I < 1 in all 24 ");
   free(y), free(d);
+  /* the database's tune_warnings row, and the report's line under the validation */
+  rc_cmd *x = RUN(fx, "export", tdb, "--csv", "--table", "tune_warnings");
+  want_exit(x, 0);
+  want_has(x->out, "sample_set,gains,kind,n,min,max,message\n"
+                   "validation,after,blocking_assumption,24,");
+  const char *rep = fx_path(fx, "rep");
+  want_exit(RUN(fx, "report", tdb, "--out", rep), 0);
+  char page[PATH_MAX + 32];
+  snprintf(page, sizeof page, "%s/report.html", rep);
+  char *html = read_text(page);
+  assert_non_null(html);
+  snprintf(want, sizeof want, "<p class=\"note\">warning: blocking_safety T_c/T_I &lt; 1 in all "
+           "24 samples (%.4g .. %.4g): there the ring cannot block", lo, hi);
+  want_has(html, want);
+  free(html);
 
   /* enforce_blocking false: the same tune without the warning */
   char text[512];
@@ -1215,7 +1231,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_help, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_bad_input, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_small_run, fx_setup, fx_teardown),
-      cmocka_unit_test_setup_teardown(test_blocking_warning, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_blocking_warning, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_near_bound, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_constraint, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_constraints, fx_setup, fx_teardown),
