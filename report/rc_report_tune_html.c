@@ -179,6 +179,12 @@ static void rc_tune_html_validation(FILE *f, const rc_rep_tune *t) {
     fprintf(f, "<td class=\"n\">%s</td><td class=\"n\">%s – %s</td></tr>\n", r, lo, hi);
   }
   fputs("</table>\n", f);
+  /* the stored warnings of the validation (the blocking assumption), as the terminal's */
+  for (int i = 0; i < t->n_warn; i++) {
+    fputs("<p class=\"note\">warning: ", f);
+    rc_html_text(f, t->warn[i]);
+    fputs("</p>\n", f);
+  }
 }
 
 /* validation.rare: the subset simulation of the tuned gains, its interval, and
@@ -409,6 +415,12 @@ static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *
       fputs("<td><b>at lower bound</b>: widen it if the limit it stands for allows</td>", f);
     else if (isfinite(g->tuned) && g->tuned >= g->upper - tol)
       fputs("<td><b>at upper bound</b>: widen it if the limit it stands for allows</td>", f);
+    else if (isfinite(g->tuned) && rc_tune_near_bound(g->tuned, g->lower, g->upper) != 0)
+      /* a note, as the terminal's: within 1 % of the range, the optimum may lie past it */
+      fprintf(f, "<td>near its %s bound (%.2g %% of the range): the optimum may lie past it, "
+              "widen it if the limit it stands for allows</td>",
+              rc_tune_near_bound(g->tuned, g->lower, g->upper) < 0 ? "lower" : "upper",
+              100.0 * fmin(g->tuned - g->lower, g->upper - g->tuned) / (g->upper - g->lower));
     else
       fputs("<td></td>", f);
     fputs("</tr>\n", f);
