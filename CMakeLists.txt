@@ -156,7 +156,8 @@ add_library(rc_results STATIC results/rc_store_open.c results/rc_store_create.c
                               results/rc_store_report.c results/rc_tune_store.c
                               results/rc_merge.c results/rc_json.c
                               results/rc_tally.c results/rc_rare_store.c
-                              results/rc_percent.c results/rc_run_study.c)
+                              results/rc_percent.c results/rc_run_study.c
+                              results/rc_study_lines.c)
 target_include_directories(rc_results PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(rc_results PUBLIC rc_core rc_params PkgConfig::SQLITE ${MATH_LIB})
 

@@ -17,6 +17,7 @@
 #include "params/rc_spread.h"
 #include "results/rc_merge.h"
 #include "results/rc_store.h"
+#include "results/rc_study_lines.h"
 
 static const rc_cli_opt rc_batch_cli_opts[] = {
     RC_CLI_VALUE("--samples", "N"),
@@ -196,12 +197,7 @@ static rc_status rc_batch_pilot_check(rc_store *db, const char *pilot, const rc_
     snprintf(why, sizeof why, "it spreads %d inputs, this study %d", run.n_inputs, spread->n);
   /* the parameters alone: the stored dump's study lines (failures:, strata:), which
    * follow them, are the pilot's own plan, not its parameters */
-  size_t plen = run.params_dump ? strlen(run.params_dump) : 0;
-  static const char *const study_lines[2] = {"\nfailures: ", "\nstrata: "};
-  for (int k = 0; run.params_dump && k < 2; k++) {
-    const char *at = strstr(run.params_dump, study_lines[k]);
-    if (at && (size_t)(at - run.params_dump) + 1 < plen) plen = (size_t)(at - run.params_dump) + 1;
-  }
+  const size_t plen = rc_study_params_len(run.params_dump);
   if (st == RC_OK && !why[0] && run.params_dump && mine &&
       (strlen(mine) != plen || strncmp(run.params_dump, mine, plen) != 0)) {
     /* the first line of the parameters that differs */

@@ -64,6 +64,13 @@ typedef struct rc_merge_args {
   const char **files;   /* RC_MERGE_MAX_FILES of them at most */
   int n_files;
   bool partial, json, quiet;
+  /* Ctrl-C and kill (rc_cli_stop_catch): the merge stops, --out is removed */
+  volatile sig_atomic_t *stop;
+  /* the test seam RAILCAL_TEST_SIGNAL=SIG@ROWS: SIG raised once ROWS rows are
+   * copied (the progress granularity: every 4096 rows and the last; 0: before
+   * the copy) */
+  int raise_signal;
+  uint64_t raise_at;
 } rc_merge_args;
 
 /* the options and files; -1 to go on, else the exit code */
@@ -130,6 +137,11 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
   if (st == RC_OK) rc_sobol_study_rates(sobol, sum);
   if (st == RC_OK) st = rc_summary_store(store, sum, &diag);
   if (st == RC_OK) st = rc_sobol_study_store(store, sobol, &diag);
+  /* stopped meanwhile: nothing printed (the caller removes the file) */
+  if (*a->stop) {
+    rc_store_close(store);
+    return -1;
+  }
   if (st != RC_OK) {
     fprintf(stderr, "railcal merge: summary of %s: %s\n", a->out_path, diag.msg);
     rc_store_close(store);
@@ -174,15 +186,43 @@ static int rc_merge_summary(const rc_merge *m, const rc_merge_study *study,
   return 0;
 }
 
-/* rc_merge_write with the progress line of its copy (--quiet: none) */
-static rc_status rc_merge_write_shown(rc_merge *m, const rc_merge_args *a, rc_diag *diag) {
+/* the copy's progress line and the test seam */
+typedef struct rc_merge_tick {
   rc_cli_read_progress pr;
-  rc_cli_read_progress_start(&pr, "merge", a->quiet);
-  rc_merge_set_progress(m, rc_cli_read_rows, &pr);
+  int raise_signal;
+  uint64_t raise_at;
+} rc_merge_tick;
+
+/* an rc_rows_fn: the test signal once its row is copied, the progress line */
+static void rc_merge_rows_tick(void *user, uint64_t done, uint64_t total) {
+  rc_merge_tick *t = user;
+  if (t->raise_signal && done >= t->raise_at) {
+    const int sig = t->raise_signal;
+    t->raise_signal = 0;
+    raise(sig);
+  }
+  rc_cli_read_rows(&t->pr, done, total);
+}
+
+/* rc_merge_write with the progress line of its copy (--quiet: none); it stops
+ * at the next row once a->stop is set */
+static rc_status rc_merge_write_shown(rc_merge *m, const rc_merge_args *a, rc_diag *diag) {
+  rc_merge_tick t = {.raise_signal = a->raise_signal, .raise_at = a->raise_at};
+  rc_cli_read_progress_start(&t.pr, "merge", a->quiet);
+  rc_merge_set_progress(m, rc_merge_rows_tick, &t);
+  rc_merge_set_stop(m, a->stop);
+  if (t.raise_signal && t.raise_at == 0) rc_merge_rows_tick(&t, 0, 0);
   rc_status st = rc_merge_write(m, a->out_path, diag);
   rc_merge_set_progress(m, NULL, NULL);
-  rc_cli_read_progress_end(&pr, st == RC_OK);
+  rc_cli_read_progress_end(&t.pr, st == RC_OK && !*a->stop);
   return st;
+}
+
+/* the one line of a merge stopped by Ctrl-C or kill (its new --out removed, or
+ * never made: merge writes over no file); 130 (SIGINT) or 143 (SIGTERM) */
+static int rc_merge_interrupted(const rc_merge_args *a) {
+  fprintf(stderr, "railcal merge: interrupted: nothing written to %s\n", a->out_path);
+  return rc_cli_stop_code();
 }
 
 /* ---- the shards of a drive-cycle study ---- */
@@ -315,9 +355,17 @@ static int rc_merge_cycle_run(const rc_merge_args *a, rc_merge *m, rc_merge_stud
   if (st == RC_OK) st = rc_merge_study_sets(m, a->params, study, &diag);
   if (st == RC_OK) st = rc_merge_cycle_load(m, study, c, &diag);
   if (st == RC_OK && info.keep == RC_KEEP_FAILURES) st = rc_merge_cycle_tallies(a, c, &diag);
-  if (st == RC_OK) st = rc_merge_write_shown(m, a, &diag);
+  bool written = false;
+  if (st == RC_OK && !*a->stop) {
+    st = rc_merge_write_shown(m, a, &diag);
+    written = st == RC_OK;
+  }
   int code = rc_status_exit_code(st);
-  if (st != RC_OK) {
+  if (*a->stop) {
+    /* stopped before the answers are printed: no file (a failed copy removed its own) */
+    if (written) rc_merge_remove(m, a->out_path);
+    code = rc_merge_interrupted(a);
+  } else if (st != RC_OK) {
     fprintf(stderr, "railcal merge: %s\n", diag.msg);
   } else {
     code = rc_merge_cycle_answer(m, study, a, c);
@@ -353,13 +401,29 @@ static int rc_merge_run(const rc_merge_args *a, rc_merge_study *study, rc_summar
             "spreads the shards store\n",
             info_file ? info_file : "the shards record no parameter file",
             info_file ? " cannot be loaded (moved, or not copied with the shards)" : "");
-  if (st == RC_OK) st = rc_merge_write_shown(m, a, &diag);
+  else if (st == RC_OK && study->edited)
+    fprintf(stderr,
+            "railcal merge: %s was edited after the run (it no longer gives the shards' "
+            "effective parameters and spreads): the summary is rebuilt from those the shards "
+            "store\n",
+            study->file);
+  bool written = false;
+  if (st == RC_OK && !*a->stop) {
+    st = rc_merge_write_shown(m, a, &diag);
+    written = st == RC_OK;
+  }
   int code = rc_status_exit_code(st);
-  if (st != RC_OK) {
+  if (*a->stop) {
+    /* stopped in the checks or the copy: no file (a failed copy removed its own) */
+    if (written) rc_merge_remove(m, a->out_path);
+    code = rc_merge_interrupted(a);
+  } else if (st != RC_OK) {
     /* an existing --out is refused like bad input */
     fprintf(stderr, "railcal merge: %s\n", diag.msg);
   } else {
     code = rc_merge_summary(m, study, a, sum, sobol);
+    /* stopped while the summary was built: no file, nothing printed */
+    if (code < 0) code = rc_merge_interrupted(a);
     /* a merged file without its summary is not one a single run makes */
     if (code != 0) rc_merge_remove(m, a->out_path);
   }
@@ -396,11 +460,18 @@ int rc_cmd_merge(int argc, char **argv) {
     free(a.files);
     return code;
   }
+  if (rc_cli_test_signal("merge", &a.raise_signal, &a.raise_at)) {
+    free(a.files);
+    return 2;
+  }
   code = 1;
   rc_merge_study *study = calloc(1, sizeof *study);
   rc_summary *sum = malloc(sizeof *sum);
   rc_sobol_study *sobol = malloc(sizeof *sobol);
+  /* Ctrl-C and kill from the checks to the printed summary: no --out left */
+  a.stop = rc_cli_stop_catch();
   if (study && sum && sobol) code = rc_merge_run(&a, study, sum, sobol);
+  rc_cli_stop_release();
   rc_merge_study_free(study);
   free(sobol);
   free(sum);

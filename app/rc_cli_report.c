@@ -181,10 +181,25 @@ static void rc_report_print(const rc_report_result *res) {
   if (res->has_rare) printf("  the report covers the subset simulation (railcal rare)\n");
 }
 
+/* the reads' progress line and the test seam RAILCAL_TEST_SIGNAL=SIG@ROWS:
+ * SIG raised once ROWS row reads are done (every few thousand and the last;
+ * 0: before the first) */
+typedef struct rc_report_tick {
+  rc_cli_read_progress pr;
+  int raise_signal;
+  uint64_t raise_at;
+} rc_report_tick;
+
 /* the reads' progress; their last line as soon as both passes are done (the
  * plots and the page follow, not counted in its rate) */
 static void rc_report_rows(void *user, uint64_t done, uint64_t total) {
-  rc_cli_read_progress *p = user;
+  rc_report_tick *t = user;
+  if (t->raise_signal && done >= t->raise_at) {
+    const int sig = t->raise_signal;
+    t->raise_signal = 0;
+    raise(sig);
+  }
+  rc_cli_read_progress *p = &t->pr;
   rc_cli_read_rows(p, done, total);
   if (total > 0 && done >= total && p->pg.out) {
     /* one last line (rows a live sweep commits meanwhile draw no second one) */
@@ -244,16 +259,31 @@ int rc_cmd_report(int argc, char **argv) {
   }
   /* the line of the reads of the samples (both passes: the aggregate and the
    * streaming one), as export's and merge's */
-  rc_cli_read_progress pr;
-  rc_cli_read_progress_start(&pr, "report", false);
-  pr.pg.what = "row reads";
+  rc_report_tick tick = {0};
+  if (rc_cli_test_signal("report", &tick.raise_signal, &tick.raise_at)) {
+    free(res);
+    return 2;
+  }
+  rc_cli_read_progress_start(&tick.pr, "report", false);
+  tick.pr.pg.what = "row reads";
   o.progress = rc_report_rows;
-  o.progress_user = &pr;
+  o.progress_user = &tick;
+  /* Ctrl-C and kill: the report stops at its next stage, DIR as it was (the
+   * page and plots are moved in only once all are whole) */
+  volatile sig_atomic_t *stop = rc_cli_stop_catch();
+  o.stop = stop;
+  if (tick.raise_signal && tick.raise_at == 0) rc_report_rows(&tick, 0, 0);
   rc_diag diag = {{0}};
   rc_status st = rc_report_write(db, dir, &o, res, &diag);
-  rc_cli_read_progress_end(&pr, st == RC_OK);
+  rc_cli_stop_release();
+  rc_cli_read_progress_end(&tick.pr, st == RC_OK);
   int code = rc_status_exit_code(st);
-  if (st != RC_OK) {
+  if (st != RC_OK && *stop) {
+    /* stopped before the files moved in: a gnuplot stopped with it failed too */
+    fprintf(stderr, "railcal report: interrupted: nothing written to %s (a report there "
+                    "before is as it was)\n", dir);
+    code = rc_cli_stop_code();
+  } else if (st != RC_OK) {
     fprintf(stderr, "railcal report: %s\n", diag.msg[0] ? diag.msg : rc_status_name(st));
   } else {
     rc_report_print(res);

@@ -3,12 +3,15 @@
  * (report/rc_report_plots.c) and page (report/rc_report_html.c), the tuning
  * run (report/rc_report_tune.c), the Sobol indices (report/rc_report_sobol.c) and
  * a subset simulation (report/rc_report_rare.c). */
+#define _DEFAULT_SOURCE /* mkdtemp */
 #include "report/rc_report.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "report/rc_plot.h"
@@ -56,8 +59,16 @@ static rc_status rc_rep_open(const char *db, const rc_report_opts *o, rc_rep_par
   return st;
 }
 
-/* the streaming pass (it fills the scatter plot) and every plot */
-static rc_status rc_rep_plots(rc_rep_ctx *c, const rc_rep_parts *p, const rc_report_opts *o) {
+/* a stop asked for (Ctrl-C, kill): the report ends at the next stage */
+static rc_status rc_rep_stop_check(const rc_report_opts *o, const char *dir, rc_diag *diag) {
+  if (!o->stop || !*o->stop) return RC_OK;
+  return rc_diag_fail(diag, RC_ERR_IO, "interrupted: nothing written to %s", dir);
+}
+
+/* the streaming pass (it fills the scatter plot) and every plot, a stop checked
+ * between the groups; dir is DIR the user named (for the stop's message) */
+static rc_status rc_rep_plots(rc_rep_ctx *c, const rc_rep_parts *p, const rc_report_opts *o,
+                              const char *dir) {
   rc_status st = RC_OK;
   rc_rep_sweep *w = p->w;
   if (p->sweep && w->n > 0) {
@@ -65,13 +76,96 @@ static rc_status rc_rep_plots(rc_rep_ctx *c, const rc_rep_parts *p, const rc_rep
     if (st == RC_OK) st = rc_rep_stream(p->store, w, c->diag);
     if (st == RC_OK && w->tally) rc_rep_tally_bins(w);
     if (st == RC_OK) st = rc_rep_scatter_finish(c, w);
+    if (st == RC_OK) st = rc_rep_stop_check(o, dir, c->diag);
     if (st != RC_OK) return st;
     rc_rep_where(w);
     st = rc_rep_sweep_plots(c, w);
+    if (st == RC_OK) st = rc_rep_stop_check(o, dir, c->diag);
     if (st == RC_OK && p->sobol) st = rc_rep_sobol_plots(c, p->sobol);
+    if (st == RC_OK) st = rc_rep_stop_check(o, dir, c->diag);
     if (st != RC_OK) return st;
   }
   if (p->tune) st = rc_rep_tune_plots(c, p->tune);
+  if (st == RC_OK) st = rc_rep_stop_check(o, dir, c->diag);
+  return st;
+}
+
+/* ---- the stage: DIR/.report-XXXXXX, moved into DIR once whole ---- */
+
+/* the stage, with an empty stand-in for every script in dir someone changed
+ * (rc_plot_script_ours 0), so that a plot picks the same script name in the
+ * stage as it would in dir (NAME.new.gp beside a kept NAME.gp) */
+static rc_status rc_rep_stage_make(const char *dir, char *stage, size_t size, rc_diag *diag) {
+  snprintf(stage, size, "%s/.report-XXXXXX", dir);
+  if (!mkdtemp(stage))
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot write into directory %s: %s", dir,
+                        strerror(errno));
+  DIR *d = opendir(dir);
+  if (!d) return rc_diag_fail(diag, RC_ERR_IO, "cannot read directory %s: %s", dir, strerror(errno));
+  rc_status st = RC_OK;
+  for (struct dirent *e; st == RC_OK && (e = readdir(d)) != NULL;) {
+    size_t len = strlen(e->d_name);
+    if (e->d_name[0] == '.' || len < 4 || strcmp(e->d_name + len - 3, ".gp") != 0) continue;
+    char path[PATH_MAX + 300], in[PATH_MAX + 300];
+    snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+    if (rc_plot_script_ours(path) != 0) continue;
+    snprintf(in, sizeof in, "%s/%s", stage, e->d_name);
+    FILE *f = fopen(in, "w");
+    if (!f || fclose(f) != 0)
+      st = rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", in, strerror(errno));
+  }
+  closedir(d);
+  return st;
+}
+
+/* an empty script of the stage: a stand-in for one of dir someone changed (the
+ * scripts railcal writes are never empty: they end with its mark) */
+static bool rc_rep_stand_in(const char *stage, const char *name) {
+  size_t len = strlen(name);
+  if (len < 4 || strcmp(name + len - 3, ".gp") != 0) return false;
+  char path[PATH_MAX + 300];
+  snprintf(path, sizeof path, "%s/%s", stage, name);
+  struct stat sb;
+  return stat(path, &sb) == 0 && S_ISREG(sb.st_mode) && sb.st_size == 0;
+}
+
+/* remove the stage and everything in it */
+static void rc_rep_stage_remove(const char *stage) {
+  DIR *d = opendir(stage);
+  if (d) {
+    for (struct dirent *e; (e = readdir(d)) != NULL;) {
+      if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, "..")) continue;
+      char path[PATH_MAX + 300];
+      snprintf(path, sizeof path, "%s/%s", stage, e->d_name);
+      unlink(path);
+    }
+    closedir(d);
+  }
+  rmdir(stage);
+}
+
+/* move the stage's files into dir, the page last; the stand-ins go */
+static rc_status rc_rep_stage_commit(const char *stage, const char *dir, rc_diag *diag) {
+  DIR *d = opendir(stage);
+  if (!d) return rc_diag_fail(diag, RC_ERR_IO, "cannot read directory %s: %s", stage, strerror(errno));
+  rc_status st = RC_OK;
+  char from[PATH_MAX + 300], to[PATH_MAX + 300];
+  for (struct dirent *e; st == RC_OK && (e = readdir(d)) != NULL;) {
+    if (e->d_name[0] == '.' || !strcmp(e->d_name, "report.html")) continue;
+    snprintf(from, sizeof from, "%s/%s", stage, e->d_name);
+    if (rc_rep_stand_in(stage, e->d_name)) {
+      unlink(from);
+      continue;
+    }
+    snprintf(to, sizeof to, "%s/%s", dir, e->d_name);
+    if (rename(from, to) != 0)
+      st = rc_diag_fail(diag, RC_ERR_WRITE, "cannot move %s to %s: %s", from, to, strerror(errno));
+  }
+  closedir(d);
+  snprintf(from, sizeof from, "%s/report.html", stage);
+  snprintf(to, sizeof to, "%s/report.html", dir);
+  if (st == RC_OK && rename(from, to) != 0)
+    st = rc_diag_fail(diag, RC_ERR_WRITE, "cannot move %s to %s: %s", from, to, strerror(errno));
   return st;
 }
 
@@ -192,16 +286,30 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   rc_status st = rc_rep_open(db, o, &p, diag);
   if (st == RC_OK && !rc_gnuplot_find(gnuplot, sizeof gnuplot))
     st = rc_diag_fail(diag, RC_ERR_INTERNAL, "%s", RC_GNUPLOT_MISSING);
+  if (st == RC_OK) st = rc_rep_stop_check(o, dir, diag);
+  /* a directory this report made goes again when the report does not come */
+  struct stat sb;
+  const bool made_dir = st == RC_OK && stat(dir, &sb) != 0;
   if (st == RC_OK) st = rc_mkdir_p(dir, diag);
+  char stage[PATH_MAX];
+  stage[0] = '\0';
+  if (st == RC_OK) st = rc_rep_stage_make(dir, stage, sizeof stage, diag);
   if (st == RC_OK) {
-    rc_rep_ctx c = {p.store, dir, gnuplot, &res->plots, diag, o->exe ? o->exe : "railcal"};
+    /* every plot and the page into the stage, a stop checked between them */
+    rc_rep_ctx c = {p.store, stage, gnuplot, &res->plots, diag, o->exe ? o->exe : "railcal"};
     rc_plot_run_begin();
-    st = rc_rep_plots(&c, &p, o);
+    st = rc_rep_plots(&c, &p, o, dir);
     if (st == RC_OK) st = rc_rep_write_page(&c, &p, db, o, res);
+    /* the last moment a stop leaves dir as it was; then the files move in */
+    if (st == RC_OK) st = rc_rep_stop_check(o, dir, diag);
+    if (st == RC_OK) st = rc_rep_stage_commit(stage, dir, diag);
+    snprintf(res->html, sizeof res->html, "%s/report.html", dir);
     /* DIR holds this page's plots only: an earlier report's others go, a
      * script someone changed stays (each named on stderr) */
     if (st == RC_OK) rc_plot_dir_tidy(dir, "railcal report", stderr);
   }
+  if (stage[0]) rc_rep_stage_remove(stage);
+  if (st != RC_OK && made_dir) rmdir(dir);
   if (st == RC_OK) rc_rep_result(&p, res);
   rc_rep_sweep_free(p.w);
   rc_rep_tune_free(p.tune);

@@ -16,6 +16,7 @@
 #define RC_REPORT_H
 
 #include <limits.h>
+#include <signal.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -36,6 +37,9 @@ typedef struct rc_report_opts {
    * few thousand rows and once at the end */
   void (*progress)(void *user, uint64_t done, uint64_t total);
   void *progress_user;
+  /* set by Ctrl-C or kill (NULL: never): the report stops at its next stage (the
+   * reads, each group of plots, the page) and DIR is left as it was */
+  const volatile sig_atomic_t *stop;
 } rc_report_opts;
 
 /* what a report found and wrote */
@@ -76,7 +80,11 @@ typedef struct rc_report_result {
  * tuning run or both). Errors: RC_ERR_IO for a missing, unreadable or foreign
  * file or an unwritable dir, RC_ERR_VALUE for a database with neither a sweep nor
  * a tuning run, RC_ERR_INTERNAL when gnuplot is missing (RC_GNUPLOT_MISSING) or
- * fails (its stderr in the message). */
+ * fails (its stderr in the message). The page and plots are written into a
+ * directory of their own in dir (.report-XXXXXX) and moved into dir once all are
+ * whole: a failed or stopped report (opts->stop set before then) leaves dir as it
+ * was, an earlier report in it untouched (RC_ERR_IO, "interrupted: ..." when
+ * stopped). */
 rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts *opts,
                           rc_report_result *res, rc_diag *diag);
 

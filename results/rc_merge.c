@@ -2,6 +2,7 @@
  * writing the merged database, and the study's parameters for its summary. */
 #include "results/rc_merge.h"
 #include "results/rc_run_study.h"
+#include "results/rc_study_lines.h"
 #include "results/rc_store_impl.h"
 
 #include <errno.h>
@@ -66,6 +67,7 @@ struct rc_merge {
   rc_rows_fn progress;      /* rc_merge_set_progress (NULL: none) */
   void *progress_user;
   uint64_t rows_done, rows_total; /* of the copy, for progress */
+  const volatile sig_atomic_t *stop; /* rc_merge_set_stop (NULL: none) */
   /* the merged file from its creation until rc_merge_free or rc_merge_remove:
    * its connection holds the writer's lock for the whole merge (rows, then the
    * summary pass, which shares it), so no other writer, nor a reader without
@@ -77,6 +79,11 @@ void rc_merge_set_progress(rc_merge *m, rc_rows_fn fn, void *user) {
   m->progress = fn;
   m->progress_user = user;
 }
+
+void rc_merge_set_stop(rc_merge *m, const volatile sig_atomic_t *stop) { m->stop = stop; }
+
+/* a stop was asked for (Ctrl-C, kill) */
+static bool rc_merge_stopped(const rc_merge *m) { return m->stop && *m->stop; }
 
 /* an input's stored rows (for a progress line; 0 when they cannot be counted) */
 static uint64_t rc_merge_rows(const rc_merge_in *in) {
@@ -341,31 +348,15 @@ static bool rc_in_is_cycle(const rc_merge_in *in) {
   return in->n_inputs > 0 && !strcmp(in->key[0], RC_MERGE_CYCLE_KEY);
 }
 
-/* the text of the params dump's line "key..." (a study line: the failure set,
- * the strata), "" when the dump has none */
-static void rc_study_line(const char *dump, const char *key, char *out, size_t size) {
-  size_t k = strlen(key);
-  out[0] = '\0';
-  for (const char *l = dump; l && *l;) {
-    size_t n = strcspn(l, "\n");
-    if (n > k && strncmp(l, key, k) == 0) {
-      snprintf(out, size, "%.*s", (int)(n - k), l + k);
-      return;
-    }
-    l += n + (l[n] == '\n');
-  }
-}
-
 /* the failure sets or strata of a and b differ: why says how */
 static bool rc_study_lines_differ(const rc_merge_in *a, const rc_merge_in *b, char *why,
                                   size_t size) {
-  static const char *const keys[2] = {"failures: ", "strata: "};
-  static const char *const what[2] = {"failure set (--failures) differs",
-                                      "strata (--strata, --neyman) differ"};
-  for (int i = 0; i < 2; i++) {
+  static const char *const what[RC_STUDY_KEYS] = {"failure set (--failures) differs",
+                                                  "strata (--strata, --neyman) differ"};
+  for (int i = 0; i < RC_STUDY_KEYS; i++) {
     char la[RC_MERGE_CLIP + 8], lb[RC_MERGE_CLIP + 8];
-    rc_study_line(a->params_dump, keys[i], la, sizeof la);
-    rc_study_line(b->params_dump, keys[i], lb, sizeof lb);
+    rc_study_line(a->params_dump, (rc_study_key)i, la, sizeof la);
+    rc_study_line(b->params_dump, (rc_study_key)i, lb, sizeof lb);
     if (strcmp(la, lb) == 0) continue;
     snprintf(why, size, "the %s (%s: %s, %s: %s)", what[i], a->path,
              la[0] ? la : "the default", b->path, lb[0] ? lb : "the default");
@@ -587,7 +578,8 @@ static rc_status rc_copy_samples(sqlite3 *db, const char *out_path, rc_merge *m,
   if (rc != SQLITE_OK) goto write_fail;
   long rows = 0;
   rc = sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, NULL);
-  while (rc == SQLITE_OK) {
+  /* a stop ends the copy at the next row (the file is removed after) */
+  while (rc == SQLITE_OK && !rc_merge_stopped(m)) {
     int r = sqlite3_step(sel);
     if (r == SQLITE_DONE) break;
     if (r != SQLITE_ROW) {
@@ -716,8 +708,10 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag) {
   sqlite3 *db = store->db;
   m->rows_done = m->rows_total = 0;
   for (int k = 0; k < m->n && m->progress; k++) m->rows_total += rc_merge_rows(&m->in[k]);
-  for (int k = 0; k < m->n && st == RC_OK; k++)
+  for (int k = 0; k < m->n && st == RC_OK && !rc_merge_stopped(m); k++)
     st = rc_copy_samples(db, out_path, m, &m->in[m->order[k]], diag);
+  if (st == RC_OK && rc_merge_stopped(m))
+    st = rc_diag_fail(diag, RC_ERR_IO, "interrupted: nothing written to %s", out_path);
   if (st == RC_OK && m->progress)
     m->progress(m->progress_user, m->rows_done,
                 m->rows_total > m->rows_done ? m->rows_total : m->rows_done);
@@ -775,10 +769,9 @@ bool rc_merge_same_set(const rc_merge_info *info, const rc_params *p, const rc_s
   if (!ds) return false;
   rc_params_dump_stored(p, ds);
   /* the study's lines follow the parameters (batch/rc_sweep.c): its failure set, strata */
-  rc_study_line(info->params_dump, "failures: ", line, sizeof line);
-  if (line[0]) fprintf(ds, "failures: %s\n", line);
-  rc_study_line(info->params_dump, "strata: ", line, sizeof line);
-  if (line[0]) fprintf(ds, "strata: %s\n", line);
+  for (int k = 0; k < RC_STUDY_KEYS; k++)
+    if (rc_study_line(info->params_dump, (rc_study_key)k, line, sizeof line))
+      fprintf(ds, "%s%s\n", rc_study_prefix[k], line);
   fclose(ds);
   bool same = strcmp(dump, info->params_dump) == 0 && first + sp->n == info->n_inputs;
   free(dump);
@@ -791,8 +784,8 @@ bool rc_merge_same_set(const rc_merge_info *info, const rc_params *p, const rc_s
 /* the parameter file still gives the study's effective parameters and spreads */
 static rc_status rc_check_params(rc_merge_study *s, const rc_merge_info *info,
                                  rc_diag *diag) {
-  rc_study_line(info->params_dump, "failures: ", s->failures, sizeof s->failures);
-  rc_study_line(info->params_dump, "strata: ", s->strata, sizeof s->strata);
+  rc_study_line(info->params_dump, RC_STUDY_FAILURES, s->failures, sizeof s->failures);
+  rc_study_line(info->params_dump, RC_STUDY_STRATA, s->strata, sizeof s->strata);
   if (rc_merge_same_set(info, &s->set.p, &s->spread, 0)) return RC_OK;
   return rc_diag_fail(diag, RC_ERR_VALUE,
                       "%s (with the sweep's overrides) no longer gives the effective parameters "
@@ -815,6 +808,15 @@ rc_status rc_merge_study_sets(const rc_merge *m, const char *params, rc_merge_st
   return RC_OK;
 }
 
+/* the study the shards store (results/rc_run_study.h), every effective value
+ * bit for bit, into s */
+static rc_status rc_study_from_dump(rc_merge_study *s, const rc_merge_info *info) {
+  char failures[sizeof s->failures];
+  rc_diag d2 = {{0}};
+  return rc_run_study(info->params_dump, info->n_inputs, info->input_key, info->input_dist,
+                      &s->set, &s->spread, failures, sizeof failures, &d2);
+}
+
 rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_study *s,
                               rc_diag *diag) {
   rc_merge_info info;
@@ -823,18 +825,14 @@ rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_st
   if (st == RC_OK) st = rc_params_load(s->file, s->sets, s->n_sets, &s->set, diag);
   if (st == RC_OK) st = rc_spread_load(s->file, s->sets, s->n_sets, &s->set, &s->spread, diag);
   /* the recorded file gone (shards copied without it) or none recorded, and no
-   * --params: the study the shards store, every effective value bit for bit */
+   * --params: the study the shards store */
   s->from_dump = false;
-  if (st != RC_OK && !params) {
-    char failures[sizeof s->failures];
-    rc_diag d2 = {{0}};
-    if (rc_run_study(info.params_dump, info.n_inputs, info.input_key, info.input_dist, &s->set,
-                     &s->spread, failures, sizeof failures, &d2) == RC_OK) {
-      s->from_dump = true;
-      st = RC_OK;
-      /* the reproduce commands name a file: the recorded one, or a placeholder */
-      if (!s->file) s->file = "SWEEP.yaml";
-    }
+  s->edited = false;
+  if (st != RC_OK && !params && rc_study_from_dump(s, &info) == RC_OK) {
+    s->from_dump = true;
+    st = RC_OK;
+    /* the reproduce commands name a file: the recorded one, or a placeholder */
+    if (!s->file) s->file = "SWEEP.yaml";
   }
   if (st != RC_OK) {
     char why[sizeof diag->msg];
@@ -844,7 +842,14 @@ rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_st
                         "--params if it moved): %s; nothing was written",
                         why);
   }
-  return rc_check_params(s, &info, diag);
+  st = rc_check_params(s, &info, diag);
+  /* the recorded file edited since the run (no --params): the stored study too;
+   * a file given with --params must still give it */
+  if (st == RC_ERR_VALUE && !params && !s->from_dump && rc_study_from_dump(s, &info) == RC_OK) {
+    s->edited = true;
+    st = rc_check_params(s, &info, diag);
+  }
+  return st;
 }
 
 void rc_merge_study_free(rc_merge_study *s) {

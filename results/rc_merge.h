@@ -72,6 +72,11 @@ rc_status rc_merge_write(rc_merge *m, const char *out_path, rc_diag *diag);
  * rows copied of all the inputs' stored rows */
 void rc_merge_set_progress(rc_merge *m, rc_rows_fn fn, void *user);
 
+/* have rc_merge_write stop at the next row once *stop is set (NULL: never), as
+ * Ctrl-C or kill of the command sets it: the new file is removed and the call
+ * fails saying "interrupted: nothing written to OUT" */
+void rc_merge_set_stop(rc_merge *m, const volatile sig_atomic_t *stop);
+
 void rc_merge_free(rc_merge *m);
 
 /* the --set overrides a run row may record */
@@ -90,6 +95,9 @@ typedef struct rc_merge_study {
   bool from_dump;                        /* the recorded file could not be loaded (no --params):
                                           * the study is the shards' stored effective
                                           * parameters and inputs (results/rc_run_study.h) */
+  bool edited;                           /* the recorded file loaded but no longer gives the
+                                          * study (edited since the run; no --params): the
+                                          * study is the stored one, as with from_dump */
 } rc_merge_study;
 
 /* p (its params dump) and the spread sp are the study's effective parameters and
@@ -105,8 +113,10 @@ rc_status rc_merge_study_sets(const rc_merge *m, const char *params, rc_merge_st
                               rc_diag *diag);
 
 /* load the study's parameter file (params, or the one the first input recorded)
- * with its recorded overrides; it must still give the study's effective
- * parameters and spreads, else RC_ERR_VALUE saying so (nothing was written).
+ * with its recorded overrides; a file given as params must still give the
+ * study's effective parameters and spreads, else RC_ERR_VALUE saying so (nothing
+ * was written). The recorded file gone (from_dump) or edited since the run
+ * (edited): the study the shards store.
  * Free with rc_merge_study_free */
 rc_status rc_merge_load_study(const rc_merge *m, const char *params, rc_merge_study *s,
                               rc_diag *diag);

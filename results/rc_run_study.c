@@ -1,6 +1,7 @@
 /* rc_run_study.c - a sweep's study from its stored parameters and inputs. */
 #define _DEFAULT_SOURCE /* mkstemp */
 #include "results/rc_run_study.h"
+#include "results/rc_study_lines.h"
 
 #include <errno.h>
 #include <stdbool.h>
@@ -9,14 +10,8 @@
 #include <string.h>
 #include <unistd.h>
 
-/* a line of the dump that is no parameter: the study's failure set or strata */
-static bool rc_study_line(const char *line, size_t len, const char *key) {
-  size_t k = strlen(key);
-  return len > k && strncmp(line, key, k) == 0;
-}
-
-/* the dump without its failures: and strata: lines into a temporary file (path);
- * the failure list into failures */
+/* the dump's parameters (without its study lines, results/rc_study_lines.h) into
+ * a temporary file (path); the failure list into failures */
 static rc_status rc_dump_file(const char *dump, char *path, size_t size, char *failures,
                               size_t fsize, rc_diag *diag) {
   const char *tmp = getenv("TMPDIR");
@@ -31,16 +26,12 @@ static rc_status rc_dump_file(const char *dump, char *path, size_t size, char *f
     unlink(path);
     return rc_diag_fail(diag, RC_ERR_IO, "cannot write %s: %s", path, strerror(errno));
   }
-  failures[0] = '\0';
-  for (const char *l = dump; *l;) {
-    size_t n = strcspn(l, "\n");
-    if (rc_study_line(l, n, "failures: "))
-      snprintf(failures, fsize, "%.*s", (int)(n - strlen("failures: ")), l + strlen("failures: "));
-    else if (!rc_study_line(l, n, "strata: "))
-      fprintf(f, "%.*s\n", (int)n, l);
-    l += n + (l[n] == '\n');
-  }
-  bool bad = ferror(f) != 0;
+  /* the parameters alone: the study lines follow them */
+  rc_study_line(dump, RC_STUDY_FAILURES, failures, fsize);
+  const size_t n = rc_study_params_len(dump);
+  bool bad = fwrite(dump, 1, n, f) != n;
+  if (n > 0 && dump[n - 1] != '\n') bad |= fputc('\n', f) == EOF;
+  bad |= ferror(f) != 0;
   bad |= fclose(f) != 0;
   if (bad) {
     unlink(path);

@@ -511,6 +511,98 @@ static void test_merge_failures_and_strata(void **state) {
   want_refusal(c, out, "the strata (--strata, --neyman) differ", "neyman");
 }
 
+/* the recorded parameter file edited after the run (no --params): the summary
+ * is rebuilt from the study the shards store, one line says so, and it equals
+ * the summary merged with the file as it was; a file given with --params must
+ * still give the study */
+static void test_merge_edited_params(void **state) {
+  rc_fx *fx = *state;
+  char body[PATH_MAX + 16];
+  snprintf(body, sizeof body, "base: %s\n", SWEEP);
+  const char *file = fx_write(fx, "study.yaml", body);
+  const char *a = fx_path(fx, "a.db"), *b = fx_path(fx, "b.db");
+  const char *shard[2] = {"1/2", "2/2"}, *db[2] = {a, b};
+  for (int k = 0; k < 2; k++)
+    want_exit(RUN(fx, "batch", file, "--samples", "40", "--shard", shard[k], "--set",
+                  "controller.presync.Kp=45", "--out", db[k], "--quiet"),
+              0);
+  const char *orig = fx_path(fx, "orig.db"), *edited = fx_path(fx, "edited.db");
+  rc_cmd *c0 = RUN(fx, "merge", a, b, "--out", orig);
+  want_exit(c0, 0);
+  want_empty(c0->err);
+  /* another viscosity: the file no longer gives the shards' parameters */
+  snprintf(body, sizeof body, "base: %s\nclutch_drag:\n  mu_cd: 0.04\n", SWEEP);
+  fx_write(fx, "study.yaml", body);
+  rc_cmd *c = RUN(fx, "merge", a, b, "--out", edited);
+  want_exit(c, 0);
+  char want[PATH_MAX + 256];
+  snprintf(want, sizeof want,
+           "railcal merge: %s was edited after the run (it no longer gives the shards' "
+           "effective parameters and spreads): the summary is rebuilt from those the shards "
+           "store\n",
+           file);
+  assert_string_equal(c->err, want);
+  want_same(after_header(c0->out), after_header(c->out), "printed summary, file edited");
+  static char s1[1 << 17], s2[1 << 17];
+  const char *sql = "SELECT group_concat(section || name || stat || quote(value) || "
+                    "coalesce(text, ''), '|') FROM summary";
+  sql_text(orig, sql, s1, sizeof s1);
+  sql_text(edited, sql, s2, sizeof s2);
+  assert_true(strlen(s1) > 100);
+  assert_string_equal(s1, s2);
+  want_same(export_table(fx, orig, "samples"), export_table(fx, edited, "samples"), "samples");
+  /* the edited file named with --params: refused as before */
+  const char *out = fx_path(fx, "out.db");
+  c = RUN(fx, "merge", a, b, "--out", out, "--params", file);
+  want_refusal(c, out, "no longer gives the effective parameters and spreads", file);
+}
+
+/* merge stopped by Ctrl-C or kill (RAILCAL_TEST_SIGNAL=SIG@ROWS: once 4096 of
+ * the 5000 rows are copied, before the first, or after the last): exit 130
+ * (143), one line, no --out (nor -wal, -shm) left in the directory */
+static void test_merge_interrupted(void **state) {
+  rc_fx *fx = *state;
+  const char *a = fx_path(fx, "a.db"), *b = fx_path(fx, "b.db");
+  const char *shard[2] = {"1/2", "2/2"}, *db[2] = {a, b};
+  for (int k = 0; k < 2; k++)
+    want_exit(RUN(fx, "batch", SWEEP, "--samples", "5000", "--shard", shard[k], "--out", db[k],
+                  "--quiet"),
+              0);
+  char *before = fx_listing(fx->dir);
+  assert_non_null(before);
+  const char *out = fx_path(fx, "m.db");
+  char want[PATH_MAX + 64];
+  snprintf(want, sizeof want, "railcal merge: interrupted: nothing written to %s\n", out);
+  static const struct {
+    int sig, code;
+    long rows;
+  } at[3] = {{SIGINT, 130, 4096}, {SIGTERM, 143, 0}, {SIGINT, 130, 5000}};
+  for (int k = 0; k < 3; k++) {
+    rc_cmd *c = fx_run_raise(fx, (const char *const[]){"merge", a, b, "--out", out, NULL},
+                             at[k].sig, at[k].rows);
+    want_exit(c, at[k].code);
+    assert_string_equal(c->out, "");
+    assert_string_equal(c->err, want);
+    char *left = fx_listing(fx->dir);
+    assert_string_equal(left, before);
+    free(left);
+  }
+  /* past the last row the seam changes nothing: merged, 5000 rows */
+  rc_cmd *c = fx_run_raise(fx, (const char *const[]){"merge", a, b, "--out", out, NULL}, SIGINT,
+                           6000);
+  want_exit(c, 0);
+  char n[32];
+  sql_text(out, "SELECT count(*) FROM samples", n, sizeof n);
+  assert_string_equal(n, "5000");
+  /* a seam that is no SIG@ROWS: bad input */
+  assert_int_equal(setenv("RAILCAL_TEST_SIGNAL", "2", 1), 0);
+  c = RUN(fx, "merge", a, b, "--out", fx_path(fx, "x.db"));
+  unsetenv("RAILCAL_TEST_SIGNAL");
+  want_exit(c, 2);
+  want_has(c->err, "railcal merge: RAILCAL_TEST_SIGNAL=2: expected SIG@JOB");
+  free(before);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_merge_equals_one_run, fx_setup, fx_teardown),
@@ -519,6 +611,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_merge_keep_failures, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_merge_options_and_params, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_merge_failures_and_strata, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_merge_edited_params, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_merge_interrupted, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

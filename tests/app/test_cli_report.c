@@ -399,6 +399,91 @@ static void test_plot_interrupted(void **state) {
   }
 }
 
+/* a file's bytes equal the text kept of it */
+static void want_same_file(const char *path, const char *kept, const char *what) {
+  char *now = read_text(path);
+  assert_non_null(now);
+  want_same_at(kept, now, what, __FILE__, __LINE__);
+  free(now);
+}
+
+/* report stopped by Ctrl-C or kill: exit 130 (143), one line, DIR as it was (the
+ * earlier report's names, page and plots byte for byte; no stage left), or no
+ * DIR when the report would have made it. Stopped once the row reads are done
+ * (RAILCAL_TEST_SIGNAL=SIG@ROWS: the scatter plot is then drawn), and by a
+ * gnuplot that signals railcal as it starts (RAILCAL_GNUPLOT: a real signal from
+ * another process while the report runs) */
+static void test_report_stopped(void **state) {
+  rc_fx *fx = *state;
+  char db[PATH_MAX], dir[PATH_MAX], p[PATH_MAX + 64];
+  in_dir(fx, "st.db", db);
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", "300", "--out", db, "--quiet"), 0);
+  in_dir(fx, "strep", dir);
+  want_exit(RUN(fx, "report", db, "--out", dir), 0);
+  char *names = fx_listing(dir);
+  snprintf(p, sizeof p, "%s/report.html", dir);
+  char *page = read_text(p);
+  char png[PATH_MAX + 64];
+  snprintf(png, sizeof png, "%s/t_engage_vs_input.dat", dir);
+  char *dat = read_text(png);
+  assert_non_null(names);
+  assert_non_null(page);
+  assert_non_null(dat);
+  char want[PATH_MAX + 128];
+  snprintf(want, sizeof want,
+           "railcal report: interrupted: nothing written to %s (a report there before is as "
+           "it was)\n",
+           dir);
+  /* both passes read (2 x 300 row reads): SIGINT, a new title and fewer points */
+  rc_cmd *c = fx_run_raise(fx, (const char *const[]){"report", db, "--out", dir, "--title", "new",
+                                                     "--max-points", "10", NULL},
+                           SIGINT, 600);
+  want_exit(c, 130);
+  assert_string_equal(c->err, want);
+  want_empty(c->out);
+  char *left = fx_listing(dir);
+  assert_string_equal(left, names);
+  free(left);
+  want_same_file(p, page, "report.html after a stopped report");
+  want_same_file(png, dat, "t_engage_vs_input.dat after a stopped report");
+  /* SIGTERM from gnuplot's start: 143, the same */
+  char gp[PATH_MAX + 64], script[PATH_MAX + 128];
+  const char *real = getenv("RAILCAL_GNUPLOT");
+  snprintf(script, sizeof script, "#!/bin/sh\nkill -TERM $PPID\nexec %s \"$@\"\n",
+           real && real[0] ? real : "gnuplot");
+  snprintf(gp, sizeof gp, "%s", fx_write(fx, "gnuplot-term.sh", script));
+  assert_int_equal(chmod(gp, 0755), 0);
+  assert_int_equal(setenv("RAILCAL_GNUPLOT", gp, 1), 0);
+  c = RUN(fx, "report", db, "--out", dir, "--title", "new");
+  want_exit(c, 143);
+  assert_string_equal(c->err, want);
+  left = fx_listing(dir);
+  assert_string_equal(left, names);
+  free(left);
+  want_same_file(p, page, "report.html after a killed report");
+  /* a new directory: not left behind */
+  char fresh[PATH_MAX];
+  in_dir(fx, "fresh", fresh);
+  c = RUN(fx, "report", db, "--out", fresh);
+  if (real) setenv("RAILCAL_GNUPLOT", real, 1);
+  else unsetenv("RAILCAL_GNUPLOT");
+  want_exit(c, 143);
+  assert_int_not_equal(access(fresh, F_OK), 0);
+  /* the seam before the first read, and past the last (the report is written) */
+  c = fx_run_raise(fx, (const char *const[]){"report", db, "--out", fresh, NULL}, SIGTERM, 0);
+  want_exit(c, 143);
+  assert_int_not_equal(access(fresh, F_OK), 0);
+  c = fx_run_raise(fx, (const char *const[]){"report", db, "--out", dir, NULL}, SIGINT, 601);
+  want_exit(c, 0);
+  left = fx_listing(dir);
+  assert_string_equal(left, names);
+  free(left);
+  want_same_file(p, page, "report.html written again");
+  free(dat);
+  free(page);
+  free(names);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_report_of_sweep, fx_setup, teardown),
@@ -409,6 +494,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_interrupted, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_stratified, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_plot_interrupted, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_stopped, fx_setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
