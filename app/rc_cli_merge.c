@@ -51,10 +51,14 @@ static const char rc_merge_usage[] =
     "                 takes 2 s: a live line on a terminal, else a line every 10 s)\n"
     "  -h, --help     this text\n"
     "\n"
+    "The summary is rebuilt from the recorded parameter file; when it is gone, or was\n"
+    "edited after the run (and no --params is given), from the effective parameters\n"
+    "and spreads the shards store (one line on stderr says so). Ctrl-C or SIGTERM\n"
+    "stops the merge and removes --out (exit 130 / 143).\n"
     "exit codes: 0 merged, 2 refused (different studies, a shard twice, overlapping or\n"
     "missing samples, a file that is not a railcal results database or is damaged:\n"
     "the message names the file and what differs; nothing is written), 1 a failure\n"
-    "while writing.\n";
+    "while writing, 130 / 143 stopped (nothing written).\n";
 
 #define RC_MERGE_MAX_FILES 4096
 

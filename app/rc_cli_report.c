@@ -56,9 +56,12 @@ static const char rc_report_usage[] =
     "another executable. The database is only read, also while a sweep still writes it.\n"
     "Once reading the samples has taken 2 s, a progress line with rate and ETA goes to\n"
     "stderr (redrawn on a terminal, else a line every 10 s), as export and merge do.\n"
+    "The page and plots are written into DIR/.report-XXXXXX and moved into DIR once\n"
+    "all are whole: a failed report, or one stopped by Ctrl-C or SIGTERM (exit 130 /\n"
+    "143), leaves DIR as it was, an earlier report in it untouched.\n"
     "exit codes: 0 the report was written; 2 bad input (a missing or unreadable file,\n"
     "not a railcal database, an unknown option, an unwritable DIR); 1 an internal\n"
-    "failure (gnuplot missing or failing: the message says which).\n";
+    "failure (gnuplot missing or failing: the message says which); 130 / 143 stopped.\n";
 
 static const rc_cli_opt rc_plot_cli_opts[] = {
     RC_CLI_VALUE("--out", "DIR"),
