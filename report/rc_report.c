@@ -97,9 +97,11 @@ static rc_status rc_rep_plots(rc_rep_ctx *c, const rc_rep_parts *p, const rc_rep
  * stage as it would in dir (NAME.new.gp beside a kept NAME.gp) */
 static rc_status rc_rep_stage_make(const char *dir, char *stage, size_t size, rc_diag *diag) {
   snprintf(stage, size, "%s/.report-XXXXXX", dir);
-  if (!mkdtemp(stage))
+  if (!mkdtemp(stage)) {
+    stage[0] = '\0'; /* none made: nothing to remove */
     return rc_diag_fail(diag, RC_ERR_IO, "cannot write into directory %s: %s", dir,
                         strerror(errno));
+  }
   DIR *d = opendir(dir);
   if (!d) return rc_diag_fail(diag, RC_ERR_IO, "cannot read directory %s: %s", dir, strerror(errno));
   rc_status st = RC_OK;
@@ -144,24 +146,37 @@ static void rc_rep_stage_remove(const char *stage) {
   rmdir(stage);
 }
 
-/* move the stage's files into dir, the page last; the stand-ins go */
+/* move the stage's files into dir, the page last; the stand-ins go. The names
+ * are read first: no entry is renamed away while the directory is read */
 static rc_status rc_rep_stage_commit(const char *stage, const char *dir, rc_diag *diag) {
   DIR *d = opendir(stage);
   if (!d) return rc_diag_fail(diag, RC_ERR_IO, "cannot read directory %s: %s", stage, strerror(errno));
+  char (*names)[256] = NULL;
+  size_t n = 0, cap = 0;
   rc_status st = RC_OK;
-  char from[PATH_MAX + 300], to[PATH_MAX + 300];
   for (struct dirent *e; st == RC_OK && (e = readdir(d)) != NULL;) {
     if (e->d_name[0] == '.' || !strcmp(e->d_name, "report.html")) continue;
-    snprintf(from, sizeof from, "%s/%s", stage, e->d_name);
-    if (rc_rep_stand_in(stage, e->d_name)) {
+    if (n == cap) {
+      cap = cap ? 2 * cap : 64;
+      void *more = realloc(names, cap * sizeof *names);
+      if (!more) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory moving the report into %s", dir);
+      else names = more;
+    }
+    if (st == RC_OK) snprintf(names[n++], sizeof names[0], "%s", e->d_name);
+  }
+  closedir(d);
+  char from[PATH_MAX + 300], to[PATH_MAX + 300];
+  for (size_t i = 0; st == RC_OK && i < n; i++) {
+    snprintf(from, sizeof from, "%s/%s", stage, names[i]);
+    if (rc_rep_stand_in(stage, names[i])) {
       unlink(from);
       continue;
     }
-    snprintf(to, sizeof to, "%s/%s", dir, e->d_name);
+    snprintf(to, sizeof to, "%s/%s", dir, names[i]);
     if (rename(from, to) != 0)
       st = rc_diag_fail(diag, RC_ERR_WRITE, "cannot move %s to %s: %s", from, to, strerror(errno));
   }
-  closedir(d);
+  free(names);
   snprintf(from, sizeof from, "%s/report.html", stage);
   snprintf(to, sizeof to, "%s/report.html", dir);
   if (st == RC_OK && rename(from, to) != 0)
