@@ -558,8 +558,9 @@ static void test_merge_edited_params(void **state) {
 }
 
 /* merge stopped by Ctrl-C or kill (RAILCAL_TEST_SIGNAL=SIG@ROWS: once 4096 of
- * the 5000 rows are copied, before the first, or after the last): exit 130
- * (143), one line, no --out (nor -wal, -shm) left in the directory */
+ * the 5000 rows are copied, before the first, or after the last; a drive-cycle
+ * study's shards after their rows): exit 130 (143), one line, nothing on stdout,
+ * no --out (nor -wal, -shm) left in the directory */
 static void test_merge_interrupted(void **state) {
   rc_fx *fx = *state;
   const char *a = fx_path(fx, "a.db"), *b = fx_path(fx, "b.db");
@@ -587,6 +588,30 @@ static void test_merge_interrupted(void **state) {
     assert_string_equal(left, before);
     free(left);
   }
+  /* a drive-cycle study's shards: the same, before its answers are printed */
+  static const char trace[] = "t_s,v_kmh\n0,0\n1,50\n2,50\n3,50\n4,40\n5,30\n6,20\n7,10\n";
+  fx_write(fx, "stop_trace.csv", trace);
+  const char *cyc = fx_write_thesis(fx, "stop_cycle.yaml",
+                                    "cycle:\n  speed: stop_trace.csv\n"
+                                    "controller: {mode: supervisor}\n"
+                                    "spread:\n  scenario.z: uniform(-pitch/2, pitch/2)\n");
+  const char *ca = fx_path(fx, "ca.db"), *cb = fx_path(fx, "cb.db");
+  want_exit(RUN(fx, "cycle", cyc, "--vehicles", "4", "--seed", "7", "--shard", "1/2", "--out", ca,
+                "--quiet"),
+            0);
+  want_exit(RUN(fx, "cycle", cyc, "--vehicles", "4", "--seed", "7", "--shard", "2/2", "--out", cb,
+                "--quiet"),
+            0);
+  char *cycle_before = fx_listing(fx->dir);
+  rc_cmd *cc = fx_run_raise(fx, (const char *const[]){"merge", ca, cb, "--out", out, NULL},
+                            SIGTERM, 1);
+  want_exit(cc, 143);
+  assert_string_equal(cc->out, "");
+  assert_string_equal(cc->err, want);
+  char *cycle_left = fx_listing(fx->dir);
+  assert_string_equal(cycle_left, cycle_before);
+  free(cycle_left);
+  free(cycle_before);
   /* past the last row the seam changes nothing: merged, 5000 rows */
   rc_cmd *c = fx_run_raise(fx, (const char *const[]){"merge", a, b, "--out", out, NULL}, SIGINT,
                            6000);
