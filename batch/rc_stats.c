@@ -237,6 +237,26 @@ void rc_rate_ci(long k, long n, double *rate, double *lo, double *hi) {
   rc_wilson(k, n, RC_Z95, lo, hi);
 }
 
+void rc_wilson_share(double p, double n, double z, double *lo, double *hi) {
+  const double z2 = z * z, denom = 1.0 + z2 / n;
+  const double centre = (p + z2 / (2.0 * n)) / denom;
+  const double half = z * sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n)) / denom;
+  *lo = p <= 0.0 ? 0.0 : fmax(0.0, centre - half);
+  *hi = p >= 1.0 ? 1.0 : fmin(1.0, centre + half);
+}
+
+void rc_rate_ci_weighted(double wk, double wn, double wsq, double *rate, double *lo,
+                         double *hi) {
+  if (!(wn > 0.0) || !(wsq > 0.0)) {
+    *rate = NAN;
+    *lo = 0.0;
+    *hi = 1.0;
+    return;
+  }
+  *rate = wk / wn;
+  rc_wilson_share(*rate, wn * wn / wsq, RC_Z95, lo, hi);
+}
+
 /* ---- quantiles and summaries ---- */
 
 int rc_cmp_double(const void *a, const void *b) {
@@ -311,6 +331,84 @@ void rc_describe_values(double *v, size_t n, rc_describe *out) {
     ss += d * d;
   }
   out->sd = m > 1 ? sqrt(ss / (double)(m - 1)) : NAN;
+}
+
+/* the weighted type-7 quantile of sorted values x[0 .. m) at positions pos[]
+ * (ascending, pos[0] = 0, pos[m-1] = 1) */
+static double rc_quantile_positions(const double *x, const double *pos, size_t m, double p) {
+  if (m == 0 || isnan(p)) return NAN;
+  if (p <= 0.0 || m == 1) return x[0];
+  if (p >= 1.0) return x[m - 1];
+  /* the first position above p, by bisection */
+  size_t a = 0, b = m - 1;
+  while (b - a > 1) {
+    size_t c = a + (b - a) / 2;
+    if (pos[c] <= p) a = c;
+    else b = c;
+  }
+  const double span = pos[b] - pos[a];
+  const double frac = span > 0.0 ? (p - pos[a]) / span : 0.0;
+  return x[a] + frac * (x[b] - x[a]);
+}
+
+bool rc_describe_weighted(const double *v, const double *w, size_t n, rc_describe *out) {
+  double *x = malloc(n * sizeof *x + 1);
+  size_t *idx = malloc(n * sizeof *idx + 1);
+  if (!x || !idx) {
+    free(x);
+    free(idx);
+    return false;
+  }
+  size_t m = 0;
+  for (size_t i = 0; i < n; i++)
+    if (isfinite(v[i]) && w[i] > 0.0) {
+      x[m] = v[i];
+      idx[m++] = i;
+    }
+  rc_sort(x, idx, m);
+  /* sums of the weights, mean, then the centred sum of squares */
+  double sw = 0.0, sw2 = 0.0, swx = 0.0;
+  for (size_t i = 0; i < m; i++) {
+    const double wi = w[idx[i]];
+    sw += wi;
+    sw2 += wi * wi;
+    swx += wi * x[i];
+  }
+  out->n = (long)m;
+  out->mean = m ? swx / sw : NAN;
+  double ss = 0.0;
+  for (size_t i = 0; i < m; i++) {
+    const double d = x[i] - out->mean;
+    ss += w[idx[i]] * d * d;
+  }
+  const double n_eff = m ? sw * sw / sw2 : 0.0;
+  out->sd = n_eff > 1.0 ? sqrt(ss / sw * n_eff / (n_eff - 1.0)) : NAN;
+  out->min = m ? x[0] : NAN;
+  out->max = m ? x[m - 1] : NAN;
+  /* each value at the midpoint of its weight, rescaled to [0, 1] (the positions
+   * replace the indices: every weight has been read) */
+  double *pos = (double *)idx;
+  _Static_assert(sizeof(double) == sizeof(size_t), "positions overwrite the indices");
+  if (m > 1) {
+    double c = 0.0, first = 0.0, last = 0.0;
+    for (size_t i = 0; i < m; i++) {
+      const double wi = w[idx[i]], mid = c + 0.5 * wi;
+      c += wi;
+      if (i == 0) first = mid;
+      if (i + 1 == m) last = mid;
+      pos[i] = mid;
+    }
+    for (size_t i = 0; i < m; i++) pos[i] = (pos[i] - first) / (last - first);
+    pos[0] = 0.0;
+    pos[m - 1] = 1.0;
+  } else if (m == 1) {
+    pos[0] = 0.0;
+  }
+  for (int q = 0; q < 7; q++)
+    *rc_describe_field(out, q) = rc_quantile_positions(x, pos, m, rc_describe_p[q]);
+  free(x);
+  free(idx);
+  return true;
 }
 
 /* ---- Spearman rank correlation ---- */
@@ -422,4 +520,45 @@ void rc_class_percentile(const double *rank, const bool *in_class, size_t n, dou
   *k = m;
   *mean = m ? sum / (double)m : NAN;
   *z = m ? (*mean - 0.5) * sqrt(12.0 * (double)m) : NAN;
+}
+
+void rc_weighted_percentiles(const double *x, const double *w, size_t n, double *pct,
+                             void *scratch) {
+  double *work = scratch;
+  size_t *idx = (size_t *)(work + 3 * n);
+  double W = 0.0;
+  for (size_t i = 0; i < n; i++) {
+    work[i] = x[i];
+    idx[i] = i;
+    W += w[i];
+  }
+  rc_sort(work, idx, n);
+  /* a run of equal values [a, b): the weight below it plus half its own */
+  double below = 0.0;
+  for (size_t a = 0; a < n;) {
+    size_t b = a + 1;
+    double g = w[idx[a]];
+    while (b < n && work[b] == work[a]) g += w[idx[b++]];
+    const double f = W > 0.0 ? (below + 0.5 * g) / W : NAN;
+    for (size_t k = a; k < b; k++) pct[idx[k]] = f;
+    below += g;
+    a = b;
+  }
+}
+
+void rc_class_percentile_weighted(const double *pct, const double *w, const bool *in_class,
+                                  size_t n, double *mean, double *z, long *k, double *k_eff) {
+  double sw = 0.0, sw2 = 0.0, swp = 0.0;
+  long m = 0;
+  for (size_t i = 0; i < n; i++)
+    if (in_class[i] && w[i] > 0.0) {
+      sw += w[i];
+      sw2 += w[i] * w[i];
+      swp += w[i] * pct[i];
+      m++;
+    }
+  *k = m;
+  *k_eff = m ? sw * sw / sw2 : NAN;
+  *mean = m ? swp / sw : NAN;
+  *z = m ? (*mean - 0.5) * sqrt(12.0 * *k_eff) : NAN;
 }

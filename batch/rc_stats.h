@@ -32,6 +32,20 @@ void rc_wilson(long k, long n, double z, double *lo, double *hi);
  * one way every rate of a sweep is figured (summary, bins, report) */
 void rc_rate_ci(long k, long n, double *rate, double *lo, double *hi);
 
+/* Wilson score interval of a share p of n samples at normal quantile z, n need
+ * not be whole (an effective sample size): centre (p + z^2/2n)/(1 + z^2/n),
+ * half-width z sqrt(p(1-p)/n + z^2/4n^2)/(1 + z^2/n); its lower end is above 0
+ * whenever p > 0. rc_wilson(k, n) is this at p = k/n up to rounding */
+void rc_wilson_share(double p, double n, double z, double *lo, double *hi);
+
+/* a weighted rate (the strata weights of a stratified sweep): wk the weight of
+ * the events, wn of all the samples, wsq the sum of their squared weights. The
+ * rate wk/wn (NaN for wn = 0, interval [0, 1]) with the 95 % Wilson interval of
+ * Kish's effective sample size n_eff = wn^2/wsq (the ratio estimator's variance
+ * p(1-p) wsq/wn^2 when every sample has the same variance p(1-p)); with equal
+ * weights n_eff = n and the interval is rc_rate_ci's */
+void rc_rate_ci_weighted(double wk, double wn, double wsq, double *rate, double *lo, double *hi);
+
 /* summary of a metric over the samples where it is defined */
 typedef struct rc_describe {
   long n;                       /* finite values */
@@ -63,6 +77,18 @@ void rc_describe_tally(const rc_tally *t, int k, rc_describe *d);
  * buffer of 24 bytes a value), above in place (O(n log n), no allocation) */
 void rc_describe_values(double *v, size_t n, rc_describe *out);
 
+/* describe the finite values of v with weights w (a stratified sweep's: stratum
+ * probability / samples drawn in it; rows of weight 0 are left out). n, min and
+ * max are of the values; mean = sum w x / sum w; sd = sqrt(sum w (x - mean)^2 /
+ * sum w * n_eff/(n_eff - 1)), n_eff = (sum w)^2 / sum w^2 (Kish: the sample sd
+ * at equal weights; NaN when n_eff <= 1); quantiles: the weighted Hyndman-Fan
+ * type 7, the i-th smallest value x_i at the midpoint of its weight
+ * m_i = w_1 + .. + w_(i-1) + w_i/2, rescaled so that x_1 sits at 0 and x_n at 1,
+ * p_i = (m_i - m_1)/(m_n - m_1), linear between (equal weights: p_i = (i-1)/(n-1),
+ * rc_quantile_sorted's type 7). v and w are not changed; false when out of
+ * memory (16 bytes a value) */
+bool rc_describe_weighted(const double *v, const double *w, size_t n, rc_describe *out);
+
 /* Spearman rank correlation of pairs (x[i], y[i]) with average ranks for ties;
  * pairs where either is NaN are skipped; NaN when fewer than 3 pairs remain or a
  * variable is constant. scratch holds 3*n doubles + n size_t (rc_spearman_scratch) */
@@ -89,5 +115,22 @@ void rc_ranks(const double *x, size_t n, double *rank, void *scratch);
  * rc_ranks; in_class[i] marks the class; k its size. NaN when k = 0 */
 void rc_class_percentile(const double *rank, const bool *in_class, size_t n, double *mean,
                          double *z, long *k);
+
+/* the weighted mid-percentile of every value: pct[i] = (W(x < x_i) + W(x = x_i)/2) / W
+ * with W the weights' sum (equal weights: (rank - 1/2)/n, the percentile
+ * rc_class_percentile takes from the average ranks). x without NaN; scratch
+ * as for rc_ranks (rc_spearman_scratch(n)) */
+void rc_weighted_percentiles(const double *x, const double *w, size_t n, double *pct,
+                             void *scratch);
+
+/* rc_class_percentile with weights: the class's weighted mean of pct[] (from
+ * rc_weighted_percentiles), sum w pct / sum w over the class, and its z score
+ * (mean - 1/2) sqrt(12 k_eff) with Kish's effective class size
+ * k_eff = (sum w)^2 / sum w^2: the variance of a weighted mean of independent
+ * uniform percentiles (1/12 each) under "the class sits anywhere". A weighted
+ * Mann-Whitney statistic for large n; at equal weights it is the plain one.
+ * NaN when the class is empty; k its size (samples), k_eff into *k_eff */
+void rc_class_percentile_weighted(const double *pct, const double *w, const bool *in_class,
+                                  size_t n, double *mean, double *z, long *k, double *k_eff);
 
 #endif

@@ -22,17 +22,6 @@ static double rc_strata_ac_var(long k, long n, int K) {
   return pt * (1.0 - pt) / nt;
 }
 
-/* the Wilson score interval of a share p of n_eff samples (n_eff need not be
- * whole): centre (p + z^2/2n) / (1 + z^2/n), half-width z sqrt(p(1-p)/n +
- * z^2/4n^2) / (1 + z^2/n); its lower end is above 0 whenever p > 0 */
-static void rc_strata_score(double p, double n_eff, double *lo, double *hi) {
-  const double z = RC_Z95, z2 = z * z, denom = 1.0 + z2 / n_eff;
-  const double centre = (p + z2 / (2.0 * n_eff)) / denom;
-  const double half = z * sqrt(p * (1.0 - p) / n_eff + z2 / (4.0 * n_eff * n_eff)) / denom;
-  *lo = p <= 0.0 ? 0.0 : fmax(0.0, centre - half);
-  *hi = p >= 1.0 ? 1.0 : fmin(1.0, centre + half);
-}
-
 /* the estimate of one rate from the counts k[s] of n[s] (every n[s] > 0) of K
  * strata of equal probability: the score interval of p with the effective
  * sample size n / deff, deff = var / var_plain (the strata's design effect,
@@ -53,7 +42,19 @@ static void rc_strata_rate_from(int K, const long *n, const long *k, rc_strata_r
    * var_ref/Var is the samples plain sampling would need (Kish's design effect) */
   const double z2 = RC_Z95 * RC_Z95, nt = (double)total + z2, pt = (p * (double)total + 0.5 * z2) / nt;
   r->n_eff = (double)total * (pt * (1.0 - pt) / nt) / var;
-  rc_strata_score(p, r->n_eff, &r->lo, &r->hi);
+  rc_wilson_share(p, r->n_eff, RC_Z95, &r->lo, &r->hi);
+  /* a thin stratum that holds most of the estimate with few events: the
+   * interval is not to be trusted (docs/rare.md, tests/batch/test_strata.c) */
+  r->thin = -1;
+  for (int s = 0; s < K && k_all > 0; s++) {
+    const bool thin = (double)n[s] * K < 0.5 * (double)total;
+    const bool few = k[s] > 0 && k[s] < RC_STRATA_FEW;
+    if (thin && few && w * (double)k[s] / (double)n[s] > 0.5 * p) {
+      r->thin = s;
+      r->thin_events = k[s];
+      r->thin_n = n[s];
+    }
+  }
   rc_wilson(k_all, total, RC_Z95, &r->plain_lo, &r->plain_hi);
   r->k = k_all;
 }
@@ -62,6 +63,7 @@ void rc_strata_estimate(const rc_sampler *p, const double *idx, const rc_outcome
                         rc_strata_est *e) {
   memset(e, 0, sizeof *e);
   e->K = p->strata;
+  long (*count)[RC_STRATA_MAX] = e->outcome_count;
   for (size_t i = 0; i < n; i++) {
     int s = rc_sampler_stratum(p, (uint64_t)idx[i]);
     if (s < 0 || !rc_outcome_is_simulated(o[i])) continue;
@@ -69,16 +71,20 @@ void rc_strata_estimate(const rc_sampler *p, const double *idx, const rc_outcome
     e->total++;
     e->fail[s] += rc_outcome_is_failure(o[i]);
     e->block[s] += o[i] == RC_OUTCOME_BLOCKOUT;
+    count[o[i]][s]++;
   }
   e->complete = e->K > 0;
   for (int s = 0; s < e->K; s++) e->complete = e->complete && e->n[s] > 0;
   if (!e->complete) {
-    rc_strata_rate none = {NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, 0};
+    rc_strata_rate none = {NAN, NAN, NAN, NAN, NAN, NAN, NAN, NAN, 0, -1, 0, 0};
     e->failure = e->blockout = none;
+    for (int c = 0; c < RC_OUTCOME_COUNT_; c++) e->outcome[c] = none;
     return;
   }
   rc_strata_rate_from(e->K, e->n, e->fail, &e->failure);
   rc_strata_rate_from(e->K, e->n, e->block, &e->blockout);
+  /* every failure outcome's own stratified rate (failure_by_outcome) */
+  for (int c = 0; c < RC_OUTCOME_COUNT_; c++) rc_strata_rate_from(e->K, e->n, count[c], &e->outcome[c]);
 }
 
 rc_status rc_strata_neyman(int K, const long *n_pilot, const long *f_pilot, uint64_t N,
@@ -148,8 +154,8 @@ rc_status rc_strata_from_store(rc_store *store, const rc_sampler *p, rc_strata_e
   return st;
 }
 
-rc_status rc_strata_from_line(rc_store *store, const char *line, uint64_t seed, uint64_t n,
-                              int dims, rc_strata_est *e, rc_diag *diag) {
+rc_status rc_strata_sampler_from_line(const char *line, uint64_t seed, uint64_t n, int dims,
+                                      rc_sampler *sp, bool *neyman_out, rc_diag *diag) {
   uint64_t n_k[RC_STRATA_MAX];
   char *end = NULL;
   errno = 0;
@@ -171,9 +177,17 @@ rc_status rc_strata_from_line(rc_store *store, const char *line, uint64_t seed, 
                         "the stored study line \"strata: %s\": expected K (1 .. %d) or "
                         "\"K neyman n_1,...,n_K\"",
                         line, RC_STRATA_MAX);
+  *neyman_out = neyman;
+  rc_status st = rc_sampler_init(sp, RC_PLAN_STRATIFIED, seed, n, dims, diag);
+  if (st == RC_OK) st = rc_sampler_stratify(sp, (int)K, neyman ? n_k : NULL, diag);
+  return st;
+}
+
+rc_status rc_strata_from_line(rc_store *store, const char *line, uint64_t seed, uint64_t n,
+                              int dims, rc_strata_est *e, rc_diag *diag) {
   rc_sampler sp;
-  rc_status st = rc_sampler_init(&sp, RC_PLAN_STRATIFIED, seed, n, dims, diag);
-  if (st == RC_OK) st = rc_sampler_stratify(&sp, (int)K, neyman ? n_k : NULL, diag);
+  bool neyman = false;
+  rc_status st = rc_strata_sampler_from_line(line, seed, n, dims, &sp, &neyman, diag);
   if (st == RC_OK) st = rc_strata_from_store(store, &sp, e, diag);
   e->neyman = neyman;
   return st;
@@ -206,7 +220,12 @@ static void rc_strata_line(const char *name, const rc_strata_rate *r, bool neyma
           !neyman && rc_strata_wider(r)
               ? "\n                 (wider than the plain Wilson interval above: with "
                 "proportional strata read that one)"
-              : "");
+              : "");  if (r->thin >= 0)
+    fprintf(out, "                 (do not trust this interval: stratum %d holds %ld of the "
+                 "events in only %ld samples, under half its proportional share, and makes "
+                 "most of the estimate; it may cover the true rate far less than 95 %% of the "
+                 "time: sample that stratum more, docs/rare.md)\n",
+            r->thin + 1, r->thin_events, r->thin_n);
 }
 
 void rc_strata_print(const rc_strata_est *e, FILE *out) {
@@ -239,6 +258,9 @@ void rc_strata_json(const rc_strata_est *e, FILE *out) {
     fputs("], \"interval\": \"score_deff\", \"n_eff\": ", out);
     rc_json_number(out, r[k]->n_eff);
     fprintf(out, ", \"wider_than_plain\": %s", rc_strata_wider(r[k]) ? "true" : "false");
+    /* a thin stratum holds most of the estimate: the interval may under-cover */
+    fprintf(out, ", \"trusted\": %s", r[k]->thin >= 0 ? "false" : "true");
+    if (r[k]->thin >= 0) fprintf(out, ", \"thin_stratum\": %d", r[k]->thin + 1);
     fputs(", \"var_plain\": ", out);
     rc_json_number(out, r[k]->var_plain);
     fputs(", \"variance_removed\": ", out);

@@ -44,7 +44,15 @@ typedef struct rc_strata_rate {
                           plain Monte-Carlo would need for the same variance */
   double plain_lo, plain_hi; /* the plain Wilson interval of k of n (the summary's) */
   long k;              /* the events (failures or block-outs) over all strata */
+  int thin;            /* a stratum of under half its proportional share of the
+                          samples (n_k K < n/2) whose 1 .. RC_STRATA_FEW - 1 events
+                          make more than half of p: the interval may under-cover
+                          (docs/rare.md); -1 none */
+  long thin_events, thin_n;  /* that stratum's events and samples */
 } rc_strata_rate;
+
+/* fewer events than this in a thin stratum make its interval untrustworthy */
+#define RC_STRATA_FEW 10
 
 typedef struct rc_strata_est {
   int K;                           /* strata */
@@ -56,6 +64,9 @@ typedef struct rc_strata_est {
   bool neyman;                     /* the allocation was not proportional (set by the
                                       caller: the plain rates are then biased) */
   rc_strata_rate failure, blockout;
+  long outcome_count[RC_OUTCOME_COUNT_][RC_STRATA_MAX];  /* simulated samples per
+                                                            outcome and stratum */
+  rc_strata_rate outcome[RC_OUTCOME_COUNT_];  /* each outcome's stratified rate */
 } rc_strata_est;
 
 /* the estimate from the committed samples idx[0 .. n) with outcomes o[] of a
@@ -90,6 +101,11 @@ rc_status rc_strata_from_store(struct rc_store *store, const rc_sampler *p, rc_s
  * merge` rebuilds the summary with. RC_ERR_VALUE when the line is malformed */
 rc_status rc_strata_from_line(struct rc_store *store, const char *line, uint64_t seed, uint64_t n,
                               int dims, rc_strata_est *e, rc_diag *diag);
+
+/* the stratified sampler of a stored study line (as rc_strata_from_line reads
+ * it) into sp, and whether it is a Neyman allocation */
+rc_status rc_strata_sampler_from_line(const char *line, uint64_t seed, uint64_t n, int dims,
+                                      rc_sampler *sp, bool *neyman, rc_diag *diag);
 
 /* the estimates as lines of the text summary, and as JSON members
  * ("stratified": {...}, with a trailing comma and space) */

@@ -445,13 +445,81 @@ static void test_coverage_degenerate(void **state) {
   assert_true(coverage_of(10, one10, NULL, 20000, 500, "10 in 20000, one stratum") >= 0.93);
 }
 
+/* coverage where a thin stratum holds the failures (review10b 11, a python
+ * check of the same formulas: 83.1 %, 90.2 %, 90.0 %, 97.0 %, 93.2 % over 4000
+ * seeds): the share of `seeds` whose interval covers p = mean pk, overall, among
+ * the seeds the interval does not flag as untrustworthy (thin >= 0: a stratum
+ * of under half its proportional samples holds most of p with few failures),
+ * and how many were flagged */
+typedef struct thin_cov {
+  double all, trusted;
+  int flagged;
+} thin_cov;
+
+static thin_cov coverage_thin(int K, const double *pk, const uint64_t *n_k, uint64_t N, int seeds,
+                              const char *name) {
+  static double idx[2000];
+  static rc_outcome o[2000];
+  assert_true(N <= 2000);
+  double p_true = 0;
+  for (int k = 0; k < K; k++) p_true += pk[k] / K;
+  int cover = 0, cover_trusted = 0, flagged = 0;
+  for (int seed = 1; seed <= seeds; seed++) {
+    rc_sampler st;
+    assert_int_equal(rc_sampler_init(&st, RC_PLAN_STRATIFIED, (uint64_t)seed, N, 1, NULL), RC_OK);
+    assert_int_equal(rc_sampler_stratify(&st, K, n_k, NULL), RC_OK);
+    for (uint64_t i = 0; i < N; i++) {
+      idx[i] = (double)i;
+      o[i] = rc_u01(rc_philox2((uint64_t)seed, i, 1011).v[0]) < pk[rc_sampler_stratum(&st, i)]
+                 ? RC_OUTCOME_BLOCKOUT
+                 : RC_OUTCOME_ENGAGED;
+    }
+    rc_strata_est e;
+    rc_strata_estimate(&st, idx, o, N, &e);
+    bool in = e.failure.lo <= p_true && p_true <= e.failure.hi;
+    cover += in;
+    if (e.failure.thin >= 0) flagged++;
+    else cover_trusted += in;
+  }
+  thin_cov c = {(double)cover / seeds,
+                seeds > flagged ? (double)cover_trusted / (seeds - flagged) : NAN, flagged};
+  print_message("%-40s p %.5f: covered %5.1f %%, %4d of %d flagged thin, %5.1f %% of the rest\n",
+                name, p_true, 100 * c.all, flagged, seeds, 100 * c.trusted);
+  return c;
+}
+
+/* the review's cases over 2000 seeds: a failure in a stratum of 9 or 2 samples
+ * makes p-hat 5 to 10 times the truth and the Kish n_eff, taken at p-hat, puts
+ * the Wilson interval above the truth. The interval flags those (thin >= 0) and
+ * covers 93 % or more of the rest; well-allocated Neyman and proportional
+ * strata are not flagged */
+static void test_coverage_thin(void **state) {
+  (void)state;
+  enum { SEEDS = 2000 };
+  const double a[4] = {0.02, 0, 0, 0}, b[4] = {0.05, 0, 0, 0}, c[4] = {0.3, .01, .01, .01};
+  const double d[4] = {0.02, 0, 0, 0.1};
+  const uint64_t na[4] = {9, 164, 164, 163}, nb[4] = {2, 166, 166, 166}, nd[4] = {82, 82, 82, 254};
+  thin_cov r = coverage_thin(4, a, na, 500, SEEDS, "0.02 in a stratum of 9");
+  assert_true(r.all < 0.90);          /* the under-coverage measured */
+  assert_true(r.flagged >= 0.9 * (1 - r.all) * SEEDS && r.trusted >= 0.93);
+  r = coverage_thin(4, b, nb, 500, SEEDS, "0.05 in a stratum of 2");
+  assert_true(r.all < 0.93 && r.trusted >= 0.93);
+  r = coverage_thin(4, c, nb, 500, SEEDS, "0.3 in a stratum of 2, 0.01 beside");
+  assert_true(r.all < 0.93 && r.trusted >= 0.93);
+  r = coverage_thin(4, d, nd, 500, SEEDS, "Neyman-like 82, 82, 82, 254");
+  assert_true(r.all >= 0.93 && r.flagged == 0);
+  const double e[10] = {0, 0, 0, 0, 0, 0, 0, 0, .005, .01};
+  r = coverage_thin(10, e, NULL, 1000, SEEDS, "proportional 10 x 100, 0.5 % and 1 %");
+  assert_true(r.all >= 0.90 && r.flagged == 0);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_plan_proportional), cmocka_unit_test(test_plan_allocation),
       cmocka_unit_test(test_estimate_by_hand),  cmocka_unit_test(test_neyman_by_hand),
       cmocka_unit_test(test_coverage),          cmocka_unit_test(test_line_refused),
       cmocka_unit_test(test_degenerate_strata), cmocka_unit_test(test_coverage_degenerate),
-      cmocka_unit_test(test_few_failures_many_strata),
+      cmocka_unit_test(test_few_failures_many_strata), cmocka_unit_test(test_coverage_thin),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
