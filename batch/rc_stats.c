@@ -383,6 +383,11 @@ bool rc_describe_weighted(const double *v, const double *w, size_t n, rc_describ
   }
   const double n_eff = m ? sw * sw / sw2 : 0.0;
   out->sd = n_eff > 1.0 ? sqrt(ss / sw * n_eff / (n_eff - 1.0)) : NAN;
+  /* equal values: their value and sd 0, not the rounding of the weighted sums */
+  if (m && x[0] == x[m - 1]) {
+    out->mean = x[0];
+    if (n_eff > 1.0) out->sd = 0.0;
+  }
   out->min = m ? x[0] : NAN;
   out->max = m ? x[m - 1] : NAN;
   /* each value at the midpoint of its weight, rescaled to [0, 1] (the positions

@@ -267,6 +267,21 @@ void rc_strata_json(const rc_strata_est *e, FILE *out) {
     rc_json_number(out, rc_strata_removed(r[k]));
     fputc('}', out);
   }
+  /* each failure outcome that occurs: its stratified rate and interval */
+  fputs(", \"by_outcome\": {", out);
+  bool first = true;
+  for (int c = 0; c < RC_OUTCOME_COUNT_; c++) {
+    if (!rc_outcome_is_failure((rc_outcome)c) || !e->outcome[c].k) continue;
+    fprintf(out, "%s\"%s\": {\"rate\": ", first ? "" : ", ", rc_outcome_name((rc_outcome)c));
+    rc_json_number(out, e->outcome[c].p);
+    fputs(", \"ci\": [", out);
+    rc_json_number(out, e->outcome[c].lo);
+    fputs(", ", out);
+    rc_json_number(out, e->outcome[c].hi);
+    fprintf(out, "], \"trusted\": %s}", e->outcome[c].thin >= 0 ? "false" : "true");
+    first = false;
+  }
+  fputc('}', out);
   fputs(", \"n\": [", out);
   for (int k = 0; k < e->K; k++) fprintf(out, "%s%ld", k ? ", " : "", e->n[k]);
   fputs("], \"failures\": [", out);

@@ -113,6 +113,31 @@ static void rc_bins(const double *x, const rc_outcome_byte *o, size_t n, double 
   }
 }
 
+/* rc_bins with the strata weights w[] of a stratified sweep: n, failures and the
+ * counts stay counts, the rates are weighted (rc_rate_ci_weighted: Wilson with
+ * Kish's effective sample size of the bin) */
+static void rc_bins_weighted(const double *x, const rc_outcome_byte *o, const double *w, size_t n,
+                             double lo, double hi, rc_bin *bins) {
+  double wn[RC_SUMMARY_BINS] = {0}, wsq[RC_SUMMARY_BINS] = {0}, wf[RC_SUMMARY_BINS] = {0},
+         wb[RC_SUMMARY_BINS] = {0};
+  double bw = (hi - lo) / RC_SUMMARY_BINS;
+  rc_bins(x, o, n, lo, hi, bins);
+  for (size_t i = 0; i < n; i++) {
+    if (!isfinite(x[i]) || !rc_outcome_is_simulated(o[i])) continue;
+    int b = bw > 0 ? (int)floor((x[i] - lo) / bw) : 0;
+    if (b < 0) b = 0;
+    if (b >= RC_SUMMARY_BINS) b = RC_SUMMARY_BINS - 1;
+    wn[b] += w[i];
+    wsq[b] += w[i] * w[i];
+    if (rc_outcome_is_failure(o[i])) wf[b] += w[i];
+    if (o[i] == RC_OUTCOME_BLOCKOUT) wb[b] += w[i];
+  }
+  for (int b = 0; b < RC_SUMMARY_BINS; b++) {
+    rc_rate_ci_weighted(wf[b], wn[b], wsq[b], &bins[b].rate, &bins[b].ci_lo, &bins[b].ci_hi);
+    bins[b].blockout_rate = wn[b] > 0 ? wb[b] / wn[b] : NAN;
+  }
+}
+
 /* the bins of input j from a tally: its fixed edges and exact counts */
 static void rc_tally_bins(const rc_tally *t, int j, rc_bin *bins) {
   double lo = t->lo[j], hi = t->hi[j], w = (hi - lo) / RC_SUMMARY_BINS;
@@ -263,6 +288,10 @@ typedef struct rc_input_work {
   size_t ny;
   bool ranks_due;           /* yrank still to compute (in the first columns' region) */
   const size_t *pick;       /* the worst samples' rows */
+  const double *weight;     /* a stratified sweep's weight of each row (stratum
+                               probability / simulated samples in it, 0: not
+                               simulated); NULL: plain statistics */
+  bool nomem;               /* a weighted statistic ran out of memory */
   int threads;
   void **scratch;           /* per thread: rc_spearman_scratch(ns) */
   double **rank;            /* per thread: ns, when a failure occurs */
@@ -299,19 +328,28 @@ static bool rc_summary_input(const rc_input_work *iw, int t, int j, const double
     rc_tally_bins(iw->tally, j, ib->bin);
     ib->rho = NAN;
   } else {
-    rc_bins(v, iw->oc, nv, lo, hi, ib->bin);
+    if (iw->weight) rc_bins_weighted(v, iw->oc, iw->weight, nv, lo, hi, ib->bin);
+    else rc_bins(v, iw->oc, nv, lo, hi, ib->bin);
+    /* Spearman stays plain (unweighted: a rank correlation over the samples drawn) */
     ib->rho = rc_spearman_ranked(v, iw->t_engage, nr, iw->yrank, iw->ny, iw->scratch[t]);
   }
   if (iw->tally) return rc_summary_worst_inputs(iw, j, v, out); /* positions: the tally's */
   if (iw->rank && nr > 0) {
     double *rank = iw->rank[t];
     bool *in_class = iw->in_class[t];
-    rc_ranks(v, nr, rank, iw->scratch[t]);
+    /* weighted: each sample's weighted mid-percentile (rank holds them) */
+    if (iw->weight) rc_weighted_percentiles(v, iw->weight, nr, rank, iw->scratch[t]);
+    else rc_ranks(v, nr, rank, iw->scratch[t]);
     for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
       if (!rc_outcome_is_failure((rc_outcome)o) || !out->count[o]) continue;
       for (size_t i = 0; i < nr; i++) in_class[i] = iw->oc[i] == (rc_outcome)o;
       long k;
-      rc_class_percentile(rank, in_class, nr, &ib->pos[o].pct, &ib->pos[o].z, &k);
+      double k_eff;
+      if (iw->weight)
+        rc_class_percentile_weighted(rank, iw->weight, in_class, nr, &ib->pos[o].pct,
+                                     &ib->pos[o].z, &k, &k_eff);
+      else
+        rc_class_percentile(rank, in_class, nr, &ib->pos[o].pct, &ib->pos[o].z, &k);
     }
   }
   return rc_summary_worst_inputs(iw, j, v, out);
@@ -385,7 +423,13 @@ static void rc_summary_columns(const rc_column_plan *cp, rc_input_work *iw, int 
                                    iw->scratch[omp_get_thread_num()]);
     }
 #pragma omp for schedule(dynamic, 1) nowait
-    for (int c = 0; c < metrics; c++) rc_describe_values(v[c], iw->n, &out->metric[c0 + c]);
+    for (int c = 0; c < metrics; c++) {
+      if (!iw->weight) rc_describe_values(v[c], iw->n, &out->metric[c0 + c]);
+      else if (!rc_describe_weighted(v[c], iw->weight, iw->n, &out->metric[c0 + c])) {
+#pragma omp atomic write
+        iw->nomem = true;
+      }
+    }
 #pragma omp barrier
 #pragma omp for schedule(dynamic, 1)
     for (int c = metrics; c < k; c++)
@@ -445,6 +489,56 @@ static bool rc_summary_shrink(const rc_column_plan *cp, rc_input_work *iw, rc_ou
   return head != NULL;
 }
 
+/* a stratified sweep (the run's plan and its stored "strata: " study line, every
+ * row kept): its estimate into out->strata and each row's weight, stratum
+ * probability 1/K over the simulated samples of its stratum (0 for a sample
+ * not simulated) into *weight; *weight stays NULL for another plan, or when a
+ * stratum has no simulated sample yet (an interrupted sweep: plain statistics) */
+static rc_status rc_summary_strata(rc_store *store, const rc_spread_set *spread, const double *idx,
+                                   const rc_outcome *o, size_t n, double **weight,
+                                   rc_summary *out, rc_diag *diag) {
+  *weight = NULL;
+  if (rc_store_keep(store) != RC_KEEP_ALL) return RC_OK;
+  rc_run_info run = {0};
+  rc_status st = rc_store_read_run(store, &run, diag);
+  if (st != RC_OK) return st;
+  const char *dump = run.params_dump, *at = NULL;
+  if (run.plan && strcmp(run.plan, "stratified") == 0 && dump)
+    at = strncmp(dump, "strata: ", 8) == 0 ? dump : strstr(dump, "\nstrata: ");
+  if (at) {
+    at += at == dump ? 8 : 9;
+    char line[sizeof out->strata.n / sizeof out->strata.n[0] * 24 + 32];
+    size_t len = strcspn(at, "\n");
+    if (len >= sizeof line) len = sizeof line - 1;
+    memcpy(line, at, len);
+    line[len] = '\0';
+    rc_sampler sp;
+    bool neyman = false;
+    uint64_t seed = run.seed ? strtoull(run.seed, NULL, 10) : 0;
+    st = rc_strata_sampler_from_line(line, seed, (uint64_t)run.n_samples,
+                                     spread->n > 0 ? spread->n : 1, &sp, &neyman, diag);
+    if (st == RC_OK) {
+      rc_strata_estimate(&sp, idx, o, n, &out->strata);
+      out->strata.neyman = neyman;
+      out->stratified = true;
+    }
+    if (st == RC_OK && out->strata.complete) {
+      double *w = malloc(n * sizeof *w + 1);
+      if (!w) st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the weights of %zu samples", n);
+      for (size_t i = 0; w && i < n; i++) {
+        int k = rc_sampler_stratum(&sp, (uint64_t)idx[i]);
+        w[i] = k >= 0 && rc_outcome_is_simulated(o[i])
+                   ? 1.0 / (double)out->strata.K / (double)out->strata.n[k]
+                   : 0.0;
+      }
+      *weight = w;
+      out->weighted = w != NULL;
+    }
+  }
+  rc_run_info_free(&run);
+  return st;
+}
+
 /* the first scan (the sweep's kept columns when they are the store's rows): outcomes,
  * idx, t_engage, the plan's first columns (into v); counts, worst, a tally's positions */
 static rc_status rc_summary_first(rc_store *store, rc_sweep_columns **kept,
@@ -478,6 +572,9 @@ static rc_status rc_summary_first(rc_store *store, rc_sweep_columns **kept,
   }
   if (st == RC_OK && iw->tally && out->failures > 0)
     st = rc_tally_positions(store, spread, o4, idx, n, out, diag);
+  double *weight = NULL;
+  if (st == RC_OK) st = rc_summary_strata(store, spread, idx, o4, n, &weight, out, diag);
+  iw->weight = weight;
   free(idx);
   if (!rc_summary_shrink(cp, iw, o4, oc, te) && st == RC_OK)
     st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the summary of %zu samples", n);
@@ -569,7 +666,10 @@ rc_status rc_summary_build_from(rc_store *store, rc_sweep_columns *kept,
   free(oc);
   free(te);
   free(iw.te_metric);
+  free((void *)iw.weight);
   rc_work_free(&iw);
+  if (st == RC_OK && iw.nomem)
+    st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory for the weighted statistics of %zu samples", iw.n);
   return st;
 }
 
@@ -641,6 +741,10 @@ static void rc_print_metrics(const rc_summary *s, FILE *out) {
     fprintf(out, "(--keep failures: \u2248 quantiles from the histograms, within %.2f %% of the "
                  "value; n, mean, sd, max and all counts exact)\n",
             100 * s->quantile_rel_err);
+  if (s->weighted)
+    fputs("(weighted by the strata: each sample by its stratum's probability over the samples "
+          "drawn in it; quantiles of the weighted distribution, docs/batch.md; n, min and max "
+          "of the samples)\n", out);
 }
 
 /* which spread matters: where each failure class sits in each input, and the
@@ -650,7 +754,9 @@ static void rc_print_positions(const rc_summary *s, const rc_outcome *fl, int nf
     fprintf(out, "\n(--keep failures: \u2248 percentiles from each sample's point of the plan, "
                  "its distribution's CDF, instead of its rank among all samples)");
   fprintf(out, "\nwhich spread matters: mean percentile of each failure class in each input\n"
-               "(50 anywhere; |z| > 3 the input matters; Mann-Whitney)\n");
+               "(50 anywhere; |z| > 3 the input matters; Mann-Whitney%s)\n",
+          s->weighted ? ", weighted by the strata: weighted percentiles, z of Kish's effective "
+                        "class size" : "");
   fprintf(out, "  %-32s", "input");
   for (int f = 0; f < nf; f++) fprintf(out, " %20s", rc_outcome_name(fl[f]));
   fputc('\n', out);
@@ -747,8 +853,10 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
     const long count = s->rate_of ? s->rate_count[fl[f]] : s->count[fl[f]];
     /* a Neyman allocation's plain rate per outcome is no estimate: its count */
     if (rc_summary_neyman(s)) {
-      fprintf(out, "  %-14s %10ld  (a count: the strata as allocated, no estimate)\n",
-              rc_outcome_name(fl[f]), count);
+      const rc_strata_rate *so = &s->strata.outcome[fl[f]];
+      t = rc_pct_interval(so->p, so->lo, so->hi);
+      fprintf(out, "  %-14s %10ld  %s %%  (%s %% .. %s %%; stratified; the count as allocated)\n",
+              rc_outcome_name(fl[f]), count, t.est, t.lo, t.hi);
       continue;
     }
     t = rc_pct_interval(s->rate[fl[f]], s->rate_lo[fl[f]], s->rate_hi[fl[f]]);
@@ -776,7 +884,9 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
   }
   rc_print_metrics(s, out);
   for (int j = 0; j < s->n_inputs; j++) {
-    fprintf(out, "\nfailure rate by %s\n", s->input[j].key);
+    fprintf(out, "\nfailure rate by %s%s\n", s->input[j].key,
+            s->weighted ? " (rates weighted by the strata, Wilson of Kish's effective samples; "
+                          "samples and failures are counts)" : "");
     rc_print_bins(out, s, &s->input[j]);
   }
   if (s->n_inputs && nf) rc_print_positions(s, fl, nf, out);
@@ -784,7 +894,8 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
     fprintf(out, "\nrank correlation with t_engage: not available with --keep failures (the "
                  "engaged samples are not stored)\n");
   if (s->n_inputs && s->keep != RC_KEEP_FAILURES) {
-    fprintf(out, "\nrank correlation with t_engage (Spearman, engaged samples)\n");
+    fprintf(out, "\nrank correlation with t_engage (Spearman, engaged samples%s)\n",
+            s->weighted ? "; plain: not weighted by the strata" : "");
     for (int j = 0; j < s->n_inputs; j++)
       fprintf(out, "  %-32s %+.3f\n", s->input[j].key, s->input[j].rho);
   }
@@ -932,12 +1043,24 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
     if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
     fprintf(out, "%s\"%s\": {\"count\": %ld, \"rate\": ", first ? "" : ", ",
             rc_outcome_name(o), s->rate_of ? s->rate_count[o] : s->count[o]);
-    rc_json_number(out, s->rate[o]);
+    /* a Neyman allocation's: the stratified rate, the plain one beside */
+    const rc_strata_rate *so = &s->strata.outcome[o];
+    rc_json_number(out, ney ? so->p : s->rate[o]);
     fputs(", \"ci\": [", out);
-    rc_json_number(out, s->rate_lo[o]);
+    rc_json_number(out, ney ? so->lo : s->rate_lo[o]);
     fputs(", ", out);
-    rc_json_number(out, s->rate_hi[o]);
-    fputs("]}", out);
+    rc_json_number(out, ney ? so->hi : s->rate_hi[o]);
+    fputc(']', out);
+    if (ney) {
+      fputs(", \"rate_plain\": ", out);
+      rc_json_number(out, s->rate[o]);
+      fputs(", \"ci_plain\": [", out);
+      rc_json_number(out, s->rate_lo[o]);
+      fputs(", ", out);
+      rc_json_number(out, s->rate_hi[o]);
+      fputc(']', out);
+    }
+    fputc('}', out);
     first = false;
   }
   fputs("}, \"blockout_rate\": ", out);
@@ -948,7 +1071,14 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   rc_json_number(out, ney ? sb->hi : s->blockout_hi);
   fputs("], ", out);
   rc_json_warnings(s, out);
-  if (s->stratified) rc_strata_json(&s->strata, out);
+  if (s->stratified) {
+    rc_strata_json(&s->strata, out);
+    /* which statistics weight the strata (none while a stratum is empty) */
+    fputs(s->weighted ? "\"weighted\": true, \"weighted_stats\": [\"metrics\", \"z_bins\", "
+                        "\"input_bins\", \"failure_position\"], \"weights\": \"stratum "
+                        "probability / simulated samples in it\", "
+                      : "\"weighted\": false, ", out);
+  }
   fprintf(out, "\"n\": %ld, ", s->n);
   if (s->keep == RC_KEEP_FAILURES) fputs("\"keep\": \"failures\", ", out);
   fputs("\"outcomes\": {", out);

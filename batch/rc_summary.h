@@ -93,10 +93,17 @@ typedef struct rc_summary {
    * simulated sample) */
   const char *rate_of, *rate_note;
   long rate_count[RC_OUTCOME_COUNT_];
-  /* plan stratified: the stratified estimates on z (set by the caller after
-   * rc_summary_build, from rc_strata_from_store) */
+  /* plan stratified: the stratified estimates on z (set by rc_summary_build;
+   * the callers set them again after it, from rc_strata_from_store) */
   bool stratified;
   rc_strata_est strata;
+  /* a stratified sweep whose every stratum has samples (set by rc_summary_build
+   * from the run's plan and stored strata line, which also fills stratified and
+   * strata): the input bins' rates, the failure positions and the metric
+   * statistics weight each sample by its stratum's probability over the
+   * samples drawn in it (batch/rc_stats.h, docs/batch.md); the counts, the
+   * Spearman correlations and the worst samples stay plain */
+  bool weighted;
   /* the run it summarizes (set by the caller; run_status NULL: not a run's, no
    * "status" in JSON): "done" or "interrupted", and the samples it was to run
    * (its shard's), of which n are committed */

@@ -53,6 +53,15 @@ static void rc_rows_rates(rc_rows *rw, const rc_summary *s) {
       RC_ROW("stratified", nm[r], "var_plain", sr[r]->var_plain, NULL);
     }
     RC_ROW("stratified", "", "strata", (double)s->strata.K, NULL);
+    /* each failure outcome's stratified rate; whether the statistics are weighted */
+    for (int o = 0; o < RC_OUTCOME_COUNT_; o++) {
+      if (!rc_outcome_is_failure((rc_outcome)o) || !s->count[o]) continue;
+      RC_ROW("stratified", rc_outcome_name(o), "rate", s->strata.outcome[o].p, NULL);
+      RC_ROW("stratified", rc_outcome_name(o), "lo95", s->strata.outcome[o].lo, NULL);
+      RC_ROW("stratified", rc_outcome_name(o), "hi95", s->strata.outcome[o].hi, NULL);
+    }
+    RC_ROW("stratified", "", "weighted", s->weighted ? 1.0 : 0.0,
+           s->weighted ? "metrics, input bins, failure positions" : NULL);
   }
 }
 
@@ -122,7 +131,7 @@ static void rc_rows_worst(rc_rows *rw, const rc_summary *s) {
 #undef RC_ROW
 
 rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) {
-  size_t cap = 64 + 16 + 4 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 14 +
+  size_t cap = 64 + 16 + 7 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 14 +
                (size_t)s->n_inputs * (RC_SUMMARY_BINS * (7 + RC_OUTCOME_COUNT_) + 1 +
                                       2 * RC_OUTCOME_COUNT_) +
                RC_SUMMARY_WORST * (3 + RC_SPREAD_MAX);

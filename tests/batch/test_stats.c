@@ -398,9 +398,113 @@ static void test_spearman_ranked_same(void **state) {
   free(scratch);
 }
 
+/* weighted statistics by hand: values 1, 2, 3, 4 of weights 1, 1, 1, 3 (over 6):
+ * mean (1 + 2 + 3 + 12)/6 = 3, sum w (x - 3)^2 / sum w = (4 + 1 + 0 + 3)/6 = 4/3,
+ * n_eff = 6^2/(1 + 1 + 1 + 9) = 3, sd = sqrt(4/3 * 3/2) = sqrt 2; midpoints 0.5,
+ * 1.5, 2.5, 4.5 rescaled by (m - 0.5)/4: positions 0, 1/4, 1/2, 1, so p50 = 3,
+ * p90 = 3 + 0.4/0.5 = 3.8, p5 = 1 + 0.05/0.25 = 1.2, p99 = 3.98; a NaN and a
+ * value of weight 0 are left out */
+static void test_describe_weighted_hand(void **state) {
+  (void)state;
+  const double v[6] = {4, NAN, 2, 100, 1, 3}, w[6] = {3, 1, 1, 0, 1, 1};
+  rc_describe d;
+  assert_true(rc_describe_weighted(v, w, 6, &d));
+  assert_int_equal(d.n, 4);
+  assert_close(d.mean, 3.0, 1e-15);
+  assert_close(d.sd, sqrt(2.0), 1e-15);
+  assert_close(d.p50, 3.0, 1e-15);
+  assert_close(d.p90, 3.8, 1e-15);
+  assert_close(d.p5, 1.2, 1e-15);
+  assert_close(d.p99, 3.98, 1e-15);
+  assert_close(d.min, 1.0, 0.0);
+  assert_close(d.max, 4.0, 0.0);
+  assert_true(v[3] == 100 && isnan(v[1])); /* not changed */
+  /* equal weights: the plain statistics (type 7 quantiles, the sample sd) */
+  double x[9] = {0.3, -1, 7, 2.5, 2.5, 11, 0.01, 4, 6}, one[9], y[9];
+  for (int i = 0; i < 9; i++) one[i] = 0.25;
+  memcpy(y, x, sizeof x);
+  rc_describe a, b;
+  assert_true(rc_describe_weighted(x, one, 9, &a));
+  rc_describe_values(y, 9, &b);
+  const double fa[] = {a.mean, a.sd, a.p0_1, a.p1, a.p5, a.p50, a.p90, a.p95, a.p99, a.max, a.min};
+  const double fb[] = {b.mean, b.sd, b.p0_1, b.p1, b.p5, b.p50, b.p90, b.p95, b.p99, b.max, b.min};
+  for (size_t k = 0; k < sizeof fa / sizeof fa[0]; k++) assert_close(fa[k], fb[k], 1e-12);
+  assert_int_equal(a.n, b.n);
+  /* equal values: their value, sd exactly 0 (not the weighted sums' rounding) */
+  const double c[3] = {0.1, 0.1, 0.1}, wc[3] = {1.0 / 3, 1.0 / 7, 1.0 / 11};
+  assert_true(rc_describe_weighted(c, wc, 3, &a));
+  assert_true(a.mean == 0.1 && a.sd == 0.0 && a.p50 == 0.1);
+  /* one value: sd undefined */
+  assert_true(rc_describe_weighted(c, wc, 1, &a));
+  assert_true(a.n == 1 && a.mean == 0.1 && isnan(a.sd));
+}
+
+/* the weighted rate: 4/24 of 9/24 fail, squared weights 2/64 + 3/576:
+ * rate 4/9, n_eff = (9/24)^2 / (2/64 + 3/576) = 54/14 = 3.857..., and the Wilson
+ * interval of 4/9 with that many samples; equal weights give rc_rate_ci's */
+static void test_rate_ci_weighted(void **state) {
+  (void)state;
+  double r, lo, hi, r2, lo2, hi2;
+  rc_rate_ci_weighted(4.0 / 24, 9.0 / 24, 2.0 / 64 + 3.0 / 576, &r, &lo, &hi);
+  assert_close(r, 4.0 / 9, 1e-15);
+  const double n = 54.0 / 14, z = 1.959963984540054, z2 = z * z, p = 4.0 / 9;
+  const double c = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double h = z * sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n);
+  assert_close(lo, c - h, 1e-12);
+  assert_close(hi, c + h, 1e-12);
+  rc_rate_ci_weighted(3 * 0.1, 20 * 0.1, 20 * 0.01, &r, &lo, &hi);
+  rc_rate_ci(3, 20, &r2, &lo2, &hi2);
+  assert_close(r, r2, 1e-15);
+  assert_close(lo, lo2, 1e-12);
+  assert_close(hi, hi2, 1e-12);
+  rc_rate_ci_weighted(0, 0, 0, &r, &lo, &hi);
+  assert_true(isnan(r) && lo == 0 && hi == 1);
+  rc_rate_ci_weighted(0, 0.5, 0.01, &r, &lo, &hi);
+  assert_true(r == 0 && lo == 0 && hi > 0);
+}
+
+/* weighted percentiles and the weighted Mann-Whitney z by hand: x = 10, 20, 20,
+ * 30 of weights 1, 2, 1, 4 (W = 8): 10 at 0.5/8, the tie 20 at (1 + 1.5)/8,
+ * 30 at (4 + 2)/8. Class {10, 30}: mean (1 * 1/16 + 4 * 3/4)/5 = 0.6125,
+ * k_eff = 25/17, z = 0.1125 sqrt(12 * 25/17); equal weights: the plain
+ * rc_class_percentile of the average ranks */
+static void test_class_percentile_weighted(void **state) {
+  (void)state;
+  const double x[4] = {30, 20, 10, 20}, w[4] = {4, 2, 1, 1};
+  void *scratch = malloc(rc_spearman_scratch(4));
+  double pct[4], mean, z, k_eff;
+  long k;
+  rc_weighted_percentiles(x, w, 4, pct, scratch);
+  assert_close(pct[0], 0.75, 1e-15);
+  assert_close(pct[1], 2.5 / 8, 1e-15);
+  assert_close(pct[2], 1.0 / 16, 1e-15);
+  assert_close(pct[3], 2.5 / 8, 1e-15);
+  const bool in[4] = {true, false, true, false};
+  rc_class_percentile_weighted(pct, w, in, 4, &mean, &z, &k, &k_eff);
+  assert_int_equal(k, 2);
+  assert_close(mean, 0.6125, 1e-15);
+  assert_close(k_eff, 25.0 / 17, 1e-15);
+  assert_close(z, 0.1125 * sqrt(12.0 * 25 / 17), 1e-14);
+  const double one[4] = {1, 1, 1, 1};
+  double rank[4], m2, z2;
+  rc_weighted_percentiles(x, one, 4, pct, scratch);
+  rc_ranks(x, 4, rank, scratch);
+  rc_class_percentile_weighted(pct, one, in, 4, &mean, &z, &k, &k_eff);
+  rc_class_percentile(rank, in, 4, &m2, &z2, &k);
+  assert_close(mean, m2, 1e-15);
+  assert_close(z, z2, 1e-14);
+  const bool none[4] = {false, false, false, false};
+  rc_class_percentile_weighted(pct, one, none, 4, &mean, &z, &k, &k_eff);
+  assert_true(k == 0 && isnan(mean) && isnan(z));
+  free(scratch);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test(test_wilson_hand),
+      cmocka_unit_test(test_describe_weighted_hand),
+      cmocka_unit_test(test_rate_ci_weighted),
+      cmocka_unit_test(test_class_percentile_weighted),
       cmocka_unit_test(test_rate_ci),
       cmocka_unit_test(test_describe_quantiles),
       cmocka_unit_test(test_describe_radix_ties),

@@ -393,6 +393,105 @@ static void test_threads(void **state) {
   free(s);
 }
 
+/* a Neyman-allocated sweep of two strata of z by hand ("strata: 2 neyman 4,12"):
+ * stratum 0 (z < 0) 4 samples of weight 1/2/4 = 1/8, one BLOCKOUT (z = -4.5)
+ * and t_engage 0.1, 0.2, 0.3; stratum 1 (z >= 0) 12 samples z = 0.2 + 0.4 j of
+ * weight 1/2/12 = 1/24, six BLOCKOUT (j >= 6) and t_engage 0.5 (j < 6).
+ *  - failure rate 1/2 (1/4 + 6/12) = 0.375 (plain 7/16), BLOCKOUT the same;
+ *  - t_engage: mean (1/8 0.6 + 6/24 0.5)/(5/8) = 0.32 (plain 0.4), sum w (x -
+ *    0.32)^2 = 0.016 over 5/8, n_eff = (5/8)^2/(3/64 + 6/576) = 75/11, sd =
+ *    sqrt(0.0256 * (75/11)/(64/11)) = sqrt(0.03); midpoints 1/16, 3/16, 5/16,
+ *    19/48 .. 29/48 rescaled by 13/24: 0.3 at 6/13, the first 0.5 at 8/13, so
+ *    p50 = 0.3 + 0.2 (1/2 - 6/13)/(2/13) = 0.35, p90 = 0.5, p5 = 0.1 + 0.1 *
+ *    0.05/(3/13) = 0.121666...;
+ *  - mu_cd bin 0 holds z = -4.5 (fail), -3.5 and j = 0, 1, 6 (j = 6 fails):
+ *    rate (1/8 + 1/24)/(2/8 + 3/24) = 4/9 (plain 2/5), Kish n_eff 54/14;
+ *  - BLOCKOUT in z: weighted percentiles 1/16 (z = -4.5) and 1/2 + (j + 1/2)/24,
+ *    mean (1/128 + 5.25/24)/(3/8) = 0.6041666..., k_eff = (3/8)^2/(1/64 + 6/576)
+ *    = 5.4, z = (mean - 1/2) sqrt(12 * 5.4) */
+static void test_weighted_by_hand(void **state) {
+  fixture *f = *state;
+  char db[300];
+  snprintf(db, sizeof db, "%s/strat.db", f->dir);
+  rc_run_meta meta = {.version = "t", .build_flags = "", .param_file = "p.yaml", .param_text = "",
+                      .params_dump = "x: 1\nstrata: 2 neyman 4,12\n", .overrides = "",
+                      .seed = 1, .plan = "stratified", .n_samples = 16, .shard_k = 1,
+                      .shard_n = 1, .first = 0, .end = 16, .n_inputs = 2};
+  meta.input_key[0] = "scenario.z";
+  meta.input_key[1] = "clutch_drag.mu_cd";
+  meta.input_dist[0] = meta.input_dist[1] = "";
+  meta.input_unit[0] = "mm";
+  meta.input_unit[1] = "Pa s";
+  rc_store *st = NULL;
+  rc_diag diag = {{0}};
+  assert_int_equal(rc_store_create(db, &meta, &st, &diag), RC_OK);
+  rc_sample_row rows[16];
+  memset(rows, 0, sizeof rows);
+  for (int i = 0; i < 16; i++) {
+    rc_sample_row *r = &rows[i];
+    const int j = i - 4;
+    r->index = (uint64_t)i;
+    r->input[0] = i < 4 ? -4.5 + i : 0.2 + 0.4 * j;
+    r->input[1] = i < 2 || j == 0 || j == 1 || j == 6 ? 0.0305 : 0.0395;
+    r->res.outcome = RC_OUTCOME_ENGAGED;
+    r->res.t_engage = i < 4 ? 0.1 * i : 0.5;
+    r->res.v_ring = NAN;
+    if (i == 0 || j >= 6) {
+      r->res.outcome = RC_OUTCOME_BLOCKOUT;
+      r->res.t_engage = NAN;
+    }
+  }
+  assert_int_equal(rc_store_append(st, rows, 16, &diag), RC_OK);
+  rc_repro repro = {.exe = "railcal", .param_file = "p.yaml"};
+  rc_summary *s = calloc(1, sizeof *s);
+  assert_int_equal(rc_summary_build(st, &f->spread, &repro, s, &diag), RC_OK);
+  assert_true(s->stratified && s->weighted && s->strata.neyman);
+  assert_close(s->strata.failure.p, 0.375, 1e-15);
+  assert_close(s->strata.outcome[RC_OUTCOME_BLOCKOUT].p, 0.375, 1e-15);
+  assert_close(s->failure_rate, 7.0 / 16, 1e-15);
+  const rc_describe *te = &s->metric[0];
+  assert_int_equal(te->n, 9);
+  assert_close(te->mean, 0.32, 1e-15);
+  assert_close(te->sd, sqrt(0.03), 1e-14);
+  assert_close(te->p50, 0.35, 1e-14);
+  assert_close(te->p90, 0.5, 1e-15);
+  assert_close(te->p5, 0.1 + 0.1 * 0.05 / (3.0 / 13), 1e-14);
+  const rc_bin *b0 = &s->input[1].bin[0];
+  assert_int_equal(b0->n, 5);
+  assert_int_equal(b0->failures, 2);
+  assert_close(b0->rate, 4.0 / 9, 1e-15);
+  double lo, hi;
+  rc_wilson_share(4.0 / 9, 54.0 / 14, 1.959963984540054, &lo, &hi);
+  assert_close(b0->ci_lo, lo, 1e-12);
+  assert_close(b0->ci_hi, hi, 1e-12);
+  const double mean = (1.0 / 128 + 5.25 / 24) / 0.375;
+  assert_close(s->input[0].pos[RC_OUTCOME_BLOCKOUT].pct, mean, 1e-14);
+  assert_close(s->input[0].pos[RC_OUTCOME_BLOCKOUT].z, (mean - 0.5) * sqrt(12 * 5.4), 1e-12);
+  /* what the outputs say: weighted, the stratified per-outcome rate with the
+   * plain beside it */
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *m = open_memstream(&buf, &len);
+  rc_summary_json(s, m);
+  fclose(m);
+  assert_non_null(strstr(buf, "\"weighted\": true"));
+  assert_non_null(strstr(buf, "\"failure_by_outcome\": {\"BLOCKOUT\": {\"count\": 7, \"rate\": 0.375, "));
+  assert_non_null(strstr(buf, "\"rate_plain\": 0.4375"));
+  free(buf);
+  m = open_memstream(&buf, &len);
+  rc_summary_print(s, m);
+  fclose(m);
+  assert_non_null(strstr(buf, "(weighted by the strata: each sample"));
+  assert_non_null(strstr(buf, "failure rate by clutch_drag.mu_cd (rates weighted by the strata"));
+  assert_non_null(strstr(buf, "Mann-Whitney, weighted by the strata"));
+  assert_non_null(strstr(buf, "  BLOCKOUT                7  37.5 %"));
+  free(buf);
+  /* the summary table says so */
+  assert_int_equal(rc_summary_store(st, s, &diag), RC_OK);
+  rc_store_close(st);
+  free(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_counts_and_rate, setup, teardown),
@@ -400,6 +499,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_failure_first, setup, teardown),
       cmocka_unit_test_setup_teardown(test_keep_failures, setup, teardown),
       cmocka_unit_test(test_failure_set),
+      cmocka_unit_test_setup_teardown(test_weighted_by_hand, setup, teardown),
       cmocka_unit_test_setup_teardown(test_threads, setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
