@@ -221,11 +221,11 @@ static void rc_strata_line(const char *name, const rc_strata_rate *r, bool neyma
               ? "\n                 (wider than the plain Wilson interval above: with "
                 "proportional strata read that one)"
               : "");  if (r->thin >= 0)
-    fprintf(out, "                 (do not trust this interval: stratum %d holds %ld of the "
-                 "events in only %ld samples, under half its proportional share, and makes "
-                 "most of the estimate; it may cover the true rate far less than 95 %% of the "
-                 "time: sample that stratum more, docs/rare.md)\n",
-            r->thin + 1, r->thin_events, r->thin_n);
+    fprintf(out, "                 (do not trust this interval: %ld of its %ld events sit in "
+                 "the %ld samples of stratum %d, under half that stratum's proportional share, "
+                 "and make most of the estimate; it may cover the true rate far less than 95 %% "
+                 "of the time: sample that stratum more, docs/rare.md)\n",
+            r->thin_events, r->k, r->thin_n, r->thin + 1);
 }
 
 void rc_strata_print(const rc_strata_est *e, FILE *out) {

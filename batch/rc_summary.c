@@ -841,6 +841,9 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
                  "samples that did not engage weight the strata by their sample counts and are no "
                  "estimate)\n",
             t.est, s->strata.K, t.lo, t.hi, s->failures, s->simulated);
+    if (sf->thin >= 0)
+      fputs("  (do not trust this interval: a thinly sampled stratum holds most of the "
+            "estimate, see the stratified lines below)\n", out);
   } else {
     t = rc_pct_interval(s->failure_rate, s->failure_lo, s->failure_hi);
     fprintf(out, "failure rate    %s %%  (%ld of %s%ld %s did not engage; 95 %% "

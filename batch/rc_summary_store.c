@@ -51,6 +51,7 @@ static void rc_rows_rates(rc_rows *rw, const rc_summary *s) {
       RC_ROW("stratified", nm[r], "lo95", sr[r]->lo, NULL);
       RC_ROW("stratified", nm[r], "hi95", sr[r]->hi, NULL);
       RC_ROW("stratified", nm[r], "var_plain", sr[r]->var_plain, NULL);
+      RC_ROW("stratified", nm[r], "trusted", sr[r]->thin >= 0 ? 0.0 : 1.0, NULL);
     }
     RC_ROW("stratified", "", "strata", (double)s->strata.K, NULL);
     /* each failure outcome's stratified rate; whether the statistics are weighted */
@@ -131,7 +132,7 @@ static void rc_rows_worst(rc_rows *rw, const rc_summary *s) {
 #undef RC_ROW
 
 rc_status rc_summary_store(rc_store *store, const rc_summary *s, rc_diag *diag) {
-  size_t cap = 64 + 16 + 7 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 14 +
+  size_t cap = 64 + 18 + 7 * RC_OUTCOME_COUNT_ + RC_METRIC_COUNT * 14 +
                (size_t)s->n_inputs * (RC_SUMMARY_BINS * (7 + RC_OUTCOME_COUNT_) + 1 +
                                       2 * RC_OUTCOME_COUNT_) +
                RC_SUMMARY_WORST * (3 + RC_SPREAD_MAX);

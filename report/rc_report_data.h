@@ -123,6 +123,9 @@ typedef struct rc_rep_sweep {
    * rates above weight the strata by their sample counts and are no estimate */
   bool strat, neyman;
   int strata;
+  /* the summary's statistics weight the strata (its "stratified weighted" row,
+   * or a summary built afresh of a stratified sweep): the metric table says so */
+  bool sum_weighted;
   double s_rate[2], s_lo[2], s_hi[2];
   rc_rep_outcome oc[RC_OUTCOME_COUNT_];
   rc_rep_stat metric[RC_REP_N_METRICS];

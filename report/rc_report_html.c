@@ -348,6 +348,11 @@ static bool rc_rep_stats_head(FILE *f, const rc_rep_sweep *w) {
     fputs(". Counts and rates are shown; the statistics are not.</p>\n", f);
   }
   if (!w->sum_fresh && w->sum_cycle) return false;
+  if (w->sum_weighted)
+    fputs("<p class=\"note\">A stratified sweep: the mean, sd and quantiles weight each "
+          "sample by its stratum's probability over the samples drawn in it (weighted "
+          "quantiles, docs/batch.md); samples are counts.</p>\n",
+          f);
   fputs(
       "<table><tr><th>metric</th><th>unit</th><th>samples</th><th>mean</th><th>sd</th>"
       "<th>p50</th><th>p90</th><th>p95</th><th>p99</th><th>max</th><th>what</th></tr>\n",
@@ -435,6 +440,11 @@ static void rc_rep_html_inputs(FILE *f, const rc_rep_sweep *w) {
       "every bin expects at least 5 failures and 5 successes, else a Monte-Carlo permutation "
       "p-value of 9999 draws (standard error about 0.001 near 0.01); see docs/report.md.</p>\n",
       f);
+  if (w->sum_weighted)
+    fputs("<p class=\"note\">A stratified sweep: the bin rates and tests of this table "
+          "count the samples as drawn, not weighted by the strata (with a Neyman allocation "
+          "they follow the allocation); the terminal summary's input bins are weighted.</p>\n",
+          f);
   if (rc_rep_spreads(w) < w->n_in)
     fputs("<p>A drive-cycle study: the conditions its cycle sets (gear pair, speeds, oil "
           "temperature, time, vehicle, event) are not spreads and are not listed here; the "

@@ -99,6 +99,7 @@ static void rc_rep_on_strata_row(rc_rep_sweep *w, const rc_summary_row *r) {
                 : strcmp(r->name, "blockout_rate") == 0 ? 1 : -1;
   if (k < 0) {
     if (strcmp(r->stat, "strata") == 0 && isfinite(r->value)) w->strata = (int)r->value;
+    if (strcmp(r->stat, "weighted") == 0) w->sum_weighted = r->value == 1.0;
     return;
   }
   w->strat = true;
@@ -142,6 +143,7 @@ static int rc_rep_on_summary(void *user, const rc_summary_row *r) {
 rc_status rc_rep_summary_read(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
   w->sum_n = -1;
   w->strat = false;
+  w->sum_weighted = false;
   for (int k = 0; k < 2; k++) w->s_rate[k] = w->s_lo[k] = w->s_hi[k] = NAN;
   /* the allocation: the dump's "strata: K neyman n_1,...,n_K" line */
   const char *sl = w->run.params_dump ? strstr(w->run.params_dump, "\nstrata: ") : NULL;
@@ -181,6 +183,7 @@ static void rc_rep_stat_of(rc_rep_stat *m, const rc_describe *d) {
 
 /* every statistic of the report from s: metrics, bin ranges, Spearman, worst samples */
 static rc_status rc_rep_take(rc_rep_sweep *w, const rc_summary *s, rc_diag *diag) {
+  w->sum_weighted = s->weighted;
   for (int k = 0; k < RC_REP_N_METRICS; k++) rc_rep_stat_of(&w->metric[k], &s->metric[k]);
   for (int j = 0; j < w->n_in; j++) {
     rc_rep_input *in = &w->in[j];

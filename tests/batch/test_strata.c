@@ -506,6 +506,31 @@ static void test_coverage_thin(void **state) {
   assert_true(r.all < 0.93 && r.trusted >= 0.93);
   r = coverage_thin(4, c, nb, 500, SEEDS, "0.3 in a stratum of 2, 0.01 beside");
   assert_true(r.all < 0.93 && r.trusted >= 0.93);
+  /* the note and the JSON of a flagged estimate: one failure in stratum 1 of 9 */
+  {
+    rc_sampler st;
+    static double idx[500];
+    static rc_outcome o[500];
+    assert_int_equal(rc_sampler_init(&st, RC_PLAN_STRATIFIED, 1, 500, 1, NULL), RC_OK);
+    assert_int_equal(rc_sampler_stratify(&st, 4, na, NULL), RC_OK);
+    for (int i = 0; i < 500; i++) {
+      idx[i] = i;
+      o[i] = i == 3 ? RC_OUTCOME_BLOCKOUT : RC_OUTCOME_ENGAGED;
+    }
+    rc_strata_est e;
+    rc_strata_estimate(&st, idx, o, 500, &e);
+    assert_int_equal(e.failure.thin, 0);
+    assert_close(e.failure.p, 0.25 / 9, 1e-15);
+    assert_close(e.outcome[RC_OUTCOME_BLOCKOUT].p, 0.25 / 9, 1e-15);
+    assert_int_equal(e.outcome[RC_OUTCOME_BLOCKOUT].thin, 0);
+    char buf[8192];
+    strata_text(&e, buf, sizeof buf, false);
+    assert_non_null(strstr(buf, "(do not trust this interval: 1 of its 1 events sit in the 9 "
+                                "samples of stratum 1, under half"));
+    strata_text(&e, buf, sizeof buf, true);
+    assert_non_null(strstr(buf, "\"trusted\": false, \"thin_stratum\": 1"));
+    assert_non_null(strstr(buf, "\"by_outcome\": {\"BLOCKOUT\": {\"rate\": "));
+  }
   r = coverage_thin(4, d, nd, 500, SEEDS, "Neyman-like 82, 82, 82, 254");
   assert_true(r.all >= 0.93 && r.flagged == 0);
   const double e[10] = {0, 0, 0, 0, 0, 0, 0, 0, .005, .01};
