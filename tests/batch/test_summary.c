@@ -489,6 +489,21 @@ static void test_weighted_by_hand(void **state) {
   /* the summary table says so */
   assert_int_equal(rc_summary_store(st, s, &diag), RC_OK);
   rc_store_close(st);
+  /* an interrupted sweep whose stratum 1 has no sample yet: no weights, the
+   * plain statistics (mean of 0.1, 0.2, 0.3), and JSON says weighted: false */
+  snprintf(db, sizeof db, "%s/strat_part.db", f->dir);
+  meta.end = 4;
+  assert_int_equal(rc_store_create(db, &meta, &st, &diag), RC_OK);
+  assert_int_equal(rc_store_append(st, rows, 4, &diag), RC_OK);
+  assert_int_equal(rc_summary_build(st, &f->spread, &repro, s, &diag), RC_OK);
+  rc_store_close(st);
+  assert_true(s->stratified && !s->strata.complete && !s->weighted);
+  assert_close(s->metric[0].mean, 0.2, 1e-15);
+  m = open_memstream(&buf, &len);
+  rc_summary_json(s, m);
+  fclose(m);
+  assert_non_null(strstr(buf, "\"weighted\": false"));
+  free(buf);
   free(s);
 }
 
