@@ -351,14 +351,11 @@ static double rc_quantile_positions(const double *x, const double *pos, size_t m
   return x[a] + frac * (x[b] - x[a]);
 }
 
-bool rc_describe_weighted(const double *v, const double *w, size_t n, rc_describe *out) {
-  double *x = malloc(n * sizeof *x + 1);
+bool rc_describe_weighted(double *v, const double *w, size_t n, rc_describe *out) {
   size_t *idx = malloc(n * sizeof *idx + 1);
-  if (!x || !idx) {
-    free(x);
-    free(idx);
-    return false;
-  }
+  if (!idx) return false;
+  /* the finite values of positive weight at the front of v, their rows in idx */
+  double *x = v;
   size_t m = 0;
   for (size_t i = 0; i < n; i++)
     if (isfinite(v[i]) && w[i] > 0.0) {
@@ -411,7 +408,6 @@ bool rc_describe_weighted(const double *v, const double *w, size_t n, rc_describ
   }
   for (int q = 0; q < 7; q++)
     *rc_describe_field(out, q) = rc_quantile_positions(x, pos, m, rc_describe_p[q]);
-  free(x);
   free(idx);
   return true;
 }

@@ -85,9 +85,10 @@ void rc_describe_values(double *v, size_t n, rc_describe *out);
  * type 7, the i-th smallest value x_i at the midpoint of its weight
  * m_i = w_1 + .. + w_(i-1) + w_i/2, rescaled so that x_1 sits at 0 and x_n at 1,
  * p_i = (m_i - m_1)/(m_n - m_1), linear between (equal weights: p_i = (i-1)/(n-1),
- * rc_quantile_sorted's type 7). v and w are not changed; false when out of
- * memory (16 bytes a value) */
-bool rc_describe_weighted(const double *v, const double *w, size_t n, rc_describe *out);
+ * rc_quantile_sorted's type 7). v is reordered (its first out->n entries are
+ * the values kept, sorted), w is not; false when out of memory (8 bytes a
+ * value) */
+bool rc_describe_weighted(double *v, const double *w, size_t n, rc_describe *out);
 
 /* Spearman rank correlation of pairs (x[i], y[i]) with average ranks for ties;
  * pairs where either is NaN are skipped; NaN when fewer than 3 pairs remain or a

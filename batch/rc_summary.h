@@ -10,7 +10,10 @@
  * worst samples (every failure class that occurs among them), each with the
  * `railcal sim` command line that reproduces it alone. Printed as a table, as JSON, and stored
  * in the database's summary table. Memory stays bounded by a few columns of the
- * sweep (8 bytes a sample each). */
+ * sweep (8 bytes a sample each). A stratified sweep (every stratum sampled)
+ * weights the input bins' rates, the failure positions and the metric
+ * statistics by the strata (rc_summary.weighted; one more column, the weights,
+ * and 8 bytes a sample per thread for the weighted statistics). */
 #ifndef RC_SUMMARY_H
 #define RC_SUMMARY_H
 

@@ -406,7 +406,8 @@ static void test_spearman_ranked_same(void **state) {
  * value of weight 0 are left out */
 static void test_describe_weighted_hand(void **state) {
   (void)state;
-  const double v[6] = {4, NAN, 2, 100, 1, 3}, w[6] = {3, 1, 1, 0, 1, 1};
+  double v[6] = {4, NAN, 2, 100, 1, 3};
+  const double w[6] = {3, 1, 1, 0, 1, 1};
   rc_describe d;
   assert_true(rc_describe_weighted(v, w, 6, &d));
   assert_int_equal(d.n, 4);
@@ -418,7 +419,7 @@ static void test_describe_weighted_hand(void **state) {
   assert_close(d.p99, 3.98, 1e-15);
   assert_close(d.min, 1.0, 0.0);
   assert_close(d.max, 4.0, 0.0);
-  assert_true(v[3] == 100 && isnan(v[1])); /* not changed */
+  assert_true(v[0] == 1 && v[1] == 2 && v[2] == 3 && v[3] == 4); /* the values kept, sorted */
   /* equal weights: the plain statistics (type 7 quantiles, the sample sd) */
   double x[9] = {0.3, -1, 7, 2.5, 2.5, 11, 0.01, 4, 6}, one[9], y[9];
   for (int i = 0; i < 9; i++) one[i] = 0.25;
@@ -431,7 +432,8 @@ static void test_describe_weighted_hand(void **state) {
   for (size_t k = 0; k < sizeof fa / sizeof fa[0]; k++) assert_close(fa[k], fb[k], 1e-12);
   assert_int_equal(a.n, b.n);
   /* equal values: their value, sd exactly 0 (not the weighted sums' rounding) */
-  const double c[3] = {0.1, 0.1, 0.1}, wc[3] = {1.0 / 3, 1.0 / 7, 1.0 / 11};
+  double c[3] = {0.1, 0.1, 0.1};
+  const double wc[3] = {1.0 / 3, 1.0 / 7, 1.0 / 11};
   assert_true(rc_describe_weighted(c, wc, 3, &a));
   assert_true(a.mean == 0.1 && a.sd == 0.0 && a.p50 == 0.1);
   /* one value: sd undefined */
