@@ -121,6 +121,7 @@ add_library(rc_batch STATIC
   batch/rc_mpi.c
   batch/rc_summary.c
   batch/rc_summary_store.c
+  batch/rc_summary_print.c
   batch/rc_blocking.c
   batch/rc_cycle_study.c
   batch/rc_cycle_study_summary.c
