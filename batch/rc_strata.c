@@ -220,7 +220,8 @@ static void rc_strata_line(const char *name, const rc_strata_rate *r, bool neyma
           !neyman && rc_strata_wider(r)
               ? "\n                 (wider than the plain Wilson interval above: with "
                 "proportional strata read that one)"
-              : "");  if (r->thin >= 0)
+              : "");
+  if (r->thin >= 0)
     fprintf(out, "                 (do not trust this interval: %ld of its %ld events sit in "
                  "the %ld samples of stratum %d, under half that stratum's proportional share, "
                  "and make most of the estimate; it may cover the true rate far less than 95 %% "

@@ -20,7 +20,10 @@
  * 1 - Var/Var_plain (negative when they added variance), and the plain Wilson
  * interval of those counts: the text says when the stratified interval is the
  * wider one. The coverage is checked on known stratified problems
- * (tests/batch/test_strata.c, docs/rare.md). */
+ * (tests/batch/test_strata.c, docs/rare.md). It under-covers (84-91 % measured)
+ * when a stratum drawn at under half its proportional share holds most of p
+ * with a few events: such an estimate is flagged (rc_strata_rate.thin, a note
+ * in the text, "trusted": false in JSON), not widened. */
 #ifndef RC_STRATA_H
 #define RC_STRATA_H
 

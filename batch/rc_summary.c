@@ -497,8 +497,13 @@ static rc_status rc_summary_strata(rc_store *store, const rc_spread_set *spread,
   *weight = NULL;
   if (rc_store_keep(store) != RC_KEEP_ALL) return RC_OK;
   rc_run_info run = {0};
-  rc_status st = rc_store_read_run(store, &run, diag);
-  if (st != RC_OK) return st;
+  rc_diag none = {{0}};
+  /* a store without a run row says nothing of strata: plain statistics */
+  if (rc_store_read_run(store, &run, &none) != RC_OK) {
+    rc_run_info_free(&run);
+    return RC_OK;
+  }
+  rc_status st = RC_OK;
   const char *dump = run.params_dump, *at = NULL;
   if (run.plan && strcmp(run.plan, "stratified") == 0 && dump)
     at = strncmp(dump, "strata: ", 8) == 0 ? dump : strstr(dump, "\nstrata: ");
