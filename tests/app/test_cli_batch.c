@@ -816,11 +816,19 @@ static void test_stratified(void **state) {
   c = RUN(fx, "batch", BLOCKOUT_COLD, "--plan", "stratified", "--strata", "8", "--neyman", pl,
           "--samples", "200", "--out", fx_path(fx, "ny.db"), "--quiet", "--json");
   want_exit_at(c, 0, __FILE__, __LINE__);
-  n = rc_json_member(rc_json_member(fx_json_at(fx, c->out, __FILE__, __LINE__), "stratified"),
-                     "n");
+  const rc_jvalue *ny = fx_json_at(fx, c->out, __FILE__, __LINE__);
+  n = rc_json_member(rc_json_member(ny, "stratified"), "n");
   double total = 0;
   for (int k = 0; k < 8; k++) total += n->values[k].number;
   assert_close(total, 200, 0);
+  /* the statistics weight the strata; every failure here is a block-out, so its
+   * stratified rate is the failure rate's, its plain rate failures / simulated */
+  assert_int_equal(rc_json_member(ny, "weighted")->type, RC_J_TRUE);
+  const rc_jvalue *bo = rc_json_member(rc_json_member(ny, "failure_by_outcome"), "BLOCKOUT");
+  assert_close(jnum_at(bo, "rate", __FILE__, __LINE__), jnum_at(ny, "failure_rate", __FILE__, __LINE__), 0);
+  assert_close(jnum_at(bo, "rate_plain", __FILE__, __LINE__),
+               jnum_at(ny, "failures", __FILE__, __LINE__) / jnum_at(ny, "simulated", __FILE__, __LINE__),
+               1e-15);
   /* refusals */
   c = RUN(fx, "batch", BLOCKOUT_COLD, "--strata", "8", "--out", fx_path(fx, "x.db"));
   want_exit_at(c, 2, __FILE__, __LINE__);
