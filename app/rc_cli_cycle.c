@@ -326,14 +326,51 @@ static int rc_cycle_command(const rc_cycle_cli *o, const rc_cycle_jobs *jobs) {
   return 0;
 }
 
+/* the refusal of a --keep failures database whose running tallies do not cover
+ * its committed events (killed outright, or a failed write): it can be neither
+ * resumed nor overwritten, so the way out is to remove it */
+static rc_status rc_cycle_dead_end(const char *out, uint64_t covered, uint64_t done,
+                                   bool resume, rc_diag *diag) {
+  return rc_diag_fail(diag, RC_ERR_VALUE,
+                      "%s %s: its running tallies (--keep failures) cover %llu of its %llu "
+                      "committed events (the run ended without saving them: killed outright, "
+                      "or a failed write; only a stop by Ctrl-C or SIGTERM saves them), so it "
+                      "cannot be continued; remove it with `rm -f %s %s-wal %s-shm` and run "
+                      "the same command %s, or write to another --out",
+                      resume ? "cannot resume" : "cannot start a study in", out,
+                      (unsigned long long)covered, (unsigned long long)done, out, out, out,
+                      resume ? "without --resume" : "again");
+}
+
 /* the keep mode of the study (a resumed one's from its database) and, with
  * --keep failures, its running tallies (a resumed one's as saved); RC_OK or the
- * refusal */
+ * refusal. Without --resume an existing database is the store's to refuse,
+ * except a --keep failures one that cannot be resumed: that refusal says how
+ * to start again */
 static rc_status rc_cycle_keep(const rc_cycle_cli *o, const char *out, rc_keep_mode *keep,
                                rc_cycle_tally *t, uint64_t first, rc_diag *diag) {
   *keep = o->keep;
-  if (!o->resume) return RC_OK;
   rc_store *db = NULL;
+  if (!o->resume) {
+    rc_diag quiet = {{0}};
+    if (access(out, F_OK) != 0 || !rc_cli_is_sqlite(out) ||
+        rc_store_open_read(out, false, &db, &quiet) != RC_OK)
+      return RC_OK;
+    uint64_t done = 0;
+    bool found = false;
+    rc_status q = rc_store_keep(db) == RC_KEEP_FAILURES ? rc_store_count(db, &done, &quiet)
+                                                         : RC_ERR_VALUE;
+    /* a scratch tally: t stays the empty one of this study */
+    rc_cycle_tally *scratch = q == RC_OK ? malloc(sizeof *scratch) : NULL;
+    if (scratch) {
+      *scratch = *t;
+      q = rc_cycle_tally_get(db, scratch, &found, &quiet);
+    }
+    bool dead = scratch && q == RC_OK && done > 0 && !found;
+    free(scratch);
+    rc_store_close(db);
+    return dead ? rc_cycle_dead_end(out, 0, done, false, diag) : RC_OK;
+  }
   rc_status st = rc_store_resume_exists(out, diag);
   if (st == RC_OK) st = rc_store_open_read(out, false, &db, diag);
   if (st != RC_OK) return st;
@@ -345,12 +382,7 @@ static rc_status rc_cycle_keep(const rc_cycle_cli *o, const char *out, rc_keep_m
     st = rc_cycle_tally_get(db, t, &found, diag);
   rc_store_close(db);
   if (st == RC_OK && *keep == RC_KEEP_FAILURES && done > 0 && (!found || t->next != first + done))
-    st = rc_diag_fail(diag, RC_ERR_VALUE,
-                      "cannot resume %s: its running tallies (--keep failures) cover %llu of "
-                      "its %llu committed events (the run ended without saving them: killed, "
-                      "or a failed write); start the study again",
-                      out, (unsigned long long)(found ? t->next - first : 0),
-                      (unsigned long long)done);
+    st = rc_cycle_dead_end(out, found ? t->next - first : 0, done, true, diag);
   return st;
 }
 
@@ -421,8 +453,9 @@ static int rc_cycle_sweep(const rc_cycle_cli *o, rc_batch_config *cfg, const rc_
   if (code == 1 && tally && rc_cli_is_sqlite(cfg->out_path))
     fprintf(stderr, "railcal cycle: %s keeps %llu of %llu events, but a --keep failures "
             "study resumes only from the running tallies a stop saves: once there is room, "
-            "remove it and run the study again\n", cfg->out_path,
-            (unsigned long long)rep.done, (unsigned long long)cfg->n);
+            "remove it (`rm -f %s %s-wal %s-shm`) and run the study again\n", cfg->out_path,
+            (unsigned long long)rep.done, (unsigned long long)cfg->n, cfg->out_path,
+            cfg->out_path, cfg->out_path);
   else if (code == 1)
     rc_cli_failure_note("cycle", cfg->out_path, rep.done, rep.end - rep.first, "events");
   rc_store_close(store);

@@ -327,6 +327,31 @@ static void test_keep_failures(void **state) {
   r = RUN(fx, "cycle", file, "--vehicles", N, "--out", dead, "--quiet", "--resume");
   want_exit_at(r, 2, __FILE__, __LINE__);
   want_has_at("stderr", r->err, "running tallies", __FILE__, __LINE__);
+  /* review11 B5: the refusal names the way out, with and without --resume (not
+   * "continue with --resume"), and following it runs the study */
+  char rm[4096];
+  snprintf(rm, sizeof rm, "remove it with `rm -f %s %s-wal %s-shm` and run the same command "
+           "without --resume", dead, dead, dead);
+  want_has_at("stderr", r->err, rm, __FILE__, __LINE__);
+  r = RUN(fx, "cycle", file, "--vehicles", N, "--out", dead, "--quiet", "--json", "--keep",
+          "failures");
+  want_exit_at(r, 2, __FILE__, __LINE__);
+  snprintf(rm, sizeof rm, "cannot start a study in %s: its running tallies (--keep failures) "
+           "cover 0 of its 64 committed events", dead);
+  want_has_at("stderr", r->err, rm, __FILE__, __LINE__);
+  snprintf(rm, sizeof rm, "`rm -f %s %s-wal %s-shm` and run the same command again", dead, dead,
+           dead);
+  want_has_at("stderr", r->err, rm, __FILE__, __LINE__);
+  assert_null(strstr(r->err, "continue its run with --resume"));
+  for (const char *suffix = ""; suffix; suffix = !*suffix ? "-wal" : !strcmp(suffix, "-wal") ? "-shm" : NULL) {
+    char name[4096];
+    snprintf(name, sizeof name, "%s%s", dead, suffix);
+    unlink(name);
+  }
+  r = RUN(fx, "cycle", file, "--vehicles", N, "--batch-size", "8", "--out", dead, "--quiet",
+          "--json", "--keep", "failures");
+  want_exit_at(r, 0, __FILE__, __LINE__);
+  want_same_at(f->out, r->out, "answers after the removal", __FILE__, __LINE__);
 }
 
 /* review10 A6: the WLTC fleet's ring cannot block (blocking_safety about 0.62
