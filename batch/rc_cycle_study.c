@@ -290,6 +290,10 @@ rc_status rc_cycle_answers_read(rc_store *s, const rc_cycle_spec *spec, const rc
                       (unsigned long long)(N * (uint64_t)ev->n));
   if (st == RC_OK) st = rc_store_read_column(s, "blocking_safety", &B, &nb, diag);
   if (st == RC_OK) st = rc_cycle_answers_compute(spec, ev, N, o, T, E, P, t, a, diag);
+  if (st == RC_OK) {
+    a->has_direction = true;
+    rc_cycle_direction_of(spec, ev, &a->dir);
+  }
   /* blocking_safety of the simulated events, and whether the study assumed blocking */
   if (st == RC_OK) {
     a->blocking = rc_blocking_range_empty();
@@ -357,6 +361,7 @@ void rc_cycle_answers_text(FILE *out, const rc_cycle_answers *a) {
   if (!p99)
     fprintf(out, "(p99 nan: a --keep failures study keeps no vehicle's work; the p99 over the "
                  "vehicles needs --keep all)\n");
+  if (a->has_direction) rc_cycle_direction_text(out, &a->dir);
 }
 
 /* a number or null */
@@ -375,6 +380,92 @@ static void rc_jrate(FILE *out, const rc_cycle_rate *r) {
   fputs(", \"hi95\": ", out);
   rc_jnum(out, r->hi);
   fputs("}", out);
+}
+
+/* ---- the events against their shift's direction ---- */
+
+void rc_cycle_direction_of(const rc_cycle_spec *spec, const rc_cycle_events *ev,
+                           rc_cycle_direction *d) {
+  memset(d, 0, sizeof *d);
+  d->w_oc_ratio = spec->w_oc_ratio;
+  d->w_oc_ratio_up = spec->w_oc_ratio_up;
+  d->events = ev->n;
+  for (int k = 0; k < ev->n; k++) {
+    const rc_cycle_event *e = &ev->e[k];
+    d->pair_events[e->gear][e->target]++;
+    d->step[e->gear][e->target] = e->ratio_step;
+    d->ratio[e->gear][e->target] = e->w_oc_ratio;
+    if (!e->reversed) continue;
+    d->reversed++;
+    d->pair_reversed[e->gear][e->target]++;
+  }
+}
+
+/* the open shaft's rule of the study: "w_oc = 0.7 w_cc ..." */
+static void rc_direction_rule(char *buf, size_t size, const rc_cycle_direction *d) {
+  if (isnan(d->w_oc_ratio_up))
+    snprintf(buf, size, "SPEC 10: w_oc = %.6g w_cc for every event", d->w_oc_ratio);
+  else
+    snprintf(buf, size, "w_oc = %.6g w_cc, upshifts %.6g w_cc (cycle.w_oc_ratio_up, beyond "
+             "SPEC 10)", d->w_oc_ratio, d->w_oc_ratio_up);
+}
+
+void rc_cycle_direction_text(FILE *out, const rc_cycle_direction *d) {
+  char rule[160], gears[64] = "";
+  rc_direction_rule(rule, sizeof rule, d);
+  fprintf(out, "\nsynchronized against their shift's direction: %ld of %ld events per vehicle "
+          "(%s)\n", d->reversed, d->events, rule);
+  if (!d->reversed) return;
+  fprintf(out, "  %-14s %7s  %18s  %9s  %s\n", "pair", "events", "i_target/i_current",
+          "w_oc/w_cc", "gear - sleeve speed at the command");
+  bool target[RC_GEAR_COUNT_] = {false}, up = false, down = false;
+  for (int c = 1; c < RC_GEAR_COUNT_; c++)
+    for (int t = 1; t < RC_GEAR_COUNT_; t++) {
+      if (!d->pair_reversed[c][t]) continue;
+      char label[32];
+      snprintf(label, sizeof label, "%s -> %s", rc_gear_names[c], rc_gear_names[t]);
+      /* gear w_oc / i_t against sleeve w_cc / i_c, relative to the sleeve */
+      fprintf(out, "  %-14s %7ld  %18.4g  %9.4g  %+.1f %%\n", label, d->pair_reversed[c][t],
+              d->step[c][t], d->ratio[c][t], 100.0 * (d->ratio[c][t] / d->step[c][t] - 1.0));
+      target[t] = true;
+      up |= t > c;
+      down |= t < c;
+    }
+  size_t n = 0;
+  for (int g = 1; g < RC_GEAR_COUNT_; g++)
+    if (target[g] && n < sizeof gears) {
+      int w = snprintf(gears + n, sizeof gears - n, "%s%s", n ? ", " : "", rc_gear_names[g]);
+      if (w > 0) n += (size_t)w;
+    }
+  if (up)
+    fprintf(out, "(the cone speeds the gear of these upshifts up, as in a downshift, or hardly "
+                 "at all near the step:\n the E_f, life and t_engage of target gears %s above "
+                 "are this assumption's, not a real\n upshift's, whose open shaft turns faster; "
+                 "cycle.w_oc_ratio_up sets the open shaft of upshifts\n (about 1 under the "
+                 "model's drag: docs/cycle.md, Limits))\n", gears);
+  if (down)
+    fprintf(out, "(the cone slows the gear of these downshifts down, as in an upshift: "
+                 "cycle.w_oc_ratio is above\n their ratio step i_target/i_current)\n");
+}
+
+void rc_cycle_direction_json(FILE *out, const rc_cycle_direction *d) {
+  fprintf(out, "{\"w_oc_ratio\": %.17g, \"w_oc_ratio_up\": ", d->w_oc_ratio);
+  if (isnan(d->w_oc_ratio_up))
+    fputs("null", out);
+  else
+    fprintf(out, "%.17g", d->w_oc_ratio_up);
+  fprintf(out, ", \"events\": %ld, \"reversed\": %ld, \"pairs\": [", d->events, d->reversed);
+  bool first = true;
+  for (int c = 1; c < RC_GEAR_COUNT_; c++)
+    for (int t = 1; t < RC_GEAR_COUNT_; t++) {
+      if (!d->pair_reversed[c][t]) continue;
+      fprintf(out, "%s{\"current\": \"%s\", \"target\": \"%s\", \"events\": %ld, "
+              "\"ratio_step\": %.17g, \"w_oc_ratio\": %.17g, \"slip\": %.17g}",
+              first ? "" : ", ", rc_gear_names[c], rc_gear_names[t], d->pair_reversed[c][t],
+              d->step[c][t], d->ratio[c][t], d->ratio[c][t] / d->step[c][t] - 1.0);
+      first = false;
+    }
+  fputs("]}", out);
 }
 
 void rc_cycle_answers_json(FILE *out, const rc_cycle_answers *a) {
@@ -436,7 +527,13 @@ void rc_cycle_answers_json(FILE *out, const rc_cycle_answers *a) {
     fputs("}", out);
     first = false;
   }
-  fputs("], \"warnings\": [", out);
+  fputs("], ", out);
+  if (a->has_direction) {
+    fputs("\"direction\": ", out);
+    rc_cycle_direction_json(out, &a->dir);
+    fputs(", ", out);
+  }
+  fputs("\"warnings\": [", out);
   rc_blocking_json_of(RC_BLOCKING_CYCLE, a->enforce_blocking, a->blocking.n, a->blocking.min,
                       a->blocking.max, out);
   fputs("]}\n", out);

@@ -91,6 +91,28 @@ typedef struct rc_cycle_gear {
   double t_engage_mean;      /* over the engaged events [s] */
 } rc_cycle_gear;
 
+/* the events synchronized against their shift's direction (rc_cycle_event
+ * reversed: with SPEC 10's one w_oc_ratio, the upshifts whose ratio step
+ * i_target/i_current is above it), per vehicle: their E_f, life and t_engage
+ * figures are this assumption's, not a real upshift's */
+typedef struct rc_cycle_direction {
+  long events, reversed;                          /* per vehicle */
+  long pair_events[RC_GEAR_COUNT_][RC_GEAR_COUNT_]; /* [current][target] */
+  long pair_reversed[RC_GEAR_COUNT_][RC_GEAR_COUNT_];
+  double step[RC_GEAR_COUNT_][RC_GEAR_COUNT_];    /* i_target / i_current [-] */
+  double ratio[RC_GEAR_COUNT_][RC_GEAR_COUNT_];   /* w_oc / w_cc of the pair [-] */
+  double w_oc_ratio, w_oc_ratio_up;               /* the cycle's (up NaN: absent) */
+} rc_cycle_direction;
+
+/* the direction counts of the events of spec */
+void rc_cycle_direction_of(const rc_cycle_spec *spec, const rc_cycle_events *ev,
+                           rc_cycle_direction *d);
+/* the direction lines of the text summary (a headline; with reversed events, a
+ * table per gear pair and what it means) */
+void rc_cycle_direction_text(FILE *out, const rc_cycle_direction *d);
+/* the direction as a JSON object */
+void rc_cycle_direction_json(FILE *out, const rc_cycle_direction *d);
+
 /* the fleet's answers */
 typedef struct rc_cycle_answers {
   uint64_t vehicles;
@@ -110,6 +132,8 @@ typedef struct rc_cycle_answers {
   rc_blocking_range blocking;   /* blocking_safety over the simulated events */
   bool enforce_blocking;        /* synchronizer.enforce_blocking of the study: with
                                    blocking < 1 the text and JSON warn (rc_blocking.h) */
+  bool has_direction;           /* dir is known (not in a summary read back) */
+  rc_cycle_direction dir;       /* the events against their shift's direction */
 } rc_cycle_answers;
 
 /* the answers as text, as JSON (one object), as summary rows into a store */

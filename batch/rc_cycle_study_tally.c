@@ -127,6 +127,8 @@ void rc_cycle_tally_answers(const rc_cycle_tally *t, rc_cycle_answers *a) {
   memcpy(a->oil, t->oil, sizeof a->oil);
   a->blocking = t->blocking;
   a->enforce_blocking = t->enforce_blocking;
+  a->has_direction = true;
+  rc_cycle_direction_of(t->spec, ev, &a->dir);
   rc_ct_rate(&a->per_event);
   rc_ct_rate(&a->cycle_fail);
   for (int c = 0; c < RC_GEAR_COUNT_; c++)

@@ -6,6 +6,8 @@
  * - the trace's km/h are divided by 3.6; the cycle's distance is the trapezoidal
  *   integral of v over t;
  * - T_oil is counted from the first row's time (t - t_first + r period);
+ * - beyond the SPEC, cycle.w_oc_ratio_up (absent: w_oc_ratio) sets w_oc of the
+ *   upshift events (target above the current gear) only;
  * - a per_gear key must be numeric and neither a key the cycle sets nor spread
  *   (a spread around a per_gear value would be ambiguous);
  * - each target gear's model with its per_gear values passes every check the same
@@ -485,8 +487,16 @@ static rc_status rc_cycle_one(const rc_cycle_spec *s, const rc_params *p,
     }
     rc_cycle_event *e = &out->e[out->n++];
     const double t = tr->t[k] + r * period, w_cc = scale * p->ratio[g];
+    /* the open shaft: w_oc_ratio (SPEC 10), or w_oc_ratio_up for an upshift */
+    const bool upshift = pre > g;
+    const double ratio = upshift && !isnan(s->w_oc_ratio_up) ? s->w_oc_ratio_up : s->w_oc_ratio;
     *e = (rc_cycle_event){.t = t, .row = k, .rep = r, .gear = (rc_gear)g, .target = (rc_gear)pre,
-                          .w_cc = w_cc, .w_oc = s->w_oc_ratio * w_cc, .v = v, .T_oil = NAN};
+                          .w_cc = w_cc, .w_oc = ratio * w_cc, .v = v, .T_oil = NAN,
+                          .w_oc_ratio = ratio, .ratio_step = p->ratio[pre] / p->ratio[g]};
+    /* sleeve w_cc / i_current against gear w_oc / i_target (SPEC 1): an upshift's
+     * gear must turn faster than the sleeve (the cone slows it), a downshift's slower */
+    const double w_sl = w_cc / p->ratio[g], w_tg = e->w_oc / p->ratio[pre];
+    e->reversed = upshift ? w_tg < w_sl : w_tg > w_sl;
     if (s->has_oil)
       e->T_oil = s->T_end - (s->T_end - s->T_start) * exp(-(t - tr->t[0]) / s->tau);
   }

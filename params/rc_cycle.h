@@ -25,12 +25,14 @@
  *   gear p = g + 1 (up) or g - 1 (down), 2 in 1st, 6 in 7th; an event when p or
  *   g differs from row k - 1 (gear 2 counts as preselected at standstill) and
  *   v_k >= v_min, with current_gear g, target_gear p, w_cc = w(g),
- *   w_oc = w_oc_ratio w_cc, T_oil = T_end - (T_end - T_start) exp(-t/tau),
+ *   w_oc = w_oc_ratio w_cc (beyond the SPEC: w_oc_ratio_up for an upshift when
+ *   given), T_oil = T_end - (T_end - T_start) exp(-t/tau),
  *   command engage at t_cmd 0. Repeats r = 1, 2, ... shift the times by
  *   r (t_last - t_first + dt_first) and start again in 1st, direction up. */
 #ifndef RC_CYCLE_H
 #define RC_CYCLE_H
 
+#include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
 
@@ -103,6 +105,14 @@ typedef struct rc_cycle_event {
   double w_cc, w_oc;  /* [rad/s] */
   double T_oil;       /* [degC]; NAN with oil: none (scenario.T_oil holds) */
   double v;           /* vehicle speed [m/s] */
+  double w_oc_ratio;  /* w_oc / w_cc of the event [-]: cycle.w_oc_ratio, or
+                       * cycle.w_oc_ratio_up for an upshift when given */
+  double ratio_step;  /* i_target / i_current [-]: w_oc / w_cc at which the gear
+                       * is already synchronous */
+  bool reversed;      /* synchronized against its shift's direction: an upshift
+                       * whose gear turns slower than the sleeve (w_oc_ratio below
+                       * the ratio step: sped up, as in a downshift), or a
+                       * downshift whose gear turns faster */
 } rc_cycle_event;
 
 /* the events of a cycle (malloc'ed; rc_cycle_events_free) */

@@ -10,7 +10,8 @@
  *              INT (a whole number)
  * unit         the unit of a bare number and of the stored value ("-" none)
  * def          the default, a C expression (the SPEC 10 values); a PATH has none
- *              and is required
+ *              and is required; NAN: absent (a key beyond the SPEC that then
+ *              takes another key's value)
  * lo, hi       range of a number (inclusive unless flags say RC_LO_OPEN /
  *              RC_HI_OPEN)
  * doc_default  the default column of the reference (Markdown)
@@ -41,6 +42,12 @@
     "acceleration beyond which the preselection direction turns up (or down below -a_pre)")  \
   X(W_OC_RATIO, "w_oc_ratio", w_oc_ratio, REAL, "-", 0.7, 0, 10, 0, "0.7",                    \
     "open-shaft speed at the command / closed-clutch (engine) speed")                         \
+  X(W_OC_RATIO_UP, "w_oc_ratio_up", w_oc_ratio_up, REAL, "-", NAN, 0, 10, 0,                  \
+    "absent: w_oc_ratio",                                                                     \
+    "beyond SPEC 10: w_oc_ratio of the upshift events (target above the current gear) "       \
+    "only; absent, every event takes w_oc_ratio (the SPEC). Below an upshift's ratio step "   \
+    "i_target/i_current the gear is sped up as in a downshift; a DCT's dragged open shaft "   \
+    "suggests about 1 (docs/cycle.md, Limits)")                                               \
   X(T_START, "oil.T_start", T_start, REAL, "degC", 20.0, -40, 150, 0, "20 degC",              \
     "oil temperature at the start of the first cycle")                                        \
   X(T_END, "oil.T_end", T_end, REAL, "degC", 90.0, -40, 150, 0, "90 degC",                    \

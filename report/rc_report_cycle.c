@@ -411,6 +411,51 @@ static void rc_rc_tables(FILE *f, const rc_rc *c) {
           a->life_km, a->cycle_km);
 }
 
+/* the events synchronized against their shift's direction (rc_cycle_direction):
+ * a line, and with any a table per gear pair and what it means for the figures */
+static void rc_rc_direction(FILE *f, const rc_rc *c) {
+  rc_cycle_direction d;
+  rc_cycle_direction_of(&c->fc->cycle, &c->ev, &d);
+  fputs("<h3>Synchronization direction</h3>\n<p>", f);
+  if (isnan(d.w_oc_ratio_up))
+    rc_html_printf(f, "%ld of %ld events per vehicle are synchronized against their shift's "
+                      "direction with SPEC 10's open shaft w_oc = %.6g w_cc for every event.",
+                   d.reversed, d.events, d.w_oc_ratio);
+  else
+    rc_html_printf(f, "%ld of %ld events per vehicle are synchronized against their shift's "
+                      "direction with w_oc = %.6g w_cc, upshifts %.6g w_cc "
+                      "(cycle.w_oc_ratio_up, beyond SPEC 10).",
+                   d.reversed, d.events, d.w_oc_ratio, d.w_oc_ratio_up);
+  fputs("</p>\n", f);
+  if (!d.reversed) return;
+  fputs("<table><tr><th>gear pair</th><th>events per vehicle</th><th>ratio step "
+        "i_target/i_current</th><th>w_oc/w_cc</th><th>gear &minus; sleeve speed at the "
+        "command</th></tr>\n", f);
+  bool up = false, down = false;
+  for (int g = 1; g < RC_GEAR_COUNT_; g++)
+    for (int t = 1; t < RC_GEAR_COUNT_; t++) {
+      if (!d.pair_reversed[g][t]) continue;
+      fprintf(f, "<tr><td>%s &rarr; %s</td><td>%ld</td><td>%.4g</td><td>%.4g</td>"
+                 "<td>%+.1f %%</td></tr>\n", rc_gear_names[g], rc_gear_names[t],
+              d.pair_reversed[g][t], d.step[g][t], d.ratio[g][t],
+              100.0 * (d.ratio[g][t] / d.step[g][t] - 1.0));
+      up |= t > g;
+      down |= t < g;
+    }
+  fputs("</table>\n", f);
+  if (up)
+    fputs("<p class=\"note\">In these upshifts the open shaft turns slower than the ratio step, "
+          "so the cone speeds the gear up, as in a downshift, or hardly at all near the step: "
+          "the friction work, life and t_engage of their target gears above are this "
+          "assumption's, not a real upshift's, whose open shaft turns faster. "
+          "<code>cycle.w_oc_ratio_up</code> sets the open shaft of upshifts (about 1 under the "
+          "model's drag; docs/cycle.md, Limits).</p>\n", f);
+  if (down)
+    fputs("<p class=\"note\">In these downshifts the open shaft turns faster than the ratio "
+          "step (<code>cycle.w_oc_ratio</code> above it), so the cone slows the gear down, as in "
+          "an upshift.</p>\n", f);
+}
+
 /* headline, figures, tables, the failed events' commands */
 static void rc_rc_html(FILE *f, const rc_rc *c) {
   const rc_cycle_answers *a = &c->a;
@@ -443,6 +488,7 @@ static void rc_rc_html(FILE *f, const rc_rc *c) {
   rc_html_figure(f, "cycle_work", "Cone friction work per cycle per target gear: the mean over "
                "the vehicles (95 % interval) and the p99");
   rc_rc_tables(f, c);
+  if (c->have_cycle) rc_rc_direction(f, c);
   if (c->failed.n) {
     fputs("<h3>First failed events (each reproduced by its command)</h3>\n<table><tr><th>"
           "vehicle:event</th><th>command</th></tr>\n", f);
