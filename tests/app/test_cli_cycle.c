@@ -487,12 +487,80 @@ static void test_option_needs(void **state) {
   want_exit_at(c, 0, __FILE__, __LINE__);
 }
 
+/* review11 B2: the events synchronized against their shift's direction. With the
+ * thesis' ratios {3.14, 2.23, 1.41, 1.00, 0.92, 0.76, 0.6} and SPEC 10's w_oc = 0.7
+ * w_cc, the upshifts whose ratio step i_target/i_current is above 0.7: 1->2 (0.7102),
+ * 3->4 (0.7092), 4->5 (0.92), 5->6 (0.8261), 6->7 (0.7895), with SPEC 10's counts
+ * 21 + 24 + 17 + 7 + 11 = 80 of the 197 WLTC events; 2->3 (0.6323) and every
+ * downshift (step > 1) are right. cycle.w_oc_ratio_up: 1 leaves none. The
+ * --keep failures study and the text say the same */
+static void test_direction(void **state) {
+  rc_fx *fx = *state;
+  rc_cmd *c = RUN(fx, "cycle", WLTC, "--vehicles", "1", "--out", fx_path(fx, "dir.db"),
+                  "--quiet", "--json");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  const rc_jvalue *d = rc_json_member(fx_json_at(fx, c->out, __FILE__, __LINE__), "direction");
+  assert_non_null(d);
+  assert_close(jnum(d, "events"), 197, 0);
+  assert_close(jnum(d, "reversed"), 80, 0);
+  assert_close(jnum(d, "w_oc_ratio"), 0.7, 0);
+  assert_int_equal(rc_json_member(d, "w_oc_ratio_up")->type, RC_J_NULL);
+  static const struct {
+    const char *current, *target;
+    int n;
+    double step;
+  } want[] = {{"1", "2", 21, 2.23 / 3.14}, {"3", "4", 24, 1.00 / 1.41}, {"4", "5", 17, 0.92},
+              {"5", "6", 7, 0.76 / 0.92},  {"6", "7", 11, 0.6 / 0.76}};
+  const rc_jvalue *pairs = rc_json_member(d, "pairs");
+  assert_int_equal(pairs->n, 5);
+  for (int k = 0; k < 5; k++) {
+    const rc_jvalue *q = &pairs->values[k];
+    assert_string_equal(jstr(q, "current"), want[k].current);
+    assert_string_equal(jstr(q, "target"), want[k].target);
+    assert_close(jnum(q, "events"), want[k].n, 0);
+    assert_close(jnum(q, "ratio_step"), want[k].step, 1e-15);
+    assert_close(jnum(q, "w_oc_ratio"), 0.7, 0);
+    /* the gear's speed against the sleeve's: 0.7 / step - 1 < 0, sped up */
+    assert_close(jnum(q, "slip"), 0.7 / want[k].step - 1, 1e-15);
+    assert_true(jnum(q, "slip") < 0);
+  }
+  /* the text: the count, a row per pair, what it means */
+  c = RUN(fx, "cycle", WLTC, "--vehicles", "1", "--out", fx_path(fx, "dirt.db"), "--quiet",
+          "--keep", "failures");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  want_has_at("stdout", c->out,
+              "\nsynchronized against their shift's direction: 80 of 197 events per vehicle "
+              "(SPEC 10: w_oc = 0.7 w_cc for every event)\n",
+              __FILE__, __LINE__);
+  want_has_at("stdout", c->out, "  4 -> 5              17                0.92        0.7  -23.9 %\n",
+              __FILE__, __LINE__);
+  want_has_at("stdout", c->out, "of target gears 2, 4, 5, 6, 7 above are this assumption's",
+              __FILE__, __LINE__);
+  /* cycle.w_oc_ratio_up: 1: no upshift against its direction */
+  char text[1024];
+  snprintf(text, sizeof text, "base: %s\ncycle:\n  w_oc_ratio_up: 1\n", WLTC);
+  const char *up = fx_write(fx, "up1.yaml", text);
+  c = RUN(fx, "cycle", up, "--vehicles", "1", "--out", fx_path(fx, "up1.db"), "--quiet",
+          "--json", "--keep", "failures");
+  want_exit_at(c, 0, __FILE__, __LINE__);
+  d = rc_json_member(fx_json_at(fx, c->out, __FILE__, __LINE__), "direction");
+  assert_close(jnum(d, "reversed"), 0, 0);
+  assert_close(jnum(d, "w_oc_ratio_up"), 1, 0);
+  assert_int_equal(rc_json_member(d, "pairs")->n, 0);
+  c = RUN(fx, "cycle", up, "--vehicles", "1", "--out", fx_path(fx, "up1t.db"), "--quiet");
+  want_has_at("stdout", c->out,
+              "synchronized against their shift's direction: 0 of 197 events per vehicle "
+              "(w_oc = 0.7 w_cc, upshifts 1 w_cc (cycle.w_oc_ratio_up, beyond SPEC 10))\n",
+              __FILE__, __LINE__);
+  assert_null(strstr(c->out, "this assumption's"));
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, fx_setup, fx_teardown)
 
 int main(void) {
   const struct CMUnitTest tests[] = {T(test_events), T(test_study_identical), T(test_reproduce),
                                      T(test_equals_batch), T(test_kill_resume), T(test_keep_failures),
                                      T(test_blocking_warning), T(test_bad_input),
-                                     T(test_option_needs)};
+                                     T(test_option_needs), T(test_direction)};
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

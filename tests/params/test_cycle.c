@@ -165,6 +165,82 @@ static void test_constant_speed(void **state) {
   assert_close(f->ev.e[2].w_cc, 50 / 3.6 / 0.31 * 4.1 * 1.00, 1e-12); /* w(4) */
 }
 
+/* review11 B2: the direction of the synchronization, by hand. 50 km/h, then 45
+ * km/h from t = 11 s: the launch's 2->3, 3->4, 4->5 at t = 1, 2, 3 (as in
+ * test_constant_speed), then at t = 10 a = (45 - 50)/3.6/2 = -0.69 m/s^2 < -a_pre
+ * turns the preselection down in 4th (w(4) at 45 km/h = 165.3 rad/s stays in
+ * [125.7, 209.4]): 4->3. The ratio steps of the thesis' gearbox: 2->3 1.41/2.23 =
+ * 0.6323, 3->4 1/1.41 = 0.7092, 4->5 0.92, 4->3 1.41. At SPEC 10's w_oc = 0.7 w_cc
+ * the gear is w_oc/i_target against the sleeve's w_cc/i_current: 3->4 and 4->5
+ * have 0.7 below their step, so their gear turns slower than the sleeve and is
+ * sped up (against an upshift's direction); 2->3 (0.6323 < 0.7) and the
+ * downshift are right */
+static const char *decel_csv(char *csv, size_t size) {
+  snprintf(csv, size, "t_s,v_kmh\n0,0\n");
+  for (int t = 1; t <= 20; t++)
+    snprintf(csv + strlen(csv), size - strlen(csv), "%d,%d\n", t, t <= 10 ? 50 : 45);
+  return csv;
+}
+
+static void test_direction_by_hand(void **state) {
+  fx *f = *state;
+  char csv[8192];
+  assert_int_equal(events_of(f, cycle_file(f, "dir.yaml", decel_csv(csv, sizeof csv), "", "")),
+                   RC_OK);
+  assert_int_equal(f->ev.n, 4);
+  const int want[4][4] = {{1, 2, 3, 0}, {2, 3, 4, 1}, {3, 4, 5, 1}, {10, 4, 3, 0}};
+  const double step[4] = {1.41 / 2.23, 1.0 / 1.41, 0.92 / 1.0, 1.41 / 1.0};
+  for (int k = 0; k < 4; k++) {
+    const rc_cycle_event *e = &f->ev.e[k];
+    assert_close(e->t, want[k][0], 0);
+    assert_int_equal(e->gear, want[k][1]);
+    assert_int_equal(e->target, want[k][2]);
+    assert_int_equal(e->reversed, want[k][3]);
+    assert_close(e->ratio_step, step[k], 1e-15);
+    assert_close(e->w_oc_ratio, 0.7, 0);
+    assert_close(e->w_oc, 0.7 * e->w_cc, 0);
+  }
+  /* w_oc_ratio 1.5, above the downshift's step 1.41: the 4->3 gear turns faster
+   * than the sleeve (slowed, against a downshift); every upshift is right */
+  assert_int_equal(events_of(f, cycle_file(f, "dir15.yaml", csv, "  w_oc_ratio: 1.5\n", "")),
+                   RC_OK);
+  for (int k = 0; k < 4; k++) assert_int_equal(f->ev.e[k].reversed, k == 3);
+}
+
+/* cycle.w_oc_ratio_up changes the upshift events' w_oc alone: w_oc = 1 * w_cc for
+ * 2->3, 3->4, 4->5 (none reversed: every step is below 1), the 4->3 downshift keeps
+ * 0.7 w_cc; every other field is the same bits as without the key */
+static void test_w_oc_ratio_up(void **state) {
+  fx *f = *state;
+  char csv[8192];
+  assert_int_equal(events_of(f, cycle_file(f, "d0.yaml", decel_csv(csv, sizeof csv), "", "")),
+                   RC_OK);
+  rc_cycle_event before[4];
+  assert_int_equal(f->ev.n, 4);
+  memcpy(before, f->ev.e, sizeof before);
+  assert_true(isnan(f->fc.cycle.w_oc_ratio_up));
+  assert_int_equal(events_of(f, cycle_file(f, "d1.yaml", csv, "  w_oc_ratio_up: 1\n", "")),
+                   RC_OK);
+  assert_int_equal(f->ev.n, 4);
+  for (int k = 0; k < 4; k++) {
+    const rc_cycle_event *a = &before[k], *b = &f->ev.e[k];
+    const bool up = k < 3;
+    assert_close(b->t, a->t, 0);
+    assert_int_equal(b->gear, a->gear);
+    assert_int_equal(b->target, a->target);
+    assert_close(b->w_cc, a->w_cc, 0);
+    assert_close(b->T_oil, a->T_oil, 0);
+    assert_close(b->w_oc, up ? b->w_cc : 0.7 * b->w_cc, 0);
+    assert_close(b->w_oc_ratio, up ? 1.0 : 0.7, 0);
+    assert_false(b->reversed);
+  }
+  /* w(4) at 50 km/h by hand: 13.889/0.31*4.1*1.00 = 183.7 rad/s, the 4->5 w_oc */
+  assert_close(f->ev.e[2].w_oc, 50 / 3.6 / 0.31 * 4.1, 1e-12);
+  /* out of range, with the file's line */
+  want_error(f, events_of(f, cycle_file(f, "d2.yaml", csv, "  w_oc_ratio_up: -1\n", "")),
+             "d2.yaml:4: cycle.w_oc_ratio_up", "outside its range");
+}
+
 /* a speed that needs an eighth gear stays in 7th, preselecting 6th */
 static void test_stays_in_seventh(void **state) {
   fx *f = *state;
@@ -336,7 +412,8 @@ static void test_reference(void **state) {
   rc_cycle_write_reference(out);
   fclose(out);
   const char *keys[] = {"cycle.speed", "cycle.vehicle.r_dyn", "cycle.shift.a_pre", "cycle.oil.tau",
-                        "cycle.life_km", "cycle.per_gear.G.KEY", "cycle.oil`"};
+                        "cycle.life_km", "cycle.per_gear.G.KEY", "cycle.oil`",
+                        "| `cycle.w_oc_ratio_up` | - | absent: w_oc_ratio | beyond SPEC 10"};
   for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) assert_non_null(strstr(buf, keys[i]));
   free(buf);
 }
@@ -377,6 +454,7 @@ int main(void) {
       T(test_constant_speed),    T(test_stays_in_seventh), T(test_oil_none),
       T(test_per_gear),          T(test_bad_traces),    T(test_bad_keys),
       T(test_spread_on_cycle_keys), T(test_reference), T(test_per_gear_model_checks),
+      T(test_direction_by_hand), T(test_w_oc_ratio_up),
       cmocka_unit_test(test_print_set),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);

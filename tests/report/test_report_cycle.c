@@ -175,6 +175,25 @@ static void test_section_numbers(void **state) {
     snprintf(row, sizeof row, "<td>%s</td><td>%s</td></tr>", p, t);
     want_has_at("html", html, row, __FILE__, __LINE__);
   }
+  /* review11 B2: the synchronization direction, the JSON's row for row */
+  const rc_jvalue *d = rc_json_member(j, "direction");
+  char head[160];
+  snprintf(head, sizeof head, "<p>%.0f of %.0f events per vehicle are synchronized against their "
+           "shift&#39;s direction with SPEC 10&#39;s open shaft w_oc = 0.7 w_cc",
+           jnum(d, "reversed"), jnum(d, "events"));
+  want_has_at("html", html, head, __FILE__, __LINE__);
+  const rc_jvalue *dp = rc_json_member(d, "pairs");
+  assert_true(dp->n >= 1);
+  for (int k = 0; k < dp->n; k++) {
+    const rc_jvalue *q = &dp->values[k];
+    char row[200];
+    snprintf(row, sizeof row, "<tr><td>%s &rarr; %s</td><td>%.0f</td><td>%.4g</td><td>%.4g</td>"
+             "<td>%+.1f %%</td></tr>", jstr(q, "current"), jstr(q, "target"), jnum(q, "events"),
+             jnum(q, "ratio_step"), jnum(q, "w_oc_ratio"), 100 * jnum(q, "slip"));
+    want_has_at("html", html, row, __FILE__, __LINE__);
+  }
+  want_has_at("html", html, "<code>cycle.w_oc_ratio_up</code> sets the open shaft of upshifts",
+              __FILE__, __LINE__);
   want_has_at("html", html, "<th>P_f_peak max [W]</th><th>t_engage mean [ms]</th>", __FILE__,
               __LINE__);
   want_has_at("html", html, "<th>life mean [MJ]</th><th>life p99 [MJ]</th>", __FILE__, __LINE__);
