@@ -315,6 +315,9 @@ static void rc_rate_text(FILE *out, const char *label, const rc_cycle_rate *r) {
   fprintf(out, "  %-22s %7ld / %-8ld %9s %%  [%s, %s] %%\n", label, r->k, r->n, t.est, t.lo, t.hi);
 }
 
+static void rc_cycle_direction_text(FILE *out, const rc_cycle_direction *d);
+static void rc_cycle_direction_json(FILE *out, const rc_cycle_direction *d);
+
 void rc_cycle_answers_text(FILE *out, const rc_cycle_answers *a) {
   char label[64];
   fprintf(out, "%llu vehicles x %ld events (%.3f km each, %ld simulated, %ld invalid)\n\n",
@@ -410,7 +413,9 @@ static void rc_direction_rule(char *buf, size_t size, const rc_cycle_direction *
              "SPEC 10)", d->w_oc_ratio, d->w_oc_ratio_up);
 }
 
-void rc_cycle_direction_text(FILE *out, const rc_cycle_direction *d) {
+/* the direction lines of the text summary: a headline; with reversed events a
+ * table per gear pair and what it means */
+static void rc_cycle_direction_text(FILE *out, const rc_cycle_direction *d) {
   char rule[160], gears[64] = "";
   rc_direction_rule(rule, sizeof rule, d);
   fprintf(out, "\nsynchronized against their shift's direction: %ld of %ld events per vehicle "
@@ -448,7 +453,8 @@ void rc_cycle_direction_text(FILE *out, const rc_cycle_direction *d) {
                  "cycle.w_oc_ratio is above\n their ratio step i_target/i_current)\n");
 }
 
-void rc_cycle_direction_json(FILE *out, const rc_cycle_direction *d) {
+/* the direction as a JSON object */
+static void rc_cycle_direction_json(FILE *out, const rc_cycle_direction *d) {
   fprintf(out, "{\"w_oc_ratio\": %.17g, \"w_oc_ratio_up\": ", d->w_oc_ratio);
   if (isnan(d->w_oc_ratio_up))
     fputs("null", out);

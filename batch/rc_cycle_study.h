@@ -107,11 +107,6 @@ typedef struct rc_cycle_direction {
 /* the direction counts of the events of spec */
 void rc_cycle_direction_of(const rc_cycle_spec *spec, const rc_cycle_events *ev,
                            rc_cycle_direction *d);
-/* the direction lines of the text summary (a headline; with reversed events, a
- * table per gear pair and what it means) */
-void rc_cycle_direction_text(FILE *out, const rc_cycle_direction *d);
-/* the direction as a JSON object */
-void rc_cycle_direction_json(FILE *out, const rc_cycle_direction *d);
 
 /* the fleet's answers */
 typedef struct rc_cycle_answers {
@@ -132,7 +127,9 @@ typedef struct rc_cycle_answers {
   rc_blocking_range blocking;   /* blocking_safety over the simulated events */
   bool enforce_blocking;        /* synchronizer.enforce_blocking of the study: with
                                    blocking < 1 the text and JSON warn (rc_blocking.h) */
-  bool has_direction;           /* dir is known (not in a summary read back) */
+  bool has_direction;           /* dir is known (not in a summary read back): the text
+                                   prints a line (and with reversed events a table per
+                                   gear pair), the JSON "direction" */
   rc_cycle_direction dir;       /* the events against their shift's direction */
 } rc_cycle_answers;
 
