@@ -146,8 +146,64 @@ static void rc_rep_stage_remove(const char *stage) {
   rmdir(stage);
 }
 
+/* ---- a report never replaces a file railcal did not write ---- */
+
+/* path is a report page of railcal's: its heading line "DB · report made TIME by
+ * railcal" (rc_rep_page_head) within the page's first 16 KiB */
+static bool rc_rep_page_ours(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return false;
+  char buf[16384];
+  size_t n = fread(buf, 1, sizeof buf - 1, f);
+  fclose(f);
+  buf[n] = '\0';
+  const char *sub = strstr(buf, "<p class=\"sub\">");
+  const char *made = sub ? strstr(sub, " report made ") : NULL;
+  return made && strstr(made, " by railcal") != NULL;
+}
+
+/* dir/name, a file this report would replace, is railcal's: a page with its
+ * heading, or a file of a plot whose script (dir/STEM.gp, changed or not) is in
+ * dir; a name not in dir replaces nothing */
+static bool rc_rep_replaces_ours(const char *dir, const char *name) {
+  char path[PATH_MAX + 300];
+  snprintf(path, sizeof path, "%s/%s", dir, name);
+  struct stat sb;
+  if (lstat(path, &sb) != 0) return true;
+  if (!strcmp(name, "report.html")) return S_ISREG(sb.st_mode) && rc_rep_page_ours(path);
+  const char *dot = strrchr(name, '.');
+  if (!dot || !S_ISREG(sb.st_mode)) return false;
+  if (!strcmp(dot, ".gp")) return true; /* a changed one has its stand-in: never staged */
+  snprintf(path, sizeof path, "%s/%.*s.gp", dir, (int)(dot - name), name);
+  return lstat(path, &sb) == 0 && S_ISREG(sb.st_mode);
+}
+
+/* the first (up to 3) of names[0 .. n) and the page that would replace a file
+ * of dir railcal did not write: refused, naming them, before anything moves */
+static rc_status rc_rep_replace_check(const char *dir, char (*names)[256], size_t n,
+                                      rc_diag *diag) {
+  char list[3 * 300] = "";
+  int found = 0;
+  size_t len = 0;
+  for (size_t i = 0; i <= n && found < 3; i++) {
+    const char *name = i < n ? names[i] : "report.html";
+    if (rc_rep_replaces_ours(dir, name)) continue;
+    int w = snprintf(list + len, sizeof list - len, "%s%s/%s", found ? ", " : "", dir, name);
+    if (w > 0 && (size_t)w < sizeof list - len) len += (size_t)w;
+    found++;
+  }
+  if (!found) return RC_OK;
+  return rc_diag_fail(diag, RC_ERR_USAGE,
+                      "the report directory %s holds %s, which railcal did not write (not a railcal report "
+                      "page, or no railcal plot script beside it): a report never replaces "
+                      "such files; expected a new or empty directory, or one holding an "
+                      "earlier railcal report (nothing was written)",
+                      dir, list);
+}
+
 /* move the stage's files into dir, the page last; the stand-ins go. The names
- * are read first: no entry is renamed away while the directory is read */
+ * are read first: no entry is renamed away while the directory is read; one
+ * that would replace a file railcal did not write stops it before any move */
 static rc_status rc_rep_stage_commit(const char *stage, const char *dir, rc_diag *diag) {
   DIR *d = opendir(stage);
   if (!d) return rc_diag_fail(diag, RC_ERR_IO, "cannot read directory %s: %s", stage, strerror(errno));
@@ -165,6 +221,7 @@ static rc_status rc_rep_stage_commit(const char *stage, const char *dir, rc_diag
     if (st == RC_OK) snprintf(names[n++], sizeof names[0], "%s", e->d_name);
   }
   closedir(d);
+  if (st == RC_OK) st = rc_rep_replace_check(dir, names, n, diag);
   char from[PATH_MAX + 300], to[PATH_MAX + 300];
   for (size_t i = 0; st == RC_OK && i < n; i++) {
     snprintf(from, sizeof from, "%s/%s", stage, names[i]);
@@ -306,6 +363,8 @@ rc_status rc_report_write(const char *db, const char *dir, const rc_report_opts 
   struct stat sb;
   const bool made_dir = st == RC_OK && stat(dir, &sb) != 0;
   if (st == RC_OK) st = rc_mkdir_p(dir, diag);
+  /* a page railcal did not write: refused at once, before the plots' work */
+  if (st == RC_OK) st = rc_rep_replace_check(dir, NULL, 0, diag);
   char stage[PATH_MAX];
   stage[0] = '\0';
   if (st == RC_OK) st = rc_rep_stage_make(dir, stage, sizeof stage, diag);

@@ -103,6 +103,70 @@ static void test_report_of_sweep(void **state) {
   assert_string_equal(pct, batch_pct);
 }
 
+/* a report into a directory with files railcal did not write (a page of one's
+ * own, a .dat with no railcal script beside it) refuses before anything moves,
+ * naming them, and leaves every file as it was; an earlier report's directory
+ * takes a new report (review11 B13: --out params replaced a user's files) */
+static void test_report_keeps_others_files(void **state) {
+  rc_fx *fx = *state;
+  char db[PATH_MAX], dir[PATH_MAX], p[PATH_MAX + 64];
+  in_dir(fx, "own.db", db);
+  want_exit(RUN(fx, "batch", SWEEP, "--samples", "64", "--out", db, "--quiet"), 0);
+  in_dir(fx, "mine", dir);
+  assert_int_equal(mkdir(dir, 0755), 0);
+  static const char *const own[][2] = {
+      {"report.html", "my notes\n"}, {"phase_times.dat", "my data\n"}, {"other.txt", "keep\n"}};
+  for (size_t i = 0; i < 3; i++) {
+    snprintf(p, sizeof p, "%s/%s", dir, own[i][0]);
+    FILE *f = fopen(p, "w");
+    assert_non_null(f);
+    fputs(own[i][1], f);
+    assert_int_equal(fclose(f), 0);
+  }
+  char *before = fx_listing(dir);
+  assert_non_null(before);
+  /* the page of one's own: refused at once */
+  rc_cmd *c = RUN(fx, "report", db, "--out", dir);
+  want_exit(c, 2);
+  snprintf(p, sizeof p, "%s/report.html, which railcal did not write", dir);
+  want_has(c->err, p);
+  char *after = fx_listing(dir);
+  assert_non_null(after);
+  assert_string_equal(after, before);
+  free(after);
+  /* without it: the .dat of no railcal plot, found once the plots are made */
+  snprintf(p, sizeof p, "%s/report.html", dir);
+  assert_int_equal(unlink(p), 0);
+  free(before);
+  before = fx_listing(dir);
+  c = RUN(fx, "report", db, "--out", dir);
+  want_exit(c, 2);
+  snprintf(p, sizeof p, "%s/phase_times.dat, which railcal did not write", dir);
+  want_has(c->err, p);
+  after = fx_listing(dir);
+  assert_string_equal(after, before);
+  free(after);
+  free(before);
+  for (size_t i = 1; i < 3; i++) {
+    snprintf(p, sizeof p, "%s/%s", dir, own[i][0]);
+    char *text = read_text(p);
+    assert_non_null(text);
+    assert_string_equal(text, own[i][1]);
+    free(text);
+  }
+  /* an earlier railcal report there: a new one replaces it */
+  snprintf(p, sizeof p, "%s/phase_times.dat", dir);
+  assert_int_equal(unlink(p), 0);
+  want_exit(RUN(fx, "report", db, "--out", dir), 0);
+  c = RUN(fx, "report", db, "--out", dir, "--title", "again");
+  want_exit(c, 0);
+  snprintf(p, sizeof p, "%s/report.html", dir);
+  char *page = read_text(p);
+  assert_non_null(page);
+  want_has(page, "<h1>again</h1>");
+  free(page);
+}
+
 /* bad input exits 2, a missing gnuplot 1 with the message naming the package */
 static void test_report_exit_codes(void **state) {
   rc_fx *fx = *state;
@@ -495,6 +559,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_report_stratified, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_plot_interrupted, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_stopped, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_keeps_others_files, fx_setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
