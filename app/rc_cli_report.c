@@ -47,7 +47,7 @@ static const char rc_report_usage[] =
     "  --title TEXT       the page's title (default: from the parameter file)\n"
     "  --z-bins N         bins over z (default: N/50 samples, from 5 to 48; at most 64)\n"
     "  --input-bins N     bins over every other spread input (default: 10, the bins\n"
-    "                     of the terminal summary; at most 64)\n"
+    "                     of the terminal summary; from 2 to 64)\n"
     "  --max-points N     points at most in the scatter plot (default 20000: a larger\n"
     "                     sweep is thinned to every k-th engaged sample)\n"
     "  -h, --help         this text\n"
@@ -233,8 +233,10 @@ int rc_cmd_report(int argc, char **argv) {
         return rc_cli_usage_error("report", "--z-bins needs a number from 1 to 64");
       o.z_bins = (int)v;
     } else if (strcmp(a, "--input-bins") == 0) {
-      if (!has_arg || !rc_take_int(argv[++i], 1, 64, &v))
-        return rc_cli_usage_error("report", "--input-bins needs a number from 1 to 64");
+      /* one bin tests nothing (its chi-square has no alternative): from 2 */
+      if (!has_arg || !rc_take_int(argv[++i], 2, 64, &v))
+        return rc_cli_usage_error("report", "--input-bins needs a number from 2 to 64 (one bin "
+                                  "cannot show whether an input changes the failure rate)");
       o.input_bins = (int)v;
     } else if (strcmp(a, "--max-points") == 0) {
       if (!has_arg || !rc_take_int(argv[++i], 1, 10000000, &v))

@@ -186,6 +186,10 @@ static void test_report_exit_codes(void **state) {
   want_has(c->err, "unknown option '--frobnicate'");
   c = RUN(fx, "report", text, "--z-bins", "0");
   want_exit(c, 2);
+  /* one input bin would make every input's test "p 1" (review11 B14) */
+  c = RUN(fx, "report", text, "--input-bins", "1");
+  want_exit(c, 2);
+  want_has(c->err, "--input-bins needs a number from 2 to 64");
 
   /* no gnuplot */
   in_dir(fx, "g.db", db);
