@@ -347,12 +347,133 @@ static rc_status rc_check_actuator_force(const rc_param_set *set, const rc_sprea
   return rc_corner_fail(d, set, &c, who, RC_ERR_RANGE, what, F_need / pm, false);
 }
 
+/* true when the unit hint fits value id of the corner: the nominal's, or a
+ * bounded spread's written without a unit of length or speed (a "mm" in it says
+ * the unit was meant) */
+static bool rc_hint_fits(const rc_corner *c, rc_param_id id) {
+  const rc_spread *s = c->by[id];
+  return !s || (!rc_spread_unbounded(s) && !strchr(s->text, 'm'));
+}
+
+/* a length in m that may be mm written bare: a number of 0.01 or more (10 um
+ * or more as mm; 8 mm written "8 mm" is 0.008 m and gets no hint) */
+#define RC_BARE_MM_MIN 0.01
+
+/* the position sensor against the stroke (model.md 8.1): a noise sd or a
+ * resolution as large as the whole stroke x_in leaves the controller unable to
+ * tell neutral from engaged, so sigma_x, q_x < x_in (the smallest x_in a spread
+ * reaches); a length in mm written bare (0.05 read as 50 mm) is caught here */
+static rc_status rc_check_sensor(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
+  static const struct {
+    rc_param_id id;
+    const char *what;
+  } keys[] = {{RC_P_sigma_x, "position sensor noise sd"}, {RC_P_q_x, "position sensor resolution"}};
+  for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+    rc_param_id id = keys[k].id;
+    rc_corner c;
+    c.v[id] = rc_reach(set, sp, id, true, &c.by[id]);
+    c.v[RC_P_x_in] = rc_reach(set, sp, RC_P_x_in, false, &c.by[RC_P_x_in]);
+    double v = c.v[id], x_in = c.v[RC_P_x_in];
+    if (v < x_in) continue;
+    char f_x[700], what[2000], hint[300];
+    rc_corner_from(set, &c, RC_P_x_in, f_x, sizeof f_x);
+    rc_units_mm_hint(hint, sizeof hint, v,
+                     rc_hint_fits(&c, id) && v >= RC_BARE_MM_MIN && v / 1000.0 < x_in);
+    snprintf(what, sizeof what,
+             "%s %.15g m is not below the whole stroke x_in = %.15g m (%s): the controller "
+             "could not tell neutral from engaged; expected %s < x_in (Table 2: x_in 8 mm; a "
+             "real rail sensor resolves some 10 um)%s",
+             keys[k].what, v, x_in, f_x, rc_param_infos[id].key, hint);
+    return rc_corner_fail(d, set, &c, id, RC_ERR_RANGE, what, x_in, true);
+  }
+  return RC_OK;
+}
+
+/* the set point offsets against the stroke (model.md 8.2): each controller
+ * state steers towards a point of the sleeve's travel (x_ring, x_gear or x_in)
+ * plus its offset; an offset as large as the whole stroke x_in puts the set
+ * point at or beyond an end of the travel [0, x_in] from any of them, so
+ * |dx1|, |dx3|, |dx4|, |dx_ref| < x_in (the smallest x_in a spread reaches); an
+ * offset in mm written bare (0.05 read as 50 mm) is caught here */
+static rc_status rc_check_set_points(const rc_param_set *set, const rc_spread_set *sp,
+                                     rc_diag *d) {
+  static const rc_param_id keys[] = {RC_P_dx1, RC_P_dx3, RC_P_dx4, RC_P_dx_ref};
+  for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+    rc_param_id id = keys[k];
+    for (int up = 1; up >= 0; up--) {
+      rc_corner c;
+      c.v[id] = rc_reach(set, sp, id, up, &c.by[id]);
+      c.v[RC_P_x_in] = rc_reach(set, sp, RC_P_x_in, false, &c.by[RC_P_x_in]);
+      double v = c.v[id], x_in = c.v[RC_P_x_in];
+      if (fabs(v) < x_in) continue;
+      char f_x[700], what[2000], hint[300];
+      rc_corner_from(set, &c, RC_P_x_in, f_x, sizeof f_x);
+      rc_units_mm_hint(hint, sizeof hint, v,
+                       rc_hint_fits(&c, id) && fabs(v) >= RC_BARE_MM_MIN &&
+                           fabs(v) / 1000.0 < x_in);
+      snprintf(what, sizeof what,
+               "set point offset %.15g m is not shorter than the whole stroke x_in = %.15g m "
+               "(%s): the set point lies at or beyond an end of the sleeve's travel [0, x_in]; "
+               "expected |%s| < x_in (shipped: 0.5 to 1 mm)%s",
+               v, x_in, f_x, rc_param_infos[id].key, hint);
+      return rc_corner_fail(d, set, &c, id, RC_ERR_RANGE, what, up ? x_in : -x_in, up);
+    }
+  }
+  return RC_OK;
+}
+
+/* the OVERRIDE trigger against the fastest sleeve (model.md 3.1, 7, 8.2): the
+ * valve gives at most p = min(p_max, max table_p), the force F_max = p A_piston;
+ * pushed by it from rest over the whole stroke x_in the moved mass M = m_fork +
+ * m_sleeve gains at most F_max x_in, so |v| <= v_max = sqrt(2 F_max x_in / M)
+ * (Table 2: 560 N, 8 mm, 0.5 kg: 4.23 m/s); a trigger |v_trig| >= v_max fires on
+ * every sample (or, negative, never): expected |v_trig| < v_max (the spreads at
+ * their reach). A speed in mm/s written bare (5 read as 5 m/s) is caught here */
+static rc_status rc_check_override_trigger(const rc_param_set *set, const rc_spread_set *sp,
+                                           rc_diag *d) {
+  const rc_params *p = &set->p;
+  double p_table = 0;
+  for (int k = 0; k < p->table_p.n; k++) p_table = fmax(p_table, p->table_p.v[k]);
+  for (int up = 1; up >= 0; up--) {
+    rc_corner c;
+    c.v[RC_P_v_trig] = rc_reach(set, sp, RC_P_v_trig, up, &c.by[RC_P_v_trig]);
+    c.v[RC_P_p_max] = rc_reach(set, sp, RC_P_p_max, true, &c.by[RC_P_p_max]);
+    c.v[RC_P_A_piston] = rc_reach(set, sp, RC_P_A_piston, true, &c.by[RC_P_A_piston]);
+    c.v[RC_P_x_in] = rc_reach(set, sp, RC_P_x_in, true, &c.by[RC_P_x_in]);
+    c.v[RC_P_m_fork] = rc_reach(set, sp, RC_P_m_fork, false, &c.by[RC_P_m_fork]);
+    c.v[RC_P_m_sleeve] = rc_reach(set, sp, RC_P_m_sleeve, false, &c.by[RC_P_m_sleeve]);
+    const double F_max = fmin(c.v[RC_P_p_max], p_table) * c.v[RC_P_A_piston];
+    const double M = c.v[RC_P_m_fork] + c.v[RC_P_m_sleeve];
+    const double v_max = sqrt(2.0 * F_max * c.v[RC_P_x_in] / M), v = c.v[RC_P_v_trig];
+    if (fabs(v) < v_max) continue;
+    char what[2000], hint[300] = "";
+    if (rc_hint_fits(&c, RC_P_v_trig) && fabs(v) / 1000.0 < v_max)
+      snprintf(hint, sizeof hint,
+               RC_UNITS_MM_HINT_START "%.15g mm/s, write \"%.15g mm/s\" (%.15g m/s)", v, v,
+               v / 1000.0);
+    snprintf(what, sizeof what,
+             "OVERRIDE trigger speed %.15g m/s is not below the fastest the sleeve can move, "
+             "v_max = sqrt(2 F_max x_in / M) = %.6g m/s (the largest force F_max = min(p_max, "
+             "max table_p) A_piston = %.6g N pushing the moved mass M = m_fork + m_sleeve = "
+             "%.6g kg from rest over the whole stroke x_in = %.6g m): the trigger would %s; "
+             "expected |v_trig| < %.6g m/s (shipped: 5 mm/s)%s",
+             v, v_max, F_max, M, c.v[RC_P_x_in],
+             v > 0 ? "fire on every sample of INDEX" : "never fire", v_max, hint);
+    return rc_corner_fail(d, set, &c, RC_P_v_trig, RC_ERR_RANGE, what, up ? v_max : -v_max,
+                          up);
+  }
+  return RC_OK;
+}
+
 rc_status rc_check_physics(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
   rc_status st = rc_check_actuator_force(set, sp, d);
   if (st == RC_OK) st = rc_check_cone_release(set, sp, d);
   if (st == RC_OK) st = rc_check_film(set, sp, d);
   if (st == RC_OK) st = rc_check_cone_gap(set, sp, d);
   if (st == RC_OK) st = rc_check_grooves_film(set, sp, d);
+  if (st == RC_OK) st = rc_check_sensor(set, sp, d);
+  if (st == RC_OK) st = rc_check_set_points(set, sp, d);
+  if (st == RC_OK) st = rc_check_override_trigger(set, sp, d);
   return st;
 }
 

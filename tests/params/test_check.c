@@ -346,11 +346,89 @@ static void test_actuator_force(void **state) {
   assert_null(strstr(f->t->diag.msg, "if you meant bar"));
 }
 
+/* the position sensor against the stroke x_in = 8 mm: Table 2's 20 um of noise
+ * written bare as 0.05 (50 mm, 6x the stroke) and a 10 mm resolution are
+ * refused with the mm hint; just below the stroke passes; a spread of x_in is
+ * taken at its shortest (7.9 mm against 7.95 mm of noise) */
+static void test_sensor(void **state) {
+  fx *f = *state;
+  check_fails(f, "controller:\n  sigma_x: 0.05\n", RC_ERR_RANGE, 3, "controller.sigma_x",
+              "position sensor noise sd 0.05 m is not below the whole stroke x_in = 0.008 m");
+  check_fails(f, "controller:\n  sigma_x: 0.05\n", RC_ERR_RANGE, 3, "controller.sigma_x",
+              "if you meant 0.05 mm, write \"0.05 mm\" (5e-05 m)");
+  check_fails(f, "controller:\n  q_x: 0.01\n", RC_ERR_RANGE, 3, "controller.q_x",
+              "position sensor resolution 0.01 m is not below the whole stroke");
+  check_fails(f, "controller:\n  q_x: 8 mm\n", RC_ERR_RANGE, 3, "controller.q_x",
+              "expected q_x < x_in");
+  check_passes(f, "controller:\n  q_x: 7.99 mm\n  sigma_x: 7.99 mm\n");
+  check_passes(f, "controller:\n  sigma_x: 0.05 mm\n");
+  check_fails(f, "controller:\n  sigma_x: 7.95 mm\nspread:\n  synchronizer.x_in: uniform(7.9 mm, 8 mm)\n",
+              RC_ERR_RANGE, 3, "controller.sigma_x", "x_in = 0.0079 m (the spread at ");
+  assert_null(strstr(f->t->diag.msg, "if you meant")); /* 7.95 mm: no bare mm */
+  /* a spread of the noise at its reach, the unit written: no mm hint */
+  check_fails(f, "spread:\n  controller.sigma_x: uniform(0 mm, 9 mm)\n", RC_ERR_RANGE, 3,
+              "spread.controller.sigma_x", "reaches 0.009 m: position sensor noise sd");
+  assert_null(strstr(f->t->diag.msg, "if you meant"));
+}
+
+/* the set point offsets against the stroke x_in = 8 mm: dx1 = 0.05 (1 mm meant
+ * as 0.05 mm, read as 50 mm) is refused with the hint; |dx| = 8 mm either way
+ * is refused, 7.9 mm passes; a spread is taken at both ends */
+static void test_set_points(void **state) {
+  fx *f = *state;
+  check_fails(f, "controller:\n  presync:\n    dx1: 0.05\n", RC_ERR_RANGE, 4,
+              "controller.presync.dx1", "set point offset 0.05 m is not shorter than the whole "
+              "stroke x_in = 0.008 m");
+  check_fails(f, "controller:\n  presync:\n    dx1: 0.05\n", RC_ERR_RANGE, 4,
+              "controller.presync.dx1", "if you meant 0.05 mm, write \"0.05 mm\"");
+  check_fails(f, "controller:\n  unblock:\n    dx3: 8 mm\n", RC_ERR_RANGE, 4,
+              "controller.unblock.dx3", "expected |dx3| < x_in");
+  check_fails(f, "controller:\n  index:\n    dx4: -8 mm\n", RC_ERR_RANGE, 4,
+              "controller.index.dx4", "expected |dx4| < x_in");
+  assert_null(strstr(f->t->diag.msg, "if you meant"));
+  check_fails(f, "controller:\n  single_pi:\n    dx_ref: 0.1\n", RC_ERR_RANGE, 4,
+              "controller.single_pi.dx_ref", "expected |dx_ref| < x_in");
+  check_passes(f, "controller:\n  presync:\n    dx1: 7.9 mm\n  index:\n    dx4: -7.9 mm\n");
+  check_fails(f, "spread:\n  controller.presync.dx1: uniform(-9 mm, 1 mm)\n", RC_ERR_RANGE, 3,
+              "spread.controller.presync.dx1", "reaches -0.009 m: set point offset -0.009 m");
+  check_passes(f, "spread:\n  controller.presync.dx1: uniform(-7 mm, 7 mm)\n");
+}
+
+/* the OVERRIDE trigger against the fastest sleeve: 560 N (8 bar, the table's
+ * top, on 7 cm^2) over x_in = 8 mm on M = 0.3 + 0.2 kg from rest gives v_max =
+ * sqrt(2 x 560 x 0.008 / 0.5) = sqrt(17.92) = 4.2332 m/s; 5 mm/s written bare
+ * is refused with the mm/s hint; p_max above the table's top adds nothing */
+static void test_override_trigger(void **state) {
+  fx *f = *state;
+  check_fails(f, "controller:\n  override:\n    v_trig: 5\n", RC_ERR_RANGE, 4,
+              "controller.override.v_trig", "v_max = sqrt(2 F_max x_in / M) = 4.2332 m/s");
+  check_fails(f, "controller:\n  override:\n    v_trig: 5\n", RC_ERR_RANGE, 4,
+              "controller.override.v_trig", "if you meant 5 mm/s, write \"5 mm/s\" (0.005 m/s)");
+  check_fails(f, "controller:\n  override:\n    v_trig: -4.24\n", RC_ERR_RANGE, 4,
+              "controller.override.v_trig", "the trigger would never fire");
+  check_passes(f, "controller:\n  override:\n    v_trig: 4.23\n");
+  check_passes(f, "controller:\n  override:\n    v_trig: -4.23\n");
+  /* 10 bar of line pressure: the valve's 8 bar top still gives 560 N */
+  check_fails(f, "actuator:\n  p_max: 10 bar\ncontroller:\n  override:\n    v_trig: 4.3\n",
+              RC_ERR_RANGE, 6, "controller.override.v_trig", "= 560 N pushing");
+  /* a lighter fork: M = 0.2 + 0.2 kg gives sqrt(22.4) = 4.7329 m/s */
+  check_passes(f, "synchronizer:\n  m_fork: 0.2\ncontroller:\n  override:\n    v_trig: 4.7\n");
+  /* a spread at its reach; a spread of the mass counts at its lightest (v_max
+   * is the fastest any sample can move), so a heavier fork refuses nothing */
+  check_fails(f, "spread:\n  controller.override.v_trig: uniform(1 mm/s, 4.3)\n", RC_ERR_RANGE,
+              3, "spread.controller.override.v_trig", "reaches 4.3 m/s");
+  check_passes(f, "controller:\n  override:\n    v_trig: 4.2\nspread:\n  synchronizer.m_fork: "
+               "uniform(0.3, 1)\n");
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, setup, teardown)
 
 int main(void) {
   const struct CMUnitTest tests[] = {
       T(test_shipped_files),
+      T(test_sensor),
+      T(test_set_points),
+      T(test_override_trigger),
       T(test_every_shipped_file),
       T(test_spread),
       T(test_sampling),
