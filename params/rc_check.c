@@ -1,5 +1,6 @@
 /* rc_check.c - load and check everything a parameter file holds (rc_check.h). */
 #include <math.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -547,12 +548,16 @@ rc_status rc_check_cycle_models(const rc_cycle_spec *spec, const rc_param_set *s
   return st;
 }
 
+/* the warnings of a loaded set to rc_params_warn_to's file (below) */
+static void rc_warn_write(const rc_param_set *set, const rc_spread_set *sp);
+
 rc_status rc_file_load_run(const char *path, const char *const *overrides, int n_overrides,
                            rc_param_set *set, rc_spread_set *spread, rc_diag *diag) {
   rc_status st = rc_params_load(path, overrides, n_overrides, set, diag);
   if (st == RC_OK) st = rc_check_physics(set, NULL, diag);
   if (st == RC_OK) st = rc_spread_load(path, overrides, n_overrides, set, spread, diag);
   if (st == RC_OK) st = rc_check_physics(set, spread, diag);
+  if (st == RC_OK) rc_warn_write(set, spread);
   return st;
 }
 
@@ -688,4 +693,163 @@ rc_status rc_params_check_file(const char *path, const char *const *overrides, i
   if (st == RC_OK && out->has_cycle) st = rc_check_cycle(path, out, diag);
   if (st == RC_OK) diag->msg[0] = '\0';
   return st;
+}
+
+/* ---- warnings (rc_check.h) ---- */
+
+/* add a warning about key: "WHERE: KEY: what" */
+static void rc_warn_add(rc_param_warnings *out, const char *where, const char *key,
+                        const char *fmt, ...) RC_PRINTF_(4, 5);
+static void rc_warn_add(rc_param_warnings *out, const char *where, const char *key,
+                        const char *fmt, ...) {
+  if (out->n >= RC_PARAM_WARNINGS_MAX) return;
+  rc_param_warning *w = &out->w[out->n++];
+  char what[1200];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(what, sizeof what, fmt, ap);
+  va_end(ap);
+  snprintf(w->key, sizeof w->key, "%s", key);
+  snprintf(w->text, sizeof w->text, "%s: %s: %s", where, key, what);
+}
+
+/* a share in percent as a reader takes it: 3 digits ("50 %", "2.28 %") */
+static const char *rc_share_text(double share, char *buf, size_t size) {
+  snprintf(buf, size, "%.3g %%", 100.0 * share);
+  return buf;
+}
+
+/* p_max above the valve table's top (model.md 7: p_valve from the table, capped
+ * at p_max): the value and each spread of it reaching above the top */
+static void rc_warn_line_pressure(const rc_param_set *set, const rc_spread_set *sp,
+                                  rc_param_warnings *out) {
+  const rc_params *p = &set->p;
+  if (p->table_p.n < 1) return;
+  double top = p->table_p.v[0];
+  for (int k = 1; k < p->table_p.n; k++) top = fmax(top, p->table_p.v[k]);
+  char where[604], t_at[604], share[32];
+  rc_param_where(set, RC_P_table_p, t_at, sizeof t_at);
+  const double F = top * p->A_piston;
+  if (p->p_max > top)
+    rc_warn_add(out, rc_param_where(set, RC_P_p_max, where, sizeof where),
+                rc_param_infos[RC_P_p_max].path,
+                "%.6g bar is above the valve table's largest pressure, %.6g bar (max of "
+                "actuator.table_p, %s): the pressure is the table's, capped at p_max (model.md "
+                "7), so the force stays at %.6g N (%.6g bar on A_piston %.6g cm^2); to raise it "
+                "scale actuator.table_p",
+                p->p_max / 1e5, top / 1e5, t_at, F, top / 1e5, p->A_piston * 1e4);
+  for (int j = 0; sp && j < sp->n; j++) {
+    const rc_spread *s = &sp->s[j];
+    if (s->id != RC_P_p_max) continue;
+    double lo, hi;
+    rc_spread_reach(s, &lo, &hi);
+    if (!(hi > top)) continue;
+    double above = rc_spread_beyond(s, top, true);
+    char key[128];
+    snprintf(key, sizeof key, "spread.%s", s->path);
+    rc_warn_add(out, rc_spread_where(s, where, sizeof where), key,
+                "%s: %s of its samples lie above the valve table's largest pressure, %.6g bar "
+                "(max of actuator.table_p, %s): there the force stays at %.6g N (the pressure "
+                "is the table's, capped at p_max, model.md 7), so p_max's sensitivity is "
+                "understated; to raise it scale actuator.table_p",
+                s->text, rc_share_text(above, share, sizeof share), top / 1e5, t_at, F);
+  }
+}
+
+/* the speeds' sign (model.md 1: positive in the running direction): a negative
+ * w_cc or w_oc, or a trace that goes below 0, and a spread reaching below 0 */
+static void rc_warn_speed_signs(const rc_param_set *set, const rc_spread_set *sp,
+                                rc_param_warnings *out) {
+  static const rc_param_id keys[] = {RC_P_w_cc, RC_P_w_oc};
+  const rc_signal *sig[] = {&set->p.w_cc, &set->p.w_oc};
+  const double rpm = 60.0 / (2.0 * RC_PI);
+  const char *mirror =
+      "the model's speeds are positive in the running direction (model.md 1): a negative one "
+      "mirrors the shift, with plausible numbers (a data logger's sign convention or a typo?)";
+  for (int k = 0; k < 2; k++) {
+    const rc_signal *g = sig[k];
+    const rc_signal *other = sig[1 - k];
+    int first = -1;
+    for (int i = 0; i < g->n && first < 0; i++)
+      if (g->v[i] < 0) first = i;
+    if (first < 0) continue;
+    char where[604], opp[400] = "";
+    rc_param_where(set, keys[k], where, sizeof where);
+    /* opposite signs at t = 0: the open shaft turning against the closed one */
+    double v0 = g->v[0], o0 = other->v[0];
+    if (v0 * o0 < 0)
+      snprintf(opp, sizeof opp, "; at t = 0 it is of the opposite sign of %s = %.6g rad/s (%.6g "
+               "rpm)", rc_param_infos[keys[1 - k]].path, o0, o0 * rpm);
+    if (g->n == 1)
+      rc_warn_add(out, where, rc_param_infos[keys[k]].path, "%.6g rad/s (%.6g rpm) is negative%s: %s",
+                  g->v[0], g->v[0] * rpm, opp, mirror);
+    else
+      rc_warn_add(out, where, rc_param_infos[keys[k]].path,
+                  "the trace %s at t = %.6g s (%.6g rad/s, %.6g rpm)%s: %s",
+                  first > 0 ? "crosses 0: it is negative" : "is negative from its first point",
+                  g->t[first], g->v[first], g->v[first] * rpm, opp, mirror);
+  }
+  for (int j = 0; sp && j < sp->n; j++) {
+    const rc_spread *s = &sp->s[j];
+    if (s->id != RC_P_w_cc && s->id != RC_P_w_oc) continue;
+    double lo, hi;
+    rc_spread_reach(s, &lo, &hi);
+    if (!(lo < 0)) continue;
+    char where[604], key[128], share[32];
+    snprintf(key, sizeof key, "spread.%s", s->path);
+    rc_warn_add(out, rc_spread_where(s, where, sizeof where), key,
+                "%s: %s of its samples are negative: %s", s->text,
+                rc_share_text(rc_spread_beyond(s, 0.0, false), share, sizeof share), mirror);
+  }
+}
+
+void rc_params_warnings(const rc_param_set *set, const rc_spread_set *sp, rc_param_warnings *out) {
+  out->n = 0;
+  rc_warn_line_pressure(set, sp, out);
+  rc_warn_speed_signs(set, sp, out);
+}
+
+/* s as a JSON string */
+static void rc_warn_json_string(FILE *out, const char *s) {
+  fputc('"', out);
+  for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
+    if (*c == '"' || *c == '\\')
+      fprintf(out, "\\%c", *c);
+    else if (*c < 0x20)
+      fprintf(out, "\\u%04x", *c);
+    else
+      fputc(*c, out);
+  }
+  fputc('"', out);
+}
+
+void rc_params_warnings_json(FILE *out, const rc_param_warnings *w) {
+  for (int k = 0; k < w->n; k++) {
+    fputs(k ? ", {\"kind\": \"parameter\", \"key\": " : "{\"kind\": \"parameter\", \"key\": ", out);
+    rc_warn_json_string(out, w->w[k].key);
+    fputs(", \"message\": ", out);
+    rc_warn_json_string(out, w->w[k].text);
+    fputc('}', out);
+  }
+}
+
+/* where rc_file_load_run writes: stderr unless told (rc_params_warn_to) */
+static FILE *rc_warn_file;
+static bool rc_warn_file_set;
+
+void rc_params_warn_to(FILE *f) {
+  rc_warn_file = f;
+  rc_warn_file_set = true;
+}
+
+/* the warnings of a loaded set, one line each, to rc_params_warn_to's file */
+static void rc_warn_write(const rc_param_set *set, const rc_spread_set *sp) {
+  FILE *f = rc_warn_file_set ? rc_warn_file : stderr;
+  if (!f) return;
+  rc_param_warnings *w = malloc(sizeof *w);
+  if (!w) return;
+  rc_params_warnings(set, sp, w);
+  for (int k = 0; k < w->n; k++) fprintf(f, "railcal: warning: %s\n", w->w[k].text);
+  fflush(f);
+  free(w);
 }

@@ -5,6 +5,7 @@
 #define RC_CHECK_H
 
 #include <stdbool.h>
+#include <stdio.h>
 
 #include "core/rc_model.h"
 #include "params/rc_cycle.h"
@@ -46,7 +47,8 @@ rc_status rc_check_cycle_models(const rc_cycle_spec *spec, const rc_param_set *s
  * x_ring sin(alpha_c), and grooves that leave the film its torque, K_CC > 0
  * (model.md 3.2); the spreads at their reach (rc_spread_reach), a normal's or
  * lognormal's refusal naming the 6-sd rule, its real probability and what to
- * write instead (rc_spread_reach_advice) */
+ * write instead (rc_spread_reach_advice); then the warnings of the set and its
+ * spreads (rc_params_warnings) go to rc_params_warn_to's file */
 rc_status rc_file_load_run(const char *path, const char *const *overrides, int n_overrides,
                            rc_param_set *set, rc_spread_set *spread, rc_diag *diag);
 
@@ -70,5 +72,41 @@ rc_status rc_tune_point_load(const rc_tune_spec *spec, int k, const rc_param_set
  * with its speed trace and events). The first error goes to diag, naming file, line and key. */
 rc_status rc_params_check_file(const char *path, const char *const *overrides, int n_overrides,
                                rc_file_check *out, rc_diag *diag);
+
+/* ---- warnings: values the SPEC allows that do not do what they seem to ---- */
+
+/* most warnings of one load */
+#define RC_PARAM_WARNINGS_MAX 8
+
+/* one warning: the key it is about and its line, "FILE:LINE: KEY: what" */
+typedef struct rc_param_warning {
+  char key[128];   /* "actuator.p_max", "spread.actuator.p_max", "scenario.w_cc" */
+  char text[1400]; /* the whole line, without "railcal: warning: " and newline */
+} rc_param_warning;
+
+typedef struct rc_param_warnings {
+  int n;
+  rc_param_warning w[RC_PARAM_WARNINGS_MAX];
+} rc_param_warnings;
+
+/* the warnings of a loaded, valid set and its spreads (sp NULL: none):
+ * - actuator.p_max above the valve table's largest pressure (max of
+ *   actuator.table_p): the pressure is the table's, capped at p_max (model.md
+ *   7), so p_max can only lower the force; above the top it changes nothing.
+ *   A spread of p_max that reaches above the top: the share of it there (exact
+ *   for uniform, from the cdf for normal, truncnormal and lognormal)
+ * - scenario.w_cc or w_oc negative (a constant, a {t, v} point, or a spread's
+ *   reach): the model's speeds are positive in the running direction (model.md
+ *   1); a negative one mirrors the shift (a sign slip gives plausible numbers);
+ *   w_cc and w_oc of opposite signs at t = 0 are said in the negative one's line */
+void rc_params_warnings(const rc_param_set *set, const rc_spread_set *sp, rc_param_warnings *out);
+
+/* the warnings as JSON objects separated by ", " (nothing when none), for a
+ * "warnings": [...] list: {"kind": "parameter", "key": KEY, "message": TEXT} */
+void rc_params_warnings_json(FILE *out, const rc_param_warnings *w);
+
+/* where rc_file_load_run writes the warnings of what it loaded, one line each,
+ * "railcal: warning: TEXT" (default stderr; NULL: nowhere) */
+void rc_params_warn_to(FILE *f);
 
 #endif

@@ -686,9 +686,8 @@ void rc_spread_reach(const rc_spread *s, double *lo, double *hi) {
   }
 }
 
-/* the probability that spread s, sampled as batch samples it (truncated to its
- * lo, hi), lies above limit (up) or below it */
-static double rc_spread_beyond(const rc_spread *s, double limit, bool up) {
+/* (rc_spread.h) */
+double rc_spread_beyond(const rc_spread *s, double limit, bool up) {
   if (!rc_spread_unbounded(s)) {
     /* a bounded spread: the share of its interval beyond the limit (uniform), or
      * the truncated normal's mass there */

@@ -75,6 +75,11 @@ rc_status rc_spread_parse(const char *text, const rc_param_info *info, double no
  * distribution truncated to [lo, hi] and to the key's range */
 double rc_spread_quantile(const rc_spread *s, double u);
 
+/* the probability that spread s, sampled as batch samples it (truncated to its
+ * lo, hi), lies above limit (up) or below it: exact for uniform, from the
+ * normal cdf for normal, truncnormal and lognormal */
+double rc_spread_beyond(const rc_spread *s, double limit, bool up);
+
 /* put value (documented unit) into the set's key of spread s */
 void rc_spread_apply(const rc_spread *s, rc_params *p, double value);
 

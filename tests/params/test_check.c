@@ -421,6 +421,129 @@ static void test_override_trigger(void **state) {
                "uniform(0.3, 1)\n");
 }
 
+/* "base: thesis" + more as warn.yaml passes the check with n warnings; the
+ * k-th names warn.yaml:line: key (line 0: the --set-free spread's line too)
+ * and holds the needle */
+static void warns(fx *f, const char *more, int n, int k, int line, const char *key,
+                  const char *needle) {
+  char text[8192], where[PATH_MAX + 300];
+  snprintf(text, sizeof text, "base: %s\n%s", f->t->thesis, more);
+  const char *path = rc_tmp_write(f->t, "warn.yaml", text);
+  rc_params_warn_to(NULL);
+  rc_status st = rc_params_check_file(path, NULL, 0, f->fc, &f->t->diag);
+  if (st != RC_OK) print_error("%s\n", f->t->diag.msg);
+  assert_int_equal(st, RC_OK);
+  rc_param_warnings w;
+  rc_params_warnings(&f->fc->set, &f->fc->spread, &w);
+  if (w.n != n) print_error("%d warnings, wanted %d: %s\n", w.n, n, w.n ? w.w[0].text : "");
+  assert_int_equal(w.n, n);
+  if (n == 0) return;
+  assert_starts(w.w[k].text, rc_where(f->t, "warn.yaml", line, key, where, sizeof where));
+  assert_string_equal(w.w[k].key, key);
+  assert_has(w.w[k].text, needle);
+}
+
+/* p_max above the valve table's top, 8 bar (thesis.yaml's table_p), changes
+ * nothing: a warning, not a refusal (model.md 7: the table's pressure, capped
+ * at p_max); the force stays 8 bar x 7 cm^2 = 560 N. A table scaled to 10 bar
+ * takes p_max = 10 bar; above it, 12 bar, the force stays 10 bar x 7 cm^2 =
+ * 700 N. A spread: its share above 8 bar, by hand: uniform(7.5, 9.5) (9.5 -
+ * 8)/2 = 75 %; normal(7, 0.5) Q(2) = 2.28 %; truncnormal(8, 1, 6, 9) (Phi(1) -
+ * Phi(0))/(Phi(1) - Phi(-2)) = 0.341345/0.818595 = 41.7 %; lognormal(7, 1.1)
+ * Q(ln(8/7)/ln 1.1 = 1.40102) = 8.06 % */
+static void test_warn_line_pressure(void **state) {
+  fx *f = *state;
+  warns(f, "actuator:\n  p_max: 10 bar\n", 1, 0, 3, "actuator.p_max",
+        "10 bar is above the valve table's largest pressure, 8 bar (max of actuator.table_p, ");
+  warns(f, "actuator:\n  p_max: 10 bar\n", 1, 0, 3, "actuator.p_max",
+        "the force stays at 560 N (8 bar on A_piston 7 cm^2); to raise it scale "
+        "actuator.table_p");
+  warns(f, "actuator:\n  p_max: 8 bar\n", 0, 0, 0, NULL, NULL);
+  warns(f, "actuator:\n  p_max: 7 bar\n", 0, 0, 0, NULL, NULL);
+  const char *table = "actuator:\n  table_p: [0, 0, 0.9375e5, 3.4375e5, 5.9375e5, 8.4375e5, 10e5]\n";
+  char more[512];
+  snprintf(more, sizeof more, "%s  p_max: 10 bar\n", table);
+  warns(f, more, 0, 0, 0, NULL, NULL);
+  snprintf(more, sizeof more, "%s  p_max: 12 bar\n", table);
+  warns(f, more, 1, 0, 4, "actuator.p_max", "largest pressure, 10 bar");
+  warns(f, more, 1, 0, 4, "actuator.p_max", "the force stays at 700 N");
+  static const struct {
+    const char *dist, *share;
+  } spreads[] = {{"uniform(7.5 bar, 9.5 bar)", ": 75 % of its samples lie above"},
+                 {"normal(7 bar, 0.5 bar)", ": 2.28 % of its samples"},
+                 {"truncnormal(8 bar, 1 bar, 6 bar, 9 bar)", ": 41.7 % of its samples"},
+                 {"lognormal(7 bar, 1.1)", ": 8.06 % of its samples"}};
+  for (size_t k = 0; k < sizeof spreads / sizeof spreads[0]; k++) {
+    snprintf(more, sizeof more, "spread:\n  actuator.p_max: %s\n", spreads[k].dist);
+    warns(f, more, 1, 0, 3, "spread.actuator.p_max", spreads[k].share);
+    warns(f, more, 1, 0, 3, "spread.actuator.p_max",
+          "the valve table's largest pressure, 8 bar (max of actuator.table_p, ");
+  }
+  warns(f, "spread:\n  actuator.p_max: uniform(6 bar, 8 bar)\n", 0, 0, 0, NULL, NULL);
+}
+
+/* a negative speed (model.md 1: positive in the running direction) is a
+ * warning naming the key, the ranges stay [-1e5, 1e5] rad/s: -2000 rpm =
+ * -209.44 rad/s against w_oc 1400 rpm = 146.608 rad/s is also of the opposite
+ * sign at t = 0; both negative: two warnings, no opposite sign; a trace from
+ * 100 to -50 rad/s (-477.465 rpm) crosses 0; a spread uniform(-100, 300) is
+ * negative in 100/400 = 25 % of its samples */
+static void test_warn_speed_signs(void **state) {
+  fx *f = *state;
+  warns(f, "", 0, 0, 0, NULL, NULL);
+  warns(f, "scenario:\n  w_cc: -2000 rpm\n", 1, 0, 3, "scenario.w_cc",
+        "-209.44 rad/s (-2000 rpm) is negative; at t = 0 it is of the opposite sign of "
+        "scenario.w_oc = 146.608 rad/s (1400 rpm): the model's speeds are positive in the "
+        "running direction (model.md 1): a negative one mirrors the shift");
+  warns(f, "scenario:\n  w_oc: -1400 rpm\n", 1, 0, 3, "scenario.w_oc",
+        "of the opposite sign of scenario.w_cc = 209.44 rad/s");
+  warns(f, "scenario:\n  w_cc: -2000 rpm\n  w_oc: -1400 rpm\n", 2, 1, 4, "scenario.w_oc",
+        "-146.608 rad/s (-1400 rpm) is negative: the model's");
+  warns(f, "scenario:\n  w_oc: {t: [0, 0.1], v: [100, -50]}\n", 1, 0, 3, "scenario.w_oc",
+        "the trace crosses 0: it is negative at t = 0.1 s (-50 rad/s, -477.465 rpm): ");
+  warns(f, "spread:\n  scenario.w_cc: uniform(-100, 300)\n", 1, 0, 3, "spread.scenario.w_cc",
+        "uniform(-100, 300): 25 % of its samples are negative: ");
+}
+
+/* rc_file_load_run writes the warnings, one line each, where it is told, and
+ * the JSON list holds the same text */
+static void test_warn_output(void **state) {
+  fx *f = *state;
+  char text[8192];
+  snprintf(text, sizeof text, "base: %s\nactuator:\n  p_max: 10 bar\nscenario:\n  w_cc: -2000 rpm\n",
+           f->t->thesis);
+  const char *path = rc_tmp_write(f->t, "warn.yaml", text);
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  assert_non_null(out);
+  rc_params_warn_to(out);
+  assert_int_equal(rc_file_load_run(path, NULL, 0, &f->fc->set, &f->fc->spread, &f->t->diag),
+                   RC_OK);
+  rc_params_warn_to(NULL);
+  fclose(out);
+  char where[PATH_MAX + 300], want[PATH_MAX + 400];
+  snprintf(want, sizeof want, "railcal: warning: %s10 bar is above",
+           rc_where(f->t, "warn.yaml", 3, "actuator.p_max", where, sizeof where));
+  assert_starts(buf, want);
+  snprintf(want, sizeof want, "\nrailcal: warning: %s-209.44 rad/s",
+           rc_where(f->t, "warn.yaml", 5, "scenario.w_cc", where, sizeof where));
+  assert_has(buf, want);
+  free(buf);
+  /* JSON: an object per warning */
+  rc_param_warnings w;
+  rc_params_warnings(&f->fc->set, &f->fc->spread, &w);
+  snprintf(w.w[0].text, sizeof w.w[0].text, "a \"quoted\" \\ line");
+  buf = NULL;
+  out = open_memstream(&buf, &len);
+  rc_params_warnings_json(out, &w);
+  fclose(out);
+  assert_starts(buf, "{\"kind\": \"parameter\", \"key\": \"actuator.p_max\", \"message\": "
+                     "\"a \\\"quoted\\\" \\\\ line\"}, {\"kind\": \"parameter\", \"key\": "
+                     "\"scenario.w_cc\", \"message\": \"");
+  free(buf);
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, setup, teardown)
 
 int main(void) {
@@ -429,6 +552,9 @@ int main(void) {
       T(test_sensor),
       T(test_set_points),
       T(test_override_trigger),
+      T(test_warn_line_pressure),
+      T(test_warn_speed_signs),
+      T(test_warn_output),
       T(test_every_shipped_file),
       T(test_spread),
       T(test_sampling),
