@@ -46,7 +46,8 @@
   X(REAL, "actuator", "A_piston", A_piston, "m^2", "7.0e-4", 0, 1, RC_REQ | RC_POS,         \
     "piston area", SI)                                                                      \
   X(REAL, "actuator", "p_max", p_max, "Pa", "8.0e5", 0, 1e8, RC_REQ | RC_POS,               \
-    "line pressure limit (8 bar)", SI)                                                      \
+    "line pressure limit (8 bar): caps the valve table's pressure, so above "             \
+    "max(table_p) it changes nothing", SI)                                                  \
   X(REAL, "actuator", "I_max", I_max, "A", "1.0", 0, 100, RC_POS,                           \
     "largest solenoid current (assumed)", SI)                                               \
   X(LIST, "actuator", "table_I", table_I, "A", "[0.0, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0]",       \
