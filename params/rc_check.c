@@ -853,3 +853,47 @@ static void rc_warn_write(const rc_param_set *set, const rc_spread_set *sp) {
   fflush(f);
   free(w);
 }
+
+/* the checks across keys that the ranges of single keys cannot say, and the
+ * warnings: the end of docs/parameters.md (rc_params_internal.h) */
+void rc_check_write_reference(FILE *out) {
+  fputs(
+      "\n## Checks across keys, and warnings\n\n"
+      "Besides its range, every load (sim, batch, tune, cycle, `params check`) checks what\n"
+      "the model needs of several keys together, for the value and for each spread at its\n"
+      "reach (a normal's mean ± 6 sd, a lognormal's median·gsd^±6, a bounded one's ends),\n"
+      "and refuses a set that fails with file:line: key, the limit and exit 2. The\n"
+      "actuator force, the cone release, the clutch and cone oil films and the grooves\n"
+      "are in docs/model.md (3.1, 3.2, 4.5). The controller's lengths and speed:\n\n"
+      "- `controller.sigma_x`, `controller.q_x` < `synchronizer.x_in`: a position noise sd\n"
+      "  or a resolution as large as the whole stroke leaves the controller unable to tell\n"
+      "  neutral from engaged (x_in at its shortest spread).\n"
+      "- |`controller.presync.dx1`|, |`controller.unblock.dx3`|, |`controller.index.dx4`|,\n"
+      "  |`controller.single_pi.dx_ref`| < `synchronizer.x_in`: each state steers to a point\n"
+      "  of the travel (x_ring, x_gear or x_in) plus its offset; an offset as long as the\n"
+      "  stroke puts the set point at or beyond an end of the travel [0, x_in].\n"
+      "- |`controller.override.v_trig`| < v_max = sqrt(2 F_max x_in / M): the largest force\n"
+      "  F_max = min(p_max, max table_p)·A_piston pushing the moved mass M = m_fork +\n"
+      "  m_sleeve from rest over the whole stroke gives it at most F_max·x_in of kinetic\n"
+      "  energy (Table 2: 560 N, 8 mm, 0.5 kg: 4.23 m/s; the spreads at their largest force\n"
+      "  and stroke and lightest mass); a trigger at or above v_max fires on every sample\n"
+      "  of INDEX (or, negative, never).\n\n"
+      "A length from 0.01 m up (a number that reads as 10 um or more in mm), or a speed,\n"
+      "written bare and refused here gets the hint\n"
+      "`if you meant 0.05 mm, write \"0.05 mm\"` (`\"5 mm/s\"` for v_trig).\n\n"
+      "Values the model accepts but that do not do what they seem to load with a warning\n"
+      "line on stderr, `railcal: warning: FILE:LINE: KEY: ...` (the run goes on, exit 0):\n\n"
+      "- `actuator.p_max` above the valve table's largest pressure, max of\n"
+      "  `actuator.table_p` (8 bar shipped): the pressure is the table's, capped at p_max\n"
+      "  (docs/model.md 7), so p_max can only lower the force; above the top the force\n"
+      "  stays at max(table_p)·A_piston (560 N). To raise it, scale `actuator.table_p`. A\n"
+      "  spread of p_max reaching above the top: the share of its samples there (exact for\n"
+      "  uniform, from the normal cdf for normal, truncnormal and lognormal), whose\n"
+      "  sensitivity indices are understated.\n"
+      "- `scenario.w_cc` or `scenario.w_oc` negative (a constant, a point of a {t, v} trace,\n"
+      "  or a spread's reach, with its share of negative samples); opposite signs at t = 0\n"
+      "  are said in the negative one's line. The model's speeds are positive in the running\n"
+      "  direction (docs/model.md 1): a negative one mirrors the shift and gives plausible\n"
+      "  numbers. The ranges stay ±100 000 rad/s.\n",
+      out);
+}
