@@ -1,5 +1,6 @@
 /* rc_check.c - load and check everything a parameter file holds (rc_check.h). */
 #include <math.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -347,12 +348,133 @@ static rc_status rc_check_actuator_force(const rc_param_set *set, const rc_sprea
   return rc_corner_fail(d, set, &c, who, RC_ERR_RANGE, what, F_need / pm, false);
 }
 
+/* true when the unit hint fits value id of the corner: the nominal's, or a
+ * bounded spread's written without a unit of length or speed (a "mm" in it says
+ * the unit was meant) */
+static bool rc_hint_fits(const rc_corner *c, rc_param_id id) {
+  const rc_spread *s = c->by[id];
+  return !s || (!rc_spread_unbounded(s) && !strchr(s->text, 'm'));
+}
+
+/* a length in m that may be mm written bare: a number of 0.01 or more (10 um
+ * or more as mm; 8 mm written "8 mm" is 0.008 m and gets no hint) */
+#define RC_BARE_MM_MIN 0.01
+
+/* the position sensor against the stroke (model.md 8.1): a noise sd or a
+ * resolution as large as the whole stroke x_in leaves the controller unable to
+ * tell neutral from engaged, so sigma_x, q_x < x_in (the smallest x_in a spread
+ * reaches); a length in mm written bare (0.05 read as 50 mm) is caught here */
+static rc_status rc_check_sensor(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
+  static const struct {
+    rc_param_id id;
+    const char *what;
+  } keys[] = {{RC_P_sigma_x, "position sensor noise sd"}, {RC_P_q_x, "position sensor resolution"}};
+  for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+    rc_param_id id = keys[k].id;
+    rc_corner c;
+    c.v[id] = rc_reach(set, sp, id, true, &c.by[id]);
+    c.v[RC_P_x_in] = rc_reach(set, sp, RC_P_x_in, false, &c.by[RC_P_x_in]);
+    double v = c.v[id], x_in = c.v[RC_P_x_in];
+    if (v < x_in) continue;
+    char f_x[700], what[2000], hint[300];
+    rc_corner_from(set, &c, RC_P_x_in, f_x, sizeof f_x);
+    rc_units_mm_hint(hint, sizeof hint, v,
+                     rc_hint_fits(&c, id) && v >= RC_BARE_MM_MIN && v / 1000.0 < x_in);
+    snprintf(what, sizeof what,
+             "%s %.15g m is not below the whole stroke x_in = %.15g m (%s): the controller "
+             "could not tell neutral from engaged; expected %s < x_in (Table 2: x_in 8 mm; a "
+             "real rail sensor resolves some 10 um)%s",
+             keys[k].what, v, x_in, f_x, rc_param_infos[id].key, hint);
+    return rc_corner_fail(d, set, &c, id, RC_ERR_RANGE, what, x_in, true);
+  }
+  return RC_OK;
+}
+
+/* the set point offsets against the stroke (model.md 8.2): each controller
+ * state steers towards a point of the sleeve's travel (x_ring, x_gear or x_in)
+ * plus its offset; an offset as large as the whole stroke x_in puts the set
+ * point at or beyond an end of the travel [0, x_in] from any of them, so
+ * |dx1|, |dx3|, |dx4|, |dx_ref| < x_in (the smallest x_in a spread reaches); an
+ * offset in mm written bare (0.05 read as 50 mm) is caught here */
+static rc_status rc_check_set_points(const rc_param_set *set, const rc_spread_set *sp,
+                                     rc_diag *d) {
+  static const rc_param_id keys[] = {RC_P_dx1, RC_P_dx3, RC_P_dx4, RC_P_dx_ref};
+  for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+    rc_param_id id = keys[k];
+    for (int up = 1; up >= 0; up--) {
+      rc_corner c;
+      c.v[id] = rc_reach(set, sp, id, up, &c.by[id]);
+      c.v[RC_P_x_in] = rc_reach(set, sp, RC_P_x_in, false, &c.by[RC_P_x_in]);
+      double v = c.v[id], x_in = c.v[RC_P_x_in];
+      if (fabs(v) < x_in) continue;
+      char f_x[700], what[2000], hint[300];
+      rc_corner_from(set, &c, RC_P_x_in, f_x, sizeof f_x);
+      rc_units_mm_hint(hint, sizeof hint, v,
+                       rc_hint_fits(&c, id) && fabs(v) >= RC_BARE_MM_MIN &&
+                           fabs(v) / 1000.0 < x_in);
+      snprintf(what, sizeof what,
+               "set point offset %.15g m is not shorter than the whole stroke x_in = %.15g m "
+               "(%s): the set point lies at or beyond an end of the sleeve's travel [0, x_in]; "
+               "expected |%s| < x_in (shipped: 0.5 to 1 mm)%s",
+               v, x_in, f_x, rc_param_infos[id].key, hint);
+      return rc_corner_fail(d, set, &c, id, RC_ERR_RANGE, what, up ? x_in : -x_in, up);
+    }
+  }
+  return RC_OK;
+}
+
+/* the OVERRIDE trigger against the fastest sleeve (model.md 3.1, 7, 8.2): the
+ * valve gives at most p = min(p_max, max table_p), the force F_max = p A_piston;
+ * pushed by it from rest over the whole stroke x_in the moved mass M = m_fork +
+ * m_sleeve gains at most F_max x_in, so |v| <= v_max = sqrt(2 F_max x_in / M)
+ * (Table 2: 560 N, 8 mm, 0.5 kg: 4.23 m/s); a trigger |v_trig| >= v_max fires on
+ * every sample (or, negative, never): expected |v_trig| < v_max (the spreads at
+ * their reach). A speed in mm/s written bare (5 read as 5 m/s) is caught here */
+static rc_status rc_check_override_trigger(const rc_param_set *set, const rc_spread_set *sp,
+                                           rc_diag *d) {
+  const rc_params *p = &set->p;
+  double p_table = 0;
+  for (int k = 0; k < p->table_p.n; k++) p_table = fmax(p_table, p->table_p.v[k]);
+  for (int up = 1; up >= 0; up--) {
+    rc_corner c;
+    c.v[RC_P_v_trig] = rc_reach(set, sp, RC_P_v_trig, up, &c.by[RC_P_v_trig]);
+    c.v[RC_P_p_max] = rc_reach(set, sp, RC_P_p_max, true, &c.by[RC_P_p_max]);
+    c.v[RC_P_A_piston] = rc_reach(set, sp, RC_P_A_piston, true, &c.by[RC_P_A_piston]);
+    c.v[RC_P_x_in] = rc_reach(set, sp, RC_P_x_in, true, &c.by[RC_P_x_in]);
+    c.v[RC_P_m_fork] = rc_reach(set, sp, RC_P_m_fork, false, &c.by[RC_P_m_fork]);
+    c.v[RC_P_m_sleeve] = rc_reach(set, sp, RC_P_m_sleeve, false, &c.by[RC_P_m_sleeve]);
+    const double F_max = fmin(c.v[RC_P_p_max], p_table) * c.v[RC_P_A_piston];
+    const double M = c.v[RC_P_m_fork] + c.v[RC_P_m_sleeve];
+    const double v_max = sqrt(2.0 * F_max * c.v[RC_P_x_in] / M), v = c.v[RC_P_v_trig];
+    if (fabs(v) < v_max) continue;
+    char what[2000], hint[300] = "";
+    if (rc_hint_fits(&c, RC_P_v_trig) && fabs(v) / 1000.0 < v_max)
+      snprintf(hint, sizeof hint,
+               RC_UNITS_MM_HINT_START "%.15g mm/s, write \"%.15g mm/s\" (%.15g m/s)", v, v,
+               v / 1000.0);
+    snprintf(what, sizeof what,
+             "OVERRIDE trigger speed %.15g m/s is not below the fastest the sleeve can move, "
+             "v_max = sqrt(2 F_max x_in / M) = %.6g m/s (the largest force F_max = min(p_max, "
+             "max table_p) A_piston = %.6g N pushing the moved mass M = m_fork + m_sleeve = "
+             "%.6g kg from rest over the whole stroke x_in = %.6g m): the trigger would %s; "
+             "expected |v_trig| < %.6g m/s (shipped: 5 mm/s)%s",
+             v, v_max, F_max, M, c.v[RC_P_x_in],
+             v > 0 ? "fire on every sample of INDEX" : "never fire", v_max, hint);
+    return rc_corner_fail(d, set, &c, RC_P_v_trig, RC_ERR_RANGE, what, up ? v_max : -v_max,
+                          up);
+  }
+  return RC_OK;
+}
+
 rc_status rc_check_physics(const rc_param_set *set, const rc_spread_set *sp, rc_diag *d) {
   rc_status st = rc_check_actuator_force(set, sp, d);
   if (st == RC_OK) st = rc_check_cone_release(set, sp, d);
   if (st == RC_OK) st = rc_check_film(set, sp, d);
   if (st == RC_OK) st = rc_check_cone_gap(set, sp, d);
   if (st == RC_OK) st = rc_check_grooves_film(set, sp, d);
+  if (st == RC_OK) st = rc_check_sensor(set, sp, d);
+  if (st == RC_OK) st = rc_check_set_points(set, sp, d);
+  if (st == RC_OK) st = rc_check_override_trigger(set, sp, d);
   return st;
 }
 
@@ -426,12 +548,16 @@ rc_status rc_check_cycle_models(const rc_cycle_spec *spec, const rc_param_set *s
   return st;
 }
 
+/* the warnings of a loaded set to rc_params_warn_to's file (below) */
+static void rc_warn_write(const rc_param_set *set, const rc_spread_set *sp);
+
 rc_status rc_file_load_run(const char *path, const char *const *overrides, int n_overrides,
                            rc_param_set *set, rc_spread_set *spread, rc_diag *diag) {
   rc_status st = rc_params_load(path, overrides, n_overrides, set, diag);
   if (st == RC_OK) st = rc_check_physics(set, NULL, diag);
   if (st == RC_OK) st = rc_spread_load(path, overrides, n_overrides, set, spread, diag);
   if (st == RC_OK) st = rc_check_physics(set, spread, diag);
+  if (st == RC_OK) rc_warn_write(set, spread);
   return st;
 }
 
@@ -567,4 +693,207 @@ rc_status rc_params_check_file(const char *path, const char *const *overrides, i
   if (st == RC_OK && out->has_cycle) st = rc_check_cycle(path, out, diag);
   if (st == RC_OK) diag->msg[0] = '\0';
   return st;
+}
+
+/* ---- warnings (rc_check.h) ---- */
+
+/* add a warning about key: "WHERE: KEY: what" */
+static void rc_warn_add(rc_param_warnings *out, const char *where, const char *key,
+                        const char *fmt, ...) RC_PRINTF_(4, 5);
+static void rc_warn_add(rc_param_warnings *out, const char *where, const char *key,
+                        const char *fmt, ...) {
+  if (out->n >= RC_PARAM_WARNINGS_MAX) return;
+  rc_param_warning *w = &out->w[out->n++];
+  char what[1200];
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(what, sizeof what, fmt, ap);
+  va_end(ap);
+  snprintf(w->key, sizeof w->key, "%s", key);
+  snprintf(w->text, sizeof w->text, "%s: %s: %s", where, key, what);
+}
+
+/* a share in percent as a reader takes it: 3 digits ("50 %", "2.28 %") */
+static const char *rc_share_text(double share, char *buf, size_t size) {
+  snprintf(buf, size, "%.3g %%", 100.0 * share);
+  return buf;
+}
+
+/* p_max above the valve table's top (model.md 7: p_valve from the table, capped
+ * at p_max): the value and each spread of it reaching above the top */
+static void rc_warn_line_pressure(const rc_param_set *set, const rc_spread_set *sp,
+                                  rc_param_warnings *out) {
+  const rc_params *p = &set->p;
+  if (p->table_p.n < 1) return;
+  double top = p->table_p.v[0];
+  for (int k = 1; k < p->table_p.n; k++) top = fmax(top, p->table_p.v[k]);
+  char where[604], t_at[604], share[32];
+  rc_param_where(set, RC_P_table_p, t_at, sizeof t_at);
+  const double F = top * p->A_piston;
+  if (p->p_max > top)
+    rc_warn_add(out, rc_param_where(set, RC_P_p_max, where, sizeof where),
+                rc_param_infos[RC_P_p_max].path,
+                "%.6g bar is above the valve table's largest pressure, %.6g bar (max of "
+                "actuator.table_p, %s): the pressure is the table's, capped at p_max (model.md "
+                "7), so the force stays at %.6g N (%.6g bar on A_piston %.6g cm^2); to raise it "
+                "scale actuator.table_p",
+                p->p_max / 1e5, top / 1e5, t_at, F, top / 1e5, p->A_piston * 1e4);
+  for (int j = 0; sp && j < sp->n; j++) {
+    const rc_spread *s = &sp->s[j];
+    if (s->id != RC_P_p_max) continue;
+    double lo, hi;
+    rc_spread_reach(s, &lo, &hi);
+    if (!(hi > top)) continue;
+    double above = rc_spread_beyond(s, top, true);
+    char key[128];
+    snprintf(key, sizeof key, "spread.%s", s->path);
+    rc_warn_add(out, rc_spread_where(s, where, sizeof where), key,
+                "%s: %s of its samples lie above the valve table's largest pressure, %.6g bar "
+                "(max of actuator.table_p, %s): there the force stays at %.6g N (the pressure "
+                "is the table's, capped at p_max, model.md 7), so p_max's sensitivity is "
+                "understated; to raise it scale actuator.table_p",
+                s->text, rc_share_text(above, share, sizeof share), top / 1e5, t_at, F);
+  }
+}
+
+/* the speeds' sign (model.md 1: positive in the running direction): a negative
+ * w_cc or w_oc, or a trace that goes below 0, and a spread reaching below 0 */
+static void rc_warn_speed_signs(const rc_param_set *set, const rc_spread_set *sp,
+                                rc_param_warnings *out) {
+  static const rc_param_id keys[] = {RC_P_w_cc, RC_P_w_oc};
+  const rc_signal *sig[] = {&set->p.w_cc, &set->p.w_oc};
+  const double rpm = 60.0 / (2.0 * RC_PI);
+  const char *mirror =
+      "the model's speeds are positive in the running direction (model.md 1): a negative one "
+      "mirrors the shift, with plausible numbers (a data logger's sign convention or a typo?)";
+  for (int k = 0; k < 2; k++) {
+    const rc_signal *g = sig[k];
+    const rc_signal *other = sig[1 - k];
+    int first = -1;
+    for (int i = 0; i < g->n && first < 0; i++)
+      if (g->v[i] < 0) first = i;
+    if (first < 0) continue;
+    char where[604], opp[400] = "";
+    rc_param_where(set, keys[k], where, sizeof where);
+    /* opposite signs at t = 0: the open shaft turning against the closed one */
+    double v0 = g->v[0], o0 = other->v[0];
+    if (v0 * o0 < 0)
+      snprintf(opp, sizeof opp, "; at t = 0 it is of the opposite sign of %s = %.6g rad/s (%.6g "
+               "rpm)", rc_param_infos[keys[1 - k]].path, o0, o0 * rpm);
+    if (g->n == 1)
+      rc_warn_add(out, where, rc_param_infos[keys[k]].path, "%.6g rad/s (%.6g rpm) is negative%s: %s",
+                  g->v[0], g->v[0] * rpm, opp, mirror);
+    else
+      rc_warn_add(out, where, rc_param_infos[keys[k]].path,
+                  "the trace %s at t = %.6g s (%.6g rad/s, %.6g rpm)%s: %s",
+                  first > 0 ? "crosses 0: it is negative" : "is negative from its first point",
+                  g->t[first], g->v[first], g->v[first] * rpm, opp, mirror);
+  }
+  for (int j = 0; sp && j < sp->n; j++) {
+    const rc_spread *s = &sp->s[j];
+    if (s->id != RC_P_w_cc && s->id != RC_P_w_oc) continue;
+    double lo, hi;
+    rc_spread_reach(s, &lo, &hi);
+    if (!(lo < 0)) continue;
+    char where[604], key[128], share[32];
+    snprintf(key, sizeof key, "spread.%s", s->path);
+    rc_warn_add(out, rc_spread_where(s, where, sizeof where), key,
+                "%s: %s of its samples are negative: %s", s->text,
+                rc_share_text(rc_spread_beyond(s, 0.0, false), share, sizeof share), mirror);
+  }
+}
+
+void rc_params_warnings(const rc_param_set *set, const rc_spread_set *sp, rc_param_warnings *out) {
+  out->n = 0;
+  rc_warn_line_pressure(set, sp, out);
+  rc_warn_speed_signs(set, sp, out);
+}
+
+/* s as a JSON string */
+static void rc_warn_json_string(FILE *out, const char *s) {
+  fputc('"', out);
+  for (const unsigned char *c = (const unsigned char *)s; *c; c++) {
+    if (*c == '"' || *c == '\\')
+      fprintf(out, "\\%c", *c);
+    else if (*c < 0x20)
+      fprintf(out, "\\u%04x", *c);
+    else
+      fputc(*c, out);
+  }
+  fputc('"', out);
+}
+
+void rc_params_warnings_json(FILE *out, const rc_param_warnings *w) {
+  for (int k = 0; k < w->n; k++) {
+    fputs(k ? ", {\"kind\": \"parameter\", \"key\": " : "{\"kind\": \"parameter\", \"key\": ", out);
+    rc_warn_json_string(out, w->w[k].key);
+    fputs(", \"message\": ", out);
+    rc_warn_json_string(out, w->w[k].text);
+    fputc('}', out);
+  }
+}
+
+/* where rc_file_load_run writes: stderr unless told (rc_params_warn_to) */
+static FILE *rc_warn_file;
+static bool rc_warn_file_set;
+
+void rc_params_warn_to(FILE *f) {
+  rc_warn_file = f;
+  rc_warn_file_set = true;
+}
+
+/* the warnings of a loaded set, one line each, to rc_params_warn_to's file */
+static void rc_warn_write(const rc_param_set *set, const rc_spread_set *sp) {
+  FILE *f = rc_warn_file_set ? rc_warn_file : stderr;
+  if (!f) return;
+  rc_param_warnings *w = malloc(sizeof *w);
+  if (!w) return;
+  rc_params_warnings(set, sp, w);
+  for (int k = 0; k < w->n; k++) fprintf(f, "railcal: warning: %s\n", w->w[k].text);
+  fflush(f);
+  free(w);
+}
+
+/* the checks across keys that the ranges of single keys cannot say, and the
+ * warnings: the end of docs/parameters.md (rc_params_internal.h) */
+void rc_check_write_reference(FILE *out) {
+  fputs(
+      "\n## Checks across keys, and warnings\n\n"
+      "Besides its range, every load (sim, batch, tune, cycle, `params check`) checks what\n"
+      "the model needs of several keys together, for the value and for each spread at its\n"
+      "reach (a normal's mean ± 6 sd, a lognormal's median·gsd^±6, a bounded one's ends),\n"
+      "and refuses a set that fails with file:line: key, the limit and exit 2. The\n"
+      "actuator force, the cone release, the clutch and cone oil films and the grooves\n"
+      "are in docs/model.md (3.1, 3.2, 4.5). The controller's lengths and speed:\n\n"
+      "- `controller.sigma_x`, `controller.q_x` < `synchronizer.x_in`: a position noise sd\n"
+      "  or a resolution as large as the whole stroke leaves the controller unable to tell\n"
+      "  neutral from engaged (x_in at its shortest spread).\n"
+      "- |`controller.presync.dx1`|, |`controller.unblock.dx3`|, |`controller.index.dx4`|,\n"
+      "  |`controller.single_pi.dx_ref`| < `synchronizer.x_in`: each state steers to a point\n"
+      "  of the travel (x_ring, x_gear or x_in) plus its offset; an offset as long as the\n"
+      "  stroke puts the set point at or beyond an end of the travel [0, x_in].\n"
+      "- |`controller.override.v_trig`| < v_max = sqrt(2 F_max x_in / M): the largest force\n"
+      "  F_max = min(p_max, max table_p)·A_piston pushing the moved mass M = m_fork +\n"
+      "  m_sleeve from rest over the whole stroke gives it at most F_max·x_in of kinetic\n"
+      "  energy (Table 2: 560 N, 8 mm, 0.5 kg: 4.23 m/s; the spreads at their largest force\n"
+      "  and stroke and lightest mass); a trigger at or above v_max fires on every sample\n"
+      "  of INDEX (or, negative, never).\n\n"
+      "A length from 0.01 m up (a number that reads as 10 um or more in mm), or a speed,\n"
+      "written bare and refused here gets the hint\n"
+      "`if you meant 0.05 mm, write \"0.05 mm\"` (`\"5 mm/s\"` for v_trig).\n\n"
+      "Values the model accepts but that do not do what they seem to load with a warning\n"
+      "line on stderr, `railcal: warning: FILE:LINE: KEY: ...` (the run goes on, exit 0):\n\n"
+      "- `actuator.p_max` above the valve table's largest pressure, max of\n"
+      "  `actuator.table_p` (8 bar shipped): the pressure is the table's, capped at p_max\n"
+      "  (docs/model.md 7), so p_max can only lower the force; above the top the force\n"
+      "  stays at max(table_p)·A_piston (560 N). To raise it, scale `actuator.table_p`. A\n"
+      "  spread of p_max reaching above the top: the share of its samples there (exact for\n"
+      "  uniform, from the normal cdf for normal, truncnormal and lognormal), whose\n"
+      "  sensitivity indices are understated.\n"
+      "- `scenario.w_cc` or `scenario.w_oc` negative (a constant, a point of a {t, v} trace,\n"
+      "  or a spread's reach, with its share of negative samples); opposite signs at t = 0\n"
+      "  are said in the negative one's line. The model's speeds are positive in the running\n"
+      "  direction (docs/model.md 1): a negative one mirrors the shift and gives plausible\n"
+      "  numbers. The ranges stay ±100 000 rad/s.\n",
+      out);
 }

@@ -904,11 +904,6 @@ static void rc_md_cell(FILE *out, const char *text) {
   }
 }
 
-/* the range column: an interval, or the allowed names */
-static void rc_md_range(FILE *out, const rc_param_info *info) {
-  rc_param_types[info->type].doc_range(out, info);
-}
-
 static void rc_md_row(FILE *out, const rc_param_info *info) {
   fprintf(out, "| `%s` | %s | %s | ", info->path, rc_param_types[info->type].doc_name, info->unit);
   if (info->flags & RC_REQ) {
@@ -923,7 +918,7 @@ static void rc_md_row(FILE *out, const rc_param_info *info) {
     fputc('`', out);
   }
   fputs(" | ", out);
-  rc_md_range(out, info);
+  rc_param_types[info->type].doc_range(out, info); /* an interval, or the allowed names */
   fputs(" | ", out);
   rc_md_cell(out, info->help);
   fputs(" |\n", out);
@@ -997,4 +992,5 @@ void rc_params_write_reference(FILE *out) {
     }
   }
   rc_md_units(out);
+  rc_check_write_reference(out);
 }

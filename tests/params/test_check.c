@@ -346,11 +346,215 @@ static void test_actuator_force(void **state) {
   assert_null(strstr(f->t->diag.msg, "if you meant bar"));
 }
 
+/* the position sensor against the stroke x_in = 8 mm: Table 2's 20 um of noise
+ * written bare as 0.05 (50 mm, 6x the stroke) and a 10 mm resolution are
+ * refused with the mm hint; just below the stroke passes; a spread of x_in is
+ * taken at its shortest (7.9 mm against 7.95 mm of noise) */
+static void test_sensor(void **state) {
+  fx *f = *state;
+  check_fails(f, "controller:\n  sigma_x: 0.05\n", RC_ERR_RANGE, 3, "controller.sigma_x",
+              "position sensor noise sd 0.05 m is not below the whole stroke x_in = 0.008 m");
+  check_fails(f, "controller:\n  sigma_x: 0.05\n", RC_ERR_RANGE, 3, "controller.sigma_x",
+              "if you meant 0.05 mm, write \"0.05 mm\" (5e-05 m)");
+  check_fails(f, "controller:\n  q_x: 0.01\n", RC_ERR_RANGE, 3, "controller.q_x",
+              "position sensor resolution 0.01 m is not below the whole stroke");
+  check_fails(f, "controller:\n  q_x: 8 mm\n", RC_ERR_RANGE, 3, "controller.q_x",
+              "expected q_x < x_in");
+  check_passes(f, "controller:\n  q_x: 7.99 mm\n  sigma_x: 7.99 mm\n");
+  check_passes(f, "controller:\n  sigma_x: 0.05 mm\n");
+  check_fails(f, "controller:\n  sigma_x: 7.95 mm\nspread:\n  synchronizer.x_in: uniform(7.9 mm, 8 mm)\n",
+              RC_ERR_RANGE, 3, "controller.sigma_x", "x_in = 0.0079 m (the spread at ");
+  assert_null(strstr(f->t->diag.msg, "if you meant")); /* 7.95 mm: no bare mm */
+  /* a spread of the noise at its reach, the unit written: no mm hint */
+  check_fails(f, "spread:\n  controller.sigma_x: uniform(0 mm, 9 mm)\n", RC_ERR_RANGE, 3,
+              "spread.controller.sigma_x", "reaches 0.009 m: position sensor noise sd");
+  assert_null(strstr(f->t->diag.msg, "if you meant"));
+}
+
+/* the set point offsets against the stroke x_in = 8 mm: dx1 = 0.05 (1 mm meant
+ * as 0.05 mm, read as 50 mm) is refused with the hint; |dx| = 8 mm either way
+ * is refused, 7.9 mm passes; a spread is taken at both ends */
+static void test_set_points(void **state) {
+  fx *f = *state;
+  check_fails(f, "controller:\n  presync:\n    dx1: 0.05\n", RC_ERR_RANGE, 4,
+              "controller.presync.dx1", "set point offset 0.05 m is not shorter than the whole "
+              "stroke x_in = 0.008 m");
+  check_fails(f, "controller:\n  presync:\n    dx1: 0.05\n", RC_ERR_RANGE, 4,
+              "controller.presync.dx1", "if you meant 0.05 mm, write \"0.05 mm\"");
+  check_fails(f, "controller:\n  unblock:\n    dx3: 8 mm\n", RC_ERR_RANGE, 4,
+              "controller.unblock.dx3", "expected |dx3| < x_in");
+  check_fails(f, "controller:\n  index:\n    dx4: -8 mm\n", RC_ERR_RANGE, 4,
+              "controller.index.dx4", "expected |dx4| < x_in");
+  assert_null(strstr(f->t->diag.msg, "if you meant"));
+  check_fails(f, "controller:\n  single_pi:\n    dx_ref: 0.1\n", RC_ERR_RANGE, 4,
+              "controller.single_pi.dx_ref", "expected |dx_ref| < x_in");
+  check_passes(f, "controller:\n  presync:\n    dx1: 7.9 mm\n  index:\n    dx4: -7.9 mm\n");
+  check_fails(f, "spread:\n  controller.presync.dx1: uniform(-9 mm, 1 mm)\n", RC_ERR_RANGE, 3,
+              "spread.controller.presync.dx1", "reaches -0.009 m: set point offset -0.009 m");
+  check_passes(f, "spread:\n  controller.presync.dx1: uniform(-7 mm, 7 mm)\n");
+}
+
+/* the OVERRIDE trigger against the fastest sleeve: 560 N (8 bar, the table's
+ * top, on 7 cm^2) over x_in = 8 mm on M = 0.3 + 0.2 kg from rest gives v_max =
+ * sqrt(2 x 560 x 0.008 / 0.5) = sqrt(17.92) = 4.2332 m/s; 5 mm/s written bare
+ * is refused with the mm/s hint; p_max above the table's top adds nothing */
+static void test_override_trigger(void **state) {
+  fx *f = *state;
+  check_fails(f, "controller:\n  override:\n    v_trig: 5\n", RC_ERR_RANGE, 4,
+              "controller.override.v_trig", "v_max = sqrt(2 F_max x_in / M) = 4.2332 m/s");
+  check_fails(f, "controller:\n  override:\n    v_trig: 5\n", RC_ERR_RANGE, 4,
+              "controller.override.v_trig", "if you meant 5 mm/s, write \"5 mm/s\" (0.005 m/s)");
+  check_fails(f, "controller:\n  override:\n    v_trig: -4.24\n", RC_ERR_RANGE, 4,
+              "controller.override.v_trig", "the trigger would never fire");
+  check_passes(f, "controller:\n  override:\n    v_trig: 4.23\n");
+  check_passes(f, "controller:\n  override:\n    v_trig: -4.23\n");
+  /* 10 bar of line pressure: the valve's 8 bar top still gives 560 N */
+  check_fails(f, "actuator:\n  p_max: 10 bar\ncontroller:\n  override:\n    v_trig: 4.3\n",
+              RC_ERR_RANGE, 6, "controller.override.v_trig", "= 560 N pushing");
+  /* a lighter fork: M = 0.2 + 0.2 kg gives sqrt(22.4) = 4.7329 m/s */
+  check_passes(f, "synchronizer:\n  m_fork: 0.2\ncontroller:\n  override:\n    v_trig: 4.7\n");
+  /* a spread at its reach; a spread of the mass counts at its lightest (v_max
+   * is the fastest any sample can move), so a heavier fork refuses nothing */
+  check_fails(f, "spread:\n  controller.override.v_trig: uniform(1 mm/s, 4.3)\n", RC_ERR_RANGE,
+              3, "spread.controller.override.v_trig", "reaches 4.3 m/s");
+  check_passes(f, "controller:\n  override:\n    v_trig: 4.2\nspread:\n  synchronizer.m_fork: "
+               "uniform(0.3, 1)\n");
+}
+
+/* "base: thesis" + more as warn.yaml passes the check with n warnings; the
+ * k-th names warn.yaml:line: key (line 0: the --set-free spread's line too)
+ * and holds the needle */
+static void warns(fx *f, const char *more, int n, int k, int line, const char *key,
+                  const char *needle) {
+  char text[8192], where[PATH_MAX + 300];
+  snprintf(text, sizeof text, "base: %s\n%s", f->t->thesis, more);
+  const char *path = rc_tmp_write(f->t, "warn.yaml", text);
+  rc_params_warn_to(NULL);
+  rc_status st = rc_params_check_file(path, NULL, 0, f->fc, &f->t->diag);
+  if (st != RC_OK) print_error("%s\n", f->t->diag.msg);
+  assert_int_equal(st, RC_OK);
+  rc_param_warnings w;
+  rc_params_warnings(&f->fc->set, &f->fc->spread, &w);
+  if (w.n != n) print_error("%d warnings, wanted %d: %s\n", w.n, n, w.n ? w.w[0].text : "");
+  assert_int_equal(w.n, n);
+  if (n == 0) return;
+  assert_starts(w.w[k].text, rc_where(f->t, "warn.yaml", line, key, where, sizeof where));
+  assert_string_equal(w.w[k].key, key);
+  assert_has(w.w[k].text, needle);
+}
+
+/* p_max above the valve table's top, 8 bar (thesis.yaml's table_p), changes
+ * nothing: a warning, not a refusal (model.md 7: the table's pressure, capped
+ * at p_max); the force stays 8 bar x 7 cm^2 = 560 N. A table scaled to 10 bar
+ * takes p_max = 10 bar; above it, 12 bar, the force stays 10 bar x 7 cm^2 =
+ * 700 N. A spread: its share above 8 bar, by hand: uniform(7.5, 9.5) (9.5 -
+ * 8)/2 = 75 %; normal(7, 0.5) Q(2) = 2.28 %; truncnormal(8, 1, 6, 9) (Phi(1) -
+ * Phi(0))/(Phi(1) - Phi(-2)) = 0.341345/0.818595 = 41.7 %; lognormal(7, 1.1)
+ * Q(ln(8/7)/ln 1.1 = 1.40102) = 8.06 % */
+static void test_warn_line_pressure(void **state) {
+  fx *f = *state;
+  warns(f, "actuator:\n  p_max: 10 bar\n", 1, 0, 3, "actuator.p_max",
+        "10 bar is above the valve table's largest pressure, 8 bar (max of actuator.table_p, ");
+  warns(f, "actuator:\n  p_max: 10 bar\n", 1, 0, 3, "actuator.p_max",
+        "the force stays at 560 N (8 bar on A_piston 7 cm^2); to raise it scale "
+        "actuator.table_p");
+  warns(f, "actuator:\n  p_max: 8 bar\n", 0, 0, 0, NULL, NULL);
+  warns(f, "actuator:\n  p_max: 7 bar\n", 0, 0, 0, NULL, NULL);
+  const char *table = "actuator:\n  table_p: [0, 0, 0.9375e5, 3.4375e5, 5.9375e5, 8.4375e5, 10e5]\n";
+  char more[512];
+  snprintf(more, sizeof more, "%s  p_max: 10 bar\n", table);
+  warns(f, more, 0, 0, 0, NULL, NULL);
+  snprintf(more, sizeof more, "%s  p_max: 12 bar\n", table);
+  warns(f, more, 1, 0, 4, "actuator.p_max", "largest pressure, 10 bar");
+  warns(f, more, 1, 0, 4, "actuator.p_max", "the force stays at 700 N");
+  static const struct {
+    const char *dist, *share;
+  } spreads[] = {{"uniform(7.5 bar, 9.5 bar)", ": 75 % of its samples lie above"},
+                 {"normal(7 bar, 0.5 bar)", ": 2.28 % of its samples"},
+                 {"truncnormal(8 bar, 1 bar, 6 bar, 9 bar)", ": 41.7 % of its samples"},
+                 {"lognormal(7 bar, 1.1)", ": 8.06 % of its samples"}};
+  for (size_t k = 0; k < sizeof spreads / sizeof spreads[0]; k++) {
+    snprintf(more, sizeof more, "spread:\n  actuator.p_max: %s\n", spreads[k].dist);
+    warns(f, more, 1, 0, 3, "spread.actuator.p_max", spreads[k].share);
+    warns(f, more, 1, 0, 3, "spread.actuator.p_max",
+          "the valve table's largest pressure, 8 bar (max of actuator.table_p, ");
+  }
+  warns(f, "spread:\n  actuator.p_max: uniform(6 bar, 8 bar)\n", 0, 0, 0, NULL, NULL);
+}
+
+/* a negative speed (model.md 1: positive in the running direction) is a
+ * warning naming the key, the ranges stay [-1e5, 1e5] rad/s: -2000 rpm =
+ * -209.44 rad/s against w_oc 1400 rpm = 146.608 rad/s is also of the opposite
+ * sign at t = 0; both negative: two warnings, no opposite sign; a trace from
+ * 100 to -50 rad/s (-477.465 rpm) crosses 0; a spread uniform(-100, 300) is
+ * negative in 100/400 = 25 % of its samples */
+static void test_warn_speed_signs(void **state) {
+  fx *f = *state;
+  warns(f, "", 0, 0, 0, NULL, NULL);
+  warns(f, "scenario:\n  w_cc: -2000 rpm\n", 1, 0, 3, "scenario.w_cc",
+        "-209.44 rad/s (-2000 rpm) is negative; at t = 0 it is of the opposite sign of "
+        "scenario.w_oc = 146.608 rad/s (1400 rpm): the model's speeds are positive in the "
+        "running direction (model.md 1): a negative one mirrors the shift");
+  warns(f, "scenario:\n  w_oc: -1400 rpm\n", 1, 0, 3, "scenario.w_oc",
+        "of the opposite sign of scenario.w_cc = 209.44 rad/s");
+  warns(f, "scenario:\n  w_cc: -2000 rpm\n  w_oc: -1400 rpm\n", 2, 1, 4, "scenario.w_oc",
+        "-146.608 rad/s (-1400 rpm) is negative: the model's");
+  warns(f, "scenario:\n  w_oc: {t: [0, 0.1], v: [100, -50]}\n", 1, 0, 3, "scenario.w_oc",
+        "the trace crosses 0: it is negative at t = 0.1 s (-50 rad/s, -477.465 rpm): ");
+  warns(f, "spread:\n  scenario.w_cc: uniform(-100, 300)\n", 1, 0, 3, "spread.scenario.w_cc",
+        "uniform(-100, 300): 25 % of its samples are negative: ");
+}
+
+/* rc_file_load_run writes the warnings, one line each, where it is told, and
+ * the JSON list holds the same text */
+static void test_warn_output(void **state) {
+  fx *f = *state;
+  char text[8192];
+  snprintf(text, sizeof text, "base: %s\nactuator:\n  p_max: 10 bar\nscenario:\n  w_cc: -2000 rpm\n",
+           f->t->thesis);
+  const char *path = rc_tmp_write(f->t, "warn.yaml", text);
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *out = open_memstream(&buf, &len);
+  assert_non_null(out);
+  rc_params_warn_to(out);
+  assert_int_equal(rc_file_load_run(path, NULL, 0, &f->fc->set, &f->fc->spread, &f->t->diag),
+                   RC_OK);
+  rc_params_warn_to(NULL);
+  fclose(out);
+  char where[PATH_MAX + 300], want[PATH_MAX + 400];
+  snprintf(want, sizeof want, "railcal: warning: %s10 bar is above",
+           rc_where(f->t, "warn.yaml", 3, "actuator.p_max", where, sizeof where));
+  assert_starts(buf, want);
+  snprintf(want, sizeof want, "\nrailcal: warning: %s-209.44 rad/s",
+           rc_where(f->t, "warn.yaml", 5, "scenario.w_cc", where, sizeof where));
+  assert_has(buf, want);
+  free(buf);
+  /* JSON: an object per warning */
+  rc_param_warnings w;
+  rc_params_warnings(&f->fc->set, &f->fc->spread, &w);
+  snprintf(w.w[0].text, sizeof w.w[0].text, "a \"quoted\" \\ line");
+  buf = NULL;
+  out = open_memstream(&buf, &len);
+  rc_params_warnings_json(out, &w);
+  fclose(out);
+  assert_starts(buf, "{\"kind\": \"parameter\", \"key\": \"actuator.p_max\", \"message\": "
+                     "\"a \\\"quoted\\\" \\\\ line\"}, {\"kind\": \"parameter\", \"key\": "
+                     "\"scenario.w_cc\", \"message\": \"");
+  free(buf);
+}
+
 #define T(f) cmocka_unit_test_setup_teardown(f, setup, teardown)
 
 int main(void) {
   const struct CMUnitTest tests[] = {
       T(test_shipped_files),
+      T(test_sensor),
+      T(test_set_points),
+      T(test_override_trigger),
+      T(test_warn_line_pressure),
+      T(test_warn_speed_signs),
+      T(test_warn_output),
       T(test_every_shipped_file),
       T(test_spread),
       T(test_sampling),
