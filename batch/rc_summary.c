@@ -407,9 +407,29 @@ static bool rc_plan_place(const rc_column_plan *cp, int c0, int k, double *const
  * c0 + c; a metric's are sorted in place), in parallel on the work's threads:
  * t_engage's ranks (when due) on one thread while the others start on the
  * metrics, then the inputs, which need the ranks */
+/* the block-outs among n rows whose t_stall is 0 (never stalled) */
+static long rc_unstalled_blockouts(const rc_outcome_byte *oc, const rc_outcome *o4,
+                                   const double *t_stall, size_t n) {
+  long c = 0;
+  for (size_t i = 0; i < n; i++)
+    c += (oc ? oc[i] : (rc_outcome_byte)o4[i]) == RC_OUTCOME_BLOCKOUT && t_stall[i] == 0.0;
+  return c;
+}
+
+/* where t_stall is among the metrics */
+static int rc_t_stall_metric(void) {
+  for (int k = 0; k < RC_METRIC_COUNT; k++)
+    if (strcmp(rc_metric_names[k], "t_stall") == 0) return k;
+  return -1;
+}
+
 static void rc_summary_columns(const rc_column_plan *cp, rc_input_work *iw, int c0, int k,
                                double *const *v, rc_summary *out) {
   const int metrics = c0 >= cp->n_metric ? 0 : cp->n_metric - c0 < k ? cp->n_metric - c0 : k;
+  /* before the statistics sort the column: the block-outs that never stalled */
+  const int ts = rc_t_stall_metric();
+  if (iw->oc && out->count[RC_OUTCOME_BLOCKOUT] > 0 && ts >= c0 && ts < c0 + metrics)
+    out->blockouts_unstalled = rc_unstalled_blockouts(iw->oc, NULL, v[ts - c0], iw->n);
   const bool ranks = iw->ranks_due;
   iw->ranks_due = false;
 #pragma omp parallel num_threads(iw->threads)
@@ -638,9 +658,20 @@ rc_status rc_summary_build_from(rc_store *store, rc_sweep_columns *kept,
   }
   rc_status st = rc_summary_first(store, &kept, spread, &cp, &iw, pick, &oc, &te, v, out, diag);
   rc_timing_mark("summary: columns, counts, worst");
-  /* every metric from the tally (--keep failures) */
+  /* every metric from the tally (--keep failures); the block-outs that never
+   * stalled from the stored rows (every failure is stored) */
   for (int k = 0; st == RC_OK && iw.tally && k < RC_METRIC_COUNT; k++)
     rc_describe_tally(iw.tally, k, &out->metric[k]);
+  if (st == RC_OK && iw.tally && out->count[RC_OUTCOME_BLOCKOUT] > 0) {
+    const char *name[1] = {"t_stall"};
+    double *col[1] = {NULL};
+    rc_outcome *o4 = NULL;
+    size_t n = 0;
+    st = rc_store_read_columns(store, name, 1, col, &o4, &n, diag);
+    if (st == RC_OK) out->blockouts_unstalled = rc_unstalled_blockouts(NULL, o4, col[0], n);
+    free(col[0]);
+    free(o4);
+  }
   /* one column a scan (a large sweep): nothing to share among threads, and a
    * scratch per thread would only add memory (the numbers do not depend on it) */
   if (cp.per_scan <= 1) iw.threads = 1;

@@ -74,6 +74,9 @@ typedef struct rc_summary {
   double failure_rate, failure_lo, failure_hi;  /* failures / simulated, 95 % Wilson */
   double rate[RC_OUTCOME_COUNT_], rate_lo[RC_OUTCOME_COUNT_], rate_hi[RC_OUTCOME_COUNT_];
   double blockout_rate, blockout_lo, blockout_hi;
+  /* BLOCKOUT samples with no stalled step (t_stall 0): still indexing when t_max
+   * struck (SPEC 6's second rule), not stalled on a chamfer */
+  long blockouts_unstalled;
   rc_describe metric[RC_METRIC_COUNT];      /* in RC_RESULT_METRICS order */
   int n_inputs;
   rc_input_bins input[RC_SPREAD_MAX];       /* z (when sampled) first */

@@ -210,6 +210,11 @@ void rc_summary_print(const rc_summary *s, FILE *out) {
     fprintf(out, "block-out rate  %s %%  (95 %% Wilson interval %s %% .. %s %%)\n", t.est, t.lo,
             t.hi);
   }
+  if (s->blockouts_unstalled > 0)
+    fprintf(out, "  (%ld of the %ld block-outs never stalled, t_stall 0: still indexing when "
+                 "t_max struck after a long synchronization, a block-out by the t_max rule, "
+                 "not a stall on the chamfers; docs/model.md)\n",
+            s->blockouts_unstalled, s->count[RC_OUTCOME_BLOCKOUT]);
   rc_print_blocking(s, out);
   if (s->stratified) rc_strata_print(&s->strata, out);
   fprintf(out, "\noutcomes of %ld samples\n", s->n);
@@ -412,7 +417,7 @@ void rc_summary_json(const rc_summary *s, FILE *out) {
   rc_json_number(out, ney ? sb->lo : s->blockout_lo);
   fputs(", ", out);
   rc_json_number(out, ney ? sb->hi : s->blockout_hi);
-  fputs("], ", out);
+  fprintf(out, "], \"blockouts_unstalled\": %ld, ", s->blockouts_unstalled);
   rc_json_warnings(s, out);
   if (s->stratified) {
     rc_strata_json(&s->strata, out);

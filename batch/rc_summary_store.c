@@ -41,6 +41,7 @@ static void rc_rows_rates(rc_rows *rw, const rc_summary *s) {
   RC_ROW("blockout_rate", "", "rate", s->blockout_rate, NULL);
   RC_ROW("blockout_rate", "", "lo95", s->blockout_lo, NULL);
   RC_ROW("blockout_rate", "", "hi95", s->blockout_hi, NULL);
+  RC_ROW("blockout_rate", "", "unstalled", (double)s->blockouts_unstalled, NULL);
   if (s->stratified) {
     /* stratified on z (SPEC 8.2): estimate, variance, interval, plain variance */
     const rc_strata_rate *sr[2] = {&s->strata.failure, &s->strata.blockout};

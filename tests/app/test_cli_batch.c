@@ -893,6 +893,38 @@ static void test_neyman_pilot(void **state) {
   want_has_at("stderr", c->err, "\"  mu_cd: 0.05", __FILE__, __LINE__);
 }
 
+/* block-outs that never stalled (t_stall 0: still indexing at t_max after a slow
+ * synchronization, review11 B15): the summary counts them as the stored rows do,
+ * with --keep all and --keep failures alike */
+#define UPSHIFT RC_SOURCE_DIR "/params/scenarios/upshift_2_3_sweep.yaml"
+static void test_blockouts_unstalled(void **state) {
+  rc_fx *fx = *state;
+  const char *keep[2] = {"all", "failures"};
+  for (int k = 0; k < 2; k++) {
+    char name[32];
+    snprintf(name, sizeof name, "up_%s.db", keep[k]);
+    const char *db = fx_path(fx, name);
+    rc_cmd *c = RUN(fx, "batch", UPSHIFT, "--samples", "2000", "--out", db, "--quiet", "--json",
+                    "--keep", keep[k], "--set", "spread.scenario.T_oil=uniform(18 degC, 24 degC)");
+    want_exit(c, 0);
+    const rc_jvalue *j = fx_json_at(fx, c->out, __FILE__, __LINE__);
+    char *all = keep_sql(db, "SELECT count(*) FROM samples WHERE outcome = 'BLOCKOUT'");
+    char *never = keep_sql(db, "SELECT count(*) FROM samples WHERE outcome = 'BLOCKOUT' AND "
+                               "t_stall = 0");
+    /* the case has block-outs, and some never stalled */
+    assert_true(atoi(never) > 0);
+    assert_close(jnum(j, "blockouts_unstalled"), atof(never), 0);
+    c = RUN(fx, "batch", UPSHIFT, "--samples", "2000", "--out", db, "--resume", "--quiet",
+            "--set", "spread.scenario.T_oil=uniform(18 degC, 24 degC)");
+    want_exit(c, 0);
+    char line[160];
+    snprintf(line, sizeof line, "  (%s of the %s block-outs never stalled, t_stall 0", never, all);
+    want_has(c->out, line);
+    free(all);
+    free(never);
+  }
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
@@ -910,6 +942,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_stratified, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_neyman_pilot, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce_noise, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_blockouts_unstalled, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
