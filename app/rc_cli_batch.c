@@ -566,6 +566,9 @@ static int rc_batch_print(const rc_batch_cli *o, const rc_batch_config *cfg,
   sum->run_status = rep->interrupted ? "interrupted" : "done";
   sum->run_planned = (long)(rep->end - rep->first);
   sum->enforce_blocking = cfg->set->p.enforce_blocking;
+  static rc_param_warnings warned;
+  rc_params_warnings(cfg->set, cfg->spread, &warned);
+  sum->param_warnings = &warned;
   if (o->json) {
     rc_summary_json(sum, stdout);
   } else {

@@ -93,6 +93,10 @@ typedef struct rc_summary {
   /* a saltelli sweep's Sobol indices (batch/rc_sobol_study.h), set by the
    * caller after rc_summary_build: printed after the summary, "sobol" in JSON */
   const struct rc_sobol_study *sobol;
+  /* the loaded parameters' warnings (params/rc_check.h rc_params_warnings), set
+   * by the caller: in JSON's "warnings" after the blocking assumption's (NULL:
+   * none) */
+  const struct rc_param_warnings *param_warnings;
   /* a saltelli sweep (rc_sobol_study_rates): the rates above and simulated,
    * failures are of its independent base rows, rate_count[] their outcomes;
    * rate_of names them, rate_note what the other rows held (NULL: every

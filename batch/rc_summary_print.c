@@ -8,6 +8,7 @@
 
 #include "batch/rc_blocking.h"
 #include "batch/rc_sobol_study.h"
+#include "params/rc_check.h"
 #include "params/rc_units.h"
 #include "results/rc_json.h"
 #include "results/rc_percent.h"
@@ -340,10 +341,16 @@ static void rc_json_worst(const rc_summary *s, FILE *out) {
  * ring assumed to block where blocking_safety says it could not */
 static void rc_json_warnings(const rc_summary *s, FILE *out) {
   fputs("\"warnings\": [", out);
+  bool any = false;
   for (int k = 0; k < RC_METRIC_COUNT; k++) {
     const rc_describe *d = &s->metric[k];
     if (strcmp(rc_metric_names[k], "blocking_safety") == 0)
-      rc_blocking_json(s->enforce_blocking, d->n, d->min, d->max, out);
+      any |= rc_blocking_json(s->enforce_blocking, d->n, d->min, d->max, out);
+  }
+  /* the parameters' (a p_max above the valve table, a negative speed) */
+  if (s->param_warnings && s->param_warnings->n > 0) {
+    if (any) fputs(", ", out);
+    rc_params_warnings_json(out, s->param_warnings);
   }
   fputs("], ", out);
 }

@@ -925,6 +925,22 @@ static void test_blockouts_unstalled(void **state) {
   }
 }
 
+/* a parameter warning of the load (p_max above the valve table) is in the JSON
+ * summary's warnings too, as {"kind": "parameter", ...}; none without it */
+static void test_param_warning_json(void **state) {
+  rc_fx *fx = *state;
+  rc_cmd *c = RUN(fx, "batch", SWEEP, "--samples", "64", "--out", fx_path(fx, "pw.db"),
+                  "--quiet", "--json", "--set", "actuator.p_max=10 bar");
+  want_exit(c, 0);
+  want_has(c->out, "{\"kind\": \"parameter\", \"key\": \"actuator.p_max\", \"message\": ");
+  want_has(c->err, "railcal: warning: ");
+  fx_json_at(fx, c->out, __FILE__, __LINE__);
+  c = RUN(fx, "batch", SWEEP, "--samples", "64", "--out", fx_path(fx, "pw0.db"), "--quiet",
+          "--json");
+  want_exit(c, 0);
+  assert_null(strstr(c->out, "\"kind\": \"parameter\""));
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_batch_summary, fx_setup, fx_teardown),
@@ -943,6 +959,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_neyman_pilot, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_worst_reproduce_noise, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_blockouts_unstalled, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_param_warning_json, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
