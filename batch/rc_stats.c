@@ -307,6 +307,11 @@ void rc_describe_tally(const rc_tally *t, int k, rc_describe *d) {
   rc_describe_quantiles(d, rc_tally_metric_quantile, &m);
   d->min = t->metric[k].n ? t->metric[k].min : NAN;
   d->max = t->metric[k].n ? t->metric[k].max : NAN;
+  /* equal values: as rc_describe_values */
+  if (d->n > 0 && d->min == d->max) {
+    d->mean = d->min;
+    if (d->n > 1) d->sd = 0.0;
+  }
 }
 
 void rc_describe_values(double *v, size_t n, rc_describe *out) {
@@ -331,6 +336,12 @@ void rc_describe_values(double *v, size_t n, rc_describe *out) {
     ss += d * d;
   }
   out->sd = m > 1 ? sqrt(ss / (double)(m - 1)) : NAN;
+  /* equal values: their value and sd 0, not the rounding of the sums (a sd of
+   * 6.6e-13 ms printed for 2000 equal t_p1) */
+  if (m && v[0] == v[m - 1]) {
+    out->mean = v[0];
+    if (m > 1) out->sd = 0.0;
+  }
 }
 
 /* the weighted type-7 quantile of sorted values x[0 .. m) at positions pos[]

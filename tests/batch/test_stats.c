@@ -128,6 +128,16 @@ static void test_describe_edges(void **state) {
   double c[] = {2.5, 2.5, 2.5, 2.5};
   rc_describe_values(c, 4, &d);
   assert_true(d.sd == 0.0 && d.mean == 2.5 && d.p95 == 2.5);
+  /* ... also where the sum rounds: 2000 x 0.1 sums to 200.0000000000x, whose
+   * mean is not 0.1 and whose centred squares are not 0 (review11 B6 printed
+   * such a sd as 6.6e-13 ms) */
+  static double tenth[2000];
+  for (int i = 0; i < 2000; i++) tenth[i] = 0.1;
+  double sum = 0.0;
+  for (int i = 0; i < 2000; i++) sum += tenth[i];
+  assert_true(sum / 2000.0 != 0.1); /* the case rounds */
+  rc_describe_values(tenth, 2000, &d);
+  assert_true(d.sd == 0.0 && d.mean == 0.1 && d.min == 0.1 && d.max == 0.1);
 }
 
 /* a fixed pseudo-random sequence (no unseeded values) */
