@@ -202,48 +202,119 @@ static rc_status rc_read_inputs(rc_rare_store *s, const char *path, rc_diag *dia
   return st;
 }
 
-rc_status rc_rare_store_create(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
+void (*rc_rare_store_create_seam)(const char *point);
+
+/* the test seam's pause at point, when a test set it */
+static void rc_rare_seam(const char *point) {
+  if (rc_rare_store_create_seam) rc_rare_store_create_seam(point);
+}
+
+/* the whole new file built at tmp: WAL mode, the tables and meta rows in one
+ * transaction, the WAL folded into the file (which the checkpoint syncs) and
+ * closed; errors name path */
+static rc_status rc_rare_build(const char *tmp, const char *path, const rc_rare_meta *meta,
                                rc_diag *diag) {
-  struct stat sb;
-  if (stat(path, &sb) == 0)
-    return rc_diag_fail(diag, RC_ERR_IO, "%s exists: give --resume to continue its estimate, "
-                        "or another --out", path);
-  if (meta->d < 1 || meta->d > RC_RARE_MAX_INPUTS)
-    return rc_diag_fail(diag, RC_ERR_RANGE, "%d inputs: expected 1 .. %d", meta->d,
-                        RC_RARE_MAX_INPUTS);
-  /* the file made first, as batch does: the system's word (Permission denied,
-   * No such file or directory) rather than SQLite's "unable to open" */
-  int fd = open(path, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0)
-    return rc_diag_fail(diag, RC_ERR_IO, "cannot create the rare database %s: %s", path,
-                        strerror(errno));
-  close(fd);
+  rc_rare_store b = {.lock_fd = -1};
+  rc_status st = RC_OK;
+  if (sqlite3_open_v2(tmp, &b.db, SQLITE_OPEN_READWRITE, NULL) != SQLITE_OK)
+    st = rc_diag_fail(diag, RC_ERR_IO, "cannot create the rare database %s: %s", path,
+                      b.db ? sqlite3_errmsg(b.db) : "out of memory");
+  if (st == RC_OK) st = rc_exec(&b, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL", diag);
+  if (st == RC_OK) st = rc_exec(&b, "BEGIN", diag);
+  if (st == RC_OK) st = rc_create_tables(&b, meta, diag);
+  if (st == RC_OK) st = rc_exec(&b, "COMMIT", diag);
+  if (st == RC_OK &&
+      sqlite3_wal_checkpoint_v2(b.db, NULL, SQLITE_CHECKPOINT_TRUNCATE, NULL, NULL) != SQLITE_OK)
+    st = rc_rare_sql_fail(&b, diag, "checkpoint");
+  if (st != RC_OK && b.db) rc_rollback(b.db);
+  if (sqlite3_close(b.db) != SQLITE_OK && st == RC_OK)
+    st = rc_rare_sql_fail(&b, diag, "close");
+  return st;
+}
+
+/* a new database at path, all or nothing: built whole under a private name
+ * beside it (".NAME.rare-PID"), locked, and linked into place only if nothing
+ * is at path (a link never replaces), so that of two estimates creating the
+ * same new file one gets it and the other removes only its own private file;
+ * a kill leaves no file at path. *lost: something appeared at path meanwhile
+ * (the caller treats it as an existing file, *out NULL); else *out is the store
+ * on the new file, which holds its lock from before it was at path */
+static rc_status rc_rare_create(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
+                                bool *lost, rc_diag *diag) {
+  char *tmp = NULL;
+  int fd = -1;
+  *lost = false;
+  *out = NULL;
+  /* not over the log of a deleted database, as batch */
+  rc_status st = rc_check_leftover_log(path, "--out", diag);
+  if (st == RC_OK) st = rc_tmp_make(path, "rare", "the rare database ", &tmp, diag);
+  if (st != RC_OK) return st;
+  st = rc_rare_build(tmp, path, meta, diag);
+  if (st == RC_OK) rc_rare_seam("built");
+  if (st == RC_OK) st = rc_tmp_link(tmp, path, "the rare database ", &fd, lost, diag);
+  rc_unlink_db(tmp);
+  free(tmp);
+  if (st != RC_OK || *lost) return st;
+  rc_rare_seam("linked");
+  /* the connection, sharing the lock taken on the private file */
   rc_rare_store *s = NULL;
-  rc_status st = rc_open_db(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, &s, diag);
-  if (st != RC_OK) {
-    remove(path);
-    return st;
-  }
-  st = rc_exec(s, "BEGIN", diag);
-  if (st == RC_OK) st = rc_create_tables(s, meta, diag);
-  if (st == RC_OK) st = rc_exec(s, "COMMIT", diag);
+  st = rc_open_db(path, SQLITE_OPEN_READWRITE, &s, diag);
   if (st == RC_OK) st = rc_read_inputs(s, path, diag);
   if (st != RC_OK) {
     rc_rare_store_close(s);
-    remove(path);
-    return st;
+    s = NULL;
+    /* the new file this process linked and still holds goes (it holds no
+     * level); one another process took meanwhile, never */
+    if (rc_lock_renew(fd, path, NULL) == RC_OK) rc_unlink_db(path);
   }
+  rc_lock_drop(fd);
   *out = s;
-  return RC_OK;
+  return st;
+}
+
+/* path exists, so no new estimate goes there: a file another railcal process
+ * writes is refused naming it (it may be an estimate being created), any other
+ * as existing */
+static rc_status rc_rare_exists(const char *path, rc_diag *diag) {
+  struct stat sb;
+  if (stat(path, &sb) == 0 && S_ISREG(sb.st_mode) && access(path, W_OK) == 0) {
+    int fd = -1;
+    rc_status st = rc_lock_take(path, &fd, diag);
+    rc_lock_drop(fd);
+    if (st != RC_OK) return st;
+  }
+  return rc_diag_fail(diag, RC_ERR_IO, "%s exists: give --resume to continue its estimate, "
+                      "or another --out", path);
+}
+
+rc_status rc_rare_store_create(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
+                               rc_diag *diag) {
+  struct stat sb;
+  *out = NULL;
+  if (stat(path, &sb) == 0) return rc_rare_exists(path, diag);
+  if (meta->d < 1 || meta->d > RC_RARE_MAX_INPUTS)
+    return rc_diag_fail(diag, RC_ERR_RANGE, "%d inputs: expected 1 .. %d", meta->d,
+                        RC_RARE_MAX_INPUTS);
+  bool lost = false;
+  rc_status st = rc_rare_create(path, meta, out, &lost, diag);
+  /* another estimate made path meanwhile: an existing file */
+  return st != RC_OK || !lost ? st : rc_rare_exists(path, diag);
 }
 
 rc_status rc_rare_store_add(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
                             rc_diag *diag) {
   struct stat sb;
-  if (stat(path, &sb) != 0) return rc_rare_store_create(path, meta, out, diag);
+  *out = NULL;
   if (meta->d < 1 || meta->d > RC_RARE_MAX_INPUTS)
     return rc_diag_fail(diag, RC_ERR_RANGE, "%d inputs: expected 1 .. %d", meta->d,
                         RC_RARE_MAX_INPUTS);
+  /* a missing file is made new; one another process made meanwhile is an
+   * existing file */
+  if (stat(path, &sb) != 0) {
+    bool lost = false;
+    rc_status made = rc_rare_create(path, meta, out, &lost, diag);
+    if (made != RC_OK || !lost) return made;
+  }
   rc_rare_store *s = NULL;
   rc_status st = rc_open_db(path, SQLITE_OPEN_READWRITE, &s, diag);
   if (st != RC_OK) return st;

@@ -75,13 +75,28 @@ typedef struct rc_rare_states {
   uint8_t *fresh;
 } rc_rare_states;
 
-/* a new database at path (an existing file is refused: --resume or another --out) */
+/* a new database at path (an existing file is refused: --resume or another
+ * --out; so is a -wal or -shm beside path, the log of a deleted database). It
+ * is built whole (tables, meta and inputs rows) under a private name beside
+ * path (".NAME.rare-PID"), locked, and linked into place only if nothing is
+ * there yet: of two estimates creating the same new file at once one gets it,
+ * the other finds it existing (refused naming the first's pid while that one
+ * writes, else as existing) and removes only its private file; a kill leaves
+ * no file at path (the hidden private file at most) or a complete one that
+ * --resume continues */
 rc_status rc_rare_store_create(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
                                rc_diag *diag);
 
+/* test seam: NULL, or called while rc_rare_store_create (or add) makes a new
+ * file, at "built" (the private file complete and closed, nothing linked to
+ * path yet) and "linked" (the file at path, locked, its connection not yet
+ * open): a test pauses a process there while another creates the same path */
+extern void (*rc_rare_store_create_seam)(const char *point);
+
 /* the tables added to an existing SQLite file (a tune's --db: validation.rare),
  * which may hold no rare tables yet; a missing file is created as by
- * rc_rare_store_create */
+ * rc_rare_store_create (one another process made meanwhile is an existing
+ * file) */
 rc_status rc_rare_store_add(const char *path, const rc_rare_meta *meta, rc_rare_store **out,
                             rc_diag *diag);
 

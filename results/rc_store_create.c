@@ -349,14 +349,12 @@ static rc_status rc_exists_fail(const char *path, const struct stat *sb, rc_diag
                  path);
 }
 
-/* the temporary name beside path that a new database is built under:
- * "<dir>/.<name>.tmp-<pid>" (malloc'ed) */
-static char *rc_tmp_name(const char *path) {
+char *rc_tmp_name(const char *path, const char *tag) {
   const char *slash = strrchr(path, '/');
   size_t dir = slash ? (size_t)(slash - path) + 1 : 0;
-  size_t n = strlen(path) + 48;
+  size_t n = strlen(path) + strlen(tag) + 48;
   char *t = malloc(n);
-  if (t) snprintf(t, n, "%.*s.%s.tmp-%ld", (int)dir, path, path + dir, (long)getpid());
+  if (t) snprintf(t, n, "%.*s.%s.%s-%ld", (int)dir, path, path + dir, tag, (long)getpid());
   return t;
 }
 
@@ -370,8 +368,8 @@ static int rc_insert_fingerprint(sqlite3 *db, const rc_run_meta *m) {
 
 /* a -wal or -shm file without its database is what a killed run leaves when
  * its database was deleted: SQLite would replay that old log into the new
- * file, so refuse it instead of mixing two sweeps */
-static rc_status rc_check_leftover_log(const char *path, rc_diag *diag) {
+ * file, so refuse it instead of mixing two runs */
+rc_status rc_check_leftover_log(const char *path, const char *option, rc_diag *diag) {
   struct stat sb;
   for (int k = 0; k < 2; k++) {
     char side[4096];
@@ -381,10 +379,44 @@ static rc_status rc_check_leftover_log(const char *path, rc_diag *diag) {
       return rc_diag_fail(diag, RC_ERR_IO,
                           "%s exists without its database %s: the log of an earlier database "
                           "of that name (a killed run whose database was deleted); remove %s%s "
-                          "(rm %s-wal %s-shm) or write to another --out",
-                          side, path, path, suffix, path, path);
+                          "(rm %s-wal %s-shm) or write to another %s",
+                          side, path, path, suffix, path, path, option);
   }
   return RC_OK;
+}
+
+rc_status rc_tmp_make(const char *path, const char *tag, const char *what, char **tmp,
+                      rc_diag *diag) {
+  *tmp = rc_tmp_name(path, tag);
+  if (!*tmp) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory creating %s", path);
+  rc_unlink_db(*tmp); /* a leftover of a killed process with our pid */
+  int fd = open(*tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd >= 0) {
+    close(fd);
+    return RC_OK;
+  }
+  rc_status st = rc_diag_fail(diag, RC_ERR_IO, "cannot create %s%s: %s", what, path,
+                              strerror(errno));
+  free(*tmp);
+  *tmp = NULL;
+  return st;
+}
+
+rc_status rc_tmp_link(const char *tmp, const char *path, const char *what, int *lock_fd,
+                      bool *lost, rc_diag *diag) {
+  *lost = false;
+  /* locked before it is at path: no other process ever finds it unlocked */
+  rc_status st = rc_lock_take(tmp, lock_fd, diag);
+  if (st != RC_OK) return st;
+  if (link(tmp, path) == 0) return RC_OK;
+  int err = errno;
+  rc_lock_drop(*lock_fd);
+  *lock_fd = -1;
+  if (err == EEXIST) {
+    *lost = true;
+    return RC_OK;
+  }
+  return rc_diag_fail(diag, RC_ERR_IO, "cannot create %s%s: %s", what, path, strerror(err));
 }
 
 /* the whole file at path on the disk (fsync); false when that fails */
@@ -473,13 +505,14 @@ cleanup:
 /* the new file, locked, linked to path: link fails if path appeared meanwhile */
 static rc_status rc_link_new(const char *tmp, const char *path, int *lock_fd, rc_diag *diag) {
   struct stat sb;
-  rc_status st = rc_lock_take(tmp, lock_fd, diag);
-  if (st != RC_OK) return st;
-  if (link(tmp, path) == 0) return RC_OK;
-  int err = errno;
-  if (err == EEXIST && lstat(path, &sb) == 0) return rc_exists_fail(path, &sb, diag);
-  return rc_diag_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
-                      strerror(err));
+  bool lost = false;
+  rc_status st = rc_tmp_link(tmp, path, "results database ", lock_fd, &lost, diag);
+  if (st == RC_OK && lost) {
+    if (lstat(path, &sb) == 0) return rc_exists_fail(path, &sb, diag);
+    return rc_diag_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
+                        strerror(EEXIST));
+  }
+  return st;
 }
 
 rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **out,
@@ -498,25 +531,14 @@ rc_status rc_store_create(const char *path, const rc_run_meta *meta, rc_store **
     st = rc_exists_fail(path, &sb, diag);
     goto cleanup;
   }
-  st = rc_check_leftover_log(path, diag);
+  st = rc_check_leftover_log(path, "--out", diag);
   if (st != RC_OK) goto cleanup;
 
   /* the database is built under a temporary name and linked into place only
    * once its tables and run row are committed: a kill at any moment leaves
    * either no file at path or a complete, resumable one */
-  tmp = rc_tmp_name(path);
-  if (!tmp) {
-    st = rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory creating %s", path);
-    goto cleanup;
-  }
-  rc_unlink_db(tmp); /* a leftover of a killed process with our pid */
-  int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0) {
-    st = rc_diag_fail(diag, RC_ERR_IO, "cannot create results database %s: %s", path,
-                 strerror(errno));
-    goto cleanup;
-  }
-  close(fd);
+  st = rc_tmp_make(path, "tmp", "results database ", &tmp, diag);
+  if (st != RC_OK) goto cleanup;
   made_tmp = true;
   st = rc_build_tmp(tmp, path, meta, diag);
   if (st == RC_OK) st = rc_link_new(tmp, path, &lock_fd, diag);

@@ -132,6 +132,36 @@ rc_status rc_meta_check(const rc_run_meta *m, rc_diag *diag);
 /* the statements an appending store reuses */
 rc_status rc_prepare(rc_store *s, rc_diag *diag);
 
+/* a new database file of any kind (a sweep's, a tune's --db, a rare estimate's)
+ * is made all or nothing: refused when an old -wal or -shm is beside path,
+ * built whole under a private name beside it (rc_tmp_make), locked and linked
+ * into place only if nothing is there (rc_tmp_link), the private name removed
+ * (rc_unlink_db) in any case. A kill leaves no file at path (the hidden private
+ * file at most), and of two processes creating the same path one gets it */
+
+/* the private name beside path that a new database is built under:
+ * "<dir>/.<name>.<tag>-<pid>" (malloc'ed; NULL: out of memory) */
+char *rc_tmp_name(const char *path, const char *tag);
+
+/* refused (RC_ERR_IO) when a -wal or -shm is beside path, which does not exist:
+ * the log of a deleted database that SQLite would replay into the new one. The
+ * message names the files and how to go on (remove them, or another option:
+ * "--out", "--db") */
+rc_status rc_check_leftover_log(const char *path, const char *option, rc_diag *diag);
+
+/* *tmp (malloc'ed) = rc_tmp_name(path, tag), made new and empty (a leftover of
+ * a killed process with this pid removed first). Errors name path, after what:
+ * the kind of file with a space ("results database "), or "" */
+rc_status rc_tmp_make(const char *path, const char *tag, const char *what, char **tmp,
+                      rc_diag *diag);
+
+/* the complete private file tmp, locked (*lock_fd, rc_lock_take), linked to
+ * path: a link never replaces. *lost: something is at path already (RC_OK, no
+ * lock held, *lock_fd -1); else path is the new file, locked. Errors as
+ * rc_tmp_make's */
+rc_status rc_tmp_link(const char *tmp, const char *path, const char *what, int *lock_fd,
+                      bool *lost, rc_diag *diag);
+
 /* ---- the pending batch as a table (rc_store_batch.c) ---- */
 
 /* the virtual table of s->pending[0, n_pending): idx, the inputs, outcome and

@@ -245,13 +245,6 @@ static void rc_tune_seam(const char *point) {
   if (rc_tune_store_create_seam) rc_tune_store_create_seam(point);
 }
 
-/* the private name a new file is built under, beside path: "<dir>/.<name>.tune-<pid>" */
-static void rc_tune_tmp_name(const char *path, char *tmp, size_t size) {
-  const char *slash = strrchr(path, '/');
-  int dir = slash ? (int)(slash - path) + 1 : 0;
-  snprintf(tmp, size, "%.*s.%s.tune-%ld", dir, path, path + dir, (long)getpid());
-}
-
 /* the whole new file built at tmp: opened in WAL mode, filled, the WAL folded
  * into the file (which the checkpoint syncs) and closed; errors name t->path */
 static rc_status rc_tune_build(rc_tune_store *t, const char *tmp, const char *param_file,
@@ -296,27 +289,15 @@ static rc_status rc_tune_create_new(rc_tune_store *t, const char *param_file,
                                     const char *algorithm, const rc_tune_spec *spec,
                                     const char *const *state, const char *inputs, bool *lost,
                                     rc_diag *diag) {
-  char tmp[sizeof t->path + 48];
+  char *tmp = NULL;
   *lost = false;
-  rc_tune_tmp_name(t->path, tmp, sizeof tmp);
-  rc_unlink_db(tmp); /* a leftover of a killed process with our pid */
-  int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-  if (fd < 0)
-    return rc_diag_fail(diag, RC_ERR_IO, "cannot create %s: %s", t->path, strerror(errno));
-  close(fd);
-  rc_status st = rc_tune_build(t, tmp, param_file, algorithm, spec, state, inputs, diag);
+  rc_status st = rc_tmp_make(t->path, "tune", "", &tmp, diag);
+  if (st != RC_OK) return st;
+  st = rc_tune_build(t, tmp, param_file, algorithm, spec, state, inputs, diag);
   if (st == RC_OK) rc_tune_seam("built");
-  /* locked before it is at path: no other process ever finds it unlocked */
-  if (st == RC_OK) st = rc_lock_take(tmp, &t->lock_fd, diag);
-  if (st == RC_OK && link(tmp, t->path) != 0) {
-    if (errno == EEXIST)
-      *lost = true;
-    else
-      st = rc_diag_fail(diag, RC_ERR_IO, "cannot create %s: %s", t->path, strerror(errno));
-    rc_lock_drop(t->lock_fd);
-    t->lock_fd = -1;
-  }
+  if (st == RC_OK) st = rc_tmp_link(tmp, t->path, "", &t->lock_fd, lost, diag);
   rc_unlink_db(tmp);
+  free(tmp);
   if (st == RC_OK && !*lost) rc_tune_seam("linked");
   return st;
 }
@@ -330,7 +311,10 @@ rc_status rc_tune_store_create(const char *path, const char *param_file, const c
   rc_status st = rc_tune_store_new(path, spec, &sb, fresh, &t, diag);
   *out = NULL;
   if (st != RC_OK) return st;
-  if (fresh) st = rc_tune_create_new(t, param_file, algorithm, spec, state, inputs, &lost, diag);
+  /* a new file: not over the log of a deleted one, as batch */
+  if (fresh) st = rc_check_leftover_log(path, "--db", diag);
+  if (fresh && st == RC_OK)
+    st = rc_tune_create_new(t, param_file, algorithm, spec, state, inputs, &lost, diag);
   if (st != RC_OK) goto cleanup;
   /* another process made path meanwhile: what it made is an existing file */
   fresh = fresh && !lost;

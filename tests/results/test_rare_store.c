@@ -3,8 +3,13 @@
  * chain/step/fresh, outcome, the input columns by key), resume refuses another
  * fingerprint, the meta values, NaN thresholds stored as NULL; reading with
  * read permission only (nothing left beside the file), SQLite's own word for a
- * file it cannot read, and one writer at a time (the writer's lock of batch). */
+ * file it cannot read, and one writer at a time (the writer's lock of batch);
+ * a new file over a leftover -wal or -shm refused, two estimates creating the
+ * same new file at once (one gets it whole, the other is refused and removes
+ * only its own private file) and one killed while it creates it (no file at
+ * path). */
 #define _DEFAULT_SOURCE /* setgroups (util/rc_lock_child.h) */
+#include <dirent.h>
 #include <sqlite3.h>
 #include <stdlib.h>
 #include <string.h>
@@ -382,6 +387,188 @@ static void test_resume_while_report_reads(void **state) {
   assert_int_equal(rc_t_resume(path, &d), RC_OK);
 }
 
+/* a -wal or -shm left beside the path by a deleted database: a new estimate
+ * refuses it (SQLite would replay the old log into the new file; it did, and
+ * the tables' creation then failed or mixed two files), makes nothing and
+ * leaves the leftover as it was; once it is removed, create works */
+static void test_create_leftover_log(void **state) {
+  (void)state;
+  const char *suffix[2] = {"-wal", "-shm"};
+  for (int k = 0; k < 2; k++) {
+    char path[128], side[140];
+    snprintf(path, sizeof path, "%s/%s", rc_dir, k == 0 ? "w.db" : "s.db");
+    snprintf(side, sizeof side, "%s%s", path, suffix[k]);
+    FILE *f = fopen(side, "w");
+    assert_non_null(f);
+    fputs("old log", f);
+    fclose(f);
+    rc_rare_meta m = rc_meta("n_level 3 seed 1");
+    rc_rare_store *s = NULL;
+    rc_diag d;
+    assert_int_equal(rc_rare_store_create(path, &m, &s, &d), RC_ERR_IO);
+    assert_null(s);
+    assert_non_null(strstr(d.msg, side));
+    assert_non_null(strstr(d.msg, "exists without its database"));
+    assert_non_null(strstr(d.msg, "another --out"));
+    struct stat sb;
+    assert_int_equal(stat(path, &sb), -1);
+    assert_int_equal(stat(side, &sb), 0);
+    assert_int_equal((int)sb.st_size, 7);
+    assert_int_equal(unlink(side), 0);
+    assert_int_equal(rc_rare_store_create(path, &m, &s, &d), RC_OK);
+    rc_rare_store_close(s);
+  }
+}
+
+/* ---- two estimates creating the same new --out at once ----
+ *
+ * An estimate runs in a child that pauses inside rc_rare_store_create at a
+ * point of the test seam (rc_rare_store_create_seam) while this process, the
+ * other estimate, creates the same path; then it goes on and tells what it
+ * got. Each marks the file it got with rare_meta's "who". */
+
+static const char *rc_t_pause_at; /* the racer's pause point */
+static rc_child *rc_t_racer;      /* the child that holds there */
+
+static void rc_t_pause(const char *point) {
+  if (strcmp(point, rc_t_pause_at) == 0) rc_child_holding(rc_t_racer);
+}
+
+/* the racer: creates path (seed 7), paused at pause_at */
+typedef struct rc_t_race {
+  const char *path;
+  const char *pause_at;
+} rc_t_race;
+
+/* in the child: the racer's create and, when it got the file, its mark */
+static int rc_t_race_child(rc_child *c, void *arg) {
+  const rc_t_race *r = arg;
+  rc_t_racer = c;
+  rc_t_pause_at = r->pause_at;
+  rc_rare_store_create_seam = rc_t_pause;
+  rc_tried t = {0};
+  rc_rare_store *s = NULL;
+  rc_rare_meta m = rc_meta("n_level 3 seed 7");
+  t.st = rc_rare_store_create(r->path, &m, &s, &t.diag);
+  if (t.st == RC_OK) t.st = rc_rare_store_set(s, "who", "child", &t.diag);
+  rc_rare_store_close(s);
+  return rc_child_tell(c, &t, sizeof t) ? 0 : 5;
+}
+
+/* the other estimate, here (seed 1) */
+static rc_status rc_t_create_here(const char *path, rc_rare_store **s, rc_diag *d) {
+  rc_rare_meta m = rc_meta("n_level 3 seed 1");
+  return rc_rare_store_create(path, &m, s, d);
+}
+
+/* the names in rc_dir, sorted, one a line, are want */
+static void rc_t_listing_is(const char *want) {
+  struct dirent **e = NULL;
+  int n = scandir(rc_dir, &e, NULL, alphasort);
+  assert_true(n >= 0);
+  char names[1024] = "";
+  size_t o = 0;
+  for (int i = 0; i < n; i++) {
+    if (e[i]->d_name[0] != '.' || (strcmp(e[i]->d_name, ".") && strcmp(e[i]->d_name, "..")))
+      o += (size_t)snprintf(names + o, o < sizeof names ? sizeof names - o : 0, "%s\n",
+                            e[i]->d_name);
+    free(e[i]);
+  }
+  free(e);
+  assert_string_equal(names, want);
+}
+
+/* the one estimate at path, nothing beside it: its fingerprint and mark. The
+ * listing first: a read can leave a -wal and -shm */
+static void rc_t_one_estimate(const char *path, const char *name, const char *fp,
+                              const char *who) {
+  char want[64];
+  snprintf(want, sizeof want, "%s\n", name);
+  rc_t_listing_is(want);
+  rc_rare_store *s = NULL;
+  rc_diag d;
+  assert_int_equal(rc_rare_store_open(path, NULL, &s, &d), RC_OK);
+  char *f = rc_rare_store_get(s, "fingerprint"), *w = rc_rare_store_get(s, "who");
+  rc_rare_store_close(s);
+  assert_non_null(f);
+  assert_non_null(w);
+  assert_string_equal(f, fp);
+  assert_string_equal(w, who);
+  free(f);
+  free(w);
+}
+
+/* two estimates that both found no file: those that come to the link second,
+ * their files complete under their private names, find path taken. While the
+ * winner writes they are refused naming it, once it closed as existing; they
+ * leave nothing, and the winner's file is whole (the loser used to make path
+ * empty first and remove it again when it could not lock it: the winner's) */
+static void test_create_race_lost(void **state) {
+  (void)state;
+  char path[128];
+  snprintf(path, sizeof path, "%s/race.db", rc_dir);
+  rc_t_race race = {path, "built"};
+  rc_child first, second;
+  rc_child_hold(&first, rc_t_race_child, &race);
+  rc_child_hold(&second, rc_t_race_child, &race);
+  rc_rare_store *s = NULL;
+  rc_diag d;
+  assert_int_equal(rc_t_create_here(path, &s, &d), RC_OK);
+  rc_tried lost = rc_child_go_tried(&first);
+  rc_assert_refused(lost.st, lost.diag.msg, RC_WRITTEN_BY, getpid());
+  /* the winner's file is in place and takes its mark */
+  assert_int_equal(rc_rare_store_set(s, "who", "parent", &d), RC_OK);
+  rc_rare_store_close(s);
+  lost = rc_child_go_tried(&second);
+  assert_int_equal(lost.st, RC_ERR_IO);
+  assert_non_null(strstr(lost.diag.msg, "exists: give --resume to continue its estimate"));
+  rc_t_one_estimate(path, "race.db", "n_level 3 seed 1", "parent");
+}
+
+/* the estimate that linked its file holds it locked from the moment it is at
+ * path: a second create meanwhile is refused naming it and removes nothing,
+ * and the first goes on */
+static void test_create_race_won(void **state) {
+  (void)state;
+  char path[128];
+  snprintf(path, sizeof path, "%s/won.db", rc_dir);
+  rc_t_race race = {path, "linked"};
+  rc_child c;
+  rc_child_hold(&c, rc_t_race_child, &race);
+  rc_rare_store *s = NULL;
+  rc_diag d = {{0}};
+  rc_status st = rc_t_create_here(path, &s, &d);
+  rc_rare_store_close(s);
+  bool there = access(path, F_OK) == 0;
+  rc_tried won = rc_child_go_tried(&c);
+  rc_assert_refused(st, d.msg, RC_WRITTEN_BY, c.pid);
+  assert_true(there);
+  assert_int_equal(won.st, RC_OK);
+  rc_t_one_estimate(path, "won.db", "n_level 3 seed 7", "child");
+}
+
+/* an estimate killed while it makes its new --out leaves no file at path (its
+ * private file at most, hidden; it left an empty or half-made file, which
+ * --resume then refused as no rare database): the same command again creates
+ * it */
+static void test_create_killed(void **state) {
+  (void)state;
+  char path[128], want[128];
+  snprintf(path, sizeof path, "%s/killed.db", rc_dir);
+  rc_t_race race = {path, "built"};
+  rc_child c;
+  rc_child_hold(&c, rc_t_race_child, &race);
+  assert_int_equal(kill(c.pid, SIGKILL), 0);
+  assert_int_equal(rc_child_end(&c), 128 + SIGKILL);
+  assert_int_equal(access(path, F_OK), -1);
+  snprintf(want, sizeof want, ".killed.db.rare-%ld\n", (long)c.pid);
+  rc_t_listing_is(want);
+  rc_rare_store *s = NULL;
+  rc_diag d;
+  assert_int_equal(rc_t_create_here(path, &s, &d), RC_OK);
+  rc_rare_store_close(s);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_roundtrip, rc_setup, rc_teardown),
@@ -391,6 +578,10 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_second_writer_refused, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_new_estimate_holds_lock, rc_setup, rc_teardown),
       cmocka_unit_test_setup_teardown(test_resume_while_report_reads, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_create_leftover_log, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_create_race_lost, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_create_race_won, rc_setup, rc_teardown),
+      cmocka_unit_test_setup_teardown(test_create_killed, rc_setup, rc_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

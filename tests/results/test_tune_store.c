@@ -7,7 +7,8 @@
  * writer at a time (the writer's lock of batch, kept while the validation's
  * rare-event tables come and go in the same file); two tunes creating the same
  * new file at once (one gets it whole, the other is refused and removes only
- * its own private file) and one killed while it creates it (no file at path). */
+ * its own private file) and one killed while it creates it (no file at path);
+ * a new file over a leftover -wal or -shm refused. */
 #define _DEFAULT_SOURCE /* setgroups (util/rc_lock_child.h) */
 #include <math.h>
 #include <sqlite3.h>
@@ -345,6 +346,38 @@ static void test_tune_store_create_killed(void **state) {
   rc_problem_free(pb);
 }
 
+/* a -wal or -shm left beside a new --db by a deleted database: refused as
+ * batch refuses it (SQLite replayed the old log into the new file), nothing
+ * made, the leftover untouched; once it is removed, the tune creates it */
+static void test_tune_store_create_leftover_log(void **state) {
+  rc_fx *fx = *state;
+  rc_problem *pb = rc_problem_load(fx);
+  const char *suffix[2] = {"-wal", "-shm"};
+  for (int k = 0; k < 2; k++) {
+    const char *path = fx_path(fx, k == 0 ? "w.db" : "s.db");
+    char side[4200];
+    snprintf(side, sizeof side, "%s%s", path, suffix[k]);
+    FILE *f = fopen(side, "w");
+    assert_non_null(f);
+    fputs("old log", f);
+    fclose(f);
+    rc_tune_store *t = NULL;
+    assert_int_equal(rc_t_create_here(path, pb, &t), RC_ERR_IO);
+    assert_null(t);
+    assert_non_null(strstr(pb->diag.msg, side));
+    assert_non_null(strstr(pb->diag.msg, "exists without its database"));
+    assert_non_null(strstr(pb->diag.msg, "another --db"));
+    assert_int_equal(access(path, F_OK), -1);
+    struct stat sb;
+    assert_int_equal(stat(side, &sb), 0);
+    assert_int_equal((int)sb.st_size, 7);
+    assert_int_equal(unlink(side), 0);
+    assert_int_equal(rc_t_create_here(path, pb, &t), RC_OK);
+    rc_tune_store_close(t);
+  }
+  rc_problem_free(pb);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_tune_store_rows, fx_setup, fx_teardown),
@@ -354,6 +387,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_tune_store_create_race_lost, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_tune_store_create_race_won, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_tune_store_create_killed, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_tune_store_create_leftover_log, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
