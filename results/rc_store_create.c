@@ -1,6 +1,7 @@
 /* rc_store_create.c - a new results database: the study fingerprint, the
  * checks of a run's metadata, the schema (tables, tally tables, Sobol views), the
- * run row, and create's build-under-a-temporary-name-then-link. */
+ * run row, and the build-under-a-private-name-then-link that every new
+ * database file of railcal shares (the sweep's, a tune's --db, a rare estimate's). */
 #include "results/rc_store.h"
 #include "results/rc_store_impl.h"
 

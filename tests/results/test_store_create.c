@@ -1,7 +1,9 @@
 /* test_store_create.c - a new results database (results/rc_store_create.c): an
  * existing --out, a leftover log, a path that is no file, and a kill during create
- * that leaves no file or a complete one. */
+ * that leaves no file or a complete one; the private name and the link that
+ * every new database file shares (rc_tmp_name, rc_tmp_make, rc_tmp_link). */
 #include "results/rc_store_fixture.h"
+#include "results/rc_store_impl.h"
 
 /* create never overwrites: not a database, not a file */
 static void test_create_existing(void **state) {
@@ -174,6 +176,54 @@ static void test_created_whole(void **state) {
   rc_store_close(s);
 }
 
+/* the private name is hidden beside path with the tag and this pid; the link
+ * into place never replaces a file at path (lost, no lock held, the file as it
+ * was) and otherwise leaves path the private file, locked */
+static void test_tmp_link(void **state) {
+  rc_tdb *t = *state;
+  char path[RC_PATH], want[RC_PATH + 64], other[RC_PATH];
+  char *name = rc_tmp_name("/srv/runs/a.db", "rare");
+  snprintf(want, sizeof want, "/srv/runs/.a.db.rare-%ld", (long)getpid());
+  assert_string_equal(name, want);
+  free(name);
+  name = rc_tmp_name("a.db", "tmp");
+  snprintf(want, sizeof want, ".a.db.tmp-%ld", (long)getpid());
+  assert_string_equal(name, want);
+  free(name);
+  /* a file at path: lost, kept */
+  rc_tpath(t, "taken.db", other);
+  FILE *f = fopen(other, "w");
+  assert_non_null(f);
+  fputs("keep me\n", f);
+  fclose(f);
+  char *tmp = NULL;
+  int fd = 7;
+  bool lost = false;
+  assert_int_equal(rc_tmp_make(other, "tmp", "", &tmp, &t->diag), RC_OK);
+  struct stat sb, sp;
+  assert_int_equal(stat(tmp, &sb), 0);
+  assert_int_equal((int)sb.st_size, 0);
+  assert_int_equal(rc_tmp_link(tmp, other, "", &fd, &lost, &t->diag), RC_OK);
+  assert_true(lost);
+  assert_int_equal(fd, -1);
+  assert_int_equal(stat(other, &sp), 0);
+  assert_int_equal((int)sp.st_size, 8);
+  rc_unlink_db(tmp);
+  free(tmp);
+  /* nothing at path: path is the private file, locked by this process */
+  rc_tpath(t, "new.db", path);
+  assert_int_equal(rc_tmp_make(path, "tmp", "", &tmp, &t->diag), RC_OK);
+  assert_int_equal(rc_tmp_link(tmp, path, "", &fd, &lost, &t->diag), RC_OK);
+  assert_false(lost);
+  assert_true(fd >= 0);
+  assert_int_equal(stat(tmp, &sb), 0);
+  assert_int_equal(stat(path, &sp), 0);
+  assert_true(sb.st_ino == sp.st_ino && sb.st_dev == sp.st_dev);
+  rc_unlink_db(tmp);
+  free(tmp);
+  rc_lock_drop(fd);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_create_existing, rc_tdb_setup, rc_tdb_teardown),
@@ -181,6 +231,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_out_not_a_file, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_killed_start, rc_tdb_setup, rc_tdb_teardown),
       cmocka_unit_test_setup_teardown(test_created_whole, rc_tdb_setup, rc_tdb_teardown),
+      cmocka_unit_test_setup_teardown(test_tmp_link, rc_tdb_setup, rc_tdb_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }
