@@ -344,12 +344,13 @@ void rc_describe_values(double *v, size_t n, rc_describe *out) {
   }
 }
 
-/* the weighted type-7 quantile of sorted values x[0 .. m) at positions pos[]
- * (ascending, pos[0] = 0, pos[m-1] = 1) */
+/* the weighted quantile of sorted values x[0 .. m) at positions pos[]
+ * (ascending in (0, 1): each value at the midpoint of its weight): the first
+ * value below the first position, the last above the last, linear between */
 static double rc_quantile_positions(const double *x, const double *pos, size_t m, double p) {
   if (m == 0 || isnan(p)) return NAN;
-  if (p <= 0.0 || m == 1) return x[0];
-  if (p >= 1.0) return x[m - 1];
+  if (p <= pos[0] || m == 1) return x[0];
+  if (p >= pos[m - 1]) return x[m - 1];
   /* the first position above p, by bisection */
   size_t a = 0, b = m - 1;
   while (b - a > 1) {
@@ -398,24 +399,17 @@ bool rc_describe_weighted(double *v, const double *w, size_t n, rc_describe *out
   }
   out->min = m ? x[0] : NAN;
   out->max = m ? x[m - 1] : NAN;
-  /* each value at the midpoint of its weight, rescaled to [0, 1] (the positions
-   * replace the indices: every weight has been read) */
+  /* each value at the midpoint of its weight's share, (w_1 + .. + w_(i-1) +
+   * w_i/2) / sum w: the weighted distribution's own quantiles (not rescaled to
+   * put the extremes at 0 and 1, which moved a heavy last value's mass: review11b
+   * C1); the positions replace the indices: every weight has been read */
   double *pos = (double *)idx;
   _Static_assert(sizeof(double) == sizeof(size_t), "positions overwrite the indices");
-  if (m > 1) {
-    double c = 0.0, first = 0.0, last = 0.0;
-    for (size_t i = 0; i < m; i++) {
-      const double wi = w[idx[i]], mid = c + 0.5 * wi;
-      c += wi;
-      if (i == 0) first = mid;
-      if (i + 1 == m) last = mid;
-      pos[i] = mid;
-    }
-    for (size_t i = 0; i < m; i++) pos[i] = (pos[i] - first) / (last - first);
-    pos[0] = 0.0;
-    pos[m - 1] = 1.0;
-  } else if (m == 1) {
-    pos[0] = 0.0;
+  double c = 0.0;
+  for (size_t i = 0; i < m; i++) {
+    const double wi = w[idx[i]];
+    pos[i] = (c + 0.5 * wi) / sw;
+    c += wi;
   }
   for (int q = 0; q < 7; q++)
     *rc_describe_field(out, q) = rc_quantile_positions(x, pos, m, rc_describe_p[q]);

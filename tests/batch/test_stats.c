@@ -410,10 +410,11 @@ static void test_spearman_ranked_same(void **state) {
 
 /* weighted statistics by hand: values 1, 2, 3, 4 of weights 1, 1, 1, 3 (over 6):
  * mean (1 + 2 + 3 + 12)/6 = 3, sum w (x - 3)^2 / sum w = (4 + 1 + 0 + 3)/6 = 4/3,
- * n_eff = 6^2/(1 + 1 + 1 + 9) = 3, sd = sqrt(4/3 * 3/2) = sqrt 2; midpoints 0.5,
- * 1.5, 2.5, 4.5 rescaled by (m - 0.5)/4: positions 0, 1/4, 1/2, 1, so p50 = 3,
- * p90 = 3 + 0.4/0.5 = 3.8, p5 = 1 + 0.05/0.25 = 1.2, p99 = 3.98; a NaN and a
- * value of weight 0 are left out */
+ * n_eff = 6^2/(1 + 1 + 1 + 9) = 3, sd = sqrt(4/3 * 3/2) = sqrt 2; each value
+ * at the midpoint of its weight's share, 0.5/6, 1.5/6, 2.5/6, 4.5/6 = 1/12, 1/4,
+ * 5/12, 3/4: p50 = 3 + (1/2 - 5/12)/(1/3) = 3.25, p90 = p99 = 4 (half the mass is
+ * at 4: review11b C1, the rescaled positions gave 3.8 and 3.98), p5 = 1 (below
+ * the first position); a NaN and a value of weight 0 are left out */
 static void test_describe_weighted_hand(void **state) {
   (void)state;
   double v[6] = {4, NAN, 2, 100, 1, 3};
@@ -423,10 +424,10 @@ static void test_describe_weighted_hand(void **state) {
   assert_int_equal(d.n, 4);
   assert_close(d.mean, 3.0, 1e-15);
   assert_close(d.sd, sqrt(2.0), 1e-15);
-  assert_close(d.p50, 3.0, 1e-15);
-  assert_close(d.p90, 3.8, 1e-15);
-  assert_close(d.p5, 1.2, 1e-15);
-  assert_close(d.p99, 3.98, 1e-15);
+  assert_close(d.p50, 3.25, 1e-15);
+  assert_close(d.p90, 4.0, 0.0);
+  assert_close(d.p5, 1.0, 0.0);
+  assert_close(d.p99, 4.0, 0.0);
   assert_close(d.min, 1.0, 0.0);
   assert_close(d.max, 4.0, 0.0);
   assert_true(v[0] == 1 && v[1] == 2 && v[2] == 3 && v[3] == 4); /* the values kept, sorted */
@@ -437,10 +438,22 @@ static void test_describe_weighted_hand(void **state) {
   rc_describe a, b;
   assert_true(rc_describe_weighted(x, one, 9, &a));
   rc_describe_values(y, 9, &b);
-  const double fa[] = {a.mean, a.sd, a.p0_1, a.p1, a.p5, a.p50, a.p90, a.p95, a.p99, a.max, a.min};
-  const double fb[] = {b.mean, b.sd, b.p0_1, b.p1, b.p5, b.p50, b.p90, b.p95, b.p99, b.max, b.min};
+  const double fa[] = {a.mean, a.sd, a.max, a.min};
+  const double fb[] = {b.mean, b.sd, b.max, b.min};
   for (size_t k = 0; k < sizeof fa / sizeof fa[0]; k++) assert_close(fa[k], fb[k], 1e-12);
   assert_int_equal(a.n, b.n);
+  /* ... and the quantiles Hazen's (type 5): h = n p + 1/2 among the sorted values
+   * (1-based), clamped to [1, n], linear between (y is sorted by the plain call) */
+  const double ps[] = {0.001, 0.01, 0.05, 0.5, 0.9, 0.95, 0.99};
+  const double qa[] = {a.p0_1, a.p1, a.p5, a.p50, a.p90, a.p95, a.p99};
+  for (size_t k = 0; k < sizeof ps / sizeof ps[0]; k++) {
+    double h = 9 * ps[k] + 0.5;
+    if (h < 1) h = 1;
+    if (h > 9) h = 9;
+    const int lo = (int)floor(h);
+    const double want = lo >= 9 ? y[8] : y[lo - 1] + (h - lo) * (y[lo] - y[lo - 1]);
+    assert_close(qa[k], want, 1e-12);
+  }
   /* equal values: their value, sd exactly 0 (not the weighted sums' rounding) */
   double c[3] = {0.1, 0.1, 0.1};
   const double wc[3] = {1.0 / 3, 1.0 / 7, 1.0 / 11};

@@ -401,9 +401,9 @@ static void test_threads(void **state) {
  *  - t_engage: mean (1/8 0.6 + 6/24 0.5)/(5/8) = 0.32 (plain 0.4), sum w (x -
  *    0.32)^2 = 0.016 over 5/8, n_eff = (5/8)^2/(3/64 + 6/576) = 75/11, sd =
  *    sqrt(0.0256 * (75/11)/(64/11)) = sqrt(0.03); midpoints 1/16, 3/16, 5/16,
- *    19/48 .. 29/48 rescaled by 13/24: 0.3 at 6/13, the first 0.5 at 8/13, so
- *    p50 = 0.3 + 0.2 (1/2 - 6/13)/(2/13) = 0.35, p90 = 0.5, p5 = 0.1 + 0.1 *
- *    0.05/(3/13) = 0.121666...;
+ *    19/48 .. 29/48 over 5/8: positions 0.1, 0.3, 0.5, 19/30 .. 29/30, so p50 =
+ *    0.3 (the weighted median: 0.1, 0.2, 0.3 hold 0.2 of the mass each), p90 =
+ *    0.5, p5 = 0.1 (below the first position; the plain p50 is 0.5);
  *  - mu_cd bin 0 holds z = -4.5 (fail), -3.5 and j = 0, 1, 6 (j = 6 fails):
  *    rate (1/8 + 1/24)/(2/8 + 3/24) = 4/9 (plain 2/5), Kish n_eff 54/14;
  *  - BLOCKOUT in z: weighted percentiles 1/16 (z = -4.5) and 1/2 + (j + 1/2)/24,
@@ -453,9 +453,9 @@ static void test_weighted_by_hand(void **state) {
   assert_int_equal(te->n, 9);
   assert_close(te->mean, 0.32, 1e-15);
   assert_close(te->sd, sqrt(0.03), 1e-14);
-  assert_close(te->p50, 0.35, 1e-14);
+  assert_close(te->p50, 0.3, 1e-14);
   assert_close(te->p90, 0.5, 1e-15);
-  assert_close(te->p5, 0.1 + 0.1 * 0.05 / (3.0 / 13), 1e-14);
+  assert_close(te->p5, 0.1, 0.0);
   const rc_bin *b0 = &s->input[1].bin[0];
   assert_int_equal(b0->n, 5);
   assert_int_equal(b0->failures, 2);
