@@ -368,10 +368,13 @@ static rc_status rc_cycle_keep(const rc_cycle_cli *o, const char *out, rc_keep_m
       *scratch = *t;
       q = rc_cycle_tally_get(db, scratch, &found, &quiet);
     }
-    bool dead = scratch && q == RC_OK && done > 0 && !found;
+    /* no tallies, or tallies behind the committed events (a stop saved them,
+     * a kill of the resumed run did not: review11b C2) */
+    bool dead = scratch && q == RC_OK && done > 0 && (!found || scratch->next != first + done);
+    uint64_t covered = dead && found ? scratch->next - first : 0;
     free(scratch);
     rc_store_close(db);
-    return dead ? rc_cycle_dead_end(out, 0, done, false, diag) : RC_OK;
+    return dead ? rc_cycle_dead_end(out, covered, done, false, diag) : RC_OK;
   }
   rc_status st = rc_store_resume_exists(out, diag);
   if (st == RC_OK) st = rc_store_open_read(out, false, &db, diag);

@@ -352,6 +352,23 @@ static void test_keep_failures(void **state) {
           "--json", "--keep", "failures");
   want_exit_at(r, 0, __FILE__, __LINE__);
   want_same_at(f->out, r->out, "answers after the removal", __FILE__, __LINE__);
+  /* stopped (its tallies saved at 32), the resumed run killed at 64: the tallies
+   * are behind, and the command without --resume says so too (review11b C2: it
+   * said "continue its run with --resume", which refused in turn) */
+  const char *half = fx_path(fx, "kh.db");
+  fx_path(fx, "kh.db-wal");
+  fx_path(fx, "kh.db-shm");
+  args[9] = half;
+  want_exit_at(fx_run_raise(fx, args, SIGTERM, 32), 143, __FILE__, __LINE__);
+  const char *rargs[] = {"cycle", file, "--vehicles", N, "--batch-size", "8", "--threads", "1",
+                         "--out", half, "--quiet", "--json", "--resume", NULL};
+  want_exit_at(fx_run_raise(fx, rargs, SIGKILL, 64), 128 + 9, __FILE__, __LINE__);
+  r = RUN(fx, "cycle", file, "--vehicles", N, "--out", half, "--quiet", "--keep", "failures");
+  want_exit_at(r, 2, __FILE__, __LINE__);
+  snprintf(rm, sizeof rm, "cannot start a study in %s: its running tallies (--keep failures) "
+           "cover 32 of its 64 committed events", half);
+  want_has_at("stderr", r->err, rm, __FILE__, __LINE__);
+  assert_null(strstr(r->err, "continue its run with --resume"));
 }
 
 /* review10 A6: the WLTC fleet's ring cannot block (blocking_safety about 0.62
