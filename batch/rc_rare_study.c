@@ -473,7 +473,11 @@ static rc_status rc_rare_open(const rc_rare_config *cfg, const char *fp, rc_rare
   else st = rc_rare_store_create(cfg->out_path, &meta, store, diag);
   /* a new database in a writable directory that could not be set up (it is
    * removed again): a write that failed, a full disk say, not bad input */
-  if (st == RC_ERR_IO && fresh && rc_rare_dir_writable(cfg->out_path))
+  /* (not a refusal: an old -wal/-shm beside the path, or a file another rare
+   * linked there meanwhile, are bad input, exit 2, said as the store says them) */
+  const bool leftover = !side_new[0] || !side_new[1];
+  if (st == RC_ERR_IO && fresh && !leftover && stat(cfg->out_path, &sb) != 0 &&
+      rc_rare_dir_writable(cfg->out_path))
     st = rc_rare_write_failed(cfg, st, "the tables of a new database", diag);
   /* a new database that was removed again leaves no side file of its own either
    * (a -wal without its database would be replayed into the next one) */

@@ -259,6 +259,21 @@ static void test_out_spares_inputs(void **state) {
   free(text);
 }
 
+/* an old -wal beside a new --out is refused as bad input (exit 2, the store's
+ * message), not called a failed write with full-disk advice; it stays */
+static void test_leftover_log(void **state) {
+  rc_fx *fx = *state;
+  const char *db = fx_path(fx, "left.db");
+  const char *wal = fx_write(fx, "left.db-wal", "not a log\n");
+  rc_cmd *c = RUN(fx, "rare", RARE, "--out", db, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "-wal");
+  assert_null(strstr(c->err, "cannot write the tables of a new database"));
+  assert_null(strstr(c->err, "once there is room"));
+  assert_int_equal(access(wal, F_OK), 0);
+  assert_int_equal(access(db, F_OK), -1);
+}
+
 /* `rare --resume` started while `rare` writes the same file: refused at once
  * (exit 2) naming the writer's pid, as batch refuses; it ran, recomputed the
  * levels and failed with "UNIQUE constraint failed" and full-disk advice */
@@ -379,6 +394,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_export_and_out, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_full_disk, small_setup, rc_small_fs_teardown),
       cmocka_unit_test_setup_teardown(test_out_spares_inputs, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_leftover_log, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_second_writer, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_report_read_only, fx_setup, fx_teardown_tree),
   };
