@@ -156,6 +156,12 @@ static void rc_report_print(const rc_report_result *res) {
                res->strata, r, lo, hi);
       }
     }
+    /* the block-outs that never stalled, as batch says them under its block-out rate */
+    if (res->unstalled > 0)
+      printf("  %ld of the %ld block-outs%s never stalled (t_stall 0): still indexing when t_max "
+             "struck after a long synchronization, a block-out by the t_max rule, not a stall "
+             "on the chamfers (docs/model.md)\n",
+             res->unstalled, res->unstalled_of, res->rate_of ? " of all the rows" : "");
     /* a sweep that did not finish says so, as the page does */
     if (res->status[0] && strcmp(res->status, "done") != 0 && !res->prefix)
       printf("  the sweep is %s: %ld of its %ld samples are reported, not a prefix of its "

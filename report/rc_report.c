@@ -326,6 +326,8 @@ static void rc_rep_result(const rc_rep_parts *p, rc_report_result *res) {
   res->blockout_rate = r->rate;
   res->blockout_lo = r->lo;
   res->blockout_hi = r->hi;
+  res->unstalled = w->blockouts_unstalled;
+  res->unstalled_of = w->blockouts;
   res->strata = w->strat ? w->strata : 0;
   res->neyman = w->strat && w->neyman && isfinite(w->s_rate[0]);
   for (int k = 0; k < 2; k++) {

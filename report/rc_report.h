@@ -70,6 +70,10 @@ typedef struct rc_report_result {
   long blockouts;                  /* BLOCKOUT samples */
   double blockout_rate;            /* blockouts / n (NaN without samples) */
   double blockout_lo, blockout_hi; /* its 95 % Wilson interval */
+  /* the block-outs with t_stall 0 (never stalled: still indexing when t_max
+   * struck) among the unstalled_of block-outs of every committed sample (a
+   * saltelli design's every row, not only its base rows) */
+  long unstalled, unstalled_of;
   /* "Where in z": the chi-square p of one failure rate over the z bins (NaN
    * without z or failures) and the highlighted window (NaN when z does not
    * matter, p >= 0.01), in z's documented unit (mm) */

@@ -106,6 +106,7 @@ static int rc_rep_on_agg(void *user, int n, const char *const *names, const rc_s
     oc->phase[k] += isfinite(x) ? x : 0.0;
     oc->reached[k] += (long)v[c++].num;
   }
+  oc->unstalled += (long)v[c++].num;
   for (int j = 0; j < w->n_in; j++, c += 3) {
     rc_rep_input *in = &w->in[j];
     double mn = v[c].num, mx = v[c + 1].num;
@@ -161,8 +162,8 @@ static int rc_rep_on_range(void *user, int n, const char *const *names, const rc
 
 /* the aggregate query, in chunks of RC_REP_AGG_CHUNK idx values (so that a big
  * database shows its progress): per outcome counts, t_engage range, phase means
- * (a NULL phase time counted as 0), the rows with a time in each phase, input
- * ranges */
+ * (a NULL phase time counted as 0), the rows with a time in each phase, the rows
+ * with t_stall 0, input ranges */
 #define RC_REP_AGG_CHUNK 65536.0
 static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
   double range[3] = {0.0, NAN, NAN};
@@ -177,6 +178,8 @@ static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
     o += (size_t)snprintf(head + o, sizeof head - o,
                           ", sum(coalesce(\"%s\", 0)), count(nullif(\"%s\" > 0, 0))",
                           rc_rep_phase_col[k], rc_rep_phase_col[k]);
+  /* the rows that never stalled (a block-out among them ran out of time indexing) */
+  if (o < sizeof head) snprintf(head + o, sizeof head - o, ", count(nullif(t_stall = 0, 0))");
   for (double a = range[1]; st == RC_OK && w->rows > 0 && a <= range[2]; a += RC_REP_AGG_CHUNK) {
     char tail[160];
     /* up to the last idx at the start: rows a live sweep commits meanwhile wait
@@ -189,6 +192,8 @@ static rc_status rc_rep_aggregate(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
                         w->db, w->bad_outcome);
     if (st == RC_OK) rc_rep_progress(w);
   }
+  /* the block-outs that never stalled, of the stored rows (before a tally's counts) */
+  w->blockouts_unstalled = w->oc[RC_OUTCOME_BLOCKOUT].unstalled;
   /* the phase sums into means per sample */
   for (int oi = 0; oi < RC_OUTCOME_COUNT_; oi++)
     for (int k = 0; k < RC_REP_PHASES; k++)

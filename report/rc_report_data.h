@@ -99,6 +99,7 @@ typedef struct rc_rep_outcome {
   double t_min, t_max;
   double phase[RC_REP_PHASES]; /* mean per sample, NULL counted as 0 [s] */
   long reached[RC_REP_PHASES]; /* stored rows with a time > 0 in the phase */
+  long unstalled;              /* stored rows with t_stall 0 (no stalled step) */
 } rc_rep_outcome;
 
 typedef struct rc_rep_worst {
@@ -127,6 +128,14 @@ typedef struct rc_rep_sweep {
    * or a summary built afresh of a stratified sweep): the metric table says so */
   bool sum_weighted;
   double s_rate[2], s_lo[2], s_hi[2];
+  /* each failure outcome's stratified rate and 95 % interval (the summary's rows
+   * stratified/<OUTCOME>/rate, lo95, hi95); NaN when the table holds none */
+  double s_oc_rate[RC_OUTCOME_COUNT_], s_oc_lo[RC_OUTCOME_COUNT_], s_oc_hi[RC_OUTCOME_COUNT_];
+  /* the BLOCKOUT rows that never stalled (t_stall 0): still indexing when t_max
+   * struck after a long synchronization, a block-out by the t_max rule (SPEC 6),
+   * not a stall on the chamfers; counted over the stored rows (every block-out
+   * is stored, with --keep failures too), as the summary's blockout_rate/unstalled */
+  long blockouts_unstalled;
   rc_rep_outcome oc[RC_OUTCOME_COUNT_];
   rc_rep_stat metric[RC_REP_N_METRICS];
   /* the summary table; sum_ok: it matches the committed samples, else sum_fresh:

@@ -80,6 +80,30 @@ static void rc_rep_strata_detail(FILE *f, const rc_rep_sweep *w, int k) {
                    r, lo, hi);
 }
 
+/* a failure outcome o after the failure card's counts: its count and share, or
+ * with a Neyman allocation (ney) its stratified rate and interval with the count
+ * beside as allocated (the terminal's per-outcome lines): that share weights the
+ * strata by their sample counts and is no estimate */
+static void rc_rep_outcome_detail(FILE *f, const rc_rep_sweep *w, bool ney, int o, bool first) {
+  char rr[48], lo[48], hi[48];
+  const char *sep = first ? ": " : ", ";
+  if (!ney) {
+    rc_report_format_rate(w->n ? (double)w->oc[o].count / (double)w->n : NAN, rr, sizeof rr);
+    rc_html_printf(f, "%s%s %ld (%s)", sep, rc_outcome_names[o], w->oc[o].count, rr);
+  } else if (isfinite(w->s_oc_rate[o])) {
+    rc_report_format_rate(w->s_oc_rate[o], rr, sizeof rr);
+    rc_report_format_ci(w->s_oc_rate[o], w->s_oc_lo[o], w->s_oc_hi[o], lo, hi, sizeof lo);
+    rc_html_printf(f, "%s%s %s (stratified, 95 %% interval %s – %s; %ld %s as allocated)", sep,
+                   rc_outcome_names[o], rr, lo, hi, w->oc[o].count,
+                   w->oc[o].count == 1 ? "sample" : "samples");
+  } else {
+    /* a summary table of an older railcal holds no stratified rate per outcome */
+    rc_html_printf(f, "%s%s %ld %s as allocated (no stratified rate of its own in the summary "
+                      "table)", sep, rc_outcome_names[o], w->oc[o].count,
+                   w->oc[o].count == 1 ? "sample" : "samples");
+  }
+}
+
 /* how often: every sample that did not engage, by outcome; of them the block-outs
  * (a Neyman-allocated stratified sweep: its stratified estimates) */
 static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
@@ -98,12 +122,7 @@ static void rc_rep_cards_rates(FILE *f, const rc_rep_sweep *w) {
                    w->rate_of ? w->rate_of : "samples", lo, hi);
   rc_rep_strata_detail(f, w, 0);
   int fl[RC_OUTCOME_COUNT_], nf = rc_rep_failing(w, fl);
-  for (int q = 0; q < nf; q++) {
-    char rr[48];
-    rc_report_format_rate(w->n ? (double)w->oc[fl[q]].count / (double)w->n : NAN, rr, sizeof rr);
-    rc_html_printf(f, "%s%s %ld (%s)", q ? ", " : ": ", rc_outcome_names[fl[q]],
-                   w->oc[fl[q]].count, rr);
-  }
+  for (int q = 0; q < nf; q++) rc_rep_outcome_detail(f, w, ney, fl[q], q == 0);
   fputs("</div></div>\n", f);
 
   rc_rep_rate_card(f, !w->blockouts, "Of them: block-out rate", "blockout-rate",
@@ -141,7 +160,16 @@ static void rc_rep_cards_counts(FILE *f, const rc_rep_sweep *w) {
   rc_fmt_num(p95, sizeof p95, w->metric[0].p95 * 1e3);
   if (w->metric[0].n > 0) {
     snprintf(v, sizeof v, "%s ms", mean);
-    snprintf(d, sizeof d, "mean t_engage over %ld engaged samples; p95 %s ms", w->metric[0].n, p95);
+    /* --keep failures: the quantile is the tally histogram's, approximate (the
+     * terminal's "≈p95") */
+    if (w->tally)
+      snprintf(d, sizeof d,
+               "mean t_engage over %ld engaged samples; \xe2\x89\x88p95 %s ms (approximate: from "
+               "the --keep failures tally, within %.2f %%)",
+               w->metric[0].n, p95, 100.0 * RC_TALLY_REL_ERR);
+    else
+      snprintf(d, sizeof d, "mean t_engage over %ld engaged samples; p95 %s ms", w->metric[0].n,
+               p95);
     rc_html_card(f, NULL, "How long: t_engage", v, d);
   } else if (w->sum_cycle && w->engaged > 0) {
     /* a drive cycle's events differ by gear and speed: its section gives t_engage
@@ -276,8 +304,33 @@ static void rc_rep_blocking_note(FILE *f, const rc_rep_sweep *w) {
   }
 }
 
+/* beside the block-out rate: the block-outs that never stalled (t_stall 0), runs
+ * still indexing when t_max struck after a long synchronization, a block-out by
+ * the t_max rule and not a stall on the chamfers (the terminal's line under its
+ * block-out rate); over every stored row, so of a saltelli design's every row */
+static void rc_rep_card_unstalled(FILE *f, const rc_rep_sweep *w) {
+  if (w->blockouts_unstalled <= 0) return;
+  char v[64];
+  snprintf(v, sizeof v, "%ld of %ld", w->blockouts_unstalled, w->blockouts);
+  fprintf(f,
+          "<div class=\"card bad\"><div class=\"k\">Of the block-outs: never stalled</div>"
+          "<div class=\"v\" id=\"blockouts-unstalled\" data-value=\"%ld\">",
+          w->blockouts_unstalled);
+  rc_html_text(f, v);
+  fputs("</div><div class=\"d\">", f);
+  rc_html_printf(f,
+                 "%ld of the %ld block-outs%s have t_stall 0: still indexing when t_max struck "
+                 "after a long synchronization, a block-out by the t_max rule (docs/model.md), "
+                 "not a stall on the chamfers; their cause is the synchronization time, not "
+                 "the indexing",
+                 w->blockouts_unstalled, w->blockouts,
+                 w->rates ? " among all the design's rows" : "");
+  fputs("</div></div>\n", f);
+}
+
 void rc_rep_cards(FILE *f, const rc_rep_sweep *w) {
   rc_rep_cards_rates(f, w->rates ? w->rates : w);
+  rc_rep_card_unstalled(f, w);
   rc_rep_cards_counts(f, w);
   rc_rep_card_z(f, w);
   rc_rep_cards_inputs(f, w);
@@ -353,10 +406,13 @@ static bool rc_rep_stats_head(FILE *f, const rc_rep_sweep *w) {
           "sample by its stratum's probability over the samples drawn in it (weighted "
           "quantiles, docs/batch.md); samples are counts.</p>\n",
           f);
-  fputs(
-      "<table><tr><th>metric</th><th>unit</th><th>samples</th><th>mean</th><th>sd</th>"
-      "<th>p50</th><th>p90</th><th>p95</th><th>p99</th><th>max</th><th>what</th></tr>\n",
-      f);
+  /* the tally's quantiles are approximate: marked as the terminal marks them */
+  const char *q = w->tally ? "\xe2\x89\x88" : "";
+  fprintf(f,
+          "<table><tr><th>metric</th><th>unit</th><th>samples</th><th>mean</th><th>sd</th>"
+          "<th>%sp50</th><th>%sp90</th><th>%sp95</th><th>%sp99</th><th>max</th><th>what</th>"
+          "</tr>\n",
+          q, q, q, q);
   return true;
 }
 

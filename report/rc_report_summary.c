@@ -100,6 +100,13 @@ static void rc_rep_on_strata_row(rc_rep_sweep *w, const rc_summary_row *r) {
   if (k < 0) {
     if (strcmp(r->stat, "strata") == 0 && isfinite(r->value)) w->strata = (int)r->value;
     if (strcmp(r->stat, "weighted") == 0) w->sum_weighted = r->value == 1.0;
+    /* a failure outcome's own stratified rate and interval */
+    const int o = r->name[0] ? rc_enum_lookup(rc_outcome_names, r->name) : -1;
+    if (o > 0 && rc_outcome_is_failure((rc_outcome)o)) {
+      if (strcmp(r->stat, "rate") == 0) w->s_oc_rate[o] = r->value;
+      else if (strcmp(r->stat, "lo95") == 0) w->s_oc_lo[o] = r->value;
+      else if (strcmp(r->stat, "hi95") == 0) w->s_oc_hi[o] = r->value;
+    }
     return;
   }
   w->strat = true;
@@ -145,6 +152,7 @@ rc_status rc_rep_summary_read(rc_store *s, rc_rep_sweep *w, rc_diag *diag) {
   w->strat = false;
   w->sum_weighted = false;
   for (int k = 0; k < 2; k++) w->s_rate[k] = w->s_lo[k] = w->s_hi[k] = NAN;
+  for (int o = 0; o < RC_OUTCOME_COUNT_; o++) w->s_oc_rate[o] = w->s_oc_lo[o] = w->s_oc_hi[o] = NAN;
   /* the allocation: the dump's "strata: K neyman n_1,...,n_K" line */
   const char *sl = w->run.params_dump ? strstr(w->run.params_dump, "\nstrata: ") : NULL;
   w->neyman = sl && strncmp(sl + strcspn(sl + 9, " \n") + 9, " neyman ", 8) == 0;

@@ -397,6 +397,196 @@ static void test_report_stratified(void **state) {
   free(html);
 }
 
+/* one number an SQL query over db gives */
+static double sql_number(const char *db, const char *sql) {
+  sqlite3 *h = NULL;
+  sqlite3_stmt *q = NULL;
+  assert_int_equal(sqlite3_open_v2(db, &h, SQLITE_OPEN_READONLY, NULL), SQLITE_OK);
+  if (sqlite3_prepare_v2(h, sql, -1, &q, NULL) != SQLITE_OK)
+    fail_msg("%s: %s", sql, sqlite3_errmsg(h));
+  assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+  const double v = sqlite3_column_type(q, 0) == SQLITE_NULL ? NAN : sqlite3_column_double(q, 0);
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  return v;
+}
+
+/* the page of a report directory (malloc'ed) */
+static char *page_of(const char *dir) {
+  char page[PATH_MAX + 32];
+  snprintf(page, sizeof page, "%s/report.html", dir);
+  char *html = read_text(page);
+  assert_non_null(html);
+  return html;
+}
+
+/* the card whose value has id="ID", from its value to the card's end (malloc'ed) */
+static char *card_text(const char *html, const char *id) {
+  char key[64];
+  snprintf(key, sizeof key, "id=\"%s\"", id);
+  const char *at = strstr(html, key);
+  assert_non_null(at);
+  const char *end = strstr(at, "</div></div>");
+  assert_non_null(end);
+  char *card = strndup(at, (size_t)(end - at));
+  assert_non_null(card);
+  return card;
+}
+
+#define UPSHIFT RC_SOURCE_DIR "/params/scenarios/upshift_2_3_sweep.yaml"
+#define UPSHIFT_COLD "spread.scenario.T_oil=uniform(18 degC, 24 degC)"
+
+/* the block-outs that never stalled (review11 B15): in the cold upshift sweep
+ * (18-24 degC, 2000 samples) the 3 block-outs are all slow synchronizations still
+ * indexing when t_max struck (t_stall 0). The page's card beside the block-out
+ * rate and the report's stdout count them as the rows do (an SQL count), with
+ * --keep all and --keep failures alike; a sweep whose block-outs all stalled has
+ * no such card */
+static void test_report_unstalled(void **state) {
+  rc_fx *fx = *state;
+  const char *keep[2] = {"all", "failures"};
+  for (int k = 0; k < 2; k++) {
+    char db[PATH_MAX], dir[PATH_MAX], name[32];
+    snprintf(name, sizeof name, "up_%s.db", keep[k]);
+    in_dir(fx, name, db);
+    rc_cmd *c = RUN(fx, "batch", UPSHIFT, "--samples", "2000", "--set", UPSHIFT_COLD, "--keep",
+                    keep[k], "--out", db, "--quiet");
+    want_exit(c, 0);
+    const long all = (long)sql_number(db, "SELECT count(*) FROM samples WHERE outcome = "
+                                          "'BLOCKOUT'");
+    const long never = (long)sql_number(db, "SELECT count(*) FROM samples WHERE outcome = "
+                                            "'BLOCKOUT' AND t_stall = 0");
+    /* the case of B15: 3 block-outs, none stalled */
+    assert_int_equal(all, 3);
+    assert_int_equal(never, 3);
+    snprintf(name, sizeof name, "up_%s_report", keep[k]);
+    c = RUN(fx, "report", db, "--out", in_dir(fx, name, dir));
+    want_exit(c, 0);
+    char line[128];
+    snprintf(line, sizeof line, "\n  %ld of the %ld block-outs never stalled (t_stall 0): ", never,
+             all);
+    want_has(c->out, line);
+    char *html = page_of(dir);
+    assert_true(card_value(html, "blockouts-unstalled") == (double)never);
+    char *card = card_text(html, "blockouts-unstalled");
+    snprintf(line, sizeof line, ">%ld of %ld</div>", never, all);
+    want_has(card, line);
+    want_has(card, "block-outs have t_stall 0: still indexing when t_max struck");
+    /* beside the block-out rate: the card after it */
+    assert_true(strstr(html, "id=\"blockout-rate\"") < strstr(html, "id=\"blockouts-unstalled\""));
+    free(card);
+    free(html);
+  }
+  /* block-outs that all stalled on a chamfer (a weak indexing controller): no card, no line */
+  char db[PATH_MAX], dir[PATH_MAX];
+  in_dir(fx, "weak.db", db);
+  rc_cmd *c = RUN(fx, "batch", SWEEP, "--samples", "160", "--seed", "5", "--out", db, "--quiet",
+                  "--set", "controller.index.Kp=0", "--set", "controller.index.Ki=0", "--set",
+                  "controller.override.I_override=0.3");
+  want_exit(c, 0);
+  assert_true(sql_number(db, "SELECT count(*) FROM samples WHERE outcome = 'BLOCKOUT'") > 0);
+  assert_true(sql_number(db, "SELECT count(*) FROM samples WHERE outcome = 'BLOCKOUT' AND "
+                             "t_stall = 0") == 0);
+  c = RUN(fx, "report", db, "--out", in_dir(fx, "weak_report", dir));
+  want_exit(c, 0);
+  assert_null(strstr(c->out, "never stalled"));
+  char *html = page_of(dir);
+  assert_null(strstr(html, "blockouts-unstalled"));
+  free(html);
+}
+
+/* the rate of outcome o in a Neyman-stratified database, by hand from its rows:
+ * stratum k holds the n_k samples after those of the strata before it (the
+ * dump's "strata: K neyman n_1,...,n_K"), each of weight 1/K, so
+ * p = sum_k f_k / (K n_k) */
+static double neyman_rate_by_hand(const char *db, const char *outcome) {
+  sqlite3 *h = NULL;
+  sqlite3_stmt *q = NULL;
+  assert_int_equal(sqlite3_open_v2(db, &h, SQLITE_OPEN_READONLY, NULL), SQLITE_OK);
+  assert_int_equal(sqlite3_prepare_v2(h, "SELECT params_dump FROM run", -1, &q, NULL), SQLITE_OK);
+  assert_int_equal(sqlite3_step(q), SQLITE_ROW);
+  const char *dump = (const char *)sqlite3_column_text(q, 0);
+  const char *sl = strstr(dump, "\nstrata: ");
+  assert_non_null(sl);
+  int K = 0, used = 0;
+  assert_int_equal(sscanf(sl + 9, "%d neyman %n", &K, &used), 1);
+  assert_true(used > 0 && K > 0 && K <= 64);
+  long n[64];
+  const char *at = sl + 9 + used;
+  for (int k = 0; k < K; k++) {
+    char *end;
+    n[k] = strtol(at, &end, 10);
+    assert_true(end > at && n[k] > 0);
+    at = end + (*end == ',');
+  }
+  sqlite3_finalize(q);
+  sqlite3_close(h);
+  double p = 0.0;
+  long first = 0;
+  for (int k = 0; k < K; k++) {
+    char sql[256];
+    snprintf(sql, sizeof sql,
+             "SELECT count(*) FROM samples WHERE outcome = '%s' AND idx >= %ld AND idx < %ld",
+             outcome, first, first + n[k]);
+    p += sql_number(db, sql) / ((double)K * (double)n[k]);
+    first += n[k];
+  }
+  assert_true(sql_number(db, "SELECT count(*) FROM samples") == (double)first);
+  return p;
+}
+
+/* a Neyman sweep's failure card gives each failure outcome's stratified rate and
+ * interval, the count beside as allocated (as the terminal does), not the plain
+ * share count / N, which weights the strata by their sample counts: the cold
+ * upshift (BLOCKOUT and SYNC_FAIL) over 4 strata, each rate checked by hand
+ * against the rows and printed as batch prints it */
+static void test_report_neyman_outcomes(void **state) {
+  rc_fx *fx = *state;
+  char pl[PATH_MAX], ny[PATH_MAX], dir[PATH_MAX];
+  rc_cmd *c = RUN(fx, "batch", UPSHIFT, "--samples", "200", "--set", UPSHIFT_COLD, "--out",
+                  in_dir(fx, "upl.db", pl), "--quiet");
+  want_exit(c, 0);
+  c = RUN(fx, "batch", UPSHIFT, "--plan", "stratified", "--strata", "4", "--neyman", pl,
+          "--samples", "400", "--set", UPSHIFT_COLD, "--out", in_dir(fx, "upn.db", ny));
+  want_exit(c, 0);
+  char *batch_out = strdup(c->out);
+  assert_non_null(batch_out);
+  c = RUN(fx, "report", ny, "--out", in_dir(fx, "upn_report", dir));
+  want_exit(c, 0);
+  char *html = page_of(dir);
+  char *card = card_text(html, "failure-rate");
+  static const char *const outcome[2] = {"BLOCKOUT", "SYNC_FAIL"};
+  for (int k = 0; k < 2; k++) {
+    char sql[160];
+    const double by_hand = neyman_rate_by_hand(ny, outcome[k]);
+    snprintf(sql, sizeof sql, "SELECT value FROM summary WHERE section = 'stratified' AND name = "
+                              "'%s' AND stat = 'rate'", outcome[k]);
+    assert_true(fabs(sql_number(ny, sql) - by_hand) <= 1e-12);
+    snprintf(sql, sizeof sql, "SELECT count(*) FROM samples WHERE outcome = '%s'", outcome[k]);
+    const long count = (long)sql_number(ny, sql);
+    assert_true(count > 0);
+    /* the plain share differs from the estimate: the case tells the two apart */
+    assert_true(fabs((double)count / 400.0 - by_hand) > 1e-5);
+    /* batch's line "  OUTCOME  count  r %  (lo % .. hi %; stratified; ...)" */
+    char head[64], r[32], lo[32], hi[32];
+    snprintf(head, sizeof head, "  %-14s %10ld  ", outcome[k], count);
+    const char *line = strstr(batch_out, head);
+    assert_non_null(line);
+    assert_int_equal(sscanf(line + strlen(head), "%31s %% (%31s %% .. %31s %%", r, lo, hi), 3);
+    char want[256];
+    snprintf(want, sizeof want,
+             "%s %s %% (stratified, 95 %% interval %s %% – %s %%; %ld sample%s as allocated)",
+             outcome[k], r, lo, hi, count, count == 1 ? "" : "s");
+    want_has(card, want);
+    /* not the plain share as before */
+    snprintf(want, sizeof want, "%s %ld (", outcome[k], count);
+    assert_null(strstr(card, want));
+  }
+  free(card);
+  free(html);
+  free(batch_out);
+}
+
 /* every option is in the help texts */
 static void test_help(void **state) {
   rc_fx *fx = *state;
@@ -564,6 +754,8 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_plot_interrupted, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_stopped, fx_setup, teardown),
       cmocka_unit_test_setup_teardown(test_report_keeps_others_files, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_unstalled, fx_setup, teardown),
+      cmocka_unit_test_setup_teardown(test_report_neyman_outcomes, fx_setup, teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

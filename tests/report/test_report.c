@@ -564,6 +564,16 @@ static void test_report_phase_note(void **state) {
   free(html);
 }
 
+/* the p95 [ms] the "How long: t_engage" card prints after mark */
+static double card_p95(const char *html, const char *mark) {
+  const char *card = strstr(html, "How long: t_engage");
+  assert_non_null(card);
+  const char *at = strstr(card, mark);
+  const char *end = strstr(card, "</div></div>");
+  assert_true(at && end && at < end);
+  return strtod(at + strlen(mark), NULL);
+}
+
 /* a stale summary: the report computes from the samples and says so */
 /* a --keep failures sweep: the report's counts, rates and intervals are those of
  * the --keep all sweep of the same study, its plots are made, and it says what is
@@ -599,6 +609,15 @@ static void test_report_keep_failures(void **state) {
   for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) assert_true(made(&rf.plots, want[i]));
   assert_non_null(strstr(hf, "--keep failures"));
   assert_null(strstr(ha, "--keep failures"));
+  /* the t_engage card's p95: exact with every row, the tally's approximate one
+   * marked as the terminal marks it (review11 B12), within the tally's error */
+  double p95_a = card_p95(ha, "; p95 "), p95_f = card_p95(hf, "; \xe2\x89\x88p95 ");
+  assert_null(strstr(ha, "\xe2\x89\x88p95"));
+  assert_non_null(strstr(hf, "(approximate: from the --keep failures tally, within 0.39 %)"));
+  assert_true(fabs(p95_f - p95_a) <= (RC_TALLY_REL_ERR + 5e-4) * p95_a);
+  /* the statistics table's quantile columns too */
+  assert_non_null(strstr(hf, "<th>\xe2\x89\x88p50</th><th>\xe2\x89\x88p90</th>"));
+  assert_non_null(strstr(ha, "<th>p50</th><th>p90</th>"));
   (void)want_input_yrange(dir_a);
   /* the z plot's data: the tally's 10 bins, their samples add up to all 240 */
   char datp[RC_P + 32];
