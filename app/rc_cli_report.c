@@ -25,7 +25,8 @@ static const char rc_report_usage[] =
     "it as PNG, SVG, data and gnuplot script) that a calibration engineer can hand on.\n"
     "It shows\n"
     "the failure rate (every sample that did not engage) with its 95 % Wilson interval\n"
-    "and by outcome, the block-out rate beside it, N and the outcome counts, mean\n"
+    "and by outcome, the block-out rate beside it (and how many block-outs never\n"
+    "stalled: t_stall 0, still indexing at t_max), N and the outcome counts, mean\n"
     "and p95 t_engage, where in z and in which spread input the preselection fails\n"
     "(each failure outcome too), the statistics of every metric with units, the worst samples with the\n"
     "`railcal sim` command that reproduces each, and the run's provenance. Plots:\n"
@@ -156,6 +157,12 @@ static void rc_report_print(const rc_report_result *res) {
                res->strata, r, lo, hi);
       }
     }
+    /* the block-outs that never stalled, as batch says them under its block-out rate */
+    if (res->unstalled > 0)
+      printf("  %ld of the %ld block-outs%s never stalled (t_stall 0): still indexing when t_max "
+             "struck after a long synchronization, a block-out by the t_max rule, not a stall "
+             "on the chamfers (docs/model.md)\n",
+             res->unstalled, res->unstalled_of, res->rate_of ? " of all the rows" : "");
     /* a sweep that did not finish says so, as the page does */
     if (res->status[0] && strcmp(res->status, "done") != 0 && !res->prefix)
       printf("  the sweep is %s: %ld of its %ld samples are reported, not a prefix of its "
