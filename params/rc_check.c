@@ -453,7 +453,8 @@ static rc_status rc_check_override_trigger(const rc_param_set *set, const rc_spr
                RC_UNITS_MM_HINT_START "%.15g mm/s, write \"%.15g mm/s\" (%.15g m/s)", v, v,
                v / 1000.0);
     snprintf(what, sizeof what,
-             "OVERRIDE trigger speed %.15g m/s is not below the fastest the sleeve can move, "
+             "OVERRIDE trigger speed %.15g m/s is not within +-v_max, the fastest the sleeve can "
+             "move, "
              "v_max = sqrt(2 F_max x_in / M) = %.6g m/s (the largest force F_max = min(p_max, "
              "max table_p) A_piston = %.6g N pushing the moved mass M = m_fork + m_sleeve = "
              "%.6g kg from rest over the whole stroke x_in = %.6g m): the trigger would %s; "
