@@ -219,6 +219,29 @@ void rc_tune_cycle_free(rc_tune_cycle *c) {
   free(c);
 }
 
+rc_status rc_tune_cycle_sync(const rc_tune_cycle *c, const rc_tune_spec *spec,
+                             const rc_param_set *set, rc_tune_sync_events *out, rc_diag *diag) {
+  rc_tune_sync_events_init(out, (long long)spec->vehicles);
+  rc_param_set *ev_set = malloc(sizeof *ev_set);
+  if (!ev_set) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
+  rc_status st = RC_OK;
+  for (int e = 0; e < c->ev.n && st == RC_OK; e++) {
+    const rc_cycle_event *ev = &c->ev.e[e];
+    *ev_set = *set;
+    rc_cycle_apply(&c->spec, ev, &ev_set->p);
+    char name[64];
+    snprintf(name, sizeof name, "event %d", e);
+    rc_tune_sync one;
+    st = rc_tune_sync_check(spec, ev_set, name, &one, diag);
+    if (st == RC_OK)
+      rc_tune_sync_events_add(out, e, ev->gear, ev->target, c->spec.has_oil ? ev->T_oil : NAN,
+                              &one);
+  }
+  free(ev_set);
+  if (st == RC_OK) rc_tune_sync_events_finish(out);
+  return st;
+}
+
 const char *rc_tune_set_unit(const rc_tune_spec *spec) {
   return spec->vehicles > 0 ? "event" : "sample";
 }

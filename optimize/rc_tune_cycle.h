@@ -27,6 +27,7 @@
 #include <stdint.h>
 
 #include "optimize/rc_tune.h"
+#include "optimize/rc_tune_sync.h"
 #include "params/rc_cycle.h"
 #include "params/rc_params.h"
 #include "params/rc_spread.h"
@@ -51,6 +52,13 @@ rc_status rc_tune_cycle_eval_new(rc_tune_cycle *c, bool val, const rc_param_set 
                                  int threads, rc_tune_eval **out, rc_diag *diag);
 
 void rc_tune_cycle_free(rc_tune_cycle *c);
+
+/* the synchronization check (optimize/rc_tune_sync.h) of every event of the
+ * cycle: set (the nominal parameters) with the event applied as its runs apply
+ * it (rc_cycle_apply), the tunables at their starts and the SYNC currents at
+ * their upper bounds, summed up per gear pair into *out */
+rc_status rc_tune_cycle_sync(const rc_tune_cycle *c, const rc_tune_spec *spec,
+                             const rc_param_set *set, rc_tune_sync_events *out, rc_diag *diag);
 
 /* the unit of one member of spec's sample sets: "event" of a drive-cycle tune
  * (spec->vehicles > 0), "sample" of any other */

@@ -106,19 +106,22 @@ rc_status rc_tune_db_points(rc_tune_db *t, const rc_tune_spec *spec,
 }
 
 rc_status rc_tune_db_sync(rc_tune_db *t, const rc_tune_spec *spec, const char *file, int n,
-                          const rc_tune_sync *sync, rc_diag *diag) {
+                          const rc_tune_sync *sync, const rc_tune_sync *events,
+                          rc_diag *diag) {
   if (!t) return RC_OK;
-  rc_tune_store_sync_row *rows = calloc(n > 0 ? (size_t)n : 1, sizeof *rows);
+  rc_tune_store_sync_row *rows = calloc((size_t)(n > 0 ? n : 0) + 1, sizeof *rows);
   if (!rows) return rc_diag_fail(diag, RC_ERR_NOMEM, "out of memory");
-  for (int k = 0; k < n; k++) {
-    const rc_tune_sync *c = &sync[k];
+  /* a drive cycle's events: one more row after the file's */
+  int rows_n = n + (events != NULL);
+  for (int k = 0; k < rows_n; k++) {
+    const rc_tune_sync *c = k < n ? &sync[k] : events;
     rows[k] = (rc_tune_store_sync_row){
         .feasible = c->feasible, .drag = c->T_drag, .clutch_drag = c->T_clutch,
         .other_drag = c->T_other, .cone_max = c->T_cone, .current = c->I_most,
         .current_from = c->I_from, .pressure = c->p, .force = c->F, .mu_c = c->mu_c,
         .w_sync = c->w_sync, .reason = c->reason};
   }
-  rc_status st = rc_tune_store_sync(t->store, spec, file, n, rows, diag);
+  rc_status st = rc_tune_store_sync(t->store, spec, file, rows_n, rows, diag);
   free(rows);
   return st;
 }

@@ -63,10 +63,12 @@ rc_status rc_tune_db_front(rc_tune_db *db, const rc_tune_spec *spec, int con,
  * file TEXT, feasible INTEGER, drag REAL, clutch_drag REAL, other_drag REAL,
  * cone_max REAL, current REAL, current_from TEXT, pressure REAL, force REAL,
  * mu_c REAL, w_sync REAL, reason TEXT), one row per operating point (n of
- * them; without points one, point NULL, file the tuned file); torques in N m,
- * current A, pressure Pa, force N, w_sync rad/s */
+ * them; without points one, point NULL, file the tuned file); with events (a
+ * drive-cycle tune: the summary of its events' check, the worst event's
+ * figures) one more row after them, point NULL; torques in N m, current A,
+ * pressure Pa, force N, w_sync rad/s */
 rc_status rc_tune_db_sync(rc_tune_db *db, const rc_tune_spec *spec, const char *file, int n,
-                         const rc_tune_sync *sync, rc_diag *diag);
+                         const rc_tune_sync *sync, const rc_tune_sync *events, rc_diag *diag);
 
 /* the rare-event estimate after the tune: its row of tune_rare */
 rc_status rc_tune_db_rare(rc_tune_db *db, const rc_tune_store_rare_row *row, rc_diag *diag);

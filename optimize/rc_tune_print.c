@@ -79,6 +79,12 @@ static void rc_text_head(FILE *out, const rc_tune_job *job, const rc_tune_outcom
   }
   /* can each point synchronize at all (the most cone torque within the bounds) */
   fprintf(out, "\n");
+  if (job->has_cycle_sync) {
+    /* a drive cycle: the file's scenario for the record, then the cycle's events */
+    fprintf(out, "  synchronization of %s\n", job->sync[0].reason);
+    fprintf(out, "  synchronization of %s\n", job->cycle_sync.check.reason);
+    return;
+  }
   for (int k = 0; k < job->n_sync; k++)
     fprintf(out, "  %s%s%s\n", job->sync[k].feasible ? "synchronization: " : "INFEASIBLE: ",
             job->sync[k].reason,
@@ -375,6 +381,37 @@ static void rc_json_sync(FILE *out, const rc_tune_sync *c) {
   rc_json_number(out, c->mu_c);
   fputs(", \"w_sync\": ", out);
   rc_json_number(out, c->w_sync);
+  fputs(", \"t_sync_min\": ", out);
+  rc_json_number(out, c->t_sync_min);
+  fputs(", \"t_max\": ", out);
+  rc_json_number(out, c->t_max);
+  fprintf(out, ", \"by_time\": %s", c->by_time ? "true" : "false");
+}
+
+/* ", "sync_events": {...}": a drive-cycle tune's check of its events */
+static void rc_json_cycle_sync(FILE *out, const rc_tune_sync_events *s) {
+  fprintf(out,
+          ", \"sync_events\": {\"events\": %lld, \"infeasible\": %lld, "
+          "\"cycle_events\": %d, \"cycle_infeasible\": %d, \"vehicles\": %lld, "
+          "\"in_objective\": true, \"pairs\": [",
+          s->vehicles * s->events, s->vehicles * s->infeasible, s->events, s->infeasible,
+          s->vehicles);
+  for (int k = 0; k < s->n_pairs; k++) {
+    const rc_tune_sync_pair *p = &s->pair[k];
+    fprintf(out, "%s{\"current_gear\": ", k ? ", " : "");
+    rc_json_string(out, rc_gear_names[p->gear]);
+    fputs(", \"target_gear\": ", out);
+    rc_json_string(out, rc_gear_names[p->target]);
+    fprintf(out, ", \"events\": %d, \"infeasible\": %d, \"by_time\": %d, \"T_oil_lo\": ",
+            p->events, p->infeasible, p->by_time);
+    rc_json_number(out, p->T_oil_lo);
+    fputs(", \"T_oil_hi\": ", out);
+    rc_json_number(out, p->T_oil_hi);
+    fputs("}", out);
+  }
+  fprintf(out, "], \"worst_event\": %d, \"worst\": {", s->worst);
+  rc_json_sync(out, &s->check);
+  fputs("}}", out);
 }
 
 /* {"key": value, ...} of the tunables' paths (after the '{') */
@@ -592,6 +629,7 @@ static void rc_json_tail(FILE *out, const rc_tune_job *job) {
     fputs("}", out);
   }
   fputs("]", out);
+  if (job->has_cycle_sync) rc_json_cycle_sync(out, &job->cycle_sync);
   fputs(", \"outputs\": {\"overlay\": ", out);
   rc_json_string(out, job->out);
   fputs(", \"dcm\": ", out);

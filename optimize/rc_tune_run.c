@@ -117,11 +117,26 @@ static rc_status rc_tune_job_check_sync(rc_tune_job *j, rc_diag *diag) {
   for (int k = 0; k < j->n_sync; k++) {
     char name[128];
     snprintf(name, sizeof name, "point %s", j->n_pts > 0 ? spec->pts[k].name : j->file);
-    if (j->n_pts == 0) snprintf(name, sizeof name, "%s", j->file);
+    if (j->n_pts == 0)
+      snprintf(name, sizeof name, j->cycle ? "%s's own scenario (not a cycle event)" : "%s",
+               j->file);
     rc_status st = rc_tune_sync_check(spec, j->n_pts > 0 ? j->pt_set[k] : j->set, name,
                                       &j->sync[k], diag);
     if (st != RC_OK) return st;
     j->n_infeasible += !j->sync[k].feasible;
+  }
+  /* a drive cycle: its events are the tuning set, not the file's scenario */
+  j->has_cycle_sync = j->cycle != NULL;
+  if (j->cycle) {
+    j->n_infeasible = 0;
+    rc_status st = rc_tune_cycle_sync(j->cycle, spec, j->set, &j->cycle_sync, diag);
+    if (st != RC_OK) return st;
+    if (j->cycle_sync.infeasible < j->cycle_sync.events) return RC_OK;
+    return rc_diag_fail(diag, RC_ERR_RANGE,
+                        "%s: %s; expected a cycle with events the actuator can synchronize "
+                        "(warmer oil, less drag, a higher upper bound of controller.sync.I_sync, "
+                        "or a stronger actuator)",
+                        j->file, j->cycle_sync.check.reason);
   }
   if (j->n_infeasible < j->n_sync) return RC_OK;
   int w = j->n_pts > 0 ? snprintf(diag->msg, sizeof diag->msg, "%s:%d: tune.points: ",
@@ -467,7 +482,8 @@ static rc_status rc_run_setup(rc_tune_job *j, const int *act, int n_act, rc_diag
                          &o->tdb, &o->replay.rows, diag);
   free(inputs);
   if (st == RC_OK && o->tdb)
-    st = rc_tune_db_sync(o->tdb, spec, j->file, j->n_sync, j->sync, diag);
+    st = rc_tune_db_sync(o->tdb, spec, j->file, j->n_sync, j->sync,
+                         j->has_cycle_sync ? &j->cycle_sync.check : NULL, diag);
   if (st == RC_OK && rc_writer()) st = rc_tune_csv_open(j->history, spec, j->force, &o->csv, diag);
   /* validation.rare without --db: its own database, a new file */
   char rdb[4096];

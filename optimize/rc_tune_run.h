@@ -63,6 +63,12 @@ struct rc_tune_job {
   int n_sync;
   rc_tune_sync sync[RC_TUNE_PTS_MAX];
   int n_infeasible;
+  /* with tune.vehicles, [0] is the file's own scenario, which the cycle does not
+   * run: it refuses nothing and counts in no n_infeasible; the cycle's events
+   * are checked here, each at its gears, speeds and T_oil (optimize/rc_tune_sync.h),
+   * and only all of them infeasible refuses the run */
+  bool has_cycle_sync;
+  rc_tune_sync_events cycle_sync;
   /* set by rc_tune_job_prepare with tune.vehicles: the drive cycle whose events
    * are the sample sets (optimize/rc_tune_cycle.h; NULL: none) */
   struct rc_tune_cycle *cycle;

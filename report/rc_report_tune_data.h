@@ -48,7 +48,7 @@ typedef struct rc_tune_pt {
 
 /* a row of tune_sync: can the point synchronize at all */
 typedef struct rc_tune_sy {
-  char point[64], file[256], from[48], reason[512];
+  char point[64], file[256], from[48], reason[1024];
   int feasible;
   double drag, cone, current, pressure, force;
 } rc_tune_sy;

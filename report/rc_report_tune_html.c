@@ -15,6 +15,13 @@
 #include "optimize/rc_tune_out.h"
 #include "results/rc_tune_store.h"
 
+/* the words of a sample set of the tables ("in_sample", "validation") */
+static const char *rc_tune_set_label(const char *set) {
+  return strcmp(set, "in_sample") == 0 ? "tuning set"
+         : strcmp(set, "validation") == 0 ? "validation set"
+                                          : set;
+}
+
 static void rc_tune_pct(char *buf, size_t size, double v) { rc_report_format_rate(v, buf, size); }
 
 /* the verdict of the constraints from the tune_constraints rows: the terminal's
@@ -102,11 +109,11 @@ void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
     rc_fmt_num(y, sizeof y, a->objective * 1e3);
     snprintf(v, sizeof v, "%s → %s ms", x, y);
     if (rc_tune_vehicles(t) > 0) /* a drive-cycle tune: the set is a fleet's events */
-      snprintf(d, sizeof d, "objective before → after tuning, on the %s set (%ld events)", set,
-               a->n);
+      snprintf(d, sizeof d, "objective before → after tuning, on the %s (%ld events)",
+               rc_tune_set_label(set), a->n);
     else
-      snprintf(d, sizeof d, "objective before → after tuning, on the %s sample set (n = %ld)",
-               set, a->n);
+      snprintf(d, sizeof d, "objective before → after tuning, on the %s (n = %ld)",
+               rc_tune_set_label(set), a->n);
     rc_html_card(f, failed ? NULL : "good", "Tuning: objective", v, d);
     rc_tune_pct(x, sizeof x, b ? b->bo : NAN);
     rc_tune_pct(y, sizeof y, a->bo);
@@ -114,8 +121,8 @@ void rc_rep_tune_cards(FILE *f, const rc_rep_tune *t) {
     char lo[48], hi[48];
     rc_report_format_ci(a->bo, a->lo, a->hi, lo, hi, sizeof lo);
     snprintf(d, sizeof d,
-             "block-out rate before → after on the %s set; after: 95 %% interval %s – %s", set, lo,
-             hi);
+             "block-out rate before → after on the %s; after: 95 %% interval %s – %s",
+             rc_tune_set_label(set), lo, hi);
     fputs("<div class=\"card\"><div class=\"k\">Tuning: block-out rate</div><div class=\"v\">", f);
     rc_html_text(f, v);
     fputs("</div><div class=\"d\">", f);
@@ -168,7 +175,7 @@ static void rc_tune_html_validation(FILE *f, const rc_rep_tune *t) {
     const rc_tune_val *v = &t->val[i];
     char r[48], lo[48], hi[48];
     fputs(strcmp(v->gains, "after") == 0 ? "<tr style=\"font-weight:bold\">" : "<tr>", f);
-    rc_tune_td(f, v->set);
+    rc_tune_td(f, rc_tune_set_label(v->set));
     rc_tune_td(f, v->gains);
     fprintf(f, "<td class=\"n\">%ld</td>", v->n);
     rc_rep_cell(f, v->objective * 1e3);
@@ -266,16 +273,30 @@ static void rc_tune_html_sync(FILE *f, const rc_rep_tune *t) {
                 "sync) against the drag on the gear at the sync speed. A point where the drag "
                 "is the larger cannot engage with any gains: it is not tuned.",
                 cols);
+  /* a drive-cycle tune: the file's own scenario (not a cycle event), then its events */
+  const bool cycle = rc_tune_vehicles(t) > 0;
   for (int i = 0; i < t->n_sy; i++) {
     const rc_tune_sy *y = &t->sy[i];
     fputs("<tr>", f);
-    rc_tune_td(f, y->point[0] ? y->point : y->file);
+    if (cycle) {
+      char label[320];
+      snprintf(label, sizeof label, i == 0 ? "%s's own scenario (not a cycle event)"
+                                           : "the cycle's events (worst at nominal parts)",
+               y->file);
+      rc_tune_td(f, label);
+    } else {
+      rc_tune_td(f, y->point[0] ? y->point : y->file);
+    }
     rc_rep_cell(f, y->drag);
     rc_rep_cell(f, y->cone);
     rc_rep_cell(f, y->current);
     rc_tune_td_key(f, y->from);
     rc_rep_cell(f, y->force);
-    if (y->feasible) {
+    if (cycle && i > 0) {
+      fprintf(f, "<td%s>", y->feasible ? "" : " class=\"bad\"");
+      rc_html_text(f, y->reason);
+      fputs("</td></tr>\n", f);
+    } else if (y->feasible) {
       fputs("<td>feasible</td></tr>\n", f);
     } else {
       fputs("<td class=\"bad\"><b>infeasible</b>: ", f);
@@ -303,7 +324,7 @@ static void rc_tune_html_points(FILE *f, const rc_rep_tune *t) {
     fputs("<tr>", f);
     rc_tune_td(f, p->point);
     rc_rep_cell(f, p->weight);
-    rc_tune_td(f, p->set);
+    rc_tune_td(f, rc_tune_set_label(p->set));
     rc_tune_td(f, p->gains);
     fprintf(f, "<td class=\"n\">%ld</td>", p->n);
     rc_rep_cell(f, p->objective * 1e3);
@@ -453,15 +474,18 @@ static void rc_tune_html_gains(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *
 
 void rc_rep_tune_html(FILE *f, const rc_rep_ctx *c, const rc_rep_tune *t) {
   fputs("<h2 id=\"tuning\">Tuning run</h2>\n<table>\n", f);
-  static const char *const keys[] = {"param_file",     "algorithm", "seed",     "samples",
-                                     "objective_kind", "started",   "finished", "status"};
+  /* tune_run's columns, each with its words */
+  static const char *const keys[][2] = {
+      {"param_file", "parameter file"}, {"algorithm", "algorithm"}, {"seed", "seed"},
+      {"samples", "samples"},           {"objective_kind", "objective"},
+      {"started", "started"},           {"finished", "finished"},   {"status", "status"}};
   const long vehicles = rc_tune_vehicles(t);
   for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++) {
-    const char *v = rc_tune_run(t, keys[i]);
+    const char *v = rc_tune_run(t, keys[i][0]);
     /* a drive-cycle tune's sample set: the events of its vehicles */
-    const bool events = vehicles > 0 && strcmp(keys[i], "samples") == 0;
+    const bool events = vehicles > 0 && strcmp(keys[i][0], "samples") == 0;
     fputs("<tr><th>", f);
-    rc_html_text(f, events ? "events" : keys[i]);
+    rc_html_text(f, events ? "events" : keys[i][1]);
     fputs("</th><td>", f);
     rc_html_text(f, v && v[0] ? v : "–");
     if (events) rc_html_printf(f, " (of %ld vehicles, drive cycle)", vehicles);

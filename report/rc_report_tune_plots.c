@@ -183,9 +183,9 @@ static rc_status rc_tune_plot_before_after(rc_rep_ctx *c, const rc_rep_tune *t) 
   FILE *g = p.gp;
   fputs(rc_tune_vehicles(t) > 0
             ? "  set multiplot layout 1,2 title \"Before and after tuning: the events of the "
-              "tuning fleet (in_sample) and of a fresh, independent one (validation)\"\n"
+              "tuning fleet (tuning set) and of a fresh, independent one (validation set)\"\n"
             : "  set multiplot layout 1,2 title \"Before and after tuning: the tuning sample set "
-              "(in_sample) and a fresh, independent one (validation)\"\n",
+              "(tuning set) and a fresh, independent one (validation set)\"\n",
         g);
   fputs(
       "  set style fill solid 0.9 noborder\n  set boxwidth 0.36\n"
@@ -194,8 +194,8 @@ static rc_status rc_tune_plot_before_after(rc_rep_ctx *c, const rc_rep_tune *t) 
   fputs(
       "  set title \"t_engage\"\n  set ylabel \"t_engage [ms]\"\n  set yrange [0:*]\n"
       "  set xrange [-0.6:3.6]\n"
-      "  set xtics (\"mean\\nin_sample\" 0, \"p95\\nin_sample\" 1, \"mean\\nvalidation\" 2, "
-      "\"p95\\nvalidation\" 3)\n",
+      "  set xtics (\"mean\\ntuning set\" 0, \"p95\\ntuning set\" 1, \"mean\\nvalidation set\" 2, "
+      "\"p95\\nvalidation set\" 3)\n",
       g);
   fprintf(g,
           "  plot \"tune_before_after.dat\" index 0 using 1:2 with boxes lc rgb \"%s\" title "
@@ -209,7 +209,7 @@ static rc_status rc_tune_plot_before_after(rc_rep_ctx *c, const rc_rep_tune *t) 
   fputs(
       "  set title \"block-out rate (95 % Wilson interval)\"\n  set ylabel \"block-out rate "
       "[%]\"\n  set xrange [-0.6:1.6]\n  set yrange [0:*]\n"
-      "  set xtics (\"in_sample\" 0, \"validation\" 1)\n",
+      "  set xtics (\"tuning set\" 0, \"validation set\" 1)\n",
       g);
   fprintf(g,
           "  plot \"tune_before_after.dat\" index 2 using 1:2 with boxes lc rgb \"%s\" title "

@@ -329,8 +329,9 @@ static void test_cycle_wording(void **state) {
   snprintf(path, sizeof path, "%s/tune_before_after.gp", rep);
   char *gp = read_text(path);
   assert_non_null(gp);
-  want_has(gp, "Before and after tuning: the events of the tuning fleet (in_sample) and of a "
-               "fresh, independent one (validation)");
+  want_has(gp, "Before and after tuning: the events of the tuning fleet (tuning set) and of a "
+               "fresh, independent one (validation set)");
+  assert_null(strstr(gp, "in_sample"));
   free(gp);
   char cmd[PATH_MAX + 16];
   snprintf(cmd, sizeof cmd, "rm -rf %s", rep);

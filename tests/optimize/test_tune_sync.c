@@ -9,6 +9,7 @@
 
 #include "optimize/rc_tune_db.h"
 #include "optimize/rc_tune_run.h"
+#include "params/rc_cycle.h"
 #include "util/rc_cli_fixture.h"
 
 #define RC_DOWNSHIFT_FILE RC_SOURCE_DIR "/params/scenarios/downshift_3_2_supervisor.yaml"
@@ -261,6 +262,103 @@ static void test_points(void **state) {
   sqlite3_close(db);
 }
 
+/* a drive-cycle tune checks its events, not the file's scenario: each event's
+ * drag at sync by hand, -d k_cd (w_cc - i_tg w_sl) i_tg with w_sl = w_cc/i_cg
+ * and d the way the gear must turn (sgn(w_sl - w_oc/i_tg)), Table 2's ratios,
+ * oil at T_ref = 40 degC (mu_cd as given), against the cone's 14.85 N m; the
+ * count of those above it, per vehicle and over the fleet, and the worst */
+static const double ratio[] = {0, 3.14, 2.23, 1.41, 1.00, 0.92, 0.76, 0.6};
+static void test_cycle_events(void **state) {
+  rc_fx *fx = *state;
+  fx_write(fx, "trace.csv",
+           "t_s,v_kmh\n0,0\n2,20\n4,40\n6,60\n8,80\n10,100\n12,80\n14,60\n16,40\n18,20\n"
+           "20,10\n");
+  char text[4096];
+  snprintf(text, sizeof text,
+           "base: %s\n"
+           "clutch_drag: {mu_cd: %s}\n"
+           "solver: {t_max: 5 s}\n"
+           "cycle:\n"
+           "  speed: trace.csv\n"
+           "  oil: {T_start: 40 degC, T_end: 40 degC, tau: 10 s}\n"
+           "spread:\n"
+           "  scenario.z: uniform(-pitch/2, pitch/2)\n"
+           "tune:\n"
+           "  vehicles: 3\n"
+           "  maxeval: 2\n"
+           "  tunables:\n" KP_ONLY,
+           RC_DOWNSHIFT_FILE, "0.3465");
+  const char *path = fx_write(fx, "cyc.yaml", text);
+  rc_tune_job *job = NULL;
+  rc_diag diag = {{0}};
+  rc_status st = prepare(path, &job, &diag);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  assert_int_equal(st, RC_OK);
+  assert_true(job->has_cycle_sync);
+  /* the events as the cycle makes them, each checked by hand */
+  rc_cycle_spec *cs = malloc(sizeof *cs);
+  assert_non_null(cs);
+  rc_cycle_trace tr = {0};
+  rc_cycle_events ev = {0};
+  assert_int_equal(rc_cycle_read(path, cs, &diag), RC_OK);
+  assert_int_equal(rc_cycle_trace_read(cs->speed, &tr, &diag), RC_OK);
+  assert_int_equal(rc_cycle_events_make(cs, &job->set->p, &tr, &ev, &diag), RC_OK);
+  double k_cd = 8 * pi * 0.3465 * (0.106 * 0.106 - 0.0965 * 0.0965) * 0.10125 * 0.10125 /
+                4.1e-4;
+  int infeasible = 0, worst = -1;
+  double worst_margin = INFINITY, worst_drag = NAN;
+  for (int e = 0; e < ev.n; e++) {
+    const rc_cycle_event *x = &ev.e[e];
+    double i_cg = ratio[x->gear], i_tg = ratio[x->target];
+    double w_sl = x->w_cc / i_cg;
+    int d = w_sl > x->w_oc / i_tg ? 1 : -1;
+    double T = -d * k_cd * (x->w_cc - i_tg * w_sl) * i_tg;
+    double margin = hand_cone(560.0) - T;
+    infeasible += margin <= 0;
+    if (margin < worst_margin) {
+      worst_margin = margin;
+      worst = e;
+      worst_drag = T;
+    }
+  }
+  const rc_tune_sync_events *s = &job->cycle_sync;
+  assert_int_equal(s->events, ev.n);
+  assert_int_equal(s->infeasible, infeasible);
+  assert_int_equal(s->by_time, 0);
+  assert_int_equal(s->vehicles, 3);
+  assert_int_equal(s->worst, worst);
+  assert_close(s->check.T_drag, worst_drag, 1e-9);
+  assert_close(s->check.T_cone, hand_cone(560.0), 1e-9);
+  /* 2->3 (35.6 N m) and 7->6 (14.97 N m) of the 9 events are above 14.85 N m */
+  assert_int_equal(infeasible, 2);
+  assert_non_null(strstr(s->check.reason, "the cycle's events: 6 of 27 infeasible (2 of the "
+                                          "cycle's 9 in each of 3 vehicles) at nominal parts"));
+  assert_non_null(strstr(s->check.reason, ": 2->3 (all 1, drag, T_oil 40.0 degC), 7->6 (all 1, "
+                                          "drag, T_oil 40.0 degC); least drag margin: event 0"));
+  assert_non_null(strstr(s->check.reason, "kept in the objective"));
+  /* the file's own scenario is named as not a cycle event, and refuses nothing */
+  assert_non_null(strstr(job->sync[0].reason, "cyc.yaml's own scenario (not a cycle event)"));
+  assert_int_equal(job->n_infeasible, 0);
+  rc_tune_job_free(job);
+  /* Table 2's mu_cd and t_max 1 s: no drag beats the cone, but the 7->6 (J_eq of
+   * 6th, its slip against the drag) cannot synchronize within t_max (the WLTC's
+   * 7->6 ends SYNC_FAIL at t_max, docs/cycle.md) */
+  snprintf(text, sizeof text,
+           "base: cyc.yaml\nclutch_drag: {mu_cd: 0.0567}\nsolver: {t_max: 1 s}\n");
+  path = fx_write(fx, "cyc_time.yaml", text);
+  st = prepare(path, &job, &diag);
+  if (st != RC_OK) print_error("%s\n", diag.msg);
+  assert_int_equal(st, RC_OK);
+  s = &job->cycle_sync;
+  assert_int_equal(s->infeasible, 1);
+  assert_int_equal(s->by_time, 1);
+  assert_non_null(strstr(s->check.reason, ": 7->6 (all 1, time, T_oil 40.0 degC)"));
+  rc_cycle_events_free(&ev);
+  rc_cycle_trace_free(&tr);
+  free(cs);
+  rc_tune_job_free(job);
+}
+
 int main(void) {
   const struct CMUnitTest tests[] = {
       cmocka_unit_test_setup_teardown(test_warm, fx_setup, fx_teardown),
@@ -269,6 +367,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_single_pi, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_other_drag, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_points, fx_setup, fx_teardown),
+      cmocka_unit_test_setup_teardown(test_cycle_events, fx_setup, fx_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -50,7 +50,7 @@ static void test_tune_section(void **state) {
   /* the cards: the validation set's objective 210 -> 160 ms, 25 % -> 12.5 % */
   char *cards = section(t, NULL, true);
   assert_has(cards, "210 → 160 ms");
-  assert_has(cards, "validation sample set (n = 16)");
+  assert_has(cards, "on the validation set (n = 16)");
   assert_has(cards, "25.0 % → 12.5 %");
   /* no constraint broken: no verdict card, the objective's card is green */
   assert_has(cards, "<div class=\"card good\"><div class=\"k\">Tuning: objective");
@@ -63,6 +63,14 @@ static void test_tune_section(void **state) {
   rc_rep_ctx c = {.store = s, .dir = fx->dir, .plots = &l, .diag = &diag};
   char *html = section(t, &c, false);
   assert_has(html, "<h2 id=\"tuning\">Tuning run</h2>");
+  /* the run's provenance and the sets in words, not the tables' column names */
+  assert_has(html, "<tr><th>parameter file</th><td>");
+  assert_has(html, "<tr><th>objective</th><td>");
+  assert_has(html, "<td>tuning set</td>");
+  assert_has(html, "<td>validation set</td>");
+  assert_null(strstr(html, "param_file"));
+  assert_null(strstr(html, "objective_kind"));
+  assert_null(strstr(html, "in_sample"));
   assert_has(html, "railcal batch " RC_TUNE_FILE);
   assert_has(html, "--set controller.presync.Kp=40.333333333333336");
   /* and says where to check them: the production sweep, not only the tuning spread */
