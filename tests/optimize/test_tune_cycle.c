@@ -296,6 +296,12 @@ static void test_cycle_wording(void **state) {
            tuned);
   want_has(c->out, again);
   assert_int_equal(stray_samples(c->out), 0);
+  want_has(c->out, "/w.yaml's own scenario (not a cycle event): ");
+  /* the cold (24 degC) 3 -> 2 and 2 -> 1 of every vehicle: drag above the cone */
+  want_has(c->out, "\n  synchronization of the cycle's events: 12 of 24 infeasible (2 of the "
+                   "cycle's 4 in each of 6 vehicles) at nominal parts (");
+  want_has(c->out, "): 3->2 (all 1, drag, T_oil 24.0 degC), 2->1 (all 1, drag, T_oil 24.0 "
+                   "degC); least drag margin: event 3, ");
   /* the validation's blocking warning counts events too */
   want_has(c->out, "\nwarning: blocking_safety T_c/T_I < 1 in all 24 events (");
   char *ov = read_text(tuned);
@@ -321,6 +327,11 @@ static void test_cycle_wording(void **state) {
   assert_non_null(html);
   want_has(html, "<th>events</th><td>24 (of 6 vehicles, drive cycle)</td>");
   want_has(html, "<th>events in state</th>");
+  /* the synchronization check: the file's scenario named as no cycle event, then the events */
+  want_has(html, "w.yaml&#39;s own scenario (not a cycle event)</td>");
+  want_has(html, "<td>the cycle&#39;s events (worst at nominal parts)</td>");
+  want_has(html, "the cycle&#39;s events: 12 of 24 infeasible (2 of the cycle&#39;s 4 in each "
+                 "of 6 vehicles) at nominal parts");
   want_has(html, "on the validation set (24 events)");
   want_has(html, "on the events of the tuning fleet and of a fresh validation fleet");
   assert_null(strstr(html, "samples in state"));
