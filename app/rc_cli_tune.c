@@ -18,6 +18,7 @@
 #include "optimize/rc_tune_out.h"
 #include "optimize/rc_tune_print.h"
 #include "optimize/rc_tune_run.h"
+#include "results/rc_tune_store.h"
 
 static const rc_cli_opt rc_tune_cli_opts[] = {
     RC_CLI_VALUE("--samples", "N"),
@@ -457,7 +458,11 @@ static int rc_tune_run(rc_tune_job *job, const rc_tune_opts *o, bool talk, rc_tu
   struct stat db_sb;
   bool db_new = o->db && talk && lstat(o->db, &db_sb) != 0;
   rc_status st = rc_tune_job_run(job, r, &diag);
-  if (st != RC_OK && db_new && r->failed_at != RC_TUNE_AT_RUN) rc_discard_db(o->db);
+  /* only the file this run made: a second tune that lost the race for a new
+   * --db, or was refused over an old -wal, removes nothing (the winner's file
+   * stays) */
+  if (st != RC_OK && db_new && r->failed_at != RC_TUNE_AT_RUN && rc_tune_store_made(o->db))
+    rc_discard_db(o->db);
   rc_cli_stop_release();
   return st == RC_OK ? 0 : rc_tune_failed(st, r, &diag, o, talk, stop);
 }

@@ -302,6 +302,16 @@ static rc_status rc_tune_create_new(rc_tune_store *t, const char *param_file,
   return st;
 }
 
+/* the file this process last linked into place as a new tuning database (its
+ * device and inode; none: st_ino 0), for rc_tune_store_made */
+static struct stat rc_tune_made;
+
+bool rc_tune_store_made(const char *path) {
+  struct stat sb;
+  return rc_tune_made.st_ino != 0 && lstat(path, &sb) == 0 && sb.st_dev == rc_tune_made.st_dev &&
+         sb.st_ino == rc_tune_made.st_ino;
+}
+
 rc_status rc_tune_store_create(const char *path, const char *param_file, const char *algorithm,
                                const rc_tune_spec *spec, const char *const *state,
                                const char *inputs, rc_tune_store **out, rc_diag *diag) {
@@ -318,6 +328,7 @@ rc_status rc_tune_store_create(const char *path, const char *param_file, const c
   if (st != RC_OK) goto cleanup;
   /* another process made path meanwhile: what it made is an existing file */
   fresh = fresh && !lost;
+  if (fresh && lstat(path, &rc_tune_made) != 0) rc_tune_made.st_ino = 0;
   /* one writer at a time, as batch: refused naming the other's pid (a new
    * file's lock is held already) */
   if (!fresh) st = rc_lock_take(path, &t->lock_fd, diag);

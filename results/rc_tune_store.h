@@ -105,6 +105,11 @@ rc_status rc_tune_store_create(const char *path, const char *param_file, const c
                                const rc_tune_spec *spec, const char *const *state,
                                const char *inputs, rc_tune_store **out, rc_diag *diag);
 
+/* path is the file this process linked into place as a new database (the same
+ * device and inode): what the caller may remove again when the run could not
+ * be set up; never a file another process made (a lost race) */
+bool rc_tune_store_made(const char *path);
+
 /* test seam: NULL, or called while rc_tune_store_create makes a new file, at
  * "built" (the private file complete and closed, nothing linked to path yet)
  * and "linked" (the file at path, locked, its connection not yet open): a test

@@ -954,6 +954,27 @@ static void test_second_writer(void **state) {
   assert_true(first->status == 128 + SIGKILL || first->status == 0);
 }
 
+/* a new --db over an old -wal is refused, and the refused tune removes nothing:
+ * not the -wal the message names (it removed every DB, -wal and -shm of a --db
+ * that was new when it started, a race winner's file too) */
+static void test_db_leftover_kept(void **state) {
+  rc_fx *fx = *state;
+  const char *file = tune_file(fx, "lw.yaml", "");
+  const char *db = fx_path(fx, "lw.db");
+  const char *wal = fx_write(fx, "lw.db-wal", "an old log\n");
+  fx_path(fx, "lw_tuned.yaml"), fx_path(fx, "lw_tuned.dcm"), fx_path(fx, "lw_tuned_history.csv");
+  rc_cmd *c = RUN(fx, "tune", file, "--out", fx_path(fx, "lw_tuned.yaml"), "--maxeval", "4",
+                  "--db", db, "--quiet");
+  want_exit(c, 2);
+  want_has(c->err, "-wal");
+  assert_int_equal(access(wal, F_OK), 0);
+  char *text = read_text(wal);
+  assert_non_null(text);
+  assert_string_equal(text, "an old log\n");
+  free(text);
+  assert_int_equal(access(db, F_OK), -1);
+}
+
 static int small_setup(void **state) { return rc_small_fs_setup(state, "128k"); }
 
 /* the disk fills during a tune with --db: exit 1 naming what was being written,
@@ -1244,6 +1265,7 @@ int main(void) {
       cmocka_unit_test_setup_teardown(test_output_directory, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_force_spares_databases, fx_setup, fx_teardown),
       cmocka_unit_test_setup_teardown(test_second_writer, fx_setup, fx_teardown_tree),
+      cmocka_unit_test_setup_teardown(test_db_leftover_kept, fx_setup, fx_teardown_tree),
       cmocka_unit_test_setup_teardown(test_full_disk, small_setup, rc_small_fs_teardown),
   };
   return cmocka_run_group_tests(tests, NULL, NULL);
