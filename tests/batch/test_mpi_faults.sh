@@ -133,10 +133,12 @@ diskfull)
   "$RC" export "$MNT/full.db" --csv > "$T/full.csv"
   same "$T/one.csv" "$T/full.csv" "the resumed rows differ from the single process"
 
-  # tune: the history in a --db on a nearly full disk; every rank stops
+  # tune: the history in a --db on a nearly full disk; every rank stops (140 kB
+  # left: a new --db is built whole under a private name before it is linked in,
+  # so the disk must hold the new file, and fill during the evaluations)
   rm -f "$MNT"/full.db*
   mount -o remount,size=200k "$MNT"
-  head -c 100k /dev/zero > "$MNT/fill"
+  head -c 60k /dev/zero > "$MNT/fill"
   TUNE=$SRC/params/scenarios/downshift_3_2_blockout_tune.yaml
   set +e
   (cd "$T" && timeout 120 $MPI -n 3 "$RC" tune "$TUNE" --maxeval 2000 --samples 4 \
