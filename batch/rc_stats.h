@@ -81,11 +81,11 @@ void rc_describe_values(double *v, size_t n, rc_describe *out);
  * probability / samples drawn in it; rows of weight 0 are left out). n, min and
  * max are of the values; mean = sum w x / sum w; sd = sqrt(sum w (x - mean)^2 /
  * sum w * n_eff/(n_eff - 1)), n_eff = (sum w)^2 / sum w^2 (Kish: the sample sd
- * at equal weights; NaN when n_eff <= 1); quantiles: the weighted Hyndman-Fan
- * type 7, the i-th smallest value x_i at the midpoint of its weight
- * m_i = w_1 + .. + w_(i-1) + w_i/2, rescaled so that x_1 sits at 0 and x_n at 1,
- * p_i = (m_i - m_1)/(m_n - m_1), linear between (equal weights: p_i = (i-1)/(n-1),
- * rc_quantile_sorted's type 7). v is reordered (its first out->n entries are
+ * at equal weights; NaN when n_eff <= 1); quantiles of the weighted
+ * distribution: the i-th smallest value x_i at the midpoint of its weight's
+ * share, p_i = (w_1 + .. + w_(i-1) + w_i/2) / sum w, linear between, x_1 below
+ * p_1 and x_n above p_n (equal weights: p_i = (i - 1/2)/n, Hyndman-Fan type 5,
+ * within one spacing of rc_quantile_sorted's type 7). v is reordered (its first out->n entries are
  * the values kept, sorted), w is not; false when out of memory (8 bytes a
  * value) */
 bool rc_describe_weighted(double *v, const double *w, size_t n, rc_describe *out);
