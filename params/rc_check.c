@@ -390,39 +390,6 @@ static rc_status rc_check_sensor(const rc_param_set *set, const rc_spread_set *s
   return RC_OK;
 }
 
-/* the set point offsets against the stroke (model.md 8.2): each controller
- * state steers towards a point of the sleeve's travel (x_ring, x_gear or x_in)
- * plus its offset; an offset as large as the whole stroke x_in puts the set
- * point at or beyond an end of the travel [0, x_in] from any of them, so
- * |dx1|, |dx3|, |dx4|, |dx_ref| < x_in (the smallest x_in a spread reaches); an
- * offset in mm written bare (0.05 read as 50 mm) is caught here */
-static rc_status rc_check_set_points(const rc_param_set *set, const rc_spread_set *sp,
-                                     rc_diag *d) {
-  static const rc_param_id keys[] = {RC_P_dx1, RC_P_dx3, RC_P_dx4, RC_P_dx_ref};
-  for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
-    rc_param_id id = keys[k];
-    for (int up = 1; up >= 0; up--) {
-      rc_corner c;
-      c.v[id] = rc_reach(set, sp, id, up, &c.by[id]);
-      c.v[RC_P_x_in] = rc_reach(set, sp, RC_P_x_in, false, &c.by[RC_P_x_in]);
-      double v = c.v[id], x_in = c.v[RC_P_x_in];
-      if (fabs(v) < x_in) continue;
-      char f_x[700], what[2000], hint[300];
-      rc_corner_from(set, &c, RC_P_x_in, f_x, sizeof f_x);
-      rc_units_mm_hint(hint, sizeof hint, v,
-                       rc_hint_fits(&c, id) && fabs(v) >= RC_BARE_MM_MIN &&
-                           fabs(v) / 1000.0 < x_in);
-      snprintf(what, sizeof what,
-               "set point offset %.15g m is not shorter than the whole stroke x_in = %.15g m "
-               "(%s): the set point lies at or beyond an end of the sleeve's travel [0, x_in]; "
-               "expected |%s| < x_in (shipped: 0.5 to 1 mm)%s",
-               v, x_in, f_x, rc_param_infos[id].key, hint);
-      return rc_corner_fail(d, set, &c, id, RC_ERR_RANGE, what, up ? x_in : -x_in, up);
-    }
-  }
-  return RC_OK;
-}
-
 /* the OVERRIDE trigger against the fastest sleeve (model.md 3.1, 7, 8.2): the
  * valve gives at most p = min(p_max, max table_p), the force F_max = p A_piston;
  * pushed by it from rest over the whole stroke x_in the moved mass M = m_fork +
@@ -474,7 +441,6 @@ rc_status rc_check_physics(const rc_param_set *set, const rc_spread_set *sp, rc_
   if (st == RC_OK) st = rc_check_cone_gap(set, sp, d);
   if (st == RC_OK) st = rc_check_grooves_film(set, sp, d);
   if (st == RC_OK) st = rc_check_sensor(set, sp, d);
-  if (st == RC_OK) st = rc_check_set_points(set, sp, d);
   if (st == RC_OK) st = rc_check_override_trigger(set, sp, d);
   return st;
 }
@@ -804,10 +770,46 @@ static void rc_warn_speed_signs(const rc_param_set *set, const rc_spread_set *sp
   }
 }
 
+/* the set point offsets against the stroke (model.md 8.2): each controller
+ * state steers towards a point of the sleeve's travel (x_ring, x_gear or x_in)
+ * plus its offset; an offset as long as the whole stroke x_in or longer puts
+ * the set point at or beyond an end of the travel [0, x_in], where the state's
+ * PI only saturates: a warning, not a refusal (the tunables' range is the
+ * SPEC's, +-0.1 m, and a tune may go there: review11b C3), with the mm hint of
+ * an offset in mm written bare (0.05 read as 50 mm) */
+static void rc_warn_set_points(const rc_param_set *set, const rc_spread_set *sp,
+                               rc_param_warnings *out) {
+  static const rc_param_id keys[] = {RC_P_dx1, RC_P_dx3, RC_P_dx4, RC_P_dx_ref};
+  for (size_t k = 0; k < sizeof keys / sizeof keys[0]; k++) {
+    const rc_param_id id = keys[k];
+    for (int up = 1; up >= 0; up--) {
+      const rc_spread *by = NULL, *by_x = NULL;
+      const double v = rc_reach(set, sp, id, up, &by);
+      const double x_in = rc_reach(set, sp, RC_P_x_in, false, &by_x);
+      if (fabs(v) < x_in) continue;
+      char where[700], hint[300], key[128];
+      rc_units_mm_hint(hint, sizeof hint, v,
+                       !by && fabs(v) >= RC_BARE_MM_MIN && fabs(v) / 1000.0 < x_in);
+      if (by)
+        rc_spread_where(by, where, sizeof where);
+      else
+        rc_param_where(set, id, where, sizeof where);
+      snprintf(key, sizeof key, "%s%s", by ? "spread." : "", by ? by->path : rc_param_infos[id].path);
+      rc_warn_add(out, where, key,
+                  "set point offset %.6g mm %sis not shorter than the whole stroke x_in = "
+                  "%.6g mm: the set point lies at or beyond an end of the sleeve's travel "
+                  "[0, x_in], where the state's PI only saturates (shipped: 0.5 to 1 mm)%s",
+                  v * 1e3, by ? "(the spread's reach) " : "", x_in * 1e3, hint);
+      break;
+    }
+  }
+}
+
 void rc_params_warnings(const rc_param_set *set, const rc_spread_set *sp, rc_param_warnings *out) {
   out->n = 0;
   rc_warn_line_pressure(set, sp, out);
   rc_warn_speed_signs(set, sp, out);
+  rc_warn_set_points(set, sp, out);
 }
 
 /* s as a JSON string */
@@ -869,10 +871,7 @@ void rc_check_write_reference(FILE *out) {
       "- `controller.sigma_x`, `controller.q_x` < `synchronizer.x_in`: a position noise sd\n"
       "  or a resolution as large as the whole stroke leaves the controller unable to tell\n"
       "  neutral from engaged (x_in at its shortest spread).\n"
-      "- |`controller.presync.dx1`|, |`controller.unblock.dx3`|, |`controller.index.dx4`|,\n"
-      "  |`controller.single_pi.dx_ref`| < `synchronizer.x_in`: each state steers to a point\n"
-      "  of the travel (x_ring, x_gear or x_in) plus its offset; an offset as long as the\n"
-      "  stroke puts the set point at or beyond an end of the travel [0, x_in].\n"
+
       "- |`controller.override.v_trig`| < v_max = sqrt(2 F_max x_in / M): the largest force\n"
       "  F_max = min(p_max, max table_p)·A_piston pushing the moved mass M = m_fork +\n"
       "  m_sleeve from rest over the whole stroke gives it at most F_max·x_in of kinetic\n"
@@ -895,6 +894,13 @@ void rc_check_write_reference(FILE *out) {
       "  or a spread's reach, with its share of negative samples); opposite signs at t = 0\n"
       "  are said in the negative one's line. The model's speeds are positive in the running\n"
       "  direction (docs/model.md 1): a negative one mirrors the shift and gives plausible\n"
-      "  numbers. The ranges stay ±100 000 rad/s.\n",
+      "  numbers. The ranges stay ±100 000 rad/s.\n"
+      "- |`controller.presync.dx1`|, |`controller.unblock.dx3`|, |`controller.index.dx4`|,\n"
+      "  |`controller.single_pi.dx_ref`| not shorter than `synchronizer.x_in` (a value or a\n"
+      "  spread's reach): each state steers to a point of the travel (x_ring, x_gear or\n"
+      "  x_in) plus its offset; an offset as long as the stroke puts the set point at or\n"
+      "  beyond an end of the travel [0, x_in], where the state's PI only saturates. A\n"
+      "  warning, not a refusal: these are tunables and their range is ±0.1 m; a bare\n"
+      "  value from 0.01 gets the hint `if you meant 0.05 mm, write \"0.05 mm\"`.\n",
       out);
 }

@@ -371,27 +371,30 @@ static void test_sensor(void **state) {
   assert_null(strstr(f->t->diag.msg, "if you meant"));
 }
 
-/* the set point offsets against the stroke x_in = 8 mm: dx1 = 0.05 (1 mm meant
- * as 0.05 mm, read as 50 mm) is refused with the hint; |dx| = 8 mm either way
- * is refused, 7.9 mm passes; a spread is taken at both ends */
+static void warns(fx *f, const char *more, int n, int k, int line, const char *key,
+                  const char *needle);
+
+/* the set point offsets against the stroke x_in = 8 mm: dx1 = 0.05 (0.05 mm
+ * meant, read as 50 mm) warns with the hint; |dx| = 8 mm either way warns,
+ * 7.9 mm does not; a spread is taken at both ends */
 static void test_set_points(void **state) {
   fx *f = *state;
-  check_fails(f, "controller:\n  presync:\n    dx1: 0.05\n", RC_ERR_RANGE, 4,
-              "controller.presync.dx1", "set point offset 0.05 m is not shorter than the whole "
-              "stroke x_in = 0.008 m");
-  check_fails(f, "controller:\n  presync:\n    dx1: 0.05\n", RC_ERR_RANGE, 4,
-              "controller.presync.dx1", "if you meant 0.05 mm, write \"0.05 mm\"");
-  check_fails(f, "controller:\n  unblock:\n    dx3: 8 mm\n", RC_ERR_RANGE, 4,
-              "controller.unblock.dx3", "expected |dx3| < x_in");
-  check_fails(f, "controller:\n  index:\n    dx4: -8 mm\n", RC_ERR_RANGE, 4,
-              "controller.index.dx4", "expected |dx4| < x_in");
-  assert_null(strstr(f->t->diag.msg, "if you meant"));
-  check_fails(f, "controller:\n  single_pi:\n    dx_ref: 0.1\n", RC_ERR_RANGE, 4,
-              "controller.single_pi.dx_ref", "expected |dx_ref| < x_in");
-  check_passes(f, "controller:\n  presync:\n    dx1: 7.9 mm\n  index:\n    dx4: -7.9 mm\n");
-  check_fails(f, "spread:\n  controller.presync.dx1: uniform(-9 mm, 1 mm)\n", RC_ERR_RANGE, 3,
-              "spread.controller.presync.dx1", "reaches -0.009 m: set point offset -0.009 m");
-  check_passes(f, "spread:\n  controller.presync.dx1: uniform(-7 mm, 7 mm)\n");
+  /* a warning, not a refusal (review11b C3: tunables within the SPEC's +-0.1 m) */
+  warns(f, "controller:\n  presync:\n    dx1: 0.05\n", 1, 0, 4, "controller.presync.dx1",
+        "set point offset 50 mm is not shorter than the whole stroke x_in = 8 mm");
+  warns(f, "controller:\n  presync:\n    dx1: 0.05\n", 1, 0, 4, "controller.presync.dx1",
+        "if you meant 0.05 mm, write \"0.05 mm\"");
+  warns(f, "controller:\n  unblock:\n    dx3: 8 mm\n", 1, 0, 4, "controller.unblock.dx3",
+        "at or beyond an end of the sleeve's travel");
+  warns(f, "controller:\n  index:\n    dx4: -8 mm\n", 1, 0, 4, "controller.index.dx4",
+        "set point offset -8 mm");
+  warns(f, "controller:\n  single_pi:\n    dx_ref: 0.1\n", 1, 0, 4, "controller.single_pi.dx_ref",
+        "only saturates");
+  warns(f, "controller:\n  presync:\n    dx1: 7.9 mm\n  index:\n    dx4: -7.9 mm\n", 0, 0, 0, NULL,
+        NULL);
+  warns(f, "spread:\n  controller.presync.dx1: uniform(-9 mm, 1 mm)\n", 1, 0, 3,
+        "spread.controller.presync.dx1", "set point offset -9 mm (the spread's reach)");
+  warns(f, "spread:\n  controller.presync.dx1: uniform(-7 mm, 7 mm)\n", 0, 0, 0, NULL, NULL);
 }
 
 /* the OVERRIDE trigger against the fastest sleeve: 560 N (8 bar, the table's
