@@ -124,6 +124,7 @@ int rc_cmd_params(int argc, char **argv) {
                                 "`params keys tune` or `params keys cycle`",
                                 argv[2], argc > 3 ? " ..." : "");
     rc_params_write_reference(stdout);
+    rc_check_write_reference(stdout);
     return 0;
   }
   if (strcmp(sub, "check") != 0 && strcmp(sub, "dump") != 0)

@@ -109,4 +109,8 @@ void rc_params_warnings_json(FILE *out, const rc_param_warnings *w);
  * "railcal: warning: TEXT" (default stderr; NULL: nowhere) */
 void rc_params_warn_to(FILE *f);
 
+/* the section of docs/parameters.md on the checks across keys and the warnings,
+ * after rc_params_write_reference's (`railcal params keys` writes both) */
+void rc_check_write_reference(FILE *out);
+
 #endif

@@ -992,5 +992,4 @@ void rc_params_write_reference(FILE *out) {
     }
   }
   rc_md_units(out);
-  rc_check_write_reference(out);
 }

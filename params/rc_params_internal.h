@@ -102,8 +102,4 @@ rc_status rc_spread_signal(const rc_param_info *info, const void *f, char *err, 
 struct rc_spread_set;
 rc_status rc_check_physics(const rc_param_set *set, const struct rc_spread_set *sp, rc_diag *d);
 
-/* the section of docs/parameters.md on the checks across keys and the warnings
- * (rc_check.c), written by rc_params_write_reference after the units */
-void rc_check_write_reference(FILE *out);
-
 #endif

@@ -510,6 +510,24 @@ static void test_warn_speed_signs(void **state) {
 
 /* rc_file_load_run writes the warnings, one line each, where it is told, and
  * the JSON list holds the same text */
+/* the reference section of the checks and warnings (the end of `params keys`,
+ * docs/parameters.md): each rule named with its keys */
+static void test_write_reference(void **state) {
+  (void)state;
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
+  assert_non_null(f);
+  rc_check_write_reference(f);
+  assert_int_equal(fclose(f), 0);
+  assert_non_null(strstr(text, "\n## Checks across keys, and warnings\n"));
+  assert_non_null(strstr(text, "`controller.sigma_x`, `controller.q_x` < `synchronizer.x_in`"));
+  assert_non_null(strstr(text, "|`controller.override.v_trig`| < v_max"));
+  assert_non_null(strstr(text, "- `actuator.p_max` above the valve table's largest pressure"));
+  assert_non_null(strstr(text, "|`controller.single_pi.dx_ref`| not shorter than"));
+  free(text);
+}
+
 static void test_warn_output(void **state) {
   fx *f = *state;
   char text[8192];
@@ -558,6 +576,7 @@ int main(void) {
       T(test_warn_line_pressure),
       T(test_warn_speed_signs),
       T(test_warn_output),
+      T(test_write_reference),
       T(test_every_shipped_file),
       T(test_spread),
       T(test_sampling),
